@@ -1,0 +1,138 @@
+/* main.c — the rdsph command: subcommand dispatch, help and version. */
+#include <stdio.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <rdsph/rdsph.h>
+
+#include "../util.h"
+#include "cli.h"
+
+typedef struct subcommand {
+    const char *name;
+    int (*fn)(int argc, char **argv);
+    const char *summary;
+    const char *usage;
+} subcommand;
+
+static const subcommand commands[] = {
+    {"run", rdsph_cli_run, "run a case file",
+     "rdsph run CASE.yaml [-o OUT.h5] [--set KEY=VALUE]... [--dry-run]\n"
+     "          [--threads N] [--quiet]\n"
+     "\n"
+     "Validates CASE.yaml, loads its reaction plugins, rasterises its\n"
+     "geometry, prints the plan (effects, particle counts, memory, dt) and\n"
+     "time-steps it, writing HDF5 (and an XDMF file beside it).\n"
+     "  -o OUT.h5        output file (default: output.file of the case)\n"
+     "  --set KEY=VALUE  override a value; KEY is the dotted path in the\n"
+     "                   case file, sequence entries addressed by name,\n"
+     "                   e.g. --set species.A.diffusivity.gas=0.5\n"
+     "  --dry-run        print the resolved case and plan, do not step\n"
+     "Exit codes: 0 ok, 2 bad input, 3 numerical failure.\n"},
+    {"plugins", rdsph_cli_plugins, "list the reaction models found",
+     "rdsph plugins [--json]\n"
+     "\n"
+     "Lists every reaction model in the plugin search path: name, version,\n"
+     "file, species slots, parameters (default, unit, bounds) and the\n"
+     "coupling matrix.  The search path is $RDSPH_PLUGIN_PATH, then the\n"
+     "installed plugin directory.  --json prints docs/plugins-json.md's form.\n"},
+    {"check-plugin", rdsph_cli_check_plugin,
+     "run the conformance battery on a plugin",
+     "rdsph check-plugin NAME|PATH [--json]\n"
+     "\n"
+     "Loads the model and runs every conformance check (loader checks,\n"
+     "Jacobian against finite differences at 1000 random states, coupling\n"
+     "honesty, finite outputs, block-size and thread independence, declared\n"
+     "equilibrium).  One PASS/FAIL line per check; exit 0 only if all pass.\n"},
+    {"new-plugin", rdsph_cli_new_plugin, "write a skeleton reaction plugin",
+     "rdsph new-plugin NAME [DIR]\n"
+     "\n"
+     "Writes DIR/NAME.c (default DIR: ./NAME) with a worked single-species\n"
+     "example and its Jacobian, and a Makefile that builds NAME.so with\n"
+     "pkg-config --cflags rdsph.  Then: make && rdsph check-plugin ./NAME.so\n"},
+    {"profile", rdsph_cli_profile, "print a binned profile of a field as CSV",
+     "rdsph profile OUT.h5 --axis r|x|y|z --field C:SPECIES|G:SPECIES\n"
+     "          [--time T] [--bins N] [--center X,Y[,Z]]\n"
+     "\n"
+     "Bins the field over particles that carry it (bulk C over particles\n"
+     "where the species is soluble, G over interface particles, area\n"
+     "weighted) along the axis; r is the distance from --center (default\n"
+     "the domain centre), in the x-y plane in 3D.  Prints 'r,C:A' style CSV\n"
+     "at the output time nearest T (default the last).\n"},
+    {"series", rdsph_cli_series, "print mass totals over time as CSV",
+     "rdsph series OUT.h5\n"
+     "\n"
+     "Prints time, then per species total bulk mass, total surface mass and\n"
+     "area-weighted mean surface concentration, one row per output.\n"},
+    {"help", NULL, "show help for a subcommand", "rdsph help [SUBCOMMAND]\n"},
+    {"version", NULL, "print version and git revision", "rdsph --version\n"},
+};
+#define NCOMMANDS ((int)(sizeof commands / sizeof commands[0]))
+
+static void usage(FILE *f)
+{
+    fprintf(f, "rdsph %s — SPH reaction-diffusion with interfacial chemistry\n\n"
+               "usage: rdsph SUBCOMMAND [ARGS]\n\nsubcommands:\n",
+            rdsph_version());
+    for (int i = 0; i < NCOMMANDS; i++)
+        fprintf(f, "  %-13s %s\n", commands[i].name, commands[i].summary);
+    fprintf(f, "\n'rdsph help SUBCOMMAND' tells more.\n");
+}
+
+static const subcommand *find(const char *name)
+{
+    for (int i = 0; i < NCOMMANDS; i++)
+        if (strcmp(commands[i].name, name) == 0)
+            return &commands[i];
+    return NULL;
+}
+
+static int unknown(const char *name)
+{
+    const char *names[NCOMMANDS];
+    for (int i = 0; i < NCOMMANDS; i++)
+        names[i] = commands[i].name;
+    const char *s = rdsph_suggest(name, names, NCOMMANDS);
+    if (s)
+        fprintf(stderr, "rdsph: error: unknown subcommand '%s' (did you mean '%s'?)\n",
+                name, s);
+    else
+        fprintf(stderr, "rdsph: error: unknown subcommand '%s'; 'rdsph help' lists them\n",
+                name);
+    return RDSPH_EINPUT;
+}
+
+int rdsph_cli_main(int argc, char **argv)
+{
+    gsl_set_error_handler_off(); /* GSL status codes become ours */
+    if (argc < 2) {
+        usage(stderr);
+        return RDSPH_EINPUT;
+    }
+    const char *cmd = argv[1];
+    if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "version") == 0) {
+        printf("rdsph %s (revision %s)\n", rdsph_version(), rdsph_revision());
+        return 0;
+    }
+    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 ||
+        strcmp(cmd, "help") == 0) {
+        if (argc > 2) {
+            const subcommand *s = find(argv[2]);
+            if (!s)
+                return unknown(argv[2]);
+            printf("%s: %s\n\nusage: %s", s->name, s->summary, s->usage);
+            return 0;
+        }
+        usage(stdout);
+        return 0;
+    }
+    const subcommand *s = find(cmd);
+    if (!s || !s->fn)
+        return unknown(cmd);
+    for (int i = 2; i < argc; i++)
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            printf("%s: %s\n\nusage: %s", s->name, s->summary, s->usage);
+            return 0;
+        }
+    return s->fn(argc - 2, argv + 2);
+}

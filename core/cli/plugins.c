@@ -1,0 +1,282 @@
+/* plugins.c — `rdsph plugins`, `rdsph check-plugin`, `rdsph new-plugin`:
+ * introspection of reaction models in the manner of gst-inspect, the
+ * conformance battery, and the skeleton a plugin author starts from. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+#include "../plugin/plugin.h"
+#include "cli.h"
+
+#ifndef RDSPH_TEMPLATE
+#define RDSPH_TEMPLATE ""
+#endif
+
+static void json_str(FILE *f, const char *s)
+{
+    fputc('"', f);
+    for (; s && *s; s++) {
+        if (*s == '"' || *s == '\\')
+            fputc('\\', f);
+        if ((unsigned char)*s < 0x20)
+            fprintf(f, "\\u%04x", *s);
+        else
+            fputc(*s, f);
+    }
+    fputc('"', f);
+}
+
+static void json_num(FILE *f, double v)
+{
+    if (isfinite(v))
+        fprintf(f, "%.17g", v);
+    else
+        fputs("null", f); /* JSON has no infinity: null means unbounded */
+}
+
+static void print_json(rdsph_plugin **list, int n)
+{
+    printf("{\"abi\": %d, \"models\": [", RDSPH_MODEL_ABI);
+    for (int i = 0; i < n; i++) {
+        const rdsph_model *m = &list[i]->model;
+        printf("%s\n  {\"name\": ", i ? "," : "");
+        json_str(stdout, m->name);
+        printf(", \"version\": ");
+        json_str(stdout, m->version);
+        printf(", \"summary\": ");
+        json_str(stdout, m->summary);
+        printf(", \"file\": ");
+        json_str(stdout, list[i]->path);
+        printf(",\n   \"slots\": [");
+        for (int a = 0; a < m->nslots; a++) {
+            printf("%s{\"name\": ", a ? ", " : "");
+            json_str(stdout, m->slots[a].name);
+            printf(", \"reads_C\": %s, \"reads_G\": %s}",
+                   m->slots[a].reads & RDSPH_READS_C ? "true" : "false",
+                   m->slots[a].reads & RDSPH_READS_G ? "true" : "false");
+        }
+        printf("],\n   \"parameters\": [");
+        for (int k = 0; k < m->nparams; k++) {
+            const rdsph_model_param *q = &m->params[k];
+            printf("%s\n     {\"name\": ", k ? "," : "");
+            json_str(stdout, q->name);
+            printf(", \"required\": %s, \"default\": ", q->required ? "true" : "false");
+            if (q->required)
+                fputs("null", stdout);
+            else
+                json_num(stdout, q->def);
+            printf(", \"unit\": ");
+            json_str(stdout, q->unit);
+            printf(", \"min\": ");
+            json_num(stdout, q->min);
+            printf(", \"max\": ");
+            json_num(stdout, q->max);
+            printf(", \"doc\": ");
+            json_str(stdout, q->doc);
+            printf("}");
+        }
+        printf("],\n   \"coupling\": {");
+        for (int a = 0; a < m->nslots; a++) {
+            printf("%s", a ? ", " : "");
+            json_str(stdout, m->slots[a].name);
+            printf(": [");
+            int first = 1;
+            for (int j = 0; j < 2 * m->nslots; j++)
+                if (m->coupling[a * 2 * m->nslots + j]) {
+                    printf("%s\"%s:%s\"", first ? "" : ", ", j < m->nslots ? "C" : "G",
+                           m->slots[j % m->nslots].name);
+                    first = 0;
+                }
+            printf("]");
+        }
+        printf("},\n   \"equilibrium\": %s}", m->equilibrium ? "true" : "false");
+    }
+    printf("\n]}\n");
+}
+
+static void print_text(rdsph_plugin **list, int n)
+{
+    for (int i = 0; i < n; i++) {
+        const rdsph_model *m = &list[i]->model;
+        printf("%s%s %s — %s\n  file: %s\n", i ? "\n" : "", m->name,
+               m->version ? m->version : "", m->summary ? m->summary : "",
+               list[i]->path);
+        printf("  slots:\n");
+        for (int a = 0; a < m->nslots; a++)
+            printf("    %-12s reads %s%s%s\n", m->slots[a].name,
+                   m->slots[a].reads & RDSPH_READS_C ? "C" : "",
+                   (m->slots[a].reads & 3u) == 3u ? ", " : "",
+                   m->slots[a].reads & RDSPH_READS_G ? "Gamma"
+                   : (m->slots[a].reads ? "" : "nothing"));
+        printf("  parameters:%s\n", m->nparams ? "" : " none");
+        for (int k = 0; k < m->nparams; k++) {
+            const rdsph_model_param *q = &m->params[k];
+            char def[40];
+            if (q->required)
+                snprintf(def, sizeof def, "required");
+            else
+                snprintf(def, sizeof def, "default %g", q->def);
+            printf("    %-10s %-16s [%g, %g] %-18s %s\n", q->name, def, q->min,
+                   q->max, q->unit ? q->unit : "", q->doc ? q->doc : "");
+        }
+        printf("  coupling (rows S_a; x = depends on):\n    %-10s", "");
+        for (int j = 0; j < 2 * m->nslots; j++) {
+            char h[80];
+            snprintf(h, sizeof h, "%s:%s", j < m->nslots ? "C" : "G",
+                     m->slots[j % m->nslots].name);
+            printf(" %-8s", h);
+        }
+        printf("\n");
+        for (int a = 0; a < m->nslots; a++) {
+            printf("    S:%-8s", m->slots[a].name);
+            for (int j = 0; j < 2 * m->nslots; j++)
+                printf(" %-8s", m->coupling[a * 2 * m->nslots + j] ? "x" : ".");
+            printf("\n");
+        }
+        printf("  equilibrium: %s\n", m->equilibrium ? "declared" : "none");
+    }
+}
+
+static void warn_bad(const char *msg)
+{
+    fprintf(stderr, "rdsph plugins: warning: skipped %s\n", msg);
+}
+
+int rdsph_cli_plugins(int argc, char **argv)
+{
+    int json = 0;
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "--json") == 0)
+            json = 1;
+        else {
+            fprintf(stderr, "rdsph plugins: error: unknown option '%s' (allowed: --json)\n",
+                    argv[i]);
+            return RDSPH_EINPUT;
+        }
+    }
+    rdsph_plugin **list = NULL;
+    int n = rdsph_plugin_scan(&list, warn_bad);
+    if (json)
+        print_json(list, n);
+    else if (n == 0)
+        printf("no reaction models found (set RDSPH_PLUGIN_PATH)\n");
+    else
+        print_text(list, n);
+    for (int i = 0; i < n; i++)
+        rdsph_plugin_close(list[i]);
+    free(list);
+    return 0;
+}
+
+int rdsph_cli_check_plugin(int argc, char **argv)
+{
+    const char *name = NULL;
+    int json = 0;
+    for (int i = 0; i < argc; i++) {
+        if (strcmp(argv[i], "--json") == 0)
+            json = 1;
+        else if (argv[i][0] == '-') {
+            fprintf(stderr, "rdsph check-plugin: error: unknown option '%s' (allowed: --json)\n",
+                    argv[i]);
+            return RDSPH_EINPUT;
+        } else
+            name = argv[i];
+    }
+    if (!name) {
+        fprintf(stderr, "rdsph check-plugin: error: give a model NAME or a PATH to a .so\n");
+        return RDSPH_EINPUT;
+    }
+    return rdsph_conformance_run(name, json);
+}
+
+static int valid_name(const char *s)
+{
+    if (!(*s >= 'a' && *s <= 'z'))
+        return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= '0' && *s <= '9') || *s == '_'))
+            return 0;
+    return 1;
+}
+
+/* Copy the template replacing every "template" with name. */
+static int write_from_template(const char *src, const char *dst, const char *name)
+{
+    FILE *in = fopen(src, "r");
+    if (!in)
+        return -1;
+    FILE *out = fopen(dst, "w");
+    if (!out) {
+        fclose(in);
+        return -1;
+    }
+    char line[1024];
+    while (fgets(line, sizeof line, in)) {
+        char *p = line, *q;
+        while ((q = strstr(p, "template"))) {
+            fwrite(p, 1, (size_t)(q - p), out);
+            fputs(name, out);
+            p = q + 8;
+        }
+        fputs(p, out);
+    }
+    fclose(in);
+    return fclose(out);
+}
+
+int rdsph_cli_new_plugin(int argc, char **argv)
+{
+    if (argc < 1 || argc > 2) {
+        fprintf(stderr, "rdsph new-plugin: error: usage: rdsph new-plugin NAME [DIR]\n");
+        return RDSPH_EINPUT;
+    }
+    const char *name = argv[0];
+    if (!valid_name(name) || strlen(name) > 60) {
+        fprintf(stderr, "rdsph new-plugin: error: model name '%s' is not well formed: "
+                "use lower-case letters, digits and '_', starting with a letter\n", name);
+        return RDSPH_EINPUT;
+    }
+    const char *dir = argc > 1 ? argv[1] : name;
+    if (mkdir(dir, 0755) != 0 && errno != EEXIST) {
+        fprintf(stderr, "rdsph new-plugin: error: cannot create %s: %s\n", dir, strerror(errno));
+        return RDSPH_EFAIL;
+    }
+    char src[1200], mk[1200];
+    snprintf(src, sizeof src, "%s/%s.c", dir, name);
+    snprintf(mk, sizeof mk, "%s/Makefile", dir);
+    FILE *f = fopen(src, "r");
+    if (f) {
+        fclose(f);
+        fprintf(stderr, "rdsph new-plugin: error: %s exists; not overwriting it\n", src);
+        return RDSPH_EINPUT;
+    }
+    const char *tmpl = getenv("RDSPH_TEMPLATE");
+    if (!tmpl || !*tmpl)
+        tmpl = RDSPH_TEMPLATE;
+    if (write_from_template(tmpl, src, name) != 0) {
+        fprintf(stderr, "rdsph new-plugin: error: cannot write %s from the template %s: %s\n",
+                src, tmpl, strerror(errno));
+        return RDSPH_EFAIL;
+    }
+    f = fopen(mk, "w");
+    if (!f) {
+        fprintf(stderr, "rdsph new-plugin: error: cannot write %s\n", mk);
+        return RDSPH_EFAIL;
+    }
+    fprintf(f,
+            "# Builds the %s reaction plugin against the installed rdsph.\n"
+            "CFLAGS ?= -O2 -Wall -Wextra -std=c11\n"
+            "RDSPH_CFLAGS := $(shell pkg-config --cflags rdsph)\n\n"
+            "%s.so: %s.c\n"
+            "\t$(CC) $(CFLAGS) $(RDSPH_CFLAGS) -fPIC -shared -fvisibility=hidden -o $@ $< -lm\n\n"
+            "check: %s.so\n\trdsph check-plugin ./%s.so\n\n"
+            "clean:\n\trm -f %s.so\n.PHONY: check clean\n",
+            name, name, name, name, name, name);
+    fclose(f);
+    printf("wrote %s and %s\nnext: cd %s && make && rdsph check-plugin ./%s.so\n", src, mk,
+           dir, name);
+    return 0;
+}

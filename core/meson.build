@@ -1,0 +1,42 @@
+version_h = vcs_tag(input : 'version.h.in', output : 'version.h',
+  command : ['git', '-C', meson.project_source_root(), 'describe', '--always', '--dirty', '--tags'],
+  fallback : 'unknown')
+
+core_sources = files(
+  'util.c',
+  'version.c',
+  'plugin/loader.c',
+  'plugin/conformance.c',
+  'cli/main.c',
+  'cli/plugins.c',
+  'cli/run.c',
+)
+
+core_args = [
+  '-DRDSPH_VERSION_STRING="@0@"'.format(meson.project_version()),
+  '-DRDSPH_PLUGIN_DIR="@0@"'.format(get_option('prefix') / plugindir),
+  '-DRDSPH_PLUGIN_RELDIR="@0@"'.format(plugin_reldir),
+  '-DRDSPH_BUILD_ROOT="@0@"'.format(meson.project_build_root()),
+  '-DRDSPH_TEMPLATE="@0@"'.format(get_option('prefix') / get_option('datadir') / 'rdsph' / 'template.c'),
+]
+
+librdsph = library('rdsph', core_sources, version_h,
+  include_directories : incdir,
+  dependencies : deps,
+  c_args : core_args,
+  install : true)
+
+rdsph_dep = declare_dependency(link_with : librdsph,
+  include_directories : [incdir, include_directories('.')],
+  dependencies : deps)
+
+rdsph_exe = executable('rdsph', 'cli/rdsph.c',
+  include_directories : incdir,
+  link_with : librdsph,
+  install : true,
+  install_rpath : '$ORIGIN/..' / get_option('libdir'))
+
+pkg = import('pkgconfig')
+pkg.generate(librdsph, name : 'rdsph',
+  description : 'SPH reaction-diffusion with pluggable interfacial chemistry',
+  variables : ['plugindir=${libdir}/rdsph/plugins'])

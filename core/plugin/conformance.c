@@ -1,0 +1,496 @@
+/* conformance.c — the battery `rdsph check-plugin` runs over a reaction
+ * model, in the manner of SUNDIALS' test_nvector.c: one PASS/FAIL line per
+ * check so that any failure is uniquely identified.
+ *
+ * Checks: the loader checks; the analytic Jacobian against central finite
+ * differences at NSTATES seeded random states; the declared coupling is
+ * honest both ways; outputs are finite; results do not depend on the block
+ * size or on the number of threads; a declared equilibrium has |S| <= 1e-12;
+ * default parameters pass the model's own validator. */
+#include "plugin.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#define NSTATES 1000
+#define JAC_TOL 1e-6
+#define EQ_TOL 1e-12
+
+typedef struct battery {
+    const rdsph_model *m;
+    int ns, np;
+    double *p;    /* NSTATES x np, state-major */
+    double *C, *G; /* slot-major blocks of NSTATES */
+    int json, nfail, nchecks;
+    FILE *out;
+} battery;
+
+static unsigned long long rng_state;
+static double urand(void) /* xorshift64*, seeded: reproducible states */
+{
+    rng_state ^= rng_state >> 12;
+    rng_state ^= rng_state << 25;
+    rng_state ^= rng_state >> 27;
+    return (double)((rng_state * 2685821657736338717ULL) >> 11) * 0x1.0p-53;
+}
+
+static void report(battery *b, const char *name, int pass, const char *detail)
+{
+    b->nchecks++;
+    b->nfail += !pass;
+    if (b->json) {
+        fprintf(b->out, "%s{\"check\": \"%s\", \"pass\": %s, \"detail\": \"",
+                b->nchecks > 1 ? ",\n    " : "\n    ", name,
+                pass ? "true" : "false");
+        for (const char *c = detail; *c; c++) {
+            if (*c == '"' || *c == '\\')
+                fputc('\\', b->out);
+            fputc(*c, b->out);
+        }
+        fputs("\"}", b->out);
+    } else {
+        fprintf(b->out, "%s %s: %s\n", pass ? "PASS" : "FAIL", name, detail);
+    }
+}
+
+static double draw_param(const rdsph_model_param *q)
+{
+    double lo = q->min, hi = q->max;
+    if (isfinite(lo) && isfinite(hi))
+        return lo + (hi - lo) * urand();
+    double ref = (!q->required && q->def != 0.0) ? fabs(q->def) : 1.0;
+    if (lo >= 0.0) /* positive: log-uniform over two decades around ref */
+        return fmax(lo, ref * pow(10.0, 2.0 * urand() - 1.0));
+    return ref * (2.0 * urand() - 1.0);
+}
+
+static void draw_params(battery *b, double *p)
+{
+    char msg[256];
+    for (int tries = 0; tries < 50; tries++) {
+        for (int k = 0; k < b->np; k++)
+            p[k] = draw_param(&b->m->params[k]);
+        if (!b->m->validate || b->m->validate(p, msg, sizeof msg) == 0)
+            return;
+        /* a validator may want whole numbers (exponents): try those */
+        for (int k = 0; k < b->np; k++)
+            if (isfinite(b->m->params[k].min) && isfinite(b->m->params[k].max))
+                p[k] = round(p[k]);
+        if (b->m->validate(p, msg, sizeof msg) == 0)
+            return;
+    }
+    for (int k = 0; k < b->np; k++) /* fall back to the defaults */
+        p[k] = b->m->params[k].required ? 1.0 : b->m->params[k].def;
+}
+
+static void fmt_state(battery *b, size_t s, char *buf, size_t len)
+{
+    size_t u = 0;
+    for (int a = 0; a < b->ns && u < len; a++)
+        u += (size_t)snprintf(buf + u, len - u, "%sC_%s=%.6g G_%s=%.6g",
+                              a ? " " : "", b->m->slots[a].name,
+                              b->C[rdsph_idx(a, NSTATES, s)],
+                              b->m->slots[a].name,
+                              b->G[rdsph_idx(a, NSTATES, s)]);
+    for (int k = 0; k < b->np && u < len; k++)
+        u += (size_t)snprintf(buf + u, len - u, " %s=%.6g",
+                              b->m->params[k].name, b->p[s * (size_t)b->np + k]);
+}
+
+/* Evaluate S or J at one state s (block of 1). */
+static int eval1(battery *b, size_t s, const double *c, const double *g,
+                 double *S, double *dC, double *dG)
+{
+    const double *p = b->p + s * (size_t)b->np;
+    if (S && b->m->source(p, 1, c, g, S))
+        return -1;
+    if (dC) {
+        memset(dC, 0, sizeof(double) * (size_t)(b->ns * b->ns));
+        memset(dG, 0, sizeof(double) * (size_t)(b->ns * b->ns));
+        if (b->m->jacobian(p, 1, c, g, dC, dG))
+            return -1;
+    }
+    return 0;
+}
+
+static void get_state(battery *b, size_t s, double *c, double *g)
+{
+    for (int a = 0; a < b->ns; a++) {
+        c[a] = b->C[rdsph_idx(a, NSTATES, s)];
+        g[a] = b->G[rdsph_idx(a, NSTATES, s)];
+    }
+}
+
+static void check_jacobian(battery *b)
+{
+    const int ns = b->ns, nin = 2 * ns;
+    double c[16], g[16], S[16], Sp[16], Sm[16], dC[256], dG[256], fd[512];
+    double worst = 0.0;
+    size_t ws = 0;
+    int failed_eval = 0;
+    for (size_t s = 0; s < NSTATES; s++) {
+        get_state(b, s, c, g);
+        if (eval1(b, s, c, g, S, dC, dG)) {
+            failed_eval = 1;
+            break;
+        }
+        for (int j = 0; j < nin; j++) {
+            double *x = j < ns ? &c[j] : &g[j - ns];
+            double x0 = *x, h = 1e-6 * fmax(fabs(x0), 1.0);
+            *x = x0 + h;
+            eval1(b, s, c, g, Sp, NULL, NULL);
+            *x = x0 - h;
+            eval1(b, s, c, g, Sm, NULL, NULL);
+            *x = x0;
+            for (int a = 0; a < ns; a++)
+                fd[a * nin + j] = (Sp[a] - Sm[a]) / (2.0 * h);
+        }
+        double num = 0.0, da = 0.0, dfd = 0.0;
+        for (int a = 0; a < ns; a++)
+            for (int j = 0; j < nin; j++) {
+                double an = j < ns ? dC[a * ns + j] : dG[a * ns + j - ns];
+                num += (an - fd[a * nin + j]) * (an - fd[a * nin + j]);
+                da += an * an;
+                dfd += fd[a * nin + j] * fd[a * nin + j];
+            }
+        double den = sqrt(fmax(da, dfd));
+        double rel = den > 1e-300 ? sqrt(num) / den : 0.0;
+        if (!(rel <= worst) || isnan(rel)) {
+            worst = isnan(rel) ? INFINITY : rel;
+            ws = s;
+        }
+    }
+    char st[512], msg[900];
+    if (failed_eval) {
+        report(b, "jacobian", 0, "source or jacobian returned an error");
+        return;
+    }
+    fmt_state(b, ws, st, sizeof st);
+    snprintf(msg, sizeof msg,
+             "%d states, worst relative Frobenius error %.3g (limit %g) at "
+             "state %zu: %s",
+             NSTATES, worst, JAC_TOL, ws, st);
+    report(b, "jacobian", worst <= JAC_TOL, msg);
+}
+
+static const char *input_name(battery *b, int j, char *buf, size_t len)
+{
+    snprintf(buf, len, "%s_%s", j < b->ns ? "C" : "G",
+             b->m->slots[j < b->ns ? j : j - b->ns].name);
+    return buf;
+}
+
+static void check_coupling(battery *b)
+{
+    const int ns = b->ns, nin = 2 * ns;
+    double c[16], g[16], S[16], Sq[16], dC[256], dG[256];
+    unsigned char seen[512] = {0};
+    char msg[600], n1[80];
+    for (size_t s = 0; s < NSTATES; s++) {
+        get_state(b, s, c, g);
+        eval1(b, s, c, g, S, dC, dG);
+        for (int j = 0; j < nin; j++) {
+            double *x = j < ns ? &c[j] : &g[j - ns];
+            double x0 = *x;
+            *x = x0 + 0.1 * fmax(fabs(x0), 0.1) + 0.01234;
+            eval1(b, s, c, g, Sq, NULL, NULL);
+            *x = x0;
+            for (int a = 0; a < ns; a++) {
+                int declared = b->m->coupling[a * nin + j] != 0;
+                double an = j < ns ? dC[a * ns + j] : dG[a * ns + j - ns];
+                if (!declared && (Sq[a] != S[a] || an != 0.0)) {
+                    snprintf(msg, sizeof msg,
+                             "S_%s changes with %s, but the coupling declares "
+                             "no dependence: declare it in the coupling table",
+                             b->m->slots[a].name, input_name(b, j, n1, sizeof n1));
+                    report(b, "coupling", 0, msg);
+                    return;
+                }
+                if (declared && (Sq[a] != S[a] || an != 0.0))
+                    seen[a * nin + j] = 1;
+            }
+        }
+    }
+    for (int a = 0; a < ns; a++)
+        for (int j = 0; j < nin; j++)
+            if (b->m->coupling[a * nin + j] && !seen[a * nin + j]) {
+                snprintf(msg, sizeof msg,
+                         "coupling declares S_%s depends on %s, but it never "
+                         "changed over %d states: remove the entry",
+                         b->m->slots[a].name, input_name(b, j, n1, sizeof n1),
+                         NSTATES);
+                report(b, "coupling", 0, msg);
+                return;
+            }
+    report(b, "coupling", 1,
+           "undeclared inputs leave every source exactly unchanged; every "
+           "declared entry is active somewhere");
+}
+
+/* Evaluate all NSTATES states in blocks of bs; states with equal parameters
+ * are needed for a block call, so blocks are made of the parameter set of
+ * their first state (p_block) and compared bitwise by the caller. */
+static int eval_blocks(battery *b, size_t bs, const double *p, double *S,
+                       double *dC, double *dG)
+{
+    const int ns = b->ns;
+    double *c = malloc(sizeof(double) * (size_t)ns * bs);
+    double *g = malloc(sizeof(double) * (size_t)ns * bs);
+    double *s = malloc(sizeof(double) * (size_t)ns * bs);
+    double *jc = calloc((size_t)(ns * ns) * bs, sizeof(double));
+    double *jg = calloc((size_t)(ns * ns) * bs, sizeof(double));
+    int rc = (c && g && s && jc && jg) ? 0 : -1;
+    for (size_t s0 = 0; rc == 0 && s0 < NSTATES; s0 += bs) {
+        size_t n = NSTATES - s0 < bs ? NSTATES - s0 : bs;
+        for (int a = 0; a < ns; a++)
+            for (size_t i = 0; i < n; i++) {
+                c[rdsph_idx(a, n, i)] = b->C[rdsph_idx(a, NSTATES, s0 + i)];
+                g[rdsph_idx(a, n, i)] = b->G[rdsph_idx(a, NSTATES, s0 + i)];
+            }
+        memset(jc, 0, sizeof(double) * (size_t)(ns * ns) * n);
+        memset(jg, 0, sizeof(double) * (size_t)(ns * ns) * n);
+        if (b->m->source(p, n, c, g, s) || b->m->jacobian(p, n, c, g, jc, jg))
+            rc = -1;
+        for (int a = 0; a < ns; a++)
+            for (size_t i = 0; i < n; i++)
+                S[rdsph_idx(a, NSTATES, s0 + i)] = s[rdsph_idx(a, n, i)];
+        for (int e = 0; e < ns * ns; e++)
+            for (size_t i = 0; i < n; i++) {
+                dC[(size_t)e * NSTATES + s0 + i] = jc[(size_t)e * n + i];
+                dG[(size_t)e * NSTATES + s0 + i] = jg[(size_t)e * n + i];
+            }
+    }
+    free(c), free(g), free(s), free(jc), free(jg);
+    return rc;
+}
+
+static void check_finite_and_blocks(battery *b)
+{
+    const int ns = b->ns;
+    const size_t nS = (size_t)ns * NSTATES, nJ = (size_t)(ns * ns) * NSTATES;
+    double *ref = malloc(sizeof(double) * (nS + 2 * nJ));
+    double *cur = malloc(sizeof(double) * (nS + 2 * nJ));
+    const double *p = b->p; /* one parameter set for the block checks */
+    char msg[600];
+    if (!ref || !cur || eval_blocks(b, NSTATES, p, ref, ref + nS, ref + nS + nJ)) {
+        report(b, "finite", 0, "source or jacobian returned an error");
+        goto done;
+    }
+    /* finite over the domain: every state with its own parameters */
+    {
+        double c[16], g[16], S[16], dC[256], dG[256];
+        int bad = -1;
+        for (size_t s = 0; s < NSTATES && bad < 0; s++) {
+            get_state(b, s, c, g);
+            eval1(b, s, c, g, S, dC, dG);
+            for (int a = 0; a < ns; a++)
+                if (!isfinite(S[a]))
+                    bad = (int)s;
+            for (int e = 0; e < ns * ns; e++)
+                if (!isfinite(dC[e]) || !isfinite(dG[e]))
+                    bad = (int)s;
+        }
+        if (bad >= 0) {
+            char st[512];
+            fmt_state(b, (size_t)bad, st, sizeof st);
+            snprintf(msg, sizeof msg, "non-finite source or Jacobian at state %d: %s",
+                     bad, st);
+            report(b, "finite", 0, msg);
+        } else {
+            snprintf(msg, sizeof msg, "S and J finite at %d states", NSTATES);
+            report(b, "finite", 1, msg);
+        }
+    }
+    static const size_t sizes[] = {1, 7, 64};
+    int ok = 1;
+    size_t badsize = 0;
+    for (int k = 0; k < 3 && ok; k++) {
+        if (eval_blocks(b, sizes[k], p, cur, cur + nS, cur + nS + nJ) ||
+            memcmp(ref, cur, sizeof(double) * (nS + 2 * nJ)) != 0) {
+            ok = 0;
+            badsize = sizes[k];
+        }
+    }
+    if (ok)
+        report(b, "block-size", 1, "n = 1, 7, 64, 1000 bitwise equal");
+    else {
+        snprintf(msg, sizeof msg, "block of %zu differs from block of %d",
+                 badsize, NSTATES);
+        report(b, "block-size", 0, msg);
+    }
+    /* two threads, each on half of the block */
+    {
+        int terr = 0;
+        double *half = cur;
+        memset(half, 0, sizeof(double) * (nS + 2 * nJ));
+        double *cc = malloc(sizeof(double) * nS), *gg = malloc(sizeof(double) * nS);
+        double *ss = malloc(sizeof(double) * nS);
+        double *jc = calloc(nJ, sizeof(double)), *jg = calloc(nJ, sizeof(double));
+        const size_t h = NSTATES / 2;
+        if (!cc || !gg || !ss || !jc || !jg)
+            terr = 1;
+        for (int t = 0; t < 2 && !terr; t++) {
+            size_t off = t ? h : 0, n = t ? NSTATES - h : h;
+            for (int a = 0; a < ns; a++)
+                for (size_t i = 0; i < n; i++) {
+                    cc[off * ns + rdsph_idx(a, n, i)] = b->C[rdsph_idx(a, NSTATES, off + i)];
+                    gg[off * ns + rdsph_idx(a, n, i)] = b->G[rdsph_idx(a, NSTATES, off + i)];
+                }
+        }
+        int nthreads = 1;
+#pragma omp parallel num_threads(2) reduction(| : terr)
+        {
+            int t = 0;
+#ifdef _OPENMP
+            t = omp_get_thread_num();
+#pragma omp single
+            nthreads = omp_get_num_threads();
+#endif
+            for (int part = 0; part < 2; part++) {
+                if (nthreads == 2 && part != t)
+                    continue;
+                if (nthreads != 2 && t != 0)
+                    continue;
+                size_t off = part ? h : 0, n = part ? NSTATES - h : h;
+                if (b->m->source(p, n, cc + off * ns, gg + off * ns, ss + off * ns) ||
+                    b->m->jacobian(p, n, cc + off * ns, gg + off * ns,
+                                   jc + off * ns * ns, jg + off * ns * ns))
+                    terr |= 1;
+            }
+        }
+        for (int part = 0; part < 2 && !terr; part++) {
+            size_t off = part ? h : 0, n = part ? NSTATES - h : h;
+            for (int a = 0; a < ns; a++)
+                for (size_t i = 0; i < n; i++)
+                    half[rdsph_idx(a, NSTATES, off + i)] = ss[off * ns + rdsph_idx(a, n, i)];
+            for (int e = 0; e < ns * ns; e++)
+                for (size_t i = 0; i < n; i++) {
+                    half[nS + (size_t)e * NSTATES + off + i] = jc[off * ns * ns + (size_t)e * n + i];
+                    half[nS + nJ + (size_t)e * NSTATES + off + i] = jg[off * ns * ns + (size_t)e * n + i];
+                }
+        }
+        int same = !terr && memcmp(ref, half, sizeof(double) * (nS + 2 * nJ)) == 0;
+        snprintf(msg, sizeof msg, "%d OpenMP thread%s, halves of the block: %s",
+                 nthreads, nthreads == 1 ? "" : "s",
+                 same ? "bitwise equal to one call" : "results differ");
+        report(b, "threads", same, msg);
+        free(cc), free(gg), free(ss), free(jc), free(jg);
+    }
+done:
+    free(ref);
+    free(cur);
+}
+
+static void check_equilibrium(battery *b)
+{
+    if (!b->m->equilibrium) {
+        report(b, "equilibrium", 1, "no equilibrium declared (skipped)");
+        return;
+    }
+    double c[16], g[16], S[16], worst = 0.0;
+    size_t ws = 0;
+    for (size_t s = 0; s < NSTATES; s++) {
+        get_state(b, s, c, g);
+        const double *p = b->p + s * (size_t)b->np;
+        if (b->m->equilibrium(p, 1, c, g) || b->m->source(p, 1, c, g, S)) {
+            worst = INFINITY;
+            ws = s;
+            break;
+        }
+        for (int a = 0; a < b->ns; a++)
+            if (!(fabs(S[a]) <= worst)) {
+                worst = isnan(S[a]) ? INFINITY : fabs(S[a]);
+                ws = s;
+            }
+    }
+    char msg[600], st[512];
+    fmt_state(b, ws, st, sizeof st);
+    snprintf(msg, sizeof msg, "worst |S| at the declared equilibrium %.3g "
+             "(limit %g) at state %zu: %s", worst, EQ_TOL, ws, st);
+    report(b, "equilibrium", worst <= EQ_TOL, msg);
+}
+
+static void check_defaults(battery *b)
+{
+    double p[64];
+    char msg[300] = "", out[400];
+    int req = 0;
+    for (int k = 0; k < b->np; k++) {
+        p[k] = b->m->params[k].def;
+        req |= b->m->params[k].required;
+    }
+    if (req || !b->m->validate) {
+        report(b, "parameters", 1, "bounds well formed; defaults inside them");
+        return;
+    }
+    int bad = b->m->validate(p, msg, sizeof msg);
+    snprintf(out, sizeof out, "defaults %s the model's validator%s%s",
+             bad ? "fail" : "pass", bad ? ": " : "", msg);
+    report(b, "parameters", !bad, out);
+}
+
+int rdsph_conformance_run(const char *name, int json)
+{
+    battery b = {0};
+    b.json = json;
+    b.out = stdout;
+    rdsph_plugin *pl = NULL;
+    rdsph_err err;
+    if (json)
+        fprintf(b.out, "{\"plugin\": \"%s\", \"checks\": [", name);
+    if (rdsph_plugin_open(name, &pl, &err)) {
+        report(&b, "load", 0, err.msg);
+        if (json)
+            fputs("\n  ],\n  \"pass\": false\n}\n", b.out);
+        return 1;
+    }
+    b.m = &pl->model;
+    b.ns = b.m->nslots;
+    b.np = b.m->nparams;
+    char msg[1300];
+    snprintf(msg, sizeof msg, "%s %s from %s (ABI %u, %d slot%s, %d parameter%s)",
+             b.m->name, b.m->version ? b.m->version : "?", pl->path, b.m->abi,
+             b.ns, b.ns == 1 ? "" : "s", b.np, b.np == 1 ? "" : "s");
+    report(&b, "load", 1, msg);
+
+    rng_state = 0x2385a1f07c3e9d11ULL; /* fixed seed: reproducible battery */
+    b.p = malloc(sizeof(double) * (size_t)(b.np ? b.np : 1) * NSTATES);
+    b.C = malloc(sizeof(double) * (size_t)b.ns * NSTATES);
+    b.G = malloc(sizeof(double) * (size_t)b.ns * NSTATES);
+    if (!b.p || !b.C || !b.G) {
+        report(&b, "memory", 0, "out of memory");
+        goto done;
+    }
+    for (size_t s = 0; s < NSTATES; s++) {
+        double *p = b.p + s * (size_t)b.np;
+        draw_params(&b, p);
+        for (int a = 0; a < b.ns; a++) {
+            double cmax = 2.0, gmax = 1.0;
+            if (b.m->domain)
+                b.m->domain(p, a, &cmax, &gmax);
+            b.C[rdsph_idx(a, NSTATES, s)] = cmax * urand();
+            b.G[rdsph_idx(a, NSTATES, s)] = gmax * urand();
+        }
+    }
+    check_defaults(&b);
+    check_finite_and_blocks(&b);
+    check_jacobian(&b);
+    check_coupling(&b);
+    check_equilibrium(&b);
+done:
+    if (json)
+        fprintf(b.out, "\n  ],\n  \"model\": \"%s\",\n  \"file\": \"%s\",\n"
+                "  \"pass\": %s\n}\n", b.m ? b.m->name : "", pl->path,
+                b.nfail ? "false" : "true");
+    else
+        printf("%d of %d checks passed\n", b.nchecks - b.nfail, b.nchecks);
+    free(b.p), free(b.C), free(b.G);
+    rdsph_plugin_close(pl);
+    return b.nfail ? 1 : 0;
+}

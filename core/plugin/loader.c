@@ -1,0 +1,350 @@
+/* loader.c — find, open and check reaction-model plugins.
+ *
+ * The order of checks follows GStreamer and weston: the file opens; the
+ * entry symbol exists; the ABI matches; the descriptor is large enough for
+ * the required members; the required functions are present; names are well
+ * formed.  The entry is a data symbol, so none of this runs plugin code. */
+#define _GNU_SOURCE
+#include "plugin.h"
+
+#include <dirent.h>
+#include <dlfcn.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#ifndef RDSPH_PLUGIN_DIR
+#define RDSPH_PLUGIN_DIR "/usr/local/lib/rdsph/plugins"
+#endif
+#ifndef RDSPH_PLUGIN_RELDIR
+#define RDSPH_PLUGIN_RELDIR "../lib/rdsph/plugins"
+#endif
+#ifndef RDSPH_BUILD_ROOT
+#define RDSPH_BUILD_ROOT ""
+#endif
+
+static int well_formed(const char *s, int allow_upper)
+{
+    if (!s || !*s || strlen(s) > 63)
+        return 0;
+    if (!((*s >= 'a' && *s <= 'z') || (allow_upper && *s >= 'A' && *s <= 'Z')))
+        return 0;
+    for (const char *c = s + 1; *c; c++)
+        if (!((*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') ||
+              *c == '_' || (allow_upper && *c >= 'A' && *c <= 'Z')))
+            return 0;
+    return 1;
+}
+
+static int exe_dir(char *buf, size_t len)
+{
+    ssize_t n = readlink("/proc/self/exe", buf, len - 1);
+    if (n <= 0)
+        return -1;
+    buf[n] = 0;
+    char *slash = strrchr(buf, '/');
+    if (!slash)
+        return -1;
+    *slash = 0;
+    return 0;
+}
+
+int rdsph_plugin_search_dirs(char dirs[][1024], int max)
+{
+    int n = 0;
+    const char *env = getenv("RDSPH_PLUGIN_PATH");
+    if (env && *env) {
+        const char *s = env;
+        while (*s && n < max) {
+            const char *e = strchr(s, ':');
+            size_t l = e ? (size_t)(e - s) : strlen(s);
+            if (l > 0 && l < 1024) {
+                memcpy(dirs[n], s, l);
+                dirs[n++][l] = 0;
+            }
+            s = e ? e + 1 : s + l;
+        }
+    }
+    char ed[1024];
+    if (exe_dir(ed, sizeof ed) == 0) {
+        size_t bl = strlen(RDSPH_BUILD_ROOT);
+        if (bl > 0 && strncmp(ed, RDSPH_BUILD_ROOT, bl) == 0 &&
+            (ed[bl] == 0 || ed[bl] == '/') && n < max)
+            snprintf(dirs[n++], 1024, "%s/plugins", RDSPH_BUILD_ROOT);
+        else if (n < max)
+            snprintf(dirs[n++], 1024, "%s/%s", ed, RDSPH_PLUGIN_RELDIR);
+    }
+    if (n < max)
+        snprintf(dirs[n++], 1024, "%s", RDSPH_PLUGIN_DIR);
+    return n;
+}
+
+static int check_descriptor(const char *path, const rdsph_model *m,
+                            rdsph_err *err)
+{
+    if (m->abi != RDSPH_MODEL_ABI)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: built against ABI %u, this rdsph speaks ABI "
+                             "%d: rebuild the plugin against this rdsph's "
+                             "rdsph/model.h",
+                             path, m->abi, RDSPH_MODEL_ABI);
+    if (m->struct_size < RDSPH_MODEL_REQUIRED_SIZE)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: descriptor is %zu bytes, smaller than the "
+                             "%zu bytes of the required members: rebuild the "
+                             "plugin against this rdsph's rdsph/model.h",
+                             path, m->struct_size,
+                             (size_t)RDSPH_MODEL_REQUIRED_SIZE);
+    if (!well_formed(m->name, 0))
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: model name '%s' is not well formed: use "
+                             "lower-case letters, digits and '_', starting "
+                             "with a letter",
+                             path, m->name ? m->name : "(null)");
+    if (!m->source)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: model '%s' has a NULL source: the source "
+                             "function is required",
+                             path, m->name);
+    if (!m->jacobian)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: model '%s' has a NULL jacobian: an analytic "
+                             "Jacobian is required",
+                             path, m->name);
+    if (m->nslots < 1 || m->nslots > 16 || !m->slots)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: model '%s' declares %d slots: 1 to 16 are "
+                             "allowed",
+                             path, m->name, m->nslots);
+    if (!m->coupling)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: model '%s' has no coupling table: declare "
+                             "which inputs each source depends on",
+                             path, m->name);
+    if (m->nparams < 0 || m->nparams > 64 || (m->nparams > 0 && !m->params))
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: model '%s' declares %d parameters: 0 to 64 "
+                             "are allowed",
+                             path, m->name, m->nparams);
+    for (int a = 0; a < m->nslots; a++) {
+        if (!well_formed(m->slots[a].name, 0))
+            return rdsph_err_set(err, RDSPH_EINPUT,
+                                 "%s: model '%s': slot %d name '%s' is not "
+                                 "well formed",
+                                 path, m->name, a,
+                                 m->slots[a].name ? m->slots[a].name : "(null)");
+        for (int b = 0; b < a; b++)
+            if (strcmp(m->slots[a].name, m->slots[b].name) == 0)
+                return rdsph_err_set(err, RDSPH_EINPUT,
+                                     "%s: model '%s': slot '%s' declared twice",
+                                     path, m->name, m->slots[a].name);
+        /* a source may only depend on what its slots declare they read */
+        for (int r = 0; r < m->nslots; r++) {
+            const unsigned char *row = m->coupling + 2 * m->nslots * r;
+            if ((row[a] && !(m->slots[a].reads & RDSPH_READS_C)) ||
+                (row[m->nslots + a] && !(m->slots[a].reads & RDSPH_READS_G)))
+                return rdsph_err_set(err, RDSPH_EINPUT,
+                                     "%s: model '%s': coupling says S_%s "
+                                     "depends on slot '%s', which does not "
+                                     "declare reading it",
+                                     path, m->name, m->slots[r].name,
+                                     m->slots[a].name);
+        }
+    }
+    for (int k = 0; k < m->nparams; k++) {
+        const rdsph_model_param *q = &m->params[k];
+        if (!well_formed(q->name, 1))
+            return rdsph_err_set(err, RDSPH_EINPUT,
+                                 "%s: model '%s': parameter %d name '%s' is "
+                                 "not well formed",
+                                 path, m->name, k, q->name ? q->name : "(null)");
+        if (!(q->min <= q->max) ||
+            (!q->required && !(q->def >= q->min && q->def <= q->max)))
+            return rdsph_err_set(err, RDSPH_EINPUT,
+                                 "%s: model '%s': parameter '%s' default %g "
+                                 "lies outside its bounds [%g, %g]",
+                                 path, m->name, q->name, q->def, q->min,
+                                 q->max);
+    }
+    return RDSPH_OK;
+}
+
+static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
+{
+    void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    if (!h)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: cannot open plugin: %s: check that it is a "
+                             "shared object built for this machine",
+                             path, dlerror());
+    const rdsph_model *const *entry = dlsym(h, RDSPH_MODEL_ENTRY_SYMBOL);
+    if (!entry || !*entry) {
+        dlclose(h);
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s: no entry symbol '%s': not an rdsph reaction "
+                             "plugin (define one with RDSPH_MODEL_EXPORT)",
+                             path, RDSPH_MODEL_ENTRY_SYMBOL);
+    }
+    const rdsph_model *m = *entry;
+    int rc = check_descriptor(path, m, err);
+    if (rc)
+        goto error_dlclose;
+    rdsph_plugin *p = calloc(1, sizeof *p);
+    if (!p) {
+        rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        goto error_dlclose;
+    }
+    size_t copy = m->struct_size < sizeof p->model ? m->struct_size
+                                                   : sizeof p->model;
+    memcpy(&p->model, m, copy); /* members past the plugin's size stay 0 */
+    p->handle = h;
+    p->path = rdsph_strdup(path);
+    *out = p;
+    return RDSPH_OK;
+
+error_dlclose:
+    dlclose(h);
+    return rc;
+}
+
+static int is_path(const char *s)
+{
+    size_t l = strlen(s);
+    return strchr(s, '/') || (l > 3 && strcmp(s + l - 3, ".so") == 0);
+}
+
+int rdsph_plugin_open(const char *name, rdsph_plugin **out, rdsph_err *err)
+{
+    *out = NULL;
+    if (is_path(name)) {
+        if (access(name, R_OK) != 0)
+            return rdsph_err_set(err, RDSPH_EINPUT,
+                                 "%s: plugin file not found or not readable",
+                                 name);
+        return open_file(name, out, err);
+    }
+    char dirs[16][1024];
+    int nd = rdsph_plugin_search_dirs(dirs, 16);
+    for (int d = 0; d < nd; d++) {
+        char path[1100];
+        snprintf(path, sizeof path, "%s/%s.so", dirs[d], name);
+        if (access(path, R_OK) == 0)
+            return open_file(path, out, err);
+    }
+    /* not found: list what is there */
+    rdsph_plugin **all = NULL;
+    int n = rdsph_plugin_scan(&all, NULL);
+    const char *names[128];
+    int nn = 0;
+    for (int i = 0; i < n && nn < 128; i++)
+        names[nn++] = all[i]->model.name;
+    char list[1024], where[1024];
+    rdsph_join(list, sizeof list, names, nn);
+    const char *dp[16];
+    for (int d = 0; d < nd; d++)
+        dp[d] = dirs[d];
+    rdsph_join(where, sizeof where, dp, nd);
+    const char *hint = rdsph_suggest(name, names, nn);
+    char hintbuf[128] = "";
+    if (hint)
+        snprintf(hintbuf, sizeof hintbuf, " (did you mean '%s'?)", hint);
+    rdsph_err_set(err, RDSPH_EINPUT,
+                  "no reaction model '%s'%s; available: %s (searched %s; "
+                  "set RDSPH_PLUGIN_PATH or give a path to the .so)",
+                  name, hintbuf, nn ? list : "none", where);
+    for (int i = 0; i < n; i++)
+        rdsph_plugin_close(all[i]);
+    free(all);
+    return RDSPH_EINPUT;
+}
+
+void rdsph_plugin_close(rdsph_plugin *p)
+{
+    if (!p)
+        return;
+    if (p->handle)
+        dlclose(p->handle);
+    free(p->path);
+    free(p);
+}
+
+static int cmp_names(const void *a, const void *b)
+{
+    const rdsph_plugin *pa = *(rdsph_plugin *const *)a;
+    const rdsph_plugin *pb = *(rdsph_plugin *const *)b;
+    return strcmp(pa->model.name, pb->model.name);
+}
+
+int rdsph_plugin_scan(rdsph_plugin ***out, void (*bad)(const char *msg))
+{
+    char dirs[16][1024];
+    int nd = rdsph_plugin_search_dirs(dirs, 16);
+    int n = 0, cap = 0;
+    rdsph_plugin **list = NULL;
+    for (int d = 0; d < nd; d++) {
+        DIR *dp = opendir(dirs[d]);
+        if (!dp)
+            continue;
+        struct dirent *de;
+        char *files[512];
+        int nf = 0;
+        while ((de = readdir(dp)) && nf < 512) {
+            size_t l = strlen(de->d_name);
+            if (l > 3 && strcmp(de->d_name + l - 3, ".so") == 0)
+                files[nf++] = rdsph_strdup(de->d_name);
+        }
+        closedir(dp);
+        for (int f = 0; f < nf; f++) {
+            char path[1600];
+            snprintf(path, sizeof path, "%s/%s", dirs[d], files[f]);
+            free(files[f]);
+            rdsph_plugin *p;
+            rdsph_err e;
+            if (open_file(path, &p, &e)) {
+                if (bad)
+                    bad(e.msg);
+                continue;
+            }
+            int dup = 0;
+            for (int i = 0; i < n; i++)
+                dup |= strcmp(list[i]->model.name, p->model.name) == 0;
+            if (dup) {
+                rdsph_plugin_close(p);
+                continue;
+            }
+            if (n == cap) {
+                cap = cap ? 2 * cap : 16;
+                rdsph_plugin **nl = realloc(list, (size_t)cap * sizeof *nl);
+                if (!nl) {
+                    rdsph_plugin_close(p);
+                    break;
+                }
+                list = nl;
+            }
+            list[n++] = p;
+        }
+    }
+    if (n > 1)
+        qsort(list, (size_t)n, sizeof *list, cmp_names);
+    *out = list;
+    return n;
+}
+
+int rdsph_plugin_param_index(const rdsph_model *m, const char *name)
+{
+    for (int k = 0; k < m->nparams; k++)
+        if (strcmp(m->params[k].name, name) == 0)
+            return k;
+    return -1;
+}
+
+int rdsph_plugin_slot_index(const rdsph_model *m, const char *name)
+{
+    for (int a = 0; a < m->nslots; a++)
+        if (strcmp(m->slots[a].name, name) == 0)
+            return a;
+    return -1;
+}

@@ -1,0 +1,50 @@
+project('rdsph', 'c',
+  version : '0.1.0',
+  license : 'MIT',
+  meson_version : '>=1.0.0',
+  default_options : ['c_std=c11', 'warning_level=3', 'werror=true',
+                     'buildtype=release', 'b_ndebug=if-release'])
+
+cc = meson.get_compiler('c')
+
+# Every dependency names the Debian package that provides it; tools/setup
+# installs them all.
+deps_info = [
+  ['yaml-0.1', 'libyaml-dev'],
+  ['hdf5', 'libhdf5-dev'],
+  ['gsl', 'libgsl-dev'],
+]
+deps = []
+foreach d : deps_info
+  dep = dependency(d[0], required : false)
+  if not dep.found()
+    error('rdsph needs @0@: install the Debian package @1@ (or run tools/setup as root)'.format(d[0], d[1]))
+  endif
+  deps += dep
+endforeach
+omp = dependency('openmp', required : false)
+if not omp.found()
+  error('rdsph needs OpenMP: install the Debian package libomp-dev (clang) or use gcc (or run tools/setup as root)')
+endif
+dl = dependency('dl', required : false)
+if not dl.found()
+  error('rdsph needs dlopen: install the Debian package libc6-dev')
+endif
+m = cc.find_library('m')
+deps += [omp, dl, m]
+
+plugindir = get_option('libdir') / 'rdsph' / 'plugins'
+# installed plugin directory relative to the installed command (relocatable,
+# so `meson install --destdir` trees work without environment variables)
+plugin_reldir = '..' / plugindir
+
+add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
+# Messages are bounded buffers and truncating them is intended.
+add_project_arguments(cc.get_supported_arguments('-Wno-format-truncation'), language : 'c')
+
+incdir = include_directories('include')
+
+subdir('include')
+subdir('core')
+subdir('plugins')
+subdir('tests')
