@@ -10,6 +10,23 @@ core_sources = files(
   'cli/main.c',
   'cli/plugins.c',
   'cli/run.c',
+  'cli/post.c',
+  'case/node.c',
+  'case/schema.c',
+  'case/case.c',
+  'geometry/geometry.c',
+  'geometry/image.c',
+  'lattice/lattice.c',
+  'effects/bulk_diffusion.c',
+  'effects/interface_band.c',
+  'effects/surface_average.c',
+  'effects/surface_diffusion.c',
+  'effects/exchange.c',
+  'effects/boundaries.c',
+  'integrate/sim.c',
+  'io/output.c',
+  'reference/cylinder.c',
+  'reference/ode.c',
 )
 
 core_args = [

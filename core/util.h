@@ -5,6 +5,10 @@
 
 #include <stddef.h>
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 #define RDSPH_ERRLEN 2048
 
 /* Exit codes of the rdsph command (DESIGN: interfaces everyone relies on). */

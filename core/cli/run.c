@@ -1,25 +1,204 @@
-/* run.c — `rdsph run`, `rdsph profile`, `rdsph series` (placeholder until
- * the transport core lands). */
+/* run.c — `rdsph run`: load and validate a case, print the plan, step it
+ * with progress, write outputs, and close with a summary and mass balance. */
+#include <math.h>
+#include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
 
-#include "../util.h"
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "../case/case.h"
+#include "../io/output.h"
+#include "../sim.h"
 #include "cli.h"
+
+static volatile sig_atomic_t interrupted;
+static void on_sigint(int sig)
+{
+    (void)sig;
+    interrupted = 1;
+}
+
+static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int final)
+{
+    if (!tty)
+        return;
+    double frac = s->t / t_end;
+    int w = 30, fill = (int)(frac * w);
+    double eta = frac > 0 ? wall * (1 - frac) / frac : 0;
+    fprintf(stderr, "\r  [%.*s%*s] %5.1f%%  t = %-10.4g step %-8ld ETA %6.0f s", fill,
+            "==============================", w - fill, "", 100 * frac, s->t, s->step,
+            final ? 0.0 : eta);
+    if (final)
+        fputc('\n', stderr);
+    fflush(stderr);
+}
 
 int rdsph_cli_run(int argc, char **argv)
 {
-    (void)argc, (void)argv;
-    fprintf(stderr, "rdsph run: error: not available in this build\n");
-    return RDSPH_EFAIL;
-}
-int rdsph_cli_profile(int argc, char **argv)
-{
-    (void)argc, (void)argv;
-    fprintf(stderr, "rdsph profile: error: not available in this build\n");
-    return RDSPH_EFAIL;
-}
-int rdsph_cli_series(int argc, char **argv)
-{
-    (void)argc, (void)argv;
-    fprintf(stderr, "rdsph series: error: not available in this build\n");
-    return RDSPH_EFAIL;
+    const char *file = NULL, *out = NULL;
+    const char *sets[64];
+    int nsets = 0, dry = 0, quiet = 0, threads = 0, naive = 0;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--dry-run"))
+            dry = 1;
+        else if (!strcmp(a, "--quiet") || !strcmp(a, "-q"))
+            quiet = 1;
+        else if (!strcmp(a, "--naive"))
+            naive = 1; /* the *_naive kernels, for comparisons */
+        else if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && i + 1 < argc)
+            out = argv[++i];
+        else if (!strcmp(a, "--set") && i + 1 < argc) {
+            if (nsets == 64) {
+                fprintf(stderr, "rdsph run: error: at most 64 --set overrides\n");
+                return RDSPH_EINPUT;
+            }
+            sets[nsets++] = argv[++i];
+        } else if (!strncmp(a, "--set=", 6) && nsets < 64)
+            sets[nsets++] = a + 6;
+        else if (!strcmp(a, "--threads") && i + 1 < argc) {
+            char *end;
+            long t = strtol(argv[++i], &end, 10);
+            if (*end || t < 1 || t > 1024) {
+                fprintf(stderr, "rdsph run: error: --threads must be an integer in [1, 1024], got '%s'\n",
+                        argv[i]);
+                return RDSPH_EINPUT;
+            }
+            threads = (int)t;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "rdsph run: error: unknown option '%s' (see 'rdsph help run')\n", a);
+            return RDSPH_EINPUT;
+        } else if (!file)
+            file = a;
+        else {
+            fprintf(stderr, "rdsph run: error: more than one case file ('%s' and '%s')\n", file, a);
+            return RDSPH_EINPUT;
+        }
+    }
+    if (!file) {
+        fprintf(stderr, "rdsph run: error: give a case file: rdsph run CASE.yaml\n");
+        return RDSPH_EINPUT;
+    }
+    rdsph_case c;
+    rdsph_err err;
+    int rc = rdsph_case_load(&c, file, NULL, sets, nsets, &err);
+    if (rc) {
+        fprintf(stderr, "%s\n", err.msg);
+        rdsph_case_fini(&c);
+        return rc;
+    }
+#ifdef _OPENMP
+    if (threads || c.threads)
+        omp_set_num_threads(threads ? threads : c.threads);
+#endif
+    rdsph_sim s;
+    rc = rdsph_sim_init(&s, &c, &err);
+    if (rc) {
+        fprintf(stderr, "%s\n", err.msg);
+        rdsph_sim_fini(&s);
+        rdsph_case_fini(&c);
+        return rc;
+    }
+    s.use_naive = naive;
+    FILE *info = quiet ? NULL : stdout;
+    if (dry) {
+        printf("# resolved case (%s)\n%s", file, c.resolved);
+        rdsph_sim_print_plan(&s, stdout);
+        rdsph_sim_fini(&s);
+        rdsph_case_fini(&c);
+        return 0;
+    }
+    if (info) {
+        printf("rdsph: %s%s%s\n", file, c.description[0] ? " — " : "", c.description);
+        rdsph_sim_print_plan(&s, stdout);
+        fflush(stdout);
+    }
+    const char *outfile = out ? out : c.outfile;
+    rdsph_output o;
+    rc = rdsph_output_open(&o, outfile, &s, &err);
+    if (!rc)
+        rc = rdsph_output_write(&o, &s, &err);
+    if (rc) {
+        fprintf(stderr, "%s\n", err.msg);
+        goto done;
+    }
+    signal(SIGINT, on_sigint);
+    const int tty = !quiet && isatty(2);
+    const double t0 = rdsph_wtime();
+    double last = t0;
+    int next = 0;
+    while (next < c.nout && c.tout[next] <= 1e-12 * c.t_end)
+        next++;
+    while (next < c.nout) {
+        double target = c.tout[next];
+        double dt = s.dt;
+        if (s.t + dt >= target - 1e-9 * dt)
+            dt = target - s.t;
+        rc = rdsph_sim_step(&s, dt);
+        if (rc) {
+            if (tty)
+                fputc('\n', stderr);
+            fprintf(stderr, "rdsph: numerical failure: %s\n", s.fail);
+            fprintf(stderr, "rdsph: outputs up to t = %g are in %s\n",
+                    o.nsteps ? o.times[o.nsteps - 1] : 0.0, outfile);
+            goto done;
+        }
+        if (fabs(s.t - target) <= 1e-9 * s.dt) {
+            s.t = target;
+            rc = rdsph_output_write(&o, &s, &err);
+            if (rc) {
+                fprintf(stderr, "%s\n", err.msg);
+                goto done;
+            }
+            if (!tty && info)
+                fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1, s.t,
+                        s.step, rdsph_wtime() - t0);
+            next++;
+        }
+        double now = rdsph_wtime();
+        if (tty && now - last > 0.2) {
+            progress(&s, c.t_end, now - t0, tty, 0);
+            last = now;
+        }
+        if (interrupted) {
+            if (tty)
+                fputc('\n', stderr);
+            rdsph_output_write(&o, &s, &err);
+            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n",
+                    s.t, outfile, o.nsteps - 1);
+            rc = 130;
+            goto done;
+        }
+    }
+    progress(&s, c.t_end, rdsph_wtime() - t0, tty, 1);
+    double wall = rdsph_wtime() - t0;
+    if (info) {
+        printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
+               s.step, wall, wall > 0 ? (double)s.step * (double)s.L.nint / wall : 0.0, o.nsteps,
+               outfile, o.xmf);
+        for (int sp = 0; sp < c.nsp; sp++) {
+            double b, m;
+            rdsph_sim_mass(&s, sp, &b, &m, NULL);
+            double ref = fmax(fabs(s.mass0[sp]), fabs(b) + fabs(m));
+            double bal = b + m - s.mass0[sp] - s.inflow[sp];
+            printf("  mass %-8s bulk %.10g surface %.10g inflow %.6g balance error %.2e%s\n",
+                   c.sp[sp].name, b, m, s.inflow[sp], ref > 0 ? bal / ref : 0.0,
+                   ref > 0 ? " (relative)" : "");
+        }
+        if (s.newton_iters_max)
+            printf("  implicit exchange: at most %d Newton iterations per step\n",
+                   s.newton_iters_max);
+        printf("picture: /usr/bin/python3 tools/plot field %s   (profiles: rdsph profile %s --axis r "
+               "--field C:%s)\n", outfile, outfile, c.sp[0].name);
+    }
+done:
+    rdsph_output_close(&o);
+    rdsph_sim_fini(&s);
+    rdsph_case_fini(&c);
+    return rc;
 }

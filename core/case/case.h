@@ -1,0 +1,123 @@
+/* case.h — a validated case: the YAML case file (docs/case-format.md)
+ * checked against the schema, plugins resolved, defaults and overrides
+ * applied.  Everything downstream reads this struct, never the YAML. */
+#ifndef RDSPH_CASE_H
+#define RDSPH_CASE_H
+
+#include "../plugin/plugin.h"
+#include "../util.h"
+#include "node.h"
+
+#define RDSPH_MAXPH 8   /* phases */
+#define RDSPH_MAXSP 16  /* species */
+#define RDSPH_MAXIF 8   /* interfaces */
+#define RDSPH_MAXRES 8  /* reservoirs */
+#define RDSPH_NAMELEN 64
+
+enum { RDSPH_KERNEL_QUINTIC, RDSPH_KERNEL_WENDLAND2, RDSPH_KERNEL_WENDLAND4,
+       RDSPH_KERNEL_CUBIC };
+enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED };
+enum { RDSPH_SHAPE_ALL, RDSPH_SHAPE_BOX, RDSPH_SHAPE_SPHERE, RDSPH_SHAPE_SHELL,
+       RDSPH_SHAPE_CYLINDER, RDSPH_SHAPE_HALFSPACE, RDSPH_SHAPE_UNION,
+       RDSPH_SHAPE_DIFFERENCE, RDSPH_SHAPE_IMAGE, RDSPH_SHAPE_POROUS };
+enum { RDSPH_POROUS_BLOBS, RDSPH_POROUS_SPHERES };
+enum { RDSPH_SURFDIFF_DIFFUSE, RDSPH_SURFDIFF_TANGENTIAL };
+
+typedef struct rdsph_shape {
+    int kind, invert;
+    double c[3], r0, r1, lo[3], hi[3], n[3]; /* centre, radii, box, normal */
+    int axis; /* cylinder axis 0..2 */
+    int nkids;
+    struct rdsph_shape *kids;
+    /* image: voxel labels over [vlo, vhi] (default the domain box) */
+    unsigned char *vox;
+    int vd[3];
+    /* porous generator */
+    int gen;
+    double porosity, feature;
+    unsigned long seed;
+} rdsph_shape;
+
+typedef struct rdsph_species {
+    char name[RDSPH_NAMELEN];
+    double D[RDSPH_MAXPH]; /* bulk diffusivity per phase, length^2/time */
+    int soluble[RDSPH_MAXPH];
+    double C0[RDSPH_MAXPH]; /* initial bulk concentration per phase */
+    int nreg;               /* initial values by region, applied in order */
+    rdsph_shape *reg;
+    double *regval;
+    double Ds[RDSPH_MAXIF]; /* surface diffusivity per interface */
+    double G0[RDSPH_MAXIF]; /* initial surface concentration per interface */
+    double cmin;            /* run stops if C < cmin (default -1e-12) */
+} rdsph_species;
+
+typedef struct rdsph_interface {
+    char name[RDSPH_NAMELEN];
+    int ph[2];
+    rdsph_plugin *plugin;
+    int slot_species[16]; /* species index mapped to each model slot */
+    double params[64];
+    int sides; /* bit 0: phase ph[0] side carries the band, bit 1: ph[1] */
+} rdsph_interface;
+
+typedef struct rdsph_face {
+    int kind;
+    double value[RDSPH_MAXSP];
+    int has[RDSPH_MAXSP];
+} rdsph_face;
+
+typedef struct rdsph_reservoir {
+    char name[RDSPH_NAMELEN];
+    rdsph_shape shape;
+    double value[RDSPH_MAXSP];
+    int has[RDSPH_MAXSP];
+} rdsph_reservoir;
+
+typedef struct rdsph_case {
+    char *file;
+    char description[256];
+    int dim;
+    double dx;
+    int kernel;
+    double lo[3], hi[3];
+    int n[3]; /* particles per axis (n[2] = 1 in 2D) */
+    rdsph_face face[6]; /* x-, x+, y-, y+, z-, z+ */
+    int nph;
+    char phase[RDSPH_MAXPH][RDSPH_NAMELEN];
+    int ngeo;
+    rdsph_shape *geo;
+    int *geo_phase;
+    int nsp;
+    rdsph_species sp[RDSPH_MAXSP];
+    int nif;
+    rdsph_interface ifc[RDSPH_MAXIF];
+    int nres;
+    rdsph_reservoir res[RDSPH_MAXRES];
+    double t_end, dt, safety;
+    int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
+    int newton_max;
+    double newton_tol;
+    int nout;
+    double *tout;
+    char *outfile;
+    int out_C, out_G, out_area;
+    char *resolved; /* the resolved case as YAML */
+} rdsph_case;
+
+/* Load, override, validate and resolve a case file.  overrides are
+ * "KEY=VALUE" strings.  On failure returns RDSPH_EINPUT with a message that
+ * starts FILE:LINE:COL: error:. */
+int rdsph_case_load(rdsph_case *c, const char *file, const char *text,
+                    const char *const *overrides, int noverrides,
+                    rdsph_err *err);
+void rdsph_case_fini(rdsph_case *c);
+
+/* Shape tests; lattice-dependent shapes (image, porous) are resolved by
+ * the geometry module before inside() is called. */
+int rdsph_shape_inside(const rdsph_shape *s, const double *x, int dim);
+void rdsph_shape_fini(rdsph_shape *s);
+
+int rdsph_case_species_index(const rdsph_case *c, const char *name);
+int rdsph_case_phase_index(const rdsph_case *c, const char *name);
+
+#endif

@@ -1,0 +1,491 @@
+/* node.c — YAML documents as position-carrying trees (libyaml events),
+ * overrides by dotted path, and emission back to YAML text. */
+#include "node.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <yaml.h>
+
+static rdsph_node *node_new(rdsph_node_kind k, const char *file,
+                            const yaml_mark_t *m)
+{
+    rdsph_node *n = calloc(1, sizeof *n);
+    if (!n)
+        return NULL;
+    n->kind = k;
+    n->file = file;
+    n->line = (int)m->line + 1;
+    n->col = (int)m->column + 1;
+    return n;
+}
+
+rdsph_node *rdsph_node_new_scalar(const char *file, int line, int col,
+                                  const char *value)
+{
+    rdsph_node *n = calloc(1, sizeof *n);
+    if (!n)
+        return NULL;
+    n->kind = RDSPH_NODE_SCALAR;
+    n->file = file;
+    n->line = line;
+    n->col = col;
+    n->value = rdsph_strdup(value);
+    return n;
+}
+
+void rdsph_node_free(rdsph_node *n)
+{
+    if (!n)
+        return;
+    for (int i = 0; i < n->n; i++) {
+        rdsph_node_free(n->kids[i]);
+        if (n->keys)
+            free(n->keys[i]);
+    }
+    free(n->kids);
+    free(n->keys);
+    free(n->kline);
+    free(n->kcol);
+    free(n->value);
+    free(n);
+}
+
+static int add_kid(rdsph_node *p, rdsph_node *k, char *key, int kl, int kc)
+{
+    rdsph_node **nk = realloc(p->kids, sizeof *nk * (size_t)(p->n + 1));
+    if (!nk)
+        return -1;
+    p->kids = nk;
+    if (p->kind == RDSPH_NODE_MAP) {
+        char **keys = realloc(p->keys, sizeof *keys * (size_t)(p->n + 1));
+        if (!keys)
+            return -1;
+        p->keys = keys;
+        int *l = realloc(p->kline, sizeof *l * (size_t)(p->n + 1));
+        if (!l)
+            return -1;
+        p->kline = l;
+        int *c = realloc(p->kcol, sizeof *c * (size_t)(p->n + 1));
+        if (!c)
+            return -1;
+        p->kcol = c;
+        p->keys[p->n] = key;
+        p->kline[p->n] = kl;
+        p->kcol[p->n] = kc;
+    }
+    p->kids[p->n++] = k;
+    return 0;
+}
+
+/* Recursive descent over the event stream.  *ev holds the current event. */
+static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
+                      rdsph_node **out, rdsph_err *err);
+
+static int next(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
+                rdsph_err *err)
+{
+    if (!yaml_parser_parse(ps, ev))
+        return rdsph_err_set(err, RDSPH_EINPUT, "%s:%d:%d: error: %s%s%s",
+                             file, (int)ps->problem_mark.line + 1,
+                             (int)ps->problem_mark.column + 1,
+                             ps->problem ? ps->problem : "invalid YAML",
+                             ps->context ? " " : "",
+                             ps->context ? ps->context : "");
+    return 0;
+}
+
+static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
+                      rdsph_node **out, rdsph_err *err)
+{
+    *out = NULL;
+    if (ev->type == YAML_ALIAS_EVENT)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "%s:%d:%d: error: YAML aliases are not supported "
+                             "in case files; write the value out",
+                             file, (int)ev->start_mark.line + 1,
+                             (int)ev->start_mark.column + 1);
+    if (ev->type == YAML_SCALAR_EVENT) {
+        rdsph_node *n = node_new(RDSPH_NODE_SCALAR, file, &ev->start_mark);
+        if (!n)
+            return RDSPH_EFAIL;
+        n->value = rdsph_strdup((const char *)ev->data.scalar.value);
+        n->quoted = ev->data.scalar.style == YAML_SINGLE_QUOTED_SCALAR_STYLE ||
+                    ev->data.scalar.style == YAML_DOUBLE_QUOTED_SCALAR_STYLE;
+        *out = n;
+        return 0;
+    }
+    int is_map = ev->type == YAML_MAPPING_START_EVENT;
+    if (!is_map && ev->type != YAML_SEQUENCE_START_EVENT)
+        return rdsph_err_set(err, RDSPH_EINPUT, "%s:%d:%d: error: unexpected YAML event",
+                             file, (int)ev->start_mark.line + 1,
+                             (int)ev->start_mark.column + 1);
+    rdsph_node *n = node_new(is_map ? RDSPH_NODE_MAP : RDSPH_NODE_SEQ, file,
+                             &ev->start_mark);
+    if (!n)
+        return RDSPH_EFAIL;
+    for (;;) {
+        yaml_event_t e;
+        int rc = next(ps, &e, file, err);
+        if (rc) {
+            rdsph_node_free(n);
+            return rc;
+        }
+        if (e.type == YAML_MAPPING_END_EVENT || e.type == YAML_SEQUENCE_END_EVENT) {
+            yaml_event_delete(&e);
+            break;
+        }
+        char *key = NULL;
+        int kl = 0, kc = 0;
+        if (is_map) {
+            if (e.type != YAML_SCALAR_EVENT) {
+                rc = rdsph_err_set(err, RDSPH_EINPUT,
+                                   "%s:%d:%d: error: map keys must be plain names",
+                                   file, (int)e.start_mark.line + 1,
+                                   (int)e.start_mark.column + 1);
+                yaml_event_delete(&e);
+                rdsph_node_free(n);
+                return rc;
+            }
+            key = rdsph_strdup((const char *)e.data.scalar.value);
+            kl = (int)e.start_mark.line + 1;
+            kc = (int)e.start_mark.column + 1;
+            for (int i = 0; i < n->n; i++)
+                if (strcmp(n->keys[i], key) == 0) {
+                    rc = rdsph_err_set(err, RDSPH_EINPUT,
+                                       "%s:%d:%d: error: key '%s' given twice "
+                                       "(first at line %d)",
+                                       file, kl, kc, key, n->kline[i]);
+                    free(key);
+                    yaml_event_delete(&e);
+                    rdsph_node_free(n);
+                    return rc;
+                }
+            yaml_event_delete(&e);
+            rc = next(ps, &e, file, err);
+            if (rc) {
+                free(key);
+                rdsph_node_free(n);
+                return rc;
+            }
+        }
+        rdsph_node *kid = NULL;
+        rc = parse_node(ps, &e, file, &kid, err);
+        yaml_event_delete(&e);
+        if (rc || add_kid(n, kid, key, kl, kc)) {
+            free(key);
+            rdsph_node_free(kid);
+            rdsph_node_free(n);
+            return rc ? rc : RDSPH_EFAIL;
+        }
+    }
+    *out = n;
+    return 0;
+}
+
+int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text,
+                   rdsph_err *err)
+{
+    memset(doc, 0, sizeof *doc);
+    doc->file = rdsph_strdup(file);
+    FILE *f = NULL;
+    yaml_parser_t ps;
+    if (!yaml_parser_initialize(&ps))
+        return rdsph_err_set(err, RDSPH_EFAIL, "cannot initialise the YAML parser");
+    if (text) {
+        yaml_parser_set_input_string(&ps, (const unsigned char *)text, strlen(text));
+    } else {
+        f = fopen(file, "rb");
+        if (!f) {
+            yaml_parser_delete(&ps);
+            return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: cannot open case file",
+                                 file);
+        }
+        yaml_parser_set_input_file(&ps, f);
+    }
+    int rc = 0;
+    yaml_event_t e;
+    rdsph_node *root = NULL;
+    while (!rc) {
+        rc = next(&ps, &e, doc->file, err);
+        if (rc)
+            break;
+        yaml_event_type_t t = e.type;
+        if (t == YAML_SCALAR_EVENT || t == YAML_MAPPING_START_EVENT ||
+            t == YAML_SEQUENCE_START_EVENT || t == YAML_ALIAS_EVENT) {
+            if (root) {
+                rc = rdsph_err_set(err, RDSPH_EINPUT,
+                                   "%s:%d:%d: error: only one YAML document is allowed",
+                                   doc->file, (int)e.start_mark.line + 1,
+                                   (int)e.start_mark.column + 1);
+            } else {
+                rc = parse_node(&ps, &e, doc->file, &root, err);
+            }
+        }
+        yaml_event_delete(&e);
+        if (t == YAML_STREAM_END_EVENT)
+            break;
+    }
+    yaml_parser_delete(&ps);
+    if (f)
+        fclose(f);
+    if (rc) {
+        rdsph_node_free(root);
+        return rc;
+    }
+    if (!root) {
+        if (text) {
+            root = rdsph_node_new_scalar(doc->file, 1, 1, "");
+        } else
+            return rdsph_err_set(err, RDSPH_EINPUT, "%s:1:1: error: the case file is empty",
+                                 doc->file);
+    }
+    doc->root = root;
+    return 0;
+}
+
+void rdsph_doc_fini(rdsph_doc *doc)
+{
+    rdsph_node_free(doc->root);
+    free(doc->file);
+    for (int i = 0; i < doc->nnames; i++)
+        free(doc->names[i]);
+    memset(doc, 0, sizeof *doc);
+}
+
+rdsph_node *rdsph_node_get(rdsph_node *map, const char *key)
+{
+    if (!map || map->kind != RDSPH_NODE_MAP)
+        return NULL;
+    for (int i = 0; i < map->n; i++)
+        if (strcmp(map->keys[i], key) == 0)
+            return map->kids[i];
+    return NULL;
+}
+
+void rdsph_node_set(rdsph_node *map, const char *key, rdsph_node *val)
+{
+    for (int i = 0; i < map->n; i++)
+        if (strcmp(map->keys[i], key) == 0) {
+            rdsph_node_free(map->kids[i]);
+            map->kids[i] = val;
+            return;
+        }
+    if (add_kid(map, val, rdsph_strdup(key), val->line, val->col))
+        rdsph_node_free(val);
+}
+
+/* Re-point file names of an override's nodes at a persistent string. */
+static void set_file(rdsph_node *n, const char *file)
+{
+    n->file = file;
+    for (int i = 0; i < n->n; i++)
+        set_file(n->kids[i], file);
+}
+
+int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
+{
+    const char *eq = strchr(assign, '=');
+    if (!eq || eq == assign)
+        return rdsph_err_set(err, RDSPH_EINPUT,
+                             "--set %s: error: expected KEY=VALUE with KEY a dotted "
+                             "path such as time.end",
+                             assign);
+    if (doc->nnames == RDSPH_DOC_MAXNAMES)
+        return rdsph_err_set(err, RDSPH_EINPUT, "--set %s: error: more than %d overrides",
+                             assign, RDSPH_DOC_MAXNAMES);
+    size_t l = strlen(assign) + 8;
+    char *where = malloc(l);
+    if (!where)
+        return RDSPH_EFAIL;
+    snprintf(where, l, "--set %s", assign);
+    doc->names[doc->nnames++] = where; /* nodes point at it: the doc owns it */
+
+    char key[512];
+    size_t kl = (size_t)(eq - assign);
+    if (kl >= sizeof key)
+        return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: key too long", where);
+    memcpy(key, assign, kl);
+    key[kl] = 0;
+    rdsph_doc vdoc;
+    int rc = rdsph_doc_load(&vdoc, where, eq + 1, err);
+    if (rc)
+        return rc;
+    rdsph_node *val = vdoc.root;
+    vdoc.root = NULL;
+    rdsph_doc_fini(&vdoc);
+    set_file(val, where);
+    val->line = 1;
+    val->col = (int)kl + 2;
+
+    rdsph_node *cur = doc->root;
+    char *save = NULL;
+    char *part = strtok_r(key, ".", &save);
+    while (part) {
+        char *nextp = strtok_r(NULL, ".", &save);
+        if (cur->kind == RDSPH_NODE_MAP) {
+            rdsph_node *kid = rdsph_node_get(cur, part);
+            if (!nextp) {
+                rdsph_node_set(cur, part, val);
+                return 0;
+            }
+            if (!kid) {
+                /* create intermediate maps, validation checks the keys */
+                yaml_mark_t m = {0, 0, 0};
+                kid = node_new(RDSPH_NODE_MAP, where, &m);
+                if (!kid)
+                    break;
+                rdsph_node_set(cur, part, kid);
+            }
+            cur = kid;
+        } else if (cur->kind == RDSPH_NODE_SEQ) {
+            rdsph_node *found = NULL;
+            int idx = -1;
+            for (int i = 0; i < cur->n; i++) {
+                rdsph_node *nm = rdsph_node_get(cur->kids[i], "name");
+                if (nm && nm->kind == RDSPH_NODE_SCALAR && strcmp(nm->value, part) == 0) {
+                    found = cur->kids[i];
+                    idx = i;
+                }
+            }
+            char *endp;
+            long k = strtol(part, &endp, 10);
+            if (!found && *endp == 0 && k >= 0 && k < cur->n) {
+                found = cur->kids[k];
+                idx = (int)k;
+            }
+            if (!found) {
+                rdsph_node_free(val);
+                return rdsph_err_set(err, RDSPH_EINPUT,
+                                     "%s: error: no entry named '%s' in the sequence at "
+                                     "%s:%d:%d",
+                                     where, part, cur->file, cur->line, cur->col);
+            }
+            if (!nextp) {
+                rdsph_node_free(cur->kids[idx]);
+                cur->kids[idx] = val;
+                return 0;
+            }
+            cur = found;
+        } else {
+            rdsph_node_free(val);
+            return rdsph_err_set(err, RDSPH_EINPUT,
+                                 "%s: error: '%s' is a value at %s:%d:%d, not a map; "
+                                 "cannot descend into it",
+                                 where, part, cur->file, cur->line, cur->col);
+        }
+        part = nextp;
+    }
+    rdsph_node_free(val);
+    return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: empty key", where);
+}
+
+/* ---- emission ---- */
+
+typedef struct sbuf {
+    char *s;
+    size_t n, cap;
+} sbuf;
+
+static void sb_add(sbuf *b, const char *t)
+{
+    size_t l = strlen(t);
+    if (b->n + l + 1 > b->cap) {
+        size_t nc = (b->cap + l + 1) * 2;
+        char *ns = realloc(b->s, nc);
+        if (!ns)
+            return;
+        b->s = ns;
+        b->cap = nc;
+    }
+    memcpy(b->s + b->n, t, l + 1);
+    b->n += l;
+}
+
+static int needs_quotes(const char *v)
+{
+    if (!*v)
+        return 1;
+    return strpbrk(v, ":#{}[],&*!|>'\"%@`\n") != NULL || v[0] == ' ' || v[0] == '-';
+}
+
+static void emit_scalar(sbuf *b, const rdsph_node *n)
+{
+    if (n->quoted || needs_quotes(n->value)) {
+        sb_add(b, "\"");
+        for (const char *c = n->value; *c; c++) {
+            char t[3] = {*c, 0, 0};
+            if (*c == '"' || *c == '\\') {
+                t[0] = '\\';
+                t[1] = *c;
+            } else if (*c == '\n') {
+                t[0] = '\\';
+                t[1] = 'n';
+            }
+            sb_add(b, t);
+        }
+        sb_add(b, "\"");
+    } else
+        sb_add(b, n->value);
+}
+
+static void emit_flow(sbuf *b, const rdsph_node *n)
+{
+    if (n->kind == RDSPH_NODE_SCALAR) {
+        emit_scalar(b, n);
+        return;
+    }
+    sb_add(b, n->kind == RDSPH_NODE_MAP ? "{" : "[");
+    for (int i = 0; i < n->n; i++) {
+        if (i)
+            sb_add(b, ", ");
+        if (n->kind == RDSPH_NODE_MAP) {
+            sb_add(b, n->keys[i]);
+            sb_add(b, ": ");
+        }
+        emit_flow(b, n->kids[i]);
+    }
+    sb_add(b, n->kind == RDSPH_NODE_MAP ? "}" : "]");
+}
+
+static void emit(sbuf *b, const rdsph_node *n, int indent)
+{
+    char pad[128];
+    int w = indent < 120 ? indent : 120;
+    memset(pad, ' ', (size_t)w);
+    pad[w] = 0;
+    for (int i = 0; i < n->n; i++) {
+        const rdsph_node *k = n->kids[i];
+        sb_add(b, pad);
+        if (n->kind == RDSPH_NODE_MAP) {
+            sb_add(b, n->keys[i]);
+            sb_add(b, ":");
+        } else
+            sb_add(b, "-");
+        if (k->kind == RDSPH_NODE_SCALAR || k->n <= 4) {
+            int flat = 1;
+            for (int j = 0; j < k->n; j++)
+                flat &= k->kids[j]->kind == RDSPH_NODE_SCALAR;
+            if (flat) {
+                sb_add(b, " ");
+                emit_flow(b, k);
+                sb_add(b, "\n");
+                continue;
+            }
+        }
+        sb_add(b, "\n");
+        emit(b, k, indent + 2);
+    }
+}
+
+char *rdsph_node_to_yaml(const rdsph_node *n)
+{
+    sbuf b = {0};
+    sb_add(&b, "");
+    if (n->kind == RDSPH_NODE_SCALAR) {
+        emit_scalar(&b, n);
+        sb_add(&b, "\n");
+    } else
+        emit(&b, n, 0);
+    return b.s;
+}

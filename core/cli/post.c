@@ -1,0 +1,277 @@
+/* post.c — `rdsph profile` and `rdsph series`: CSV from output files. */
+#include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../util.h"
+#include "cli.h"
+
+static int read_attr_num(hid_t obj, const char *name, double *v)
+{
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    if (a < 0)
+        return -1;
+    herr_t rc = H5Aread(a, H5T_NATIVE_DOUBLE, v);
+    H5Aclose(a);
+    return rc < 0 ? -1 : 0;
+}
+
+static char *read_attr_str(hid_t obj, const char *name)
+{
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    if (a < 0)
+        return NULL;
+    hid_t t = H5Aget_type(a);
+    size_t n = H5Tget_size(t);
+    char *s = calloc(n + 1, 1);
+    if (s)
+        H5Aread(a, t, s);
+    H5Tclose(t);
+    H5Aclose(a);
+    return s;
+}
+
+static double *read_ds(hid_t f, const char *name, size_t *n)
+{
+    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+    if (d < 0)
+        return NULL;
+    hid_t sp = H5Dget_space(d);
+    hssize_t cnt = H5Sget_simple_extent_npoints(sp);
+    double *buf = malloc(sizeof(double) * (size_t)(cnt > 0 ? cnt : 1));
+    if (buf && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
+        free(buf);
+        buf = NULL;
+    }
+    H5Sclose(sp);
+    H5Dclose(d);
+    if (n)
+        *n = (size_t)cnt;
+    return buf;
+}
+
+static int nsteps(hid_t f)
+{
+    hid_t g = H5Gopen2(f, "steps", H5P_DEFAULT);
+    if (g < 0)
+        return 0;
+    H5G_info_t info;
+    H5Gget_info(g, &info);
+    H5Gclose(g);
+    return (int)info.nlinks;
+}
+
+static double step_time(hid_t f, int k)
+{
+    char name[64];
+    snprintf(name, sizeof name, "steps/%06d", k);
+    hid_t g = H5Gopen2(f, name, H5P_DEFAULT);
+    double t = NAN;
+    if (g >= 0) {
+        read_attr_num(g, "time", &t);
+        H5Gclose(g);
+    }
+    return t;
+}
+
+static hid_t open_out(const char *path)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0)
+        fprintf(stderr, "%s: error: cannot open as an rdsph HDF5 output\n", path);
+    return f;
+}
+
+int rdsph_cli_profile(int argc, char **argv)
+{
+    const char *file = NULL, *axis = "r", *field = NULL;
+    double t = NAN, ctr[3] = {NAN, NAN, NAN}, lo = NAN, hi = NAN;
+    long bins = 20;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        if (!strcmp(a, "--axis") && v)
+            axis = argv[++i];
+        else if (!strcmp(a, "--field") && v)
+            field = argv[++i];
+        else if (!strcmp(a, "--time") && v)
+            t = atof(argv[++i]);
+        else if (!strcmp(a, "--bins") && v) {
+            bins = strtol(argv[++i], NULL, 10);
+            if (bins < 1 || bins > 100000) {
+                fprintf(stderr, "rdsph profile: error: --bins must be in [1, 100000], got '%s'\n", v);
+                return RDSPH_EINPUT;
+            }
+        } else if (!strcmp(a, "--center") && v) {
+            if (sscanf(argv[++i], "%lf,%lf,%lf", &ctr[0], &ctr[1], &ctr[2]) < 2) {
+                fprintf(stderr, "rdsph profile: error: --center takes X,Y[,Z], got '%s'\n", v);
+                return RDSPH_EINPUT;
+            }
+        } else if (!strcmp(a, "--range") && v) {
+            if (sscanf(argv[++i], "%lf,%lf", &lo, &hi) != 2 || !(lo < hi)) {
+                fprintf(stderr, "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n", v);
+                return RDSPH_EINPUT;
+            }
+        } else if (a[0] == '-') {
+            fprintf(stderr, "rdsph profile: error: unknown option '%s' (see 'rdsph help profile')\n", a);
+            return RDSPH_EINPUT;
+        } else
+            file = a;
+    }
+    int ax = !strcmp(axis, "x") ? 0 : !strcmp(axis, "y") ? 1 : !strcmp(axis, "z") ? 2
+           : !strcmp(axis, "r") ? 3 : -1;
+    if (!file || !field || ax < 0 || (strncmp(field, "C:", 2) && strncmp(field, "G:", 2))) {
+        fprintf(stderr, "rdsph profile: error: usage: rdsph profile OUT.h5 --axis r|x|y|z "
+                        "--field C:SPECIES|G:SPECIES [--time T] [--bins N]%s\n",
+                ax < 0 ? " (bad --axis)" : "");
+        return RDSPH_EINPUT;
+    }
+    hid_t f = open_out(file);
+    if (f < 0)
+        return RDSPH_EINPUT;
+    int rc = RDSPH_EINPUT;
+    double dim = 2;
+    read_attr_num(f, "dimension", &dim);
+    int ns = nsteps(f), k = ns - 1;
+    if (ns == 0) {
+        fprintf(stderr, "%s: error: no outputs in the file\n", file);
+        H5Fclose(f);
+        return RDSPH_EINPUT;
+    }
+    if (!isnan(t)) {
+        double best = HUGE_VAL;
+        for (int q = 0; q < ns; q++) {
+            double d = fabs(step_time(f, q) - t);
+            if (d < best)
+                best = d, k = q;
+        }
+    }
+    const char *sp = field + 2;
+    size_t n = 0, nw;
+    double *pos = read_ds(f, "particles/position", &n);
+    double *ph = read_ds(f, "particles/phase", NULL);
+    char name[512];
+    snprintf(name, sizeof name, "steps/%06d/%c/%s", k, field[0], sp);
+    double *val = read_ds(f, name, NULL);
+    double *wgt = NULL, *sol = NULL;
+    if (field[0] == 'G') {
+        snprintf(name, sizeof name, "particles/surface_area/%s", sp);
+        wgt = read_ds(f, name, &nw);
+    } else {
+        snprintf(name, sizeof name, "species/%s/soluble", sp);
+        sol = read_ds(f, name, &nw);
+    }
+    if (!pos || !ph || !val || (!wgt && !sol)) {
+        char *spl = read_attr_str(f, "species");
+        fprintf(stderr, "%s: error: no field %s in output %d (species: %s; G exists only for "
+                "species on an interface)\n", file, field, k, spl ? spl : "?");
+        free(spl);
+        goto out;
+    }
+    n /= 3;
+    if (isnan(ctr[0])) { /* default centre: middle of the particle cloud */
+        double mn[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, mx[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+        for (size_t i = 0; i < n; i++)
+            for (int d = 0; d < 3; d++)
+                mn[d] = fmin(mn[d], pos[3 * i + d]), mx[d] = fmax(mx[d], pos[3 * i + d]);
+        for (int d = 0; d < 3; d++)
+            ctr[d] = 0.5 * (mn[d] + mx[d]);
+    }
+    if (isnan(ctr[2]))
+        ctr[2] = 0;
+    double *coord = malloc(sizeof(double) * n), *w = malloc(sizeof(double) * n);
+    if (!coord || !w) {
+        free(coord), free(w);
+        goto out;
+    }
+    double cmin = HUGE_VAL, cmax = -HUGE_VAL;
+    for (size_t i = 0; i < n; i++) {
+        const double *x = pos + 3 * i;
+        coord[i] = ax < 3 ? x[ax] : hypot(x[0] - ctr[0], x[1] - ctr[1]);
+        w[i] = wgt ? wgt[i] : sol[(int)ph[i]];
+        if (w[i] > 0)
+            cmin = fmin(cmin, coord[i]), cmax = fmax(cmax, coord[i]);
+    }
+    if (!isnan(lo))
+        cmin = lo, cmax = hi;
+    if (!(cmax > cmin)) {
+        cmax = cmin + 1;
+    }
+    double *sw = calloc((size_t)bins, sizeof(double)), *sv = calloc((size_t)bins, sizeof(double));
+    if (sw && sv) {
+        double width = (cmax - cmin) / (double)bins;
+        for (size_t i = 0; i < n; i++) {
+            if (!(w[i] > 0))
+                continue;
+            long b = (long)floor((coord[i] - cmin) / width);
+            if (b == bins && coord[i] <= cmax)
+                b = bins - 1;
+            if (b < 0 || b >= bins)
+                continue;
+            sw[b] += w[i];
+            sv[b] += w[i] * val[i];
+        }
+        printf("# %s at t = %.9g (output %d)\n%s,%s\n", file, step_time(f, k), k, axis, field);
+        for (long b = 0; b < bins; b++)
+            if (sw[b] > 0)
+                printf("%.9g,%.12g\n", cmin + (b + 0.5) * width, sv[b] / sw[b]);
+        rc = 0;
+    }
+    free(sw), free(sv), free(coord), free(w);
+out:
+    free(pos), free(ph), free(val), free(wgt), free(sol);
+    H5Fclose(f);
+    return rc;
+}
+
+int rdsph_cli_series(int argc, char **argv)
+{
+    if (argc != 1 || argv[0][0] == '-') {
+        fprintf(stderr, "rdsph series: error: usage: rdsph series OUT.h5\n");
+        return RDSPH_EINPUT;
+    }
+    hid_t f = open_out(argv[0]);
+    if (f < 0)
+        return RDSPH_EINPUT;
+    char *species = read_attr_str(f, "species");
+    double V = 1;
+    read_attr_num(f, "volume", &V);
+    int ns = nsteps(f);
+    char *names[64];
+    int nsp = 0;
+    for (char *save = NULL, *tok = strtok_r(species, ",", &save); tok && nsp < 64;
+         tok = strtok_r(NULL, ",", &save))
+        names[nsp++] = tok;
+    printf("time");
+    for (int s = 0; s < nsp; s++)
+        printf(",bulk:%s,surface:%s,meanG:%s", names[s], names[s], names[s]);
+    printf("\n");
+    for (int k = 0; k < ns; k++) {
+        printf("%.12g", step_time(f, k));
+        for (int s = 0; s < nsp; s++) {
+            char name[512];
+            size_t n = 0;
+            snprintf(name, sizeof name, "steps/%06d/C/%s", k, names[s]);
+            double *C = read_ds(f, name, &n);
+            double bulk = 0;
+            for (size_t i = 0; C && i < n; i++)
+                bulk += C[i];
+            snprintf(name, sizeof name, "steps/%06d/m/%s", k, names[s]);
+            double *m = read_ds(f, name, &n);
+            snprintf(name, sizeof name, "particles/surface_area/%s", names[s]);
+            double *A = read_ds(f, name, NULL);
+            double ms = 0, as = 0;
+            for (size_t i = 0; m && A && i < n; i++)
+                ms += m[i], as += A[i];
+            printf(",%.15g,%.15g,%.15g", C ? bulk * V : NAN, ms, as > 0 ? ms / as : 0.0);
+            free(C), free(m), free(A);
+        }
+        printf("\n");
+    }
+    free(species);
+    H5Fclose(f);
+    return 0;
+}

@@ -1,0 +1,201 @@
+/* interface_band.c — the interface band and its area, eq. (7) of Adami et
+ * al.: with the colour function c (1 in the first phase of the interface,
+ * 0 elsewhere) the band is where grad c does not vanish, and each band
+ * particle carries the area A_i = |grad c_i| V_i.
+ *
+ * One-sided interfaces (the mapped species are insoluble on one side): only
+ * the soluble side carries the band, and its area is doubled, because the
+ * colour-gradient band summed over one side of an interface gives half the
+ * area (DESIGN, measured; the paper's "special mapping").  Geometry is
+ * static, so the band, the areas and (tangential mode) the normals are
+ * built once. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../sim.h"
+
+/* colour gradient of interface k at particle i (normalised lattice weights) */
+static void colour_grad(const rdsph_sim *s, int k, size_t i, double *g)
+{
+    const rdsph_lattice *L = &s->L;
+    const rdsph_stencil *st = &L->st;
+    const int p0 = s->c->ifc[k].ph[0];
+    const double ci = L->phase[i] == p0;
+    g[0] = g[1] = g[2] = 0;
+    for (int q = 0; q < st->n; q++) {
+        double cj = L->phase[(long)i + st->off[q]] == p0;
+        double w = L->V * (cj - ci) * st->lap[q];
+        for (int d = 0; d < 3; d++)
+            g[d] += w * st->e[q][d];
+    }
+}
+
+int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
+{
+    const rdsph_lattice *L = &s->L;
+    const rdsph_interface *f = &s->c->ifc[k];
+    rdsph_band *b = &s->band[k];
+    const int dim = L->dim;
+    memset(b, 0, sizeof *b);
+    b->ns = f->plugin->model.nslots;
+    b->onesided = f->sides == 3 ? 1.0 : 2.0;
+    b->map = malloc(sizeof(int) * L->np);
+    if (!b->map)
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of '%s'", f->name);
+    for (size_t i = 0; i < L->np; i++)
+        b->map[i] = -1;
+    /* count and index interior band particles */
+    size_t cap = 1024, nb = 0;
+    long *idx = malloc(sizeof(long) * cap);
+    double *A = malloc(sizeof(double) * cap);
+    double *gc = malloc(sizeof(double) * 3 * cap);
+    if (!idx || !A || !gc)
+        goto oom;
+    for (size_t i = 0; i < L->np; i++) {
+        int ph = L->phase[i];
+        int side = ph == f->ph[0] ? 0 : ph == f->ph[1] ? 1 : -1;
+        if (side < 0 || !(f->sides & (1 << side)) || !rdsph_lat_interior(L, i))
+            continue;
+        double g[3];
+        colour_grad(s, k, i, g);
+        double mag = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        if (!(mag > 1e-9 / L->dx))
+            continue;
+        /* the other phase of this interface must be within reach: a band
+         * against a third phase is not this interface's band */
+        int touches = 0;
+        for (int q = 0; q < L->st.n && !touches; q++)
+            touches = L->phase[(long)i + L->st.off[q]] == f->ph[1 - side];
+        if (!touches)
+            continue;
+        if (nb == cap) {
+            cap *= 2;
+            long *ni = realloc(idx, sizeof(long) * cap);
+            double *na = realloc(A, sizeof(double) * cap);
+            double *ng = realloc(gc, sizeof(double) * 3 * cap);
+            if (ni)
+                idx = ni;
+            if (na)
+                A = na;
+            if (ng)
+                gc = ng;
+            if (!ni || !na || !ng)
+                goto oom;
+        }
+        idx[nb] = (long)i;
+        A[nb] = mag * L->V * b->onesided;
+        for (int d = 0; d < 3; d++)
+            gc[3 * nb + d] = g[d] / mag;
+        b->map[i] = (int)nb;
+        nb++;
+    }
+    b->nbi = nb;
+    /* ghost images of band particles */
+    size_t ng = 0;
+    for (size_t q = 0; q < L->nghost; q++)
+        ng += b->map[L->gsrc[q]] >= 0;
+    b->nb = nb + ng;
+    b->idx = realloc(idx, sizeof(long) * (b->nb + 1));
+    b->A = realloc(A, sizeof(double) * (b->nb + 1));
+    double *gcv = realloc(gc, sizeof(double) * 3 * (b->nb + 1));
+    b->src = malloc(sizeof(long) * (b->nb + 1));
+    b->flip = calloc(b->nb + 1, 1);
+    if (!b->idx || !b->A || !gcv || !b->src || !b->flip) {
+        idx = NULL, A = NULL, gc = gcv;
+        goto oom;
+    }
+    gc = gcv;
+    for (size_t q = 0, e = nb; q < L->nghost; q++) {
+        int src = b->map[L->gsrc[q]];
+        if (src < 0)
+            continue;
+        b->idx[e] = L->ghost[q];
+        b->src[e] = src;
+        b->A[e] = b->A[src];
+        unsigned char fl = 0;
+        for (int d = 0; d < dim; d++)
+            if (L->gface[q] & (3u << (2 * d)))
+                fl |= (unsigned char)(1u << d);
+        b->flip[e] = fl;
+        for (int d = 0; d < 3; d++)
+            gc[3 * e + d] = (fl >> d & 1 ? -1 : 1) * gc[3 * src + d];
+        b->map[L->ghost[q]] = (int)e;
+        e++;
+    }
+    for (size_t e = 0; e < nb; e++)
+        b->src[e] = (long)e;
+    /* surface fields: the scene decided which exist */
+    for (int a = 0; a < b->ns; a++) {
+        int sp = f->slot_species[a];
+        double g0 = s->c->sp[sp].G0[k];
+        b->m[a] = malloc(sizeof(double) * (b->nb + 1));
+        b->G[a] = malloc(sizeof(double) * (b->nb + 1));
+        if (!b->m[a] || !b->G[a])
+            goto oom2;
+        for (size_t e = 0; e < b->nb; e++) {
+            b->m[a][e] = g0 * b->A[e];
+            b->G[a][e] = g0;
+        }
+        b->Ds[a] = s->c->sp[sp].Ds[k];
+        b->diffuse[a] = b->Ds[a] > 0;
+    }
+    int any = 0;
+    for (int a = 0; a < b->ns; a++)
+        any |= b->diffuse[a];
+    if (any) {
+        b->grad = malloc(sizeof(double) * 3 * (b->nb + 1));
+        b->lam = malloc(sizeof(double) * 3 * (b->nb + 1));
+        b->dm = malloc(sizeof(double) * (b->nb + 1));
+        if (!b->grad || !b->lam || !b->dm)
+            goto oom2;
+        if (s->c->surfdiff_mode == RDSPH_SURFDIFF_TANGENTIAL) {
+            b->nrm = gc; /* normalised colour gradients; averaged below */
+            gc = NULL;
+            rdsph_interface_normals(s, k);
+        }
+    }
+    free(gc);
+    s->ops[RDSPH_OP_INTERFACE_BAND]++;
+    return 0;
+oom:
+    free(idx);
+    free(A);
+oom2:
+    free(gc);
+    return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'",
+                         f->name);
+}
+
+/* Normals (section 3): the average of the normalised colour gradients of the
+ * neighbouring band particles, normalised.  b->nrm holds the normalised
+ * colour gradients on entry. */
+void rdsph_interface_normals(rdsph_sim *s, int k)
+{
+    rdsph_band *b = &s->band[k];
+    const rdsph_stencil *st = &s->L.st;
+    double *avg = malloc(sizeof(double) * 3 * (b->nb + 1));
+    if (!avg)
+        return;
+    for (size_t e = 0; e < b->nbi; e++) {
+        double n[3];
+        for (int d = 0; d < 3; d++)
+            n[d] = st->W0 * b->nrm[3 * e + d];
+        for (int q = 0; q < st->n; q++) {
+            int j = b->map[b->idx[e] + st->off[q]];
+            if (j < 0)
+                continue;
+            for (int d = 0; d < 3; d++)
+                n[d] += st->W[q] * b->nrm[3 * (size_t)j + d];
+        }
+        double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int d = 0; d < 3; d++)
+            avg[3 * e + d] = l > 0 ? n[d] / l : 0;
+    }
+    for (size_t e = b->nbi; e < b->nb; e++)
+        for (int d = 0; d < 3; d++)
+            avg[3 * e + d] = (b->flip[e] >> d & 1 ? -1 : 1) * avg[3 * (size_t)b->src[e] + d];
+    memcpy(b->nrm, avg, sizeof(double) * 3 * b->nb);
+    free(avg);
+    s->ops[RDSPH_OP_NORMALS]++;
+}

@@ -1,0 +1,143 @@
+/* surface_diffusion.c — surface diffusion, eqs. (8)-(10) of Adami et al.
+ *
+ *   (10) grad Gamma_i = n sum_j (Gamma_i - Gamma_j) grad W_ij / sum_j r_ij W'_ij
+ *        over interface particles only (full support is missing at fringes);
+ *   lambda_i = D_s |grad c_i| P_i grad Gamma_i;
+ *   (9)  dm_i/dt = sum_j (lambda_i V_i^2 + lambda_j V_j^2) . grad W_ij,
+ * antisymmetric per pair, so surface mass is conserved to round-off.
+ *
+ * P is the tangential projector I - n n of eq. (8) in `tangential` mode.
+ * The default `diffuse` mode keeps P = I: the diffuse-interface form
+ * div(|grad c| D_s grad Gamma)/|grad c| (Raetz & Voigt), which equals eq. (8)
+ * for Gamma constant along normals but also relaxes Gamma across the band;
+ * with the projection the band's layers decouple and a cos(theta) mode on a
+ * circle decays 13 % too slowly (DESIGN, measured).  |grad c_i| is A_i/V_i,
+ * so the one-sided doubling carries over consistently. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "../sim.h"
+
+/* dm = L(G) for slot a; G must be current (eq. 11) on all entries. */
+static void surface_rate(rdsph_sim *s, int k, int a, const double *G, double *dm)
+{
+    rdsph_band *b = &s->band[k];
+    const rdsph_lattice *L = &s->L;
+    const rdsph_stencil *st = &L->st;
+    const int dim = L->dim, tang = b->nrm != NULL;
+    const double Ds = b->Ds[a], V = L->V;
+    const long nbi = (long)b->nbi;
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < nbi; e++) {
+        const long i = b->idx[e];
+        double num[3] = {0, 0, 0}, den = 0;
+        for (int q = 0; q < st->n; q++) {
+            const int j = b->map[i + st->off[q]];
+            if (j < 0)
+                continue;
+            const double dG = G[j] - G[e];
+            for (int d = 0; d < 3; d++)
+                num[d] += dG * st->e[q][d] * st->lap[q];
+            den += st->r[q] * st->r[q] * st->lap[q];
+        }
+        double g[3] = {0, 0, 0};
+        if (den > 0)
+            for (int d = 0; d < dim; d++)
+                g[d] = dim * num[d] / den;
+        if (tang) {
+            const double *n = b->nrm + 3 * e;
+            double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+            for (int d = 0; d < 3; d++)
+                g[d] -= gn * n[d];
+        }
+        const double f = Ds * b->A[e] / V;
+        for (int d = 0; d < 3; d++)
+            b->lam[3 * e + d] = f * g[d];
+    }
+    for (size_t e = b->nbi; e < b->nb; e++) /* mirror images */
+        for (int d = 0; d < 3; d++)
+            b->lam[3 * e + d] = (b->flip[e] >> d & 1 ? -1 : 1) * b->lam[3 * (size_t)b->src[e] + d];
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < nbi; e++) {
+        const long i = b->idx[e];
+        const double *li = b->lam + 3 * e;
+        double acc = 0;
+        for (int q = 0; q < st->n; q++) {
+            const int j = b->map[i + st->off[q]];
+            if (j < 0)
+                continue;
+            const double *lj = b->lam + 3 * (size_t)j;
+            acc += st->lap[q] * ((li[0] + lj[0]) * st->e[q][0] + (li[1] + lj[1]) * st->e[q][1] +
+                                 (li[2] + lj[2]) * st->e[q][2]);
+        }
+        dm[e] = V * V * acc;
+    }
+}
+
+void rdsph_surface_diffusion(rdsph_sim *s, int k, double dt)
+{
+    rdsph_band *b = &s->band[k];
+    for (int a = 0; a < b->ns; a++) {
+        if (!b->diffuse[a])
+            continue;
+        surface_rate(s, k, a, b->G[a], b->dm);
+        for (size_t e = 0; e < b->nbi; e++)
+            b->m[a][e] += dt * b->dm[e];
+    }
+    s->ops[RDSPH_OP_SURFACE_DIFFUSION]++;
+}
+
+/* Power iteration on the linear map m -> dm/dt (eq. 11 then eqs. 9-10): its
+ * spectral radius rho gives the forward-Euler limit dt < 2/rho. */
+double rdsph_surface_dt_limit(rdsph_sim *s, int k)
+{
+    rdsph_band *b = &s->band[k];
+    double dsmax = 0;
+    int amax = -1;
+    for (int a = 0; a < b->ns; a++)
+        if (b->diffuse[a] && b->Ds[a] > dsmax)
+            dsmax = b->Ds[a], amax = a;
+    if (amax < 0 || b->nbi == 0)
+        return HUGE_VAL;
+    double *save_m = malloc(sizeof(double) * b->nb), *save_G = malloc(sizeof(double) * b->nb);
+    double *x = malloc(sizeof(double) * b->nb);
+    if (!save_m || !save_G || !x) {
+        free(save_m), free(save_G), free(x);
+        return HUGE_VAL;
+    }
+    for (size_t e = 0; e < b->nb; e++) {
+        save_m[e] = b->m[amax][e];
+        save_G[e] = b->G[amax][e];
+    }
+    const long ops_avg = s->ops[RDSPH_OP_SURFACE_AVERAGE];
+    unsigned long long r = 0x9e3779b97f4a7c15ULL;
+    for (size_t e = 0; e < b->nbi; e++) {
+        r ^= r << 13, r ^= r >> 7, r ^= r << 17;
+        b->m[amax][e] = ((double)(r >> 11) * 0x1.0p-53 - 0.5) * b->A[e];
+    }
+    double rho = 0;
+    for (int it = 0; it < 80; it++) {
+        rdsph_surface_average(s, k);
+        surface_rate(s, k, amax, b->G[amax], b->dm);
+        double nx = 0, ny = 0;
+        for (size_t e = 0; e < b->nbi; e++) {
+            nx += b->m[amax][e] * b->m[amax][e];
+            ny += b->dm[e] * b->dm[e];
+        }
+        if (!(nx > 0) || !(ny > 0))
+            break;
+        double est = sqrt(ny / nx);
+        if (est > rho || it > 60)
+            rho = it > 60 ? fmax(rho, est) : est;
+        double sc = 1 / sqrt(ny);
+        for (size_t e = 0; e < b->nbi; e++)
+            b->m[amax][e] = b->dm[e] * sc;
+    }
+    for (size_t e = 0; e < b->nb; e++) {
+        b->m[amax][e] = save_m[e];
+        b->G[amax][e] = save_G[e];
+    }
+    s->ops[RDSPH_OP_SURFACE_AVERAGE] = ops_avg; /* estimation is not a step */
+    free(save_m), free(save_G), free(x);
+    return rho > 0 ? 2.0 / (1.1 * rho) : HUGE_VAL; /* 10 % margin on the estimate */
+}

@@ -1,0 +1,279 @@
+/* output.c — HDF5 files that describe themselves (resolved case, plugin
+ * names and versions, units, rdsph version and revision as attributes) and
+ * an XDMF file beside them that ParaView opens as a time series of points.
+ *
+ * Layout:
+ *   /particles/position  [N][3]   interior particles, x fastest (z = 0 in 2D)
+ *   /particles/phase     [N]      phase index (attribute names: /phases)
+ *   /particles/surface_area/SPECIES [N]  interface area carrying the species
+ *   /steps/NNNNNN        attribute time; C/SPECIES, G/SPECIES, m/SPECIES [N]
+ * Every output is flushed, so a crash loses at most the current interval. */
+#include "output.h"
+
+#include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <rdsph/rdsph.h>
+
+static void attr_str(hid_t obj, const char *name, const char *val)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(val) + 1);
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, t, val);
+    H5Aclose(a);
+    H5Sclose(sp);
+    H5Tclose(t);
+}
+
+static void attr_num(hid_t obj, const char *name, double v)
+{
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
+    H5Aclose(a);
+    H5Sclose(sp);
+}
+
+static int write_ds(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                    const void *data)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t ds = H5Dcreate2(loc, name, type, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = ds >= 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1;
+    if (ds >= 0)
+        H5Dclose(ds);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    return rc < 0 ? -1 : 0;
+}
+
+int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
+{
+    memset(o, 0, sizeof *o);
+    const rdsph_lattice *L = &s->L;
+    const rdsph_case *c = s->c;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    if (fid < 0)
+        return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: cannot create the output file", path);
+    o->fid = fid;
+    o->path = rdsph_strdup(path);
+    size_t l = strlen(path);
+    o->xmf = malloc(l + 5);
+    if (!o->xmf)
+        return RDSPH_EFAIL;
+    strcpy(o->xmf, path);
+    if (l > 3 && strcmp(path + l - 3, ".h5") == 0)
+        strcpy(o->xmf + l - 3, ".xmf");
+    else
+        strcat(o->xmf, ".xmf");
+    o->nint = L->nint;
+    o->lat = malloc(sizeof(long) * L->nint);
+    o->buf = malloc(sizeof(double) * 3 * L->nint);
+    unsigned char *ph = malloc(L->nint);
+    if (!o->lat || !o->buf || !ph) {
+        free(ph);
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+    }
+    size_t n = 0;
+    for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
+        for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++)
+            for (int x = L->g[0]; x < L->g[0] + L->n[0]; x++) {
+                size_t i = rdsph_lat_index(L, x, y, z);
+                o->lat[n] = (long)i;
+                rdsph_lat_pos(L, i, o->buf + 3 * n);
+                ph[n] = L->phase[i];
+                n++;
+            }
+    attr_str(fid, "rdsph_version", rdsph_version());
+    attr_str(fid, "rdsph_revision", rdsph_revision());
+    attr_str(fid, "case_file", c->file);
+    attr_str(fid, "case", c->resolved ? c->resolved : "");
+    attr_str(fid, "description", c->description);
+    attr_str(fid, "units",
+             "rdsph is unit-agnostic: lengths in the case's length unit, C in mass/length^dim, "
+             "Gamma in mass/length^(dim-1), time in the case's time unit");
+    attr_num(fid, "dimension", c->dim);
+    attr_num(fid, "dx", c->dx);
+    attr_num(fid, "volume", L->V);
+    char buf[4096];
+    size_t u = 0;
+    buf[0] = 0;
+    for (int k = 0; k < c->nif; k++) {
+        const rdsph_plugin *p = c->ifc[k].plugin;
+        u += (size_t)snprintf(buf + u, sizeof buf - u, "%s%s: %s %s (%s)", k ? "; " : "",
+                              c->ifc[k].name, p->model.name,
+                              p->model.version ? p->model.version : "", p->path);
+        if (u >= sizeof buf)
+            break;
+    }
+    attr_str(fid, "plugins", buf);
+    u = 0;
+    buf[0] = 0;
+    for (int p = 0; p < c->nph && u < sizeof buf; p++)
+        u += (size_t)snprintf(buf + u, sizeof buf - u, "%s%s", p ? "," : "", c->phase[p]);
+    attr_str(fid, "phases", buf);
+    u = 0;
+    buf[0] = 0;
+    for (int sp = 0; sp < c->nsp && u < sizeof buf; sp++)
+        u += (size_t)snprintf(buf + u, sizeof buf - u, "%s%s", sp ? "," : "", c->sp[sp].name);
+    attr_str(fid, "species", buf);
+    hsize_t d2[2] = {L->nint, 3}, d1[1] = {L->nint};
+    int rc = write_ds(fid, "particles/position", H5T_NATIVE_DOUBLE, 2, d2, o->buf);
+    rc |= write_ds(fid, "particles/phase", H5T_NATIVE_UCHAR, 1, d1, ph);
+    free(ph);
+    for (int sp = 0; sp < c->nsp; sp++) {
+        unsigned char sol[RDSPH_MAXPH] = {0};
+        for (int p = 0; p < c->nph && p < RDSPH_MAXPH; p++)
+            sol[p] = (unsigned char)c->sp[sp].soluble[p];
+        hsize_t dp[1] = {(hsize_t)c->nph};
+        snprintf(buf, sizeof buf, "species/%s/soluble", c->sp[sp].name);
+        rc |= write_ds(fid, buf, H5T_NATIVE_UCHAR, 1, dp, sol);
+        for (size_t q = 0; q < L->nint; q++)
+            o->buf[q] = 0;
+        int on_surface = 0;
+        for (int k = 0; k < c->nif; k++)
+            for (int a = 0; a < s->band[k].ns; a++)
+                if (c->ifc[k].slot_species[a] == sp) {
+                    on_surface = 1;
+                    const rdsph_band *b = &s->band[k];
+                    for (size_t q = 0; q < L->nint; q++) {
+                        int e = b->map[o->lat[q]];
+                        if (e >= 0)
+                            o->buf[q] += b->A[e];
+                    }
+                }
+        if (on_surface) {
+            snprintf(buf, sizeof buf, "particles/surface_area/%s", c->sp[sp].name);
+            rc |= write_ds(fid, buf, H5T_NATIVE_DOUBLE, 1, d1, o->buf);
+        }
+    }
+    if (rc)
+        return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: writing the particles failed", path);
+    H5Fflush(fid, H5F_SCOPE_GLOBAL);
+    return 0;
+}
+
+static void write_xmf(rdsph_output *o, const rdsph_sim *s)
+{
+    FILE *f = fopen(o->xmf, "w");
+    if (!f)
+        return;
+    const char *h5 = strrchr(o->path, '/');
+    h5 = h5 ? h5 + 1 : o->path;
+    const rdsph_case *c = s->c;
+    fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+               "  <Grid Name=\"rdsph\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
+    for (int k = 0; k < o->nsteps; k++) {
+        fprintf(f, "   <Grid Name=\"step%06d\" GridType=\"Uniform\">\n"
+                   "    <Time Value=\"%.17g\"/>\n"
+                   "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\"/>\n"
+                   "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"%zu 3\" "
+                   "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/particles/position"
+                   "</DataItem></Geometry>\n"
+                   "    <Attribute Name=\"phase\" Center=\"Node\"><DataItem Dimensions=\"%zu\" "
+                   "NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">%s:/particles/phase"
+                   "</DataItem></Attribute>\n",
+                k, o->times[k], o->nint, o->nint, h5, o->nint, h5);
+        for (int sp = 0; sp < c->nsp; sp++) {
+            const char *kinds[3] = {"C", "G", "m"};
+            int has[3] = {c->out_C, 0, 0};
+            for (int q = 0; q < c->nif; q++)
+                for (int a = 0; a < s->band[q].ns; a++)
+                    if (c->ifc[q].slot_species[a] == sp)
+                        has[1] = c->out_G, has[2] = c->out_G;
+            for (int t = 0; t < 3; t++)
+                if (has[t])
+                    fprintf(f, "    <Attribute Name=\"%s:%s\" Center=\"Node\"><DataItem "
+                               "Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
+                               "Format=\"HDF\">%s:/steps/%06d/%s/%s</DataItem></Attribute>\n",
+                            kinds[t], c->sp[sp].name, o->nint, h5, k, kinds[t], c->sp[sp].name);
+        }
+        fprintf(f, "   </Grid>\n");
+    }
+    fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
+    fclose(f);
+}
+
+int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
+{
+    const rdsph_case *c = s->c;
+    if (o->nsteps >= 4096)
+        return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: more than 4096 outputs", o->path);
+    char name[512];
+    snprintf(name, sizeof name, "steps/%06d", o->nsteps);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t g = H5Gcreate2(o->fid, name, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    H5Pclose(lcpl);
+    if (g < 0)
+        return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: cannot write output", o->path);
+    attr_num(g, "time", s->t);
+    attr_num(g, "step", (double)s->step);
+    hsize_t d1[1] = {o->nint};
+    int rc = 0;
+    for (int sp = 0; sp < c->nsp; sp++) {
+        if (c->out_C) {
+            for (size_t q = 0; q < o->nint; q++)
+                o->buf[q] = s->C[sp][o->lat[q]];
+            snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
+            rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, d1, o->buf);
+        }
+        if (!c->out_G)
+            continue;
+        /* G: area-weighted over the interfaces carrying the species; m: mass */
+        double *Gs = o->buf, *ms = o->buf + o->nint, *As = o->buf + 2 * o->nint;
+        int on = 0;
+        for (size_t q = 0; q < o->nint; q++)
+            Gs[q] = ms[q] = As[q] = 0;
+        for (int k = 0; k < c->nif; k++)
+            for (int a = 0; a < s->band[k].ns; a++) {
+                if (c->ifc[k].slot_species[a] != sp)
+                    continue;
+                on = 1;
+                const rdsph_band *b = &s->band[k];
+                for (size_t q = 0; q < o->nint; q++) {
+                    int e = b->map[o->lat[q]];
+                    if (e < 0)
+                        continue;
+                    Gs[q] += b->G[a][e] * b->A[e];
+                    ms[q] += b->m[a][e];
+                    As[q] += b->A[e];
+                }
+            }
+        if (!on)
+            continue;
+        for (size_t q = 0; q < o->nint; q++)
+            Gs[q] = As[q] > 0 ? Gs[q] / As[q] : 0;
+        snprintf(name, sizeof name, "G/%s", c->sp[sp].name);
+        rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, d1, Gs);
+        snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
+        rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, d1, ms);
+    }
+    H5Gclose(g);
+    if (rc)
+        return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: writing step %d failed", o->path,
+                             o->nsteps);
+    o->times[o->nsteps++] = s->t;
+    H5Fflush(o->fid, H5F_SCOPE_GLOBAL);
+    write_xmf(o, s);
+    return 0;
+}
+
+void rdsph_output_close(rdsph_output *o)
+{
+    if (o->fid > 0)
+        H5Fclose(o->fid);
+    free(o->path);
+    free(o->xmf);
+    free(o->lat);
+    free(o->buf);
+    memset(o, 0, sizeof *o);
+}

@@ -1,0 +1,192 @@
+/* lattice.c — lattice particles, ghost frame and the kernel stencil.
+ *
+ * Kernels (support r_c = 3h, h = dx): the quintic spline of Morris et al.
+ * (paper ref. [11]) is the default; Wendland C2, C4 and the cubic spline are
+ * scaled to the same support for accuracy studies.  Derivative weights are
+ * normalised by the discrete second moment of the lattice, so that the
+ * eq. (12) operator reproduces the Laplacian of quadratics exactly on the
+ * lattice (otherwise D is off by 0.1-0.4 %, see DESIGN).  Only the quintic
+ * carries its normalisation constant: derivative weights are normalised on
+ * the lattice and eq. (11) is a ratio, so the others need none. */
+#include "lattice.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../case/case.h"
+#include "../util.h"
+
+void rdsph_kernel_eval(int kernel, int dim, double r, double h, double *W, double *dW)
+{
+    double q, w = 0, dw = 0, s;
+    switch (kernel) {
+    case RDSPH_KERNEL_WENDLAND2:
+    case RDSPH_KERNEL_WENDLAND4: {
+        const double R = 3 * h;
+        q = r / R;
+        if (q < 1) {
+            double a = 1 - q;
+            if (kernel == RDSPH_KERNEL_WENDLAND2) {
+                w = a * a * a * a * (1 + 4 * q);
+                dw = -20 * q * a * a * a / R;
+            } else {
+                double a5 = a * a * a * a * a;
+                w = a5 * a * (35 * q * q + 18 * q + 3);
+                dw = (-6 * a5 * (35 * q * q + 18 * q + 3) + a5 * a * (70 * q + 18)) / R;
+            }
+        }
+        break;
+    }
+    case RDSPH_KERNEL_CUBIC: {
+        const double hh = 1.5 * h; /* support 2 hh = 3h */
+        q = r / hh;
+        if (q < 1) {
+            w = 1 - 1.5 * q * q + 0.75 * q * q * q;
+            dw = (-3 * q + 2.25 * q * q) / hh;
+        } else if (q < 2) {
+            double a = 2 - q;
+            w = 0.25 * a * a * a;
+            dw = -0.75 * a * a / hh;
+        }
+        break;
+    }
+    default: { /* quintic spline */
+        q = r / h;
+        s = dim == 2 ? 7.0 / (478 * M_PI * h * h) : 1.0 / (120 * M_PI * h * h * h);
+        double a = 3 - q, b = 2 - q, c = 1 - q;
+        if (q < 3) {
+            w += a * a * a * a * a;
+            dw += -5 * a * a * a * a;
+        }
+        if (q < 2) {
+            w -= 6 * b * b * b * b * b;
+            dw -= -30 * b * b * b * b;
+        }
+        if (q < 1) {
+            w += 15 * c * c * c * c * c;
+            dw += -75 * c * c * c * c;
+        }
+        w *= s;
+        dw *= s / h;
+        break;
+    }
+    }
+    *W = w;
+    *dW = dw;
+}
+
+int rdsph_lat_pos(const rdsph_lattice *L, size_t i, double *x)
+{
+    size_t ix = i % (size_t)L->N[0], rest = i / (size_t)L->N[0];
+    size_t iy = rest % (size_t)L->N[1], iz = rest / (size_t)L->N[1];
+    size_t c[3] = {ix, iy, iz};
+    int ghost = 0;
+    for (int d = 0; d < 3; d++) {
+        long k = (long)c[d] - L->g[d];
+        x[d] = d < L->dim ? L->lo[d] + ((double)k + 0.5) * L->dx : 0.0;
+        ghost |= k < 0 || k >= L->n[d];
+    }
+    return ghost;
+}
+
+int rdsph_lat_interior(const rdsph_lattice *L, size_t i)
+{
+    double x[3];
+    return !rdsph_lat_pos(L, i, x);
+}
+
+static int reflect(int k, int g, int n)
+{
+    int j = k - g;
+    if (j < 0)
+        j = -1 - j;
+    else if (j >= n)
+        j = 2 * n - 1 - j;
+    return j + g;
+}
+
+int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx, const double *lo,
+                       int kernel)
+{
+    memset(L, 0, sizeof *L);
+    L->dim = dim;
+    L->kernel = kernel;
+    L->dx = L->h = dx;
+    L->V = dim == 2 ? dx * dx : dx * dx * dx;
+    for (int d = 0; d < 3; d++) {
+        L->n[d] = d < dim ? n[d] : 1;
+        L->g[d] = d < dim ? RDSPH_GHOST : 0;
+        L->N[d] = L->n[d] + 2 * L->g[d];
+        L->lo[d] = d < dim ? lo[d] : 0.0;
+    }
+    L->np = (size_t)L->N[0] * (size_t)L->N[1] * (size_t)L->N[2];
+    L->nint = (size_t)L->n[0] * (size_t)L->n[1] * (size_t)L->n[2];
+    /* stencil */
+    rdsph_stencil *st = &L->st;
+    const int R = 3, zr = dim == 3 ? R : 0;
+    double mom = 0;
+    for (int oz = -zr; oz <= zr; oz++)
+        for (int oy = -R; oy <= R; oy++)
+            for (int ox = -R; ox <= R; ox++) {
+                double r = dx * sqrt((double)(ox * ox + oy * oy + oz * oz));
+                if (r == 0 || r >= 3 * dx * (1 - 1e-12))
+                    continue;
+                int k = st->n++;
+                st->off[k] = ((long)oz * L->N[1] + oy) * L->N[0] + ox;
+                st->e[k][0] = ox * dx, st->e[k][1] = oy * dx, st->e[k][2] = oz * dx;
+                st->r[k] = r;
+                double w, dw;
+                rdsph_kernel_eval(kernel, dim, r, dx, &w, &dw);
+                st->W[k] = w;
+                st->rdw[k] = r * dw;
+                st->lap[k] = -dw / r;
+                mom += -r * dw;
+            }
+    double dw0;
+    rdsph_kernel_eval(kernel, dim, 0.0, dx, &st->W0, &dw0);
+    st->mu = L->V * mom / dim;
+    st->lapsum = 0;
+    for (int k = 0; k < st->n; k++) {
+        st->lap[k] /= st->mu;
+        st->lapsum += st->lap[k];
+    }
+    L->phase = calloc(L->np, 1);
+    /* ghost list with mirror sources */
+    size_t ng = L->np - L->nint;
+    L->ghost = malloc(sizeof(long) * (ng + 1));
+    L->gsrc = malloc(sizeof(long) * (ng + 1));
+    L->gface = malloc(ng + 1);
+    if (!L->phase || !L->ghost || !L->gsrc || !L->gface)
+        return -1;
+    for (int z = 0; z < L->N[2]; z++)
+        for (int y = 0; y < L->N[1]; y++)
+            for (int x = 0; x < L->N[0]; x++) {
+                int c[3] = {x, y, z};
+                unsigned char faces = 0;
+                for (int d = 0; d < dim; d++) {
+                    if (c[d] < L->g[d])
+                        faces |= (unsigned char)(1u << (2 * d));
+                    else if (c[d] >= L->g[d] + L->n[d])
+                        faces |= (unsigned char)(1u << (2 * d + 1));
+                }
+                if (!faces)
+                    continue;
+                size_t k = L->nghost++;
+                L->ghost[k] = (long)rdsph_lat_index(L, x, y, z);
+                L->gsrc[k] = (long)rdsph_lat_index(L, reflect(x, L->g[0], L->n[0]),
+                                                   reflect(y, L->g[1], L->n[1]),
+                                                   reflect(z, L->g[2], L->n[2]));
+                L->gface[k] = faces;
+            }
+    return 0;
+}
+
+void rdsph_lattice_fini(rdsph_lattice *L)
+{
+    free(L->phase);
+    free(L->ghost);
+    free(L->gsrc);
+    free(L->gface);
+    memset(L, 0, sizeof *L);
+}
