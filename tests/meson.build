@@ -9,3 +9,23 @@ test_inc = include_directories('.', '../core')
 unit_ref = executable('unit_reference', 'unit_reference.c',
   dependencies : rdsph_dep, include_directories : test_inc)
 test('reference', unit_ref, suite : 'unit', protocol : 'tap', env : test_env)
+
+src_root_arg = '-DRDSPH_SOURCE_ROOT="@0@"'.format(meson.project_source_root())
+val_annulus = executable('validation_annulus', 'validation_annulus.c',
+  dependencies : rdsph_dep, include_directories : test_inc, c_args : src_root_arg)
+foreach w : ['noflux', 'neumann', 'robin']
+  test('annulus-' + w, val_annulus, args : [w], suite : 'validation', protocol : 'tap',
+       env : test_env, timeout : 600)
+  test('annulus-' + w + '-fine', val_annulus, args : [w, 'fine'], suite : 'slow',
+       protocol : 'tap', env : test_env, timeout : 3600)
+endforeach
+
+subdir('fixtures')
+test('fixtures-and-symbols', find_program('sh'),
+  args : [files('plugins_test.sh'), rdsph_exe.full_path(), fixture_dir, plugin_build_dir],
+  depends : fixtures + plugin_targets + [rdsph_exe],
+  suite : 'plugin', protocol : 'tap', env : test_env)
+foreach p : shipped_plugins
+  test('check-plugin-' + p, rdsph_exe, args : ['check-plugin', p],
+    depends : plugin_targets, suite : 'conformance', env : test_env)
+endforeach

@@ -1,0 +1,25 @@
+# Hollow cylinder a = 1 < r < b = 2, C = 1 held at r >= b, C = 0 at t = 0,
+# an impermeable inner wall (paper section 4.1 with q0 = 0, Fig. 2).
+description: hollow cylinder with a no-flux inner wall (Adami et al. Fig. 2)
+dimension: 2
+dx: 0.05                      # length; 20 particles across the annulus
+domain:
+  min: [-2.25, -2.25]         # length
+  max: [2.25, 2.25]           # length
+phases: [gas, solid]          # the first phase fills the domain
+geometry:
+  - {shape: disk, center: [0, 0], radius: 1.0, phase: solid}   # radius: length
+species:
+  - name: A
+    diffusivity: {gas: 1.0}   # length^2/time; insoluble in the solid, so the
+                              # wall is impermeable with no interface model
+    initial: 0.0              # mass/length^2
+reservoirs:
+  - name: outer               # C = C0 at r >= b; the first layer starts at b - dx/2
+    region: {shape: disk, center: [0, 0], radius: 1.975, invert: true}
+    values: {A: 1.0}          # mass/length^2
+time:
+  end: 1.0                    # time
+output:
+  file: annulus-noflux.h5
+  times: [0.1, 0.5, 1.0]      # time

@@ -1,0 +1,74 @@
+/* runcase.h — test helpers: load a case file with overrides, build the
+ * simulation and step it to given times with exact landing. */
+#ifndef RDSPH_RUNCASE_H
+#define RDSPH_RUNCASE_H
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "case/case.h"
+#include "sim.h"
+
+#ifndef RDSPH_SOURCE_ROOT
+#define RDSPH_SOURCE_ROOT "."
+#endif
+
+/* Load SOURCE_ROOT/cases/NAME (or an absolute path / inline text) with
+ * overrides; exits the test with a message on failure. */
+static inline int rc_load(rdsph_case *c, rdsph_sim *s, const char *name, const char *text,
+                          const char *const *sets, int nsets)
+{
+    char path[1024];
+    if (name[0] == '/' || text)
+        snprintf(path, sizeof path, "%s", name);
+    else
+        snprintf(path, sizeof path, "%s/cases/%s", RDSPH_SOURCE_ROOT, name);
+    rdsph_err err;
+    if (rdsph_case_load(c, path, text, sets, nsets, &err)) {
+        printf("# case error: %s\n", err.msg);
+        rdsph_case_fini(c);
+        return -1;
+    }
+    if (rdsph_sim_init(s, c, &err)) {
+        printf("# init error: %s\n", err.msg);
+        rdsph_sim_fini(s);
+        rdsph_case_fini(c);
+        return -1;
+    }
+    return 0;
+}
+
+/* Step to time t, shortening the last step to land on it. */
+static inline int rc_advance(rdsph_sim *s, double t)
+{
+    while (s->t < t - 1e-12 * t) {
+        double dt = s->dt;
+        if (s->t + dt >= t - 1e-9 * dt)
+            dt = t - s->t;
+        if (rdsph_sim_step(s, dt)) {
+            printf("# numerical failure: %s\n", s->fail);
+            return -1;
+        }
+        if (fabs(s->t - t) <= 1e-9 * s->dt)
+            s->t = t;
+    }
+    return 0;
+}
+
+static inline void rc_free(rdsph_case *c, rdsph_sim *s)
+{
+    rdsph_sim_fini(s);
+    rdsph_case_fini(c);
+}
+
+/* Relative drift of bulk + surface mass of species sp. */
+static inline double rc_mass_drift(const rdsph_sim *s, int sp)
+{
+    double b, m;
+    rdsph_sim_mass(s, sp, &b, &m, NULL);
+    return fabs(b + m - s->mass0[sp]) / fmax(fabs(s->mass0[sp]), 1e-300);
+}
+
+#endif

@@ -1,0 +1,93 @@
+/* validation_annulus.c — the hollow cylinder of section 4 against the
+ * Carslaw & Jaeger series: RMS error over the fluid particles of the
+ * annulus (1 < r < 2) must stay within 1.5 % of C0 at dx = 0.05 at
+ * t = 0.1, 0.5, 1 (and 5 for the Robin wall), and the errors at dx = 0.1
+ * and 0.05 (and 0.025 with argument "fine") must converge with an observed
+ * order >= 0.9.  Argument: noflux | neumann | robin [fine]. */
+#include "reference/reference.h"
+#include "runcase.h"
+#include "tap.h"
+
+typedef struct wall {
+    const char *name, *file;
+    double D, K, Ceq, q0;
+    double times[4];
+    int nt;
+} wall;
+
+static const wall walls[] = {
+    {"noflux", "annulus-noflux.yaml", 1, 0, 0, 0, {0.1, 0.5, 1}, 3},
+    {"neumann", "annulus-neumann.yaml", 1, 0, 0, 0.1, {0.1, 0.5, 1}, 3},
+    {"robin", "annulus-robin.yaml", 0.1, 1, 0.5, 0, {0.1, 0.5, 1, 5}, 4},
+};
+
+/* RMS errors at each time for spacing dx; returns -1 on failure. */
+static int run(const wall *w, double dx, double *rms)
+{
+    char s_dx[64], s_res[96], s_min[96], s_max[96];
+    snprintf(s_dx, sizeof s_dx, "dx=%.17g", dx);
+    snprintf(s_res, sizeof s_res, "reservoirs.outer.region.radius=%.17g", 2 - dx / 2);
+    snprintf(s_min, sizeof s_min, "domain.min=[-2.3, -2.3]");
+    snprintf(s_max, sizeof s_max, "domain.max=[2.3, 2.3]");
+    const char *sets[] = {s_dx, s_res, s_min, s_max};
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load(&c, &s, w->file, NULL, sets, 4))
+        return -1;
+    rdsph_cylinder_ref ref;
+    rdsph_cylinder_ref_init(&ref, 1, 2, 1, w->D, w->K, w->Ceq, w->q0, 4000);
+    int gas = rdsph_case_phase_index(&c, "gas");
+    for (int k = 0; k < w->nt; k++) {
+        if (rc_advance(&s, w->times[k]))
+            return -1;
+        double se = 0;
+        long n = 0;
+        for (size_t i = 0; i < s.L.np; i++) {
+            double x[3];
+            if (rdsph_lat_pos(&s.L, i, x) || s.L.phase[i] != gas)
+                continue;
+            double r = hypot(x[0], x[1]);
+            if (r < 1 || r > 2)
+                continue;
+            double e = s.C[0][i] - rdsph_cylinder_ref_eval(&ref, r, s.t);
+            se += e * e;
+            n++;
+        }
+        rms[k] = sqrt(se / (double)n);
+    }
+    rdsph_cylinder_ref_fini(&ref);
+    rc_free(&c, &s);
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    const wall *w = NULL;
+    for (int i = 0; i < 3; i++)
+        if (argc > 1 && !strcmp(argv[1], walls[i].name))
+            w = &walls[i];
+    if (!w) {
+        printf("usage: validation_annulus noflux|neumann|robin [fine]\n");
+        return 2;
+    }
+    int fine = argc > 2 && !strcmp(argv[2], "fine");
+    double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4];
+    int nres = fine ? 3 : 2;
+    for (int r = 0; r < nres; r++)
+        if (!tap_ok(run(w, dxs[r], rms[r]) == 0, "%s wall runs at dx = %g", w->name, dxs[r]))
+            return tap_done();
+    for (int k = 0; k < w->nt; k++) {
+        printf("# %s t = %g: RMS", w->name, w->times[k]);
+        for (int r = 0; r < nres; r++)
+            printf("  dx=%g: %.4e", dxs[r], rms[r][k]);
+        printf("\n");
+        tap_ok(rms[1][k] <= 0.015, "%s t = %g: RMS error %.4f%% of C0 at dx = 0.05 (limit 1.5%%)",
+               w->name, w->times[k], 100 * rms[1][k]);
+        for (int r = 1; r < nres; r++) {
+            double order = log(rms[r - 1][k] / rms[r][k]) / log(dxs[r - 1] / dxs[r]);
+            tap_ok(order >= 0.9, "%s t = %g: observed order %.2f between dx = %g and %g (>= 0.9)",
+                   w->name, w->times[k], order, dxs[r - 1], dxs[r]);
+        }
+    }
+    return tap_done();
+}
