@@ -27,16 +27,16 @@ extern const char *const rdsph_op_names[RDSPH_NOPS];
  * mirror images of them in the ghost frame. */
 typedef struct rdsph_band {
     size_t nb, nbi;
-    long *idx;     /* particle index */
-    long *src;     /* ghost entries: band index of the mirror source */
+    long *idx;           /* particle index */
+    long *src;           /* ghost entries: band index of the mirror source */
     unsigned char *flip; /* ghost entries: axes reflected (bit d) */
-    int *map;      /* particle -> band index or -1 (np entries) */
-    double *A;     /* area A_i = |grad c_i| V_i (eq. 7), doubled one-sided */
-    double *nrm;   /* averaged normals (dim*nb), only for tangential mode */
-    int ns;        /* model slots */
-    double *m[16]; /* surface mass per slot (the conserved state) */
-    double *G[16]; /* surface concentration per slot (eq. 11 average) */
-    int diffuse[16]; /* slot has surface diffusion */
+    int *map;            /* particle -> band index or -1 (np entries) */
+    double *A;           /* area A_i = |grad c_i| V_i (eq. 7), doubled one-sided */
+    double *nrm;         /* averaged normals (dim*nb), only for tangential mode */
+    int ns;              /* model slots */
+    double *m[16];       /* surface mass per slot (the conserved state) */
+    double *G[16];       /* surface concentration per slot (eq. 11 average) */
+    int diffuse[16];     /* slot has surface diffusion */
     double Ds[16];
     double *grad, *lam, *dm; /* surface-diffusion scratch, only if any diffuse */
     double onesided;         /* 2 if one side carries the band, else 1 */
@@ -46,29 +46,29 @@ typedef struct rdsph_sim {
     rdsph_case *c;
     rdsph_lattice L;
     int nsp;
-    double *C[RDSPH_MAXSP];  /* bulk concentration (np) */
-    double *D[RDSPH_MAXSP];  /* diffusivity per particle (np); 0 if insoluble */
-    int bulk[RDSPH_MAXSP];   /* plan: species has bulk diffusion */
-    long *gen[RDSPH_MAXSP];  /* particles needing the general (non-uniform) path */
+    double *C[RDSPH_MAXSP]; /* bulk concentration (np) */
+    double *D[RDSPH_MAXSP]; /* diffusivity per particle (np); 0 if insoluble */
+    int bulk[RDSPH_MAXSP];  /* plan: species has bulk diffusion */
+    long *gen[RDSPH_MAXSP]; /* particles needing the general (non-uniform) path */
     size_t ngen[RDSPH_MAXSP];
-    long *fix[RDSPH_MAXSP];  /* Dirichlet particles (reservoirs, fixed-face ghosts) */
+    long *fix[RDSPH_MAXSP]; /* Dirichlet particles (reservoirs, fixed-face ghosts) */
     double *fixval[RDSPH_MAXSP];
     size_t nfix[RDSPH_MAXSP];
     size_t nfix_interior[RDSPH_MAXSP]; /* first entries are interior particles */
-    int open_faces;          /* any fixed face */
-    double *scratch;         /* np doubles */
+    int open_faces;                    /* any fixed face */
+    double *scratch;                   /* np doubles */
     rdsph_band band[RDSPH_MAXIF];
     int has_band[RDSPH_MAXIF];
     int need_normals;
     double t, dt;
     long step;
-    const char *dt_limit;    /* which constraint sets dt */
+    const char *dt_limit; /* which constraint sets dt */
     double dt_bulk, dt_surf, dt_exch;
     double mass0[RDSPH_MAXSP], inflow[RDSPH_MAXSP];
-    long ops[RDSPH_NOPS];    /* how many times each operator ran */
+    long ops[RDSPH_NOPS]; /* how many times each operator ran */
     int newton_iters_max;
     long newton_iters_total;
-    int use_naive;           /* run the *_naive kernels (tests) */
+    int use_naive; /* run the *_naive kernels (tests) */
     int implicit;
     size_t nphase[RDSPH_MAXPH];
     /* failure report */

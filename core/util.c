@@ -80,8 +80,7 @@ void rdsph_join(char *buf, size_t len, const char *const *names, int n)
     size_t used = 0;
     buf[0] = 0;
     for (int i = 0; i < n && used < len; i++)
-        used += (size_t)snprintf(buf + used, len - used, "%s%s",
-                                 i ? ", " : "", names[i]);
+        used += (size_t)snprintf(buf + used, len - used, "%s%s", i ? ", " : "", names[i]);
 }
 
 void *rdsph_xcalloc(size_t n, size_t size)

@@ -28,8 +28,7 @@ typedef struct rdsph_err {
 int rdsph_err_set(rdsph_err *e, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 /* Prepend context to an existing message ("while loading X: ..."). */
-void rdsph_err_prefix(rdsph_err *e, const char *fmt, ...)
-    __attribute__((format(printf, 2, 3)));
+void rdsph_err_prefix(rdsph_err *e, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
 /* Closest candidate to word by edit distance, or NULL if none is close. */
 const char *rdsph_suggest(const char *word, const char *const *cand, int n);

@@ -3,5 +3,11 @@
 
 #include "version.h"
 
-const char *rdsph_version(void) { return RDSPH_VERSION_STRING; }
-const char *rdsph_revision(void) { return RDSPH_REVISION_STRING; }
+const char *rdsph_version(void)
+{
+    return RDSPH_VERSION_STRING;
+}
+const char *rdsph_revision(void)
+{
+    return RDSPH_REVISION_STRING;
+}

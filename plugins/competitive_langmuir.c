@@ -30,25 +30,22 @@ static double cl_dpow(double x, int k)
     return k * rdsph_powi(x, k - 1);
 }
 
-static int cl_source(const double *p, size_t n, const double *C,
-                     const double *G, double *S)
+static int cl_source(const double *p, size_t n, const double *C, const double *G, double *S)
 {
     const int no = (int)p[CL_NO], nc = (int)p[CL_NC];
     for (size_t i = 0; i < n; i++) {
         const double go = G[rdsph_idx(OXY, n, i)], gc = G[rdsph_idx(CHR, n, i)];
         const double v = 1.0 - go - gc;
-        S[rdsph_idx(OXY, n, i)] = p[CL_K1O] * C[rdsph_idx(OXY, n, i)] *
-                                      rdsph_powi(v, no) -
+        S[rdsph_idx(OXY, n, i)] = p[CL_K1O] * C[rdsph_idx(OXY, n, i)] * rdsph_powi(v, no) -
                                   p[CL_K2O] * rdsph_powi(go, no);
-        S[rdsph_idx(CHR, n, i)] = p[CL_K1C] * C[rdsph_idx(CHR, n, i)] *
-                                      rdsph_powi(v, nc) -
+        S[rdsph_idx(CHR, n, i)] = p[CL_K1C] * C[rdsph_idx(CHR, n, i)] * rdsph_powi(v, nc) -
                                   p[CL_K2C] * rdsph_powi(gc, nc);
     }
     return 0;
 }
 
-static int cl_jacobian(const double *p, size_t n, const double *C,
-                       const double *G, double *dSdC, double *dSdG)
+static int cl_jacobian(const double *p, size_t n, const double *C, const double *G, double *dSdC,
+                       double *dSdG)
 {
     const int no = (int)p[CL_NO], nc = (int)p[CL_NC];
     for (size_t i = 0; i < n; i++) {
@@ -60,12 +57,10 @@ static int cl_jacobian(const double *p, size_t n, const double *C,
         const double ac = p[CL_K1C] * cc * cl_dpow(v, nc);
         dSdC[rdsph_jidx(OXY, OXY, 2, n, i)] = p[CL_K1O] * rdsph_powi(v, no);
         dSdC[rdsph_jidx(CHR, CHR, 2, n, i)] = p[CL_K1C] * rdsph_powi(v, nc);
-        dSdG[rdsph_jidx(OXY, OXY, 2, n, i)] =
-            -ao - p[CL_K2O] * cl_dpow(go, no);
+        dSdG[rdsph_jidx(OXY, OXY, 2, n, i)] = -ao - p[CL_K2O] * cl_dpow(go, no);
         dSdG[rdsph_jidx(OXY, CHR, 2, n, i)] = -ao;
         dSdG[rdsph_jidx(CHR, OXY, 2, n, i)] = -ac;
-        dSdG[rdsph_jidx(CHR, CHR, 2, n, i)] =
-            -ac - p[CL_K2C] * cl_dpow(gc, nc);
+        dSdG[rdsph_jidx(CHR, CHR, 2, n, i)] = -ac - p[CL_K2C] * cl_dpow(gc, nc);
     }
     return 0;
 }

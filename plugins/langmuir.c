@@ -16,8 +16,7 @@ static const rdsph_model_param langmuir_params[] = {
 };
 static const unsigned char langmuir_coupling[] = {1, 1};
 
-static int langmuir_source(const double *p, size_t n, const double *C,
-                           const double *G, double *S)
+static int langmuir_source(const double *p, size_t n, const double *C, const double *G, double *S)
 {
     const double k1 = p[LANGMUIR_K1], k2 = p[LANGMUIR_K2];
     const double gmax = p[LANGMUIR_GMAX];
@@ -26,8 +25,8 @@ static int langmuir_source(const double *p, size_t n, const double *C,
     return 0;
 }
 
-static int langmuir_jacobian(const double *p, size_t n, const double *C,
-                             const double *G, double *dSdC, double *dSdG)
+static int langmuir_jacobian(const double *p, size_t n, const double *C, const double *G,
+                             double *dSdC, double *dSdG)
 {
     const double k1 = p[LANGMUIR_K1], k2 = p[LANGMUIR_K2];
     const double gmax = p[LANGMUIR_GMAX];
@@ -38,8 +37,7 @@ static int langmuir_jacobian(const double *p, size_t n, const double *C,
     return 0;
 }
 
-static int langmuir_equilibrium(const double *p, size_t n, const double *C,
-                                double *G)
+static int langmuir_equilibrium(const double *p, size_t n, const double *C, double *G)
 {
     const double k1 = p[LANGMUIR_K1], k2 = p[LANGMUIR_K2];
     const double gmax = p[LANGMUIR_GMAX];
@@ -59,8 +57,7 @@ static int langmuir_validate(const double *p, char *msg, size_t len)
     return 0;
 }
 
-static void langmuir_domain(const double *p, int slot, double *cmax,
-                            double *gmax)
+static void langmuir_domain(const double *p, int slot, double *cmax, double *gmax)
 {
     (void)slot;
     *cmax = 2.0;

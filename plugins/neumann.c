@@ -12,8 +12,7 @@ static const rdsph_model_param neumann_params[] = {
 };
 static const unsigned char neumann_coupling[] = {0, 0};
 
-static int neumann_source(const double *p, size_t n, const double *C,
-                          const double *G, double *S)
+static int neumann_source(const double *p, size_t n, const double *C, const double *G, double *S)
 {
     (void)C, (void)G;
     const double q0 = p[0];
@@ -22,8 +21,8 @@ static int neumann_source(const double *p, size_t n, const double *C,
     return 0;
 }
 
-static int neumann_jacobian(const double *p, size_t n, const double *C,
-                            const double *G, double *dSdC, double *dSdG)
+static int neumann_jacobian(const double *p, size_t n, const double *C, const double *G,
+                            double *dSdC, double *dSdG)
 {
     (void)p, (void)C, (void)G;
     for (size_t i = 0; i < n; i++)
@@ -31,8 +30,7 @@ static int neumann_jacobian(const double *p, size_t n, const double *C,
     return 0;
 }
 
-static void neumann_domain(const double *p, int slot, double *cmax,
-                           double *gmax)
+static void neumann_domain(const double *p, int slot, double *cmax, double *gmax)
 {
     (void)p, (void)slot;
     *cmax = 2.0;

@@ -8,8 +8,7 @@ static const rdsph_model_slot noflux_slots[] = {
 };
 static const unsigned char noflux_coupling[] = {0, 0};
 
-static int noflux_source(const double *p, size_t n, const double *C,
-                         const double *G, double *S)
+static int noflux_source(const double *p, size_t n, const double *C, const double *G, double *S)
 {
     (void)p, (void)C, (void)G;
     for (size_t i = 0; i < n; i++)
@@ -17,8 +16,8 @@ static int noflux_source(const double *p, size_t n, const double *C,
     return 0;
 }
 
-static int noflux_jacobian(const double *p, size_t n, const double *C,
-                           const double *G, double *dSdC, double *dSdG)
+static int noflux_jacobian(const double *p, size_t n, const double *C, const double *G,
+                           double *dSdC, double *dSdG)
 {
     (void)p, (void)C, (void)G;
     for (size_t i = 0; i < n; i++)
@@ -26,8 +25,7 @@ static int noflux_jacobian(const double *p, size_t n, const double *C,
     return 0;
 }
 
-static int noflux_equilibrium(const double *p, size_t n, const double *C,
-                              double *G)
+static int noflux_equilibrium(const double *p, size_t n, const double *C, double *G)
 {
     (void)p, (void)C;
     for (size_t i = 0; i < n; i++)

@@ -8,13 +8,11 @@ static const rdsph_model_slot robin_slots[] = {
 };
 static const rdsph_model_param robin_params[] = {
     {"K", "length/time", 1.0, 1, 0.0, HUGE_VAL, "transfer coefficient"},
-    {"Ceq", "conc", 0.0, 0, -HUGE_VAL, HUGE_VAL,
-     "bulk concentration in equilibrium with the wall"},
+    {"Ceq", "conc", 0.0, 0, -HUGE_VAL, HUGE_VAL, "bulk concentration in equilibrium with the wall"},
 };
 static const unsigned char robin_coupling[] = {1, 0};
 
-static int robin_source(const double *p, size_t n, const double *C,
-                        const double *G, double *S)
+static int robin_source(const double *p, size_t n, const double *C, const double *G, double *S)
 {
     (void)G;
     const double K = p[0], Ceq = p[1];
@@ -23,8 +21,8 @@ static int robin_source(const double *p, size_t n, const double *C,
     return 0;
 }
 
-static int robin_jacobian(const double *p, size_t n, const double *C,
-                          const double *G, double *dSdC, double *dSdG)
+static int robin_jacobian(const double *p, size_t n, const double *C, const double *G, double *dSdC,
+                          double *dSdG)
 {
     (void)C, (void)G;
     const double K = p[0];

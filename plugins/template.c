@@ -27,8 +27,7 @@ static const rdsph_model_param template_params[] = {
 /* One row per slot: which of C_species, G_species S_species depends on. */
 static const unsigned char template_coupling[] = {1, 1};
 
-static int template_source(const double *p, size_t n, const double *C,
-                           const double *G, double *S)
+static int template_source(const double *p, size_t n, const double *C, const double *G, double *S)
 {
     const double vmax = p[P_VMAX], km = p[P_KM], kr = p[P_KR];
     for (size_t i = 0; i < n; i++)
@@ -36,8 +35,8 @@ static int template_source(const double *p, size_t n, const double *C,
     return 0;
 }
 
-static int template_jacobian(const double *p, size_t n, const double *C,
-                             const double *G, double *dSdC, double *dSdG)
+static int template_jacobian(const double *p, size_t n, const double *C, const double *G,
+                             double *dSdC, double *dSdG)
 {
     (void)G;
     const double vmax = p[P_VMAX], km = p[P_KM], kr = p[P_KR];

@@ -29,3 +29,7 @@ foreach p : shipped_plugins
   test('check-plugin-' + p, rdsph_exe, args : ['check-plugin', p],
     depends : plugin_targets, suite : 'conformance', env : test_env)
 endforeach
+test('install-and-new-plugin', find_program('sh'),
+  args : [files('install_test.sh'), meson.project_build_root()],
+  depends : plugin_targets + [rdsph_exe, librdsph],
+  suite : 'plugin', protocol : 'tap', is_parallel : false, timeout : 300)

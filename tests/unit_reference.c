@@ -32,7 +32,8 @@ int main(void)
     tap_near(rdsph_cylinder_ref_eval(&c, 1.5, 0.01), 0.0, 1e-6, "Robin C(1.5, 0.01) ~ 0");
     /* the wall condition D C_r = K (C - Ceq) at a, by a centred difference */
     double h = 1e-5, t = 0.7;
-    double dcdr = (rdsph_cylinder_ref_eval(&c, 1 + h, t) - rdsph_cylinder_ref_eval(&c, 1 - h, t)) / (2 * h);
+    double dcdr =
+        (rdsph_cylinder_ref_eval(&c, 1 + h, t) - rdsph_cylinder_ref_eval(&c, 1 - h, t)) / (2 * h);
     tap_near(0.1 * dcdr, 1 * (rdsph_cylinder_ref_eval(&c, 1, t) - 0.5), 1e-6,
              "Robin wall condition at t = 0.7");
     rdsph_cylinder_ref_fini(&c);

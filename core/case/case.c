@@ -12,11 +12,11 @@
 #include "schema.h"
 
 #define N_(a) ((int)(sizeof(a) / sizeof((a)[0])))
-#define TRY(x)                                                                             \
-    do {                                                                                   \
-        int rc_ = (x);                                                                     \
-        if (rc_)                                                                           \
-            return rc_;                                                                    \
+#define TRY(x)                                                                                     \
+    do {                                                                                           \
+        int rc_ = (x);                                                                             \
+        if (rc_)                                                                                   \
+            return rc_;                                                                            \
     } while (0)
 
 static const char *const face_names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
@@ -54,8 +54,8 @@ static int lookup(rdsph_err *e, const rdsph_node *n, const char *what, const cha
     rdsph_join(list, sizeof list, ptr, count);
     const char *s = rdsph_suggest(name, ptr, count);
     if (s)
-        return rdsph_at(e, n, "unknown %s '%s' (did you mean '%s'?); defined: %s", what, name,
-                        s, list);
+        return rdsph_at(e, n, "unknown %s '%s' (did you mean '%s'?); defined: %s", what, name, s,
+                        list);
     return rdsph_at(e, n, "unknown %s '%s'; defined: %s", what, name, count ? list : "none");
 }
 
@@ -73,19 +73,18 @@ static int species_of(rdsph_case *c, rdsph_err *e, const rdsph_node *n, int *out
     char names[RDSPH_MAXSP][RDSPH_NAMELEN];
     for (int s = 0; s < c->nsp; s++)
         strcpy(names[s], c->sp[s].name);
-    return lookup(e, n, "species", n->value, names, c->nsp,
-                  out);
+    return lookup(e, n, "species", n->value, names, c->nsp, out);
 }
 
 /* ---------------------------------------------------------------- shapes */
 
-static const char *const shape_kinds[] = {"all",      "box",       "disk",   "sphere",
-                                          "annulus",  "shell",     "cylinder", "half-space",
-                                          "union",    "difference", "image",  "porous"};
-static const int shape_codes[] = {RDSPH_SHAPE_ALL,       RDSPH_SHAPE_BOX,      RDSPH_SHAPE_SPHERE,
-                                  RDSPH_SHAPE_SPHERE,    RDSPH_SHAPE_SHELL,    RDSPH_SHAPE_SHELL,
-                                  RDSPH_SHAPE_CYLINDER,  RDSPH_SHAPE_HALFSPACE, RDSPH_SHAPE_UNION,
-                                  RDSPH_SHAPE_DIFFERENCE, RDSPH_SHAPE_IMAGE,   RDSPH_SHAPE_POROUS};
+static const char *const shape_kinds[] = {"all",     "box",        "disk",     "sphere",
+                                          "annulus", "shell",      "cylinder", "half-space",
+                                          "union",   "difference", "image",    "porous"};
+static const int shape_codes[] = {
+    RDSPH_SHAPE_ALL,   RDSPH_SHAPE_BOX,        RDSPH_SHAPE_SPHERE,   RDSPH_SHAPE_SPHERE,
+    RDSPH_SHAPE_SHELL, RDSPH_SHAPE_SHELL,      RDSPH_SHAPE_CYLINDER, RDSPH_SHAPE_HALFSPACE,
+    RDSPH_SHAPE_UNION, RDSPH_SHAPE_DIFFERENCE, RDSPH_SHAPE_IMAGE,    RDSPH_SHAPE_POROUS};
 
 int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e);
 
@@ -114,8 +113,9 @@ static int parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "a shape"));
     rdsph_node *k = rdsph_node_get(n, "shape");
     if (!k)
-        return rdsph_at(e, n, "a shape needs 'shape:' (one of all, box, disk, sphere, annulus, "
-                              "shell, cylinder, half-space, union, difference, image, porous)");
+        return rdsph_at(e, n,
+                        "a shape needs 'shape:' (one of all, box, disk, sphere, annulus, "
+                        "shell, cylinder, half-space, union, difference, image, porous)");
     int idx;
     TRY(rdsph_choice(e, k, "shape", shape_kinds, N_(shape_kinds), &idx));
     s->kind = shape_codes[idx];
@@ -123,8 +123,9 @@ static int parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *
     if (dim == 2 && (strcmp(kind, "sphere") == 0 || strcmp(kind, "shell") == 0 ||
                      strcmp(kind, "cylinder") == 0))
         return rdsph_at(e, k, "shape '%s' is 3D only; in 2D use %s", kind,
-                        strcmp(kind, "cylinder") == 0 ? "disk" :
-                        strcmp(kind, "sphere") == 0 ? "disk" : "annulus");
+                        strcmp(kind, "cylinder") == 0 ? "disk"
+                        : strcmp(kind, "sphere") == 0 ? "disk"
+                                                      : "annulus");
     if (dim == 3 && (strcmp(kind, "disk") == 0 || strcmp(kind, "annulus") == 0))
         return rdsph_at(e, k, "shape '%s' is 2D only; in 3D use %s (or cylinder)", kind,
                         strcmp(kind, "disk") == 0 ? "sphere" : "shell");
@@ -147,8 +148,8 @@ static int parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *
             TRY(rdsph_vec(e, v, "box 'max'", dim, s->hi));
         for (int d = 0; d < dim; d++)
             if (!(s->lo[d] < s->hi[d]))
-                return rdsph_at(e, n, "box: min[%d] = %g must be below max[%d] = %g", d,
-                                s->lo[d], d, s->hi[d]);
+                return rdsph_at(e, n, "box: min[%d] = %g must be below max[%d] = %g", d, s->lo[d],
+                                d, s->hi[d]);
         break;
     case RDSPH_SHAPE_SPHERE:
     case RDSPH_SHAPE_SHELL:
@@ -316,14 +317,14 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             return rdsph_at(e, v,
                             "the domain is %g long along axis %c, smaller than the kernel "
                             "support 3*dx = %g: enlarge the box or reduce dx",
-                            len, "xyz"[d], 3 * c->dx);
+                            len, "xyz"[d], 3 * c -> dx);
         double cells = len / c->dx;
         long nc = lround(cells);
         if (fabs(cells - (double)nc) > 1e-6 * cells)
             return rdsph_at(e, v,
                             "the domain length %g along axis %c is not a whole number of dx "
                             "= %g (%.6g particles): adjust min/max or dx",
-                            len, "xyz"[d], c->dx, cells);
+                            len, "xyz"[d], c -> dx, cells);
         if (nc > 100000)
             return rdsph_at(e, v, "%ld particles along axis %c: at most 100000 are allowed", nc,
                             "xyz"[d]);
@@ -345,7 +346,8 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             continue;
         }
         static const char *const fk[] = {"fixed"};
-        TRY(rdsph_want(e, s, RDSPH_NODE_MAP, "a boundary (symmetry, no-flux or {fixed: {SPECIES: C}})"));
+        TRY(rdsph_want(e, s, RDSPH_NODE_MAP,
+                       "a boundary (symmetry, no-flux or {fixed: {SPECIES: C}})"));
         TRY(rdsph_keys_allowed(e, s, "a boundary", fk, 1));
         rdsph_node *fx = rdsph_node_get(s, "fixed");
         TRY(rdsph_want(e, fx, RDSPH_NODE_MAP, "'fixed' (SPECIES: concentration)"));
@@ -359,8 +361,7 @@ static int parse_phases(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'phases'"));
     if (n->n < 1 || n->n > RDSPH_MAXPH)
-        return rdsph_at(e, n, "'phases' must list 1 to %d phase names, got %d", RDSPH_MAXPH,
-                        n->n);
+        return rdsph_at(e, n, "'phases' must list 1 to %d phase names, got %d", RDSPH_MAXPH, n->n);
     c->nph = n->n;
     for (int i = 0; i < n->n; i++) {
         TRY(rdsph_name(e, n->kids[i], "phase name", c->phase[i]));
@@ -425,8 +426,11 @@ static int parse_initial(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_speci
             continue;
         }
         int p = 0;
-        TRY(lookup(e, n, "phase", n->keys[i], c->phase, c->nph, &p) ? rdsph_at_key(e, n, i,
-            "'initial': unknown phase '%s'; use a phase name or 'regions'", n->keys[i]) : 0);
+        TRY(lookup(e, n, "phase", n->keys[i], c->phase, c->nph, &p)
+                ? rdsph_at_key(e, n, i,
+                               "'initial': unknown phase '%s'; use a phase name or 'regions'",
+                               n->keys[i])
+                : 0);
         TRY(rdsph_num(e, n->kids[i], "initial concentration", -HUGE_VAL, HUGE_VAL, 0, &s->C0[p]));
     }
     return 0;
@@ -434,8 +438,8 @@ static int parse_initial(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_speci
 
 /* number (every interface) or {INTERFACE: number}; interfaces parsed later,
  * so this resolves names against the interface nodes. */
-static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char *what,
-                         double lo, double *out)
+static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char *what, double lo,
+                         double *out)
 {
     if (n->kind == RDSPH_NODE_SCALAR) {
         double v;
@@ -451,8 +455,7 @@ static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char 
     for (int i = 0; i < n->n; i++) {
         int k = 0;
         rdsph_err tmp;
-        if (lookup(&tmp, n, "interface", n->keys[i], names,
-                   c->nif, &k)) {
+        if (lookup(&tmp, n, "interface", n->keys[i], names, c->nif, &k)) {
             const char *msg = strstr(tmp.msg, "error: ");
             return rdsph_at_key(e, n, i, "%s: %s", what, msg ? msg + 7 : tmp.msg);
         }
@@ -463,9 +466,9 @@ static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char 
 
 static int parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {"name",         "diffusivity",       "initial",
-                                       "initial_surface", "surface_diffusivity",
-                                       "allow_negative", "min_concentration"};
+    static const char *const keys[] = {
+        "name",           "diffusivity",      "initial", "initial_surface", "surface_diffusivity",
+        "allow_negative", "min_concentration"};
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'species'"));
     if (n->n < 1 || n->n > RDSPH_MAXSP)
         return rdsph_at(e, n, "'species' must list 1 to %d species, got %d", RDSPH_MAXSP, n->n);
@@ -643,9 +646,10 @@ static int parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                     char hint[128] = "";
                     if (sg)
                         snprintf(hint, sizeof hint, " (did you mean '%s'?)", sg);
-                    return rdsph_at_key(e, pr, j, "model '%s' has no parameter '%s'%s; its "
-                                        "parameters: %s", m->name, pr->keys[j], hint,
-                                        m->nparams ? list : "none");
+                    return rdsph_at_key(e, pr, j,
+                                        "model '%s' has no parameter '%s'%s; its "
+                                        "parameters: %s",
+                                        m->name, pr->keys[j], hint, m->nparams ? list : "none");
                 }
                 const rdsph_model_param *q = &m->params[k];
                 double val;
@@ -713,8 +717,11 @@ static int parse_values(rdsph_case *c, rdsph_err *e, rdsph_node *n, double *val,
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, what));
     for (int j = 0; j < n->n; j++) {
         int s;
-        rdsph_node key = {.kind = RDSPH_NODE_SCALAR, .file = n->file, .line = n->kline[j],
-                          .col = n->kcol[j], .value = n->keys[j]};
+        rdsph_node key = {.kind = RDSPH_NODE_SCALAR,
+                          .file = n->file,
+                          .line = n->kline[j],
+                          .col = n->kcol[j],
+                          .value = n->keys[j]};
         TRY(species_of(c, e, &key, &s));
         TRY(rdsph_num(e, n->kids[j], "concentration", -HUGE_VAL, HUGE_VAL, 0, &val[s]));
         has[s] = 1;
@@ -753,9 +760,10 @@ static int parse_reservoirs(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 
 static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {"end",        "dt",         "safety",
-                                       "exchange",   "allow_switch", "newton_max",
-                                       "newton_tol", "surface_diffusion", "threads"};
+    static const char *const keys[] = {
+        "end",          "dt",         "safety",     "exchange",
+        "allow_switch", "newton_max", "newton_tol", "surface_diffusion",
+        "threads"};
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'time'"));
     TRY(rdsph_keys_allowed(e, n, "'time'", keys, N_(keys)));
     rdsph_node *v = rdsph_node_get(n, "end");
@@ -880,17 +888,17 @@ static int parse_faces_fixed(rdsph_case *c, rdsph_err *e, rdsph_node *root)
     for (int f = 0; f < 2 * c->dim && b; f++) {
         rdsph_node *s = rdsph_node_get(b, face_names[f]);
         if (s && s->kind == RDSPH_NODE_MAP)
-            TRY(parse_values(c, e, rdsph_node_get(s, "fixed"), c->face[f].value,
-                             c->face[f].has, "'fixed'"));
+            TRY(parse_values(c, e, rdsph_node_get(s, "fixed"), c->face[f].value, c->face[f].has,
+                             "'fixed'"));
     }
     return 0;
 }
 
 static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
 {
-    static const char *const keys[] = {"description", "dimension", "dx",       "kernel",
-                                       "domain",      "phases",    "geometry", "species",
-                                       "interfaces",  "reservoirs", "time",    "output"};
+    static const char *const keys[] = {"description", "dimension",  "dx",       "kernel",
+                                       "domain",      "phases",     "geometry", "species",
+                                       "interfaces",  "reservoirs", "time",     "output"};
     TRY(rdsph_want(e, root, RDSPH_NODE_MAP, "the case file"));
     TRY(rdsph_keys_allowed(e, root, "the case file", keys, N_(keys)));
     rdsph_node *v;
@@ -918,8 +926,9 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
     TRY(parse_domain(c, e, v));
     v = rdsph_node_get(root, "phases");
     if (!v)
-        return rdsph_at(e, root, "the case needs 'phases' (a list of names; the first fills "
-                                 "the domain)");
+        return rdsph_at(e, root,
+                        "the case needs 'phases' (a list of names; the first fills "
+                        "the domain)");
     TRY(parse_phases(c, e, v));
     if ((v = rdsph_node_get(root, "geometry")))
         TRY(parse_geometry(c, e, v));
@@ -941,8 +950,8 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
     return 0;
 }
 
-int rdsph_case_load(rdsph_case *c, const char *file, const char *text,
-                    const char *const *overrides, int noverrides, rdsph_err *err)
+int rdsph_case_load(rdsph_case *c, const char *file, const char *text, const char *const *overrides,
+                    int noverrides, rdsph_err *err)
 {
     memset(c, 0, sizeof *c);
     c->file = rdsph_strdup(file);

@@ -8,25 +8,33 @@
 #include "../util.h"
 #include "node.h"
 
-#define RDSPH_MAXPH 8   /* phases */
-#define RDSPH_MAXSP 16  /* species */
-#define RDSPH_MAXIF 8   /* interfaces */
-#define RDSPH_MAXRES 8  /* reservoirs */
+#define RDSPH_MAXPH   8  /* phases */
+#define RDSPH_MAXSP   16 /* species */
+#define RDSPH_MAXIF   8  /* interfaces */
+#define RDSPH_MAXRES  8  /* reservoirs */
 #define RDSPH_NAMELEN 64
 
-enum { RDSPH_KERNEL_QUINTIC, RDSPH_KERNEL_WENDLAND2, RDSPH_KERNEL_WENDLAND4,
-       RDSPH_KERNEL_CUBIC };
+enum { RDSPH_KERNEL_QUINTIC, RDSPH_KERNEL_WENDLAND2, RDSPH_KERNEL_WENDLAND4, RDSPH_KERNEL_CUBIC };
 enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED };
-enum { RDSPH_SHAPE_ALL, RDSPH_SHAPE_BOX, RDSPH_SHAPE_SPHERE, RDSPH_SHAPE_SHELL,
-       RDSPH_SHAPE_CYLINDER, RDSPH_SHAPE_HALFSPACE, RDSPH_SHAPE_UNION,
-       RDSPH_SHAPE_DIFFERENCE, RDSPH_SHAPE_IMAGE, RDSPH_SHAPE_POROUS };
+enum {
+    RDSPH_SHAPE_ALL,
+    RDSPH_SHAPE_BOX,
+    RDSPH_SHAPE_SPHERE,
+    RDSPH_SHAPE_SHELL,
+    RDSPH_SHAPE_CYLINDER,
+    RDSPH_SHAPE_HALFSPACE,
+    RDSPH_SHAPE_UNION,
+    RDSPH_SHAPE_DIFFERENCE,
+    RDSPH_SHAPE_IMAGE,
+    RDSPH_SHAPE_POROUS
+};
 enum { RDSPH_POROUS_BLOBS, RDSPH_POROUS_SPHERES };
 enum { RDSPH_SURFDIFF_DIFFUSE, RDSPH_SURFDIFF_TANGENTIAL };
 
 typedef struct rdsph_shape {
     int kind, invert;
     double c[3], r0, r1, lo[3], hi[3], n[3]; /* centre, radii, box, normal */
-    int axis; /* cylinder axis 0..2 */
+    int axis;                                /* cylinder axis 0..2 */
     int nkids;
     struct rdsph_shape *kids;
     /* image: voxel labels over [vlo, vhi] (default the domain box) */
@@ -80,7 +88,7 @@ typedef struct rdsph_case {
     double dx;
     int kernel;
     double lo[3], hi[3];
-    int n[3]; /* particles per axis (n[2] = 1 in 2D) */
+    int n[3];           /* particles per axis (n[2] = 1 in 2D) */
     rdsph_face face[6]; /* x-, x+, y-, y+, z-, z+ */
     int nph;
     char phase[RDSPH_MAXPH][RDSPH_NAMELEN];
@@ -107,9 +115,8 @@ typedef struct rdsph_case {
 /* Load, override, validate and resolve a case file.  overrides are
  * "KEY=VALUE" strings.  On failure returns RDSPH_EINPUT with a message that
  * starts FILE:LINE:COL: error:. */
-int rdsph_case_load(rdsph_case *c, const char *file, const char *text,
-                    const char *const *overrides, int noverrides,
-                    rdsph_err *err);
+int rdsph_case_load(rdsph_case *c, const char *file, const char *text, const char *const *overrides,
+                    int noverrides, rdsph_err *err);
 void rdsph_case_fini(rdsph_case *c);
 
 /* Shape tests; lattice-dependent shapes (image, porous) are resolved by

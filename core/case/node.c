@@ -7,8 +7,7 @@
 #include <string.h>
 #include <yaml.h>
 
-static rdsph_node *node_new(rdsph_node_kind k, const char *file,
-                            const yaml_mark_t *m)
+static rdsph_node *node_new(rdsph_node_kind k, const char *file, const yaml_mark_t *m)
 {
     rdsph_node *n = calloc(1, sizeof *n);
     if (!n)
@@ -20,8 +19,7 @@ static rdsph_node *node_new(rdsph_node_kind k, const char *file,
     return n;
 }
 
-rdsph_node *rdsph_node_new_scalar(const char *file, int line, int col,
-                                  const char *value)
+rdsph_node *rdsph_node_new_scalar(const char *file, int line, int col, const char *value)
 {
     rdsph_node *n = calloc(1, sizeof *n);
     if (!n)
@@ -79,32 +77,28 @@ static int add_kid(rdsph_node *p, rdsph_node *k, char *key, int kl, int kc)
 }
 
 /* Recursive descent over the event stream.  *ev holds the current event. */
-static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
-                      rdsph_node **out, rdsph_err *err);
+static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rdsph_node **out,
+                      rdsph_err *err);
 
-static int next(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
-                rdsph_err *err)
+static int next(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rdsph_err *err)
 {
     if (!yaml_parser_parse(ps, ev))
-        return rdsph_err_set(err, RDSPH_EINPUT, "%s:%d:%d: error: %s%s%s",
-                             file, (int)ps->problem_mark.line + 1,
-                             (int)ps->problem_mark.column + 1,
-                             ps->problem ? ps->problem : "invalid YAML",
-                             ps->context ? " " : "",
+        return rdsph_err_set(err, RDSPH_EINPUT, "%s:%d:%d: error: %s%s%s", file,
+                             (int)ps->problem_mark.line + 1, (int)ps->problem_mark.column + 1,
+                             ps->problem ? ps->problem : "invalid YAML", ps->context ? " " : "",
                              ps->context ? ps->context : "");
     return 0;
 }
 
-static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
-                      rdsph_node **out, rdsph_err *err)
+static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rdsph_node **out,
+                      rdsph_err *err)
 {
     *out = NULL;
     if (ev->type == YAML_ALIAS_EVENT)
         return rdsph_err_set(err, RDSPH_EINPUT,
                              "%s:%d:%d: error: YAML aliases are not supported "
                              "in case files; write the value out",
-                             file, (int)ev->start_mark.line + 1,
-                             (int)ev->start_mark.column + 1);
+                             file, (int)ev->start_mark.line + 1, (int)ev->start_mark.column + 1);
     if (ev->type == YAML_SCALAR_EVENT) {
         rdsph_node *n = node_new(RDSPH_NODE_SCALAR, file, &ev->start_mark);
         if (!n)
@@ -117,11 +111,9 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
     }
     int is_map = ev->type == YAML_MAPPING_START_EVENT;
     if (!is_map && ev->type != YAML_SEQUENCE_START_EVENT)
-        return rdsph_err_set(err, RDSPH_EINPUT, "%s:%d:%d: error: unexpected YAML event",
-                             file, (int)ev->start_mark.line + 1,
-                             (int)ev->start_mark.column + 1);
-    rdsph_node *n = node_new(is_map ? RDSPH_NODE_MAP : RDSPH_NODE_SEQ, file,
-                             &ev->start_mark);
+        return rdsph_err_set(err, RDSPH_EINPUT, "%s:%d:%d: error: unexpected YAML event", file,
+                             (int)ev->start_mark.line + 1, (int)ev->start_mark.column + 1);
+    rdsph_node *n = node_new(is_map ? RDSPH_NODE_MAP : RDSPH_NODE_SEQ, file, &ev->start_mark);
     if (!n)
         return RDSPH_EFAIL;
     for (;;) {
@@ -140,9 +132,8 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
         if (is_map) {
             if (e.type != YAML_SCALAR_EVENT) {
                 rc = rdsph_err_set(err, RDSPH_EINPUT,
-                                   "%s:%d:%d: error: map keys must be plain names",
-                                   file, (int)e.start_mark.line + 1,
-                                   (int)e.start_mark.column + 1);
+                                   "%s:%d:%d: error: map keys must be plain names", file,
+                                   (int)e.start_mark.line + 1, (int)e.start_mark.column + 1);
                 yaml_event_delete(&e);
                 rdsph_node_free(n);
                 return rc;
@@ -183,8 +174,7 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file,
     return 0;
 }
 
-int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text,
-                   rdsph_err *err)
+int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text, rdsph_err *err)
 {
     memset(doc, 0, sizeof *doc);
     doc->file = rdsph_strdup(file);
@@ -198,8 +188,7 @@ int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text,
         f = fopen(file, "rb");
         if (!f) {
             yaml_parser_delete(&ps);
-            return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: cannot open case file",
-                                 file);
+            return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: cannot open case file", file);
         }
         yaml_parser_set_input_file(&ps, f);
     }
@@ -215,9 +204,8 @@ int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text,
             t == YAML_SEQUENCE_START_EVENT || t == YAML_ALIAS_EVENT) {
             if (root) {
                 rc = rdsph_err_set(err, RDSPH_EINPUT,
-                                   "%s:%d:%d: error: only one YAML document is allowed",
-                                   doc->file, (int)e.start_mark.line + 1,
-                                   (int)e.start_mark.column + 1);
+                                   "%s:%d:%d: error: only one YAML document is allowed", doc->file,
+                                   (int)e.start_mark.line + 1, (int)e.start_mark.column + 1);
             } else {
                 rc = parse_node(&ps, &e, doc->file, &root, err);
             }
@@ -292,8 +280,8 @@ int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
                              "path such as time.end",
                              assign);
     if (doc->nnames == RDSPH_DOC_MAXNAMES)
-        return rdsph_err_set(err, RDSPH_EINPUT, "--set %s: error: more than %d overrides",
-                             assign, RDSPH_DOC_MAXNAMES);
+        return rdsph_err_set(err, RDSPH_EINPUT, "--set %s: error: more than %d overrides", assign,
+                             RDSPH_DOC_MAXNAMES);
     size_t l = strlen(assign) + 8;
     char *where = malloc(l);
     if (!where)

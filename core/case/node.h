@@ -10,12 +10,12 @@ typedef enum { RDSPH_NODE_SCALAR, RDSPH_NODE_MAP, RDSPH_NODE_SEQ } rdsph_node_ki
 
 typedef struct rdsph_node {
     rdsph_node_kind kind;
-    const char *file; /* not owned: points into the document */
-    int line, col;    /* 1-based */
-    char *value;      /* scalar text */
-    int quoted;       /* scalar was quoted: never a number */
-    int n;            /* children (seq items, or map pairs) */
-    char **keys;      /* map keys (n) */
+    const char *file;  /* not owned: points into the document */
+    int line, col;     /* 1-based */
+    char *value;       /* scalar text */
+    int quoted;        /* scalar was quoted: never a number */
+    int n;             /* children (seq items, or map pairs) */
+    char **keys;       /* map keys (n) */
     int *kline, *kcol; /* key positions */
     struct rdsph_node **kids;
     int used; /* set by the schema walker: unknown keys are errors */
@@ -32,8 +32,7 @@ typedef struct rdsph_doc {
 
 /* Parse a YAML file (or, with text != NULL, the string text under the name
  * file).  On a syntax error returns RDSPH_EINPUT with FILE:LINE:COL. */
-int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text,
-                   rdsph_err *err);
+int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text, rdsph_err *err);
 void rdsph_doc_fini(rdsph_doc *doc);
 void rdsph_node_free(rdsph_node *n);
 
@@ -41,8 +40,7 @@ void rdsph_node_free(rdsph_node *n);
 rdsph_node *rdsph_node_get(rdsph_node *map, const char *key);
 /* Replace (or add) map[key] with val; takes ownership of val. */
 void rdsph_node_set(rdsph_node *map, const char *key, rdsph_node *val);
-rdsph_node *rdsph_node_new_scalar(const char *file, int line, int col,
-                                  const char *value);
+rdsph_node *rdsph_node_new_scalar(const char *file, int line, int col, const char *value);
 
 /* Apply an override "KEY=VALUE": KEY is a dotted path; a path component
  * that names a sequence entry matches the entry whose `name` is that

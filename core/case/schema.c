@@ -10,8 +10,7 @@
 
 #define MAXNAME 64
 
-static int vat(rdsph_err *e, const char *file, int line, int col, const char *fmt,
-               va_list ap)
+static int vat(rdsph_err *e, const char *file, int line, int col, const char *fmt, va_list ap)
 {
     char body[RDSPH_ERRLEN];
     vsnprintf(body, sizeof body, fmt, ap);
@@ -65,8 +64,8 @@ int rdsph_keys_allowed(rdsph_err *e, const rdsph_node *map, const char *what,
         if (s)
             return rdsph_at_key(e, map, i, "unknown key '%s' in %s (did you mean '%s'?)",
                                 map->keys[i], what, s);
-        return rdsph_at_key(e, map, i, "unknown key '%s' in %s; allowed: %s", map->keys[i],
-                            what, list);
+        return rdsph_at_key(e, map, i, "unknown key '%s' in %s; allowed: %s", map->keys[i], what,
+                            list);
     }
     return 0;
 }
@@ -96,8 +95,7 @@ int rdsph_num(rdsph_err *e, const rdsph_node *n, const char *what, double lo, do
     return 0;
 }
 
-int rdsph_int(rdsph_err *e, const rdsph_node *n, const char *what, long lo, long hi,
-              long *out)
+int rdsph_int(rdsph_err *e, const rdsph_node *n, const char *what, long lo, long hi, long *out)
 {
     if (n->kind != RDSPH_NODE_SCALAR)
         return rdsph_at(e, n, "%s must be an integer in [%ld, %ld], got %s", what, lo, hi,
@@ -122,8 +120,8 @@ int rdsph_bool(rdsph_err *e, const rdsph_node *n, const char *what, int *out)
     return 0;
 }
 
-int rdsph_choice(rdsph_err *e, const rdsph_node *n, const char *what,
-                 const char *const *choices, int nchoices, int *idx)
+int rdsph_choice(rdsph_err *e, const rdsph_node *n, const char *what, const char *const *choices,
+                 int nchoices, int *idx)
 {
     char list[1024];
     rdsph_join(list, sizeof list, choices, nchoices);
@@ -136,16 +134,15 @@ int rdsph_choice(rdsph_err *e, const rdsph_node *n, const char *what,
         }
     const char *s = rdsph_suggest(n->value, choices, nchoices);
     if (s)
-        return rdsph_at(e, n, "%s: unknown value '%s' (did you mean '%s'?); allowed: %s",
-                        what, n->value, s, list);
+        return rdsph_at(e, n, "%s: unknown value '%s' (did you mean '%s'?); allowed: %s", what,
+                        n->value, s, list);
     return rdsph_at(e, n, "%s: unknown value '%s'; allowed: %s", what, n->value, list);
 }
 
 int rdsph_vec(rdsph_err *e, const rdsph_node *n, const char *what, int dim, double *out)
 {
     if (n->kind != RDSPH_NODE_SEQ || n->n != dim)
-        return rdsph_at(e, n, "%s must be a list of %d numbers (dimension is %d)", what, dim,
-                        dim);
+        return rdsph_at(e, n, "%s must be a list of %d numbers (dimension is %d)", what, dim, dim);
     for (int i = 0; i < dim; i++)
         if (rdsph_num(e, n->kids[i], what, -HUGE_VAL, HUGE_VAL, 0, &out[i]))
             return RDSPH_EINPUT;
@@ -159,8 +156,8 @@ int rdsph_name(rdsph_err *e, const rdsph_node *n, const char *what, char *out)
     const char *s = n->value;
     int ok = (*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z');
     for (const char *c = s; *c && ok; c++)
-        ok = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') ||
-             (*c >= '0' && *c <= '9') || *c == '_' || *c == '-' || *c == '/';
+        ok = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') ||
+             *c == '_' || *c == '-' || *c == '/';
     if (!ok || strlen(s) >= MAXNAME)
         return rdsph_at(e, n,
                         "%s '%s' is not a valid name: use letters, digits, '_' or '-', "

@@ -36,8 +36,7 @@ static const subcommand commands[] = {
      "file, species slots, parameters (default, unit, bounds) and the\n"
      "coupling matrix.  The search path is $RDSPH_PLUGIN_PATH, then the\n"
      "installed plugin directory.  --json prints docs/plugins-json.md's form.\n"},
-    {"check-plugin", rdsph_cli_check_plugin,
-     "run the conformance battery on a plugin",
+    {"check-plugin", rdsph_cli_check_plugin, "run the conformance battery on a plugin",
      "rdsph check-plugin NAME|PATH [--json]\n"
      "\n"
      "Loads the model and runs every conformance check (loader checks,\n"
@@ -71,8 +70,9 @@ static const subcommand commands[] = {
 
 static void usage(FILE *f)
 {
-    fprintf(f, "rdsph %s — SPH reaction-diffusion with interfacial chemistry\n\n"
-               "usage: rdsph SUBCOMMAND [ARGS]\n\nsubcommands:\n",
+    fprintf(f,
+            "rdsph %s — SPH reaction-diffusion with interfacial chemistry\n\n"
+            "usage: rdsph SUBCOMMAND [ARGS]\n\nsubcommands:\n",
             rdsph_version());
     for (int i = 0; i < NCOMMANDS; i++)
         fprintf(f, "  %-13s %s\n", commands[i].name, commands[i].summary);
@@ -94,11 +94,9 @@ static int unknown(const char *name)
         names[i] = commands[i].name;
     const char *s = rdsph_suggest(name, names, NCOMMANDS);
     if (s)
-        fprintf(stderr, "rdsph: error: unknown subcommand '%s' (did you mean '%s'?)\n",
-                name, s);
+        fprintf(stderr, "rdsph: error: unknown subcommand '%s' (did you mean '%s'?)\n", name, s);
     else
-        fprintf(stderr, "rdsph: error: unknown subcommand '%s'; 'rdsph help' lists them\n",
-                name);
+        fprintf(stderr, "rdsph: error: unknown subcommand '%s'; 'rdsph help' lists them\n", name);
     return RDSPH_EINPUT;
 }
 
@@ -114,8 +112,7 @@ int rdsph_cli_main(int argc, char **argv)
         printf("rdsph %s (revision %s)\n", rdsph_version(), rdsph_revision());
         return 0;
     }
-    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 ||
-        strcmp(cmd, "help") == 0) {
+    if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
         if (argc > 2) {
             const subcommand *s = find(argv[2]);
             if (!s)

@@ -7,6 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "../plugin/plugin.h"
 #include "cli.h"
@@ -101,16 +102,15 @@ static void print_text(rdsph_plugin **list, int n)
 {
     for (int i = 0; i < n; i++) {
         const rdsph_model *m = &list[i]->model;
-        printf("%s%s %s — %s\n  file: %s\n", i ? "\n" : "", m->name,
-               m->version ? m->version : "", m->summary ? m->summary : "",
-               list[i]->path);
+        printf("%s%s %s — %s\n  file: %s\n", i ? "\n" : "", m->name, m->version ? m->version : "",
+               m->summary ? m->summary : "", list[i]->path);
         printf("  slots:\n");
         for (int a = 0; a < m->nslots; a++)
             printf("    %-12s reads %s%s%s\n", m->slots[a].name,
                    m->slots[a].reads & RDSPH_READS_C ? "C" : "",
                    (m->slots[a].reads & 3u) == 3u ? ", " : "",
                    m->slots[a].reads & RDSPH_READS_G ? "Gamma"
-                   : (m->slots[a].reads ? "" : "nothing"));
+                                                     : (m->slots[a].reads ? "" : "nothing"));
         printf("  parameters:%s\n", m->nparams ? "" : " none");
         for (int k = 0; k < m->nparams; k++) {
             const rdsph_model_param *q = &m->params[k];
@@ -119,14 +119,13 @@ static void print_text(rdsph_plugin **list, int n)
                 snprintf(def, sizeof def, "required");
             else
                 snprintf(def, sizeof def, "default %g", q->def);
-            printf("    %-10s %-16s [%g, %g] %-18s %s\n", q->name, def, q->min,
-                   q->max, q->unit ? q->unit : "", q->doc ? q->doc : "");
+            printf("    %-10s %-16s [%g, %g] %-18s %s\n", q->name, def, q->min, q->max,
+                   q->unit ? q->unit : "", q->doc ? q->doc : "");
         }
         printf("  coupling (rows S_a; x = depends on):\n    %-10s", "");
         for (int j = 0; j < 2 * m->nslots; j++) {
             char h[80];
-            snprintf(h, sizeof h, "%s:%s", j < m->nslots ? "C" : "G",
-                     m->slots[j % m->nslots].name);
+            snprintf(h, sizeof h, "%s:%s", j < m->nslots ? "C" : "G", m->slots[j % m->nslots].name);
             printf(" %-8s", h);
         }
         printf("\n");
@@ -235,8 +234,10 @@ int rdsph_cli_new_plugin(int argc, char **argv)
     }
     const char *name = argv[0];
     if (!valid_name(name) || strlen(name) > 60) {
-        fprintf(stderr, "rdsph new-plugin: error: model name '%s' is not well formed: "
-                "use lower-case letters, digits and '_', starting with a letter\n", name);
+        fprintf(stderr,
+                "rdsph new-plugin: error: model name '%s' is not well formed: "
+                "use lower-case letters, digits and '_', starting with a letter\n",
+                name);
         return RDSPH_EINPUT;
     }
     const char *dir = argc > 1 ? argv[1] : name;
@@ -253,12 +254,25 @@ int rdsph_cli_new_plugin(int argc, char **argv)
         fprintf(stderr, "rdsph new-plugin: error: %s exists; not overwriting it\n", src);
         return RDSPH_EINPUT;
     }
+    /* the template: $RDSPH_TEMPLATE, beside the installed command
+     * (relocatable trees), then the configured data directory */
+    char rel[1200] = "";
     const char *tmpl = getenv("RDSPH_TEMPLATE");
-    if (!tmpl || !*tmpl)
-        tmpl = RDSPH_TEMPLATE;
+    if (!tmpl || !*tmpl) {
+        char exe[1024];
+        ssize_t l = readlink("/proc/self/exe", exe, sizeof exe - 1);
+        if (l > 0) {
+            exe[l] = 0;
+            char *slash = strrchr(exe, '/');
+            if (slash)
+                *slash = 0;
+            snprintf(rel, sizeof rel, "%s/../share/rdsph/template.c", exe);
+        }
+        tmpl = rel[0] && access(rel, R_OK) == 0 ? rel : RDSPH_TEMPLATE;
+    }
     if (write_from_template(tmpl, src, name) != 0) {
-        fprintf(stderr, "rdsph new-plugin: error: cannot write %s from the template %s: %s\n",
-                src, tmpl, strerror(errno));
+        fprintf(stderr, "rdsph new-plugin: error: cannot write %s from the template %s: %s\n", src,
+                tmpl, strerror(errno));
         return RDSPH_EFAIL;
     }
     f = fopen(mk, "w");
@@ -276,7 +290,7 @@ int rdsph_cli_new_plugin(int argc, char **argv)
             "clean:\n\trm -f %s.so\n.PHONY: check clean\n",
             name, name, name, name, name, name);
     fclose(f);
-    printf("wrote %s and %s\nnext: cd %s && make && rdsph check-plugin ./%s.so\n", src, mk,
-           dir, name);
+    printf("wrote %s and %s\nnext: cd %s && make && rdsph check-plugin ./%s.so\n", src, mk, dir,
+           name);
     return 0;
 }

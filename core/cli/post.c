@@ -102,7 +102,8 @@ int rdsph_cli_profile(int argc, char **argv)
         else if (!strcmp(a, "--bins") && v) {
             bins = strtol(argv[++i], NULL, 10);
             if (bins < 1 || bins > 100000) {
-                fprintf(stderr, "rdsph profile: error: --bins must be in [1, 100000], got '%s'\n", v);
+                fprintf(stderr, "rdsph profile: error: --bins must be in [1, 100000], got '%s'\n",
+                        v);
                 return RDSPH_EINPUT;
             }
         } else if (!strcmp(a, "--center") && v) {
@@ -112,20 +113,26 @@ int rdsph_cli_profile(int argc, char **argv)
             }
         } else if (!strcmp(a, "--range") && v) {
             if (sscanf(argv[++i], "%lf,%lf", &lo, &hi) != 2 || !(lo < hi)) {
-                fprintf(stderr, "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n", v);
+                fprintf(stderr,
+                        "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n", v);
                 return RDSPH_EINPUT;
             }
         } else if (a[0] == '-') {
-            fprintf(stderr, "rdsph profile: error: unknown option '%s' (see 'rdsph help profile')\n", a);
+            fprintf(stderr,
+                    "rdsph profile: error: unknown option '%s' (see 'rdsph help profile')\n", a);
             return RDSPH_EINPUT;
         } else
             file = a;
     }
-    int ax = !strcmp(axis, "x") ? 0 : !strcmp(axis, "y") ? 1 : !strcmp(axis, "z") ? 2
-           : !strcmp(axis, "r") ? 3 : -1;
+    int ax = !strcmp(axis, "x")   ? 0
+             : !strcmp(axis, "y") ? 1
+             : !strcmp(axis, "z") ? 2
+             : !strcmp(axis, "r") ? 3
+                                  : -1;
     if (!file || !field || ax < 0 || (strncmp(field, "C:", 2) && strncmp(field, "G:", 2))) {
-        fprintf(stderr, "rdsph profile: error: usage: rdsph profile OUT.h5 --axis r|x|y|z "
-                        "--field C:SPECIES|G:SPECIES [--time T] [--bins N]%s\n",
+        fprintf(stderr,
+                "rdsph profile: error: usage: rdsph profile OUT.h5 --axis r|x|y|z "
+                "--field C:SPECIES|G:SPECIES [--time T] [--bins N]%s\n",
                 ax < 0 ? " (bad --axis)" : "");
         return RDSPH_EINPUT;
     }
@@ -166,8 +173,10 @@ int rdsph_cli_profile(int argc, char **argv)
     }
     if (!pos || !ph || !val || (!wgt && !sol)) {
         char *spl = read_attr_str(f, "species");
-        fprintf(stderr, "%s: error: no field %s in output %d (species: %s; G exists only for "
-                "species on an interface)\n", file, field, k, spl ? spl : "?");
+        fprintf(stderr,
+                "%s: error: no field %s in output %d (species: %s; G exists only for "
+                "species on an interface)\n",
+                file, field, k, spl ? spl : "?");
         free(spl);
         goto out;
     }

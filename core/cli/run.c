@@ -65,7 +65,8 @@ int rdsph_cli_run(int argc, char **argv)
             char *end;
             long t = strtol(argv[++i], &end, 10);
             if (*end || t < 1 || t > 1024) {
-                fprintf(stderr, "rdsph run: error: --threads must be an integer in [1, 1024], got '%s'\n",
+                fprintf(stderr,
+                        "rdsph run: error: --threads must be an integer in [1, 1024], got '%s'\n",
                         argv[i]);
                 return RDSPH_EINPUT;
             }
@@ -169,8 +170,8 @@ int rdsph_cli_run(int argc, char **argv)
             if (tty)
                 fputc('\n', stderr);
             rdsph_output_write(&o, &s, &err);
-            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n",
-                    s.t, outfile, o.nsteps - 1);
+            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n", s.t,
+                    outfile, o.nsteps - 1);
             rc = 130;
             goto done;
         }
@@ -193,8 +194,10 @@ int rdsph_cli_run(int argc, char **argv)
         if (s.newton_iters_max)
             printf("  implicit exchange: at most %d Newton iterations per step\n",
                    s.newton_iters_max);
-        printf("picture: /usr/bin/python3 tools/plot field %s   (profiles: rdsph profile %s --axis r "
-               "--field C:%s)\n", outfile, outfile, c.sp[0].name);
+        printf(
+            "picture: /usr/bin/python3 tools/plot field %s   (profiles: rdsph profile %s --axis r "
+            "--field C:%s)\n",
+            outfile, outfile, c.sp[0].name);
     }
 done:
     rdsph_output_close(&o);

@@ -160,8 +160,8 @@ double rdsph_bulk_dt_limit(const rdsph_sim *s)
                                M_PI * cz / (M ? M : 1) / L->dx};
                 double sum = 0;
                 for (int k = 0; k < st->n; k++)
-                    sum += st->lap[k] * (1 - cos(q[0] * st->e[k][0] + q[1] * st->e[k][1] +
-                                                 q[2] * st->e[k][2]));
+                    sum += st->lap[k] *
+                           (1 - cos(q[0] * st->e[k][0] + q[1] * st->e[k][1] + q[2] * st->e[k][2]));
                 if (sum > best)
                     best = sum;
             }

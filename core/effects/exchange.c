@@ -20,14 +20,14 @@
 #define BLOCK 256
 
 /* Record the first failure (threads may fail at once). */
-#define SET_FAIL(E, ...)                                                                   \
-    do {                                                                                   \
-        _Pragma("omp critical(rdsph_exchange_fail)") if (fail_e < 0)                      \
-        {                                                                                  \
-            fail_e = (E);                                                                  \
-            snprintf(fail_what, sizeof fail_what, __VA_ARGS__);                            \
-        }                                                                                  \
-        fail = 1;                                                                          \
+#define SET_FAIL(E, ...)                                                                           \
+    do {                                                                                           \
+        _Pragma("omp critical(rdsph_exchange_fail)") if (fail_e < 0)                               \
+        {                                                                                          \
+            fail_e = (E);                                                                          \
+            snprintf(fail_what, sizeof fail_what, __VA_ARGS__);                                    \
+        }                                                                                          \
+        fail = 1;                                                                                  \
     } while (0)
 
 /* Solve the ns x ns system J x = r in place (partial pivoting). */
@@ -138,12 +138,14 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                         r[a] = -(w->delta[a * n + i] - dt * w->S[a * n + i]);
                         for (int c = 0; c < ns; c++)
                             J[a * ns + c] =
-                                (a == c) - dt * (-w->ratio[i] * w->dSdC[((size_t)a * ns + c) * n + i] +
-                                                 w->dSdG[((size_t)a * ns + c) * n + i]);
+                                (a == c) -
+                                dt * (-w->ratio[i] * w->dSdC[((size_t)a * ns + c) * n + i] +
+                                      w->dSdG[((size_t)a * ns + c) * n + i]);
                     }
                     if (solve_small(ns, J, r)) {
                         SET_FAIL(e0 + (long)i,
-                                 "singular Newton matrix in the implicit exchange of '%s'", m->name);
+                                 "singular Newton matrix in the implicit exchange of '%s'",
+                                 m->name);
                         break;
                     }
                     int conv = 1;

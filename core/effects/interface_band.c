@@ -163,8 +163,7 @@ oom:
     free(A);
 oom2:
     free(gc);
-    return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'",
-                         f->name);
+    return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
 }
 
 /* Normals (section 3): the average of the normalised colour gradients of the

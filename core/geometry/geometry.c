@@ -18,8 +18,8 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-int rdsph_porous_generate(int gen, double porosity, double feature, unsigned long seed,
-                          int dim, const int *n, double dx, unsigned char *label)
+int rdsph_porous_generate(int gen, double porosity, double feature, unsigned long seed, int dim,
+                          const int *n, double dx, unsigned char *label)
 {
     const size_t N = (size_t)n[0] * (size_t)n[1] * (size_t)(dim == 3 ? n[2] : 1);
     const int nz = dim == 3 ? n[2] : 1;
@@ -69,7 +69,8 @@ int rdsph_porous_generate(int gen, double porosity, double feature, unsigned lon
                         }
                         if (!in)
                             continue; /* no wrap: sides are symmetry planes */
-                        size_t i = ((size_t)z * (size_t)n[1] + (size_t)y) * (size_t)n[0] + (size_t)x;
+                        size_t i =
+                            ((size_t)z * (size_t)n[1] + (size_t)y) * (size_t)n[0] + (size_t)x;
                         f[i] += amp * exp(-0.5 * r2 / (sig * sig));
                     }
         }
@@ -102,7 +103,8 @@ int rdsph_porous_generate(int gen, double porosity, double feature, unsigned lon
                             double dd = (xi[d] + 0.5) * dx - c[d];
                             r2 += dd * dd;
                         }
-                        size_t i = ((size_t)z * (size_t)n[1] + (size_t)y) * (size_t)n[0] + (size_t)x;
+                        size_t i =
+                            ((size_t)z * (size_t)n[1] + (size_t)y) * (size_t)n[0] + (size_t)x;
                         double v = sqrt(r2) - rad;
                         if (v <= 0 && f[i] > 0)
                             covered++;
@@ -158,8 +160,8 @@ static int resolve(const rdsph_case *c, const rdsph_lattice *L, rdsph_shape *s)
         if (!s->vox)
             return -1;
         s->vd[0] = L->n[0], s->vd[1] = L->n[1], s->vd[2] = L->n[2];
-        if (rdsph_porous_generate(s->gen, s->porosity, s->feature, s->seed, L->dim, L->n,
-                                  L->dx, s->vox))
+        if (rdsph_porous_generate(s->gen, s->porosity, s->feature, s->seed, L->dim, L->n, L->dx,
+                                  s->vox))
             return -1;
     }
     return 0;

@@ -18,7 +18,7 @@ int rdsph_geometry_mask(const rdsph_case *c, const rdsph_lattice *L, rdsph_shape
 /* Porous generator on its own: label[i] = 1 for solid over an nx*ny*nz grid
  * of spacing dx; hits the porosity (pore fraction) as closely as the grid
  * allows.  Bit-for-bit reproducible from the seed. */
-int rdsph_porous_generate(int gen, double porosity, double feature, unsigned long seed,
-                          int dim, const int *n, double dx, unsigned char *label);
+int rdsph_porous_generate(int gen, double porosity, double feature, unsigned long seed, int dim,
+                          const int *n, double dx, unsigned char *label);
 
 #endif

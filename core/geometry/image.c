@@ -19,11 +19,16 @@ static const size_t dsize[] = {1, 2, 4, 4, 8};
 static double get(const void *buf, int dt, size_t i)
 {
     switch (dt) {
-    case 0: return ((const uint8_t *)buf)[i];
-    case 1: return ((const uint16_t *)buf)[i];
-    case 2: return ((const int32_t *)buf)[i];
-    case 3: return ((const float *)buf)[i];
-    default: return ((const double *)buf)[i];
+    case 0:
+        return ((const uint8_t *)buf)[i];
+    case 1:
+        return ((const uint16_t *)buf)[i];
+    case 2:
+        return ((const int32_t *)buf)[i];
+    case 3:
+        return ((const float *)buf)[i];
+    default:
+        return ((const double *)buf)[i];
     }
 }
 
@@ -40,11 +45,13 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e)
     rdsph_node *k;
     if ((k = rdsph_node_get(n, "format")) && rdsph_choice(e, k, "image 'format'", formats, 2, &fmt))
         return RDSPH_EINPUT;
-    if ((k = rdsph_node_get(n, "order")) && rdsph_choice(e, k, "image 'order' (slowest to fastest axis)", orders, 2, &order))
+    if ((k = rdsph_node_get(n, "order")) &&
+        rdsph_choice(e, k, "image 'order' (slowest to fastest axis)", orders, 2, &order))
         return RDSPH_EINPUT;
     if ((k = rdsph_node_get(n, "dtype")) && rdsph_choice(e, k, "image 'dtype'", dtypes, 5, &dt))
         return RDSPH_EINPUT;
-    if ((k = rdsph_node_get(n, "value")) && rdsph_num(e, k, "image 'value'", -HUGE_VAL, HUGE_VAL, 0, &value))
+    if ((k = rdsph_node_get(n, "value")) &&
+        rdsph_num(e, k, "image 'value'", -HUGE_VAL, HUGE_VAL, 0, &value))
         return RDSPH_EINPUT;
     if ((k = rdsph_node_get(n, "threshold"))) {
         if (rdsph_num(e, k, "image 'threshold'", -HUGE_VAL, HUGE_VAL, 0, &thr))
@@ -57,7 +64,8 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e)
     if (fmt == 0) {
         k = rdsph_node_get(n, "dims");
         if (!k)
-            return rdsph_at(e, n, "a raw image needs 'dims' ([nx, ny%s] voxels)", dim == 3 ? ", nz" : "");
+            return rdsph_at(e, n, "a raw image needs 'dims' ([nx, ny%s] voxels)",
+                            dim == 3 ? ", nz" : "");
         double dv[3];
         if (rdsph_vec(e, k, "image 'dims'", dim, dv))
             return RDSPH_EINPUT;
@@ -75,8 +83,8 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e)
         fseek(f, 0, SEEK_SET);
         if (len != (long)(count * dsize[dt])) {
             fclose(f);
-            return rdsph_at(e, v, "image '%s' has %ld bytes; dims and dtype %s need %zu", file,
-                            len, dtypes[dt], count * dsize[dt]);
+            return rdsph_at(e, v, "image '%s' has %ld bytes; dims and dtype %s need %zu", file, len,
+                            dtypes[dt], count * dsize[dt]);
         }
         buf = malloc(count * dsize[dt]);
         if (!buf || fread(buf, dsize[dt], count, f) != count) {
@@ -145,10 +153,12 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e)
                 if (order == 0) /* zyx: x fastest */
                     src = ((size_t)z * (size_t)s->vd[1] + (size_t)y) * (size_t)s->vd[0] + (size_t)x;
                 else /* xyz: z (2D: y) fastest */
-                    src = dim == 3 ? ((size_t)x * (size_t)s->vd[1] + (size_t)y) * (size_t)s->vd[2] + (size_t)z
+                    src = dim == 3 ? ((size_t)x * (size_t)s->vd[1] + (size_t)y) * (size_t)s->vd[2] +
+                                         (size_t)z
                                    : (size_t)x * (size_t)s->vd[1] + (size_t)y;
                 double val = get(buf, dt, src);
-                size_t dst = ((size_t)z * (size_t)s->vd[1] + (size_t)y) * (size_t)s->vd[0] + (size_t)x;
+                size_t dst =
+                    ((size_t)z * (size_t)s->vd[1] + (size_t)y) * (size_t)s->vd[0] + (size_t)x;
                 s->vox[dst] = (unsigned char)(thr_mode ? val > thr : val == value);
             }
     free(buf);

@@ -23,7 +23,7 @@
 #include "../sim.h"
 
 const char *const rdsph_op_names[RDSPH_NOPS] = {
-    "bulk-diffusion", "interface-band",   "normals",   "surface-average",
+    "bulk-diffusion",    "interface-band",     "normals",   "surface-average",
     "surface-diffusion", "interface-exchange", "reservoir", "ghosts"};
 
 static const char *const kernel_names[] = {"quintic", "wendland2", "wendland4", "cubic"};
@@ -353,10 +353,11 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
 {
     const rdsph_case *c = s->c;
     const rdsph_lattice *L = &s->L;
-    fprintf(f, "plan: %dD, %d x %d%s%.0d particles (%zu), dx = %g, kernel %s (r_c = 3h, %d "
-               "neighbours)\n",
-            c->dim, c->n[0], c->n[1], c->dim == 3 ? " x " : "", c->dim == 3 ? c->n[2] : 0,
-            L->nint, c->dx, kernel_names[c->kernel], L->st.n);
+    fprintf(f,
+            "plan: %dD, %d x %d%s%.0d particles (%zu), dx = %g, kernel %s (r_c = 3h, %d "
+            "neighbours)\n",
+            c->dim, c->n[0], c->n[1], c->dim == 3 ? " x " : "", c->dim == 3 ? c->n[2] : 0, L->nint,
+            c->dx, kernel_names[c->kernel], L->st.n);
     fprintf(f, "  phases:");
     for (int p = 0; p < c->nph; p++)
         fprintf(f, " %s %zu", c->phase[p], s->nphase[p]);
@@ -373,8 +374,8 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
         const rdsph_band *b = &s->band[k];
         const rdsph_model *m = &c->ifc[k].plugin->model;
         fprintf(f, " interface-band[%s: %zu particles, %s] interface-exchange[%s: %s %s, %s]",
-                c->ifc[k].name, b->nbi, b->onesided > 1 ? "one-sided" : "two-sided",
-                c->ifc[k].name, m->name, m->version ? m->version : "", s->implicit ? "implicit" : "explicit");
+                c->ifc[k].name, b->nbi, b->onesided > 1 ? "one-sided" : "two-sided", c->ifc[k].name,
+                m->name, m->version ? m->version : "", s->implicit ? "implicit" : "explicit");
         for (int a = 0; a < b->ns; a++)
             if (b->diffuse[a]) {
                 fprintf(f, " surface-diffusion[%s:%s D_s=%g, %s]", c->ifc[k].name,
@@ -464,10 +465,11 @@ static int check_band(rdsph_sim *s, int k, const char *effect, double dt)
             snprintf(s->fail, sizeof s->fail,
                      "%s of species '%s' at particle %ld (x = (%g, %g, %g)) on interface '%s', "
                      "t = %.9g, dt = %.6g, effect %s: C = %g, Gamma = %g",
-                     !isfinite(g) ? "non-finite surface concentration"
-                     : !isfinite(v) ? "non-finite concentration" : "negative concentration",
-                     s->c->sp[sp].name, b->idx[e], x[0], x[1], x[2], f->name, s->t + dt, dt,
-                     effect, v, g);
+                     !isfinite(g)   ? "non-finite surface concentration"
+                     : !isfinite(v) ? "non-finite concentration"
+                                    : "negative concentration",
+                     s->c->sp[sp].name, b->idx[e], x[0], x[1], x[2], f->name, s->t + dt, dt, effect,
+                     v, g);
             return RDSPH_ENUMERIC;
         }
     }

@@ -172,15 +172,16 @@ static void write_xmf(rdsph_output *o, const rdsph_sim *s)
     fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
                "  <Grid Name=\"rdsph\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
     for (int k = 0; k < o->nsteps; k++) {
-        fprintf(f, "   <Grid Name=\"step%06d\" GridType=\"Uniform\">\n"
-                   "    <Time Value=\"%.17g\"/>\n"
-                   "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\"/>\n"
-                   "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"%zu 3\" "
-                   "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/particles/position"
-                   "</DataItem></Geometry>\n"
-                   "    <Attribute Name=\"phase\" Center=\"Node\"><DataItem Dimensions=\"%zu\" "
-                   "NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">%s:/particles/phase"
-                   "</DataItem></Attribute>\n",
+        fprintf(f,
+                "   <Grid Name=\"step%06d\" GridType=\"Uniform\">\n"
+                "    <Time Value=\"%.17g\"/>\n"
+                "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\"/>\n"
+                "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"%zu 3\" "
+                "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/particles/position"
+                "</DataItem></Geometry>\n"
+                "    <Attribute Name=\"phase\" Center=\"Node\"><DataItem Dimensions=\"%zu\" "
+                "NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">%s:/particles/phase"
+                "</DataItem></Attribute>\n",
                 k, o->times[k], o->nint, o->nint, h5, o->nint, h5);
         for (int sp = 0; sp < c->nsp; sp++) {
             const char *kinds[3] = {"C", "G", "m"};
@@ -191,9 +192,10 @@ static void write_xmf(rdsph_output *o, const rdsph_sim *s)
                         has[1] = c->out_G, has[2] = c->out_G;
             for (int t = 0; t < 3; t++)
                 if (has[t])
-                    fprintf(f, "    <Attribute Name=\"%s:%s\" Center=\"Node\"><DataItem "
-                               "Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
-                               "Format=\"HDF\">%s:/steps/%06d/%s/%s</DataItem></Attribute>\n",
+                    fprintf(f,
+                            "    <Attribute Name=\"%s:%s\" Center=\"Node\"><DataItem "
+                            "Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
+                            "Format=\"HDF\">%s:/steps/%06d/%s/%s</DataItem></Attribute>\n",
                             kinds[t], c->sp[sp].name, o->nint, h5, k, kinds[t], c->sp[sp].name);
         }
         fprintf(f, "   </Grid>\n");

@@ -6,12 +6,12 @@
 #include "../sim.h"
 
 typedef struct rdsph_output {
-    long long fid;   /* hid_t */
+    long long fid; /* hid_t */
     char *path, *xmf;
     int nsteps;
     double times[4096];
     size_t nint;
-    long *lat;       /* interior particle -> lattice index */
+    long *lat; /* interior particle -> lattice index */
     double *buf;
 } rdsph_output;
 

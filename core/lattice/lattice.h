@@ -7,31 +7,31 @@
 
 #include <stddef.h>
 
-#define RDSPH_GHOST 3
+#define RDSPH_GHOST      3
 #define RDSPH_MAXSTENCIL 128
 
 typedef struct rdsph_stencil {
-    int n;                      /* neighbours with 0 < r < 3h: 24 (2D), 92 (3D) */
-    long off[RDSPH_MAXSTENCIL]; /* linear index offset j - i */
+    int n;                         /* neighbours with 0 < r < 3h: 24 (2D), 92 (3D) */
+    long off[RDSPH_MAXSTENCIL];    /* linear index offset j - i */
     double e[RDSPH_MAXSTENCIL][3]; /* x_j - x_i */
     double r[RDSPH_MAXSTENCIL];
-    double W[RDSPH_MAXSTENCIL]; /* W(r_ij) */
-    double W0;                  /* W(0) */
+    double W[RDSPH_MAXSTENCIL];   /* W(r_ij) */
+    double W0;                    /* W(0) */
     double lap[RDSPH_MAXSTENCIL]; /* -W'(r)/r / mu > 0: Laplacian weights */
     double rdw[RDSPH_MAXSTENCIL]; /* r W'(r) (< 0), eq. (10) denominators */
-    double mu;  /* discrete second moment (V/n) sum -r W'; lap is divided by it */
-    double lapsum; /* sum of lap */
+    double mu;                    /* discrete second moment (V/n) sum -r W'; lap is divided by it */
+    double lapsum;                /* sum of lap */
 } rdsph_stencil;
 
 typedef struct rdsph_lattice {
     int dim, kernel;
-    int n[3];      /* interior particles per axis (n[2] = 1 in 2D) */
-    int N[3];      /* with ghosts */
-    int g[3];      /* ghost width per axis (0 for z in 2D) */
-    size_t np;     /* N0*N1*N2 */
-    size_t nint;   /* interior count */
+    int n[3];    /* interior particles per axis (n[2] = 1 in 2D) */
+    int N[3];    /* with ghosts */
+    int g[3];    /* ghost width per axis (0 for z in 2D) */
+    size_t np;   /* N0*N1*N2 */
+    size_t nint; /* interior count */
     double dx, h, V;
-    double lo[3];  /* domain lower corner */
+    double lo[3]; /* domain lower corner */
     rdsph_stencil st;
     unsigned char *phase; /* per particle (ghosts mirrored) */
     size_t nghost;
@@ -39,8 +39,8 @@ typedef struct rdsph_lattice {
     unsigned char *gface; /* bit f set: ghost lies beyond face f */
 } rdsph_lattice;
 
-int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx,
-                       const double *lo, int kernel);
+int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx, const double *lo,
+                       int kernel);
 void rdsph_lattice_fini(rdsph_lattice *L);
 
 /* Kernel value and derivative dW/dr for a kernel code (support 3h). */

@@ -20,12 +20,12 @@
 
 #define NSTATES 1000
 #define JAC_TOL 1e-6
-#define EQ_TOL 1e-12
+#define EQ_TOL  1e-12
 
 typedef struct battery {
     const rdsph_model *m;
     int ns, np;
-    double *p;    /* NSTATES x np, state-major */
+    double *p;     /* NSTATES x np, state-major */
     double *C, *G; /* slot-major blocks of NSTATES */
     int json, nfail, nchecks;
     FILE *out;
@@ -46,8 +46,7 @@ static void report(battery *b, const char *name, int pass, const char *detail)
     b->nfail += !pass;
     if (b->json) {
         fprintf(b->out, "%s{\"check\": \"%s\", \"pass\": %s, \"detail\": \"",
-                b->nchecks > 1 ? ",\n    " : "\n    ", name,
-                pass ? "true" : "false");
+                b->nchecks > 1 ? ",\n    " : "\n    ", name, pass ? "true" : "false");
         for (const char *c = detail; *c; c++) {
             if (*c == '"' || *c == '\\')
                 fputc('\\', b->out);
@@ -93,19 +92,17 @@ static void fmt_state(battery *b, size_t s, char *buf, size_t len)
 {
     size_t u = 0;
     for (int a = 0; a < b->ns && u < len; a++)
-        u += (size_t)snprintf(buf + u, len - u, "%sC_%s=%.6g G_%s=%.6g",
-                              a ? " " : "", b->m->slots[a].name,
-                              b->C[rdsph_idx(a, NSTATES, s)],
-                              b->m->slots[a].name,
-                              b->G[rdsph_idx(a, NSTATES, s)]);
+        u += (size_t)snprintf(buf + u, len - u, "%sC_%s=%.6g G_%s=%.6g", a ? " " : "",
+                              b->m->slots[a].name, b->C[rdsph_idx(a, NSTATES, s)],
+                              b->m->slots[a].name, b->G[rdsph_idx(a, NSTATES, s)]);
     for (int k = 0; k < b->np && u < len; k++)
-        u += (size_t)snprintf(buf + u, len - u, " %s=%.6g",
-                              b->m->params[k].name, b->p[s * (size_t)b->np + k]);
+        u += (size_t)snprintf(buf + u, len - u, " %s=%.6g", b->m->params[k].name,
+                              b->p[s * (size_t)b->np + k]);
 }
 
 /* Evaluate S or J at one state s (block of 1). */
-static int eval1(battery *b, size_t s, const double *c, const double *g,
-                 double *S, double *dC, double *dG)
+static int eval1(battery *b, size_t s, const double *c, const double *g, double *S, double *dC,
+                 double *dG)
 {
     const double *p = b->p + s * (size_t)b->np;
     if (S && b->m->source(p, 1, c, g, S))
@@ -181,8 +178,7 @@ static void check_jacobian(battery *b)
 
 static const char *input_name(battery *b, int j, char *buf, size_t len)
 {
-    snprintf(buf, len, "%s_%s", j < b->ns ? "C" : "G",
-             b->m->slots[j < b->ns ? j : j - b->ns].name);
+    snprintf(buf, len, "%s_%s", j < b->ns ? "C" : "G", b->m->slots[j < b->ns ? j : j - b->ns].name);
     return buf;
 }
 
@@ -223,8 +219,7 @@ static void check_coupling(battery *b)
                 snprintf(msg, sizeof msg,
                          "coupling declares S_%s depends on %s, but it never "
                          "changed over %d states: remove the entry",
-                         b->m->slots[a].name, input_name(b, j, n1, sizeof n1),
-                         NSTATES);
+                         b->m->slots[a].name, input_name(b, j, n1, sizeof n1), NSTATES);
                 report(b, "coupling", 0, msg);
                 return;
             }
@@ -236,8 +231,7 @@ static void check_coupling(battery *b)
 /* Evaluate all NSTATES states in blocks of bs; states with equal parameters
  * are needed for a block call, so blocks are made of the parameter set of
  * their first state (p_block) and compared bitwise by the caller. */
-static int eval_blocks(battery *b, size_t bs, const double *p, double *S,
-                       double *dC, double *dG)
+static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double *dC, double *dG)
 {
     const int ns = b->ns;
     double *c = malloc(sizeof(double) * (size_t)ns * bs);
@@ -299,8 +293,7 @@ static void check_finite_and_blocks(battery *b)
         if (bad >= 0) {
             char st[512];
             fmt_state(b, (size_t)bad, st, sizeof st);
-            snprintf(msg, sizeof msg, "non-finite source or Jacobian at state %d: %s",
-                     bad, st);
+            snprintf(msg, sizeof msg, "non-finite source or Jacobian at state %d: %s", bad, st);
             report(b, "finite", 0, msg);
         } else {
             snprintf(msg, sizeof msg, "S and J finite at %d states", NSTATES);
@@ -320,8 +313,7 @@ static void check_finite_and_blocks(battery *b)
     if (ok)
         report(b, "block-size", 1, "n = 1, 7, 64, 1000 bitwise equal");
     else {
-        snprintf(msg, sizeof msg, "block of %zu differs from block of %d",
-                 badsize, NSTATES);
+        snprintf(msg, sizeof msg, "block of %zu differs from block of %d", badsize, NSTATES);
         report(b, "block-size", 0, msg);
     }
     /* two threads, each on half of the block */
@@ -359,8 +351,8 @@ static void check_finite_and_blocks(battery *b)
                     continue;
                 size_t off = part ? h : 0, n = part ? NSTATES - h : h;
                 if (b->m->source(p, n, cc + off * ns, gg + off * ns, ss + off * ns) ||
-                    b->m->jacobian(p, n, cc + off * ns, gg + off * ns,
-                                   jc + off * ns * ns, jg + off * ns * ns))
+                    b->m->jacobian(p, n, cc + off * ns, gg + off * ns, jc + off * ns * ns,
+                                   jg + off * ns * ns))
                     terr |= 1;
             }
         }
@@ -371,14 +363,15 @@ static void check_finite_and_blocks(battery *b)
                     half[rdsph_idx(a, NSTATES, off + i)] = ss[off * ns + rdsph_idx(a, n, i)];
             for (int e = 0; e < ns * ns; e++)
                 for (size_t i = 0; i < n; i++) {
-                    half[nS + (size_t)e * NSTATES + off + i] = jc[off * ns * ns + (size_t)e * n + i];
-                    half[nS + nJ + (size_t)e * NSTATES + off + i] = jg[off * ns * ns + (size_t)e * n + i];
+                    half[nS + (size_t)e * NSTATES + off + i] =
+                        jc[off * ns * ns + (size_t)e * n + i];
+                    half[nS + nJ + (size_t)e * NSTATES + off + i] =
+                        jg[off * ns * ns + (size_t)e * n + i];
                 }
         }
         int same = !terr && memcmp(ref, half, sizeof(double) * (nS + 2 * nJ)) == 0;
-        snprintf(msg, sizeof msg, "%d OpenMP thread%s, halves of the block: %s",
-                 nthreads, nthreads == 1 ? "" : "s",
-                 same ? "bitwise equal to one call" : "results differ");
+        snprintf(msg, sizeof msg, "%d OpenMP thread%s, halves of the block: %s", nthreads,
+                 nthreads == 1 ? "" : "s", same ? "bitwise equal to one call" : "results differ");
         report(b, "threads", same, msg);
         free(cc), free(gg), free(ss), free(jc), free(jg);
     }
@@ -411,8 +404,10 @@ static void check_equilibrium(battery *b)
     }
     char msg[600], st[512];
     fmt_state(b, ws, st, sizeof st);
-    snprintf(msg, sizeof msg, "worst |S| at the declared equilibrium %.3g "
-             "(limit %g) at state %zu: %s", worst, EQ_TOL, ws, st);
+    snprintf(msg, sizeof msg,
+             "worst |S| at the declared equilibrium %.3g "
+             "(limit %g) at state %zu: %s",
+             worst, EQ_TOL, ws, st);
     report(b, "equilibrium", worst <= EQ_TOL, msg);
 }
 
@@ -430,8 +425,8 @@ static void check_defaults(battery *b)
         return;
     }
     int bad = b->m->validate(p, msg, sizeof msg);
-    snprintf(out, sizeof out, "defaults %s the model's validator%s%s",
-             bad ? "fail" : "pass", bad ? ": " : "", msg);
+    snprintf(out, sizeof out, "defaults %s the model's validator%s%s", bad ? "fail" : "pass",
+             bad ? ": " : "", msg);
     report(b, "parameters", !bad, out);
 }
 
@@ -454,9 +449,9 @@ int rdsph_conformance_run(const char *name, int json)
     b.ns = b.m->nslots;
     b.np = b.m->nparams;
     char msg[1300];
-    snprintf(msg, sizeof msg, "%s %s from %s (ABI %u, %d slot%s, %d parameter%s)",
-             b.m->name, b.m->version ? b.m->version : "?", pl->path, b.m->abi,
-             b.ns, b.ns == 1 ? "" : "s", b.np, b.np == 1 ? "" : "s");
+    snprintf(msg, sizeof msg, "%s %s from %s (ABI %u, %d slot%s, %d parameter%s)", b.m->name,
+             b.m->version ? b.m->version : "?", pl->path, b.m->abi, b.ns, b.ns == 1 ? "" : "s",
+             b.np, b.np == 1 ? "" : "s");
     report(&b, "load", 1, msg);
 
     rng_state = 0x2385a1f07c3e9d11ULL; /* fixed seed: reproducible battery */
@@ -485,9 +480,10 @@ int rdsph_conformance_run(const char *name, int json)
     check_equilibrium(&b);
 done:
     if (json)
-        fprintf(b.out, "\n  ],\n  \"model\": \"%s\",\n  \"file\": \"%s\",\n"
-                "  \"pass\": %s\n}\n", b.m ? b.m->name : "", pl->path,
-                b.nfail ? "false" : "true");
+        fprintf(b.out,
+                "\n  ],\n  \"model\": \"%s\",\n  \"file\": \"%s\",\n"
+                "  \"pass\": %s\n}\n",
+                b.m ? b.m->name : "", pl->path, b.nfail ? "false" : "true");
     else
         printf("%d of %d checks passed\n", b.nchecks - b.nfail, b.nchecks);
     free(b.p), free(b.C), free(b.G);

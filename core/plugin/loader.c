@@ -33,8 +33,8 @@ static int well_formed(const char *s, int allow_upper)
     if (!((*s >= 'a' && *s <= 'z') || (allow_upper && *s >= 'A' && *s <= 'Z')))
         return 0;
     for (const char *c = s + 1; *c; c++)
-        if (!((*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') ||
-              *c == '_' || (allow_upper && *c >= 'A' && *c <= 'Z')))
+        if (!((*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') || *c == '_' ||
+              (allow_upper && *c >= 'A' && *c <= 'Z')))
             return 0;
     return 1;
 }
@@ -71,8 +71,8 @@ int rdsph_plugin_search_dirs(char dirs[][1024], int max)
     char ed[1024];
     if (exe_dir(ed, sizeof ed) == 0) {
         size_t bl = strlen(RDSPH_BUILD_ROOT);
-        if (bl > 0 && strncmp(ed, RDSPH_BUILD_ROOT, bl) == 0 &&
-            (ed[bl] == 0 || ed[bl] == '/') && n < max)
+        if (bl > 0 && strncmp(ed, RDSPH_BUILD_ROOT, bl) == 0 && (ed[bl] == 0 || ed[bl] == '/') &&
+            n < max)
             snprintf(dirs[n++], 1024, "%s/plugins", RDSPH_BUILD_ROOT);
         else if (n < max)
             snprintf(dirs[n++], 1024, "%s/%s", ed, RDSPH_PLUGIN_RELDIR);
@@ -82,8 +82,7 @@ int rdsph_plugin_search_dirs(char dirs[][1024], int max)
     return n;
 }
 
-static int check_descriptor(const char *path, const rdsph_model *m,
-                            rdsph_err *err)
+static int check_descriptor(const char *path, const rdsph_model *m, rdsph_err *err)
 {
     if (m->abi != RDSPH_MODEL_ABI)
         return rdsph_err_set(err, RDSPH_EINPUT,
@@ -96,8 +95,7 @@ static int check_descriptor(const char *path, const rdsph_model *m,
                              "%s: descriptor is %zu bytes, smaller than the "
                              "%zu bytes of the required members: rebuild the "
                              "plugin against this rdsph's rdsph/model.h",
-                             path, m->struct_size,
-                             (size_t)RDSPH_MODEL_REQUIRED_SIZE);
+                             path, m->struct_size, (size_t)RDSPH_MODEL_REQUIRED_SIZE);
     if (!well_formed(m->name, 0))
         return rdsph_err_set(err, RDSPH_EINPUT,
                              "%s: model name '%s' is not well formed: use "
@@ -134,12 +132,10 @@ static int check_descriptor(const char *path, const rdsph_model *m,
             return rdsph_err_set(err, RDSPH_EINPUT,
                                  "%s: model '%s': slot %d name '%s' is not "
                                  "well formed",
-                                 path, m->name, a,
-                                 m->slots[a].name ? m->slots[a].name : "(null)");
+                                 path, m->name, a, m->slots[a].name ? m->slots[a].name : "(null)");
         for (int b = 0; b < a; b++)
             if (strcmp(m->slots[a].name, m->slots[b].name) == 0)
-                return rdsph_err_set(err, RDSPH_EINPUT,
-                                     "%s: model '%s': slot '%s' declared twice",
+                return rdsph_err_set(err, RDSPH_EINPUT, "%s: model '%s': slot '%s' declared twice",
                                      path, m->name, m->slots[a].name);
         /* a source may only depend on what its slots declare they read */
         for (int r = 0; r < m->nslots; r++) {
@@ -150,8 +146,7 @@ static int check_descriptor(const char *path, const rdsph_model *m,
                                      "%s: model '%s': coupling says S_%s "
                                      "depends on slot '%s', which does not "
                                      "declare reading it",
-                                     path, m->name, m->slots[r].name,
-                                     m->slots[a].name);
+                                     path, m->name, m->slots[r].name, m->slots[a].name);
         }
     }
     for (int k = 0; k < m->nparams; k++) {
@@ -161,13 +156,11 @@ static int check_descriptor(const char *path, const rdsph_model *m,
                                  "%s: model '%s': parameter %d name '%s' is "
                                  "not well formed",
                                  path, m->name, k, q->name ? q->name : "(null)");
-        if (!(q->min <= q->max) ||
-            (!q->required && !(q->def >= q->min && q->def <= q->max)))
+        if (!(q->min <= q->max) || (!q->required && !(q->def >= q->min && q->def <= q->max)))
             return rdsph_err_set(err, RDSPH_EINPUT,
                                  "%s: model '%s': parameter '%s' default %g "
                                  "lies outside its bounds [%g, %g]",
-                                 path, m->name, q->name, q->def, q->min,
-                                 q->max);
+                                 path, m->name, q->name, q->def, q->min, q->max);
     }
     return RDSPH_OK;
 }
@@ -197,8 +190,7 @@ static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
         rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
         goto error_dlclose;
     }
-    size_t copy = m->struct_size < sizeof p->model ? m->struct_size
-                                                   : sizeof p->model;
+    size_t copy = m->struct_size < sizeof p->model ? m->struct_size : sizeof p->model;
     memcpy(&p->model, m, copy); /* members past the plugin's size stay 0 */
     p->handle = h;
     p->path = rdsph_strdup(path);
@@ -221,8 +213,7 @@ int rdsph_plugin_open(const char *name, rdsph_plugin **out, rdsph_err *err)
     *out = NULL;
     if (is_path(name)) {
         if (access(name, R_OK) != 0)
-            return rdsph_err_set(err, RDSPH_EINPUT,
-                                 "%s: plugin file not found or not readable",
+            return rdsph_err_set(err, RDSPH_EINPUT, "%s: plugin file not found or not readable",
                                  name);
         return open_file(name, out, err);
     }

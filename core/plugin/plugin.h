@@ -17,8 +17,7 @@ typedef struct rdsph_plugin {
 /* Load NAME (searched, see rdsph_plugin_search_dirs) or PATH (anything
  * containing '/' or ending in ".so").  Runs every loader check; on failure
  * returns RDSPH_EINPUT with a message naming the file and the fix. */
-int rdsph_plugin_open(const char *name_or_path, rdsph_plugin **out,
-                      rdsph_err *err);
+int rdsph_plugin_open(const char *name_or_path, rdsph_plugin **out, rdsph_err *err);
 void rdsph_plugin_close(rdsph_plugin *p);
 
 /* The directories searched for a model name, in order: $RDSPH_PLUGIN_PATH

@@ -37,8 +37,8 @@ int rdsph_ref_competitive(const double k[4], int n_oxy, int n_chr, double c_oxy,
 {
     comp_par p = {k, n_oxy, n_chr, c_oxy, c_chr};
     gsl_odeiv2_system sys = {comp_rhs, NULL, 2, &p};
-    gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6,
-                                                         1e-14, 1e-12);
+    gsl_odeiv2_driver *d =
+        gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6, 1e-14, 1e-12);
     double y[2] = {0, 0}, t0 = 0;
     int rc = t > 0 ? gsl_odeiv2_driver_apply(d, &t0, t, y) : GSL_SUCCESS;
     gsl_odeiv2_driver_free(d);
@@ -60,13 +60,13 @@ static int lang_rhs(double t, const double y[], double f[], void *p)
     return GSL_SUCCESS;
 }
 
-int rdsph_ref_langmuir_closed(double k1, double k2, double gmax, double area_per_volume,
-                              double C0, double G0, double t, double *C, double *G)
+int rdsph_ref_langmuir_closed(double k1, double k2, double gmax, double area_per_volume, double C0,
+                              double G0, double t, double *C, double *G)
 {
     lang_par p = {k1, k2, gmax, area_per_volume};
     gsl_odeiv2_system sys = {lang_rhs, NULL, 2, &p};
-    gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6,
-                                                         1e-14, 1e-12);
+    gsl_odeiv2_driver *d =
+        gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6, 1e-14, 1e-12);
     double y[2] = {C0, G0}, t0 = 0;
     int rc = t > 0 ? gsl_odeiv2_driver_apply(d, &t0, t, y) : GSL_SUCCESS;
     gsl_odeiv2_driver_free(d);

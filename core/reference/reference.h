@@ -27,7 +27,7 @@ int rdsph_ref_competitive(const double k[4], int n_oxy, int n_chr, double c_oxy,
 
 /* Langmuir, eq. (18), in a closed box: dG/dt = S, dC/dt = -S area/volume,
  * from (C0, G0) to time t (rtol 1e-12). */
-int rdsph_ref_langmuir_closed(double k1, double k2, double gmax, double area_per_volume,
-                              double C0, double G0, double t, double *C, double *G);
+int rdsph_ref_langmuir_closed(double k1, double k2, double gmax, double area_per_volume, double C0,
+                              double G0, double t, double *C, double *G);
 
 #endif

@@ -35,7 +35,7 @@
 extern "C" {
 #endif
 
-#define RDSPH_MODEL_ABI 1
+#define RDSPH_MODEL_ABI          1
 #define RDSPH_MODEL_ENTRY_SYMBOL "rdsph_model_entry"
 
 /* What a slot's source reads of its species (bit flags). */
@@ -64,23 +64,18 @@ typedef struct rdsph_model_param {
  * p holds the parameters in declaration order.  Return 0 on success; any
  * other value is reported as a model failure.  Entries the coupling
  * declares zero need not be written (the core zeroes the arrays first). */
-typedef int (*rdsph_model_source_fn)(const double *p, size_t n,
-                                     const double *C, const double *G,
+typedef int (*rdsph_model_source_fn)(const double *p, size_t n, const double *C, const double *G,
                                      double *S);
-typedef int (*rdsph_model_jacobian_fn)(const double *p, size_t n,
-                                       const double *C, const double *G,
+typedef int (*rdsph_model_jacobian_fn)(const double *p, size_t n, const double *C, const double *G,
                                        double *dSdC, double *dSdG);
 /* Optional: the surface concentration at which S = 0 for given C. */
-typedef int (*rdsph_model_equilibrium_fn)(const double *p, size_t n,
-                                          const double *C, double *G);
+typedef int (*rdsph_model_equilibrium_fn)(const double *p, size_t n, const double *C, double *G);
 /* Optional: extra checks on a parameter set beyond its bounds.  Writes a
  * message of at most len bytes and returns nonzero when p is not valid. */
-typedef int (*rdsph_model_validate_fn)(const double *p, char *msg,
-                                       size_t len);
+typedef int (*rdsph_model_validate_fn)(const double *p, char *msg, size_t len);
 /* Optional: the upper ends of the state domain for slot a, used by the
  * conformance battery to draw states (default: C in [0,2], G in [0,1]). */
-typedef void (*rdsph_model_domain_fn)(const double *p, int slot, double *cmax,
-                                      double *gmax);
+typedef void (*rdsph_model_domain_fn)(const double *p, int slot, double *cmax, double *gmax);
 
 typedef struct rdsph_model {
     unsigned abi;       /* RDSPH_MODEL_ABI the plugin was built against */
@@ -109,7 +104,7 @@ typedef struct rdsph_model {
 } rdsph_model;
 
 /* Size a descriptor must at least have: everything up to jacobian. */
-#define RDSPH_MODEL_REQUIRED_SIZE                                            \
+#define RDSPH_MODEL_REQUIRED_SIZE                                                                  \
     (offsetof(rdsph_model, jacobian) + sizeof(rdsph_model_jacobian_fn))
 
 /* Index helpers for the slot-major block arrays. */
@@ -151,8 +146,8 @@ static inline void rdsph_model_message(char *msg, size_t len, const char *text)
 /* Define the entry symbol of a plugin: RDSPH_MODEL_EXPORT(my_descriptor).
  * The entry is a data symbol (a pointer to the descriptor), so the core can
  * check ABI, size and required members before any plugin code runs. */
-#define RDSPH_MODEL_EXPORT(desc)                                             \
-    RDSPH_MODEL_VISIBLE extern const rdsph_model *const rdsph_model_entry;   \
+#define RDSPH_MODEL_EXPORT(desc)                                                                   \
+    RDSPH_MODEL_VISIBLE extern const rdsph_model *const rdsph_model_entry;                         \
     const rdsph_model *const rdsph_model_entry = &(desc);
 
 #ifdef __cplusplus
