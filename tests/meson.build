@@ -33,3 +33,6 @@ test('install-and-new-plugin', find_program('sh'),
   args : [files('install_test.sh'), meson.project_build_root()],
   depends : plugin_targets + [rdsph_exe, librdsph],
   suite : 'plugin', protocol : 'tap', is_parallel : false, timeout : 300)
+test('malformed-cases', find_program('sh'),
+  args : [files('input_test.sh'), rdsph_exe.full_path(), meson.current_source_dir() / 'input'],
+  depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env)

@@ -30,7 +30,12 @@ int rdsph_at_key(rdsph_err *e, const rdsph_node *map, int i, const char *fmt, ..
 {
     va_list ap;
     va_start(ap, fmt);
-    int rc = vat(e, map->file, map->kline[i], map->kcol[i], fmt, ap);
+    /* a key added by an override lives in the override, not the file */
+    const rdsph_node *kid = map->kids[i];
+    int from_override = kid->file != map->file;
+    int rc =
+        vat(e, from_override ? kid->file : map->file, from_override ? kid->line : map->kline[i],
+            from_override ? kid->col : map->kcol[i], fmt, ap);
     va_end(ap);
     return rc;
 }

@@ -1,0 +1,44 @@
+#!/bin/sh
+# input_test.sh RDSPH CORPUS_DIR — every malformed case in the corpus is
+# refused with exit code 2, a message FILE:LINE:COL: error: ... carrying the
+# expected fragment (N.expect), and no output file.  Overrides (--set) are
+# validated the same way and named in the message.  TAP output.
+set -u
+rdsph=$1 dir=$2
+n=0 fail=0
+ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+tmp=$(mktemp -d /tmp/rdsph-input.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+for y in "$dir"/*.yaml; do
+    name=$(basename "$y" .yaml)
+    want=$(cat "$dir/$name.expect")
+    cp "$y" "$tmp/$name.yaml"
+    msg=$(cd "$tmp" && "$rdsph" run "$name.yaml" -o "$tmp/out.h5" 2>&1 >/dev/null); rc=$?
+    good=0
+    [ $rc -eq 2 ] || good=1
+    pos=${want%%: error: *} frag=${want#*: error: }
+    case "$msg" in "$name.yaml:$pos: error: "*) ;; *) good=1 ;; esac
+    case "$msg" in *"$frag"*) ;; *) good=1 ;; esac
+    [ -e "$tmp/out.h5" ] && good=1
+    [ $good -eq 0 ] || { echo "# exit $rc, got: $msg"; echo "# want: $name.yaml:$want"; }
+    ok $good "$name: exit 2, $want"
+    rm -f "$tmp/out.h5" "$tmp/out.xmf"
+done
+# overrides: same validation, named as --set
+good_case="$dir/../../cases/annulus-neumann.yaml"
+msg=$("$rdsph" run "$good_case" --dry-run --set dx=-1 2>&1); rc=$?
+case "$msg" in "--set dx=-1:1:4: error: 'dx' must be a number > 0, got -1"*) [ $rc -eq 2 ]; ok $? "override error names the override" ;; *) echo "# $msg"; ok 1 "override error names the override" ;; esac
+msg=$("$rdsph" run "$good_case" --dry-run --set species.B.initial=1 2>&1); rc=$?
+case "$msg" in *"--set species.B.initial=1: error: no entry named 'B' in the sequence"*) [ $rc -eq 2 ]; ok $? "override of an unknown sequence entry" ;; *) echo "# $msg"; ok 1 "override of an unknown sequence entry" ;; esac
+msg=$("$rdsph" run "$good_case" --dry-run --set interfaces.wall.parameters.q1=2 2>&1); rc=$?
+case "$msg" in *"--set interfaces.wall.parameters.q1=2:1:"*"model 'neumann' has no parameter 'q1' (did you mean 'q0'?)"*) [ $rc -eq 2 ]; ok $? "override of an unknown model parameter" ;; *) echo "# $msg"; ok 1 "override of an unknown model parameter" ;; esac
+out=$("$rdsph" run "$good_case" --dry-run --set species.A.diffusivity.gas=0.25 --set time.end=1.5 2>&1); rc=$?
+case "$out" in *"diffusivity: {gas: 0.25}"*"end: 1.5"*) [ $rc -eq 0 ]; ok $? "overrides reach the resolved case" ;; *) echo "# $out" | head -5; ok 1 "overrides reach the resolved case" ;; esac
+msg=$("$rdsph" run "$tmp/none.yaml" 2>&1); rc=$?
+case "$msg" in *"none.yaml: error: cannot open case file"*) [ $rc -eq 2 ]; ok $? "missing case file" ;; *) ok 1 "missing case file: $msg" ;; esac
+msg=$("$rdsph" run "$good_case" --bogus 2>&1); rc=$?
+[ $rc -eq 2 ]; ok $? "unknown option exits 2: $msg"
+msg=$("$rdsph" rn 2>&1); rc=$?
+case "$msg" in *"unknown subcommand 'rn' (did you mean 'run'?)"*) [ $rc -eq 2 ]; ok $? "unknown subcommand: did-you-mean, exit 2" ;; *) ok 1 "unknown subcommand: $msg" ;; esac
+echo "1..$n"
+[ $fail -eq 0 ]
