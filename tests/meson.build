@@ -36,3 +36,9 @@ test('install-and-new-plugin', find_program('sh'),
 test('malformed-cases', find_program('sh'),
   args : [files('input_test.sh'), rdsph_exe.full_path(), meson.current_source_dir() / 'input'],
   depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env)
+
+foreach t : ['unit_lattice']
+  exe = executable(t, t + '.c', dependencies : rdsph_dep, include_directories : test_inc,
+    c_args : src_root_arg)
+  test(t.substring(5), exe, suite : 'unit', protocol : 'tap', env : test_env, timeout : 300)
+endforeach

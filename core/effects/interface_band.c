@@ -31,6 +31,37 @@ static void colour_grad(const rdsph_sim *s, int k, size_t i, double *g)
     }
 }
 
+/* |grad c_i| measured along the averaged normal: n_i = sum_j W_ij g_j/|g_j|
+ * over nearby interface particles (self included), A_i = V max(0, g_i . n_i).
+ * On a staircased interface the raw gradients scatter in direction from
+ * particle to particle, and |g| >= n . g overestimates the area by 1.5-2 %
+ * whatever dx; the projection removes the scatter (the sum then telescopes
+ * across the band, as it does exactly for a lattice-aligned plane). */
+static double projected_mag(const rdsph_sim *s, int k, size_t i, const double *gi)
+{
+    const rdsph_lattice *L = &s->L;
+    const rdsph_stencil *st = &L->st;
+    const rdsph_interface *f = &s->c->ifc[k];
+    double gl = sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]);
+    double n[3] = {st->W0 * gi[0] / gl, st->W0 * gi[1] / gl, st->W0 * gi[2] / gl};
+    for (int q = 0; q < st->n; q++) {
+        size_t j = (size_t)((long)i + st->off[q]);
+        int ph = L->phase[j];
+        if ((ph != f->ph[0] && ph != f->ph[1]) || !rdsph_lat_interior(L, j))
+            continue;
+        double g[3];
+        colour_grad(s, k, j, g);
+        double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        if (!(m > 0))
+            continue;
+        for (int d = 0; d < 3; d++)
+            n[d] += st->W[q] * g[d] / m;
+    }
+    double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double p = (gi[0] * n[0] + gi[1] * n[1] + gi[2] * n[2]) / nl;
+    return p > 0 ? p : 0;
+}
+
 int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
 {
     const rdsph_lattice *L = &s->L;
@@ -84,7 +115,7 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
                 goto oom;
         }
         idx[nb] = (long)i;
-        A[nb] = mag * L->V * b->onesided;
+        A[nb] = projected_mag(s, k, i, g) * L->V * b->onesided;
         for (int d = 0; d < 3; d++)
             gc[3 * nb + d] = g[d] / mag;
         b->map[i] = (int)nb;

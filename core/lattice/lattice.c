@@ -53,7 +53,7 @@ void rdsph_kernel_eval(int kernel, int dim, double r, double h, double *W, doubl
     }
     default: { /* quintic spline */
         q = r / h;
-        s = dim == 2 ? 7.0 / (478 * M_PI * h * h) : 1.0 / (120 * M_PI * h * h * h);
+        s = dim == 2 ? 7.0 / (478 * M_PI * h * h) : 3.0 / (359 * M_PI * h * h * h);
         double a = 3 - q, b = 2 - q, c = 1 - q;
         if (q < 3) {
             w += a * a * a * a * a;

@@ -1,0 +1,103 @@
+/* unit_lattice.c — the lattice facts DESIGN states, and the interface band
+ * area of eq. (7): neighbour counts, the forward-Euler limit of eq. (12),
+ * exact Laplacians of quadratics after moment normalisation, and the summed
+ * colour-gradient area of a circle (2D) and a sphere (3D). */
+#include "runcase.h"
+#include "tap.h"
+
+static const char *scene2d =
+    "dimension: 2\ndx: 0.05\ndomain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+    "phases: [out, in]\ngeometry: [{shape: disk, center: [0, 0], radius: 1, phase: in}]\n"
+    "species: [{name: A, diffusivity: {out: 1, in: 1}, initial: 0}]\n"
+    "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
+    "time: {end: 1}\n";
+static const char *scene3d =
+    "dimension: 3\ndx: 0.1\ndomain: {min: [-1.5, -1.5, -1.5], max: [1.5, 1.5, 1.5]}\n"
+    "phases: [out, in]\ngeometry: [{shape: sphere, center: [0, 0, 0], radius: 1, phase: in}]\n"
+    "species: [{name: A, diffusivity: {out: 1, in: 1}, initial: 0}]\n"
+    "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
+    "time: {end: 1}\n";
+
+static double band_area(const char *text, const char *dx, int onesided)
+{
+    char s_dx[64];
+    snprintf(s_dx, sizeof s_dx, "dx=%s", dx);
+    const char *sets[2] = {s_dx, "species.A.diffusivity={out: 1}"};
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load(&c, &s, "scene.yaml", text, sets, onesided ? 2 : 1))
+        return NAN;
+    double area = 0;
+    for (size_t e = 0; e < s.band[0].nbi; e++)
+        area += s.band[0].A[e];
+    rc_free(&c, &s);
+    return area;
+}
+
+int main(void)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load(&c, &s, "scene.yaml", scene2d, NULL, 0))
+        return 1;
+    tap_ok(s.L.st.n == 24, "2D stencil: %d neighbours with r < 3h (24)", s.L.st.n);
+    /* DESIGN's figures are for the raw kernel; ours is normalised by the
+     * discrete second moment mu, which scales the operator by 1/mu */
+    tap_near(s.L.st.mu, 1.0008, 2e-4, "2D discrete second moment of the quintic lattice kernel");
+    double f2 = s.dt_bulk / (s.L.h * s.L.h);
+    tap_near(f2 / s.L.st.mu, 0.520, 0.002, "2D forward-Euler limit of the raw eq. (12) in h^2/D");
+    /* Laplacian of x^2 + 3 y^2 is 8 at every particle with full support */
+    for (size_t i = 0; i < s.L.np; i++) {
+        double x[3];
+        rdsph_lat_pos(&s.L, i, x);
+        s.C[0][i] = x[0] * x[0] + 3 * x[1] * x[1];
+    }
+    double worst = 0;
+    const double *C = s.C[0];
+    for (size_t i = 0; i < s.L.np; i++) {
+        double x[3];
+        if (rdsph_lat_pos(&s.L, i, x) || fabs(x[0]) > 1.3 || fabs(x[1]) > 1.3)
+            continue;
+        double acc = 0;
+        for (int q = 0; q < s.L.st.n; q++)
+            acc += s.L.st.lap[q] * (C[(long)i + s.L.st.off[q]] - C[i]);
+        worst = fmax(worst, fabs(2 * s.L.V * acc - 8));
+    }
+    tap_ok(worst < 1e-9, "normalised eq. (12) Laplacian of a quadratic exact to %.2e", worst);
+    rc_free(&c, &s);
+
+    if (rc_load(&c, &s, "scene.yaml", scene3d, NULL, 0))
+        return 1;
+    tap_ok(s.L.st.n == 92, "3D stencil: %d neighbours with r < 3h (92)", s.L.st.n);
+    tap_near(s.L.st.mu, 1.0038, 2e-4, "3D discrete second moment of the quintic lattice kernel");
+    tap_near(s.dt_bulk / (s.L.h * s.L.h) / s.L.st.mu, 0.498, 0.002,
+             "3D forward-Euler limit of the raw eq. (12) in h^2/D");
+    rc_free(&c, &s);
+
+    /* eq. (7): summed two-sided band area of the circle R = 1 */
+    const char *dxs[3] = {"0.1", "0.05", "0.025"};
+    double err[3];
+    for (int k = 0; k < 3; k++) {
+        double a = band_area(scene2d, dxs[k], 0);
+        err[k] = fabs(a / (2 * M_PI) - 1);
+        printf("# circle dx = %s: area %.6f (2 pi = %.6f), relative error %.3e\n", dxs[k], a,
+               2 * M_PI, err[k]);
+    }
+    tap_ok(err[1] <= 0.02, "circle area within 2%% of 2 pi at dx = 0.05 (%.3f%%)", 100 * err[1]);
+    tap_ok(err[2] < err[0], "circle area error decreases from dx = 0.1 to 0.025 (%.2e -> %.2e)",
+           err[0], err[2]);
+    double one = band_area(scene2d, "0.05", 1);
+    tap_ok(fabs(one / (2 * M_PI) - 1) <= 0.03,
+           "one-sided band (insoluble inside), doubled: %.4f vs 2 pi (within 3%%)", one);
+    const char *dx3[2] = {"0.2", "0.1"};
+    double e3[2];
+    for (int k = 0; k < 2; k++) {
+        double a = band_area(scene3d, dx3[k], 0);
+        e3[k] = fabs(a / (4 * M_PI) - 1);
+        printf("# sphere dx = %s: area %.6f (4 pi = %.6f), relative error %.3e\n", dx3[k], a,
+               4 * M_PI, e3[k]);
+    }
+    tap_ok(e3[1] <= 0.02, "sphere area within 2%% of 4 pi at dx = 0.1 (%.3f%%)", 100 * e3[1]);
+    tap_ok(e3[1] < e3[0], "sphere area error decreases from dx = 0.2 to 0.1");
+    return tap_done();
+}
