@@ -37,6 +37,11 @@ test('malformed-cases', find_program('sh'),
   args : [files('input_test.sh'), rdsph_exe.full_path(), meson.current_source_dir() / 'input'],
   depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env)
 
+unit_core = executable('unit_core', 'unit_core.c', dependencies : rdsph_dep,
+  include_directories : test_inc, c_args : src_root_arg)
+test('core', unit_core, args : [fixture_dir], depends : fixtures + plugin_targets,
+  suite : 'unit', protocol : 'tap', env : test_env, timeout : 600)
+
 foreach t : ['unit_lattice']
   exe = executable(t, t + '.c', dependencies : rdsph_dep, include_directories : test_inc,
     c_args : src_root_arg)

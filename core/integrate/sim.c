@@ -327,7 +327,6 @@ int rdsph_sim_init(rdsph_sim *s, rdsph_case *c, rdsph_err *err)
         rdsph_sim_mass(s, sp, &b, &m, NULL);
         s->mass0[sp] = b + m;
     }
-    memset(s->ops, 0, sizeof s->ops); /* count operators of the time loop */
     return 0;
 }
 
