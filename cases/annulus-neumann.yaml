@@ -22,8 +22,8 @@ interfaces:
     slots: {species: A}
     parameters: {q0: 0.1}     # mass/(length*time), from the bulk into the wall
 reservoirs:
-  - name: outer               # C = C0 at r >= b; the first layer starts at b - dx/2
-    region: {shape: disk, center: [0, 0], radius: 1.975, invert: true}
+  - name: outer               # C = C0 held at r >= b (the boundary is placed at r = b exactly)
+    region: {shape: disk, center: [0, 0], radius: 2.0, invert: true}
     values: {A: 1.0}          # mass/length^2
 time:
   end: 1.0                    # time

@@ -56,7 +56,14 @@ typedef struct rdsph_sim {
     size_t nfix[RDSPH_MAXSP];
     size_t nfix_interior[RDSPH_MAXSP]; /* first entries are interior particles */
     int open_faces;                    /* any fixed face */
-    double *scratch;                   /* np doubles */
+    /* Dirichlet corrections (boundaries.c): free particle i next to a fixed
+     * particle j sees C_j* = C0 + beta (C0 - C_i), which puts C0 exactly on
+     * the boundary between them; per particle, the sum of w over its fixed
+     * neighbours and of w C0, applied as dC_i/dt += sum w C0 - C_i sum w. */
+    size_t ndir[RDSPH_MAXSP];
+    long *dir_i[RDSPH_MAXSP];
+    double *dir_w[RDSPH_MAXSP], *dir_c0[RDSPH_MAXSP];
+    double *scratch; /* np doubles */
     rdsph_band band[RDSPH_MAXIF];
     int has_band[RDSPH_MAXIF];
     int need_normals;
@@ -104,6 +111,10 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit);
 void rdsph_boundaries_fill(rdsph_sim *s);
 void rdsph_band_ghosts(rdsph_sim *s, int k);
 void rdsph_reservoirs_apply(rdsph_sim *s);
+int rdsph_dirichlet_build(rdsph_sim *s, int sp, const int *src, rdsph_err *err);
+/* Rates at Dirichlet particles are zero; free neighbours get the correction. */
+void rdsph_dirichlet_rates(rdsph_sim *s, int sp, double *out);
+void rdsph_dirichlet_apply(rdsph_sim *s, int sp, double dt);
 
 /* Stability limits of the discrete operators. */
 double rdsph_bulk_dt_limit(const rdsph_sim *s);

@@ -16,8 +16,6 @@ val_annulus = executable('validation_annulus', 'validation_annulus.c',
 foreach w : ['noflux', 'neumann', 'robin']
   test('annulus-' + w, val_annulus, args : [w], suite : 'validation', protocol : 'tap',
        env : test_env, timeout : 600)
-  test('annulus-' + w + '-fine', val_annulus, args : [w, 'fine'], suite : 'slow',
-       protocol : 'tap', env : test_env, timeout : 3600)
 endforeach
 
 subdir('fixtures')

@@ -35,17 +35,19 @@ static void conservation(const char *model, const char *params, int two)
         snprintf(sp1, sizeof sp1,
                  "  - {name: A, diffusivity: {gas: 1.0}, initial: {gas: 0.8, regions: [{region: "
                  "{shape: box, min: [0, 0], max: [0.5, 2]}, value: 1.3}]}, initial_surface: 0.21, "
-                 "surface_diffusivity: %g, allow_negative: true}\n", ds);
+                 "surface_diffusivity: %g, allow_negative: true}\n",
+                 ds);
         snprintf(sp2, sizeof sp2,
                  "  - {name: O, diffusivity: {gas: 1.0}, initial: 0.7, initial_surface: 0.1, "
                  "surface_diffusivity: %g}\n"
                  "  - {name: R, diffusivity: {gas: 0.4}, initial: {gas: 0.5, regions: [{region: "
                  "{shape: box, min: [1.5, 0], max: [2, 2]}, value: 1.1}]}, initial_surface: 0.05, "
-                 "surface_diffusivity: %g}\n", ds, ds / 2);
+                 "surface_diffusivity: %g}\n",
+                 ds, ds / 2);
         rdsph_case c;
         rdsph_sim s;
-        if (rc_load(&c, &s, "conservation.yaml", scene(model, two ? sp2 : sp1, params, ds, "diffuse"),
-                    NULL, 0)) {
+        if (rc_load(&c, &s, "conservation.yaml",
+                    scene(model, two ? sp2 : sp1, params, ds, "diffuse"), NULL, 0)) {
             tap_ok(0, "%s loads", model);
             continue;
         }
@@ -55,9 +57,10 @@ static void conservation(const char *model, const char *params, int two)
         double worst = 0;
         for (int sp = 0; sp < c.nsp; sp++)
             worst = fmax(worst, rc_mass_drift(&s, sp));
-        tap_ok(ok && worst <= 1e-12,
-               "%s, surface diffusion %s: bulk + surface mass drift %.2e over 10000 steps (<= 1e-12)",
-               model, sd ? "on" : "off", worst);
+        tap_ok(
+            ok && worst <= 1e-12,
+            "%s, surface diffusion %s: bulk + surface mass drift %.2e over 10000 steps (<= 1e-12)",
+            model, sd ? "on" : "off", worst);
         tap_ok(s.ops[RDSPH_OP_SURFACE_DIFFUSION] == (sd ? 10000 : 0),
                "%s: surface diffusion ran %ld times", model, s.ops[RDSPH_OP_SURFACE_DIFFUSION]);
         rc_free(&c, &s);
@@ -79,8 +82,9 @@ static void plan_tests(void)
     rdsph_case c;
     rdsph_sim s;
     /* (a) bulk only: no band, no surface arrays */
-    snprintf(text, sizeof text, SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
-                                      "time: {end: 1}\n");
+    snprintf(text, sizeof text,
+             SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
+                   "time: {end: 1}\n");
     if (run_scene(text, 10, &c, &s) == 0) {
         tap_ok(s.ops[RDSPH_OP_BULK_DIFFUSION] == 10 && s.ops[RDSPH_OP_INTERFACE_BAND] == 0 &&
                    s.ops[RDSPH_OP_EXCHANGE] == 0 && s.ops[RDSPH_OP_SURFACE_AVERAGE] == 0,
@@ -90,7 +94,9 @@ static void plan_tests(void)
     }
     rc_free(&c, &s);
     /* (b) Langmuir, no surface diffusion: band and exchange, no normals or gradients */
-    snprintf(text, sizeof text, SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
+    snprintf(text, sizeof text,
+             SCENE
+             "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, surface_diffusion: tangential}\n");
     if (run_scene(text, 10, &c, &s) == 0) {
@@ -104,7 +110,9 @@ static void plan_tests(void)
     }
     rc_free(&c, &s);
     /* (c) surface diffusion, tangential form: normals computed once */
-    snprintf(text, sizeof text, SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
+    snprintf(text, sizeof text,
+             SCENE
+             "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
              "surface_diffusivity: 0.1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, surface_diffusion: tangential}\n");
@@ -114,7 +122,9 @@ static void plan_tests(void)
                "tangential surface diffusion: ran 10 times, normals computed once");
     rc_free(&c, &s);
     /* (d) diffuse form: no normals; species immobile in the bulk: no bulk diffusion */
-    snprintf(text, sizeof text, SCENE "species: [{name: A, diffusivity: {gas: 0, solid: 0}, "
+    snprintf(text, sizeof text,
+             SCENE
+             "species: [{name: A, diffusivity: {gas: 0, solid: 0}, "
              "initial: 1, surface_diffusivity: 0.1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: noflux, slots: {species: A}}]\n"
              "time: {end: 1}\n");
@@ -126,8 +136,8 @@ static void plan_tests(void)
     rc_free(&c, &s);
 }
 
-static const char *mixed =
-    SCENE "species:\n"
+static const char *mixed = SCENE
+    "species:\n"
     "  - {name: A, diffusivity: {gas: 1.0, solid: 0.1}, initial: {gas: 0.2, regions: [{region: "
     "{shape: box, min: [0, 0], max: [0.7, 2]}, value: 1.0}]}, surface_diffusivity: 0.02}\n"
     "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
@@ -139,13 +149,15 @@ static void naive_tests(void)
     rdsph_case c1, c2;
     rdsph_sim s1, s2;
     /* the scene text repeats 'domain': the later one is an override */
-    const char *sets[] = {"domain={min: [0, 0], max: [2, 2], boundaries: {x-: no-flux, y+: {fixed: {A: 0.5}}}}"};
+    const char *sets[] = {
+        "domain={min: [0, 0], max: [2, 2], boundaries: {x-: no-flux, y+: {fixed: {A: 0.5}}}}"};
     char buf[4096];
     snprintf(buf, sizeof buf, "%s", mixed);
     char *d = strstr(buf, "domain: {min: [0, 0], max: [2, 2], boundaries");
     if (d)
         *d = 0, strcat(buf, "time: {end: 1}\n");
-    if (rc_load(&c1, &s1, "mixed.yaml", buf, sets, 1) || rc_load(&c2, &s2, "mixed.yaml", buf, sets, 1)) {
+    if (rc_load(&c1, &s1, "mixed.yaml", buf, sets, 1) ||
+        rc_load(&c2, &s2, "mixed.yaml", buf, sets, 1)) {
         tap_ok(0, "mixed scene loads");
         return;
     }
@@ -164,7 +176,8 @@ static void naive_tests(void)
         dg = fmax(dg, fabs(s1.band[0].G[0][e] - s2.band[0].G[0][e]));
     tap_ok(s1.ngen[0] > 0 && dc <= 1e-12 * scale,
            "bulk diffusion fast path vs naive pair loop (mixed D, no-flux and fixed faces, %zu "
-           "general-path particles): max |dC| %.2e after 50 steps", s1.ngen[0], dc);
+           "general-path particles): max |dC| %.2e after 50 steps",
+           s1.ngen[0], dc);
     tap_ok(dg <= 1e-12, "surface averaging (eq. 11) fast vs naive: max |dG| %.2e", dg);
     rc_free(&c1, &s1);
     rc_free(&c2, &s2);
@@ -192,10 +205,13 @@ static void jacobian_used(const char *fixdir)
     const char *names[3] = {"jac_exact", "jac_half", "jac_tenth"};
     int iters[3], failed[3], loaded[3] = {0, 0, 0};
     for (int k = 0; k < 3; k++) {
-        snprintf(text, sizeof text, SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
-                 "interfaces: [{name: w, phases: [gas, solid], model: %s/%s.so, slots: {species: A}, "
-                 "parameters: {k1: 3e4, k2: 1e4}}]\ntime: {end: 1, newton_max: 60}\n",
-                 fixdir, names[k]);
+        snprintf(
+            text, sizeof text,
+            SCENE
+            "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
+            "interfaces: [{name: w, phases: [gas, solid], model: %s/%s.so, slots: {species: A}, "
+            "parameters: {k1: 3e4, k2: 1e4}}]\ntime: {end: 1, newton_max: 60}\n",
+            fixdir, names[k]);
         rdsph_case c;
         rdsph_sim s;
         iters[k] = -1;
@@ -212,12 +228,14 @@ static void jacobian_used(const char *fixdir)
         rc_free(&c, &s);
     }
     tap_ok(loaded[0] && loaded[1] && loaded[2], "the three Jacobian fixtures load");
-    tap_ok(!failed[0] && iters[0] <= 6, "exact Jacobian: Newton converges in %d iterations", iters[0]);
+    tap_ok(!failed[0] && iters[0] <= 6, "exact Jacobian: Newton converges in %d iterations",
+           iters[0]);
     tap_ok(loaded[1] && (failed[1] || iters[1] > 2 * iters[0]),
            "Jacobian scaled by 0.5: Newton %s (%d iterations): the Jacobian is read",
            failed[1] ? "fails" : "is slower", iters[1]);
-    tap_ok(loaded[2] && (failed[2] || iters[2] > iters[1]), "Jacobian scaled by 0.1: %s (%d iterations)",
-           failed[2] ? "fails" : "slower still", iters[2]);
+    tap_ok(loaded[2] && (failed[2] || iters[2] > iters[1]),
+           "Jacobian scaled by 0.1: %s (%d iterations)", failed[2] ? "fails" : "slower still",
+           iters[2]);
 }
 
 int main(int argc, char **argv)

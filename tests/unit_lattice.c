@@ -87,8 +87,10 @@ int main(void)
     tap_ok(err[2] < err[0], "circle area error decreases from dx = 0.1 to 0.025 (%.2e -> %.2e)",
            err[0], err[2]);
     double one = band_area(scene2d, "0.05", 1);
-    tap_ok(fabs(one / (2 * M_PI) - 1) <= 0.03,
-           "one-sided band (insoluble inside), doubled: %.4f vs 2 pi (within 3%%)", one);
+    tap_ok(fabs(one / (2 * M_PI) - 1) <= 0.005,
+           "one-sided band (insoluble inside), the other side mapped onto it: %.4f vs 2 pi (within "
+           "0.5%%)",
+           one);
     const char *dx3[2] = {"0.2", "0.1"};
     double e3[2];
     for (int k = 0; k < 2; k++) {

@@ -295,6 +295,58 @@ int rdsph_shape_inside(const rdsph_shape *s, const double *x, int dim)
     return s->invert ? !in : in;
 }
 
+double rdsph_shape_distance(const rdsph_shape *s, const double *x, int dim)
+{
+    double d = NAN, r2 = 0;
+    switch (s->kind) {
+    case RDSPH_SHAPE_ALL:
+        d = HUGE_VAL;
+        break;
+    case RDSPH_SHAPE_BOX: {
+        double in = HUGE_VAL, out2 = 0;
+        for (int k = 0; k < dim; k++) {
+            double a = x[k] - s->lo[k], b = s->hi[k] - x[k];
+            in = fmin(in, fmin(a, b));
+            double o = fmax(fmax(-a, -b), 0);
+            out2 += o * o;
+        }
+        d = in >= 0 ? in : -sqrt(out2);
+        break;
+    }
+    case RDSPH_SHAPE_SPHERE:
+    case RDSPH_SHAPE_SHELL:
+    case RDSPH_SHAPE_CYLINDER:
+        for (int k = 0; k < dim; k++)
+            if (!(s->kind == RDSPH_SHAPE_CYLINDER && k == s->axis))
+                r2 += (x[k] - s->c[k]) * (x[k] - s->c[k]);
+        d = s->kind == RDSPH_SHAPE_SHELL ? fmin(sqrt(r2) - s->r0, s->r1 - sqrt(r2))
+                                         : s->r0 - sqrt(r2);
+        break;
+    case RDSPH_SHAPE_HALFSPACE: {
+        double nn = 0;
+        for (int k = 0; k < dim; k++) {
+            r2 += (x[k] - s->c[k]) * s->n[k];
+            nn += s->n[k] * s->n[k];
+        }
+        d = -r2 / sqrt(nn);
+        break;
+    }
+    case RDSPH_SHAPE_UNION:
+        d = -HUGE_VAL;
+        for (int i = 0; i < s->nkids; i++)
+            d = fmax(d, rdsph_shape_distance(&s->kids[i], x, dim));
+        break;
+    case RDSPH_SHAPE_DIFFERENCE:
+        d = rdsph_shape_distance(&s->kids[0], x, dim);
+        for (int i = 1; i < s->nkids; i++)
+            d = fmin(d, -rdsph_shape_distance(&s->kids[i], x, dim));
+        break;
+    default:
+        return NAN;
+    }
+    return s->invert ? -d : d;
+}
+
 /* --------------------------------------------------------------- sections */
 
 static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)

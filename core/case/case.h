@@ -122,6 +122,10 @@ void rdsph_case_fini(rdsph_case *c);
 /* Shape tests; lattice-dependent shapes (image, porous) are resolved by
  * the geometry module before inside() is called. */
 int rdsph_shape_inside(const rdsph_shape *s, const double *x, int dim);
+/* Signed distance to the shape's surface (> 0 inside), exact for the
+ * primitives and bounded for unions and differences; NaN where unknown
+ * (images, porous structures). */
+double rdsph_shape_distance(const rdsph_shape *s, const double *x, int dim);
 void rdsph_shape_fini(rdsph_shape *s);
 
 int rdsph_case_species_index(const rdsph_case *c, const char *name);

@@ -85,7 +85,9 @@ void rdsph_bulk_diffusion(rdsph_sim *s, int sp, double dt)
         }
         out[i] = twoV * acc;
     }
-    if (s->open_faces) { /* net inflow through fixed faces, for the mass balance */
+    rdsph_dirichlet_rates(s, sp, out);
+    if (s->open_faces ||
+        s->nfix_interior[sp]) { /* net inflow through fixed faces, for the mass balance */
         double net = 0.0;
 #pragma omp parallel for collapse(2) schedule(static) reduction(+ : net)
         for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
@@ -96,7 +98,9 @@ void rdsph_bulk_diffusion(rdsph_sim *s, int sp, double dt)
             }
         s->inflow[sp] += net * dt * L->V;
     }
-    if (bulk_update(s, sp, dt))
+    int bad = bulk_update(s, sp, dt);
+    rdsph_dirichlet_apply(s, sp, dt);
+    if (bad)
         s->fail[0] = 1; /* located by the caller */
     s->ops[RDSPH_OP_BULK_DIFFUSION]++;
 }
@@ -133,7 +137,17 @@ void rdsph_bulk_diffusion_naive(rdsph_sim *s, int sp, double dt)
                 }
         out[i] = acc / L->V;
     }
-    if (bulk_update(s, sp, dt))
+    rdsph_dirichlet_rates(s, sp, out);
+    if (s->open_faces || s->nfix_interior[sp]) {
+        double net = 0.0;
+        for (size_t i = 0; i < L->np; i++)
+            if (rdsph_lat_interior(L, i))
+                net += out[i];
+        s->inflow[sp] += net * dt * L->V;
+    }
+    int bad = bulk_update(s, sp, dt);
+    rdsph_dirichlet_apply(s, sp, dt);
+    if (bad)
         s->fail[0] = 1;
     s->ops[RDSPH_OP_BULK_DIFFUSION]++;
 }

@@ -13,18 +13,48 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../geometry/geometry.h"
 #include "../sim.h"
+
+/* The colour function of interface k: 1 in its first phase, 0 elsewhere,
+ * and, for cells the interface cuts, the fraction of the cell in the first
+ * phase (supersampled from the geometry).  The paper's colour is binary;
+ * the fraction keeps the sub-cell position of analytic shapes, which a
+ * binary staircase loses: the band area then converges with dx instead of
+ * carrying a lattice-dependent 1.5-3 % bias (voxel images stay binary). */
+static double *colour;
+
+static void colour_build(const rdsph_sim *s, int k)
+{
+    const rdsph_lattice *L = &s->L;
+    const rdsph_stencil *st = &L->st;
+    const int p0 = s->c->ifc[k].ph[0];
+    for (size_t i = 0; i < L->np; i++)
+        colour[i] = L->phase[i] == p0;
+#pragma omp parallel for schedule(dynamic, 256)
+    for (size_t i = 0; i < L->np; i++) {
+        if (!rdsph_lat_interior(L, i))
+            continue;
+        int mixed = 0;
+        for (int q = 0; q < st->n && !mixed; q++)
+            mixed = L->phase[(long)i + st->off[q]] != L->phase[i];
+        if (mixed)
+            colour[i] = rdsph_geometry_fraction(s->c, L, i, p0, L->dim == 3 ? 4 : 8);
+    }
+    for (size_t q = 0; q < L->nghost; q++)
+        colour[L->ghost[q]] = colour[L->gsrc[q]];
+}
 
 /* colour gradient of interface k at particle i (normalised lattice weights) */
 static void colour_grad(const rdsph_sim *s, int k, size_t i, double *g)
 {
     const rdsph_lattice *L = &s->L;
     const rdsph_stencil *st = &L->st;
-    const int p0 = s->c->ifc[k].ph[0];
-    const double ci = L->phase[i] == p0;
+    (void)k;
+    const double ci = colour[i];
     g[0] = g[1] = g[2] = 0;
     for (int q = 0; q < st->n; q++) {
-        double cj = L->phase[(long)i + st->off[q]] == p0;
+        double cj = colour[(long)i + st->off[q]];
         double w = L->V * (cj - ci) * st->lap[q];
         for (int d = 0; d < 3; d++)
             g[d] += w * st->e[q][d];
@@ -70,28 +100,28 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
     const int dim = L->dim;
     memset(b, 0, sizeof *b);
     b->ns = f->plugin->model.nslots;
-    b->onesided = f->sides == 3 ? 1.0 : 2.0;
+    b->onesided = f->sides == 3 ? 1.0 : 2.0; /* 2: one side carries the band */
     b->map = malloc(sizeof(int) * L->np);
     if (!b->map)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of '%s'", f->name);
     for (size_t i = 0; i < L->np; i++)
         b->map[i] = -1;
-    /* count and index interior band particles */
+    colour = malloc(sizeof(double) * L->np);
+    if (!colour)
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of '%s'", f->name);
+    colour_build(s, k);
+    /* areas of eq. (7) on both sides, then the band of the carrying sides */
+    double *area = calloc(L->np, sizeof(double));
     size_t cap = 1024, nb = 0;
     long *idx = malloc(sizeof(long) * cap);
     double *A = malloc(sizeof(double) * cap);
     double *gc = malloc(sizeof(double) * 3 * cap);
-    if (!idx || !A || !gc)
+    if (!idx || !A || !gc || !area)
         goto oom;
     for (size_t i = 0; i < L->np; i++) {
         int ph = L->phase[i];
         int side = ph == f->ph[0] ? 0 : ph == f->ph[1] ? 1 : -1;
-        if (side < 0 || !(f->sides & (1 << side)) || !rdsph_lat_interior(L, i))
-            continue;
-        double g[3];
-        colour_grad(s, k, i, g);
-        double mag = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-        if (!(mag > 1e-9 / L->dx))
+        if (side < 0 || !rdsph_lat_interior(L, i))
             continue;
         /* the other phase of this interface must be within reach: a band
          * against a third phase is not this interface's band */
@@ -99,6 +129,43 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
         for (int q = 0; q < L->st.n && !touches; q++)
             touches = L->phase[(long)i + L->st.off[q]] == f->ph[1 - side];
         if (!touches)
+            continue;
+        double g[3];
+        colour_grad(s, k, i, g);
+        if (sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) > 1e-9 / L->dx)
+            area[i] = projected_mag(s, k, i, g) * L->V;
+    }
+    if (f->sides != 3) {
+        /* one-sided: the side that cannot hold the species hands its area
+         * to the carrying band particles around it, in proportion to
+         * W_ij A_i, so the total is the two-sided one (the paper's
+         * "special mapping"; doubling one side is 2-4 % off on a circle) */
+        const int carry = f->sides == 1 ? f->ph[0] : f->ph[1];
+        const rdsph_stencil *st = &L->st;
+        double *add = calloc(L->np, sizeof(double));
+        if (!add)
+            goto oom;
+        for (size_t j = 0; j < L->np; j++) {
+            if (area[j] <= 0 || L->phase[j] == carry)
+                continue;
+            double wsum = 0;
+            for (int q = 0; q < st->n; q++) {
+                long i = (long)j + st->off[q];
+                if (L->phase[i] == carry && area[i] > 0)
+                    wsum += st->W[q] * area[i];
+            }
+            for (int q = 0; q < st->n && wsum > 0; q++) {
+                long i = (long)j + st->off[q];
+                if (L->phase[i] == carry && area[i] > 0)
+                    add[i] += area[j] * st->W[q] * area[i] / wsum;
+            }
+        }
+        for (size_t i = 0; i < L->np; i++)
+            area[i] = L->phase[i] == carry ? area[i] + add[i] : 0;
+        free(add);
+    }
+    for (size_t i = 0; i < L->np; i++) {
+        if (!(area[i] > 0))
             continue;
         if (nb == cap) {
             cap *= 2;
@@ -114,13 +181,18 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
             if (!ni || !na || !ng)
                 goto oom;
         }
+        double g[3];
+        colour_grad(s, k, i, g);
+        double mag = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
         idx[nb] = (long)i;
-        A[nb] = projected_mag(s, k, i, g) * L->V * b->onesided;
+        A[nb] = area[i];
         for (int d = 0; d < 3; d++)
-            gc[3 * nb + d] = g[d] / mag;
+            gc[3 * nb + d] = mag > 0 ? g[d] / mag : 0;
         b->map[i] = (int)nb;
         nb++;
     }
+    free(area);
+    area = NULL;
     b->nbi = nb;
     /* ghost images of band particles */
     size_t ng = 0;
@@ -187,13 +259,18 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
         }
     }
     free(gc);
+    free(colour);
+    colour = NULL;
     s->ops[RDSPH_OP_INTERFACE_BAND]++;
     return 0;
 oom:
     free(idx);
     free(A);
+    free(area);
 oom2:
     free(gc);
+    free(colour);
+    colour = NULL;
     return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
 }
 

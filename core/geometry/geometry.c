@@ -215,6 +215,34 @@ int rdsph_geometry_mask(const rdsph_case *c, const rdsph_lattice *L, rdsph_shape
     return 0;
 }
 
+int rdsph_geometry_phase_at(const rdsph_case *c, const double *x)
+{
+    int p = 0;
+    for (int g = 0; g < c->ngeo; g++)
+        if (inside(c, &c->geo[g], x))
+            p = c->geo_phase[g];
+    return p;
+}
+
+double rdsph_geometry_fraction(const rdsph_case *c, const rdsph_lattice *L, size_t i, int p,
+                               int sub)
+{
+    double x0[3], x[3] = {0, 0, 0};
+    rdsph_lat_pos(L, i, x0);
+    const int sz = L->dim == 3 ? sub : 1;
+    int hit = 0, tot = 0;
+    for (int a = 0; a < sub; a++)
+        for (int b = 0; b < sub; b++)
+            for (int k = 0; k < sz; k++) {
+                x[0] = x0[0] + ((a + 0.5) / sub - 0.5) * L->dx;
+                x[1] = x0[1] + ((b + 0.5) / sub - 0.5) * L->dx;
+                x[2] = L->dim == 3 ? x0[2] + ((k + 0.5) / sub - 0.5) * L->dx : 0;
+                hit += rdsph_geometry_phase_at(c, x) == p;
+                tot++;
+            }
+    return (double)hit / tot;
+}
+
 int rdsph_geometry_rasterise(rdsph_case *c, rdsph_lattice *L, rdsph_err *err)
 {
     memset(L->phase, 0, L->np);

@@ -11,6 +11,14 @@
  * rasterised onto the lattice here. */
 int rdsph_geometry_rasterise(rdsph_case *c, rdsph_lattice *L, rdsph_err *err);
 
+/* Phase at an arbitrary point (after rasterise has resolved the shapes). */
+int rdsph_geometry_phase_at(const rdsph_case *c, const double *x);
+
+/* Fraction of the lattice cell of particle i covered by phase p, by
+ * supersampling the geometry (sub x sub [x sub] points). */
+double rdsph_geometry_fraction(const rdsph_case *c, const rdsph_lattice *L, size_t i, int p,
+                               int sub);
+
 /* Mask (1 = inside) of a shape over all particles (ghost positions too). */
 int rdsph_geometry_mask(const rdsph_case *c, const rdsph_lattice *L, rdsph_shape *s,
                         unsigned char *mask, rdsph_err *err);

@@ -36,6 +36,24 @@ static int face_of_ghost(unsigned char faces, const rdsph_case *c, int kind)
     return -1;
 }
 
+static int grow_fix(long **fix, double **val, int **src, size_t *cap)
+{
+    size_t nc = 2 * *cap;
+    long *nf = realloc(*fix, sizeof(long) * nc);
+    if (nf)
+        *fix = nf;
+    double *nv = realloc(*val, sizeof(double) * nc);
+    if (nv)
+        *val = nv;
+    int *ns = realloc(*src, sizeof(int) * nc);
+    if (ns)
+        *src = ns;
+    if (!nf || !nv || !ns)
+        return 0;
+    *cap = nc;
+    return 1;
+}
+
 static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
 {
     rdsph_case *c = s->c;
@@ -66,7 +84,8 @@ static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
     size_t cap = 1024, n = 0;
     long *fix = malloc(sizeof(long) * cap);
     double *val = malloc(sizeof(double) * cap);
-    int ok = fix && val;
+    int *src = malloc(sizeof(int) * cap); /* reservoir r, or -1 - face */
+    int ok = fix && val && src;
     for (int r = 0; r < c->nres && ok; r++) {
         if (!c->res[r].has[sp])
             continue;
@@ -77,20 +96,10 @@ static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
         for (size_t i = 0; i < L->np && ok; i++) {
             if (!mask[i] || !rdsph_lat_interior(L, i) || !S->soluble[L->phase[i]])
                 continue;
-            if (n == cap) {
-                cap *= 2;
-                long *nf = realloc(fix, sizeof(long) * cap);
-                double *nv = realloc(val, sizeof(double) * cap);
-                if (nf)
-                    fix = nf;
-                if (nv)
-                    val = nv;
-                ok = nf && nv;
-                if (!ok)
-                    break;
-            }
-            /* a later reservoir overrides an earlier one */
+            if (n == cap && !(ok = grow_fix(&fix, &val, &src, &cap)))
+                break;
             fix[n] = (long)i;
+            src[n] = r;
             val[n++] = c->res[r].value[sp];
         }
     }
@@ -106,29 +115,27 @@ static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
         if (f < 0 || !c->face[f].has[sp])
             continue;
         s->open_faces = 1;
-        if (n == cap) {
-            cap *= 2;
-            long *nf = realloc(fix, sizeof(long) * cap);
-            double *nv = realloc(val, sizeof(double) * cap);
-            if (nf)
-                fix = nf;
-            if (nv)
-                val = nv;
-            ok = nf && nv;
-            if (!ok)
-                break;
-        }
+        if (n == cap && !(ok = grow_fix(&fix, &val, &src, &cap)))
+            break;
         fix[n] = g;
+        src[n] = -1 - f;
         val[n++] = c->face[f].value[sp];
     }
     free(mask);
     s->fix[sp] = fix;
     s->fixval[sp] = val;
     s->nfix[sp] = n;
-    if (!ok)
+    if (!ok) {
+        free(src);
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for reservoirs");
+    }
+    /* a particle in two reservoirs keeps the later one's value */
     for (size_t q = 0; q < s->nfix_interior[sp]; q++)
         C[fix[q]] = val[q];
+    int rc = rdsph_dirichlet_build(s, sp, src, err);
+    free(src);
+    if (rc)
+        return rc;
     /* plan: bulk diffusion only if the species moves somewhere */
     s->bulk[sp] = 0;
     for (int p = 0; p < c->nph; p++)
@@ -335,6 +342,7 @@ void rdsph_sim_fini(rdsph_sim *s)
     for (int sp = 0; sp < s->nsp; sp++) {
         free(s->C[sp]), free(s->D[sp]), free(s->gen[sp]);
         free(s->fix[sp]), free(s->fixval[sp]);
+        free(s->dir_i[sp]), free(s->dir_w[sp]), free(s->dir_c0[sp]);
     }
     for (int k = 0; k < RDSPH_MAXIF; k++) {
         rdsph_band *b = &s->band[k];
