@@ -14,6 +14,7 @@ core_sources = files(
   'case/node.c',
   'case/schema.c',
   'case/case.c',
+  'case/expr.c',
   'geometry/geometry.c',
   'geometry/image.c',
   'lattice/lattice.c',

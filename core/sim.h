@@ -55,6 +55,7 @@ typedef struct rdsph_sim {
     double *fixval[RDSPH_MAXSP];
     size_t nfix[RDSPH_MAXSP];
     size_t nfix_interior[RDSPH_MAXSP]; /* first entries are interior particles */
+    unsigned char *held[RDSPH_MAXSP];  /* 1 at interior Dirichlet particles */
     int open_faces;                    /* any fixed face */
     /* Dirichlet corrections (boundaries.c): free particle i next to a fixed
      * particle j sees C_j* = C0 + beta (C0 - C_i), which puts C0 exactly on

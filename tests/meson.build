@@ -45,3 +45,9 @@ foreach t : ['unit_lattice']
     c_args : src_root_arg)
   test(t.substring(5), exe, suite : 'unit', protocol : 'tap', env : test_env, timeout : 300)
 endforeach
+val_surface = executable('validation_surface', 'validation_surface.c',
+  dependencies : rdsph_dep, include_directories : test_inc, c_args : src_root_arg)
+foreach w : ['competitive', 'circle', 'sphere', 'langmuir']
+  test('surface-' + w, val_surface, args : [w], suite : 'validation', protocol : 'tap',
+       env : test_env, timeout : 900)
+endforeach

@@ -444,12 +444,36 @@ static int parse_geometry(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     return 0;
 }
 
+/* A number, or an expression of position such as "1 + 0.5*cos(theta)". */
+static int num_or_expr(rdsph_err *e, const rdsph_node *n, const char *what, double lo, double *val,
+                       rdsph_expr **ex)
+{
+    char *end;
+    if (n->kind == RDSPH_NODE_SCALAR && !n->quoted) {
+        strtod(n->value, &end);
+        if (end != n->value && *end == 0)
+            return rdsph_num(e, n, what, lo, HUGE_VAL, 0, val);
+    }
+    if (n->kind != RDSPH_NODE_SCALAR)
+        return rdsph_num(e, n, what, lo, HUGE_VAL, 0, val);
+    char msg[200];
+    rdsph_expr *x = rdsph_expr_parse(n->value, msg, sizeof msg);
+    if (!x)
+        return rdsph_at(e, n,
+                        "%s must be a number or an expression of x, y, z, r, theta, phi; "
+                        "'%s': %s",
+                        what, n->value, msg);
+    rdsph_expr_free(*ex);
+    *ex = x;
+    return 0;
+}
+
 /* number, or {phase: number, ..., regions: [{region: SHAPE, value: number}]} */
 static int parse_initial(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_species *s)
 {
     if (n->kind == RDSPH_NODE_SCALAR) {
-        double v;
-        TRY(rdsph_num(e, n, "'initial'", -HUGE_VAL, HUGE_VAL, 0, &v));
+        double v = 0;
+        TRY(num_or_expr(e, n, "'initial'", -HUGE_VAL, &v, &s->C0expr));
         for (int p = 0; p < c->nph; p++)
             s->C0[p] = v;
         return 0;
@@ -491,13 +515,21 @@ static int parse_initial(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_speci
 /* number (every interface) or {INTERFACE: number}; interfaces parsed later,
  * so this resolves names against the interface nodes. */
 static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char *what, double lo,
-                         double *out)
+                         double *out, rdsph_expr **ex)
 {
     if (n->kind == RDSPH_NODE_SCALAR) {
-        double v;
-        TRY(rdsph_num(e, n, what, lo, HUGE_VAL, 0, &v));
-        for (int k = 0; k < RDSPH_MAXIF; k++)
+        double v = 0;
+        rdsph_expr *x = NULL;
+        TRY(ex ? num_or_expr(e, n, what, lo, &v, &x) : rdsph_num(e, n, what, lo, HUGE_VAL, 0, &v));
+        for (int k = 0; k < RDSPH_MAXIF; k++) {
             out[k] = v;
+            if (x) {
+                char msg[8];
+                rdsph_expr_free(ex[k]);
+                ex[k] = rdsph_expr_parse(n->value, msg, sizeof msg);
+            }
+        }
+        rdsph_expr_free(x);
         return 0;
     }
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, what));
@@ -511,7 +543,10 @@ static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char 
             const char *msg = strstr(tmp.msg, "error: ");
             return rdsph_at_key(e, n, i, "%s: %s", what, msg ? msg + 7 : tmp.msg);
         }
-        TRY(rdsph_num(e, n->kids[i], what, lo, HUGE_VAL, 0, &out[k]));
+        if (ex)
+            TRY(num_or_expr(e, n->kids[i], what, lo, &out[k], &ex[k]));
+        else
+            TRY(rdsph_num(e, n->kids[i], what, lo, HUGE_VAL, 0, &out[k]));
     }
     return 0;
 }
@@ -591,9 +626,10 @@ static int parse_species_surface(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     for (int i = 0; i < n->n; i++) {
         rdsph_node *v;
         if ((v = rdsph_node_get(n->kids[i], "surface_diffusivity")))
-            TRY(per_interface(c, e, v, "'surface_diffusivity'", 0, c->sp[i].Ds));
+            TRY(per_interface(c, e, v, "'surface_diffusivity'", 0, c->sp[i].Ds, NULL));
         if ((v = rdsph_node_get(n->kids[i], "initial_surface")))
-            TRY(per_interface(c, e, v, "'initial_surface'", -HUGE_VAL, c->sp[i].G0));
+            TRY(per_interface(c, e, v, "'initial_surface'", -HUGE_VAL, c->sp[i].G0,
+                              c->sp[i].G0expr));
     }
     return 0;
 }
@@ -1034,6 +1070,9 @@ void rdsph_case_fini(rdsph_case *c)
             rdsph_shape_fini(&c->sp[s].reg[r]);
         free(c->sp[s].reg);
         free(c->sp[s].regval);
+        rdsph_expr_free(c->sp[s].C0expr);
+        for (int k = 0; k < RDSPH_MAXIF; k++)
+            rdsph_expr_free(c->sp[s].G0expr[k]);
     }
     for (int k = 0; k < c->nif; k++)
         rdsph_plugin_close(c->ifc[k].plugin);

@@ -6,6 +6,7 @@
 
 #include "../plugin/plugin.h"
 #include "../util.h"
+#include "expr.h"
 #include "node.h"
 
 #define RDSPH_MAXPH   8  /* phases */
@@ -51,12 +52,14 @@ typedef struct rdsph_species {
     double D[RDSPH_MAXPH]; /* bulk diffusivity per phase, length^2/time */
     int soluble[RDSPH_MAXPH];
     double C0[RDSPH_MAXPH]; /* initial bulk concentration per phase */
+    rdsph_expr *C0expr;     /* or an expression of position (all phases) */
     int nreg;               /* initial values by region, applied in order */
     rdsph_shape *reg;
     double *regval;
-    double Ds[RDSPH_MAXIF]; /* surface diffusivity per interface */
-    double G0[RDSPH_MAXIF]; /* initial surface concentration per interface */
-    double cmin;            /* run stops if C < cmin (default -1e-12) */
+    double Ds[RDSPH_MAXIF];          /* surface diffusivity per interface */
+    double G0[RDSPH_MAXIF];          /* initial surface concentration per interface */
+    rdsph_expr *G0expr[RDSPH_MAXIF]; /* or expressions of position */
+    double cmin;                     /* run stops if C < cmin (default -1e-12) */
 } rdsph_species;
 
 typedef struct rdsph_interface {

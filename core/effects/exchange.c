@@ -9,7 +9,10 @@
  *   R(delta) = delta - dt S(C0 - delta A/V, Gamma0 + delta) = 0,
  *   dR/ddelta = I - dt (-(A/V) dS/dC + dS/dGamma).
  * Particles are processed in blocks; the plugin is called on whole blocks,
- * never per particle.  Explicit: delta = dt S(C0, Gamma0). */
+ * never per particle.  Explicit: delta = dt S(C0, Gamma0).
+ *
+ * Reservoir (held) particles keep C fixed inside the solve; what they give
+ * is booked as inflow. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -69,6 +72,7 @@ static int solve_small(int n, double *J, double *r)
 typedef struct block_ws {
     double C0[16 * BLOCK], G0[16 * BLOCK], C[16 * BLOCK], G[16 * BLOCK], S[16 * BLOCK];
     double dSdC[256 * BLOCK], dSdG[256 * BLOCK], delta[16 * BLOCK], ratio[BLOCK];
+    double hr[16 * BLOCK]; /* A/V, or 0 where the species is held */
     int done[BLOCK];
 } block_ws;
 
@@ -83,8 +87,10 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
     const long nblocks = (nbi + BLOCK - 1) / BLOCK;
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0;
+    double held_in[16] = {0};
     char fail_what[160] = "";
-#pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters)
+#pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters)                \
+    reduction(+ : held_in[:16])
     {
         block_ws *w = malloc(sizeof *w);
         if (!w)
@@ -100,7 +106,9 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                 w->ratio[i] = b->A[e] / V;
                 w->done[i] = 0;
                 for (int a = 0; a < ns; a++) {
-                    w->C0[a * n + i] = s->C[f->slot_species[a]][b->idx[e]];
+                    const int sp = f->slot_species[a];
+                    w->hr[a * n + i] = s->held[sp][b->idx[e]] ? 0.0 : w->ratio[i];
+                    w->C0[a * n + i] = s->C[sp][b->idx[e]];
                     w->G0[a * n + i] = b->G[a][e];
                     w->delta[a * n + i] = 0;
                 }
@@ -109,7 +117,7 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
             for (it = 0; it < s->c->newton_max && left > 0; it++) {
                 for (size_t i = 0; i < n; i++)
                     for (int a = 0; a < ns; a++) {
-                        w->C[a * n + i] = w->C0[a * n + i] - w->delta[a * n + i] * w->ratio[i];
+                        w->C[a * n + i] = w->C0[a * n + i] - w->delta[a * n + i] * w->hr[a * n + i];
                         w->G[a * n + i] = w->G0[a * n + i] + w->delta[a * n + i];
                     }
                 if (m->source(f->params, n, w->C, w->G, w->S)) {
@@ -139,7 +147,7 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                         for (int c = 0; c < ns; c++)
                             J[a * ns + c] =
                                 (a == c) -
-                                dt * (-w->ratio[i] * w->dSdC[((size_t)a * ns + c) * n + i] +
+                                dt * (-w->hr[c * n + i] * w->dSdC[((size_t)a * ns + c) * n + i] +
                                       w->dSdG[((size_t)a * ns + c) * n + i]);
                     }
                     if (solve_small(ns, J, r)) {
@@ -186,12 +194,17 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                 for (int a = 0; a < ns; a++) {
                     const double d = w->delta[a * n + i];
                     b->m[a][e] += d * b->A[e];
-                    s->C[f->slot_species[a]][b->idx[e]] -= d * w->ratio[i];
+                    if (w->hr[a * n + i] > 0)
+                        s->C[f->slot_species[a]][b->idx[e]] -= d * w->ratio[i];
+                    else
+                        held_in[a] += d * b->A[e];
                 }
             }
         }
         free(w);
     }
+    for (int a = 0; a < ns; a++)
+        s->inflow[f->slot_species[a]] += held_in[a];
     if (itmax > s->newton_iters_max)
         s->newton_iters_max = itmax;
     s->newton_iters_total += iters;

@@ -236,9 +236,15 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
         b->G[a] = malloc(sizeof(double) * (b->nb + 1));
         if (!b->m[a] || !b->G[a])
             goto oom2;
+        const rdsph_expr *gx = s->c->sp[sp].G0expr[k];
         for (size_t e = 0; e < b->nb; e++) {
-            b->m[a][e] = g0 * b->A[e];
-            b->G[a][e] = g0;
+            double g = g0, x[3];
+            if (gx) {
+                rdsph_lat_pos(L, (size_t)b->idx[e], x);
+                g = rdsph_expr_eval(gx, x, dim);
+            }
+            b->m[a][e] = g * b->A[e];
+            b->G[a][e] = g;
         }
         b->Ds[a] = s->c->sp[sp].Ds[k];
         b->diffuse[a] = b->Ds[a] > 0;

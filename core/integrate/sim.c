@@ -67,6 +67,11 @@ static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
         int p = L->phase[i];
         D[i] = S->soluble[p] ? S->D[p] : 0.0;
         C[i] = S->soluble[p] ? S->C0[p] : 0.0;
+        if (S->C0expr && S->soluble[p]) {
+            double x[3];
+            rdsph_lat_pos(L, i, x);
+            C[i] = rdsph_expr_eval(S->C0expr, x, L->dim);
+        }
     }
     unsigned char *mask = malloc(L->np);
     if (!mask)
@@ -130,8 +135,15 @@ static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for reservoirs");
     }
     /* a particle in two reservoirs keeps the later one's value */
-    for (size_t q = 0; q < s->nfix_interior[sp]; q++)
+    s->held[sp] = calloc(L->np, 1);
+    if (!s->held[sp]) {
+        free(src);
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for reservoirs");
+    }
+    for (size_t q = 0; q < s->nfix_interior[sp]; q++) {
         C[fix[q]] = val[q];
+        s->held[sp][fix[q]] = 1;
+    }
     int rc = rdsph_dirichlet_build(s, sp, src, err);
     free(src);
     if (rc)
@@ -342,7 +354,7 @@ void rdsph_sim_fini(rdsph_sim *s)
     for (int sp = 0; sp < s->nsp; sp++) {
         free(s->C[sp]), free(s->D[sp]), free(s->gen[sp]);
         free(s->fix[sp]), free(s->fixval[sp]);
-        free(s->dir_i[sp]), free(s->dir_w[sp]), free(s->dir_c0[sp]);
+        free(s->dir_i[sp]), free(s->dir_w[sp]), free(s->dir_c0[sp]), free(s->held[sp]);
     }
     for (int k = 0; k < RDSPH_MAXIF; k++) {
         rdsph_band *b = &s->band[k];

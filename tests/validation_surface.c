@@ -1,0 +1,174 @@
+
+/* validation_surface.c — interfacial chemistry and surface transport against
+ * independent references:
+ *  - competitive adsorption (section 4.3): interface-mean Gamma_oxy and
+ *    Gamma_chr within 2e-3 of the GSL ODE (rtol 1e-12) at every output time
+ *    to t = 10, and within 1e-4 of 1/3 at t = 40;
+ *  - surface diffusion alone on a circle R = 1 (2D, dx = 0.05) and a sphere
+ *    R = 1 (3D, dx = 0.1): Gamma = 1 + 0.5 cos(theta) decays as one mode at
+ *    the Laplace-Beltrami rate D_s/R^2 (circle), 2 D_s/R^2 (sphere), within
+ *    5 %, with surface mass conserved to 1e-12;
+ *  - Langmuir adsorption in a closed box reaches the equilibrium of eq. (19)
+ *    with the bulk depletion accounted for, mass conserved to 1e-12. */
+#include "reference/reference.h"
+#include "runcase.h"
+#include "tap.h"
+
+static char text_buf[4096];
+
+static double mean_G(const rdsph_sim *s, int k, int a)
+{
+    double m = 0, A = 0;
+    for (size_t e = 0; e < s->band[k].nbi; e++) {
+        m += s->band[k].m[a][e];
+        A += s->band[k].A[e];
+    }
+    return m / A;
+}
+
+static void competitive(void)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "competitive-adsorption.yaml", NULL, NULL, 0) == 0,
+                "competitive-adsorption.yaml loads"))
+        return;
+    const double k[4] = {1, 1, 1, 1};
+    double worst = 0, tw = 0;
+    int ok = 1;
+    for (int n = 1; n <= 40 && ok; n++) { /* every output time (0.25) to t = 10 */
+        double t = 0.25 * n, G[2];
+        ok = rc_advance(&s, t) == 0;
+        rdsph_ref_competitive(k, 2, 3, 1, 1, t, G);
+        for (int a = 0; a < 2; a++) {
+            double d = fabs(mean_G(&s, 0, a) - G[a]);
+            if (d > worst)
+                worst = d, tw = t;
+        }
+    }
+    tap_ok(ok && worst <= 2e-3,
+           "competitive adsorption: max |<Gamma> - ODE| over outputs to t = 10 is %.2e at t = %g "
+           "(limit 2e-3)", worst, tw);
+    ok = ok && rc_advance(&s, 40) == 0;
+    tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1e-4, "competitive: <Gamma_oxy> at t = 40 vs 1/3");
+    tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1e-4, "competitive: <Gamma_chr> at t = 40 vs 1/3");
+    /* the overshoot of the paper's Fig. 5: Gamma_oxy peaks above 1/3 */
+    rc_free(&c, &s);
+}
+
+/* amplitude of the cos(theta) mode of Gamma, area weighted */
+static double mode(const rdsph_sim *s, int dim)
+{
+    const rdsph_band *b = &s->band[0];
+    double num = 0, den = 0;
+    for (size_t e = 0; e < b->nbi; e++) {
+        double x[3];
+        rdsph_lat_pos(&s->L, (size_t)b->idx[e], x);
+        double ct = dim == 3 ? x[2] / sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+                             : x[0] / hypot(x[0], x[1]);
+        num += b->A[e] * b->G[0][e] * ct;
+        den += b->A[e] * ct * ct;
+    }
+    return num / den;
+}
+
+static void surface_diffusion(int dim)
+{
+    const double Ds = 0.1, T = 1.5;
+    snprintf(text_buf, sizeof text_buf,
+             "dimension: %d\ndx: %s\ndomain: {min: [%s], max: [%s]}\nphases: [out, in]\n"
+             "geometry: [{shape: %s, center: [%s], radius: 1, phase: in}]\n"
+             "species: [{name: A, diffusivity: {out: 0, in: 0}, initial: 0, "
+             "surface_diffusivity: %g, initial_surface: \"1 + 0.5*cos(theta)\"}]\n"
+             "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
+             "time: {end: %g}\n",
+             dim, dim == 3 ? "0.1" : "0.05", dim == 3 ? "-1.5, -1.5, -1.5" : "-1.5, -1.5",
+             dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5", dim == 3 ? "sphere" : "disk",
+             dim == 3 ? "0, 0, 0" : "0, 0", Ds, T);
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "surface.yaml", text_buf, NULL, 0) == 0, "%dD surface scene loads",
+                dim))
+        return;
+    double a0 = mode(&s, dim);
+    int ok = rc_advance(&s, 0.5) == 0;
+    double a1 = mode(&s, dim);
+    ok = ok && rc_advance(&s, T) == 0;
+    double a2 = mode(&s, dim);
+    double rate = -log(a2 / a1) / (T - 0.5), want = (dim == 3 ? 2 : 1) * Ds;
+    printf("# %dD: mode amplitude %.5f -> %.5f -> %.5f, rate %.5f (Laplace-Beltrami %.5f), "
+           "%zu band particles, dt = %.3g\n", dim, a0, a1, a2, rate, want, s.band[0].nbi, s.dt);
+    tap_ok(ok && fabs(rate / want - 1) <= 0.05,
+           "%s: cos(theta) mode decays at %.4f, Laplace-Beltrami rate %.4f (%+.2f%%, limit 5%%)",
+           dim == 3 ? "sphere" : "circle", rate, want, 100 * (rate / want - 1));
+    double drift = rc_mass_drift(&s, 0);
+    tap_ok(drift <= 1e-12, "%s: surface mass conserved to %.2e (limit 1e-12) over %ld steps",
+           dim == 3 ? "sphere" : "circle", drift, s.step);
+    rc_free(&c, &s);
+}
+
+static void langmuir_closed(void)
+{
+    const double k1 = 1.0, k2 = 0.2, gmax = 1.0, C0 = 0.8;
+    snprintf(text_buf, sizeof text_buf,
+             "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 2], boundaries: {x-: no-flux}}\n"
+             "phases: [gas, solid]\n"
+             "geometry: [{shape: disk, center: [1.0, 1.1], radius: 0.55, phase: solid}]\n"
+             "species: [{name: A, diffusivity: {gas: 1.0}, initial: %g}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+             "parameters: {k1: %g, k2: %g, Gmax: %g}}]\ntime: {end: 40}\n",
+             C0, k1, k2, gmax);
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "closed.yaml", text_buf, NULL, 0) == 0, "closed Langmuir loads"))
+        return;
+    double b0, m0, area;
+    rdsph_sim_mass(&s, 0, &b0, &m0, &area);
+    const double vol = b0 / C0;
+    int ok = rc_advance(&s, 40) == 0;
+    /* eq. (19) with depletion: C V + G A = C0 V, G = k1 Gmax C / (k1 C + k2) */
+    double apv = area / vol;
+    double qa = k1, qb = k2 + k1 * gmax * apv - k1 * C0, qc = -k2 * C0;
+    double Ceq = (-qb + sqrt(qb * qb - 4 * qa * qc)) / (2 * qa);
+    double Geq = k1 * gmax * Ceq / (k1 * Ceq + k2);
+    double b, m;
+    rdsph_sim_mass(&s, 0, &b, &m, NULL);
+    tap_ok(ok, "closed Langmuir runs to t = 40 (%ld steps)", s.step);
+    /* locally, every interface particle sits on eq. (19) at its own C */
+    double worst = 0;
+    for (size_t e = 0; e < s.band[0].nbi; e++) {
+        double cl = s.C[0][s.band[0].idx[e]];
+        worst = fmax(worst, fabs(s.band[0].G[0][e] - k1 * gmax * cl / (k1 * cl + k2)));
+    }
+    tap_ok(worst <= 1e-6, "closed Langmuir: max |Gamma_i - eq. (19)(C_i)| = %.2e (limit 1e-6)",
+           worst);
+    /* globally, the depletion-corrected prediction holds to 2e-5 relative:
+     * the surface mass sum m (the conserved state) differs from Gamma times
+     * the area by what the eq. (11) average cannot see, ~1e-5 */
+    tap_ok(fabs(b / vol / Ceq - 1) <= 2e-5,
+           "closed Langmuir: mean C %.9f vs %.9f predicted with depletion (rel %.1e, limit 2e-5)",
+           b / vol, Ceq, fabs(b / vol / Ceq - 1));
+    tap_ok(fabs(mean_G(&s, 0, 0) / Geq - 1) <= 2e-5,
+           "closed Langmuir: <Gamma> %.9f vs %.9f predicted (rel %.1e, limit 2e-5)",
+           mean_G(&s, 0, 0), Geq, fabs(mean_G(&s, 0, 0) / Geq - 1));
+    double cref, gref;
+    rdsph_ref_langmuir_closed(k1, k2, gmax, apv, C0, 0, 40, &cref, &gref);
+    tap_near(Geq, gref, 1e-9, "closed Langmuir: eq. (19) root agrees with the GSL ODE at t = 40");
+    tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "closed Langmuir: mass conserved to %.2e (limit 1e-12)",
+           rc_mass_drift(&s, 0));
+    rc_free(&c, &s);
+}
+
+int main(int argc, char **argv)
+{
+    const char *what = argc > 1 ? argv[1] : "all";
+    if (!strcmp(what, "all") || !strcmp(what, "competitive"))
+        competitive();
+    if (!strcmp(what, "all") || !strcmp(what, "circle"))
+        surface_diffusion(2);
+    if (!strcmp(what, "all") || !strcmp(what, "sphere"))
+        surface_diffusion(3);
+    if (!strcmp(what, "all") || !strcmp(what, "langmuir"))
+        langmuir_closed();
+    return tap_done();
+}
