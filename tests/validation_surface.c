@@ -48,7 +48,8 @@ static void competitive(void)
     }
     tap_ok(ok && worst <= 2e-3,
            "competitive adsorption: max |<Gamma> - ODE| over outputs to t = 10 is %.2e at t = %g "
-           "(limit 2e-3)", worst, tw);
+           "(limit 2e-3)",
+           worst, tw);
     ok = ok && rc_advance(&s, 40) == 0;
     tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1e-4, "competitive: <Gamma_oxy> at t = 40 vs 1/3");
     tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1e-4, "competitive: <Gamma_chr> at t = 40 vs 1/3");
@@ -97,7 +98,8 @@ static void surface_diffusion(int dim)
     double a2 = mode(&s, dim);
     double rate = -log(a2 / a1) / (T - 0.5), want = (dim == 3 ? 2 : 1) * Ds;
     printf("# %dD: mode amplitude %.5f -> %.5f -> %.5f, rate %.5f (Laplace-Beltrami %.5f), "
-           "%zu band particles, dt = %.3g\n", dim, a0, a1, a2, rate, want, s.band[0].nbi, s.dt);
+           "%zu band particles, dt = %.3g\n",
+           dim, a0, a1, a2, rate, want, s.band[0].nbi, s.dt);
     tap_ok(ok && fabs(rate / want - 1) <= 0.05,
            "%s: cos(theta) mode decays at %.4f, Laplace-Beltrami rate %.4f (%+.2f%%, limit 5%%)",
            dim == 3 ? "sphere" : "circle", rate, want, 100 * (rate / want - 1));
@@ -110,14 +112,15 @@ static void surface_diffusion(int dim)
 static void langmuir_closed(void)
 {
     const double k1 = 1.0, k2 = 0.2, gmax = 1.0, C0 = 0.8;
-    snprintf(text_buf, sizeof text_buf,
-             "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 2], boundaries: {x-: no-flux}}\n"
-             "phases: [gas, solid]\n"
-             "geometry: [{shape: disk, center: [1.0, 1.1], radius: 0.55, phase: solid}]\n"
-             "species: [{name: A, diffusivity: {gas: 1.0}, initial: %g}]\n"
-             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
-             "parameters: {k1: %g, k2: %g, Gmax: %g}}]\ntime: {end: 40}\n",
-             C0, k1, k2, gmax);
+    snprintf(
+        text_buf, sizeof text_buf,
+        "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 2], boundaries: {x-: no-flux}}\n"
+        "phases: [gas, solid]\n"
+        "geometry: [{shape: disk, center: [1.0, 1.1], radius: 0.55, phase: solid}]\n"
+        "species: [{name: A, diffusivity: {gas: 1.0}, initial: %g}]\n"
+        "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+        "parameters: {k1: %g, k2: %g, Gmax: %g}}]\ntime: {end: 40}\n",
+        C0, k1, k2, gmax);
     rdsph_case c;
     rdsph_sim s;
     if (!tap_ok(rc_load(&c, &s, "closed.yaml", text_buf, NULL, 0) == 0, "closed Langmuir loads"))
@@ -142,14 +145,12 @@ static void langmuir_closed(void)
     }
     tap_ok(worst <= 1e-6, "closed Langmuir: max |Gamma_i - eq. (19)(C_i)| = %.2e (limit 1e-6)",
            worst);
-    /* globally, the depletion-corrected prediction holds to 2e-5 relative:
-     * the surface mass sum m (the conserved state) differs from Gamma times
-     * the area by what the eq. (11) average cannot see, ~1e-5 */
-    tap_ok(fabs(b / vol / Ceq - 1) <= 2e-5,
-           "closed Langmuir: mean C %.9f vs %.9f predicted with depletion (rel %.1e, limit 2e-5)",
+    /* globally, the depletion-corrected prediction */
+    tap_ok(fabs(b / vol / Ceq - 1) <= 1e-6,
+           "closed Langmuir: mean C %.9f vs %.9f predicted with depletion (rel %.1e, limit 1e-6)",
            b / vol, Ceq, fabs(b / vol / Ceq - 1));
-    tap_ok(fabs(mean_G(&s, 0, 0) / Geq - 1) <= 2e-5,
-           "closed Langmuir: <Gamma> %.9f vs %.9f predicted (rel %.1e, limit 2e-5)",
+    tap_ok(fabs(mean_G(&s, 0, 0) / Geq - 1) <= 1e-6,
+           "closed Langmuir: <Gamma> %.9f vs %.9f predicted (rel %.1e, limit 1e-6)",
            mean_G(&s, 0, 0), Geq, fabs(mean_G(&s, 0, 0) / Geq - 1));
     double cref, gref;
     rdsph_ref_langmuir_closed(k1, k2, gmax, apv, C0, 0, 40, &cref, &gref);

@@ -27,8 +27,8 @@ typedef struct parser {
     int err;
 } parser;
 
-static const char *const fnames[] = {"sin", "cos",  "tan", "exp",  "log", "sqrt", "abs",
-                                     "tanh", "erf", "erfc", "min", "max"};
+static const char *const fnames[] = {"sin", "cos",  "tan", "exp",  "log", "sqrt",
+                                     "abs", "tanh", "erf", "erfc", "min", "max"};
 #define NFN ((int)(sizeof fnames / sizeof fnames[0]))
 
 static rdsph_expr *node(int op, rdsph_expr *a, rdsph_expr *b)
@@ -210,12 +210,18 @@ double rdsph_expr_eval(const rdsph_expr *e, const double *x, int dim)
         return e->num;
     case E_VAR:
         switch (e->var) {
-        case V_X: return x[0];
-        case V_Y: return x[1];
-        case V_Z: return dim == 3 ? x[2] : 0;
-        case V_R: return dim == 3 ? sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) : hypot(x[0], x[1]);
-        case V_THETA: return dim == 3 ? atan2(hypot(x[0], x[1]), x[2]) : atan2(x[1], x[0]);
-        default: return atan2(x[1], x[0]);
+        case V_X:
+            return x[0];
+        case V_Y:
+            return x[1];
+        case V_Z:
+            return dim == 3 ? x[2] : 0;
+        case V_R:
+            return dim == 3 ? sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) : hypot(x[0], x[1]);
+        case V_THETA:
+            return dim == 3 ? atan2(hypot(x[0], x[1]), x[2]) : atan2(x[1], x[0]);
+        default:
+            return atan2(x[1], x[0]);
         }
     case E_NEG:
         return -rdsph_expr_eval(e->a, x, dim);
@@ -232,18 +238,30 @@ double rdsph_expr_eval(const rdsph_expr *e, const double *x, int dim)
     default: {
         double a = rdsph_expr_eval(e->a, x, dim), b = e->b ? rdsph_expr_eval(e->b, x, dim) : 0;
         switch (e->fn) {
-        case 0: return sin(a);
-        case 1: return cos(a);
-        case 2: return tan(a);
-        case 3: return exp(a);
-        case 4: return log(a);
-        case 5: return sqrt(a);
-        case 6: return fabs(a);
-        case 7: return tanh(a);
-        case 8: return erf(a);
-        case 9: return erfc(a);
-        case 10: return fmin(a, b);
-        default: return fmax(a, b);
+        case 0:
+            return sin(a);
+        case 1:
+            return cos(a);
+        case 2:
+            return tan(a);
+        case 3:
+            return exp(a);
+        case 4:
+            return log(a);
+        case 5:
+            return sqrt(a);
+        case 6:
+            return fabs(a);
+        case 7:
+            return tanh(a);
+        case 8:
+            return erf(a);
+        case 9:
+            return erfc(a);
+        case 10:
+            return fmin(a, b);
+        default:
+            return fmax(a, b);
         }
     }
     }

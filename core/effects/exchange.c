@@ -109,7 +109,12 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                     const int sp = f->slot_species[a];
                     w->hr[a * n + i] = s->held[sp][b->idx[e]] ? 0.0 : w->ratio[i];
                     w->C0[a * n + i] = s->C[sp][b->idx[e]];
-                    w->G0[a * n + i] = b->G[a][e];
+                    /* implicit: the particle's own Gamma = m/A, so each
+                     * particle reaches its local equilibrium exactly (the
+                     * backward-Euler solve is stable however small A is);
+                     * explicit: the eq. (11) average, the paper's remedy
+                     * for fringe particles with tiny area */
+                    w->G0[a * n + i] = implicit ? b->m[a][e] / b->A[e] : b->G[a][e];
                     w->delta[a * n + i] = 0;
                 }
             }
