@@ -23,6 +23,7 @@
  * binary staircase loses: the band area then converges with dx instead of
  * carrying a lattice-dependent 1.5-3 % bias (voxel images stay binary). */
 static double *colour;
+static double *cgrad; /* colour gradients of candidate particles (3 per particle) */
 
 static void colour_build(const rdsph_sim *s, int k)
 {
@@ -74,13 +75,10 @@ static double projected_mag(const rdsph_sim *s, int k, size_t i, const double *g
     const rdsph_interface *f = &s->c->ifc[k];
     double gl = sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]);
     double n[3] = {st->W0 * gi[0] / gl, st->W0 * gi[1] / gl, st->W0 * gi[2] / gl};
+    (void)f, (void)k;
     for (int q = 0; q < st->n; q++) {
         size_t j = (size_t)((long)i + st->off[q]);
-        int ph = L->phase[j];
-        if ((ph != f->ph[0] && ph != f->ph[1]) || !rdsph_lat_interior(L, j))
-            continue;
-        double g[3];
-        colour_grad(s, k, j, g);
+        const double *g = cgrad + 3 * j;
         double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
         if (!(m > 0))
             continue;
@@ -110,6 +108,15 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
     if (!colour)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of '%s'", f->name);
     colour_build(s, k);
+    cgrad = calloc(3 * L->np, sizeof(double));
+    if (!cgrad)
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of '%s'", f->name);
+#pragma omp parallel for schedule(dynamic, 1024)
+    for (size_t i = 0; i < L->np; i++) {
+        int ph = L->phase[i];
+        if ((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i))
+            colour_grad(s, k, i, cgrad + 3 * i);
+    }
     /* areas of eq. (7) on both sides, then the band of the carrying sides */
     double *area = calloc(L->np, sizeof(double));
     size_t cap = 1024, nb = 0;
@@ -130,8 +137,7 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
             touches = L->phase[(long)i + L->st.off[q]] == f->ph[1 - side];
         if (!touches)
             continue;
-        double g[3];
-        colour_grad(s, k, i, g);
+        const double *g = cgrad + 3 * i;
         if (sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) > 1e-9 / L->dx)
             area[i] = projected_mag(s, k, i, g) * L->V;
     }
@@ -181,8 +187,7 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
             if (!ni || !na || !ng)
                 goto oom;
         }
-        double g[3];
-        colour_grad(s, k, i, g);
+        const double *g = cgrad + 3 * i;
         double mag = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
         idx[nb] = (long)i;
         A[nb] = area[i];
@@ -266,7 +271,8 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
     }
     free(gc);
     free(colour);
-    colour = NULL;
+    free(cgrad);
+    colour = cgrad = NULL;
     s->ops[RDSPH_OP_INTERFACE_BAND]++;
     return 0;
 oom:
@@ -276,7 +282,8 @@ oom:
 oom2:
     free(gc);
     free(colour);
-    colour = NULL;
+    free(cgrad);
+    colour = cgrad = NULL;
     return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
 }
 

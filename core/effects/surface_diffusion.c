@@ -116,7 +116,7 @@ double rdsph_surface_dt_limit(rdsph_sim *s, int k)
         b->m[amax][e] = ((double)(r >> 11) * 0x1.0p-53 - 0.5) * b->A[e];
     }
     double rho = 0;
-    for (int it = 0; it < 80; it++) {
+    for (int it = 0; it < 24; it++) {
         rdsph_surface_average(s, k);
         surface_rate(s, k, amax, b->G[amax], b->dm);
         double nx = 0, ny = 0;
@@ -127,8 +127,7 @@ double rdsph_surface_dt_limit(rdsph_sim *s, int k)
         if (!(nx > 0) || !(ny > 0))
             break;
         double est = sqrt(ny / nx);
-        if (est > rho || it > 60)
-            rho = it > 60 ? fmax(rho, est) : est;
+        rho = fmax(rho, est);
         double sc = 1 / sqrt(ny);
         for (size_t e = 0; e < b->nbi; e++)
             b->m[amax][e] = b->dm[e] * sc;
@@ -139,5 +138,6 @@ double rdsph_surface_dt_limit(rdsph_sim *s, int k)
     }
     s->ops[RDSPH_OP_SURFACE_AVERAGE] = ops_avg; /* estimation is not a step */
     free(save_m), free(save_G), free(x);
-    return rho > 0 ? 2.0 / (1.1 * rho) : HUGE_VAL; /* 10 % margin on the estimate */
+    /* the estimate approaches rho from below: 25 % margin */
+    return rho > 0 ? 2.0 / (1.25 * rho) : HUGE_VAL;
 }

@@ -476,7 +476,7 @@ static int check_band(rdsph_sim *s, int k, const char *effect, double dt)
         int sp = f->slot_species[a];
         const double cmin = s->c->sp[sp].cmin;
         for (size_t e = 0; e < b->nbi; e++) {
-            double g = b->G[a][e], v = s->C[sp][b->idx[e]];
+            double g = b->m[a][e] / b->A[e], v = s->C[sp][b->idx[e]];
             if (isfinite(g) && isfinite(v) && v >= cmin)
                 continue;
             double x[3];
@@ -517,10 +517,14 @@ int rdsph_sim_step(rdsph_sim *s, double dt)
             any |= b->diffuse[a];
         if (any) {
             rdsph_surface_diffusion(s, k, dt);
-            if (s->use_naive)
-                rdsph_surface_average_naive(s, k);
-            else
-                rdsph_surface_average(s, k);
+            /* the implicit exchange reads m/A; only the explicit one needs
+             * the eq. (11) average of the diffused masses first */
+            if (!s->implicit) {
+                if (s->use_naive)
+                    rdsph_surface_average_naive(s, k);
+                else
+                    rdsph_surface_average(s, k);
+            }
             if (check_band(s, k, "surface-diffusion", dt))
                 return RDSPH_ENUMERIC;
         }
