@@ -11,6 +11,7 @@ core_sources = files(
   'cli/plugins.c',
   'cli/run.c',
   'cli/post.c',
+  'cli/reference.c',
   'case/node.c',
   'case/schema.c',
   'case/case.c',

@@ -40,6 +40,7 @@ static int run(const wall *w, double dx, double *rms)
     rdsph_cylinder_ref ref;
     rdsph_cylinder_ref_init(&ref, 1, 2, 1, w->D, w->K, w->Ceq, w->q0, 4000);
     int gas = rdsph_case_phase_index(&c, "gas");
+    double t0 = rdsph_wtime();
     for (int k = 0; k < w->nt; k++) {
         if (rc_advance(&s, w->times[k]))
             return -1;
@@ -59,6 +60,8 @@ static int run(const wall *w, double dx, double *rms)
         rms[k] = sqrt(se / (double)n);
     }
     rdsph_cylinder_ref_fini(&ref);
+    printf("# %s dx = %g: %zu particles, %ld steps, %.2f s (including the reference)\n", w->name, dx,
+           s.L.nint, s.step, rdsph_wtime() - t0);
     rc_free(&c, &s);
     return 0;
 }

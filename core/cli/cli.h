@@ -9,5 +9,6 @@ int rdsph_cli_new_plugin(int argc, char **argv);
 int rdsph_cli_run(int argc, char **argv);
 int rdsph_cli_profile(int argc, char **argv);
 int rdsph_cli_series(int argc, char **argv);
+int rdsph_cli_reference(int argc, char **argv);
 
 #endif

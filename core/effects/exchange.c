@@ -113,8 +113,12 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                      * particle reaches its local equilibrium exactly (the
                      * backward-Euler solve is stable however small A is);
                      * explicit: the eq. (11) average, the paper's remedy
-                     * for fringe particles with tiny area */
-                    w->G0[a * n + i] = implicit ? b->m[a][e] / b->A[e] : b->G[a][e];
+                     * for fringe particles with tiny area.  Explicit
+                     * surface diffusion can leave a fringe particle's m
+                     * slightly negative; the model sees 0 there (a
+                     * negative Gamma would make Langmuir adsorb from an
+                     * empty bulk), and delta still moves mass exactly. */
+                    w->G0[a * n + i] = implicit ? fmax(b->m[a][e] / b->A[e], 0.0) : b->G[a][e];
                     w->delta[a * n + i] = 0;
                 }
             }
