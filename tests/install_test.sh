@@ -7,6 +7,7 @@
 # environment variable.  TAP output.
 set -u
 build=$1
+docs=$(cd "$(dirname "$0")/../docs" && pwd)
 n=0 fail=0
 ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
 tmp=$(mktemp -d /tmp/rdsph-install.XXXXXX)
@@ -59,5 +60,21 @@ s=$("$rdsph" series out.h5 | tail -n 1)
 # uptake moved mass from the bulk to the surface, and the total is conserved
 echo "$s" | awk -F, '{ tot = $2 + $3; if ($3 > 0 && tot > 0) exit 0; exit 1 }'
 ok $? "mass moved to the surface: $s"
+# the tutorial of docs/writing-plugins.md, built and used the same way
+mkdir -p "$tmp/tutorial" && cd "$tmp/tutorial" || exit 1
+cp "$docs/promoted.c" "$docs/promoted-case.yaml" .
+cc -O2 -Wall -Wextra -Werror -std=c11 $(pkg-config --cflags rdsph) -fPIC -shared \
+    -fvisibility=hidden -o promoted.so promoted.c -lm >"$tmp/tut.log" 2>&1; rc=$?
+[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/tut.log"
+ok $rc "docs/promoted.c builds against the installed header"
+"$rdsph" check-plugin ./promoted.so >"$tmp/tut.log" 2>&1; rc=$?
+[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/tut.log"
+ok $rc "docs/promoted.c passes check-plugin"
+"$rdsph" run promoted-case.yaml --quiet >"$tmp/tut.log" 2>&1; rc=$?
+[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/tut.log"
+ok $rc "docs/promoted-case.yaml runs"
+s=$("$rdsph" series reaction.h5 | tail -n 1)
+echo "$s" | awk -F, '{ if ($3 > 0 && $6 > 0) exit 0; exit 1 }'
+ok $? "both species reach the surface: $s"
 echo "1..$n"
 [ $fail -eq 0 ]

@@ -60,8 +60,8 @@ static int run(const wall *w, double dx, double *rms)
         rms[k] = sqrt(se / (double)n);
     }
     rdsph_cylinder_ref_fini(&ref);
-    printf("# %s dx = %g: %zu particles, %ld steps, %.2f s (including the reference)\n", w->name, dx,
-           s.L.nint, s.step, rdsph_wtime() - t0);
+    printf("# %s dx = %g: %zu particles, %ld steps, %.2f s (including the reference)\n", w->name,
+           dx, s.L.nint, s.step, rdsph_wtime() - t0);
     rc_free(&c, &s);
     return 0;
 }

@@ -30,7 +30,8 @@ static int parse_list(const char *s, double *out, int max)
 int rdsph_cli_reference(int argc, char **argv)
 {
     if (argc < 1) {
-        fprintf(stderr, "rdsph reference: error: give 'cylinder' or 'competitive' (see 'rdsph help reference')\n");
+        fprintf(stderr, "rdsph reference: error: give 'cylinder' or 'competitive' (see 'rdsph help "
+                        "reference')\n");
         return RDSPH_EINPUT;
     }
     const char *kind = argv[0];
@@ -45,18 +46,30 @@ int rdsph_cli_reference(int argc, char **argv)
         }
         i++;
         int bad = 0;
-        if (!strcmp(o, "--D")) D = atof(v);
-        else if (!strcmp(o, "--K")) K = atof(v);
-        else if (!strcmp(o, "--Ceq")) Ceq = atof(v);
-        else if (!strcmp(o, "--q0")) q0 = atof(v);
-        else if (!strcmp(o, "--a")) a = atof(v);
-        else if (!strcmp(o, "--b")) b = atof(v);
-        else if (!strcmp(o, "--C0")) C0 = atof(v);
-        else if (!strcmp(o, "--r")) bad = sscanf(v, "%lf:%lf:%d", &r0, &r1, &nr) != 3 || nr < 2;
-        else if (!strcmp(o, "--t")) bad = (nt = parse_list(v, t, 512)) < 1;
-        else if (!strcmp(o, "--k")) bad = parse_list(v, k, 4) != 4;
-        else if (!strcmp(o, "--n")) bad = parse_list(v, nexp, 2) != 2;
-        else if (!strcmp(o, "--C")) bad = parse_list(v, conc, 2) != 2;
+        if (!strcmp(o, "--D"))
+            D = atof(v);
+        else if (!strcmp(o, "--K"))
+            K = atof(v);
+        else if (!strcmp(o, "--Ceq"))
+            Ceq = atof(v);
+        else if (!strcmp(o, "--q0"))
+            q0 = atof(v);
+        else if (!strcmp(o, "--a"))
+            a = atof(v);
+        else if (!strcmp(o, "--b"))
+            b = atof(v);
+        else if (!strcmp(o, "--C0"))
+            C0 = atof(v);
+        else if (!strcmp(o, "--r"))
+            bad = sscanf(v, "%lf:%lf:%d", &r0, &r1, &nr) != 3 || nr < 2;
+        else if (!strcmp(o, "--t"))
+            bad = (nt = parse_list(v, t, 512)) < 1;
+        else if (!strcmp(o, "--k"))
+            bad = parse_list(v, k, 4) != 4;
+        else if (!strcmp(o, "--n"))
+            bad = parse_list(v, nexp, 2) != 2;
+        else if (!strcmp(o, "--C"))
+            bad = parse_list(v, conc, 2) != 2;
         else {
             fprintf(stderr, "rdsph reference: error: unknown option '%s'\n", o);
             return RDSPH_EINPUT;
@@ -100,6 +113,8 @@ int rdsph_cli_reference(int argc, char **argv)
         }
         return 0;
     }
-    fprintf(stderr, "rdsph reference: error: unknown reference '%s' (allowed: cylinder, competitive)\n", kind);
+    fprintf(stderr,
+            "rdsph reference: error: unknown reference '%s' (allowed: cylinder, competitive)\n",
+            kind);
     return RDSPH_EINPUT;
 }
