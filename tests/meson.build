@@ -51,3 +51,7 @@ foreach w : ['competitive', 'circle', 'sphere', 'langmuir']
   test('surface-' + w, val_surface, args : [w], suite : 'validation', protocol : 'tap',
        env : test_env, timeout : 900)
 endforeach
+test('run-profile-series', find_program('sh'),
+  args : [files('run_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
+  timeout : 300)

@@ -1,0 +1,60 @@
+#!/bin/sh
+# run_test.sh RDSPH CASES — running a case as a user would: --dry-run plans
+# without stepping or writing; a run reports one line per output and a
+# summary with particle-steps/s and the mass balance; a numerical failure
+# exits 3 naming species, particle, time, dt and effect and leaves a
+# readable file; profile and series print CSV; a case too large for memory
+# is refused with the estimate.  TAP output.
+set -u
+rdsph=$1 cases=$2
+n=0 fail=0
+ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+has() { case "$1" in *"$2"*) return 0 ;; *) echo "# missing '$2' in:"; printf '%s\n' "$1" | head -20 | sed 's/^/#   /'; return 1 ;; esac; }
+tmp=$(mktemp -d /tmp/rdsph-run.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp" || exit 1
+
+out=$("$rdsph" run "$cases/annulus-neumann.yaml" --dry-run -o plan.h5 2>&1); rc=$?
+[ $rc -eq 0 ] && has "$out" "effects: bulk-diffusion[A] interface-band[wall:" && has "$out" "memory:" \
+  && has "$out" "dt = " && has "$out" "limited by bulk diffusion" && has "$out" "# resolved case" && [ ! -e plan.h5 ]
+ok $? "--dry-run prints the resolved case and the plan, writes nothing"
+
+"$rdsph" run "$cases/annulus-neumann.yaml" --set time.end=0.2 --set "output.times=[0.1, 0.2]" -o a.h5 >run.out 2>run.err; rc=$?
+[ $rc -eq 0 ] && has "$(cat run.err)" "output 1 at t = 0.1" && has "$(cat run.err)" "output 2 at t = 0.2" \
+  && has "$(cat run.out)" "particle-steps/s" && has "$(cat run.out)" "balance error"
+ok $? "a run prints one line per output (not a terminal) and a summary"
+csv=$("$rdsph" profile a.h5 --axis r --field C:A --bins 10 --range 1,2)
+has "$csv" "r,C:A" && [ "$(printf '%s\n' "$csv" | grep -c '^1\.')" -eq 10 ]
+ok $? "profile prints r,C:A and 10 bins"
+ser=$("$rdsph" series a.h5)
+has "$ser" "time,bulk:A,surface:A,meanG:A" && [ "$(printf '%s\n' "$ser" | wc -l)" -eq 4 ]
+ok $? "series prints a header and one row per output (t = 0, 0.1, 0.2)"
+# the surface gained q0 * area * t: 0.1 * 2 pi * 0.2
+printf '%s\n' "$ser" | tail -n 1 | awk -F, '{ e = $3 / (0.1 * 2 * 3.14159265 * 0.2) - 1; if (e < 0) e = -e; exit !(e < 0.01) }'
+ok $? "surface mass after 0.2 is q0 A t within 1 %"
+h5dump -H a.h5 >/dev/null 2>&1 || true
+"$rdsph" profile a.h5 --axis r --field C:B >/dev/null 2>err.txt; rc=$?
+[ $rc -eq 2 ] && has "$(cat err.txt)" "no field C:B"
+ok $? "profile of an unknown field: exit 2 with the species list"
+
+# a Neumann sink far too strong for a positive concentration
+msg=$("$rdsph" run "$cases/annulus-neumann.yaml" --set species.A.allow_negative=false \
+      --set interfaces.wall.parameters.q0=50 -o f.h5 2>&1 >/dev/null); rc=$?
+[ $rc -eq 3 ] && has "$msg" "numerical failure" && has "$msg" "species 'A'" && has "$msg" "particle" \
+  && has "$msg" "t = " && has "$msg" "dt = " && has "$msg" "effect interface-exchange"
+ok $? "negative concentration: exit 3 naming species, particle, time, dt and effect"
+"$rdsph" series f.h5 | grep -q '^0,'
+ok $? "the output written before the failure stays readable"
+
+# memory: refused with the estimate, before allocating
+msg=$("$rdsph" run "$cases/porous-case3.yaml" --set dx=0.01 --dry-run 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$msg" "needs about" && has "$msg" "GiB"
+ok $? "a case that cannot fit in memory is refused with the estimate"
+
+v=$("$rdsph" --version)
+has "$v" "rdsph 0." && has "$v" "revision"
+ok $? "--version: $v"
+"$rdsph" help run | grep -q -- "--set KEY=VALUE"
+ok $? "help run"
+echo "1..$n"
+[ $fail -eq 0 ]
