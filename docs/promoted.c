@@ -23,8 +23,7 @@ static const rdsph_model_param pr_params[] = {
 };
 /* rows: S_a, S_b; columns: C_a C_b G_a G_b */
 static const unsigned char pr_coupling[] = {
-    1, 0, 1, 1,
-    0, 1, 1, 1,
+    1, 0, 1, 1, 0, 1, 1, 1,
 };
 
 static int pr_source(const double *p, size_t n, const double *C, const double *G, double *S)
@@ -32,14 +31,15 @@ static int pr_source(const double *p, size_t n, const double *C, const double *G
     for (size_t i = 0; i < n; i++) {
         const double ga = G[rdsph_idx(A, n, i)], gb = G[rdsph_idx(B, n, i)];
         const double theta = 1 - ga - gb;
-        S[rdsph_idx(A, n, i)] = p[KA] * C[rdsph_idx(A, n, i)] * theta - p[KD] * ga / (1 + p[K] * gb);
+        S[rdsph_idx(A, n, i)] =
+            p[KA] * C[rdsph_idx(A, n, i)] * theta - p[KD] * ga / (1 + p[K] * gb);
         S[rdsph_idx(B, n, i)] = p[KB] * C[rdsph_idx(B, n, i)] * theta - p[KBD] * gb;
     }
     return 0;
 }
 
-static int pr_jacobian(const double *p, size_t n, const double *C, const double *G,
-                       double *dSdC, double *dSdG)
+static int pr_jacobian(const double *p, size_t n, const double *C, const double *G, double *dSdC,
+                       double *dSdG)
 {
     for (size_t i = 0; i < n; i++) {
         const double ca = C[rdsph_idx(A, n, i)], cb = C[rdsph_idx(B, n, i)];

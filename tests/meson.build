@@ -55,3 +55,9 @@ test('run-profile-series', find_program('sh'),
   args : [files('run_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
   timeout : 300)
+stab = executable('stability', 'stability.c', dependencies : rdsph_dep,
+  include_directories : test_inc, c_args : src_root_arg)
+foreach w : ['langmuir', 'competitive', 'contrast', 'fringes', 'saturation', 'explicit', 'long', 'units']
+  test('stability-' + w, stab, args : [w], suite : 'stability', protocol : 'tap', env : test_env,
+       timeout : 900)
+endforeach

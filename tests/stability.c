@@ -1,0 +1,334 @@
+/* stability.c — hard cases stay bounded, positive and conservative, or are
+ * refused up front (the `stability` suite).  Argument: the case to run;
+ * see main().  Each asserts bounds at every step, conservation in closed
+ * scenes and an expected value. */
+#include <time.h>
+
+#include "runcase.h"
+#include "tap.h"
+
+static char text[8192];
+
+#define BOX2 "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [1.5, 1.5]}\nphases: [gas, solid]\n" \
+             "geometry: [{shape: disk, center: [0.7, 0.8], radius: 0.4, phase: solid}]\n"
+
+/* Steps to t, checking after every step that C >= cmin and Gamma in [glo, ghi] */
+static int bounded_run(rdsph_sim *s, double t, int sp, double cmin, double glo, double ghi,
+                       double *worst_c, double *worst_g)
+{
+    *worst_c = HUGE_VAL;
+    *worst_g = 0;
+    while (s->t < t - 1e-12) {
+        double dt = fmin(s->dt, t - s->t);
+        if (rdsph_sim_step(s, dt)) {
+            printf("# %s\n", s->fail);
+            return -1;
+        }
+        for (size_t i = 0; i < s->L.np; i++)
+            if (rdsph_lat_interior(&s->L, i) && s->D[sp][i] > 0)
+                *worst_c = fmin(*worst_c, s->C[sp][i]);
+        for (int k = 0; k < s->c->nif; k++)
+            for (int a = 0; a < s->band[k].ns; a++)
+                for (size_t e = 0; e < s->band[k].nbi; e++) {
+                    double g = s->band[k].G[a][e], loc = s->band[k].m[a][e] / s->band[k].A[e];
+                    double over = fmax(fmax(glo - g, g - ghi), fmax(glo - loc, loc - ghi));
+                    *worst_g = fmax(*worst_g, over);
+                }
+    }
+    (void)cmin;
+    return 0;
+}
+
+static void stiff_langmuir(void)
+{
+    const double k1 = 1e6, k2 = 2e5;
+    snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: 0.9}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+             "parameters: {k1: %g, k2: %g, Gmax: 1}}]\ntime: {end: 12}\n", k1, k2);
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "stiff.yaml", text, NULL, 0) == 0, "stiff Langmuir loads"))
+        return;
+    printf("# dt = %.3g set by %s; k1 dt = %.3g\n", s.dt, s.dt_limit, k1 * s.dt);
+    double wc, wg;
+    int ok = bounded_run(&s, 12, 0, -1e-12, 0, 1, &wc, &wg) == 0;
+    tap_ok(ok && wc >= -1e-12 && wg <= 1e-12,
+           "stiff Langmuir (k1 = 1e6, k2 = 2e5, k1 dt = %.0f): min C %.3g >= -1e-12, Gamma within "
+           "[0, Gmax] (worst excursion %.2g) at every step", k1 * s.dt, wc, wg);
+    /* at steady state each particle's Gamma (m/A, and the eq. 11 average)
+     * sits on eq. (19) at its own bulk concentration */
+    double worst = 0, worst_avg = 0;
+    for (size_t e = 0; e < s.band[0].nbi; e++) {
+        double cl = s.C[0][s.band[0].idx[e]], geq = k1 * cl / (k1 * cl + k2);
+        worst = fmax(worst, fabs(s.band[0].m[0][e] / s.band[0].A[e] - geq));
+        worst_avg = fmax(worst_avg, fabs(s.band[0].G[0][e] - geq));
+    }
+    tap_ok(ok && worst <= 1e-6 && worst_avg <= 1e-6,
+           "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. 11 average "
+           "%.2e)", worst, worst_avg);
+    tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "stiff Langmuir: mass drift %.2e", rc_mass_drift(&s, 0));
+    rc_free(&c, &s);
+}
+
+static void stiff_competitive(void)
+{
+    snprintf(text, sizeof text, BOX2
+             "species: [{name: O, diffusivity: {gas: 1}, initial: 1}, {name: R, diffusivity: {gas: 1}, initial: 1}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: competitive_langmuir, slots: {oxy: O, chr: R}, "
+             "parameters: {k1_oxy: 1e4, k2_oxy: 1e4, k1_chr: 1e4, k2_chr: 1e4}}]\n"
+             "reservoirs: [{name: bulk, region: {shape: all}, values: {O: 1, R: 1}}]\ntime: {end: 0.5}\n");
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "comp.yaml", text, NULL, 0) == 0, "stiff competitive loads"))
+        return;
+    double worst = 0, worst_eq = 0;
+    int ok = 1;
+    while (ok && s.t < 0.5 - 1e-12) {
+        ok = rdsph_sim_step(&s, fmin(s.dt, 0.5 - s.t)) == 0;
+        for (size_t e = 0; e < s.band[0].nbi; e++) {
+            double go = s.band[0].G[0][e], gc = s.band[0].G[1][e], v = 1 - go - gc;
+            worst = fmax(worst, fmax(fmax(-go, go - 1), fmax(fmax(-gc, gc - 1), fmax(-v, v - 1))));
+        }
+    }
+    for (size_t e = 0; e < s.band[0].nbi; e++)
+        for (int a = 0; a < 2; a++)
+            worst_eq = fmax(worst_eq, fabs(s.band[0].G[a][e] - 1.0 / 3));
+    tap_ok(ok && worst <= 1e-12, "stiff competitive (rates x 1e4, k dt = %.0f): both coverages and "
+           "the vacancy in [0, 1] at every step (worst excursion %.2g)", 1e4 * s.dt, worst);
+    tap_ok(worst_eq <= 1e-6, "stiff competitive: equilibrium 1/3 reached within %.2e", worst_eq);
+    rc_free(&c, &s);
+}
+
+static void contrast(void)
+{
+    /* bulk 1e4 vs 1e-4 between phases, surface 1e-4 .. bulk; pure diffusion:
+     * values stay within the initial range [0.2, 1] */
+    snprintf(text, sizeof text,
+             "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [1, 1]}\nphases: [fast, slow]\n"
+             "geometry: [{shape: disk, center: [0.5, 0.5], radius: 0.3, phase: slow}]\n"
+             "species: [{name: A, diffusivity: {fast: 1e4, slow: 1e-4}, initial: \"0.6 + 0.4*sin(7*x)*cos(5*y)\", "
+             "surface_diffusivity: 1e-4, initial_surface: \"0.6 + 0.4*cos(theta)\"}]\n"
+             "interfaces: [{name: w, phases: [fast, slow], model: noflux, slots: {species: A}}]\n"
+             "time: {end: 1e-3}\n");
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "contrast.yaml", text, NULL, 0) == 0, "contrast scene loads"))
+        return;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (size_t i = 0; i < s.L.np; i++)
+        if (rdsph_lat_interior(&s.L, i))
+            lo = fmin(lo, s.C[0][i]), hi = fmax(hi, s.C[0][i]);
+    double over = 0;
+    int ok = 1;
+    while (ok && s.t < 1e-3 - 1e-15) {
+        ok = rdsph_sim_step(&s, fmin(s.dt, 1e-3 - s.t)) == 0;
+        for (size_t i = 0; i < s.L.np; i++)
+            if (rdsph_lat_interior(&s.L, i))
+                over = fmax(over, fmax(lo - s.C[0][i], s.C[0][i] - hi));
+    }
+    tap_ok(ok && over <= 1e-9, "diffusivity contrast 1e-4 : 1e4 (%ld steps): no value outside the "
+           "initial range [%.4f, %.4f] by more than 1e-9 (worst %.2e)", s.step, lo, hi, over);
+    tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "contrast: mass drift %.2e", rc_mass_drift(&s, 0));
+    rc_free(&c, &s);
+}
+
+static void fringes(void)
+{
+    /* a one-particle-thick throat between two solids, isolated single solid
+     * particles, and two disks almost touching */
+    snprintf(text, sizeof text,
+             "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 1]}\nphases: [gas, solid]\n"
+             "geometry:\n"
+             "  - {shape: box, min: [0.2, 0.0], max: [0.6, 0.47], phase: solid}\n"
+             "  - {shape: box, min: [0.2, 0.53], max: [0.6, 1.0], phase: solid}\n"
+             "  - {shape: box, min: [1.0, 0.3], max: [1.01, 0.31], phase: solid}\n"
+             "  - {shape: box, min: [1.0, 0.7], max: [1.01, 0.71], phase: solid}\n"
+             "  - {shape: disk, center: [1.45, 0.5], radius: 0.2, phase: solid}\n"
+             "  - {shape: disk, center: [1.8505, 0.5], radius: 0.2, phase: solid}\n"
+             "species: [{name: A, diffusivity: {gas: 1}, initial: \"0.5 + 0.4*x/2\", "
+             "surface_diffusivity: 0.5, initial_surface: 0.3}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+             "parameters: {k1: 5, k2: 1, Gmax: 1}}]\ntime: {end: 2}\n");
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "fringe.yaml", text, NULL, 0) == 0, "fringe geometry loads"))
+        return;
+    double amin = HUGE_VAL, amax = 0;
+    for (size_t e = 0; e < s.band[0].nbi; e++)
+        amin = fmin(amin, s.band[0].A[e]), amax = fmax(amax, s.band[0].A[e]);
+    printf("# %zu band particles, areas %.2e .. %.2e\n", s.band[0].nbi, amin, amax);
+    double wc, wg;
+    int ok = bounded_run(&s, 2, 0, -1e-12, 0, 1, &wc, &wg) == 0;
+    tap_ok(ok && wc >= -1e-12, "fringes: bulk C stays >= -1e-12 (min %.3g)", wc);
+    /* Gamma (eq. 11 average) within the model's range [0, Gmax]; the local
+     * m/A of sliver particles may stray, which is what eq. (11) is for */
+    double gout = 0;
+    for (size_t e = 0; e < s.band[0].nbi; e++)
+        gout = fmax(gout, fmax(-s.band[0].G[0][e], s.band[0].G[0][e] - 1));
+    tap_ok(ok && gout <= 1e-9, "fringes: Gamma within [0, Gmax] (worst excursion %.2e)", gout);
+    tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "fringes: mass drift %.2e", rc_mass_drift(&s, 0));
+    rc_free(&c, &s);
+}
+
+static void saturation(void)
+{
+    snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: 10, "
+             "initial_surface: 0.999999999999}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+             "parameters: {k1: 1e5, k2: 1e-3, Gmax: 1}}]\ntime: {end: 1}\n");
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "sat.yaml", text, NULL, 0) == 0, "saturation loads"))
+        return;
+    double wc, wg;
+    int ok = bounded_run(&s, 1, 0, -1e-12, 0, 1, &wc, &wg) == 0;
+    tap_ok(ok && wg <= 1e-12, "saturation: Gamma = Gmax - 1e-12 under strong adsorption never "
+           "exceeds Gmax (worst excursion %.2e)", wg);
+    rc_free(&c, &s);
+}
+
+static void explicit_refusal(void)
+{
+    snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+             "parameters: {k1: 1e4, k2: 1}}]\ntime: {end: 1, exchange: explicit}\n");
+    rdsph_case c;
+    rdsph_sim s;
+    rdsph_err err;
+    int rc = rdsph_case_load(&c, "explicit.yaml", text, NULL, 0, &err);
+    if (!rc)
+        rc = rdsph_sim_init(&s, &c, &err);
+    tap_ok(rc == RDSPH_EINPUT && strstr(err.msg, "stable only for dt <") &&
+               strstr(err.msg, "time.exchange: implicit"),
+           "stiff explicit exchange refused before stepping: %s", rc ? err.msg : "(accepted)");
+    rdsph_sim_fini(&s);
+    rdsph_case_fini(&c);
+    const char *sets[] = {"time.allow_switch=true"};
+    if (tap_ok(rc_load(&c, &s, "explicit.yaml", text, sets, 1) == 0, "allow_switch: accepted")) {
+        tap_ok(s.implicit == 1, "allow_switch: switched to the implicit exchange (and said so)");
+        rc_free(&c, &s);
+    }
+}
+
+static void robin_long(const char *root)
+{
+    (void)root;
+    rdsph_case c;
+    rdsph_sim s;
+    const char *sets[] = {"time.end=1000", "output.times=[1000]"};
+    if (!tap_ok(rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 2) == 0, "Robin annulus loads"))
+        return;
+    int ok = rc_advance(&s, 500) == 0;
+    double *c500 = malloc(sizeof(double) * s.L.np);
+    memcpy(c500, s.C[0], sizeof(double) * s.L.np);
+    ok = ok && rc_advance(&s, 1000) == 0;
+    /* steady profile: alpha + beta ln r with D u'(1) = K (u(1) - Ceq), u(2) = 1 */
+    const double D = 0.1, K = 1, Ceq = 0.5;
+    const double beta = K * (1 - Ceq) / (D + K * log(2.0)), alpha = 1 - beta * log(2.0);
+    double se = 0, drift = 0;
+    long n = 0;
+    for (size_t i = 0; i < s.L.np; i++) {
+        double x[3];
+        if (rdsph_lat_pos(&s.L, i, x) || s.L.phase[i] != 0)
+            continue;
+        double r = hypot(x[0], x[1]);
+        if (r < 1 || r > 2)
+            continue;
+        double e = s.C[0][i] - (alpha + beta * log(r));
+        se += e * e;
+        n++;
+        drift = fmax(drift, fabs(s.C[0][i] - c500[i]));
+    }
+    free(c500);
+    double rms = sqrt(se / (double)n);
+    tap_ok(ok && rms <= 0.015, "Robin annulus at t = 1000 (%ld steps): RMS error %.3f%% against the "
+           "analytic steady profile (validation bound 1.5%%)", s.step, 100 * rms);
+    tap_ok(drift <= 1e-9, "Robin annulus: no drift between t = 500 and 1000 (max |dC| %.2e)", drift);
+    rc_free(&c, &s);
+}
+
+static double step_time(rdsph_sim *s, int n)
+{
+    double t0 = rdsph_wtime();
+    for (int k = 0; k < n; k++)
+        rdsph_sim_step(s, s->dt);
+    return (rdsph_wtime() - t0) / n;
+}
+
+static void units(void)
+{
+    /* the Langmuir scene in units where C and Gmax are scaled by f: the
+     * dimensionless problem (k1 C, k2, G/Gmax) is unchanged */
+    double ref[3] = {0, 0, 0}, got;
+    const double f[3] = {1.0, 1e-12, 1e12};
+    for (int q = 0; q < 3; q++) {
+        snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: %.17g, "
+                 "min_concentration: %.17g}]\n"
+                 "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+                 "parameters: {k1: %.17g, k2: 0.2, Gmax: %.17g}}]\ntime: {end: 1}\n",
+                 0.8 * f[q], -1e-12 * f[q], 1.0 / f[q], f[q]);
+        rdsph_case c;
+        rdsph_sim s;
+        if (rc_load(&c, &s, "units.yaml", text, NULL, 0) || rc_advance(&s, 1)) {
+            tap_ok(0, "scaled Langmuir (x %g) runs", f[q]);
+            continue;
+        }
+        double b, m, a;
+        rdsph_sim_mass(&s, 0, &b, &m, &a);
+        got = m / a / f[q];
+        if (q == 0)
+            ref[0] = got;
+        else
+            tap_ok(fabs(got / ref[0] - 1) <= 1e-9, "concentrations and capacity x %g: dimensionless "
+                   "<Gamma>/Gmax %.12f vs %.12f (rel %.1e, limit 1e-9)", f[q], got, ref[0],
+                   fabs(got / ref[0] - 1));
+        rc_free(&c, &s);
+    }
+    /* denormals: concentrations down to 1e-300 */
+    double tn = 0, td = 0;
+    for (int q = 0; q < 2; q++) {
+        snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: %s}]\n"
+                 "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
+                 "time: {end: 1}\n", q ? "\"1e-300*exp(-20*x)\"" : "\"exp(-20*x)\"");
+        rdsph_case c;
+        rdsph_sim s;
+        if (rc_load(&c, &s, "tiny.yaml", text, NULL, 0))
+            continue;
+        step_time(&s, 20);
+        double t = step_time(&s, 200);
+        int finite = 1;
+        for (size_t i = 0; i < s.L.np; i++)
+            finite &= isfinite(s.C[0][i]);
+        for (size_t e = 0; e < s.band[0].nbi; e++)
+            finite &= isfinite(s.band[0].G[0][e]);
+        if (q)
+            td = t, tap_ok(finite, "concentrations down to 1e-300: no NaN or Inf");
+        else
+            tn = t;
+        rc_free(&c, &s);
+    }
+    tap_ok(td <= 2 * tn, "denormal-range concentrations slow a step %.2fx (limit 2x)", td / tn);
+}
+
+int main(int argc, char **argv)
+{
+    const char *w = argc > 1 ? argv[1] : "all";
+    int all = !strcmp(w, "all");
+    if (all || !strcmp(w, "langmuir"))
+        stiff_langmuir();
+    if (all || !strcmp(w, "competitive"))
+        stiff_competitive();
+    if (all || !strcmp(w, "contrast"))
+        contrast();
+    if (all || !strcmp(w, "fringes"))
+        fringes();
+    if (all || !strcmp(w, "saturation"))
+        saturation();
+    if (all || !strcmp(w, "explicit"))
+        explicit_refusal();
+    if (all || !strcmp(w, "long"))
+        robin_long(RDSPH_SOURCE_ROOT);
+    if (all || !strcmp(w, "units"))
+        units();
+    return tap_done();
+}

@@ -1,0 +1,117 @@
+/* bench.c — tools/bench: particle-steps per second of each effect on a
+ * 3D porous-like scene (128 x 128 x 64 = 1,048,576 particles, dx = 0.25,
+ * overlapping-sphere structure, Langmuir with surface diffusion), fast
+ * kernels against their *_naive twins in the same run, one and two OpenMP
+ * threads, median of repeats; and the memory of the state per particle.
+ *   build/tools/rdsph-bench [REPEATS]        (default 5) */
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "case/case.h"
+#include "sim.h"
+
+static const char *scene =
+    "dimension: 3\ndx: 0.25\ndomain: {min: [0, 0, 0], max: [32, 32, 16], boundaries: "
+    "{z-: no-flux, z+: {fixed: {Cr: 1.0}}}}\nphases: [air, solid]\n"
+    "geometry: [{shape: porous, generator: spheres, porosity: 0.5, feature_size: 3.0, seed: 2011, "
+    "phase: solid}]\n"
+    "species: [{name: Cr, diffusivity: {air: 1.0}, initial: 0.5, surface_diffusivity: 0.1, "
+    "initial_surface: 0.2}]\n"
+    "interfaces: [{name: surface, phases: [air, solid], model: langmuir, slots: {species: Cr}}]\n"
+    "time: {end: 8}\n";
+
+static int cmp(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+    qsort(v, (size_t)n, sizeof *v, cmp);
+    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+typedef void (*effect_fn)(rdsph_sim *s, int k, double dt);
+
+static void bulk(rdsph_sim *s, int k, double dt) { (void)k, rdsph_boundaries_fill(s), rdsph_bulk_diffusion(s, 0, dt); }
+static void bulk_naive(rdsph_sim *s, int k, double dt) { (void)k, rdsph_boundaries_fill(s), rdsph_bulk_diffusion_naive(s, 0, dt); }
+static void surfdiff(rdsph_sim *s, int k, double dt) { rdsph_surface_diffusion(s, k, dt); }
+static void average(rdsph_sim *s, int k, double dt) { (void)dt, rdsph_surface_average(s, k); }
+static void exchange(rdsph_sim *s, int k, double dt) { rdsph_exchange(s, k, dt, 1); }
+static void step(rdsph_sim *s, int k, double dt) { (void)k, rdsph_sim_step(s, dt); }
+
+static double time_it(rdsph_sim *s, effect_fn f, int reps, int threads, size_t count)
+{
+    omp_set_num_threads(threads);
+    double t[64];
+    f(s, 0, s->dt * 1e-3); /* warm-up */
+    for (int r = 0; r < reps; r++) {
+        double t0 = rdsph_wtime();
+        f(s, 0, s->dt * 1e-3);
+        t[r] = rdsph_wtime() - t0;
+    }
+    return (double)count / median(t, reps);
+}
+
+int main(int argc, char **argv)
+{
+    int reps = argc > 1 ? atoi(argv[1]) : 5;
+    if (reps < 1 || reps > 64)
+        reps = 5;
+    rdsph_case c;
+    rdsph_sim s;
+    rdsph_err err;
+    if (rdsph_case_load(&c, "bench.yaml", scene, NULL, 0, &err) || rdsph_sim_init(&s, &c, &err)) {
+        fprintf(stderr, "%s\n", err.msg);
+        return 1;
+    }
+    const size_t np = s.L.nint, nb = s.band[0].nbi;
+    FILE *cpu = fopen("/proc/cpuinfo", "r");
+    char model[256] = "unknown";
+    if (cpu) {
+        char line[512];
+        while (fgets(line, sizeof line, cpu))
+            if (!strncmp(line, "model name", 10)) {
+                char *p = strchr(line, ':');
+                snprintf(model, sizeof model, "%s", p ? p + 2 : line);
+                model[strcspn(model, "\n")] = 0;
+                break;
+            }
+        fclose(cpu);
+    }
+    printf("# rdsph-bench: %zu particles (%zu in the band), median of %d repeats\n", np, nb, reps);
+    printf("# machine: %s, %d logical CPUs\n", model, omp_get_num_procs());
+    printf("effect,threads,particle_steps_per_s\n");
+    struct {
+        const char *name;
+        effect_fn f;
+        size_t count;
+        int naive;
+    } e[] = {{"bulk-diffusion", bulk, np, 0},        {"bulk-diffusion_naive", bulk_naive, np, 1},
+             {"surface-diffusion", surfdiff, nb, 0}, {"surface-average", average, nb, 0},
+             {"interface-exchange", exchange, nb, 0}, {"full-step", step, np, 0}};
+    double one[8] = {0}, two[8] = {0};
+    for (int k = 0; k < 6; k++) {
+        int r = e[k].naive ? 1 : reps;
+        one[k] = time_it(&s, e[k].f, r, 1, e[k].count);
+        two[k] = time_it(&s, e[k].f, r, 2, e[k].count);
+        printf("%s,1,%.4g\n%s,2,%.4g\n", e[k].name, one[k], e[k].name, two[k]);
+        fflush(stdout);
+    }
+    printf("# bulk diffusion, one core: %.3g particle-steps/s (naive pair loop %.3g: %.0fx)\n", one[0],
+           one[1], one[0] / one[1]);
+    printf("# speed-up 1 -> 2 threads: bulk %.2fx, surface diffusion %.2fx, averaging %.2fx, "
+           "exchange %.2fx, full step %.2fx\n", two[0] / one[0], two[2] / one[2], two[3] / one[3],
+           two[4] / one[4], two[5] / one[5]);
+    double mem = rdsph_sim_memory(&c, &s);
+    double per_bulk = (double)s.L.np * (8 + 8) / (double)np; /* C and D of the one species */
+    printf("# memory: %.1f MiB in all; %.1f bytes per particle for the species' bulk fields, "
+           "%.1f bytes per interface particle for the band\n", mem / 1048576.0, per_bulk,
+           (mem - (double)s.L.np * (1 + 8 + 16)) / (double)nb);
+    rdsph_sim_fini(&s);
+    rdsph_case_fini(&c);
+    return 0;
+}
