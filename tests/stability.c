@@ -9,8 +9,9 @@
 
 static char text[8192];
 
-#define BOX2 "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [1.5, 1.5]}\nphases: [gas, solid]\n" \
-             "geometry: [{shape: disk, center: [0.7, 0.8], radius: 0.4, phase: solid}]\n"
+#define BOX2                                                                                       \
+    "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [1.5, 1.5]}\nphases: [gas, solid]\n"       \
+    "geometry: [{shape: disk, center: [0.7, 0.8], radius: 0.4, phase: solid}]\n"
 
 /* Steps to t, checking after every step that C >= cmin and Gamma in [glo, ghi] */
 static int bounded_run(rdsph_sim *s, double t, int sp, double cmin, double glo, double ghi,
@@ -42,9 +43,12 @@ static int bounded_run(rdsph_sim *s, double t, int sp, double cmin, double glo, 
 static void stiff_langmuir(void)
 {
     const double k1 = 1e6, k2 = 2e5;
-    snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: 0.9}]\n"
+    snprintf(text, sizeof text,
+             BOX2
+             "species: [{name: A, diffusivity: {gas: 1}, initial: 0.9}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
-             "parameters: {k1: %g, k2: %g, Gmax: 1}}]\ntime: {end: 12}\n", k1, k2);
+             "parameters: {k1: %g, k2: %g, Gmax: 1}}]\ntime: {end: 12}\n",
+             k1, k2);
     rdsph_case c;
     rdsph_sim s;
     if (!tap_ok(rc_load(&c, &s, "stiff.yaml", text, NULL, 0) == 0, "stiff Langmuir loads"))
@@ -54,7 +58,8 @@ static void stiff_langmuir(void)
     int ok = bounded_run(&s, 12, 0, -1e-12, 0, 1, &wc, &wg) == 0;
     tap_ok(ok && wc >= -1e-12 && wg <= 1e-12,
            "stiff Langmuir (k1 = 1e6, k2 = 2e5, k1 dt = %.0f): min C %.3g >= -1e-12, Gamma within "
-           "[0, Gmax] (worst excursion %.2g) at every step", k1 * s.dt, wc, wg);
+           "[0, Gmax] (worst excursion %.2g) at every step",
+           k1 * s.dt, wc, wg);
     /* at steady state each particle's Gamma (m/A, and the eq. 11 average)
      * sits on eq. (19) at its own bulk concentration */
     double worst = 0, worst_avg = 0;
@@ -65,18 +70,22 @@ static void stiff_langmuir(void)
     }
     tap_ok(ok && worst <= 1e-6 && worst_avg <= 1e-6,
            "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. 11 average "
-           "%.2e)", worst, worst_avg);
+           "%.2e)",
+           worst, worst_avg);
     tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "stiff Langmuir: mass drift %.2e", rc_mass_drift(&s, 0));
     rc_free(&c, &s);
 }
 
 static void stiff_competitive(void)
 {
-    snprintf(text, sizeof text, BOX2
-             "species: [{name: O, diffusivity: {gas: 1}, initial: 1}, {name: R, diffusivity: {gas: 1}, initial: 1}]\n"
-             "interfaces: [{name: w, phases: [gas, solid], model: competitive_langmuir, slots: {oxy: O, chr: R}, "
-             "parameters: {k1_oxy: 1e4, k2_oxy: 1e4, k1_chr: 1e4, k2_chr: 1e4}}]\n"
-             "reservoirs: [{name: bulk, region: {shape: all}, values: {O: 1, R: 1}}]\ntime: {end: 0.5}\n");
+    snprintf(text, sizeof text,
+             BOX2 "species: [{name: O, diffusivity: {gas: 1}, initial: 1}, {name: R, diffusivity: "
+                  "{gas: 1}, initial: 1}]\n"
+                  "interfaces: [{name: w, phases: [gas, solid], model: competitive_langmuir, "
+                  "slots: {oxy: O, chr: R}, "
+                  "parameters: {k1_oxy: 1e4, k2_oxy: 1e4, k1_chr: 1e4, k2_chr: 1e4}}]\n"
+                  "reservoirs: [{name: bulk, region: {shape: all}, values: {O: 1, R: 1}}]\ntime: "
+                  "{end: 0.5}\n");
     rdsph_case c;
     rdsph_sim s;
     if (!tap_ok(rc_load(&c, &s, "comp.yaml", text, NULL, 0) == 0, "stiff competitive loads"))
@@ -93,8 +102,10 @@ static void stiff_competitive(void)
     for (size_t e = 0; e < s.band[0].nbi; e++)
         for (int a = 0; a < 2; a++)
             worst_eq = fmax(worst_eq, fabs(s.band[0].G[a][e] - 1.0 / 3));
-    tap_ok(ok && worst <= 1e-12, "stiff competitive (rates x 1e4, k dt = %.0f): both coverages and "
-           "the vacancy in [0, 1] at every step (worst excursion %.2g)", 1e4 * s.dt, worst);
+    tap_ok(ok && worst <= 1e-12,
+           "stiff competitive (rates x 1e4, k dt = %.0f): both coverages and "
+           "the vacancy in [0, 1] at every step (worst excursion %.2g)",
+           1e4 * s.dt, worst);
     tap_ok(worst_eq <= 1e-6, "stiff competitive: equilibrium 1/3 reached within %.2e", worst_eq);
     rc_free(&c, &s);
 }
@@ -106,7 +117,8 @@ static void contrast(void)
     snprintf(text, sizeof text,
              "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [1, 1]}\nphases: [fast, slow]\n"
              "geometry: [{shape: disk, center: [0.5, 0.5], radius: 0.3, phase: slow}]\n"
-             "species: [{name: A, diffusivity: {fast: 1e4, slow: 1e-4}, initial: \"0.6 + 0.4*sin(7*x)*cos(5*y)\", "
+             "species: [{name: A, diffusivity: {fast: 1e4, slow: 1e-4}, initial: \"0.6 + "
+             "0.4*sin(7*x)*cos(5*y)\", "
              "surface_diffusivity: 1e-4, initial_surface: \"0.6 + 0.4*cos(theta)\"}]\n"
              "interfaces: [{name: w, phases: [fast, slow], model: noflux, slots: {species: A}}]\n"
              "time: {end: 1e-3}\n");
@@ -126,8 +138,10 @@ static void contrast(void)
             if (rdsph_lat_interior(&s.L, i))
                 over = fmax(over, fmax(lo - s.C[0][i], s.C[0][i] - hi));
     }
-    tap_ok(ok && over <= 1e-9, "diffusivity contrast 1e-4 : 1e4 (%ld steps): no value outside the "
-           "initial range [%.4f, %.4f] by more than 1e-9 (worst %.2e)", s.step, lo, hi, over);
+    tap_ok(ok && over <= 1e-9,
+           "diffusivity contrast 1e-4 : 1e4 (%ld steps): no value outside the "
+           "initial range [%.4f, %.4f] by more than 1e-9 (worst %.2e)",
+           s.step, lo, hi, over);
     tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "contrast: mass drift %.2e", rc_mass_drift(&s, 0));
     rc_free(&c, &s);
 }
@@ -139,10 +153,10 @@ static void fringes(void)
     snprintf(text, sizeof text,
              "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 1]}\nphases: [gas, solid]\n"
              "geometry:\n"
-             "  - {shape: box, min: [0.2, 0.0], max: [0.6, 0.47], phase: solid}\n"
-             "  - {shape: box, min: [0.2, 0.53], max: [0.6, 1.0], phase: solid}\n"
-             "  - {shape: box, min: [1.0, 0.3], max: [1.01, 0.31], phase: solid}\n"
-             "  - {shape: box, min: [1.0, 0.7], max: [1.01, 0.71], phase: solid}\n"
+             "  - {shape: box, min: [0.2, 0.0], max: [0.6, 0.46], phase: solid}\n"
+             "  - {shape: box, min: [0.2, 0.49], max: [0.6, 1.0], phase: solid}\n"
+             "  - {shape: box, min: [1.02, 0.32], max: [1.03, 0.33], phase: solid}\n"
+             "  - {shape: box, min: [1.02, 0.72], max: [1.03, 0.73], phase: solid}\n"
              "  - {shape: disk, center: [1.45, 0.5], radius: 0.2, phase: solid}\n"
              "  - {shape: disk, center: [1.8505, 0.5], radius: 0.2, phase: solid}\n"
              "species: [{name: A, diffusivity: {gas: 1}, initial: \"0.5 + 0.4*x/2\", "
@@ -153,6 +167,22 @@ static void fringes(void)
     rdsph_sim s;
     if (!tap_ok(rc_load(&c, &s, "fringe.yaml", text, NULL, 0) == 0, "fringe geometry loads"))
         return;
+    /* the throat is one particle row (y = 0.475) and the two specks are one
+     * particle each */
+    int throat = 0, specks = 0;
+    for (size_t i = 0; i < s.L.np; i++) {
+        double x[3];
+        if (rdsph_lat_pos(&s.L, i, x))
+            continue;
+        if (x[0] > 0.2 && x[0] < 0.6 && s.L.phase[i] == 0)
+            throat++;
+        if (x[0] > 0.9 && x[0] < 1.1 && s.L.phase[i] == 1)
+            specks++;
+    }
+    tap_ok(throat == 8 && specks == 2,
+           "fringes: a one-particle throat (%d gas particles in the "
+           "8-particle-long slot) and two single-particle solids (%d)",
+           throat, specks);
     double amin = HUGE_VAL, amax = 0;
     for (size_t e = 0; e < s.band[0].nbi; e++)
         amin = fmin(amin, s.band[0].A[e]), amax = fmax(amax, s.band[0].A[e]);
@@ -172,7 +202,9 @@ static void fringes(void)
 
 static void saturation(void)
 {
-    snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: 10, "
+    snprintf(text, sizeof text,
+             BOX2
+             "species: [{name: A, diffusivity: {gas: 1}, initial: 10, "
              "initial_surface: 0.999999999999}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
              "parameters: {k1: 1e5, k2: 1e-3, Gmax: 1}}]\ntime: {end: 1}\n");
@@ -182,14 +214,18 @@ static void saturation(void)
         return;
     double wc, wg;
     int ok = bounded_run(&s, 1, 0, -1e-12, 0, 1, &wc, &wg) == 0;
-    tap_ok(ok && wg <= 1e-12, "saturation: Gamma = Gmax - 1e-12 under strong adsorption never "
-           "exceeds Gmax (worst excursion %.2e)", wg);
+    tap_ok(ok && wg <= 1e-12,
+           "saturation: Gamma = Gmax - 1e-12 under strong adsorption never "
+           "exceeds Gmax (worst excursion %.2e)",
+           wg);
     rc_free(&c, &s);
 }
 
 static void explicit_refusal(void)
 {
-    snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
+    snprintf(text, sizeof text,
+             BOX2
+             "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
              "parameters: {k1: 1e4, k2: 1}}]\ntime: {end: 1, exchange: explicit}\n");
     rdsph_case c;
@@ -241,9 +277,12 @@ static void robin_long(const char *root)
     }
     free(c500);
     double rms = sqrt(se / (double)n);
-    tap_ok(ok && rms <= 0.015, "Robin annulus at t = 1000 (%ld steps): RMS error %.3f%% against the "
-           "analytic steady profile (validation bound 1.5%%)", s.step, 100 * rms);
-    tap_ok(drift <= 1e-9, "Robin annulus: no drift between t = 500 and 1000 (max |dC| %.2e)", drift);
+    tap_ok(ok && rms <= 0.015,
+           "Robin annulus at t = 1000 (%ld steps): RMS error %.3f%% against the "
+           "analytic steady profile (validation bound 1.5%%)",
+           s.step, 100 * rms);
+    tap_ok(drift <= 1e-9, "Robin annulus: no drift between t = 500 and 1000 (max |dC| %.2e)",
+           drift);
     rc_free(&c, &s);
 }
 
@@ -262,11 +301,14 @@ static void units(void)
     double ref[3] = {0, 0, 0}, got;
     const double f[3] = {1.0, 1e-12, 1e12};
     for (int q = 0; q < 3; q++) {
-        snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: %.17g, "
-                 "min_concentration: %.17g}]\n"
-                 "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
-                 "parameters: {k1: %.17g, k2: 0.2, Gmax: %.17g}}]\ntime: {end: 1}\n",
-                 0.8 * f[q], -1e-12 * f[q], 1.0 / f[q], f[q]);
+        snprintf(
+            text, sizeof text,
+            BOX2
+            "species: [{name: A, diffusivity: {gas: 1}, initial: %.17g, "
+            "min_concentration: %.17g}]\n"
+            "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+            "parameters: {k1: %.17g, k2: 0.2, Gmax: %.17g}}]\ntime: {end: 1}\n",
+            0.8 * f[q], -1e-12 * f[q], 1.0 / f[q], f[q]);
         rdsph_case c;
         rdsph_sim s;
         if (rc_load(&c, &s, "units.yaml", text, NULL, 0) || rc_advance(&s, 1)) {
@@ -279,17 +321,22 @@ static void units(void)
         if (q == 0)
             ref[0] = got;
         else
-            tap_ok(fabs(got / ref[0] - 1) <= 1e-9, "concentrations and capacity x %g: dimensionless "
-                   "<Gamma>/Gmax %.12f vs %.12f (rel %.1e, limit 1e-9)", f[q], got, ref[0],
-                   fabs(got / ref[0] - 1));
+            tap_ok(fabs(got / ref[0] - 1) <= 1e-9,
+                   "concentrations and capacity x %g: dimensionless "
+                   "<Gamma>/Gmax %.12f vs %.12f (rel %.1e, limit 1e-9)",
+                   f[q], got, ref[0], fabs(got / ref[0] - 1));
         rc_free(&c, &s);
     }
     /* denormals: concentrations down to 1e-300 */
     double tn = 0, td = 0;
     for (int q = 0; q < 2; q++) {
-        snprintf(text, sizeof text, BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: %s}]\n"
-                 "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
-                 "time: {end: 1}\n", q ? "\"1e-300*exp(-20*x)\"" : "\"exp(-20*x)\"");
+        snprintf(
+            text, sizeof text,
+            BOX2
+            "species: [{name: A, diffusivity: {gas: 1}, initial: %s}]\n"
+            "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
+            "time: {end: 1}\n",
+            q ? "\"1e-300*exp(-20*x)\"" : "\"exp(-20*x)\"");
         rdsph_case c;
         rdsph_sim s;
         if (rc_load(&c, &s, "tiny.yaml", text, NULL, 0))

@@ -36,12 +36,30 @@ static double median(double *v, int n)
 
 typedef void (*effect_fn)(rdsph_sim *s, int k, double dt);
 
-static void bulk(rdsph_sim *s, int k, double dt) { (void)k, rdsph_boundaries_fill(s), rdsph_bulk_diffusion(s, 0, dt); }
-static void bulk_naive(rdsph_sim *s, int k, double dt) { (void)k, rdsph_boundaries_fill(s), rdsph_bulk_diffusion_naive(s, 0, dt); }
-static void surfdiff(rdsph_sim *s, int k, double dt) { rdsph_surface_diffusion(s, k, dt); }
-static void average(rdsph_sim *s, int k, double dt) { (void)dt, rdsph_surface_average(s, k); }
-static void exchange(rdsph_sim *s, int k, double dt) { rdsph_exchange(s, k, dt, 1); }
-static void step(rdsph_sim *s, int k, double dt) { (void)k, rdsph_sim_step(s, dt); }
+static void bulk(rdsph_sim *s, int k, double dt)
+{
+    (void)k, rdsph_boundaries_fill(s), rdsph_bulk_diffusion(s, 0, dt);
+}
+static void bulk_naive(rdsph_sim *s, int k, double dt)
+{
+    (void)k, rdsph_boundaries_fill(s), rdsph_bulk_diffusion_naive(s, 0, dt);
+}
+static void surfdiff(rdsph_sim *s, int k, double dt)
+{
+    rdsph_surface_diffusion(s, k, dt);
+}
+static void average(rdsph_sim *s, int k, double dt)
+{
+    (void)dt, rdsph_surface_average(s, k);
+}
+static void exchange(rdsph_sim *s, int k, double dt)
+{
+    rdsph_exchange(s, k, dt, 1);
+}
+static void step(rdsph_sim *s, int k, double dt)
+{
+    (void)k, rdsph_sim_step(s, dt);
+}
 
 static double time_it(rdsph_sim *s, effect_fn f, int reps, int threads, size_t count)
 {
@@ -90,8 +108,8 @@ int main(int argc, char **argv)
         effect_fn f;
         size_t count;
         int naive;
-    } e[] = {{"bulk-diffusion", bulk, np, 0},        {"bulk-diffusion_naive", bulk_naive, np, 1},
-             {"surface-diffusion", surfdiff, nb, 0}, {"surface-average", average, nb, 0},
+    } e[] = {{"bulk-diffusion", bulk, np, 0},         {"bulk-diffusion_naive", bulk_naive, np, 1},
+             {"surface-diffusion", surfdiff, nb, 0},  {"surface-average", average, nb, 0},
              {"interface-exchange", exchange, nb, 0}, {"full-step", step, np, 0}};
     double one[8] = {0}, two[8] = {0};
     for (int k = 0; k < 6; k++) {
@@ -101,16 +119,16 @@ int main(int argc, char **argv)
         printf("%s,1,%.4g\n%s,2,%.4g\n", e[k].name, one[k], e[k].name, two[k]);
         fflush(stdout);
     }
-    printf("# bulk diffusion, one core: %.3g particle-steps/s (naive pair loop %.3g: %.0fx)\n", one[0],
-           one[1], one[0] / one[1]);
+    printf("# bulk diffusion, one core: %.3g particle-steps/s (naive pair loop %.3g: %.0fx)\n",
+           one[0], one[1], one[0] / one[1]);
     printf("# speed-up 1 -> 2 threads: bulk %.2fx, surface diffusion %.2fx, averaging %.2fx, "
-           "exchange %.2fx, full step %.2fx\n", two[0] / one[0], two[2] / one[2], two[3] / one[3],
-           two[4] / one[4], two[5] / one[5]);
+           "exchange %.2fx, full step %.2fx\n",
+           two[0] / one[0], two[2] / one[2], two[3] / one[3], two[4] / one[4], two[5] / one[5]);
     double mem = rdsph_sim_memory(&c, &s);
     double per_bulk = (double)s.L.np * (8 + 8) / (double)np; /* C and D of the one species */
     printf("# memory: %.1f MiB in all; %.1f bytes per particle for the species' bulk fields, "
-           "%.1f bytes per interface particle for the band\n", mem / 1048576.0, per_bulk,
-           (mem - (double)s.L.np * (1 + 8 + 16)) / (double)nb);
+           "%.1f bytes per interface particle for the band\n",
+           mem / 1048576.0, per_bulk, (mem - (double)s.L.np * (1 + 8 + 16)) / (double)nb);
     rdsph_sim_fini(&s);
     rdsph_case_fini(&c);
     return 0;

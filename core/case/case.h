@@ -112,7 +112,8 @@ typedef struct rdsph_case {
     double *tout;
     char *outfile;
     int out_C, out_G, out_area;
-    char *resolved; /* the resolved case as YAML */
+    char *resolved;  /* the case as YAML with the overrides applied */
+    char *effective; /* every effective value, defaults included, as YAML */
 } rdsph_case;
 
 /* Load, override, validate and resolve a case file.  overrides are

@@ -108,7 +108,8 @@ int rdsph_cli_run(int argc, char **argv)
     s.use_naive = naive;
     FILE *info = quiet ? NULL : stdout;
     if (dry) {
-        printf("# resolved case (%s)\n%s", file, c.resolved);
+        printf("# resolved case (%s, overrides applied)\n%s", file, c.resolved);
+        printf("# effective values (defaults applied)\n%s", c.effective ? c.effective : "");
         rdsph_sim_print_plan(&s, stdout);
         rdsph_sim_fini(&s);
         rdsph_case_fini(&c);

@@ -7,6 +7,8 @@
  *   /particles/phase     [N]      phase index (attribute names: /phases)
  *   /particles/surface_area/SPECIES [N]  interface area carrying the species
  *   /steps/NNNNNN        attribute time; C/SPECIES, G/SPECIES, m/SPECIES [N]
+ * Attributes: case (the case with overrides), case_effective (every value
+ * in force, defaults included), plugins, units, rdsph_version, ...
  * Every output is flushed, so a crash loses at most the current interval. */
 #include "output.h"
 
@@ -96,6 +98,7 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     attr_str(fid, "rdsph_revision", rdsph_revision());
     attr_str(fid, "case_file", c->file);
     attr_str(fid, "case", c->resolved ? c->resolved : "");
+    attr_str(fid, "case_effective", c->effective ? c->effective : "");
     attr_str(fid, "description", c->description);
     attr_str(fid, "units",
              "rdsph is unit-agnostic: lengths in the case's length unit, C in mass/length^dim, "
