@@ -108,6 +108,7 @@ void rdsph_interface_normals(rdsph_sim *s, int k);
 void rdsph_surface_average(rdsph_sim *s, int k);
 void rdsph_surface_average_naive(rdsph_sim *s, int k);
 void rdsph_surface_diffusion(rdsph_sim *s, int k, double dt);
+void rdsph_surface_diffusion_naive(rdsph_sim *s, int k, double dt);
 int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit);
 void rdsph_boundaries_fill(rdsph_sim *s);
 void rdsph_band_ghosts(rdsph_sim *s, int k);

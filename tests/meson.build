@@ -61,3 +61,7 @@ foreach w : ['langmuir', 'competitive', 'contrast', 'fringes', 'saturation', 'ex
   test('stability-' + w, stab, args : [w], suite : 'stability', protocol : 'tap', env : test_env,
        timeout : 900)
 endforeach
+test('porous-case3', find_program('sh'),
+  args : [files('slow_porous.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'slow', protocol : 'tap', env : test_env,
+  timeout : 3600)

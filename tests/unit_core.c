@@ -178,7 +178,10 @@ static void naive_tests(void)
            "bulk diffusion fast path vs naive pair loop (mixed D, no-flux and fixed faces, %zu "
            "general-path particles): max |dC| %.2e after 50 steps",
            s1.ngen[0], dc);
-    tap_ok(dg <= 1e-12, "surface averaging (eq. 11) fast vs naive: max |dG| %.2e", dg);
+    tap_ok(dg <= 1e-12,
+           "surface diffusion (eqs. 8-10) and averaging (eq. 11), fast vs naive "
+           "pair loops, with the exchange: max |dGamma| %.2e after 50 steps",
+           dg);
     rc_free(&c1, &s1);
     rc_free(&c2, &s2);
 

@@ -141,3 +141,69 @@ double rdsph_surface_dt_limit(rdsph_sim *s, int k)
     /* the estimate approaches rho from below: 25 % margin */
     return rho > 0 ? 2.0 / (1.25 * rho) : HUGE_VAL;
 }
+
+/* The same operator as a plain pair loop over all interface particles with
+ * the kernel evaluated per pair (tests compare it with surface_rate). */
+void rdsph_surface_diffusion_naive(rdsph_sim *s, int k, double dt)
+{
+    rdsph_band *b = &s->band[k];
+    const rdsph_lattice *L = &s->L;
+    const int dim = L->dim;
+    const double V = L->V, mu = L->st.mu, rc = 3 * L->h * (1 - 1e-12);
+    double *xs = malloc(sizeof(double) * 3 * (b->nb + 1));
+    if (!xs)
+        return;
+    for (size_t e = 0; e < b->nb; e++)
+        rdsph_lat_pos(L, (size_t)b->idx[e], xs + 3 * e);
+    for (int a = 0; a < b->ns; a++) {
+        if (!b->diffuse[a])
+            continue;
+        const double *G = b->G[a];
+        for (size_t e = 0; e < b->nb; e++) { /* eq. (10) and the flux, ghosts too */
+            double num[3] = {0, 0, 0}, den = 0;
+            for (size_t f = 0; f < b->nb; f++) {
+                double d[3], r2 = 0;
+                for (int q = 0; q < 3; q++)
+                    d[q] = xs[3 * e + q] - xs[3 * f + q], r2 += d[q] * d[q];
+                double r = sqrt(r2), w, dw;
+                if (r == 0 || r >= rc)
+                    continue;
+                rdsph_kernel_eval(L->kernel, dim, r, L->h, &w, &dw);
+                for (int q = 0; q < 3; q++) /* (G_i - G_j) grad_i W_ij */
+                    num[q] += (G[e] - G[f]) * d[q] / r * dw;
+                den += r * dw;
+            }
+            double g[3] = {0, 0, 0};
+            if (den < 0)
+                for (int q = 0; q < dim; q++)
+                    g[q] = dim * num[q] / den;
+            if (b->nrm) {
+                const double *n = b->nrm + 3 * e;
+                double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+                for (int q = 0; q < 3; q++)
+                    g[q] -= gn * n[q];
+            }
+            for (int q = 0; q < 3; q++)
+                b->lam[3 * e + q] = b->Ds[a] * b->A[e] / V * g[q];
+        }
+        for (size_t e = 0; e < b->nbi; e++) { /* eq. (9) */
+            double acc = 0;
+            for (size_t f = 0; f < b->nb; f++) {
+                double d[3], r2 = 0;
+                for (int q = 0; q < 3; q++)
+                    d[q] = xs[3 * e + q] - xs[3 * f + q], r2 += d[q] * d[q];
+                double r = sqrt(r2), w, dw;
+                if (r == 0 || r >= rc)
+                    continue;
+                rdsph_kernel_eval(L->kernel, dim, r, L->h, &w, &dw);
+                for (int q = 0; q < 3; q++)
+                    acc += (b->lam[3 * e + q] + b->lam[3 * f + q]) * d[q] / r * dw / mu;
+            }
+            b->dm[e] = V * V * acc;
+        }
+        for (size_t e = 0; e < b->nbi; e++)
+            b->m[a][e] += dt * b->dm[e];
+    }
+    free(xs);
+    s->ops[RDSPH_OP_SURFACE_DIFFUSION]++;
+}

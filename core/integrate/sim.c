@@ -516,7 +516,10 @@ int rdsph_sim_step(rdsph_sim *s, double dt)
         for (int a = 0; a < b->ns; a++)
             any |= b->diffuse[a];
         if (any) {
-            rdsph_surface_diffusion(s, k, dt);
+            if (s->use_naive)
+                rdsph_surface_diffusion_naive(s, k, dt);
+            else
+                rdsph_surface_diffusion(s, k, dt);
             /* the implicit exchange reads m/A; only the explicit one needs
              * the eq. (11) average of the diffused masses first */
             if (!s->implicit) {
