@@ -7,6 +7,7 @@
 # is refused with the estimate.  TAP output.
 set -u
 rdsph=$1 cases=$2
+here=$(cd "$(dirname "$0")" && pwd)
 n=0 fail=0
 ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
 has() { case "$1" in *"$2"*) return 0 ;; *) echo "# missing '$2' in:"; printf '%s\n' "$1" | head -20 | sed 's/^/#   /'; return 1 ;; esac; }
@@ -50,6 +51,15 @@ ok $? "the output written before the failure stays readable"
 msg=$("$rdsph" run "$cases/porous-case3.yaml" --set dx=0.01 --dry-run 2>&1); rc=$?
 [ $rc -eq 2 ] && has "$msg" "needs about" && has "$msg" "GiB"
 ok $? "a case that cannot fit in memory is refused with the estimate"
+
+# ParaView opens the XDMF file beside the HDF5 output (when installed)
+if command -v pvpython >/dev/null 2>&1; then
+    pv=$(timeout 300 pvpython "$here/xdmf_check.py" "$tmp/a.xmf" 2>/dev/null)
+    has "$pv" "times [0.0, 0.1, 0.2]" && has "$pv" "points 8100" && has "$pv" "'C:A', 'G:A'"
+    ok $? "ParaView reads a.xmf: $(printf '%s' "$pv" | tr '\n' ' ')"
+else
+    n=$((n+1)); echo "ok $n - # SKIP pvpython not installed (apt-get install paraview python3-paraview)"
+fi
 
 v=$("$rdsph" --version)
 has "$v" "rdsph 0." && has "$v" "revision"
