@@ -49,6 +49,7 @@ typedef struct rdsph_sim {
     double *C[RDSPH_MAXSP]; /* bulk concentration (np) */
     double *D[RDSPH_MAXSP]; /* diffusivity per particle (np); 0 if insoluble */
     int bulk[RDSPH_MAXSP];  /* plan: species has bulk diffusion */
+    double *W[RDSPH_MAXSP]; /* fast path: sum of lap over neighbours with D > 0 */
     long *gen[RDSPH_MAXSP]; /* particles needing the general (non-uniform) path */
     size_t ngen[RDSPH_MAXSP];
     long *fix[RDSPH_MAXSP]; /* Dirichlet particles (reservoirs, fixed-face ghosts) */

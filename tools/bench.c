@@ -22,6 +22,19 @@ static const char *scene =
     "interfaces: [{name: surface, phases: [air, solid], model: langmuir, slots: {species: Cr}}]\n"
     "time: {end: 8}\n";
 
+static double rss_mib(void) /* resident set size, from /proc/self/status */
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = 0;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmRSS: %lf kB", &kb) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return kb / 1024;
+}
+
 static int cmp(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
@@ -82,11 +95,13 @@ int main(int argc, char **argv)
     rdsph_case c;
     rdsph_sim s;
     rdsph_err err;
+    const double rss0 = rss_mib();
     if (rdsph_case_load(&c, "bench.yaml", scene, NULL, 0, &err) || rdsph_sim_init(&s, &c, &err)) {
         fprintf(stderr, "%s\n", err.msg);
         return 1;
     }
     const size_t np = s.L.nint, nb = s.band[0].nbi;
+    const double rss1 = rss_mib();
     FILE *cpu = fopen("/proc/cpuinfo", "r");
     char model[256] = "unknown";
     if (cpu) {
@@ -124,11 +139,15 @@ int main(int argc, char **argv)
     printf("# speed-up 1 -> 2 threads: bulk %.2fx, surface diffusion %.2fx, averaging %.2fx, "
            "exchange %.2fx, full step %.2fx\n",
            two[0] / one[0], two[2] / one[2], two[3] / one[3], two[4] / one[4], two[5] / one[5]);
-    double mem = rdsph_sim_memory(&c, &s);
-    double per_bulk = (double)s.L.np * (8 + 8) / (double)np; /* C and D of the one species */
-    printf("# memory: %.1f MiB in all; %.1f bytes per particle for the species' bulk fields, "
-           "%.1f bytes per interface particle for the band\n",
-           mem / 1048576.0, per_bulk, (mem - (double)s.L.np * (1 + 8 + 16)) / (double)nb);
+    /* the state's arrays: per species C, D, W over the lattice with ghosts;
+     * per interface particle the band's arrays and its share of the map */
+    double per_bulk = (double)s.L.np * 24 / (double)np;
+    double band = (double)s.L.np * 4 + (double)s.band[0].nb * (8 + 8 + 1 + 8 + 16 + 24 + 24 + 8);
+    printf("# memory: resident %.1f MiB after set-up (%.1f MiB before); the species' bulk fields "
+           "%.1f bytes per particle (C, D, W with the ghost frame), the band %.1f bytes per "
+           "interface particle\n",
+           rss1, rss0, per_bulk, band / (double)nb);
+    printf("# state estimate: %.1f MiB\n", rdsph_sim_memory(&c, &s) / 1048576.0);
     rdsph_sim_fini(&s);
     rdsph_case_fini(&c);
     return 0;

@@ -126,8 +126,9 @@ void rdsph_boundaries_fill(rdsph_sim *s)
     const rdsph_lattice *L = &s->L;
     for (int sp = 0; sp < s->nsp; sp++) {
         double *C = s->C[sp];
-        for (size_t q = 0; q < L->nghost; q++)
-            C[L->ghost[q]] = C[L->gsrc[q]];
+        const double *D = s->D[sp];
+        for (size_t q = 0; q < L->nghost; q++) /* D = 0 ghosts hold 0: see sim.c */
+            C[L->ghost[q]] = D[L->ghost[q]] > 0 ? C[L->gsrc[q]] : 0.0;
         /* fixed-face ghosts come after the interior reservoir entries */
         for (size_t q = s->nfix_interior[sp]; q < s->nfix[sp]; q++)
             C[s->fix[sp][q]] = s->fixval[sp][q];

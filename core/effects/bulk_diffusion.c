@@ -5,10 +5,11 @@
  * the weights -W'/r are normalised (lattice.c), so dC_i/dt =
  * 2 V sum_j D_ij lap_j (C_j - C_i).
  *
- * Fast path: most particles see one diffusivity over their whole stencil, so
- * the sum is a row-vectorised stencil sweep (stencil entry outer, x inner,
- * which the compiler turns into packed FMAs).  Particles with a mixed
- * neighbourhood (s->gen) are then recomputed on the general path.  The
+ * Fast path: a particle whose neighbours have its own diffusivity or are
+ * insoluble (C = 0 there, sim.c) gets 2 V D_i (sum_j lap_j C_j - C_i W_i):
+ * a row-vectorised stencil sweep (stencil entry outer, x inner, which the
+ * compiler turns into packed FMAs), walls included.  Particles with other
+ * diffusivities around them (s->gen) are recomputed on the general path.  The
  * naive twin evaluates the kernel per pair, as a textbook SPH code would. */
 #include <math.h>
 #include <string.h>
@@ -47,7 +48,8 @@ void rdsph_bulk_diffusion(rdsph_sim *s, int sp, double dt)
     const double *restrict C = s->C[sp];
     const double *restrict D = s->D[sp];
     double *restrict out = s->scratch;
-    const double twoV = 2 * L->V, lapsum = st->lapsum;
+    const double *restrict W = s->W[sp];
+    const double twoV = 2 * L->V;
     const int nx = L->n[0], ns = st->n;
 #pragma omp parallel for collapse(2) schedule(static)
     for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
@@ -56,6 +58,7 @@ void rdsph_bulk_diffusion(rdsph_sim *s, int sp, double dt)
             double *restrict o = out + base;
             const double *restrict c = C + base;
             const double *restrict d = D + base;
+            const double *restrict wsum = W + base;
             for (int x = 0; x < nx; x++)
                 o[x] = 0.0;
             for (int k = 0; k < ns; k++) {
@@ -67,7 +70,7 @@ void rdsph_bulk_diffusion(rdsph_sim *s, int sp, double dt)
             }
 #pragma omp simd
             for (int x = 0; x < nx; x++)
-                o[x] = twoV * d[x] * (o[x] - lapsum * c[x]);
+                o[x] = twoV * d[x] * (o[x] - wsum[x] * c[x]);
         }
     /* general path: mixed diffusivity in the stencil */
     const long *gen = s->gen[sp];

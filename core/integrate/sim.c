@@ -117,8 +117,8 @@ static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
             D[g] = 0.0;
             continue;
         }
-        if (f < 0 || !c->face[f].has[sp])
-            continue;
+        if (f < 0 || !c->face[f].has[sp] || D[g] <= 0.0)
+            continue; /* beyond an insoluble particle a fixed face holds nothing */
         s->open_faces = 1;
         if (n == cap && !(ok = grow_fix(&fix, &val, &src, &cap)))
             break;
@@ -154,17 +154,30 @@ static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
         s->bulk[sp] |= S->soluble[p] && S->D[p] > 0 && s->nphase[p] > 0;
     if (!s->bulk[sp])
         return 0;
-    /* general-path list: interior particles whose stencil sees another D */
+    /* Fast path: C is 0 wherever D is 0 and the particle is insoluble or a
+     * ghost (boundaries.c keeps it so), so for a particle whose neighbours
+     * have either its own D or such a zero, the harmonic-mean sum of eq. (12)
+     * is 2 V D_i (sum_j lap_j C_j - C_i W_i), W_i = sum of lap_j over the
+     * neighbours with D > 0: one vectorised stencil sweep, walls included.
+     * The general path takes the rest: neighbours with another non-zero D,
+     * or soluble but immobile (D = 0, C != 0). */
+    double *W = s->W[sp] = calloc(L->np, sizeof(double));
     size_t ng = 0, gcap = 1024;
     long *gen = malloc(sizeof(long) * gcap);
-    if (!gen)
+    if (!gen || !W)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
     for (size_t i = 0; i < L->np; i++) {
         if (!rdsph_lat_interior(L, i) || D[i] == 0.0)
             continue; /* D_i = 0: no flux either way, the fast path gives 0 */
         int mixed = 0;
-        for (int q = 0; q < L->st.n && !mixed; q++)
-            mixed = D[(long)i + L->st.off[q]] != D[i];
+        for (int q = 0; q < L->st.n; q++) {
+            const long j = (long)i + L->st.off[q];
+            if (D[j] > 0)
+                W[i] += L->st.lap[q];
+            int zero_c =
+                D[j] == 0.0 && (!S->soluble[L->phase[j]] || !rdsph_lat_interior(L, (size_t)j));
+            mixed |= D[j] != D[i] && !zero_c;
+        }
         if (!mixed)
             continue;
         if (ng == gcap) {
@@ -219,7 +232,7 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
     double np = 1;
     for (int d = 0; d < c->dim; d++)
         np *= c->n[d] + 2 * RDSPH_GHOST;
-    double bytes = np * (1 + 8 + 16.0 * c->nsp);
+    double bytes = np * (1 + 8 + 24.0 * c->nsp); /* phase, scratch; C, D, W per species */
     if (!s) { /* before the geometry exists: assume a band of up to 1/4 */
         for (int k = 0; k < c->nif; k++)
             bytes += np * 4 + 0.25 * np * (16 + 16.0 * c->ifc[k].plugin->model.nslots + 56);
@@ -352,7 +365,7 @@ int rdsph_sim_init(rdsph_sim *s, rdsph_case *c, rdsph_err *err)
 void rdsph_sim_fini(rdsph_sim *s)
 {
     for (int sp = 0; sp < s->nsp; sp++) {
-        free(s->C[sp]), free(s->D[sp]), free(s->gen[sp]);
+        free(s->C[sp]), free(s->D[sp]), free(s->gen[sp]), free(s->W[sp]);
         free(s->fix[sp]), free(s->fixval[sp]);
         free(s->dir_i[sp]), free(s->dir_w[sp]), free(s->dir_c0[sp]), free(s->held[sp]);
     }
