@@ -195,10 +195,9 @@ int rdsph_cli_run(int argc, char **argv)
         if (s.newton_iters_max)
             printf("  implicit exchange: at most %d Newton iterations per step\n",
                    s.newton_iters_max);
-        printf(
-            "picture: /usr/bin/python3 tools/plot field %s   (profiles: rdsph profile %s --axis r "
-            "--field C:%s)\n",
-            outfile, outfile, c.sp[0].name);
+        printf("to draw it: /usr/bin/python3 tools/plot auto %s -o PICTURE.png; profiles: rdsph "
+               "profile %s --axis %s --field C:%s\n",
+               outfile, outfile, c.dim == 3 ? "z" : "r", c.sp[0].name);
     }
 done:
     rdsph_output_close(&o);

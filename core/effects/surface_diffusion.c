@@ -142,6 +142,20 @@ double rdsph_surface_dt_limit(rdsph_sim *s, int k)
     return rho > 0 ? 2.0 / (1.25 * rho) : HUGE_VAL;
 }
 
+/* x_e - x_f, its length and dW/dr, if f is a neighbour of e (r < 3h). */
+static int naive_pair(const rdsph_lattice *L, const double *xs, size_t e, size_t f, double *d,
+                      double *r, double *dw)
+{
+    double r2 = 0, w;
+    for (int q = 0; q < 3; q++)
+        d[q] = xs[3 * e + q] - xs[3 * f + q], r2 += d[q] * d[q];
+    *r = sqrt(r2);
+    if (*r == 0 || *r >= 3 * L->h * (1 - 1e-12))
+        return 0;
+    rdsph_kernel_eval(L->kernel, L->dim, *r, L->h, &w, dw);
+    return 1;
+}
+
 /* The same operator as a plain pair loop over all interface particles with
  * the kernel evaluated per pair (tests compare it with surface_rate). */
 void rdsph_surface_diffusion_naive(rdsph_sim *s, int k, double dt)
@@ -149,7 +163,7 @@ void rdsph_surface_diffusion_naive(rdsph_sim *s, int k, double dt)
     rdsph_band *b = &s->band[k];
     const rdsph_lattice *L = &s->L;
     const int dim = L->dim;
-    const double V = L->V, mu = L->st.mu, rc = 3 * L->h * (1 - 1e-12);
+    const double V = L->V, mu = L->st.mu;
     double *xs = malloc(sizeof(double) * 3 * (b->nb + 1));
     if (!xs)
         return;
@@ -162,13 +176,9 @@ void rdsph_surface_diffusion_naive(rdsph_sim *s, int k, double dt)
         for (size_t e = 0; e < b->nb; e++) { /* eq. (10) and the flux, ghosts too */
             double num[3] = {0, 0, 0}, den = 0;
             for (size_t f = 0; f < b->nb; f++) {
-                double d[3], r2 = 0;
-                for (int q = 0; q < 3; q++)
-                    d[q] = xs[3 * e + q] - xs[3 * f + q], r2 += d[q] * d[q];
-                double r = sqrt(r2), w, dw;
-                if (r == 0 || r >= rc)
+                double d[3], r, dw;
+                if (!naive_pair(L, xs, e, f, d, &r, &dw))
                     continue;
-                rdsph_kernel_eval(L->kernel, dim, r, L->h, &w, &dw);
                 for (int q = 0; q < 3; q++) /* (G_i - G_j) grad_i W_ij */
                     num[q] += (G[e] - G[f]) * d[q] / r * dw;
                 den += r * dw;
@@ -189,13 +199,9 @@ void rdsph_surface_diffusion_naive(rdsph_sim *s, int k, double dt)
         for (size_t e = 0; e < b->nbi; e++) { /* eq. (9) */
             double acc = 0;
             for (size_t f = 0; f < b->nb; f++) {
-                double d[3], r2 = 0;
-                for (int q = 0; q < 3; q++)
-                    d[q] = xs[3 * e + q] - xs[3 * f + q], r2 += d[q] * d[q];
-                double r = sqrt(r2), w, dw;
-                if (r == 0 || r >= rc)
+                double d[3], r, dw;
+                if (!naive_pair(L, xs, e, f, d, &r, &dw))
                     continue;
-                rdsph_kernel_eval(L->kernel, dim, r, L->h, &w, &dw);
                 for (int q = 0; q < 3; q++)
                     acc += (b->lam[3 * e + q] + b->lam[3 * f + q]) * d[q] / r * dw / mu;
             }
