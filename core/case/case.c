@@ -86,7 +86,7 @@ static const int shape_codes[] = {
     RDSPH_SHAPE_SHELL, RDSPH_SHAPE_SHELL,      RDSPH_SHAPE_CYLINDER, RDSPH_SHAPE_HALFSPACE,
     RDSPH_SHAPE_UNION, RDSPH_SHAPE_DIFFERENCE, RDSPH_SHAPE_IMAGE,    RDSPH_SHAPE_POROUS};
 
-int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e);
+int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_file, rdsph_err *e);
 
 static int parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *s,
                        const char *extra_key);
@@ -210,7 +210,7 @@ static int parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *
         allowed[na++] = "dims", allowed[na++] = "dtype", allowed[na++] = "order";
         allowed[na++] = "value", allowed[na++] = "threshold";
         TRY(rdsph_keys_allowed(e, n, "an image shape", allowed, na));
-        TRY(rdsph_image_load(s, n, dim, e));
+        TRY(rdsph_image_load(s, n, dim, c->file, e));
         break;
     case RDSPH_SHAPE_POROUS: {
         static const char *const gens[] = {"blobs", "spheres"};

@@ -11,7 +11,7 @@
 #include "../case/case.h"
 #include "../case/schema.h"
 
-int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e);
+int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_file, rdsph_err *e);
 
 static const char *const dtypes[] = {"uint8", "uint16", "int32", "float32", "float64"};
 static const size_t dsize[] = {1, 2, 4, 4, 8};
@@ -32,7 +32,7 @@ static double get(const void *buf, int dt, size_t i)
     }
 }
 
-int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e)
+int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_file, rdsph_err *e)
 {
     static const char *const formats[] = {"raw", "hdf5"};
     static const char *const orders[] = {"zyx", "xyz"};
@@ -41,7 +41,13 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, rdsph_err *e)
         return rdsph_at(e, n, "an image needs 'file'");
     int fmt = 0, order = 0, dt = 0, thr_mode = 0;
     double value = 1, thr = 0;
-    const char *file = v->value;
+    /* a relative path is relative to the case file, as for plugins */
+    char path[1200];
+    const char *file = v->value, *slash = case_file ? strrchr(case_file, '/') : NULL;
+    if (file[0] != '/' && slash) {
+        snprintf(path, sizeof path, "%.*s/%s", (int)(slash - case_file), case_file, file);
+        file = path;
+    }
     rdsph_node *k;
     if ((k = rdsph_node_get(n, "format")) && rdsph_choice(e, k, "image 'format'", formats, 2, &fmt))
         return RDSPH_EINPUT;
