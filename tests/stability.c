@@ -13,9 +13,10 @@ static char text[8192];
     "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [1.5, 1.5]}\nphases: [gas, solid]\n"       \
     "geometry: [{shape: disk, center: [0.7, 0.8], radius: 0.4, phase: solid}]\n"
 
-/* Steps to t, checking after every step that C >= cmin and Gamma in [glo, ghi] */
-static int bounded_run(rdsph_sim *s, double t, int sp, double cmin, double glo, double ghi,
-                       double *worst_c, double *worst_g)
+/* Steps to t, recording after every step the lowest C and the largest
+ * excursion of Gamma outside [glo, ghi]; the callers assert on both. */
+static int bounded_run(rdsph_sim *s, double t, int sp, double glo, double ghi, double *worst_c,
+                       double *worst_g)
 {
     *worst_c = HUGE_VAL;
     *worst_g = 0;
@@ -36,7 +37,6 @@ static int bounded_run(rdsph_sim *s, double t, int sp, double cmin, double glo, 
                     *worst_g = fmax(*worst_g, over);
                 }
     }
-    (void)cmin;
     return 0;
 }
 
@@ -55,7 +55,7 @@ static void stiff_langmuir(void)
         return;
     printf("# dt = %.3g set by %s; k1 dt = %.3g\n", s.dt, s.dt_limit, k1 * s.dt);
     double wc, wg;
-    int ok = bounded_run(&s, 12, 0, -1e-12, 0, 1, &wc, &wg) == 0;
+    int ok = bounded_run(&s, 12, 0, 0, 1, &wc, &wg) == 0;
     tap_ok(ok && wc >= -1e-12 && wg <= 1e-12,
            "stiff Langmuir (k1 = 1e6, k2 = 2e5, k1 dt = %.0f): min C %.3g >= -1e-12, Gamma within "
            "[0, Gmax] (worst excursion %.2g) at every step",
@@ -188,7 +188,7 @@ static void fringes(void)
         amin = fmin(amin, s.band[0].A[e]), amax = fmax(amax, s.band[0].A[e]);
     printf("# %zu band particles, areas %.2e .. %.2e\n", s.band[0].nbi, amin, amax);
     double wc, wg;
-    int ok = bounded_run(&s, 2, 0, -1e-12, 0, 1, &wc, &wg) == 0;
+    int ok = bounded_run(&s, 2, 0, 0, 1, &wc, &wg) == 0;
     tap_ok(ok && wc >= -1e-12, "fringes: bulk C stays >= -1e-12 (min %.3g)", wc);
     /* Gamma (eq. 11 average) within the model's range [0, Gmax]; the local
      * m/A of sliver particles may stray, which is what eq. (11) is for */
@@ -213,7 +213,7 @@ static void saturation(void)
     if (!tap_ok(rc_load(&c, &s, "sat.yaml", text, NULL, 0) == 0, "saturation loads"))
         return;
     double wc, wg;
-    int ok = bounded_run(&s, 1, 0, -1e-12, 0, 1, &wc, &wg) == 0;
+    int ok = bounded_run(&s, 1, 0, 0, 1, &wc, &wg) == 0;
     tap_ok(ok && wg <= 1e-12,
            "saturation: Gamma = Gmax - 1e-12 under strong adsorption never "
            "exceeds Gmax (worst excursion %.2e)",

@@ -47,11 +47,10 @@ static void colour_build(const rdsph_sim *s, int k)
 }
 
 /* colour gradient of interface k at particle i (normalised lattice weights) */
-static void colour_grad(const rdsph_sim *s, int k, size_t i, double *g)
+static void colour_grad(const rdsph_sim *s, size_t i, double *g)
 {
     const rdsph_lattice *L = &s->L;
     const rdsph_stencil *st = &L->st;
-    (void)k;
     const double ci = colour[i];
     g[0] = g[1] = g[2] = 0;
     for (int q = 0; q < st->n; q++) {
@@ -68,14 +67,12 @@ static void colour_grad(const rdsph_sim *s, int k, size_t i, double *g)
  * particle to particle, and |g| >= n . g overestimates the area by 1.5-2 %
  * whatever dx; the projection removes the scatter (the sum then telescopes
  * across the band, as it does exactly for a lattice-aligned plane). */
-static double projected_mag(const rdsph_sim *s, int k, size_t i, const double *gi)
+static double projected_mag(const rdsph_sim *s, size_t i, const double *gi)
 {
     const rdsph_lattice *L = &s->L;
     const rdsph_stencil *st = &L->st;
-    const rdsph_interface *f = &s->c->ifc[k];
     double gl = sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]);
     double n[3] = {st->W0 * gi[0] / gl, st->W0 * gi[1] / gl, st->W0 * gi[2] / gl};
-    (void)f, (void)k;
     for (int q = 0; q < st->n; q++) {
         size_t j = (size_t)((long)i + st->off[q]);
         const double *g = cgrad + 3 * j;
@@ -115,7 +112,7 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
     for (size_t i = 0; i < L->np; i++) {
         int ph = L->phase[i];
         if ((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i))
-            colour_grad(s, k, i, cgrad + 3 * i);
+            colour_grad(s, i, cgrad + 3 * i);
     }
     /* areas of eq. (7) on both sides, then the band of the carrying sides */
     double *area = calloc(L->np, sizeof(double));
@@ -139,7 +136,7 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
             continue;
         const double *g = cgrad + 3 * i;
         if (sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) > 1e-9 / L->dx)
-            area[i] = projected_mag(s, k, i, g) * L->V;
+            area[i] = projected_mag(s, i, g) * L->V;
     }
     if (f->sides != 3) {
         /* one-sided: the side that cannot hold the species hands its area
