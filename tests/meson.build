@@ -3,7 +3,8 @@
 test_env = environment()
 test_env.set('RDSPH_PLUGIN_PATH', plugin_build_dir)
 test_env.set('RDSPH_TEMPLATE', meson.project_source_root() / 'plugins' / 'template.c')
-test_env.set('OMP_NUM_THREADS', '2')
+test_env.set('OMP_NUM_THREADS', '1')
+test_env.set('OMP_WAIT_POLICY', 'passive')
 test_inc = include_directories('.', '../core')
 
 unit_ref = executable('unit_reference', 'unit_reference.c',

@@ -16,7 +16,7 @@ trap 'rm -rf "$tmp"' EXIT
 cd "$tmp" || exit 1
 
 out=$("$rdsph" run "$cases/annulus-neumann.yaml" --dry-run -o plan.h5 2>&1); rc=$?
-[ $rc -eq 0 ] && has "$out" "effects: bulk-diffusion[A] interface-band[wall:" && has "$out" "memory:" \
+[ $rc -eq 0 ] && has "$out" "bulk-diffusion[A]" && has "$out" "interface-band[wall]" && has "$out" "memory:" \
   && has "$out" "dt = " && has "$out" "limited by bulk diffusion" && has "$out" "# resolved case" && has "$out" "parameters: {q0: 0.1}" && has "$out" "newton_max: 30" && [ ! -e plan.h5 ]
 ok $? "--dry-run prints the resolved case and the plan, writes nothing"
 

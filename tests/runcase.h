@@ -17,8 +17,8 @@
 
 /* Load SOURCE_ROOT/cases/NAME (or an absolute path / inline text) with
  * overrides; exits the test with a message on failure. */
-static inline int rc_load(rdsph_case *c, rdsph_sim *s, const char *name, const char *text,
-                          const char *const *sets, int nsets)
+static inline int rc_load_flags(rdsph_case *c, rdsph_sim *s, const char *name, const char *text,
+                                const char *const *sets, int nsets, int flags)
 {
     char path[1024];
     if (name[0] == '/' || text)
@@ -31,7 +31,7 @@ static inline int rc_load(rdsph_case *c, rdsph_sim *s, const char *name, const c
         rdsph_case_fini(c);
         return -1;
     }
-    if (rdsph_sim_init(s, c, &err)) {
+    if (rdsph_sim_init(s, c, flags, &err)) {
         printf("# init error: %s\n", err.msg);
         rdsph_sim_fini(s);
         rdsph_case_fini(c);
@@ -40,19 +40,25 @@ static inline int rc_load(rdsph_case *c, rdsph_sim *s, const char *name, const c
     return 0;
 }
 
+static inline int rc_load(rdsph_case *c, rdsph_sim *s, const char *name, const char *text,
+                          const char *const *sets, int nsets)
+{
+    return rc_load_flags(c, s, name, text, sets, nsets, 0);
+}
+
 /* Step to time t, shortening the last step to land on it. */
 static inline int rc_advance(rdsph_sim *s, double t)
 {
-    while (s->t < t - 1e-12 * t) {
+    while (s->st.t < t - 1e-12 * t) {
         double dt = s->dt;
-        if (s->t + dt >= t - 1e-9 * dt)
-            dt = t - s->t;
+        if (s->st.t + dt >= t - 1e-9 * dt)
+            dt = t - s->st.t;
         if (rdsph_sim_step(s, dt)) {
-            printf("# numerical failure: %s\n", s->fail);
+            printf("# numerical failure: %s\n", s->failmsg);
             return -1;
         }
-        if (fabs(s->t - t) <= 1e-9 * s->dt)
-            s->t = t;
+        if (fabs(s->st.t - t) <= 1e-9 * s->dt)
+            s->st.t = t;
     }
     return 0;
 }

@@ -20,19 +20,19 @@ static int bounded_run(rdsph_sim *s, double t, int sp, double glo, double ghi, d
 {
     *worst_c = HUGE_VAL;
     *worst_g = 0;
-    while (s->t < t - 1e-12) {
-        double dt = fmin(s->dt, t - s->t);
+    while (s->st.t < t - 1e-12) {
+        double dt = fmin(s->dt, t - s->st.t);
         if (rdsph_sim_step(s, dt)) {
-            printf("# %s\n", s->fail);
+            printf("# %s\n", s->failmsg);
             return -1;
         }
-        for (size_t i = 0; i < s->L.np; i++)
-            if (rdsph_lat_interior(&s->L, i) && s->D[sp][i] > 0)
-                *worst_c = fmin(*worst_c, s->C[sp][i]);
+        for (size_t i = 0; i < s->sc.L.np; i++)
+            if (rdsph_lat_interior(&s->sc.L, i) && s->sc.D[sp][i] > 0)
+                *worst_c = fmin(*worst_c, s->st.C[sp][i]);
         for (int k = 0; k < s->c->nif; k++)
-            for (int a = 0; a < s->band[k].ns; a++)
-                for (size_t e = 0; e < s->band[k].nbi; e++) {
-                    double g = s->band[k].G[a][e], loc = s->band[k].m[a][e] / s->band[k].A[e];
+            for (int a = 0; a < s->sc.band[k]->ns; a++)
+                for (size_t e = 0; e < s->sc.band[k]->nbi; e++) {
+                    double g = s->st.G[k][a][e], loc = s->st.m[k][a][e] / s->sc.band[k]->A[e];
                     double over = fmax(fmax(glo - g, g - ghi), fmax(glo - loc, loc - ghi));
                     *worst_g = fmax(*worst_g, over);
                 }
@@ -63,10 +63,10 @@ static void stiff_langmuir(void)
     /* at steady state each particle's Gamma (m/A, and the eq. 11 average)
      * sits on eq. (19) at its own bulk concentration */
     double worst = 0, worst_avg = 0;
-    for (size_t e = 0; e < s.band[0].nbi; e++) {
-        double cl = s.C[0][s.band[0].idx[e]], geq = k1 * cl / (k1 * cl + k2);
-        worst = fmax(worst, fabs(s.band[0].m[0][e] / s.band[0].A[e] - geq));
-        worst_avg = fmax(worst_avg, fabs(s.band[0].G[0][e] - geq));
+    for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
+        double cl = s.st.C[0][s.sc.band[0]->idx[e]], geq = k1 * cl / (k1 * cl + k2);
+        worst = fmax(worst, fabs(s.st.m[0][0][e] / s.sc.band[0]->A[e] - geq));
+        worst_avg = fmax(worst_avg, fabs(s.st.G[0][0][e] - geq));
     }
     tap_ok(ok && worst <= 1e-6 && worst_avg <= 1e-6,
            "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. 11 average "
@@ -92,16 +92,16 @@ static void stiff_competitive(void)
         return;
     double worst = 0, worst_eq = 0;
     int ok = 1;
-    while (ok && s.t < 0.5 - 1e-12) {
-        ok = rdsph_sim_step(&s, fmin(s.dt, 0.5 - s.t)) == 0;
-        for (size_t e = 0; e < s.band[0].nbi; e++) {
-            double go = s.band[0].G[0][e], gc = s.band[0].G[1][e], v = 1 - go - gc;
+    while (ok && s.st.t < 0.5 - 1e-12) {
+        ok = rdsph_sim_step(&s, fmin(s.dt, 0.5 - s.st.t)) == 0;
+        for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
+            double go = s.st.G[0][0][e], gc = s.st.G[0][1][e], v = 1 - go - gc;
             worst = fmax(worst, fmax(fmax(-go, go - 1), fmax(fmax(-gc, gc - 1), fmax(-v, v - 1))));
         }
     }
-    for (size_t e = 0; e < s.band[0].nbi; e++)
+    for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
         for (int a = 0; a < 2; a++)
-            worst_eq = fmax(worst_eq, fabs(s.band[0].G[a][e] - 1.0 / 3));
+            worst_eq = fmax(worst_eq, fabs(s.st.G[0][a][e] - 1.0 / 3));
     tap_ok(ok && worst <= 1e-12,
            "stiff competitive (rates x 1e4, k dt = %.0f): both coverages and "
            "the vacancy in [0, 1] at every step (worst excursion %.2g)",
@@ -127,21 +127,21 @@ static void contrast(void)
     if (!tap_ok(rc_load(&c, &s, "contrast.yaml", text, NULL, 0) == 0, "contrast scene loads"))
         return;
     double lo = HUGE_VAL, hi = -HUGE_VAL;
-    for (size_t i = 0; i < s.L.np; i++)
-        if (rdsph_lat_interior(&s.L, i))
-            lo = fmin(lo, s.C[0][i]), hi = fmax(hi, s.C[0][i]);
+    for (size_t i = 0; i < s.sc.L.np; i++)
+        if (rdsph_lat_interior(&s.sc.L, i))
+            lo = fmin(lo, s.st.C[0][i]), hi = fmax(hi, s.st.C[0][i]);
     double over = 0;
     int ok = 1;
-    while (ok && s.t < 1e-3 - 1e-15) {
-        ok = rdsph_sim_step(&s, fmin(s.dt, 1e-3 - s.t)) == 0;
-        for (size_t i = 0; i < s.L.np; i++)
-            if (rdsph_lat_interior(&s.L, i))
-                over = fmax(over, fmax(lo - s.C[0][i], s.C[0][i] - hi));
+    while (ok && s.st.t < 1e-3 - 1e-15) {
+        ok = rdsph_sim_step(&s, fmin(s.dt, 1e-3 - s.st.t)) == 0;
+        for (size_t i = 0; i < s.sc.L.np; i++)
+            if (rdsph_lat_interior(&s.sc.L, i))
+                over = fmax(over, fmax(lo - s.st.C[0][i], s.st.C[0][i] - hi));
     }
     tap_ok(ok && over <= 1e-9,
            "diffusivity contrast 1e-4 : 1e4 (%ld steps): no value outside the "
            "initial range [%.4f, %.4f] by more than 1e-9 (worst %.2e)",
-           s.step, lo, hi, over);
+           s.st.step, lo, hi, over);
     tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "contrast: mass drift %.2e", rc_mass_drift(&s, 0));
     rc_free(&c, &s);
 }
@@ -170,13 +170,13 @@ static void fringes(void)
     /* the throat is one particle row (y = 0.475) and the two specks are one
      * particle each */
     int throat = 0, specks = 0;
-    for (size_t i = 0; i < s.L.np; i++) {
+    for (size_t i = 0; i < s.sc.L.np; i++) {
         double x[3];
-        if (rdsph_lat_pos(&s.L, i, x))
+        if (rdsph_lat_pos(&s.sc.L, i, x))
             continue;
-        if (x[0] > 0.2 && x[0] < 0.6 && s.L.phase[i] == 0)
+        if (x[0] > 0.2 && x[0] < 0.6 && s.sc.L.phase[i] == 0)
             throat++;
-        if (x[0] > 0.9 && x[0] < 1.1 && s.L.phase[i] == 1)
+        if (x[0] > 0.9 && x[0] < 1.1 && s.sc.L.phase[i] == 1)
             specks++;
     }
     tap_ok(throat == 8 && specks == 2,
@@ -184,17 +184,17 @@ static void fringes(void)
            "8-particle-long slot) and two single-particle solids (%d)",
            throat, specks);
     double amin = HUGE_VAL, amax = 0;
-    for (size_t e = 0; e < s.band[0].nbi; e++)
-        amin = fmin(amin, s.band[0].A[e]), amax = fmax(amax, s.band[0].A[e]);
-    printf("# %zu band particles, areas %.2e .. %.2e\n", s.band[0].nbi, amin, amax);
+    for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
+        amin = fmin(amin, s.sc.band[0]->A[e]), amax = fmax(amax, s.sc.band[0]->A[e]);
+    printf("# %zu band particles, areas %.2e .. %.2e\n", s.sc.band[0]->nbi, amin, amax);
     double wc, wg;
     int ok = bounded_run(&s, 2, 0, 0, 1, &wc, &wg) == 0;
     tap_ok(ok && wc >= -1e-12, "fringes: bulk C stays >= -1e-12 (min %.3g)", wc);
     /* Gamma (eq. 11 average) within the model's range [0, Gmax]; the local
      * m/A of sliver particles may stray, which is what eq. (11) is for */
     double gout = 0;
-    for (size_t e = 0; e < s.band[0].nbi; e++)
-        gout = fmax(gout, fmax(-s.band[0].G[0][e], s.band[0].G[0][e] - 1));
+    for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
+        gout = fmax(gout, fmax(-s.st.G[0][0][e], s.st.G[0][0][e] - 1));
     tap_ok(ok && gout <= 1e-9, "fringes: Gamma within [0, Gmax] (worst excursion %.2e)", gout);
     tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "fringes: mass drift %.2e", rc_mass_drift(&s, 0));
     rc_free(&c, &s);
@@ -233,7 +233,7 @@ static void explicit_refusal(void)
     rdsph_err err;
     int rc = rdsph_case_load(&c, "explicit.yaml", text, NULL, 0, &err);
     if (!rc)
-        rc = rdsph_sim_init(&s, &c, &err);
+        rc = rdsph_sim_init(&s, &c, 0, &err);
     tap_ok(rc == RDSPH_EINPUT && strstr(err.msg, "stable only for dt <") &&
                strstr(err.msg, "time.exchange: implicit"),
            "stiff explicit exchange refused before stepping: %s", rc ? err.msg : "(accepted)");
@@ -241,7 +241,7 @@ static void explicit_refusal(void)
     rdsph_case_fini(&c);
     const char *sets[] = {"time.allow_switch=true"};
     if (tap_ok(rc_load(&c, &s, "explicit.yaml", text, sets, 1) == 0, "allow_switch: accepted")) {
-        tap_ok(s.implicit == 1, "allow_switch: switched to the implicit exchange (and said so)");
+        tap_ok(s.sc.implicit == 1, "allow_switch: switched to the implicit exchange (and said so)");
         rc_free(&c, &s);
     }
 }
@@ -255,32 +255,32 @@ static void robin_long(const char *root)
     if (!tap_ok(rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 2) == 0, "Robin annulus loads"))
         return;
     int ok = rc_advance(&s, 500) == 0;
-    double *c500 = malloc(sizeof(double) * s.L.np);
-    memcpy(c500, s.C[0], sizeof(double) * s.L.np);
+    double *c500 = malloc(sizeof(double) * s.sc.L.np);
+    memcpy(c500, s.st.C[0], sizeof(double) * s.sc.L.np);
     ok = ok && rc_advance(&s, 1000) == 0;
     /* steady profile: alpha + beta ln r with D u'(1) = K (u(1) - Ceq), u(2) = 1 */
     const double D = 0.1, K = 1, Ceq = 0.5;
     const double beta = K * (1 - Ceq) / (D + K * log(2.0)), alpha = 1 - beta * log(2.0);
     double se = 0, drift = 0;
     long n = 0;
-    for (size_t i = 0; i < s.L.np; i++) {
+    for (size_t i = 0; i < s.sc.L.np; i++) {
         double x[3];
-        if (rdsph_lat_pos(&s.L, i, x) || s.L.phase[i] != 0)
+        if (rdsph_lat_pos(&s.sc.L, i, x) || s.sc.L.phase[i] != 0)
             continue;
         double r = hypot(x[0], x[1]);
         if (r < 1 || r > 2)
             continue;
-        double e = s.C[0][i] - (alpha + beta * log(r));
+        double e = s.st.C[0][i] - (alpha + beta * log(r));
         se += e * e;
         n++;
-        drift = fmax(drift, fabs(s.C[0][i] - c500[i]));
+        drift = fmax(drift, fabs(s.st.C[0][i] - c500[i]));
     }
     free(c500);
     double rms = sqrt(se / (double)n);
     tap_ok(ok && rms <= 0.015,
            "Robin annulus at t = 1000 (%ld steps): RMS error %.3f%% against the "
            "analytic steady profile (validation bound 1.5%%)",
-           s.step, 100 * rms);
+           s.st.step, 100 * rms);
     tap_ok(drift <= 1e-9, "Robin annulus: no drift between t = 500 and 1000 (max |dC| %.2e)",
            drift);
     rc_free(&c, &s);
@@ -344,10 +344,10 @@ static void units(void)
         step_time(&s, 20);
         double t = step_time(&s, 200);
         int finite = 1;
-        for (size_t i = 0; i < s.L.np; i++)
-            finite &= isfinite(s.C[0][i]);
-        for (size_t e = 0; e < s.band[0].nbi; e++)
-            finite &= isfinite(s.band[0].G[0][e]);
+        for (size_t i = 0; i < s.sc.L.np; i++)
+            finite &= isfinite(s.st.C[0][i]);
+        for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
+            finite &= isfinite(s.st.G[0][0][e]);
         if (q)
             td = t, tap_ok(finite, "concentrations down to 1e-300: no NaN or Inf");
         else

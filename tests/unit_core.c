@@ -61,66 +61,133 @@ static void conservation(const char *model, const char *params, int two)
             ok && worst <= 1e-12,
             "%s, surface diffusion %s: bulk + surface mass drift %.2e over 10000 steps (<= 1e-12)",
             model, sd ? "on" : "off", worst);
-        tap_ok(s.ops[RDSPH_OP_SURFACE_DIFFUSION] == (sd ? 10000 : 0),
-               "%s: surface diffusion ran %ld times", model, s.ops[RDSPH_OP_SURFACE_DIFFUSION]);
+        tap_ok(rdsph_sim_runs(&s, "surface-diffusion") == (sd ? 10000 : 0),
+               "%s: surface diffusion ran %ld times", model,
+               rdsph_sim_runs(&s, "surface-diffusion"));
         rc_free(&c, &s);
     }
 }
 
-static int run_scene(const char *txt, int steps, rdsph_case *c, rdsph_sim *s)
+/* The plan as one string: "interface-band[w] ghost-frame bulk-diffusion[A] ..." */
+static const char *plan_string(const rdsph_plan *p, const rdsph_case *c)
 {
-    if (rc_load(c, s, "scene.yaml", txt, NULL, 0))
-        return -1;
-    for (int n = 0; n < steps; n++)
-        if (rdsph_sim_step(s, s->dt))
-            return -1;
-    return 0;
+    static char buf[1024];
+    size_t n = 0;
+    buf[0] = 0;
+    for (int i = 0; i < p->n && n < sizeof buf; i++) {
+        const rdsph_effect *e = &p->e[i];
+        const char *tg = e->type->target == RDSPH_TARGET_SPECIES     ? c->sp[e->target].name
+                         : e->type->target == RDSPH_TARGET_INTERFACE ? c->ifc[e->target].name
+                                                                     : NULL;
+        n += (size_t)snprintf(buf + n, sizeof buf - n, "%s%s%s%s%s", i ? " " : "", e->type->name,
+                              tg ? "[" : "", tg ? tg : "", tg ? "]" : "");
+    }
+    return buf;
+}
+
+/* Build the plan of a scene without allocating it, compare with want, then
+ * run the simulation 10 steps and compare the run counts. */
+static void plan_case(const char *what, const char *txt, const char *want, const char *runs)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    rdsph_err err;
+    if (rdsph_case_load(&c, "scene.yaml", txt, NULL, 0, &err)) {
+        tap_ok(0, "%s: loads (%s)", what, err.msg);
+        rdsph_case_fini(&c);
+        return;
+    }
+    rdsph_scene sc;
+    rdsph_plan p;
+    int ok = rdsph_scene_init(&sc, &c, &err) == 0;
+    if (ok) {
+        rdsph_plan_build(&p, &sc);
+        int none = 1;
+        for (int i = 0; i < p.n; i++)
+            none &= p.e[i].state == NULL;
+        for (int k = 0; k < RDSPH_MAXIF; k++)
+            none &= sc.band[k] == NULL;
+        tap_ok(!strcmp(plan_string(&p, &c), want) && none,
+               "%s: plan built from the scene, nothing allocated: '%s' (want '%s')", what,
+               plan_string(&p, &c), want);
+        rdsph_plan_free(&p);
+    } else
+        tap_ok(0, "%s: scene builds (%s)", what, err.msg);
+    rdsph_scene_fini(&sc);
+    if (rdsph_sim_init(&s, &c, 0, &err)) {
+        tap_ok(0, "%s: simulation builds (%s)", what, err.msg);
+        rdsph_sim_fini(&s);
+        rdsph_case_fini(&c);
+        return;
+    }
+    int stepped = 1;
+    for (int n = 0; n < 10 && stepped; n++)
+        stepped = rdsph_sim_step(&s, s.dt) == 0;
+    char got[512];
+    size_t n = 0;
+    got[0] = 0;
+    for (int i = 0; i < s.plan.n && n < sizeof got; i++)
+        n += (size_t)snprintf(got + n, sizeof got - n, "%s%ld", i ? " " : "", s.plan.e[i].runs);
+    tap_ok(stepped && !strcmp(got, runs), "%s: 10 steps, runs per effect '%s' (want '%s')", what,
+           got, runs);
+    /* fields exist only for the interfaces of the plan */
+    int fields = 1;
+    for (int k = 0; k < RDSPH_MAXIF; k++)
+        for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++) {
+            int want_m = k < c.nif && a < s.sc.band[k]->ns;
+            fields &= (s.st.m[k][a] != NULL) == want_m && (s.st.G[k][a] != NULL) == want_m;
+        }
+    tap_ok(fields, "%s: surface fields allocated exactly for the planned bands", what);
+    rc_free(&c, &s);
 }
 
 static void plan_tests(void)
 {
-    rdsph_case c;
-    rdsph_sim s;
     /* (a) bulk only: no band, no surface arrays */
     snprintf(text, sizeof text,
              SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
                    "time: {end: 1}\n");
-    if (run_scene(text, 10, &c, &s) == 0) {
-        tap_ok(s.ops[RDSPH_OP_BULK_DIFFUSION] == 10 && s.ops[RDSPH_OP_INTERFACE_BAND] == 0 &&
-                   s.ops[RDSPH_OP_EXCHANGE] == 0 && s.ops[RDSPH_OP_SURFACE_AVERAGE] == 0,
-               "bulk-only scene: bulk diffusion ran 10 times; no band, exchange or averaging");
-        tap_ok(!s.has_band[0] && s.band[0].m[0] == NULL && s.band[0].map == NULL,
-               "bulk-only scene: no surface arrays allocated");
-    }
-    rc_free(&c, &s);
+    plan_case("bulk-only scene", text, "ghost-frame bulk-diffusion[A]", "10 10");
     /* (b) Langmuir, no surface diffusion: band and exchange, no normals or gradients */
     snprintf(text, sizeof text,
              SCENE
              "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, surface_diffusion: tangential}\n");
-    if (run_scene(text, 10, &c, &s) == 0) {
-        tap_ok(s.ops[RDSPH_OP_EXCHANGE] == 10 && s.ops[RDSPH_OP_SURFACE_DIFFUSION] == 0 &&
-                   s.ops[RDSPH_OP_NORMALS] == 0 && s.ops[RDSPH_OP_INTERFACE_BAND] == 1,
-               "Langmuir without D_s: band built once, exchange 10 times, no surface diffusion, "
-               "no normals");
-        tap_ok(s.band[0].m[0] && !s.band[0].grad && !s.band[0].nrm,
-               "Langmuir without D_s: surface mass exists, no gradient or normal arrays");
-        tap_ok(s.band[0].onesided == 2.0, "insoluble solid: the band is one-sided");
+    plan_case("Langmuir without D_s", text,
+              "interface-band[w] ghost-frame bulk-diffusion[A] interface-exchange[w] "
+              "surface-average[w]",
+              "1 10 10 10 10");
+    {
+        rdsph_case c;
+        rdsph_sim s;
+        if (rc_load(&c, &s, "scene.yaml", text, NULL, 0) == 0) {
+            tap_ok(s.sc.band[0]->onesided && !s.sc.band[0]->nrm,
+                   "Langmuir without D_s: the band is one-sided (insoluble solid), no normals");
+            rc_free(&c, &s);
+        } else
+            tap_ok(0, "Langmuir scene loads");
     }
-    rc_free(&c, &s);
-    /* (c) surface diffusion, tangential form: normals computed once */
+    /* (c) surface diffusion, tangential form: normals built with the band */
     snprintf(text, sizeof text,
              SCENE
              "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
              "surface_diffusivity: 0.1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, surface_diffusion: tangential}\n");
-    if (run_scene(text, 10, &c, &s) == 0)
-        tap_ok(s.ops[RDSPH_OP_SURFACE_DIFFUSION] == 10 && s.ops[RDSPH_OP_NORMALS] == 1 &&
-                   s.band[0].nrm && s.band[0].grad,
-               "tangential surface diffusion: ran 10 times, normals computed once");
-    rc_free(&c, &s);
+    plan_case("tangential surface diffusion", text,
+              "interface-band[w] ghost-frame bulk-diffusion[A] surface-diffusion[w] "
+              "interface-exchange[w] surface-average[w]",
+              "1 10 10 10 10 10");
+    {
+        rdsph_case c;
+        rdsph_sim s;
+        if (rc_load(&c, &s, "scene.yaml", text, NULL, 0) == 0) {
+            tap_ok(s.sc.band[0]->nrm != NULL, "tangential surface diffusion: band normals exist");
+            rc_free(&c, &s);
+        } else
+            tap_ok(0, "tangential scene loads");
+    }
     /* (d) diffuse form: no normals; species immobile in the bulk: no bulk diffusion */
     snprintf(text, sizeof text,
              SCENE
@@ -128,12 +195,20 @@ static void plan_tests(void)
              "initial: 1, surface_diffusivity: 0.1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: noflux, slots: {species: A}}]\n"
              "time: {end: 1}\n");
-    if (run_scene(text, 10, &c, &s) == 0)
-        tap_ok(s.ops[RDSPH_OP_BULK_DIFFUSION] == 0 && s.ops[RDSPH_OP_NORMALS] == 0 &&
-                   !s.band[0].nrm && s.band[0].onesided == 1.0 &&
-                   s.ops[RDSPH_OP_SURFACE_DIFFUSION] == 10,
-               "surface diffusion only: no bulk diffusion, no normals, two-sided band");
-    rc_free(&c, &s);
+    plan_case("surface diffusion only", text,
+              "interface-band[w] ghost-frame surface-diffusion[w] interface-exchange[w] "
+              "surface-average[w]",
+              "1 10 10 10 10");
+    {
+        rdsph_case c;
+        rdsph_sim s;
+        if (rc_load(&c, &s, "scene.yaml", text, NULL, 0) == 0) {
+            tap_ok(!s.sc.band[0]->nrm && !s.sc.band[0]->onesided,
+                   "surface diffusion only: no normals, two-sided band");
+            rc_free(&c, &s);
+        } else
+            tap_ok(0, "surface-diffusion scene loads");
+    }
 }
 
 static const char *mixed = SCENE
@@ -157,27 +232,26 @@ static void naive_tests(void)
     if (d)
         *d = 0, strcat(buf, "time: {end: 1}\n");
     if (rc_load(&c1, &s1, "mixed.yaml", buf, sets, 1) ||
-        rc_load(&c2, &s2, "mixed.yaml", buf, sets, 1)) {
+        rc_load_flags(&c2, &s2, "mixed.yaml", buf, sets, 1, RDSPH_SIM_NAIVE)) {
         tap_ok(0, "mixed scene loads");
         return;
     }
-    s2.use_naive = 1;
-    for (int n = 0; n < 50; n++) {
-        rdsph_sim_step(&s1, s1.dt);
-        rdsph_sim_step(&s2, s1.dt);
-    }
+    int stepped = 1;
+    for (int n = 0; n < 50 && stepped; n++)
+        stepped = rdsph_sim_step(&s1, s1.dt) == 0 && rdsph_sim_step(&s2, s1.dt) == 0;
+    tap_ok(stepped, "fast and naive plans step 50 times");
     double dc = 0, dg = 0, scale = 0;
-    for (size_t i = 0; i < s1.L.np; i++)
-        if (rdsph_lat_interior(&s1.L, i)) {
-            dc = fmax(dc, fabs(s1.C[0][i] - s2.C[0][i]));
-            scale = fmax(scale, fabs(s1.C[0][i]));
+    for (size_t i = 0; i < s1.sc.L.np; i++)
+        if (rdsph_lat_interior(&s1.sc.L, i)) {
+            dc = fmax(dc, fabs(s1.st.C[0][i] - s2.st.C[0][i]));
+            scale = fmax(scale, fabs(s1.st.C[0][i]));
         }
-    for (size_t e = 0; e < s1.band[0].nbi; e++)
-        dg = fmax(dg, fabs(s1.band[0].G[0][e] - s2.band[0].G[0][e]));
-    tap_ok(s1.ngen[0] > 0 && dc <= 1e-12 * scale,
-           "bulk diffusion fast path vs naive pair loop (mixed D, no-flux and fixed faces, %zu "
-           "general-path particles): max |dC| %.2e after 50 steps",
-           s1.ngen[0], dc);
+    for (size_t e = 0; e < s1.sc.band[0]->nbi; e++)
+        dg = fmax(dg, fabs(s1.st.G[0][0][e] - s2.st.G[0][0][e]));
+    tap_ok(dc <= 1e-12 * scale,
+           "bulk diffusion fast path vs naive pair loop (mixed D, no-flux and fixed faces): "
+           "max |dC| %.2e after 50 steps",
+           dc);
     tap_ok(dg <= 1e-12,
            "surface diffusion (eqs. 8-10) and averaging (eq. 11), fast vs naive "
            "pair loops, with the exchange: max |dGamma| %.2e after 50 steps",
@@ -193,10 +267,13 @@ static void naive_tests(void)
         if (rc_load(&tc[k], &t[k], "mixed.yaml", buf, sets, 1))
             return;
         for (int n = 0; n < 200; n++)
-            rdsph_sim_step(&t[k], t[k].dt);
+            if (rdsph_sim_step(&t[k], t[k].dt)) {
+                tap_ok(0, "thread test steps (%s)", t[k].failmsg);
+                break;
+            }
     }
-    int same = memcmp(t[0].C[0], t[1].C[0], sizeof(double) * t[0].L.np) == 0 &&
-               memcmp(t[0].band[0].m[0], t[1].band[0].m[0], sizeof(double) * t[0].band[0].nb) == 0;
+    int same = memcmp(t[0].st.C[0], t[1].st.C[0], sizeof(double) * t[0].sc.L.np) == 0 &&
+               memcmp(t[0].st.m[0][0], t[1].st.m[0][0], sizeof(double) * t[0].sc.band[0]->nb) == 0;
     tap_ok(same, "1 and 2 OpenMP threads give bitwise equal C and surface mass after 200 steps");
     for (int k = 0; k < 2; k++)
         rc_free(&tc[k], &t[k]);
@@ -225,7 +302,7 @@ static void jacobian_used(const char *fixdir)
         failed[k] = 0;
         for (int n = 0; n < 20 && !failed[k]; n++)
             failed[k] = rdsph_sim_step(&s, s.dt) != 0;
-        iters[k] = s.newton_iters_max;
+        iters[k] = (int)s.ctx.newton_iters_max;
         printf("# %s: at most %d Newton iterations per step%s\n", names[k], iters[k],
                failed[k] ? " (failed to converge)" : "");
         rc_free(&c, &s);

@@ -28,7 +28,7 @@ static double measure(int dim, const char *dx, const char *shape, double lo, dou
     rdsph_sim s;
     if (rc_load(&c, &s, "g.yaml", text, NULL, 0))
         return NAN;
-    double m = (double)s.nphase[1] * s.L.V;
+    double m = (double)s.sc.nphase[1] * s.sc.L.V;
     rc_free(&c, &s);
     return m;
 }
@@ -126,7 +126,7 @@ static void voxels(void)
     for (int z = 0; z < nz; z++)
         for (int y = 0; y < ny; y++)
             for (int x = 0; x < nx; x++) {
-                unsigned char p = s.L.phase[rdsph_lat_index(&s.L, x + 3, y + 3, z + 3)];
+                unsigned char p = s.sc.L.phase[rdsph_lat_index(&s.sc.L, x + 3, y + 3, z + 3)];
                 ref[((size_t)z * ny + (size_t)y) * nx + (size_t)x] = p;
                 xyz[((size_t)x * ny + (size_t)y) * nz + (size_t)z] = (unsigned char)(p * 3);
             }
@@ -163,7 +163,7 @@ static void voxels(void)
         for (int z = 0; z < nz; z++)
             for (int y = 0; y < ny; y++)
                 for (int x = 0; x < nx; x++)
-                    diff += s.L.phase[rdsph_lat_index(&s.L, x + 3, y + 3, z + 3)] !=
+                    diff += s.sc.L.phase[rdsph_lat_index(&s.sc.L, x + 3, y + 3, z + 3)] !=
                             ref[((size_t)z * ny + (size_t)y) * nx + (size_t)x];
         tap_ok(diff == 0, "voxel image round trip (%s): %zu of %d labels differ", what[k], diff,
                nx * ny * nz);

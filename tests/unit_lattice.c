@@ -28,8 +28,8 @@ static double band_area(const char *text, const char *dx, int onesided)
     if (rc_load(&c, &s, "scene.yaml", text, sets, onesided ? 2 : 1))
         return NAN;
     double area = 0;
-    for (size_t e = 0; e < s.band[0].nbi; e++)
-        area += s.band[0].A[e];
+    for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
+        area += s.sc.band[0]->A[e];
     rc_free(&c, &s);
     return area;
 }
@@ -40,37 +40,37 @@ int main(void)
     rdsph_sim s;
     if (rc_load(&c, &s, "scene.yaml", scene2d, NULL, 0))
         return 1;
-    tap_ok(s.L.st.n == 24, "2D stencil: %d neighbours with r < 3h (24)", s.L.st.n);
+    tap_ok(s.sc.L.st.n == 24, "2D stencil: %d neighbours with r < 3h (24)", s.sc.L.st.n);
     /* DESIGN's figures are for the raw kernel; ours is normalised by the
      * discrete second moment mu, which scales the operator by 1/mu */
-    tap_near(s.L.st.mu, 1.0008, 2e-4, "2D discrete second moment of the quintic lattice kernel");
-    double f2 = s.dt_bulk / (s.L.h * s.L.h);
-    tap_near(f2 / s.L.st.mu, 0.520, 0.002, "2D forward-Euler limit of the raw eq. (12) in h^2/D");
+    tap_near(s.sc.L.st.mu, 1.0008, 2e-4, "2D discrete second moment of the quintic lattice kernel");
+    double f2 = s.dt_bulk / (s.sc.L.h * s.sc.L.h);
+    tap_near(f2 / s.sc.L.st.mu, 0.520, 0.002, "2D forward-Euler limit of the raw eq. (12) in h^2/D");
     /* Laplacian of x^2 + 3 y^2 is 8 at every particle with full support */
-    for (size_t i = 0; i < s.L.np; i++) {
+    for (size_t i = 0; i < s.sc.L.np; i++) {
         double x[3];
-        rdsph_lat_pos(&s.L, i, x);
-        s.C[0][i] = x[0] * x[0] + 3 * x[1] * x[1];
+        rdsph_lat_pos(&s.sc.L, i, x);
+        s.st.C[0][i] = x[0] * x[0] + 3 * x[1] * x[1];
     }
     double worst = 0;
-    const double *C = s.C[0];
-    for (size_t i = 0; i < s.L.np; i++) {
+    const double *C = s.st.C[0];
+    for (size_t i = 0; i < s.sc.L.np; i++) {
         double x[3];
-        if (rdsph_lat_pos(&s.L, i, x) || fabs(x[0]) > 1.3 || fabs(x[1]) > 1.3)
+        if (rdsph_lat_pos(&s.sc.L, i, x) || fabs(x[0]) > 1.3 || fabs(x[1]) > 1.3)
             continue;
         double acc = 0;
-        for (int q = 0; q < s.L.st.n; q++)
-            acc += s.L.st.lap[q] * (C[(long)i + s.L.st.off[q]] - C[i]);
-        worst = fmax(worst, fabs(2 * s.L.V * acc - 8));
+        for (int q = 0; q < s.sc.L.st.n; q++)
+            acc += s.sc.L.st.lap[q] * (C[(long)i + s.sc.L.st.off[q]] - C[i]);
+        worst = fmax(worst, fabs(2 * s.sc.L.V * acc - 8));
     }
     tap_ok(worst < 1e-9, "normalised eq. (12) Laplacian of a quadratic exact to %.2e", worst);
     rc_free(&c, &s);
 
     if (rc_load(&c, &s, "scene.yaml", scene3d, NULL, 0))
         return 1;
-    tap_ok(s.L.st.n == 92, "3D stencil: %d neighbours with r < 3h (92)", s.L.st.n);
-    tap_near(s.L.st.mu, 1.0038, 2e-4, "3D discrete second moment of the quintic lattice kernel");
-    tap_near(s.dt_bulk / (s.L.h * s.L.h) / s.L.st.mu, 0.498, 0.002,
+    tap_ok(s.sc.L.st.n == 92, "3D stencil: %d neighbours with r < 3h (92)", s.sc.L.st.n);
+    tap_near(s.sc.L.st.mu, 1.0038, 2e-4, "3D discrete second moment of the quintic lattice kernel");
+    tap_near(s.dt_bulk / (s.sc.L.h * s.sc.L.h) / s.sc.L.st.mu, 0.498, 0.002,
              "3D forward-Euler limit of the raw eq. (12) in h^2/D");
     rc_free(&c, &s);
 

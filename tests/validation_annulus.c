@@ -46,14 +46,14 @@ static int run(const wall *w, double dx, double *rms)
             return -1;
         double se = 0;
         long n = 0;
-        for (size_t i = 0; i < s.L.np; i++) {
+        for (size_t i = 0; i < s.sc.L.np; i++) {
             double x[3];
-            if (rdsph_lat_pos(&s.L, i, x) || s.L.phase[i] != gas)
+            if (rdsph_lat_pos(&s.sc.L, i, x) || s.sc.L.phase[i] != gas)
                 continue;
             double r = hypot(x[0], x[1]);
             if (r < 1 || r > 2)
                 continue;
-            double e = s.C[0][i] - rdsph_cylinder_ref_eval(&ref, r, s.t);
+            double e = s.st.C[0][i] - rdsph_cylinder_ref_eval(&ref, r, s.st.t);
             se += e * e;
             n++;
         }
@@ -61,7 +61,7 @@ static int run(const wall *w, double dx, double *rms)
     }
     rdsph_cylinder_ref_fini(&ref);
     printf("# %s dx = %g: %zu particles, %ld steps, %.2f s (including the reference)\n", w->name,
-           dx, s.L.nint, s.step, rdsph_wtime() - t0);
+           dx, s.sc.L.nint, s.st.step, rdsph_wtime() - t0);
     rc_free(&c, &s);
     return 0;
 }

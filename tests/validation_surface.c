@@ -19,9 +19,9 @@ static char text_buf[4096];
 static double mean_G(const rdsph_sim *s, int k, int a)
 {
     double m = 0, A = 0;
-    for (size_t e = 0; e < s->band[k].nbi; e++) {
-        m += s->band[k].m[a][e];
-        A += s->band[k].A[e];
+    for (size_t e = 0; e < s->sc.band[k]->nbi; e++) {
+        m += s->st.m[k][a][e];
+        A += s->sc.band[k]->A[e];
     }
     return m / A;
 }
@@ -60,14 +60,14 @@ static void competitive(void)
 /* amplitude of the cos(theta) mode of Gamma, area weighted */
 static double mode(const rdsph_sim *s, int dim)
 {
-    const rdsph_band *b = &s->band[0];
+    const rdsph_band *b = s->sc.band[0];
     double num = 0, den = 0;
     for (size_t e = 0; e < b->nbi; e++) {
         double x[3];
-        rdsph_lat_pos(&s->L, (size_t)b->idx[e], x);
+        rdsph_lat_pos(&s->sc.L, (size_t)b->idx[e], x);
         double ct = dim == 3 ? x[2] / sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
                              : x[0] / hypot(x[0], x[1]);
-        num += b->A[e] * b->G[0][e] * ct;
+        num += b->A[e] * s->st.G[0][0][e] * ct;
         den += b->A[e] * ct * ct;
     }
     return num / den;
@@ -99,13 +99,13 @@ static void surface_diffusion(int dim)
     double rate = -log(a2 / a1) / (T - 0.5), want = (dim == 3 ? 2 : 1) * Ds;
     printf("# %dD: mode amplitude %.5f -> %.5f -> %.5f, rate %.5f (Laplace-Beltrami %.5f), "
            "%zu band particles, dt = %.3g\n",
-           dim, a0, a1, a2, rate, want, s.band[0].nbi, s.dt);
+           dim, a0, a1, a2, rate, want, s.sc.band[0]->nbi, s.dt);
     tap_ok(ok && fabs(rate / want - 1) <= 0.05,
            "%s: cos(theta) mode decays at %.4f, Laplace-Beltrami rate %.4f (%+.2f%%, limit 5%%)",
            dim == 3 ? "sphere" : "circle", rate, want, 100 * (rate / want - 1));
     double drift = rc_mass_drift(&s, 0);
     tap_ok(drift <= 1e-12, "%s: surface mass conserved to %.2e (limit 1e-12) over %ld steps",
-           dim == 3 ? "sphere" : "circle", drift, s.step);
+           dim == 3 ? "sphere" : "circle", drift, s.st.step);
     rc_free(&c, &s);
 }
 
@@ -136,12 +136,12 @@ static void langmuir_closed(void)
     double Geq = k1 * gmax * Ceq / (k1 * Ceq + k2);
     double b, m;
     rdsph_sim_mass(&s, 0, &b, &m, NULL);
-    tap_ok(ok, "closed Langmuir runs to t = 40 (%ld steps)", s.step);
+    tap_ok(ok, "closed Langmuir runs to t = 40 (%ld steps)", s.st.step);
     /* locally, every interface particle sits on eq. (19) at its own C */
     double worst = 0;
-    for (size_t e = 0; e < s.band[0].nbi; e++) {
-        double cl = s.C[0][s.band[0].idx[e]];
-        worst = fmax(worst, fabs(s.band[0].G[0][e] - k1 * gmax * cl / (k1 * cl + k2)));
+    for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
+        double cl = s.st.C[0][s.sc.band[0]->idx[e]];
+        worst = fmax(worst, fabs(s.st.G[0][0][e] - k1 * gmax * cl / (k1 * cl + k2)));
     }
     tap_ok(worst <= 1e-6, "closed Langmuir: max |Gamma_i - eq. (19)(C_i)| = %.2e (limit 1e-6)",
            worst);

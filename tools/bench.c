@@ -47,41 +47,33 @@ static double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-typedef void (*effect_fn)(rdsph_sim *s, int k, double dt);
-
-static void bulk(rdsph_sim *s, int k, double dt)
+/* Apply the plan's effect named `name` (and, for bulk diffusion, the ghost
+ * frame it reads) once; the full step when name is NULL. */
+static void apply(rdsph_sim *s, const char *name, double dt)
 {
-    (void)k, rdsph_boundaries_fill(s), rdsph_bulk_diffusion(s, 0, dt);
-}
-static void bulk_naive(rdsph_sim *s, int k, double dt)
-{
-    (void)k, rdsph_boundaries_fill(s), rdsph_bulk_diffusion_naive(s, 0, dt);
-}
-static void surfdiff(rdsph_sim *s, int k, double dt)
-{
-    rdsph_surface_diffusion(s, k, dt);
-}
-static void average(rdsph_sim *s, int k, double dt)
-{
-    (void)dt, rdsph_surface_average(s, k);
-}
-static void exchange(rdsph_sim *s, int k, double dt)
-{
-    rdsph_exchange(s, k, dt, 1);
-}
-static void step(rdsph_sim *s, int k, double dt)
-{
-    (void)k, rdsph_sim_step(s, dt);
+    if (!name) {
+        rdsph_sim_step(s, dt);
+        return;
+    }
+    for (int i = 0; i < s->plan.n; i++) {
+        rdsph_effect *e = &s->plan.e[i];
+        int ghost = !strncmp(name, "bulk-diffusion", 14) && e->type == &rdsph_boundaries_type;
+        if ((ghost || !strcmp(e->type->name, name)) && e->type->apply) {
+            e->type->apply(e->state, &s->ctx, dt, &s->fail);
+            if (!ghost)
+                return;
+        }
+    }
 }
 
-static double time_it(rdsph_sim *s, effect_fn f, int reps, int threads, size_t count)
+static double time_it(rdsph_sim *s, const char *name, int reps, int threads, size_t count)
 {
     omp_set_num_threads(threads);
     double t[64];
-    f(s, 0, s->dt * 1e-3); /* warm-up */
+    apply(s, name, s->dt * 1e-3); /* warm-up */
     for (int r = 0; r < reps; r++) {
         double t0 = rdsph_wtime();
-        f(s, 0, s->dt * 1e-3);
+        apply(s, name, s->dt * 1e-3);
         t[r] = rdsph_wtime() - t0;
     }
     return (double)count / median(t, reps);
@@ -93,14 +85,15 @@ int main(int argc, char **argv)
     if (reps < 1 || reps > 64)
         reps = 5;
     rdsph_case c;
-    rdsph_sim s;
+    rdsph_sim s, sn;
     rdsph_err err;
     const double rss0 = rss_mib();
-    if (rdsph_case_load(&c, "bench.yaml", scene, NULL, 0, &err) || rdsph_sim_init(&s, &c, &err)) {
+    if (rdsph_case_load(&c, "bench.yaml", scene, NULL, 0, &err) ||
+        rdsph_sim_init(&s, &c, 0, &err) || rdsph_sim_init(&sn, &c, RDSPH_SIM_NAIVE, &err)) {
         fprintf(stderr, "%s\n", err.msg);
         return 1;
     }
-    const size_t np = s.L.nint, nb = s.band[0].nbi;
+    const size_t np = s.sc.L.nint, nb = s.sc.band[0]->nbi;
     const double rss1 = rss_mib();
     FILE *cpu = fopen("/proc/cpuinfo", "r");
     char model[256] = "unknown";
@@ -119,18 +112,21 @@ int main(int argc, char **argv)
     printf("# machine: %s, %d logical CPUs\n", model, omp_get_num_procs());
     printf("effect,threads,particle_steps_per_s\n");
     struct {
-        const char *name;
-        effect_fn f;
+        const char *name, *effect;
         size_t count;
         int naive;
-    } e[] = {{"bulk-diffusion", bulk, np, 0},         {"bulk-diffusion_naive", bulk_naive, np, 1},
-             {"surface-diffusion", surfdiff, nb, 0},  {"surface-average", average, nb, 0},
-             {"interface-exchange", exchange, nb, 0}, {"full-step", step, np, 0}};
+    } e[] = {{"bulk-diffusion", "bulk-diffusion", np, 0},
+             {"bulk-diffusion_naive", "bulk-diffusion-naive", np, 1},
+             {"surface-diffusion", "surface-diffusion", nb, 0},
+             {"surface-average", "surface-average", nb, 0},
+             {"interface-exchange", "interface-exchange", nb, 0},
+             {"full-step", NULL, np, 0}};
     double one[8] = {0}, two[8] = {0};
     for (int k = 0; k < 6; k++) {
         int r = e[k].naive ? 1 : reps;
-        one[k] = time_it(&s, e[k].f, r, 1, e[k].count);
-        two[k] = time_it(&s, e[k].f, r, 2, e[k].count);
+        rdsph_sim *sk = e[k].naive ? &sn : &s;
+        one[k] = time_it(sk, e[k].effect, r, 1, e[k].count);
+        two[k] = time_it(sk, e[k].effect, r, 2, e[k].count);
         printf("%s,1,%.4g\n%s,2,%.4g\n", e[k].name, one[k], e[k].name, two[k]);
         fflush(stdout);
     }
@@ -141,14 +137,15 @@ int main(int argc, char **argv)
            two[0] / one[0], two[2] / one[2], two[3] / one[3], two[4] / one[4], two[5] / one[5]);
     /* the state's arrays: per species C, D, W over the lattice with ghosts;
      * per interface particle the band's arrays and its share of the map */
-    double per_bulk = (double)s.L.np * 24 / (double)np;
-    double band = (double)s.L.np * 4 + (double)s.band[0].nb * (8 + 8 + 1 + 8 + 16 + 24 + 24 + 8);
+    double per_bulk = (double)s.sc.L.np * 24 / (double)np;
+    double band = (double)s.sc.L.np * 4 + (double)s.sc.band[0]->nb * (8 + 8 + 1 + 8 + 16 + 24 + 32 + 8 + 24);
     printf("# memory: resident %.1f MiB after set-up (%.1f MiB before); the species' bulk fields "
            "%.1f bytes per particle (C, D, W with the ghost frame), the band %.1f bytes per "
            "interface particle\n",
            rss1, rss0, per_bulk, band / (double)nb);
     printf("# state estimate: %.1f MiB\n", rdsph_sim_memory(&c, &s) / 1048576.0);
     rdsph_sim_fini(&s);
+    rdsph_sim_fini(&sn);
     rdsph_case_fini(&c);
     return 0;
 }

@@ -27,11 +27,11 @@ static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int
 {
     if (!tty)
         return;
-    double frac = s->t / t_end;
+    double frac = s->st.t / t_end;
     int w = 30, fill = (int)(frac * w);
     double eta = frac > 0 ? wall * (1 - frac) / frac : 0;
     fprintf(stderr, "\r  [%.*s%*s] %5.1f%%  t = %-10.4g step %-8ld ETA %6.0f s", fill,
-            "==============================", w - fill, "", 100 * frac, s->t, s->step,
+            "==============================", w - fill, "", 100 * frac, s->st.t, s->st.step,
             final ? 0.0 : eta);
     if (final)
         fputc('\n', stderr);
@@ -98,14 +98,13 @@ int rdsph_cli_run(int argc, char **argv)
         omp_set_num_threads(threads ? threads : c.threads);
 #endif
     rdsph_sim s;
-    rc = rdsph_sim_init(&s, &c, &err);
+    rc = rdsph_sim_init(&s, &c, naive ? RDSPH_SIM_NAIVE : 0, &err);
     if (rc) {
         fprintf(stderr, "%s\n", err.msg);
         rdsph_sim_fini(&s);
         rdsph_case_fini(&c);
         return rc;
     }
-    s.use_naive = naive;
     FILE *info = quiet ? NULL : stdout;
     if (dry) {
         printf("# resolved case (%s, overrides applied)\n%s", file, c.resolved);
@@ -139,27 +138,27 @@ int rdsph_cli_run(int argc, char **argv)
     while (next < c.nout) {
         double target = c.tout[next];
         double dt = s.dt;
-        if (s.t + dt >= target - 1e-9 * dt)
-            dt = target - s.t;
+        if (s.st.t + dt >= target - 1e-9 * dt)
+            dt = target - s.st.t;
         rc = rdsph_sim_step(&s, dt);
         if (rc) {
             if (tty)
                 fputc('\n', stderr);
-            fprintf(stderr, "rdsph: numerical failure: %s\n", s.fail);
+            fprintf(stderr, "rdsph: numerical failure: %s\n", s.failmsg);
             fprintf(stderr, "rdsph: outputs up to t = %g are in %s\n",
                     o.nsteps ? o.times[o.nsteps - 1] : 0.0, outfile);
             goto done;
         }
-        if (fabs(s.t - target) <= 1e-9 * s.dt) {
-            s.t = target;
+        if (fabs(s.st.t - target) <= 1e-9 * s.dt) {
+            s.st.t = target;
             rc = rdsph_output_write(&o, &s, &err);
             if (rc) {
                 fprintf(stderr, "%s\n", err.msg);
                 goto done;
             }
             if (!tty && info)
-                fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1, s.t,
-                        s.step, rdsph_wtime() - t0);
+                fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1, s.st.t,
+                        s.st.step, rdsph_wtime() - t0);
             next++;
         }
         double now = rdsph_wtime();
@@ -171,7 +170,7 @@ int rdsph_cli_run(int argc, char **argv)
             if (tty)
                 fputc('\n', stderr);
             rdsph_output_write(&o, &s, &err);
-            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n", s.t,
+            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n", s.st.t,
                     outfile, o.nsteps - 1);
             rc = 130;
             goto done;
@@ -181,7 +180,7 @@ int rdsph_cli_run(int argc, char **argv)
     double wall = rdsph_wtime() - t0;
     if (info) {
         printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
-               s.step, wall, wall > 0 ? (double)s.step * (double)s.L.nint / wall : 0.0, o.nsteps,
+               s.st.step, wall, wall > 0 ? (double)s.st.step * (double)s.sc.L.nint / wall : 0.0, o.nsteps,
                outfile, o.xmf);
         for (int sp = 0; sp < c.nsp; sp++) {
             double b, m;
@@ -192,9 +191,9 @@ int rdsph_cli_run(int argc, char **argv)
                    c.sp[sp].name, b, m, s.inflow[sp], ref > 0 ? bal / ref : 0.0,
                    ref > 0 ? " (relative)" : "");
         }
-        if (s.newton_iters_max)
-            printf("  implicit exchange: at most %d Newton iterations per step\n",
-                   s.newton_iters_max);
+        if (s.ctx.newton_iters_max)
+            printf("  implicit exchange: at most %ld Newton iterations per step\n",
+                   s.ctx.newton_iters_max);
         printf("to draw it: /usr/bin/python3 tools/plot auto %s -o PICTURE.png; profiles: rdsph "
                "profile %s --axis %s --field C:%s\n",
                outfile, outfile, c.dim == 3 ? "z" : "r", c.sp[0].name);

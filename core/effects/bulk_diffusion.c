@@ -3,52 +3,291 @@
  * with the harmonic inter-particle mean, which gives no flux into a phase
  * where the species is insoluble (D = 0 there).  On the lattice V_i = V and
  * the weights -W'/r are normalised (lattice.c), so dC_i/dt =
- * 2 V sum_j D_ij lap_j (C_j - C_i).
+ * 2 V sum_j D_ij lap_j (C_j - C_i).  Forward Euler; one instance per mobile
+ * species.
  *
  * Fast path: a particle whose neighbours have its own diffusivity or are
- * insoluble (C = 0 there, sim.c) gets 2 V D_i (sum_j lap_j C_j - C_i W_i):
- * a row-vectorised stencil sweep (stencil entry outer, x inner, which the
- * compiler turns into packed FMAs), walls included.  Particles with other
- * diffusivities around them (s->gen) are recomputed on the general path.  The
- * naive twin evaluates the kernel per pair, as a textbook SPH code would. */
+ * insoluble (C = 0 there, boundaries.c) gets 2 V D_i (sum_j lap_j C_j - C_i
+ * W_i), W_i = sum of lap_j over the neighbours with D > 0: a row-vectorised
+ * stencil sweep (stencil entry outer, x inner, which the compiler turns into
+ * packed FMAs), walls included.  Particles with other diffusivities around
+ * them (gen) are recomputed on the general path.  The naive twin
+ * (bulk_diffusion_naive.c) evaluates the kernel per pair.
+ *
+ * Dirichlet accuracy: a reservoir or fixed face is a staircase of lattice
+ * particles, so holding them at C0 puts the boundary wherever the lattice
+ * happens to fall (an O(dx) error whose sign flips with the lattice, see
+ * DESIGN).  Each pair of a free particle i (distance d_i inside the
+ * boundary) and a fixed one j (d_j beyond it) instead sees
+ *   C_j* = C0 + beta (C0 - C_i),  beta = d_j / d_i,
+ * the linear extrapolation that puts C0 on the true boundary (Morris et al.
+ * 1997 use the same construction for no-slip walls, capping beta at 1.5 for
+ * stability; taken implicitly it needs no cap, and capping it measurably
+ * leaves the boundary short of C0: 1.2 % against 0.4 % RMS on the annulus).
+ * Distances come from the reservoir's shape (exact for primitives) or the
+ * box face.  The extra term w (C0 - C_i) is a relaxation that raises the
+ * diagonal of the operator, so it is taken implicitly (backward Euler, per
+ * particle) to keep the explicit limit of eq. (12) unchanged. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
-#include "../sim.h"
+#include "effect.h"
 
-static int bulk_update(rdsph_sim *s, int sp, double dt)
+typedef struct bulk {
+    const rdsph_scene *sc;
+    int sp;
+    double cmin;
+    const double *D;
+    double *W;   /* fast path: sum of lap over neighbours with D > 0 */
+    long *gen;   /* particles needing the general (mixed-D) path */
+    size_t ngen;
+    size_t ndir; /* Dirichlet corrections: per particle sum w and sum w C0 */
+    long *dir_i;
+    double *dir_w, *dir_c0;
+    double *rate; /* np: dC/dt, then the previous C (restore on failure) */
+    int book;     /* open scene: book the net inflow */
+} bulk;
+
+int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp)
 {
-    const rdsph_lattice *L = &s->L;
-    double *restrict C = s->C[sp];
-    const double *restrict dC = s->scratch;
-    const double cmin = s->c->sp[sp].cmin;
+    const rdsph_species *S = &sc->c->sp[sp];
+    for (int p = 0; p < sc->c->nph; p++)
+        if (S->soluble[p] && S->D[p] > 0 && sc->nphase[p] > 0)
+            return 1;
+    return 0;
+}
+
+static int dirichlet_build(bulk *b, rdsph_err *err)
+{
+    const rdsph_scene *sc = b->sc;
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_case *c = sc->c;
+    const rdsph_stencil *st = &L->st;
+    const int sp = b->sp;
+    const double *D = b->D;
+    const size_t n = sc->nfix[sp];
+    int *entry = malloc(sizeof(int) * L->np);
+    size_t cap = 256, m = 0;
+    long *li = malloc(sizeof(long) * cap);
+    double *lw = malloc(sizeof(double) * cap), *lc = malloc(sizeof(double) * cap);
+    if (!entry || !li || !lw || !lc)
+        goto oom;
+    for (size_t i = 0; i < L->np; i++)
+        entry[i] = -1;
+    for (size_t q = 0; q < n; q++)
+        entry[sc->fix[sp][q]] = (int)q;
+    for (size_t i = 0; i < L->np; i++) {
+        double xi[3];
+        if (entry[i] >= 0 || D[i] <= 0 || rdsph_lat_pos(L, i, xi))
+            continue;
+        for (int q = 0; q < st->n; q++) {
+            const long j = (long)i + st->off[q];
+            const int e = entry[j];
+            if (e < 0 || D[i] + D[j] <= 0)
+                continue;
+            double xj[3], dj, di;
+            rdsph_lat_pos(L, (size_t)j, xj);
+            const int src = sc->fixsrc[sp][e];
+            if (src >= 0) {
+                const rdsph_shape *sh = &c->res[src].shape;
+                dj = rdsph_shape_distance(sh, xj, c->dim);
+                di = -rdsph_shape_distance(sh, xi, c->dim);
+            } else {
+                const int f = -1 - src, ax = f / 2;
+                const double bd = f % 2 ? c->hi[ax] : c->lo[ax], sg = f % 2 ? 1 : -1;
+                dj = sg * (xj[ax] - bd);
+                di = sg * (bd - xi[ax]);
+            }
+            if (!isfinite(dj) || !isfinite(di) || di <= 1e-9 * L->dx || dj < 0)
+                continue;
+            if (m == cap) {
+                cap *= 2;
+                long *a = realloc(li, sizeof(long) * cap);
+                if (a)
+                    li = a;
+                double *b2 = realloc(lw, sizeof(double) * cap);
+                if (b2)
+                    lw = b2;
+                double *c2 = realloc(lc, sizeof(double) * cap);
+                if (c2)
+                    lc = c2;
+                if (!a || !b2 || !c2)
+                    goto oom;
+            }
+            const double dh = 2 * D[i] * D[j] / (D[i] + D[j]);
+            const double w = 2 * L->V * dh * st->lap[q] * (dj / di);
+            if (m == 0 || li[m - 1] != (long)i) { /* one entry per particle */
+                li[m] = (long)i;
+                lw[m] = lc[m] = 0;
+                m++;
+            }
+            lw[m - 1] += w;
+            lc[m - 1] += w * sc->fixval[sp][e];
+        }
+    }
+    free(entry);
+    b->dir_i = li;
+    b->dir_w = lw;
+    b->dir_c0 = lc;
+    b->ndir = m;
+    return 0;
+oom:
+    free(entry), free(li), free(lw), free(lc);
+    return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the Dirichlet boundaries");
+}
+
+void rdsph_bulk_diffusion_free(void *state)
+{
+    bulk *b = state;
+    if (!b)
+        return;
+    free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
+    free(b);
+}
+
+void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
+{
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_species *S = &sc->c->sp[sp];
+    bulk *b = calloc(1, sizeof *b);
+    if (!b) {
+        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        return NULL;
+    }
+    b->sc = sc;
+    b->sp = sp;
+    b->cmin = S->cmin;
+    b->D = sc->D[sp];
+    b->book = sc->open_faces || sc->nfix_interior[sp] > 0;
+    const double *D = b->D;
+    b->rate = calloc(L->np, sizeof(double));
+    b->W = calloc(L->np, sizeof(double));
+    size_t gcap = 1024;
+    b->gen = malloc(sizeof(long) * gcap);
+    if (!b->rate || !b->W || !b->gen)
+        goto oom;
+    if (dirichlet_build(b, err)) {
+        rdsph_bulk_diffusion_free(b);
+        return NULL;
+    }
+    for (size_t i = 0; i < L->np; i++) {
+        if (!rdsph_lat_interior(L, i) || D[i] == 0.0)
+            continue; /* D_i = 0: no flux either way, the fast path gives 0 */
+        int mixed = 0;
+        for (int q = 0; q < L->st.n; q++) {
+            const long j = (long)i + L->st.off[q];
+            if (D[j] > 0)
+                b->W[i] += L->st.lap[q];
+            int zero_c =
+                D[j] == 0.0 && (!S->soluble[L->phase[j]] || !rdsph_lat_interior(L, (size_t)j));
+            mixed |= D[j] != D[i] && !zero_c;
+        }
+        if (!mixed)
+            continue;
+        if (b->ngen == gcap) {
+            gcap *= 2;
+            long *ng = realloc(b->gen, sizeof(long) * gcap);
+            if (!ng)
+                goto oom;
+            b->gen = ng;
+        }
+        b->gen[b->ngen++] = (long)i;
+    }
+    return b;
+oom:
+    rdsph_bulk_diffusion_free(b);
+    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the bulk diffusion of '%s'", S->name);
+    return NULL;
+}
+
+int rdsph_bulk_diffusion_species(const void *state)
+{
+    return ((const bulk *)state)->sp;
+}
+
+double *rdsph_bulk_diffusion_rates(void *state)
+{
+    return ((bulk *)state)->rate;
+}
+
+/* From the rates: book the inflow, update C (keeping the old values in the
+ * rate buffer), check the bounds, restore on failure, then the implicit
+ * Dirichlet relaxation. */
+int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+{
+    bulk *b = state;
+    const rdsph_lattice *L = &b->sc->L;
+    const int sp = b->sp;
+    double *restrict C = ctx->state->C[sp];
+    double *restrict R = b->rate;
+    const double cmin = b->cmin;
     const int nx = L->n[0];
+    for (size_t q = 0; q < b->sc->nfix_interior[sp]; q++)
+        R[b->sc->fix[sp][q]] = 0.0; /* held: what flows out of them is inflow */
+    double net = 0.0;
+    if (b->book) { /* net inflow through fixed faces, for the mass balance */
+#pragma omp parallel for collapse(2) schedule(static) reduction(+ : net)
+        for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
+            for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
+                const size_t base = rdsph_lat_index(L, L->g[0], y, z);
+                for (int x = 0; x < nx; x++)
+                    net += R[base + (size_t)x];
+            }
+    }
     int bad = 0;
 #pragma omp parallel for collapse(2) schedule(static) reduction(| : bad)
     for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
         for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
             double *restrict c = C + base;
-            const double *restrict d = dC + base;
-            int b = 0;
-#pragma omp simd reduction(| : b)
+            double *restrict d = R + base;
+            int bb = 0;
+#pragma omp simd reduction(| : bb)
             for (int x = 0; x < nx; x++) {
-                c[x] += dt * d[x];
-                b |= !(c[x] >= cmin); /* also catches NaN */
+                const double old = c[x];
+                c[x] = old + dt * d[x];
+                d[x] = old;
+                bb |= !(c[x] >= cmin); /* also catches NaN */
             }
-            bad |= b;
+            bad |= bb;
         }
-    return bad;
+    if (bad) {
+        long first = -1;
+        double v = 0;
+        for (size_t i = 0; i < L->np && first < 0; i++)
+            if (rdsph_lat_interior(L, i) && !(C[i] >= cmin))
+                first = (long)i, v = C[i];
+        for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
+            for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
+                const size_t base = rdsph_lat_index(L, L->g[0], y, z);
+                memcpy(C + base, R + base, sizeof(double) * (size_t)nx);
+            }
+        return rdsph_fail_set(err, RDSPH_ENUMERIC, sp, -1, first,
+                              isfinite(v) ? "negative concentration" : "non-finite concentration",
+                              "C = %g", v);
+    }
+    ctx->inflow[sp] += net * dt * L->V;
+    double in = 0;
+    for (size_t q = 0; q < b->ndir; q++) { /* sequential: order fixed */
+        const long i = b->dir_i[q];
+        const double c = (C[i] + dt * b->dir_c0[q]) / (1 + dt * b->dir_w[q]);
+        in += c - C[i];
+        C[i] = c;
+    }
+    ctx->inflow[sp] += in * L->V;
+    return 0;
 }
 
-void rdsph_bulk_diffusion(rdsph_sim *s, int sp, double dt)
+static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
-    const rdsph_lattice *L = &s->L;
+    bulk *b = state;
+    const rdsph_lattice *L = &b->sc->L;
     const rdsph_stencil *st = &L->st;
-    const double *restrict C = s->C[sp];
-    const double *restrict D = s->D[sp];
-    double *restrict out = s->scratch;
-    const double *restrict W = s->W[sp];
+    const double *restrict C = ctx->state->C[b->sp];
+    const double *restrict D = b->D;
+    double *restrict out = b->rate;
+    const double *restrict W = b->W;
     const double twoV = 2 * L->V;
     const int nx = L->n[0], ns = st->n;
 #pragma omp parallel for collapse(2) schedule(static)
@@ -73,8 +312,8 @@ void rdsph_bulk_diffusion(rdsph_sim *s, int sp, double dt)
                 o[x] = twoV * d[x] * (o[x] - wsum[x] * c[x]);
         }
     /* general path: mixed diffusivity in the stencil */
-    const long *gen = s->gen[sp];
-    const long ng = (long)s->ngen[sp];
+    const long *gen = b->gen;
+    const long ng = (long)b->ngen;
 #pragma omp parallel for schedule(static)
     for (long q = 0; q < ng; q++) {
         const long i = gen[q];
@@ -88,92 +327,31 @@ void rdsph_bulk_diffusion(rdsph_sim *s, int sp, double dt)
         }
         out[i] = twoV * acc;
     }
-    rdsph_dirichlet_rates(s, sp, out);
-    if (s->open_faces ||
-        s->nfix_interior[sp]) { /* net inflow through fixed faces, for the mass balance */
-        double net = 0.0;
-#pragma omp parallel for collapse(2) schedule(static) reduction(+ : net)
-        for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-            for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
-                const size_t base = rdsph_lat_index(L, L->g[0], y, z);
-                for (int x = 0; x < nx; x++)
-                    net += out[base + (size_t)x];
-            }
-        s->inflow[sp] += net * dt * L->V;
-    }
-    int bad = bulk_update(s, sp, dt);
-    rdsph_dirichlet_apply(s, sp, dt);
-    if (bad)
-        s->fail[0] = 1; /* located by the caller */
-    s->ops[RDSPH_OP_BULK_DIFFUSION]++;
+    return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
 }
 
-void rdsph_bulk_diffusion_naive(rdsph_sim *s, int sp, double dt)
+/* Largest eigenvalue of the lattice operator for uniform D = D_max: its
+ * symbol 2 V D sum_k lap_k (1 - cos(q . e_k)), maximised over wave vectors;
+ * forward Euler is stable for dt < 2 / lambda. */
+double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
 {
-    const rdsph_lattice *L = &s->L;
-    const double *C = s->C[sp], *D = s->D[sp];
-    double *out = s->scratch;
-    const int R = 3, zr = L->dim == 3 ? R : 0;
-    for (size_t i = 0; i < L->np; i++) {
-        double xi[3];
-        if (rdsph_lat_pos(L, i, xi))
-            continue;
-        double acc = 0.0;
-        for (int oz = -zr; oz <= zr; oz++)
-            for (int oy = -R; oy <= R; oy++)
-                for (int ox = -R; ox <= R; ox++) {
-                    long j = (long)i + ((long)oz * L->N[1] + oy) * L->N[0] + ox;
-                    double xj[3];
-                    rdsph_lat_pos(L, (size_t)j, xj);
-                    double r2 = 0;
-                    for (int d = 0; d < 3; d++)
-                        r2 += (xi[d] - xj[d]) * (xi[d] - xj[d]);
-                    double r = sqrt(r2);
-                    if (r == 0 || r >= 3 * L->h * (1 - 1e-12))
-                        continue;
-                    double w, dw;
-                    rdsph_kernel_eval(L->kernel, L->dim, r, L->h, &w, &dw);
-                    double dsum = D[i] + D[j];
-                    double dij = dsum > 0 ? 2 * D[i] * D[j] / dsum : 0;
-                    /* eq. (12) with V_i = V_j = V, kernel moment normalised */
-                    acc += dij * 2 * L->V * L->V * (C[i] - C[j]) / r * dw / L->st.mu;
-                }
-        out[i] = acc / L->V;
-    }
-    rdsph_dirichlet_rates(s, sp, out);
-    if (s->open_faces || s->nfix_interior[sp]) {
-        double net = 0.0;
-        for (size_t i = 0; i < L->np; i++)
-            if (rdsph_lat_interior(L, i))
-                net += out[i];
-        s->inflow[sp] += net * dt * L->V;
-    }
-    int bad = bulk_update(s, sp, dt);
-    rdsph_dirichlet_apply(s, sp, dt);
-    if (bad)
-        s->fail[0] = 1;
-    s->ops[RDSPH_OP_BULK_DIFFUSION]++;
-}
-
-double rdsph_bulk_dt_limit(const rdsph_sim *s)
-{
-    /* largest eigenvalue of the lattice operator for uniform D: its symbol
-     * 2 V D sum_k lap_k (1 - cos(q . e_k)), maximised over wave vectors */
-    const rdsph_lattice *L = &s->L;
+    (void)ctx;
+    const bulk *b = state;
+    const rdsph_lattice *L = &b->sc->L;
     const rdsph_stencil *st = &L->st;
+    const rdsph_case *c = b->sc->c;
     double dmax = 0;
-    for (int sp = 0; sp < s->nsp; sp++)
-        for (int p = 0; p < s->c->nph; p++)
-            if (s->bulk[sp] && s->c->sp[sp].D[p] > dmax)
-                dmax = s->c->sp[sp].D[p];
+    for (int p = 0; p < c->nph; p++)
+        if (c->sp[b->sp].D[p] > dmax)
+            dmax = c->sp[b->sp].D[p];
     if (dmax <= 0)
         return HUGE_VAL;
     const int M = 24, mz = L->dim == 3 ? M : 0;
     double best = 0;
     for (int a = 0; a <= M; a++)
-        for (int b = 0; b <= M; b++)
+        for (int bb = 0; bb <= M; bb++)
             for (int cz = 0; cz <= mz; cz++) {
-                double q[3] = {M_PI * a / M / L->dx, M_PI * b / M / L->dx,
+                double q[3] = {M_PI * a / M / L->dx, M_PI * bb / M / L->dx,
                                M_PI * cz / (M ? M : 1) / L->dx};
                 double sum = 0;
                 for (int k = 0; k < st->n; k++)
@@ -184,3 +362,23 @@ double rdsph_bulk_dt_limit(const rdsph_sim *s)
             }
     return 2.0 / (2 * L->V * dmax * best);
 }
+
+static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)
+{
+    const bulk *b = state;
+    snprintf(buf, len, "%s, %zu mixed-D particles, %zu Dirichlet corrections",
+             sc->c->sp[b->sp].name, b->ngen, b->ndir);
+}
+
+const rdsph_effect_type rdsph_bulk_diffusion_type = {
+    .name = "bulk-diffusion",
+    .target = RDSPH_TARGET_SPECIES,
+    .reads = "C",
+    .writes = "C",
+    .wants = rdsph_bulk_diffusion_wants,
+    .alloc = rdsph_bulk_diffusion_alloc,
+    .apply = bulk_apply,
+    .dt_limit = rdsph_bulk_diffusion_dt_limit,
+    .describe = bulk_describe,
+    .free = rdsph_bulk_diffusion_free,
+};

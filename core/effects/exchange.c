@@ -12,13 +12,14 @@
  * never per particle.  Explicit: delta = dt S(C0, Gamma0).
  *
  * Reservoir (held) particles keep C fixed inside the solve; what they give
- * is booked as inflow. */
+ * is booked as inflow.  The increments of all blocks are solved first and
+ * committed together, so a failure anywhere leaves the fields untouched. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "../sim.h"
+#include "effect.h"
 
 #define BLOCK 256
 
@@ -69,28 +70,92 @@ static int solve_small(int n, double *J, double *r)
     return 0;
 }
 
+#define NS  RDSPH_MODEL_MAX_SLOTS
+#define NS2 (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
+
 typedef struct block_ws {
-    double C0[16 * BLOCK], G0[16 * BLOCK], C[16 * BLOCK], G[16 * BLOCK], S[16 * BLOCK];
-    double dSdC[256 * BLOCK], dSdG[256 * BLOCK], delta[16 * BLOCK], ratio[BLOCK];
-    double hr[16 * BLOCK]; /* A/V, or 0 where the species is held */
+    double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
+    double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK];
+    double hr[NS * BLOCK]; /* A/V, or 0 where the species is held */
     int done[BLOCK];
 } block_ws;
 
-int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
+typedef struct exchange {
+    const rdsph_scene *sc;
+    const rdsph_band *b;
+    int k, ns, implicit, newton_max;
+    double newton_tol, V;
+    const rdsph_model *model;
+    const double *params;
+    int sp[NS];                /* species of each slot */
+    double cmin[NS];           /* lower bound of C per slot */
+    const unsigned char *held[NS];
+    double *delta; /* ns nbi: surface gain per area, slot-major per particle */
+    double *oldC, *oldm; /* ns nbi: C and m before the commit (restore) */
+} exchange;
+
+/* Apply the solved increments: m += delta A, C -= delta A/V (held C stays,
+ * its share is inflow); then the bounds.  On a violation every change is
+ * undone, in reverse order, so the fields are as they were. */
+static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
 {
-    rdsph_band *b = &s->band[k];
-    const rdsph_interface *f = &s->c->ifc[k];
-    const rdsph_model *m = &f->plugin->model;
-    const int ns = b->ns;
-    const double V = s->L.V;
+    const rdsph_band *b = x->b;
+    const int ns = x->ns, k = x->k;
+    rdsph_state *S = ctx->state;
+    double held_in[NS] = {0};
+    for (size_t e = 0; e < b->nbi; e++) {
+        const double ratio = b->A[e] / x->V;
+        for (int a = 0; a < ns; a++) {
+            const size_t q = e * (size_t)ns + (size_t)a;
+            const double d = x->delta[q];
+            double *C = S->C[x->sp[a]] + b->idx[e];
+            x->oldC[q] = *C;
+            x->oldm[q] = S->m[k][a][e];
+            S->m[k][a][e] += d * b->A[e];
+            if (!x->held[a][b->idx[e]])
+                *C -= d * ratio;
+            else
+                held_in[a] += d * b->A[e];
+        }
+    }
+    for (int a = 0; a < ns; a++)
+        for (size_t e = 0; e < b->nbi; e++) {
+            const double g = S->m[k][a][e] / b->A[e], v = S->C[x->sp[a]][b->idx[e]];
+            if (isfinite(g) && isfinite(v) && v >= x->cmin[a])
+                continue;
+            const long pi = b->idx[e];
+            for (size_t f = b->nbi; f-- > 0;)
+                for (int c = ns; c-- > 0;) {
+                    const size_t q = f * (size_t)ns + (size_t)c;
+                    S->m[k][c][f] = x->oldm[q];
+                    S->C[x->sp[c]][b->idx[f]] = x->oldC[q];
+                }
+            return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, pi,
+                                  !isfinite(g)   ? "non-finite surface concentration"
+                                  : !isfinite(v) ? "non-finite concentration"
+                                                 : "negative concentration",
+                                  "C = %g, Gamma = %g", v, g);
+        }
+    for (int a = 0; a < ns; a++)
+        ctx->inflow[x->sp[a]] += held_in[a];
+    return 0;
+}
+
+static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+{
+    exchange *x = state;
+    const int implicit = x->implicit;
+    rdsph_state *S = ctx->state;
+    const rdsph_band *b = x->b;
+    const rdsph_model *m = x->model;
+    const int ns = x->ns, k = x->k;
+    const double V = x->V;
     const long nbi = (long)b->nbi;
     const long nblocks = (nbi + BLOCK - 1) / BLOCK;
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0;
-    double held_in[16] = {0};
     char fail_what[160] = "";
-#pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters)                \
-    reduction(+ : held_in[:16])
+#pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters)
     {
         block_ws *w = malloc(sizeof *w);
         if (!w)
@@ -106,9 +171,8 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                 w->ratio[i] = b->A[e] / V;
                 w->done[i] = 0;
                 for (int a = 0; a < ns; a++) {
-                    const int sp = f->slot_species[a];
-                    w->hr[a * n + i] = s->held[sp][b->idx[e]] ? 0.0 : w->ratio[i];
-                    w->C0[a * n + i] = s->C[sp][b->idx[e]];
+                    w->hr[a * n + i] = x->held[a][b->idx[e]] ? 0.0 : w->ratio[i];
+                    w->C0[a * n + i] = S->C[x->sp[a]][b->idx[e]];
                     /* implicit: the particle's own Gamma = m/A, so each
                      * particle reaches its local equilibrium exactly (the
                      * backward-Euler solve is stable however small A is);
@@ -118,18 +182,18 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                      * slightly negative; the model sees 0 there (a
                      * negative Gamma would make Langmuir adsorb from an
                      * empty bulk), and delta still moves mass exactly. */
-                    w->G0[a * n + i] = implicit ? fmax(b->m[a][e] / b->A[e], 0.0) : b->G[a][e];
+                    w->G0[a * n + i] = implicit ? fmax(S->m[k][a][e] / b->A[e], 0.0) : S->G[k][a][e];
                     w->delta[a * n + i] = 0;
                 }
             }
             int it, left = (int)n;
-            for (it = 0; it < s->c->newton_max && left > 0; it++) {
+            for (it = 0; it < x->newton_max && left > 0; it++) {
                 for (size_t i = 0; i < n; i++)
                     for (int a = 0; a < ns; a++) {
                         w->C[a * n + i] = w->C0[a * n + i] - w->delta[a * n + i] * w->hr[a * n + i];
                         w->G[a * n + i] = w->G0[a * n + i] + w->delta[a * n + i];
                     }
-                if (m->source(f->params, n, w->C, w->G, w->S)) {
+                if (m->source(x->params, n, w->C, w->G, w->S)) {
                     SET_FAIL(e0, "model '%s' source returned an error", m->name);
                     break;
                 }
@@ -143,14 +207,14 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                 }
                 memset(w->dSdC, 0, sizeof(double) * (size_t)(ns * ns) * n);
                 memset(w->dSdG, 0, sizeof(double) * (size_t)(ns * ns) * n);
-                if (m->jacobian(f->params, n, w->C, w->G, w->dSdC, w->dSdG)) {
+                if (m->jacobian(x->params, n, w->C, w->G, w->dSdC, w->dSdG)) {
                     SET_FAIL(e0, "model '%s' jacobian returned an error", m->name);
                     break;
                 }
                 for (size_t i = 0; i < n; i++) {
                     if (w->done[i])
                         continue;
-                    double J[256], r[16];
+                    double J[NS2], r[NS];
                     for (int a = 0; a < ns; a++) {
                         r[a] = -(w->delta[a * n + i] - dt * w->S[a * n + i]);
                         for (int c = 0; c < ns; c++)
@@ -170,7 +234,7 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                         double d = w->delta[a * n + i] + r[a];
                         double scale = fabs(w->G0[a * n + i]) + fabs(d) +
                                        fabs(w->C0[a * n + i]) / (w->ratio[i] > 0 ? w->ratio[i] : 1);
-                        conv &= fabs(r[a]) <= s->c->newton_tol * scale || r[a] == 0;
+                        conv &= fabs(r[a]) <= x->newton_tol * scale || r[a] == 0;
                         w->delta[a * n + i] = d;
                     }
                     if (conv) {
@@ -194,66 +258,48 @@ int rdsph_exchange(rdsph_sim *s, int k, double dt, int implicit)
                 SET_FAIL(first,
                          "Newton did not converge in %d iterations in the implicit exchange of "
                          "'%s' (reduce dt or raise time.newton_max)",
-                         s->c->newton_max, m->name);
+                         x->newton_max, m->name);
             }
             if (fail)
                 continue;
-            for (size_t i = 0; i < n; i++) {
-                const long e = e0 + (long)i;
-                for (int a = 0; a < ns; a++) {
-                    const double d = w->delta[a * n + i];
-                    b->m[a][e] += d * b->A[e];
-                    if (w->hr[a * n + i] > 0)
-                        s->C[f->slot_species[a]][b->idx[e]] -= d * w->ratio[i];
-                    else
-                        held_in[a] += d * b->A[e];
-                }
-            }
+            for (size_t i = 0; i < n; i++)
+                for (int a = 0; a < ns; a++)
+                    x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] = w->delta[a * n + i];
         }
         free(w);
     }
-    for (int a = 0; a < ns; a++)
-        s->inflow[f->slot_species[a]] += held_in[a];
-    if (itmax > s->newton_iters_max)
-        s->newton_iters_max = itmax;
-    s->newton_iters_total += iters;
-    s->ops[RDSPH_OP_EXCHANGE]++;
-    if (fail) {
-        double x[3] = {0, 0, 0};
-        long pi = fail_e >= 0 ? b->idx[fail_e] : -1;
-        if (pi >= 0)
-            rdsph_lat_pos(&s->L, (size_t)pi, x);
-        snprintf(s->fail, sizeof s->fail,
-                 "%s at interface particle %ld (lattice index %ld, x = (%g, %g, %g)), species "
-                 "'%s', t = %.9g, dt = %.6g, effect interface-exchange",
-                 fail_what[0] ? fail_what : "exchange failed", fail_e, pi, x[0], x[1], x[2],
-                 s->c->sp[f->slot_species[0]].name, s->t, dt);
-        return RDSPH_ENUMERIC;
-    }
-    /* bounds: surface concentration must stay finite */
-    return 0;
+    ctx->newton_iters_max = itmax > ctx->newton_iters_max ? itmax : ctx->newton_iters_max;
+    ctx->newton_iters_total += iters;
+    if (fail)
+        return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[0], k, fail_e >= 0 ? b->idx[fail_e] : -1,
+                              fail_what[0] ? fail_what : "exchange failed",
+                              "interface particle %ld", fail_e);
+    return commit(x, ctx, err);
 }
 
 /* Gershgorin bound of the local exchange Jacobian at the current state:
- * forward Euler on the exchange is stable for dt < 2 / rho. */
-double rdsph_exchange_dt_limit(rdsph_sim *s, int k)
+ * forward Euler on the exchange is stable for dt < 2 / rho.  Explicit
+ * exchange only (the implicit one has no limit). */
+static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
 {
-    rdsph_band *b = &s->band[k];
-    const rdsph_interface *f = &s->c->ifc[k];
-    const rdsph_model *m = &f->plugin->model;
-    const int ns = b->ns;
+    const exchange *x = state;
+    if (x->implicit)
+        return HUGE_VAL;
+    const rdsph_band *b = x->b;
+    const rdsph_model *m = x->model;
+    const int ns = x->ns;
     double rho = 0;
-    double C[16], G[16], dC[256], dG[256];
+    double C[NS], G[NS], dC[NS2], dG[NS2];
     for (size_t e = 0; e < b->nbi; e++) {
         for (int a = 0; a < ns; a++) {
-            C[a] = s->C[f->slot_species[a]][b->idx[e]];
-            G[a] = b->G[a][e];
+            C[a] = ctx->state->C[x->sp[a]][b->idx[e]];
+            G[a] = ctx->state->G[x->k][a][e];
         }
         memset(dC, 0, sizeof dC);
         memset(dG, 0, sizeof dG);
-        if (m->jacobian(f->params, 1, C, G, dC, dG))
+        if (m->jacobian(x->params, 1, C, G, dC, dG))
             return 0;
-        const double ratio = b->A[e] / s->L.V;
+        const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {
             double row = 0;
             for (int c = 0; c < ns; c++)
@@ -264,3 +310,73 @@ double rdsph_exchange_dt_limit(rdsph_sim *s, int k)
     }
     return rho > 0 ? 2.0 / rho : HUGE_VAL;
 }
+
+static int exchange_wants(const rdsph_scene *sc, int k)
+{
+    return k < sc->c->nif;
+}
+
+static void exchange_free(void *state)
+{
+    exchange *x = state;
+    if (!x)
+        return;
+    free(x->delta), free(x->oldC), free(x->oldm);
+    free(x);
+}
+
+static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
+{
+    const rdsph_case *c = sc->c;
+    const rdsph_interface *f = &c->ifc[k];
+    exchange *x = calloc(1, sizeof *x);
+    if (!x)
+        goto oom;
+    x->sc = sc;
+    x->b = sc->band[k];
+    x->k = k;
+    x->ns = x->b->ns;
+    x->implicit = sc->implicit;
+    x->newton_max = c->newton_max;
+    x->newton_tol = c->newton_tol;
+    x->V = sc->L.V;
+    x->model = &f->plugin->model;
+    x->params = f->params;
+    for (int a = 0; a < x->ns; a++) {
+        x->sp[a] = f->slot_species[a];
+        x->cmin[a] = c->sp[x->sp[a]].cmin;
+        x->held[a] = sc->held[x->sp[a]];
+    }
+    const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
+    x->delta = malloc(sizeof(double) * n);
+    x->oldC = malloc(sizeof(double) * n);
+    x->oldm = malloc(sizeof(double) * n);
+    if (!x->delta || !x->oldC || !x->oldm)
+        goto oom;
+    return x;
+oom:
+    exchange_free(x);
+    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the exchange on '%s'", f->name);
+    return NULL;
+}
+
+static void exchange_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)
+{
+    const exchange *x = state;
+    (void)sc;
+    snprintf(buf, len, "%s %s, %s", x->model->name, x->model->version ? x->model->version : "",
+             x->implicit ? "implicit (backward Euler, Newton)" : "explicit");
+}
+
+const rdsph_effect_type rdsph_exchange_type = {
+    .name = "interface-exchange",
+    .target = RDSPH_TARGET_INTERFACE,
+    .reads = "C,m,G",
+    .writes = "C,m",
+    .wants = exchange_wants,
+    .alloc = exchange_alloc,
+    .apply = exchange_apply,
+    .dt_limit = exchange_dt_limit,
+    .describe = exchange_describe,
+    .free = exchange_free,
+};

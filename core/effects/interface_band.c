@@ -4,17 +4,16 @@
  * particle carries the area A_i = |grad c_i| V_i.
  *
  * One-sided interfaces (the mapped species are insoluble on one side): only
- * the soluble side carries the band, and its area is doubled, because the
- * colour-gradient band summed over one side of an interface gives half the
- * area (DESIGN, measured; the paper's "special mapping").  Geometry is
- * static, so the band, the areas and (tangential mode) the normals are
- * built once. */
+ * the soluble side carries the band, and the other side's area is handed to
+ * it (the paper's "special mapping", below).  Geometry is static, so the
+ * band, the areas and (tangential surface diffusion) the normals are built
+ * once, at plan time: this effect has no step of its own; its state is the
+ * band the exchange, surface diffusion and surface average read. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "../geometry/geometry.h"
-#include "../sim.h"
+#include "effect.h"
 
 /* The colour function of interface k: 1 in its first phase, 0 elsewhere,
  * and, for cells the interface cuts, the fraction of the cell in the first
@@ -22,14 +21,18 @@
  * the fraction keeps the sub-cell position of analytic shapes, which a
  * binary staircase loses: the band area then converges with dx instead of
  * carrying a lattice-dependent 1.5-3 % bias (voxel images stay binary). */
-static double *colour;
-static double *cgrad; /* colour gradients of candidate particles (3 per particle) */
+typedef struct work {
+    const rdsph_scene *sc;
+    double *colour;
+    double *cgrad; /* colour gradients of candidate particles (3 per particle) */
+} work;
 
-static void colour_build(const rdsph_sim *s, int k)
+static void colour_build(const work *s, int k)
 {
-    const rdsph_lattice *L = &s->L;
+    const rdsph_lattice *L = &s->sc->L;
     const rdsph_stencil *st = &L->st;
-    const int p0 = s->c->ifc[k].ph[0];
+    double *colour = s->colour;
+    const int p0 = s->sc->c->ifc[k].ph[0];
     for (size_t i = 0; i < L->np; i++)
         colour[i] = L->phase[i] == p0;
 #pragma omp parallel for schedule(dynamic, 256)
@@ -40,17 +43,18 @@ static void colour_build(const rdsph_sim *s, int k)
         for (int q = 0; q < st->n && !mixed; q++)
             mixed = L->phase[(long)i + st->off[q]] != L->phase[i];
         if (mixed)
-            colour[i] = rdsph_geometry_fraction(s->c, L, i, p0, L->dim == 3 ? 4 : 8);
+            colour[i] = rdsph_geometry_fraction(&s->sc->geo, L, i, p0, L->dim == 3 ? 4 : 8);
     }
     for (size_t q = 0; q < L->nghost; q++)
         colour[L->ghost[q]] = colour[L->gsrc[q]];
 }
 
 /* colour gradient of interface k at particle i (normalised lattice weights) */
-static void colour_grad(const rdsph_sim *s, size_t i, double *g)
+static void colour_grad(const work *s, size_t i, double *g)
 {
-    const rdsph_lattice *L = &s->L;
+    const rdsph_lattice *L = &s->sc->L;
     const rdsph_stencil *st = &L->st;
+    const double *colour = s->colour;
     const double ci = colour[i];
     g[0] = g[1] = g[2] = 0;
     for (int q = 0; q < st->n; q++) {
@@ -67,9 +71,10 @@ static void colour_grad(const rdsph_sim *s, size_t i, double *g)
  * particle to particle, and |g| >= n . g overestimates the area by 1.5-2 %
  * whatever dx; the projection removes the scatter (the sum then telescopes
  * across the band, as it does exactly for a lattice-aligned plane). */
-static double projected_mag(const rdsph_sim *s, size_t i, const double *gi)
+static double projected_mag(const work *s, size_t i, const double *gi)
 {
-    const rdsph_lattice *L = &s->L;
+    const rdsph_lattice *L = &s->sc->L;
+    const double *cgrad = s->cgrad;
     const rdsph_stencil *st = &L->st;
     double gl = sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]);
     double n[3] = {st->W0 * gi[0] / gl, st->W0 * gi[1] / gl, st->W0 * gi[2] / gl};
@@ -87,39 +92,56 @@ static double projected_mag(const rdsph_sim *s, size_t i, const double *gi)
     return p > 0 ? p : 0;
 }
 
-int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
+static void band_free(void *state)
 {
-    const rdsph_lattice *L = &s->L;
-    const rdsph_interface *f = &s->c->ifc[k];
-    rdsph_band *b = &s->band[k];
+    rdsph_band *b = state;
+    if (!b)
+        return;
+    free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
+    free(b);
+}
+
+static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg);
+
+static int band_wants(const rdsph_scene *sc, int k)
+{
+    return k < sc->c->nif;
+}
+
+static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
+{
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_interface *f = &sc->c->ifc[k];
     const int dim = L->dim;
-    memset(b, 0, sizeof *b);
+    work wk = {sc, NULL, NULL};
+    rdsph_band *b = calloc(1, sizeof *b);
+    double *area = NULL, *A = NULL, *gc = NULL;
+    long *idx = NULL;
+    if (!b)
+        goto oom;
     b->ns = f->plugin->model.nslots;
-    b->onesided = f->sides == 3 ? 1.0 : 2.0; /* 2: one side carries the band */
+    b->onesided = f->sides != 3;
     b->map = malloc(sizeof(int) * L->np);
-    if (!b->map)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of '%s'", f->name);
+    wk.colour = malloc(sizeof(double) * L->np);
+    wk.cgrad = calloc(3 * L->np, sizeof(double));
+    if (!b->map || !wk.colour || !wk.cgrad)
+        goto oom;
     for (size_t i = 0; i < L->np; i++)
         b->map[i] = -1;
-    colour = malloc(sizeof(double) * L->np);
-    if (!colour)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of '%s'", f->name);
-    colour_build(s, k);
-    cgrad = calloc(3 * L->np, sizeof(double));
-    if (!cgrad)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of '%s'", f->name);
+    colour_build(&wk, k);
+    double *cgrad = wk.cgrad;
 #pragma omp parallel for schedule(dynamic, 1024)
     for (size_t i = 0; i < L->np; i++) {
         int ph = L->phase[i];
         if ((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i))
-            colour_grad(s, i, cgrad + 3 * i);
+            colour_grad(&wk, i, cgrad + 3 * i);
     }
     /* areas of eq. (7) on both sides, then the band of the carrying sides */
-    double *area = calloc(L->np, sizeof(double));
+    area = calloc(L->np, sizeof(double));
     size_t cap = 1024, nb = 0;
-    long *idx = malloc(sizeof(long) * cap);
-    double *A = malloc(sizeof(double) * cap);
-    double *gc = malloc(sizeof(double) * 3 * cap);
+    idx = malloc(sizeof(long) * cap);
+    A = malloc(sizeof(double) * cap);
+    gc = malloc(sizeof(double) * 3 * cap);
     if (!idx || !A || !gc || !area)
         goto oom;
     for (size_t i = 0; i < L->np; i++) {
@@ -136,7 +158,7 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
             continue;
         const double *g = cgrad + 3 * i;
         if (sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) > 1e-9 / L->dx)
-            area[i] = projected_mag(s, i, g) * L->V;
+            area[i] = projected_mag(&wk, i, g) * L->V;
     }
     if (f->sides != 3) {
         /* one-sided: the side that cannot hold the species hands its area
@@ -173,12 +195,12 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
         if (nb == cap) {
             cap *= 2;
             long *ni = realloc(idx, sizeof(long) * cap);
-            double *na = realloc(A, sizeof(double) * cap);
-            double *ng = realloc(gc, sizeof(double) * 3 * cap);
             if (ni)
                 idx = ni;
+            double *na = realloc(A, sizeof(double) * cap);
             if (na)
                 A = na;
+            double *ng = realloc(gc, sizeof(double) * 3 * cap);
             if (ng)
                 gc = ng;
             if (!ni || !na || !ng)
@@ -195,22 +217,29 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
     }
     free(area);
     area = NULL;
+    free(wk.colour), free(wk.cgrad);
+    wk.colour = wk.cgrad = NULL;
     b->nbi = nb;
     /* ghost images of band particles */
     size_t ng = 0;
     for (size_t q = 0; q < L->nghost; q++)
         ng += b->map[L->gsrc[q]] >= 0;
     b->nb = nb + ng;
-    b->idx = realloc(idx, sizeof(long) * (b->nb + 1));
-    b->A = realloc(A, sizeof(double) * (b->nb + 1));
-    double *gcv = realloc(gc, sizeof(double) * 3 * (b->nb + 1));
+    long *ri = realloc(idx, sizeof(long) * (b->nb + 1));
+    if (ri)
+        idx = ri;
+    double *ra = realloc(A, sizeof(double) * (b->nb + 1));
+    if (ra)
+        A = ra;
+    double *rg = realloc(gc, sizeof(double) * 3 * (b->nb + 1));
+    if (rg)
+        gc = rg;
     b->src = malloc(sizeof(long) * (b->nb + 1));
     b->flip = calloc(b->nb + 1, 1);
-    if (!b->idx || !b->A || !gcv || !b->src || !b->flip) {
-        idx = NULL, A = NULL, gc = gcv;
+    if (!ri || !ra || !rg || !b->src || !b->flip)
         goto oom;
-    }
-    gc = gcv;
+    b->idx = idx, b->A = A;
+    idx = NULL, A = NULL;
     for (size_t q = 0, e = nb; q < L->nghost; q++) {
         int src = b->map[L->gsrc[q]];
         if (src < 0)
@@ -230,70 +259,30 @@ int rdsph_interface_band_build(rdsph_sim *s, int k, rdsph_err *err)
     }
     for (size_t e = 0; e < nb; e++)
         b->src[e] = (long)e;
-    /* surface fields: the scene decided which exist */
-    for (int a = 0; a < b->ns; a++) {
-        int sp = f->slot_species[a];
-        double g0 = s->c->sp[sp].G0[k];
-        b->m[a] = malloc(sizeof(double) * (b->nb + 1));
-        b->G[a] = malloc(sizeof(double) * (b->nb + 1));
-        if (!b->m[a] || !b->G[a])
-            goto oom2;
-        const rdsph_expr *gx = s->c->sp[sp].G0expr[k];
-        for (size_t e = 0; e < b->nb; e++) {
-            double g = g0, x[3];
-            if (gx) {
-                rdsph_lat_pos(L, (size_t)b->idx[e], x);
-                g = rdsph_expr_eval(gx, x, dim);
-            }
-            b->m[a][e] = g * b->A[e];
-            b->G[a][e] = g;
-        }
-        b->Ds[a] = s->c->sp[sp].Ds[k];
-        b->diffuse[a] = b->Ds[a] > 0;
-    }
-    int any = 0;
-    for (int a = 0; a < b->ns; a++)
-        any |= b->diffuse[a];
-    if (any) {
-        b->grad = malloc(sizeof(double) * 3 * (b->nb + 1));
-        b->lam = malloc(sizeof(double) * 3 * (b->nb + 1));
-        b->dm = malloc(sizeof(double) * (b->nb + 1));
-        if (!b->grad || !b->lam || !b->dm)
-            goto oom2;
-        if (s->c->surfdiff_mode == RDSPH_SURFDIFF_TANGENTIAL) {
-            b->nrm = gc; /* normalised colour gradients; averaged below */
-            gc = NULL;
-            rdsph_interface_normals(s, k);
-        }
+    /* normals only where tangential surface diffusion reads them */
+    if (sc->c->surfdiff_mode == RDSPH_SURFDIFF_TANGENTIAL && rdsph_scene_surface_diffusion(sc, k)) {
+        double *avg = malloc(sizeof(double) * 3 * (b->nb + 1));
+        if (!avg)
+            goto oom;
+        b->nrm = gc; /* normalised colour gradients; averaged here */
+        gc = NULL;
+        normals(b, &L->st, avg);
+        free(avg);
     }
     free(gc);
-    free(colour);
-    free(cgrad);
-    colour = cgrad = NULL;
-    s->ops[RDSPH_OP_INTERFACE_BAND]++;
-    return 0;
+    return b;
 oom:
-    free(idx);
-    free(A);
-    free(area);
-oom2:
-    free(gc);
-    free(colour);
-    free(cgrad);
-    colour = cgrad = NULL;
-    return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
+    free(idx), free(A), free(gc), free(area), free(wk.colour), free(wk.cgrad);
+    band_free(b);
+    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
+    return NULL;
 }
 
 /* Normals (section 3): the average of the normalised colour gradients of the
  * neighbouring band particles, normalised.  b->nrm holds the normalised
  * colour gradients on entry. */
-void rdsph_interface_normals(rdsph_sim *s, int k)
+static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg)
 {
-    rdsph_band *b = &s->band[k];
-    const rdsph_stencil *st = &s->L.st;
-    double *avg = malloc(sizeof(double) * 3 * (b->nb + 1));
-    if (!avg)
-        return;
     for (size_t e = 0; e < b->nbi; e++) {
         double n[3];
         for (int d = 0; d < 3; d++)
@@ -313,6 +302,23 @@ void rdsph_interface_normals(rdsph_sim *s, int k)
         for (int d = 0; d < 3; d++)
             avg[3 * e + d] = (b->flip[e] >> d & 1 ? -1 : 1) * avg[3 * (size_t)b->src[e] + d];
     memcpy(b->nrm, avg, sizeof(double) * 3 * b->nb);
-    free(avg);
-    s->ops[RDSPH_OP_NORMALS]++;
 }
+
+static void band_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)
+{
+    const rdsph_band *b = state;
+    (void)sc;
+    snprintf(buf, len, "%zu particles, %s%s", b->nbi, b->onesided ? "one-sided" : "two-sided",
+             b->nrm ? ", normals" : "");
+}
+
+const rdsph_effect_type rdsph_interface_band_type = {
+    .name = "interface-band",
+    .target = RDSPH_TARGET_INTERFACE,
+    .reads = "phases",
+    .writes = "A",
+    .wants = band_wants,
+    .alloc = band_alloc,
+    .describe = band_describe,
+    .free = band_free,
+};

@@ -3,35 +3,35 @@
  * over neighbouring interface particles (self included).  The surface mass
  * m is the conserved state; Gamma is derived from it by this average, which
  * keeps particles with tiny area at the band's fringes from producing
- * wild local concentrations (the paper's reason for the step). */
+ * wild local concentrations (the paper's reason for the step).  The naive
+ * twin is surface_average_naive.c. */
 #include <math.h>
+#include <stdlib.h>
 
-#include "../sim.h"
+#include "effect.h"
 
-void rdsph_band_ghosts(rdsph_sim *s, int k)
+typedef struct average {
+    const rdsph_scene *sc;
+    int k;
+} average;
+
+void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
 {
-    rdsph_band *b = &s->band[k];
-    for (int a = 0; a < b->ns; a++)
-        for (size_t e = b->nbi; e < b->nb; e++) {
-            b->m[a][e] = b->m[a][b->src[e]];
-            b->G[a][e] = b->G[a][b->src[e]];
-        }
+    for (int a = 0; a < ns; a++)
+        for (size_t e = b->nbi; e < b->nb; e++)
+            f[a][e] = f[a][b->src[e]];
 }
 
-void rdsph_surface_average(rdsph_sim *s, int k)
+void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
+                        double *const *G)
 {
-    rdsph_band *b = &s->band[k];
-    const rdsph_stencil *st = &s->L.st;
-    for (size_t e = b->nbi; e < b->nb; e++) /* ghosts mirror the masses */
-        for (int a = 0; a < b->ns; a++)
-            b->m[a][e] = b->m[a][b->src[e]];
+    rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses */
     const long nbi = (long)b->nbi;
-    const int ns = b->ns;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
-        double num[16], den = st->W0 * b->A[e];
+        double num[RDSPH_MODEL_MAX_SLOTS], den = st->W0 * b->A[e];
         for (int a = 0; a < ns; a++)
-            num[a] = st->W0 * b->m[a][e];
+            num[a] = st->W0 * m[a][e];
         const long i = b->idx[e];
         for (int q = 0; q < st->n; q++) {
             const int j = b->map[i + st->off[q]];
@@ -39,42 +39,57 @@ void rdsph_surface_average(rdsph_sim *s, int k)
                 continue;
             den += st->W[q] * b->A[j];
             for (int a = 0; a < ns; a++)
-                num[a] += st->W[q] * b->m[a][j];
+                num[a] += st->W[q] * m[a][j];
         }
         for (int a = 0; a < ns; a++)
-            b->G[a][e] = num[a] / den;
+            G[a][e] = num[a] / den;
     }
-    rdsph_band_ghosts(s, k);
-    s->ops[RDSPH_OP_SURFACE_AVERAGE]++;
+    rdsph_band_mirror(b, ns, G);
 }
 
-void rdsph_surface_average_naive(rdsph_sim *s, int k)
+int rdsph_surface_average_interface(const void *state)
 {
-    rdsph_band *b = &s->band[k];
-    const rdsph_lattice *L = &s->L;
-    for (size_t e = b->nbi; e < b->nb; e++)
-        for (int a = 0; a < b->ns; a++)
-            b->m[a][e] = b->m[a][b->src[e]];
-    for (size_t e = 0; e < b->nbi; e++) {
-        double xi[3], num[16] = {0}, den = 0;
-        rdsph_lat_pos(L, (size_t)b->idx[e], xi);
-        for (size_t f = 0; f < b->nb; f++) {
-            double xj[3], r2 = 0;
-            rdsph_lat_pos(L, (size_t)b->idx[f], xj);
-            for (int d = 0; d < 3; d++)
-                r2 += (xi[d] - xj[d]) * (xi[d] - xj[d]);
-            double r = sqrt(r2);
-            if (r >= 3 * L->h * (1 - 1e-12))
-                continue;
-            double w, dw;
-            rdsph_kernel_eval(L->kernel, L->dim, r, L->h, &w, &dw);
-            den += w * b->A[f];
-            for (int a = 0; a < b->ns; a++)
-                num[a] += w * b->m[a][f];
-        }
-        for (int a = 0; a < b->ns; a++)
-            b->G[a][e] = num[a] / den;
-    }
-    rdsph_band_ghosts(s, k);
-    s->ops[RDSPH_OP_SURFACE_AVERAGE]++;
+    return ((const average *)state)->k;
 }
+
+int rdsph_surface_average_wants(const rdsph_scene *sc, int k)
+{
+    return k < sc->c->nif;
+}
+
+void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
+{
+    average *a = malloc(sizeof *a);
+    if (!a) {
+        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        return NULL;
+    }
+    a->sc = sc;
+    a->k = k;
+    return a;
+}
+
+void rdsph_surface_average_free(void *state)
+{
+    free(state);
+}
+
+static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+{
+    (void)dt, (void)err;
+    const average *a = state;
+    const rdsph_band *b = a->sc->band[a->k];
+    rdsph_band_average(b, &a->sc->L.st, b->ns, ctx->state->m[a->k], ctx->state->G[a->k]);
+    return 0;
+}
+
+const rdsph_effect_type rdsph_surface_average_type = {
+    .name = "surface-average",
+    .target = RDSPH_TARGET_INTERFACE,
+    .reads = "m,A",
+    .writes = "G",
+    .wants = rdsph_surface_average_wants,
+    .alloc = rdsph_surface_average_alloc,
+    .apply = average_apply,
+    .free = rdsph_surface_average_free,
+};

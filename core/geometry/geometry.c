@@ -148,42 +148,68 @@ done:
     return rc;
 }
 
-/* Resolve lattice-dependent shapes (image, porous) into vox over the
- * interior lattice, recursively. */
-static int resolve(const rdsph_case *c, const rdsph_lattice *L, rdsph_shape *s)
+/* The generated voxels of shape s, or NULL. */
+static const unsigned char *generated(const rdsph_geometry *g, const rdsph_shape *s)
+{
+    for (int k = 0; k < g->ngen; k++)
+        if (g->shape[k] == s)
+            return g->vox[k];
+    return NULL;
+}
+
+/* Resolve lattice-dependent shapes (porous generators) into voxels over the
+ * interior lattice, recursively.  The case is not written. */
+static int resolve(rdsph_geometry *g, const rdsph_lattice *L, const rdsph_shape *s)
 {
     for (int i = 0; i < s->nkids; i++)
-        if (resolve(c, L, &s->kids[i]))
+        if (resolve(g, L, &s->kids[i]))
             return -1;
-    if (s->kind == RDSPH_SHAPE_POROUS && !s->vox) {
-        s->vox = malloc(L->nint);
-        if (!s->vox)
+    if (s->kind != RDSPH_SHAPE_POROUS || generated(g, s))
+        return 0;
+    if (g->ngen == g->cap) {
+        int nc = g->cap ? 2 * g->cap : 4;
+        const rdsph_shape **ns = realloc(g->shape, sizeof *ns * (size_t)nc);
+        if (!ns)
             return -1;
-        s->vd[0] = L->n[0], s->vd[1] = L->n[1], s->vd[2] = L->n[2];
-        if (rdsph_porous_generate(s->gen, s->porosity, s->feature, s->seed, L->dim, L->n, L->dx,
-                                  s->vox))
+        g->shape = ns;
+        unsigned char **nv = realloc(g->vox, sizeof *nv * (size_t)nc);
+        if (!nv)
             return -1;
+        g->vox = nv;
+        g->cap = nc;
     }
+    unsigned char *v = malloc(L->nint);
+    if (!v)
+        return -1;
+    if (rdsph_porous_generate(s->gen, s->porosity, s->feature, s->seed, L->dim, L->n, L->dx, v)) {
+        free(v);
+        return -1;
+    }
+    g->shape[g->ngen] = s;
+    g->vox[g->ngen++] = v;
     return 0;
 }
 
 /* inside test including voxel shapes, at position x */
-static int inside(const rdsph_case *c, const rdsph_shape *s, const double *x)
+static int inside(const rdsph_geometry *g, const rdsph_shape *s, const double *x)
 {
+    const rdsph_case *c = g->c;
     if (s->kind == RDSPH_SHAPE_IMAGE || s->kind == RDSPH_SHAPE_POROUS) {
+        const unsigned char *vox = s->kind == RDSPH_SHAPE_IMAGE ? s->vox : generated(g, s);
+        const int *vd = s->kind == RDSPH_SHAPE_IMAGE ? s->vd : g->n;
         int idx[3] = {0, 0, 0};
         for (int d = 0; d < c->dim; d++) {
             double u = (x[d] - c->lo[d]) / (c->hi[d] - c->lo[d]);
-            int k = (int)floor(u * s->vd[d]);
+            int k = (int)floor(u * vd[d]);
             if (k < 0)
                 k = 0;
-            if (k >= s->vd[d])
-                k = s->vd[d] - 1;
+            if (k >= vd[d])
+                k = vd[d] - 1;
             idx[d] = k;
         }
-        size_t i = ((size_t)idx[2] * (size_t)s->vd[1] + (size_t)idx[1]) * (size_t)s->vd[0] +
-                   (size_t)idx[0];
-        int in = s->vox[i] != 0;
+        size_t i =
+            ((size_t)idx[2] * (size_t)vd[1] + (size_t)idx[1]) * (size_t)vd[0] + (size_t)idx[0];
+        int in = vox[i] != 0;
         return s->invert ? !in : in;
     }
     if (s->kind == RDSPH_SHAPE_UNION || s->kind == RDSPH_SHAPE_DIFFERENCE) {
@@ -191,40 +217,69 @@ static int inside(const rdsph_case *c, const rdsph_shape *s, const double *x)
         if (s->kind == RDSPH_SHAPE_UNION) {
             in = 0;
             for (int i = 0; i < s->nkids && !in; i++)
-                in = inside(c, &s->kids[i], x);
+                in = inside(g, &s->kids[i], x);
         } else {
-            in = inside(c, &s->kids[0], x);
+            in = inside(g, &s->kids[0], x);
             for (int i = 1; i < s->nkids && in; i++)
-                in = !inside(c, &s->kids[i], x);
+                in = !inside(g, &s->kids[i], x);
         }
         return s->invert ? !in : in;
     }
     return rdsph_shape_inside(s, x, c->dim);
 }
 
-int rdsph_geometry_mask(const rdsph_case *c, const rdsph_lattice *L, rdsph_shape *s,
-                        unsigned char *mask, rdsph_err *err)
+int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_lattice *L,
+                        rdsph_err *err)
 {
-    if (resolve(c, L, s))
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory rasterising a shape");
-    for (size_t i = 0; i < L->np; i++) {
-        double x[3];
-        rdsph_lat_pos(L, i, x);
-        mask[i] = (unsigned char)inside(c, s, x);
+    memset(g, 0, sizeof *g);
+    g->c = c;
+    for (int d = 0; d < 3; d++)
+        g->n[d] = L->n[d];
+    int bad = 0;
+    for (int k = 0; k < c->ngeo && !bad; k++)
+        bad = resolve(g, L, &c->geo[k]);
+    for (int sp = 0; sp < c->nsp && !bad; sp++)
+        for (int r = 0; r < c->sp[sp].nreg && !bad; r++)
+            bad = resolve(g, L, &c->sp[sp].reg[r]);
+    for (int r = 0; r < c->nres && !bad; r++)
+        bad = resolve(g, L, &c->res[r].shape);
+    if (bad) {
+        rdsph_geometry_fini(g);
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory generating the geometry");
     }
     return 0;
 }
 
-int rdsph_geometry_phase_at(const rdsph_case *c, const double *x)
+void rdsph_geometry_fini(rdsph_geometry *g)
 {
+    for (int k = 0; k < g->ngen; k++)
+        free(g->vox[k]);
+    free(g->vox);
+    free(g->shape);
+    memset(g, 0, sizeof *g);
+}
+
+void rdsph_geometry_mask(const rdsph_geometry *g, const rdsph_lattice *L, const rdsph_shape *s,
+                         unsigned char *mask)
+{
+    for (size_t i = 0; i < L->np; i++) {
+        double x[3];
+        rdsph_lat_pos(L, i, x);
+        mask[i] = (unsigned char)inside(g, s, x);
+    }
+}
+
+int rdsph_geometry_phase_at(const rdsph_geometry *g, const double *x)
+{
+    const rdsph_case *c = g->c;
     int p = 0;
-    for (int g = 0; g < c->ngeo; g++)
-        if (inside(c, &c->geo[g], x))
-            p = c->geo_phase[g];
+    for (int k = 0; k < c->ngeo; k++)
+        if (inside(g, &c->geo[k], x))
+            p = c->geo_phase[k];
     return p;
 }
 
-double rdsph_geometry_fraction(const rdsph_case *c, const rdsph_lattice *L, size_t i, int p,
+double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, size_t i, int p,
                                int sub)
 {
     double x0[3], x[3] = {0, 0, 0};
@@ -237,30 +292,27 @@ double rdsph_geometry_fraction(const rdsph_case *c, const rdsph_lattice *L, size
                 x[0] = x0[0] + ((a + 0.5) / sub - 0.5) * L->dx;
                 x[1] = x0[1] + ((b + 0.5) / sub - 0.5) * L->dx;
                 x[2] = L->dim == 3 ? x0[2] + ((k + 0.5) / sub - 0.5) * L->dx : 0;
-                hit += rdsph_geometry_phase_at(c, x) == p;
+                hit += rdsph_geometry_phase_at(g, x) == p;
                 tot++;
             }
     return (double)hit / tot;
 }
 
-int rdsph_geometry_rasterise(rdsph_case *c, rdsph_lattice *L, rdsph_err *err)
+void rdsph_geometry_rasterise(const rdsph_geometry *g, rdsph_lattice *L)
 {
+    const rdsph_case *c = g->c;
     memset(L->phase, 0, L->np);
-    for (int g = 0; g < c->ngeo; g++)
-        if (resolve(c, L, &c->geo[g]))
-            return rdsph_err_set(err, RDSPH_EFAIL, "out of memory rasterising the geometry");
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < L->np; i++) {
         double x[3];
         if (rdsph_lat_pos(L, i, x))
             continue;
         unsigned char p = 0;
-        for (int g = 0; g < c->ngeo; g++)
-            if (inside(c, &c->geo[g], x))
-                p = (unsigned char)c->geo_phase[g];
+        for (int k = 0; k < c->ngeo; k++)
+            if (inside(g, &c->geo[k], x))
+                p = (unsigned char)c->geo_phase[k];
         L->phase[i] = p;
     }
     for (size_t k = 0; k < L->nghost; k++)
         L->phase[L->ghost[k]] = L->phase[L->gsrc[k]];
-    return 0;
 }

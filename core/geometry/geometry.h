@@ -7,21 +7,38 @@
 #include "../case/case.h"
 #include "../lattice/lattice.h"
 
-/* Fill L->phase (interior, then ghosts by mirror).  Generated shapes are
- * rasterised onto the lattice here. */
-int rdsph_geometry_rasterise(rdsph_case *c, rdsph_lattice *L, rdsph_err *err);
+/* The resolved geometry of a case on a lattice: the case's shapes plus the
+ * voxels of its generated structures (porous generators), which depend on
+ * the lattice and so are not part of the case.  The case is read-only. */
+typedef struct rdsph_geometry {
+    const rdsph_case *c;
+    int n[3]; /* interior lattice the generated voxels cover */
+    int ngen, cap;
+    const rdsph_shape **shape; /* generated shapes ... */
+    unsigned char **vox;       /* ... and their voxels over the interior lattice */
+} rdsph_geometry;
 
-/* Phase at an arbitrary point (after rasterise has resolved the shapes). */
-int rdsph_geometry_phase_at(const rdsph_case *c, const double *x);
+/* Generate every lattice-dependent shape of the case (geometry, initial
+ * regions, reservoirs). */
+int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_lattice *L,
+                        rdsph_err *err);
+void rdsph_geometry_fini(rdsph_geometry *g);
+
+/* Fill L->phase (interior, then ghosts by mirror). */
+void rdsph_geometry_rasterise(const rdsph_geometry *g, rdsph_lattice *L);
+
+/* Phase at an arbitrary point. */
+int rdsph_geometry_phase_at(const rdsph_geometry *g, const double *x);
 
 /* Fraction of the lattice cell of particle i covered by phase p, by
  * supersampling the geometry (sub x sub [x sub] points). */
-double rdsph_geometry_fraction(const rdsph_case *c, const rdsph_lattice *L, size_t i, int p,
+double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, size_t i, int p,
                                int sub);
 
-/* Mask (1 = inside) of a shape over all particles (ghost positions too). */
-int rdsph_geometry_mask(const rdsph_case *c, const rdsph_lattice *L, rdsph_shape *s,
-                        unsigned char *mask, rdsph_err *err);
+/* Mask (1 = inside) of a shape of the case over all particles (ghost
+ * positions too). */
+void rdsph_geometry_mask(const rdsph_geometry *g, const rdsph_lattice *L, const rdsph_shape *s,
+                         unsigned char *mask);
 
 /* Porous generator on its own: label[i] = 1 for solid over an nx*ny*nz grid
  * of spacing dx; hits the porosity (pore fraction) as closely as the grid

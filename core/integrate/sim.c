@@ -1,71 +1,42 @@
-/* sim.c — the plan, the state and the time step.
- *
- * The plan comes from the scene alone: a species with no diffusivity
- * anywhere gets no bulk diffusion; an interface gets a band and surface
- * fields only for its model's slots; surface-diffusion scratch only if a
- * mapped species has D_s > 0; normals only for the tangential form.
- *
- * Time stepping is first-order Lie splitting, in this order each step:
- *   1. ghost frame (mirror / fixed faces);
- *   2. bulk diffusion, eq. (12), forward Euler, every species;
- *   3. surface diffusion, eqs. (8)-(10), forward Euler, then eq. (11);
- *   4. interface exchange, eq. (5): backward Euler with Newton on the
- *      plugin's Jacobian (default) or forward Euler; then eq. (11);
- *   5. reservoirs reset to their fixed concentrations.
- * Every sub-step conserves bulk + surface mass of each species exactly up
- * to round-off; the splitting error is O(dt). */
+/* sim.c — a simulation: scene, plan, fields, initial data, the stable dt
+ * and the step (the plan's effects in order; see plan.c for the scheme). */
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
-#include "../geometry/geometry.h"
 #include "../sim.h"
-
-const char *const rdsph_op_names[RDSPH_NOPS] = {
-    "bulk-diffusion",    "interface-band",     "normals",   "surface-average",
-    "surface-diffusion", "interface-exchange", "reservoir", "ghosts"};
 
 static const char *const kernel_names[] = {"quintic", "wendland2", "wendland4", "cubic"};
 
-static int face_of_ghost(unsigned char faces, const rdsph_case *c, int kind)
+int rdsph_fail_set(rdsph_fail *err, int code, int species, int interface, long particle,
+                   const char *what, const char *detail_fmt, ...)
 {
-    for (int f = 0; f < 2 * c->dim; f++)
-        if ((faces >> f & 1) && c->face[f].kind == kind)
-            return f;
-    return -1;
+    err->code = code;
+    err->species = species;
+    err->interface = interface;
+    err->particle = particle;
+    snprintf(err->what, sizeof err->what, "%s", what);
+    va_list ap;
+    va_start(ap, detail_fmt);
+    vsnprintf(err->detail, sizeof err->detail, detail_fmt, ap);
+    va_end(ap);
+    return code;
 }
 
-static int grow_fix(long **fix, double **val, int **src, size_t *cap)
+/* Initial bulk fields of species sp: per phase, or an expression, then the
+ * regions in order, then the reservoirs' values. */
+static int init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *err)
 {
-    size_t nc = 2 * *cap;
-    long *nf = realloc(*fix, sizeof(long) * nc);
-    if (nf)
-        *fix = nf;
-    double *nv = realloc(*val, sizeof(double) * nc);
-    if (nv)
-        *val = nv;
-    int *ns = realloc(*src, sizeof(int) * nc);
-    if (ns)
-        *src = ns;
-    if (!nf || !nv || !ns)
-        return 0;
-    *cap = nc;
-    return 1;
-}
-
-static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
-{
-    rdsph_case *c = s->c;
-    const rdsph_lattice *L = &s->L;
+    const rdsph_case *c = s->c;
+    const rdsph_lattice *L = &s->sc.L;
     const rdsph_species *S = &c->sp[sp];
-    double *C = s->C[sp] = calloc(L->np, sizeof(double));
-    double *D = s->D[sp] = calloc(L->np, sizeof(double));
-    if (!C || !D)
+    double *C = s->st.C[sp] = calloc(L->np, sizeof(double));
+    if (!C)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for species '%s'", S->name);
     for (size_t i = 0; i < L->np; i++) {
         int p = L->phase[i];
-        D[i] = S->soluble[p] ? S->D[p] : 0.0;
         C[i] = S->soluble[p] ? S->C0[p] : 0.0;
         if (S->C0expr && S->soluble[p]) {
             double x[3];
@@ -73,134 +44,48 @@ static int init_species(rdsph_sim *s, int sp, rdsph_err *err)
             C[i] = rdsph_expr_eval(S->C0expr, x, L->dim);
         }
     }
-    unsigned char *mask = malloc(L->np);
-    if (!mask)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
     for (int r = 0; r < S->nreg; r++) {
-        if (rdsph_geometry_mask(c, L, &S->reg[r], mask, err)) {
-            free(mask);
-            return RDSPH_EFAIL;
-        }
+        rdsph_geometry_mask(&s->sc.geo, L, &S->reg[r], mask);
         for (size_t i = 0; i < L->np; i++)
             if (mask[i] && S->soluble[L->phase[i]])
                 C[i] = S->regval[r];
     }
-    /* Dirichlet lists: interior reservoir particles first, then fixed-face ghosts */
-    size_t cap = 1024, n = 0;
-    long *fix = malloc(sizeof(long) * cap);
-    double *val = malloc(sizeof(double) * cap);
-    int *src = malloc(sizeof(int) * cap); /* reservoir r, or -1 - face */
-    int ok = fix && val && src;
-    for (int r = 0; r < c->nres && ok; r++) {
-        if (!c->res[r].has[sp])
-            continue;
-        if (rdsph_geometry_mask(c, L, &c->res[r].shape, mask, err)) {
-            ok = 0;
-            break;
-        }
-        for (size_t i = 0; i < L->np && ok; i++) {
-            if (!mask[i] || !rdsph_lat_interior(L, i) || !S->soluble[L->phase[i]])
-                continue;
-            if (n == cap && !(ok = grow_fix(&fix, &val, &src, &cap)))
-                break;
-            fix[n] = (long)i;
-            src[n] = r;
-            val[n++] = c->res[r].value[sp];
-        }
-    }
-    s->nfix_interior[sp] = n;
-    for (size_t q = 0; q < L->nghost && ok; q++) {
-        const long g = L->ghost[q];
-        D[g] = D[L->gsrc[q]];
-        int f = face_of_ghost(L->gface[q], c, RDSPH_FACE_FIXED);
-        if (face_of_ghost(L->gface[q], c, RDSPH_FACE_NOFLUX) >= 0) {
-            D[g] = 0.0;
-            continue;
-        }
-        if (f < 0 || !c->face[f].has[sp] || D[g] <= 0.0)
-            continue; /* beyond an insoluble particle a fixed face holds nothing */
-        s->open_faces = 1;
-        if (n == cap && !(ok = grow_fix(&fix, &val, &src, &cap)))
-            break;
-        fix[n] = g;
-        src[n] = -1 - f;
-        val[n++] = c->face[f].value[sp];
-    }
-    free(mask);
-    s->fix[sp] = fix;
-    s->fixval[sp] = val;
-    s->nfix[sp] = n;
-    if (!ok) {
-        free(src);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for reservoirs");
-    }
-    /* a particle in two reservoirs keeps the later one's value */
-    s->held[sp] = calloc(L->np, 1);
-    if (!s->held[sp]) {
-        free(src);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for reservoirs");
-    }
-    for (size_t q = 0; q < s->nfix_interior[sp]; q++) {
-        C[fix[q]] = val[q];
-        s->held[sp][fix[q]] = 1;
-    }
-    int rc = rdsph_dirichlet_build(s, sp, src, err);
-    free(src);
-    if (rc)
-        return rc;
-    /* plan: bulk diffusion only if the species moves somewhere */
-    s->bulk[sp] = 0;
-    for (int p = 0; p < c->nph; p++)
-        s->bulk[sp] |= S->soluble[p] && S->D[p] > 0 && s->nphase[p] > 0;
-    if (!s->bulk[sp])
-        return 0;
-    /* Fast path: C is 0 wherever D is 0 and the particle is insoluble or a
-     * ghost (boundaries.c keeps it so), so for a particle whose neighbours
-     * have either its own D or such a zero, the harmonic-mean sum of eq. (12)
-     * is 2 V D_i (sum_j lap_j C_j - C_i W_i), W_i = sum of lap_j over the
-     * neighbours with D > 0: one vectorised stencil sweep, walls included.
-     * The general path takes the rest: neighbours with another non-zero D,
-     * or soluble but immobile (D = 0, C != 0). */
-    double *W = s->W[sp] = calloc(L->np, sizeof(double));
-    size_t ng = 0, gcap = 1024;
-    long *gen = malloc(sizeof(long) * gcap);
-    if (!gen || !W)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
-    for (size_t i = 0; i < L->np; i++) {
-        if (!rdsph_lat_interior(L, i) || D[i] == 0.0)
-            continue; /* D_i = 0: no flux either way, the fast path gives 0 */
-        int mixed = 0;
-        for (int q = 0; q < L->st.n; q++) {
-            const long j = (long)i + L->st.off[q];
-            if (D[j] > 0)
-                W[i] += L->st.lap[q];
-            int zero_c =
-                D[j] == 0.0 && (!S->soluble[L->phase[j]] || !rdsph_lat_interior(L, (size_t)j));
-            mixed |= D[j] != D[i] && !zero_c;
-        }
-        if (!mixed)
-            continue;
-        if (ng == gcap) {
-            gcap *= 2;
-            long *ngp = realloc(gen, sizeof(long) * gcap);
-            if (!ngp) {
-                free(gen);
-                return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+    for (size_t q = 0; q < s->sc.nfix_interior[sp]; q++)
+        C[s->sc.fix[sp][q]] = s->sc.fixval[sp][q];
+    return 0;
+}
+
+/* Surface fields of interface k on its band: m = Gamma0 A, then eq. (11). */
+static int init_surface(rdsph_sim *s, int k, rdsph_err *err)
+{
+    const rdsph_band *b = s->sc.band[k];
+    const rdsph_interface *f = &s->c->ifc[k];
+    for (int a = 0; a < b->ns; a++) {
+        const rdsph_species *S = &s->c->sp[f->slot_species[a]];
+        double *m = s->st.m[k][a] = malloc(sizeof(double) * (b->nb + 1));
+        double *G = s->st.G[k][a] = malloc(sizeof(double) * (b->nb + 1));
+        if (!m || !G)
+            return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface of '%s'",
+                                 f->name);
+        for (size_t e = 0; e < b->nb; e++) {
+            double g = S->G0[k], x[3];
+            if (S->G0expr[k]) {
+                rdsph_lat_pos(&s->sc.L, (size_t)b->idx[e], x);
+                g = rdsph_expr_eval(S->G0expr[k], x, s->sc.L.dim);
             }
-            gen = ngp;
+            m[e] = g * b->A[e];
+            G[e] = g;
         }
-        gen[ng++] = (long)i;
     }
-    s->gen[sp] = gen;
-    s->ngen[sp] = ng;
+    rdsph_band_average(b, &s->sc.L.st, b->ns, s->st.m[k], s->st.G[k]);
     return 0;
 }
 
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area)
 {
-    const rdsph_lattice *L = &s->L;
+    const rdsph_lattice *L = &s->sc.L;
     double mb = 0, ms = 0, ar = 0;
-    const double *C = s->C[sp];
+    const double *C = s->st.C[sp];
     for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
         for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
@@ -209,14 +94,14 @@ void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, doub
         }
     mb *= L->V;
     for (int k = 0; k < s->c->nif; k++) {
-        if (!s->has_band[k])
+        const rdsph_band *b = s->sc.band[k];
+        if (!b)
             continue;
-        const rdsph_band *b = &s->band[k];
         for (int a = 0; a < b->ns; a++) {
             if (s->c->ifc[k].slot_species[a] != sp)
                 continue;
             for (size_t e = 0; e < b->nbi; e++) {
-                ms += b->m[a][e];
+                ms += s->st.m[k][a][e];
                 ar += b->A[e];
             }
         }
@@ -232,21 +117,29 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
     double np = 1;
     for (int d = 0; d < c->dim; d++)
         np *= c->n[d] + 2 * RDSPH_GHOST;
-    double bytes = np * (1 + 8 + 24.0 * c->nsp); /* phase, scratch; C, D, W per species */
-    if (!s) { /* before the geometry exists: assume a band of up to 1/4 */
-        for (int k = 0; k < c->nif; k++)
-            bytes += np * 4 + 0.25 * np * (16 + 16.0 * c->ifc[k].plugin->model.nslots + 56);
+    /* phase; per species C, D, held, and for mobile species W and rates */
+    double bytes = np * (1 + 17.0 * c->nsp);
+    if (!s) { /* before the geometry exists: every species mobile, a band of up to 1/4 */
+        bytes += np * 16.0 * c->nsp;
+        for (int k = 0; k < c->nif; k++) {
+            const int ns = c->ifc[k].plugin->model.nslots;
+            bytes += np * 4 + 0.25 * np * (25 + 40.0 * ns + 32);
+        }
         return bytes;
     }
-    for (int k = 0; k < c->nif; k++) {
-        if (!s->has_band[k])
-            continue;
-        const rdsph_band *b = &s->band[k];
-        bytes += np * 4 + (double)b->nb * (8 + 8 + 1 + 8 + 16.0 * b->ns);
-        if (b->grad)
-            bytes += (double)b->nb * (24 + 24 + 8);
-        if (b->nrm)
-            bytes += (double)b->nb * 24;
+    for (int i = 0; i < s->plan.n; i++) {
+        const rdsph_effect *e = &s->plan.e[i];
+        const rdsph_band *b = e->type->target == RDSPH_TARGET_INTERFACE ? s->sc.band[e->target]
+                                                                        : NULL;
+        if (e->type == &rdsph_bulk_diffusion_type || e->type == &rdsph_bulk_diffusion_naive_type)
+            bytes += np * 16;
+        else if (e->type == &rdsph_interface_band_type) /* map, idx, src, A, flip, m, G */
+            bytes += np * 4 + (double)b->nb * (25 + 16.0 * b->ns + (b->nrm ? 24 : 0));
+        else if (e->type == &rdsph_exchange_type)
+            bytes += (double)b->nbi * 24.0 * b->ns;
+        else if (e->type == &rdsph_surface_diffusion_type ||
+                 e->type == &rdsph_surface_diffusion_naive_type)
+            bytes += (double)b->nb * (32 + 8.0 * b->ns);
     }
     return bytes;
 }
@@ -265,68 +158,84 @@ static double mem_available(void)
     return kb * 1024;
 }
 
-int rdsph_sim_init(rdsph_sim *s, rdsph_case *c, rdsph_err *err)
+static int is_type(const rdsph_effect *e, const rdsph_effect_type *a, const rdsph_effect_type *b)
+{
+    return e->type == a || e->type == b;
+}
+
+/* Minimum of the plan's dt limits by kind, on the current fields. */
+static void dt_limits(rdsph_sim *s)
+{
+    s->dt_bulk = s->dt_surf = s->dt_exch = HUGE_VAL;
+    for (int i = 0; i < s->plan.n; i++) {
+        const rdsph_effect *e = &s->plan.e[i];
+        if (!e->type->dt_limit)
+            continue;
+        double d = e->type->dt_limit(e->state, &s->ctx);
+        double *slot = is_type(e, &rdsph_bulk_diffusion_type, &rdsph_bulk_diffusion_naive_type)
+                           ? &s->dt_bulk
+                       : e->type == &rdsph_exchange_type ? &s->dt_exch
+                                                          : &s->dt_surf;
+        if (d < *slot)
+            *slot = d;
+    }
+}
+
+static int plan_and_fields(rdsph_sim *s, rdsph_err *err)
+{
+    rdsph_plan_build(&s->plan, &s->sc);
+    int rc = rdsph_plan_alloc(&s->plan, &s->sc, err);
+    for (int k = 0; k < s->c->nif && !rc; k++)
+        if (s->sc.band[k] && !s->st.m[k][0])
+            rc = init_surface(s, k, err);
+    return rc;
+}
+
+int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
 {
     memset(s, 0, sizeof *s);
     s->c = c;
-    s->nsp = c->nsp;
-    s->implicit = c->implicit;
     double need = rdsph_sim_memory(c, NULL), avail = mem_available();
     if (need > 0.9 * avail)
         return rdsph_err_set(err, RDSPH_EINPUT,
                              "%s: error: the case needs about %.3g GiB (estimate) but %.3g GiB "
                              "are available: increase dx or shrink the domain",
                              c->file, need / 1073741824.0, avail / 1073741824.0);
-    if (rdsph_lattice_init(&s->L, c->dim, c->n, c->dx, c->lo, c->kernel))
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the lattice");
-    int rc = rdsph_geometry_rasterise(c, &s->L, err);
+    int rc = rdsph_scene_init(&s->sc, c, err);
     if (rc)
         return rc;
-    for (size_t i = 0; i < s->L.np; i++)
-        if (rdsph_lat_interior(&s->L, i))
-            s->nphase[s->L.phase[i]]++;
-    s->scratch = calloc(s->L.np, sizeof(double));
-    if (!s->scratch)
+    s->sc.naive = (flags & RDSPH_SIM_NAIVE) != 0;
+    s->ctx.sc = &s->sc;
+    s->ctx.state = &s->st;
+    s->ctx.inflow = s->inflow;
+    unsigned char *mask = malloc(s->sc.L.np);
+    if (!mask)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
-    for (int sp = 0; sp < s->nsp; sp++)
-        if ((rc = init_species(s, sp, err)))
-            return rc;
-    rdsph_boundaries_fill(s);
-    for (int k = 0; k < c->nif; k++) {
-        if ((rc = rdsph_interface_band_build(s, k, err)))
-            return rc;
-        s->has_band[k] = 1;
-        s->need_normals |= s->band[k].nrm != NULL;
-        rdsph_surface_average(s, k);
-    }
-    /* time step from the operators' stability limits */
-    s->dt_bulk = rdsph_bulk_dt_limit(s);
-    s->dt_surf = HUGE_VAL;
-    s->dt_exch = HUGE_VAL;
-    for (int k = 0; k < c->nif; k++) {
-        double d = rdsph_surface_dt_limit(s, k);
-        if (d < s->dt_surf)
-            s->dt_surf = d;
-        if (!s->implicit) {
-            d = rdsph_exchange_dt_limit(s, k);
-            if (d < s->dt_exch)
-                s->dt_exch = d;
-        }
-    }
-    double lim = s->dt_bulk;
-    s->dt_limit = "bulk diffusion";
-    if (s->dt_surf < lim)
-        lim = s->dt_surf, s->dt_limit = "surface diffusion";
+    for (int sp = 0; sp < c->nsp && !rc; sp++)
+        rc = init_bulk(s, sp, mask, err);
+    free(mask);
+    if (rc || (rc = plan_and_fields(s, err)))
+        return rc;
+    /* the ghost frame of the initial data, before any limit reads it */
+    for (int i = 0; i < s->plan.n; i++)
+        if (s->plan.e[i].type == &rdsph_boundaries_type)
+            s->plan.e[i].type->apply(s->plan.e[i].state, &s->ctx, 0, &s->fail);
+    dt_limits(s);
+    double lim = fmin(s->dt_bulk, s->dt_surf);
+    s->dt_limit = s->dt_bulk <= s->dt_surf ? "bulk diffusion" : "surface diffusion";
     if (s->dt_exch < lim) {
         /* explicit exchange is what limits: refuse, or switch if allowed */
-        double other = s->dt_bulk < s->dt_surf ? s->dt_bulk : s->dt_surf;
         if (c->allow_switch) {
             fprintf(stderr,
                     "rdsph: note: explicit exchange needs dt < %.3g (stiffness estimate), "
                     "diffusion allows %.3g: switching to implicit exchange "
                     "(time.allow_switch)\n",
-                    s->dt_exch, other);
-            s->implicit = 1;
+                    s->dt_exch, lim);
+            s->sc.implicit = 1;
+            rdsph_plan_free(&s->plan);
+            memset(s->sc.band, 0, sizeof s->sc.band);
+            if ((rc = plan_and_fields(s, err)))
+                return rc;
             s->dt_exch = HUGE_VAL;
         } else if (c->dt_auto || c->dt > s->dt_exch) {
             return rdsph_err_set(err, RDSPH_EINPUT,
@@ -334,7 +243,7 @@ int rdsph_sim_init(rdsph_sim *s, rdsph_case *c, rdsph_err *err)
                                  "stable only for dt < %.3g (Jacobian estimate) while diffusion "
                                  "allows %.3g; set time.exchange: implicit (the default), or "
                                  "time.dt below %.3g, or time.allow_switch: true",
-                                 c->file, s->dt_exch, other, s->dt_exch);
+                                 c->file, s->dt_exch, lim, s->dt_exch);
         }
         if (s->dt_exch < lim)
             lim = s->dt_exch, s->dt_limit = "explicit exchange";
@@ -354,7 +263,7 @@ int rdsph_sim_init(rdsph_sim *s, rdsph_case *c, rdsph_err *err)
     }
     if (s->dt > c->t_end)
         s->dt = c->t_end;
-    for (int sp = 0; sp < s->nsp; sp++) {
+    for (int sp = 0; sp < c->nsp; sp++) {
         double b, m;
         rdsph_sim_mass(s, sp, &b, &m, NULL);
         s->mass0[sp] = b + m;
@@ -364,27 +273,34 @@ int rdsph_sim_init(rdsph_sim *s, rdsph_case *c, rdsph_err *err)
 
 void rdsph_sim_fini(rdsph_sim *s)
 {
-    for (int sp = 0; sp < s->nsp; sp++) {
-        free(s->C[sp]), free(s->D[sp]), free(s->gen[sp]), free(s->W[sp]);
-        free(s->fix[sp]), free(s->fixval[sp]);
-        free(s->dir_i[sp]), free(s->dir_w[sp]), free(s->dir_c0[sp]), free(s->held[sp]);
-    }
-    for (int k = 0; k < RDSPH_MAXIF; k++) {
-        rdsph_band *b = &s->band[k];
-        free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
-        for (int a = 0; a < 16; a++)
-            free(b->m[a]), free(b->G[a]);
-        free(b->grad), free(b->lam), free(b->dm);
-    }
-    free(s->scratch);
-    rdsph_lattice_fini(&s->L);
+    rdsph_plan_free(&s->plan);
+    for (int sp = 0; sp < RDSPH_MAXSP; sp++)
+        free(s->st.C[sp]);
+    for (int k = 0; k < RDSPH_MAXIF; k++)
+        for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++)
+            free(s->st.m[k][a]), free(s->st.G[k][a]);
+    rdsph_scene_fini(&s->sc);
     memset(s, 0, sizeof *s);
+}
+
+long rdsph_sim_runs(const rdsph_sim *s, const char *name)
+{
+    long n = 0;
+    for (int i = 0; i < s->plan.n; i++)
+        if (!strcmp(s->plan.e[i].type->name, name))
+            n += s->plan.e[i].runs;
+    return n;
+}
+
+const rdsph_band *rdsph_sim_band(const rdsph_sim *s, int k)
+{
+    return k >= 0 && k < RDSPH_MAXIF ? s->sc.band[k] : NULL;
 }
 
 void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
 {
     const rdsph_case *c = s->c;
-    const rdsph_lattice *L = &s->L;
+    const rdsph_lattice *L = &s->sc.L;
     fprintf(f,
             "plan: %dD, %d x %d%s%.0d particles (%zu), dx = %g, kernel %s (r_c = 3h, %d "
             "neighbours)\n",
@@ -392,58 +308,27 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
             c->dx, kernel_names[c->kernel], L->st.n);
     fprintf(f, "  phases:");
     for (int p = 0; p < c->nph; p++)
-        fprintf(f, " %s %zu", c->phase[p], s->nphase[p]);
-    fprintf(f, "\n  effects:");
-    int first = 1;
-    for (int sp = 0; sp < s->nsp; sp++)
-        if (s->bulk[sp]) {
-            fprintf(f, "%s%s", first ? " bulk-diffusion[" : ",", c->sp[sp].name);
-            first = 0;
-        }
-    fprintf(f, "%s", first ? " bulk-diffusion:off" : "]");
-    int anysd = 0;
-    for (int k = 0; k < c->nif; k++) {
-        const rdsph_band *b = &s->band[k];
-        const rdsph_model *m = &c->ifc[k].plugin->model;
-        fprintf(f, " interface-band[%s: %zu particles, %s] interface-exchange[%s: %s %s, %s]",
-                c->ifc[k].name, b->nbi, b->onesided > 1 ? "one-sided" : "two-sided", c->ifc[k].name,
-                m->name, m->version ? m->version : "", s->implicit ? "implicit" : "explicit");
-        for (int a = 0; a < b->ns; a++)
-            if (b->diffuse[a]) {
-                fprintf(f, " surface-diffusion[%s:%s D_s=%g, %s]", c->ifc[k].name,
-                        c->sp[c->ifc[k].slot_species[a]].name, b->Ds[a],
-                        b->nrm ? "tangential" : "diffuse");
-                anysd = 1;
-            }
-        fprintf(f, " surface-average[%s]", c->ifc[k].name);
-    }
-    if (c->nif == 0)
-        fprintf(f, " interface-band:off interface-exchange:off");
-    if (!anysd)
-        fprintf(f, " surface-diffusion:off");
-    if (!s->need_normals)
-        fprintf(f, " normals:off");
-    for (int r = 0; r < c->nres; r++)
-        fprintf(f, " reservoir[%s]", c->res[r].name);
-    for (int fc = 0; fc < 2 * c->dim; fc++)
-        if (c->face[fc].kind == RDSPH_FACE_FIXED)
-            fprintf(f, " fixed-face[%s]", (const char *[]){"x-", "x+", "y-", "y+", "z-", "z+"}[fc]);
-    fprintf(f, "\n  fields: C,D[");
-    for (int sp = 0; sp < s->nsp; sp++)
+        fprintf(f, " %s %zu", c->phase[p], s->sc.nphase[p]);
+    fprintf(f, "\n  effects, in step order:\n");
+    rdsph_plan_print(&s->plan, &s->sc, f);
+    fprintf(f, "  fields: C[");
+    for (int sp = 0; sp < c->nsp; sp++)
         fprintf(f, "%s%s", sp ? "," : "", c->sp[sp].name);
     fprintf(f, "]");
     for (int k = 0; k < c->nif; k++) {
-        const rdsph_band *b = &s->band[k];
+        const rdsph_band *b = s->sc.band[k];
+        if (!b)
+            continue;
         fprintf(f, " A[%s] m,G[%s:", c->ifc[k].name, c->ifc[k].name);
         for (int a = 0; a < b->ns; a++)
             fprintf(f, "%s%s", a ? "," : "", c->sp[c->ifc[k].slot_species[a]].name);
-        fprintf(f, "]%s%s", b->grad ? " grad,lambda" : "", b->nrm ? " normals" : "");
+        fprintf(f, "]%s", b->nrm ? " normals" : "");
     }
     fprintf(f, "\n  memory: %.3g MiB\n", rdsph_sim_memory(c, s) / 1048576.0);
     double dmax = 0;
-    for (int sp = 0; sp < s->nsp; sp++)
+    for (int sp = 0; sp < c->nsp; sp++)
         for (int p = 0; p < c->nph; p++)
-            if (s->bulk[sp] && c->sp[sp].D[p] > dmax)
+            if (rdsph_bulk_diffusion_wants(&s->sc, sp) && c->sp[sp].D[p] > dmax)
                 dmax = c->sp[sp].D[p];
     fprintf(f, "  dt = %.6g (limited by %s", s->dt, s->dt_limit);
     if (isfinite(s->dt_bulk))
@@ -458,104 +343,41 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
     fprintf(f, "), %ld steps to t = %g\n", (long)ceil(c->t_end / s->dt - 1e-9), c->t_end);
 }
 
-/* First particle of species sp violating the bounds, for the report. */
-static int locate(rdsph_sim *s, int sp, const char *effect, double dt)
+/* "negative concentration of species 'A' at particle 812 (x = (..)) on
+ * interface 'w', t = .., dt = .., effect bulk-diffusion: C = -0.002" */
+static void format_fail(rdsph_sim *s, const rdsph_effect *e, double dt)
 {
-    const rdsph_lattice *L = &s->L;
-    const double cmin = s->c->sp[sp].cmin;
-    for (size_t i = 0; i < L->np; i++) {
-        double v = s->C[sp][i];
-        if (isfinite(v) && v >= cmin)
-            continue;
-        double x[3];
-        if (rdsph_lat_pos(L, i, x))
-            continue;
-        snprintf(s->fail, sizeof s->fail,
-                 "%s concentration of species '%s' at particle %zu (x = (%g, %g, %g)), t = %.9g, "
-                 "dt = %.6g, effect %s: C = %g",
-                 isfinite(v) ? "negative" : "non-finite", s->c->sp[sp].name, i, x[0], x[1], x[2],
-                 s->t + dt, dt, effect, v);
-        return RDSPH_ENUMERIC;
+    const rdsph_fail *f = &s->fail;
+    char where[256] = "", on[160] = "";
+    double x[3] = {0, 0, 0};
+    if (f->particle >= 0) {
+        rdsph_lat_pos(&s->sc.L, (size_t)f->particle, x);
+        snprintf(where, sizeof where, " at particle %ld (x = (%g, %g, %g))", f->particle, x[0],
+                 x[1], x[2]);
     }
-    s->fail[0] = 0;
-    return 0;
-}
-
-static int check_band(rdsph_sim *s, int k, const char *effect, double dt)
-{
-    const rdsph_band *b = &s->band[k];
-    const rdsph_interface *f = &s->c->ifc[k];
-    for (int a = 0; a < b->ns; a++) {
-        int sp = f->slot_species[a];
-        const double cmin = s->c->sp[sp].cmin;
-        for (size_t e = 0; e < b->nbi; e++) {
-            double g = b->m[a][e] / b->A[e], v = s->C[sp][b->idx[e]];
-            if (isfinite(g) && isfinite(v) && v >= cmin)
-                continue;
-            double x[3];
-            rdsph_lat_pos(&s->L, (size_t)b->idx[e], x);
-            snprintf(s->fail, sizeof s->fail,
-                     "%s of species '%s' at particle %ld (x = (%g, %g, %g)) on interface '%s', "
-                     "t = %.9g, dt = %.6g, effect %s: C = %g, Gamma = %g",
-                     !isfinite(g)   ? "non-finite surface concentration"
-                     : !isfinite(v) ? "non-finite concentration"
-                                    : "negative concentration",
-                     s->c->sp[sp].name, b->idx[e], x[0], x[1], x[2], f->name, s->t + dt, dt, effect,
-                     v, g);
-            return RDSPH_ENUMERIC;
-        }
-    }
-    return 0;
+    if (f->interface >= 0)
+        snprintf(on, sizeof on, " on interface '%s'", s->c->ifc[f->interface].name);
+    snprintf(s->failmsg, sizeof s->failmsg,
+             "%s%s%s%s%s%s, t = %.9g, dt = %.6g, effect %s%s%s", f->what,
+             f->species >= 0 ? " of species '" : "", f->species >= 0 ? s->c->sp[f->species].name : "",
+             f->species >= 0 ? "'" : "", where, on, s->st.t + dt, dt, e->type->name,
+             f->detail[0] ? ": " : "", f->detail);
 }
 
 int rdsph_sim_step(rdsph_sim *s, double dt)
 {
-    const rdsph_case *c = s->c;
-    rdsph_boundaries_fill(s);
-    for (int sp = 0; sp < s->nsp; sp++) {
-        if (!s->bulk[sp])
+    for (int i = 0; i < s->plan.n; i++) {
+        rdsph_effect *e = &s->plan.e[i];
+        if (!e->type->apply)
             continue;
-        s->fail[0] = 0;
-        if (s->use_naive)
-            rdsph_bulk_diffusion_naive(s, sp, dt);
-        else
-            rdsph_bulk_diffusion(s, sp, dt);
-        if (s->fail[0] && locate(s, sp, "bulk-diffusion", dt))
-            return RDSPH_ENUMERIC;
-    }
-    for (int k = 0; k < c->nif; k++) {
-        rdsph_band *b = &s->band[k];
-        int any = 0;
-        for (int a = 0; a < b->ns; a++)
-            any |= b->diffuse[a];
-        if (any) {
-            if (s->use_naive)
-                rdsph_surface_diffusion_naive(s, k, dt);
-            else
-                rdsph_surface_diffusion(s, k, dt);
-            /* the implicit exchange reads m/A; only the explicit one needs
-             * the eq. (11) average of the diffused masses first */
-            if (!s->implicit) {
-                if (s->use_naive)
-                    rdsph_surface_average_naive(s, k);
-                else
-                    rdsph_surface_average(s, k);
-            }
-            if (check_band(s, k, "surface-diffusion", dt))
-                return RDSPH_ENUMERIC;
-        }
-        int rc = rdsph_exchange(s, k, dt, s->implicit);
-        if (rc)
+        int rc = e->type->apply(e->state, &s->ctx, dt, &s->fail);
+        if (rc) {
+            format_fail(s, e, dt);
             return rc;
-        if (s->use_naive)
-            rdsph_surface_average_naive(s, k);
-        else
-            rdsph_surface_average(s, k);
-        if (check_band(s, k, "interface-exchange", dt))
-            return RDSPH_ENUMERIC;
+        }
+        e->runs++;
     }
-    rdsph_reservoirs_apply(s);
-    s->t += dt;
-    s->step++;
+    s->st.t += dt;
+    s->st.step++;
     return 0;
 }

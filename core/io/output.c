@@ -59,7 +59,7 @@ static int write_ds(hid_t loc, const char *name, hid_t type, int rank, const hsi
 int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
 {
     memset(o, 0, sizeof *o);
-    const rdsph_lattice *L = &s->L;
+    const rdsph_lattice *L = &s->sc.L;
     const rdsph_case *c = s->c;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
@@ -143,10 +143,10 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
             o->buf[q] = 0;
         int on_surface = 0;
         for (int k = 0; k < c->nif; k++)
-            for (int a = 0; a < s->band[k].ns; a++)
+            for (int a = 0; s->sc.band[k] && a < s->sc.band[k]->ns; a++)
                 if (c->ifc[k].slot_species[a] == sp) {
                     on_surface = 1;
-                    const rdsph_band *b = &s->band[k];
+                    const rdsph_band *b = s->sc.band[k];
                     for (size_t q = 0; q < L->nint; q++) {
                         int e = b->map[o->lat[q]];
                         if (e >= 0)
@@ -190,7 +190,7 @@ static void write_xmf(rdsph_output *o, const rdsph_sim *s)
             const char *kinds[3] = {"C", "G", "m"};
             int has[3] = {c->out_C, 0, 0};
             for (int q = 0; q < c->nif; q++)
-                for (int a = 0; a < s->band[q].ns; a++)
+                for (int a = 0; s->sc.band[q] && a < s->sc.band[q]->ns; a++)
                     if (c->ifc[q].slot_species[a] == sp)
                         has[1] = c->out_G, has[2] = c->out_G;
             for (int t = 0; t < 3; t++)
@@ -220,14 +220,14 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     H5Pclose(lcpl);
     if (g < 0)
         return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: cannot write output", o->path);
-    attr_num(g, "time", s->t);
-    attr_num(g, "step", (double)s->step);
+    attr_num(g, "time", s->st.t);
+    attr_num(g, "step", (double)s->st.step);
     hsize_t d1[1] = {o->nint};
     int rc = 0;
     for (int sp = 0; sp < c->nsp; sp++) {
         if (c->out_C) {
             for (size_t q = 0; q < o->nint; q++)
-                o->buf[q] = s->C[sp][o->lat[q]];
+                o->buf[q] = s->st.C[sp][o->lat[q]];
             snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
             rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, d1, o->buf);
         }
@@ -239,17 +239,17 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         for (size_t q = 0; q < o->nint; q++)
             Gs[q] = ms[q] = As[q] = 0;
         for (int k = 0; k < c->nif; k++)
-            for (int a = 0; a < s->band[k].ns; a++) {
+            for (int a = 0; s->sc.band[k] && a < s->sc.band[k]->ns; a++) {
                 if (c->ifc[k].slot_species[a] != sp)
                     continue;
                 on = 1;
-                const rdsph_band *b = &s->band[k];
+                const rdsph_band *b = s->sc.band[k];
                 for (size_t q = 0; q < o->nint; q++) {
                     int e = b->map[o->lat[q]];
                     if (e < 0)
                         continue;
-                    Gs[q] += b->G[a][e] * b->A[e];
-                    ms[q] += b->m[a][e];
+                    Gs[q] += s->st.G[k][a][e] * b->A[e];
+                    ms[q] += s->st.m[k][a][e];
                     As[q] += b->A[e];
                 }
             }
@@ -266,7 +266,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     if (rc)
         return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: writing step %d failed", o->path,
                              o->nsteps);
-    o->times[o->nsteps++] = s->t;
+    o->times[o->nsteps++] = s->st.t;
     H5Fflush(o->fid, H5F_SCOPE_GLOBAL);
     write_xmf(o, s);
     return 0;

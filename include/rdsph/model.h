@@ -38,6 +38,10 @@ extern "C" {
 #define RDSPH_MODEL_ABI          1
 #define RDSPH_MODEL_ENTRY_SYMBOL "rdsph_model_entry"
 
+/* Limits a descriptor must respect (the loader refuses larger ones). */
+#define RDSPH_MODEL_MAX_SLOTS  16 /* species slots of one model */
+#define RDSPH_MODEL_MAX_PARAMS 64 /* parameters of one model */
+
 /* What a slot's source reads of its species (bit flags). */
 #define RDSPH_READS_C 1u /* bulk concentration C next to the interface */
 #define RDSPH_READS_G 2u /* surface concentration Gamma */

@@ -1,0 +1,56 @@
+/* bulk_diffusion_naive.c — the naive twin of bulk_diffusion.c: eq. (12)
+ * with the kernel evaluated per pair, as a textbook SPH code would, over
+ * every particle of the box.  Same state and same finish (bounds, restore,
+ * Dirichlet relaxation); the tests and benchmarks plan it in place of the
+ * fast type to check it to round-off. */
+#include <math.h>
+
+#include "effect.h"
+
+static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+{
+    const int sp = rdsph_bulk_diffusion_species(state);
+    const rdsph_lattice *L = &ctx->sc->L;
+    const double *C = ctx->state->C[sp], *D = ctx->sc->D[sp];
+    double *out = rdsph_bulk_diffusion_rates(state);
+    const int R = 3, zr = L->dim == 3 ? R : 0;
+    for (size_t i = 0; i < L->np; i++) {
+        double xi[3];
+        if (rdsph_lat_pos(L, i, xi))
+            continue;
+        double acc = 0.0;
+        for (int oz = -zr; oz <= zr; oz++)
+            for (int oy = -R; oy <= R; oy++)
+                for (int ox = -R; ox <= R; ox++) {
+                    long j = (long)i + ((long)oz * L->N[1] + oy) * L->N[0] + ox;
+                    double xj[3];
+                    rdsph_lat_pos(L, (size_t)j, xj);
+                    double r2 = 0;
+                    for (int d = 0; d < 3; d++)
+                        r2 += (xi[d] - xj[d]) * (xi[d] - xj[d]);
+                    double r = sqrt(r2);
+                    if (r == 0 || r >= 3 * L->h * (1 - 1e-12))
+                        continue;
+                    double w, dw;
+                    rdsph_kernel_eval(L->kernel, L->dim, r, L->h, &w, &dw);
+                    double dsum = D[i] + D[j];
+                    double dij = dsum > 0 ? 2 * D[i] * D[j] / dsum : 0;
+                    /* eq. (12) with V_i = V_j = V, kernel moment normalised */
+                    acc += dij * 2 * L->V * L->V * (C[i] - C[j]) / r * dw / L->st.mu;
+                }
+        out[i] = acc / L->V;
+    }
+    return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
+}
+
+const rdsph_effect_type rdsph_bulk_diffusion_naive_type = {
+    .name = "bulk-diffusion-naive",
+    .target = RDSPH_TARGET_SPECIES,
+    .reads = "C",
+    .writes = "C",
+    .wants = rdsph_bulk_diffusion_wants,
+    .alloc = rdsph_bulk_diffusion_alloc,
+    .apply = naive_apply,
+    .dt_limit = rdsph_bulk_diffusion_dt_limit,
+    .free = rdsph_bulk_diffusion_free,
+};

@@ -1,0 +1,122 @@
+/* effect.h — the effect type: one physical operator of the method, in the
+ * manner of GSL's gsl_odeiv2_step_type.  Each file in core/effects/ defines
+ * exactly one `const rdsph_effect_type`; the plan (integrate/plan.c) asks
+ * every type whether the scene wants it, allocates an instance per target
+ * (a species, an interface, or the whole scene) and calls apply() in plan
+ * order every step.
+ *
+ * The contract:
+ *   wants(scene, target)    pure: does this scene call for the effect?
+ *   alloc(scene, target)    build the instance's own state: its parameters
+ *                           resolved from the case, its precomputed
+ *                           operators and its scratch.  Nothing else.
+ *   apply(state, ctx, dt)   advance the fields ctx gives by dt.  On failure
+ *                           fill err and leave the fields as they were
+ *                           (GSL rk4_apply restores its input the same way).
+ *   dt_limit(state, ctx)    the largest stable dt for the current fields,
+ *                           computed on copies: ctx is not written.
+ *   free(state)
+ * Effects never reach into the simulation object; what they may touch is
+ * in rdsph_ctx.  Private to the core (not installed). */
+#ifndef RDSPH_EFFECT_H
+#define RDSPH_EFFECT_H
+
+#include <stdio.h>
+
+#include "../scene.h"
+
+/* The evolving state: what a checkpoint holds. */
+typedef struct rdsph_state {
+    double t;
+    long step;
+    double *C[RDSPH_MAXSP];                      /* bulk concentration (np) */
+    double *m[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS]; /* surface mass per slot (nb) */
+    double *G[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS]; /* eq. (11) surface concentration (nb) */
+} rdsph_state;
+
+/* What an effect sees while it runs. */
+typedef struct rdsph_ctx {
+    const rdsph_scene *sc; /* read-only: lattice, phases, boundaries, bands */
+    rdsph_state *state;    /* the fields it reads and writes */
+    double *inflow;        /* per species: mass let in through held particles
+                              and fixed faces (the open-scene mass balance) */
+    long newton_iters_max, newton_iters_total; /* exchange statistics */
+} rdsph_ctx;
+
+/* A failure report: the effect fills it, the integrator adds t, dt and the
+ * effect's name and formats it once. */
+typedef struct rdsph_fail {
+    int code;      /* RDSPH_ENUMERIC, or RDSPH_EFAIL (out of memory) */
+    int species;   /* species index, or -1 */
+    int interface; /* interface index, or -1 */
+    long particle; /* lattice index, or -1 */
+    char what[160];   /* "negative concentration", "Newton did not converge ..." */
+    char detail[160]; /* values at the particle: "C = -0.002" */
+} rdsph_fail;
+
+/* Set err and return code.  what and detail are printf-style: detail is
+ * the second format, its arguments follow what's. */
+int rdsph_fail_set(rdsph_fail *err, int code, int species, int interface, long particle,
+                   const char *what, const char *detail_fmt, ...)
+    __attribute__((format(printf, 7, 8)));
+
+enum {
+    RDSPH_TARGET_SCENE,     /* one instance (target 0) */
+    RDSPH_TARGET_SPECIES,   /* one instance per species that wants it */
+    RDSPH_TARGET_INTERFACE, /* one instance per interface that wants it */
+};
+
+typedef struct rdsph_effect_type {
+    const char *name;
+    int target;            /* RDSPH_TARGET_* */
+    const char *reads;     /* fields read, for the plan ("C", "C,m", ...) */
+    const char *writes;    /* fields written */
+    int (*wants)(const rdsph_scene *sc, int target);
+    void *(*alloc)(const rdsph_scene *sc, int target, rdsph_err *err);
+    /* NULL for set-up effects that only build static data */
+    int (*apply)(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
+    /* NULL: no stability limit of its own */
+    double (*dt_limit)(const void *state, const rdsph_ctx *ctx);
+    /* optional: one line of detail for the plan ("tangential, D_s = 0.1") */
+    void (*describe)(const void *state, const rdsph_scene *sc, char *buf, size_t len);
+    void (*free)(void *state);
+} rdsph_effect_type;
+
+/* The types, in the order a step applies them (integrate/plan.c). */
+extern const rdsph_effect_type rdsph_boundaries_type;
+extern const rdsph_effect_type rdsph_bulk_diffusion_type;
+extern const rdsph_effect_type rdsph_bulk_diffusion_naive_type;
+extern const rdsph_effect_type rdsph_interface_band_type;
+extern const rdsph_effect_type rdsph_surface_diffusion_type;
+extern const rdsph_effect_type rdsph_surface_diffusion_naive_type;
+extern const rdsph_effect_type rdsph_surface_average_type;
+extern const rdsph_effect_type rdsph_surface_average_naive_type;
+extern const rdsph_effect_type rdsph_exchange_type;
+extern const rdsph_effect_type rdsph_reservoirs_type;
+
+/* Shared by a type and its naive twin (same state, other kernel). */
+void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err);
+double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx);
+void rdsph_bulk_diffusion_free(void *state);
+int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp);
+/* Finish a step of bulk diffusion from the rates in state (both twins). */
+int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
+double *rdsph_bulk_diffusion_rates(void *state);
+int rdsph_bulk_diffusion_species(const void *state);
+
+void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
+double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx);
+void rdsph_surface_diffusion_free(void *state);
+int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k);
+
+int rdsph_surface_average_wants(const rdsph_scene *sc, int k);
+void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
+void rdsph_surface_average_free(void *state);
+int rdsph_surface_average_interface(const void *state);
+/* eq. (11) over band b: G[a] from m[a] for ns slots (ghost images of m are
+ * refreshed first, of G after). */
+void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
+                        double *const *G);
+void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);
+
+#endif

@@ -1,0 +1,25 @@
+/* surface_diffusion.h — the state shared by surface_diffusion.c and its
+ * naive twin (private to those two files). */
+#ifndef RDSPH_SURFACE_DIFFUSION_H
+#define RDSPH_SURFACE_DIFFUSION_H
+
+#include "effect.h"
+
+typedef struct surfdiff {
+    const rdsph_scene *sc;
+    const rdsph_band *b;
+    int k, ns;
+    int diffuse[RDSPH_MODEL_MAX_SLOTS]; /* slot has surface diffusion */
+    double Ds[RDSPH_MODEL_MAX_SLOTS];
+    int tangential; /* project on the tangent plane (band normals exist) */
+    double *lam;    /* 3 nb: lambda_i of eq. (9) */
+    double *dm;     /* nb: rate of one slot */
+    double *old;    /* nb per diffused slot: m before the step (restore) */
+} surfdiff;
+
+/* m += dt dm for slot a, keeping the old values; then (after all slots)
+ * rdsph_surface_diffusion_check restores every slot if any m is not finite. */
+void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt);
+int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err);
+
+#endif

@@ -1,0 +1,90 @@
+/* surface_diffusion_naive.c — the naive twin of surface_diffusion.c:
+ * eqs. (8)-(10) as a plain pair loop over all interface particles with the
+ * kernel evaluated per pair.  Same state; tests plan it in place of the
+ * fast type and compare to round-off. */
+#include <math.h>
+#include <stdlib.h>
+
+#include "surface_diffusion.h"
+
+/* x_e - x_f, its length and dW/dr, if f is a neighbour of e (r < 3h). */
+static int naive_pair(const rdsph_lattice *L, const double *xs, size_t e, size_t f, double *d,
+                      double *r, double *dw)
+{
+    double r2 = 0, w;
+    for (int q = 0; q < 3; q++)
+        d[q] = xs[3 * e + q] - xs[3 * f + q], r2 += d[q] * d[q];
+    *r = sqrt(r2);
+    if (*r == 0 || *r >= 3 * L->h * (1 - 1e-12))
+        return 0;
+    rdsph_kernel_eval(L->kernel, L->dim, *r, L->h, &w, dw);
+    return 1;
+}
+
+static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+{
+    surfdiff *sd = state;
+    const rdsph_band *b = sd->b;
+    const rdsph_lattice *L = &sd->sc->L;
+    const int dim = L->dim;
+    const double V = L->V, mu = L->st.mu;
+    double *xs = malloc(sizeof(double) * 3 * (b->nb + 1));
+    if (!xs)
+        return rdsph_fail_set(err, RDSPH_EFAIL, -1, sd->k, -1, "out of memory", "%s", "");
+    for (size_t e = 0; e < b->nb; e++)
+        rdsph_lat_pos(L, (size_t)b->idx[e], xs + 3 * e);
+    for (int a = 0; a < sd->ns; a++) {
+        if (!sd->diffuse[a])
+            continue;
+        const double *G = ctx->state->G[sd->k][a];
+        for (size_t e = 0; e < b->nb; e++) { /* eq. (10) and the flux, ghosts too */
+            double num[3] = {0, 0, 0}, den = 0;
+            for (size_t f = 0; f < b->nb; f++) {
+                double d[3], r, dw;
+                if (!naive_pair(L, xs, e, f, d, &r, &dw))
+                    continue;
+                for (int q = 0; q < 3; q++) /* (G_i - G_j) grad_i W_ij */
+                    num[q] += (G[e] - G[f]) * d[q] / r * dw;
+                den += r * dw;
+            }
+            double g[3] = {0, 0, 0};
+            if (den < 0)
+                for (int q = 0; q < dim; q++)
+                    g[q] = dim * num[q] / den;
+            if (sd->tangential) {
+                const double *n = b->nrm + 3 * e;
+                double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+                for (int q = 0; q < 3; q++)
+                    g[q] -= gn * n[q];
+            }
+            for (int q = 0; q < 3; q++)
+                sd->lam[3 * e + q] = sd->Ds[a] * b->A[e] / V * g[q];
+        }
+        for (size_t e = 0; e < b->nbi; e++) { /* eq. (9) */
+            double acc = 0;
+            for (size_t f = 0; f < b->nb; f++) {
+                double d[3], r, dw;
+                if (!naive_pair(L, xs, e, f, d, &r, &dw))
+                    continue;
+                for (int q = 0; q < 3; q++)
+                    acc += (sd->lam[3 * e + q] + sd->lam[3 * f + q]) * d[q] / r * dw / mu;
+            }
+            sd->dm[e] = V * V * acc;
+        }
+        rdsph_surface_diffusion_update(sd, ctx->state->m[sd->k][a], a, dt);
+    }
+    free(xs);
+    return rdsph_surface_diffusion_check(sd, ctx, err);
+}
+
+const rdsph_effect_type rdsph_surface_diffusion_naive_type = {
+    .name = "surface-diffusion-naive",
+    .target = RDSPH_TARGET_INTERFACE,
+    .reads = "G,A",
+    .writes = "m",
+    .wants = rdsph_surface_diffusion_wants,
+    .alloc = rdsph_surface_diffusion_alloc,
+    .apply = naive_apply,
+    .dt_limit = rdsph_surface_diffusion_dt_limit,
+    .free = rdsph_surface_diffusion_free,
+};

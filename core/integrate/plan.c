@@ -1,0 +1,108 @@
+/* plan.c — the plan: which effects a scene calls for, in step order.
+ *
+ * Building the plan asks each effect type's wants() and allocates nothing;
+ * allocating it builds every instance's own state in order.  A step is
+ * first-order Lie splitting in the plan's order:
+ *   1. interface bands (set-up only: static geometry, built once);
+ *   2. ghost frame (mirror, no-flux and fixed faces);
+ *   3. bulk diffusion, eq. (12), forward Euler, per mobile species;
+ *   4. per interface: surface diffusion, eqs. (8)-(10), forward Euler (and
+ *      the eq. (11) average of its result when the exchange is explicit);
+ *      interface exchange, eq. (5), backward Euler with Newton on the
+ *      plugin's Jacobian (default) or forward Euler; the eq. (11) average;
+ *   5. reservoirs reset to their fixed concentrations.
+ * Every effect conserves bulk + surface mass of each species exactly up to
+ * round-off; the splitting error is O(dt). */
+#include <string.h>
+
+#include "../sim.h"
+
+static void add(rdsph_plan *p, const rdsph_effect_type *t, int target)
+{
+    rdsph_effect *e = &p->e[p->n++];
+    memset(e, 0, sizeof *e);
+    e->type = t;
+    e->target = target;
+}
+
+void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
+{
+    const rdsph_case *c = sc->c;
+    const int naive = sc->naive;
+    const rdsph_effect_type *bulk = naive ? &rdsph_bulk_diffusion_naive_type
+                                          : &rdsph_bulk_diffusion_type;
+    const rdsph_effect_type *sd = naive ? &rdsph_surface_diffusion_naive_type
+                                        : &rdsph_surface_diffusion_type;
+    const rdsph_effect_type *avg = naive ? &rdsph_surface_average_naive_type
+                                         : &rdsph_surface_average_type;
+    memset(p, 0, sizeof *p);
+    for (int k = 0; k < c->nif; k++)
+        if (rdsph_interface_band_type.wants(sc, k))
+            add(p, &rdsph_interface_band_type, k);
+    if (rdsph_boundaries_type.wants(sc, 0))
+        add(p, &rdsph_boundaries_type, 0);
+    for (int sp = 0; sp < c->nsp; sp++)
+        if (bulk->wants(sc, sp))
+            add(p, bulk, sp);
+    for (int k = 0; k < c->nif; k++) {
+        if (!rdsph_interface_band_type.wants(sc, k))
+            continue;
+        if (sd->wants(sc, k)) {
+            add(p, sd, k);
+            /* the implicit exchange reads m/A; only the explicit one needs
+             * the eq. (11) average of the diffused masses first */
+            if (!sc->implicit)
+                add(p, avg, k);
+        }
+        if (rdsph_exchange_type.wants(sc, k))
+            add(p, &rdsph_exchange_type, k);
+        if (avg->wants(sc, k))
+            add(p, avg, k);
+    }
+    if (rdsph_reservoirs_type.wants(sc, 0))
+        add(p, &rdsph_reservoirs_type, 0);
+}
+
+int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err)
+{
+    for (int i = 0; i < p->n; i++) {
+        rdsph_effect *e = &p->e[i];
+        e->state = e->type->alloc(sc, e->target, err);
+        if (!e->state)
+            return RDSPH_EFAIL;
+        if (e->type == &rdsph_interface_band_type) {
+            sc->band[e->target] = e->state;
+            e->runs = 1;
+        }
+    }
+    return 0;
+}
+
+void rdsph_plan_free(rdsph_plan *p)
+{
+    for (int i = p->n; i-- > 0;)
+        if (p->e[i].state)
+            p->e[i].type->free(p->e[i].state);
+    memset(p, 0, sizeof *p);
+}
+
+void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
+{
+    const rdsph_case *c = sc->c;
+    for (int i = 0; i < p->n; i++) {
+        const rdsph_effect *e = &p->e[i];
+        const rdsph_effect_type *t = e->type;
+        char name[160], detail[256] = "";
+        if (t->target == RDSPH_TARGET_SPECIES)
+            snprintf(name, sizeof name, "%s[%s]", t->name, c->sp[e->target].name);
+        else if (t->target == RDSPH_TARGET_INTERFACE)
+            snprintf(name, sizeof name, "%s[%s]", t->name, c->ifc[e->target].name);
+        else
+            snprintf(name, sizeof name, "%s", t->name);
+        if (t->describe && e->state)
+            t->describe(e->state, sc, detail, sizeof detail);
+        fprintf(f, "  %2d. %-34s %s reads %s, writes %s%s%s%s\n", i + 1, name,
+                t->apply ? "step:  " : "set-up:", t->reads, t->writes, detail[0] ? " (" : "",
+                detail, detail[0] ? ")" : "");
+    }
+}

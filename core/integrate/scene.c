@@ -1,0 +1,139 @@
+/* scene.c — the scene of a case: lattice, phase map, diffusivities and
+ * Dirichlet particles.  Static for the whole run; built before the plan. */
+#include "../scene.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int face_of_ghost(unsigned char faces, const rdsph_case *c, int kind)
+{
+    for (int f = 0; f < 2 * c->dim; f++)
+        if ((faces >> f & 1) && c->face[f].kind == kind)
+            return f;
+    return -1;
+}
+
+typedef struct fixlist {
+    long *i;
+    double *v;
+    int *src;
+    size_t n, cap;
+} fixlist;
+
+static int fix_push(fixlist *l, long i, double v, int src)
+{
+    if (l->n == l->cap) {
+        size_t nc = l->cap ? 2 * l->cap : 1024;
+        long *ni = realloc(l->i, sizeof(long) * nc);
+        if (ni)
+            l->i = ni;
+        double *nv = realloc(l->v, sizeof(double) * nc);
+        if (nv)
+            l->v = nv;
+        int *ns = realloc(l->src, sizeof(int) * nc);
+        if (ns)
+            l->src = ns;
+        if (!ni || !nv || !ns)
+            return -1;
+        l->cap = nc;
+    }
+    l->i[l->n] = i;
+    l->v[l->n] = v;
+    l->src[l->n++] = src;
+    return 0;
+}
+
+static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err *err)
+{
+    const rdsph_case *c = sc->c;
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_species *S = &c->sp[sp];
+    double *D = sc->D[sp] = calloc(L->np, sizeof(double));
+    if (!D)
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for species '%s'", S->name);
+    for (size_t i = 0; i < L->np; i++) {
+        int p = L->phase[i];
+        D[i] = S->soluble[p] ? S->D[p] : 0.0;
+    }
+    fixlist l = {0};
+    int ok = 1;
+    for (int r = 0; r < c->nres && ok; r++) {
+        if (!c->res[r].has[sp])
+            continue;
+        rdsph_geometry_mask(&sc->geo, L, &c->res[r].shape, mask);
+        for (size_t i = 0; i < L->np && ok; i++)
+            if (mask[i] && rdsph_lat_interior(L, i) && S->soluble[L->phase[i]])
+                ok = fix_push(&l, (long)i, c->res[r].value[sp], r) == 0;
+    }
+    sc->nfix_interior[sp] = l.n;
+    for (size_t q = 0; q < L->nghost && ok; q++) {
+        const long g = L->ghost[q];
+        D[g] = D[L->gsrc[q]];
+        int f = face_of_ghost(L->gface[q], c, RDSPH_FACE_FIXED);
+        if (face_of_ghost(L->gface[q], c, RDSPH_FACE_NOFLUX) >= 0) {
+            D[g] = 0.0;
+            continue;
+        }
+        if (f < 0 || !c->face[f].has[sp] || D[g] <= 0.0)
+            continue; /* beyond an insoluble particle a fixed face holds nothing */
+        sc->open_faces = 1;
+        ok = fix_push(&l, g, c->face[f].value[sp], -1 - f) == 0;
+    }
+    sc->fix[sp] = l.i;
+    sc->fixval[sp] = l.v;
+    sc->fixsrc[sp] = l.src;
+    sc->nfix[sp] = l.n;
+    /* a particle in two reservoirs keeps the later one's value */
+    sc->held[sp] = ok ? calloc(L->np, 1) : NULL;
+    if (!sc->held[sp])
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the reservoirs of '%s'",
+                             S->name);
+    for (size_t q = 0; q < sc->nfix_interior[sp]; q++)
+        sc->held[sp][l.i[q]] = 1;
+    return 0;
+}
+
+int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_err *err)
+{
+    memset(sc, 0, sizeof *sc);
+    sc->c = c;
+    sc->nsp = c->nsp;
+    sc->implicit = c->implicit;
+    if (rdsph_lattice_init(&sc->L, c->dim, c->n, c->dx, c->lo, c->kernel))
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the lattice");
+    int rc = rdsph_geometry_init(&sc->geo, c, &sc->L, err);
+    if (rc)
+        return rc;
+    rdsph_geometry_rasterise(&sc->geo, &sc->L);
+    for (size_t i = 0; i < sc->L.np; i++)
+        if (rdsph_lat_interior(&sc->L, i))
+            sc->nphase[sc->L.phase[i]]++;
+    unsigned char *mask = malloc(sc->L.np);
+    if (!mask)
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+    for (int sp = 0; sp < c->nsp && !rc; sp++)
+        rc = species_init(sc, sp, mask, err);
+    free(mask);
+    return rc;
+}
+
+void rdsph_scene_fini(rdsph_scene *sc)
+{
+    for (int sp = 0; sp < RDSPH_MAXSP; sp++) {
+        free(sc->D[sp]), free(sc->fix[sp]), free(sc->fixval[sp]), free(sc->fixsrc[sp]);
+        free(sc->held[sp]);
+    }
+    rdsph_geometry_fini(&sc->geo);
+    rdsph_lattice_fini(&sc->L);
+    memset(sc, 0, sizeof *sc);
+}
+
+int rdsph_scene_surface_diffusion(const rdsph_scene *sc, int k)
+{
+    const rdsph_interface *f = &sc->c->ifc[k];
+    for (int a = 0; a < f->plugin->model.nslots; a++)
+        if (sc->c->sp[f->slot_species[a]].Ds[k] > 0)
+            return 1;
+    return 0;
+}

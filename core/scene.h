@@ -1,0 +1,60 @@
+/* scene.h — what the case describes, on the lattice, before anything
+ * evolves: the lattice and its phase map (geometry rasterised), each
+ * species' diffusivity per particle, the Dirichlet particles (reservoirs
+ * and fixed faces), and the interface bands (built by the interface-band
+ * effect, static).  The scene is built once from a read-only case; the plan
+ * reads it to decide which effects run.  Private to the core. */
+#ifndef RDSPH_SCENE_H
+#define RDSPH_SCENE_H
+
+#include <rdsph/model.h>
+
+#include "case/case.h"
+#include "geometry/geometry.h"
+#include "lattice/lattice.h"
+
+/* The interface band of one interface: particles with |grad c| > 0 on the
+ * sides that carry it.  Entries [0, nbi) are interior particles, the rest
+ * mirror images of them in the ghost frame. */
+typedef struct rdsph_band {
+    size_t nb, nbi;
+    long *idx;           /* particle index */
+    long *src;           /* ghost entries: band index of the mirror source */
+    unsigned char *flip; /* ghost entries: axes reflected (bit d) */
+    int *map;            /* particle -> band index or -1 (np entries) */
+    double *A;           /* area A_i = |grad c_i| V_i, eq. (7) */
+    double *nrm;         /* averaged normals (3 nb), tangential surface diffusion only */
+    int ns;              /* model slots */
+    int onesided;        /* one side of the interface carries the band */
+} rdsph_band;
+
+typedef struct rdsph_scene {
+    const rdsph_case *c;
+    rdsph_geometry geo; /* resolved shapes (generated voxels live here) */
+    rdsph_lattice L;
+    size_t nphase[RDSPH_MAXPH]; /* interior particles per phase */
+    int nsp;
+    double *D[RDSPH_MAXSP]; /* diffusivity per particle; 0 if insoluble or no-flux ghost */
+    /* Dirichlet particles: interior reservoir particles first, then
+     * fixed-face ghosts; src is the reservoir index r or -1 - face */
+    long *fix[RDSPH_MAXSP];
+    double *fixval[RDSPH_MAXSP];
+    int *fixsrc[RDSPH_MAXSP];
+    size_t nfix[RDSPH_MAXSP], nfix_interior[RDSPH_MAXSP];
+    unsigned char *held[RDSPH_MAXSP]; /* 1 at interior Dirichlet particles */
+    int open_faces;                   /* any fixed face */
+    /* resolved options */
+    int implicit; /* implicit exchange (may be switched on by time.allow_switch) */
+    int naive;    /* plan the *_naive twins (tests, benchmarks) */
+    const rdsph_band *band[RDSPH_MAXIF]; /* set by the plan from the band effect */
+} rdsph_scene;
+
+/* Build the scene of a validated case: lattice, geometry, diffusivities,
+ * Dirichlet lists.  No field of the state is allocated here. */
+int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_err *err);
+void rdsph_scene_fini(rdsph_scene *sc);
+
+/* Any slot species of interface k is mobile on its surface. */
+int rdsph_scene_surface_diffusion(const rdsph_scene *sc, int k);
+
+#endif
