@@ -66,3 +66,5 @@ test('porous-case3', find_program('sh'),
   args : [files('slow_porous.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'slow', protocol : 'tap', env : test_env,
   timeout : 3600)
+test('layout', find_program('sh'), args : [files('layout_test.sh'), meson.project_source_root()],
+  suite : 'unit', protocol : 'tap')

@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "case/case.h"
-#include "sim.h"
+#include "integrate/sim.h"
 
 #ifndef RDSPH_SOURCE_ROOT
 #define RDSPH_SOURCE_ROOT "."

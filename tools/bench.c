@@ -10,7 +10,7 @@
 #include <string.h>
 
 #include "case/case.h"
-#include "sim.h"
+#include "integrate/sim.h"
 
 static const char *scene =
     "dimension: 3\ndx: 0.25\ndomain: {min: [0, 0, 0], max: [32, 32, 16], boundaries: "

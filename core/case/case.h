@@ -4,6 +4,9 @@
 #ifndef RDSPH_CASE_H
 #define RDSPH_CASE_H
 
+#include <rdsph/model.h>
+
+#include "../lattice/lattice.h"
 #include "../plugin/plugin.h"
 #include "../util.h"
 #include "expr.h"
@@ -15,7 +18,6 @@
 #define RDSPH_MAXRES  8  /* reservoirs */
 #define RDSPH_NAMELEN 64
 
-enum { RDSPH_KERNEL_QUINTIC, RDSPH_KERNEL_WENDLAND2, RDSPH_KERNEL_WENDLAND4, RDSPH_KERNEL_CUBIC };
 enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED };
 enum {
     RDSPH_SHAPE_ALL,
@@ -66,8 +68,8 @@ typedef struct rdsph_interface {
     char name[RDSPH_NAMELEN];
     int ph[2];
     rdsph_plugin *plugin;
-    int slot_species[16]; /* species index mapped to each model slot */
-    double params[64];
+    int slot_species[RDSPH_MODEL_MAX_SLOTS]; /* species index mapped to each model slot */
+    double params[RDSPH_MODEL_MAX_PARAMS];
     int sides; /* bit 0: phase ph[0] side carries the band, bit 1: ph[1] */
 } rdsph_interface;
 
@@ -123,13 +125,6 @@ int rdsph_case_load(rdsph_case *c, const char *file, const char *text, const cha
                     int noverrides, rdsph_err *err);
 void rdsph_case_fini(rdsph_case *c);
 
-/* Shape tests; lattice-dependent shapes (image, porous) are resolved by
- * the geometry module before inside() is called. */
-int rdsph_shape_inside(const rdsph_shape *s, const double *x, int dim);
-/* Signed distance to the shape's surface (> 0 inside), exact for the
- * primitives and bounded for unions and differences; NaN where unknown
- * (images, porous structures). */
-double rdsph_shape_distance(const rdsph_shape *s, const double *x, int dim);
 void rdsph_shape_fini(rdsph_shape *s);
 
 int rdsph_case_species_index(const rdsph_case *c, const char *name);

@@ -13,7 +13,7 @@
 
 #include "../case/case.h"
 #include "../io/output.h"
-#include "../sim.h"
+#include "../integrate/sim.h"
 #include "cli.h"
 
 static volatile sig_atomic_t interrupted;

@@ -32,6 +32,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../geometry/shape.h"
 #include "effect.h"
 
 typedef struct bulk {

@@ -23,7 +23,7 @@
 
 #include <stdio.h>
 
-#include "../scene.h"
+#include "../scene/scene.h"
 
 /* The evolving state: what a checkpoint holds. */
 typedef struct rdsph_state {

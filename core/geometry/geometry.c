@@ -7,6 +7,8 @@
  * to one particle and the result is reproducible bit for bit. */
 #include "geometry.h"
 
+#include "shape.h"
+
 #include <gsl/gsl_rng.h>
 #include <math.h>
 #include <stdlib.h>

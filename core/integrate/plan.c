@@ -15,7 +15,7 @@
  * round-off; the splitting error is O(dt). */
 #include <string.h>
 
-#include "../sim.h"
+#include "sim.h"
 
 static void add(rdsph_plan *p, const rdsph_effect_type *t, int target)
 {

@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../sim.h"
+#include "sim.h"
 
 static const char *const kernel_names[] = {"quintic", "wendland2", "wendland4", "cubic"};
 

@@ -3,7 +3,7 @@
 #ifndef RDSPH_OUTPUT_H
 #define RDSPH_OUTPUT_H
 
-#include "../sim.h"
+#include "../integrate/sim.h"
 
 typedef struct rdsph_output {
     long long fid; /* hid_t */

@@ -14,7 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../case/case.h"
 #include "../util.h"
 
 void rdsph_kernel_eval(int kernel, int dim, double r, double h, double *W, double *dW)

@@ -8,6 +8,9 @@
 #include <stddef.h>
 
 #define RDSPH_GHOST      3
+/* Kernels (support 3h): the paper's quintic spline, Wendland C2 and C4,
+ * the cubic spline. */
+enum { RDSPH_KERNEL_QUINTIC, RDSPH_KERNEL_WENDLAND2, RDSPH_KERNEL_WENDLAND4, RDSPH_KERNEL_CUBIC };
 #define RDSPH_MAXSTENCIL 128
 
 typedef struct rdsph_stencil {

@@ -8,10 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../case/case.h"
-#include "../case/schema.h"
-
-int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_file, rdsph_err *e);
+#include "image.h"
+#include "schema.h"
 
 static const char *const dtypes[] = {"uint8", "uint16", "int32", "float32", "float64"};
 static const size_t dsize[] = {1, 2, 4, 4, 8};

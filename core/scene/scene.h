@@ -9,9 +9,9 @@
 
 #include <rdsph/model.h>
 
-#include "case/case.h"
-#include "geometry/geometry.h"
-#include "lattice/lattice.h"
+#include "../case/case.h"
+#include "../geometry/geometry.h"
+#include "../lattice/lattice.h"
 
 /* The interface band of one interface: particles with |grad c| > 0 on the
  * sides that carry it.  Entries [0, nbi) are interior particles, the rest

@@ -7,7 +7,7 @@
 
 #include <stdio.h>
 
-#include "effects/effect.h"
+#include "../effects/effect.h"
 
 #define RDSPH_PLAN_MAX (4 + RDSPH_MAXSP + 5 * RDSPH_MAXIF)
 

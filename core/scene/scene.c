@@ -1,6 +1,6 @@
 /* scene.c — the scene of a case: lattice, phase map, diffusivities and
  * Dirichlet particles.  Static for the whole run; built before the plan. */
-#include "../scene.h"
+#include "scene.h"
 
 #include <math.h>
 #include <stdlib.h>

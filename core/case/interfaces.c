@@ -1,0 +1,176 @@
+/* interfaces.c — the interfaces section: the two phases, the reaction
+ * plugin (loaded by name or path), the mapping of the model's slots to
+ * species, its parameters checked against the bounds the model declares,
+ * and which sides carry the band. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "parse.h"
+
+int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
+{
+    static const char *const keys[] = {"name", "phases", "model", "slots", "parameters"};
+    TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'interfaces'"));
+    if (n->n > RDSPH_MAXIF)
+        return rdsph_at(e, n, "at most %d interfaces are allowed, got %d", RDSPH_MAXIF, n->n);
+    for (int i = 0; i < n->n; i++) {
+        rdsph_node *f = n->kids[i];
+        rdsph_interface *ifc = &c->ifc[i];
+        TRY(rdsph_want(e, f, RDSPH_NODE_MAP, "an interface entry"));
+        TRY(rdsph_keys_allowed(e, f, "an interface entry", keys, N_(keys)));
+        c->nif = i + 1;
+        rdsph_node *v = rdsph_node_get(f, "phases");
+        if (!v || v->kind != RDSPH_NODE_SEQ || v->n != 2)
+            return rdsph_at(e, v ? v : f, "an interface needs 'phases: [A, B]' (two phases)");
+        TRY(rdsph_case_phase_of(c, e, v->kids[0], &ifc->ph[0]));
+        TRY(rdsph_case_phase_of(c, e, v->kids[1], &ifc->ph[1]));
+        if (ifc->ph[0] == ifc->ph[1])
+            return rdsph_at(e, v, "an interface needs two different phases, got '%s' twice",
+                            c->phase[ifc->ph[0]]);
+        if ((v = rdsph_node_get(f, "name")))
+            TRY(rdsph_name(e, v, "interface name", ifc->name));
+        else
+            snprintf(ifc->name, sizeof ifc->name, "%s/%s", c->phase[ifc->ph[0]],
+                     c->phase[ifc->ph[1]]);
+        for (int j = 0; j < i; j++)
+            if (!strcmp(c->ifc[j].name, ifc->name))
+                return rdsph_at(e, f, "interface '%s' defined twice", ifc->name);
+        v = rdsph_node_get(f, "model");
+        if (!v)
+            return rdsph_at(e, f, "interface '%s' needs 'model' (a plugin name or a path to a .so)",
+                            ifc->name);
+        TRY(rdsph_want(e, v, RDSPH_NODE_SCALAR, "'model'"));
+        char path[1200];
+        const char *mname = v->value;
+        if (strchr(mname, '/') && mname[0] != '/') {
+            /* relative paths are relative to the case file */
+            const char *slash = strrchr(c->file, '/');
+            if (slash)
+                snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, mname);
+            else
+                snprintf(path, sizeof path, "%s", mname);
+            mname = path;
+        }
+        rdsph_err pe;
+        if (rdsph_plugin_open(mname, &ifc->plugin, &pe))
+            return rdsph_at(e, v, "interface '%s': %s", ifc->name, pe.msg);
+        const rdsph_model *m = &ifc->plugin->model;
+        /* slots */
+        for (int a = 0; a < 16; a++)
+            ifc->slot_species[a] = -1;
+        rdsph_node *sl = rdsph_node_get(f, "slots");
+        if (sl) {
+            TRY(rdsph_want(e, sl, RDSPH_NODE_MAP, "'slots' ({SLOT: SPECIES})"));
+            for (int j = 0; j < sl->n; j++) {
+                int a = rdsph_plugin_slot_index(m, sl->keys[j]);
+                if (a < 0) {
+                    const char *names[16];
+                    for (int b = 0; b < m->nslots; b++)
+                        names[b] = m->slots[b].name;
+                    char list[512];
+                    rdsph_join(list, sizeof list, names, m->nslots);
+                    const char *sg = rdsph_suggest(sl->keys[j], names, m->nslots);
+                    char hint[128] = "";
+                    if (sg)
+                        snprintf(hint, sizeof hint, " (did you mean '%s'?)", sg);
+                    return rdsph_at_key(e, sl, j, "model '%s' has no slot '%s'%s; its slots: %s",
+                                        m->name, sl->keys[j], hint, list);
+                }
+                TRY(rdsph_case_species_of(c, e, sl->kids[j], &ifc->slot_species[a]));
+                for (int b = 0; b < m->nslots; b++)
+                    if (b != a && ifc->slot_species[b] == ifc->slot_species[a])
+                        return rdsph_at(e, sl->kids[j],
+                                        "species '%s' is mapped to two slots of interface '%s'",
+                                        sl->kids[j]->value, ifc->name);
+            }
+        }
+        for (int a = 0; a < m->nslots; a++)
+            if (ifc->slot_species[a] < 0)
+                return rdsph_at(e, sl ? sl : f,
+                                "slot '%s' of model '%s' is not mapped to a species: add "
+                                "'slots: {%s: SPECIES}' to interface '%s'",
+                                m->slots[a].name, m->name, m->slots[a].name, ifc->name);
+        /* parameters */
+        int given[64] = {0};
+        rdsph_node *pr = rdsph_node_get(f, "parameters");
+        if (pr) {
+            TRY(rdsph_want(e, pr, RDSPH_NODE_MAP, "'parameters' ({NAME: value})"));
+            for (int j = 0; j < pr->n; j++) {
+                int k = rdsph_plugin_param_index(m, pr->keys[j]);
+                if (k < 0) {
+                    const char *names[64];
+                    for (int q = 0; q < m->nparams; q++)
+                        names[q] = m->params[q].name;
+                    char list[1024];
+                    rdsph_join(list, sizeof list, names, m->nparams);
+                    const char *sg = rdsph_suggest(pr->keys[j], names, m->nparams);
+                    char hint[128] = "";
+                    if (sg)
+                        snprintf(hint, sizeof hint, " (did you mean '%s'?)", sg);
+                    return rdsph_at_key(e, pr, j,
+                                        "model '%s' has no parameter '%s'%s; its "
+                                        "parameters: %s",
+                                        m->name, pr->keys[j], hint, m->nparams ? list : "none");
+                }
+                const rdsph_model_param *q = &m->params[k];
+                double val;
+                char what[160];
+                snprintf(what, sizeof what, "parameter '%s' of model '%s'", q->name, m->name);
+                TRY(rdsph_num(e, pr->kids[j], what, -HUGE_VAL, HUGE_VAL, 0, &val));
+                if (val < q->min || val > q->max)
+                    return rdsph_at(e, pr->kids[j],
+                                    "parameter '%s' = %s is outside [%g, %g] declared by model "
+                                    "'%s' (%s)",
+                                    q->name, pr->kids[j]->value, q->min, q->max, m->name,
+                                    q->doc ? q->doc : "");
+                ifc->params[k] = val;
+                given[k] = 1;
+            }
+        }
+        for (int k = 0; k < m->nparams; k++)
+            if (!given[k]) {
+                if (m->params[k].required)
+                    return rdsph_at(e, pr ? pr : f,
+                                    "model '%s' requires parameter '%s' (%s, unit %s): add it "
+                                    "under 'parameters' of interface '%s'",
+                                    m->name, m->params[k].name,
+                                    m->params[k].doc ? m->params[k].doc : "",
+                                    m->params[k].unit ? m->params[k].unit : "-", ifc->name);
+                ifc->params[k] = m->params[k].def;
+            }
+        if (m->validate) {
+            char msg[256] = "";
+            if (m->validate(ifc->params, msg, sizeof msg))
+                return rdsph_at(e, pr ? pr : f, "model '%s' rejects its parameters: %s", m->name,
+                                msg[0] ? msg : "(no reason given)");
+        }
+        /* sides: a side carries the band if every mapped species is soluble there */
+        ifc->sides = 0;
+        for (int side = 0; side < 2; side++) {
+            int all = 1, any = 0;
+            for (int a = 0; a < m->nslots; a++) {
+                int sol = c->sp[ifc->slot_species[a]].soluble[ifc->ph[side]];
+                all &= sol;
+                any |= sol;
+            }
+            if (all)
+                ifc->sides |= 1 << side;
+            else if (any)
+                return rdsph_at(e, f,
+                                "interface '%s': the species mapped to model '%s' differ in "
+                                "solubility in phase '%s'; rdsph needs them all soluble or all "
+                                "insoluble on each side (split the interface)",
+                                ifc->name, m->name, c->phase[ifc->ph[side]]);
+        }
+        if (!ifc->sides)
+            return rdsph_at(e, f,
+                            "interface '%s': species '%s' is insoluble in both phases '%s' and "
+                            "'%s'; give it a diffusivity (0 is allowed) in at least one",
+                            ifc->name, c->sp[ifc->slot_species[0]].name, c->phase[ifc->ph[0]],
+                            c->phase[ifc->ph[1]]);
+    }
+    return 0;
+}
+

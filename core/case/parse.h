@@ -1,0 +1,35 @@
+/* parse.h — what the case parser's files share (case.c, shapes.c,
+ * species.c, interfaces.c, emit.c).  Private to core/case. */
+#ifndef RDSPH_CASE_PARSE_H
+#define RDSPH_CASE_PARSE_H
+
+#include "case.h"
+#include "schema.h"
+
+#define N_(a) ((int)(sizeof(a) / sizeof((a)[0])))
+#define TRY(x)                                                                                     \
+    do {                                                                                           \
+        int rc_ = (x);                                                                             \
+        if (rc_)                                                                                   \
+            return rc_;                                                                            \
+    } while (0)
+
+extern const char *const rdsph_case_face_names[6];
+
+/* A name that must be one of a list (phases, species...): the index, or
+ * an error at n naming the alternatives. */
+int rdsph_case_lookup(rdsph_err *e, const rdsph_node *n, const char *what, const char *name,
+                      char (*names)[RDSPH_NAMELEN], int count, int *out);
+int rdsph_case_phase_of(rdsph_case *c, rdsph_err *e, const rdsph_node *n, int *out);
+int rdsph_case_species_of(rdsph_case *c, rdsph_err *e, const rdsph_node *n, int *out);
+
+/* A shape; extra_key is one more key the caller allows (or NULL). */
+int rdsph_case_parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *s,
+                           const char *extra_key);
+int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n);
+/* The per-interface species keys, once the interfaces are known. */
+int rdsph_case_parse_species_surface(rdsph_case *c, rdsph_err *e, rdsph_node *n);
+int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n);
+char *rdsph_case_effective_yaml(const rdsph_case *c);
+
+#endif
