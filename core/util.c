@@ -12,12 +12,50 @@
 int rdsph_err_set(rdsph_err *e, int code, const char *fmt, ...)
 {
     if (e) {
+        e->code = code;
+        e->file[0] = 0;
+        e->line = e->col = 0;
         va_list ap;
         va_start(ap, fmt);
-        vsnprintf(e->msg, sizeof e->msg, fmt, ap);
+        vsnprintf(e->message, sizeof e->message, fmt, ap);
         va_end(ap);
     }
     return code;
+}
+
+int rdsph_err_at(rdsph_err *e, int code, const char *file, int line, int col, const char *fmt, ...)
+{
+    if (e) {
+        e->code = code;
+        snprintf(e->file, sizeof e->file, "%s", file ? file : "");
+        e->line = line;
+        e->col = col;
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(e->message, sizeof e->message, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+const char *rdsph_err_format(const rdsph_err *e, const char *severity, char *buf, size_t len)
+{
+    const char *sev = severity ? severity : "", *sep = severity ? ": " : "";
+    if (e->file[0] && e->line > 0)
+        snprintf(buf, len, "%s:%d:%d: %s%s%s", e->file, e->line, e->col, sev, sep, e->message);
+    else if (e->file[0])
+        snprintf(buf, len, "%s: %s%s%s", e->file, sev, sep, e->message);
+    else if (severity)
+        snprintf(buf, len, "rdsph: %s%s%s", sev, sep, e->message);
+    else
+        snprintf(buf, len, "%s", e->message);
+    return buf;
+}
+
+void rdsph_err_print(const rdsph_err *e)
+{
+    char buf[RDSPH_ERRLEN + 600];
+    fprintf(stderr, "%s\n", rdsph_err_format(e, "error", buf, sizeof buf));
 }
 
 void rdsph_err_prefix(rdsph_err *e, const char *fmt, ...)
@@ -29,8 +67,8 @@ void rdsph_err_prefix(rdsph_err *e, const char *fmt, ...)
     va_start(ap, fmt);
     vsnprintf(head, sizeof head, fmt, ap);
     va_end(ap);
-    memcpy(old, e->msg, sizeof old);
-    snprintf(e->msg, sizeof e->msg, "%s%s", head, old);
+    memcpy(old, e->message, sizeof old);
+    snprintf(e->message, sizeof e->message, "%s%s", head, old);
 }
 
 static int edit_distance(const char *a, const char *b)
@@ -73,6 +111,38 @@ const char *rdsph_suggest(const char *word, const char *const *cand, int n)
     if (lim > 3)
         lim = 3;
     return bestd <= lim ? best : NULL;
+}
+
+const char *rdsph_did_you_mean(char *buf, size_t len, const char *word, const char *const *cand,
+                               int n)
+{
+    const char *s = rdsph_suggest(word, cand, n);
+    if (s)
+        snprintf(buf, len, " (did you mean '%s'?)", s);
+    else if (len)
+        buf[0] = 0;
+    return buf;
+}
+
+static int name_char(char c, int flags, int first)
+{
+    if (c >= 'a' && c <= 'z')
+        return 1;
+    if (c >= 'A' && c <= 'Z')
+        return !(flags & RDSPH_NAME_LOWER);
+    if (first)
+        return 0;
+    return (c >= '0' && c <= '9') || c == '_' || (c == '-' && (flags & RDSPH_NAME_DASH));
+}
+
+int rdsph_name_valid(const char *name, int flags)
+{
+    if (!name || !name[0] || strlen(name) > 63)
+        return 0;
+    for (size_t i = 0; name[i]; i++)
+        if (!name_char(name[i], flags, i == 0))
+            return 0;
+    return 1;
 }
 
 void rdsph_join(char *buf, size_t len, const char *const *names, int n)

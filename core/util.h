@@ -19,19 +19,46 @@ enum {
     RDSPH_ENUMERIC = 3, /* numerical failure during a run */
 };
 
+/* The one error type of rdsph: what went wrong (message), where (file,
+ * line, col; line 0 when only the file is known, file "" when not even
+ * that) and the exit code it maps to.  Formatted in one place,
+ * rdsph_err_format. */
 typedef struct rdsph_err {
-    char msg[RDSPH_ERRLEN];
+    int code;
+    char file[512];
+    int line, col;
+    char message[RDSPH_ERRLEN];
 } rdsph_err;
 
-/* Set the message (printf-style).  Returns code, so `return
+/* Set the message (printf-style), no position.  Returns code, so `return
  * rdsph_err_set(e, RDSPH_EINPUT, ...)` reads naturally.  e may be NULL. */
 int rdsph_err_set(rdsph_err *e, int code, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
+/* Set the message with its position in file (line and col 0: none). */
+int rdsph_err_at(rdsph_err *e, int code, const char *file, int line, int col, const char *fmt, ...)
+    __attribute__((format(printf, 6, 7)));
 /* Prepend context to an existing message ("while loading X: ..."). */
 void rdsph_err_prefix(rdsph_err *e, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* The one formatter: "FILE:LINE:COL: SEVERITY: MESSAGE", "FILE: SEVERITY:
+ * MESSAGE" or "rdsph: SEVERITY: MESSAGE" into buf; severity NULL leaves it
+ * out (an error quoted inside another: "FILE:LINE:COL: MESSAGE").  Returns
+ * buf. */
+const char *rdsph_err_format(const rdsph_err *e, const char *severity, char *buf, size_t len);
+/* The formatted error, one line, on stderr. */
+void rdsph_err_print(const rdsph_err *e);
 
 /* Closest candidate to word by edit distance, or NULL if none is close. */
 const char *rdsph_suggest(const char *word, const char *const *cand, int n);
+/* " (did you mean 'X'?)" for the closest candidate, or "", in buf; returns
+ * buf.  The one did-you-mean of rdsph: every list of alternatives uses it. */
+const char *rdsph_did_you_mean(char *buf, size_t len, const char *word, const char *const *cand,
+                               int n);
+/* The one name validator.  A name rdsph uses in files, options, HDF5
+ * paths and C identifiers: 1-63 characters, a letter first, then letters,
+ * digits, '_' (and '-' with RDSPH_NAME_DASH); RDSPH_NAME_LOWER: lower case
+ * only (model names: C symbols and file names).  Returns 1 if valid. */
+enum { RDSPH_NAME_DASH = 1, RDSPH_NAME_LOWER = 2 };
+int rdsph_name_valid(const char *name, int flags);
 /* Write "a, b, c" of n names into buf. */
 void rdsph_join(char *buf, size_t len, const char *const *names, int n);
 

@@ -17,6 +17,13 @@
 
 /* Load SOURCE_ROOT/cases/NAME (or an absolute path / inline text) with
  * overrides; exits the test with a message on failure. */
+/* The formatted error (one buffer per call site is enough for the tests). */
+static inline const char *rc_err(const rdsph_err *e)
+{
+    static char buf[RDSPH_ERRLEN + 600];
+    return rdsph_err_format(e, "error", buf, sizeof buf);
+}
+
 static inline int rc_load_flags(rdsph_case *c, rdsph_sim *s, const char *name, const char *text,
                                 const char *const *sets, int nsets, int flags)
 {
@@ -27,12 +34,12 @@ static inline int rc_load_flags(rdsph_case *c, rdsph_sim *s, const char *name, c
         snprintf(path, sizeof path, "%s/cases/%s", RDSPH_SOURCE_ROOT, name);
     rdsph_err err;
     if (rdsph_case_load(c, path, text, sets, nsets, &err)) {
-        printf("# case error: %s\n", err.msg);
+        printf("# case error: %s\n", rc_err(&err));
         rdsph_case_fini(c);
         return -1;
     }
     if (rdsph_sim_init(s, c, flags, &err)) {
-        printf("# init error: %s\n", err.msg);
+        printf("# init error: %s\n", rc_err(&err));
         rdsph_sim_fini(s);
         rdsph_case_fini(c);
         return -1;

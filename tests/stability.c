@@ -234,9 +234,9 @@ static void explicit_refusal(void)
     int rc = rdsph_case_load(&c, "explicit.yaml", text, NULL, 0, &err);
     if (!rc)
         rc = rdsph_sim_init(&s, &c, 0, &err);
-    tap_ok(rc == RDSPH_EINPUT && strstr(err.msg, "stable only for dt <") &&
-               strstr(err.msg, "time.exchange: implicit"),
-           "stiff explicit exchange refused before stepping: %s", rc ? err.msg : "(accepted)");
+    tap_ok(rc == RDSPH_EINPUT && strstr(rc_err(&err), "stable only for dt <") &&
+               strstr(rc_err(&err), "time.exchange: implicit"),
+           "stiff explicit exchange refused before stepping: %s", rc ? rc_err(&err) : "(accepted)");
     rdsph_sim_fini(&s);
     rdsph_case_fini(&c);
     const char *sets[] = {"time.allow_switch=true"};

@@ -93,7 +93,7 @@ static void plan_case(const char *what, const char *txt, const char *want, const
     rdsph_sim s;
     rdsph_err err;
     if (rdsph_case_load(&c, "scene.yaml", txt, NULL, 0, &err)) {
-        tap_ok(0, "%s: loads (%s)", what, err.msg);
+        tap_ok(0, "%s: loads (%s)", what, rc_err(&err));
         rdsph_case_fini(&c);
         return;
     }
@@ -112,10 +112,10 @@ static void plan_case(const char *what, const char *txt, const char *want, const
                plan_string(&p, &c), want);
         rdsph_plan_free(&p);
     } else
-        tap_ok(0, "%s: scene builds (%s)", what, err.msg);
+        tap_ok(0, "%s: scene builds (%s)", what, rc_err(&err));
     rdsph_scene_fini(&sc);
     if (rdsph_sim_init(&s, &c, 0, &err)) {
-        tap_ok(0, "%s: simulation builds (%s)", what, err.msg);
+        tap_ok(0, "%s: simulation builds (%s)", what, rc_err(&err));
         rdsph_sim_fini(&s);
         rdsph_case_fini(&c);
         return;

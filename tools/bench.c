@@ -90,7 +90,7 @@ int main(int argc, char **argv)
     const double rss0 = rss_mib();
     if (rdsph_case_load(&c, "bench.yaml", scene, NULL, 0, &err) ||
         rdsph_sim_init(&s, &c, 0, &err) || rdsph_sim_init(&sn, &c, RDSPH_SIM_NAIVE, &err)) {
-        fprintf(stderr, "%s\n", err.msg);
+        rdsph_err_print(&err);
         return 1;
     }
     const size_t np = s.sc.L.nint, nb = s.sc.band[0]->nbi;

@@ -46,11 +46,10 @@ int rdsph_case_lookup(rdsph_err *e, const rdsph_node *n, const char *what, const
         ptr[i] = names[i];
     char list[1024];
     rdsph_join(list, sizeof list, ptr, count);
-    const char *s = rdsph_suggest(name, ptr, count);
-    if (s)
-        return rdsph_at(e, n, "unknown %s '%s' (did you mean '%s'?); defined: %s", what, name, s,
-                        list);
-    return rdsph_at(e, n, "unknown %s '%s'; defined: %s", what, name, count ? list : "none");
+    char hint[128];
+    return rdsph_at(e, n, "unknown %s '%s'%s; defined: %s", what, name,
+                    rdsph_did_you_mean(hint, sizeof hint, name, ptr, count),
+                    count ? list : "none");
 }
 
 int rdsph_case_phase_of(rdsph_case *c, rdsph_err *e, const rdsph_node *n, int *out)

@@ -54,11 +54,14 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             mname = path;
         }
         rdsph_err pe;
-        if (rdsph_plugin_open(mname, &ifc->plugin, &pe))
-            return rdsph_at(e, v, "interface '%s': %s", ifc->name, pe.msg);
+        if (rdsph_plugin_open(mname, &ifc->plugin, &pe)) {
+            char quoted[RDSPH_ERRLEN + 600];
+            return rdsph_at(e, v, "interface '%s': %s", ifc->name,
+                            rdsph_err_format(&pe, NULL, quoted, sizeof quoted));
+        }
         const rdsph_model *m = &ifc->plugin->model;
         /* slots */
-        for (int a = 0; a < 16; a++)
+        for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++)
             ifc->slot_species[a] = -1;
         rdsph_node *sl = rdsph_node_get(f, "slots");
         if (sl) {
@@ -66,15 +69,13 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             for (int j = 0; j < sl->n; j++) {
                 int a = rdsph_plugin_slot_index(m, sl->keys[j]);
                 if (a < 0) {
-                    const char *names[16];
+                    const char *names[RDSPH_MODEL_MAX_SLOTS];
                     for (int b = 0; b < m->nslots; b++)
                         names[b] = m->slots[b].name;
                     char list[512];
                     rdsph_join(list, sizeof list, names, m->nslots);
-                    const char *sg = rdsph_suggest(sl->keys[j], names, m->nslots);
-                    char hint[128] = "";
-                    if (sg)
-                        snprintf(hint, sizeof hint, " (did you mean '%s'?)", sg);
+                    char hint[128];
+                    rdsph_did_you_mean(hint, sizeof hint, sl->keys[j], names, m->nslots);
                     return rdsph_at_key(e, sl, j, "model '%s' has no slot '%s'%s; its slots: %s",
                                         m->name, sl->keys[j], hint, list);
                 }
@@ -93,7 +94,7 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                                 "'slots: {%s: SPECIES}' to interface '%s'",
                                 m->slots[a].name, m->name, m->slots[a].name, ifc->name);
         /* parameters */
-        int given[64] = {0};
+        int given[RDSPH_MODEL_MAX_PARAMS] = {0};
         rdsph_node *pr = rdsph_node_get(f, "parameters");
         if (pr) {
             TRY(rdsph_want(e, pr, RDSPH_NODE_MAP, "'parameters' ({NAME: value})"));
@@ -105,10 +106,8 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                         names[q] = m->params[q].name;
                     char list[1024];
                     rdsph_join(list, sizeof list, names, m->nparams);
-                    const char *sg = rdsph_suggest(pr->keys[j], names, m->nparams);
-                    char hint[128] = "";
-                    if (sg)
-                        snprintf(hint, sizeof hint, " (did you mean '%s'?)", sg);
+                    char hint[128];
+                    rdsph_did_you_mean(hint, sizeof hint, pr->keys[j], names, m->nparams);
                     return rdsph_at_key(e, pr, j,
                                         "model '%s' has no parameter '%s'%s; its "
                                         "parameters: %s",
@@ -173,4 +172,3 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     }
     return 0;
 }
-

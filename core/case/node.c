@@ -83,10 +83,10 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
 static int next(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rdsph_err *err)
 {
     if (!yaml_parser_parse(ps, ev))
-        return rdsph_err_set(err, RDSPH_EINPUT, "%s:%d:%d: error: %s%s%s", file,
-                             (int)ps->problem_mark.line + 1, (int)ps->problem_mark.column + 1,
-                             ps->problem ? ps->problem : "invalid YAML", ps->context ? " " : "",
-                             ps->context ? ps->context : "");
+        return rdsph_err_at(err, RDSPH_EINPUT, file, (int)ps->problem_mark.line + 1,
+                            (int)ps->problem_mark.column + 1, "%s%s%s",
+                            ps->problem ? ps->problem : "invalid YAML", ps->context ? " " : "",
+                            ps->context ? ps->context : "");
     return 0;
 }
 
@@ -95,10 +95,10 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
 {
     *out = NULL;
     if (ev->type == YAML_ALIAS_EVENT)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s:%d:%d: error: YAML aliases are not supported "
-                             "in case files; write the value out",
-                             file, (int)ev->start_mark.line + 1, (int)ev->start_mark.column + 1);
+        return rdsph_err_at(err, RDSPH_EINPUT, file, (int)ev->start_mark.line + 1,
+                            (int)ev->start_mark.column + 1,
+                            "YAML aliases are not supported "
+                            "in case files; write the value out");
     if (ev->type == YAML_SCALAR_EVENT) {
         rdsph_node *n = node_new(RDSPH_NODE_SCALAR, file, &ev->start_mark);
         if (!n)
@@ -111,8 +111,8 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
     }
     int is_map = ev->type == YAML_MAPPING_START_EVENT;
     if (!is_map && ev->type != YAML_SEQUENCE_START_EVENT)
-        return rdsph_err_set(err, RDSPH_EINPUT, "%s:%d:%d: error: unexpected YAML event", file,
-                             (int)ev->start_mark.line + 1, (int)ev->start_mark.column + 1);
+        return rdsph_err_at(err, RDSPH_EINPUT, file, (int)ev->start_mark.line + 1,
+                            (int)ev->start_mark.column + 1, "unexpected YAML event");
     rdsph_node *n = node_new(is_map ? RDSPH_NODE_MAP : RDSPH_NODE_SEQ, file, &ev->start_mark);
     if (!n)
         return RDSPH_EFAIL;
@@ -131,9 +131,8 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
         int kl = 0, kc = 0;
         if (is_map) {
             if (e.type != YAML_SCALAR_EVENT) {
-                rc = rdsph_err_set(err, RDSPH_EINPUT,
-                                   "%s:%d:%d: error: map keys must be plain names", file,
-                                   (int)e.start_mark.line + 1, (int)e.start_mark.column + 1);
+                rc = rdsph_err_at(err, RDSPH_EINPUT, file, (int)e.start_mark.line + 1,
+                                  (int)e.start_mark.column + 1, "map keys must be plain names");
                 yaml_event_delete(&e);
                 rdsph_node_free(n);
                 return rc;
@@ -143,10 +142,10 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
             kc = (int)e.start_mark.column + 1;
             for (int i = 0; i < n->n; i++)
                 if (strcmp(n->keys[i], key) == 0) {
-                    rc = rdsph_err_set(err, RDSPH_EINPUT,
-                                       "%s:%d:%d: error: key '%s' given twice "
-                                       "(first at line %d)",
-                                       file, kl, kc, key, n->kline[i]);
+                    rc = rdsph_err_at(err, RDSPH_EINPUT, file, kl, kc,
+                                      "key '%s' given twice "
+                                      "(first at line %d)",
+                                      key, n->kline[i]);
                     free(key);
                     yaml_event_delete(&e);
                     rdsph_node_free(n);
@@ -188,7 +187,7 @@ int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text, rdsph_err
         f = fopen(file, "rb");
         if (!f) {
             yaml_parser_delete(&ps);
-            return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: cannot open case file", file);
+            return rdsph_err_at(err, RDSPH_EINPUT, file, 0, 0, "cannot open case file");
         }
         yaml_parser_set_input_file(&ps, f);
     }
@@ -203,9 +202,9 @@ int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text, rdsph_err
         if (t == YAML_SCALAR_EVENT || t == YAML_MAPPING_START_EVENT ||
             t == YAML_SEQUENCE_START_EVENT || t == YAML_ALIAS_EVENT) {
             if (root) {
-                rc = rdsph_err_set(err, RDSPH_EINPUT,
-                                   "%s:%d:%d: error: only one YAML document is allowed", doc->file,
-                                   (int)e.start_mark.line + 1, (int)e.start_mark.column + 1);
+                rc =
+                    rdsph_err_at(err, RDSPH_EINPUT, doc->file, (int)e.start_mark.line + 1,
+                                 (int)e.start_mark.column + 1, "only one YAML document is allowed");
             } else {
                 rc = parse_node(&ps, &e, doc->file, &root, err);
             }
@@ -225,8 +224,7 @@ int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text, rdsph_err
         if (text) {
             root = rdsph_node_new_scalar(doc->file, 1, 1, "");
         } else
-            return rdsph_err_set(err, RDSPH_EINPUT, "%s:1:1: error: the case file is empty",
-                                 doc->file);
+            return rdsph_err_at(err, RDSPH_EINPUT, doc->file, 1, 1, "the case file is empty");
     }
     doc->root = root;
     return 0;
@@ -274,14 +272,15 @@ static void set_file(rdsph_node *n, const char *file)
 int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
 {
     const char *eq = strchr(assign, '=');
+    char here[600];
+    snprintf(here, sizeof here, "--set %s", assign);
     if (!eq || eq == assign)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "--set %s: error: expected KEY=VALUE with KEY a dotted "
-                             "path such as time.end",
-                             assign);
+        return rdsph_err_at(err, RDSPH_EINPUT, here, 0, 0,
+                            "expected KEY=VALUE with KEY a dotted "
+                            "path such as time.end");
     if (doc->nnames == RDSPH_DOC_MAXNAMES)
-        return rdsph_err_set(err, RDSPH_EINPUT, "--set %s: error: more than %d overrides", assign,
-                             RDSPH_DOC_MAXNAMES);
+        return rdsph_err_at(err, RDSPH_EINPUT, here, 0, 0, "more than %d overrides",
+                            RDSPH_DOC_MAXNAMES);
     size_t l = strlen(assign) + 8;
     char *where = malloc(l);
     if (!where)
@@ -292,7 +291,7 @@ int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
     char key[512];
     size_t kl = (size_t)(eq - assign);
     if (kl >= sizeof key)
-        return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: key too long", where);
+        return rdsph_err_at(err, RDSPH_EINPUT, where, 0, 0, "key too long");
     memcpy(key, assign, kl);
     key[kl] = 0;
     rdsph_doc vdoc;
@@ -344,10 +343,10 @@ int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
             }
             if (!found) {
                 rdsph_node_free(val);
-                return rdsph_err_set(err, RDSPH_EINPUT,
-                                     "%s: error: no entry named '%s' in the sequence at "
-                                     "%s:%d:%d",
-                                     where, part, cur->file, cur->line, cur->col);
+                return rdsph_err_at(err, RDSPH_EINPUT, where, 0, 0,
+                                    "no entry named '%s' in the sequence at "
+                                    "%s:%d:%d",
+                                    part, cur->file, cur->line, cur->col);
             }
             if (!nextp) {
                 rdsph_node_free(cur->kids[idx]);
@@ -357,15 +356,15 @@ int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
             cur = found;
         } else {
             rdsph_node_free(val);
-            return rdsph_err_set(err, RDSPH_EINPUT,
-                                 "%s: error: '%s' is a value at %s:%d:%d, not a map; "
-                                 "cannot descend into it",
-                                 where, part, cur->file, cur->line, cur->col);
+            return rdsph_err_at(err, RDSPH_EINPUT, where, 0, 0,
+                                "'%s' is a value at %s:%d:%d, not a map; "
+                                "cannot descend into it",
+                                part, cur->file, cur->line, cur->col);
         }
         part = nextp;
     }
     rdsph_node_free(val);
-    return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: empty key", where);
+    return rdsph_err_at(err, RDSPH_EINPUT, where, 0, 0, "empty key");
 }
 
 /* ---- emission ---- */

@@ -14,7 +14,7 @@ static int vat(rdsph_err *e, const char *file, int line, int col, const char *fm
 {
     char body[RDSPH_ERRLEN];
     vsnprintf(body, sizeof body, fmt, ap);
-    return rdsph_err_set(e, RDSPH_EINPUT, "%s:%d:%d: error: %s", file, line, col, body);
+    return rdsph_err_at(e, RDSPH_EINPUT, file, line, col, "%s", body);
 }
 
 int rdsph_at(rdsph_err *e, const rdsph_node *n, const char *fmt, ...)
@@ -63,13 +63,10 @@ int rdsph_keys_allowed(rdsph_err *e, const rdsph_node *map, const char *what,
             ok = strcmp(map->keys[i], allowed[j]) == 0;
         if (ok)
             continue;
-        const char *s = rdsph_suggest(map->keys[i], allowed, nallowed);
-        char list[1024];
+        char list[1024], hint[128];
         rdsph_join(list, sizeof list, allowed, nallowed);
-        if (s)
-            return rdsph_at_key(e, map, i, "unknown key '%s' in %s (did you mean '%s'?)",
-                                map->keys[i], what, s);
-        return rdsph_at_key(e, map, i, "unknown key '%s' in %s; allowed: %s", map->keys[i], what,
+        return rdsph_at_key(e, map, i, "unknown key '%s' in %s%s; allowed: %s", map->keys[i], what,
+                            rdsph_did_you_mean(hint, sizeof hint, map->keys[i], allowed, nallowed),
                             list);
     }
     return 0;
@@ -137,11 +134,9 @@ int rdsph_choice(rdsph_err *e, const rdsph_node *n, const char *what, const char
             *idx = i;
             return 0;
         }
-    const char *s = rdsph_suggest(n->value, choices, nchoices);
-    if (s)
-        return rdsph_at(e, n, "%s: unknown value '%s' (did you mean '%s'?); allowed: %s", what,
-                        n->value, s, list);
-    return rdsph_at(e, n, "%s: unknown value '%s'; allowed: %s", what, n->value, list);
+    char hint[128];
+    return rdsph_at(e, n, "%s: unknown value '%s'%s; allowed: %s", what, n->value,
+                    rdsph_did_you_mean(hint, sizeof hint, n->value, choices, nchoices), list);
 }
 
 int rdsph_vec(rdsph_err *e, const rdsph_node *n, const char *what, int dim, double *out)
@@ -159,11 +154,7 @@ int rdsph_name(rdsph_err *e, const rdsph_node *n, const char *what, char *out)
     if (n->kind != RDSPH_NODE_SCALAR)
         return rdsph_at(e, n, "%s must be a name, got %s", what, kind_name(n->kind));
     const char *s = n->value;
-    int ok = (*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z');
-    for (const char *c = s; *c && ok; c++)
-        ok = (*c >= 'a' && *c <= 'z') || (*c >= 'A' && *c <= 'Z') || (*c >= '0' && *c <= '9') ||
-             *c == '_' || *c == '-' || *c == '/';
-    if (!ok || strlen(s) >= MAXNAME)
+    if (!rdsph_name_valid(s, RDSPH_NAME_DASH))
         return rdsph_at(e, n,
                         "%s '%s' is not a valid name: use letters, digits, '_' or '-', "
                         "starting with a letter, at most %d characters",

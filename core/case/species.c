@@ -104,8 +104,7 @@ static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char 
         int k = 0;
         rdsph_err tmp;
         if (rdsph_case_lookup(&tmp, n, "interface", n->keys[i], names, c->nif, &k)) {
-            const char *msg = strstr(tmp.msg, "error: ");
-            return rdsph_at_key(e, n, i, "%s: %s", what, msg ? msg + 7 : tmp.msg);
+            return rdsph_at_key(e, n, i, "%s: %s", what, tmp.message);
         }
         if (ex)
             TRY(rdsph_case_num_or_expr(e, n->kids[i], what, lo, &out[k], &ex[k]));
@@ -154,8 +153,7 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                 int p = 0;
                 rdsph_err tmp;
                 if (rdsph_case_lookup(&tmp, v, "phase", v->keys[j], c->phase, c->nph, &p)) {
-                    const char *msg = strstr(tmp.msg, "error: ");
-                    return rdsph_at_key(e, v, j, "'diffusivity': %s", msg ? msg + 7 : tmp.msg);
+                    return rdsph_at_key(e, v, j, "'diffusivity': %s", tmp.message);
                 }
                 if (v->kids[j]->kind == RDSPH_NODE_SCALAR && v->kids[j]->value[0] == '-')
                     return rdsph_at(e, v->kids[j],

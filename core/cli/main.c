@@ -100,11 +100,9 @@ static int unknown(const char *name)
     const char *names[NCOMMANDS];
     for (int i = 0; i < NCOMMANDS; i++)
         names[i] = commands[i].name;
-    const char *s = rdsph_suggest(name, names, NCOMMANDS);
-    if (s)
-        fprintf(stderr, "rdsph: error: unknown subcommand '%s' (did you mean '%s'?)\n", name, s);
-    else
-        fprintf(stderr, "rdsph: error: unknown subcommand '%s'; 'rdsph help' lists them\n", name);
+    char hint[128];
+    fprintf(stderr, "rdsph: error: unknown subcommand '%s'%s; 'rdsph help' lists them\n", name,
+            rdsph_did_you_mean(hint, sizeof hint, name, names, NCOMMANDS));
     return RDSPH_EINPUT;
 }
 

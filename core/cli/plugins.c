@@ -191,16 +191,6 @@ int rdsph_cli_check_plugin(int argc, char **argv)
     return rdsph_conformance_run(name, json);
 }
 
-static int valid_name(const char *s)
-{
-    if (!(*s >= 'a' && *s <= 'z'))
-        return 0;
-    for (; *s; s++)
-        if (!((*s >= 'a' && *s <= 'z') || (*s >= '0' && *s <= '9') || *s == '_'))
-            return 0;
-    return 1;
-}
-
 /* Copy the template replacing every "template" with name. */
 static int write_from_template(const char *src, const char *dst, const char *name)
 {
@@ -233,7 +223,7 @@ int rdsph_cli_new_plugin(int argc, char **argv)
         return RDSPH_EINPUT;
     }
     const char *name = argv[0];
-    if (!valid_name(name) || strlen(name) > 60) {
+    if (!rdsph_name_valid(name, RDSPH_NAME_LOWER) || strlen(name) > 60) {
         fprintf(stderr,
                 "rdsph new-plugin: error: model name '%s' is not well formed: "
                 "use lower-case letters, digits and '_', starting with a letter\n",

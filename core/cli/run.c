@@ -89,7 +89,7 @@ int rdsph_cli_run(int argc, char **argv)
     rdsph_err err;
     int rc = rdsph_case_load(&c, file, NULL, sets, nsets, &err);
     if (rc) {
-        fprintf(stderr, "%s\n", err.msg);
+        rdsph_err_print(&err);
         rdsph_case_fini(&c);
         return rc;
     }
@@ -100,7 +100,7 @@ int rdsph_cli_run(int argc, char **argv)
     rdsph_sim s;
     rc = rdsph_sim_init(&s, &c, naive ? RDSPH_SIM_NAIVE : 0, &err);
     if (rc) {
-        fprintf(stderr, "%s\n", err.msg);
+        rdsph_err_print(&err);
         rdsph_sim_fini(&s);
         rdsph_case_fini(&c);
         return rc;
@@ -125,7 +125,7 @@ int rdsph_cli_run(int argc, char **argv)
     if (!rc)
         rc = rdsph_output_write(&o, &s, &err);
     if (rc) {
-        fprintf(stderr, "%s\n", err.msg);
+        rdsph_err_print(&err);
         goto done;
     }
     signal(SIGINT, on_sigint);
@@ -153,7 +153,7 @@ int rdsph_cli_run(int argc, char **argv)
             s.st.t = target;
             rc = rdsph_output_write(&o, &s, &err);
             if (rc) {
-                fprintf(stderr, "%s\n", err.msg);
+                rdsph_err_print(&err);
                 goto done;
             }
             if (!tty && info)

@@ -129,8 +129,8 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
     }
     for (int i = 0; i < s->plan.n; i++) {
         const rdsph_effect *e = &s->plan.e[i];
-        const rdsph_band *b = e->type->target == RDSPH_TARGET_INTERFACE ? s->sc.band[e->target]
-                                                                        : NULL;
+        const rdsph_band *b =
+            e->type->target == RDSPH_TARGET_INTERFACE ? s->sc.band[e->target] : NULL;
         if (e->type == &rdsph_bulk_diffusion_type || e->type == &rdsph_bulk_diffusion_naive_type)
             bytes += np * 16;
         else if (e->type == &rdsph_interface_band_type) /* map, idx, src, A, flip, m, G */
@@ -175,7 +175,7 @@ static void dt_limits(rdsph_sim *s)
         double *slot = is_type(e, &rdsph_bulk_diffusion_type, &rdsph_bulk_diffusion_naive_type)
                            ? &s->dt_bulk
                        : e->type == &rdsph_exchange_type ? &s->dt_exch
-                                                          : &s->dt_surf;
+                                                         : &s->dt_surf;
         if (d < *slot)
             *slot = d;
     }
@@ -197,10 +197,10 @@ int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
     s->c = c;
     double need = rdsph_sim_memory(c, NULL), avail = mem_available();
     if (need > 0.9 * avail)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: error: the case needs about %.3g GiB (estimate) but %.3g GiB "
-                             "are available: increase dx or shrink the domain",
-                             c->file, need / 1073741824.0, avail / 1073741824.0);
+        return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
+                            "the case needs about %.3g GiB (estimate) but %.3g GiB "
+                            "are available: increase dx or shrink the domain",
+                            need / 1073741824.0, avail / 1073741824.0);
     int rc = rdsph_scene_init(&s->sc, c, err);
     if (rc)
         return rc;
@@ -238,12 +238,12 @@ int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
                 return rc;
             s->dt_exch = HUGE_VAL;
         } else if (c->dt_auto || c->dt > s->dt_exch) {
-            return rdsph_err_set(err, RDSPH_EINPUT,
-                                 "%s: error: the explicit interface exchange is stiff: it is "
-                                 "stable only for dt < %.3g (Jacobian estimate) while diffusion "
-                                 "allows %.3g; set time.exchange: implicit (the default), or "
-                                 "time.dt below %.3g, or time.allow_switch: true",
-                                 c->file, s->dt_exch, lim, s->dt_exch);
+            return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
+                                "the explicit interface exchange is stiff: it is "
+                                "stable only for dt < %.3g (Jacobian estimate) while diffusion "
+                                "allows %.3g; set time.exchange: implicit (the default), or "
+                                "time.dt below %.3g, or time.allow_switch: true",
+                                s->dt_exch, lim, s->dt_exch);
         }
         if (s->dt_exch < lim)
             lim = s->dt_exch, s->dt_limit = "explicit exchange";
@@ -254,10 +254,10 @@ int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
             s->dt_limit = "end time / 100 (no stability limit)";
     } else {
         if (c->dt > lim)
-            return rdsph_err_set(err, RDSPH_EINPUT,
-                                 "%s: error: time.dt = %g exceeds the stable limit %.4g of %s: "
-                                 "reduce dt below %.4g or use dt: auto",
-                                 c->file, c->dt, lim, s->dt_limit, lim);
+            return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
+                                "time.dt = %g exceeds the stable limit %.4g of %s: "
+                                "reduce dt below %.4g or use dt: auto",
+                                c->dt, lim, s->dt_limit, lim);
         s->dt = c->dt;
         s->dt_limit = "given";
     }
@@ -357,11 +357,10 @@ static void format_fail(rdsph_sim *s, const rdsph_effect *e, double dt)
     }
     if (f->interface >= 0)
         snprintf(on, sizeof on, " on interface '%s'", s->c->ifc[f->interface].name);
-    snprintf(s->failmsg, sizeof s->failmsg,
-             "%s%s%s%s%s%s, t = %.9g, dt = %.6g, effect %s%s%s", f->what,
-             f->species >= 0 ? " of species '" : "", f->species >= 0 ? s->c->sp[f->species].name : "",
-             f->species >= 0 ? "'" : "", where, on, s->st.t + dt, dt, e->type->name,
-             f->detail[0] ? ": " : "", f->detail);
+    snprintf(s->failmsg, sizeof s->failmsg, "%s%s%s%s%s%s, t = %.9g, dt = %.6g, effect %s%s%s",
+             f->what, f->species >= 0 ? " of species '" : "",
+             f->species >= 0 ? s->c->sp[f->species].name : "", f->species >= 0 ? "'" : "", where,
+             on, s->st.t + dt, dt, e->type->name, f->detail[0] ? ": " : "", f->detail);
 }
 
 int rdsph_sim_step(rdsph_sim *s, double dt)

@@ -64,7 +64,7 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
     if (fid < 0)
-        return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: cannot create the output file", path);
+        return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file");
     o->fid = fid;
     o->path = rdsph_strdup(path);
     size_t l = strlen(path);
@@ -159,7 +159,7 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         }
     }
     if (rc)
-        return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: writing the particles failed", path);
+        return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the particles failed");
     H5Fflush(fid, H5F_SCOPE_GLOBAL);
     return 0;
 }
@@ -211,7 +211,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
     if (o->nsteps >= 4096)
-        return rdsph_err_set(err, RDSPH_EINPUT, "%s: error: more than 4096 outputs", o->path);
+        return rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than 4096 outputs");
     char name[512];
     snprintf(name, sizeof name, "steps/%06d", o->nsteps);
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
@@ -219,7 +219,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     hid_t g = H5Gcreate2(o->fid, name, lcpl, H5P_DEFAULT, H5P_DEFAULT);
     H5Pclose(lcpl);
     if (g < 0)
-        return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: cannot write output", o->path);
+        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "cannot write output");
     attr_num(g, "time", s->st.t);
     attr_num(g, "step", (double)s->st.step);
     hsize_t d1[1] = {o->nint};
@@ -264,8 +264,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     }
     H5Gclose(g);
     if (rc)
-        return rdsph_err_set(err, RDSPH_EFAIL, "%s: error: writing step %d failed", o->path,
-                             o->nsteps);
+        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "writing step %d failed", o->nsteps);
     o->times[o->nsteps++] = s->st.t;
     H5Fflush(o->fid, H5F_SCOPE_GLOBAL);
     write_xmf(o, s);

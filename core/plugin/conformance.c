@@ -16,6 +16,9 @@
 
 #ifdef _OPENMP
 #include <omp.h>
+
+#define NS  RDSPH_MODEL_MAX_SLOTS
+#define NS2 (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
 #endif
 
 #define NSTATES 1000
@@ -127,7 +130,7 @@ static void get_state(battery *b, size_t s, double *c, double *g)
 static void check_jacobian(battery *b)
 {
     const int ns = b->ns, nin = 2 * ns;
-    double c[16], g[16], S[16], Sp[16], Sm[16], dC[256], dG[256], fd[512];
+    double c[NS], g[NS], S[NS], Sp[NS], Sm[NS], dC[NS2], dG[NS2], fd[2 * NS2];
     double worst = 0.0;
     size_t ws = 0;
     int failed_eval = 0;
@@ -185,7 +188,7 @@ static const char *input_name(battery *b, int j, char *buf, size_t len)
 static void check_coupling(battery *b)
 {
     const int ns = b->ns, nin = 2 * ns;
-    double c[16], g[16], S[16], Sq[16], dC[256], dG[256];
+    double c[NS], g[NS], S[NS], Sq[NS], dC[NS2], dG[NS2];
     unsigned char seen[512] = {0};
     char msg[600], n1[80];
     for (size_t s = 0; s < NSTATES; s++) {
@@ -278,7 +281,7 @@ static void check_finite_and_blocks(battery *b)
     }
     /* finite over the domain: every state with its own parameters */
     {
-        double c[16], g[16], S[16], dC[256], dG[256];
+        double c[NS], g[NS], S[NS], dC[NS2], dG[NS2];
         int bad = -1;
         for (size_t s = 0; s < NSTATES && bad < 0; s++) {
             get_state(b, s, c, g);
@@ -386,7 +389,7 @@ static void check_equilibrium(battery *b)
         report(b, "equilibrium", 1, "no equilibrium declared (skipped)");
         return;
     }
-    double c[16], g[16], S[16], worst = 0.0;
+    double c[NS], g[NS], S[NS], worst = 0.0;
     size_t ws = 0;
     for (size_t s = 0; s < NSTATES; s++) {
         get_state(b, s, c, g);
@@ -413,7 +416,7 @@ static void check_equilibrium(battery *b)
 
 static void check_defaults(battery *b)
 {
-    double p[64];
+    double p[RDSPH_MODEL_MAX_PARAMS];
     char msg[300] = "", out[400];
     int req = 0;
     for (int k = 0; k < b->np; k++) {
@@ -440,7 +443,8 @@ int rdsph_conformance_run(const char *name, int json)
     if (json)
         fprintf(b.out, "{\"plugin\": \"%s\", \"checks\": [", name);
     if (rdsph_plugin_open(name, &pl, &err)) {
-        report(&b, "load", 0, err.msg);
+        char quoted[RDSPH_ERRLEN + 600];
+        report(&b, "load", 0, rdsph_err_format(&err, NULL, quoted, sizeof quoted));
         if (json)
             fputs("\n  ],\n  \"pass\": false\n}\n", b.out);
         return 1;

@@ -9,6 +9,7 @@
 
 #include <dirent.h>
 #include <dlfcn.h>
+#include <errno.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
@@ -25,19 +26,6 @@
 #ifndef RDSPH_BUILD_ROOT
 #define RDSPH_BUILD_ROOT ""
 #endif
-
-static int well_formed(const char *s, int allow_upper)
-{
-    if (!s || !*s || strlen(s) > 63)
-        return 0;
-    if (!((*s >= 'a' && *s <= 'z') || (allow_upper && *s >= 'A' && *s <= 'Z')))
-        return 0;
-    for (const char *c = s + 1; *c; c++)
-        if (!((*c >= 'a' && *c <= 'z') || (*c >= '0' && *c <= '9') || *c == '_' ||
-              (allow_upper && *c >= 'A' && *c <= 'Z')))
-            return 0;
-    return 1;
-}
 
 static int exe_dir(char *buf, size_t len)
 {
@@ -85,82 +73,83 @@ int rdsph_plugin_search_dirs(char dirs[][1024], int max)
 static int check_descriptor(const char *path, const rdsph_model *m, rdsph_err *err)
 {
     if (m->abi != RDSPH_MODEL_ABI)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: built against ABI %u, this rdsph speaks ABI "
-                             "%d: rebuild the plugin against this rdsph's "
-                             "rdsph/model.h",
-                             path, m->abi, RDSPH_MODEL_ABI);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "built against ABI %u, this rdsph speaks ABI "
+                            "%d: rebuild the plugin against this rdsph's "
+                            "rdsph/model.h",
+                            m->abi, RDSPH_MODEL_ABI);
     if (m->struct_size < RDSPH_MODEL_REQUIRED_SIZE)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: descriptor is %zu bytes, smaller than the "
-                             "%zu bytes of the required members: rebuild the "
-                             "plugin against this rdsph's rdsph/model.h",
-                             path, m->struct_size, (size_t)RDSPH_MODEL_REQUIRED_SIZE);
-    if (!well_formed(m->name, 0))
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: model name '%s' is not well formed: use "
-                             "lower-case letters, digits and '_', starting "
-                             "with a letter",
-                             path, m->name ? m->name : "(null)");
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "descriptor is %zu bytes, smaller than the "
+                            "%zu bytes of the required members: rebuild the "
+                            "plugin against this rdsph's rdsph/model.h",
+                            m->struct_size, (size_t)RDSPH_MODEL_REQUIRED_SIZE);
+    if (!rdsph_name_valid(m->name, RDSPH_NAME_LOWER))
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model name '%s' is not well formed: use "
+                            "lower-case letters, digits and '_', starting "
+                            "with a letter",
+                            m->name ? m->name : "(null)");
     if (!m->source)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: model '%s' has a NULL source: the source "
-                             "function is required",
-                             path, m->name);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' has a NULL source: the source "
+                            "function is required",
+                            m->name);
     if (!m->jacobian)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: model '%s' has a NULL jacobian: an analytic "
-                             "Jacobian is required",
-                             path, m->name);
-    if (m->nslots < 1 || m->nslots > 16 || !m->slots)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: model '%s' declares %d slots: 1 to 16 are "
-                             "allowed",
-                             path, m->name, m->nslots);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' has a NULL jacobian: an analytic "
+                            "Jacobian is required",
+                            m->name);
+    if (m->nslots < 1 || m->nslots > RDSPH_MODEL_MAX_SLOTS || !m->slots)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' declares %d slots: 1 to %d are "
+                            "allowed",
+                            m->name, m->nslots, RDSPH_MODEL_MAX_SLOTS);
     if (!m->coupling)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: model '%s' has no coupling table: declare "
-                             "which inputs each source depends on",
-                             path, m->name);
-    if (m->nparams < 0 || m->nparams > 64 || (m->nparams > 0 && !m->params))
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: model '%s' declares %d parameters: 0 to 64 "
-                             "are allowed",
-                             path, m->name, m->nparams);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' has no coupling table: declare "
+                            "which inputs each source depends on",
+                            m->name);
+    if (m->nparams < 0 || m->nparams > RDSPH_MODEL_MAX_PARAMS || (m->nparams > 0 && !m->params))
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' declares %d parameters: 0 to %d "
+                            "are allowed",
+                            m->name, m->nparams, RDSPH_MODEL_MAX_PARAMS);
     for (int a = 0; a < m->nslots; a++) {
-        if (!well_formed(m->slots[a].name, 0))
-            return rdsph_err_set(err, RDSPH_EINPUT,
-                                 "%s: model '%s': slot %d name '%s' is not "
-                                 "well formed",
-                                 path, m->name, a, m->slots[a].name ? m->slots[a].name : "(null)");
+        if (!rdsph_name_valid(m->slots[a].name, RDSPH_NAME_LOWER))
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "model '%s': slot %d name '%s' is not "
+                                "well formed",
+                                m->name, a, m->slots[a].name ? m->slots[a].name : "(null)");
         for (int b = 0; b < a; b++)
             if (strcmp(m->slots[a].name, m->slots[b].name) == 0)
-                return rdsph_err_set(err, RDSPH_EINPUT, "%s: model '%s': slot '%s' declared twice",
-                                     path, m->name, m->slots[a].name);
+                return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                    "model '%s': slot '%s' declared twice", m->name,
+                                    m->slots[a].name);
         /* a source may only depend on what its slots declare they read */
         for (int r = 0; r < m->nslots; r++) {
             const unsigned char *row = m->coupling + 2 * m->nslots * r;
             if ((row[a] && !(m->slots[a].reads & RDSPH_READS_C)) ||
                 (row[m->nslots + a] && !(m->slots[a].reads & RDSPH_READS_G)))
-                return rdsph_err_set(err, RDSPH_EINPUT,
-                                     "%s: model '%s': coupling says S_%s "
-                                     "depends on slot '%s', which does not "
-                                     "declare reading it",
-                                     path, m->name, m->slots[r].name, m->slots[a].name);
+                return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                    "model '%s': coupling says S_%s "
+                                    "depends on slot '%s', which does not "
+                                    "declare reading it",
+                                    m->name, m->slots[r].name, m->slots[a].name);
         }
     }
     for (int k = 0; k < m->nparams; k++) {
         const rdsph_model_param *q = &m->params[k];
-        if (!well_formed(q->name, 1))
-            return rdsph_err_set(err, RDSPH_EINPUT,
-                                 "%s: model '%s': parameter %d name '%s' is "
-                                 "not well formed",
-                                 path, m->name, k, q->name ? q->name : "(null)");
+        if (!rdsph_name_valid(q->name, 0))
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "model '%s': parameter %d name '%s' is "
+                                "not well formed",
+                                m->name, k, q->name ? q->name : "(null)");
         if (!(q->min <= q->max) || (!q->required && !(q->def >= q->min && q->def <= q->max)))
-            return rdsph_err_set(err, RDSPH_EINPUT,
-                                 "%s: model '%s': parameter '%s' default %g "
-                                 "lies outside its bounds [%g, %g]",
-                                 path, m->name, q->name, q->def, q->min, q->max);
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "model '%s': parameter '%s' default %g "
+                                "lies outside its bounds [%g, %g]",
+                                m->name, q->name, q->def, q->min, q->max);
     }
     return RDSPH_OK;
 }
@@ -169,17 +158,17 @@ static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
 {
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!h)
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: cannot open plugin: %s: check that it is a "
-                             "shared object built for this machine",
-                             path, dlerror());
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "cannot open plugin: %s: check that it is a "
+                            "shared object built for this machine",
+                            dlerror());
     const rdsph_model *const *entry = dlsym(h, RDSPH_MODEL_ENTRY_SYMBOL);
     if (!entry || !*entry) {
         dlclose(h);
-        return rdsph_err_set(err, RDSPH_EINPUT,
-                             "%s: no entry symbol '%s': not an rdsph reaction "
-                             "plugin (define one with RDSPH_MODEL_EXPORT)",
-                             path, RDSPH_MODEL_ENTRY_SYMBOL);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "no entry symbol '%s': not an rdsph reaction "
+                            "plugin (define one with RDSPH_MODEL_EXPORT)",
+                            RDSPH_MODEL_ENTRY_SYMBOL);
     }
     const rdsph_model *m = *entry;
     int rc = check_descriptor(path, m, err);
@@ -213,8 +202,8 @@ int rdsph_plugin_open(const char *name, rdsph_plugin **out, rdsph_err *err)
     *out = NULL;
     if (is_path(name)) {
         if (access(name, R_OK) != 0)
-            return rdsph_err_set(err, RDSPH_EINPUT, "%s: plugin file not found or not readable",
-                                 name);
+            return rdsph_err_at(err, RDSPH_EINPUT, name, 0, 0,
+                                "plugin file not found or not readable: %s", strerror(errno));
         return open_file(name, out, err);
     }
     char dirs[16][1024];
@@ -238,10 +227,8 @@ int rdsph_plugin_open(const char *name, rdsph_plugin **out, rdsph_err *err)
     for (int d = 0; d < nd; d++)
         dp[d] = dirs[d];
     rdsph_join(where, sizeof where, dp, nd);
-    const char *hint = rdsph_suggest(name, names, nn);
-    char hintbuf[128] = "";
-    if (hint)
-        snprintf(hintbuf, sizeof hintbuf, " (did you mean '%s'?)", hint);
+    char hintbuf[128];
+    rdsph_did_you_mean(hintbuf, sizeof hintbuf, name, names, nn);
     rdsph_err_set(err, RDSPH_EINPUT,
                   "no reaction model '%s'%s; available: %s (searched %s; "
                   "set RDSPH_PLUGIN_PATH or give a path to the .so)",
@@ -295,8 +282,9 @@ int rdsph_plugin_scan(rdsph_plugin ***out, void (*bad)(const char *msg))
             rdsph_plugin *p;
             rdsph_err e;
             if (open_file(path, &p, &e)) {
+                char quoted[RDSPH_ERRLEN + 600];
                 if (bad)
-                    bad(e.msg);
+                    bad(rdsph_err_format(&e, NULL, quoted, sizeof quoted));
                 continue;
             }
             int dup = 0;
