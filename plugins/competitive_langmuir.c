@@ -1,5 +1,5 @@
 /* competitive_langmuir.c — competitive adsorption of two species on shared
- * sites, eqs. (15)-(16) of Adami et al.:
+ * sites, eq. (15) and eq. (16) of Adami et al.:
  *   S_oxy = k1_oxy C_oxy v^n_oxy - k2_oxy G_oxy^n_oxy
  *   S_chr = k1_chr C_chr v^n_chr - k2_chr G_chr^n_chr,  v = 1 - G_oxy - G_chr
  * with the paper's exponents n_oxy = 2, n_chr = 3 as defaults. */

@@ -1,4 +1,4 @@
-/* neumann.c — constant flux into the interface, S = q0 (eq. 13 of Adami et
+/* neumann.c — constant flux into the interface, S = q0 (eq. (13) of Adami et
  * al.: D grad C . n = q0 at the wall). */
 #include <math.h>
 #include <rdsph/model.h>

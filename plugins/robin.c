@@ -1,4 +1,4 @@
-/* robin.c — linear exchange wall, S = K (C - Ceq) (eq. 14 of Adami et al.:
+/* robin.c — linear exchange wall, S = K (C - Ceq) (eq. (14) of Adami et al.:
  * D grad C . n = K (C - Ceq)). */
 #include <math.h>
 #include <rdsph/model.h>

@@ -60,7 +60,7 @@ static void stiff_langmuir(void)
            "stiff Langmuir (k1 = 1e6, k2 = 2e5, k1 dt = %.0f): min C %.3g >= -1e-12, Gamma within "
            "[0, Gmax] (worst excursion %.2g) at every step",
            k1 * s.dt, wc, wg);
-    /* at steady state each particle's Gamma (m/A, and the eq. 11 average)
+    /* at steady state each particle's Gamma (m/A, and the eq. (11) average)
      * sits on eq. (19) at its own bulk concentration */
     double worst = 0, worst_avg = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
@@ -69,7 +69,7 @@ static void stiff_langmuir(void)
         worst_avg = fmax(worst_avg, fabs(s.st.G[0][0][e] - geq));
     }
     tap_ok(ok && worst <= 1e-6 && worst_avg <= 1e-6,
-           "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. 11 average "
+           "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. (11) average "
            "%.2e)",
            worst, worst_avg);
     tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "stiff Langmuir: mass drift %.2e", rc_mass_drift(&s, 0));
@@ -190,7 +190,7 @@ static void fringes(void)
     double wc, wg;
     int ok = bounded_run(&s, 2, 0, 0, 1, &wc, &wg) == 0;
     tap_ok(ok && wc >= -1e-12, "fringes: bulk C stays >= -1e-12 (min %.3g)", wc);
-    /* Gamma (eq. 11 average) within the model's range [0, Gmax]; the local
+    /* Gamma (eq. (11) average) within the model's range [0, Gmax]; the local
      * m/A of sliver particles may stray, which is what eq. (11) is for */
     double gout = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++)

@@ -253,7 +253,7 @@ static void naive_tests(void)
            "max |dC| %.2e after 50 steps",
            dc);
     tap_ok(dg <= 1e-12,
-           "surface diffusion (eqs. 8-10) and averaging (eq. 11), fast vs naive "
+           "surface diffusion (eq. (8), eq. (9) and eq. (10)) and averaging (eq. (11)), fast vs naive "
            "pair loops, with the exchange: max |dGamma| %.2e after 50 steps",
            dg);
     rc_free(&c1, &s1);

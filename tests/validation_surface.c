@@ -51,8 +51,8 @@ static void competitive(void)
            "(limit 2e-3)",
            worst, tw);
     ok = ok && rc_advance(&s, 40) == 0;
-    tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1e-4, "competitive: <Gamma_oxy> at t = 40 vs 1/3");
-    tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1e-4, "competitive: <Gamma_chr> at t = 40 vs 1/3");
+    tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1e-4, "competitive: <Gamma_oxy> at t = 40 vs the equilibrium 1/3 of eq. (17)");
+    tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1e-4, "competitive: <Gamma_chr> at t = 40 vs the equilibrium 1/3 of eq. (17)");
     /* the overshoot of the paper's Fig. 5: Gamma_oxy peaks above 1/3 */
     rc_free(&c, &s);
 }

@@ -69,7 +69,7 @@ static const subcommand commands[] = {
      "\n"
      "cylinder: the hollow-cylinder solution (Carslaw & Jaeger) for a < r < b\n"
      "(--a 1 --b 2 --C0 1 by default) with C(b) = C0, C(r,0) = 0 and the wall\n"
-     "condition D dC/dr = K (C - Ceq) + q0 at r = a.  competitive: eqs. (15)-(16)\n"
+     "condition D dC/dr = K (C - Ceq) + q0 at r = a.  competitive: eq. (15) and eq. (16)\n"
      "at constant bulk concentrations by GSL odeiv2 (rtol 1e-12).\n"},
     {"help", NULL, "show help for a subcommand", "rdsph help [SUBCOMMAND]\n"},
     {"version", NULL, "print version and git revision", "rdsph --version\n"},

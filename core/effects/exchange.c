@@ -1,5 +1,5 @@
 /* exchange.c — interface exchange through the plugin source, eq. (5), with
- * the bulk and surface balances of eqs. (3)-(4):
+ * the bulk and surface balances of eq. (3) and eq. (4):
  *   dm_Gamma,i/dt = S A_i,   dm_C,i/dt = -S A_i,
  * so what the surface gains the bulk of the same particle loses, exactly:
  * both are updated from one increment delta (surface gain per area).

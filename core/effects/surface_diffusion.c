@@ -1,4 +1,4 @@
-/* surface_diffusion.c — surface diffusion, eqs. (8)-(10) of Adami et al.
+/* surface_diffusion.c — surface diffusion, eq. (8), eq. (9) and eq. (10) of Adami et al.
  *
  *   eq. (10): grad Gamma_i = n sum_j (Gamma_i - Gamma_j) grad W_ij / sum_j r_ij W'_ij
  *             over interface particles only (full support is missing at fringes);
@@ -20,7 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* dm = L(G) for diffusivity Ds; G must be current (eq. 11) on all entries. */
+/* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all entries. */
 static void surface_rate(const surfdiff *sd, double Ds, const double *G, double *dm)
 {
     const rdsph_band *b = sd->b;
@@ -163,7 +163,7 @@ oom:
     return NULL;
 }
 
-/* Power iteration on the linear map m -> dm/dt (eq. (11) then eqs. (9)-(10))
+/* Power iteration on the linear map m -> dm/dt (eq. (11) then eq. (9) and eq. (10))
  * for the most mobile slot, on private copies: its spectral radius rho
  * gives the forward-Euler limit dt < 2/rho. */
 double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)

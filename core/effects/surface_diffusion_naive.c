@@ -1,5 +1,5 @@
 /* surface_diffusion_naive.c — the naive twin of surface_diffusion.c:
- * eqs. (8)-(10) as a plain pair loop over all interface particles with the
+ * eq. (8), eq. (9) and eq. (10) as a plain pair loop over all interface particles with the
  * kernel evaluated per pair.  Same state; tests plan it in place of the
  * fast type and compare to round-off. */
 #include <math.h>

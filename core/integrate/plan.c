@@ -6,7 +6,7 @@
  *   1. interface bands (set-up only: static geometry, built once);
  *   2. ghost frame (mirror, no-flux and fixed faces);
  *   3. bulk diffusion, eq. (12), forward Euler, per mobile species;
- *   4. per interface: surface diffusion, eqs. (8)-(10), forward Euler (and
+ *   4. per interface: surface diffusion, eq. (8), eq. (9) and eq. (10), forward Euler (and
  *      the eq. (11) average of its result when the exchange is explicit);
  *      interface exchange, eq. (5), backward Euler with Newton on the
  *      plugin's Jacobian (default) or forward Euler; the eq. (11) average;

@@ -20,7 +20,7 @@ int rdsph_cylinder_ref_init(rdsph_cylinder_ref *c, double a, double b, double C0
 double rdsph_cylinder_ref_eval(const rdsph_cylinder_ref *c, double r, double t);
 void rdsph_cylinder_ref_fini(rdsph_cylinder_ref *c);
 
-/* Competitive Langmuir, eqs. (15)-(16), at constant bulk concentrations:
+/* Competitive Langmuir, eq. (15) and eq. (16), at constant bulk concentrations:
  * integrates from G = (0, 0) to time t (rtol 1e-12).  Returns 0 on success. */
 int rdsph_ref_competitive(const double k[4], int n_oxy, int n_chr, double c_oxy, double c_chr,
                           double t, double G[2]);

@@ -10,7 +10,7 @@
  *
  * Sign convention: S > 0 moves species from the bulk to the interface; the
  * bulk concentration C loses S*A*dt/V what the surface concentration Gamma
- * gains S*dt (eqs. 3-4).  Neumann: S = q0.  Robin: S = K (C - Ceq).
+ * gains S*dt (eq. (3) and eq. (4)).  Neumann: S = q0.  Robin: S = K (C - Ceq).
  *
  * Units: rdsph is unit-agnostic; a model must be dimensionally consistent
  * with the case: C is mass per volume, Gamma mass per area, S mass per area
