@@ -37,8 +37,11 @@ case "$out" in *"none.so: plugin file not found or not readable"*) ok 0 "missing
 out=$(RDSPH_PLUGIN_PATH=$pl "$rdsph" check-plugin langmiur 2>&1)
 case "$out" in *"no reaction model 'langmiur' (did you mean 'langmuir'?); available: competitive_langmuir, langmuir, neumann, noflux, robin"*) ok 0 "unknown model: did-you-mean and the list" ;; *) ok 1 "unknown model: $out" ;; esac
 
-# JSON listing is well formed and complete
-if command -v /usr/bin/python3 >/dev/null; then
+# JSON listing is well formed and complete (its checker is Debian's python3,
+# which tools/setup installs: without it the check fails, it does not skip)
+if [ ! -x /usr/bin/python3 ]; then
+    ok 1 "plugins --json: /usr/bin/python3 (Debian python3) is missing: run tools/setup"
+else
     RDSPH_PLUGIN_PATH=$pl "$rdsph" plugins --json | /usr/bin/python3 -c '
 import json,sys
 d=json.load(sys.stdin)

@@ -21,20 +21,20 @@ static int bounded_run(rdsph_sim *s, double t, int sp, double glo, double ghi, d
     *worst_c = HUGE_VAL;
     *worst_g = 0;
     while (s->st.t < t - 1e-12) {
-        double dt = fmin(s->dt, t - s->st.t);
+        double dt = tap_min(s->dt, t - s->st.t);
         if (rdsph_sim_step(s, dt)) {
             printf("# %s\n", s->failmsg);
             return -1;
         }
         for (size_t i = 0; i < s->sc.L.np; i++)
             if (rdsph_lat_interior(&s->sc.L, i) && s->sc.D[sp][i] > 0)
-                *worst_c = fmin(*worst_c, s->st.C[sp][i]);
+                *worst_c = tap_min(*worst_c, s->st.C[sp][i]);
         for (int k = 0; k < s->c->nif; k++)
             for (int a = 0; a < s->sc.band[k]->ns; a++)
                 for (size_t e = 0; e < s->sc.band[k]->nbi; e++) {
                     double g = s->st.G[k][a][e], loc = s->st.m[k][a][e] / s->sc.band[k]->A[e];
-                    double over = fmax(fmax(glo - g, g - ghi), fmax(glo - loc, loc - ghi));
-                    *worst_g = fmax(*worst_g, over);
+                    double over = tap_max(tap_max(glo - g, g - ghi), tap_max(glo - loc, loc - ghi));
+                    *worst_g = tap_max(*worst_g, over);
                 }
     }
     return 0;
@@ -65,14 +65,15 @@ static void stiff_langmuir(void)
     double worst = 0, worst_avg = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
         double cl = s.st.C[0][s.sc.band[0]->idx[e]], geq = k1 * cl / (k1 * cl + k2);
-        worst = fmax(worst, fabs(s.st.m[0][0][e] / s.sc.band[0]->A[e] - geq));
-        worst_avg = fmax(worst_avg, fabs(s.st.G[0][0][e] - geq));
+        worst = tap_max(worst, fabs(s.st.m[0][0][e] / s.sc.band[0]->A[e] - geq));
+        worst_avg = tap_max(worst_avg, fabs(s.st.G[0][0][e] - geq));
     }
-    tap_ok(ok && worst <= 1e-6 && worst_avg <= 1e-6,
+    tap_ok(ok && worst <= 5e-11 && worst_avg <= 8e-7,
            "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. (11) average "
            "%.2e)",
            worst, worst_avg);
-    tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "stiff Langmuir: mass drift %.2e", rc_mass_drift(&s, 0));
+    tap_ok(rc_mass_drift(&s, 0) <= 2e-13, "stiff Langmuir: mass drift %.2e (limit 2e-13)",
+           rc_mass_drift(&s, 0));
     rc_free(&c, &s);
 }
 
@@ -93,20 +94,21 @@ static void stiff_competitive(void)
     double worst = 0, worst_eq = 0;
     int ok = 1;
     while (ok && s.st.t < 0.5 - 1e-12) {
-        ok = rdsph_sim_step(&s, fmin(s.dt, 0.5 - s.st.t)) == 0;
+        ok = rdsph_sim_step(&s, tap_min(s.dt, 0.5 - s.st.t)) == 0;
         for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
             double go = s.st.G[0][0][e], gc = s.st.G[0][1][e], v = 1 - go - gc;
-            worst = fmax(worst, fmax(fmax(-go, go - 1), fmax(fmax(-gc, gc - 1), fmax(-v, v - 1))));
+            worst = tap_max(worst, tap_max(tap_max(-go, go - 1), tap_max(tap_max(-gc, gc - 1), tap_max(-v, v - 1))));
         }
     }
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
         for (int a = 0; a < 2; a++)
-            worst_eq = fmax(worst_eq, fabs(s.st.G[0][a][e] - 1.0 / 3));
+            worst_eq = tap_max(worst_eq, fabs(s.st.G[0][a][e] - 1.0 / 3));
     tap_ok(ok && worst <= 1e-12,
            "stiff competitive (rates x 1e4, k dt = %.0f): both coverages and "
            "the vacancy in [0, 1] at every step (worst excursion %.2g)",
            1e4 * s.dt, worst);
-    tap_ok(worst_eq <= 1e-6, "stiff competitive: equilibrium 1/3 reached within %.2e", worst_eq);
+    tap_ok(worst_eq <= 1e-15, "stiff competitive: equilibrium 1/3 of eq. (17) reached within %.2e",
+           worst_eq);
     rc_free(&c, &s);
 }
 
@@ -129,20 +131,21 @@ static void contrast(void)
     double lo = HUGE_VAL, hi = -HUGE_VAL;
     for (size_t i = 0; i < s.sc.L.np; i++)
         if (rdsph_lat_interior(&s.sc.L, i))
-            lo = fmin(lo, s.st.C[0][i]), hi = fmax(hi, s.st.C[0][i]);
+            lo = tap_min(lo, s.st.C[0][i]), hi = tap_max(hi, s.st.C[0][i]);
     double over = 0;
     int ok = 1;
     while (ok && s.st.t < 1e-3 - 1e-15) {
-        ok = rdsph_sim_step(&s, fmin(s.dt, 1e-3 - s.st.t)) == 0;
+        ok = rdsph_sim_step(&s, tap_min(s.dt, 1e-3 - s.st.t)) == 0;
         for (size_t i = 0; i < s.sc.L.np; i++)
             if (rdsph_lat_interior(&s.sc.L, i))
-                over = fmax(over, fmax(lo - s.st.C[0][i], s.st.C[0][i] - hi));
+                over = tap_max(over, tap_max(lo - s.st.C[0][i], s.st.C[0][i] - hi));
     }
     tap_ok(ok && over <= 1e-9,
            "diffusivity contrast 1e-4 : 1e4 (%ld steps): no value outside the "
            "initial range [%.4f, %.4f] by more than 1e-9 (worst %.2e)",
            s.st.step, lo, hi, over);
-    tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "contrast: mass drift %.2e", rc_mass_drift(&s, 0));
+    tap_ok(rc_mass_drift(&s, 0) <= 4e-14, "contrast: mass drift %.2e (limit 4e-14)",
+           rc_mass_drift(&s, 0));
     rc_free(&c, &s);
 }
 
@@ -185,7 +188,7 @@ static void fringes(void)
            throat, specks);
     double amin = HUGE_VAL, amax = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
-        amin = fmin(amin, s.sc.band[0]->A[e]), amax = fmax(amax, s.sc.band[0]->A[e]);
+        amin = tap_min(amin, s.sc.band[0]->A[e]), amax = tap_max(amax, s.sc.band[0]->A[e]);
     printf("# %zu band particles, areas %.2e .. %.2e\n", s.sc.band[0]->nbi, amin, amax);
     double wc, wg;
     int ok = bounded_run(&s, 2, 0, 0, 1, &wc, &wg) == 0;
@@ -194,9 +197,10 @@ static void fringes(void)
      * m/A of sliver particles may stray, which is what eq. (11) is for */
     double gout = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
-        gout = fmax(gout, fmax(-s.st.G[0][0][e], s.st.G[0][0][e] - 1));
+        gout = tap_max(gout, tap_max(-s.st.G[0][0][e], s.st.G[0][0][e] - 1));
     tap_ok(ok && gout <= 1e-9, "fringes: Gamma within [0, Gmax] (worst excursion %.2e)", gout);
-    tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "fringes: mass drift %.2e", rc_mass_drift(&s, 0));
+    tap_ok(rc_mass_drift(&s, 0) <= 2e-14, "fringes: mass drift %.2e (limit 2e-14)",
+           rc_mass_drift(&s, 0));
     rc_free(&c, &s);
 }
 
@@ -273,7 +277,7 @@ static void robin_long(const char *root)
         double e = s.st.C[0][i] - (alpha + beta * log(r));
         se += e * e;
         n++;
-        drift = fmax(drift, fabs(s.st.C[0][i] - c500[i]));
+        drift = tap_max(drift, fabs(s.st.C[0][i] - c500[i]));
     }
     free(c500);
     double rms = sqrt(se / (double)n);
@@ -281,7 +285,7 @@ static void robin_long(const char *root)
            "Robin annulus at t = 1000 (%ld steps): RMS error %.3f%% against the "
            "analytic steady profile (validation bound 1.5%%)",
            s.st.step, 100 * rms);
-    tap_ok(drift <= 1e-9, "Robin annulus: no drift between t = 500 and 1000 (max |dC| %.2e)",
+    tap_ok(drift <= 5e-15, "Robin annulus: no drift between t = 500 and 1000 (max |dC| %.2e)",
            drift);
     rc_free(&c, &s);
 }
@@ -290,7 +294,8 @@ static double step_time(rdsph_sim *s, int n)
 {
     double t0 = rdsph_wtime();
     for (int k = 0; k < n; k++)
-        rdsph_sim_step(s, s->dt);
+        if (rdsph_sim_step(s, s->dt))
+            return NAN; /* a failed step fails the check that reads this */
     return (rdsph_wtime() - t0) / n;
 }
 
@@ -321,14 +326,18 @@ static void units(void)
         if (q == 0)
             ref[0] = got;
         else
-            tap_ok(fabs(got / ref[0] - 1) <= 1e-9,
+            tap_ok(fabs(got / ref[0] - 1) <= 5e-15,
                    "concentrations and capacity x %g: dimensionless "
-                   "<Gamma>/Gmax %.12f vs %.12f (rel %.1e, limit 1e-9)",
+                   "<Gamma>/Gmax %.12f vs %.12f (rel %.1e, limit 5e-15)",
                    f[q], got, ref[0], fabs(got / ref[0] - 1));
         rc_free(&c, &s);
     }
-    /* denormals: concentrations down to 1e-300 */
-    double tn = 0, td = 0;
+    /* denormals: concentrations down to 1e-300.  The two scenes step in
+     * turns and each keeps its fastest round, so another process on the
+     * machine slows both alike rather than failing the ratio. */
+    rdsph_case cd[2];
+    rdsph_sim sd[2];
+    int loaded = 1;
     for (int q = 0; q < 2; q++) {
         snprintf(
             text, sizeof text,
@@ -337,23 +346,30 @@ static void units(void)
             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
             "time: {end: 1}\n",
             q ? "\"1e-300*exp(-20*x)\"" : "\"exp(-20*x)\"");
-        rdsph_case c;
-        rdsph_sim s;
-        if (rc_load(&c, &s, "tiny.yaml", text, NULL, 0))
-            continue;
-        step_time(&s, 20);
-        double t = step_time(&s, 200);
-        int finite = 1;
-        for (size_t i = 0; i < s.sc.L.np; i++)
-            finite &= isfinite(s.st.C[0][i]);
-        for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
-            finite &= isfinite(s.st.G[0][0][e]);
-        if (q)
-            td = t, tap_ok(finite, "concentrations down to 1e-300: no NaN or Inf");
-        else
-            tn = t;
-        rc_free(&c, &s);
+        if (rc_load(&cd[q], &sd[q], "tiny.yaml", text, NULL, 0)) {
+            loaded = 0;
+            if (q)
+                rc_free(&cd[0], &sd[0]);
+            break;
+        }
     }
+    double tn = HUGE_VAL, td = HUGE_VAL;
+    if (!tap_ok(loaded, "the unit-scale and 1e-300 scenes load"))
+        return;
+    for (int q = 0; q < 2; q++)
+        step_time(&sd[q], 20);
+    for (int round = 0; round < 5; round++) {
+        tn = tap_min(tn, step_time(&sd[0], 40));
+        td = tap_min(td, step_time(&sd[1], 40));
+    }
+    int finite = 1;
+    for (size_t i = 0; i < sd[1].sc.L.np; i++)
+        finite &= isfinite(sd[1].st.C[0][i]);
+    for (size_t e = 0; e < sd[1].sc.band[0]->nbi; e++)
+        finite &= isfinite(sd[1].st.G[0][0][e]);
+    tap_ok(finite, "concentrations down to 1e-300: no NaN or Inf");
+    for (int q = 0; q < 2; q++)
+        rc_free(&cd[q], &sd[q]);
     tap_ok(td <= 2 * tn, "denormal-range concentrations slow a step %.2fx (limit 2x)", td / tn);
 }
 
@@ -361,6 +377,13 @@ int main(int argc, char **argv)
 {
     const char *w = argc > 1 ? argv[1] : "all";
     int all = !strcmp(w, "all");
+    const char *const modes[] = {"langmuir", "competitive", "contrast", "fringes",
+                                 "saturation", "explicit", "long", "units"};
+    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5};
+    int plan = 0;
+    for (int k = 0; k < 8; k++)
+        plan += all || !strcmp(w, modes[k]) ? checks[k] : 0;
+    tap_plan(plan);
     if (all || !strcmp(w, "langmuir"))
         stiff_langmuir();
     if (all || !strcmp(w, "competitive"))

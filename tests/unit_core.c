@@ -56,10 +56,10 @@ static void conservation(const char *model, const char *params, int two)
             ok = rdsph_sim_step(&s, s.dt) == 0;
         double worst = 0;
         for (int sp = 0; sp < c.nsp; sp++)
-            worst = fmax(worst, rc_mass_drift(&s, sp));
+            worst = tap_max(worst, rc_mass_drift(&s, sp));
         tap_ok(
-            ok && worst <= 1e-12,
-            "%s, surface diffusion %s: bulk + surface mass drift %.2e over 10000 steps (<= 1e-12)",
+            ok && worst <= 4e-13,
+            "%s, surface diffusion %s: bulk + surface mass drift %.2e over 10000 steps (<= 4e-13)",
             model, sd ? "on" : "off", worst);
         tap_ok(rdsph_sim_runs(&s, "surface-diffusion") == (sd ? 10000 : 0),
                "%s: surface diffusion ran %ld times", model,
@@ -243,16 +243,16 @@ static void naive_tests(void)
     double dc = 0, dg = 0, scale = 0;
     for (size_t i = 0; i < s1.sc.L.np; i++)
         if (rdsph_lat_interior(&s1.sc.L, i)) {
-            dc = fmax(dc, fabs(s1.st.C[0][i] - s2.st.C[0][i]));
-            scale = fmax(scale, fabs(s1.st.C[0][i]));
+            dc = tap_max(dc, fabs(s1.st.C[0][i] - s2.st.C[0][i]));
+            scale = tap_max(scale, fabs(s1.st.C[0][i]));
         }
     for (size_t e = 0; e < s1.sc.band[0]->nbi; e++)
-        dg = fmax(dg, fabs(s1.st.G[0][0][e] - s2.st.G[0][0][e]));
-    tap_ok(dc <= 1e-12 * scale,
+        dg = tap_max(dg, fabs(s1.st.G[0][0][e] - s2.st.G[0][0][e]));
+    tap_ok(dc <= 4e-15 * scale,
            "bulk diffusion fast path vs naive pair loop (mixed D, no-flux and fixed faces): "
            "max |dC| %.2e after 50 steps",
            dc);
-    tap_ok(dg <= 1e-12,
+    tap_ok(dg <= 4e-16,
            "surface diffusion (eq. (8), eq. (9) and eq. (10)) and averaging (eq. (11)), fast vs naive "
            "pair loops, with the exchange: max |dGamma| %.2e after 50 steps",
            dg);
@@ -320,6 +320,8 @@ static void jacobian_used(const char *fixdir)
 
 int main(int argc, char **argv)
 {
+    /* conservation 5 x 2 x 2, plans 4 x 3 + 3, naive and threads 4, Jacobian 4 */
+    tap_plan(20 + 15 + 4 + (argc > 1 ? 4 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

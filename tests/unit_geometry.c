@@ -175,6 +175,7 @@ static void voxels(void)
 
 int main(void)
 {
+    tap_plan(22);
     shapes();
     porous();
     voxels();

@@ -36,6 +36,7 @@ static double band_area(const char *text, const char *dx, int onesided)
 
 int main(void)
 {
+    tap_plan(12);
     rdsph_case c;
     rdsph_sim s;
     if (rc_load(&c, &s, "scene.yaml", scene2d, NULL, 0))
@@ -61,9 +62,9 @@ int main(void)
         double acc = 0;
         for (int q = 0; q < s.sc.L.st.n; q++)
             acc += s.sc.L.st.lap[q] * (C[(long)i + s.sc.L.st.off[q]] - C[i]);
-        worst = fmax(worst, fabs(2 * s.sc.L.V * acc - 8));
+        worst = tap_max(worst, fabs(2 * s.sc.L.V * acc - 8));
     }
-    tap_ok(worst < 1e-9, "normalised eq. (12) Laplacian of a quadratic exact to %.2e", worst);
+    tap_ok(worst < 5e-12, "normalised eq. (12) Laplacian of a quadratic exact to %.2e", worst);
     rc_free(&c, &s);
 
     if (rc_load(&c, &s, "scene.yaml", scene3d, NULL, 0))
@@ -83,11 +84,12 @@ int main(void)
         printf("# circle dx = %s: area %.6f (2 pi = %.6f), relative error %.3e\n", dxs[k], a,
                2 * M_PI, err[k]);
     }
-    tap_ok(err[1] <= 0.02, "circle area within 2%% of 2 pi at dx = 0.05 (%.3f%%)", 100 * err[1]);
+    tap_ok(err[1] <= 0.0015, "circle area within 0.15%% of 2 pi at dx = 0.05 (%.3f%%)",
+           100 * err[1]);
     tap_ok(err[2] < err[0], "circle area error decreases from dx = 0.1 to 0.025 (%.2e -> %.2e)",
            err[0], err[2]);
     double one = band_area(scene2d, "0.05", 1);
-    tap_ok(fabs(one / (2 * M_PI) - 1) <= 0.005,
+    tap_ok(fabs(one / (2 * M_PI) - 1) <= 0.0015,
            "one-sided band (insoluble inside), the other side mapped onto it: %.4f vs 2 pi (within "
            "0.5%%)",
            one);
@@ -99,7 +101,7 @@ int main(void)
         printf("# sphere dx = %s: area %.6f (4 pi = %.6f), relative error %.3e\n", dx3[k], a,
                4 * M_PI, e3[k]);
     }
-    tap_ok(e3[1] <= 0.02, "sphere area within 2%% of 4 pi at dx = 0.1 (%.3f%%)", 100 * e3[1]);
+    tap_ok(e3[1] <= 0.015, "sphere area within 1.5%% of 4 pi at dx = 0.1 (%.3f%%)", 100 * e3[1]);
     tap_ok(e3[1] < e3[0], "sphere area error decreases from dx = 0.2 to 0.1");
     return tap_done();
 }

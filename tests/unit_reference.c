@@ -20,6 +20,7 @@ static void check(double D, double K, double Ceq, double q0, double r, double t,
 
 int main(void)
 {
+    tap_plan(15);
     check(1, 0, 0, 0, 1.0, 0.5, 0.72694762, "no-flux D=1");
     check(1, 0, 0, 0.1, 1.0, 1, 0.87810820, "Neumann D=1 q0=0.1");
     check(1, 0, 0, 0.1, 1.5, 5, 0.97123170, "Neumann D=1 q0=0.1");

@@ -1,8 +1,9 @@
 /* validation_annulus.c — the hollow cylinder of section 4 against the
  * Carslaw & Jaeger series: RMS error over the fluid particles of the
- * annulus (1 < r < 2) must stay within 1.5 % of C0 at dx = 0.05 at
+ * annulus (1 < r < 2) must stay within a limit of C0 at dx = 0.05 at
  * t = 0.1, 0.5, 1 (and 5 for the Robin wall), and the errors at dx = 0.1,
- * 0.05 and 0.025 must converge with an observed order >= 0.9: the
+ * 0.05 and 0.025 must converge with an observed order of at least a
+ * limit: the
  * least-squares slope of log(error) against log(dx) over the three (for
  * equally spaced log dx, the order between the coarsest and the finest).
  * Pairwise orders are printed; where the error is ~1e-4 they scatter with
@@ -16,12 +17,17 @@ typedef struct wall {
     double D, K, Ceq, q0;
     double times[4];
     int nt;
+    double rms_max, order_min; /* limits: 2-3 x the measured error, the measured order less ~0.2 */
 } wall;
 
 static const wall walls[] = {
-    {"noflux", "annulus-noflux.yaml", 1, 0, 0, 0, {0.1, 0.5, 1}, 3},
-    {"neumann", "annulus-neumann.yaml", 1, 0, 0, 0.1, {0.1, 0.5, 1}, 3},
-    {"robin", "annulus-robin.yaml", 0.1, 1, 0.5, 0, {0.1, 0.5, 1, 5}, 4},
+    /* measured (dx = 0.05): RMS 0.054-0.109 %, orders 1.51-2.21 */
+    {"noflux", "annulus-noflux.yaml", 1, 0, 0, 0, {0.1, 0.5, 1}, 3, 0.003, 1.3},
+    /* measured: RMS 0.053-0.103 %, orders 1.54-2.00 */
+    {"neumann", "annulus-neumann.yaml", 1, 0, 0, 0.1, {0.1, 0.5, 1}, 3, 0.003, 1.3},
+    /* measured: RMS 0.51-0.87 %, orders 0.97-1.46 (first order: the Robin
+     * flux reads the band particles' own C, not the wall's) */
+    {"robin", "annulus-robin.yaml", 0.1, 1, 0.5, 0, {0.1, 0.5, 1, 5}, 4, 0.015, 0.8},
 };
 
 /* RMS errors at each time for spacing dx; returns -1 on failure. */
@@ -78,6 +84,7 @@ int main(int argc, char **argv)
     }
     double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4];
     const int nres = 3;
+    tap_plan(nres + 2 * w->nt);
     for (int r = 0; r < nres; r++)
         if (!tap_ok(run(w, dxs[r], rms[r]) == 0, "%s wall runs at dx = %g", w->name, dxs[r]))
             return tap_done();
@@ -86,8 +93,9 @@ int main(int argc, char **argv)
         for (int r = 0; r < nres; r++)
             printf("  dx=%g: %.4e", dxs[r], rms[r][k]);
         printf("\n");
-        tap_ok(rms[1][k] <= 0.015, "%s t = %g: RMS error %.4f%% of C0 at dx = 0.05 (limit 1.5%%)",
-               w->name, w->times[k], 100 * rms[1][k]);
+        tap_ok(rms[1][k] <= w->rms_max,
+               "%s t = %g: RMS error %.4f%% of C0 at dx = 0.05 (limit %.2g%%)", w->name,
+               w->times[k], 100 * rms[1][k], 100 * w->rms_max);
         double mx = 0, my = 0, sxy = 0, sxx = 0;
         for (int r = 0; r < nres; r++)
             mx += log(dxs[r]) / nres, my += log(rms[r][k]) / nres;
@@ -97,9 +105,9 @@ int main(int argc, char **argv)
         }
         printf("# pairwise orders: %.2f, %.2f\n", log(rms[0][k] / rms[1][k]) / log(2.0),
                log(rms[1][k] / rms[2][k]) / log(2.0));
-        tap_ok(sxy / sxx >= 0.9,
-               "%s t = %g: observed order %.2f over dx = 0.1, 0.05, 0.025 (>= 0.9)", w->name,
-               w->times[k], sxy / sxx);
+        tap_ok(sxy / sxx >= w->order_min,
+               "%s t = %g: observed order %.2f over dx = 0.1, 0.05, 0.025 (>= %.2g)", w->name,
+               w->times[k], sxy / sxx, w->order_min);
     }
     return tap_done();
 }

@@ -2,14 +2,15 @@
 /* validation_surface.c — interfacial chemistry and surface transport against
  * independent references:
  *  - competitive adsorption (section 4.3): interface-mean Gamma_oxy and
- *    Gamma_chr within 2e-3 of the GSL ODE (rtol 1e-12) at every output time
- *    to t = 10, and within 1e-4 of 1/3 at t = 40;
+ *    Gamma_chr within 6e-4 of the GSL ODE (rtol 1e-12) at every output time
+ *    to t = 10, and within 1.5e-8 of 1/3 (eq. (17)) at t = 40;
  *  - surface diffusion alone on a circle R = 1 (2D, dx = 0.05) and a sphere
  *    R = 1 (3D, dx = 0.1): Gamma = 1 + 0.5 cos(theta) decays as one mode at
  *    the Laplace-Beltrami rate D_s/R^2 (circle), 2 D_s/R^2 (sphere), within
- *    5 %, with surface mass conserved to 1e-12;
+ *    2.5 % (measured +1.25-1.28 %), with surface mass conserved to 2e-15;
  *  - Langmuir adsorption in a closed box reaches the equilibrium of eq. (19)
- *    with the bulk depletion accounted for, mass conserved to 1e-12. */
+ *    with the bulk depletion accounted for, mass conserved to 8e-13.
+ * Limits are 2-3 x what rdsph measures (docs/validation.md). */
 #include "reference/reference.h"
 #include "runcase.h"
 #include "tap.h"
@@ -46,13 +47,13 @@ static void competitive(void)
                 worst = d, tw = t;
         }
     }
-    tap_ok(ok && worst <= 2e-3,
+    tap_ok(ok && worst <= 6e-4,
            "competitive adsorption: max |<Gamma> - ODE| over outputs to t = 10 is %.2e at t = %g "
-           "(limit 2e-3)",
+           "(limit 6e-4: 2.5 x the measured 2.4e-4)",
            worst, tw);
     ok = ok && rc_advance(&s, 40) == 0;
-    tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1e-4, "competitive: <Gamma_oxy> at t = 40 vs the equilibrium 1/3 of eq. (17)");
-    tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1e-4, "competitive: <Gamma_chr> at t = 40 vs the equilibrium 1/3 of eq. (17)");
+    tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1.5e-8, "competitive: <Gamma_oxy> at t = 40 vs the equilibrium 1/3 of eq. (17)");
+    tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1.5e-8, "competitive: <Gamma_chr> at t = 40 vs the equilibrium 1/3 of eq. (17)");
     /* the overshoot of the paper's Fig. 5: Gamma_oxy peaks above 1/3 */
     rc_free(&c, &s);
 }
@@ -100,11 +101,11 @@ static void surface_diffusion(int dim)
     printf("# %dD: mode amplitude %.5f -> %.5f -> %.5f, rate %.5f (Laplace-Beltrami %.5f), "
            "%zu band particles, dt = %.3g\n",
            dim, a0, a1, a2, rate, want, s.sc.band[0]->nbi, s.dt);
-    tap_ok(ok && fabs(rate / want - 1) <= 0.05,
-           "%s: cos(theta) mode decays at %.4f, Laplace-Beltrami rate %.4f (%+.2f%%, limit 5%%)",
+    tap_ok(ok && fabs(rate / want - 1) <= 0.025,
+           "%s: cos(theta) mode decays at %.4f, Laplace-Beltrami rate %.4f (%+.2f%%, limit 2.5%%)",
            dim == 3 ? "sphere" : "circle", rate, want, 100 * (rate / want - 1));
     double drift = rc_mass_drift(&s, 0);
-    tap_ok(drift <= 1e-12, "%s: surface mass conserved to %.2e (limit 1e-12) over %ld steps",
+    tap_ok(drift <= 2e-15, "%s: surface mass conserved to %.2e (limit 2e-15) over %ld steps",
            dim == 3 ? "sphere" : "circle", drift, s.st.step);
     rc_free(&c, &s);
 }
@@ -141,21 +142,21 @@ static void langmuir_closed(void)
     double worst = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
         double cl = s.st.C[0][s.sc.band[0]->idx[e]];
-        worst = fmax(worst, fabs(s.st.G[0][0][e] - k1 * gmax * cl / (k1 * cl + k2)));
+        worst = tap_max(worst, fabs(s.st.G[0][0][e] - k1 * gmax * cl / (k1 * cl + k2)));
     }
     tap_ok(worst <= 1e-6, "closed Langmuir: max |Gamma_i - eq. (19)(C_i)| = %.2e (limit 1e-6)",
            worst);
     /* globally, the depletion-corrected prediction */
-    tap_ok(fabs(b / vol / Ceq - 1) <= 1e-6,
-           "closed Langmuir: mean C %.9f vs %.9f predicted with depletion (rel %.1e, limit 1e-6)",
+    tap_ok(fabs(b / vol / Ceq - 1) <= 5e-7,
+           "closed Langmuir: mean C %.9f vs %.9f predicted with depletion (rel %.1e, limit 5e-7)",
            b / vol, Ceq, fabs(b / vol / Ceq - 1));
-    tap_ok(fabs(mean_G(&s, 0, 0) / Geq - 1) <= 1e-6,
-           "closed Langmuir: <Gamma> %.9f vs %.9f predicted (rel %.1e, limit 1e-6)",
+    tap_ok(fabs(mean_G(&s, 0, 0) / Geq - 1) <= 2e-7,
+           "closed Langmuir: <Gamma> %.9f vs %.9f predicted (rel %.1e, limit 2e-7)",
            mean_G(&s, 0, 0), Geq, fabs(mean_G(&s, 0, 0) / Geq - 1));
     double cref, gref;
     rdsph_ref_langmuir_closed(k1, k2, gmax, apv, C0, 0, 40, &cref, &gref);
-    tap_near(Geq, gref, 1e-9, "closed Langmuir: eq. (19) root agrees with the GSL ODE at t = 40");
-    tap_ok(rc_mass_drift(&s, 0) <= 1e-12, "closed Langmuir: mass conserved to %.2e (limit 1e-12)",
+    tap_near(Geq, gref, 1e-12, "closed Langmuir: eq. (19) root agrees with the GSL ODE at t = 40");
+    tap_ok(rc_mass_drift(&s, 0) <= 8e-13, "closed Langmuir: mass conserved to %.2e (limit 8e-13)",
            rc_mass_drift(&s, 0));
     rc_free(&c, &s);
 }
@@ -163,6 +164,12 @@ static void langmuir_closed(void)
 int main(int argc, char **argv)
 {
     const char *what = argc > 1 ? argv[1] : "all";
+    const char *const modes[] = {"competitive", "circle", "sphere", "langmuir"};
+    const int checks[] = {4, 3, 3, 7};
+    int plan = 0;
+    for (int k = 0; k < 4; k++)
+        plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;
+    tap_plan(plan);
     if (!strcmp(what, "all") || !strcmp(what, "competitive"))
         competitive();
     if (!strcmp(what, "all") || !strcmp(what, "circle"))
