@@ -162,6 +162,20 @@ void *rdsph_xcalloc(size_t n, size_t size)
     return calloc(n, size);
 }
 
+int rdsph_grow(void *pp, size_t n, size_t size)
+{
+    if (size && n > SIZE_MAX / size)
+        return -1;
+    const size_t bytes = n * size;
+    void *old; /* pp points at some T *: copied, not aliased through void ** */
+    memcpy(&old, pp, sizeof old);
+    void *q = realloc(old, bytes > 0 ? bytes : 1);
+    if (!q)
+        return -1;
+    memcpy(pp, &q, sizeof q);
+    return 0;
+}
+
 char *rdsph_strdup(const char *s)
 {
     size_t l = strlen(s) + 1;

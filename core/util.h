@@ -63,6 +63,9 @@ int rdsph_name_valid(const char *name, int flags);
 void rdsph_join(char *buf, size_t len, const char *const *names, int n);
 
 void *rdsph_xcalloc(size_t n, size_t size); /* NULL on overflow/failure */
+/* Resize the array *pp of size-byte elements to n (overflow-checked);
+ * *pp is unchanged on failure.  Returns 0, or -1. */
+int rdsph_grow(void *pp, size_t n, size_t size);
 char *rdsph_strdup(const char *s);
 
 /* Monotonic wall clock in seconds. */

@@ -86,8 +86,10 @@ static const char *plan_string(const rdsph_plan *p, const rdsph_case *c)
 }
 
 /* Build the plan of a scene without allocating it, compare with want, then
- * run the simulation 10 steps and compare the run counts. */
-static void plan_case(const char *what, const char *txt, const char *want, const char *runs)
+ * run the simulation 10 steps and compare the run counts; band: "none",
+ * or "one-sided"/"two-sided" with ", normals" when they must exist. */
+static void plan_case(const char *what, const char *txt, const char *want, const char *runs,
+                      const char *band)
 {
     rdsph_case c;
     rdsph_sim s;
@@ -138,6 +140,11 @@ static void plan_case(const char *what, const char *txt, const char *want, const
             fields &= (s.st.m[k][a] != NULL) == want_m && (s.st.G[k][a] != NULL) == want_m;
         }
     tap_ok(fields, "%s: surface fields allocated exactly for the planned bands", what);
+    const rdsph_band *b = s.sc.band[0];
+    char got_band[64];
+    snprintf(got_band, sizeof got_band, "%s%s", !b ? "none" : b->onesided ? "one-sided" : "two-sided",
+             b && b->nrm ? ", normals" : "");
+    tap_ok(!strcmp(got_band, band), "%s: band '%s' (want '%s')", what, got_band, band);
     rc_free(&c, &s);
 }
 
@@ -147,8 +154,9 @@ static void plan_tests(void)
     snprintf(text, sizeof text,
              SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
                    "time: {end: 1}\n");
-    plan_case("bulk-only scene", text, "ghost-frame bulk-diffusion[A]", "10 10");
-    /* (b) Langmuir, no surface diffusion: band and exchange, no normals or gradients */
+    plan_case("bulk-only scene", text, "ghost-frame bulk-diffusion[A]", "10 10", "none");
+    /* (b) Langmuir, no surface diffusion: band and exchange, no normals even
+     * in tangential mode; the insoluble solid makes the band one-sided */
     snprintf(text, sizeof text,
              SCENE
              "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
@@ -157,17 +165,7 @@ static void plan_tests(void)
     plan_case("Langmuir without D_s", text,
               "interface-band[w] ghost-frame bulk-diffusion[A] interface-exchange[w] "
               "surface-average[w]",
-              "1 10 10 10 10");
-    {
-        rdsph_case c;
-        rdsph_sim s;
-        if (rc_load(&c, &s, "scene.yaml", text, NULL, 0) == 0) {
-            tap_ok(s.sc.band[0]->onesided && !s.sc.band[0]->nrm,
-                   "Langmuir without D_s: the band is one-sided (insoluble solid), no normals");
-            rc_free(&c, &s);
-        } else
-            tap_ok(0, "Langmuir scene loads");
-    }
+              "1 10 10 10 10", "one-sided");
     /* (c) surface diffusion, tangential form: normals built with the band */
     snprintf(text, sizeof text,
              SCENE
@@ -178,17 +176,9 @@ static void plan_tests(void)
     plan_case("tangential surface diffusion", text,
               "interface-band[w] ghost-frame bulk-diffusion[A] surface-diffusion[w] "
               "interface-exchange[w] surface-average[w]",
-              "1 10 10 10 10 10");
-    {
-        rdsph_case c;
-        rdsph_sim s;
-        if (rc_load(&c, &s, "scene.yaml", text, NULL, 0) == 0) {
-            tap_ok(s.sc.band[0]->nrm != NULL, "tangential surface diffusion: band normals exist");
-            rc_free(&c, &s);
-        } else
-            tap_ok(0, "tangential scene loads");
-    }
-    /* (d) diffuse form: no normals; species immobile in the bulk: no bulk diffusion */
+              "1 10 10 10 10 10", "one-sided, normals");
+    /* (d) diffuse form: no normals; species immobile in the bulk: no bulk
+     * diffusion; soluble on both sides: a two-sided band */
     snprintf(text, sizeof text,
              SCENE
              "species: [{name: A, diffusivity: {gas: 0, solid: 0}, "
@@ -198,17 +188,7 @@ static void plan_tests(void)
     plan_case("surface diffusion only", text,
               "interface-band[w] ghost-frame surface-diffusion[w] interface-exchange[w] "
               "surface-average[w]",
-              "1 10 10 10 10");
-    {
-        rdsph_case c;
-        rdsph_sim s;
-        if (rc_load(&c, &s, "scene.yaml", text, NULL, 0) == 0) {
-            tap_ok(!s.sc.band[0]->nrm && !s.sc.band[0]->onesided,
-                   "surface diffusion only: no normals, two-sided band");
-            rc_free(&c, &s);
-        } else
-            tap_ok(0, "surface-diffusion scene loads");
-    }
+              "1 10 10 10 10", "two-sided");
 }
 
 static const char *mixed = SCENE
@@ -320,8 +300,8 @@ static void jacobian_used(const char *fixdir)
 
 int main(int argc, char **argv)
 {
-    /* conservation 5 x 2 x 2, plans 4 x 3 + 3, naive and threads 4, Jacobian 4 */
-    tap_plan(20 + 15 + 4 + (argc > 1 ? 4 : 0));
+    /* conservation 5 x 2 x 2, plans 4 x 4, naive and threads 4, Jacobian 4 */
+    tap_plan(20 + 16 + 4 + (argc > 1 ? 4 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

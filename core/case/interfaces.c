@@ -9,6 +9,17 @@
 
 #include "parse.h"
 
+/* "model 'M' has no KIND 'K' (did you mean ..?); its KINDs: a, b" at key j */
+static int no_such(rdsph_err *e, const rdsph_node *map, int j, const char *model,
+                   const char *kind, const char *const *names, int n)
+{
+    char list[1024], hint[128];
+    rdsph_join(list, sizeof list, names, n);
+    return rdsph_at_key(e, map, j, "model '%s' has no %s '%s'%s; its %ss: %s", model, kind,
+                        map->keys[j], rdsph_did_you_mean(hint, sizeof hint, map->keys[j], names, n),
+                        kind, n ? list : "none");
+}
+
 int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     static const char *const keys[] = {"name", "phases", "model", "slots", "parameters"};
@@ -72,12 +83,7 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                     const char *names[RDSPH_MODEL_MAX_SLOTS];
                     for (int b = 0; b < m->nslots; b++)
                         names[b] = m->slots[b].name;
-                    char list[512];
-                    rdsph_join(list, sizeof list, names, m->nslots);
-                    char hint[128];
-                    rdsph_did_you_mean(hint, sizeof hint, sl->keys[j], names, m->nslots);
-                    return rdsph_at_key(e, sl, j, "model '%s' has no slot '%s'%s; its slots: %s",
-                                        m->name, sl->keys[j], hint, list);
+                    return no_such(e, sl, j, m->name, "slot", names, m->nslots);
                 }
                 TRY(rdsph_case_species_of(c, e, sl->kids[j], &ifc->slot_species[a]));
                 for (int b = 0; b < m->nslots; b++)
@@ -101,17 +107,10 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             for (int j = 0; j < pr->n; j++) {
                 int k = rdsph_plugin_param_index(m, pr->keys[j]);
                 if (k < 0) {
-                    const char *names[64];
+                    const char *names[RDSPH_MODEL_MAX_PARAMS];
                     for (int q = 0; q < m->nparams; q++)
                         names[q] = m->params[q].name;
-                    char list[1024];
-                    rdsph_join(list, sizeof list, names, m->nparams);
-                    char hint[128];
-                    rdsph_did_you_mean(hint, sizeof hint, pr->keys[j], names, m->nparams);
-                    return rdsph_at_key(e, pr, j,
-                                        "model '%s' has no parameter '%s'%s; its "
-                                        "parameters: %s",
-                                        m->name, pr->keys[j], hint, m->nparams ? list : "none");
+                    return no_such(e, pr, j, m->name, "parameter", names, m->nparams);
                 }
                 const rdsph_model_param *q = &m->params[k];
                 double val;

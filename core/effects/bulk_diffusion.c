@@ -104,16 +104,8 @@ static int dirichlet_build(bulk *b, rdsph_err *err)
                 continue;
             if (m == cap) {
                 cap *= 2;
-                long *a = realloc(li, sizeof(long) * cap);
-                if (a)
-                    li = a;
-                double *b2 = realloc(lw, sizeof(double) * cap);
-                if (b2)
-                    lw = b2;
-                double *c2 = realloc(lc, sizeof(double) * cap);
-                if (c2)
-                    lc = c2;
-                if (!a || !b2 || !c2)
+                if (rdsph_grow(&li, cap, sizeof *li) || rdsph_grow(&lw, cap, sizeof *lw) ||
+                    rdsph_grow(&lc, cap, sizeof *lc))
                     goto oom;
             }
             const double dh = 2 * D[i] * D[j] / (D[i] + D[j]);

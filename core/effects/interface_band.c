@@ -194,16 +194,8 @@ static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
             continue;
         if (nb == cap) {
             cap *= 2;
-            long *ni = realloc(idx, sizeof(long) * cap);
-            if (ni)
-                idx = ni;
-            double *na = realloc(A, sizeof(double) * cap);
-            if (na)
-                A = na;
-            double *ng = realloc(gc, sizeof(double) * 3 * cap);
-            if (ng)
-                gc = ng;
-            if (!ni || !na || !ng)
+            if (rdsph_grow(&idx, cap, sizeof *idx) || rdsph_grow(&A, cap, sizeof *A) ||
+                rdsph_grow(&gc, 3 * cap, sizeof *gc))
                 goto oom;
         }
         const double *g = cgrad + 3 * i;
@@ -225,18 +217,12 @@ static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     for (size_t q = 0; q < L->nghost; q++)
         ng += b->map[L->gsrc[q]] >= 0;
     b->nb = nb + ng;
-    long *ri = realloc(idx, sizeof(long) * (b->nb + 1));
-    if (ri)
-        idx = ri;
-    double *ra = realloc(A, sizeof(double) * (b->nb + 1));
-    if (ra)
-        A = ra;
-    double *rg = realloc(gc, sizeof(double) * 3 * (b->nb + 1));
-    if (rg)
-        gc = rg;
+    if (rdsph_grow(&idx, b->nb + 1, sizeof *idx) || rdsph_grow(&A, b->nb + 1, sizeof *A) ||
+        rdsph_grow(&gc, 3 * (b->nb + 1), sizeof *gc))
+        goto oom;
     b->src = malloc(sizeof(long) * (b->nb + 1));
     b->flip = calloc(b->nb + 1, 1);
-    if (!ri || !ra || !rg || !b->src || !b->flip)
+    if (!b->src || !b->flip)
         goto oom;
     b->idx = idx, b->A = A;
     idx = NULL, A = NULL;

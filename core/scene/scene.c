@@ -25,16 +25,8 @@ static int fix_push(fixlist *l, long i, double v, int src)
 {
     if (l->n == l->cap) {
         size_t nc = l->cap ? 2 * l->cap : 1024;
-        long *ni = realloc(l->i, sizeof(long) * nc);
-        if (ni)
-            l->i = ni;
-        double *nv = realloc(l->v, sizeof(double) * nc);
-        if (nv)
-            l->v = nv;
-        int *ns = realloc(l->src, sizeof(int) * nc);
-        if (ns)
-            l->src = ns;
-        if (!ni || !nv || !ns)
+        if (rdsph_grow(&l->i, nc, sizeof *l->i) || rdsph_grow(&l->v, nc, sizeof *l->v) ||
+            rdsph_grow(&l->src, nc, sizeof *l->src))
             return -1;
         l->cap = nc;
     }
