@@ -298,10 +298,106 @@ static void jacobian_used(const char *fixdir)
            iters[2]);
 }
 
+/* Apply the plan's effect named `name` once with dt; return its code. */
+static int apply_one(rdsph_sim *s, const char *name, double dt)
+{
+    for (int i = 0; i < s->plan.n; i++)
+        if (!strcmp(s->plan.e[i].type->name, name))
+            return s->plan.e[i].type->apply(s->plan.e[i].state, &s->ctx, dt, &s->fail);
+    return -1;
+}
+
+/* Bitwise copy of the evolving fields (C of species 0, m of interface 0's slots). */
+typedef struct snap {
+    double *C, *m[2];
+    size_t np, nb;
+    int ns;
+} snap;
+
+static void snap_take(snap *q, const rdsph_sim *s)
+{
+    q->np = s->sc.L.np;
+    q->C = malloc(sizeof(double) * q->np);
+    memcpy(q->C, s->st.C[0], sizeof(double) * q->np);
+    q->ns = s->sc.band[0] ? s->sc.band[0]->ns : 0;
+    q->nb = q->ns ? s->sc.band[0]->nb : 0;
+    for (int a = 0; a < q->ns && a < 2; a++) {
+        q->m[a] = malloc(sizeof(double) * q->nb);
+        memcpy(q->m[a], s->st.m[0][a], sizeof(double) * q->nb);
+    }
+}
+
+static int snap_same(snap *q, const rdsph_sim *s)
+{
+    int same = memcmp(q->C, s->st.C[0], sizeof(double) * q->np) == 0;
+    for (int a = 0; a < q->ns && a < 2; a++)
+        same &= memcmp(q->m[a], s->st.m[0][a], sizeof(double) * q->nb) == 0;
+    free(q->C);
+    for (int a = 0; a < q->ns && a < 2; a++)
+        free(q->m[a]);
+    return same;
+}
+
+/* An effect that fails leaves the fields exactly as it found them. */
+static void restore_tests(const char *fixdir)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    snap q;
+    /* bulk diffusion at 40x its stable dt on a step profile: negative C */
+    snprintf(text, sizeof text,
+             SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: {gas: 0, regions: "
+                   "[{region: {shape: box, min: [0, 0], max: [1, 2]}, value: 1}]}}]\n"
+                   "time: {end: 1}\n");
+    if (rc_load(&c, &s, "restore.yaml", text, NULL, 0) == 0) {
+        apply_one(&s, "ghost-frame", 0);
+        snap_take(&q, &s);
+        int rc = apply_one(&s, "bulk-diffusion", 40 * s.dt);
+        tap_ok(rc == RDSPH_ENUMERIC && s.fail.species == 0 && s.fail.particle >= 0 &&
+                   snap_same(&q, &s),
+               "bulk diffusion failing at 40x its stable dt (%s at particle %ld) leaves C "
+               "bitwise as it was",
+               s.fail.what, s.fail.particle);
+        rc_free(&c, &s);
+    } else
+        tap_ok(0, "restore scene (bulk) loads");
+    /* the exchange with a model whose source is NaN below C = 0.5 */
+    snprintf(text, sizeof text,
+             SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 0.3}]\n"
+                   "interfaces: [{name: w, phases: [gas, solid], model: %s/nan_source.so, "
+                   "slots: {species: A}}]\ntime: {end: 1}\n",
+             fixdir);
+    if (rc_load(&c, &s, "/restore.yaml", text, NULL, 0) == 0) {
+        snap_take(&q, &s);
+        int rc = apply_one(&s, "interface-exchange", s.dt);
+        tap_ok(rc == RDSPH_ENUMERIC && s.fail.interface == 0 && snap_same(&q, &s),
+               "the exchange failing on a NaN source (%s) leaves C and m bitwise as they were",
+               s.fail.what);
+        rc_free(&c, &s);
+    } else
+        tap_ok(0, "restore scene (exchange) loads");
+    /* surface diffusion fed a non-finite Gamma */
+    snprintf(text, sizeof text,
+             SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
+                   "surface_diffusivity: 0.1, initial_surface: 0.5}]\n"
+                   "interfaces: [{name: w, phases: [gas, solid], model: langmuir, "
+                   "slots: {species: A}}]\ntime: {end: 1}\n");
+    if (rc_load(&c, &s, "restore.yaml", text, NULL, 0) == 0) {
+        s.st.G[0][0][s.sc.band[0]->nbi / 2] = NAN;
+        snap_take(&q, &s);
+        int rc = apply_one(&s, "surface-diffusion", s.dt);
+        tap_ok(rc == RDSPH_ENUMERIC && s.fail.interface == 0 && snap_same(&q, &s),
+               "surface diffusion of a NaN Gamma (%s) leaves m bitwise as it was", s.fail.what);
+        rc_free(&c, &s);
+    } else
+        tap_ok(0, "restore scene (surface diffusion) loads");
+}
+
 int main(int argc, char **argv)
 {
-    /* conservation 5 x 2 x 2, plans 4 x 4, naive and threads 4, Jacobian 4 */
-    tap_plan(20 + 16 + 4 + (argc > 1 ? 4 : 0));
+    /* conservation 5 x 2 x 2, plans 4 x 4, naive and threads 4, Jacobian
+     * and restore-on-failure 4 + 3 (they need the fixtures) */
+    tap_plan(20 + 16 + 4 + (argc > 1 ? 7 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);
@@ -309,7 +405,9 @@ int main(int argc, char **argv)
     conservation("competitive_langmuir", "slots: {oxy: O, chr: R}", 1);
     plan_tests();
     naive_tests();
-    if (argc > 1)
+    if (argc > 1) {
         jacobian_used(argv[1]);
+        restore_tests(argv[1]);
+    }
     return tap_done();
 }

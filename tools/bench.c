@@ -89,12 +89,16 @@ int main(int argc, char **argv)
     rdsph_err err;
     const double rss0 = rss_mib();
     if (rdsph_case_load(&c, "bench.yaml", scene, NULL, 0, &err) ||
-        rdsph_sim_init(&s, &c, 0, &err) || rdsph_sim_init(&sn, &c, RDSPH_SIM_NAIVE, &err)) {
+        rdsph_sim_init(&s, &c, 0, &err)) {
+        rdsph_err_print(&err);
+        return 1;
+    }
+    const double rss1 = rss_mib(); /* one simulation; the naive twin's comes after */
+    if (rdsph_sim_init(&sn, &c, RDSPH_SIM_NAIVE, &err)) {
         rdsph_err_print(&err);
         return 1;
     }
     const size_t np = s.sc.L.nint, nb = s.sc.band[0]->nbi;
-    const double rss1 = rss_mib();
     FILE *cpu = fopen("/proc/cpuinfo", "r");
     char model[256] = "unknown";
     if (cpu) {
@@ -135,13 +139,18 @@ int main(int argc, char **argv)
     printf("# speed-up 1 -> 2 threads: bulk %.2fx, surface diffusion %.2fx, averaging %.2fx, "
            "exchange %.2fx, full step %.2fx\n",
            two[0] / one[0], two[2] / one[2], two[3] / one[3], two[4] / one[4], two[5] / one[5]);
-    /* the state's arrays: per species C, D, W over the lattice with ghosts;
-     * per interface particle the band's arrays and its share of the map */
-    double per_bulk = (double)s.sc.L.np * 24 / (double)np;
-    double band = (double)s.sc.L.np * 4 + (double)s.sc.band[0]->nb * (8 + 8 + 1 + 8 + 16 + 24 + 32 + 8 + 24);
+    /* the state's arrays: per mobile species C, D, held, W and the rates over
+     * the lattice with ghosts; per interface particle the band (index,
+     * mirror source and flips, area, m and G per slot), the exchange's
+     * increments and restore copies, the surface-diffusion scratch, and its
+     * share of the particle-to-band map */
+    double per_bulk = (double)s.sc.L.np * 33 / (double)np;
+    const int ns = s.sc.band[0]->ns;
+    double band = (double)s.sc.L.np * 4 +
+                  (double)s.sc.band[0]->nb * (8 + 8 + 1 + 8 + 16.0 * ns + 8.0 * ns + 32 + 8.0 * ns);
     printf("# memory: resident %.1f MiB after set-up (%.1f MiB before); the species' bulk fields "
-           "%.1f bytes per particle (C, D, W with the ghost frame), the band %.1f bytes per "
-           "interface particle\n",
+           "%.1f bytes per particle (C, D, held, W, rates with the ghost frame), the band %.1f "
+           "bytes per interface particle\n",
            rss1, rss0, per_bulk, band / (double)nb);
     printf("# state estimate: %.1f MiB\n", rdsph_sim_memory(&c, &s) / 1048576.0);
     rdsph_sim_fini(&s);

@@ -87,55 +87,66 @@ typedef struct exchange {
     double newton_tol, V;
     const rdsph_model *model;
     const double *params;
-    int sp[NS];                /* species of each slot */
-    double cmin[NS];           /* lower bound of C per slot */
+    int sp[NS];      /* species of each slot */
+    double cmin[NS]; /* lower bound of C per slot */
     const unsigned char *held[NS];
-    double *delta; /* ns nbi: surface gain per area, slot-major per particle */
-    double *oldC, *oldm; /* ns nbi: C and m before the commit (restore) */
+    double *delta;       /* ns nbi: surface gain per area, slot-major per particle */
 } exchange;
 
 /* Apply the solved increments: m += delta A, C -= delta A/V (held C stays,
- * its share is inflow); then the bounds.  On a violation every change is
- * undone, in reverse order, so the fields are as they were. */
+ * its share is inflow).  The bounds are checked on the values the commit
+ * would write, before writing any (a species fills one slot of an
+ * interface at most, so each slot's C is independent), so a violation
+ * leaves the fields as they were. */
 static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
 {
     const rdsph_band *b = x->b;
     const int ns = x->ns, k = x->k;
     rdsph_state *S = ctx->state;
-    double held_in[NS] = {0};
-    for (size_t e = 0; e < b->nbi; e++) {
+    const long nbi = (long)b->nbi;
+    long bad = nbi;
+#pragma omp parallel for schedule(static) reduction(min : bad)
+    for (long e = 0; e < nbi; e++) {
         const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {
-            const size_t q = e * (size_t)ns + (size_t)a;
-            const double d = x->delta[q];
-            double *C = S->C[x->sp[a]] + b->idx[e];
-            x->oldC[q] = *C;
-            x->oldm[q] = S->m[k][a][e];
-            S->m[k][a][e] += d * b->A[e];
-            if (!x->held[a][b->idx[e]])
-                *C -= d * ratio;
-            else
-                held_in[a] += d * b->A[e];
+            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+            const double C = S->C[x->sp[a]][b->idx[e]];
+            const double v = x->held[a][b->idx[e]] ? C : C - d * ratio;
+            const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
+            if (!(isfinite(g) && isfinite(v) && v >= x->cmin[a]) && e < bad)
+                bad = e;
         }
     }
-    for (int a = 0; a < ns; a++)
-        for (size_t e = 0; e < b->nbi; e++) {
-            const double g = S->m[k][a][e] / b->A[e], v = S->C[x->sp[a]][b->idx[e]];
+    if (bad < nbi) { /* the first violating particle, its first violating slot */
+        const size_t e = (size_t)bad;
+        const double ratio = b->A[e] / x->V;
+        for (int a = 0; a < ns; a++) {
+            const double d = x->delta[e * (size_t)ns + (size_t)a];
+            const double C = S->C[x->sp[a]][b->idx[e]];
+            const double v = x->held[a][b->idx[e]] ? C : C - d * ratio;
+            const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
             if (isfinite(g) && isfinite(v) && v >= x->cmin[a])
                 continue;
-            const long pi = b->idx[e];
-            for (size_t f = b->nbi; f-- > 0;)
-                for (int c = ns; c-- > 0;) {
-                    const size_t q = f * (size_t)ns + (size_t)c;
-                    S->m[k][c][f] = x->oldm[q];
-                    S->C[x->sp[c]][b->idx[f]] = x->oldC[q];
-                }
-            return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, pi,
+            return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
                                   !isfinite(g)   ? "non-finite surface concentration"
                                   : !isfinite(v) ? "non-finite concentration"
                                                  : "negative concentration",
                                   "C = %g, Gamma = %g", v, g);
         }
+    }
+    double held_in[NS] = {0};
+#pragma omp parallel for schedule(static) reduction(+ : held_in[:NS])
+    for (long e = 0; e < nbi; e++) {
+        const double ratio = b->A[e] / x->V;
+        for (int a = 0; a < ns; a++) {
+            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+            S->m[k][a][e] += d * b->A[e];
+            if (!x->held[a][b->idx[e]])
+                S->C[x->sp[a]][b->idx[e]] -= d * ratio;
+            else
+                held_in[a] += d * b->A[e];
+        }
+    }
     for (int a = 0; a < ns; a++)
         ctx->inflow[x->sp[a]] += held_in[a];
     return 0;
@@ -182,7 +193,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                      * slightly negative; the model sees 0 there (a
                      * negative Gamma would make Langmuir adsorb from an
                      * empty bulk), and delta still moves mass exactly. */
-                    w->G0[a * n + i] = implicit ? fmax(S->m[k][a][e] / b->A[e], 0.0) : S->G[k][a][e];
+                    w->G0[a * n + i] =
+                        implicit ? fmax(S->m[k][a][e] / b->A[e], 0.0) : S->G[k][a][e];
                     w->delta[a * n + i] = 0;
                 }
             }
@@ -321,7 +333,7 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta), free(x->oldC), free(x->oldm);
+    free(x->delta);
     free(x);
 }
 
@@ -349,9 +361,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     }
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
-    x->oldC = malloc(sizeof(double) * n);
-    x->oldm = malloc(sizeof(double) * n);
-    if (!x->delta || !x->oldC || !x->oldm)
+    if (!x->delta)
         goto oom;
     return x;
 oom:

@@ -136,7 +136,7 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
         else if (e->type == &rdsph_interface_band_type) /* map, idx, src, A, flip, m, G */
             bytes += np * 4 + (double)b->nb * (25 + 16.0 * b->ns + (b->nrm ? 24 : 0));
         else if (e->type == &rdsph_exchange_type)
-            bytes += (double)b->nbi * 24.0 * b->ns;
+            bytes += (double)b->nbi * 8.0 * b->ns;
         else if (e->type == &rdsph_surface_diffusion_type ||
                  e->type == &rdsph_surface_diffusion_naive_type)
             bytes += (double)b->nb * (32 + 8.0 * b->ns);
