@@ -15,6 +15,7 @@
  * is booked as inflow.  The increments of all blocks are solved first and
  * committed together, so a failure anywhere leaves the fields untouched. */
 #include <math.h>
+#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -91,6 +92,8 @@ typedef struct exchange {
     double cmin[NS]; /* lower bound of C per slot */
     const unsigned char *held[NS];
     double *delta;       /* ns nbi: surface gain per area, slot-major per particle */
+    block_ws *ws; /* one Newton workspace per thread, kept between steps */
+    int nws;
 } exchange;
 
 /* Apply the solved increments: m += delta A, C -= delta A/V (held C stays,
@@ -163,17 +166,25 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     const double V = x->V;
     const long nbi = (long)b->nbi;
     const long nblocks = (nbi + BLOCK - 1) / BLOCK;
+    const int nt = omp_get_max_threads();
+    if (nt > x->nws) { /* more threads than at plan time */
+        block_ws *ws = malloc(sizeof *ws * (size_t)nt);
+        if (!ws)
+            return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1,
+                                  "out of memory in the exchange", "%s", "");
+        free(x->ws);
+        x->ws = ws;
+        x->nws = nt;
+    }
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0;
     char fail_what[160] = "";
 #pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters)
     {
-        block_ws *w = malloc(sizeof *w);
-        if (!w)
-            SET_FAIL(0, "out of memory in the exchange");
+        block_ws *w = x->ws + omp_get_thread_num();
 #pragma omp for schedule(static)
         for (long blk = 0; blk < nblocks; blk++) {
-            if (!w || fail)
+            if (fail)
                 continue;
             const long e0 = blk * BLOCK;
             const size_t n = (size_t)(nbi - e0 < BLOCK ? nbi - e0 : BLOCK);
@@ -278,7 +289,6 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 for (int a = 0; a < ns; a++)
                     x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] = w->delta[a * n + i];
         }
-        free(w);
     }
     ctx->newton_iters_max = itmax > ctx->newton_iters_max ? itmax : ctx->newton_iters_max;
     ctx->newton_iters_total += iters;
@@ -333,7 +343,7 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta);
+    free(x->delta), free(x->ws);
     free(x);
 }
 
@@ -361,7 +371,9 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     }
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
-    if (!x->delta)
+    x->nws = omp_get_max_threads();
+    x->ws = malloc(sizeof *x->ws * (size_t)x->nws);
+    if (!x->delta || !x->ws)
         goto oom;
     return x;
 oom:
