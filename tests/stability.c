@@ -68,10 +68,11 @@ static void stiff_langmuir(void)
         worst = tap_max(worst, fabs(s.st.m[0][0][e] / s.sc.band[0]->A[e] - geq));
         worst_avg = tap_max(worst_avg, fabs(s.st.G[0][0][e] - geq));
     }
-    tap_ok(ok && worst <= 5e-11 && worst_avg <= 8e-7,
-           "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. (11) average "
-           "%.2e)",
-           worst, worst_avg);
+    tap_ok(
+        ok && worst <= 5e-11 && worst_avg <= 8e-7,
+        "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. (11) average "
+        "%.2e)",
+        worst, worst_avg);
     tap_ok(rc_mass_drift(&s, 0) <= 2e-13, "stiff Langmuir: mass drift %.2e (limit 2e-13)",
            rc_mass_drift(&s, 0));
     rc_free(&c, &s);
@@ -97,7 +98,8 @@ static void stiff_competitive(void)
         ok = rdsph_sim_step(&s, tap_min(s.dt, 0.5 - s.st.t)) == 0;
         for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
             double go = s.st.G[0][0][e], gc = s.st.G[0][1][e], v = 1 - go - gc;
-            worst = tap_max(worst, tap_max(tap_max(-go, go - 1), tap_max(tap_max(-gc, gc - 1), tap_max(-v, v - 1))));
+            worst = tap_max(worst, tap_max(tap_max(-go, go - 1),
+                                           tap_max(tap_max(-gc, gc - 1), tap_max(-v, v - 1))));
         }
     }
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
@@ -377,8 +379,8 @@ int main(int argc, char **argv)
 {
     const char *w = argc > 1 ? argv[1] : "all";
     int all = !strcmp(w, "all");
-    const char *const modes[] = {"langmuir", "competitive", "contrast", "fringes",
-                                 "saturation", "explicit", "long", "units"};
+    const char *const modes[] = {"langmuir",   "competitive", "contrast", "fringes",
+                                 "saturation", "explicit",    "long",     "units"};
     const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5};
     int plan = 0;
     for (int k = 0; k < 8; k++)

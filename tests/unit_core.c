@@ -142,7 +142,10 @@ static void plan_case(const char *what, const char *txt, const char *want, const
     tap_ok(fields, "%s: surface fields allocated exactly for the planned bands", what);
     const rdsph_band *b = s.sc.band[0];
     char got_band[64];
-    snprintf(got_band, sizeof got_band, "%s%s", !b ? "none" : b->onesided ? "one-sided" : "two-sided",
+    snprintf(got_band, sizeof got_band, "%s%s",
+             !b            ? "none"
+             : b->onesided ? "one-sided"
+                           : "two-sided",
              b && b->nrm ? ", normals" : "");
     tap_ok(!strcmp(got_band, band), "%s: band '%s' (want '%s')", what, got_band, band);
     rc_free(&c, &s);
@@ -232,10 +235,11 @@ static void naive_tests(void)
            "bulk diffusion fast path vs naive pair loop (mixed D, no-flux and fixed faces): "
            "max |dC| %.2e after 50 steps",
            dc);
-    tap_ok(dg <= 4e-16,
-           "surface diffusion (eq. (8), eq. (9) and eq. (10)) and averaging (eq. (11)), fast vs naive "
-           "pair loops, with the exchange: max |dGamma| %.2e after 50 steps",
-           dg);
+    tap_ok(
+        dg <= 4e-16,
+        "surface diffusion (eq. (8), eq. (9) and eq. (10)) and averaging (eq. (11)), fast vs naive "
+        "pair loops, with the exchange: max |dGamma| %.2e after 50 steps",
+        dg);
     rc_free(&c1, &s1);
     rc_free(&c2, &s2);
 

@@ -46,7 +46,8 @@ int main(void)
      * discrete second moment mu, which scales the operator by 1/mu */
     tap_near(s.sc.L.st.mu, 1.0008, 2e-4, "2D discrete second moment of the quintic lattice kernel");
     double f2 = s.dt_bulk / (s.sc.L.h * s.sc.L.h);
-    tap_near(f2 / s.sc.L.st.mu, 0.520, 0.002, "2D forward-Euler limit of the raw eq. (12) in h^2/D");
+    tap_near(f2 / s.sc.L.st.mu, 0.520, 0.002,
+             "2D forward-Euler limit of the raw eq. (12) in h^2/D");
     /* Laplacian of x^2 + 3 y^2 is 8 at every particle with full support */
     for (size_t i = 0; i < s.sc.L.np; i++) {
         double x[3];

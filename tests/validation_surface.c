@@ -52,8 +52,10 @@ static void competitive(void)
            "(limit 6e-4: 2.5 x the measured 2.4e-4)",
            worst, tw);
     ok = ok && rc_advance(&s, 40) == 0;
-    tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1.5e-8, "competitive: <Gamma_oxy> at t = 40 vs the equilibrium 1/3 of eq. (17)");
-    tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1.5e-8, "competitive: <Gamma_chr> at t = 40 vs the equilibrium 1/3 of eq. (17)");
+    tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1.5e-8,
+             "competitive: <Gamma_oxy> at t = 40 vs the equilibrium 1/3 of eq. (17)");
+    tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1.5e-8,
+             "competitive: <Gamma_chr> at t = 40 vs the equilibrium 1/3 of eq. (17)");
     /* the overshoot of the paper's Fig. 5: Gamma_oxy peaks above 1/3 */
     rc_free(&c, &s);
 }

@@ -33,7 +33,7 @@ int rdsph_case_phase_index(const rdsph_case *c, const char *name)
 
 /* A name that must be one of a list (phases, species...). */
 int rdsph_case_lookup(rdsph_err *e, const rdsph_node *n, const char *what, const char *name,
-                  char (*names)[RDSPH_NAMELEN], int count, int *out)
+                      char (*names)[RDSPH_NAMELEN], int count, int *out)
 {
     *out = -1;
     for (int i = 0; i < count; i++)
@@ -48,8 +48,7 @@ int rdsph_case_lookup(rdsph_err *e, const rdsph_node *n, const char *what, const
     rdsph_join(list, sizeof list, ptr, count);
     char hint[128];
     return rdsph_at(e, n, "unknown %s '%s'%s; defined: %s", what, name,
-                    rdsph_did_you_mean(hint, sizeof hint, name, ptr, count),
-                    count ? list : "none");
+                    rdsph_did_you_mean(hint, sizeof hint, name, ptr, count), count ? list : "none");
 }
 
 int rdsph_case_phase_of(rdsph_case *c, rdsph_err *e, const rdsph_node *n, int *out)
@@ -451,4 +450,3 @@ void rdsph_case_fini(rdsph_case *c)
     free(c->file);
     memset(c, 0, sizeof *c);
 }
-

@@ -82,4 +82,3 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
         b[cap - 1] = 0;
     return b;
 }
-

@@ -10,8 +10,8 @@
 #include "parse.h"
 
 /* "model 'M' has no KIND 'K' (did you mean ..?); its KINDs: a, b" at key j */
-static int no_such(rdsph_err *e, const rdsph_node *map, int j, const char *model,
-                   const char *kind, const char *const *names, int n)
+static int no_such(rdsph_err *e, const rdsph_node *map, int j, const char *model, const char *kind,
+                   const char *const *names, int n)
 {
     char list[1024], hint[128];
     rdsph_join(list, sizeof list, names, n);

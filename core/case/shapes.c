@@ -18,7 +18,6 @@ static const int shape_codes[] = {
     RDSPH_SHAPE_SHELL, RDSPH_SHAPE_SHELL,      RDSPH_SHAPE_CYLINDER, RDSPH_SHAPE_HALFSPACE,
     RDSPH_SHAPE_UNION, RDSPH_SHAPE_DIFFERENCE, RDSPH_SHAPE_IMAGE,    RDSPH_SHAPE_POROUS};
 
-
 int rdsph_case_shape_list(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *s)
 {
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'of'"));
@@ -34,7 +33,7 @@ int rdsph_case_shape_list(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shap
 }
 
 int rdsph_case_parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *s,
-                       const char *extra_key)
+                           const char *extra_key)
 {
     const int dim = c->dim;
     memset(s, 0, sizeof *s);
@@ -179,4 +178,3 @@ void rdsph_shape_fini(rdsph_shape *s)
     free(s->vox);
     memset(s, 0, sizeof *s);
 }
-

@@ -9,8 +9,8 @@
 #include "parse.h"
 
 /* A number, or an expression of position such as "1 + 0.5*cos(theta)". */
-int rdsph_case_num_or_expr(rdsph_err *e, const rdsph_node *n, const char *what, double lo, double *val,
-                       rdsph_expr **ex)
+int rdsph_case_num_or_expr(rdsph_err *e, const rdsph_node *n, const char *what, double lo,
+                           double *val, rdsph_expr **ex)
 {
     char *end;
     if (n->kind == RDSPH_NODE_SCALAR && !n->quoted) {
@@ -84,7 +84,8 @@ static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char 
     if (n->kind == RDSPH_NODE_SCALAR) {
         double v = 0;
         rdsph_expr *x = NULL;
-        TRY(ex ? rdsph_case_num_or_expr(e, n, what, lo, &v, &x) : rdsph_num(e, n, what, lo, HUGE_VAL, 0, &v));
+        TRY(ex ? rdsph_case_num_or_expr(e, n, what, lo, &v, &x)
+               : rdsph_num(e, n, what, lo, HUGE_VAL, 0, &v));
         for (int k = 0; k < RDSPH_MAXIF; k++) {
             out[k] = v;
             if (x) {

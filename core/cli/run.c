@@ -170,8 +170,8 @@ int rdsph_cli_run(int argc, char **argv)
             if (tty)
                 fputc('\n', stderr);
             rdsph_output_write(&o, &s, &err);
-            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n", s.st.t,
-                    outfile, o.nsteps - 1);
+            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n",
+                    s.st.t, outfile, o.nsteps - 1);
             rc = 130;
             goto done;
         }
@@ -180,8 +180,8 @@ int rdsph_cli_run(int argc, char **argv)
     double wall = rdsph_wtime() - t0;
     if (info) {
         printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
-               s.st.step, wall, wall > 0 ? (double)s.st.step * (double)s.sc.L.nint / wall : 0.0, o.nsteps,
-               outfile, o.xmf);
+               s.st.step, wall, wall > 0 ? (double)s.st.step * (double)s.sc.L.nint / wall : 0.0,
+               o.nsteps, outfile, o.xmf);
         for (int sp = 0; sp < c.nsp; sp++) {
             double b, m;
             rdsph_sim_mass(&s, sp, &b, &m, NULL);

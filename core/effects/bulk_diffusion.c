@@ -40,8 +40,8 @@ typedef struct bulk {
     int sp;
     double cmin;
     const double *D;
-    double *W;   /* fast path: sum of lap over neighbours with D > 0 */
-    long *gen;   /* particles needing the general (mixed-D) path */
+    double *W; /* fast path: sum of lap over neighbours with D > 0 */
+    long *gen; /* particles needing the general (mixed-D) path */
     size_t ngen;
     size_t ndir; /* Dirichlet corrections: per particle sum w and sum w C0 */
     long *dir_i;

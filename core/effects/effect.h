@@ -29,27 +29,27 @@
 typedef struct rdsph_state {
     double t;
     long step;
-    double *C[RDSPH_MAXSP];                      /* bulk concentration (np) */
+    double *C[RDSPH_MAXSP];                        /* bulk concentration (np) */
     double *m[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS]; /* surface mass per slot (nb) */
     double *G[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS]; /* eq. (11) surface concentration (nb) */
 } rdsph_state;
 
 /* What an effect sees while it runs. */
 typedef struct rdsph_ctx {
-    const rdsph_scene *sc; /* read-only: lattice, phases, boundaries, bands */
-    rdsph_state *state;    /* the fields it reads and writes */
-    double *inflow;        /* per species: mass let in through held particles
-                              and fixed faces (the open-scene mass balance) */
+    const rdsph_scene *sc;                     /* read-only: lattice, phases, boundaries, bands */
+    rdsph_state *state;                        /* the fields it reads and writes */
+    double *inflow;                            /* per species: mass let in through held particles
+                                                  and fixed faces (the open-scene mass balance) */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
 } rdsph_ctx;
 
 /* A failure report: the effect fills it, the integrator adds t, dt and the
  * effect's name and formats it once. */
 typedef struct rdsph_fail {
-    int code;      /* RDSPH_ENUMERIC, or RDSPH_EFAIL (out of memory) */
-    int species;   /* species index, or -1 */
-    int interface; /* interface index, or -1 */
-    long particle; /* lattice index, or -1 */
+    int code;         /* RDSPH_ENUMERIC, or RDSPH_EFAIL (out of memory) */
+    int species;      /* species index, or -1 */
+    int interface;    /* interface index, or -1 */
+    long particle;    /* lattice index, or -1 */
     char what[160];   /* "negative concentration", "Newton did not converge ..." */
     char detail[160]; /* values at the particle: "C = -0.002" */
 } rdsph_fail;
@@ -68,9 +68,9 @@ enum {
 
 typedef struct rdsph_effect_type {
     const char *name;
-    int target;            /* RDSPH_TARGET_* */
-    const char *reads;     /* fields read, for the plan ("C", "C,m", ...) */
-    const char *writes;    /* fields written */
+    int target;         /* RDSPH_TARGET_* */
+    const char *reads;  /* fields read, for the plan ("C", "C,m", ...) */
+    const char *writes; /* fields written */
     int (*wants)(const rdsph_scene *sc, int target);
     void *(*alloc)(const rdsph_scene *sc, int target, rdsph_err *err);
     /* NULL for set-up effects that only build static data */

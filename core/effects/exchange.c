@@ -91,8 +91,8 @@ typedef struct exchange {
     int sp[NS];      /* species of each slot */
     double cmin[NS]; /* lower bound of C per slot */
     const unsigned char *held[NS];
-    double *delta;       /* ns nbi: surface gain per area, slot-major per particle */
-    block_ws *ws; /* one Newton workspace per thread, kept between steps */
+    double *delta; /* ns nbi: surface gain per area, slot-major per particle */
+    block_ws *ws;  /* one Newton workspace per thread, kept between steps */
     int nws;
 } exchange;
 

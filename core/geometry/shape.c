@@ -100,4 +100,3 @@ double rdsph_shape_distance(const rdsph_shape *s, const double *x, int dim)
     }
     return s->invert ? -d : d;
 }
-

@@ -29,12 +29,12 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
 {
     const rdsph_case *c = sc->c;
     const int naive = sc->naive;
-    const rdsph_effect_type *bulk = naive ? &rdsph_bulk_diffusion_naive_type
-                                          : &rdsph_bulk_diffusion_type;
-    const rdsph_effect_type *sd = naive ? &rdsph_surface_diffusion_naive_type
-                                        : &rdsph_surface_diffusion_type;
-    const rdsph_effect_type *avg = naive ? &rdsph_surface_average_naive_type
-                                         : &rdsph_surface_average_type;
+    const rdsph_effect_type *bulk =
+        naive ? &rdsph_bulk_diffusion_naive_type : &rdsph_bulk_diffusion_type;
+    const rdsph_effect_type *sd =
+        naive ? &rdsph_surface_diffusion_naive_type : &rdsph_surface_diffusion_type;
+    const rdsph_effect_type *avg =
+        naive ? &rdsph_surface_average_naive_type : &rdsph_surface_average_type;
     memset(p, 0, sizeof *p);
     for (int k = 0; k < c->nif; k++)
         if (rdsph_interface_band_type.wants(sc, k))

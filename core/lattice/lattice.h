@@ -7,7 +7,7 @@
 
 #include <stddef.h>
 
-#define RDSPH_GHOST      3
+#define RDSPH_GHOST 3
 /* Kernels (support 3h): the paper's quintic spline, Wendland C2 and C4,
  * the cubic spline. */
 enum { RDSPH_KERNEL_QUINTIC, RDSPH_KERNEL_WENDLAND2, RDSPH_KERNEL_WENDLAND4, RDSPH_KERNEL_CUBIC };

@@ -79,8 +79,7 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
     /* a particle in two reservoirs keeps the later one's value */
     sc->held[sp] = ok ? calloc(L->np, 1) : NULL;
     if (!sc->held[sp])
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the reservoirs of '%s'",
-                             S->name);
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the reservoirs of '%s'", S->name);
     for (size_t q = 0; q < sc->nfix_interior[sp]; q++)
         sc->held[sp][l.i[q]] = 1;
     return 0;
