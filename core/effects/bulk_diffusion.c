@@ -38,7 +38,7 @@
 typedef struct bulk {
     const rdsph_scene *sc;
     int sp;
-    double cmin;
+    double cmin, dmax; /* lower bound of C; largest diffusivity over the phases */
     const double *D;
     double *W; /* fast path: sum of lap over neighbours with D > 0 */
     long *gen; /* particles needing the general (mixed-D) path */
@@ -151,6 +151,9 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     b->sc = sc;
     b->sp = sp;
     b->cmin = S->cmin;
+    for (int p = 0; p < sc->c->nph; p++)
+        if (S->D[p] > b->dmax)
+            b->dmax = S->D[p];
     b->D = sc->D[sp];
     b->book = sc->open_faces || sc->nfix_interior[sp] > 0;
     const double *D = b->D;
@@ -332,11 +335,7 @@ double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     const bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
     const rdsph_stencil *st = &L->st;
-    const rdsph_case *c = b->sc->c;
-    double dmax = 0;
-    for (int p = 0; p < c->nph; p++)
-        if (c->sp[b->sp].D[p] > dmax)
-            dmax = c->sp[b->sp].D[p];
+    const double dmax = b->dmax;
     if (dmax <= 0)
         return HUGE_VAL;
     const int M = 24, mz = L->dim == 3 ? M : 0;

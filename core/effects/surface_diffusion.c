@@ -101,7 +101,7 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
                 if (sd->diffuse[c])
                     memcpy(ctx->state->m[sd->k][c], sd->old + (size_t)c * b->nb,
                            sizeof(double) * b->nbi);
-            return rdsph_fail_set(err, RDSPH_ENUMERIC, sd->sc->c->ifc[sd->k].slot_species[a], sd->k,
+            return rdsph_fail_set(err, RDSPH_ENUMERIC, sd->sp[a], sd->k,
                                   b->idx[e], "non-finite surface concentration", "Gamma = %g", g);
         }
     }
@@ -146,6 +146,7 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->ns = sd->b->ns;
     sd->tangential = sd->b->nrm != NULL;
     for (int a = 0; a < sd->ns; a++) {
+        sd->sp[a] = f->slot_species[a];
         sd->Ds[a] = sc->c->sp[f->slot_species[a]].Ds[k];
         sd->diffuse[a] = sd->Ds[a] > 0;
     }

@@ -11,6 +11,7 @@ typedef struct surfdiff {
     int k, ns;
     int diffuse[RDSPH_MODEL_MAX_SLOTS]; /* slot has surface diffusion */
     double Ds[RDSPH_MODEL_MAX_SLOTS];
+    int sp[RDSPH_MODEL_MAX_SLOTS]; /* species of each slot */
     int tangential; /* project on the tangent plane (band normals exist) */
     double *lam;    /* 3 nb: lambda_i of eq. (9) */
     double *dm;     /* nb: rate of one slot */
