@@ -19,6 +19,7 @@ core_sources = files(
   'case/species.c',
   'case/interfaces.c',
   'case/emit.c',
+  'case/variants.c',
   'case/image.c',
   'case/expr.c',
   'geometry/geometry.c',

@@ -101,7 +101,7 @@ static void plan_case(const char *what, const char *txt, const char *want, const
     }
     rdsph_scene sc;
     rdsph_plan p;
-    int ok = rdsph_scene_init(&sc, &c, &err) == 0;
+    int ok = rdsph_scene_init(&sc, &c, NULL, &err) == 0;
     if (ok) {
         rdsph_plan_build(&p, &sc);
         int none = 1;

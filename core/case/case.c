@@ -349,7 +349,8 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
 {
     static const char *const keys[] = {"description", "dimension",  "dx",       "kernel",
                                        "domain",      "phases",     "geometry", "species",
-                                       "interfaces",  "reservoirs", "time",     "output"};
+                                       "interfaces",  "reservoirs", "time",     "output",
+                                       "variants"};
     TRY(rdsph_want(e, root, RDSPH_NODE_MAP, "the case file"));
     TRY(rdsph_keys_allowed(e, root, "the case file", keys, N_(keys)));
     rdsph_node *v;
@@ -401,8 +402,33 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
     return 0;
 }
 
-int rdsph_case_load(rdsph_case *c, const char *file, const char *text, const char *const *overrides,
-                    int noverrides, rdsph_err *err)
+/* What the lattice, the phase map, the bands and the stencil weights
+ * depend on, as text: two cases with the same key share them. */
+static char *geometry_key(rdsph_node *root)
+{
+    static const char *const keys[] = {"dimension", "dx", "kernel", "domain", "phases",
+                                       "geometry"};
+    size_t cap = 1, len = 0;
+    char *out = calloc(1, 1);
+    for (int k = 0; k < N_(keys) && out; k++) {
+        rdsph_node *v = rdsph_node_get(root, keys[k]);
+        char *y = v ? rdsph_node_to_yaml(v) : NULL;
+        size_t add = strlen(keys[k]) + 3 + (y ? strlen(y) : 0);
+        if (rdsph_grow(&out, cap + add, 1)) {
+            free(y);
+            free(out);
+            return NULL;
+        }
+        cap += add;
+        len += (size_t)snprintf(out + len, cap - len, "%s: %s\n", keys[k], y ? y : "");
+        free(y);
+    }
+    return out;
+}
+
+int rdsph_case_load_variant(rdsph_case *c, const char *file, const char *text,
+                            const char *const *overrides, int noverrides, const char *variant,
+                            const char *const *vsets, int nvsets, rdsph_err *err)
 {
     memset(c, 0, sizeof *c);
     c->file = rdsph_strdup(file);
@@ -414,14 +440,27 @@ int rdsph_case_load(rdsph_case *c, const char *file, const char *text, const cha
     }
     for (int i = 0; i < noverrides && !rc; i++)
         rc = rdsph_doc_override(&doc, overrides[i], err);
+    if (!rc && variant)
+        rc = rdsph_case_apply_variant(&doc, variant, err);
+    for (int i = 0; i < nvsets && !rc; i++)
+        rc = rdsph_doc_override(&doc, vsets[i], err);
     if (!rc)
         rc = validate(c, doc.root, err);
     if (!rc) {
         c->resolved = rdsph_node_to_yaml(doc.root);
         c->effective = rdsph_case_effective_yaml(c);
+        c->geometry_key = geometry_key(doc.root);
+        if (!c->resolved || !c->effective || !c->geometry_key)
+            rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
     }
     rdsph_doc_fini(&doc);
     return rc;
+}
+
+int rdsph_case_load(rdsph_case *c, const char *file, const char *text, const char *const *overrides,
+                    int noverrides, rdsph_err *err)
+{
+    return rdsph_case_load_variant(c, file, text, overrides, noverrides, NULL, NULL, 0, err);
 }
 
 void rdsph_case_fini(rdsph_case *c)
@@ -447,6 +486,7 @@ void rdsph_case_fini(rdsph_case *c)
     free(c->outfile);
     free(c->resolved);
     free(c->effective);
+    free(c->geometry_key);
     free(c->file);
     memset(c, 0, sizeof *c);
 }

@@ -115,7 +115,9 @@ typedef struct rdsph_case {
     char *outfile;
     int out_C, out_G, out_area;
     char *resolved;  /* the case as YAML with the overrides applied */
-    char *effective; /* every effective value, defaults included, as YAML */
+    char *effective;    /* every effective value, defaults included, as YAML */
+    char *geometry_key; /* the geometry-defining sections as text: equal keys share
+                           lattice, phases, bands (rdsph compare) */
 } rdsph_case;
 
 /* Load, override, validate and resolve a case file.  overrides are
@@ -124,6 +126,20 @@ typedef struct rdsph_case {
 int rdsph_case_load(rdsph_case *c, const char *file, const char *text, const char *const *overrides,
                     int noverrides, rdsph_err *err);
 void rdsph_case_fini(rdsph_case *c);
+
+/* The same with a variant of the case file's `variants:` section applied
+ * (after overrides, before vsets: the command line's KEY=VALUE settings of
+ * the variant), as rdsph compare runs it.  variant NULL: none. */
+int rdsph_case_load_variant(rdsph_case *c, const char *file, const char *text,
+                            const char *const *overrides, int noverrides, const char *variant,
+                            const char *const *vsets, int nvsets, rdsph_err *err);
+
+/* The variants a case file declares, checked: a list of {name: NAME, set:
+ * {KEY: VALUE, ...}} with names valid (rdsph_name_valid) and unique.  Up
+ * to max names are copied into names (NULL: count only); returns the count
+ * in *n. */
+int rdsph_case_variants(const char *file, const char *text, char (*names)[RDSPH_NAMELEN], int max,
+                        int *n, rdsph_err *err);
 
 void rdsph_shape_fini(rdsph_shape *s);
 

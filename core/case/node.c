@@ -269,6 +269,105 @@ static void set_file(rdsph_node *n, const char *file)
         set_file(n->kids[i], file);
 }
 
+rdsph_node *rdsph_node_copy(const rdsph_node *n)
+{
+    rdsph_node *c = calloc(1, sizeof *c);
+    if (!c)
+        return NULL;
+    c->kind = n->kind;
+    c->file = n->file;
+    c->line = n->line;
+    c->col = n->col;
+    c->quoted = n->quoted;
+    if (n->value && !(c->value = rdsph_strdup(n->value)))
+        goto fail;
+    for (int i = 0; i < n->n; i++) {
+        rdsph_node *k = rdsph_node_copy(n->kids[i]);
+        char *key = n->kind == RDSPH_NODE_MAP ? rdsph_strdup(n->keys[i]) : NULL;
+        if (!k || (n->kind == RDSPH_NODE_MAP && !key) ||
+            add_kid(c, k, key, n->kline ? n->kline[i] : k->line, n->kcol ? n->kcol[i] : k->col)) {
+            rdsph_node_free(k);
+            free(key);
+            goto fail;
+        }
+    }
+    return c;
+fail:
+    rdsph_node_free(c);
+    return NULL;
+}
+
+int rdsph_doc_set_path(rdsph_doc *doc, const char *path, rdsph_node *val, const char *file,
+                       int line, int col, rdsph_err *err)
+{
+    char key[512];
+    if (strlen(path) >= sizeof key) {
+        rdsph_node_free(val);
+        return rdsph_err_at(err, RDSPH_EINPUT, file, line, col, "key too long");
+    }
+    snprintf(key, sizeof key, "%s", path);
+    rdsph_node *cur = doc->root;
+    char *save = NULL;
+    char *part = strtok_r(key, ".", &save);
+    while (part) {
+        char *nextp = strtok_r(NULL, ".", &save);
+        if (cur->kind == RDSPH_NODE_MAP) {
+            rdsph_node *kid = rdsph_node_get(cur, part);
+            if (!nextp) {
+                rdsph_node_set(cur, part, val);
+                return 0;
+            }
+            if (!kid) {
+                /* create intermediate maps, validation checks the keys */
+                yaml_mark_t m = {0, (size_t)(line > 0 ? line - 1 : 0), (size_t)(col > 0 ? col - 1 : 0)};
+                kid = node_new(RDSPH_NODE_MAP, file, &m);
+                if (!kid)
+                    break;
+                rdsph_node_set(cur, part, kid);
+            }
+            cur = kid;
+        } else if (cur->kind == RDSPH_NODE_SEQ) {
+            rdsph_node *found = NULL;
+            int idx = -1;
+            for (int i = 0; i < cur->n; i++) {
+                rdsph_node *nm = rdsph_node_get(cur->kids[i], "name");
+                if (nm && nm->kind == RDSPH_NODE_SCALAR && strcmp(nm->value, part) == 0) {
+                    found = cur->kids[i];
+                    idx = i;
+                }
+            }
+            char *endp;
+            long k = strtol(part, &endp, 10);
+            if (!found && *endp == 0 && k >= 0 && k < cur->n) {
+                found = cur->kids[k];
+                idx = (int)k;
+            }
+            if (!found) {
+                rdsph_node_free(val);
+                return rdsph_err_at(err, RDSPH_EINPUT, file, line, col,
+                                    "no entry named '%s' in the sequence at "
+                                    "%s:%d:%d",
+                                    part, cur->file, cur->line, cur->col);
+            }
+            if (!nextp) {
+                rdsph_node_free(cur->kids[idx]);
+                cur->kids[idx] = val;
+                return 0;
+            }
+            cur = found;
+        } else {
+            rdsph_node_free(val);
+            return rdsph_err_at(err, RDSPH_EINPUT, file, line, col,
+                                "'%s' is a value at %s:%d:%d, not a map; "
+                                "cannot descend into it",
+                                part, cur->file, cur->line, cur->col);
+        }
+        part = nextp;
+    }
+    rdsph_node_free(val);
+    return rdsph_err_at(err, RDSPH_EINPUT, file, line, col, "empty key");
+}
+
 int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
 {
     const char *eq = strchr(assign, '=');
@@ -304,67 +403,7 @@ int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
     set_file(val, where);
     val->line = 1;
     val->col = (int)kl + 2;
-
-    rdsph_node *cur = doc->root;
-    char *save = NULL;
-    char *part = strtok_r(key, ".", &save);
-    while (part) {
-        char *nextp = strtok_r(NULL, ".", &save);
-        if (cur->kind == RDSPH_NODE_MAP) {
-            rdsph_node *kid = rdsph_node_get(cur, part);
-            if (!nextp) {
-                rdsph_node_set(cur, part, val);
-                return 0;
-            }
-            if (!kid) {
-                /* create intermediate maps, validation checks the keys */
-                yaml_mark_t m = {0, 0, 0};
-                kid = node_new(RDSPH_NODE_MAP, where, &m);
-                if (!kid)
-                    break;
-                rdsph_node_set(cur, part, kid);
-            }
-            cur = kid;
-        } else if (cur->kind == RDSPH_NODE_SEQ) {
-            rdsph_node *found = NULL;
-            int idx = -1;
-            for (int i = 0; i < cur->n; i++) {
-                rdsph_node *nm = rdsph_node_get(cur->kids[i], "name");
-                if (nm && nm->kind == RDSPH_NODE_SCALAR && strcmp(nm->value, part) == 0) {
-                    found = cur->kids[i];
-                    idx = i;
-                }
-            }
-            char *endp;
-            long k = strtol(part, &endp, 10);
-            if (!found && *endp == 0 && k >= 0 && k < cur->n) {
-                found = cur->kids[k];
-                idx = (int)k;
-            }
-            if (!found) {
-                rdsph_node_free(val);
-                return rdsph_err_at(err, RDSPH_EINPUT, where, 0, 0,
-                                    "no entry named '%s' in the sequence at "
-                                    "%s:%d:%d",
-                                    part, cur->file, cur->line, cur->col);
-            }
-            if (!nextp) {
-                rdsph_node_free(cur->kids[idx]);
-                cur->kids[idx] = val;
-                return 0;
-            }
-            cur = found;
-        } else {
-            rdsph_node_free(val);
-            return rdsph_err_at(err, RDSPH_EINPUT, where, 0, 0,
-                                "'%s' is a value at %s:%d:%d, not a map; "
-                                "cannot descend into it",
-                                part, cur->file, cur->line, cur->col);
-        }
-        part = nextp;
-    }
-    rdsph_node_free(val);
-    return rdsph_err_at(err, RDSPH_EINPUT, where, 0, 0, "empty key");
+    return rdsph_doc_set_path(doc, key, val, where, 0, 0, err);
 }
 
 /* ---- emission ---- */

@@ -48,6 +48,13 @@ rdsph_node *rdsph_node_new_scalar(const char *file, int line, int col, const cha
  * the override as "--set KEY=VALUE". */
 int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err);
 
+/* Put val (owned) at the dotted path, as an override does; errors are
+ * reported at file:line:col (line 0: the file alone). */
+int rdsph_doc_set_path(rdsph_doc *doc, const char *path, rdsph_node *val, const char *file,
+                       int line, int col, rdsph_err *err);
+/* Deep copy (positions kept), or NULL. */
+rdsph_node *rdsph_node_copy(const rdsph_node *n);
+
 /* Write the tree back as YAML (the resolved case). Returns a malloc'd
  * string. */
 char *rdsph_node_to_yaml(const rdsph_node *n);

@@ -31,5 +31,8 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n);
 int rdsph_case_parse_species_surface(rdsph_case *c, rdsph_err *e, rdsph_node *n);
 int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n);
 char *rdsph_case_effective_yaml(const rdsph_case *c);
+/* Apply the settings of the file's variant `name` to doc (nothing if the
+ * file has no such variant). */
+int rdsph_case_apply_variant(rdsph_doc *doc, const char *name, rdsph_err *e);
 
 #endif

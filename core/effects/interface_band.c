@@ -95,7 +95,7 @@ static double projected_mag(const work *s, size_t i, const double *gi)
 static void band_free(void *state)
 {
     rdsph_band *b = state;
-    if (!b)
+    if (!b || b->cached)
         return;
     free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
     free(b);
@@ -108,7 +108,39 @@ static int band_wants(const rdsph_scene *sc, int k)
     return k < sc->c->nif;
 }
 
+static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err);
+
+/* The band of interface k: from the shared cache when the scene borrows
+ * its geometry and an interface with the same phases, sides, slots and
+ * normals was built before; else built (and cached when shared). */
 static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
+{
+    const rdsph_interface *f = &sc->c->ifc[k];
+    const int ns = f->plugin->model.nslots;
+    const int normals =
+        sc->c->surfdiff_mode == RDSPH_SURFDIFF_TANGENTIAL && rdsph_scene_surface_diffusion(sc, k);
+    rdsph_shared *sh = sc->shared;
+    if (sh)
+        for (int q = 0; q < sh->nbands; q++)
+            if (sh->band[q].ph0 == f->ph[0] && sh->band[q].ph1 == f->ph[1] &&
+                sh->band[q].sides == f->sides && sh->band[q].ns == ns &&
+                sh->band[q].normals == normals)
+                return sh->band[q].b;
+    rdsph_band *b = band_build(sc, k, normals, err);
+    if (b && sh && sh->nbands < RDSPH_SHARED_MAXBANDS) {
+        sh->band[sh->nbands].ph0 = f->ph[0];
+        sh->band[sh->nbands].ph1 = f->ph[1];
+        sh->band[sh->nbands].sides = f->sides;
+        sh->band[sh->nbands].ns = ns;
+        sh->band[sh->nbands].normals = normals;
+        sh->band[sh->nbands++].b = b;
+        sh->band_builds++;
+        b->cached = 1;
+    }
+    return b;
+}
+
+static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err)
 {
     const rdsph_lattice *L = &sc->L;
     const rdsph_interface *f = &sc->c->ifc[k];
@@ -246,7 +278,7 @@ static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     for (size_t e = 0; e < nb; e++)
         b->src[e] = (long)e;
     /* normals only where tangential surface diffusion reads them */
-    if (sc->c->surfdiff_mode == RDSPH_SURFDIFF_TANGENTIAL && rdsph_scene_surface_diffusion(sc, k)) {
+    if (want_normals) {
         double *avg = malloc(sizeof(double) * 3 * (b->nb + 1));
         if (!avg)
             goto oom;

@@ -230,7 +230,7 @@ static int inside(const rdsph_geometry *g, const rdsph_shape *s, const double *x
     return rdsph_shape_inside(s, x, c->dim);
 }
 
-int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_lattice *L,
+int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_lattice *L, int parts,
                         rdsph_err *err)
 {
     memset(g, 0, sizeof *g);
@@ -238,12 +238,12 @@ int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_latt
     for (int d = 0; d < 3; d++)
         g->n[d] = L->n[d];
     int bad = 0;
-    for (int k = 0; k < c->ngeo && !bad; k++)
+    for (int k = 0; k < c->ngeo && !bad && (parts & RDSPH_GEO_PHASES); k++)
         bad = resolve(g, L, &c->geo[k]);
-    for (int sp = 0; sp < c->nsp && !bad; sp++)
+    for (int sp = 0; sp < c->nsp && !bad && (parts & RDSPH_GEO_REGIONS); sp++)
         for (int r = 0; r < c->sp[sp].nreg && !bad; r++)
             bad = resolve(g, L, &c->sp[sp].reg[r]);
-    for (int r = 0; r < c->nres && !bad; r++)
+    for (int r = 0; r < c->nres && !bad && (parts & RDSPH_GEO_REGIONS); r++)
         bad = resolve(g, L, &c->res[r].shape);
     if (bad) {
         rdsph_geometry_fini(g);

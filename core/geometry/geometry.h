@@ -18,9 +18,11 @@ typedef struct rdsph_geometry {
     unsigned char **vox;       /* ... and their voxels over the interior lattice */
 } rdsph_geometry;
 
-/* Generate every lattice-dependent shape of the case (geometry, initial
- * regions, reservoirs). */
-int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_lattice *L,
+/* Generate the lattice-dependent shapes of the case: those of its
+ * geometry (RDSPH_GEO_PHASES), of its initial regions and reservoirs
+ * (RDSPH_GEO_REGIONS), or both. */
+enum { RDSPH_GEO_PHASES = 1, RDSPH_GEO_REGIONS = 2 };
+int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_lattice *L, int parts,
                         rdsph_err *err);
 void rdsph_geometry_fini(rdsph_geometry *g);
 

@@ -45,7 +45,7 @@ static int init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *err)
         }
     }
     for (int r = 0; r < S->nreg; r++) {
-        rdsph_geometry_mask(&s->sc.geo, L, &S->reg[r], mask);
+        rdsph_geometry_mask(&s->sc.regions, L, &S->reg[r], mask);
         for (size_t i = 0; i < L->np; i++)
             if (mask[i] && S->soluble[L->phase[i]])
                 C[i] = S->regval[r];
@@ -191,7 +191,8 @@ static int plan_and_fields(rdsph_sim *s, rdsph_err *err)
     return rc;
 }
 
-int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
+int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *shared,
+                          rdsph_err *err)
 {
     memset(s, 0, sizeof *s);
     s->c = c;
@@ -201,7 +202,7 @@ int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
                             "the case needs about %.3g GiB (estimate) but %.3g GiB "
                             "are available: increase dx or shrink the domain",
                             need / 1073741824.0, avail / 1073741824.0);
-    int rc = rdsph_scene_init(&s->sc, c, err);
+    int rc = rdsph_scene_init(&s->sc, c, shared, err);
     if (rc)
         return rc;
     s->sc.naive = (flags & RDSPH_SIM_NAIVE) != 0;
@@ -269,6 +270,11 @@ int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
         s->mass0[sp] = b + m;
     }
     return 0;
+}
+
+int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
+{
+    return rdsph_sim_init_shared(s, c, flags, NULL, err);
 }
 
 void rdsph_sim_fini(rdsph_sim *s)

@@ -54,6 +54,10 @@ typedef struct rdsph_sim {
  * RDSPH_SIM_*).  On failure returns a code with err set; rdsph_sim_fini is
  * safe afterwards. */
 int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err);
+/* The same, borrowing lattice, geometry and bands from shared (may be NULL;
+ * see rdsph_scene_init). */
+int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *shared,
+                          rdsph_err *err);
 void rdsph_sim_fini(rdsph_sim *s);
 
 /* Print the plan (effects, fields, particle counts, memory, dt). */

@@ -53,7 +53,7 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
     for (int r = 0; r < c->nres && ok; r++) {
         if (!c->res[r].has[sp])
             continue;
-        rdsph_geometry_mask(&sc->geo, L, &c->res[r].shape, mask);
+        rdsph_geometry_mask(&sc->regions, L, &c->res[r].shape, mask);
         for (size_t i = 0; i < L->np && ok; i++)
             if (mask[i] && rdsph_lat_interior(L, i) && S->soluble[L->phase[i]])
                 ok = fix_push(&l, (long)i, c->res[r].value[sp], r) == 0;
@@ -85,21 +85,65 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
     return 0;
 }
 
-int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_err *err)
+/* Lattice, generated geometry and phase map of case c. */
+static int geometry_build(const rdsph_case *c, rdsph_lattice *L, rdsph_geometry *geo,
+                          size_t *nphase, rdsph_err *err)
+{
+    if (rdsph_lattice_init(L, c->dim, c->n, c->dx, c->lo, c->kernel))
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the lattice");
+    int rc = rdsph_geometry_init(geo, c, L, RDSPH_GEO_PHASES, err);
+    if (rc)
+        return rc;
+    rdsph_geometry_rasterise(geo, L);
+    for (size_t i = 0; i < L->np; i++)
+        if (rdsph_lat_interior(L, i))
+            nphase[L->phase[i]]++;
+    return 0;
+}
+
+void rdsph_shared_fini(rdsph_shared *sh)
+{
+    for (int k = 0; k < sh->nbands; k++) {
+        rdsph_band *b = sh->band[k].b;
+        free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
+        free(b);
+    }
+    if (sh->built) {
+        rdsph_geometry_fini(&sh->geo);
+        rdsph_lattice_fini(&sh->L);
+    }
+    free(sh->key);
+    memset(sh, 0, sizeof *sh);
+}
+
+int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
+                     rdsph_err *err)
 {
     memset(sc, 0, sizeof *sc);
     sc->c = c;
     sc->nsp = c->nsp;
     sc->implicit = c->implicit;
-    if (rdsph_lattice_init(&sc->L, c->dim, c->n, c->dx, c->lo, c->kernel))
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the lattice");
-    int rc = rdsph_geometry_init(&sc->geo, c, &sc->L, err);
-    if (rc)
+    int rc = 0;
+    if (shared && c->geometry_key && (!shared->built || !strcmp(shared->key, c->geometry_key))) {
+        if (!shared->built) {
+            if ((rc = geometry_build(c, &shared->L, &shared->geo, shared->nphase, err))) {
+                rdsph_geometry_fini(&shared->geo);
+                rdsph_lattice_fini(&shared->L);
+                return rc;
+            }
+            shared->key = rdsph_strdup(c->geometry_key);
+            shared->built = 1;
+            shared->geometry_builds++;
+        }
+        sc->L = shared->L; /* borrowed: the arrays stay the shared object's */
+        sc->geo = shared->geo;
+        memcpy(sc->nphase, shared->nphase, sizeof sc->nphase);
+        sc->shared = shared;
+        sc->borrowed = 1;
+    } else if ((rc = geometry_build(c, &sc->L, &sc->geo, sc->nphase, err)))
         return rc;
-    rdsph_geometry_rasterise(&sc->geo, &sc->L);
-    for (size_t i = 0; i < sc->L.np; i++)
-        if (rdsph_lat_interior(&sc->L, i))
-            sc->nphase[sc->L.phase[i]]++;
+    if ((rc = rdsph_geometry_init(&sc->regions, c, &sc->L, RDSPH_GEO_REGIONS, err)))
+        return rc;
     unsigned char *mask = malloc(sc->L.np);
     if (!mask)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
@@ -115,8 +159,11 @@ void rdsph_scene_fini(rdsph_scene *sc)
         free(sc->D[sp]), free(sc->fix[sp]), free(sc->fixval[sp]), free(sc->fixsrc[sp]);
         free(sc->held[sp]);
     }
-    rdsph_geometry_fini(&sc->geo);
-    rdsph_lattice_fini(&sc->L);
+    rdsph_geometry_fini(&sc->regions);
+    if (!sc->borrowed) {
+        rdsph_geometry_fini(&sc->geo);
+        rdsph_lattice_fini(&sc->L);
+    }
     memset(sc, 0, sizeof *sc);
 }
 

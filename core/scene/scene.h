@@ -26,11 +26,34 @@ typedef struct rdsph_band {
     double *nrm;         /* averaged normals (3 nb), tangential surface diffusion only */
     int ns;              /* model slots */
     int onesided;        /* one side of the interface carries the band */
+    int cached;          /* owned by an rdsph_shared, not by its effect */
 } rdsph_band;
+
+/* What cases with one geometry share (rdsph compare: variants that change
+ * only species, interfaces, models, time or output): the lattice with its
+ * phase map and stencil weights, the generated geometry and the interface
+ * bands with their areas.  Built on first use and counted. */
+#define RDSPH_SHARED_MAXBANDS 64
+typedef struct rdsph_shared {
+    char *key; /* geometry key (rdsph_case.geometry_key) of what is held */
+    int built;
+    rdsph_lattice L;
+    rdsph_geometry geo;
+    size_t nphase[RDSPH_MAXPH];
+    int nbands;
+    struct {
+        int ph0, ph1, sides, ns, normals;
+        rdsph_band *b;
+    } band[RDSPH_SHARED_MAXBANDS];
+    long geometry_builds, band_builds; /* how many times each was built */
+} rdsph_shared;
+
+void rdsph_shared_fini(rdsph_shared *sh);
 
 typedef struct rdsph_scene {
     const rdsph_case *c;
-    rdsph_geometry geo; /* resolved shapes (generated voxels live here) */
+    rdsph_geometry geo;     /* the phase geometry (generated voxels live here) */
+    rdsph_geometry regions; /* the initial regions' and reservoirs' shapes */
     rdsph_lattice L;
     size_t nphase[RDSPH_MAXPH]; /* interior particles per phase */
     int nsp;
@@ -47,11 +70,17 @@ typedef struct rdsph_scene {
     int implicit; /* implicit exchange (may be switched on by time.allow_switch) */
     int naive;    /* plan the *_naive twins (tests, benchmarks) */
     const rdsph_band *band[RDSPH_MAXIF]; /* set by the plan from the band effect */
+    rdsph_shared *shared; /* geometry and bands borrowed from here, or NULL */
+    int borrowed;         /* L and geo belong to shared */
 } rdsph_scene;
 
 /* Build the scene of a validated case: lattice, geometry, diffusivities,
- * Dirichlet lists.  No field of the state is allocated here. */
-int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_err *err);
+ * Dirichlet lists.  No field of the state is allocated here.  With shared
+ * (may be NULL), the lattice and geometry come from it when its key is the
+ * case's (built into it on first use); the case that built it must outlive
+ * every scene that borrows from it. */
+int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
+                     rdsph_err *err);
 void rdsph_scene_fini(rdsph_scene *sc);
 
 /* Any slot species of interface k is mobile on its surface. */
