@@ -10,6 +10,7 @@ core_sources = files(
   'cli/main.c',
   'cli/plugins.c',
   'cli/run.c',
+  'cli/compare.c',
   'cli/post.c',
   'cli/reference.c',
   'case/node.c',
@@ -48,6 +49,8 @@ core_args = [
   '-DRDSPH_PLUGIN_DIR="@0@"'.format(get_option('prefix') / plugindir),
   '-DRDSPH_PLUGIN_RELDIR="@0@"'.format(plugin_reldir),
   '-DRDSPH_BUILD_ROOT="@0@"'.format(meson.project_build_root()),
+  '-DRDSPH_SOURCE_ROOT="@0@"'.format(meson.project_source_root()),
+  '-DRDSPH_DATADIR="@0@"'.format(get_option('prefix') / get_option('datadir') / 'rdsph'),
   '-DRDSPH_TEMPLATE="@0@"'.format(get_option('prefix') / get_option('datadir') / 'rdsph' / 'template.c'),
 ]
 

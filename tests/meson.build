@@ -68,3 +68,7 @@ test('porous-case3', find_program('sh'),
   timeout : 3600)
 test('layout', find_program('sh'), args : [files('layout_test.sh'), meson.project_source_root()],
   suite : 'unit', protocol : 'tap')
+test('compare', find_program('sh'),
+  args : [files('compare_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
+  timeout : 300)

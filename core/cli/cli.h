@@ -10,5 +10,20 @@ int rdsph_cli_run(int argc, char **argv);
 int rdsph_cli_profile(int argc, char **argv);
 int rdsph_cli_series(int argc, char **argv);
 int rdsph_cli_reference(int argc, char **argv);
+int rdsph_cli_compare(int argc, char **argv);
+
+#include "../integrate/sim.h"
+
+/* What a run reports besides its output file. */
+typedef struct rdsph_run_stats {
+    double wall;               /* seconds of stepping and writing */
+    int outputs;               /* outputs written */
+    char xmf[1024];            /* the XDMF file beside the output */
+    double flux[RDSPH_MAXSP];  /* surface mass gained per time over the last step */
+} rdsph_run_stats;
+
+int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int quiet,
+                   rdsph_run_stats *st, void (*on_output)(const rdsph_sim *s, void *arg),
+                   void *arg);
 
 #endif

@@ -29,6 +29,24 @@ static const subcommand commands[] = {
      "                   e.g. --set species.A.diffusivity.gas=0.5\n"
      "  --dry-run        print the resolved case and plan, do not step\n"
      "Exit codes: 0 ok, 2 bad input, 3 numerical failure.\n"},
+    {"compare", rdsph_cli_compare, "run a case's variants on one geometry and compare them",
+     "rdsph compare CASE.yaml [-o DIR] [--variant NAME:KEY=VALUE[;KEY=VALUE...]]...\n"
+     "          [--set KEY=VALUE]... [--threads N] [--quiet]\n"
+     "\n"
+     "Runs every variant of CASE.yaml: the entries of its 'variants:' section\n"
+     "({name: NAME, set: {KEY: VALUE, ...}}, KEY as for --set) and those given\n"
+     "with --variant (which add a variant, or replace the file's of that name).\n"
+     "All are validated before anything is written.  Variants that keep the\n"
+     "geometry (dimension, dx, kernel, domain, phases, geometry) share one\n"
+     "lattice, phase map and interface bands.  Writes DIR/NAME.h5 per variant\n"
+     "(a normal output), DIR/summary.csv (per species: bulk and surface mass,\n"
+     "mean Gamma, flux into the interface at the end, RMS difference of C from\n"
+     "the first variant; wall seconds), DIR/series.csv, DIR/profiles.csv and\n"
+     "the pictures DIR/series.png and DIR/profiles.png.\n"
+     "  -o DIR           output directory (default: CASE-compare)\n"
+     "  --set KEY=VALUE  override applied to every variant, before its own\n"
+     "Exit codes: 0 ok, 2 bad input (nothing written), 3 numerical failure,\n"
+     "130 interrupted (the variants already finished are complete).\n"},
     {"plugins", rdsph_cli_plugins, "list the reaction models found",
      "rdsph plugins [--json]\n"
      "\n"

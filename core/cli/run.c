@@ -38,6 +38,104 @@ static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int
     fflush(stderr);
 }
 
+/* Step a built simulation to the case's end, writing every output time to
+ * outfile (and its XDMF), with progress on a terminal.  Returns 0, the
+ * numerical or I/O code, or 130 when interrupted (the state at that point
+ * is written as a last output).  st (may be NULL) receives the wall time and
+ * the flux into the interfaces over the last step; on_output is called
+ * after every output written. */
+int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int quiet,
+                   rdsph_run_stats *st, void (*on_output)(const rdsph_sim *s, void *arg),
+                   void *arg)
+{
+    rdsph_err err;
+    rdsph_output o;
+    FILE *info = quiet ? NULL : stdout;
+    int rc = rdsph_output_open(&o, outfile, s, &err);
+    if (!rc)
+        rc = rdsph_output_write(&o, s, &err);
+    if (rc) {
+        rdsph_err_print(&err);
+        rdsph_output_close(&o);
+        return rc;
+    }
+    if (on_output)
+        on_output(s, arg);
+    interrupted = 0;
+    signal(SIGINT, on_sigint);
+    const int tty = !quiet && isatty(2);
+    const double t0 = rdsph_wtime();
+    double last = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0;
+    int next = 0;
+    while (next < c->nout && c->tout[next] <= 1e-12 * c->t_end)
+        next++;
+    while (next < c->nout) {
+        double target = c->tout[next];
+        double dt = s->dt;
+        if (s->st.t + dt >= target - 1e-9 * dt)
+            dt = target - s->st.t;
+        const int final = next == c->nout - 1 && s->st.t + dt >= target - 1e-9 * dt;
+        if (final && st)
+            for (int sp = 0; sp < c->nsp; sp++) {
+                double b;
+                rdsph_sim_mass(s, sp, &b, &before[sp], NULL);
+            }
+        rc = rdsph_sim_step(s, dt);
+        if (rc) {
+            if (tty)
+                fputc('\n', stderr);
+            fprintf(stderr, "rdsph: numerical failure: %s\n", s->failmsg);
+            fprintf(stderr, "rdsph: outputs up to t = %g are in %s\n",
+                    o.nsteps ? o.times[o.nsteps - 1] : 0.0, outfile);
+            break;
+        }
+        last_dt = dt;
+        if (fabs(s->st.t - target) <= 1e-9 * s->dt) {
+            s->st.t = target;
+            rc = rdsph_output_write(&o, s, &err);
+            if (rc) {
+                rdsph_err_print(&err);
+                break;
+            }
+            if (on_output)
+                on_output(s, arg);
+            if (!tty && info)
+                fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1,
+                        s->st.t, s->st.step, rdsph_wtime() - t0);
+            next++;
+        }
+        double now = rdsph_wtime();
+        if (tty && now - last > 0.2) {
+            progress(s, c->t_end, now - t0, tty, 0);
+            last = now;
+        }
+        if (interrupted) {
+            if (tty)
+                fputc('\n', stderr);
+            rdsph_output_write(&o, s, &err);
+            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n",
+                    s->st.t, outfile, o.nsteps - 1);
+            rc = 130;
+            break;
+        }
+    }
+    double wall = rdsph_wtime() - t0;
+    if (!rc)
+        progress(s, c->t_end, wall, tty, 1);
+    if (st) {
+        st->wall = wall;
+        st->outputs = o.nsteps;
+        snprintf(st->xmf, sizeof st->xmf, "%s", o.xmf);
+        for (int sp = 0; sp < c->nsp; sp++) {
+            double b, m;
+            rdsph_sim_mass(s, sp, &b, &m, NULL);
+            st->flux[sp] = last_dt > 0 ? (m - before[sp]) / last_dt : 0;
+        }
+    }
+    rdsph_output_close(&o);
+    return rc;
+}
+
 int rdsph_cli_run(int argc, char **argv)
 {
     const char *file = NULL, *out = NULL;
@@ -120,68 +218,13 @@ int rdsph_cli_run(int argc, char **argv)
         fflush(stdout);
     }
     const char *outfile = out ? out : c.outfile;
-    rdsph_output o;
-    rc = rdsph_output_open(&o, outfile, &s, &err);
-    if (!rc)
-        rc = rdsph_output_write(&o, &s, &err);
-    if (rc) {
-        rdsph_err_print(&err);
-        goto done;
-    }
-    signal(SIGINT, on_sigint);
-    const int tty = !quiet && isatty(2);
-    const double t0 = rdsph_wtime();
-    double last = t0;
-    int next = 0;
-    while (next < c.nout && c.tout[next] <= 1e-12 * c.t_end)
-        next++;
-    while (next < c.nout) {
-        double target = c.tout[next];
-        double dt = s.dt;
-        if (s.st.t + dt >= target - 1e-9 * dt)
-            dt = target - s.st.t;
-        rc = rdsph_sim_step(&s, dt);
-        if (rc) {
-            if (tty)
-                fputc('\n', stderr);
-            fprintf(stderr, "rdsph: numerical failure: %s\n", s.failmsg);
-            fprintf(stderr, "rdsph: outputs up to t = %g are in %s\n",
-                    o.nsteps ? o.times[o.nsteps - 1] : 0.0, outfile);
-            goto done;
-        }
-        if (fabs(s.st.t - target) <= 1e-9 * s.dt) {
-            s.st.t = target;
-            rc = rdsph_output_write(&o, &s, &err);
-            if (rc) {
-                rdsph_err_print(&err);
-                goto done;
-            }
-            if (!tty && info)
-                fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1, s.st.t,
-                        s.st.step, rdsph_wtime() - t0);
-            next++;
-        }
-        double now = rdsph_wtime();
-        if (tty && now - last > 0.2) {
-            progress(&s, c.t_end, now - t0, tty, 0);
-            last = now;
-        }
-        if (interrupted) {
-            if (tty)
-                fputc('\n', stderr);
-            rdsph_output_write(&o, &s, &err);
-            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n",
-                    s.st.t, outfile, o.nsteps - 1);
-            rc = 130;
-            goto done;
-        }
-    }
-    progress(&s, c.t_end, rdsph_wtime() - t0, tty, 1);
-    double wall = rdsph_wtime() - t0;
-    if (info) {
+    rdsph_run_stats st;
+    rc = rdsph_run_loop(&s, &c, outfile, quiet, &st, NULL, NULL);
+    if (!rc && info) {
+        double wall = st.wall;
         printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
                s.st.step, wall, wall > 0 ? (double)s.st.step * (double)s.sc.L.nint / wall : 0.0,
-               o.nsteps, outfile, o.xmf);
+               st.outputs, outfile, st.xmf);
         for (int sp = 0; sp < c.nsp; sp++) {
             double b, m;
             rdsph_sim_mass(&s, sp, &b, &m, NULL);
@@ -198,8 +241,6 @@ int rdsph_cli_run(int argc, char **argv)
                "profile %s --axis %s --field C:%s\n",
                outfile, outfile, c.dim == 3 ? "z" : "r", c.sp[0].name);
     }
-done:
-    rdsph_output_close(&o);
     rdsph_sim_fini(&s);
     rdsph_case_fini(&c);
     return rc;

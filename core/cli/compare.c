@@ -1,0 +1,507 @@
+/* compare.c — `rdsph compare`: run the variants of a case on one geometry
+ * and tabulate and draw how they differ.
+ *
+ * Variants come from the case file's `variants:` section and from
+ * --variant NAME:KEY=VALUE[;KEY=VALUE...] (which adds a variant, or
+ * replaces the file's of that name).  All are validated before anything
+ * is written.  Variants whose geometry key is equal (dimension, dx, kernel,
+ * domain, phases, geometry) share one lattice, phase map, stencil and the
+ * interface bands with their areas (rdsph_shared); each writes
+ * DIR/NAME.h5, a normal rdsph output.  Then DIR/summary.csv (one row per
+ * variant), DIR/series.csv and DIR/profiles.csv, and the pictures
+ * DIR/series.png and DIR/profiles.png drawn from them by compare-plot. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "../case/case.h"
+#include "cli.h"
+
+#define MAXVAR  32
+#define MAXSETS 32
+#define NBINS   40
+
+typedef struct variant {
+    char name[RDSPH_NAMELEN];
+    int in_file;               /* apply the file's settings */
+    char *spec;                /* the --variant argument (owned copy), or NULL */
+    const char *sets[MAXSETS]; /* command-line KEY=VALUE, pointing into spec */
+    int nsets;
+    rdsph_case c;
+    int loaded;
+    int group; /* index of its shared geometry */
+    /* results */
+    double bulk[RDSPH_MAXSP], surf[RDSPH_MAXSP], gamma[RDSPH_MAXSP], flux[RDSPH_MAXSP];
+    double rms[RDSPH_MAXSP], wall;
+} variant;
+
+typedef struct series_ctx {
+    FILE *f;
+    const char *name;
+} series_ctx;
+
+/* Mean surface concentration of species sp: surface mass over area. */
+static double mean_gamma(const rdsph_sim *s, int sp, double *surf)
+{
+    double b, m, a;
+    rdsph_sim_mass(s, sp, &b, &m, &a);
+    if (surf)
+        *surf = m;
+    return a > 0 ? m / a : 0;
+}
+
+static void on_output(const rdsph_sim *s, void *arg)
+{
+    series_ctx *q = arg;
+    fprintf(q->f, "%s,%.10g", q->name, s->st.t);
+    for (int sp = 0; sp < s->c->nsp; sp++) {
+        double b, m;
+        rdsph_sim_mass(s, sp, &b, &m, NULL);
+        fprintf(q->f, ",%.10g,%.10g,%.10g", b, m, mean_gamma(s, sp, NULL));
+    }
+    fputc('\n', q->f);
+}
+
+/* The case's natural axis: the radius about the first round shape of its
+ * geometry (disk, annulus, sphere, shell: spherical radius; cylinder: the
+ * distance from its axis), else the last axis (z in 3D, y in 2D). */
+typedef struct axis {
+    int radial, cyl_axis, dir;
+    double c[3];
+    const char *name;
+} axis;
+
+static axis natural_axis(const rdsph_case *c)
+{
+    axis a = {0, -1, c->dim - 1, {0, 0, 0}, c->dim == 3 ? "z" : "y"};
+    for (int g = 0; g < c->ngeo; g++) {
+        const rdsph_shape *s = &c->geo[g];
+        if (s->kind == RDSPH_SHAPE_SPHERE || s->kind == RDSPH_SHAPE_SHELL ||
+            s->kind == RDSPH_SHAPE_CYLINDER) {
+            a.radial = 1;
+            a.cyl_axis = s->kind == RDSPH_SHAPE_CYLINDER && c->dim == 3 ? s->axis : -1;
+            memcpy(a.c, s->c, sizeof a.c);
+            a.name = a.cyl_axis >= 0 ? "rc" : "r";
+            break;
+        }
+    }
+    return a;
+}
+
+static double coord(const axis *a, const double *x)
+{
+    if (!a->radial)
+        return x[a->dir];
+    double r2 = 0;
+    for (int d = 0; d < 3; d++)
+        if (d != a->cyl_axis)
+            r2 += (x[d] - a->c[d]) * (x[d] - a->c[d]);
+    return sqrt(r2);
+}
+
+/* Bulk profiles of every species along the axis at the end: mean C over
+ * the interior particles where the species is soluble, NBINS bins over
+ * the range the particles span. */
+static void write_profile(FILE *f, const char *name, const rdsph_sim *s, const axis *ax)
+{
+    const rdsph_lattice *L = &s->sc.L;
+    const rdsph_case *c = s->c;
+    double lo = HUGE_VAL, hi = -HUGE_VAL;
+    for (size_t i = 0; i < L->np; i++) {
+        double x[3];
+        if (rdsph_lat_pos(L, i, x))
+            continue;
+        double u = coord(ax, x);
+        lo = fmin(lo, u), hi = fmax(hi, u);
+    }
+    if (!(hi > lo))
+        return;
+    for (int sp = 0; sp < c->nsp; sp++) {
+        double sum[NBINS] = {0};
+        long cnt[NBINS] = {0};
+        for (size_t i = 0; i < L->np; i++) {
+            double x[3];
+            if (rdsph_lat_pos(L, i, x) || !c->sp[sp].soluble[L->phase[i]])
+                continue;
+            int b = (int)((coord(ax, x) - lo) / (hi - lo) * NBINS);
+            b = b < 0 ? 0 : b >= NBINS ? NBINS - 1 : b;
+            sum[b] += s->st.C[sp][i];
+            cnt[b]++;
+        }
+        for (int b = 0; b < NBINS; b++)
+            if (cnt[b])
+                fprintf(f, "%s,%s,%.10g,%.10g\n", name, c->sp[sp].name,
+                        lo + (b + 0.5) * (hi - lo) / NBINS, sum[b] / (double)cnt[b]);
+    }
+}
+
+/* "NAME:KEY=VALUE;KEY=VALUE" into v; 0 or an error message on stderr. */
+static int parse_variant_arg(const char *arg, variant *v)
+{
+    const char *colon = strchr(arg, ':');
+    size_t nl = colon ? (size_t)(colon - arg) : 0;
+    if (!colon || nl == 0 || nl >= RDSPH_NAMELEN) {
+        fprintf(stderr,
+                "rdsph compare: error: --variant '%s': expected NAME:KEY=VALUE[;KEY=VALUE...]\n",
+                arg);
+        return RDSPH_EINPUT;
+    }
+    memset(v, 0, sizeof *v);
+    memcpy(v->name, arg, nl);
+    if (!rdsph_name_valid(v->name, RDSPH_NAME_DASH)) {
+        fprintf(stderr,
+                "rdsph compare: error: --variant '%s': the name '%s' is not valid: use letters, "
+                "digits, '_' or '-', starting with a letter\n",
+                arg, v->name);
+        return RDSPH_EINPUT;
+    }
+    v->spec = rdsph_strdup(colon + 1);
+    if (!v->spec)
+        return RDSPH_EFAIL;
+    char *save = NULL;
+    for (char *p = strtok_r(v->spec, ";", &save); p; p = strtok_r(NULL, ";", &save)) {
+        if (v->nsets == MAXSETS) {
+            fprintf(stderr, "rdsph compare: error: --variant '%s': more than %d settings\n", arg,
+                    MAXSETS);
+            return RDSPH_EINPUT;
+        }
+        v->sets[v->nsets++] = p;
+    }
+    return 0;
+}
+
+static int mkdirs(const char *dir)
+{
+    char buf[1024];
+    snprintf(buf, sizeof buf, "%s", dir);
+    for (char *p = buf + 1; *p; p++)
+        if (*p == '/') {
+            *p = 0;
+            if (mkdir(buf, 0777) && errno != EEXIST)
+                return -1;
+            *p = '/';
+        }
+    return mkdir(buf, 0777) && errno != EEXIST ? -1 : 0;
+}
+
+/* The pictures: compare-plot next to the sources (build tree) or in the
+ * installed data directory, run by Debian's python3. */
+static void draw(const char *dir)
+{
+    const char *cands[] = {RDSPH_SOURCE_ROOT "/tools/compare-plot", RDSPH_DATADIR "/compare-plot"};
+    const char *script = NULL;
+    for (int k = 0; k < 2 && !script; k++)
+        if (access(cands[k], R_OK) == 0)
+            script = cands[k];
+    if (!script || access("/usr/bin/python3", X_OK) != 0) {
+        fprintf(stderr, "rdsph compare: note: no pictures (needs /usr/bin/python3 with "
+                        "matplotlib, and compare-plot); the CSV files are written\n");
+        return;
+    }
+    pid_t pid = fork();
+    if (pid == 0) {
+        execl("/usr/bin/python3", "python3", script, dir, (char *)NULL);
+        _exit(127);
+    }
+    int st = 0;
+    if (pid < 0 || waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0)
+        fprintf(stderr, "rdsph compare: note: drawing the pictures failed (%s %s); the CSV "
+                        "files are written\n",
+                script, dir);
+}
+
+static void print_row(FILE *f, const variant *v, const rdsph_case *c, int csv)
+{
+    fprintf(f, csv ? "%s" : "%-14s", v->name);
+    for (int sp = 0; sp < c->nsp; sp++)
+        fprintf(f, csv ? ",%.10g,%.10g,%.10g,%.10g,%.10g" : " %17.6g %17.6g %17.6g %17.5g %17.5g",
+                v->bulk[sp], v->surf[sp], v->gamma[sp], v->flux[sp], v->rms[sp]);
+    fprintf(f, csv ? ",%.3f\n" : " %8.2f\n", v->wall);
+}
+
+static void print_head(FILE *f, const rdsph_case *c, int csv)
+{
+    static const char *const cols[] = {"bulk_mass", "surface_mass", "mean_gamma",
+                                       "flux_to_surface", "rms_diff_C"};
+    fprintf(f, csv ? "variant" : "%-14s", csv ? "" : "variant");
+    for (int sp = 0; sp < c->nsp; sp++)
+        for (int k = 0; k < 5; k++) {
+            char h[96];
+            snprintf(h, sizeof h, "%s:%s", cols[k], c->sp[sp].name);
+            fprintf(f, csv ? ",%s" : " %17s", h);
+        }
+    fprintf(f, csv ? ",wall_s\n" : " %8s\n", "wall_s");
+}
+
+int rdsph_cli_compare(int argc, char **argv)
+{
+    const char *file = NULL, *dir = NULL;
+    const char *sets[64];
+    int nsets = 0, quiet = 0, threads = 0, nv = 0, rc = 0;
+    static variant v[MAXVAR];
+    variant cli[MAXVAR];
+    int ncli = 0;
+    for (int i = 0; i < argc; i++) {
+        const char *a = argv[i];
+        if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && i + 1 < argc)
+            dir = argv[++i];
+        else if (!strcmp(a, "--quiet") || !strcmp(a, "-q"))
+            quiet = 1;
+        else if (!strcmp(a, "--variant") && i + 1 < argc) {
+            if (ncli == MAXVAR) {
+                fprintf(stderr, "rdsph compare: error: at most %d variants\n", MAXVAR);
+                return RDSPH_EINPUT;
+            }
+            if ((rc = parse_variant_arg(argv[++i], &cli[ncli])))
+                return rc;
+            ncli++;
+        } else if (!strcmp(a, "--set") && i + 1 < argc && nsets < 64)
+            sets[nsets++] = argv[++i];
+        else if (!strcmp(a, "--threads") && i + 1 < argc) {
+            char *end;
+            long t = strtol(argv[++i], &end, 10);
+            if (*end || t < 1 || t > 1024) {
+                fprintf(stderr, "rdsph compare: error: --threads must be an integer in [1, 1024], "
+                                "got '%s'\n",
+                        argv[i]);
+                return RDSPH_EINPUT;
+            }
+            threads = (int)t;
+        } else if (a[0] == '-') {
+            fprintf(stderr, "rdsph compare: error: unknown option '%s' (see 'rdsph help compare')\n",
+                    a);
+            return RDSPH_EINPUT;
+        } else if (!file)
+            file = a;
+        else {
+            fprintf(stderr, "rdsph compare: error: more than one case file ('%s' and '%s')\n",
+                    file, a);
+            return RDSPH_EINPUT;
+        }
+    }
+    if (!file) {
+        fprintf(stderr, "rdsph compare: error: give a case file: rdsph compare CASE.yaml\n");
+        return RDSPH_EINPUT;
+    }
+    /* the variants: the file's, then the command line's (replacing by name) */
+    rdsph_err err;
+    char names[MAXVAR][RDSPH_NAMELEN];
+    int nfile = 0;
+    if ((rc = rdsph_case_variants(file, NULL, names, MAXVAR, &nfile, &err))) {
+        rdsph_err_print(&err);
+        return rc;
+    }
+    if (nfile > MAXVAR) {
+        fprintf(stderr, "%s: error: %d variants; at most %d are allowed\n", file, nfile, MAXVAR);
+        return RDSPH_EINPUT;
+    }
+    for (int k = 0; k < nfile; k++) {
+        memset(&v[nv], 0, sizeof v[nv]);
+        snprintf(v[nv].name, sizeof v[nv].name, "%s", names[k]);
+        v[nv++].in_file = 1;
+    }
+    for (int k = 0; k < ncli; k++) {
+        int j = 0;
+        while (j < nv && strcmp(v[j].name, cli[k].name))
+            j++;
+        if (j == nv && nv == MAXVAR) {
+            fprintf(stderr, "rdsph compare: error: at most %d variants\n", MAXVAR);
+            return RDSPH_EINPUT;
+        }
+        v[j] = cli[k]; /* replaces the file's variant of that name */
+        nv += j == nv;
+    }
+    if (nv == 0) {
+        fprintf(stderr, "%s: error: nothing to compare: add a 'variants:' section (a list of "
+                        "{name: NAME, set: {KEY: VALUE}}) or give --variant NAME:KEY=VALUE\n",
+                file);
+        return RDSPH_EINPUT;
+    }
+    /* validate every variant before anything is written */
+    for (int k = 0; k < nv && !rc; k++) {
+        rc = rdsph_case_load_variant(&v[k].c, file, NULL, sets, nsets,
+                                     v[k].in_file ? v[k].name : NULL, v[k].sets, v[k].nsets, &err);
+        if (rc) {
+            fprintf(stderr, "rdsph compare: variant '%s':\n", v[k].name);
+            rdsph_err_print(&err);
+            rdsph_case_fini(&v[k].c);
+        } else
+            v[k].loaded = 1;
+    }
+    /* geometry groups */
+    static rdsph_shared shared[MAXVAR];
+    int ngroups = 0, members[MAXVAR] = {0};
+    for (int k = 0; k < nv && !rc; k++) {
+        int g = 0;
+        while (g < k && strcmp(v[g].c.geometry_key, v[k].c.geometry_key))
+            g++;
+        v[k].group = g < k ? v[g].group : ngroups++;
+        members[v[k].group]++;
+    }
+    char outdir[1024];
+    if (!rc) {
+        if (!dir) {
+            const char *base = strrchr(file, '/');
+            base = base ? base + 1 : file;
+            size_t l = strcspn(base, ".");
+            snprintf(outdir, sizeof outdir, "%.*s-compare", (int)l, base);
+            dir = outdir;
+        }
+        if (mkdirs(dir)) {
+            fprintf(stderr, "rdsph compare: error: cannot create the directory %s: %s\n", dir,
+                    strerror(errno));
+            rc = RDSPH_EFAIL;
+        }
+    }
+    FILE *series = NULL, *prof = NULL;
+    char path[1300];
+    if (!rc) {
+        snprintf(path, sizeof path, "%s/series.csv", dir);
+        series = fopen(path, "w");
+        snprintf(path, sizeof path, "%s/profiles.csv", dir);
+        prof = fopen(path, "w");
+        if (!series || !prof) {
+            fprintf(stderr, "rdsph compare: error: cannot write in %s: %s\n", dir,
+                    strerror(errno));
+            rc = RDSPH_EFAIL;
+        }
+    }
+#ifdef _OPENMP
+    if (!rc && (threads || v[0].c.threads))
+        omp_set_num_threads(threads ? threads : v[0].c.threads);
+#endif
+    if (!rc) {
+        const rdsph_case *c0 = &v[0].c;
+        fprintf(series, "variant,t");
+        for (int sp = 0; sp < c0->nsp; sp++)
+            fprintf(series, ",bulk_mass:%s,surface_mass:%s,mean_gamma:%s", c0->sp[sp].name,
+                    c0->sp[sp].name, c0->sp[sp].name);
+        fputc('\n', series);
+        axis ax = natural_axis(c0);
+        fprintf(prof, "variant,species,%s,C\n", ax.name);
+        printf("rdsph compare: %s, %d variants\n", file, nv);
+        for (int g = 0; g < ngroups; g++) {
+            char list[1024] = "";
+            size_t l = 0;
+            for (int k = 0; k < nv; k++)
+                if (v[k].group == g)
+                    l += (size_t)snprintf(list + l, sizeof list - l, "%s%s", l ? ", " : "",
+                                          v[k].name);
+            if (members[g] > 1)
+                printf("  one geometry for %s\n", list);
+            else if (ngroups > 1)
+                printf("  %s changes the geometry (dx, domain, phases, geometry or kernel): "
+                       "built on its own\n",
+                       list);
+        }
+        double *first[RDSPH_MAXSP] = {0};
+        size_t np0 = 0;
+        for (int k = 0; k < nv && !rc; k++) {
+            rdsph_sim s;
+            rc = rdsph_sim_init_shared(&s, &v[k].c, 0, &shared[v[k].group], &err);
+            if (rc) {
+                rdsph_err_print(&err);
+                rdsph_sim_fini(&s);
+                break;
+            }
+            snprintf(path, sizeof path, "%s/%s.h5", dir, v[k].name);
+            if (!quiet)
+                printf("  %-14s %zu particles, %ld steps of %.4g -> %s\n", v[k].name, s.sc.L.nint,
+                       (long)ceil(v[k].c.t_end / s.dt - 1e-9), s.dt, path);
+            fflush(stdout);
+            series_ctx q = {series, v[k].name};
+            rdsph_run_stats st;
+            rc = rdsph_run_loop(&s, &v[k].c, path, 1, &st, on_output, &q);
+            if (!rc) {
+                write_profile(prof, v[k].name, &s, &ax);
+                v[k].wall = st.wall;
+                for (int sp = 0; sp < v[k].c.nsp; sp++) {
+                    double b;
+                    rdsph_sim_mass(&s, sp, &b, &v[k].surf[sp], NULL);
+                    v[k].bulk[sp] = b;
+                    v[k].gamma[sp] = mean_gamma(&s, sp, NULL);
+                    v[k].flux[sp] = st.flux[sp];
+                    /* RMS difference of C from the first variant, where both are defined */
+                    const rdsph_lattice *L = &s.sc.L;
+                    if (k == 0) {
+                        first[sp] = malloc(sizeof(double) * L->np);
+                        if (first[sp])
+                            memcpy(first[sp], s.st.C[sp], sizeof(double) * L->np);
+                        np0 = L->np;
+                    }
+                    double se = 0;
+                    long n = 0;
+                    if (first[sp] && L->np == np0 && sp < v[0].c.nsp)
+                        for (size_t i = 0; i < L->np; i++)
+                            if (rdsph_lat_interior(L, i) && v[k].c.sp[sp].soluble[L->phase[i]]) {
+                                const double d = s.st.C[sp][i] - first[sp][i];
+                                se += d * d;
+                                n++;
+                            }
+                    v[k].rms[sp] = n && L->np == np0 ? sqrt(se / (double)n) : NAN;
+                }
+            }
+            rdsph_sim_fini(&s);
+        }
+        for (int sp = 0; sp < RDSPH_MAXSP; sp++)
+            free(first[sp]);
+        long geo = 0, bands = 0;
+        for (int g = 0; g < ngroups; g++)
+            geo += shared[g].geometry_builds, bands += shared[g].band_builds;
+        if (!rc) {
+            printf("geometry built once for %d variants (%ld lattice and phase-map builds, %ld "
+                   "interface-band builds in all)\n",
+                   nv, geo, bands);
+            if (ngroups > 1)
+                printf("  (%d geometries: variants that change the geometry are built on their "
+                       "own)\n",
+                       ngroups);
+            snprintf(path, sizeof path, "%s/summary.csv", dir);
+            FILE *sum = fopen(path, "w");
+            if (!sum) {
+                fprintf(stderr, "rdsph compare: error: cannot write %s: %s\n", path,
+                        strerror(errno));
+                rc = RDSPH_EFAIL;
+            } else {
+                print_head(sum, c0, 1);
+                for (int k = 0; k < nv; k++)
+                    print_row(sum, &v[k], c0, 1);
+                fclose(sum);
+            }
+            print_head(stdout, c0, 0);
+            for (int k = 0; k < nv; k++)
+                print_row(stdout, &v[k], c0, 0);
+            printf("(masses at t = %g; flux_to_surface: surface mass gained per time over the "
+                   "last step; rms_diff_C: RMS of C minus the first variant's)\n",
+                   c0->t_end);
+        }
+    }
+    if (series)
+        fclose(series);
+    if (prof)
+        fclose(prof);
+    if (!rc) {
+        draw(dir);
+        printf("outputs in %s/: NAME.h5 per variant (rdsph profile, series and tools/plot read "
+               "them), summary.csv, series.csv, profiles.csv, series.png, profiles.png\n",
+               dir);
+    }
+    for (int g = 0; g < ngroups; g++)
+        rdsph_shared_fini(&shared[g]);
+    for (int k = 0; k < nv; k++) {
+        if (v[k].loaded)
+            rdsph_case_fini(&v[k].c);
+        free(v[k].spec);
+    }
+    return rc;
+}
