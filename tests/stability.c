@@ -30,7 +30,7 @@ static int bounded_run(rdsph_sim *s, double t, int sp, double glo, double ghi, d
             if (rdsph_lat_interior(&s->sc.L, i) && s->sc.D[sp][i] > 0)
                 *worst_c = tap_min(*worst_c, s->st.C[sp][i]);
         for (int k = 0; k < s->c->nif; k++)
-            for (int a = 0; a < s->sc.band[k]->ns; a++)
+            for (int a = 0; a < rdsph_scene_slots(&s->sc, k); a++)
                 for (size_t e = 0; e < s->sc.band[k]->nbi; e++) {
                     double g = s->st.G[k][a][e], loc = s->st.m[k][a][e] / s->sc.band[k]->A[e];
                     double over = tap_max(tap_max(glo - g, g - ghi), tap_max(glo - loc, loc - ghi));

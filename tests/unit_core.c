@@ -136,7 +136,7 @@ static void plan_case(const char *what, const char *txt, const char *want, const
     int fields = 1;
     for (int k = 0; k < RDSPH_MAXIF; k++)
         for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++) {
-            int want_m = k < c.nif && a < s.sc.band[k]->ns;
+            int want_m = k < c.nif && a < rdsph_scene_slots(&s.sc, k);
             fields &= (s.st.m[k][a] != NULL) == want_m && (s.st.G[k][a] != NULL) == want_m;
         }
     tap_ok(fields, "%s: surface fields allocated exactly for the planned bands", what);
@@ -323,7 +323,7 @@ static void snap_take(snap *q, const rdsph_sim *s)
     q->np = s->sc.L.np;
     q->C = malloc(sizeof(double) * q->np);
     memcpy(q->C, s->st.C[0], sizeof(double) * q->np);
-    q->ns = s->sc.band[0] ? s->sc.band[0]->ns : 0;
+    q->ns = s->sc.band[0] ? rdsph_scene_slots(&s->sc, 0) : 0;
     q->nb = q->ns ? s->sc.band[0]->nb : 0;
     for (int a = 0; a < q->ns && a < 2; a++) {
         q->m[a] = malloc(sizeof(double) * q->nb);

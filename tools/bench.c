@@ -145,7 +145,7 @@ int main(int argc, char **argv)
      * increments and restore copies, the surface-diffusion scratch, and its
      * share of the particle-to-band map */
     double per_bulk = (double)s.sc.L.np * 33 / (double)np;
-    const int ns = s.sc.band[0]->ns;
+    const int ns = rdsph_scene_slots(&s.sc, 0);
     double band = (double)s.sc.L.np * 4 +
                   (double)s.sc.band[0]->nb * (8 + 8 + 1 + 8 + 16.0 * ns + 8.0 * ns + 32 + 8.0 * ns);
     printf("# memory: resident %.1f MiB after set-up (%.1f MiB before); the species' bulk fields "

@@ -357,7 +357,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     x->sc = sc;
     x->b = sc->band[k];
     x->k = k;
-    x->ns = x->b->ns;
+    x->ns = rdsph_scene_slots(sc, k);
     x->implicit = sc->implicit;
     x->newton_max = c->newton_max;
     x->newton_tol = c->newton_tol;

@@ -111,27 +111,24 @@ static int band_wants(const rdsph_scene *sc, int k)
 static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err);
 
 /* The band of interface k: from the shared cache when the scene borrows
- * its geometry and an interface with the same phases, sides, slots and
- * normals was built before; else built (and cached when shared). */
+ * its geometry and an interface with the same phases, sides and normals
+ * was built before (the model does not matter); else built (and cached when shared). */
 static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
 {
     const rdsph_interface *f = &sc->c->ifc[k];
-    const int ns = f->plugin->model.nslots;
     const int normals =
         sc->c->surfdiff_mode == RDSPH_SURFDIFF_TANGENTIAL && rdsph_scene_surface_diffusion(sc, k);
     rdsph_shared *sh = sc->shared;
     if (sh)
         for (int q = 0; q < sh->nbands; q++)
             if (sh->band[q].ph0 == f->ph[0] && sh->band[q].ph1 == f->ph[1] &&
-                sh->band[q].sides == f->sides && sh->band[q].ns == ns &&
-                sh->band[q].normals == normals)
+                sh->band[q].sides == f->sides && sh->band[q].normals == normals)
                 return sh->band[q].b;
     rdsph_band *b = band_build(sc, k, normals, err);
     if (b && sh && sh->nbands < RDSPH_SHARED_MAXBANDS) {
         sh->band[sh->nbands].ph0 = f->ph[0];
         sh->band[sh->nbands].ph1 = f->ph[1];
         sh->band[sh->nbands].sides = f->sides;
-        sh->band[sh->nbands].ns = ns;
         sh->band[sh->nbands].normals = normals;
         sh->band[sh->nbands++].b = b;
         sh->band_builds++;
@@ -151,7 +148,6 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     long *idx = NULL;
     if (!b)
         goto oom;
-    b->ns = f->plugin->model.nslots;
     b->onesided = f->sides != 3;
     b->map = malloc(sizeof(int) * L->np);
     wk.colour = malloc(sizeof(double) * L->np);

@@ -12,7 +12,7 @@
 
 typedef struct average {
     const rdsph_scene *sc;
-    int k;
+    int k, ns;
 } average;
 
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
@@ -66,6 +66,7 @@ void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     }
     a->sc = sc;
     a->k = k;
+    a->ns = rdsph_scene_slots(sc, k);
     return a;
 }
 
@@ -79,7 +80,7 @@ static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err
     (void)dt, (void)err;
     const average *a = state;
     const rdsph_band *b = a->sc->band[a->k];
-    rdsph_band_average(b, &a->sc->L.st, b->ns, ctx->state->m[a->k], ctx->state->G[a->k]);
+    rdsph_band_average(b, &a->sc->L.st, a->ns, ctx->state->m[a->k], ctx->state->G[a->k]);
     return 0;
 }
 

@@ -10,10 +10,11 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     (void)dt, (void)err;
     const int k = rdsph_surface_average_interface(state);
     const rdsph_band *b = ctx->sc->band[k];
+    const int ns = rdsph_scene_slots(ctx->sc, k);
     const rdsph_lattice *L = &ctx->sc->L;
     double *const *m = ctx->state->m[k];
     double *const *G = ctx->state->G[k];
-    rdsph_band_mirror(b, b->ns, m);
+    rdsph_band_mirror(b, ns, m);
     for (size_t e = 0; e < b->nbi; e++) {
         double xi[3], num[RDSPH_MODEL_MAX_SLOTS] = {0}, den = 0;
         rdsph_lat_pos(L, (size_t)b->idx[e], xi);
@@ -28,13 +29,13 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             double w, dw;
             rdsph_kernel_eval(L->kernel, L->dim, r, L->h, &w, &dw);
             den += w * b->A[f];
-            for (int a = 0; a < b->ns; a++)
+            for (int a = 0; a < ns; a++)
                 num[a] += w * m[a][f];
         }
-        for (int a = 0; a < b->ns; a++)
+        for (int a = 0; a < ns; a++)
             G[a][e] = num[a] / den;
     }
-    rdsph_band_mirror(b, b->ns, G);
+    rdsph_band_mirror(b, ns, G);
     return 0;
 }
 

@@ -143,7 +143,7 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->sc = sc;
     sd->b = sc->band[k];
     sd->k = k;
-    sd->ns = sd->b->ns;
+    sd->ns = rdsph_scene_slots(sc, k);
     sd->tangential = sd->b->nrm != NULL;
     for (int a = 0; a < sd->ns; a++) {
         sd->sp[a] = f->slot_species[a];

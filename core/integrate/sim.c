@@ -60,7 +60,8 @@ static int init_surface(rdsph_sim *s, int k, rdsph_err *err)
 {
     const rdsph_band *b = s->sc.band[k];
     const rdsph_interface *f = &s->c->ifc[k];
-    for (int a = 0; a < b->ns; a++) {
+    const int ns = rdsph_scene_slots(&s->sc, k);
+    for (int a = 0; a < ns; a++) {
         const rdsph_species *S = &s->c->sp[f->slot_species[a]];
         double *m = s->st.m[k][a] = malloc(sizeof(double) * (b->nb + 1));
         double *G = s->st.G[k][a] = malloc(sizeof(double) * (b->nb + 1));
@@ -77,7 +78,7 @@ static int init_surface(rdsph_sim *s, int k, rdsph_err *err)
             G[e] = g;
         }
     }
-    rdsph_band_average(b, &s->sc.L.st, b->ns, s->st.m[k], s->st.G[k]);
+    rdsph_band_average(b, &s->sc.L.st, ns, s->st.m[k], s->st.G[k]);
     return 0;
 }
 
@@ -97,7 +98,7 @@ void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, doub
         const rdsph_band *b = s->sc.band[k];
         if (!b)
             continue;
-        for (int a = 0; a < b->ns; a++) {
+        for (int a = 0; a < rdsph_scene_slots(&s->sc, k); a++) {
             if (s->c->ifc[k].slot_species[a] != sp)
                 continue;
             for (size_t e = 0; e < b->nbi; e++) {
@@ -131,15 +132,16 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
         const rdsph_effect *e = &s->plan.e[i];
         const rdsph_band *b =
             e->type->target == RDSPH_TARGET_INTERFACE ? s->sc.band[e->target] : NULL;
+        const int ns = b ? rdsph_scene_slots(&s->sc, e->target) : 0;
         if (e->type == &rdsph_bulk_diffusion_type || e->type == &rdsph_bulk_diffusion_naive_type)
             bytes += np * 16;
         else if (e->type == &rdsph_interface_band_type) /* map, idx, src, A, flip, m, G */
-            bytes += np * 4 + (double)b->nb * (25 + 16.0 * b->ns + (b->nrm ? 24 : 0));
+            bytes += np * 4 + (double)b->nb * (25 + 16.0 * ns + (b->nrm ? 24 : 0));
         else if (e->type == &rdsph_exchange_type)
-            bytes += (double)b->nbi * 8.0 * b->ns;
+            bytes += (double)b->nbi * 8.0 * ns;
         else if (e->type == &rdsph_surface_diffusion_type ||
                  e->type == &rdsph_surface_diffusion_naive_type)
-            bytes += (double)b->nb * (32 + 8.0 * b->ns);
+            bytes += (double)b->nb * (32 + 8.0 * ns);
     }
     return bytes;
 }
@@ -326,7 +328,7 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
         if (!b)
             continue;
         fprintf(f, " A[%s] m,G[%s:", c->ifc[k].name, c->ifc[k].name);
-        for (int a = 0; a < b->ns; a++)
+        for (int a = 0; a < rdsph_scene_slots(&s->sc, k); a++)
             fprintf(f, "%s%s", a ? "," : "", c->sp[c->ifc[k].slot_species[a]].name);
         fprintf(f, "]%s", b->nrm ? " normals" : "");
     }

@@ -143,7 +143,7 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
             o->buf[q] = 0;
         int on_surface = 0;
         for (int k = 0; k < c->nif; k++)
-            for (int a = 0; s->sc.band[k] && a < s->sc.band[k]->ns; a++)
+            for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++)
                 if (c->ifc[k].slot_species[a] == sp) {
                     on_surface = 1;
                     const rdsph_band *b = s->sc.band[k];
@@ -190,7 +190,7 @@ static void write_xmf(rdsph_output *o, const rdsph_sim *s)
             const char *kinds[3] = {"C", "G", "m"};
             int has[3] = {c->out_C, 0, 0};
             for (int q = 0; q < c->nif; q++)
-                for (int a = 0; s->sc.band[q] && a < s->sc.band[q]->ns; a++)
+                for (int a = 0; s->sc.band[q] && a < rdsph_scene_slots(&s->sc, q); a++)
                     if (c->ifc[q].slot_species[a] == sp)
                         has[1] = c->out_G, has[2] = c->out_G;
             for (int t = 0; t < 3; t++)
@@ -239,7 +239,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         for (size_t q = 0; q < o->nint; q++)
             Gs[q] = ms[q] = As[q] = 0;
         for (int k = 0; k < c->nif; k++)
-            for (int a = 0; s->sc.band[k] && a < s->sc.band[k]->ns; a++) {
+            for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
                 if (c->ifc[k].slot_species[a] != sp)
                     continue;
                 on = 1;

@@ -24,7 +24,6 @@ typedef struct rdsph_band {
     int *map;            /* particle -> band index or -1 (np entries) */
     double *A;           /* area A_i = |grad c_i| V_i, eq. (7) */
     double *nrm;         /* averaged normals (3 nb), tangential surface diffusion only */
-    int ns;              /* model slots */
     int onesided;        /* one side of the interface carries the band */
     int cached;          /* owned by an rdsph_shared, not by its effect */
 } rdsph_band;
@@ -42,7 +41,7 @@ typedef struct rdsph_shared {
     size_t nphase[RDSPH_MAXPH];
     int nbands;
     struct {
-        int ph0, ph1, sides, ns, normals;
+        int ph0, ph1, sides, normals;
         rdsph_band *b;
     } band[RDSPH_SHARED_MAXBANDS];
     long geometry_builds, band_builds; /* how many times each was built */
@@ -82,6 +81,12 @@ typedef struct rdsph_scene {
 int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
                      rdsph_err *err);
 void rdsph_scene_fini(rdsph_scene *sc);
+
+/* Slots of interface k's model (the band itself does not depend on them). */
+static inline int rdsph_scene_slots(const rdsph_scene *sc, int k)
+{
+    return sc->c->ifc[k].plugin->model.nslots;
+}
 
 /* Any slot species of interface k is mobile on its surface. */
 int rdsph_scene_surface_diffusion(const rdsph_scene *sc, int k);
