@@ -1,3 +1,7 @@
 # tools/bench: built, not installed; run by hand (build/tools/rdsph-bench).
 executable('rdsph-bench', 'bench.c', dependencies : rdsph_dep,
   include_directories : include_directories('../core'))
+
+# the pictures of rdsph compare, installed beside the data rdsph reads
+install_data('compare-plot', install_dir : get_option('datadir') / 'rdsph',
+  install_mode : 'rwxr-xr-x')

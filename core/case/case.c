@@ -347,10 +347,9 @@ static int parse_faces_fixed(rdsph_case *c, rdsph_err *e, rdsph_node *root)
 
 static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
 {
-    static const char *const keys[] = {"description", "dimension",  "dx",       "kernel",
-                                       "domain",      "phases",     "geometry", "species",
-                                       "interfaces",  "reservoirs", "time",     "output",
-                                       "variants"};
+    static const char *const keys[] = {
+        "description", "dimension",  "dx",         "kernel", "domain", "phases",  "geometry",
+        "species",     "interfaces", "reservoirs", "time",   "output", "variants"};
     TRY(rdsph_want(e, root, RDSPH_NODE_MAP, "the case file"));
     TRY(rdsph_keys_allowed(e, root, "the case file", keys, N_(keys)));
     rdsph_node *v;
@@ -406,8 +405,7 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
  * depend on, as text: two cases with the same key share them. */
 static char *geometry_key(rdsph_node *root)
 {
-    static const char *const keys[] = {"dimension", "dx", "kernel", "domain", "phases",
-                                       "geometry"};
+    static const char *const keys[] = {"dimension", "dx", "kernel", "domain", "phases", "geometry"};
     size_t cap = 1, len = 0;
     char *out = calloc(1, 1);
     for (int k = 0; k < N_(keys) && out; k++) {

@@ -114,7 +114,7 @@ typedef struct rdsph_case {
     double *tout;
     char *outfile;
     int out_C, out_G, out_area;
-    char *resolved;  /* the case as YAML with the overrides applied */
+    char *resolved;     /* the case as YAML with the overrides applied */
     char *effective;    /* every effective value, defaults included, as YAML */
     char *geometry_key; /* the geometry-defining sections as text: equal keys share
                            lattice, phases, bands (rdsph compare) */

@@ -319,7 +319,8 @@ int rdsph_doc_set_path(rdsph_doc *doc, const char *path, rdsph_node *val, const 
             }
             if (!kid) {
                 /* create intermediate maps, validation checks the keys */
-                yaml_mark_t m = {0, (size_t)(line > 0 ? line - 1 : 0), (size_t)(col > 0 ? col - 1 : 0)};
+                yaml_mark_t m = {0, (size_t)(line > 0 ? line - 1 : 0),
+                                 (size_t)(col > 0 ? col - 1 : 0)};
                 kid = node_new(RDSPH_NODE_MAP, file, &m);
                 if (!kid)
                     break;

@@ -16,10 +16,10 @@ int rdsph_cli_compare(int argc, char **argv);
 
 /* What a run reports besides its output file. */
 typedef struct rdsph_run_stats {
-    double wall;               /* seconds of stepping and writing */
-    int outputs;               /* outputs written */
-    char xmf[1024];            /* the XDMF file beside the output */
-    double flux[RDSPH_MAXSP];  /* surface mass gained per time over the last step */
+    double wall;              /* seconds of stepping and writing */
+    int outputs;              /* outputs written */
+    char xmf[1024];           /* the XDMF file beside the output */
+    double flux[RDSPH_MAXSP]; /* surface mass gained per time over the last step */
 } rdsph_run_stats;
 
 int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int quiet,

@@ -110,8 +110,9 @@ static double coord(const axis *a, const double *x)
 }
 
 /* Bulk profiles of every species along the axis at the end: mean C over
- * the interior particles where the species is soluble, NBINS bins over
- * the range the particles span. */
+ * the interior particles where the species is soluble, in bins over the
+ * range the particles span (one per lattice layer along a box axis, NBINS
+ * along a radius). */
 static void write_profile(FILE *f, const char *name, const rdsph_sim *s, const axis *ax)
 {
     const rdsph_lattice *L = &s->sc.L;
@@ -126,23 +127,35 @@ static void write_profile(FILE *f, const char *name, const rdsph_sim *s, const a
     }
     if (!(hi > lo))
         return;
+    const int nb = ax->radial ? NBINS : L->n[ax->dir];
+    double *sum = malloc(sizeof(double) * (size_t)nb);
+    long *cnt = malloc(sizeof(long) * (size_t)nb);
+    if (!sum || !cnt) {
+        free(sum), free(cnt);
+        return;
+    }
+    if (!ax->radial) { /* bin edges half a spacing outside the first and last layer */
+        lo -= 0.5 * L->dx;
+        hi += 0.5 * L->dx;
+    }
     for (int sp = 0; sp < c->nsp; sp++) {
-        double sum[NBINS] = {0};
-        long cnt[NBINS] = {0};
+        for (int b = 0; b < nb; b++)
+            sum[b] = 0, cnt[b] = 0;
         for (size_t i = 0; i < L->np; i++) {
             double x[3];
             if (rdsph_lat_pos(L, i, x) || !c->sp[sp].soluble[L->phase[i]])
                 continue;
-            int b = (int)((coord(ax, x) - lo) / (hi - lo) * NBINS);
-            b = b < 0 ? 0 : b >= NBINS ? NBINS - 1 : b;
+            int b = (int)((coord(ax, x) - lo) / (hi - lo) * nb);
+            b = b < 0 ? 0 : b >= nb ? nb - 1 : b;
             sum[b] += s->st.C[sp][i];
             cnt[b]++;
         }
-        for (int b = 0; b < NBINS; b++)
+        for (int b = 0; b < nb; b++)
             if (cnt[b])
                 fprintf(f, "%s,%s,%.10g,%.10g\n", name, c->sp[sp].name,
-                        lo + (b + 0.5) * (hi - lo) / NBINS, sum[b] / (double)cnt[b]);
+                        lo + (b + 0.5) * (hi - lo) / nb, sum[b] / (double)cnt[b]);
     }
+    free(sum), free(cnt);
 }
 
 /* "NAME:KEY=VALUE;KEY=VALUE" into v; 0 or an error message on stderr. */
@@ -215,8 +228,9 @@ static void draw(const char *dir)
     }
     int st = 0;
     if (pid < 0 || waitpid(pid, &st, 0) < 0 || !WIFEXITED(st) || WEXITSTATUS(st) != 0)
-        fprintf(stderr, "rdsph compare: note: drawing the pictures failed (%s %s); the CSV "
-                        "files are written\n",
+        fprintf(stderr,
+                "rdsph compare: note: drawing the pictures failed (%s %s); the CSV "
+                "files are written\n",
                 script, dir);
 }
 
@@ -231,8 +245,8 @@ static void print_row(FILE *f, const variant *v, const rdsph_case *c, int csv)
 
 static void print_head(FILE *f, const rdsph_case *c, int csv)
 {
-    static const char *const cols[] = {"bulk_mass", "surface_mass", "mean_gamma",
-                                       "flux_to_surface", "rms_diff_C"};
+    static const char *const cols[] = {"bulk_mass", "surface_mass", "mean_gamma", "flux_to_surface",
+                                       "rms_diff_C"};
     fprintf(f, csv ? "variant" : "%-14s", csv ? "" : "variant");
     for (int sp = 0; sp < c->nsp; sp++)
         for (int k = 0; k < 5; k++) {
@@ -271,21 +285,22 @@ int rdsph_cli_compare(int argc, char **argv)
             char *end;
             long t = strtol(argv[++i], &end, 10);
             if (*end || t < 1 || t > 1024) {
-                fprintf(stderr, "rdsph compare: error: --threads must be an integer in [1, 1024], "
-                                "got '%s'\n",
+                fprintf(stderr,
+                        "rdsph compare: error: --threads must be an integer in [1, 1024], "
+                        "got '%s'\n",
                         argv[i]);
                 return RDSPH_EINPUT;
             }
             threads = (int)t;
         } else if (a[0] == '-') {
-            fprintf(stderr, "rdsph compare: error: unknown option '%s' (see 'rdsph help compare')\n",
-                    a);
+            fprintf(stderr,
+                    "rdsph compare: error: unknown option '%s' (see 'rdsph help compare')\n", a);
             return RDSPH_EINPUT;
         } else if (!file)
             file = a;
         else {
-            fprintf(stderr, "rdsph compare: error: more than one case file ('%s' and '%s')\n",
-                    file, a);
+            fprintf(stderr, "rdsph compare: error: more than one case file ('%s' and '%s')\n", file,
+                    a);
             return RDSPH_EINPUT;
         }
     }
@@ -322,8 +337,9 @@ int rdsph_cli_compare(int argc, char **argv)
         nv += j == nv;
     }
     if (nv == 0) {
-        fprintf(stderr, "%s: error: nothing to compare: add a 'variants:' section (a list of "
-                        "{name: NAME, set: {KEY: VALUE}}) or give --variant NAME:KEY=VALUE\n",
+        fprintf(stderr,
+                "%s: error: nothing to compare: add a 'variants:' section (a list of "
+                "{name: NAME, set: {KEY: VALUE}}) or give --variant NAME:KEY=VALUE\n",
                 file);
         return RDSPH_EINPUT;
     }
@@ -371,8 +387,7 @@ int rdsph_cli_compare(int argc, char **argv)
         snprintf(path, sizeof path, "%s/profiles.csv", dir);
         prof = fopen(path, "w");
         if (!series || !prof) {
-            fprintf(stderr, "rdsph compare: error: cannot write in %s: %s\n", dir,
-                    strerror(errno));
+            fprintf(stderr, "rdsph compare: error: cannot write in %s: %s\n", dir, strerror(errno));
             rc = RDSPH_EFAIL;
         }
     }

@@ -45,8 +45,7 @@ static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int
  * the flux into the interfaces over the last step; on_output is called
  * after every output written. */
 int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int quiet,
-                   rdsph_run_stats *st, void (*on_output)(const rdsph_sim *s, void *arg),
-                   void *arg)
+                   rdsph_run_stats *st, void (*on_output)(const rdsph_sim *s, void *arg), void *arg)
 {
     rdsph_err err;
     rdsph_output o;
@@ -100,8 +99,8 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
             if (on_output)
                 on_output(s, arg);
             if (!tty && info)
-                fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1,
-                        s->st.t, s->st.step, rdsph_wtime() - t0);
+                fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1, s->st.t,
+                        s->st.step, rdsph_wtime() - t0);
             next++;
         }
         double now = rdsph_wtime();

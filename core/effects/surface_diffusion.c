@@ -101,8 +101,8 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
                 if (sd->diffuse[c])
                     memcpy(ctx->state->m[sd->k][c], sd->old + (size_t)c * b->nb,
                            sizeof(double) * b->nbi);
-            return rdsph_fail_set(err, RDSPH_ENUMERIC, sd->sp[a], sd->k,
-                                  b->idx[e], "non-finite surface concentration", "Gamma = %g", g);
+            return rdsph_fail_set(err, RDSPH_ENUMERIC, sd->sp[a], sd->k, b->idx[e],
+                                  "non-finite surface concentration", "Gamma = %g", g);
         }
     }
     return 0;

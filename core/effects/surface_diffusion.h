@@ -12,10 +12,10 @@ typedef struct surfdiff {
     int diffuse[RDSPH_MODEL_MAX_SLOTS]; /* slot has surface diffusion */
     double Ds[RDSPH_MODEL_MAX_SLOTS];
     int sp[RDSPH_MODEL_MAX_SLOTS]; /* species of each slot */
-    int tangential; /* project on the tangent plane (band normals exist) */
-    double *lam;    /* 3 nb: lambda_i of eq. (9) */
-    double *dm;     /* nb: rate of one slot */
-    double *old;    /* nb per diffused slot: m before the step (restore) */
+    int tangential;                /* project on the tangent plane (band normals exist) */
+    double *lam;                   /* 3 nb: lambda_i of eq. (9) */
+    double *dm;                    /* nb: rate of one slot */
+    double *old;                   /* nb per diffused slot: m before the step (restore) */
 } surfdiff;
 
 /* m += dt dm for slot a, keeping the old values; then (after all slots)

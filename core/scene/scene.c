@@ -116,8 +116,7 @@ void rdsph_shared_fini(rdsph_shared *sh)
     memset(sh, 0, sizeof *sh);
 }
 
-int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
-                     rdsph_err *err)
+int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_err *err)
 {
     memset(sc, 0, sizeof *sc);
     sc->c = c;

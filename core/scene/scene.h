@@ -69,8 +69,8 @@ typedef struct rdsph_scene {
     int implicit; /* implicit exchange (may be switched on by time.allow_switch) */
     int naive;    /* plan the *_naive twins (tests, benchmarks) */
     const rdsph_band *band[RDSPH_MAXIF]; /* set by the plan from the band effect */
-    rdsph_shared *shared; /* geometry and bands borrowed from here, or NULL */
-    int borrowed;         /* L and geo belong to shared */
+    rdsph_shared *shared;                /* geometry and bands borrowed from here, or NULL */
+    int borrowed;                        /* L and geo belong to shared */
 } rdsph_scene;
 
 /* Build the scene of a validated case: lattice, geometry, diffusivities,
@@ -78,8 +78,7 @@ typedef struct rdsph_scene {
  * (may be NULL), the lattice and geometry come from it when its key is the
  * case's (built into it on first use); the case that built it must outlive
  * every scene that borrows from it. */
-int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
-                     rdsph_err *err);
+int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_err *err);
 void rdsph_scene_fini(rdsph_scene *sc);
 
 /* Slots of interface k's model (the band itself does not depend on them). */
