@@ -47,7 +47,7 @@ s=$("$rdsph" series walls/neumann.h5 | wc -l)
 ok $? "series.png and profiles.png drawn"
 
 out=$("$rdsph" compare "$case" -o coarse --variant 'coarse:dx=0.1' --variant 'robin:interfaces.wall.parameters={K: 2, Ceq: 0.5}' 2>&1); rc=$?
-[ $rc -eq 0 ] && has "$out" "coarse changes the geometry" && has "$out" "2 lattice and phase-map builds, 2 interface-band builds" \
+[ $rc -eq 0 ] && has "$out" "coarse changes the geometry" && has "$out" "4 variants on 2 geometries (2 lattice and phase-map builds, 2 interface-band builds" \
   && [ "$(wc -l < coarse/summary.csv)" -eq 5 ] && grep -q '^coarse,.*,nan,' coarse/summary.csv
 ok $? "a command-line variant changing dx is built on its own; one replaces the file's robin"
 
@@ -70,7 +70,7 @@ sed 's|^output:.*|output: {file: x.h5, times: [0.5, 1]}|; s|^time:.*|time: {end:
 cat >> intr.yaml <<'YAML'
 variants:
   - {name: fast, set: {}}
-  - {name: slow, set: {dx: 0.01, time.end: 1}}
+  - {name: slow, set: {time.end: 100000}}
 YAML
 "$rdsph" compare intr.yaml -o intr >intr.log 2>&1 &
 pid=$!

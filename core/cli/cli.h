@@ -22,6 +22,11 @@ typedef struct rdsph_run_stats {
     double flux[RDSPH_MAXSP]; /* surface mass gained per time over the last step */
 } rdsph_run_stats;
 
+/* Ctrl-C from now on sets a flag that rdsph_run_loop stops at (the
+ * state is written first); rdsph_run_interrupted() reads it. */
+void rdsph_run_catch_interrupt(void);
+int rdsph_run_interrupted(void);
+
 int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int quiet,
                    rdsph_run_stats *st, void (*on_output)(const rdsph_sim *s, void *arg),
                    void *arg);

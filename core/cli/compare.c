@@ -211,10 +211,24 @@ static int mkdirs(const char *dir)
  * installed data directory, run by Debian's python3. */
 static void draw(const char *dir)
 {
-    const char *cands[] = {RDSPH_SOURCE_ROOT "/tools/compare-plot", RDSPH_DATADIR "/compare-plot"};
+    /* beside the installed command first (relocatable installs), then the
+     * configured data directory, then the source tree of a build */
+    char rel[1200] = "";
+    char exe[1024];
+    ssize_t l = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (l > 0) {
+        exe[l] = 0;
+        char *slash = strrchr(exe, '/');
+        if (slash) {
+            *slash = 0;
+            snprintf(rel, sizeof rel, "%s/../share/rdsph/compare-plot", exe);
+        }
+    }
+    const char *cands[] = {rel, RDSPH_DATADIR "/compare-plot",
+                           RDSPH_SOURCE_ROOT "/tools/compare-plot"};
     const char *script = NULL;
-    for (int k = 0; k < 2 && !script; k++)
-        if (access(cands[k], R_OK) == 0)
+    for (int k = 0; k < 3 && !script; k++)
+        if (cands[k][0] && access(cands[k], R_OK) == 0)
             script = cands[k];
     if (!script || access("/usr/bin/python3", X_OK) != 0) {
         fprintf(stderr, "rdsph compare: note: no pictures (needs /usr/bin/python3 with "
@@ -343,6 +357,7 @@ int rdsph_cli_compare(int argc, char **argv)
                 file);
         return RDSPH_EINPUT;
     }
+    rdsph_run_catch_interrupt();
     /* validate every variant before anything is written */
     for (int k = 0; k < nv && !rc; k++) {
         rc = rdsph_case_load_variant(&v[k].c, file, NULL, sets, nsets,
@@ -422,6 +437,11 @@ int rdsph_cli_compare(int argc, char **argv)
         double *first[RDSPH_MAXSP] = {0};
         size_t np0 = 0;
         for (int k = 0; k < nv && !rc; k++) {
+            if (rdsph_run_interrupted()) {
+                fprintf(stderr, "rdsph compare: interrupted before variant '%s'\n", v[k].name);
+                rc = 130;
+                break;
+            }
             rdsph_sim s;
             rc = rdsph_sim_init_shared(&s, &v[k].c, 0, &shared[v[k].group], &err);
             if (rc) {
@@ -474,13 +494,15 @@ int rdsph_cli_compare(int argc, char **argv)
         for (int g = 0; g < ngroups; g++)
             geo += shared[g].geometry_builds, bands += shared[g].band_builds;
         if (!rc) {
-            printf("geometry built once for %d variants (%ld lattice and phase-map builds, %ld "
-                   "interface-band builds in all)\n",
-                   nv, geo, bands);
-            if (ngroups > 1)
-                printf("  (%d geometries: variants that change the geometry are built on their "
-                       "own)\n",
-                       ngroups);
+            if (ngroups == 1)
+                printf("geometry built once for %d variants (%ld lattice and phase-map builds, "
+                       "%ld interface-band builds in all)\n",
+                       nv, geo, bands);
+            else
+                printf("%d variants on %d geometries (%ld lattice and phase-map builds, %ld "
+                       "interface-band builds in all): those that change the geometry are built "
+                       "on their own\n",
+                       nv, ngroups, geo, bands);
             snprintf(path, sizeof path, "%s/summary.csv", dir);
             FILE *sum = fopen(path, "w");
             if (!sum) {

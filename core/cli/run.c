@@ -23,6 +23,20 @@ static void on_sigint(int sig)
     interrupted = 1;
 }
 
+void rdsph_run_catch_interrupt(void)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_sigint;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+}
+
+int rdsph_run_interrupted(void)
+{
+    return interrupted != 0;
+}
+
 static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int final)
 {
     if (!tty)
@@ -60,8 +74,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
     }
     if (on_output)
         on_output(s, arg);
-    interrupted = 0;
-    signal(SIGINT, on_sigint);
+    rdsph_run_catch_interrupt();
     const int tty = !quiet && isatty(2);
     const double t0 = rdsph_wtime();
     double last = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0;
@@ -108,7 +121,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
             progress(s, c->t_end, now - t0, tty, 0);
             last = now;
         }
-        if (interrupted) {
+        if (interrupted) { /* also one that came before the first step */
             if (tty)
                 fputc('\n', stderr);
             rdsph_output_write(&o, s, &err);
