@@ -121,6 +121,10 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                        "a boundary (symmetry, no-flux or {fixed: {SPECIES: C}})"));
         TRY(rdsph_keys_allowed(e, s, "a boundary", fk, 1));
         rdsph_node *fx = rdsph_node_get(s, "fixed");
+        if (!fx)
+            return rdsph_at(e, s,
+                            "a boundary given as a mapping needs 'fixed: {SPECIES: C}' "
+                            "(or write symmetry or no-flux)");
         TRY(rdsph_want(e, fx, RDSPH_NODE_MAP, "'fixed' (SPECIES: concentration)"));
         c->face[f].kind = RDSPH_FACE_FIXED;
         /* species are known only later: keep the node; resolved in parse_species_refs */
@@ -270,6 +274,8 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     rdsph_node *v = n ? rdsph_node_get(n, "file") : NULL;
     if (v) {
         TRY(rdsph_want(e, v, RDSPH_NODE_SCALAR, "'file'"));
+        if (!v->value[0])
+            return rdsph_at(e, v, "'file' is empty: give the output file's name (FILE.h5)");
         c->outfile = rdsph_strdup(v->value);
     } else {
         /* default: the case file's name with .h5 */
@@ -291,6 +297,9 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         return rdsph_at(e, ev, "give either 'times' or 'every', not both");
     if (t) {
         TRY(rdsph_want(e, t, RDSPH_NODE_SEQ, "'times'"));
+        if (t->n > RDSPH_MAX_OUTPUTS - 2)
+            return rdsph_at(e, t, "%d output times; at most %d are allowed", t->n,
+                            RDSPH_MAX_OUTPUTS - 2);
         c->tout = calloc((size_t)t->n + 1, sizeof *c->tout);
         if (!c->tout)
             return RDSPH_EFAIL;
@@ -302,8 +311,15 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         }
     } else {
         double every = c->t_end;
-        if (ev)
-            TRY(rdsph_num(e, ev, "'every'", c->t_end * 1e-6, c->t_end, 0, &every));
+        if (ev) {
+            TRY(rdsph_num(e, ev, "'every'", 0, c->t_end, 1, &every));
+            if (c->t_end / every > RDSPH_MAX_OUTPUTS - 2)
+                return rdsph_at(e, ev,
+                                "'every' = %g gives %.3g outputs to t = %g; at most %d are "
+                                "allowed: use every >= %.4g",
+                                every, c->t_end / every, c->t_end, RDSPH_MAX_OUTPUTS - 2,
+                                c->t_end / (RDSPH_MAX_OUTPUTS - 2));
+        }
         int m = (int)floor(c->t_end / every * (1 + 1e-12));
         c->tout = calloc((size_t)m + 1, sizeof *c->tout);
         if (!c->tout)
@@ -472,6 +488,8 @@ void rdsph_case_fini(rdsph_case *c)
             rdsph_shape_fini(&c->sp[s].reg[r]);
         free(c->sp[s].reg);
         free(c->sp[s].regval);
+        free(c->sp[s].C0file);
+        free(c->sp[s].G0file);
         rdsph_expr_free(c->sp[s].C0expr);
         for (int k = 0; k < RDSPH_MAXIF; k++)
             rdsph_expr_free(c->sp[s].G0expr[k]);

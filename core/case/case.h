@@ -12,11 +12,13 @@
 #include "expr.h"
 #include "node.h"
 
-#define RDSPH_MAXPH   8  /* phases */
-#define RDSPH_MAXSP   16 /* species */
-#define RDSPH_MAXIF   8  /* interfaces */
-#define RDSPH_MAXRES  8  /* reservoirs */
-#define RDSPH_NAMELEN 64
+#define RDSPH_MAXPH       8  /* phases */
+#define RDSPH_MAXSP       16 /* species */
+#define RDSPH_MAXIF       8  /* interfaces */
+#define RDSPH_MAXRES      8  /* reservoirs */
+#define RDSPH_NAMELEN     64
+#define RDSPH_MAX_OUTPUTS 4096 /* output times of one run, t = 0 included */
+#define RDSPH_MAX_STEPS   1e9  /* time steps of one run */
 
 enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED };
 enum {
@@ -42,6 +44,7 @@ typedef struct rdsph_shape {
     struct rdsph_shape *kids;
     /* image: voxel labels over [vlo, vhi] (default the domain box) */
     unsigned char *vox;
+    char *file; /* image: the file it was read from */
     int vd[3];
     /* porous generator */
     int gen;
@@ -58,10 +61,12 @@ typedef struct rdsph_species {
     int nreg;               /* initial values by region, applied in order */
     rdsph_shape *reg;
     double *regval;
-    double Ds[RDSPH_MAXIF];          /* surface diffusivity per interface */
-    double G0[RDSPH_MAXIF];          /* initial surface concentration per interface */
-    rdsph_expr *G0expr[RDSPH_MAXIF]; /* or expressions of position */
-    double cmin;                     /* run stops if C < cmin (default -1e-12) */
+    double Ds[RDSPH_MAXIF];           /* surface diffusivity per interface */
+    double G0[RDSPH_MAXIF];           /* initial surface concentration per interface */
+    rdsph_expr *G0expr[RDSPH_MAXIF];  /* or expressions of position */
+    double cmin;                      /* run stops if C < cmin (default -1e-12) */
+    char *C0file, *G0file;            /* where 'initial' and 'initial_surface' are */
+    int C0line, C0col, G0line, G0col; /* (file NULL: not given) */
 } rdsph_species;
 
 typedef struct rdsph_interface {

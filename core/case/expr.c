@@ -25,25 +25,54 @@ typedef struct parser {
     char *msg;
     size_t len;
     int err;
+    int depth, nodes; /* nesting now, operations so far: both capped */
 } parser;
+
+/* Caps that keep parsing and evaluation (both recursive) far from the
+ * stack's end, whatever the input: an initial field needs neither. */
+#define MAX_DEPTH 64
+#define MAX_NODES 2000
 
 static const char *const fnames[] = {"sin", "cos",  "tan", "exp",  "log", "sqrt",
                                      "abs", "tanh", "erf", "erfc", "min", "max"};
 #define NFN ((int)(sizeof fnames / sizeof fnames[0]))
-
-static rdsph_expr *node(int op, rdsph_expr *a, rdsph_expr *b)
-{
-    rdsph_expr *e = calloc(1, sizeof *e);
-    if (e)
-        e->op = op, e->a = a, e->b = b;
-    return e;
-}
 
 static void fail(parser *ps, const char *what)
 {
     if (!ps->err)
         snprintf(ps->msg, ps->len, "column %d: %s", (int)(ps->p - ps->s) + 1, what);
     ps->err = 1;
+}
+
+static rdsph_expr *node_in(parser *ps, int op, rdsph_expr *a, rdsph_expr *b)
+{
+    if (++ps->nodes > MAX_NODES) {
+        char m[96];
+        snprintf(m, sizeof m, "the expression has more than %d operations", MAX_NODES);
+        fail(ps, m);
+    }
+    rdsph_expr *e = ps->err ? NULL : calloc(1, sizeof *e);
+    if (!e) {
+        rdsph_expr_free(a);
+        rdsph_expr_free(b);
+        if (!ps->err)
+            fail(ps, "out of memory");
+        return NULL;
+    }
+    e->op = op, e->a = a, e->b = b;
+    return e;
+}
+#define node(op, a, b) node_in(ps, op, a, b)
+
+/* Enter one level of nesting; 0 when too deep (the error is set). */
+static int enter(parser *ps)
+{
+    if (++ps->depth <= MAX_DEPTH)
+        return 1;
+    char m[96];
+    snprintf(m, sizeof m, "the expression nests deeper than %d levels", MAX_DEPTH);
+    fail(ps, m);
+    return 0;
 }
 
 static void skip(parser *ps)
@@ -151,47 +180,56 @@ static rdsph_expr *parse_power(parser *ps)
 
 static rdsph_expr *parse_unary(parser *ps)
 {
+    if (ps->err || !enter(ps))
+        return NULL;
+    rdsph_expr *r;
     skip(ps);
     if (*ps->p == '-') {
         ps->p++;
-        return node(E_NEG, parse_unary(ps), NULL);
-    }
-    if (*ps->p == '+') {
+        r = node(E_NEG, parse_unary(ps), NULL);
+    } else if (*ps->p == '+') {
         ps->p++;
-        return parse_unary(ps);
-    }
-    return parse_power(ps);
+        r = parse_unary(ps);
+    } else
+        r = parse_power(ps);
+    ps->depth--;
+    return r;
 }
 
 static rdsph_expr *parse_term(parser *ps)
 {
     rdsph_expr *a = parse_unary(ps);
-    for (;;) {
+    for (; !ps->err;) {
         skip(ps);
         char c = *ps->p;
         if (c != '*' && c != '/')
-            return a;
+            break;
         ps->p++;
         a = node(c == '*' ? E_MUL : E_DIV, a, parse_unary(ps));
     }
+    return a;
 }
 
 static rdsph_expr *parse_expr(parser *ps)
 {
+    if (ps->err || !enter(ps))
+        return NULL;
     rdsph_expr *a = parse_term(ps);
-    for (;;) {
+    for (; !ps->err;) {
         skip(ps);
         char c = *ps->p;
         if (c != '+' && c != '-')
-            return a;
+            break;
         ps->p++;
         a = node(c == '+' ? E_ADD : E_SUB, a, parse_term(ps));
     }
+    ps->depth--;
+    return a;
 }
 
 rdsph_expr *rdsph_expr_parse(const char *text, char *msg, size_t len)
 {
-    parser ps = {text, text, msg, len, 0};
+    parser ps = {text, text, msg, len, 0, 0, 0};
     rdsph_expr *e = parse_expr(&ps);
     skip(&ps);
     if (!ps.err && *ps.p)

@@ -1,12 +1,14 @@
 /* image.c — voxel images as shapes: a raw file with explicit dims, dtype and
  * axis order, or an HDF5 dataset.  Voxels equal to `value` (default 1), or
  * above `threshold`, are inside.  The image spans the domain box. */
+#include <errno.h>
 #include <hdf5.h>
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "image.h"
 #include "schema.h"
@@ -37,6 +39,8 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_fi
     rdsph_node *v = rdsph_node_get(n, "file");
     if (!v)
         return rdsph_at(e, n, "an image needs 'file'");
+    if (rdsph_want(e, v, RDSPH_NODE_SCALAR, "image 'file' (a path)"))
+        return RDSPH_EINPUT;
     int fmt = 0, order = 0, dt = 0, thr_mode = 0;
     double value = 1, thr = 0;
     /* a relative path is relative to the case file, as for plugins */
@@ -79,9 +83,12 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_fi
             dims[d] = (int)dv[d];
             count *= (size_t)dims[d];
         }
+        struct stat sb;
+        if (stat(file, &sb) == 0 && !S_ISREG(sb.st_mode))
+            return rdsph_at(e, v, "image file '%s' is not a regular file", file);
         FILE *f = fopen(file, "rb");
         if (!f)
-            return rdsph_at(e, v, "cannot open image file '%s'", file);
+            return rdsph_at(e, v, "cannot open image file '%s': %s", file, strerror(errno));
         fseek(f, 0, SEEK_END);
         long len = ftell(f);
         fseek(f, 0, SEEK_SET);
@@ -102,6 +109,11 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_fi
         k = rdsph_node_get(n, "dataset");
         if (!k)
             return rdsph_at(e, n, "an hdf5 image needs 'dataset' (path inside the file)");
+        if (rdsph_want(e, k, RDSPH_NODE_SCALAR, "image 'dataset' (a path inside the file)"))
+            return RDSPH_EINPUT;
+        struct stat sb;
+        if (stat(file, &sb) == 0 && !S_ISREG(sb.st_mode))
+            return rdsph_at(e, v, "image file '%s' is not a regular file", file);
         H5E_auto2_t fn;
         void *cd;
         H5Eget_auto2(H5E_DEFAULT, &fn, &cd);
@@ -120,11 +132,26 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_fi
             rc = rdsph_at(e, k, "dataset '%s' has rank %d; the case is %dD", k->value, rank, dim);
         else {
             H5Sget_simple_extent_dims(sp, hd, NULL);
-            for (int d = 0; d < dim; d++)
-                count *= hd[d];
-            buf = malloc(count * sizeof(double));
-            if (!buf || H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
-                rc = rdsph_at(e, k, "cannot read dataset '%s'", k->value);
+            for (int d = 0; d < dim && !rc; d++) {
+                if (hd[d] < 1 || hd[d] > 100000)
+                    rc = rdsph_at(e, k,
+                                  "dataset '%s' is %llu voxels along its axis %d: each axis "
+                                  "must have 1 to 100000",
+                                  k->value, (unsigned long long)hd[d], d);
+                count *= (size_t)hd[d];
+            }
+            /* at most 2^31 voxels (8 bytes each while reading) */
+            if (!rc && count > ((size_t)1 << 31))
+                rc = rdsph_at(e, k, "dataset '%s' has %zu voxels; at most 2^31 are allowed",
+                              k->value, count);
+            if (!rc) {
+                buf = malloc(count * sizeof(double));
+                if (!buf)
+                    rc = rdsph_at(e, k, "dataset '%s': not enough memory for %zu voxels", k->value,
+                                  count);
+                else if (H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0)
+                    rc = rdsph_at(e, k, "cannot read dataset '%s'", k->value);
+            }
             dt = 4;
             /* HDF5 lists axes slowest first; with order zyx (default) the
              * dataset is [z][y][x] */
@@ -143,6 +170,7 @@ int rdsph_image_load(rdsph_shape *s, rdsph_node *n, int dim, const char *case_fi
             return rc;
         }
     }
+    s->file = rdsph_strdup(file);
     /* dims[] now holds nx, ny, nz; build vox with x fastest */
     s->vd[0] = dims[0], s->vd[1] = dims[1], s->vd[2] = dim == 3 ? dims[2] : 1;
     s->vox = malloc(count);

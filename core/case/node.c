@@ -76,9 +76,15 @@ static int add_kid(rdsph_node *p, rdsph_node *k, char *key, int kl, int kc)
     return 0;
 }
 
-/* Recursive descent over the event stream.  *ev holds the current event. */
+/* Recursive descent over the event stream.  *ev holds the current event.
+ * Nesting and sizes are capped: a case file needs neither deep trees nor
+ * huge maps, and the caps keep the recursion here and in every tree walk
+ * far from the stack's end, and the duplicate-key check from a hang. */
+#define MAX_DEPTH 64
+#define MAX_KEYS  1000  /* keys of one map */
+#define MAX_ITEMS 65536 /* entries of one list */
 static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rdsph_node **out,
-                      rdsph_err *err);
+                      int depth, rdsph_err *err);
 
 static int next(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rdsph_err *err)
 {
@@ -91,7 +97,7 @@ static int next(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rdsph_err
 }
 
 static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rdsph_node **out,
-                      rdsph_err *err)
+                      int depth, rdsph_err *err)
 {
     *out = NULL;
     if (ev->type == YAML_ALIAS_EVENT)
@@ -113,6 +119,10 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
     if (!is_map && ev->type != YAML_SEQUENCE_START_EVENT)
         return rdsph_err_at(err, RDSPH_EINPUT, file, (int)ev->start_mark.line + 1,
                             (int)ev->start_mark.column + 1, "unexpected YAML event");
+    if (depth >= MAX_DEPTH)
+        return rdsph_err_at(
+            err, RDSPH_EINPUT, file, (int)ev->start_mark.line + 1, (int)ev->start_mark.column + 1,
+            "nested more than %d levels deep; a case file needs far fewer", MAX_DEPTH);
     rdsph_node *n = node_new(is_map ? RDSPH_NODE_MAP : RDSPH_NODE_SEQ, file, &ev->start_mark);
     if (!n)
         return RDSPH_EFAIL;
@@ -126,6 +136,15 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
         if (e.type == YAML_MAPPING_END_EVENT || e.type == YAML_SEQUENCE_END_EVENT) {
             yaml_event_delete(&e);
             break;
+        }
+        if (n->n >= (is_map ? MAX_KEYS : MAX_ITEMS)) {
+            rc = rdsph_err_at(err, RDSPH_EINPUT, file, (int)e.start_mark.line + 1,
+                              (int)e.start_mark.column + 1, "more than %d %s in one %s",
+                              is_map ? MAX_KEYS : MAX_ITEMS, is_map ? "keys" : "entries",
+                              is_map ? "mapping" : "list");
+            yaml_event_delete(&e);
+            rdsph_node_free(n);
+            return rc;
         }
         char *key = NULL;
         int kl = 0, kc = 0;
@@ -160,7 +179,7 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
             }
         }
         rdsph_node *kid = NULL;
-        rc = parse_node(ps, &e, file, &kid, err);
+        rc = parse_node(ps, &e, file, &kid, depth + 1, err);
         yaml_event_delete(&e);
         if (rc || add_kid(n, kid, key, kl, kc)) {
             free(key);
@@ -206,7 +225,7 @@ int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text, rdsph_err
                     rdsph_err_at(err, RDSPH_EINPUT, doc->file, (int)e.start_mark.line + 1,
                                  (int)e.start_mark.column + 1, "only one YAML document is allowed");
             } else {
-                rc = parse_node(&ps, &e, doc->file, &root, err);
+                rc = parse_node(&ps, &e, doc->file, &root, 0, err);
             }
         }
         yaml_event_delete(&e);

@@ -176,5 +176,6 @@ void rdsph_shape_fini(rdsph_shape *s)
         rdsph_shape_fini(&s->kids[i]);
     free(s->kids);
     free(s->vox);
+    free(s->file);
     memset(s, 0, sizeof *s);
 }

@@ -22,11 +22,13 @@ int rdsph_case_num_or_expr(rdsph_err *e, const rdsph_node *n, const char *what, 
         return rdsph_num(e, n, what, lo, HUGE_VAL, 0, val);
     char msg[200];
     rdsph_expr *x = rdsph_expr_parse(n->value, msg, sizeof msg);
-    if (!x)
+    if (!x) {
+        const int l = (int)strlen(n->value);
         return rdsph_at(e, n,
                         "%s must be a number or an expression of x, y, z, r, theta, phi; "
-                        "'%s': %s",
-                        what, n->value, msg);
+                        "'%.60s%s': %s",
+                        what, n->value, l > 60 ? "..." : "", msg);
+    }
     rdsph_expr_free(*ex);
     *ex = x;
     return 0;
@@ -166,8 +168,12 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                 sp->soluble[p] = 1;
             }
         }
-        if ((v = rdsph_node_get(s, "initial")))
+        if ((v = rdsph_node_get(s, "initial"))) {
             TRY(parse_initial(c, e, v, sp));
+            free(sp->C0file);
+            sp->C0file = rdsph_strdup(v->file);
+            sp->C0line = v->line, sp->C0col = v->col;
+        }
         for (int p = 0; p < c->nph; p++)
             if (!sp->soluble[p])
                 sp->C0[p] = 0;
@@ -190,9 +196,13 @@ int rdsph_case_parse_species_surface(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         rdsph_node *v;
         if ((v = rdsph_node_get(n->kids[i], "surface_diffusivity")))
             TRY(per_interface(c, e, v, "'surface_diffusivity'", 0, c->sp[i].Ds, NULL));
-        if ((v = rdsph_node_get(n->kids[i], "initial_surface")))
+        if ((v = rdsph_node_get(n->kids[i], "initial_surface"))) {
             TRY(per_interface(c, e, v, "'initial_surface'", -HUGE_VAL, c->sp[i].G0,
                               c->sp[i].G0expr));
+            free(c->sp[i].G0file);
+            c->sp[i].G0file = rdsph_strdup(v->file);
+            c->sp[i].G0line = v->line, c->sp[i].G0col = v->col;
+        }
     }
     return 0;
 }

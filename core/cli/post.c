@@ -246,6 +246,14 @@ int rdsph_cli_series(int argc, char **argv)
     if (f < 0)
         return RDSPH_EINPUT;
     char *species = read_attr_str(f, "species");
+    if (!species) {
+        fprintf(stderr,
+                "%s: error: not an rdsph output: it has no 'species' attribute (an rdsph "
+                "output lists its species there)\n",
+                argv[0]);
+        H5Fclose(f);
+        return RDSPH_EINPUT;
+    }
     double V = 1;
     read_attr_num(f, "volume", &V);
     int ns = nsteps(f);

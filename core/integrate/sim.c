@@ -52,6 +52,25 @@ static int init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *err)
     }
     for (size_t q = 0; q < s->sc.nfix_interior[sp]; q++)
         C[s->sc.fix[sp][q]] = s->sc.fixval[sp][q];
+    /* the initial field must be a state the run accepts: finite, and not
+     * below the species' bound (min_concentration, or allow_negative) */
+    for (size_t i = 0; i < L->np; i++) {
+        double x[3];
+        if (rdsph_lat_pos(L, i, x) || !S->soluble[L->phase[i]] ||
+            (isfinite(C[i]) && C[i] >= S->cmin))
+            continue;
+        return rdsph_err_at(err, RDSPH_EINPUT, S->C0file ? S->C0file : c->file, S->C0line, S->C0col,
+                            "the initial concentration of species '%s' is %g at x = (%g, %g, %g): "
+                            "it must be finite and >= %g (min_concentration; allow_negative: true "
+                            "permits negative values)",
+                            S->name, C[i], x[0], x[1], L->dim == 3 ? x[2] : 0.0, S->cmin);
+    }
+    for (size_t q = 0; q < s->sc.nfix[sp]; q++)
+        if (!(isfinite(s->sc.fixval[sp][q]) && s->sc.fixval[sp][q] >= S->cmin))
+            return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
+                                "species '%s' is held at %g by a %s: it must be finite and >= %g",
+                                S->name, s->sc.fixval[sp][q],
+                                q < s->sc.nfix_interior[sp] ? "reservoir" : "fixed face", S->cmin);
     return 0;
 }
 
@@ -73,6 +92,16 @@ static int init_surface(rdsph_sim *s, int k, rdsph_err *err)
             if (S->G0expr[k]) {
                 rdsph_lat_pos(&s->sc.L, (size_t)b->idx[e], x);
                 g = rdsph_expr_eval(S->G0expr[k], x, s->sc.L.dim);
+            }
+            if (!(isfinite(g) && g >= fmin(S->cmin, 0)) && e < b->nbi) {
+                double x[3];
+                rdsph_lat_pos(&s->sc.L, (size_t)b->idx[e], x);
+                return rdsph_err_at(err, RDSPH_EINPUT, S->G0file ? S->G0file : s->c->file,
+                                    S->G0line, S->G0col,
+                                    "the initial surface concentration of species '%s' on '%s' "
+                                    "is %g at x = (%g, %g, %g): it must be finite and >= %g",
+                                    S->name, f->name, g, x[0], x[1], s->sc.L.dim == 3 ? x[2] : 0.0,
+                                    fmin(S->cmin, 0));
             }
             m[e] = g * b->A[e];
             G[e] = g;
@@ -266,6 +295,12 @@ int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_sh
     }
     if (s->dt > c->t_end)
         s->dt = c->t_end;
+    const double steps = ceil(c->t_end / s->dt - 1e-9);
+    if (!(steps <= RDSPH_MAX_STEPS))
+        return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
+                            "time.end = %g with dt = %.4g (%s) is %.3g steps; at most %.0e are "
+                            "allowed: shorten time.end or raise dt (or time.safety)",
+                            c->t_end, s->dt, s->dt_limit, steps, RDSPH_MAX_STEPS);
     for (int sp = 0; sp < c->nsp; sp++) {
         double b, m;
         rdsph_sim_mass(s, sp, &b, &m, NULL);

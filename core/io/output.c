@@ -17,6 +17,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+#include <sys/stat.h>
+#include <errno.h>
 
 #include <rdsph/rdsph.h>
 
@@ -56,15 +59,82 @@ static int write_ds(hid_t loc, const char *name, hid_t type, int rank, const hsi
     return rc < 0 ? -1 : 0;
 }
 
+/* Same file as an existing path a (1), not (0). */
+static int same_file(const char *a, const char *b)
+{
+    struct stat sa, sb;
+    return a && b && stat(a, &sa) == 0 && stat(b, &sb) == 0 && sa.st_dev == sb.st_dev &&
+           sa.st_ino == sb.st_ino;
+}
+
+static int check_shape(const rdsph_shape *s, const char *p, const char *x)
+{
+    if (s->file && (same_file(s->file, p) || same_file(s->file, x)))
+        return 1;
+    for (int i = 0; i < s->nkids; i++)
+        if (check_shape(&s->kids[i], p, x))
+            return 1;
+    return 0;
+}
+
+int rdsph_output_check_path(const rdsph_case *c, const char *path, rdsph_err *err)
+{
+    if (!path || !path[0])
+        return rdsph_err_set(err, RDSPH_EINPUT, "the output file name is empty");
+    char xmf[1100];
+    size_t l = strlen(path);
+    if (l > 3 && strcmp(path + l - 3, ".h5") == 0)
+        snprintf(xmf, sizeof xmf, "%.*s.xmf", (int)(l - 3), path);
+    else
+        snprintf(xmf, sizeof xmf, "%s.xmf", path);
+    const char *what = NULL;
+    if (same_file(c->file, path) || same_file(c->file, xmf))
+        what = "the case file";
+    for (int k = 0; k < c->nif && !what; k++)
+        if (same_file(c->ifc[k].plugin->path, path) || same_file(c->ifc[k].plugin->path, xmf))
+            what = "a reaction plugin";
+    int img = 0;
+    for (int g = 0; g < c->ngeo && !img; g++)
+        img = check_shape(&c->geo[g], path, xmf);
+    for (int r = 0; r < c->nres && !img; r++)
+        img = check_shape(&c->res[r].shape, path, xmf);
+    for (int sp = 0; sp < c->nsp && !img; sp++)
+        for (int r = 0; r < c->sp[sp].nreg && !img; r++)
+            img = check_shape(&c->sp[sp].reg[r], path, xmf);
+    if (img && !what)
+        what = "a voxel image of the case";
+    if (what)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "the output (or its XDMF file %s) would replace %s: choose another "
+                            "output file (-o)",
+                            xmf, what);
+    return 0;
+}
+
 int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
 {
     memset(o, 0, sizeof *o);
     const rdsph_lattice *L = &s->sc.L;
     const rdsph_case *c = s->c;
+    int rc = rdsph_output_check_path(c, path, err);
+    if (rc)
+        return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    if (fid < 0)
-        return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file");
+    if (fid < 0) {
+        /* HDF5 does not say why: ask the file system */
+        char dir[1100];
+        snprintf(dir, sizeof dir, "%s", path);
+        char *slash = strrchr(dir, '/');
+        if (slash)
+            *slash = 0;
+        else
+            snprintf(dir, sizeof dir, ".");
+        const char *why = access(dir, F_OK)   ? "the directory does not exist"
+                          : access(dir, W_OK) ? strerror(errno)
+                                              : "HDF5 could not create it";
+        return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
+    }
     o->fid = fid;
     o->path = rdsph_strdup(path);
     size_t l = strlen(path);
@@ -129,7 +199,7 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         u += (size_t)snprintf(buf + u, sizeof buf - u, "%s%s", sp ? "," : "", c->sp[sp].name);
     attr_str(fid, "species", buf);
     hsize_t d2[2] = {L->nint, 3}, d1[1] = {L->nint};
-    int rc = write_ds(fid, "particles/position", H5T_NATIVE_DOUBLE, 2, d2, o->buf);
+    rc = write_ds(fid, "particles/position", H5T_NATIVE_DOUBLE, 2, d2, o->buf);
     rc |= write_ds(fid, "particles/phase", H5T_NATIVE_UCHAR, 1, d1, ph);
     free(ph);
     for (int sp = 0; sp < c->nsp; sp++) {
@@ -210,8 +280,9 @@ static void write_xmf(rdsph_output *o, const rdsph_sim *s)
 int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
-    if (o->nsteps >= 4096)
-        return rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than 4096 outputs");
+    if (o->nsteps >= RDSPH_MAX_OUTPUTS)
+        return rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than %d outputs",
+                            RDSPH_MAX_OUTPUTS);
     char name[512];
     snprintf(name, sizeof name, "steps/%06d", o->nsteps);
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);

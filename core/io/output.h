@@ -9,11 +9,15 @@ typedef struct rdsph_output {
     long long fid; /* hid_t */
     char *path, *xmf;
     int nsteps;
-    double times[4096];
+    double times[RDSPH_MAX_OUTPUTS];
     size_t nint;
     long *lat; /* interior particle -> lattice index */
     double *buf;
 } rdsph_output;
+
+/* Refuse an output path (or its XDMF sibling) that is one of the case's
+ * inputs: the case file, a plugin, a voxel image (exit 2). */
+int rdsph_output_check_path(const rdsph_case *c, const char *path, rdsph_err *err);
 
 /* Create OUT.h5 (and OUT.xmf) and write particles and attributes. */
 int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err);

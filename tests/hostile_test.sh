@@ -1,0 +1,94 @@
+#!/bin/sh
+# hostile_test.sh RDSPH CASES — inputs that crashed, hung or destroyed
+# files in the first release: each now stops with a clear error (exit 2, or
+# 1 for a file-system failure) and the position or the OS reason, never a
+# signal, and leaves the user's files alone.  Deep inputs are generated
+# here (40,000-deep YAML, 40,000 parentheses, a 300,000-term sum, 10^6
+# unary minuses, a 10^5-long ^ chain), from files and through --set where
+# the shell allows.  TAP output.
+set -u
+rdsph=$1 cases=$2
+n=0 fail=0
+ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+tmp=$(mktemp -d /tmp/rdsph-hostile.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp" || exit 1
+py=/usr/bin/python3
+base=$cases/annulus-robin.yaml
+cp "$base" case.yaml
+# expect WHAT RC FRAGMENT CMD...: exit RC (never a signal), message has FRAGMENT, no out.h5
+expect() {
+    what=$1 want=$2 frag=$3
+    shift 3
+    msg=$("$@" 2>&1 >/dev/null); rc=$?
+    good=0
+    [ $rc -eq "$want" ] || good=1
+    case "$msg" in *"$frag"*) ;; *) good=1 ;; esac
+    [ -e out.h5 ] && good=1
+    [ $good -eq 0 ] || echo "# exit $rc: $(printf '%s' "$msg" | head -c 400)"
+    ok $good "$what (exit $rc)"
+    rm -f out.h5 out.xmf
+}
+# deep and long inputs
+$py -c "print('description: ' + '['*40000 + ']'*40000)" > deep.yaml
+expect "YAML nested 40,000 deep" 2 "deep.yaml:1:" "$rdsph" run deep.yaml -o out.h5
+expect "YAML nested 40,000 deep through --set" 2 "nested more than 64 levels" "$rdsph" run case.yaml -o out.h5 --set "description=$(cat deep.yaml | cut -c14-)"
+gen() { # NAME PYTHON-EXPR: case.yaml with species A's initial value replaced
+    $py - "$2" > "$1.yaml" <<'PY'
+import sys
+text = open("case.yaml").read()
+print(text.replace("initial: 0.0", "initial: \"%s\"" % eval(sys.argv[1]), 1))
+PY
+}
+gen parens "'('*40000 + 'x' + ')'*40000"
+expect "40,000 nested parentheses" 2 "nests deeper than 64 levels" "$rdsph" run parens.yaml -o out.h5
+expect "40,000 nested parentheses through --set" 2 "nests deeper than 64 levels" "$rdsph" run case.yaml -o out.h5 --set "species.A.initial=\"$($py -c "print('('*20000 + 'x' + ')'*20000)")\""
+gen sum "'+'.join(['x']*300000)"
+expect "a 300,000-term sum" 2 "more than 2000 operations" "$rdsph" run sum.yaml -o out.h5
+gen neg "'-'*1000000 + 'x'"
+expect "10^6 unary minuses" 2 "nests deeper than 64 levels" "$rdsph" run neg.yaml -o out.h5
+gen pow "'x' + '^x'*100000"
+expect "a 10^5-long ^ chain" 2 "nests deeper than 64 levels" "$rdsph" run pow.yaml -o out.h5
+# missing pieces
+expect "a boundary given as {}" 2 "needs 'fixed: {SPECIES: C}'" "$rdsph" run case.yaml -o out.h5 --set "domain.boundaries={x+: {}}"
+expect "an image file given as a list" 2 "image 'file' (a path) must be a value" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, file: [x], dims: [4, 4], phase: solid}]"
+$py -c "
+import h5py, numpy as np
+with h5py.File('img.h5', 'w') as f:
+    f.create_dataset('labels', data=np.zeros((4, 4), 'u1'))
+    f.create_dataset('huge', shape=(2**31, 2**30), dtype='u1', chunks=(64, 64))
+    f.create_dataset('empty', shape=(0, 4), dtype='u1')
+"
+expect "an image dataset given as a mapping" 2 "image 'dataset' (a path inside the file) must be a value" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, format: hdf5, file: $tmp/img.h5, dataset: {a: 1}, phase: solid}]"
+expect "an HDF5 image of 2^31 x 2^30 voxels" 2 "each axis must have 1 to 100000" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, format: hdf5, file: $tmp/img.h5, dataset: huge, phase: solid}]"
+expect "an empty HDF5 image" 2 "0 voxels along its axis" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, format: hdf5, file: $tmp/img.h5, dataset: empty, phase: solid}]"
+mkfifo pipe.raw
+expect "a named pipe as an image" 2 "is not a regular file" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, file: $tmp/pipe.raw, dims: [4, 4], phase: solid}]"
+# time and output bounds
+expect "time.end = 1e300" 2 "at most 1e+09 are allowed" "$rdsph" run case.yaml -o out.h5 --set time.end=1e300
+expect "time.dt = 1e-300" 2 "at most 1e+09 are allowed" "$rdsph" run case.yaml -o out.h5 --set time.dt=1e-300
+expect "time.safety = 1e-300" 2 "at most 1e+09 are allowed" "$rdsph" run case.yaml -o out.h5 --set time.safety=1e-300
+expect "output.every = 1e-4" 2 "at most 4094 are allowed" "$rdsph" run case.yaml -o out.h5 --set "output={every: 1e-4}"
+# initial values
+for v in '"1/0"' '"sqrt(x-100)"' '"exp(1000)"' '-1'; do
+    expect "initial value $v" 2 "the initial concentration of species 'A' is" "$rdsph" run case.yaml -o out.h5 --set "species.A.initial=$v"
+done
+expect "a species named A/B" 2 "species name 'A/B' is not a valid name" "$rdsph" run case.yaml -o out.h5 --set "species=[{name: A/B, diffusivity: {gas: 1}, initial: 1}]"
+# outputs never replace inputs
+before=$(cksum < case.yaml)
+expect "-o the case file" 2 "would replace the case file" "$rdsph" run case.yaml -o case.yaml
+[ "$(cksum < case.yaml)" = "$before" ]; ok $? "the case file is unchanged"
+printf '\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\1' > img.raw
+sed 's|^geometry:|geometry:\n  - {shape: image, file: img.raw, dims: [4, 4], phase: solid}|' case.yaml > withimg.yaml
+before=$(cksum < img.raw)
+expect "-o the voxel image" 2 "would replace a voxel image of the case" "$rdsph" run withimg.yaml -o img.raw
+[ "$(cksum < img.raw)" = "$before" ]; ok $? "the image is unchanged"
+expect "output.file empty" 2 "'file' is empty" "$rdsph" run case.yaml --set 'output.file=""'
+expect "an output in a missing directory" 1 "the directory does not exist" "$rdsph" run case.yaml -o "$tmp/none/out.h5"
+$py -c "
+import h5py
+h5py.File('plain.h5', 'w').create_dataset('x', data=[1.0])
+"
+expect "series of an HDF5 file that is not an rdsph output" 2 "not an rdsph output" "$rdsph" series plain.h5
+echo "1..$n"
+[ $fail -eq 0 ]
