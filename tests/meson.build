@@ -76,3 +76,6 @@ test('hostile-inputs', find_program('sh'),
   args : [files('hostile_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env,
   timeout : 300)
+test('resolved-roundtrip', find_program('sh'),
+  args : [files('roundtrip_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env)

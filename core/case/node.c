@@ -452,7 +452,11 @@ static int needs_quotes(const char *v)
 {
     if (!*v)
         return 1;
-    return strpbrk(v, ":#{}[],&*!|>'\"%@`\n") != NULL || v[0] == ' ' || v[0] == '-';
+    /* a leading '-' starts a block entry only when a space or nothing
+     * follows: "-2.25" stays a plain number */
+    const size_t l = strlen(v);
+    return strpbrk(v, ":#{}[],&*!|>'\"%@`\n\t") != NULL || v[0] == ' ' || v[l - 1] == ' ' ||
+           (v[0] == '-' && (v[1] == 0 || v[1] == ' ')) || v[0] == '?';
 }
 
 static void emit_scalar(sbuf *b, const rdsph_node *n)
