@@ -79,3 +79,7 @@ test('hostile-inputs', find_program('sh'),
 test('resolved-roundtrip', find_program('sh'),
   args : [files('roundtrip_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env)
+test('signals', find_program('sh'),
+  args : [files('signal_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
+  timeout : 120)

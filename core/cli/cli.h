@@ -22,8 +22,9 @@ typedef struct rdsph_run_stats {
     double flux[RDSPH_MAXSP]; /* surface mass gained per time over the last step */
 } rdsph_run_stats;
 
-/* Ctrl-C from now on sets a flag that rdsph_run_loop stops at (the
- * state is written first); rdsph_run_interrupted() reads it. */
+/* SIGINT, SIGTERM and SIGHUP from now on set a flag that rdsph_run_loop
+ * stops at (the state is written first, then it returns 128 + the
+ * signal); rdsph_run_interrupted() returns the signal, or 0. */
 void rdsph_run_catch_interrupt(void);
 int rdsph_run_interrupted(void);
 

@@ -439,7 +439,7 @@ int rdsph_cli_compare(int argc, char **argv)
         for (int k = 0; k < nv && !rc; k++) {
             if (rdsph_run_interrupted()) {
                 fprintf(stderr, "rdsph compare: interrupted before variant '%s'\n", v[k].name);
-                rc = 130;
+                rc = 128 + rdsph_run_interrupted();
                 break;
             }
             rdsph_sim s;

@@ -28,7 +28,10 @@ static const subcommand commands[] = {
      "                   case file, sequence entries addressed by name,\n"
      "                   e.g. --set species.A.diffusivity.gas=0.5\n"
      "  --dry-run        print the resolved case and plan, do not step\n"
-     "Exit codes: 0 ok, 2 bad input, 3 numerical failure.\n"},
+     "SIGINT, SIGTERM and SIGHUP stop the run at the next step: the state is\n"
+     "written as a last output.\n"
+     "Exit codes: 0 ok, 1 I/O failure, 2 bad input, 3 numerical failure,\n"
+     "128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129).\n"},
     {"compare", rdsph_cli_compare, "run a case's variants on one geometry and compare them",
      "rdsph compare CASE.yaml [-o DIR] [--variant NAME:KEY=VALUE[;KEY=VALUE...]]...\n"
      "          [--set KEY=VALUE]... [--threads N] [--quiet]\n"
@@ -46,7 +49,8 @@ static const subcommand commands[] = {
      "  -o DIR           output directory (default: CASE-compare)\n"
      "  --set KEY=VALUE  override applied to every variant, before its own\n"
      "Exit codes: 0 ok, 2 bad input (nothing written), 3 numerical failure,\n"
-     "130 interrupted (the variants already finished are complete).\n"},
+     "128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129): the variants\n"
+     "already finished are complete.\n"},
     {"plugins", rdsph_cli_plugins, "list the reaction models found",
      "rdsph plugins [--json]\n"
      "\n"

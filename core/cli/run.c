@@ -16,25 +16,41 @@
 #include "../integrate/sim.h"
 #include "cli.h"
 
+/* SIGINT (Ctrl-C), SIGTERM (what batch schedulers send at the time limit)
+ * and SIGHUP stop the run at the next step boundary: the state is written
+ * as a last output and rdsph exits 128 + the signal.  While that is
+ * written, the three are blocked, so a second one waits until the file is
+ * complete. */
 static volatile sig_atomic_t interrupted;
-static void on_sigint(int sig)
+static void on_signal(int sig)
 {
-    (void)sig;
-    interrupted = 1;
+    interrupted = sig;
 }
 
 void rdsph_run_catch_interrupt(void)
 {
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_sigint;
+    sa.sa_handler = on_signal;
     sigemptyset(&sa.sa_mask);
     sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    sigaction(SIGHUP, &sa, NULL);
+}
+
+static void block_signals(int block)
+{
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGHUP);
+    sigprocmask(block ? SIG_BLOCK : SIG_UNBLOCK, &set, NULL);
 }
 
 int rdsph_run_interrupted(void)
 {
-    return interrupted != 0;
+    return interrupted;
 }
 
 static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int final)
@@ -54,7 +70,8 @@ static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int
 
 /* Step a built simulation to the case's end, writing every output time to
  * outfile (and its XDMF), with progress on a terminal.  Returns 0, the
- * numerical or I/O code, or 130 when interrupted (the state at that point
+ * numerical or I/O code, or 128 + the signal when interrupted (SIGINT,
+ * SIGTERM, SIGHUP; the state at that point
  * is written as a last output).  st (may be NULL) receives the wall time and
  * the flux into the interfaces over the last step; on_output is called
  * after every output written. */
@@ -122,13 +139,28 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
             last = now;
         }
         if (interrupted) { /* also one that came before the first step */
+            const int sig = interrupted;
             if (tty)
                 fputc('\n', stderr);
-            rdsph_output_write(&o, s, &err);
-            fprintf(stderr, "rdsph: interrupted at t = %g; state written to %s as output %d\n",
-                    s->st.t, outfile, o.nsteps - 1);
-            rc = 130;
-            break;
+            block_signals(1);
+            int wrc = rdsph_output_write(&o, s, &err);
+            const int written = o.nsteps;
+            rdsph_output_close(&o);
+            block_signals(0);
+            if (wrc)
+                rdsph_err_print(&err);
+            fprintf(stderr, "rdsph: %s at t = %g; %s %s as output %d\n",
+                    sig == SIGINT    ? "interrupted"
+                    : sig == SIGTERM ? "terminated (SIGTERM)"
+                                     : "hung up (SIGHUP)",
+                    s->st.t, wrc ? "could not write the state to" : "state written to", outfile,
+                    written - 1);
+            rc = 128 + sig;
+            if (st) {
+                st->wall = rdsph_wtime() - t0;
+                st->outputs = written;
+            }
+            return rc;
         }
     }
     double wall = rdsph_wtime() - t0;

@@ -1,0 +1,38 @@
+#!/bin/sh
+# signal_test.sh RDSPH CASES — SIGINT, SIGTERM (batch schedulers at the
+# time limit) and SIGHUP stop a run at the next step: the state is written
+# as a last output, the exit code is 128 + the signal, and the file is a
+# complete, readable output; a second signal right after the first does
+# not cut the write short.  TAP output.
+set -u
+rdsph=$1 cases=$2
+n=0 fail=0
+ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+tmp=$(mktemp -d /tmp/rdsph-signal.XXXXXX)
+trap 'rm -rf "$tmp"' EXIT
+cd "$tmp" || exit 1
+run() { # SIGNAL TWICE: a long run, stopped once it has stepped a while
+    rm -f s.h5 s.xmf
+    "$rdsph" run "$cases/annulus-robin.yaml" --set time.end=100000 --set 'output.times=[0.5]' \
+        -o s.h5 >log 2>&1 &
+    pid=$!
+    i=0
+    while [ $i -lt 200 ] && ! grep -q "output 1 at t = 0.5" log 2>/dev/null; do sleep 0.05; i=$((i+1)); done
+    kill -"$1" $pid
+    [ "$2" = twice ] && kill -"$1" $pid
+    wait $pid
+}
+for pair in INT:2 TERM:15 HUP:1; do
+    sig=${pair%:*}
+    run $sig once; rc=$?
+    want=$((128 + ${pair#*:}))
+    rows=$("$rdsph" series s.h5 2>/dev/null | wc -l)
+    [ $rc -eq $want ] && [ "$rows" -ge 4 ] && grep -q "state written to s.h5" log
+    ok $? "SIG$sig: exit $rc (want $want), the state written as a last output ($rows lines of series)"
+done
+run TERM twice; rc=$?
+rows=$("$rdsph" series s.h5 2>/dev/null | wc -l)
+[ $rc -eq 143 ] && [ "$rows" -ge 4 ]
+ok $? "two SIGTERMs: the second waits for the write (exit $rc, $rows lines)"
+echo "1..$n"
+[ $fail -eq 0 ]
