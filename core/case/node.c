@@ -5,6 +5,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <errno.h>
 #include <yaml.h>
 
 static rdsph_node *node_new(rdsph_node_kind k, const char *file, const yaml_mark_t *m)
@@ -203,10 +205,18 @@ int rdsph_doc_load(rdsph_doc *doc, const char *file, const char *text, rdsph_err
     if (text) {
         yaml_parser_set_input_string(&ps, (const unsigned char *)text, strlen(text));
     } else {
+        struct stat sb;
+        if (stat(file, &sb) == 0 && !S_ISREG(sb.st_mode)) {
+            yaml_parser_delete(&ps);
+            return rdsph_err_at(err, RDSPH_EINPUT, file, 0, 0,
+                                "cannot open case file: not a regular file");
+        }
         f = fopen(file, "rb");
         if (!f) {
+            const int en = errno;
             yaml_parser_delete(&ps);
-            return rdsph_err_at(err, RDSPH_EINPUT, file, 0, 0, "cannot open case file");
+            return rdsph_err_at(err, RDSPH_EINPUT, file, 0, 0, "cannot open case file: %s",
+                                strerror(en));
         }
         yaml_parser_set_input_file(&ps, f);
     }
@@ -415,8 +425,10 @@ int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
     key[kl] = 0;
     rdsph_doc vdoc;
     int rc = rdsph_doc_load(&vdoc, where, eq + 1, err);
-    if (rc)
+    if (rc) {
+        rdsph_doc_fini(&vdoc); /* a failed load still owns its name */
         return rc;
+    }
     rdsph_node *val = vdoc.root;
     vdoc.root = NULL;
     rdsph_doc_fini(&vdoc);
