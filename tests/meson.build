@@ -34,7 +34,8 @@ test('install-and-new-plugin', find_program('sh'),
   suite : 'plugin', protocol : 'tap', is_parallel : false, timeout : 300)
 test('malformed-cases', find_program('sh'),
   args : [files('input_test.sh'), rdsph_exe.full_path(), meson.current_source_dir() / 'input'],
-  depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env)
+  depends : plugin_targets + [rdsph_exe], suite : 'validation', protocol : 'tap',
+  env : test_env, timeout : 300)
 
 unit_core = executable('unit_core', 'unit_core.c', dependencies : rdsph_dep,
   include_directories : test_inc, c_args : src_root_arg)
@@ -78,7 +79,8 @@ test('hostile-inputs', find_program('sh'),
   timeout : 300)
 test('resolved-roundtrip', find_program('sh'),
   args : [files('roundtrip_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
-  depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env)
+  depends : plugin_targets + [rdsph_exe], suite : 'validation', protocol : 'tap',
+  env : test_env, timeout : 300)
 test('signals', find_program('sh'),
   args : [files('signal_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
