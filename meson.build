@@ -41,6 +41,10 @@ plugin_reldir = '..' / plugindir
 add_project_arguments('-D_POSIX_C_SOURCE=200809L', language : 'c')
 # Messages are bounded buffers and truncating them is intended.
 add_project_arguments(cc.get_supported_arguments('-Wno-format-truncation'), language : 'c')
+# `omp simd` asks for vectorisation; under sanitizers clang cannot honour
+# it and says so as a warning (-Wpass-failed), which werror would turn into
+# a failed build at every optimised build type.  The request is a hint.
+add_project_arguments(cc.get_supported_arguments('-Wno-pass-failed'), language : 'c')
 
 incdir = include_directories('include')
 

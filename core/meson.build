@@ -54,6 +54,12 @@ core_args = [
   '-DRDSPH_TEMPLATE="@0@"'.format(get_option('prefix') / get_option('datadir') / 'rdsph' / 'template.c'),
 ]
 
+# fuzzing (tests/fuzz): the library, not the plugins it dlopens and closes,
+# carries libFuzzer's coverage hooks
+if get_option('fuzz')
+  core_args += ['-fsanitize=fuzzer-no-link']
+endif
+
 librdsph = library('rdsph', core_sources, version_h,
   include_directories : incdir,
   dependencies : deps,

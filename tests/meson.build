@@ -20,6 +20,7 @@ foreach w : ['noflux', 'neumann', 'robin']
 endforeach
 
 subdir('fixtures')
+subdir('fuzz')
 test('fixtures-and-symbols', find_program('sh'),
   args : [files('plugins_test.sh'), rdsph_exe.full_path(), fixture_dir, plugin_build_dir],
   depends : fixtures + plugin_targets + [rdsph_exe],
