@@ -17,7 +17,7 @@ run() { # SIGNAL TWICE: a long run, stopped once it has stepped a while
         -o s.h5 >log 2>&1 &
     pid=$!
     i=0
-    while [ $i -lt 200 ] && ! grep -q "output 1 at t = 0.5" log 2>/dev/null; do sleep 0.05; i=$((i+1)); done
+    while [ $i -lt 1200 ] && ! grep -q "output 1 at t = 0.5" log 2>/dev/null; do sleep 0.05; i=$((i+1)); done
     kill -"$1" $pid
     [ "$2" = twice ] && kill -"$1" $pid
     wait $pid

@@ -227,6 +227,7 @@ int rdsph_cli_run(int argc, char **argv)
         fprintf(stderr, "rdsph run: error: give a case file: rdsph run CASE.yaml\n");
         return RDSPH_EINPUT;
     }
+    rdsph_run_catch_interrupt(); /* a signal during set-up stops at the first step */
     rdsph_case c;
     rdsph_err err;
     int rc = rdsph_case_load(&c, file, NULL, sets, nsets, &err);

@@ -234,13 +234,39 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     return 0;
 }
 
-static void write_xmf(rdsph_output *o, const rdsph_sim *s)
+/* XML-escape src into dst (the HDF5 file name may hold & < > " '). */
+static void xml_escape(char *dst, size_t len, const char *src)
 {
-    FILE *f = fopen(o->xmf, "w");
+    size_t u = 0;
+    for (; *src && u + 7 < len; src++) {
+        const char *r = *src == '&'    ? "&amp;"
+                        : *src == '<'  ? "&lt;"
+                        : *src == '>'  ? "&gt;"
+                        : *src == '"'  ? "&quot;"
+                        : *src == '\'' ? "&apos;"
+                                       : NULL;
+        if (r)
+            u += (size_t)snprintf(dst + u, len - u, "%s", r);
+        else
+            dst[u++] = *src;
+    }
+    dst[u] = 0;
+}
+
+/* The XDMF file for the outputs so far, written to a temporary file and
+ * renamed over the old one, so a reader (or a crash) never sees it cut. */
+static int write_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
+{
+    char tmp[1200];
+    snprintf(tmp, sizeof tmp, "%s.tmp", o->xmf);
+    FILE *f = fopen(tmp, "w");
     if (!f)
-        return;
-    const char *h5 = strrchr(o->path, '/');
-    h5 = h5 ? h5 + 1 : o->path;
+        return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
+                            strerror(errno));
+    const char *base = strrchr(o->path, '/');
+    base = base ? base + 1 : o->path;
+    char h5[2048];
+    xml_escape(h5, sizeof h5, base);
     const rdsph_case *c = s->c;
     fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
                "  <Grid Name=\"rdsph\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
@@ -274,7 +300,14 @@ static void write_xmf(rdsph_output *o, const rdsph_sim *s)
         fprintf(f, "   </Grid>\n");
     }
     fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
-    fclose(f);
+    const int bad = ferror(f);
+    if (fclose(f) || bad || rename(tmp, o->xmf)) {
+        const int en = errno;
+        remove(tmp);
+        return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
+                            strerror(en ? en : EIO));
+    }
+    return 0;
 }
 
 int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
@@ -337,9 +370,11 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     if (rc)
         return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "writing step %d failed", o->nsteps);
     o->times[o->nsteps++] = s->st.t;
-    H5Fflush(o->fid, H5F_SCOPE_GLOBAL);
-    write_xmf(o, s);
-    return 0;
+    if (H5Fflush(o->fid, H5F_SCOPE_GLOBAL) < 0)
+        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0,
+                            "writing step %d failed on flush (%s)", o->nsteps - 1,
+                            errno ? strerror(errno) : "HDF5 flush error");
+    return write_xmf(o, s, err);
 }
 
 void rdsph_output_close(rdsph_output *o)
