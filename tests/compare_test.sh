@@ -9,12 +9,8 @@
 # variants complete.  TAP output.
 set -u
 rdsph=$1 cases=$2
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
-has() { case "$1" in *"$2"*) return 0 ;; *) echo "# missing '$2' in:"; printf '%s\n' "$1" | head -20 | sed 's/^/#   /'; return 1 ;; esac; }
-tmp=$(mktemp -d /tmp/rdsph-compare.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp" || exit 1
+. "$(dirname "$0")/tap.sh"
+tap_tmp compare
 case=$cases/compare-wall-models.yaml
 
 out=$("$rdsph" compare "$case" -o walls 2>&1); rc=$?
@@ -81,5 +77,4 @@ kill -INT $pid; wait $pid; rc=$?
 rows=$("$rdsph" series intr/fast.h5 2>/dev/null | wc -l)
 [ $rc -eq 130 ] && [ "$rows" -eq 4 ]
 ok $? "an interrupted compare exits 130 and leaves the finished variant complete (exit $rc, $rows lines)"
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done

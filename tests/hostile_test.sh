@@ -8,11 +8,8 @@
 # the shell allows.  TAP output.
 set -u
 rdsph=$1 cases=$2
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
-tmp=$(mktemp -d /tmp/rdsph-hostile.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp" || exit 1
+. "$(dirname "$0")/tap.sh"
+tap_tmp hostile
 py=/usr/bin/python3
 base=$cases/annulus-robin.yaml
 cp "$base" case.yaml
@@ -92,5 +89,4 @@ import h5py
 h5py.File('plain.h5', 'w').create_dataset('x', data=[1.0])
 "
 expect "series of an HDF5 file that is not an rdsph output" 2 "not an rdsph output" "$rdsph" series plain.h5
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done

@@ -4,10 +4,8 @@
 # effective values, for every shipped case.  TAP output.
 set -u
 rdsph=$1 cases=$2
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
-tmp=$(mktemp -d /tmp/rdsph-roundtrip.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
+. "$(dirname "$0")/tap.sh"
+tap_tmp roundtrip
 for c in "$cases"/*.yaml; do
     name=$(basename "$c" .yaml)
     "$rdsph" run "$c" --dry-run > "$tmp/a.txt" 2>&1
@@ -20,5 +18,4 @@ for c in "$cases"/*.yaml; do
     [ $r -eq 0 ] || { sed 's/^/# /' "$tmp/b.txt" | head -5; diff "$tmp/a.eff" "$tmp/b.eff" | head -5 | sed 's/^/# /'; }
     ok $r "$name: the resolved case is a valid case with the same effective values"
 done
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done

@@ -6,11 +6,8 @@
 # not cut the write short.  TAP output.
 set -u
 rdsph=$1 cases=$2
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
-tmp=$(mktemp -d /tmp/rdsph-signal.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
-cd "$tmp" || exit 1
+. "$(dirname "$0")/tap.sh"
+tap_tmp signal
 run() { # SIGNAL TWICE: a long run, stopped once it has stepped a while
     rm -f s.h5 s.xmf
     "$rdsph" run "$cases/annulus-robin.yaml" --set time.end=100000 --set 'output.times=[0.5]' \
@@ -34,5 +31,4 @@ run TERM twice; rc=$?
 rows=$("$rdsph" series s.h5 2>/dev/null | wc -l)
 [ $rc -eq 143 ] && [ "$rows" -ge 4 ]
 ok $? "two SIGTERMs: the second waits for the write (exit $rc, $rows lines)"
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done
