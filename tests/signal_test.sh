@@ -9,7 +9,7 @@ rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
 tap_tmp signal
 run() { # SIGNAL TWICE: a long run, stopped once it has stepped a while
-    rm -f s.h5 s.xmf
+    rm -f s.h5 s.xmf log
     "$rdsph" run "$cases/annulus-robin.yaml" --set time.end=100000 --set 'output.times=[0.5]' \
         -o s.h5 >log 2>&1 &
     pid=$!
@@ -30,5 +30,7 @@ done
 run TERM twice; rc=$?
 rows=$("$rdsph" series s.h5 2>/dev/null | wc -l)
 [ $rc -eq 143 ] && [ "$rows" -ge 4 ]
-ok $? "two SIGTERMs: the second waits for the write (exit $rc, $rows lines)"
+r=$?
+[ $r -eq 0 ] || { tail -3 log | sed 's/^/# /'; "$rdsph" series s.h5 2>&1 | head -3 | sed 's/^/# /'; }
+ok $r "two SIGTERMs: the second waits for the write (exit $rc, $rows lines)"
 tap_done
