@@ -89,4 +89,12 @@ import h5py
 h5py.File('plain.h5', 'w').create_dataset('x', data=[1.0])
 "
 expect "series of an HDF5 file that is not an rdsph output" 2 "not an rdsph output" "$rdsph" series plain.h5
+# a misspelled model name lists plugin files without loading them: a
+# library's constructor must not run
+mkdir -p evil
+printf '#include <stdio.h>\n__attribute__((constructor)) static void c(void) { FILE *f = fopen("%s/ran", "w"); if (f) fclose(f); }\n' "$tmp" > evil/evil.c
+cc -shared -fPIC -o evil/evil.so evil/evil.c 2>/dev/null
+msg=$(RDSPH_PLUGIN_PATH="$tmp/evil" "$rdsph" check-plugin evl 2>&1)
+[ ! -e ran ] && has "$msg" "no reaction model 'evl' (did you mean 'evil'?)"
+ok $? "a misspelled model name suggests from file names and runs no library's code"
 tap_done

@@ -371,9 +371,8 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "writing step %d failed", o->nsteps);
     o->times[o->nsteps++] = s->st.t;
     if (H5Fflush(o->fid, H5F_SCOPE_GLOBAL) < 0)
-        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0,
-                            "writing step %d failed on flush (%s)", o->nsteps - 1,
-                            errno ? strerror(errno) : "HDF5 flush error");
+        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "writing step %d failed on flush (%s)",
+                            o->nsteps - 1, errno ? strerror(errno) : "HDF5 flush error");
     return write_xmf(o, s, err);
 }
 

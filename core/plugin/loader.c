@@ -214,13 +214,41 @@ int rdsph_plugin_open(const char *name, rdsph_plugin **out, rdsph_err *err)
         if (access(path, R_OK) == 0)
             return open_file(path, out, err);
     }
-    /* not found: list what is there */
-    rdsph_plugin **all = NULL;
-    int n = rdsph_plugin_scan(&all, NULL);
+    /* not found: list what is there by file name (NAME.so with NAME a
+     * model name), without loading anything: dlopen runs a library's
+     * constructors, and a suggestion must not run code */
+    static char names_buf[128][64];
     const char *names[128];
     int nn = 0;
-    for (int i = 0; i < n && nn < 128; i++)
-        names[nn++] = all[i]->model.name;
+    for (int d = 0; d < nd; d++) {
+        DIR *dir = opendir(dirs[d]);
+        struct dirent *e;
+        while (dir && (e = readdir(dir)) && nn < 128) {
+            size_t l = strlen(e->d_name);
+            if (l < 4 || l - 3 >= sizeof names_buf[0] || strcmp(e->d_name + l - 3, ".so"))
+                continue;
+            char base[64];
+            snprintf(base, sizeof base, "%.*s", (int)(l - 3), e->d_name);
+            if (!rdsph_name_valid(base, RDSPH_NAME_LOWER))
+                continue;
+            int dup = 0;
+            for (int i = 0; i < nn && !dup; i++)
+                dup = !strcmp(names[i], base);
+            if (dup)
+                continue;
+            snprintf(names_buf[nn], sizeof names_buf[nn], "%s", base);
+            names[nn] = names_buf[nn];
+            nn++;
+        }
+        if (dir)
+            closedir(dir);
+    }
+    for (int i = 1; i < nn; i++) /* sorted, as the listing is */
+        for (int j = i; j > 0 && strcmp(names[j - 1], names[j]) > 0; j--) {
+            const char *t = names[j];
+            names[j] = names[j - 1];
+            names[j - 1] = t;
+        }
     char list[1024], where[1024];
     rdsph_join(list, sizeof list, names, nn);
     const char *dp[16];
@@ -233,9 +261,6 @@ int rdsph_plugin_open(const char *name, rdsph_plugin **out, rdsph_err *err)
                   "no reaction model '%s'%s; available: %s (searched %s; "
                   "set RDSPH_PLUGIN_PATH or give a path to the .so)",
                   name, hintbuf, nn ? list : "none", where);
-    for (int i = 0; i < n; i++)
-        rdsph_plugin_close(all[i]);
-    free(all);
     return RDSPH_EINPUT;
 }
 
