@@ -109,7 +109,8 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
 void rdsph_surface_diffusion_free(void *state);
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k);
 
-int rdsph_surface_average_wants(const rdsph_scene *sc, int k);
+/* wants() of the effects every interface has (band, exchange, average). */
+int rdsph_effect_every_interface(const rdsph_scene *sc, int k);
 void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
 void rdsph_surface_average_free(void *state);
 int rdsph_surface_average_interface(const void *state);

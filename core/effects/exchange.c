@@ -333,11 +333,6 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
     return rho > 0 ? 2.0 / rho : HUGE_VAL;
 }
 
-static int exchange_wants(const rdsph_scene *sc, int k)
-{
-    return k < sc->c->nif;
-}
-
 static void exchange_free(void *state)
 {
     exchange *x = state;
@@ -395,7 +390,7 @@ const rdsph_effect_type rdsph_exchange_type = {
     .target = RDSPH_TARGET_INTERFACE,
     .reads = "C,m,G",
     .writes = "C,m",
-    .wants = exchange_wants,
+    .wants = rdsph_effect_every_interface,
     .alloc = exchange_alloc,
     .apply = exchange_apply,
     .dt_limit = exchange_dt_limit,

@@ -103,11 +103,6 @@ static void band_free(void *state)
 
 static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg);
 
-static int band_wants(const rdsph_scene *sc, int k)
-{
-    return k < sc->c->nif;
-}
-
 static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err);
 
 /* The band of interface k: from the shared cache when the scene borrows
@@ -331,7 +326,7 @@ const rdsph_effect_type rdsph_interface_band_type = {
     .target = RDSPH_TARGET_INTERFACE,
     .reads = "phases",
     .writes = "A",
-    .wants = band_wants,
+    .wants = rdsph_effect_every_interface,
     .alloc = band_alloc,
     .describe = band_describe,
     .free = band_free,

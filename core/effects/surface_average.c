@@ -52,7 +52,7 @@ int rdsph_surface_average_interface(const void *state)
     return ((const average *)state)->k;
 }
 
-int rdsph_surface_average_wants(const rdsph_scene *sc, int k)
+int rdsph_effect_every_interface(const rdsph_scene *sc, int k)
 {
     return k < sc->c->nif;
 }
@@ -89,7 +89,7 @@ const rdsph_effect_type rdsph_surface_average_type = {
     .target = RDSPH_TARGET_INTERFACE,
     .reads = "m,A",
     .writes = "G",
-    .wants = rdsph_surface_average_wants,
+    .wants = rdsph_effect_every_interface,
     .alloc = rdsph_surface_average_alloc,
     .apply = average_apply,
     .free = rdsph_surface_average_free,
