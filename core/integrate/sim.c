@@ -335,11 +335,6 @@ long rdsph_sim_runs(const rdsph_sim *s, const char *name)
     return n;
 }
 
-const rdsph_band *rdsph_sim_band(const rdsph_sim *s, int k)
-{
-    return k >= 0 && k < RDSPH_MAXIF ? s->sc.band[k] : NULL;
-}
-
 void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
 {
     const rdsph_case *c = s->c;

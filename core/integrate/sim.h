@@ -71,8 +71,6 @@ int rdsph_sim_step(rdsph_sim *s, double dt);
 
 /* Times the effects named `name` were applied (set-up effects: built). */
 long rdsph_sim_runs(const rdsph_sim *s, const char *name);
-/* The band of interface k, or NULL if the plan has none. */
-const rdsph_band *rdsph_sim_band(const rdsph_sim *s, int k);
 
 /* Total bulk and surface mass of a species over interior particles. */
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area);
