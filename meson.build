@@ -45,6 +45,10 @@ add_project_arguments(cc.get_supported_arguments('-Wno-format-truncation'), lang
 # it and says so as a warning (-Wpass-failed), which werror would turn into
 # a failed build at every optimised build type.  The request is a hint.
 add_project_arguments(cc.get_supported_arguments('-Wno-pass-failed'), language : 'c')
+# Fused multiply-add where the hardware has it (ISO C mode turns contraction
+# off in gcc): the stencil sums are sequences of a*b+c.  Results stay
+# bitwise independent of the thread count; they change with the build flags.
+add_project_arguments(cc.get_supported_arguments('-ffp-contract=fast'), language : 'c')
 
 incdir = include_directories('include')
 

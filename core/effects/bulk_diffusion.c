@@ -296,7 +296,20 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             const double *restrict wsum = W + base;
             for (int x = 0; x < nx; x++)
                 o[x] = 0.0;
-            for (int k = 0; k < ns; k++) {
+            /* four stencil entries per sweep: one load and store of o for
+             * four neighbour rows (memory traffic, not arithmetic, bounds it) */
+            int k = 0;
+            for (; k + 4 <= ns; k += 4) {
+                const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2],
+                             w3 = st->lap[k + 3];
+                const double *restrict c0 = c + st->off[k], *restrict c1 = c + st->off[k + 1],
+                                       *restrict c2 = c + st->off[k + 2],
+                                       *restrict c3 = c + st->off[k + 3];
+#pragma omp simd
+                for (int x = 0; x < nx; x++)
+                    o[x] += (w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x]);
+            }
+            for (; k < ns; k++) {
                 const double w = st->lap[k];
                 const double *restrict ck = c + st->off[k];
 #pragma omp simd

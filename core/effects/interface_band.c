@@ -98,10 +98,12 @@ static void band_free(void *state)
     if (!b || b->cached)
         return;
     free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
+    free(b->row), free(b->col), free(b->sq), free(b->avg);
     free(b);
 }
 
 static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg);
+static int band_csr(rdsph_band *b, const rdsph_stencil *st);
 
 static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err);
 
@@ -279,12 +281,52 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         free(avg);
     }
     free(gc);
+    if (band_csr(b, &L->st))
+        goto oom;
     return b;
 oom:
     free(idx), free(A), free(gc), free(area), free(wk.colour), free(wk.cgrad);
     band_free(b);
     rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
     return NULL;
+}
+
+/* The CSR neighbour lists and the averaging denominators (scene.h).  Band
+ * indices fit an int (the map holds them), so col does too. */
+static int band_csr(rdsph_band *b, const rdsph_stencil *st)
+{
+    const long nbi = (long)b->nbi;
+    b->row = malloc(sizeof(size_t) * ((size_t)nbi + 1));
+    b->avg = malloc(sizeof(double) * ((size_t)nbi + 1));
+    if (!b->row || !b->avg)
+        return -1;
+    b->row[0] = 0;
+    for (long e = 0; e < nbi; e++) {
+        size_t n = 0;
+        for (int q = 0; q < st->n; q++)
+            n += b->map[b->idx[e] + st->off[q]] >= 0;
+        b->row[e + 1] = b->row[e] + n;
+    }
+    const size_t nnz = b->row[nbi];
+    b->col = malloc(sizeof(int) * (nnz + 1));
+    b->sq = malloc(nnz + 1);
+    if (!b->col || !b->sq)
+        return -1;
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < nbi; e++) {
+        size_t k = b->row[e];
+        double den = st->W0 * b->A[e];
+        for (int q = 0; q < st->n; q++) {
+            const int j = b->map[b->idx[e] + st->off[q]];
+            if (j < 0)
+                continue;
+            b->col[k] = j;
+            b->sq[k++] = (unsigned char)q;
+            den += st->W[q] * b->A[j];
+        }
+        b->avg[e] = 1 / den;
+    }
+    return 0;
 }
 
 /* Normals (section 3): the average of the normalised colour gradients of the

@@ -1,6 +1,7 @@
 /* surface_average.c — the surface concentration, eq. (11) of Adami et al.:
  *   Gamma_i = sum_j m_j W_ij / sum_j A_j W_ij
- * over neighbouring interface particles (self included).  The surface mass
+ * over neighbouring interface particles (self included), swept over the
+ * band's CSR lists (the denominator is static: built with the band).  The surface mass
  * m is the conserved state; Gamma is derived from it by this average, which
  * keeps particles with tiny area at the band's fringes from producing
  * wild local concentrations (the paper's reason for the step).  The naive
@@ -27,22 +28,30 @@ void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, do
 {
     rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses */
     const long nbi = (long)b->nbi;
+    const size_t *restrict row = b->row;
+    const int *restrict col = b->col;
+    const unsigned char *restrict sq = b->sq;
+    const double *restrict inv = b->avg;
+    const double *restrict W = st->W, W0 = st->W0;
+    for (int a = 0; a < ns; a++) {
+        const double *restrict ma = m[a];
+        double *restrict Ga = G[a];
 #pragma omp parallel for schedule(static)
-    for (long e = 0; e < nbi; e++) {
-        double num[RDSPH_MODEL_MAX_SLOTS], den = st->W0 * b->A[e];
-        for (int a = 0; a < ns; a++)
-            num[a] = st->W0 * m[a][e];
-        const long i = b->idx[e];
-        for (int q = 0; q < st->n; q++) {
-            const int j = b->map[i + st->off[q]];
-            if (j < 0)
-                continue;
-            den += st->W[q] * b->A[j];
-            for (int a = 0; a < ns; a++)
-                num[a] += st->W[q] * m[a][j];
+        for (long e = 0; e < nbi; e++) {
+            /* four partial sums: a single chain is bound by the FMA latency */
+            double s0 = W0 * ma[e], s1 = 0, s2 = 0, s3 = 0;
+            size_t k = row[e];
+            const size_t end = row[e + 1];
+            for (; k + 4 <= end; k += 4) {
+                s0 += W[sq[k]] * ma[col[k]];
+                s1 += W[sq[k + 1]] * ma[col[k + 1]];
+                s2 += W[sq[k + 2]] * ma[col[k + 2]];
+                s3 += W[sq[k + 3]] * ma[col[k + 3]];
+            }
+            for (; k < end; k++)
+                s0 += W[sq[k]] * ma[col[k]];
+            Ga[e] = ((s0 + s1) + (s2 + s3)) * inv[e];
         }
-        for (int a = 0; a < ns; a++)
-            G[a][e] = num[a] / den;
     }
     rdsph_band_mirror(b, ns, G);
 }

@@ -20,61 +20,77 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all entries. */
-static void surface_rate(const surfdiff *sd, double Ds, const double *G, double *dm)
+/* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all
+ * entries.  Two sweeps of the band's CSR lists: the gradient of eq. (10)
+ * into lambda, then the divergence of eq. (9),
+ *   sum_j lap_j (lambda_i + lambda_j) . e_j = lambda_i . wsum_i + sum_j lap_j e_j . lambda_j.
+ * DIM is a constant at each call, so the 2D sweep carries two components. */
+static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double *restrict G,
+                                    double *restrict dm, const int DIM)
 {
     const rdsph_band *b = sd->b;
-    const rdsph_lattice *L = &sd->sc->L;
-    const rdsph_stencil *st = &L->st;
-    const int dim = L->dim, tang = sd->tangential;
-    const double V = L->V;
+    const double V = sd->sc->L.V;
+    const int tang = sd->tangential;
     const long nbi = (long)b->nbi;
-    double *lam = sd->lam;
+    const size_t *restrict row = b->row;
+    const int *restrict col = b->col;
+    const unsigned char *restrict sq = b->sq;
+    const rdsph_v4 *restrict wq = sd->wq;
+    const double *restrict ginv = sd->ginv, *restrict A = b->A;
+    rdsph_v4 *restrict lam = sd->lam4;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
-        const long i = b->idx[e];
-        double num[3] = {0, 0, 0}, den = 0;
-        for (int q = 0; q < st->n; q++) {
-            const int j = b->map[i + st->off[q]];
-            if (j < 0)
-                continue;
-            const double dG = G[j] - G[e];
-            for (int d = 0; d < 3; d++)
-                num[d] += dG * st->e[q][d] * st->lap[q];
-            den += st->r[q] * st->r[q] * st->lap[q];
+        const double Ge = G[e];
+        /* two partial sums: the FMA latency, not the loads, bounds one chain */
+        rdsph_v4 s0 = {0, 0, 0, 0}, s1 = {0, 0, 0, 0};
+        size_t k = row[e];
+        const size_t end = row[e + 1];
+        for (; k + 2 <= end; k += 2) {
+            s0 += (G[col[k]] - Ge) * wq[sq[k]];
+            s1 += (G[col[k + 1]] - Ge) * wq[sq[k + 1]];
         }
-        double g[3] = {0, 0, 0};
-        if (den > 0)
-            for (int d = 0; d < dim; d++)
-                g[d] = dim * num[d] / den;
+        if (k < end)
+            s0 += (G[col[k]] - Ge) * wq[sq[k]];
+        rdsph_v4 g = (s0 + s1) * ginv[e];
         if (tang) {
             const double *n = b->nrm + 3 * e;
-            double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
-            for (int d = 0; d < 3; d++)
-                g[d] -= gn * n[d];
+            const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+            g[0] -= gn * n[0], g[1] -= gn * n[1], g[2] -= gn * n[2];
         }
-        const double f = Ds * b->A[e] / V;
-        for (int d = 0; d < 3; d++)
-            lam[3 * e + d] = f * g[d];
+        if (DIM == 2)
+            g[2] = 0;
+        lam[e] = g * (Ds * A[e] / V);
     }
-    for (size_t e = b->nbi; e < b->nb; e++) /* mirror images */
+    for (size_t e = b->nbi; e < b->nb; e++) { /* mirror images */
+        const rdsph_v4 l = lam[b->src[e]];
         for (int d = 0; d < 3; d++)
-            lam[3 * e + d] = (b->flip[e] >> d & 1 ? -1 : 1) * lam[3 * (size_t)b->src[e] + d];
+            lam[e][d] = b->flip[e] >> d & 1 ? -l[d] : l[d];
+        lam[e][3] = 0;
+    }
+    const rdsph_v4 *restrict ws = sd->wsum;
+    const double V2 = V * V;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
-        const long i = b->idx[e];
-        const double *li = lam + 3 * e;
-        double acc = 0;
-        for (int q = 0; q < st->n; q++) {
-            const int j = b->map[i + st->off[q]];
-            if (j < 0)
-                continue;
-            const double *lj = lam + 3 * (size_t)j;
-            acc += st->lap[q] * ((li[0] + lj[0]) * st->e[q][0] + (li[1] + lj[1]) * st->e[q][1] +
-                                 (li[2] + lj[2]) * st->e[q][2]);
+        rdsph_v4 s0 = lam[e] * ws[e], s1 = {0, 0, 0, 0};
+        size_t k = row[e];
+        const size_t end = row[e + 1];
+        for (; k + 2 <= end; k += 2) {
+            s0 += wq[sq[k]] * lam[col[k]];
+            s1 += wq[sq[k + 1]] * lam[col[k + 1]];
         }
-        dm[e] = V * V * acc;
+        if (k < end)
+            s0 += wq[sq[k]] * lam[col[k]];
+        const rdsph_v4 t = s0 + s1;
+        dm[e] = V2 * ((t[0] + t[1]) + (t[2] + t[3]));
     }
+}
+
+static void surface_rate(const surfdiff *sd, double Ds, const double *G, double *dm)
+{
+    if (sd->sc->L.dim == 3)
+        surface_rate_dim(sd, Ds, G, dm, 3);
+    else
+        surface_rate_dim(sd, Ds, G, dm, 2);
 }
 
 void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt)
@@ -130,8 +146,18 @@ void rdsph_surface_diffusion_free(void *state)
     surfdiff *sd = state;
     if (!sd)
         return;
-    free(sd->lam), free(sd->dm), free(sd->old);
+    free(sd->lam), free(sd->dm), free(sd->old), free(sd->wq), free(sd->ginv), free(sd->wsum);
+    free(sd->lam4);
     free(sd);
+}
+
+/* n zeroed 4-lane vectors, aligned for them */
+static rdsph_v4 *v4_alloc(size_t n)
+{
+    rdsph_v4 *v = aligned_alloc(sizeof(rdsph_v4), sizeof(rdsph_v4) * n);
+    if (v)
+        memset(v, 0, sizeof(rdsph_v4) * n);
+    return v;
 }
 
 void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
@@ -154,8 +180,26 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->lam = malloc(sizeof(double) * 3 * nb);
     sd->dm = malloc(sizeof(double) * nb);
     sd->old = malloc(sizeof(double) * nb * (size_t)sd->ns);
-    if (!sd->lam || !sd->dm || !sd->old)
+    const rdsph_band *b = sd->b;
+    const rdsph_stencil *st = &sc->L.st;
+    sd->wq = v4_alloc((size_t)st->n + 1);
+    sd->lam4 = v4_alloc(nb);
+    sd->wsum = v4_alloc(nb);
+    sd->ginv = malloc(sizeof(double) * nb);
+    if (!sd->lam || !sd->dm || !sd->old || !sd->wq || !sd->lam4 || !sd->ginv || !sd->wsum)
         goto oom;
+    for (int q = 0; q < st->n; q++)
+        for (int d = 0; d < 3; d++)
+            sd->wq[q][d] = st->lap[q] * st->e[q][d];
+    for (size_t e = 0; e < b->nbi; e++) {
+        double den = 0;
+        for (size_t k = b->row[e]; k < b->row[e + 1]; k++) {
+            const int q = b->sq[k];
+            den += st->r[q] * st->r[q] * st->lap[q];
+            sd->wsum[e] += sd->wq[q];
+        }
+        sd->ginv[e] = den > 0 ? sc->L.dim / den : 0;
+    }
     return sd;
 oom:
     rdsph_surface_diffusion_free(sd);
@@ -180,9 +224,9 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     double *x = calloc(b->nb + 1, sizeof(double)), *g = calloc(b->nb + 1, sizeof(double));
     double *dm = malloc(sizeof(double) * (b->nb + 1));
     surfdiff tmp = *sd; /* private scratch for lambda */
-    tmp.lam = malloc(sizeof(double) * 3 * (b->nb + 1));
-    if (!x || !g || !dm || !tmp.lam) {
-        free(x), free(g), free(dm), free(tmp.lam);
+    tmp.lam4 = v4_alloc(b->nb + 1);
+    if (!x || !g || !dm || !tmp.lam4) {
+        free(x), free(g), free(dm), free(tmp.lam4);
         return HUGE_VAL;
     }
     unsigned long long r = 0x9e3779b97f4a7c15ULL;
@@ -206,7 +250,7 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
         for (size_t e = 0; e < b->nbi; e++)
             x[e] = dm[e] * sc;
     }
-    free(x), free(g), free(dm), free(tmp.lam);
+    free(x), free(g), free(dm), free(tmp.lam4);
     /* the estimate approaches rho from below: 25 % margin */
     return rho > 0 ? 2.0 / (1.25 * rho) : HUGE_VAL;
 }

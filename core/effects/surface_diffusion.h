@@ -5,6 +5,10 @@
 
 #include "effect.h"
 
+/* Four doubles in one register (GCC and clang vector extension): a
+ * vector (x, y, z, 0) of eq. (9) and eq. (10) is one load and one FMA. */
+typedef double rdsph_v4 __attribute__((vector_size(32)));
+
 typedef struct surfdiff {
     const rdsph_scene *sc;
     const rdsph_band *b;
@@ -14,6 +18,10 @@ typedef struct surfdiff {
     int sp[RDSPH_MODEL_MAX_SLOTS]; /* species of each slot */
     int tangential;                /* project on the tangent plane (band normals exist) */
     double *lam;                   /* 3 nb: lambda_i of eq. (9) */
+    rdsph_v4 *lam4;                /* nb: lambda_i of the fast path, padded to 4 lanes */
+    rdsph_v4 *wq;                  /* lap_q e_q per stencil entry (eq. (9) and eq. (10)) */
+    double *ginv;                  /* nbi: dim / sum_j r_ij^2 lap_j, eq. (10) (0: no neighbour) */
+    rdsph_v4 *wsum;                /* nbi: sum_j lap_j e_j over the row, eq. (9) */
     double *dm;                    /* nb: rate of one slot */
     double *old;                   /* nb per diffused slot: m before the step (restore) */
 } surfdiff;

@@ -24,8 +24,17 @@ typedef struct rdsph_band {
     int *map;            /* particle -> band index or -1 (np entries) */
     double *A;           /* area A_i = |grad c_i| V_i, eq. (7) */
     double *nrm;         /* averaged normals (3 nb), tangential surface diffusion only */
-    int onesided;        /* one side of the interface carries the band */
-    int cached;          /* owned by an rdsph_shared, not by its effect */
+    /* The band's neighbour lists in CSR form, built once with the band: row
+     * e < nbi lists the band entries j != e within the kernel's support
+     * (ghost images included), entries row[e] to row[e + 1], in stencil
+     * order, each with its stencil entry sq; the band operators of
+     * eq. (9)-(11) sweep them without the particle-to-band map. */
+    size_t *row;       /* nbi + 1 */
+    int *col;          /* band index of each neighbour */
+    unsigned char *sq; /* its stencil entry */
+    double *avg;       /* nbi: 1 / sum_j W_ij A_j of eq. (11) (self included) */
+    int onesided;      /* one side of the interface carries the band */
+    int cached;        /* owned by an rdsph_shared, not by its effect */
 } rdsph_band;
 
 /* What cases with one geometry share (rdsph compare: variants that change
