@@ -49,6 +49,11 @@ add_project_arguments(cc.get_supported_arguments('-Wno-pass-failed'), language :
 # off in gcc): the stencil sums are sequences of a*b+c.  Results stay
 # bitwise independent of the thread count; they change with the build flags.
 add_project_arguments(cc.get_supported_arguments('-ffp-contract=fast'), language : 'c')
+# The stencil sweeps are vector code: built for this machine's CPU unless
+# -Dnative=false (a binary for other CPUs; about 1.6x slower bulk diffusion).
+if get_option('native')
+  add_project_arguments(cc.get_supported_arguments('-march=native'), language : 'c')
+endif
 
 incdir = include_directories('include')
 

@@ -67,6 +67,10 @@ static inline int rc_advance(rdsph_sim *s, double t)
         if (fabs(s->st.t - t) <= 1e-9 * s->dt)
             s->st.t = t;
     }
+    if (rdsph_sim_sync(s)) { /* multirate effects catch up: every field at t */
+        printf("# numerical failure: %s\n", s->failmsg);
+        return -1;
+    }
     return 0;
 }
 

@@ -22,7 +22,7 @@ static int bounded_run(rdsph_sim *s, double t, int sp, double glo, double ghi, d
     *worst_g = 0;
     while (s->st.t < t - 1e-12) {
         double dt = tap_min(s->dt, t - s->st.t);
-        if (rdsph_sim_step(s, dt)) {
+        if (rdsph_sim_step(s, dt) || rdsph_sim_sync(s)) {
             printf("# %s\n", s->failmsg);
             return -1;
         }
@@ -95,7 +95,7 @@ static void stiff_competitive(void)
     double worst = 0, worst_eq = 0;
     int ok = 1;
     while (ok && s.st.t < 0.5 - 1e-12) {
-        ok = rdsph_sim_step(&s, tap_min(s.dt, 0.5 - s.st.t)) == 0;
+        ok = rdsph_sim_step(&s, tap_min(s.dt, 0.5 - s.st.t)) == 0 && rdsph_sim_sync(&s) == 0;
         for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
             double go = s.st.G[0][0][e], gc = s.st.G[0][1][e], v = 1 - go - gc;
             worst = tap_max(worst, tap_max(tap_max(-go, go - 1),

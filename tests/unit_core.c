@@ -61,9 +61,9 @@ static void conservation(const char *model, const char *params, int two)
             ok && worst <= 4e-13,
             "%s, surface diffusion %s: bulk + surface mass drift %.2e over 10000 steps (<= 4e-13)",
             model, sd ? "on" : "off", worst);
-        tap_ok(rdsph_sim_runs(&s, "surface-diffusion") == (sd ? 10000 : 0),
-               "%s: surface diffusion ran %ld times", model,
-               rdsph_sim_runs(&s, "surface-diffusion"));
+        tap_ok(rdsph_sim_runs(&s, "surface-diffusion") == (sd ? 10000 / s.multirate : 0),
+               "%s: surface diffusion ran %ld times (every %d steps)", model,
+               rdsph_sim_runs(&s, "surface-diffusion"), s.multirate);
         rc_free(&c, &s);
     }
 }
@@ -168,18 +168,18 @@ static void plan_tests(void)
     plan_case("Langmuir without D_s", text,
               "interface-band[w] ghost-frame bulk-diffusion[A] interface-exchange[w] "
               "surface-average[w]",
-              "1 10 10 10 10", "one-sided");
+              "1 10 10 10 0", "one-sided");
     /* (c) surface diffusion, tangential form: normals built with the band */
     snprintf(text, sizeof text,
              SCENE
              "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
              "surface_diffusivity: 0.1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
-             "time: {end: 1, surface_diffusion: tangential}\n");
+             "time: {end: 1, surface_diffusion: tangential, multirate: false}\n");
     plan_case("tangential surface diffusion", text,
-              "interface-band[w] ghost-frame bulk-diffusion[A] surface-diffusion[w] "
-              "interface-exchange[w] surface-average[w]",
-              "1 10 10 10 10 10", "one-sided, normals");
+              "interface-band[w] ghost-frame bulk-diffusion[A] surface-average[w] "
+              "surface-diffusion[w] interface-exchange[w] surface-average[w]",
+              "1 10 10 10 10 10 0", "one-sided, normals");
     /* (d) diffuse form: no normals; species immobile in the bulk: no bulk
      * diffusion; soluble on both sides: a two-sided band */
     snprintf(text, sizeof text,
@@ -189,9 +189,9 @@ static void plan_tests(void)
              "interfaces: [{name: w, phases: [gas, solid], model: noflux, slots: {species: A}}]\n"
              "time: {end: 1}\n");
     plan_case("surface diffusion only", text,
-              "interface-band[w] ghost-frame surface-diffusion[w] interface-exchange[w] "
-              "surface-average[w]",
-              "1 10 10 10 10", "two-sided");
+              "interface-band[w] ghost-frame surface-average[w] surface-diffusion[w] "
+              "interface-exchange[w] surface-average[w]",
+              "1 10 10 10 10 0", "two-sided");
 }
 
 static const char *mixed = SCENE
@@ -201,6 +201,46 @@ static const char *mixed = SCENE
     "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
     "domain: {min: [0, 0], max: [2, 2], boundaries: {x-: no-flux, y+: {fixed: {A: 0.5}}}}\n"
     "time: {end: 1}\n";
+
+/* Multirate: with bulk D = 1 against D_s = 0.01 the surface diffusion
+ * (and the average that feeds it) runs every m-th step with m dt, catching
+ * up at rdsph_sim_sync; mass stays exact; time.multirate: false turns it off. */
+static void multirate_tests(void)
+{
+    char text[2048];
+    rdsph_case c;
+    rdsph_sim s;
+    for (int on = 1; on >= 0; on--) {
+        snprintf(text, sizeof text,
+                 SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
+                       "surface_diffusivity: 0.01, initial_surface: \"0.3 + 0.2 * x\"}]\n"
+                       "interfaces: [{name: w, phases: [gas, solid], model: langmuir, "
+                       "slots: {species: A}}]\n"
+                       "time: {end: 1, multirate: %s}\n",
+                 on ? "true" : "false");
+        if (!tap_ok(rc_load(&c, &s, "mr.yaml", text, NULL, 0) == 0, "multirate scene loads"))
+            return;
+        const int m = s.multirate, want = on ? (int)floor(0.9 * s.dt_surf / s.dt) : 1;
+        int ok = 1;
+        for (int n = 0; n < 2 * m + 1 && ok; n++)
+            ok = rdsph_sim_step(&s, s.dt) == 0;
+        const long sd = rdsph_sim_runs(&s, "surface-diffusion");
+        const long avg = rdsph_sim_runs(&s, "surface-average");
+        ok = ok && rdsph_sim_sync(&s) == 0;
+        const long sd2 = rdsph_sim_runs(&s, "surface-diffusion");
+        const double drift = rc_mass_drift(&s, 0);
+        if (on)
+            tap_ok(ok && m == want && m > 10 && sd == 2 && avg == 2 && sd2 == 3 && drift < 1e-13,
+                   "multirate: surface diffusion every %d steps (want %d, > 10); after %d steps "
+                   "it ran %ld times (want 2), its average %ld (want 2), after sync %ld (want 3); "
+                   "mass drift %.1e",
+                   m, want, 2 * m + 1, sd, avg, sd2, drift);
+        else
+            tap_ok(ok && m == 1 && sd == 3 && sd2 == 3,
+                   "multirate: false: surface diffusion every step (%ld runs in 3 steps)", sd);
+        rc_free(&c, &s);
+    }
+}
 
 static void naive_tests(void)
 {
@@ -222,6 +262,7 @@ static void naive_tests(void)
     int stepped = 1;
     for (int n = 0; n < 50 && stepped; n++)
         stepped = rdsph_sim_step(&s1, s1.dt) == 0 && rdsph_sim_step(&s2, s1.dt) == 0;
+    stepped = stepped && rdsph_sim_sync(&s1) == 0 && rdsph_sim_sync(&s2) == 0;
     tap_ok(stepped, "fast and naive plans step 50 times");
     double dc = 0, dg = 0, scale = 0;
     for (size_t i = 0; i < s1.sc.L.np; i++)
@@ -255,6 +296,7 @@ static void naive_tests(void)
                 tap_ok(0, "thread test steps (%s)", t[k].failmsg);
                 break;
             }
+        rdsph_sim_sync(&t[k]);
     }
     int same = memcmp(t[0].st.C[0], t[1].st.C[0], sizeof(double) * t[0].sc.L.np) == 0 &&
                memcmp(t[0].st.m[0][0], t[1].st.m[0][0], sizeof(double) * t[0].sc.band[0]->nb) == 0;
@@ -399,15 +441,16 @@ static void restore_tests(const char *fixdir)
 
 int main(int argc, char **argv)
 {
-    /* conservation 5 x 2 x 2, plans 4 x 4, naive and threads 4, Jacobian
+    /* conservation 5 x 2 x 2, plans 4 x 4, naive and threads 4, multirate 4, Jacobian
      * and restore-on-failure 4 + 3 (they need the fixtures) */
-    tap_plan(20 + 16 + 4 + (argc > 1 ? 7 : 0));
+    tap_plan(20 + 16 + 4 + 4 + (argc > 1 ? 7 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);
     conservation("langmuir", "slots: {species: A}, parameters: {k1: 2.0, k2: 0.3}", 0);
     conservation("competitive_langmuir", "slots: {oxy: O, chr: R}", 1);
     plan_tests();
+    multirate_tests();
     naive_tests();
     if (argc > 1) {
         jacobian_used(argv[1]);

@@ -218,7 +218,7 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     static const char *const keys[] = {
         "end",          "dt",         "safety",     "exchange",
         "allow_switch", "newton_max", "newton_tol", "surface_diffusion",
-        "threads"};
+        "threads",      "multirate"};
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'time'"));
     TRY(rdsph_keys_allowed(e, n, "'time'", keys, N_(keys)));
     rdsph_node *v = rdsph_node_get(n, "end");
@@ -230,6 +230,7 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     c->implicit = 1;
     c->newton_max = 30;
     c->newton_tol = 1e-13;
+    c->multirate = 1;
     if ((v = rdsph_node_get(n, "dt"))) {
         if (v->kind == RDSPH_NODE_SCALAR && strcmp(v->value, "auto") == 0)
             c->dt_auto = 1;
@@ -244,6 +245,8 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         static const char *const ex[] = {"explicit", "implicit"};
         TRY(rdsph_choice(e, v, "'exchange'", ex, 2, &c->implicit));
     }
+    if ((v = rdsph_node_get(n, "multirate")))
+        TRY(rdsph_bool(e, v, "'multirate'", &c->multirate));
     if ((v = rdsph_node_get(n, "allow_switch")))
         TRY(rdsph_bool(e, v, "'allow_switch'", &c->allow_switch));
     long k;

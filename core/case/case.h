@@ -113,6 +113,7 @@ typedef struct rdsph_case {
     rdsph_reservoir res[RDSPH_MAXRES];
     double t_end, dt, safety;
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
+    int multirate; /* time.multirate: slow effects at their own step (default 1) */
     int newton_max;
     double newton_tol;
     int nout;

@@ -121,6 +121,10 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
         last_dt = dt;
         if (fabs(s->st.t - target) <= 1e-9 * s->dt) {
             s->st.t = target;
+            if ((rc = rdsph_sim_sync(s))) {
+                fprintf(stderr, "rdsph: numerical failure: %s\n", s->failmsg);
+                break;
+            }
             rc = rdsph_output_write(&o, s, &err);
             if (rc) {
                 rdsph_err_print(&err);
@@ -143,7 +147,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
             if (tty)
                 fputc('\n', stderr);
             block_signals(1);
-            int wrc = rdsph_output_write(&o, s, &err);
+            int wrc = rdsph_sim_sync(s) ? RDSPH_ENUMERIC : rdsph_output_write(&o, s, &err);
             const int written = o.nsteps;
             rdsph_output_close(&o);
             block_signals(0);

@@ -17,12 +17,14 @@
 
 #include "sim.h"
 
-static void add(rdsph_plan *p, const rdsph_effect_type *t, int target)
+static rdsph_effect *add(rdsph_plan *p, const rdsph_effect_type *t, int target)
 {
     rdsph_effect *e = &p->e[p->n++];
     memset(e, 0, sizeof *e);
     e->type = t;
     e->target = target;
+    e->every = 1;
+    return e;
 }
 
 void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
@@ -47,20 +49,49 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
     for (int k = 0; k < c->nif; k++) {
         if (!rdsph_interface_band_type.wants(sc, k))
             continue;
-        if (sd->wants(sc, k)) {
+        /* The implicit exchange reads m/A: G is needed only by surface
+         * diffusion (averaged just before it) and by outputs (the final
+         * average runs when the state is synchronised).  The explicit
+         * exchange reads G: averaged after surface diffusion and after
+         * every exchange.  rdsph_plan_multirate sets how often the surface
+         * diffusion and its average run. */
+        const int sdk = sd->wants(sc, k);
+        if (sdk && sc->implicit)
+            add(p, avg, k);
+        if (sdk)
             add(p, sd, k);
-            /* the implicit exchange reads m/A; only the explicit one needs
-             * the eq. (11) average of the diffused masses first */
-            if (!sc->implicit)
-                add(p, avg, k);
-        }
+        if (sdk && !sc->implicit)
+            add(p, avg, k);
         if (rdsph_exchange_type.wants(sc, k))
             add(p, &rdsph_exchange_type, k);
         if (avg->wants(sc, k))
-            add(p, avg, k);
+            add(p, avg, k)->every = sc->implicit ? 0 : 1;
     }
     if (rdsph_reservoirs_type.wants(sc, 0))
         add(p, &rdsph_reservoirs_type, 0);
+}
+
+void rdsph_plan_multirate(rdsph_plan *p, int m)
+{
+    for (int i = 0; i < p->n; i++) {
+        rdsph_effect *e = &p->e[i];
+        const int sdk = e->type == &rdsph_surface_diffusion_type ||
+                        e->type == &rdsph_surface_diffusion_naive_type;
+        const rdsph_effect *next = i + 1 < p->n ? &p->e[i + 1] : NULL,
+                           *prev = i ? &p->e[i - 1] : NULL;
+        /* the average that feeds surface diffusion (implicit exchange) or
+         * refreshes G after it (explicit exchange) goes with it */
+        const int feeds = next && next->target == e->target &&
+                          (next->type == &rdsph_surface_diffusion_type ||
+                           next->type == &rdsph_surface_diffusion_naive_type);
+        const int after = prev && prev->target == e->target &&
+                          (prev->type == &rdsph_surface_diffusion_type ||
+                           prev->type == &rdsph_surface_diffusion_naive_type);
+        const int avg =
+            e->type == &rdsph_surface_average_type || e->type == &rdsph_surface_average_naive_type;
+        if (sdk || (avg && (feeds || after)))
+            e->every = m;
+    }
 }
 
 int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err)
@@ -101,8 +132,16 @@ void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
             snprintf(name, sizeof name, "%s", t->name);
         if (t->describe && e->state)
             t->describe(e->state, sc, detail, sizeof detail);
-        fprintf(f, "  %2d. %-34s %s reads %s, writes %s%s%s%s\n", i + 1, name,
-                t->apply ? "step:  " : "set-up:", t->reads, t->writes, detail[0] ? " (" : "",
-                detail, detail[0] ? ")" : "");
+        char when[48];
+        if (!t->apply)
+            snprintf(when, sizeof when, "set-up:");
+        else if (e->every == 1)
+            snprintf(when, sizeof when, "step:  ");
+        else if (e->every == 0)
+            snprintf(when, sizeof when, "at outputs:");
+        else
+            snprintf(when, sizeof when, "every %d steps:", e->every);
+        fprintf(f, "  %2d. %-34s %s reads %s, writes %s%s%s%s\n", i + 1, name, when, t->reads,
+                t->writes, detail[0] ? " (" : "", detail, detail[0] ? ")" : "");
     }
 }

@@ -295,6 +295,15 @@ int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_sh
     }
     if (s->dt > c->t_end)
         s->dt = c->t_end;
+    /* Multirate: surface diffusion at its own stable step, m base steps,
+     * when the base step is far below it (bulk diffusion limits). */
+    s->multirate = 1;
+    if (c->multirate && isfinite(s->dt_surf) && s->dt_surf * c->safety > 2 * s->dt) {
+        const double m = floor(c->safety * s->dt_surf / s->dt);
+        s->multirate = m > 1e6 ? 1000000 : (int)m;
+        rdsph_plan_multirate(&s->plan, s->multirate);
+    }
+
     const double steps = ceil(c->t_end / s->dt - 1e-9);
     if (!(steps <= RDSPH_MAX_STEPS))
         return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
@@ -379,6 +388,11 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
     if (c->dt_auto)
         fprintf(f, "; safety %g", c->safety);
     fprintf(f, "), %ld steps to t = %g\n", (long)ceil(c->t_end / s->dt - 1e-9), c->t_end);
+    if (s->multirate > 1)
+        fprintf(f,
+                "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit);"
+                " time.multirate: false runs it every step\n",
+                s->multirate, s->multirate * s->dt, s->multirate * s->dt / s->dt_surf);
 }
 
 /* "negative concentration of species 'A' at particle 812 (x = (..)) on
@@ -401,20 +415,50 @@ static void format_fail(rdsph_sim *s, const rdsph_effect *e, double dt)
              on, s->st.t + dt, dt, e->type->name, f->detail[0] ? ": " : "", f->detail);
 }
 
+static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)
+{
+    int rc = e->type->apply(e->state, &s->ctx, dt, &s->fail);
+    if (rc) {
+        format_fail(s, e, dt);
+        return rc;
+    }
+    e->runs++;
+    e->pending = 0;
+    e->due = 0;
+    return 0;
+}
+
 int rdsph_sim_step(rdsph_sim *s, double dt)
 {
     for (int i = 0; i < s->plan.n; i++) {
         rdsph_effect *e = &s->plan.e[i];
         if (!e->type->apply)
             continue;
-        int rc = e->type->apply(e->state, &s->ctx, dt, &s->fail);
-        if (rc) {
-            format_fail(s, e, dt);
-            return rc;
+        int rc = 0;
+        if (e->every == 1)
+            rc = run_effect(s, e, dt);
+        else {
+            e->pending += dt;
+            if (e->every > 1 && ++e->due >= e->every)
+                rc = run_effect(s, e, e->pending);
         }
-        e->runs++;
+        if (rc)
+            return rc;
     }
     s->st.t += dt;
     s->st.step++;
+    return 0;
+}
+
+int rdsph_sim_sync(rdsph_sim *s)
+{
+    for (int i = 0; i < s->plan.n; i++) {
+        rdsph_effect *e = &s->plan.e[i];
+        if (!e->type->apply || e->every == 1 || (e->every > 1 && !(e->pending > 0)))
+            continue;
+        int rc = run_effect(s, e, e->pending);
+        if (rc)
+            return rc;
+    }
     return 0;
 }

@@ -17,6 +17,12 @@ typedef struct rdsph_effect {
     int target; /* species or interface index, 0 for the scene */
     void *state;
     long runs; /* steps applied (set-up effects: 1 once built) */
+    /* Multirate: 1 = every step; m > 1 = every m-th step with the m steps'
+     * dt; 0 = only when the state is synchronised (outputs, the end).
+     * Time not yet applied is `pending`; rdsph_sim_sync applies it. */
+    int every;
+    int due; /* steps since it last ran */
+    double pending;
 } rdsph_effect;
 
 typedef struct rdsph_plan {
@@ -31,6 +37,8 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc);
 int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err);
 void rdsph_plan_free(rdsph_plan *p);
 /* One line per effect: "  3. bulk-diffusion[A]  reads C, writes C  (detail)". */
+/* Run surface diffusion (and the average that goes with it) every m-th step. */
+void rdsph_plan_multirate(rdsph_plan *p, int m);
 void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f);
 
 /* Options chosen at plan time. */
@@ -44,6 +52,7 @@ typedef struct rdsph_sim {
     rdsph_ctx ctx;
     double dt;
     const char *dt_limit; /* which constraint sets dt */
+    int multirate;        /* surface diffusion every `multirate` steps (1: single rate) */
     double dt_bulk, dt_surf, dt_exch;
     double mass0[RDSPH_MAXSP], inflow[RDSPH_MAXSP];
     rdsph_fail fail;
@@ -68,6 +77,11 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s);
 /* Advance one step of size dt.  Returns 0, or RDSPH_ENUMERIC with
  * s->failmsg naming species, particle, time, dt and the effect. */
 int rdsph_sim_step(rdsph_sim *s, double dt);
+
+/* Apply what multirate effects have pending (every > 1 or 0): after it
+ * every field is at s->st.t.  The run loop calls it before each output;
+ * call it before reading G or m after rdsph_sim_step. */
+int rdsph_sim_sync(rdsph_sim *s);
 
 /* Times the effects named `name` were applied (set-up effects: built). */
 long rdsph_sim_runs(const rdsph_sim *s, const char *name);
