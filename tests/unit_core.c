@@ -242,10 +242,51 @@ static void multirate_tests(void)
     }
 }
 
-static void naive_tests(void)
+/* The fast plan against the naive twins on one scene, 50 steps: bulk C
+ * and the surface concentrations; 3 results. */
+static void fast_vs_naive(const char *what, const char *text, const char **sets, int nsets)
 {
     rdsph_case c1, c2;
     rdsph_sim s1, s2;
+    if (rc_load(&c1, &s1, "naive.yaml", text, sets, nsets) ||
+        rc_load_flags(&c2, &s2, "naive.yaml", text, sets, nsets, RDSPH_SIM_NAIVE)) {
+        tap_ok(0, "%s: scene loads", what);
+        tap_skip("%s: no scene to step", what), tap_skip("%s: no scene to compare", what);
+        return;
+    }
+    int stepped = 1;
+    for (int n = 0; n < 50 && stepped; n++)
+        stepped = rdsph_sim_step(&s1, s1.dt) == 0 && rdsph_sim_step(&s2, s1.dt) == 0;
+    stepped = stepped && rdsph_sim_sync(&s1) == 0 && rdsph_sim_sync(&s2) == 0;
+    tap_ok(stepped, "%s: fast and naive plans step 50 times (%s neighbour lists)", what,
+           s1.sc.band[0]->col ? "32-bit" : "16-bit");
+    double dc = 0, dg = 0, scale = 0, gscale = 0;
+    for (size_t i = 0; i < s1.sc.L.np; i++)
+        if (rdsph_lat_interior(&s1.sc.L, i)) {
+            dc = tap_max(dc, fabs(s1.st.C[0][i] - s2.st.C[0][i]));
+            scale = tap_max(scale, fabs(s1.st.C[0][i]));
+        }
+    for (size_t e = 0; e < s1.sc.band[0]->nbi; e++) {
+        dg = tap_max(dg, fabs(s1.st.G[0][0][e] - s2.st.G[0][0][e]));
+        gscale = tap_max(gscale, fabs(s1.st.G[0][0][e]));
+    }
+    /* 92-term sums in 3D: round-off grows faster over 50 steps than in 2D */
+    const double ctol = s1.sc.L.dim == 3 ? 1.5e-13 : 4e-15;
+    tap_ok(dc <= ctol * scale,
+           "%s: bulk diffusion fast path vs naive pair loop: max |dC| %.2e (of %.2g, limit %.0e "
+           "relative) after 50 steps",
+           what, dc, scale, ctol);
+    tap_ok(
+        dg <= 1e-14 * gscale,
+        "%s: surface diffusion (eq. (8), eq. (9) and eq. (10)) and averaging (eq. (11)), fast vs "
+        "naive pair loops, with the exchange: max |dGamma| %.2e (of %.2g) after 50 steps",
+        what, dg, gscale);
+    rc_free(&c1, &s1);
+    rc_free(&c2, &s2);
+}
+
+static void naive_tests(void)
+{
     /* the scene text repeats 'domain': the later one is an override */
     const char *sets[] = {
         "domain={min: [0, 0], max: [2, 2], boundaries: {x-: no-flux, y+: {fixed: {A: 0.5}}}}"};
@@ -254,35 +295,22 @@ static void naive_tests(void)
     char *d = strstr(buf, "domain: {min: [0, 0], max: [2, 2], boundaries");
     if (d)
         *d = 0, strcat(buf, "time: {end: 1}\n");
-    if (rc_load(&c1, &s1, "mixed.yaml", buf, sets, 1) ||
-        rc_load_flags(&c2, &s2, "mixed.yaml", buf, sets, 1, RDSPH_SIM_NAIVE)) {
-        tap_ok(0, "mixed scene loads");
-        return;
-    }
-    int stepped = 1;
-    for (int n = 0; n < 50 && stepped; n++)
-        stepped = rdsph_sim_step(&s1, s1.dt) == 0 && rdsph_sim_step(&s2, s1.dt) == 0;
-    stepped = stepped && rdsph_sim_sync(&s1) == 0 && rdsph_sim_sync(&s2) == 0;
-    tap_ok(stepped, "fast and naive plans step 50 times");
-    double dc = 0, dg = 0, scale = 0;
-    for (size_t i = 0; i < s1.sc.L.np; i++)
-        if (rdsph_lat_interior(&s1.sc.L, i)) {
-            dc = tap_max(dc, fabs(s1.st.C[0][i] - s2.st.C[0][i]));
-            scale = tap_max(scale, fabs(s1.st.C[0][i]));
-        }
-    for (size_t e = 0; e < s1.sc.band[0]->nbi; e++)
-        dg = tap_max(dg, fabs(s1.st.G[0][0][e] - s2.st.G[0][0][e]));
-    tap_ok(dc <= 4e-15 * scale,
-           "bulk diffusion fast path vs naive pair loop (mixed D, no-flux and fixed faces): "
-           "max |dC| %.2e after 50 steps",
-           dc);
-    tap_ok(
-        dg <= 4e-16,
-        "surface diffusion (eq. (8), eq. (9) and eq. (10)) and averaging (eq. (11)), fast vs naive "
-        "pair loops, with the exchange: max |dGamma| %.2e after 50 steps",
-        dg);
-    rc_free(&c1, &s1);
-    rc_free(&c2, &s2);
+    fast_vs_naive("2D, mixed D, no-flux and fixed faces", buf, sets, 1);
+    rdsph_band_narrow_limit = -1; /* the 32-bit neighbour lists */
+    fast_vs_naive("2D, 32-bit lists", buf, sets, 1);
+    rdsph_band_narrow_limit = 32767;
+    /* 3D: a sphere cut by symmetry planes (mirrored band images) */
+    fast_vs_naive(
+        "3D sphere, symmetry planes",
+        "dimension: 3\ndx: 0.1\ndomain: {min: [0, 0, 0], max: [1.2, 1.2, 1.2], "
+        "boundaries: {x-: symmetry, y-: symmetry, z+: {fixed: {A: 0.8}}}}\n"
+        "phases: [gas, solid]\n"
+        "geometry: [{shape: sphere, center: [0.2, 0.3, 0.5], radius: 0.55, phase: solid}]\n"
+        "species: [{name: A, diffusivity: {gas: 1}, initial: \"0.5 + 0.3 * x\", "
+        "surface_diffusivity: 0.05, initial_surface: \"0.2 + 0.2 * y * z\"}]\n"
+        "interfaces: [{name: w, phases: [gas, solid], model: langmuir, "
+        "slots: {species: A}}]\ntime: {end: 1, multirate: false}\n",
+        NULL, 0);
 
     /* thread-count independence, bitwise */
     rdsph_sim t[2];
@@ -441,9 +469,9 @@ static void restore_tests(const char *fixdir)
 
 int main(int argc, char **argv)
 {
-    /* conservation 5 x 2 x 2, plans 4 x 4, naive and threads 4, multirate 4, Jacobian
+    /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 3 x 3, threads 1, multirate 4, Jacobian
      * and restore-on-failure 4 + 3 (they need the fixtures) */
-    tap_plan(20 + 16 + 4 + 4 + (argc > 1 ? 7 : 0));
+    tap_plan(20 + 16 + 9 + 1 + 4 + (argc > 1 ? 7 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

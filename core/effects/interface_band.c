@@ -98,7 +98,7 @@ static void band_free(void *state)
     if (!b || b->cached)
         return;
     free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
-    free(b->row), free(b->col), free(b->sq), free(b->avg);
+    free(b->row), free(b->col), free(b->dcol), free(b->sq), free(b->avg);
     free(b);
 }
 
@@ -291,8 +291,9 @@ oom:
     return NULL;
 }
 
-/* The CSR neighbour lists and the averaging denominators (scene.h).  Band
- * indices fit an int (the map holds them), so col does too. */
+long rdsph_band_narrow_limit = 32767;
+
+/* The CSR neighbour lists and the averaging denominators (scene.h). */
 static int band_csr(rdsph_band *b, const rdsph_stencil *st)
 {
     const long nbi = (long)b->nbi;
@@ -301,16 +302,27 @@ static int band_csr(rdsph_band *b, const rdsph_stencil *st)
     if (!b->row || !b->avg)
         return -1;
     b->row[0] = 0;
+    long far = 0; /* largest |j - e| */
     for (long e = 0; e < nbi; e++) {
         size_t n = 0;
-        for (int q = 0; q < st->n; q++)
-            n += b->map[b->idx[e] + st->off[q]] >= 0;
+        for (int q = 0; q < st->n; q++) {
+            const int j = b->map[b->idx[e] + st->off[q]];
+            if (j < 0)
+                continue;
+            n++;
+            if (labs(j - e) > far)
+                far = labs(j - e);
+        }
         b->row[e + 1] = b->row[e] + n;
     }
     const size_t nnz = b->row[nbi];
-    b->col = malloc(sizeof(int) * (nnz + 1));
+    const int narrow = far <= rdsph_band_narrow_limit && far <= 32767;
+    if (narrow)
+        b->dcol = malloc(sizeof(short) * (nnz + 1));
+    else
+        b->col = malloc(sizeof(int) * (nnz + 1));
     b->sq = malloc(nnz + 1);
-    if (!b->col || !b->sq)
+    if ((!b->dcol && !b->col) || !b->sq)
         return -1;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
@@ -320,7 +332,10 @@ static int band_csr(rdsph_band *b, const rdsph_stencil *st)
             const int j = b->map[b->idx[e] + st->off[q]];
             if (j < 0)
                 continue;
-            b->col[k] = j;
+            if (narrow)
+                b->dcol[k] = (short)(j - e);
+            else
+                b->col[k] = j;
             b->sq[k++] = (unsigned char)q;
             den += st->W[q] * b->A[j];
         }

@@ -23,35 +23,47 @@ void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
             f[a][e] = f[a][b->src[e]];
 }
 
+/* Eq. (11) for one slot; WIDE (a constant at each call) picks the 32-bit
+ * neighbour lists.  Four partial sums: one chain is bound by the FMA latency. */
+static inline void average_slot(const rdsph_band *b, const rdsph_stencil *st,
+                                const double *restrict ma, double *restrict Ga, const int WIDE)
+{
+    const long nbi = (long)b->nbi;
+    const size_t *restrict row = b->row;
+    const int *restrict col = b->col;
+    const short *restrict dcol = b->dcol;
+    const unsigned char *restrict sq = b->sq;
+    const double *restrict inv = b->avg;
+    const double *restrict W = st->W, W0 = st->W0;
+#pragma omp parallel for schedule(static)
+    for (long e = 0; e < nbi; e++) {
+        const double *restrict me = WIDE ? ma : ma + e; /* base of the column indices */
+#define J(k) (WIDE ? col[k] : dcol[k])
+        double s0 = W0 * ma[e], s1 = 0, s2 = 0, s3 = 0;
+        size_t k = row[e];
+        const size_t end = row[e + 1];
+        for (; k + 4 <= end; k += 4) {
+            s0 += W[sq[k]] * me[J(k)];
+            s1 += W[sq[k + 1]] * me[J(k + 1)];
+            s2 += W[sq[k + 2]] * me[J(k + 2)];
+            s3 += W[sq[k + 3]] * me[J(k + 3)];
+        }
+        for (; k < end; k++)
+            s0 += W[sq[k]] * me[J(k)];
+#undef J
+        Ga[e] = ((s0 + s1) + (s2 + s3)) * inv[e];
+    }
+}
+
 void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
                         double *const *G)
 {
     rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses */
-    const long nbi = (long)b->nbi;
-    const size_t *restrict row = b->row;
-    const int *restrict col = b->col;
-    const unsigned char *restrict sq = b->sq;
-    const double *restrict inv = b->avg;
-    const double *restrict W = st->W, W0 = st->W0;
     for (int a = 0; a < ns; a++) {
-        const double *restrict ma = m[a];
-        double *restrict Ga = G[a];
-#pragma omp parallel for schedule(static)
-        for (long e = 0; e < nbi; e++) {
-            /* four partial sums: a single chain is bound by the FMA latency */
-            double s0 = W0 * ma[e], s1 = 0, s2 = 0, s3 = 0;
-            size_t k = row[e];
-            const size_t end = row[e + 1];
-            for (; k + 4 <= end; k += 4) {
-                s0 += W[sq[k]] * ma[col[k]];
-                s1 += W[sq[k + 1]] * ma[col[k + 1]];
-                s2 += W[sq[k + 2]] * ma[col[k + 2]];
-                s3 += W[sq[k + 3]] * ma[col[k + 3]];
-            }
-            for (; k < end; k++)
-                s0 += W[sq[k]] * ma[col[k]];
-            Ga[e] = ((s0 + s1) + (s2 + s3)) * inv[e];
-        }
+        if (b->col)
+            average_slot(b, st, m[a], G[a], 1);
+        else
+            average_slot(b, st, m[a], G[a], 0);
     }
     rdsph_band_mirror(b, ns, G);
 }

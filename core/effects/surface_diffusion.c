@@ -26,7 +26,7 @@
  *   sum_j lap_j (lambda_i + lambda_j) . e_j = lambda_i . wsum_i + sum_j lap_j e_j . lambda_j.
  * DIM is a constant at each call, so the 2D sweep carries two components. */
 static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double *restrict G,
-                                    double *restrict dm, const int DIM)
+                                    double *restrict dm, const int DIM, const int WIDE)
 {
     const rdsph_band *b = sd->b;
     const double V = sd->sc->L.V;
@@ -34,23 +34,26 @@ static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double 
     const long nbi = (long)b->nbi;
     const size_t *restrict row = b->row;
     const int *restrict col = b->col;
+    const short *restrict dcol = b->dcol;
     const unsigned char *restrict sq = b->sq;
     const rdsph_v4 *restrict wq = sd->wq;
+#define J(k) (WIDE ? col[k] : dcol[k]) /* neighbour, from the row's base */
     const double *restrict ginv = sd->ginv, *restrict A = b->A;
     rdsph_v4 *restrict lam = sd->lam4;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
         const double Ge = G[e];
+        const double *restrict Gb = WIDE ? G : G + e;
         /* two partial sums: the FMA latency, not the loads, bounds one chain */
         rdsph_v4 s0 = {0, 0, 0, 0}, s1 = {0, 0, 0, 0};
         size_t k = row[e];
         const size_t end = row[e + 1];
         for (; k + 2 <= end; k += 2) {
-            s0 += (G[col[k]] - Ge) * wq[sq[k]];
-            s1 += (G[col[k + 1]] - Ge) * wq[sq[k + 1]];
+            s0 += (Gb[J(k)] - Ge) * wq[sq[k]];
+            s1 += (Gb[J(k + 1)] - Ge) * wq[sq[k + 1]];
         }
         if (k < end)
-            s0 += (G[col[k]] - Ge) * wq[sq[k]];
+            s0 += (Gb[J(k)] - Ge) * wq[sq[k]];
         rdsph_v4 g = (s0 + s1) * ginv[e];
         if (tang) {
             const double *n = b->nrm + 3 * e;
@@ -71,26 +74,33 @@ static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double 
     const double V2 = V * V;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
+        const rdsph_v4 *restrict lb = WIDE ? lam : lam + e;
         rdsph_v4 s0 = lam[e] * ws[e], s1 = {0, 0, 0, 0};
         size_t k = row[e];
         const size_t end = row[e + 1];
         for (; k + 2 <= end; k += 2) {
-            s0 += wq[sq[k]] * lam[col[k]];
-            s1 += wq[sq[k + 1]] * lam[col[k + 1]];
+            s0 += wq[sq[k]] * lb[J(k)];
+            s1 += wq[sq[k + 1]] * lb[J(k + 1)];
         }
         if (k < end)
-            s0 += wq[sq[k]] * lam[col[k]];
+            s0 += wq[sq[k]] * lb[J(k)];
         const rdsph_v4 t = s0 + s1;
         dm[e] = V2 * ((t[0] + t[1]) + (t[2] + t[3]));
     }
+#undef J
 }
 
 static void surface_rate(const surfdiff *sd, double Ds, const double *G, double *dm)
 {
-    if (sd->sc->L.dim == 3)
-        surface_rate_dim(sd, Ds, G, dm, 3);
+    const int wide = sd->b->col != NULL;
+    if (sd->sc->L.dim == 3 && wide)
+        surface_rate_dim(sd, Ds, G, dm, 3, 1);
+    else if (sd->sc->L.dim == 3)
+        surface_rate_dim(sd, Ds, G, dm, 3, 0);
+    else if (wide)
+        surface_rate_dim(sd, Ds, G, dm, 2, 1);
     else
-        surface_rate_dim(sd, Ds, G, dm, 2);
+        surface_rate_dim(sd, Ds, G, dm, 2, 0);
 }
 
 void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt)
@@ -177,7 +187,7 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
         sd->diffuse[a] = sd->Ds[a] > 0;
     }
     const size_t nb = sd->b->nb + 1;
-    sd->lam = malloc(sizeof(double) * 3 * nb);
+    sd->lam = sc->naive ? malloc(sizeof(double) * 3 * nb) : NULL; /* the naive twin's */
     sd->dm = malloc(sizeof(double) * nb);
     sd->old = malloc(sizeof(double) * nb * (size_t)sd->ns);
     const rdsph_band *b = sd->b;
@@ -186,7 +196,8 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->lam4 = v4_alloc(nb);
     sd->wsum = v4_alloc(nb);
     sd->ginv = malloc(sizeof(double) * nb);
-    if (!sd->lam || !sd->dm || !sd->old || !sd->wq || !sd->lam4 || !sd->ginv || !sd->wsum)
+    if ((sc->naive && !sd->lam) || !sd->dm || !sd->old || !sd->wq || !sd->lam4 || !sd->ginv ||
+        !sd->wsum)
         goto oom;
     for (int q = 0; q < st->n; q++)
         for (int d = 0; d < 3; d++)

@@ -37,7 +37,7 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         if (!sd->diffuse[a])
             continue;
         const double *G = ctx->state->G[sd->k][a];
-        for (size_t e = 0; e < b->nb; e++) { /* eq. (10) and the flux, ghosts too */
+        for (size_t e = 0; e < b->nbi; e++) { /* eq. (10) and the flux */
             double num[3] = {0, 0, 0}, den = 0;
             for (size_t f = 0; f < b->nb; f++) {
                 double d[3], r, dw;
@@ -60,6 +60,13 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             for (int q = 0; q < 3; q++)
                 sd->lam[3 * e + q] = sd->Ds[a] * b->A[e] / V * g[q];
         }
+        /* ghost images carry the mirrored flux of their source (the
+         * gradient at a ghost from its own truncated support would not be
+         * the mirror image near the frame's outer edge) */
+        for (size_t e = b->nbi; e < b->nb; e++)
+            for (int q = 0; q < 3; q++)
+                sd->lam[3 * e + q] =
+                    (b->flip[e] >> q & 1 ? -1 : 1) * sd->lam[3 * (size_t)b->src[e] + q];
         for (size_t e = 0; e < b->nbi; e++) { /* eq. (9) */
             double acc = 0;
             for (size_t f = 0; f < b->nb; f++) {

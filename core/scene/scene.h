@@ -28,9 +28,12 @@ typedef struct rdsph_band {
      * e < nbi lists the band entries j != e within the kernel's support
      * (ghost images included), entries row[e] to row[e + 1], in stencil
      * order, each with its stencil entry sq; the band operators of
-     * eq. (9)-(11) sweep them without the particle-to-band map. */
+     * eq. (9)-(11) sweep them without the particle-to-band map.  The
+     * neighbours are stored as j - e in 16 bits (dcol) when every one fits,
+     * as j in 32 bits (col) otherwise: 3 bytes an entry instead of 5. */
     size_t *row;       /* nbi + 1 */
-    int *col;          /* band index of each neighbour */
+    short *dcol;       /* j - e of each neighbour, or NULL */
+    int *col;          /* j of each neighbour, or NULL (when dcol is used) */
     unsigned char *sq; /* its stencil entry */
     double *avg;       /* nbi: 1 / sum_j W_ij A_j of eq. (11) (self included) */
     int onesided;      /* one side of the interface carries the band */
@@ -57,6 +60,10 @@ typedef struct rdsph_shared {
 } rdsph_shared;
 
 void rdsph_shared_fini(rdsph_shared *sh);
+
+/* Largest |j - e| the 16-bit neighbour lists hold (tests lower it to
+ * exercise the 32-bit lists). */
+extern long rdsph_band_narrow_limit;
 
 typedef struct rdsph_scene {
     const rdsph_case *c;
