@@ -50,6 +50,8 @@ static inline void average_slot(const rdsph_band *b, const rdsph_stencil *st,
         }
         for (; k < end; k++)
             s0 += W[sq[k]] * me[J(k)];
+        for (unsigned g = b->grow[e]; g < b->grow[e + 1]; g++) /* mirror images */
+            s1 += W[b->gq[g]] * ma[b->gsrc[g]];
 #undef J
         Ga[e] = ((s0 + s1) + (s2 + s3)) * inv[e];
     }
@@ -58,7 +60,7 @@ static inline void average_slot(const rdsph_band *b, const rdsph_stencil *st,
 void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
                         double *const *G)
 {
-    rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses */
+    rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses (outputs read them) */
     for (int a = 0; a < ns; a++) {
         if (b->col)
             average_slot(b, st, m[a], G[a], 1);

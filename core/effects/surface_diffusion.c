@@ -23,7 +23,7 @@
 /* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all
  * entries.  Two sweeps of the band's CSR lists: the gradient of eq. (10)
  * into lambda, then the divergence of eq. (9),
- *   sum_j lap_j (lambda_i + lambda_j) . e_j = lambda_i . wsum_i + sum_j lap_j e_j . lambda_j.
+ *   sum_j lap_j (lambda_i + lambda_j) . e_j.
  * DIM is a constant at each call, so the 2D sweep carries two components. */
 static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double *restrict G,
                                     double *restrict dm, const int DIM, const int WIDE)
@@ -38,6 +38,9 @@ static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double 
     const unsigned char *restrict sq = b->sq;
     const rdsph_v4 *restrict wq = sd->wq;
 #define J(k) (WIDE ? col[k] : dcol[k]) /* neighbour, from the row's base */
+    const unsigned *restrict grow = b->grow;
+    const int *restrict gsrc = b->gsrc;
+    const unsigned char *restrict gq = b->gq, *restrict gq2 = b->gq2;
     const double *restrict ginv = sd->ginv, *restrict A = b->A;
     rdsph_v4 *restrict lam = sd->lam4;
 #pragma omp parallel for schedule(static)
@@ -54,6 +57,8 @@ static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double 
         }
         if (k < end)
             s0 += (Gb[J(k)] - Ge) * wq[sq[k]];
+        for (unsigned q = grow[e]; q < grow[e + 1]; q++) /* mirror images: G of the source */
+            s1 += (G[gsrc[q]] - Ge) * wq[gq[q]];
         rdsph_v4 g = (s0 + s1) * ginv[e];
         if (tang) {
             const double *n = b->nrm + 3 * e;
@@ -64,26 +69,24 @@ static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double 
             g[2] = 0;
         lam[e] = g * (Ds * A[e] / V);
     }
-    for (size_t e = b->nbi; e < b->nb; e++) { /* mirror images */
-        const rdsph_v4 l = lam[b->src[e]];
-        for (int d = 0; d < 3; d++)
-            lam[e][d] = b->flip[e] >> d & 1 ? -l[d] : l[d];
-        lam[e][3] = 0;
-    }
-    const rdsph_v4 *restrict ws = sd->wsum;
     const double V2 = V * V;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
         const rdsph_v4 *restrict lb = WIDE ? lam : lam + e;
-        rdsph_v4 s0 = lam[e] * ws[e], s1 = {0, 0, 0, 0};
+        const rdsph_v4 le = lam[e];
+        rdsph_v4 s0 = {0, 0, 0, 0}, s1 = {0, 0, 0, 0};
         size_t k = row[e];
         const size_t end = row[e + 1];
         for (; k + 2 <= end; k += 2) {
-            s0 += wq[sq[k]] * lb[J(k)];
-            s1 += wq[sq[k + 1]] * lb[J(k + 1)];
+            s0 += wq[sq[k]] * (le + lb[J(k)]);
+            s1 += wq[sq[k + 1]] * (le + lb[J(k + 1)]);
         }
         if (k < end)
-            s0 += wq[sq[k]] * lb[J(k)];
+            s0 += wq[sq[k]] * (le + lb[J(k)]);
+        /* mirror images: lambda_j = flip(lambda_src), and
+         * e_q . flip(lambda_src) = e_q2 . lambda_src */
+        for (unsigned q = grow[e]; q < grow[e + 1]; q++)
+            s1 += wq[gq[q]] * le + wq[gq2[q]] * lam[gsrc[q]];
         const rdsph_v4 t = s0 + s1;
         dm[e] = V2 * ((t[0] + t[1]) + (t[2] + t[3]));
     }
@@ -156,7 +159,7 @@ void rdsph_surface_diffusion_free(void *state)
     surfdiff *sd = state;
     if (!sd)
         return;
-    free(sd->lam), free(sd->dm), free(sd->old), free(sd->wq), free(sd->ginv), free(sd->wsum);
+    free(sd->lam), free(sd->dm), free(sd->old), free(sd->wq), free(sd->ginv);
     free(sd->lam4);
     free(sd);
 }
@@ -194,21 +197,18 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     const rdsph_stencil *st = &sc->L.st;
     sd->wq = v4_alloc((size_t)st->n + 1);
     sd->lam4 = v4_alloc(nb);
-    sd->wsum = v4_alloc(nb);
     sd->ginv = malloc(sizeof(double) * nb);
-    if ((sc->naive && !sd->lam) || !sd->dm || !sd->old || !sd->wq || !sd->lam4 || !sd->ginv ||
-        !sd->wsum)
+    if ((sc->naive && !sd->lam) || !sd->dm || !sd->old || !sd->wq || !sd->lam4 || !sd->ginv)
         goto oom;
     for (int q = 0; q < st->n; q++)
         for (int d = 0; d < 3; d++)
             sd->wq[q][d] = st->lap[q] * st->e[q][d];
     for (size_t e = 0; e < b->nbi; e++) {
         double den = 0;
-        for (size_t k = b->row[e]; k < b->row[e + 1]; k++) {
-            const int q = b->sq[k];
-            den += st->r[q] * st->r[q] * st->lap[q];
-            sd->wsum[e] += sd->wq[q];
-        }
+        for (size_t k = b->row[e]; k < b->row[e + 1]; k++)
+            den += st->r[b->sq[k]] * st->r[b->sq[k]] * st->lap[b->sq[k]];
+        for (unsigned g = b->grow[e]; g < b->grow[e + 1]; g++)
+            den += st->r[b->gq[g]] * st->r[b->gq[g]] * st->lap[b->gq[g]];
         sd->ginv[e] = den > 0 ? sc->L.dim / den : 0;
     }
     return sd;

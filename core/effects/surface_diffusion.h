@@ -21,7 +21,6 @@ typedef struct surfdiff {
     rdsph_v4 *lam4;                /* nb: lambda_i of the fast path, padded to 4 lanes */
     rdsph_v4 *wq;                  /* lap_q e_q per stencil entry (eq. (9) and eq. (10)) */
     double *ginv;                  /* nbi: dim / sum_j r_ij^2 lap_j, eq. (10) (0: no neighbour) */
-    rdsph_v4 *wsum;                /* nbi: sum_j lap_j e_j over the row, eq. (9) */
     double *dm;                    /* nb: rate of one slot */
     double *old;                   /* nb per diffused slot: m before the step (restore) */
 } surfdiff;
