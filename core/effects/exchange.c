@@ -204,8 +204,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                      * slightly negative; the model sees 0 there (a
                      * negative Gamma would make Langmuir adsorb from an
                      * empty bulk), and delta still moves mass exactly. */
-                    w->G0[a * n + i] =
-                        implicit ? fmax(S->m[k][a][e] / b->A[e], 0.0) : S->G[k][a][e];
+                    const double g = S->m[k][a][e] / b->A[e];
+                    w->G0[a * n + i] = implicit ? (g > 0 ? g : 0.0) : S->G[k][a][e];
                     w->delta[a * n + i] = 0;
                 }
             }
@@ -233,6 +233,31 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 if (m->jacobian(x->params, n, w->C, w->G, w->dSdC, w->dSdG)) {
                     SET_FAIL(e0, "model '%s' jacobian returned an error", m->name);
                     break;
+                }
+                if (ns == 1) { /* one slot: the scalar Newton update, no matrix */
+                    for (size_t i = 0; i < n; i++) {
+                        if (w->done[i])
+                            continue;
+                        const double J = 1 - dt * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]);
+                        if (!(J != 0)) {
+                            SET_FAIL(e0 + (long)i,
+                                     "singular Newton matrix in the implicit exchange of '%s'",
+                                     m->name);
+                            break;
+                        }
+                        const double r = -(w->delta[i] - dt * w->S[i]) / J;
+                        const double d = w->delta[i] + r;
+                        const double scale = fabs(w->G0[i]) + fabs(d) +
+                                             fabs(w->C0[i]) / (w->ratio[i] > 0 ? w->ratio[i] : 1);
+                        w->delta[i] = d;
+                        if (fabs(r) <= x->newton_tol * scale || r == 0) {
+                            w->done[i] = 1;
+                            left--;
+                        }
+                    }
+                    if (fail)
+                        break;
+                    continue;
                 }
                 for (size_t i = 0; i < n; i++) {
                     if (w->done[i])
