@@ -76,7 +76,7 @@ static int solve_small(int n, double *J, double *r)
 
 typedef struct block_ws {
     double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
-    double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK];
+    double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK], iratio[BLOCK];
     double hr[NS * BLOCK]; /* A/V, or 0 where the species is held */
     int done[BLOCK];
 } block_ws;
@@ -191,6 +191,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
             for (size_t i = 0; i < n; i++) {
                 const long e = e0 + (long)i;
                 w->ratio[i] = b->A[e] / V;
+                w->iratio[i] = w->ratio[i] > 0 ? 1 / w->ratio[i] : 1;
                 w->done[i] = 0;
                 for (int a = 0; a < ns; a++) {
                     w->hr[a * n + i] = x->held[a][b->idx[e]] ? 0.0 : w->ratio[i];
@@ -234,29 +235,33 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     SET_FAIL(e0, "model '%s' jacobian returned an error", m->name);
                     break;
                 }
-                if (ns == 1) { /* one slot: the scalar Newton update, no matrix */
+                if (ns == 1) { /* one slot: the scalar Newton update, no matrix, branch-free */
+                    int sing = 0, conv = 0;
+                    const double tol = x->newton_tol;
+#pragma omp simd reduction(| : sing) reduction(+ : conv)
                     for (size_t i = 0; i < n; i++) {
-                        if (w->done[i])
-                            continue;
                         const double J = 1 - dt * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]);
-                        if (!(J != 0)) {
-                            SET_FAIL(e0 + (long)i,
-                                     "singular Newton matrix in the implicit exchange of '%s'",
-                                     m->name);
-                            break;
-                        }
                         const double r = -(w->delta[i] - dt * w->S[i]) / J;
                         const double d = w->delta[i] + r;
-                        const double scale = fabs(w->G0[i]) + fabs(d) +
-                                             fabs(w->C0[i]) / (w->ratio[i] > 0 ? w->ratio[i] : 1);
-                        w->delta[i] = d;
-                        if (fabs(r) <= x->newton_tol * scale || r == 0) {
-                            w->done[i] = 1;
-                            left--;
-                        }
+                        const double scale = fabs(w->G0[i]) + fabs(d) + fabs(w->C0[i]) * w->iratio[i];
+                        const int now = !w->done[i] && (fabs(r) <= tol * scale || r == 0);
+                        sing |= !w->done[i] && !(J != 0);
+                        w->delta[i] = w->done[i] ? w->delta[i] : d;
+                        w->done[i] |= now;
+                        conv += now;
                     }
-                    if (fail)
+                    if (sing) {
+                        for (size_t i = 0; i < n; i++)
+                            if (!w->done[i] &&
+                                !(1 - dt * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]) != 0)) {
+                                SET_FAIL(e0 + (long)i,
+                                         "singular Newton matrix in the implicit exchange of '%s'",
+                                         m->name);
+                                break;
+                            }
                         break;
+                    }
+                    left -= conv;
                     continue;
                 }
                 for (size_t i = 0; i < n; i++) {
