@@ -52,6 +52,15 @@ msg=$("$rdsph" run "$cases/porous-case3.yaml" --set dx=0.01 --dry-run 2>&1); rc=
 [ $rc -eq 2 ] && has "$msg" "needs about" && has "$msg" "GiB"
 ok $? "a case that cannot fit in memory is refused with the estimate"
 
+# The XDMF file grows by one grid per output, written in place: whole after
+# every output (head once, one grid per time in order, the trailer last)
+"$rdsph" run "$cases/annulus-neumann.yaml" --set time.end=0.3 --set "output={file: x.h5, every: 0.01}" -o x.h5 >/dev/null 2>&1; rc=$?
+grids=$(grep -c '<Grid Name="step' x.xmf) heads=$(grep -c '<Xdmf' x.xmf)
+last=$(grep 'Time Value' x.xmf | tail -1) tail3=$(tail -3 x.xmf | tr -d ' \n')
+[ $rc -eq 0 ] && [ "$grids" -eq 31 ] && [ "$heads" -eq 1 ] && has "$last" 'Value="0.29999999999999999"' \
+  && [ "$tail3" = "</Grid></Domain></Xdmf>" ]
+ok $? "31 outputs: the XDMF file holds 31 grids in order and one head and trailer ($grids grids)"
+
 # ParaView opens the XDMF file beside the HDF5 output (when installed)
 if command -v pvpython >/dev/null 2>&1; then
     pv=$(timeout 300 pvpython "$here/xdmf_check.py" "$tmp/a.xmf" 2>/dev/null)

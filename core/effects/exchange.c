@@ -243,7 +243,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                         const double J = 1 - dt * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]);
                         const double r = -(w->delta[i] - dt * w->S[i]) / J;
                         const double d = w->delta[i] + r;
-                        const double scale = fabs(w->G0[i]) + fabs(d) + fabs(w->C0[i]) * w->iratio[i];
+                        const double scale =
+                            fabs(w->G0[i]) + fabs(d) + fabs(w->C0[i]) * w->iratio[i];
                         const int now = !w->done[i] && (fabs(r) <= tol * scale || r == 0);
                         sing |= !w->done[i] && !(J != 0);
                         w->delta[i] = w->done[i] ? w->delta[i] : d;

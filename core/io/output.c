@@ -20,6 +20,7 @@
 #include <unistd.h>
 #include <sys/stat.h>
 #include <errno.h>
+#include <fcntl.h>
 
 #include <rdsph/rdsph.h>
 
@@ -253,60 +254,109 @@ static void xml_escape(char *dst, size_t len, const char *src)
     dst[u] = 0;
 }
 
-/* The XDMF file for the outputs so far, written to a temporary file and
- * renamed over the old one, so a reader (or a crash) never sees it cut. */
-static int write_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
+static const char xmf_head[] =
+    "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
+    "  <Grid Name=\"rdsph\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+static const char xmf_tail[] = "  </Grid>\n </Domain>\n</Xdmf>\n";
+
+/* The XDMF grid of output k. */
+static void xmf_grid(FILE *f, const rdsph_output *o, const rdsph_sim *s, int k)
 {
-    char tmp[1200];
-    snprintf(tmp, sizeof tmp, "%s.tmp", o->xmf);
-    FILE *f = fopen(tmp, "w");
-    if (!f)
-        return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
-                            strerror(errno));
     const char *base = strrchr(o->path, '/');
     base = base ? base + 1 : o->path;
     char h5[2048];
     xml_escape(h5, sizeof h5, base);
     const rdsph_case *c = s->c;
-    fprintf(f, "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-               "  <Grid Name=\"rdsph\" GridType=\"Collection\" CollectionType=\"Temporal\">\n");
-    for (int k = 0; k < o->nsteps; k++) {
-        fprintf(f,
-                "   <Grid Name=\"step%06d\" GridType=\"Uniform\">\n"
-                "    <Time Value=\"%.17g\"/>\n"
-                "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\"/>\n"
-                "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"%zu 3\" "
-                "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/particles/position"
-                "</DataItem></Geometry>\n"
-                "    <Attribute Name=\"phase\" Center=\"Node\"><DataItem Dimensions=\"%zu\" "
-                "NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">%s:/particles/phase"
-                "</DataItem></Attribute>\n",
-                k, o->times[k], o->nint, o->nint, h5, o->nint, h5);
-        for (int sp = 0; sp < c->nsp; sp++) {
-            const char *kinds[3] = {"C", "G", "m"};
-            int has[3] = {c->out_C, 0, 0};
-            for (int q = 0; q < c->nif; q++)
-                for (int a = 0; s->sc.band[q] && a < rdsph_scene_slots(&s->sc, q); a++)
-                    if (c->ifc[q].slot_species[a] == sp)
-                        has[1] = c->out_G, has[2] = c->out_G;
-            for (int t = 0; t < 3; t++)
-                if (has[t])
-                    fprintf(f,
-                            "    <Attribute Name=\"%s:%s\" Center=\"Node\"><DataItem "
-                            "Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
-                            "Format=\"HDF\">%s:/steps/%06d/%s/%s</DataItem></Attribute>\n",
-                            kinds[t], c->sp[sp].name, o->nint, h5, k, kinds[t], c->sp[sp].name);
-        }
-        fprintf(f, "   </Grid>\n");
+    fprintf(f,
+            "   <Grid Name=\"step%06d\" GridType=\"Uniform\">\n"
+            "    <Time Value=\"%.17g\"/>\n"
+            "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\"/>\n"
+            "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"%zu 3\" "
+            "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/particles/position"
+            "</DataItem></Geometry>\n"
+            "    <Attribute Name=\"phase\" Center=\"Node\"><DataItem Dimensions=\"%zu\" "
+            "NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">%s:/particles/phase"
+            "</DataItem></Attribute>\n",
+            k, o->times[k], o->nint, o->nint, h5, o->nint, h5);
+    for (int sp = 0; sp < c->nsp; sp++) {
+        const char *kinds[3] = {"C", "G", "m"};
+        int has[3] = {c->out_C, 0, 0};
+        for (int q = 0; q < c->nif; q++)
+            for (int a = 0; s->sc.band[q] && a < rdsph_scene_slots(&s->sc, q); a++)
+                if (c->ifc[q].slot_species[a] == sp)
+                    has[1] = c->out_G, has[2] = c->out_G;
+        for (int t = 0; t < 3; t++)
+            if (has[t])
+                fprintf(f,
+                        "    <Attribute Name=\"%s:%s\" Center=\"Node\"><DataItem "
+                        "Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
+                        "Format=\"HDF\">%s:/steps/%06d/%s/%s</DataItem></Attribute>\n",
+                        kinds[t], c->sp[sp].name, o->nint, h5, k, kinds[t], c->sp[sp].name);
     }
-    fprintf(f, "  </Grid>\n </Domain>\n</Xdmf>\n");
-    const int bad = ferror(f);
-    if (fclose(f) || bad || rename(tmp, o->xmf)) {
-        const int en = errno;
-        remove(tmp);
+    fprintf(f, "   </Grid>\n");
+}
+
+/* The XDMF file after output k = o->nsteps - 1.  The first output writes
+ * the whole file to a temporary and renames it over any old one; each later
+ * output writes its grid and the trailer with one pwrite at the old
+ * trailer's offset, so the cost of an output does not grow with the number
+ * before it and the file is whole before and after the call.  A failed or
+ * short write puts the old trailer back. */
+static int write_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
+{
+    const int k = o->nsteps - 1;
+    char *text = NULL;
+    size_t len = 0;
+    FILE *m = open_memstream(&text, &len);
+    if (!m)
         return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
-                            strerror(en ? en : EIO));
+                            strerror(errno));
+    if (k == 0)
+        fputs(xmf_head, m);
+    xmf_grid(m, o, s, k);
+    fputs(xmf_tail, m);
+    if (fclose(m)) {
+        free(text);
+        return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
+                            strerror(errno));
     }
+    const long grid = (long)(len - strlen(xmf_tail));
+    int en = 0;
+    if (k == 0) {
+        char tmp[1200];
+        snprintf(tmp, sizeof tmp, "%s.tmp", o->xmf);
+        FILE *f = fopen(tmp, "w");
+        if (!f)
+            en = errno ? errno : EIO;
+        else {
+            const int bad = fwrite(text, 1, len, f) != len;
+            if (fclose(f) || bad || rename(tmp, o->xmf)) {
+                en = errno ? errno : EIO;
+                remove(tmp);
+            }
+        }
+        o->xmf_end = grid;
+    } else {
+        int fd = open(o->xmf, O_WRONLY);
+        if (fd < 0)
+            en = errno;
+        else {
+            const ssize_t w = pwrite(fd, text, len, (off_t)o->xmf_end);
+            if (w != (ssize_t)len) {
+                en = w < 0 ? errno : ENOSPC;
+                /* the file as it was: the old trailer at the old offset */
+                if (ftruncate(fd, (off_t)o->xmf_end) == 0)
+                    (void)!pwrite(fd, xmf_tail, strlen(xmf_tail), (off_t)o->xmf_end);
+            } else
+                o->xmf_end += grid;
+            if (close(fd) && !en)
+                en = errno;
+        }
+    }
+    free(text);
+    if (en)
+        return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
+                            strerror(en));
     return 0;
 }
 

@@ -13,6 +13,7 @@ typedef struct rdsph_output {
     size_t nint;
     long *lat; /* interior particle -> lattice index */
     double *buf;
+    long xmf_end; /* offset of the XDMF trailer: the next step's grid goes there */
 } rdsph_output;
 
 /* Refuse an output path (or its XDMF sibling) that is one of the case's
