@@ -223,7 +223,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
         R[b->sc->fix[sp][q]] = 0.0; /* held: what flows out of them is inflow */
     double net = 0.0;
     if (b->book) { /* net inflow through fixed faces, for the mass balance */
-#pragma omp parallel for collapse(2) schedule(static) reduction(+ : net)
+#pragma omp parallel for collapse(2) schedule(static) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
         for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
             for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
                 const size_t base = rdsph_lat_index(L, L->g[0], y, z);
@@ -232,7 +232,9 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
             }
     }
     int bad = 0;
-#pragma omp parallel for collapse(2) schedule(static) reduction(| : bad)
+#pragma omp parallel for collapse(2) schedule(static)                                              \
+    reduction(|                                                                                    \
+              : bad) if (L->nint >= RDSPH_OMP_GRAIN)
     for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
         for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
@@ -286,7 +288,7 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     const double *restrict W = b->W;
     const double twoV = 2 * L->V;
     const int nx = L->n[0], ns = st->n;
-#pragma omp parallel for collapse(2) schedule(static)
+#pragma omp parallel for collapse(2) schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
     for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
         for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
@@ -323,7 +325,7 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     /* general path: mixed diffusivity in the stencil */
     const long *gen = b->gen;
     const long ng = (long)b->ngen;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 1024) if (ng >= RDSPH_OMP_GRAIN / 8)
     for (long q = 0; q < ng; q++) {
         const long i = gen[q];
         const double di = D[i], ci = C[i];

@@ -120,4 +120,14 @@ void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, do
                         double *const *G);
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);
 
+/* OpenMP in the step: a loop over fewer than RDSPH_OMP_GRAIN particles
+ * runs on one thread (a barrier costs more than the work, and a thread
+ * descheduled on a shared machine would stall the others at every one).
+ * The band sweeps hand out chunks dynamically, so a thread on a busy core
+ * takes fewer; the bulk sweep and the exchange stay static (dynamic
+ * chunks cost them 15-20 % of their two-thread speed-up in cache reuse).
+ * Only loops whose iterations write their own outputs (or reduce integers)
+ * are dynamic: results stay bitwise independent of the thread count. */
+#define RDSPH_OMP_GRAIN 32768
+
 #endif

@@ -108,7 +108,7 @@ static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     rdsph_state *S = ctx->state;
     const long nbi = (long)b->nbi;
     long bad = nbi;
-#pragma omp parallel for schedule(static) reduction(min : bad)
+#pragma omp parallel for schedule(static) reduction(min : bad) if (nbi >= RDSPH_OMP_GRAIN)
     for (long e = 0; e < nbi; e++) {
         const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {
@@ -138,7 +138,7 @@ static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         }
     }
     double held_in[NS] = {0};
-#pragma omp parallel for schedule(static) reduction(+ : held_in[:NS])
+#pragma omp parallel for schedule(static) reduction(+ : held_in[:NS]) if (nbi >= RDSPH_OMP_GRAIN)
     for (long e = 0; e < nbi; e++) {
         const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {
@@ -179,7 +179,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0;
     char fail_what[160] = "";
-#pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters)
+#pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters) if (nbi >= RDSPH_OMP_GRAIN)
     {
         block_ws *w = x->ws + omp_get_thread_num();
 #pragma omp for schedule(static)

@@ -35,7 +35,7 @@ static inline void average_slot(const rdsph_band *b, const rdsph_stencil *st,
     const unsigned char *restrict sq = b->sq;
     const double *restrict inv = b->avg;
     const double *restrict W = st->W, W0 = st->W0;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 8192) if (nbi >= RDSPH_OMP_GRAIN / 2)
     for (long e = 0; e < nbi; e++) {
         const double *restrict me = WIDE ? ma : ma + e; /* base of the column indices */
 #define J(k) (WIDE ? col[k] : dcol[k])

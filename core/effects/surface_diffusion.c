@@ -43,7 +43,7 @@ static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double 
     const unsigned char *restrict gq = b->gq, *restrict gq2 = b->gq2;
     const double *restrict ginv = sd->ginv, *restrict A = b->A;
     rdsph_v4 *restrict lam = sd->lam4;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 8192) if (nbi >= RDSPH_OMP_GRAIN / 4)
     for (long e = 0; e < nbi; e++) {
         const double Ge = G[e];
         const double *restrict Gb = WIDE ? G : G + e;
@@ -70,7 +70,7 @@ static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double 
         lam[e] = g * (Ds * A[e] / V);
     }
     const double V2 = V * V;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(dynamic, 8192) if (nbi >= RDSPH_OMP_GRAIN / 4)
     for (long e = 0; e < nbi; e++) {
         const rdsph_v4 *restrict lb = WIDE ? lam : lam + e;
         const rdsph_v4 le = lam[e];
