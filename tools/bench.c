@@ -1,13 +1,21 @@
 /* bench.c — tools/bench: particle-steps per second of each effect on a
  * 3D porous-like scene (128 x 128 x 64 = 1,048,576 particles, dx = 0.25,
- * overlapping-sphere structure, Langmuir with surface diffusion), fast
- * kernels against their *_naive twins in the same run, one and two OpenMP
- * threads, median of repeats; and the memory of the state per particle.
+ * overlapping-sphere structure, Langmuir with surface diffusion), one and
+ * two OpenMP threads, median of repeats; the *_naive twins (the surface
+ * ones are pair loops over the whole band, so on a 32 x 32 x 32 cut of
+ * the same structure, with the fast kernels beside them); the limit of a
+ * bulk stencil sweep on this machine, measured in the same run (the probe:
+ * a row-vectorised sweep of the same 92-entry stencil with uniform D over
+ * the same lattice); the whole step over one multirate cycle; the cost of
+ * an output after 4 and after 4,000 outputs; the memory of the state.
  *   build/tools/rdsph-bench [REPEATS]        (default 5) */
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
+
+#include "io/output.h"
 
 #include "case/case.h"
 #include "integrate/sim.h"
@@ -79,26 +87,148 @@ static double time_it(rdsph_sim *s, const char *name, int reps, int threads, siz
     return (double)count / median(t, reps);
 }
 
+/* The probe: dC_i = sum_q lap_q (C_j - C_i) over the lattice's stencil with
+ * D uniform, swept row by row (stencil entry outer, x inner, vectorised),
+ * then C -= 1e-4 dC; particle-steps per second on the current threads. */
+static double probe(const rdsph_lattice *L, int reps)
+{
+    const rdsph_stencil *st = &L->st;
+    double *C = malloc(sizeof(double) * L->np), *dC = malloc(sizeof(double) * L->np);
+    if (!C || !dC) {
+        free(C), free(dC);
+        return 0;
+    }
+    unsigned long long r = 88172645463325252ULL;
+    for (size_t i = 0; i < L->np; i++) {
+        r ^= r << 13, r ^= r >> 7, r ^= r << 17;
+        C[i] = (double)(r >> 11) * 0x1.0p-53;
+        dC[i] = 0;
+    }
+    const int nx = L->n[0];
+    double t[64];
+    for (int k = 0; k <= reps; k++) {
+        const double t0 = rdsph_wtime();
+#pragma omp parallel for collapse(2) schedule(static)
+        for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
+            for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
+                const size_t b = rdsph_lat_index(L, L->g[0], y, z);
+                double *restrict acc = dC + b;
+                const double *restrict c = C + b;
+                for (int x = 0; x < nx; x++)
+                    acc[x] = 0;
+                for (int q = 0; q < st->n; q++) {
+                    const double *restrict cj = c + st->off[q];
+                    const double w = st->lap[q];
+#pragma omp simd
+                    for (int x = 0; x < nx; x++)
+                        acc[x] += w * (c[x] - cj[x]);
+                }
+            }
+#pragma omp parallel for schedule(static)
+        for (size_t i = 0; i < L->np; i++)
+            C[i] -= 1e-4 * dC[i];
+        if (k > 0) /* the first sweep warms up */
+            t[k - 1] = rdsph_wtime() - t0;
+    }
+    free(C), free(dC);
+    return (double)L->nint / median(t, reps);
+}
+
+/* One multirate cycle (s->multirate steps, every effect run at least once)
+ * per timing: particle-steps per second of the whole step. */
+static double cycle_rate(rdsph_sim *s, int reps, int threads)
+{
+    omp_set_num_threads(threads);
+    const int m = s->multirate;
+    double t[64];
+    for (int k = 0; k <= reps; k++) {
+        const double t0 = rdsph_wtime();
+        for (int n = 0; n < m; n++)
+            rdsph_sim_step(s, s->dt * 1e-3);
+        if (k > 0)
+            t[k - 1] = rdsph_wtime() - t0;
+    }
+    return (double)s->sc.L.nint * m / median(t, reps);
+}
+
+/* Seconds per output (fields and XDMF) over the first 16 and the last 16
+ * of n outputs of a tiny 2D scene, in one file. */
+static void output_cost(int n, double *first, double *last)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    rdsph_err err;
+    *first = *last = 0;
+    const char *tiny =
+        "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [2, 2]}\nphases: [gas, solid]\n"
+        "geometry: [{shape: disk, center: [1, 1], radius: 0.5, phase: solid}]\n"
+        "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
+        "interfaces: [{name: w, phases: [gas, solid], model: langmuir, "
+        "slots: {species: A}}]\ntime: {end: 1}\n";
+    if (rdsph_case_load(&c, "tiny.yaml", tiny, NULL, 0, &err) || rdsph_sim_init(&s, &c, 0, &err)) {
+        rdsph_err_print(&err);
+        return;
+    }
+    char path[] = "/tmp/rdsph-bench-out.XXXXXX";
+    int fd = mkstemp(path);
+    if (fd >= 0)
+        close(fd);
+    rdsph_output o;
+    if (fd >= 0 && rdsph_output_open(&o, path, &s, &err) == 0) {
+        double t0 = rdsph_wtime(), t4 = 0;
+        for (int k = 0; k < n; k++) {
+            if (k == 16)
+                t4 = rdsph_wtime();
+            if (k == n - 16)
+                *first = (t4 - t0) / 16, t0 = rdsph_wtime();
+            s.st.t = k;
+            if (rdsph_output_write(&o, &s, &err)) {
+                rdsph_err_print(&err);
+                break;
+            }
+        }
+        *last = (rdsph_wtime() - t0) / 16;
+        rdsph_output_close(&o);
+    }
+    char xmf[64];
+    snprintf(xmf, sizeof xmf, "%.*s.xmf", (int)strlen(path), path);
+    remove(path), remove(xmf);
+    rdsph_sim_fini(&s);
+    rdsph_case_fini(&c);
+}
+
+static int load(rdsph_case *c, rdsph_sim *s, const char *text, int flags)
+{
+    rdsph_err err;
+    if (rdsph_case_load(c, "bench.yaml", text, NULL, 0, &err) ||
+        rdsph_sim_init(s, c, flags, &err)) {
+        rdsph_err_print(&err);
+        return -1;
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     int reps = argc > 1 ? atoi(argv[1]) : 5;
-    if (reps < 1 || reps > 64)
+    if (reps < 1 || reps > 60)
         reps = 5;
-    rdsph_case c;
-    rdsph_sim s, sn;
-    rdsph_err err;
+    rdsph_case c, cs, csn, cb;
+    rdsph_sim s, ss, ssn, sb;
     const double rss0 = rss_mib();
-    if (rdsph_case_load(&c, "bench.yaml", scene, NULL, 0, &err) ||
-        rdsph_sim_init(&s, &c, 0, &err)) {
-        rdsph_err_print(&err);
+    if (load(&c, &s, scene, 0))
         return 1;
-    }
-    const double rss1 = rss_mib(); /* one simulation; the naive twin's comes after */
-    if (rdsph_sim_init(&sn, &c, RDSPH_SIM_NAIVE, &err)) {
-        rdsph_err_print(&err);
+    const double rss1 = rss_mib(); /* one simulation; the others come after */
+    /* the small cut for the naive surface twins, and the bulk naive twin */
+    char small[2048];
+    snprintf(small, sizeof small, "%s", scene);
+    char *d = strstr(small, "max: [32, 32, 16]");
+    if (d)
+        memcpy(d, "max: [ 8,  8,  8]", 17);
+    if (load(&cs, &ss, small, 0) || load(&csn, &ssn, small, RDSPH_SIM_NAIVE) ||
+        load(&cb, &sb, scene, RDSPH_SIM_NAIVE))
         return 1;
-    }
-    const size_t np = s.sc.L.nint, nb = s.sc.band[0]->nbi;
+    const size_t np = s.sc.L.nint, nb = s.sc.band[0]->nbi, nbs = ss.sc.band[0]->nbi;
     FILE *cpu = fopen("/proc/cpuinfo", "r");
     char model[256] = "unknown";
     if (cpu) {
@@ -112,49 +242,65 @@ int main(int argc, char **argv)
             }
         fclose(cpu);
     }
-    printf("# rdsph-bench: %zu particles (%zu in the band), median of %d repeats\n", np, nb, reps);
+    printf(
+        "# rdsph-bench: %zu particles (%zu in the band); naive surface twins on the %zu-particle "
+        "cut (%zu in the band); median of %d repeats\n",
+        np, nb, ss.sc.L.nint, nbs, reps);
     printf("# machine: %s, %d logical CPUs\n", model, omp_get_num_procs());
-    printf("effect,threads,particle_steps_per_s\n");
+    printf("effect,threads,particle_steps_per_s,scene\n");
     struct {
         const char *name, *effect;
+        rdsph_sim *sim;
         size_t count;
-        int naive;
-    } e[] = {{"bulk-diffusion", "bulk-diffusion", np, 0},
-             {"bulk-diffusion_naive", "bulk-diffusion-naive", np, 1},
-             {"surface-diffusion", "surface-diffusion", nb, 0},
-             {"surface-average", "surface-average", nb, 0},
-             {"interface-exchange", "interface-exchange", nb, 0},
-             {"full-step", NULL, np, 0}};
-    double one[8] = {0}, two[8] = {0};
-    for (int k = 0; k < 6; k++) {
-        int r = e[k].naive ? 1 : reps;
-        rdsph_sim *sk = e[k].naive ? &sn : &s;
-        one[k] = time_it(sk, e[k].effect, r, 1, e[k].count);
-        two[k] = time_it(sk, e[k].effect, r, 2, e[k].count);
-        printf("%s,1,%.4g\n%s,2,%.4g\n", e[k].name, one[k], e[k].name, two[k]);
+        int reps;
+    } e[] = {{"bulk-diffusion", "bulk-diffusion", &s, np, reps},
+             {"bulk-diffusion_naive", "bulk-diffusion-naive", &sb, np, 1},
+             {"surface-diffusion", "surface-diffusion", &s, nb, reps},
+             {"surface-diffusion(cut)", "surface-diffusion", &ss, nbs, reps},
+             {"surface-diffusion_naive(cut)", "surface-diffusion-naive", &ssn, nbs, 1},
+             {"surface-average", "surface-average", &s, nb, reps},
+             {"surface-average(cut)", "surface-average", &ss, nbs, reps},
+             {"surface-average_naive(cut)", "surface-average-naive", &ssn, nbs, 1},
+             {"interface-exchange", "interface-exchange", &s, nb, reps}};
+    const int ne = (int)(sizeof e / sizeof e[0]);
+    double one[16] = {0}, two[16] = {0};
+    for (int k = 0; k < ne; k++) {
+        one[k] = time_it(e[k].sim, e[k].effect, e[k].reps, 1, e[k].count);
+        two[k] = time_it(e[k].sim, e[k].effect, e[k].reps, 2, e[k].count);
+        const char *where = e[k].sim == &s || e[k].sim == &sb ? "bench" : "cut";
+        printf("%s,1,%.4g,%s\n%s,2,%.4g,%s\n", e[k].name, one[k], where, e[k].name, two[k], where);
         fflush(stdout);
     }
-    printf("# bulk diffusion, one core: %.3g particle-steps/s (naive pair loop %.3g: %.0fx)\n",
-           one[0], one[1], one[0] / one[1]);
+    const double full1 = cycle_rate(&s, reps, 1), full2 = cycle_rate(&s, reps, 2);
+    printf("full-step,1,%.4g,bench\nfull-step,2,%.4g,bench\n", full1, full2);
+    omp_set_num_threads(1);
+    const double pr1 = probe(&s.sc.L, reps);
+    omp_set_num_threads(2);
+    const double pr2 = probe(&s.sc.L, reps);
+    printf("probe,1,%.4g,bench\nprobe,2,%.4g,bench\n", pr1, pr2);
+    printf("# bulk diffusion, one core: %.3g particle-steps/s = %.2f x the probe (%.3g); naive "
+           "pair loop %.3g: %.0fx\n",
+           one[0], one[0] / pr1, pr1, one[1], one[0] / one[1]);
+    printf("# surface diffusion %.3g, averaging %.3g, exchange %.3g interface particle-steps/s on "
+           "one core; fast/naive on the cut: %.0fx, %.0fx\n",
+           one[2], one[5], one[8], one[3] / one[4], one[6] / one[7]);
+    printf("# whole step over one multirate cycle (%d steps, surface diffusion once): %.3g "
+           "particle-steps/s on one core, %.3g on two\n",
+           s.multirate, full1, full2);
     printf("# speed-up 1 -> 2 threads: bulk %.2fx, surface diffusion %.2fx, averaging %.2fx, "
-           "exchange %.2fx, full step %.2fx\n",
-           two[0] / one[0], two[2] / one[2], two[3] / one[3], two[4] / one[4], two[5] / one[5]);
-    /* the state's arrays: per mobile species C, D, held, W and the rates over
-     * the lattice with ghosts; per interface particle the band (index,
-     * mirror source and flips, area, m and G per slot), the exchange's
-     * increments and restore copies, the surface-diffusion scratch, and its
-     * share of the particle-to-band map */
-    double per_bulk = (double)s.sc.L.np * 33 / (double)np;
-    const int ns = rdsph_scene_slots(&s.sc, 0);
-    double band = (double)s.sc.L.np * 4 +
-                  (double)s.sc.band[0]->nb * (8 + 8 + 1 + 8 + 16.0 * ns + 8.0 * ns + 32 + 8.0 * ns);
-    printf("# memory: resident %.1f MiB after set-up (%.1f MiB before); the species' bulk fields "
-           "%.1f bytes per particle (C, D, held, W, rates with the ghost frame), the band %.1f "
-           "bytes per interface particle\n",
-           rss1, rss0, per_bulk, band / (double)nb);
-    printf("# state estimate: %.1f MiB\n", rdsph_sim_memory(&c, &s) / 1048576.0);
-    rdsph_sim_fini(&s);
-    rdsph_sim_fini(&sn);
-    rdsph_case_fini(&c);
+           "exchange %.2fx, full step %.2fx, probe %.2fx\n",
+           two[0] / one[0], two[2] / one[2], two[5] / one[5], two[8] / one[8], full2 / full1,
+           pr2 / pr1);
+    omp_set_num_threads(1);
+    double first, last;
+    output_cost(4000, &first, &last);
+    printf("# output cost (fields and XDMF, 400 particles): %.3g ms per output over outputs 0-15, "
+           "%.3g ms over outputs 3984-3999 (%.2fx)\n",
+           1e3 * first, 1e3 * last, last / first);
+    printf("# memory: resident %.1f MiB after set-up of the bench scene (%.1f MiB before); "
+           "state estimate %.1f MiB\n",
+           rss1, rss0, rdsph_sim_memory(&c, &s) / 1048576.0);
+    rdsph_sim_fini(&s), rdsph_sim_fini(&ss), rdsph_sim_fini(&ssn), rdsph_sim_fini(&sb);
+    rdsph_case_fini(&c), rdsph_case_fini(&cs), rdsph_case_fini(&csn), rdsph_case_fini(&cb);
     return 0;
 }

@@ -121,7 +121,27 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     if (rc)
         return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    /* the 1.8 file format: groups index their links in a B-tree, so the
+     * thousandth output is linked as fast as the first (HDF5 1.8 and later
+     * read it) */
+    hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+    H5Pset_libver_bounds(fapl, H5F_LIBVER_V18, H5F_LIBVER_LATEST);
+    /* A small metadata cache: every flush walks the whole cache, so with
+     * HDF5's default limits an output of a small scene cost 0.3 ms at
+     * first and 0.68 ms after 1,500 (tools/bench); with 256 KB it stays at
+     * 0.21-0.22 ms through 4,000.  rdsph writes each object once and never
+     * reads it back, so nothing is lost. */
+    H5AC_cache_config_t mdc;
+    mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    if (H5Pget_mdc_config(fapl, &mdc) >= 0) {
+        mdc.set_initial_size = 1;
+        mdc.initial_size = 1 << 18;
+        mdc.min_size = 1 << 17;
+        mdc.max_size = 1 << 18;
+        H5Pset_mdc_config(fapl, &mdc);
+    }
+    hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    H5Pclose(fapl);
     if (fid < 0) {
         /* HDF5 does not say why: ask the file system */
         char dir[1100];
