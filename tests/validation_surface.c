@@ -8,6 +8,8 @@
  *    R = 1 (3D, dx = 0.1): Gamma = 1 + 0.5 cos(theta) decays as one mode at
  *    the Laplace-Beltrami rate D_s/R^2 (circle), 2 D_s/R^2 (sphere), within
  *    2.5 % (measured +1.25-1.28 %), with surface mass conserved to 2e-15;
+ *    with bulk diffusion setting dt, the multirate run (surface diffusion
+ *    every m steps) changes that rate by less than the single-rate error;
  *  - Langmuir adsorption in a closed box reaches the equilibrium of eq. (19)
  *    with the bulk depletion accounted for, mass conserved to 8e-13.
  * Limits are 2-3 x what rdsph measures (docs/validation.md). */
@@ -112,6 +114,46 @@ static void surface_diffusion(int dim)
     rc_free(&c, &s);
 }
 
+/* Multirate against single rate where it engages: the same mode with the
+ * species also diffusing in the bulk (D = 1 on both sides, the noflux
+ * model keeps bulk and surface apart), so bulk diffusion sets dt and
+ * surface diffusion runs every m steps.  The error multirate adds to the
+ * decay rate must not exceed the single-rate run's own error. */
+static void multirate_mode(int dim)
+{
+    const double Ds = 0.1, T = 1.5, want = (dim == 3 ? 2 : 1) * Ds;
+    double rate[2] = {0, 0};
+    int m[2] = {0, 0}, ok = 1;
+    for (int on = 0; on < 2; on++) {
+        snprintf(text_buf, sizeof text_buf,
+                 "dimension: %d\ndx: %s\ndomain: {min: [%s], max: [%s]}\nphases: [out, in]\n"
+                 "geometry: [{shape: %s, center: [%s], radius: 1, phase: in}]\n"
+                 "species: [{name: A, diffusivity: {out: 1, in: 1}, initial: \"2 + x\", "
+                 "surface_diffusivity: %g, initial_surface: \"1 + 0.5*cos(theta)\"}]\n"
+                 "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
+                 "time: {end: %g, multirate: %s}\n",
+                 dim, dim == 3 ? "0.1" : "0.05", dim == 3 ? "-1.5, -1.5, -1.5" : "-1.5, -1.5",
+                 dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5", dim == 3 ? "sphere" : "disk",
+                 dim == 3 ? "0, 0, 0" : "0, 0", Ds, T, on ? "true" : "false");
+        rdsph_case c;
+        rdsph_sim s;
+        if (!tap_ok(rc_load(&c, &s, "mr.yaml", text_buf, NULL, 0) == 0, "%dD multirate scene loads",
+                    dim))
+            return;
+        ok = ok && rc_advance(&s, 0.5) == 0;
+        const double a1 = mode(&s, dim);
+        ok = ok && rc_advance(&s, T) == 0;
+        rate[on] = -log(mode(&s, dim) / a1) / (T - 0.5);
+        m[on] = s.multirate;
+        rc_free(&c, &s);
+    }
+    const double single = fabs(rate[0] / want - 1), added = fabs(rate[1] / rate[0] - 1);
+    tap_ok(ok && m[0] == 1 && m[1] > 2 && added <= single,
+           "%s with bulk diffusion: surface diffusion every %d steps changes the decay rate by "
+           "%.3f%% (%.5f against %.5f single rate), no more than the single-rate error %.2f%%",
+           dim == 3 ? "sphere" : "circle", m[1], 100 * added, rate[1], rate[0], 100 * single);
+}
+
 static void langmuir_closed(void)
 {
     const double k1 = 1.0, k2 = 0.2, gmax = 1.0, C0 = 0.8;
@@ -167,7 +209,7 @@ int main(int argc, char **argv)
 {
     const char *what = argc > 1 ? argv[1] : "all";
     const char *const modes[] = {"competitive", "circle", "sphere", "langmuir"};
-    const int checks[] = {4, 3, 3, 7};
+    const int checks[] = {4, 6, 6, 7};
     int plan = 0;
     for (int k = 0; k < 4; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;
@@ -175,9 +217,9 @@ int main(int argc, char **argv)
     if (!strcmp(what, "all") || !strcmp(what, "competitive"))
         competitive();
     if (!strcmp(what, "all") || !strcmp(what, "circle"))
-        surface_diffusion(2);
+        surface_diffusion(2), multirate_mode(2);
     if (!strcmp(what, "all") || !strcmp(what, "sphere"))
-        surface_diffusion(3);
+        surface_diffusion(3), multirate_mode(3);
     if (!strcmp(what, "all") || !strcmp(what, "langmuir"))
         langmuir_closed();
     return tap_done();

@@ -87,13 +87,51 @@ static double time_it(rdsph_sim *s, const char *name, int reps, int threads, siz
     return (double)count / median(t, reps);
 }
 
-/* The probe: dC_i = sum_q lap_q (C_j - C_i) over the lattice's stencil with
+/* One row of the probe; NX is a constant at the call for the bench scene's
+ * rows (the call sits inside the parallel loop, so the constant reaches
+ * the vectoriser, as in a hand-written probe for one lattice). */
+static inline void probe_row(int n, const long *off, const double *lap, const double *restrict c,
+                             double *restrict acc, const int NX)
+{
+    for (int x = 0; x < NX; x++)
+        acc[x] = 0;
+    for (int q = 0; q < n; q++) {
+        const double *restrict cj = c + off[q];
+        const double w = lap[q];
+#pragma omp simd
+        for (int x = 0; x < NX; x++)
+            acc[x] += w * (c[x] - cj[x]);
+    }
+}
+
+static void probe_sweep(const rdsph_lattice *L, const double *C, double *dC)
+{
+    const int nx = L->n[0], n = L->st.n;
+    long off[RDSPH_MAXSTENCIL];
+    double lap[RDSPH_MAXSTENCIL];
+    for (int q = 0; q < n; q++)
+        off[q] = L->st.off[q], lap[q] = L->st.lap[q];
+    const int z0 = L->g[2], z1 = L->g[2] + L->n[2], y0 = L->g[1], y1 = L->g[1] + L->n[1];
+    const size_t sy = (size_t)L->N[0], sz = (size_t)L->N[0] * (size_t)L->N[1];
+    const size_t gx = (size_t)L->g[0];
+#pragma omp parallel for collapse(2) schedule(static)
+    for (int z = z0; z < z1; z++)
+        for (int y = y0; y < y1; y++) {
+            const size_t b = (size_t)z * sz + (size_t)y * sy + gx;
+            if (nx == 128)
+                probe_row(n, off, lap, C + b, dC + b, 128);
+            else
+                probe_row(n, off, lap, C + b, dC + b, nx);
+        }
+}
+
+/* The probe: dC_i = sum_q lap_q (C_i - C_j) over the lattice's stencil with
  * D uniform, swept row by row (stencil entry outer, x inner, vectorised),
  * then C -= 1e-4 dC; particle-steps per second on the current threads. */
 static double probe(const rdsph_lattice *L, int reps)
 {
-    const rdsph_stencil *st = &L->st;
-    double *C = malloc(sizeof(double) * L->np), *dC = malloc(sizeof(double) * L->np);
+    const size_t bytes = (sizeof(double) * L->np + 63) / 64 * 64;
+    double *C = aligned_alloc(64, bytes), *dC = aligned_alloc(64, bytes);
     if (!C || !dC) {
         free(C), free(dC);
         return 0;
@@ -104,26 +142,10 @@ static double probe(const rdsph_lattice *L, int reps)
         C[i] = (double)(r >> 11) * 0x1.0p-53;
         dC[i] = 0;
     }
-    const int nx = L->n[0];
     double t[64];
     for (int k = 0; k <= reps; k++) {
         const double t0 = rdsph_wtime();
-#pragma omp parallel for collapse(2) schedule(static)
-        for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-            for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
-                const size_t b = rdsph_lat_index(L, L->g[0], y, z);
-                double *restrict acc = dC + b;
-                const double *restrict c = C + b;
-                for (int x = 0; x < nx; x++)
-                    acc[x] = 0;
-                for (int q = 0; q < st->n; q++) {
-                    const double *restrict cj = c + st->off[q];
-                    const double w = st->lap[q];
-#pragma omp simd
-                    for (int x = 0; x < nx; x++)
-                        acc[x] += w * (c[x] - cj[x]);
-                }
-            }
+        probe_sweep(L, C, dC);
 #pragma omp parallel for schedule(static)
         for (size_t i = 0; i < L->np; i++)
             C[i] -= 1e-4 * dC[i];

@@ -184,6 +184,20 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
     return rc;
 }
 
+/* Peak resident set size of this process in MiB (VmHWM), or 0. */
+static double peak_mib(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = 0;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmHWM: %lf kB", &kb) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return kb / 1024;
+}
+
 int rdsph_cli_run(int argc, char **argv)
 {
     const char *file = NULL, *out = NULL;
@@ -286,6 +300,9 @@ int rdsph_cli_run(int argc, char **argv)
         if (s.ctx.newton_iters_max)
             printf("  implicit exchange: at most %ld Newton iterations per step\n",
                    s.ctx.newton_iters_max);
+        const double hwm = peak_mib();
+        if (hwm > 0)
+            printf("  peak memory %.1f MiB (resident)\n", hwm);
         printf("to draw it: /usr/bin/python3 tools/plot auto %s -o PICTURE.png; profiles: rdsph "
                "profile %s --axis %s --field C:%s\n",
                outfile, outfile, c.dim == 3 ? "z" : "r", c.sp[0].name);

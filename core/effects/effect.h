@@ -107,6 +107,8 @@ int rdsph_bulk_diffusion_species(const void *state);
 void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
 double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx);
 void rdsph_surface_diffusion_free(void *state);
+/* Second order in time (Heun) for the multirate steps. */
+void rdsph_surface_diffusion_heun(void *state);
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k);
 
 /* wants() of the effects every interface has (band, exchange, average). */

@@ -137,16 +137,44 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
     return 0;
 }
 
+int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
+                                 rdsph_surface_rate L)
+{
+    const rdsph_band *b = sd->b;
+    double *m = ctx->state->m[sd->k][a];
+    L(sd, sd->Ds[a], ctx->state->G[sd->k][a], sd->dm);
+    if (sd->heun) {
+        if (!sd->mstar) {
+            sd->mstar = calloc(b->nb + 1, sizeof(double));
+            sd->gstar = calloc(b->nb + 1, sizeof(double));
+            sd->dm2 = calloc(b->nb + 1, sizeof(double));
+            if (!sd->mstar || !sd->gstar || !sd->dm2)
+                return -1;
+        }
+        for (size_t e = 0; e < b->nbi; e++)
+            sd->mstar[e] = m[e] + dt * sd->dm[e];
+        rdsph_band_average(b, &sd->sc->L.st, 1, &sd->mstar, &sd->gstar);
+        L(sd, sd->Ds[a], sd->gstar, sd->dm2);
+        for (size_t e = 0; e < b->nbi; e++)
+            sd->dm[e] = 0.5 * (sd->dm[e] + sd->dm2[e]);
+    }
+    rdsph_surface_diffusion_update(sd, m, a, dt);
+    return 0;
+}
+
 static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     surfdiff *sd = state;
-    for (int a = 0; a < sd->ns; a++) {
-        if (!sd->diffuse[a])
-            continue;
-        surface_rate(sd, sd->Ds[a], ctx->state->G[sd->k][a], sd->dm);
-        rdsph_surface_diffusion_update(sd, ctx->state->m[sd->k][a], a, dt);
-    }
+    for (int a = 0; a < sd->ns; a++)
+        if (sd->diffuse[a] && rdsph_surface_diffusion_slot(sd, ctx, a, dt, surface_rate))
+            return rdsph_fail_set(err, RDSPH_EFAIL, sd->sp[a], sd->k, -1,
+                                  "out of memory in the surface diffusion", "%s", "");
     return rdsph_surface_diffusion_check(sd, ctx, err);
+}
+
+void rdsph_surface_diffusion_heun(void *state)
+{
+    ((surfdiff *)state)->heun = 1;
 }
 
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k)
@@ -160,7 +188,7 @@ void rdsph_surface_diffusion_free(void *state)
     if (!sd)
         return;
     free(sd->lam), free(sd->dm), free(sd->old), free(sd->wq), free(sd->ginv);
-    free(sd->lam4);
+    free(sd->lam4), free(sd->mstar), free(sd->gstar), free(sd->dm2);
     free(sd);
 }
 
@@ -270,7 +298,8 @@ static void sd_describe(const void *state, const rdsph_scene *sc, char *buf, siz
 {
     const surfdiff *sd = state;
     const rdsph_interface *f = &sc->c->ifc[sd->k];
-    size_t n = (size_t)snprintf(buf, len, "%s", sd->tangential ? "tangential" : "diffuse");
+    size_t n = (size_t)snprintf(buf, len, "%s%s", sd->tangential ? "tangential" : "diffuse",
+                                sd->heun ? ", Heun" : "");
     for (int a = 0; a < sd->ns && n < len; a++)
         if (sd->diffuse[a])
             n += (size_t)snprintf(buf + n, len - n, ", %s D_s = %g",

@@ -23,7 +23,18 @@ typedef struct surfdiff {
     double *ginv;                  /* nbi: dim / sum_j r_ij^2 lap_j, eq. (10) (0: no neighbour) */
     double *dm;                    /* nb: rate of one slot */
     double *old;                   /* nb per diffused slot: m before the step (restore) */
+    int heun;                      /* second order in time (multirate steps): Heun's method */
+    double *mstar, *gstar, *dm2;   /* its predictor stage (nb each) */
 } surfdiff;
+
+/* dm = L(G) for one slot's diffusivity: the fast sweep or the naive twin's. */
+typedef void (*rdsph_surface_rate)(const surfdiff *sd, double Ds, const double *G, double *dm);
+
+/* One step of slot a with the rate L: forward Euler, or (sd->heun) Heun's
+ * method, m* = m + dt L(G), G* = eq. (11) of m*, m += dt (L(G) + L(G*)) / 2;
+ * the old values are kept for rdsph_surface_diffusion_check. */
+int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
+                                 rdsph_surface_rate L);
 
 /* m += dt dm for slot a, keeping the old values; then (after all slots)
  * rdsph_surface_diffusion_check restores every slot if any m is not finite. */

@@ -21,66 +21,73 @@ static int naive_pair(const rdsph_lattice *L, const double *xs, size_t e, size_t
     return 1;
 }
 
-static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+/* dm = L(G) for diffusivity Ds, as pair loops over the whole band (the
+ * positions are recomputed each call: this twin is for tests). */
+static void naive_rate(const surfdiff *sd, double Ds, const double *G, double *dm)
 {
-    surfdiff *sd = state;
     const rdsph_band *b = sd->b;
     const rdsph_lattice *L = &sd->sc->L;
     const int dim = L->dim;
     const double V = L->V, mu = L->st.mu;
     double *xs = malloc(sizeof(double) * 3 * (b->nb + 1));
-    if (!xs)
-        return rdsph_fail_set(err, RDSPH_EFAIL, -1, sd->k, -1, "out of memory", "%s", "");
+    if (!xs) { /* no rate: NaN, which the check reports */
+        for (size_t e = 0; e < b->nbi; e++)
+            dm[e] = NAN;
+        return;
+    }
     for (size_t e = 0; e < b->nb; e++)
         rdsph_lat_pos(L, (size_t)b->idx[e], xs + 3 * e);
-    for (int a = 0; a < sd->ns; a++) {
-        if (!sd->diffuse[a])
-            continue;
-        const double *G = ctx->state->G[sd->k][a];
-        for (size_t e = 0; e < b->nbi; e++) { /* eq. (10) and the flux */
-            double num[3] = {0, 0, 0}, den = 0;
-            for (size_t f = 0; f < b->nb; f++) {
-                double d[3], r, dw;
-                if (!naive_pair(L, xs, e, f, d, &r, &dw))
-                    continue;
-                for (int q = 0; q < 3; q++) /* (G_i - G_j) grad_i W_ij */
-                    num[q] += (G[e] - G[f]) * d[q] / r * dw;
-                den += r * dw;
-            }
-            double g[3] = {0, 0, 0};
-            if (den < 0)
-                for (int q = 0; q < dim; q++)
-                    g[q] = dim * num[q] / den;
-            if (sd->tangential) {
-                const double *n = b->nrm + 3 * e;
-                double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
-                for (int q = 0; q < 3; q++)
-                    g[q] -= gn * n[q];
-            }
-            for (int q = 0; q < 3; q++)
-                sd->lam[3 * e + q] = sd->Ds[a] * b->A[e] / V * g[q];
+    for (size_t e = 0; e < b->nbi; e++) { /* eq. (10) and the flux */
+        double num[3] = {0, 0, 0}, den = 0;
+        for (size_t f = 0; f < b->nb; f++) {
+            double d[3], r, dw;
+            if (!naive_pair(L, xs, e, f, d, &r, &dw))
+                continue;
+            for (int q = 0; q < 3; q++) /* (G_i - G_j) grad_i W_ij */
+                num[q] += (G[e] - G[f]) * d[q] / r * dw;
+            den += r * dw;
         }
-        /* ghost images carry the mirrored flux of their source (the
-         * gradient at a ghost from its own truncated support would not be
-         * the mirror image near the frame's outer edge) */
-        for (size_t e = b->nbi; e < b->nb; e++)
+        double g[3] = {0, 0, 0};
+        if (den < 0)
+            for (int q = 0; q < dim; q++)
+                g[q] = dim * num[q] / den;
+        if (sd->tangential) {
+            const double *n = b->nrm + 3 * e;
+            double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
             for (int q = 0; q < 3; q++)
-                sd->lam[3 * e + q] =
-                    (b->flip[e] >> q & 1 ? -1 : 1) * sd->lam[3 * (size_t)b->src[e] + q];
-        for (size_t e = 0; e < b->nbi; e++) { /* eq. (9) */
-            double acc = 0;
-            for (size_t f = 0; f < b->nb; f++) {
-                double d[3], r, dw;
-                if (!naive_pair(L, xs, e, f, d, &r, &dw))
-                    continue;
-                for (int q = 0; q < 3; q++)
-                    acc += (sd->lam[3 * e + q] + sd->lam[3 * f + q]) * d[q] / r * dw / mu;
-            }
-            sd->dm[e] = V * V * acc;
+                g[q] -= gn * n[q];
         }
-        rdsph_surface_diffusion_update(sd, ctx->state->m[sd->k][a], a, dt);
+        for (int q = 0; q < 3; q++)
+            sd->lam[3 * e + q] = Ds * b->A[e] / V * g[q];
+    }
+    /* ghost images carry the mirrored flux of their source (the gradient at
+     * a ghost from its own truncated support would not be the mirror image
+     * near the frame's outer edge) */
+    for (size_t e = b->nbi; e < b->nb; e++)
+        for (int q = 0; q < 3; q++)
+            sd->lam[3 * e + q] =
+                (b->flip[e] >> q & 1 ? -1 : 1) * sd->lam[3 * (size_t)b->src[e] + q];
+    for (size_t e = 0; e < b->nbi; e++) { /* eq. (9) */
+        double acc = 0;
+        for (size_t f = 0; f < b->nb; f++) {
+            double d[3], r, dw;
+            if (!naive_pair(L, xs, e, f, d, &r, &dw))
+                continue;
+            for (int q = 0; q < 3; q++)
+                acc += (sd->lam[3 * e + q] + sd->lam[3 * f + q]) * d[q] / r * dw / mu;
+        }
+        dm[e] = V * V * acc;
     }
     free(xs);
+}
+
+static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+{
+    surfdiff *sd = state;
+    for (int a = 0; a < sd->ns; a++)
+        if (sd->diffuse[a] && rdsph_surface_diffusion_slot(sd, ctx, a, dt, naive_rate))
+            return rdsph_fail_set(err, RDSPH_EFAIL, sd->sp[a], sd->k, -1, "out of memory", "%s",
+                                  "");
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
 

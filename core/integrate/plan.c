@@ -91,6 +91,8 @@ void rdsph_plan_multirate(rdsph_plan *p, int m)
             e->type == &rdsph_surface_average_type || e->type == &rdsph_surface_average_naive_type;
         if (sdk || (avg && (feeds || after)))
             e->every = m;
+        if (sdk && m > 1 && e->state)
+            rdsph_surface_diffusion_heun(e->state);
     }
 }
 
