@@ -344,6 +344,24 @@ long rdsph_sim_runs(const rdsph_sim *s, const char *name)
     return n;
 }
 
+/* The steps the run loop takes: it shortens the step that would pass an
+ * output time, so each output interval takes ceil(interval / dt) steps. */
+static long planned_steps(const rdsph_sim *s)
+{
+    const rdsph_case *c = s->c;
+    double t = 0;
+    long n = 0;
+    for (int k = 0; k < c->nout; k++) {
+        if (c->tout[k] <= t)
+            continue;
+        n += (long)ceil((c->tout[k] - t) / s->dt - 1e-9);
+        t = c->tout[k];
+    }
+    if (c->t_end > t)
+        n += (long)ceil((c->t_end - t) / s->dt - 1e-9);
+    return n;
+}
+
 void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
 {
     const rdsph_case *c = s->c;
@@ -387,7 +405,7 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
         fprintf(f, "; explicit-exchange limit %.4g", s->dt_exch);
     if (c->dt_auto)
         fprintf(f, "; safety %g", c->safety);
-    fprintf(f, "), %ld steps to t = %g\n", (long)ceil(c->t_end / s->dt - 1e-9), c->t_end);
+    fprintf(f, "), %ld steps to t = %g\n", planned_steps(s), c->t_end);
     if (s->multirate > 1)
         fprintf(f,
                 "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit);"
