@@ -28,7 +28,7 @@ static const char *scene =
     "species: [{name: Cr, diffusivity: {air: 1.0}, initial: 0.5, surface_diffusivity: 0.1, "
     "initial_surface: 0.2}]\n"
     "interfaces: [{name: surface, phases: [air, solid], model: langmuir, slots: {species: Cr}}]\n"
-    "time: {end: 8}\n";
+    "time: {end: 8, multirate: %s}\n";
 
 static double rss_mib(void) /* resident set size, from /proc/self/status */
 {
@@ -238,17 +238,26 @@ int main(int argc, char **argv)
     rdsph_case c, cs, csn, cb;
     rdsph_sim s, ss, ssn, sb;
     const double rss0 = rss_mib();
-    if (load(&c, &s, scene, 0))
+    /* the effects one by one single rate (surface diffusion a forward-Euler
+     * step, as every step runs it); the whole step with multirate */
+    char single[2048], multi[2048];
+    snprintf(single, sizeof single, scene, "false");
+    snprintf(multi, sizeof multi, scene, "true");
+    if (load(&c, &s, single, 0))
         return 1;
     const double rss1 = rss_mib(); /* one simulation; the others come after */
+    rdsph_case cm;
+    rdsph_sim sm;
+    if (load(&cm, &sm, multi, 0))
+        return 1;
     /* the small cut for the naive surface twins, and the bulk naive twin */
     char small[2048];
-    snprintf(small, sizeof small, "%s", scene);
+    snprintf(small, sizeof small, "%s", single);
     char *d = strstr(small, "max: [32, 32, 16]");
     if (d)
         memcpy(d, "max: [ 8,  8,  8]", 17);
     if (load(&cs, &ss, small, 0) || load(&csn, &ssn, small, RDSPH_SIM_NAIVE) ||
-        load(&cb, &sb, scene, RDSPH_SIM_NAIVE))
+        load(&cb, &sb, single, RDSPH_SIM_NAIVE))
         return 1;
     const size_t np = s.sc.L.nint, nb = s.sc.band[0]->nbi, nbs = ss.sc.band[0]->nbi;
     FILE *cpu = fopen("/proc/cpuinfo", "r");
@@ -293,7 +302,7 @@ int main(int argc, char **argv)
         printf("%s,1,%.4g,%s\n%s,2,%.4g,%s\n", e[k].name, one[k], where, e[k].name, two[k], where);
         fflush(stdout);
     }
-    const double full1 = cycle_rate(&s, reps, 1), full2 = cycle_rate(&s, reps, 2);
+    const double full1 = cycle_rate(&sm, reps, 1), full2 = cycle_rate(&sm, reps, 2);
     printf("full-step,1,%.4g,bench\nfull-step,2,%.4g,bench\n", full1, full2);
     omp_set_num_threads(1);
     const double pr1 = probe(&s.sc.L, reps);
@@ -306,9 +315,9 @@ int main(int argc, char **argv)
     printf("# surface diffusion %.3g, averaging %.3g, exchange %.3g interface particle-steps/s on "
            "one core; fast/naive on the cut: %.0fx, %.0fx\n",
            one[2], one[5], one[8], one[3] / one[4], one[6] / one[7]);
-    printf("# whole step over one multirate cycle (%d steps, surface diffusion once): %.3g "
+    printf("# whole step over one multirate cycle (%d steps, surface diffusion once, Heun): %.3g "
            "particle-steps/s on one core, %.3g on two\n",
-           s.multirate, full1, full2);
+           sm.multirate, full1, full2);
     printf("# speed-up 1 -> 2 threads: bulk %.2fx, surface diffusion %.2fx, averaging %.2fx, "
            "exchange %.2fx, full step %.2fx, probe %.2fx\n",
            two[0] / one[0], two[2] / one[2], two[5] / one[5], two[8] / one[8], full2 / full1,
@@ -323,6 +332,8 @@ int main(int argc, char **argv)
            "state estimate %.1f MiB\n",
            rss1, rss0, rdsph_sim_memory(&c, &s) / 1048576.0);
     rdsph_sim_fini(&s), rdsph_sim_fini(&ss), rdsph_sim_fini(&ssn), rdsph_sim_fini(&sb);
+    rdsph_sim_fini(&sm);
     rdsph_case_fini(&c), rdsph_case_fini(&cs), rdsph_case_fini(&csn), rdsph_case_fini(&cb);
+    rdsph_case_fini(&cm);
     return 0;
 }
