@@ -40,6 +40,7 @@ core_sources = files(
   'integrate/plan.c',
   'integrate/sim.c',
   'io/output.c',
+  'io/restart.c',
   'reference/cylinder.c',
   'reference/ode.c',
 )

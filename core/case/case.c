@@ -216,9 +216,9 @@ static int parse_reservoirs(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     static const char *const keys[] = {
-        "end",          "dt",         "safety",     "exchange",
-        "allow_switch", "newton_max", "newton_tol", "surface_diffusion",
-        "threads",      "multirate"};
+        "end",          "dt",         "safety",          "exchange",
+        "allow_switch", "newton_max", "newton_tol",      "surface_diffusion",
+        "threads",      "multirate",  "checkpoint_every"};
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'time'"));
     TRY(rdsph_keys_allowed(e, n, "'time'", keys, N_(keys)));
     rdsph_node *v = rdsph_node_get(n, "end");
@@ -245,6 +245,9 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         static const char *const ex[] = {"explicit", "implicit"};
         TRY(rdsph_choice(e, v, "'exchange'", ex, 2, &c->implicit));
     }
+    if ((v = rdsph_node_get(n, "checkpoint_every")))
+        TRY(rdsph_num(e, v, "'checkpoint_every' (wall-clock seconds)", 0, 1e9, 1,
+                      &c->checkpoint_every));
     if ((v = rdsph_node_get(n, "multirate")))
         TRY(rdsph_bool(e, v, "'multirate'", &c->multirate));
     if ((v = rdsph_node_get(n, "allow_switch")))

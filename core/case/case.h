@@ -114,6 +114,8 @@ typedef struct rdsph_case {
     double t_end, dt, safety;
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
     int multirate; /* time.multirate: slow effects at their own step (default 1) */
+    double
+        checkpoint_every; /* time.checkpoint_every: wall seconds between state outputs (0: off) */
     int newton_max;
     double newton_tol;
     int nout;

@@ -28,7 +28,7 @@ typedef struct rdsph_run_stats {
 void rdsph_run_catch_interrupt(void);
 int rdsph_run_interrupted(void);
 
-int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int quiet,
+int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int resume, int quiet,
                    rdsph_run_stats *st, void (*on_output)(const rdsph_sim *s, void *arg),
                    void *arg);
 

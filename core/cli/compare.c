@@ -456,7 +456,7 @@ int rdsph_cli_compare(int argc, char **argv)
             fflush(stdout);
             series_ctx q = {series, v[k].name};
             rdsph_run_stats st;
-            rc = rdsph_run_loop(&s, &v[k].c, path, 1, &st, on_output, &q);
+            rc = rdsph_run_loop(&s, &v[k].c, path, 0, 1, &st, on_output, &q);
             if (!rc) {
                 write_profile(prof, v[k].name, &s, &ax);
                 v[k].wall = st.wall;

@@ -17,7 +17,7 @@ typedef struct subcommand {
 
 static const subcommand commands[] = {
     {"run", rdsph_cli_run, "run a case file",
-     "rdsph run CASE.yaml [-o OUT.h5] [--set KEY=VALUE]... [--dry-run]\n"
+     "rdsph run CASE.yaml [-o OUT.h5] [--set KEY=VALUE]... [--dry-run] [--restart OUT.h5]\n"
      "          [--threads N] [--quiet]\n"
      "\n"
      "Validates CASE.yaml, loads its reaction plugins, rasterises its\n"
@@ -28,8 +28,13 @@ static const subcommand commands[] = {
      "                   case file, sequence entries addressed by name,\n"
      "                   e.g. --set species.A.diffusivity.gas=0.5\n"
      "  --dry-run        print the resolved case and plan, do not step\n"
+     "  --restart OUT.h5 continue in OUT.h5 from its last complete output (an\n"
+     "                   interrupted run, or time.end raised); the result is\n"
+     "                   bitwise that of an uninterrupted run\n"
      "SIGINT, SIGTERM and SIGHUP stop the run at the next step: the state is\n"
-     "written as a last output.\n"
+     "written as a last output (a second signal waits for the write).  With\n"
+     "time.checkpoint_every: SECONDS the state is also written every SECONDS\n"
+     "of wall time.  Every output holds the whole state.\n"
      "Exit codes: 0 ok, 1 I/O failure, 2 bad input, 3 numerical failure,\n"
      "128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129).\n"},
     {"compare", rdsph_cli_compare, "run a case's variants on one geometry and compare them",

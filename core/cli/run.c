@@ -75,15 +75,23 @@ static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int
  * is written as a last output).  st (may be NULL) receives the wall time and
  * the flux into the interfaces over the last step; on_output is called
  * after every output written. */
-int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int quiet,
+int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int resume, int quiet,
                    rdsph_run_stats *st, void (*on_output)(const rdsph_sim *s, void *arg), void *arg)
 {
     rdsph_err err;
     rdsph_output o;
     FILE *info = quiet ? NULL : stdout;
-    int rc = rdsph_output_open(&o, outfile, s, &err);
-    if (!rc)
-        rc = rdsph_output_write(&o, s, &err);
+    int rc;
+    if (resume) { /* continue in outfile from its last complete output */
+        rc = rdsph_output_resume(&o, outfile, s, &err);
+        if (!rc && info)
+            fprintf(stderr, "  restarting from output %d of %s at t = %g (step %ld)\n",
+                    o.nsteps - 1, outfile, s->st.t, s->st.step);
+    } else {
+        rc = rdsph_output_open(&o, outfile, s, &err);
+        if (!rc)
+            rc = rdsph_output_write(&o, s, &err);
+    }
     if (rc) {
         rdsph_err_print(&err);
         rdsph_output_close(&o);
@@ -94,9 +102,9 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
     rdsph_run_catch_interrupt();
     const int tty = !quiet && isatty(2);
     const double t0 = rdsph_wtime();
-    double last = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0;
+    double last = t0, last_ckpt = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0;
     int next = 0;
-    while (next < c->nout && c->tout[next] <= 1e-12 * c->t_end)
+    while (next < c->nout && c->tout[next] <= s->st.t + 1e-12 * c->t_end)
         next++;
     while (next < c->nout) {
         double target = c->tout[next];
@@ -142,12 +150,41 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
             progress(s, c->t_end, now - t0, tty, 0);
             last = now;
         }
+        if (c->checkpoint_every > 0 && now - last_ckpt >= c->checkpoint_every &&
+            next < c->nout) { /* a state output between the scheduled ones */
+            rdsph_snapshot raw;
+            if (rdsph_snapshot_take(&raw, s) == 0) {
+                o.raw = &raw;
+                rc = rdsph_sim_sync(s) ? RDSPH_ENUMERIC : rdsph_output_write(&o, s, &err);
+                o.raw = NULL;
+                rdsph_snapshot_restore(&raw, s);
+                rdsph_snapshot_free(&raw);
+                if (rc) {
+                    rdsph_err_print(&err);
+                    break;
+                }
+                if (info)
+                    fprintf(stderr, "  checkpoint: output %d at t = %g (step %ld)\n", o.nsteps - 1,
+                            s->st.t, s->st.step);
+            }
+            last_ckpt = now;
+        }
         if (interrupted) { /* also one that came before the first step */
             const int sig = interrupted;
             if (tty)
                 fputc('\n', stderr);
             block_signals(1);
-            int wrc = rdsph_sim_sync(s) ? RDSPH_ENUMERIC : rdsph_output_write(&o, s, &err);
+            /* the fields synchronised for the reader, the run's own state
+             * (between multirate steps) kept for a restart */
+            rdsph_snapshot raw;
+            int wrc = RDSPH_EFAIL;
+            if (rdsph_snapshot_take(&raw, s) == 0) {
+                o.raw = &raw;
+                wrc = rdsph_sim_sync(s) ? RDSPH_ENUMERIC : rdsph_output_write(&o, s, &err);
+                o.raw = NULL;
+                rdsph_snapshot_restore(&raw, s);
+                rdsph_snapshot_free(&raw);
+            }
             const int written = o.nsteps;
             rdsph_output_close(&o);
             block_signals(0);
@@ -159,6 +196,9 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int q
                                      : "hung up (SIGHUP)",
                     s->st.t, wrc ? "could not write the state to" : "state written to", outfile,
                     written - 1);
+            if (!wrc)
+                fprintf(stderr, "rdsph: to continue: rdsph run %s --restart %s\n", c->file,
+                        outfile);
             rc = 128 + sig;
             if (st) {
                 st->wall = rdsph_wtime() - t0;
@@ -200,7 +240,7 @@ static double peak_mib(void)
 
 int rdsph_cli_run(int argc, char **argv)
 {
-    const char *file = NULL, *out = NULL;
+    const char *file = NULL, *out = NULL, *restart = NULL;
     const char *sets[64];
     int nsets = 0, dry = 0, quiet = 0, threads = 0, naive = 0;
     for (int i = 0; i < argc; i++) {
@@ -213,6 +253,8 @@ int rdsph_cli_run(int argc, char **argv)
             naive = 1; /* the *_naive kernels, for comparisons */
         else if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && i + 1 < argc)
             out = argv[++i];
+        else if (!strcmp(a, "--restart") && i + 1 < argc)
+            restart = argv[++i];
         else if (!strcmp(a, "--set") && i + 1 < argc) {
             if (nsets == 64) {
                 fprintf(stderr, "rdsph run: error: at most 64 --set overrides\n");
@@ -280,9 +322,20 @@ int rdsph_cli_run(int argc, char **argv)
         rdsph_sim_print_plan(&s, stdout);
         fflush(stdout);
     }
+    if (restart && out && strcmp(restart, out)) {
+        fprintf(stderr,
+                "rdsph run: error: --restart %s continues in that file; -o %s names another "
+                "(drop -o)\n",
+                restart, out);
+        rdsph_sim_fini(&s);
+        rdsph_case_fini(&c);
+        return RDSPH_EINPUT;
+    }
+    if (restart)
+        out = restart;
     const char *outfile = out ? out : c.outfile;
     rdsph_run_stats st;
-    rc = rdsph_run_loop(&s, &c, outfile, quiet, &st, NULL, NULL);
+    rc = rdsph_run_loop(&s, &c, outfile, restart != NULL, quiet, &st, NULL, NULL);
     if (!rc && info) {
         double wall = st.wall;
         printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",

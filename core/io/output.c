@@ -11,6 +11,7 @@
  * in force, defaults included), plugins, units, rdsph_version, ...
  * Every output is flushed, so a crash loses at most the current interval. */
 #include "output.h"
+#include "output_impl.h"
 
 #include <hdf5.h>
 #include <math.h>
@@ -43,6 +44,37 @@ static void attr_num(hid_t obj, const char *name, double v)
     H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
     H5Aclose(a);
     H5Sclose(sp);
+}
+
+/* n values of an attribute array (type: native double or int) */
+static int attr_vec(hid_t obj, const char *name, hid_t type, hsize_t n, const void *v)
+{
+    if (n == 0)
+        n = 1, v = type == H5T_NATIVE_INT ? (const void *)&(const int){0}
+                                          : (const void *)&(const double){0};
+    hid_t sp = H5Screate_simple(1, &n, NULL);
+    hid_t a = H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = a >= 0 ? H5Awrite(a, type, v) : -1;
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    return rc < 0 ? -1 : 0;
+}
+
+/* Read attribute array `name` of n values (exactly n), or -1. */
+int rdsph_output_attr_read(hid_t obj, const char *name, hid_t type, hsize_t n, void *v)
+{
+    if (H5Aexists(obj, name) <= 0)
+        return -1;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    hid_t sp = a >= 0 ? H5Aget_space(a) : -1;
+    hssize_t got = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    herr_t rc = got == (hssize_t)(n ? n : 1) ? H5Aread(a, type, v) : -1;
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (a >= 0)
+        H5Aclose(a);
+    return rc < 0 ? -1 : 0;
 }
 
 static int write_ds(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
@@ -112,15 +144,8 @@ int rdsph_output_check_path(const rdsph_case *c, const char *path, rdsph_err *er
     return 0;
 }
 
-int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
+hid_t rdsph_output_fapl(void)
 {
-    memset(o, 0, sizeof *o);
-    const rdsph_lattice *L = &s->sc.L;
-    const rdsph_case *c = s->c;
-    int rc = rdsph_output_check_path(c, path, err);
-    if (rc)
-        return rc;
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     /* the 1.8 file format: groups index their links in a B-tree, so the
      * thousandth output is linked as fast as the first (HDF5 1.8 and later
      * read it) */
@@ -140,6 +165,52 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         mdc.max_size = 1 << 18;
         H5Pset_mdc_config(fapl, &mdc);
     }
+    return fapl;
+}
+
+/* o->path and o->xmf (OUT.h5 -> OUT.xmf) */
+int rdsph_output_paths(rdsph_output *o, const char *path)
+{
+    o->path = rdsph_strdup(path);
+    size_t l = strlen(path);
+    o->xmf = malloc(l + 5);
+    if (!o->path || !o->xmf)
+        return -1;
+    strcpy(o->xmf, path);
+    if (l > 3 && strcmp(path + l - 3, ".h5") == 0)
+        strcpy(o->xmf + l - 3, ".xmf");
+    else
+        strcat(o->xmf, ".xmf");
+    return 0;
+}
+
+/* o->lat (interior particle -> lattice index) and the field buffer */
+int rdsph_output_lattice(rdsph_output *o, const rdsph_sim *s)
+{
+    const rdsph_lattice *L = &s->sc.L;
+    o->nint = L->nint;
+    o->lat = malloc(sizeof(long) * L->nint);
+    o->buf = malloc(sizeof(double) * 3 * L->nint);
+    if (!o->lat || !o->buf)
+        return -1;
+    size_t n = 0;
+    for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
+        for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++)
+            for (int x = L->g[0]; x < L->g[0] + L->n[0]; x++)
+                o->lat[n++] = (long)rdsph_lat_index(L, x, y, z);
+    return 0;
+}
+
+int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
+{
+    memset(o, 0, sizeof *o);
+    const rdsph_lattice *L = &s->sc.L;
+    const rdsph_case *c = s->c;
+    int rc = rdsph_output_check_path(c, path, err);
+    if (rc)
+        return rc;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t fapl = rdsph_output_fapl();
     hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
     H5Pclose(fapl);
     if (fid < 0) {
@@ -157,38 +228,20 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
     }
     o->fid = fid;
-    o->path = rdsph_strdup(path);
-    size_t l = strlen(path);
-    o->xmf = malloc(l + 5);
-    if (!o->xmf)
-        return RDSPH_EFAIL;
-    strcpy(o->xmf, path);
-    if (l > 3 && strcmp(path + l - 3, ".h5") == 0)
-        strcpy(o->xmf + l - 3, ".xmf");
-    else
-        strcat(o->xmf, ".xmf");
-    o->nint = L->nint;
-    o->lat = malloc(sizeof(long) * L->nint);
-    o->buf = malloc(sizeof(double) * 3 * L->nint);
     unsigned char *ph = malloc(L->nint);
-    if (!o->lat || !o->buf || !ph) {
+    if (rdsph_output_paths(o, path) || rdsph_output_lattice(o, s) || !ph) {
         free(ph);
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
     }
-    size_t n = 0;
-    for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-        for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++)
-            for (int x = L->g[0]; x < L->g[0] + L->n[0]; x++) {
-                size_t i = rdsph_lat_index(L, x, y, z);
-                o->lat[n] = (long)i;
-                rdsph_lat_pos(L, i, o->buf + 3 * n);
-                ph[n] = L->phase[i];
-                n++;
-            }
+    for (size_t n = 0; n < L->nint; n++) {
+        rdsph_lat_pos(L, (size_t)o->lat[n], o->buf + 3 * n);
+        ph[n] = L->phase[o->lat[n]];
+    }
     attr_str(fid, "rdsph_version", rdsph_version());
     attr_str(fid, "rdsph_revision", rdsph_revision());
     attr_str(fid, "case_file", c->file);
     attr_str(fid, "case", c->resolved ? c->resolved : "");
+    attr_vec(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
     attr_str(fid, "case_effective", c->effective ? c->effective : "");
     attr_str(fid, "description", c->description);
     attr_str(fid, "units",
@@ -322,7 +375,7 @@ static void xmf_grid(FILE *f, const rdsph_output *o, const rdsph_sim *s, int k)
  * trailer's offset, so the cost of an output does not grow with the number
  * before it and the file is whole before and after the call.  A failed or
  * short write puts the old trailer back. */
-static int write_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
+int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
 {
     const int k = o->nsteps - 1;
     char *text = NULL;
@@ -331,18 +384,20 @@ static int write_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     if (!m)
         return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
                             strerror(errno));
-    if (k == 0)
+    const int whole = k == 0 || o->xmf_end <= 0; /* first output, or resumed */
+    if (whole)
         fputs(xmf_head, m);
-    xmf_grid(m, o, s, k);
+    for (int q = whole ? 0 : k; q <= k; q++)
+        xmf_grid(m, o, s, q);
     fputs(xmf_tail, m);
     if (fclose(m)) {
         free(text);
         return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
                             strerror(errno));
     }
-    const long grid = (long)(len - strlen(xmf_tail));
+    const long body = (long)(len - strlen(xmf_tail));
     int en = 0;
-    if (k == 0) {
+    if (whole) {
         char tmp[1200];
         snprintf(tmp, sizeof tmp, "%s.tmp", o->xmf);
         FILE *f = fopen(tmp, "w");
@@ -355,7 +410,8 @@ static int write_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
                 remove(tmp);
             }
         }
-        o->xmf_end = grid;
+        if (!en)
+            o->xmf_end = body;
     } else {
         int fd = open(o->xmf, O_WRONLY);
         if (fd < 0)
@@ -368,7 +424,7 @@ static int write_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
                 if (ftruncate(fd, (off_t)o->xmf_end) == 0)
                     (void)!pwrite(fd, xmf_tail, strlen(xmf_tail), (off_t)o->xmf_end);
             } else
-                o->xmf_end += grid;
+                o->xmf_end += body;
             if (close(fd) && !en)
                 en = errno;
         }
@@ -436,6 +492,26 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
         rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, d1, ms);
     }
+    /* the state a restart reads: surface masses in band order, the inflow
+     * book, the multirate counters; "complete" last */
+    for (int k = 0; k < c->nif; k++)
+        for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
+            hsize_t db[1] = {s->sc.band[k]->nbi};
+            snprintf(name, sizeof name, "state/m/%d/%d", k, a);
+            const double *m = o->raw ? o->raw->m[k][a] : s->st.m[k][a];
+            rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db, db[0] ? m : (const double[1]){0});
+        }
+    int due[RDSPH_PLAN_MAX];
+    double pending[RDSPH_PLAN_MAX];
+    for (int i = 0; i < s->plan.n; i++) {
+        due[i] = o->raw ? o->raw->due[i] : s->plan.e[i].due;
+        pending[i] = o->raw ? o->raw->pending[i] : s->plan.e[i].pending;
+    }
+    rc |= attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
+    rc |= attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
+    rc |= attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
+    if (!rc)
+        attr_num(g, "complete", 1);
     H5Gclose(g);
     if (rc)
         return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "writing step %d failed", o->nsteps);
@@ -443,7 +519,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     if (H5Fflush(o->fid, H5F_SCOPE_GLOBAL) < 0)
         return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "writing step %d failed on flush (%s)",
                             o->nsteps - 1, errno ? strerror(errno) : "HDF5 flush error");
-    return write_xmf(o, s, err);
+    return rdsph_output_xmf(o, s, err);
 }
 
 void rdsph_output_close(rdsph_output *o)

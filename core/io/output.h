@@ -14,7 +14,32 @@ typedef struct rdsph_output {
     long *lat; /* interior particle -> lattice index */
     double *buf;
     long xmf_end; /* offset of the XDMF trailer: the next step's grid goes there */
+    /* The raw state to store for a restart when it differs from the fields
+     * written (an interrupt between multirate steps: the fields are
+     * synchronised, the run's own state is not); NULL: the fields. */
+    const struct rdsph_snapshot *raw;
 } rdsph_output;
+
+/* What a restart needs besides C: the surface masses of every band and the
+ * multirate counters of every effect, as the run holds them. */
+typedef struct rdsph_snapshot {
+    double *m[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS], *G[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS];
+    int due[RDSPH_PLAN_MAX];
+    double pending[RDSPH_PLAN_MAX];
+} rdsph_snapshot;
+
+/* Copy the run's state into q (allocating); restore it; free it. */
+int rdsph_snapshot_take(rdsph_snapshot *q, const rdsph_sim *s);
+void rdsph_snapshot_restore(const rdsph_snapshot *q, rdsph_sim *s);
+void rdsph_snapshot_free(rdsph_snapshot *q);
+
+/* Continue in an existing output: keep its complete outputs (each holds
+ * the whole state, written last is the attribute "complete"), drop any
+ * cut one, load the last into s (C, surface masses, t, step, inflow,
+ * multirate counters; Gamma recomputed) and rewrite the XDMF file.  The
+ * case must be the one the file was written with (time.end and the output
+ * times may differ).  Exit code 2 on a mismatch. */
+int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_err *err);
 
 /* Refuse an output path (or its XDMF sibling) that is one of the case's
  * inputs: the case file, a plugin, a voxel image (exit 2). */

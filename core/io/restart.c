@@ -1,0 +1,211 @@
+/* restart.c — continuing a run from its output: the state snapshot an
+ * interrupt writes between multirate steps, and rdsph_output_resume, which
+ * reopens an output, keeps its complete outputs and loads the last one
+ * (output.h). */
+#include <errno.h>
+#include <hdf5.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "output.h"
+#include "output_impl.h"
+
+int rdsph_snapshot_take(rdsph_snapshot *q, const rdsph_sim *s)
+{
+    memset(q, 0, sizeof *q);
+    for (int k = 0; k < s->c->nif; k++)
+        for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
+            const size_t n = s->sc.band[k]->nb + 1;
+            q->m[k][a] = malloc(sizeof(double) * n);
+            q->G[k][a] = malloc(sizeof(double) * n);
+            if (!q->m[k][a] || !q->G[k][a]) {
+                rdsph_snapshot_free(q);
+                return -1;
+            }
+            memcpy(q->m[k][a], s->st.m[k][a], sizeof(double) * (n - 1));
+            memcpy(q->G[k][a], s->st.G[k][a], sizeof(double) * (n - 1));
+        }
+    for (int i = 0; i < s->plan.n; i++)
+        q->due[i] = s->plan.e[i].due, q->pending[i] = s->plan.e[i].pending;
+    return 0;
+}
+
+void rdsph_snapshot_restore(const rdsph_snapshot *q, rdsph_sim *s)
+{
+    for (int k = 0; k < s->c->nif; k++)
+        for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++)
+            if (q->m[k][a]) {
+                memcpy(s->st.m[k][a], q->m[k][a], sizeof(double) * s->sc.band[k]->nb);
+                memcpy(s->st.G[k][a], q->G[k][a], sizeof(double) * s->sc.band[k]->nb);
+            }
+    for (int i = 0; i < s->plan.n; i++)
+        s->plan.e[i].due = q->due[i], s->plan.e[i].pending = q->pending[i];
+}
+
+void rdsph_snapshot_free(rdsph_snapshot *q)
+{
+    for (int k = 0; k < RDSPH_MAXIF; k++)
+        for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++)
+            free(q->m[k][a]), free(q->G[k][a]), q->m[k][a] = q->G[k][a] = NULL;
+}
+
+/* n doubles of dataset `name`, exactly n, or -1 */
+static int read_ds(hid_t loc, const char *name, hsize_t n, double *v)
+{
+    if (H5Lexists(loc, name, H5P_DEFAULT) <= 0)
+        return -1;
+    hid_t ds = H5Dopen2(loc, name, H5P_DEFAULT);
+    hid_t sp = ds >= 0 ? H5Dget_space(ds) : -1;
+    const hssize_t got = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    herr_t rc = got == (hssize_t)n
+                    ? (n ? H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) : 0)
+                    : -1;
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (ds >= 0)
+        H5Dclose(ds);
+    return rc < 0 ? -1 : 0;
+}
+
+/* The resolved case without the lines a restart may change (description,
+ * time, output): the rest must match the file's. */
+static char *case_core(const char *text)
+{
+    char *out = malloc(strlen(text) + 1), *w = out;
+    if (!out)
+        return NULL;
+    int skip = 0; /* inside a top-level section a restart may change */
+    for (const char *p = text; *p;) {
+        const char *e = strchr(p, '\n');
+        const size_t n = e ? (size_t)(e - p + 1) : strlen(p);
+        if (*p != ' ' && *p != '-' && *p != '\n')
+            skip = !strncmp(p, "time:", 5) || !strncmp(p, "output:", 7) ||
+                   !strncmp(p, "description:", 12);
+        if (!skip)
+            memcpy(w, p, n), w += n;
+        p += n;
+    }
+    *w = 0;
+    return out;
+}
+
+static char *attr_read_str(hid_t obj, const char *name)
+{
+    if (H5Aexists(obj, name) <= 0)
+        return NULL;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    hid_t t = a >= 0 ? H5Aget_type(a) : -1;
+    const size_t n = t >= 0 ? H5Tget_size(t) : 0;
+    char *v = n ? calloc(n + 1, 1) : NULL;
+    if (v && H5Aread(a, t, v) < 0)
+        free(v), v = NULL;
+    if (t >= 0)
+        H5Tclose(t);
+    if (a >= 0)
+        H5Aclose(a);
+    return v;
+}
+
+int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_err *err)
+{
+    const rdsph_case *c = s->c;
+    memset(o, 0, sizeof *o);
+    int rc = rdsph_output_check_path(c, path, err);
+    if (rc)
+        return rc;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    struct stat sb;
+    if (stat(path, &sb) != 0)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot restart from it: %s",
+                            strerror(errno));
+    if (!S_ISREG(sb.st_mode) || H5Fis_hdf5(path) <= 0)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "cannot restart from it: not an HDF5 file rdsph wrote");
+    hid_t fapl = rdsph_output_fapl();
+    hid_t fid = H5Fopen(path, H5F_ACC_RDWR, fapl);
+    H5Pclose(fapl);
+    if (fid < 0)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot open it to restart: %s",
+                            access(path, W_OK) ? strerror(errno) : "HDF5 could not open it");
+    o->fid = fid;
+    char *theirs = attr_read_str(fid, "case");
+    char *a = theirs ? case_core(theirs) : NULL, *b = case_core(c->resolved ? c->resolved : "");
+    const int same = a && b && !strcmp(a, b);
+    free(theirs), free(a), free(b);
+    if (!same) {
+        rdsph_output_close(o);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "was not written by this case (its resolved case differs beyond "
+                            "time and output): restart with the case that wrote it");
+    }
+    if (rdsph_output_paths(o, path) || rdsph_output_lattice(o, s)) {
+        rdsph_output_close(o);
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+    }
+    /* the complete outputs; a cut one after them goes */
+    char name[512];
+    int K = 0;
+    for (;; K++) {
+        snprintf(name, sizeof name, "steps/%06d", K);
+        if (K >= RDSPH_MAX_OUTPUTS || H5Lexists(fid, "steps", H5P_DEFAULT) <= 0 ||
+            H5Lexists(fid, name, H5P_DEFAULT) <= 0)
+            break;
+        hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
+        const int whole = g >= 0 && H5Aexists(g, "complete") > 0 &&
+                          rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &o->times[K]) == 0;
+        if (g >= 0)
+            H5Gclose(g);
+        if (!whole) {
+            H5Ldelete(fid, name, H5P_DEFAULT);
+            break;
+        }
+    }
+    if (K == 0) {
+        rdsph_output_close(o);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "holds no complete output to restart from");
+    }
+    o->nsteps = K;
+    snprintf(name, sizeof name, "steps/%06d", K - 1);
+    hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
+    double t = 0, step = 0, pend[RDSPH_PLAN_MAX];
+    int idue[RDSPH_PLAN_MAX];
+    int bad = g < 0 || rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &t) ||
+              rdsph_output_attr_read(g, "step", H5T_NATIVE_DOUBLE, 1, &step) ||
+              rdsph_output_attr_read(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow) ||
+              rdsph_output_attr_read(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, idue) ||
+              rdsph_output_attr_read(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pend) ||
+              rdsph_output_attr_read(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
+    for (int sp = 0; sp < c->nsp && !bad; sp++) {
+        snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
+        bad = read_ds(g, name, o->nint, o->buf);
+        for (size_t q = 0; q < o->nint && !bad; q++)
+            s->st.C[sp][o->lat[q]] = o->buf[q];
+    }
+    for (int k = 0; k < c->nif && !bad; k++)
+        for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k) && !bad; a++) {
+            snprintf(name, sizeof name, "state/m/%d/%d", k, a);
+            bad = read_ds(g, name, s->sc.band[k]->nbi, s->st.m[k][a]);
+        }
+    if (g >= 0)
+        H5Gclose(g);
+    if (bad) {
+        rdsph_output_close(o);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "output %d does not hold the state a restart needs (bulk fields, "
+                            "surface masses, counters): was it written with output.fields "
+                            "limited, or by another version of rdsph?",
+                            K - 1);
+    }
+    s->st.t = t;
+    s->st.step = (long)step;
+    for (int i = 0; i < s->plan.n; i++)
+        s->plan.e[i].due = idue[i], s->plan.e[i].pending = pend[i];
+    for (int k = 0; k < c->nif; k++)
+        if (s->sc.band[k])
+            rdsph_band_average(s->sc.band[k], &s->sc.L.st, rdsph_scene_slots(&s->sc, k), s->st.m[k],
+                               s->st.G[k]);
+    return rdsph_output_xmf(o, s, err);
+}

@@ -1,0 +1,75 @@
+#!/bin/sh
+# restart_test.sh RDSPH — checkpoint and restart: a run continued with
+# --restart from a shorter run's file, and runs interrupted (SIGINT,
+# SIGTERM) at different points and continued, end bitwise equal to the
+# uninterrupted run (every field dataset of the last output: h5diff finds
+# no difference); time.checkpoint_every writes state outputs between the
+# scheduled ones and they restart the same way; a restart from another
+# case's file, from a missing file and from a non-HDF5 file is refused
+# (exit 2).  The case: 2D, bulk diffusion with surface diffusion (multirate
+# engaged: an interrupt falls between surface-diffusion steps), Langmuir.
+set -u
+rdsph=$1
+. "$(dirname "$0")/tap.sh"
+tap_tmp restart
+cat > rs.yaml <<'YAML'
+dimension: 2
+dx: 0.0125
+domain: {min: [0, 0], max: [2, 2], boundaries: {x-: symmetry, y+: {fixed: {A: 1.0}}}}
+phases: [gas, solid]
+geometry: [{shape: disk, center: [0.8, 0.9], radius: 0.5, phase: solid}]
+species: [{name: A, diffusivity: {gas: 1.0}, initial: "0.2 + 0.3 * x", surface_diffusivity: 0.01, initial_surface: "0.1 + 0.1 * y"}]
+interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]
+time: {end: 1}
+output: {file: rs.h5, times: [0.25, 0.5, 0.75, 1]}
+YAML
+# the last output of A against that of B: every dataset equal
+same_end() {
+    la=$(h5ls "$1/steps" 2>/dev/null | tail -1 | cut -d' ' -f1)
+    lb=$(h5ls "$2/steps" 2>/dev/null | tail -1 | cut -d' ' -f1)
+    [ -n "$la" ] && [ -n "$lb" ] || { echo "# last outputs '$la' and '$lb'"; return 1; }
+    for f in C/A G/A m/A state/m/0/0; do
+        h5diff "$1" "$2" "/steps/$la/$f" "/steps/$lb/$f" >/dev/null 2>&1 || { echo "# $f differs"; return 1; }
+    done
+}
+out=$("$rdsph" run rs.yaml -o ref.h5 2>&1); rc=$?
+[ $rc -eq 0 ] && has "$out" "multirate: surface diffusion every"
+ok $? "the uninterrupted run (multirate engaged)"
+
+"$rdsph" run rs.yaml --set time.end=0.5 --set 'output.times=[0.25, 0.5]' -o p.h5 >/dev/null 2>&1
+out=$("$rdsph" run rs.yaml --restart p.h5 2>&1); rc=$?
+[ $rc -eq 0 ] && has "$out" "restarting from output 2 of p.h5 at t = 0.5" && same_end ref.h5 p.h5 \
+  && [ "$(grep -c '<Grid Name="step' p.xmf)" -eq 5 ]
+ok $? "time.end raised: --restart continues from t = 0.5 and ends bitwise equal, XDMF 5 grids"
+
+# interrupted at several points, continued until done
+for pair in INT:1 TERM:2 INT:3; do
+    sig=${pair%:*} after=${pair#*:}
+    rm -f i.h5 i.xmf log
+    "$rdsph" run rs.yaml -o i.h5 >log 2>&1 &
+    pid=$!
+    i=0
+    while [ $i -lt 2400 ] && ! grep -q "output $after at t" log 2>/dev/null; do sleep 0.01; i=$((i+1)); done
+    kill -"$sig" $pid 2>/dev/null
+    wait $pid; rc=$?
+    stopped=$(grep -o 'at t = [0-9.e-]*; state written' log | head -1)
+    out=$("$rdsph" run rs.yaml --restart i.h5 2>&1); rc2=$?
+    [ -n "$stopped" ] && [ $rc2 -eq 0 ] && same_end ref.h5 i.h5
+    ok $? "SIG$sig after output $after (exit $rc, ${stopped:-finished first}), restarted: bitwise equal at the end"
+done
+
+# wall-clock checkpoints
+out=$("$rdsph" run rs.yaml --set time.checkpoint_every=0.05 -o k.h5 2>&1); rc=$?
+nck=$(printf '%s\n' "$out" | grep -c 'checkpoint: output')
+[ $rc -eq 0 ] && [ "$nck" -ge 1 ] && same_end ref.h5 k.h5
+ok $? "time.checkpoint_every: $nck state outputs between the scheduled ones; the end is unchanged"
+
+# refused
+"$rdsph" run rs.yaml --set species.A.diffusivity.gas=0.5 --restart p.h5 >/dev/null 2>e1; r1=$?
+"$rdsph" run rs.yaml --restart missing.h5 >/dev/null 2>e2; r2=$?
+echo "not hdf5" > bad.h5
+"$rdsph" run rs.yaml --restart bad.h5 >/dev/null 2>e3; r3=$?
+[ $r1 -eq 2 ] && has "$(cat e1)" "was not written by this case" && [ $r2 -eq 2 ] \
+  && has "$(cat e2)" "No such file or directory" && [ $r3 -eq 2 ] && has "$(cat e3)" "not an HDF5 file"
+ok $? "restart refused: another case ($r1), a missing file ($r2), not HDF5 ($r3)"
+tap_done
