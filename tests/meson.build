@@ -90,3 +90,7 @@ test('restart', find_program('sh'),
   args : [files('restart_test.sh'), rdsph_exe.full_path()],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
   timeout : 120)
+test('full-disk', find_program('sh'),
+  args : [files('disk_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
+  timeout : 60)

@@ -1,5 +1,6 @@
 /* run.c — `rdsph run`: load and validate a case, print the plan, step it
  * with progress, write outputs, and close with a summary and mass balance. */
+#include <errno.h>
 #include <math.h>
 #include <signal.h>
 #include <stdio.h>
@@ -220,7 +221,11 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
             st->flux[sp] = last_dt > 0 ? (m - before[sp]) / last_dt : 0;
         }
     }
-    rdsph_output_close(&o);
+    if (rdsph_output_close(&o) && !rc) {
+        fprintf(stderr, "%s: error: closing the output failed: %s\n", outfile,
+                errno ? strerror(errno) : "HDF5 could not write what it held");
+        rc = RDSPH_EFAIL;
+    }
     return rc;
 }
 

@@ -20,6 +20,7 @@
 #include <string.h>
 #include <unistd.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <errno.h>
 #include <fcntl.h>
 
@@ -44,6 +45,15 @@ static void attr_num(hid_t obj, const char *name, double v)
     H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
     H5Aclose(a);
     H5Sclose(sp);
+}
+
+/* rdsph closes every HDF5 file it opens; HDF5's own exit handler would only
+ * retry a close that failed (a full disk) and crash doing it (seen: SIGSEGV
+ * in H5F__close_cb at exit).  Set when librdsph loads, before any HDF5 call
+ * initialises the library (a GCC/clang constructor). */
+__attribute__((constructor)) static void no_hdf5_atexit(void)
+{
+    H5dont_atexit();
 }
 
 /* n values of an attribute array (type: native double or int) */
@@ -436,12 +446,44 @@ int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     return 0;
 }
 
+/* Free bytes on the file system of path's directory, or HUGE_VAL. */
+static double free_bytes(const char *path)
+{
+    char dir[1100];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash)
+        slash == dir ? (void)(dir[1] = 0) : (void)(*slash = 0);
+    else
+        snprintf(dir, sizeof dir, ".");
+    struct statvfs v;
+    if (statvfs(dir, &v) != 0)
+        return HUGE_VAL;
+    return (double)v.f_bavail * (double)v.f_frsize;
+}
+
 int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
     if (o->nsteps >= RDSPH_MAX_OUTPUTS)
         return rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than %d outputs",
                             RDSPH_MAX_OUTPUTS);
+    /* Room first: a write that runs out of space part-way leaves HDF5's
+     * metadata half-written and can damage the outputs before it, so an
+     * output that would not fit is not started (the earlier ones stay
+     * whole and readable). */
+    double need = 65536 + 4096.0 * c->nsp;
+    for (int sp = 0; sp < c->nsp; sp++)
+        need += (c->out_C ? 8.0 : 0) * (double)o->nint + (c->out_G ? 16.0 : 0) * (double)o->nint;
+    for (int k = 0; k < c->nif; k++)
+        if (s->sc.band[k])
+            need += 8.0 * (double)s->sc.band[k]->nbi * rdsph_scene_slots(&s->sc, k);
+    const double avail = free_bytes(o->path);
+    if (1.25 * need > avail)
+        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0,
+                            "output %d not written: No space left on device (it needs about "
+                            "%.3g MB, %.3g MB are free); outputs 0 to %d are complete",
+                            o->nsteps, 1.25 * need / 1e6, avail / 1e6, o->nsteps - 1);
     char name[512];
     snprintf(name, sizeof name, "steps/%06d", o->nsteps);
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
@@ -522,13 +564,15 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     return rdsph_output_xmf(o, s, err);
 }
 
-void rdsph_output_close(rdsph_output *o)
+int rdsph_output_close(rdsph_output *o)
 {
-    if (o->fid > 0)
-        H5Fclose(o->fid);
+    int rc = 0;
+    if (o->fid > 0 && H5Fclose(o->fid) < 0)
+        rc = -1;
     free(o->path);
     free(o->xmf);
     free(o->lat);
     free(o->buf);
     memset(o, 0, sizeof *o);
+    return rc;
 }

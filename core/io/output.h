@@ -49,6 +49,7 @@ int rdsph_output_check_path(const rdsph_case *c, const char *path, rdsph_err *er
 int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err);
 /* Write the fields at the current time and flush the file. */
 int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err);
-void rdsph_output_close(rdsph_output *o);
+/* Close (flushing); -1 if HDF5 could not write what it held. */
+int rdsph_output_close(rdsph_output *o);
 
 #endif

@@ -153,8 +153,9 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
             H5Lexists(fid, name, H5P_DEFAULT) <= 0)
             break;
         hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
-        const int whole = g >= 0 && H5Aexists(g, "complete") > 0 &&
-                          rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &o->times[K]) == 0;
+        const int whole =
+            g >= 0 && H5Aexists(g, "complete") > 0 &&
+            rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &o->times[K]) == 0;
         if (g >= 0)
             H5Gclose(g);
         if (!whole) {
@@ -172,12 +173,14 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
     hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
     double t = 0, step = 0, pend[RDSPH_PLAN_MAX];
     int idue[RDSPH_PLAN_MAX];
-    int bad = g < 0 || rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &t) ||
-              rdsph_output_attr_read(g, "step", H5T_NATIVE_DOUBLE, 1, &step) ||
-              rdsph_output_attr_read(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow) ||
-              rdsph_output_attr_read(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, idue) ||
-              rdsph_output_attr_read(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pend) ||
-              rdsph_output_attr_read(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
+    int bad =
+        g < 0 || rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &t) ||
+        rdsph_output_attr_read(g, "step", H5T_NATIVE_DOUBLE, 1, &step) ||
+        rdsph_output_attr_read(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow) ||
+        rdsph_output_attr_read(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, idue) ||
+        rdsph_output_attr_read(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n,
+                               pend) ||
+        rdsph_output_attr_read(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
     for (int sp = 0; sp < c->nsp && !bad; sp++) {
         snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
         bad = read_ds(g, name, o->nint, o->buf);
