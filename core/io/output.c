@@ -26,6 +26,25 @@
 
 #include <rdsph/rdsph.h>
 
+/* A text of any length as a scalar string dataset (attributes are
+ * limited in size; provenance must not be). */
+static int text_ds(hid_t loc, const char *name, const char *val)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(val) + 1);
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t ds = H5Dcreate2(loc, name, t, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = ds >= 0 ? H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, val) : -1;
+    if (ds >= 0)
+        H5Dclose(ds);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    H5Tclose(t);
+    return rc < 0 ? -1 : 0;
+}
+
 static void attr_str(hid_t obj, const char *name, const char *val)
 {
     hid_t t = H5Tcopy(H5T_C_S1);
@@ -250,9 +269,20 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     attr_str(fid, "rdsph_version", rdsph_version());
     attr_str(fid, "rdsph_revision", rdsph_revision());
     attr_str(fid, "case_file", c->file);
-    attr_str(fid, "case", c->resolved ? c->resolved : "");
+    /* provenance in full as datasets; the attributes (read by older
+     * tools) only while they fit HDF5's compact attribute storage */
+    int prc = text_ds(fid, "provenance/case", c->resolved ? c->resolved : "");
+    prc |= text_ds(fid, "provenance/case_effective", c->effective ? c->effective : "");
+    prc |= text_ds(fid, "provenance/case_file", c->file);
+    if (prc) {
+        free(ph);
+        return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the provenance failed");
+    }
+    if (!c->resolved || strlen(c->resolved) < 60000)
+        attr_str(fid, "case", c->resolved ? c->resolved : "");
     attr_vec(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
-    attr_str(fid, "case_effective", c->effective ? c->effective : "");
+    if (!c->effective || strlen(c->effective) < 60000)
+        attr_str(fid, "case_effective", c->effective ? c->effective : "");
     attr_str(fid, "description", c->description);
     attr_str(fid, "units",
              "rdsph is unit-agnostic: lengths in the case's length unit, C in mass/length^dim, "

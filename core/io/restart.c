@@ -108,6 +108,24 @@ static char *attr_read_str(hid_t obj, const char *name)
     return v;
 }
 
+/* A scalar string dataset, or NULL. */
+static char *text_read(hid_t loc, const char *name)
+{
+    if (H5Lexists(loc, "provenance", H5P_DEFAULT) <= 0 || H5Lexists(loc, name, H5P_DEFAULT) <= 0)
+        return NULL;
+    hid_t ds = H5Dopen2(loc, name, H5P_DEFAULT);
+    hid_t t = ds >= 0 ? H5Dget_type(ds) : -1;
+    const size_t n = t >= 0 ? H5Tget_size(t) : 0;
+    char *v = n ? calloc(n + 1, 1) : NULL;
+    if (v && H5Dread(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0)
+        free(v), v = NULL;
+    if (t >= 0)
+        H5Tclose(t);
+    if (ds >= 0)
+        H5Dclose(ds);
+    return v;
+}
+
 int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
@@ -130,7 +148,9 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot open it to restart: %s",
                             access(path, W_OK) ? strerror(errno) : "HDF5 could not open it");
     o->fid = fid;
-    char *theirs = attr_read_str(fid, "case");
+    char *theirs = text_read(fid, "provenance/case");
+    if (!theirs)
+        theirs = attr_read_str(fid, "case");
     char *a = theirs ? case_core(theirs) : NULL, *b = case_core(c->resolved ? c->resolved : "");
     const int same = a && b && !strcmp(a, b);
     free(theirs), free(a), free(b);
