@@ -6,6 +6,7 @@ core_sources = files(
   'util.c',
   'version.c',
   'plugin/loader.c',
+  'plugin/guard.c',
   'plugin/conformance.c',
   'cli/main.c',
   'cli/plugins.c',

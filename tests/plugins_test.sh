@@ -23,6 +23,37 @@ expect bad_name "FAIL load: $fx/bad_name.so: model name 'Bad Name' is not well f
 expect wrong_sign "FAIL jacobian: 1000 states, worst relative Frobenius error"
 expect undeclared_coupling "FAIL coupling: S_species changes with G_species, but the coupling declares no dependence: declare it in the coupling table"
 expect nan_source "FAIL finite: non-finite source or Jacobian at state"
+# plugins that misbehave: the battery runs in a child process and names them
+# (in sanitizer builds the faults must reach rdsph, not the sanitizer's
+# handlers, and a plugin's exit must not turn into a leak report)
+ASAN_OPTIONS="${ASAN_OPTIONS:-}:handle_segv=0:handle_sigbus=0:handle_sigfpe=0:handle_sigill=0:allow_user_segv_handler=1:detect_leaks=0"
+export ASAN_OPTIONS
+expect crash_source "FAIL isolation: crash: signal 11 (Segmentation fault) in source()"
+expect abort_jacobian "FAIL isolation: crash: signal 6 (Aborted) in jacobian()"
+expect exit_source "FAIL isolation: exit: the plugin's code ended the process (status 7) in source()"
+expect overrun_source "FAIL memory: memory corruption: source() wrote outside its block arrays"
+expect exit_ctor "FAIL isolation: exit: the plugin's code ended the process (status 0) in its constructor (while loading)"
+RDSPH_CHECK_TIMEOUT=2 expect hang_jacobian "FAIL isolation: timeout: jacobian() did not return within 2 s"
+json=$("$rdsph" check-plugin "$fx/crash_source.so" --json 2>/dev/null)
+case "$json" in *'"check": "isolation", "pass": false'*'"pass": false'*) r=0 ;; *) r=1; printf '%s\n' "$json" | sed 's/^/# /' ;; esac
+ok $r "check-plugin --json after a crash is whole JSON and fails"
+# rdsph run names the model and function that crashed (exit 128 + SIGSEGV)
+tmp=$(mktemp -d /tmp/rdsph-plug.XXXXXX)
+cat > "$tmp/c.yaml" <<YAML
+dimension: 2
+dx: 0.1
+domain: {min: [0, 0], max: [2, 2]}
+phases: [gas, solid]
+geometry: [{shape: disk, center: [1, 1], radius: 0.5, phase: solid}]
+species: [{name: A, diffusivity: {gas: 1}, initial: 1}]
+interfaces: [{name: w, phases: [gas, solid], model: $fx/crash_source.so, slots: {species: A}}]
+time: {end: 1}
+YAML
+out=$("$rdsph" run "$tmp/c.yaml" -o "$tmp/c.h5" 2>&1); rc=$?
+rm -rf "$tmp"
+case "$out" in *"fatal: SIGSEGV (invalid memory access) in the reaction model 'crash_source', function source()"*) r=0 ;; *) r=1; printf '%s\n' "$out" | tail -3 | sed 's/^/# /' ;; esac
+[ $rc -eq 139 ] || r=1
+ok $r "rdsph run: a segfault in source() is reported naming model and function, exit $rc (139)"
 
 # the loader runs no plugin code before its checks: the battery of a good
 # model passes and reports every check

@@ -101,6 +101,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     if (on_output)
         on_output(s, arg);
     rdsph_run_catch_interrupt();
+    rdsph_plugin_guard_install();
     const int tty = !quiet && isatty(2);
     const double t0 = rdsph_wtime();
     double last = t0, last_ckpt = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0;

@@ -217,7 +217,10 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                         w->C[a * n + i] = w->C0[a * n + i] - w->delta[a * n + i] * w->hr[a * n + i];
                         w->G[a * n + i] = w->G0[a * n + i] + w->delta[a * n + i];
                     }
-                if (m->source(x->params, n, w->C, w->G, w->S)) {
+                rdsph_plugin_model = m->name, rdsph_plugin_fn = "source()";
+                const int src_rc = m->source(x->params, n, w->C, w->G, w->S);
+                rdsph_plugin_fn = NULL;
+                if (src_rc) {
                     SET_FAIL(e0, "model '%s' source returned an error", m->name);
                     break;
                 }
@@ -231,7 +234,10 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 }
                 memset(w->dSdC, 0, sizeof(double) * (size_t)(ns * ns) * n);
                 memset(w->dSdG, 0, sizeof(double) * (size_t)(ns * ns) * n);
-                if (m->jacobian(x->params, n, w->C, w->G, w->dSdC, w->dSdG)) {
+                rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
+                const int jac_rc = m->jacobian(x->params, n, w->C, w->G, w->dSdC, w->dSdG);
+                rdsph_plugin_fn = NULL;
+                if (jac_rc) {
                     SET_FAIL(e0, "model '%s' jacobian returned an error", m->name);
                     break;
                 }
@@ -350,7 +356,10 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
         }
         memset(dC, 0, sizeof dC);
         memset(dG, 0, sizeof dG);
-        if (m->jacobian(x->params, 1, C, G, dC, dG))
+        rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
+        const int jac_rc = m->jacobian(x->params, 1, C, G, dC, dG);
+        rdsph_plugin_fn = NULL;
+        if (jac_rc)
             return 0;
         const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {

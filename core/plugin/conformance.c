@@ -13,6 +13,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -32,6 +39,7 @@ typedef struct battery {
     double *C, *G; /* slot-major blocks of NSTATES */
     int json, nfail, nchecks;
     FILE *out;
+    const char *overrun; /* the function that wrote past a block, or NULL */
 } battery;
 
 static unsigned long long rng_state;
@@ -43,10 +51,29 @@ static double urand(void) /* xorshift64*, seeded: reproducible states */
     return (double)((rng_state * 2685821657736338717ULL) >> 11) * 0x1.0p-53;
 }
 
+/* What the battery's child process shares with its parent: the plugin
+ * function being called (so a crash, an exit or a hang is named), the
+ * counts and the model, and whether the battery ran to its end. */
+typedef struct probe {
+    char fn[64];
+    volatile int done;
+    int nchecks, nfail;
+    char model[128], path[1024];
+} probe;
+static probe *sh; /* NULL: not isolated */
+
+static void calling(const char *fn)
+{
+    if (sh)
+        snprintf(sh->fn, sizeof sh->fn, "%s", fn);
+}
+
 static void report(battery *b, const char *name, int pass, const char *detail)
 {
     b->nchecks++;
     b->nfail += !pass;
+    if (sh)
+        sh->nchecks = b->nchecks, sh->nfail = b->nfail;
     if (b->json) {
         fprintf(b->out, "%s{\"check\": \"%s\", \"pass\": %s, \"detail\": \"",
                 b->nchecks > 1 ? ",\n    " : "\n    ", name, pass ? "true" : "false");
@@ -78,13 +105,13 @@ static void draw_params(battery *b, double *p)
     for (int tries = 0; tries < 50; tries++) {
         for (int k = 0; k < b->np; k++)
             p[k] = draw_param(&b->m->params[k]);
-        if (!b->m->validate || b->m->validate(p, msg, sizeof msg) == 0)
+        if (!b->m->validate || (calling("validate()"), b->m->validate)(p, msg, sizeof msg) == 0)
             return;
         /* a validator may want whole numbers (exponents): try those */
         for (int k = 0; k < b->np; k++)
             if (isfinite(b->m->params[k].min) && isfinite(b->m->params[k].max))
                 p[k] = round(p[k]);
-        if (b->m->validate(p, msg, sizeof msg) == 0)
+        if ((calling("validate()"), b->m->validate)(p, msg, sizeof msg) == 0)
             return;
     }
     for (int k = 0; k < b->np; k++) /* fall back to the defaults */
@@ -108,12 +135,12 @@ static int eval1(battery *b, size_t s, const double *c, const double *g, double 
                  double *dG)
 {
     const double *p = b->p + s * (size_t)b->np;
-    if (S && b->m->source(p, 1, c, g, S))
+    if (S && (calling("source()"), b->m->source)(p, 1, c, g, S))
         return -1;
     if (dC) {
         memset(dC, 0, sizeof(double) * (size_t)(b->ns * b->ns));
         memset(dG, 0, sizeof(double) * (size_t)(b->ns * b->ns));
-        if (b->m->jacobian(p, 1, c, g, dC, dG))
+        if ((calling("jacobian()"), b->m->jacobian)(p, 1, c, g, dC, dG))
             return -1;
     }
     return 0;
@@ -234,14 +261,35 @@ static void check_coupling(battery *b)
 /* Evaluate all NSTATES states in blocks of bs; states with equal parameters
  * are needed for a block call, so blocks are made of the parameter set of
  * their first state (p_block) and compared bitwise by the caller. */
+/* Canaries: CANARY values past the end of each output block the plugin
+ * writes, checked after every call (a write past the end is memory
+ * corruption in `rdsph run`, where the blocks sit in the exchange's
+ * workspace). */
+#define CANARY 16
+static const double canary_value = -0x1.badc0ffee0ddp+1000;
+
+static void canary_set(double *v, size_t n)
+{
+    for (size_t k = 0; k < CANARY; k++)
+        v[n + k] = canary_value;
+}
+
+static int canary_ok(const double *v, size_t n)
+{
+    for (size_t k = 0; k < CANARY; k++)
+        if (v[n + k] != canary_value)
+            return 0;
+    return 1;
+}
+
 static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double *dC, double *dG)
 {
     const int ns = b->ns;
-    double *c = malloc(sizeof(double) * (size_t)ns * bs);
-    double *g = malloc(sizeof(double) * (size_t)ns * bs);
-    double *s = malloc(sizeof(double) * (size_t)ns * bs);
-    double *jc = calloc((size_t)(ns * ns) * bs, sizeof(double));
-    double *jg = calloc((size_t)(ns * ns) * bs, sizeof(double));
+    double *c = malloc(sizeof(double) * ((size_t)ns * bs + CANARY));
+    double *g = malloc(sizeof(double) * ((size_t)ns * bs + CANARY));
+    double *s = malloc(sizeof(double) * ((size_t)ns * bs + CANARY));
+    double *jc = calloc((size_t)(ns * ns) * bs + CANARY, sizeof(double));
+    double *jg = calloc((size_t)(ns * ns) * bs + CANARY, sizeof(double));
     int rc = (c && g && s && jc && jg) ? 0 : -1;
     for (size_t s0 = 0; rc == 0 && s0 < NSTATES; s0 += bs) {
         size_t n = NSTATES - s0 < bs ? NSTATES - s0 : bs;
@@ -252,8 +300,21 @@ static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double
             }
         memset(jc, 0, sizeof(double) * (size_t)(ns * ns) * n);
         memset(jg, 0, sizeof(double) * (size_t)(ns * ns) * n);
-        if (b->m->source(p, n, c, g, s) || b->m->jacobian(p, n, c, g, jc, jg))
+        const size_t nv = (size_t)ns * n, nj = (size_t)(ns * ns) * n;
+        canary_set(c, nv), canary_set(g, nv), canary_set(s, nv), canary_set(jc, nj),
+            canary_set(jg, nj);
+        if ((calling("source()"), b->m->source)(p, n, c, g, s))
             rc = -1;
+        else if (!canary_ok(s, nv) || !canary_ok(c, nv) || !canary_ok(g, nv)) {
+            b->overrun = "source()";
+            rc = -1;
+        } else if ((calling("jacobian()"), b->m->jacobian)(p, n, c, g, jc, jg))
+            rc = -1;
+        else if (!canary_ok(jc, nj) || !canary_ok(jg, nj) || !canary_ok(c, nv) ||
+                 !canary_ok(g, nv)) {
+            b->overrun = "jacobian()";
+            rc = -1;
+        }
         for (int a = 0; a < ns; a++)
             for (size_t i = 0; i < n; i++)
                 S[rdsph_idx(a, NSTATES, s0 + i)] = s[rdsph_idx(a, n, i)];
@@ -276,7 +337,14 @@ static void check_finite_and_blocks(battery *b)
     const double *p = b->p; /* one parameter set for the block checks */
     char msg[600];
     if (!ref || !cur || eval_blocks(b, NSTATES, p, ref, ref + nS, ref + nS + nJ)) {
-        report(b, "finite", 0, "source or jacobian returned an error");
+        if (b->overrun) {
+            snprintf(msg, sizeof msg,
+                     "memory corruption: %s wrote outside its block arrays (past the n values "
+                     "of a slot-major block of %d)",
+                     b->overrun, NSTATES);
+            report(b, "memory", 0, msg);
+        } else
+            report(b, "finite", 0, "source or jacobian returned an error");
         goto done;
     }
     /* finite over the domain: every state with its own parameters */
@@ -353,9 +421,10 @@ static void check_finite_and_blocks(battery *b)
                 if (nthreads != 2 && t != 0)
                     continue;
                 size_t off = part ? h : 0, n = part ? NSTATES - h : h;
-                if (b->m->source(p, n, cc + off * ns, gg + off * ns, ss + off * ns) ||
-                    b->m->jacobian(p, n, cc + off * ns, gg + off * ns, jc + off * ns * ns,
-                                   jg + off * ns * ns))
+                if ((calling("source()"), b->m->source)(p, n, cc + off * ns, gg + off * ns,
+                                                        ss + off * ns) ||
+                    (calling("jacobian()"), b->m->jacobian)(p, n, cc + off * ns, gg + off * ns,
+                                                            jc + off * ns * ns, jg + off * ns * ns))
                     terr |= 1;
             }
         }
@@ -394,7 +463,8 @@ static void check_equilibrium(battery *b)
     for (size_t s = 0; s < NSTATES; s++) {
         get_state(b, s, c, g);
         const double *p = b->p + s * (size_t)b->np;
-        if (b->m->equilibrium(p, 1, c, g) || b->m->source(p, 1, c, g, S)) {
+        if ((calling("equilibrium()"), b->m->equilibrium)(p, 1, c, g) ||
+            (calling("source()"), b->m->source)(p, 1, c, g, S)) {
             worst = INFINITY;
             ws = s;
             break;
@@ -427,13 +497,15 @@ static void check_defaults(battery *b)
         report(b, "parameters", 1, "bounds well formed; defaults inside them");
         return;
     }
-    int bad = b->m->validate(p, msg, sizeof msg);
+    int bad = (calling("validate()"), b->m->validate)(p, msg, sizeof msg);
     snprintf(out, sizeof out, "defaults %s the model's validator%s%s", bad ? "fail" : "pass",
              bad ? ": " : "", msg);
     report(b, "parameters", !bad, out);
 }
 
-int rdsph_conformance_run(const char *name, int json)
+/* The battery itself (in the child process): the header and one line (or
+ * JSON object) per check; the summary is the parent's. */
+static int battery_run(const char *name, int json)
 {
     battery b = {0};
     b.json = json;
@@ -445,11 +517,13 @@ int rdsph_conformance_run(const char *name, int json)
     if (rdsph_plugin_open(name, &pl, &err)) {
         char quoted[RDSPH_ERRLEN + 600];
         report(&b, "load", 0, rdsph_err_format(&err, NULL, quoted, sizeof quoted));
-        if (json)
-            fputs("\n  ],\n  \"pass\": false\n}\n", b.out);
         return 1;
     }
     b.m = &pl->model;
+    if (sh) {
+        snprintf(sh->model, sizeof sh->model, "%s", b.m->name ? b.m->name : "");
+        snprintf(sh->path, sizeof sh->path, "%s", pl->path);
+    }
     b.ns = b.m->nslots;
     b.np = b.m->nparams;
     char msg[1300];
@@ -472,7 +546,7 @@ int rdsph_conformance_run(const char *name, int json)
         for (int a = 0; a < b.ns; a++) {
             double cmax = 2.0, gmax = 1.0;
             if (b.m->domain)
-                b.m->domain(p, a, &cmax, &gmax);
+                (calling("domain()"), b.m->domain)(p, a, &cmax, &gmax);
             b.C[rdsph_idx(a, NSTATES, s)] = cmax * urand();
             b.G[rdsph_idx(a, NSTATES, s)] = gmax * urand();
         }
@@ -483,14 +557,95 @@ int rdsph_conformance_run(const char *name, int json)
     check_coupling(&b);
     check_equilibrium(&b);
 done:
+    calling("");
+    free(b.p), free(b.C), free(b.G);
+    rdsph_plugin_close(pl);
+    return b.nfail ? 1 : 0;
+}
+
+/* The battery in a child process, so that a plugin that crashes, aborts,
+ * exits or hangs is reported as a failure naming the function, and
+ * `check-plugin X && deploy` cannot pass by accident.  The time limit is
+ * RDSPH_CHECK_TIMEOUT seconds (default 60). */
+int rdsph_conformance_run(const char *name, int json)
+{
+    /* shared memory for parent and child: /dev/zero mapped shared (POSIX) */
+    const int zfd = open("/dev/zero", O_RDWR);
+    sh = zfd < 0 ? MAP_FAILED : mmap(NULL, sizeof *sh, PROT_READ | PROT_WRITE, MAP_SHARED, zfd, 0);
+    if (zfd >= 0)
+        close(zfd);
+    if (sh == MAP_FAILED) {
+        sh = NULL;
+        return battery_run(name, json); /* no isolation rather than none at all */
+    }
+    memset(sh, 0, sizeof *sh);
+    snprintf(sh->fn, sizeof sh->fn, "its constructor (while loading)");
+    double limit = 60;
+    const char *tl = getenv("RDSPH_CHECK_TIMEOUT");
+    if (tl && atof(tl) > 0)
+        limit = atof(tl);
+    fflush(stdout);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        setvbuf(stdout, NULL, _IONBF, 0); /* what was printed survives a crash */
+        battery_run(name, json);
+        fflush(stdout);
+        sh->done = 1;
+        _exit(0);
+    }
+    int status = 0, timed_out = 0;
+    if (pid < 0)
+        status = -1;
+    else {
+        const double t0 = rdsph_wtime();
+        for (;;) {
+            pid_t w = waitpid(pid, &status, WNOHANG);
+            if (w == pid || (w < 0 && errno != EINTR))
+                break;
+            if (rdsph_wtime() - t0 > limit) {
+                kill(pid, SIGKILL);
+                waitpid(pid, &status, 0);
+                timed_out = 1;
+                break;
+            }
+            struct timespec ts = {0, 5000000};
+            nanosleep(&ts, NULL);
+        }
+    }
+    battery b = {0};
+    b.json = json, b.out = stdout, b.nchecks = sh->nchecks, b.nfail = sh->nfail;
+    char msg[512];
+    const char *fn = sh->fn[0] ? sh->fn : "the battery";
+    int bad = 1;
+    if (pid < 0)
+        snprintf(msg, sizeof msg, "could not start the battery's process: %s", strerror(errno));
+    else if (timed_out)
+        snprintf(msg, sizeof msg, "timeout: %s did not return within %g s (RDSPH_CHECK_TIMEOUT)",
+                 fn, limit);
+    else if (WIFSIGNALED(status))
+        snprintf(msg, sizeof msg, "crash: signal %d (%s) in %s%s", WTERMSIG(status),
+                 strsignal(WTERMSIG(status)), fn,
+                 WTERMSIG(status) == SIGABRT ? " (abort, or the C library found its heap "
+                                               "corrupted)"
+                                             : "");
+    else if (!sh->done)
+        snprintf(msg, sizeof msg, "exit: the plugin's code ended the process (status %d) in %s",
+                 WIFEXITED(status) ? WEXITSTATUS(status) : -1, fn);
+    else
+        bad = 0;
+    if (bad) {
+        if (!json)
+            fflush(stdout);
+        report(&b, "isolation", 0, msg);
+    }
     if (json)
         fprintf(b.out,
                 "\n  ],\n  \"model\": \"%s\",\n  \"file\": \"%s\",\n"
                 "  \"pass\": %s\n}\n",
-                b.m ? b.m->name : "", pl->path, b.nfail ? "false" : "true");
+                sh->model, sh->path, b.nfail ? "false" : "true");
     else
         printf("%d of %d checks passed\n", b.nchecks - b.nfail, b.nchecks);
-    free(b.p), free(b.C), free(b.G);
-    rdsph_plugin_close(pl);
+    munmap(sh, sizeof *sh);
+    sh = NULL;
     return b.nfail ? 1 : 0;
 }

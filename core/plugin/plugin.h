@@ -18,6 +18,12 @@ typedef struct rdsph_plugin {
  * containing '/' or ending in ".so").  Runs every loader check; on failure
  * returns RDSPH_EINPUT with a message naming the file and the fix. */
 int rdsph_plugin_open(const char *name_or_path, rdsph_plugin **out, rdsph_err *err);
+
+/* The plugin code running on this thread (model name, "source()" ...), or
+ * NULL: set around every call into a plugin during a run (guard.c). */
+extern _Thread_local const char *rdsph_plugin_model, *rdsph_plugin_fn;
+/* Report a fatal signal in plugin code by model and function (guard.c). */
+void rdsph_plugin_guard_install(void);
 void rdsph_plugin_close(rdsph_plugin *p);
 
 /* The directories searched for a model name, in order: $RDSPH_PLUGIN_PATH
