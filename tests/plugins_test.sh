@@ -28,12 +28,12 @@ expect nan_source "FAIL finite: non-finite source or Jacobian at state"
 # handlers, and a plugin's exit must not turn into a leak report)
 ASAN_OPTIONS="${ASAN_OPTIONS:-}:handle_segv=0:handle_sigbus=0:handle_sigfpe=0:handle_sigill=0:allow_user_segv_handler=1:detect_leaks=0"
 export ASAN_OPTIONS
-expect crash_source "FAIL isolation: crash: signal 11 (Segmentation fault) in source()"
-expect abort_jacobian "FAIL isolation: crash: signal 6 (Aborted) in jacobian()"
-expect exit_source "FAIL isolation: exit: the plugin's code ended the process (status 7) in source()"
+expect crash_source "FAIL isolation: crash: signal 11 (Segmentation fault) in source() of model 'crash_source'"
+expect abort_jacobian "FAIL isolation: crash: signal 6 (Aborted) in jacobian() of model 'abort_jacobian'"
+expect exit_source "FAIL isolation: exit: the plugin's code ended the process (status 7) in source() of model 'exit_source'"
 expect overrun_source "FAIL memory: memory corruption: source() wrote outside its block arrays"
 expect exit_ctor "FAIL isolation: exit: the plugin's code ended the process (status 0) in its constructor (while loading)"
-RDSPH_CHECK_TIMEOUT=2 expect hang_jacobian "FAIL isolation: timeout: jacobian() did not return within 2 s"
+RDSPH_CHECK_TIMEOUT=2 expect hang_jacobian "FAIL isolation: timeout: jacobian() of model 'hang_jacobian' did not return within 2 s"
 json=$("$rdsph" check-plugin "$fx/crash_source.so" --json 2>/dev/null)
 case "$json" in *'"check": "isolation", "pass": false'*'"pass": false'*) r=0 ;; *) r=1; printf '%s\n' "$json" | sed 's/^/# /' ;; esac
 ok $r "check-plugin --json after a crash is whole JSON and fails"

@@ -438,116 +438,100 @@ int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
     return rdsph_doc_set_path(doc, key, val, where, 0, 0, err);
 }
 
-/* ---- emission ---- */
+/* ---- emission, with libyaml's emitter ---- */
 
 typedef struct sbuf {
     char *s;
     size_t n, cap;
+    int failed;
 } sbuf;
 
-static void sb_add(sbuf *b, const char *t)
+static int sb_write(void *data, unsigned char *buffer, size_t size)
 {
-    size_t l = strlen(t);
-    if (b->n + l + 1 > b->cap) {
-        size_t nc = (b->cap + l + 1) * 2;
+    sbuf *b = data;
+    if (b->n + size + 1 > b->cap) {
+        size_t nc = (b->cap + size + 1) * 2;
         char *ns = realloc(b->s, nc);
-        if (!ns)
-            return;
+        if (!ns) {
+            b->failed = 1;
+            return 0;
+        }
         b->s = ns;
         b->cap = nc;
     }
-    memcpy(b->s + b->n, t, l + 1);
-    b->n += l;
+    memcpy(b->s + b->n, buffer, size);
+    b->n += size;
+    b->s[b->n] = 0;
+    return 1;
 }
 
-static int needs_quotes(const char *v)
+static int ev_scalar(yaml_emitter_t *e, const char *v, int quoted)
 {
-    if (!*v)
-        return 1;
-    /* a leading '-' starts a block entry only when a space or nothing
-     * follows: "-2.25" stays a plain number */
-    const size_t l = strlen(v);
-    return strpbrk(v, ":#{}[],&*!|>'\"%@`\n\t") != NULL || v[0] == ' ' || v[l - 1] == ' ' ||
-           (v[0] == '-' && (v[1] == 0 || v[1] == ' ')) || v[0] == '?';
+    yaml_event_t ev;
+    /* plain unless the source quoted it (a string, never a number); the
+     * emitter quotes a plain request itself where plain would not parse */
+    yaml_scalar_event_initialize(&ev, NULL, NULL, (yaml_char_t *)v, (int)strlen(v), 1, 1,
+                                 quoted ? YAML_DOUBLE_QUOTED_SCALAR_STYLE
+                                        : YAML_PLAIN_SCALAR_STYLE);
+    return yaml_emitter_emit(e, &ev);
 }
 
-static void emit_scalar(sbuf *b, const rdsph_node *n)
+/* Containers of at most four scalars in flow style ({a: 1, b: 2}, [0, 0]),
+ * the rest in block style, as a person writes a case file. */
+static int emit_node(yaml_emitter_t *e, const rdsph_node *n, int top)
 {
-    if (n->quoted || needs_quotes(n->value)) {
-        sb_add(b, "\"");
-        for (const char *c = n->value; *c; c++) {
-            char t[3] = {*c, 0, 0};
-            if (*c == '"' || *c == '\\') {
-                t[0] = '\\';
-                t[1] = *c;
-            } else if (*c == '\n') {
-                t[0] = '\\';
-                t[1] = 'n';
-            }
-            sb_add(b, t);
-        }
-        sb_add(b, "\"");
-    } else
-        sb_add(b, n->value);
-}
-
-static void emit_flow(sbuf *b, const rdsph_node *n)
-{
-    if (n->kind == RDSPH_NODE_SCALAR) {
-        emit_scalar(b, n);
-        return;
+    if (n->kind == RDSPH_NODE_SCALAR)
+        return ev_scalar(e, n->value, n->quoted);
+    int flat = !top && n->n <= 4;
+    for (int j = 0; j < n->n && flat; j++)
+        flat = n->kids[j]->kind == RDSPH_NODE_SCALAR;
+    yaml_event_t ev;
+    if (n->kind == RDSPH_NODE_MAP)
+        yaml_mapping_start_event_initialize(
+            &ev, NULL, NULL, 1, flat ? YAML_FLOW_MAPPING_STYLE : YAML_BLOCK_MAPPING_STYLE);
+    else
+        yaml_sequence_start_event_initialize(
+            &ev, NULL, NULL, 1, flat ? YAML_FLOW_SEQUENCE_STYLE : YAML_BLOCK_SEQUENCE_STYLE);
+    if (!yaml_emitter_emit(e, &ev))
+        return 0;
+    for (int j = 0; j < n->n; j++) {
+        if (n->kind == RDSPH_NODE_MAP && !ev_scalar(e, n->keys[j], 0))
+            return 0;
+        if (!emit_node(e, n->kids[j], 0))
+            return 0;
     }
-    sb_add(b, n->kind == RDSPH_NODE_MAP ? "{" : "[");
-    for (int i = 0; i < n->n; i++) {
-        if (i)
-            sb_add(b, ", ");
-        if (n->kind == RDSPH_NODE_MAP) {
-            sb_add(b, n->keys[i]);
-            sb_add(b, ": ");
-        }
-        emit_flow(b, n->kids[i]);
-    }
-    sb_add(b, n->kind == RDSPH_NODE_MAP ? "}" : "]");
-}
-
-static void emit(sbuf *b, const rdsph_node *n, int indent)
-{
-    char pad[128];
-    int w = indent < 120 ? indent : 120;
-    memset(pad, ' ', (size_t)w);
-    pad[w] = 0;
-    for (int i = 0; i < n->n; i++) {
-        const rdsph_node *k = n->kids[i];
-        sb_add(b, pad);
-        if (n->kind == RDSPH_NODE_MAP) {
-            sb_add(b, n->keys[i]);
-            sb_add(b, ":");
-        } else
-            sb_add(b, "-");
-        if (k->kind == RDSPH_NODE_SCALAR || k->n <= 4) {
-            int flat = 1;
-            for (int j = 0; j < k->n; j++)
-                flat &= k->kids[j]->kind == RDSPH_NODE_SCALAR;
-            if (flat) {
-                sb_add(b, " ");
-                emit_flow(b, k);
-                sb_add(b, "\n");
-                continue;
-            }
-        }
-        sb_add(b, "\n");
-        emit(b, k, indent + 2);
-    }
+    if (n->kind == RDSPH_NODE_MAP)
+        yaml_mapping_end_event_initialize(&ev);
+    else
+        yaml_sequence_end_event_initialize(&ev);
+    return yaml_emitter_emit(e, &ev);
 }
 
 char *rdsph_node_to_yaml(const rdsph_node *n)
 {
     sbuf b = {0};
-    sb_add(&b, "");
-    if (n->kind == RDSPH_NODE_SCALAR) {
-        emit_scalar(&b, n);
-        sb_add(&b, "\n");
-    } else
-        emit(&b, n, 0);
-    return b.s;
+    yaml_emitter_t e;
+    yaml_event_t ev;
+    if (!yaml_emitter_initialize(&e))
+        return NULL;
+    yaml_emitter_set_output(&e, sb_write, &b);
+    yaml_emitter_set_unicode(&e, 1);
+    yaml_emitter_set_width(&e, -1); /* never fold long lines */
+    yaml_emitter_set_indent(&e, 2);
+    int ok = 1;
+    yaml_stream_start_event_initialize(&ev, YAML_UTF8_ENCODING);
+    ok = ok && yaml_emitter_emit(&e, &ev);
+    yaml_document_start_event_initialize(&ev, NULL, NULL, NULL, 1);
+    ok = ok && yaml_emitter_emit(&e, &ev);
+    ok = ok && emit_node(&e, n, 1);
+    yaml_document_end_event_initialize(&ev, 1);
+    ok = ok && yaml_emitter_emit(&e, &ev);
+    yaml_stream_end_event_initialize(&ev);
+    ok = ok && yaml_emitter_emit(&e, &ev);
+    yaml_emitter_delete(&e);
+    if (!ok || b.failed) {
+        free(b.s);
+        return NULL;
+    }
+    return b.s ? b.s : rdsph_strdup("");
 }

@@ -359,6 +359,8 @@ int rdsph_cli_run(int argc, char **argv)
         if (s.ctx.newton_iters_max)
             printf("  implicit exchange: at most %ld Newton iterations per step\n",
                    s.ctx.newton_iters_max);
+        printf("  to continue it: raise time.end and run: rdsph run %s --restart %s\n", file,
+               outfile);
         const double hwm = peak_mib();
         if (hwm > 0)
             printf("  peak memory %.1f MiB (resident)\n", hwm);

@@ -615,7 +615,12 @@ int rdsph_conformance_run(const char *name, int json)
     battery b = {0};
     b.json = json, b.out = stdout, b.nchecks = sh->nchecks, b.nfail = sh->nfail;
     char msg[512];
-    const char *fn = sh->fn[0] ? sh->fn : "the battery";
+    char where[256];
+    if (sh->model[0] && sh->fn[0])
+        snprintf(where, sizeof where, "%s of model '%s'", sh->fn, sh->model);
+    else
+        snprintf(where, sizeof where, "%s", sh->fn[0] ? sh->fn : "the battery");
+    const char *fn = where;
     int bad = 1;
     if (pid < 0)
         snprintf(msg, sizeof msg, "could not start the battery's process: %s", strerror(errno));
