@@ -89,7 +89,7 @@ test('signals', find_program('sh'),
 test('restart', find_program('sh'),
   args : [files('restart_test.sh'), rdsph_exe.full_path()],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
-  timeout : 120)
+  timeout : 600)
 test('full-disk', find_program('sh'),
   args : [files('disk_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,

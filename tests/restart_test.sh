@@ -14,14 +14,14 @@ rdsph=$1
 tap_tmp restart
 cat > rs.yaml <<'YAML'
 dimension: 2
-dx: 0.0125
+dx: 0.02
 domain: {min: [0, 0], max: [2, 2], boundaries: {x-: symmetry, y+: {fixed: {A: 1.0}}}}
 phases: [gas, solid]
 geometry: [{shape: disk, center: [0.8, 0.9], radius: 0.5, phase: solid}]
 species: [{name: A, diffusivity: {gas: 1.0}, initial: "0.2 + 0.3 * x", surface_diffusivity: 0.01, initial_surface: "0.1 + 0.1 * y"}]
 interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]
-time: {end: 1}
-output: {file: rs.h5, times: [0.25, 0.5, 0.75, 1]}
+time: {end: 2}
+output: {file: rs.h5, times: [0.5, 1, 1.5, 2]}
 YAML
 # the last output of A against that of B: every dataset equal
 same_end() {
@@ -36,11 +36,11 @@ out=$("$rdsph" run rs.yaml -o ref.h5 2>&1); rc=$?
 [ $rc -eq 0 ] && has "$out" "multirate: surface diffusion every"
 ok $? "the uninterrupted run (multirate engaged)"
 
-"$rdsph" run rs.yaml --set time.end=0.5 --set 'output.times=[0.25, 0.5]' -o p.h5 >/dev/null 2>&1
+"$rdsph" run rs.yaml --set time.end=1 --set 'output.times=[0.5, 1]' -o p.h5 >/dev/null 2>&1
 out=$("$rdsph" run rs.yaml --restart p.h5 2>&1); rc=$?
-[ $rc -eq 0 ] && has "$out" "restarting from output 2 of p.h5 at t = 0.5" && same_end ref.h5 p.h5 \
+[ $rc -eq 0 ] && has "$out" "restarting from output 2 of p.h5 at t = 1" && same_end ref.h5 p.h5 \
   && [ "$(grep -c '<Grid Name="step' p.xmf)" -eq 5 ]
-ok $? "time.end raised: --restart continues from t = 0.5 and ends bitwise equal, XDMF 5 grids"
+ok $? "time.end raised: --restart continues from t = 1 and ends bitwise equal, XDMF 5 grids"
 
 # interrupted at several points, continued until done
 for pair in INT:1 TERM:2 INT:3; do
