@@ -1,5 +1,7 @@
 project('rdsph', 'c',
   version : '0.1.0',
+  # rdsph's code is MIT; linked with GSL (GPL-3.0-or-later) a binary is
+  # distributed under the GPL's terms (MIT is GPL-compatible).  README.md.
   license : 'MIT',
   meson_version : '>=1.0.0',
   default_options : ['c_std=c11', 'warning_level=3', 'werror=true',
