@@ -270,17 +270,21 @@ static void fast_vs_naive(const char *what, const char *text, const char **sets,
         dg = tap_max(dg, fabs(s1.st.G[0][0][e] - s2.st.G[0][0][e]));
         gscale = tap_max(gscale, fabs(s1.st.G[0][0][e]));
     }
-    /* 92-term sums in 3D: round-off grows faster over 50 steps than in 2D */
+    /* 92-term sums in 3D: round-off grows faster over 50 steps than in 2D
+     * (measured 2.3e-15 and 6.0e-14 relative) */
     const double ctol = s1.sc.L.dim == 3 ? 1.5e-13 : 4e-15;
     tap_ok(dc <= ctol * scale,
-           "%s: bulk diffusion fast path vs naive pair loop: max |dC| %.2e (of %.2g, limit %.0e "
+           "%s: bulk diffusion fast path vs naive pair loop: max |dC| %.2e (of %.2g, limit %.1e "
            "relative) after 50 steps",
            what, dc, scale, ctol);
+    /* measured 1.0e-15 (2D) and 6.8e-15 (3D) relative */
+    const double gtol = s1.sc.L.dim == 3 ? 2e-14 : 2.5e-15;
     tap_ok(
-        dg <= 1e-14 * gscale,
+        dg <= gtol * gscale,
         "%s: surface diffusion (eq. (8), eq. (9) and eq. (10)) and averaging (eq. (11)), fast vs "
-        "naive pair loops, with the exchange: max |dGamma| %.2e (of %.2g) after 50 steps",
-        what, dg, gscale);
+        "naive pair loops, with the exchange: max |dGamma| %.2e (of %.2g, limit %.1e relative) "
+        "after 50 steps",
+        what, dg, gscale, gtol);
     rc_free(&c1, &s1);
     rc_free(&c2, &s2);
 }

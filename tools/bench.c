@@ -87,19 +87,17 @@ static double time_it(rdsph_sim *s, const char *name, int reps, int threads, siz
     return (double)count / median(t, reps);
 }
 
-/* One row of the probe; NX is a constant at the call for the bench scene's
- * rows (the call sits inside the parallel loop, so the constant reaches
- * the vectoriser, as in a hand-written probe for one lattice). */
-static inline void probe_row(int n, const long *off, const double *lap, const double *restrict c,
-                             double *restrict acc, const int NX)
+/* One row of the probe over the stencil's n entries. */
+static void probe_row(int n, const long *off, const double *lap, const double *restrict c,
+                      double *restrict acc, int nx)
 {
-    for (int x = 0; x < NX; x++)
+    for (int x = 0; x < nx; x++)
         acc[x] = 0;
     for (int q = 0; q < n; q++) {
         const double *restrict cj = c + off[q];
         const double w = lap[q];
 #pragma omp simd
-        for (int x = 0; x < NX; x++)
+        for (int x = 0; x < nx; x++)
             acc[x] += w * (c[x] - cj[x]);
     }
 }
@@ -107,21 +105,13 @@ static inline void probe_row(int n, const long *off, const double *lap, const do
 static void probe_sweep(const rdsph_lattice *L, const double *C, double *dC)
 {
     const int nx = L->n[0], n = L->st.n;
-    long off[RDSPH_MAXSTENCIL];
-    double lap[RDSPH_MAXSTENCIL];
-    for (int q = 0; q < n; q++)
-        off[q] = L->st.off[q], lap[q] = L->st.lap[q];
-    const int z0 = L->g[2], z1 = L->g[2] + L->n[2], y0 = L->g[1], y1 = L->g[1] + L->n[1];
-    const size_t sy = (size_t)L->N[0], sz = (size_t)L->N[0] * (size_t)L->N[1];
-    const size_t gx = (size_t)L->g[0];
+    const long *off = L->st.off;
+    const double *lap = L->st.lap;
 #pragma omp parallel for collapse(2) schedule(static)
-    for (int z = z0; z < z1; z++)
-        for (int y = y0; y < y1; y++) {
-            const size_t b = (size_t)z * sz + (size_t)y * sy + gx;
-            if (nx == 128)
-                probe_row(n, off, lap, C + b, dC + b, 128);
-            else
-                probe_row(n, off, lap, C + b, dC + b, nx);
+    for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
+        for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
+            const size_t b = rdsph_lat_index(L, L->g[0], y, z);
+            probe_row(n, off, lap, C + b, dC + b, nx);
         }
 }
 

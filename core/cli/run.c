@@ -69,6 +69,26 @@ static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int
     fflush(stderr);
 }
 
+/* Write the state as an output between the scheduled ones (a checkpoint,
+ * an interrupt): the fields synchronised for readers, the run's own state
+ * (between multirate steps) stored for a restart and put back after. */
+static int write_state(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
+{
+    rdsph_snapshot raw;
+    if (rdsph_snapshot_take(&raw, s))
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the state output");
+    o->raw = &raw;
+    int rc = rdsph_sim_sync(s);
+    if (rc)
+        rdsph_err_set(err, rc, "%s", s->failmsg);
+    else
+        rc = rdsph_output_write(o, s, err);
+    o->raw = NULL;
+    rdsph_snapshot_restore(&raw, s);
+    rdsph_snapshot_free(&raw);
+    return rc;
+}
+
 /* Step a built simulation to the case's end, writing every output time to
  * outfile (and its XDMF), with progress on a terminal.  Returns 0, the
  * numerical or I/O code, or 128 + the signal when interrupted (SIGINT,
@@ -154,21 +174,13 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         }
         if (c->checkpoint_every > 0 && now - last_ckpt >= c->checkpoint_every &&
             next < c->nout) { /* a state output between the scheduled ones */
-            rdsph_snapshot raw;
-            if (rdsph_snapshot_take(&raw, s) == 0) {
-                o.raw = &raw;
-                rc = rdsph_sim_sync(s) ? RDSPH_ENUMERIC : rdsph_output_write(&o, s, &err);
-                o.raw = NULL;
-                rdsph_snapshot_restore(&raw, s);
-                rdsph_snapshot_free(&raw);
-                if (rc) {
-                    rdsph_err_print(&err);
-                    break;
-                }
-                if (info)
-                    fprintf(stderr, "  checkpoint: output %d at t = %g (step %ld)\n", o.nsteps - 1,
-                            s->st.t, s->st.step);
+            if ((rc = write_state(&o, s, &err))) {
+                rdsph_err_print(&err);
+                break;
             }
+            if (info)
+                fprintf(stderr, "  checkpoint: output %d at t = %g (step %ld)\n", o.nsteps - 1,
+                        s->st.t, s->st.step);
             last_ckpt = now;
         }
         if (interrupted) { /* also one that came before the first step */
@@ -178,15 +190,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
             block_signals(1);
             /* the fields synchronised for the reader, the run's own state
              * (between multirate steps) kept for a restart */
-            rdsph_snapshot raw;
-            int wrc = RDSPH_EFAIL;
-            if (rdsph_snapshot_take(&raw, s) == 0) {
-                o.raw = &raw;
-                wrc = rdsph_sim_sync(s) ? RDSPH_ENUMERIC : rdsph_output_write(&o, s, &err);
-                o.raw = NULL;
-                rdsph_snapshot_restore(&raw, s);
-                rdsph_snapshot_free(&raw);
-            }
+            const int wrc = write_state(&o, s, &err);
             const int written = o.nsteps;
             rdsph_output_close(&o);
             block_signals(0);

@@ -57,11 +57,11 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
          * diffusion and its average run. */
         const int sdk = sd->wants(sc, k);
         if (sdk && sc->implicit)
-            add(p, avg, k);
+            add(p, avg, k)->multirate = 1;
         if (sdk)
-            add(p, sd, k);
+            add(p, sd, k)->multirate = 1;
         if (sdk && !sc->implicit)
-            add(p, avg, k);
+            add(p, avg, k)->multirate = 1;
         if (rdsph_exchange_type.wants(sc, k))
             add(p, &rdsph_exchange_type, k);
         if (avg->wants(sc, k))
@@ -75,23 +75,12 @@ void rdsph_plan_multirate(rdsph_plan *p, int m)
 {
     for (int i = 0; i < p->n; i++) {
         rdsph_effect *e = &p->e[i];
-        const int sdk = e->type == &rdsph_surface_diffusion_type ||
-                        e->type == &rdsph_surface_diffusion_naive_type;
-        const rdsph_effect *next = i + 1 < p->n ? &p->e[i + 1] : NULL,
-                           *prev = i ? &p->e[i - 1] : NULL;
-        /* the average that feeds surface diffusion (implicit exchange) or
-         * refreshes G after it (explicit exchange) goes with it */
-        const int feeds = next && next->target == e->target &&
-                          (next->type == &rdsph_surface_diffusion_type ||
-                           next->type == &rdsph_surface_diffusion_naive_type);
-        const int after = prev && prev->target == e->target &&
-                          (prev->type == &rdsph_surface_diffusion_type ||
-                           prev->type == &rdsph_surface_diffusion_naive_type);
-        const int avg =
-            e->type == &rdsph_surface_average_type || e->type == &rdsph_surface_average_naive_type;
-        if (sdk || (avg && (feeds || after)))
-            e->every = m;
-        if (sdk && m > 1 && e->state)
+        if (!e->multirate)
+            continue;
+        e->every = m;
+        if (m > 1 && e->state &&
+            (e->type == &rdsph_surface_diffusion_type ||
+             e->type == &rdsph_surface_diffusion_naive_type))
             rdsph_surface_diffusion_heun(e->state);
     }
 }

@@ -21,7 +21,8 @@ typedef struct rdsph_effect {
      * dt; 0 = only when the state is synchronised (outputs, the end).
      * Time not yet applied is `pending`; rdsph_sim_sync applies it. */
     int every;
-    int due; /* steps since it last ran */
+    int due;       /* steps since it last ran */
+    int multirate; /* surface diffusion or the average that goes with it */
     double pending;
 } rdsph_effect;
 

@@ -173,6 +173,19 @@ int rdsph_output_check_path(const rdsph_case *c, const char *path, rdsph_err *er
     return 0;
 }
 
+/* The directory of path ("." for a bare name, "/" for a file in /). */
+static void dir_of(const char *path, char *dir, size_t len)
+{
+    snprintf(dir, len, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (!slash)
+        snprintf(dir, len, ".");
+    else if (slash == dir)
+        dir[1] = 0;
+    else
+        *slash = 0;
+}
+
 hid_t rdsph_output_fapl(void)
 {
     /* the 1.8 file format: groups index their links in a B-tree, so the
@@ -245,12 +258,7 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     if (fid < 0) {
         /* HDF5 does not say why: ask the file system */
         char dir[1100];
-        snprintf(dir, sizeof dir, "%s", path);
-        char *slash = strrchr(dir, '/');
-        if (slash)
-            *slash = 0;
-        else
-            snprintf(dir, sizeof dir, ".");
+        dir_of(path, dir, sizeof dir);
         const char *why = access(dir, F_OK)   ? "the directory does not exist"
                           : access(dir, W_OK) ? strerror(errno)
                                               : "HDF5 could not create it";
@@ -480,12 +488,7 @@ int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
 static double free_bytes(const char *path)
 {
     char dir[1100];
-    snprintf(dir, sizeof dir, "%s", path);
-    char *slash = strrchr(dir, '/');
-    if (slash)
-        slash == dir ? (void)(dir[1] = 0) : (void)(*slash = 0);
-    else
-        snprintf(dir, sizeof dir, ".");
+    dir_of(path, dir, sizeof dir);
     struct statvfs v;
     if (statvfs(dir, &v) != 0)
         return HUGE_VAL;
