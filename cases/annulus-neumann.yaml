@@ -29,4 +29,5 @@ time:
   end: 1.0                    # time
 output:
   file: annulus-neumann.h5
+  reference: hollow-cylinder     # the analytic solution rides along in the output
   times: [0.1, 0.5, 1.0]      # time

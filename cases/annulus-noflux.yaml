@@ -22,4 +22,5 @@ time:
   end: 1.0                    # time
 output:
   file: annulus-noflux.h5
+  reference: hollow-cylinder     # the analytic solution rides along in the output
   times: [0.1, 0.5, 1.0]      # time

@@ -28,4 +28,5 @@ time:
   end: 5.0                    # time
 output:
   file: annulus-robin.h5
+  reference: hollow-cylinder     # the analytic solution rides along in the output
   times: [0.1, 0.5, 1.0, 5.0] # time

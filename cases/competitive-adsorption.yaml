@@ -26,4 +26,5 @@ time:
   end: 40.0                     # time
 output:
   file: competitive-adsorption.h5
+  reference: langmuir-kinetics  # the ODE of eqs. (15)-(16) at the held bulk
   every: 0.25                   # time

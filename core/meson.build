@@ -42,6 +42,8 @@ core_sources = files(
   'integrate/sim.c',
   'io/output.c',
   'io/restart.c',
+  'io/describe.c',
+  'io/h5util.c',
   'reference/cylinder.c',
   'reference/ode.c',
 )

@@ -1,5 +1,5 @@
 #!/bin/sh
-# disk_test.sh RDSPH CASES — a full disk: on a 800 KB tmpfs (needs root to
+# disk_test.sh RDSPH CASES — a full disk: on a 1400 KB tmpfs (needs root to
 # mount; skipped otherwise) the annulus run stops at the first output that
 # does not fit with exit 1 and "No space left on device", never a crash;
 # the outputs before it stay whole (series reads them, the XDMF file lists
@@ -9,14 +9,15 @@ rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
 tap_tmp disk
 mkdir full
-if [ "$(id -u)" -ne 0 ] || ! mount -t tmpfs -o size=800k tmpfs full 2>/dev/null; then
+if [ "$(id -u)" -ne 0 ] || ! mount -t tmpfs -o size=1400k tmpfs full 2>/dev/null; then
     n=$((n+1)); echo "ok $n - # SKIP cannot mount a small tmpfs (not root)"
     n=$((n+1)); echo "ok $n - # SKIP cannot mount a small tmpfs (not root)"
     tap_done
     exit $?
 fi
 trap 'umount "$tmp/full" 2>/dev/null; rm -rf "$tmp"' EXIT
-"$rdsph" run "$cases/annulus-robin.yaml" -o full/o.h5 >out 2>err; rc=$?
+# uncompressed, so that the outputs outgrow the 1400 KB
+"$rdsph" run "$cases/annulus-robin.yaml" -o full/o.h5 --set output.compression=0 >out 2>err; rc=$?
 rows=$("$rdsph" series full/o.h5 2>/dev/null | wc -l)
 grids=$(grep -c '<Grid Name="step' full/o.xmf)
 ser=$("$rdsph" series full/o.h5 2>/dev/null)

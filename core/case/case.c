@@ -272,7 +272,8 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 
 static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {"file", "times", "every", "fields"};
+    static const char *const keys[] = {"file",   "times",     "every",
+                                       "fields", "reference", "compression"};
     if (n) {
         TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'output'"));
         TRY(rdsph_keys_allowed(e, n, "'output'", keys, N_(keys)));
@@ -351,6 +352,16 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             else
                 c->out_area = 1;
         }
+    }
+    long z = 1;
+    if (n && (v = rdsph_node_get(n, "compression")))
+        TRY(rdsph_int(e, v, "'compression' (the deflate level; 0: none)", 0, 9, &z));
+    c->zlevel = (int)z;
+    if (n && (v = rdsph_node_get(n, "reference"))) {
+        static const char *const refs[] = {"none", "hollow-cylinder", "langmuir-kinetics"};
+        int r;
+        TRY(rdsph_choice(e, v, "'reference'", refs, 3, &r));
+        c->reference = r, c->ref_line = v->line, c->ref_col = v->col;
     }
     return 0;
 }

@@ -35,6 +35,7 @@ enum {
 };
 enum { RDSPH_POROUS_BLOBS, RDSPH_POROUS_SPHERES };
 enum { RDSPH_SURFDIFF_DIFFUSE, RDSPH_SURFDIFF_TANGENTIAL };
+enum { RDSPH_REF_NONE, RDSPH_REF_CYLINDER, RDSPH_REF_KINETICS };
 
 typedef struct rdsph_shape {
     int kind, invert;
@@ -122,6 +123,10 @@ typedef struct rdsph_case {
     double *tout;
     char *outfile;
     int out_C, out_G, out_area;
+    /* output.reference: the analytic or ODE reference the output carries
+     * (RDSPH_REF_*); where it was given, for errors about it */
+    int reference, ref_line, ref_col;
+    int zlevel;         /* output.compression: deflate level 0..9 (default 1) */
     char *resolved;     /* the case as YAML with the overrides applied */
     char *effective;    /* every effective value, defaults included, as YAML */
     char *geometry_key; /* the geometry-defining sections as text: equal keys share

@@ -77,7 +77,10 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
     P("output: {file: \"%s\", times: [", c->outfile);
     for (int i = 0; i < c->nout && u < cap; i++)
         P("%s%.15g", i ? ", " : "", c->tout[i]);
-    P("]}\n");
+    P("], compression: %d, reference: %s}\n", c->zlevel,
+      c->reference == RDSPH_REF_CYLINDER   ? "hollow-cylinder"
+      : c->reference == RDSPH_REF_KINETICS ? "langmuir-kinetics"
+                                           : "none");
 #undef P
     if (u >= cap)
         b[cap - 1] = 0;

@@ -18,16 +18,34 @@ static int read_attr_num(hid_t obj, const char *name, double *v)
     return rc < 0 ? -1 : 0;
 }
 
+/* A string attribute, or an array of strings joined with ',' (the
+ * phases and species tables). */
 static char *read_attr_str(hid_t obj, const char *name)
 {
     hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
     if (a < 0)
         return NULL;
-    hid_t t = H5Aget_type(a);
-    size_t n = H5Tget_size(t);
-    char *s = calloc(n + 1, 1);
-    if (s)
-        H5Aread(a, t, s);
+    hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
+    const size_t n = H5Tget_size(t);
+    const hssize_t cnt = H5Sget_simple_extent_npoints(sp);
+    char *raw = cnt > 0 && H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t)
+                    ? calloc((size_t)cnt * n + 1, 1)
+                    : NULL;
+    char *s = raw ? calloc((size_t)cnt * (n + 1) + 1, 1) : NULL;
+    if (s && H5Aread(a, t, raw) >= 0) {
+        size_t u = 0;
+        for (hssize_t i = 0; i < cnt; i++) {
+            const char *v = raw + (size_t)i * n;
+            const size_t l = strnlen(v, n);
+            if (i)
+                s[u++] = ',';
+            memcpy(s + u, v, l);
+            u += l;
+        }
+        s[u] = 0;
+    }
+    free(raw);
+    H5Sclose(sp);
     H5Tclose(t);
     H5Aclose(a);
     return s;

@@ -26,46 +26,6 @@
 
 #include <rdsph/rdsph.h>
 
-/* A text of any length as a scalar string dataset (attributes are
- * limited in size; provenance must not be). */
-static int text_ds(hid_t loc, const char *name, const char *val)
-{
-    hid_t t = H5Tcopy(H5T_C_S1);
-    H5Tset_size(t, strlen(val) + 1);
-    hid_t sp = H5Screate(H5S_SCALAR);
-    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-    H5Pset_create_intermediate_group(lcpl, 1);
-    hid_t ds = H5Dcreate2(loc, name, t, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t rc = ds >= 0 ? H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, val) : -1;
-    if (ds >= 0)
-        H5Dclose(ds);
-    H5Pclose(lcpl);
-    H5Sclose(sp);
-    H5Tclose(t);
-    return rc < 0 ? -1 : 0;
-}
-
-static void attr_str(hid_t obj, const char *name, const char *val)
-{
-    hid_t t = H5Tcopy(H5T_C_S1);
-    H5Tset_size(t, strlen(val) + 1);
-    hid_t sp = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(a, t, val);
-    H5Aclose(a);
-    H5Sclose(sp);
-    H5Tclose(t);
-}
-
-static void attr_num(hid_t obj, const char *name, double v)
-{
-    hid_t sp = H5Screate(H5S_SCALAR);
-    hid_t a = H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
-    H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
-    H5Aclose(a);
-    H5Sclose(sp);
-}
-
 /* rdsph closes every HDF5 file it opens; HDF5's own exit handler would only
  * retry a close that failed (a full disk) and crash doing it (seen: SIGSEGV
  * in H5F__close_cb at exit).  Set when librdsph loads, before any HDF5 call
@@ -73,52 +33,6 @@ static void attr_num(hid_t obj, const char *name, double v)
 __attribute__((constructor)) static void no_hdf5_atexit(void)
 {
     H5dont_atexit();
-}
-
-/* n values of an attribute array (type: native double or int) */
-static int attr_vec(hid_t obj, const char *name, hid_t type, hsize_t n, const void *v)
-{
-    if (n == 0)
-        n = 1, v = type == H5T_NATIVE_INT ? (const void *)&(const int){0}
-                                          : (const void *)&(const double){0};
-    hid_t sp = H5Screate_simple(1, &n, NULL);
-    hid_t a = H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t rc = a >= 0 ? H5Awrite(a, type, v) : -1;
-    if (a >= 0)
-        H5Aclose(a);
-    H5Sclose(sp);
-    return rc < 0 ? -1 : 0;
-}
-
-/* Read attribute array `name` of n values (exactly n), or -1. */
-int rdsph_output_attr_read(hid_t obj, const char *name, hid_t type, hsize_t n, void *v)
-{
-    if (H5Aexists(obj, name) <= 0)
-        return -1;
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    hid_t sp = a >= 0 ? H5Aget_space(a) : -1;
-    hssize_t got = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
-    herr_t rc = got == (hssize_t)(n ? n : 1) ? H5Aread(a, type, v) : -1;
-    if (sp >= 0)
-        H5Sclose(sp);
-    if (a >= 0)
-        H5Aclose(a);
-    return rc < 0 ? -1 : 0;
-}
-
-static int write_ds(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
-                    const void *data)
-{
-    hid_t sp = H5Screate_simple(rank, dims, NULL);
-    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-    H5Pset_create_intermediate_group(lcpl, 1);
-    hid_t ds = H5Dcreate2(loc, name, type, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t rc = ds >= 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1;
-    if (ds >= 0)
-        H5Dclose(ds);
-    H5Pclose(lcpl);
-    H5Sclose(sp);
-    return rc < 0 ? -1 : 0;
 }
 
 /* Same file as an existing path a (1), not (0). */
@@ -249,6 +163,8 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     const rdsph_lattice *L = &s->sc.L;
     const rdsph_case *c = s->c;
     int rc = rdsph_output_check_path(c, path, err);
+    if (!rc)
+        rc = rdsph_output_reference_check(c, err);
     if (rc)
         return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -274,30 +190,31 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         rdsph_lat_pos(L, (size_t)o->lat[n], o->buf + 3 * n);
         ph[n] = L->phase[o->lat[n]];
     }
-    attr_str(fid, "rdsph_version", rdsph_version());
-    attr_str(fid, "rdsph_revision", rdsph_revision());
-    attr_str(fid, "case_file", c->file);
+    rdsph_h5_attr_str(fid, "rdsph_version", rdsph_version());
+    rdsph_h5_attr_str(fid, "rdsph_revision", rdsph_revision());
+    rdsph_h5_attr_str(fid, "case_file", c->file);
     /* provenance in full as datasets; the attributes (read by older
      * tools) only while they fit HDF5's compact attribute storage */
-    int prc = text_ds(fid, "provenance/case", c->resolved ? c->resolved : "");
-    prc |= text_ds(fid, "provenance/case_effective", c->effective ? c->effective : "");
-    prc |= text_ds(fid, "provenance/case_file", c->file);
+    int prc = rdsph_h5_text_ds(fid, "provenance/case", c->resolved ? c->resolved : "");
+    prc |= rdsph_h5_text_ds(fid, "provenance/case_effective", c->effective ? c->effective : "");
+    prc |= rdsph_h5_text_ds(fid, "provenance/case_file", c->file);
     if (prc) {
         free(ph);
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the provenance failed");
     }
     if (!c->resolved || strlen(c->resolved) < 60000)
-        attr_str(fid, "case", c->resolved ? c->resolved : "");
-    attr_vec(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
+        rdsph_h5_attr_str(fid, "case", c->resolved ? c->resolved : "");
+    rdsph_h5_attr_vec(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
     if (!c->effective || strlen(c->effective) < 60000)
-        attr_str(fid, "case_effective", c->effective ? c->effective : "");
-    attr_str(fid, "description", c->description);
-    attr_str(fid, "units",
-             "rdsph is unit-agnostic: lengths in the case's length unit, C in mass/length^dim, "
-             "Gamma in mass/length^(dim-1), time in the case's time unit");
-    attr_num(fid, "dimension", c->dim);
-    attr_num(fid, "dx", c->dx);
-    attr_num(fid, "volume", L->V);
+        rdsph_h5_attr_str(fid, "case_effective", c->effective ? c->effective : "");
+    rdsph_h5_attr_str(fid, "description", c->description);
+    rdsph_h5_attr_str(
+        fid, "units",
+        "rdsph is unit-agnostic: lengths in the case's length unit, C in mass/length^dim, "
+        "Gamma in mass/length^(dim-1), time in the case's time unit");
+    rdsph_h5_attr_int(fid, "dimension", c->dim);
+    rdsph_h5_attr_num(fid, "dx", c->dx);
+    rdsph_h5_attr_num(fid, "volume", L->V);
     char buf[4096];
     size_t u = 0;
     buf[0] = 0;
@@ -309,20 +226,13 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         if (u >= sizeof buf)
             break;
     }
-    attr_str(fid, "plugins", buf);
-    u = 0;
-    buf[0] = 0;
-    for (int p = 0; p < c->nph && u < sizeof buf; p++)
-        u += (size_t)snprintf(buf + u, sizeof buf - u, "%s%s", p ? "," : "", c->phase[p]);
-    attr_str(fid, "phases", buf);
-    u = 0;
-    buf[0] = 0;
-    for (int sp = 0; sp < c->nsp && u < sizeof buf; sp++)
-        u += (size_t)snprintf(buf + u, sizeof buf - u, "%s%s", sp ? "," : "", c->sp[sp].name);
-    attr_str(fid, "species", buf);
+    rdsph_h5_attr_str(fid, "plugins", buf);
     hsize_t d2[2] = {L->nint, 3}, d1[1] = {L->nint};
-    rc = write_ds(fid, "particles/position", H5T_NATIVE_DOUBLE, 2, d2, o->buf);
-    rc |= write_ds(fid, "particles/phase", H5T_NATIVE_UCHAR, 1, d1, ph);
+    (void)d1;
+    rc = rdsph_h5_write_z(fid, "particles/position", H5T_NATIVE_DOUBLE, 2, d2, o->buf,
+                          rdsph_output_units('x', c->dim), c->zlevel);
+    rc |= rdsph_h5_write_z(fid, "particles/phase", H5T_NATIVE_UCHAR, 1, d1, ph,
+                           "1 (an index into the attribute phases)", c->zlevel);
     free(ph);
     for (int sp = 0; sp < c->nsp; sp++) {
         unsigned char sol[RDSPH_MAXPH] = {0};
@@ -330,7 +240,7 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
             sol[p] = (unsigned char)c->sp[sp].soluble[p];
         hsize_t dp[1] = {(hsize_t)c->nph};
         snprintf(buf, sizeof buf, "species/%s/soluble", c->sp[sp].name);
-        rc |= write_ds(fid, buf, H5T_NATIVE_UCHAR, 1, dp, sol);
+        rc |= rdsph_h5_write_ds(fid, buf, H5T_NATIVE_UCHAR, 1, dp, sol);
         for (size_t q = 0; q < L->nint; q++)
             o->buf[q] = 0;
         int on_surface = 0;
@@ -347,11 +257,14 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
                 }
         if (on_surface) {
             snprintf(buf, sizeof buf, "particles/surface_area/%s", c->sp[sp].name);
-            rc |= write_ds(fid, buf, H5T_NATIVE_DOUBLE, 1, d1, o->buf);
+            rc |= rdsph_h5_field(fid, buf, o->buf, L->nint, rdsph_output_units('A', c->dim),
+                                 c->zlevel);
         }
     }
+    rc |= rdsph_output_describe(fid, s);
     if (rc)
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the particles failed");
+    o->opened = rdsph_wtime();
     H5Fflush(fid, H5F_SCOPE_GLOBAL);
     return 0;
 }
@@ -525,16 +438,32 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     H5Pclose(lcpl);
     if (g < 0)
         return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "cannot write output");
-    attr_num(g, "time", s->st.t);
-    attr_num(g, "step", (double)s->st.step);
-    hsize_t d1[1] = {o->nint};
+    rdsph_h5_attr_num(g, "time", s->st.t);
+    const long long step = s->st.step;
+    rdsph_h5_attr_int(g, "step", step);
+    rdsph_h5_attr_num(g, "dt", s->dt);
+    const double wall = o->wall0 + (o->opened > 0 ? rdsph_wtime() - o->opened : 0);
+    rdsph_h5_attr_num(g, "wall_seconds", wall);
+    { /* the mass balance: bulk + surface - initial - inflow, relative */
+        double bulk[RDSPH_MAXSP], surf[RDSPH_MAXSP], bal[RDSPH_MAXSP];
+        for (int sp = 0; sp < c->nsp; sp++) {
+            rdsph_sim_mass(s, sp, &bulk[sp], &surf[sp], NULL);
+            const double ref = fmax(fabs(s->mass0[sp]), fabs(bulk[sp]) + fabs(surf[sp]));
+            const double d = bulk[sp] + surf[sp] - s->mass0[sp] - s->inflow[sp];
+            bal[sp] = ref > 0 ? d / ref : 0;
+        }
+        rdsph_h5_attr_vec(g, "bulk_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bulk);
+        rdsph_h5_attr_vec(g, "surface_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, surf);
+        rdsph_h5_attr_vec(g, "balance_error", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bal);
+    }
     int rc = 0;
     for (int sp = 0; sp < c->nsp; sp++) {
         if (c->out_C) {
             for (size_t q = 0; q < o->nint; q++)
                 o->buf[q] = s->st.C[sp][o->lat[q]];
             snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
-            rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, d1, o->buf);
+            rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
+                                 c->zlevel);
         }
         if (!c->out_G)
             continue;
@@ -563,9 +492,9 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         for (size_t q = 0; q < o->nint; q++)
             Gs[q] = As[q] > 0 ? Gs[q] / As[q] : 0;
         snprintf(name, sizeof name, "G/%s", c->sp[sp].name);
-        rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, d1, Gs);
+        rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim), c->zlevel);
         snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
-        rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, d1, ms);
+        rc |= rdsph_h5_field(g, name, ms, o->nint, "mass", c->zlevel);
     }
     /* the state a restart reads: surface masses in band order, the inflow
      * book, the multirate counters; "complete" last */
@@ -574,7 +503,9 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
             hsize_t db[1] = {s->sc.band[k]->nbi};
             snprintf(name, sizeof name, "state/m/%d/%d", k, a);
             const double *m = o->raw ? o->raw->m[k][a] : s->st.m[k][a];
-            rc |= write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db, db[0] ? m : (const double[1]){0});
+            /* band order: dense, incompressible, stored as is */
+            rc |= rdsph_h5_write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db,
+                                    db[0] ? m : (const double[1]){0});
         }
     int due[RDSPH_PLAN_MAX];
     double pending[RDSPH_PLAN_MAX];
@@ -582,12 +513,19 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         due[i] = o->raw ? o->raw->due[i] : s->plan.e[i].due;
         pending[i] = o->raw ? o->raw->pending[i] : s->plan.e[i].pending;
     }
-    rc |= attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
-    rc |= attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
-    rc |= attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
+    rc |= rdsph_h5_attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
+    rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
+    rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
+    rc |= rdsph_output_reference_step(g, o, s);
     if (!rc)
-        attr_num(g, "complete", 1);
+        rdsph_h5_attr_num(g, "complete", 1);
     H5Gclose(g);
+    if (rc)
+        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "writing step %d failed", o->nsteps);
+    rc = rdsph_h5_append1(o->fid, "output_times", H5T_NATIVE_DOUBLE, &s->st.t, (hsize_t)o->nsteps,
+                          "time");
+    rc |=
+        rdsph_h5_append1(o->fid, "output_steps", H5T_NATIVE_LLONG, &step, (hsize_t)o->nsteps, "1");
     if (rc)
         return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "writing step %d failed", o->nsteps);
     o->times[o->nsteps++] = s->st.t;

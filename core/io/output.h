@@ -18,6 +18,7 @@ typedef struct rdsph_output {
      * written (an interrupt between multirate steps: the fields are
      * synchronised, the run's own state is not); NULL: the fields. */
     const struct rdsph_snapshot *raw;
+    double wall0, opened; /* run seconds before this process; when it opened the file */
 } rdsph_output;
 
 /* What a restart needs besides C: the surface masses of every band and the
@@ -44,6 +45,10 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
 /* Refuse an output path (or its XDMF sibling) that is one of the case's
  * inputs: the case file, a plugin, a voxel image (exit 2). */
 int rdsph_output_check_path(const rdsph_case *c, const char *path, rdsph_err *err);
+
+/* Refuse an output.reference that does not apply to the case (exit 2,
+ * at the key's line and column). */
+int rdsph_output_reference_check(const rdsph_case *c, rdsph_err *err);
 
 /* Create OUT.h5 (and OUT.xmf) and write particles and attributes. */
 int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err);

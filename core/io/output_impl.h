@@ -17,4 +17,30 @@ int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err);
 /* Read attribute array `name` of exactly n values, or -1. */
 int rdsph_output_attr_read(hid_t obj, const char *name, hid_t type, hsize_t n, void *v);
 
+/* HDF5 writing helpers (output.c, describe.c). */
+int rdsph_h5_text_ds(hid_t loc, const char *name, const char *val);
+void rdsph_h5_attr_str(hid_t obj, const char *name, const char *val);
+void rdsph_h5_attr_num(hid_t obj, const char *name, double v);
+void rdsph_h5_attr_int(hid_t obj, const char *name, long long v);
+int rdsph_h5_attr_vec(hid_t obj, const char *name, hid_t type, hsize_t n, const void *v);
+int rdsph_h5_attr_strs(hid_t obj, const char *name, const char *const *v, int n);
+int rdsph_h5_write_ds(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                      const void *data);
+int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                     const void *data, const char *units, int level);
+int rdsph_h5_field(hid_t loc, const char *name, const double *v, size_t n, const char *units,
+                   int level);
+/* Append v at index `at` of the extendible 1-D dataset name (created on
+ * first use with its units). */
+int rdsph_h5_append1(hid_t fid, const char *name, hid_t type, const void *v, hsize_t at,
+                     const char *units);
+int rdsph_output_index_rewrite(hid_t fid, const double *times, const long long *steps, hsize_t n);
+
+/* describe.c: units of a dataset kind ('C', 'G', 'A' area, 'm' mass,
+ * 'x' length, else "1"); the tables and the reference (output.reference)
+ * of a new output; the reference at one output. */
+const char *rdsph_output_units(char kind, int d);
+int rdsph_output_describe(hid_t fid, const rdsph_sim *s);
+int rdsph_output_reference_step(hid_t g, rdsph_output *o, const rdsph_sim *s);
+
 #endif

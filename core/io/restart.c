@@ -167,6 +167,11 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
     /* the complete outputs; a cut one after them goes */
     char name[512];
     int K = 0;
+    long long *steps = malloc(sizeof(long long) * RDSPH_MAX_OUTPUTS);
+    if (!steps) {
+        rdsph_output_close(o);
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+    }
     for (;; K++) {
         snprintf(name, sizeof name, "steps/%06d", K);
         if (K >= RDSPH_MAX_OUTPUTS || H5Lexists(fid, "steps", H5P_DEFAULT) <= 0 ||
@@ -175,7 +180,8 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
         hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
         const int whole =
             g >= 0 && H5Aexists(g, "complete") > 0 &&
-            rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &o->times[K]) == 0;
+            rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &o->times[K]) == 0 &&
+            rdsph_output_attr_read(g, "step", H5T_NATIVE_LLONG, 1, &steps[K]) == 0;
         if (g >= 0)
             H5Gclose(g);
         if (!whole) {
@@ -183,8 +189,13 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
             break;
         }
     }
-    if (K == 0) {
+    /* the index of outputs rewritten for the complete ones */
+    const int irc = rdsph_output_index_rewrite(fid, o->times, steps, (hsize_t)K);
+    free(steps);
+    if (K == 0 || irc) {
         rdsph_output_close(o);
+        if (irc)
+            return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot rewrite its output index");
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "holds no complete output to restart from");
     }
@@ -212,6 +223,10 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
             snprintf(name, sizeof name, "state/m/%d/%d", k, a);
             bad = read_ds(g, name, s->sc.band[k]->nbi, s->st.m[k][a]);
         }
+    o->wall0 = 0;
+    if (g >= 0)
+        rdsph_output_attr_read(g, "wall_seconds", H5T_NATIVE_DOUBLE, 1, &o->wall0);
+    o->opened = rdsph_wtime();
     if (g >= 0)
         H5Gclose(g);
     if (bad) {

@@ -1,0 +1,196 @@
+/* h5util.c — the HDF5 writing helpers of the output (output_impl.h):
+ * attributes, text and field datasets (chunked, compressed, with units),
+ * the extendible index of outputs. */
+#include <hdf5.h>
+#include <string.h>
+
+#include "output_impl.h"
+
+/* A text of any length as a scalar string dataset (attributes are
+ * limited in size; provenance must not be). */
+int rdsph_h5_text_ds(hid_t loc, const char *name, const char *val)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(val) + 1);
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t ds = H5Dcreate2(loc, name, t, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = ds >= 0 ? H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, val) : -1;
+    if (ds >= 0)
+        H5Dclose(ds);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    H5Tclose(t);
+    return rc < 0 ? -1 : 0;
+}
+
+void rdsph_h5_attr_str(hid_t obj, const char *name, const char *val)
+{
+    hid_t t = H5Tcopy(H5T_C_S1);
+    H5Tset_size(t, strlen(val) + 1);
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, t, sp, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, t, val);
+    H5Aclose(a);
+    H5Sclose(sp);
+    H5Tclose(t);
+}
+
+void rdsph_h5_attr_num(hid_t obj, const char *name, double v)
+{
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, H5T_NATIVE_DOUBLE, sp, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_DOUBLE, &v);
+    H5Aclose(a);
+    H5Sclose(sp);
+}
+
+/* A scalar 64-bit integer attribute. */
+void rdsph_h5_attr_int(hid_t obj, const char *name, long long v)
+{
+    hid_t sp = H5Screate(H5S_SCALAR);
+    hid_t a = H5Acreate2(obj, name, H5T_NATIVE_LLONG, sp, H5P_DEFAULT, H5P_DEFAULT);
+    H5Awrite(a, H5T_NATIVE_LLONG, &v);
+    H5Aclose(a);
+    H5Sclose(sp);
+}
+
+/* n values of an attribute array (type: native double or int) */
+int rdsph_h5_attr_vec(hid_t obj, const char *name, hid_t type, hsize_t n, const void *v)
+{
+    if (n == 0)
+        n = 1, v = type == H5T_NATIVE_INT ? (const void *)&(const int){0}
+                                          : (const void *)&(const double){0};
+    hid_t sp = H5Screate_simple(1, &n, NULL);
+    hid_t a = H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = a >= 0 ? H5Awrite(a, type, v) : -1;
+    if (a >= 0)
+        H5Aclose(a);
+    H5Sclose(sp);
+    return rc < 0 ? -1 : 0;
+}
+
+/* Read attribute array `name` of n values (exactly n), or -1. */
+int rdsph_output_attr_read(hid_t obj, const char *name, hid_t type, hsize_t n, void *v)
+{
+    if (H5Aexists(obj, name) <= 0)
+        return -1;
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    hid_t sp = a >= 0 ? H5Aget_space(a) : -1;
+    hssize_t got = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+    herr_t rc = got == (hssize_t)(n ? n : 1) ? H5Aread(a, type, v) : -1;
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (a >= 0)
+        H5Aclose(a);
+    return rc < 0 ? -1 : 0;
+}
+
+int rdsph_h5_write_ds(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                      const void *data)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t ds = H5Dcreate2(loc, name, type, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = ds >= 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1;
+    if (ds >= 0)
+        H5Dclose(ds);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    return rc < 0 ? -1 : 0;
+}
+
+/* A dataset chunked (at most 64 Ki rows a chunk) and compressed
+ * (shuffle + deflate at level, output.compression, where HDF5 has deflate;
+ * level 0: contiguous and raw), with its `units` attribute.  Fields are mostly runs of equal values
+ * (zero in the solid, zero off the band), which deflate removes; level 1 costs about as much time
+ * as writing the raw bytes (docs/output-format.md). */
+int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                     const void *data, const char *units, int level)
+{
+    hid_t sp = H5Screate_simple(rank, dims, NULL);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    hsize_t chunk[2] = {dims[0] < 65536 ? dims[0] : 65536, rank > 1 ? dims[1] : 1};
+    if (dims[0] > 0 && level > 0) {
+        H5Pset_chunk(dcpl, rank, chunk);
+        if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+            H5Pset_shuffle(dcpl);
+            H5Pset_deflate(dcpl, (unsigned)level);
+        }
+    }
+    hid_t ds = H5Dcreate2(loc, name, type, sp, lcpl, dcpl, H5P_DEFAULT);
+    herr_t rc = ds >= 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1;
+    if (ds >= 0) {
+        if (units)
+            rdsph_h5_attr_str(ds, "units", units);
+        H5Dclose(ds);
+    }
+    H5Pclose(dcpl);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    return rc < 0 ? -1 : 0;
+}
+
+int rdsph_h5_field(hid_t loc, const char *name, const double *v, size_t n, const char *units,
+                   int level)
+{
+    const hsize_t d[1] = {n};
+    return rdsph_h5_write_z(loc, name, H5T_NATIVE_DOUBLE, 1, d, v, units, level);
+}
+
+/* Append v to the 1-D extendible dataset `name` (created on first use). */
+int rdsph_h5_append1(hid_t fid, const char *name, hid_t type, const void *v, hsize_t at,
+                   const char *units)
+{
+    hid_t ds;
+    if (H5Lexists(fid, name, H5P_DEFAULT) > 0)
+        ds = H5Dopen2(fid, name, H5P_DEFAULT);
+    else {
+        hsize_t d0 = 0, dmax = H5S_UNLIMITED, ch = 256;
+        hid_t sp = H5Screate_simple(1, &d0, &dmax);
+        hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+        H5Pset_chunk(dcpl, 1, &ch);
+        ds = H5Dcreate2(fid, name, type, sp, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+        H5Pclose(dcpl);
+        H5Sclose(sp);
+        if (ds >= 0 && units)
+            rdsph_h5_attr_str(ds, "units", units);
+    }
+    if (ds < 0)
+        return -1;
+    hsize_t n = at + 1, one = 1;
+    herr_t rc = H5Dset_extent(ds, &n);
+    hid_t fs = H5Dget_space(ds);
+    rc |= H5Sselect_hyperslab(fs, H5S_SELECT_SET, &at, NULL, &one, NULL);
+    hid_t ms = H5Screate_simple(1, &one, NULL);
+    rc |= H5Dwrite(ds, type, ms, fs, H5P_DEFAULT, v);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    H5Dclose(ds);
+    return rc < 0 ? -1 : 0;
+}
+
+/* The index datasets (output_times, output_steps) holding exactly the n
+ * outputs given (a restart drops a cut one; files of rdsph 0.1 had none). */
+int rdsph_output_index_rewrite(hid_t fid, const double *times, const long long *steps, hsize_t n)
+{
+    int rc = 0;
+    for (hsize_t i = 0; i < n && !rc; i++) {
+        rc |= rdsph_h5_append1(fid, "output_times", H5T_NATIVE_DOUBLE, &times[i], i, "time");
+        rc |= rdsph_h5_append1(fid, "output_steps", H5T_NATIVE_LLONG, &steps[i], i, "1");
+    }
+    static const char *const names[] = {"output_times", "output_steps"};
+    for (int i = 0; i < 2; i++)
+        if (H5Lexists(fid, names[i], H5P_DEFAULT) > 0) {
+            hid_t ds = H5Dopen2(fid, names[i], H5P_DEFAULT);
+            rc |= ds < 0 || H5Dset_extent(ds, &n) < 0 ? -1 : 0;
+            if (ds >= 0)
+                H5Dclose(ds);
+        }
+    return rc;
+}
+
