@@ -13,6 +13,7 @@ core_sources = files(
   'cli/run.c',
   'cli/compare.c',
   'cli/post.c',
+  'cli/plot.c',
   'cli/reference.c',
   'case/node.c',
   'case/schema.c',

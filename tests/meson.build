@@ -94,3 +94,7 @@ test('full-disk', find_program('sh'),
   args : [files('disk_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
   timeout : 60)
+test('plot-and-reader', find_program('sh'),
+  args : [files('plot_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
+  timeout : 300)

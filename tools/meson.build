@@ -5,3 +5,7 @@ executable('rdsph-bench', 'bench.c', dependencies : rdsph_dep,
 # the pictures of rdsph compare, installed beside the data rdsph reads
 install_data('compare-plot', install_dir : get_option('datadir') / 'rdsph',
   install_mode : 'rwxr-xr-x')
+
+# the Python package behind `rdsph plot`, and rdsph.read for users' scripts
+install_data('python/rdsph/__init__.py', 'python/rdsph/plot.py',
+  install_dir : get_option('datadir') / 'rdsph' / 'python' / 'rdsph')

@@ -25,6 +25,7 @@
 #endif
 
 #include "../case/case.h"
+#include "../io/output.h"
 #include "cli.h"
 
 #define MAXVAR  32
@@ -362,6 +363,8 @@ int rdsph_cli_compare(int argc, char **argv)
     for (int k = 0; k < nv && !rc; k++) {
         rc = rdsph_case_load_variant(&v[k].c, file, NULL, sets, nsets,
                                      v[k].in_file ? v[k].name : NULL, v[k].sets, v[k].nsets, &err);
+        if (!rc && (rc = rdsph_output_reference_check(&v[k].c, &err)))
+            rdsph_case_fini(&v[k].c);
         if (rc) {
             fprintf(stderr, "rdsph compare: variant '%s':\n", v[k].name);
             rdsph_err_print(&err);
@@ -529,7 +532,7 @@ int rdsph_cli_compare(int argc, char **argv)
         fclose(prof);
     if (!rc) {
         draw(dir);
-        printf("outputs in %s/: NAME.h5 per variant (rdsph profile, series and tools/plot read "
+        printf("outputs in %s/: NAME.h5 per variant (rdsph profile, series and plot read "
                "them), summary.csv, series.csv, profiles.csv, series.png, profiles.png\n",
                dir);
     }

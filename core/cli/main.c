@@ -85,6 +85,21 @@ static const subcommand commands[] = {
      "weighted) along the axis; r is the distance from --center (default\n"
      "the domain centre), in the x-y plane in 3D.  Prints 'r,C:A' style CSV\n"
      "at the output time nearest T (default the last).\n"},
+    {"plot", rdsph_cli_plot, "draw an output: maps and profiles of every species (PNG)",
+     "rdsph plot OUT.h5 [-o PNG] [--field C:SPECIES|G:SPECIES]... [--time T] [--dpi N]\n"
+     "\n"
+     "Draws, from the HDF5 file alone, a map and profiles of every species\n"
+     "(or of the fields named): bulk C where the species dissolves (other\n"
+     "phases grey), Gamma on the interface.  2D: the whole domain; 3D: the\n"
+     "lattice plane nearest the centre.  Profiles follow the output's\n"
+     "natural axis (r about the centre of disks, annuli and spheres, z for\n"
+     "slabs) at up to five output times (--time: one).  When the case named\n"
+     "an output.reference, the reference is drawn as lines and its RMS\n"
+     "difference printed.  Runs /usr/bin/python3 (or $RDSPH_PYTHON) with\n"
+     "numpy, h5py and matplotlib.\n"
+     "  -o PNG           the picture (default: OUT.png)\n"
+     "  --field F        C:SPECIES or G:SPECIES; repeatable\n"
+     "  --time T         the output nearest T (default: the last)\n"},
     {"series", rdsph_cli_series, "print mass totals over time as CSV",
      "rdsph series OUT.h5\n"
      "\n"

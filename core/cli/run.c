@@ -301,6 +301,8 @@ int rdsph_cli_run(int argc, char **argv)
     rdsph_case c;
     rdsph_err err;
     int rc = rdsph_case_load(&c, file, NULL, sets, nsets, &err);
+    if (!rc)
+        rc = rdsph_output_reference_check(&c, &err);
     if (rc) {
         rdsph_err_print(&err);
         rdsph_case_fini(&c);
@@ -368,8 +370,8 @@ int rdsph_cli_run(int argc, char **argv)
         const double hwm = peak_mib();
         if (hwm > 0)
             printf("  peak memory %.1f MiB (resident)\n", hwm);
-        printf("to draw it: /usr/bin/python3 tools/plot auto %s -o PICTURE.png; profiles: rdsph "
-               "profile %s --axis %s --field C:%s\n",
+        printf("to draw it: rdsph plot %s; profiles as CSV: rdsph profile %s --axis %s --field "
+               "C:%s\n",
                outfile, outfile, c.dim == 3 ? "z" : "r", c.sp[0].name);
     }
     rdsph_sim_fini(&s);

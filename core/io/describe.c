@@ -123,12 +123,11 @@ static int param(const rdsph_interface *f, const char *name, double *v)
 
 static int ref_fail(rdsph_err *err, const rdsph_case *c, const char *what)
 {
-    return rdsph_err_at(err, RDSPH_EINPUT, c->file, c->ref_line, c->ref_col,
-                        "output.reference: %s does not apply: %s (allowed: none, "
-                        "hollow-cylinder, langmuir-kinetics; docs/output-format.md)",
-                        c->reference == RDSPH_REF_CYLINDER ? "hollow-cylinder"
-                                                           : "langmuir-kinetics",
-                        what);
+    return rdsph_err_at(
+        err, RDSPH_EINPUT, c->file, c->ref_line, c->ref_col,
+        "output.reference: %s does not apply: %s (allowed: none, "
+        "hollow-cylinder, langmuir-kinetics; docs/output-format.md)",
+        c->reference == RDSPH_REF_CYLINDER ? "hollow-cylinder" : "langmuir-kinetics", what);
 }
 
 /* The hollow cylinder's parameters from the case, or an error saying which
@@ -142,8 +141,8 @@ static int cylinder_params(const rdsph_case *c, double p[9], rdsph_err *err)
                         "it needs a 2D case with one species, one disk, one interface and one "
                         "reservoir");
     const rdsph_shape *d = &c->geo[0], *o = &c->res[0].shape;
-    if (d->kind != RDSPH_SHAPE_SPHERE || d->invert || o->kind != RDSPH_SHAPE_SPHERE ||
-        !o->invert || o->r0 <= d->r0 || hypot(o->c[0] - d->c[0], o->c[1] - d->c[1]) > 1e-12)
+    if (d->kind != RDSPH_SHAPE_SPHERE || d->invert || o->kind != RDSPH_SHAPE_SPHERE || !o->invert ||
+        o->r0 <= d->r0 || hypot(o->c[0] - d->c[0], o->c[1] - d->c[1]) > 1e-12)
         return ref_fail(err, c,
                         "it needs a disk r < a and a reservoir outside a circle r >= b > a "
                         "about the same centre");
@@ -179,7 +178,8 @@ static int kinetics_params(const rdsph_case *c, rdsph_err *err)
             return ref_fail(err, c, "it needs every species held and Gamma = 0 at t = 0");
     const char *model = c->ifc[0].plugin->model.name;
     if (strcmp(model, "langmuir") && strcmp(model, "competitive_langmuir"))
-        return ref_fail(err, c, "its model is langmuir or competitive_langmuir, this one is another");
+        return ref_fail(err, c,
+                        "its model is langmuir or competitive_langmuir, this one is another");
     return 0;
 }
 
@@ -309,8 +309,8 @@ int rdsph_output_reference_step(hid_t g, rdsph_output *o, const rdsph_sim *s)
             double x[3];
             rdsph_lat_pos(L, (size_t)o->lat[q], x);
             const double r = hypot(x[0] - p[7], x[1] - p[8]);
-            o->buf[q] = r >= p[0] && r <= p[1] ? (t > 0 ? rdsph_cylinder_ref_eval(&ref, r, t) : 0)
-                                               : NAN;
+            o->buf[q] =
+                r >= p[0] && r <= p[1] ? (t > 0 ? rdsph_cylinder_ref_eval(&ref, r, t) : 0) : NAN;
         }
         rdsph_cylinder_ref_fini(&ref);
         char name[256];

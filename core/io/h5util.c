@@ -144,7 +144,7 @@ int rdsph_h5_field(hid_t loc, const char *name, const double *v, size_t n, const
 
 /* Append v to the 1-D extendible dataset `name` (created on first use). */
 int rdsph_h5_append1(hid_t fid, const char *name, hid_t type, const void *v, hsize_t at,
-                   const char *units)
+                     const char *units)
 {
     hid_t ds;
     if (H5Lexists(fid, name, H5P_DEFAULT) > 0)
@@ -193,4 +193,3 @@ int rdsph_output_index_rewrite(hid_t fid, const double *times, const long long *
         }
     return rc;
 }
-

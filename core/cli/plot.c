@@ -1,0 +1,89 @@
+/* plot.c — `rdsph plot`: the picture of an output, drawn by the Python
+ * module rdsph.plot (numpy, h5py, matplotlib from Debian) that is
+ * installed with rdsph, run by /usr/bin/python3 (or $RDSPH_PYTHON). */
+#define _XOPEN_SOURCE 700 /* realpath */
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "../util.h"
+#include "cli.h"
+
+#ifndef RDSPH_DATADIR
+#define RDSPH_DATADIR ""
+#endif
+#ifndef RDSPH_SOURCE_ROOT
+#define RDSPH_SOURCE_ROOT ""
+#endif
+
+/* The directory holding the rdsph Python package: beside the installed
+ * command (share/rdsph/python), the configured data directory, then the
+ * source tree of a build-tree command. */
+int rdsph_cli_python_dir(char *dir, size_t len)
+{
+    char exe[1024], cand[3][1200];
+    ssize_t l = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    int n = 0;
+    if (l > 0) {
+        exe[l] = 0;
+        char *slash = strrchr(exe, '/');
+        if (slash)
+            *slash = 0;
+        snprintf(cand[n++], sizeof cand[0], "%s/../share/rdsph/python", exe);
+    }
+    snprintf(cand[n++], sizeof cand[0], "%s/python", RDSPH_DATADIR);
+    snprintf(cand[n++], sizeof cand[0], "%s/tools/python", RDSPH_SOURCE_ROOT);
+    for (int i = 0; i < n; i++) {
+        char probe[1300];
+        snprintf(probe, sizeof probe, "%s/rdsph/plot.py", cand[i]);
+        if (access(probe, R_OK) == 0) {
+            char *r = realpath(cand[i], NULL);
+            snprintf(dir, len, "%s", r ? r : cand[i]);
+            free(r);
+            return 0;
+        }
+    }
+    return -1;
+}
+
+int rdsph_cli_plot(int argc, char **argv)
+{
+    char dir[1200];
+    if (rdsph_cli_python_dir(dir, sizeof dir)) {
+        fprintf(stderr, "rdsph plot: error: the rdsph Python package (rdsph/plot.py) is not "
+                        "installed beside this rdsph (looked in share/rdsph/python)\n");
+        return RDSPH_EFAIL;
+    }
+    const char *py = getenv("RDSPH_PYTHON");
+    if (!py || !*py)
+        py = "/usr/bin/python3";
+    if (access(py, X_OK) != 0) {
+        fprintf(stderr,
+                "rdsph plot: error: %s: %s (install the Debian packages python3, python3-numpy, "
+                "python3-h5py and python3-matplotlib, or set RDSPH_PYTHON)\n",
+                py, strerror(errno));
+        return RDSPH_EFAIL;
+    }
+    const char *old = getenv("PYTHONPATH");
+    char *path = malloc(strlen(dir) + (old ? strlen(old) : 0) + 2);
+    if (!path)
+        return RDSPH_EFAIL;
+    sprintf(path, "%s%s%s", dir, old && *old ? ":" : "", old && *old ? old : "");
+    setenv("PYTHONPATH", path, 1);
+    free(path);
+    char **args = calloc((size_t)argc + 4, sizeof *args);
+    if (!args)
+        return RDSPH_EFAIL;
+    args[0] = (char *)py;
+    args[1] = "-m";
+    args[2] = "rdsph.plot";
+    for (int i = 0; i < argc; i++)
+        args[3 + i] = argv[i];
+    fflush(NULL);
+    execv(py, args);
+    fprintf(stderr, "rdsph plot: error: cannot run %s: %s\n", py, strerror(errno));
+    free(args);
+    return RDSPH_EFAIL;
+}

@@ -1,0 +1,230 @@
+"""rdsph plot OUT.h5 [-o PNG] [--field C:SP|G:SP ...] [--time T]
+
+A picture of an rdsph output, from the HDF5 file alone: for every species
+(or the fields named) a map at one output time (2D: the whole domain; 3D:
+the lattice plane nearest the centre) and profiles along the geometry's
+natural axis (r about the centre of disks, annuli, spheres; z for slabs) at
+up to five output times.  Bulk C is drawn where the species dissolves (other
+phases grey), Gamma on the interface band.  When the output carries a
+reference (output.reference in the case), it is drawn as lines and its RMS
+difference printed.
+"""
+import argparse
+import os
+import sys
+
+import numpy as np
+
+from . import read
+
+
+def _fail(msg, code=2):
+    """Bad input: the message on stderr, exit 2 (rdsph's convention)."""
+    print(msg, file=sys.stderr)
+    sys.exit(code)
+
+
+def _coord(out, axis):
+    x = out.position
+    c = out.centre
+    if axis == "r" or axis == "rc":
+        return np.hypot(x[:, 0] - c[0], x[:, 1] - c[1]), "distance from the centre in the x-y plane" if out.dim == 3 else "r"
+    if axis == "rs":
+        return np.sqrt(((x - c) ** 2).sum(axis=1)), "spherical radius"
+    k = "xyz".index(axis) if axis in ("x", "y", "z") else 2
+    return x[:, k], "xyz"[k]
+
+
+def _slice(out):
+    """2D: every particle.  3D: the lattice plane nearest the centre, normal
+    to y for slabs along z, to z otherwise; whatever the particle count's
+    parity, a plane of particles (the nearest one, ties to the lower)."""
+    x = out.position
+    if out.dim == 2:
+        return np.ones(len(x), bool), 0, 1, ""
+    normal = 1 if out.natural_axis == "z" else 2
+    levels = np.unique(x[:, normal])
+    lev = levels[np.argmin(np.abs(levels - out.centre[normal]))]
+    sel = np.abs(x[:, normal] - lev) < 0.25 * out.dx
+    a, b = [k for k in range(3) if k != normal]
+    return sel, a, b, f" (plane {'xyz'[normal]} = {lev:g})"
+
+
+def _profile(coord, val, wgt, dx, layered):
+    ok = (wgt > 0) & np.isfinite(val)
+    if not ok.any():
+        return np.array([]), np.array([])
+    c = coord[ok]
+    if layered:  # one bin per lattice layer
+        key = np.round((c - c.min()) / dx).astype(int)
+    else:
+        key = np.floor((c - c.min()) / dx).astype(int)
+    n = key.max() + 1
+    sw = np.bincount(key, wgt[ok], n)
+    sv = np.bincount(key, wgt[ok] * val[ok], n)
+    sc = np.bincount(key, wgt[ok] * c, n)
+    has = sw > 0
+    return sc[has] / sw[has], sv[has] / sw[has]
+
+
+def _times(out, t):
+    if t is not None:
+        return [out.at(t)]
+    n = len(out.times)
+    if n <= 5:
+        return list(range(n))
+    return sorted(set(np.linspace(0, n - 1, 5).round().astype(int).tolist()))
+
+
+def fields_of(out, wanted):
+    if wanted:
+        res = []
+        for w in wanted:
+            if ":" not in w or w[0] not in "CG":
+                _fail(f"rdsph plot: error: --field takes C:SPECIES or G:SPECIES, got '{w}'")
+            kind, sp = w.split(":", 1)
+            if sp not in out.species:
+                _fail(f"rdsph plot: error: no species '{sp}' in {out.path} (species: "
+                                 f"{', '.join(out.species)})")
+            if sp not in (out.C if kind == "C" else out.G):
+                _fail(f"rdsph plot: error: no field {w} in {out.path} (G exists only for "
+                                 "species on an interface; C only when output.fields has C)")
+            res.append((kind, sp))
+        return res
+    res = []
+    for sp in out.species:
+        if sp in out.C:
+            res.append(("C", sp))
+        if sp in out.G:
+            res.append(("G", sp))
+    return res
+
+
+def draw(path, png, wanted=None, t=None, dpi=110):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = read(path)
+    if len(out.times) == 0:
+        _fail(f"rdsph plot: error: {path} holds no output")
+    flds = fields_of(out, wanted)
+    if not flds:
+        _fail(f"rdsph plot: error: {path} holds no C or G field to draw")
+    kin = out.reference is not None and out.reference.get("kind") == "langmuir-kinetics"
+    rows = len(flds) + (1 if kin else 0)
+    fig, axes = plt.subplots(rows, 2, figsize=(11, 4.0 * rows), squeeze=False)
+    k_map = out.at(t) if t is not None else len(out.times) - 1
+    sel, a, b, plane = _slice(out)
+    axis = out.natural_axis
+    coord, clabel = _coord(out, axis)
+    layered = axis in ("x", "y", "z")
+    ks = _times(out, t)
+    xs, ys = out.position[sel, a], out.position[sel, b]
+    msize = max(0.5, min(30.0, 9000.0 / max(1, sel.sum())))
+    report = []
+    for row, (kind, sp) in enumerate(flds):
+        ax_m, ax_p = axes[row]
+        data = (out.C if kind == "C" else out.G)[sp]
+        if kind == "C":
+            mask = out.soluble(sp)
+            wgt = mask.astype(float)
+        else:
+            A = out.area.get(sp, np.zeros(len(out.phase)))
+            mask = A > 0
+            wgt = A
+        v = data[k_map]
+        ax_m.scatter(xs, ys, c="0.85", s=msize, marker="s", lw=0)
+        on = mask[sel]
+        name = "C" if kind == "C" else "Gamma"
+        if on.any():
+            im = ax_m.scatter(xs[on], ys[on], c=v[sel][on], s=msize, marker="s", lw=0,
+                              cmap="viridis" if kind == "C" else "magma")
+            fig.colorbar(im, ax=ax_m, label=f"{name}:{sp}")
+        else:
+            ax_m.text(0.5, 0.5, f"{'insoluble' if kind == 'C' else 'no interface'} in this plane",
+                      transform=ax_m.transAxes, ha="center")
+        ax_m.set_title(f"{name}:{sp} at t = {out.times[k_map]:g}{plane}", fontsize=9)
+        ax_m.set_aspect("equal")
+        ax_m.set_xlabel("xyz"[a])
+        ax_m.set_ylabel("xyz"[b])
+        ref = None
+        if kind == "C" and out.reference is not None and "C" in out.reference:
+            ref = out.reference["C"].get(sp)
+        for k in ks:
+            pc, pv = _profile(coord, data[k], wgt, out.dx, layered)
+            if len(pc) == 0:
+                continue
+            line, = ax_p.plot(pc, pv, "o-" if ref is None else "o", ms=3, lw=1,
+                              label=f"t = {out.times[k]:g}")
+            if ref is not None:
+                rk = ref[k]
+                ok = np.isfinite(rk) & mask
+                if ok.any():
+                    o = np.argsort(coord[ok])
+                    ax_p.plot(coord[ok][o], rk[ok][o], "-", lw=1, color=line.get_color())
+                    if out.times[k] > 0:
+                        err = np.sqrt(np.mean((data[k][ok] - rk[ok]) ** 2))
+                        report.append(f"{name}:{sp} t = {out.times[k]:g}: RMS difference from the "
+                                      f"{out.reference['kind']} reference {err:.4g} "
+                                      f"({100 * err / max(abs(rk[ok]).max(), 1e-300):.3f} % of its maximum)")
+        ax_p.set_xlabel(clabel)
+        ax_p.set_ylabel(f"{name}:{sp}" + (" (area-weighted)" if kind == "G" else ""))
+        what = "bin means (dots)" + (f", {out.reference['kind']} reference (lines)" if ref is not None else "")
+        ax_p.set_title(f"profile along {axis}: {what}", fontsize=9)
+        ax_p.grid(alpha=0.3)
+        if ax_p.lines:
+            ax_p.legend(fontsize=7)
+    if kin:
+        ax, ax2 = axes[-1]
+        ref = out.reference["G_mean"]
+        for i, sp in enumerate(out.species):
+            if sp not in out.m or sp not in out.area:
+                continue
+            A = out.area[sp].sum()
+            mean = out.m[sp].sum(axis=1) / A if A > 0 else np.zeros(len(out.times))
+            line, = ax.plot(out.times, mean, "o", ms=3, label=f"SPH {sp}")
+            ax.plot(out.times, ref[:, i], "-", lw=1, color=line.get_color(), label=f"ODE {sp}")
+            err = np.max(np.abs(mean - ref[:, i]))
+            report.append(f"mean Gamma:{sp}: largest difference from the ODE {err:.3g}")
+        ax.set_xlabel("t")
+        ax.set_ylabel("interface-mean Gamma")
+        ax.set_title("langmuir-kinetics reference: SPH (dots), ODE at the held bulk (lines)", fontsize=9)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+        ax2.axis("off")
+    fig.suptitle(f"{os.path.basename(path)}: {out.description}", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(png, dpi=dpi)
+    plt.close(fig)
+    out.close()
+    for line in report:
+        print(line)
+    print(f"wrote {png}")
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="rdsph plot", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("output", metavar="OUT.h5")
+    ap.add_argument("-o", dest="png", metavar="PNG", help="picture to write (default: OUT.png)")
+    ap.add_argument("--field", action="append", metavar="C:SP|G:SP",
+                    help="draw this field (repeatable; default: every species, C and Gamma)")
+    ap.add_argument("--time", type=float, metavar="T", help="the output nearest T (default: the last)")
+    ap.add_argument("--dpi", type=int, default=110)
+    a = ap.parse_args(argv)
+    if not os.path.exists(a.output):
+        _fail(f"rdsph plot: error: {a.output}: No such file or directory")
+    png = a.png or (a.output[:-3] if a.output.endswith(".h5") else a.output) + ".png"
+    try:
+        draw(a.output, png, a.field, a.time, a.dpi)
+    except OSError as e:
+        _fail(f"rdsph plot: error: {a.output}: {e}")
+    except KeyError as e:
+        _fail(f"rdsph plot: error: {a.output} is not an rdsph output ({e})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
