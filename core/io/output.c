@@ -240,7 +240,8 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
             sol[p] = (unsigned char)c->sp[sp].soluble[p];
         hsize_t dp[1] = {(hsize_t)c->nph};
         snprintf(buf, sizeof buf, "species/%s/soluble", c->sp[sp].name);
-        rc |= rdsph_h5_write_ds(fid, buf, H5T_NATIVE_UCHAR, 1, dp, sol);
+        rc |= rdsph_h5_write_z(fid, buf, H5T_NATIVE_UCHAR, 1, dp, sol,
+                               "1 (per phase, in the order of the attribute phases: 1 soluble)", 0);
         for (size_t q = 0; q < L->nint; q++)
             o->buf[q] = 0;
         int on_surface = 0;
