@@ -346,6 +346,9 @@ long rdsph_sim_runs(const rdsph_sim *s, const char *name)
 
 /* The steps the run loop takes: it shortens the step that would pass an
  * output time, so each output interval takes ceil(interval / dt) steps. */
+/* The steps the run will take: the run loop's own arithmetic (cli/run.c:
+ * a step is shortened to land on each output time, t snaps to it), so the
+ * plan's count is the run's; by the closed form above 5e7 steps. */
 static long planned_steps(const rdsph_sim *s)
 {
     const rdsph_case *c = s->c;
@@ -357,8 +360,24 @@ static long planned_steps(const rdsph_sim *s)
         n += (long)ceil((c->tout[k] - t) / s->dt - 1e-9);
         t = c->tout[k];
     }
-    if (c->t_end > t)
-        n += (long)ceil((c->t_end - t) / s->dt - 1e-9);
+    if (n > 50000000L)
+        return n;
+    n = 0, t = 0;
+    for (int k = 0; k < c->nout; k++) {
+        const double target = c->tout[k];
+        if (target <= t + 1e-12 * c->t_end)
+            continue;
+        for (;;) {
+            double dt = s->dt;
+            if (t + dt >= target - 1e-9 * dt)
+                dt = target - t;
+            t += dt, n++;
+            if (fabs(t - target) <= 1e-9 * s->dt) {
+                t = target;
+                break;
+            }
+        }
+    }
     return n;
 }
 

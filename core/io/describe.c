@@ -292,27 +292,79 @@ int rdsph_output_describe(hid_t fid, const rdsph_sim *s)
     return rc;
 }
 
+struct rdsph_refcache {
+    double p[9];
+    rdsph_cylinder_ref ref;
+    int ready;
+    double *r;     /* radius of each particle */
+    size_t *order; /* particles by radius */
+};
+
+static const double *sort_r; /* qsort has no context argument in C11 */
+
+static int by_r(const void *a, const void *b)
+{
+    const double x = sort_r[*(const size_t *)a], y = sort_r[*(const size_t *)b];
+    return x < y ? -1 : x > y;
+}
+
+void rdsph_output_reference_free(rdsph_output *o)
+{
+    rdsph_refcache *q = o->refc;
+    if (!q)
+        return;
+    if (q->ready)
+        rdsph_cylinder_ref_fini(&q->ref);
+    free(q->r);
+    free(q->order);
+    free(q);
+    o->refc = NULL;
+}
+
 /* The reference at output group g (time t). */
 int rdsph_output_reference_step(hid_t g, rdsph_output *o, const rdsph_sim *s)
 {
     const rdsph_case *c = s->c;
     const double t = s->st.t;
     if (c->reference == RDSPH_REF_CYLINDER) {
-        double p[9];
-        rdsph_err e;
-        rdsph_cylinder_ref ref;
-        if (cylinder_params(c, p, &e) ||
-            rdsph_cylinder_ref_init(&ref, p[0], p[1], p[2], p[3], p[4], p[5], p[6], 400))
-            return -1;
-        const rdsph_lattice *L = &s->sc.L;
-        for (size_t q = 0; q < o->nint; q++) {
-            double x[3];
-            rdsph_lat_pos(L, (size_t)o->lat[q], x);
-            const double r = hypot(x[0] - p[7], x[1] - p[8]);
-            o->buf[q] =
-                r >= p[0] && r <= p[1] ? (t > 0 ? rdsph_cylinder_ref_eval(&ref, r, t) : 0) : NAN;
+        rdsph_refcache *q = o->refc;
+        if (!q) { /* once per output file: the series and the particles by radius */
+            double p[9];
+            rdsph_err e;
+            q = o->refc = calloc(1, sizeof *q);
+            if (!q || cylinder_params(c, p, &e))
+                return -1;
+            memcpy(q->p, p, sizeof p);
+            q->r = malloc(sizeof(double) * o->nint);
+            q->order = malloc(sizeof(size_t) * o->nint);
+            if (!q->r || !q->order ||
+                rdsph_cylinder_ref_init(&q->ref, p[0], p[1], p[2], p[3], p[4], p[5], p[6], 400))
+                return -1;
+            q->ready = 1;
+            const rdsph_lattice *L = &s->sc.L;
+            for (size_t i = 0; i < o->nint; i++) {
+                double x[3];
+                rdsph_lat_pos(L, (size_t)o->lat[i], x);
+                q->r[i] = hypot(x[0] - p[7], x[1] - p[8]);
+                q->order[i] = i;
+            }
+            sort_r = q->r;
+            qsort(q->order, o->nint, sizeof *q->order, by_r);
         }
-        rdsph_cylinder_ref_fini(&ref);
+        /* one series evaluation per distinct radius (a lattice repeats
+         * each radius up to eight times) */
+        double last_r = -1, last_v = 0;
+        for (size_t k = 0; k < o->nint; k++) {
+            const size_t i = q->order[k];
+            const double r = q->r[i];
+            if (r < q->p[0] || r > q->p[1])
+                o->buf[i] = NAN;
+            else {
+                if (r != last_r)
+                    last_v = t > 0 ? rdsph_cylinder_ref_eval(&q->ref, r, t) : 0, last_r = r;
+                o->buf[i] = last_v;
+            }
+        }
         char name[256];
         snprintf(name, sizeof name, "reference/C/%s", c->sp[0].name);
         return rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim), c->zlevel);

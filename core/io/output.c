@@ -541,6 +541,7 @@ int rdsph_output_close(rdsph_output *o)
     int rc = 0;
     if (o->fid > 0 && H5Fclose(o->fid) < 0)
         rc = -1;
+    rdsph_output_reference_free(o);
     free(o->path);
     free(o->xmf);
     free(o->lat);

@@ -5,6 +5,7 @@
 
 #include "../integrate/sim.h"
 
+typedef struct rdsph_refcache rdsph_refcache;
 typedef struct rdsph_output {
     long long fid; /* hid_t */
     char *path, *xmf;
@@ -19,6 +20,7 @@ typedef struct rdsph_output {
      * synchronised, the run's own state is not); NULL: the fields. */
     const struct rdsph_snapshot *raw;
     double wall0, opened; /* run seconds before this process; when it opened the file */
+    rdsph_refcache *refc; /* output.reference's series, built at the first output */
 } rdsph_output;
 
 /* What a restart needs besides C: the surface masses of every band and the

@@ -42,5 +42,6 @@ int rdsph_output_index_rewrite(hid_t fid, const double *times, const long long *
 const char *rdsph_output_units(char kind, int d);
 int rdsph_output_describe(hid_t fid, const rdsph_sim *s);
 int rdsph_output_reference_step(hid_t g, rdsph_output *o, const rdsph_sim *s);
+void rdsph_output_reference_free(rdsph_output *o);
 
 #endif
