@@ -5,7 +5,8 @@ project('rdsph', 'c',
   license : 'MIT',
   meson_version : '>=1.0.0',
   default_options : ['c_std=c11', 'warning_level=3', 'werror=true',
-                     'buildtype=release', 'b_ndebug=if-release'])
+                     'buildtype=release', 'b_ndebug=if-release',
+                     'pkgconfig.relocatable=true'])
 
 cc = meson.get_compiler('c')
 
@@ -64,3 +65,12 @@ subdir('core')
 subdir('plugins')
 subdir('tests')
 subdir('tools')
+
+# what a user reads and starts from, installed with the command
+install_data(files('README.md', 'docs/case-format.md', 'docs/comparing-models.md',
+                   'docs/method.md', 'docs/output-format.md', 'docs/performance.md',
+                   'docs/plugins-json.md', 'docs/reliability.md', 'docs/stability.md',
+                   'docs/validation.md', 'docs/writing-plugins.md'),
+  install_dir : get_option('datadir') / 'doc' / 'rdsph')
+install_subdir('docs/figures', install_dir : get_option('datadir') / 'doc' / 'rdsph')
+install_subdir('cases', install_dir : get_option('datadir') / 'doc' / 'rdsph' / 'examples')

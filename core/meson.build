@@ -14,6 +14,7 @@ core_sources = files(
   'cli/compare.c',
   'cli/post.c',
   'cli/plot.c',
+  'cli/opts.c',
   'cli/reference.c',
   'case/node.c',
   'case/schema.c',
@@ -81,7 +82,24 @@ rdsph_exe = executable('rdsph', 'cli/rdsph.c',
   install : true,
   install_rpath : '$ORIGIN/..' / get_option('libdir'))
 
+# rdsph.pc is what a reaction plugin builds with: the include directory of
+# rdsph/model.h and nothing to link (a plugin imports nothing from the
+# core), plus where things are: plugindir (make install), rdsph (the
+# command, for make check), pythondir (rdsph.read).  librdsph.pc is for
+# programs that embed the library.  Both relocatable (pkgconfig.relocatable
+# in meson.build): a tree installed anywhere works with PKG_CONFIG_PATH.
 pkg = import('pkgconfig')
-pkg.generate(librdsph, name : 'rdsph',
-  description : 'SPH reaction-diffusion with pluggable interfacial chemistry',
-  variables : ['plugindir=${libdir}/rdsph/plugins'])
+pc_vars = ['plugindir=${libdir}/rdsph/plugins',
+           'bindir=${prefix}/' + get_option('bindir'),
+           'rdsph=${bindir}/rdsph',
+           'pythondir=${prefix}/' + get_option('datadir') / 'rdsph' / 'python',
+           'docdir=${prefix}/' + get_option('datadir') / 'doc' / 'rdsph']
+pkg.generate(name : 'rdsph',
+  description : 'rdsph reaction plugins: the model API (rdsph/model.h)',
+  version : meson.project_version(),
+  filebase : 'rdsph',
+  variables : pc_vars)
+pkg.generate(librdsph, name : 'librdsph',
+  description : 'SPH reaction-diffusion with pluggable interfacial chemistry (the library)',
+  filebase : 'librdsph',
+  variables : pc_vars)

@@ -1,5 +1,5 @@
-/* template.c — a reaction model for rdsph, written from the template that
- * `rdsph new-plugin template` copies.
+/* template.c — a reaction model for rdsph: the skeleton that
+ * `rdsph new-plugin template` wrote.
  *
  * Worked single-species example: saturable (Michaelis-Menten) uptake with
  * first-order release,

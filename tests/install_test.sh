@@ -1,43 +1,58 @@
 #!/bin/sh
-# install_test.sh BUILD_DIR — new chemistry needs no core rebuild: install
-# rdsph into a temporary tree (meson install --destdir), scaffold a plugin
-# with the installed `rdsph new-plugin`, build it out of tree against the
-# installed header through pkg-config, pass check-plugin, and run a case
-# with it.  Also: the installed rdsph finds the installed plugins with no
-# environment variable.  TAP output.
+# install_test.sh BUILD_DIR DOC — the installed rdsph as a user meets it.
+# Installs rdsph (meson install --destdir) and moves the tree to
+# $HOME/opt/rdsph (a private prefix, relocated), then, with only that
+# prefix's bin on PATH and its pkg-config directory as PKG_CONFIG_LIBDIR (no
+# system .pc files): pkg-config --cflags rdsph needs nothing else; the
+# skeleton of `rdsph new-plugin` builds, checks, installs and uninstalls with
+# make; its Makefile stops with what to set when pkg-config cannot find
+# rdsph; and docs/writing-plugins.md is followed literally (every block
+# marked "walk", in order) to the two-species model in a case.  Also: the
+# installed plugins, docs, manual page, completion and Python package are
+# there and paths print canonical.  TAP output.
 set -u
-build=$1
-docs=$(cd "$(dirname "$0")/../docs" && pwd)
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
-tmp=$(mktemp -d /tmp/rdsph-install.XXXXXX)
-trap 'rm -rf "$tmp"' EXIT
-unset RDSPH_PLUGIN_PATH RDSPH_TEMPLATE
-meson install -C "$build" --destdir "$tmp/root" --no-rebuild --quiet >"$tmp/install.log" 2>&1
+build=$1 doc=$2
+. "$(dirname "$0")/tap.sh"
+tap_tmp install
+root=$tmp/root
+unset RDSPH_PLUGIN_PATH RDSPH_TEMPLATE PKG_CONFIG_PATH PKG_CONFIG_SYSROOT_DIR
+meson install -C "$build" --destdir "$root" --no-rebuild --quiet >install.log 2>&1
 ok $? "meson install --destdir"
-rdsph=$(find "$tmp/root" -path '*/bin/rdsph' -type f | head -n 1)
-[ -x "$rdsph" ]; ok $? "installed command at ${rdsph#$tmp/root}"
-pc=$(find "$tmp/root" -name rdsph.pc | head -n 1)
-[ -f "$pc" ]; ok $? "rdsph.pc installed at ${pc#$tmp/root}"
-hdr=$(find "$tmp/root" -path '*/include/rdsph/model.h' | head -n 1)
-[ -f "$hdr" ]; ok $? "rdsph/model.h installed"
-"$rdsph" --version >/dev/null; ok $? "installed rdsph runs"
-list=$("$rdsph" plugins --json 2>&1)
-case "$list" in *"$tmp/root"*'"name": "langmuir"'*|*'"name": "langmuir"'*"$tmp/root"*) ok 0 "installed rdsph finds installed plugins without RDSPH_PLUGIN_PATH" ;;
-     *) ok 1 "installed plugins found: $list" ;; esac
-cnt=$(printf '%s\n' "$list" | grep -c '^  {"name": ')
-[ "$cnt" -ge 5 ]; ok $? "five shipped models listed ($cnt)"
-mkdir -p "$tmp/work" && cd "$tmp/work" || exit 1
-"$rdsph" new-plugin uptake "$tmp/work/uptake" >/dev/null
+exe=$(find "$root" -path '*/bin/rdsph' -type f | head -n 1)
+[ -x "$exe" ]; ok $? "installed command at ${exe#$root}"
+export HOME="$tmp/home"
+mkdir -p "$HOME/opt"
+mv "$(dirname "$(dirname "$exe")")" "$HOME/opt/rdsph"
+P=$HOME/opt/rdsph
+pcdir=$(dirname "$(find "$P" -name rdsph.pc | head -n 1)")
+export PATH="$P/bin:/usr/bin:/bin" PKG_CONFIG_LIBDIR="$pcdir"
+cflags=$(pkg-config --cflags rdsph 2>&1); rc=$?
+inc=$(printf '%s' "$cflags" | sed 's/^-I//; s/ *$//')
+[ $rc -eq 0 ] && [ "$inc" -ef "$P/include" ] && [ -f "$inc/rdsph/model.h" ] && ! printf '%s' "$cflags" | grep -q hdf5
+ok $? "pkg-config --cflags rdsph with the prefix alone: $cflags"
+[ "$(pkg-config --variable=rdsph rdsph)" -ef "$P/bin/rdsph" ]
+ok $? "rdsph.pc names the command: $(pkg-config --variable=rdsph rdsph)"
+for f in share/man/man1/rdsph.1 share/bash-completion/completions/rdsph share/doc/rdsph/writing-plugins.md \
+         share/doc/rdsph/output-format.md share/doc/rdsph/plugins-json.md share/doc/rdsph/examples/cases/annulus-robin.yaml \
+         share/rdsph/python/rdsph/__init__.py share/rdsph/python/rdsph/plot.py share/rdsph/template.c; do
+    [ -s "$P/$f" ] || { echo "# missing $f"; false; } || break
+done
+ok $? "installed: manual page, completion, docs, examples, Python package, template"
+list=$(rdsph plugins 2>&1)
+has "$list" "langmuir" && has "$list" "5 models" && ! printf '%s' "$list" | grep -q '\.\./'
+ok $? "installed rdsph finds the installed plugins, paths canonical"
+printf '%s\n' "$list" | head -n 2 | sed 's/^/# /'
+rdsph help --man | grep -q '^\.TH RDSPH 1'; ok $? "rdsph help --man is a manual page"
+
+# the skeleton, built and installed with make alone
+mkdir work && cd work || exit 1
+rdsph new-plugin uptake >/dev/null
 ok $? "new-plugin writes a skeleton"
-cd uptake || exit 1
-export PKG_CONFIG_PATH="$(dirname "$pc")" PKG_CONFIG_SYSROOT_DIR="$tmp/root"
-make -s >"$tmp/make.log" 2>&1; rc=$?
-[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/make.log"
-ok $rc "the skeleton builds out of tree with pkg-config --cflags rdsph"
-"$rdsph" check-plugin ./uptake.so >"$tmp/check.log" 2>&1; rc=$?
-[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/check.log"
-ok $rc "the skeleton passes check-plugin"
+make -s -C uptake >make.log 2>&1 && make -s -C uptake check >check.log 2>&1; rc=$?
+[ $rc -eq 0 ] || sed 's/^/# /' make.log check.log
+ok $rc "make && make check with the prefix alone"
+make -s -C uptake install >/dev/null 2>&1 && [ -f "$(pkg-config --variable=plugindir rdsph)/uptake.so" ]
+ok $? "make install puts uptake.so where rdsph searches"
 cat > case.yaml <<'YAML'
 description: a disk taking up species A through the scaffolded model
 dimension: 2
@@ -49,32 +64,45 @@ geometry:
 species:
   - {name: A, diffusivity: {gas: 1.0}, initial: 1.0}
 interfaces:
-  - {name: wall, phases: [gas, solid], model: ./uptake.so, slots: {species: A}}
+  - {name: wall, phases: [gas, solid], model: uptake, slots: {species: A}}
 time: {end: 0.2}
 output: {file: out.h5}
 YAML
-"$rdsph" run case.yaml --quiet >"$tmp/run.log" 2>&1; rc=$?
-[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/run.log"
-ok $rc "a case runs with the new model, no core rebuild"
-s=$("$rdsph" series out.h5 | tail -n 1)
-# uptake moved mass from the bulk to the surface, and the total is conserved
-echo "$s" | awk -F, '{ tot = $2 + $3; if ($3 > 0 && tot > 0) exit 0; exit 1 }'
-ok $? "mass moved to the surface: $s"
-# the tutorial of docs/writing-plugins.md, built and used the same way
-mkdir -p "$tmp/tutorial" && cd "$tmp/tutorial" || exit 1
-cp "$docs/promoted.c" "$docs/promoted-case.yaml" .
-cc -O2 -Wall -Wextra -Werror -std=c11 $(pkg-config --cflags rdsph) -fPIC -shared \
-    -fvisibility=hidden -o promoted.so promoted.c -lm >"$tmp/tut.log" 2>&1; rc=$?
-[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/tut.log"
-ok $rc "docs/promoted.c builds against the installed header"
-"$rdsph" check-plugin ./promoted.so >"$tmp/tut.log" 2>&1; rc=$?
-[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/tut.log"
-ok $rc "docs/promoted.c passes check-plugin"
-"$rdsph" run promoted-case.yaml --quiet >"$tmp/tut.log" 2>&1; rc=$?
-[ $rc -eq 0 ] || sed 's/^/# /' "$tmp/tut.log"
-ok $rc "docs/promoted-case.yaml runs"
-s=$("$rdsph" series reaction.h5 | tail -n 1)
-echo "$s" | awk -F, '{ if ($3 > 0 && $6 > 0) exit 0; exit 1 }'
-ok $? "both species reach the surface: $s"
-echo "1..$n"
-[ $fail -eq 0 ]
+rdsph run case.yaml --quiet >run.log 2>&1; rc=$?
+[ $rc -eq 0 ] || sed 's/^/# /' run.log
+s=$(rdsph series out.h5 | tail -n 1)
+[ $rc -eq 0 ] && echo "$s" | awk -F, '{ exit !($3 > 0 && $2 + $3 > 0) }'
+ok $? "a case names the installed model, no core rebuild: $s"
+make -s -C uptake uninstall >/dev/null 2>&1
+out=$(rdsph run case.yaml --dry-run 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "no reaction model 'uptake'"
+ok $? "make uninstall removes it (exit $rc)"
+out=$(PKG_CONFIG_LIBDIR=/nonexistent make -C uptake 2>&1); rc=$?
+[ $rc -ne 0 ] && has "$out" "pkg-config cannot find rdsph.pc: set PKG_CONFIG_PATH"
+ok $? "without rdsph.pc the Makefile stops and says what to set"
+
+# docs/writing-plugins.md, literally: every block after a "walk" marker, in
+# order; a "walk: FILE" block is written to FILE, the others are run
+cd "$tmp" && mkdir -p user || exit 1
+awk '
+    /^<!-- walk: / { file = $3; want = 1; next }
+    /^<!-- walk -->/ { file = ""; want = 1; next }
+    want && /^```/ { want = 0; inblk = 1;
+        if (file) { nf++; print "mkdir -p \"$(dirname " file ")\" && cat > " file " <<'"'"'RDSPH_WALK_EOF'"'"'" }
+        else { ns++; print "# step " ns }
+        next }
+    inblk && /^```/ { inblk = 0; if (file) print "RDSPH_WALK_EOF"; next }
+    inblk { print }
+    END { print "# " ns " command blocks, " nf " files" > "/dev/stderr" }' "$doc" > walk.sh 2>walk.count
+has "$(cat walk.count)" "command blocks, 2 files" && [ "$(grep -c '^# step' walk.sh)" -ge 4 ]
+ok $? "docs/writing-plugins.md: $(cat walk.count) to follow"
+cd user || exit 1
+sh -e "$tmp/walk.sh" >walk.log 2>&1; rc=$?
+[ $rc -eq 0 ] || tail -n 30 walk.log | sed 's/^/# /'
+ok $rc "the page's commands run in order with the prefix install's settings"
+has "$(cat walk.log)" "passed" && has "$(cat walk.log)" "promoted 1.0"
+ok $? "the two-species model passes check-plugin and is listed from the plugin directory"
+s=$(rdsph series reaction.h5 2>/dev/null | tail -n 1)
+echo "$s" | awk -F, '{ exit !($3 > 0 && $6 > 0) }' && [ -s reaction.png ]
+ok $? "both species reach the surface, reaction.png drawn: $s"
+tap_done

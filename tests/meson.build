@@ -30,7 +30,8 @@ foreach p : shipped_plugins
     depends : plugin_targets, suite : 'conformance', env : test_env)
 endforeach
 test('install-and-new-plugin', find_program('sh'),
-  args : [files('install_test.sh'), meson.project_build_root()],
+  args : [files('install_test.sh'), meson.project_build_root(),
+          meson.project_source_root() / 'docs' / 'writing-plugins.md'],
   depends : plugin_targets + [rdsph_exe, librdsph],
   suite : 'plugin', protocol : 'tap', is_parallel : false, timeout : 300)
 test('malformed-cases', find_program('sh'),

@@ -17,6 +17,23 @@ int rdsph_cli_plot(int argc, char **argv);
 #include <stddef.h>
 int rdsph_cli_python_dir(char *dir, size_t len);
 
+/* Options (opts.c).  rdsph_cli_getopt is getopt_long over argv (argv[0]
+ * the subcommand's name) that prints rdsph's message for an unknown option
+ * or a missing value and returns -2 then. */
+#include <getopt.h>
+int rdsph_cli_getopt(const char *cmd, int argc, char **argv, const char *shortopts,
+                     const struct option *longopts);
+/* Strict numbers: the whole text, finite, within [lo, hi]; else a message
+ * naming cmd, the option, the bounds and the value, and -1. */
+int rdsph_cli_double(const char *cmd, const char *opt, const char *val, double lo, double hi,
+                     double *out);
+int rdsph_cli_long(const char *cmd, const char *opt, const char *val, long lo, long hi, long *out);
+/* nmin..nmax numbers separated by sep; returns the count or -1. */
+int rdsph_cli_list(const char *cmd, const char *opt, const char *val, char sep, int nmin, int nmax,
+                   double *out);
+/* 0 if path can be read, else "rdsph CMD: error: PATH: REASON (the WHAT)". */
+int rdsph_cli_file(const char *cmd, const char *what, const char *path);
+
 #include "../integrate/sim.h"
 
 /* What a run reports besides its output file. */

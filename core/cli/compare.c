@@ -280,42 +280,51 @@ int rdsph_cli_compare(int argc, char **argv)
     static variant v[MAXVAR];
     variant cli[MAXVAR];
     int ncli = 0;
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && i + 1 < argc)
-            dir = argv[++i];
-        else if (!strcmp(a, "--quiet") || !strcmp(a, "-q"))
+    static const struct option longopts[] = {
+        {"output", required_argument, NULL, 'o'}, {"quiet", no_argument, NULL, 'q'},
+        {"variant", required_argument, NULL, 'v'}, {"set", required_argument, NULL, 's'},
+        {"threads", required_argument, NULL, 't'}, {NULL, 0, NULL, 0}};
+    optind = 0;
+    for (int ch; (ch = rdsph_cli_getopt("compare", argc + 1, argv - 1, "qo:", longopts)) != -1;) {
+        long t;
+        switch (ch) {
+        case 'o':
+            dir = optarg;
+            break;
+        case 'q':
             quiet = 1;
-        else if (!strcmp(a, "--variant") && i + 1 < argc) {
+            break;
+        case 'v':
             if (ncli == MAXVAR) {
                 fprintf(stderr, "rdsph compare: error: at most %d variants\n", MAXVAR);
                 return RDSPH_EINPUT;
             }
-            if ((rc = parse_variant_arg(argv[++i], &cli[ncli])))
+            if ((rc = parse_variant_arg(optarg, &cli[ncli])))
                 return rc;
             ncli++;
-        } else if (!strcmp(a, "--set") && i + 1 < argc && nsets < 64)
-            sets[nsets++] = argv[++i];
-        else if (!strcmp(a, "--threads") && i + 1 < argc) {
-            char *end;
-            long t = strtol(argv[++i], &end, 10);
-            if (*end || t < 1 || t > 1024) {
-                fprintf(stderr,
-                        "rdsph compare: error: --threads must be an integer in [1, 1024], "
-                        "got '%s'\n",
-                        argv[i]);
+            break;
+        case 's':
+            if (nsets == 64) {
+                fprintf(stderr, "rdsph compare: error: at most 64 --set overrides\n");
                 return RDSPH_EINPUT;
             }
+            sets[nsets++] = optarg;
+            break;
+        case 't':
+            if (rdsph_cli_long("compare", "--threads", optarg, 1, 1024, &t))
+                return RDSPH_EINPUT;
             threads = (int)t;
-        } else if (a[0] == '-') {
-            fprintf(stderr,
-                    "rdsph compare: error: unknown option '%s' (see 'rdsph help compare')\n", a);
+            break;
+        default:
             return RDSPH_EINPUT;
-        } else if (!file)
-            file = a;
+        }
+    }
+    for (int i = optind; i < argc + 1; i++) {
+        if (!file)
+            file = argv[i - 1];
         else {
-            fprintf(stderr, "rdsph compare: error: more than one case file ('%s' and '%s')\n", file,
-                    a);
+            fprintf(stderr, "rdsph compare: error: more than one case file ('%s' and '%s')\n",
+                    file, argv[i - 1]);
             return RDSPH_EINPUT;
         }
     }
@@ -323,6 +332,8 @@ int rdsph_cli_compare(int argc, char **argv)
         fprintf(stderr, "rdsph compare: error: give a case file: rdsph compare CASE.yaml\n");
         return RDSPH_EINPUT;
     }
+    if (rdsph_cli_file("compare", "case file", file))
+        return RDSPH_EINPUT;
     /* the variants: the file's, then the command line's (replacing by name) */
     rdsph_err err;
     char names[MAXVAR][RDSPH_NAMELEN];

@@ -31,6 +31,10 @@ static const subcommand commands[] = {
      "  --restart OUT.h5 continue in OUT.h5 from its last complete output (an\n"
      "                   interrupted run, or time.end raised); the result is\n"
      "                   bitwise that of an uninterrupted run\n"
+     "  --threads N      OpenMP threads (default: time.threads of the case, else\n"
+     "                   OMP_NUM_THREADS, else every core); results are bitwise\n"
+     "                   the same for every N\n"
+     "  -q, --quiet      print only errors: no plan, progress or summary\n"
      "SIGINT, SIGTERM and SIGHUP stop the run at the next step: the state is\n"
      "written as a last output (a second signal waits for the write).  With\n"
      "time.checkpoint_every: SECONDS the state is also written every SECONDS\n"
@@ -53,16 +57,22 @@ static const subcommand commands[] = {
      "the pictures DIR/series.png and DIR/profiles.png.\n"
      "  -o DIR           output directory (default: CASE-compare)\n"
      "  --set KEY=VALUE  override applied to every variant, before its own\n"
+     "  --threads N      OpenMP threads, as for run\n"
+     "  -q, --quiet      print only errors\n"
      "Exit codes: 0 ok, 2 bad input (nothing written), 3 numerical failure,\n"
      "128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129): the variants\n"
      "already finished are complete.\n"},
-    {"plugins", rdsph_cli_plugins, "list the reaction models found",
-     "rdsph plugins [--json]\n"
+    {"plugins", rdsph_cli_plugins, "list the reaction models found, or show one",
+     "rdsph plugins [NAME|PATH] [--json]\n"
      "\n"
-     "Lists every reaction model in the plugin search path: name, version,\n"
-     "file, species slots, parameters (default, unit, bounds) and the\n"
-     "coupling matrix.  The search path is $RDSPH_PLUGIN_PATH, then the\n"
-     "installed plugin directory.  --json prints docs/plugins-json.md's form.\n"},
+     "Without NAME: one line a model in the plugin search path (name,\n"
+     "version, slots, summary, file).  With NAME (or the path of a .so): that\n"
+     "model in full: file, species slots and what they read, parameters\n"
+     "(default, bounds, unit, meaning), the coupling matrix, a declared\n"
+     "equilibrium.  The search path: $RDSPH_PLUGIN_PATH (colon-separated),\n"
+     "~/.local/lib/rdsph/plugins, the installed plugin directory.\n"
+     "  --json           the same as JSON (the form is in the installed\n"
+     "                   docs, share/doc/rdsph/plugins-json.md)\n"},
     {"check-plugin", rdsph_cli_check_plugin, "run the conformance battery on a plugin",
      "rdsph check-plugin NAME|PATH [--json]\n"
      "\n"
@@ -113,7 +123,12 @@ static const subcommand commands[] = {
      "(--a 1 --b 2 --C0 1 by default) with C(b) = C0, C(r,0) = 0 and the wall\n"
      "condition D dC/dr = K (C - Ceq) + q0 at r = a.  competitive: eq. (15) and eq. (16)\n"
      "at constant bulk concentrations by GSL odeiv2 (rtol 1e-12).\n"},
-    {"help", NULL, "show help for a subcommand", "rdsph help [SUBCOMMAND]\n"},
+    {"help", NULL, "show help for a subcommand",
+     "rdsph help [SUBCOMMAND]\n"
+     "\n"
+     "Without SUBCOMMAND: the list of subcommands.  'rdsph SUBCOMMAND --help'\n"
+     "says the same as 'rdsph help SUBCOMMAND'.  The manual page (man rdsph)\n"
+     "is made from these texts.\n"},
     {"version", NULL, "print version and git revision", "rdsph --version\n"},
 };
 #define NCOMMANDS ((int)(sizeof commands / sizeof commands[0]))
@@ -148,6 +163,89 @@ static int unknown(const char *name)
     return RDSPH_EINPUT;
 }
 
+/* roff-escape a line: backslashes, and a leading dot or quote */
+static void roff(FILE *f, const char *line, size_t len)
+{
+    if (len && (line[0] == '.' || line[0] == '\''))
+        fputs("\\&", f);
+    for (size_t i = 0; i < len; i++) {
+        if (line[i] == '\\')
+            fputs("\\e", f);
+        else if (line[i] == '-')
+            fputs("\\-", f);
+        else
+            fputc(line[i], f);
+    }
+    fputc('\n', f);
+}
+
+/* The manual page rdsph(1), made from the subcommands' help texts. */
+static int man_page(FILE *f)
+{
+    fprintf(f, ".TH RDSPH 1 \"\" \"rdsph %s\" \"User Commands\"\n", rdsph_version());
+    fprintf(f, ".SH NAME\nrdsph \\- SPH reaction\\-diffusion with interfacial chemistry\n");
+    fprintf(f, ".SH SYNOPSIS\n.B rdsph\n.I SUBCOMMAND\n[\\fIARGS\\fR]\n");
+    fprintf(f, ".SH DESCRIPTION\nrdsph solves multi\\-species reaction\\-diffusion with "
+               "reactions at interfaces, discretised with smoothed particle hydrodynamics on a "
+               "lattice of particles.  Cases are YAML files; reaction models are plugins "
+               "(shared objects).\n");
+    fprintf(f, ".SH SUBCOMMANDS\n");
+    for (int i = 0; i < NCOMMANDS; i++) {
+        fprintf(f, ".SS %s \\- ", commands[i].name);
+        roff(f, commands[i].summary, strlen(commands[i].summary));
+        fprintf(f, ".nf\n");
+        for (const char *p = commands[i].usage; *p;) {
+            const char *e = strchr(p, '\n');
+            const size_t l = e ? (size_t)(e - p) : strlen(p);
+            roff(f, p, l);
+            p += l + (e ? 1 : 0);
+        }
+        fprintf(f, ".fi\n");
+    }
+    fprintf(f, ".SH ENVIRONMENT\n.TP\n.B RDSPH_PLUGIN_PATH\nColon\\-separated directories "
+               "searched for reaction plugins before ~/.local/lib/rdsph/plugins and the "
+               "installed plugin directory.\n.TP\n.B OMP_NUM_THREADS\nThreads when neither "
+               "\\-\\-threads nor time.threads is given.\n.TP\n.B RDSPH_PYTHON\nThe Python "
+               "interpreter of rdsph plot (default /usr/bin/python3).\n");
+    fprintf(f, ".SH EXIT STATUS\n0 success, 1 I/O failure, 2 bad input, 3 numerical failure, "
+               "128 + N on signal N.\n");
+    fprintf(f, ".SH FILES\nThe case format, output format and plugin guide are installed "
+               "in share/doc/rdsph.\n");
+    return 0;
+}
+
+/* Words for shell completion: the subcommands, or the options of one. */
+static int complete(const char *sub)
+{
+    if (!sub) {
+        for (int i = 0; i < NCOMMANDS; i++)
+            printf("%s\n", commands[i].name);
+        return 0;
+    }
+    const subcommand *s = find(sub);
+    if (!s)
+        return RDSPH_EINPUT;
+    /* every "--word" and "-x" of the usage text, once */
+    char seen[4096] = " ";
+    for (const char *p = s->usage; *p; p++) {
+        if (*p != '-' || (p > s->usage && p[-1] != ' ' && p[-1] != '[' && p[-1] != '\n'))
+            continue;
+        const char *q = p;
+        while (*q == '-' || (*q >= 'a' && *q <= 'z') || (*q >= '0' && *q <= '9') ||
+               (*q >= 'A' && *q <= 'Z'))
+            q++;
+        char w[64];
+        snprintf(w, sizeof w, " %.*s ", (int)(q - p), p);
+        if (q - p >= 2 && !strstr(seen, w) && strlen(seen) + strlen(w) < sizeof seen) {
+            strcat(seen, w + 1);
+            printf("%.*s\n", (int)(q - p), p);
+        }
+        p = q - 1;
+    }
+    printf("--help\n");
+    return 0;
+}
+
 int rdsph_cli_main(int argc, char **argv)
 {
     gsl_set_error_handler_off(); /* GSL status codes become ours */
@@ -161,10 +259,17 @@ int rdsph_cli_main(int argc, char **argv)
         return 0;
     }
     if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
-        if (argc > 2) {
-            const subcommand *s = find(argv[2]);
+        const char *what = argc > 2 ? argv[2] : NULL;
+        if (what && (!strcmp(what, "--help") || !strcmp(what, "-h")))
+            what = "help";
+        if (what && !strcmp(what, "--man"))
+            return man_page(stdout);
+        if (what && !strcmp(what, "--complete"))
+            return complete(argc > 3 ? argv[3] : NULL);
+        if (what) {
+            const subcommand *s = find(what);
             if (!s)
-                return unknown(argv[2]);
+                return unknown(what);
             printf("%s: %s\n\nusage: %s", s->name, s->summary, s->usage);
             return 0;
         }
@@ -174,7 +279,7 @@ int rdsph_cli_main(int argc, char **argv)
     const subcommand *s = find(cmd);
     if (!s || !s->fn)
         return unknown(cmd);
-    for (int i = 2; i < argc; i++)
+    for (int i = 2; i < argc && strcmp(argv[i], "--"); i++)
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
             printf("%s: %s\n\nusage: %s", s->name, s->summary, s->usage);
             return 0;

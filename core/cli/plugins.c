@@ -144,26 +144,76 @@ static void warn_bad(const char *msg)
     fprintf(stderr, "rdsph plugins: warning: skipped %s\n", msg);
 }
 
+/* One line a model: name, version, slots, summary, file. */
+static void print_lines(rdsph_plugin **list, int n)
+{
+    int w = 4;
+    for (int i = 0; i < n; i++)
+        if ((int)strlen(list[i]->model.name) > w)
+            w = (int)strlen(list[i]->model.name);
+    for (int i = 0; i < n; i++) {
+        const rdsph_model *m = &list[i]->model;
+        char slots[256] = "";
+        size_t u = 0;
+        for (int a = 0; a < m->nslots && u < sizeof slots; a++)
+            u += (size_t)snprintf(slots + u, sizeof slots - u, "%s%s", a ? "," : "",
+                                  m->slots[a].name);
+        printf("%-*s %-6s %-18s %s  (%s)\n", w, m->name, m->version ? m->version : "", slots,
+               m->summary ? m->summary : "", list[i]->path);
+    }
+}
+
 int rdsph_cli_plugins(int argc, char **argv)
 {
     int json = 0;
-    for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "--json") == 0)
-            json = 1;
-        else {
-            fprintf(stderr, "rdsph plugins: error: unknown option '%s' (allowed: --json)\n",
-                    argv[i]);
+    const char *only = NULL;
+    static const struct option longopts[] = {{"json", no_argument, NULL, 'j'},
+                                             {NULL, 0, NULL, 0}};
+    optind = 0;
+    for (int ch; (ch = rdsph_cli_getopt("plugins", argc + 1, argv - 1, "", longopts)) != -1;) {
+        if (ch != 'j')
             return RDSPH_EINPUT;
-        }
+        json = 1;
+    }
+    if (optind < argc + 1)
+        only = argv[optind - 1];
+    if (optind + 1 < argc + 1) {
+        fprintf(stderr, "rdsph plugins: error: one model name at a time, got '%s' and '%s'\n",
+                only, argv[optind]);
+        return RDSPH_EINPUT;
     }
     rdsph_plugin **list = NULL;
-    int n = rdsph_plugin_scan(&list, warn_bad);
+    int n = 0;
+    if (only) { /* one model: by name in the search path, or a .so file */
+        rdsph_err err;
+        rdsph_plugin *p = NULL;
+        if (rdsph_plugin_open(only, &p, &err)) {
+            rdsph_err_print(&err);
+            return RDSPH_EINPUT;
+        }
+        list = malloc(sizeof *list);
+        if (!list) {
+            rdsph_plugin_close(p);
+            return RDSPH_EFAIL;
+        }
+        list[0] = p, n = 1;
+    } else
+        n = rdsph_plugin_scan(&list, warn_bad);
     if (json)
         print_json(list, n);
-    else if (n == 0)
-        printf("no reaction models found (set RDSPH_PLUGIN_PATH)\n");
-    else
+    else if (n == 0) {
+        char dirs[8][1024];
+        const int nd = rdsph_plugin_search_dirs(dirs, 8);
+        printf("no reaction models found; searched:");
+        for (int d = 0; d < nd; d++)
+            printf(" %s", dirs[d]);
+        printf(" (set RDSPH_PLUGIN_PATH)\n");
+    } else if (only)
         print_text(list, n);
+    else {
+        print_lines(list, n);
+        printf("\n%d models; 'rdsph plugins NAME' shows one in full\n", n);
+    }
     for (int i = 0; i < n; i++)
         rdsph_plugin_close(list[i]);
     free(list);
@@ -174,18 +224,18 @@ int rdsph_cli_check_plugin(int argc, char **argv)
 {
     const char *name = NULL;
     int json = 0;
-    for (int i = 0; i < argc; i++) {
-        if (strcmp(argv[i], "--json") == 0)
-            json = 1;
-        else if (argv[i][0] == '-') {
-            fprintf(stderr, "rdsph check-plugin: error: unknown option '%s' (allowed: --json)\n",
-                    argv[i]);
+    static const struct option longopts[] = {{"json", no_argument, NULL, 'j'},
+                                             {NULL, 0, NULL, 0}};
+    optind = 0;
+    for (int ch; (ch = rdsph_cli_getopt("check-plugin", argc + 1, argv - 1, "", longopts)) != -1;) {
+        if (ch != 'j')
             return RDSPH_EINPUT;
-        } else
-            name = argv[i];
+        json = 1;
     }
-    if (!name) {
-        fprintf(stderr, "rdsph check-plugin: error: give a model NAME or a PATH to a .so\n");
+    if (optind < argc + 1)
+        name = argv[optind - 1];
+    if (!name || optind + 1 < argc + 1) {
+        fprintf(stderr, "rdsph check-plugin: error: give one model NAME or a PATH to a .so\n");
         return RDSPH_EINPUT;
     }
     return rdsph_conformance_run(name, json);
@@ -218,7 +268,11 @@ static int write_from_template(const char *src, const char *dst, const char *nam
 
 int rdsph_cli_new_plugin(int argc, char **argv)
 {
-    if (argc < 1 || argc > 2) {
+    static const struct option longopts[] = {{NULL, 0, NULL, 0}};
+    optind = 0;
+    if (rdsph_cli_getopt("new-plugin", argc + 1, argv - 1, "", longopts) != -1)
+        return RDSPH_EINPUT;
+    if (argc < 1 || argc > 2 || optind != 1) {
         fprintf(stderr, "rdsph new-plugin: error: usage: rdsph new-plugin NAME [DIR]\n");
         return RDSPH_EINPUT;
     }
@@ -271,16 +325,38 @@ int rdsph_cli_new_plugin(int argc, char **argv)
         return RDSPH_EFAIL;
     }
     fprintf(f,
-            "# Builds the %s reaction plugin against the installed rdsph.\n"
+            "# Builds the %s reaction plugin against an installed rdsph (GNU make).\n"
+            "#   make            build %s.so\n"
+            "#   make check      run rdsph's conformance battery on it\n"
+            "#   make install    copy it into PLUGINDIR, where rdsph finds it by name\n"
+            "#                   (default: the installed plugin directory; for your own\n"
+            "#                   account: make install PLUGINDIR=$$HOME/.local/lib/rdsph/plugins)\n"
+            "#   make uninstall  remove it from PLUGINDIR\n"
+            "# pkg-config must find rdsph.pc: for rdsph installed into a prefix P, set\n"
+            "#   PKG_CONFIG_PATH=P/lib/x86_64-linux-gnu/pkgconfig (docs/writing-plugins.md).\n"
+            "PKG_CONFIG ?= pkg-config\n"
+            "ifeq ($(filter clean,$(MAKECMDGOALS)),)\n"
+            "ifneq ($(shell $(PKG_CONFIG) --exists rdsph && echo yes),yes)\n"
+            "$(error pkg-config cannot find rdsph.pc: set PKG_CONFIG_PATH to the directory "
+            "holding it, e.g. PREFIX/lib/x86_64-linux-gnu/pkgconfig for rdsph installed into "
+            "PREFIX (see docs/writing-plugins.md))\n"
+            "endif\n"
+            "endif\n"
             "CFLAGS ?= -O2 -Wall -Wextra -std=c11\n"
-            "RDSPH_CFLAGS := $(shell pkg-config --cflags rdsph)\n\n"
+            "RDSPH_CFLAGS := $(shell $(PKG_CONFIG) --cflags rdsph)\n"
+            "RDSPH ?= $(shell $(PKG_CONFIG) --variable=rdsph rdsph)\n"
+            "PLUGINDIR ?= $(shell $(PKG_CONFIG) --variable=plugindir rdsph)\n\n"
             "%s.so: %s.c\n"
             "\t$(CC) $(CFLAGS) $(RDSPH_CFLAGS) -fPIC -shared -fvisibility=hidden -o $@ $< -lm\n\n"
-            "check: %s.so\n\trdsph check-plugin ./%s.so\n\n"
-            "clean:\n\trm -f %s.so\n.PHONY: check clean\n",
-            name, name, name, name, name, name);
+            "check: %s.so\n\t$(RDSPH) check-plugin ./%s.so\n\n"
+            "install: %s.so\n\tmkdir -p $(DESTDIR)$(PLUGINDIR)\n"
+            "\tcp %s.so $(DESTDIR)$(PLUGINDIR)/%s.so\n\n"
+            "uninstall:\n\trm -f $(DESTDIR)$(PLUGINDIR)/%s.so\n\n"
+            "clean:\n\trm -f %s.so\n.PHONY: check install uninstall clean\n",
+            name, name, name, name, name, name, name, name, name, name, name);
     fclose(f);
-    printf("wrote %s and %s\nnext: cd %s && make && rdsph check-plugin ./%s.so\n", src, mk, dir,
-           name);
+    printf("wrote %s and %s\nnext: make -C %s && make -C %s check (then make -C %s install: "
+           "cases can say model: %s)\n",
+           src, mk, dir, dir, dir, name);
     return 0;
 }

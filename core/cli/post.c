@@ -105,61 +105,105 @@ static hid_t open_out(const char *path)
 
 int rdsph_cli_profile(int argc, char **argv)
 {
-    const char *file = NULL, *axis = "r", *field = NULL;
-    double t = NAN, ctr[3] = {NAN, NAN, NAN}, lo = NAN, hi = NAN;
+    const char *file = NULL, *axis = NULL, *field = NULL;
+    double t = NAN, ctr[3] = {NAN, NAN, NAN}, lo = NAN, hi = NAN, v2[3];
     long bins = 20;
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "--axis") && v)
-            axis = argv[++i];
-        else if (!strcmp(a, "--field") && v)
-            field = argv[++i];
-        else if (!strcmp(a, "--time") && v)
-            t = atof(argv[++i]);
-        else if (!strcmp(a, "--bins") && v) {
-            bins = strtol(argv[++i], NULL, 10);
-            if (bins < 1 || bins > 100000) {
-                fprintf(stderr, "rdsph profile: error: --bins must be in [1, 100000], got '%s'\n",
-                        v);
+    static const struct option longopts[] = {
+        {"axis", required_argument, NULL, 'a'},   {"field", required_argument, NULL, 'f'},
+        {"time", required_argument, NULL, 't'},   {"bins", required_argument, NULL, 'b'},
+        {"center", required_argument, NULL, 'c'}, {"centre", required_argument, NULL, 'c'},
+        {"range", required_argument, NULL, 'r'},  {NULL, 0, NULL, 0}};
+    optind = 0;
+    for (int ch; (ch = rdsph_cli_getopt("profile", argc + 1, argv - 1, "", longopts)) != -1;) {
+        int m;
+        switch (ch) {
+        case 'a':
+            axis = optarg;
+            break;
+        case 'f':
+            field = optarg;
+            break;
+        case 't':
+            if (rdsph_cli_double("profile", "--time", optarg, -HUGE_VAL, HUGE_VAL, &t))
+                return RDSPH_EINPUT;
+            break;
+        case 'b':
+            if (rdsph_cli_long("profile", "--bins", optarg, 1, 100000, &bins))
+                return RDSPH_EINPUT;
+            break;
+        case 'c':
+            if ((m = rdsph_cli_list("profile", "--center", optarg, ',', 2, 3, v2)) < 0)
+                return RDSPH_EINPUT;
+            for (int d = 0; d < m; d++)
+                ctr[d] = v2[d];
+            break;
+        case 'r':
+            if (rdsph_cli_list("profile", "--range", optarg, ',', 2, 2, v2) < 0)
+                return RDSPH_EINPUT;
+            lo = v2[0], hi = v2[1];
+            if (!(lo < hi)) {
+                fprintf(stderr, "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n",
+                        optarg);
                 return RDSPH_EINPUT;
             }
-        } else if (!strcmp(a, "--center") && v) {
-            if (sscanf(argv[++i], "%lf,%lf,%lf", &ctr[0], &ctr[1], &ctr[2]) < 2) {
-                fprintf(stderr, "rdsph profile: error: --center takes X,Y[,Z], got '%s'\n", v);
-                return RDSPH_EINPUT;
-            }
-        } else if (!strcmp(a, "--range") && v) {
-            if (sscanf(argv[++i], "%lf,%lf", &lo, &hi) != 2 || !(lo < hi)) {
-                fprintf(stderr,
-                        "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n", v);
-                return RDSPH_EINPUT;
-            }
-        } else if (a[0] == '-') {
-            fprintf(stderr,
-                    "rdsph profile: error: unknown option '%s' (see 'rdsph help profile')\n", a);
+            break;
+        default:
             return RDSPH_EINPUT;
-        } else
-            file = a;
+        }
     }
-    int ax = !strcmp(axis, "x")   ? 0
-             : !strcmp(axis, "y") ? 1
-             : !strcmp(axis, "z") ? 2
-             : !strcmp(axis, "r") ? 3
-                                  : -1;
-    if (!file || !field || ax < 0 || (strncmp(field, "C:", 2) && strncmp(field, "G:", 2))) {
-        fprintf(stderr,
-                "rdsph profile: error: usage: rdsph profile OUT.h5 --axis r|x|y|z "
-                "--field C:SPECIES|G:SPECIES [--time T] [--bins N]%s\n",
-                ax < 0 ? " (bad --axis)" : "");
+    if (optind < argc + 1)
+        file = argv[optind - 1];
+    if (optind + 1 < argc + 1) {
+        fprintf(stderr, "rdsph profile: error: one output file, got '%s' and '%s'\n", file,
+                argv[optind]);
         return RDSPH_EINPUT;
     }
+    if (!file || !field || (strncmp(field, "C:", 2) && strncmp(field, "G:", 2))) {
+        fprintf(stderr, "rdsph profile: error: usage: rdsph profile OUT.h5 --field "
+                        "C:SPECIES|G:SPECIES [--axis r|rs|rc|x|y|z] [--time T] [--bins N]\n");
+        return RDSPH_EINPUT;
+    }
+    if (rdsph_cli_file("profile", "output file", file))
+        return RDSPH_EINPUT;
     hid_t f = open_out(file);
     if (f < 0)
         return RDSPH_EINPUT;
     int rc = RDSPH_EINPUT;
     double dim = 2;
     read_attr_num(f, "dimension", &dim);
+    /* the axis: given, or the output's natural axis (and its centre) */
+    char *natural = axis ? NULL : read_attr_str(f, "natural_axis");
+    static char axis_buf[8];
+    if (!axis) {
+        snprintf(axis_buf, sizeof axis_buf, "%s", natural ? natural : dim == 3 ? "z" : "r");
+        axis = axis_buf;
+        double nc[3];
+        if (natural && isnan(ctr[0]) && H5Aexists(f, "natural_axis_centre") > 0) {
+            hid_t at = H5Aopen(f, "natural_axis_centre", H5P_DEFAULT);
+            if (at >= 0 && H5Aread(at, H5T_NATIVE_DOUBLE, nc) >= 0)
+                ctr[0] = nc[0], ctr[1] = nc[1], ctr[2] = nc[2];
+            if (at >= 0)
+                H5Aclose(at);
+        }
+    }
+    free(natural);
+    /* r: in the x-y plane in 2D; in 3D the spherical radius (rs; say rc for
+     * the distance from the z axis) */
+    const int ax = !strcmp(axis, "x")    ? 0
+                   : !strcmp(axis, "y")  ? 1
+                   : !strcmp(axis, "z")  ? 2
+                   : !strcmp(axis, "rc") ? 3
+                   : !strcmp(axis, "rs") ? 4
+                   : !strcmp(axis, "r")  ? (dim == 3 ? 4 : 3)
+                                         : -1;
+    if (ax < 0) {
+        fprintf(stderr,
+                "rdsph profile: error: --axis takes r, rs, rc, x, y or z, got '%s' (r: the distance "
+                "from --center in 2D, the spherical radius in 3D; rc: from the z axis)\n",
+                axis);
+        H5Fclose(f);
+        return RDSPH_EINPUT;
+    }
     int ns = nsteps(f), k = ns - 1;
     if (ns == 0) {
         fprintf(stderr, "%s: error: no outputs in the file\n", file);
@@ -217,7 +261,11 @@ int rdsph_cli_profile(int argc, char **argv)
     double cmin = HUGE_VAL, cmax = -HUGE_VAL;
     for (size_t i = 0; i < n; i++) {
         const double *x = pos + 3 * i;
-        coord[i] = ax < 3 ? x[ax] : hypot(x[0] - ctr[0], x[1] - ctr[1]);
+        coord[i] = ax < 3    ? x[ax]
+                   : ax == 3 ? hypot(x[0] - ctr[0], x[1] - ctr[1])
+                             : sqrt((x[0] - ctr[0]) * (x[0] - ctr[0]) +
+                                    (x[1] - ctr[1]) * (x[1] - ctr[1]) +
+                                    (x[2] - ctr[2]) * (x[2] - ctr[2]));
         w[i] = wgt ? wgt[i] : sol[(int)ph[i]];
         if (w[i] > 0)
             cmin = fmin(cmin, coord[i]), cmax = fmax(cmax, coord[i]);
@@ -241,7 +289,12 @@ int rdsph_cli_profile(int argc, char **argv)
             sw[b] += w[i];
             sv[b] += w[i] * val[i];
         }
-        printf("# %s at t = %.9g (output %d)\n%s,%s\n", file, step_time(f, k), k, axis, field);
+        const char *const what[] = {"x", "y", "z",
+                                    dim == 3 ? "rc: distance from the z axis through the centre"
+                                             : "r: distance from the centre",
+                                    "rs: distance from the centre (spherical radius)"};
+        printf("# %s at t = %.9g (output %d); axis %s, centre (%g, %g, %g)\n%s,%s\n", file,
+               step_time(f, k), k, what[ax], ctr[0], ctr[1], ctr[2], axis, field);
         for (long b = 0; b < bins; b++)
             if (sw[b] > 0)
                 printf("%.9g,%.12g\n", cmin + (b + 0.5) * width, sv[b] / sw[b]);
@@ -256,10 +309,16 @@ out:
 
 int rdsph_cli_series(int argc, char **argv)
 {
-    if (argc != 1 || argv[0][0] == '-') {
+    static const struct option longopts[] = {{NULL, 0, NULL, 0}};
+    optind = 0;
+    if (rdsph_cli_getopt("series", argc + 1, argv - 1, "", longopts) != -1)
+        return RDSPH_EINPUT;
+    if (optind != 1 || argc != 1) {
         fprintf(stderr, "rdsph series: error: usage: rdsph series OUT.h5\n");
         return RDSPH_EINPUT;
     }
+    if (rdsph_cli_file("series", "output file", argv[0]))
+        return RDSPH_EINPUT;
     hid_t f = open_out(argv[0]);
     if (f < 0)
         return RDSPH_EINPUT;

@@ -4,6 +4,7 @@
  *                            [--r R0:R1:N] --t T1,T2,...
  *   rdsph reference competitive [--k K1o,K2o,K1c,K2c] [--n 2,3] [--C Co,Cc]
  *                            --t T1,T2,... (or --t0 0 --t1 10 --n 101) */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,72 +13,93 @@
 #include "../util.h"
 #include "cli.h"
 
-static int parse_list(const char *s, double *out, int max)
-{
-    int n = 0;
-    char *end;
-    while (*s && n < max) {
-        out[n++] = strtod(s, &end);
-        if (end == s)
-            return -1;
-        s = *end == ',' ? end + 1 : end;
-        if (*end && *end != ',')
-            return -1;
-    }
-    return n;
-}
-
 int rdsph_cli_reference(int argc, char **argv)
 {
-    if (argc < 1) {
+    if (argc < 1 || argv[0][0] == '-') {
         fprintf(stderr, "rdsph reference: error: give 'cylinder' or 'competitive' (see 'rdsph help "
                         "reference')\n");
         return RDSPH_EINPUT;
     }
     const char *kind = argv[0];
     double D = 1, K = 0, Ceq = 0, q0 = 0, a = 1, b = 2, C0 = 1, r0 = 1, r1 = 2;
-    double t[512], k[4] = {1, 1, 1, 1}, nexp[2] = {2, 3}, conc[2] = {1, 1};
+    double t[512], k[4] = {1, 1, 1, 1}, nexp[2] = {2, 3}, conc[2] = {1, 1}, rr[3];
     int nt = 0, nr = 101;
-    for (int i = 1; i < argc; i++) {
-        const char *o = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!v) {
-            fprintf(stderr, "rdsph reference: error: option '%s' needs a value\n", o);
-            return RDSPH_EINPUT;
-        }
-        i++;
+    static const struct option longopts[] = {
+        {"D", required_argument, NULL, 'D'},   {"K", required_argument, NULL, 'K'},
+        {"Ceq", required_argument, NULL, 'e'}, {"q0", required_argument, NULL, 'q'},
+        {"a", required_argument, NULL, 'a'},   {"b", required_argument, NULL, 'b'},
+        {"C0", required_argument, NULL, '0'},  {"r", required_argument, NULL, 'r'},
+        {"t", required_argument, NULL, 't'},   {"k", required_argument, NULL, 'k'},
+        {"n", required_argument, NULL, 'n'},   {"C", required_argument, NULL, 'C'},
+        {NULL, 0, NULL, 0}};
+    const double inf = HUGE_VAL;
+    optind = 0;
+    for (int ch; (ch = rdsph_cli_getopt("reference", argc, argv, "", longopts)) != -1;) {
         int bad = 0;
-        if (!strcmp(o, "--D"))
-            D = atof(v);
-        else if (!strcmp(o, "--K"))
-            K = atof(v);
-        else if (!strcmp(o, "--Ceq"))
-            Ceq = atof(v);
-        else if (!strcmp(o, "--q0"))
-            q0 = atof(v);
-        else if (!strcmp(o, "--a"))
-            a = atof(v);
-        else if (!strcmp(o, "--b"))
-            b = atof(v);
-        else if (!strcmp(o, "--C0"))
-            C0 = atof(v);
-        else if (!strcmp(o, "--r"))
-            bad = sscanf(v, "%lf:%lf:%d", &r0, &r1, &nr) != 3 || nr < 2;
-        else if (!strcmp(o, "--t"))
-            bad = (nt = parse_list(v, t, 512)) < 1;
-        else if (!strcmp(o, "--k"))
-            bad = parse_list(v, k, 4) != 4;
-        else if (!strcmp(o, "--n"))
-            bad = parse_list(v, nexp, 2) != 2;
-        else if (!strcmp(o, "--C"))
-            bad = parse_list(v, conc, 2) != 2;
-        else {
-            fprintf(stderr, "rdsph reference: error: unknown option '%s'\n", o);
+        switch (ch) {
+        case 'D':
+            bad = rdsph_cli_double("reference", "--D", optarg, 1e-300, inf, &D);
+            break;
+        case 'K':
+            bad = rdsph_cli_double("reference", "--K", optarg, 0, inf, &K);
+            break;
+        case 'e':
+            bad = rdsph_cli_double("reference", "--Ceq", optarg, -inf, inf, &Ceq);
+            break;
+        case 'q':
+            bad = rdsph_cli_double("reference", "--q0", optarg, -inf, inf, &q0);
+            break;
+        case 'a':
+            bad = rdsph_cli_double("reference", "--a", optarg, 1e-300, inf, &a);
+            break;
+        case 'b':
+            bad = rdsph_cli_double("reference", "--b", optarg, 1e-300, inf, &b);
+            break;
+        case '0':
+            bad = rdsph_cli_double("reference", "--C0", optarg, -inf, inf, &C0);
+            break;
+        case 'r':
+            bad = rdsph_cli_list("reference", "--r (R0:R1:N)", optarg, ':', 3, 3, rr) < 0;
+            if (!bad && (rr[2] < 2 || rr[2] > 1e6 || rr[2] != floor(rr[2]))) {
+                fprintf(stderr, "rdsph reference: error: --r R0:R1:N needs an integer N in [2, "
+                                "1e6], got '%s'\n", optarg);
+                bad = 1;
+            }
+            if (!bad)
+                r0 = rr[0], r1 = rr[1], nr = (int)rr[2];
+            break;
+        case 't':
+            bad = (nt = rdsph_cli_list("reference", "--t", optarg, ',', 1, 512, t)) < 0;
+            for (int j = 0; j < nt && !bad; j++)
+                if (t[j] < 0) {
+                    fprintf(stderr, "rdsph reference: error: --t takes times >= 0, got '%s'\n",
+                            optarg);
+                    bad = 1;
+                }
+            break;
+        case 'k':
+            bad = rdsph_cli_list("reference", "--k", optarg, ',', 4, 4, k) < 0;
+            break;
+        case 'n':
+            bad = rdsph_cli_list("reference", "--n", optarg, ',', 2, 2, nexp) < 0;
+            break;
+        case 'C':
+            bad = rdsph_cli_list("reference", "--C", optarg, ',', 2, 2, conc) < 0;
+            break;
+        default:
             return RDSPH_EINPUT;
         }
-        if (bad) {
-            fprintf(stderr, "rdsph reference: error: bad value '%s' for %s\n", v, o);
+        if (bad)
             return RDSPH_EINPUT;
-        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "rdsph reference: error: unexpected argument '%s' (see 'rdsph help "
+                        "reference')\n", argv[optind]);
+        return RDSPH_EINPUT;
+    }
+    if (!(b > a)) {
+        fprintf(stderr, "rdsph reference: error: --b must exceed --a (got a = %g, b = %g)\n", a, b);
+        return RDSPH_EINPUT;
     }
     if (nt == 0) {
         fprintf(stderr, "rdsph reference: error: give times with --t T1,T2,...\n");

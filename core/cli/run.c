@@ -253,43 +253,52 @@ int rdsph_cli_run(int argc, char **argv)
     const char *file = NULL, *out = NULL, *restart = NULL;
     const char *sets[64];
     int nsets = 0, dry = 0, quiet = 0, threads = 0, naive = 0;
-    for (int i = 0; i < argc; i++) {
-        const char *a = argv[i];
-        if (!strcmp(a, "--dry-run"))
+    static const struct option longopts[] = {
+        {"dry-run", no_argument, NULL, 'n'}, {"quiet", no_argument, NULL, 'q'},
+        {"naive", no_argument, NULL, 'N'},   {"output", required_argument, NULL, 'o'},
+        {"restart", required_argument, NULL, 'r'}, {"set", required_argument, NULL, 's'},
+        {"threads", required_argument, NULL, 't'}, {NULL, 0, NULL, 0}};
+    optind = 0;
+    for (int ch; (ch = rdsph_cli_getopt("run", argc + 1, argv - 1, "qo:", longopts)) != -1;) {
+        long t;
+        switch (ch) {
+        case 'n':
             dry = 1;
-        else if (!strcmp(a, "--quiet") || !strcmp(a, "-q"))
+            break;
+        case 'q':
             quiet = 1;
-        else if (!strcmp(a, "--naive"))
+            break;
+        case 'N':
             naive = 1; /* the *_naive kernels, for comparisons */
-        else if ((!strcmp(a, "-o") || !strcmp(a, "--output")) && i + 1 < argc)
-            out = argv[++i];
-        else if (!strcmp(a, "--restart") && i + 1 < argc)
-            restart = argv[++i];
-        else if (!strcmp(a, "--set") && i + 1 < argc) {
+            break;
+        case 'o':
+            out = optarg;
+            break;
+        case 'r':
+            restart = optarg;
+            break;
+        case 's':
             if (nsets == 64) {
                 fprintf(stderr, "rdsph run: error: at most 64 --set overrides\n");
                 return RDSPH_EINPUT;
             }
-            sets[nsets++] = argv[++i];
-        } else if (!strncmp(a, "--set=", 6) && nsets < 64)
-            sets[nsets++] = a + 6;
-        else if (!strcmp(a, "--threads") && i + 1 < argc) {
-            char *end;
-            long t = strtol(argv[++i], &end, 10);
-            if (*end || t < 1 || t > 1024) {
-                fprintf(stderr,
-                        "rdsph run: error: --threads must be an integer in [1, 1024], got '%s'\n",
-                        argv[i]);
+            sets[nsets++] = optarg;
+            break;
+        case 't':
+            if (rdsph_cli_long("run", "--threads", optarg, 1, 1024, &t))
                 return RDSPH_EINPUT;
-            }
             threads = (int)t;
-        } else if (a[0] == '-') {
-            fprintf(stderr, "rdsph run: error: unknown option '%s' (see 'rdsph help run')\n", a);
+            break;
+        default:
             return RDSPH_EINPUT;
-        } else if (!file)
-            file = a;
+        }
+    }
+    for (int i = optind; i < argc + 1; i++) {
+        if (!file)
+            file = argv[i - 1];
         else {
-            fprintf(stderr, "rdsph run: error: more than one case file ('%s' and '%s')\n", file, a);
+            fprintf(stderr, "rdsph run: error: more than one case file ('%s' and '%s')\n", file,
+                    argv[i - 1]);
             return RDSPH_EINPUT;
         }
     }
@@ -297,6 +306,10 @@ int rdsph_cli_run(int argc, char **argv)
         fprintf(stderr, "rdsph run: error: give a case file: rdsph run CASE.yaml\n");
         return RDSPH_EINPUT;
     }
+    if (rdsph_cli_file("run", "case file", file))
+        return RDSPH_EINPUT;
+    if (restart && rdsph_cli_file("run", "output to restart from", restart))
+        return RDSPH_EINPUT;
     rdsph_run_catch_interrupt(); /* a signal during set-up stops at the first step */
     rdsph_case c;
     rdsph_err err;

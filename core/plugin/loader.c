@@ -5,6 +5,7 @@
  * the required members; the required functions are present; names are well
  * formed.  The entry is a data symbol, so none of this runs plugin code. */
 #define _GNU_SOURCE
+#define _XOPEN_SOURCE 700 /* realpath */
 #include "plugin.h"
 
 #include <dirent.h>
@@ -56,6 +57,10 @@ int rdsph_plugin_search_dirs(char dirs[][1024], int max)
             s = e ? e + 1 : s + l;
         }
     }
+    /* the user's own plugins (rdsph new-plugin's `make install PLUGINDIR=`) */
+    const char *home = getenv("HOME");
+    if (home && *home && n < max && strlen(home) < 990)
+        snprintf(dirs[n++], 1024, "%s/.local/lib/rdsph/plugins", home);
     char ed[1024];
     if (exe_dir(ed, sizeof ed) == 0) {
         size_t bl = strlen(RDSPH_BUILD_ROOT);
@@ -67,7 +72,21 @@ int rdsph_plugin_search_dirs(char dirs[][1024], int max)
     }
     if (n < max)
         snprintf(dirs[n++], 1024, "%s", RDSPH_PLUGIN_DIR);
-    return n;
+    /* canonical (no bin/../lib), each directory once */
+    int m = 0;
+    for (int i = 0; i < n; i++) {
+        char *r = realpath(dirs[i], NULL);
+        if (r && strlen(r) < 1024)
+            snprintf(dirs[i], 1024, "%s", r);
+        free(r);
+        int dup = 0;
+        for (int j = 0; j < m && !dup; j++)
+            dup = strcmp(dirs[j], dirs[i]) == 0;
+        if (!dup && m != i)
+            memcpy(dirs[m], dirs[i], 1024);
+        m += !dup;
+    }
+    return m;
 }
 
 static int check_descriptor(const char *path, const rdsph_model *m, rdsph_err *err)
@@ -182,7 +201,9 @@ static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
     size_t copy = m->struct_size < sizeof p->model ? m->struct_size : sizeof p->model;
     memcpy(&p->model, m, copy); /* members past the plugin's size stay 0 */
     p->handle = h;
-    p->path = rdsph_strdup(path);
+    char *canon = realpath(path, NULL);
+    p->path = rdsph_strdup(canon ? canon : path);
+    free(canon);
     *out = p;
     return RDSPH_OK;
 

@@ -1,0 +1,108 @@
+/* opts.c — command-line options of every subcommand: getopt_long with
+ * rdsph's messages (the option, the value, what is allowed, where to read
+ * more), and strict number parsing (no atof: "--D abc" is an error, not 0). */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../util.h"
+#include "cli.h"
+
+int rdsph_cli_getopt(const char *cmd, int argc, char **argv, const char *shortopts,
+                     const struct option *longopts)
+{
+    opterr = 0;
+    char spec[128];
+    snprintf(spec, sizeof spec, ":%s", shortopts); /* ':' reports a missing value */
+    const int c = getopt_long(argc, argv, spec, longopts, NULL);
+    if (c == '?' || c == ':') {
+        const char *opt = argv[optind - 1];
+        char name[64];
+        if (optopt && !(opt[0] == '-' && opt[1] == '-'))
+            snprintf(name, sizeof name, "-%c", optopt);
+        else
+            snprintf(name, sizeof name, "%s", opt);
+        char *eq = strchr(name, '=');
+        if (eq)
+            *eq = 0;
+        if (c == ':')
+            fprintf(stderr, "rdsph %s: error: option '%s' needs a value (see 'rdsph help %s')\n",
+                    cmd, name, cmd);
+        else
+            fprintf(stderr, "rdsph %s: error: unknown option '%s' (see 'rdsph help %s')\n", cmd,
+                    name, cmd);
+        return -2;
+    }
+    return c;
+}
+
+int rdsph_cli_double(const char *cmd, const char *opt, const char *val, double lo, double hi,
+                     double *out)
+{
+    char *end;
+    errno = 0;
+    const double v = strtod(val, &end);
+    if (end == val || *end || errno == ERANGE || !isfinite(v) || v < lo || v > hi) {
+        fprintf(stderr, "rdsph %s: error: %s takes a number in [%g, %g], got '%s'\n", cmd, opt,
+                lo, hi, val);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int rdsph_cli_long(const char *cmd, const char *opt, const char *val, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    const long v = strtol(val, &end, 10);
+    if (end == val || *end || errno == ERANGE || v < lo || v > hi) {
+        fprintf(stderr, "rdsph %s: error: %s takes an integer in [%ld, %ld], got '%s'\n", cmd,
+                opt, lo, hi, val);
+        return -1;
+    }
+    *out = v;
+    return 0;
+}
+
+int rdsph_cli_list(const char *cmd, const char *opt, const char *val, char sep, int nmin, int nmax,
+                   double *out)
+{
+    int n = 0;
+    const char *s = val;
+    for (;;) {
+        char *end;
+        errno = 0;
+        const double v = strtod(s, &end);
+        if (end == s || (*end && *end != sep) || errno == ERANGE || !isfinite(v) || n == nmax)
+            break;
+        out[n++] = v;
+        if (!*end) {
+            if (n >= nmin)
+                return n;
+            break;
+        }
+        s = end + 1;
+    }
+    if (nmin == nmax)
+        fprintf(stderr, "rdsph %s: error: %s takes %d numbers separated by '%c', got '%s'\n", cmd,
+                opt, nmin, sep, val);
+    else
+        fprintf(stderr,
+                "rdsph %s: error: %s takes %d to %d numbers separated by '%c', got '%s'\n", cmd,
+                opt, nmin, nmax, sep, val);
+    return -1;
+}
+
+int rdsph_cli_file(const char *cmd, const char *what, const char *path)
+{
+    FILE *f = fopen(path, "r");
+    if (f) {
+        fclose(f);
+        return 0;
+    }
+    fprintf(stderr, "rdsph %s: error: %s: %s (the %s)\n", cmd, path, strerror(errno), what);
+    return -1;
+}
