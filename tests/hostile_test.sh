@@ -61,7 +61,7 @@ expect "an HDF5 image of 2^31 x 2^30 voxels" 2 "each axis must have 1 to 100000"
 expect "an empty HDF5 image" 2 "0 voxels along its axis" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, format: hdf5, file: $tmp/img.h5, dataset: empty, phase: solid}]"
 mkfifo pipe.raw pipe.yaml
 expect "a named pipe as the case file" 2 "not a regular file" "$rdsph" run pipe.yaml -o out.h5
-expect "a missing case file says why" 2 "cannot open case file: No such file or directory" "$rdsph" run nothere.yaml -o out.h5
+expect "a missing case file says why" 2 "nothere.yaml: No such file or directory" "$rdsph" run nothere.yaml -o out.h5
 expect "a named pipe as an image" 2 "is not a regular file" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, file: $tmp/pipe.raw, dims: [4, 4], phase: solid}]"
 # time and output bounds
 expect "time.end = 1e300" 2 "at most 1e+09 are allowed" "$rdsph" run case.yaml -o out.h5 --set time.end=1e300

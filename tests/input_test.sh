@@ -35,7 +35,7 @@ case "$msg" in *"--set interfaces.wall.parameters.q1=2:1:"*"model 'neumann' has 
 out=$("$rdsph" run "$good_case" --dry-run --set species.A.diffusivity.gas=0.25 --set time.end=1.5 2>&1); rc=$?
 case "$out" in *"diffusivity: {gas: 0.25}"*"end: 1.5"*) [ $rc -eq 0 ]; ok $? "overrides reach the resolved case" ;; *) echo "# $out" | head -5; ok 1 "overrides reach the resolved case" ;; esac
 msg=$("$rdsph" run "$tmp/none.yaml" 2>&1); rc=$?
-case "$msg" in *"none.yaml: error: cannot open case file"*) [ $rc -eq 2 ]; ok $? "missing case file" ;; *) ok 1 "missing case file: $msg" ;; esac
+case "$msg" in *"none.yaml: No such file or directory"*) [ $rc -eq 2 ]; ok $? "missing case file" ;; *) ok 1 "missing case file: $msg" ;; esac
 msg=$("$rdsph" run "$good_case" --bogus 2>&1); rc=$?
 [ $rc -eq 2 ]; ok $? "unknown option exits 2: $msg"
 msg=$("$rdsph" rn 2>&1); rc=$?

@@ -135,7 +135,7 @@ for i, sp in enumerate(out.species):
     assert np.all(np.abs(bal) < 1e-12), bal
 assert out.file["steps/000001/C/oxy"].attrs["units"] == b"mass/length^3"
 assert out.interfaces["w"]["model"] == "competitive_langmuir"
-print("reader ok")
+print("# reader ok")
 PY
 ok $? "rdsph.read: fields by species and time, tables, units; bulk mass equals rdsph series"
 tap_done

@@ -281,7 +281,7 @@ int rdsph_cli_compare(int argc, char **argv)
     variant cli[MAXVAR];
     int ncli = 0;
     static const struct option longopts[] = {
-        {"output", required_argument, NULL, 'o'}, {"quiet", no_argument, NULL, 'q'},
+        {"output", required_argument, NULL, 'o'},  {"quiet", no_argument, NULL, 'q'},
         {"variant", required_argument, NULL, 'v'}, {"set", required_argument, NULL, 's'},
         {"threads", required_argument, NULL, 't'}, {NULL, 0, NULL, 0}};
     optind = 0;
@@ -323,8 +323,8 @@ int rdsph_cli_compare(int argc, char **argv)
         if (!file)
             file = argv[i - 1];
         else {
-            fprintf(stderr, "rdsph compare: error: more than one case file ('%s' and '%s')\n",
-                    file, argv[i - 1]);
+            fprintf(stderr, "rdsph compare: error: more than one case file ('%s' and '%s')\n", file,
+                    argv[i - 1]);
             return RDSPH_EINPUT;
         }
     }

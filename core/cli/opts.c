@@ -6,6 +6,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include "../util.h"
 #include "cli.h"
@@ -45,8 +47,8 @@ int rdsph_cli_double(const char *cmd, const char *opt, const char *val, double l
     errno = 0;
     const double v = strtod(val, &end);
     if (end == val || *end || errno == ERANGE || !isfinite(v) || v < lo || v > hi) {
-        fprintf(stderr, "rdsph %s: error: %s takes a number in [%g, %g], got '%s'\n", cmd, opt,
-                lo, hi, val);
+        fprintf(stderr, "rdsph %s: error: %s takes a number in [%g, %g], got '%s'\n", cmd, opt, lo,
+                hi, val);
         return -1;
     }
     *out = v;
@@ -59,8 +61,8 @@ int rdsph_cli_long(const char *cmd, const char *opt, const char *val, long lo, l
     errno = 0;
     const long v = strtol(val, &end, 10);
     if (end == val || *end || errno == ERANGE || v < lo || v > hi) {
-        fprintf(stderr, "rdsph %s: error: %s takes an integer in [%ld, %ld], got '%s'\n", cmd,
-                opt, lo, hi, val);
+        fprintf(stderr, "rdsph %s: error: %s takes an integer in [%ld, %ld], got '%s'\n", cmd, opt,
+                lo, hi, val);
         return -1;
     }
     *out = v;
@@ -90,19 +92,20 @@ int rdsph_cli_list(const char *cmd, const char *opt, const char *val, char sep, 
         fprintf(stderr, "rdsph %s: error: %s takes %d numbers separated by '%c', got '%s'\n", cmd,
                 opt, nmin, sep, val);
     else
-        fprintf(stderr,
-                "rdsph %s: error: %s takes %d to %d numbers separated by '%c', got '%s'\n", cmd,
-                opt, nmin, nmax, sep, val);
+        fprintf(stderr, "rdsph %s: error: %s takes %d to %d numbers separated by '%c', got '%s'\n",
+                cmd, opt, nmin, nmax, sep, val);
     return -1;
 }
 
 int rdsph_cli_file(const char *cmd, const char *what, const char *path)
 {
-    FILE *f = fopen(path, "r");
-    if (f) {
-        fclose(f);
+    /* stat, not open: a FIFO would block an open (the loaders refuse
+     * what is not a regular file, with their own message) */
+    struct stat sb;
+    if (stat(path, &sb) == 0 && (!S_ISREG(sb.st_mode) || access(path, R_OK) == 0))
         return 0;
-    }
+    if (errno == 0)
+        errno = EACCES;
     fprintf(stderr, "rdsph %s: error: %s: %s (the %s)\n", cmd, path, strerror(errno), what);
     return -1;
 }

@@ -167,8 +167,7 @@ int rdsph_cli_plugins(int argc, char **argv)
 {
     int json = 0;
     const char *only = NULL;
-    static const struct option longopts[] = {{"json", no_argument, NULL, 'j'},
-                                             {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"json", no_argument, NULL, 'j'}, {NULL, 0, NULL, 0}};
     optind = 0;
     for (int ch; (ch = rdsph_cli_getopt("plugins", argc + 1, argv - 1, "", longopts)) != -1;) {
         if (ch != 'j')
@@ -178,8 +177,8 @@ int rdsph_cli_plugins(int argc, char **argv)
     if (optind < argc + 1)
         only = argv[optind - 1];
     if (optind + 1 < argc + 1) {
-        fprintf(stderr, "rdsph plugins: error: one model name at a time, got '%s' and '%s'\n",
-                only, argv[optind]);
+        fprintf(stderr, "rdsph plugins: error: one model name at a time, got '%s' and '%s'\n", only,
+                argv[optind]);
         return RDSPH_EINPUT;
     }
     rdsph_plugin **list = NULL;
@@ -224,8 +223,7 @@ int rdsph_cli_check_plugin(int argc, char **argv)
 {
     const char *name = NULL;
     int json = 0;
-    static const struct option longopts[] = {{"json", no_argument, NULL, 'j'},
-                                             {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"json", no_argument, NULL, 'j'}, {NULL, 0, NULL, 0}};
     optind = 0;
     for (int ch; (ch = rdsph_cli_getopt("check-plugin", argc + 1, argv - 1, "", longopts)) != -1;) {
         if (ch != 'j')

@@ -142,7 +142,8 @@ int rdsph_cli_profile(int argc, char **argv)
                 return RDSPH_EINPUT;
             lo = v2[0], hi = v2[1];
             if (!(lo < hi)) {
-                fprintf(stderr, "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n",
+                fprintf(stderr,
+                        "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n",
                         optarg);
                 return RDSPH_EINPUT;
             }
@@ -197,10 +198,11 @@ int rdsph_cli_profile(int argc, char **argv)
                    : !strcmp(axis, "r")  ? (dim == 3 ? 4 : 3)
                                          : -1;
     if (ax < 0) {
-        fprintf(stderr,
-                "rdsph profile: error: --axis takes r, rs, rc, x, y or z, got '%s' (r: the distance "
-                "from --center in 2D, the spherical radius in 3D; rc: from the z axis)\n",
-                axis);
+        fprintf(
+            stderr,
+            "rdsph profile: error: --axis takes r, rs, rc, x, y or z, got '%s' (r: the distance "
+            "from --center in 2D, the spherical radius in 3D; rc: from the z axis)\n",
+            axis);
         H5Fclose(f);
         return RDSPH_EINPUT;
     }
@@ -261,11 +263,11 @@ int rdsph_cli_profile(int argc, char **argv)
     double cmin = HUGE_VAL, cmax = -HUGE_VAL;
     for (size_t i = 0; i < n; i++) {
         const double *x = pos + 3 * i;
-        coord[i] = ax < 3    ? x[ax]
-                   : ax == 3 ? hypot(x[0] - ctr[0], x[1] - ctr[1])
-                             : sqrt((x[0] - ctr[0]) * (x[0] - ctr[0]) +
-                                    (x[1] - ctr[1]) * (x[1] - ctr[1]) +
-                                    (x[2] - ctr[2]) * (x[2] - ctr[2]));
+        coord[i] =
+            ax < 3    ? x[ax]
+            : ax == 3 ? hypot(x[0] - ctr[0], x[1] - ctr[1])
+                      : sqrt((x[0] - ctr[0]) * (x[0] - ctr[0]) + (x[1] - ctr[1]) * (x[1] - ctr[1]) +
+                             (x[2] - ctr[2]) * (x[2] - ctr[2]));
         w[i] = wgt ? wgt[i] : sol[(int)ph[i]];
         if (w[i] > 0)
             cmin = fmin(cmin, coord[i]), cmax = fmax(cmax, coord[i]);

@@ -24,14 +24,19 @@ int rdsph_cli_reference(int argc, char **argv)
     double D = 1, K = 0, Ceq = 0, q0 = 0, a = 1, b = 2, C0 = 1, r0 = 1, r1 = 2;
     double t[512], k[4] = {1, 1, 1, 1}, nexp[2] = {2, 3}, conc[2] = {1, 1}, rr[3];
     int nt = 0, nr = 101;
-    static const struct option longopts[] = {
-        {"D", required_argument, NULL, 'D'},   {"K", required_argument, NULL, 'K'},
-        {"Ceq", required_argument, NULL, 'e'}, {"q0", required_argument, NULL, 'q'},
-        {"a", required_argument, NULL, 'a'},   {"b", required_argument, NULL, 'b'},
-        {"C0", required_argument, NULL, '0'},  {"r", required_argument, NULL, 'r'},
-        {"t", required_argument, NULL, 't'},   {"k", required_argument, NULL, 'k'},
-        {"n", required_argument, NULL, 'n'},   {"C", required_argument, NULL, 'C'},
-        {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"D", required_argument, NULL, 'D'},
+                                             {"K", required_argument, NULL, 'K'},
+                                             {"Ceq", required_argument, NULL, 'e'},
+                                             {"q0", required_argument, NULL, 'q'},
+                                             {"a", required_argument, NULL, 'a'},
+                                             {"b", required_argument, NULL, 'b'},
+                                             {"C0", required_argument, NULL, '0'},
+                                             {"r", required_argument, NULL, 'r'},
+                                             {"t", required_argument, NULL, 't'},
+                                             {"k", required_argument, NULL, 'k'},
+                                             {"n", required_argument, NULL, 'n'},
+                                             {"C", required_argument, NULL, 'C'},
+                                             {NULL, 0, NULL, 0}};
     const double inf = HUGE_VAL;
     optind = 0;
     for (int ch; (ch = rdsph_cli_getopt("reference", argc, argv, "", longopts)) != -1;) {
@@ -61,8 +66,10 @@ int rdsph_cli_reference(int argc, char **argv)
         case 'r':
             bad = rdsph_cli_list("reference", "--r (R0:R1:N)", optarg, ':', 3, 3, rr) < 0;
             if (!bad && (rr[2] < 2 || rr[2] > 1e6 || rr[2] != floor(rr[2]))) {
-                fprintf(stderr, "rdsph reference: error: --r R0:R1:N needs an integer N in [2, "
-                                "1e6], got '%s'\n", optarg);
+                fprintf(stderr,
+                        "rdsph reference: error: --r R0:R1:N needs an integer N in [2, "
+                        "1e6], got '%s'\n",
+                        optarg);
                 bad = 1;
             }
             if (!bad)
@@ -93,8 +100,10 @@ int rdsph_cli_reference(int argc, char **argv)
             return RDSPH_EINPUT;
     }
     if (optind < argc) {
-        fprintf(stderr, "rdsph reference: error: unexpected argument '%s' (see 'rdsph help "
-                        "reference')\n", argv[optind]);
+        fprintf(stderr,
+                "rdsph reference: error: unexpected argument '%s' (see 'rdsph help "
+                "reference')\n",
+                argv[optind]);
         return RDSPH_EINPUT;
     }
     if (!(b > a)) {

@@ -254,8 +254,8 @@ int rdsph_cli_run(int argc, char **argv)
     const char *sets[64];
     int nsets = 0, dry = 0, quiet = 0, threads = 0, naive = 0;
     static const struct option longopts[] = {
-        {"dry-run", no_argument, NULL, 'n'}, {"quiet", no_argument, NULL, 'q'},
-        {"naive", no_argument, NULL, 'N'},   {"output", required_argument, NULL, 'o'},
+        {"dry-run", no_argument, NULL, 'n'},       {"quiet", no_argument, NULL, 'q'},
+        {"naive", no_argument, NULL, 'N'},         {"output", required_argument, NULL, 'o'},
         {"restart", required_argument, NULL, 'r'}, {"set", required_argument, NULL, 's'},
         {"threads", required_argument, NULL, 't'}, {NULL, 0, NULL, 0}};
     optind = 0;
@@ -314,8 +314,6 @@ int rdsph_cli_run(int argc, char **argv)
     rdsph_case c;
     rdsph_err err;
     int rc = rdsph_case_load(&c, file, NULL, sets, nsets, &err);
-    if (!rc)
-        rc = rdsph_output_reference_check(&c, &err);
     if (rc) {
         rdsph_err_print(&err);
         rdsph_case_fini(&c);
@@ -327,6 +325,8 @@ int rdsph_cli_run(int argc, char **argv)
 #endif
     rdsph_sim s;
     rc = rdsph_sim_init(&s, &c, naive ? RDSPH_SIM_NAIVE : 0, &err);
+    if (!rc && dry) /* a run checks it when it opens the output, after the path */
+        rc = rdsph_output_reference_check(&c, &err);
     if (rc) {
         rdsph_err_print(&err);
         rdsph_sim_fini(&s);

@@ -133,13 +133,14 @@ static int ref_fail(rdsph_err *err, const rdsph_case *c, const char *what)
 /* The hollow cylinder's parameters from the case, or an error saying which
  * assumption it breaks: 2D, one species, C = 0 at t = 0, one disk a of
  * solid, a reservoir holding C0 outside a circle b > a about the same
- * centre, one interface whose model is noflux, neumann or robin. */
+ * centre, one interface whose model is noflux, neumann or robin (or none:
+ * the species insoluble in the disk, an impermeable wall). */
 static int cylinder_params(const rdsph_case *c, double p[9], rdsph_err *err)
 {
-    if (c->dim != 2 || c->nsp != 1 || c->nif != 1 || c->ngeo != 1 || c->nres != 1)
+    if (c->dim != 2 || c->nsp != 1 || c->nif > 1 || c->ngeo != 1 || c->nres != 1)
         return ref_fail(err, c,
-                        "it needs a 2D case with one species, one disk, one interface and one "
-                        "reservoir");
+                        "it needs a 2D case with one species, one disk, at most one interface "
+                        "and one reservoir");
     const rdsph_shape *d = &c->geo[0], *o = &c->res[0].shape;
     if (d->kind != RDSPH_SHAPE_SPHERE || d->invert || o->kind != RDSPH_SHAPE_SPHERE || !o->invert ||
         o->r0 <= d->r0 || hypot(o->c[0] - d->c[0], o->c[1] - d->c[1]) > 1e-12)
@@ -150,7 +151,7 @@ static int cylinder_params(const rdsph_case *c, double p[9], rdsph_err *err)
     if (sp->C0expr || sp->nreg || sp->C0[0] != 0 || !c->res[0].has[0])
         return ref_fail(err, c, "it needs C = 0 at t = 0 and C held by the reservoir");
     const rdsph_interface *f = &c->ifc[0];
-    const char *model = f->plugin->model.name;
+    const char *model = c->nif ? f->plugin->model.name : "noflux"; /* none: impermeable */
     double K = 0, Ceq = 0, q0 = 0;
     if (strcmp(model, "robin") == 0) {
         if (param(f, "K", &K) || param(f, "Ceq", &Ceq))
