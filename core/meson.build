@@ -15,6 +15,7 @@ core_sources = files(
   'cli/post.c',
   'cli/plot.c',
   'cli/opts.c',
+  'cli/converge.c',
   'cli/reference.c',
   'case/node.c',
   'case/schema.c',

@@ -103,3 +103,7 @@ test('command-line', find_program('sh'),
   args : [files('cli_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
   timeout : 120)
+test('converge', find_program('sh'),
+  args : [files('converge_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'validation', protocol : 'tap', env : test_env,
+  timeout : 300)

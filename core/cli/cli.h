@@ -12,6 +12,7 @@ int rdsph_cli_series(int argc, char **argv);
 int rdsph_cli_reference(int argc, char **argv);
 int rdsph_cli_compare(int argc, char **argv);
 int rdsph_cli_plot(int argc, char **argv);
+int rdsph_cli_converge(int argc, char **argv);
 /* The directory of the installed rdsph Python package (rdsph.read,
  * rdsph.plot), or -1. */
 #include <stddef.h>

@@ -1,0 +1,702 @@
+/* converge.c — `rdsph converge`: what accuracy costs for a case.  Runs the
+ * case on a ladder of particle spacings, compares every level with the
+ * finest on the level's own particles (the finest lattice interpolated to
+ * them: tensor cubic Lagrange through the 4^d nearest fine particles, the
+ * 2^d-point linear one next to walls and held particles; Gamma: the
+ * area-weighted mean of the fine band particles inside the coarse
+ * particle's cell), estimates the observed order and every level's error by
+ * Richardson extrapolation, and predicts the spacing and run time for a
+ * target error from the measured order and the measured cost scaling
+ * (docs/accuracy-cost.md). */
+#include <errno.h>
+#include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "../case/case.h"
+#include "../io/output.h"
+#include "cli.h"
+
+#define MAXLEV  8
+#define MAXF    16
+#define MAXT    64
+#define MAXSETS 64
+
+typedef struct field {
+    char kind; /* 'C' or 'G' */
+    int sp;
+    char name[RDSPH_NAMELEN + 4];
+} field;
+
+typedef struct level {
+    double dx, wall;
+    long steps;
+    size_t nint;
+    int n[3], dim;
+    double lo[3];
+    int nt;
+    double t[MAXT];
+    double *F[MAXT][MAXF]; /* field values over interior particles, lattice order */
+    double *ref[MAXT];     /* the hollow-cylinder reference of species 0, or NULL */
+    unsigned char *ok[MAXF]; /* the particle evolves and carries the field */
+    double *A[MAXF];         /* G: interface area per particle */
+    const field *fl;
+    int nf;
+    double d[MAXT][MAXF], e[MAXT][MAXF], p[MAXT][MAXF], pu[MAXT][MAXF], truth[MAXT][MAXF];
+} level;
+
+/* Capture the fields at every output after t = 0. */
+static void capture(const rdsph_sim *s, void *arg)
+{
+    level *v = arg;
+    if (s->st.t <= 0 || v->nt == MAXT)
+        return;
+    const rdsph_lattice *L = &s->sc.L;
+    const rdsph_case *c = s->c;
+    const int k = v->nt++;
+    v->t[k] = s->st.t;
+    for (int f = 0; f < v->nf; f++) {
+        double *out = malloc(sizeof(double) * L->nint);
+        const int first = v->ok[f] == NULL;
+        if (first) {
+            v->ok[f] = calloc(L->nint, 1);
+            v->A[f] = calloc(L->nint, sizeof(double));
+        }
+        if (!out || !v->ok[f] || !v->A[f]) {
+            free(out);
+            continue;
+        }
+        const int sp = v->fl[f].sp;
+        size_t q = 0;
+        for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
+            for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++)
+                for (int x = L->g[0]; x < L->g[0] + L->n[0]; x++, q++) {
+                    const size_t i = rdsph_lat_index(L, x, y, z);
+                    if (v->fl[f].kind == 'C') {
+                        out[q] = s->st.C[sp][i];
+                        if (first)
+                            v->ok[f][q] = c->sp[sp].soluble[L->phase[i]] &&
+                                          !(s->sc.held[sp] && s->sc.held[sp][i]);
+                        continue;
+                    }
+                    double g = 0, a = 0;
+                    for (int ki = 0; ki < c->nif; ki++)
+                        for (int sl = 0; s->sc.band[ki] && sl < rdsph_scene_slots(&s->sc, ki);
+                             sl++) {
+                            const rdsph_band *b = s->sc.band[ki];
+                            const int e = b->map[i];
+                            if (c->ifc[ki].slot_species[sl] != sp || e < 0)
+                                continue;
+                            g += s->st.G[ki][sl][e] * b->A[e], a += b->A[e];
+                        }
+                    out[q] = a > 0 ? g / a : 0;
+                    if (first)
+                        v->ok[f][q] = a > 0, v->A[f][q] = a;
+                }
+        v->F[k][f] = out;
+    }
+}
+
+/* The hollow-cylinder reference at every output (when the output carries
+ * one), read back from the level's file. */
+static void read_reference(level *v, const char *path, const rdsph_case *c)
+{
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
+    if (f < 0)
+        return;
+    for (int k = 0; k < v->nt; k++) {
+        char name[512];
+        snprintf(name, sizeof name, "steps/%06d/reference/C/%s", k + 1, c->sp[0].name);
+        if (H5Lexists(f, "steps", H5P_DEFAULT) <= 0 || H5Lexists(f, name, H5P_DEFAULT) <= 0)
+            break;
+        hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
+        v->ref[k] = malloc(sizeof(double) * v->nint);
+        if (d < 0 || !v->ref[k] ||
+            H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v->ref[k]) < 0) {
+            free(v->ref[k]);
+            v->ref[k] = NULL;
+        }
+        if (d >= 0)
+            H5Dclose(d);
+    }
+    H5Fclose(f);
+}
+
+static void cubic_w(double s, double w[4])
+{
+    w[0] = -s * (s - 1) * (s - 2) / 6;
+    w[1] = (s + 1) * (s - 1) * (s - 2) / 2;
+    w[2] = -(s + 1) * s * (s - 2) / 2;
+    w[3] = (s + 1) * s * (s - 1) / 6;
+}
+
+/* The interpolation of the finest level onto a coarser one's particles,
+ * per field: for each coarse particle that evolves, fine particle indices
+ * and weights (rows of a sparse matrix). */
+typedef struct interp {
+    size_t n;     /* coarse particles compared */
+    size_t *pt;   /* their indices */
+    size_t *row;  /* n + 1 offsets */
+    size_t *col;
+    double *w;
+} interp;
+
+static size_t lat_q(const level *F, int X, int Y, int Z)
+{
+    return ((size_t)Z * (size_t)F->n[1] + (size_t)Y) * (size_t)F->n[0] + (size_t)X;
+}
+
+/* Position of interior particle q of level v. */
+static void pos_of(const level *v, size_t q, double *x)
+{
+    const size_t nx = (size_t)v->n[0], ny = (size_t)v->n[1];
+    const size_t X = q % nx, Y = (q / nx) % ny, Z = q / (nx * ny);
+    x[0] = v->lo[0] + ((double)X + 0.5) * v->dx;
+    x[1] = v->lo[1] + ((double)Y + 0.5) * v->dx;
+    x[2] = v->dim == 3 ? v->lo[2] + ((double)Z + 0.5) * v->dx : 0;
+}
+
+/* Stencil of coarse point x in the fine level F (field f): entries
+ * appended to (col, w) from position *m; returns the count, 0 if none. */
+static size_t stencil(const level *F, int f, char kind, const double *x, double hc, size_t *col,
+                      double *w)
+{
+    if (kind == 'G') { /* area-weighted mean of the fine band in the coarse cell */
+        int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+        for (int a = 0; a < F->dim; a++) {
+            lo[a] = (int)ceil((x[a] - 0.5 * hc - F->lo[a]) / F->dx - 0.5 - 1e-9);
+            hi[a] = (int)floor((x[a] + 0.5 * hc - F->lo[a]) / F->dx - 0.5 + 1e-9);
+            if (lo[a] < 0)
+                lo[a] = 0;
+            if (hi[a] >= F->n[a])
+                hi[a] = F->n[a] - 1;
+        }
+        size_t m = 0;
+        double asum = 0;
+        for (int Z = lo[2]; Z <= hi[2]; Z++)
+            for (int Y = lo[1]; Y <= hi[1]; Y++)
+                for (int X = lo[0]; X <= hi[0]; X++) {
+                    const size_t q = lat_q(F, X, Y, Z);
+                    if (F->ok[f][q] && m < 512)
+                        col[m] = q, w[m] = F->A[f][q], asum += F->A[f][q], m++;
+                }
+        for (size_t i = 0; i < m; i++)
+            w[i] /= asum;
+        return asum > 0 ? m : 0;
+    }
+    int j0[3] = {0, 0, 0};
+    double fr[3] = {0, 0, 0};
+    for (int a = 0; a < F->dim; a++) {
+        const double u = (x[a] - F->lo[a]) / F->dx - 0.5;
+        j0[a] = (int)floor(u);
+        fr[a] = u - j0[a];
+    }
+    for (int order = 4; order >= 2; order -= 2) {
+        double wa[3][4];
+        int base[3], cnt[3];
+        for (int a = 0; a < 3; a++) {
+            if (a >= F->dim)
+                base[a] = 0, cnt[a] = 1, wa[a][0] = 1;
+            else if (order == 4)
+                base[a] = j0[a] - 1, cnt[a] = 4, cubic_w(fr[a], wa[a]);
+            else
+                base[a] = j0[a], cnt[a] = 2, wa[a][0] = 1 - fr[a], wa[a][1] = fr[a];
+        }
+        size_t m = 0;
+        int good = 1;
+        for (int k = 0; k < cnt[2] && good; k++)
+            for (int j = 0; j < cnt[1] && good; j++)
+                for (int i = 0; i < cnt[0] && good; i++) {
+                    const int X = base[0] + i, Y = base[1] + j, Z = base[2] + k;
+                    good = X >= 0 && Y >= 0 && Z >= 0 && X < F->n[0] && Y < F->n[1] &&
+                           Z < F->n[2] && F->ok[f][lat_q(F, X, Y, Z)];
+                    if (good)
+                        col[m] = lat_q(F, X, Y, Z), w[m++] = wa[0][i] * wa[1][j] * wa[2][k];
+                }
+        if (good)
+            return m;
+    }
+    return 0;
+}
+
+static int interp_build(interp *I, const level *v, const level *F, int f)
+{
+    memset(I, 0, sizeof *I);
+    const char kind = v->fl[f].kind;
+    size_t cap = 0;
+    for (size_t q = 0; q < v->nint; q++)
+        cap += v->ok[f][q];
+    const size_t per = kind == 'G' ? 512 : 64;
+    I->pt = malloc(sizeof(size_t) * (cap + 1));
+    I->row = malloc(sizeof(size_t) * (cap + 2));
+    I->col = malloc(sizeof(size_t) * (cap * (kind == 'G' ? 27 : 64) + per));
+    I->w = malloc(sizeof(double) * (cap * (kind == 'G' ? 27 : 64) + per));
+    size_t *col = malloc(sizeof(size_t) * per);
+    double *w = malloc(sizeof(double) * per);
+    if (!I->pt || !I->row || !I->col || !I->w || !col || !w) {
+        free(col), free(w);
+        return -1;
+    }
+    size_t nnz = 0, lim = cap * (kind == 'G' ? 27 : 64);
+    I->row[0] = 0;
+    for (size_t q = 0; q < v->nint; q++) {
+        if (!v->ok[f][q])
+            continue;
+        double x[3];
+        pos_of(v, q, x);
+        const size_t m = stencil(F, f, kind, x, v->dx, col, w);
+        if (m == 0 || nnz + m > lim)
+            continue;
+        memcpy(I->col + nnz, col, m * sizeof *col);
+        memcpy(I->w + nnz, w, m * sizeof *w);
+        nnz += m;
+        I->pt[I->n++] = q;
+        I->row[I->n] = nnz;
+    }
+    free(col), free(w);
+    return 0;
+}
+
+static void interp_free(interp *I)
+{
+    free(I->pt), free(I->row), free(I->col), free(I->w);
+}
+
+/* Order p from the differences to the finest of two levels l (coarser, dl)
+ * and m (dm): dl/dm = (hl/hm)^p (1 - (hf/hl)^p) / (1 - (hf/hm)^p). */
+static double order_of(double dl, double dm, double hl, double hm, double hf)
+{
+    if (!(dl > 0 && dm > 0))
+        return NAN;
+    const double r = dl / dm;
+    double a = 0.05, b = 12;
+#define RATIO(p) (pow(hl / hm, p) * (1 - pow(hf / hl, p)) / (1 - pow(hf / hm, p)))
+    if (r <= RATIO(a) || r >= RATIO(b))
+        return NAN;
+    for (int it = 0; it < 100; it++) {
+        const double mid = 0.5 * (a + b);
+        if (RATIO(mid) < r)
+            a = mid;
+        else
+            b = mid;
+    }
+#undef RATIO
+    return 0.5 * (a + b);
+}
+
+/* An observed order a Richardson estimate may use. */
+static int usable(double p)
+{
+    return isfinite(p) && p >= 0.8 && p <= 5;
+}
+
+static void level_free(level *v)
+{
+    for (int k = 0; k < MAXT; k++) {
+        for (int f = 0; f < MAXF; f++)
+            free(v->F[k][f]);
+        free(v->ref[k]);
+    }
+    for (int f = 0; f < MAXF; f++)
+        free(v->ok[f]), free(v->A[f]);
+}
+
+static int by_dx_desc(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? 1 : x > y ? -1 : 0;
+}
+
+/* Run one level: the case at spacing dx into DIR/dx-DX.h5. */
+static int run_level(level *v, const char *file, const char *const *sets, int nsets,
+                     const char *dir, int threads, field *fl, int *nf, char (*want)[80], int nwant,
+                     rdsph_err *err)
+{
+    const char *all[MAXSETS + 1];
+    char dxset[64];
+    snprintf(dxset, sizeof dxset, "dx=%.17g", v->dx);
+    for (int i = 0; i < nsets; i++)
+        all[i] = sets[i];
+    all[nsets] = dxset;
+    rdsph_case c;
+    int rc = rdsph_case_load(&c, file, NULL, all, nsets + 1, err);
+    if (rc) {
+        rdsph_case_fini(&c);
+        return rc;
+    }
+    if (*nf < 0) { /* the fields, decided at the first level */
+        *nf = 0;
+        for (int sp = 0; sp < c.nsp && !nwant; sp++)
+            for (int g = 0; g < 2 && *nf < MAXF; g++) {
+                int on = g == 0 ? c.out_C : 0;
+                for (int k = 0; g == 1 && k < c.nif; k++)
+                    for (int a = 0; a < c.ifc[k].plugin->model.nslots; a++)
+                        on |= c.ifc[k].slot_species[a] == sp;
+                if (!on)
+                    continue;
+                fl[*nf].kind = g ? 'G' : 'C', fl[*nf].sp = sp;
+                snprintf(fl[*nf].name, sizeof fl[*nf].name, "%c:%s", g ? 'G' : 'C', c.sp[sp].name);
+                (*nf)++;
+            }
+        for (int i = 0; i < nwant; i++) {
+            const int sp = rdsph_case_species_index(&c, want[i] + 2);
+            if ((want[i][0] != 'C' && want[i][0] != 'G') || want[i][1] != ':' || sp < 0) {
+                rdsph_case_fini(&c);
+                return rdsph_err_set(err, RDSPH_EINPUT,
+                                     "--field %s: give C:SPECIES or G:SPECIES of a species of "
+                                     "the case",
+                                     want[i]);
+            }
+            fl[*nf].kind = want[i][0], fl[*nf].sp = sp;
+            snprintf(fl[*nf].name, sizeof fl[*nf].name, "%s", want[i]);
+            (*nf)++;
+        }
+    }
+#ifdef _OPENMP
+    if (threads || c.threads)
+        omp_set_num_threads(threads ? threads : c.threads);
+#endif
+    rdsph_sim s;
+    rc = rdsph_sim_init(&s, &c, 0, err);
+    if (!rc) {
+        v->fl = fl, v->nf = *nf, v->dim = c.dim, v->nint = s.sc.L.nint;
+        for (int a = 0; a < 3; a++)
+            v->n[a] = c.n[a], v->lo[a] = c.lo[a];
+        char out[1200];
+        snprintf(out, sizeof out, "%s/dx-%g.h5", dir, v->dx);
+        rdsph_run_stats st;
+        rc = rdsph_run_loop(&s, &c, out, 0, 1, &st, capture, v);
+        v->wall = st.wall, v->steps = s.st.step;
+        if (!rc && c.reference == RDSPH_REF_CYLINDER && *nf > 0)
+            read_reference(v, out, &c);
+    }
+    rdsph_sim_fini(&s);
+    rdsph_case_fini(&c);
+    return rc;
+}
+
+/* Draw error against wall time: the rdsph.figures module. */
+static void draw(const char *csv, const char *png)
+{
+    char dir[1200];
+    const char *py = getenv("RDSPH_PYTHON");
+    if (!py || !*py)
+        py = "/usr/bin/python3";
+    if (rdsph_cli_python_dir(dir, sizeof dir) || access(py, X_OK)) {
+        fprintf(stderr, "rdsph converge: no picture: %s with the rdsph package is not available\n",
+                py);
+        return;
+    }
+    fflush(NULL);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        setenv("PYTHONPATH", dir, 1);
+        execl(py, py, "-m", "rdsph.figures", "converge", csv, png, (char *)NULL);
+        _exit(127);
+    }
+    int status = 0;
+    if (pid > 0)
+        waitpid(pid, &status, 0);
+    if (pid < 0 || !WIFEXITED(status) || WEXITSTATUS(status))
+        fprintf(stderr, "rdsph converge: the picture %s was not drawn\n", png);
+}
+
+int rdsph_cli_converge(int argc, char **argv)
+{
+    const char *file = NULL, *dir = NULL, *csvname = NULL, *sets[MAXSETS];
+    double dxs[MAXLEV], target = NAN;
+    int ndx = 0, levels = 3, nsets = 0, threads = 0, nwant = 0, target_pct = 0;
+    char want[MAXF][80];
+    static const struct option longopts[] = {
+        {"dx", required_argument, NULL, 'd'},      {"levels", required_argument, NULL, 'l'},
+        {"field", required_argument, NULL, 'f'},   {"target", required_argument, NULL, 'T'},
+        {"csv", required_argument, NULL, 'c'},     {"output", required_argument, NULL, 'o'},
+        {"set", required_argument, NULL, 's'},     {"threads", required_argument, NULL, 't'},
+        {NULL, 0, NULL, 0}};
+    optind = 0;
+    for (int ch; (ch = rdsph_cli_getopt("converge", argc + 1, argv - 1, "o:", longopts)) != -1;) {
+        long n;
+        switch (ch) {
+        case 'd':
+            if ((ndx = rdsph_cli_list("converge", "--dx", optarg, ',', 3, MAXLEV, dxs)) < 0)
+                return RDSPH_EINPUT;
+            break;
+        case 'l':
+            if (rdsph_cli_long("converge", "--levels", optarg, 3, MAXLEV, &n))
+                return RDSPH_EINPUT;
+            levels = (int)n;
+            break;
+        case 'f':
+            if (nwant == MAXF) {
+                fprintf(stderr, "rdsph converge: error: at most %d --field\n", MAXF);
+                return RDSPH_EINPUT;
+            }
+            snprintf(want[nwant++], sizeof want[0], "%s", optarg);
+            break;
+        case 'T': {
+            char buf[64];
+            snprintf(buf, sizeof buf, "%s", optarg);
+            size_t l = strlen(buf);
+            if (l && buf[l - 1] == '%')
+                buf[l - 1] = 0, target_pct = 1;
+            if (rdsph_cli_double("converge", "--target", buf, 1e-300, 1e300, &target))
+                return RDSPH_EINPUT;
+            break;
+        }
+        case 'c':
+            csvname = optarg;
+            break;
+        case 'o':
+            dir = optarg;
+            break;
+        case 's':
+            if (nsets == MAXSETS) {
+                fprintf(stderr, "rdsph converge: error: at most %d --set\n", MAXSETS);
+                return RDSPH_EINPUT;
+            }
+            sets[nsets++] = optarg;
+            break;
+        case 't':
+            if (rdsph_cli_long("converge", "--threads", optarg, 1, 1024, &n))
+                return RDSPH_EINPUT;
+            threads = (int)n;
+            break;
+        default:
+            return RDSPH_EINPUT;
+        }
+    }
+    if (optind < argc + 1)
+        file = argv[optind - 1];
+    if (!file || optind + 1 < argc + 1) {
+        fprintf(stderr, "rdsph converge: error: give one case file: rdsph converge CASE.yaml\n");
+        return RDSPH_EINPUT;
+    }
+    if (rdsph_cli_file("converge", "case file", file))
+        return RDSPH_EINPUT;
+    rdsph_err err;
+    rdsph_case c0;
+    int rc = rdsph_case_load(&c0, file, NULL, sets, nsets, &err);
+    if (rc) {
+        rdsph_err_print(&err);
+        rdsph_case_fini(&c0);
+        return rc;
+    }
+    const double dx0 = c0.dx;
+    rdsph_case_fini(&c0);
+    if (ndx == 0) { /* halving, the case's dx in the middle */
+        ndx = levels;
+        for (int i = 0; i < ndx; i++)
+            dxs[i] = dx0 * pow(2.0, (double)((ndx - 1) / 2 - i));
+    }
+    qsort(dxs, (size_t)ndx, sizeof *dxs, by_dx_desc);
+    for (int i = 1; i < ndx; i++)
+        if (!(dxs[i] < dxs[i - 1] * (1 - 1e-9))) {
+            fprintf(stderr, "rdsph converge: error: --dx needs distinct spacings, got %g twice\n",
+                    dxs[i]);
+            return RDSPH_EINPUT;
+        }
+    char defdir[1100];
+    if (!dir) {
+        const char *base = strrchr(file, '/');
+        base = base ? base + 1 : file;
+        snprintf(defdir, sizeof defdir, "%.*s-converge", (int)strcspn(base, "."), base);
+        dir = defdir;
+    }
+    if (mkdir(dir, 0755) && errno != EEXIST) {
+        fprintf(stderr, "rdsph converge: error: cannot create %s: %s\n", dir, strerror(errno));
+        return RDSPH_EFAIL;
+    }
+    static level lev[MAXLEV];
+    field fl[MAXF];
+    int nf = -1;
+    memset(lev, 0, sizeof lev);
+    rdsph_run_catch_interrupt();
+    for (int l = 0; l < ndx && !rc; l++) {
+        lev[l].dx = dxs[l];
+        fprintf(stderr, "rdsph converge: level %d of %d, dx = %g ...", l + 1, ndx, dxs[l]);
+        rc = run_level(&lev[l], file, sets, nsets, dir, threads, fl, &nf, want, nwant, &err);
+        if (rc == RDSPH_EINPUT || rc == RDSPH_EFAIL)
+            rdsph_err_print(&err);
+        else
+            fprintf(stderr, " %zu particles, %ld steps, %.2f s\n", lev[l].nint, lev[l].steps,
+                    lev[l].wall);
+    }
+    const int L = ndx - 1; /* the finest */
+    for (int l = 0; l < ndx && !rc; l++)
+        if (lev[l].nt != lev[L].nt || lev[l].nt == 0) {
+            fprintf(stderr, "rdsph converge: error: the levels wrote different outputs\n");
+            rc = RDSPH_EFAIL;
+        }
+    if (rc) {
+        for (int l = 0; l < ndx; l++)
+            level_free(&lev[l]);
+        return rc;
+    }
+    const int nt = lev[L].nt;
+    double range[MAXT][MAXF];
+    for (int k = 0; k < nt; k++)
+        for (int f = 0; f < nf; f++) { /* the field's range over the finest level */
+            double lo = HUGE_VAL, hi = -HUGE_VAL;
+            for (size_t q = 0; q < lev[L].nint; q++)
+                if (lev[L].ok[f][q] && lev[L].F[k][f])
+                    lo = fmin(lo, lev[L].F[k][f][q]), hi = fmax(hi, lev[L].F[k][f][q]);
+            const double mag = fmax(fabs(lo), fabs(hi));
+            range[k][f] = hi - lo > 1e-6 * mag ? hi - lo : mag > 0 ? mag : 1;
+        }
+    /* differences to the finest, on each level's particles */
+    for (int l = 0; l < L; l++)
+        for (int f = 0; f < nf; f++) {
+            interp I;
+            if (interp_build(&I, &lev[l], &lev[L], f)) {
+                interp_free(&I);
+                continue;
+            }
+            for (int k = 0; k < nt; k++) {
+                double s2 = 0, t2 = 0;
+                size_t nref = 0;
+                for (size_t r = 0; r < I.n; r++) {
+                    double v = 0;
+                    for (size_t e = I.row[r]; e < I.row[r + 1]; e++)
+                        v += I.w[e] * lev[L].F[k][f][I.col[e]];
+                    const size_t q = I.pt[r];
+                    const double d = lev[l].F[k][f][q] - v;
+                    s2 += d * d;
+                    const double *ref = lev[l].ref[k];
+                    if (ref && fl[f].kind == 'C' && fl[f].sp == 0 && isfinite(ref[q])) {
+                        const double e = lev[l].F[k][f][q] - ref[q];
+                        t2 += e * e, nref++;
+                    }
+                }
+                lev[l].d[k][f] = I.n ? sqrt(s2 / (double)I.n) : NAN;
+                lev[l].truth[k][f] = nref ? sqrt(t2 / (double)nref) : NAN;
+            }
+            interp_free(&I);
+        }
+    /* true errors of the finest, where a reference exists */
+    for (int k = 0; k < nt; k++)
+        for (int f = 0; f < nf; f++) {
+            double t2 = 0;
+            size_t nref = 0;
+            const double *ref = lev[L].ref[k];
+            for (size_t q = 0; ref && q < lev[L].nint; q++)
+                if (lev[L].ok[f][q] && fl[f].kind == 'C' && fl[f].sp == 0 && isfinite(ref[q])) {
+                    const double e = lev[L].F[k][f][q] - ref[q];
+                    t2 += e * e, nref++;
+                }
+            lev[L].truth[k][f] = nref ? sqrt(t2 / (double)nref) : NAN;
+        }
+    /* orders and Richardson estimates */
+    const double hf = lev[L].dx;
+    int disagree = 0;
+    for (int k = 0; k < nt; k++)
+        for (int f = 0; f < nf; f++) {
+            for (int l = 0; l < L; l++) {
+                const int m = l + 1 < L ? l + 1 : l - 1; /* the neighbour pair */
+                const int a = l < m ? l : m, b = l < m ? m : l;
+                const double p = m >= 0 && m < L ? order_of(lev[a].d[k][f], lev[b].d[k][f],
+                                                             lev[a].dx, lev[b].dx, hf)
+                                                 : NAN;
+                lev[l].p[k][f] = p;
+                /* the order the estimate uses: the observed one within
+                 * [1.4, 4].  On a short ladder an order below 1.4 is as
+                 * often a finest level better than the trend as a true
+                 * first-order error; with 1.4 the estimate is within a
+                 * factor 1.6 of the truth for any true order >= 1 (and for
+                 * an exact finest level) — docs/accuracy-cost.md */
+                const double pu = isfinite(p) ? fmin(fmax(p, 1.4), 4) : 1.4;
+                lev[l].pu[k][f] = pu;
+                lev[l].e[k][f] = lev[l].d[k][f] / (1 - pow(hf / lev[l].dx, pu));
+            }
+            const double p = lev[L - 1].p[k][f], pu = lev[L - 1].pu[k][f];
+            lev[L].p[k][f] = p, lev[L].pu[k][f] = pu;
+            lev[L].e[k][f] = lev[L - 1].e[k][f] * pow(hf / lev[L - 1].dx, pu);
+            for (int l = 0; l + 1 < L; l++) /* orders of successive pairs */
+                if (l + 2 < L && isfinite(lev[l].p[k][f]) && isfinite(lev[l + 1].p[k][f]) &&
+                    fabs(lev[l].p[k][f] - lev[l + 1].p[k][f]) >
+                        0.25 * fmax(lev[l].p[k][f], lev[l + 1].p[k][f]))
+                    disagree = 1;
+            if (!usable(p) && lev[L - 1].d[k][f] > 1e-12 * range[k][f])
+                disagree = 1;
+            for (int k2 = 0; k2 < k; k2++) /* the same field at another time */
+                if (usable(p) && usable(lev[L - 1].p[k2][f]) &&
+                    fabs(p - lev[L - 1].p[k2][f]) > 0.5 * fmax(p, lev[L - 1].p[k2][f]))
+                    disagree = 1;
+        }
+    /* the table */
+    printf("rdsph converge: %s, %d levels, errors estimated against dx = %g (Richardson)\n", file,
+           ndx, hf);
+    for (int f = 0; f < nf; f++)
+        for (int k = 0; k < nt; k++) {
+            printf("\n%s at t = %g (range %.4g):\n", fl[f].name, lev[L].t[k], range[k][f]);
+            printf("  %-10s %10s %8s %9s %13s %9s %7s %6s%s\n", "dx", "particles", "steps",
+                   "wall s", "error est.", "% range", "order", "used",
+                   lev[0].ref[k] ? "   true error" : "");
+            for (int l = 0; l <= L; l++) {
+                printf("  %-10g %10zu %8ld %9.2f %13.4g %9.4f %7.2f %6.2f", lev[l].dx, lev[l].nint,
+                       lev[l].steps, lev[l].wall, lev[l].e[k][f],
+                       100 * lev[l].e[k][f] / range[k][f], lev[l].p[k][f], lev[l].pu[k][f]);
+                if (lev[0].ref[k])
+                    printf("   %.4g", lev[l].truth[k][f]);
+                printf("\n");
+            }
+        }
+    if (disagree)
+        printf("\nwarning: the ladder is not in the asymptotic range: an observed order is "
+               "undefined, outside [0.8, 5] or disagrees by more than 25 %% between level pairs; "
+               "or orders at different times disagree by more than half; the estimates (with the "
+               "order in column 'used') may be off by a factor 2 or more; add a finer level (--dx) or see docs/accuracy-cost.md\n");
+    /* cost scaling from the two finest levels */
+    const double q = log(lev[L].wall / lev[L - 1].wall) / log(lev[L - 1].dx / lev[L].dx);
+    if (isfinite(target))
+        for (int f = 0; f < nf; f++) {
+            const int k = nt - 1;
+            const double err = target_pct ? target / 100 * range[k][f] : target;
+            const double p = lev[L].pu[k][f], ef = lev[L].e[k][f];
+            if (!isfinite(p) || !(ef > 0)) {
+                printf("target on %s: no prediction (no order measured)\n", fl[f].name);
+                continue;
+            }
+            const double dxt = hf * pow(err / ef, 1 / p);
+            const double tt = lev[L].wall * pow(hf / dxt, isfinite(q) ? q : lev[L].dim + 2);
+            printf("target %.4g%s on %s at t = %g: dx = %.4g (order %.2f), about %.3g s "
+                   "(cost ~ dx^-%.2f measured; %.2f s at dx = %g)\n",
+                   target, target_pct ? " %" : "", fl[f].name, lev[L].t[k], dxt, p, tt,
+                   isfinite(q) ? q : lev[L].dim + 2.0, lev[L].wall, hf);
+        }
+    /* CSV and the picture */
+    char csvdef[1200], png[1200];
+    snprintf(csvdef, sizeof csvdef, "%s/converge.csv", dir);
+    snprintf(png, sizeof png, "%s/converge.png", dir);
+    const char *csv = csvname ? csvname : csvdef;
+    FILE *o = fopen(csv, "w");
+    if (!o) {
+        fprintf(stderr, "rdsph converge: error: %s: %s\n", csv, strerror(errno));
+        rc = RDSPH_EFAIL;
+    } else {
+        fprintf(o, "dx,time,particles,steps,wall_s,error_estimate,observed_order,field,"
+                   "error_percent_of_range,true_error,order_used\n");
+        for (int f = 0; f < nf; f++)
+            for (int k = 0; k < nt; k++)
+                for (int l = 0; l <= L; l++)
+                    fprintf(o, "%.9g,%.9g,%zu,%ld,%.4f,%.6g,%.4f,%s,%.6g,%.6g,%.4f\n", lev[l].dx,
+                            lev[l].t[k], lev[l].nint, lev[l].steps, lev[l].wall, lev[l].e[k][f],
+                            lev[l].p[k][f], fl[f].name, 100 * lev[l].e[k][f] / range[k][f],
+                            lev[l].truth[k][f], lev[l].pu[k][f]);
+        fclose(o);
+        printf("\nwrote %s, the levels' outputs in %s/dx-*.h5\n", csv, dir);
+        draw(csv, png);
+    }
+    for (int l = 0; l < ndx; l++)
+        level_free(&lev[l]);
+    return rc;
+}
