@@ -15,7 +15,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #ifdef _OPENMP
@@ -45,8 +44,8 @@ typedef struct level {
     double lo[3];
     int nt;
     double t[MAXT];
-    double *F[MAXT][MAXF]; /* field values over interior particles, lattice order */
-    double *ref[MAXT];     /* the hollow-cylinder reference of species 0, or NULL */
+    double *F[MAXT][MAXF];   /* field values over interior particles, lattice order */
+    double *ref[MAXT];       /* the hollow-cylinder reference of species 0, or NULL */
     unsigned char *ok[MAXF]; /* the particle evolves and carries the field */
     double *A[MAXF];         /* G: interface area per particle */
     const field *fl;
@@ -144,9 +143,9 @@ static void cubic_w(double s, double w[4])
  * per field: for each coarse particle that evolves, fine particle indices
  * and weights (rows of a sparse matrix). */
 typedef struct interp {
-    size_t n;     /* coarse particles compared */
-    size_t *pt;   /* their indices */
-    size_t *row;  /* n + 1 offsets */
+    size_t n;    /* coarse particles compared */
+    size_t *pt;  /* their indices */
+    size_t *row; /* n + 1 offsets */
     size_t *col;
     double *w;
 } interp;
@@ -294,7 +293,7 @@ static double order_of(double dl, double dm, double hl, double hm, double hf)
     return 0.5 * (a + b);
 }
 
-/* An observed order a Richardson estimate may use. */
+/* An observed order that looks asymptotic. */
 static int usable(double p)
 {
     return isfinite(p) && p >= 0.8 && p <= 5;
@@ -385,44 +384,21 @@ static int run_level(level *v, const char *file, const char *const *sets, int ns
     return rc;
 }
 
-/* Draw error against wall time: the rdsph.figures module. */
-static void draw(const char *csv, const char *png)
-{
-    char dir[1200];
-    const char *py = getenv("RDSPH_PYTHON");
-    if (!py || !*py)
-        py = "/usr/bin/python3";
-    if (rdsph_cli_python_dir(dir, sizeof dir) || access(py, X_OK)) {
-        fprintf(stderr, "rdsph converge: no picture: %s with the rdsph package is not available\n",
-                py);
-        return;
-    }
-    fflush(NULL);
-    const pid_t pid = fork();
-    if (pid == 0) {
-        setenv("PYTHONPATH", dir, 1);
-        execl(py, py, "-m", "rdsph.figures", "converge", csv, png, (char *)NULL);
-        _exit(127);
-    }
-    int status = 0;
-    if (pid > 0)
-        waitpid(pid, &status, 0);
-    if (pid < 0 || !WIFEXITED(status) || WEXITSTATUS(status))
-        fprintf(stderr, "rdsph converge: the picture %s was not drawn\n", png);
-}
-
 int rdsph_cli_converge(int argc, char **argv)
 {
     const char *file = NULL, *dir = NULL, *csvname = NULL, *sets[MAXSETS];
     double dxs[MAXLEV], target = NAN;
     int ndx = 0, levels = 3, nsets = 0, threads = 0, nwant = 0, target_pct = 0;
     char want[MAXF][80];
-    static const struct option longopts[] = {
-        {"dx", required_argument, NULL, 'd'},      {"levels", required_argument, NULL, 'l'},
-        {"field", required_argument, NULL, 'f'},   {"target", required_argument, NULL, 'T'},
-        {"csv", required_argument, NULL, 'c'},     {"output", required_argument, NULL, 'o'},
-        {"set", required_argument, NULL, 's'},     {"threads", required_argument, NULL, 't'},
-        {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"dx", required_argument, NULL, 'd'},
+                                             {"levels", required_argument, NULL, 'l'},
+                                             {"field", required_argument, NULL, 'f'},
+                                             {"target", required_argument, NULL, 'T'},
+                                             {"csv", required_argument, NULL, 'c'},
+                                             {"output", required_argument, NULL, 'o'},
+                                             {"set", required_argument, NULL, 's'},
+                                             {"threads", required_argument, NULL, 't'},
+                                             {NULL, 0, NULL, 0}};
     optind = 0;
     for (int ch; (ch = rdsph_cli_getopt("converge", argc + 1, argv - 1, "o:", longopts)) != -1;) {
         long n;
@@ -604,7 +580,7 @@ int rdsph_cli_converge(int argc, char **argv)
                 const int m = l + 1 < L ? l + 1 : l - 1; /* the neighbour pair */
                 const int a = l < m ? l : m, b = l < m ? m : l;
                 const double p = m >= 0 && m < L ? order_of(lev[a].d[k][f], lev[b].d[k][f],
-                                                             lev[a].dx, lev[b].dx, hf)
+                                                            lev[a].dx, lev[b].dx, hf)
                                                  : NAN;
                 lev[l].p[k][f] = p;
                 /* the order the estimate uses: the observed one within
@@ -654,7 +630,8 @@ int rdsph_cli_converge(int argc, char **argv)
         printf("\nwarning: the ladder is not in the asymptotic range: an observed order is "
                "undefined, outside [0.8, 5] or disagrees by more than 25 %% between level pairs; "
                "or orders at different times disagree by more than half; the estimates (with the "
-               "order in column 'used') may be off by a factor 2 or more; add a finer level (--dx) or see docs/accuracy-cost.md\n");
+               "order in column 'used') may be off by a factor 2 or more; add a finer level (--dx) "
+               "or see docs/accuracy-cost.md\n");
     /* cost scaling from the two finest levels */
     const double q = log(lev[L].wall / lev[L - 1].wall) / log(lev[L - 1].dx / lev[L].dx);
     if (isfinite(target))
@@ -694,7 +671,9 @@ int rdsph_cli_converge(int argc, char **argv)
                             lev[l].truth[k][f], lev[l].pu[k][f]);
         fclose(o);
         printf("\nwrote %s, the levels' outputs in %s/dx-*.h5\n", csv, dir);
-        draw(csv, png);
+        char *const args[] = {"converge", (char *)csv, png, NULL};
+        if (rdsph_cli_python("rdsph.figures", args))
+            fprintf(stderr, "rdsph converge: the picture %s was not drawn\n", png);
     }
     for (int l = 0; l < ndx; l++)
         level_free(&lev[l]);

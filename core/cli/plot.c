@@ -6,6 +6,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "../util.h"
@@ -46,6 +47,37 @@ int rdsph_cli_python_dir(char *dir, size_t len)
         }
     }
     return -1;
+}
+
+int rdsph_cli_python(const char *module, char *const *args)
+{
+    char dir[1200];
+    const char *py = getenv("RDSPH_PYTHON");
+    if (!py || !*py)
+        py = "/usr/bin/python3";
+    if (rdsph_cli_python_dir(dir, sizeof dir) || access(py, X_OK))
+        return -1;
+    int n = 0;
+    while (args[n])
+        n++;
+    char **av = calloc((size_t)n + 4, sizeof *av);
+    if (!av)
+        return -1;
+    av[0] = (char *)py, av[1] = "-m", av[2] = (char *)module;
+    for (int i = 0; i < n; i++)
+        av[3 + i] = args[i];
+    fflush(NULL);
+    const pid_t pid = fork();
+    if (pid == 0) {
+        setenv("PYTHONPATH", dir, 1);
+        execv(py, av);
+        _exit(127);
+    }
+    free(av);
+    int status = 0;
+    if (pid > 0)
+        waitpid(pid, &status, 0);
+    return pid > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
 }
 
 int rdsph_cli_plot(int argc, char **argv)
