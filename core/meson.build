@@ -43,6 +43,7 @@ core_sources = files(
   'scene/scene.c',
   'integrate/plan.c',
   'integrate/sim.c',
+  'integrate/estimate.c',
   'io/output.c',
   'io/restart.c',
   'io/describe.c',

@@ -5,6 +5,8 @@ test_env.set('RDSPH_PLUGIN_PATH', plugin_build_dir)
 test_env.set('RDSPH_TEMPLATE', meson.project_source_root() / 'plugins' / 'template.c')
 test_env.set('OMP_NUM_THREADS', '1')
 test_env.set('OMP_WAIT_POLICY', 'passive')
+# run-time calibrations of the tests stay in the build tree
+test_env.set('RDSPH_CACHE_DIR', meson.project_build_root() / 'test-cache')
 test_inc = include_directories('.', '../core')
 
 unit_ref = executable('unit_reference', 'unit_reference.c',
@@ -106,4 +108,8 @@ test('command-line', find_program('sh'),
 test('converge', find_program('sh'),
   args : [files('converge_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'validation', protocol : 'tap', env : test_env,
+  timeout : 300)
+test('estimates', find_program('sh'),
+  args : [files('estimate_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
   timeout : 300)

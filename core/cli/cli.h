@@ -46,6 +46,7 @@ typedef struct rdsph_run_stats {
     int outputs;              /* outputs written */
     char xmf[1024];           /* the XDMF file beside the output */
     double flux[RDSPH_MAXSP]; /* surface mass gained per time over the last step */
+    double output_seconds;    /* of writing the outputs after the first */
 } rdsph_run_stats;
 
 /* SIGINT, SIGTERM and SIGHUP from now on set a flag that rdsph_run_loop

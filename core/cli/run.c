@@ -124,7 +124,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     rdsph_plugin_guard_install();
     const int tty = !quiet && isatty(2);
     const double t0 = rdsph_wtime();
-    double last = t0, last_ckpt = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0;
+    double last = t0, last_ckpt = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0, out_s = 0;
     int next = 0;
     while (next < c->nout && c->tout[next] <= s->st.t + 1e-12 * c->t_end)
         next++;
@@ -155,7 +155,9 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
                 fprintf(stderr, "rdsph: numerical failure: %s\n", s->failmsg);
                 break;
             }
+            const double tw = rdsph_wtime();
             rc = rdsph_output_write(&o, s, &err);
+            out_s += rdsph_wtime() - tw;
             if (rc) {
                 rdsph_err_print(&err);
                 break;
@@ -218,6 +220,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         progress(s, c->t_end, wall, tty, 1);
     if (st) {
         st->wall = wall;
+        st->output_seconds = out_s;
         st->outputs = o.nsteps;
         snprintf(st->xmf, sizeof st->xmf, "%s", o.xmf);
         for (int sp = 0; sp < c->nsp; sp++) {
@@ -232,6 +235,19 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         rc = RDSPH_EFAIL;
     }
     return rc;
+}
+
+/* "12.3 s", "4 min 10 s", "2 h 5 min" */
+static const char *fmt_seconds(double t)
+{
+    static char b[64];
+    if (t < 120)
+        snprintf(b, sizeof b, "%.3g s", t);
+    else if (t < 7200)
+        snprintf(b, sizeof b, "%.0f min %.0f s", floor(t / 60), fmod(t, 60));
+    else
+        snprintf(b, sizeof b, "%.0f h %.0f min", floor(t / 3600), fmod(t, 3600) / 60);
+    return b;
 }
 
 /* Peak resident set size of this process in MiB (VmHWM), or 0. */
@@ -338,13 +354,39 @@ int rdsph_cli_run(int argc, char **argv)
         printf("# resolved case (%s, overrides applied)\n%s", file, c.resolved);
         printf("# effective values (defaults applied)\n%s", c.effective ? c.effective : "");
         rdsph_sim_print_plan(&s, stdout);
+        /* the estimate: calibrated on this case now (the state is not used
+         * after), kept in the machine's cache for the runs */
+        const long steps = rdsph_sim_planned_steps(&s);
+        const double spent = rdsph_estimate_calibrate(&s, 2.0);
+        char why[256], cache[1024] = "(no cache directory)";
+        const double est = rdsph_estimate(&s, steps, c.nout, why, sizeof why);
+        rdsph_estimate_cache_path(cache, sizeof cache);
+        if (isfinite(est))
+            printf("  estimated wall time on this machine: %s (calibrated on this case in %.2f "
+                   "s; cached in %s)\n",
+                   fmt_seconds(est), spent, cache);
+        else
+            printf("  no wall-time estimate: %s\n", why);
         rdsph_sim_fini(&s);
         rdsph_case_fini(&c);
         return 0;
     }
+    char why[256];
+    const long planned = rdsph_sim_planned_steps(&s);
+    double est = NAN;
     if (info) {
         printf("rdsph: %s%s%s\n", file, c.description[0] ? " — " : "", c.description);
         rdsph_sim_print_plan(&s, stdout);
+        if (!restart) {
+            est = rdsph_estimate(&s, planned, c.nout, why, sizeof why);
+            if (isfinite(est))
+                printf("  estimated wall time: %s (this machine's calibration)\n",
+                       fmt_seconds(est));
+            else
+                printf("  no wall-time estimate yet (%s; 'rdsph run --dry-run' calibrates, and "
+                       "every run refines it)\n",
+                       why);
+        }
         fflush(stdout);
     }
     if (restart && out && strcmp(restart, out)) {
@@ -366,6 +408,9 @@ int rdsph_cli_run(int argc, char **argv)
         printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
                s.st.step, wall, wall > 0 ? (double)s.st.step * (double)s.sc.L.nint / wall : 0.0,
                st.outputs, outfile, st.xmf);
+        if (isfinite(est) && wall > 0)
+            printf("  estimated %s beforehand: %.2f x the time taken\n", fmt_seconds(est),
+                   est / wall);
         for (int sp = 0; sp < c.nsp; sp++) {
             double b, m;
             rdsph_sim_mass(&s, sp, &b, &m, NULL);
@@ -387,6 +432,8 @@ int rdsph_cli_run(int argc, char **argv)
                "C:%s\n",
                outfile, outfile, c.dim == 3 ? "z" : "r", c.sp[0].name);
     }
+    if (!rc && !restart)
+        rdsph_estimate_learn(&s, st.output_seconds, st.outputs - 1);
     rdsph_sim_fini(&s);
     rdsph_case_fini(&c);
     return rc;

@@ -349,7 +349,7 @@ long rdsph_sim_runs(const rdsph_sim *s, const char *name)
 /* The steps the run will take: the run loop's own arithmetic (cli/run.c:
  * a step is shortened to land on each output time, t snaps to it), so the
  * plan's count is the run's; by the closed form above 5e7 steps. */
-static long planned_steps(const rdsph_sim *s)
+long rdsph_sim_planned_steps(const rdsph_sim *s)
 {
     const rdsph_case *c = s->c;
     double t = 0;
@@ -424,7 +424,7 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
         fprintf(f, "; explicit-exchange limit %.4g", s->dt_exch);
     if (c->dt_auto)
         fprintf(f, "; safety %g", c->safety);
-    fprintf(f, "), %ld steps to t = %g\n", planned_steps(s), c->t_end);
+    fprintf(f, "), %ld steps to t = %g\n", rdsph_sim_planned_steps(s), c->t_end);
     if (s->multirate > 1)
         fprintf(f,
                 "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit);"
@@ -454,7 +454,9 @@ static void format_fail(rdsph_sim *s, const rdsph_effect *e, double dt)
 
 static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)
 {
+    const double t0 = rdsph_wtime();
     int rc = e->type->apply(e->state, &s->ctx, dt, &s->fail);
+    e->seconds += rdsph_wtime() - t0;
     if (rc) {
         format_fail(s, e, dt);
         return rc;

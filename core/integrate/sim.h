@@ -24,6 +24,7 @@ typedef struct rdsph_effect {
     int due;       /* steps since it last ran */
     int multirate; /* surface diffusion or the average that goes with it */
     double pending;
+    double seconds; /* wall time of its applications so far */
 } rdsph_effect;
 
 typedef struct rdsph_plan {
@@ -86,6 +87,21 @@ int rdsph_sim_sync(rdsph_sim *s);
 
 /* Times the effects named `name` were applied (set-up effects: built). */
 long rdsph_sim_runs(const rdsph_sim *s, const char *name);
+
+/* The steps a run of the case takes (the run loop's arithmetic). */
+long rdsph_sim_planned_steps(const rdsph_sim *s);
+
+/* estimate.c: the wall time of `steps` steps with `outputs` outputs from
+ * this machine's cached calibration (NaN, with why, when it has none for
+ * an effect of the plan); store the costs this simulation measured
+ * (output_seconds over `outputs` outputs, 0: none); step s for a moment
+ * (at least two applications of every effect, about budget seconds) and
+ * store what it measured, returning the seconds spent.  The cache
+ * directory: rdsph_estimate_cache_path. */
+double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, size_t len);
+void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs);
+double rdsph_estimate_calibrate(rdsph_sim *s, double budget);
+int rdsph_estimate_cache_path(char *path, size_t len);
 
 /* Total bulk and surface mass of a species over interior particles. */
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area);

@@ -1,0 +1,227 @@
+/* estimate.c — how long a run will take on this machine.  Every effect's
+ * applications are timed as the run goes (rdsph_effect.seconds); their cost
+ * per item (particle, or band particle for interface effects) per
+ * application is kept per machine in a small cache, and a plan's wall time
+ * is the sum over its effects of cost x items x applications, plus the
+ * outputs.  `rdsph run --dry-run` calibrates on the case itself; every run
+ * refines the cache.  The cache: $RDSPH_CACHE_DIR, $XDG_CACHE_HOME/rdsph or
+ * ~/.cache/rdsph, file "calibration", lines
+ *     MACHINE TYPE DIM THREADS SECONDS_PER_ITEM
+ * with MACHINE a hash of the CPU model and core count. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "sim.h"
+
+/* A default for outputs until a run has measured them: seconds per
+ * particle and field written (deflate level 1, measured 1e-7 on a 2-core
+ * EPYC). */
+#define OUTPUT_DEFAULT 1e-7
+
+static unsigned long machine_hash(void)
+{
+    char model[256] = "unknown";
+    FILE *f = fopen("/proc/cpuinfo", "r");
+    char line[512];
+    while (f && fgets(line, sizeof line, f))
+        if (!strncmp(line, "model name", 10)) {
+            snprintf(model, sizeof model, "%s", line);
+            break;
+        }
+    if (f)
+        fclose(f);
+    unsigned long h = 1469598103934665603UL;
+    for (const char *p = model; *p; p++)
+        h = (h ^ (unsigned char)*p) * 1099511628211UL;
+    return h ^ (unsigned long)sysconf(_SC_NPROCESSORS_ONLN);
+}
+
+static int threads_now(void)
+{
+#ifdef _OPENMP
+    return omp_get_max_threads();
+#else
+    return 1;
+#endif
+}
+
+int rdsph_estimate_cache_path(char *path, size_t len)
+{
+    const char *d = getenv("RDSPH_CACHE_DIR"), *x = getenv("XDG_CACHE_HOME"), *h = getenv("HOME");
+    if (d && *d)
+        snprintf(path, len, "%s", d);
+    else if (x && *x)
+        snprintf(path, len, "%s/rdsph", x);
+    else if (h && *h)
+        snprintf(path, len, "%s/.cache/rdsph", h);
+    else
+        return -1;
+    return 0;
+}
+
+typedef struct entry {
+    unsigned long machine;
+    char type[48];
+    int dim, threads;
+    double cost;
+} entry;
+
+#define MAXENT 256
+
+static int cache_read(entry *e, int max)
+{
+    char dir[1024], path[1100];
+    if (rdsph_estimate_cache_path(dir, sizeof dir))
+        return 0;
+    snprintf(path, sizeof path, "%s/calibration", dir);
+    FILE *f = fopen(path, "r");
+    int n = 0;
+    char line[256];
+    while (f && n < max && fgets(line, sizeof line, f))
+        if (sscanf(line, "%lx %47s %d %d %lg", &e[n].machine, e[n].type, &e[n].dim,
+                   &e[n].threads, &e[n].cost) == 5 &&
+            isfinite(e[n].cost) && e[n].cost > 0)
+            n++;
+    if (f)
+        fclose(f);
+    return n;
+}
+
+/* Items an application of e works on. */
+static double items(const rdsph_sim *s, const rdsph_effect *e)
+{
+    if (e->type->target == RDSPH_TARGET_INTERFACE && e->target < RDSPH_MAXIF &&
+        s->sc.band[e->target])
+        return (double)s->sc.band[e->target]->nbi + 1;
+    return (double)s->sc.L.nint;
+}
+
+/* Applications of e in a run of `steps` steps with `outputs` outputs. */
+static double applications(const rdsph_effect *e, long steps, int outputs)
+{
+    if (!e->type->apply)
+        return 0;
+    if (e->every == 1)
+        return (double)steps;
+    if (e->every > 1)
+        return (double)steps / e->every + outputs;
+    return outputs;
+}
+
+static const entry *find(const entry *t, int n, unsigned long m, const char *type, int dim, int th)
+{
+    for (int i = n - 1; i >= 0; i--)
+        if (t[i].machine == m && t[i].dim == dim && t[i].threads == th &&
+            !strcmp(t[i].type, type))
+            return &t[i];
+    return NULL;
+}
+
+double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, size_t len)
+{
+    entry t[MAXENT];
+    const int n = cache_read(t, MAXENT);
+    const unsigned long m = machine_hash();
+    const int th = threads_now(), dim = s->c->dim;
+    double total = 0;
+    for (int i = 0; i < s->plan.n; i++) {
+        const rdsph_effect *e = &s->plan.e[i];
+        const double a = applications(e, steps, outputs);
+        if (a <= 0)
+            continue;
+        const entry *c = find(t, n, m, e->type->name, dim, th);
+        if (!c) {
+            snprintf(why, len, "no calibration of %s in %dD with %d threads on this machine yet",
+                     e->type->name, dim, th);
+            return NAN;
+        }
+        total += c->cost * items(s, e) * a;
+    }
+    const entry *o = find(t, n, m, "output", dim, th);
+    total += (o ? o->cost : OUTPUT_DEFAULT) * (double)s->sc.L.nint * 3 * s->c->nsp * outputs;
+    snprintf(why, len, "%d calibrations cached", n);
+    return total;
+}
+
+void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs)
+{
+    entry t[MAXENT];
+    int n = cache_read(t, MAXENT - RDSPH_PLAN_MAX - 1);
+    const unsigned long m = machine_hash();
+    const int th = threads_now(), dim = s->c->dim;
+    int changed = 0;
+    for (int i = 0; i <= s->plan.n; i++) {
+        const char *type;
+        double cost;
+        if (i < s->plan.n) {
+            const rdsph_effect *e = &s->plan.e[i];
+            if (!e->type->apply || e->runs < 2 || !(e->seconds > 0))
+                continue;
+            type = e->type->name, cost = e->seconds / ((double)e->runs * items(s, e));
+        } else {
+            if (outputs < 2 || !(output_seconds > 0))
+                continue;
+            type = "output";
+            cost = output_seconds / ((double)outputs * (double)s->sc.L.nint * 3 * s->c->nsp);
+        }
+        entry *c = (entry *)find(t, n, m, type, dim, th);
+        if (!c) {
+            c = &t[n++];
+            c->machine = m, c->dim = dim, c->threads = th;
+            snprintf(c->type, sizeof c->type, "%s", type);
+        }
+        c->cost = cost; /* the latest measurement: machines change */
+        changed = 1;
+    }
+    char dir[1024], path[1100], tmp[1200];
+    if (!changed || rdsph_estimate_cache_path(dir, sizeof dir))
+        return;
+    /* mkdir -p of the cache directory; failures only lose the cache */
+    for (char *p = dir + 1; *p; p++)
+        if (*p == '/') {
+            *p = 0;
+            mkdir(dir, 0755);
+            *p = '/';
+        }
+    mkdir(dir, 0755);
+    snprintf(path, sizeof path, "%s/calibration", dir);
+    snprintf(tmp, sizeof tmp, "%s.%ld", path, (long)getpid());
+    FILE *f = fopen(tmp, "w");
+    if (!f)
+        return;
+    fprintf(f, "# rdsph calibration: machine type dimension threads seconds-per-item\n");
+    for (int i = 0; i < n; i++)
+        fprintf(f, "%lx %s %d %d %.6g\n", t[i].machine, t[i].type, t[i].dim, t[i].threads,
+                t[i].cost);
+    if (fclose(f) == 0)
+        rename(tmp, path);
+    else
+        remove(tmp);
+}
+
+double rdsph_estimate_calibrate(rdsph_sim *s, double budget)
+{
+    const double t0 = rdsph_wtime();
+    int need = 3;
+    for (int i = 0; i < s->plan.n; i++)
+        if (s->plan.e[i].every > 1 && 2 * s->plan.e[i].every + 1 > need)
+            need = 2 * s->plan.e[i].every + 1;
+    int k = 0;
+    for (; k < need || (k < 400 && rdsph_wtime() - t0 < 0.2 * budget); k++) {
+        if (rdsph_sim_step(s, s->dt))
+            break;
+        if (rdsph_wtime() - t0 > budget && k >= 3)
+            break;
+    }
+    rdsph_estimate_learn(s, 0, 0);
+    return rdsph_wtime() - t0;
+}
