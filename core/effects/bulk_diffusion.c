@@ -78,6 +78,15 @@ static int dirichlet_build(bulk *b, rdsph_err *err)
         entry[i] = -1;
     for (size_t q = 0; q < n; q++)
         entry[sc->fix[sp][q]] = (int)q;
+    /* mirror images of held particles beyond a symmetry face are held
+     * too (the frame copies their C0): their pairs get the correction the
+     * full domain's particles there would, with the distance at the
+     * image's own position */
+    for (size_t q = 0; q < L->nghost; q++) {
+        const int e = entry[L->gsrc[q]];
+        if (entry[L->ghost[q]] < 0 && e >= 0 && (size_t)e < sc->nfix_interior[sp])
+            entry[L->ghost[q]] = e;
+    }
     for (size_t i = 0; i < L->np; i++) {
         double xi[3];
         if (entry[i] >= 0 || D[i] <= 0 || rdsph_lat_pos(L, i, xi))

@@ -162,6 +162,15 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         if ((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i))
             colour_grad(&wk, i, cgrad + 3 * i);
     }
+    /* the ghost frame mirrors the interior (as the colour does): gradients
+     * reflected across each face the ghost lies beyond, so that the
+     * averaged normals next to a symmetry plane see the mirrored side
+     * exactly as the full domain would */
+    for (size_t q = 0; q < L->nghost; q++)
+        for (int d = 0; d < 3; d++) {
+            const int flip = (L->gface[q] >> (2 * d) & 3u) != 0;
+            cgrad[3 * L->ghost[q] + d] = (flip ? -1 : 1) * cgrad[3 * L->gsrc[q] + d];
+        }
     /* areas of eq. (7) on both sides, then the band of the carrying sides */
     area = calloc(L->np, sizeof(double));
     size_t cap = 1024, nb = 0;
@@ -186,6 +195,11 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         if (sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) > 1e-9 / L->dx)
             area[i] = projected_mag(&wk, i, g) * L->V;
     }
+    /* ghost areas mirror the interior's, for the one-sided hand-over below
+     * (a particle next to a symmetry plane receives from the mirror images
+     * as it would from the full domain's particles) */
+    for (size_t q = 0; q < L->nghost; q++)
+        area[L->ghost[q]] = area[L->gsrc[q]];
     if (f->sides != 3) {
         /* one-sided: the side that cannot hold the species hands its area
          * to the carrying band particles around it, in proportion to
@@ -196,8 +210,20 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         double *add = calloc(L->np, sizeof(double));
         if (!add)
             goto oom;
+        /* ghost index -> its interior source: a share handed to a
+         * mirror image belongs, by symmetry, to the image's source (what
+         * the mirrored particle across a symmetry plane would give it) */
+        long *src = malloc(sizeof(long) * L->np);
+        if (!src) {
+            free(add);
+            goto oom;
+        }
+        for (size_t i = 0; i < L->np; i++)
+            src[i] = (long)i;
+        for (size_t q = 0; q < L->nghost; q++)
+            src[L->ghost[q]] = L->gsrc[q];
         for (size_t j = 0; j < L->np; j++) {
-            if (area[j] <= 0 || L->phase[j] == carry)
+            if (area[j] <= 0 || L->phase[j] == carry || !rdsph_lat_interior(L, j))
                 continue;
             double wsum = 0;
             for (int q = 0; q < st->n; q++) {
@@ -208,15 +234,16 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             for (int q = 0; q < st->n && wsum > 0; q++) {
                 long i = (long)j + st->off[q];
                 if (L->phase[i] == carry && area[i] > 0)
-                    add[i] += area[j] * st->W[q] * area[i] / wsum;
+                    add[src[i]] += area[j] * st->W[q] * area[i] / wsum;
             }
         }
+        free(src);
         for (size_t i = 0; i < L->np; i++)
             area[i] = L->phase[i] == carry ? area[i] + add[i] : 0;
         free(add);
     }
     for (size_t i = 0; i < L->np; i++) {
-        if (!(area[i] > 0))
+        if (!(area[i] > 0) || !rdsph_lat_interior(L, i))
             continue;
         if (nb == cap) {
             cap *= 2;

@@ -87,8 +87,8 @@ static int cache_read(entry *e, int max)
     int n = 0;
     char line[256];
     while (f && n < max && fgets(line, sizeof line, f))
-        if (sscanf(line, "%lx %47s %d %d %lg", &e[n].machine, e[n].type, &e[n].dim,
-                   &e[n].threads, &e[n].cost) == 5 &&
+        if (sscanf(line, "%lx %47s %d %d %lg", &e[n].machine, e[n].type, &e[n].dim, &e[n].threads,
+                   &e[n].cost) == 5 &&
             isfinite(e[n].cost) && e[n].cost > 0)
             n++;
     if (f)
@@ -120,8 +120,7 @@ static double applications(const rdsph_effect *e, long steps, int outputs)
 static const entry *find(const entry *t, int n, unsigned long m, const char *type, int dim, int th)
 {
     for (int i = n - 1; i >= 0; i--)
-        if (t[i].machine == m && t[i].dim == dim && t[i].threads == th &&
-            !strcmp(t[i].type, type))
+        if (t[i].machine == m && t[i].dim == dim && t[i].threads == th && !strcmp(t[i].type, type))
             return &t[i];
     return NULL;
 }
