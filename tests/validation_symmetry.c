@@ -17,7 +17,8 @@ static long at(const rdsph_sim *s, const double *x)
         if (fabs(u - I[a]) > 1e-6 || I[a] < 0 || I[a] >= L->n[a])
             return -1;
     }
-    return (long)rdsph_lat_index(L, I[0] + L->g[0], I[1] + L->g[1], L->dim == 3 ? I[2] + L->g[2] : 0);
+    return (long)rdsph_lat_index(L, I[0] + L->g[0], I[1] + L->g[1],
+                                 L->dim == 3 ? I[2] + L->g[2] : 0);
 }
 
 /* Area and area-weighted Gamma of species 0 at lattice particle i. */

@@ -650,6 +650,22 @@ int rdsph_cli_converge(int argc, char **argv)
                    target, target_pct ? " %" : "", fl[f].name, lev[L].t[k], dxt, p, tt,
                    isfinite(q) ? q : lev[L].dim + 2.0, lev[L].wall, hf);
         }
+    /* the answer in a line per field: the finest level's error, its
+     * uncertainty, and what halving it costs */
+    printf("\n");
+    for (int f = 0; f < nf; f++) {
+        const int k = nt - 1;
+        const double p = lev[L].pu[k][f], ef = lev[L].e[k][f];
+        if (!(ef > 0) || !isfinite(p))
+            continue;
+        const double dxh = hf * pow(0.5, 1 / p);
+        const double th = lev[L].wall * pow(hf / dxh, isfinite(q) ? q : lev[L].dim + 2);
+        printf("%s at t = %g: dx = %g has an error of about %.3g (%.3g %% of the range; the "
+               "coarser levels' estimates are within a factor 2 when the ladder is asymptotic%s); "
+               "halving it takes dx = %.4g, about %.3g s\n",
+               fl[f].name, lev[L].t[k], hf, ef, 100 * ef / range[k][f],
+               disagree ? ", which it is not here" : "", dxh, th);
+    }
     /* CSV and the picture */
     char csvdef[1200], png[1200];
     snprintf(csvdef, sizeof csvdef, "%s/converge.csv", dir);
