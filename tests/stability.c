@@ -69,7 +69,10 @@ static void stiff_langmuir(void)
         worst_avg = tap_max(worst_avg, fabs(s.st.G[0][0][e] - geq));
     }
     tap_ok(
-        ok && worst <= 5e-11 && worst_avg <= 8e-7,
+        /* measured 1.44e-10 with the Strang-split TR-BDF2 exchange (the
+         * bulk moves C between the two exchange halves), 2e-11 with
+         * backward Euler last in the step */
+        ok && worst <= 4e-10 && worst_avg <= 8e-7,
         "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. (11) average "
         "%.2e)",
         worst, worst_avg);
@@ -260,10 +263,20 @@ static void robin_long(const char *root)
     const char *sets[] = {"time.end=1000", "output.times=[1000]"};
     if (!tap_ok(rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 2) == 0, "Robin annulus loads"))
         return;
-    int ok = rc_advance(&s, 500) == 0;
+    /* steps of the planned dt throughout: the steady state of a split
+     * scheme with a second-order exchange depends on dt at O(dt^2) (5e-11
+     * here), so a shortened step to land on a time would move it */
+    const long half = (long)(500 / s.dt);
+    int ok = 1;
+    for (long k = 0; k < half && ok; k++)
+        ok = rdsph_sim_step(&s, s.dt) == 0;
     double *c500 = malloc(sizeof(double) * s.sc.L.np);
     memcpy(c500, s.st.C[0], sizeof(double) * s.sc.L.np);
-    ok = ok && rc_advance(&s, 1000) == 0;
+    for (long k = 0; k < half && ok; k++)
+        ok = rdsph_sim_step(&s, s.dt) == 0;
+    double *c1000 = malloc(sizeof(double) * s.sc.L.np); /* the run's own state, as at 500 */
+    memcpy(c1000, s.st.C[0], sizeof(double) * s.sc.L.np);
+    ok = ok && rdsph_sim_sync(&s) == 0;
     /* steady profile: alpha + beta ln r with D u'(1) = K (u(1) - Ceq), u(2) = 1 */
     const double D = 0.1, K = 1, Ceq = 0.5;
     const double beta = K * (1 - Ceq) / (D + K * log(2.0)), alpha = 1 - beta * log(2.0);
@@ -279,9 +292,9 @@ static void robin_long(const char *root)
         double e = s.st.C[0][i] - (alpha + beta * log(r));
         se += e * e;
         n++;
-        drift = tap_max(drift, fabs(s.st.C[0][i] - c500[i]));
+        drift = tap_max(drift, fabs(c1000[i] - c500[i]));
     }
-    free(c500);
+    free(c500), free(c1000);
     double rms = sqrt(se / (double)n);
     tap_ok(ok && rms <= 0.015,
            "Robin annulus at t = 1000 (%ld steps): RMS error %.3f%% against the "

@@ -165,8 +165,10 @@ static void plan_tests(void)
              "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, surface_diffusion: tangential}\n");
+    /* the exchange first in the step: Strang, the closing half of one
+     * step and the opening half of the next in one application */
     plan_case("Langmuir without D_s", text,
-              "interface-band[w] ghost-frame bulk-diffusion[A] interface-exchange[w] "
+              "interface-band[w] interface-exchange[w] ghost-frame bulk-diffusion[A] "
               "surface-average[w]",
               "1 10 10 10 0", "one-sided");
     /* (c) surface diffusion, tangential form: normals built with the band */
@@ -177,8 +179,8 @@ static void plan_tests(void)
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, surface_diffusion: tangential, multirate: false}\n");
     plan_case("tangential surface diffusion", text,
-              "interface-band[w] ghost-frame bulk-diffusion[A] surface-average[w] "
-              "surface-diffusion[w] interface-exchange[w] surface-average[w]",
+              "interface-band[w] interface-exchange[w] ghost-frame bulk-diffusion[A] "
+              "surface-average[w] surface-diffusion[w] surface-average[w]",
               "1 10 10 10 10 10 0", "one-sided, normals");
     /* (d) diffuse form: no normals; species immobile in the bulk: no bulk
      * diffusion; soluble on both sides: a two-sided band */
@@ -189,8 +191,8 @@ static void plan_tests(void)
              "interfaces: [{name: w, phases: [gas, solid], model: noflux, slots: {species: A}}]\n"
              "time: {end: 1}\n");
     plan_case("surface diffusion only", text,
-              "interface-band[w] ghost-frame surface-average[w] surface-diffusion[w] "
-              "interface-exchange[w] surface-average[w]",
+              "interface-band[w] interface-exchange[w] ghost-frame surface-average[w] "
+              "surface-diffusion[w] surface-average[w]",
               "1 10 10 10 10 0", "two-sided");
 }
 

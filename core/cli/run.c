@@ -124,7 +124,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     rdsph_plugin_guard_install();
     const int tty = !quiet && isatty(2);
     const double t0 = rdsph_wtime();
-    double last = t0, last_ckpt = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0, out_s = 0;
+    double last = t0, last_ckpt = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0, out_s = 0, lag = 0;
     int next = 0;
     while (next < c->nout && c->tout[next] <= s->st.t + 1e-12 * c->t_end)
         next++;
@@ -134,11 +134,17 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         if (s->st.t + dt >= target - 1e-9 * dt)
             dt = target - s->st.t;
         const int final = next == c->nout - 1 && s->st.t + dt >= target - 1e-9 * dt;
-        if (final && st)
+        if (final && st) {
             for (int sp = 0; sp < c->nsp; sp++) {
                 double b;
                 rdsph_sim_mass(s, sp, &b, &before[sp], NULL);
             }
+            /* a Strang-split exchange is half a step behind here: the
+             * flux below spans that half and the final step */
+            for (int i = 0; i < s->plan.n; i++)
+                if (s->plan.e[i].strang && s->plan.e[i].pending > lag)
+                    lag = s->plan.e[i].pending;
+        }
         rc = rdsph_sim_step(s, dt);
         if (rc) {
             if (tty)
@@ -226,7 +232,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         for (int sp = 0; sp < c->nsp; sp++) {
             double b, m;
             rdsph_sim_mass(s, sp, &b, &m, NULL);
-            st->flux[sp] = last_dt > 0 ? (m - before[sp]) / last_dt : 0;
+            st->flux[sp] = last_dt > 0 ? (m - before[sp]) / (last_dt + lag) : 0;
         }
     }
     if (rdsph_output_close(&o) && !rc) {

@@ -71,20 +71,26 @@ static int solve_small(int n, double *J, double *r)
     return 0;
 }
 
+/* The two-stage, L-stable, stiffly accurate SDIRK of order 2 (Alexander
+ * 1977; Hairer & Wanner, Solving ODEs II, IV.6): gamma = 1 - 1/sqrt 2. */
+#define SD2_G (1 - 0.70710678118654752)
+
 #define NS  RDSPH_MODEL_MAX_SLOTS
 #define NS2 (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
 
 typedef struct block_ws {
     double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
     double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK], iratio[BLOCK];
-    double hr[NS * BLOCK]; /* A/V, or 0 where the species is held */
+    double hr[NS * BLOCK];                 /* A/V, or 0 where the species is held */
+    double r0[NS * BLOCK], d1[NS * BLOCK]; /* a stage's constant part; TR-BDF2's first stage */
     int done[BLOCK];
 } block_ws;
 
 typedef struct exchange {
     const rdsph_scene *sc;
     const rdsph_band *b;
-    int k, ns, implicit, newton_max;
+    int k, ns, implicit, trbdf2, newton_max;
+    int reads_g[RDSPH_MODEL_MAX_SLOTS]; /* the model's source reads Gamma of the slot */
     double newton_tol, V;
     const rdsph_model *model;
     const double *params;
@@ -210,7 +216,19 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     w->delta[a * n + i] = 0;
                 }
             }
-            int it, left = (int)n;
+            /* each stage solves delta = kappa S(C0 - delta A/V, G0 + delta) + r0 by
+             * Newton: backward Euler is one stage (kappa = dt, r0 = 0); the
+             * two-stage L-stable SDIRK of order 2 (gamma = 1 - 1/sqrt 2) is a
+             * backward-Euler stage to gamma dt, then
+             *   delta2 = gamma dt S(y0 + delta2) + (1 - gamma)/gamma delta1,
+             * stiffly accurate (y1 = y0 + delta2); where its result would leave
+             * C or Gamma below zero, or a stage does not converge, the block
+             * falls back to backward Euler */
+            int stage = x->trbdf2 && implicit ? 1 : 0, it = 0, left = (int)n;
+            for (size_t i = 0; i < (size_t)ns * n; i++)
+                w->r0[i] = 0;
+        next_stage:;
+            const double kappa = stage == 0 ? dt : SD2_G * dt;
             for (it = 0; it < x->newton_max && left > 0; it++) {
                 for (size_t i = 0; i < n; i++)
                     for (int a = 0; a < ns; a++) {
@@ -246,8 +264,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     const double tol = x->newton_tol;
 #pragma omp simd reduction(| : sing) reduction(+ : conv)
                     for (size_t i = 0; i < n; i++) {
-                        const double J = 1 - dt * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]);
-                        const double r = -(w->delta[i] - dt * w->S[i]) / J;
+                        const double J = 1 - kappa * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]);
+                        const double r = -(w->delta[i] - kappa * w->S[i] - w->r0[i]) / J;
                         const double d = w->delta[i] + r;
                         const double scale =
                             fabs(w->G0[i]) + fabs(d) + fabs(w->C0[i]) * w->iratio[i];
@@ -260,7 +278,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     if (sing) {
                         for (size_t i = 0; i < n; i++)
                             if (!w->done[i] &&
-                                !(1 - dt * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]) != 0)) {
+                                !(1 - kappa * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]) != 0)) {
                                 SET_FAIL(e0 + (long)i,
                                          "singular Newton matrix in the implicit exchange of '%s'",
                                          m->name);
@@ -276,12 +294,12 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                         continue;
                     double J[NS2], r[NS];
                     for (int a = 0; a < ns; a++) {
-                        r[a] = -(w->delta[a * n + i] - dt * w->S[a * n + i]);
+                        r[a] = -(w->delta[a * n + i] - kappa * w->S[a * n + i] - w->r0[a * n + i]);
                         for (int c = 0; c < ns; c++)
                             J[a * ns + c] =
                                 (a == c) -
-                                dt * (-w->hr[c * n + i] * w->dSdC[((size_t)a * ns + c) * n + i] +
-                                      w->dSdG[((size_t)a * ns + c) * n + i]);
+                                kappa * (-w->hr[c * n + i] * w->dSdC[((size_t)a * ns + c) * n + i] +
+                                         w->dSdG[((size_t)a * ns + c) * n + i]);
                     }
                     if (solve_small(ns, J, r)) {
                         SET_FAIL(e0 + (long)i,
@@ -308,6 +326,15 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
             iters += it;
             if (it > itmax)
                 itmax = it;
+            if (!fail && left > 0 && stage != 0) { /* a stage Newton cannot solve:
+                                                    * backward Euler for the block */
+                for (size_t i = 0; i < (size_t)ns * n; i++)
+                    w->r0[i] = 0, w->delta[i] = 0;
+                for (size_t i = 0; i < n; i++)
+                    w->done[i] = 0;
+                left = (int)n, stage = 0;
+                goto next_stage;
+            }
             if (!fail && left > 0) {
                 long first = e0;
                 for (size_t i = 0; i < n; i++)
@@ -322,6 +349,37 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
             }
             if (fail)
                 continue;
+            if (stage == 1) { /* on to the second stage */
+                for (size_t i = 0; i < (size_t)ns * n; i++) {
+                    w->d1[i] = w->delta[i];
+                    w->r0[i] = (1 - SD2_G) / SD2_G * w->d1[i];
+                    /* the guess: delta1 (a stiff particle is at its local
+                     * equilibrium after the first stage already) */
+                }
+                for (size_t i = 0; i < n; i++)
+                    w->done[i] = 0;
+                left = (int)n, stage = 2;
+                goto next_stage;
+            }
+            if (stage == 2) { /* positivity, or backward Euler for the block */
+                /* C must stay >= 0 where it was; Gamma where the model
+                 * reads it (a capacity: Langmuir), not where it is only a
+                 * store (Robin, Neumann: Gamma may run negative) */
+                int neg = 0;
+                for (size_t i = 0; i < n; i++)
+                    for (int a = 0; a < ns; a++)
+                        neg |= w->C0[a * n + i] - w->delta[a * n + i] * w->hr[a * n + i] <
+                                   (w->C0[a * n + i] >= 0 ? 0 : w->C0[a * n + i]) ||
+                               (x->reads_g[a] && w->G0[a * n + i] + w->delta[a * n + i] < 0);
+                if (neg) {
+                    for (size_t i = 0; i < (size_t)ns * n; i++)
+                        w->r0[i] = 0, w->delta[i] = 0;
+                    for (size_t i = 0; i < n; i++)
+                        w->done[i] = 0;
+                    left = (int)n, stage = 0;
+                    goto next_stage;
+                }
+            }
             for (size_t i = 0; i < n; i++)
                 for (int a = 0; a < ns; a++)
                     x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] = w->delta[a * n + i];
@@ -394,6 +452,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     x->k = k;
     x->ns = rdsph_scene_slots(sc, k);
     x->implicit = sc->implicit;
+    x->trbdf2 = c->exchange_scheme == RDSPH_EXCHANGE_TRBDF2;
     x->newton_max = c->newton_max;
     x->newton_tol = c->newton_tol;
     x->V = sc->L.V;
@@ -403,6 +462,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
         x->sp[a] = f->slot_species[a];
         x->cmin[a] = c->sp[x->sp[a]].cmin;
         x->held[a] = sc->held[x->sp[a]];
+        x->reads_g[a] = (x->model->slots[a].reads & RDSPH_READS_G) != 0;
     }
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
@@ -422,7 +482,9 @@ static void exchange_describe(const void *state, const rdsph_scene *sc, char *bu
     const exchange *x = state;
     (void)sc;
     snprintf(buf, len, "%s %s, %s", x->model->name, x->model->version ? x->model->version : "",
-             x->implicit ? "implicit (backward Euler, Newton)" : "explicit");
+             !x->implicit ? "explicit"
+             : x->trbdf2  ? "implicit (SDIRK2, L-stable, Newton; Strang splitting)"
+                          : "implicit (backward Euler, Newton)");
 }
 
 const rdsph_effect_type rdsph_exchange_type = {

@@ -41,6 +41,14 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
     for (int k = 0; k < c->nif; k++)
         if (rdsph_interface_band_type.wants(sc, k))
             add(p, &rdsph_interface_band_type, k);
+    /* the second-order exchange: Strang splitting, E(h/2) T(h) E(h/2), with
+     * the closing half of a step and the opening half of the next taken
+     * as one application first in the step (before the ghost frame,
+     * which then mirrors what it changed) */
+    const int strang = sc->implicit && c->exchange_scheme == RDSPH_EXCHANGE_TRBDF2;
+    for (int k = 0; k < c->nif && strang; k++)
+        if (rdsph_interface_band_type.wants(sc, k) && rdsph_exchange_type.wants(sc, k))
+            add(p, &rdsph_exchange_type, k)->strang = 1;
     if (rdsph_boundaries_type.wants(sc, 0))
         add(p, &rdsph_boundaries_type, 0);
     for (int sp = 0; sp < c->nsp; sp++)
@@ -62,7 +70,7 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
             add(p, sd, k)->multirate = 1;
         if (sdk && !sc->implicit)
             add(p, avg, k)->multirate = 1;
-        if (rdsph_exchange_type.wants(sc, k))
+        if (!strang && rdsph_exchange_type.wants(sc, k))
             add(p, &rdsph_exchange_type, k);
         if (avg->wants(sc, k))
             add(p, avg, k)->every = sc->implicit ? 0 : 1;
@@ -126,6 +134,8 @@ void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
         char when[48];
         if (!t->apply)
             snprintf(when, sizeof when, "set-up:");
+        else if (e->strang)
+            snprintf(when, sizeof when, "step (Strang):");
         else if (e->every == 1)
             snprintf(when, sizeof when, "step:  ");
         else if (e->every == 0)

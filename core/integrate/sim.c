@@ -474,7 +474,10 @@ int rdsph_sim_step(rdsph_sim *s, double dt)
         if (!e->type->apply)
             continue;
         int rc = 0;
-        if (e->every == 1)
+        if (e->strang) { /* the last step's closing half and this step's opening one */
+            rc = run_effect(s, e, e->pending + 0.5 * dt);
+            e->pending = 0.5 * dt;
+        } else if (e->every == 1)
             rc = run_effect(s, e, dt);
         else {
             e->pending += dt;
@@ -493,7 +496,8 @@ int rdsph_sim_sync(rdsph_sim *s)
 {
     for (int i = 0; i < s->plan.n; i++) {
         rdsph_effect *e = &s->plan.e[i];
-        if (!e->type->apply || e->every == 1 || (e->every > 1 && !(e->pending > 0)))
+        if (!e->type->apply || (e->every == 1 && !e->strang) ||
+            (e->every != 0 && !(e->pending > 0)))
             continue;
         int rc = run_effect(s, e, e->pending);
         if (rc)

@@ -25,6 +25,11 @@ typedef struct rdsph_effect {
     int multirate; /* surface diffusion or the average that goes with it */
     double pending;
     double seconds; /* wall time of its applications so far */
+    /* Strang splitting of the exchange: applied first in each step over
+     * the half step left from the previous one (`pending`) and the first
+     * half of this one, so E(h/2) T(h) E(h/2) costs one application a
+     * step; rdsph_sim_sync applies the closing half. */
+    int strang;
 } rdsph_effect;
 
 typedef struct rdsph_plan {

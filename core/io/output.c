@@ -508,6 +508,14 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
             rc |= rdsph_h5_write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db,
                                     db[0] ? m : (const double[1]){0});
         }
+    for (int sp = 0; o->raw && sp < c->nsp; sp++)
+        if (o->raw->C[sp]) { /* the run's own bulk, between the halves of a Strang step */
+            for (size_t q = 0; q < o->nint; q++)
+                o->buf[q] = o->raw->C[sp][o->lat[q]];
+            snprintf(name, sizeof name, "state/C/%s", c->sp[sp].name);
+            rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
+                                 c->zlevel);
+        }
     int due[RDSPH_PLAN_MAX];
     double pending[RDSPH_PLAN_MAX];
     for (int i = 0; i < s->plan.n; i++) {

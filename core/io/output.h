@@ -29,6 +29,9 @@ typedef struct rdsph_snapshot {
     double *m[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS], *G[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS];
     int due[RDSPH_PLAN_MAX];
     double pending[RDSPH_PLAN_MAX];
+    /* the bulk fields, only while a Strang-split exchange has a closing
+     * half pending (the synchronised C differs from the run's own) */
+    double *C[RDSPH_MAXSP];
 } rdsph_snapshot;
 
 /* Copy the run's state into q (allocating); restore it; free it. */

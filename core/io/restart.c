@@ -27,8 +27,19 @@ int rdsph_snapshot_take(rdsph_snapshot *q, const rdsph_sim *s)
             memcpy(q->m[k][a], s->st.m[k][a], sizeof(double) * (n - 1));
             memcpy(q->G[k][a], s->st.G[k][a], sizeof(double) * (n - 1));
         }
-    for (int i = 0; i < s->plan.n; i++)
+    int open = 0;
+    for (int i = 0; i < s->plan.n; i++) {
         q->due[i] = s->plan.e[i].due, q->pending[i] = s->plan.e[i].pending;
+        open |= s->plan.e[i].strang && s->plan.e[i].pending > 0;
+    }
+    for (int sp = 0; sp < s->c->nsp && open; sp++) {
+        q->C[sp] = malloc(sizeof(double) * s->sc.L.np);
+        if (!q->C[sp]) {
+            rdsph_snapshot_free(q);
+            return -1;
+        }
+        memcpy(q->C[sp], s->st.C[sp], sizeof(double) * s->sc.L.np);
+    }
     return 0;
 }
 
@@ -42,6 +53,9 @@ void rdsph_snapshot_restore(const rdsph_snapshot *q, rdsph_sim *s)
             }
     for (int i = 0; i < s->plan.n; i++)
         s->plan.e[i].due = q->due[i], s->plan.e[i].pending = q->pending[i];
+    for (int sp = 0; sp < s->c->nsp; sp++)
+        if (q->C[sp])
+            memcpy(s->st.C[sp], q->C[sp], sizeof(double) * s->sc.L.np);
 }
 
 void rdsph_snapshot_free(rdsph_snapshot *q)
@@ -49,6 +63,8 @@ void rdsph_snapshot_free(rdsph_snapshot *q)
     for (int k = 0; k < RDSPH_MAXIF; k++)
         for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++)
             free(q->m[k][a]), free(q->G[k][a]), q->m[k][a] = q->G[k][a] = NULL;
+    for (int sp = 0; sp < RDSPH_MAXSP; sp++)
+        free(q->C[sp]), q->C[sp] = NULL;
 }
 
 /* n doubles of dataset `name`, exactly n, or -1 */
@@ -213,7 +229,11 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
                                pend) ||
         rdsph_output_attr_read(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
     for (int sp = 0; sp < c->nsp && !bad; sp++) {
-        snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
+        /* the run's own bulk when it differs from the synchronised one */
+        snprintf(name, sizeof name, "state/C/%s", c->sp[sp].name);
+        if (H5Lexists(g, "state", H5P_DEFAULT) <= 0 || H5Lexists(g, "state/C", H5P_DEFAULT) <= 0 ||
+            H5Lexists(g, name, H5P_DEFAULT) <= 0)
+            snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
         bad = read_ds(g, name, o->nint, o->buf);
         for (size_t q = 0; q < o->nint && !bad; q++)
             s->st.C[sp][o->lat[q]] = o->buf[q];
