@@ -69,10 +69,7 @@ static void stiff_langmuir(void)
         worst_avg = tap_max(worst_avg, fabs(s.st.G[0][0][e] - geq));
     }
     tap_ok(
-        /* measured 1.44e-10 with the Strang-split TR-BDF2 exchange (the
-         * bulk moves C between the two exchange halves), 2e-11 with
-         * backward Euler last in the step */
-        ok && worst <= 4e-10 && worst_avg <= 8e-7,
+        ok && worst <= 5e-11 && worst_avg <= 8e-7,
         "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. (11) average "
         "%.2e)",
         worst, worst_avg);
@@ -264,8 +261,9 @@ static void robin_long(const char *root)
     if (!tap_ok(rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 2) == 0, "Robin annulus loads"))
         return;
     /* steps of the planned dt throughout: the steady state of a split
-     * scheme with a second-order exchange depends on dt at O(dt^2) (5e-11
-     * here), so a shortened step to land on a time would move it */
+     * scheme with the second-order exchange (time.exchange: sdirk2)
+     * depends on dt at O(dt^2), so a shortened step to land on a time
+     * would move it */
     const long half = (long)(500 / s.dt);
     int ok = 1;
     for (long k = 0; k < half && ok; k++)

@@ -165,9 +165,19 @@ static void plan_tests(void)
              "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, surface_diffusion: tangential}\n");
-    /* the exchange first in the step: Strang, the closing half of one
-     * step and the opening half of the next in one application */
     plan_case("Langmuir without D_s", text,
+              "interface-band[w] ghost-frame bulk-diffusion[A] interface-exchange[w] "
+              "surface-average[w]",
+              "1 10 10 10 0", "one-sided");
+    /* (b2) the second-order exchange: first in the step (Strang, the
+     * closing half of one step and the opening half of the next in one
+     * application) */
+    snprintf(text, sizeof text,
+             SCENE
+             "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
+             "time: {end: 1, exchange: sdirk2}\n");
+    plan_case("SDIRK2 exchange", text,
               "interface-band[w] interface-exchange[w] ghost-frame bulk-diffusion[A] "
               "surface-average[w]",
               "1 10 10 10 0", "one-sided");
@@ -179,8 +189,8 @@ static void plan_tests(void)
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, surface_diffusion: tangential, multirate: false}\n");
     plan_case("tangential surface diffusion", text,
-              "interface-band[w] interface-exchange[w] ghost-frame bulk-diffusion[A] "
-              "surface-average[w] surface-diffusion[w] surface-average[w]",
+              "interface-band[w] ghost-frame bulk-diffusion[A] surface-average[w] "
+              "surface-diffusion[w] interface-exchange[w] surface-average[w]",
               "1 10 10 10 10 10 0", "one-sided, normals");
     /* (d) diffuse form: no normals; species immobile in the bulk: no bulk
      * diffusion; soluble on both sides: a two-sided band */
@@ -191,8 +201,8 @@ static void plan_tests(void)
              "interfaces: [{name: w, phases: [gas, solid], model: noflux, slots: {species: A}}]\n"
              "time: {end: 1}\n");
     plan_case("surface diffusion only", text,
-              "interface-band[w] interface-exchange[w] ghost-frame surface-average[w] "
-              "surface-diffusion[w] surface-average[w]",
+              "interface-band[w] ghost-frame surface-average[w] surface-diffusion[w] "
+              "interface-exchange[w] surface-average[w]",
               "1 10 10 10 10 0", "two-sided");
 }
 
@@ -477,7 +487,7 @@ int main(int argc, char **argv)
 {
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 3 x 3, threads 1, multirate 4, Jacobian
      * and restore-on-failure 4 + 3 (they need the fixtures) */
-    tap_plan(20 + 16 + 9 + 1 + 4 + (argc > 1 ? 7 : 0));
+    tap_plan(24 + 16 + 9 + 1 + 4 + (argc > 1 ? 7 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

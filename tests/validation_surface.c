@@ -62,6 +62,87 @@ static void competitive(void)
     rc_free(&c, &s);
 }
 
+/* The exchange's order in dt (time.exchange: sdirk2 against implicit, the
+ * backward Euler), at fixed dx, on competitive adsorption with unequal
+ * rates and a held bulk (the ODE of eqs. (15)-(16) is the reference): the
+ * diffusivity is small so that dt is free to vary.  Also the default dt of
+ * the shipped diffusivity, mass conservation and positivity. */
+static double comp_error(const char *scheme, double dt, double D, int *ok, double *drift)
+{
+    char sets[4][64];
+    snprintf(sets[0], sizeof sets[0], "time.exchange=%s", scheme);
+    snprintf(sets[1], sizeof sets[1], "time.dt=%.17g", dt);
+    snprintf(sets[2], sizeof sets[2], "species.oxy.diffusivity.gas=%g", D);
+    snprintf(sets[3], sizeof sets[3], "species.chr.diffusivity.gas=%g", D);
+    const char *sp[4] = {sets[0], sets[1], sets[2], sets[3]};
+    static const char text[] =
+        "dimension: 2\ndx: 0.05\ndomain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+        "phases: [gas, solid]\ngeometry: [{shape: disk, center: [0, 0], radius: 1, phase: solid}]\n"
+        "species: [{name: oxy, diffusivity: {gas: 1}, initial: 0.6},\n"
+        "          {name: chr, diffusivity: {gas: 1}, initial: 1.4}]\n"
+        "interfaces: [{name: s, phases: [gas, solid], model: competitive_langmuir,\n"
+        "  slots: {oxy: oxy, chr: chr}, parameters: {k1_oxy: 2, k2_oxy: 0.5, k1_chr: 0.7, "
+        "k2_chr: 0.3}}]\n"
+        "reservoirs: [{name: bulk, region: {shape: all}, values: {oxy: 0.6, chr: 1.4}}]\n"
+        "time: {end: 4}\n";
+    rdsph_case c;
+    rdsph_sim s;
+    *ok = 0;
+    if (rc_load(&c, &s, "/comp-order.yaml", text, sp, dt > 0 ? 4 : 1))
+        return NAN;
+    const double k[4] = {2, 0.5, 0.7, 0.3};
+    double worst = 0;
+    int good = 1;
+    for (int n = 1; n <= 8 && good; n++) {
+        double t = 0.5 * n, G[2];
+        good = rc_advance(&s, t) == 0;
+        rdsph_ref_competitive(k, 2, 3, 0.6, 1.4, t, G);
+        for (int a = 0; a < 2; a++)
+            worst = fmax(worst, fabs(mean_G(&s, 0, a) - G[a]));
+    }
+    *drift = 0; /* bulk + surface - initial - what the reservoir gave, relative */
+    for (int sp = 0; sp < 2; sp++) {
+        double b, m;
+        rdsph_sim_mass(&s, sp, &b, &m, NULL);
+        *drift = fmax(*drift, fabs(b + m - s.mass0[sp] - s.inflow[sp]) / fabs(s.mass0[sp]));
+    }
+    *ok = good;
+    rc_free(&c, &s);
+    return worst;
+}
+
+static void exchange_order(void)
+{
+    const double dts[3] = {0.05, 0.025, 0.0125};
+    double e2[3], e1[3], drift = 0, d;
+    int ok = 1, k;
+    for (int i = 0; i < 3; i++) {
+        e2[i] = comp_error("sdirk2", dts[i], 1e-3, &k, &d);
+        ok &= k, drift = fmax(drift, d);
+        e1[i] = comp_error("implicit", dts[i], 1e-3, &k, &d);
+        ok &= k;
+    }
+    const double p2a = log2(e2[0] / e2[1]), p2b = log2(e2[1] / e2[2]);
+    const double p1 = log2(e1[1] / e1[2]);
+    printf(
+        "# max |<Gamma> - ODE| to t = 4, dt = 0.05, 0.025, 0.0125: SDIRK2 %.3e %.3e %.3e (orders "
+        "%.2f, %.2f); backward Euler %.3e %.3e %.3e (order %.2f)\n",
+        e2[0], e2[1], e2[2], p2a, p2b, e1[0], e1[1], e1[2], p1);
+    /* measured: orders 1.88, 1.94; backward Euler 0.97 */
+    tap_ok(ok && p2a >= 1.8 && p2b >= 1.8 && e2[2] <= 3e-5,
+           "SDIRK2 exchange: order %.2f, %.2f in dt at fixed dx (>= 1.8), error %.2e at dt = "
+           "0.0125 (limit 3e-5: 2.8 x the measured 1.07e-5)",
+           p2a, p2b, e2[2]);
+    tap_ok(ok && p1 >= 0.8 && p1 <= 1.2, "backward Euler exchange: order %.2f (first)", p1);
+    tap_ok(drift <= 1e-13, "SDIRK2 exchange: mass conserved to %.1e", drift);
+    const double ed = comp_error("sdirk2", 0, 1, &k, &d); /* the shipped D, dt by diffusion */
+    /* measured 9.8e-8 (backward Euler: 2.2e-4) */
+    tap_ok(k && ed <= 2e-5 && ed <= 2.5e-7,
+           "SDIRK2 at the default dt: max |<Gamma> - ODE| %.2e (goal 2e-5; limit 2.5e-7: 2.6 x "
+           "the measured 9.8e-8)",
+           ed);
+}
+
 /* amplitude of the cos(theta) mode of Gamma, area weighted */
 static double mode(const rdsph_sim *s, int dim)
 {
@@ -208,10 +289,10 @@ static void langmuir_closed(void)
 int main(int argc, char **argv)
 {
     const char *what = argc > 1 ? argv[1] : "all";
-    const char *const modes[] = {"competitive", "circle", "sphere", "langmuir"};
-    const int checks[] = {4, 6, 6, 7};
+    const char *const modes[] = {"competitive", "circle", "sphere", "langmuir", "order"};
+    const int checks[] = {4, 6, 6, 7, 4};
     int plan = 0;
-    for (int k = 0; k < 4; k++)
+    for (int k = 0; k < 5; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;
     tap_plan(plan);
     if (!strcmp(what, "all") || !strcmp(what, "competitive"))
@@ -222,5 +303,7 @@ int main(int argc, char **argv)
         surface_diffusion(3), multirate_mode(3);
     if (!strcmp(what, "all") || !strcmp(what, "langmuir"))
         langmuir_closed();
+    if (!strcmp(what, "all") || !strcmp(what, "order"))
+        exchange_order();
     return tap_done();
 }

@@ -228,7 +228,7 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     c->dt_auto = 1;
     c->safety = 0.9;
     c->implicit = 1;
-    c->exchange_scheme = RDSPH_EXCHANGE_TRBDF2;
+    c->exchange_scheme = RDSPH_EXCHANGE_EULER;
     c->newton_max = 30;
     c->newton_tol = 1e-13;
     c->multirate = 1;
@@ -243,13 +243,14 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     if ((v = rdsph_node_get(n, "safety")))
         TRY(rdsph_num(e, v, "'safety'", 0, 1, 1, &c->safety));
     if ((v = rdsph_node_get(n, "exchange"))) {
-        /* implicit: TR-BDF2 in a Strang splitting (second order);
-         * backward-euler: the first-order scheme of rdsph 0.1 */
-        static const char *const ex[] = {"explicit", "implicit", "backward-euler", "trbdf2"};
+        /* implicit: backward Euler, Lie splitting (first order in dt);
+         * sdirk2: a two-stage L-stable SDIRK in a Strang splitting (second
+         * order; docs/method.md says when each is the better choice) */
+        static const char *const ex[] = {"explicit", "implicit", "sdirk2"};
         int x;
-        TRY(rdsph_choice(e, v, "'exchange'", ex, 4, &x));
+        TRY(rdsph_choice(e, v, "'exchange'", ex, 3, &x));
         c->implicit = x > 0;
-        c->exchange_scheme = x == 2 ? RDSPH_EXCHANGE_EULER : RDSPH_EXCHANGE_TRBDF2;
+        c->exchange_scheme = x == 2 ? RDSPH_EXCHANGE_SDIRK2 : RDSPH_EXCHANGE_EULER;
     }
     if ((v = rdsph_node_get(n, "checkpoint_every")))
         TRY(rdsph_num(e, v, "'checkpoint_every' (wall-clock seconds)", 0, 1e9, 1,

@@ -36,7 +36,7 @@ enum {
 enum { RDSPH_POROUS_BLOBS, RDSPH_POROUS_SPHERES };
 enum { RDSPH_SURFDIFF_DIFFUSE, RDSPH_SURFDIFF_TANGENTIAL };
 enum { RDSPH_REF_NONE, RDSPH_REF_CYLINDER, RDSPH_REF_KINETICS };
-enum { RDSPH_EXCHANGE_EULER, RDSPH_EXCHANGE_TRBDF2 }; /* the implicit exchange's scheme */
+enum { RDSPH_EXCHANGE_EULER, RDSPH_EXCHANGE_SDIRK2 }; /* the implicit exchange's scheme */
 
 typedef struct rdsph_shape {
     int kind, invert;
@@ -115,7 +115,7 @@ typedef struct rdsph_case {
     rdsph_reservoir res[RDSPH_MAXRES];
     double t_end, dt, safety;
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
-    int exchange_scheme; /* RDSPH_EXCHANGE_*: backward Euler, or TR-BDF2 with Strang splitting */
+    int exchange_scheme; /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
     int multirate;       /* time.multirate: slow effects at their own step (default 1) */
     double
         checkpoint_every; /* time.checkpoint_every: wall seconds between state outputs (0: off) */

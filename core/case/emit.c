@@ -73,7 +73,7 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
       "surface_diffusion: %s, multirate: %s, checkpoint_every: %g}\n",
       c->safety,
       !c->implicit                                  ? "explicit"
-      : c->exchange_scheme == RDSPH_EXCHANGE_TRBDF2 ? "implicit"
+      : c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? "implicit"
                                                     : "backward-euler",
       c->allow_switch ? "true" : "false", c->newton_max, c->newton_tol,
       c->surfdiff_mode ? "tangential" : "diffuse", c->multirate ? "true" : "false",

@@ -89,7 +89,7 @@ typedef struct block_ws {
 typedef struct exchange {
     const rdsph_scene *sc;
     const rdsph_band *b;
-    int k, ns, implicit, trbdf2, newton_max;
+    int k, ns, implicit, sdirk2, newton_max;
     int reads_g[RDSPH_MODEL_MAX_SLOTS]; /* the model's source reads Gamma of the slot */
     double newton_tol, V;
     const rdsph_model *model;
@@ -224,7 +224,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
              * stiffly accurate (y1 = y0 + delta2); where its result would leave
              * C or Gamma below zero, or a stage does not converge, the block
              * falls back to backward Euler */
-            int stage = x->trbdf2 && implicit ? 1 : 0, it = 0, left = (int)n;
+            int stage = x->sdirk2 && implicit ? 1 : 0, it = 0, left = (int)n;
             for (size_t i = 0; i < (size_t)ns * n; i++)
                 w->r0[i] = 0;
         next_stage:;
@@ -353,8 +353,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 for (size_t i = 0; i < (size_t)ns * n; i++) {
                     w->d1[i] = w->delta[i];
                     w->r0[i] = (1 - SD2_G) / SD2_G * w->d1[i];
-                    /* the guess: delta1 (a stiff particle is at its local
-                     * equilibrium after the first stage already) */
+                    /* the guess: delta1 as it stands (a stiff particle
+                     * is at its local equilibrium after the first stage) */
                 }
                 for (size_t i = 0; i < n; i++)
                     w->done[i] = 0;
@@ -452,7 +452,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     x->k = k;
     x->ns = rdsph_scene_slots(sc, k);
     x->implicit = sc->implicit;
-    x->trbdf2 = c->exchange_scheme == RDSPH_EXCHANGE_TRBDF2;
+    x->sdirk2 = c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2;
     x->newton_max = c->newton_max;
     x->newton_tol = c->newton_tol;
     x->V = sc->L.V;
@@ -483,7 +483,7 @@ static void exchange_describe(const void *state, const rdsph_scene *sc, char *bu
     (void)sc;
     snprintf(buf, len, "%s %s, %s", x->model->name, x->model->version ? x->model->version : "",
              !x->implicit ? "explicit"
-             : x->trbdf2  ? "implicit (SDIRK2, L-stable, Newton; Strang splitting)"
+             : x->sdirk2  ? "implicit (SDIRK2, L-stable, Newton; Strang splitting)"
                           : "implicit (backward Euler, Newton)");
 }
 
