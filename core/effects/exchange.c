@@ -102,6 +102,17 @@ typedef struct exchange {
     int nws;
 } exchange;
 
+/* Backward Euler for the block, from the start (a second-order stage that
+ * failed); returns the particles left to solve. */
+static int restart_euler(block_ws *w, size_t n, int ns)
+{
+    for (size_t i = 0; i < (size_t)ns * n; i++)
+        w->r0[i] = 0, w->delta[i] = 0;
+    for (size_t i = 0; i < n; i++)
+        w->done[i] = 0;
+    return (int)n;
+}
+
 /* Apply the solved increments: m += delta A, C -= delta A/V (held C stays,
  * its share is inflow).  The bounds are checked on the values the commit
  * would write, before writing any (a species fills one slot of an
@@ -326,13 +337,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
             iters += it;
             if (it > itmax)
                 itmax = it;
-            if (!fail && left > 0 && stage != 0) { /* a stage Newton cannot solve:
-                                                    * backward Euler for the block */
-                for (size_t i = 0; i < (size_t)ns * n; i++)
-                    w->r0[i] = 0, w->delta[i] = 0;
-                for (size_t i = 0; i < n; i++)
-                    w->done[i] = 0;
-                left = (int)n, stage = 0;
+            if (!fail && left > 0 && stage != 0) { /* a stage Newton cannot solve */
+                left = restart_euler(w, n, ns), stage = 0;
                 goto next_stage;
             }
             if (!fail && left > 0) {
@@ -372,11 +378,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                                    (w->C0[a * n + i] >= 0 ? 0 : w->C0[a * n + i]) ||
                                (x->reads_g[a] && w->G0[a * n + i] + w->delta[a * n + i] < 0);
                 if (neg) {
-                    for (size_t i = 0; i < (size_t)ns * n; i++)
-                        w->r0[i] = 0, w->delta[i] = 0;
-                    for (size_t i = 0; i < n; i++)
-                        w->done[i] = 0;
-                    left = (int)n, stage = 0;
+                    left = restart_euler(w, n, ns), stage = 0;
                     goto next_stage;
                 }
             }
