@@ -44,6 +44,7 @@ core_sources = files(
   'integrate/plan.c',
   'integrate/sim.c',
   'integrate/estimate.c',
+  'integrate/accuracy.c',
   'io/output.c',
   'io/restart.c',
   'io/describe.c',

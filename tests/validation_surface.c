@@ -67,14 +67,25 @@ static void competitive(void)
  * rates and a held bulk (the ODE of eqs. (15)-(16) is the reference): the
  * diffusivity is small so that dt is free to vary.  Also the default dt of
  * the shipped diffusivity, mass conservation and positivity. */
+static double comp_error_t(const char *scheme, double dt, double D, int *ok, double *drift,
+                           const char *extra, double *dtout, char *limit, size_t len);
+
 static double comp_error(const char *scheme, double dt, double D, int *ok, double *drift)
 {
-    char sets[4][64];
+    return comp_error_t(scheme, dt, D, ok, drift, NULL, NULL, NULL, 0);
+}
+
+static double comp_error_t(const char *scheme, double dt, double D, int *ok, double *drift,
+                           const char *extra, double *dtout, char *limit, size_t len)
+{
+    char sets[5][64];
     snprintf(sets[0], sizeof sets[0], "time.exchange=%s", scheme);
     snprintf(sets[1], sizeof sets[1], "time.dt=%.17g", dt);
     snprintf(sets[2], sizeof sets[2], "species.oxy.diffusivity.gas=%g", D);
     snprintf(sets[3], sizeof sets[3], "species.chr.diffusivity.gas=%g", D);
-    const char *sp[4] = {sets[0], sets[1], sets[2], sets[3]};
+    snprintf(sets[4], sizeof sets[4], "%s", extra ? extra : "time.safety=0.9");
+    /* dt <= 0: dt auto, the other settings kept */
+    const char *sp[5] = {sets[0], dt > 0 ? sets[1] : sets[2], sets[2], sets[3], sets[4]};
     static const char text[] =
         "dimension: 2\ndx: 0.05\ndomain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
         "phases: [gas, solid]\ngeometry: [{shape: disk, center: [0, 0], radius: 1, phase: solid}]\n"
@@ -88,8 +99,12 @@ static double comp_error(const char *scheme, double dt, double D, int *ok, doubl
     rdsph_case c;
     rdsph_sim s;
     *ok = 0;
-    if (rc_load(&c, &s, "/comp-order.yaml", text, sp, dt > 0 ? 4 : 1))
+    if (rc_load(&c, &s, "/comp-order.yaml", text, sp, dt > 0 || D != 1 ? 5 : 1))
         return NAN;
+    if (dtout)
+        *dtout = s.dt;
+    if (limit)
+        snprintf(limit, len, "%s", s.dt_limit);
     const double k[4] = {2, 0.5, 0.7, 0.3};
     double worst = 0;
     int good = 1;
@@ -136,6 +151,23 @@ static void exchange_order(void)
     tap_ok(ok && p1 >= 0.8 && p1 <= 1.2, "backward Euler exchange: order %.2f (first)", p1);
     tap_ok(drift <= 1e-13, "SDIRK2 exchange: mass conserved to %.1e", drift);
     const double ed = comp_error("sdirk2", 0, 1, &k, &d); /* the shipped D, dt by diffusion */
+    /* D = 0 (a well-mixed bulk): nothing but the exchange's accuracy sets
+     * dt (time.tolerance, default 1e-6 on Gamma at the end); before, dt
+     * was end/100 and the error 2.6e-2 */
+    double hdt;
+    char lim[300];
+    const double e0 = comp_error_t("sdirk2", 0, 0, &k, &d, NULL, &hdt, lim, sizeof lim);
+    printf("# D = 0, SDIRK2: dt = %.4g (%s): max |<Gamma> - ODE| %.3g\n", hdt, lim, e0);
+    /* measured 2.6e-7 with dt = 1.9e-3 */
+    tap_ok(k && strstr(lim, "exchange's accuracy") && e0 <= 1e-4 && e0 <= 7e-7,
+           "D = 0: dt %.3g set by the exchange's accuracy, error %.2e (goal 1e-4; limit 7e-7: 2.7 "
+           "x the measured 2.6e-7)",
+           hdt, e0);
+    const double eb =
+        comp_error_t("implicit", 0, 0, &k, &d, "time.tolerance=1e-4", &hdt, lim, sizeof lim);
+    printf("# D = 0, backward Euler, time.tolerance 1e-4: dt = %.4g: error %.3g\n", hdt, eb);
+    /* measured 3.6e-5 with dt = 1.8e-4 (the estimate is conservative) */
+    tap_ok(k && eb <= 1e-4, "D = 0, backward Euler: time.tolerance 1e-4 met (%.2e)", eb);
     /* measured 9.8e-8 (backward Euler: 2.2e-4) */
     tap_ok(k && ed <= 2e-5 && ed <= 2.5e-7,
            "SDIRK2 at the default dt: max |<Gamma> - ODE| %.2e (goal 2e-5; limit 2.5e-7: 2.6 x "
@@ -290,7 +322,7 @@ int main(int argc, char **argv)
 {
     const char *what = argc > 1 ? argv[1] : "all";
     const char *const modes[] = {"competitive", "circle", "sphere", "langmuir", "order"};
-    const int checks[] = {4, 6, 6, 7, 4};
+    const int checks[] = {4, 6, 6, 7, 6};
     int plan = 0;
     for (int k = 0; k < 5; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;

@@ -216,9 +216,9 @@ static int parse_reservoirs(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     static const char *const keys[] = {
-        "end",          "dt",         "safety",          "exchange",
-        "allow_switch", "newton_max", "newton_tol",      "surface_diffusion",
-        "threads",      "multirate",  "checkpoint_every"};
+        "end",          "dt",         "safety",           "exchange",
+        "allow_switch", "newton_max", "newton_tol",       "surface_diffusion",
+        "threads",      "multirate",  "checkpoint_every", "tolerance"};
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'time'"));
     TRY(rdsph_keys_allowed(e, n, "'time'", keys, N_(keys)));
     rdsph_node *v = rdsph_node_get(n, "end");
@@ -242,6 +242,12 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     }
     if ((v = rdsph_node_get(n, "safety")))
         TRY(rdsph_num(e, v, "'safety'", 0, 1, 1, &c->safety));
+    c->tolerance = 1e-6;
+    if ((v = rdsph_node_get(n, "tolerance"))) {
+        TRY(rdsph_num(e, v, "'tolerance' (the exchange's error on Gamma at time.end; 0: off)", 0,
+                      1e30, 0, &c->tolerance));
+        c->tolerance_given = 1;
+    }
     if ((v = rdsph_node_get(n, "exchange"))) {
         /* implicit: backward Euler, Lie splitting (first order in dt);
          * sdirk2: a two-stage L-stable SDIRK in a Strang splitting (second

@@ -114,6 +114,8 @@ typedef struct rdsph_case {
     int nres;
     rdsph_reservoir res[RDSPH_MAXRES];
     double t_end, dt, safety;
+    double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */
+    int tolerance_given;
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
     int exchange_scheme; /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
     int multirate;       /* time.multirate: slow effects at their own step (default 1) */

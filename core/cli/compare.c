@@ -457,6 +457,7 @@ int rdsph_cli_compare(int argc, char **argv)
                 break;
             }
             rdsph_sim s;
+            rdsph_plugin_guard_install();
             rc = rdsph_sim_init_shared(&s, &v[k].c, 0, &shared[v[k].group], &err);
             if (rc) {
                 rdsph_err_print(&err);

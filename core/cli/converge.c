@@ -366,6 +366,7 @@ static int run_level(level *v, const char *file, const char *const *sets, int ns
         omp_set_num_threads(threads ? threads : c.threads);
 #endif
     rdsph_sim s;
+    rdsph_plugin_guard_install();
     rc = rdsph_sim_init(&s, &c, 0, err);
     if (!rc) {
         v->fl = fl, v->nf = *nf, v->dim = c.dim, v->nint = s.sc.L.nint;

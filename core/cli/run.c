@@ -346,6 +346,7 @@ int rdsph_cli_run(int argc, char **argv)
         omp_set_num_threads(threads ? threads : c.threads);
 #endif
     rdsph_sim s;
+    rdsph_plugin_guard_install(); /* set-up calls the models too (the accuracy estimate) */
     rc = rdsph_sim_init(&s, &c, naive ? RDSPH_SIM_NAIVE : 0, &err);
     if (!rc && dry) /* a run checks it when it opens the output, after the path */
         rc = rdsph_output_reference_check(&c, &err);

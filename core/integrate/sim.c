@@ -295,6 +295,24 @@ int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_sh
     }
     if (s->dt > c->t_end)
         s->dt = c->t_end;
+    /* accuracy (accuracy.c): where nothing else limits dt (no transport:
+     * it would be end/100), or when the case gives time.tolerance, dt
+     * keeps the exchange's error at the end within it; otherwise the
+     * plan says when the estimated error exceeds it */
+    s->exch_error = NAN;
+    if (c->dt_auto && c->tolerance > 0) {
+        const int p = c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
+        const double h = rdsph_sim_dt_accuracy(s, s->dt, c->tolerance);
+        if (h < s->dt && (!isfinite(lim) || c->tolerance_given)) {
+            snprintf(s->dt_limit_buf, sizeof s->dt_limit_buf,
+                     "the exchange's accuracy: time.tolerance %g on Gamma at t = %g; %s allows "
+                     "%.4g",
+                     c->tolerance, c->t_end, s->dt_limit, s->dt);
+            s->dt_limit = s->dt_limit_buf;
+            s->dt = h;
+        } else if (h < s->dt)
+            s->exch_error = c->tolerance * pow(s->dt / h, p);
+    }
     /* Multirate: surface diffusion at its own stable step, m base steps,
      * when the base step is far below it (bulk diffusion limits). */
     s->multirate = 1;
@@ -430,6 +448,12 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
                 "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit);"
                 " time.multirate: false runs it every step\n",
                 s->multirate, s->multirate * s->dt, s->multirate * s->dt / s->dt_surf);
+    if (isfinite(s->exch_error))
+        fprintf(f,
+                "  note: the exchange's error on Gamma at t = %g is about %.2g at this dt, above "
+                "time.tolerance %g (an estimate by step doubling at the start); time.exchange: "
+                "sdirk2 (second order) or a given time.tolerance (which then sets dt) reduce it\n",
+                c->t_end, s->exch_error, c->tolerance);
 }
 
 /* "negative concentration of species 'A' at particle 812 (x = (..)) on

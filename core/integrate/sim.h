@@ -59,7 +59,9 @@ typedef struct rdsph_sim {
     rdsph_ctx ctx;
     double dt;
     const char *dt_limit; /* which constraint sets dt */
-    int multirate;        /* surface diffusion every `multirate` steps (1: single rate) */
+    char dt_limit_buf[256];
+    double exch_error; /* the exchange's estimated error at the end when above time.tolerance */
+    int multirate;     /* surface diffusion every `multirate` steps (1: single rate) */
     double dt_bulk, dt_surf, dt_exch;
     double mass0[RDSPH_MAXSP], inflow[RDSPH_MAXSP];
     rdsph_fail fail;
@@ -92,6 +94,11 @@ int rdsph_sim_sync(rdsph_sim *s);
 
 /* Times the effects named `name` were applied (set-up effects: built). */
 long rdsph_sim_runs(const rdsph_sim *s, const char *name);
+
+/* The largest dt below h0 for which the implicit exchange's error at
+ * time.end stays within tol (step doubling at the initial state,
+ * accuracy.c), or HUGE_VAL when h0 is accurate enough. */
+double rdsph_sim_dt_accuracy(rdsph_sim *s, double h0, double tol);
 
 /* The steps a run of the case takes (the run loop's arithmetic). */
 long rdsph_sim_planned_steps(const rdsph_sim *s);
