@@ -85,7 +85,7 @@ static double rate(const rdsph_sim *s, int k, size_t i)
     const int ns = m->nslots;
     double C[RDSPH_MODEL_MAX_SLOTS] = {0}, G[RDSPH_MODEL_MAX_SLOTS] = {0};
     double dC[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0},
-           dG[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+                                      dG[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
     for (int a = 0; a < ns; a++) {
         const int sp = f->slot_species[a];
         C[a] = s->st.C[sp][b->idx[i]];
@@ -97,8 +97,8 @@ static double rate(const rdsph_sim *s, int k, size_t i)
     for (int a = 0; a < ns; a++) {
         double row = 0;
         for (int q = 0; q < ns; q++) {
-            const int held = s->sc.held[f->slot_species[q]] &&
-                             s->sc.held[f->slot_species[q]][b->idx[i]];
+            const int held =
+                s->sc.held[f->slot_species[q]] && s->sc.held[f->slot_species[q]][b->idx[i]];
             row += fabs(dG[a * ns + q] - (held ? 0 : b->A[i] / s->sc.L.V) * dC[a * ns + q]);
         }
         lam = fmax(lam, row);
