@@ -165,10 +165,10 @@ static void pos_of(const level *v, size_t q, double *x)
     x[2] = v->dim == 3 ? v->lo[2] + ((double)Z + 0.5) * v->dx : 0;
 }
 
-/* Stencil of coarse point x in the fine level F (field f): entries
- * appended to (col, w) from position *m; returns the count, 0 if none. */
-static size_t stencil(const level *F, int f, char kind, const double *x, double hc, size_t *col,
-                      double *w)
+/* Stencil of coarse point x in the fine level F (field f), at most max
+ * entries written to (col, w); returns the count, 0 if none. */
+static size_t stencil(const level *F, int f, char kind, const double *x, double hc, size_t max,
+                      size_t *col, double *w)
 {
     if (kind == 'G') { /* area-weighted mean of the fine band in the coarse cell */
         int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
@@ -186,7 +186,7 @@ static size_t stencil(const level *F, int f, char kind, const double *x, double 
             for (int Y = lo[1]; Y <= hi[1]; Y++)
                 for (int X = lo[0]; X <= hi[0]; X++) {
                     const size_t q = lat_q(F, X, Y, Z);
-                    if (F->ok[f][q] && m < 512)
+                    if (F->ok[f][q] && m < max)
                         col[m] = q, w[m] = F->A[f][q], asum += F->A[f][q], m++;
                 }
         for (size_t i = 0; i < m; i++)
@@ -235,34 +235,35 @@ static int interp_build(interp *I, const level *v, const level *F, int f)
     size_t cap = 0;
     for (size_t q = 0; q < v->nint; q++)
         cap += v->ok[f][q];
-    const size_t per = kind == 'G' ? 512 : 64;
+    /* the most fine particles one coarse particle reads: 4^d for the
+     * cubic, the fine particles in a coarse cell for Gamma */
+    const double side = kind == 'G' ? floor(v->dx / F->dx + 1e-9) + 2 : 4;
+    const size_t per = (size_t)pow(side, F->dim);
+    size_t nnz = 0, lim = cap * (kind == 'G' ? per / 2 + 1 : per) + per;
     I->pt = malloc(sizeof(size_t) * (cap + 1));
     I->row = malloc(sizeof(size_t) * (cap + 2));
-    I->col = malloc(sizeof(size_t) * (cap * (kind == 'G' ? 27 : 64) + per));
-    I->w = malloc(sizeof(double) * (cap * (kind == 'G' ? 27 : 64) + per));
-    size_t *col = malloc(sizeof(size_t) * per);
-    double *w = malloc(sizeof(double) * per);
-    if (!I->pt || !I->row || !I->col || !I->w || !col || !w) {
-        free(col), free(w);
+    I->col = malloc(sizeof(size_t) * lim);
+    I->w = malloc(sizeof(double) * lim);
+    if (!I->pt || !I->row || !I->col || !I->w)
         return -1;
-    }
-    size_t nnz = 0, lim = cap * (kind == 'G' ? 27 : 64);
     I->row[0] = 0;
     for (size_t q = 0; q < v->nint; q++) {
         if (!v->ok[f][q])
             continue;
+        if (nnz + per > lim) { /* room for the next stencil */
+            lim *= 2;
+            if (rdsph_grow(&I->col, lim, sizeof *I->col) || rdsph_grow(&I->w, lim, sizeof *I->w))
+                return -1;
+        }
         double x[3];
         pos_of(v, q, x);
-        const size_t m = stencil(F, f, kind, x, v->dx, col, w);
-        if (m == 0 || nnz + m > lim)
+        const size_t m = stencil(F, f, kind, x, v->dx, per, I->col + nnz, I->w + nnz);
+        if (m == 0)
             continue;
-        memcpy(I->col + nnz, col, m * sizeof *col);
-        memcpy(I->w + nnz, w, m * sizeof *w);
         nnz += m;
         I->pt[I->n++] = q;
         I->row[I->n] = nnz;
     }
-    free(col), free(w);
     return 0;
 }
 
