@@ -18,8 +18,9 @@ int rdsph_cli_converge(int argc, char **argv);
 #include <stddef.h>
 int rdsph_cli_python_dir(char *dir, size_t len);
 /* Run /usr/bin/python3 (or $RDSPH_PYTHON) -m MODULE ARGS... (NULL-ended)
- * with the package on PYTHONPATH and wait; 0 if it exited 0. */
-int rdsph_cli_python(const char *module, char *const *args);
+ * with the package first on PYTHONPATH and wait; its exit status, or
+ * RDSPH_EFAIL with a message naming `rdsph CMD` when it cannot run. */
+int rdsph_cli_python(const char *cmd, const char *module, char *const *args);
 
 /* Options (opts.c).  rdsph_cli_getopt is getopt_long over argv (argv[0]
  * the subcommand's name) that prints rdsph's message for an unknown option

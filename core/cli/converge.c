@@ -690,7 +690,7 @@ int rdsph_cli_converge(int argc, char **argv)
         fclose(o);
         printf("\nwrote %s, the levels' outputs in %s/dx-*.h5\n", csv, dir);
         char *const args[] = {"converge", (char *)csv, png, NULL};
-        if (rdsph_cli_python("rdsph.figures", args))
+        if (rdsph_cli_python("converge", "rdsph.figures", args))
             fprintf(stderr, "rdsph converge: the picture %s was not drawn\n", png);
     }
     for (int l = 0; l < ndx; l++)

@@ -49,43 +49,14 @@ int rdsph_cli_python_dir(char *dir, size_t len)
     return -1;
 }
 
-int rdsph_cli_python(const char *module, char *const *args)
-{
-    char dir[1200];
-    const char *py = getenv("RDSPH_PYTHON");
-    if (!py || !*py)
-        py = "/usr/bin/python3";
-    if (rdsph_cli_python_dir(dir, sizeof dir) || access(py, X_OK))
-        return -1;
-    int n = 0;
-    while (args[n])
-        n++;
-    char **av = calloc((size_t)n + 4, sizeof *av);
-    if (!av)
-        return -1;
-    av[0] = (char *)py, av[1] = "-m", av[2] = (char *)module;
-    for (int i = 0; i < n; i++)
-        av[3 + i] = args[i];
-    fflush(NULL);
-    const pid_t pid = fork();
-    if (pid == 0) {
-        setenv("PYTHONPATH", dir, 1);
-        execv(py, av);
-        _exit(127);
-    }
-    free(av);
-    int status = 0;
-    if (pid > 0)
-        waitpid(pid, &status, 0);
-    return pid > 0 && WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : -1;
-}
-
-int rdsph_cli_plot(int argc, char **argv)
+int rdsph_cli_python(const char *cmd, const char *module, char *const *args)
 {
     char dir[1200];
     if (rdsph_cli_python_dir(dir, sizeof dir)) {
-        fprintf(stderr, "rdsph plot: error: the rdsph Python package (rdsph/plot.py) is not "
-                        "installed beside this rdsph (looked in share/rdsph/python)\n");
+        fprintf(stderr,
+                "rdsph %s: error: the rdsph Python package (rdsph/plot.py) is not "
+                "installed beside this rdsph (looked in share/rdsph/python)\n",
+                cmd);
         return RDSPH_EFAIL;
     }
     const char *py = getenv("RDSPH_PYTHON");
@@ -93,29 +64,42 @@ int rdsph_cli_plot(int argc, char **argv)
         py = "/usr/bin/python3";
     if (access(py, X_OK) != 0) {
         fprintf(stderr,
-                "rdsph plot: error: %s: %s (install the Debian packages python3, python3-numpy, "
+                "rdsph %s: error: %s: %s (install the Debian packages python3, python3-numpy, "
                 "python3-h5py and python3-matplotlib, or set RDSPH_PYTHON)\n",
-                py, strerror(errno));
+                cmd, py, strerror(errno));
         return RDSPH_EFAIL;
     }
+    int n = 0;
+    while (args[n])
+        n++;
+    char **av = calloc((size_t)n + 4, sizeof *av);
     const char *old = getenv("PYTHONPATH");
     char *path = malloc(strlen(dir) + (old ? strlen(old) : 0) + 2);
-    if (!path)
+    if (!av || !path) {
+        free(av), free(path);
         return RDSPH_EFAIL;
+    }
     sprintf(path, "%s%s%s", dir, old && *old ? ":" : "", old && *old ? old : "");
-    setenv("PYTHONPATH", path, 1);
-    free(path);
-    char **args = calloc((size_t)argc + 4, sizeof *args);
-    if (!args)
-        return RDSPH_EFAIL;
-    args[0] = (char *)py;
-    args[1] = "-m";
-    args[2] = "rdsph.plot";
-    for (int i = 0; i < argc; i++)
-        args[3 + i] = argv[i];
+    av[0] = (char *)py, av[1] = "-m", av[2] = (char *)module;
+    for (int i = 0; i < n; i++)
+        av[3 + i] = args[i];
     fflush(NULL);
-    execv(py, args);
-    fprintf(stderr, "rdsph plot: error: cannot run %s: %s\n", py, strerror(errno));
-    free(args);
-    return RDSPH_EFAIL;
+    const pid_t pid = fork();
+    if (pid == 0) {
+        setenv("PYTHONPATH", path, 1);
+        execv(py, av);
+        fprintf(stderr, "rdsph %s: error: cannot run %s: %s\n", cmd, py, strerror(errno));
+        _exit(RDSPH_EFAIL);
+    }
+    free(av), free(path);
+    int status = 0;
+    if (pid < 0 || waitpid(pid, &status, 0) < 0)
+        return RDSPH_EFAIL;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+int rdsph_cli_plot(int argc, char **argv)
+{
+    (void)argc; /* argv is NULL-terminated, as main's */
+    return rdsph_cli_python("plot", "rdsph.plot", argv);
 }
