@@ -149,7 +149,9 @@ static void exchange_order(void)
            "0.0125 (limit 3e-5: 2.8 x the measured 1.07e-5)",
            p2a, p2b, e2[2]);
     tap_ok(ok && p1 >= 0.8 && p1 <= 1.2, "backward Euler exchange: order %.2f (first)", p1);
-    tap_ok(drift <= 1e-13, "SDIRK2 exchange: mass conserved to %.1e", drift);
+    /* measured 6.3e-16 */
+    tap_ok(drift <= 2e-15,
+           "SDIRK2 exchange: mass conserved to %.1e (limit 2e-15: 3 x the measured)", drift);
     const double ed = comp_error("sdirk2", 0, 1, &k, &d); /* the shipped D, dt by diffusion */
     /* D = 0 (a well-mixed bulk): nothing but the exchange's accuracy sets
      * dt (time.tolerance, default 1e-6 on Gamma at the end); before, dt
