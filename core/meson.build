@@ -34,6 +34,7 @@ core_sources = files(
   'effects/bulk_diffusion.c',
   'effects/bulk_diffusion_naive.c',
   'effects/interface_band.c',
+  'effects/band_wall.c',
   'effects/surface_diffusion.c',
   'effects/surface_diffusion_naive.c',
   'effects/surface_average.c',
@@ -50,6 +51,7 @@ core_sources = files(
   'io/describe.c',
   'io/h5util.c',
   'reference/cylinder.c',
+  'reference/sphere.c',
   'reference/ode.c',
 )
 

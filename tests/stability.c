@@ -4,6 +4,7 @@
  * scenes and an expected value. */
 #include <time.h>
 
+#include "effects/effect.h"
 #include "runcase.h"
 #include "tap.h"
 
@@ -47,7 +48,7 @@ static void stiff_langmuir(void)
              BOX2
              "species: [{name: A, diffusivity: {gas: 1}, initial: 0.9}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
-             "parameters: {k1: %g, k2: %g, Gmax: 1}}]\ntime: {end: 12}\n",
+             "parameters: {k1: %g, k2: %g, Gmax: 1}}]\ntime: {end: 24}\n",
              k1, k2);
     rdsph_case c;
     rdsph_sim s;
@@ -55,24 +56,31 @@ static void stiff_langmuir(void)
         return;
     printf("# dt = %.3g set by %s; k1 dt = %.3g\n", s.dt, s.dt_limit, k1 * s.dt);
     double wc, wg;
-    int ok = bounded_run(&s, 12, 0, 0, 1, &wc, &wg) == 0;
+    int ok = bounded_run(&s, 24, 0, 0, 1, &wc, &wg) == 0;
     tap_ok(ok && wc >= -1e-12 && wg <= 1e-12,
            "stiff Langmuir (k1 = 1e6, k2 = 2e5, k1 dt = %.0f): min C %.3g >= -1e-12, Gamma within "
            "[0, Gmax] (worst excursion %.2g) at every step",
            k1 * s.dt, wc, wg);
     /* at steady state each particle's Gamma (m/A, and the eq. (11) average)
-     * sits on eq. (19) at its own bulk concentration */
+     * sits on eq. (19) at the concentration at the wall it reads: the
+     * eq. (11) average <C> about it (no flux: no lead) */
+    const rdsph_band *bd = s.sc.band[0];
+    double *ac = calloc(bd->nb + 1, sizeof(double)), *cb = calloc(bd->nb + 1, sizeof(double));
+    for (size_t e = 0; e < bd->nbi; e++)
+        ac[e] = bd->A[e] * s.st.C[0][bd->idx[e]];
+    rdsph_band_average(bd, &s.sc.L.st, 1, &ac, &cb);
     double worst = 0, worst_avg = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
-        double cl = s.st.C[0][s.sc.band[0]->idx[e]], geq = k1 * cl / (k1 * cl + k2);
+        double cl = cb[e], geq = k1 * cl / (k1 * cl + k2);
         worst = tap_max(worst, fabs(s.st.m[0][0][e] / s.sc.band[0]->A[e] - geq));
         worst_avg = tap_max(worst_avg, fabs(s.st.G[0][0][e] - geq));
     }
-    tap_ok(
-        ok && worst <= 5e-11 && worst_avg <= 8e-7,
-        "stiff Langmuir at t = 12: Gamma on eq. (19) at the local C within %.2e (eq. (11) average "
-        "%.2e)",
-        worst, worst_avg);
+    tap_ok(ok && worst <= 2e-10 && worst_avg <= 2e-10, /* measured 7.6e-11, 6.6e-11 */
+           "stiff Langmuir at t = 24: Gamma on eq. (19) at the wall (<C>) within %.2e (eq. (11) "
+           "average "
+           "%.2e)",
+           worst, worst_avg);
+    free(ac), free(cb);
     tap_ok(rc_mass_drift(&s, 0) <= 2e-13, "stiff Langmuir: mass drift %.2e (limit 2e-13)",
            rc_mass_drift(&s, 0));
     rc_free(&c, &s);

@@ -216,9 +216,10 @@ static int parse_reservoirs(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     static const char *const keys[] = {
-        "end",          "dt",         "safety",           "exchange",
-        "allow_switch", "newton_max", "newton_tol",       "surface_diffusion",
-        "threads",      "multirate",  "checkpoint_every", "tolerance"};
+        "end",           "dt",         "safety",           "exchange",
+        "allow_switch",  "newton_max", "newton_tol",       "surface_diffusion",
+        "threads",       "multirate",  "checkpoint_every", "tolerance",
+        "exchange_reads"};
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'time'"));
     TRY(rdsph_keys_allowed(e, n, "'time'", keys, N_(keys)));
     rdsph_node *v = rdsph_node_get(n, "end");
@@ -232,6 +233,7 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     c->newton_max = 30;
     c->newton_tol = 1e-13;
     c->multirate = 1;
+    c->exchange_reads_wall = 1;
     if ((v = rdsph_node_get(n, "dt"))) {
         if (v->kind == RDSPH_NODE_SCALAR && strcmp(v->value, "auto") == 0)
             c->dt_auto = 1;
@@ -257,6 +259,13 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         TRY(rdsph_choice(e, v, "'exchange'", ex, 3, &x));
         c->implicit = x > 0;
         c->exchange_scheme = x == 2 ? RDSPH_EXCHANGE_SDIRK2 : RDSPH_EXCHANGE_EULER;
+    }
+    if ((v = rdsph_node_get(n, "exchange_reads"))) {
+        /* wall: the concentration at the wall, reconstructed from the band
+         * (one-sided bands; second order); particle: each band particle's
+         * own (the paper's; first order) */
+        static const char *const rd[] = {"particle", "wall"};
+        TRY(rdsph_choice(e, v, "'exchange_reads'", rd, 2, &c->exchange_reads_wall));
     }
     if ((v = rdsph_node_get(n, "checkpoint_every")))
         TRY(rdsph_num(e, v, "'checkpoint_every' (wall-clock seconds)", 0, 1e9, 1,

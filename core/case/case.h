@@ -117,8 +117,9 @@ typedef struct rdsph_case {
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */
     int tolerance_given;
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
-    int exchange_scheme; /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
-    int multirate;       /* time.multirate: slow effects at their own step (default 1) */
+    int exchange_scheme;     /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
+    int multirate;           /* time.multirate: slow effects at their own step (default 1) */
+    int exchange_reads_wall; /* time.exchange_reads: wall (1, default) or particle (0) */
     double
         checkpoint_every; /* time.checkpoint_every: wall seconds between state outputs (0: off) */
     int newton_max;

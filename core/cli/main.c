@@ -143,11 +143,13 @@ static const subcommand commands[] = {
      "area-weighted mean surface concentration, one row per output.\n"},
     {"reference", rdsph_cli_reference, "print an analytic or ODE reference as CSV",
      "rdsph reference cylinder --D D [--K K] [--Ceq C] [--q0 Q] [--r R0:R1:N] --t T1,T2,...\n"
+     "rdsph reference sphere   (the same options as cylinder)\n"
      "rdsph reference competitive [--k K1o,K2o,K1c,K2c] [--n 2,3] [--C Co,Cc] --t T1,...\n"
      "\n"
      "cylinder: the hollow-cylinder solution (Carslaw & Jaeger) for a < r < b\n"
      "(--a 1 --b 2 --C0 1 by default) with C(b) = C0, C(r,0) = 0 and the wall\n"
-     "condition D dC/dr = K (C - Ceq) + q0 at r = a.  competitive: eq. (15) and eq. (16)\n"
+     "condition D dC/dr = K (C - Ceq) + q0 at r = a.  sphere: the same in the\n"
+     "spherical shell a < r < b (3D).  competitive: eq. (15) and eq. (16)\n"
      "at constant bulk concentrations by GSL odeiv2 (rtol 1e-12).\n"},
     {"help", NULL, "show help for a subcommand",
      "rdsph help [SUBCOMMAND]\n"

@@ -2,6 +2,7 @@
  * plots and for anyone checking a run by hand.
  *   rdsph reference cylinder --D D [--K K --Ceq C --q0 Q] [--a 1 --b 2 --C0 1]
  *                            [--r R0:R1:N] --t T1,T2,...
+ *   rdsph reference sphere   (the same options: the spherical shell a < r < b)
  *   rdsph reference competitive [--k K1o,K2o,K1c,K2c] [--n 2,3] [--C Co,Cc]
  *                            --t T1,T2,... (or --t0 0 --t1 10 --n 101) */
 #include <math.h>
@@ -16,8 +17,10 @@
 int rdsph_cli_reference(int argc, char **argv)
 {
     if (argc < 1 || argv[0][0] == '-') {
-        fprintf(stderr, "rdsph reference: error: give 'cylinder' or 'competitive' (see 'rdsph help "
-                        "reference')\n");
+        fprintf(
+            stderr,
+            "rdsph reference: error: give 'cylinder', 'sphere' or 'competitive' (see 'rdsph help "
+            "reference')\n");
         return RDSPH_EINPUT;
     }
     const char *kind = argv[0];
@@ -114,9 +117,12 @@ int rdsph_cli_reference(int argc, char **argv)
         fprintf(stderr, "rdsph reference: error: give times with --t T1,T2,...\n");
         return RDSPH_EINPUT;
     }
-    if (!strcmp(kind, "cylinder")) {
+    if (!strcmp(kind, "cylinder") || !strcmp(kind, "sphere")) {
+        const int sph = !strcmp(kind, "sphere");
         rdsph_cylinder_ref c;
-        if (rdsph_cylinder_ref_init(&c, a, b, C0, D, K, Ceq, q0, 4000)) {
+        rdsph_sphere_ref sr;
+        if (sph ? rdsph_sphere_ref_init(&sr, a, b, C0, D, K, Ceq, q0, 4000)
+                : rdsph_cylinder_ref_init(&c, a, b, C0, D, K, Ceq, q0, 4000)) {
             fprintf(stderr, "rdsph reference: error: out of memory\n");
             return RDSPH_EFAIL;
         }
@@ -128,10 +134,14 @@ int rdsph_cli_reference(int argc, char **argv)
             double r = r0 + (r1 - r0) * i / (nr - 1);
             printf("%.9g", r);
             for (int j = 0; j < nt; j++)
-                printf(",%.12g", rdsph_cylinder_ref_eval(&c, r, t[j]));
+                printf(",%.12g", sph ? rdsph_sphere_ref_eval(&sr, r, t[j])
+                                     : rdsph_cylinder_ref_eval(&c, r, t[j]));
             printf("\n");
         }
-        rdsph_cylinder_ref_fini(&c);
+        if (sph)
+            rdsph_sphere_ref_fini(&sr);
+        else
+            rdsph_cylinder_ref_fini(&c);
         return 0;
     }
     if (!strcmp(kind, "competitive")) {
@@ -144,8 +154,9 @@ int rdsph_cli_reference(int argc, char **argv)
         }
         return 0;
     }
-    fprintf(stderr,
-            "rdsph reference: error: unknown reference '%s' (allowed: cylinder, competitive)\n",
-            kind);
+    fprintf(
+        stderr,
+        "rdsph reference: error: unknown reference '%s' (allowed: cylinder, sphere, competitive)\n",
+        kind);
     return RDSPH_EINPUT;
 }

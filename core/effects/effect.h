@@ -120,6 +120,11 @@ int rdsph_surface_average_interface(const void *state);
  * refreshed first, of G after). */
 void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
                         double *const *G);
+/* The wall lead ell of each band particle of a one-sided band (band_wall.c):
+ * carry the carrying phase, sgn +1 if it is the interface's first phase (the
+ * colour gradients cgrad point into it), sp a species the band carries. */
+int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn, int sp,
+                    const double *cgrad, long *unresolved);
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);
 
 /* OpenMP in the step: a loop over fewer than RDSPH_OMP_GRAIN particles

@@ -82,7 +82,10 @@ typedef struct block_ws {
     double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
     double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK], iratio[BLOCK];
     double hr[NS * BLOCK];                 /* A/V, or 0 where the species is held */
-    double r0[NS * BLOCK], d1[NS * BLOCK]; /* a stage's constant part; TR-BDF2's first stage */
+    double r0[NS * BLOCK], d1[NS * BLOCK]; /* a stage's constant part; SDIRK2's first stage */
+    double wl[NS * BLOCK];                 /* ell/D: C_wall = C - (ell/D) S (band_wall.c) */
+    double a[NS * BLOCK];                  /* the stage's dC_wall/d(-delta): hb + wl/kappa */
+    double cb[NS * BLOCK], hb[NS * BLOCK]; /* <C> and <A/V> where the wall is read, else C0, hr */
     int done[BLOCK];
 } block_ws;
 
@@ -98,7 +101,10 @@ typedef struct exchange {
     double cmin[NS]; /* lower bound of C per slot */
     const unsigned char *held[NS];
     double *delta; /* ns nbi: surface gain per area, slot-major per particle */
-    block_ws *ws;  /* one Newton workspace per thread, kept between steps */
+    double *wl;    /* ns nbi: <ell>/D of each particle and slot, or NULL (the particle's own C) */
+    double *avr;   /* nbi: <A/V>, the eq. (11) average of A/V */
+    double *ac[NS], *cbar[NS]; /* nb: A C, and its eq. (11) average <C> */
+    block_ws *ws;              /* one Newton workspace per thread, kept between steps */
     int nws;
 } exchange;
 
@@ -193,6 +199,12 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
         x->ws = ws;
         x->nws = nt;
     }
+    if (x->wl) { /* <C> about each band particle, eq. (11) with m = A C */
+        for (int a = 0; a < ns; a++)
+            for (long e = 0; e < nbi; e++)
+                x->ac[a][e] = b->A[e] * S->C[x->sp[a]][b->idx[e]];
+        rdsph_band_average(b, &x->sc->L.st, ns, x->ac, x->cbar);
+    }
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0;
     char fail_what[160] = "";
@@ -225,8 +237,26 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     const double g = S->m[k][a][e] / b->A[e];
                     w->G0[a * n + i] = implicit ? (g > 0 ? g : 0.0) : S->G[k][a][e];
                     w->delta[a * n + i] = 0;
+                    w->wl[a * n + i] = x->wl ? x->wl[(size_t)e * (size_t)ns + (size_t)a] : 0.0;
+                    /* where the wall is read: the band's eq. (11) averages
+                     * <C> and <A/V> about the particle (the wall value is
+                     * common to a patch; each particle's own lead ell_i can
+                     * be negative next to the wall, its average is not) */
+                    w->cb[a * n + i] = w->wl[a * n + i] > 0 ? x->cbar[a][e] : w->C0[a * n + i];
+                    w->hb[a * n + i] = w->wl[a * n + i] > 0 ? x->avr[e] : w->hr[a * n + i];
                 }
             }
+            /* the exchange reads the concentration at the wall, C_w = C -
+             * (ell/D) S; with S = (delta - r0)/kappa at the solution of a
+             * stage, C_w = C0 - delta (A/V + ell/(D kappa)) + ell r0/(D kappa),
+             * linear in delta: the same local Newton with a larger
+             * coefficient.  The forward-Euler exchange solves it too, with
+             * Gamma held (gmul = 0), where any particle of the block has ell */
+            int wall = 0;
+            for (size_t i = 0; i < (size_t)ns * n; i++)
+                wall |= w->wl[i] > 0;
+            const int newton = implicit || wall;
+            const double gmul = implicit ? 1.0 : 0.0;
             /* each stage solves delta = kappa S(C0 - delta A/V, G0 + delta) + r0 by
              * Newton: backward Euler is one stage (kappa = dt, r0 = 0); the
              * two-stage L-stable SDIRK of order 2 (gamma = 1 - 1/sqrt 2) is a
@@ -240,11 +270,14 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 w->r0[i] = 0;
         next_stage:;
             const double kappa = stage == 0 ? dt : SD2_G * dt;
+            for (size_t i = 0; i < (size_t)ns * n; i++)
+                w->a[i] = w->hb[i] + w->wl[i] / kappa;
             for (it = 0; it < x->newton_max && left > 0; it++) {
                 for (size_t i = 0; i < n; i++)
                     for (int a = 0; a < ns; a++) {
-                        w->C[a * n + i] = w->C0[a * n + i] - w->delta[a * n + i] * w->hr[a * n + i];
-                        w->G[a * n + i] = w->G0[a * n + i] + w->delta[a * n + i];
+                        const size_t q = a * n + i;
+                        w->C[q] = w->cb[q] - w->delta[q] * w->a[q] + w->wl[q] * w->r0[q] / kappa;
+                        w->G[q] = w->G0[q] + gmul * w->delta[q];
                     }
                 rdsph_plugin_model = m->name, rdsph_plugin_fn = "source()";
                 const int src_rc = m->source(x->params, n, w->C, w->G, w->S);
@@ -253,7 +286,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     SET_FAIL(e0, "model '%s' source returned an error", m->name);
                     break;
                 }
-                if (!implicit) {
+                if (!newton) {
                     for (size_t i = 0; i < n; i++)
                         for (int a = 0; a < ns; a++)
                             w->delta[a * n + i] = dt * w->S[a * n + i];
@@ -275,7 +308,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     const double tol = x->newton_tol;
 #pragma omp simd reduction(| : sing) reduction(+ : conv)
                     for (size_t i = 0; i < n; i++) {
-                        const double J = 1 - kappa * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]);
+                        const double J = 1 - kappa * (-w->a[i] * w->dSdC[i] + gmul * w->dSdG[i]);
                         const double r = -(w->delta[i] - kappa * w->S[i] - w->r0[i]) / J;
                         const double d = w->delta[i] + r;
                         const double scale =
@@ -289,7 +322,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     if (sing) {
                         for (size_t i = 0; i < n; i++)
                             if (!w->done[i] &&
-                                !(1 - kappa * (-w->hr[i] * w->dSdC[i] + w->dSdG[i]) != 0)) {
+                                !(1 - kappa * (-w->a[i] * w->dSdC[i] + gmul * w->dSdG[i]) != 0)) {
                                 SET_FAIL(e0 + (long)i,
                                          "singular Newton matrix in the implicit exchange of '%s'",
                                          m->name);
@@ -309,8 +342,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                         for (int c = 0; c < ns; c++)
                             J[a * ns + c] =
                                 (a == c) -
-                                kappa * (-w->hr[c * n + i] * w->dSdC[((size_t)a * ns + c) * n + i] +
-                                         w->dSdG[((size_t)a * ns + c) * n + i]);
+                                kappa * (-w->a[c * n + i] * w->dSdC[((size_t)a * ns + c) * n + i] +
+                                         gmul * w->dSdG[((size_t)a * ns + c) * n + i]);
                     }
                     if (solve_small(ns, J, r)) {
                         SET_FAIL(e0 + (long)i,
@@ -438,7 +471,9 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta), free(x->ws);
+    free(x->delta), free(x->wl), free(x->avr), free(x->ws);
+    for (int a = 0; a < NS; a++)
+        free(x->ac[a]), free(x->cbar[a]);
     free(x);
 }
 
@@ -468,6 +503,49 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     }
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
+    /* the wall's concentration (one-sided bands): ell/D per particle and
+     * slot; a held particle, or one whose species does not diffuse there,
+     * reads its own C */
+    if (x->b->ell && c->exchange_reads_wall) {
+        const rdsph_band *b = x->b;
+        const size_t nb = b->nb + 1;
+        x->wl = malloc(sizeof(double) * n);
+        x->avr = malloc(sizeof(double) * nb);
+        double *t[2] = {malloc(sizeof(double) * nb), malloc(sizeof(double) * nb)};
+        int ok = x->wl && x->avr && t[0] && t[1];
+        for (int a = 0; a < x->ns && ok; a++) {
+            x->ac[a] = malloc(sizeof(double) * nb);
+            x->cbar[a] = malloc(sizeof(double) * nb);
+            ok = x->ac[a] && x->cbar[a];
+        }
+        if (!ok) {
+            free(t[0]), free(t[1]);
+            goto oom;
+        }
+        /* <ell> and <A/V>: static */
+        for (size_t e = 0; e < b->nbi; e++)
+            t[0][e] = b->A[e] * b->ell[e], t[1][e] = b->A[e] * b->A[e] / x->V;
+        double *lbar = x->avr; /* <ell> first, into the same storage */
+        double *in[1] = {t[0]}, *out[1] = {t[1]};
+        double *avr = malloc(sizeof(double) * nb);
+        if (!avr) {
+            free(t[0]), free(t[1]);
+            goto oom;
+        }
+        double *in2[1] = {t[1]}, *out2[1] = {avr};
+        rdsph_band_average(b, &sc->L.st, 1, in2, out2);
+        out[0] = lbar;
+        rdsph_band_average(b, &sc->L.st, 1, in, out);
+        for (size_t e = 0; e < b->nbi; e++)
+            for (int a = 0; a < x->ns; a++) {
+                const long i = b->idx[e];
+                const double D = sc->D[x->sp[a]][i];
+                const double l = lbar[e] > 0 ? lbar[e] : 0;
+                x->wl[e * (size_t)x->ns + (size_t)a] = x->held[a][i] || !(D > 0) ? 0.0 : l / D;
+            }
+        memcpy(x->avr, avr, sizeof(double) * nb);
+        free(avr), free(t[0]), free(t[1]);
+    }
     x->nws = omp_get_max_threads();
     x->ws = malloc(sizeof *x->ws * (size_t)x->nws);
     if (!x->delta || !x->ws)
@@ -483,10 +561,11 @@ static void exchange_describe(const void *state, const rdsph_scene *sc, char *bu
 {
     const exchange *x = state;
     (void)sc;
-    snprintf(buf, len, "%s %s, %s", x->model->name, x->model->version ? x->model->version : "",
+    snprintf(buf, len, "%s %s, %s, %s", x->model->name, x->model->version ? x->model->version : "",
              !x->implicit ? "explicit"
              : x->sdirk2  ? "implicit (SDIRK2, L-stable, Newton; Strang splitting)"
-                          : "implicit (backward Euler, Newton)");
+                          : "implicit (backward Euler, Newton)",
+             x->wl ? "reads C at the wall" : "reads the particles' C");
 }
 
 const rdsph_effect_type rdsph_exchange_type = {

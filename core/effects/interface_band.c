@@ -97,7 +97,7 @@ static void band_free(void *state)
     rdsph_band *b = state;
     if (!b || b->cached)
         return;
-    free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
+    free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm), free(b->ell);
     free(b->row), free(b->col), free(b->dcol), free(b->sq), free(b->avg);
     free(b->grow), free(b->gsrc), free(b->gq), free(b->gq2);
     free(b);
@@ -179,22 +179,42 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     gc = malloc(sizeof(double) * 3 * cap);
     if (!idx || !A || !gc || !area)
         goto oom;
+    /* reach: particles of the interface's phases with the other one in
+     * their stencil */
+    unsigned char *reach = calloc(L->np, 1);
+    if (!reach)
+        goto oom;
     for (size_t i = 0; i < L->np; i++) {
         int ph = L->phase[i];
         int side = ph == f->ph[0] ? 0 : ph == f->ph[1] ? 1 : -1;
         if (side < 0 || !rdsph_lat_interior(L, i))
             continue;
-        /* the other phase of this interface must be within reach: a band
-         * against a third phase is not this interface's band */
+        for (int q = 0; q < L->st.n && !reach[i]; q++)
+            reach[i] = L->phase[(long)i + L->st.off[q]] == f->ph[1 - side];
+    }
+    for (size_t q = 0; q < L->nghost; q++)
+        reach[L->ghost[q]] = reach[L->gsrc[q]];
+    for (size_t i = 0; i < L->np; i++) {
+        int ph = L->phase[i];
+        int side = ph == f->ph[0] ? 0 : ph == f->ph[1] ? 1 : -1;
+        if (side < 0 || !rdsph_lat_interior(L, i))
+            continue;
+        /* the other phase of this interface must be within reach, or a
+         * cell this interface cuts (its colour fraction is part of the
+         * jump): a band against a third phase is not this interface's band */
         int touches = 0;
-        for (int q = 0; q < L->st.n && !touches; q++)
-            touches = L->phase[(long)i + L->st.off[q]] == f->ph[1 - side];
+        for (int q = 0; q < L->st.n && !touches; q++) {
+            const long j = (long)i + L->st.off[q];
+            touches = L->phase[j] == f->ph[1 - side] ||
+                      (wk.colour[j] > 0 && wk.colour[j] < 1 && reach[j]);
+        }
         if (!touches)
             continue;
         const double *g = cgrad + 3 * i;
         if (sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) > 1e-9 / L->dx)
             area[i] = projected_mag(&wk, i, g) * L->V;
     }
+    free(reach);
     /* ghost areas mirror the interior's, for the one-sided hand-over below
      * (a particle next to a symmetry plane receives from the mirror images
      * as it would from the full domain's particles) */
@@ -222,6 +242,52 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             src[i] = (long)i;
         for (size_t q = 0; q < L->nghost; q++)
             src[L->ghost[q]] = L->gsrc[q];
+        /* a particle of the other side with no carrying band particle in
+         * reach (beyond a cell the interface cuts) gives its area to the
+         * neighbours of its side that have one (W_ij A_i weights), first: else
+         * its share of the jump would be lost (1-2 % of a plane's area
+         * where the cut cell lies on the other side) */
+        unsigned char *has = calloc(L->np, 1);
+        if (!has) {
+            free(add), free(src);
+            goto oom;
+        }
+        for (size_t j = 0; j < L->np; j++) {
+            if (area[j] <= 0 || L->phase[j] == carry || !rdsph_lat_interior(L, j))
+                continue;
+            for (int q = 0; q < st->n && !has[j]; q++) {
+                long i = (long)j + st->off[q];
+                has[j] = L->phase[i] == carry && area[i] > 0;
+            }
+        }
+        for (size_t q = 0; q < L->nghost; q++)
+            has[L->ghost[q]] = has[L->gsrc[q]];
+        for (size_t j = 0; j < L->np; j++) {
+            if (area[j] <= 0 || L->phase[j] == carry || has[j] || !rdsph_lat_interior(L, j))
+                continue;
+            double wsum = 0;
+            for (int q = 0; q < st->n; q++) {
+                long i = (long)j + st->off[q];
+                if (L->phase[i] != carry && has[i] && area[i] > 0)
+                    wsum += st->W[q] * area[i];
+            }
+            for (int q = 0; q < st->n && wsum > 0; q++) {
+                long i = (long)j + st->off[q];
+                if (L->phase[i] != carry && has[i] && area[i] > 0)
+                    add[src[i]] += area[j] * st->W[q] * area[i] / wsum;
+            }
+        }
+        for (size_t j = 0; j < L->np; j++) {
+            if (L->phase[j] != carry && rdsph_lat_interior(L, j)) {
+                if (!has[j] && area[j] > 0)
+                    area[j] = 0; /* given away */
+                area[j] += add[j];
+                add[j] = 0;
+            }
+        }
+        for (size_t q = 0; q < L->nghost; q++)
+            area[L->ghost[q]] = area[L->gsrc[q]];
+        free(has);
         for (size_t j = 0; j < L->np; j++) {
             if (area[j] <= 0 || L->phase[j] == carry || !rdsph_lat_interior(L, j))
                 continue;
@@ -262,6 +328,17 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     }
     free(area);
     area = NULL;
+    b->nbi = nb;
+    b->idx = idx, b->A = A; /* as far as the wall needs them */
+    int wall_rc = 0;
+    if (b->onesided && nb > 0) {
+        const int carry = f->sides == 1 ? f->ph[0] : f->ph[1];
+        wall_rc = rdsph_band_wall(b, sc, carry, f->sides == 1 ? 1.0 : -1.0, f->slot_species[0],
+                                  cgrad, &b->ell_unresolved);
+    }
+    b->idx = NULL, b->A = NULL;
+    if (wall_rc)
+        goto oom;
     free(wk.colour), free(wk.cgrad);
     wk.colour = wk.cgrad = NULL;
     b->nbi = nb;

@@ -20,6 +20,20 @@ int rdsph_cylinder_ref_init(rdsph_cylinder_ref *c, double a, double b, double C0
 double rdsph_cylinder_ref_eval(const rdsph_cylinder_ref *c, double r, double t);
 void rdsph_cylinder_ref_fini(rdsph_cylinder_ref *c);
 
+/* The same in the spherical shell a < r < b (3D): u = r C reduces it to a
+ * slab; linear steady part plus a sine series (sphere.c). */
+typedef struct rdsph_sphere_ref {
+    double a, b, C0, D, K, Ceq, q0;
+    double alpha, beta; /* steady state (alpha + beta r)/r */
+    int n;
+    double *lam, *coef;
+} rdsph_sphere_ref;
+
+int rdsph_sphere_ref_init(rdsph_sphere_ref *c, double a, double b, double C0, double D, double K,
+                          double Ceq, double q0, int maxterms);
+double rdsph_sphere_ref_eval(const rdsph_sphere_ref *c, double r, double t);
+void rdsph_sphere_ref_fini(rdsph_sphere_ref *c);
+
 /* Competitive Langmuir, eq. (15) and eq. (16), at constant bulk concentrations:
  * integrates from G = (0, 0) to time t (rtol 1e-12).  Returns 0 on success. */
 int rdsph_ref_competitive(const double k[4], int n_oxy, int n_chr, double c_oxy, double c_chr,

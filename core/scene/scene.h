@@ -24,6 +24,8 @@ typedef struct rdsph_band {
     int *map;            /* particle -> band index or -1 (np entries) */
     double *A;           /* area A_i = |grad c_i| V_i, eq. (7) */
     double *nrm;         /* averaged normals (3 nb), tangential surface diffusion only */
+    double *ell;         /* one-sided: C_i = C_wall + ell_i (F/D), nbi (band_wall.c), or NULL */
+    long ell_unresolved; /* band particles with no wall along their normal (ell = 0) */
     /* The band's neighbour lists in CSR form, built once with the band: row
      * e < nbi lists the interior band entries j != e within the kernel's
      * support, entries row[e] to row[e + 1], in stencil order, each with its

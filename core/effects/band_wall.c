@@ -1,0 +1,358 @@
+/* band_wall.c — where a one-sided band meets its wall: the distance ell_i
+ * by which each band particle's concentration leads the concentration at
+ * the wall, so that the exchange can read the wall's value instead of the
+ * particle's own (docs/method.md, "the concentration at the wall").
+ *
+ * The band takes the wall flux F as a source spread over some 3h of
+ * particles (eq. (5) with the areas of eq. (7)), not at the wall.  Where the
+ * bulk is quasi-steady across the band (its diffusion time dx^2/D is short
+ * against everything else), the discrete field there is the linear field
+ * of the wall, C = C_w + (F/D) d, plus the band's own response to spreading
+ * the sink, (F/D) u, so that
+ *
+ *     C_i = C_w + (F/D) ell_i,    ell_i = d_i + u_i,
+ *
+ * with psi the wall's own field (harmonic, unit gradient at the wall: to
+ * second order psi(d) = d - kappa d^2/2, d the distance from the wall along
+ * the normal, kappa the sum of the principal curvatures) and u the band's
+ * response, the solution of the lattice Laplacian of eq. (12) (the bulk
+ * operator, with no flux into the phase that does not carry the species)
+ *
+ *     2V sum_j lap_ij (u_j - u_i) = A_i/V - 2V sum_j lap_ij (psi_j - psi_i),
+ *
+ * i.e. a unit flux absorbed by the band's areas minus the unit flux of psi
+ * that the lattice wall blocks (psi_j - psi_i from psi's second-order
+ * expansion about particle i).  u vanishes beyond the band (solved on the
+ * band and two stencils beyond it, zero further out).  The system is
+ * symmetric positive definite (mirror images across symmetry faces fold
+ * onto their sources symmetrically) and is solved by conjugate gradients,
+ * once: the geometry is static.
+ *
+ * Next to the wall a particle carrying much area can lead the wall by a
+ * negative ell; the exchange reads the wall through the eq. (11) averages
+ * <C> and <ell> about the particle (exchange.c), which are the wall's
+ * value on a locally uniform patch and keep the local solve well posed. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "effect.h"
+
+/* distance from x along -n (n points into the carrying phase) to the first
+ * point that is not in phase carry, within 4h; NaN if there is none */
+static double wall_distance(const rdsph_geometry *g, const double *x, const double *n, int carry,
+                            double h)
+{
+    const int steps = 32;
+    double prev = 0, y[3];
+    for (int s = 1; s <= steps; s++) {
+        double t = 4 * h * s / steps;
+        for (int d = 0; d < 3; d++)
+            y[d] = x[d] - t * n[d];
+        if (rdsph_geometry_phase_at(g, y) != carry) {
+            double lo = prev, hi = t;
+            for (int it = 0; it < 48 && hi - lo > 1e-12 * h; it++) {
+                double mid = 0.5 * (lo + hi);
+                for (int d = 0; d < 3; d++)
+                    y[d] = x[d] - mid * n[d];
+                if (rdsph_geometry_phase_at(g, y) != carry)
+                    hi = mid;
+                else
+                    lo = mid;
+            }
+            return 0.5 * (lo + hi);
+        }
+        prev = t;
+    }
+    return NAN;
+}
+
+typedef struct sys {
+    const rdsph_lattice *L;
+    const unsigned char *open; /* 1 where a neighbour exchanges with the unknowns */
+    const long *uid;           /* particle -> unknown (ghosts: their source's), -1 */
+    const long *upart;         /* unknown -> particle */
+    const unsigned char *free_u;
+    long nu;
+} sys;
+
+/* y = M x, M u_i = sum_j lap_ij (u_i - u_j) over open neighbours */
+static void apply(const sys *s, const double *x, double *y)
+{
+    const rdsph_stencil *st = &s->L->st;
+#pragma omp parallel for schedule(static)
+    for (long r = 0; r < s->nu; r++) {
+        const long i = s->upart[r];
+        if (s->free_u[r]) { /* u = 0 */
+            y[r] = x[r];
+            continue;
+        }
+        double acc = 0;
+        for (int q = 0; q < st->n; q++) {
+            const long j = i + st->off[q];
+            if (!s->open[j])
+                continue;
+            const long c = s->uid[j];
+            acc += st->lap[q] * (x[r] - (c >= 0 && !s->free_u[c] ? x[c] : 0));
+        }
+        y[r] = acc;
+    }
+}
+
+static double dot(long n, const double *a, const double *b)
+{
+    double s = 0;
+#pragma omp parallel for schedule(static) reduction(+ : s)
+    for (long i = 0; i < n; i++)
+        s += a[i] * b[i];
+    return s;
+}
+
+/* 3 x 3 inverse (dim 2: the z row and column are the identity); 0 if singular */
+static int inv3(const double m[9], double o[9])
+{
+    const double d = m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6]) +
+                     m[2] * (m[3] * m[7] - m[4] * m[6]);
+    if (!(fabs(d) > 0))
+        return 0;
+    o[0] = (m[4] * m[8] - m[5] * m[7]) / d, o[1] = (m[2] * m[7] - m[1] * m[8]) / d;
+    o[2] = (m[1] * m[5] - m[2] * m[4]) / d, o[3] = (m[5] * m[6] - m[3] * m[8]) / d;
+    o[4] = (m[0] * m[8] - m[2] * m[6]) / d, o[5] = (m[2] * m[3] - m[0] * m[5]) / d;
+    o[6] = (m[3] * m[7] - m[4] * m[6]) / d, o[7] = (m[1] * m[6] - m[0] * m[7]) / d;
+    o[8] = (m[0] * m[4] - m[1] * m[3]) / d;
+    return 1;
+}
+
+int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn, int sp,
+                    const double *cgrad, long *unresolved)
+{
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_stencil *st = &L->st;
+    const size_t np = L->np, nbi = b->nbi;
+    const double V = L->V, h = L->h;
+    const int dim = L->dim;
+    int rc = -1;
+    long nu = 0;
+    unsigned char *open = calloc(np, 1);
+    long *src = malloc(sizeof(long) * np), *uid = malloc(sizeof(long) * np);
+    long *upart = malloc(sizeof(long) * (nbi + 1));
+    double *nav = calloc(3 * np, sizeof(double)); /* averaged normals, into the carrying phase */
+    double *kap = malloc(sizeof(double) * (nbi + 1)), *dist = malloc(sizeof(double) * (nbi + 1));
+    double *rhs = NULL, *u = NULL, *r = NULL, *p = NULL, *Ap = NULL;
+    unsigned char *free_u = NULL; /* unknowns of unanchored components */
+    b->ell = calloc(nbi + 1, sizeof(double));
+    if (!open || !src || !uid || !upart || !nav || !kap || !dist || !b->ell)
+        goto done;
+    for (size_t i = 0; i < np; i++)
+        src[i] = (long)i, uid[i] = -1;
+    for (size_t q = 0; q < L->nghost; q++)
+        src[L->ghost[q]] = L->gsrc[q];
+    /* a neighbour exchanges as the bulk operator lets it: the carrying
+     * phase, and not a ghost of a no-flux face (D = 0 there) */
+    for (size_t i = 0; i < np; i++)
+        open[i] = L->phase[i] == carry && (rdsph_lat_interior(L, i) || sc->D[sp][i] > 0);
+    /* the unknowns: the band first (unknown e is band entry e), then the
+     * open interior particles within two stencils of it */
+    size_t cap = nbi + 1;
+    for (size_t e = 0; e < nbi; e++)
+        upart[nu] = b->idx[e], uid[b->idx[e]] = nu++;
+    for (long lay = 0, from = 0; lay < 2; lay++) {
+        const long to = nu;
+        for (long k = from; k < to; k++)
+            for (int q = 0; q < st->n; q++) {
+                const long j = src[upart[k] + st->off[q]];
+                if (uid[j] >= 0 || !open[j] || !rdsph_lat_interior(L, (size_t)j))
+                    continue;
+                if ((size_t)nu == cap) {
+                    cap *= 2;
+                    if (rdsph_grow(&upart, cap, sizeof *upart))
+                        goto done;
+                }
+                upart[nu] = j, uid[j] = nu++;
+            }
+        from = to;
+    }
+    for (size_t q = 0; q < L->nghost; q++)
+        uid[L->ghost[q]] = uid[L->gsrc[q]];
+    /* where the band and its two stencils fill a pore (or a channel), there
+     * is no field beyond the band to lead, and the system would be a
+     * Neumann problem of the whole pore space: particles more than four
+     * stencil hops from an open particle beyond the unknowns read their
+     * own C (ell = 0) and are held at u = 0 in the solve.  Hops by a
+     * multi-source breadth-first walk. */
+    free_u = malloc((size_t)nu + 1);
+    long *queue = malloc(sizeof(long) * ((size_t)nu + 1));
+    unsigned char *hop = malloc((size_t)nu + 1);
+    if (!free_u || !queue || !hop) {
+        free(queue), free(hop);
+        goto done;
+    }
+    long head = 0, tail = 0;
+    for (long k = 0; k < nu; k++) {
+        hop[k] = 255;
+        for (int q = 0; q < st->n && hop[k]; q++) {
+            const long j = upart[k] + st->off[q];
+            if (open[j] && uid[j] < 0)
+                hop[k] = 0, queue[tail++] = k;
+        }
+    }
+    while (head < tail) {
+        const long k = queue[head++];
+        if (hop[k] >= 4)
+            continue;
+        for (int q = 0; q < st->n; q++) {
+            const long j = upart[k] + st->off[q];
+            const long c = open[j] ? uid[j] : -1;
+            if (c >= 0 && hop[c] == 255)
+                hop[c] = (unsigned char)(hop[k] + 1), queue[tail++] = c;
+        }
+    }
+    for (long k = 0; k < nu; k++)
+        free_u[k] = hop[k] == 255;
+    free(queue), free(hop);
+    /* the normals: averaged normalised colour gradients (as the areas are
+     * measured along) wherever the colour varies, ghosts mirrored */
+#pragma omp parallel for schedule(dynamic, 1024)
+    for (size_t i = 0; i < np; i++) {
+        const double *g = cgrad + 3 * i;
+        if (!rdsph_lat_interior(L, i) || !(g[0] * g[0] + g[1] * g[1] + g[2] * g[2] > 0))
+            continue;
+        double n[3] = {0, 0, 0};
+        for (int q = -1; q < st->n; q++) {
+            const double *gj = cgrad + 3 * (size_t)((long)i + (q < 0 ? 0 : st->off[q]));
+            const double m = sqrt(gj[0] * gj[0] + gj[1] * gj[1] + gj[2] * gj[2]);
+            const double w = q < 0 ? st->W0 : st->W[q];
+            if (m > 0)
+                for (int d = 0; d < 3; d++)
+                    n[d] += w * gj[d] / m;
+        }
+        const double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int d = 0; d < 3; d++)
+            nav[3 * i + d] = l > 0 ? sgn * n[d] / l : 0;
+    }
+    for (size_t q = 0; q < L->nghost; q++)
+        for (int d = 0; d < 3; d++) {
+            const int flip = (L->gface[q] >> (2 * d) & 3u) != 0;
+            nav[3 * L->ghost[q] + d] = (flip ? -1 : 1) * nav[3 * L->gsrc[q] + d];
+        }
+        /* the distance to the wall along the normal, and the curvature
+         * kappa = div n at the wall: the divergence by a first-order corrected
+         * gradient over the neighbours that have a normal, kappa_i / (1 -
+         * kappa_i d/(dim - 1)) carried to the wall (equal principal
+         * curvatures), bounded by 1/(3h) (a voxel staircase has no curvature
+         * the band could resolve) */
+#pragma omp parallel for schedule(dynamic, 256)
+    for (size_t e = 0; e < nbi; e++) {
+        const long i = b->idx[e];
+        const double *ni = nav + 3 * i;
+        double x[3];
+        rdsph_lat_pos(L, (size_t)i, x);
+        dist[e] = wall_distance(&sc->geo, x, ni, carry, h);
+        double M[9] = {0}, G[9] = {0}, Mi[9];
+        for (int q = 0; q < st->n; q++) {
+            const double *nj = nav + 3 * (size_t)(i + st->off[q]);
+            if (!(nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2] > 0))
+                continue;
+            for (int a = 0; a < 3; a++)
+                for (int c = 0; c < 3; c++) {
+                    M[3 * a + c] += st->W[q] * st->e[q][a] * st->e[q][c];
+                    G[3 * a + c] += st->W[q] * (nj[a] - ni[a]) * st->e[q][c];
+                }
+        }
+        if (dim == 2)
+            M[8] = 1, G[8] = 0;
+        double k = 0;
+        if (inv3(M, Mi))
+            for (int a = 0; a < 3; a++)
+                for (int c = 0; c < 3; c++)
+                    k += G[3 * a + c] * Mi[3 * c + a];
+        const double di = isfinite(dist[e]) ? dist[e] : 0, den = 1 - k * di / (dim - 1);
+        k = den > 0.5 ? k / den : k;
+        const double kmax = 1 / (3 * h);
+        kap[e] = k > kmax ? kmax : k < -kmax ? -kmax : k;
+    }
+    rhs = calloc((size_t)nu, sizeof(double)), u = calloc((size_t)nu, sizeof(double));
+    r = malloc(sizeof(double) * (size_t)nu), p = malloc(sizeof(double) * (size_t)nu);
+    Ap = malloc(sizeof(double) * (size_t)nu);
+    if (!rhs || !u || !r || !p || !Ap)
+        goto done;
+        /* M u = -A_i/(2 V^2) + sum_j lap_ij (psi_j - psi_i) on the band, 0 beyond,
+         * psi(x_i + e) - psi_i = (1 - kappa d_i) n.e + e.H e/2 to second order,
+         * H = kappa/(dim - 1) (I - n n) - kappa n n (trace 0: psi is harmonic) */
+#pragma omp parallel for schedule(static)
+    for (size_t e = 0; e < nbi; e++) {
+        const long i = b->idx[e];
+        const double *n = nav + 3 * i, k = kap[e];
+        const double di = isfinite(dist[e]) ? dist[e] : 0;
+        double acc = -b->A[e] / (2 * V * V);
+        for (int q = 0; q < st->n; q++)
+            if (open[i + st->off[q]]) {
+                const double *eq = st->e[q];
+                const double ne = n[0] * eq[0] + n[1] * eq[1] + n[2] * eq[2];
+                const double ee = eq[0] * eq[0] + eq[1] * eq[1] + eq[2] * eq[2];
+                const double quad = k / (dim - 1) * (ee - ne * ne) - k * ne * ne;
+                acc += st->lap[q] * ((1 - k * di) * ne + 0.5 * quad);
+            }
+        rhs[e] = free_u[e] ? 0 : acc;
+    }
+    const sys s = {L, open, uid, upart, free_u, nu};
+    /* conjugate gradients, Jacobi-preconditioned (the diagonal is smaller
+     * next to the wall, where the stencil is cut) */
+    double *z = malloc(sizeof(double) * (size_t)nu), *dg = malloc(sizeof(double) * (size_t)nu);
+    if (!z || !dg) {
+        free(z), free(dg);
+        goto done;
+    }
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < nu; k++) {
+        double a = 0;
+        if (!free_u[k])
+            for (int q = 0; q < st->n; q++)
+                a += open[upart[k] + st->off[q]] ? st->lap[q] : 0;
+        dg[k] = a > 0 ? 1 / a : 1;
+    }
+    memcpy(r, rhs, sizeof(double) * (size_t)nu);
+    for (long k = 0; k < nu; k++)
+        z[k] = dg[k] * r[k], p[k] = z[k];
+    double rz = dot(nu, r, z), rr = dot(nu, r, r);
+    const double rr0 = rr, stop = 1e-12 * rr; /* 1e-6 of the residual: ell to ~1e-7 h */
+    int it = 0;
+    for (; it < 1000 && rr > stop && rr < 1e6 * rr0; it++) {
+        apply(&s, p, Ap);
+        const double pAp = dot(nu, p, Ap);
+        if (!(pAp > 0))
+            break;
+        const double alpha = rz / pAp;
+        for (long k = 0; k < nu; k++)
+            u[k] += alpha * p[k], r[k] -= alpha * Ap[k], z[k] = dg[k] * r[k];
+        const double rzn = dot(nu, r, z);
+        for (long k = 0; k < nu; k++)
+            p[k] = z[k] + rzn / rz * p[k];
+        rz = rzn;
+        rr = dot(nu, r, r);
+    }
+    free(z), free(dg);
+    /* ell = psi(d) + u; all 0 (each particle's own C) if the solve failed */
+    const int solved = rr <= stop;
+    long bad = 0;
+    for (size_t e = 0; e < nbi; e++) {
+        const double d = dist[e], ell = d - 0.5 * kap[e] * d * d + u[e];
+        if (!solved || free_u[e])
+            b->ell[e] = 0, bad++;
+        else if (isfinite(ell))
+            b->ell[e] = ell < -3 * h ? -3 * h : ell < 6 * h ? ell : 6 * h;
+        else
+            b->ell[e] = 0, bad++;
+    }
+    if (unresolved)
+        *unresolved = bad;
+    rc = 0;
+done:
+    free(open), free(src), free(uid), free(upart), free(nav), free(kap), free(dist);
+    free(rhs), free(u), free(r), free(p), free(Ap), free(free_u);
+    if (rc) {
+        free(b->ell);
+        b->ell = NULL;
+    }
+    return rc;
+}
