@@ -1,113 +1,222 @@
-/* validation_annulus.c — the hollow cylinder of section 4 against the
- * Carslaw & Jaeger series: RMS error over the fluid particles of the
- * annulus (1 < r < 2) must stay within a limit of C0 at dx = 0.05 at
- * t = 0.1, 0.5, 1 (and 5 for the Robin wall), and the errors at dx = 0.1,
- * 0.05 and 0.025 must converge with an observed order of at least a
- * limit: the
- * least-squares slope of log(error) against log(dx) over the three (for
+/* validation_annulus.c — the hollow cylinder of section 4 (and its 3D
+ * companion, the spherical shell) against series solutions: RMS error over
+ * the fluid particles of the annulus (1 < r < 2) must stay within a limit
+ * of C0 at dx = 0.05 at every listed time, and the errors at dx = 0.1,
+ * 0.05 and 0.025 must converge with an observed order of at least a limit:
+ * the least-squares slope of log(error) against log(dx) over the three (for
  * equally spaced log dx, the order between the coarsest and the finest).
- * Pairwise orders are printed; where the error is ~1e-4 they scatter with
- * how the lattice meets the inner wall.  Argument: noflux|neumann|robin. */
+ *
+ * Robin walls also check the far field (r > 1 + 3 dx, beyond the band): the
+ * exchange reads the concentration at the wall (band_wall.c), so the wall
+ * flux is second order there; on the band itself each particle's C keeps a
+ * first-order local deviation from the wall flux being taken over ~3h
+ * (eq. (5), docs/validation.md), which the RMS over all particles carries
+ * in a layer O(dx) thick (an order that tends to 1.5 as dx shrinks).
+ * Pairwise orders are printed.  Argument: noflux | neumann | robin |
+ * robin-stiff | shell. */
 #include "reference/reference.h"
 #include "runcase.h"
 #include "tap.h"
 
 typedef struct wall {
-    const char *name, *file;
+    const char *name, *file, *text;
     double D, K, Ceq, q0;
+    const char *sets[4]; /* extra overrides of the case */
     double times[4];
     int nt;
     double rms_max, order_min; /* limits: 2-3 x the measured error, the measured order less ~0.2 */
+    double far_order_min;      /* Robin: the far field's order, or 0 */
 } wall;
 
-static const wall walls[] = {
-    /* measured (dx = 0.05): RMS 0.054-0.109 %, orders 1.51-2.21 */
-    {"noflux", "annulus-noflux.yaml", 1, 0, 0, 0, {0.1, 0.5, 1}, 3, 0.003, 1.3},
-    /* measured: RMS 0.053-0.103 %, orders 1.54-2.00 */
-    {"neumann", "annulus-neumann.yaml", 1, 0, 0, 0.1, {0.1, 0.5, 1}, 3, 0.003, 1.3},
-    /* measured: RMS 0.51-0.87 %, orders 0.97-1.46 (first order: the Robin
-     * flux reads the band particles' own C, not the wall's) */
-    {"robin", "annulus-robin.yaml", 0.1, 1, 0.5, 0, {0.1, 0.5, 1, 5}, 4, 0.015, 0.8},
-};
+/* the spherical shell a = 1 < r < b = 2 in the octant x, y, z > 0 (the
+ * symmetry faces are exact mirrors, docs/method.md) */
+static const char shell_text[] =
+    "dimension: 3\ndx: 0.05\ndomain: {min: [0, 0, 0], max: [2.2, 2.2, 2.2]}\n"
+    "phases: [gas, solid]\n"
+    "geometry: [{shape: sphere, center: [0, 0, 0], radius: 1.0, phase: solid}]\n"
+    "species: [{name: A, diffusivity: {gas: 0.12}, initial: 0.0}]\n"
+    "interfaces: [{name: wall, phases: [gas, solid], model: robin, slots: {species: A}, "
+    "parameters: {K: 1.5, Ceq: 0.4}}]\n"
+    "reservoirs: [{name: outer, region: {shape: sphere, center: [0, 0, 0], radius: 2.0, "
+    "invert: true}, values: {A: 1.0}}]\n"
+    "time: {end: 8}\n";
 
-/* RMS errors at each time for spacing dx; returns -1 on failure. */
-static int run(const wall *w, double dx, double *rms)
+static const wall walls[] = {
+    /* measured (dx = 0.05): RMS 0.054-0.109 %, orders 1.49-3.27 */
+    {"noflux", "annulus-noflux.yaml", NULL, 1, 0, 0, 0, {NULL}, {0.1, 0.5, 1}, 3, 0.003, 1.3, 0},
+    /* measured: RMS 0.052-0.102 %, orders 1.65-3.27 */
+    {"neumann",
+     "annulus-neumann.yaml",
+     NULL,
+     1,
+     0,
+     0,
+     0.1,
+     {NULL},
+     {0.1, 0.5, 1},
+     3,
+     0.003,
+     1.3,
+     0},
+    /* measured: RMS 0.071-0.495 %, orders 1.57-2.06; the far field's 1.36-2.22
+     * (the lowest at t = 5, where it is 4e-5, the level of the no-flux
+     * wall's lattice error) */
+    {"robin",
+     "annulus-robin.yaml",
+     NULL,
+     0.1,
+     1,
+     0.5,
+     0,
+     {NULL},
+     {0.1, 0.5, 1, 5},
+     4,
+     0.012,
+     1.4,
+     1.2},
+    /* a stiff wall, K/D = 62.5: measured RMS 0.111-0.324 %, orders 1.62-2.03,
+     * the far field's 1.46-2.2 */
+    {"robin-stiff",
+     "annulus-robin.yaml",
+     NULL,
+     0.04,
+     2.5,
+     0.3,
+     0,
+     {"species.A.diffusivity.gas=0.04", "interfaces.wall.parameters.K=2.5",
+      "interfaces.wall.parameters.Ceq=0.3", "time.end=10"},
+     {0.5, 2, 10},
+     3,
+     0.008,
+     1.4,
+     1.25},
+    /* the 3D shell: measured RMS 0.050-0.170 %, orders 1.42-1.84, the far
+     * field's 1.65-1.97 */
+    {"shell",
+     "shell.yaml",
+     shell_text,
+     0.12,
+     1.5,
+     0.4,
+     0,
+     {NULL},
+     {0.5, 2, 8},
+     3,
+     0.004,
+     1.2,
+     1.45},
+};
+#define NWALLS ((int)(sizeof walls / sizeof walls[0]))
+
+/* RMS errors at each time for spacing dx, over all fluid particles of the
+ * annulus and over those beyond the band; returns -1 on failure. */
+static int run(const wall *w, double dx, double *rms, double *far)
 {
-    char s_dx[64], s_res[96], s_min[96], s_max[96];
+    const int shell = w->text != NULL;
+    char s_dx[64];
     snprintf(s_dx, sizeof s_dx, "dx=%.17g", dx);
-    snprintf(s_res, sizeof s_res, "reservoirs.outer.region.radius=2");
-    snprintf(s_min, sizeof s_min, "domain.min=[-2.3, -2.3]");
-    snprintf(s_max, sizeof s_max, "domain.max=[2.3, 2.3]");
-    const char *sets[] = {s_dx, s_res, s_min, s_max};
+    const char *sets[8] = {s_dx};
+    int ns = 1;
+    if (!shell) {
+        sets[ns++] = "reservoirs.outer.region.radius=2";
+        sets[ns++] = "domain.min=[-2.3, -2.3]";
+        sets[ns++] = "domain.max=[2.3, 2.3]";
+    }
+    for (int k = 0; k < 4 && w->sets[k]; k++)
+        sets[ns++] = w->sets[k];
     rdsph_case c;
     rdsph_sim s;
-    if (rc_load(&c, &s, w->file, NULL, sets, 4))
+    if (rc_load(&c, &s, w->file, w->text, sets, ns))
         return -1;
-    rdsph_cylinder_ref ref;
-    rdsph_cylinder_ref_init(&ref, 1, 2, 1, w->D, w->K, w->Ceq, w->q0, 4000);
+    rdsph_cylinder_ref cyl;
+    rdsph_sphere_ref sph;
+    if (shell)
+        rdsph_sphere_ref_init(&sph, 1, 2, 1, w->D, w->K, w->Ceq, w->q0, 4000);
+    else
+        rdsph_cylinder_ref_init(&cyl, 1, 2, 1, w->D, w->K, w->Ceq, w->q0, 4000);
     int gas = rdsph_case_phase_index(&c, "gas");
     double t0 = rdsph_wtime();
     for (int k = 0; k < w->nt; k++) {
         if (rc_advance(&s, w->times[k]))
             return -1;
-        double se = 0;
-        long n = 0;
+        double se = 0, sf = 0;
+        long n = 0, nf = 0;
         for (size_t i = 0; i < s.sc.L.np; i++) {
             double x[3];
             if (rdsph_lat_pos(&s.sc.L, i, x) || s.sc.L.phase[i] != gas)
                 continue;
-            double r = hypot(x[0], x[1]);
+            double r = shell ? sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]) : hypot(x[0], x[1]);
             if (r < 1 || r > 2)
                 continue;
-            double e = s.st.C[0][i] - rdsph_cylinder_ref_eval(&ref, r, s.st.t);
+            double ref = shell ? rdsph_sphere_ref_eval(&sph, r, s.st.t)
+                               : rdsph_cylinder_ref_eval(&cyl, r, s.st.t);
+            double e = s.st.C[0][i] - ref;
             se += e * e;
             n++;
+            if (r > 1 + 3 * dx)
+                sf += e * e, nf++;
         }
         rms[k] = sqrt(se / (double)n);
+        far[k] = sqrt(sf / (double)nf);
     }
-    rdsph_cylinder_ref_fini(&ref);
+    if (shell)
+        rdsph_sphere_ref_fini(&sph);
+    else
+        rdsph_cylinder_ref_fini(&cyl);
     printf("# %s dx = %g: %zu particles, %ld steps, %.2f s (including the reference)\n", w->name,
            dx, s.sc.L.nint, s.st.step, rdsph_wtime() - t0);
     rc_free(&c, &s);
     return 0;
 }
 
+/* least-squares slope of log e against log dx */
+static double order(const double *dxs, const double *e, int n)
+{
+    double mx = 0, my = 0, sxy = 0, sxx = 0;
+    for (int r = 0; r < n; r++)
+        mx += log(dxs[r]) / n, my += log(e[r]) / n;
+    for (int r = 0; r < n; r++) {
+        sxy += (log(dxs[r]) - mx) * (log(e[r]) - my);
+        sxx += (log(dxs[r]) - mx) * (log(dxs[r]) - mx);
+    }
+    return sxy / sxx;
+}
+
 int main(int argc, char **argv)
 {
     const wall *w = NULL;
-    for (int i = 0; i < 3; i++)
+    for (int i = 0; i < NWALLS; i++)
         if (argc > 1 && !strcmp(argv[1], walls[i].name))
             w = &walls[i];
     if (!w) {
-        printf("usage: validation_annulus noflux|neumann|robin [fine]\n");
+        printf("usage: validation_annulus noflux|neumann|robin|robin-stiff|shell\n");
         return 2;
     }
-    double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4];
+    double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4], far[3][4];
     const int nres = 3;
-    tap_plan(nres + 2 * w->nt);
+    tap_plan(nres + (w->far_order_min > 0 ? 3 : 2) * w->nt);
     for (int r = 0; r < nres; r++)
-        if (!tap_ok(run(w, dxs[r], rms[r]) == 0, "%s wall runs at dx = %g", w->name, dxs[r]))
+        if (!tap_ok(run(w, dxs[r], rms[r], far[r]) == 0, "%s wall runs at dx = %g", w->name,
+                    dxs[r]))
             return tap_done();
     for (int k = 0; k < w->nt; k++) {
+        double e[3], f[3];
         printf("# %s t = %g: RMS", w->name, w->times[k]);
         for (int r = 0; r < nres; r++)
-            printf("  dx=%g: %.4e", dxs[r], rms[r][k]);
-        printf("\n");
-        tap_ok(rms[1][k] <= w->rms_max,
-               "%s t = %g: RMS error %.4f%% of C0 at dx = 0.05 (limit %.2g%%)", w->name,
-               w->times[k], 100 * rms[1][k], 100 * w->rms_max);
-        double mx = 0, my = 0, sxy = 0, sxx = 0;
-        for (int r = 0; r < nres; r++)
-            mx += log(dxs[r]) / nres, my += log(rms[r][k]) / nres;
-        for (int r = 0; r < nres; r++) {
-            sxy += (log(dxs[r]) - mx) * (log(rms[r][k]) - my);
-            sxx += (log(dxs[r]) - mx) * (log(dxs[r]) - mx);
-        }
-        printf("# pairwise orders: %.2f, %.2f\n", log(rms[0][k] / rms[1][k]) / log(2.0),
-               log(rms[1][k] / rms[2][k]) / log(2.0));
-        tap_ok(sxy / sxx >= w->order_min,
+            printf("  dx=%g: %.4e", dxs[r], rms[r][k]), e[r] = rms[r][k], f[r] = far[r][k];
+        printf("\n# far field (r > 1 + 3 dx): %.4e %.4e %.4e\n", f[0], f[1], f[2]);
+        tap_ok(e[1] <= w->rms_max, "%s t = %g: RMS error %.4f%% of C0 at dx = 0.05 (limit %.2g%%)",
+               w->name, w->times[k], 100 * e[1], 100 * w->rms_max);
+        printf("# pairwise orders: %.2f, %.2f (far field %.2f, %.2f)\n",
+               log(e[0] / e[1]) / log(2.0), log(e[1] / e[2]) / log(2.0),
+               log(f[0] / f[1]) / log(2.0), log(f[1] / f[2]) / log(2.0));
+        tap_ok(order(dxs, e, nres) >= w->order_min,
                "%s t = %g: observed order %.2f over dx = 0.1, 0.05, 0.025 (>= %.2g)", w->name,
-               w->times[k], sxy / sxx, w->order_min);
+               w->times[k], order(dxs, e, nres), w->order_min);
+        if (w->far_order_min > 0)
+            tap_ok(order(dxs, f, nres) >= w->far_order_min,
+                   "%s t = %g: the far field's observed order %.2f (>= %.2g)", w->name, w->times[k],
+                   order(dxs, f, nres), w->far_order_min);
     }
     return tap_done();
 }
