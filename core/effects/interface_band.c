@@ -511,8 +511,15 @@ static void band_describe(const void *state, const rdsph_scene *sc, char *buf, s
 {
     const rdsph_band *b = state;
     (void)sc;
-    snprintf(buf, len, "%zu particles, %s%s", b->nbi, b->onesided ? "one-sided" : "two-sided",
-             b->nrm ? ", normals" : "");
+    char wall[128] = "";
+    if (b->ell && b->ell_unresolved)
+        snprintf(wall, sizeof wall,
+                 ", reads C at the wall (%ld particles, in pores the band fills, their own)",
+                 b->ell_unresolved);
+    else if (b->ell)
+        snprintf(wall, sizeof wall, ", reads C at the wall");
+    snprintf(buf, len, "%zu particles, %s%s%s", b->nbi, b->onesided ? "one-sided" : "two-sided",
+             b->nrm ? ", normals" : "", wall);
 }
 
 const rdsph_effect_type rdsph_interface_band_type = {
