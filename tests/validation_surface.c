@@ -220,13 +220,88 @@ static void surface_diffusion(int dim)
     printf("# %dD: mode amplitude %.5f -> %.5f -> %.5f, rate %.5f (Laplace-Beltrami %.5f), "
            "%zu band particles, dt = %.3g\n",
            dim, a0, a1, a2, rate, want, s.sc.band[0]->nbi, s.dt);
-    tap_ok(ok && fabs(rate / want - 1) <= 0.025,
-           "%s: cos(theta) mode decays at %.4f, Laplace-Beltrami rate %.4f (%+.2f%%, limit 2.5%%)",
-           dim == 3 ? "sphere" : "circle", rate, want, 100 * (rate / want - 1));
+    /* measured +0.66 % (circle, dx = 0.05) and +0.92 % (sphere, dx = 0.1) */
+    const double lim = dim == 3 ? 0.022 : 0.016;
+    tap_ok(ok && fabs(rate / want - 1) <= lim,
+           "%s: cos(theta) mode decays at %.4f, Laplace-Beltrami rate %.4f (%+.2f%%, limit %.1f%%)",
+           dim == 3 ? "sphere" : "circle", rate, want, 100 * (rate / want - 1), 100 * lim);
     double drift = rc_mass_drift(&s, 0);
     tap_ok(drift <= 2e-15, "%s: surface mass conserved to %.2e (limit 2e-15) over %ld steps",
            dim == 3 ? "sphere" : "circle", drift, s.st.step);
     rc_free(&c, &s);
+}
+
+/* amplitude of the second harmonic (cos 2 theta on the circle, Y2 on the
+ * sphere) of Gamma about its mean, area weighted */
+static double mode2(const rdsph_sim *s, int dim)
+{
+    const rdsph_band *b = s->sc.band[0];
+    double num = 0, den = 0, mean = 0, area = 0;
+    for (size_t e = 0; e < b->nbi; e++)
+        mean += b->A[e] * s->st.G[0][0][e], area += b->A[e];
+    mean /= area;
+    for (size_t e = 0; e < b->nbi; e++) {
+        double x[3];
+        rdsph_lat_pos(&s->sc.L, (size_t)b->idx[e], x);
+        double f;
+        if (dim == 3) {
+            const double c = x[2] / sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2]);
+            f = (3 * c * c - 1) / 2;
+        } else {
+            const double r2 = x[0] * x[0] + x[1] * x[1];
+            f = (x[0] * x[0] - x[1] * x[1]) / r2; /* cos 2 theta */
+        }
+        num += b->A[e] * (s->st.G[0][0][e] - mean) * f;
+        den += b->A[e] * f * f;
+    }
+    return num / den;
+}
+
+/* The second harmonic decays at the Laplace-Beltrami rate l(l+1) Ds/R^2
+ * (sphere, l = 2) or k^2 Ds/R^2 (circle, k = 2); measured at dx = 0.05 and
+ * 0.025, the error must be within 0.3 % at 0.025 and fall with dx.  The
+ * sphere runs in its octant (the symmetry faces are exact mirrors). */
+static void second_harmonic(int dim)
+{
+    const double Ds = 0.1, T = 1.0, t1 = 0.1, want = (dim == 3 ? 6 : 4) * Ds;
+    const char *dxs[2] = {"0.05", "0.025"};
+    double err[2] = {0, 0};
+    for (int r = 0; r < 2; r++) {
+        snprintf(text_buf, sizeof text_buf,
+                 "dimension: %d\ndx: %s\ndomain: {min: [%s], max: [%s]}\nphases: [out, in]\n"
+                 "geometry: [{shape: %s, center: [%s], radius: 1, phase: in}]\n"
+                 "species: [{name: A, diffusivity: {out: 0, in: 0}, initial: 0, "
+                 "surface_diffusivity: %g, initial_surface: \"%s\"}]\n"
+                 "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
+                 "time: {end: %g}\n",
+                 dim, dxs[r], dim == 3 ? "0, 0, 0" : "-1.5, -1.5",
+                 dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5", dim == 3 ? "sphere" : "disk",
+                 dim == 3 ? "0, 0, 0" : "0, 0", Ds,
+                 dim == 3 ? "1 + 0.25*(3*z*z/(x*x + y*y + z*z) - 1)" : "1 + 0.5*cos(2*theta)", T);
+        rdsph_case c;
+        rdsph_sim s;
+        if (!tap_ok(rc_load(&c, &s, "harmonic.yaml", text_buf, NULL, 0) == 0,
+                    "%dD second-harmonic scene loads at dx = %s", dim, dxs[r]))
+            return;
+        int ok = rc_advance(&s, t1) == 0;
+        const double a1 = mode2(&s, dim);
+        ok = ok && rc_advance(&s, T) == 0;
+        const double a2 = mode2(&s, dim), rate = -log(a2 / a1) / (T - t1);
+        err[r] = ok ? rate / want - 1 : NAN;
+        printf("# %dD dx = %s: second harmonic %.5f -> %.5f, rate %.5f (Laplace-Beltrami %.3f, "
+               "%+.3f%%), %zu band particles\n",
+               dim, dxs[r], a1, a2, rate, want, 100 * err[r], s.sc.band[0]->nbi);
+        rc_free(&c, &s);
+    }
+    /* measured +0.479 % and +0.217 % (circle), +0.312 % and +0.097 % (sphere);
+     * before the band kept the particles beyond a cut cell, +1.24 % and
+     * +0.92 % (circle, a plateau: +0.86 % at dx = 0.0125) */
+    tap_ok(fabs(err[1]) <= 0.003,
+           "%s: the second harmonic decays within %+.3f%% of its rate at dx = 0.025 (limit 0.3%%)",
+           dim == 3 ? "sphere, Y2" : "circle, cos 2 theta", 100 * err[1]);
+    tap_ok(fabs(err[1]) <= 0.75 * fabs(err[0]),
+           "%s: the error falls with dx (%+.3f%% at 0.05, %+.3f%% at 0.025)",
+           dim == 3 ? "sphere, Y2" : "circle, cos 2 theta", 100 * err[0], 100 * err[1]);
 }
 
 /* Multirate against single rate where it engages: the same mode with the
@@ -323,10 +398,11 @@ static void langmuir_closed(void)
 int main(int argc, char **argv)
 {
     const char *what = argc > 1 ? argv[1] : "all";
-    const char *const modes[] = {"competitive", "circle", "sphere", "langmuir", "order"};
-    const int checks[] = {4, 6, 6, 7, 6};
+    const char *const modes[] = {"competitive", "circle", "sphere",
+                                 "langmuir",    "order",  "harmonic"};
+    const int checks[] = {4, 6, 6, 7, 6, 8};
     int plan = 0;
-    for (int k = 0; k < 5; k++)
+    for (int k = 0; k < 6; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;
     tap_plan(plan);
     if (!strcmp(what, "all") || !strcmp(what, "competitive"))
@@ -339,5 +415,7 @@ int main(int argc, char **argv)
         langmuir_closed();
     if (!strcmp(what, "all") || !strcmp(what, "order"))
         exchange_order();
+    if (!strcmp(what, "all") || !strcmp(what, "harmonic"))
+        second_harmonic(2), second_harmonic(3);
     return tap_done();
 }
