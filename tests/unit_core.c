@@ -200,9 +200,11 @@ static void plan_tests(void)
              "initial: 1, surface_diffusivity: 0.1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: noflux, slots: {species: A}}]\n"
              "time: {end: 1}\n");
+    /* no exchange reads a wall (two-sided, immobile bulk): time.exchange
+     * auto is SDIRK2, Strang-split, first in the step */
     plan_case("surface diffusion only", text,
-              "interface-band[w] ghost-frame surface-average[w] surface-diffusion[w] "
-              "interface-exchange[w] surface-average[w]",
+              "interface-band[w] interface-exchange[w] ghost-frame surface-average[w] "
+              "surface-diffusion[w] surface-average[w]",
               "1 10 10 10 10 0", "two-sided");
 }
 

@@ -49,9 +49,11 @@ static void competitive(void)
                 worst = d, tw = t;
         }
     }
-    tap_ok(ok && worst <= 6e-4,
+    /* time.exchange: auto is SDIRK2 here (the bulk is held: no exchange
+     * reads a wall); with backward Euler this was 2.4e-4 */
+    tap_ok(ok && worst <= 3e-7,
            "competitive adsorption: max |<Gamma> - ODE| over outputs to t = 10 is %.2e at t = %g "
-           "(limit 6e-4: 2.5 x the measured 2.4e-4)",
+           "(limit 3e-7: 2.7 x the measured 1.1e-7)",
            worst, tw);
     ok = ok && rc_advance(&s, 40) == 0;
     tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1.5e-8,

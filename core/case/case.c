@@ -229,7 +229,7 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     c->dt_auto = 1;
     c->safety = 0.9;
     c->implicit = 1;
-    c->exchange_scheme = RDSPH_EXCHANGE_EULER;
+    c->exchange_scheme = RDSPH_EXCHANGE_AUTO;
     c->newton_max = 30;
     c->newton_tol = 1e-13;
     c->multirate = 1;
@@ -254,11 +254,13 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         /* implicit: backward Euler, Lie splitting (first order in dt);
          * sdirk2: a two-stage L-stable SDIRK in a Strang splitting (second
          * order; docs/method.md says when each is the better choice) */
-        static const char *const ex[] = {"explicit", "implicit", "sdirk2"};
+        static const char *const ex[] = {"explicit", "implicit", "sdirk2", "auto"};
         int x;
-        TRY(rdsph_choice(e, v, "'exchange'", ex, 3, &x));
+        TRY(rdsph_choice(e, v, "'exchange'", ex, 4, &x));
         c->implicit = x > 0;
-        c->exchange_scheme = x == 2 ? RDSPH_EXCHANGE_SDIRK2 : RDSPH_EXCHANGE_EULER;
+        c->exchange_scheme = x == 3   ? RDSPH_EXCHANGE_AUTO
+                             : x == 2 ? RDSPH_EXCHANGE_SDIRK2
+                                      : RDSPH_EXCHANGE_EULER;
     }
     if ((v = rdsph_node_get(n, "exchange_reads"))) {
         /* wall: the concentration at the wall, reconstructed from the band

@@ -36,7 +36,9 @@ enum {
 enum { RDSPH_POROUS_BLOBS, RDSPH_POROUS_SPHERES };
 enum { RDSPH_SURFDIFF_DIFFUSE, RDSPH_SURFDIFF_TANGENTIAL };
 enum { RDSPH_REF_NONE, RDSPH_REF_CYLINDER, RDSPH_REF_KINETICS };
-enum { RDSPH_EXCHANGE_EULER, RDSPH_EXCHANGE_SDIRK2 }; /* the implicit exchange's scheme */
+/* the implicit exchange's scheme; auto: SDIRK2 unless an exchange reads the
+ * wall (then backward Euler, docs/method.md), resolved in the scene */
+enum { RDSPH_EXCHANGE_EULER, RDSPH_EXCHANGE_SDIRK2, RDSPH_EXCHANGE_AUTO };
 
 typedef struct rdsph_shape {
     int kind, invert;

@@ -75,6 +75,7 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
       c->safety,
       !c->implicit                                  ? "explicit"
       : c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? "sdirk2"
+      : c->exchange_scheme == RDSPH_EXCHANGE_AUTO   ? "auto"
                                                     : "implicit",
       c->allow_switch ? "true" : "false", c->newton_max, c->newton_tol,
       c->surfdiff_mode ? "tangential" : "diffuse", c->multirate ? "true" : "false",

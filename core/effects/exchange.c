@@ -489,7 +489,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     x->k = k;
     x->ns = rdsph_scene_slots(sc, k);
     x->implicit = sc->implicit;
-    x->sdirk2 = c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2;
+    x->sdirk2 = sc->exchange_scheme == RDSPH_EXCHANGE_SDIRK2;
     x->newton_max = c->newton_max;
     x->newton_tol = c->newton_tol;
     x->V = sc->L.V;
@@ -545,6 +545,13 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
             }
         memcpy(x->avr, avr, sizeof(double) * nb);
         free(avr), free(t[0]), free(t[1]);
+        int any = 0; /* a held or immobile bulk reads its own C everywhere */
+        for (size_t q = 0; q < (size_t)x->ns * b->nbi && !any; q++)
+            any = x->wl[q] > 0;
+        if (!any) {
+            free(x->wl), free(x->avr);
+            x->wl = x->avr = NULL;
+        }
     }
     x->nws = omp_get_max_threads();
     x->ws = malloc(sizeof *x->ws * (size_t)x->nws);

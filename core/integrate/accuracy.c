@@ -109,7 +109,7 @@ static double rate(const rdsph_sim *s, int k, size_t i)
 double rdsph_sim_dt_accuracy(rdsph_sim *s, double h0, double tol)
 {
     const rdsph_case *c = s->c;
-    const int p = c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
+    const int p = s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
     const double gain = pow(2.0, p) / (pow(2.0, p) - 1);
     double best = HUGE_VAL;
     for (int i = 0; i < s->plan.n; i++) {

@@ -45,7 +45,7 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
      * the closing half of a step and the opening half of the next taken
      * as one application first in the step (before the ghost frame,
      * which then mirrors what it changed) */
-    const int strang = sc->implicit && c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2;
+    const int strang = sc->implicit && sc->exchange_scheme == RDSPH_EXCHANGE_SDIRK2;
     for (int k = 0; k < c->nif && strang; k++)
         if (rdsph_interface_band_type.wants(sc, k) && rdsph_exchange_type.wants(sc, k))
             add(p, &rdsph_exchange_type, k)->strang = 1;

@@ -301,7 +301,7 @@ int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_sh
      * plan says when the estimated error exceeds it */
     s->exch_error = NAN;
     if (c->dt_auto && c->tolerance > 0) {
-        const int p = c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
+        const int p = s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
         const double h = rdsph_sim_dt_accuracy(s, s->dt, c->tolerance);
         if (h < s->dt && (!isfinite(lim) || c->tolerance_given)) {
             snprintf(s->dt_limit_buf, sizeof s->dt_limit_buf,

@@ -118,6 +118,35 @@ void rdsph_shared_fini(rdsph_shared *sh)
     memset(sh, 0, sizeof *sh);
 }
 
+/* Does an exchange read the concentration at the wall somewhere: a
+ * one-sided interface with a slot species that diffuses and is not held at
+ * a particle next to the other phase (band_wall.c, exchange.c)? */
+static int reads_wall(const rdsph_scene *sc)
+{
+    const rdsph_case *c = sc->c;
+    const rdsph_lattice *L = &sc->L;
+    if (!c->exchange_reads_wall)
+        return 0;
+    for (int k = 0; k < c->nif; k++) {
+        const rdsph_interface *f = &c->ifc[k];
+        if (f->sides == 3 || !f->sides)
+            continue;
+        const int carry = f->sides == 1 ? f->ph[0] : f->ph[1], other = f->ph[f->sides == 1];
+        for (int a = 0; a < f->plugin->model.nslots; a++) {
+            const int sp = f->slot_species[a];
+            for (size_t i = 0; i < L->np; i++) {
+                if (L->phase[i] != carry || !(sc->D[sp][i] > 0) || sc->held[sp][i] ||
+                    !rdsph_lat_interior(L, i))
+                    continue;
+                for (int q = 0; q < L->st.n; q++)
+                    if (L->phase[(long)i + L->st.off[q]] == other)
+                        return 1;
+            }
+        }
+    }
+    return 0;
+}
+
 int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_err *err)
 {
     memset(sc, 0, sizeof *sc);
@@ -151,6 +180,12 @@ int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
     for (int sp = 0; sp < c->nsp && !rc; sp++)
         rc = species_init(sc, sp, mask, err);
     free(mask);
+    /* time.exchange: auto is SDIRK2 in a Strang splitting (second order in
+     * dt) unless an exchange reads the wall, whose reconstruction wants the
+     * band in step with the flux (Lie order, backward Euler) */
+    sc->exchange_scheme = c->exchange_scheme;
+    if (!rc && sc->exchange_scheme == RDSPH_EXCHANGE_AUTO)
+        sc->exchange_scheme = reads_wall(sc) ? RDSPH_EXCHANGE_EULER : RDSPH_EXCHANGE_SDIRK2;
     return rc;
 }
 

@@ -92,8 +92,9 @@ typedef struct rdsph_scene {
     unsigned char *held[RDSPH_MAXSP]; /* 1 at interior Dirichlet particles */
     int open_faces;                   /* any fixed face */
     /* resolved options */
-    int implicit; /* implicit exchange (may be switched on by time.allow_switch) */
-    int naive;    /* plan the *_naive twins (tests, benchmarks) */
+    int implicit;        /* implicit exchange (may be switched on by time.allow_switch) */
+    int exchange_scheme; /* RDSPH_EXCHANGE_EULER or _SDIRK2: time.exchange resolved */
+    int naive;           /* plan the *_naive twins (tests, benchmarks) */
     const rdsph_band *band[RDSPH_MAXIF]; /* set by the plan from the band effect */
     rdsph_shared *shared;                /* geometry and bands borrowed from here, or NULL */
     int borrowed;                        /* L and geo belong to shared */
