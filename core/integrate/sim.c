@@ -451,9 +451,13 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
     if (isfinite(s->exch_error))
         fprintf(f,
                 "  note: the exchange's error on Gamma at t = %g is about %.2g at this dt, above "
-                "time.tolerance %g (an estimate by step doubling at the start); time.exchange: "
-                "sdirk2 (second order) or a given time.tolerance (which then sets dt) reduce it\n",
-                c->t_end, s->exch_error, c->tolerance);
+                "time.tolerance %g (an estimate by step doubling at the start); %s\n",
+                c->t_end, s->exch_error, c->tolerance,
+                s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2
+                    ? "a given time.tolerance (which then sets dt) reduces it"
+                    : "a given time.tolerance (which then sets dt) or time.exchange: sdirk2 "
+                      "(second order in dt; docs/method.md says when it is the better choice) "
+                      "reduce it");
 }
 
 /* "negative concentration of species 'A' at particle 812 (x = (..)) on
