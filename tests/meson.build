@@ -113,6 +113,9 @@ test('estimates', find_program('sh'),
   args : [files('estimate_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
   timeout : 300)
+val_wall = executable('validation_wall', 'validation_wall.c', dependencies : rdsph_dep,
+  include_directories : test_inc, c_args : src_root_arg)
+test('robin-plane', val_wall, suite : 'validation', protocol : 'tap', env : test_env, timeout : 300)
 val_sym = executable('validation_symmetry', 'validation_symmetry.c', dependencies : rdsph_dep,
   include_directories : test_inc, c_args : src_root_arg)
 test('symmetry-faces', val_sym, suite : 'validation', protocol : 'tap', env : test_env,

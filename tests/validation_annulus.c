@@ -215,7 +215,7 @@ int main(int argc, char **argv)
                w->times[k], order(dxs, e, nres), w->order_min);
         if (w->far_order_min > 0)
             tap_ok(order(dxs, f, nres) >= w->far_order_min,
-                   "%s t = %g: the far field's observed order %.2f (>= %.2g)", w->name, w->times[k],
+                   "%s t = %g: the far field's observed order %.2f (>= %.3g)", w->name, w->times[k],
                    order(dxs, f, nres), w->far_order_min);
     }
     return tap_done();
