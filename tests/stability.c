@@ -394,15 +394,41 @@ static void units(void)
     tap_ok(td <= 2 * tn, "denormal-range concentrations slow a step %.2fx (limit 2x)", td / tn);
 }
 
+/* A front reaching a strongly adsorbing wall: C = 1 beyond x = 1.3, 0 nearer
+ * the disk, so that a band particle's own C is far below the <C> about it
+ * through which the exchange reads the wall: it gives what it holds and no
+ * more (exchange.c), C stays >= 0 and mass is conserved. */
+static void front(void)
+{
+    snprintf(text, sizeof text,
+             BOX2 "species: [{name: A, diffusivity: {gas: 1}, initial: {gas: 0, regions: [{region: "
+                  "{shape: box, min: [1.3, 0], max: [1.5, 1.5]}, value: 1}]}}]\n"
+                  "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: "
+                  "A}, parameters: {k1: 1e4, k2: 1, Gmax: 1}}]\ntime: {end: 2}\n");
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "front.yaml", text, NULL, 0) == 0, "front loads"))
+        return;
+    double wc, wg;
+    int ok = bounded_run(&s, 2, 0, 0, 1, &wc, &wg) == 0;
+    tap_ok(ok && wc >= -1e-12 && wg <= 1e-12,
+           "a front on a strongly adsorbing wall (k1 = 1e4): min C %.3g >= -1e-12, Gamma within "
+           "[0, Gmax] (worst excursion %.2g) at every step; %ld particle-steps gave all they held",
+           wc, wg, s.ctx.wall_limited);
+    tap_ok(rc_mass_drift(&s, 0) <= 2e-13, "front: mass drift %.2e (limit 2e-13)",
+           rc_mass_drift(&s, 0));
+    rc_free(&c, &s);
+}
+
 int main(int argc, char **argv)
 {
     const char *w = argc > 1 ? argv[1] : "all";
     int all = !strcmp(w, "all");
-    const char *const modes[] = {"langmuir",   "competitive", "contrast", "fringes",
-                                 "saturation", "explicit",    "long",     "units"};
-    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5};
+    const char *const modes[] = {"langmuir", "competitive", "contrast", "fringes", "saturation",
+                                 "explicit", "long",        "units",    "front"};
+    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3};
     int plan = 0;
-    for (int k = 0; k < 8; k++)
+    for (int k = 0; k < 9; k++)
         plan += all || !strcmp(w, modes[k]) ? checks[k] : 0;
     tap_plan(plan);
     if (all || !strcmp(w, "langmuir"))
@@ -421,5 +447,7 @@ int main(int argc, char **argv)
         robin_long(RDSPH_SOURCE_ROOT);
     if (all || !strcmp(w, "units"))
         units();
+    if (all || !strcmp(w, "front"))
+        front();
     return tap_done();
 }

@@ -430,6 +430,10 @@ int rdsph_cli_run(int argc, char **argv)
         if (s.ctx.newton_iters_max)
             printf("  implicit exchange: at most %ld Newton iterations per step\n",
                    s.ctx.newton_iters_max);
+        if (s.ctx.wall_limited)
+            printf("  reading the wall: %ld particle-steps gave all they held (ahead of a front, "
+                   "where the band is not in step with the flux; docs/method.md)\n",
+                   s.ctx.wall_limited);
         printf("  to continue it: raise time.end and run: rdsph run %s --restart %s\n", file,
                outfile);
         const double hwm = peak_mib();

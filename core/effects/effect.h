@@ -41,6 +41,7 @@ typedef struct rdsph_ctx {
     double *inflow;                            /* per species: mass let in through held particles
                                                   and fixed faces (the open-scene mass balance) */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
+    long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
 } rdsph_ctx;
 
 /* A failure report: the effect fills it, the integrator adds t, dt and the

@@ -104,6 +104,7 @@ typedef struct exchange {
     double *wl;    /* ns nbi: <ell>/D of each particle and slot, or NULL (the particle's own C) */
     double *avr;   /* nbi: <A/V>, the eq. (11) average of A/V */
     double *ac[NS], *cbar[NS]; /* nb: A C, and its eq. (11) average <C> */
+    long *wlist, nwlist;       /* the band entries that read the wall */
     block_ws *ws;              /* one Newton workspace per thread, kept between steps */
     int nws;
 } exchange;
@@ -178,6 +179,40 @@ static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     return 0;
 }
 
+/* eq. (11) at the listed band entries only (those that read the wall; in
+ * a porous medium most of the band may be pores it fills) */
+static void band_average_at(const rdsph_band *b, const rdsph_stencil *st, const long *list, long n,
+                            const double *restrict m, double *restrict G)
+{
+    const size_t *restrict row = b->row;
+    const unsigned char *restrict sq = b->sq;
+    const double *restrict W = st->W;
+#pragma omp parallel for schedule(dynamic, 4096) if (n >= RDSPH_OMP_GRAIN / 2)
+    for (long r = 0; r < n; r++) {
+        const long e = list[r];
+        double s0 = st->W0 * m[e], s1 = 0, s2 = 0, s3 = 0;
+        size_t k = row[e];
+        const size_t end = row[e + 1];
+        if (b->dcol) {
+            const short *restrict dc = b->dcol;
+            const double *restrict me = m + e;
+            for (; k + 4 <= end; k += 4) {
+                s0 += W[sq[k]] * me[dc[k]];
+                s1 += W[sq[k + 1]] * me[dc[k + 1]];
+                s2 += W[sq[k + 2]] * me[dc[k + 2]];
+                s3 += W[sq[k + 3]] * me[dc[k + 3]];
+            }
+            for (; k < end; k++)
+                s0 += W[sq[k]] * me[dc[k]];
+        } else
+            for (; k < end; k++)
+                s0 += W[sq[k]] * m[b->col[k]];
+        for (unsigned g = b->grow[e]; g < b->grow[e + 1]; g++)
+            s1 += W[b->gq[g]] * m[b->gsrc[g]];
+        G[e] = ((s0 + s1) + (s2 + s3)) * b->avg[e];
+    }
+}
+
 static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     exchange *x = state;
@@ -199,16 +234,18 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
         x->ws = ws;
         x->nws = nt;
     }
-    if (x->wl) { /* <C> about each band particle, eq. (11) with m = A C */
-        for (int a = 0; a < ns; a++)
+    if (x->wl) { /* <C> where the wall is read: eq. (11) with m = A C */
+        for (int a = 0; a < ns; a++) {
             for (long e = 0; e < nbi; e++)
                 x->ac[a][e] = b->A[e] * S->C[x->sp[a]][b->idx[e]];
-        rdsph_band_average(b, &x->sc->L.st, ns, x->ac, x->cbar);
+            rdsph_band_mirror(b, 1, &x->ac[a]);
+            band_average_at(b, &x->sc->L.st, x->wlist, x->nwlist, x->ac[a], x->cbar[a]);
+        }
     }
     int fail = 0, itmax = 0;
-    long fail_e = -1, iters = 0;
+    long fail_e = -1, iters = 0, limited = 0;
     char fail_what[160] = "";
-#pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters) if (nbi >= RDSPH_OMP_GRAIN)
+#pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters, limited) if (nbi >= RDSPH_OMP_GRAIN)
     {
         block_ws *w = x->ws + omp_get_thread_num();
 #pragma omp for schedule(static)
@@ -415,11 +452,23 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     goto next_stage;
                 }
             }
+            /* reading the wall through <C>, a particle ahead of a front
+             * (its own C well below its neighbours') would be asked for
+             * more than it holds: it gives what it has, down to zero (mass
+             * still moves exactly; the limit binds only where the band is
+             * not in step with the flux, which the reading assumes) */
+            if (wall)
+                for (size_t q = 0; q < (size_t)ns * n; q++) {
+                    const double c0 = w->C0[q], floor = c0 >= 0 ? 0 : c0;
+                    if (w->wl[q] > 0 && w->hr[q] > 0 && c0 - w->delta[q] * w->hr[q] < floor)
+                        w->delta[q] = (c0 - floor) / w->hr[q], limited++;
+                }
             for (size_t i = 0; i < n; i++)
                 for (int a = 0; a < ns; a++)
                     x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] = w->delta[a * n + i];
         }
     }
+    ctx->wall_limited += limited;
     ctx->newton_iters_max = itmax > ctx->newton_iters_max ? itmax : ctx->newton_iters_max;
     ctx->newton_iters_total += iters;
     if (fail)
@@ -471,7 +520,7 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta), free(x->wl), free(x->avr), free(x->ws);
+    free(x->delta), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
     for (int a = 0; a < NS; a++)
         free(x->ac[a]), free(x->cbar[a]);
     free(x);
@@ -551,6 +600,17 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
         if (!any) {
             free(x->wl), free(x->avr);
             x->wl = x->avr = NULL;
+        } else {
+            x->wlist = malloc(sizeof(long) * (b->nbi + 1));
+            if (!x->wlist)
+                goto oom;
+            for (size_t e = 0; e < b->nbi; e++) {
+                int r = 0;
+                for (int a = 0; a < x->ns; a++)
+                    r |= x->wl[e * (size_t)x->ns + (size_t)a] > 0;
+                if (r)
+                    x->wlist[x->nwlist++] = (long)e;
+            }
         }
     }
     x->nws = omp_get_max_threads();
