@@ -460,7 +460,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
             if (wall)
                 for (size_t q = 0; q < (size_t)ns * n; q++) {
                     const double c0 = w->C0[q], floor = c0 >= 0 ? 0 : c0;
-                    if (w->wl[q] > 0 && w->hr[q] > 0 && c0 - w->delta[q] * w->hr[q] < floor)
+                    if (w->wl[q] > 0 && w->hr[q] > 0 && isfinite(x->cmin[q / n]) &&
+                        c0 - w->delta[q] * w->hr[q] < floor)
                         w->delta[q] = (c0 - floor) / w->hr[q], limited++;
                 }
             for (size_t i = 0; i < n; i++)
@@ -590,7 +591,9 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
                 const long i = b->idx[e];
                 const double D = sc->D[x->sp[a]][i];
                 const double l = lbar[e] > 0 ? lbar[e] : 0;
-                x->wl[e * (size_t)x->ns + (size_t)a] = x->held[a][i] || !(D > 0) ? 0.0 : l / D;
+                const int reads_c = (x->model->slots[a].reads & RDSPH_READS_C) != 0;
+                x->wl[e * (size_t)x->ns + (size_t)a] =
+                    x->held[a][i] || !(D > 0) || !reads_c ? 0.0 : l / D;
             }
         memcpy(x->avr, avr, sizeof(double) * nb);
         free(avr), free(t[0]), free(t[1]);

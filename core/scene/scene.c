@@ -134,6 +134,8 @@ static int reads_wall(const rdsph_scene *sc)
         const int carry = f->sides == 1 ? f->ph[0] : f->ph[1], other = f->ph[f->sides == 1];
         for (int a = 0; a < f->plugin->model.nslots; a++) {
             const int sp = f->slot_species[a];
+            if (!(f->plugin->model.slots[a].reads & RDSPH_READS_C))
+                continue; /* its source does not see C (Neumann) */
             for (size_t i = 0; i < L->np; i++) {
                 if (L->phase[i] != carry || !(sc->D[sp][i] > 0) || sc->held[sp][i] ||
                     !rdsph_lat_interior(L, i))
