@@ -236,8 +236,11 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     }
     if (x->wl) { /* <C> where the wall is read: eq. (11) with m = A C */
         for (int a = 0; a < ns; a++) {
+            double *restrict ac = x->ac[a];
+            const double *restrict C = S->C[x->sp[a]];
+#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
             for (long e = 0; e < nbi; e++)
-                x->ac[a][e] = b->A[e] * S->C[x->sp[a]][b->idx[e]];
+                ac[e] = b->A[e] * C[b->idx[e]];
             rdsph_band_mirror(b, 1, &x->ac[a]);
             band_average_at(b, &x->sc->L.st, x->wlist, x->nwlist, x->ac[a], x->cbar[a]);
         }
