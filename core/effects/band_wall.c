@@ -6,11 +6,10 @@
  * The band takes the wall flux F as a source spread over some 3h of
  * particles (eq. (5) with the areas of eq. (7)), not at the wall.  Where the
  * bulk is quasi-steady across the band (its diffusion time dx^2/D is short
- * against everything else), the discrete field there is the linear field
- * of the wall, C = C_w + (F/D) d, plus the band's own response to spreading
- * the sink, (F/D) u, so that
+ * against everything else), the discrete field there is the wall's own
+ * field plus the band's response to spreading the sink, so that
  *
- *     C_i = C_w + (F/D) ell_i,    ell_i = d_i + u_i,
+ *     C_i = C_w + (F/D) ell_i,    ell_i = psi(d_i) + u_i,
  *
  * with psi the wall's own field (harmonic, unit gradient at the wall: to
  * second order psi(d) = d - kappa d^2/2, d the distance from the wall along
@@ -23,7 +22,9 @@
  * i.e. a unit flux absorbed by the band's areas minus the unit flux of psi
  * that the lattice wall blocks (psi_j - psi_i from psi's second-order
  * expansion about particle i).  u vanishes beyond the band (solved on the
- * band and two stencils beyond it, zero further out).  The system is
+ * band and two stencils beyond it, zero further out; where the band fills a
+ * pore, particles more than four stencil hops from the field beyond are
+ * left at ell = 0 and read their own C).  The system is
  * symmetric positive definite (mirror images across symmetry faces fold
  * onto their sources symmetrically) and is solved by conjugate gradients,
  * once: the geometry is static.
