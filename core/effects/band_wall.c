@@ -316,7 +316,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     for (long k = 0; k < nu; k++)
         z[k] = dg[k] * r[k], p[k] = z[k];
     double rz = dot(nu, r, z), rr = dot(nu, r, r);
-    const double rr0 = rr, stop = 1e-12 * rr; /* 1e-6 of the residual: ell to ~1e-7 h */
+    const double rr0 = rr, stop = 1e-8 * rr; /* 1e-4 of the residual */
     int it = 0;
     for (; it < 1000 && rr > stop && rr < 1e6 * rr0; it++) {
         apply(&s, p, Ap);
