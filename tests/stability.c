@@ -315,8 +315,10 @@ static double step_time(rdsph_sim *s, int n)
 {
     double t0 = rdsph_wtime();
     for (int k = 0; k < n; k++)
-        if (rdsph_sim_step(s, s->dt))
+        if (rdsph_sim_step(s, s->dt)) {
+            printf("# step failed: %s\n", s->failmsg);
             return NAN; /* a failed step fails the check that reads this */
+        }
     return (rdsph_wtime() - t0) / n;
 }
 

@@ -14,6 +14,7 @@
  * Reservoir (held) particles keep C fixed inside the solve; what they give
  * is booked as inflow.  The increments of all blocks are solved first and
  * committed together, so a failure anywhere leaves the fields untouched. */
+#include <float.h>
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -23,6 +24,7 @@
 #include "effect.h"
 
 #define BLOCK 256
+#define TINY  (1e4 * DBL_MIN) /* a Newton correction this small is converged */
 
 /* Record the first failure (threads may fail at once). */
 #define SET_FAIL(E, ...)                                                                           \
@@ -351,9 +353,10 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                         const double J = 1 - kappa * (-w->a[i] * w->dSdC[i] + gmul * w->dSdG[i]);
                         const double r = -(w->delta[i] - kappa * w->S[i] - w->r0[i]) / J;
                         const double d = w->delta[i] + r;
-                        const double scale =
-                            fabs(w->G0[i]) + fabs(d) + fabs(w->C0[i]) * w->iratio[i];
-                        const int now = !w->done[i] && (fabs(r) <= tol * scale || r == 0);
+                        const double scale = fabs(w->G0[i]) + fabs(d) +
+                                             (fabs(w->C0[i]) + fabs(w->cb[i])) * w->iratio[i];
+                        /* below the normal range there is no relative precision */
+                        const int now = !w->done[i] && (fabs(r) <= tol * scale || fabs(r) < TINY);
                         sing |= !w->done[i] && !(J != 0);
                         w->delta[i] = w->done[i] ? w->delta[i] : d;
                         w->done[i] |= now;
@@ -395,8 +398,9 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     for (int a = 0; a < ns; a++) {
                         double d = w->delta[a * n + i] + r[a];
                         double scale = fabs(w->G0[a * n + i]) + fabs(d) +
-                                       fabs(w->C0[a * n + i]) / (w->ratio[i] > 0 ? w->ratio[i] : 1);
-                        conv &= fabs(r[a]) <= x->newton_tol * scale || r[a] == 0;
+                                       (fabs(w->C0[a * n + i]) + fabs(w->cb[a * n + i])) /
+                                           (w->ratio[i] > 0 ? w->ratio[i] : 1);
+                        conv &= fabs(r[a]) <= x->newton_tol * scale || fabs(r[a]) < TINY;
                         w->delta[a * n + i] = d;
                     }
                     if (conv) {
