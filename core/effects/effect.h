@@ -121,6 +121,10 @@ int rdsph_surface_average_interface(const void *state);
  * refreshed first, of G after). */
 void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
                         double *const *G);
+/* eq. (11) of one field at the n band entries of list (all nbi if list is
+ * NULL); m's ghost images must be current, G's are not refreshed. */
+void rdsph_band_average_at(const rdsph_band *b, const rdsph_stencil *st, const long *list, long n,
+                           const double *m, double *G);
 /* The wall lead ell of each band particle of a one-sided band (band_wall.c):
  * carry the carrying phase, sgn +1 if it is the interface's first phase (the
  * colour gradients cgrad point into it), sp a species the band carries. */

@@ -181,40 +181,6 @@ static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     return 0;
 }
 
-/* eq. (11) at the listed band entries only (those that read the wall; in
- * a porous medium most of the band may be pores it fills) */
-static void band_average_at(const rdsph_band *b, const rdsph_stencil *st, const long *list, long n,
-                            const double *restrict m, double *restrict G)
-{
-    const size_t *restrict row = b->row;
-    const unsigned char *restrict sq = b->sq;
-    const double *restrict W = st->W;
-#pragma omp parallel for schedule(dynamic, 4096) if (n >= RDSPH_OMP_GRAIN / 2)
-    for (long r = 0; r < n; r++) {
-        const long e = list[r];
-        double s0 = st->W0 * m[e], s1 = 0, s2 = 0, s3 = 0;
-        size_t k = row[e];
-        const size_t end = row[e + 1];
-        if (b->dcol) {
-            const short *restrict dc = b->dcol;
-            const double *restrict me = m + e;
-            for (; k + 4 <= end; k += 4) {
-                s0 += W[sq[k]] * me[dc[k]];
-                s1 += W[sq[k + 1]] * me[dc[k + 1]];
-                s2 += W[sq[k + 2]] * me[dc[k + 2]];
-                s3 += W[sq[k + 3]] * me[dc[k + 3]];
-            }
-            for (; k < end; k++)
-                s0 += W[sq[k]] * me[dc[k]];
-        } else
-            for (; k < end; k++)
-                s0 += W[sq[k]] * m[b->col[k]];
-        for (unsigned g = b->grow[e]; g < b->grow[e + 1]; g++)
-            s1 += W[b->gq[g]] * m[b->gsrc[g]];
-        G[e] = ((s0 + s1) + (s2 + s3)) * b->avg[e];
-    }
-}
-
 static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     exchange *x = state;
@@ -244,7 +210,9 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
             for (long e = 0; e < nbi; e++)
                 ac[e] = b->A[e] * C[b->idx[e]];
             rdsph_band_mirror(b, 1, &x->ac[a]);
-            band_average_at(b, &x->sc->L.st, x->wlist, x->nwlist, x->ac[a], x->cbar[a]);
+            /* eq. (11) at the entries that read the wall only (in a porous
+             * medium most of the band may be pores it fills) */
+            rdsph_band_average_at(b, &x->sc->L.st, x->wlist, x->nwlist, x->ac[a], x->cbar[a]);
         }
     }
     int fail = 0, itmax = 0;
@@ -568,31 +536,24 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
         const size_t nb = b->nb + 1;
         x->wl = malloc(sizeof(double) * n);
         x->avr = malloc(sizeof(double) * nb);
-        double *t[2] = {malloc(sizeof(double) * nb), malloc(sizeof(double) * nb)};
-        int ok = x->wl && x->avr && t[0] && t[1];
+        double *t = malloc(sizeof(double) * nb), *lbar = malloc(sizeof(double) * nb);
+        int ok = x->wl && x->avr && t && lbar;
         for (int a = 0; a < x->ns && ok; a++) {
             x->ac[a] = malloc(sizeof(double) * nb);
             x->cbar[a] = malloc(sizeof(double) * nb);
             ok = x->ac[a] && x->cbar[a];
         }
         if (!ok) {
-            free(t[0]), free(t[1]);
+            free(t), free(lbar);
             goto oom;
         }
-        /* <ell> and <A/V>: static */
+        /* <A/V> and <ell>: static */
         for (size_t e = 0; e < b->nbi; e++)
-            t[0][e] = b->A[e] * b->ell[e], t[1][e] = b->A[e] * b->A[e] / x->V;
-        double *lbar = x->avr; /* <ell> first, into the same storage */
-        double *in[1] = {t[0]}, *out[1] = {t[1]};
-        double *avr = malloc(sizeof(double) * nb);
-        if (!avr) {
-            free(t[0]), free(t[1]);
-            goto oom;
-        }
-        double *in2[1] = {t[1]}, *out2[1] = {avr};
-        rdsph_band_average(b, &sc->L.st, 1, in2, out2);
-        out[0] = lbar;
-        rdsph_band_average(b, &sc->L.st, 1, in, out);
+            t[e] = b->A[e] * b->A[e] / x->V;
+        rdsph_band_average(b, &sc->L.st, 1, &t, &x->avr);
+        for (size_t e = 0; e < b->nbi; e++)
+            t[e] = b->A[e] * b->ell[e];
+        rdsph_band_average(b, &sc->L.st, 1, &t, &lbar);
         for (size_t e = 0; e < b->nbi; e++)
             for (int a = 0; a < x->ns; a++) {
                 const long i = b->idx[e];
@@ -602,8 +563,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
                 x->wl[e * (size_t)x->ns + (size_t)a] =
                     x->held[a][i] || !(D > 0) || !reads_c ? 0.0 : l / D;
             }
-        memcpy(x->avr, avr, sizeof(double) * nb);
-        free(avr), free(t[0]), free(t[1]);
+        free(t), free(lbar);
         int any = 0; /* a held or immobile bulk reads its own C everywhere */
         for (size_t q = 0; q < (size_t)x->ns * b->nbi && !any; q++)
             any = x->wl[q] > 0;

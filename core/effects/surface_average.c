@@ -23,38 +23,55 @@ void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
             f[a][e] = f[a][b->src[e]];
 }
 
-/* Eq. (11) for one slot; WIDE (a constant at each call) picks the 32-bit
- * neighbour lists.  Four partial sums: one chain is bound by the FMA latency. */
-static inline void average_slot(const rdsph_band *b, const rdsph_stencil *st,
-                                const double *restrict ma, double *restrict Ga, const int WIDE)
+/* Eq. (11) at band entry e; WIDE (a constant at each call) picks the
+ * 32-bit neighbour lists.  Four partial sums: one chain is bound by the FMA
+ * latency. */
+static inline double average_row(const rdsph_band *b, const rdsph_stencil *st,
+                                 const double *restrict ma, long e, const int WIDE)
 {
-    const long nbi = (long)b->nbi;
     const size_t *restrict row = b->row;
     const int *restrict col = b->col;
     const short *restrict dcol = b->dcol;
     const unsigned char *restrict sq = b->sq;
-    const double *restrict inv = b->avg;
-    const double *restrict W = st->W, W0 = st->W0;
-#pragma omp parallel for schedule(dynamic, 8192) if (nbi >= RDSPH_OMP_GRAIN / 2)
-    for (long e = 0; e < nbi; e++) {
-        const double *restrict me = WIDE ? ma : ma + e; /* base of the column indices */
+    const double *restrict W = st->W;
+    const double *restrict me = WIDE ? ma : ma + e; /* base of the column indices */
 #define J(k) (WIDE ? col[k] : dcol[k])
-        double s0 = W0 * ma[e], s1 = 0, s2 = 0, s3 = 0;
-        size_t k = row[e];
-        const size_t end = row[e + 1];
-        for (; k + 4 <= end; k += 4) {
-            s0 += W[sq[k]] * me[J(k)];
-            s1 += W[sq[k + 1]] * me[J(k + 1)];
-            s2 += W[sq[k + 2]] * me[J(k + 2)];
-            s3 += W[sq[k + 3]] * me[J(k + 3)];
-        }
-        for (; k < end; k++)
-            s0 += W[sq[k]] * me[J(k)];
-        for (unsigned g = b->grow[e]; g < b->grow[e + 1]; g++) /* mirror images */
-            s1 += W[b->gq[g]] * ma[b->gsrc[g]];
-#undef J
-        Ga[e] = ((s0 + s1) + (s2 + s3)) * inv[e];
+    double s0 = st->W0 * ma[e], s1 = 0, s2 = 0, s3 = 0;
+    size_t k = row[e];
+    const size_t end = row[e + 1];
+    for (; k + 4 <= end; k += 4) {
+        s0 += W[sq[k]] * me[J(k)];
+        s1 += W[sq[k + 1]] * me[J(k + 1)];
+        s2 += W[sq[k + 2]] * me[J(k + 2)];
+        s3 += W[sq[k + 3]] * me[J(k + 3)];
     }
+    for (; k < end; k++)
+        s0 += W[sq[k]] * me[J(k)];
+    for (unsigned g = b->grow[e]; g < b->grow[e + 1]; g++) /* mirror images */
+        s1 += W[b->gq[g]] * ma[b->gsrc[g]];
+#undef J
+    return ((s0 + s1) + (s2 + s3)) * b->avg[e];
+}
+
+/* Eq. (11) for one slot over the whole band, or (list) at n listed entries */
+static inline void average_slot(const rdsph_band *b, const rdsph_stencil *st,
+                                const double *restrict ma, double *restrict Ga, const long *list,
+                                long n, const int WIDE)
+{
+#pragma omp parallel for schedule(dynamic, 8192) if (n >= RDSPH_OMP_GRAIN / 2)
+    for (long r = 0; r < n; r++) {
+        const long e = list ? list[r] : r;
+        Ga[e] = average_row(b, st, ma, e, WIDE);
+    }
+}
+
+void rdsph_band_average_at(const rdsph_band *b, const rdsph_stencil *st, const long *list, long n,
+                           const double *m, double *G)
+{
+    if (b->col)
+        average_slot(b, st, m, G, list, n, 1);
+    else
+        average_slot(b, st, m, G, list, n, 0);
 }
 
 void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
@@ -62,10 +79,7 @@ void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, do
 {
     rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses (outputs read them) */
     for (int a = 0; a < ns; a++) {
-        if (b->col)
-            average_slot(b, st, m[a], G[a], 1);
-        else
-            average_slot(b, st, m[a], G[a], 0);
+        rdsph_band_average_at(b, st, NULL, (long)b->nbi, m[a], G[a]);
     }
     rdsph_band_mirror(b, ns, G);
 }
