@@ -103,6 +103,25 @@ static void band_free(void *state)
     free(b);
 }
 
+/* Particle j hands its area to the neighbours i that to[] marks and that
+ * have area, in proportion to W_ij A_i; a share meant for a mirror image
+ * goes to its source (src). */
+static void hand_over(const rdsph_stencil *st, const double *area, const unsigned char *to,
+                      const long *src, size_t j, double *add)
+{
+    double wsum = 0;
+    for (int q = 0; q < st->n; q++) {
+        const long i = (long)j + st->off[q];
+        if (to[i] && area[i] > 0)
+            wsum += st->W[q] * area[i];
+    }
+    for (int q = 0; q < st->n && wsum > 0; q++) {
+        const long i = (long)j + st->off[q];
+        if (to[i] && area[i] > 0)
+            add[src[i]] += area[j] * st->W[q] * area[i] / wsum;
+    }
+}
+
 static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg);
 static int band_csr(rdsph_band *b, const rdsph_stencil *st);
 
@@ -262,21 +281,9 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         }
         for (size_t q = 0; q < L->nghost; q++)
             has[L->ghost[q]] = has[L->gsrc[q]];
-        for (size_t j = 0; j < L->np; j++) {
-            if (area[j] <= 0 || L->phase[j] == carry || has[j] || !rdsph_lat_interior(L, j))
-                continue;
-            double wsum = 0;
-            for (int q = 0; q < st->n; q++) {
-                long i = (long)j + st->off[q];
-                if (L->phase[i] != carry && has[i] && area[i] > 0)
-                    wsum += st->W[q] * area[i];
-            }
-            for (int q = 0; q < st->n && wsum > 0; q++) {
-                long i = (long)j + st->off[q];
-                if (L->phase[i] != carry && has[i] && area[i] > 0)
-                    add[src[i]] += area[j] * st->W[q] * area[i] / wsum;
-            }
-        }
+        for (size_t j = 0; j < L->np; j++)
+            if (area[j] > 0 && L->phase[j] != carry && !has[j] && rdsph_lat_interior(L, j))
+                hand_over(st, area, has, src, j, add);
         for (size_t j = 0; j < L->np; j++) {
             if (L->phase[j] != carry && rdsph_lat_interior(L, j)) {
                 if (!has[j] && area[j] > 0)
@@ -287,22 +294,14 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         }
         for (size_t q = 0; q < L->nghost; q++)
             area[L->ghost[q]] = area[L->gsrc[q]];
+        /* then every particle of the other side to the carrying side */
+        unsigned char *to = has;
+        for (size_t i = 0; i < L->np; i++)
+            to[i] = L->phase[i] == carry;
+        for (size_t j = 0; j < L->np; j++)
+            if (area[j] > 0 && L->phase[j] != carry && rdsph_lat_interior(L, j))
+                hand_over(st, area, to, src, j, add);
         free(has);
-        for (size_t j = 0; j < L->np; j++) {
-            if (area[j] <= 0 || L->phase[j] == carry || !rdsph_lat_interior(L, j))
-                continue;
-            double wsum = 0;
-            for (int q = 0; q < st->n; q++) {
-                long i = (long)j + st->off[q];
-                if (L->phase[i] == carry && area[i] > 0)
-                    wsum += st->W[q] * area[i];
-            }
-            for (int q = 0; q < st->n && wsum > 0; q++) {
-                long i = (long)j + st->off[q];
-                if (L->phase[i] == carry && area[i] > 0)
-                    add[src[i]] += area[j] * st->W[q] * area[i] / wsum;
-            }
-        }
         free(src);
         for (size_t i = 0; i < L->np; i++)
             area[i] = L->phase[i] == carry ? area[i] + add[i] : 0;
