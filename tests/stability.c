@@ -417,7 +417,7 @@ static void front(void)
            "a front on a strongly adsorbing wall (k1 = 1e4): min C %.3g >= -1e-12, Gamma within "
            "[0, Gmax] (worst excursion %.2g) at every step; %ld particle-steps gave all they held",
            wc, wg, s.ctx.wall_limited);
-    tap_ok(rc_mass_drift(&s, 0) <= 2e-13, "front: mass drift %.2e (limit 2e-13)",
+    tap_ok(rc_mass_drift(&s, 0) <= 8e-15, "front: mass drift %.2e (limit 8e-15)",
            rc_mass_drift(&s, 0));
     rc_free(&c, &s);
 }

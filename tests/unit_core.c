@@ -303,6 +303,48 @@ static void fast_vs_naive(const char *what, const char *text, const char **sets,
     rc_free(&c2, &s2);
 }
 
+/* 1 and 2 OpenMP threads: bitwise the same C and surface mass after 200 steps */
+static void threads_same(const char *what, const char *text, const char *const *sets, int nsets)
+{
+    rdsph_sim t[2];
+    rdsph_case tc[2];
+    for (int k = 0; k < 2; k++) {
+        omp_set_num_threads(k + 1);
+        if (rc_load(&tc[k], &t[k], "threads.yaml", text, sets, nsets)) {
+            tap_ok(0, "%s: loads", what);
+            if (k)
+                rc_free(&tc[0], &t[0]);
+            omp_set_num_threads(2);
+            return;
+        }
+        for (int n = 0; n < 200; n++)
+            if (rdsph_sim_step(&t[k], t[k].dt)) {
+                tap_ok(0, "thread test steps (%s)", t[k].failmsg);
+                break;
+            }
+        rdsph_sim_sync(&t[k]);
+    }
+    int same = memcmp(t[0].st.C[0], t[1].st.C[0], sizeof(double) * t[0].sc.L.np) == 0 &&
+               memcmp(t[0].st.m[0][0], t[1].st.m[0][0], sizeof(double) * t[0].sc.band[0]->nb) == 0;
+    tap_ok(same, "%s: 1 and 2 OpenMP threads give bitwise equal C and surface mass after 200 steps",
+           what);
+    for (int k = 0; k < 2; k++)
+        rc_free(&tc[k], &t[k]);
+    omp_set_num_threads(2);
+}
+
+/* 3D: a sphere cut by symmetry planes (mirrored band images), one-sided:
+ * the exchange reads the wall */
+static const char *sphere3d =
+    "dimension: 3\ndx: 0.1\ndomain: {min: [0, 0, 0], max: [1.2, 1.2, 1.2], "
+    "boundaries: {x-: symmetry, y-: symmetry, z+: {fixed: {A: 0.8}}}}\n"
+    "phases: [gas, solid]\n"
+    "geometry: [{shape: sphere, center: [0.2, 0.3, 0.5], radius: 0.55, phase: solid}]\n"
+    "species: [{name: A, diffusivity: {gas: 1}, initial: \"0.5 + 0.3 * x\", "
+    "surface_diffusivity: 0.05, initial_surface: \"0.2 + 0.2 * y * z\"}]\n"
+    "interfaces: [{name: w, phases: [gas, solid], model: langmuir, "
+    "slots: {species: A}}]\ntime: {end: 1, multirate: false}\n";
+
 static void naive_tests(void)
 {
     /* the scene text repeats 'domain': the later one is an override */
@@ -318,38 +360,13 @@ static void naive_tests(void)
     fast_vs_naive("2D, 32-bit lists", buf, sets, 1);
     rdsph_band_narrow_limit = 32767;
     /* 3D: a sphere cut by symmetry planes (mirrored band images) */
-    fast_vs_naive(
-        "3D sphere, symmetry planes",
-        "dimension: 3\ndx: 0.1\ndomain: {min: [0, 0, 0], max: [1.2, 1.2, 1.2], "
-        "boundaries: {x-: symmetry, y-: symmetry, z+: {fixed: {A: 0.8}}}}\n"
-        "phases: [gas, solid]\n"
-        "geometry: [{shape: sphere, center: [0.2, 0.3, 0.5], radius: 0.55, phase: solid}]\n"
-        "species: [{name: A, diffusivity: {gas: 1}, initial: \"0.5 + 0.3 * x\", "
-        "surface_diffusivity: 0.05, initial_surface: \"0.2 + 0.2 * y * z\"}]\n"
-        "interfaces: [{name: w, phases: [gas, solid], model: langmuir, "
-        "slots: {species: A}}]\ntime: {end: 1, multirate: false}\n",
-        NULL, 0);
+    fast_vs_naive("3D sphere, symmetry planes", sphere3d, NULL, 0);
 
-    /* thread-count independence, bitwise */
-    rdsph_sim t[2];
-    rdsph_case tc[2];
-    for (int k = 0; k < 2; k++) {
-        omp_set_num_threads(k + 1);
-        if (rc_load(&tc[k], &t[k], "mixed.yaml", buf, sets, 1))
-            return;
-        for (int n = 0; n < 200; n++)
-            if (rdsph_sim_step(&t[k], t[k].dt)) {
-                tap_ok(0, "thread test steps (%s)", t[k].failmsg);
-                break;
-            }
-        rdsph_sim_sync(&t[k]);
-    }
-    int same = memcmp(t[0].st.C[0], t[1].st.C[0], sizeof(double) * t[0].sc.L.np) == 0 &&
-               memcmp(t[0].st.m[0][0], t[1].st.m[0][0], sizeof(double) * t[0].sc.band[0]->nb) == 0;
-    tap_ok(same, "1 and 2 OpenMP threads give bitwise equal C and surface mass after 200 steps");
-    for (int k = 0; k < 2; k++)
-        rc_free(&tc[k], &t[k]);
-    omp_set_num_threads(2);
+    /* thread-count independence, bitwise: a two-sided band, and a
+     * one-sided one reading the wall (its plan-time solve reduces in
+     * fixed chunks) */
+    threads_same("2D, mixed D", buf, sets, 1);
+    threads_same("3D sphere reading the wall", sphere3d, NULL, 0);
 }
 
 static void jacobian_used(const char *fixdir)
@@ -489,7 +506,7 @@ int main(int argc, char **argv)
 {
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 3 x 3, threads 1, multirate 4, Jacobian
      * and restore-on-failure 4 + 3 (they need the fixtures) */
-    tap_plan(24 + 16 + 9 + 1 + 4 + (argc > 1 ? 7 : 0));
+    tap_plan(24 + 16 + 9 + 2 + 4 + (argc > 1 ? 7 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

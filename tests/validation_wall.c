@@ -64,8 +64,9 @@ int main(void)
                "wall at x = %g: the far field is exact, worst |C - C_exact| %.2e (limit 1e-11)",
                offsets[k], far);
         /* measured 1 - 2e-16; it was 0.981 with the cut cell on the solid side */
-        tap_ok(ok && fabs(area - 1) <= 1e-12, "wall at x = %g: band area %.15f per unit length",
-               offsets[k], area);
+        tap_ok(ok && fabs(area - 1) <= 1e-15,
+               "wall at x = %g: band area per unit length 1 %+.1e (limit 1e-15)", offsets[k],
+               area - 1);
     }
     double far, area;
     int ok = run(0.3137, "particle", &far, &area) == 0;

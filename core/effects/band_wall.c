@@ -70,42 +70,51 @@ static double wall_distance(const rdsph_geometry *g, const double *x, const doub
 
 typedef struct sys {
     const rdsph_lattice *L;
-    const unsigned char *open; /* 1 where a neighbour exchanges with the unknowns */
-    const long *uid;           /* particle -> unknown (ghosts: their source's), -1 */
-    const long *upart;         /* unknown -> particle */
+    double *xo;         /* lattice layout: x at open unknowns (and their ghosts), else 0 */
+    const int *sj, *su; /* the open particles that are unknowns, and their unknown */
+    long nsj;
+    const double *diag; /* sum of lap_ij over open neighbours */
+    const long *upart;  /* unknown -> particle */
     const unsigned char *free_u;
     long nu;
 } sys;
 
-/* y = M x, M u_i = sum_j lap_ij (u_i - u_j) over open neighbours */
+/* y = M x, M u_i = sum_j lap_ij (u_i - u_j) over open neighbours: x is
+ * scattered into the lattice (zero where there is no unknown or the
+ * neighbour is closed), so that a row is the stencil's lines (lattice.h),
+ * no lookups and no branches */
 static void apply(const sys *s, const double *x, double *y)
 {
-    const rdsph_stencil *st = &s->L->st;
+    double *restrict xo = s->xo;
+    rdsph_lines ln;
+    rdsph_stencil_lines(s->L, s->L->st.lap, 0.0, &ln);
 #pragma omp parallel for schedule(static)
-    for (long r = 0; r < s->nu; r++) {
-        const long i = s->upart[r];
-        if (s->free_u[r]) { /* u = 0 */
-            y[r] = x[r];
-            continue;
-        }
-        double acc = 0;
-        for (int q = 0; q < st->n; q++) {
-            const long j = i + st->off[q];
-            if (!s->open[j])
-                continue;
-            const long c = s->uid[j];
-            acc += st->lap[q] * (x[r] - (c >= 0 && !s->free_u[c] ? x[c] : 0));
-        }
-        y[r] = acc;
-    }
+    for (long k = 0; k < s->nsj; k++)
+        xo[s->sj[k]] = x[s->su[k]];
+#pragma omp parallel for schedule(static)
+    for (long r = 0; r < s->nu; r++)
+        y[r] = s->free_u[r] ? x[r] /* u = 0 */
+                            : s->diag[r] * x[r] - rdsph_lines_dot(&ln, xo + s->upart[r]);
 }
 
-static double dot(long n, const double *a, const double *b)
+/* sum a_i b_i in fixed chunks, then the chunks in order: the same bits on
+ * any number of threads */
+#define DOT_CHUNK 4096
+static double dot(long n, const double *a, const double *b, double *part)
 {
+    const long nc = (n + DOT_CHUNK - 1) / DOT_CHUNK;
+#pragma omp parallel for schedule(static)
+    for (long c = 0; c < nc; c++) {
+        const long lo = c * DOT_CHUNK, hi = lo + DOT_CHUNK < n ? lo + DOT_CHUNK : n;
+        double s = 0;
+#pragma omp simd reduction(+ : s)
+        for (long i = lo; i < hi; i++)
+            s += a[i] * b[i];
+        part[c] = s;
+    }
     double s = 0;
-#pragma omp parallel for schedule(static) reduction(+ : s)
-    for (long i = 0; i < n; i++)
-        s += a[i] * b[i];
+    for (long c = 0; c < nc; c++)
+        s += part[c];
     return s;
 }
 
@@ -135,9 +144,11 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     int rc = -1;
     long nu = 0;
     unsigned char *open = calloc(np, 1);
-    long *src = malloc(sizeof(long) * np), *uid = malloc(sizeof(long) * np);
+    int *src = malloc(sizeof(int) * np), *uid = malloc(sizeof(int) * np);
     long *upart = malloc(sizeof(long) * (nbi + 1));
-    double *nav = calloc(3 * np, sizeof(double)); /* averaged normals, into the carrying phase */
+    /* averaged normals, into the carrying phase (single precision: they
+     * set directions, and a plane's are exact) */
+    float *nav = calloc(3 * np, sizeof(float));
     double *kap = malloc(sizeof(double) * (nbi + 1)), *dist = malloc(sizeof(double) * (nbi + 1));
     double *rhs = NULL, *u = NULL, *r = NULL, *p = NULL, *Ap = NULL;
     unsigned char *free_u = NULL; /* unknowns of unanchored components */
@@ -145,7 +156,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     if (!open || !src || !uid || !upart || !nav || !kap || !dist || !b->ell)
         goto done;
     for (size_t i = 0; i < np; i++)
-        src[i] = (long)i, uid[i] = -1;
+        src[i] = (int)i, uid[i] = -1;
     for (size_t q = 0; q < L->nghost; q++)
         src[L->ghost[q]] = L->gsrc[q];
     /* a neighbour exchanges as the bulk operator lets it: the carrying
@@ -156,7 +167,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
      * open interior particles within two stencils of it */
     size_t cap = nbi + 1;
     for (size_t e = 0; e < nbi; e++)
-        upart[nu] = b->idx[e], uid[b->idx[e]] = nu++;
+        upart[nu] = b->idx[e], uid[b->idx[e]] = (int)nu++;
     for (long lay = 0, from = 0; lay < 2; lay++) {
         const long to = nu;
         for (long k = from; k < to; k++)
@@ -169,7 +180,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
                     if (rdsph_grow(&upart, cap, sizeof *upart))
                         goto done;
                 }
-                upart[nu] = j, uid[j] = nu++;
+                upart[nu] = j, uid[j] = (int)nu++;
             }
         from = to;
     }
@@ -229,7 +240,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         }
         const double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         for (int d = 0; d < 3; d++)
-            nav[3 * i + d] = l > 0 ? sgn * n[d] / l : 0;
+            nav[3 * i + d] = l > 0 ? (float)(sgn * n[d] / l) : 0.0f;
     }
     for (size_t q = 0; q < L->nghost; q++)
         for (int d = 0; d < 3; d++) {
@@ -245,13 +256,13 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
 #pragma omp parallel for schedule(dynamic, 256)
     for (size_t e = 0; e < nbi; e++) {
         const long i = b->idx[e];
-        const double *ni = nav + 3 * i;
+        const double ni[3] = {nav[3 * i], nav[3 * i + 1], nav[3 * i + 2]};
         double x[3];
         rdsph_lat_pos(L, (size_t)i, x);
         dist[e] = wall_distance(&sc->geo, x, ni, carry, h);
         double M[9] = {0}, G[9] = {0}, Mi[9];
         for (int q = 0; q < st->n; q++) {
-            const double *nj = nav + 3 * (size_t)(i + st->off[q]);
+            const float *nj = nav + 3 * (size_t)(i + st->off[q]);
             if (!(nj[0] * nj[0] + nj[1] * nj[1] + nj[2] * nj[2] > 0))
                 continue;
             for (int a = 0; a < 3; a++)
@@ -272,10 +283,8 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         const double kmax = 1 / (3 * h);
         kap[e] = k > kmax ? kmax : k < -kmax ? -kmax : k;
     }
-    rhs = calloc((size_t)nu, sizeof(double)), u = calloc((size_t)nu, sizeof(double));
-    r = malloc(sizeof(double) * (size_t)nu), p = malloc(sizeof(double) * (size_t)nu);
-    Ap = malloc(sizeof(double) * (size_t)nu);
-    if (!rhs || !u || !r || !p || !Ap)
+    rhs = calloc((size_t)nu, sizeof(double));
+    if (!rhs)
         goto done;
         /* M u = -A_i/(2 V^2) + sum_j lap_ij (psi_j - psi_i) on the band, 0 beyond,
          * psi(x_i + e) - psi_i = (1 - kappa d_i) n.e + e.H e/2 to second order,
@@ -283,7 +292,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
 #pragma omp parallel for schedule(static)
     for (size_t e = 0; e < nbi; e++) {
         const long i = b->idx[e];
-        const double *n = nav + 3 * i, k = kap[e];
+        const double n[3] = {nav[3 * i], nav[3 * i + 1], nav[3 * i + 2]}, k = kap[e];
         const double di = isfinite(dist[e]) ? dist[e] : 0;
         double acc = -b->A[e] / (2 * V * V);
         for (int q = 0; q < st->n; q++)
@@ -296,43 +305,64 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
             }
         rhs[e] = free_u[e] ? 0 : acc;
     }
-    const sys s = {L, open, uid, upart, free_u, nu};
-    /* conjugate gradients, Jacobi-preconditioned (the diagonal is smaller
-     * next to the wall, where the stencil is cut) */
+    free(nav); /* the largest of the set-up's arrays: gone before the solve's */
+    nav = NULL;
+    /* the open particles that are unknowns the solve moves (ghosts of
+     * symmetry faces included: they are their sources' unknowns) */
+    long nsj = 0;
+    for (size_t j = 0; j < np; j++)
+        nsj += open[j] && uid[j] >= 0 && !free_u[uid[j]];
+    u = calloc((size_t)nu, sizeof(double));
+    r = malloc(sizeof(double) * (size_t)nu), p = malloc(sizeof(double) * (size_t)nu);
+    Ap = malloc(sizeof(double) * (size_t)nu);
     double *z = malloc(sizeof(double) * (size_t)nu), *dg = malloc(sizeof(double) * (size_t)nu);
-    if (!z || !dg) {
-        free(z), free(dg);
+    double *diag = malloc(sizeof(double) * (size_t)nu), *xo = calloc(np, sizeof(double));
+    double *part = malloc(sizeof(double) * (size_t)(nu / DOT_CHUNK + 1));
+    int *sj = malloc(sizeof(int) * (size_t)(nsj + 1)),
+        *su = malloc(sizeof(int) * (size_t)(nsj + 1));
+    if (!u || !r || !p || !Ap || !z || !dg || !diag || !xo || !part || !sj || !su) {
+        free(z), free(dg), free(diag), free(xo), free(part), free(sj), free(su);
         goto done;
     }
+    nsj = 0;
+    for (size_t j = 0; j < np; j++)
+        if (open[j] && uid[j] >= 0 && !free_u[uid[j]])
+            sj[nsj] = (int)j, su[nsj++] = uid[j];
+            /* conjugate gradients, Jacobi-preconditioned (the diagonal is smaller
+             * next to the wall, where the stencil is cut) */
 #pragma omp parallel for schedule(static)
     for (long k = 0; k < nu; k++) {
         double a = 0;
         if (!free_u[k])
             for (int q = 0; q < st->n; q++)
                 a += open[upart[k] + st->off[q]] ? st->lap[q] : 0;
+        diag[k] = a;
         dg[k] = a > 0 ? 1 / a : 1;
     }
+    const sys s = {L, xo, sj, su, nsj, diag, upart, free_u, nu};
     memcpy(r, rhs, sizeof(double) * (size_t)nu);
     for (long k = 0; k < nu; k++)
         z[k] = dg[k] * r[k], p[k] = z[k];
-    double rz = dot(nu, r, z), rr = dot(nu, r, r);
+    double rz = dot(nu, r, z, part), rr = dot(nu, r, r, part);
     const double rr0 = rr, stop = 1e-8 * rr; /* 1e-4 of the residual */
     int it = 0;
     for (; it < 1000 && rr > stop && rr < 1e6 * rr0; it++) {
         apply(&s, p, Ap);
-        const double pAp = dot(nu, p, Ap);
+        const double pAp = dot(nu, p, Ap, part);
         if (!(pAp > 0))
             break;
         const double alpha = rz / pAp;
+#pragma omp parallel for schedule(static)
         for (long k = 0; k < nu; k++)
             u[k] += alpha * p[k], r[k] -= alpha * Ap[k], z[k] = dg[k] * r[k];
-        const double rzn = dot(nu, r, z);
+        const double rzn = dot(nu, r, z, part), beta = rzn / rz;
+#pragma omp parallel for schedule(static)
         for (long k = 0; k < nu; k++)
-            p[k] = z[k] + rzn / rz * p[k];
+            p[k] = z[k] + beta * p[k];
         rz = rzn;
-        rr = dot(nu, r, r);
+        rr = dot(nu, r, r, part);
     }
-    free(z), free(dg);
+    free(z), free(dg), free(diag), free(xo), free(part), free(sj), free(su);
     /* ell = psi(d) + u; all 0 (each particle's own C) if the solve failed */
     const int solved = rr <= stop;
     long bad = 0;

@@ -125,6 +125,12 @@ void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, do
  * NULL); m's ghost images must be current, G's are not refreshed. */
 void rdsph_band_average_at(const rdsph_band *b, const rdsph_stencil *st, const long *list, long n,
                            const double *m, double *G);
+/* The same at the n band entries of list, out[r] for entry list[r], from
+ * ml, m in the lattice's layout (0 off the band, ghost images current,
+ * finite everywhere): the stencil's lines (lattice.h), no neighbour lists
+ * (a short scattered list reads less memory this way). */
+void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
+                                long n, const double *ml, double *out);
 /* The wall lead ell of each band particle of a one-sided band (band_wall.c):
  * carry the carrying phase, sgn +1 if it is the interface's first phase (the
  * colour gradients cgrad point into it), sp a species the band carries. */

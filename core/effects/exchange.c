@@ -87,6 +87,7 @@ typedef struct block_ws {
     double r0[NS * BLOCK], d1[NS * BLOCK]; /* a stage's constant part; SDIRK2's first stage */
     double wl[NS * BLOCK];                 /* ell/D: C_wall = C - (ell/D) S (band_wall.c) */
     double a[NS * BLOCK];                  /* the stage's dC_wall/d(-delta): hb + wl/kappa */
+    double cw[NS * BLOCK];                 /* the stage's C_wall at delta = 0 */
     double cb[NS * BLOCK], hb[NS * BLOCK]; /* <C> and <A/V> where the wall is read, else C0, hr */
     int done[BLOCK];
 } block_ws;
@@ -103,11 +104,14 @@ typedef struct exchange {
     double cmin[NS]; /* lower bound of C per slot */
     const unsigned char *held[NS];
     double *delta; /* ns nbi: surface gain per area, slot-major per particle */
-    double *wl;    /* ns nbi: <ell>/D of each particle and slot, or NULL (the particle's own C) */
-    double *avr;   /* nbi: <A/V>, the eq. (11) average of A/V */
-    double *ac[NS], *cbar[NS]; /* nb: A C, and its eq. (11) average <C> */
-    long *wlist, nwlist;       /* the band entries that read the wall */
-    block_ws *ws;              /* one Newton workspace per thread, kept between steps */
+    /* where the wall is read (band_wall.c), at the nwlist band entries
+     * wlist (ascending), or wlist NULL (each particle's own C): */
+    long *wlist, nwlist;
+    double *wl;       /* ns nwlist: <ell>/D of each entry and slot (0: its own C) */
+    double *avr;      /* nwlist: <A/V>, the eq. (11) average of A/V */
+    double *cbar[NS]; /* nwlist: <C>, the eq. (11) average of C */
+    double *acl;      /* the lattice: A C on the band, 0 elsewhere (one slot at a time) */
+    block_ws *ws;     /* one Newton workspace per thread, kept between steps */
     int nws;
 } exchange;
 
@@ -202,19 +206,17 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
         x->ws = ws;
         x->nws = nt;
     }
-    if (x->wl) { /* <C> where the wall is read: eq. (11) with m = A C */
+    if (x->wlist) /* <C> where the wall is read: eq. (11) with m = A C */
         for (int a = 0; a < ns; a++) {
-            double *restrict ac = x->ac[a];
+            double *restrict acl = x->acl;
             const double *restrict C = S->C[x->sp[a]];
 #pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
             for (long e = 0; e < nbi; e++)
-                ac[e] = b->A[e] * C[b->idx[e]];
-            rdsph_band_mirror(b, 1, &x->ac[a]);
-            /* eq. (11) at the entries that read the wall only (in a porous
-             * medium most of the band may be pores it fills) */
-            rdsph_band_average_at(b, &x->sc->L.st, x->wlist, x->nwlist, x->ac[a], x->cbar[a]);
+                acl[b->idx[e]] = b->A[e] * C[b->idx[e]];
+            for (size_t e = b->nbi; e < b->nb; e++) /* mirror images: their sources' */
+                acl[b->idx[e]] = acl[b->idx[b->src[e]]];
+            rdsph_band_average_lattice(b, &x->sc->L, x->wlist, x->nwlist, acl, x->cbar[a]);
         }
-    }
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0, limited = 0;
     char fail_what[160] = "";
@@ -227,14 +229,33 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 continue;
             const long e0 = blk * BLOCK;
             const size_t n = (size_t)(nbi - e0 < BLOCK ? nbi - e0 : BLOCK);
+            /* the first entry of the block that reads the wall */
+            long wp = 0;
+            if (x->wlist) {
+                long hi = x->nwlist;
+                while (wp < hi) {
+                    const long mid = wp + (hi - wp) / 2;
+                    if (x->wlist[mid] < e0)
+                        wp = mid + 1;
+                    else
+                        hi = mid;
+                }
+            }
             for (size_t i = 0; i < n; i++) {
-                const long e = e0 + (long)i;
-                w->ratio[i] = b->A[e] / V;
+                w->ratio[i] = b->A[e0 + (long)i] / V;
                 w->iratio[i] = w->ratio[i] > 0 ? 1 / w->ratio[i] : 1;
                 w->done[i] = 0;
-                for (int a = 0; a < ns; a++) {
-                    w->hr[a * n + i] = x->held[a][b->idx[e]] ? 0.0 : w->ratio[i];
-                    w->C0[a * n + i] = S->C[x->sp[a]][b->idx[e]];
+            }
+            for (int a = 0; a < ns; a++) {
+                const double *restrict Ca = S->C[x->sp[a]], *restrict ma = S->m[k][a] + e0;
+                const double *restrict Ga = S->G[k][a] + e0, *restrict Ae = b->A + e0;
+                const unsigned char *restrict ha = x->held[a];
+                const long *restrict ix = b->idx + e0;
+                double *restrict hr = w->hr + a * n, *restrict C0 = w->C0 + a * n;
+                double *restrict G0 = w->G0 + a * n;
+                for (size_t i = 0; i < n; i++) {
+                    hr[i] = ha[ix[i]] ? 0.0 : w->ratio[i];
+                    C0[i] = Ca[ix[i]];
                     /* implicit: the particle's own Gamma = m/A, so each
                      * particle reaches its local equilibrium exactly (the
                      * backward-Euler solve is stable however small A is);
@@ -244,27 +265,34 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                      * slightly negative; the model sees 0 there (a
                      * negative Gamma would make Langmuir adsorb from an
                      * empty bulk), and delta still moves mass exactly. */
-                    const double g = S->m[k][a][e] / b->A[e];
-                    w->G0[a * n + i] = implicit ? (g > 0 ? g : 0.0) : S->G[k][a][e];
-                    w->delta[a * n + i] = 0;
-                    w->wl[a * n + i] = x->wl ? x->wl[(size_t)e * (size_t)ns + (size_t)a] : 0.0;
-                    /* where the wall is read: the band's eq. (11) averages
-                     * <C> and <A/V> about the particle (the wall value is
-                     * common to a patch; each particle's own lead ell_i can
-                     * be negative next to the wall, its average is not) */
-                    w->cb[a * n + i] = w->wl[a * n + i] > 0 ? x->cbar[a][e] : w->C0[a * n + i];
-                    w->hb[a * n + i] = w->wl[a * n + i] > 0 ? x->avr[e] : w->hr[a * n + i];
+                    const double g = ma[i] / Ae[i];
+                    G0[i] = implicit ? (g > 0 ? g : 0.0) : Ga[i];
                 }
             }
+            for (size_t q = 0; q < (size_t)ns * n; q++) { /* each particle's own C ... */
+                w->delta[q] = 0, w->wl[q] = 0;
+                w->cb[q] = w->C0[q], w->hb[q] = w->hr[q];
+            }
+            /* ... but where the wall is read: the band's eq. (11) averages
+             * <C> and <A/V> about the particle (the wall value is common to
+             * a patch; each particle's own lead ell_i can be negative next
+             * to the wall, its average is not) */
+            int wall = 0;
+            const long wp0 = wp;
+            for (; wp < x->nwlist && x->wlist[wp] < e0 + (long)n; wp++)
+                for (int a = 0; a < ns; a++) {
+                    const size_t q = (size_t)a * n + (size_t)(x->wlist[wp] - e0);
+                    w->wl[q] = x->wl[(size_t)wp * (size_t)ns + (size_t)a];
+                    if (w->wl[q] > 0)
+                        w->cb[q] = x->cbar[a][wp], w->hb[q] = x->avr[wp], wall = 1;
+                }
+            const long wp1 = wp;
             /* the exchange reads the concentration at the wall, C_w = C -
              * (ell/D) S; with S = (delta - r0)/kappa at the solution of a
              * stage, C_w = C0 - delta (A/V + ell/(D kappa)) + ell r0/(D kappa),
              * linear in delta: the same local Newton with a larger
              * coefficient.  The forward-Euler exchange solves it too, with
              * Gamma held (gmul = 0), where any particle of the block has ell */
-            int wall = 0;
-            for (size_t i = 0; i < (size_t)ns * n; i++)
-                wall |= w->wl[i] > 0;
             const int newton = implicit || wall;
             const double gmul = implicit ? 1.0 : 0.0;
             /* each stage solves delta = kappa S(C0 - delta A/V, G0 + delta) + r0 by
@@ -280,15 +308,15 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 w->r0[i] = 0;
         next_stage:;
             const double kappa = stage == 0 ? dt : SD2_G * dt;
-            for (size_t i = 0; i < (size_t)ns * n; i++)
-                w->a[i] = w->hb[i] + w->wl[i] / kappa;
+            for (size_t q = 0; q < (size_t)ns * n; q++) { /* C_w = cw - a delta */
+                w->a[q] = w->hb[q] + w->wl[q] / kappa;
+                w->cw[q] = w->cb[q] + w->wl[q] * w->r0[q] / kappa;
+            }
             for (it = 0; it < x->newton_max && left > 0; it++) {
-                for (size_t i = 0; i < n; i++)
-                    for (int a = 0; a < ns; a++) {
-                        const size_t q = a * n + i;
-                        w->C[q] = w->cb[q] - w->delta[q] * w->a[q] + w->wl[q] * w->r0[q] / kappa;
-                        w->G[q] = w->G0[q] + gmul * w->delta[q];
-                    }
+                for (size_t q = 0; q < (size_t)ns * n; q++) {
+                    w->C[q] = w->cw[q] - w->delta[q] * w->a[q];
+                    w->G[q] = w->G0[q] + gmul * w->delta[q];
+                }
                 rdsph_plugin_model = m->name, rdsph_plugin_fn = "source()";
                 const int src_rc = m->source(x->params, n, w->C, w->G, w->S);
                 rdsph_plugin_fn = NULL;
@@ -316,18 +344,29 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 if (ns == 1) { /* one slot: the scalar Newton update, no matrix, branch-free */
                     int sing = 0, conv = 0;
                     const double tol = x->newton_tol;
+                    /* the workspace's arrays through restrict pointers and
+                     * no short-circuit tests: one vector loop (through w->,
+                     * the compiler kept a scalar one) */
+                    const double *restrict wa = w->a, *restrict dSdC = w->dSdC;
+                    const double *restrict dSdG = w->dSdG, *restrict Sv = w->S;
+                    const double *restrict r0 = w->r0, *restrict G0 = w->G0;
+                    const double *restrict C0 = w->C0, *restrict cb = w->cb;
+                    const double *restrict iratio = w->iratio;
+                    double *restrict dl = w->delta;
+                    int *restrict dn = w->done;
 #pragma omp simd reduction(| : sing) reduction(+ : conv)
                     for (size_t i = 0; i < n; i++) {
-                        const double J = 1 - kappa * (-w->a[i] * w->dSdC[i] + gmul * w->dSdG[i]);
-                        const double r = -(w->delta[i] - kappa * w->S[i] - w->r0[i]) / J;
-                        const double d = w->delta[i] + r;
-                        const double scale = fabs(w->G0[i]) + fabs(d) +
-                                             (fabs(w->C0[i]) + fabs(w->cb[i])) * w->iratio[i];
+                        const double J = 1 - kappa * (-wa[i] * dSdC[i] + gmul * dSdG[i]);
+                        const double r = -(dl[i] - kappa * Sv[i] - r0[i]) / J;
+                        const double d = dl[i] + r;
+                        const double scale =
+                            fabs(G0[i]) + fabs(d) + (fabs(C0[i]) + fabs(cb[i])) * iratio[i];
                         /* below the normal range there is no relative precision */
-                        const int now = !w->done[i] && (fabs(r) <= tol * scale || fabs(r) < TINY);
-                        sing |= !w->done[i] && !(J != 0);
-                        w->delta[i] = w->done[i] ? w->delta[i] : d;
-                        w->done[i] |= now;
+                        const int act = !dn[i];
+                        const int now = act & ((fabs(r) <= tol * scale) | (fabs(r) < TINY));
+                        sing |= act & !(J != 0);
+                        dl[i] = act ? d : dl[i];
+                        dn[i] |= now;
                         conv += now;
                     }
                     if (sing) {
@@ -432,16 +471,21 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
              * more than it holds: it gives what it has, down to zero (mass
              * still moves exactly; the limit binds only where the band is
              * not in step with the flux, which the reading assumes) */
-            if (wall)
-                for (size_t q = 0; q < (size_t)ns * n; q++) {
+            for (long p = wp0; wall && p < wp1; p++)
+                for (int a = 0; a < ns; a++) {
+                    const size_t q = (size_t)a * n + (size_t)(x->wlist[p] - e0);
                     const double c0 = w->C0[q], floor = c0 >= 0 ? 0 : c0;
-                    if (w->wl[q] > 0 && w->hr[q] > 0 && isfinite(x->cmin[q / n]) &&
+                    if (w->wl[q] > 0 && w->hr[q] > 0 && isfinite(x->cmin[a]) &&
                         c0 - w->delta[q] * w->hr[q] < floor)
                         w->delta[q] = (c0 - floor) / w->hr[q], limited++;
                 }
-            for (size_t i = 0; i < n; i++)
-                for (int a = 0; a < ns; a++)
-                    x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] = w->delta[a * n + i];
+            if (ns == 1)
+                memcpy(x->delta + e0, w->delta, sizeof(double) * n);
+            else
+                for (size_t i = 0; i < n; i++)
+                    for (int a = 0; a < ns; a++)
+                        x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] =
+                            w->delta[a * n + i];
         }
     }
     ctx->wall_limited += limited;
@@ -496,9 +540,9 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
+    free(x->delta), free(x->wl), free(x->avr), free(x->wlist), free(x->ws), free(x->acl);
     for (int a = 0; a < NS; a++)
-        free(x->ac[a]), free(x->cbar[a]);
+        free(x->cbar[a]);
     free(x);
 }
 
@@ -534,23 +578,16 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     if (x->b->ell && c->exchange_reads_wall) {
         const rdsph_band *b = x->b;
         const size_t nb = b->nb + 1;
-        x->wl = malloc(sizeof(double) * n);
-        x->avr = malloc(sizeof(double) * nb);
+        double *wl = malloc(sizeof(double) * n), *avr = malloc(sizeof(double) * nb);
         double *t = malloc(sizeof(double) * nb), *lbar = malloc(sizeof(double) * nb);
-        int ok = x->wl && x->avr && t && lbar;
-        for (int a = 0; a < x->ns && ok; a++) {
-            x->ac[a] = malloc(sizeof(double) * nb);
-            x->cbar[a] = malloc(sizeof(double) * nb);
-            ok = x->ac[a] && x->cbar[a];
-        }
-        if (!ok) {
-            free(t), free(lbar);
+        if (!wl || !avr || !t || !lbar) {
+            free(wl), free(avr), free(t), free(lbar);
             goto oom;
         }
         /* <A/V> and <ell>: static */
         for (size_t e = 0; e < b->nbi; e++)
             t[e] = b->A[e] * b->A[e] / x->V;
-        rdsph_band_average(b, &sc->L.st, 1, &t, &x->avr);
+        rdsph_band_average(b, &sc->L.st, 1, &t, &avr);
         for (size_t e = 0; e < b->nbi; e++)
             t[e] = b->A[e] * b->ell[e];
         rdsph_band_average(b, &sc->L.st, 1, &t, &lbar);
@@ -560,28 +597,43 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
                 const double D = sc->D[x->sp[a]][i];
                 const double l = lbar[e] > 0 ? lbar[e] : 0;
                 const int reads_c = (x->model->slots[a].reads & RDSPH_READS_C) != 0;
-                x->wl[e * (size_t)x->ns + (size_t)a] =
+                wl[e * (size_t)x->ns + (size_t)a] =
                     x->held[a][i] || !(D > 0) || !reads_c ? 0.0 : l / D;
             }
         free(t), free(lbar);
-        int any = 0; /* a held or immobile bulk reads its own C everywhere */
-        for (size_t q = 0; q < (size_t)x->ns * b->nbi && !any; q++)
-            any = x->wl[q] > 0;
-        if (!any) {
-            free(x->wl), free(x->avr);
-            x->wl = x->avr = NULL;
-        } else {
-            x->wlist = malloc(sizeof(long) * (b->nbi + 1));
-            if (!x->wlist)
-                goto oom;
-            for (size_t e = 0; e < b->nbi; e++) {
+        /* the entries that read the wall (none where a held or immobile
+         * bulk reads its own C everywhere), and theirs alone kept */
+        long nw = 0;
+        for (size_t e = 0; e < b->nbi; e++) {
+            int r = 0;
+            for (int a = 0; a < x->ns; a++)
+                r |= wl[e * (size_t)x->ns + (size_t)a] > 0;
+            nw += r;
+        }
+        int ok = 1;
+        if (nw > 0) {
+            x->wlist = malloc(sizeof(long) * (size_t)nw);
+            x->wl = malloc(sizeof(double) * (size_t)nw * (size_t)x->ns);
+            x->avr = malloc(sizeof(double) * (size_t)nw);
+            x->acl = calloc(sc->L.np, sizeof(double));
+            ok = x->wlist && x->wl && x->avr && x->acl;
+            for (int a = 0; a < x->ns && ok; a++)
+                ok = (x->cbar[a] = malloc(sizeof(double) * (size_t)nw)) != NULL;
+            for (size_t e = 0; e < b->nbi && ok; e++) {
                 int r = 0;
                 for (int a = 0; a < x->ns; a++)
-                    r |= x->wl[e * (size_t)x->ns + (size_t)a] > 0;
-                if (r)
-                    x->wlist[x->nwlist++] = (long)e;
+                    r |= wl[e * (size_t)x->ns + (size_t)a] > 0;
+                if (!r)
+                    continue;
+                const long q = x->nwlist++;
+                x->wlist[q] = (long)e, x->avr[q] = avr[e];
+                for (int a = 0; a < x->ns; a++)
+                    x->wl[q * x->ns + a] = wl[e * (size_t)x->ns + (size_t)a];
             }
         }
+        free(wl), free(avr);
+        if (!ok)
+            goto oom;
     }
     x->nws = omp_get_max_threads();
     x->ws = malloc(sizeof *x->ws * (size_t)x->nws);

@@ -129,7 +129,8 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
 
 /* The band of interface k: from the shared cache when the scene borrows
  * its geometry and an interface with the same phases, sides and normals
- * was built before (the model does not matter); else built (and cached when shared). */
+ * was built before, with the wall's leads if this case reads the wall (the
+ * model does not matter); else built (and cached when shared). */
 static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
 {
     const rdsph_interface *f = &sc->c->ifc[k];
@@ -139,7 +140,8 @@ static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     if (sh)
         for (int q = 0; q < sh->nbands; q++)
             if (sh->band[q].ph0 == f->ph[0] && sh->band[q].ph1 == f->ph[1] &&
-                sh->band[q].sides == f->sides && sh->band[q].normals == normals)
+                sh->band[q].sides == f->sides && sh->band[q].normals == normals &&
+                sh->band[q].wall >= sc->c->exchange_reads_wall)
                 return sh->band[q].b;
     rdsph_band *b = band_build(sc, k, normals, err);
     if (b && sh && sh->nbands < RDSPH_SHARED_MAXBANDS) {
@@ -147,6 +149,7 @@ static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
         sh->band[sh->nbands].ph1 = f->ph[1];
         sh->band[sh->nbands].sides = f->sides;
         sh->band[sh->nbands].normals = normals;
+        sh->band[sh->nbands].wall = sc->c->exchange_reads_wall;
         sh->band[sh->nbands++].b = b;
         sh->band_builds++;
         b->cached = 1;
@@ -330,7 +333,10 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     b->nbi = nb;
     b->idx = idx, b->A = A; /* as far as the wall needs them */
     int wall_rc = 0;
-    if (b->onesided && nb > 0) {
+    free(wk.colour); /* not read past here: memory for the wall's solve */
+    wk.colour = NULL;
+    /* where the wall is, only where an exchange reads it */
+    if (b->onesided && nb > 0 && sc->c->exchange_reads_wall) {
         const int carry = f->sides == 1 ? f->ph[0] : f->ph[1];
         wall_rc = rdsph_band_wall(b, sc, carry, f->sides == 1 ? 1.0 : -1.0, f->slot_species[0],
                                   cgrad, &b->ell_unresolved);

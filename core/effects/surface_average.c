@@ -74,6 +74,18 @@ void rdsph_band_average_at(const rdsph_band *b, const rdsph_stencil *st, const l
         average_slot(b, st, m, G, list, n, 0);
 }
 
+void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
+                                long n, const double *ml, double *out)
+{
+    rdsph_lines ln;
+    rdsph_stencil_lines(L, L->st.W, L->st.W0, &ln);
+#pragma omp parallel for schedule(dynamic, 4096) if (n >= RDSPH_OMP_GRAIN / 2)
+    for (long r = 0; r < n; r++) {
+        const long e = list[r];
+        out[r] = rdsph_lines_dot(&ln, ml + b->idx[e]) * b->avg[e];
+    }
+}
+
 void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
                         double *const *G)
 {

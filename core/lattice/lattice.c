@@ -189,3 +189,34 @@ void rdsph_lattice_fini(rdsph_lattice *L)
     free(L->gface);
     memset(L, 0, sizeof *L);
 }
+
+void rdsph_stencil_lines(const rdsph_lattice *L, const double *wq, double w0, rdsph_lines *ln)
+{
+    const rdsph_stencil *st = &L->st;
+    int oy[RDSPH_LINES_MAX], oz[RDSPH_LINES_MAX], ox0[RDSPH_LINES_MAX];
+    memset(ln, 0, sizeof *ln);
+    /* entries in stencil order: z, then y, then x fastest; a line is a
+     * (y, z) pair, starting at its least x (the particle's own line at
+     * -2, with w0 in the middle) */
+    for (int q = -1; q < st->n; q++) {
+        const int x = q < 0 ? 0 : (int)lround(st->e[q][0] / L->dx);
+        const int y = q < 0 ? 0 : (int)lround(st->e[q][1] / L->dx);
+        const int z = q < 0 ? 0 : (int)lround(st->e[q][2] / L->dx);
+        int l = 0;
+        while (l < ln->n && !(oy[l] == y && oz[l] == z))
+            l++;
+        if (l == ln->n) {
+            oy[l] = y, oz[l] = z, ox0[l] = x;
+            ln->n++;
+        }
+        if (x < ox0[l]) { /* shift the line's weights to the new start */
+            const int by = ox0[l] - x;
+            for (int t = 7; t >= 0; t--)
+                ln->w[l][t] = t >= by ? ln->w[l][t - by] : 0.0;
+            ox0[l] = x;
+        }
+        ln->w[l][x - ox0[l]] = q < 0 ? w0 : wq[q];
+    }
+    for (int l = 0; l < ln->n; l++)
+        ln->off[l] = ((long)oz[l] * L->N[1] + oy[l]) * L->N[0] + ox0[l];
+}

@@ -6,6 +6,7 @@
 #define RDSPH_LATTICE_H
 
 #include <stddef.h>
+#include <string.h>
 
 #define RDSPH_GHOST 3
 /* Kernels (support 3h): the paper's quintic spline, Wendland C2 and C4,
@@ -58,5 +59,48 @@ int rdsph_lat_pos(const rdsph_lattice *L, size_t i, double *x);
 int rdsph_lat_interior(const rdsph_lattice *L, size_t i);
 
 /* Iterate interior particles row by row: callers loop z, y and x ranges. */
+
+/* The stencil as lines along x, for sums sum_q w_q f(x_i + e_q) at
+ * scattered particles: line l covers the 8 particles from off[l] on
+ * (contiguous in memory) with weights w[l] (zero past the line's end), so
+ * that a sum is one vector multiply-add a line instead of a gather an
+ * entry.  A line reads at most 7 particles past x_i, within the ghost
+ * frame of the next row: fields must be finite on the whole lattice. */
+#define RDSPH_LINES_MAX 32
+typedef struct rdsph_lines {
+    int n;
+    long off[RDSPH_LINES_MAX];
+    double w[RDSPH_LINES_MAX][8];
+} rdsph_lines;
+
+/* Lines of stencil weights wq (n entries, stencil order) with w0 at the
+ * particle itself. */
+void rdsph_stencil_lines(const rdsph_lattice *L, const double *wq, double w0, rdsph_lines *ln);
+
+/* eight lanes in registers (a GNU C vector, as rdsph_v4 in
+ * surface_diffusion.h): two accumulators, each line one unaligned load and
+ * one multiply-add */
+typedef double rdsph_v8 __attribute__((vector_size(64)));
+
+static inline double rdsph_lines_dot(const rdsph_lines *restrict ln, const double *restrict f)
+{
+    rdsph_v8 s0 = {0, 0, 0, 0, 0, 0, 0, 0}, s1 = s0, a, w;
+    int l = 0;
+    for (; l + 2 <= ln->n; l += 2) {
+        memcpy(&a, f + ln->off[l], sizeof a);
+        memcpy(&w, ln->w[l], sizeof w);
+        s0 += w * a;
+        memcpy(&a, f + ln->off[l + 1], sizeof a);
+        memcpy(&w, ln->w[l + 1], sizeof w);
+        s1 += w * a;
+    }
+    if (l < ln->n) {
+        memcpy(&a, f + ln->off[l], sizeof a);
+        memcpy(&w, ln->w[l], sizeof w);
+        s0 += w * a;
+    }
+    s0 += s1;
+    return ((s0[0] + s0[1]) + (s0[2] + s0[3])) + ((s0[4] + s0[5]) + (s0[6] + s0[7]));
+}
 
 #endif

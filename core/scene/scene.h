@@ -63,7 +63,7 @@ typedef struct rdsph_shared {
     size_t nphase[RDSPH_MAXPH];
     int nbands;
     struct {
-        int ph0, ph1, sides, normals;
+        int ph0, ph1, sides, normals, wall; /* wall: built with the wall's leads */
         rdsph_band *b;
     } band[RDSPH_SHARED_MAXBANDS];
     long geometry_builds, band_builds; /* how many times each was built */
