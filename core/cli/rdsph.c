@@ -9,15 +9,29 @@
  * set none of OMP_WAIT_POLICY, GOMP_SPINCOUNT and KMP_BLOCKTIME, rdsph sets
  * a short spin (GOMP_SPINCOUNT=1000, KMP_BLOCKTIME=1 ms) and re-executes
  * itself once; measured in docs/performance.md.  Setting any of the three
- * keeps the user's choice. */
+ * keeps the user's choice.
+ *
+ * And one for memory: glibc serves a large allocation from the heap once a
+ * freed one of that size has raised its threshold, and memory freed inside
+ * the heap stays resident.  The set-up's temporaries (the band's colour
+ * gradients, the wall's solve: tens of MB) then stay in the peak; with the
+ * threshold fixed at 1 MiB every large block is mapped and returned when
+ * freed (porous Case 1: 244 MiB peak instead of 250, docs/performance.md). */
 #define _POSIX_C_SOURCE 200809L
 #include <stdlib.h>
 #include <unistd.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <rdsph/rdsph.h>
 
 int main(int argc, char **argv)
 {
+#ifdef __GLIBC__
+    if (!getenv("MALLOC_MMAP_THRESHOLD_")) /* the user's setting stands */
+        mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
     if (!getenv("OMP_WAIT_POLICY") && !getenv("GOMP_SPINCOUNT") && !getenv("KMP_BLOCKTIME") &&
         !getenv("RDSPH_OMP_WAIT_SET")) {
         setenv("GOMP_SPINCOUNT", "1000", 1);

@@ -42,7 +42,22 @@ typedef struct rdsph_ctx {
                                                   and fixed faces (the open-scene mass balance) */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
+    /* a scratch field in the lattice's layout for the band sums that read
+     * the stencil's lines: zero except at the positions of lat_band
+     * (rdsph_ctx_lattice) */
+    double *lat;
+    const rdsph_band *lat_band;
 } rdsph_ctx;
+
+/* The scratch lattice field for band b: allocated on first use, and zero
+ * wherever b has no particle (the last band's values cleared); NULL if out
+ * of memory.  The caller writes b's positions (ghost images too) before it
+ * reads. */
+double *rdsph_ctx_lattice(rdsph_ctx *ctx, const rdsph_band *b);
+/* eq. (11) over band b as rdsph_band_average, the sums over the stencil's
+ * lines through lat (rdsph_ctx_lattice), not the neighbour lists */
+void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
+                              double *const *G, double *lat);
 
 /* A failure report: the effect fills it, the integrator adds t, dt and the
  * effect's name and formats it once. */

@@ -110,7 +110,6 @@ typedef struct exchange {
     double *wl;       /* ns nwlist: <ell>/D of each entry and slot (0: its own C) */
     double *avr;      /* nwlist: <A/V>, the eq. (11) average of A/V */
     double *cbar[NS]; /* nwlist: <C>, the eq. (11) average of C */
-    double *acl;      /* the lattice: A C on the band, 0 elsewhere (one slot at a time) */
     block_ws *ws;     /* one Newton workspace per thread, kept between steps */
     int nws;
 } exchange;
@@ -208,7 +207,10 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     }
     if (x->wlist) /* <C> where the wall is read: eq. (11) with m = A C */
         for (int a = 0; a < ns; a++) {
-            double *restrict acl = x->acl;
+            double *restrict acl = rdsph_ctx_lattice(ctx, b); /* A C on the band */
+            if (!acl)
+                return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1,
+                                      "out of memory in the exchange", "%s", "");
             const double *restrict C = S->C[x->sp[a]];
 #pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
             for (long e = 0; e < nbi; e++)
@@ -540,7 +542,7 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta), free(x->wl), free(x->avr), free(x->wlist), free(x->ws), free(x->acl);
+    free(x->delta), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
     for (int a = 0; a < NS; a++)
         free(x->cbar[a]);
     free(x);
@@ -615,8 +617,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
             x->wlist = malloc(sizeof(long) * (size_t)nw);
             x->wl = malloc(sizeof(double) * (size_t)nw * (size_t)x->ns);
             x->avr = malloc(sizeof(double) * (size_t)nw);
-            x->acl = calloc(sc->L.np, sizeof(double));
-            ok = x->wlist && x->wl && x->avr && x->acl;
+            ok = x->wlist && x->wl && x->avr;
             for (int a = 0; a < x->ns && ok; a++)
                 ok = (x->cbar[a] = malloc(sizeof(double) * (size_t)nw)) != NULL;
             for (size_t e = 0; e < b->nbi && ok; e++) {

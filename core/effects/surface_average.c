@@ -86,6 +86,41 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
     }
 }
 
+double *rdsph_ctx_lattice(rdsph_ctx *ctx, const rdsph_band *b)
+{
+    if (!ctx->lat) {
+        ctx->lat = calloc(ctx->sc->L.np, sizeof(double));
+        ctx->lat_band = NULL;
+        if (!ctx->lat)
+            return NULL;
+    }
+    if (ctx->lat_band && ctx->lat_band != b)
+        for (size_t e = 0; e < ctx->lat_band->nb; e++)
+            ctx->lat[ctx->lat_band->idx[e]] = 0;
+    ctx->lat_band = b;
+    return ctx->lat;
+}
+
+void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
+                              double *const *G, double *lat)
+{
+    rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses (outputs read them) */
+    rdsph_lines ln;
+    rdsph_stencil_lines(L, L->st.W, L->st.W0, &ln);
+    const long nbi = (long)b->nbi;
+    for (int a = 0; a < ns; a++) {
+        const double *restrict ma = m[a];
+        double *restrict Ga = G[a];
+#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
+        for (size_t e = 0; e < b->nb; e++)
+            lat[b->idx[e]] = ma[e];
+#pragma omp parallel for schedule(dynamic, 8192) if (nbi >= RDSPH_OMP_GRAIN / 2)
+        for (long e = 0; e < nbi; e++)
+            Ga[e] = rdsph_lines_dot(&ln, lat + b->idx[e]) * b->avg[e];
+    }
+    rdsph_band_mirror(b, ns, G);
+}
+
 void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
                         double *const *G)
 {
@@ -126,10 +161,14 @@ void rdsph_surface_average_free(void *state)
 
 static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
-    (void)dt, (void)err;
+    (void)dt;
     const average *a = state;
     const rdsph_band *b = a->sc->band[a->k];
-    rdsph_band_average(b, &a->sc->L.st, a->ns, ctx->state->m[a->k], ctx->state->G[a->k]);
+    double *lat = rdsph_ctx_lattice(ctx, b);
+    if (!lat)
+        return rdsph_fail_set(err, RDSPH_EFAIL, -1, a->k, -1,
+                              "out of memory in the surface average", "%s", "");
+    rdsph_band_average_lines(b, &a->sc->L, a->ns, ctx->state->m[a->k], ctx->state->G[a->k], lat);
     return 0;
 }
 

@@ -153,7 +153,10 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
         }
         for (size_t e = 0; e < b->nbi; e++)
             sd->mstar[e] = m[e] + dt * sd->dm[e];
-        rdsph_band_average(b, &sd->sc->L.st, 1, &sd->mstar, &sd->gstar);
+        double *lat = rdsph_ctx_lattice(ctx, b);
+        if (!lat)
+            return -1;
+        rdsph_band_average_lines(b, &sd->sc->L, 1, &sd->mstar, &sd->gstar, lat);
         L(sd, sd->Ds[a], sd->gstar, sd->dm2);
         for (size_t e = 0; e < b->nbi; e++)
             sd->dm[e] = 0.5 * (sd->dm[e] + sd->dm2[e]);

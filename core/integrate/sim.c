@@ -344,6 +344,7 @@ int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
 void rdsph_sim_fini(rdsph_sim *s)
 {
     rdsph_plan_free(&s->plan);
+    free(s->ctx.lat);
     for (int sp = 0; sp < RDSPH_MAXSP; sp++)
         free(s->st.C[sp]);
     for (int k = 0; k < RDSPH_MAXIF; k++)

@@ -135,6 +135,53 @@ int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hs
     return rc < 0 ? -1 : 0;
 }
 
+/* A rows x cols dataset of doubles written in pieces: fill(ctx, r0, nr,
+ * buf) puts rows r0 to r0 + nr - 1 into buf (room for `room` doubles), so
+ * that a large array need not exist whole in memory (the positions of the
+ * particles).  Pieces are whole chunks of the dataset. */
+int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
+                        void (*fill)(void *ctx, hsize_t r0, hsize_t nr, double *buf), void *ctx,
+                        double *buf, size_t room, const char *units, int level)
+{
+    const hsize_t dims[2] = {rows, cols};
+    hid_t sp = H5Screate_simple(2, dims, NULL);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    const hsize_t crow = rows < 65536 ? rows : 65536, chunk[2] = {crow, cols};
+    if (rows > 0 && level > 0) {
+        H5Pset_chunk(dcpl, 2, chunk);
+        if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
+            H5Pset_shuffle(dcpl);
+            H5Pset_deflate(dcpl, (unsigned)level);
+        }
+    }
+    hid_t ds = H5Dcreate2(loc, name, H5T_NATIVE_DOUBLE, sp, lcpl, dcpl, H5P_DEFAULT);
+    hsize_t piece = crow > 0 ? (hsize_t)room / cols / crow * crow : 0;
+    if (piece == 0)
+        piece = (hsize_t)room / cols;
+    herr_t rc = ds >= 0 && (piece > 0 || rows == 0) ? 0 : -1;
+    for (hsize_t r0 = 0; rc >= 0 && r0 < rows; r0 += piece) {
+        const hsize_t nr = rows - r0 < piece ? rows - r0 : piece;
+        const hsize_t start[2] = {r0, 0}, count[2] = {nr, cols};
+        fill(ctx, r0, nr, buf);
+        hid_t ms = H5Screate_simple(2, count, NULL);
+        rc = H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL);
+        if (rc >= 0)
+            rc = H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, sp, H5P_DEFAULT, buf);
+        H5Sclose(ms);
+    }
+    if (ds >= 0) {
+        if (units)
+            rdsph_h5_attr_str(ds, "units", units);
+        H5Dclose(ds);
+    }
+    H5Pclose(dcpl);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    return rc < 0 ? -1 : 0;
+}
+
 int rdsph_h5_field(hid_t loc, const char *name, const double *v, size_t n, const char *units,
                    int level)
 {

@@ -146,7 +146,7 @@ int rdsph_output_lattice(rdsph_output *o, const rdsph_sim *s)
     const rdsph_lattice *L = &s->sc.L;
     o->nint = L->nint;
     o->lat = malloc(sizeof(long) * L->nint);
-    o->buf = malloc(sizeof(double) * 3 * L->nint);
+    o->buf = malloc(sizeof(double) * L->nint); /* one field */
     if (!o->lat || !o->buf)
         return -1;
     size_t n = 0;
@@ -155,6 +155,15 @@ int rdsph_output_lattice(rdsph_output *o, const rdsph_sim *s)
             for (int x = L->g[0]; x < L->g[0] + L->n[0]; x++)
                 o->lat[n++] = (long)rdsph_lat_index(L, x, y, z);
     return 0;
+}
+
+/* rows r0 .. r0 + nr - 1 of the particles' positions */
+static void fill_positions(void *ctx, hsize_t r0, hsize_t nr, double *buf)
+{
+    const rdsph_output *o = ((void **)ctx)[0];
+    const rdsph_lattice *L = ((void **)ctx)[1];
+    for (hsize_t r = 0; r < nr; r++)
+        rdsph_lat_pos(L, (size_t)o->lat[r0 + r], buf + 3 * r);
 }
 
 int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
@@ -186,10 +195,8 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         free(ph);
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
     }
-    for (size_t n = 0; n < L->nint; n++) {
-        rdsph_lat_pos(L, (size_t)o->lat[n], o->buf + 3 * n);
+    for (size_t n = 0; n < L->nint; n++)
         ph[n] = L->phase[o->lat[n]];
-    }
     rdsph_h5_attr_str(fid, "rdsph_version", rdsph_version());
     rdsph_h5_attr_str(fid, "rdsph_revision", rdsph_revision());
     rdsph_h5_attr_str(fid, "case_file", c->file);
@@ -229,8 +236,10 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     rdsph_h5_attr_str(fid, "plugins", buf);
     hsize_t d2[2] = {L->nint, 3}, d1[1] = {L->nint};
     (void)d1;
-    rc = rdsph_h5_write_z(fid, "particles/position", H5T_NATIVE_DOUBLE, 2, d2, o->buf,
-                          rdsph_output_units('x', c->dim), c->zlevel);
+    (void)d2;
+    void *pctx[2] = {o, (void *)L};
+    rc = rdsph_h5_write_rows(fid, "particles/position", L->nint, 3, fill_positions, pctx, o->buf,
+                             L->nint, rdsph_output_units('x', c->dim), c->zlevel);
     rc |= rdsph_h5_write_z(fid, "particles/phase", H5T_NATIVE_UCHAR, 1, d1, ph,
                            "1 (an index into the attribute phases)", c->zlevel);
     free(ph);
@@ -468,34 +477,53 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         }
         if (!c->out_G)
             continue;
-        /* G: area-weighted over the interfaces carrying the species; m: mass */
-        double *Gs = o->buf, *ms = o->buf + o->nint, *As = o->buf + 2 * o->nint;
-        int on = 0;
-        for (size_t q = 0; q < o->nint; q++)
-            Gs[q] = ms[q] = As[q] = 0;
+        /* G: area-weighted over the interfaces carrying the species (their
+         * areas in a second field only where more than one does); m: mass */
+        int carriers = 0;
         for (int k = 0; k < c->nif; k++)
-            for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
-                if (c->ifc[k].slot_species[a] != sp)
-                    continue;
-                on = 1;
-                const rdsph_band *b = s->sc.band[k];
-                for (size_t q = 0; q < o->nint; q++) {
-                    int e = b->map[o->lat[q]];
-                    if (e < 0)
-                        continue;
-                    Gs[q] += s->st.G[k][a][e] * b->A[e];
-                    ms[q] += s->st.m[k][a][e];
-                    As[q] += b->A[e];
-                }
-            }
-        if (!on)
+            for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++)
+                carriers += c->ifc[k].slot_species[a] == sp;
+        if (!carriers)
             continue;
-        for (size_t q = 0; q < o->nint; q++)
-            Gs[q] = As[q] > 0 ? Gs[q] / As[q] : 0;
-        snprintf(name, sizeof name, "G/%s", c->sp[sp].name);
-        rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim), c->zlevel);
-        snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
-        rc |= rdsph_h5_field(g, name, ms, o->nint, "mass", c->zlevel);
+        double *Gs = o->buf, *As = carriers > 1 ? malloc(sizeof(double) * o->nint) : NULL;
+        if (carriers > 1 && !As) {
+            rc = -1;
+            break;
+        }
+        for (int pass = 0; pass < 2; pass++) {
+            for (size_t q = 0; q < o->nint; q++)
+                Gs[q] = 0;
+            for (size_t q = 0; As && pass == 0 && q < o->nint; q++)
+                As[q] = 0;
+            for (int k = 0; k < c->nif; k++)
+                for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
+                    if (c->ifc[k].slot_species[a] != sp)
+                        continue;
+                    const rdsph_band *b = s->sc.band[k];
+                    for (size_t q = 0; q < o->nint; q++) {
+                        int e = b->map[o->lat[q]];
+                        if (e < 0)
+                            continue;
+                        if (pass == 1)
+                            Gs[q] += s->st.m[k][a][e]; /* the mass */
+                        else if (As)
+                            Gs[q] += s->st.G[k][a][e] * b->A[e], As[q] += b->A[e];
+                        else
+                            Gs[q] = b->A[e] > 0 ? s->st.G[k][a][e] * b->A[e] / b->A[e] : 0;
+                    }
+                }
+            if (pass == 0) {
+                for (size_t q = 0; As && q < o->nint; q++)
+                    Gs[q] = As[q] > 0 ? Gs[q] / As[q] : 0;
+                snprintf(name, sizeof name, "G/%s", c->sp[sp].name);
+                rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim),
+                                     c->zlevel);
+            } else {
+                snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
+                rc |= rdsph_h5_field(g, name, Gs, o->nint, "mass", c->zlevel);
+            }
+        }
+        free(As);
     }
     /* the state a restart reads: surface masses in band order, the inflow
      * book, the multirate counters; "complete" last */
