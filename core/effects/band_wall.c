@@ -134,7 +134,7 @@ static int inv3(const double m[9], double o[9])
 }
 
 int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn, int sp,
-                    const double *cgrad, long *unresolved)
+                    double *cgrad, long *unresolved)
 {
     const rdsph_lattice *L = &sc->L;
     const rdsph_stencil *st = &L->st;
@@ -223,20 +223,25 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         free_u[k] = hop[k] == 255;
     free(queue), free(hop);
     /* the normals: averaged normalised colour gradients (as the areas are
-     * measured along) wherever the colour varies, ghosts mirrored */
+     * measured along) wherever the colour varies, ghosts mirrored; the
+     * gradients normalised once, in place (the caller's are spent) */
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < np; i++) {
+        double *g = cgrad + 3 * i;
+        const double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        if (m > 0)
+            g[0] /= m, g[1] /= m, g[2] /= m;
+    }
 #pragma omp parallel for schedule(dynamic, 1024)
     for (size_t i = 0; i < np; i++) {
         const double *g = cgrad + 3 * i;
         if (!rdsph_lat_interior(L, i) || !(g[0] * g[0] + g[1] * g[1] + g[2] * g[2] > 0))
             continue;
-        double n[3] = {0, 0, 0};
-        for (int q = -1; q < st->n; q++) {
-            const double *gj = cgrad + 3 * (size_t)((long)i + (q < 0 ? 0 : st->off[q]));
-            const double m = sqrt(gj[0] * gj[0] + gj[1] * gj[1] + gj[2] * gj[2]);
-            const double w = q < 0 ? st->W0 : st->W[q];
-            if (m > 0)
-                for (int d = 0; d < 3; d++)
-                    n[d] += w * gj[d] / m;
+        double n[3] = {st->W0 * g[0], st->W0 * g[1], st->W0 * g[2]};
+        for (int q = 0; q < st->n; q++) {
+            const double *gj = cgrad + 3 * (size_t)((long)i + st->off[q]);
+            for (int d = 0; d < 3; d++)
+                n[d] += st->W[q] * gj[d]; /* 0 where the colour is flat */
         }
         const double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         for (int d = 0; d < 3; d++)
