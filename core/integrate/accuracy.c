@@ -51,6 +51,7 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
         rdsph_fail f;
         rdsph_ctx ctx = s->ctx;
         ctx.inflow = inflow;
+        ctx.lat = NULL, ctx.lat_band = NULL; /* a scratch lattice of its own, freed below */
         ctx.state = &st[0];
         int rc = e->type->apply(e->state, &ctx, h, &f);
         ctx.state = &st[1];
@@ -65,6 +66,7 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
                         err = d, *worst = i;
                 }
         }
+        free(ctx.lat);
     }
     for (int q = 0; q < 2; q++) {
         for (int sp = 0; sp < c->nsp; sp++)
