@@ -107,8 +107,8 @@ int rdsph_h5_write_ds(hid_t loc, const char *name, hid_t type, int rank, const h
  * level 0: contiguous and raw), with its `units` attribute.  Fields are mostly runs of equal values
  * (zero in the solid, zero off the band), which deflate removes; level 1 costs about as much time
  * as writing the raw bytes (docs/output-format.md). */
-int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
-                     const void *data, const char *units, int level)
+static hid_t create_z(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                      int level)
 {
     hid_t sp = H5Screate_simple(rank, dims, NULL);
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
@@ -123,16 +123,29 @@ int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hs
         }
     }
     hid_t ds = H5Dcreate2(loc, name, type, sp, lcpl, dcpl, H5P_DEFAULT);
-    herr_t rc = ds >= 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1;
+    H5Pclose(dcpl);
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    return ds;
+}
+
+/* the units attribute, and the dataset closed; rc as written */
+static int close_z(hid_t ds, const char *units, herr_t rc)
+{
     if (ds >= 0) {
         if (units)
             rdsph_h5_attr_str(ds, "units", units);
         H5Dclose(ds);
     }
-    H5Pclose(dcpl);
-    H5Pclose(lcpl);
-    H5Sclose(sp);
-    return rc < 0 ? -1 : 0;
+    return ds < 0 || rc < 0 ? -1 : 0;
+}
+
+int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
+                     const void *data, const char *units, int level)
+{
+    hid_t ds = create_z(loc, name, type, rank, dims, level);
+    herr_t rc = ds >= 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1;
+    return close_z(ds, units, rc);
 }
 
 /* A rows x cols dataset of doubles written in pieces: fill(ctx, r0, nr,
@@ -143,24 +156,13 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
                         void (*fill)(void *ctx, hsize_t r0, hsize_t nr, double *buf), void *ctx,
                         double *buf, size_t room, const char *units, int level)
 {
-    const hsize_t dims[2] = {rows, cols};
-    hid_t sp = H5Screate_simple(2, dims, NULL);
-    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-    H5Pset_create_intermediate_group(lcpl, 1);
-    hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-    const hsize_t crow = rows < 65536 ? rows : 65536, chunk[2] = {crow, cols};
-    if (rows > 0 && level > 0) {
-        H5Pset_chunk(dcpl, 2, chunk);
-        if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
-            H5Pset_shuffle(dcpl);
-            H5Pset_deflate(dcpl, (unsigned)level);
-        }
-    }
-    hid_t ds = H5Dcreate2(loc, name, H5T_NATIVE_DOUBLE, sp, lcpl, dcpl, H5P_DEFAULT);
+    const hsize_t dims[2] = {rows, cols}, crow = rows < 65536 ? rows : 65536;
+    hid_t ds = create_z(loc, name, H5T_NATIVE_DOUBLE, 2, dims, level);
     hsize_t piece = crow > 0 ? (hsize_t)room / cols / crow * crow : 0;
     if (piece == 0)
         piece = (hsize_t)room / cols;
     herr_t rc = ds >= 0 && (piece > 0 || rows == 0) ? 0 : -1;
+    hid_t sp = ds >= 0 ? H5Dget_space(ds) : -1;
     for (hsize_t r0 = 0; rc >= 0 && r0 < rows; r0 += piece) {
         const hsize_t nr = rows - r0 < piece ? rows - r0 : piece;
         const hsize_t start[2] = {r0, 0}, count[2] = {nr, cols};
@@ -171,15 +173,9 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
             rc = H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, sp, H5P_DEFAULT, buf);
         H5Sclose(ms);
     }
-    if (ds >= 0) {
-        if (units)
-            rdsph_h5_attr_str(ds, "units", units);
-        H5Dclose(ds);
-    }
-    H5Pclose(dcpl);
-    H5Pclose(lcpl);
-    H5Sclose(sp);
-    return rc < 0 ? -1 : 0;
+    if (sp >= 0)
+        H5Sclose(sp);
+    return close_z(ds, units, rc);
 }
 
 int rdsph_h5_field(hid_t loc, const char *name, const double *v, size_t n, const char *units,
