@@ -280,10 +280,11 @@ static void fast_vs_naive(const char *what, const char *text, const char **sets,
             dc = tap_max(dc, fabs(s1.st.C[0][i] - s2.st.C[0][i]));
             scale = tap_max(scale, fabs(s1.st.C[0][i]));
         }
-    for (size_t e = 0; e < s1.sc.band[0]->nbi; e++) {
-        dg = tap_max(dg, fabs(s1.st.G[0][0][e] - s2.st.G[0][0][e]));
-        gscale = tap_max(gscale, fabs(s1.st.G[0][0][e]));
-    }
+    for (int k = 0; k < c1.nif && s1.sc.band[k]; k++) /* every band */
+        for (size_t e = 0; e < s1.sc.band[k]->nbi; e++) {
+            dg = tap_max(dg, fabs(s1.st.G[k][0][e] - s2.st.G[k][0][e]));
+            gscale = tap_max(gscale, fabs(s1.st.G[k][0][e]));
+        }
     /* 92-term sums in 3D: round-off grows faster over 50 steps than in 2D
      * (measured 2.3e-15 and 6.0e-14 relative) */
     const double ctol = s1.sc.L.dim == 3 ? 1.5e-13 : 4e-15;
@@ -333,6 +334,16 @@ static void threads_same(const char *what, const char *text, const char *const *
     omp_set_num_threads(2);
 }
 
+#define TWO_BANDS                                                                                  \
+    "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 2]}\nphases: [gas, s1, s2]\n"          \
+    "geometry: [{shape: disk, center: [0.6, 1.0], radius: 0.3, phase: s1}, "                       \
+    "{shape: disk, center: [1.25, 1.0], radius: 0.33, phase: s2}]\n"                               \
+    "species: [{name: A, diffusivity: {gas: 1}, initial: \"0.5 + 0.4 * x\", "                      \
+    "surface_diffusivity: {w1: 0.05, w2: 0.02}, initial_surface: 0.1}]\n"                          \
+    "interfaces: [{name: w1, phases: [gas, s1], model: langmuir, slots: {species: A}}, "           \
+    "{name: w2, phases: [gas, s2], model: langmuir, slots: {species: A}}]\n"                       \
+    "time: {end: 1, multirate: false}\n"
+
 /* 3D: a sphere cut by symmetry planes (mirrored band images), one-sided:
  * the exchange reads the wall */
 static const char *sphere3d =
@@ -361,6 +372,9 @@ static void naive_tests(void)
     rdsph_band_narrow_limit = 32767;
     /* 3D: a sphere cut by symmetry planes (mirrored band images) */
     fast_vs_naive("3D sphere, symmetry planes", sphere3d, NULL, 0);
+    /* two interfaces carrying one species, each reading the wall: the
+     * scratch lattice (rdsph_ctx_lattice) changes band within a step */
+    fast_vs_naive("2D, two interfaces", TWO_BANDS, NULL, 0);
 
     /* thread-count independence, bitwise: a two-sided band, and a
      * one-sided one reading the wall (its plan-time solve reduces in
@@ -504,9 +518,9 @@ static void restore_tests(const char *fixdir)
 
 int main(int argc, char **argv)
 {
-    /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 3 x 3, threads 1, multirate 4, Jacobian
+    /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 4 x 3, threads 2, multirate 4, Jacobian
      * and restore-on-failure 4 + 3 (they need the fixtures) */
-    tap_plan(24 + 16 + 9 + 2 + 4 + (argc > 1 ? 7 : 0));
+    tap_plan(24 + 16 + 12 + 2 + 4 + (argc > 1 ? 7 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);
