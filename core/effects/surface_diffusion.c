@@ -267,8 +267,9 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     double *dm = malloc(sizeof(double) * (b->nb + 1));
     surfdiff tmp = *sd; /* private scratch for lambda */
     tmp.lam4 = v4_alloc(b->nb + 1);
-    if (!x || !g || !dm || !tmp.lam4) {
-        free(x), free(g), free(dm), free(tmp.lam4);
+    double *lat = calloc(sd->sc->L.np, sizeof(double)); /* for the averages' stencil lines */
+    if (!x || !g || !dm || !tmp.lam4 || !lat) {
+        free(x), free(g), free(dm), free(tmp.lam4), free(lat);
         return HUGE_VAL;
     }
     unsigned long long r = 0x9e3779b97f4a7c15ULL;
@@ -278,7 +279,7 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     }
     double rho = 0;
     for (int it = 0; it < 24; it++) {
-        rdsph_band_average(b, &sd->sc->L.st, 1, &x, &g);
+        rdsph_band_average_lines(b, &sd->sc->L, 1, &x, &g, lat);
         surface_rate(&tmp, dsmax, g, dm);
         double nx = 0, ny = 0;
         for (size_t e = 0; e < b->nbi; e++) {
@@ -292,7 +293,7 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
         for (size_t e = 0; e < b->nbi; e++)
             x[e] = dm[e] * sc;
     }
-    free(x), free(g), free(dm), free(tmp.lam4);
+    free(x), free(g), free(dm), free(tmp.lam4), free(lat);
     /* the estimate approaches rho from below: 25 % margin */
     return rho > 0 ? 2.0 / (1.25 * rho) : HUGE_VAL;
 }
