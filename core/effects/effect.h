@@ -136,14 +136,11 @@ int rdsph_surface_average_interface(const void *state);
  * refreshed first, of G after). */
 void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
                         double *const *G);
-/* eq. (11) of one field at the n band entries of list (all nbi if list is
- * NULL); m's ghost images must be current, G's are not refreshed. */
-void rdsph_band_average_at(const rdsph_band *b, const rdsph_stencil *st, const long *list, long n,
-                           const double *m, double *G);
-/* The same at the n band entries of list, out[r] for entry list[r], from
+/* eq. (11) of one field at the n band entries of list (entries 0 to n - 1
+ * if list is NULL), out[r] for entry list[r], from
  * ml, m in the lattice's layout (0 off the band, ghost images current,
- * finite everywhere): the stencil's lines (lattice.h), no neighbour lists
- * (a short scattered list reads less memory this way). */
+ * finite everywhere): the stencil's lines (lattice.h), one vector load a
+ * line instead of the neighbour lists' gather an entry. */
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
                                 long n, const double *ml, double *out);
 /* The wall lead ell of each band particle of a one-sided band (band_wall.c):

@@ -53,25 +53,14 @@ static inline double average_row(const rdsph_band *b, const rdsph_stencil *st,
     return ((s0 + s1) + (s2 + s3)) * b->avg[e];
 }
 
-/* Eq. (11) for one slot over the whole band, or (list) at n listed entries */
+/* Eq. (11) for one slot over the whole band */
 static inline void average_slot(const rdsph_band *b, const rdsph_stencil *st,
-                                const double *restrict ma, double *restrict Ga, const long *list,
-                                long n, const int WIDE)
+                                const double *restrict ma, double *restrict Ga, const int WIDE)
 {
+    const long n = (long)b->nbi;
 #pragma omp parallel for schedule(dynamic, 8192) if (n >= RDSPH_OMP_GRAIN / 2)
-    for (long r = 0; r < n; r++) {
-        const long e = list ? list[r] : r;
+    for (long e = 0; e < n; e++)
         Ga[e] = average_row(b, st, ma, e, WIDE);
-    }
-}
-
-void rdsph_band_average_at(const rdsph_band *b, const rdsph_stencil *st, const long *list, long n,
-                           const double *m, double *G)
-{
-    if (b->col)
-        average_slot(b, st, m, G, list, n, 1);
-    else
-        average_slot(b, st, m, G, list, n, 0);
 }
 
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
@@ -81,7 +70,7 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
     rdsph_stencil_lines(L, L->st.W, L->st.W0, &ln);
 #pragma omp parallel for schedule(dynamic, 4096) if (n >= RDSPH_OMP_GRAIN / 2)
     for (long r = 0; r < n; r++) {
-        const long e = list[r];
+        const long e = list ? list[r] : r;
         out[r] = rdsph_lines_dot(&ln, ml + b->idx[e]) * b->avg[e];
     }
 }
@@ -105,18 +94,12 @@ void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int n
                               double *const *G, double *lat)
 {
     rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses (outputs read them) */
-    rdsph_lines ln;
-    rdsph_stencil_lines(L, L->st.W, L->st.W0, &ln);
-    const long nbi = (long)b->nbi;
     for (int a = 0; a < ns; a++) {
         const double *restrict ma = m[a];
-        double *restrict Ga = G[a];
-#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
+#pragma omp parallel for schedule(static) if (b->nbi >= RDSPH_OMP_GRAIN)
         for (size_t e = 0; e < b->nb; e++)
             lat[b->idx[e]] = ma[e];
-#pragma omp parallel for schedule(dynamic, 8192) if (nbi >= RDSPH_OMP_GRAIN / 2)
-        for (long e = 0; e < nbi; e++)
-            Ga[e] = rdsph_lines_dot(&ln, lat + b->idx[e]) * b->avg[e];
+        rdsph_band_average_lattice(b, L, NULL, (long)b->nbi, lat, G[a]);
     }
     rdsph_band_mirror(b, ns, G);
 }
@@ -126,7 +109,10 @@ void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, do
 {
     rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses (outputs read them) */
     for (int a = 0; a < ns; a++) {
-        rdsph_band_average_at(b, st, NULL, (long)b->nbi, m[a], G[a]);
+        if (b->col)
+            average_slot(b, st, m[a], G[a], 1);
+        else
+            average_slot(b, st, m[a], G[a], 0);
     }
     rdsph_band_mirror(b, ns, G);
 }
