@@ -20,98 +20,169 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all
- * entries.  Two sweeps of the band's CSR lists: the gradient of eq. (10)
- * into lambda, then the divergence of eq. (9),
- *   sum_j lap_j (lambda_i + lambda_j) . e_j.
- * DIM is a constant at each call, so the 2D sweep carries two components. */
-static inline void surface_rate_dim(const surfdiff *sd, double Ds, const double *restrict G,
-                                    double *restrict dm, const int DIM, const int WIDE)
+/* Eight doubles from p (unaligned) and to p (aligned). */
+static inline rdsph_v8 ld8(const double *p)
 {
-    const rdsph_band *b = sd->b;
-    const double V = sd->sc->L.V;
-    const int tang = sd->tangential;
-    const long nbi = (long)b->nbi;
-    const size_t *restrict row = b->row;
-    const int *restrict col = b->col;
-    const short *restrict dcol = b->dcol;
-    const unsigned char *restrict sq = b->sq;
-    const rdsph_v4 *restrict wq = sd->wq;
-#define J(k) (WIDE ? col[k] : dcol[k]) /* neighbour, from the row's base */
-    const unsigned *restrict grow = b->grow;
-    const int *restrict gsrc = b->gsrc;
-    const unsigned char *restrict gq = b->gq, *restrict gq2 = b->gq2;
-    const double *restrict ginv = sd->ginv, *restrict A = b->A;
-    rdsph_v4 *restrict lam = sd->lam4;
-#pragma omp parallel for schedule(dynamic, 8192) if (nbi >= RDSPH_OMP_GRAIN / 4)
-    for (long e = 0; e < nbi; e++) {
-        const double Ge = G[e];
-        const double *restrict Gb = WIDE ? G : G + e;
-        /* two partial sums: the FMA latency, not the loads, bounds one chain */
-        rdsph_v4 s0 = {0, 0, 0, 0}, s1 = {0, 0, 0, 0};
-        size_t k = row[e];
-        const size_t end = row[e + 1];
-        for (; k + 2 <= end; k += 2) {
-            s0 += (Gb[J(k)] - Ge) * wq[sq[k]];
-            s1 += (Gb[J(k + 1)] - Ge) * wq[sq[k + 1]];
-        }
-        if (k < end)
-            s0 += (Gb[J(k)] - Ge) * wq[sq[k]];
-        for (unsigned q = grow[e]; q < grow[e + 1]; q++) /* mirror images: G of the source */
-            s1 += (G[gsrc[q]] - Ge) * wq[gq[q]];
-        rdsph_v4 g = (s0 + s1) * ginv[e];
-        if (tang) {
-            const double *n = b->nrm + 3 * e;
-            const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
-            g[0] -= gn * n[0], g[1] -= gn * n[1], g[2] -= gn * n[2];
-        }
-        if (DIM == 2)
-            g[2] = 0;
-        lam[e] = g * (Ds * A[e] / V);
-    }
-    const double V2 = V * V;
-#pragma omp parallel for schedule(dynamic, 8192) if (nbi >= RDSPH_OMP_GRAIN / 4)
-    for (long e = 0; e < nbi; e++) {
-        const rdsph_v4 *restrict lb = WIDE ? lam : lam + e;
-        const rdsph_v4 le = lam[e];
-        rdsph_v4 s0 = {0, 0, 0, 0}, s1 = {0, 0, 0, 0};
-        size_t k = row[e];
-        const size_t end = row[e + 1];
-        for (; k + 2 <= end; k += 2) {
-            s0 += wq[sq[k]] * (le + lb[J(k)]);
-            s1 += wq[sq[k + 1]] * (le + lb[J(k + 1)]);
-        }
-        if (k < end)
-            s0 += wq[sq[k]] * (le + lb[J(k)]);
-        /* mirror images: lambda_j = flip(lambda_src), and
-         * e_q . flip(lambda_src) = e_q2 . lambda_src */
-        for (unsigned q = grow[e]; q < grow[e + 1]; q++)
-            s1 += wq[gq[q]] * le + wq[gq2[q]] * lam[gsrc[q]];
-        const rdsph_v4 t = s0 + s1;
-        dm[e] = V2 * ((t[0] + t[1]) + (t[2] + t[3]));
-    }
-#undef J
+    rdsph_v8 v;
+    memcpy(&v, p, sizeof v);
+    return v;
 }
 
+/* Eight lanes kept where m has all bits set, zero elsewhere (not a
+ * product: a non-finite value off the band must not reach the fields). */
+static inline rdsph_v8 keep8(rdsph_v8 v, rdsph_m8 m)
+{
+    rdsph_m8 b;
+    memcpy(&b, &v, sizeof b);
+    b &= m;
+    memcpy(&v, &b, sizeof v);
+    return v;
+}
+
+/* eq. (10) at block k, and lambda = D_s |grad c| P grad Gamma into the
+ * fields.  The stencil is summed by its symmetric pairs (e_-q = -e_q, the
+ * same lap): sum_q w_q f(x_i + e_q) = sum_pairs w_q (f(x_i + e_q) - f(x_i - e_q)).
+ * Two partial sums a component: one chain is bound by the FMA latency. */
+static inline void grad_block(const surfdiff *sd, long k, double Ds, const int DIM)
+{
+    const long i = sd->blk[k];
+    const double *restrict p = sd->glat + i;
+    const long *restrict off = sd->poff;
+    const double *restrict wx = sd->w[0], *restrict wy = sd->w[1], *restrict wz = sd->w[2];
+    const int n = sd->npair;
+    rdsph_v8 x0 = {0}, x1 = {0}, y0 = {0}, y1 = {0}, z0 = {0}, z1 = {0};
+    int q = 0;
+    for (; q + 2 <= n; q += 2) {
+        const rdsph_v8 a = ld8(p + off[q]) - ld8(p - off[q]);
+        const rdsph_v8 c = ld8(p + off[q + 1]) - ld8(p - off[q + 1]);
+        x0 += wx[q] * a, x1 += wx[q + 1] * c;
+        y0 += wy[q] * a, y1 += wy[q + 1] * c;
+        if (DIM == 3)
+            z0 += wz[q] * a, z1 += wz[q + 1] * c;
+    }
+    if (q < n) {
+        const rdsph_v8 a = ld8(p + off[q]) - ld8(p - off[q]);
+        x0 += wx[q] * a, y0 += wy[q] * a;
+        if (DIM == 3)
+            z0 += wz[q] * a;
+    }
+    const double *restrict P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
+    const rdsph_v8 Gi = ld8(p), s = Ds * ld8(P + 24);
+    rdsph_v8 gx = (x0 + x1 - Gi * ld8(P)) * s, gy = (y0 + y1 - Gi * ld8(P + 8)) * s;
+    rdsph_v8 gz = DIM == 3 ? (z0 + z1 - Gi * ld8(P + 16)) * s : (rdsph_v8){0};
+    if (sd->tangential) {
+        const rdsph_v8 nx = ld8(P + 32), ny = ld8(P + 40), nz = ld8(P + 48);
+        const rdsph_v8 gn = gx * nx + gy * ny + gz * nz;
+        gx -= gn * nx, gy -= gn * ny;
+        if (DIM == 3)
+            gz -= gn * nz;
+    }
+    const rdsph_m8 m = sd->lane[k];
+    double *restrict fx = sd->fl + i, *restrict fy = fx + sd->sc->L.np;
+    gx = keep8(gx, m), gy = keep8(gy, m);
+    memcpy(fx, &gx, sizeof gx), memcpy(fy, &gy, sizeof gy);
+    if (DIM == 3) {
+        gz = keep8(gz, m);
+        memcpy(fy + sd->sc->L.np, &gz, sizeof gz);
+    }
+}
+
+/* sum over the pairs of component d whose weight is not zero (e_q,d = 0
+ * for a quarter of the stencil) of w_q (f(x_i + e_q) - f(x_i - e_q)) */
+static inline rdsph_v8 div_part(const surfdiff *sd, int d, const double *restrict f)
+{
+    const long *restrict off = sd->coff[d];
+    const double *restrict w = sd->cw[d];
+    const int n = sd->cn[d];
+    rdsph_v8 s0 = {0}, s1 = {0};
+    int q = 0;
+    for (; q + 2 <= n; q += 2) {
+        const long o = off[q], r = off[q + 1];
+        s0 += w[q] * (ld8(f + o) - ld8(f - o)), s1 += w[q + 1] * (ld8(f + r) - ld8(f - r));
+    }
+    if (q < n)
+        s0 += w[q] * (ld8(f + off[q]) - ld8(f - off[q]));
+    return s0 + s1;
+}
+
+/* eq. (9) at block k, into the band entries of its lanes */
+static inline void div_block(const surfdiff *sd, long k, double *restrict dm, const int DIM)
+{
+    const long i = sd->blk[k], np = (long)sd->sc->L.np;
+    const double *restrict fx = sd->fl + i, *restrict fy = fx + np, *restrict fz = fy + np;
+    const double *restrict P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
+    rdsph_v8 t = div_part(sd, 0, fx) + ld8(fx) * ld8(P);
+    t += div_part(sd, 1, fy) + ld8(fy) * ld8(P + 8);
+    if (DIM == 3)
+        t += div_part(sd, 2, fz) + ld8(fz) * ld8(P + 16);
+    const double V2 = sd->sc->L.V * sd->sc->L.V;
+    long e = sd->be0[k];
+    for (unsigned m = sd->bits[k]; m; m &= m - 1) /* the block's band entries, in lane order */
+        dm[e++] = V2 * t[__builtin_ctz(m)];
+}
+
+/* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all
+ * entries.  Row-vectorised over the blocks of eight lattice particles that
+ * hold interior band entries (as bulk diffusion sweeps lattice rows): each
+ * stencil pair is two vector loads and a multiply-add per component, for
+ * eight particles at once.  The fields are lattice fields that are zero
+ * off the band, so that a sum over the stencil sums only the band's
+ * entries, as eq. (9) and eq. (10) ask:
+ *   eq. (10): sum_j lap_j e_j (G_j - G_i) = sum_q lap_q e_q G(x_i + e_q) - G_i S_i
+ *   eq. (9):  sum_j lap_j e_j . (lambda_i + lambda_j)
+ *                                  = lambda_i . S_i + sum_q lap_q e_q . lambda(x_i + e_q)
+ * with S_i = sum_j lap_j e_j over the band's neighbours of i (built with the
+ * effect).  Mirror images are the ghost frame's entries of the band: G of
+ * their source, and lambda of their source reflected.  The dimension is a
+ * constant in each loop: the 2D sweeps carry two components. */
 static void surface_rate(const surfdiff *sd, double Ds, const double *G, double *dm)
 {
-    const int wide = sd->b->col != NULL;
-    if (sd->sc->L.dim == 3 && wide)
-        surface_rate_dim(sd, Ds, G, dm, 3, 1);
-    else if (sd->sc->L.dim == 3)
-        surface_rate_dim(sd, Ds, G, dm, 3, 0);
-    else if (wide)
-        surface_rate_dim(sd, Ds, G, dm, 2, 1);
-    else
-        surface_rate_dim(sd, Ds, G, dm, 2, 0);
+    const rdsph_band *b = sd->b;
+    const rdsph_lattice *L = &sd->sc->L;
+    const long nb = (long)b->nb, nbi = (long)b->nbi, nblk = (long)sd->nblk;
+    const long *restrict idx = b->idx;
+    double *restrict g = sd->glat;
+#pragma omp parallel for schedule(static) if (nb >= RDSPH_OMP_GRAIN)
+    for (long e = 0; e < nb; e++)
+        g[idx[e]] = G[e];
+    if (L->dim == 3) {
+#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+        for (long k = 0; k < nblk; k++)
+            grad_block(sd, k, Ds, 3);
+    } else {
+#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+        for (long k = 0; k < nblk; k++)
+            grad_block(sd, k, Ds, 2);
+    }
+    double *restrict fx = sd->fl, *restrict fy = fx + L->np, *restrict fz = fy + L->np;
+#pragma omp parallel for schedule(static) if (nb - nbi >= RDSPH_OMP_GRAIN)
+    for (long e = nbi; e < nb; e++) { /* a mirror image: its source's lambda, reflected */
+        const long i = idx[e], j = idx[b->src[e]];
+        const unsigned f = b->flip[e];
+        fx[i] = f & 1 ? -fx[j] : fx[j], fy[i] = f & 2 ? -fy[j] : fy[j];
+        if (L->dim == 3)
+            fz[i] = f & 4 ? -fz[j] : fz[j];
+    }
+    if (L->dim == 3) {
+#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+        for (long k = 0; k < nblk; k++)
+            div_block(sd, k, dm, 3);
+    } else {
+#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+        for (long k = 0; k < nblk; k++)
+            div_block(sd, k, dm, 2);
+    }
 }
 
 void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt)
 {
-    double *old = sd->old + (size_t)a * sd->b->nb;
-    for (size_t e = 0; e < sd->b->nbi; e++) {
+    double *restrict old = sd->old + (size_t)a * sd->b->nb;
+    const double *restrict dm = sd->dm;
+    const long n = (long)sd->b->nbi;
+#pragma omp parallel for schedule(static) if (n >= RDSPH_OMP_GRAIN)
+    for (long e = 0; e < n; e++) {
         old[e] = m[e];
-        m[e] += dt * sd->dm[e];
+        m[e] += dt * dm[e];
     }
 }
 
@@ -122,7 +193,12 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
         if (!sd->diffuse[a])
             continue;
         const double *m = ctx->state->m[sd->k][a];
-        for (size_t e = 0; e < b->nbi; e++) {
+        const long n = (long)b->nbi;
+        int bad = 0; /* one pass over the band, then the search */
+#pragma omp parallel for schedule(static) reduction(| : bad) if (n >= RDSPH_OMP_GRAIN)
+        for (long e = 0; e < n; e++)
+            bad |= !isfinite(m[e]);
+        for (size_t e = 0; bad && e < b->nbi; e++) {
             if (isfinite(m[e]))
                 continue;
             const double g = m[e] / b->A[e];
@@ -142,6 +218,9 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
 {
     const rdsph_band *b = sd->b;
     double *m = ctx->state->m[sd->k][a];
+    sd->glat = rdsph_ctx_lattice(ctx, b); /* the fast sweeps' field of G */
+    if (!sd->glat)
+        return -1;
     L(sd, sd->Ds[a], ctx->state->G[sd->k][a], sd->dm);
     if (sd->heun) {
         if (!sd->mstar) {
@@ -153,10 +232,7 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
         }
         for (size_t e = 0; e < b->nbi; e++)
             sd->mstar[e] = m[e] + dt * sd->dm[e];
-        double *lat = rdsph_ctx_lattice(ctx, b);
-        if (!lat)
-            return -1;
-        rdsph_band_average_lines(b, &sd->sc->L, 1, &sd->mstar, &sd->gstar, lat);
+        rdsph_band_average_lines(b, &sd->sc->L, 1, &sd->mstar, &sd->gstar, sd->glat);
         L(sd, sd->Ds[a], sd->gstar, sd->dm2);
         for (size_t e = 0; e < b->nbi; e++)
             sd->dm[e] = 0.5 * (sd->dm[e] + sd->dm2[e]);
@@ -190,26 +266,113 @@ void rdsph_surface_diffusion_free(void *state)
     surfdiff *sd = state;
     if (!sd)
         return;
-    free(sd->lam), free(sd->dm), free(sd->old), free(sd->wq), free(sd->ginv);
-    free(sd->lam4), free(sd->mstar), free(sd->gstar), free(sd->dm2);
+    free(sd->lam), free(sd->dm), free(sd->old), free(sd->fl), free(sd->blk), free(sd->be0);
+    free(sd->lane), free(sd->pad), free(sd->bits);
+    free(sd->mstar), free(sd->gstar), free(sd->dm2);
     free(sd);
 }
 
-/* n zeroed 4-lane vectors, aligned for them */
-static rdsph_v4 *v4_alloc(size_t n)
+/* The blocks in the sweeps' order: tiles of RDSPH_SD_TILE lattice rows in
+ * y, each swept from the bottom plane up, so that the five planes of rows
+ * the stencil reads around a tile stay in the core's cache for the next
+ * plane (a tile of 16 rows reads 5 x 20 rows of each of three fields, 0.3
+ * MB at 134 particles a row; whole planes would be 2 MB).  A block's
+ * result does not depend on the order. */
+#define RDSPH_SD_TILE 16
+static int sd_tile(surfdiff *sd, const rdsph_lattice *L)
 {
-    rdsph_v4 *v = aligned_alloc(sizeof(rdsph_v4), sizeof(rdsph_v4) * n);
-    if (v)
-        memset(v, 0, sizeof(rdsph_v4) * n);
-    return v;
+    const size_t n = sd->nblk, np = (size_t)sd->npad * 8;
+    const int nt = (L->N[1] + RDSPH_SD_TILE - 1) / RDSPH_SD_TILE;
+    size_t *start = calloc((size_t)nt + 1, sizeof(size_t));
+    long *blk = malloc(sizeof(long) * (n + 1));
+    int *be0 = malloc(sizeof(int) * (n + 1));
+    rdsph_m8 *lane = aligned_alloc(64, sizeof(rdsph_m8) * (n + 1));
+    double *pad = aligned_alloc(64, sizeof(double) * np * (n + 1));
+    unsigned char *bits = malloc(n + 1);
+    int rc = -1;
+    if (!start || !blk || !be0 || !lane || !pad || !bits)
+        goto done;
+#define TILE(i) ((size_t)(i) / (size_t)L->N[0] % (size_t)L->N[1] / RDSPH_SD_TILE)
+    for (size_t k = 0; k < n; k++)
+        start[TILE(sd->blk[k]) + 1]++;
+    for (int t = 0; t < nt; t++)
+        start[t + 1] += start[t];
+    for (size_t k = 0; k < n; k++) { /* in lattice order within a tile */
+        const size_t r = start[TILE(sd->blk[k])]++;
+        blk[r] = sd->blk[k], be0[r] = sd->be0[k], lane[r] = sd->lane[k], bits[r] = sd->bits[k];
+        memcpy(pad + r * np, sd->pad + k * np, sizeof(double) * np);
+    }
+#undef TILE
+    free(sd->blk), free(sd->be0), free(sd->lane), free(sd->pad), free(sd->bits);
+    sd->blk = blk, sd->be0 = be0, sd->lane = lane, sd->pad = pad, sd->bits = bits;
+    blk = NULL, be0 = NULL, lane = NULL, pad = NULL, bits = NULL;
+    rc = 0;
+done:
+    free(start), free(blk), free(be0), free(lane), free(pad), free(bits);
+    return rc;
+}
+
+/* The fast sweeps' blocks: the lattice's particles in aligned groups of
+ * eight (a block's first index is a multiple of 8), those that hold an
+ * interior band entry, with each lane's S_i, ginv_i A_i / V_i (zero off
+ * the band) and, for the tangential mode, the normals. */
+static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
+{
+    const rdsph_stencil *st = &L->st;
+    size_t n = 0;
+    for (size_t e = 0; e < b->nbi; e++) /* interior entries ascend in the lattice */
+        if (e == 0 || b->idx[e] / 8 != b->idx[e - 1] / 8)
+            n++;
+    if (b->nbi > 0x7fffffff)
+        return -1;
+    sd->nblk = n;
+    sd->npad = sd->tangential ? 7 : 4;
+    sd->blk = malloc(sizeof(long) * (n + 1));
+    sd->be0 = malloc(sizeof(int) * (n + 1));
+    sd->lane = aligned_alloc(64, sizeof(rdsph_m8) * (n + 1));
+    sd->pad = aligned_alloc(64, sizeof(double) * 8 * (size_t)sd->npad * (n + 1));
+    sd->bits = calloc(n + 1, 1);
+    if (!sd->blk || !sd->be0 || !sd->lane || !sd->pad || !sd->bits)
+        return -1;
+    memset(sd->lane, 0, sizeof(rdsph_m8) * (n + 1));
+    memset(sd->pad, 0, sizeof(double) * 8 * (size_t)sd->npad * (n + 1));
+    long k = -1;
+    for (size_t e = 0; e < b->nbi; e++) {
+        const long i = b->idx[e];
+        if (k < 0 || i / 8 * 8 != sd->blk[k]) {
+            sd->blk[++k] = i / 8 * 8;
+            sd->be0[k] = (int)e;
+        }
+        const int l = (int)(i % 8);
+        double *P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
+        double den = 0, S[3] = {0, 0, 0};
+        for (int q = 0; q < st->n; q++) { /* the band's neighbours, mirror images included */
+            if (b->map[i + st->off[q]] < 0)
+                continue;
+            den += st->r[q] * st->r[q] * st->lap[q];
+            for (int d = 0; d < 3; d++)
+                S[d] += st->lap[q] * st->e[q][d];
+        }
+        for (int d = 0; d < 3; d++)
+            P[8 * d + l] = S[d];
+        P[24 + l] = den > 0 ? L->dim / den * b->A[e] / L->V : 0; /* eq. (10) and lambda */
+        if (sd->tangential)
+            for (int d = 0; d < 3; d++)
+                P[32 + 8 * d + l] = b->nrm[3 * e + d];
+        sd->lane[k][l] = -1;
+        sd->bits[k] |= (unsigned char)(1u << l);
+    }
+    return sd_tile(sd, L);
 }
 
 void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
 {
     const rdsph_interface *f = &sc->c->ifc[k];
-    surfdiff *sd = calloc(1, sizeof *sd);
+    /* aligned for the lines' weights (lattice.h) */
+    surfdiff *sd = aligned_alloc(64, (sizeof *sd + 63) / 64 * 64);
     if (!sd)
         goto oom;
+    memset(sd, 0, sizeof *sd);
     sd->sc = sc;
     sd->b = sc->band[k];
     sd->k = k;
@@ -221,26 +384,30 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
         sd->diffuse[a] = sd->Ds[a] > 0;
     }
     const size_t nb = sd->b->nb + 1;
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_band *b = sd->b;
+    const rdsph_stencil *st = &L->st;
     sd->lam = sc->naive ? malloc(sizeof(double) * 3 * nb) : NULL; /* the naive twin's */
     sd->dm = malloc(sizeof(double) * nb);
     sd->old = malloc(sizeof(double) * nb * (size_t)sd->ns);
-    const rdsph_band *b = sd->b;
-    const rdsph_stencil *st = &sc->L.st;
-    sd->wq = v4_alloc((size_t)st->n + 1);
-    sd->lam4 = v4_alloc(nb);
-    sd->ginv = malloc(sizeof(double) * nb);
-    if ((sc->naive && !sd->lam) || !sd->dm || !sd->old || !sd->wq || !sd->lam4 || !sd->ginv)
+    sd->fl = aligned_alloc(64, (L->np * (size_t)L->dim * sizeof(double) + 63) / 64 * 64);
+    if ((sc->naive && !sd->lam) || !sd->fl || !sd->dm || !sd->old || sd_blocks(sd, b, L))
         goto oom;
-    for (int q = 0; q < st->n; q++)
+    memset(sd->fl, 0, L->np * (size_t)L->dim * sizeof(double));
+    /* the stencil's pairs (q, -q): the entry of each with the larger offset */
+    sd->npair = 0;
+    for (int q = 0; q < st->n; q++) {
+        if (st->off[q] < 0)
+            continue;
+        sd->poff[sd->npair] = st->off[q];
         for (int d = 0; d < 3; d++)
-            sd->wq[q][d] = st->lap[q] * st->e[q][d];
-    for (size_t e = 0; e < b->nbi; e++) {
-        double den = 0;
-        for (size_t k = b->row[e]; k < b->row[e + 1]; k++)
-            den += st->r[b->sq[k]] * st->r[b->sq[k]] * st->lap[b->sq[k]];
-        for (unsigned g = b->grow[e]; g < b->grow[e + 1]; g++)
-            den += st->r[b->gq[g]] * st->r[b->gq[g]] * st->lap[b->gq[g]];
-        sd->ginv[e] = den > 0 ? sc->L.dim / den : 0;
+            sd->w[d][sd->npair] = st->lap[q] * st->e[q][d];
+        for (int d = 0; d < 3; d++)
+            if (st->e[q][d] != 0) {
+                sd->coff[d][sd->cn[d]] = st->off[q];
+                sd->cw[d][sd->cn[d]++] = st->lap[q] * st->e[q][d];
+            }
+        sd->npair++;
     }
     return sd;
 oom:
@@ -265,11 +432,11 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
         return HUGE_VAL;
     double *x = calloc(b->nb + 1, sizeof(double)), *g = calloc(b->nb + 1, sizeof(double));
     double *dm = malloc(sizeof(double) * (b->nb + 1));
-    surfdiff tmp = *sd; /* private scratch for lambda */
-    tmp.lam4 = v4_alloc(b->nb + 1);
-    double *lat = calloc(sd->sc->L.np, sizeof(double)); /* for the averages' stencil lines */
-    if (!x || !g || !dm || !tmp.lam4 || !lat) {
-        free(x), free(g), free(dm), free(tmp.lam4), free(lat);
+    surfdiff tmp = *sd; /* the lambda fields are rewritten on the band by each rate */
+    double *lat = calloc(sd->sc->L.np, sizeof(double)); /* for the averages and G */
+    tmp.glat = lat;
+    if (!x || !g || !dm || !lat) {
+        free(x), free(g), free(dm), free(lat);
         return HUGE_VAL;
     }
     unsigned long long r = 0x9e3779b97f4a7c15ULL;
@@ -293,7 +460,7 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
         for (size_t e = 0; e < b->nbi; e++)
             x[e] = dm[e] * sc;
     }
-    free(x), free(g), free(dm), free(tmp.lam4), free(lat);
+    free(x), free(g), free(dm), free(lat);
     /* the estimate approaches rho from below: 25 % margin */
     return rho > 0 ? 2.0 / (1.25 * rho) : HUGE_VAL;
 }

@@ -9,6 +9,9 @@
  * vector (x, y, z, 0) of eq. (9) and eq. (10) is one load and one FMA. */
 typedef double rdsph_v4 __attribute__((vector_size(32)));
 
+/* Eight lane masks (all bits set: the lane is kept). */
+typedef long long rdsph_m8 __attribute__((vector_size(64)));
+
 typedef struct surfdiff {
     const rdsph_scene *sc;
     const rdsph_band *b;
@@ -17,10 +20,24 @@ typedef struct surfdiff {
     double Ds[RDSPH_MODEL_MAX_SLOTS];
     int sp[RDSPH_MODEL_MAX_SLOTS]; /* species of each slot */
     int tangential;                /* project on the tangent plane (band normals exist) */
-    double *lam;                   /* 3 nb: lambda_i of eq. (9) */
-    rdsph_v4 *lam4;                /* nb: lambda_i of the fast path, padded to 4 lanes */
-    rdsph_v4 *wq;                  /* lap_q e_q per stencil entry (eq. (9) and eq. (10)) */
-    double *ginv;                  /* nbi: dim / sum_j r_ij^2 lap_j, eq. (10) (0: no neighbour) */
+    double *lam;                   /* 3 nb: lambda_i of eq. (9) (the naive twin's) */
+    /* the fast sweeps (surface_diffusion.c): blocks of eight lattice
+     * particles that hold interior band entries */
+    size_t nblk;
+    long *blk;                             /* lattice index of a block's first lane */
+    int *be0;                              /* band entry of its first band lane */
+    unsigned char *bits;                   /* bit l: lane l is an interior band entry */
+    rdsph_m8 *lane;                        /* -1 where a lane is an interior band entry */
+    int npad;                              /* rows of 8 lanes in pad: 4, or 7 (tangential) */
+    double *pad;                           /* per block: S_x, S_y, S_z, ginv A / V (n_x, n_y, n_z) */
+    int npair;                             /* the stencil's symmetric pairs (q, -q) */
+    long poff[RDSPH_MAXSTENCIL];           /* offset of the pair's entry q (> 0) */
+    double w[3][RDSPH_MAXSTENCIL];         /* lap_q e_q of it, each component */
+    int cn[3];                             /* the pairs whose component d is not zero: */
+    long coff[3][RDSPH_MAXSTENCIL];        /* their offsets */
+    double cw[3][RDSPH_MAXSTENCIL];        /* and lap_q e_q,d */
+    double *fl;                            /* dim lattice fields: lambda, zero off the band */
+    double *glat;                          /* a lattice field for G: the context's scratch */
     double *dm;                    /* nb: rate of one slot */
     double *old;                   /* nb per diffused slot: m before the step (restore) */
     int heun;                      /* second order in time (multirate steps): Heun's method */

@@ -70,7 +70,7 @@ int rdsph_lat_interior(const rdsph_lattice *L, size_t i);
 typedef struct rdsph_lines {
     int n;
     long off[RDSPH_LINES_MAX];
-    double w[RDSPH_LINES_MAX][8];
+    _Alignas(64) double w[RDSPH_LINES_MAX][8]; /* a line's weights on one cache line */
 } rdsph_lines;
 
 /* Lines of stencil weights wq (n entries, stencil order) with w0 at the
