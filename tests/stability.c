@@ -68,7 +68,7 @@ static void stiff_langmuir(void)
     double *ac = calloc(bd->nb + 1, sizeof(double)), *cb = calloc(bd->nb + 1, sizeof(double));
     for (size_t e = 0; e < bd->nbi; e++)
         ac[e] = bd->A[e] * s.st.C[0][bd->idx[e]];
-    rdsph_band_average(bd, &s.sc.L.st, 1, &ac, &cb);
+    rdsph_band_average(bd, &s.sc.L, 1, &ac, &cb);
     double worst = 0, worst_avg = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++) {
         double cl = cb[e], geq = k1 * cl / (k1 * cl + k2);

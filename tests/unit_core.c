@@ -272,8 +272,7 @@ static void fast_vs_naive(const char *what, const char *text, const char **sets,
     for (int n = 0; n < 50 && stepped; n++)
         stepped = rdsph_sim_step(&s1, s1.dt) == 0 && rdsph_sim_step(&s2, s1.dt) == 0;
     stepped = stepped && rdsph_sim_sync(&s1) == 0 && rdsph_sim_sync(&s2) == 0;
-    tap_ok(stepped, "%s: fast and naive plans step 50 times (%s neighbour lists)", what,
-           s1.sc.band[0]->col ? "32-bit" : "16-bit");
+    tap_ok(stepped, "%s: fast and naive plans step 50 times", what);
     double dc = 0, dg = 0, scale = 0, gscale = 0;
     for (size_t i = 0; i < s1.sc.L.np; i++)
         if (rdsph_lat_interior(&s1.sc.L, i)) {
@@ -367,11 +366,11 @@ static void naive_tests(void)
     if (d)
         *d = 0, strcat(buf, "time: {end: 1}\n");
     fast_vs_naive("2D, mixed D, no-flux and fixed faces", buf, sets, 1);
-    rdsph_band_narrow_limit = -1; /* the 32-bit neighbour lists */
-    fast_vs_naive("2D, 32-bit lists", buf, sets, 1);
-    rdsph_band_narrow_limit = 32767;
     /* 3D: a sphere cut by symmetry planes (mirrored band images) */
     fast_vs_naive("3D sphere, symmetry planes", sphere3d, NULL, 0);
+    /* and with the tangential surface diffusion (the normals in the sweeps) */
+    const char *tang[] = {"time.surface_diffusion=tangential"};
+    fast_vs_naive("3D sphere, tangential surface diffusion", sphere3d, tang, 1);
     /* two interfaces carrying one species, each reading the wall: the
      * scratch lattice (rdsph_ctx_lattice) changes band within a step */
     fast_vs_naive("2D, two interfaces", TWO_BANDS, NULL, 0);

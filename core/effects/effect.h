@@ -54,8 +54,8 @@ typedef struct rdsph_ctx {
  * of memory.  The caller writes b's positions (ghost images too) before it
  * reads. */
 double *rdsph_ctx_lattice(rdsph_ctx *ctx, const rdsph_band *b);
-/* eq. (11) over band b as rdsph_band_average, the sums over the stencil's
- * lines through lat (rdsph_ctx_lattice), not the neighbour lists */
+/* eq. (11) over band b as rdsph_band_average, through lat
+ * (rdsph_ctx_lattice) */
 void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
                               double *const *G, double *lat);
 
@@ -133,14 +133,16 @@ void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
 void rdsph_surface_average_free(void *state);
 int rdsph_surface_average_interface(const void *state);
 /* eq. (11) over band b: G[a] from m[a] for ns slots (ghost images of m are
- * refreshed first, of G after). */
-void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
-                        double *const *G);
+ * refreshed first, of G after), through a scratch lattice of its own (for
+ * the set-up; the step's effects use rdsph_band_average_lines); -1 if out
+ * of memory. */
+int rdsph_band_average(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
+                       double *const *G);
 /* eq. (11) of one field at the n band entries of list (entries 0 to n - 1
  * if list is NULL), out[r] for entry list[r], from
  * ml, m in the lattice's layout (0 off the band, ghost images current,
  * finite everywhere): the stencil's lines (lattice.h), one vector load a
- * line instead of the neighbour lists' gather an entry. */
+ * line instead of a gather an entry. */
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
                                 long n, const double *ml, double *out);
 /* The wall lead ell of each band particle of a one-sided band (band_wall.c):

@@ -589,10 +589,13 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
         /* <A/V> and <ell>: static */
         for (size_t e = 0; e < b->nbi; e++)
             t[e] = b->A[e] * b->A[e] / x->V;
-        rdsph_band_average(b, &sc->L.st, 1, &t, &avr);
+        int rc = rdsph_band_average(b, &sc->L, 1, &t, &avr);
         for (size_t e = 0; e < b->nbi; e++)
             t[e] = b->A[e] * b->ell[e];
-        rdsph_band_average(b, &sc->L.st, 1, &t, &lbar);
+        if (rc || rdsph_band_average(b, &sc->L, 1, &t, &lbar)) {
+            free(wl), free(avr), free(t), free(lbar);
+            goto oom;
+        }
         for (size_t e = 0; e < b->nbi; e++)
             for (int a = 0; a < x->ns; a++) {
                 const long i = b->idx[e];

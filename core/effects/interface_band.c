@@ -98,8 +98,7 @@ static void band_free(void *state)
     if (!b || b->cached)
         return;
     free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm), free(b->ell);
-    free(b->row), free(b->col), free(b->dcol), free(b->sq), free(b->avg);
-    free(b->grow), free(b->gsrc), free(b->gq), free(b->gq2);
+    free(b->avg);
     free(b);
 }
 
@@ -123,7 +122,7 @@ static void hand_over(const rdsph_stencil *st, const double *area, const unsigne
 }
 
 static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg);
-static int band_csr(rdsph_band *b, const rdsph_stencil *st);
+static int band_avg(rdsph_band *b, const rdsph_stencil *st);
 
 static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err);
 
@@ -391,7 +390,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         free(avg);
     }
     free(gc);
-    if (band_csr(b, &L->st))
+    if (band_avg(b, &L->st))
         goto oom;
     return b;
 oom:
@@ -401,85 +400,21 @@ oom:
     return NULL;
 }
 
-long rdsph_band_narrow_limit = 32767;
-
-/* The stencil entry whose offset is e_q reflected on the axes of flip. */
-static int mirror_entry(const rdsph_stencil *st, int q, unsigned flip)
-{
-    double f[3];
-    for (int d = 0; d < 3; d++)
-        f[d] = (flip >> d & 1 ? -1 : 1) * st->e[q][d];
-    for (int p = 0; p < st->n; p++)
-        if (fabs(st->e[p][0] - f[0]) + fabs(st->e[p][1] - f[1]) + fabs(st->e[p][2] - f[2]) <
-            1e-9 * st->r[q])
-            return p;
-    return q; /* unreachable: the stencil is symmetric */
-}
-
-/* The CSR neighbour lists and the averaging denominators (scene.h). */
-static int band_csr(rdsph_band *b, const rdsph_stencil *st)
+/* The eq. (11) denominators (scene.h): the band's neighbours of each
+ * interior entry, mirror images included, through the map. */
+static int band_avg(rdsph_band *b, const rdsph_stencil *st)
 {
     const long nbi = (long)b->nbi;
-    b->row = malloc(sizeof(size_t) * ((size_t)nbi + 1));
-    b->grow = malloc(sizeof(unsigned) * ((size_t)nbi + 1));
     b->avg = malloc(sizeof(double) * ((size_t)nbi + 1));
-    if (!b->row || !b->grow || !b->avg)
-        return -1;
-    b->row[0] = 0;
-    b->grow[0] = 0;
-    long far = 0; /* largest |j - e| */
-    size_t ng = 0;
-    for (long e = 0; e < nbi; e++) {
-        size_t n = 0;
-        for (int q = 0; q < st->n; q++) {
-            const int j = b->map[b->idx[e] + st->off[q]];
-            if (j < 0)
-                continue;
-            if (j >= nbi) {
-                ng++;
-                continue;
-            }
-            n++;
-            if (labs(j - e) > far)
-                far = labs(j - e);
-        }
-        b->row[e + 1] = b->row[e] + n;
-        if (ng > 0xffffffffu)
-            return -1;
-        b->grow[e + 1] = (unsigned)ng;
-    }
-    const size_t nnz = b->row[nbi];
-    const int narrow = far <= rdsph_band_narrow_limit && far <= 32767;
-    if (narrow)
-        b->dcol = malloc(sizeof(short) * (nnz + 1));
-    else
-        b->col = malloc(sizeof(int) * (nnz + 1));
-    b->sq = malloc(nnz + 1);
-    b->gsrc = malloc(sizeof(int) * (ng + 1));
-    b->gq = malloc(ng + 1);
-    b->gq2 = malloc(ng + 1);
-    if ((!b->dcol && !b->col) || !b->sq || !b->gsrc || !b->gq || !b->gq2)
+    if (!b->avg)
         return -1;
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
-        size_t k = b->row[e], g = b->grow[e];
         double den = st->W0 * b->A[e];
         for (int q = 0; q < st->n; q++) {
             const int j = b->map[b->idx[e] + st->off[q]];
-            if (j < 0)
-                continue;
-            den += st->W[q] * b->A[j];
-            if (j >= nbi) {
-                b->gsrc[g] = (int)b->src[j];
-                b->gq[g] = (unsigned char)q;
-                b->gq2[g++] = (unsigned char)mirror_entry(st, q, b->flip[j]);
-            } else {
-                if (narrow)
-                    b->dcol[k] = (short)(j - e);
-                else
-                    b->col[k] = j;
-                b->sq[k++] = (unsigned char)q;
-            }
+            if (j >= 0)
+                den += st->W[q] * b->A[j];
         }
         b->avg[e] = 1 / den;
     }

@@ -1,7 +1,8 @@
 /* surface_average.c — the surface concentration, eq. (11) of Adami et al.:
  *   Gamma_i = sum_j m_j W_ij / sum_j A_j W_ij
- * over neighbouring interface particles (self included), swept over the
- * band's CSR lists (the denominator is static: built with the band).  The surface mass
+ * over neighbouring interface particles (self included), summed along the
+ * stencil's lines through a lattice field that holds m on the band and 0
+ * elsewhere (the denominator is static: built with the band).  The surface mass
  * m is the conserved state; Gamma is derived from it by this average, which
  * keeps particles with tiny area at the band's fringes from producing
  * wild local concentrations (the paper's reason for the step).  The naive
@@ -21,46 +22,6 @@ void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
     for (int a = 0; a < ns; a++)
         for (size_t e = b->nbi; e < b->nb; e++)
             f[a][e] = f[a][b->src[e]];
-}
-
-/* Eq. (11) at band entry e; WIDE (a constant at each call) picks the
- * 32-bit neighbour lists.  Four partial sums: one chain is bound by the FMA
- * latency. */
-static inline double average_row(const rdsph_band *b, const rdsph_stencil *st,
-                                 const double *restrict ma, long e, const int WIDE)
-{
-    const size_t *restrict row = b->row;
-    const int *restrict col = b->col;
-    const short *restrict dcol = b->dcol;
-    const unsigned char *restrict sq = b->sq;
-    const double *restrict W = st->W;
-    const double *restrict me = WIDE ? ma : ma + e; /* base of the column indices */
-#define J(k) (WIDE ? col[k] : dcol[k])
-    double s0 = st->W0 * ma[e], s1 = 0, s2 = 0, s3 = 0;
-    size_t k = row[e];
-    const size_t end = row[e + 1];
-    for (; k + 4 <= end; k += 4) {
-        s0 += W[sq[k]] * me[J(k)];
-        s1 += W[sq[k + 1]] * me[J(k + 1)];
-        s2 += W[sq[k + 2]] * me[J(k + 2)];
-        s3 += W[sq[k + 3]] * me[J(k + 3)];
-    }
-    for (; k < end; k++)
-        s0 += W[sq[k]] * me[J(k)];
-    for (unsigned g = b->grow[e]; g < b->grow[e + 1]; g++) /* mirror images */
-        s1 += W[b->gq[g]] * ma[b->gsrc[g]];
-#undef J
-    return ((s0 + s1) + (s2 + s3)) * b->avg[e];
-}
-
-/* Eq. (11) for one slot over the whole band */
-static inline void average_slot(const rdsph_band *b, const rdsph_stencil *st,
-                                const double *restrict ma, double *restrict Ga, const int WIDE)
-{
-    const long n = (long)b->nbi;
-#pragma omp parallel for schedule(dynamic, 8192) if (n >= RDSPH_OMP_GRAIN / 2)
-    for (long e = 0; e < n; e++)
-        Ga[e] = average_row(b, st, ma, e, WIDE);
 }
 
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
@@ -104,17 +65,15 @@ void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int n
     rdsph_band_mirror(b, ns, G);
 }
 
-void rdsph_band_average(const rdsph_band *b, const rdsph_stencil *st, int ns, double *const *m,
-                        double *const *G)
+int rdsph_band_average(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
+                       double *const *G)
 {
-    rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses (outputs read them) */
-    for (int a = 0; a < ns; a++) {
-        if (b->col)
-            average_slot(b, st, m[a], G[a], 1);
-        else
-            average_slot(b, st, m[a], G[a], 0);
-    }
-    rdsph_band_mirror(b, ns, G);
+    double *lat = calloc(L->np, sizeof(double));
+    if (!lat)
+        return -1;
+    rdsph_band_average_lines(b, L, ns, m, G, lat);
+    free(lat);
+    return 0;
 }
 
 int rdsph_surface_average_interface(const void *state)

@@ -24,24 +24,24 @@ typedef struct surfdiff {
     /* the fast sweeps (surface_diffusion.c): blocks of eight lattice
      * particles that hold interior band entries */
     size_t nblk;
-    long *blk;                             /* lattice index of a block's first lane */
-    int *be0;                              /* band entry of its first band lane */
-    unsigned char *bits;                   /* bit l: lane l is an interior band entry */
-    rdsph_m8 *lane;                        /* -1 where a lane is an interior band entry */
-    int npad;                              /* rows of 8 lanes in pad: 4, or 7 (tangential) */
-    double *pad;                           /* per block: S_x, S_y, S_z, ginv A / V (n_x, n_y, n_z) */
-    int npair;                             /* the stencil's symmetric pairs (q, -q) */
-    long poff[RDSPH_MAXSTENCIL];           /* offset of the pair's entry q (> 0) */
-    double w[3][RDSPH_MAXSTENCIL];         /* lap_q e_q of it, each component */
-    int cn[3];                             /* the pairs whose component d is not zero: */
-    long coff[3][RDSPH_MAXSTENCIL];        /* their offsets */
-    double cw[3][RDSPH_MAXSTENCIL];        /* and lap_q e_q,d */
-    double *fl;                            /* dim lattice fields: lambda, zero off the band */
-    double *glat;                          /* a lattice field for G: the context's scratch */
-    double *dm;                    /* nb: rate of one slot */
-    double *old;                   /* nb per diffused slot: m before the step (restore) */
-    int heun;                      /* second order in time (multirate steps): Heun's method */
-    double *mstar, *gstar, *dm2;   /* its predictor stage (nb each) */
+    long *blk;                      /* lattice index of a block's first lane */
+    int *be0;                       /* band entry of its first band lane */
+    unsigned char *bits;            /* bit l: lane l is an interior band entry */
+    rdsph_m8 *lane;                 /* -1 where a lane is an interior band entry */
+    int npad;                       /* rows of 8 lanes in pad: 4, or 7 (tangential) */
+    double *pad;                    /* per block: S_x, S_y, S_z, ginv A / V (n_x, n_y, n_z) */
+    int npair;                      /* the stencil's symmetric pairs (q, -q) */
+    long poff[RDSPH_MAXSTENCIL];    /* offset of the pair's entry q (> 0) */
+    double w[3][RDSPH_MAXSTENCIL];  /* lap_q e_q of it, each component */
+    int cn[3];                      /* the pairs whose component d is not zero: */
+    long coff[3][RDSPH_MAXSTENCIL]; /* their offsets */
+    double cw[3][RDSPH_MAXSTENCIL]; /* and lap_q e_q,d */
+    double *fl;                     /* dim lattice fields: lambda, zero off the band */
+    double *glat;                   /* a lattice field for G: the context's scratch */
+    double *dm;                     /* nb: rate of one slot */
+    double *old;                    /* nb per diffused slot: m before the step (restore) */
+    int heun;                       /* second order in time (multirate steps): Heun's method */
+    double *mstar, *gstar, *dm2;    /* its predictor stage (nb each) */
 } surfdiff;
 
 /* dm = L(G) for one slot's diffusivity: the fast sweep or the naive twin's. */

@@ -107,7 +107,8 @@ static int init_surface(rdsph_sim *s, int k, rdsph_err *err)
             G[e] = g;
         }
     }
-    rdsph_band_average(b, &s->sc.L.st, ns, s->st.m[k], s->st.G[k]);
+    if (rdsph_band_average(b, &s->sc.L, ns, s->st.m[k], s->st.G[k]))
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface concentrations");
     return 0;
 }
 

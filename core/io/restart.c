@@ -263,7 +263,9 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
         s->plan.e[i].due = idue[i], s->plan.e[i].pending = pend[i];
     for (int k = 0; k < c->nif; k++)
         if (s->sc.band[k])
-            rdsph_band_average(s->sc.band[k], &s->sc.L.st, rdsph_scene_slots(&s->sc, k), s->st.m[k],
-                               s->st.G[k]);
+            if (rdsph_band_average(s->sc.band[k], &s->sc.L, rdsph_scene_slots(&s->sc, k),
+                                   s->st.m[k], s->st.G[k]))
+                return rdsph_err_set(err, RDSPH_EFAIL,
+                                     "out of memory for the surface concentrations");
     return rdsph_output_xmf(o, s, err);
 }

@@ -107,8 +107,7 @@ void rdsph_shared_fini(rdsph_shared *sh)
         rdsph_band *b = sh->band[k].b;
         free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
         free(b->ell);
-        free(b->row), free(b->col), free(b->dcol), free(b->sq), free(b->avg);
-        free(b->grow), free(b->gsrc), free(b->gq), free(b->gq2);
+        free(b->avg);
         free(b);
     }
     if (sh->built) {

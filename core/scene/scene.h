@@ -26,28 +26,9 @@ typedef struct rdsph_band {
     double *nrm;         /* averaged normals (3 nb), tangential surface diffusion only */
     double *ell;         /* one-sided: C_i = C_wall + ell_i (F/D), nbi (band_wall.c), or NULL */
     long ell_unresolved; /* band particles with no wall along their normal (ell = 0) */
-    /* The band's neighbour lists in CSR form, built once with the band: row
-     * e < nbi lists the interior band entries j != e within the kernel's
-     * support, entries row[e] to row[e + 1], in stencil order, each with its
-     * stencil entry sq; the band operators of eq. (9)-(11) sweep them
-     * without the particle-to-band map.  The neighbours are stored as j - e
-     * in 16 bits (dcol) when every one fits, as j in 32 bits (col)
-     * otherwise: 3 bytes an entry instead of 5.  Neighbours that are ghost
-     * images (mirror faces) are listed apart, grow[e] to grow[e + 1], by
-     * their interior source gsrc: a mirrored scalar is the source's value,
-     * and a mirrored vector's flux along stencil entry q is the source's
-     * along gq2, the mirror image of q (e_gq2 = flip(e_q)). */
-    size_t *row;        /* nbi + 1 */
-    short *dcol;        /* j - e of each neighbour, or NULL */
-    int *col;           /* j of each neighbour, or NULL (when dcol is used) */
-    unsigned char *sq;  /* its stencil entry */
-    unsigned *grow;     /* nbi + 1 */
-    int *gsrc;          /* interior source of each ghost neighbour */
-    unsigned char *gq;  /* its stencil entry */
-    unsigned char *gq2; /* the mirror image of that entry */
-    double *avg;        /* nbi: 1 / sum_j W_ij A_j of eq. (11) (self included) */
-    int onesided;       /* one side of the interface carries the band */
-    int cached;         /* owned by an rdsph_shared, not by its effect */
+    double *avg;         /* nbi: 1 / sum_j W_ij A_j of eq. (11) (self included) */
+    int onesided;        /* one side of the interface carries the band */
+    int cached;          /* owned by an rdsph_shared, not by its effect */
 } rdsph_band;
 
 /* What cases with one geometry share (rdsph compare: variants that change
@@ -70,10 +51,6 @@ typedef struct rdsph_shared {
 } rdsph_shared;
 
 void rdsph_shared_fini(rdsph_shared *sh);
-
-/* Largest |j - e| the 16-bit neighbour lists hold (tests lower it to
- * exercise the 32-bit lists). */
-extern long rdsph_band_narrow_limit;
 
 typedef struct rdsph_scene {
     const rdsph_case *c;
