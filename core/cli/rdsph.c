@@ -16,7 +16,13 @@
  * the heap stays resident.  The set-up's temporaries (the band's colour
  * gradients, the wall's solve: tens of MB) then stay in the peak; with the
  * threshold fixed at 1 MiB every large block is mapped and returned when
- * freed (porous Case 1: 244 MiB peak instead of 250, docs/performance.md). */
+ * freed (porous Case 1: 244 MiB peak instead of 250, docs/performance.md).
+ * Those large blocks are mapped in 2 MiB pages where the kernel offers them
+ * on request (transparent huge pages in `madvise` mode, Debian's default):
+ * rdsph sets GLIBC_TUNABLES=glibc.malloc.hugetlb=1 in the same re-execution
+ * unless GLIBC_TUNABLES is set.  A first touch of 4 KiB pages cost porous
+ * Case 3 about 0.9 s of its set-up on a virtual machine whose page faults
+ * are slow, and the step runs 5-10 % faster with fewer TLB misses. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdlib.h>
 #include <unistd.h>
@@ -32,10 +38,16 @@ int main(int argc, char **argv)
     if (!getenv("MALLOC_MMAP_THRESHOLD_")) /* the user's setting stands */
         mallopt(M_MMAP_THRESHOLD, 1 << 20);
 #endif
-    if (!getenv("OMP_WAIT_POLICY") && !getenv("GOMP_SPINCOUNT") && !getenv("KMP_BLOCKTIME") &&
-        !getenv("RDSPH_OMP_WAIT_SET")) {
-        setenv("GOMP_SPINCOUNT", "1000", 1);
-        setenv("KMP_BLOCKTIME", "1", 1);
+    const int omp =
+        !getenv("OMP_WAIT_POLICY") && !getenv("GOMP_SPINCOUNT") && !getenv("KMP_BLOCKTIME");
+    const int thp = !getenv("GLIBC_TUNABLES");
+    if ((omp || thp) && !getenv("RDSPH_OMP_WAIT_SET")) {
+        if (omp) {
+            setenv("GOMP_SPINCOUNT", "1000", 1);
+            setenv("KMP_BLOCKTIME", "1", 1);
+        }
+        if (thp)
+            setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1);
         setenv("RDSPH_OMP_WAIT_SET", "1", 1);
         execv("/proc/self/exe", argv); /* returns only on failure: carry on as we are */
     }

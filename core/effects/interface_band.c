@@ -205,6 +205,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     unsigned char *reach = calloc(L->np, 1);
     if (!reach)
         goto oom;
+#pragma omp parallel for schedule(dynamic, 4096)
     for (size_t i = 0; i < L->np; i++) {
         int ph = L->phase[i];
         int side = ph == f->ph[0] ? 0 : ph == f->ph[1] ? 1 : -1;
@@ -215,6 +216,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     }
     for (size_t q = 0; q < L->nghost; q++)
         reach[L->ghost[q]] = reach[L->gsrc[q]];
+#pragma omp parallel for schedule(dynamic, 4096)
     for (size_t i = 0; i < L->np; i++) {
         int ph = L->phase[i];
         int side = ph == f->ph[0] ? 0 : ph == f->ph[1] ? 1 : -1;
@@ -273,6 +275,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             free(add), free(src);
             goto oom;
         }
+#pragma omp parallel for schedule(dynamic, 4096)
         for (size_t j = 0; j < L->np; j++) {
             if (area[j] <= 0 || L->phase[j] == carry || !rdsph_lat_interior(L, j))
                 continue;

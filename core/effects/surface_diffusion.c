@@ -343,24 +343,32 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
             sd->blk[++k] = i / 8 * 8;
             sd->be0[k] = (int)e;
         }
-        const int l = (int)(i % 8);
+    }
+    const long nk = (long)n;
+#pragma omp parallel for schedule(dynamic, 1024)
+    for (long k = 0; k < nk; k++) {
         double *P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
-        double den = 0, S[3] = {0, 0, 0};
-        for (int q = 0; q < st->n; q++) { /* the band's neighbours, mirror images included */
-            if (b->map[i + st->off[q]] < 0)
-                continue;
-            den += st->r[q] * st->r[q] * st->lap[q];
+        const size_t end = k + 1 < nk ? (size_t)sd->be0[k + 1] : b->nbi;
+        for (size_t e = (size_t)sd->be0[k]; e < end; e++) {
+            const long i = b->idx[e];
+            const int l = (int)(i % 8);
+            double den = 0, S[3] = {0, 0, 0};
+            for (int q = 0; q < st->n; q++) { /* the band's neighbours, mirror images included */
+                if (b->map[i + st->off[q]] < 0)
+                    continue;
+                den += st->r[q] * st->r[q] * st->lap[q];
+                for (int d = 0; d < 3; d++)
+                    S[d] += st->lap[q] * st->e[q][d];
+            }
             for (int d = 0; d < 3; d++)
-                S[d] += st->lap[q] * st->e[q][d];
+                P[8 * d + l] = S[d];
+            P[24 + l] = den > 0 ? L->dim / den * b->A[e] / L->V : 0; /* eq. (10) and lambda */
+            if (sd->tangential)
+                for (int d = 0; d < 3; d++)
+                    P[32 + 8 * d + l] = b->nrm[3 * e + d];
+            sd->lane[k][l] = -1;
+            sd->bits[k] |= (unsigned char)(1u << l);
         }
-        for (int d = 0; d < 3; d++)
-            P[8 * d + l] = S[d];
-        P[24 + l] = den > 0 ? L->dim / den * b->A[e] / L->V : 0; /* eq. (10) and lambda */
-        if (sd->tangential)
-            for (int d = 0; d < 3; d++)
-                P[32 + 8 * d + l] = b->nrm[3 * e + d];
-        sd->lane[k][l] = -1;
-        sd->bits[k] |= (unsigned char)(1u << l);
     }
     return sd_tile(sd, L);
 }
