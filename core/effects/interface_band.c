@@ -98,7 +98,7 @@ static void band_free(void *state)
     if (!b || b->cached)
         return;
     free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm), free(b->ell);
-    free(b->avg);
+    free(b->avg), free(b->blk), free(b->be0), free(b->bits);
     free(b);
 }
 
@@ -123,6 +123,7 @@ static void hand_over(const rdsph_stencil *st, const double *area, const unsigne
 
 static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg);
 static int band_avg(rdsph_band *b, const rdsph_stencil *st);
+static int band_blocks(rdsph_band *b, const rdsph_lattice *L);
 
 static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err);
 
@@ -393,7 +394,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         free(avg);
     }
     free(gc);
-    if (band_avg(b, &L->st))
+    if (band_avg(b, &L->st) || band_blocks(b, L))
         goto oom;
     return b;
 oom:
@@ -421,6 +422,47 @@ static int band_avg(rdsph_band *b, const rdsph_stencil *st)
         }
         b->avg[e] = 1 / den;
     }
+    return 0;
+}
+
+/* The blocks (scene.h): a tile of 16 rows reads 5 x 20 rows of each
+ * field about it, 0.1 MB a field at 134 particles a row (whole planes
+ * would be 0.7 MB).  A block's result does not depend on the order. */
+#define RDSPH_BAND_TILE 16
+static int band_blocks(rdsph_band *b, const rdsph_lattice *L)
+{
+    size_t n = 0;
+    for (size_t e = 0; e < b->nbi; e++) /* interior entries ascend in the lattice */
+        if (e == 0 || b->idx[e] / 8 != b->idx[e - 1] / 8)
+            n++;
+    const int nt = (L->N[1] + RDSPH_BAND_TILE - 1) / RDSPH_BAND_TILE;
+    size_t *start = calloc((size_t)nt + 1, sizeof(size_t));
+    b->nblk = n;
+    b->blk = malloc(sizeof(long) * (n + 1));
+    b->be0 = malloc(sizeof(int) * (n + 1));
+    b->bits = calloc(n + 1, 1);
+    if (!start || !b->blk || !b->be0 || !b->bits || b->nbi > 0x7fffffff) {
+        free(start);
+        return -1;
+    }
+#define TILE(i) ((size_t)(i) / (size_t)L->N[0] % (size_t)L->N[1] / RDSPH_BAND_TILE)
+    for (size_t e = 0; e < b->nbi; e++)
+        if (e == 0 || b->idx[e] / 8 != b->idx[e - 1] / 8)
+            start[TILE(b->idx[e] / 8 * 8) + 1]++;
+    for (int t = 0; t < nt; t++)
+        start[t + 1] += start[t];
+    long k = -1;
+    for (size_t e = 0; e < b->nbi; e++) { /* in lattice order within a tile */
+        const long i = b->idx[e];
+        if (e == 0 || i / 8 != b->idx[e - 1] / 8) {
+            k = (long)start[TILE(i / 8 * 8)]++;
+            b->blk[k] = i / 8 * 8;
+            b->be0[k] = (int)e;
+        }
+        b->bits[k] |= (unsigned char)(1u << (i % 8));
+    }
+#undef TILE
+    free(start);
     return 0;
 }
 

@@ -9,8 +9,17 @@
  * twin is surface_average_naive.c. */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "effect.h"
+
+/* Eight doubles from p, unaligned. */
+static inline rdsph_v8 ld8(const double *p)
+{
+    rdsph_v8 v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
 
 typedef struct average {
     const rdsph_scene *sc;
@@ -33,6 +42,40 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
     for (long r = 0; r < n; r++) {
         const long e = list ? list[r] : r;
         out[r] = rdsph_lines_dot(&ln, ml + b->idx[e]) * b->avg[e];
+    }
+}
+
+/* Eq. (11) over the whole band, row-vectorised over the band's blocks
+ * (scene.h): eight particles at once, each pair of stencil entries (q, -q)
+ * (the same W) two vector loads and a multiply-add, from ml, m in the
+ * lattice's layout (0 off the band). */
+static void average_blocks(const rdsph_band *b, const rdsph_lattice *L, const double *ml,
+                           double *restrict out)
+{
+    const rdsph_stencil *st = &L->st;
+    long off[RDSPH_MAXSTENCIL];
+    double w[RDSPH_MAXSTENCIL];
+    int n = 0;
+    for (int q = 0; q < st->n; q++)
+        if (st->off[q] > 0)
+            off[n] = st->off[q], w[n++] = st->W[q];
+    const long nblk = (long)b->nblk;
+    const double W0 = st->W0;
+#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+    for (long k = 0; k < nblk; k++) {
+        const double *restrict p = ml + b->blk[k];
+        rdsph_v8 s0 = W0 * ld8(p), s1 = {0};
+        int q = 0;
+        for (; q + 2 <= n; q += 2) { /* two partial sums: the FMA latency */
+            s0 += w[q] * (ld8(p + off[q]) + ld8(p - off[q]));
+            s1 += w[q + 1] * (ld8(p + off[q + 1]) + ld8(p - off[q + 1]));
+        }
+        if (q < n)
+            s0 += w[q] * (ld8(p + off[q]) + ld8(p - off[q]));
+        s0 += s1;
+        long e = b->be0[k];
+        for (unsigned bits = b->bits[k]; bits; bits &= bits - 1, e++) /* in lane order */
+            out[e] = s0[__builtin_ctz(bits)] * b->avg[e];
     }
 }
 
@@ -60,7 +103,7 @@ void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int n
 #pragma omp parallel for schedule(static) if (b->nbi >= RDSPH_OMP_GRAIN)
         for (size_t e = 0; e < b->nb; e++)
             lat[b->idx[e]] = ma[e];
-        rdsph_band_average_lattice(b, L, NULL, (long)b->nbi, lat, G[a]);
+        average_blocks(b, L, lat, G[a]);
     }
     rdsph_band_mirror(b, ns, G);
 }

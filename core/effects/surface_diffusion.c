@@ -45,7 +45,7 @@ static inline rdsph_v8 keep8(rdsph_v8 v, rdsph_m8 m)
  * Two partial sums a component: one chain is bound by the FMA latency. */
 static inline void grad_block(const surfdiff *sd, long k, double Ds, const int DIM)
 {
-    const long i = sd->blk[k];
+    const long i = sd->b->blk[k];
     const double *restrict p = sd->glat + i;
     const long *restrict off = sd->poff;
     const double *restrict wx = sd->w[0], *restrict wy = sd->w[1], *restrict wz = sd->w[2];
@@ -108,7 +108,7 @@ static inline rdsph_v8 div_part(const surfdiff *sd, int d, const double *restric
 /* eq. (9) at block k, into the band entries of its lanes */
 static inline void div_block(const surfdiff *sd, long k, double *restrict dm, const int DIM)
 {
-    const long i = sd->blk[k], np = (long)sd->sc->L.np;
+    const long i = sd->b->blk[k], np = (long)sd->sc->L.np;
     const double *restrict fx = sd->fl + i, *restrict fy = fx + np, *restrict fz = fy + np;
     const double *restrict P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
     rdsph_v8 t = div_part(sd, 0, fx) + ld8(fx) * ld8(P);
@@ -116,8 +116,8 @@ static inline void div_block(const surfdiff *sd, long k, double *restrict dm, co
     if (DIM == 3)
         t += div_part(sd, 2, fz) + ld8(fz) * ld8(P + 16);
     const double V2 = sd->sc->L.V * sd->sc->L.V;
-    long e = sd->be0[k];
-    for (unsigned m = sd->bits[k]; m; m &= m - 1) /* the block's band entries, in lane order */
+    long e = sd->b->be0[k];
+    for (unsigned m = sd->b->bits[k]; m; m &= m - 1) /* the block's band entries, in lane order */
         dm[e++] = V2 * t[__builtin_ctz(m)];
 }
 
@@ -139,7 +139,7 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
 {
     const rdsph_band *b = sd->b;
     const rdsph_lattice *L = &sd->sc->L;
-    const long nb = (long)b->nb, nbi = (long)b->nbi, nblk = (long)sd->nblk;
+    const long nb = (long)b->nb, nbi = (long)b->nbi, nblk = (long)b->nblk;
     const long *restrict idx = b->idx;
     double *restrict g = sd->glat;
 #pragma omp parallel for schedule(static) if (nb >= RDSPH_OMP_GRAIN)
@@ -266,92 +266,35 @@ void rdsph_surface_diffusion_free(void *state)
     surfdiff *sd = state;
     if (!sd)
         return;
-    free(sd->lam), free(sd->dm), free(sd->old), free(sd->fl), free(sd->blk), free(sd->be0);
-    free(sd->lane), free(sd->pad), free(sd->bits);
+    free(sd->lam), free(sd->dm), free(sd->old), free(sd->fl);
+    free(sd->lane), free(sd->pad);
     free(sd->mstar), free(sd->gstar), free(sd->dm2);
     free(sd);
 }
 
-/* The blocks in the sweeps' order: tiles of RDSPH_SD_TILE lattice rows in
- * y, each swept from the bottom plane up, so that the five planes of rows
- * the stencil reads around a tile stay in the core's cache for the next
- * plane (a tile of 16 rows reads 5 x 20 rows of each of three fields, 0.3
- * MB at 134 particles a row; whole planes would be 2 MB).  A block's
- * result does not depend on the order. */
-#define RDSPH_SD_TILE 16
-static int sd_tile(surfdiff *sd, const rdsph_lattice *L)
-{
-    const size_t n = sd->nblk, np = (size_t)sd->npad * 8;
-    const int nt = (L->N[1] + RDSPH_SD_TILE - 1) / RDSPH_SD_TILE;
-    size_t *start = calloc((size_t)nt + 1, sizeof(size_t));
-    long *blk = malloc(sizeof(long) * (n + 1));
-    int *be0 = malloc(sizeof(int) * (n + 1));
-    rdsph_m8 *lane = aligned_alloc(64, sizeof(rdsph_m8) * (n + 1));
-    double *pad = aligned_alloc(64, sizeof(double) * np * (n + 1));
-    unsigned char *bits = malloc(n + 1);
-    int rc = -1;
-    if (!start || !blk || !be0 || !lane || !pad || !bits)
-        goto done;
-#define TILE(i) ((size_t)(i) / (size_t)L->N[0] % (size_t)L->N[1] / RDSPH_SD_TILE)
-    for (size_t k = 0; k < n; k++)
-        start[TILE(sd->blk[k]) + 1]++;
-    for (int t = 0; t < nt; t++)
-        start[t + 1] += start[t];
-    for (size_t k = 0; k < n; k++) { /* in lattice order within a tile */
-        const size_t r = start[TILE(sd->blk[k])]++;
-        blk[r] = sd->blk[k], be0[r] = sd->be0[k], lane[r] = sd->lane[k], bits[r] = sd->bits[k];
-        memcpy(pad + r * np, sd->pad + k * np, sizeof(double) * np);
-    }
-#undef TILE
-    free(sd->blk), free(sd->be0), free(sd->lane), free(sd->pad), free(sd->bits);
-    sd->blk = blk, sd->be0 = be0, sd->lane = lane, sd->pad = pad, sd->bits = bits;
-    blk = NULL, be0 = NULL, lane = NULL, pad = NULL, bits = NULL;
-    rc = 0;
-done:
-    free(start), free(blk), free(be0), free(lane), free(pad), free(bits);
-    return rc;
-}
-
-/* The fast sweeps' blocks: the lattice's particles in aligned groups of
- * eight (a block's first index is a multiple of 8), those that hold an
- * interior band entry, with each lane's S_i, ginv_i A_i / V_i (zero off
- * the band) and, for the tangential mode, the normals. */
+/* Each block's lanes (the band's blocks, scene.h): S_i, ginv_i A_i / V_i
+ * (zero off the band) and, for the tangential mode, the normals, and the
+ * lanes' masks. */
 static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
 {
     const rdsph_stencil *st = &L->st;
-    size_t n = 0;
-    for (size_t e = 0; e < b->nbi; e++) /* interior entries ascend in the lattice */
-        if (e == 0 || b->idx[e] / 8 != b->idx[e - 1] / 8)
-            n++;
-    if (b->nbi > 0x7fffffff)
-        return -1;
-    sd->nblk = n;
+    const size_t n = b->nblk;
     sd->npad = sd->tangential ? 7 : 4;
-    sd->blk = malloc(sizeof(long) * (n + 1));
-    sd->be0 = malloc(sizeof(int) * (n + 1));
     sd->lane = aligned_alloc(64, sizeof(rdsph_m8) * (n + 1));
     sd->pad = aligned_alloc(64, sizeof(double) * 8 * (size_t)sd->npad * (n + 1));
-    sd->bits = calloc(n + 1, 1);
-    if (!sd->blk || !sd->be0 || !sd->lane || !sd->pad || !sd->bits)
+    if (!sd->lane || !sd->pad)
         return -1;
-    memset(sd->lane, 0, sizeof(rdsph_m8) * (n + 1));
-    memset(sd->pad, 0, sizeof(double) * 8 * (size_t)sd->npad * (n + 1));
-    long k = -1;
-    for (size_t e = 0; e < b->nbi; e++) {
-        const long i = b->idx[e];
-        if (k < 0 || i / 8 * 8 != sd->blk[k]) {
-            sd->blk[++k] = i / 8 * 8;
-            sd->be0[k] = (int)e;
-        }
-    }
     const long nk = (long)n;
 #pragma omp parallel for schedule(dynamic, 1024)
     for (long k = 0; k < nk; k++) {
         double *P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
-        const size_t end = k + 1 < nk ? (size_t)sd->be0[k + 1] : b->nbi;
-        for (size_t e = (size_t)sd->be0[k]; e < end; e++) {
+        memset(P, 0, sizeof(double) * 8 * (size_t)sd->npad);
+        long e = b->be0[k];
+        for (int l = 0; l < 8; l++) {
+            sd->lane[k][l] = b->bits[k] >> l & 1 ? -1 : 0;
+            if (!(b->bits[k] >> l & 1))
+                continue;
             const long i = b->idx[e];
-            const int l = (int)(i % 8);
             double den = 0, S[3] = {0, 0, 0};
             for (int q = 0; q < st->n; q++) { /* the band's neighbours, mirror images included */
                 if (b->map[i + st->off[q]] < 0)
@@ -366,11 +309,10 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
             if (sd->tangential)
                 for (int d = 0; d < 3; d++)
                     P[32 + 8 * d + l] = b->nrm[3 * e + d];
-            sd->lane[k][l] = -1;
-            sd->bits[k] |= (unsigned char)(1u << l);
+            e++;
         }
     }
-    return sd_tile(sd, L);
+    return 0;
 }
 
 void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err)

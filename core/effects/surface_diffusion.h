@@ -21,12 +21,7 @@ typedef struct surfdiff {
     int sp[RDSPH_MODEL_MAX_SLOTS]; /* species of each slot */
     int tangential;                /* project on the tangent plane (band normals exist) */
     double *lam;                   /* 3 nb: lambda_i of eq. (9) (the naive twin's) */
-    /* the fast sweeps (surface_diffusion.c): blocks of eight lattice
-     * particles that hold interior band entries */
-    size_t nblk;
-    long *blk;                      /* lattice index of a block's first lane */
-    int *be0;                       /* band entry of its first band lane */
-    unsigned char *bits;            /* bit l: lane l is an interior band entry */
+    /* the fast sweeps (surface_diffusion.c), over the band's blocks */
     rdsph_m8 *lane;                 /* -1 where a lane is an interior band entry */
     int npad;                       /* rows of 8 lanes in pad: 4, or 7 (tangential) */
     double *pad;                    /* per block: S_x, S_y, S_z, ginv A / V (n_x, n_y, n_z) */

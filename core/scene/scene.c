@@ -107,7 +107,7 @@ void rdsph_shared_fini(rdsph_shared *sh)
         rdsph_band *b = sh->band[k].b;
         free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
         free(b->ell);
-        free(b->avg);
+        free(b->avg), free(b->blk), free(b->be0), free(b->bits);
         free(b);
     }
     if (sh->built) {

@@ -27,6 +27,17 @@ typedef struct rdsph_band {
     double *ell;         /* one-sided: C_i = C_wall + ell_i (F/D), nbi (band_wall.c), or NULL */
     long ell_unresolved; /* band particles with no wall along their normal (ell = 0) */
     double *avg;         /* nbi: 1 / sum_j W_ij A_j of eq. (11) (self included) */
+    /* The band's blocks for the row-vectorised sweeps (eq. (9)-(11)): the
+     * lattice's particles in aligned groups of eight (a block's first index
+     * is a multiple of 8) that hold interior band entries, in tiles of
+     * RDSPH_BAND_TILE lattice rows in y, each from the bottom plane up, so
+     * that the five planes of rows the stencil reads around a tile stay in
+     * the core's cache for the next plane.  A block's band entries are
+     * consecutive, from be0, in the order of its lanes. */
+    size_t nblk;
+    long *blk;           /* lattice index of a block's first lane */
+    int *be0;            /* band entry of its first band lane */
+    unsigned char *bits; /* bit l: lane l is an interior band entry */
     int onesided;        /* one side of the interface carries the band */
     int cached;          /* owned by an rdsph_shared, not by its effect */
 } rdsph_band;
