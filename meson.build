@@ -16,6 +16,7 @@ deps_info = [
   ['yaml-0.1', 'libyaml-dev'],
   ['hdf5', 'libhdf5-dev'],
   ['gsl', 'libgsl-dev'],
+  ['zlib', 'zlib1g-dev'],
 ]
 deps = []
 foreach d : deps_info

@@ -2,7 +2,9 @@
  * attributes, text and field datasets (chunked, compressed, with units),
  * the extendible index of outputs. */
 #include <hdf5.h>
+#include <stdlib.h>
 #include <string.h>
+#include <zlib.h>
 
 #include "output_impl.h"
 
@@ -102,6 +104,8 @@ int rdsph_h5_write_ds(hid_t loc, const char *name, hid_t type, int rank, const h
     return rc < 0 ? -1 : 0;
 }
 
+#define RDSPH_H5_CHUNK 65536 /* rows a chunk, at most */
+
 /* A dataset chunked (at most 64 Ki rows a chunk) and compressed
  * (shuffle + deflate at level, output.compression, where HDF5 has deflate;
  * level 0: contiguous and raw), with its `units` attribute.  Fields are mostly runs of equal values
@@ -114,7 +118,8 @@ static hid_t create_z(hid_t loc, const char *name, hid_t type, int rank, const h
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
-    hsize_t chunk[2] = {dims[0] < 65536 ? dims[0] : 65536, rank > 1 ? dims[1] : 1};
+    hsize_t chunk[2] = {dims[0] < RDSPH_H5_CHUNK ? dims[0] : RDSPH_H5_CHUNK,
+                        rank > 1 ? dims[1] : 1};
     if (dims[0] > 0 && level > 0) {
         H5Pset_chunk(dcpl, rank, chunk);
         if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
@@ -140,11 +145,60 @@ static int close_z(hid_t ds, const char *units, herr_t rc)
     return ds < 0 || rc < 0 ? -1 : 0;
 }
 
+/* The chunks of a dataset made by create_z (rows x cols elements of esize
+ * bytes, RDSPH_H5_CHUNK rows a chunk), filtered by the threads and written
+ * whole (H5Dwrite_chunk): what HDF5's shuffle and deflate filters store
+ * (the bytes of the elements by significance, then zlib's compress2), so
+ * every reader decodes them as usual, in the wall time of a fraction of the
+ * chunks (a 1M-particle field: 0.3 s by HDF5's filters on one core).  A
+ * chunk's bytes depend only on its data: the file does not depend on the
+ * thread count.  Chunks past the end are padded with HDF5's fill value, 0. */
+static herr_t write_chunks(hid_t ds, const void *data, size_t esize, hsize_t rows, hsize_t cols,
+                           int level)
+{
+    const hsize_t crow = rows < RDSPH_H5_CHUNK ? rows : RDSPH_H5_CHUNK;
+    const size_t cbytes = (size_t)(crow * cols) * esize, n = (size_t)(crow * cols);
+    const long nch = (long)((rows + crow - 1) / crow);
+    const long group = 8; /* chunks in memory at once */
+    const uLong bound = compressBound((uLong)cbytes);
+    unsigned char *raw = malloc((size_t)group * cbytes), *z = malloc((size_t)group * bound);
+    uLongf *zlen = malloc(sizeof(uLongf) * (size_t)group);
+    int fail = !raw || !z || !zlen;
+    for (long c0 = 0; !fail && c0 < nch; c0 += group) {
+        const long m = nch - c0 < group ? nch - c0 : group;
+#pragma omp parallel for schedule(dynamic, 1) reduction(| : fail)
+        for (long c = 0; c < m; c++) {
+            const size_t r0 = (size_t)(c0 + c) * (size_t)crow;
+            const size_t have =
+                ((size_t)rows - r0 < (size_t)crow ? (size_t)rows - r0 : (size_t)crow) *
+                (size_t)cols;
+            const unsigned char *src = (const unsigned char *)data + r0 * (size_t)cols * esize;
+            unsigned char *dst = raw + (size_t)c * cbytes;
+            for (size_t j = 0; j < esize; j++) /* the shuffle */
+                for (size_t i = 0; i < n; i++)
+                    dst[j * n + i] = i < have ? src[i * esize + j] : 0;
+            zlen[c] = bound;
+            fail |= compress2(z + (size_t)c * bound, &zlen[c], dst, (uLong)cbytes, level) != Z_OK;
+        }
+        for (long c = 0; !fail && c < m; c++) {
+            const hsize_t off[2] = {(hsize_t)(c0 + c) * crow, 0};
+            fail =
+                H5Dwrite_chunk(ds, H5P_DEFAULT, 0, off, (size_t)zlen[c], z + (size_t)c * bound) < 0;
+        }
+    }
+    free(raw), free(z), free(zlen);
+    return fail ? -1 : 0;
+}
+
 int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hsize_t *dims,
                      const void *data, const char *units, int level)
 {
     hid_t ds = create_z(loc, name, type, rank, dims, level);
-    herr_t rc = ds >= 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1;
+    const int filtered = dims[0] > 0 && level > 0 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0;
+    herr_t rc = ds < 0     ? -1
+                : filtered ? write_chunks(ds, data, H5Tget_size(type), dims[0],
+                                          rank > 1 ? dims[1] : 1, level)
+                           : H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
     return close_z(ds, units, rc);
 }
 
