@@ -28,9 +28,13 @@ typedef struct average {
 
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
 {
-    for (int a = 0; a < ns; a++)
-        for (size_t e = b->nbi; e < b->nb; e++)
-            f[a][e] = f[a][b->src[e]];
+    const long n0 = (long)b->nbi, n1 = (long)b->nb;
+    for (int a = 0; a < ns; a++) {
+        double *restrict fa = f[a];
+#pragma omp parallel for schedule(static) if (n1 - n0 >= RDSPH_OMP_GRAIN)
+        for (long e = n0; e < n1; e++)
+            fa[e] = fa[b->src[e]];
+    }
 }
 
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
