@@ -138,8 +138,8 @@ int rdsph_surface_average_interface(const void *state);
  * of memory. */
 int rdsph_band_average(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
                        double *const *G);
-/* eq. (11) of one field at the n band entries of list (entries 0 to n - 1
- * if list is NULL), out[r] for entry list[r], from
+/* eq. (11) of one field at the n band entries of list, out[r] for entry
+ * list[r] (the whole band sweeps the band's blocks instead), from
  * ml, m in the lattice's layout (0 off the band, ghost images current,
  * finite everywhere): the stencil's lines (lattice.h), one vector load a
  * line instead of a gather an entry. */

@@ -318,11 +318,9 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
 void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
 {
     const rdsph_interface *f = &sc->c->ifc[k];
-    /* aligned for the lines' weights (lattice.h) */
-    surfdiff *sd = aligned_alloc(64, (sizeof *sd + 63) / 64 * 64);
+    surfdiff *sd = calloc(1, sizeof *sd);
     if (!sd)
         goto oom;
-    memset(sd, 0, sizeof *sd);
     sd->sc = sc;
     sd->b = sc->band[k];
     sd->k = k;

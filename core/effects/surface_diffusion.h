@@ -5,10 +5,6 @@
 
 #include "effect.h"
 
-/* Four doubles in one register (GCC and clang vector extension): a
- * vector (x, y, z, 0) of eq. (9) and eq. (10) is one load and one FMA. */
-typedef double rdsph_v4 __attribute__((vector_size(32)));
-
 /* Eight lane masks (all bits set: the lane is kept). */
 typedef long long rdsph_m8 __attribute__((vector_size(64)));
 

@@ -77,8 +77,7 @@ typedef struct rdsph_lines {
  * particle itself. */
 void rdsph_stencil_lines(const rdsph_lattice *L, const double *wq, double w0, rdsph_lines *ln);
 
-/* eight lanes in registers (a GNU C vector, as rdsph_v4 in
- * surface_diffusion.h): two accumulators, each line one unaligned load and
+/* eight lanes in registers (a GNU C vector): two accumulators, each line one unaligned load and
  * one multiply-add */
 typedef double rdsph_v8 __attribute__((vector_size(64)));
 
