@@ -14,7 +14,6 @@ cc = meson.get_compiler('c')
 # installs them all.
 deps_info = [
   ['yaml-0.1', 'libyaml-dev'],
-  ['hdf5', 'libhdf5-dev'],
   ['gsl', 'libgsl-dev'],
   ['zlib', 'zlib1g-dev'],
 ]
@@ -26,6 +25,29 @@ foreach d : deps_info
   endif
   deps += dep
 endforeach
+# Distributed runs (-Dmpi=enabled): Open MPI and the parallel HDF5 built
+# with it.  The default build is serial and takes the serial HDF5 by name:
+# with libhdf5-openmpi-dev installed too, Debian points the plain `hdf5`
+# at the parallel one.
+use_mpi = get_option('mpi')
+if use_mpi.enabled()
+  mpi = dependency('mpi', language : 'c', required : false)
+  hdf5 = dependency('hdf5-openmpi', required : false)
+  if not mpi.found() or not hdf5.found()
+    error('-Dmpi=enabled needs Open MPI and the parallel HDF5: install the Debian packages libopenmpi-dev openmpi-bin libhdf5-openmpi-dev (or run tools/setup --mpi as root)')
+  endif
+  deps += [mpi, hdf5]
+  add_project_arguments('-DRDSPH_MPI', language : 'c')
+else
+  hdf5 = dependency('hdf5-serial', required : false)
+  if not hdf5.found()
+    hdf5 = dependency('hdf5', required : false)
+  endif
+  if not hdf5.found()
+    error('rdsph needs hdf5: install the Debian package libhdf5-dev (or run tools/setup as root)')
+  endif
+  deps += hdf5
+endif
 omp = dependency('openmp', required : false)
 if not omp.found()
   error('rdsph needs OpenMP: install the Debian package libomp-dev (clang) or use gcc (or run tools/setup as root)')

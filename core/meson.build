@@ -46,6 +46,8 @@ core_sources = files(
   'integrate/sim.c',
   'integrate/estimate.c',
   'integrate/accuracy.c',
+  'integrate/distribute.c',
+  'par/par.c',
   'io/output.c',
   'io/restart.c',
   'io/describe.c',

@@ -120,3 +120,11 @@ val_sym = executable('validation_symmetry', 'validation_symmetry.c', dependencie
   include_directories : test_inc, c_args : src_root_arg)
 test('symmetry-faces', val_sym, suite : 'validation', protocol : 'tap', env : test_env,
   depends : plugin_targets, timeout : 300)
+
+# distributed runs (an MPI build): bitwise the serial results on 1-4 ranks
+if use_mpi.enabled()
+  test('distributed', find_program('sh'),
+    args : [files('mpi_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+    depends : plugin_targets + [rdsph_exe], suite : 'mpi', protocol : 'tap', env : test_env,
+    is_parallel : false, timeout : 600)
+endif

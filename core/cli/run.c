@@ -69,6 +69,26 @@ static void progress(const rdsph_sim *s, double t_end, double wall, int tty, int
     fflush(stderr);
 }
 
+/* Is this process the one that writes (rank 0 of a distributed run)? */
+static int is_root(const rdsph_sim *s)
+{
+    return !rdsph_par_on(&s->sc.L) || s->sc.L.par->rank == 0;
+}
+
+/* An output: in a distributed run the ranks' slabs gathered on rank 0,
+ * which writes; every rank learns the outcome. */
+static int output_write(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
+{
+    if (!rdsph_par_on(&s->sc.L))
+        return rdsph_output_write(o, s, err);
+    rdsph_sim_gather(s);
+    int rc = is_root(s) ? rdsph_output_write(o, s, err) : 0;
+    rc = rdsph_par_agree(&s->sc.L, rc, NULL, 0, NULL, 0);
+    if (rc && !is_root(s))
+        rdsph_err_set(err, rc, "rank 0 could not write the output");
+    return rc;
+}
+
 /* Write the state as an output between the scheduled ones (a checkpoint,
  * an interrupt): the fields synchronised for readers, the run's own state
  * (between multirate steps) stored for a restart and put back after. */
@@ -82,7 +102,7 @@ static int write_state(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
     if (rc)
         rdsph_err_set(err, rc, "%s", s->failmsg);
     else
-        rc = rdsph_output_write(o, s, err);
+        rc = output_write(o, s, err);
     o->raw = NULL;
     rdsph_snapshot_restore(&raw, s);
     rdsph_snapshot_free(&raw);
@@ -102,20 +122,42 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     rdsph_err err;
     rdsph_output o;
     FILE *info = quiet ? NULL : stdout;
-    int rc;
-    if (resume) { /* continue in outfile from its last complete output */
-        rc = rdsph_output_resume(&o, outfile, s, &err);
+    rdsph_lattice *L = &s->sc.L;
+    const int root = is_root(s);
+    int rc = 0;
+    memset(&o, 0, sizeof o);
+    if (resume) {   /* continue in outfile from its last complete output */
+        if (root) { /* rank 0 reads it as a serial run would, and tells the others */
+            const rdsph_par *par = L->par;
+            L->par = NULL;
+            rc = rdsph_output_resume(&o, outfile, s, &err);
+            L->par = par;
+        }
+        if (rdsph_par_on(L)) {
+            rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
+            if (rc && !root)
+                rdsph_err_set(&err, rc, "rank 0 could not restart from %s", outfile);
+            if (!rc)
+                rdsph_sim_bcast(s);
+        }
         if (!rc && info)
             fprintf(stderr, "  restarting from output %d of %s at t = %g (step %ld)\n",
                     o.nsteps - 1, outfile, s->st.t, s->st.step);
     } else {
-        rc = rdsph_output_open(&o, outfile, s, &err);
+        if (root)
+            rc = rdsph_output_open(&o, outfile, s, &err);
+        if (rdsph_par_on(L)) {
+            rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
+            if (rc && !root)
+                rdsph_err_set(&err, rc, "rank 0 could not open %s", outfile);
+        }
         if (!rc)
-            rc = rdsph_output_write(&o, s, &err);
+            rc = output_write(&o, s, &err);
     }
     if (rc) {
         rdsph_err_print(&err);
-        rdsph_output_close(&o);
+        if (root)
+            rdsph_output_close(&o);
         return rc;
     }
     if (on_output)
@@ -135,6 +177,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
             dt = target - s->st.t;
         const int final = next == c->nout - 1 && s->st.t + dt >= target - 1e-9 * dt;
         if (final && st) {
+            rdsph_sim_gather(s);
             for (int sp = 0; sp < c->nsp; sp++) {
                 double b;
                 rdsph_sim_mass(s, sp, &b, &before[sp], NULL);
@@ -162,7 +205,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
                 break;
             }
             const double tw = rdsph_wtime();
-            rc = rdsph_output_write(&o, s, &err);
+            rc = output_write(&o, s, &err);
             out_s += rdsph_wtime() - tw;
             if (rc) {
                 rdsph_err_print(&err);
@@ -180,8 +223,13 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
             progress(s, c->t_end, now - t0, tty, 0);
             last = now;
         }
-        if (c->checkpoint_every > 0 && now - last_ckpt >= c->checkpoint_every &&
-            next < c->nout) { /* a state output between the scheduled ones */
+        int ckpt = c->checkpoint_every > 0 && now - last_ckpt >= c->checkpoint_every;
+        if (rdsph_par_on(L)) { /* rank 0's clock decides, a signal to any rank stops all */
+            int fl[2] = {interrupted, root && ckpt};
+            rdsph_par_agree(L, 0, NULL, 0, fl, 2);
+            interrupted = fl[0], ckpt = fl[1];
+        }
+        if (ckpt && next < c->nout) { /* a state output between the scheduled ones */
             if ((rc = write_state(&o, s, &err))) {
                 rdsph_err_print(&err);
                 break;
@@ -200,7 +248,8 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
              * (between multirate steps) kept for a restart */
             const int wrc = write_state(&o, s, &err);
             const int written = o.nsteps;
-            rdsph_output_close(&o);
+            if (root)
+                rdsph_output_close(&o);
             block_signals(0);
             if (wrc)
                 rdsph_err_print(&err);
@@ -228,14 +277,15 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         st->wall = wall;
         st->output_seconds = out_s;
         st->outputs = o.nsteps;
-        snprintf(st->xmf, sizeof st->xmf, "%s", o.xmf);
+        snprintf(st->xmf, sizeof st->xmf, "%s", o.xmf ? o.xmf : "");
+        rdsph_sim_gather(s);
         for (int sp = 0; sp < c->nsp; sp++) {
             double b, m;
             rdsph_sim_mass(s, sp, &b, &m, NULL);
             st->flux[sp] = last_dt > 0 ? (m - before[sp]) / (last_dt + lag) : 0;
         }
     }
-    if (rdsph_output_close(&o) && !rc) {
+    if (root && rdsph_output_close(&o) && !rc) {
         fprintf(stderr, "%s: error: closing the output failed: %s\n", outfile,
                 errno ? strerror(errno) : "HDF5 could not write what it held");
         rc = RDSPH_EFAIL;
@@ -270,7 +320,42 @@ static double peak_mib(void)
     return kb / 1024;
 }
 
+/* The decomposition, for the plan: one line a rank. */
+static void print_ranks(const rdsph_par *par, const rdsph_lattice *L, FILE *f)
+{
+    double total = 0;
+    for (int r = 0; r < par->size; r++)
+        total += par->weight[r];
+    fprintf(f,
+            "  distributed: %d ranks, slabs along %c (boundaries on multiples of %d planes, "
+            "balancing particles + 6 x band particles; halo %d planes):\n",
+            par->size, "xyz"[par->axis], RDSPH_PAR_PLANES, RDSPH_PAR_HALO);
+    for (int r = 0; r < par->size; r++) {
+        const int a = par->lo[r] > L->g[par->axis] ? par->lo[r] : L->g[par->axis];
+        const int b = par->lo[r + 1] < L->g[par->axis] + L->n[par->axis]
+                          ? par->lo[r + 1]
+                          : L->g[par->axis] + L->n[par->axis];
+        fprintf(f, "    rank %d: planes %d-%d of %d, load %.1f %%\n", r, a - L->g[par->axis],
+                b - 1 - L->g[par->axis], L->n[par->axis], 100 * par->weight[r] / total);
+    }
+}
+
+static int run_cmd(int argc, char **argv, int nranks);
+
 int rdsph_cli_run(int argc, char **argv)
+{
+    int rank = 0;
+    const int nranks = rdsph_par_init(&argc, &argv, &rank);
+    if (rank > 0) { /* rank 0 speaks for a distributed run */
+        FILE *a = freopen("/dev/null", "w", stdout), *b = freopen("/dev/null", "w", stderr);
+        (void)a, (void)b;
+    }
+    const int rc = run_cmd(argc, argv, nranks);
+    rdsph_par_finalize();
+    return rc;
+}
+
+static int run_cmd(int argc, char **argv, int nranks)
 {
     const char *file = NULL, *out = NULL, *restart = NULL;
     const char *sets[64];
@@ -356,6 +441,24 @@ int rdsph_cli_run(int argc, char **argv)
         rdsph_case_fini(&c);
         return rc;
     }
+    rdsph_par par;
+    char pmsg[512] = "";
+    memset(&par, 0, sizeof par);
+    if (nranks > 1 && !dry) {
+        if (naive) {
+            fprintf(stderr, "rdsph run: error: --naive runs on one rank (mpirun -np 1)\n");
+            rdsph_sim_fini(&s);
+            rdsph_case_fini(&c);
+            return RDSPH_EINPUT;
+        }
+        if (rdsph_sim_distribute(&s, &par, pmsg, sizeof pmsg)) {
+            fprintf(stderr, "%s: error: %s\n", file, pmsg);
+            rdsph_par_fini(&par);
+            rdsph_sim_fini(&s);
+            rdsph_case_fini(&c);
+            return RDSPH_EINPUT;
+        }
+    }
     FILE *info = quiet ? NULL : stdout;
     if (dry) {
         printf("# resolved case (%s, overrides applied)\n%s", file, c.resolved);
@@ -384,6 +487,8 @@ int rdsph_cli_run(int argc, char **argv)
     if (info) {
         printf("rdsph: %s%s%s\n", file, c.description[0] ? " — " : "", c.description);
         rdsph_sim_print_plan(&s, stdout);
+        if (rdsph_par_on(&s.sc.L))
+            print_ranks(&par, &s.sc.L, stdout);
         if (!restart) {
             est = rdsph_estimate(&s, planned, c.nout, why, sizeof why);
             if (isfinite(est))
@@ -402,6 +507,7 @@ int rdsph_cli_run(int argc, char **argv)
                 "(drop -o)\n",
                 restart, out);
         rdsph_sim_fini(&s);
+        rdsph_par_fini(&par);
         rdsph_case_fini(&c);
         return RDSPH_EINPUT;
     }
@@ -410,6 +516,14 @@ int rdsph_cli_run(int argc, char **argv)
     const char *outfile = out ? out : c.outfile;
     rdsph_run_stats st;
     rc = rdsph_run_loop(&s, &c, outfile, restart != NULL, quiet, &st, NULL, NULL);
+    if (rdsph_par_on(&s.sc.L)) { /* the exchange's statistics over the ranks */
+        int most = (int)s.ctx.newton_iters_max;
+        const double lim = (double)s.ctx.wall_limited;
+        double all;
+        rdsph_par_agree(&s.sc.L, 0, NULL, 0, &most, 1);
+        rdsph_par_sum(&s.sc.L, &lim, &all, 1);
+        s.ctx.newton_iters_max = most, s.ctx.wall_limited = (long)all;
+    }
     if (!rc && info) {
         double wall = st.wall;
         printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
@@ -443,9 +557,10 @@ int rdsph_cli_run(int argc, char **argv)
                "C:%s\n",
                outfile, outfile, c.dim == 3 ? "z" : "r", c.sp[0].name);
     }
-    if (!rc && !restart)
+    if (!rc && !restart && !rdsph_par_on(&s.sc.L)) /* the calibration is of one process */
         rdsph_estimate_learn(&s, st.output_seconds, st.outputs - 1);
     rdsph_sim_fini(&s);
+    rdsph_par_fini(&par);
     rdsph_case_fini(&c);
     return rc;
 }

@@ -228,13 +228,16 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     double *restrict R = b->rate;
     const double cmin = b->cmin;
     const int nx = L->n[0];
+    int z0, z1, y0, y1; /* this rank's rows (all of them in a serial run) */
+    rdsph_par_rows(L, 2, &z0, &z1);
+    rdsph_par_rows(L, 1, &y0, &y1);
     for (size_t q = 0; q < b->sc->nfix_interior[sp]; q++)
         R[b->sc->fix[sp][q]] = 0.0; /* held: what flows out of them is inflow */
     double net = 0.0;
     if (b->book) { /* net inflow through fixed faces, for the mass balance */
 #pragma omp parallel for collapse(2) schedule(static) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
-        for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-            for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
+        for (int z = z0; z < z1; z++)
+            for (int y = y0; y < y1; y++) {
                 const size_t base = rdsph_lat_index(L, L->g[0], y, z);
                 for (int x = 0; x < nx; x++)
                     net += R[base + (size_t)x];
@@ -244,8 +247,8 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
 #pragma omp parallel for collapse(2) schedule(static)                                              \
     reduction(|                                                                                    \
               : bad) if (L->nint >= RDSPH_OMP_GRAIN)
-    for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-        for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
+    for (int z = z0; z < z1; z++)
+        for (int y = y0; y < y1; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
             double *restrict c = C + base;
             double *restrict d = R + base;
@@ -263,10 +266,10 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
         long first = -1;
         double v = 0;
         for (size_t i = 0; i < L->np && first < 0; i++)
-            if (rdsph_lat_interior(L, i) && !(C[i] >= cmin))
+            if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(C[i] >= cmin))
                 first = (long)i, v = C[i];
-        for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-            for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
+        for (int z = z0; z < z1; z++)
+            for (int y = y0; y < y1; y++) {
                 const size_t base = rdsph_lat_index(L, L->g[0], y, z);
                 memcpy(C + base, R + base, sizeof(double) * (size_t)nx);
             }
@@ -278,6 +281,8 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     double in = 0;
     for (size_t q = 0; q < b->ndir; q++) { /* sequential: order fixed */
         const long i = b->dir_i[q];
+        if (!rdsph_par_owns(L, i))
+            continue;
         const double c = (C[i] + dt * b->dir_c0[q]) / (1 + dt * b->dir_w[q]);
         in += c - C[i];
         C[i] = c;
@@ -297,9 +302,12 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     const double *restrict W = b->W;
     const double twoV = 2 * L->V;
     const int nx = L->n[0], ns = st->n;
+    int z0, z1, y0, y1; /* this rank's rows (all of them in a serial run) */
+    rdsph_par_rows(L, 2, &z0, &z1);
+    rdsph_par_rows(L, 1, &y0, &y1);
 #pragma omp parallel for collapse(2) schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
-    for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-        for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
+    for (int z = z0; z < z1; z++)
+        for (int y = y0; y < y1; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
             double *restrict o = out + base;
             const double *restrict c = C + base;
@@ -333,9 +341,10 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         }
     /* general path: mixed diffusivity in the stencil */
     const long *gen = b->gen;
-    const long ng = (long)b->ngen;
-#pragma omp parallel for schedule(dynamic, 1024) if (ng >= RDSPH_OMP_GRAIN / 8)
-    for (long q = 0; q < ng; q++) {
+    long g0, ng; /* the mixed particles this rank owns (gen ascends) */
+    rdsph_par_span(L, gen, (long)b->ngen, &g0, &ng);
+#pragma omp parallel for schedule(dynamic, 1024) if (ng - g0 >= RDSPH_OMP_GRAIN / 8)
+    for (long q = g0; q < ng; q++) {
         const long i = gen[q];
         const double di = D[i], ci = C[i];
         double acc = 0.0;

@@ -23,6 +23,7 @@
 
 #include <stdio.h>
 
+#include "../par/par.h"
 #include "../scene/scene.h"
 
 /* The evolving state: what a checkpoint holds. */

@@ -112,6 +112,12 @@ typedef struct exchange {
     double *cbar[NS]; /* nwlist: <C>, the eq. (11) average of C */
     block_ws *ws;     /* one Newton workspace per thread, kept between steps */
     int nws;
+    /* the blocks of up to BLOCK band entries the Newton solves take at
+     * once: block q is entries [bstart[q], bstart[q + 1]).  A block never
+     * spans two slab groups (par.h): its backward-Euler fallback is
+     * decided for the block, so that a distributed run's ranks, whose slabs
+     * end between groups, solve the same blocks as a serial run. */
+    long *bstart, nblocks;
 } exchange;
 
 /* Backward Euler for the block, from the start (a second-order stage that
@@ -136,9 +142,11 @@ static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     const int ns = x->ns, k = x->k;
     rdsph_state *S = ctx->state;
     const long nbi = (long)b->nbi;
+    long e0, e1; /* this rank's entries */
+    rdsph_par_span(&x->sc->L, b->idx, nbi, &e0, &e1);
     long bad = nbi;
-#pragma omp parallel for schedule(static) reduction(min : bad) if (nbi >= RDSPH_OMP_GRAIN)
-    for (long e = 0; e < nbi; e++) {
+#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+    for (long e = e0; e < e1; e++) {
         const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {
             const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
@@ -167,8 +175,8 @@ static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         }
     }
     double held_in[NS] = {0};
-#pragma omp parallel for schedule(static) reduction(+ : held_in[:NS]) if (nbi >= RDSPH_OMP_GRAIN)
-    for (long e = 0; e < nbi; e++) {
+#pragma omp parallel for schedule(static) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+    for (long e = e0; e < e1; e++) {
         const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {
             const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
@@ -194,7 +202,10 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     const int ns = x->ns, k = x->k;
     const double V = x->V;
     const long nbi = (long)b->nbi;
-    const long nblocks = (nbi + BLOCK - 1) / BLOCK;
+    long own0, own1, kb0, kb1; /* this rank's entries and blocks (all in a serial run) */
+    rdsph_par_span(&x->sc->L, b->idx, nbi, &own0, &own1);
+    kb0 = rdsph_par_lower(x->bstart, x->nblocks, own0);
+    kb1 = rdsph_par_lower(x->bstart, x->nblocks, own1);
     const int nt = omp_get_max_threads();
     if (nt > x->nws) { /* more threads than at plan time */
         block_ws *ws = malloc(sizeof *ws * (size_t)nt);
@@ -217,7 +228,9 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 acl[b->idx[e]] = b->A[e] * C[b->idx[e]];
             for (size_t e = b->nbi; e < b->nb; e++) /* mirror images: their sources' */
                 acl[b->idx[e]] = acl[b->idx[b->src[e]]];
-            rdsph_band_average_lattice(b, &x->sc->L, x->wlist, x->nwlist, acl, x->cbar[a]);
+            const long w0 = rdsph_par_lower(x->wlist, x->nwlist, own0),
+                       w1 = rdsph_par_lower(x->wlist, x->nwlist, own1);
+            rdsph_band_average_lattice(b, &x->sc->L, x->wlist + w0, w1 - w0, acl, x->cbar[a] + w0);
         }
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0, limited = 0;
@@ -226,11 +239,11 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     {
         block_ws *w = x->ws + omp_get_thread_num();
 #pragma omp for schedule(static)
-        for (long blk = 0; blk < nblocks; blk++) {
+        for (long blk = kb0; blk < kb1; blk++) {
             if (fail)
                 continue;
-            const long e0 = blk * BLOCK;
-            const size_t n = (size_t)(nbi - e0 < BLOCK ? nbi - e0 : BLOCK);
+            const long e0 = x->bstart[blk];
+            const size_t n = (size_t)(x->bstart[blk + 1] - e0);
             /* the first entry of the block that reads the wall */
             long wp = 0;
             if (x->wlist) {
@@ -542,7 +555,7 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
+    free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
     for (int a = 0; a < NS; a++)
         free(x->cbar[a]);
     free(x);
@@ -574,6 +587,10 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     }
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
+    x->bstart = malloc(sizeof(long) * (x->b->nbi + 2));
+    if (!x->delta || !x->bstart)
+        goto oom;
+    x->nblocks = rdsph_par_blocks(&sc->L, x->b->idx, (long)x->b->nbi, BLOCK, x->bstart);
     /* the wall's concentration (one-sided bands): ell/D per particle and
      * slot; a held particle, or one whose species does not diffuse there,
      * reads its own C */

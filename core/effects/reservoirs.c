@@ -38,7 +38,8 @@ static int r_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         double *C = ctx->state->C[sp], in = 0;
         for (size_t q = 0; q < sc->nfix_interior[sp]; q++) {
             const long i = sc->fix[sp][q];
-            in += sc->fixval[sp][q] - C[i];
+            if (rdsph_par_owns(&sc->L, i)) /* each rank books its own */
+                in += sc->fixval[sp][q] - C[i];
             C[i] = sc->fixval[sp][q];
         }
         ctx->inflow[sp] += in * sc->L.V;

@@ -67,6 +67,8 @@ static void average_blocks(const rdsph_band *b, const rdsph_lattice *L, const do
     const double W0 = st->W0;
 #pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
     for (long k = 0; k < nblk; k++) {
+        if (!rdsph_par_block(L, b->blk[k])) /* another rank's */
+            continue;
         const double *restrict p = ml + b->blk[k];
         rdsph_v8 s0 = W0 * ld8(p), s1 = {0};
         int q = 0;
@@ -108,6 +110,7 @@ void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int n
         for (size_t e = 0; e < b->nb; e++)
             lat[b->idx[e]] = ma[e];
         average_blocks(b, L, lat, G[a]);
+        rdsph_par_halo_band(L, b, G[a]); /* the neighbouring slabs' */
     }
     rdsph_band_mirror(b, ns, G);
 }

@@ -148,12 +148,15 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
     if (L->dim == 3) {
 #pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
-            grad_block(sd, k, Ds, 3);
+            if (rdsph_par_block(L, b->blk[k]))
+                grad_block(sd, k, Ds, 3);
     } else {
 #pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
-            grad_block(sd, k, Ds, 2);
+            if (rdsph_par_block(L, b->blk[k]))
+                grad_block(sd, k, Ds, 2);
     }
+    rdsph_par_halo(L, sd->fl, L->dim, L->np); /* lambda from the neighbouring slabs */
     double *restrict fx = sd->fl, *restrict fy = fx + L->np, *restrict fz = fy + L->np;
 #pragma omp parallel for schedule(static) if (nb - nbi >= RDSPH_OMP_GRAIN)
     for (long e = nbi; e < nb; e++) { /* a mirror image: its source's lambda, reflected */
@@ -166,11 +169,13 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
     if (L->dim == 3) {
 #pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
-            div_block(sd, k, dm, 3);
+            if (rdsph_par_block(L, b->blk[k]))
+                div_block(sd, k, dm, 3);
     } else {
 #pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
-            div_block(sd, k, dm, 2);
+            if (rdsph_par_block(L, b->blk[k]))
+                div_block(sd, k, dm, 2);
     }
 }
 
@@ -178,9 +183,10 @@ void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt)
 {
     double *restrict old = sd->old + (size_t)a * sd->b->nb;
     const double *restrict dm = sd->dm;
-    const long n = (long)sd->b->nbi;
-#pragma omp parallel for schedule(static) if (n >= RDSPH_OMP_GRAIN)
-    for (long e = 0; e < n; e++) {
+    long e0, n; /* this rank's entries */
+    rdsph_par_span(&sd->sc->L, sd->b->idx, (long)sd->b->nbi, &e0, &n);
+#pragma omp parallel for schedule(static) if (n - e0 >= RDSPH_OMP_GRAIN)
+    for (long e = e0; e < n; e++) {
         old[e] = m[e];
         m[e] += dt * dm[e];
     }
@@ -193,19 +199,20 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
         if (!sd->diffuse[a])
             continue;
         const double *m = ctx->state->m[sd->k][a];
-        const long n = (long)b->nbi;
+        long e0, n; /* this rank's entries */
+        rdsph_par_span(&sd->sc->L, b->idx, (long)b->nbi, &e0, &n);
         int bad = 0; /* one pass over the band, then the search */
-#pragma omp parallel for schedule(static) reduction(| : bad) if (n >= RDSPH_OMP_GRAIN)
-        for (long e = 0; e < n; e++)
+#pragma omp parallel for schedule(static) reduction(| : bad) if (n - e0 >= RDSPH_OMP_GRAIN)
+        for (long e = e0; e < n; e++)
             bad |= !isfinite(m[e]);
-        for (size_t e = 0; bad && e < b->nbi; e++) {
+        for (long e = e0; bad && e < n; e++) {
             if (isfinite(m[e]))
                 continue;
             const double g = m[e] / b->A[e];
             for (int c = 0; c < sd->ns; c++)
                 if (sd->diffuse[c])
-                    memcpy(ctx->state->m[sd->k][c], sd->old + (size_t)c * b->nb,
-                           sizeof(double) * b->nbi);
+                    memcpy(ctx->state->m[sd->k][c] + e0, sd->old + (size_t)c * b->nb + e0,
+                           sizeof(double) * (size_t)(n - e0));
             return rdsph_fail_set(err, RDSPH_ENUMERIC, sd->sp[a], sd->k, b->idx[e],
                                   "non-finite surface concentration", "Gamma = %g", g);
         }
@@ -232,6 +239,7 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
         }
         for (size_t e = 0; e < b->nbi; e++)
             sd->mstar[e] = m[e] + dt * sd->dm[e];
+        rdsph_par_halo_band(&sd->sc->L, b, sd->mstar); /* its neighbours' predictor */
         rdsph_band_average_lines(b, &sd->sc->L, 1, &sd->mstar, &sd->gstar, sd->glat);
         L(sd, sd->Ds[a], sd->gstar, sd->dm2);
         for (size_t e = 0; e < b->nbi; e++)

@@ -482,10 +482,44 @@ static void format_fail(rdsph_sim *s, const rdsph_effect *e, double dt)
              on, s->st.t + dt, dt, e->type->name, f->detail[0] ? ": " : "", f->detail);
 }
 
+/* Distributed runs (par.h): the halo of what effect e wrote, for the
+ * effects after it.  Ghost-frame and held-particle writes ("C (ghosts)")
+ * are made alike on every rank; the surface concentrations G are brought
+ * up to date by the average itself. */
+static void halo_after(rdsph_sim *s, const rdsph_effect *e)
+{
+    const rdsph_lattice *L = &s->sc.L;
+    const char *w = e->type->writes;
+    const int wc = w[0] == 'C' && w[1] != ' ', wm = strchr(w, 'm') != NULL;
+    const int tgt = e->type->target;
+    if (wc) {
+        if (tgt == RDSPH_TARGET_SPECIES)
+            rdsph_par_halo(L, s->st.C[e->target], 1, 0);
+        else if (tgt == RDSPH_TARGET_INTERFACE) {
+            const rdsph_interface *f = &s->c->ifc[e->target];
+            for (int a = 0; a < rdsph_scene_slots(&s->sc, e->target); a++)
+                rdsph_par_halo(L, s->st.C[f->slot_species[a]], 1, 0);
+        } else
+            for (int sp = 0; sp < s->c->nsp; sp++)
+                rdsph_par_halo(L, s->st.C[sp], 1, 0);
+    }
+    if (wm && tgt == RDSPH_TARGET_INTERFACE && s->sc.band[e->target])
+        for (int a = 0; a < rdsph_scene_slots(&s->sc, e->target); a++)
+            rdsph_par_halo_band(L, s->sc.band[e->target], s->st.m[e->target][a]);
+}
+
 static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)
 {
     const double t0 = rdsph_wtime();
     int rc = e->type->apply(e->state, &s->ctx, dt, &s->fail);
+    if (rdsph_par_on(&s->sc.L)) { /* every rank stops, with the first failure's message */
+        if (rc)
+            format_fail(s, e, dt);
+        rc = rdsph_par_agree(&s->sc.L, rc, s->failmsg, sizeof s->failmsg, NULL, 0);
+        if (rc)
+            return rc;
+        halo_after(s, e);
+    }
     e->seconds += rdsph_wtime() - t0;
     if (rc) {
         format_fail(s, e, dt);

@@ -64,6 +64,7 @@ typedef struct rdsph_sim {
     int multirate;     /* surface diffusion every `multirate` steps (1: single rate) */
     double dt_bulk, dt_surf, dt_exch;
     double mass0[RDSPH_MAXSP], inflow[RDSPH_MAXSP];
+    double inflow_part[RDSPH_MAXSP]; /* distributed: this rank's share (par.c sums them) */
     rdsph_fail fail;
     char failmsg[1024]; /* the formatted failure of the last step */
 } rdsph_sim;
@@ -114,6 +115,14 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
 void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs);
 double rdsph_estimate_calibrate(rdsph_sim *s, double budget);
 int rdsph_estimate_cache_path(char *path, size_t len);
+
+/* distribute.c: split the simulation over the ranks of an MPI run
+ * (par/par.h; nothing in a serial one): 0, or -1 with msg; the fields of
+ * all ranks gathered on rank 0 (outputs, the mass balance: collective);
+ * rank 0's state sent to the others (a restart: collective). */
+int rdsph_sim_distribute(rdsph_sim *s, rdsph_par *par, char *msg, size_t len);
+void rdsph_sim_gather(rdsph_sim *s);
+void rdsph_sim_bcast(rdsph_sim *s);
 
 /* Total bulk and surface mass of a species over interior particles. */
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area);

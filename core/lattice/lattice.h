@@ -41,6 +41,9 @@ typedef struct rdsph_lattice {
     size_t nghost;
     long *ghost, *gsrc;   /* ghost particle and its mirror source */
     unsigned char *gface; /* bit f set: ghost lies beyond face f */
+    /* the ranks' slabs in a distributed run (par/par.h), or NULL: every
+     * particle is this process's */
+    const struct rdsph_par *par;
 } rdsph_lattice;
 
 int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx, const double *lo,

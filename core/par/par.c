@@ -1,0 +1,258 @@
+/* par.c — the slab decomposition over MPI ranks, its halo messages, the
+ * step's agreement and the gathering for outputs (par.h).  Without MPI
+ * (RDSPH_MPI undefined) one rank, and every function is the identity. */
+#include "par.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../scene/scene.h"
+
+long rdsph_par_blocks(const rdsph_lattice *L, const long *idx, long n, long max, long *start)
+{
+    const int axis = L->dim == 3 ? 2 : 1;
+    const long plane = axis == 2 ? (long)L->N[0] * L->N[1] : (long)L->N[0];
+    long nb = 0;
+    for (long e = 0; e < n; e++)
+        if (e == 0 || e - start[nb - 1] >= max ||
+            rdsph_par_group(L, axis, idx[e] / plane) != rdsph_par_group(L, axis, idx[e - 1] / plane))
+            start[nb++] = e;
+    start[nb] = n;
+    return nb;
+}
+
+#ifdef RDSPH_MPI
+#include <mpi.h>
+
+static int started; /* MPI_Init called by rdsph_par_init */
+
+int rdsph_par_init(int *argc, char ***argv, int *rank)
+{
+    *rank = 0;
+    /* a launcher's environment: Open MPI's mpirun, PMIx (srun, prterun), MPICH's PMI */
+    if (!getenv("OMPI_COMM_WORLD_SIZE") && !getenv("PMIX_RANK") && !getenv("PMI_SIZE"))
+        return 1;
+    int provided;
+    if (MPI_Init_thread(argc, argv, MPI_THREAD_FUNNELED, &provided) != MPI_SUCCESS)
+        return 1;
+    started = 1;
+    int size;
+    MPI_Comm_rank(MPI_COMM_WORLD, rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    return size;
+}
+
+void rdsph_par_finalize(void)
+{
+    if (started)
+        MPI_Finalize();
+    started = 0;
+}
+
+int rdsph_par_abort(int code)
+{
+    if (started)
+        MPI_Abort(MPI_COMM_WORLD, code);
+    return code;
+}
+
+static MPI_Comm comm_of(const rdsph_par *p)
+{
+    return *(const MPI_Comm *)p->comm;
+}
+
+/* the entries of band b whose particles lie in planes [p0, p1) */
+static void band_span(const rdsph_par *p, const rdsph_band *b, long p0, long p1, long *a, long *e)
+{
+    *a = rdsph_par_lower(b->idx, (long)b->nbi, p0 * (long)p->plane);
+    *e = rdsph_par_lower(b->idx, (long)b->nbi, p1 * (long)p->plane);
+}
+
+void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
+{
+    if (!rdsph_par_on(L))
+        return;
+    const rdsph_par *p = L->par;
+    const MPI_Comm c = comm_of(p);
+    const int down = p->rank > 0 ? p->rank - 1 : MPI_PROC_NULL;
+    const int up = p->rank < p->size - 1 ? p->rank + 1 : MPI_PROC_NULL;
+    const size_t n = p->plane * RDSPH_PAR_HALO;
+    const int cnt = (int)n;
+    for (int a = 0; a < nf; a++) {
+        double *g = f + (size_t)a * stride;
+        const size_t lo = (size_t)p->own_lo * p->plane, hi = (size_t)p->own_hi * p->plane;
+        /* my lowest planes down, the upper neighbour's lowest into my halo above */
+        MPI_Sendrecv(g + lo, down == MPI_PROC_NULL ? 0 : cnt, MPI_DOUBLE, down, 1, g + hi,
+                     up == MPI_PROC_NULL ? 0 : cnt, MPI_DOUBLE, up, 1, c, MPI_STATUS_IGNORE);
+        /* my highest planes up, the lower neighbour's highest into my halo below */
+        MPI_Sendrecv(up == MPI_PROC_NULL ? g : g + hi - n, up == MPI_PROC_NULL ? 0 : cnt,
+                     MPI_DOUBLE, up, 2, down == MPI_PROC_NULL ? g : g + lo - n,
+                     down == MPI_PROC_NULL ? 0 : cnt, MPI_DOUBLE, down, 2, c, MPI_STATUS_IGNORE);
+    }
+}
+
+void rdsph_par_halo_band(const rdsph_lattice *L, const rdsph_band *b, double *f)
+{
+    if (!rdsph_par_on(L))
+        return;
+    const rdsph_par *p = L->par;
+    const MPI_Comm c = comm_of(p);
+    const int down = p->rank > 0 ? p->rank - 1 : MPI_PROC_NULL;
+    const int up = p->rank < p->size - 1 ? p->rank + 1 : MPI_PROC_NULL;
+    const long H = RDSPH_PAR_HALO, lo = p->own_lo, hi = p->own_hi;
+    long s0, s1, r0, r1;
+    /* lowest planes down; the upper neighbour's lowest into the halo above */
+    band_span(p, b, lo, lo + H, &s0, &s1);
+    band_span(p, b, hi, hi + H, &r0, &r1);
+    MPI_Sendrecv(f + s0, down == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, down, 3, f + r0,
+                 up == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, up, 3, c,
+                 MPI_STATUS_IGNORE);
+    band_span(p, b, hi - H, hi, &s0, &s1);
+    band_span(p, b, lo - H, lo, &r0, &r1);
+    MPI_Sendrecv(f + s0, up == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, up, 4, f + r0,
+                 down == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, down, 4, c,
+                 MPI_STATUS_IGNORE);
+}
+
+int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *flags, int nflags)
+{
+    if (!rdsph_par_on(L))
+        return rc;
+    const rdsph_par *p = L->par;
+    const MPI_Comm c = comm_of(p);
+    /* the largest code, the lowest failing rank (as -rank: a maximum), the flags */
+    int v[9] = {rc, rc ? -p->rank : -p->size}, w[9];
+    for (int i = 0; i < nflags && i < 7; i++)
+        v[2 + i] = flags[i];
+    MPI_Allreduce(v, w, 2 + (nflags < 7 ? nflags : 7), MPI_INT, MPI_MAX, c);
+    for (int i = 0; i < nflags && i < 7; i++)
+        flags[i] = w[2 + i];
+    if (w[0] && msg)
+        MPI_Bcast(msg, (int)len, MPI_CHAR, -w[1], c);
+    return w[0];
+}
+
+void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n)
+{
+    if (!rdsph_par_on(L)) {
+        memmove(out, v, sizeof(double) * (size_t)n);
+        return;
+    }
+    MPI_Allreduce(v, out, n, MPI_DOUBLE, MPI_SUM, comm_of(L->par));
+}
+
+/* Gather on rank 0 the ranks' ranges [a[r], a[r + 1]) of f, in units of
+ * `unit` doubles. */
+void rdsph_par_gatherv(const rdsph_lattice *L, double *f, const long *a, size_t unit)
+{
+    if (!rdsph_par_on(L))
+        return;
+    const rdsph_par *p = L->par;
+    int *cnt = malloc(sizeof(int) * (size_t)p->size), *dsp = malloc(sizeof(int) * (size_t)p->size);
+    if (!cnt || !dsp) {
+        free(cnt), free(dsp);
+        MPI_Abort(comm_of(p), 1);
+        return;
+    }
+    MPI_Datatype u;
+    MPI_Type_contiguous((int)unit, MPI_DOUBLE, &u);
+    MPI_Type_commit(&u);
+    for (int r = 0; r < p->size; r++)
+        cnt[r] = (int)(a[r + 1] - a[r]), dsp[r] = (int)a[r];
+    if (p->rank == 0)
+        MPI_Gatherv(MPI_IN_PLACE, cnt[0], u, f, cnt, dsp, u, 0, comm_of(p));
+    else
+        MPI_Gatherv(f + (size_t)a[p->rank] * unit, cnt[p->rank], u, NULL, NULL, NULL, u, 0,
+                    comm_of(p));
+    MPI_Type_free(&u);
+    free(cnt), free(dsp);
+}
+
+void rdsph_par_bcast(const rdsph_lattice *L, void *buf, size_t bytes)
+{
+    if (!rdsph_par_on(L))
+        return;
+    const size_t chunk = (size_t)1 << 30;
+    for (size_t o = 0; o < bytes; o += chunk)
+        MPI_Bcast((char *)buf + o, (int)(bytes - o < chunk ? bytes - o : chunk), MPI_BYTE, 0,
+                  comm_of(L->par));
+}
+
+int rdsph_par_open(rdsph_par *par)
+{
+    memset(par, 0, sizeof *par);
+    par->size = 1;
+    if (!started)
+        return 1;
+    MPI_Comm_size(MPI_COMM_WORLD, &par->size);
+    if (par->size == 1)
+        return 1;
+    par->comm = malloc(sizeof(MPI_Comm));
+    if (!par->comm)
+        return -1;
+    const int dims[1] = {par->size}, periods[1] = {0};
+    MPI_Cart_create(MPI_COMM_WORLD, 1, dims, periods, 0, (MPI_Comm *)par->comm);
+    MPI_Comm_rank(*(MPI_Comm *)par->comm, &par->rank);
+    return par->size;
+}
+
+void rdsph_par_fini(rdsph_par *par)
+{
+    if (par->comm)
+        MPI_Comm_free((MPI_Comm *)par->comm);
+    free(par->comm), free(par->lo), free(par->weight);
+    memset(par, 0, sizeof *par);
+}
+
+#else /* no MPI: one rank */
+
+int rdsph_par_init(int *argc, char ***argv, int *rank)
+{
+    (void)argc, (void)argv;
+    *rank = 0;
+    return 1;
+}
+void rdsph_par_finalize(void) {}
+int rdsph_par_abort(int code)
+{
+    return code;
+}
+void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
+{
+    (void)L, (void)f, (void)nf, (void)stride;
+}
+void rdsph_par_halo_band(const rdsph_lattice *L, const rdsph_band *b, double *f)
+{
+    (void)L, (void)b, (void)f;
+}
+int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *flags, int nflags)
+{
+    (void)L, (void)msg, (void)len, (void)flags, (void)nflags;
+    return rc;
+}
+void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n)
+{
+    (void)L;
+    memmove(out, v, sizeof(double) * (size_t)n);
+}
+int rdsph_par_open(rdsph_par *par)
+{
+    memset(par, 0, sizeof *par);
+    par->size = 1;
+    return 1;
+}
+void rdsph_par_fini(rdsph_par *par)
+{
+    memset(par, 0, sizeof *par);
+}
+void rdsph_par_gatherv(const rdsph_lattice *L, double *f, const long *a, size_t unit)
+{
+    (void)L, (void)f, (void)a, (void)unit;
+}
+void rdsph_par_bcast(const rdsph_lattice *L, void *buf, size_t bytes)
+{
+    (void)L, (void)buf, (void)bytes;
+}
+#endif

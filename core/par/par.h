@@ -1,0 +1,158 @@
+/* par.h — distributed runs: the lattice split over MPI ranks in slabs along
+ * its slowest axis (z in 3D, y in 2D), as SWIFT and LAMMPS split theirs
+ * over a Cartesian communicator (MPI_Cart_create; here one dimension).
+ *
+ * Every rank builds the same scene, plan and initial fields as a serial
+ * run (the set-up is replicated: the geometry, the bands, their areas and
+ * wall leads and the dt limits are computed identically everywhere, so
+ * the decomposition can never change a particle's phase or area).  In
+ * the step each rank applies the effects to the particles it owns, a
+ * slab of whole lattice planes, and brings the RDSPH_PAR_HALO planes on
+ * either side of it up to date from its neighbours after each effect
+ * that writes a field the next ones read (halo messages, MPI_Sendrecv).
+ * A particle's update reads only particles within the stencil (3 planes),
+ * with the same arithmetic as in a serial run, so results are bitwise
+ * independent of the number of ranks.  Slab boundaries fall on multiples
+ * of RDSPH_PAR_PLANES interior planes; the exchange's blocks of particles
+ * (whose backward-Euler fallback is decided per block) never cross one.
+ *
+ * Outputs: the ranks' slabs are gathered on rank 0, which writes the one
+ * file in the serial order.
+ *
+ * In a build without MPI (the default), and in an MPI build started
+ * without mpirun/srun, L->par is NULL and every helper here is the serial
+ * identity.  Private to the core. */
+#ifndef RDSPH_PAR_H
+#define RDSPH_PAR_H
+
+#include <stddef.h>
+
+#include "../lattice/lattice.h"
+
+/* planes of the halo each side of a slab: the stencil's reach (3) and one
+ * more, for a block of eight lanes that spans the end of one row and the
+ * start of the next (2D) */
+#define RDSPH_PAR_HALO 4
+/* slab boundaries fall on multiples of this many interior planes */
+#define RDSPH_PAR_PLANES 4
+
+struct rdsph_band;
+
+typedef struct rdsph_par {
+    int rank, size;
+    int axis;        /* the decomposed axis: the lattice's slowest (2 in 3D, 1 in 2D) */
+    size_t plane;    /* particles in one lattice plane of that axis */
+    int *lo;         /* size + 1 entries: rank r owns lattice planes [lo[r], lo[r + 1]) */
+    double *weight;  /* size: the load of each slab (particles + 6 x band particles) */
+    size_t i0, i1;   /* this rank's particles: linear indices [i0, i1) */
+    int own_lo, own_hi; /* its planes */
+    void *comm;      /* the Cartesian communicator (MPI_Comm) */
+} rdsph_par;
+
+/* Is L split over more than one rank? */
+static inline int rdsph_par_on(const rdsph_lattice *L)
+{
+    return L->par && L->par->size > 1;
+}
+
+/* The interior planes along the decomposed axis that this rank owns,
+ * [*a, *b) in lattice coordinates; for loops over y (2D) or z (3D).  The
+ * serial run owns all of them. */
+static inline void rdsph_par_rows(const rdsph_lattice *L, int axis, int *a, int *b)
+{
+    *a = L->g[axis], *b = L->g[axis] + L->n[axis];
+    if (L->par && L->par->axis == axis) {
+        if (L->par->own_lo > *a)
+            *a = L->par->own_lo;
+        if (L->par->own_hi < *b)
+            *b = L->par->own_hi;
+    }
+}
+
+/* First position in the ascending list v[0, n) not below x. */
+static inline long rdsph_par_lower(const long *v, long n, long x)
+{
+    long lo = 0, hi = n;
+    while (lo < hi) {
+        const long mid = lo + (hi - lo) / 2;
+        if (v[mid] < x)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo;
+}
+
+/* The entries of the ascending particle list v[0, n) that this rank owns:
+ * [*a, *b). */
+static inline void rdsph_par_span(const rdsph_lattice *L, const long *v, long n, long *a, long *b)
+{
+    if (!rdsph_par_on(L)) {
+        *a = 0, *b = n;
+        return;
+    }
+    *a = rdsph_par_lower(v, n, (long)L->par->i0);
+    *b = rdsph_par_lower(v, n, (long)L->par->i1);
+}
+
+/* Does this rank own particle i? */
+static inline int rdsph_par_owns(const rdsph_lattice *L, long i)
+{
+    return !L->par || ((size_t)i >= L->par->i0 && (size_t)i < L->par->i1);
+}
+
+/* Does the block of eight lanes from lattice index i hold any particle
+ * this rank owns? */
+static inline int rdsph_par_block(const rdsph_lattice *L, long i)
+{
+    return !L->par || ((size_t)i < L->par->i1 && (size_t)i + 8 > L->par->i0);
+}
+
+/* The slab group of lattice plane p: slab boundaries lie between groups. */
+static inline int rdsph_par_group(const rdsph_lattice *L, int axis, long p)
+{
+    const long k = p - L->g[axis];
+    return k < 0 ? 0 : (int)(k / RDSPH_PAR_PLANES);
+}
+
+/* The halo: the RDSPH_PAR_HALO planes beyond each end of this rank's
+ * slab, from the neighbours that own them.  nf lattice fields f,
+ * f + stride, ... (nf = 1 for one field). */
+void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride);
+/* The same for a field on band b's interior entries (its mirror images
+ * are the caller's: rdsph_band_mirror). */
+void rdsph_par_halo_band(const rdsph_lattice *L, const struct rdsph_band *b, double *f);
+
+/* Combine a step's outcome over the ranks: returns the largest code; the
+ * failure message of the lowest failing rank replaces msg (len bytes) on
+ * every rank.  flags[0, nflags) are or-ed over the ranks (interrupts). */
+int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *flags, int nflags);
+
+/* Sum v[0, n) over the ranks into out (every rank). */
+void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n);
+
+/* Gather on rank 0 the ranks' ranges [a[r], a[r + 1]) of f (size + 1
+ * entries), in units of `unit` doubles.  Collective. */
+void rdsph_par_gatherv(const rdsph_lattice *L, double *f, const long *a, size_t unit);
+/* bytes of buf from rank 0 to every rank.  Collective. */
+void rdsph_par_bcast(const rdsph_lattice *L, void *buf, size_t bytes);
+/* The ranks of MPI_COMM_WORLD on a one-dimensional Cartesian communicator
+ * (rank, size, comm set; the slabs are the caller's: integrate/distribute.c);
+ * returns the number of ranks (1: a serial run), -1 if out of memory. */
+int rdsph_par_open(rdsph_par *par);
+void rdsph_par_fini(rdsph_par *par);
+
+/* The ascending particle list idx[0, n) in blocks of at most max
+ * consecutive entries, none spanning two slab groups: block q is entries
+ * [start[q], start[q + 1]) (start has room for n + 1); returns the number
+ * of blocks.  The same in every run, whatever the number of ranks. */
+long rdsph_par_blocks(const rdsph_lattice *L, const long *idx, long n, long max, long *start);
+
+/* MPI: start when launched by mpirun or srun (more than one rank, or a
+ * launcher's environment); returns the number of ranks (1 otherwise, or
+ * without MPI) and sets *rank. */
+int rdsph_par_init(int *argc, char ***argv, int *rank);
+void rdsph_par_finalize(void);
+int rdsph_par_abort(int code);
+
+#endif

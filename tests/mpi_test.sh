@@ -1,0 +1,116 @@
+#!/bin/sh
+# mpi_test.sh RDSPH CASES — distributed runs (the `mpi` suite of an MPI
+# build, -Dmpi=enabled): the same case files under `mpirun -np N` give
+# field datasets (C, m, G, the state of every output) bitwise equal to the
+# serial run's, for N = 1 to 4 (oversubscribed on a small machine, one
+# OpenMP thread a rank): the 2D Robin annulus (one-sided band, the wall's
+# leads), a 2D Langmuir case with surface diffusion and multirate steps
+# and a Dirichlet face on the decomposed axis, and a 3D porous structure
+# with symmetry planes and surface diffusion.  A numerical failure reports
+# the serial run's message and exit code; a restart continues a file
+# written with another rank count to the serial run's result; too many
+# ranks for a lattice are refused (exit 2).
+set -u
+rdsph=$1 cases=$2
+. "$(dirname "$0")/tap.sh"
+tap_tmp mpi
+export OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
+mpi() { np=$1; shift; mpirun -np "$np" "$rdsph" "$@"; }
+
+# every dataset of every output of A equal to B's (h5diff: no difference)
+same() {
+    steps=$(h5ls "$1/steps" 2>/dev/null | cut -d' ' -f1)
+    [ -n "$steps" ] || { echo "# no outputs in $1"; return 1; }
+    [ "$steps" = "$(h5ls "$2/steps" 2>/dev/null | cut -d' ' -f1)" ] || { echo "# outputs differ"; return 1; }
+    for s in $steps; do
+        for d in $(h5ls -r "$1/steps/$s" | awk '$2 == "Dataset" {print $1}'); do
+            h5diff "$1" "$2" "/steps/$s$d" "/steps/$s$d" >/dev/null 2>&1 ||
+                { echo "# /steps/$s$d differs"; return 1; }
+        done
+    done
+}
+
+"$rdsph" run "$cases/annulus-robin.yaml" -q -o ser.h5 >/dev/null 2>&1
+ok $? "the Robin annulus, serial"
+for np in 1 2 3 4; do
+    out=$(mpi $np run "$cases/annulus-robin.yaml" -o p$np.h5 2>&1); rc=$?
+    [ $rc -eq 0 ] && same ser.h5 p$np.h5
+    ok $? "the Robin annulus on $np ranks: every field of every output bitwise the serial run's"
+done
+has "$out" "distributed: 4 ranks, slabs along y" && has "$out" "rank 3: planes"
+ok $? "the plan states the slabs and their loads"
+
+cat > ls.yaml <<'YAML'
+dimension: 2
+dx: 0.02
+domain: {min: [0, 0], max: [2, 2], boundaries: {x-: symmetry, y-: symmetry, y+: {fixed: {A: 1.0}}}}
+phases: [gas, solid]
+geometry: [{shape: disk, center: [0.8, 0.9], radius: 0.5, phase: solid}]
+species: [{name: A, diffusivity: {gas: 1.0}, initial: "0.2 + 0.3 * x", surface_diffusivity: 0.01, initial_surface: "0.1 + 0.1 * y"}]
+interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]
+time: {end: 1}
+output: {file: ls.h5, times: [0.5, 1]}
+YAML
+out=$("$rdsph" run ls.yaml -o ls-ser.h5 2>&1); rc=$?
+[ $rc -eq 0 ] && has "$out" "multirate: surface diffusion every"
+ok $? "Langmuir with surface diffusion (multirate), serial"
+for np in 2 4; do
+    mpi $np run ls.yaml -q -o ls-$np.h5 >/dev/null 2>&1 && same ls-ser.h5 ls-$np.h5
+    ok $? "Langmuir with surface diffusion on $np ranks: bitwise the serial run's"
+done
+
+cat > pz.yaml <<'YAML'
+dimension: 3
+dx: 0.25
+domain:
+  min: [0, 0, 0]
+  max: [6, 6, 8]
+  boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry, z-: no-flux, z+: {fixed: {Cr: 1.0}}}
+phases: [air, solid]
+geometry: [{shape: porous, generator: spheres, porosity: 0.5, feature_size: 2.0, seed: 7, phase: solid}]
+species: [{name: Cr, diffusivity: {air: 1.0}, initial: 0.0, surface_diffusivity: 0.5, initial_surface: 0.0}]
+interfaces: [{name: surface, phases: [air, solid], model: langmuir, slots: {species: Cr}, parameters: {k1: 1.0, k2: 0.2, Gmax: 1.0}}]
+time: {end: 0.2}
+output: {file: pz.h5, times: [0.1, 0.2]}
+YAML
+"$rdsph" run pz.yaml -q -o pz-ser.h5 >/dev/null 2>&1
+ok $? "3D porous structure with symmetry planes, serial"
+for np in 2 3; do
+    out=$(mpi $np run pz.yaml -o pz-$np.h5 2>&1); rc=$?
+    [ $rc -eq 0 ] && same pz-ser.h5 pz-$np.h5
+    ok $? "3D porous structure on $np ranks (slabs along z): bitwise the serial run's"
+done
+has "$out" "slabs along z"
+ok $? "3D: the slabs are along z"
+
+# a Neumann sink far too strong for a positive concentration
+fail() {
+    "$@" run "$cases/annulus-neumann.yaml" --set species.A.allow_negative=false \
+        --set interfaces.wall.parameters.q0=50 -o f.h5 2>&1 >/dev/null | grep 'numerical failure'
+}
+ms=$(fail "$rdsph"); mp=$(fail mpi 3 ); rc=$?
+[ -n "$ms" ] && [ "$ms" = "$mp" ]
+ok $? "a numerical failure on 3 ranks reports the serial run's particle, time and dt${mp:+: $mp}"
+mpi 3 run "$cases/annulus-neumann.yaml" --set species.A.allow_negative=false \
+    --set interfaces.wall.parameters.q0=50 -o f.h5 >/dev/null 2>&1
+[ $? -eq 3 ]
+ok $? "... with the serial exit code 3"
+
+mpi 2 run ls.yaml --set time.end=0.5 --set 'output.times=[0.5]' -q -o rs.h5 >/dev/null 2>&1 &&
+    mpi 3 run ls.yaml --restart rs.h5 -q >/dev/null 2>&1 && same ls-ser.h5 rs.h5
+ok $? "a run on 2 ranks continued on 3 (--restart) ends bitwise as the serial run"
+
+cat > tiny.yaml <<'YAML'
+dimension: 2
+dx: 0.1
+domain: {min: [0, 0], max: [1, 1.2]}
+phases: [gas]
+species: [{name: A, diffusivity: {gas: 1.0}, initial: "x"}]
+time: {end: 0.1}
+output: {file: tiny.h5, times: [0.1]}
+YAML
+msg=$(mpi 4 run tiny.yaml 2>&1 >/dev/null); rc=$?
+[ $rc -eq 2 ] && has "$msg" "tiny.yaml" && has "$msg" "at most 3 ranks"
+ok $? "4 ranks for 12 planes (at most 3): refused (exit 2), naming the most that can share it"
+tap_done
