@@ -38,6 +38,13 @@ for np in 1 2 3 4; do
     [ $rc -eq 0 ] && same ser.h5 p$np.h5
     ok $? "the Robin annulus on $np ranks: every field of every output bitwise the serial run's"
 done
+# the mass attributes too: sums by lattice planes, whatever the ranks
+last=$(h5ls ser.h5/steps | tail -1 | cut -d' ' -f1)
+for a in bulk_mass surface_mass; do
+    [ "$(h5dump -m %.17g -a "/steps/$last/$a" ser.h5 | grep -v HDF5)" = "$(h5dump -m %.17g -a "/steps/$last/$a" p4.h5 | grep -v HDF5)" ] ||
+        { echo "# $a differs"; false; } || break
+done
+ok $? "the Robin annulus on 4 ranks: bulk and surface masses bitwise the serial run's"
 has "$out" "distributed: 4 ranks, slabs along y" && has "$out" "rank 3: planes"
 ok $? "the plan states the slabs and their loads"
 

@@ -82,7 +82,14 @@ static int output_write(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
     if (!rdsph_par_on(&s->sc.L))
         return rdsph_output_write(o, s, err);
     rdsph_sim_gather(s);
-    int rc = is_root(s) ? rdsph_output_write(o, s, err) : 0;
+    int rc = 0;
+    if (is_root(s)) { /* every field whole on rank 0 now: it writes as a serial run does */
+        rdsph_lattice *L = &s->sc.L;
+        const rdsph_par *par = L->par;
+        L->par = NULL;
+        rc = rdsph_output_write(o, s, err);
+        L->par = par;
+    }
     rc = rdsph_par_agree(&s->sc.L, rc, NULL, 0, NULL, 0);
     if (rc && !is_root(s))
         rdsph_err_set(err, rc, "rank 0 could not write the output");

@@ -68,6 +68,12 @@ static double wall_distance(const rdsph_geometry *g, const double *x, const doub
     return NAN;
 }
 
+static int cmp_long(const void *a, const void *b)
+{
+    const long x = *(const long *)a, y = *(const long *)b;
+    return (x > y) - (x < y);
+}
+
 typedef struct sys {
     const rdsph_lattice *L;
     double *xo;         /* lattice layout: x at open unknowns (and their ghosts), else 0 */
@@ -95,27 +101,6 @@ static void apply(const sys *s, const double *x, double *y)
     for (long r = 0; r < s->nu; r++)
         y[r] = s->free_u[r] ? x[r] /* u = 0 */
                             : s->diag[r] * x[r] - rdsph_lines_dot(&ln, xo + s->upart[r]);
-}
-
-/* sum a_i b_i in fixed chunks, then the chunks in order: the same bits on
- * any number of threads */
-#define DOT_CHUNK 4096
-static double dot(long n, const double *a, const double *b, double *part)
-{
-    const long nc = (n + DOT_CHUNK - 1) / DOT_CHUNK;
-#pragma omp parallel for schedule(static)
-    for (long c = 0; c < nc; c++) {
-        const long lo = c * DOT_CHUNK, hi = lo + DOT_CHUNK < n ? lo + DOT_CHUNK : n;
-        double s = 0;
-#pragma omp simd reduction(+ : s)
-        for (long i = lo; i < hi; i++)
-            s += a[i] * b[i];
-        part[c] = s;
-    }
-    double s = 0;
-    for (long c = 0; c < nc; c++)
-        s += part[c];
-    return s;
 }
 
 /* 3 x 3 inverse (dim 2: the z row and column are the identity); 0 if singular */
@@ -163,8 +148,8 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
      * phase, and not a ghost of a no-flux face (D = 0 there) */
     for (size_t i = 0; i < np; i++)
         open[i] = L->phase[i] == carry && (rdsph_lat_interior(L, i) || sc->D[sp][i] > 0);
-    /* the unknowns: the band first (unknown e is band entry e), then the
-     * open interior particles within two stencils of it */
+    /* the unknowns: the band, then the open interior particles within two
+     * stencils of it (band entry e is unknown uid[idx[e]]) */
     size_t cap = nbi + 1;
     for (size_t e = 0; e < nbi; e++)
         upart[nu] = b->idx[e], uid[b->idx[e]] = (int)nu++;
@@ -184,6 +169,11 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
             }
         from = to;
     }
+    /* in lattice order: the solve's sums then run by lattice planes
+     * (rdsph_par_psum), the same on any number of ranks */
+    qsort(upart, (size_t)nu, sizeof *upart, cmp_long);
+    for (long k = 0; k < nu; k++)
+        uid[upart[k]] = (int)k;
     for (size_t q = 0; q < L->nghost; q++)
         uid[L->ghost[q]] = uid[L->gsrc[q]];
     /* where the band and its two stencils fill a pore (or a channel), there
@@ -308,7 +298,8 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
                 const double quad = k / (dim - 1) * (ee - ne * ne) - k * ne * ne;
                 acc += st->lap[q] * ((1 - k * di) * ne + 0.5 * quad);
             }
-        rhs[e] = free_u[e] ? 0 : acc;
+        const long ku = uid[i];
+        rhs[ku] = free_u[ku] ? 0 : acc;
     }
     free(nav); /* the largest of the set-up's arrays: gone before the solve's */
     nav = NULL;
@@ -322,11 +313,10 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     Ap = malloc(sizeof(double) * (size_t)nu);
     double *z = malloc(sizeof(double) * (size_t)nu), *dg = malloc(sizeof(double) * (size_t)nu);
     double *diag = malloc(sizeof(double) * (size_t)nu), *xo = calloc(np, sizeof(double));
-    double *part = malloc(sizeof(double) * (size_t)(nu / DOT_CHUNK + 1));
     int *sj = malloc(sizeof(int) * (size_t)(nsj + 1)),
         *su = malloc(sizeof(int) * (size_t)(nsj + 1));
-    if (!u || !r || !p || !Ap || !z || !dg || !diag || !xo || !part || !sj || !su) {
-        free(z), free(dg), free(diag), free(xo), free(part), free(sj), free(su);
+    if (!u || !r || !p || !Ap || !z || !dg || !diag || !xo || !sj || !su) {
+        free(z), free(dg), free(diag), free(xo), free(sj), free(su);
         goto done;
     }
     nsj = 0;
@@ -348,32 +338,33 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     memcpy(r, rhs, sizeof(double) * (size_t)nu);
     for (long k = 0; k < nu; k++)
         z[k] = dg[k] * r[k], p[k] = z[k];
-    double rz = dot(nu, r, z, part), rr = dot(nu, r, r, part);
+    double rz = rdsph_par_psum(L, upart, nu, r, z), rr = rdsph_par_psum(L, upart, nu, r, r);
     const double rr0 = rr, stop = 1e-8 * rr; /* 1e-4 of the residual */
     int it = 0;
     for (; it < 1000 && rr > stop && rr < 1e6 * rr0; it++) {
         apply(&s, p, Ap);
-        const double pAp = dot(nu, p, Ap, part);
+        const double pAp = rdsph_par_psum(L, upart, nu, p, Ap);
         if (!(pAp > 0))
             break;
         const double alpha = rz / pAp;
 #pragma omp parallel for schedule(static)
         for (long k = 0; k < nu; k++)
             u[k] += alpha * p[k], r[k] -= alpha * Ap[k], z[k] = dg[k] * r[k];
-        const double rzn = dot(nu, r, z, part), beta = rzn / rz;
+        const double rzn = rdsph_par_psum(L, upart, nu, r, z), beta = rzn / rz;
 #pragma omp parallel for schedule(static)
         for (long k = 0; k < nu; k++)
             p[k] = z[k] + beta * p[k];
         rz = rzn;
-        rr = dot(nu, r, r, part);
+        rr = rdsph_par_psum(L, upart, nu, r, r);
     }
-    free(z), free(dg), free(diag), free(xo), free(part), free(sj), free(su);
+    free(z), free(dg), free(diag), free(xo), free(sj), free(su);
     /* ell = psi(d) + u; all 0 (each particle's own C) if the solve failed */
     const int solved = rr <= stop;
     long bad = 0;
     for (size_t e = 0; e < nbi; e++) {
-        const double d = dist[e], ell = d - 0.5 * kap[e] * d * d + u[e];
-        if (!solved || free_u[e])
+        const long k = uid[b->idx[e]];
+        const double d = dist[e], ell = d - 0.5 * kap[e] * d * d + u[k];
+        if (!solved || free_u[k])
             b->ell[e] = 0, bad++;
         else if (isfinite(ell))
             b->ell[e] = ell < -3 * h ? -3 * h : ell < 6 * h ? ell : 6 * h;

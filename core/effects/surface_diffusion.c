@@ -404,11 +404,8 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     for (int it = 0; it < 24; it++) {
         rdsph_band_average_lines(b, &sd->sc->L, 1, &x, &g, lat);
         surface_rate(&tmp, dsmax, g, dm);
-        double nx = 0, ny = 0;
-        for (size_t e = 0; e < b->nbi; e++) {
-            nx += x[e] * x[e];
-            ny += dm[e] * dm[e];
-        }
+        const double nx = rdsph_par_psum(&sd->sc->L, b->idx, (long)b->nbi, x, x);
+        const double ny = rdsph_par_psum(&sd->sc->L, b->idx, (long)b->nbi, dm, dm);
         if (!(nx > 0) || !(ny > 0))
             break;
         rho = fmax(rho, sqrt(ny / nx));

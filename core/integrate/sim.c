@@ -115,15 +115,8 @@ static int init_surface(rdsph_sim *s, int k, rdsph_err *err)
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area)
 {
     const rdsph_lattice *L = &s->sc.L;
-    double mb = 0, ms = 0, ar = 0;
-    const double *C = s->st.C[sp];
-    for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-        for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
-            const size_t base = rdsph_lat_index(L, L->g[0], y, z);
-            for (int x = 0; x < L->n[0]; x++)
-                mb += C[base + (size_t)x];
-        }
-    mb *= L->V;
+    double ms = 0, ar = 0;
+    const double mb = rdsph_par_lsum(L, s->st.C[sp]) * L->V; /* by planes: any decomposition */
     for (int k = 0; k < s->c->nif; k++) {
         const rdsph_band *b = s->sc.band[k];
         if (!b)
@@ -131,10 +124,9 @@ void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, doub
         for (int a = 0; a < rdsph_scene_slots(&s->sc, k); a++) {
             if (s->c->ifc[k].slot_species[a] != sp)
                 continue;
-            for (size_t e = 0; e < b->nbi; e++) {
-                ms += s->st.m[k][a][e];
-                ar += b->A[e];
-            }
+            ms += rdsph_par_psum(L, b->idx, (long)b->nbi, s->st.m[k][a], NULL);
+            if (area)
+                ar += rdsph_par_psum(L, b->idx, (long)b->nbi, b->A, NULL);
         }
     }
     *bulk = mb;

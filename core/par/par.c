@@ -17,16 +17,117 @@ long rdsph_par_blocks(const rdsph_lattice *L, const long *idx, long n, long max,
     long nb = 0;
     for (long e = 0; e < n; e++)
         if (e == 0 || e - start[nb - 1] >= max ||
-            rdsph_par_group(L, axis, idx[e] / plane) != rdsph_par_group(L, axis, idx[e - 1] / plane))
+            rdsph_par_group(L, axis, idx[e] / plane) !=
+                rdsph_par_group(L, axis, idx[e - 1] / plane))
             start[nb++] = e;
     start[nb] = n;
     return nb;
+}
+
+static int axis_of(const rdsph_lattice *L)
+{
+    return L->dim == 3 ? 2 : 1;
+}
+
+static long plane_of(const rdsph_lattice *L)
+{
+    return L->dim == 3 ? (long)L->N[0] * L->N[1] : (long)L->N[0];
+}
+
+/* the planes' partial sums part[0, N[axis]) combined in order: the owned
+ * ones are this rank's, the others come from their owners */
+static double planes_total(const rdsph_lattice *L, double *part);
+
+double rdsph_par_psum(const rdsph_lattice *L, const long *idx, long n, const double *a,
+                      const double *b)
+{
+    const int np = L->N[axis_of(L)];
+    const long pl = plane_of(L);
+    double part[4096], *pt = np <= 4096 ? part : malloc(sizeof(double) * (size_t)np);
+    if (!pt)
+        return NAN;
+    int p0 = 0, p1 = np;
+    if (rdsph_par_on(L))
+        p0 = L->par->own_lo, p1 = L->par->own_hi;
+#pragma omp parallel for schedule(dynamic, 4) if (n >= RDSPH_PAR_GRAIN)
+    for (int p = p0; p < p1; p++) {
+        const long e0 = rdsph_par_lower(idx, n, p * pl), e1 = rdsph_par_lower(idx, n, (p + 1) * pl);
+        double s = 0;
+        if (b) {
+#pragma omp simd reduction(+ : s)
+            for (long e = e0; e < e1; e++)
+                s += a[e] * b[e];
+        } else {
+#pragma omp simd reduction(+ : s)
+            for (long e = e0; e < e1; e++)
+                s += a[e];
+        }
+        pt[p] = s;
+    }
+    const double t = planes_total(L, pt);
+    if (pt != part)
+        free(pt);
+    return t;
+}
+
+double rdsph_par_lsum(const rdsph_lattice *L, const double *f)
+{
+    const int ax = axis_of(L), np = L->N[ax];
+    double part[4096], *pt = np <= 4096 ? part : malloc(sizeof(double) * (size_t)np);
+    if (!pt)
+        return NAN;
+    int p0 = L->g[ax], p1 = L->g[ax] + L->n[ax];
+    rdsph_par_rows(L, ax, &p0, &p1);
+#pragma omp parallel for schedule(dynamic, 1) if (L->nint >= RDSPH_PAR_GRAIN)
+    for (int p = p0; p < p1; p++) {
+        double s = 0;
+        const int z0 = ax == 2 ? p : 0, z1 = ax == 2 ? p + 1 : 1;
+        const int y0 = ax == 2 ? L->g[1] : p, y1 = ax == 2 ? L->g[1] + L->n[1] : p + 1;
+        for (int z = z0; z < z1; z++)
+            for (int y = y0; y < y1; y++) {
+                const double *r = f + rdsph_lat_index(L, L->g[0], y, z);
+#pragma omp simd reduction(+ : s)
+                for (int x = 0; x < L->n[0]; x++)
+                    s += r[x];
+            }
+        pt[p] = s;
+    }
+    for (int p = 0; p < np; p++)
+        if (p < L->g[ax] || p >= L->g[ax] + L->n[ax])
+            pt[p] = 0;
+    const double t = planes_total(L, pt);
+    if (pt != part)
+        free(pt);
+    return t;
 }
 
 #ifdef RDSPH_MPI
 #include <mpi.h>
 
 static int started; /* MPI_Init called by rdsph_par_init */
+
+static double planes_total(const rdsph_lattice *L, double *part)
+{
+    const int np = L->N[axis_of(L)];
+    if (rdsph_par_on(L)) {
+        const rdsph_par *p = L->par;
+        int cnt[1024], dsp[1024];
+        int *c = p->size <= 1024 ? cnt : malloc(sizeof(int) * (size_t)p->size);
+        int *d = p->size <= 1024 ? dsp : malloc(sizeof(int) * (size_t)p->size);
+        if (!c || !d)
+            MPI_Abort(*(const MPI_Comm *)p->comm, 1);
+        for (int r = 0; r < p->size; r++)
+            c[r] = p->lo[r + 1] - p->lo[r], d[r] = p->lo[r];
+        MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, part, c, d, MPI_DOUBLE,
+                       *(const MPI_Comm *)p->comm);
+        if (c != cnt)
+            free(c), free(d);
+    }
+    double t = 0;
+    for (int q = 0; q < np; q++)
+        t += part[q];
+    return t;
+}
 
 int rdsph_par_init(int *argc, char ***argv, int *rank)
 {
@@ -107,8 +208,7 @@ void rdsph_par_halo_band(const rdsph_lattice *L, const rdsph_band *b, double *f)
     band_span(p, b, lo, lo + H, &s0, &s1);
     band_span(p, b, hi, hi + H, &r0, &r1);
     MPI_Sendrecv(f + s0, down == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, down, 3, f + r0,
-                 up == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, up, 3, c,
-                 MPI_STATUS_IGNORE);
+                 up == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, up, 3, c, MPI_STATUS_IGNORE);
     band_span(p, b, hi - H, hi, &s0, &s1);
     band_span(p, b, lo - H, lo, &r0, &r1);
     MPI_Sendrecv(f + s0, up == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, up, 4, f + r0,
@@ -207,6 +307,14 @@ void rdsph_par_fini(rdsph_par *par)
 }
 
 #else /* no MPI: one rank */
+
+static double planes_total(const rdsph_lattice *L, double *part)
+{
+    double t = 0;
+    for (int q = 0; q < L->N[axis_of(L)]; q++)
+        t += part[q];
+    return t;
+}
 
 int rdsph_par_init(int *argc, char ***argv, int *rank)
 {

@@ -35,18 +35,20 @@
 #define RDSPH_PAR_HALO 4
 /* slab boundaries fall on multiples of this many interior planes */
 #define RDSPH_PAR_PLANES 4
+/* a plane sum over fewer entries runs on one thread */
+#define RDSPH_PAR_GRAIN 32768
 
 struct rdsph_band;
 
 typedef struct rdsph_par {
     int rank, size;
-    int axis;        /* the decomposed axis: the lattice's slowest (2 in 3D, 1 in 2D) */
-    size_t plane;    /* particles in one lattice plane of that axis */
-    int *lo;         /* size + 1 entries: rank r owns lattice planes [lo[r], lo[r + 1]) */
-    double *weight;  /* size: the load of each slab (particles + 6 x band particles) */
-    size_t i0, i1;   /* this rank's particles: linear indices [i0, i1) */
+    int axis;           /* the decomposed axis: the lattice's slowest (2 in 3D, 1 in 2D) */
+    size_t plane;       /* particles in one lattice plane of that axis */
+    int *lo;            /* size + 1 entries: rank r owns lattice planes [lo[r], lo[r + 1]) */
+    double *weight;     /* size: the load of each slab (particles + 6 x band particles) */
+    size_t i0, i1;      /* this rank's particles: linear indices [i0, i1) */
     int own_lo, own_hi; /* its planes */
-    void *comm;      /* the Cartesian communicator (MPI_Comm) */
+    void *comm;         /* the Cartesian communicator (MPI_Comm) */
 } rdsph_par;
 
 /* Is L split over more than one rank? */
@@ -127,6 +129,17 @@ void rdsph_par_halo_band(const rdsph_lattice *L, const struct rdsph_band *b, dou
  * failure message of the lowest failing rank replaces msg (len bytes) on
  * every rank.  flags[0, nflags) are or-ed over the ranks (interrupts). */
 int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *flags, int nflags);
+
+/* Sums that do not depend on the decomposition: each lattice plane of the
+ * decomposed axis summed on its own (in entry order, vectorised alike in
+ * every run), then the planes in order, whichever rank owns them; the
+ * same bits on any number of ranks and threads.  Collective.
+ *   rdsph_par_psum: sum of a[e] b[e] (b NULL: a[e]) over the entries of
+ *   the ascending particle list idx[0, n) (a band's, or a solve's unknowns);
+ *   rdsph_par_lsum: sum of a lattice field over the interior particles. */
+double rdsph_par_psum(const rdsph_lattice *L, const long *idx, long n, const double *a,
+                      const double *b);
+double rdsph_par_lsum(const rdsph_lattice *L, const double *f);
 
 /* Sum v[0, n) over the ranks into out (every rank). */
 void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n);
