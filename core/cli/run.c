@@ -81,15 +81,8 @@ static int output_write(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
 {
     if (!rdsph_par_on(&s->sc.L))
         return rdsph_output_write(o, s, err);
-    rdsph_sim_gather(s);
-    int rc = 0;
-    if (is_root(s)) { /* every field whole on rank 0 now: it writes as a serial run does */
-        rdsph_lattice *L = &s->sc.L;
-        const rdsph_par *par = L->par;
-        L->par = NULL;
-        rc = rdsph_output_write(o, s, err);
-        L->par = par;
-    }
+    rdsph_sim_collect(s);                   /* the inflow over the ranks */
+    int rc = rdsph_output_write(o, s, err); /* every rank sends its particles to rank 0 */
     rc = rdsph_par_agree(&s->sc.L, rc, NULL, 0, NULL, 0);
     if (rc && !is_root(s))
         rdsph_err_set(err, rc, "rank 0 could not write the output");
@@ -132,39 +125,19 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     rdsph_lattice *L = &s->sc.L;
     const int root = is_root(s);
     int rc = 0;
-    memset(&o, 0, sizeof o);
-    if (resume) {   /* continue in outfile from its last complete output */
-        if (root) { /* rank 0 reads it as a serial run would, and tells the others */
-            const rdsph_par *par = L->par;
-            L->par = NULL;
-            rc = rdsph_output_resume(&o, outfile, s, &err);
-            L->par = par;
-        }
-        if (rdsph_par_on(L)) {
-            rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
-            if (rc && !root)
-                rdsph_err_set(&err, rc, "rank 0 could not restart from %s", outfile);
-            if (!rc)
-                rdsph_sim_bcast(s);
-        }
+    if (resume) { /* continue in outfile from its last complete output */
+        rc = rdsph_output_resume_par(&o, outfile, s, &err); /* rank 0 reads, the others take */
         if (!rc && info)
             fprintf(stderr, "  restarting from output %d of %s at t = %g (step %ld)\n",
                     o.nsteps - 1, outfile, s->st.t, s->st.step);
     } else {
-        if (root)
-            rc = rdsph_output_open(&o, outfile, s, &err);
-        if (rdsph_par_on(L)) {
-            rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
-            if (rc && !root)
-                rdsph_err_set(&err, rc, "rank 0 could not open %s", outfile);
-        }
+        rc = rdsph_output_open(&o, outfile, s, &err); /* rank 0 opens, the others send */
         if (!rc)
             rc = output_write(&o, s, &err);
     }
     if (rc) {
         rdsph_err_print(&err);
-        if (root)
-            rdsph_output_close(&o);
+        rdsph_output_close(&o);
         return rc;
     }
     if (on_output)
@@ -184,7 +157,6 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
             dt = target - s->st.t;
         const int final = next == c->nout - 1 && s->st.t + dt >= target - 1e-9 * dt;
         if (final && st) {
-            rdsph_sim_gather(s);
             for (int sp = 0; sp < c->nsp; sp++) {
                 double b;
                 rdsph_sim_mass(s, sp, &b, &before[sp], NULL);
@@ -255,8 +227,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
              * (between multirate steps) kept for a restart */
             const int wrc = write_state(&o, s, &err);
             const int written = o.nsteps;
-            if (root)
-                rdsph_output_close(&o);
+            rdsph_output_close(&o);
             block_signals(0);
             if (wrc)
                 rdsph_err_print(&err);
@@ -285,14 +256,14 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         st->output_seconds = out_s;
         st->outputs = o.nsteps;
         snprintf(st->xmf, sizeof st->xmf, "%s", o.xmf ? o.xmf : "");
-        rdsph_sim_gather(s);
+        rdsph_sim_collect(s);
         for (int sp = 0; sp < c->nsp; sp++) {
             double b, m;
             rdsph_sim_mass(s, sp, &b, &m, NULL);
             st->flux[sp] = last_dt > 0 ? (m - before[sp]) / (last_dt + lag) : 0;
         }
     }
-    if (root && rdsph_output_close(&o) && !rc) {
+    if (rdsph_output_close(&o) && !rc) {
         fprintf(stderr, "%s: error: closing the output failed: %s\n", outfile,
                 errno ? strerror(errno) : "HDF5 could not write what it held");
         rc = RDSPH_EFAIL;
@@ -438,34 +409,32 @@ static int run_cmd(int argc, char **argv, int nranks)
         omp_set_num_threads(threads ? threads : c.threads);
 #endif
     rdsph_sim s;
+    rdsph_par par;
+    memset(&par, 0, sizeof par);
+    if (nranks > 1 && !dry) { /* a distributed run: each rank builds its window */
+        if (naive) {
+            fprintf(stderr, "rdsph run: error: --naive runs on one rank (mpirun -np 1)\n");
+            rdsph_case_fini(&c);
+            return RDSPH_EINPUT;
+        }
+        if (rdsph_par_open(&par) < 0) {
+            fprintf(stderr, "rdsph run: error: out of memory\n");
+            rdsph_case_fini(&c);
+            return RDSPH_EFAIL;
+        }
+    }
     rdsph_plugin_guard_install(); /* set-up calls the models too (the accuracy estimate) */
-    rc = rdsph_sim_init(&s, &c, naive ? RDSPH_SIM_NAIVE : 0, &err);
+    rc = rdsph_sim_init_par(&s, &c, naive ? RDSPH_SIM_NAIVE : 0, par.size > 1 ? &par : NULL, &err);
     if (!rc && dry) /* a run checks it when it opens the output, after the path */
         rc = rdsph_output_reference_check(&c, &err);
     if (rc) {
         rdsph_err_print(&err);
         rdsph_sim_fini(&s);
+        rdsph_par_fini(&par);
         rdsph_case_fini(&c);
         return rc;
     }
-    rdsph_par par;
-    char pmsg[512] = "";
-    memset(&par, 0, sizeof par);
-    if (nranks > 1 && !dry) {
-        if (naive) {
-            fprintf(stderr, "rdsph run: error: --naive runs on one rank (mpirun -np 1)\n");
-            rdsph_sim_fini(&s);
-            rdsph_case_fini(&c);
-            return RDSPH_EINPUT;
-        }
-        if (rdsph_sim_distribute(&s, &par, pmsg, sizeof pmsg)) {
-            fprintf(stderr, "%s: error: %s\n", file, pmsg);
-            rdsph_par_fini(&par);
-            rdsph_sim_fini(&s);
-            rdsph_case_fini(&c);
-            return RDSPH_EINPUT;
-        }
-    }
+    rdsph_sim_distribute(&s, &par);
     FILE *info = quiet ? NULL : stdout;
     if (dry) {
         printf("# resolved case (%s, overrides applied)\n%s", file, c.resolved);
@@ -531,6 +500,8 @@ static int run_cmd(int argc, char **argv, int nranks)
         rdsph_par_sum(&s.sc.L, &lim, &all, 1);
         s.ctx.newton_iters_max = most, s.ctx.wall_limited = (long)all;
     }
+    /* every rank's peak memory (the ranks all print, rank 0's is seen) */
+    const double all_hwm = rc ? 0 : rdsph_par_max(&s.sc.L, peak_mib(), NULL);
     if (!rc && info) {
         double wall = st.wall;
         printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
@@ -558,7 +529,10 @@ static int run_cmd(int argc, char **argv, int nranks)
         printf("  to continue it: raise time.end and run: rdsph run %s --restart %s\n", file,
                outfile);
         const double hwm = peak_mib();
-        if (hwm > 0)
+        if (hwm > 0 && rdsph_par_on(&s.sc.L))
+            printf("  peak memory %.1f MiB (resident) on rank 0, %.1f MiB on the largest rank\n",
+                   hwm, all_hwm);
+        else if (hwm > 0)
             printf("  peak memory %.1f MiB (resident)\n", hwm);
         printf("to draw it: rdsph plot %s; profiles as CSV: rdsph profile %s --axis %s --field "
                "C:%s\n",

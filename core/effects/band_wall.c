@@ -97,6 +97,7 @@ static void apply(const sys *s, const double *x, double *y)
 #pragma omp parallel for schedule(static)
     for (long k = 0; k < s->nsj; k++)
         xo[s->sj[k]] = x[s->su[k]];
+    rdsph_par_halo(s->L, xo, 1, 0); /* the neighbouring slabs' unknowns */
 #pragma omp parallel for schedule(static)
     for (long r = 0; r < s->nu; r++)
         y[r] = s->free_u[r] ? x[r] /* u = 0 */
@@ -129,7 +130,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     int rc = -1;
     long nu = 0;
     unsigned char *open = calloc(np, 1);
-    int *src = malloc(sizeof(int) * np), *uid = malloc(sizeof(int) * np);
+    int *src = calloc(np, sizeof(int)), *uid = calloc(np, sizeof(int)); /* zero beyond the window */
     long *upart = malloc(sizeof(long) * (nbi + 1));
     /* averaged normals, into the carrying phase (single precision: they
      * set directions, and a plane's are exact) */
@@ -140,13 +141,15 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     b->ell = calloc(nbi + 1, sizeof(double));
     if (!open || !src || !uid || !upart || !nav || !kap || !dist || !b->ell)
         goto done;
-    for (size_t i = 0; i < np; i++)
+    size_t r0, r1; /* held, and the stencil's reach */
+    rdsph_lat_reach(L, &r0, &r1);
+    for (size_t i = r0; i < r1; i++)
         src[i] = (int)i, uid[i] = -1;
     for (size_t q = 0; q < L->nghost; q++)
         src[L->ghost[q]] = L->gsrc[q];
     /* a neighbour exchanges as the bulk operator lets it: the carrying
      * phase, and not a ghost of a no-flux face (D = 0 there) */
-    for (size_t i = 0; i < np; i++)
+    for (size_t i = L->w0; i < L->w1; i++)
         open[i] = L->phase[i] == carry && (rdsph_lat_interior(L, i) || sc->D[sp][i] > 0);
     /* the unknowns: the band, then the open interior particles within two
      * stencils of it (band entry e is unknown uid[idx[e]]) */
@@ -216,14 +219,14 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
      * measured along) wherever the colour varies, ghosts mirrored; the
      * gradients normalised once, in place (the caller's are spent) */
 #pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         double *g = cgrad + 3 * i;
         const double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
         if (m > 0)
             g[0] /= m, g[1] /= m, g[2] /= m;
     }
 #pragma omp parallel for schedule(dynamic, 1024)
-    for (size_t i = 0; i < np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         const double *g = cgrad + 3 * i;
         if (!rdsph_lat_interior(L, i) || !(g[0] * g[0] + g[1] * g[1] + g[2] * g[2] > 0))
             continue;
@@ -306,7 +309,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     /* the open particles that are unknowns the solve moves (ghosts of
      * symmetry faces included: they are their sources' unknowns) */
     long nsj = 0;
-    for (size_t j = 0; j < np; j++)
+    for (size_t j = L->w0; j < L->w1; j++)
         nsj += open[j] && uid[j] >= 0 && !free_u[uid[j]];
     u = calloc((size_t)nu, sizeof(double));
     r = malloc(sizeof(double) * (size_t)nu), p = malloc(sizeof(double) * (size_t)nu);
@@ -320,7 +323,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         goto done;
     }
     nsj = 0;
-    for (size_t j = 0; j < np; j++)
+    for (size_t j = L->w0; j < L->w1; j++)
         if (open[j] && uid[j] >= 0 && !free_u[uid[j]])
             sj[nsj] = (int)j, su[nsj++] = uid[j];
             /* conjugate gradients, Jacobi-preconditioned (the diagonal is smaller

@@ -68,13 +68,15 @@ static int dirichlet_build(bulk *b, rdsph_err *err)
     const int sp = b->sp;
     const double *D = b->D;
     const size_t n = sc->nfix[sp];
-    int *entry = malloc(sizeof(int) * L->np);
+    int *entry = calloc(L->np, sizeof(int)); /* zero (not -1) beyond the particles held */
     size_t cap = 256, m = 0;
     long *li = malloc(sizeof(long) * cap);
     double *lw = malloc(sizeof(double) * cap), *lc = malloc(sizeof(double) * cap);
     if (!entry || !li || !lw || !lc)
         goto oom;
-    for (size_t i = 0; i < L->np; i++)
+    size_t r0, r1; /* held, and the stencil's reach */
+    rdsph_lat_reach(L, &r0, &r1);
+    for (size_t i = r0; i < r1; i++)
         entry[i] = -1;
     for (size_t q = 0; q < n; q++)
         entry[sc->fix[sp][q]] = (int)q;
@@ -87,7 +89,7 @@ static int dirichlet_build(bulk *b, rdsph_err *err)
         if (entry[L->ghost[q]] < 0 && e >= 0 && (size_t)e < sc->nfix_interior[sp])
             entry[L->ghost[q]] = e;
     }
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         double xi[3];
         if (entry[i] >= 0 || D[i] <= 0 || rdsph_lat_pos(L, i, xi))
             continue;
@@ -176,7 +178,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         rdsph_bulk_diffusion_free(b);
         return NULL;
     }
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         if (!rdsph_lat_interior(L, i) || D[i] == 0.0)
             continue; /* D_i = 0: no flux either way, the fast path gives 0 */
         int mixed = 0;
@@ -265,7 +267,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     if (bad) {
         long first = -1;
         double v = 0;
-        for (size_t i = 0; i < L->np && first < 0; i++)
+        for (size_t i = L->w0; i < L->w1 && first < 0; i++)
             if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(C[i] >= cmin))
                 first = (long)i, v = C[i];
         for (int z = z0; z < z1; z++)

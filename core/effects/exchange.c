@@ -526,7 +526,9 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
     const int ns = x->ns;
     double rho = 0;
     double C[NS], G[NS], dC[NS2], dG[NS2];
-    for (size_t e = 0; e < b->nbi; e++) {
+    long e0, e1; /* this rank's entries; the largest over the ranks below */
+    rdsph_par_span(&x->sc->L, b->idx, (long)b->nbi, &e0, &e1);
+    for (size_t e = (size_t)e0; e < (size_t)e1; e++) {
         for (int a = 0; a < ns; a++) {
             C[a] = ctx->state->C[x->sp[a]][b->idx[e]];
             G[a] = ctx->state->G[x->k][a][e];
@@ -536,8 +538,10 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
         rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
         const int jac_rc = m->jacobian(x->params, 1, C, G, dC, dG);
         rdsph_plugin_fn = NULL;
-        if (jac_rc)
-            return 0;
+        if (jac_rc) { /* no limit can be given: 0 */
+            rho = HUGE_VAL;
+            break;
+        }
         const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {
             double row = 0;
@@ -547,7 +551,8 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
                 rho = row;
         }
     }
-    return rho > 0 ? 2.0 / rho : HUGE_VAL;
+    rho = rdsph_par_max(&x->sc->L, rho, NULL);
+    return rho == HUGE_VAL ? 0 : rho > 0 ? 2.0 / rho : HUGE_VAL;
 }
 
 static void exchange_free(void *state)

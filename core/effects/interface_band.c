@@ -33,10 +33,10 @@ static void colour_build(const work *s, int k)
     const rdsph_stencil *st = &L->st;
     double *colour = s->colour;
     const int p0 = s->sc->c->ifc[k].ph[0];
-    for (size_t i = 0; i < L->np; i++)
+    for (size_t i = L->w0; i < L->w1; i++)
         colour[i] = L->phase[i] == p0;
 #pragma omp parallel for schedule(dynamic, 256)
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         if (!rdsph_lat_interior(L, i))
             continue;
         int mixed = 0;
@@ -169,17 +169,19 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     if (!b)
         goto oom;
     b->onesided = f->sides != 3;
-    b->map = malloc(sizeof(int) * L->np);
-    wk.colour = malloc(sizeof(double) * L->np);
+    b->map = calloc(L->np, sizeof(int)); /* -1 on the particles held, 0 beyond */
+    wk.colour = calloc(L->np, sizeof(double));
     wk.cgrad = calloc(3 * L->np, sizeof(double));
     if (!b->map || !wk.colour || !wk.cgrad)
         goto oom;
-    for (size_t i = 0; i < L->np; i++)
+    size_t r0, r1; /* held, and the stencil's reach */
+    rdsph_lat_reach(L, &r0, &r1);
+    for (size_t i = r0; i < r1; i++)
         b->map[i] = -1;
     colour_build(&wk, k);
     double *cgrad = wk.cgrad;
 #pragma omp parallel for schedule(dynamic, 1024)
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         int ph = L->phase[i];
         if ((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i))
             colour_grad(&wk, i, cgrad + 3 * i);
@@ -207,7 +209,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     if (!reach)
         goto oom;
 #pragma omp parallel for schedule(dynamic, 4096)
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         int ph = L->phase[i];
         int side = ph == f->ph[0] ? 0 : ph == f->ph[1] ? 1 : -1;
         if (side < 0 || !rdsph_lat_interior(L, i))
@@ -218,7 +220,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     for (size_t q = 0; q < L->nghost; q++)
         reach[L->ghost[q]] = reach[L->gsrc[q]];
 #pragma omp parallel for schedule(dynamic, 4096)
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         int ph = L->phase[i];
         int side = ph == f->ph[0] ? 0 : ph == f->ph[1] ? 1 : -1;
         if (side < 0 || !rdsph_lat_interior(L, i))
@@ -257,12 +259,12 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         /* ghost index -> its interior source: a share handed to a
          * mirror image belongs, by symmetry, to the image's source (what
          * the mirrored particle across a symmetry plane would give it) */
-        long *src = malloc(sizeof(long) * L->np);
+        long *src = calloc(L->np, sizeof(long));
         if (!src) {
             free(add);
             goto oom;
         }
-        for (size_t i = 0; i < L->np; i++)
+        for (size_t i = r0; i < r1; i++)
             src[i] = (long)i;
         for (size_t q = 0; q < L->nghost; q++)
             src[L->ghost[q]] = L->gsrc[q];
@@ -277,7 +279,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             goto oom;
         }
 #pragma omp parallel for schedule(dynamic, 4096)
-        for (size_t j = 0; j < L->np; j++) {
+        for (size_t j = L->w0; j < L->w1; j++) {
             if (area[j] <= 0 || L->phase[j] == carry || !rdsph_lat_interior(L, j))
                 continue;
             for (int q = 0; q < st->n && !has[j]; q++) {
@@ -287,10 +289,10 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         }
         for (size_t q = 0; q < L->nghost; q++)
             has[L->ghost[q]] = has[L->gsrc[q]];
-        for (size_t j = 0; j < L->np; j++)
+        for (size_t j = L->w0; j < L->w1; j++)
             if (area[j] > 0 && L->phase[j] != carry && !has[j] && rdsph_lat_interior(L, j))
                 hand_over(st, area, has, src, j, add);
-        for (size_t j = 0; j < L->np; j++) {
+        for (size_t j = L->w0; j < L->w1; j++) {
             if (L->phase[j] != carry && rdsph_lat_interior(L, j)) {
                 if (!has[j] && area[j] > 0)
                     area[j] = 0; /* given away */
@@ -302,18 +304,18 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             area[L->ghost[q]] = area[L->gsrc[q]];
         /* then every particle of the other side to the carrying side */
         unsigned char *to = has;
-        for (size_t i = 0; i < L->np; i++)
+        for (size_t i = L->w0; i < L->w1; i++)
             to[i] = L->phase[i] == carry;
-        for (size_t j = 0; j < L->np; j++)
+        for (size_t j = L->w0; j < L->w1; j++)
             if (area[j] > 0 && L->phase[j] != carry && rdsph_lat_interior(L, j))
                 hand_over(st, area, to, src, j, add);
         free(has);
         free(src);
-        for (size_t i = 0; i < L->np; i++)
+        for (size_t i = L->w0; i < L->w1; i++)
             area[i] = L->phase[i] == carry ? area[i] + add[i] : 0;
         free(add);
     }
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         if (!(area[i] > 0) || !rdsph_lat_interior(L, i))
             continue;
         if (nb == cap) {

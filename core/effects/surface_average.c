@@ -110,7 +110,7 @@ void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int n
         for (size_t e = 0; e < b->nb; e++)
             lat[b->idx[e]] = ma[e];
         average_blocks(b, L, lat, G[a]);
-        rdsph_par_halo_band(L, b, G[a]); /* the neighbouring slabs' */
+        rdsph_par_halo_list(L, b->idx, (long)b->nbi, G[a]); /* the neighbouring slabs' */
     }
     rdsph_band_mirror(b, ns, G);
 }

@@ -239,7 +239,8 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
         }
         for (size_t e = 0; e < b->nbi; e++)
             sd->mstar[e] = m[e] + dt * sd->dm[e];
-        rdsph_par_halo_band(&sd->sc->L, b, sd->mstar); /* its neighbours' predictor */
+        rdsph_par_halo_list(&sd->sc->L, b->idx, (long)b->nbi,
+                            sd->mstar); /* its neighbours' predictor */
         rdsph_band_average_lines(b, &sd->sc->L, 1, &sd->mstar, &sd->gstar, sd->glat);
         L(sd, sd->Ds[a], sd->gstar, sd->dm2);
         for (size_t e = 0; e < b->nbi; e++)
@@ -349,7 +350,8 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->fl = aligned_alloc(64, (L->np * (size_t)L->dim * sizeof(double) + 63) / 64 * 64);
     if ((sc->naive && !sd->lam) || !sd->fl || !sd->dm || !sd->old || sd_blocks(sd, b, L))
         goto oom;
-    memset(sd->fl, 0, L->np * (size_t)L->dim * sizeof(double));
+    for (int d = 0; d < L->dim; d++) /* the particles held only */
+        memset(sd->fl + (size_t)d * L->np + L->w0, 0, (L->w1 - L->w0) * sizeof(double));
     /* the stencil's pairs (q, -q): the entry of each with the larger offset */
     sd->npair = 0;
     for (int q = 0; q < st->n; q++) {
@@ -384,10 +386,10 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     for (int a = 0; a < sd->ns; a++)
         if (sd->diffuse[a] && sd->Ds[a] > dsmax)
             dsmax = sd->Ds[a];
-    if (!(dsmax > 0) || b->nbi == 0)
+    if (!(dsmax > 0) || !rdsph_par_any(&sd->sc->L, b->nbi > 0)) /* an empty band on every rank */
         return HUGE_VAL;
     double *x = calloc(b->nb + 1, sizeof(double)), *g = calloc(b->nb + 1, sizeof(double));
-    double *dm = malloc(sizeof(double) * (b->nb + 1));
+    double *dm = calloc(b->nb + 1, sizeof(double));
     surfdiff tmp = *sd; /* the lambda fields are rewritten on the band by each rate */
     double *lat = calloc(sd->sc->L.np, sizeof(double)); /* for the averages and G */
     tmp.glat = lat;
@@ -395,9 +397,10 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
         free(x), free(g), free(dm), free(lat);
         return HUGE_VAL;
     }
-    unsigned long long r = 0x9e3779b97f4a7c15ULL;
-    for (size_t e = 0; e < b->nbi; e++) {
-        r ^= r << 13, r ^= r >> 7, r ^= r << 17;
+    for (size_t e = 0; e < b->nbi; e++) { /* a hash of the particle: the same on any rank */
+        unsigned long long r = (unsigned long long)b->idx[e] * 0x9e3779b97f4a7c15ULL + 1;
+        r ^= r >> 30, r *= 0xbf58476d1ce4e5b9ULL, r ^= r >> 27, r *= 0x94d049bb133111ebULL;
+        r ^= r >> 31;
         x[e] = ((double)(r >> 11) * 0x1.0p-53 - 0.5) * b->A[e];
     }
     double rho = 0;
@@ -412,6 +415,7 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
         double sc = 1 / sqrt(ny);
         for (size_t e = 0; e < b->nbi; e++)
             x[e] = dm[e] * sc;
+        rdsph_par_halo_list(&sd->sc->L, b->idx, (long)b->nbi, x); /* the neighbouring slabs' */
     }
     free(x), free(g), free(dm), free(lat);
     /* the estimate approaches rho from below: 25 % margin */

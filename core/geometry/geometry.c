@@ -264,7 +264,7 @@ void rdsph_geometry_fini(rdsph_geometry *g)
 void rdsph_geometry_mask(const rdsph_geometry *g, const rdsph_lattice *L, const rdsph_shape *s,
                          unsigned char *mask)
 {
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         double x[3];
         rdsph_lat_pos(L, i, x);
         mask[i] = (unsigned char)inside(g, s, x);
@@ -303,9 +303,9 @@ double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, 
 void rdsph_geometry_rasterise(const rdsph_geometry *g, rdsph_lattice *L)
 {
     const rdsph_case *c = g->c;
-    memset(L->phase, 0, L->np);
+    memset(L->phase + L->w0, 0, L->w1 - L->w0);
 #pragma omp parallel for schedule(static)
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         double x[3];
         if (rdsph_lat_pos(L, i, x))
             continue;

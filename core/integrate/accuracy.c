@@ -27,6 +27,8 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
     const rdsph_band *b = s->sc.band[k];
     const int ns = rdsph_scene_slots(&s->sc, k);
     const size_t np = s->sc.L.np, nb = b->nb + 1;
+    long e0, e1; /* this rank's entries */
+    rdsph_par_span(&s->sc.L, b->idx, (long)b->nbi, &e0, &e1);
     rdsph_state st[2];
     double inflow[RDSPH_MAXSP];
     int bad = 0;
@@ -37,7 +39,8 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
             st[q].C[sp] = malloc(sizeof(double) * np);
             bad |= !st[q].C[sp];
             if (st[q].C[sp])
-                memcpy(st[q].C[sp], s->st.C[sp], sizeof(double) * np);
+                memcpy(st[q].C[sp] + s->sc.L.w0, s->st.C[sp] + s->sc.L.w0,
+                       sizeof(double) * (s->sc.L.w1 - s->sc.L.w0)); /* the particles held */
         }
         for (int a = 0; a < ns; a++) {
             st[q].m[k][a] = malloc(sizeof(double) * nb);
@@ -60,7 +63,7 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
         if (!rc) {
             err = 0;
             for (int a = 0; a < ns; a++)
-                for (size_t i = 0; i < b->nbi; i++) {
+                for (size_t i = (size_t)e0; i < (size_t)e1; i++) {
                     const double d = fabs(st[0].m[k][a][i] - st[1].m[k][a][i]) / b->A[i];
                     if (d > err)
                         err = d, *worst = i;
@@ -121,10 +124,12 @@ double rdsph_sim_dt_accuracy(rdsph_sim *s, double h0, double tol)
         double h = h0;
         for (int pass = 0; pass < 2; pass++) {
             size_t worst = 0;
-            const double d = doubling(s, e, h, &worst);
+            const double dl = doubling(s, e, h, &worst);
+            double lam = dl > 0 ? rate(s, e->target, worst) : 0;
+            /* over the ranks: the largest, and the rate where it is */
+            const double d = rdsph_par_max(&s->sc.L, dl, &lam);
             if (!(d > 0)) /* no chemistry to resolve, or the trial failed */
                 break;
-            const double lam = rate(s, e->target, worst);
             const double tau = lam > 0 ? fmin(c->t_end, 1 / lam) : c->t_end;
             const double K = gain * d / pow(h, p + 1);
             const double hn = pow(tol / (K * tau), 1.0 / p);

@@ -35,7 +35,7 @@ static int init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *err)
     double *C = s->st.C[sp] = calloc(L->np, sizeof(double));
     if (!C)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for species '%s'", S->name);
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         int p = L->phase[i];
         C[i] = S->soluble[p] ? S->C0[p] : 0.0;
         if (S->C0expr && S->soluble[p]) {
@@ -46,7 +46,7 @@ static int init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *err)
     }
     for (int r = 0; r < S->nreg; r++) {
         rdsph_geometry_mask(&s->sc.regions, L, &S->reg[r], mask);
-        for (size_t i = 0; i < L->np; i++)
+        for (size_t i = L->w0; i < L->w1; i++)
             if (mask[i] && S->soluble[L->phase[i]])
                 C[i] = S->regval[r];
     }
@@ -54,7 +54,7 @@ static int init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *err)
         C[s->sc.fix[sp][q]] = s->sc.fixval[sp][q];
     /* the initial field must be a state the run accepts: finite, and not
      * below the species' bound (min_concentration, or allow_negative) */
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         double x[3];
         if (rdsph_lat_pos(L, i, x) || !S->soluble[L->phase[i]] ||
             (isfinite(C[i]) && C[i] >= S->cmin))
@@ -215,30 +215,37 @@ static int plan_and_fields(rdsph_sim *s, rdsph_err *err)
     return rc;
 }
 
-int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *shared,
-                          rdsph_err *err)
+static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *shared,
+                    rdsph_par *par, rdsph_err *err)
 {
     memset(s, 0, sizeof *s);
     s->c = c;
     double need = rdsph_sim_memory(c, NULL), avail = mem_available();
+    if (par && par->size > 1) { /* a rank holds its slab and a window around it */
+        const int ax = c->dim == 3 ? 2 : 1;
+        need *= fmin(1.0, ((double)c->n[ax] / par->size + 2.0 * RDSPH_PAR_WINDOW) / c->n[ax]);
+    }
     if (need > 0.9 * avail)
         return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
                             "the case needs about %.3g GiB (estimate) but %.3g GiB "
                             "are available: increase dx or shrink the domain",
                             need / 1073741824.0, avail / 1073741824.0);
-    int rc = rdsph_scene_init(&s->sc, c, shared, err);
+    int rc = rdsph_scene_init_par(&s->sc, c, shared, par, err);
     if (rc)
         return rc;
     s->sc.naive = (flags & RDSPH_SIM_NAIVE) != 0;
     s->ctx.sc = &s->sc;
     s->ctx.state = &s->st;
     s->ctx.inflow = s->inflow;
-    unsigned char *mask = malloc(s->sc.L.np);
+    unsigned char *mask = calloc(s->sc.L.np, 1);
     if (!mask)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
     for (int sp = 0; sp < c->nsp && !rc; sp++)
         rc = init_bulk(s, sp, mask, err);
     free(mask);
+    /* a rank's window may hold what another's does not: the first rank's
+     * error for all */
+    rc = rdsph_par_agree(&s->sc.L, rc, (char *)err, sizeof *err, NULL, 0);
     if (rc || (rc = plan_and_fields(s, err)))
         return rc;
     /* the ghost frame of the initial data, before any limit reads it */
@@ -329,9 +336,20 @@ int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_sh
     return 0;
 }
 
+int rdsph_sim_init_shared(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *shared,
+                          rdsph_err *err)
+{
+    return sim_init(s, c, flags, shared, NULL, err);
+}
+
+int rdsph_sim_init_par(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_par *par, rdsph_err *err)
+{
+    return sim_init(s, c, flags, NULL, par, err);
+}
+
 int rdsph_sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_err *err)
 {
-    return rdsph_sim_init_shared(s, c, flags, NULL, err);
+    return sim_init(s, c, flags, NULL, NULL, err);
 }
 
 void rdsph_sim_fini(rdsph_sim *s)
@@ -497,7 +515,8 @@ static void halo_after(rdsph_sim *s, const rdsph_effect *e)
     }
     if (wm && tgt == RDSPH_TARGET_INTERFACE && s->sc.band[e->target])
         for (int a = 0; a < rdsph_scene_slots(&s->sc, e->target); a++)
-            rdsph_par_halo_band(L, s->sc.band[e->target], s->st.m[e->target][a]);
+            rdsph_par_halo_list(L, s->sc.band[e->target]->idx, (long)s->sc.band[e->target]->nbi,
+                                s->st.m[e->target][a]);
 }
 
 static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)

@@ -116,13 +116,15 @@ void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs
 double rdsph_estimate_calibrate(rdsph_sim *s, double budget);
 int rdsph_estimate_cache_path(char *path, size_t len);
 
-/* distribute.c: split the simulation over the ranks of an MPI run
- * (par/par.h; nothing in a serial one): 0, or -1 with msg; the fields of
- * all ranks gathered on rank 0 (outputs, the mass balance: collective);
- * rank 0's state sent to the others (a restart: collective). */
-int rdsph_sim_distribute(rdsph_sim *s, rdsph_par *par, char *msg, size_t len);
-void rdsph_sim_gather(rdsph_sim *s);
-void rdsph_sim_bcast(rdsph_sim *s);
+/* A simulation on the ranks of an MPI run (par/par.h: par opened with
+ * rdsph_par_open; of one rank it is rdsph_sim_init): the slabs chosen and
+ * this rank's window built.  distribute.c: the ranks' loads for the plan
+ * and each rank's share of the inflow (after rdsph_sim_init_par); the
+ * inflow over the ranks into s->inflow (collective). */
+int rdsph_sim_init_par(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_par *par,
+                       rdsph_err *err);
+void rdsph_sim_distribute(rdsph_sim *s, rdsph_par *par);
+void rdsph_sim_collect(rdsph_sim *s);
 
 /* Total bulk and surface mass of a species over interior particles. */
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area);

@@ -141,22 +141,6 @@ int rdsph_output_paths(rdsph_output *o, const char *path)
 }
 
 /* o->lat (interior particle -> lattice index) and the field buffer */
-int rdsph_output_lattice(rdsph_output *o, const rdsph_sim *s)
-{
-    const rdsph_lattice *L = &s->sc.L;
-    o->nint = L->nint;
-    o->lat = malloc(sizeof(long) * L->nint);
-    o->buf = malloc(sizeof(double) * L->nint); /* one field */
-    if (!o->lat || !o->buf)
-        return -1;
-    size_t n = 0;
-    for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
-        for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++)
-            for (int x = L->g[0]; x < L->g[0] + L->n[0]; x++)
-                o->lat[n++] = (long)rdsph_lat_index(L, x, y, z);
-    return 0;
-}
-
 /* rows r0 .. r0 + nr - 1 of the particles' positions */
 static void fill_positions(void *ctx, hsize_t r0, hsize_t nr, double *buf)
 {
@@ -171,11 +155,31 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     memset(o, 0, sizeof *o);
     const rdsph_lattice *L = &s->sc.L;
     const rdsph_case *c = s->c;
+    o->root = !rdsph_par_on(L) || L->par->rank == 0;
+    o->fid = -1;
+    const int lrc = rdsph_output_lattice(o, s); /* every rank: its share of the particles */
+    if (!o->root) { /* another rank: its particles only, for rank 0 to write */
+        unsigned char *ph = malloc(L->nint);
+        int rc = lrc || !ph ? RDSPH_EFAIL : 0;
+        rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
+        if (rc) {
+            free(ph);
+            return rdsph_err_set(err, rc, "rank 0 could not open %s", path);
+        }
+        for (size_t n = o->q0; n < o->q1; n++)
+            ph[n] = L->phase[o->lat[n]];
+        rdsph_output_share(o, s, ph, 1);
+        free(ph);
+        for (int sp = 0; sp < c->nsp; sp++)
+            rdsph_output_surface_area(o, s, sp);
+        o->opened = rdsph_wtime();
+        return 0;
+    }
     int rc = rdsph_output_check_path(c, path, err);
     if (!rc)
         rc = rdsph_output_reference_check(c, err);
     if (rc)
-        return rc;
+        return rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t fapl = rdsph_output_fapl();
     hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
@@ -187,16 +191,20 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         const char *why = access(dir, F_OK)   ? "the directory does not exist"
                           : access(dir, W_OK) ? strerror(errno)
                                               : "HDF5 could not create it";
+        rdsph_par_agree(L, RDSPH_EFAIL, NULL, 0, NULL, 0);
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
     }
     o->fid = fid;
     unsigned char *ph = malloc(L->nint);
-    if (rdsph_output_paths(o, path) || rdsph_output_lattice(o, s) || !ph) {
+    if (rdsph_output_paths(o, path) || lrc || !ph) {
         free(ph);
+        rdsph_par_agree(L, RDSPH_EFAIL, NULL, 0, NULL, 0);
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
     }
-    for (size_t n = 0; n < L->nint; n++)
+    rdsph_par_agree(L, 0, NULL, 0, NULL, 0);
+    for (size_t n = o->q0; n < o->q1; n++)
         ph[n] = L->phase[o->lat[n]];
+    rdsph_output_share(o, s, ph, 1);
     rdsph_h5_attr_str(fid, "rdsph_version", rdsph_version());
     rdsph_h5_attr_str(fid, "rdsph_revision", rdsph_revision());
     rdsph_h5_attr_str(fid, "case_file", c->file);
@@ -251,21 +259,7 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         snprintf(buf, sizeof buf, "species/%s/soluble", c->sp[sp].name);
         rc |= rdsph_h5_write_z(fid, buf, H5T_NATIVE_UCHAR, 1, dp, sol,
                                "1 (per phase, in the order of the attribute phases: 1 soluble)", 0);
-        for (size_t q = 0; q < L->nint; q++)
-            o->buf[q] = 0;
-        int on_surface = 0;
-        for (int k = 0; k < c->nif; k++)
-            for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++)
-                if (c->ifc[k].slot_species[a] == sp) {
-                    on_surface = 1;
-                    const rdsph_band *b = s->sc.band[k];
-                    for (size_t q = 0; q < L->nint; q++) {
-                        int e = b->map[o->lat[q]];
-                        if (e >= 0)
-                            o->buf[q] += b->A[e];
-                    }
-                }
-        if (on_surface) {
+        if (rdsph_output_surface_area(o, s, sp)) {
             snprintf(buf, sizeof buf, "particles/surface_area/%s", c->sp[sp].name);
             rc |= rdsph_h5_field(fid, buf, o->buf, L->nint, rdsph_output_units('A', c->dim),
                                  c->zlevel);
@@ -421,59 +415,79 @@ static double free_bytes(const char *path)
 int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
-    if (o->nsteps >= RDSPH_MAX_OUTPUTS)
-        return rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than %d outputs",
-                            RDSPH_MAX_OUTPUTS);
-    /* Room first: a write that runs out of space part-way leaves HDF5's
-     * metadata half-written and can damage the outputs before it, so an
-     * output that would not fit is not started (the earlier ones stay
-     * whole and readable). */
-    double need = 65536 + 4096.0 * c->nsp;
-    for (int sp = 0; sp < c->nsp; sp++)
-        need += (c->out_C ? 8.0 : 0) * (double)o->nint + (c->out_G ? 16.0 : 0) * (double)o->nint;
-    for (int k = 0; k < c->nif; k++)
-        if (s->sc.band[k])
-            need += 8.0 * (double)s->sc.band[k]->nbi * rdsph_scene_slots(&s->sc, k);
-    const double avail = free_bytes(o->path);
-    if (1.25 * need > avail)
-        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0,
-                            "output %d not written: No space left on device (it needs about "
-                            "%.3g MB, %.3g MB are free); outputs 0 to %d are complete",
-                            o->nsteps, 1.25 * need / 1e6, avail / 1e6, o->nsteps - 1);
+    const rdsph_lattice *L = &s->sc.L;
+    const int root = o->root;
+    int rc = 0;
+    hid_t g = -1;
     char name[512];
-    snprintf(name, sizeof name, "steps/%06d", o->nsteps);
-    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-    H5Pset_create_intermediate_group(lcpl, 1);
-    hid_t g = H5Gcreate2(o->fid, name, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-    H5Pclose(lcpl);
-    if (g < 0)
-        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "cannot write output");
-    rdsph_h5_attr_num(g, "time", s->st.t);
-    const long long step = s->st.step;
-    rdsph_h5_attr_int(g, "step", step);
-    rdsph_h5_attr_num(g, "dt", s->dt);
-    const double wall = o->wall0 + (o->opened > 0 ? rdsph_wtime() - o->opened : 0);
-    rdsph_h5_attr_num(g, "wall_seconds", wall);
-    { /* the mass balance: bulk + surface - initial - inflow, relative */
-        double bulk[RDSPH_MAXSP], surf[RDSPH_MAXSP], bal[RDSPH_MAXSP];
-        for (int sp = 0; sp < c->nsp; sp++) {
-            rdsph_sim_mass(s, sp, &bulk[sp], &surf[sp], NULL);
-            const double ref = fmax(fabs(s->mass0[sp]), fabs(bulk[sp]) + fabs(surf[sp]));
-            const double d = bulk[sp] + surf[sp] - s->mass0[sp] - s->inflow[sp];
-            bal[sp] = ref > 0 ? d / ref : 0;
+    if (root) {
+        if (o->nsteps >= RDSPH_MAX_OUTPUTS)
+            rc = rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than %d outputs",
+                              RDSPH_MAX_OUTPUTS);
+        /* Room first: a write that runs out of space part-way leaves HDF5's
+         * metadata half-written and can damage the outputs before it, so an
+         * output that would not fit is not started (the earlier ones stay
+         * whole and readable). */
+        double need = 65536 + 4096.0 * c->nsp;
+        for (int sp = 0; sp < c->nsp; sp++)
+            need +=
+                (c->out_C ? 8.0 : 0) * (double)o->nint + (c->out_G ? 16.0 : 0) * (double)o->nint;
+        for (int k = 0; k < c->nif; k++) /* a rank's band times the ranks: an estimate */
+            if (s->sc.band[k])
+                need += 8.0 * (double)s->sc.band[k]->nbi * rdsph_scene_slots(&s->sc, k) *
+                        (rdsph_par_on(L) ? L->par->size : 1);
+        const double avail = free_bytes(o->path);
+        if (!rc && 1.25 * need > avail)
+            rc = rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0,
+                              "output %d not written: No space left on device (it needs about "
+                              "%.3g MB, %.3g MB are free); outputs 0 to %d are complete",
+                              o->nsteps, 1.25 * need / 1e6, avail / 1e6, o->nsteps - 1);
+        if (!rc) {
+            snprintf(name, sizeof name, "steps/%06d", o->nsteps);
+            hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+            H5Pset_create_intermediate_group(lcpl, 1);
+            g = H5Gcreate2(o->fid, name, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+            H5Pclose(lcpl);
+            if (g < 0)
+                rc = rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "cannot write output");
         }
+    }
+    /* every rank goes on, or none (they send their particles below) */
+    rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
+    if (rc) {
+        if (!root)
+            rdsph_err_set(err, rc, "rank 0 could not write output %d", o->nsteps);
+        return rc;
+    }
+    /* the mass balance: bulk + surface - initial - inflow, relative
+     * (sums by lattice planes: every rank takes part) */
+    double bulk[RDSPH_MAXSP], surf[RDSPH_MAXSP], bal[RDSPH_MAXSP];
+    for (int sp = 0; sp < c->nsp; sp++) {
+        rdsph_sim_mass(s, sp, &bulk[sp], &surf[sp], NULL);
+        const double ref = fmax(fabs(s->mass0[sp]), fabs(bulk[sp]) + fabs(surf[sp]));
+        const double d = bulk[sp] + surf[sp] - s->mass0[sp] - s->inflow[sp];
+        bal[sp] = ref > 0 ? d / ref : 0;
+    }
+    const long long step = s->st.step;
+    if (root) {
+        rdsph_h5_attr_num(g, "time", s->st.t);
+        rdsph_h5_attr_int(g, "step", step);
+        rdsph_h5_attr_num(g, "dt", s->dt);
+        const double wall = o->wall0 + (o->opened > 0 ? rdsph_wtime() - o->opened : 0);
+        rdsph_h5_attr_num(g, "wall_seconds", wall);
         rdsph_h5_attr_vec(g, "bulk_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bulk);
         rdsph_h5_attr_vec(g, "surface_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, surf);
         rdsph_h5_attr_vec(g, "balance_error", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bal);
     }
-    int rc = 0;
     for (int sp = 0; sp < c->nsp; sp++) {
         if (c->out_C) {
-            for (size_t q = 0; q < o->nint; q++)
+            for (size_t q = o->q0; q < o->q1; q++)
                 o->buf[q] = s->st.C[sp][o->lat[q]];
+            rdsph_output_share(o, s, o->buf, sizeof(double));
             snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
-            rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
-                                 c->zlevel);
+            if (root)
+                rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
+                                     c->zlevel);
         }
         if (!c->out_G)
             continue;
@@ -486,21 +500,19 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         if (!carriers)
             continue;
         double *Gs = o->buf, *As = carriers > 1 ? malloc(sizeof(double) * o->nint) : NULL;
-        if (carriers > 1 && !As) {
-            rc = -1;
-            break;
-        }
+        if (carriers > 1 && !As)
+            exit(rdsph_par_abort(RDSPH_EFAIL));
         for (int pass = 0; pass < 2; pass++) {
-            for (size_t q = 0; q < o->nint; q++)
+            for (size_t q = o->q0; q < o->q1; q++)
                 Gs[q] = 0;
-            for (size_t q = 0; As && pass == 0 && q < o->nint; q++)
+            for (size_t q = o->q0; As && pass == 0 && q < o->q1; q++)
                 As[q] = 0;
             for (int k = 0; k < c->nif; k++)
                 for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
                     if (c->ifc[k].slot_species[a] != sp)
                         continue;
                     const rdsph_band *b = s->sc.band[k];
-                    for (size_t q = 0; q < o->nint; q++) {
+                    for (size_t q = o->q0; q < o->q1; q++) {
                         int e = b->map[o->lat[q]];
                         if (e < 0)
                             continue;
@@ -513,14 +525,18 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
                     }
                 }
             if (pass == 0) {
-                for (size_t q = 0; As && q < o->nint; q++)
+                for (size_t q = o->q0; As && q < o->q1; q++)
                     Gs[q] = As[q] > 0 ? Gs[q] / As[q] : 0;
+                rdsph_output_share(o, s, Gs, sizeof(double));
                 snprintf(name, sizeof name, "G/%s", c->sp[sp].name);
-                rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim),
-                                     c->zlevel);
+                if (root)
+                    rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim),
+                                         c->zlevel);
             } else {
+                rdsph_output_share(o, s, Gs, sizeof(double));
                 snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
-                rc |= rdsph_h5_field(g, name, Gs, o->nint, "mass", c->zlevel);
+                if (root)
+                    rc |= rdsph_h5_field(g, name, Gs, o->nint, "mass", c->zlevel);
             }
         }
         free(As);
@@ -529,21 +545,41 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
      * book, the multirate counters; "complete" last */
     for (int k = 0; k < c->nif; k++)
         for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
+            const double *m = o->raw ? o->raw->m[k][a] : s->st.m[k][a];
+            const double *mb = m;
+            if (rdsph_par_on(L)) { /* the ranks' own entries, in rank order: the band's order */
+                double *all = malloc(sizeof(double) * (o->nint + 1));
+                if (!all)
+                    exit(rdsph_par_abort(RDSPH_EFAIL));
+                const long n = rdsph_output_share_band(s, s->sc.band[k], m, all);
+                hsize_t db[1] = {(hsize_t)n};
+                snprintf(name, sizeof name, "state/m/%d/%d", k, a);
+                if (root)
+                    rc |= rdsph_h5_write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db,
+                                            db[0] ? all : (const double[1]){0});
+                free(all);
+                continue;
+            }
             hsize_t db[1] = {s->sc.band[k]->nbi};
             snprintf(name, sizeof name, "state/m/%d/%d", k, a);
-            const double *m = o->raw ? o->raw->m[k][a] : s->st.m[k][a];
             /* band order: dense, incompressible, stored as is */
             rc |= rdsph_h5_write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db,
-                                    db[0] ? m : (const double[1]){0});
+                                    db[0] ? mb : (const double[1]){0});
         }
     for (int sp = 0; o->raw && sp < c->nsp; sp++)
         if (o->raw->C[sp]) { /* the run's own bulk, between the halves of a Strang step */
-            for (size_t q = 0; q < o->nint; q++)
+            for (size_t q = o->q0; q < o->q1; q++)
                 o->buf[q] = o->raw->C[sp][o->lat[q]];
+            rdsph_output_share(o, s, o->buf, sizeof(double));
             snprintf(name, sizeof name, "state/C/%s", c->sp[sp].name);
-            rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
-                                 c->zlevel);
+            if (root)
+                rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
+                                     c->zlevel);
         }
+    if (!root) {
+        o->nsteps++;
+        return 0;
+    }
     int due[RDSPH_PLAN_MAX];
     double pending[RDSPH_PLAN_MAX];
     for (int i = 0; i < s->plan.n; i++) {
@@ -582,6 +618,7 @@ int rdsph_output_close(rdsph_output *o)
     free(o->xmf);
     free(o->lat);
     free(o->buf);
+    free(o->qa);
     memset(o, 0, sizeof *o);
     return rc;
 }

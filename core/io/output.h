@@ -14,6 +14,11 @@ typedef struct rdsph_output {
     size_t nint;
     long *lat; /* interior particle -> lattice index */
     double *buf;
+    /* a distributed run (par.h): rank 0 writes the file; each rank fills
+     * its particles [q0, q1) of the serial order in buf and sends them */
+    int root;
+    size_t q0, q1;
+    long *qa;     /* every rank's range: [qa[r], qa[r + 1]) */
     long xmf_end; /* offset of the XDMF trailer: the next step's grid goes there */
     /* The raw state to store for a restart when it differs from the fields
      * written (an interrupt between multirate steps: the fields are
@@ -33,6 +38,15 @@ typedef struct rdsph_snapshot {
      * half pending (the synchronised C differs from the run's own) */
     double *C[RDSPH_MAXSP];
 } rdsph_snapshot;
+
+/* rdsph_output_resume on the ranks of a distributed run (collective):
+ * rank 0 reads the file, each rank takes its particles and band entries;
+ * in a serial run rdsph_output_resume. */
+int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_err *err);
+
+/* The surface area per particle of species sp in o->buf (rank 0's
+ * complete: collective); 0 if no interface carries sp. */
+int rdsph_output_surface_area(rdsph_output *o, const rdsph_sim *s, int sp);
 
 /* Copy the run's state into q (allocating); restore it; free it. */
 int rdsph_snapshot_take(rdsph_snapshot *q, const rdsph_sim *s);

@@ -11,6 +11,13 @@ hid_t rdsph_output_fapl(void);
 /* o->path and o->xmf (OUT.h5 -> OUT.xmf); o->lat and the field buffer. */
 int rdsph_output_paths(rdsph_output *o, const char *path);
 int rdsph_output_lattice(rdsph_output *o, const rdsph_sim *s);
+/* share.c: rank 0's buf (units of `unit` bytes) complete, each rank's
+ * particles [q0, q1) gathered there; a band-order field m of band b
+ * (each rank's own entries, in rank order: the serial band order) into
+ * out on rank 0, returning its length (both nothing but a copy in a
+ * serial run; collective). */
+void rdsph_output_share(const rdsph_output *o, const rdsph_sim *s, void *buf, size_t unit);
+long rdsph_output_share_band(const rdsph_sim *s, const rdsph_band *b, const double *m, double *out);
 /* The XDMF file after output o->nsteps - 1 (the whole file when
  * o->xmf_end is 0). */
 int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err);

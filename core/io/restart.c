@@ -38,7 +38,8 @@ int rdsph_snapshot_take(rdsph_snapshot *q, const rdsph_sim *s)
             rdsph_snapshot_free(q);
             return -1;
         }
-        memcpy(q->C[sp], s->st.C[sp], sizeof(double) * s->sc.L.np);
+        memcpy(q->C[sp] + s->sc.L.w0, s->st.C[sp] + s->sc.L.w0, /* the particles held */
+               sizeof(double) * (s->sc.L.w1 - s->sc.L.w0));
     }
     return 0;
 }
@@ -55,7 +56,8 @@ void rdsph_snapshot_restore(const rdsph_snapshot *q, rdsph_sim *s)
         s->plan.e[i].due = q->due[i], s->plan.e[i].pending = q->pending[i];
     for (int sp = 0; sp < s->c->nsp; sp++)
         if (q->C[sp])
-            memcpy(s->st.C[sp], q->C[sp], sizeof(double) * s->sc.L.np);
+            memcpy(s->st.C[sp] + s->sc.L.w0, q->C[sp] + s->sc.L.w0,
+                   sizeof(double) * (s->sc.L.w1 - s->sc.L.w0));
 }
 
 void rdsph_snapshot_free(rdsph_snapshot *q)
@@ -142,10 +144,18 @@ static char *text_read(hid_t loc, const char *name)
     return v;
 }
 
-int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_err *err)
+/* The resume of rdsph_output_resume; with cb (a distributed run's rank
+ * 0), the bulk fields go to cb[sp] in the serial order and the surface
+ * masses of interface k, mcount[k] of them in band order, to mb[k][a],
+ * for the ranks to take their shares (rdsph_output_resume_par). */
+static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
+                  double *(*mb)[RDSPH_MODEL_MAX_SLOTS], const long *mcount, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
-    memset(o, 0, sizeof *o);
+    if (!cb) { /* a distributed run's rank 0 has its particles' share already */
+        memset(o, 0, sizeof *o);
+        o->root = 1;
+    }
     int rc = rdsph_output_check_path(c, path, err);
     if (rc)
         return rc;
@@ -176,7 +186,7 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
                             "was not written by this case (its resolved case differs beyond "
                             "time and output): restart with the case that wrote it");
     }
-    if (rdsph_output_paths(o, path) || rdsph_output_lattice(o, s)) {
+    if (rdsph_output_paths(o, path) || (!cb && rdsph_output_lattice(o, s))) {
         rdsph_output_close(o);
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
     }
@@ -234,14 +244,15 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
         if (H5Lexists(g, "state", H5P_DEFAULT) <= 0 || H5Lexists(g, "state/C", H5P_DEFAULT) <= 0 ||
             H5Lexists(g, name, H5P_DEFAULT) <= 0)
             snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
-        bad = read_ds(g, name, o->nint, o->buf);
-        for (size_t q = 0; q < o->nint && !bad; q++)
+        bad = read_ds(g, name, o->nint, cb ? cb[sp] : o->buf);
+        for (size_t q = 0; q < o->nint && !bad && !cb; q++)
             s->st.C[sp][o->lat[q]] = o->buf[q];
     }
     for (int k = 0; k < c->nif && !bad; k++)
         for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k) && !bad; a++) {
             snprintf(name, sizeof name, "state/m/%d/%d", k, a);
-            bad = read_ds(g, name, s->sc.band[k]->nbi, s->st.m[k][a]);
+            bad = read_ds(g, name, mb ? (hsize_t)mcount[k] : s->sc.band[k]->nbi,
+                          mb ? mb[k][a] : s->st.m[k][a]);
         }
     o->wall0 = 0;
     if (g >= 0)
@@ -261,11 +272,90 @@ int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_e
     s->st.step = (long)step;
     for (int i = 0; i < s->plan.n; i++)
         s->plan.e[i].due = idue[i], s->plan.e[i].pending = pend[i];
-    for (int k = 0; k < c->nif; k++)
+    for (int k = 0; k < c->nif && !cb; k++)
         if (s->sc.band[k])
             if (rdsph_band_average(s->sc.band[k], &s->sc.L, rdsph_scene_slots(&s->sc, k),
                                    s->st.m[k], s->st.G[k]))
                 return rdsph_err_set(err, RDSPH_EFAIL,
                                      "out of memory for the surface concentrations");
     return rdsph_output_xmf(o, s, err);
+}
+
+int rdsph_output_resume(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_err *err)
+{
+    return resume(o, path, s, NULL, NULL, NULL, err);
+}
+
+int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rdsph_err *err)
+{
+    const rdsph_lattice *L = &s->sc.L;
+    if (!rdsph_par_on(L))
+        return rdsph_output_resume(o, path, s, err);
+    const rdsph_case *c = s->c;
+    const int root = L->par->rank == 0, nr = L->par->size;
+    /* every rank's share of each band, in rank order: the band's order */
+    long *ba = malloc(sizeof(long) * (size_t)(nr + 1) * RDSPH_MAXIF), mcount[RDSPH_MAXIF] = {0};
+    long own[RDSPH_MAXIF][2] = {{0}};
+    double *cb[RDSPH_MAXSP] = {0}, *mb[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS] = {{0}};
+    int rc = ba ? 0 : RDSPH_EFAIL;
+    for (int k = 0; k < c->nif && ba; k++) {
+        const rdsph_band *b = s->sc.band[k];
+        if (b)
+            rdsph_par_span(L, b->idx, (long)b->nbi, &own[k][0], &own[k][1]);
+        rdsph_par_ranges(L, own[k][1] - own[k][0], ba + (size_t)k * (size_t)(nr + 1));
+        mcount[k] = ba[(size_t)k * (size_t)(nr + 1) + (size_t)nr];
+    }
+    for (int sp = 0; sp < c->nsp && !rc; sp++)
+        rc = !(cb[sp] = malloc(sizeof(double) * L->nint)) ? RDSPH_EFAIL : 0;
+    for (int k = 0; k < c->nif && !rc; k++)
+        for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k) && !rc; a++)
+            rc = !(mb[k][a] = malloc(sizeof(double) * ((size_t)mcount[k] + 1))) ? RDSPH_EFAIL : 0;
+    memset(o, 0, sizeof *o);
+    o->fid = -1, o->root = root;
+    if (rdsph_output_lattice(o, s)) /* every rank: its share of the particles */
+        rc = RDSPH_EFAIL;
+    if (!rc && root) /* rank 0 reads the file as a serial run would */
+        rc = resume(o, path, s, cb, mb, mcount, err);
+    rc = rdsph_par_agree(L, rc, (char *)err, sizeof *err, NULL, 0);
+    if (!rc) { /* the counters to all, then each rank's particles and band entries */
+        rdsph_par_bcast(L, &s->st.t, sizeof s->st.t);
+        rdsph_par_bcast(L, &s->st.step, sizeof s->st.step);
+        rdsph_par_bcast(L, s->mass0, sizeof(double) * (size_t)c->nsp);
+        rdsph_par_bcast(L, s->inflow, sizeof(double) * (size_t)c->nsp);
+        rdsph_par_bcast(L, &o->nsteps, sizeof o->nsteps);
+        rdsph_par_bcast(L, &o->wall0, sizeof o->wall0);
+        for (int i = 0; i < s->plan.n; i++) {
+            rdsph_par_bcast(L, &s->plan.e[i].due, sizeof s->plan.e[i].due);
+            rdsph_par_bcast(L, &s->plan.e[i].pending, sizeof s->plan.e[i].pending);
+        }
+        for (int sp = 0; sp < c->nsp; sp++) {
+            rdsph_par_scatter(L, cb[sp], o->qa, sizeof(double));
+            for (size_t q = o->q0; q < o->q1; q++)
+                s->st.C[sp][o->lat[q]] = cb[sp][q];
+            rdsph_par_halo(L, s->st.C[sp], 1, 0);
+        }
+        for (int k = 0; k < c->nif; k++) {
+            const rdsph_band *b = s->sc.band[k];
+            const long *a0 = ba + (size_t)k * (size_t)(nr + 1);
+            for (int a = 0; b && a < rdsph_scene_slots(&s->sc, k); a++) {
+                rdsph_par_scatter(L, mb[k][a], a0, sizeof(double));
+                memcpy(s->st.m[k][a] + own[k][0], mb[k][a] + a0[L->par->rank],
+                       sizeof(double) * (size_t)(own[k][1] - own[k][0]));
+                rdsph_par_halo_list(L, b->idx, (long)b->nbi, s->st.m[k][a]);
+            }
+            if (b && rdsph_band_average(b, L, rdsph_scene_slots(&s->sc, k), s->st.m[k], s->st.G[k]))
+                rc =
+                    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface concentrations");
+        }
+        /* the inflow so far is rank 0's share */
+        for (int sp = 0; sp < c->nsp; sp++)
+            s->inflow_part[sp] = root ? s->inflow[sp] : 0.0;
+    }
+    for (int sp = 0; sp < RDSPH_MAXSP; sp++)
+        free(cb[sp]);
+    for (int k = 0; k < RDSPH_MAXIF; k++)
+        for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++)
+            free(mb[k][a]);
+    free(ba);
+    return rc;
 }

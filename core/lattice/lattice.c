@@ -121,6 +121,7 @@ int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx, const
     }
     L->np = (size_t)L->N[0] * (size_t)L->N[1] * (size_t)L->N[2];
     L->nint = (size_t)L->n[0] * (size_t)L->n[1] * (size_t)L->n[2];
+    L->w0 = 0, L->w1 = L->np;
     /* stencil */
     rdsph_stencil *st = &L->st;
     const int R = 3, zr = dim == 3 ? R : 0;

@@ -44,7 +44,23 @@ typedef struct rdsph_lattice {
     /* the ranks' slabs in a distributed run (par/par.h), or NULL: every
      * particle is this process's */
     const struct rdsph_par *par;
+    /* the particles this process holds, [w0, w1): all of them, or a
+     * distributed run's window of whole planes; the set-up loops over
+     * these, and no other particle's memory is touched */
+    size_t w0, w1;
 } rdsph_lattice;
+
+/* The particles held and the stencil's reach beyond them, [*a, *b): maps
+ * and inverse lists (index arrays) are set there too, so that a stencil
+ * read from any particle held finds a value of its own (a distributed
+ * run's window, par.h; the whole lattice otherwise). */
+static inline void rdsph_lat_reach(const rdsph_lattice *L, size_t *a, size_t *b)
+{
+    const size_t r =
+        (size_t)RDSPH_GHOST * (L->dim == 3 ? (size_t)L->N[0] * L->N[1] : (size_t)L->N[0]);
+    *a = L->w0 > r ? L->w0 - r : 0;
+    *b = L->w1 + r < L->np ? L->w1 + r : L->np;
+}
 
 int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx, const double *lo,
                        int kernel);

@@ -8,8 +8,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../scene/scene.h"
-
 long rdsph_par_blocks(const rdsph_lattice *L, const long *idx, long n, long max, long *start)
 {
     const int axis = L->dim == 3 ? 2 : 1;
@@ -164,11 +162,12 @@ static MPI_Comm comm_of(const rdsph_par *p)
     return *(const MPI_Comm *)p->comm;
 }
 
-/* the entries of band b whose particles lie in planes [p0, p1) */
-static void band_span(const rdsph_par *p, const rdsph_band *b, long p0, long p1, long *a, long *e)
+/* the entries of the ascending list idx[0, n) in planes [p0, p1) */
+static void list_span(const rdsph_par *p, const long *idx, long n, long p0, long p1, long *a,
+                      long *e)
 {
-    *a = rdsph_par_lower(b->idx, (long)b->nbi, p0 * (long)p->plane);
-    *e = rdsph_par_lower(b->idx, (long)b->nbi, p1 * (long)p->plane);
+    *a = rdsph_par_lower(idx, n, p0 * (long)p->plane);
+    *e = rdsph_par_lower(idx, n, p1 * (long)p->plane);
 }
 
 void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
@@ -194,7 +193,7 @@ void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
     }
 }
 
-void rdsph_par_halo_band(const rdsph_lattice *L, const rdsph_band *b, double *f)
+void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double *f)
 {
     if (!rdsph_par_on(L))
         return;
@@ -205,12 +204,12 @@ void rdsph_par_halo_band(const rdsph_lattice *L, const rdsph_band *b, double *f)
     const long H = RDSPH_PAR_HALO, lo = p->own_lo, hi = p->own_hi;
     long s0, s1, r0, r1;
     /* lowest planes down; the upper neighbour's lowest into the halo above */
-    band_span(p, b, lo, lo + H, &s0, &s1);
-    band_span(p, b, hi, hi + H, &r0, &r1);
+    list_span(p, idx, n, lo, lo + H, &s0, &s1);
+    list_span(p, idx, n, hi, hi + H, &r0, &r1);
     MPI_Sendrecv(f + s0, down == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, down, 3, f + r0,
                  up == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, up, 3, c, MPI_STATUS_IGNORE);
-    band_span(p, b, hi - H, hi, &s0, &s1);
-    band_span(p, b, lo - H, lo, &r0, &r1);
+    list_span(p, idx, n, hi - H, hi, &s0, &s1);
+    list_span(p, idx, n, lo - H, lo, &r0, &r1);
     MPI_Sendrecv(f + s0, up == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, up, 4, f + r0,
                  down == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, down, 4, c,
                  MPI_STATUS_IGNORE);
@@ -234,6 +233,30 @@ int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *
     return w[0];
 }
 
+double rdsph_par_max(const rdsph_lattice *L, double v, double *payload)
+{
+    if (!rdsph_par_on(L))
+        return v;
+    const MPI_Comm c = comm_of(L->par);
+    struct {
+        double v;
+        int r;
+    } in = {isnan(v) ? -HUGE_VAL : v, L->par->rank}, out;
+    MPI_Allreduce(&in, &out, 1, MPI_DOUBLE_INT, MPI_MAXLOC, c);
+    if (payload)
+        MPI_Bcast(payload, 1, MPI_DOUBLE, out.r, c);
+    return out.v == -HUGE_VAL && isnan(v) ? v : out.v;
+}
+
+int rdsph_par_any(const rdsph_lattice *L, int flag)
+{
+    if (!rdsph_par_on(L))
+        return flag;
+    int f = flag != 0, o;
+    MPI_Allreduce(&f, &o, 1, MPI_INT, MPI_MAX, comm_of(L->par));
+    return o;
+}
+
 void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n)
 {
     if (!rdsph_par_on(L)) {
@@ -243,31 +266,65 @@ void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n)
     MPI_Allreduce(v, out, n, MPI_DOUBLE, MPI_SUM, comm_of(L->par));
 }
 
-/* Gather on rank 0 the ranks' ranges [a[r], a[r + 1]) of f, in units of
- * `unit` doubles. */
-void rdsph_par_gatherv(const rdsph_lattice *L, double *f, const long *a, size_t unit)
+static void counts(const rdsph_par *p, const long *a, int *cnt, int *dsp)
+{
+    for (int r = 0; r < p->size; r++)
+        cnt[r] = (int)(a[r + 1] - a[r]), dsp[r] = (int)a[r];
+}
+
+void rdsph_par_gather(const rdsph_lattice *L, void *f, const long *a, size_t unit)
 {
     if (!rdsph_par_on(L))
         return;
     const rdsph_par *p = L->par;
     int *cnt = malloc(sizeof(int) * (size_t)p->size), *dsp = malloc(sizeof(int) * (size_t)p->size);
-    if (!cnt || !dsp) {
-        free(cnt), free(dsp);
+    if (!cnt || !dsp)
         MPI_Abort(comm_of(p), 1);
-        return;
-    }
     MPI_Datatype u;
-    MPI_Type_contiguous((int)unit, MPI_DOUBLE, &u);
+    MPI_Type_contiguous((int)unit, MPI_BYTE, &u);
     MPI_Type_commit(&u);
-    for (int r = 0; r < p->size; r++)
-        cnt[r] = (int)(a[r + 1] - a[r]), dsp[r] = (int)a[r];
+    counts(p, a, cnt, dsp);
     if (p->rank == 0)
         MPI_Gatherv(MPI_IN_PLACE, cnt[0], u, f, cnt, dsp, u, 0, comm_of(p));
     else
-        MPI_Gatherv(f + (size_t)a[p->rank] * unit, cnt[p->rank], u, NULL, NULL, NULL, u, 0,
+        MPI_Gatherv((char *)f + (size_t)a[p->rank] * unit, cnt[p->rank], u, NULL, NULL, NULL, u, 0,
                     comm_of(p));
     MPI_Type_free(&u);
     free(cnt), free(dsp);
+}
+
+void rdsph_par_scatter(const rdsph_lattice *L, void *f, const long *a, size_t unit)
+{
+    if (!rdsph_par_on(L))
+        return;
+    const rdsph_par *p = L->par;
+    int *cnt = malloc(sizeof(int) * (size_t)p->size), *dsp = malloc(sizeof(int) * (size_t)p->size);
+    if (!cnt || !dsp)
+        MPI_Abort(comm_of(p), 1);
+    MPI_Datatype u;
+    MPI_Type_contiguous((int)unit, MPI_BYTE, &u);
+    MPI_Type_commit(&u);
+    counts(p, a, cnt, dsp);
+    if (p->rank == 0)
+        MPI_Scatterv(f, cnt, dsp, u, MPI_IN_PLACE, cnt[0], u, 0, comm_of(p));
+    else
+        MPI_Scatterv(NULL, NULL, NULL, u, (char *)f + (size_t)a[p->rank] * unit, cnt[p->rank], u, 0,
+                     comm_of(p));
+    MPI_Type_free(&u);
+    free(cnt), free(dsp);
+}
+
+void rdsph_par_ranges(const rdsph_lattice *L, long n, long *a)
+{
+    if (!rdsph_par_on(L)) {
+        a[0] = 0, a[1] = n;
+        return;
+    }
+    const rdsph_par *p = L->par;
+    MPI_Allgather(&n, 1, MPI_LONG, a + 1, 1, MPI_LONG, comm_of(p));
+    a[0] = 0;
+    for (int r = 0; r < p->size; r++)
+        a[r + 1] += a[r];
 }
 
 void rdsph_par_bcast(const rdsph_lattice *L, void *buf, size_t bytes)
@@ -331,14 +388,24 @@ void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
 {
     (void)L, (void)f, (void)nf, (void)stride;
 }
-void rdsph_par_halo_band(const rdsph_lattice *L, const rdsph_band *b, double *f)
+void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double *f)
 {
-    (void)L, (void)b, (void)f;
+    (void)L, (void)idx, (void)n, (void)f;
 }
 int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *flags, int nflags)
 {
     (void)L, (void)msg, (void)len, (void)flags, (void)nflags;
     return rc;
+}
+double rdsph_par_max(const rdsph_lattice *L, double v, double *payload)
+{
+    (void)L, (void)payload;
+    return v;
+}
+int rdsph_par_any(const rdsph_lattice *L, int flag)
+{
+    (void)L;
+    return flag;
 }
 void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n)
 {
@@ -355,9 +422,18 @@ void rdsph_par_fini(rdsph_par *par)
 {
     memset(par, 0, sizeof *par);
 }
-void rdsph_par_gatherv(const rdsph_lattice *L, double *f, const long *a, size_t unit)
+void rdsph_par_gather(const rdsph_lattice *L, void *f, const long *a, size_t unit)
 {
     (void)L, (void)f, (void)a, (void)unit;
+}
+void rdsph_par_scatter(const rdsph_lattice *L, void *f, const long *a, size_t unit)
+{
+    (void)L, (void)f, (void)a, (void)unit;
+}
+void rdsph_par_ranges(const rdsph_lattice *L, long n, long *a)
+{
+    (void)L;
+    a[0] = 0, a[1] = n;
 }
 void rdsph_par_bcast(const rdsph_lattice *L, void *buf, size_t bytes)
 {

@@ -35,10 +35,12 @@
 #define RDSPH_PAR_HALO 4
 /* slab boundaries fall on multiples of this many interior planes */
 #define RDSPH_PAR_PLANES 4
+/* the planes a rank holds beyond its own each side: the set-up (the band,
+ * its areas and wall leads) is computed there, correct on the rank's own
+ * planes and its halo (its chain of stencils reaches about 25 planes) */
+#define RDSPH_PAR_WINDOW 32
 /* a plane sum over fewer entries runs on one thread */
 #define RDSPH_PAR_GRAIN 32768
-
-struct rdsph_band;
 
 typedef struct rdsph_par {
     int rank, size;
@@ -48,6 +50,8 @@ typedef struct rdsph_par {
     double *weight;     /* size: the load of each slab (particles + 6 x band particles) */
     size_t i0, i1;      /* this rank's particles: linear indices [i0, i1) */
     int own_lo, own_hi; /* its planes */
+    int win_lo, win_hi; /* the planes it holds (L->w0, L->w1): its own and RDSPH_PAR_WINDOW more
+                           each side */
     void *comm;         /* the Cartesian communicator (MPI_Comm) */
 } rdsph_par;
 
@@ -121,9 +125,10 @@ static inline int rdsph_par_group(const rdsph_lattice *L, int axis, long p)
  * slab, from the neighbours that own them.  nf lattice fields f,
  * f + stride, ... (nf = 1 for one field). */
 void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride);
-/* The same for a field on band b's interior entries (its mirror images
- * are the caller's: rdsph_band_mirror). */
-void rdsph_par_halo_band(const rdsph_lattice *L, const struct rdsph_band *b, double *f);
+/* The same for a field on the entries of an ascending particle list
+ * idx[0, n) (a band's interior entries: its mirror images are the
+ * caller's, rdsph_band_mirror). */
+void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double *f);
 
 /* Combine a step's outcome over the ranks: returns the largest code; the
  * failure message of the lowest failing rank replaces msg (len bytes) on
@@ -141,12 +146,26 @@ double rdsph_par_psum(const rdsph_lattice *L, const long *idx, long n, const dou
                       const double *b);
 double rdsph_par_lsum(const rdsph_lattice *L, const double *f);
 
+/* The largest v over the ranks; with payload: the payload of the lowest
+ * rank that holds it too (a serial run's first).  Collective. */
+double rdsph_par_max(const rdsph_lattice *L, double v, double *payload);
+/* Or of flag over the ranks.  Collective. */
+int rdsph_par_any(const rdsph_lattice *L, int flag);
+
 /* Sum v[0, n) over the ranks into out (every rank). */
 void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n);
 
 /* Gather on rank 0 the ranks' ranges [a[r], a[r + 1]) of f (size + 1
- * entries), in units of `unit` doubles.  Collective. */
-void rdsph_par_gatherv(const rdsph_lattice *L, double *f, const long *a, size_t unit);
+ * entries), in units of `unit` bytes; with a NULL, each rank's range is
+ * its share of n units in rank order (n[r], every rank's given): counts
+ * from the ranks.  Collective. */
+void rdsph_par_gather(const rdsph_lattice *L, void *f, const long *a, size_t unit);
+/* Rank 0's ranges [a[r], a[r + 1]) of f to each rank r, in units of
+ * `unit` bytes.  Collective. */
+void rdsph_par_scatter(const rdsph_lattice *L, void *f, const long *a, size_t unit);
+/* The ranks' counts n in rank order, as ranges a[0, size] (prefix sums,
+ * every rank).  Collective. */
+void rdsph_par_ranges(const rdsph_lattice *L, long n, long *a);
 /* bytes of buf from rank 0 to every rank.  Collective. */
 void rdsph_par_bcast(const rdsph_lattice *L, void *buf, size_t bytes);
 /* The ranks of MPI_COMM_WORLD on a one-dimensional Cartesian communicator

@@ -44,7 +44,7 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
     double *D = sc->D[sp] = calloc(L->np, sizeof(double));
     if (!D)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for species '%s'", S->name);
-    for (size_t i = 0; i < L->np; i++) {
+    for (size_t i = L->w0; i < L->w1; i++) {
         int p = L->phase[i];
         D[i] = S->soluble[p] ? S->D[p] : 0.0;
     }
@@ -54,7 +54,7 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
         if (!c->res[r].has[sp])
             continue;
         rdsph_geometry_mask(&sc->regions, L, &c->res[r].shape, mask);
-        for (size_t i = 0; i < L->np && ok; i++)
+        for (size_t i = L->w0; i < L->w1 && ok; i++)
             if (mask[i] && rdsph_lat_interior(L, i) && S->soluble[L->phase[i]])
                 ok = fix_push(&l, (long)i, c->res[r].value[sp], r) == 0;
     }
@@ -87,17 +87,23 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
 
 /* Lattice, generated geometry and phase map of case c. */
 static int geometry_build(const rdsph_case *c, rdsph_lattice *L, rdsph_geometry *geo,
-                          size_t *nphase, rdsph_err *err)
+                          size_t *nphase, rdsph_par *par, rdsph_err *err)
 {
     if (rdsph_lattice_init(L, c->dim, c->n, c->dx, c->lo, c->kernel))
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the lattice");
     int rc = rdsph_geometry_init(geo, c, L, RDSPH_GEO_PHASES, err);
     if (rc)
         return rc;
+    if (par && par->size > 1 && (rc = rdsph_scene_decompose(par, c, L, geo, err)))
+        return rc;
     rdsph_geometry_rasterise(geo, L);
-    for (size_t i = 0; i < L->np; i++)
-        if (rdsph_lat_interior(L, i))
-            nphase[L->phase[i]]++;
+    double cnt[RDSPH_MAXPH] = {0}, all[RDSPH_MAXPH];
+    for (size_t i = L->w0; i < L->w1; i++)
+        if (rdsph_lat_interior(L, i) && rdsph_par_owns(L, (long)i))
+            cnt[L->phase[i]]++;
+    rdsph_par_sum(L, cnt, all, RDSPH_MAXPH); /* over the ranks */
+    for (int p = 0; p < RDSPH_MAXPH; p++)
+        nphase[p] = (size_t)all[p];
     return 0;
 }
 
@@ -136,7 +142,7 @@ static int reads_wall(const rdsph_scene *sc)
             const int sp = f->slot_species[a];
             if (!(f->plugin->model.slots[a].reads & RDSPH_READS_C))
                 continue; /* its source does not see C (Neumann) */
-            for (size_t i = 0; i < L->np; i++) {
+            for (size_t i = L->w0; i < L->w1; i++) {
                 if (L->phase[i] != carry || !(sc->D[sp][i] > 0) || sc->held[sp][i] ||
                     !rdsph_lat_interior(L, i))
                     continue;
@@ -151,6 +157,12 @@ static int reads_wall(const rdsph_scene *sc)
 
 int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_err *err)
 {
+    return rdsph_scene_init_par(sc, c, shared, NULL, err);
+}
+
+int rdsph_scene_init_par(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_par *par,
+                         rdsph_err *err)
+{
     memset(sc, 0, sizeof *sc);
     sc->c = c;
     sc->nsp = c->nsp;
@@ -158,7 +170,7 @@ int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
     int rc = 0;
     if (shared && c->geometry_key && (!shared->built || !strcmp(shared->key, c->geometry_key))) {
         if (!shared->built) {
-            if ((rc = geometry_build(c, &shared->L, &shared->geo, shared->nphase, err))) {
+            if ((rc = geometry_build(c, &shared->L, &shared->geo, shared->nphase, NULL, err))) {
                 rdsph_geometry_fini(&shared->geo);
                 rdsph_lattice_fini(&shared->L);
                 return rc;
@@ -172,22 +184,25 @@ int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
         memcpy(sc->nphase, shared->nphase, sizeof sc->nphase);
         sc->shared = shared;
         sc->borrowed = 1;
-    } else if ((rc = geometry_build(c, &sc->L, &sc->geo, sc->nphase, err)))
+    } else if ((rc = geometry_build(c, &sc->L, &sc->geo, sc->nphase, par, err)))
         return rc;
     if ((rc = rdsph_geometry_init(&sc->regions, c, &sc->L, RDSPH_GEO_REGIONS, err)))
         return rc;
-    unsigned char *mask = malloc(sc->L.np);
+    unsigned char *mask = calloc(sc->L.np, 1);
     if (!mask)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
     for (int sp = 0; sp < c->nsp && !rc; sp++)
         rc = species_init(sc, sp, mask, err);
     free(mask);
+    /* what the ranks' windows hold decides for all of them */
+    sc->open_faces = rdsph_par_any(&sc->L, sc->open_faces);
     /* time.exchange: auto is SDIRK2 in a Strang splitting (second order in
      * dt) unless an exchange reads the wall, whose reconstruction wants the
      * band in step with the flux (Lie order, backward Euler) */
     sc->exchange_scheme = c->exchange_scheme;
     if (!rc && sc->exchange_scheme == RDSPH_EXCHANGE_AUTO)
-        sc->exchange_scheme = reads_wall(sc) ? RDSPH_EXCHANGE_EULER : RDSPH_EXCHANGE_SDIRK2;
+        sc->exchange_scheme =
+            rdsph_par_any(&sc->L, reads_wall(sc)) ? RDSPH_EXCHANGE_EULER : RDSPH_EXCHANGE_SDIRK2;
     return rc;
 }
 

@@ -12,6 +12,7 @@
 #include "../case/case.h"
 #include "../geometry/geometry.h"
 #include "../lattice/lattice.h"
+#include "../par/par.h"
 
 /* The interface band of one interface: particles with |grad c| > 0 on the
  * sides that carry it.  Entries [0, nbi) are interior particles, the rest
@@ -94,6 +95,15 @@ typedef struct rdsph_scene {
  * case's (built into it on first use); the case that built it must outlive
  * every scene that borrows from it. */
 int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_err *err);
+/* The same on the ranks of a distributed run (par opened, rdsph_par_open:
+ * the slabs are chosen here, decompose.c, and the scene holds this rank's
+ * window of planes only); par NULL or of one rank: rdsph_scene_init. */
+int rdsph_scene_init_par(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_par *par,
+                         rdsph_err *err);
+/* decompose.c: choose the slabs from the geometry (before the phase map)
+ * and narrow the lattice to this rank's window. */
+int rdsph_scene_decompose(rdsph_par *par, const rdsph_case *c, rdsph_lattice *L,
+                          const rdsph_geometry *geo, rdsph_err *err);
 void rdsph_scene_fini(rdsph_scene *sc);
 
 /* Slots of interface k's model (the band itself does not depend on them). */
