@@ -502,6 +502,10 @@ static int run_cmd(int argc, char **argv, int nranks)
     }
     /* every rank's peak memory (the ranks all print, rank 0's is seen) */
     const double all_hwm = rc ? 0 : rdsph_par_max(&s.sc.L, peak_mib(), NULL);
+    double halo_mb;
+    long halo_n;
+    rdsph_par_traffic(&halo_mb, &halo_n);
+    halo_mb /= 1e6;
     if (!rc && info) {
         double wall = st.wall;
         printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
@@ -510,6 +514,10 @@ static int run_cmd(int argc, char **argv, int nranks)
         if (isfinite(est) && wall > 0)
             printf("  estimated %s beforehand: %.2f x the time taken\n", fmt_seconds(est),
                    est / wall);
+        if (rdsph_par_on(&s.sc.L) && s.st.step > 0)
+            printf("  halo messages: rank 0 sent %.3g MB per step in %.1f messages (%.3g MB in "
+                   "all)\n",
+                   halo_mb / (double)s.st.step, (double)halo_n / (double)s.st.step, halo_mb);
         for (int sp = 0; sp < c.nsp; sp++) {
             double b, m;
             rdsph_sim_mass(&s, sp, &b, &m, NULL);

@@ -499,14 +499,15 @@ static void band_describe(const void *state, const rdsph_scene *sc, char *buf, s
     const rdsph_band *b = state;
     (void)sc;
     char wall[128] = "";
-    if (b->ell && b->ell_unresolved)
+    const long unres = b->nall ? b->unresolved_all : b->ell_unresolved;
+    if (b->ell && unres)
         snprintf(wall, sizeof wall,
                  ", reads C at the wall (%ld particles, in pores the band fills, their own)",
-                 b->ell_unresolved);
+                 unres);
     else if (b->ell)
         snprintf(wall, sizeof wall, ", reads C at the wall");
-    snprintf(buf, len, "%zu particles, %s%s%s", b->nbi, b->onesided ? "one-sided" : "two-sided",
-             b->nrm ? ", normals" : "", wall);
+    snprintf(buf, len, "%zu particles, %s%s%s", b->nall ? b->nall : b->nbi,
+             b->onesided ? "one-sided" : "two-sided", b->nrm ? ", normals" : "", wall);
 }
 
 const rdsph_effect_type rdsph_interface_band_type = {

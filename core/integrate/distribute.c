@@ -22,11 +22,21 @@ void rdsph_sim_distribute(rdsph_sim *s, rdsph_par *par)
     rdsph_par_rows(L, ax, &a, &b);
     w[par->rank] = (double)(b - a) * (double)L->nint / L->n[ax];
     for (int k = 0; k < s->c->nif; k++) {
-        const rdsph_band *bd = s->sc.band[k];
+        rdsph_band *bd = (rdsph_band *)s->sc.band[k];
         long e0 = 0, e1 = 0;
         if (bd)
             rdsph_par_span(L, bd->idx, (long)bd->nbi, &e0, &e1);
         w[par->rank] += 6.0 * (double)(e1 - e0);
+        /* the band's totals for the plan: its entries, and those of them
+         * that read their own C (ell = 0), on each rank's own planes */
+        long un = 0;
+        for (long e = e0; bd && bd->ell && e < e1; e++)
+            un += bd->ell[e] == 0;
+        const double v[2] = {(double)(e1 - e0), (double)un};
+        double t[2];
+        rdsph_par_sum(L, v, t, 2);
+        if (bd)
+            bd->nall = (size_t)t[0], bd->unresolved_all = (long)t[1];
     }
     rdsph_par_sum(L, w, par->weight, par->size);
     free(w);

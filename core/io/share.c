@@ -91,4 +91,3 @@ int rdsph_output_surface_area(rdsph_output *o, const rdsph_sim *s, int sp)
         rdsph_output_share(o, s, o->buf, sizeof(double));
     return on_surface;
 }
-

@@ -102,7 +102,14 @@ double rdsph_par_lsum(const rdsph_lattice *L, const double *f)
 #ifdef RDSPH_MPI
 #include <mpi.h>
 
-static int started; /* MPI_Init called by rdsph_par_init */
+static int started;       /* MPI_Init called by rdsph_par_init */
+static double sent_bytes; /* halo traffic of this rank: bytes and messages sent */
+static long sent_msgs;
+
+void rdsph_par_traffic(double *bytes, long *messages)
+{
+    *bytes = sent_bytes, *messages = sent_msgs;
+}
 
 static double planes_total(const rdsph_lattice *L, double *part)
 {
@@ -180,6 +187,9 @@ void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
     const int up = p->rank < p->size - 1 ? p->rank + 1 : MPI_PROC_NULL;
     const size_t n = p->plane * RDSPH_PAR_HALO;
     const int cnt = (int)n;
+    sent_bytes += (double)nf * (double)((down != MPI_PROC_NULL) + (up != MPI_PROC_NULL)) *
+                  (double)n * sizeof(double);
+    sent_msgs += (long)nf * ((down != MPI_PROC_NULL) + (up != MPI_PROC_NULL));
     for (int a = 0; a < nf; a++) {
         double *g = f + (size_t)a * stride;
         const size_t lo = (size_t)p->own_lo * p->plane, hi = (size_t)p->own_hi * p->plane;
@@ -206,10 +216,14 @@ void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double
     /* lowest planes down; the upper neighbour's lowest into the halo above */
     list_span(p, idx, n, lo, lo + H, &s0, &s1);
     list_span(p, idx, n, hi, hi + H, &r0, &r1);
+    sent_bytes += down == MPI_PROC_NULL ? 0 : (double)(s1 - s0) * sizeof(double);
+    sent_msgs += down != MPI_PROC_NULL;
     MPI_Sendrecv(f + s0, down == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, down, 3, f + r0,
                  up == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, up, 3, c, MPI_STATUS_IGNORE);
     list_span(p, idx, n, hi - H, hi, &s0, &s1);
     list_span(p, idx, n, lo - H, lo, &r0, &r1);
+    sent_bytes += up == MPI_PROC_NULL ? 0 : (double)(s1 - s0) * sizeof(double);
+    sent_msgs += up != MPI_PROC_NULL;
     MPI_Sendrecv(f + s0, up == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, up, 4, f + r0,
                  down == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, down, 4, c,
                  MPI_STATUS_IGNORE);
@@ -364,6 +378,11 @@ void rdsph_par_fini(rdsph_par *par)
 }
 
 #else /* no MPI: one rank */
+
+void rdsph_par_traffic(double *bytes, long *messages)
+{
+    *bytes = 0, *messages = 0;
+}
 
 static double planes_total(const rdsph_lattice *L, double *part)
 {

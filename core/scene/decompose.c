@@ -13,8 +13,8 @@
 #include "scene.h"
 
 /* phases at every other particle of interior plane p, row by row */
-static void sample_plane(const rdsph_geometry *geo, const rdsph_lattice *L, int axis, int p,
-                         int nu, int nv, unsigned char *ph)
+static void sample_plane(const rdsph_geometry *geo, const rdsph_lattice *L, int axis, int p, int nu,
+                         int nv, unsigned char *ph)
 {
     const int u = 0, v = axis == 2 ? 1 : 2;
     for (int b = 0; b < nv; b++)
@@ -68,8 +68,8 @@ int rdsph_scene_decompose(rdsph_par *par, const rdsph_case *c, rdsph_lattice *L,
             for (int y = 0; y < nv; y++)
                 for (int x = 0; x < nu; x++) {
                     const size_t i = (size_t)y * (size_t)nu + (size_t)x;
-                    jumps += (x + 1 < nu && a[i + 1] != a[i]) || (y + 1 < nv && a[i + nu] != a[i]) ||
-                             (p + 1 < n && b[i] != a[i]);
+                    jumps += (x + 1 < nu && a[i + 1] != a[i]) ||
+                             (y + 1 < nv && a[i + nu] != a[i]) || (p + 1 < n && b[i] != a[i]);
                 }
             /* a jump between samples two particles apart: some five band
              * particles across the interface, on two rows of samples */
@@ -107,8 +107,8 @@ int rdsph_scene_decompose(rdsph_par *par, const rdsph_case *c, rdsph_lattice *L,
     par->own_lo = par->lo[par->rank], par->own_hi = par->lo[par->rank + 1];
     par->i0 = (size_t)par->own_lo * par->plane, par->i1 = (size_t)par->own_hi * par->plane;
     par->win_lo = par->own_lo - RDSPH_PAR_WINDOW > 0 ? par->own_lo - RDSPH_PAR_WINDOW : 0;
-    par->win_hi = par->own_hi + RDSPH_PAR_WINDOW < L->N[axis] ? par->own_hi + RDSPH_PAR_WINDOW
-                                                               : L->N[axis];
+    par->win_hi =
+        par->own_hi + RDSPH_PAR_WINDOW < L->N[axis] ? par->own_hi + RDSPH_PAR_WINDOW : L->N[axis];
     L->w0 = (size_t)par->win_lo * par->plane, L->w1 = (size_t)par->win_hi * par->plane;
     L->par = par;
     /* the ghost frame within the window */

@@ -40,7 +40,10 @@ typedef struct rdsph_band {
     int *be0;            /* band entry of its first band lane */
     unsigned char *bits; /* bit l: lane l is an interior band entry */
     int onesided;        /* one side of the interface carries the band */
-    int cached;          /* owned by an rdsph_shared, not by its effect */
+    /* a distributed run's totals over the ranks (the plan's counts), or 0 */
+    size_t nall;
+    long unresolved_all;
+    int cached; /* owned by an rdsph_shared, not by its effect */
 } rdsph_band;
 
 /* What cases with one geometry share (rdsph compare: variants that change
