@@ -1,8 +1,8 @@
 #!/bin/sh
 # mpi_test.sh RDSPH CASES — distributed runs (the `mpi` suite of an MPI
 # build, -Dmpi=enabled): the same case files under `mpirun -np N` give
-# field datasets (C, m, G, the state of every output) bitwise equal to the
-# serial run's, for N = 1 to 4 (oversubscribed on a small machine, one
+# field datasets (C, m, G, the state of every output), written by the ranks
+# together into one file, bitwise equal to the serial run's, for N = 1 to 4 (oversubscribed on a small machine, one
 # OpenMP thread a rank): the 2D Robin annulus (one-sided band, the wall's
 # leads), a 2D Langmuir case with surface diffusion and multirate steps
 # and a Dirichlet face on the decomposed axis, and a 3D porous structure
@@ -45,6 +45,10 @@ for a in bulk_mass surface_mass; do
         { echo "# $a differs"; false; } || break
 done
 ok $? "the Robin annulus on 4 ranks: bulk and surface masses bitwise the serial run's"
+# the file the 4 ranks wrote together reads as the serial one: rdsph profile
+[ "$("$rdsph" profile ser.h5 --axis r --field C:A --bins 12 | grep -v "^#")" = "$("$rdsph" profile p4.h5 --axis r --field C:A --bins 12 | grep -v "^#")" ] &&
+    h5ls -v p4.h5/steps/000001/C/A | grep -q "100.00% utilization"
+ok $? "the file written by 4 ranks together (each its rows, raw) profiles as the serial run's"
 has "$out" "distributed: 4 ranks, slabs along y" && has "$out" "rank 3: planes"
 ok $? "the plan states the slabs and their loads"
 

@@ -343,19 +343,19 @@ int rdsph_output_reference_step(hid_t g, rdsph_output *o, const rdsph_sim *s)
                 return -1;
             q->ready = 1;
             const rdsph_lattice *L = &s->sc.L;
-            for (size_t i = 0; i < o->nint; i++) {
+            for (size_t i = o->q0; i < o->q1; i++) { /* this rank's particles */
                 double x[3];
                 rdsph_lat_pos(L, (size_t)o->lat[i], x);
                 q->r[i] = hypot(x[0] - p[7], x[1] - p[8]);
-                q->order[i] = i;
+                q->order[i - o->q0] = i;
             }
             sort_r = q->r;
-            qsort(q->order, o->nint, sizeof *q->order, by_r);
+            qsort(q->order, o->q1 - o->q0, sizeof *q->order, by_r);
         }
         /* one series evaluation per distinct radius (a lattice repeats
          * each radius up to eight times) */
         double last_r = -1, last_v = 0;
-        for (size_t k = 0; k < o->nint; k++) {
+        for (size_t k = 0; k < o->q1 - o->q0; k++) {
             const size_t i = q->order[k];
             const double r = q->r[i];
             if (r < q->p[0] || r > q->p[1])

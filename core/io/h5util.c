@@ -8,6 +8,89 @@
 
 #include "output_impl.h"
 
+/* A distributed run's share (rdsph_h5_share): datasets of `rows` rows are
+ * written collectively, each rank its rows [r0, r1); any other dataset is
+ * rank 0's alone (the others select nothing).  rows 0: a serial file. */
+static struct {
+    hsize_t rows, r0, r1;
+    int rank;
+} share;
+
+void rdsph_h5_share(long long rows, long long r0, long long r1, int rank)
+{
+    share.rows = (hsize_t)rows, share.r0 = (hsize_t)r0, share.r1 = (hsize_t)r1, share.rank = rank;
+}
+
+/* H5Dwrite of a whole dataset from data: in a shared file, the rank's rows
+ * of a particle dataset, or rank 0's all of any other (collective) */
+static herr_t write_all(hid_t ds, hid_t type, const void *data)
+{
+    if (!share.rows)
+        return H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+    hid_t fs = H5Dget_space(ds);
+    int rank = H5Sget_simple_extent_ndims(fs);
+    hid_t dx = H5Pcreate(H5P_DATASET_XFER);
+#ifdef H5_HAVE_PARALLEL
+    H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
+#endif
+    if (rank == 0) { /* a scalar (a text): rank 0's */
+        hid_t ms = H5Screate(H5S_SCALAR);
+        if (share.rank != 0)
+            H5Sselect_none(fs), H5Sselect_none(ms);
+        herr_t rc = H5Dwrite(ds, type, ms, fs, dx, data);
+        H5Sclose(ms), H5Sclose(fs), H5Pclose(dx);
+        return rc;
+    }
+    hsize_t dims[2] = {0, 1};
+    H5Sget_simple_extent_dims(fs, dims, NULL);
+    hsize_t start[2] = {0, 0}, count[2] = {dims[0], rank > 1 ? dims[1] : 1};
+    const void *from = data;
+    if (dims[0] == share.rows) { /* the particles: this rank's rows */
+        start[0] = share.r0, count[0] = share.r1 - share.r0;
+        from = (const char *)data + (size_t)(share.r0 * count[1]) * H5Tget_size(type);
+    } else if (share.rank != 0)
+        count[0] = 0;
+    hid_t ms = H5Screate_simple(rank, count, NULL);
+    if (count[0] > 0)
+        H5Sselect_hyperslab(fs, H5S_SELECT_SET, start, NULL, count, NULL);
+    else
+        H5Sselect_none(fs), H5Sselect_none(ms);
+    herr_t rc = H5Dwrite(ds, type, ms, fs, dx, from);
+    H5Pclose(dx);
+    H5Sclose(ms);
+    H5Sclose(fs);
+    return rc;
+}
+
+int rdsph_h5_write_part(hid_t loc, const char *name, hsize_t total, hsize_t off, hsize_t n,
+                        const double *data)
+{
+    hid_t sp = H5Screate_simple(1, &total, NULL);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    hid_t ds = H5Dcreate2(loc, name, H5T_NATIVE_DOUBLE, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    herr_t rc = ds >= 0 ? 0 : -1;
+    if (ds >= 0) {
+        hid_t ms = H5Screate_simple(1, &n, NULL);
+        if (n > 0)
+            H5Sselect_hyperslab(sp, H5S_SELECT_SET, &off, NULL, &n, NULL);
+        else
+            H5Sselect_none(sp), H5Sselect_none(ms);
+        hid_t dx = H5Pcreate(H5P_DATASET_XFER);
+#ifdef H5_HAVE_PARALLEL
+        if (share.rows)
+            H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
+#endif
+        rc = H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, sp, dx, data);
+        H5Pclose(dx);
+        H5Sclose(ms);
+        H5Dclose(ds);
+    }
+    H5Pclose(lcpl);
+    H5Sclose(sp);
+    return rc < 0 ? -1 : 0;
+}
+
 /* A text of any length as a scalar string dataset (attributes are
  * limited in size; provenance must not be). */
 int rdsph_h5_text_ds(hid_t loc, const char *name, const char *val)
@@ -18,7 +101,7 @@ int rdsph_h5_text_ds(hid_t loc, const char *name, const char *val)
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
     hid_t ds = H5Dcreate2(loc, name, t, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t rc = ds >= 0 ? H5Dwrite(ds, t, H5S_ALL, H5S_ALL, H5P_DEFAULT, val) : -1;
+    herr_t rc = ds >= 0 ? write_all(ds, t, val) : -1;
     if (ds >= 0)
         H5Dclose(ds);
     H5Pclose(lcpl);
@@ -96,7 +179,7 @@ int rdsph_h5_write_ds(hid_t loc, const char *name, hid_t type, int rank, const h
     hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
     H5Pset_create_intermediate_group(lcpl, 1);
     hid_t ds = H5Dcreate2(loc, name, type, sp, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-    herr_t rc = ds >= 0 ? H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) : -1;
+    herr_t rc = ds >= 0 ? write_all(ds, type, data) : -1;
     if (ds >= 0)
         H5Dclose(ds);
     H5Pclose(lcpl);
@@ -120,7 +203,7 @@ static hid_t create_z(hid_t loc, const char *name, hid_t type, int rank, const h
     hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
     hsize_t chunk[2] = {dims[0] < RDSPH_H5_CHUNK ? dims[0] : RDSPH_H5_CHUNK,
                         rank > 1 ? dims[1] : 1};
-    if (dims[0] > 0 && level > 0) {
+    if (dims[0] > 0 && level > 0 && !share.rows) { /* a shared file: contiguous, raw */
         H5Pset_chunk(dcpl, rank, chunk);
         if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) {
             H5Pset_shuffle(dcpl);
@@ -194,11 +277,12 @@ int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hs
                      const void *data, const char *units, int level)
 {
     hid_t ds = create_z(loc, name, type, rank, dims, level);
-    const int filtered = dims[0] > 0 && level > 0 && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0;
+    const int filtered =
+        dims[0] > 0 && level > 0 && !share.rows && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0;
     herr_t rc = ds < 0     ? -1
                 : filtered ? write_chunks(ds, data, H5Tget_size(type), dims[0],
                                           rank > 1 ? dims[1] : 1, level)
-                           : H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
+                           : write_all(ds, type, data);
     return close_z(ds, units, rc);
 }
 
@@ -217,16 +301,38 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
         piece = (hsize_t)room / cols;
     herr_t rc = ds >= 0 && (piece > 0 || rows == 0) ? 0 : -1;
     hid_t sp = ds >= 0 ? H5Dget_space(ds) : -1;
-    for (hsize_t r0 = 0; rc >= 0 && r0 < rows; r0 += piece) {
-        const hsize_t nr = rows - r0 < piece ? rows - r0 : piece;
+    /* a shared file: this rank's rows, in as many pieces as the largest
+     * rank's (the writes are collective) */
+    const hsize_t a = share.rows ? share.r0 : 0, b = share.rows ? share.r1 : rows;
+    hsize_t pieces = piece > 0 ? (b - a + piece - 1) / piece : 0;
+#ifdef H5_HAVE_PARALLEL
+    if (share.rows) {
+        unsigned long long mine = pieces, most = 0;
+        MPI_Allreduce(&mine, &most, 1, MPI_UNSIGNED_LONG_LONG, MPI_MAX, MPI_COMM_WORLD);
+        pieces = most;
+    }
+#endif
+    hid_t dx = H5Pcreate(H5P_DATASET_XFER);
+#ifdef H5_HAVE_PARALLEL
+    if (share.rows)
+        H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
+#endif
+    for (hsize_t k = 0; rc >= 0 && k < pieces; k++) {
+        const hsize_t r0 = a + k * piece;
+        const hsize_t nr = r0 >= b ? 0 : b - r0 < piece ? b - r0 : piece;
         const hsize_t start[2] = {r0, 0}, count[2] = {nr, cols};
-        fill(ctx, r0, nr, buf);
+        if (nr)
+            fill(ctx, r0, nr, buf);
         hid_t ms = H5Screate_simple(2, count, NULL);
-        rc = H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL);
+        if (nr)
+            rc = H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL);
+        else
+            H5Sselect_none(sp), H5Sselect_none(ms);
         if (rc >= 0)
-            rc = H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, sp, H5P_DEFAULT, buf);
+            rc = H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, sp, dx, buf);
         H5Sclose(ms);
     }
+    H5Pclose(dx);
     if (sp >= 0)
         H5Sclose(sp);
     return close_z(ds, units, rc);
@@ -264,7 +370,15 @@ int rdsph_h5_append1(hid_t fid, const char *name, hid_t type, const void *v, hsi
     hid_t fs = H5Dget_space(ds);
     rc |= H5Sselect_hyperslab(fs, H5S_SELECT_SET, &at, NULL, &one, NULL);
     hid_t ms = H5Screate_simple(1, &one, NULL);
-    rc |= H5Dwrite(ds, type, ms, fs, H5P_DEFAULT, v);
+    if (share.rows && share.rank != 0) /* rank 0's element (collective) */
+        H5Sselect_none(fs), H5Sselect_none(ms);
+    hid_t dx = H5Pcreate(H5P_DATASET_XFER);
+#ifdef H5_HAVE_PARALLEL
+    if (share.rows)
+        H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
+#endif
+    rc |= H5Dwrite(ds, type, ms, fs, dx, v);
+    H5Pclose(dx);
     H5Sclose(ms);
     H5Sclose(fs);
     H5Dclose(ds);

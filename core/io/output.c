@@ -100,6 +100,27 @@ static void dir_of(const char *path, char *dir, size_t len)
         *slash = 0;
 }
 
+hid_t rdsph_output_fapl_par(const rdsph_lattice *L)
+{
+    hid_t fapl = rdsph_output_fapl();
+#ifdef H5_HAVE_PARALLEL
+    if (rdsph_par_on(L)) /* one file, opened by every rank (MPI-IO) */
+        H5Pset_fapl_mpio(fapl, *(const MPI_Comm *)L->par->comm, MPI_INFO_NULL);
+#else
+    (void)L;
+#endif
+    return fapl;
+}
+
+void rdsph_output_shared(const rdsph_output *o, const rdsph_sim *s)
+{
+    const rdsph_lattice *L = &s->sc.L;
+    if (rdsph_par_on(L))
+        rdsph_h5_share((long long)o->nint, (long long)o->q0, (long long)o->q1, L->par->rank);
+    else
+        rdsph_h5_share(0, 0, 0, 0);
+}
+
 hid_t rdsph_output_fapl(void)
 {
     /* the 1.8 file format: groups index their links in a B-tree, so the
@@ -157,31 +178,16 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     const rdsph_case *c = s->c;
     o->root = !rdsph_par_on(L) || L->par->rank == 0;
     o->fid = -1;
-    const int lrc = rdsph_output_lattice(o, s); /* every rank: its share of the particles */
-    if (!o->root) { /* another rank: its particles only, for rank 0 to write */
-        unsigned char *ph = malloc(L->nint);
-        int rc = lrc || !ph ? RDSPH_EFAIL : 0;
-        rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
-        if (rc) {
-            free(ph);
-            return rdsph_err_set(err, rc, "rank 0 could not open %s", path);
-        }
-        for (size_t n = o->q0; n < o->q1; n++)
-            ph[n] = L->phase[o->lat[n]];
-        rdsph_output_share(o, s, ph, 1);
-        free(ph);
-        for (int sp = 0; sp < c->nsp; sp++)
-            rdsph_output_surface_area(o, s, sp);
-        o->opened = rdsph_wtime();
-        return 0;
-    }
+    /* every rank: its share of the particles (all of them in a serial run) */
+    const int lrc = rdsph_par_agree(L, rdsph_output_lattice(o, s), NULL, 0, NULL, 0);
+    /* the checks see the same file system on every rank */
     int rc = rdsph_output_check_path(c, path, err);
     if (!rc)
         rc = rdsph_output_reference_check(c, err);
     if (rc)
-        return rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
+        return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t fapl = rdsph_output_fapl();
+    hid_t fapl = rdsph_output_fapl_par(L);
     hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
     H5Pclose(fapl);
     if (fid < 0) {
@@ -191,20 +197,17 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         const char *why = access(dir, F_OK)   ? "the directory does not exist"
                           : access(dir, W_OK) ? strerror(errno)
                                               : "HDF5 could not create it";
-        rdsph_par_agree(L, RDSPH_EFAIL, NULL, 0, NULL, 0);
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
     }
     o->fid = fid;
     unsigned char *ph = malloc(L->nint);
-    if (rdsph_output_paths(o, path) || lrc || !ph) {
+    if (rdsph_par_agree(L, rdsph_output_paths(o, path) || lrc || !ph, NULL, 0, NULL, 0)) {
         free(ph);
-        rdsph_par_agree(L, RDSPH_EFAIL, NULL, 0, NULL, 0);
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
     }
-    rdsph_par_agree(L, 0, NULL, 0, NULL, 0);
+    rdsph_output_shared(o, s); /* a distributed run's file: each rank its particles' rows */
     for (size_t n = o->q0; n < o->q1; n++)
         ph[n] = L->phase[o->lat[n]];
-    rdsph_output_share(o, s, ph, 1);
     rdsph_h5_attr_str(fid, "rdsph_version", rdsph_version());
     rdsph_h5_attr_str(fid, "rdsph_revision", rdsph_revision());
     rdsph_h5_attr_str(fid, "case_file", c->file);
@@ -342,6 +345,8 @@ static void xmf_grid(FILE *f, const rdsph_output *o, const rdsph_sim *s, int k)
  * short write puts the old trailer back. */
 int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
 {
+    if (!o->root) /* rank 0 writes it */
+        return 0;
     const int k = o->nsteps - 1;
     char *text = NULL;
     size_t len = 0;
@@ -420,7 +425,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     int rc = 0;
     hid_t g = -1;
     char name[512];
-    if (root) {
+    if (root) { /* the checks: rank 0's */
         if (o->nsteps >= RDSPH_MAX_OUTPUTS)
             rc = rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than %d outputs",
                               RDSPH_MAX_OUTPUTS);
@@ -442,23 +447,21 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
                               "output %d not written: No space left on device (it needs about "
                               "%.3g MB, %.3g MB are free); outputs 0 to %d are complete",
                               o->nsteps, 1.25 * need / 1e6, avail / 1e6, o->nsteps - 1);
-        if (!rc) {
-            snprintf(name, sizeof name, "steps/%06d", o->nsteps);
-            hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
-            H5Pset_create_intermediate_group(lcpl, 1);
-            g = H5Gcreate2(o->fid, name, lcpl, H5P_DEFAULT, H5P_DEFAULT);
-            H5Pclose(lcpl);
-            if (g < 0)
-                rc = rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "cannot write output");
-        }
     }
-    /* every rank goes on, or none (they send their particles below) */
+    /* every rank goes on, or none (the writes below are collective) */
     rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
     if (rc) {
         if (!root)
             rdsph_err_set(err, rc, "rank 0 could not write output %d", o->nsteps);
         return rc;
     }
+    snprintf(name, sizeof name, "steps/%06d", o->nsteps);
+    hid_t lcpl = H5Pcreate(H5P_LINK_CREATE);
+    H5Pset_create_intermediate_group(lcpl, 1);
+    g = H5Gcreate2(o->fid, name, lcpl, H5P_DEFAULT, H5P_DEFAULT);
+    H5Pclose(lcpl);
+    if (g < 0)
+        return rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0, "cannot write output");
     /* the mass balance: bulk + surface - initial - inflow, relative
      * (sums by lattice planes: every rank takes part) */
     double bulk[RDSPH_MAXSP], surf[RDSPH_MAXSP], bal[RDSPH_MAXSP];
@@ -469,25 +472,22 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         bal[sp] = ref > 0 ? d / ref : 0;
     }
     const long long step = s->st.step;
-    if (root) {
-        rdsph_h5_attr_num(g, "time", s->st.t);
-        rdsph_h5_attr_int(g, "step", step);
-        rdsph_h5_attr_num(g, "dt", s->dt);
-        const double wall = o->wall0 + (o->opened > 0 ? rdsph_wtime() - o->opened : 0);
-        rdsph_h5_attr_num(g, "wall_seconds", wall);
-        rdsph_h5_attr_vec(g, "bulk_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bulk);
-        rdsph_h5_attr_vec(g, "surface_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, surf);
-        rdsph_h5_attr_vec(g, "balance_error", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bal);
-    }
+    rdsph_h5_attr_num(g, "time", s->st.t);
+    rdsph_h5_attr_int(g, "step", step);
+    rdsph_h5_attr_num(g, "dt", s->dt);
+    double wall = o->wall0 + (o->opened > 0 ? rdsph_wtime() - o->opened : 0);
+    rdsph_par_bcast(L, &wall, sizeof wall); /* attributes: the same on every rank */
+    rdsph_h5_attr_num(g, "wall_seconds", wall);
+    rdsph_h5_attr_vec(g, "bulk_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bulk);
+    rdsph_h5_attr_vec(g, "surface_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, surf);
+    rdsph_h5_attr_vec(g, "balance_error", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bal);
     for (int sp = 0; sp < c->nsp; sp++) {
         if (c->out_C) {
             for (size_t q = o->q0; q < o->q1; q++)
                 o->buf[q] = s->st.C[sp][o->lat[q]];
-            rdsph_output_share(o, s, o->buf, sizeof(double));
             snprintf(name, sizeof name, "C/%s", c->sp[sp].name);
-            if (root)
-                rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
-                                     c->zlevel);
+            rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
+                                 c->zlevel);
         }
         if (!c->out_G)
             continue;
@@ -527,16 +527,12 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
             if (pass == 0) {
                 for (size_t q = o->q0; As && q < o->q1; q++)
                     Gs[q] = As[q] > 0 ? Gs[q] / As[q] : 0;
-                rdsph_output_share(o, s, Gs, sizeof(double));
                 snprintf(name, sizeof name, "G/%s", c->sp[sp].name);
-                if (root)
-                    rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim),
-                                         c->zlevel);
+                rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim),
+                                     c->zlevel);
             } else {
-                rdsph_output_share(o, s, Gs, sizeof(double));
                 snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
-                if (root)
-                    rc |= rdsph_h5_field(g, name, Gs, o->nint, "mass", c->zlevel);
+                rc |= rdsph_h5_field(g, name, Gs, o->nint, "mass", c->zlevel);
             }
         }
         free(As);
@@ -548,16 +544,13 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
             const double *m = o->raw ? o->raw->m[k][a] : s->st.m[k][a];
             const double *mb = m;
             if (rdsph_par_on(L)) { /* the ranks' own entries, in rank order: the band's order */
-                double *all = malloc(sizeof(double) * (o->nint + 1));
-                if (!all)
-                    exit(rdsph_par_abort(RDSPH_EFAIL));
-                const long n = rdsph_output_share_band(s, s->sc.band[k], m, all);
-                hsize_t db[1] = {(hsize_t)n};
+                long off, n;
+                const long total = rdsph_output_band_share(s, s->sc.band[k], &off, &n);
                 snprintf(name, sizeof name, "state/m/%d/%d", k, a);
-                if (root)
-                    rc |= rdsph_h5_write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db,
-                                            db[0] ? all : (const double[1]){0});
-                free(all);
+                long e0, e1;
+                rdsph_par_span(L, s->sc.band[k]->idx, (long)s->sc.band[k]->nbi, &e0, &e1);
+                rc |= rdsph_h5_write_part(g, name, (hsize_t)total, (hsize_t)off, (hsize_t)n,
+                                          n ? m + e0 : (const double[1]){0});
                 continue;
             }
             hsize_t db[1] = {s->sc.band[k]->nbi};
@@ -570,16 +563,10 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         if (o->raw->C[sp]) { /* the run's own bulk, between the halves of a Strang step */
             for (size_t q = o->q0; q < o->q1; q++)
                 o->buf[q] = o->raw->C[sp][o->lat[q]];
-            rdsph_output_share(o, s, o->buf, sizeof(double));
             snprintf(name, sizeof name, "state/C/%s", c->sp[sp].name);
-            if (root)
-                rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
-                                     c->zlevel);
+            rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
+                                 c->zlevel);
         }
-    if (!root) {
-        o->nsteps++;
-        return 0;
-    }
     int due[RDSPH_PLAN_MAX];
     double pending[RDSPH_PLAN_MAX];
     for (int i = 0; i < s->plan.n; i++) {

@@ -11,18 +11,29 @@ hid_t rdsph_output_fapl(void);
 /* o->path and o->xmf (OUT.h5 -> OUT.xmf); o->lat and the field buffer. */
 int rdsph_output_paths(rdsph_output *o, const char *path);
 int rdsph_output_lattice(rdsph_output *o, const rdsph_sim *s);
-/* share.c: rank 0's buf (units of `unit` bytes) complete, each rank's
- * particles [q0, q1) gathered there; a band-order field m of band b
- * (each rank's own entries, in rank order: the serial band order) into
- * out on rank 0, returning its length (both nothing but a copy in a
- * serial run; collective). */
-void rdsph_output_share(const rdsph_output *o, const rdsph_sim *s, void *buf, size_t unit);
-long rdsph_output_share_band(const rdsph_sim *s, const rdsph_band *b, const double *m, double *out);
+/* share.c: this rank's share of band b's band-order datasets (its own
+ * entries: n of them at *off), returning the band's total (collective). */
+long rdsph_output_band_share(const rdsph_sim *s, const rdsph_band *b, long *off, long *n);
+/* The file-access properties of a distributed run's file (MPI-IO on every
+ * rank), else rdsph_output_fapl's; the datasets' shares of the particles
+ * (rdsph_h5_share) for output o. */
+hid_t rdsph_output_fapl_par(const rdsph_lattice *L);
+void rdsph_output_shared(const rdsph_output *o, const rdsph_sim *s);
 /* The XDMF file after output o->nsteps - 1 (the whole file when
  * o->xmf_end is 0). */
 int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err);
 /* Read attribute array `name` of exactly n values, or -1. */
 int rdsph_output_attr_read(hid_t obj, const char *name, hid_t type, hsize_t n, void *v);
+
+/* A distributed run's file (par.h), written collectively: datasets of
+ * `rows` rows (the particles) each rank's rows [r0, r1), any other one
+ * rank 0's; raw and contiguous (HDF5's parallel writes of filtered data
+ * are not used).  rows 0: a serial file, as written by one process. */
+void rdsph_h5_share(long long rows, long long r0, long long r1, int rank);
+/* A 1-D dataset of `total` doubles of which this rank writes [off, off + n)
+ * (collective in a shared file). */
+int rdsph_h5_write_part(hid_t loc, const char *name, hsize_t total, hsize_t off, hsize_t n,
+                        const double *data);
 
 /* HDF5 writing helpers (output.c, describe.c). */
 int rdsph_h5_text_ds(hid_t loc, const char *name, const char *val);

@@ -312,9 +312,9 @@ int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rds
             rc = !(mb[k][a] = malloc(sizeof(double) * ((size_t)mcount[k] + 1))) ? RDSPH_EFAIL : 0;
     memset(o, 0, sizeof *o);
     o->fid = -1, o->root = root;
-    if (rdsph_output_lattice(o, s)) /* every rank: its share of the particles */
-        rc = RDSPH_EFAIL;
-    if (!rc && root) /* rank 0 reads the file as a serial run would */
+    if (rdsph_output_lattice(o, s) || (!root && rdsph_output_paths(o, path)))
+        rc = RDSPH_EFAIL; /* every rank: its share of the particles */
+    if (!rc && root)      /* rank 0 reads the file as a serial run would */
         rc = resume(o, path, s, cb, mb, mcount, err);
     rc = rdsph_par_agree(L, rc, (char *)err, sizeof *err, NULL, 0);
     if (!rc) { /* the counters to all, then each rank's particles and band entries */
@@ -350,6 +350,15 @@ int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rds
         /* the inflow so far is rank 0's share */
         for (int sp = 0; sp < c->nsp; sp++)
             s->inflow_part[sp] = root ? s->inflow[sp] : 0.0;
+        /* rank 0 read it alone: now every rank opens it, to write together */
+        if (root && o->fid > 0)
+            H5Fclose(o->fid);
+        hid_t fapl = rdsph_output_fapl_par(L);
+        o->fid = H5Fopen(path, H5F_ACC_RDWR, fapl);
+        H5Pclose(fapl);
+        if (rdsph_par_agree(L, o->fid < 0 ? RDSPH_EFAIL : 0, NULL, 0, NULL, 0))
+            rc = rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot reopen it on every rank");
+        rdsph_output_shared(o, s);
     }
     for (int sp = 0; sp < RDSPH_MAXSP; sp++)
         free(cb[sp]);

@@ -1,7 +1,7 @@
 /* share.c — the particles of an output in the serial order, and in a
- * distributed run (par.h) each rank's share of them: rank 0 writes the
- * file, every rank fills its particles [q0, q1) of a field and sends them
- * there (rdsph_output_share). */
+ * distributed run (par.h) each rank's share of them: every rank fills its
+ * particles [q0, q1) of a field and writes them into the one file
+ * (collectively, rdsph_h5_share). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -39,17 +39,10 @@ int rdsph_output_lattice(rdsph_output *o, const rdsph_sim *s)
     return 0;
 }
 
-/* Rank 0's buf (units of `unit` bytes) complete: every rank's particles
- * gathered there (nothing in a serial run). */
-void rdsph_output_share(const rdsph_output *o, const rdsph_sim *s, void *buf, size_t unit)
-{
-    rdsph_par_gather(&s->sc.L, buf, o->qa, unit);
-}
-
-/* Rank 0's band-order field of band b complete: each rank's own entries
- * (in rank order, the serial band order) into out (nbi_all entries on rank
- * 0); returns the total count. */
-long rdsph_output_share_band(const rdsph_sim *s, const rdsph_band *b, const double *m, double *out)
+/* This rank's share of band b's band-order datasets: its own entries, at
+ * *off, n of them, in rank order (the serial band order); returns the
+ * band's total.  Collective. */
+long rdsph_output_band_share(const rdsph_sim *s, const rdsph_band *b, long *off, long *n)
 {
     const rdsph_lattice *L = &s->sc.L;
     long e0, e1;
@@ -60,12 +53,11 @@ long rdsph_output_share_band(const rdsph_sim *s, const rdsph_band *b, const doub
         exit(rdsph_par_abort(RDSPH_EFAIL));
     rdsph_par_ranges(L, e1 - e0, a);
     const int me = rdsph_par_on(L) ? L->par->rank : 0;
-    memcpy(out + a[me], m + e0, sizeof(double) * (size_t)(e1 - e0));
-    rdsph_par_gather(L, out, a, sizeof(double));
-    const long n = a[nr];
+    *off = a[me], *n = e1 - e0;
+    const long total = a[nr];
     if (a != ra)
         free(a);
-    return n;
+    return total;
 }
 
 /* The area per particle of species sp (summed over its interfaces) in
@@ -87,7 +79,5 @@ int rdsph_output_surface_area(rdsph_output *o, const rdsph_sim *s, int sp)
                         o->buf[q] += b->A[e];
                 }
             }
-    if (on_surface)
-        rdsph_output_share(o, s, o->buf, sizeof(double));
     return on_surface;
 }
