@@ -52,6 +52,14 @@ ok $? "the file written by 4 ranks together (each its rows, raw) profiles as the
 has "$out" "distributed: 4 ranks, slabs along y" && has "$out" "rank 3: planes"
 ok $? "the plan states the slabs and their loads"
 
+for cs in annulus-neumann annulus-noflux; do
+    "$rdsph" run "$cases/$cs.yaml" -q -o $cs.h5 >/dev/null 2>&1
+    for np in 2 4; do
+        mpi $np run "$cases/$cs.yaml" -q -o $cs-$np.h5 >/dev/null 2>&1 && same $cs.h5 $cs-$np.h5
+        ok $? "$cs on $np ranks: bitwise the serial run's"
+    done
+done
+
 cat > ls.yaml <<'YAML'
 dimension: 2
 dx: 0.02
@@ -87,13 +95,15 @@ output: {file: pz.h5, times: [0.1, 0.2]}
 YAML
 "$rdsph" run pz.yaml -q -o pz-ser.h5 >/dev/null 2>&1
 ok $? "3D porous structure with symmetry planes, serial"
-for np in 2 3; do
+for np in 2 3 4; do
     out=$(mpi $np run pz.yaml -o pz-$np.h5 2>&1); rc=$?
     [ $rc -eq 0 ] && same pz-ser.h5 pz-$np.h5
     ok $? "3D porous structure on $np ranks (slabs along z): bitwise the serial run's"
 done
 has "$out" "slabs along z"
 ok $? "3D: the slabs are along z"
+OMP_NUM_THREADS=2 mpi 2 run pz.yaml -q -o pz-2x2.h5 >/dev/null 2>&1 && same pz-ser.h5 pz-2x2.h5
+ok $? "3D porous structure on 2 ranks of 2 threads: bitwise the serial run's"
 
 # a Neumann sink far too strong for a positive concentration
 fail() {

@@ -502,9 +502,9 @@ static int run_cmd(int argc, char **argv, int nranks)
     }
     /* every rank's peak memory (the ranks all print, rank 0's is seen) */
     const double all_hwm = rc ? 0 : rdsph_par_max(&s.sc.L, peak_mib(), NULL);
-    double halo_mb;
+    double halo_mb, halo_s;
     long halo_n;
-    rdsph_par_traffic(&halo_mb, &halo_n);
+    rdsph_par_traffic(&halo_mb, &halo_n, &halo_s);
     halo_mb /= 1e6;
     if (!rc && info) {
         double wall = st.wall;
@@ -516,8 +516,9 @@ static int run_cmd(int argc, char **argv, int nranks)
                    est / wall);
         if (rdsph_par_on(&s.sc.L) && s.st.step > 0)
             printf("  halo messages: rank 0 sent %.3g MB per step in %.1f messages (%.3g MB in "
-                   "all)\n",
-                   halo_mb / (double)s.st.step, (double)halo_n / (double)s.st.step, halo_mb);
+                   "all), %.3g ms per step in the exchanges (%.1f %% of the stepping)\n",
+                   halo_mb / (double)s.st.step, (double)halo_n / (double)s.st.step, halo_mb,
+                   1e3 * halo_s / (double)s.st.step, wall > 0 ? 100 * halo_s / wall : 0.0);
         for (int sp = 0; sp < c.nsp; sp++) {
             double b, m;
             rdsph_sim_mass(&s, sp, &b, &m, NULL);

@@ -105,10 +105,11 @@ double rdsph_par_lsum(const rdsph_lattice *L, const double *f)
 static int started;       /* MPI_Init called by rdsph_par_init */
 static double sent_bytes; /* halo traffic of this rank: bytes and messages sent */
 static long sent_msgs;
+static double halo_seconds; /* and the wall time spent in them */
 
-void rdsph_par_traffic(double *bytes, long *messages)
+void rdsph_par_traffic(double *bytes, long *messages, double *seconds)
 {
-    *bytes = sent_bytes, *messages = sent_msgs;
+    *bytes = sent_bytes, *messages = sent_msgs, *seconds = halo_seconds;
 }
 
 static double planes_total(const rdsph_lattice *L, double *part)
@@ -190,6 +191,7 @@ void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
     sent_bytes += (double)nf * (double)((down != MPI_PROC_NULL) + (up != MPI_PROC_NULL)) *
                   (double)n * sizeof(double);
     sent_msgs += (long)nf * ((down != MPI_PROC_NULL) + (up != MPI_PROC_NULL));
+    const double t0 = MPI_Wtime();
     for (int a = 0; a < nf; a++) {
         double *g = f + (size_t)a * stride;
         const size_t lo = (size_t)p->own_lo * p->plane, hi = (size_t)p->own_hi * p->plane;
@@ -201,6 +203,7 @@ void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
                      MPI_DOUBLE, up, 2, down == MPI_PROC_NULL ? g : g + lo - n,
                      down == MPI_PROC_NULL ? 0 : cnt, MPI_DOUBLE, down, 2, c, MPI_STATUS_IGNORE);
     }
+    halo_seconds += MPI_Wtime() - t0;
 }
 
 void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double *f)
@@ -218,6 +221,7 @@ void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double
     list_span(p, idx, n, hi, hi + H, &r0, &r1);
     sent_bytes += down == MPI_PROC_NULL ? 0 : (double)(s1 - s0) * sizeof(double);
     sent_msgs += down != MPI_PROC_NULL;
+    const double t0 = MPI_Wtime();
     MPI_Sendrecv(f + s0, down == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, down, 3, f + r0,
                  up == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, up, 3, c, MPI_STATUS_IGNORE);
     list_span(p, idx, n, hi - H, hi, &s0, &s1);
@@ -227,6 +231,7 @@ void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double
     MPI_Sendrecv(f + s0, up == MPI_PROC_NULL ? 0 : (int)(s1 - s0), MPI_DOUBLE, up, 4, f + r0,
                  down == MPI_PROC_NULL ? 0 : (int)(r1 - r0), MPI_DOUBLE, down, 4, c,
                  MPI_STATUS_IGNORE);
+    halo_seconds += MPI_Wtime() - t0;
 }
 
 int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *flags, int nflags)
@@ -379,9 +384,9 @@ void rdsph_par_fini(rdsph_par *par)
 
 #else /* no MPI: one rank */
 
-void rdsph_par_traffic(double *bytes, long *messages)
+void rdsph_par_traffic(double *bytes, long *messages, double *seconds)
 {
-    *bytes = 0, *messages = 0;
+    *bytes = 0, *messages = 0, *seconds = 0;
 }
 
 static double planes_total(const rdsph_lattice *L, double *part)

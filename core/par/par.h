@@ -130,8 +130,9 @@ void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride);
  * caller's, rdsph_band_mirror). */
 void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double *f);
 
-/* The halo traffic this rank has sent so far: bytes and messages. */
-void rdsph_par_traffic(double *bytes, long *messages);
+/* The halo traffic this rank has sent so far: bytes, messages, and the
+ * wall time spent in the exchanges (waiting for the neighbours included). */
+void rdsph_par_traffic(double *bytes, long *messages, double *seconds);
 
 /* Combine a step's outcome over the ranks: returns the largest code; the
  * failure message of the lowest failing rank replaces msg (len bytes) on
