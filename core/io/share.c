@@ -29,7 +29,7 @@ int rdsph_output_lattice(rdsph_output *o, const rdsph_sim *s)
     size_t n = 0;
     for (int z = L->g[2]; z < L->g[2] + L->n[2]; z++)
         for (int y = L->g[1]; y < L->g[1] + L->n[1]; y++) {
-            if ((o->root ? 0 : n + (size_t)L->n[0] <= o->q0) || n >= (o->root ? L->nint : o->q1)) {
+            if (n + (size_t)L->n[0] <= o->q0 || n >= o->q1) {
                 n += (size_t)L->n[0]; /* another rank's: not touched */
                 continue;
             }
