@@ -48,7 +48,6 @@ typedef struct bulk {
     double *dir_w, *dir_c0;
     double *rate; /* np: dC/dt, then the previous C (restore on failure) */
     int book;     /* open scene: book the net inflow */
-    double *send; /* np (a distributed run): the new C of a slab's end planes, in flight */
 } bulk;
 
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp)
@@ -148,7 +147,6 @@ void rdsph_bulk_diffusion_free(void *state)
     if (!b)
         return;
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
-    free(b->send);
     free(b);
 }
 
@@ -295,21 +293,20 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     return 0;
 }
 
-/* The rates of the lattice planes [p0, p1) of the decomposed axis (z in
- * 3D, rows of y in 2D; par.h), mixed particles included. */
-static void rates(const bulk *b, const double *restrict C, int p0, int p1)
+static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
+    bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
     const rdsph_stencil *st = &L->st;
+    const double *restrict C = ctx->state->C[b->sp];
     const double *restrict D = b->D;
     double *restrict out = b->rate;
     const double *restrict W = b->W;
     const double twoV = 2 * L->V;
-    const int nx = L->n[0], ns = st->n, three = L->dim == 3;
-    const int z0 = three ? p0 : 0, z1 = three ? p1 : 1;
-    const int y0 = three ? L->g[1] : p0, y1 = three ? L->g[1] + L->n[1] : p1;
-    if (p1 <= p0)
-        return;
+    const int nx = L->n[0], ns = st->n;
+    int z0, z1, y0, y1; /* this rank's rows (all of them in a serial run) */
+    rdsph_par_rows(L, 2, &z0, &z1);
+    rdsph_par_rows(L, 1, &y0, &y1);
 #pragma omp parallel for collapse(2) schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
     for (int z = z0; z < z1; z++)
         for (int y = y0; y < y1; y++) {
@@ -344,10 +341,10 @@ static void rates(const bulk *b, const double *restrict C, int p0, int p1)
             for (int x = 0; x < nx; x++)
                 o[x] = twoV * d[x] * (o[x] - wsum[x] * c[x]);
         }
-    /* general path: mixed diffusivity in the stencil (gen ascends) */
-    const long *gen = b->gen, pl = three ? (long)L->N[0] * L->N[1] : (long)L->N[0];
-    const long g0 = rdsph_par_lower(gen, (long)b->ngen, p0 * pl);
-    const long ng = rdsph_par_lower(gen, (long)b->ngen, p1 * pl);
+    /* general path: mixed diffusivity in the stencil */
+    const long *gen = b->gen;
+    long g0, ng; /* the mixed particles this rank owns (gen ascends) */
+    rdsph_par_span(L, gen, (long)b->ngen, &g0, &ng);
 #pragma omp parallel for schedule(dynamic, 1024) if (ng - g0 >= RDSPH_OMP_GRAIN / 8)
     for (long q = g0; q < ng; q++) {
         const long i = gen[q];
@@ -361,68 +358,7 @@ static void rates(const bulk *b, const double *restrict C, int p0, int p1)
         }
         out[i] = twoV * acc;
     }
-}
-
-/* The new C of planes [p0, p1) into b->send, as rdsph_bulk_diffusion_finish
- * will write it (held particles keep theirs, the Dirichlet relaxation
- * after): the same arithmetic, for the neighbours' halo. */
-static void send_planes(bulk *b, const double *restrict C, double dt, int p0, int p1)
-{
-    const rdsph_lattice *L = &b->sc->L;
-    const int three = L->dim == 3, nx = L->n[0], sp = b->sp;
-    const int z0 = three ? p0 : 0, z1 = three ? p1 : 1;
-    const int y0 = three ? L->g[1] : p0, y1 = three ? L->g[1] + L->n[1] : p1;
-    double *restrict R = b->rate, *restrict S = b->send;
-    for (size_t q = 0; q < b->sc->nfix_interior[sp]; q++)
-        R[b->sc->fix[sp][q]] = 0.0; /* held (finish does the same) */
-    for (int z = z0; z < z1; z++)
-        for (int y = y0; y < y1; y++) {
-            const size_t base = rdsph_lat_index(L, L->g[0], y, z);
-            const double *restrict c = C + base, *restrict d = R + base;
-            double *restrict o = S + base;
-#pragma omp simd
-            for (int x = 0; x < nx; x++) {
-                const double old = c[x];
-                o[x] = old + dt * d[x];
-            }
-        }
-    const size_t i0 = (size_t)p0 * (size_t)(three ? L->N[0] * L->N[1] : L->N[0]);
-    const size_t i1 = (size_t)p1 * (size_t)(three ? L->N[0] * L->N[1] : L->N[0]);
-    for (size_t q = 0; q < b->ndir; q++) {
-        const long i = b->dir_i[q];
-        if ((size_t)i >= i0 && (size_t)i < i1)
-            S[i] = (S[i] + dt * b->dir_c0[q]) / (1 + dt * b->dir_w[q]);
-    }
-}
-
-static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
-{
-    bulk *b = state;
-    const rdsph_lattice *L = &b->sc->L;
-    const double *restrict C = ctx->state->C[b->sp];
-    const int ax = L->dim == 3 ? 2 : 1, H = RDSPH_PAR_HALO;
-    int p0, p1; /* this rank's planes (all of them in a serial run) */
-    rdsph_par_rows(L, ax, &p0, &p1);
-    if (!rdsph_par_on(L)) {
-        rates(b, C, p0, p1);
-        return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
-    }
-    /* A distributed run: the slab's end planes first, their new values on
-     * their way to the neighbours while the inside is computed (the halo
-     * of C overlaps the bulk of the work) */
-    if (!b->send && !(b->send = calloc(L->np, sizeof(double))))
-        return rdsph_fail_set(err, RDSPH_EFAIL, b->sp, -1, -1,
-                              "out of memory in the bulk diffusion", "%s", "");
-    rates(b, C, p0, p0 + H); /* (a slab of fewer than 8 planes: they overlap, alike) */
-    rates(b, C, p1 - H, p1);
-    send_planes(b, C, dt, p0, p0 + H);
-    send_planes(b, C, dt, p1 - H, p1);
-    rdsph_par_halo_begin(L, b->send, ctx->state->C[b->sp]);
-    rates(b, C, p0 + H, p1 - H);
-    const int rc = rdsph_bulk_diffusion_finish(state, ctx, dt, err);
-    rdsph_par_halo_end(L);
-    ctx->halo_done = 1; /* C's halo is current: the plan need not refresh it */
-    return rc;
+    return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
 }
 
 /* Largest eigenvalue of the lattice operator for uniform D = D_max: its

@@ -48,9 +48,6 @@ typedef struct rdsph_ctx {
      * (rdsph_ctx_lattice) */
     double *lat;
     const rdsph_band *lat_band;
-    /* a distributed run: the effect just applied left the halo of what it
-     * wrote current itself (par.h), so the plan need not refresh it */
-    int halo_done;
 } rdsph_ctx;
 
 /* The scratch lattice field for band b: allocated on first use, and zero

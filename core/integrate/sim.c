@@ -522,7 +522,6 @@ static void halo_after(rdsph_sim *s, const rdsph_effect *e)
 static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)
 {
     const double t0 = rdsph_wtime();
-    s->ctx.halo_done = 0;
     int rc = e->type->apply(e->state, &s->ctx, dt, &s->fail);
     if (rdsph_par_on(&s->sc.L)) { /* every rank stops, with the first failure's message */
         if (rc)
@@ -530,8 +529,7 @@ static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)
         rc = rdsph_par_agree(&s->sc.L, rc, s->failmsg, sizeof s->failmsg, NULL, 0);
         if (rc)
             return rc;
-        if (!s->ctx.halo_done)
-            halo_after(s, e);
+        halo_after(s, e);
     }
     e->seconds += rdsph_wtime() - t0;
     if (rc) {

@@ -206,40 +206,6 @@ void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
     halo_seconds += MPI_Wtime() - t0;
 }
 
-static MPI_Request pending[4];
-static int npending;
-
-void rdsph_par_halo_begin(const rdsph_lattice *L, const double *from, double *to)
-{
-    if (!rdsph_par_on(L))
-        return;
-    const rdsph_par *p = L->par;
-    const MPI_Comm c = comm_of(p);
-    const size_t n = p->plane * RDSPH_PAR_HALO;
-    const size_t lo = (size_t)p->own_lo * p->plane, hi = (size_t)p->own_hi * p->plane;
-    npending = 0;
-    if (p->rank > 0) {
-        MPI_Irecv(to + lo - n, (int)n, MPI_DOUBLE, p->rank - 1, 2, c, &pending[npending++]);
-        MPI_Isend(from + lo, (int)n, MPI_DOUBLE, p->rank - 1, 1, c, &pending[npending++]);
-    }
-    if (p->rank < p->size - 1) {
-        MPI_Irecv(to + hi, (int)n, MPI_DOUBLE, p->rank + 1, 1, c, &pending[npending++]);
-        MPI_Isend(from + hi - n, (int)n, MPI_DOUBLE, p->rank + 1, 2, c, &pending[npending++]);
-    }
-    sent_bytes += (double)(npending / 2) * (double)n * sizeof(double);
-    sent_msgs += npending / 2;
-}
-
-void rdsph_par_halo_end(const rdsph_lattice *L)
-{
-    if (!rdsph_par_on(L))
-        return;
-    const double t = MPI_Wtime();
-    MPI_Waitall(npending, pending, MPI_STATUSES_IGNORE);
-    npending = 0;
-    halo_seconds += MPI_Wtime() - t; /* the wait: what the overlap did not hide */
-}
-
 void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double *f)
 {
     if (!rdsph_par_on(L))
@@ -449,14 +415,6 @@ void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
 void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double *f)
 {
     (void)L, (void)idx, (void)n, (void)f;
-}
-void rdsph_par_halo_begin(const rdsph_lattice *L, const double *from, double *to)
-{
-    (void)L, (void)from, (void)to;
-}
-void rdsph_par_halo_end(const rdsph_lattice *L)
-{
-    (void)L;
 }
 int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *flags, int nflags)
 {

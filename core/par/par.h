@@ -125,14 +125,6 @@ static inline int rdsph_par_group(const rdsph_lattice *L, int axis, long p)
  * slab, from the neighbours that own them.  nf lattice fields f,
  * f + stride, ... (nf = 1 for one field). */
 void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride);
-/* The halo of one lattice field in two halves, so that work can go on
- * while it travels: begin sends the end planes of this rank's slab from
- * `from` (which must not change until end) and receives the neighbours'
- * into the halo planes of `to` (which must not be read until end); end
- * waits for both.  One at a time. */
-void rdsph_par_halo_begin(const rdsph_lattice *L, const double *from, double *to);
-void rdsph_par_halo_end(const rdsph_lattice *L);
-
 /* The same for a field on the entries of an ascending particle list
  * idx[0, n) (a band's interior entries: its mirror images are the
  * caller's, rdsph_band_mirror). */
