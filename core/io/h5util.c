@@ -21,6 +21,17 @@ void rdsph_h5_share(long long rows, long long r0, long long r1, int rank)
     share.rows = (hsize_t)rows, share.r0 = (hsize_t)r0, share.r1 = (hsize_t)r1, share.rank = rank;
 }
 
+/* the transfer properties of a write: collective in a shared file */
+static hid_t xfer(void)
+{
+    hid_t dx = H5Pcreate(H5P_DATASET_XFER);
+#ifdef H5_HAVE_PARALLEL
+    if (share.rows)
+        H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
+#endif
+    return dx;
+}
+
 /* H5Dwrite of a whole dataset from data: in a shared file, the rank's rows
  * of a particle dataset, or rank 0's all of any other (collective) */
 static herr_t write_all(hid_t ds, hid_t type, const void *data)
@@ -29,10 +40,7 @@ static herr_t write_all(hid_t ds, hid_t type, const void *data)
         return H5Dwrite(ds, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data);
     hid_t fs = H5Dget_space(ds);
     int rank = H5Sget_simple_extent_ndims(fs);
-    hid_t dx = H5Pcreate(H5P_DATASET_XFER);
-#ifdef H5_HAVE_PARALLEL
-    H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
-#endif
+    hid_t dx = xfer();
     if (rank == 0) { /* a scalar (a text): rank 0's */
         hid_t ms = H5Screate(H5S_SCALAR);
         if (share.rank != 0)
@@ -76,11 +84,7 @@ int rdsph_h5_write_part(hid_t loc, const char *name, hsize_t total, hsize_t off,
             H5Sselect_hyperslab(sp, H5S_SELECT_SET, &off, NULL, &n, NULL);
         else
             H5Sselect_none(sp), H5Sselect_none(ms);
-        hid_t dx = H5Pcreate(H5P_DATASET_XFER);
-#ifdef H5_HAVE_PARALLEL
-        if (share.rows)
-            H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
-#endif
+        hid_t dx = xfer();
         rc = H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, sp, dx, data);
         H5Pclose(dx);
         H5Sclose(ms);
@@ -312,11 +316,7 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
         pieces = most;
     }
 #endif
-    hid_t dx = H5Pcreate(H5P_DATASET_XFER);
-#ifdef H5_HAVE_PARALLEL
-    if (share.rows)
-        H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
-#endif
+    hid_t dx = xfer();
     for (hsize_t k = 0; rc >= 0 && k < pieces; k++) {
         const hsize_t r0 = a + k * piece;
         const hsize_t nr = r0 >= b ? 0 : b - r0 < piece ? b - r0 : piece;
@@ -372,11 +372,7 @@ int rdsph_h5_append1(hid_t fid, const char *name, hid_t type, const void *v, hsi
     hid_t ms = H5Screate_simple(1, &one, NULL);
     if (share.rows && share.rank != 0) /* rank 0's element (collective) */
         H5Sselect_none(fs), H5Sselect_none(ms);
-    hid_t dx = H5Pcreate(H5P_DATASET_XFER);
-#ifdef H5_HAVE_PARALLEL
-    if (share.rows)
-        H5Pset_dxpl_mpio(dx, H5FD_MPIO_COLLECTIVE);
-#endif
+    hid_t dx = xfer();
     rc |= H5Dwrite(ds, type, ms, fs, dx, v);
     H5Pclose(dx);
     H5Sclose(ms);

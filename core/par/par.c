@@ -285,52 +285,42 @@ void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n)
     MPI_Allreduce(v, out, n, MPI_DOUBLE, MPI_SUM, comm_of(L->par));
 }
 
-static void counts(const rdsph_par *p, const long *a, int *cnt, int *dsp)
+/* rank 0's ranges [a[r], a[r + 1]) of f, units of `unit` bytes: gathered
+ * from the ranks (out 0) or sent to them (out 1) */
+static void move_ranges(const rdsph_lattice *L, void *f, const long *a, size_t unit, int out)
 {
+    if (!rdsph_par_on(L))
+        return;
+    const rdsph_par *p = L->par;
+    int *cnt = malloc(sizeof(int) * (size_t)p->size), *dsp = malloc(sizeof(int) * (size_t)p->size);
+    if (!cnt || !dsp)
+        MPI_Abort(comm_of(p), 1);
+    MPI_Datatype u;
+    MPI_Type_contiguous((int)unit, MPI_BYTE, &u);
+    MPI_Type_commit(&u);
     for (int r = 0; r < p->size; r++)
         cnt[r] = (int)(a[r + 1] - a[r]), dsp[r] = (int)a[r];
+    char *mine = (char *)f + (size_t)a[p->rank] * unit;
+    if (out && p->rank == 0)
+        MPI_Scatterv(f, cnt, dsp, u, MPI_IN_PLACE, cnt[0], u, 0, comm_of(p));
+    else if (out)
+        MPI_Scatterv(NULL, NULL, NULL, u, mine, cnt[p->rank], u, 0, comm_of(p));
+    else if (p->rank == 0)
+        MPI_Gatherv(MPI_IN_PLACE, cnt[0], u, f, cnt, dsp, u, 0, comm_of(p));
+    else
+        MPI_Gatherv(mine, cnt[p->rank], u, NULL, NULL, NULL, u, 0, comm_of(p));
+    MPI_Type_free(&u);
+    free(cnt), free(dsp);
 }
 
 void rdsph_par_gather(const rdsph_lattice *L, void *f, const long *a, size_t unit)
 {
-    if (!rdsph_par_on(L))
-        return;
-    const rdsph_par *p = L->par;
-    int *cnt = malloc(sizeof(int) * (size_t)p->size), *dsp = malloc(sizeof(int) * (size_t)p->size);
-    if (!cnt || !dsp)
-        MPI_Abort(comm_of(p), 1);
-    MPI_Datatype u;
-    MPI_Type_contiguous((int)unit, MPI_BYTE, &u);
-    MPI_Type_commit(&u);
-    counts(p, a, cnt, dsp);
-    if (p->rank == 0)
-        MPI_Gatherv(MPI_IN_PLACE, cnt[0], u, f, cnt, dsp, u, 0, comm_of(p));
-    else
-        MPI_Gatherv((char *)f + (size_t)a[p->rank] * unit, cnt[p->rank], u, NULL, NULL, NULL, u, 0,
-                    comm_of(p));
-    MPI_Type_free(&u);
-    free(cnt), free(dsp);
+    move_ranges(L, f, a, unit, 0);
 }
 
 void rdsph_par_scatter(const rdsph_lattice *L, void *f, const long *a, size_t unit)
 {
-    if (!rdsph_par_on(L))
-        return;
-    const rdsph_par *p = L->par;
-    int *cnt = malloc(sizeof(int) * (size_t)p->size), *dsp = malloc(sizeof(int) * (size_t)p->size);
-    if (!cnt || !dsp)
-        MPI_Abort(comm_of(p), 1);
-    MPI_Datatype u;
-    MPI_Type_contiguous((int)unit, MPI_BYTE, &u);
-    MPI_Type_commit(&u);
-    counts(p, a, cnt, dsp);
-    if (p->rank == 0)
-        MPI_Scatterv(f, cnt, dsp, u, MPI_IN_PLACE, cnt[0], u, 0, comm_of(p));
-    else
-        MPI_Scatterv(NULL, NULL, NULL, u, (char *)f + (size_t)a[p->rank] * unit, cnt[p->rank], u, 0,
-                     comm_of(p));
-    MPI_Type_free(&u);
-    free(cnt), free(dsp);
+    move_ranges(L, f, a, unit, 1);
 }
 
 void rdsph_par_ranges(const rdsph_lattice *L, long n, long *a)
