@@ -178,14 +178,23 @@ static void list_span(const rdsph_par *p, const long *idx, long n, long p0, long
     *e = rdsph_par_lower(idx, n, p1 * (long)p->plane);
 }
 
+/* the ranks below and above this one's slab (or MPI_PROC_NULL), and the
+ * communicator */
+static MPI_Comm around(const rdsph_lattice *L, int *down, int *up)
+{
+    const rdsph_par *p = L->par;
+    *down = p->rank > 0 ? p->rank - 1 : MPI_PROC_NULL;
+    *up = p->rank < p->size - 1 ? p->rank + 1 : MPI_PROC_NULL;
+    return comm_of(p);
+}
+
 void rdsph_par_halo(const rdsph_lattice *L, double *f, int nf, size_t stride)
 {
     if (!rdsph_par_on(L))
         return;
+    int down, up;
+    const MPI_Comm c = around(L, &down, &up);
     const rdsph_par *p = L->par;
-    const MPI_Comm c = comm_of(p);
-    const int down = p->rank > 0 ? p->rank - 1 : MPI_PROC_NULL;
-    const int up = p->rank < p->size - 1 ? p->rank + 1 : MPI_PROC_NULL;
     const size_t n = p->plane * RDSPH_PAR_HALO;
     const int cnt = (int)n;
     sent_bytes += (double)nf * (double)((down != MPI_PROC_NULL) + (up != MPI_PROC_NULL)) *
@@ -210,10 +219,9 @@ void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double
 {
     if (!rdsph_par_on(L))
         return;
+    int down, up;
+    const MPI_Comm c = around(L, &down, &up);
     const rdsph_par *p = L->par;
-    const MPI_Comm c = comm_of(p);
-    const int down = p->rank > 0 ? p->rank - 1 : MPI_PROC_NULL;
-    const int up = p->rank < p->size - 1 ? p->rank + 1 : MPI_PROC_NULL;
     const long H = RDSPH_PAR_HALO, lo = p->own_lo, hi = p->own_hi;
     long s0, s1, r0, r1;
     /* lowest planes down; the upper neighbour's lowest into the halo above */
