@@ -122,6 +122,17 @@ mpi 2 run ls.yaml --set time.end=0.5 --set 'output.times=[0.5]' -q -o rs.h5 >/de
     mpi 3 run ls.yaml --restart rs.h5 -q >/dev/null 2>&1 && same ls-ser.h5 rs.h5
 ok $? "a run on 2 ranks continued on 3 (--restart) ends bitwise as the serial run"
 
+# checkpoints by rank 0's clock, written by all ranks; the last output as the serial run's
+last_same() {
+    la=$(h5ls "$1/steps" | tail -1 | cut -d' ' -f1) lb=$(h5ls "$2/steps" | tail -1 | cut -d' ' -f1)
+    for f in C/A G/A m/A state/m/0/0; do
+        h5diff "$1" "$2" "/steps/$la/$f" "/steps/$lb/$f" >/dev/null 2>&1 || { echo "# $f differs"; return 1; }
+    done
+}
+out=$(mpi 2 run ls.yaml --set time.checkpoint_every=0.2 -o ck.h5 2>&1); rc=$?
+[ $rc -eq 0 ] && has "$out" "checkpoint: output" && last_same ls-ser.h5 ck.h5
+ok $? "checkpoints on 2 ranks (rank 0's clock): the run ends bitwise as the serial one"
+
 cat > tiny.yaml <<'YAML'
 dimension: 2
 dx: 0.1
