@@ -75,14 +75,14 @@ static int is_root(const rdsph_sim *s)
     return !rdsph_par_on(&s->sc.L) || s->sc.L.par->rank == 0;
 }
 
-/* An output: in a distributed run the ranks' slabs gathered on rank 0,
- * which writes; every rank learns the outcome. */
+/* An output: in a distributed run every rank writes its particles into
+ * the one file (collectively), and every rank learns the outcome. */
 static int output_write(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
 {
     if (!rdsph_par_on(&s->sc.L))
         return rdsph_output_write(o, s, err);
     rdsph_sim_collect(s);                   /* the inflow over the ranks */
-    int rc = rdsph_output_write(o, s, err); /* every rank sends its particles to rank 0 */
+    int rc = rdsph_output_write(o, s, err); /* every rank writes its particles' rows */
     rc = rdsph_par_agree(&s->sc.L, rc, NULL, 0, NULL, 0);
     if (rc && !is_root(s))
         rdsph_err_set(err, rc, "rank 0 could not write the output");

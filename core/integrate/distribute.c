@@ -1,6 +1,7 @@
-/* distribute.c — a simulation split over MPI ranks (par/par.h): the
- * slabs chosen to balance the load, the ranks' fields gathered on rank 0
- * for outputs, and a restart's state sent from rank 0 to the others. */
+/* distribute.c — a simulation split over MPI ranks (par/par.h), once its
+ * windows are built (scene/decompose.c chose the slabs): the ranks' loads
+ * and the band's totals for the plan, each rank's book of the inflow, and
+ * the inflow over the ranks. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -8,6 +8,13 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* the slab group of lattice plane p: slab boundaries lie between groups */
+static int group(const rdsph_lattice *L, int axis, long p)
+{
+    const long k = p - L->g[axis];
+    return k < 0 ? 0 : (int)(k / RDSPH_PAR_PLANES);
+}
+
 long rdsph_par_blocks(const rdsph_lattice *L, const long *idx, long n, long max, long *start)
 {
     const int axis = L->dim == 3 ? 2 : 1;
@@ -15,8 +22,7 @@ long rdsph_par_blocks(const rdsph_lattice *L, const long *idx, long n, long max,
     long nb = 0;
     for (long e = 0; e < n; e++)
         if (e == 0 || e - start[nb - 1] >= max ||
-            rdsph_par_group(L, axis, idx[e] / plane) !=
-                rdsph_par_group(L, axis, idx[e - 1] / plane))
+            group(L, axis, idx[e] / plane) != group(L, axis, idx[e - 1] / plane))
             start[nb++] = e;
     start[nb] = n;
     return nb;
@@ -293,9 +299,7 @@ void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n)
     MPI_Allreduce(v, out, n, MPI_DOUBLE, MPI_SUM, comm_of(L->par));
 }
 
-/* rank 0's ranges [a[r], a[r + 1]) of f, units of `unit` bytes: gathered
- * from the ranks (out 0) or sent to them (out 1) */
-static void move_ranges(const rdsph_lattice *L, void *f, const long *a, size_t unit, int out)
+void rdsph_par_scatter(const rdsph_lattice *L, void *f, const long *a, size_t unit)
 {
     if (!rdsph_par_on(L))
         return;
@@ -308,27 +312,13 @@ static void move_ranges(const rdsph_lattice *L, void *f, const long *a, size_t u
     MPI_Type_commit(&u);
     for (int r = 0; r < p->size; r++)
         cnt[r] = (int)(a[r + 1] - a[r]), dsp[r] = (int)a[r];
-    char *mine = (char *)f + (size_t)a[p->rank] * unit;
-    if (out && p->rank == 0)
+    if (p->rank == 0)
         MPI_Scatterv(f, cnt, dsp, u, MPI_IN_PLACE, cnt[0], u, 0, comm_of(p));
-    else if (out)
-        MPI_Scatterv(NULL, NULL, NULL, u, mine, cnt[p->rank], u, 0, comm_of(p));
-    else if (p->rank == 0)
-        MPI_Gatherv(MPI_IN_PLACE, cnt[0], u, f, cnt, dsp, u, 0, comm_of(p));
     else
-        MPI_Gatherv(mine, cnt[p->rank], u, NULL, NULL, NULL, u, 0, comm_of(p));
+        MPI_Scatterv(NULL, NULL, NULL, u, (char *)f + (size_t)a[p->rank] * unit, cnt[p->rank], u, 0,
+                     comm_of(p));
     MPI_Type_free(&u);
     free(cnt), free(dsp);
-}
-
-void rdsph_par_gather(const rdsph_lattice *L, void *f, const long *a, size_t unit)
-{
-    move_ranges(L, f, a, unit, 0);
-}
-
-void rdsph_par_scatter(const rdsph_lattice *L, void *f, const long *a, size_t unit)
-{
-    move_ranges(L, f, a, unit, 1);
 }
 
 void rdsph_par_ranges(const rdsph_lattice *L, long n, long *a)
@@ -443,10 +433,6 @@ int rdsph_par_open(rdsph_par *par)
 void rdsph_par_fini(rdsph_par *par)
 {
     memset(par, 0, sizeof *par);
-}
-void rdsph_par_gather(const rdsph_lattice *L, void *f, const long *a, size_t unit)
-{
-    (void)L, (void)f, (void)a, (void)unit;
 }
 void rdsph_par_scatter(const rdsph_lattice *L, void *f, const long *a, size_t unit)
 {

@@ -2,22 +2,22 @@
  * its slowest axis (z in 3D, y in 2D), as SWIFT and LAMMPS split theirs
  * over a Cartesian communicator (MPI_Cart_create; here one dimension).
  *
- * Every rank builds the same scene, plan and initial fields as a serial
- * run (the set-up is replicated: the geometry, the bands, their areas and
- * wall leads and the dt limits are computed identically everywhere, so
- * the decomposition can never change a particle's phase or area).  In
- * the step each rank applies the effects to the particles it owns, a
- * slab of whole lattice planes, and brings the RDSPH_PAR_HALO planes on
- * either side of it up to date from its neighbours after each effect
- * that writes a field the next ones read (halo messages, MPI_Sendrecv).
- * A particle's update reads only particles within the stencil (3 planes),
- * with the same arithmetic as in a serial run, so results are bitwise
- * independent of the number of ranks.  Slab boundaries fall on multiples
- * of RDSPH_PAR_PLANES interior planes; the exchange's blocks of particles
- * (whose backward-Euler fallback is decided per block) never cross one.
+ * Each rank builds its scene, band and fields on the planes it owns and
+ * RDSPH_PAR_WINDOW more each side (its window: L->w0, L->w1), with the
+ * same arithmetic as a serial run there, so that the decomposition never
+ * changes a particle's phase, area or wall lead.  In the step each rank
+ * applies the effects to the particles it owns, a slab of whole lattice
+ * planes, and brings the RDSPH_PAR_HALO planes on either side of it up to
+ * date from its neighbours after each effect that writes a field the next
+ * ones read (halo messages, MPI_Sendrecv).  A particle's update reads
+ * only particles within the stencil (3 planes), sums run plane by plane
+ * (rdsph_par_psum), so results are bitwise independent of the number of
+ * ranks.  Slab boundaries fall on multiples of RDSPH_PAR_PLANES interior
+ * planes; the exchange's blocks of particles (whose backward-Euler
+ * fallback is decided per block) never cross one.
  *
- * Outputs: the ranks' slabs are gathered on rank 0, which writes the one
- * file in the serial order.
+ * Outputs: every rank writes its particles' rows of the one file
+ * collectively (parallel HDF5, io/h5util.c).
  *
  * In a build without MPI (the default), and in an MPI build started
  * without mpirun/srun, L->par is NULL and every helper here is the serial
@@ -50,8 +50,6 @@ typedef struct rdsph_par {
     double *weight;     /* size: the load of each slab (particles + 6 x band particles) */
     size_t i0, i1;      /* this rank's particles: linear indices [i0, i1) */
     int own_lo, own_hi; /* its planes */
-    int win_lo, win_hi; /* the planes it holds (L->w0, L->w1): its own and RDSPH_PAR_WINDOW more
-                           each side */
     void *comm;         /* the Cartesian communicator (MPI_Comm) */
 } rdsph_par;
 
@@ -114,13 +112,6 @@ static inline int rdsph_par_block(const rdsph_lattice *L, long i)
     return !L->par || ((size_t)i < L->par->i1 && (size_t)i + 8 > L->par->i0);
 }
 
-/* The slab group of lattice plane p: slab boundaries lie between groups. */
-static inline int rdsph_par_group(const rdsph_lattice *L, int axis, long p)
-{
-    const long k = p - L->g[axis];
-    return k < 0 ? 0 : (int)(k / RDSPH_PAR_PLANES);
-}
-
 /* The halo: the RDSPH_PAR_HALO planes beyond each end of this rank's
  * slab, from the neighbours that own them.  nf lattice fields f,
  * f + stride, ... (nf = 1 for one field). */
@@ -159,11 +150,6 @@ int rdsph_par_any(const rdsph_lattice *L, int flag);
 /* Sum v[0, n) over the ranks into out (every rank). */
 void rdsph_par_sum(const rdsph_lattice *L, const double *v, double *out, int n);
 
-/* Gather on rank 0 the ranks' ranges [a[r], a[r + 1]) of f (size + 1
- * entries), in units of `unit` bytes; with a NULL, each rank's range is
- * its share of n units in rank order (n[r], every rank's given): counts
- * from the ranks.  Collective. */
-void rdsph_par_gather(const rdsph_lattice *L, void *f, const long *a, size_t unit);
 /* Rank 0's ranges [a[r], a[r + 1]) of f to each rank r, in units of
  * `unit` bytes.  Collective. */
 void rdsph_par_scatter(const rdsph_lattice *L, void *f, const long *a, size_t unit);

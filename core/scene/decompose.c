@@ -106,10 +106,11 @@ int rdsph_scene_decompose(rdsph_par *par, const rdsph_case *c, rdsph_lattice *L,
     free(w);
     par->own_lo = par->lo[par->rank], par->own_hi = par->lo[par->rank + 1];
     par->i0 = (size_t)par->own_lo * par->plane, par->i1 = (size_t)par->own_hi * par->plane;
-    par->win_lo = par->own_lo - RDSPH_PAR_WINDOW > 0 ? par->own_lo - RDSPH_PAR_WINDOW : 0;
-    par->win_hi =
+    /* the window: its own planes and RDSPH_PAR_WINDOW more each side */
+    const int wlo = par->own_lo - RDSPH_PAR_WINDOW > 0 ? par->own_lo - RDSPH_PAR_WINDOW : 0;
+    const int whi =
         par->own_hi + RDSPH_PAR_WINDOW < L->N[axis] ? par->own_hi + RDSPH_PAR_WINDOW : L->N[axis];
-    L->w0 = (size_t)par->win_lo * par->plane, L->w1 = (size_t)par->win_hi * par->plane;
+    L->w0 = (size_t)wlo * par->plane, L->w1 = (size_t)whi * par->plane;
     L->par = par;
     /* the ghost frame within the window */
     size_t m = 0;
