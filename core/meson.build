@@ -40,6 +40,7 @@ core_sources = files(
   'effects/surface_average.c',
   'effects/surface_average_naive.c',
   'effects/exchange.c',
+  'effects/exchange_commit.c',
   'effects/reservoirs.c',
   'scene/scene.c',
   'scene/decompose.c',

@@ -4,8 +4,8 @@
 # of every non-finest level is within a factor 2 of the true per-particle
 # RMS error (measured: 0.79-1.75 on Neumann, Robin and no-flux walls), the
 # CSV has the documented columns, --target predicts a spacing and a time,
-# the picture is drawn, and a ladder outside the asymptotic range is said to
-# be.  TAP output.
+# the picture is drawn, and a ladder outside the asymptotic range (the
+# Neumann wall's) is said to be.  TAP output.
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
@@ -22,8 +22,11 @@ for w in neumann robin; do
     ok $? "annulus-$w: --target predicts dx and the run time"
     [ -s $w/dx-0.025.h5 ] && [ -s $w/dx-0.1.h5 ]
     ok $? "annulus-$w: the levels' outputs are kept"
+    [ $w = neumann ] && pre=$out
 done
-has "$out" "not in the asymptotic range"
+# the Neumann wall's late times sit at the no-flux wall's lattice floor
+# (orders 3.0, 0.8 and undefined at t = 0.1, 0.5, 1)
+has "$pre" "not in the asymptotic range"
 ok $? "orders that disagree between output times are reported"
 if /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then
     [ -s robin/converge.png ]; ok $? "the error-against-cost picture is drawn"

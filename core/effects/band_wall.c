@@ -139,7 +139,8 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     double *rhs = NULL, *u = NULL, *r = NULL, *p = NULL, *Ap = NULL;
     unsigned char *free_u = NULL; /* unknowns of unanchored components */
     b->ell = calloc(nbi + 1, sizeof(double));
-    if (!open || !src || !uid || !upart || !nav || !kap || !dist || !b->ell)
+    b->As = calloc(nbi + 1, sizeof(double));
+    if (!b->As || !open || !src || !uid || !upart || !nav || !kap || !dist || !b->ell)
         goto done;
     size_t r0, r1; /* held, and the stencil's reach */
     rdsph_lat_reach(L, &r0, &r1);
@@ -292,7 +293,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         const long i = b->idx[e];
         const double n[3] = {nav[3 * i], nav[3 * i + 1], nav[3 * i + 2]}, k = kap[e];
         const double di = isfinite(dist[e]) ? dist[e] : 0;
-        double acc = -b->A[e] / (2 * V * V);
+        double acc = 0;
         for (int q = 0; q < st->n; q++)
             if (open[i + st->off[q]]) {
                 const double *eq = st->e[q];
@@ -302,7 +303,9 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
                 acc += st->lap[q] * ((1 - k * di) * ne + 0.5 * quad);
             }
         const long ku = uid[i];
-        rhs[ku] = free_u[ku] ? 0 : acc;
+        const double as = free_u[ku] ? b->A[e] : acc > 0 ? 2 * V * V * acc : 0;
+        b->As[e] = as;
+        rhs[ku] = free_u[ku] ? 0 : acc - as / (2 * V * V);
     }
     free(nav); /* the largest of the set-up's arrays: gone before the solve's */
     nav = NULL;
@@ -367,6 +370,8 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     for (size_t e = 0; e < nbi; e++) {
         const long k = uid[b->idx[e]];
         const double d = dist[e], ell = d - 0.5 * kap[e] * d * d + u[k];
+        if (!solved)
+            b->As[e] = b->A[e]; /* no lead known: the spread sink it was solved for */
         if (!solved || free_u[k])
             b->ell[e] = 0, bad++;
         else if (isfinite(ell))
@@ -381,8 +386,8 @@ done:
     free(open), free(src), free(uid), free(upart), free(nav), free(kap), free(dist);
     free(rhs), free(u), free(r), free(p), free(Ap), free(free_u);
     if (rc) {
-        free(b->ell);
-        b->ell = NULL;
+        free(b->ell), free(b->As);
+        b->ell = NULL, b->As = NULL;
     }
     return rc;
 }

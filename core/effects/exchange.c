@@ -22,9 +22,9 @@
 #include <string.h>
 
 #include "effect.h"
+#include "exchange.h"
 
-#define BLOCK 256
-#define TINY  (1e4 * DBL_MIN) /* a Newton correction this small is converged */
+#define TINY (1e4 * DBL_MIN) /* a Newton correction this small is converged */
 
 /* Record the first failure (threads may fail at once). */
 #define SET_FAIL(E, ...)                                                                           \
@@ -77,49 +77,6 @@ static int solve_small(int n, double *J, double *r)
  * 1977; Hairer & Wanner, Solving ODEs II, IV.6): gamma = 1 - 1/sqrt 2. */
 #define SD2_G (1 - 0.70710678118654752)
 
-#define NS  RDSPH_MODEL_MAX_SLOTS
-#define NS2 (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
-
-typedef struct block_ws {
-    double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
-    double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK], iratio[BLOCK];
-    double hr[NS * BLOCK];                 /* A/V, or 0 where the species is held */
-    double r0[NS * BLOCK], d1[NS * BLOCK]; /* a stage's constant part; SDIRK2's first stage */
-    double wl[NS * BLOCK];                 /* ell/D: C_wall = C - (ell/D) S (band_wall.c) */
-    double a[NS * BLOCK];                  /* the stage's dC_wall/d(-delta): hb + wl/kappa */
-    double cw[NS * BLOCK];                 /* the stage's C_wall at delta = 0 */
-    double cb[NS * BLOCK], hb[NS * BLOCK]; /* <C> and <A/V> where the wall is read, else C0, hr */
-    int done[BLOCK];
-} block_ws;
-
-typedef struct exchange {
-    const rdsph_scene *sc;
-    const rdsph_band *b;
-    int k, ns, implicit, sdirk2, newton_max;
-    int reads_g[RDSPH_MODEL_MAX_SLOTS]; /* the model's source reads Gamma of the slot */
-    double newton_tol, V;
-    const rdsph_model *model;
-    const double *params;
-    int sp[NS];      /* species of each slot */
-    double cmin[NS]; /* lower bound of C per slot */
-    const unsigned char *held[NS];
-    double *delta; /* ns nbi: surface gain per area, slot-major per particle */
-    /* where the wall is read (band_wall.c), at the nwlist band entries
-     * wlist (ascending), or wlist NULL (each particle's own C): */
-    long *wlist, nwlist;
-    double *wl;       /* ns nwlist: <ell>/D of each entry and slot (0: its own C) */
-    double *avr;      /* nwlist: <A/V>, the eq. (11) average of A/V */
-    double *cbar[NS]; /* nwlist: <C>, the eq. (11) average of C */
-    block_ws *ws;     /* one Newton workspace per thread, kept between steps */
-    int nws;
-    /* the blocks of up to BLOCK band entries the Newton solves take at
-     * once: block q is entries [bstart[q], bstart[q + 1]).  A block never
-     * spans two slab groups (par.h): its backward-Euler fallback is
-     * decided for the block, so that a distributed run's ranks, whose slabs
-     * end between groups, solve the same blocks as a serial run. */
-    long *bstart, nblocks;
-} exchange;
-
 /* Backward Euler for the block, from the start (a second-order stage that
  * failed); returns the particles left to solve. */
 static int restart_euler(block_ws *w, size_t n, int ns)
@@ -129,67 +86,6 @@ static int restart_euler(block_ws *w, size_t n, int ns)
     for (size_t i = 0; i < n; i++)
         w->done[i] = 0;
     return (int)n;
-}
-
-/* Apply the solved increments: m += delta A, C -= delta A/V (held C stays,
- * its share is inflow).  The bounds are checked on the values the commit
- * would write, before writing any (a species fills one slot of an
- * interface at most, so each slot's C is independent), so a violation
- * leaves the fields as they were. */
-static int commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
-{
-    const rdsph_band *b = x->b;
-    const int ns = x->ns, k = x->k;
-    rdsph_state *S = ctx->state;
-    const long nbi = (long)b->nbi;
-    long e0, e1; /* this rank's entries */
-    rdsph_par_span(&x->sc->L, b->idx, nbi, &e0, &e1);
-    long bad = nbi;
-#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-    for (long e = e0; e < e1; e++) {
-        const double ratio = b->A[e] / x->V;
-        for (int a = 0; a < ns; a++) {
-            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
-            const double C = S->C[x->sp[a]][b->idx[e]];
-            const double v = x->held[a][b->idx[e]] ? C : C - d * ratio;
-            const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
-            if (!(isfinite(g) && isfinite(v) && v >= x->cmin[a]) && e < bad)
-                bad = e;
-        }
-    }
-    if (bad < nbi) { /* the first violating particle, its first violating slot */
-        const size_t e = (size_t)bad;
-        const double ratio = b->A[e] / x->V;
-        for (int a = 0; a < ns; a++) {
-            const double d = x->delta[e * (size_t)ns + (size_t)a];
-            const double C = S->C[x->sp[a]][b->idx[e]];
-            const double v = x->held[a][b->idx[e]] ? C : C - d * ratio;
-            const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
-            if (isfinite(g) && isfinite(v) && v >= x->cmin[a])
-                continue;
-            return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
-                                  !isfinite(g)   ? "non-finite surface concentration"
-                                  : !isfinite(v) ? "non-finite concentration"
-                                                 : "negative concentration",
-                                  "C = %g, Gamma = %g", v, g);
-        }
-    }
-    double held_in[NS] = {0};
-#pragma omp parallel for schedule(static) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-    for (long e = e0; e < e1; e++) {
-        const double ratio = b->A[e] / x->V;
-        for (int a = 0; a < ns; a++) {
-            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
-            S->m[k][a][e] += d * b->A[e];
-            if (!x->held[a][b->idx[e]])
-                S->C[x->sp[a]][b->idx[e]] -= d * ratio;
-            else
-                held_in[a] += d * b->A[e];
-        }
-    }
-    for (int a = 0; a < ns; a++)
-        ctx->inflow[x->sp[a]] += held_in[a];
-    return 0;
 }
 
 static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
@@ -269,7 +165,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 double *restrict hr = w->hr + a * n, *restrict C0 = w->C0 + a * n;
                 double *restrict G0 = w->G0 + a * n;
                 for (size_t i = 0; i < n; i++) {
-                    hr[i] = ha[ix[i]] ? 0.0 : w->ratio[i];
+                    hr[i] = ha[ix[i]] ? 0.0 : x->ah[a][e0 + (long)i] / V;
                     C0[i] = Ca[ix[i]];
                     /* implicit: the particle's own Gamma = m/A, so each
                      * particle reaches its local equilibrium exactly (the
@@ -506,11 +402,15 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     ctx->wall_limited += limited;
     ctx->newton_iters_max = itmax > ctx->newton_iters_max ? itmax : ctx->newton_iters_max;
     ctx->newton_iters_total += iters;
+    /* the commit is collective with the sharp sink: all ranks agree first */
+    const int any = x->g2 ? rdsph_par_any(&x->sc->L, fail) : fail;
     if (fail)
         return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[0], k, fail_e >= 0 ? b->idx[fail_e] : -1,
                               fail_what[0] ? fail_what : "exchange failed",
                               "interface particle %ld", fail_e);
-    return commit(x, ctx, err);
+    if (any) /* another rank failed: its error stands */
+        return 0;
+    return rdsph_exchange_commit(x, ctx, err);
 }
 
 /* Gershgorin bound of the local exchange Jacobian at the current state:
@@ -542,11 +442,10 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
             rho = HUGE_VAL;
             break;
         }
-        const double ratio = b->A[e] / x->V;
         for (int a = 0; a < ns; a++) {
             double row = 0;
             for (int c = 0; c < ns; c++)
-                row += fabs(-ratio * dC[a * ns + c] + dG[a * ns + c]);
+                row += fabs(-x->ah[c][e] / x->V * dC[a * ns + c] + dG[a * ns + c]);
             if (row > rho)
                 rho = row;
         }
@@ -561,8 +460,9 @@ static void exchange_free(void *state)
     if (!x)
         return;
     free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
+    free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)
-        free(x->cbar[a]);
+        free(x->cbar[a]), free(x->own_ah[a]);
     free(x);
 }
 
@@ -596,6 +496,8 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     if (!x->delta || !x->bstart)
         goto oom;
     x->nblocks = rdsph_par_blocks(&sc->L, x->b->idx, (long)x->b->nbi, BLOCK, x->bstart);
+    if (rdsph_exchange_sink(x, sc))
+        goto oom;
     /* the wall's concentration (one-sided bands): ell/D per particle and
      * slot; a held particle, or one whose species does not diffuse there,
      * reads its own C */
@@ -609,8 +511,8 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
             goto oom;
         }
         /* <A/V> and <ell>: static */
-        for (size_t e = 0; e < b->nbi; e++)
-            t[e] = b->A[e] * b->A[e] / x->V;
+        for (size_t e = 0; e < b->nbi; e++) /* where the wall is read the species diffuses */
+            t[e] = b->A[e] * (b->As ? b->As[e] : b->A[e]) / x->V;
         int rc = rdsph_band_average(b, &sc->L, 1, &t, &avr);
         for (size_t e = 0; e < b->nbi; e++)
             t[e] = b->A[e] * b->ell[e];

@@ -98,6 +98,7 @@ static void band_free(void *state)
     if (!b || b->cached)
         return;
     free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm), free(b->ell);
+    free(b->As);
     free(b->avg), free(b->blk), free(b->be0), free(b->bits);
     free(b);
 }

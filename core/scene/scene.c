@@ -112,7 +112,7 @@ void rdsph_shared_fini(rdsph_shared *sh)
     for (int k = 0; k < sh->nbands; k++) {
         rdsph_band *b = sh->band[k].b;
         free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
-        free(b->ell);
+        free(b->ell), free(b->As);
         free(b->avg), free(b->blk), free(b->be0), free(b->bits);
         free(b);
     }

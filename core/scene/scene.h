@@ -26,6 +26,7 @@ typedef struct rdsph_band {
     double *A;           /* area A_i = |grad c_i| V_i, eq. (7) */
     double *nrm;         /* averaged normals (3 nb), tangential surface diffusion only */
     double *ell;         /* one-sided: C_i = C_wall + ell_i (F/D), nbi (band_wall.c), or NULL */
+    double *As;          /* one-sided: the bulk's sink area (band_wall.c), nbi, or NULL */
     long ell_unresolved; /* band particles with no wall along their normal (ell = 0) */
     double *avg;         /* nbi: 1 / sum_j W_ij A_j of eq. (11) (self included) */
     /* The band's blocks for the row-vectorised sweeps (eq. (9)-(11)): the

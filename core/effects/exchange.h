@@ -1,0 +1,62 @@
+/* exchange.h — the interface exchange's state (exchange.c solves the
+ * increments, exchange_commit.c applies them).  Private to the effect. */
+#ifndef RDSPH_EXCHANGE_H
+#define RDSPH_EXCHANGE_H
+
+#include "effect.h"
+
+#define BLOCK 256
+#define NS  RDSPH_MODEL_MAX_SLOTS
+#define NS2 (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
+
+typedef struct block_ws {
+    double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
+    double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK], iratio[BLOCK];
+    double hr[NS * BLOCK];                 /* A/V, or 0 where the species is held */
+    double r0[NS * BLOCK], d1[NS * BLOCK]; /* a stage's constant part; SDIRK2's first stage */
+    double wl[NS * BLOCK];                 /* ell/D: C_wall = C - (ell/D) S (band_wall.c) */
+    double a[NS * BLOCK];                  /* the stage's dC_wall/d(-delta): hb + wl/kappa */
+    double cw[NS * BLOCK];                 /* the stage's C_wall at delta = 0 */
+    double cb[NS * BLOCK], hb[NS * BLOCK]; /* <C> and <A/V> where the wall is read, else C0, hr */
+    int done[BLOCK];
+} block_ws;
+
+typedef struct exchange {
+    const rdsph_scene *sc;
+    const rdsph_band *b;
+    int k, ns, implicit, sdirk2, newton_max;
+    int reads_g[RDSPH_MODEL_MAX_SLOTS]; /* the model's source reads Gamma of the slot */
+    double newton_tol, V;
+    const rdsph_model *model;
+    const double *params;
+    int sp[NS];      /* species of each slot */
+    double cmin[NS]; /* lower bound of C per slot */
+    const unsigned char *held[NS];
+    double *delta; /* ns nbi: surface gain per area, slot-major per particle */
+    /* where the wall is read (band_wall.c), at the nwlist band entries
+     * wlist (ascending), or wlist NULL (each particle's own C): */
+    long *wlist, nwlist;
+    double *wl;       /* ns nwlist: <ell>/D of each entry and slot (0: its own C) */
+    double *avr;      /* nwlist: <A/V>, the eq. (11) average of A/V */
+    double *cbar[NS]; /* nwlist: <C>, the eq. (11) average of C */
+    /* the bulk's sink area per slot and entry: the band's sharp sink As
+     * (band_wall.c) where the species diffuses, else the area A; with
+     * the sharp sink, g1 and g2 hold the commit's sums (nbi) */
+    const double *ah[NS];
+    double *own_ah[NS], *g1, *g2;
+    block_ws *ws;     /* one Newton workspace per thread, kept between steps */
+    int nws;
+    /* the blocks of up to BLOCK band entries the Newton solves take at
+     * once: block q is entries [bstart[q], bstart[q + 1]).  A block never
+     * spans two slab groups (par.h): its backward-Euler fallback is
+     * decided for the block, so that a distributed run's ranks, whose slabs
+     * end between groups, solve the same blocks as a serial run. */
+    long *bstart, nblocks;
+} exchange;
+
+/* The bulk's sink areas x->ah (and the commit's sums); 0 or -1 (memory). */
+int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc);
+/* Apply the solved increments x->delta; collective with the sharp sink. */
+int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err);
+
+#endif

@@ -1,0 +1,140 @@
+/* exchange_commit.c — how the exchange's increments reach the fields:
+ * the surface gains delta A at each band particle; the bulk gives delta Ah,
+ * with Ah the band's sharp sink (band_wall.c) where the species diffuses.
+ *
+ * The band's areas A (eq. (7)) spread the wall's flux over some 3h of
+ * particles.  The bulk operator of eq. (12) sees the wall where the
+ * lattice blocks its pairs; the sharp sink As_i is the flux of the wall's
+ * own field that the blocked pairs of particle i would have carried (a
+ * unit gradient along the normal), so that a bulk losing delta As is in
+ * step with the wall's flux particle by particle and the band keeps no
+ * first-order lead of its own (docs/method.md, "the sharp sink"). */
+#include <math.h>
+#include <stdlib.h>
+
+#include "exchange.h"
+
+int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc)
+{
+    const rdsph_case *c = sc->c;
+    /* the bulk's sink: sharp where the band has one (band_wall.c) and the
+     * slot's species diffuses, else the area */
+    for (int a = 0; a < x->ns; a++)
+        x->ah[a] = x->b->A;
+    if (x->b->As && c->exchange_reads_wall) {
+        const rdsph_band *b = x->b;
+        x->g1 = malloc(sizeof(double) * (b->nbi + 1));
+        x->g2 = malloc(sizeof(double) * (b->nbi + 1) * (size_t)x->ns);
+        if (!x->g1 || !x->g2)
+            return -1;
+        for (int a = 0; a < x->ns; a++) {
+            const double *D = sc->D[x->sp[a]];
+            size_t e = 0;
+            while (e < b->nbi && D[b->idx[e]] > 0)
+                e++;
+            x->ah[a] = b->As;
+            if (e == b->nbi) /* diffuses all along the band */
+                continue;
+            double *ah = x->own_ah[a] = malloc(sizeof(double) * (b->nbi + 1));
+            if (!ah)
+                return -1;
+            for (e = 0; e < b->nbi; e++)
+                ah[e] = D[b->idx[e]] > 0 ? b->As[e] : b->A[e];
+            x->ah[a] = ah;
+        }
+    }
+    return 0;
+}
+
+/* What entry e of slot a gives the bulk (mass): delta Ah, and with the
+ * sharp sink its share of the areas' mismatch (commit). */
+static inline double bulk_loss(const exchange *x, const double *fix, size_t nbi, int a, long e)
+{
+    const double d = x->delta[(size_t)e * (size_t)x->ns + (size_t)a];
+    return d * x->ah[a][e] + (x->g2 ? fix[a] * x->g2[(size_t)a * nbi + (size_t)e] : 0.0);
+}
+
+/* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
+ * stays, its share is inflow).  With the sharp sink the bulk gives delta
+ * Ah where the surface gains delta A; what the two differ by over the band
+ * (parts in 1e4 on a smooth wall) is taken from the bulk in proportion to
+ * |delta| Ah, no more than a particle holds, so that mass moves exactly.
+ * The bounds are checked on the values the commit would write, before
+ * writing any (a species fills one slot of an interface at most, so each
+ * slot's C is independent), so a violation leaves the fields as they were.
+ * Collective in a distributed run (the mismatch is a sum over the band). */
+int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
+{
+    const rdsph_band *b = x->b;
+    const int ns = x->ns, k = x->k;
+    rdsph_state *S = ctx->state;
+    const rdsph_lattice *L = &x->sc->L;
+    const long nbi = (long)b->nbi;
+    const double V = x->V;
+    long e0, e1; /* this rank's entries */
+    rdsph_par_span(L, b->idx, nbi, &e0, &e1);
+    double fix[NS] = {0}; /* the mismatch per unit weight, per slot */
+    for (int a = 0; a < ns && x->g2; a++) {
+        const double *restrict ah = x->ah[a], *restrict C = S->C[x->sp[a]];
+        const unsigned char *restrict ha = x->held[a];
+        double *restrict g1 = x->g1, *restrict g2 = x->g2 + (size_t)a * (size_t)nbi;
+#pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        for (long e = e0; e < e1; e++) {
+            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+            const long i = b->idx[e];
+            const double left = C[i] - d * ah[e] / V, room = V * (left > 0 ? left : 0);
+            const double wt = fabs(d) * ah[e];
+            g1[e] = ha[i] ? 0.0 : d * (b->A[e] - ah[e]);
+            g2[e] = ha[i] ? 0.0 : wt < room ? wt : room;
+        }
+        const double M = rdsph_par_psum(L, b->idx, nbi, g1, NULL);
+        const double W = rdsph_par_psum(L, b->idx, nbi, g2, NULL);
+        fix[a] = W > 0 ? M / W : 0;
+    }
+    long bad = nbi;
+#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+    for (long e = e0; e < e1; e++) {
+        for (int a = 0; a < ns; a++) {
+            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+            const double C = S->C[x->sp[a]][b->idx[e]];
+            const double v =
+                x->held[a][b->idx[e]] ? C : C - bulk_loss(x, fix, (size_t)nbi, a, e) / V;
+            const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
+            if (!(isfinite(g) && isfinite(v) && v >= x->cmin[a]) && e < bad)
+                bad = e;
+        }
+    }
+    if (bad < nbi) { /* the first violating particle, its first violating slot */
+        const long e = bad;
+        for (int a = 0; a < ns; a++) {
+            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+            const double C = S->C[x->sp[a]][b->idx[e]];
+            const double v =
+                x->held[a][b->idx[e]] ? C : C - bulk_loss(x, fix, (size_t)nbi, a, e) / V;
+            const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
+            if (isfinite(g) && isfinite(v) && v >= x->cmin[a])
+                continue;
+            return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
+                                  !isfinite(g)   ? "non-finite surface concentration"
+                                  : !isfinite(v) ? "non-finite concentration"
+                                                 : "negative concentration",
+                                  "C = %g, Gamma = %g", v, g);
+        }
+    }
+    double held_in[NS] = {0};
+#pragma omp parallel for schedule(static) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+    for (long e = e0; e < e1; e++) {
+        for (int a = 0; a < ns; a++) {
+            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+            S->m[k][a][e] += d * b->A[e];
+            if (!x->held[a][b->idx[e]])
+                S->C[x->sp[a]][b->idx[e]] -= bulk_loss(x, fix, (size_t)nbi, a, e) / V;
+            else
+                held_in[a] += d * b->A[e];
+        }
+    }
+    for (int a = 0; a < ns; a++)
+        ctx->inflow[x->sp[a]] += held_in[a];
+    return 0;
+}
+
