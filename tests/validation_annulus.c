@@ -7,13 +7,12 @@
  * equally spaced log dx, the order between the coarsest and the finest).
  *
  * Robin walls also check the far field (r > 1 + 3 dx, beyond the band): the
- * exchange reads the concentration at the wall (band_wall.c), so the wall
- * flux is second order there; on the band itself each particle's C keeps a
- * first-order local deviation from the wall flux being taken over ~3h
- * (eq. (5), docs/validation.md), which the RMS over all particles carries
- * in a layer O(dx) thick (an order that tends to 1.5 as dx shrinks).
- * Pairwise orders are printed.  Argument: noflux | neumann | robin |
- * robin-stiff | shell. */
+ * exchange reads the concentration at the wall (band_wall.c) and the bulk
+ * gives what it loses where the lattice blocks the wall's flux (the sharp
+ * sink, exchange_commit.c), so that both the far field and the band are
+ * second order (the band kept a first-order lead with the sink spread over
+ * the areas of eq. (7), docs/validation.md).  Pairwise orders are
+ * printed.  Argument: noflux | neumann | robin | robin-stiff | shell. */
 #include "reference/reference.h"
 #include "runcase.h"
 #include "tap.h"
@@ -26,6 +25,7 @@ typedef struct wall {
     int nt;
     double rms_max, order_min; /* limits: 2-3 x the measured error, the measured order less ~0.2 */
     double far_order_min;      /* Robin: the far field's order, or 0 */
+    double late_max;           /* Robin: the RMS limit at the last time (dx = 0.05), or 0 */
 } wall;
 
 /* the spherical shell a = 1 < r < b = 2 in the octant x, y, z > 0 (the
@@ -42,9 +42,9 @@ static const char shell_text[] =
     "time: {end: 8}\n";
 
 static const wall walls[] = {
-    /* measured (dx = 0.05): RMS 0.054-0.109 %, orders 1.49-3.27 */
-    {"noflux", "annulus-noflux.yaml", NULL, 1, 0, 0, 0, {NULL}, {0.1, 0.5, 1}, 3, 0.003, 1.3, 0},
-    /* measured: RMS 0.052-0.102 %, orders 1.65-3.27 */
+    /* measured (dx = 0.05): RMS 0.054-0.109 %, orders 1.51-2.21 */
+    {"noflux", "annulus-noflux.yaml", NULL, 1, 0, 0, 0, {NULL}, {0.1, 0.5, 1}, 3, 0.003, 1.3, 0, 0},
+    /* measured: RMS 0.061-0.110 %, orders 1.64-2.02 */
     {"neumann",
      "annulus-neumann.yaml",
      NULL,
@@ -57,10 +57,10 @@ static const wall walls[] = {
      3,
      0.003,
      1.3,
+     0,
      0},
-    /* measured: RMS 0.071-0.495 %, orders 1.57-2.06; the far field's 1.36-2.22
-     * (the lowest at t = 5, where it is 4e-5, the level of the no-flux
-     * wall's lattice error) */
+    /* measured: RMS 0.0061-0.456 %, orders 1.76-2.13 (the lowest at t = 5,
+     * where dx = 0.1 is 1.3e-4); the far field's 1.87-2.22 */
     {"robin",
      "annulus-robin.yaml",
      NULL,
@@ -72,10 +72,11 @@ static const wall walls[] = {
      {0.1, 0.5, 1, 5},
      4,
      0.012,
-     1.4,
-     1.2},
-    /* a stiff wall, K/D = 62.5: measured RMS 0.111-0.324 %, orders 1.62-2.03,
-     * the far field's 1.46-2.2 */
+     1.6,
+     1.65,
+     1.8e-4},
+    /* a stiff wall, K/D = 62.5: measured RMS 0.0091-0.285 %, orders 1.65-2.09,
+     * the far field's 1.71-2.11 */
     {"robin-stiff",
      "annulus-robin.yaml",
      NULL,
@@ -88,10 +89,11 @@ static const wall walls[] = {
      {0.5, 2, 10},
      3,
      0.008,
-     1.4,
-     1.25},
-    /* the 3D shell: measured RMS 0.050-0.170 %, orders 1.42-1.84, the far
-     * field's 1.65-1.97 */
+     1.45,
+     1.5,
+     2.5e-4},
+    /* the 3D shell: measured RMS 0.0100-0.143 %, orders 1.99-2.28, the far
+     * field's 1.75-2.24 */
     {"shell",
      "shell.yaml",
      shell_text,
@@ -103,8 +105,9 @@ static const wall walls[] = {
      {0.5, 2, 8},
      3,
      0.004,
-     1.2,
-     1.45},
+     1.8,
+     1.55,
+     3e-4},
 };
 #define NWALLS ((int)(sizeof walls / sizeof walls[0]))
 
@@ -194,7 +197,7 @@ int main(int argc, char **argv)
     }
     double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4], far[3][4];
     const int nres = 3;
-    tap_plan(nres + (w->far_order_min > 0 ? 3 : 2) * w->nt);
+    tap_plan(nres + (w->far_order_min > 0 ? 3 : 2) * w->nt + (w->late_max > 0));
     for (int r = 0; r < nres; r++)
         if (!tap_ok(run(w, dxs[r], rms[r], far[r]) == 0, "%s wall runs at dx = %g", w->name,
                     dxs[r]))
@@ -218,5 +221,10 @@ int main(int argc, char **argv)
                    "%s t = %g: the far field's observed order %.2f (>= %.3g)", w->name, w->times[k],
                    order(dxs, f, nres), w->far_order_min);
     }
+    if (w->late_max >
+        0) /* where the wall's flux has the band in step: well below the limit above */
+        tap_ok(rms[1][w->nt - 1] <= w->late_max,
+               "%s t = %g: RMS error %.4f%% of C0 at dx = 0.05 (limit %.2g%%)", w->name,
+               w->times[w->nt - 1], 100 * rms[1][w->nt - 1], 100 * w->late_max);
     return tap_done();
 }

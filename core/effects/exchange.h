@@ -6,8 +6,8 @@
 #include "effect.h"
 
 #define BLOCK 256
-#define NS  RDSPH_MODEL_MAX_SLOTS
-#define NS2 (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
+#define NS    RDSPH_MODEL_MAX_SLOTS
+#define NS2   (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
 
 typedef struct block_ws {
     double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
@@ -44,7 +44,7 @@ typedef struct exchange {
      * the sharp sink, g1 and g2 hold the commit's sums (nbi) */
     const double *ah[NS];
     double *own_ah[NS], *g1, *g2;
-    block_ws *ws;     /* one Newton workspace per thread, kept between steps */
+    block_ws *ws; /* one Newton workspace per thread, kept between steps */
     int nws;
     /* the blocks of up to BLOCK band entries the Newton solves take at
      * once: block q is entries [bstart[q], bstart[q + 1]).  A block never

@@ -137,4 +137,3 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         ctx->inflow[x->sp[a]] += held_in[a];
     return 0;
 }
-
