@@ -1,13 +1,12 @@
-/* band_wall.c — where a one-sided band meets its wall: the distance ell_i
- * by which each band particle's concentration leads the concentration at
- * the wall, so that the exchange can read the wall's value instead of the
- * particle's own (docs/method.md, "the concentration at the wall").
+/* band_wall.c — where a one-sided band meets its wall: the bulk's sharp
+ * sink As_i, and the distance ell_i by which each band particle's
+ * concentration leads the concentration at the wall, so that the exchange
+ * can read the wall's value instead of the particle's own (docs/method.md,
+ * "the concentration at the wall", "the sharp sink").
  *
- * The band takes the wall flux F as a source spread over some 3h of
- * particles (eq. (5) with the areas of eq. (7)), not at the wall.  Where the
- * bulk is quasi-steady across the band (its diffusion time dx^2/D is short
- * against everything else), the discrete field there is the wall's own
- * field plus the band's response to spreading the sink, so that
+ * Where the bulk is quasi-steady across the band (its diffusion time dx^2/D
+ * is short against everything else), the discrete field there is the wall's
+ * own field plus the band's response to where the sink is taken, so that
  *
  *     C_i = C_w + (F/D) ell_i,    ell_i = psi(d_i) + u_i,
  *
@@ -17,17 +16,20 @@
  * response, the solution of the lattice Laplacian of eq. (12) (the bulk
  * operator, with no flux into the phase that does not carry the species)
  *
- *     2V sum_j lap_ij (u_j - u_i) = A_i/V - 2V sum_j lap_ij (psi_j - psi_i),
+ *     2V sum_j lap_ij (u_j - u_i) = As_i/V - 2V sum_j lap_ij (psi_j - psi_i),
  *
- * i.e. a unit flux absorbed by the band's areas minus the unit flux of psi
- * that the lattice wall blocks (psi_j - psi_i from psi's second-order
- * expansion about particle i).  u vanishes beyond the band (solved on the
- * band and two stencils beyond it, zero further out; where the band fills a
- * pore, particles more than four stencil hops from the field beyond are
- * left at ell = 0 and read their own C).  The system is
- * symmetric positive definite (mirror images across symmetry faces fold
- * onto their sources symmetrically) and is solved by conjugate gradients,
- * once: the geometry is static.
+ * i.e. a unit flux absorbed by the sink minus the unit flux of psi that
+ * particle i keeps over its open pairs.  The sharp sink is that flux itself,
+ * As_i = 2V^2 sum_{j open} lap_ij (psi_j - psi_i), clipped at 0 (concave
+ * voxel corners), so u vanishes but where it is clipped; with the areas of
+ * eq. (7) as the sink (A_i in place of As_i) u carried a first-order lead.
+ * u vanishes beyond the band (solved on the band and two stencils beyond
+ * it, zero further out; where the band fills a pore, particles more than
+ * four stencil hops from the field beyond are left at ell = 0, read their
+ * own C and keep As = A).  The system is symmetric positive definite
+ * (mirror images across symmetry faces fold onto their sources
+ * symmetrically) and is solved by conjugate gradients, once: the geometry
+ * is static.
  *
  * Next to the wall a particle carrying much area can lead the wall by a
  * negative ell; the exchange reads the wall through the eq. (11) averages
@@ -285,7 +287,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     rhs = calloc((size_t)nu, sizeof(double));
     if (!rhs)
         goto done;
-        /* M u = -A_i/(2 V^2) + sum_j lap_ij (psi_j - psi_i) on the band, 0 beyond,
+        /* M u = -As_i/(2 V^2) + sum_j lap_ij (psi_j - psi_i) on the band, 0 beyond,
          * psi(x_i + e) - psi_i = (1 - kappa d_i) n.e + e.H e/2 to second order,
          * H = kappa/(dim - 1) (I - n n) - kappa n n (trace 0: psi is harmonic) */
 #pragma omp parallel for schedule(static)

@@ -1,13 +1,15 @@
 /* exchange.c — interface exchange through the plugin source, eq. (5), with
  * the bulk and surface balances of eq. (3) and eq. (4):
  *   dm_Gamma,i/dt = S A_i,   dm_C,i/dt = -S A_i,
- * so what the surface gains the bulk of the same particle loses, exactly:
- * both are updated from one increment delta (surface gain per area).
+ * both updated from one increment delta (surface gain per area), so mass
+ * moves exactly; with the wall reading the bulk's share is placed by the
+ * band's sharp sink As instead of A (exchange_commit.c).
  *
  * Implicit (default): backward Euler on the local system of each interface
  * particle, solved by Newton's method with the plugin's analytic Jacobian:
- *   R(delta) = delta - dt S(C0 - delta A/V, Gamma0 + delta) = 0,
- *   dR/ddelta = I - dt (-(A/V) dS/dC + dS/dGamma).
+ *   R(delta) = delta - dt S(C0 - delta Ah/V, Gamma0 + delta) = 0,
+ *   dR/ddelta = I - dt (-(Ah/V) dS/dC + dS/dGamma),
+ * Ah the bulk's sink area (A, or the sharp sink As).
  * Particles are processed in blocks; the plugin is called on whole blocks,
  * never per particle.  Explicit: delta = dt S(C0, Gamma0).
  *
