@@ -30,6 +30,7 @@ core_sources = files(
   'geometry/geometry.c',
   'geometry/shape.c',
   'lattice/lattice.c',
+  'scene/volumes.c',
   'effects/boundaries.c',
   'effects/bulk_diffusion.c',
   'effects/bulk_diffusion_naive.c',

@@ -127,9 +127,8 @@ N = len(out.phase)
 assert out.C["oxy"].shape == (len(out.times), N) and out.G["chr"].shape == (len(out.times), N)
 assert np.allclose(out.times, out.file["output_times"][:])
 rows = np.loadtxt(sys.argv[2], delimiter=",", skiprows=1, ndmin=2)
-V = out.dx ** 3
 for i, sp in enumerate(out.species):
-    bulk = out.C[sp].sum(axis=1) * V
+    bulk = (out.C[sp] * out.volume[sp]).sum(axis=1)
     assert np.allclose(bulk, rows[:, 1 + 3 * i], rtol=1e-12), (bulk, rows[:, 1 + 3 * i])
     bal = np.array([out.attrs(k)["balance_error"][i] for k in range(len(out.times))])
     assert np.all(np.abs(bal) < 1e-12), bal

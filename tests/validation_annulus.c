@@ -42,9 +42,27 @@ static const char shell_text[] =
     "time: {end: 8}\n";
 
 static const wall walls[] = {
-    /* measured (dx = 0.05): RMS 0.054-0.109 %, orders 1.51-2.21 */
-    {"noflux", "annulus-noflux.yaml", NULL, 1, 0, 0, 0, {NULL}, {0.1, 0.5, 1}, 3, 0.003, 1.3, 0, 0},
-    /* measured: RMS 0.061-0.110 %, orders 1.64-2.02 */
+    /* measured (dx = 0.05): RMS 0.0088-0.088 %, orders 1.77-2.55 (with the
+     * lattice's staircase volumes: 0.054-0.109 %, orders 1.51-2.21, the
+     * pairwise -0.26 to 4.2; the last time's limit fails with them) */
+    {"noflux",
+     "annulus-noflux.yaml",
+     NULL,
+     1,
+     0,
+     0,
+     0,
+     {NULL},
+     {0.1, 0.5, 1},
+     3,
+     0.0025,
+     1.55,
+     0,
+     2.7e-4},
+    /* measured: RMS 0.017-0.088 %, orders 1.18-1.99: the dx = 0.1 level is
+     * the better at t = 0.5 (pairwise 0.83, 1.53), and next to the wall the
+     * exchange's splitting from the diffusion leaves a layer of O(dt/dx)
+     * (it shrinks 5x at a quarter of the dt; docs/validation.md) */
     {"neumann",
      "annulus-neumann.yaml",
      NULL,
@@ -55,12 +73,13 @@ static const wall walls[] = {
      {NULL},
      {0.1, 0.5, 1},
      3,
-     0.003,
-     1.3,
+     0.0025,
+     1.0,
      0,
      0},
-    /* measured: RMS 0.0061-0.456 %, orders 1.76-2.13 (the lowest at t = 5,
-     * where dx = 0.1 is 1.3e-4); the far field's 1.87-2.22 */
+    /* measured: RMS 0.0038-0.463 %, orders 1.70-2.15 (the lowest at t = 5,
+     * where the errors are 1.2e-4 / 3.8e-5 / 1.1e-5); the far field's
+     * 1.65-2.23 */
     {"robin",
      "annulus-robin.yaml",
      NULL,
@@ -72,11 +91,11 @@ static const wall walls[] = {
      {0.1, 0.5, 1, 5},
      4,
      0.012,
-     1.6,
-     1.65,
-     1.8e-4},
-    /* a stiff wall, K/D = 62.5: measured RMS 0.0091-0.285 %, orders 1.65-2.09,
-     * the far field's 1.71-2.11 */
+     1.5,
+     1.45,
+     1.2e-4},
+    /* a stiff wall, K/D = 62.5: measured RMS 0.0080-0.295 %, orders 1.57-2.11,
+     * the far field's 1.63-2.11 */
     {"robin-stiff",
      "annulus-robin.yaml",
      NULL,
@@ -89,11 +108,11 @@ static const wall walls[] = {
      {0.5, 2, 10},
      3,
      0.008,
-     1.45,
-     1.5,
-     2.5e-4},
-    /* the 3D shell: measured RMS 0.0100-0.143 %, orders 1.99-2.28, the far
-     * field's 1.75-2.24 */
+     1.35,
+     1.4,
+     2.4e-4},
+    /* the 3D shell: measured RMS 0.0100-0.146 %, orders 2.01-2.28, the far
+     * field's 1.89-2.24 */
     {"shell",
      "shell.yaml",
      shell_text,
@@ -106,7 +125,7 @@ static const wall walls[] = {
      3,
      0.004,
      1.8,
-     1.55,
+     1.65,
      3e-4},
 };
 #define NWALLS ((int)(sizeof walls / sizeof walls[0]))

@@ -70,7 +70,7 @@ int rdsph_case_species_of(rdsph_case *c, rdsph_err *e, const rdsph_node *n, int 
 
 static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {"min", "max", "boundaries"};
+    static const char *const keys[] = {"min", "max", "boundaries", "walls"};
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'domain'"));
     TRY(rdsph_keys_allowed(e, n, "'domain'", keys, N_(keys)));
     rdsph_node *v = rdsph_node_get(n, "min");
@@ -100,6 +100,11 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             return rdsph_at(e, v, "%ld particles along axis %c: at most 100000 are allowed", nc,
                             "xyz"[d]);
         c->n[d] = (int)nc;
+    }
+    c->walls_cut = 1;
+    if ((v = rdsph_node_get(n, "walls"))) {
+        static const char *const wk[] = {"staircase", "cut"};
+        TRY(rdsph_choice(e, v, "'walls'", wk, 2, &c->walls_cut));
     }
     rdsph_node *b = rdsph_node_get(n, "boundaries");
     if (!b)

@@ -122,6 +122,7 @@ typedef struct rdsph_case {
     int exchange_scheme;     /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
     int multirate;           /* time.multirate: slow effects at their own step (default 1) */
     int exchange_reads_wall; /* time.exchange_reads: wall (1, default) or particle (0) */
+    int walls_cut;           /* domain.walls: cut (1, default: cut cells' volumes) or staircase */
     double
         checkpoint_every; /* time.checkpoint_every: wall seconds between state outputs (0: off) */
     int newton_max;

@@ -352,9 +352,15 @@ int rdsph_cli_series(int argc, char **argv)
             size_t n = 0;
             snprintf(name, sizeof name, "steps/%06d/C/%s", k, names[s]);
             double *C = read_ds(f, name, &n);
-            double bulk = 0;
+            snprintf(name, sizeof name, "particles/volume/%s", names[s]);
+            double *vol = H5Lexists(f, "particles/volume", H5P_DEFAULT) > 0 &&
+                                  H5Lexists(f, name, H5P_DEFAULT) > 0
+                              ? read_ds(f, name, NULL)
+                              : NULL;
+            double bulk = 0; /* in units of V; cut cells by their volumes */
             for (size_t i = 0; C && i < n; i++)
-                bulk += C[i];
+                bulk += vol ? C[i] * vol[i] / V : C[i];
+            free(vol);
             snprintf(name, sizeof name, "steps/%06d/m/%s", k, names[s]);
             double *m = read_ds(f, name, &n);
             snprintf(name, sizeof name, "particles/surface_area/%s", names[s]);

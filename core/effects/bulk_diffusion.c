@@ -40,8 +40,10 @@ typedef struct bulk {
     int sp;
     double cmin, dmax; /* lower bound of C; largest diffusivity over the phases */
     const double *D;
-    double *W; /* fast path: sum of lap over neighbours with D > 0 */
-    long *gen; /* particles needing the general (mixed-D) path */
+    const double *vol; /* cut cells' volumes over V (volumes.c), or NULL */
+    double *Dv;        /* fast path: D / vol, or D itself */
+    double *W;         /* fast path: sum of lap over neighbours with D > 0 */
+    long *gen;         /* particles needing the general (mixed-D) path */
     size_t ngen;
     size_t ndir; /* Dirichlet corrections: per particle sum w and sum w C0 */
     long *dir_i;
@@ -126,8 +128,9 @@ static int dirichlet_build(bulk *b, rdsph_err *err)
                 lw[m] = lc[m] = 0;
                 m++;
             }
-            lw[m - 1] += w;
-            lc[m - 1] += w * sc->fixval[sp][e];
+            const double vi = b->vol ? b->vol[i] : 1.0; /* the rate of i's own volume */
+            lw[m - 1] += w / vi;
+            lc[m - 1] += w / vi * sc->fixval[sp][e];
         }
     }
     free(entry);
@@ -146,6 +149,8 @@ void rdsph_bulk_diffusion_free(void *state)
     bulk *b = state;
     if (!b)
         return;
+    if (b->Dv != b->D)
+        free(b->Dv);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
     free(b);
 }
@@ -166,8 +171,19 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         if (S->D[p] > b->dmax)
             b->dmax = S->D[p];
     b->D = sc->D[sp];
+    b->vol = sc->vol[sp];
+    b->Dv = (double *)b->D;
     b->book = sc->open_faces || sc->nfix_interior[sp] > 0;
     const double *D = b->D;
+    if (b->vol) { /* V_i dC_i/dt = the pair fluxes: the fast path's D_i over vol_i */
+        b->Dv = malloc(sizeof(double) * L->np);
+        if (!b->Dv)
+            goto oom;
+        size_t r0, r1;
+        rdsph_lat_reach(L, &r0, &r1);
+        for (size_t i = r0; i < r1; i++)
+            b->Dv[i] = D[i] > 0 ? D[i] / b->vol[i] : D[i];
+    }
     b->rate = calloc(L->np, sizeof(double));
     b->W = calloc(L->np, sizeof(double));
     size_t gcap = 1024;
@@ -241,8 +257,12 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
         for (int z = z0; z < z1; z++)
             for (int y = y0; y < y1; y++) {
                 const size_t base = rdsph_lat_index(L, L->g[0], y, z);
-                for (int x = 0; x < nx; x++)
-                    net += R[base + (size_t)x];
+                if (b->vol) /* mass: the rate times the particle's volume */
+                    for (int x = 0; x < nx; x++)
+                        net += R[base + (size_t)x] * b->vol[base + (size_t)x];
+                else
+                    for (int x = 0; x < nx; x++)
+                        net += R[base + (size_t)x];
             }
     }
     int bad = 0;
@@ -286,7 +306,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
         if (!rdsph_par_owns(L, i))
             continue;
         const double c = (C[i] + dt * b->dir_c0[q]) / (1 + dt * b->dir_w[q]);
-        in += c - C[i];
+        in += (c - C[i]) * (b->vol ? b->vol[i] : 1.0);
         C[i] = c;
     }
     ctx->inflow[sp] += in * L->V;
@@ -299,7 +319,7 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     const rdsph_lattice *L = &b->sc->L;
     const rdsph_stencil *st = &L->st;
     const double *restrict C = ctx->state->C[b->sp];
-    const double *restrict D = b->D;
+    const double *restrict D = b->D, *restrict Dv = b->Dv, *restrict vol = b->vol;
     double *restrict out = b->rate;
     const double *restrict W = b->W;
     const double twoV = 2 * L->V;
@@ -313,7 +333,7 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
             double *restrict o = out + base;
             const double *restrict c = C + base;
-            const double *restrict d = D + base;
+            const double *restrict d = Dv + base;
             const double *restrict wsum = W + base;
             for (int x = 0; x < nx; x++)
                 o[x] = 0.0;
@@ -356,7 +376,7 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             if (sum > 0.0)
                 acc += 2.0 * di * D[j] / sum * st->lap[k] * (C[j] - ci);
         }
-        out[i] = twoV * acc;
+        out[i] = twoV * acc / (vol ? vol[i] : 1.0);
     }
     return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
 }

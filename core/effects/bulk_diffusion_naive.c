@@ -11,7 +11,7 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     const int sp = rdsph_bulk_diffusion_species(state);
     const rdsph_lattice *L = &ctx->sc->L;
-    const double *C = ctx->state->C[sp], *D = ctx->sc->D[sp];
+    const double *C = ctx->state->C[sp], *D = ctx->sc->D[sp], *vol = ctx->sc->vol[sp];
     double *out = rdsph_bulk_diffusion_rates(state);
     const int R = 3, zr = L->dim == 3 ? R : 0;
     for (size_t i = 0; i < L->np; i++) {
@@ -38,7 +38,8 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                     /* eq. (12) with V_i = V_j = V, kernel moment normalised */
                     acc += dij * 2 * L->V * L->V * (C[i] - C[j]) / r * dw / L->st.mu;
                 }
-        out[i] = acc / L->V;
+        /* V_i dC_i/dt = the pair fluxes, V_i the cut cell's volume (volumes.c) */
+        out[i] = acc / (L->V * (vol ? vol[i] : 1.0));
     }
     return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
 }

@@ -147,9 +147,9 @@ int rdsph_band_average(const rdsph_band *b, const rdsph_lattice *L, int ns, doub
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
                                 long n, const double *ml, double *out);
 /* The sharp sink As and the wall lead ell of each band particle of a
- * one-sided band (band_wall.c): carry the carrying phase, sgn +1 if it is the interface's first phase (the
- * colour gradients cgrad point into it; they are normalised in place), sp a
- * species the band carries. */
+ * one-sided band (band_wall.c): carry the carrying phase, sgn +1 if it is the interface's first
+ * phase (the colour gradients cgrad point into it; they are normalised in place), sp a species the
+ * band carries. */
 int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn, int sp,
                     double *cgrad, long *unresolved);
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);

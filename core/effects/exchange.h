@@ -43,6 +43,7 @@ typedef struct exchange {
      * (band_wall.c) where the species diffuses, else the area A; with
      * the sharp sink, g1 and g2 hold the commit's sums (nbi) */
     const double *ah[NS];
+    const double *vol[NS]; /* the slot's species' cut-cell volumes over V, or NULL */
     double *own_ah[NS], *g1, *g2;
     block_ws *ws; /* one Newton workspace per thread, kept between steps */
     int nws;

@@ -54,6 +54,12 @@ static inline double bulk_loss(const exchange *x, const double *fix, size_t nbi,
     return d * x->ah[a][e] + (x->g2 ? fix[a] * x->g2[(size_t)a * nbi + (size_t)e] : 0.0);
 }
 
+/* the volume of particle i for slot a */
+static inline double vol_of(const exchange *x, int a, long i)
+{
+    return x->V * (x->vol[a] ? x->vol[a][i] : 1.0);
+}
+
 /* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
  * stays, its share is inflow).  With the sharp sink the bulk gives delta
  * Ah where the surface gains delta A; what the two differ by over the band
@@ -81,14 +87,34 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
 #pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++) {
             const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
-            const long i = b->idx[e];
-            const double left = C[i] - d * ah[e] / V, room = V * (left > 0 ? left : 0);
-            const double wt = fabs(d) * ah[e];
-            g1[e] = ha[i] ? 0.0 : d * (b->A[e] - ah[e]);
-            g2[e] = ha[i] ? 0.0 : wt < room ? wt : room;
+            g1[e] = ha[b->idx[e]] ? 0.0 : d * (b->A[e] - ah[e]);
         }
         const double M = rdsph_par_psum(L, b->idx, nbi, g1, NULL);
-        const double W = rdsph_par_psum(L, b->idx, nbi, g2, NULL);
+        /* where the bulk gives more (M > 0) and C has a floor, no particle
+         * beyond what it holds above it */
+        const double lo = x->cmin[a];
+        const int bound = M > 0 && isfinite(lo);
+        double W = 0;
+        for (int pass = 0; pass < 2 && !(W > 0); pass++) {
+#pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+            for (long e = e0; e < e1; e++) {
+                const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+                const long i = b->idx[e];
+                const double wt = fabs(d) * ah[e];
+                double room = wt;
+                if (bound && pass == 0) {
+                    const double Vi = V * (x->vol[a] ? x->vol[a][i] : 1.0);
+                    const double left = C[i] - d * ah[e] / Vi - lo;
+                    room = Vi * (left > 0 ? left : 0);
+                }
+                g2[e] = ha[i] ? 0.0 : wt < room ? wt : room;
+            }
+            /* none has room: in proportion to |delta| Ah all the same (the
+             * bound check below then reports the particle that fails) */
+            W = rdsph_par_psum(L, b->idx, nbi, g2, NULL);
+            if (!(M != 0))
+                break;
+        }
         fix[a] = W > 0 ? M / W : 0;
     }
     long bad = nbi;
@@ -97,8 +123,9 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         for (int a = 0; a < ns; a++) {
             const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
             const double C = S->C[x->sp[a]][b->idx[e]];
-            const double v =
-                x->held[a][b->idx[e]] ? C : C - bulk_loss(x, fix, (size_t)nbi, a, e) / V;
+            const double v = x->held[a][b->idx[e]] ? C
+                                                   : C - bulk_loss(x, fix, (size_t)nbi, a, e) /
+                                                             vol_of(x, a, b->idx[e]);
             const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
             if (!(isfinite(g) && isfinite(v) && v >= x->cmin[a]) && e < bad)
                 bad = e;
@@ -109,8 +136,9 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         for (int a = 0; a < ns; a++) {
             const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
             const double C = S->C[x->sp[a]][b->idx[e]];
-            const double v =
-                x->held[a][b->idx[e]] ? C : C - bulk_loss(x, fix, (size_t)nbi, a, e) / V;
+            const double v = x->held[a][b->idx[e]] ? C
+                                                   : C - bulk_loss(x, fix, (size_t)nbi, a, e) /
+                                                             vol_of(x, a, b->idx[e]);
             const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
             if (isfinite(g) && isfinite(v) && v >= x->cmin[a])
                 continue;
@@ -128,7 +156,8 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
             const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
             S->m[k][a][e] += d * b->A[e];
             if (!x->held[a][b->idx[e]])
-                S->C[x->sp[a]][b->idx[e]] -= bulk_loss(x, fix, (size_t)nbi, a, e) / V;
+                S->C[x->sp[a]][b->idx[e]] -=
+                    bulk_loss(x, fix, (size_t)nbi, a, e) / vol_of(x, a, b->idx[e]);
             else
                 held_in[a] += d * b->A[e];
         }

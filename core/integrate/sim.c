@@ -116,7 +116,8 @@ void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, doub
 {
     const rdsph_lattice *L = &s->sc.L;
     double ms = 0, ar = 0;
-    const double mb = rdsph_par_lsum(L, s->st.C[sp]) * L->V; /* by planes: any decomposition */
+    /* by planes: any decomposition; cut cells weigh by their volumes */
+    const double mb = rdsph_par_lsum_w(L, s->st.C[sp], s->sc.vol[sp]) * L->V;
     for (int k = 0; k < s->c->nif; k++) {
         const rdsph_band *b = s->sc.band[k];
         if (!b)

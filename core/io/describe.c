@@ -28,6 +28,8 @@ const char *rdsph_output_units(char kind, int d)
         return "mass";
     case 'x':
         return "length";
+    case 'V':
+        return d == 3 ? "length^3" : "length^2";
     default:
         return "1";
     }

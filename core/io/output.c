@@ -6,6 +6,7 @@
  *   /particles/position  [N][3]   interior particles, x fastest (z = 0 in 2D)
  *   /particles/phase     [N]      phase index (attribute names: /phases)
  *   /particles/surface_area/SPECIES [N]  interface area carrying the species
+ *   /particles/volume/SPECIES [N]  particle volumes where walls cut cells
  *   /steps/NNNNNN        attribute time; C/SPECIES, G/SPECIES, m/SPECIES [N]
  * Attributes: case (the case with overrides), case_effective (every value
  * in force, defaults included), plugins, units, rdsph_version, ...
@@ -265,6 +266,13 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         if (rdsph_output_surface_area(o, s, sp)) {
             snprintf(buf, sizeof buf, "particles/surface_area/%s", c->sp[sp].name);
             rc |= rdsph_h5_field(fid, buf, o->buf, L->nint, rdsph_output_units('A', c->dim),
+                                 c->zlevel);
+        }
+        if (s->sc.vol[sp]) { /* cut cells (domain.walls: cut): the volumes masses weigh by */
+            for (size_t q = o->q0; q < o->q1; q++)
+                o->buf[q] = L->V * s->sc.vol[sp][o->lat[q]];
+            snprintf(buf, sizeof buf, "particles/volume/%s", c->sp[sp].name);
+            rc |= rdsph_h5_field(fid, buf, o->buf, L->nint, rdsph_output_units('V', c->dim),
                                  c->zlevel);
         }
     }

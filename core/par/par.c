@@ -76,6 +76,11 @@ double rdsph_par_psum(const rdsph_lattice *L, const long *idx, long n, const dou
 
 double rdsph_par_lsum(const rdsph_lattice *L, const double *f)
 {
+    return rdsph_par_lsum_w(L, f, NULL);
+}
+
+double rdsph_par_lsum_w(const rdsph_lattice *L, const double *f, const double *w)
+{
     const int ax = axis_of(L), np = L->N[ax];
     double part[4096], *pt = np <= 4096 ? part : malloc(sizeof(double) * (size_t)np);
     if (!pt)
@@ -89,10 +94,18 @@ double rdsph_par_lsum(const rdsph_lattice *L, const double *f)
         const int y0 = ax == 2 ? L->g[1] : p, y1 = ax == 2 ? L->g[1] + L->n[1] : p + 1;
         for (int z = z0; z < z1; z++)
             for (int y = y0; y < y1; y++) {
-                const double *r = f + rdsph_lat_index(L, L->g[0], y, z);
+                const size_t base = rdsph_lat_index(L, L->g[0], y, z);
+                const double *r = f + base;
+                if (w) {
+                    const double *v = w + base;
 #pragma omp simd reduction(+ : s)
-                for (int x = 0; x < L->n[0]; x++)
-                    s += r[x];
+                    for (int x = 0; x < L->n[0]; x++)
+                        s += r[x] * v[x];
+                } else {
+#pragma omp simd reduction(+ : s)
+                    for (int x = 0; x < L->n[0]; x++)
+                        s += r[x];
+                }
             }
         pt[p] = s;
     }

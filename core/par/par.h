@@ -140,6 +140,8 @@ int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *
 double rdsph_par_psum(const rdsph_lattice *L, const long *idx, long n, const double *a,
                       const double *b);
 double rdsph_par_lsum(const rdsph_lattice *L, const double *f);
+/* The same of f w (w NULL: of f). */
+double rdsph_par_lsum_w(const rdsph_lattice *L, const double *f, const double *w);
 
 /* The largest v over the ranks; with payload: the payload of the lowest
  * rank that holds it too (a serial run's first).  Collective. */

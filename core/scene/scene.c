@@ -194,6 +194,8 @@ int rdsph_scene_init_par(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *sha
     for (int sp = 0; sp < c->nsp && !rc; sp++)
         rc = species_init(sc, sp, mask, err);
     free(mask);
+    if (!rc)
+        rc = rdsph_scene_volumes(sc, err);
     /* what the ranks' windows hold decides for all of them */
     sc->open_faces = rdsph_par_any(&sc->L, sc->open_faces);
     /* time.exchange: auto is SDIRK2 in a Strang splitting (second order in
@@ -211,7 +213,10 @@ void rdsph_scene_fini(rdsph_scene *sc)
     for (int sp = 0; sp < RDSPH_MAXSP; sp++) {
         free(sc->D[sp]), free(sc->fix[sp]), free(sc->fixval[sp]), free(sc->fixsrc[sp]);
         free(sc->held[sp]);
+        if (sc->vol[sp] != sc->vf)
+            free(sc->vol[sp]);
     }
+    free(sc->vf);
     rdsph_geometry_fini(&sc->regions);
     if (!sc->borrowed) {
         rdsph_geometry_fini(&sc->geo);

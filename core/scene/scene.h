@@ -76,6 +76,9 @@ typedef struct rdsph_scene {
     size_t nphase[RDSPH_MAXPH]; /* interior particles per phase */
     int nsp;
     double *D[RDSPH_MAXSP]; /* diffusivity per particle; 0 if insoluble or no-flux ghost */
+    /* cut cells (volumes.c): each particle's volume over V, or NULL (all
+     * 1); vol[sp] the same with species sp's stability floor (often vf) */
+    double *vf, *vol[RDSPH_MAXSP];
     /* Dirichlet particles: interior reservoir particles first, then
      * fixed-face ghosts; src is the reservoir index r or -1 - face */
     long *fix[RDSPH_MAXSP];
@@ -104,6 +107,9 @@ int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
  * window of planes only); par NULL or of one rank: rdsph_scene_init. */
 int rdsph_scene_init_par(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_par *par,
                          rdsph_err *err);
+/* volumes.c: the volumes of the particles where a wall cuts the lattice
+ * (sc->vf, sc->vol; left NULL with domain.walls: staircase). */
+int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err);
 /* decompose.c: choose the slabs from the geometry (before the phase map)
  * and narrow the lattice to this rank's window. */
 int rdsph_scene_decompose(rdsph_par *par, const rdsph_case *c, rdsph_lattice *L,

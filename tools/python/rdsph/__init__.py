@@ -8,6 +8,7 @@
     out.C["A"]            # [outputs, N] bulk concentration, read on first use
     out.G["A"], out.m["A"]  # surface concentration and mass (interface species)
     out.area["A"]         # [N] interface area carrying the species
+    out.volume["A"]       # [N] particle volumes (cut cells their own; masses: (C * volume).sum())
     out.soluble("A")      # [N] bool: the particle's phase dissolves A
     out.at(2.0)           # index of the output nearest t = 2
     out.reference         # None, or a dict: kind, parameters, and per output
@@ -81,6 +82,11 @@ class Output:
         self.phase = f["particles/phase"][:].astype(int)
         self.area = {s: f[f"particles/surface_area/{s}"][:] for s in self.species
                      if f"particles/surface_area/{s}" in f}
+        # each particle's volume per species: dx^dim, but where a wall cuts
+        # the lattice (domain.walls: cut) the cut cells' own
+        V = self.dx ** self.dim
+        self.volume = {s: (f[f"particles/volume/{s}"][:] if f"particles/volume/{s}" in f
+                           else np.full(len(self.phase), V)) for s in self.species}
         self.C, self.G, self.m = _Lazy(self, "C"), _Lazy(self, "G"), _Lazy(self, "m")
         self.interfaces = {}
         if "interfaces" in f:
