@@ -467,7 +467,7 @@ static void exchange_free(void *state)
     free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)
-        free(x->cbar[a]), free(x->own_ah[a]);
+        free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]), free(x->own_ahm[a]);
     free(x);
 }
 

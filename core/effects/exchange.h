@@ -45,6 +45,9 @@ typedef struct exchange {
     const double *ah[NS];
     const double *vol[NS]; /* the slot's species' cut-cell volumes over V, or NULL */
     double *own_ah[NS], *g1, *g2;
+    double *dA[NS];        /* sharp sink: A - Ah, 0 where held (static) */
+    const double *ahm[NS]; /* sharp sink: Ah, 0 where held */
+    double *own_ahm[NS];
     block_ws *ws; /* one Newton workspace per thread, kept between steps */
     int nws;
     /* the blocks of up to BLOCK band entries the Newton solves take at

@@ -23,9 +23,9 @@ int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc)
         x->ah[a] = x->b->A;
     if (x->b->As && c->exchange_reads_wall) {
         const rdsph_band *b = x->b;
-        x->g1 = malloc(sizeof(double) * (b->nbi + 1));
+        x->g1 = x->ns > 1 ? malloc(sizeof(double) * (b->nbi + 1)) : NULL; /* a slot's deltas */
         x->g2 = malloc(sizeof(double) * (b->nbi + 1) * (size_t)x->ns);
-        if (!x->g1 || !x->g2)
+        if ((x->ns > 1 && !x->g1) || !x->g2)
             return -1;
         for (int a = 0; a < x->ns; a++) {
             const double *D = sc->D[x->sp[a]];
@@ -41,6 +41,27 @@ int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc)
             for (e = 0; e < b->nbi; e++)
                 ah[e] = D[b->idx[e]] > 0 ? b->As[e] : b->A[e];
             x->ah[a] = ah;
+        }
+        /* the static parts of the commit's sums (held particles give nothing) */
+        for (int a = 0; a < x->ns; a++) {
+            const unsigned char *held = x->held[a];
+            double *dA = x->dA[a] = malloc(sizeof(double) * (b->nbi + 1));
+            if (!dA)
+                return -1;
+            long nheld = 0;
+            for (size_t e = 0; e < b->nbi; e++) {
+                dA[e] = held[b->idx[e]] ? 0.0 : b->A[e] - x->ah[a][e];
+                nheld += held[b->idx[e]];
+            }
+            x->ahm[a] = x->ah[a];
+            if (!nheld)
+                continue;
+            double *m = x->own_ahm[a] = malloc(sizeof(double) * (b->nbi + 1));
+            if (!m)
+                return -1;
+            for (size_t e = 0; e < b->nbi; e++)
+                m[e] = held[b->idx[e]] ? 0.0 : x->ah[a][e];
+            x->ahm[a] = m;
         }
     }
     return 0;
@@ -82,38 +103,38 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     double fix[NS] = {0}; /* the mismatch per unit weight, per slot */
     for (int a = 0; a < ns && x->g2; a++) {
         const double *restrict ah = x->ah[a], *restrict C = S->C[x->sp[a]];
-        const unsigned char *restrict ha = x->held[a];
-        double *restrict g1 = x->g1, *restrict g2 = x->g2 + (size_t)a * (size_t)nbi;
-#pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-        for (long e = e0; e < e1; e++) {
-            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
-            g1[e] = ha[b->idx[e]] ? 0.0 : d * (b->A[e] - ah[e]);
+        const double *restrict ahm = x->ahm[a];
+        double *restrict g2 = x->g2 + (size_t)a * (size_t)nbi;
+        const double *restrict dl = x->delta; /* slot a's increments, contiguous */
+        if (ns > 1) {
+            double *restrict g1 = x->g1;
+            for (long e = e0; e < e1; e++)
+                g1[e] = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+            dl = g1;
         }
-        const double M = rdsph_par_psum(L, b->idx, nbi, g1, NULL);
+        const double M = rdsph_par_psum(L, b->idx, nbi, dl, x->dA[a]);
         /* where the bulk gives more (M > 0) and C has a floor, no particle
          * beyond what it holds above it */
         const double lo = x->cmin[a];
         const int bound = M > 0 && isfinite(lo);
         double W = 0;
-        for (int pass = 0; pass < 2 && !(W > 0); pass++) {
+        if (bound) {
 #pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
             for (long e = e0; e < e1; e++) {
-                const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
                 const long i = b->idx[e];
-                const double wt = fabs(d) * ah[e];
-                double room = wt;
-                if (bound && pass == 0) {
-                    const double Vi = V * (x->vol[a] ? x->vol[a][i] : 1.0);
-                    const double left = C[i] - d * ah[e] / Vi - lo;
-                    room = Vi * (left > 0 ? left : 0);
-                }
-                g2[e] = ha[i] ? 0.0 : wt < room ? wt : room;
+                const double Vi = V * (x->vol[a] ? x->vol[a][i] : 1.0);
+                const double left = C[i] - dl[e] * ah[e] / Vi - lo;
+                const double room = Vi * (left > 0 ? left : 0), wt = fabs(dl[e]) * ahm[e];
+                g2[e] = wt < room ? wt : room;
             }
-            /* none has room: in proportion to |delta| Ah all the same (the
-             * bound check below then reports the particle that fails) */
             W = rdsph_par_psum(L, b->idx, nbi, g2, NULL);
-            if (!(M != 0))
-                break;
+        }
+        if (!(W > 0)) { /* in proportion to |delta| Ah (where none has room, all the
+                         * same: the bound check below reports the particle that fails) */
+#pragma omp parallel for simd schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+            for (long e = e0; e < e1; e++)
+                g2[e] = fabs(dl[e]) * ahm[e];
+            W = rdsph_par_psum(L, b->idx, nbi, g2, NULL);
         }
         fix[a] = W > 0 ? M / W : 0;
     }

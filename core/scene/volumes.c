@@ -42,7 +42,7 @@
 
 typedef struct cut {
     unsigned char np, ph[MAXP];
-    float e[MAXP]; /* e_j^p */
+    float e[MAXP];         /* e_j^p */
     unsigned char n[MAXP]; /* particles of phase p in the box that take a share */
 } cut;
 
@@ -61,9 +61,8 @@ static int mirror(const rdsph_case *c, unsigned char faces)
  * theirs, in proportion to their room, so that the phase's volume stays
  * (any still short are raised to f_i).  *out: a new array, or NULL where
  * no particle is below (vf serves). */
-static int floor_volumes(const rdsph_scene *sc, int sp, const double *vf,
-                         const unsigned char *part, const long *box, int nb, size_t a0, size_t a1,
-                         double **out)
+static int floor_volumes(const rdsph_scene *sc, int sp, const double *vf, const unsigned char *part,
+                         const long *box, int nb, size_t a0, size_t a1, double **out)
 {
     const rdsph_lattice *L = &sc->L;
     const rdsph_stencil *st = &L->st;
@@ -149,8 +148,7 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
     for (int dz = L->dim == 3 ? -1 : 0; dz <= (L->dim == 3 ? 1 : 0); dz++)
         for (int dy = -1; dy <= 1; dy++)
             for (int dx = -1; dx <= 1; dx++)
-                box[nb++] = (long)rdsph_lat_index(L, L->g[0] + dx, L->g[1] + dy,
-                                                  L->g[2] + dz) -
+                box[nb++] = (long)rdsph_lat_index(L, L->g[0] + dx, L->g[1] + dy, L->g[2] + dz) -
                             (long)rdsph_lat_index(L, L->g[0], L->g[1], L->g[2]);
     /* who stands for a particle: interior ones, and mirror images */
     unsigned char *part = calloc(np, 1);
