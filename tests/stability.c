@@ -422,15 +422,83 @@ static void front(void)
     rc_free(&c, &s);
 }
 
+/* Cut cells (domain.walls: cut) at the explicit limit: a no-flux disk (2D)
+ * and sphere (3D) at a coarse dx, time.safety = 1, from a step: the
+ * volume-weighted norm of C - <C> never grows (forward Euler's iteration
+ * is a contraction there only if no cut row lifts the operator's largest
+ * eigenvalue above the interior's, volumes.c), mass stays, and each
+ * phase's volume is its cut cells' (within the supersampling). */
+static void cutcells(void)
+{
+    static const char *const geo[2] = {
+        "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [3, 3]}\nphases: [gas, solid]\n"
+        "geometry: [{shape: disk, center: [1.43, 1.51], radius: 0.97, phase: solid}]\n",
+        "dimension: 3\ndx: 0.1\ndomain: {min: [0, 0, 0], max: [1.6, 1.6, 1.6]}\nphases: [gas, "
+        "solid]\ngeometry: [{shape: sphere, center: [0.77, 0.81, 0.79], radius: 0.53, phase: "
+        "solid}]\n"};
+    const double solid[2] = {M_PI * 0.97 * 0.97, 4.0 / 3 * M_PI * 0.53 * 0.53 * 0.53};
+    const double box[2] = {9, 1.6 * 1.6 * 1.6};
+    for (int d = 0; d < 2; d++) {
+        snprintf(text, sizeof text,
+                 "%sspecies: [{name: A, diffusivity: {gas: 1}, initial: {gas: 0, regions: "
+                 "[{region: {shape: half-space, point: %s, normal: %s}, value: "
+                 "1}]}}]\ntime: {end: 1000, safety: 1}\n",
+                 geo[d], d ? "[1.1, 0, 0]" : "[1.9, 0]", d ? "[-1, 0, 0]" : "[-1, 0]");
+        rdsph_case c;
+        rdsph_sim s;
+        if (!tap_ok(rc_load(&c, &s, "cut.yaml", text, NULL, 0) == 0, "%dD cut cells load", 2 + d))
+            return;
+        const rdsph_lattice *L = &s.sc.L;
+        const double *vol = s.sc.vol[0];
+        double vg = 0, n0 = 0;
+        for (size_t i = 0; i < L->np; i++)
+            if (rdsph_lat_interior(L, i) && s.sc.D[0][i] > 0)
+                vg += L->V * (vol ? vol[i] : 1.0);
+        const double ev = fabs(vg - (box[d] - solid[d])) / (box[d] - solid[d]);
+        double grow = 0, mean = 0;
+        int ok = vol != NULL;
+        for (long k = 0; k < 3000 && ok; k++) {
+            double m = 0, w = 0, n = 0;
+            for (size_t i = 0; i < L->np; i++)
+                if (rdsph_lat_interior(L, i) && s.sc.D[0][i] > 0)
+                    m += vol[i] * s.st.C[0][i], w += vol[i];
+            mean = m / w;
+            for (size_t i = 0; i < L->np; i++)
+                if (rdsph_lat_interior(L, i) && s.sc.D[0][i] > 0)
+                    n += vol[i] * (s.st.C[0][i] - mean) * (s.st.C[0][i] - mean);
+            if (k > 0)
+                grow = tap_max(grow, sqrt(n / n0) - 1);
+            n0 = n;
+            ok = rdsph_sim_step(&s, s.dt) == 0;
+            if (!ok)
+                printf("# step %ld: %s\n", k, s.failmsg);
+        }
+        printf("# %dD: dt = %.4g (%s), gas volume off by %.2e of the true, %ld steps\n", 2 + d,
+               s.dt, s.dt_limit, ev, (long)s.st.step);
+        tap_ok(ok && grow <= 1e-12,
+               "%dD cut cells at time.safety = 1: the norm of C - <C> never grows (largest "
+               "step-to-step growth %.2e)",
+               2 + d, grow);
+        /* measured: drift 7.3e-14 and 4.4e-12 (the same with the staircase: round-off
+         * over 3,000 steps), volume 2.1e-4 and 9.3e-5 off (the staircase's: 9.8e-4 in 3D) */
+        const double dmax[2] = {2e-13, 1.2e-11}, vmax[2] = {6e-4, 3e-4};
+        tap_ok(rc_mass_drift(&s, 0) <= dmax[d] && ev <= vmax[d],
+               "%dD cut cells: mass drift %.2e (limit %.1e), the gas volume off by %.2e (limit "
+               "%.0e)",
+               2 + d, rc_mass_drift(&s, 0), dmax[d], ev, vmax[d]);
+        rc_free(&c, &s);
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *w = argc > 1 ? argv[1] : "all";
     int all = !strcmp(w, "all");
     const char *const modes[] = {"langmuir", "competitive", "contrast", "fringes", "saturation",
-                                 "explicit", "long",        "units",    "front"};
-    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3};
+                                 "explicit", "long",        "units",    "front",   "cutcells"};
+    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3, 6};
     int plan = 0;
-    for (int k = 0; k < 9; k++)
+    for (int k = 0; k < 10; k++)
         plan += all || !strcmp(w, modes[k]) ? checks[k] : 0;
     tap_plan(plan);
     if (all || !strcmp(w, "langmuir"))
@@ -451,5 +519,7 @@ int main(int argc, char **argv)
         units();
     if (all || !strcmp(w, "front"))
         front();
+    if (all || !strcmp(w, "cutcells"))
+        cutcells();
     return tap_done();
 }
