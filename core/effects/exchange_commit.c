@@ -81,6 +81,20 @@ static inline double vol_of(const exchange *x, int a, long i)
     return x->V * (x->vol[a] ? x->vol[a][i] : 1.0);
 }
 
+/* The values entry e of slot a would take, C (v) and Gamma (g), and
+ * whether they are within the bounds. */
+static int entry_ok(const exchange *x, const rdsph_state *S, const double *fix, int a, long e,
+                    double *v, double *g)
+{
+    const rdsph_band *b = x->b;
+    const long i = b->idx[e];
+    const double d = x->delta[(size_t)e * (size_t)x->ns + (size_t)a];
+    const double C = S->C[x->sp[a]][i];
+    *v = x->held[a][i] ? C : C - bulk_loss(x, fix, b->nbi, a, e) / vol_of(x, a, i);
+    *g = (S->m[x->k][a][e] + d * b->A[e]) / b->A[e];
+    return isfinite(*g) && isfinite(*v) && *v >= x->cmin[a];
+}
+
 /* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
  * stays, its share is inflow).  With the sharp sink the bulk gives delta
  * Ah where the surface gains delta A; what the two differ by over the band
@@ -142,26 +156,16 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
 #pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
     for (long e = e0; e < e1; e++) {
         for (int a = 0; a < ns; a++) {
-            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
-            const double C = S->C[x->sp[a]][b->idx[e]];
-            const double v = x->held[a][b->idx[e]] ? C
-                                                   : C - bulk_loss(x, fix, (size_t)nbi, a, e) /
-                                                             vol_of(x, a, b->idx[e]);
-            const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
-            if (!(isfinite(g) && isfinite(v) && v >= x->cmin[a]) && e < bad)
+            double v, g;
+            if (!entry_ok(x, S, fix, a, e, &v, &g) && e < bad)
                 bad = e;
         }
     }
     if (bad < nbi) { /* the first violating particle, its first violating slot */
         const long e = bad;
         for (int a = 0; a < ns; a++) {
-            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
-            const double C = S->C[x->sp[a]][b->idx[e]];
-            const double v = x->held[a][b->idx[e]] ? C
-                                                   : C - bulk_loss(x, fix, (size_t)nbi, a, e) /
-                                                             vol_of(x, a, b->idx[e]);
-            const double g = (S->m[k][a][e] + d * b->A[e]) / b->A[e];
-            if (isfinite(g) && isfinite(v) && v >= x->cmin[a])
+            double v, g;
+            if (entry_ok(x, S, fix, a, e, &v, &g))
                 continue;
             return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
                                   !isfinite(g)   ? "non-finite surface concentration"
