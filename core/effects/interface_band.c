@@ -35,9 +35,11 @@ static void colour_build(const work *s, int k)
     const int p0 = s->sc->c->ifc[k].ph[0];
     for (size_t i = L->w0; i < L->w1; i++)
         colour[i] = L->phase[i] == p0;
-#pragma omp parallel for schedule(dynamic, 256)
+    /* voxels on the lattice's cells: each cell in one phase, the colour 0/1 */
+    const int aligned = rdsph_geometry_cell_aligned(&s->sc->geo);
+#pragma omp parallel for schedule(dynamic, 256) if (!aligned)
     for (size_t i = L->w0; i < L->w1; i++) {
-        if (!rdsph_lat_interior(L, i))
+        if (aligned || !rdsph_lat_interior(L, i))
             continue;
         int mixed = 0;
         for (int q = 0; q < st->n && !mixed; q++)

@@ -300,6 +300,22 @@ double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, 
     return (double)hit / tot;
 }
 
+int rdsph_geometry_cell_aligned(const rdsph_geometry *g)
+{
+    const rdsph_case *c = g->c;
+    for (int k = 0; k < c->ngeo; k++) {
+        const rdsph_shape *s = &c->geo[k];
+        if (s->kind == RDSPH_SHAPE_POROUS)
+            continue;
+        if (s->kind != RDSPH_SHAPE_IMAGE)
+            return 0;
+        for (int d = 0; d < c->dim; d++)
+            if (s->vd[d] != g->n[d])
+                return 0;
+    }
+    return 1;
+}
+
 void rdsph_geometry_rasterise(const rdsph_geometry *g, rdsph_lattice *L)
 {
     const rdsph_case *c = g->c;

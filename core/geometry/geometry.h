@@ -37,6 +37,11 @@ int rdsph_geometry_phase_at(const rdsph_geometry *g, const double *x);
 double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, size_t i, int p,
                                int sub);
 
+/* 1 if every shape of the phase geometry is voxels on the lattice's own
+ * cells (porous generators; images of the lattice's size): each cell then
+ * lies in one phase, and no wall cuts a cell. */
+int rdsph_geometry_cell_aligned(const rdsph_geometry *g);
+
 /* Mask (1 = inside) of a shape of the case over all particles (ghost
  * positions too). */
 void rdsph_geometry_mask(const rdsph_geometry *g, const rdsph_lattice *L, const rdsph_shape *s,

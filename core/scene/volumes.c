@@ -140,8 +140,8 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
 {
     const rdsph_case *c = sc->c;
     const rdsph_lattice *L = &sc->L;
-    if (!c->walls_cut || c->nph < 2)
-        return 0;
+    if (!c->walls_cut || c->nph < 2 || rdsph_geometry_cell_aligned(&sc->geo))
+        return 0; /* voxels on the lattice's cells: no wall cuts one */
     const size_t np = L->np;
     long box[27];
     int nb = 0;
