@@ -424,6 +424,9 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
     fprintf(f, "  phases:");
     for (int p = 0; p < c->nph; p++)
         fprintf(f, " %s %zu", c->phase[p], s->sc.nphase[p]);
+    if (s->sc.vf) /* docs/method.md, "cut cells" */
+        fprintf(f, "\n  walls: cut cells, %.0f particles with their own volume (%.2f-%.2f V)",
+                s->sc.ncut, s->sc.cut_lo, s->sc.cut_hi);
     fprintf(f, "\n  effects, in step order:\n");
     rdsph_plan_print(&s->plan, &s->sc, f);
     fprintf(f, "  fields: C[");

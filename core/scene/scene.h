@@ -79,6 +79,7 @@ typedef struct rdsph_scene {
     /* cut cells (volumes.c): each particle's volume over V, or NULL (all
      * 1); vol[sp] the same with species sp's stability floor (often vf) */
     double *vf, *vol[RDSPH_MAXSP];
+    double ncut, cut_lo, cut_hi; /* particles with their own volume, its range over V */
     /* Dirichlet particles: interior reservoir particles first, then
      * fixed-face ghosts; src is the reservoir index r or -1 - face */
     long *fix[RDSPH_MAXSP];

@@ -240,6 +240,15 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
     for (int sp = 0; sp < sc->nsp; sp++)
         if (floor_volumes(sc, sp, vf, part, box, nb, a0, a1, &sc->vol[sp]))
             goto done;
+    /* for the plan: how many particles have their own volume, and its range */
+    const double *v = vf;
+    double cnt = 0, lo = HUGE_VAL, hi = 0;
+    for (size_t i = L->w0; i < L->w1; i++)
+        if (rdsph_lat_interior(L, i) && rdsph_par_owns(L, (long)i) && v[i] != 1)
+            cnt++, lo = fmin(lo, v[i]), hi = fmax(hi, v[i]);
+    rdsph_par_sum(L, &cnt, &sc->ncut, 1);
+    sc->cut_hi = rdsph_par_max(L, hi, NULL);
+    sc->cut_lo = -rdsph_par_max(L, -lo, NULL);
     sc->vf = vf;
     vf = NULL;
     for (int sp = 0; sp < sc->nsp; sp++)
