@@ -41,9 +41,10 @@ typedef struct bulk {
     double cmin, dmax; /* lower bound of C; largest diffusivity over the phases */
     const double *D;
     const double *vol; /* cut cells' volumes over V (volumes.c), or NULL */
-    double *Dv;        /* fast path: D / vol, or D itself */
-    double *W;         /* fast path: sum of lap over neighbours with D > 0 */
-    long *gen;         /* particles needing the general (mixed-D) path */
+    const double *Dv;  /* fast path: D / vol (own_dv), or D itself */
+    double *own_dv;
+    double *W; /* fast path: sum of lap over neighbours with D > 0 */
+    long *gen; /* particles needing the general (mixed-D) path */
     size_t ngen;
     size_t ndir; /* Dirichlet corrections: per particle sum w and sum w C0 */
     long *dir_i;
@@ -128,7 +129,7 @@ static int dirichlet_build(bulk *b, rdsph_err *err)
                 lw[m] = lc[m] = 0;
                 m++;
             }
-            const double vi = b->vol ? b->vol[i] : 1.0; /* the rate of i's own volume */
+            const double vi = rdsph_vol(b->vol, (long)i); /* the rate of i's own volume */
             lw[m - 1] += w / vi;
             lc[m - 1] += w / vi * sc->fixval[sp][e];
         }
@@ -149,8 +150,7 @@ void rdsph_bulk_diffusion_free(void *state)
     bulk *b = state;
     if (!b)
         return;
-    if (b->Dv != b->D)
-        free(b->Dv);
+    free(b->own_dv);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
     free(b);
 }
@@ -172,17 +172,18 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
             b->dmax = S->D[p];
     b->D = sc->D[sp];
     b->vol = sc->vol[sp];
-    b->Dv = (double *)b->D;
+    b->Dv = b->D;
     b->book = sc->open_faces || sc->nfix_interior[sp] > 0;
     const double *D = b->D;
     if (b->vol) { /* V_i dC_i/dt = the pair fluxes: the fast path's D_i over vol_i */
-        b->Dv = malloc(sizeof(double) * L->np);
-        if (!b->Dv)
+        double *dv = b->own_dv = malloc(sizeof(double) * L->np);
+        if (!dv)
             goto oom;
         size_t r0, r1;
         rdsph_lat_reach(L, &r0, &r1);
         for (size_t i = r0; i < r1; i++)
-            b->Dv[i] = D[i] > 0 ? D[i] / b->vol[i] : D[i];
+            dv[i] = D[i] > 0 ? D[i] / b->vol[i] : D[i];
+        b->Dv = dv;
     }
     b->rate = calloc(L->np, sizeof(double));
     b->W = calloc(L->np, sizeof(double));
@@ -306,7 +307,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
         if (!rdsph_par_owns(L, i))
             continue;
         const double c = (C[i] + dt * b->dir_c0[q]) / (1 + dt * b->dir_w[q]);
-        in += (c - C[i]) * (b->vol ? b->vol[i] : 1.0);
+        in += (c - C[i]) * rdsph_vol(b->vol, i);
         C[i] = c;
     }
     ctx->inflow[sp] += in * L->V;
@@ -376,7 +377,7 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             if (sum > 0.0)
                 acc += 2.0 * di * D[j] / sum * st->lap[k] * (C[j] - ci);
         }
-        out[i] = twoV * acc / (vol ? vol[i] : 1.0);
+        out[i] = twoV * acc / rdsph_vol(vol, i);
     }
     return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
 }

@@ -39,7 +39,7 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                     acc += dij * 2 * L->V * L->V * (C[i] - C[j]) / r * dw / L->st.mu;
                 }
         /* V_i dC_i/dt = the pair fluxes, V_i the cut cell's volume (volumes.c) */
-        out[i] = acc / (L->V * (vol ? vol[i] : 1.0));
+        out[i] = acc / (L->V * rdsph_vol(vol, (long)i));
     }
     return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
 }

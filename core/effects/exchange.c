@@ -167,8 +167,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 double *restrict hr = w->hr + a * n, *restrict C0 = w->C0 + a * n;
                 double *restrict G0 = w->G0 + a * n;
                 for (size_t i = 0; i < n; i++) {
-                    const double vi = x->vol[a] ? x->vol[a][ix[i]] : 1.0;
-                    hr[i] = ha[ix[i]] ? 0.0 : x->ah[a][e0 + (long)i] / (V * vi);
+                    hr[i] = ha[ix[i]] ? 0.0
+                                      : x->ah[a][e0 + (long)i] / (V * rdsph_vol(x->vol[a], ix[i]));
                     C0[i] = Ca[ix[i]];
                     /* implicit: the particle's own Gamma = m/A, so each
                      * particle reaches its local equilibrium exactly (the
@@ -448,9 +448,9 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
         for (int a = 0; a < ns; a++) {
             double row = 0;
             for (int c = 0; c < ns; c++)
-                row += fabs(-x->ah[c][e] / (x->V * (x->vol[c] ? x->vol[c][b->idx[e]] : 1.0)) *
-                                dC[a * ns + c] +
-                            dG[a * ns + c]);
+                row +=
+                    fabs(-x->ah[c][e] / (x->V * rdsph_vol(x->vol[c], b->idx[e])) * dC[a * ns + c] +
+                         dG[a * ns + c]);
             if (row > rho)
                 rho = row;
         }
@@ -516,10 +516,9 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
             free(wl), free(avr), free(t), free(lbar);
             goto oom;
         }
-        /* <A/V> and <ell>: static */
-        for (size_t e = 0; e < b->nbi; e++) /* where the wall is read the species diffuses */
-            t[e] = b->A[e] * (b->As ? b->As[e] : b->A[e]) /
-                   (x->V * (x->vol[0] ? x->vol[0][b->idx[e]] : 1.0));
+        /* <Ah/V_i> and <ell>: static */
+        for (size_t e = 0; e < b->nbi; e++) /* the bulk's response, the sink's Ah/V_i */
+            t[e] = b->A[e] * x->ah[0][e] / (x->V * rdsph_vol(x->vol[0], b->idx[e]));
         int rc = rdsph_band_average(b, &sc->L, 1, &t, &avr);
         for (size_t e = 0; e < b->nbi; e++)
             t[e] = b->A[e] * b->ell[e];

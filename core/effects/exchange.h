@@ -12,12 +12,12 @@
 typedef struct block_ws {
     double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
     double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK], iratio[BLOCK];
-    double hr[NS * BLOCK];                 /* A/V, or 0 where the species is held */
+    double hr[NS * BLOCK];                 /* Ah/V_i, or 0 where the species is held */
     double r0[NS * BLOCK], d1[NS * BLOCK]; /* a stage's constant part; SDIRK2's first stage */
     double wl[NS * BLOCK];                 /* ell/D: C_wall = C - (ell/D) S (band_wall.c) */
     double a[NS * BLOCK];                  /* the stage's dC_wall/d(-delta): hb + wl/kappa */
     double cw[NS * BLOCK];                 /* the stage's C_wall at delta = 0 */
-    double cb[NS * BLOCK], hb[NS * BLOCK]; /* <C> and <A/V> where the wall is read, else C0, hr */
+    double cb[NS * BLOCK], hb[NS * BLOCK]; /* <C>, <Ah/V_i> where the wall is read, else C0, hr */
     int done[BLOCK];
 } block_ws;
 
@@ -37,7 +37,7 @@ typedef struct exchange {
      * wlist (ascending), or wlist NULL (each particle's own C): */
     long *wlist, nwlist;
     double *wl;       /* ns nwlist: <ell>/D of each entry and slot (0: its own C) */
-    double *avr;      /* nwlist: <A/V>, the eq. (11) average of A/V */
+    double *avr;      /* nwlist: <Ah/V_i>, the eq. (11) average of the bulk's response */
     double *cbar[NS]; /* nwlist: <C>, the eq. (11) average of C */
     /* the bulk's sink area per slot and entry: the band's sharp sink As
      * (band_wall.c) where the species diffuses, else the area A; with

@@ -78,7 +78,7 @@ static inline double bulk_loss(const exchange *x, const double *fix, size_t nbi,
 /* the volume of particle i for slot a */
 static inline double vol_of(const exchange *x, int a, long i)
 {
-    return x->V * (x->vol[a] ? x->vol[a][i] : 1.0);
+    return x->V * rdsph_vol(x->vol[a], i);
 }
 
 /* The values entry e of slot a would take, C (v) and Gamma (g), and
@@ -111,7 +111,6 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     rdsph_state *S = ctx->state;
     const rdsph_lattice *L = &x->sc->L;
     const long nbi = (long)b->nbi;
-    const double V = x->V;
     long e0, e1; /* this rank's entries */
     rdsph_par_span(L, b->idx, nbi, &e0, &e1);
     double fix[NS] = {0}; /* the mismatch per unit weight, per slot */
@@ -136,7 +135,7 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
 #pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
             for (long e = e0; e < e1; e++) {
                 const long i = b->idx[e];
-                const double Vi = V * (x->vol[a] ? x->vol[a][i] : 1.0);
+                const double Vi = vol_of(x, a, i);
                 const double left = C[i] - dl[e] * ah[e] / Vi - lo;
                 const double room = Vi * (left > 0 ? left : 0), wt = fabs(dl[e]) * ahm[e];
                 g2[e] = wt < room ? wt : room;

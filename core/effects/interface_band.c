@@ -36,16 +36,17 @@ static void colour_build(const work *s, int k)
     for (size_t i = L->w0; i < L->w1; i++)
         colour[i] = L->phase[i] == p0;
     /* voxels on the lattice's cells: each cell in one phase, the colour 0/1 */
-    const int aligned = rdsph_geometry_cell_aligned(&s->sc->geo);
-#pragma omp parallel for schedule(dynamic, 256) if (!aligned)
-    for (size_t i = L->w0; i < L->w1; i++) {
-        if (aligned || !rdsph_lat_interior(L, i))
-            continue;
-        int mixed = 0;
-        for (int q = 0; q < st->n && !mixed; q++)
-            mixed = L->phase[(long)i + st->off[q]] != L->phase[i];
-        if (mixed)
-            colour[i] = rdsph_geometry_fraction(&s->sc->geo, L, i, p0, L->dim == 3 ? 4 : 8);
+    if (!rdsph_geometry_cell_aligned(&s->sc->geo)) {
+#pragma omp parallel for schedule(dynamic, 256)
+        for (size_t i = L->w0; i < L->w1; i++) {
+            if (!rdsph_lat_interior(L, i))
+                continue;
+            int mixed = 0;
+            for (int q = 0; q < st->n && !mixed; q++)
+                mixed = L->phase[(long)i + st->off[q]] != L->phase[i];
+            if (mixed)
+                colour[i] = rdsph_geometry_fraction(&s->sc->geo, L, i, p0, L->dim == 3 ? 4 : 8);
+        }
     }
     for (size_t q = 0; q < L->nghost; q++)
         colour[L->ghost[q]] = colour[L->gsrc[q]];

@@ -39,7 +39,7 @@ static int r_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         for (size_t q = 0; q < sc->nfix_interior[sp]; q++) {
             const long i = sc->fix[sp][q];
             if (rdsph_par_owns(&sc->L, i)) /* each rank books its own */
-                in += (sc->fixval[sp][q] - C[i]) * (sc->vol[sp] ? sc->vol[sp][i] : 1.0);
+                in += (sc->fixval[sp][q] - C[i]) * rdsph_vol(sc->vol[sp], i);
             C[i] = sc->fixval[sp][q];
         }
         ctx->inflow[sp] += in * sc->L.V;

@@ -108,6 +108,12 @@ int rdsph_scene_init(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared,
  * window of planes only); par NULL or of one rank: rdsph_scene_init. */
 int rdsph_scene_init_par(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *shared, rdsph_par *par,
                          rdsph_err *err);
+/* Particle i's volume over V in the volumes vol (sc->vol[sp]): 1 without cut cells. */
+static inline double rdsph_vol(const double *vol, long i)
+{
+    return vol ? vol[i] : 1.0;
+}
+
 /* volumes.c: the volumes of the particles where a wall cuts the lattice
  * (sc->vf, sc->vol; left NULL with domain.walls: staircase). */
 int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err);
