@@ -16,7 +16,7 @@ test('reference', unit_ref, suite : 'unit', protocol : 'tap', env : test_env)
 src_root_arg = '-DRDSPH_SOURCE_ROOT="@0@"'.format(meson.project_source_root())
 val_annulus = executable('validation_annulus', 'validation_annulus.c',
   dependencies : rdsph_dep, include_directories : test_inc, c_args : src_root_arg)
-foreach w : ['noflux', 'neumann', 'robin', 'robin-stiff', 'shell']
+foreach w : ['noflux', 'neumann', 'robin', 'robin-steady', 'robin-stiff', 'shell']
   test('annulus-' + w, val_annulus, args : [w], suite : 'validation', protocol : 'tap',
        env : test_env, timeout : 600)
 endforeach

@@ -12,7 +12,8 @@
  * sink, exchange_commit.c), so that both the far field and the band are
  * second order (the band kept a first-order lead with the sink spread over
  * the areas of eq. (7), docs/validation.md).  Pairwise orders are
- * printed.  Argument: noflux | neumann | robin | robin-stiff | shell. */
+ * printed.  Argument: noflux | neumann | robin | robin-steady | robin-stiff |
+ * shell. */
 #include "reference/reference.h"
 #include "runcase.h"
 #include "tap.h"
@@ -26,6 +27,7 @@ typedef struct wall {
     double rms_max, order_min; /* limits: 2-3 x the measured error, the measured order less ~0.2 */
     double far_order_min;      /* Robin: the far field's order, or 0 */
     double late_max;           /* Robin: the RMS limit at the last time (dx = 0.05), or 0 */
+    double m4_max; /* the last time's cos 4 theta error on the ring r = 1.5 (dx = 0.025), or 0 */
 } wall;
 
 /* the spherical shell a = 1 < r < b = 2 in the octant x, y, z > 0 (the
@@ -58,7 +60,8 @@ static const wall walls[] = {
      0.0025,
      1.55,
      0,
-     2.7e-4},
+     2.7e-4,
+     0},
     /* measured: RMS 0.017-0.088 %, orders 1.18-1.99: the dx = 0.1 level is
      * the better at t = 0.5 (pairwise 0.83, 1.53), and next to the wall the
      * exchange's splitting from the diffusion leaves a layer of O(dt/dx)
@@ -75,6 +78,7 @@ static const wall walls[] = {
      3,
      0.0025,
      1.0,
+     0,
      0,
      0},
     /* measured: RMS 0.0038-0.463 %, orders 1.70-2.15 (the lowest at t = 5,
@@ -93,7 +97,30 @@ static const wall walls[] = {
      0.012,
      1.5,
      1.45,
-     1.2e-4},
+     1.2e-4,
+     0},
+    /* the same to its steady state (t = 10 is within 1e-3 of it): measured
+     * RMS 0.0048 %, orders 2.10, the far field's 2.07, the cos 4 theta
+     * error on r = 1.5 2.85e-7 at dx = 0.025.  With the averaged normal's
+     * direction in the areas of eq. (7) and in the wall's lead, that error
+     * was 1.6e-6 at dx = 0.025 and 1.9e-6 at 0.0125: it did not converge,
+     * and the steady RMS order of the finest pair (0.025 -> 0.0125) was 0.4
+     * (it is 2.1; docs/validation.md) */
+    {"robin-steady",
+     "annulus-robin.yaml",
+     NULL,
+     0.1,
+     1,
+     0.5,
+     0,
+     {"time.end=40"},
+     {10, 40},
+     2,
+     1.5e-4,
+     1.9,
+     1.85,
+     1.5e-4,
+     8e-7},
     /* a stiff wall, K/D = 62.5: measured RMS 0.0080-0.295 %, orders 1.57-2.11,
      * the far field's 1.63-2.11 */
     {"robin-stiff",
@@ -110,7 +137,8 @@ static const wall walls[] = {
      0.008,
      1.35,
      1.4,
-     2.4e-4},
+     2.4e-4,
+     0},
     /* the 3D shell: measured RMS 0.0100-0.146 %, orders 2.01-2.28, the far
      * field's 1.89-2.24 */
     {"shell",
@@ -126,13 +154,14 @@ static const wall walls[] = {
      0.004,
      1.8,
      1.65,
-     3e-4},
+     3e-4,
+     0},
 };
 #define NWALLS ((int)(sizeof walls / sizeof walls[0]))
 
 /* RMS errors at each time for spacing dx, over all fluid particles of the
  * annulus and over those beyond the band; returns -1 on failure. */
-static int run(const wall *w, double dx, double *rms, double *far)
+static int run(const wall *w, double dx, double *rms, double *far, double *m4)
 {
     const int shell = w->text != NULL;
     char s_dx[64];
@@ -161,7 +190,7 @@ static int run(const wall *w, double dx, double *rms, double *far)
     for (int k = 0; k < w->nt; k++) {
         if (rc_advance(&s, w->times[k]))
             return -1;
-        double se = 0, sf = 0;
+        double se = 0, sf = 0, ring[6] = {0}; /* n, sum e, e cos, e sin, cos, sin */
         long n = 0, nf = 0;
         for (size_t i = 0; i < s.sc.L.np; i++) {
             double x[3];
@@ -177,9 +206,20 @@ static int run(const wall *w, double dx, double *rms, double *far)
             n++;
             if (r > 1 + 3 * dx)
                 sf += e * e, nf++;
+            if (!shell && fabs(r - 1.5) < 0.1) {
+                const double th = 4 * atan2(x[1], x[0]);
+                ring[0] += 1, ring[1] += e, ring[2] += e * cos(th), ring[3] += e * sin(th);
+                ring[4] += cos(th), ring[5] += sin(th);
+            }
         }
         rms[k] = sqrt(se / (double)n);
         far[k] = sqrt(sf / (double)nf);
+        /* the amplitude of the error's cos 4 theta (the lattice's own
+         * symmetry) about its mean on the ring */
+        if (ring[0] > 0) {
+            const double mean = ring[1] / ring[0];
+            m4[k] = 2 / ring[0] * hypot(ring[2] - mean * ring[4], ring[3] - mean * ring[5]);
+        }
     }
     if (shell)
         rdsph_sphere_ref_fini(&sph);
@@ -211,14 +251,14 @@ int main(int argc, char **argv)
         if (argc > 1 && !strcmp(argv[1], walls[i].name))
             w = &walls[i];
     if (!w) {
-        printf("usage: validation_annulus noflux|neumann|robin|robin-stiff|shell\n");
+        printf("usage: validation_annulus noflux|neumann|robin|robin-steady|robin-stiff|shell\n");
         return 2;
     }
-    double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4], far[3][4];
+    double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4], far[3][4], m4[3][4] = {{0}};
     const int nres = 3;
-    tap_plan(nres + (w->far_order_min > 0 ? 3 : 2) * w->nt + (w->late_max > 0));
+    tap_plan(nres + (w->far_order_min > 0 ? 3 : 2) * w->nt + (w->late_max > 0) + (w->m4_max > 0));
     for (int r = 0; r < nres; r++)
-        if (!tap_ok(run(w, dxs[r], rms[r], far[r]) == 0, "%s wall runs at dx = %g", w->name,
+        if (!tap_ok(run(w, dxs[r], rms[r], far[r], m4[r]) == 0, "%s wall runs at dx = %g", w->name,
                     dxs[r]))
             return tap_done();
     for (int k = 0; k < w->nt; k++) {
@@ -227,6 +267,9 @@ int main(int argc, char **argv)
         for (int r = 0; r < nres; r++)
             printf("  dx=%g: %.4e", dxs[r], rms[r][k]), e[r] = rms[r][k], f[r] = far[r][k];
         printf("\n# far field (r > 1 + 3 dx): %.4e %.4e %.4e\n", f[0], f[1], f[2]);
+        if (!w->text)
+            printf("# cos 4 theta on the ring r = 1.5: %.2e %.2e %.2e\n", m4[0][k], m4[1][k],
+                   m4[2][k]);
         tap_ok(e[1] <= w->rms_max, "%s t = %g: RMS error %.4f%% of C0 at dx = 0.05 (limit %.2g%%)",
                w->name, w->times[k], 100 * e[1], 100 * w->rms_max);
         printf("# pairwise orders: %.2f, %.2f (far field %.2f, %.2f)\n",
@@ -245,5 +288,10 @@ int main(int argc, char **argv)
         tap_ok(rms[1][w->nt - 1] <= w->late_max,
                "%s t = %g: RMS error %.4f%% of C0 at dx = 0.05 (limit %.2g%%)", w->name,
                w->times[w->nt - 1], 100 * rms[1][w->nt - 1], 100 * w->late_max);
+    if (w->m4_max > 0)
+        tap_ok(m4[2][w->nt - 1] <= w->m4_max,
+               "%s t = %g: the error's cos 4 theta on the ring r = 1.5 is %.2e at dx = 0.025 "
+               "(limit %.2g)",
+               w->name, w->times[w->nt - 1], m4[2][w->nt - 1], w->m4_max);
     return tap_done();
 }

@@ -31,6 +31,14 @@
  * symmetrically) and is solved by conjugate gradients, once: the geometry
  * is static.
  *
+ * The normal and curvature are the geometry's where it is analytic (the
+ * gradient of the carrying phase's signed distance, and its divergence, by
+ * central differences); else (voxels) the averaged normalised colour
+ * gradients and a corrected divergence of them.  On a circle the averaged
+ * normal's direction errs with the lattice's orientation, and the steady
+ * state kept a cos 4 theta error (2e-6 of C0 on the annulus) that did not
+ * converge with dx.
+ *
  * Next to the wall a particle carrying much area can lead the wall by a
  * negative ell; the exchange reads the wall through the eq. (11) averages
  * <C> and <ell> about the particle (exchange.c), which are the wall's
@@ -128,7 +136,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     const rdsph_stencil *st = &L->st;
     const size_t np = L->np, nbi = b->nbi;
     const double V = L->V, h = L->h;
-    const int dim = L->dim;
+    const int dim = L->dim, analytic = rdsph_geometry_analytic(&sc->geo);
     int rc = -1;
     long nu = 0;
     unsigned char *open = calloc(np, 1);
@@ -139,10 +147,13 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     float *nav = calloc(3 * np, sizeof(float));
     double *kap = malloc(sizeof(double) * (nbi + 1)), *dist = malloc(sizeof(double) * (nbi + 1));
     double *rhs = NULL, *u = NULL, *r = NULL, *p = NULL, *Ap = NULL;
+    /* the geometry's normals (and a flag), where it has them */
+    double *gn = analytic ? calloc(4 * (nbi + 1), sizeof(double)) : NULL;
     unsigned char *free_u = NULL; /* unknowns of unanchored components */
     b->ell = calloc(nbi + 1, sizeof(double));
     b->As = calloc(nbi + 1, sizeof(double));
-    if (!b->As || !open || !src || !uid || !upart || !nav || !kap || !dist || !b->ell)
+    if (!b->As || !open || !src || !uid || !upart || !nav || !kap || !dist || !b->ell ||
+        (analytic && !gn))
         goto done;
     size_t r0, r1; /* held, and the stencil's reach */
     rdsph_lat_reach(L, &r0, &r1);
@@ -260,6 +271,31 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         const double ni[3] = {nav[3 * i], nav[3 * i + 1], nav[3 * i + 2]};
         double x[3];
         rdsph_lat_pos(L, (size_t)i, x);
+        double ng[3];
+        if (analytic && !rdsph_geometry_normal(&sc->geo, carry, x, 1e-3 * L->dx, ng)) {
+            /* the geometry's own normal and curvature: the divergence of
+             * its normal field, by central differences */
+            double k = 0, hk = 1e-2 * L->dx;
+            int ok = 1;
+            for (int d = 0; d < dim && ok; d++) {
+                double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]}, np_[3], nm[3];
+                xp[d] += hk, xm[d] -= hk;
+                ok = !rdsph_geometry_normal(&sc->geo, carry, xp, 1e-3 * L->dx, np_) &&
+                     !rdsph_geometry_normal(&sc->geo, carry, xm, 1e-3 * L->dx, nm);
+                k += (np_[d] - nm[d]) / (2 * hk);
+            }
+            if (ok) {
+                gn[4 * e + 3] = 1; /* into nav after the loop: neighbours read it */
+                for (int d = 0; d < 3; d++)
+                    gn[4 * e + d] = ng[d];
+                dist[e] = wall_distance(&sc->geo, x, ng, carry, h);
+                const double di = isfinite(dist[e]) ? dist[e] : 0, den = 1 - k * di / (dim - 1);
+                k = den > 0.5 ? k / den : k;
+                const double kmax = 1 / (3 * h);
+                kap[e] = k > kmax ? kmax : k < -kmax ? -kmax : k;
+                continue;
+            }
+        }
         dist[e] = wall_distance(&sc->geo, x, ni, carry, h);
         double M[9] = {0}, G[9] = {0}, Mi[9];
         for (int q = 0; q < st->n; q++) {
@@ -284,6 +320,12 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         const double kmax = 1 / (3 * h);
         kap[e] = k > kmax ? kmax : k < -kmax ? -kmax : k;
     }
+    for (size_t e = 0; gn && e < nbi; e++)
+        if (gn[4 * e + 3] > 0)
+            for (int d = 0; d < 3; d++)
+                nav[3 * b->idx[e] + d] = (float)gn[4 * e + d];
+    free(gn);
+    gn = NULL;
     rhs = calloc((size_t)nu, sizeof(double));
     if (!rhs)
         goto done;
@@ -385,7 +427,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         *unresolved = bad;
     rc = 0;
 done:
-    free(open), free(src), free(uid), free(upart), free(nav), free(kap), free(dist);
+    free(open), free(src), free(uid), free(upart), free(nav), free(kap), free(dist), free(gn);
     free(rhs), free(u), free(r), free(p), free(Ap), free(free_u);
     if (rc) {
         free(b->ell), free(b->As);

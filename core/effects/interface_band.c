@@ -25,6 +25,8 @@ typedef struct work {
     const rdsph_scene *sc;
     double *colour;
     double *cgrad; /* colour gradients of candidate particles (3 per particle) */
+    int analytic;  /* the geometry has signed distances: normals from it */
+    int p0;        /* the colour's phase */
 } work;
 
 static void colour_build(const work *s, int k)
@@ -68,8 +70,14 @@ static void colour_grad(const work *s, size_t i, double *g)
     }
 }
 
-/* |grad c_i| measured along the averaged normal: n_i = sum_j W_ij g_j/|g_j|
- * over nearby interface particles (self included), A_i = V max(0, g_i . n_i).
+/* |grad c_i| measured along the normal, A_i = V max(0, g_i . n_i): where the
+ * geometry is analytic, the normal of the colour phase's signed distance
+ * at x_i; else (voxels) the averaged n_i = sum_j W_ij g_j/|g_j| over nearby
+ * interface particles (self included).  The averaged normal's direction
+ * errs with the lattice's orientation, and the summed area of a circle kept
+ * a +3e-4 bias that did not shrink with dx (it converges with the
+ * geometry's normal: -5.2e-4, -1.8e-4, -3.8e-5, -3.7e-6 at dx = 0.05 to
+ * 0.00625, an O(h^2) smoothing of the curved interface).
  * On a staircased interface the raw gradients scatter in direction from
  * particle to particle, and |g| >= n . g overestimates the area by 1.5-2 %
  * whatever dx; the projection removes the scatter (the sum then telescopes
@@ -80,6 +88,14 @@ static double projected_mag(const work *s, size_t i, const double *gi)
     const double *cgrad = s->cgrad;
     const rdsph_stencil *st = &L->st;
     double gl = sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]);
+    if (s->analytic) {
+        double x[3], ng[3];
+        rdsph_lat_pos(L, i, x);
+        if (!rdsph_geometry_normal(&s->sc->geo, s->p0, x, 1e-4 * L->dx, ng)) {
+            double p = gi[0] * ng[0] + gi[1] * ng[1] + gi[2] * ng[2];
+            return p > 0 ? p : 0;
+        }
+    }
     double n[3] = {st->W0 * gi[0] / gl, st->W0 * gi[1] / gl, st->W0 * gi[2] / gl};
     for (int q = 0; q < st->n; q++) {
         size_t j = (size_t)((long)i + st->off[q]);
@@ -166,7 +182,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     const rdsph_lattice *L = &sc->L;
     const rdsph_interface *f = &sc->c->ifc[k];
     const int dim = L->dim;
-    work wk = {sc, NULL, NULL};
+    work wk = {sc, NULL, NULL, rdsph_geometry_analytic(&sc->geo), f->ph[0]};
     rdsph_band *b = calloc(1, sizeof *b);
     double *area = NULL, *A = NULL, *gc = NULL;
     long *idx = NULL;

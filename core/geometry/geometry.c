@@ -316,6 +316,62 @@ int rdsph_geometry_cell_aligned(const rdsph_geometry *g)
     return 1;
 }
 
+static int shape_analytic(const rdsph_shape *s)
+{
+    if (s->kind == RDSPH_SHAPE_IMAGE || s->kind == RDSPH_SHAPE_POROUS)
+        return 0;
+    for (int i = 0; i < s->nkids; i++)
+        if (!shape_analytic(&s->kids[i]))
+            return 0;
+    return 1;
+}
+
+int rdsph_geometry_analytic(const rdsph_geometry *g)
+{
+    const rdsph_case *c = g->c;
+    for (int k = 0; k < c->ngeo; k++)
+        if (!shape_analytic(&c->geo[k]))
+            return 0;
+    return 1;
+}
+
+/* Signed distance of phase p (> 0 inside), bounded: the shapes in order,
+ * each one's phase taking its inside (later wins, as phase_at) -- a union
+ * with p's shapes, a difference with the others'. */
+static double phase_distance(const rdsph_geometry *g, int p, const double *x)
+{
+    const rdsph_case *c = g->c;
+    double f = p == 0 ? HUGE_VAL : -HUGE_VAL;
+    for (int k = 0; k < c->ngeo; k++) {
+        double d = rdsph_shape_distance(&c->geo[k], x, c->dim);
+        f = c->geo_phase[k] == p ? fmax(f, d) : fmin(f, -d);
+    }
+    return f;
+}
+
+int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double h, double *n)
+{
+    const int dim = g->c->dim;
+    double nn = 0;
+    n[0] = n[1] = n[2] = 0;
+    if (!rdsph_geometry_analytic(g))
+        return -1;
+    for (int d = 0; d < dim; d++) {
+        double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]};
+        xp[d] += h, xm[d] -= h;
+        n[d] = (phase_distance(g, p, xp) - phase_distance(g, p, xm)) / (2 * h);
+        nn += n[d] * n[d];
+    }
+    /* an exact distance has |grad| = 1; much less is a kink (or infinity
+     * minus infinity: no boundary of p) */
+    if (!(nn > 0.25))
+        return -1;
+    nn = sqrt(nn);
+    for (int d = 0; d < dim; d++)
+        n[d] /= nn;
+    return 0;
+}
+
 void rdsph_geometry_rasterise(const rdsph_geometry *g, rdsph_lattice *L)
 {
     const rdsph_case *c = g->c;

@@ -42,6 +42,16 @@ double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, 
  * lies in one phase, and no wall cuts a cell. */
 int rdsph_geometry_cell_aligned(const rdsph_geometry *g);
 
+/* 1 if every shape of the phase geometry is analytic (no voxel images or
+ * porous generators): each phase then has a signed distance. */
+int rdsph_geometry_analytic(const rdsph_geometry *g);
+
+/* Unit normal at x of the boundary of phase p, pointing into p: the
+ * gradient of the phase's signed distance (central differences, step h).
+ * -1 where the geometry is not analytic or the gradient is degenerate (a
+ * kink of the distance, or no boundary of p at all). */
+int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double h, double *n);
+
 /* Mask (1 = inside) of a shape of the case over all particles (ghost
  * positions too). */
 void rdsph_geometry_mask(const rdsph_geometry *g, const rdsph_lattice *L, const rdsph_shape *s,
