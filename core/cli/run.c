@@ -333,8 +333,34 @@ int rdsph_cli_run(int argc, char **argv)
     return rc;
 }
 
+/* Where the run's time went: the set-up, each stepped effect, the outputs
+ * (and what is left: the loop, halos, checks), largest first. */
+static void time_report(const rdsph_sim *s, double total, const rdsph_run_stats *st)
+{
+    const rdsph_plan *p = &s->plan;
+    int order[RDSPH_PLAN_MAX], n = 0;
+    double stepped = 0;
+    for (int i = 0; i < p->n; i++)
+        if (p->e[i].type->apply && p->e[i].seconds > 0)
+            order[n++] = i, stepped += p->e[i].seconds;
+    for (int a = 1; a < n; a++) /* by time, largest first */
+        for (int b = a; b > 0 && p->e[order[b]].seconds > p->e[order[b - 1]].seconds; b--) {
+            const int t = order[b];
+            order[b] = order[b - 1], order[b - 1] = t;
+        }
+    const double setup = total - st->wall, other = st->wall - stepped - st->output_seconds;
+    printf("  time: set-up %.2f s, stepping %.2f s (", setup, stepped);
+    for (int k = 0; k < n; k++) {
+        char name[160];
+        rdsph_plan_label(p, order[k], &s->sc, name, sizeof name);
+        printf("%s%s %.2f", k ? ", " : "", name, p->e[order[k]].seconds);
+    }
+    printf("), outputs %.2f s, the rest %.2f s\n", st->output_seconds, other > 0 ? other : 0.0);
+}
+
 static int run_cmd(int argc, char **argv, int nranks)
 {
+    const double t_begin = rdsph_wtime();
     const char *file = NULL, *out = NULL, *restart = NULL;
     const char *sets[64];
     int nsets = 0, dry = 0, quiet = 0, threads = 0, naive = 0;
@@ -514,6 +540,7 @@ static int run_cmd(int argc, char **argv, int nranks)
         if (isfinite(est) && wall > 0)
             printf("  estimated %s beforehand: %.2f x the time taken\n", fmt_seconds(est),
                    est / wall);
+        time_report(&s, rdsph_wtime() - t_begin, &st);
         if (rdsph_par_on(&s.sc.L) && s.st.step > 0)
             printf("  halo messages: rank 0 sent %.3g MB per step in %.1f messages (%.3g MB in "
                    "all), %.3g ms per step in the exchanges (%.1f %% of the stepping)\n",

@@ -116,19 +116,26 @@ void rdsph_plan_free(rdsph_plan *p)
     memset(p, 0, sizeof *p);
 }
 
-void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
+void rdsph_plan_label(const rdsph_plan *p, int i, const rdsph_scene *sc, char *buf, size_t len)
 {
     const rdsph_case *c = sc->c;
+    const rdsph_effect *e = &p->e[i];
+    const rdsph_effect_type *t = e->type;
+    if (t->target == RDSPH_TARGET_SPECIES)
+        snprintf(buf, len, "%s[%s]", t->name, c->sp[e->target].name);
+    else if (t->target == RDSPH_TARGET_INTERFACE)
+        snprintf(buf, len, "%s[%s]", t->name, c->ifc[e->target].name);
+    else
+        snprintf(buf, len, "%s", t->name);
+}
+
+void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
+{
     for (int i = 0; i < p->n; i++) {
         const rdsph_effect *e = &p->e[i];
         const rdsph_effect_type *t = e->type;
         char name[160], detail[256] = "";
-        if (t->target == RDSPH_TARGET_SPECIES)
-            snprintf(name, sizeof name, "%s[%s]", t->name, c->sp[e->target].name);
-        else if (t->target == RDSPH_TARGET_INTERFACE)
-            snprintf(name, sizeof name, "%s[%s]", t->name, c->ifc[e->target].name);
-        else
-            snprintf(name, sizeof name, "%s", t->name);
+        rdsph_plan_label(p, i, sc, name, sizeof name);
         if (t->describe && e->state)
             t->describe(e->state, sc, detail, sizeof detail);
         char when[48];

@@ -47,6 +47,8 @@ void rdsph_plan_free(rdsph_plan *p);
 /* Run surface diffusion (and the average that goes with it) every m-th step. */
 void rdsph_plan_multirate(rdsph_plan *p, int m);
 void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f);
+/* The plan's name of effect i, "bulk-diffusion[A]". */
+void rdsph_plan_label(const rdsph_plan *p, int i, const rdsph_scene *sc, char *buf, size_t len);
 
 /* Options chosen at plan time. */
 enum { RDSPH_SIM_NAIVE = 1 }; /* plan the *_naive twins */
