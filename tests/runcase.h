@@ -56,6 +56,7 @@ static inline int rc_load(rdsph_case *c, rdsph_sim *s, const char *name, const c
 /* Step to time t, shortening the last step to land on it. */
 static inline int rc_advance(rdsph_sim *s, double t)
 {
+    rdsph_sim_target(s, t);
     while (s->st.t < t - 1e-12 * t) {
         double dt = s->dt;
         if (s->st.t + dt >= t - 1e-9 * dt)

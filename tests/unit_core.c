@@ -61,7 +61,9 @@ static void conservation(const char *model, const char *params, int two)
             ok && worst <= 4e-13,
             "%s, surface diffusion %s: bulk + surface mass drift %.2e over 10000 steps (<= 4e-13)",
             model, sd ? "on" : "off", worst);
-        tap_ok(rdsph_sim_runs(&s, "surface-diffusion") == (sd ? 10000 / s.multirate : 0),
+        /* multirate windows open with a half step, then one run a window */
+        const long want_runs = !sd ? 0 : s.multirate > 1 ? 1 + 10000 / s.multirate : 10000;
+        tap_ok(rdsph_sim_runs(&s, "surface-diffusion") == want_runs,
                "%s: surface diffusion ran %ld times (every %d steps)", model,
                rdsph_sim_runs(&s, "surface-diffusion"), s.multirate);
         rc_free(&c, &s);
@@ -244,9 +246,13 @@ static void multirate_tests(void)
         const long sd2 = rdsph_sim_runs(&s, "surface-diffusion");
         const double drift = rc_mass_drift(&s, 0);
         if (on)
-            tap_ok(ok && m == want && m > 10 && sd == 2 && avg == 2 && sd2 == 3 && drift < 1e-13,
+            /* symmetric windows: the first opens at step 1 with half its
+             * time, the closing halves merge with the next openings (steps
+             * m, 2m); the sync one step into the third window owes nothing
+             * (its opening half covers it) */
+            tap_ok(ok && m == want && m > 10 && sd == 3 && avg == 3 && sd2 == 3 && drift < 1e-13,
                    "multirate: surface diffusion every %d steps (want %d, > 10); after %d steps "
-                   "it ran %ld times (want 2), its average %ld (want 2), after sync %ld (want 3); "
+                   "it ran %ld times (want 3), its average %ld (want 3), after sync %ld (want 3); "
                    "mass drift %.1e",
                    m, want, 2 * m + 1, sd, avg, sd2, drift);
         else

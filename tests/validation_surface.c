@@ -311,39 +311,64 @@ static void second_harmonic(int dim)
  * model keeps bulk and surface apart), so bulk diffusion sets dt and
  * surface diffusion runs every m steps.  The error multirate adds to the
  * decay rate must not exceed the single-rate run's own error. */
-static void multirate_mode(int dim)
+static void multirate_mode(int dim, double Ds)
 {
-    const double Ds = 0.1, T = 1.5, want = (dim == 3 ? 2 : 1) * Ds;
-    double rate[2] = {0, 0};
-    int m[2] = {0, 0}, ok = 1;
-    for (int on = 0; on < 2; on++) {
+    const double T = 1.5, want = (dim == 3 ? 2 : 1) * Ds;
+    double rate[3] = {0, 0, 0}, dt0 = 0;
+    char fine[64] = "";
+    int m[3] = {0, 0, 0}, stages = 0, ok = 1;
+    /* single rate, multirate, and (D_s = 1) single rate at an eighth of
+     * the dt: the time-converged reference the two are measured against */
+    for (int on = 0; on < (Ds < 0.5 ? 2 : 3); on++) {
         snprintf(text_buf, sizeof text_buf,
                  "dimension: %d\ndx: %s\ndomain: {min: [%s], max: [%s]}\nphases: [out, in]\n"
                  "geometry: [{shape: %s, center: [%s], radius: 1, phase: in}]\n"
                  "species: [{name: A, diffusivity: {out: 1, in: 1}, initial: \"2 + x\", "
                  "surface_diffusivity: %g, initial_surface: \"1 + 0.5*cos(theta)\"}]\n"
                  "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
-                 "time: {end: %g, multirate: %s}\n",
+                 "time: {end: %g, multirate: %s%s}\n",
                  dim, dim == 3 ? "0.1" : "0.05", dim == 3 ? "-1.5, -1.5, -1.5" : "-1.5, -1.5",
                  dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5", dim == 3 ? "sphere" : "disk",
-                 dim == 3 ? "0, 0, 0" : "0, 0", Ds, T, on ? "true" : "false");
+                 dim == 3 ? "0, 0, 0" : "0, 0", Ds, T, on == 1 ? "true" : "false",
+                 on == 2 ? fine : "");
         rdsph_case c;
         rdsph_sim s;
         if (!tap_ok(rc_load(&c, &s, "mr.yaml", text_buf, NULL, 0) == 0, "%dD multirate scene loads",
                     dim))
             return;
+        if (on == 0)
+            dt0 = s.dt, snprintf(fine, sizeof fine, ", dt: %.17g", s.dt / 8);
         ok = ok && rc_advance(&s, 0.5) == 0;
         const double a1 = mode(&s, dim);
         ok = ok && rc_advance(&s, T) == 0;
         rate[on] = -log(mode(&s, dim) / a1) / (T - 0.5);
         m[on] = s.multirate;
+        if (on == 1)
+            stages = s.sd_stages;
         rc_free(&c, &s);
     }
-    const double single = fabs(rate[0] / want - 1), added = fabs(rate[1] / rate[0] - 1);
-    tap_ok(ok && m[0] == 1 && m[1] > 2 && added <= single,
-           "%s with bulk diffusion: surface diffusion every %d steps changes the decay rate by "
-           "%.3f%% (%.5f against %.5f single rate), no more than the single-rate error %.2f%%",
-           dim == 3 ? "sphere" : "circle", m[1], 100 * added, rate[1], rate[0], 100 * single);
+    if (Ds < 0.5) { /* Heun windows (m ~ 35) */
+        const double single = fabs(rate[0] / want - 1), added = fabs(rate[1] / rate[0] - 1);
+        tap_ok(ok && m[0] == 1 && m[1] > 2 && stages == 2 && added <= single,
+               "%s with bulk diffusion, D_s = %g: surface diffusion every %d steps (Heun) changes "
+               "the decay rate by %.3f%% (%.5f against %.5f single rate), no more than the "
+               "single-rate error %.2f%%",
+               dim == 3 ? "sphere" : "circle", Ds, m[1], 100 * added, rate[1], rate[0],
+               100 * single);
+        return;
+    }
+    /* D_s = 1: the limits are close (Heun's m would be 3) and RKL2
+     * stretches the window to time.multirate_window.  Forward Euler at the
+     * bulk's dt has a time error of its own (lambda dt / 2 in the rate),
+     * which here offsets part of the space error: the two runs are
+     * measured against the single rate at dt / 8 */
+    const double e_single = fabs(rate[0] / rate[2] - 1), e_multi = fabs(rate[1] / rate[2] - 1);
+    tap_ok(ok && m[0] == 1 && m[1] > 2 && stages >= 3 && e_multi <= e_single,
+           "%s with bulk diffusion, D_s = %g: surface diffusion every %d steps (RKL2, %d stages) "
+           "is %.3f%% off the decay rate at dt / 8 (%.5f against %.5f), single rate at dt = "
+           "%.3g %.3f%% (%.5f); the space error %+.2f%%",
+           dim == 3 ? "sphere" : "circle", Ds, m[1], stages, 100 * e_multi, rate[1], rate[2], dt0,
+           100 * e_single, rate[0], 100 * (rate[2] / want - 1));
 }
 
 static void langmuir_closed(void)
@@ -402,7 +427,7 @@ int main(int argc, char **argv)
     const char *what = argc > 1 ? argv[1] : "all";
     const char *const modes[] = {"competitive", "circle", "sphere",
                                  "langmuir",    "order",  "harmonic"};
-    const int checks[] = {4, 6, 6, 7, 6, 8};
+    const int checks[] = {4, 10, 10, 7, 6, 8};
     int plan = 0;
     for (int k = 0; k < 6; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;
@@ -410,9 +435,9 @@ int main(int argc, char **argv)
     if (!strcmp(what, "all") || !strcmp(what, "competitive"))
         competitive();
     if (!strcmp(what, "all") || !strcmp(what, "circle"))
-        surface_diffusion(2), multirate_mode(2);
+        surface_diffusion(2), multirate_mode(2, 0.1), multirate_mode(2, 1);
     if (!strcmp(what, "all") || !strcmp(what, "sphere"))
-        surface_diffusion(3), multirate_mode(3);
+        surface_diffusion(3), multirate_mode(3, 0.1), multirate_mode(3, 1);
     if (!strcmp(what, "all") || !strcmp(what, "langmuir"))
         langmuir_closed();
     if (!strcmp(what, "all") || !strcmp(what, "order"))

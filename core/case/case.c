@@ -220,11 +220,20 @@ static int parse_reservoirs(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 
 static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {
-        "end",           "dt",         "safety",           "exchange",
-        "allow_switch",  "newton_max", "newton_tol",       "surface_diffusion",
-        "threads",       "multirate",  "checkpoint_every", "tolerance",
-        "exchange_reads"};
+    static const char *const keys[] = {"end",
+                                       "dt",
+                                       "safety",
+                                       "exchange",
+                                       "allow_switch",
+                                       "newton_max",
+                                       "newton_tol",
+                                       "surface_diffusion",
+                                       "threads",
+                                       "multirate",
+                                       "checkpoint_every",
+                                       "tolerance",
+                                       "exchange_reads",
+                                       "multirate_window"};
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'time'"));
     TRY(rdsph_keys_allowed(e, n, "'time'", keys, N_(keys)));
     rdsph_node *v = rdsph_node_get(n, "end");
@@ -238,6 +247,7 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     c->newton_max = 30;
     c->newton_tol = 1e-13;
     c->multirate = 1;
+    c->mr_window = 16;
     c->exchange_reads_wall = 1;
     if ((v = rdsph_node_get(n, "dt"))) {
         if (v->kind == RDSPH_NODE_SCALAR && strcmp(v->value, "auto") == 0)
@@ -279,6 +289,11 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                       &c->checkpoint_every));
     if ((v = rdsph_node_get(n, "multirate")))
         TRY(rdsph_bool(e, v, "'multirate'", &c->multirate));
+    if ((v = rdsph_node_get(n, "multirate_window"))) {
+        long w;
+        TRY(rdsph_int(e, v, "'multirate_window' (base steps)", 1, 1000000, &w));
+        c->mr_window = (int)w;
+    }
     if ((v = rdsph_node_get(n, "allow_switch")))
         TRY(rdsph_bool(e, v, "'allow_switch'", &c->allow_switch));
     long k;

@@ -121,6 +121,7 @@ typedef struct rdsph_case {
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
     int exchange_scheme;     /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
     int multirate;           /* time.multirate: slow effects at their own step (default 1) */
+    int mr_window;           /* time.multirate_window: RKL2 stretches windows to it (16) */
     int exchange_reads_wall; /* time.exchange_reads: wall (1, default) or particle (0) */
     int walls_cut;           /* domain.walls: cut (1, default: cut cells' volumes) or staircase */
     double

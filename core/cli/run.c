@@ -153,6 +153,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     while (next < c->nout) {
         double target = c->tout[next];
         double dt = s->dt;
+        rdsph_sim_target(s, target);
         if (s->st.t + dt >= target - 1e-9 * dt)
             dt = target - s->st.t;
         const int final = next == c->nout - 1 && s->st.t + dt >= target - 1e-9 * dt;

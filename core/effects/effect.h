@@ -124,8 +124,12 @@ int rdsph_bulk_diffusion_species(const void *state);
 void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
 double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx);
 void rdsph_surface_diffusion_free(void *state);
-/* Second order in time (Heun) for the multirate steps. */
-void rdsph_surface_diffusion_heun(void *state);
+/* Second order in time for the multirate steps: Heun's method (stages 2),
+ * or the s-stage Runge-Kutta-Legendre method RKL2 (stages s >= 3), whose
+ * stability interval is (s^2 + s - 2)/4 times forward Euler's. */
+void rdsph_surface_diffusion_stages(void *state, int stages);
+/* The stability interval of s stages, in forward-Euler limits. */
+double rdsph_rkl2_reach(int stages);
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k);
 
 /* wants() of the effects every interface has (band, exchange, average). */

@@ -220,6 +220,60 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
     return 0;
 }
 
+/* G of a stage's masses y (the interior entries): the neighbouring slabs'
+ * first, then eq. (11) (mirror images inside) */
+static void stage_average(surfdiff *sd, double *y)
+{
+    rdsph_par_halo_list(&sd->sc->L, sd->b->idx, (long)sd->b->nbi, y);
+    rdsph_band_average_lines(sd->b, &sd->sc->L, 1, &y, &sd->gstar, sd->glat);
+}
+
+/* RKL2 (Meyer, Balsara & Aslam 2014): b_j = (j^2 + j - 2) / (2 j (j + 1)),
+ * b_0 = b_1 = 1/3; w1 = 4 / (s^2 + s - 2) */
+static double rkl2_b(int j)
+{
+    return j < 2 ? 1.0 / 3 : (double)(j * j + j - 2) / (2.0 * j * (j + 1));
+}
+
+double rdsph_rkl2_reach(int s)
+{
+    return s < 3 ? 1.0 : (s * s + s - 2) / 4.0;
+}
+
+/* s stages over dt from y0 = m with its rate l0 (= sd->dm):
+ *   y1 = y0 + mu~_1 dt L(y0),
+ *   yj = mu_j y(j-1) + nu_j y(j-2) + (1 - mu_j - nu_j) y0
+ *        + mu~_j dt L(y(j-1)) + gamma~_j dt L(y0),
+ * mu~_1 = b_1 w1, mu_j = (2j - 1)/j b_j/b(j-1), nu_j = -(j - 1)/j b_j/b(j-2),
+ * mu~_j = mu_j w1, gamma~_j = -(1 - b(j-1)) mu~_j; m = y_s.  Each stage is an
+ * affine combination of states plus rates that conserve mass, so the
+ * surface mass is conserved to round-off. */
+static void rkl2_step(surfdiff *sd, double *m, int a, double dt, rdsph_surface_rate L)
+{
+    const size_t n = sd->b->nbi;
+    const int s = sd->stages;
+    const double w1 = 4.0 / (s * s + s - 2);
+    double *restrict y0 = sd->old + (size_t)a * sd->b->nb, *restrict l0 = sd->l0;
+    double *yp = sd->mprev, *yc = sd->mstar; /* y(j-2), y(j-1) */
+    memcpy(y0, m, sizeof(double) * n);
+    memcpy(l0, sd->dm, sizeof(double) * n);
+    const double mt1 = rkl2_b(1) * w1 * dt;
+    for (size_t e = 0; e < n; e++)
+        yp[e] = y0[e], yc[e] = y0[e] + mt1 * l0[e];
+    for (int j = 2; j <= s; j++) {
+        stage_average(sd, yc);
+        L(sd, sd->Ds[a], sd->gstar, sd->dm2);
+        const double bj = rkl2_b(j), mu = (2.0 * j - 1) / j * bj / rkl2_b(j - 1);
+        const double nu = -(j - 1.0) / j * bj / rkl2_b(j - 2), c0 = 1 - mu - nu;
+        const double mt = mu * w1 * dt, gt = -(1 - rkl2_b(j - 1)) * mu * w1 * dt;
+        double *out = j == s ? m : yp; /* over y(j-2), read at the same entry first */
+        const double *ym2 = yp, *restrict ym1 = yc, *restrict dj = sd->dm2;
+        for (size_t e = 0; e < n; e++)
+            out[e] = mu * ym1[e] + nu * ym2[e] + c0 * y0[e] + mt * dj[e] + gt * l0[e];
+        yp = yc, yc = out;
+    }
+}
+
 int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
                                  rdsph_surface_rate L)
 {
@@ -229,19 +283,27 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
     if (!sd->glat)
         return -1;
     L(sd, sd->Ds[a], ctx->state->G[sd->k][a], sd->dm);
-    if (sd->heun) {
-        if (!sd->mstar) {
-            sd->mstar = calloc(b->nb + 1, sizeof(double));
-            sd->gstar = calloc(b->nb + 1, sizeof(double));
-            sd->dm2 = calloc(b->nb + 1, sizeof(double));
-            if (!sd->mstar || !sd->gstar || !sd->dm2)
+    if (sd->stages >= 2 && !sd->mstar) {
+        sd->mstar = calloc(b->nb + 1, sizeof(double));
+        sd->gstar = calloc(b->nb + 1, sizeof(double));
+        sd->dm2 = calloc(b->nb + 1, sizeof(double));
+        if (!sd->mstar || !sd->gstar || !sd->dm2)
+            return -1;
+    }
+    if (sd->stages >= 3) {
+        if (!sd->mprev) {
+            sd->mprev = calloc(b->nb + 1, sizeof(double));
+            sd->l0 = calloc(b->nb + 1, sizeof(double));
+            if (!sd->mprev || !sd->l0)
                 return -1;
         }
+        rkl2_step(sd, m, a, dt, L);
+        return 0;
+    }
+    if (sd->stages == 2) {
         for (size_t e = 0; e < b->nbi; e++)
             sd->mstar[e] = m[e] + dt * sd->dm[e];
-        rdsph_par_halo_list(&sd->sc->L, b->idx, (long)b->nbi,
-                            sd->mstar); /* its neighbours' predictor */
-        rdsph_band_average_lines(b, &sd->sc->L, 1, &sd->mstar, &sd->gstar, sd->glat);
+        stage_average(sd, sd->mstar);
         L(sd, sd->Ds[a], sd->gstar, sd->dm2);
         for (size_t e = 0; e < b->nbi; e++)
             sd->dm[e] = 0.5 * (sd->dm[e] + sd->dm2[e]);
@@ -260,9 +322,9 @@ static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
 
-void rdsph_surface_diffusion_heun(void *state)
+void rdsph_surface_diffusion_stages(void *state, int stages)
 {
-    ((surfdiff *)state)->heun = 1;
+    ((surfdiff *)state)->stages = stages;
 }
 
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k)
@@ -277,7 +339,7 @@ void rdsph_surface_diffusion_free(void *state)
         return;
     free(sd->lam), free(sd->dm), free(sd->old), free(sd->fl);
     free(sd->lane), free(sd->pad);
-    free(sd->mstar), free(sd->gstar), free(sd->dm2);
+    free(sd->mstar), free(sd->gstar), free(sd->dm2), free(sd->mprev), free(sd->l0);
     free(sd);
 }
 
@@ -426,8 +488,11 @@ static void sd_describe(const void *state, const rdsph_scene *sc, char *buf, siz
 {
     const surfdiff *sd = state;
     const rdsph_interface *f = &sc->c->ifc[sd->k];
-    size_t n = (size_t)snprintf(buf, len, "%s%s", sd->tangential ? "tangential" : "diffuse",
-                                sd->heun ? ", Heun" : "");
+    size_t n = (size_t)snprintf(buf, len, "%s", sd->tangential ? "tangential" : "diffuse");
+    if (sd->stages == 2)
+        n += (size_t)snprintf(buf + n, len - n, ", Heun");
+    else if (sd->stages >= 3)
+        n += (size_t)snprintf(buf + n, len - n, ", RKL2 %d stages", sd->stages);
     for (int a = 0; a < sd->ns && n < len; a++)
         if (sd->diffuse[a])
             n += (size_t)snprintf(buf + n, len - n, ", %s D_s = %g",

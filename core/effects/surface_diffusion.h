@@ -31,16 +31,19 @@ typedef struct surfdiff {
     double *glat;                   /* a lattice field for G: the context's scratch */
     double *dm;                     /* nb: rate of one slot */
     double *old;                    /* nb per diffused slot: m before the step (restore) */
-    int heun;                       /* second order in time (multirate steps): Heun's method */
-    double *mstar, *gstar, *dm2;    /* its predictor stage (nb each) */
+    int stages;                     /* 1 forward Euler; 2 Heun; >= 3 RKL2 (multirate steps) */
+    double *mstar, *gstar, *dm2;    /* a stage's masses, G and rate (nb each) */
+    double *mprev, *l0;             /* RKL2: the stage before, and the first rate */
 } surfdiff;
 
 /* dm = L(G) for one slot's diffusivity: the fast sweep or the naive twin's. */
 typedef void (*rdsph_surface_rate)(const surfdiff *sd, double Ds, const double *G, double *dm);
 
-/* One step of slot a with the rate L: forward Euler, or (sd->heun) Heun's
- * method, m* = m + dt L(G), G* = eq. (11) of m*, m += dt (L(G) + L(G*)) / 2;
- * the old values are kept for rdsph_surface_diffusion_check. */
+/* One step of slot a with the rate L: forward Euler; Heun's method
+ * (stages 2), m* = m + dt L(G), G* = eq. (11) of m*, m += dt (L(G) +
+ * L(G*)) / 2; or RKL2 (stages >= 3, docs/method.md), each stage's G the
+ * eq. (11) average of its masses.  The old values are kept for
+ * rdsph_surface_diffusion_check. */
 int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
                                  rdsph_surface_rate L);
 

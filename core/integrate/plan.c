@@ -79,7 +79,7 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
         add(p, &rdsph_reservoirs_type, 0);
 }
 
-void rdsph_plan_multirate(rdsph_plan *p, int m)
+void rdsph_plan_multirate(rdsph_plan *p, int m, int stages)
 {
     for (int i = 0; i < p->n; i++) {
         rdsph_effect *e = &p->e[i];
@@ -89,7 +89,7 @@ void rdsph_plan_multirate(rdsph_plan *p, int m)
         if (m > 1 && e->state &&
             (e->type == &rdsph_surface_diffusion_type ||
              e->type == &rdsph_surface_diffusion_naive_type))
-            rdsph_surface_diffusion_heun(e->state);
+            rdsph_surface_diffusion_stages(e->state, stages);
     }
 }
 

@@ -1,5 +1,6 @@
 /* sim.c — a simulation: scene, plan, fields, initial data, the stable dt
  * and the step (the plan's effects in order; see plan.c for the scheme). */
+#include <limits.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -221,6 +222,7 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
 {
     memset(s, 0, sizeof *s);
     s->c = c;
+    s->t_sync = HUGE_VAL;
     double need = rdsph_sim_memory(c, NULL), avail = mem_available();
     if (par && par->size > 1) { /* a rank holds its slab and a window around it */
         const int ax = c->dim == 3 ? 2 : 1;
@@ -316,11 +318,22 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     }
     /* Multirate: surface diffusion at its own stable step, m base steps,
      * when the base step is far below it (bulk diffusion limits). */
-    s->multirate = 1;
+    s->multirate = 1, s->sd_stages = 1;
     if (c->multirate && isfinite(s->dt_surf) && s->dt_surf * c->safety > 2 * s->dt) {
         const double m = floor(c->safety * s->dt_surf / s->dt);
-        s->multirate = m > 1e6 ? 1000000 : (int)m;
-        rdsph_plan_multirate(&s->plan, s->multirate);
+        s->multirate = m > 1e6 ? 1000000 : (int)m, s->sd_stages = 2;
+        /* where the window is short (the two limits are close), RKL2's
+         * longer stability interval lets it reach time.multirate_window base
+         * steps: the fewest rates per step, s/m, over s = 3..10 stages,
+         * against Heun's 2/m (docs/method.md) */
+        const double win = c->mr_window;
+        for (int st = 3; st <= 10 && s->multirate < win; st++) {
+            double ms = floor(c->safety * rdsph_rkl2_reach(st) * s->dt_surf / s->dt);
+            ms = ms > win ? win : ms;
+            if ((double)st / ms < (double)s->sd_stages / s->multirate)
+                s->multirate = (int)ms, s->sd_stages = st;
+        }
+        rdsph_plan_multirate(&s->plan, s->multirate, s->sd_stages);
     }
 
     const double steps = ceil(c->t_end / s->dt - 1e-9);
@@ -459,10 +472,17 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
     if (c->dt_auto)
         fprintf(f, "; safety %g", c->safety);
     fprintf(f, "), %ld steps to t = %g\n", rdsph_sim_planned_steps(s), c->t_end);
-    if (s->multirate > 1)
+    if (s->multirate > 1 && s->sd_stages >= 3)
         fprintf(f,
-                "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit);"
+                "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its "
+                "forward-Euler limit, RKL2 with %d stages: %.2f x theirs);"
                 " time.multirate: false runs it every step\n",
+                s->multirate, s->multirate * s->dt, s->multirate * s->dt / s->dt_surf, s->sd_stages,
+                s->multirate * s->dt / (s->dt_surf * rdsph_rkl2_reach(s->sd_stages)));
+    else if (s->multirate > 1)
+        fprintf(f,
+                "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit, "
+                "Heun); time.multirate: false runs it every step\n",
                 s->multirate, s->multirate * s->dt, s->multirate * s->dt / s->dt_surf);
     if (isfinite(s->exch_error))
         fprintf(f,
@@ -546,6 +566,34 @@ static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)
     return 0;
 }
 
+void rdsph_sim_target(rdsph_sim *s, double t)
+{
+    s->t_sync = t;
+}
+
+/* The next multirate window from this step on: up to m steps, ending at
+ * the sync target if it comes first (its time then the rest to it). */
+static void window_plan(const rdsph_sim *s, const rdsph_effect *e, int *steps, double *time,
+                        int *at_sync)
+{
+    const double rem = s->t_sync - s->st.t;
+    long n = isfinite(rem) && rem > 0 ? (long)ceil(rem / s->dt - 1e-9) : LONG_MAX;
+    n = n < 1 ? 1 : n;
+    *steps = n < e->every ? (int)n : e->every;
+    *at_sync = *steps == n;
+    *time = *at_sync ? rem : *steps * s->dt;
+}
+
+/* Run a multirate effect over tau, keeping the window's bookkeeping. */
+static int run_window(rdsph_sim *s, rdsph_effect *e, double tau)
+{
+    const int due = e->due;
+    const double pending = e->pending;
+    const int rc = run_effect(s, e, tau);
+    e->due = due, e->pending = pending;
+    return rc;
+}
+
 int rdsph_sim_step(rdsph_sim *s, double dt)
 {
     for (int i = 0; i < s->plan.n; i++) {
@@ -558,7 +606,31 @@ int rdsph_sim_step(rdsph_sim *s, double dt)
             e->pending = 0.5 * dt;
         } else if (e->every == 1)
             rc = run_effect(s, e, dt);
-        else {
+        else if (e->every > 1) {
+            /* symmetric windows: S(W/2) B ... B S(W/2), the closing half
+             * merged with the next window's opening one */
+            double w;
+            if (e->win == 0) { /* a window opens: what is owed and half of it */
+                window_plan(s, e, &e->win, &w, &e->wsync);
+                const double tau = e->pending + 0.5 * w;
+                e->due = 0, e->pending = -0.5 * w;
+                rc = tau > 0 ? run_window(s, e, tau) : 0;
+            }
+            e->pending += dt;
+            if (!rc && ++e->due >= e->win) {
+                if (e->wsync) /* the closing half is the sync's */
+                    e->win = 0, e->due = 0;
+                else {
+                    int at;
+                    const double close = e->pending;
+                    s->st.t += dt; /* the next window is planned from the step's end */
+                    window_plan(s, e, &e->win, &w, &at);
+                    s->st.t -= dt;
+                    e->wsync = at, e->due = 0, e->pending = -0.5 * w;
+                    rc = run_window(s, e, close + 0.5 * w);
+                }
+            }
+        } else {
             e->pending += dt;
             if (e->every > 1 && ++e->due >= e->every)
                 rc = run_effect(s, e, e->pending);
@@ -578,7 +650,13 @@ int rdsph_sim_sync(rdsph_sim *s)
         if (!e->type->apply || (e->every == 1 && !e->strang) ||
             (e->every != 0 && !(e->pending > 0)))
             continue;
+        /* inside a window (a sync the window was not planned for): what is
+         * owed, the window going on; at its end, the closing half */
+        const int inside = e->every > 1 && e->win > 0;
+        const int due = e->due;
         int rc = run_effect(s, e, e->pending);
+        if (inside)
+            e->due = due;
         if (rc)
             return rc;
     }

@@ -21,8 +21,14 @@ typedef struct rdsph_effect {
      * dt; 0 = only when the state is synchronised (outputs, the end).
      * Time not yet applied is `pending`; rdsph_sim_sync applies it. */
     int every;
-    int due;       /* steps since it last ran */
+    int due;       /* steps since it last ran (multirate: into its window) */
     int multirate; /* surface diffusion or the average that goes with it */
+    /* Multirate windows are symmetric (docs/method.md): a window of `win`
+     * steps opens with half its time and closes with the other half,
+     * merged with the next window's opening half; `pending` is the time
+     * not yet applied (negative: applied ahead), `wsync` 1 when the window
+     * ends where the caller synchronises (rdsph_sim_target). */
+    int win, wsync;
     double pending;
     double seconds; /* wall time of its applications so far */
     /* Strang splitting of the exchange: applied first in each step over
@@ -44,8 +50,10 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc);
 int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err);
 void rdsph_plan_free(rdsph_plan *p);
 /* One line per effect: "  3. bulk-diffusion[A]  reads C, writes C  (detail)". */
-/* Run surface diffusion (and the average that goes with it) every m-th step. */
-void rdsph_plan_multirate(rdsph_plan *p, int m);
+/* Run surface diffusion (and the average that goes with it) every m-th
+ * step, with a second-order method of the given stages (2: Heun, >= 3:
+ * RKL2). */
+void rdsph_plan_multirate(rdsph_plan *p, int m, int stages);
 void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f);
 /* The plan's name of effect i, "bulk-diffusion[A]". */
 void rdsph_plan_label(const rdsph_plan *p, int i, const rdsph_scene *sc, char *buf, size_t len);
@@ -60,10 +68,12 @@ typedef struct rdsph_sim {
     rdsph_state st;
     rdsph_ctx ctx;
     double dt;
+    double t_sync;        /* where the caller next synchronises (rdsph_sim_target) */
     const char *dt_limit; /* which constraint sets dt */
     char dt_limit_buf[256];
     double exch_error; /* the exchange's estimated error at the end when above time.tolerance */
     int multirate;     /* surface diffusion every `multirate` steps (1: single rate) */
+    int sd_stages;     /* ... with 1 (forward Euler), 2 (Heun) or >= 3 stages (RKL2) */
     double dt_bulk, dt_surf, dt_exch;
     double mass0[RDSPH_MAXSP], inflow[RDSPH_MAXSP];
     double inflow_part[RDSPH_MAXSP]; /* distributed: this rank's share (par.c sums them) */
@@ -89,6 +99,11 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s);
 /* Advance one step of size dt.  Returns 0, or RDSPH_ENUMERIC with
  * s->failmsg naming species, particle, time, dt and the effect. */
 int rdsph_sim_step(rdsph_sim *s, double dt);
+
+/* The time the caller will next call rdsph_sim_sync at (an output, the
+ * end): multirate windows are planned to end there.  Without it a window
+ * is m steps of s->dt, and a sync inside one applies only what is owed. */
+void rdsph_sim_target(rdsph_sim *s, double t);
 
 /* Apply what multirate effects have pending (every > 1 or 0): after it
  * every field is at s->st.t.  The run loop calls it before each output;

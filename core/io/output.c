@@ -575,15 +575,17 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
             rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
                                  c->zlevel);
         }
-    int due[RDSPH_PLAN_MAX];
+    int due[RDSPH_PLAN_MAX], win[RDSPH_PLAN_MAX];
     double pending[RDSPH_PLAN_MAX];
     for (int i = 0; i < s->plan.n; i++) {
         due[i] = o->raw ? o->raw->due[i] : s->plan.e[i].due;
         pending[i] = o->raw ? o->raw->pending[i] : s->plan.e[i].pending;
+        win[i] = o->raw ? o->raw->win[i] : 2 * s->plan.e[i].win + s->plan.e[i].wsync;
     }
     rc |= rdsph_h5_attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
     rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
     rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
+    rc |= rdsph_h5_attr_vec(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, win);
     rc |= rdsph_output_reference_step(g, o, s);
     if (!rc)
         rdsph_h5_attr_num(g, "complete", 1);

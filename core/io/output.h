@@ -33,6 +33,7 @@ typedef struct rdsph_output {
 typedef struct rdsph_snapshot {
     double *m[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS], *G[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS];
     int due[RDSPH_PLAN_MAX];
+    int win[RDSPH_PLAN_MAX]; /* multirate windows: 2 win + wsync */
     double pending[RDSPH_PLAN_MAX];
     /* the bulk fields, only while a Strang-split exchange has a closing
      * half pending (the synchronised C differs from the run's own) */

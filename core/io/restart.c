@@ -30,6 +30,7 @@ int rdsph_snapshot_take(rdsph_snapshot *q, const rdsph_sim *s)
     int open = 0;
     for (int i = 0; i < s->plan.n; i++) {
         q->due[i] = s->plan.e[i].due, q->pending[i] = s->plan.e[i].pending;
+        q->win[i] = 2 * s->plan.e[i].win + s->plan.e[i].wsync;
         open |= s->plan.e[i].strang && s->plan.e[i].pending > 0;
     }
     for (int sp = 0; sp < s->c->nsp && open; sp++) {
@@ -53,7 +54,8 @@ void rdsph_snapshot_restore(const rdsph_snapshot *q, rdsph_sim *s)
                 memcpy(s->st.G[k][a], q->G[k][a], sizeof(double) * s->sc.band[k]->nb);
             }
     for (int i = 0; i < s->plan.n; i++)
-        s->plan.e[i].due = q->due[i], s->plan.e[i].pending = q->pending[i];
+        s->plan.e[i].due = q->due[i], s->plan.e[i].pending = q->pending[i],
+        s->plan.e[i].win = q->win[i] / 2, s->plan.e[i].wsync = q->win[i] % 2;
     for (int sp = 0; sp < s->c->nsp; sp++)
         if (q->C[sp])
             memcpy(s->st.C[sp] + s->sc.L.w0, q->C[sp] + s->sc.L.w0,
@@ -229,7 +231,7 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     snprintf(name, sizeof name, "steps/%06d", K - 1);
     hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
     double t = 0, step = 0, pend[RDSPH_PLAN_MAX];
-    int idue[RDSPH_PLAN_MAX];
+    int idue[RDSPH_PLAN_MAX], iwin[RDSPH_PLAN_MAX] = {0};
     int bad =
         g < 0 || rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &t) ||
         rdsph_output_attr_read(g, "step", H5T_NATIVE_DOUBLE, 1, &step) ||
@@ -257,6 +259,9 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     o->wall0 = 0;
     if (g >= 0)
         rdsph_output_attr_read(g, "wall_seconds", H5T_NATIVE_DOUBLE, 1, &o->wall0);
+    if (g >= 0 && H5Aexists(g, "multirate_window") > 0) /* (older outputs: no window open) */
+        bad |=
+            rdsph_output_attr_read(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, iwin);
     o->opened = rdsph_wtime();
     if (g >= 0)
         H5Gclose(g);
@@ -271,7 +276,8 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     s->st.t = t;
     s->st.step = (long)step;
     for (int i = 0; i < s->plan.n; i++)
-        s->plan.e[i].due = idue[i], s->plan.e[i].pending = pend[i];
+        s->plan.e[i].due = idue[i], s->plan.e[i].pending = pend[i], s->plan.e[i].win = iwin[i] / 2,
+        s->plan.e[i].wsync = iwin[i] % 2;
     for (int k = 0; k < c->nif && !cb; k++)
         if (s->sc.band[k])
             if (rdsph_band_average(s->sc.band[k], &s->sc.L, rdsph_scene_slots(&s->sc, k),
@@ -327,6 +333,8 @@ int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rds
         for (int i = 0; i < s->plan.n; i++) {
             rdsph_par_bcast(L, &s->plan.e[i].due, sizeof s->plan.e[i].due);
             rdsph_par_bcast(L, &s->plan.e[i].pending, sizeof s->plan.e[i].pending);
+            rdsph_par_bcast(L, &s->plan.e[i].win, sizeof s->plan.e[i].win);
+            rdsph_par_bcast(L, &s->plan.e[i].wsync, sizeof s->plan.e[i].wsync);
         }
         for (int sp = 0; sp < c->nsp; sp++) {
             rdsph_par_scatter(L, cb[sp], o->qa, sizeof(double));
