@@ -490,15 +490,46 @@ static void cutcells(void)
     }
 }
 
+/* Explicit diffusion at the stability limit is not positivity preserving
+ * (dt times the operator's row sum is 1.5 at time.safety 0.9 in 3D, 1.29
+ * in 2D): a spike of one particle, its neighbours empty, would go to 1 -
+ * 1.5 = -0.5 of itself in one step.  The step is taken again in parts
+ * (bulk_diffusion.c): C >= 0 at every step, mass exact, and the parts
+ * counted in the run's statistics. */
+static void positive(void)
+{
+    for (int d = 2; d <= 3; d++) {
+        snprintf(text, sizeof text,
+                 "dimension: %d\ndx: 0.1\ndomain: {min: [%s], max: [%s]}\nphases: [gas]\n"
+                 "species: [{name: A, diffusivity: {gas: 1}, initial: {gas: 0, regions: [{region: "
+                 "{shape: box, min: [%s], max: [%s]}, value: 1}]}}]\ntime: {end: 0.05}\n",
+                 d, d == 3 ? "0, 0, 0" : "0, 0", d == 3 ? "1.6, 1.6, 1.6" : "1.6, 1.6",
+                 d == 3 ? "0.72, 0.72, 0.72" : "0.72, 0.72",
+                 d == 3 ? "0.78, 0.78, 0.78" : "0.78, 0.78");
+        rdsph_case c;
+        rdsph_sim s;
+        if (!tap_ok(rc_load(&c, &s, "spike.yaml", text, NULL, 0) == 0, "%dD spike loads", d))
+            return;
+        double wc, wg;
+        int ok = bounded_run(&s, 0.05, 0, 0, 0, &wc, &wg) == 0;
+        tap_ok(ok && wc >= 0 && s.ctx.bulk_split >= 1 && rc_mass_drift(&s, 0) <= 5e-14,
+               "%dD spike at time.safety 0.9: min C %.3g >= 0 at every step (%ld steps taken "
+               "again in up to %d parts), mass drift %.1e (limit 5e-14: 3 x the 3D spike's)",
+               d, wc, s.ctx.bulk_split, s.ctx.bulk_parts, rc_mass_drift(&s, 0));
+        rc_free(&c, &s);
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *w = argc > 1 ? argv[1] : "all";
     int all = !strcmp(w, "all");
-    const char *const modes[] = {"langmuir", "competitive", "contrast", "fringes", "saturation",
-                                 "explicit", "long",        "units",    "front",   "cutcells"};
-    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3, 6};
+    const char *const modes[] = {"langmuir",   "competitive", "contrast", "fringes",
+                                 "saturation", "explicit",    "long",     "units",
+                                 "front",      "cutcells",    "positive"};
+    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3, 6, 4};
     int plan = 0;
-    for (int k = 0; k < 10; k++)
+    for (int k = 0; k < 11; k++)
         plan += all || !strcmp(w, modes[k]) ? checks[k] : 0;
     tap_plan(plan);
     if (all || !strcmp(w, "langmuir"))
@@ -521,5 +552,7 @@ int main(int argc, char **argv)
         front();
     if (all || !strcmp(w, "cutcells"))
         cutcells();
+    if (all || !strcmp(w, "positive"))
+        positive();
     return tap_done();
 }

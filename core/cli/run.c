@@ -563,6 +563,10 @@ static int run_cmd(int argc, char **argv, int nranks)
             printf("  reading the wall: %ld particle-steps gave all they held (ahead of a front, "
                    "where the band is not in step with the flux; docs/method.md)\n",
                    s.ctx.wall_limited);
+        if (s.ctx.bulk_split)
+            printf("  bulk diffusion: %ld steps taken again in up to %d parts, where the whole "
+                   "step would have left C below 0 ahead of a front (docs/stability.md)\n",
+                   s.ctx.bulk_split, s.ctx.bulk_parts);
         printf("  to continue it: raise time.end and run: rdsph run %s --restart %s\n", file,
                outfile);
         const double hwm = peak_mib();

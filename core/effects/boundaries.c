@@ -34,20 +34,23 @@ static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
     return b;
 }
 
+void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C)
+{
+    const rdsph_lattice *L = &sc->L;
+    const double *D = sc->D[sp];
+    for (size_t q = 0; q < L->nghost; q++)
+        C[L->ghost[q]] = D[L->ghost[q]] > 0 ? C[L->gsrc[q]] : 0.0;
+    /* fixed-face ghosts come after the interior reservoir entries */
+    for (size_t q = sc->nfix_interior[sp]; q < sc->nfix[sp]; q++)
+        C[sc->fix[sp][q]] = sc->fixval[sp][q];
+}
+
 static int b_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     (void)dt, (void)err;
     const rdsph_scene *sc = ((boundaries *)state)->sc;
-    const rdsph_lattice *L = &sc->L;
-    for (int sp = 0; sp < sc->nsp; sp++) {
-        double *C = ctx->state->C[sp];
-        const double *D = sc->D[sp];
-        for (size_t q = 0; q < L->nghost; q++)
-            C[L->ghost[q]] = D[L->ghost[q]] > 0 ? C[L->gsrc[q]] : 0.0;
-        /* fixed-face ghosts come after the interior reservoir entries */
-        for (size_t q = sc->nfix_interior[sp]; q < sc->nfix[sp]; q++)
-            C[sc->fix[sp][q]] = sc->fixval[sp][q];
-    }
+    for (int sp = 0; sp < sc->nsp; sp++)
+        rdsph_ghosts_refresh(sc, sp, ctx->state->C[sp]);
     return 0;
 }
 

@@ -50,7 +50,9 @@ typedef struct bulk {
     long *dir_i;
     double *dir_w, *dir_c0;
     double *rate; /* np: dC/dt, then the previous C (restore on failure) */
+    double *save; /* np: C at the step's start, for a step taken in parts */
     int book;     /* open scene: book the net inflow */
+    int negative; /* the last failure was a finite C below the floor */
 } bulk;
 
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp)
@@ -152,6 +154,7 @@ void rdsph_bulk_diffusion_free(void *state)
         return;
     free(b->own_dv);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
+    free(b->save);
     free(b);
 }
 
@@ -296,6 +299,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
                 const size_t base = rdsph_lat_index(L, L->g[0], y, z);
                 memcpy(C + base, R + base, sizeof(double) * (size_t)nx);
             }
+        b->negative = isfinite(v);
         return rdsph_fail_set(err, RDSPH_ENUMERIC, sp, -1, first,
                               isfinite(v) ? "negative concentration" : "non-finite concentration",
                               "C = %g", v);
@@ -314,7 +318,73 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     return 0;
 }
 
-static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+/* C over this rank's interior rows from src (the particles held) */
+static void rows_copy(const rdsph_lattice *L, double *dst, const double *src)
+{
+    int z0, z1, y0, y1;
+    rdsph_par_rows(L, 2, &z0, &z1);
+    rdsph_par_rows(L, 1, &y0, &y1);
+    for (int z = z0; z < z1; z++)
+        for (int y = y0; y < y1; y++) {
+            const size_t base = rdsph_lat_index(L, L->g[0], y, z);
+            memcpy(dst + base, src + base, sizeof(double) * (size_t)L->n[0]);
+        }
+}
+
+/* Forward Euler on eq. (12) keeps C >= its floor only for dt times the
+ * largest row sum of the operator's off-diagonal weights <= 1 (a particle
+ * then gets a convex combination of its neighbours), while the stability
+ * limit allows more: 1.68 / 0.9 = 1.5 of it at time.safety 0.9 in 3D (the
+ * quintic stencil's largest eigenvalue is 1.19 times the diagonal), 1.29 in
+ * 2D.  Ahead of a front, where a particle holds a little and its
+ * neighbours less (the band having given to the wall), the value can then
+ * dip below 0.  Such a step is taken again in 2 parts (each within the
+ * convex bound), or 4 or 8, the ghost frame and the halo refreshed between
+ * them; mass stays exact (each part is), and the decision is the same on
+ * every rank and thread count. */
+int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err,
+                                  rdsph_bulk_once once)
+{
+    bulk *b = state;
+    const rdsph_lattice *L = &b->sc->L;
+    double *C = ctx->state->C[b->sp];
+    const double in0 = ctx->inflow[b->sp];
+    b->negative = 0;
+    int rc = once(state, ctx, dt, err);
+    if (!rdsph_par_any(L, rc == RDSPH_ENUMERIC && b->negative))
+        return rc;
+    if (!rc) /* another rank's particle: this rank's step undone (rate holds the old C) */
+        rows_copy(L, C, b->rate), ctx->inflow[b->sp] = in0;
+    if (!b->save && !(b->save = malloc(sizeof(double) * L->np)))
+        return rdsph_fail_set(err, RDSPH_EFAIL, b->sp, -1, -1, "out of memory", "%s", "");
+    rows_copy(L, b->save, C);
+    for (int parts = 2; parts <= 8; parts *= 2) {
+        int bad = 0;
+        rc = 0;
+        for (int j = 0; j < parts && !bad; j++) {
+            if (j) {
+                rdsph_ghosts_refresh(b->sc, b->sp, C);
+                rdsph_par_halo(L, C, 1, 0);
+            }
+            b->negative = 0;
+            rc = once(state, ctx, dt / parts, err);
+            bad = rdsph_par_any(L, rc != 0);
+        }
+        if (!bad) {
+            ctx->bulk_split++;
+            if (parts > ctx->bulk_parts)
+                ctx->bulk_parts = parts;
+            return 0;
+        }
+        rows_copy(L, C, b->save), ctx->inflow[b->sp] = in0; /* the step's start again */
+        if (!rdsph_par_any(L, rc == RDSPH_ENUMERIC && b->negative))
+            break; /* not a dip below the floor: more parts will not help */
+    }
+    rdsph_ghosts_refresh(b->sc, b->sp, C);
+    return rc;
+}
+
+static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
@@ -380,6 +450,11 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         out[i] = twoV * acc / rdsph_vol(vol, i);
     }
     return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
+}
+
+static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+{
+    return rdsph_bulk_diffusion_positive(state, ctx, dt, err, bulk_once);
 }
 
 /* Largest eigenvalue of the lattice operator for uniform D = D_max: its

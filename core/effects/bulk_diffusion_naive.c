@@ -7,7 +7,7 @@
 
 #include "effect.h"
 
-static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     const int sp = rdsph_bulk_diffusion_species(state);
     const rdsph_lattice *L = &ctx->sc->L;
@@ -42,6 +42,11 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         out[i] = acc / (L->V * rdsph_vol(vol, (long)i));
     }
     return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
+}
+
+static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+{
+    return rdsph_bulk_diffusion_positive(state, ctx, dt, err, naive_once);
 }
 
 const rdsph_effect_type rdsph_bulk_diffusion_naive_type = {

@@ -43,6 +43,8 @@ typedef struct rdsph_ctx {
                                                   and fixed faces (the open-scene mass balance) */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
+    long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */
+    int bulk_parts;    /* ... in at most this many parts */
     /* a scratch field in the lattice's layout for the band sums that read
      * the stencil's lines: zero except at the positions of lat_band
      * (rdsph_ctx_lattice) */
@@ -118,6 +120,13 @@ void rdsph_bulk_diffusion_free(void *state);
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp);
 /* Finish a step of bulk diffusion from the rates in state (both twins). */
 int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
+/* One bulk step with `once` (rates and finish); where it would leave C
+ * below its floor, the step again in 2, 4 or 8 parts (bulk_diffusion.c). */
+typedef int (*rdsph_bulk_once)(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
+int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err,
+                                  rdsph_bulk_once once);
+/* The ghost frame of species sp refreshed from the interior (boundaries.c). */
+void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C);
 double *rdsph_bulk_diffusion_rates(void *state);
 int rdsph_bulk_diffusion_species(const void *state);
 
