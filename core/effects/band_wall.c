@@ -62,7 +62,7 @@ static double wall_distance(const rdsph_geometry *g, const double *x, const doub
             y[d] = x[d] - t * n[d];
         if (rdsph_geometry_phase_at(g, y) != carry) {
             double lo = prev, hi = t;
-            for (int it = 0; it < 48 && hi - lo > 1e-12 * h; it++) {
+            for (int it = 0; it < 40 && hi - lo > 1e-10 * h; it++) {
                 double mid = 0.5 * (lo + hi);
                 for (int d = 0; d < 3; d++)
                     y[d] = x[d] - mid * n[d];

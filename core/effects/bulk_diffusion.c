@@ -198,29 +198,40 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         rdsph_bulk_diffusion_free(b);
         return NULL;
     }
+    unsigned char *mix = calloc(L->np, 1);
+    if (!mix)
+        goto oom;
+#pragma omp parallel for schedule(dynamic, 4096)
     for (size_t i = L->w0; i < L->w1; i++) {
         if (!rdsph_lat_interior(L, i) || D[i] == 0.0)
             continue; /* D_i = 0: no flux either way, the fast path gives 0 */
         int mixed = 0;
+        double w = 0;
         for (int q = 0; q < L->st.n; q++) {
             const long j = (long)i + L->st.off[q];
             if (D[j] > 0)
-                b->W[i] += L->st.lap[q];
+                w += L->st.lap[q];
             int zero_c =
                 D[j] == 0.0 && (!S->soluble[L->phase[j]] || !rdsph_lat_interior(L, (size_t)j));
             mixed |= D[j] != D[i] && !zero_c;
         }
-        if (!mixed)
+        b->W[i] = w, mix[i] = (unsigned char)mixed;
+    }
+    for (size_t i = L->w0; i < L->w1; i++) { /* in lattice order */
+        if (!mix[i])
             continue;
         if (b->ngen == gcap) {
             gcap *= 2;
             long *ng = realloc(b->gen, sizeof(long) * gcap);
-            if (!ng)
+            if (!ng) {
+                free(mix);
                 goto oom;
+            }
             b->gen = ng;
         }
         b->gen[b->ngen++] = (long)i;
     }
+    free(mix);
     return b;
 oom:
     rdsph_bulk_diffusion_free(b);

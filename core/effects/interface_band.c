@@ -141,6 +141,56 @@ static void hand_over(const rdsph_stencil *st, const double *area, const unsigne
     }
 }
 
+/* Where the colour is 0/1 (voxels on the lattice's cells), the particles
+ * whose colour gradient can be non-zero: those with a jump of the colour
+ * between two face neighbours in the box of the stencil's reach (3 cells)
+ * around them, by a dilation along each axis in turn; 1 = compute.  A
+ * path from a particle to any stencil neighbour of another colour crosses
+ * such a jump inside the box.  Within the reach of the window's ends
+ * everything is computed.  NULL: compute everywhere. */
+static unsigned char *jump_mask(const work *s)
+{
+    const rdsph_lattice *L = &s->sc->L;
+    const double *colour = s->colour;
+    if (!rdsph_geometry_cell_aligned(&s->sc->geo))
+        return NULL;
+    const long np = (long)L->np, w0 = (long)L->w0, w1 = (long)L->w1;
+    const long str[3] = {1, L->N[0], (long)L->N[0] * L->N[1]};
+    unsigned char *a = calloc((size_t)np, 1), *t = calloc((size_t)np, 1);
+    if (!a || !t) {
+        free(a), free(t);
+        return NULL;
+    }
+    const long edge = 4 * str[L->dim - 1]; /* the reach's planes and one */
+#pragma omp parallel for schedule(static)
+    for (long i = w0 + edge; i < w1 - edge; i++) {
+        unsigned char f = 0;
+        for (int d = 0; d < L->dim; d++)
+            f |= (colour[i] != colour[i + str[d]]) | (colour[i] != colour[i - str[d]]);
+        a[i] = f;
+    }
+    for (int d = 0; d < L->dim; d++) { /* a -> t -> a: dilate along axis d */
+        const long sd = str[d];
+#pragma omp parallel for schedule(static)
+        for (long i = w0 + edge; i < w1 - edge; i++) {
+            unsigned char f = 0;
+            for (int k = -3; k <= 3; k++) {
+                const long j = i + k * sd;
+                f |= a[j];
+            }
+            t[i] = f;
+        }
+        unsigned char *u = a;
+        a = t, t = u;
+    }
+    free(t);
+    for (long i = w0; i < w0 + edge && i < w1; i++)
+        a[i] = 1;
+    for (long i = w1 - edge > w0 ? w1 - edge : w0; i < w1; i++)
+        a[i] = 1;
+    return a;
+}
+
 static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg);
 static int band_avg(rdsph_band *b, const rdsph_stencil *st);
 static int band_blocks(rdsph_band *b, const rdsph_lattice *L);
@@ -200,12 +250,14 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         b->map[i] = -1;
     colour_build(&wk, k);
     double *cgrad = wk.cgrad;
+    unsigned char *jump = jump_mask(&wk); /* (the others' gradients are 0: calloc) */
 #pragma omp parallel for schedule(dynamic, 1024)
     for (size_t i = L->w0; i < L->w1; i++) {
         int ph = L->phase[i];
-        if ((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i))
+        if ((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i) && (!jump || jump[i]))
             colour_grad(&wk, i, cgrad + 3 * i);
     }
+    free(jump);
     /* the ghost frame mirrors the interior (as the colour does): gradients
      * reflected across each face the ghost lies beyond, so that the
      * averaged normals next to a symmetry plane see the mirrored side

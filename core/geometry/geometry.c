@@ -14,10 +14,34 @@
 #include <stdlib.h>
 #include <string.h>
 
-static int cmp_double(const void *a, const void *b)
+/* The k-th smallest of a[0..n) (a is reordered): Hoare's selection with a
+ * median-of-three pivot, O(n) on average; the value is the sorted array's
+ * a[k], whatever the order it leaves. */
+static double kth_smallest(double *a, long n, long k)
 {
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
+    long lo = 0, hi = n - 1;
+    while (lo < hi) {
+        const double x = a[lo], y = a[lo + (hi - lo) / 2], z = a[hi];
+        const double pivot = x < y ? (y < z ? y : x < z ? z : x) : (x < z ? x : y < z ? z : y);
+        long i = lo, j = hi;
+        while (i <= j) {
+            while (a[i] < pivot)
+                i++;
+            while (a[j] > pivot)
+                j--;
+            if (i <= j) {
+                const double t = a[i];
+                a[i++] = a[j], a[j--] = t;
+            }
+        }
+        if (k <= j)
+            hi = j;
+        else if (k >= i)
+            lo = i;
+        else
+            return a[k];
+    }
+    return a[k];
 }
 
 int rdsph_porous_generate(int gen, double porosity, double feature, unsigned long seed, int dim,
@@ -124,11 +148,10 @@ int rdsph_porous_generate(int gen, double porosity, double feature, unsigned lon
         goto done;
     }
     memcpy(sorted, f, N * sizeof *sorted);
-    qsort(sorted, N, sizeof *sorted, cmp_double);
     size_t npore = (size_t)llround(porosity * (double)N);
     if (npore >= N)
         npore = N - 1;
-    double thr = sorted[npore];
+    const double thr = kth_smallest(sorted, (long)N, (long)npore);
     /* ties at the threshold: count-based assignment keeps the fraction exact */
     size_t below = 0;
     for (size_t i = 0; i < N; i++)
