@@ -27,6 +27,7 @@ typedef struct work {
     double *cgrad; /* colour gradients of candidate particles (3 per particle) */
     int analytic;  /* the geometry has signed distances: normals from it */
     int p0;        /* the colour's phase */
+    float *unit;   /* the gradients' unit vectors (3 per particle), or NULL */
 } work;
 
 static void colour_build(const work *s, int k)
@@ -97,15 +98,22 @@ static double projected_mag(const work *s, size_t i, const double *gi)
         }
     }
     double n[3] = {st->W0 * gi[0] / gl, st->W0 * gi[1] / gl, st->W0 * gi[2] / gl};
-    for (int q = 0; q < st->n; q++) {
-        size_t j = (size_t)((long)i + st->off[q]);
-        const double *g = cgrad + 3 * j;
-        double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-        if (!(m > 0))
-            continue;
-        for (int d = 0; d < 3; d++)
-            n[d] += st->W[q] * g[d] / m;
-    }
+    if (s->unit) /* the neighbours' unit gradients, normalised once (0 where flat) */
+        for (int q = 0; q < st->n; q++) {
+            const float *u = s->unit + 3 * (size_t)((long)i + st->off[q]);
+            for (int d = 0; d < 3; d++)
+                n[d] += st->W[q] * u[d];
+        }
+    else
+        for (int q = 0; q < st->n; q++) {
+            size_t j = (size_t)((long)i + st->off[q]);
+            const double *g = cgrad + 3 * j;
+            double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+            if (!(m > 0))
+                continue;
+            for (int d = 0; d < 3; d++)
+                n[d] += st->W[q] * g[d] / m;
+        }
     double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     double p = (gi[0] * n[0] + gi[1] * n[1] + gi[2] * n[2]) / nl;
     return p > 0 ? p : 0;
@@ -232,7 +240,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     const rdsph_lattice *L = &sc->L;
     const rdsph_interface *f = &sc->c->ifc[k];
     const int dim = L->dim;
-    work wk = {sc, NULL, NULL, rdsph_geometry_analytic(&sc->geo), f->ph[0]};
+    work wk = {sc, NULL, NULL, rdsph_geometry_analytic(&sc->geo), f->ph[0], NULL};
     rdsph_band *b = calloc(1, sizeof *b);
     double *area = NULL, *A = NULL, *gc = NULL;
     long *idx = NULL;
@@ -267,6 +275,18 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             const int flip = (L->gface[q] >> (2 * d) & 3u) != 0;
             cgrad[3 * L->ghost[q] + d] = (flip ? -1 : 1) * cgrad[3 * L->gsrc[q] + d];
         }
+    /* the averaged normals' unit vectors, once (single precision: they set
+     * directions; a lattice plane's are exact); without the room, each
+     * area normalises its neighbours' own */
+    if (!wk.analytic && (wk.unit = malloc(sizeof(float) * 3 * L->np))) {
+#pragma omp parallel for schedule(static)
+        for (size_t i = 0; i < L->np; i++) {
+            const double *g = cgrad + 3 * i;
+            const double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+            for (int d = 0; d < 3; d++)
+                wk.unit[3 * i + d] = m > 0 ? (float)(g[d] / m) : 0.0f;
+        }
+    }
     /* areas of eq. (7) on both sides, then the band of the carrying sides */
     area = calloc(L->np, sizeof(double));
     size_t cap = 1024, nb = 0;
@@ -313,6 +333,8 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             area[i] = projected_mag(&wk, i, g) * L->V;
     }
     free(reach);
+    free(wk.unit);
+    wk.unit = NULL;
     /* ghost areas mirror the interior's, for the one-sided hand-over below
      * (a particle next to a symmetry plane receives from the mirror images
      * as it would from the full domain's particles) */
@@ -472,7 +494,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         goto oom;
     return b;
 oom:
-    free(idx), free(A), free(gc), free(area), free(wk.colour), free(wk.cgrad);
+    free(idx), free(A), free(gc), free(area), free(wk.colour), free(wk.cgrad), free(wk.unit);
     band_free(b);
     rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
     return NULL;
