@@ -162,13 +162,11 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
             for (int a = 0; a < ns; a++) {
                 const double *restrict Ca = S->C[x->sp[a]], *restrict ma = S->m[k][a] + e0;
                 const double *restrict Ga = S->G[k][a] + e0, *restrict Ae = b->A + e0;
-                const unsigned char *restrict ha = x->held[a];
                 const long *restrict ix = b->idx + e0;
                 double *restrict hr = w->hr + a * n, *restrict C0 = w->C0 + a * n;
                 double *restrict G0 = w->G0 + a * n;
+                memcpy(hr, x->hrs[a] + e0, sizeof(double) * n);
                 for (size_t i = 0; i < n; i++) {
-                    hr[i] = ha[ix[i]] ? 0.0
-                                      : x->ah[a][e0 + (long)i] / (V * rdsph_vol(x->vol[a], ix[i]));
                     C0[i] = Ca[ix[i]];
                     /* implicit: the particle's own Gamma = m/A, so each
                      * particle reaches its local equilibrium exactly (the
@@ -467,7 +465,7 @@ static void exchange_free(void *state)
     free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)
-        free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]), free(x->own_ahm[a]);
+        free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]), free(x->own_ahm[a]), free(x->hrs[a]);
     free(x);
 }
 

@@ -48,7 +48,8 @@ typedef struct exchange {
     double *dA[NS];        /* sharp sink: A - Ah, 0 where held (static) */
     const double *ahm[NS]; /* sharp sink: Ah, 0 where held */
     double *own_ahm[NS];
-    block_ws *ws; /* one Newton workspace per thread, kept between steps */
+    double *hrs[NS]; /* Ah / (V vol_i), 0 where held: the bulk's response (static) */
+    block_ws *ws;    /* one Newton workspace per thread, kept between steps */
     int nws;
     /* the blocks of up to BLOCK band entries the Newton solves take at
      * once: block q is entries [bstart[q], bstart[q + 1]).  A block never

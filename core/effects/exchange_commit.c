@@ -64,6 +64,16 @@ int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc)
             x->ahm[a] = m;
         }
     }
+    for (int a = 0; a < x->ns; a++) { /* the bulk's response per entry, once */
+        const rdsph_band *b = x->b;
+        double *h = x->hrs[a] = malloc(sizeof(double) * (b->nbi + 1));
+        if (!h)
+            return -1;
+        for (size_t e = 0; e < b->nbi; e++) {
+            const long i = b->idx[e];
+            h[e] = x->held[a][i] ? 0.0 : x->ah[a][e] / (x->V * rdsph_vol(x->vol[a], i));
+        }
+    }
     return 0;
 }
 
