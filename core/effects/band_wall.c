@@ -32,8 +32,8 @@
  * is static.
  *
  * The normal and curvature are the geometry's where it is analytic (the
- * gradient of the carrying phase's signed distance, and its divergence, by
- * central differences); else (voxels) the averaged normalised colour
+ * analytic gradient of the carrying phase's signed distance, and the
+ * divergence of that field by central differences); else (voxels) the averaged normalised colour
  * gradients and a corrected divergence of them.  On a circle the averaged
  * normal's direction errs with the lattice's orientation, and the steady
  * state kept a cos 4 theta error (2e-6 of C0 on the annulus) that did not
@@ -272,7 +272,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         double x[3];
         rdsph_lat_pos(L, (size_t)i, x);
         double ng[3];
-        if (analytic && !rdsph_geometry_normal(&sc->geo, carry, x, 1e-3 * L->dx, ng)) {
+        if (analytic && !rdsph_geometry_normal(&sc->geo, carry, x, ng)) {
             /* the geometry's own normal and curvature: the divergence of
              * its normal field, by central differences */
             double k = 0, hk = 1e-2 * L->dx;
@@ -280,8 +280,8 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
             for (int d = 0; d < dim && ok; d++) {
                 double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]}, np_[3], nm[3];
                 xp[d] += hk, xm[d] -= hk;
-                ok = !rdsph_geometry_normal(&sc->geo, carry, xp, 1e-3 * L->dx, np_) &&
-                     !rdsph_geometry_normal(&sc->geo, carry, xm, 1e-3 * L->dx, nm);
+                ok = !rdsph_geometry_normal(&sc->geo, carry, xp, np_) &&
+                     !rdsph_geometry_normal(&sc->geo, carry, xm, nm);
                 k += (np_[d] - nm[d]) / (2 * hk);
             }
             if (ok) {

@@ -92,7 +92,7 @@ static double projected_mag(const work *s, size_t i, const double *gi)
     if (s->analytic) {
         double x[3], ng[3];
         rdsph_lat_pos(L, i, x);
-        if (!rdsph_geometry_normal(&s->sc->geo, s->p0, x, 1e-4 * L->dx, ng)) {
+        if (!rdsph_geometry_normal(&s->sc->geo, s->p0, x, ng)) {
             double p = gi[0] * ng[0] + gi[1] * ng[1] + gi[2] * ng[2];
             return p > 0 ? p : 0;
         }

@@ -358,40 +358,44 @@ int rdsph_geometry_analytic(const rdsph_geometry *g)
     return 1;
 }
 
-/* Signed distance of phase p (> 0 inside), bounded: the shapes in order,
- * each one's phase taking its inside (later wins, as phase_at) -- a union
- * with p's shapes, a difference with the others'. */
-static double phase_distance(const rdsph_geometry *g, int p, const double *x)
+/* Signed distance of phase p (> 0 inside), bounded, and its gradient g:
+ * the shapes in order, each one's phase taking its inside (later wins, as
+ * phase_at) -- a union with p's shapes, a difference with the others';
+ * the gradient is the active term's (analytic, rdsph_shape_distance_grad). */
+static double phase_distance(const rdsph_geometry *g, int p, const double *x, double *grad)
 {
     const rdsph_case *c = g->c;
     double f = p == 0 ? HUGE_VAL : -HUGE_VAL;
+    grad[0] = grad[1] = grad[2] = 0;
     for (int k = 0; k < c->ngeo; k++) {
-        double d = rdsph_shape_distance(&c->geo[k], x, c->dim);
-        f = c->geo_phase[k] == p ? fmax(f, d) : fmin(f, -d);
+        double gk[3];
+        const double d = rdsph_shape_distance_grad(&c->geo[k], x, c->dim, gk);
+        if (c->geo_phase[k] == p) {
+            if (d > f)
+                f = d, memcpy(grad, gk, sizeof gk);
+        } else if (-d < f)
+            f = -d, grad[0] = -gk[0], grad[1] = -gk[1], grad[2] = -gk[2];
     }
     return f;
 }
 
-int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double h, double *n)
+int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double *n)
 {
     const int dim = g->c->dim;
     double nn = 0;
     n[0] = n[1] = n[2] = 0;
     if (!rdsph_geometry_analytic(g))
         return -1;
-    for (int d = 0; d < dim; d++) {
-        double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]};
-        xp[d] += h, xm[d] -= h;
-        n[d] = (phase_distance(g, p, xp) - phase_distance(g, p, xm)) / (2 * h);
+    const double f = phase_distance(g, p, x, n);
+    for (int d = 0; d < dim; d++)
         nn += n[d] * n[d];
-    }
-    /* an exact distance has |grad| = 1; much less is a kink (or infinity
-     * minus infinity: no boundary of p) */
-    if (!(nn > 0.25))
+    /* an exact distance has |grad| = 1; none (an infinite distance: no
+     * boundary of p) or a degenerate point gives no normal */
+    if (!isfinite(f) || !(nn > 0.25))
         return -1;
     nn = sqrt(nn);
-    for (int d = 0; d < dim; d++)
-        n[d] /= nn;
+    for (int d = 0; d < 3; d++)
+        n[d] = d < dim ? n[d] / nn : 0;
     return 0;
 }
 

@@ -47,10 +47,10 @@ int rdsph_geometry_cell_aligned(const rdsph_geometry *g);
 int rdsph_geometry_analytic(const rdsph_geometry *g);
 
 /* Unit normal at x of the boundary of phase p, pointing into p: the
- * gradient of the phase's signed distance (central differences, step h).
- * -1 where the geometry is not analytic or the gradient is degenerate (a
- * kink of the distance, or no boundary of p at all). */
-int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double h, double *n);
+ * gradient of the phase's signed distance (analytic: that of the shape
+ * whose surface is nearest in the phases' order).  -1 where
+ * the geometry is not analytic or there is no boundary of p. */
+int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double *n);
 
 /* Mask (1 = inside) of a shape of the case over all particles (ghost
  * positions too). */

@@ -11,5 +11,8 @@ int rdsph_shape_inside(const rdsph_shape *s, const double *x, int dim);
  * primitives and bounded for unions and differences; NaN where unknown
  * (images, porous structures). */
 double rdsph_shape_distance(const rdsph_shape *s, const double *x, int dim);
+/* The same, and (g not NULL) its gradient g (analytic; that of the active
+ * shape in unions and differences; 0 where undefined). */
+double rdsph_shape_distance_grad(const rdsph_shape *s, const double *x, int dim, double *g);
 
 #endif
