@@ -622,10 +622,10 @@ int rdsph_sim_step(rdsph_sim *s, double dt)
                     e->win = 0, e->due = 0;
                 else {
                     int at;
-                    const double close = e->pending;
-                    s->st.t += dt; /* the next window is planned from the step's end */
+                    const double close = e->pending, t = s->st.t;
+                    s->st.t = t + dt; /* the next window is planned from the step's end */
                     window_plan(s, e, &e->win, &w, &at);
-                    s->st.t -= dt;
+                    s->st.t = t;
                     e->wsync = at, e->due = 0, e->pending = -0.5 * w;
                     rc = run_window(s, e, close + 0.5 * w);
                 }
