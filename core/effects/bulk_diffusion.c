@@ -249,6 +249,19 @@ double *rdsph_bulk_diffusion_rates(void *state)
     return ((bulk *)state)->rate;
 }
 
+/* C over this rank's interior rows from src (the particles held) */
+static void rows_copy(const rdsph_lattice *L, double *dst, const double *src)
+{
+    int z0, z1, y0, y1;
+    rdsph_par_rows(L, 2, &z0, &z1);
+    rdsph_par_rows(L, 1, &y0, &y1);
+    for (int z = z0; z < z1; z++)
+        for (int y = y0; y < y1; y++) {
+            const size_t base = rdsph_lat_index(L, L->g[0], y, z);
+            memcpy(dst + base, src + base, sizeof(double) * (size_t)L->n[0]);
+        }
+}
+
 /* From the rates: book the inflow, update C (keeping the old values in the
  * rate buffer), check the bounds, restore on failure, then the implicit
  * Dirichlet relaxation. */
@@ -305,11 +318,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
         for (size_t i = L->w0; i < L->w1 && first < 0; i++)
             if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(C[i] >= cmin))
                 first = (long)i, v = C[i];
-        for (int z = z0; z < z1; z++)
-            for (int y = y0; y < y1; y++) {
-                const size_t base = rdsph_lat_index(L, L->g[0], y, z);
-                memcpy(C + base, R + base, sizeof(double) * (size_t)nx);
-            }
+        rows_copy(L, C, R);
         b->negative = isfinite(v);
         return rdsph_fail_set(err, RDSPH_ENUMERIC, sp, -1, first,
                               isfinite(v) ? "negative concentration" : "non-finite concentration",
@@ -327,19 +336,6 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     }
     ctx->inflow[sp] += in * L->V;
     return 0;
-}
-
-/* C over this rank's interior rows from src (the particles held) */
-static void rows_copy(const rdsph_lattice *L, double *dst, const double *src)
-{
-    int z0, z1, y0, y1;
-    rdsph_par_rows(L, 2, &z0, &z1);
-    rdsph_par_rows(L, 1, &y0, &y1);
-    for (int z = z0; z < z1; z++)
-        for (int y = y0; y < y1; y++) {
-            const size_t base = rdsph_lat_index(L, L->g[0], y, z);
-            memcpy(dst + base, src + base, sizeof(double) * (size_t)L->n[0]);
-        }
 }
 
 /* Forward Euler on eq. (12) keeps C >= its floor only for dt times the

@@ -27,7 +27,7 @@ typedef struct work {
     double *cgrad; /* colour gradients of candidate particles (3 per particle) */
     int analytic;  /* the geometry has signed distances: normals from it */
     int p0;        /* the colour's phase */
-    float *unit;   /* the gradients' unit vectors (3 per particle), or NULL */
+    float *unit;   /* the gradients' unit vectors (3 per particle: averaged normals) */
 } work;
 
 static void colour_build(const work *s, int k)
@@ -86,9 +86,7 @@ static void colour_grad(const work *s, size_t i, double *g)
 static double projected_mag(const work *s, size_t i, const double *gi)
 {
     const rdsph_lattice *L = &s->sc->L;
-    const double *cgrad = s->cgrad;
     const rdsph_stencil *st = &L->st;
-    double gl = sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]);
     if (s->analytic) {
         double x[3], ng[3];
         rdsph_lat_pos(L, i, x);
@@ -97,23 +95,13 @@ static double projected_mag(const work *s, size_t i, const double *gi)
             return p > 0 ? p : 0;
         }
     }
+    const double gl = sqrt(gi[0] * gi[0] + gi[1] * gi[1] + gi[2] * gi[2]);
     double n[3] = {st->W0 * gi[0] / gl, st->W0 * gi[1] / gl, st->W0 * gi[2] / gl};
-    if (s->unit) /* the neighbours' unit gradients, normalised once (0 where flat) */
-        for (int q = 0; q < st->n; q++) {
-            const float *u = s->unit + 3 * (size_t)((long)i + st->off[q]);
-            for (int d = 0; d < 3; d++)
-                n[d] += st->W[q] * u[d];
-        }
-    else
-        for (int q = 0; q < st->n; q++) {
-            size_t j = (size_t)((long)i + st->off[q]);
-            const double *g = cgrad + 3 * j;
-            double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-            if (!(m > 0))
-                continue;
-            for (int d = 0; d < 3; d++)
-                n[d] += st->W[q] * g[d] / m;
-        }
+    for (int q = 0; q < st->n; q++) { /* the neighbours' unit gradients (0 where flat) */
+        const float *u = s->unit + 3 * (size_t)((long)i + st->off[q]);
+        for (int d = 0; d < 3; d++)
+            n[d] += st->W[q] * u[d];
+    }
     double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     double p = (gi[0] * n[0] + gi[1] * n[1] + gi[2] * n[2]) / nl;
     return p > 0 ? p : 0;
@@ -151,7 +139,7 @@ static void hand_over(const rdsph_stencil *st, const double *area, const unsigne
 
 /* Where the colour is 0/1 (voxels on the lattice's cells), the particles
  * whose colour gradient can be non-zero: those with a jump of the colour
- * between two face neighbours in the box of the stencil's reach (3 cells)
+ * between two face neighbours in the box of the stencil's reach (RDSPH_GHOST)
  * around them, by a dilation along each axis in turn; 1 = compute.  A
  * path from a particle to any stencil neighbour of another colour crosses
  * such a jump inside the box.  Within the reach of the window's ends
@@ -169,7 +157,7 @@ static unsigned char *jump_mask(const work *s)
         free(a), free(t);
         return NULL;
     }
-    const long edge = 4 * str[L->dim - 1]; /* the reach's planes and one */
+    const long edge = (RDSPH_GHOST + 1) * str[L->dim - 1]; /* the reach's planes and one */
 #pragma omp parallel for schedule(static)
     for (long i = w0 + edge; i < w1 - edge; i++) {
         unsigned char f = 0;
@@ -182,7 +170,7 @@ static unsigned char *jump_mask(const work *s)
 #pragma omp parallel for schedule(static)
         for (long i = w0 + edge; i < w1 - edge; i++) {
             unsigned char f = 0;
-            for (int k = -3; k <= 3; k++) {
+            for (int k = -RDSPH_GHOST; k <= RDSPH_GHOST; k++) {
                 const long j = i + k * sd;
                 f |= a[j];
             }
@@ -276,16 +264,16 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             cgrad[3 * L->ghost[q] + d] = (flip ? -1 : 1) * cgrad[3 * L->gsrc[q] + d];
         }
     /* the averaged normals' unit vectors, once (single precision: they set
-     * directions; a lattice plane's are exact); without the room, each
-     * area normalises its neighbours' own */
-    if (!wk.analytic && (wk.unit = malloc(sizeof(float) * 3 * L->np))) {
+     * directions; a lattice plane's are exact); analytic shapes read them
+     * only where the geometry gives no normal */
+    if (!(wk.unit = malloc(sizeof(float) * 3 * L->np)))
+        goto oom;
 #pragma omp parallel for schedule(static)
-        for (size_t i = 0; i < L->np; i++) {
-            const double *g = cgrad + 3 * i;
-            const double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-            for (int d = 0; d < 3; d++)
-                wk.unit[3 * i + d] = m > 0 ? (float)(g[d] / m) : 0.0f;
-        }
+    for (size_t i = 0; i < L->np; i++) {
+        const double *g = cgrad + 3 * i;
+        const double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        for (int d = 0; d < 3; d++)
+            wk.unit[3 * i + d] = m > 0 ? (float)(g[d] / m) : 0.0f;
     }
     /* areas of eq. (7) on both sides, then the band of the carrying sides */
     area = calloc(L->np, sizeof(double));

@@ -252,7 +252,7 @@ static void rkl2_step(surfdiff *sd, double *m, int a, double dt, rdsph_surface_r
 {
     const size_t n = sd->b->nbi;
     const int s = sd->stages;
-    const double w1 = 4.0 / (s * s + s - 2);
+    const double w1 = 4.0 / (s * s + s - 2); /* 1 / rdsph_rkl2_reach(s) */
     double *restrict y0 = sd->old + (size_t)a * sd->b->nb, *restrict l0 = sd->l0;
     double *yp = sd->mprev, *yc = sd->mstar; /* y(j-2), y(j-1) */
     memcpy(y0, m, sizeof(double) * n);

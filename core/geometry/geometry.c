@@ -253,6 +253,16 @@ static int inside(const rdsph_geometry *g, const rdsph_shape *s, const double *x
     return rdsph_shape_inside(s, x, c->dim);
 }
 
+static int shape_analytic(const rdsph_shape *s)
+{
+    if (s->kind == RDSPH_SHAPE_IMAGE || s->kind == RDSPH_SHAPE_POROUS)
+        return 0;
+    for (int i = 0; i < s->nkids; i++)
+        if (!shape_analytic(&s->kids[i]))
+            return 0;
+    return 1;
+}
+
 int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_lattice *L, int parts,
                         rdsph_err *err)
 {
@@ -260,6 +270,9 @@ int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_latt
     g->c = c;
     for (int d = 0; d < 3; d++)
         g->n[d] = L->n[d];
+    g->analytic = 1;
+    for (int k = 0; k < c->ngeo; k++)
+        g->analytic &= shape_analytic(&c->geo[k]);
     int bad = 0;
     for (int k = 0; k < c->ngeo && !bad && (parts & RDSPH_GEO_PHASES); k++)
         bad = resolve(g, L, &c->geo[k]);
@@ -339,23 +352,9 @@ int rdsph_geometry_cell_aligned(const rdsph_geometry *g)
     return 1;
 }
 
-static int shape_analytic(const rdsph_shape *s)
-{
-    if (s->kind == RDSPH_SHAPE_IMAGE || s->kind == RDSPH_SHAPE_POROUS)
-        return 0;
-    for (int i = 0; i < s->nkids; i++)
-        if (!shape_analytic(&s->kids[i]))
-            return 0;
-    return 1;
-}
-
 int rdsph_geometry_analytic(const rdsph_geometry *g)
 {
-    const rdsph_case *c = g->c;
-    for (int k = 0; k < c->ngeo; k++)
-        if (!shape_analytic(&c->geo[k]))
-            return 0;
-    return 1;
+    return g->analytic;
 }
 
 /* Signed distance of phase p (> 0 inside), bounded, and its gradient g:
@@ -384,7 +383,7 @@ int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, doubl
     const int dim = g->c->dim;
     double nn = 0;
     n[0] = n[1] = n[2] = 0;
-    if (!rdsph_geometry_analytic(g))
+    if (!g->analytic)
         return -1;
     const double f = phase_distance(g, p, x, n);
     for (int d = 0; d < dim; d++)

@@ -14,6 +14,7 @@ typedef struct rdsph_geometry {
     const rdsph_case *c;
     int n[3]; /* interior lattice the generated voxels cover */
     int ngen, cap;
+    int analytic;              /* every phase shape is analytic (rdsph_geometry_analytic) */
     const rdsph_shape **shape; /* generated shapes ... */
     unsigned char **vox;       /* ... and their voxels over the interior lattice */
 } rdsph_geometry;
