@@ -1,7 +1,7 @@
 /* bench.c — tools/bench: particle-steps per second of each effect on a
  * 3D porous-like scene (128 x 128 x 64 = 1,048,576 particles, dx = 0.25,
  * overlapping-sphere structure, Langmuir with surface diffusion), one and
- * two OpenMP threads, median of repeats; the *_naive twins (the surface
+ * two OpenMP threads taken in turn, median of repeats; the *_naive twins (the surface
  * ones are pair loops over the whole band, so on a 32 x 32 x 32 cut of
  * the same structure, with the fast kernels beside them); the limit of a
  * bulk stencil sweep on this machine, measured in the same run (the probe:
@@ -74,17 +74,34 @@ static void apply(rdsph_sim *s, const char *name, double dt)
     }
 }
 
-static double time_it(rdsph_sim *s, const char *name, int reps, int threads, size_t count)
+/* The rates on one and on two threads, taken in turn (1, 2, 1, 2, ...)
+ * so that a spell of load on the host falls on both: run(arg) is timed
+ * reps times on each; rate = count / median seconds. */
+typedef void (*timed_fn)(void *arg);
+static void time_pair(timed_fn run, void *arg, int reps, double count, double rate[2])
 {
-    omp_set_num_threads(threads);
-    double t[64];
-    apply(s, name, s->dt * 1e-3); /* warm-up */
-    for (int r = 0; r < reps; r++) {
-        double t0 = rdsph_wtime();
-        apply(s, name, s->dt * 1e-3);
-        t[r] = rdsph_wtime() - t0;
-    }
-    return (double)count / median(t, reps);
+    double t[2][64];
+    for (int r = 0; r <= reps; r++)
+        for (int h = 0; h < 2; h++) {
+            omp_set_num_threads(h + 1);
+            const double t0 = rdsph_wtime();
+            run(arg);
+            if (r > 0) /* the first of each warms up */
+                t[h][r - 1] = rdsph_wtime() - t0;
+        }
+    for (int h = 0; h < 2; h++)
+        rate[h] = count / median(t[h], reps);
+}
+
+typedef struct one_effect {
+    rdsph_sim *s;
+    const char *name;
+} one_effect;
+
+static void run_effect(void *arg)
+{
+    one_effect *o = arg;
+    apply(o->s, o->name, o->s->dt * 1e-3);
 }
 
 /* One row of the probe over the stencil's n entries. */
@@ -115,52 +132,51 @@ static void probe_sweep(const rdsph_lattice *L, const double *C, double *dC)
         }
 }
 
+typedef struct probe_state {
+    const rdsph_lattice *L;
+    double *C, *dC;
+} probe_state;
+
+static void probe_run(void *arg)
+{
+    probe_state *p = arg;
+    probe_sweep(p->L, p->C, p->dC);
+    double *restrict C = p->C;
+    const double *restrict dC = p->dC;
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < p->L->np; i++)
+        C[i] -= 1e-4 * dC[i];
+}
+
 /* The probe: dC_i = sum_q lap_q (C_i - C_j) over the lattice's stencil with
  * D uniform, swept row by row (stencil entry outer, x inner, vectorised),
- * then C -= 1e-4 dC; particle-steps per second on the current threads. */
-static double probe(const rdsph_lattice *L, int reps)
+ * then C -= 1e-4 dC; particle-steps per second on one and two threads. */
+static void probe(const rdsph_lattice *L, int reps, double rate[2])
 {
     const size_t bytes = (sizeof(double) * L->np + 63) / 64 * 64;
-    double *C = aligned_alloc(64, bytes), *dC = aligned_alloc(64, bytes);
-    if (!C || !dC) {
-        free(C), free(dC);
-        return 0;
+    probe_state p = {L, aligned_alloc(64, bytes), aligned_alloc(64, bytes)};
+    rate[0] = rate[1] = 0;
+    if (!p.C || !p.dC) {
+        free(p.C), free(p.dC);
+        return;
     }
     unsigned long long r = 88172645463325252ULL;
     for (size_t i = 0; i < L->np; i++) {
         r ^= r << 13, r ^= r >> 7, r ^= r << 17;
-        C[i] = (double)(r >> 11) * 0x1.0p-53;
-        dC[i] = 0;
+        p.C[i] = (double)(r >> 11) * 0x1.0p-53;
+        p.dC[i] = 0;
     }
-    double t[64];
-    for (int k = 0; k <= reps; k++) {
-        const double t0 = rdsph_wtime();
-        probe_sweep(L, C, dC);
-#pragma omp parallel for schedule(static)
-        for (size_t i = 0; i < L->np; i++)
-            C[i] -= 1e-4 * dC[i];
-        if (k > 0) /* the first sweep warms up */
-            t[k - 1] = rdsph_wtime() - t0;
-    }
-    free(C), free(dC);
-    return (double)L->nint / median(t, reps);
+    time_pair(probe_run, &p, reps, (double)L->nint, rate);
+    free(p.C), free(p.dC);
 }
 
 /* One multirate cycle (s->multirate steps, every effect run at least once)
  * per timing: particle-steps per second of the whole step. */
-static double cycle_rate(rdsph_sim *s, int reps, int threads)
+static void cycle_run(void *arg)
 {
-    omp_set_num_threads(threads);
-    const int m = s->multirate;
-    double t[64];
-    for (int k = 0; k <= reps; k++) {
-        const double t0 = rdsph_wtime();
-        for (int n = 0; n < m; n++)
-            rdsph_sim_step(s, s->dt * 1e-3);
-        if (k > 0)
-            t[k - 1] = rdsph_wtime() - t0;
-    }
-    return (double)s->sc.L.nint * m / median(t, reps);
+    rdsph_sim *s = arg;
+    for (int n = 0; n < s->multirate; n++)
+        rdsph_sim_step(s, s->dt * 1e-3);
 }
 
 /* Seconds per output (fields and XDMF) over the first 16 and the last 16
@@ -286,18 +302,20 @@ int main(int argc, char **argv)
     const int ne = (int)(sizeof e / sizeof e[0]);
     double one[16] = {0}, two[16] = {0};
     for (int k = 0; k < ne; k++) {
-        one[k] = time_it(e[k].sim, e[k].effect, e[k].reps, 1, e[k].count);
-        two[k] = time_it(e[k].sim, e[k].effect, e[k].reps, 2, e[k].count);
+        one_effect o = {e[k].sim, e[k].effect};
+        double rate[2];
+        time_pair(run_effect, &o, e[k].reps, (double)e[k].count, rate);
+        one[k] = rate[0], two[k] = rate[1];
         const char *where = e[k].sim == &s || e[k].sim == &sb ? "bench" : "cut";
         printf("%s,1,%.4g,%s\n%s,2,%.4g,%s\n", e[k].name, one[k], where, e[k].name, two[k], where);
         fflush(stdout);
     }
-    const double full1 = cycle_rate(&sm, reps, 1), full2 = cycle_rate(&sm, reps, 2);
+    double full[2], pr[2];
+    time_pair(cycle_run, &sm, reps, (double)sm.sc.L.nint * sm.multirate, full);
+    const double full1 = full[0], full2 = full[1];
     printf("full-step,1,%.4g,bench\nfull-step,2,%.4g,bench\n", full1, full2);
-    omp_set_num_threads(1);
-    const double pr1 = probe(&s.sc.L, reps);
-    omp_set_num_threads(2);
-    const double pr2 = probe(&s.sc.L, reps);
+    probe(&s.sc.L, reps, pr);
+    const double pr1 = pr[0], pr2 = pr[1];
     printf("probe,1,%.4g,bench\nprobe,2,%.4g,bench\n", pr1, pr2);
     printf("# bulk diffusion, one core: %.3g particle-steps/s = %.2f x the probe (%.3g); naive "
            "pair loop %.3g: %.0fx\n",

@@ -37,11 +37,15 @@ static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
 void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C)
 {
     const rdsph_lattice *L = &sc->L;
-    const double *D = sc->D[sp];
-    for (size_t q = 0; q < L->nghost; q++)
-        C[L->ghost[q]] = D[L->ghost[q]] > 0 ? C[L->gsrc[q]] : 0.0;
-    /* fixed-face ghosts come after the interior reservoir entries */
-    for (size_t q = sc->nfix_interior[sp]; q < sc->nfix[sp]; q++)
+    const double *restrict D = sc->D[sp];
+    const long *restrict ghost = L->ghost, *restrict gsrc = L->gsrc;
+    const long ng = (long)L->nghost, f0 = (long)sc->nfix_interior[sp], f1 = (long)sc->nfix[sp];
+#pragma omp parallel for schedule(static) if (ng >= RDSPH_OMP_GRAIN)
+    for (long q = 0; q < ng; q++)
+        C[ghost[q]] = D[ghost[q]] > 0 ? C[gsrc[q]] : 0.0;
+        /* fixed-face ghosts come after the interior reservoir entries */
+#pragma omp parallel for schedule(static) if (f1 - f0 >= RDSPH_OMP_GRAIN)
+    for (long q = f0; q < f1; q++)
         C[sc->fix[sp][q]] = sc->fixval[sp][q];
 }
 

@@ -170,11 +170,16 @@ void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);
 /* OpenMP in the step: a loop over fewer than RDSPH_OMP_GRAIN particles
  * runs on one thread (a barrier costs more than the work, and a thread
  * descheduled on a shared machine would stall the others at every one).
- * The band sweeps hand out chunks dynamically, so a thread on a busy core
- * takes fewer; the bulk sweep and the exchange stay static (dynamic
- * chunks cost them 15-20 % of their two-thread speed-up in cache reuse).
- * Only loops whose iterations write their own outputs (or reduce integers)
- * are dynamic: results stay bitwise independent of the thread count. */
+ * The step's sweeps are static, and their shares agree: the bulk's rows,
+ * the band's entries and the band's blocks (ordered slab by slab in z,
+ * interface_band.c) each give a thread a range of planes, so that what one
+ * sweep writes the next reads from the same core's cache.  Dynamic chunks
+ * interleaved the threads, each reading much of its data from the other
+ * core: two threads gave 1.79x in the surface diffusion and 1.70x in the
+ * averaging, static 1.97x and 1.98x (medians of 9 alternating runs of the
+ * bench scene on a shared 2-core host).  Only set-up loops whose iterations
+ * write their own outputs (or reduce integers) are dynamic: results stay
+ * bitwise independent of the thread count. */
 #define RDSPH_OMP_GRAIN 32768
 
 #endif

@@ -511,15 +511,22 @@ static int band_avg(rdsph_band *b, const rdsph_stencil *st)
 
 /* The blocks (scene.h): a tile of 16 rows reads 5 x 20 rows of each
  * field about it, 0.1 MB a field at 134 particles a row (whole planes
- * would be 0.7 MB).  A block's result does not depend on the order. */
+ * would be 0.7 MB).  The tiles come slab by slab of 16 planes in z, so that
+ * the sweeps' static share of a thread is a range of planes, as the
+ * bulk's rows and the band's entries are: what one effect writes, the next
+ * reads on the same core (interleaved, a thread read half of its lines
+ * from the other core's cache: 2 threads gave 1.67x).  A block's result
+ * does not depend on the order. */
 #define RDSPH_BAND_TILE 16
+#define RDSPH_BAND_SLAB 16
 static int band_blocks(rdsph_band *b, const rdsph_lattice *L)
 {
     size_t n = 0;
     for (size_t e = 0; e < b->nbi; e++) /* interior entries ascend in the lattice */
         if (e == 0 || b->idx[e] / 8 != b->idx[e - 1] / 8)
             n++;
-    const int nt = (L->N[1] + RDSPH_BAND_TILE - 1) / RDSPH_BAND_TILE;
+    const int ny = (L->N[1] + RDSPH_BAND_TILE - 1) / RDSPH_BAND_TILE;
+    const int nt = ny * ((L->N[2] + RDSPH_BAND_SLAB - 1) / RDSPH_BAND_SLAB);
     size_t *start = calloc((size_t)nt + 1, sizeof(size_t));
     b->nblk = n;
     b->blk = malloc(sizeof(long) * (n + 1));
@@ -529,7 +536,9 @@ static int band_blocks(rdsph_band *b, const rdsph_lattice *L)
         free(start);
         return -1;
     }
-#define TILE(i) ((size_t)(i) / (size_t)L->N[0] % (size_t)L->N[1] / RDSPH_BAND_TILE)
+#define TILE(i)                                                                                    \
+    ((size_t)(i) / ((size_t)L->N[0] * (size_t)L->N[1]) / RDSPH_BAND_SLAB * (size_t)ny +            \
+     (size_t)(i) / (size_t)L->N[0] % (size_t)L->N[1] / RDSPH_BAND_TILE)
     for (size_t e = 0; e < b->nbi; e++)
         if (e == 0 || b->idx[e] / 8 != b->idx[e - 1] / 8)
             start[TILE(b->idx[e] / 8 * 8) + 1]++;

@@ -65,7 +65,7 @@ static void average_blocks(const rdsph_band *b, const rdsph_lattice *L, const do
             off[n] = st->off[q], w[n++] = st->W[q];
     const long nblk = (long)b->nblk;
     const double W0 = st->W0;
-#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
     for (long k = 0; k < nblk; k++) {
         if (!rdsph_par_block(L, b->blk[k])) /* another rank's */
             continue;

@@ -146,12 +146,12 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
     for (long e = 0; e < nb; e++)
         g[idx[e]] = G[e];
     if (L->dim == 3) {
-#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
             if (rdsph_par_block(L, b->blk[k]))
                 grad_block(sd, k, Ds, 3);
     } else {
-#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
             if (rdsph_par_block(L, b->blk[k]))
                 grad_block(sd, k, Ds, 2);
@@ -167,12 +167,12 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
             fz[i] = f & 4 ? -fz[j] : fz[j];
     }
     if (L->dim == 3) {
-#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
             if (rdsph_par_block(L, b->blk[k]))
                 div_block(sd, k, dm, 3);
     } else {
-#pragma omp parallel for schedule(dynamic, 1024) if (nblk >= RDSPH_OMP_GRAIN / 32)
+#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
             if (rdsph_par_block(L, b->blk[k]))
                 div_block(sd, k, dm, 2);
