@@ -28,17 +28,6 @@ static inline rdsph_v8 ld8(const double *p)
     return v;
 }
 
-/* Eight lanes kept where m has all bits set, zero elsewhere (not a
- * product: a non-finite value off the band must not reach the fields). */
-static inline rdsph_v8 keep8(rdsph_v8 v, rdsph_m8 m)
-{
-    rdsph_m8 b;
-    memcpy(&b, &v, sizeof b);
-    b &= m;
-    memcpy(&v, &b, sizeof v);
-    return v;
-}
-
 /* eq. (10) at block k, and lambda = D_s |grad c| P grad Gamma into the
  * fields.  The stencil is summed by its symmetric pairs (e_-q = -e_q, the
  * same lap): sum_q w_q f(x_i + e_q) = sum_pairs w_q (f(x_i + e_q) - f(x_i - e_q)).
@@ -77,13 +66,15 @@ static inline void grad_block(const surfdiff *sd, long k, double Ds, const int D
         if (DIM == 3)
             gz -= gn * nz;
     }
-    const rdsph_m8 m = sd->lane[k];
-    double *restrict fx = sd->fl + i, *restrict fy = fx + sd->sc->L.np;
-    gx = keep8(gx, m), gy = keep8(gy, m);
-    memcpy(fx, &gx, sizeof gx), memcpy(fy, &gy, sizeof gy);
-    if (DIM == 3) {
-        gz = keep8(gz, m);
-        memcpy(fy + sd->sc->L.np, &gz, sizeof gz);
+    double *restrict fx = sd->fl + i, *restrict fy = fx + sd->sc->L.np,
+                     *restrict fz = fy + sd->sc->L.np;
+    /* the band's lanes only: off the band the fields stay 0, and a block
+     * may end in the lanes of another (blocks start at a band particle) */
+    for (unsigned m = sd->b->bits[k]; m; m &= m - 1) {
+        const int l = __builtin_ctz(m);
+        fx[l] = gx[l], fy[l] = gy[l];
+        if (DIM == 3)
+            fz[l] = gz[l];
     }
 }
 
@@ -338,22 +329,20 @@ void rdsph_surface_diffusion_free(void *state)
     if (!sd)
         return;
     free(sd->lam), free(sd->dm), free(sd->old), free(sd->fl);
-    free(sd->lane), free(sd->pad);
+    free(sd->pad);
     free(sd->mstar), free(sd->gstar), free(sd->dm2), free(sd->mprev), free(sd->l0);
     free(sd);
 }
 
 /* Each block's lanes (the band's blocks, scene.h): S_i, ginv_i A_i / V_i
- * (zero off the band) and, for the tangential mode, the normals, and the
- * lanes' masks. */
+ * (zero off the band) and, for the tangential mode, the normals. */
 static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
 {
     const rdsph_stencil *st = &L->st;
     const size_t n = b->nblk;
     sd->npad = sd->tangential ? 7 : 4;
-    sd->lane = aligned_alloc(64, sizeof(rdsph_m8) * (n + 1));
     sd->pad = aligned_alloc(64, sizeof(double) * 8 * (size_t)sd->npad * (n + 1));
-    if (!sd->lane || !sd->pad)
+    if (!sd->pad)
         return -1;
     const long nk = (long)n;
 #pragma omp parallel for schedule(dynamic, 1024)
@@ -362,7 +351,6 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
         memset(P, 0, sizeof(double) * 8 * (size_t)sd->npad);
         long e = b->be0[k];
         for (int l = 0; l < 8; l++) {
-            sd->lane[k][l] = b->bits[k] >> l & 1 ? -1 : 0;
             if (!(b->bits[k] >> l & 1))
                 continue;
             const long i = b->idx[e];

@@ -5,9 +5,6 @@
 
 #include "effect.h"
 
-/* Eight lane masks (all bits set: the lane is kept). */
-typedef long long rdsph_m8 __attribute__((vector_size(64)));
-
 typedef struct surfdiff {
     const rdsph_scene *sc;
     const rdsph_band *b;
@@ -18,7 +15,6 @@ typedef struct surfdiff {
     int tangential;                /* project on the tangent plane (band normals exist) */
     double *lam;                   /* 3 nb: lambda_i of eq. (9) (the naive twin's) */
     /* the fast sweeps (surface_diffusion.c), over the band's blocks */
-    rdsph_m8 *lane;                 /* -1 where a lane is an interior band entry */
     int npad;                       /* rows of 8 lanes in pad: 4, or 7 (tangential) */
     double *pad;                    /* per block: S_x, S_y, S_z, ginv A / V (n_x, n_y, n_z) */
     int npair;                      /* the stencil's symmetric pairs (q, -q) */

@@ -30,9 +30,12 @@ typedef struct rdsph_band {
     long ell_unresolved; /* band particles with no wall along their normal (ell = 0) */
     double *avg;         /* nbi: 1 / sum_j W_ij A_j of eq. (11) (self included) */
     /* The band's blocks for the row-vectorised sweeps (eq. (9)-(11)): the
-     * lattice's particles in aligned groups of eight (a block's first index
-     * is a multiple of 8) that hold interior band entries, in tiles of
-     * RDSPH_BAND_TILE lattice rows in y, each from the bottom plane up, so
+     * lattice's particles in groups of eight consecutive ones that hold
+     * interior band entries, each starting at a band particle (blocks do
+     * not share a band particle, but a block's last lanes can be the
+     * first of the next block's: a sweep writes a block's band lanes
+     * only), in tiles of RDSPH_BAND_TILE lattice rows in y within slabs of
+     * RDSPH_BAND_SLAB planes in z, each from the slab's bottom plane up, so
      * that the five planes of rows the stencil reads around a tile stay in
      * the core's cache for the next plane.  A block's band entries are
      * consecutive, from be0, in the order of its lanes. */
