@@ -48,6 +48,7 @@ typedef struct rdsph_run_stats {
     char xmf[1024];           /* the XDMF file beside the output */
     double flux[RDSPH_MAXSP]; /* surface mass gained per time over the last step */
     double output_seconds;    /* of writing the outputs after the first */
+    double open_seconds;      /* of creating the file (or reopening it) and the first output */
 } rdsph_run_stats;
 
 /* SIGINT, SIGTERM and SIGHUP from now on set a flag that rdsph_run_loop

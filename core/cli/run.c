@@ -125,6 +125,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     rdsph_lattice *L = &s->sc.L;
     const int root = is_root(s);
     int rc = 0;
+    const double t_open = rdsph_wtime();
     if (resume) { /* continue in outfile from its last complete output */
         rc = rdsph_output_resume_par(&o, outfile, s, &err); /* rank 0 reads, the others take */
         if (!rc && info)
@@ -140,6 +141,8 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         rdsph_output_close(&o);
         return rc;
     }
+    if (st)
+        st->open_seconds = rdsph_wtime() - t_open;
     if (on_output)
         on_output(s, arg);
     rdsph_run_catch_interrupt();
@@ -349,14 +352,17 @@ static void time_report(const rdsph_sim *s, double total, const rdsph_run_stats 
             const int t = order[b];
             order[b] = order[b - 1], order[b - 1] = t;
         }
-    const double setup = total - st->wall, other = st->wall - stepped - st->output_seconds;
+    /* the file's creation and the first output are the outputs' */
+    const double setup = total - st->wall - st->open_seconds,
+                 other = st->wall - stepped - st->output_seconds;
     printf("  time: set-up %.2f s, stepping %.2f s (", setup, stepped);
     for (int k = 0; k < n; k++) {
         char name[160];
         rdsph_plan_label(p, order[k], &s->sc, name, sizeof name);
         printf("%s%s %.2f", k ? ", " : "", name, p->e[order[k]].seconds);
     }
-    printf("), outputs %.2f s, the rest %.2f s\n", st->output_seconds, other > 0 ? other : 0.0);
+    printf("), outputs %.2f s (the file's creation and the first %.2f), the rest %.2f s\n",
+           st->open_seconds + st->output_seconds, st->open_seconds, other > 0 ? other : 0.0);
 }
 
 static int run_cmd(int argc, char **argv, int nranks)

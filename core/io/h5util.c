@@ -232,18 +232,40 @@ static int close_z(hid_t ds, const char *units, herr_t rc)
     return ds < 0 || rc < 0 ? -1 : 0;
 }
 
+/* zlib's stream of src (n bytes) into dst (room *len), deflate at level
+ * with strategy: Z_RLE (run-length matches only) for the fields, whose
+ * shuffled bytes are runs of equal bytes (the high bytes of the values,
+ * the zeros off the band and in the solid): on porous Case 2's fields 2-3x
+ * faster than the default matching and 5-10 % smaller; the default for
+ * the positions, whose rows repeat (a third of the size).  Any inflate
+ * reads either. */
+static int deflate_rle(unsigned char *dst, uLongf *len, const unsigned char *src, size_t n,
+                       int level, int strategy)
+{
+    z_stream zs;
+    memset(&zs, 0, sizeof zs);
+    if (deflateInit2(&zs, level, Z_DEFLATED, 15, 8, strategy) != Z_OK)
+        return -1;
+    zs.next_in = (unsigned char *)src, zs.avail_in = (uInt)n;
+    zs.next_out = dst, zs.avail_out = (uInt)*len;
+    const int rc = deflate(&zs, Z_FINISH);
+    *len = zs.total_out;
+    deflateEnd(&zs);
+    return rc == Z_STREAM_END ? 0 : -1;
+}
+
 /* The chunks of a dataset made by create_z (rows x cols elements of esize
  * bytes, RDSPH_H5_CHUNK rows a chunk), filtered by the threads and written
  * whole (H5Dwrite_chunk): what HDF5's shuffle and deflate filters store
- * (the bytes of the elements by significance, then zlib's compress2), so
+ * (the bytes of the elements by significance, then a zlib stream), so
  * every reader decodes them as usual, in the wall time of a fraction of the
  * chunks (a 1M-particle field: 0.3 s by HDF5's filters on one core).  A
  * chunk's bytes depend only on its data: the file does not depend on the
  * thread count.  Chunks past the end are padded with HDF5's fill value, 0. */
 static herr_t write_chunks(hid_t ds, const void *data, size_t esize, hsize_t rows, hsize_t cols,
-                           int level)
+                           int level, int strategy, hsize_t first, hsize_t all)
 {
-    const hsize_t crow = rows < RDSPH_H5_CHUNK ? rows : RDSPH_H5_CHUNK;
+    const hsize_t crow = all < RDSPH_H5_CHUNK ? all : RDSPH_H5_CHUNK;
     const size_t cbytes = (size_t)(crow * cols) * esize, n = (size_t)(crow * cols);
     const long nch = (long)((rows + crow - 1) / crow);
     const long group = 8; /* chunks in memory at once */
@@ -265,10 +287,10 @@ static herr_t write_chunks(hid_t ds, const void *data, size_t esize, hsize_t row
                 for (size_t i = 0; i < n; i++)
                     dst[j * n + i] = i < have ? src[i * esize + j] : 0;
             zlen[c] = bound;
-            fail |= compress2(z + (size_t)c * bound, &zlen[c], dst, (uLong)cbytes, level) != Z_OK;
+            fail |= deflate_rle(z + (size_t)c * bound, &zlen[c], dst, cbytes, level, strategy) != 0;
         }
         for (long c = 0; !fail && c < m; c++) {
-            const hsize_t off[2] = {(hsize_t)(c0 + c) * crow, 0};
+            const hsize_t off[2] = {first + (hsize_t)(c0 + c) * crow, 0};
             fail =
                 H5Dwrite_chunk(ds, H5P_DEFAULT, 0, off, (size_t)zlen[c], z + (size_t)c * bound) < 0;
         }
@@ -285,7 +307,7 @@ int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hs
         dims[0] > 0 && level > 0 && !share.rows && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0;
     herr_t rc = ds < 0     ? -1
                 : filtered ? write_chunks(ds, data, H5Tget_size(type), dims[0],
-                                          rank > 1 ? dims[1] : 1, level)
+                                          rank > 1 ? dims[1] : 1, level, Z_RLE, 0, dims[0])
                            : write_all(ds, type, data);
     return close_z(ds, units, rc);
 }
@@ -316,6 +338,10 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
         pieces = most;
     }
 #endif
+    /* a file of one writer, compressed: the pieces' chunks filtered by the
+     * threads (write_chunks) */
+    const int filtered = rows > 0 && level > 0 && !share.rows && piece % crow == 0 &&
+                         H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0;
     hid_t dx = xfer();
     for (hsize_t k = 0; rc >= 0 && k < pieces; k++) {
         const hsize_t r0 = a + k * piece;
@@ -323,6 +349,11 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
         const hsize_t start[2] = {r0, 0}, count[2] = {nr, cols};
         if (nr)
             fill(ctx, r0, nr, buf);
+        if (filtered) {
+            rc = write_chunks(ds, buf, sizeof(double), nr, cols, level, Z_DEFAULT_STRATEGY, r0,
+                              rows);
+            continue;
+        }
         hid_t ms = H5Screate_simple(2, count, NULL);
         if (nr)
             rc = H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, count, NULL);
