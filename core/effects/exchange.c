@@ -114,16 +114,27 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
         x->ws = ws;
         x->nws = nt;
     }
+    /* C at the band's entries, once: the lattice's lines of C are read
+     * once a step instead of in each pass (the C of a band particle cost
+     * a cache line from memory in each) */
+    for (int a = 0; a < ns; a++) {
+        const double *restrict C = S->C[x->sp[a]];
+        double *restrict cb = x->cb[a];
+        const long *restrict idx = b->idx;
+#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
+        for (long e = 0; e < nbi; e++)
+            cb[e] = C[idx[e]];
+    }
     if (x->wlist) /* <C> where the wall is read: eq. (11) with m = A C */
         for (int a = 0; a < ns; a++) {
             double *restrict acl = rdsph_ctx_lattice(ctx, b); /* A C on the band */
             if (!acl)
                 return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1,
                                       "out of memory in the exchange", "%s", "");
-            const double *restrict C = S->C[x->sp[a]];
+            const double *restrict cb = x->cb[a];
 #pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
             for (long e = 0; e < nbi; e++)
-                acl[b->idx[e]] = b->A[e] * C[b->idx[e]];
+                acl[b->idx[e]] = b->A[e] * cb[e];
             for (size_t e = b->nbi; e < b->nb; e++) /* mirror images: their sources' */
                 acl[b->idx[e]] = acl[b->idx[b->src[e]]];
             const long w0 = rdsph_par_lower(x->wlist, x->nwlist, own0),
@@ -160,14 +171,13 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 w->done[i] = 0;
             }
             for (int a = 0; a < ns; a++) {
-                const double *restrict Ca = S->C[x->sp[a]], *restrict ma = S->m[k][a] + e0;
+                const double *restrict Ca = x->cb[a] + e0, *restrict ma = S->m[k][a] + e0;
                 const double *restrict Ga = S->G[k][a] + e0, *restrict Ae = b->A + e0;
-                const long *restrict ix = b->idx + e0;
                 double *restrict hr = w->hr + a * n, *restrict C0 = w->C0 + a * n;
                 double *restrict G0 = w->G0 + a * n;
                 memcpy(hr, x->hrs[a] + e0, sizeof(double) * n);
                 for (size_t i = 0; i < n; i++) {
-                    C0[i] = Ca[ix[i]];
+                    C0[i] = Ca[i];
                     /* implicit: the particle's own Gamma = m/A, so each
                      * particle reaches its local equilibrium exactly (the
                      * backward-Euler solve is stable however small A is);
@@ -465,7 +475,8 @@ static void exchange_free(void *state)
     free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)
-        free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]), free(x->own_ahm[a]), free(x->hrs[a]);
+        free(x->cb[a]), free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]), free(x->own_ahm[a]),
+            free(x->hrs[a]);
     free(x);
 }
 
@@ -496,6 +507,9 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     }
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
+    for (int a = 0; a < x->ns; a++)
+        if (!(x->cb[a] = malloc(sizeof(double) * (x->b->nbi + 1))))
+            goto oom;
     x->bstart = malloc(sizeof(long) * (x->b->nbi + 2));
     if (!x->delta || !x->bstart)
         goto oom;
