@@ -78,12 +78,6 @@ static double wall_distance(const rdsph_geometry *g, const double *x, const doub
     return NAN;
 }
 
-static int cmp_long(const void *a, const void *b)
-{
-    const long x = *(const long *)a, y = *(const long *)b;
-    return (x > y) - (x < y);
-}
-
 typedef struct sys {
     const rdsph_lattice *L;
     double *xo;         /* lattice layout: x at open unknowns (and their ghosts), else 0 */
@@ -166,31 +160,47 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     for (size_t i = L->w0; i < L->w1; i++)
         open[i] = L->phase[i] == carry && (rdsph_lat_interior(L, i) || sc->D[sp][i] > 0);
     /* the unknowns: the band, then the open interior particles within two
-     * stencils of it (band entry e is unknown uid[idx[e]]) */
-    size_t cap = nbi + 1;
-    for (size_t e = 0; e < nbi; e++)
-        upart[nu] = b->idx[e], uid[b->idx[e]] = (int)nu++;
-    for (long lay = 0, from = 0; lay < 2; lay++) {
-        const long to = nu;
-        for (long k = from; k < to; k++)
-            for (int q = 0; q < st->n; q++) {
-                const long j = src[upart[k] + st->off[q]];
-                if (uid[j] >= 0 || !open[j] || !rdsph_lat_interior(L, (size_t)j))
-                    continue;
-                if ((size_t)nu == cap) {
-                    cap *= 2;
-                    if (rdsph_grow(&upart, cap, sizeof *upart))
-                        goto done;
-                }
-                upart[nu] = j, uid[j] = (int)nu++;
-            }
-        from = to;
+     * stencils of it, by layers (lay: 1 the band, 2 and 3 the layers; a
+     * layer's particles marked by the threads, then taken in lattice
+     * order), numbered in lattice order: the solve's sums then run by
+     * lattice planes (rdsph_par_psum), the same on any number of ranks */
+    unsigned char *lay = calloc(np, 1), *nxt = calloc(np, 1);
+    if (!lay || !nxt) {
+        free(lay), free(nxt);
+        goto done;
     }
-    /* in lattice order: the solve's sums then run by lattice planes
-     * (rdsph_par_psum), the same on any number of ranks */
-    qsort(upart, (size_t)nu, sizeof *upart, cmp_long);
-    for (long k = 0; k < nu; k++)
-        uid[upart[k]] = (int)k;
+    const long lr0 = (long)r0, lr1 = (long)r1;
+    for (size_t e = 0; e < nbi; e++)
+        lay[b->idx[e]] = 1;
+    for (int l = 1; l <= 2; l++) {
+#pragma omp parallel for schedule(static)
+        for (long i = lr0; i < lr1; i++) {
+            if (lay[i] != l)
+                continue;
+            for (int q = 0; q < st->n; q++) {
+                const long j = src[i + st->off[q]];
+                if (uid[j] < 0 && !lay[j] && open[j] && rdsph_lat_interior(L, (size_t)j))
+#pragma omp atomic write
+                    nxt[j] = 1;
+            }
+        }
+#pragma omp parallel for schedule(static)
+        for (long i = lr0; i < lr1; i++)
+            if (nxt[i])
+                lay[i] = (unsigned char)(l + 1), nxt[i] = 0;
+    }
+    free(nxt);
+    for (long i = lr0; i < lr1; i++)
+        nu += lay[i] != 0;
+    if (rdsph_grow(&upart, (size_t)nu + 1, sizeof *upart)) {
+        free(lay);
+        goto done;
+    }
+    nu = 0;
+    for (long i = lr0; i < lr1; i++)
+        if (lay[i])
+            upart[nu] = i, uid[i] = (int)nu++;
+    free(lay);
     for (size_t q = 0; q < L->nghost; q++)
         uid[L->ghost[q]] = uid[L->gsrc[q]];
     /* where the band and its two stencils fill a pore (or a channel), there
@@ -200,35 +210,45 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
      * own C (ell = 0) and are held at u = 0 in the solve.  Hops by a
      * multi-source breadth-first walk. */
     free_u = malloc((size_t)nu + 1);
-    long *queue = malloc(sizeof(long) * ((size_t)nu + 1));
-    unsigned char *hop = malloc((size_t)nu + 1);
-    if (!free_u || !queue || !hop) {
-        free(queue), free(hop);
+    unsigned char *hop = malloc((size_t)nu + 1), *hop2 = malloc((size_t)nu + 1);
+    if (!free_u || !hop || !hop2) {
+        free(hop), free(hop2);
         goto done;
     }
-    long head = 0, tail = 0;
-    for (long k = 0; k < nu; k++) {
-        hop[k] = 255;
-        for (int q = 0; q < st->n && hop[k]; q++) {
+#pragma omp parallel for schedule(static)
+    for (long k = 0; k < nu; k++) { /* the sources: next to an open particle beyond */
+        unsigned char h = 255;
+        for (int q = 0; q < st->n && h; q++) {
             const long j = upart[k] + st->off[q];
             if (open[j] && uid[j] < 0)
-                hop[k] = 0, queue[tail++] = k;
+                h = 0;
         }
+        hop[k] = h;
     }
-    while (head < tail) {
-        const long k = queue[head++];
-        if (hop[k] >= 4)
-            continue;
-        for (int q = 0; q < st->n; q++) {
-            const long j = upart[k] + st->off[q];
-            const long c = open[j] ? uid[j] : -1;
-            if (c >= 0 && hop[c] == 255)
-                hop[c] = (unsigned char)(hop[k] + 1), queue[tail++] = c;
+    /* level by level, each particle from its neighbours (the neighbours
+     * are mutual, mirror images too: a symmetry face's ghost of k is a
+     * neighbour of c exactly when c's is one of k) */
+    for (int h = 0; h < 4; h++) {
+        memcpy(hop2, hop, (size_t)nu);
+#pragma omp parallel for schedule(static)
+        for (long k = 0; k < nu; k++) {
+            if (hop[k] != 255)
+                continue;
+            for (int q = 0; q < st->n; q++) {
+                const long j = upart[k] + st->off[q];
+                const long c = open[j] ? uid[j] : -1;
+                if (c >= 0 && hop[c] == h) {
+                    hop2[k] = (unsigned char)(h + 1);
+                    break;
+                }
+            }
         }
+        unsigned char *t = hop;
+        hop = hop2, hop2 = t;
     }
     for (long k = 0; k < nu; k++)
         free_u[k] = hop[k] == 255;
-    free(queue), free(hop);
+    free(hop), free(hop2);
     /* the normals: averaged normalised colour gradients (as the areas are
      * measured along) wherever the colour varies, ghosts mirrored; the
      * gradients normalised once, in place (the caller's are spent) */
