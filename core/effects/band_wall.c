@@ -135,7 +135,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     long nu = 0;
     unsigned char *open = calloc(np, 1);
     int *src = calloc(np, sizeof(int)), *uid = calloc(np, sizeof(int)); /* zero beyond the window */
-    long *upart = malloc(sizeof(long) * (nbi + 1));
+    long *upart = NULL; /* unknown -> particle, once the unknowns are counted */
     /* averaged normals, into the carrying phase (single precision: they
      * set directions, and a plane's are exact) */
     float *nav = calloc(3 * np, sizeof(float));
@@ -146,8 +146,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     unsigned char *free_u = NULL; /* unknowns of unanchored components */
     b->ell = calloc(nbi + 1, sizeof(double));
     b->As = calloc(nbi + 1, sizeof(double));
-    if (!b->As || !open || !src || !uid || !upart || !nav || !kap || !dist || !b->ell ||
-        (analytic && !gn))
+    if (!b->As || !open || !src || !uid || !nav || !kap || !dist || !b->ell || (analytic && !gn))
         goto done;
     size_t r0, r1; /* held, and the stencil's reach */
     rdsph_lat_reach(L, &r0, &r1);
@@ -179,7 +178,8 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
                 continue;
             for (int q = 0; q < st->n; q++) {
                 const long j = src[i + st->off[q]];
-                if (uid[j] < 0 && !lay[j] && open[j] && rdsph_lat_interior(L, (size_t)j))
+                if (uid[j] < 0 /* within the window */ && !lay[j] && open[j] &&
+                    rdsph_lat_interior(L, (size_t)j))
 #pragma omp atomic write
                     nxt[j] = 1;
             }
@@ -192,7 +192,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     free(nxt);
     for (long i = lr0; i < lr1; i++)
         nu += lay[i] != 0;
-    if (rdsph_grow(&upart, (size_t)nu + 1, sizeof *upart)) {
+    if (!(upart = malloc(sizeof(long) * ((size_t)nu + 1)))) {
         free(lay);
         goto done;
     }
@@ -207,8 +207,8 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
      * is no field beyond the band to lead, and the system would be a
      * Neumann problem of the whole pore space: particles more than four
      * stencil hops from an open particle beyond the unknowns read their
-     * own C (ell = 0) and are held at u = 0 in the solve.  Hops by a
-     * multi-source breadth-first walk. */
+     * own C (ell = 0) and are held at u = 0 in the solve.  Hops
+     * breadth-first from every source at once. */
     free_u = malloc((size_t)nu + 1);
     unsigned char *hop = malloc((size_t)nu + 1), *hop2 = malloc((size_t)nu + 1);
     if (!free_u || !hop || !hop2) {

@@ -34,6 +34,8 @@ static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
     return b;
 }
 
+/* The ghosts from their mirror sources (0 where D = 0), then the
+ * fixed-face ghosts, which come after the interior reservoir entries. */
 void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C)
 {
     const rdsph_lattice *L = &sc->L;
@@ -43,7 +45,6 @@ void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C)
 #pragma omp parallel for schedule(static) if (ng >= RDSPH_OMP_GRAIN)
     for (long q = 0; q < ng; q++)
         C[ghost[q]] = D[ghost[q]] > 0 ? C[gsrc[q]] : 0.0;
-        /* fixed-face ghosts come after the interior reservoir entries */
 #pragma omp parallel for schedule(static) if (f1 - f0 >= RDSPH_OMP_GRAIN)
     for (long q = f0; q < f1; q++)
         C[sc->fix[sp][q]] = sc->fixval[sp][q];

@@ -119,7 +119,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
      * a cache line from memory in each) */
     for (int a = 0; a < ns; a++) {
         const double *restrict C = S->C[x->sp[a]];
-        double *restrict cb = x->cb[a];
+        double *restrict cb = x->cband[a];
         const long *restrict idx = b->idx;
 #pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
         for (long e = 0; e < nbi; e++)
@@ -131,7 +131,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
             if (!acl)
                 return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1,
                                       "out of memory in the exchange", "%s", "");
-            const double *restrict cb = x->cb[a];
+            const double *restrict cb = x->cband[a];
 #pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
             for (long e = 0; e < nbi; e++)
                 acl[b->idx[e]] = b->A[e] * cb[e];
@@ -171,7 +171,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 w->done[i] = 0;
             }
             for (int a = 0; a < ns; a++) {
-                const double *restrict Ca = x->cb[a] + e0, *restrict ma = S->m[k][a] + e0;
+                const double *restrict Ca = x->cband[a] + e0, *restrict ma = S->m[k][a] + e0;
                 const double *restrict Ga = S->G[k][a] + e0, *restrict Ae = b->A + e0;
                 double *restrict hr = w->hr + a * n, *restrict C0 = w->C0 + a * n;
                 double *restrict G0 = w->G0 + a * n;
@@ -475,8 +475,8 @@ static void exchange_free(void *state)
     free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)
-        free(x->cb[a]), free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]), free(x->own_ahm[a]),
-            free(x->hrs[a]);
+        free(x->cband[a]), free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]),
+            free(x->own_ahm[a]), free(x->hrs[a]);
     free(x);
 }
 
@@ -508,7 +508,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
     for (int a = 0; a < x->ns; a++)
-        if (!(x->cb[a] = malloc(sizeof(double) * (x->b->nbi + 1))))
+        if (!(x->cband[a] = malloc(sizeof(double) * (x->b->nbi + 1))))
             goto oom;
     x->bstart = malloc(sizeof(long) * (x->b->nbi + 2));
     if (!x->delta || !x->bstart)

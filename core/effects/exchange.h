@@ -36,10 +36,10 @@ typedef struct exchange {
     /* where the wall is read (band_wall.c), at the nwlist band entries
      * wlist (ascending), or wlist NULL (each particle's own C): */
     long *wlist, nwlist;
-    double *wl;       /* ns nwlist: <ell>/D of each entry and slot (0: its own C) */
-    double *avr;      /* nwlist: <Ah/V_i>, the eq. (11) average of the bulk's response */
-    double *cbar[NS]; /* nwlist: <C>, the eq. (11) average of C */
-    double *cb[NS];   /* nbi: C at the band's entries, gathered once a step (the passes
+    double *wl;        /* ns nwlist: <ell>/D of each entry and slot (0: its own C) */
+    double *avr;       /* nwlist: <Ah/V_i>, the eq. (11) average of the bulk's response */
+    double *cbar[NS];  /* nwlist: <C>, the eq. (11) average of C */
+    double *cband[NS]; /* nbi: C at the band's entries, gathered once a step (the passes
                          of the step read it, not the lattice) */
     /* the bulk's sink area per slot and entry: the band's sharp sink As
      * (band_wall.c) where the species diffuses, else the area A; with

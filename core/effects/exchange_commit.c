@@ -99,7 +99,7 @@ static int entry_ok(const exchange *x, const rdsph_state *S, const double *fix, 
     const rdsph_band *b = x->b;
     const long i = b->idx[e];
     const double d = x->delta[(size_t)e * (size_t)x->ns + (size_t)a];
-    const double C = x->cb[a][e]; /* S->C at i, gathered by the exchange this step */
+    const double C = x->cband[a][e]; /* S->C at i, gathered by the exchange this step */
     *v = x->held[a][i] ? C : C - bulk_loss(x, fix, b->nbi, a, e) / vol_of(x, a, i);
     *g = (S->m[x->k][a][e] + d * b->A[e]) / b->A[e];
     return isfinite(*g) && isfinite(*v) && *v >= x->cmin[a];
@@ -125,7 +125,7 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     rdsph_par_span(L, b->idx, nbi, &e0, &e1);
     double fix[NS] = {0}; /* the mismatch per unit weight, per slot */
     for (int a = 0; a < ns && x->g2; a++) {
-        const double *restrict ah = x->ah[a], *restrict cb = x->cb[a];
+        const double *restrict ah = x->ah[a], *restrict cb = x->cband[a];
         const double *restrict ahm = x->ahm[a];
         double *restrict g2 = x->g2 + (size_t)a * (size_t)nbi;
         const double *restrict dl = x->delta; /* slot a's increments, contiguous */
@@ -191,7 +191,7 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
             S->m[k][a][e] += d * b->A[e];
             if (!x->held[a][b->idx[e]]) /* C - loss / V_i, C read once (cb) */
                 S->C[x->sp[a]][b->idx[e]] =
-                    x->cb[a][e] - bulk_loss(x, fix, (size_t)nbi, a, e) / vol_of(x, a, b->idx[e]);
+                    x->cband[a][e] - bulk_loss(x, fix, (size_t)nbi, a, e) / vol_of(x, a, b->idx[e]);
             else
                 held_in[a] += d * b->A[e];
         }

@@ -517,7 +517,7 @@ static int band_avg(rdsph_band *b, const rdsph_stencil *st)
  * reads on the same core (interleaved dynamic chunks gave 1.79x on two
  * threads in the surface diffusion, this order 1.97x).  A block starts at
  * the first band particle it holds and stays in its row: runs of three to
- * six band particles along x, the porous band's, fill 60 % of the lanes
+ * six band particles along x, the porous band's, fill 59 % of the lanes
  * this way and 48 % in blocks aligned to multiples of 8.  A block's result
  * does not depend on the order. */
 #define RDSPH_BAND_TILE 16

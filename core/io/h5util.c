@@ -232,6 +232,14 @@ static int close_z(hid_t ds, const char *units, herr_t rc)
     return ds < 0 || rc < 0 ? -1 : 0;
 }
 
+/* Whether rdsph filters a compressed dataset of rows rows itself
+ * (write_chunks): a file of one writer, with HDF5's deflate filter to read
+ * it back. */
+static int own_filters(hsize_t rows, int level)
+{
+    return rows > 0 && level > 0 && !share.rows && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0;
+}
+
 /* zlib's stream of src (n bytes) into dst (room *len), deflate at level
  * with strategy: Z_RLE (run-length matches only) for the fields, whose
  * shuffled bytes are runs of equal bytes (the high bytes of the values,
@@ -239,8 +247,8 @@ static int close_z(hid_t ds, const char *units, herr_t rc)
  * faster than the default matching and 5-10 % smaller; the default for
  * the positions, whose rows repeat (a third of the size).  Any inflate
  * reads either. */
-static int deflate_rle(unsigned char *dst, uLongf *len, const unsigned char *src, size_t n,
-                       int level, int strategy)
+static int deflate_chunk(unsigned char *dst, uLongf *len, const unsigned char *src, size_t n,
+                         int level, int strategy)
 {
     z_stream zs;
     memset(&zs, 0, sizeof zs);
@@ -287,7 +295,8 @@ static herr_t write_chunks(hid_t ds, const void *data, size_t esize, hsize_t row
                 for (size_t i = 0; i < n; i++)
                     dst[j * n + i] = i < have ? src[i * esize + j] : 0;
             zlen[c] = bound;
-            fail |= deflate_rle(z + (size_t)c * bound, &zlen[c], dst, cbytes, level, strategy) != 0;
+            fail |=
+                deflate_chunk(z + (size_t)c * bound, &zlen[c], dst, cbytes, level, strategy) != 0;
         }
         for (long c = 0; !fail && c < m; c++) {
             const hsize_t off[2] = {first + (hsize_t)(c0 + c) * crow, 0};
@@ -303,8 +312,7 @@ int rdsph_h5_write_z(hid_t loc, const char *name, hid_t type, int rank, const hs
                      const void *data, const char *units, int level)
 {
     hid_t ds = create_z(loc, name, type, rank, dims, level);
-    const int filtered =
-        dims[0] > 0 && level > 0 && !share.rows && H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0;
+    const int filtered = own_filters(dims[0], level);
     herr_t rc = ds < 0     ? -1
                 : filtered ? write_chunks(ds, data, H5Tget_size(type), dims[0],
                                           rank > 1 ? dims[1] : 1, level, Z_RLE, 0, dims[0])
@@ -338,10 +346,9 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
         pieces = most;
     }
 #endif
-    /* a file of one writer, compressed: the pieces' chunks filtered by the
-     * threads (write_chunks) */
-    const int filtered = rows > 0 && level > 0 && !share.rows && piece % crow == 0 &&
-                         H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0;
+    /* the pieces' chunks filtered by the threads, where the pieces are
+     * whole chunks */
+    const int filtered = own_filters(rows, level) && piece % crow == 0;
     hid_t dx = xfer();
     for (hsize_t k = 0; rc >= 0 && k < pieces; k++) {
         const hsize_t r0 = a + k * piece;
