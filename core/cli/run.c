@@ -337,27 +337,50 @@ int rdsph_cli_run(int argc, char **argv)
     return rc;
 }
 
-/* Where the run's time went: the set-up, each stepped effect, the outputs
- * (and what is left: the loop, halos, checks), largest first. */
+/* Effects with time in it (setup: their set-up's, else their steps'),
+ * largest first, into order; their sum. */
+static double by_time(const rdsph_plan *p, int setup, int *order, int *n)
+{
+    double sum = 0;
+    *n = 0;
+    for (int i = 0; i < p->n; i++) {
+        const double t = setup ? p->e[i].setup_seconds : p->e[i].seconds;
+        if (t > 0 && (setup || p->e[i].type->apply))
+            order[(*n)++] = i, sum += t;
+    }
+    for (int a = 1; a < *n; a++)
+        for (int b = a; b > 0; b--) {
+            const rdsph_effect *x = &p->e[order[b]], *y = &p->e[order[b - 1]];
+            if ((setup ? x->setup_seconds : x->seconds) <= (setup ? y->setup_seconds : y->seconds))
+                break;
+            const int t = order[b];
+            order[b] = order[b - 1], order[b - 1] = t;
+        }
+    return sum;
+}
+
+/* Where the run's time went: the set-up (each effect's state and dt limit,
+ * then the scene and the rest), each stepped effect, the outputs (and what
+ * is left: the loop, halos, checks), largest first; an effect's set-up
+ * under 0.005 s is not named. */
 static void time_report(const rdsph_sim *s, double total, const rdsph_run_stats *st)
 {
     const rdsph_plan *p = &s->plan;
     int order[RDSPH_PLAN_MAX], n = 0;
-    double stepped = 0;
-    for (int i = 0; i < p->n; i++)
-        if (p->e[i].type->apply && p->e[i].seconds > 0)
-            order[n++] = i, stepped += p->e[i].seconds;
-    for (int a = 1; a < n; a++) /* by time, largest first */
-        for (int b = a; b > 0 && p->e[order[b]].seconds > p->e[order[b - 1]].seconds; b--) {
-            const int t = order[b];
-            order[b] = order[b - 1], order[b - 1] = t;
-        }
+    char name[160];
     /* the file's creation and the first output are the outputs' */
-    const double setup = total - st->wall - st->open_seconds,
+    const double setup = total - st->wall - st->open_seconds;
+    const double built = by_time(p, 1, order, &n);
+    printf("  time: set-up %.2f s (", setup);
+    for (int k = 0; k < n && p->e[order[k]].setup_seconds >= 0.005; k++) {
+        rdsph_plan_label(p, order[k], &s->sc, name, sizeof name);
+        printf("%s %.2f, ", name, p->e[order[k]].setup_seconds);
+    }
+    printf("the scene and the rest %.2f), ", setup - built > 0 ? setup - built : 0.0);
+    const double stepped = by_time(p, 0, order, &n),
                  other = st->wall - stepped - st->output_seconds;
-    printf("  time: set-up %.2f s, stepping %.2f s (", setup, stepped);
+    printf("stepping %.2f s (", stepped);
     for (int k = 0; k < n; k++) {
-        char name[160];
         rdsph_plan_label(p, order[k], &s->sc, name, sizeof name);
         printf("%s%s %.2f", k ? ", " : "", name, p->e[order[k]].seconds);
     }

@@ -122,6 +122,7 @@ double rdsph_sim_dt_accuracy(rdsph_sim *s, double h0, double tol)
         if (e->type != &rdsph_exchange_type || !s->sc.implicit || !s->sc.band[e->target])
             continue;
         double h = h0;
+        const double t0 = rdsph_wtime();
         for (int pass = 0; pass < 2; pass++) {
             size_t worst = 0;
             const double dl = doubling(s, e, h, &worst);
@@ -139,6 +140,7 @@ double rdsph_sim_dt_accuracy(rdsph_sim *s, double h0, double tol)
             }
             h = hn;
         }
+        e->setup_seconds += rdsph_wtime() - t0; /* the set-up's, as its dt limit */
         if (h < h0 && h < best)
             best = h;
     }

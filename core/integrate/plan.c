@@ -97,7 +97,9 @@ int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err)
 {
     for (int i = 0; i < p->n; i++) {
         rdsph_effect *e = &p->e[i];
+        const double t0 = rdsph_wtime();
         e->state = e->type->alloc(sc, e->target, err);
+        e->setup_seconds = rdsph_wtime() - t0;
         if (!e->state)
             return RDSPH_EFAIL;
         if (e->type == &rdsph_interface_band_type) {

@@ -194,10 +194,12 @@ static void dt_limits(rdsph_sim *s)
 {
     s->dt_bulk = s->dt_surf = s->dt_exch = HUGE_VAL;
     for (int i = 0; i < s->plan.n; i++) {
-        const rdsph_effect *e = &s->plan.e[i];
+        rdsph_effect *e = &s->plan.e[i];
         if (!e->type->dt_limit)
             continue;
+        const double t0 = rdsph_wtime();
         double d = e->type->dt_limit(e->state, &s->ctx);
+        e->setup_seconds += rdsph_wtime() - t0;
         double *slot = is_type(e, &rdsph_bulk_diffusion_type, &rdsph_bulk_diffusion_naive_type)
                            ? &s->dt_bulk
                        : e->type == &rdsph_exchange_type ? &s->dt_exch

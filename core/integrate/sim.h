@@ -30,7 +30,8 @@ typedef struct rdsph_effect {
      * ends where the caller synchronises (rdsph_sim_target). */
     int win, wsync;
     double pending;
-    double seconds; /* wall time of its applications so far */
+    double seconds;       /* wall time of its applications so far */
+    double setup_seconds; /* wall time of its set-up: its state, and its dt limit */
     /* Strang splitting of the exchange: applied first in each step over
      * the half step left from the previous one (`pending`) and the first
      * half of this one, so E(h/2) T(h) E(h/2) costs one application a
