@@ -54,28 +54,8 @@
 static double wall_distance(const rdsph_geometry *g, const double *x, const double *n, int carry,
                             double h)
 {
-    const int steps = 32;
-    double prev = 0, y[3];
-    for (int s = 1; s <= steps; s++) {
-        double t = 4 * h * s / steps;
-        for (int d = 0; d < 3; d++)
-            y[d] = x[d] - t * n[d];
-        if (rdsph_geometry_phase_at(g, y) != carry) {
-            double lo = prev, hi = t;
-            for (int it = 0; it < 40 && hi - lo > 1e-10 * h; it++) {
-                double mid = 0.5 * (lo + hi);
-                for (int d = 0; d < 3; d++)
-                    y[d] = x[d] - mid * n[d];
-                if (rdsph_geometry_phase_at(g, y) != carry)
-                    hi = mid;
-                else
-                    lo = mid;
-            }
-            return 0.5 * (lo + hi);
-        }
-        prev = t;
-    }
-    return NAN;
+    const double dir[3] = {-n[0], -n[1], -n[2]};
+    return rdsph_geometry_exit(g, x, dir, carry, 4 * h);
 }
 
 typedef struct sys {

@@ -42,7 +42,7 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
 {
     rdsph_lines ln;
     rdsph_stencil_lines(L, L->st.W, L->st.W0, &ln);
-#pragma omp parallel for schedule(dynamic, 4096) if (n >= RDSPH_OMP_GRAIN / 2)
+#pragma omp parallel for schedule(static) if (n >= RDSPH_OMP_GRAIN / 2)
     for (long r = 0; r < n; r++) {
         const long e = list[r];
         out[r] = rdsph_lines_dot(&ln, ml + b->idx[e]) * b->avg[e];

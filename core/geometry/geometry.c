@@ -352,6 +352,85 @@ int rdsph_geometry_cell_aligned(const rdsph_geometry *g)
     return 1;
 }
 
+/* The phase of cell idx of a cell-aligned geometry: its centre's. */
+static int cell_phase(const rdsph_geometry *g, const int *idx, const double *cs)
+{
+    const rdsph_case *c = g->c;
+    double y[3] = {0, 0, 0};
+    for (int d = 0; d < c->dim; d++)
+        y[d] = c->lo[d] + (idx[d] + 0.5) * cs[d];
+    return rdsph_geometry_phase_at(g, y);
+}
+
+/* The cells the ray x + t dir crosses, in order (Amanatides & Woo): the
+ * first outside p ends it.  Beyond the domain the phase is that of the
+ * edge cells (rdsph_geometry_phase_at clamps), so an axis stops there. */
+static double exit_cells(const rdsph_geometry *g, const double *x, const double *dir, int p,
+                         double tmax)
+{
+    const rdsph_case *c = g->c;
+    int idx[3] = {0, 0, 0}, step[3] = {0, 0, 0};
+    double cs[3] = {1, 1, 1}, next[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, delta[3] = {0, 0, 0};
+    for (int d = 0; d < c->dim; d++) {
+        cs[d] = (c->hi[d] - c->lo[d]) / g->n[d];
+        int k = (int)floor((x[d] - c->lo[d]) / cs[d]);
+        idx[d] = k < 0 ? 0 : k >= g->n[d] ? g->n[d] - 1 : k;
+        if (dir[d] > 0)
+            step[d] = 1, next[d] = (c->lo[d] + (idx[d] + 1) * cs[d] - x[d]) / dir[d];
+        else if (dir[d] < 0)
+            step[d] = -1, next[d] = (c->lo[d] + idx[d] * cs[d] - x[d]) / dir[d];
+        delta[d] = step[d] ? cs[d] / fabs(dir[d]) : 0;
+        if (idx[d] + step[d] < 0 || idx[d] + step[d] >= g->n[d])
+            next[d] = HUGE_VAL;
+    }
+    if (cell_phase(g, idx, cs) != p)
+        return 0;
+    for (;;) {
+        double t = HUGE_VAL;
+        for (int d = 0; d < c->dim; d++)
+            t = next[d] < t ? next[d] : t;
+        if (!(t <= tmax))
+            return NAN;
+        for (int d = 0; d < c->dim; d++) /* every axis whose face lies at t */
+            if (next[d] == t) {
+                idx[d] += step[d];
+                next[d] = idx[d] + step[d] < 0 || idx[d] + step[d] >= g->n[d] ? HUGE_VAL
+                                                                              : next[d] + delta[d];
+            }
+        if (cell_phase(g, idx, cs) != p)
+            return t < 0 ? 0 : t;
+    }
+}
+
+double rdsph_geometry_exit(const rdsph_geometry *g, const double *x, const double *dir, int p,
+                           double tmax)
+{
+    if (rdsph_geometry_cell_aligned(g))
+        return exit_cells(g, x, dir, p, tmax);
+    const int steps = 32;
+    double prev = 0, y[3];
+    for (int s = 1; s <= steps; s++) {
+        double t = tmax * s / steps;
+        for (int d = 0; d < 3; d++)
+            y[d] = x[d] + t * dir[d];
+        if (rdsph_geometry_phase_at(g, y) != p) {
+            double lo = prev, hi = t;
+            for (int it = 0; it < 40 && hi - lo > 2.5e-11 * tmax; it++) {
+                double mid = 0.5 * (lo + hi);
+                for (int d = 0; d < 3; d++)
+                    y[d] = x[d] + mid * dir[d];
+                if (rdsph_geometry_phase_at(g, y) != p)
+                    hi = mid;
+                else
+                    lo = mid;
+            }
+            return 0.5 * (lo + hi);
+        }
+        prev = t;
+    }
+    return NAN;
+}
+
 int rdsph_geometry_analytic(const rdsph_geometry *g)
 {
     return g->analytic;

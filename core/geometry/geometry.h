@@ -43,6 +43,14 @@ double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, 
  * lies in one phase, and no wall cuts a cell. */
 int rdsph_geometry_cell_aligned(const rdsph_geometry *g);
 
+/* Distance t from x along the unit vector dir to the first point that is
+ * not in phase p, within tmax; NaN if there is none.  Exact on a
+ * cell-aligned geometry (the cells the ray crosses, in turn); otherwise 32
+ * samples, then bisection to 1e-10 tmax in the first interval that ends
+ * outside p. */
+double rdsph_geometry_exit(const rdsph_geometry *g, const double *x, const double *dir, int p,
+                           double tmax);
+
 /* 1 if every shape of the phase geometry is analytic (no voxel images or
  * porous generators): each phase then has a signed distance. */
 int rdsph_geometry_analytic(const rdsph_geometry *g);

@@ -89,12 +89,6 @@ int rdsph_lat_pos(const rdsph_lattice *L, size_t i, double *x)
     return ghost;
 }
 
-int rdsph_lat_interior(const rdsph_lattice *L, size_t i)
-{
-    double x[3];
-    return !rdsph_lat_pos(L, i, x);
-}
-
 static int reflect(int k, int g, int n)
 {
     int j = k - g;

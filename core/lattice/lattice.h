@@ -75,7 +75,24 @@ static inline size_t rdsph_lat_index(const rdsph_lattice *L, int x, int y, int z
 }
 /* Position of particle i; returns nonzero if it is a ghost. */
 int rdsph_lat_pos(const rdsph_lattice *L, size_t i, double *x);
-int rdsph_lat_interior(const rdsph_lattice *L, size_t i);
+/* 1 if particle i is interior (not a ghost): inline, since the set-up asks
+ * it of every particle in many sweeps (32-bit divisions where they do). */
+static inline int rdsph_lat_interior(const rdsph_lattice *L, size_t i)
+{
+    size_t c[3];
+    if (L->np <= 0xffffffffu) {
+        const unsigned u = (unsigned)i, n0 = (unsigned)L->N[0], n1 = (unsigned)L->N[1];
+        const unsigned r = u / n0;
+        c[0] = u - r * n0, c[1] = r % n1, c[2] = r / n1;
+    } else {
+        const size_t r = i / (size_t)L->N[0];
+        c[0] = i % (size_t)L->N[0], c[1] = r % (size_t)L->N[1], c[2] = r / (size_t)L->N[1];
+    }
+    int in = 1;
+    for (int d = 0; d < 3; d++)
+        in &= (long)c[d] >= L->g[d] && (long)c[d] < L->g[d] + L->n[d];
+    return in;
+}
 
 /* Iterate interior particles row by row: callers loop z, y and x ranges. */
 
