@@ -65,7 +65,6 @@ typedef struct sys {
     long nsj;
     const double *diag; /* sum of lap_ij over open neighbours */
     const long *upart;  /* unknown -> particle */
-    const unsigned char *free_u;
     long nu;
 } sys;
 
@@ -84,8 +83,7 @@ static void apply(const sys *s, const double *x, double *y)
     rdsph_par_halo(s->L, xo, 1, 0); /* the neighbouring slabs' unknowns */
 #pragma omp parallel for schedule(static)
     for (long r = 0; r < s->nu; r++)
-        y[r] = s->free_u[r] ? x[r] /* u = 0 */
-                            : s->diag[r] * x[r] - rdsph_lines_dot(&ln, xo + s->upart[r]);
+        y[r] = s->diag[r] * x[r] - rdsph_lines_dot(&ln, xo + s->upart[r]);
 }
 
 /* 3 x 3 inverse (dim 2: the z row and column are the identity); 0 if singular */
@@ -190,9 +188,9 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
      * own C (ell = 0) and are held at u = 0 in the solve.  Hops
      * breadth-first from every source at once. */
     free_u = malloc((size_t)nu + 1);
-    unsigned char *hop = malloc((size_t)nu + 1), *hop2 = malloc((size_t)nu + 1);
-    if (!free_u || !hop || !hop2) {
-        free(hop), free(hop2);
+    unsigned char *hop = malloc((size_t)nu + 1);
+    if (!free_u || !hop) {
+        free(hop);
         goto done;
     }
 #pragma omp parallel for schedule(static)
@@ -205,55 +203,85 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         }
         hop[k] = h;
     }
-    /* level by level, each particle from its neighbours (the neighbours
-     * are mutual, mirror images too: a symmetry face's ghost of k is a
-     * neighbour of c exactly when c's is one of k) */
+    /* level by level, from each particle of the level to its neighbours
+     * not reached yet (the neighbours are mutual, mirror images too: a
+     * symmetry face's ghost of k is a neighbour of c exactly when c's is
+     * one of k).  Threads mark a particle with the same value, so the
+     * levels do not depend on their order: the pass visits the level's
+     * particles only (most of the unknowns of a pore the band fills are
+     * never reached). */
     for (int h = 0; h < 4; h++) {
-        memcpy(hop2, hop, (size_t)nu);
 #pragma omp parallel for schedule(static)
         for (long k = 0; k < nu; k++) {
-            if (hop[k] != 255)
+            unsigned char hk;
+#pragma omp atomic read
+            hk = hop[k];
+            if (hk != h)
                 continue;
             for (int q = 0; q < st->n; q++) {
                 const long j = upart[k] + st->off[q];
                 const long c = open[j] ? uid[j] : -1;
-                if (c >= 0 && hop[c] == h) {
-                    hop2[k] = (unsigned char)(h + 1);
-                    break;
-                }
+                if (c < 0)
+                    continue;
+                unsigned char hc;
+#pragma omp atomic read
+                hc = hop[c];
+                if (hc == 255)
+#pragma omp atomic write
+                    hop[c] = (unsigned char)(h + 1);
             }
         }
-        unsigned char *t = hop;
-        hop = hop2, hop2 = t;
     }
     for (long k = 0; k < nu; k++)
         free_u[k] = hop[k] == 255;
-    free(hop), free(hop2);
+    free(hop);
     /* the normals: averaged normalised colour gradients (as the areas are
      * measured along) wherever the colour varies, ghosts mirrored; the
      * gradients normalised once, in place (the caller's are spent) */
+    const long lnp = (long)np;
 #pragma omp parallel for schedule(static)
-    for (size_t i = L->w0; i < L->w1; i++) {
+    for (long i = 0; i < lnp; i++) {
         double *g = cgrad + 3 * i;
         const double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
         if (m > 0)
             g[0] /= m, g[1] /= m, g[2] /= m;
     }
-#pragma omp parallel for schedule(dynamic, 1024)
-    for (size_t i = L->w0; i < L->w1; i++) {
+    /* each component's average along the stencil's lines (lattice.h), from
+     * a copy of it (the sums replace the component in place) */
+    double *comp = malloc(sizeof(double) * np);
+    unsigned char *has = malloc(np);
+    if (!comp || !has) {
+        free(comp), free(has);
+        goto done;
+    }
+    rdsph_lines ln;
+    rdsph_stencil_lines(L, st->W, st->W0, &ln);
+    const long lw0 = (long)L->w0, lw1 = (long)L->w1;
+#pragma omp parallel for schedule(static)
+    for (long i = lw0; i < lw1; i++) {
         const double *g = cgrad + 3 * i;
-        if (!rdsph_lat_interior(L, i) || !(g[0] * g[0] + g[1] * g[1] + g[2] * g[2] > 0))
+        has[i] = rdsph_lat_interior(L, (size_t)i) && g[0] * g[0] + g[1] * g[1] + g[2] * g[2] > 0;
+    }
+    for (int d = 0; d < 3; d++) {
+#pragma omp parallel for schedule(static)
+        for (long i = 0; i < lnp; i++)
+            comp[i] = cgrad[3 * i + d];
+#pragma omp parallel for schedule(static)
+        for (long i = lw0; i < lw1; i++)
+            if (has[i])
+                cgrad[3 * i + d] = rdsph_lines_dot(&ln, comp + i); /* 0 where the colour is flat */
+    }
+    free(comp);
+#pragma omp parallel for schedule(static)
+    for (long i = lw0; i < lw1; i++) {
+        if (!has[i])
             continue;
-        double n[3] = {st->W0 * g[0], st->W0 * g[1], st->W0 * g[2]};
-        for (int q = 0; q < st->n; q++) {
-            const double *gj = cgrad + 3 * (size_t)((long)i + st->off[q]);
-            for (int d = 0; d < 3; d++)
-                n[d] += st->W[q] * gj[d]; /* 0 where the colour is flat */
-        }
+        const double *n = cgrad + 3 * i;
         const double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
         for (int d = 0; d < 3; d++)
             nav[3 * i + d] = l > 0 ? (float)(sgn * n[d] / l) : 0.0f;
     }
+    free(has);
     for (size_t q = 0; q < L->nghost; q++)
         for (int d = 0; d < 3; d++) {
             const int flip = (L->gface[q] >> (2 * d) & 3u) != 0;
@@ -353,67 +381,78 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     }
     free(nav); /* the largest of the set-up's arrays: gone before the solve's */
     nav = NULL;
+    /* the solve's unknowns: those it moves (the held ones stay 0), in
+     * lattice order; most of a pore the band fills is held, and its rows
+     * would only carry zeros through every vector operation */
+    long na = 0;
+    int *aid = malloc(sizeof(int) * ((size_t)nu + 1));
+    long *apart = NULL;
+    if (!aid)
+        goto done;
+    for (long k = 0; k < nu; k++)
+        aid[k] = free_u[k] ? -1 : (int)na++;
     /* the open particles that are unknowns the solve moves (ghosts of
      * symmetry faces included: they are their sources' unknowns) */
     long nsj = 0;
     for (size_t j = L->w0; j < L->w1; j++)
-        nsj += open[j] && uid[j] >= 0 && !free_u[uid[j]];
-    u = calloc((size_t)nu, sizeof(double));
-    r = malloc(sizeof(double) * (size_t)nu), p = malloc(sizeof(double) * (size_t)nu);
-    Ap = malloc(sizeof(double) * (size_t)nu);
-    double *z = malloc(sizeof(double) * (size_t)nu), *dg = malloc(sizeof(double) * (size_t)nu);
-    double *diag = malloc(sizeof(double) * (size_t)nu), *xo = calloc(np, sizeof(double));
+        nsj += open[j] && uid[j] >= 0 && aid[uid[j]] >= 0;
+    const size_t va = sizeof(double) * ((size_t)na + 1);
+    apart = malloc(sizeof(long) * ((size_t)na + 1));
+    u = calloc((size_t)na + 1, sizeof(double));
+    r = malloc(va), p = malloc(va), Ap = malloc(va);
+    double *z = malloc(va), *dg = malloc(va), *diag = malloc(va), *xo = calloc(np, sizeof(double));
     int *sj = malloc(sizeof(int) * (size_t)(nsj + 1)),
         *su = malloc(sizeof(int) * (size_t)(nsj + 1));
-    if (!u || !r || !p || !Ap || !z || !dg || !diag || !xo || !sj || !su) {
-        free(z), free(dg), free(diag), free(xo), free(sj), free(su);
+    if (!apart || !u || !r || !p || !Ap || !z || !dg || !diag || !xo || !sj || !su) {
+        free(aid), free(apart), free(z), free(dg), free(diag), free(xo), free(sj), free(su);
         goto done;
     }
+    for (long k = 0; k < nu; k++)
+        if (aid[k] >= 0)
+            apart[aid[k]] = upart[k], r[aid[k]] = rhs[k];
     nsj = 0;
     for (size_t j = L->w0; j < L->w1; j++)
-        if (open[j] && uid[j] >= 0 && !free_u[uid[j]])
-            sj[nsj] = (int)j, su[nsj++] = uid[j];
+        if (open[j] && uid[j] >= 0 && aid[uid[j]] >= 0)
+            sj[nsj] = (int)j, su[nsj++] = aid[uid[j]];
             /* conjugate gradients, Jacobi-preconditioned (the diagonal is smaller
              * next to the wall, where the stencil is cut) */
 #pragma omp parallel for schedule(static)
-    for (long k = 0; k < nu; k++) {
+    for (long k = 0; k < na; k++) {
         double a = 0;
-        if (!free_u[k])
-            for (int q = 0; q < st->n; q++)
-                a += open[upart[k] + st->off[q]] ? st->lap[q] : 0;
+        for (int q = 0; q < st->n; q++)
+            a += open[apart[k] + st->off[q]] ? st->lap[q] : 0;
         diag[k] = a;
         dg[k] = a > 0 ? 1 / a : 1;
     }
-    const sys s = {L, xo, sj, su, nsj, diag, upart, free_u, nu};
-    memcpy(r, rhs, sizeof(double) * (size_t)nu);
-    for (long k = 0; k < nu; k++)
+    const sys s = {L, xo, sj, su, nsj, diag, apart, na};
+    for (long k = 0; k < na; k++)
         z[k] = dg[k] * r[k], p[k] = z[k];
-    double rz = rdsph_par_psum(L, upart, nu, r, z), rr = rdsph_par_psum(L, upart, nu, r, r);
+    double rz = rdsph_par_psum(L, apart, na, r, z), rr = rdsph_par_psum(L, apart, na, r, r);
     const double rr0 = rr, stop = 1e-8 * rr; /* 1e-4 of the residual */
     int it = 0;
     for (; it < 1000 && rr > stop && rr < 1e6 * rr0; it++) {
         apply(&s, p, Ap);
-        const double pAp = rdsph_par_psum(L, upart, nu, p, Ap);
+        const double pAp = rdsph_par_psum(L, apart, na, p, Ap);
         if (!(pAp > 0))
             break;
         const double alpha = rz / pAp;
 #pragma omp parallel for schedule(static)
-        for (long k = 0; k < nu; k++)
+        for (long k = 0; k < na; k++)
             u[k] += alpha * p[k], r[k] -= alpha * Ap[k], z[k] = dg[k] * r[k];
-        const double rzn = rdsph_par_psum(L, upart, nu, r, z), beta = rzn / rz;
+        const double rzn = rdsph_par_psum(L, apart, na, r, z), beta = rzn / rz;
 #pragma omp parallel for schedule(static)
-        for (long k = 0; k < nu; k++)
+        for (long k = 0; k < na; k++)
             p[k] = z[k] + beta * p[k];
         rz = rzn;
-        rr = rdsph_par_psum(L, upart, nu, r, r);
+        rr = rdsph_par_psum(L, apart, na, r, r);
     }
-    free(z), free(dg), free(diag), free(xo), free(sj), free(su);
+    free(apart), free(z), free(dg), free(diag), free(xo), free(sj), free(su);
     /* ell = psi(d) + u; all 0 (each particle's own C) if the solve failed */
     const int solved = rr <= stop;
     long bad = 0;
     for (size_t e = 0; e < nbi; e++) {
         const long k = uid[b->idx[e]];
-        const double d = dist[e], ell = d - 0.5 * kap[e] * d * d + u[k];
+        const double d = dist[e], ell = d - 0.5 * kap[e] * d * d + (aid[k] >= 0 ? u[aid[k]] : 0);
         if (!solved)
             b->As[e] = b->A[e]; /* no lead known: the spread sink it was solved for */
         if (!solved || free_u[k])
@@ -423,6 +462,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         else
             b->ell[e] = 0, bad++;
     }
+    free(aid);
     if (unresolved)
         *unresolved = bad;
     rc = 0;
