@@ -203,19 +203,25 @@ static void output_cost(int n, double *first, double *last)
         close(fd);
     rdsph_output o;
     if (fd >= 0 && rdsph_output_open(&o, path, &s, &err) == 0) {
-        double t0 = rdsph_wtime(), t4 = 0;
+        /* each output timed alone; the median of the first 64 and of the
+         * last 64 (a spell of load on the host moves a mean of a few, not
+         * a median) */
+        double early[64], late[64];
         for (int k = 0; k < n; k++) {
-            if (k == 16)
-                t4 = rdsph_wtime();
-            if (k == n - 16)
-                *first = (t4 - t0) / 16, t0 = rdsph_wtime();
             s.st.t = k;
+            const double t0 = rdsph_wtime();
             if (rdsph_output_write(&o, &s, &err)) {
                 rdsph_err_print(&err);
                 break;
             }
+            const double dt = rdsph_wtime() - t0;
+            if (k < 64)
+                early[k] = dt;
+            else if (k >= n - 64)
+                late[k - (n - 64)] = dt;
+            if (k == n - 1)
+                *first = median(early, 64), *last = median(late, 64);
         }
-        *last = (rdsph_wtime() - t0) / 16;
         rdsph_output_close(&o);
     }
     char xmf[64];
@@ -333,8 +339,8 @@ int main(int argc, char **argv)
     omp_set_num_threads(1);
     double first, last;
     output_cost(4000, &first, &last);
-    printf("# output cost (fields and XDMF, 400 particles): %.3g ms per output over outputs 0-15, "
-           "%.3g ms over outputs 3984-3999 (%.2fx)\n",
+    printf("# output cost (fields and XDMF, 400 particles): %.3g ms per output over outputs 0-63, "
+           "%.3g ms over outputs 3936-3999 (%.2fx; medians)\n",
            1e3 * first, 1e3 * last, last / first);
     printf("# memory: resident %.1f MiB after set-up of the bench scene (%.1f MiB before); "
            "state estimate %.1f MiB\n",
