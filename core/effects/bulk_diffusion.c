@@ -279,38 +279,51 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     rdsph_par_rows(L, 1, &y0, &y1);
     for (size_t q = 0; q < b->sc->nfix_interior[sp]; q++)
         R[b->sc->fix[sp][q]] = 0.0; /* held: what flows out of them is inflow */
+    /* the update C += dt R, R keeping the old C (a failed step's), and the
+     * net inflow through fixed faces for the mass balance (the sum of the
+     * rates, times the volumes where they differ) in the same pass */
     double net = 0.0;
-    if (b->book) { /* net inflow through fixed faces, for the mass balance */
-#pragma omp parallel for collapse(2) schedule(static) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
-        for (int z = z0; z < z1; z++)
-            for (int y = y0; y < y1; y++) {
-                const size_t base = rdsph_lat_index(L, L->g[0], y, z);
-                if (b->vol) /* mass: the rate times the particle's volume */
-                    for (int x = 0; x < nx; x++)
-                        net += R[base + (size_t)x] * b->vol[base + (size_t)x];
-                else
-                    for (int x = 0; x < nx; x++)
-                        net += R[base + (size_t)x];
-            }
-    }
     int bad = 0;
-#pragma omp parallel for collapse(2) schedule(static)                                              \
-    reduction(|                                                                                    \
-              : bad) if (L->nint >= RDSPH_OMP_GRAIN)
+    const double *restrict vol = b->vol;
+    const int book = b->book;
+#pragma omp parallel for collapse(2) schedule(static) reduction(| : bad) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
     for (int z = z0; z < z1; z++)
         for (int y = y0; y < y1; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
             double *restrict c = C + base;
             double *restrict d = R + base;
             int bb = 0;
+            double nr = 0.0;
+            if (book && vol) {
+                const double *restrict v = vol + base;
+#pragma omp simd reduction(| : bb) reduction(+ : nr)
+                for (int x = 0; x < nx; x++) {
+                    const double old = c[x], r = d[x];
+                    nr += r * v[x];
+                    c[x] = old + dt * r;
+                    d[x] = old;
+                    bb |= !(c[x] >= cmin); /* also catches NaN */
+                }
+            } else if (book) {
+#pragma omp simd reduction(| : bb) reduction(+ : nr)
+                for (int x = 0; x < nx; x++) {
+                    const double old = c[x], r = d[x];
+                    nr += r;
+                    c[x] = old + dt * r;
+                    d[x] = old;
+                    bb |= !(c[x] >= cmin);
+                }
+            } else {
 #pragma omp simd reduction(| : bb)
-            for (int x = 0; x < nx; x++) {
-                const double old = c[x];
-                c[x] = old + dt * d[x];
-                d[x] = old;
-                bb |= !(c[x] >= cmin); /* also catches NaN */
+                for (int x = 0; x < nx; x++) {
+                    const double old = c[x];
+                    c[x] = old + dt * d[x];
+                    d[x] = old;
+                    bb |= !(c[x] >= cmin);
+                }
             }
             bad |= bb;
+            net += nr;
         }
     if (bad) {
         long first = -1;
