@@ -504,6 +504,24 @@ static void restore_tests(const char *fixdir)
         rc_free(&c, &s);
     } else
         tap_ok(0, "restore scene (exchange) loads");
+    /* a constant-flux sink far beyond what the bulk holds: the commit's
+     * bound check fails after Newton has solved every block */
+    snprintf(text, sizeof text,
+             SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 0.01, "
+                   "allow_negative: false}]\n"
+                   "interfaces: [{name: w, phases: [gas, solid], model: neumann, "
+                   "slots: {species: A}, parameters: {q0: 50}}]\ntime: {end: 1}\n");
+    if (rc_load(&c, &s, "restore.yaml", text, NULL, 0) == 0) {
+        snap_take(&q, &s);
+        int rc = apply_one(&s, "interface-exchange", s.dt);
+        tap_ok(rc == RDSPH_ENUMERIC && s.fail.interface == 0 && s.fail.particle >= 0 &&
+                   strstr(s.fail.what, "negative concentration") && snap_same(&q, &s),
+               "the exchange's commit failing its bound (%s at particle %ld) leaves C and m "
+               "bitwise as they were",
+               s.fail.what, s.fail.particle);
+        rc_free(&c, &s);
+    } else
+        tap_ok(0, "restore scene (commit) loads");
     /* surface diffusion fed a non-finite Gamma */
     snprintf(text, sizeof text,
              SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
