@@ -542,8 +542,8 @@ static void restore_tests(const char *fixdir)
 int main(int argc, char **argv)
 {
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 4 x 3, threads 2, multirate 4, Jacobian
-     * and restore-on-failure 4 + 3 (they need the fixtures) */
-    tap_plan(24 + 16 + 12 + 2 + 4 + (argc > 1 ? 7 : 0));
+     * and restore-on-failure 4 + 4 (they need the fixtures) */
+    tap_plan(24 + 16 + 12 + 2 + 4 + (argc > 1 ? 8 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);
