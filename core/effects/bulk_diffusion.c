@@ -431,6 +431,21 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             /* four stencil entries per sweep: one load and store of o for
              * four neighbour rows (memory traffic, not arithmetic, bounds it) */
             int k = 0;
+            for (; k + 8 <= ns; k += 8) {
+                const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2],
+                             w3 = st->lap[k + 3], w4 = st->lap[k + 4], w5 = st->lap[k + 5],
+                             w6 = st->lap[k + 6], w7 = st->lap[k + 7];
+                const double
+                    *restrict c0 = c + st->off[k],
+                              *restrict c1 = c + st->off[k + 1], *restrict c2 = c + st->off[k + 2],
+                              *restrict c3 = c + st->off[k + 3], *restrict c4 = c + st->off[k + 4],
+                              *restrict c5 = c + st->off[k + 5], *restrict c6 = c + st->off[k + 6],
+                              *restrict c7 = c + st->off[k + 7];
+#pragma omp simd
+                for (int x = 0; x < nx; x++)
+                    o[x] += ((w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x])) +
+                            ((w4 * c4[x] + w5 * c5[x]) + (w6 * c6[x] + w7 * c7[x]));
+            }
             for (; k + 4 <= ns; k += 4) {
                 const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2],
                              w3 = st->lap[k + 3];
