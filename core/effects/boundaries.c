@@ -8,13 +8,30 @@
  * given concentration (Dirichlet through the frame; the exact placement of
  * C0 on the face is bulk_diffusion.c's Dirichlet correction).  Ghosts with
  * D = 0 hold C = 0, which the bulk fast path relies on. */
+#include <limits.h>
 #include <stdlib.h>
 
 #include "effect.h"
 
+/* Per species, the ghosts that carry C (D > 0) with their sources, and the
+ * ghosts held at 0, as 32-bit indices: a step reads 8 bytes a ghost
+ * instead of two indices and D (NULL: the lattice is too large for them,
+ * rdsph_ghosts_refresh does it) */
 typedef struct boundaries {
     const rdsph_scene *sc;
+    int *live[RDSPH_MAXSP], *dead[RDSPH_MAXSP];
+    long nlive[RDSPH_MAXSP], ndead[RDSPH_MAXSP];
 } boundaries;
+
+static void b_free(void *state)
+{
+    boundaries *b = state;
+    if (!b)
+        return;
+    for (int sp = 0; sp < RDSPH_MAXSP; sp++)
+        free(b->live[sp]), free(b->dead[sp]);
+    free(b);
+}
 
 static int b_wants(const rdsph_scene *sc, int target)
 {
@@ -25,12 +42,36 @@ static int b_wants(const rdsph_scene *sc, int target)
 static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
 {
     (void)target;
-    boundaries *b = malloc(sizeof *b);
+    boundaries *b = calloc(1, sizeof *b);
     if (!b) {
         rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
         return NULL;
     }
     b->sc = sc;
+    const rdsph_lattice *L = &sc->L;
+    if (L->np > INT_MAX)
+        return b;
+    for (int sp = 0; sp < sc->nsp; sp++) {
+        const double *D = sc->D[sp];
+        long nl = 0, nd = 0;
+        for (size_t q = 0; q < L->nghost; q++)
+            nl += D[L->ghost[q]] > 0;
+        nd = (long)L->nghost - nl;
+        b->live[sp] = malloc(sizeof(int) * (2 * (size_t)nl + 1));
+        b->dead[sp] = malloc(sizeof(int) * ((size_t)nd + 1));
+        if (!b->live[sp] || !b->dead[sp]) {
+            b_free(b);
+            rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+            return NULL;
+        }
+        nl = nd = 0;
+        for (size_t q = 0; q < L->nghost; q++) /* in the ghost list's order */
+            if (D[L->ghost[q]] > 0)
+                b->live[sp][2 * nl] = (int)L->ghost[q], b->live[sp][2 * nl++ + 1] = (int)L->gsrc[q];
+            else
+                b->dead[sp][nd++] = (int)L->ghost[q];
+        b->nlive[sp] = nl, b->ndead[sp] = nd;
+    }
     return b;
 }
 
@@ -53,9 +94,30 @@ void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C)
 static int b_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     (void)dt, (void)err;
-    const rdsph_scene *sc = ((boundaries *)state)->sc;
-    for (int sp = 0; sp < sc->nsp; sp++)
-        rdsph_ghosts_refresh(sc, sp, ctx->state->C[sp]);
+    const boundaries *b = state;
+    const rdsph_scene *sc = b->sc;
+    for (int sp = 0; sp < sc->nsp; sp++) {
+        double *restrict C = ctx->state->C[sp];
+        if (!b->live[sp]) {
+            rdsph_ghosts_refresh(sc, sp, C);
+            continue;
+        }
+        const int *restrict lv = b->live[sp], *restrict dd = b->dead[sp];
+        const long nl = b->nlive[sp], nd = b->ndead[sp];
+        const long f0 = (long)sc->nfix_interior[sp], f1 = (long)sc->nfix[sp];
+#pragma omp parallel if (nl + nd >= RDSPH_OMP_GRAIN)
+        {
+#pragma omp for schedule(static) nowait
+            for (long q = 0; q < nl; q++)
+                C[lv[2 * q]] = C[lv[2 * q + 1]];
+#pragma omp for schedule(static)
+            for (long q = 0; q < nd; q++)
+                C[dd[q]] = 0.0;
+#pragma omp for schedule(static)
+            for (long q = f0; q < f1; q++)
+                C[sc->fix[sp][q]] = sc->fixval[sp][q];
+        }
+    }
     return 0;
 }
 
@@ -67,5 +129,5 @@ const rdsph_effect_type rdsph_boundaries_type = {
     .wants = b_wants,
     .alloc = b_alloc,
     .apply = b_apply,
-    .free = free,
+    .free = b_free,
 };
