@@ -15,6 +15,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include <rdsph/rdsph.h>
+
 #include "io/output.h"
 
 #include "case/case.h"
@@ -244,6 +246,7 @@ static int load(rdsph_case *c, rdsph_sim *s, const char *text, int flags)
 
 int main(int argc, char **argv)
 {
+    rdsph_malloc_setup(); /* as the rdsph command runs */
     int reps = argc > 1 ? atoi(argv[1]) : 5;
     if (reps < 1 || reps > 60)
         reps = 5;

@@ -11,36 +11,23 @@
  * itself once; measured in docs/performance.md.  Setting any of the three
  * keeps the user's choice.
  *
- * And one for memory: glibc maps a large allocation of its own and returns
- * it when freed, above a threshold that moves up as such blocks are freed
- * (to 32 MiB at most).  rdsph fixes the threshold at 32 MiB: the set-up's
- * many temporaries of a lattice field or a few (8-24 MB for a million
- * particles) then reuse the heap's pages one after the other, where, each
- * mapped afresh, each page was faulted in and zeroed by the kernel again
- * (on a virtual machine a fault is slow: porous Case 2's set-up 2.1-2.3 s
- * -> 1.8 s, its outputs 0.76 -> 0.62 s; Case 1's peak 209.5 -> 216.8 MiB,
- * docs/performance.md).  The heap is mapped in 2 MiB pages where the kernel
- * offers them on request (transparent huge pages in `madvise` mode,
- * Debian's default): rdsph sets GLIBC_TUNABLES=glibc.malloc.hugetlb=1 in
- * the same re-execution unless GLIBC_TUNABLES is set.  A first touch of 4
- * KiB pages cost porous Case 3 about 0.9 s of its set-up on a virtual
- * machine whose page faults are slow, and the step runs 5-10 % faster with
- * fewer TLB misses. */
+ * And one for memory (rdsph_malloc_setup, core/util.c): large blocks
+ * come from glibc's heap and freed ones stay there for reuse.  The heap is
+ * mapped in 2 MiB pages where the kernel offers them on request
+ * (transparent huge pages in `madvise` mode, Debian's default): rdsph sets
+ * GLIBC_TUNABLES=glibc.malloc.hugetlb=1 in the same re-execution unless
+ * GLIBC_TUNABLES is set.  A first touch of 4 KiB pages cost porous Case 3
+ * about 0.9 s of its set-up on a virtual machine whose page faults are
+ * slow, and the step runs 5-10 % faster with fewer TLB misses. */
 #define _POSIX_C_SOURCE 200809L
 #include <stdlib.h>
 #include <unistd.h>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
 
 #include <rdsph/rdsph.h>
 
 int main(int argc, char **argv)
 {
-#ifdef __GLIBC__
-    if (!getenv("MALLOC_MMAP_THRESHOLD_")) /* the user's setting stands */
-        mallopt(M_MMAP_THRESHOLD, 32 << 20);
-#endif
+    rdsph_malloc_setup();
     const int omp =
         !getenv("OMP_WAIT_POLICY") && !getenv("GOMP_SPINCOUNT") && !getenv("KMP_BLOCKTIME");
     const int thp = !getenv("GLIBC_TUNABLES");
