@@ -466,44 +466,57 @@ static int snap_same(snap *q, const rdsph_sim *s)
     return same;
 }
 
-/* An effect that fails leaves the fields exactly as it found them. */
-static void restore_tests(const char *fixdir)
+/* An effect that fails leaves the fields exactly as it found them: the
+ * case in text (file names it) loaded, prepared (RESTORE_GHOSTS: the ghost
+ * frame first; RESTORE_NAN_GAMMA: a NaN Gamma in the band), one effect
+ * applied over mult x dt from a snapshot of C and m; it must fail
+ * numerically at a particle (on the interface, for an interface's effect),
+ * with `what` in its message when given, and leave C and m bitwise. */
+enum { RESTORE_GHOSTS = 1, RESTORE_NAN_GAMMA = 2 };
+
+static void restore_case(const char *file, int prep, const char *effect, double mult,
+                         const char *what, const char *says)
 {
     rdsph_case c;
     rdsph_sim s;
+    if (rc_load(&c, &s, file, text, NULL, 0)) {
+        tap_ok(0, "restore scene (%s) loads", effect);
+        return;
+    }
+    if (prep == RESTORE_GHOSTS)
+        apply_one(&s, "ghost-frame", 0);
+    if (prep == RESTORE_NAN_GAMMA)
+        s.st.G[0][0][s.sc.band[0]->nbi / 2] = NAN;
     snap q;
+    snap_take(&q, &s);
+    const int rc = apply_one(&s, effect, mult * s.dt);
+    const int same = snap_same(&q, &s);
+    const int where = strcmp(effect, "bulk-diffusion")
+                          ? s.fail.interface == 0
+                          : s.fail.species == 0 && s.fail.particle >= 0;
+    tap_ok(rc == RDSPH_ENUMERIC && same && where && (!what || strstr(s.fail.what, what)),
+           "%s (%s at particle %ld) leaves C and m bitwise as they were", says, s.fail.what,
+           s.fail.particle);
+    rc_free(&c, &s);
+}
+
+static void restore_tests(const char *fixdir)
+{
     /* bulk diffusion at 40x its stable dt on a step profile: negative C */
     snprintf(text, sizeof text,
              SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: {gas: 0, regions: "
                    "[{region: {shape: box, min: [0, 0], max: [1, 2]}, value: 1}]}}]\n"
                    "time: {end: 1}\n");
-    if (rc_load(&c, &s, "restore.yaml", text, NULL, 0) == 0) {
-        apply_one(&s, "ghost-frame", 0);
-        snap_take(&q, &s);
-        int rc = apply_one(&s, "bulk-diffusion", 40 * s.dt);
-        tap_ok(rc == RDSPH_ENUMERIC && s.fail.species == 0 && s.fail.particle >= 0 &&
-                   snap_same(&q, &s),
-               "bulk diffusion failing at 40x its stable dt (%s at particle %ld) leaves C "
-               "bitwise as it was",
-               s.fail.what, s.fail.particle);
-        rc_free(&c, &s);
-    } else
-        tap_ok(0, "restore scene (bulk) loads");
+    restore_case("restore.yaml", RESTORE_GHOSTS, "bulk-diffusion", 40, NULL,
+                 "bulk diffusion failing at 40x its stable dt");
     /* the exchange with a model whose source is NaN below C = 0.5 */
     snprintf(text, sizeof text,
              SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 0.3}]\n"
                    "interfaces: [{name: w, phases: [gas, solid], model: %s/nan_source.so, "
                    "slots: {species: A}}]\ntime: {end: 1}\n",
              fixdir);
-    if (rc_load(&c, &s, "/restore.yaml", text, NULL, 0) == 0) {
-        snap_take(&q, &s);
-        int rc = apply_one(&s, "interface-exchange", s.dt);
-        tap_ok(rc == RDSPH_ENUMERIC && s.fail.interface == 0 && snap_same(&q, &s),
-               "the exchange failing on a NaN source (%s) leaves C and m bitwise as they were",
-               s.fail.what);
-        rc_free(&c, &s);
-    } else
-        tap_ok(0, "restore scene (exchange) loads");
+    restore_case("/restore.yaml", 0, "interface-exchange", 1, NULL,
+                 "the exchange failing on a NaN source");
     /* a constant-flux sink far beyond what the bulk holds: the commit's
      * bound check fails after Newton has solved every block */
     snprintf(text, sizeof text,
@@ -511,32 +524,16 @@ static void restore_tests(const char *fixdir)
                    "allow_negative: false}]\n"
                    "interfaces: [{name: w, phases: [gas, solid], model: neumann, "
                    "slots: {species: A}, parameters: {q0: 50}}]\ntime: {end: 1}\n");
-    if (rc_load(&c, &s, "restore.yaml", text, NULL, 0) == 0) {
-        snap_take(&q, &s);
-        int rc = apply_one(&s, "interface-exchange", s.dt);
-        tap_ok(rc == RDSPH_ENUMERIC && s.fail.interface == 0 && s.fail.particle >= 0 &&
-                   strstr(s.fail.what, "negative concentration") && snap_same(&q, &s),
-               "the exchange's commit failing its bound (%s at particle %ld) leaves C and m "
-               "bitwise as they were",
-               s.fail.what, s.fail.particle);
-        rc_free(&c, &s);
-    } else
-        tap_ok(0, "restore scene (commit) loads");
+    restore_case("restore.yaml", 0, "interface-exchange", 1, "negative concentration",
+                 "the exchange's commit failing its bound");
     /* surface diffusion fed a non-finite Gamma */
     snprintf(text, sizeof text,
              SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
                    "surface_diffusivity: 0.1, initial_surface: 0.5}]\n"
                    "interfaces: [{name: w, phases: [gas, solid], model: langmuir, "
                    "slots: {species: A}}]\ntime: {end: 1}\n");
-    if (rc_load(&c, &s, "restore.yaml", text, NULL, 0) == 0) {
-        s.st.G[0][0][s.sc.band[0]->nbi / 2] = NAN;
-        snap_take(&q, &s);
-        int rc = apply_one(&s, "surface-diffusion", s.dt);
-        tap_ok(rc == RDSPH_ENUMERIC && s.fail.interface == 0 && snap_same(&q, &s),
-               "surface diffusion of a NaN Gamma (%s) leaves m bitwise as it was", s.fail.what);
-        rc_free(&c, &s);
-    } else
-        tap_ok(0, "restore scene (surface diffusion) loads");
+    restore_case("restore.yaml", RESTORE_NAN_GAMMA, "surface-diffusion", 1, NULL,
+                 "surface diffusion of a NaN Gamma");
 }
 
 int main(int argc, char **argv)
