@@ -209,8 +209,8 @@ double rdsph_wtime(void)
  *   - an output's buffers, freed at the heap's top, given back and faulted
  *     in again by the next output, and the more so as the file's metadata
  *     moved the heap's top (a small scene's output cost 1.5 ms rising to
- *     2.1 ms over 4,000 outputs): up to 256 MiB of freed heap kept (0.68
- *     ms, flat; porous Case 2's outputs 0.64 -> 0.56 s).
+ *     2.1 ms over 4,000 outputs): up to 256 MiB of freed heap kept (0.64-0.86
+ *     ms over the 4,000; porous Case 2's outputs 0.64 -> 0.56 s).
  * The peak is the same: memory kept is memory that was in use. */
 void rdsph_malloc_setup(void)
 {

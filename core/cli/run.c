@@ -337,22 +337,24 @@ int rdsph_cli_run(int argc, char **argv)
     return rc;
 }
 
+/* An effect's seconds: its set-up's (state and dt limit), or its steps'. */
+static double secs(const rdsph_effect *e, int setup)
+{
+    return setup ? e->setup_seconds : e->seconds;
+}
+
 /* Effects with time in it (setup: their set-up's, else their steps'),
  * largest first, into order; their sum. */
 static double by_time(const rdsph_plan *p, int setup, int *order, int *n)
 {
     double sum = 0;
     *n = 0;
-    for (int i = 0; i < p->n; i++) {
-        const double t = setup ? p->e[i].setup_seconds : p->e[i].seconds;
-        if (t > 0 && (setup || p->e[i].type->apply))
-            order[(*n)++] = i, sum += t;
-    }
+    for (int i = 0; i < p->n; i++)
+        if (secs(&p->e[i], setup) > 0 && (setup || p->e[i].type->apply))
+            order[(*n)++] = i, sum += secs(&p->e[i], setup);
     for (int a = 1; a < *n; a++)
-        for (int b = a; b > 0; b--) {
-            const rdsph_effect *x = &p->e[order[b]], *y = &p->e[order[b - 1]];
-            if ((setup ? x->setup_seconds : x->seconds) <= (setup ? y->setup_seconds : y->seconds))
-                break;
+        for (int b = a; b > 0 && secs(&p->e[order[b]], setup) > secs(&p->e[order[b - 1]], setup);
+             b--) {
             const int t = order[b];
             order[b] = order[b - 1], order[b - 1] = t;
         }

@@ -75,20 +75,28 @@ static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
     return b;
 }
 
+/* The fixed-face ghosts at their values (they come after the interior
+ * reservoir entries), over what the mirror gave them. */
+static void fixed_faces(const rdsph_scene *sc, int sp, double *C)
+{
+    const long f0 = (long)sc->nfix_interior[sp], f1 = (long)sc->nfix[sp];
+#pragma omp parallel for schedule(static) if (f1 - f0 >= RDSPH_OMP_GRAIN)
+    for (long q = f0; q < f1; q++)
+        C[sc->fix[sp][q]] = sc->fixval[sp][q];
+}
+
 /* The ghosts from their mirror sources (0 where D = 0), then the
- * fixed-face ghosts, which come after the interior reservoir entries. */
+ * fixed-face ghosts. */
 void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C)
 {
     const rdsph_lattice *L = &sc->L;
     const double *restrict D = sc->D[sp];
     const long *restrict ghost = L->ghost, *restrict gsrc = L->gsrc;
-    const long ng = (long)L->nghost, f0 = (long)sc->nfix_interior[sp], f1 = (long)sc->nfix[sp];
+    const long ng = (long)L->nghost;
 #pragma omp parallel for schedule(static) if (ng >= RDSPH_OMP_GRAIN)
     for (long q = 0; q < ng; q++)
         C[ghost[q]] = D[ghost[q]] > 0 ? C[gsrc[q]] : 0.0;
-#pragma omp parallel for schedule(static) if (f1 - f0 >= RDSPH_OMP_GRAIN)
-    for (long q = f0; q < f1; q++)
-        C[sc->fix[sp][q]] = sc->fixval[sp][q];
+    fixed_faces(sc, sp, C);
 }
 
 static int b_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
@@ -104,7 +112,6 @@ static int b_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         }
         const int *restrict lv = b->live[sp], *restrict dd = b->dead[sp];
         const long nl = b->nlive[sp], nd = b->ndead[sp];
-        const long f0 = (long)sc->nfix_interior[sp], f1 = (long)sc->nfix[sp];
 #pragma omp parallel if (nl + nd >= RDSPH_OMP_GRAIN)
         {
 #pragma omp for schedule(static) nowait
@@ -113,10 +120,8 @@ static int b_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 #pragma omp for schedule(static)
             for (long q = 0; q < nd; q++)
                 C[dd[q]] = 0.0;
-#pragma omp for schedule(static)
-            for (long q = f0; q < f1; q++)
-                C[sc->fix[sp][q]] = sc->fixval[sp][q];
         }
+        fixed_faces(sc, sp, C);
     }
     return 0;
 }

@@ -46,7 +46,7 @@ int rdsph_geometry_cell_aligned(const rdsph_geometry *g);
 /* Distance t from x along the unit vector dir to the first point that is
  * not in phase p, within tmax; NaN if there is none.  Exact on a
  * cell-aligned geometry (the cells the ray crosses, in turn); otherwise 32
- * samples, then bisection to 1e-10 tmax in the first interval that ends
+ * samples, then bisection to 2.5e-11 tmax in the first interval that ends
  * outside p. */
 double rdsph_geometry_exit(const rdsph_geometry *g, const double *x, const double *dir, int p,
                            double tmax);
