@@ -189,7 +189,19 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t fapl = rdsph_output_fapl_par(L);
-    hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, H5P_DEFAULT, fapl);
+    /* File space from the aggregators and the end of the file only: with
+     * HDF5's free-space managers, the fragments that a group's growing
+     * header and link index give back were searched and merged at every
+     * allocation, and an output of a small scene cost 1.15x as much after
+     * 4,000 outputs as at first (tools/bench).  Now it does not grow; the
+     * file keeps those fragments (a 400-particle scene's 4,000 outputs:
+     * 52.5 MB instead of 45.8 MB; a large scene's fields dwarf them).  The
+     * strategy is a superblock message that a reader older than HDF5 1.10
+     * may ignore. */
+    hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+    H5Pset_file_space_strategy(fcpl, H5F_FSPACE_STRATEGY_AGGR, 0, 1);
+    hid_t fid = H5Fcreate(path, H5F_ACC_TRUNC, fcpl, fapl);
+    H5Pclose(fcpl);
     H5Pclose(fapl);
     if (fid < 0) {
         /* HDF5 does not say why: ask the file system */
