@@ -102,10 +102,38 @@ static inline void div_block(const surfdiff *sd, long k, double *restrict dm, co
     const long i = sd->b->blk[k], np = (long)sd->sc->L.np;
     const double *restrict fx = sd->fl + i, *restrict fy = fx + np, *restrict fz = fy + np;
     const double *restrict P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
-    rdsph_v8 t = div_part(sd, 0, fx) + ld8(fx) * ld8(P);
-    t += div_part(sd, 1, fy) + ld8(fy) * ld8(P + 8);
-    if (DIM == 3)
-        t += div_part(sd, 2, fz) + ld8(fz) * ld8(P + 16);
+    rdsph_v8 t;
+    if (DIM == 3 && sd->cn[0] == sd->cn[1] && sd->cn[1] == sd->cn[2]) {
+        /* the three components in one loop: six independent sums, each
+         * associated as div_part's */
+        const long *restrict ox = sd->coff[0], *restrict oy = sd->coff[1],
+                             *restrict oz = sd->coff[2];
+        const double *restrict wx = sd->cw[0], *restrict wy = sd->cw[1], *restrict wz = sd->cw[2];
+        const int n = sd->cn[0];
+        rdsph_v8 x0 = {0}, x1 = {0}, y0 = {0}, y1 = {0}, z0 = {0}, z1 = {0};
+        int q = 0;
+        for (; q + 2 <= n; q += 2) {
+            x0 += wx[q] * (ld8(fx + ox[q]) - ld8(fx - ox[q]));
+            y0 += wy[q] * (ld8(fy + oy[q]) - ld8(fy - oy[q]));
+            z0 += wz[q] * (ld8(fz + oz[q]) - ld8(fz - oz[q]));
+            x1 += wx[q + 1] * (ld8(fx + ox[q + 1]) - ld8(fx - ox[q + 1]));
+            y1 += wy[q + 1] * (ld8(fy + oy[q + 1]) - ld8(fy - oy[q + 1]));
+            z1 += wz[q + 1] * (ld8(fz + oz[q + 1]) - ld8(fz - oz[q + 1]));
+        }
+        if (q < n) {
+            x0 += wx[q] * (ld8(fx + ox[q]) - ld8(fx - ox[q]));
+            y0 += wy[q] * (ld8(fy + oy[q]) - ld8(fy - oy[q]));
+            z0 += wz[q] * (ld8(fz + oz[q]) - ld8(fz - oz[q]));
+        }
+        t = (x0 + x1) + ld8(fx) * ld8(P);
+        t += (y0 + y1) + ld8(fy) * ld8(P + 8);
+        t += (z0 + z1) + ld8(fz) * ld8(P + 16);
+    } else {
+        t = div_part(sd, 0, fx) + ld8(fx) * ld8(P);
+        t += div_part(sd, 1, fy) + ld8(fy) * ld8(P + 8);
+        if (DIM == 3)
+            t += div_part(sd, 2, fz) + ld8(fz) * ld8(P + 16);
+    }
     const double V2 = sd->sc->L.V * sd->sc->L.V;
     long e = sd->b->be0[k];
     for (unsigned m = sd->b->bits[k]; m; m &= m - 1) /* the block's band entries, in lane order */
