@@ -79,6 +79,42 @@ static int solve_small(int n, double *J, double *r)
  * 1977; Hairer & Wanner, Solving ODEs II, IV.6): gamma = 1 - 1/sqrt 2. */
 #define SD2_G (1 - 0.70710678118654752)
 
+/* nt workspaces for ns slots (exchange.h), or NULL */
+static block_ws *ws_alloc(int nt, int ns)
+{
+    const size_t v = (size_t)ns * BLOCK, j = (size_t)ns * (size_t)ns * BLOCK;
+    const size_t len = 14 * v + 2 * j + 3 * BLOCK; /* done: BLOCK ints in BLOCK doubles */
+    block_ws *ws = calloc((size_t)nt, sizeof *ws);
+    for (int t = 0; ws && t < nt; t++) {
+        double *p = malloc(sizeof(double) * len);
+        if (!p) {
+            while (t-- > 0)
+                free(ws[t].buf);
+            free(ws);
+            return NULL;
+        }
+        block_ws *w = &ws[t];
+        w->buf = p;
+        double **vs[] = {&w->C0, &w->G0, &w->C,  &w->G, &w->S,  &w->delta, &w->hr,
+                         &w->r0, &w->d1, &w->wl, &w->a, &w->cw, &w->cb,    &w->hb};
+        for (size_t q = 0; q < sizeof vs / sizeof vs[0]; q++)
+            *vs[q] = p, p += v;
+        w->dSdC = p, p += j;
+        w->dSdG = p, p += j;
+        w->ratio = p, p += BLOCK;
+        w->iratio = p, p += BLOCK;
+        w->done = (int *)p;
+    }
+    return ws;
+}
+
+static void ws_free(block_ws *ws, int nt)
+{
+    for (int t = 0; ws && t < nt; t++)
+        free(ws[t].buf);
+    free(ws);
+}
+
 /* Backward Euler for the block, from the start (a second-order stage that
  * failed); returns the particles left to solve. */
 static int restart_euler(block_ws *w, size_t n, int ns)
@@ -106,11 +142,11 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     kb1 = rdsph_par_lower(x->bstart, x->nblocks, own1);
     const int nt = omp_get_max_threads();
     if (nt > x->nws) { /* more threads than at plan time */
-        block_ws *ws = malloc(sizeof *ws * (size_t)nt);
+        block_ws *ws = ws_alloc(nt, ns);
         if (!ws)
             return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1,
                                   "out of memory in the exchange", "%s", "");
-        free(x->ws);
+        ws_free(x->ws, x->nws);
         x->ws = ws;
         x->nws = nt;
     }
@@ -135,7 +171,11 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
 #pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
             for (long e = 0; e < nbi; e++)
                 acl[b->idx[e]] = b->A[e] * cb[e];
-            for (size_t e = b->nbi; e < b->nb; e++) /* mirror images: their sources' */
+            /* mirror images: their sources' (interior entries, so the copies
+             * are independent) */
+            const long m0 = (long)b->nbi, m1 = (long)b->nb;
+#pragma omp parallel for schedule(static) if (m1 - m0 >= RDSPH_OMP_GRAIN / 4)
+            for (long e = m0; e < m1; e++)
                 acl[b->idx[e]] = acl[b->idx[b->src[e]]];
             const long w0 = rdsph_par_lower(x->wlist, x->nwlist, own0),
                        w1 = rdsph_par_lower(x->wlist, x->nwlist, own1);
@@ -472,7 +512,8 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist), free(x->ws);
+    free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist);
+    ws_free(x->ws, x->nws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)
         free(x->cband[a]), free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]),
@@ -582,7 +623,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
             goto oom;
     }
     x->nws = omp_get_max_threads();
-    x->ws = malloc(sizeof *x->ws * (size_t)x->nws);
+    x->ws = ws_alloc(x->nws, x->ns);
     if (!x->delta || !x->ws)
         goto oom;
     return x;

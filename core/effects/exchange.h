@@ -9,16 +9,22 @@
 #define NS    RDSPH_MODEL_MAX_SLOTS
 #define NS2   (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
 
+/* A thread's Newton workspace for one block of n <= BLOCK entries and the
+ * ns slots of the model: arrays of ns n (a slot's n entries contiguous),
+ * ns^2 n (the Jacobians) and n doubles, carved in turn from one buffer
+ * sized for ns (exchange_ws_alloc).  Arrays sized for the most slots a
+ * model may have (16) had put the first few KB of each at 32 KB strides,
+ * so that one slot's block of them fell on the same L1 sets. */
 typedef struct block_ws {
-    double C0[NS * BLOCK], G0[NS * BLOCK], C[NS * BLOCK], G[NS * BLOCK], S[NS * BLOCK];
-    double dSdC[NS2 * BLOCK], dSdG[NS2 * BLOCK], delta[NS * BLOCK], ratio[BLOCK], iratio[BLOCK];
-    double hr[NS * BLOCK];                 /* Ah/V_i, or 0 where the species is held */
-    double r0[NS * BLOCK], d1[NS * BLOCK]; /* a stage's constant part; SDIRK2's first stage */
-    double wl[NS * BLOCK];                 /* ell/D: C_wall = C - (ell/D) S (band_wall.c) */
-    double a[NS * BLOCK];                  /* the stage's dC_wall/d(-delta): hb + wl/kappa */
-    double cw[NS * BLOCK];                 /* the stage's C_wall at delta = 0 */
-    double cb[NS * BLOCK], hb[NS * BLOCK]; /* <C>, <Ah/V_i> where the wall is read, else C0, hr */
-    int done[BLOCK];
+    double *C0, *G0, *C, *G, *S, *dSdC, *dSdG, *delta, *ratio, *iratio;
+    double *hr;      /* Ah/V_i, or 0 where the species is held */
+    double *r0, *d1; /* a stage's constant part; SDIRK2's first stage */
+    double *wl;      /* ell/D: C_wall = C - (ell/D) S (band_wall.c) */
+    double *a;       /* the stage's dC_wall/d(-delta): hb + wl/kappa */
+    double *cw;      /* the stage's C_wall at delta = 0 */
+    double *cb, *hb; /* <C>, <Ah/V_i> where the wall is read, else C0, hr */
+    int *done;
+    double *buf; /* what they are carved from */
 } block_ws;
 
 typedef struct exchange {
