@@ -80,6 +80,11 @@ add_project_arguments(cc.get_supported_arguments('-ffp-contract=fast'), language
 if get_option('native')
   add_project_arguments(cc.get_supported_arguments('-march=native'), language : 'c')
 endif
+# The sweeps' eight-double vectors (rdsph_v8) pass through static inline
+# helpers; without AVX-512 gcc notes that such a vector's return ABI
+# differs between CPUs (-Wpsabi), which werror would turn into a failed
+# -Dnative=false build.  No such function crosses a library boundary.
+add_project_arguments(cc.get_supported_arguments('-Wno-psabi'), language : 'c')
 
 incdir = include_directories('include')
 

@@ -116,7 +116,9 @@ out=$("$rdsph" plot missing.h5 2>&1); rc=$?
 [ $rc -eq 2 ] && has "$out" "No such file or directory"
 ok $? "a missing file: exit 2 with the reason"
 # the reader: arrays by species and time; bulk mass as rdsph series has it
-pyd=$(dirname "$rdsph")/../../tools/python
+# (the source tree's, beside the cases, wherever the build directory is;
+# else the installed one)
+pyd=$cases/../tools/python
 [ -d "$pyd" ] || pyd=$(dirname "$rdsph")/../share/rdsph/python
 "$rdsph" series c3odd.h5 > series.csv
 PYTHONPATH=$pyd "$py" - c3odd.h5 series.csv <<'PY'

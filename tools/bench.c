@@ -9,6 +9,7 @@
  * the same lattice); the whole step over one multirate cycle; the cost of
  * an output after 4 and after 4,000 outputs; the memory of the state.
  *   build/tools/rdsph-bench [REPEATS]        (default 5) */
+#include <math.h>
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -78,21 +79,39 @@ static void apply(rdsph_sim *s, const char *name, double dt)
 
 /* The rates on one and on two threads, taken in turn (1, 2, 1, 2, ...)
  * so that a spell of load on the host falls on both: run(arg) is timed
- * reps times on each; rate = count / median seconds. */
+ * reps times on each; rate = count / median seconds.  With side, side(sarg)
+ * is timed right after each timing of run, on as many threads (the probe
+ * alongside an effect: a host whose second core is busy elsewhere shows
+ * in the probe's speed-up in the same seconds); its rates to srate. */
 typedef void (*timed_fn)(void *arg);
-static void time_pair(timed_fn run, void *arg, int reps, double count, double rate[2])
+static void time_pairs(timed_fn run, void *arg, int reps, double count, double rate[2],
+                       timed_fn side, void *sarg, double scount, double srate[2])
 {
-    double t[2][64];
+    double t[2][64], u[2][64];
     for (int r = 0; r <= reps; r++)
         for (int h = 0; h < 2; h++) {
             omp_set_num_threads(h + 1);
-            const double t0 = rdsph_wtime();
+            double t0 = rdsph_wtime();
             run(arg);
             if (r > 0) /* the first of each warms up */
                 t[h][r - 1] = rdsph_wtime() - t0;
+            if (side) {
+                t0 = rdsph_wtime();
+                side(sarg);
+                if (r > 0)
+                    u[h][r - 1] = rdsph_wtime() - t0;
+            }
         }
-    for (int h = 0; h < 2; h++)
+    for (int h = 0; h < 2; h++) {
         rate[h] = count / median(t[h], reps);
+        if (side)
+            srate[h] = scount / median(u[h], reps);
+    }
+}
+
+static void time_pair(timed_fn run, void *arg, int reps, double count, double rate[2])
+{
+    time_pairs(run, arg, reps, count, rate, NULL, NULL, 0, NULL);
 }
 
 typedef struct one_effect {
@@ -152,15 +171,15 @@ static void probe_run(void *arg)
 
 /* The probe: dC_i = sum_q lap_q (C_i - C_j) over the lattice's stencil with
  * D uniform, swept row by row (stencil entry outer, x inner, vectorised),
- * then C -= 1e-4 dC; particle-steps per second on one and two threads. */
-static void probe(const rdsph_lattice *L, int reps, double rate[2])
+ * then C -= 1e-4 dC; its state on L, or p->C NULL if out of memory. */
+static probe_state probe_new(const rdsph_lattice *L)
 {
     const size_t bytes = (sizeof(double) * L->np + 63) / 64 * 64;
     probe_state p = {L, aligned_alloc(64, bytes), aligned_alloc(64, bytes)};
-    rate[0] = rate[1] = 0;
     if (!p.C || !p.dC) {
         free(p.C), free(p.dC);
-        return;
+        p.C = p.dC = NULL;
+        return p;
     }
     unsigned long long r = 88172645463325252ULL;
     for (size_t i = 0; i < L->np; i++) {
@@ -168,8 +187,7 @@ static void probe(const rdsph_lattice *L, int reps, double rate[2])
         p.C[i] = (double)(r >> 11) * 0x1.0p-53;
         p.dC[i] = 0;
     }
-    time_pair(probe_run, &p, reps, (double)L->nint, rate);
-    free(p.C), free(p.dC);
+    return p;
 }
 
 /* One multirate cycle (s->multirate steps, every effect run at least once)
@@ -181,14 +199,33 @@ static void cycle_run(void *arg)
         rdsph_sim_step(s, s->dt * 1e-3);
 }
 
-/* Seconds per output (fields and XDMF) over the first 16 and the last 16
- * of n outputs of a tiny 2D scene, in one file. */
-static void output_cost(int n, double *first, double *last)
+/* One output of s into o, timed (seconds), or -1 on an error (printed). */
+static double timed_output(rdsph_output *o, rdsph_sim *s)
+{
+    rdsph_err err;
+    const double t0 = rdsph_wtime();
+    if (rdsph_output_write(o, s, &err)) {
+        rdsph_err_print(&err);
+        return -1;
+    }
+    return rdsph_wtime() - t0;
+}
+
+/* Seconds per output (fields and XDMF) of a tiny 2D scene, in one file of
+ * n outputs: the median over its outputs 1-64 (*first) and over its last
+ * 64 (*last); and the median of outputs 2-4 of files of four outputs
+ * (*four), written in turn with those last 64 (a file of four is opened
+ * and given its first output, then each of its next three outputs follows
+ * one of the long file's): whether the 4,000th output of a long run costs
+ * more than an output of a short one, in the same seconds, each output
+ * after one of the other file, so that the host's drift and the caches
+ * fall on both alike. */
+static void output_cost(int n, double *first, double *last, double *four)
 {
     rdsph_case c;
     rdsph_sim s;
     rdsph_err err;
-    *first = *last = 0;
+    *first = *last = *four = 0;
     const char *tiny =
         "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [2, 2]}\nphases: [gas, solid]\n"
         "geometry: [{shape: disk, center: [1, 1], radius: 0.5, phase: solid}]\n"
@@ -205,25 +242,52 @@ static void output_cost(int n, double *first, double *last)
         close(fd);
     rdsph_output o;
     if (fd >= 0 && rdsph_output_open(&o, path, &s, &err) == 0) {
-        /* each output timed alone; the median of the first 64 and of the
-         * last 64 (a spell of load on the host moves a mean of a few, not
-         * a median) */
-        double early[64], late[64];
-        for (int k = 0; k < n; k++) {
-            s.st.t = k;
-            const double t0 = rdsph_wtime();
-            if (rdsph_output_write(&o, &s, &err)) {
-                rdsph_err_print(&err);
-                break;
+        /* each output timed alone, medians (a spell of load on the host
+         * moves a mean of a few, not a median); the first output of a file
+         * also writes the positions */
+        double early[64], late[64], short_run[64];
+        int ok = 1, ns = 0, j = 4, fo = 0; /* fo: f is open */
+        rdsph_output f;
+        char fpath[] = "/tmp/rdsph-bench-four.XXXXXX";
+        for (int k = 0; ok && k < n; k++) {
+            if (k >= n - 64 && j == 4) { /* a new file of four, and its first output */
+                strcpy(fpath + strlen(fpath) - 6, "XXXXXX");
+                const int ffd = mkstemp(fpath);
+                ok = ffd >= 0;
+                if (ok)
+                    close(ffd);
+                if (ok && rdsph_output_open(&f, fpath, &s, &err)) {
+                    rdsph_err_print(&err);
+                    ok = 0;
+                }
+                fo = ok, j = 1;
+                if (ok)
+                    ok = timed_output(&f, &s) >= 0;
             }
-            const double dt = rdsph_wtime() - t0;
-            if (k < 64)
-                early[k] = dt;
-            else if (k >= n - 64)
+            s.st.t = k;
+            const double dt = timed_output(&o, &s);
+            ok = ok && dt >= 0;
+            if (k >= 1 && k <= 64)
+                early[k - 1] = dt;
+            else if (ok && k >= n - 64) {
                 late[k - (n - 64)] = dt;
-            if (k == n - 1)
-                *first = median(early, 64), *last = median(late, 64);
+                s.st.t = j;
+                const double df = timed_output(&f, &s);
+                ok = df >= 0;
+                short_run[ns++] = df;
+                if (++j == 4 || k == n - 1) /* the file of four is done */
+                    j = 4;
+            }
+            if (fo && (j == 4 || !ok)) {
+                rdsph_output_close(&f);
+                char fx[64];
+                snprintf(fx, sizeof fx, "%.*s.xmf", (int)strlen(fpath), fpath);
+                remove(fpath), remove(fx);
+                fo = 0, j = 4;
+            }
         }
+        if (ok)
+            *first = median(early, 64), *last = median(late, 64), *four = median(short_run, ns);
         rdsph_output_close(&o);
     }
     char xmf[64];
@@ -309,21 +373,32 @@ int main(int argc, char **argv)
              {"surface-average_naive(cut)", "surface-average-naive", &ssn, nbs, 1},
              {"interface-exchange", "interface-exchange", &s, nb, reps}};
     const int ne = (int)(sizeof e / sizeof e[0]);
-    double one[16] = {0}, two[16] = {0};
+    /* the probe, timed alongside each fast effect of the bench scene and the
+     * whole step (ps: its speed-up in the same seconds) */
+    probe_state pst = probe_new(&s.sc.L);
+    if (!pst.C) {
+        fprintf(stderr, "rdsph-bench: out of memory for the probe\n");
+        return 1;
+    }
+    double one[16] = {0}, two[16] = {0}, ps[16] = {0};
     for (int k = 0; k < ne; k++) {
         one_effect o = {e[k].sim, e[k].effect};
-        double rate[2];
-        time_pair(run_effect, &o, e[k].reps, (double)e[k].count, rate);
-        one[k] = rate[0], two[k] = rate[1];
+        double rate[2], side[2] = {0, 0};
+        const int with = e[k].sim == &s;
+        time_pairs(run_effect, &o, e[k].reps, (double)e[k].count, rate, with ? probe_run : NULL,
+                   &pst, (double)s.sc.L.nint, side);
+        one[k] = rate[0], two[k] = rate[1], ps[k] = with ? side[1] / side[0] : 0;
         const char *where = e[k].sim == &s || e[k].sim == &sb ? "bench" : "cut";
         printf("%s,1,%.4g,%s\n%s,2,%.4g,%s\n", e[k].name, one[k], where, e[k].name, two[k], where);
         fflush(stdout);
     }
-    double full[2], pr[2];
-    time_pair(cycle_run, &sm, reps, (double)sm.sc.L.nint * sm.multirate, full);
+    double full[2], pr[2], fside[2];
+    time_pairs(cycle_run, &sm, reps, (double)sm.sc.L.nint * sm.multirate, full, probe_run, &pst,
+               (double)s.sc.L.nint, fside);
     const double full1 = full[0], full2 = full[1];
     printf("full-step,1,%.4g,bench\nfull-step,2,%.4g,bench\n", full1, full2);
-    probe(&s.sc.L, reps, pr);
+    time_pair(probe_run, &pst, reps, (double)s.sc.L.nint, pr);
+    free(pst.C), free(pst.dC);
     const double pr1 = pr[0], pr2 = pr[1];
     printf("probe,1,%.4g,bench\nprobe,2,%.4g,bench\n", pr1, pr2);
     printf("# bulk diffusion, one core: %.3g particle-steps/s = %.2f x the probe (%.3g); naive "
@@ -339,12 +414,25 @@ int main(int argc, char **argv)
            "exchange %.2fx, full step %.2fx, probe %.2fx\n",
            two[0] / one[0], two[2] / one[2], two[5] / one[5], two[8] / one[8], full2 / full1,
            pr2 / pr1);
+    /* the probe scales about 2x on an idle 2-core machine (it reads its
+     * lattice from each core's own cache): below 1.85x alongside an
+     * effect, the host gave the second thread less than a core */
+    const double fps = fside[1] / fside[0];
+    const double lo = fmin(fmin(fmin(ps[0], ps[2]), fmin(ps[5], ps[8])), fps);
+    printf("# the probe alongside each (its speed-up in the same seconds): bulk %.2fx, surface "
+           "diffusion %.2fx, averaging %.2fx, exchange %.2fx, full step %.2fx%s\n",
+           ps[0], ps[2], ps[5], ps[8], fps,
+           lo < 1.85 ? " -- below 1.85x: the host's second core was not idle for this run's "
+                       "two-thread figures"
+                     : "");
     omp_set_num_threads(1);
-    double first, last;
-    output_cost(4000, &first, &last);
-    printf("# output cost (fields and XDMF, 400 particles): %.3g ms per output over outputs 0-63, "
-           "%.3g ms over outputs 3936-3999 (%.2fx; medians)\n",
-           1e3 * first, 1e3 * last, last / first);
+    double first, last, four;
+    output_cost(4000, &first, &last, &four);
+    printf(
+        "# output cost (fields and XDMF, 400 particles): %.3g ms per output over outputs 1-64 of "
+        "4,000, %.3g ms over outputs 3936-3999, %.3g ms in files of 4 outputs timed in turn "
+        "with those (%.2fx; medians)\n",
+        1e3 * first, 1e3 * last, 1e3 * four, last / four);
     printf("# memory: resident %.1f MiB after set-up of the bench scene (%.1f MiB before); "
            "state estimate %.1f MiB\n",
            rss1, rss0, rdsph_sim_memory(&c, &s) / 1048576.0);
