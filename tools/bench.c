@@ -213,19 +213,20 @@ static double timed_output(rdsph_output *o, rdsph_sim *s)
 
 /* Seconds per output (fields and XDMF) of a tiny 2D scene, in one file of
  * n outputs: the median over its outputs 1-64 (*first) and over its last
- * 64 (*last); and the median of outputs 2-4 of files of four outputs
- * (*four), written in turn with those last 64 (a file of four is opened
+ * 64 (*last); and the medians of the first output (*four1) and of
+ * outputs 2-4 (*four) of files of four outputs, written in turn with
+ * those last 64 (a file of four is opened
  * and given its first output, then each of its next three outputs follows
  * one of the long file's): whether the 4,000th output of a long run costs
  * more than an output of a short one, in the same seconds, each output
  * after one of the other file, so that the host's drift and the caches
  * fall on both alike. */
-static void output_cost(int n, double *first, double *last, double *four)
+static void output_cost(int n, double *first, double *last, double *four, double *four1)
 {
     rdsph_case c;
     rdsph_sim s;
     rdsph_err err;
-    *first = *last = *four = 0;
+    *first = *last = *four = *four1 = 0;
     const char *tiny =
         "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [2, 2]}\nphases: [gas, solid]\n"
         "geometry: [{shape: disk, center: [1, 1], radius: 0.5, phase: solid}]\n"
@@ -245,8 +246,8 @@ static void output_cost(int n, double *first, double *last, double *four)
         /* each output timed alone, medians (a spell of load on the host
          * moves a mean of a few, not a median); the first output of a file
          * also writes the positions */
-        double early[64], late[64], short_run[64];
-        int ok = 1, ns = 0, j = 4, fo = 0; /* fo: f is open */
+        double early[64], late[64], short_run[64], fst[64];
+        int ok = 1, ns = 0, nf = 0, j = 4, fo = 0; /* fo: f is open */
         rdsph_output f;
         char fpath[] = "/tmp/rdsph-bench-four.XXXXXX";
         for (int k = 0; ok && k < n; k++) {
@@ -261,8 +262,10 @@ static void output_cost(int n, double *first, double *last, double *four)
                     ok = 0;
                 }
                 fo = ok, j = 1;
-                if (ok)
-                    ok = timed_output(&f, &s) >= 0;
+                const double d1 = ok ? timed_output(&f, &s) : -1;
+                ok = d1 >= 0;
+                if (ok && nf < 64)
+                    fst[nf++] = d1;
             }
             s.st.t = k;
             const double dt = timed_output(&o, &s);
@@ -287,7 +290,8 @@ static void output_cost(int n, double *first, double *last, double *four)
             }
         }
         if (ok)
-            *first = median(early, 64), *last = median(late, 64), *four = median(short_run, ns);
+            *first = median(early, 64), *last = median(late, 64), *four = median(short_run, ns),
+            *four1 = median(fst, nf);
         rdsph_output_close(&o);
     }
     char xmf[64];
@@ -426,13 +430,16 @@ int main(int argc, char **argv)
                        "two-thread figures"
                      : "");
     omp_set_num_threads(1);
-    double first, last, four;
-    output_cost(4000, &first, &last, &four);
+    double first, last, four, four1;
+    output_cost(4000, &first, &last, &four, &four1);
+    const double run4 = (four1 + 3 * four) / 4; /* an output of a run of four, the first included */
     printf(
-        "# output cost (fields and XDMF, 400 particles): %.3g ms per output over outputs 1-64 of "
-        "4,000, %.3g ms over outputs 3936-3999, %.3g ms in files of 4 outputs timed in turn "
-        "with those (%.2fx; medians)\n",
-        1e3 * first, 1e3 * last, 1e3 * four, last / four);
+        "# output cost (fields and XDMF, 400 particles; medians): %.3g ms per output over outputs "
+        "1-64 of 4,000, %.3g ms over outputs 3936-3999; in files of four written in turn with "
+        "those, %.3g ms the first (it writes the positions too) and %.3g ms the next three: "
+        "%.3g ms an output of a run of four, the 4,000th output %.2fx that (%.2fx the next "
+        "three)\n",
+        1e3 * first, 1e3 * last, 1e3 * four1, 1e3 * four, 1e3 * run4, last / run4, last / four);
     printf("# memory: resident %.1f MiB after set-up of the bench scene (%.1f MiB before); "
            "state estimate %.1f MiB\n",
            rss1, rss0, rdsph_sim_memory(&c, &s) / 1048576.0);
