@@ -199,10 +199,25 @@ static void cycle_run(void *arg)
         rdsph_sim_step(s, s->dt * 1e-3);
 }
 
-/* One output of s into o, timed (seconds), or -1 on an error (printed). */
-static double timed_output(rdsph_output *o, rdsph_sim *s)
+/* A sweep over 16 MB of other memory, as a run's steps between two
+ * outputs leave the caches. */
+static void sweep_caches(void)
+{
+    static unsigned char *junk;
+    const size_t n = (size_t)16 << 20;
+    if (!junk)
+        junk = calloc(n, 1);
+    for (size_t i = 0; junk && i < n; i += 64)
+        junk[i]++;
+}
+
+/* One output of s into o, after a sweep of the caches if cold, timed
+ * (seconds), or -1 on an error (printed). */
+static double timed_output(rdsph_output *o, rdsph_sim *s, int cold)
 {
     rdsph_err err;
+    if (cold)
+        sweep_caches();
     const double t0 = rdsph_wtime();
     if (rdsph_output_write(o, s, &err)) {
         rdsph_err_print(&err);
@@ -211,16 +226,49 @@ static double timed_output(rdsph_output *o, rdsph_sim *s)
     return rdsph_wtime() - t0;
 }
 
-/* Seconds per output (fields and XDMF) of a tiny 2D scene, in one file of
- * n outputs: the median over its outputs 1-64 (*first) and over its last
- * 64 (*last); and the medians of the first output (*four1) and of
- * outputs 2-4 (*four) of files of four outputs, written in turn with
- * those last 64 (a file of four is opened
- * and given its first output, then each of its next three outputs follows
- * one of the long file's): whether the 4,000th output of a long run costs
- * more than an output of a short one, in the same seconds, each output
- * after one of the other file, so that the host's drift and the caches
- * fall on both alike. */
+/* nf files of four outputs of s, one after the other: the first output
+ * of each to first[], outputs 2-4 to next[] (3 nf); 0 on success. */
+static int files_of_four(rdsph_sim *s, int nf, double *first, double *next)
+{
+    for (int r = 0; r < nf; r++) {
+        char path[] = "/tmp/rdsph-bench-four.XXXXXX";
+        const int fd = mkstemp(path);
+        if (fd < 0)
+            return -1;
+        close(fd);
+        rdsph_output f;
+        rdsph_err err;
+        int rc = rdsph_output_open(&f, path, s, &err);
+        const int opened = rc == 0;
+        if (rc)
+            rdsph_err_print(&err);
+        for (int k = 0; !rc && k < 4; k++) {
+            s->st.t = k;
+            const double dt = timed_output(&f, s, 1);
+            rc = dt < 0;
+            if (k == 0)
+                first[r] = dt;
+            else
+                next[3 * r + k - 1] = dt;
+        }
+        if (opened)
+            rdsph_output_close(&f);
+        char xmf[64];
+        snprintf(xmf, sizeof xmf, "%.*s.xmf", (int)strlen(path), path);
+        remove(path), remove(xmf);
+        if (rc)
+            return -1;
+    }
+    return 0;
+}
+
+/* Seconds per output (fields and XDMF) of a tiny 2D scene, each output
+ * timed alone after a sweep of the caches (medians: a spell of load on the
+ * host moves a mean of a few, not a median): in one file of n outputs,
+ * over its outputs 1-64 (*first) and its last 64 (*last); and in files of
+ * four outputs, 32 written before the long file and 32 after it (so that
+ * the host's drift falls on both alike), the first output of each (*four1:
+ * it writes the positions too) and the next three (*four). */
 static void output_cost(int n, double *first, double *last, double *four, double *four1)
 {
     rdsph_case c;
@@ -237,66 +285,35 @@ static void output_cost(int n, double *first, double *last, double *four, double
         rdsph_err_print(&err);
         return;
     }
+    double early[64], late[64], f1[64], f3[192];
+    int ok = files_of_four(&s, 32, f1, f3) == 0;
     char path[] = "/tmp/rdsph-bench-out.XXXXXX";
-    int fd = mkstemp(path);
+    int fd = ok ? mkstemp(path) : -1;
     if (fd >= 0)
         close(fd);
     rdsph_output o;
     if (fd >= 0 && rdsph_output_open(&o, path, &s, &err) == 0) {
-        /* each output timed alone, medians (a spell of load on the host
-         * moves a mean of a few, not a median); the first output of a file
-         * also writes the positions */
-        double early[64], late[64], short_run[64], fst[64];
-        int ok = 1, ns = 0, nf = 0, j = 4, fo = 0; /* fo: f is open */
-        rdsph_output f;
-        char fpath[] = "/tmp/rdsph-bench-four.XXXXXX";
         for (int k = 0; ok && k < n; k++) {
-            if (k >= n - 64 && j == 4) { /* a new file of four, and its first output */
-                strcpy(fpath + strlen(fpath) - 6, "XXXXXX");
-                const int ffd = mkstemp(fpath);
-                ok = ffd >= 0;
-                if (ok)
-                    close(ffd);
-                if (ok && rdsph_output_open(&f, fpath, &s, &err)) {
-                    rdsph_err_print(&err);
-                    ok = 0;
-                }
-                fo = ok, j = 1;
-                const double d1 = ok ? timed_output(&f, &s) : -1;
-                ok = d1 >= 0;
-                if (ok && nf < 64)
-                    fst[nf++] = d1;
-            }
             s.st.t = k;
-            const double dt = timed_output(&o, &s);
-            ok = ok && dt >= 0;
+            const int timed = (k >= 1 && k <= 64) || k >= n - 64;
+            const double dt = timed_output(&o, &s, timed);
+            ok = dt >= 0;
             if (k >= 1 && k <= 64)
                 early[k - 1] = dt;
-            else if (ok && k >= n - 64) {
+            else if (k >= n - 64)
                 late[k - (n - 64)] = dt;
-                s.st.t = j;
-                const double df = timed_output(&f, &s);
-                ok = df >= 0;
-                short_run[ns++] = df;
-                if (++j == 4 || k == n - 1) /* the file of four is done */
-                    j = 4;
-            }
-            if (fo && (j == 4 || !ok)) {
-                rdsph_output_close(&f);
-                char fx[64];
-                snprintf(fx, sizeof fx, "%.*s.xmf", (int)strlen(fpath), fpath);
-                remove(fpath), remove(fx);
-                fo = 0, j = 4;
-            }
         }
-        if (ok)
-            *first = median(early, 64), *last = median(late, 64), *four = median(short_run, ns),
-            *four1 = median(fst, nf);
         rdsph_output_close(&o);
-    }
+    } else
+        ok = 0;
+    ok = ok && files_of_four(&s, 32, f1 + 32, f3 + 96) == 0;
+    if (ok)
+        *first = median(early, 64), *last = median(late, 64), *four1 = median(f1, 64),
+        *four = median(f3, 192);
     char xmf[64];
     snprintf(xmf, sizeof xmf, "%.*s.xmf", (int)strlen(path), path);
-    remove(path), remove(xmf);
+    if (fd >= 0)
+        remove(path), remove(xmf);
     rdsph_sim_fini(&s);
     rdsph_case_fini(&c);
 }
@@ -434,11 +451,11 @@ int main(int argc, char **argv)
     output_cost(4000, &first, &last, &four, &four1);
     const double run4 = (four1 + 3 * four) / 4; /* an output of a run of four, the first included */
     printf(
-        "# output cost (fields and XDMF, 400 particles; medians): %.3g ms per output over outputs "
-        "1-64 of 4,000, %.3g ms over outputs 3936-3999; in files of four written in turn with "
-        "those, %.3g ms the first (it writes the positions too) and %.3g ms the next three: "
-        "%.3g ms an output of a run of four, the 4,000th output %.2fx that (%.2fx the next "
-        "three)\n",
+        "# output cost (fields and XDMF, 400 particles; each output after a sweep of the caches; "
+        "medians): %.3g ms per output over outputs 1-64 of 4,000, %.3g ms over outputs "
+        "3936-3999; in files of four written before and after it, %.3g ms the first (it writes "
+        "the positions too) and %.3g ms the next three: %.3g ms an output of a run of four, the "
+        "4,000th output %.2fx that (%.2fx the next three)\n",
         1e3 * first, 1e3 * last, 1e3 * four1, 1e3 * four, 1e3 * run4, last / run4, last / four);
     printf("# memory: resident %.1f MiB after set-up of the bench scene (%.1f MiB before); "
            "state estimate %.1f MiB\n",
