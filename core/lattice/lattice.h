@@ -116,6 +116,7 @@ void rdsph_stencil_lines(const rdsph_lattice *L, const double *wq, double w0, rd
 /* eight lanes in registers (a GNU C vector): two accumulators, each line one unaligned load and
  * one multiply-add */
 typedef double rdsph_v8 __attribute__((vector_size(64)));
+typedef double rdsph_v4 __attribute__((vector_size(32))); /* a block's first four lanes */
 
 static inline double rdsph_lines_dot(const rdsph_lines *restrict ln, const double *restrict f)
 {
