@@ -77,32 +77,67 @@ int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc)
     return 0;
 }
 
-/* What entry e of slot a gives the bulk (mass): delta Ah, and with the
- * sharp sink its share of the areas' mismatch (commit). */
-static inline double bulk_loss(const exchange *x, const double *fix, size_t nbi, int a, long e)
-{
-    const double d = x->delta[(size_t)e * (size_t)x->ns + (size_t)a];
-    return d * x->ah[a][e] + (x->g2 ? fix[a] * x->g2[(size_t)a * nbi + (size_t)e] : 0.0);
-}
-
 /* the volume of particle i for slot a */
 static inline double vol_of(const exchange *x, int a, long i)
 {
     return x->V * rdsph_vol(x->vol[a], i);
 }
 
-/* The values entry e of slot a would take, C (v) and Gamma (g), and
- * whether they are within the bounds. */
-static int entry_ok(const exchange *x, const rdsph_state *S, const double *fix, int a, long e,
-                    double *v, double *g)
+/* One slot's arrays for the commit's passes, read through restrict
+ * pointers (each pass then loads them once, not at every entry through
+ * x and S) */
+typedef struct slot_view {
+    const double *restrict dl; /* the slot's increments, stride ns */
+    size_t ns;
+    const double *restrict cb, *restrict ah, *restrict g2; /* g2 NULL without the sharp sink */
+    const double *restrict A, *restrict vol;
+    const unsigned char *restrict held;
+    const long *restrict idx;
+    double fix, V, lo;
+} slot_view;
+
+static slot_view slot_of(const exchange *x, const double *fix, int a)
 {
-    const rdsph_band *b = x->b;
-    const long i = b->idx[e];
-    const double d = x->delta[(size_t)e * (size_t)x->ns + (size_t)a];
-    const double C = x->cband[a][e]; /* S->C at i, gathered by the exchange this step */
-    *v = x->held[a][i] ? C : C - bulk_loss(x, fix, b->nbi, a, e) / vol_of(x, a, i);
-    *g = (S->m[x->k][a][e] + d * b->A[e]) / b->A[e];
-    return isfinite(*g) && isfinite(*v) && *v >= x->cmin[a];
+    const size_t nbi = x->b->nbi;
+    return (slot_view){
+        x->delta + a, (size_t)x->ns, x->cband[a], x->ah[a],  x->g2 ? x->g2 + (size_t)a * nbi : NULL,
+        x->b->A,      x->vol[a],     x->held[a],  x->b->idx, fix[a],
+        x->V,         x->cmin[a]};
+}
+
+/* What entry e gives the bulk (mass): delta Ah, and with the sharp sink its
+ * share of the areas' mismatch (commit). */
+static inline double bulk_loss(const slot_view *w, long e)
+{
+    const double d = w->dl[(size_t)e * w->ns];
+    return d * w->ah[e] + (w->g2 ? w->fix * w->g2[e] : 0.0);
+}
+
+/* The values entry e would take, C (v) and Gamma (g) from its mass m, and
+ * whether they are within the bounds. */
+static inline int entry_ok(const slot_view *w, const double *m, long e, double *v, double *g)
+{
+    const long i = w->idx[e];
+    const double d = w->dl[(size_t)e * w->ns];
+    const double C = w->cb[e]; /* S->C at i, gathered by the exchange this step */
+    *v = w->held[i] ? C : C - bulk_loss(w, e) / (w->V * rdsph_vol(w->vol, i));
+    *g = (m[e] + d * w->A[e]) / w->A[e];
+    return isfinite(*g) && isfinite(*v) && *v >= w->lo;
+}
+
+/* The commit of entries [e0, e1) of one slot: m += delta A, C -= the
+ * bulk's loss / V_i where C is not held; returns what held particles took
+ * in. */
+static inline double slot_write(const slot_view *w, double *restrict m, double *restrict C, long e)
+{
+    const double d = w->dl[(size_t)e * w->ns];
+    m[e] += d * w->A[e];
+    const long i = w->idx[e];
+    if (!w->held[i]) /* C - loss / V_i, C read once (cb) */
+        C[i] = w->cb[e] - bulk_loss(w, e) / (w->V * rdsph_vol(w->vol, i));
+    else
+        return d * w->A[e];
+    return 0.0;
 }
 
 /* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
@@ -161,20 +196,32 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         }
         fix[a] = W > 0 ? M / W : 0;
     }
+    slot_view w[NS];
+    for (int a = 0; a < ns; a++)
+        w[a] = slot_of(x, fix, a);
     long bad = nbi;
+    if (ns == 1) { /* one slot: the arrays in registers for the whole pass */
+        const slot_view w0 = w[0];
+        const double *restrict m0 = S->m[k][0];
 #pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-    for (long e = e0; e < e1; e++) {
-        for (int a = 0; a < ns; a++) {
+        for (long e = e0; e < e1; e++) {
             double v, g;
-            if (!entry_ok(x, S, fix, a, e, &v, &g) && e < bad)
+            if (!entry_ok(&w0, m0, e, &v, &g) && e < bad)
                 bad = e;
         }
-    }
+    } else
+#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        for (long e = e0; e < e1; e++)
+            for (int a = 0; a < ns; a++) {
+                double v, g;
+                if (!entry_ok(&w[a], S->m[k][a], e, &v, &g) && e < bad)
+                    bad = e;
+            }
     if (bad < nbi) { /* the first violating particle, its first violating slot */
         const long e = bad;
         for (int a = 0; a < ns; a++) {
             double v, g;
-            if (entry_ok(x, S, fix, a, e, &v, &g))
+            if (entry_ok(&w[a], S->m[k][a], e, &v, &g))
                 continue;
             return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
                                   !isfinite(g)   ? "non-finite surface concentration"
@@ -184,18 +231,19 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         }
     }
     double held_in[NS] = {0};
+    if (ns == 1) {
+        const slot_view w0 = w[0];
+        double *restrict m0 = S->m[k][0], *restrict C0 = S->C[x->sp[0]];
+        double in = 0;
+#pragma omp parallel for schedule(static) reduction(+ : in) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        for (long e = e0; e < e1; e++)
+            in += slot_write(&w0, m0, C0, e);
+        held_in[0] = in;
+    } else
 #pragma omp parallel for schedule(static) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-    for (long e = e0; e < e1; e++) {
-        for (int a = 0; a < ns; a++) {
-            const double d = x->delta[(size_t)e * (size_t)ns + (size_t)a];
-            S->m[k][a][e] += d * b->A[e];
-            if (!x->held[a][b->idx[e]]) /* C - loss / V_i, C read once (cb) */
-                S->C[x->sp[a]][b->idx[e]] =
-                    x->cband[a][e] - bulk_loss(x, fix, (size_t)nbi, a, e) / vol_of(x, a, b->idx[e]);
-            else
-                held_in[a] += d * b->A[e];
-        }
-    }
+        for (long e = e0; e < e1; e++)
+            for (int a = 0; a < ns; a++)
+                held_in[a] += slot_write(&w[a], S->m[k][a], S->C[x->sp[a]], e);
     for (int a = 0; a < ns; a++)
         ctx->inflow[x->sp[a]] += held_in[a];
     return 0;
