@@ -12,7 +12,7 @@
 /* A thread's Newton workspace for one block of n <= BLOCK entries and the
  * ns slots of the model: arrays of ns n (a slot's n entries contiguous),
  * ns^2 n (the Jacobians) and n doubles, carved in turn from one buffer
- * sized for ns (exchange_ws_alloc).  Arrays sized for the most slots a
+ * sized for ns (ws_alloc, exchange.c).  Arrays sized for the most slots a
  * model may have (16) had put the first few KB of each at 32 KB strides,
  * so that one slot's block of them fell on the same L1 sets. */
 typedef struct block_ws {

@@ -125,9 +125,9 @@ static inline int entry_ok(const slot_view *w, const double *m, long e, double *
     return isfinite(*g) && isfinite(*v) && *v >= w->lo;
 }
 
-/* The commit of entries [e0, e1) of one slot: m += delta A, C -= the
- * bulk's loss / V_i where C is not held; returns what held particles took
- * in. */
+/* The commit of entry e of one slot: m += delta A, and C -= the bulk's
+ * loss / V_i where C is not held; returns what a held particle took in
+ * (0 elsewhere). */
 static inline double slot_write(const slot_view *w, double *restrict m, double *restrict C, long e)
 {
     const double d = w->dl[(size_t)e * w->ns];

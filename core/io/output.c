@@ -132,14 +132,15 @@ hid_t rdsph_output_fapl(void)
     /* A small metadata cache: every flush walks the whole cache, so with
      * HDF5's default limits an output of a small scene cost 0.3 ms at
      * first and 0.68 ms after 1,500 (tools/bench).  rdsph writes each
-     * object once and never reads it back, so nothing is lost.  32 KB:
-     * the 3,904th to 3,999th outputs of a small scene, each after a sweep
-     * of 16 MB of other memory (as a run's steps leave the caches), cost
-     * 1.26-1.35x outputs 2-4 of a file of four written in turn with them,
-     * 1.31-1.47x with 256 KB; 16 KB measured alike (1.25-1.32x), 4-8 KB
-     * worse (1.41-1.44x), evicting each object's entries as it closes
-     * worse still (1.98x).  Porous Case 2's outputs: 0.62-0.64 s, 0.65-0.69
-     * s with 256 KB. */
+     * object once and never reads it back, so nothing is lost.  32 KB: a
+     * test that wrote each of the last 96 of 4,000 outputs of a small scene
+     * in turn with an output of a file of four (both open, each output
+     * after a sweep of 16 MB of other memory) timed the long file's at
+     * 1.26-1.35x the short one's, 1.31-1.47x with 256 KB; 16 KB measured
+     * alike (1.25-1.32x), 4-8 KB worse (1.41-1.44x), evicting each
+     * object's entries as it closes worse still (1.98x).  (With one file
+     * open, as in a run, tools/bench measures 0.91-1.07x.)  Porous Case
+     * 2's outputs: 0.62-0.64 s, 0.65-0.69 s with 256 KB. */
     H5AC_cache_config_t mdc;
     mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
     if (H5Pget_mdc_config(fapl, &mdc) >= 0) {
