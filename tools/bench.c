@@ -211,6 +211,14 @@ static void sweep_caches(void)
         junk[i]++;
 }
 
+/* An output file and its XDMF companion, removed. */
+static void remove_output(const char *path)
+{
+    char xmf[64];
+    snprintf(xmf, sizeof xmf, "%.*s.xmf", (int)strlen(path), path);
+    remove(path), remove(xmf);
+}
+
 /* One output of s into o, after a sweep of the caches if cold, timed
  * (seconds), or -1 on an error (printed). */
 static double timed_output(rdsph_output *o, rdsph_sim *s, int cold)
@@ -253,9 +261,7 @@ static int files_of_four(rdsph_sim *s, int nf, double *first, double *next)
         }
         if (opened)
             rdsph_output_close(&f);
-        char xmf[64];
-        snprintf(xmf, sizeof xmf, "%.*s.xmf", (int)strlen(path), path);
-        remove(path), remove(xmf);
+        remove_output(path);
         if (rc)
             return -1;
     }
@@ -310,10 +316,8 @@ static void output_cost(int n, double *first, double *last, double *four, double
     if (ok)
         *first = median(early, 64), *last = median(late, 64), *four1 = median(f1, 64),
         *four = median(f3, 192);
-    char xmf[64];
-    snprintf(xmf, sizeof xmf, "%.*s.xmf", (int)strlen(path), path);
     if (fd >= 0)
-        remove(path), remove(xmf);
+        remove_output(path);
     rdsph_sim_fini(&s);
     rdsph_case_fini(&c);
 }

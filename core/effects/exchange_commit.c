@@ -105,6 +105,12 @@ static slot_view slot_of(const exchange *x, const double *fix, int a)
         x->V,         x->cmin[a]};
 }
 
+/* the volume of particle i */
+static inline double view_vol(const slot_view *w, long i)
+{
+    return w->V * rdsph_vol(w->vol, i);
+}
+
 /* What entry e gives the bulk (mass): delta Ah, and with the sharp sink its
  * share of the areas' mismatch (commit). */
 static inline double bulk_loss(const slot_view *w, long e)
@@ -120,7 +126,7 @@ static inline int entry_ok(const slot_view *w, const double *m, long e, double *
     const long i = w->idx[e];
     const double d = w->dl[(size_t)e * w->ns];
     const double C = w->cb[e]; /* S->C at i, gathered by the exchange this step */
-    *v = w->held[i] ? C : C - bulk_loss(w, e) / (w->V * rdsph_vol(w->vol, i));
+    *v = w->held[i] ? C : C - bulk_loss(w, e) / view_vol(w, i);
     *g = (m[e] + d * w->A[e]) / w->A[e];
     return isfinite(*g) && isfinite(*v) && *v >= w->lo;
 }
@@ -134,7 +140,7 @@ static inline double slot_write(const slot_view *w, double *restrict m, double *
     m[e] += d * w->A[e];
     const long i = w->idx[e];
     if (!w->held[i]) /* C - loss / V_i, C read once (cb) */
-        C[i] = w->cb[e] - bulk_loss(w, e) / (w->V * rdsph_vol(w->vol, i));
+        C[i] = w->cb[e] - bulk_loss(w, e) / view_vol(w, i);
     else
         return d * w->A[e];
     return 0.0;
