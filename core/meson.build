@@ -50,6 +50,7 @@ core_sources = files(
   'integrate/estimate.c',
   'integrate/accuracy.c',
   'integrate/distribute.c',
+  'par/balance.c',
   'par/par.c',
   'io/output.c',
   'io/restart.c',

@@ -46,7 +46,7 @@ unit_core = executable('unit_core', 'unit_core.c', dependencies : rdsph_dep,
 test('core', unit_core, args : [fixture_dir], depends : fixtures + plugin_targets,
   suite : 'unit', protocol : 'tap', env : test_env, timeout : 600)
 
-foreach t : ['unit_lattice', 'unit_geometry']
+foreach t : ['unit_lattice', 'unit_geometry', 'unit_balance']
   exe = executable(t, t + '.c', dependencies : rdsph_dep, include_directories : test_inc,
     c_args : src_root_arg)
   test(t.substring(5), exe, suite : 'unit', protocol : 'tap', env : test_env, timeout : 300)

@@ -156,9 +156,11 @@ int rdsph_band_average(const rdsph_band *b, const rdsph_lattice *L, int ns, doub
  * list[r] (the whole band sweeps the band's blocks instead), from
  * ml, m in the lattice's layout (0 off the band, ghost images current,
  * finite everywhere): the stencil's lines (lattice.h), one vector load a
- * line instead of a gather an entry. */
+ * line instead of a gather an entry; on the threads in the shares of bal
+ * (par/balance.h; NULL: even shares). */
+struct rdsph_balance;
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
-                                long n, const double *ml, double *out);
+                                long n, const double *ml, double *out, struct rdsph_balance *bal);
 /* The sharp sink As and the wall lead ell of each band particle of a
  * one-sided band (band_wall.c): carry the carrying phase, sgn +1 if it is the interface's first
  * phase (the colour gradients cgrad point into it; they are normalised in place), sp a species the

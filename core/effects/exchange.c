@@ -179,7 +179,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 acl[b->idx[e]] = acl[b->idx[b->src[e]]];
             const long w0 = rdsph_par_lower(x->wlist, x->nwlist, own0),
                        w1 = rdsph_par_lower(x->wlist, x->nwlist, own1);
-            rdsph_band_average_lattice(b, &x->sc->L, x->wlist + w0, w1 - w0, acl, x->cbar[a] + w0);
+            rdsph_band_average_lattice(b, &x->sc->L, x->wlist + w0, w1 - w0, acl, x->cbar[a] + w0,
+                                       &x->wall_shares);
         }
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0, limited = 0;
@@ -187,8 +188,10 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
 #pragma omp parallel reduction(| : fail) reduction(max : itmax) reduction(+ : iters, limited) if (nbi >= RDSPH_OMP_GRAIN)
     {
         block_ws *w = x->ws + omp_get_thread_num();
-#pragma omp for schedule(static)
-        for (long blk = kb0; blk < kb1; blk++) {
+        long s0, s1; /* this thread's blocks: shares that follow the blocks' cost */
+        rdsph_balance_share(&x->newton_shares, kb1 - kb0, &s0, &s1);
+        const double t0 = rdsph_wtime();
+        for (long blk = kb0 + s0; blk < kb0 + s1; blk++) {
             if (fail)
                 continue;
             const long e0 = x->bstart[blk];
@@ -449,6 +452,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                         x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] =
                             w->delta[a * n + i];
         }
+        rdsph_balance_done(&x->newton_shares, t0);
     }
     ctx->wall_limited += limited;
     ctx->newton_iters_max = itmax > ctx->newton_iters_max ? itmax : ctx->newton_iters_max;

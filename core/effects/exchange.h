@@ -4,6 +4,7 @@
 #define RDSPH_EXCHANGE_H
 
 #include "effect.h"
+#include "par/balance.h"
 
 #define BLOCK 256
 #define NS    RDSPH_MODEL_MAX_SLOTS
@@ -59,6 +60,8 @@ typedef struct exchange {
     double *hrs[NS]; /* Ah / (V vol_i), 0 where held: the bulk's response (static) */
     block_ws *ws;    /* one Newton workspace per thread, kept between steps */
     int nws;
+    rdsph_balance newton_shares; /* the threads' shares of the blocks */
+    rdsph_balance wall_shares;   /* and of <C>'s entries */
     /* the blocks of up to BLOCK band entries the Newton solves take at
      * once: block q is entries [bstart[q], bstart[q + 1]).  A block never
      * spans two slab groups (par.h): its backward-Euler fallback is

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "effect.h"
+#include "par/balance.h"
 
 /* Eight doubles from p, unaligned; and four. */
 static inline rdsph_v8 ld8(const double *p)
@@ -45,14 +46,20 @@ void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
 }
 
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
-                                long n, const double *ml, double *out)
+                                long n, const double *ml, double *out, rdsph_balance *bal)
 {
     rdsph_lines ln;
     rdsph_stencil_lines(L, L->st.W, L->st.W0, &ln);
-#pragma omp parallel for schedule(static) if (n >= RDSPH_OMP_GRAIN / 2)
-    for (long r = 0; r < n; r++) {
-        const long e = list[r];
-        out[r] = rdsph_lines_dot(&ln, ml + b->idx[e]) * b->avg[e];
+#pragma omp parallel if (n >= RDSPH_OMP_GRAIN / 2)
+    {
+        long r0, r1;
+        rdsph_balance_share(bal, n, &r0, &r1);
+        const double t0 = rdsph_wtime();
+        for (long r = r0; r < r1; r++) {
+            const long e = list[r];
+            out[r] = rdsph_lines_dot(&ln, ml + b->idx[e]) * b->avg[e];
+        }
+        rdsph_balance_done(bal, t0);
     }
 }
 
