@@ -16,9 +16,9 @@
 #define RDSPH_BALANCE_NT 8
 
 typedef struct rdsph_shares {
-    long n;                            /* items the boundaries were made for */
-    long cut[RDSPH_BALANCE_NT + 1];    /* thread t: [cut[t], cut[t + 1]) */
-    double sec[RDSPH_BALANCE_NT];      /* the last call's seconds, each thread */
+    long n;                         /* items the boundaries were made for */
+    long cut[RDSPH_BALANCE_NT + 1]; /* thread t: [cut[t], cut[t + 1]) */
+    double sec[RDSPH_BALANCE_NT];   /* the last call's seconds, each thread */
 } rdsph_shares;
 
 typedef struct rdsph_balance {
@@ -27,7 +27,8 @@ typedef struct rdsph_balance {
 
 /* In a parallel region (every thread calls it, once, before the loop):
  * thread t's share [*lo, *hi) of the n items [0, n); b NULL, or a team
- * larger than RDSPH_BALANCE_NT: even shares.  Contains a barrier. */
+ * larger than RDSPH_BALANCE_NT: even shares.  Every thread of the team
+ * calls it: it may hold them at a barrier. */
 void rdsph_balance_share(rdsph_balance *b, long n, long *lo, long *hi);
 /* After the thread's share: its seconds (from rdsph_wtime() before the
  * share), for the next call. */
