@@ -516,7 +516,7 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
-    free(x->delta), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist);
+    free(x->delta), free(x->mold), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist);
     ws_free(x->ws, x->nws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)
@@ -552,11 +552,12 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     }
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
+    x->mold = malloc(sizeof(double) * n);
     for (int a = 0; a < x->ns; a++)
         if (!(x->cband[a] = malloc(sizeof(double) * (x->b->nbi + 1))))
             goto oom;
     x->bstart = malloc(sizeof(long) * (x->b->nbi + 2));
-    if (!x->delta || !x->bstart)
+    if (!x->delta || !x->mold || !x->bstart)
         goto oom;
     x->nblocks = rdsph_par_blocks(&sc->L, x->b->idx, (long)x->b->nbi, BLOCK, x->bstart);
     if (rdsph_exchange_sink(x, sc))

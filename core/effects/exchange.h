@@ -40,6 +40,7 @@ typedef struct exchange {
     double cmin[NS]; /* lower bound of C per slot */
     const unsigned char *held[NS];
     double *delta; /* ns nbi: surface gain per area, slot-major per particle */
+    double *mold;  /* ns nbi: m before the commit wrote it, slot by slot (restore) */
     /* where the wall is read (band_wall.c), at the nwlist band entries
      * wlist (ascending), or wlist NULL (each particle's own C): */
     long *wlist, nwlist;

@@ -119,31 +119,44 @@ static inline double bulk_loss(const slot_view *w, long e)
     return d * w->ah[e] + (w->g2 ? w->fix * w->g2[e] : 0.0);
 }
 
-/* The values entry e would take, C (v) and Gamma (g) from its mass m, and
- * whether they are within the bounds. */
-static inline int entry_ok(const slot_view *w, const double *m, long e, double *v, double *g)
+/* The values entry e of one slot would take: C (v), and m (mn) of
+ * Gamma = mn / A; whether C and Gamma are finite and C within its bound. */
+static inline int slot_values(const slot_view *w, const double *m, long e, double *v, double *mn)
 {
     const long i = w->idx[e];
-    const double d = w->dl[(size_t)e * w->ns];
-    const double C = w->cb[e]; /* S->C at i, gathered by the exchange this step */
-    *v = w->held[i] ? C : C - bulk_loss(w, e) / view_vol(w, i);
-    *g = (m[e] + d * w->A[e]) / w->A[e];
-    return isfinite(*g) && isfinite(*v) && *v >= w->lo;
+    const double d = w->dl[(size_t)e * w->ns], C0 = w->cb[e]; /* S->C at i, gathered */
+    *v = w->held[i] ? C0 : C0 - bulk_loss(w, e) / view_vol(w, i);
+    *mn = m[e] + d * w->A[e];
+    const double g = *mn / w->A[e];
+    return isfinite(g) && isfinite(*v) && *v >= w->lo;
 }
 
-/* The commit of entry e of one slot: m += delta A, and C -= the bulk's
- * loss / V_i where C is not held; returns what a held particle took in
- * (0 elsewhere). */
-static inline double slot_write(const slot_view *w, double *restrict m, double *restrict C, long e)
+/* The commit of entry e of one slot, checked: m += delta A (its old value
+ * to mold), and C -= the bulk's loss / V_i where C is not held; adds what
+ * a held particle took in to *in; returns slot_values' verdict. */
+static inline int slot_commit(const slot_view *w, double *restrict m, double *restrict mold,
+                              double *restrict C, long e, double *in)
 {
-    const double d = w->dl[(size_t)e * w->ns];
-    m[e] += d * w->A[e];
+    double v, mn;
+    const int ok = slot_values(w, m, e, &v, &mn);
     const long i = w->idx[e];
-    if (!w->held[i]) /* C - loss / V_i, C read once (cb) */
-        C[i] = w->cb[e] - bulk_loss(w, e) / view_vol(w, i);
+    mold[e] = m[e];
+    m[e] = mn;
+    if (!w->held[i])
+        C[i] = v;
     else
-        return d * w->A[e];
-    return 0.0;
+        *in += w->dl[(size_t)e * w->ns] * w->A[e];
+    return ok;
+}
+
+/* Put entry e of one slot back as it was before slot_commit. */
+static inline void slot_restore(const slot_view *w, double *restrict m, const double *restrict mold,
+                                double *restrict C, long e)
+{
+    const long i = w->idx[e];
+    m[e] = mold[e];
+    if (!w->held[i])
+        C[i] = w->cb[e];
 }
 
 /* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
@@ -151,9 +164,12 @@ static inline double slot_write(const slot_view *w, double *restrict m, double *
  * Ah where the surface gains delta A; what the two differ by over the band
  * (parts in 1e4 on a smooth wall) is taken from the bulk in proportion to
  * |delta| Ah, no more than a particle holds, so that mass moves exactly.
- * The bounds are checked on the values the commit would write, before
- * writing any (a species fills one slot of an interface at most, so each
- * slot's C is independent), so a violation leaves the fields as they were.
+ * One pass writes the values and checks their bounds, keeping m's old
+ * values (a species fills one slot of an interface at most, so each
+ * slot's C is independent, and its old C is the gathered cb); a violation
+ * anywhere puts every entry back, so the fields are bitwise as they were
+ * (a separate checking pass before the writes cost 4 % of porous Case 1's
+ * samples).
  * Collective in a distributed run (the mismatch is a sum over the band). */
 int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
 {
@@ -205,51 +221,46 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     slot_view w[NS];
     for (int a = 0; a < ns; a++)
         w[a] = slot_of(x, fix, a);
+    /* one pass writes and checks; where any entry fails its bounds, a
+     * second puts every entry back (m from mold, C from the gathered cb) */
     long bad = nbi;
+    double held_in[NS] = {0};
     if (ns == 1) { /* one slot: the arrays in registers for the whole pass */
         const slot_view w0 = w[0];
-        const double *restrict m0 = S->m[k][0];
-#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-        for (long e = e0; e < e1; e++) {
-            double v, g;
-            if (!entry_ok(&w0, m0, e, &v, &g) && e < bad)
-                bad = e;
-        }
-    } else
-#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-        for (long e = e0; e < e1; e++)
-            for (int a = 0; a < ns; a++) {
-                double v, g;
-                if (!entry_ok(&w[a], S->m[k][a], e, &v, &g) && e < bad)
-                    bad = e;
-            }
-    if (bad < nbi) { /* the first violating particle, its first violating slot */
-        const long e = bad;
-        for (int a = 0; a < ns; a++) {
-            double v, g;
-            if (entry_ok(&w[a], S->m[k][a], e, &v, &g))
-                continue;
-            return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
-                                  !isfinite(g)   ? "non-finite surface concentration"
-                                  : !isfinite(v) ? "non-finite concentration"
-                                                 : "negative concentration",
-                                  "C = %g, Gamma = %g", v, g);
-        }
-    }
-    double held_in[NS] = {0};
-    if (ns == 1) {
-        const slot_view w0 = w[0];
         double *restrict m0 = S->m[k][0], *restrict C0 = S->C[x->sp[0]];
-        double in = 0;
-#pragma omp parallel for schedule(static) reduction(+ : in) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        double *restrict mold = x->mold, in = 0;
+#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : in) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
-            in += slot_write(&w0, m0, C0, e);
+            if (!slot_commit(&w0, m0, mold, C0, e, &in) && e < bad)
+                bad = e;
         held_in[0] = in;
     } else
-#pragma omp parallel for schedule(static) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
             for (int a = 0; a < ns; a++)
-                held_in[a] += slot_write(&w[a], S->m[k][a], S->C[x->sp[a]], e);
+                if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e,
+                                 &held_in[a]) &&
+                    e < bad)
+                    bad = e;
+    if (bad < nbi) { /* back as they were; the first violating particle, its first slot */
+#pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        for (long e = e0; e < e1; e++)
+            for (int a = 0; a < ns; a++)
+                slot_restore(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e);
+        const long e = bad;
+        int a = 0;
+        double v = 0, mn = 0;
+        while (a < ns - 1 && slot_values(&w[a], S->m[k][a], e, &v, &mn))
+            a++;
+        if (a == ns - 1)
+            slot_values(&w[a], S->m[k][a], e, &v, &mn);
+        const double g = mn / b->A[e];
+        return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
+                              !isfinite(g)   ? "non-finite surface concentration"
+                              : !isfinite(v) ? "non-finite concentration"
+                                             : "negative concentration",
+                              "C = %g, Gamma = %g", v, g);
+    }
     for (int a = 0; a < ns; a++)
         ctx->inflow[x->sp[a]] += held_in[a];
     return 0;
