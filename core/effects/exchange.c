@@ -152,36 +152,40 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     }
     /* C at the band's entries, once: the lattice's lines of C are read
      * once a step instead of in each pass (the C of a band particle cost
-     * a cache line from memory in each) */
+     * a cache line from memory in each); where the wall is read, <C> from
+     * A C on the band's lattice, written in the same pass (eq. (11) with
+     * m = A C) */
+    double *restrict acl = x->wlist ? rdsph_ctx_lattice(ctx, b) : NULL;
+    if (x->wlist && !acl)
+        return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1, "out of memory in the exchange",
+                              "%s", "");
     for (int a = 0; a < ns; a++) {
-        const double *restrict C = S->C[x->sp[a]];
+        const double *restrict C = S->C[x->sp[a]], *restrict A = b->A;
         double *restrict cb = x->cband[a];
         const long *restrict idx = b->idx;
-#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
-        for (long e = 0; e < nbi; e++)
-            cb[e] = C[idx[e]];
-    }
-    if (x->wlist) /* <C> where the wall is read: eq. (11) with m = A C */
-        for (int a = 0; a < ns; a++) {
-            double *restrict acl = rdsph_ctx_lattice(ctx, b); /* A C on the band */
-            if (!acl)
-                return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1,
-                                      "out of memory in the exchange", "%s", "");
-            const double *restrict cb = x->cband[a];
+        if (!acl) {
 #pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
             for (long e = 0; e < nbi; e++)
-                acl[b->idx[e]] = b->A[e] * cb[e];
-            /* mirror images: their sources' (interior entries, so the copies
-             * are independent) */
-            const long m0 = (long)b->nbi, m1 = (long)b->nb;
-#pragma omp parallel for schedule(static) if (m1 - m0 >= RDSPH_OMP_GRAIN / 4)
-            for (long e = m0; e < m1; e++)
-                acl[b->idx[e]] = acl[b->idx[b->src[e]]];
-            const long w0 = rdsph_par_lower(x->wlist, x->nwlist, own0),
-                       w1 = rdsph_par_lower(x->wlist, x->nwlist, own1);
-            rdsph_band_average_lattice(b, &x->sc->L, x->wlist + w0, w1 - w0, acl, x->cbar[a] + w0,
-                                       &x->wall_shares);
+                cb[e] = C[idx[e]];
+            continue;
         }
+#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
+        for (long e = 0; e < nbi; e++) {
+            const double c = C[idx[e]];
+            cb[e] = c;
+            acl[idx[e]] = A[e] * c;
+        }
+        /* mirror images: their sources' (interior entries, so the copies
+         * are independent) */
+        const long m0 = (long)b->nbi, m1 = (long)b->nb;
+#pragma omp parallel for schedule(static) if (m1 - m0 >= RDSPH_OMP_GRAIN / 4)
+        for (long e = m0; e < m1; e++)
+            acl[idx[e]] = acl[idx[b->src[e]]];
+        const long w0 = rdsph_par_lower(x->wlist, x->nwlist, own0),
+                   w1 = rdsph_par_lower(x->wlist, x->nwlist, own1);
+        rdsph_band_average_lattice(b, &x->sc->L, x->wlist + w0, w1 - w0, acl, x->cbar[a] + w0,
+                                   &x->wall_shares);
+    }
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0, limited = 0;
     char fail_what[160] = "";
