@@ -45,34 +45,14 @@ void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
     }
 }
 
-/* rdsph_lines_dot with n = N lines, a constant: the loop unrolled, the
- * lines' weights held in registers from entry to entry (the same sums in
- * the same order, bitwise) */
-static inline double lines_dot_n(const rdsph_v8 *restrict w, const long *restrict off,
-                                 const double *restrict f, const int N)
-{
-    rdsph_v8 s0 = {0, 0, 0, 0, 0, 0, 0, 0}, s1 = s0;
-#pragma GCC unroll 32
-    for (int l = 0; l + 2 <= N; l += 2) {
-        s0 += w[l] * ld8(f + off[l]);
-        s1 += w[l + 1] * ld8(f + off[l + 1]);
-    }
-    if (N % 2)
-        s0 += w[N - 1] * ld8(f + off[N - 1]);
-    s0 += s1;
-    return ((s0[0] + s0[1]) + (s0[2] + s0[3])) + ((s0[4] + s0[5]) + (s0[6] + s0[7]));
-}
-
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
                                 long n, const double *ml, double *out, rdsph_balance *bal)
 {
     rdsph_lines ln;
     rdsph_stencil_lines(L, L->st.W, L->st.W0, &ln);
-    rdsph_v8 w[RDSPH_LINES_MAX];
-    for (int l = 0; l < ln.n; l++)
-        memcpy(&w[l], ln.w[l], sizeof w[l]);
-        /* the 3D stencil's 25 lines and the 2D one's 5 unrolled: porous Case
-         * 1's 285,381 entries in 3.1 ms on one thread instead of 3.6-3.8 ms */
+    /* the 3D stencil's 25 lines and the 2D one's 5 as constants
+     * (rdsph_lines_sum unrolled): porous Case 1's 285,381 entries in 3.1
+     * ms on one thread instead of 3.6-3.8 ms */
 #pragma omp parallel if (n >= RDSPH_OMP_GRAIN / 2)
     {
         long r0, r1;
@@ -80,10 +60,10 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
         const double t0 = rdsph_wtime();
         if (ln.n == 25)
             for (long r = r0; r < r1; r++)
-                out[r] = lines_dot_n(w, ln.off, ml + b->idx[list[r]], 25) * b->avg[list[r]];
+                out[r] = rdsph_lines_sum(ln.w, ln.off, ml + b->idx[list[r]], 25) * b->avg[list[r]];
         else if (ln.n == 5)
             for (long r = r0; r < r1; r++)
-                out[r] = lines_dot_n(w, ln.off, ml + b->idx[list[r]], 5) * b->avg[list[r]];
+                out[r] = rdsph_lines_sum(ln.w, ln.off, ml + b->idx[list[r]], 5) * b->avg[list[r]];
         else
             for (long r = r0; r < r1; r++)
                 out[r] = rdsph_lines_dot(&ln, ml + b->idx[list[r]]) * b->avg[list[r]];

@@ -103,40 +103,48 @@ static inline int rdsph_lat_interior(const rdsph_lattice *L, size_t i)
  * entry.  A line reads at most 7 particles past x_i, within the ghost
  * frame of the next row: fields must be finite on the whole lattice. */
 #define RDSPH_LINES_MAX 32
+
+/* eight lanes in registers (a GNU C vector) */
+typedef double rdsph_v8 __attribute__((vector_size(64)));
+typedef double rdsph_v4 __attribute__((vector_size(32))); /* a block's first four lanes */
+
 typedef struct rdsph_lines {
     int n;
     long off[RDSPH_LINES_MAX];
-    _Alignas(64) double w[RDSPH_LINES_MAX][8]; /* a line's weights on one cache line */
+    rdsph_v8 w[RDSPH_LINES_MAX]; /* a line's weights on one cache line */
 } rdsph_lines;
 
 /* Lines of stencil weights wq (n entries, stencil order) with w0 at the
  * particle itself. */
 void rdsph_stencil_lines(const rdsph_lattice *L, const double *wq, double w0, rdsph_lines *ln);
 
-/* eight lanes in registers (a GNU C vector): two accumulators, each line one unaligned load and
- * one multiply-add */
-typedef double rdsph_v8 __attribute__((vector_size(64)));
-typedef double rdsph_v4 __attribute__((vector_size(32))); /* a block's first four lanes */
-
-static inline double rdsph_lines_dot(const rdsph_lines *restrict ln, const double *restrict f)
+/* sum_l w[l] . f(off[l] ...) over n lines: two accumulators, each line one
+ * unaligned load and one multiply-add.  Inlined with n a constant (the 3D
+ * stencil's 25 lines), the loop unrolls and the weights stay in registers
+ * from call to call. */
+static inline double rdsph_lines_sum(const rdsph_v8 *restrict w, const long *restrict off,
+                                     const double *restrict f, const int n)
 {
-    rdsph_v8 s0 = {0, 0, 0, 0, 0, 0, 0, 0}, s1 = s0, a, w;
+    rdsph_v8 s0 = {0, 0, 0, 0, 0, 0, 0, 0}, s1 = s0, a;
     int l = 0;
-    for (; l + 2 <= ln->n; l += 2) {
-        memcpy(&a, f + ln->off[l], sizeof a);
-        memcpy(&w, ln->w[l], sizeof w);
-        s0 += w * a;
-        memcpy(&a, f + ln->off[l + 1], sizeof a);
-        memcpy(&w, ln->w[l + 1], sizeof w);
-        s1 += w * a;
+#pragma GCC unroll 32
+    for (; l + 2 <= n; l += 2) {
+        memcpy(&a, f + off[l], sizeof a);
+        s0 += w[l] * a;
+        memcpy(&a, f + off[l + 1], sizeof a);
+        s1 += w[l + 1] * a;
     }
-    if (l < ln->n) {
-        memcpy(&a, f + ln->off[l], sizeof a);
-        memcpy(&w, ln->w[l], sizeof w);
-        s0 += w * a;
+    if (l < n) {
+        memcpy(&a, f + off[l], sizeof a);
+        s0 += w[l] * a;
     }
     s0 += s1;
     return ((s0[0] + s0[1]) + (s0[2] + s0[3])) + ((s0[4] + s0[5]) + (s0[6] + s0[7]));
+}
+
+static inline double rdsph_lines_dot(const rdsph_lines *restrict ln, const double *restrict f)
+{
+    return rdsph_lines_sum(ln->w, ln->off, f, ln->n);
 }
 
 #endif
