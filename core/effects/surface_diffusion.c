@@ -96,48 +96,33 @@ static inline rdsph_v8 div_part(const surfdiff *sd, int d, const double *restric
     return s0 + s1;
 }
 
-/* eq. (9) at block k, into the band entries of its lanes */
-static inline void div_block(const surfdiff *sd, long k, double *restrict dm, const int DIM)
+/* eq. (9) at block k, component d of lambda: its sum over the stencil
+ * and its own part lambda_d S_d, into the band entries of the block's
+ * lanes: the first component writes them, the next add theirs, the last
+ * scales by V^2.  A component a sweep: the 25 rows of lines of one field
+ * about a lattice row fit the first-level cache, three fields' did not
+ * (the bench scene's divergence took 12.1-15.0 ms on one core, 14.4-17.1
+ * ms with the three in one sweep; the whole rate 4 % less on one thread
+ * and on two, alternated in one process); each lane's sum is associated
+ * as it was, so the result is bitwise the same. */
+static inline void div_block(const surfdiff *sd, long k, int d, int last, double *restrict dm)
 {
-    const long i = sd->b->blk[k], np = (long)sd->sc->L.np;
-    const double *restrict fx = sd->fl + i, *restrict fy = fx + np, *restrict fz = fy + np;
+    const long i = sd->b->blk[k];
+    const double *restrict f = sd->fl + (size_t)d * sd->sc->L.np + i;
     const double *restrict P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
-    rdsph_v8 t;
-    if (DIM == 3 && sd->cn[0] == sd->cn[1] && sd->cn[1] == sd->cn[2]) {
-        /* the three components in one loop: six independent sums, each
-         * associated as div_part's */
-        const long *restrict ox = sd->coff[0], *restrict oy = sd->coff[1],
-                             *restrict oz = sd->coff[2];
-        const double *restrict wx = sd->cw[0], *restrict wy = sd->cw[1], *restrict wz = sd->cw[2];
-        const int n = sd->cn[0];
-        rdsph_v8 x0 = {0}, x1 = {0}, y0 = {0}, y1 = {0}, z0 = {0}, z1 = {0};
-        int q = 0;
-        for (; q + 2 <= n; q += 2) {
-            x0 += wx[q] * (ld8(fx + ox[q]) - ld8(fx - ox[q]));
-            y0 += wy[q] * (ld8(fy + oy[q]) - ld8(fy - oy[q]));
-            z0 += wz[q] * (ld8(fz + oz[q]) - ld8(fz - oz[q]));
-            x1 += wx[q + 1] * (ld8(fx + ox[q + 1]) - ld8(fx - ox[q + 1]));
-            y1 += wy[q + 1] * (ld8(fy + oy[q + 1]) - ld8(fy - oy[q + 1]));
-            z1 += wz[q + 1] * (ld8(fz + oz[q + 1]) - ld8(fz - oz[q + 1]));
-        }
-        if (q < n) {
-            x0 += wx[q] * (ld8(fx + ox[q]) - ld8(fx - ox[q]));
-            y0 += wy[q] * (ld8(fy + oy[q]) - ld8(fy - oy[q]));
-            z0 += wz[q] * (ld8(fz + oz[q]) - ld8(fz - oz[q]));
-        }
-        t = (x0 + x1) + ld8(fx) * ld8(P);
-        t += (y0 + y1) + ld8(fy) * ld8(P + 8);
-        t += (z0 + z1) + ld8(fz) * ld8(P + 16);
-    } else {
-        t = div_part(sd, 0, fx) + ld8(fx) * ld8(P);
-        t += div_part(sd, 1, fy) + ld8(fy) * ld8(P + 8);
-        if (DIM == 3)
-            t += div_part(sd, 2, fz) + ld8(fz) * ld8(P + 16);
-    }
+    const rdsph_v8 t = div_part(sd, d, f) + ld8(f) * ld8(P + 8 * d);
     const double V2 = sd->sc->L.V * sd->sc->L.V;
     long e = sd->b->be0[k];
-    for (unsigned m = sd->b->bits[k]; m; m &= m - 1) /* the block's band entries, in lane order */
-        dm[e++] = V2 * t[__builtin_ctz(m)];
+    unsigned m = sd->b->bits[k]; /* the block's band entries, in lane order */
+    if (d == 0)
+        for (; m; m &= m - 1)
+            dm[e++] = t[__builtin_ctz(m)];
+    else if (!last)
+        for (; m; m &= m - 1, e++)
+            dm[e] = dm[e] + t[__builtin_ctz(m)];
+    else
+        for (; m; m &= m - 1, e++)
+            dm[e] = V2 * (dm[e] + t[__builtin_ctz(m)]);
 }
 
 /* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all
@@ -185,16 +170,12 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
         if (L->dim == 3)
             fz[i] = f & 4 ? -fz[j] : fz[j];
     }
-    if (L->dim == 3) {
+    for (int d = 0; d < L->dim; d++) {
+        const int last = d == L->dim - 1;
 #pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
         for (long k = 0; k < nblk; k++)
             if (rdsph_par_block(L, b->blk[k]))
-                div_block(sd, k, dm, 3);
-    } else {
-#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
-        for (long k = 0; k < nblk; k++)
-            if (rdsph_par_block(L, b->blk[k]))
-                div_block(sd, k, dm, 2);
+                div_block(sd, k, d, last, dm);
     }
 }
 
