@@ -6,7 +6,8 @@
 # no difference); time.checkpoint_every writes state outputs between the
 # scheduled ones and they restart the same way; a restart from another
 # case's file, from a missing file and from a non-HDF5 file is refused
-# (exit 2).  The case: 2D, bulk diffusion with surface diffusion (multirate
+# (exit 2), with where the cases differ; the summary's line that says how to
+# continue repeats the run's overrides.  The case: 2D, bulk diffusion with surface diffusion (multirate
 # engaged: an interrupt falls between surface-diffusion steps), Langmuir.
 set -u
 rdsph=$1
@@ -72,4 +73,15 @@ echo "not hdf5" > bad.h5
 [ $r1 -eq 2 ] && has "$(cat e1)" "was not written by this case" && [ $r2 -eq 2 ] \
   && has "$(cat e2)" "No such file or directory" && [ $r3 -eq 2 ] && has "$(cat e3)" "not an HDF5 file"
 ok $? "restart refused: another case ($r1), a missing file ($r2), not HDF5 ($r3)"
+has "$(cat e1)" "first differ under 'species', where the file's has 'diffusivity: {gas: 1.0}' and this one 'diffusivity: {gas: 0.5}'"
+ok $? "the refusal names where the two cases differ: $(cat e1)"
+
+# the line that says how to continue repeats the run's overrides, and works
+out=$("$rdsph" run rs.yaml --set time.end=0.5 --set 'output.times=[0.5]' --set "species.A.initial=0.3 + 0.2 * x" -o o.h5 2>&1)
+has "$out" "rdsph run rs.yaml --set time.end=0.5 --set 'output.times=[0.5]' --set 'species.A.initial=0.3 + 0.2 * x' --restart o.h5"
+r1=$?
+"$rdsph" run rs.yaml --set time.end=1 --set 'output.times=[0.5, 1]' --set 'species.A.initial=0.3 + 0.2 * x' --restart o.h5 >/dev/null 2>&1
+r2=$?
+[ $r1 -eq 0 ] && [ $r2 -eq 0 ]
+ok $? "the run's summary repeats its --set overrides, quoted, in the command that continues it"
 tap_done

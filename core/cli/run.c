@@ -109,6 +109,42 @@ static int write_state(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
     return rc;
 }
 
+/* The command's --set overrides as shell words (" --set KEY=VALUE",
+ * quoted where the shell would split or expand them), for the lines that
+ * say how to continue a run: a restart must resolve to the same case. */
+static char run_sets[8192];
+
+static void sets_quote(const char *const *sets, int n)
+{
+    size_t w = 0;
+    run_sets[0] = 0;
+    for (int i = 0; i < n; i++) {
+        const char *v = sets[i];
+        int plain = *v != 0;
+        for (const char *p = v; *p; p++)
+            plain &= (*p >= 'a' && *p <= 'z') || (*p >= 'A' && *p <= 'Z') ||
+                     (*p >= '0' && *p <= '9') || strchr("_./:=,+-@%", *p) != NULL;
+        char q[2048];
+        size_t k = 0;
+        if (!plain)
+            q[k++] = '\'';
+        for (const char *p = v; *p && k + 5 < sizeof q; p++)
+            if (*p == '\'' && !plain)
+                memcpy(q + k, "'\\''", 4), k += 4;
+            else
+                q[k++] = *p;
+        if (!plain)
+            q[k++] = '\'';
+        q[k] = 0;
+        const int m = snprintf(run_sets + w, sizeof run_sets - w, " --set %s", q);
+        if (m < 0 || (size_t)m >= sizeof run_sets - w) {
+            run_sets[w] = 0; /* too long to repeat: the case file's own */
+            return;
+        }
+        w += (size_t)m;
+    }
+}
+
 /* Step a built simulation to the case's end, writing every output time to
  * outfile (and its XDMF), with progress on a terminal.  Returns 0, the
  * numerical or I/O code, or 128 + the signal when interrupted (SIGINT,
@@ -242,8 +278,8 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
                     s->st.t, wrc ? "could not write the state to" : "state written to", outfile,
                     written - 1);
             if (!wrc)
-                fprintf(stderr, "rdsph: to continue: rdsph run %s --restart %s\n", c->file,
-                        outfile);
+                fprintf(stderr, "rdsph: to continue: rdsph run %s%s --restart %s\n", c->file,
+                        run_sets, outfile);
             rc = 128 + sig;
             if (st) {
                 st->wall = rdsph_wtime() - t0;
@@ -453,6 +489,7 @@ static int run_cmd(int argc, char **argv, int nranks)
         return RDSPH_EINPUT;
     if (restart && rdsph_cli_file("run", "output to restart from", restart))
         return RDSPH_EINPUT;
+    sets_quote(sets, nsets);
     rdsph_run_catch_interrupt(); /* a signal during set-up stops at the first step */
     rdsph_case c;
     rdsph_err err;
@@ -598,8 +635,8 @@ static int run_cmd(int argc, char **argv, int nranks)
             printf("  bulk diffusion: %ld steps taken again in up to %d parts, where the whole "
                    "step would have left C below 0 ahead of a front (docs/stability.md)\n",
                    s.ctx.bulk_split, s.ctx.bulk_parts);
-        printf("  to continue it: raise time.end and run: rdsph run %s --restart %s\n", file,
-               outfile);
+        printf("  to continue it: raise time.end and run: rdsph run %s%s --restart %s\n", file,
+               run_sets, outfile);
         const double hwm = peak_mib();
         if (hwm > 0 && rdsph_par_on(&s.sc.L))
             printf("  peak memory %.1f MiB (resident) on rank 0, %.1f MiB on the largest rank\n",

@@ -111,6 +111,31 @@ static char *case_core(const char *text)
     return out;
 }
 
+/* Where two resolved cases first differ: that line of each (theirs, ours:
+ * "(none)" past the end), and the top-level key it lies under. */
+static void case_diff(const char *a, const char *b, char *key, char *la, char *lb, size_t len)
+{
+    const char *top = NULL;
+    snprintf(key, len, "?");
+    for (;;) {
+        const char *ea = strchr(a, '\n'), *eb = strchr(b, '\n');
+        const size_t na = ea ? (size_t)(ea - a) : strlen(a), nb = eb ? (size_t)(eb - b) : strlen(b);
+        if (*a && *a != ' ' && *a != '-' && *a != '#')
+            top = a;
+        if (na != nb || strncmp(a, b, na) || !*a || !*b) {
+            if (!*a && !*b)
+                return;
+            const size_t sa = strspn(a, " "), sb = strspn(b, " "); /* the indent */
+            snprintf(la, len, "%.*s", *a ? (int)(na - sa) : 6, *a ? a + sa : "(none)");
+            snprintf(lb, len, "%.*s", *b ? (int)(nb - sb) : 6, *b ? b + sb : "(none)");
+            if (top)
+                snprintf(key, len, "%.*s", (int)strcspn(top, ":\n"), top);
+            return;
+        }
+        a += na + (ea != NULL), b += nb + (eb != NULL);
+    }
+}
+
 static char *attr_read_str(hid_t obj, const char *name)
 {
     if (H5Aexists(obj, name) <= 0)
@@ -181,9 +206,20 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         theirs = attr_read_str(fid, "case");
     char *a = theirs ? case_core(theirs) : NULL, *b = case_core(c->resolved ? c->resolved : "");
     const int same = a && b && !strcmp(a, b);
+    char key[128] = "?", la[160] = "", lb[160] = "";
+    if (!same && a && b)
+        case_diff(a, b, key, la, lb, sizeof la < sizeof key ? sizeof la : sizeof key);
     free(theirs), free(a), free(b);
     if (!same) {
         rdsph_output_close(o);
+        if (la[0])
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "was not written by this case: beyond time and output, their "
+                                "resolved cases first differ under '%s', where the file's has "
+                                "'%s' and this one '%s' (restart with the case and the --set "
+                                "overrides that wrote it; 'rdsph run CASE --dry-run' prints a "
+                                "case resolved)",
+                                key, la, lb);
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "was not written by this case (its resolved case differs beyond "
                             "time and output): restart with the case that wrote it");
