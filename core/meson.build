@@ -42,6 +42,7 @@ core_sources = files(
   'effects/surface_average_naive.c',
   'effects/exchange.c',
   'effects/exchange_commit.c',
+  'effects/exchange_newton.c',
   'effects/reservoirs.c',
   'scene/scene.c',
   'scene/decompose.c',

@@ -23,6 +23,7 @@ expect bad_name "FAIL load: $fx/bad_name.so: model name 'Bad Name' is not well f
 expect wrong_sign "FAIL jacobian: 1000 states, worst relative Frobenius error"
 expect undeclared_coupling "FAIL coupling: S_species changes with G_species, but the coupling declares no dependence: declare it in the coupling table"
 expect nan_source "FAIL finite: non-finite source or Jacobian at state"
+expect nan_jacobian2 "FAIL finite: non-finite source or Jacobian at state"
 # plugins that misbehave: the battery runs in a child process and names them
 # (in sanitizer builds the faults must reach rdsph, not the sanitizer's
 # handlers, and a plugin's exit must not turn into a leak report)

@@ -517,6 +517,16 @@ static void restore_tests(const char *fixdir)
              fixdir);
     restore_case("/restore.yaml", 0, "interface-exchange", 1, NULL,
                  "the exchange failing on a NaN source");
+    /* two slots whose Newton matrix has no pivot (a NaN Jacobian) below C
+     * = 0.5: the two-slot vector update finds it and names the particle */
+    snprintf(text, sizeof text,
+             SCENE "species: [{name: A, diffusivity: {gas: 1}, initial: 0.3}, {name: B, "
+                   "diffusivity: {gas: 1}, initial: 0.7}]\n"
+                   "interfaces: [{name: w, phases: [gas, solid], model: %s/nan_jacobian2.so, "
+                   "slots: {a: A, b: B}}]\ntime: {end: 1}\n",
+             fixdir);
+    restore_case("/restore.yaml", 0, "interface-exchange", 1, "singular Newton matrix",
+                 "the exchange of two slots failing on a singular Newton matrix");
     /* a constant-flux sink far beyond what the bulk holds: the commit's
      * bound check fails after Newton has solved every block */
     snprintf(text, sizeof text,
@@ -539,8 +549,8 @@ static void restore_tests(const char *fixdir)
 int main(int argc, char **argv)
 {
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 4 x 3, threads 2, multirate 4, Jacobian
-     * and restore-on-failure 4 + 4 (they need the fixtures) */
-    tap_plan(24 + 16 + 12 + 2 + 4 + (argc > 1 ? 8 : 0));
+     * and restore-on-failure 4 + 5 (they need the fixtures) */
+    tap_plan(24 + 16 + 12 + 2 + 4 + (argc > 1 ? 9 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

@@ -26,8 +26,6 @@
 #include "effect.h"
 #include "exchange.h"
 
-#define TINY (1e4 * DBL_MIN) /* a Newton correction this small is converged */
-
 /* Record the first failure (threads may fail at once). */
 #define SET_FAIL(E, ...)                                                                           \
     do {                                                                                           \
@@ -73,6 +71,18 @@ static int solve_small(int n, double *J, double *r)
         r[c] = v / J[c * n + c];
     }
     return 0;
+}
+
+/* Entry i's Newton matrix J = I - kappa (-a dS/dC + gmul dS/dGamma) of the
+ * block's workspace (n entries, ns slots). */
+static void newton_matrix(const block_ws *w, size_t n, int ns, size_t i, double kappa, double gmul,
+                          double *J)
+{
+    for (int a = 0; a < ns; a++)
+        for (int c = 0; c < ns; c++)
+            J[a * ns + c] =
+                (a == c) - kappa * (-w->a[c * n + i] * w->dSdC[((size_t)a * ns + c) * n + i] +
+                                    gmul * w->dSdG[((size_t)a * ns + c) * n + i]);
 }
 
 /* The two-stage, L-stable, stiffly accurate SDIRK of order 2 (Alexander
@@ -310,45 +320,24 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     SET_FAIL(e0, "model '%s' jacobian returned an error", m->name);
                     break;
                 }
-                if (ns == 1) { /* one slot: the scalar Newton update, no matrix, branch-free */
-                    int sing = 0, conv = 0;
+                if (ns <= 2) { /* one or two slots: vector loops (exchange_newton.c) */
+                    int sing = 0;
                     const double tol = x->newton_tol;
-                    /* the workspace's arrays through restrict pointers and
-                     * no short-circuit tests: one vector loop (through w->,
-                     * the compiler kept a scalar one) */
-                    const double *restrict wa = w->a, *restrict dSdC = w->dSdC;
-                    const double *restrict dSdG = w->dSdG, *restrict Sv = w->S;
-                    const double *restrict r0 = w->r0, *restrict G0 = w->G0;
-                    const double *restrict C0 = w->C0, *restrict cb = w->cb;
-                    const double *restrict iratio = w->iratio;
-                    double *restrict dl = w->delta;
-                    int *restrict dn = w->done;
-#pragma omp simd reduction(| : sing) reduction(+ : conv)
-                    for (size_t i = 0; i < n; i++) {
-                        const double J = 1 - kappa * (-wa[i] * dSdC[i] + gmul * dSdG[i]);
-                        const double r = -(dl[i] - kappa * Sv[i] - r0[i]) / J;
-                        const double d = dl[i] + r;
-                        const double scale =
-                            fabs(G0[i]) + fabs(d) + (fabs(C0[i]) + fabs(cb[i])) * iratio[i];
-                        /* below the normal range there is no relative precision */
-                        const int act = !dn[i];
-                        const int now = act & ((fabs(r) <= tol * scale) | (fabs(r) < TINY));
-                        sing |= act & !(J != 0);
-                        dl[i] = act ? d : dl[i];
-                        dn[i] |= now;
-                        conv += now;
+                    const int conv = ns == 1
+                                         ? rdsph_exchange_newton1(w, n, kappa, gmul, tol, &sing)
+                                         : rdsph_exchange_newton2(w, n, kappa, gmul, tol, &sing);
+                    for (size_t i = 0; sing && i < n; i++) {
+                        double J[NS2], r[NS] = {0};
+                        if (!w->done[i] &&
+                            (newton_matrix(w, n, ns, i, kappa, gmul, J), solve_small(ns, J, r))) {
+                            SET_FAIL(e0 + (long)i,
+                                     "singular Newton matrix in the implicit exchange of '%s'",
+                                     m->name);
+                            break;
+                        }
                     }
-                    if (sing) {
-                        for (size_t i = 0; i < n; i++)
-                            if (!w->done[i] &&
-                                !(1 - kappa * (-w->a[i] * w->dSdC[i] + gmul * w->dSdG[i]) != 0)) {
-                                SET_FAIL(e0 + (long)i,
-                                         "singular Newton matrix in the implicit exchange of '%s'",
-                                         m->name);
-                                break;
-                            }
+                    if (sing)
                         break;
-                    }
                     left -= conv;
                     continue;
                 }
@@ -356,14 +345,9 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     if (w->done[i])
                         continue;
                     double J[NS2], r[NS];
-                    for (int a = 0; a < ns; a++) {
+                    for (int a = 0; a < ns; a++)
                         r[a] = -(w->delta[a * n + i] - kappa * w->S[a * n + i] - w->r0[a * n + i]);
-                        for (int c = 0; c < ns; c++)
-                            J[a * ns + c] =
-                                (a == c) -
-                                kappa * (-w->a[c * n + i] * w->dSdC[((size_t)a * ns + c) * n + i] +
-                                         gmul * w->dSdG[((size_t)a * ns + c) * n + i]);
-                    }
+                    newton_matrix(w, n, ns, i, kappa, gmul, J);
                     if (solve_small(ns, J, r)) {
                         SET_FAIL(e0 + (long)i,
                                  "singular Newton matrix in the implicit exchange of '%s'",
@@ -376,7 +360,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                         double scale = fabs(w->G0[a * n + i]) + fabs(d) +
                                        (fabs(w->C0[a * n + i]) + fabs(w->cb[a * n + i])) /
                                            (w->ratio[i] > 0 ? w->ratio[i] : 1);
-                        conv &= fabs(r[a]) <= x->newton_tol * scale || fabs(r[a]) < TINY;
+                        conv &=
+                            fabs(r[a]) <= x->newton_tol * scale || fabs(r[a]) < RDSPH_NEWTON_TINY;
                         w->delta[a * n + i] = d;
                     }
                     if (conv) {

@@ -3,12 +3,17 @@
 #ifndef RDSPH_EXCHANGE_H
 #define RDSPH_EXCHANGE_H
 
+#include <float.h>
+
 #include "effect.h"
 #include "par/balance.h"
 
 #define BLOCK 256
 #define NS    RDSPH_MODEL_MAX_SLOTS
 #define NS2   (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
+/* a Newton correction this small is converged (no relative precision
+ * below the normal range) */
+#define RDSPH_NEWTON_TINY (1e4 * DBL_MIN)
 
 /* A thread's Newton workspace for one block of n <= BLOCK entries and the
  * ns slots of the model: arrays of ns n (a slot's n entries contiguous),
@@ -73,6 +78,12 @@ typedef struct exchange {
 
 /* The bulk's sink areas x->ah (and the commit's sums); 0 or -1 (memory). */
 int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc);
+/* One Newton update of a block's n entries for one and for two slots
+ * (exchange_newton.c): the number of entries converged now; *sing set
+ * where an entry's matrix is singular. */
+int rdsph_exchange_newton1(block_ws *w, size_t n, double kappa, double gmul, double tol, int *sing);
+int rdsph_exchange_newton2(block_ws *w, size_t n, double kappa, double gmul, double tol, int *sing);
+
 /* Apply the solved increments x->delta; collective with the sharp sink. */
 int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err);
 
