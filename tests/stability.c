@@ -95,7 +95,7 @@ static void stiff_competitive(void)
                   "slots: {oxy: O, chr: R}, "
                   "parameters: {k1_oxy: 1e4, k2_oxy: 1e4, k1_chr: 1e4, k2_chr: 1e4}}]\n"
                   "reservoirs: [{name: bulk, region: {shape: all}, values: {O: 1, R: 1}}]\ntime: "
-                  "{end: 0.5}\n");
+                  "{end: 0.5, dt: 1e-3}\n"); /* the held bulk does not diffuse: k dt = 10 */
     rdsph_case c;
     rdsph_sim s;
     if (!tap_ok(rc_load(&c, &s, "comp.yaml", text, NULL, 0) == 0, "stiff competitive loads"))

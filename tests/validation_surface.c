@@ -38,7 +38,13 @@ static void competitive(void)
         return;
     const double k[4] = {1, 1, 1, 1};
     double worst = 0, tw = 0;
-    int ok = 1;
+    int ok = 1, nbulk = 0;
+    for (int i = 0; i < s.plan.n; i++)
+        nbulk += !strcmp(s.plan.e[i].type->name, "bulk-diffusion");
+    tap_ok(nbulk == 0,
+           "competitive: the bulk held everywhere has no bulk diffusion in the plan "
+           "(%d effects of it)",
+           nbulk);
     for (int n = 1; n <= 40 && ok; n++) { /* every output time (0.25) to t = 10 */
         double t = 0.25 * n, G[2];
         ok = rc_advance(&s, t) == 0;
@@ -50,10 +56,13 @@ static void competitive(void)
         }
     }
     /* time.exchange: auto is SDIRK2 here (the bulk is held: no exchange
-     * reads a wall); with backward Euler this was 2.4e-4 */
-    tap_ok(ok && worst <= 3e-7,
+     * reads a wall); with backward Euler this was 2.4e-4.  The bulk is
+     * held everywhere, so it does not diffuse and dt is what the
+     * exchange's accuracy allows (time.tolerance 1e-6 at the end): 1.1e-7
+     * when bulk diffusion's limit set a dt 0.56 x as long */
+    tap_ok(ok && worst <= 1e-6,
            "competitive adsorption: max |<Gamma> - ODE| over outputs to t = 10 is %.2e at t = %g "
-           "(limit 3e-7: 2.7 x the measured 1.1e-7)",
+           "(limit 1e-6: 2.9 x the measured 3.5e-7)",
            worst, tw);
     ok = ok && rc_advance(&s, 40) == 0;
     tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1.5e-8,
@@ -154,7 +163,9 @@ static void exchange_order(void)
     /* measured 6.3e-16 */
     tap_ok(drift <= 2e-15,
            "SDIRK2 exchange: mass conserved to %.1e (limit 2e-15: 3 x the measured)", drift);
-    const double ed = comp_error("sdirk2", 0, 1, &k, &d); /* the shipped D, dt by diffusion */
+    /* the shipped D: the bulk held everywhere does not diffuse, so dt is
+     * the exchange's accuracy as for D = 0 below */
+    const double ed = comp_error("sdirk2", 0, 1, &k, &d);
     /* D = 0 (a well-mixed bulk): nothing but the exchange's accuracy sets
      * dt (time.tolerance, default 1e-6 on Gamma at the end); before, dt
      * was end/100 and the error 2.6e-2 */
@@ -172,10 +183,10 @@ static void exchange_order(void)
     printf("# D = 0, backward Euler, time.tolerance 1e-4: dt = %.4g: error %.3g\n", hdt, eb);
     /* measured 3.6e-5 with dt = 1.8e-4 (the estimate is conservative) */
     tap_ok(k && eb <= 1e-4, "D = 0, backward Euler: time.tolerance 1e-4 met (%.2e)", eb);
-    /* measured 9.8e-8 (backward Euler: 2.2e-4) */
-    tap_ok(k && ed <= 2e-5 && ed <= 2.5e-7,
-           "SDIRK2 at the default dt: max |<Gamma> - ODE| %.2e (goal 2e-5; limit 2.5e-7: 2.6 x "
-           "the measured 9.8e-8)",
+    /* measured 2.6e-7 (9.8e-8 when bulk diffusion set dt) */
+    tap_ok(k && ed <= 2e-5 && ed <= 7e-7,
+           "SDIRK2 at the default dt: max |<Gamma> - ODE| %.2e (goal 2e-5; limit 7e-7: 2.7 x "
+           "the measured 2.6e-7)",
            ed);
 }
 
@@ -427,7 +438,7 @@ int main(int argc, char **argv)
     const char *what = argc > 1 ? argv[1] : "all";
     const char *const modes[] = {"competitive", "circle", "sphere",
                                  "langmuir",    "order",  "harmonic"};
-    const int checks[] = {4, 10, 10, 7, 6, 8};
+    const int checks[] = {5, 10, 10, 7, 6, 8};
     int plan = 0;
     for (int k = 0; k < 6; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;

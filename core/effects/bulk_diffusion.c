@@ -58,6 +58,11 @@ typedef struct bulk {
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp)
 {
     const rdsph_species *S = &sc->c->sp[sp];
+    for (int r = 0; r < sc->c->nres; r++) { /* held everywhere: nothing diffuses */
+        const rdsph_reservoir *R = &sc->c->res[r];
+        if (R->has[sp] && R->shape.kind == RDSPH_SHAPE_ALL && !R->shape.invert)
+            return 0;
+    }
     for (int p = 0; p < sc->c->nph; p++)
         if (S->soluble[p] && S->D[p] > 0 && sc->nphase[p] > 0)
             return 1;
