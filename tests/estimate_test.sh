@@ -3,8 +3,9 @@
 # calibrates on the case and prints an estimated wall time, the real run
 # prints it beforehand and its ratio to the time taken; on the shipped 2D
 # cases the ratio is within [0.5, 2] (a case is tried twice: a busy machine
-# may slow one of the two moments).  A fresh cache directory, so nothing
-# from earlier runs counts.  TAP output.
+# may slow one of the two moments); a small and a large case run in turn
+# are each estimated from their own size's costs.  A fresh cache
+# directory, so nothing from earlier runs counts.  TAP output.
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
@@ -30,4 +31,18 @@ for spec in "annulus-neumann" "annulus-robin" "surface-diffusion-circle" "compet
 done
 [ -s "$RDSPH_CACHE_DIR/calibration" ] && grep -q "bulk-diffusion 2 " "$RDSPH_CACHE_DIR/calibration"
 ok $? "the calibration is cached per machine, effect, dimension and threads"
+# sizes: a case's cost per particle is taken from a calibration of about
+# its size (a small one's is mostly each step's fixed cost), so runs of a
+# small and a large version in turn, no dry run, keep each estimate
+export RDSPH_CACHE_DIR="$tmp/cache2"
+ratio() { sed -n 's/.*beforehand: \([0-9.e+-]*\) x the time taken.*/\1/p'; }
+small="--set dx=0.125 --set time.end=20 --set output.times=[10,20]" large="--set dx=0.02 --set time.end=2 --set output.times=[1,2]"
+"$rdsph" run "$cases/annulus-robin.yaml" $small -o s.h5 >/dev/null 2>&1
+"$rdsph" run "$cases/annulus-robin.yaml" $large -o l.h5 >/dev/null 2>&1
+rs=$("$rdsph" run "$cases/annulus-robin.yaml" $small -o s.h5 2>&1 | ratio)
+rl=$("$rdsph" run "$cases/annulus-robin.yaml" $large -o l.h5 2>&1 | ratio)
+[ -n "$rs" ] && [ -n "$rl" ] && awk -v a="$rs" -v b="$rl" 'BEGIN { exit !(a >= 0.5 && a <= 2 && b >= 0.5 && b <= 2) }'
+ok $? "a small and a large annulus in turn: estimate / time taken $rs and $rl"
+[ "$(grep -c ' bulk-diffusion 2 ' "$RDSPH_CACHE_DIR/calibration")" -eq 2 ]
+ok $? "the calibration keeps a cost for each size"
 tap_done

@@ -6,8 +6,14 @@
  * outputs.  `rdsph run --dry-run` calibrates on the case itself; every run
  * refines the cache.  The cache: $RDSPH_CACHE_DIR, $XDG_CACHE_HOME/rdsph or
  * ~/.cache/rdsph, file "calibration", lines
- *     MACHINE TYPE DIM THREADS SECONDS_PER_ITEM
- * with MACHINE a hash of the CPU model and core count. */
+ *     MACHINE TYPE DIM THREADS SECONDS_PER_ITEM ITEMS
+ * with MACHINE a hash of the CPU model and core count, and ITEMS the items
+ * of the run that measured it: a cost per item is kept for each size to
+ * within a factor of 3, and an estimate takes the nearest size's (a small
+ * case's cost per item is mostly the fixed cost of an application: a
+ * 3,600-particle case's had put a 640,000-particle one's estimate at 3.4x
+ * its time).  Lines of five fields (no ITEMS) are read as of unknown
+ * size, the farthest from any. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -72,10 +78,10 @@ typedef struct entry {
     unsigned long machine;
     char type[48];
     int dim, threads;
-    double cost;
+    double cost, items; /* items 0: unknown */
 } entry;
 
-#define MAXENT 256
+#define MAXENT 1024
 
 static int cache_read(entry *e, int max)
 {
@@ -86,14 +92,27 @@ static int cache_read(entry *e, int max)
     FILE *f = fopen(path, "r");
     int n = 0;
     char line[256];
-    while (f && n < max && fgets(line, sizeof line, f))
-        if (sscanf(line, "%lx %47s %d %d %lg", &e[n].machine, e[n].type, &e[n].dim, &e[n].threads,
-                   &e[n].cost) == 5 &&
-            isfinite(e[n].cost) && e[n].cost > 0)
+    while (f && fgets(line, sizeof line, f)) {
+        if (n == max) { /* full: the oldest line goes */
+            memmove(e, e + 1, sizeof *e * (size_t)(max - 1));
+            n--;
+        }
+        e[n].items = 0;
+        const int got = sscanf(line, "%lx %47s %d %d %lg %lg", &e[n].machine, e[n].type, &e[n].dim,
+                               &e[n].threads, &e[n].cost, &e[n].items);
+        if (got >= 5 && isfinite(e[n].cost) && e[n].cost > 0 &&
+            (got == 5 || (isfinite(e[n].items) && e[n].items >= 0)))
             n++;
+    }
     if (f)
         fclose(f);
     return n;
+}
+
+/* how far apart two sizes are: |log(a / b)|, unknown sizes the farthest */
+static double size_gap(double a, double b)
+{
+    return a > 0 && b > 0 ? fabs(log(a / b)) : HUGE_VAL;
 }
 
 /* Items an application of e works on. */
@@ -117,12 +136,18 @@ static double applications(const rdsph_effect *e, long steps, int outputs)
     return outputs;
 }
 
-static const entry *find(const entry *t, int n, unsigned long m, const char *type, int dim, int th)
+/* The entry of (m, type, dim, th) measured at the size nearest to items
+ * (the latest of equals), or NULL. */
+static const entry *find(const entry *t, int n, unsigned long m, const char *type, int dim, int th,
+                         double items)
 {
+    const entry *best = NULL;
+    double gap = HUGE_VAL;
     for (int i = n - 1; i >= 0; i--)
-        if (t[i].machine == m && t[i].dim == dim && t[i].threads == th && !strcmp(t[i].type, type))
-            return &t[i];
-    return NULL;
+        if (t[i].machine == m && t[i].dim == dim && t[i].threads == th &&
+            !strcmp(t[i].type, type) && (!best || size_gap(t[i].items, items) < gap))
+            best = &t[i], gap = size_gap(t[i].items, items);
+    return best;
 }
 
 double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, size_t len)
@@ -137,7 +162,7 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
         const double a = applications(e, steps, outputs);
         if (a <= 0)
             continue;
-        const entry *c = find(t, n, m, e->type->name, dim, th);
+        const entry *c = find(t, n, m, e->type->name, dim, th, items(s, e));
         if (!c) {
             snprintf(why, len, "no calibration of %s in %dD with %d threads on this machine yet",
                      e->type->name, dim, th);
@@ -145,8 +170,9 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
         }
         total += c->cost * items(s, e) * a;
     }
-    const entry *o = find(t, n, m, "output", dim, th);
-    total += (o ? o->cost : OUTPUT_DEFAULT) * (double)s->sc.L.nint * 3 * s->c->nsp * outputs;
+    const double ofields = (double)s->sc.L.nint * 3 * s->c->nsp;
+    const entry *o = find(t, n, m, "output", dim, th, ofields);
+    total += (o ? o->cost : OUTPUT_DEFAULT) * ofields * outputs;
     snprintf(why, len, "%d calibrations cached", n);
     return total;
 }
@@ -155,30 +181,34 @@ void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs
 {
     entry t[MAXENT];
     int n = cache_read(t, MAXENT - RDSPH_PLAN_MAX - 1);
+    /* a cost per item for each size to within a factor of 3 */
+    const double same = log(3.0);
     const unsigned long m = machine_hash();
     const int th = threads_now(), dim = s->c->dim;
     int changed = 0;
     for (int i = 0; i <= s->plan.n; i++) {
         const char *type;
-        double cost;
+        double cost, size;
         if (i < s->plan.n) {
             const rdsph_effect *e = &s->plan.e[i];
             if (!e->type->apply || e->runs < 2 || !(e->seconds > 0))
                 continue;
-            type = e->type->name, cost = e->seconds / ((double)e->runs * items(s, e));
+            size = items(s, e);
+            type = e->type->name, cost = e->seconds / ((double)e->runs * size);
         } else {
             if (outputs < 2 || !(output_seconds > 0))
                 continue;
             type = "output";
-            cost = output_seconds / ((double)outputs * (double)s->sc.L.nint * 3 * s->c->nsp);
+            size = (double)s->sc.L.nint * 3 * s->c->nsp;
+            cost = output_seconds / ((double)outputs * size);
         }
-        entry *c = (entry *)find(t, n, m, type, dim, th);
-        if (!c) {
+        entry *c = (entry *)find(t, n, m, type, dim, th, size);
+        if (!c || !(size_gap(c->items, size) <= same)) {
             c = &t[n++];
             c->machine = m, c->dim = dim, c->threads = th;
             snprintf(c->type, sizeof c->type, "%s", type);
         }
-        c->cost = cost; /* the latest measurement: machines change */
+        c->cost = cost, c->items = size; /* the latest measurement: machines change */
         changed = 1;
     }
     char dir[1024], path[1100], tmp[1200];
@@ -197,10 +227,10 @@ void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs
     FILE *f = fopen(tmp, "w");
     if (!f)
         return;
-    fprintf(f, "# rdsph calibration: machine type dimension threads seconds-per-item\n");
+    fprintf(f, "# rdsph calibration: machine type dimension threads seconds-per-item items\n");
     for (int i = 0; i < n; i++)
-        fprintf(f, "%lx %s %d %d %.6g\n", t[i].machine, t[i].type, t[i].dim, t[i].threads,
-                t[i].cost);
+        fprintf(f, "%lx %s %d %d %.6g %.6g\n", t[i].machine, t[i].type, t[i].dim, t[i].threads,
+                t[i].cost, t[i].items);
     if (fclose(f) == 0)
         rename(tmp, path);
     else
