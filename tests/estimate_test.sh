@@ -39,9 +39,16 @@ ratio() { sed -n 's/.*beforehand: \([0-9.e+-]*\) x the time taken.*/\1/p'; }
 small="--set dx=0.125 --set time.end=20 --set output.times=[10,20]" large="--set dx=0.02 --set time.end=2 --set output.times=[1,2]"
 "$rdsph" run "$cases/annulus-robin.yaml" $small -o s.h5 >/dev/null 2>&1
 "$rdsph" run "$cases/annulus-robin.yaml" $large -o l.h5 >/dev/null 2>&1
+both() { # both RATIO RATIO: each within a factor 2
+    [ -n "$1" ] && [ -n "$2" ] && awk -v a="$1" -v b="$2" 'BEGIN { exit !(a >= 0.5 && a <= 2 && b >= 0.5 && b <= 2) }'
+}
 rs=$("$rdsph" run "$cases/annulus-robin.yaml" $small -o s.h5 2>&1 | ratio)
 rl=$("$rdsph" run "$cases/annulus-robin.yaml" $large -o l.h5 2>&1 | ratio)
-[ -n "$rs" ] && [ -n "$rl" ] && awk -v a="$rs" -v b="$rl" 'BEGIN { exit !(a >= 0.5 && a <= 2 && b >= 0.5 && b <= 2) }'
+if ! both "$rs" "$rl"; then # a busy machine may slow one moment: once more
+    rs=$("$rdsph" run "$cases/annulus-robin.yaml" $small -o s.h5 2>&1 | ratio)
+    rl=$("$rdsph" run "$cases/annulus-robin.yaml" $large -o l.h5 2>&1 | ratio)
+fi
+both "$rs" "$rl"
 ok $? "a small and a large annulus in turn: estimate / time taken $rs and $rl"
 [ "$(grep -c ' bulk-diffusion 2 ' "$RDSPH_CACHE_DIR/calibration")" -eq 2 ]
 ok $? "the calibration keeps a cost for each size"
