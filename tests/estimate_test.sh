@@ -4,7 +4,8 @@
 # prints it beforehand and its ratio to the time taken; on the shipped 2D
 # cases the ratio is within [0.5, 2] (a case is tried twice: a busy machine
 # may slow one of the two moments); a small and a large case run in turn
-# are each estimated from their own size's costs.  A fresh cache
+# are each estimated from their own size's costs, the exchange from its
+# model's.  A fresh cache
 # directory, so nothing from earlier runs counts.  TAP output.
 set -u
 rdsph=$1 cases=$2
@@ -31,6 +32,9 @@ for spec in "annulus-neumann" "annulus-robin" "surface-diffusion-circle" "compet
 done
 [ -s "$RDSPH_CACHE_DIR/calibration" ] && grep -q "bulk-diffusion 2 " "$RDSPH_CACHE_DIR/calibration"
 ok $? "the calibration is cached per machine, effect, dimension and threads"
+grep -q " interface-exchange/robin 2 " "$RDSPH_CACHE_DIR/calibration" \
+  && grep -q " interface-exchange/competitive_langmuir 2 " "$RDSPH_CACHE_DIR/calibration"
+ok $? "the exchange's cost is kept for each model"
 # sizes: a case's cost per particle is taken from a calibration of about
 # its size (a small one's is mostly each step's fixed cost), so runs of a
 # small and a large version in turn, no dry run, keep each estimate

@@ -13,7 +13,9 @@
  * case's cost per item is mostly the fixed cost of an application: a
  * 3,600-particle case's had put a 640,000-particle one's estimate at 3.4x
  * its time).  Lines of five fields (no ITEMS) are read as of unknown
- * size, the farthest from any. */
+ * size, the farthest from any.  The exchange's TYPE carries its model
+ * (interface-exchange/langmuir); a model not yet measured takes another
+ * model's cost. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -76,7 +78,7 @@ int rdsph_estimate_cache_path(char *path, size_t len)
 
 typedef struct entry {
     unsigned long machine;
-    char type[48];
+    char type[96];
     int dim, threads;
     double cost, items; /* items 0: unknown */
 } entry;
@@ -98,7 +100,7 @@ static int cache_read(entry *e, int max)
             n--;
         }
         e[n].items = 0;
-        const int got = sscanf(line, "%lx %47s %d %d %lg %lg", &e[n].machine, e[n].type, &e[n].dim,
+        const int got = sscanf(line, "%lx %95s %d %d %lg %lg", &e[n].machine, e[n].type, &e[n].dim,
                                &e[n].threads, &e[n].cost, &e[n].items);
         if (got >= 5 && isfinite(e[n].cost) && e[n].cost > 0 &&
             (got == 5 || (isfinite(e[n].items) && e[n].items >= 0)))
@@ -124,6 +126,19 @@ static double items(const rdsph_sim *s, const rdsph_effect *e)
     return (double)s->sc.L.nint;
 }
 
+/* What e's cost is kept under: its type, and for the exchange its model
+ * (type/model: a two-slot model's Newton costs several times a one-slot
+ * one's per particle). */
+static void key_of(const rdsph_sim *s, const rdsph_effect *e, char *key, size_t len)
+{
+    const char *name = e->type->name;
+    if (!strcmp(name, "interface-exchange") && e->target >= 0 && e->target < s->c->nif &&
+        s->c->ifc[e->target].plugin)
+        snprintf(key, len, "%s/%s", name, s->c->ifc[e->target].plugin->model.name);
+    else
+        snprintf(key, len, "%s", name);
+}
+
 /* Applications of e in a run of `steps` steps with `outputs` outputs. */
 static double applications(const rdsph_effect *e, long steps, int outputs)
 {
@@ -137,15 +152,18 @@ static double applications(const rdsph_effect *e, long steps, int outputs)
 }
 
 /* The entry of (m, type, dim, th) measured at the size nearest to items
- * (the latest of equals), or NULL. */
+ * (the latest of equals), or NULL; type ending in '/': any type it begins. */
 static const entry *find(const entry *t, int n, unsigned long m, const char *type, int dim, int th,
                          double items)
 {
     const entry *best = NULL;
     double gap = HUGE_VAL;
+    const size_t k = strlen(type);
+    const int prefix = k > 0 && type[k - 1] == '/';
     for (int i = n - 1; i >= 0; i--)
         if (t[i].machine == m && t[i].dim == dim && t[i].threads == th &&
-            !strcmp(t[i].type, type) && (!best || size_gap(t[i].items, items) < gap))
+            (prefix ? !strncmp(t[i].type, type, k) : !strcmp(t[i].type, type)) &&
+            (!best || size_gap(t[i].items, items) < gap))
             best = &t[i], gap = size_gap(t[i].items, items);
     return best;
 }
@@ -162,10 +180,19 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
         const double a = applications(e, steps, outputs);
         if (a <= 0)
             continue;
-        const entry *c = find(t, n, m, e->type->name, dim, th, items(s, e));
+        char key[96];
+        key_of(s, e, key, sizeof key);
+        const entry *c = find(t, n, m, key, dim, th, items(s, e));
+        if (!c) /* the effect without its model (older caches), or with another model */
+            c = find(t, n, m, e->type->name, dim, th, items(s, e));
+        if (!c && strchr(key, '/')) {
+            char any[100];
+            snprintf(any, sizeof any, "%s/", e->type->name);
+            c = find(t, n, m, any, dim, th, items(s, e));
+        }
         if (!c) {
             snprintf(why, len, "no calibration of %s in %dD with %d threads on this machine yet",
-                     e->type->name, dim, th);
+                     key, dim, th);
             return NAN;
         }
         total += c->cost * items(s, e) * a;
@@ -187,18 +214,19 @@ void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs
     const int th = threads_now(), dim = s->c->dim;
     int changed = 0;
     for (int i = 0; i <= s->plan.n; i++) {
-        const char *type;
+        char type[96];
         double cost, size;
         if (i < s->plan.n) {
             const rdsph_effect *e = &s->plan.e[i];
             if (!e->type->apply || e->runs < 2 || !(e->seconds > 0))
                 continue;
             size = items(s, e);
-            type = e->type->name, cost = e->seconds / ((double)e->runs * size);
+            key_of(s, e, type, sizeof type);
+            cost = e->seconds / ((double)e->runs * size);
         } else {
             if (outputs < 2 || !(output_seconds > 0))
                 continue;
-            type = "output";
+            snprintf(type, sizeof type, "output");
             size = (double)s->sc.L.nint * 3 * s->c->nsp;
             cost = output_seconds / ((double)outputs * size);
         }
