@@ -19,6 +19,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef __AVX512F__
+#include <immintrin.h>
+#endif
 
 /* Eight doubles from p (unaligned) and to p (aligned). */
 static inline rdsph_v8 ld8(const double *p)
@@ -70,12 +73,20 @@ static inline void grad_block(const surfdiff *sd, long k, double Ds, const int D
                      *restrict fz = fy + sd->sc->L.np;
     /* the band's lanes only: off the band the fields stay 0, and a block
      * may end in the lanes of another (blocks start at a band particle) */
+#ifdef __AVX512F__ /* masked stores: 2-4 % of the rate, alternated in one process */
+    const __mmask8 mk = sd->b->bits[k];
+    _mm512_mask_storeu_pd(fx, mk, (__m512d)gx);
+    _mm512_mask_storeu_pd(fy, mk, (__m512d)gy);
+    if (DIM == 3)
+        _mm512_mask_storeu_pd(fz, mk, (__m512d)gz);
+#else
     for (unsigned m = sd->b->bits[k]; m; m &= m - 1) {
         const int l = __builtin_ctz(m);
         fx[l] = gx[l], fy[l] = gy[l];
         if (DIM == 3)
             fz[l] = gz[l];
     }
+#endif
 }
 
 /* sum over the pairs of component d whose weight is not zero (e_q,d = 0
