@@ -67,6 +67,21 @@ static void competitive(void)
     ok = ok && rc_advance(&s, 40) == 0;
     tap_near(mean_G(&s, 0, 0), 1.0 / 3, 1.5e-8,
              "competitive: <Gamma_oxy> at t = 40 vs the equilibrium 1/3 of eq. (17)");
+    {
+        /* with surface diffusion as well: its limit (0.32) says nothing of
+         * the chemistry; the exchange's accuracy sets dt, surface diffusion
+         * runs at its own step */
+        rdsph_case c2;
+        rdsph_sim s2;
+        const char *sd[] = {"species.oxy.surface_diffusivity=0.01"};
+        const int l2 = rc_load(&c2, &s2, "competitive-adsorption.yaml", NULL, sd, 1) == 0;
+        tap_ok(l2 && strstr(s2.dt_limit, "exchange's accuracy") && s2.dt < 0.01 && s2.multirate > 1,
+               "competitive with surface diffusion: dt %.3g (%s), surface diffusion every %d "
+               "steps",
+               l2 ? s2.dt : 0, l2 ? s2.dt_limit : "not loaded", l2 ? s2.multirate : 0);
+        if (l2)
+            rc_free(&c2, &s2);
+    }
     tap_near(mean_G(&s, 0, 1), 1.0 / 3, 1.5e-8,
              "competitive: <Gamma_chr> at t = 40 vs the equilibrium 1/3 of eq. (17)");
     /* the overshoot of the paper's Fig. 5: Gamma_oxy peaks above 1/3 */
@@ -438,7 +453,7 @@ int main(int argc, char **argv)
     const char *what = argc > 1 ? argv[1] : "all";
     const char *const modes[] = {"competitive", "circle", "sphere",
                                  "langmuir",    "order",  "harmonic"};
-    const int checks[] = {5, 10, 10, 7, 6, 8};
+    const int checks[] = {6, 10, 10, 7, 6, 8};
     int plan = 0;
     for (int k = 0; k < 6; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;

@@ -300,15 +300,17 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     }
     if (s->dt > c->t_end)
         s->dt = c->t_end;
-    /* accuracy (accuracy.c): where nothing else limits dt (no transport:
-     * it would be end/100), or when the case gives time.tolerance, dt
-     * keeps the exchange's error at the end within it; otherwise the
-     * plan says when the estimated error exceeds it */
+    /* accuracy (accuracy.c): where bulk diffusion does not limit dt (no
+     * bulk diffusion in the plan: a well-mixed or a held bulk; dt is then
+     * end/100 or surface diffusion's limit, which says nothing of the
+     * chemistry), or when the case gives time.tolerance, dt keeps the
+     * exchange's error at the end within it; otherwise the plan says when
+     * the estimated error exceeds it */
     s->exch_error = NAN;
     if (c->dt_auto && c->tolerance > 0) {
         const int p = s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
         const double h = rdsph_sim_dt_accuracy(s, s->dt, c->tolerance);
-        if (h < s->dt && (!isfinite(lim) || c->tolerance_given)) {
+        if (h < s->dt && (!isfinite(s->dt_bulk) || c->tolerance_given)) {
             snprintf(s->dt_limit_buf, sizeof s->dt_limit_buf,
                      "the exchange's accuracy: time.tolerance %g on Gamma at t = %g; %s allows "
                      "%.4g",
