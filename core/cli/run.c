@@ -128,7 +128,8 @@ static void sets_quote(const char *const *sets, int n)
         size_t k = 0;
         if (!plain)
             q[k++] = '\'';
-        for (const char *p = v; *p && k + 5 < sizeof q; p++)
+        const char *p = v;
+        for (; *p && k + 5 < sizeof q; p++)
             if (*p == '\'' && !plain)
                 memcpy(q + k, "'\\''", 4), k += 4;
             else
@@ -137,8 +138,8 @@ static void sets_quote(const char *const *sets, int n)
             q[k++] = '\'';
         q[k] = 0;
         const int m = snprintf(run_sets + w, sizeof run_sets - w, " --set %s", q);
-        if (m < 0 || (size_t)m >= sizeof run_sets - w) {
-            run_sets[w] = 0; /* too long to repeat: the case file's own */
+        if (*p || m < 0 || (size_t)m >= sizeof run_sets - w) {
+            run_sets[w] = 0; /* too long to repeat (a value or all): none */
             return;
         }
         w += (size_t)m;

@@ -183,12 +183,11 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
         char key[96];
         key_of(s, e, key, sizeof key);
         const entry *c = find(t, n, m, key, dim, th, items(s, e));
-        if (!c) /* the effect without its model (older caches), or with another model */
-            c = find(t, n, m, e->type->name, dim, th, items(s, e));
-        if (!c && strchr(key, '/')) {
+        if (!c && strchr(key, '/')) { /* without its model (older caches), or another model's */
             char any[100];
             snprintf(any, sizeof any, "%s/", e->type->name);
-            c = find(t, n, m, any, dim, th, items(s, e));
+            if (!(c = find(t, n, m, e->type->name, dim, th, items(s, e))))
+                c = find(t, n, m, any, dim, th, items(s, e));
         }
         if (!c) {
             snprintf(why, len, "no calibration of %s in %dD with %d threads on this machine yet",

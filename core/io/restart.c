@@ -206,9 +206,9 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         theirs = attr_read_str(fid, "case");
     char *a = theirs ? case_core(theirs) : NULL, *b = case_core(c->resolved ? c->resolved : "");
     const int same = a && b && !strcmp(a, b);
-    char key[128] = "?", la[160] = "", lb[160] = "";
+    char key[160] = "?", la[160] = "", lb[160] = ""; /* case_diff's, each of one size */
     if (!same && a && b)
-        case_diff(a, b, key, la, lb, sizeof la < sizeof key ? sizeof la : sizeof key);
+        case_diff(a, b, key, la, lb, sizeof la);
     free(theirs), free(a), free(b);
     if (!same) {
         rdsph_output_close(o);
