@@ -139,7 +139,7 @@ static void sets_quote(const char *const *sets, int n)
         q[k] = 0;
         const int m = snprintf(run_sets + w, sizeof run_sets - w, " --set %s", q);
         if (*p || m < 0 || (size_t)m >= sizeof run_sets - w) {
-            run_sets[w] = 0; /* too long to repeat (a value or all): none */
+            run_sets[0] = 0; /* too long to repeat (a value or all): none, not a part */
             return;
         }
         w += (size_t)m;
