@@ -33,6 +33,7 @@ core_sources = files(
   'scene/volumes.c',
   'effects/boundaries.c',
   'effects/bulk_diffusion.c',
+  'effects/bulk_dirichlet.c',
   'effects/bulk_diffusion_naive.c',
   'effects/interface_band.c',
   'effects/band_wall.c',

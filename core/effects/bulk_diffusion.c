@@ -32,28 +32,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "../geometry/shape.h"
-#include "effect.h"
-
-typedef struct bulk {
-    const rdsph_scene *sc;
-    int sp;
-    double cmin, dmax; /* lower bound of C; largest diffusivity over the phases */
-    const double *D;
-    const double *vol; /* cut cells' volumes over V (volumes.c), or NULL */
-    const double *Dv;  /* fast path: D / vol (own_dv), or D itself */
-    double *own_dv;
-    double *W; /* fast path: sum of lap over neighbours with D > 0 */
-    long *gen; /* particles needing the general (mixed-D) path */
-    size_t ngen;
-    size_t ndir; /* Dirichlet corrections: per particle sum w and sum w C0 */
-    long *dir_i;
-    double *dir_w, *dir_c0;
-    double *rate; /* np: dC/dt, then the previous C (restore on failure) */
-    double *save; /* np: C at the step's start, for a step taken in parts */
-    int book;     /* open scene: book the net inflow */
-    int negative; /* the last failure was a finite C below the floor */
-} bulk;
+#include "bulk_diffusion.h"
 
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp)
 {
@@ -69,87 +48,58 @@ int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp)
     return 0;
 }
 
-static int dirichlet_build(bulk *b, rdsph_err *err)
+/* CSR over lattice rows (i / N[0]) of an ascending list v of n particles */
+static long *rows_csr(const rdsph_lattice *L, const long *v, size_t n)
+{
+    const size_t nr = L->np / (size_t)L->N[0];
+    long *r = calloc(nr + 1, sizeof(long));
+    if (!r)
+        return NULL;
+    for (size_t q = 0; q < n; q++)
+        r[(size_t)v[q] / (size_t)L->N[0] + 1]++;
+    for (size_t k = 0; k < nr; k++)
+        r[k + 1] += r[k];
+    return r;
+}
+
+static int cmp_long(const void *a, const void *b)
+{
+    const long x = *(const long *)a, y = *(const long *)b;
+    return (x > y) - (x < y);
+}
+
+/* the mixed-D and the held particles by lattice row, for the fused sweep */
+static int rows_build(bulk *b)
 {
     const rdsph_scene *sc = b->sc;
-    const rdsph_lattice *L = &sc->L;
-    const rdsph_case *c = sc->c;
-    const rdsph_stencil *st = &L->st;
-    const int sp = b->sp;
-    const double *D = b->D;
-    const size_t n = sc->nfix[sp];
-    int *entry = calloc(L->np, sizeof(int)); /* zero (not -1) beyond the particles held */
-    size_t cap = 256, m = 0;
-    long *li = malloc(sizeof(long) * cap);
-    double *lw = malloc(sizeof(double) * cap), *lc = malloc(sizeof(double) * cap);
-    if (!entry || !li || !lw || !lc)
-        goto oom;
-    size_t r0, r1; /* held, and the stencil's reach */
-    rdsph_lat_reach(L, &r0, &r1);
-    for (size_t i = r0; i < r1; i++)
-        entry[i] = -1;
-    for (size_t q = 0; q < n; q++)
-        entry[sc->fix[sp][q]] = (int)q;
-    /* mirror images of held particles beyond a symmetry face are held
-     * too (the frame copies their C0): their pairs get the correction the
-     * full domain's particles there would, with the distance at the
-     * image's own position */
-    for (size_t q = 0; q < L->nghost; q++) {
-        const int e = entry[L->gsrc[q]];
-        if (entry[L->ghost[q]] < 0 && e >= 0 && (size_t)e < sc->nfix_interior[sp])
-            entry[L->ghost[q]] = e;
-    }
+    const size_t nh = sc->nfix_interior[b->sp];
+    b->hold = malloc(sizeof(long) * (nh + 1));
+    if (!b->hold)
+        return -1;
+    for (size_t q = 0; q < nh; q++)
+        b->hold[q] = sc->fix[b->sp][q];
+    qsort(b->hold, nh, sizeof(long), cmp_long);
+    b->grow = rows_csr(&sc->L, b->gen, b->ngen);
+    b->hrow = rows_csr(&sc->L, b->hold, nh);
+    return b->grow && b->hrow ? 0 : -1;
+}
+
+/* D of every particle with D > 0 if it is one value and no particle is a
+ * cut cell (the fast path then reads no diffusivity field), else 0 */
+static double uniform_d(const bulk *b)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    if (b->vol)
+        return 0.0;
+    double d = 0.0;
     for (size_t i = L->w0; i < L->w1; i++) {
-        double xi[3];
-        if (entry[i] >= 0 || D[i] <= 0 || rdsph_lat_pos(L, i, xi))
+        if (!rdsph_lat_interior(L, i) || !(b->D[i] > 0))
             continue;
-        for (int q = 0; q < st->n; q++) {
-            const long j = (long)i + st->off[q];
-            const int e = entry[j];
-            if (e < 0 || D[i] + D[j] <= 0)
-                continue;
-            double xj[3], dj, di;
-            rdsph_lat_pos(L, (size_t)j, xj);
-            const int src = sc->fixsrc[sp][e];
-            if (src >= 0) {
-                const rdsph_shape *sh = &c->res[src].shape;
-                dj = rdsph_shape_distance(sh, xj, c->dim);
-                di = -rdsph_shape_distance(sh, xi, c->dim);
-            } else {
-                const int f = -1 - src, ax = f / 2;
-                const double bd = f % 2 ? c->hi[ax] : c->lo[ax], sg = f % 2 ? 1 : -1;
-                dj = sg * (xj[ax] - bd);
-                di = sg * (bd - xi[ax]);
-            }
-            if (!isfinite(dj) || !isfinite(di) || di <= 1e-9 * L->dx || dj < 0)
-                continue;
-            if (m == cap) {
-                cap *= 2;
-                if (rdsph_grow(&li, cap, sizeof *li) || rdsph_grow(&lw, cap, sizeof *lw) ||
-                    rdsph_grow(&lc, cap, sizeof *lc))
-                    goto oom;
-            }
-            const double dh = 2 * D[i] * D[j] / (D[i] + D[j]);
-            const double w = 2 * L->V * dh * st->lap[q] * (dj / di);
-            if (m == 0 || li[m - 1] != (long)i) { /* one entry per particle */
-                li[m] = (long)i;
-                lw[m] = lc[m] = 0;
-                m++;
-            }
-            const double vi = rdsph_vol(b->vol, (long)i); /* the rate of i's own volume */
-            lw[m - 1] += w / vi;
-            lc[m - 1] += w / vi * sc->fixval[sp][e];
-        }
+        if (d > 0 && b->D[i] != d)
+            return 0.0;
+        d = b->D[i];
     }
-    free(entry);
-    b->dir_i = li;
-    b->dir_w = lw;
-    b->dir_c0 = lc;
-    b->ndir = m;
-    return 0;
-oom:
-    free(entry), free(li), free(lw), free(lc);
-    return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the Dirichlet boundaries");
+    return d;
 }
 
 void rdsph_bulk_diffusion_free(void *state)
@@ -159,7 +109,7 @@ void rdsph_bulk_diffusion_free(void *state)
         return;
     free(b->own_dv);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
-    free(b->save);
+    free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save);
     free(b);
 }
 
@@ -193,13 +143,13 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
             dv[i] = D[i] > 0 ? D[i] / b->vol[i] : D[i];
         b->Dv = dv;
     }
-    b->rate = calloc(L->np, sizeof(double));
+    b->alt = malloc(sizeof(double) * L->np);
     b->W = calloc(L->np, sizeof(double));
     size_t gcap = 1024;
     b->gen = malloc(sizeof(long) * gcap);
-    if (!b->rate || !b->W || !b->gen)
+    if (!b->alt || !b->W || !b->gen)
         goto oom;
-    if (dirichlet_build(b, err)) {
+    if (rdsph_bulk_dirichlet_build(b, err)) {
         rdsph_bulk_diffusion_free(b);
         return NULL;
     }
@@ -208,8 +158,12 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         goto oom;
 #pragma omp parallel for schedule(dynamic, 4096)
     for (size_t i = L->w0; i < L->w1; i++) {
-        if (!rdsph_lat_interior(L, i) || D[i] == 0.0)
-            continue; /* D_i = 0: no flux either way, the fast path gives 0 */
+        if (!rdsph_lat_interior(L, i))
+            continue;
+        if (D[i] == 0.0) { /* no flux either way, the fast path gives 0 */
+            b->W[i] = -1.0;
+            continue;
+        }
         int mixed = 0;
         double w = 0;
         for (int q = 0; q < L->st.n; q++) {
@@ -237,6 +191,9 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         b->gen[b->ngen++] = (long)i;
     }
     free(mix);
+    if (rows_build(b))
+        goto oom;
+    b->dunif = uniform_d(b);
     return b;
 oom:
     rdsph_bulk_diffusion_free(b);
@@ -251,7 +208,10 @@ int rdsph_bulk_diffusion_species(const void *state)
 
 double *rdsph_bulk_diffusion_rates(void *state)
 {
-    return ((bulk *)state)->rate;
+    bulk *b = state;
+    if (!b->rate)
+        b->rate = calloc(b->sc->L.np, sizeof(double));
+    return b->rate;
 }
 
 /* C over this rank's interior rows from src (the particles held) */
@@ -343,16 +303,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
                               "C = %g", v);
     }
     ctx->inflow[sp] += net * dt * L->V;
-    double in = 0;
-    for (size_t q = 0; q < b->ndir; q++) { /* sequential: order fixed */
-        const long i = b->dir_i[q];
-        if (!rdsph_par_owns(L, i))
-            continue;
-        const double c = (C[i] + dt * b->dir_c0[q]) / (1 + dt * b->dir_w[q]);
-        in += (c - C[i]) * rdsph_vol(b->vol, i);
-        C[i] = c;
-    }
-    ctx->inflow[sp] += in * L->V;
+    rdsph_bulk_dirichlet_relax(b, ctx, dt);
     return 0;
 }
 
@@ -372,25 +323,31 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
 {
     bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
-    double *C = ctx->state->C[b->sp];
+    double **C = &ctx->state->C[b->sp]; /* the fast path swaps the field it writes in */
+    double *const start = *C;
     const double in0 = ctx->inflow[b->sp];
     b->negative = 0;
     int rc = once(state, ctx, dt, err);
     if (!rdsph_par_any(L, rc == RDSPH_ENUMERIC && b->negative))
         return rc;
-    if (!rc) /* another rank's particle: this rank's step undone (rate holds the old C) */
-        rows_copy(L, C, b->rate), ctx->inflow[b->sp] = in0;
+    if (!rc) { /* another rank's particle: this rank's step undone */
+        if (*C != start)
+            b->alt = *C, *C = start; /* the fast path left the step's start as it was */
+        else
+            rows_copy(L, *C, b->rate); /* the finish kept it in the rates */
+        ctx->inflow[b->sp] = in0;
+    }
     if (!b->save && !(b->save = malloc(sizeof(double) * L->np)))
         return rdsph_fail_set(err, RDSPH_EFAIL, b->sp, -1, -1, "out of memory", "%s", "");
-    rows_copy(L, b->save, C);
+    rows_copy(L, b->save, *C);
     for (int parts = 2; parts <= 8; parts *= 2) {
         int bad = 0;
         rc = 0;
         for (int j = 0; j < parts && !bad; j++) {
-            if (j) {
-                rdsph_ghosts_refresh(b->sc, b->sp, C);
-                rdsph_par_halo(L, C, 1, 0);
-            }
+            /* the frame of the field read (the first part's too: a field
+             * swapped in, or restored after a failed try, has an older one) */
+            rdsph_ghosts_refresh(b->sc, b->sp, *C);
+            rdsph_par_halo(L, *C, 1, 0);
             b->negative = 0;
             rc = once(state, ctx, dt / parts, err);
             bad = rdsph_par_any(L, rc != 0);
@@ -401,96 +358,180 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
                 ctx->bulk_parts = parts;
             return 0;
         }
-        rows_copy(L, C, b->save), ctx->inflow[b->sp] = in0; /* the step's start again */
+        rows_copy(L, *C, b->save), ctx->inflow[b->sp] = in0; /* the step's start again */
         if (!rdsph_par_any(L, rc == RDSPH_ENUMERIC && b->negative))
             break; /* not a dip below the floor: more parts will not help */
     }
-    rdsph_ghosts_refresh(b->sc, b->sp, C);
+    rdsph_ghosts_refresh(b->sc, b->sp, *C);
     return rc;
 }
 
+/* sum_k lap_k C(x + e_k) over n particles of a row, from c into o: eight
+ * stencil entries a sweep, then four, then one (one load and store of o for
+ * eight neighbour rows; four a sweep took 10 % longer) */
+static inline void row_sums(const rdsph_stencil *st, const double *restrict c, double *restrict o,
+                            int n)
+{
+    const int ns = st->n;
+    for (int x = 0; x < n; x++)
+        o[x] = 0.0;
+    int k = 0;
+    for (; k + 8 <= ns; k += 8) {
+        const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2], w3 = st->lap[k + 3],
+                     w4 = st->lap[k + 4], w5 = st->lap[k + 5], w6 = st->lap[k + 6],
+                     w7 = st->lap[k + 7];
+        const double *restrict c0 = c + st->off[k], *restrict c1 = c + st->off[k + 1],
+                               *restrict c2 = c + st->off[k + 2], *restrict c3 = c + st->off[k + 3],
+                               *restrict c4 = c + st->off[k + 4], *restrict c5 = c + st->off[k + 5],
+                               *restrict c6 = c + st->off[k + 6], *restrict c7 = c + st->off[k + 7];
+#pragma omp simd
+        for (int x = 0; x < n; x++)
+            o[x] += ((w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x])) +
+                    ((w4 * c4[x] + w5 * c5[x]) + (w6 * c6[x] + w7 * c7[x]));
+    }
+    for (; k + 4 <= ns; k += 4) {
+        const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2], w3 = st->lap[k + 3];
+        const double *restrict c0 = c + st->off[k], *restrict c1 = c + st->off[k + 1],
+                               *restrict c2 = c + st->off[k + 2], *restrict c3 = c + st->off[k + 3];
+#pragma omp simd
+        for (int x = 0; x < n; x++)
+            o[x] += (w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x]);
+    }
+    for (; k < ns; k++) {
+        const double w = st->lap[k];
+        const double *restrict ck = c + st->off[k];
+#pragma omp simd
+        for (int x = 0; x < n; x++)
+            o[x] += w * ck[x];
+    }
+}
+
+/* the general path's dC/dt at particle i: mixed diffusivity in its stencil */
+static inline double mixed_rate(const bulk *b, const double *restrict C, long i)
+{
+    const rdsph_stencil *st = &b->sc->L.st;
+    const double *restrict D = b->D;
+    const double di = D[i], ci = C[i];
+    double acc = 0.0;
+    for (int k = 0; k < st->n; k++) {
+        const long j = i + st->off[k];
+        const double sum = di + D[j];
+        if (sum > 0.0)
+            acc += 2.0 * di * D[j] / sum * st->lap[k] * (C[j] - ci);
+    }
+    return 2 * b->sc->L.V * acc / rdsph_vol(b->vol, i);
+}
+
+/* Particles a row's sums are taken over at a time: o stays in the first
+ * level cache. */
+#define ROW_CHUNK 256
+
+/* One forward-Euler step, fused into one pass over memory: each row's
+ * stencil sums go into a buffer in the first-level cache, its mixed-D
+ * particles get the general path's rate and its held ones none, then the
+ * new C goes to the spare field with the bounds checked and the inflow
+ * summed, and the spare and the state's field are swapped (on failure they
+ * are not, and the state keeps the step's start).  The rates are the same
+ * numbers, in the same order, as a sweep writing them out and a pass
+ * adding them (the naive twin's finish), so C is bitwise the same; with
+ * one diffusivity and no cut cell the sweep reads W alone (W < 0: D = 0).
+ * Against the two passes on the bench scene: 90 MB of memory traffic a
+ * step instead of 50 (40 with one diffusivity); docs/performance.md. */
 static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
+    const int sp = b->sp;
+    double *const C0 = ctx->state->C[sp], *const C1 = b->alt;
+    if (!b->alt_ready) { /* the frame and the halo too: the spare is a whole field */
+        size_t r0, r1;
+        rdsph_lat_reach(L, &r0, &r1);
+        memcpy(C1 + r0, C0 + r0, sizeof(double) * (r1 - r0));
+        b->alt_ready = 1;
+    }
     const rdsph_stencil *st = &L->st;
-    const double *restrict C = ctx->state->C[b->sp];
-    const double *restrict D = b->D, *restrict Dv = b->Dv, *restrict vol = b->vol;
-    double *restrict out = b->rate;
+    const double *restrict C = C0, *restrict Dv = b->Dv, *restrict vol = b->vol;
     const double *restrict W = b->W;
-    const double twoV = 2 * L->V;
-    const int nx = L->n[0], ns = st->n;
+    const long *restrict gen = b->gen, *restrict grow = b->grow;
+    const long *restrict hold = b->hold, *restrict hrow = b->hrow;
+    const double twoV = 2 * L->V, ku = twoV * b->dunif, cmin = b->cmin;
+    const int nx = L->n[0], unif = b->dunif > 0, book = b->book;
     int z0, z1, y0, y1; /* this rank's rows (all of them in a serial run) */
     rdsph_par_rows(L, 2, &z0, &z1);
     rdsph_par_rows(L, 1, &y0, &y1);
-#pragma omp parallel for collapse(2) schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
+    double net = 0.0;
+    int bad = 0;
+#pragma omp parallel for collapse(2) schedule(static) reduction(| : bad) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
     for (int z = z0; z < z1; z++)
         for (int y = y0; y < y1; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
-            double *restrict o = out + base;
-            const double *restrict c = C + base;
-            const double *restrict d = Dv + base;
-            const double *restrict wsum = W + base;
-            for (int x = 0; x < nx; x++)
-                o[x] = 0.0;
-            /* eight stencil entries per sweep, then four, then one: one load
-             * and store of o for eight neighbour rows (memory traffic, not
-             * arithmetic, bounds it: four per sweep took 10 % longer) */
-            int k = 0;
-            for (; k + 8 <= ns; k += 8) {
-                const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2],
-                             w3 = st->lap[k + 3], w4 = st->lap[k + 4], w5 = st->lap[k + 5],
-                             w6 = st->lap[k + 6], w7 = st->lap[k + 7];
-                const double
-                    *restrict c0 = c + st->off[k],
-                              *restrict c1 = c + st->off[k + 1], *restrict c2 = c + st->off[k + 2],
-                              *restrict c3 = c + st->off[k + 3], *restrict c4 = c + st->off[k + 4],
-                              *restrict c5 = c + st->off[k + 5], *restrict c6 = c + st->off[k + 6],
-                              *restrict c7 = c + st->off[k + 7];
+            const size_t row = (size_t)z * (size_t)L->N[1] + (size_t)y;
+            long gq = grow[row], hq = hrow[row];
+            const long ge = grow[row + 1], he = hrow[row + 1];
+            int bb = 0;
+            double nr = 0.0;
+            for (int x0 = 0; x0 < nx; x0 += ROW_CHUNK) {
+                const int n = nx - x0 < ROW_CHUNK ? nx - x0 : ROW_CHUNK;
+                const size_t at = base + (size_t)x0;
+                double o[ROW_CHUNK] __attribute__((aligned(64)));
+                const double *restrict c = C + at, *restrict w = W + at;
+                row_sums(st, c, o, n);
+                if (unif) {
 #pragma omp simd
-                for (int x = 0; x < nx; x++)
-                    o[x] += ((w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x])) +
-                            ((w4 * c4[x] + w5 * c5[x]) + (w6 * c6[x] + w7 * c7[x]));
+                    for (int x = 0; x < n; x++)
+                        o[x] = w[x] >= 0 ? ku * (o[x] - w[x] * c[x]) : 0.0;
+                } else {
+                    const double *restrict d = Dv + at;
+#pragma omp simd
+                    for (int x = 0; x < n; x++)
+                        o[x] = twoV * d[x] * (o[x] - w[x] * c[x]);
+                }
+                for (; gq < ge && gen[gq] < (long)(at + (size_t)n); gq++)
+                    o[gen[gq] - (long)at] = mixed_rate(b, C, gen[gq]);
+                for (; hq < he && hold[hq] < (long)(at + (size_t)n); hq++)
+                    o[hold[hq] - (long)at] = 0.0; /* what flows out of them is inflow */
+                double *restrict cn = C1 + at;
+                if (book && vol) {
+                    const double *restrict v = vol + at;
+#pragma omp simd reduction(| : bb) reduction(+ : nr)
+                    for (int x = 0; x < n; x++) {
+                        nr += o[x] * v[x];
+                        cn[x] = c[x] + dt * o[x];
+                        bb |= !(cn[x] >= cmin); /* also catches NaN */
+                    }
+                } else if (book) {
+#pragma omp simd reduction(| : bb) reduction(+ : nr)
+                    for (int x = 0; x < n; x++) {
+                        nr += o[x];
+                        cn[x] = c[x] + dt * o[x];
+                        bb |= !(cn[x] >= cmin);
+                    }
+                } else {
+#pragma omp simd reduction(| : bb)
+                    for (int x = 0; x < n; x++) {
+                        cn[x] = c[x] + dt * o[x];
+                        bb |= !(cn[x] >= cmin);
+                    }
+                }
             }
-            for (; k + 4 <= ns; k += 4) {
-                const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2],
-                             w3 = st->lap[k + 3];
-                const double *restrict c0 = c + st->off[k], *restrict c1 = c + st->off[k + 1],
-                                       *restrict c2 = c + st->off[k + 2],
-                                       *restrict c3 = c + st->off[k + 3];
-#pragma omp simd
-                for (int x = 0; x < nx; x++)
-                    o[x] += (w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x]);
-            }
-            for (; k < ns; k++) {
-                const double w = st->lap[k];
-                const double *restrict ck = c + st->off[k];
-#pragma omp simd
-                for (int x = 0; x < nx; x++)
-                    o[x] += w * ck[x];
-            }
-#pragma omp simd
-            for (int x = 0; x < nx; x++)
-                o[x] = twoV * d[x] * (o[x] - wsum[x] * c[x]);
+            bad |= bb;
+            net += nr;
         }
-    /* general path: mixed diffusivity in the stencil */
-    const long *gen = b->gen;
-    long g0, ng; /* the mixed particles this rank owns (gen ascends) */
-    rdsph_par_span(L, gen, (long)b->ngen, &g0, &ng);
-#pragma omp parallel for schedule(dynamic, 1024) if (ng - g0 >= RDSPH_OMP_GRAIN / 8)
-    for (long q = g0; q < ng; q++) {
-        const long i = gen[q];
-        const double di = D[i], ci = C[i];
-        double acc = 0.0;
-        for (int k = 0; k < ns; k++) {
-            const long j = i + st->off[k];
-            const double sum = di + D[j];
-            if (sum > 0.0)
-                acc += 2.0 * di * D[j] / sum * st->lap[k] * (C[j] - ci);
-        }
-        out[i] = twoV * acc / rdsph_vol(vol, i);
+    if (bad) { /* the state keeps the step's start */
+        long first = -1;
+        double v = 0;
+        for (size_t i = L->w0; i < L->w1 && first < 0; i++)
+            if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(C1[i] >= cmin))
+                first = (long)i, v = C1[i];
+        b->negative = isfinite(v);
+        return rdsph_fail_set(err, RDSPH_ENUMERIC, sp, -1, first,
+                              isfinite(v) ? "negative concentration" : "non-finite concentration",
+                              "C = %g", v);
     }
-    return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
+    ctx->state->C[sp] = C1, b->alt = C0;
+    ctx->inflow[sp] += net * dt * L->V;
+    rdsph_bulk_dirichlet_relax(b, ctx, dt);
+    return 0;
 }
 
 static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)

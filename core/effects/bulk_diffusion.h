@@ -1,0 +1,40 @@
+/* bulk_diffusion.h — the state shared by bulk_diffusion.c and the
+ * Dirichlet corrections of bulk_dirichlet.c (private to those two
+ * files). */
+#ifndef RDSPH_BULK_DIFFUSION_H
+#define RDSPH_BULK_DIFFUSION_H
+
+#include "effect.h"
+
+typedef struct bulk {
+    const rdsph_scene *sc;
+    int sp;
+    double cmin, dmax; /* lower bound of C; largest diffusivity over the phases */
+    const double *D;
+    const double *vol; /* cut cells' volumes over V (volumes.c), or NULL */
+    const double *Dv;  /* fast path: D / vol (own_dv), or D itself */
+    double *own_dv;
+    double *W; /* fast path: sum of lap over neighbours with D > 0 */
+    long *gen; /* particles needing the general (mixed-D) path */
+    size_t ngen;
+    size_t ndir; /* Dirichlet corrections: per particle sum w and sum w C0 */
+    long *dir_i;
+    double *dir_w, *dir_c0;
+    long *grow; /* rows' first entries in gen (CSR over lattice rows) */
+    long *hold; /* the particles held (reservoirs), ascending, and their rows */
+    long *hrow;
+    double dunif; /* > 0: every particle with D > 0 has D = dunif and no cut cell */
+    double *alt;  /* np: the fast path's new C, swapped in for the state's */
+    int alt_ready;
+    double *rate; /* np (the naive twin's): dC/dt, then the previous C */
+    double *save; /* np: C at the step's start, for a step taken in parts */
+    int book;     /* open scene: book the net inflow */
+    int negative; /* the last failure was a finite C below the floor */
+} bulk;
+
+/* The Dirichlet corrections of species b->sp (bulk_dirichlet.c): built
+ * with the effect, and taken implicitly after each explicit update. */
+int rdsph_bulk_dirichlet_build(bulk *b, rdsph_err *err);
+void rdsph_bulk_dirichlet_relax(const bulk *b, rdsph_ctx *ctx, double dt);
+
+#endif
