@@ -370,10 +370,10 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
  * stencil entries a sweep, then four, then one (one load and store of o for
  * eight neighbour rows; four a sweep took 10 % longer) */
 static inline void row_sums(const rdsph_stencil *st, const double *restrict c, double *restrict o,
-                            int n)
+                            long n)
 {
     const int ns = st->n;
-    for (int x = 0; x < n; x++)
+    for (long x = 0; x < n; x++)
         o[x] = 0.0;
     int k = 0;
     for (; k + 8 <= ns; k += 8) {
@@ -385,7 +385,7 @@ static inline void row_sums(const rdsph_stencil *st, const double *restrict c, d
                                *restrict c4 = c + st->off[k + 4], *restrict c5 = c + st->off[k + 5],
                                *restrict c6 = c + st->off[k + 6], *restrict c7 = c + st->off[k + 7];
 #pragma omp simd
-        for (int x = 0; x < n; x++)
+        for (long x = 0; x < n; x++)
             o[x] += ((w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x])) +
                     ((w4 * c4[x] + w5 * c5[x]) + (w6 * c6[x] + w7 * c7[x]));
     }
@@ -394,14 +394,14 @@ static inline void row_sums(const rdsph_stencil *st, const double *restrict c, d
         const double *restrict c0 = c + st->off[k], *restrict c1 = c + st->off[k + 1],
                                *restrict c2 = c + st->off[k + 2], *restrict c3 = c + st->off[k + 3];
 #pragma omp simd
-        for (int x = 0; x < n; x++)
+        for (long x = 0; x < n; x++)
             o[x] += (w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x]);
     }
     for (; k < ns; k++) {
         const double w = st->lap[k];
         const double *restrict ck = c + st->off[k];
 #pragma omp simd
-        for (int x = 0; x < n; x++)
+        for (long x = 0; x < n; x++)
             o[x] += w * ck[x];
     }
 }
