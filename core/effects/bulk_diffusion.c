@@ -11,7 +11,8 @@
  * W_i), W_i = sum of lap_j over the neighbours with D > 0: a row-vectorised
  * stencil sweep (stencil entry outer, x inner, which the compiler turns into
  * packed FMAs), walls included.  Particles with other diffusivities around
- * them (gen) are recomputed on the general path.  The naive twin
+ * them (gen) get the general path's rate in their row's pass, and the new C
+ * is written in the same pass (bulk_once).  The naive twin
  * (bulk_diffusion_naive.c) evaluates the kernel per pair.
  *
  * Dirichlet accuracy: a reservoir or fixed face is a staircase of lattice
@@ -27,7 +28,8 @@
  * Distances come from the reservoir's shape (exact for primitives) or the
  * box face.  The extra term w (C0 - C_i) is a relaxation that raises the
  * diagonal of the operator, so it is taken implicitly (backward Euler, per
- * particle) to keep the explicit limit of eq. (12) unchanged. */
+ * particle) to keep the explicit limit of eq. (12) unchanged
+ * (bulk_dirichlet.c). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -315,8 +317,8 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
  * 2D.  Ahead of a front, where a particle holds a little and its
  * neighbours less (the band having given to the wall), the value can then
  * dip below 0.  Such a step is taken again in 2 parts (each within the
- * convex bound), or 4 or 8, the ghost frame and the halo refreshed between
- * them; mass stays exact (each part is), and the decision is the same on
+ * convex bound), or 4 or 8, the ghost frame and the halo refreshed before
+ * each; mass stays exact (each part is), and the decision is the same on
  * every rank and thread count. */
 int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err,
                                   rdsph_bulk_once once)

@@ -13,6 +13,8 @@ static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     const rdsph_lattice *L = &ctx->sc->L;
     const double *C = ctx->state->C[sp], *D = ctx->sc->D[sp], *vol = ctx->sc->vol[sp];
     double *out = rdsph_bulk_diffusion_rates(state);
+    if (!out)
+        return rdsph_fail_set(err, RDSPH_EFAIL, sp, -1, -1, "out of memory", "%s", "");
     const int R = 3, zr = L->dim == 3 ? R : 0;
     for (size_t i = 0; i < L->np; i++) {
         double xi[3];

@@ -58,9 +58,11 @@ typedef struct rdsph_ctx {
  * reads. */
 double *rdsph_ctx_lattice(rdsph_ctx *ctx, const rdsph_band *b);
 /* eq. (11) over band b as rdsph_band_average, through lat
- * (rdsph_ctx_lattice) */
+ * (rdsph_ctx_lattice), the threads' shares of the blocks from bal
+ * (par/balance.h; NULL: even shares) */
+struct rdsph_balance;
 void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
-                              double *const *G, double *lat);
+                              double *const *G, double *lat, struct rdsph_balance *bal);
 
 /* A failure report: the effect fills it, the integrator adds t, dt and the
  * effect's name and formats it once. */
@@ -118,7 +120,8 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err);
 double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx);
 void rdsph_bulk_diffusion_free(void *state);
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp);
-/* Finish a step of bulk diffusion from the rates in state (both twins). */
+/* Finish a step of bulk diffusion from the rates in state (the naive
+ * twin's; the fast path writes the new C in its sweep). */
 int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
 /* One bulk step with `once` (rates and finish); where it would leave C
  * below its floor, the step again in 2, 4 or 8 parts (bulk_diffusion.c). */
@@ -127,6 +130,8 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
                                   rdsph_bulk_once once);
 /* The ghost frame of species sp refreshed from the interior (boundaries.c). */
 void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C);
+/* The rate array the naive twin fills (allocated on first use; NULL when
+ * out of memory). */
 double *rdsph_bulk_diffusion_rates(void *state);
 int rdsph_bulk_diffusion_species(const void *state);
 

@@ -32,6 +32,7 @@ static inline rdsph_v4 ld4(const double *p)
 typedef struct average {
     const rdsph_scene *sc;
     int k, ns;
+    rdsph_balance shares; /* the threads' shares of the band's blocks */
 } average;
 
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
@@ -104,7 +105,7 @@ AVERAGE_BLOCK(average4, rdsph_v4, ld4)
  * 6.6e7 interface particle-steps/s on one core (medians of 9 timings,
  * alternated builds), bitwise the same. */
 static void average_blocks(const rdsph_band *b, const rdsph_lattice *L, const double *ml,
-                           double *restrict out)
+                           double *restrict out, rdsph_balance *bal)
 {
     const rdsph_stencil *st = &L->st;
     long off[RDSPH_MAXSTENCIL];
@@ -115,14 +116,23 @@ static void average_blocks(const rdsph_band *b, const rdsph_lattice *L, const do
             off[n] = st->off[q], w[n++] = st->W[q];
     const long nblk = (long)b->nblk;
     const double W0 = st->W0;
-#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
-    for (long k = 0; k < nblk; k++) {
-        if (!rdsph_par_block(L, b->blk[k])) /* another rank's */
-            continue;
-        if (b->bits[k] < 16)
-            average4(b, k, ml + b->blk[k], n, off, w, W0, out);
-        else
-            average8(b, k, ml + b->blk[k], n, off, w, W0, out);
+    /* the threads' shares follow their cost: a four-lane block costs less
+     * than an eight-lane one, and where they fall is the structure's (the
+     * bench scene's even halves took 1.97 and 2.29 ms) */
+#pragma omp parallel if (nblk >= RDSPH_OMP_GRAIN / 32)
+    {
+        long k0, k1;
+        rdsph_balance_share(bal, nblk, &k0, &k1);
+        const double t0 = rdsph_wtime();
+        for (long k = k0; k < k1; k++) {
+            if (!rdsph_par_block(L, b->blk[k])) /* another rank's */
+                continue;
+            if (b->bits[k] < 16)
+                average4(b, k, ml + b->blk[k], n, off, w, W0, out);
+            else
+                average8(b, k, ml + b->blk[k], n, off, w, W0, out);
+        }
+        rdsph_balance_done(bal, t0);
     }
 }
 
@@ -142,7 +152,7 @@ double *rdsph_ctx_lattice(rdsph_ctx *ctx, const rdsph_band *b)
 }
 
 void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
-                              double *const *G, double *lat)
+                              double *const *G, double *lat, rdsph_balance *bal)
 {
     rdsph_band_mirror(b, ns, m); /* ghosts mirror the masses (outputs read them) */
     for (int a = 0; a < ns; a++) {
@@ -150,7 +160,7 @@ void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int n
 #pragma omp parallel for schedule(static) if (b->nbi >= RDSPH_OMP_GRAIN)
         for (size_t e = 0; e < b->nb; e++)
             lat[b->idx[e]] = ma[e];
-        average_blocks(b, L, lat, G[a]);
+        average_blocks(b, L, lat, G[a], bal);
         rdsph_par_halo_list(L, b->idx, (long)b->nbi, G[a]); /* the neighbouring slabs' */
     }
     rdsph_band_mirror(b, ns, G);
@@ -162,7 +172,7 @@ int rdsph_band_average(const rdsph_band *b, const rdsph_lattice *L, int ns, doub
     double *lat = calloc(L->np, sizeof(double));
     if (!lat)
         return -1;
-    rdsph_band_average_lines(b, L, ns, m, G, lat);
+    rdsph_band_average_lines(b, L, ns, m, G, lat, NULL);
     free(lat);
     return 0;
 }
@@ -179,7 +189,7 @@ int rdsph_effect_every_interface(const rdsph_scene *sc, int k)
 
 void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
 {
-    average *a = malloc(sizeof *a);
+    average *a = calloc(1, sizeof *a);
     if (!a) {
         rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
         return NULL;
@@ -198,13 +208,14 @@ void rdsph_surface_average_free(void *state)
 static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     (void)dt;
-    const average *a = state;
+    average *a = state;
     const rdsph_band *b = a->sc->band[a->k];
     double *lat = rdsph_ctx_lattice(ctx, b);
     if (!lat)
         return rdsph_fail_set(err, RDSPH_EFAIL, -1, a->k, -1,
                               "out of memory in the surface average", "%s", "");
-    rdsph_band_average_lines(b, &a->sc->L, a->ns, ctx->state->m[a->k], ctx->state->G[a->k], lat);
+    rdsph_band_average_lines(b, &a->sc->L, a->ns, ctx->state->m[a->k], ctx->state->G[a->k], lat,
+                             &a->shares);
     return 0;
 }
 

@@ -236,7 +236,7 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
 static void stage_average(surfdiff *sd, double *y)
 {
     rdsph_par_halo_list(&sd->sc->L, sd->b->idx, (long)sd->b->nbi, y);
-    rdsph_band_average_lines(sd->b, &sd->sc->L, 1, &y, &sd->gstar, sd->glat);
+    rdsph_band_average_lines(sd->b, &sd->sc->L, 1, &y, &sd->gstar, sd->glat, &sd->avg_shares);
 }
 
 /* RKL2 (Meyer, Balsara & Aslam 2014): b_j = (j^2 + j - 2) / (2 j (j + 1)),
@@ -475,7 +475,7 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     }
     double rho = 0;
     for (int it = 0; it < 24; it++) {
-        rdsph_band_average_lines(b, &sd->sc->L, 1, &x, &g, lat);
+        rdsph_band_average_lines(b, &sd->sc->L, 1, &x, &g, lat, NULL);
         surface_rate(&tmp, dsmax, g, dm);
         const double nx = rdsph_par_psum(&sd->sc->L, b->idx, (long)b->nbi, x, x);
         const double ny = rdsph_par_psum(&sd->sc->L, b->idx, (long)b->nbi, dm, dm);

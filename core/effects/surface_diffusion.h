@@ -4,6 +4,7 @@
 #define RDSPH_SURFACE_DIFFUSION_H
 
 #include "effect.h"
+#include "par/balance.h"
 
 typedef struct surfdiff {
     const rdsph_scene *sc;
@@ -28,6 +29,7 @@ typedef struct surfdiff {
     double *dm;                     /* nb: rate of one slot */
     double *old;                    /* nb per diffused slot: m before the step (restore) */
     int stages;                     /* 1 forward Euler; 2 Heun; >= 3 RKL2 (multirate steps) */
+    rdsph_balance avg_shares;       /* the threads' shares of the stages' averages */
     double *mstar, *gstar, *dm2;    /* a stage's masses, G and rate (nb each) */
     double *mprev, *l0;             /* RKL2: the stage before, and the first rate */
 } surfdiff;
