@@ -461,11 +461,18 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     int z0, z1, y0, y1; /* this rank's rows (all of them in a serial run) */
     rdsph_par_rows(L, 2, &z0, &z1);
     rdsph_par_rows(L, 1, &y0, &y1);
+    const long ny = y1 - y0, nrow = (long)(z1 - z0) * ny;
     double net = 0.0;
     int bad = 0;
-#pragma omp parallel for collapse(2) schedule(static) reduction(| : bad) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
-    for (int z = z0; z < z1; z++)
-        for (int y = y0; y < y1; y++) {
+    /* the rows in shares that follow the threads' times (par/balance.h):
+     * rows cost alike, the host's two cores at times do not */
+#pragma omp parallel reduction(| : bad) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
+    {
+        long r0, r1;
+        rdsph_balance_share(&b->rows, nrow, &r0, &r1);
+        const double t0 = rdsph_wtime();
+        for (long r = r0; r < r1; r++) {
+            const int z = z0 + (int)(r / ny), y = y0 + (int)(r % ny);
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
             const size_t row = (size_t)z * (size_t)L->N[1] + (size_t)y;
             long gq = grow[row], hq = hrow[row];
@@ -519,6 +526,8 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             bad |= bb;
             net += nr;
         }
+        rdsph_balance_done(&b->rows, t0);
+    }
     if (bad) { /* the state keeps the step's start */
         long first = -1;
         double v = 0;

@@ -5,6 +5,7 @@
 #define RDSPH_BULK_DIFFUSION_H
 
 #include "effect.h"
+#include "par/balance.h"
 
 typedef struct bulk {
     const rdsph_scene *sc;
@@ -26,10 +27,11 @@ typedef struct bulk {
     double dunif; /* > 0: every particle with D > 0 has D = dunif and no cut cell */
     double *alt;  /* np: the fast path's new C, swapped in for the state's */
     int alt_ready;
-    double *rate; /* np (the naive twin's): dC/dt, then the previous C */
-    double *save; /* np: C at the step's start, for a step taken in parts */
-    int book;     /* open scene: book the net inflow */
-    int negative; /* the last failure was a finite C below the floor */
+    rdsph_balance rows; /* the threads' shares of the rows (the host's cores at times differ) */
+    double *rate;       /* np (the naive twin's): dC/dt, then the previous C */
+    double *save;       /* np: C at the step's start, for a step taken in parts */
+    int book;           /* open scene: book the net inflow */
+    int negative;       /* the last failure was a finite C below the floor */
 } bulk;
 
 /* The Dirichlet corrections of species b->sp (bulk_dirichlet.c): built

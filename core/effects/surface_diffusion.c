@@ -160,16 +160,24 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
 #pragma omp parallel for schedule(static) if (nb >= RDSPH_OMP_GRAIN)
     for (long e = 0; e < nb; e++)
         g[idx[e]] = G[e];
-    if (L->dim == 3) {
-#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
-        for (long k = 0; k < nblk; k++)
-            if (rdsph_par_block(L, b->blk[k]))
-                grad_block(sd, k, Ds, 3);
-    } else {
-#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
-        for (long k = 0; k < nblk; k++)
-            if (rdsph_par_block(L, b->blk[k]))
-                grad_block(sd, k, Ds, 2);
+        /* each sweep in shares that follow the threads' times (par/balance.h):
+         * the blocks cost alike, but the host's two cores at times do not (the
+         * bench scene's even halves took 2.9 and 4.3 ms, and in the next
+         * process 3.9 and 3.2) */
+#pragma omp parallel if (nblk >= RDSPH_OMP_GRAIN / 32)
+    {
+        long k0, k1;
+        rdsph_balance_share(&sd->shares[0], nblk, &k0, &k1);
+        const double t0 = rdsph_wtime();
+        if (L->dim == 3)
+            for (long k = k0; k < k1; k++)
+                if (rdsph_par_block(L, b->blk[k]))
+                    grad_block(sd, k, Ds, 3);
+        if (L->dim == 2)
+            for (long k = k0; k < k1; k++)
+                if (rdsph_par_block(L, b->blk[k]))
+                    grad_block(sd, k, Ds, 2);
+        rdsph_balance_done(&sd->shares[0], t0);
     }
     rdsph_par_halo(L, sd->fl, L->dim, L->np); /* lambda from the neighbouring slabs */
     double *restrict fx = sd->fl, *restrict fy = fx + L->np, *restrict fz = fy + L->np;
@@ -181,12 +189,20 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
         if (L->dim == 3)
             fz[i] = f & 4 ? -fz[j] : fz[j];
     }
-    for (int d = 0; d < L->dim; d++) {
-        const int last = d == L->dim - 1;
-#pragma omp parallel for schedule(static) if (nblk >= RDSPH_OMP_GRAIN / 32)
-        for (long k = 0; k < nblk; k++)
-            if (rdsph_par_block(L, b->blk[k]))
-                div_block(sd, k, d, last, dm);
+    /* a thread's blocks are the same for each component, and a block
+     * writes its own entries only: no barrier between the components */
+#pragma omp parallel if (nblk >= RDSPH_OMP_GRAIN / 32)
+    {
+        long k0, k1;
+        rdsph_balance_share(&sd->shares[1], nblk, &k0, &k1);
+        const double t0 = rdsph_wtime();
+        for (int d = 0; d < L->dim; d++) {
+            const int last = d == L->dim - 1;
+            for (long k = k0; k < k1; k++)
+                if (rdsph_par_block(L, b->blk[k]))
+                    div_block(sd, k, d, last, dm);
+        }
+        rdsph_balance_done(&sd->shares[1], t0);
     }
 }
 
@@ -349,7 +365,7 @@ void rdsph_surface_diffusion_free(void *state)
     if (!sd)
         return;
     free(sd->lam), free(sd->dm), free(sd->old), free(sd->fl);
-    free(sd->pad);
+    free(sd->pad), free(sd->shares);
     free(sd->mstar), free(sd->gstar), free(sd->dm2), free(sd->mprev), free(sd->l0);
     free(sd);
 }
@@ -417,8 +433,10 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->lam = sc->naive ? malloc(sizeof(double) * 3 * nb) : NULL; /* the naive twin's */
     sd->dm = malloc(sizeof(double) * nb);
     sd->old = malloc(sizeof(double) * nb * (size_t)sd->ns);
+    sd->shares = calloc(2, sizeof *sd->shares);
     sd->fl = aligned_alloc(64, (L->np * (size_t)L->dim * sizeof(double) + 63) / 64 * 64);
-    if ((sc->naive && !sd->lam) || !sd->fl || !sd->dm || !sd->old || sd_blocks(sd, b, L))
+    if ((sc->naive && !sd->lam) || !sd->fl || !sd->dm || !sd->old || !sd->shares ||
+        sd_blocks(sd, b, L))
         goto oom;
     for (int d = 0; d < L->dim; d++) /* the particles held only */
         memset(sd->fl + (size_t)d * L->np + L->w0, 0, (L->w1 - L->w0) * sizeof(double));
