@@ -13,6 +13,9 @@
 
 #include "effect.h"
 #include "par/balance.h"
+#ifdef __AVX512F__
+#include <immintrin.h>
+#endif
 
 /* Eight doubles from p, unaligned; and four. */
 static inline rdsph_v8 ld8(const double *p)
@@ -89,12 +92,51 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
         if (q < n)                                                                                 \
             s0 += w[q] * (LD(p + off[q]) + LD(p - off[q]));                                        \
         s0 += s1;                                                                                  \
-        long e = b->be0[k];                                                                        \
-        for (unsigned bits = b->bits[k]; bits; bits &= bits - 1, e++) /* in lane order */          \
-            out[e] = s0[__builtin_ctz(bits)] * b->avg[e];                                          \
+        STORE(b, k, s0, out);                                                                      \
     }
+
+/* The block's sums s into its band entries, each times its 1 / sum_j W_ij
+ * A_j, in lane order; with AVX-512 the band lanes are compressed in a
+ * register and written with a masked store (as surface diffusion's
+ * divergence does), bitwise the same. */
+#ifdef __AVX512F__
+static inline void store8(const rdsph_band *b, long k, rdsph_v8 s, double *restrict out)
+{
+    const long e = b->be0[k];
+    const unsigned m = b->bits[k];
+    const __mmask8 lo = (__mmask8)((1u << __builtin_popcount(m)) - 1);
+    const __m512d c = _mm512_maskz_compress_pd((__mmask8)m, (__m512d)s);
+    _mm512_mask_storeu_pd(out + e, lo, _mm512_mul_pd(c, _mm512_maskz_loadu_pd(lo, b->avg + e)));
+}
+static inline void store4(const rdsph_band *b, long k, rdsph_v4 s, double *restrict out)
+{
+    const long e = b->be0[k];
+    const unsigned m = b->bits[k];
+    const __mmask8 lo = (__mmask8)((1u << __builtin_popcount(m)) - 1);
+    const __m256d c = _mm256_maskz_compress_pd((__mmask8)m, (__m256d)s);
+    _mm256_mask_storeu_pd(out + e, lo, _mm256_mul_pd(c, _mm256_maskz_loadu_pd(lo, b->avg + e)));
+}
+#else
+static inline void store8(const rdsph_band *b, long k, rdsph_v8 s, double *restrict out)
+{
+    long e = b->be0[k];
+    for (unsigned bits = b->bits[k]; bits; bits &= bits - 1, e++) /* in lane order */
+        out[e] = s[__builtin_ctz(bits)] * b->avg[e];
+}
+static inline void store4(const rdsph_band *b, long k, rdsph_v4 s, double *restrict out)
+{
+    long e = b->be0[k];
+    for (unsigned bits = b->bits[k]; bits; bits &= bits - 1, e++)
+        out[e] = s[__builtin_ctz(bits)] * b->avg[e];
+}
+#endif
+
+#define STORE store8
 AVERAGE_BLOCK(average8, rdsph_v8, ld8)
+#undef STORE
+#define STORE store4
 AVERAGE_BLOCK(average4, rdsph_v4, ld4)
+#undef STORE
 
 /* Eq. (11) over the whole band, row-vectorised over the band's blocks
  * (scene.h): eight particles at once, from ml, m in the lattice's layout

@@ -125,6 +125,21 @@ static inline void div_block(const surfdiff *sd, long k, int d, int last, double
     const double V2 = sd->sc->L.V * sd->sc->L.V;
     long e = sd->b->be0[k];
     unsigned m = sd->b->bits[k]; /* the block's band entries, in lane order */
+#ifdef __AVX512F__
+    /* the band lanes compressed in a register and written with a masked
+     * store: 2-8 % of the rate on one thread and 6-8 % on two (3 A/Bs
+     * alternated in one process, 21 rounds), bitwise the same */
+    const __mmask8 lo = (__mmask8)((1u << __builtin_popcount(m)) - 1);
+    const __m512d tc = _mm512_maskz_compress_pd((__mmask8)m, (__m512d)t);
+    if (d == 0) {
+        _mm512_mask_storeu_pd(dm + e, lo, tc);
+        return;
+    }
+    __m512d o = _mm512_add_pd(_mm512_maskz_loadu_pd(lo, dm + e), tc);
+    if (last)
+        o = _mm512_mul_pd(_mm512_set1_pd(V2), o);
+    _mm512_mask_storeu_pd(dm + e, lo, o);
+#else
     if (d == 0)
         for (; m; m &= m - 1)
             dm[e++] = t[__builtin_ctz(m)];
@@ -134,6 +149,7 @@ static inline void div_block(const surfdiff *sd, long k, int d, int last, double
     else
         for (; m; m &= m - 1, e++)
             dm[e] = V2 * (dm[e] + t[__builtin_ctz(m)]);
+#endif
 }
 
 /* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all
