@@ -82,8 +82,23 @@ static void apply(rdsph_sim *s, const char *name, double dt)
  * reps times on each; rate = count / median seconds.  With side, side(sarg)
  * is timed right after each timing of run, on as many threads (the probe
  * alongside an effect: a host whose second core is busy elsewhere shows
- * in the probe's speed-up in the same seconds); its rates to srate. */
+ * in the probe's speed-up in the same seconds); its rates to srate.
+ * Each timing starts with its team running, as an effect's does in a run
+ * (the effects of a step follow one another): an empty parallel region
+ * first, since a worker that slept through the one-thread timing before
+ * takes 30-45 us to wake here with rdsph's short spin (GOMP_SPINCOUNT=1000;
+ * 2.4 us for a team that just ran), 1.4 % of the averaging's two-thread
+ * time on the bench scene. */
 typedef void (*timed_fn)(void *arg);
+
+static void team_start(void)
+{
+#pragma omp parallel
+    {
+#pragma omp barrier
+    }
+}
+
 static void time_pairs(timed_fn run, void *arg, int reps, double count, double rate[2],
                        timed_fn side, void *sarg, double scount, double srate[2])
 {
@@ -91,6 +106,7 @@ static void time_pairs(timed_fn run, void *arg, int reps, double count, double r
     for (int r = 0; r <= reps; r++)
         for (int h = 0; h < 2; h++) {
             omp_set_num_threads(h + 1);
+            team_start();
             double t0 = rdsph_wtime();
             run(arg);
             if (r > 0) /* the first of each warms up */
