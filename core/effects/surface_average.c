@@ -79,7 +79,7 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
  * each pair of stencil entries (q, -q) (the same W) two vector loads and a
  * multiply-add, two partial sums (the FMA latency); into the band entries
  * of its lanes. */
-#define AVERAGE_BLOCK(NAME, VEC, LD)                                                               \
+#define AVERAGE_BLOCK(NAME, VEC, LD, STORE)                                                        \
     static inline void NAME(const rdsph_band *b, long k, const double *restrict p, int n,          \
                             const long *off, const double *w, double W0, double *restrict out)     \
     {                                                                                              \
@@ -131,12 +131,8 @@ static inline void store4(const rdsph_band *b, long k, rdsph_v4 s, double *restr
 }
 #endif
 
-#define STORE store8
-AVERAGE_BLOCK(average8, rdsph_v8, ld8)
-#undef STORE
-#define STORE store4
-AVERAGE_BLOCK(average4, rdsph_v4, ld4)
-#undef STORE
+AVERAGE_BLOCK(average8, rdsph_v8, ld8, store8)
+AVERAGE_BLOCK(average4, rdsph_v4, ld4, store4)
 
 /* Eq. (11) over the whole band, row-vectorised over the band's blocks
  * (scene.h): eight particles at once, from ml, m in the lattice's layout

@@ -268,7 +268,7 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
 static void stage_average(surfdiff *sd, double *y)
 {
     rdsph_par_halo_list(&sd->sc->L, sd->b->idx, (long)sd->b->nbi, y);
-    rdsph_band_average_lines(sd->b, &sd->sc->L, 1, &y, &sd->gstar, sd->glat, &sd->avg_shares);
+    rdsph_band_average_lines(sd->b, &sd->sc->L, 1, &y, &sd->gstar, sd->glat, &sd->shares[2]);
 }
 
 /* RKL2 (Meyer, Balsara & Aslam 2014): b_j = (j^2 + j - 2) / (2 j (j + 1)),
@@ -449,7 +449,7 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->lam = sc->naive ? malloc(sizeof(double) * 3 * nb) : NULL; /* the naive twin's */
     sd->dm = malloc(sizeof(double) * nb);
     sd->old = malloc(sizeof(double) * nb * (size_t)sd->ns);
-    sd->shares = calloc(2, sizeof *sd->shares);
+    sd->shares = calloc(3, sizeof *sd->shares);
     sd->fl = aligned_alloc(64, (L->np * (size_t)L->dim * sizeof(double) + 63) / 64 * 64);
     if ((sc->naive && !sd->lam) || !sd->fl || !sd->dm || !sd->old || !sd->shares ||
         sd_blocks(sd, b, L))

@@ -29,8 +29,8 @@ typedef struct surfdiff {
     double *dm;                     /* nb: rate of one slot */
     double *old;                    /* nb per diffused slot: m before the step (restore) */
     int stages;                     /* 1 forward Euler; 2 Heun; >= 3 RKL2 (multirate steps) */
-    rdsph_balance avg_shares;       /* the threads' shares of the stages' averages */
-    rdsph_balance *shares;          /* 2: of the gradient's blocks and the divergence's */
+    rdsph_balance *shares;          /* 3: the threads' shares of the gradient's blocks, the
+                                     * divergence's and the stages' averages' */
     double *mstar, *gstar, *dm2;    /* a stage's masses, G and rate (nb each) */
     double *mprev, *l0;             /* RKL2: the stage before, and the first rate */
 } surfdiff;
