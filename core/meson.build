@@ -44,6 +44,7 @@ core_sources = files(
   'effects/exchange.c',
   'effects/exchange_commit.c',
   'effects/exchange_newton.c',
+  'effects/exchange_v2.c',
   'effects/reservoirs.c',
   'scene/scene.c',
   'scene/decompose.c',

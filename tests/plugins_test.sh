@@ -15,7 +15,7 @@ expect() {
     [ $rc -eq 1 ] || m=1
     ok $m "$1 is refused: $2"
 }
-expect wrong_abi "FAIL load: $fx/wrong_abi.so: built against ABI 0, this rdsph speaks ABI 1: rebuild the plugin against this rdsph's rdsph/model.h"
+expect wrong_abi "FAIL load: $fx/wrong_abi.so: built against ABI 0, this rdsph speaks ABI 1 to 2: rebuild the plugin against this rdsph's rdsph/model.h"
 expect no_entry "FAIL load: $fx/no_entry.so: no entry symbol 'rdsph_model_entry': not an rdsph reaction plugin (define one with RDSPH_MODEL_EXPORT)"
 expect null_jacobian "FAIL load: $fx/null_jacobian.so: model 'null_jacobian' has a NULL jacobian: an analytic Jacobian is required"
 expect small_struct "FAIL load: $fx/small_struct.so: descriptor is 24 bytes, smaller than the"

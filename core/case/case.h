@@ -16,6 +16,7 @@
 #define RDSPH_MAXSP       16 /* species */
 #define RDSPH_MAXIF       8  /* interfaces */
 #define RDSPH_MAXRES      8  /* reservoirs */
+#define RDSPH_MAXRXN      8  /* bulk reactions */
 #define RDSPH_NAMELEN     64
 #define RDSPH_MAX_OUTPUTS 4096 /* output times of one run, t = 0 included */
 #define RDSPH_MAX_STEPS   1e9  /* time steps of one run */
@@ -60,6 +61,7 @@ typedef struct rdsph_species {
     char name[RDSPH_NAMELEN];
     double D[RDSPH_MAXPH]; /* bulk diffusivity per phase, length^2/time */
     int soluble[RDSPH_MAXPH];
+    int surface_only; /* no bulk: Gamma on interfaces alone (insoluble everywhere) */
     double C0[RDSPH_MAXPH]; /* initial bulk concentration per phase */
     rdsph_expr *C0expr;     /* or an expression of position (all phases) */
     int nreg;               /* initial values by region, applied in order */

@@ -144,11 +144,41 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                 return rdsph_at(e, pr ? pr : f, "model '%s' rejects its parameters: %s", m->name,
                                 msg[0] ? msg : "(no reason given)");
         }
-        /* sides: a side carries the band if every mapped species is soluble there */
+        /* roles: a bulk slot needs a species with a bulk, a surface-only
+         * species fills a surface-only slot */
+        int bulk0 = -1;
+        if (m->kind == RDSPH_MODEL_BULK)
+            return rdsph_at(e, rdsph_node_get(f, "model"),
+                            "model '%s' is a bulk model (reactions inside a phase): name it "
+                            "under 'reactions:', not 'interfaces:'",
+                            m->name);
+        for (int a = 0; a < m->nslots; a++) {
+            const int role = rdsph_model_role(m, a);
+            const rdsph_species *spa = &c->sp[ifc->slot_species[a]];
+            if (role != RDSPH_ROLE_SURFACE && spa->surface_only)
+                return rdsph_at(e, sl ? sl : f,
+                                "slot '%s' of model '%s' is %s, but species '%s' is "
+                                "surface_only: map a species with a bulk to it",
+                                m->slots[a].name, m->name,
+                                role == RDSPH_ROLE_BULK ? "bulk-only" : "bulk-and-surface",
+                                spa->name);
+            if (role != RDSPH_ROLE_SURFACE && bulk0 < 0)
+                bulk0 = a;
+        }
+        if (bulk0 < 0)
+            return rdsph_at(e, f,
+                            "interface '%s': every slot of model '%s' is surface-only, so it "
+                            "exchanges nothing with a bulk: a wall model needs at least one "
+                            "slot with a bulk role",
+                            ifc->name, m->name);
+        /* sides: a side carries the band if every mapped species with a
+         * bulk is soluble there */
         ifc->sides = 0;
         for (int side = 0; side < 2; side++) {
             int all = 1, any = 0;
             for (int a = 0; a < m->nslots; a++) {
+                if (rdsph_model_role(m, a) == RDSPH_ROLE_SURFACE)
+                    continue;
                 int sol = c->sp[ifc->slot_species[a]].soluble[ifc->ph[side]];
                 all &= sol;
                 any |= sol;
@@ -166,7 +196,7 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             return rdsph_at(e, f,
                             "interface '%s': species '%s' is insoluble in both phases '%s' and "
                             "'%s'; give it a diffusivity (0 is allowed) in at least one",
-                            ifc->name, c->sp[ifc->slot_species[0]].name, c->phase[ifc->ph[0]],
+                            ifc->name, c->sp[ifc->slot_species[bulk0]].name, c->phase[ifc->ph[0]],
                             c->phase[ifc->ph[1]]);
     }
     return 0;

@@ -121,7 +121,7 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     static const char *const keys[] = {
         "name",           "diffusivity",      "initial", "initial_surface", "surface_diffusivity",
-        "allow_negative", "min_concentration"};
+        "allow_negative", "min_concentration", "surface_only"};
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'species'"));
     if (n->n < 1 || n->n > RDSPH_MAXSP)
         return rdsph_at(e, n, "'species' must list 1 to %d species, got %d", RDSPH_MAXSP, n->n);
@@ -139,11 +139,25 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                 return rdsph_at(e, v, "species '%s' defined twice", sp->name);
         c->nsp = i + 1;
         sp->cmin = -1e-12;
+        v = rdsph_node_get(s, "surface_only");
+        if (v) {
+            TRY(rdsph_bool(e, v, "'surface_only'", &sp->surface_only));
+            rdsph_node *d = rdsph_node_get(s, "diffusivity");
+            rdsph_node *ini = rdsph_node_get(s, "initial");
+            if (sp->surface_only && (d || ini))
+                return rdsph_at(e, d ? d : ini,
+                                "species '%s' is surface_only: it has no bulk, so no '%s' "
+                                "(give its surface values with 'initial_surface')",
+                                sp->name, d ? "diffusivity" : "initial");
+        }
         v = rdsph_node_get(s, "diffusivity");
+        if (sp->surface_only)
+            continue;
         if (!v)
             return rdsph_at(e, s,
                             "species '%s' needs 'diffusivity' ({PHASE: D}; phases not listed "
-                            "are insoluble)",
+                            "are insoluble), or 'surface_only: true' for a species that lives "
+                            "on interfaces alone",
                             sp->name);
         if (v->kind == RDSPH_NODE_SCALAR) {
             double d;

@@ -620,7 +620,7 @@ static int run_cmd(int argc, char **argv, int nranks)
             double b, m;
             rdsph_sim_mass(&s, sp, &b, &m, NULL);
             double ref = fmax(fabs(s.mass0[sp]), fabs(b) + fabs(m));
-            double bal = b + m - s.mass0[sp] - s.inflow[sp];
+            double bal = b + m - s.mass0[sp] - s.inflow[sp] + s.ledger[RDSPH_LEDGER_CONV(sp)];
             printf("  mass %-8s bulk %.10g surface %.10g inflow %.6g balance error %.2e%s\n",
                    c.sp[sp].name, b, m, s.inflow[sp], ref > 0 ? bal / ref : 0.0,
                    ref > 0 ? " (relative)" : "");

@@ -35,12 +35,24 @@ typedef struct rdsph_state {
     double *G[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS]; /* eq. (11) surface concentration (nb) */
 } rdsph_state;
 
+/* The ledger of what chemistry converted (version-2 wall models and bulk
+ * reactions), in one array of doubles that outputs, restarts and the ranks'
+ * sums treat as the inflow: per species the mass converted away (the
+ * balance adds it back), per interface and slot the uptake from the bulk
+ * (net, mass) and the surface's gain, per reaction and slot the mass
+ * produced (negative: consumed). */
+#define RDSPH_LEDGER_CONV(sp)  (sp)
+#define RDSPH_LEDGER_UP(k, a)  (RDSPH_MAXSP + 2 * ((k) * RDSPH_MODEL_MAX_SLOTS + (a)))
+#define RDSPH_LEDGER_RX(r, a)  (RDSPH_LEDGER_UP(RDSPH_MAXIF + (r), (a)))
+#define RDSPH_LEDGER_N         (RDSPH_LEDGER_UP(RDSPH_MAXIF + RDSPH_MAXRXN, 0))
+
 /* What an effect sees while it runs. */
 typedef struct rdsph_ctx {
     const rdsph_scene *sc;                     /* read-only: lattice, phases, boundaries, bands */
     rdsph_state *state;                        /* the fields it reads and writes */
     double *inflow;                            /* per species: mass let in through held particles
                                                   and fixed faces (the open-scene mass balance) */
+    double *ledger;                            /* RDSPH_LEDGER_N: what chemistry converted */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
     long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */

@@ -37,8 +37,7 @@
         fail = 1;                                                                                  \
     } while (0)
 
-/* Solve the ns x ns system J x = r in place (partial pivoting). */
-static int solve_small(int n, double *J, double *r)
+int rdsph_exchange_solve(int n, double *J, double *r)
 {
     for (int c = 0; c < n; c++) {
         int p = c;
@@ -85,12 +84,11 @@ static void newton_matrix(const block_ws *w, size_t n, int ns, size_t i, double 
                                     gmul * w->dSdG[((size_t)a * ns + c) * n + i]);
 }
 
-/* The two-stage, L-stable, stiffly accurate SDIRK of order 2 (Alexander
- * 1977; Hairer & Wanner, Solving ODEs II, IV.6): gamma = 1 - 1/sqrt 2. */
-#define SD2_G (1 - 0.70710678118654752)
+static void ws_free(block_ws *ws, int nt);
 
-/* nt workspaces for ns slots (exchange.h), or NULL */
-static block_ws *ws_alloc(int nt, int ns)
+/* nt workspaces for ns slots (exchange.h), with a version-2 model's part
+ * where v2, or NULL */
+static block_ws *ws_alloc(int nt, int ns, int v2)
 {
     const size_t v = (size_t)ns * BLOCK, j = (size_t)ns * (size_t)ns * BLOCK;
     const size_t len = 14 * v + 2 * j + 3 * BLOCK; /* done: BLOCK ints in BLOCK doubles */
@@ -114,6 +112,10 @@ static block_ws *ws_alloc(int nt, int ns)
         w->ratio = p, p += BLOCK;
         w->iratio = p, p += BLOCK;
         w->done = (int *)p;
+        if (v2 && rdsph_exchange_ws_v2(w, ns)) {
+            ws_free(ws, t + 1);
+            return NULL;
+        }
     }
     return ws;
 }
@@ -121,7 +123,7 @@ static block_ws *ws_alloc(int nt, int ns)
 static void ws_free(block_ws *ws, int nt)
 {
     for (int t = 0; ws && t < nt; t++)
-        free(ws[t].buf);
+        free(ws[t].buf), free(ws[t].v2buf);
     free(ws);
 }
 
@@ -152,7 +154,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     kb1 = rdsph_par_lower(x->bstart, x->nblocks, own1);
     const int nt = omp_get_max_threads();
     if (nt > x->nws) { /* more threads than at plan time */
-        block_ws *ws = ws_alloc(nt, ns);
+        block_ws *ws = ws_alloc(nt, ns, x->v2);
         if (!ws)
             return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1,
                                   "out of memory in the exchange", "%s", "");
@@ -266,6 +268,21 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                         w->cb[q] = x->cbar[a][wp], w->hb[q] = x->avr[wp], wall = 1;
                 }
             const long wp1 = wp;
+            if (x->v2) { /* J and R apart (exchange_v2.c) */
+                const rdsph_model_env env = {S->t, x->pos ? x->pos + 3 * e0 : NULL};
+                int its = 0;
+                long bi = -1;
+                char what[160];
+                if (rdsph_exchange_block_v2(x, w, n, dt, implicit, wall, &env, &its, &bi, what,
+                                            sizeof what)) {
+                    SET_FAIL(e0 + (bi > 0 ? bi : 0), "%s", what);
+                    continue;
+                }
+                iters += its;
+                itmax = its > itmax ? its : itmax;
+                limited += rdsph_exchange_keep_v2(x, w, n, e0, wall ? wp0 : wp1, wp1);
+                continue;
+            }
             /* the exchange reads the concentration at the wall, C_w = C -
              * (ell/D) S; with S = (delta - r0)/kappa at the solution of a
              * stage, C_w = C0 - delta (A/V + ell/(D kappa)) + ell r0/(D kappa),
@@ -329,7 +346,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     for (size_t i = 0; sing && i < n; i++) {
                         double J[NS2], r[NS] = {0};
                         if (!w->done[i] &&
-                            (newton_matrix(w, n, ns, i, kappa, gmul, J), solve_small(ns, J, r))) {
+                            (newton_matrix(w, n, ns, i, kappa, gmul, J), rdsph_exchange_solve(ns, J, r))) {
                             SET_FAIL(e0 + (long)i,
                                      "singular Newton matrix in the implicit exchange of '%s'",
                                      m->name);
@@ -348,7 +365,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     for (int a = 0; a < ns; a++)
                         r[a] = -(w->delta[a * n + i] - kappa * w->S[a * n + i] - w->r0[a * n + i]);
                     newton_matrix(w, n, ns, i, kappa, gmul, J);
-                    if (solve_small(ns, J, r)) {
+                    if (rdsph_exchange_solve(ns, J, r)) {
                         SET_FAIL(e0 + (long)i,
                                  "singular Newton matrix in the implicit exchange of '%s'",
                                  m->name);
@@ -466,10 +483,10 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
     if (x->implicit)
         return HUGE_VAL;
     const rdsph_band *b = x->b;
-    const rdsph_model *m = x->model;
+    const rdsph_interface *f = &x->sc->c->ifc[x->k];
     const int ns = x->ns;
     double rho = 0;
-    double C[NS], G[NS], dC[NS2], dG[NS2];
+    double C[NS], G[NS], dJC[NS2], dJG[NS2], dRC[NS2], dRG[NS2];
     long e0, e1; /* this rank's entries; the largest over the ranks below */
     rdsph_par_span(&x->sc->L, b->idx, (long)b->nbi, &e0, &e1);
     for (size_t e = (size_t)e0; e < (size_t)e1; e++) {
@@ -477,24 +494,29 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
             C[a] = ctx->state->C[x->sp[a]][b->idx[e]];
             G[a] = ctx->state->G[x->k][a][e];
         }
-        memset(dC, 0, sizeof dC);
-        memset(dG, 0, sizeof dG);
-        rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
-        const int jac_rc = m->jacobian(x->params, 1, C, G, dC, dG);
+        rdsph_plugin_model = x->model->name, rdsph_plugin_fn = "jacobian()";
+        const int jac_rc = rdsph_model_eval1(f->plugin, x->params, ctx->state->t,
+                                             x->pos ? x->pos + 3 * e : NULL, C, G, NULL, NULL,
+                                             x->v2 ? dJC : NULL, x->v2 ? dJG : NULL, dRC, dRG);
         rdsph_plugin_fn = NULL;
         if (jac_rc) { /* no limit can be given: 0 */
             rho = HUGE_VAL;
             break;
         }
-        for (int a = 0; a < ns; a++) {
-            double row = 0;
-            for (int c = 0; c < ns; c++)
-                row +=
-                    fabs(-x->ah[c][e] / (x->V * rdsph_vol(x->vol[c], b->idx[e])) * dC[a * ns + c] +
-                         dG[a * ns + c]);
-            if (row > rho)
-                rho = row;
-        }
+        /* rows of the local system in (dj, dg): a version-1 model's are
+         * one (J = R, its bulk and surface move together) */
+        for (int h = 0; h < (x->v2 ? 2 : 1); h++)
+            for (int a = 0; a < ns; a++) {
+                const double *dC = h ? dJC : dRC, *dG = h ? dJG : dRG;
+                double row = 0;
+                for (int c = 0; c < ns; c++) {
+                    const double hc = x->ah[c][e] / (x->V * rdsph_vol(x->vol[c], b->idx[e]));
+                    row += x->v2 ? fabs(hc * dC[a * ns + c]) + fabs(dG[a * ns + c])
+                                 : fabs(-hc * dC[a * ns + c] + dG[a * ns + c]);
+                }
+                if (row > rho)
+                    rho = row;
+            }
     }
     rho = rdsph_par_max(&x->sc->L, rho, NULL);
     return rho == HUGE_VAL ? 0 : rho > 0 ? 2.0 / rho : HUGE_VAL;
@@ -505,6 +527,9 @@ static void exchange_free(void *state)
     exchange *x = state;
     if (!x)
         return;
+    if (x->deltaj != x->delta)
+        free(x->deltaj);
+    free(x->pos);
     free(x->delta), free(x->mold), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist);
     ws_free(x->ws, x->nws);
     free(x->g1), free(x->g2);
@@ -537,10 +562,23 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
         x->cmin[a] = c->sp[x->sp[a]].cmin;
         x->held[a] = sc->held[x->sp[a]];
         x->vol[a] = sc->vol[x->sp[a]];
-        x->reads_g[a] = (x->model->slots[a].reads & RDSPH_READS_G) != 0;
+        x->reads_g[a] = (rdsph_model_reads(f->plugin, a) & RDSPH_READS_G) != 0;
+        x->role[a] = rdsph_model_role(x->model, a);
     }
+    x->v2 = f->plugin->v2;
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
+    if (x->v2) {
+        if (!(x->deltaj = malloc(sizeof(double) * n)))
+            goto oom;
+        if (x->model->inputs & RDSPH_INPUT_POSITION) {
+            if (!(x->pos = calloc(3 * (x->b->nbi + 1), sizeof(double))))
+                goto oom;
+            for (size_t e = 0; e < x->b->nbi; e++)
+                rdsph_lat_pos(&sc->L, (size_t)x->b->idx[e], x->pos + 3 * e);
+        }
+    } else
+        x->deltaj = x->delta;
     x->mold = malloc(sizeof(double) * n);
     for (int a = 0; a < x->ns; a++)
         if (!(x->cband[a] = malloc(sizeof(double) * (x->b->nbi + 1))))
@@ -578,7 +616,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
                 const long i = b->idx[e];
                 const double D = sc->D[x->sp[a]][i];
                 const double l = lbar[e] > 0 ? lbar[e] : 0;
-                const int reads_c = (x->model->slots[a].reads & RDSPH_READS_C) != 0;
+                const int reads_c = (rdsph_model_reads(f->plugin, a) & RDSPH_READS_C) != 0;
                 wl[e * (size_t)x->ns + (size_t)a] =
                     x->held[a][i] || !(D > 0) || !reads_c ? 0.0 : l / D;
             }
@@ -617,7 +655,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
             goto oom;
     }
     x->nws = omp_get_max_threads();
-    x->ws = ws_alloc(x->nws, x->ns);
+    x->ws = ws_alloc(x->nws, x->ns, x->v2);
     if (!x->delta || !x->ws)
         goto oom;
     return x;

@@ -31,6 +31,11 @@ typedef struct block_ws {
     double *cb, *hb; /* <C>, <Ah/V_i> where the wall is read, else C0, hr */
     int *done;
     double *buf; /* what they are carved from */
+    /* a version-2 model's (exchange_v2.c): J, R and their Jacobians, the
+     * increments u (dj, then dg), the first stage's u1 and the stage's
+     * constant part q0, carved from v2buf (NULL for a version-1 model) */
+    double *J, *R, *dJdC, *dJdG, *dRdC, *dRdG, *u, *u1, *q0, *pos;
+    double *v2buf;
 } block_ws;
 
 typedef struct exchange {
@@ -38,6 +43,10 @@ typedef struct exchange {
     const rdsph_band *b;
     int k, ns, implicit, sdirk2, newton_max;
     int reads_g[RDSPH_MODEL_MAX_SLOTS]; /* the model's source reads Gamma of the slot */
+    int v2;                             /* a version-2 model: J and R apart (exchange_v2.c) */
+    int role[RDSPH_MODEL_MAX_SLOTS];    /* RDSPH_ROLE_* of each slot */
+    double *deltaj;                     /* v2: the bulk's loss per area, as delta (else delta) */
+    double *pos;                        /* v2 with RDSPH_INPUT_POSITION: 3 nbi positions */
     double newton_tol, V;
     const rdsph_model *model;
     const double *params;
@@ -75,6 +84,25 @@ typedef struct exchange {
      * end between groups, solve the same blocks as a serial run. */
     long *bstart, nblocks;
 } exchange;
+
+/* The two-stage, L-stable, stiffly accurate SDIRK of order 2 (Alexander
+ * 1977; Hairer & Wanner, Solving ODEs II, IV.6): gamma = 1 - 1/sqrt 2. */
+#define SD2_G (1 - 0.70710678118654752)
+
+/* Solve the n x n system J x = r in place (partial pivoting); -1 singular. */
+int rdsph_exchange_solve(int n, double *J, double *r);
+/* A version-2 model's part of a workspace; -1 when out of memory. */
+int rdsph_exchange_ws_v2(block_ws *w, int ns);
+/* A block's increments under a version-2 model into w->u (exchange_v2.c),
+ * the workspace prepared as for the version-1 path; 0, or -1 with the
+ * block's entry in *bad and what failed. */
+int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt, int implicit,
+                            int wall, const rdsph_model_env *env, int *iters, long *bad,
+                            char *what, size_t len);
+
+/* Keep a solved block's increments u in x->deltaj and x->delta, limited
+ * where the wall is read (wall-list entries [wp0, wp1)); the count limited. */
+long rdsph_exchange_keep_v2(exchange *x, block_ws *w, size_t n, long e0, long wp0, long wp1);
 
 /* The bulk's sink areas x->ah (and the commit's sums); 0 or -1 (memory). */
 int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc);

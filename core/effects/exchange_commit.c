@@ -87,7 +87,8 @@ static inline double vol_of(const exchange *x, int a, long i)
  * pointers (each pass then loads them once, not at every entry through
  * x and S) */
 typedef struct slot_view {
-    const double *restrict dl; /* the slot's increments, stride ns */
+    const double *restrict dl; /* the slot's surface increments, stride ns */
+    const double *restrict dj; /* its bulk's (dl but for a version-2 model), stride ns */
     size_t ns;
     const double *restrict cb, *restrict ah, *restrict g2; /* g2 NULL without the sharp sink */
     const double *restrict A, *restrict vol;
@@ -100,7 +101,7 @@ static slot_view slot_of(const exchange *x, const double *fix, int a)
 {
     const size_t nbi = x->b->nbi;
     return (slot_view){
-        x->delta + a, (size_t)x->ns, x->cband[a], x->ah[a],  x->g2 ? x->g2 + (size_t)a * nbi : NULL,
+        x->delta + a, x->deltaj + a, (size_t)x->ns, x->cband[a], x->ah[a],  x->g2 ? x->g2 + (size_t)a * nbi : NULL,
         x->b->A,      x->vol[a],     x->held[a],  x->b->idx, fix[a],
         x->V,         x->cmin[a]};
 }
@@ -115,7 +116,7 @@ static inline double view_vol(const slot_view *w, long i)
  * share of the areas' mismatch (commit). */
 static inline double bulk_loss(const slot_view *w, long e)
 {
-    const double d = w->dl[(size_t)e * w->ns];
+    const double d = w->dj[(size_t)e * w->ns];
     return d * w->ah[e] + (w->g2 ? w->fix * w->g2[e] : 0.0);
 }
 
@@ -145,7 +146,7 @@ static inline int slot_commit(const slot_view *w, double *restrict m, double *re
     if (!w->held[i])
         C[i] = v;
     else
-        *in += w->dl[(size_t)e * w->ns] * w->A[e];
+        *in += w->dj[(size_t)e * w->ns] * w->A[e];
     return ok;
 }
 
@@ -185,11 +186,11 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         const double *restrict ah = x->ah[a], *restrict cb = x->cband[a];
         const double *restrict ahm = x->ahm[a];
         double *restrict g2 = x->g2 + (size_t)a * (size_t)nbi;
-        const double *restrict dl = x->delta; /* slot a's increments, contiguous */
+        const double *restrict dl = x->deltaj; /* slot a's bulk increments, contiguous */
         if (ns > 1) {
             double *restrict g1 = x->g1;
             for (long e = e0; e < e1; e++)
-                g1[e] = x->delta[(size_t)e * (size_t)ns + (size_t)a];
+                g1[e] = x->deltaj[(size_t)e * (size_t)ns + (size_t)a];
             dl = g1;
         }
         const double M = rdsph_par_psum(L, b->idx, nbi, dl, x->dA[a]);
@@ -263,5 +264,18 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     }
     for (int a = 0; a < ns; a++)
         ctx->inflow[x->sp[a]] += held_in[a];
+    /* a version-2 model: what the chemistry converted, per slot (the bulk's
+     * loss less the surface's gain), and the uptake and surface gain */
+    for (int a = 0; a < ns && x->v2; a++) {
+        double up = 0, gain = 0;
+        for (long e = e0; e < e1; e++) {
+            const size_t q = (size_t)e * (size_t)ns + (size_t)a;
+            up += x->deltaj[q] * b->A[e];
+            gain += x->delta[q] * b->A[e];
+        }
+        ctx->ledger[RDSPH_LEDGER_UP(k, a)] += up;
+        ctx->ledger[RDSPH_LEDGER_UP(k, a) + 1] += gain;
+        ctx->ledger[RDSPH_LEDGER_CONV(x->sp[a])] += up - gain;
+    }
     return 0;
 }

@@ -30,7 +30,7 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
     long e0, e1; /* this rank's entries */
     rdsph_par_span(&s->sc.L, b->idx, (long)b->nbi, &e0, &e1);
     rdsph_state st[2];
-    double inflow[RDSPH_MAXSP];
+    double inflow[RDSPH_MAXSP], ledger[RDSPH_LEDGER_N];
     int bad = 0;
     memset(st, 0, sizeof st);
     for (int q = 0; q < 2; q++) {
@@ -54,6 +54,7 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
         rdsph_fail f;
         rdsph_ctx ctx = s->ctx;
         ctx.inflow = inflow;
+        ctx.ledger = ledger; /* trial steps: their books are not the run's */
         ctx.lat = NULL, ctx.lat_band = NULL; /* a scratch lattice of its own, freed below */
         ctx.state = &st[0];
         int rc = e->type->apply(e->state, &ctx, h, &f);
@@ -96,7 +97,8 @@ static double rate(const rdsph_sim *s, int k, size_t i)
         C[a] = s->st.C[sp][b->idx[i]];
         G[a] = fmax(s->st.m[k][a][i] / b->A[i], 0);
     }
-    if (m->jacobian(f->params, 1, C, G, dC, dG))
+    if (rdsph_model_eval1(f->plugin, f->params, s->st.t, NULL, C, G, NULL, NULL, NULL, NULL, dC,
+                          dG))
         return 0;
     double lam = 0;
     for (int a = 0; a < ns; a++) {

@@ -45,10 +45,16 @@ void rdsph_sim_distribute(rdsph_sim *s, rdsph_par *par)
     for (int sp = 0; sp < s->c->nsp; sp++)
         s->inflow_part[sp] = par->rank == 0 ? s->inflow[sp] : 0.0;
     s->ctx.inflow = s->inflow_part;
+    for (int q = 0; q < RDSPH_LEDGER_N; q++)
+        s->ledger_part[q] = par->rank == 0 ? s->ledger[q] : 0.0;
+    s->ctx.ledger = s->ledger_part;
 }
 
 void rdsph_sim_collect(rdsph_sim *s)
 {
     if (rdsph_par_on(&s->sc.L)) /* a serial run books into s->inflow itself */
+    {
         rdsph_par_sum(&s->sc.L, s->inflow_part, s->inflow, s->c->nsp);
+        rdsph_par_sum(&s->sc.L, s->ledger_part, s->ledger, RDSPH_LEDGER_N);
+    }
 }

@@ -242,6 +242,7 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     s->ctx.sc = &s->sc;
     s->ctx.state = &s->st;
     s->ctx.inflow = s->inflow;
+    s->ctx.ledger = s->ledger;
     unsigned char *mask = calloc(s->sc.L.np, 1);
     if (!mask)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");

@@ -78,6 +78,8 @@ typedef struct rdsph_sim {
     double dt_bulk, dt_surf, dt_exch;
     double mass0[RDSPH_MAXSP], inflow[RDSPH_MAXSP];
     double inflow_part[RDSPH_MAXSP]; /* distributed: this rank's share (par.c sums them) */
+    double ledger[RDSPH_LEDGER_N];   /* what chemistry converted (effect.h), as the inflow */
+    double ledger_part[RDSPH_LEDGER_N];
     rdsph_fail fail;
     char failmsg[1024]; /* the formatted failure of the last step */
 } rdsph_sim;

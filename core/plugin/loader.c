@@ -89,14 +89,86 @@ int rdsph_plugin_search_dirs(char dirs[][1024], int max)
     return m;
 }
 
-static int check_descriptor(const char *path, const rdsph_model *m, rdsph_err *err)
+/* Version 2's members, where the descriptor gives rates() (v2 set). */
+static int check_v2(const char *path, const rdsph_model *m, int *v2, rdsph_err *err)
 {
-    if (m->abi != RDSPH_MODEL_ABI)
+    *v2 = m->abi >= 2 && m->struct_size >= RDSPH_MODEL_V2_SIZE && m->rates;
+    if (m->abi >= 2 && m->struct_size >= RDSPH_MODEL_V2_SIZE && m->kind != RDSPH_MODEL_WALL &&
+        m->kind != RDSPH_MODEL_BULK)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' declares kind %d: RDSPH_MODEL_WALL (0) or "
+                            "RDSPH_MODEL_BULK (1) are allowed",
+                            m->name, m->kind);
+    if (!*v2) {
+        if (m->abi >= 2 && m->struct_size >= RDSPH_MODEL_V2_SIZE && m->kind == RDSPH_MODEL_BULK)
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "bulk model '%s' has a NULL rates: a bulk model gives rates() "
+                                "and rates_jacobian()",
+                                m->name);
+        return RDSPH_OK;
+    }
+    if (!m->rates_jacobian)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' has rates() but a NULL rates_jacobian: an analytic "
+                            "Jacobian is required",
+                            m->name);
+    const int bulk = m->kind == RDSPH_MODEL_BULK;
+    if (!m->coupling_r || (!bulk && !m->coupling_j))
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' has no %s table: declare which inputs each rate "
+                            "depends on",
+                            m->name, m->coupling_r ? "coupling_j" : "coupling_r");
+    if (m->nlaws < 0 || m->nlaws > RDSPH_MODEL_MAX_LAWS || (m->nlaws > 0 && !m->laws))
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' declares %d conserved combinations: 0 to %d are "
+                            "allowed (RDSPH_MODEL_MAX_LAWS)",
+                            m->name, m->nlaws, RDSPH_MODEL_MAX_LAWS);
+    for (int l = 0; l < m->nlaws; l++)
+        if (!rdsph_name_valid(m->laws[l].name, RDSPH_NAME_LOWER) ||
+            (!m->laws[l].wc && !m->laws[l].wg))
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "model '%s': conserved combination %d ('%s') needs a "
+                                "well-formed name and weights (wc, wg)",
+                                m->name, l, m->laws[l].name ? m->laws[l].name : "(null)");
+    if (m->inputs & ~(RDSPH_INPUT_TIME | RDSPH_INPUT_POSITION))
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' asks for inputs 0x%x: RDSPH_INPUT_TIME and "
+                            "RDSPH_INPUT_POSITION are allowed",
+                            m->name, m->inputs);
+    const int ns = m->nslots;
+    for (int a = 0; a < ns; a++) {
+        const int role = m->roles ? m->roles[a] : RDSPH_ROLE_BULK_SURFACE;
+        if (role > RDSPH_ROLE_BULK || (bulk && role != RDSPH_ROLE_BULK && m->roles))
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "model '%s': slot '%s' has role %d: %s", m->name,
+                                m->slots[a].name, role,
+                                bulk ? "every slot of a bulk model is RDSPH_ROLE_BULK"
+                                     : "RDSPH_ROLE_BULK_SURFACE, _SURFACE or _BULK are allowed");
+        for (int r = 0; r < ns; r++) {
+            const unsigned char *rj = m->coupling_j ? m->coupling_j + 2 * ns * r : NULL;
+            const unsigned char *rr = m->coupling_r + 2 * ns * r;
+            const int dc = (rj && !bulk && rj[a]) || rr[a], dg = (rj && !bulk && rj[ns + a]) || rr[ns + a];
+            if ((dc && role == RDSPH_ROLE_SURFACE) || (dg && (role == RDSPH_ROLE_BULK || bulk)))
+                return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                    "model '%s': the coupling says a rate of slot '%s' depends "
+                                    "on %s of slot '%s', which as %s has none",
+                                    m->name, m->slots[r].name, dc ? "C" : "Gamma",
+                                    m->slots[a].name,
+                                    role == RDSPH_ROLE_SURFACE ? "a surface-only slot"
+                                                               : "a bulk-only slot");
+        }
+    }
+    return RDSPH_OK;
+}
+
+static int check_descriptor(const char *path, const rdsph_model *m, int *v2, rdsph_err *err)
+{
+    if (m->abi < RDSPH_MODEL_ABI_MIN || m->abi > RDSPH_MODEL_ABI)
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "built against ABI %u, this rdsph speaks ABI "
-                            "%d: rebuild the plugin against this rdsph's "
+                            "%d to %d: rebuild the plugin against this rdsph's "
                             "rdsph/model.h",
-                            m->abi, RDSPH_MODEL_ABI);
+                            m->abi, RDSPH_MODEL_ABI_MIN, RDSPH_MODEL_ABI);
     if (m->struct_size < RDSPH_MODEL_REQUIRED_SIZE)
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "descriptor is %zu bytes, smaller than the "
@@ -109,22 +181,31 @@ static int check_descriptor(const char *path, const rdsph_model *m, rdsph_err *e
                             "lower-case letters, digits and '_', starting "
                             "with a letter",
                             m->name ? m->name : "(null)");
-    if (!m->source)
-        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                            "model '%s' has a NULL source: the source "
-                            "function is required",
-                            m->name);
-    if (!m->jacobian)
-        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                            "model '%s' has a NULL jacobian: an analytic "
-                            "Jacobian is required",
-                            m->name);
     if (m->nslots < 1 || m->nslots > RDSPH_MODEL_MAX_SLOTS || !m->slots)
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "model '%s' declares %d slots: 1 to %d are "
                             "allowed",
                             m->name, m->nslots, RDSPH_MODEL_MAX_SLOTS);
-    if (!m->coupling)
+    for (int a = 0; a < m->nslots; a++)
+        if (!rdsph_name_valid(m->slots[a].name, RDSPH_NAME_LOWER))
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "model '%s': slot %d name '%s' is not "
+                                "well formed",
+                                m->name, a, m->slots[a].name ? m->slots[a].name : "(null)");
+    int rc = check_v2(path, m, v2, err);
+    if (rc)
+        return rc;
+    if (!*v2 && !m->source)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' has a NULL source: the source "
+                            "function (or, ABI 2, rates) is required",
+                            m->name);
+    if (!*v2 && !m->jacobian)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "model '%s' has a NULL jacobian: an analytic "
+                            "Jacobian is required",
+                            m->name);
+    if (!*v2 && !m->coupling)
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "model '%s' has no coupling table: declare "
                             "which inputs each source depends on",
@@ -135,18 +216,13 @@ static int check_descriptor(const char *path, const rdsph_model *m, rdsph_err *e
                             "are allowed",
                             m->name, m->nparams, RDSPH_MODEL_MAX_PARAMS);
     for (int a = 0; a < m->nslots; a++) {
-        if (!rdsph_name_valid(m->slots[a].name, RDSPH_NAME_LOWER))
-            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                                "model '%s': slot %d name '%s' is not "
-                                "well formed",
-                                m->name, a, m->slots[a].name ? m->slots[a].name : "(null)");
         for (int b = 0; b < a; b++)
             if (strcmp(m->slots[a].name, m->slots[b].name) == 0)
                 return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                                     "model '%s': slot '%s' declared twice", m->name,
                                     m->slots[a].name);
         /* a source may only depend on what its slots declare they read */
-        for (int r = 0; r < m->nslots; r++) {
+        for (int r = 0; r < m->nslots && !*v2; r++) {
             const unsigned char *row = m->coupling + 2 * m->nslots * r;
             if ((row[a] && !(m->slots[a].reads & RDSPH_READS_C)) ||
                 (row[m->nslots + a] && !(m->slots[a].reads & RDSPH_READS_G)))
@@ -190,7 +266,8 @@ static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
                             RDSPH_MODEL_ENTRY_SYMBOL);
     }
     const rdsph_model *m = *entry;
-    int rc = check_descriptor(path, m, err);
+    int v2 = 0;
+    int rc = check_descriptor(path, m, &v2, err);
     if (rc)
         goto error_dlclose;
     rdsph_plugin *p = calloc(1, sizeof *p);
@@ -200,6 +277,7 @@ static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
     }
     size_t copy = m->struct_size < sizeof p->model ? m->struct_size : sizeof p->model;
     memcpy(&p->model, m, copy); /* members past the plugin's size stay 0 */
+    p->v2 = v2;
     p->handle = h;
     char *canon = realpath(path, NULL);
     p->path = rdsph_strdup(canon ? canon : path);
@@ -372,4 +450,56 @@ int rdsph_plugin_slot_index(const rdsph_model *m, const char *name)
         if (strcmp(m->slots[a].name, name) == 0)
             return a;
     return -1;
+}
+
+int rdsph_model_eval1(const rdsph_plugin *p, const double *par, double t, const double *x,
+                      const double *C, const double *G, double *J, double *R, double *dJdC,
+                      double *dJdG, double *dRdC, double *dRdG)
+{
+    const rdsph_model *m = &p->model;
+    const int ns = m->nslots;
+    const size_t v = sizeof(double) * (size_t)ns, j = v * (size_t)ns;
+    double *outs[] = {J, R}, *jacs[] = {dJdC, dJdG, dRdC, dRdG};
+    for (int q = 0; q < 2; q++)
+        if (outs[q])
+            memset(outs[q], 0, v);
+    for (int q = 0; q < 4; q++)
+        if (jacs[q])
+            memset(jacs[q], 0, j);
+    int rc = 0;
+    if (p->v2) {
+        const rdsph_model_env env = {t, x};
+        double Jt[RDSPH_MODEL_MAX_SLOTS] = {0}, Rt[RDSPH_MODEL_MAX_SLOTS] = {0};
+        double t0[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+        double t1[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+        double t2[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+        double t3[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+        const int bulk = m->kind == RDSPH_MODEL_BULK;
+        if (J || R)
+            rc = m->rates(par, &env, 1, C, bulk ? NULL : G, bulk ? NULL : (J ? J : Jt), R ? R : Rt);
+        if (!rc && (dJdC || dJdG || dRdC || dRdG))
+            rc = m->rates_jacobian(par, &env, 1, C, bulk ? NULL : G, bulk ? NULL : dJdC ? dJdC : t0,
+                                   bulk ? NULL : dJdG ? dJdG : t1, dRdC ? dRdC : t2,
+                                   bulk ? NULL : dRdG ? dRdG : t3);
+        return rc;
+    }
+    double S[RDSPH_MODEL_MAX_SLOTS] = {0};
+    double dC[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+    double dG[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+    if ((J || R) && (rc = m->source(par, 1, C, G, S)))
+        return rc;
+    for (int q = 0; q < 2; q++)
+        if (outs[q])
+            memcpy(outs[q], S, v);
+    if ((dJdC || dJdG || dRdC || dRdG) && (rc = m->jacobian(par, 1, C, G, dC, dG)))
+        return rc;
+    if (dJdC)
+        memcpy(dJdC, dC, j);
+    if (dRdC)
+        memcpy(dRdC, dC, j);
+    if (dJdG)
+        memcpy(dJdG, dG, j);
+    if (dRdG)
+        memcpy(dRdG, dG, j);
+    return 0;
 }

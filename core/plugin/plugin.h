@@ -12,7 +12,41 @@ typedef struct rdsph_plugin {
     char *path;        /* file it was loaded from */
     rdsph_model model; /* validated copy; optional members beyond the
                           plugin's struct_size are NULL */
+    int v2;            /* gives rates() (J and R apart); else source(), S = J = R */
 } rdsph_plugin;
+
+/* The role of slot a (RDSPH_ROLE_*; a version-1 model's are all bulk-and-surface). */
+static inline int rdsph_model_role(const rdsph_model *m, int a)
+{
+    return m->roles ? m->roles[a] : m->kind == RDSPH_MODEL_BULK ? RDSPH_ROLE_BULK
+                                                               : RDSPH_ROLE_BULK_SURFACE;
+}
+
+/* What slot a's rates read (RDSPH_READS_C | RDSPH_READS_G): a version-1
+ * model's declared reads, a version-2 model's from its couplings. */
+static inline unsigned rdsph_model_reads(const rdsph_plugin *p, int a)
+{
+    const rdsph_model *m = &p->model;
+    if (!p->v2)
+        return m->slots[a].reads;
+    unsigned r = 0;
+    const int ns = m->nslots;
+    for (int q = 0; q < ns; q++) {
+        const unsigned char *rj = m->coupling_j ? m->coupling_j + 2 * ns * q : NULL;
+        const unsigned char *rr = m->coupling_r + 2 * ns * q;
+        r |= ((rj && rj[a]) || rr[a]) ? RDSPH_READS_C : 0u;
+        r |= ((rj && rj[ns + a]) || rr[ns + a]) ? RDSPH_READS_G : 0u;
+    }
+    return r;
+}
+
+/* One particle of a wall model, either version: J, R (may be NULL) and the
+ * Jacobians (may be NULL), each array zeroed first; a version-1 model's S
+ * is both J and R.  t and x (3 doubles, or NULL) are the env.  Returns the
+ * model's code. */
+int rdsph_model_eval1(const rdsph_plugin *p, const double *par, double t, const double *x,
+                      const double *C, const double *G, double *J, double *R, double *dJdC,
+                      double *dJdG, double *dRdC, double *dRdG);
 
 /* Load NAME (searched, see rdsph_plugin_search_dirs) or PATH (anything
  * containing '/' or ending in ".so").  Runs every loader check; on failure

@@ -140,7 +140,7 @@ static int reads_wall(const rdsph_scene *sc)
         const int carry = f->sides == 1 ? f->ph[0] : f->ph[1], other = f->ph[f->sides == 1];
         for (int a = 0; a < f->plugin->model.nslots; a++) {
             const int sp = f->slot_species[a];
-            if (!(f->plugin->model.slots[a].reads & RDSPH_READS_C))
+            if (!(rdsph_model_reads(f->plugin, a) & RDSPH_READS_C))
                 continue; /* its source does not see C (Neumann) */
             for (size_t i = L->w0; i < L->w1; i++) {
                 if (L->phase[i] != carry || !(sc->D[sp][i] > 0) || sc->held[sp][i] ||
