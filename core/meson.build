@@ -45,6 +45,7 @@ core_sources = files(
   'effects/exchange_commit.c',
   'effects/exchange_newton.c',
   'effects/exchange_v2.c',
+  'effects/bulk_reaction.c',
   'effects/reservoirs.c',
   'scene/scene.c',
   'scene/decompose.c',

@@ -426,7 +426,7 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
 {
     static const char *const keys[] = {
         "description", "dimension",  "dx",         "kernel", "domain", "phases",  "geometry",
-        "species",     "interfaces", "reservoirs", "time",   "output", "variants"};
+        "species",     "interfaces", "reservoirs", "time",   "output", "variants", "reactions"};
     TRY(rdsph_want(e, root, RDSPH_NODE_MAP, "the case file"));
     TRY(rdsph_keys_allowed(e, root, "the case file", keys, N_(keys)));
     rdsph_node *v;
@@ -466,6 +466,8 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
     TRY(rdsph_case_parse_species(c, e, spn));
     if ((v = rdsph_node_get(root, "interfaces")))
         TRY(rdsph_case_parse_interfaces(c, e, v));
+    if ((v = rdsph_node_get(root, "reactions")))
+        TRY(rdsph_case_parse_reactions(c, e, v));
     TRY(rdsph_case_parse_species_surface(c, e, spn));
     TRY(parse_faces_fixed(c, e, root));
     if ((v = rdsph_node_get(root, "reservoirs")))
@@ -557,6 +559,8 @@ void rdsph_case_fini(rdsph_case *c)
     }
     for (int k = 0; k < c->nif; k++)
         rdsph_plugin_close(c->ifc[k].plugin);
+    for (int r = 0; r < c->nrx; r++)
+        rdsph_plugin_close(c->rx[r].plugin);
     for (int r = 0; r < c->nres; r++)
         rdsph_shape_fini(&c->res[r].shape);
     free(c->tout);

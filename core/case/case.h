@@ -84,6 +84,15 @@ typedef struct rdsph_interface {
     int sides; /* bit 0: phase ph[0] side carries the band, bit 1: ph[1] */
 } rdsph_interface;
 
+/* A homogeneous reaction inside a phase: a bulk model (RDSPH_MODEL_BULK). */
+typedef struct rdsph_reaction {
+    char name[RDSPH_NAMELEN];
+    int ph; /* the phase it runs in */
+    rdsph_plugin *plugin;
+    int slot_species[RDSPH_MODEL_MAX_SLOTS];
+    double params[RDSPH_MODEL_MAX_PARAMS];
+} rdsph_reaction;
+
 typedef struct rdsph_face {
     int kind;
     double value[RDSPH_MAXSP];
@@ -117,6 +126,8 @@ typedef struct rdsph_case {
     rdsph_interface ifc[RDSPH_MAXIF];
     int nres;
     rdsph_reservoir res[RDSPH_MAXRES];
+    int nrx;
+    rdsph_reaction rx[RDSPH_MAXRXN];
     double t_end, dt, safety;
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */
     int tolerance_given;

@@ -20,6 +20,112 @@ static int no_such(rdsph_err *e, const rdsph_node *map, int j, const char *model
                         kind, n ? list : "none");
 }
 
+/* The model an interface or a reaction (kind) named name uses: the plugin
+ * of f's 'model' (a path relative to the case file), its slots mapped to
+ * species, its parameters checked against the bounds it declares. */
+int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char *kind,
+                         const char *name, rdsph_plugin **pl, int *slot_species, double *params)
+{
+    rdsph_node *v;
+    v = rdsph_node_get(f, "model");
+    if (!v)
+        return rdsph_at(e, f, "%s '%s' needs 'model' (a plugin name or a path to a .so)",
+                        kind, name);
+    TRY(rdsph_want(e, v, RDSPH_NODE_SCALAR, "'model'"));
+    char path[1200];
+    const char *mname = v->value;
+    if (strchr(mname, '/') && mname[0] != '/') {
+        /* relative paths are relative to the case file */
+        const char *slash = strrchr(c->file, '/');
+        if (slash)
+            snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, mname);
+        else
+            snprintf(path, sizeof path, "%s", mname);
+        mname = path;
+    }
+    rdsph_err pe;
+    if (rdsph_plugin_open(mname, pl, &pe)) {
+        char quoted[RDSPH_ERRLEN + 600];
+        return rdsph_at(e, v, "%s '%s': %s", kind, name,
+                        rdsph_err_format(&pe, NULL, quoted, sizeof quoted));
+    }
+    const rdsph_model *m = &(*pl)->model;
+    /* slots */
+    for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++)
+        slot_species[a] = -1;
+    rdsph_node *sl = rdsph_node_get(f, "slots");
+    if (sl) {
+        TRY(rdsph_want(e, sl, RDSPH_NODE_MAP, "'slots' ({SLOT: SPECIES})"));
+        for (int j = 0; j < sl->n; j++) {
+            int a = rdsph_plugin_slot_index(m, sl->keys[j]);
+            if (a < 0) {
+                const char *names[RDSPH_MODEL_MAX_SLOTS];
+                for (int b = 0; b < m->nslots; b++)
+                    names[b] = m->slots[b].name;
+                return no_such(e, sl, j, m->name, "slot", names, m->nslots);
+            }
+            TRY(rdsph_case_species_of(c, e, sl->kids[j], &slot_species[a]));
+            for (int b = 0; b < m->nslots; b++)
+                if (b != a && slot_species[b] == slot_species[a])
+                    return rdsph_at(e, sl->kids[j],
+                                    "species '%s' is mapped to two slots of %s '%s'",
+                                    sl->kids[j]->value, kind, name);
+        }
+    }
+    for (int a = 0; a < m->nslots; a++)
+        if (slot_species[a] < 0)
+            return rdsph_at(e, sl ? sl : f,
+                            "slot '%s' of model '%s' is not mapped to a species: add "
+                            "'slots: {%s: SPECIES}' to %s '%s'",
+                            m->slots[a].name, m->name, m->slots[a].name, kind, name);
+    /* parameters */
+    int given[RDSPH_MODEL_MAX_PARAMS] = {0};
+    rdsph_node *pr = rdsph_node_get(f, "parameters");
+    if (pr) {
+        TRY(rdsph_want(e, pr, RDSPH_NODE_MAP, "'parameters' ({NAME: value})"));
+        for (int j = 0; j < pr->n; j++) {
+            int k = rdsph_plugin_param_index(m, pr->keys[j]);
+            if (k < 0) {
+                const char *names[RDSPH_MODEL_MAX_PARAMS];
+                for (int q = 0; q < m->nparams; q++)
+                    names[q] = m->params[q].name;
+                return no_such(e, pr, j, m->name, "parameter", names, m->nparams);
+            }
+            const rdsph_model_param *q = &m->params[k];
+            double val;
+            char what[160];
+            snprintf(what, sizeof what, "parameter '%s' of model '%s'", q->name, m->name);
+            TRY(rdsph_num(e, pr->kids[j], what, -HUGE_VAL, HUGE_VAL, 0, &val));
+            if (val < q->min || val > q->max)
+                return rdsph_at(e, pr->kids[j],
+                                "parameter '%s' = %s is outside [%g, %g] declared by model "
+                                "'%s' (%s)",
+                                q->name, pr->kids[j]->value, q->min, q->max, m->name,
+                                q->doc ? q->doc : "");
+            params[k] = val;
+            given[k] = 1;
+        }
+    }
+    for (int k = 0; k < m->nparams; k++)
+        if (!given[k]) {
+            if (m->params[k].required)
+                return rdsph_at(e, pr ? pr : f,
+                                "model '%s' requires parameter '%s' (%s, unit %s): add it "
+                                "under 'parameters' of %s '%s'",
+                                m->name, m->params[k].name,
+                                m->params[k].doc ? m->params[k].doc : "",
+                                m->params[k].unit ? m->params[k].unit : "-", kind, name);
+            params[k] = m->params[k].def;
+        }
+    if (m->validate) {
+        char msg[256] = "";
+        if (m->validate(params, msg, sizeof msg))
+            return rdsph_at(e, pr ? pr : f, "model '%s' rejects its parameters: %s", m->name,
+                            msg[0] ? msg : "(no reason given)");
+    }
+    return 0;
+}
+
 int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     static const char *const keys[] = {"name", "phases", "model", "slots", "parameters"};
@@ -48,102 +154,10 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         for (int j = 0; j < i; j++)
             if (!strcmp(c->ifc[j].name, ifc->name))
                 return rdsph_at(e, f, "interface '%s' defined twice", ifc->name);
-        v = rdsph_node_get(f, "model");
-        if (!v)
-            return rdsph_at(e, f, "interface '%s' needs 'model' (a plugin name or a path to a .so)",
-                            ifc->name);
-        TRY(rdsph_want(e, v, RDSPH_NODE_SCALAR, "'model'"));
-        char path[1200];
-        const char *mname = v->value;
-        if (strchr(mname, '/') && mname[0] != '/') {
-            /* relative paths are relative to the case file */
-            const char *slash = strrchr(c->file, '/');
-            if (slash)
-                snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, mname);
-            else
-                snprintf(path, sizeof path, "%s", mname);
-            mname = path;
-        }
-        rdsph_err pe;
-        if (rdsph_plugin_open(mname, &ifc->plugin, &pe)) {
-            char quoted[RDSPH_ERRLEN + 600];
-            return rdsph_at(e, v, "interface '%s': %s", ifc->name,
-                            rdsph_err_format(&pe, NULL, quoted, sizeof quoted));
-        }
+        TRY(rdsph_case_model_use(c, e, f, "interface", ifc->name, &ifc->plugin, ifc->slot_species,
+                                 ifc->params));
         const rdsph_model *m = &ifc->plugin->model;
-        /* slots */
-        for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++)
-            ifc->slot_species[a] = -1;
         rdsph_node *sl = rdsph_node_get(f, "slots");
-        if (sl) {
-            TRY(rdsph_want(e, sl, RDSPH_NODE_MAP, "'slots' ({SLOT: SPECIES})"));
-            for (int j = 0; j < sl->n; j++) {
-                int a = rdsph_plugin_slot_index(m, sl->keys[j]);
-                if (a < 0) {
-                    const char *names[RDSPH_MODEL_MAX_SLOTS];
-                    for (int b = 0; b < m->nslots; b++)
-                        names[b] = m->slots[b].name;
-                    return no_such(e, sl, j, m->name, "slot", names, m->nslots);
-                }
-                TRY(rdsph_case_species_of(c, e, sl->kids[j], &ifc->slot_species[a]));
-                for (int b = 0; b < m->nslots; b++)
-                    if (b != a && ifc->slot_species[b] == ifc->slot_species[a])
-                        return rdsph_at(e, sl->kids[j],
-                                        "species '%s' is mapped to two slots of interface '%s'",
-                                        sl->kids[j]->value, ifc->name);
-            }
-        }
-        for (int a = 0; a < m->nslots; a++)
-            if (ifc->slot_species[a] < 0)
-                return rdsph_at(e, sl ? sl : f,
-                                "slot '%s' of model '%s' is not mapped to a species: add "
-                                "'slots: {%s: SPECIES}' to interface '%s'",
-                                m->slots[a].name, m->name, m->slots[a].name, ifc->name);
-        /* parameters */
-        int given[RDSPH_MODEL_MAX_PARAMS] = {0};
-        rdsph_node *pr = rdsph_node_get(f, "parameters");
-        if (pr) {
-            TRY(rdsph_want(e, pr, RDSPH_NODE_MAP, "'parameters' ({NAME: value})"));
-            for (int j = 0; j < pr->n; j++) {
-                int k = rdsph_plugin_param_index(m, pr->keys[j]);
-                if (k < 0) {
-                    const char *names[RDSPH_MODEL_MAX_PARAMS];
-                    for (int q = 0; q < m->nparams; q++)
-                        names[q] = m->params[q].name;
-                    return no_such(e, pr, j, m->name, "parameter", names, m->nparams);
-                }
-                const rdsph_model_param *q = &m->params[k];
-                double val;
-                char what[160];
-                snprintf(what, sizeof what, "parameter '%s' of model '%s'", q->name, m->name);
-                TRY(rdsph_num(e, pr->kids[j], what, -HUGE_VAL, HUGE_VAL, 0, &val));
-                if (val < q->min || val > q->max)
-                    return rdsph_at(e, pr->kids[j],
-                                    "parameter '%s' = %s is outside [%g, %g] declared by model "
-                                    "'%s' (%s)",
-                                    q->name, pr->kids[j]->value, q->min, q->max, m->name,
-                                    q->doc ? q->doc : "");
-                ifc->params[k] = val;
-                given[k] = 1;
-            }
-        }
-        for (int k = 0; k < m->nparams; k++)
-            if (!given[k]) {
-                if (m->params[k].required)
-                    return rdsph_at(e, pr ? pr : f,
-                                    "model '%s' requires parameter '%s' (%s, unit %s): add it "
-                                    "under 'parameters' of interface '%s'",
-                                    m->name, m->params[k].name,
-                                    m->params[k].doc ? m->params[k].doc : "",
-                                    m->params[k].unit ? m->params[k].unit : "-", ifc->name);
-                ifc->params[k] = m->params[k].def;
-            }
-        if (m->validate) {
-            char msg[256] = "";
-            if (m->validate(ifc->params, msg, sizeof msg))
-                return rdsph_at(e, pr ? pr : f, "model '%s' rejects its parameters: %s", m->name,
-                                msg[0] ? msg : "(no reason given)");
-        }
         /* roles: a bulk slot needs a species with a bulk, a surface-only
          * species fills a surface-only slot */
         int bulk0 = -1;
@@ -198,6 +212,50 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                             "'%s'; give it a diffusivity (0 is allowed) in at least one",
                             ifc->name, c->sp[ifc->slot_species[bulk0]].name, c->phase[ifc->ph[0]],
                             c->phase[ifc->ph[1]]);
+    }
+    return 0;
+}
+
+int rdsph_case_parse_reactions(rdsph_case *c, rdsph_err *e, rdsph_node *n)
+{
+    static const char *const keys[] = {"name", "phase", "model", "slots", "parameters"};
+    TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'reactions'"));
+    if (n->n > RDSPH_MAXRXN)
+        return rdsph_at(e, n, "at most %d reactions are allowed, got %d", RDSPH_MAXRXN, n->n);
+    for (int i = 0; i < n->n; i++) {
+        rdsph_node *f = n->kids[i];
+        rdsph_reaction *rx = &c->rx[i];
+        TRY(rdsph_want(e, f, RDSPH_NODE_MAP, "a reaction entry"));
+        TRY(rdsph_keys_allowed(e, f, "a reaction entry", keys, N_(keys)));
+        c->nrx = i + 1;
+        rdsph_node *v = rdsph_node_get(f, "phase");
+        if (!v)
+            return rdsph_at(e, f, "a reaction needs 'phase: PHASE' (the phase it runs in)");
+        TRY(rdsph_case_phase_of(c, e, v, &rx->ph));
+        if ((v = rdsph_node_get(f, "name")))
+            TRY(rdsph_name(e, v, "reaction name", rx->name));
+        else
+            snprintf(rx->name, sizeof rx->name, "reaction%d", i + 1);
+        for (int j = 0; j < i; j++)
+            if (!strcmp(c->rx[j].name, rx->name))
+                return rdsph_at(e, f, "reaction '%s' defined twice", rx->name);
+        TRY(rdsph_case_model_use(c, e, f, "reaction", rx->name, &rx->plugin, rx->slot_species,
+                                 rx->params));
+        const rdsph_model *m = &rx->plugin->model;
+        if (m->kind != RDSPH_MODEL_BULK)
+            return rdsph_at(e, rdsph_node_get(f, "model"),
+                            "model '%s' is a wall model (interface chemistry): name it under "
+                            "'interfaces:'; 'reactions:' takes bulk models (RDSPH_MODEL_BULK, "
+                            "e.g. first_order, bimolecular)",
+                            m->name);
+        for (int a = 0; a < m->nslots; a++) {
+            const rdsph_species *sp = &c->sp[rx->slot_species[a]];
+            if (!sp->soluble[rx->ph])
+                return rdsph_at(e, rdsph_node_get(f, "slots") ? rdsph_node_get(f, "slots") : f,
+                                "reaction '%s' runs in phase '%s', where species '%s' (slot "
+                                "'%s') is insoluble: give it a diffusivity there (0 is allowed)",
+                                rx->name, c->phase[rx->ph], sp->name, m->slots[a].name);
+        }
     }
     return 0;
 }

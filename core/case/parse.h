@@ -30,6 +30,9 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n);
 /* The per-interface species keys, once the interfaces are known. */
 int rdsph_case_parse_species_surface(rdsph_case *c, rdsph_err *e, rdsph_node *n);
 int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n);
+int rdsph_case_parse_reactions(rdsph_case *c, rdsph_err *e, rdsph_node *n);
+int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char *kind,
+                         const char *name, rdsph_plugin **pl, int *slot_species, double *params);
 char *rdsph_case_effective_yaml(const rdsph_case *c);
 /* Apply the settings of the file's variant `name` to doc (nothing if the
  * file has no such variant). */

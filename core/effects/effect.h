@@ -97,6 +97,7 @@ enum {
     RDSPH_TARGET_SCENE,     /* one instance (target 0) */
     RDSPH_TARGET_SPECIES,   /* one instance per species that wants it */
     RDSPH_TARGET_INTERFACE, /* one instance per interface that wants it */
+    RDSPH_TARGET_REACTION,  /* one instance per bulk reaction that wants it */
 };
 
 typedef struct rdsph_effect_type {
@@ -126,6 +127,7 @@ extern const rdsph_effect_type rdsph_surface_average_type;
 extern const rdsph_effect_type rdsph_surface_average_naive_type;
 extern const rdsph_effect_type rdsph_exchange_type;
 extern const rdsph_effect_type rdsph_reservoirs_type;
+extern const rdsph_effect_type rdsph_bulk_reaction_type;
 
 /* Shared by a type and its naive twin (same state, other kernel). */
 void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err);

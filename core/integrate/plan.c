@@ -49,6 +49,10 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
     for (int k = 0; k < c->nif && strang; k++)
         if (rdsph_interface_band_type.wants(sc, k) && rdsph_exchange_type.wants(sc, k))
             add(p, &rdsph_exchange_type, k)->strang = 1;
+    /* bulk reactions: in the exchange's splitting (bulk_reaction.c) */
+    for (int r = 0; r < c->nrx && strang; r++)
+        if (rdsph_bulk_reaction_type.wants(sc, r))
+            add(p, &rdsph_bulk_reaction_type, r)->strang = 1;
     if (rdsph_boundaries_type.wants(sc, 0))
         add(p, &rdsph_boundaries_type, 0);
     for (int sp = 0; sp < c->nsp; sp++)
@@ -75,6 +79,9 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
         if (avg->wants(sc, k))
             add(p, avg, k)->every = sc->implicit ? 0 : 1;
     }
+    for (int r = 0; r < c->nrx && !strang; r++)
+        if (rdsph_bulk_reaction_type.wants(sc, r))
+            add(p, &rdsph_bulk_reaction_type, r);
     if (rdsph_reservoirs_type.wants(sc, 0))
         add(p, &rdsph_reservoirs_type, 0);
 }
@@ -127,6 +134,8 @@ void rdsph_plan_label(const rdsph_plan *p, int i, const rdsph_scene *sc, char *b
         snprintf(buf, len, "%s[%s]", t->name, c->sp[e->target].name);
     else if (t->target == RDSPH_TARGET_INTERFACE)
         snprintf(buf, len, "%s[%s]", t->name, c->ifc[e->target].name);
+    else if (t->target == RDSPH_TARGET_REACTION)
+        snprintf(buf, len, "%s[%s]", t->name, c->rx[e->target].name);
     else
         snprintf(buf, len, "%s", t->name);
 }

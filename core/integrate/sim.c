@@ -202,7 +202,7 @@ static void dt_limits(rdsph_sim *s)
         e->setup_seconds += rdsph_wtime() - t0;
         double *slot = is_type(e, &rdsph_bulk_diffusion_type, &rdsph_bulk_diffusion_naive_type)
                            ? &s->dt_bulk
-                       : e->type == &rdsph_exchange_type ? &s->dt_exch
+                       : is_type(e, &rdsph_exchange_type, &rdsph_bulk_reaction_type) ? &s->dt_exch
                                                          : &s->dt_surf;
         if (d < *slot)
             *slot = d;
