@@ -8,6 +8,7 @@ core_sources = files(
   'plugin/loader.c',
   'plugin/guard.c',
   'plugin/conformance.c',
+  'plugin/conformance_v2.c',
   'cli/main.c',
   'cli/plugins.c',
   'cli/run.c',

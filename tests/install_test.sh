@@ -39,7 +39,7 @@ for f in share/man/man1/rdsph.1 share/bash-completion/completions/rdsph share/do
 done
 ok $? "installed: manual page, completion, docs, examples, Python package, template"
 list=$(rdsph plugins 2>&1)
-has "$list" "langmuir" && has "$list" "5 models" && ! printf '%s' "$list" | grep -q '\.\./'
+has "$list" "langmuir" && has "$list" "10 models" && ! printf '%s' "$list" | grep -q '\.\./'
 ok $? "installed rdsph finds the installed plugins, paths canonical"
 printf '%s\n' "$list" | head -n 2 | sed 's/^/# /'
 rdsph help --man | grep -q '^\.TH RDSPH 1'; ok $? "rdsph help --man is a manual page"

@@ -24,6 +24,17 @@ expect wrong_sign "FAIL jacobian: 1000 states, worst relative Frobenius error"
 expect undeclared_coupling "FAIL coupling: S_species changes with G_species, but the coupling declares no dependence: declare it in the coupling table"
 expect nan_source "FAIL finite: non-finite source or Jacobian at state"
 expect nan_jacobian2 "FAIL finite: non-finite source or Jacobian at state"
+# version-2 models (rates(): J and R apart), each broken one way
+expect v2_jac_r "FAIL jacobian-R: 1000 states, worst entry dR_b/dGamma_a: analytic"
+expect v2_jac_j "FAIL jacobian-J: 1000 states, worst entry dJ_a/dC_a: analytic"
+expect v2_undeclared_r "FAIL coupling-R: R_a changes with C_b, but the coupling declares no dependence: declare it"
+expect v2_overdeclared_j "FAIL coupling-J: the coupling declares J_b depends on C_p, but it never changed over 1000 states: remove the entry"
+expect v2_bad_law "FAIL conservation: 2 combinations, worst relative imbalance 1 (limit 1e-12) of 'a_units'"
+expect v2_negative "FAIL positivity: Gamma_a = 0 yet R_a = -0.0"
+expect v2_unaccounted "FAIL accounting: slot 'a': its flux from the bulk J differs from its surface production R, so its mass is not conserved, yet it is in no declared conserved combination and is not a declared sink"
+out=$("$rdsph" check-plugin "$fx/v2_ok.so"); rc=$?
+c=$(printf '%s\n' "$out" | grep -c '^PASS')
+[ $rc -eq 0 ] && [ "$c" -eq 11 ]; ok $? "the correct version-2 model passes all 11 checks (got $c PASS lines)"
 # plugins that misbehave: the battery runs in a child process and names them
 # (in sanitizer builds the faults must reach rdsph, not the sanitizer's
 # handlers, and a plugin's exit must not turn into a leak report)
@@ -67,7 +78,7 @@ c=$(printf '%s\n' "$out" | grep -c '^PASS')
 out=$("$rdsph" check-plugin "$fx/none.so" 2>&1)
 case "$out" in *"none.so: plugin file not found or not readable"*) ok 0 "missing file named" ;; *) ok 1 "missing file named: $out" ;; esac
 out=$(RDSPH_PLUGIN_PATH=$pl "$rdsph" check-plugin langmiur 2>&1)
-case "$out" in *"no reaction model 'langmiur' (did you mean 'langmuir'?); available: competitive_langmuir, langmuir, neumann, noflux, robin"*) ok 0 "unknown model: did-you-mean and the list" ;; *) ok 1 "unknown model: $out" ;; esac
+case "$out" in *"no reaction model 'langmiur' (did you mean 'langmuir'?); available: bimolecular, competitive_langmuir, deposition, eley_rideal, first_order, langmuir, langmuir_hinshelwood, neumann, noflux, robin"*) ok 0 "unknown model: did-you-mean and the list" ;; *) ok 1 "unknown model: $out" ;; esac
 
 # JSON listing is well formed and complete (its checker is Debian's python3,
 # which tools/setup installs: without it the check fails, it does not skip)
@@ -78,7 +89,7 @@ else
 import json,sys
 d=json.load(sys.stdin)
 names=sorted(m["name"] for m in d["models"])
-assert names==["competitive_langmuir","langmuir","neumann","noflux","robin"], names
+assert names==["bimolecular","competitive_langmuir","deposition","eley_rideal","first_order","langmuir","langmuir_hinshelwood","neumann","noflux","robin"], names
 cl=[m for m in d["models"] if m["name"]=="competitive_langmuir"][0]
 assert cl["coupling"]=={"oxy":["C:oxy","G:oxy","G:chr"],"chr":["C:chr","G:oxy","G:chr"]}, cl["coupling"]
 assert [p["default"] for p in cl["parameters"] if p["name"].startswith("n_")]==[2,3]
@@ -91,7 +102,7 @@ assert nm["coupling"]=={"species":[]} and nm["parameters"][0]["required"] is Tru
 fi
 
 # symbols: imports no rdsph_, exports only the entry
-for p in noflux neumann robin langmuir competitive_langmuir; do
+for p in noflux neumann robin langmuir competitive_langmuir langmuir_hinshelwood eley_rideal deposition first_order bimolecular; do
     f="$pl/$p.so"
     imp=$(nm -D --undefined-only "$f" | grep -c 'rdsph_')
     exp=$(nm -D --defined-only "$f" | awk '$2 ~ /[TDRBVW]/ {print $3}' | sort | tr '\n' ' ')

@@ -38,6 +38,76 @@ static void json_num(FILE *f, double v)
         fputs("null", f); /* JSON has no infinity: null means unbounded */
 }
 
+static const char *kind_name(const rdsph_model *m)
+{
+    return m->kind == RDSPH_MODEL_BULK ? "bulk" : "wall";
+}
+
+static const char *role_name(const rdsph_model *m, int a)
+{
+    static const char *const names[] = {"bulk-and-surface", "surface-only", "bulk-only"};
+    return names[rdsph_model_role(m, a)];
+}
+
+/* one coupling table as {"slot": ["C:x", ...], ...} */
+static void json_coupling(const rdsph_model *m, const unsigned char *cp)
+{
+    printf("{");
+    for (int a = 0; a < m->nslots; a++) {
+        printf("%s", a ? ", " : "");
+        json_str(stdout, m->slots[a].name);
+        printf(": [");
+        int first = 1;
+        for (int j = 0; j < 2 * m->nslots; j++)
+            if (cp[a * 2 * m->nslots + j]) {
+                printf("%s\"%s:%s\"", first ? "" : ", ", j < m->nslots ? "C" : "G",
+                       m->slots[j % m->nslots].name);
+                first = 0;
+            }
+        printf("]");
+    }
+    printf("}");
+}
+
+/* a version-2 model's couplings, conserved combinations and sinks */
+static void json_v2(const rdsph_model *m)
+{
+    if (m->coupling_j) {
+        printf(",\n   \"coupling_J\": ");
+        json_coupling(m, m->coupling_j);
+    }
+    printf(",\n   \"coupling_R\": ");
+    json_coupling(m, m->coupling_r);
+    printf(",\n   \"conserved\": [");
+    for (int l = 0; l < m->nlaws; l++) {
+        printf("%s{\"name\": ", l ? ", " : "");
+        json_str(stdout, m->laws[l].name);
+        const double *w[2] = {m->laws[l].wc, m->laws[l].wg};
+        for (int h = 0; h < 2; h++) {
+            printf(", \"%s\": {", h ? "surface" : "bulk");
+            int first = 1;
+            for (int a = 0; a < m->nslots && w[h]; a++)
+                if (w[h][a] != 0) {
+                    printf("%s", first ? "" : ", ");
+                    json_str(stdout, m->slots[a].name);
+                    printf(": %.17g", w[h][a]);
+                    first = 0;
+                }
+            printf("}");
+        }
+        printf("}");
+    }
+    printf("],\n   \"sinks\": [");
+    int first = 1;
+    for (int a = 0; a < m->nslots && m->sinks; a++)
+        if (m->sinks[a]) {
+            printf("%s", first ? "" : ", ");
+            json_str(stdout, m->slots[a].name);
+            first = 0;
+        }
+    printf("]");
+}
+
 static void print_json(rdsph_plugin **list, int n)
 {
     printf("{\"abi\": %d, \"models\": [", RDSPH_MODEL_ABI);
@@ -51,13 +121,14 @@ static void print_json(rdsph_plugin **list, int n)
         json_str(stdout, m->summary);
         printf(", \"file\": ");
         json_str(stdout, list[i]->path);
+        printf(", \"kind\": \"%s\", \"contract\": %d", kind_name(m), list[i]->v2 ? 2 : 1);
         printf(",\n   \"slots\": [");
         for (int a = 0; a < m->nslots; a++) {
+            const unsigned r = rdsph_model_reads(list[i], a);
             printf("%s{\"name\": ", a ? ", " : "");
             json_str(stdout, m->slots[a].name);
-            printf(", \"reads_C\": %s, \"reads_G\": %s}",
-                   m->slots[a].reads & RDSPH_READS_C ? "true" : "false",
-                   m->slots[a].reads & RDSPH_READS_G ? "true" : "false");
+            printf(", \"role\": \"%s\", \"reads_C\": %s, \"reads_G\": %s}", role_name(m, a),
+                   r & RDSPH_READS_C ? "true" : "false", r & RDSPH_READS_G ? "true" : "false");
         }
         printf("],\n   \"parameters\": [");
         for (int k = 0; k < m->nparams; k++) {
@@ -79,23 +150,34 @@ static void print_json(rdsph_plugin **list, int n)
             json_str(stdout, q->doc);
             printf("}");
         }
-        printf("],\n   \"coupling\": {");
-        for (int a = 0; a < m->nslots; a++) {
-            printf("%s", a ? ", " : "");
-            json_str(stdout, m->slots[a].name);
-            printf(": [");
-            int first = 1;
-            for (int j = 0; j < 2 * m->nslots; j++)
-                if (m->coupling[a * 2 * m->nslots + j]) {
-                    printf("%s\"%s:%s\"", first ? "" : ", ", j < m->nslots ? "C" : "G",
-                           m->slots[j % m->nslots].name);
-                    first = 0;
-                }
-            printf("]");
+        printf("]");
+        if (list[i]->v2)
+            json_v2(m);
+        else {
+            printf(",\n   \"coupling\": ");
+            json_coupling(m, m->coupling);
         }
-        printf("},\n   \"equilibrium\": %s}", m->equilibrium ? "true" : "false");
+        printf(",\n   \"equilibrium\": %s}", m->equilibrium ? "true" : "false");
     }
     printf("\n]}\n");
+}
+
+static void text_coupling(const rdsph_model *m, const unsigned char *cp, const char *what)
+{
+    const int ns = m->nslots, cols = m->kind == RDSPH_MODEL_BULK ? ns : 2 * ns;
+    printf("  coupling of %s (rows %s_a; x = depends on):\n    %-10s", what, what, "");
+    for (int j = 0; j < cols; j++) {
+        char h[80];
+        snprintf(h, sizeof h, "%s:%s", j < ns ? "C" : "G", m->slots[j % ns].name);
+        printf(" %-8s", h);
+    }
+    printf("\n");
+    for (int a = 0; a < ns; a++) {
+        printf("    %s:%-8s", what, m->slots[a].name);
+        for (int j = 0; j < cols; j++)
+            printf(" %-8s", cp[a * 2 * ns + j] ? "x" : ".");
+        printf("\n");
+    }
 }
 
 static void print_text(rdsph_plugin **list, int n)
@@ -104,13 +186,18 @@ static void print_text(rdsph_plugin **list, int n)
         const rdsph_model *m = &list[i]->model;
         printf("%s%s %s — %s\n  file: %s\n", i ? "\n" : "", m->name, m->version ? m->version : "",
                m->summary ? m->summary : "", list[i]->path);
+        printf("  kind: %s model, contract %d%s\n", kind_name(m), list[i]->v2 ? 2 : 1,
+               list[i]->v2 ? (m->kind == RDSPH_MODEL_BULK ? " (r = dC/dt per particle)"
+                                                          : " (J from the bulk, R on the surface)")
+                           : " (one source S per slot: J = R = S)");
         printf("  slots:\n");
-        for (int a = 0; a < m->nslots; a++)
-            printf("    %-12s reads %s%s%s\n", m->slots[a].name,
-                   m->slots[a].reads & RDSPH_READS_C ? "C" : "",
-                   (m->slots[a].reads & 3u) == 3u ? ", " : "",
-                   m->slots[a].reads & RDSPH_READS_G ? "Gamma"
-                                                     : (m->slots[a].reads ? "" : "nothing"));
+        for (int a = 0; a < m->nslots; a++) {
+            const unsigned r = rdsph_model_reads(list[i], a);
+            printf("    %-12s %-17s reads %s%s%s%s\n", m->slots[a].name, role_name(m, a),
+                   r & RDSPH_READS_C ? "C" : "", (r & 3u) == 3u ? ", " : "",
+                   r & RDSPH_READS_G ? "Gamma" : (r ? "" : "nothing"),
+                   m->sinks && m->sinks[a] ? " (a sink)" : "");
+        }
         printf("  parameters:%s\n", m->nparams ? "" : " none");
         for (int k = 0; k < m->nparams; k++) {
             const rdsph_model_param *q = &m->params[k];
@@ -122,19 +209,23 @@ static void print_text(rdsph_plugin **list, int n)
             printf("    %-10s %-16s [%g, %g] %-18s %s\n", q->name, def, q->min, q->max,
                    q->unit ? q->unit : "", q->doc ? q->doc : "");
         }
-        printf("  coupling (rows S_a; x = depends on):\n    %-10s", "");
-        for (int j = 0; j < 2 * m->nslots; j++) {
-            char h[80];
-            snprintf(h, sizeof h, "%s:%s", j < m->nslots ? "C" : "G", m->slots[j % m->nslots].name);
-            printf(" %-8s", h);
-        }
-        printf("\n");
-        for (int a = 0; a < m->nslots; a++) {
-            printf("    S:%-8s", m->slots[a].name);
-            for (int j = 0; j < 2 * m->nslots; j++)
-                printf(" %-8s", m->coupling[a * 2 * m->nslots + j] ? "x" : ".");
-            printf("\n");
-        }
+        if (list[i]->v2) {
+            if (m->coupling_j)
+                text_coupling(m, m->coupling_j, "J");
+            text_coupling(m, m->coupling_r, m->kind == RDSPH_MODEL_BULK ? "r" : "R");
+            printf("  conserved:%s\n", m->nlaws ? "" : " none declared");
+            for (int l = 0; l < m->nlaws; l++) {
+                printf("    %-12s", m->laws[l].name);
+                const double *w[2] = {m->laws[l].wc, m->laws[l].wg};
+                for (int h = 0; h < 2; h++)
+                    for (int a = 0; a < m->nslots && w[h]; a++)
+                        if (w[h][a] != 0)
+                            printf(" %+g %s_%s", w[h][a], h ? "Gamma" : "C", m->slots[a].name);
+                printf("%s%s\n", m->laws[l].doc && *m->laws[l].doc ? "  — " : "",
+                       m->laws[l].doc ? m->laws[l].doc : "");
+            }
+        } else
+            text_coupling(m, m->coupling, "S");
         printf("  equilibrium: %s\n", m->equilibrium ? "declared" : "none");
     }
 }
@@ -158,8 +249,8 @@ static void print_lines(rdsph_plugin **list, int n)
         for (int a = 0; a < m->nslots && u < sizeof slots; a++)
             u += (size_t)snprintf(slots + u, sizeof slots - u, "%s%s", a ? "," : "",
                                   m->slots[a].name);
-        printf("%-*s %-6s %-18s %s  (%s)\n", w, m->name, m->version ? m->version : "", slots,
-               m->summary ? m->summary : "", list[i]->path);
+        printf("%-*s %-6s %-4s %-18s %s  (%s)\n", w, m->name, m->version ? m->version : "",
+               kind_name(m), slots, m->summary ? m->summary : "", list[i]->path);
     }
 }
 

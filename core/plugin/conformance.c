@@ -7,7 +7,7 @@
  * honest both ways; outputs are finite; results do not depend on the block
  * size or on the number of threads; a declared equilibrium has |S| <= 1e-12;
  * default parameters pass the model's own validator. */
-#include "plugin.h"
+#include "conformance.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -23,27 +23,10 @@
 
 #ifdef _OPENMP
 #include <omp.h>
-
-#define NS  RDSPH_MODEL_MAX_SLOTS
-#define NS2 (RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS)
 #endif
 
-#define NSTATES 1000
-#define JAC_TOL 1e-6
-#define EQ_TOL  1e-12
-
-typedef struct battery {
-    const rdsph_model *m;
-    int ns, np;
-    double *p;     /* NSTATES x np, state-major */
-    double *C, *G; /* slot-major blocks of NSTATES */
-    int json, nfail, nchecks;
-    FILE *out;
-    const char *overrun; /* the function that wrote past a block, or NULL */
-} battery;
-
 static unsigned long long rng_state;
-static double urand(void) /* xorshift64*, seeded: reproducible states */
+double rdsph_cf_urand(void) /* xorshift64*, seeded: reproducible states */
 {
     rng_state ^= rng_state >> 12;
     rng_state ^= rng_state << 25;
@@ -54,26 +37,20 @@ static double urand(void) /* xorshift64*, seeded: reproducible states */
 /* What the battery's child process shares with its parent: the plugin
  * function being called (so a crash, an exit or a hang is named), the
  * counts and the model, and whether the battery ran to its end. */
-typedef struct probe {
-    char fn[64];
-    volatile int done;
-    int nchecks, nfail;
-    char model[128], path[1024];
-} probe;
-static probe *sh; /* NULL: not isolated */
+probe *rdsph_cf_sh; /* NULL: not isolated */
 
-static void calling(const char *fn)
+void rdsph_cf_calling(const char *fn)
 {
-    if (sh)
-        snprintf(sh->fn, sizeof sh->fn, "%s", fn);
+    if (rdsph_cf_sh)
+        snprintf(rdsph_cf_sh->fn, sizeof rdsph_cf_sh->fn, "%s", fn);
 }
 
-static void report(battery *b, const char *name, int pass, const char *detail)
+void rdsph_cf_report(battery *b, const char *name, int pass, const char *detail)
 {
     b->nchecks++;
     b->nfail += !pass;
-    if (sh)
-        sh->nchecks = b->nchecks, sh->nfail = b->nfail;
+    if (rdsph_cf_sh)
+        rdsph_cf_sh->nchecks = b->nchecks, rdsph_cf_sh->nfail = b->nfail;
     if (b->json) {
         fprintf(b->out, "%s{\"check\": \"%s\", \"pass\": %s, \"detail\": \"",
                 b->nchecks > 1 ? ",\n    " : "\n    ", name, pass ? "true" : "false");
@@ -92,33 +69,33 @@ static double draw_param(const rdsph_model_param *q)
 {
     double lo = q->min, hi = q->max;
     if (isfinite(lo) && isfinite(hi))
-        return lo + (hi - lo) * urand();
+        return lo + (hi - lo) * rdsph_cf_urand();
     double ref = (!q->required && q->def != 0.0) ? fabs(q->def) : 1.0;
     if (lo >= 0.0) /* positive: log-uniform over two decades around ref */
-        return fmax(lo, ref * pow(10.0, 2.0 * urand() - 1.0));
-    return ref * (2.0 * urand() - 1.0);
+        return fmax(lo, ref * pow(10.0, 2.0 * rdsph_cf_urand() - 1.0));
+    return ref * (2.0 * rdsph_cf_urand() - 1.0);
 }
 
-static void draw_params(battery *b, double *p)
+void rdsph_cf_draw_params(battery *b, double *p)
 {
     char msg[256];
     for (int tries = 0; tries < 50; tries++) {
         for (int k = 0; k < b->np; k++)
             p[k] = draw_param(&b->m->params[k]);
-        if (!b->m->validate || (calling("validate()"), b->m->validate)(p, msg, sizeof msg) == 0)
+        if (!b->m->validate || (rdsph_cf_calling("validate()"), b->m->validate)(p, msg, sizeof msg) == 0)
             return;
         /* a validator may want whole numbers (exponents): try those */
         for (int k = 0; k < b->np; k++)
             if (isfinite(b->m->params[k].min) && isfinite(b->m->params[k].max))
                 p[k] = round(p[k]);
-        if ((calling("validate()"), b->m->validate)(p, msg, sizeof msg) == 0)
+        if ((rdsph_cf_calling("validate()"), b->m->validate)(p, msg, sizeof msg) == 0)
             return;
     }
     for (int k = 0; k < b->np; k++) /* fall back to the defaults */
         p[k] = b->m->params[k].required ? 1.0 : b->m->params[k].def;
 }
 
-static void fmt_state(battery *b, size_t s, char *buf, size_t len)
+void rdsph_cf_fmt_state(battery *b, size_t s, char *buf, size_t len)
 {
     size_t u = 0;
     for (int a = 0; a < b->ns && u < len; a++)
@@ -135,12 +112,12 @@ static int eval1(battery *b, size_t s, const double *c, const double *g, double 
                  double *dG)
 {
     const double *p = b->p + s * (size_t)b->np;
-    if (S && (calling("source()"), b->m->source)(p, 1, c, g, S))
+    if (S && (rdsph_cf_calling("source()"), b->m->source)(p, 1, c, g, S))
         return -1;
     if (dC) {
         memset(dC, 0, sizeof(double) * (size_t)(b->ns * b->ns));
         memset(dG, 0, sizeof(double) * (size_t)(b->ns * b->ns));
-        if ((calling("jacobian()"), b->m->jacobian)(p, 1, c, g, dC, dG))
+        if ((rdsph_cf_calling("jacobian()"), b->m->jacobian)(p, 1, c, g, dC, dG))
             return -1;
     }
     return 0;
@@ -195,15 +172,15 @@ static void check_jacobian(battery *b)
     }
     char st[512], msg[900];
     if (failed_eval) {
-        report(b, "jacobian", 0, "source or jacobian returned an error");
+        rdsph_cf_report(b, "jacobian", 0, "source or jacobian returned an error");
         return;
     }
-    fmt_state(b, ws, st, sizeof st);
+    rdsph_cf_fmt_state(b, ws, st, sizeof st);
     snprintf(msg, sizeof msg,
              "%d states, worst relative Frobenius error %.3g (limit %g) at "
              "state %zu: %s",
              NSTATES, worst, JAC_TOL, ws, st);
-    report(b, "jacobian", worst <= JAC_TOL, msg);
+    rdsph_cf_report(b, "jacobian", worst <= JAC_TOL, msg);
 }
 
 static const char *input_name(battery *b, int j, char *buf, size_t len)
@@ -235,7 +212,7 @@ static void check_coupling(battery *b)
                              "S_%s changes with %s, but the coupling declares "
                              "no dependence: declare it in the coupling table",
                              b->m->slots[a].name, input_name(b, j, n1, sizeof n1));
-                    report(b, "coupling", 0, msg);
+                    rdsph_cf_report(b, "coupling", 0, msg);
                     return;
                 }
                 if (declared && (Sq[a] != S[a] || an != 0.0))
@@ -250,10 +227,10 @@ static void check_coupling(battery *b)
                          "coupling declares S_%s depends on %s, but it never "
                          "changed over %d states: remove the entry",
                          b->m->slots[a].name, input_name(b, j, n1, sizeof n1), NSTATES);
-                report(b, "coupling", 0, msg);
+                rdsph_cf_report(b, "coupling", 0, msg);
                 return;
             }
-    report(b, "coupling", 1,
+    rdsph_cf_report(b, "coupling", 1,
            "undeclared inputs leave every source exactly unchanged; every "
            "declared entry is active somewhere");
 }
@@ -303,12 +280,12 @@ static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double
         const size_t nv = (size_t)ns * n, nj = (size_t)(ns * ns) * n;
         canary_set(c, nv), canary_set(g, nv), canary_set(s, nv), canary_set(jc, nj),
             canary_set(jg, nj);
-        if ((calling("source()"), b->m->source)(p, n, c, g, s))
+        if ((rdsph_cf_calling("source()"), b->m->source)(p, n, c, g, s))
             rc = -1;
         else if (!canary_ok(s, nv) || !canary_ok(c, nv) || !canary_ok(g, nv)) {
             b->overrun = "source()";
             rc = -1;
-        } else if ((calling("jacobian()"), b->m->jacobian)(p, n, c, g, jc, jg))
+        } else if ((rdsph_cf_calling("jacobian()"), b->m->jacobian)(p, n, c, g, jc, jg))
             rc = -1;
         else if (!canary_ok(jc, nj) || !canary_ok(jg, nj) || !canary_ok(c, nv) ||
                  !canary_ok(g, nv)) {
@@ -342,9 +319,9 @@ static void check_finite_and_blocks(battery *b)
                      "memory corruption: %s wrote outside its block arrays (past the n values "
                      "of a slot-major block of %d)",
                      b->overrun, NSTATES);
-            report(b, "memory", 0, msg);
+            rdsph_cf_report(b, "memory", 0, msg);
         } else
-            report(b, "finite", 0, "source or jacobian returned an error");
+            rdsph_cf_report(b, "finite", 0, "source or jacobian returned an error");
         goto done;
     }
     /* finite over the domain: every state with its own parameters */
@@ -363,12 +340,12 @@ static void check_finite_and_blocks(battery *b)
         }
         if (bad >= 0) {
             char st[512];
-            fmt_state(b, (size_t)bad, st, sizeof st);
+            rdsph_cf_fmt_state(b, (size_t)bad, st, sizeof st);
             snprintf(msg, sizeof msg, "non-finite source or Jacobian at state %d: %s", bad, st);
-            report(b, "finite", 0, msg);
+            rdsph_cf_report(b, "finite", 0, msg);
         } else {
             snprintf(msg, sizeof msg, "S and J finite at %d states", NSTATES);
-            report(b, "finite", 1, msg);
+            rdsph_cf_report(b, "finite", 1, msg);
         }
     }
     static const size_t sizes[] = {1, 7, 64};
@@ -382,10 +359,10 @@ static void check_finite_and_blocks(battery *b)
         }
     }
     if (ok)
-        report(b, "block-size", 1, "n = 1, 7, 64, 1000 bitwise equal");
+        rdsph_cf_report(b, "block-size", 1, "n = 1, 7, 64, 1000 bitwise equal");
     else {
         snprintf(msg, sizeof msg, "block of %zu differs from block of %d", badsize, NSTATES);
-        report(b, "block-size", 0, msg);
+        rdsph_cf_report(b, "block-size", 0, msg);
     }
     /* two threads, each on half of the block */
     {
@@ -421,9 +398,9 @@ static void check_finite_and_blocks(battery *b)
                 if (nthreads != 2 && t != 0)
                     continue;
                 size_t off = part ? h : 0, n = part ? NSTATES - h : h;
-                if ((calling("source()"), b->m->source)(p, n, cc + off * ns, gg + off * ns,
+                if ((rdsph_cf_calling("source()"), b->m->source)(p, n, cc + off * ns, gg + off * ns,
                                                         ss + off * ns) ||
-                    (calling("jacobian()"), b->m->jacobian)(p, n, cc + off * ns, gg + off * ns,
+                    (rdsph_cf_calling("jacobian()"), b->m->jacobian)(p, n, cc + off * ns, gg + off * ns,
                                                             jc + off * ns * ns, jg + off * ns * ns))
                     terr |= 1;
             }
@@ -444,7 +421,7 @@ static void check_finite_and_blocks(battery *b)
         int same = !terr && memcmp(ref, half, sizeof(double) * (nS + 2 * nJ)) == 0;
         snprintf(msg, sizeof msg, "%d OpenMP thread%s, halves of the block: %s", nthreads,
                  nthreads == 1 ? "" : "s", same ? "bitwise equal to one call" : "results differ");
-        report(b, "threads", same, msg);
+        rdsph_cf_report(b, "threads", same, msg);
         free(cc), free(gg), free(ss), free(jc), free(jg);
     }
 done:
@@ -455,7 +432,7 @@ done:
 static void check_equilibrium(battery *b)
 {
     if (!b->m->equilibrium) {
-        report(b, "equilibrium", 1, "no equilibrium declared (skipped)");
+        rdsph_cf_report(b, "equilibrium", 1, "no equilibrium declared (skipped)");
         return;
     }
     double c[NS], g[NS], S[NS], worst = 0.0;
@@ -463,8 +440,8 @@ static void check_equilibrium(battery *b)
     for (size_t s = 0; s < NSTATES; s++) {
         get_state(b, s, c, g);
         const double *p = b->p + s * (size_t)b->np;
-        if ((calling("equilibrium()"), b->m->equilibrium)(p, 1, c, g) ||
-            (calling("source()"), b->m->source)(p, 1, c, g, S)) {
+        if ((rdsph_cf_calling("equilibrium()"), b->m->equilibrium)(p, 1, c, g) ||
+            (rdsph_cf_calling("source()"), b->m->source)(p, 1, c, g, S)) {
             worst = INFINITY;
             ws = s;
             break;
@@ -476,15 +453,15 @@ static void check_equilibrium(battery *b)
             }
     }
     char msg[600], st[512];
-    fmt_state(b, ws, st, sizeof st);
+    rdsph_cf_fmt_state(b, ws, st, sizeof st);
     snprintf(msg, sizeof msg,
              "worst |S| at the declared equilibrium %.3g "
              "(limit %g) at state %zu: %s",
              worst, EQ_TOL, ws, st);
-    report(b, "equilibrium", worst <= EQ_TOL, msg);
+    rdsph_cf_report(b, "equilibrium", worst <= EQ_TOL, msg);
 }
 
-static void check_defaults(battery *b)
+void rdsph_cf_check_defaults(battery *b)
 {
     double p[RDSPH_MODEL_MAX_PARAMS];
     char msg[300] = "", out[400];
@@ -494,13 +471,13 @@ static void check_defaults(battery *b)
         req |= b->m->params[k].required;
     }
     if (req || !b->m->validate) {
-        report(b, "parameters", 1, "bounds well formed; defaults inside them");
+        rdsph_cf_report(b, "parameters", 1, "bounds well formed; defaults inside them");
         return;
     }
-    int bad = (calling("validate()"), b->m->validate)(p, msg, sizeof msg);
+    int bad = (rdsph_cf_calling("validate()"), b->m->validate)(p, msg, sizeof msg);
     snprintf(out, sizeof out, "defaults %s the model's validator%s%s", bad ? "fail" : "pass",
              bad ? ": " : "", msg);
-    report(b, "parameters", !bad, out);
+    rdsph_cf_report(b, "parameters", !bad, out);
 }
 
 /* The battery itself (in the child process): the header and one line (or
@@ -516,48 +493,55 @@ static int battery_run(const char *name, int json)
         fprintf(b.out, "{\"plugin\": \"%s\", \"checks\": [", name);
     if (rdsph_plugin_open(name, &pl, &err)) {
         char quoted[RDSPH_ERRLEN + 600];
-        report(&b, "load", 0, rdsph_err_format(&err, NULL, quoted, sizeof quoted));
+        rdsph_cf_report(&b, "load", 0, rdsph_err_format(&err, NULL, quoted, sizeof quoted));
         return 1;
     }
     b.m = &pl->model;
-    if (sh) {
-        snprintf(sh->model, sizeof sh->model, "%s", b.m->name ? b.m->name : "");
-        snprintf(sh->path, sizeof sh->path, "%s", pl->path);
+    if (rdsph_cf_sh) {
+        snprintf(rdsph_cf_sh->model, sizeof rdsph_cf_sh->model, "%s", b.m->name ? b.m->name : "");
+        snprintf(rdsph_cf_sh->path, sizeof rdsph_cf_sh->path, "%s", pl->path);
     }
     b.ns = b.m->nslots;
     b.np = b.m->nparams;
     char msg[1300];
-    snprintf(msg, sizeof msg, "%s %s from %s (ABI %u, %d slot%s, %d parameter%s)", b.m->name,
-             b.m->version ? b.m->version : "?", pl->path, b.m->abi, b.ns, b.ns == 1 ? "" : "s",
-             b.np, b.np == 1 ? "" : "s");
-    report(&b, "load", 1, msg);
+    snprintf(msg, sizeof msg, "%s %s from %s (ABI %u, %s, %d slot%s, %d parameter%s)", b.m->name,
+             b.m->version ? b.m->version : "?", pl->path, b.m->abi,
+             b.m->kind == RDSPH_MODEL_BULK ? "bulk model"
+             : pl->v2                      ? "wall model, J and R"
+                                           : "wall model, S",
+             b.ns, b.ns == 1 ? "" : "s", b.np, b.np == 1 ? "" : "s");
+    rdsph_cf_report(&b, "load", 1, msg);
 
     rng_state = 0x2385a1f07c3e9d11ULL; /* fixed seed: reproducible battery */
     b.p = malloc(sizeof(double) * (size_t)(b.np ? b.np : 1) * NSTATES);
     b.C = malloc(sizeof(double) * (size_t)b.ns * NSTATES);
     b.G = malloc(sizeof(double) * (size_t)b.ns * NSTATES);
     if (!b.p || !b.C || !b.G) {
-        report(&b, "memory", 0, "out of memory");
+        rdsph_cf_report(&b, "memory", 0, "out of memory");
         goto done;
     }
     for (size_t s = 0; s < NSTATES; s++) {
         double *p = b.p + s * (size_t)b.np;
-        draw_params(&b, p);
+        rdsph_cf_draw_params(&b, p);
         for (int a = 0; a < b.ns; a++) {
             double cmax = 2.0, gmax = 1.0;
             if (b.m->domain)
-                (calling("domain()"), b.m->domain)(p, a, &cmax, &gmax);
-            b.C[rdsph_idx(a, NSTATES, s)] = cmax * urand();
-            b.G[rdsph_idx(a, NSTATES, s)] = gmax * urand();
+                (rdsph_cf_calling("domain()"), b.m->domain)(p, a, &cmax, &gmax);
+            b.C[rdsph_idx(a, NSTATES, s)] = cmax * rdsph_cf_urand();
+            b.G[rdsph_idx(a, NSTATES, s)] = gmax * rdsph_cf_urand();
         }
     }
-    check_defaults(&b);
-    check_finite_and_blocks(&b);
-    check_jacobian(&b);
-    check_coupling(&b);
-    check_equilibrium(&b);
+    rdsph_cf_check_defaults(&b);
+    if (pl->v2) /* rates(): J and R apart, or a bulk model's r (conformance_v2.c) */
+        rdsph_cf_check_v2(&b, pl);
+    else {
+        check_finite_and_blocks(&b);
+        check_jacobian(&b);
+        check_coupling(&b);
+        check_equilibrium(&b);
+    }
 done:
-    calling("");
+    rdsph_cf_calling("");
     free(b.p), free(b.C), free(b.G);
     rdsph_plugin_close(pl);
     return b.nfail ? 1 : 0;
@@ -571,15 +555,15 @@ int rdsph_conformance_run(const char *name, int json)
 {
     /* shared memory for parent and child: /dev/zero mapped shared (POSIX) */
     const int zfd = open("/dev/zero", O_RDWR);
-    sh = zfd < 0 ? MAP_FAILED : mmap(NULL, sizeof *sh, PROT_READ | PROT_WRITE, MAP_SHARED, zfd, 0);
+    rdsph_cf_sh = zfd < 0 ? MAP_FAILED : mmap(NULL, sizeof *rdsph_cf_sh, PROT_READ | PROT_WRITE, MAP_SHARED, zfd, 0);
     if (zfd >= 0)
         close(zfd);
-    if (sh == MAP_FAILED) {
-        sh = NULL;
+    if (rdsph_cf_sh == MAP_FAILED) {
+        rdsph_cf_sh = NULL;
         return battery_run(name, json); /* no isolation rather than none at all */
     }
-    memset(sh, 0, sizeof *sh);
-    snprintf(sh->fn, sizeof sh->fn, "its constructor (while loading)");
+    memset(rdsph_cf_sh, 0, sizeof *rdsph_cf_sh);
+    snprintf(rdsph_cf_sh->fn, sizeof rdsph_cf_sh->fn, "its constructor (while loading)");
     double limit = 60;
     const char *tl = getenv("RDSPH_CHECK_TIMEOUT");
     if (tl && atof(tl) > 0)
@@ -590,7 +574,7 @@ int rdsph_conformance_run(const char *name, int json)
         setvbuf(stdout, NULL, _IONBF, 0); /* what was printed survives a crash */
         battery_run(name, json);
         fflush(stdout);
-        sh->done = 1;
+        rdsph_cf_sh->done = 1;
         _exit(0);
     }
     int status = 0, timed_out = 0;
@@ -613,13 +597,13 @@ int rdsph_conformance_run(const char *name, int json)
         }
     }
     battery b = {0};
-    b.json = json, b.out = stdout, b.nchecks = sh->nchecks, b.nfail = sh->nfail;
+    b.json = json, b.out = stdout, b.nchecks = rdsph_cf_sh->nchecks, b.nfail = rdsph_cf_sh->nfail;
     char msg[512];
     char where[256];
-    if (sh->model[0] && sh->fn[0])
-        snprintf(where, sizeof where, "%s of model '%s'", sh->fn, sh->model);
+    if (rdsph_cf_sh->model[0] && rdsph_cf_sh->fn[0])
+        snprintf(where, sizeof where, "%s of model '%s'", rdsph_cf_sh->fn, rdsph_cf_sh->model);
     else
-        snprintf(where, sizeof where, "%s", sh->fn[0] ? sh->fn : "the battery");
+        snprintf(where, sizeof where, "%s", rdsph_cf_sh->fn[0] ? rdsph_cf_sh->fn : "the battery");
     const char *fn = where;
     int bad = 1;
     if (pid < 0)
@@ -633,7 +617,7 @@ int rdsph_conformance_run(const char *name, int json)
                  WTERMSIG(status) == SIGABRT ? " (abort, or the C library found its heap "
                                                "corrupted)"
                                              : "");
-    else if (!sh->done)
+    else if (!rdsph_cf_sh->done)
         snprintf(msg, sizeof msg, "exit: the plugin's code ended the process (status %d) in %s",
                  WIFEXITED(status) ? WEXITSTATUS(status) : -1, fn);
     else
@@ -641,16 +625,16 @@ int rdsph_conformance_run(const char *name, int json)
     if (bad) {
         if (!json)
             fflush(stdout);
-        report(&b, "isolation", 0, msg);
+        rdsph_cf_report(&b, "isolation", 0, msg);
     }
     if (json)
         fprintf(b.out,
                 "\n  ],\n  \"model\": \"%s\",\n  \"file\": \"%s\",\n"
                 "  \"pass\": %s\n}\n",
-                sh->model, sh->path, b.nfail ? "false" : "true");
+                rdsph_cf_sh->model, rdsph_cf_sh->path, b.nfail ? "false" : "true");
     else
         printf("%d of %d checks passed\n", b.nchecks - b.nfail, b.nchecks);
-    munmap(sh, sizeof *sh);
-    sh = NULL;
+    munmap(rdsph_cf_sh, sizeof *rdsph_cf_sh);
+    rdsph_cf_sh = NULL;
     return b.nfail ? 1 : 0;
 }

@@ -1,0 +1,342 @@
+/* validation_chemistry.c — general chemistry (contract version 2) against
+ * independent references, each computed here:
+ *  - A + B -> C (bimolecular, a bulk model) well mixed in a closed box
+ *    against a GSL ODE solve (rk8pd, rtol 1e-12);
+ *  - Langmuir-Hinshelwood (A*, B* react, P released) and deposition with
+ *    site blocking on a circle, the bulk held, against GSL ODE solves of
+ *    the interface's mean coverages;
+ *  - Langmuir-Hinshelwood in a closed box: every species' balance and
+ *    the model's conserved A and B units to round-off, and a faster
+ *    surface reaction consumes more B (the contract-1 plugin that tried
+ *    raised it);
+ *  - first-order decay in a slab with one fixed face: the steady profile
+ *    cosh(k(L-x))/cosh(kL), k = sqrt(kr/D), converging at second order.
+ * Limits are 2-3 x what rdsph measures (docs/validation.md). */
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+
+#include "runcase.h"
+#include "tap.h"
+
+typedef int (*rhs_fn)(double t, const double y[], double f[], void *p);
+
+/* y at t from y0 at 0 (GSL rk8pd, rtol 1e-12) */
+static void ode(rhs_fn f, size_t n, const double *p, double t, double *y)
+{
+    gsl_odeiv2_system sys = {f, NULL, n, (void *)p};
+    gsl_odeiv2_driver *d =
+        gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6, 1e-14, 1e-12);
+    double t0 = 0;
+    if (t > 0)
+        gsl_odeiv2_driver_apply(d, &t0, t, y);
+    gsl_odeiv2_driver_free(d);
+}
+
+static double mean_G(const rdsph_sim *s, int k, int a)
+{
+    double m = 0, A = 0;
+    for (size_t e = 0; e < s->sc.band[k]->nbi; e++)
+        m += s->st.m[k][a][e], A += s->sc.band[k]->A[e];
+    return m / A;
+}
+
+static double total(const rdsph_sim *s, int sp)
+{
+    double b, m;
+    rdsph_sim_mass(s, sp, &b, &m, NULL);
+    return b + m;
+}
+
+static double balance(const rdsph_sim *s, int sp)
+{
+    double b, m;
+    rdsph_sim_mass(s, sp, &b, &m, NULL);
+    const double ref = fmax(fabs(s->mass0[sp]), fabs(b) + fabs(m));
+    const double d = b + m - s->mass0[sp] - s->inflow[sp] + s->ledger[RDSPH_LEDGER_CONV(sp)];
+    return ref > 0 ? fabs(d) / ref : 0;
+}
+
+/* ---- A + B -> C, well mixed ---- */
+static int abc_rhs(double t, const double y[], double f[], void *p)
+{
+    (void)t;
+    const double w = ((const double *)p)[0] * y[0] * y[1];
+    f[0] = -w, f[1] = -w, f[2] = w;
+    return GSL_SUCCESS;
+}
+
+static const char abc_case[] = "description: A + B -> C well mixed\n"
+                               "dimension: 2\n"
+                               "dx: 0.1\n"
+                               "domain: {min: [0, 0], max: [1, 1]}\n"
+                               "phases: [gas]\n"
+                               "species:\n"
+                               "  - {name: a, diffusivity: {gas: 0.1}, initial: 1.0}\n"
+                               "  - {name: b, diffusivity: {gas: 0.1}, initial: 0.6}\n"
+                               "  - {name: c, diffusivity: {gas: 0.1}, initial: 0.0}\n"
+                               "reactions:\n"
+                               "  - {name: abc, phase: gas, model: bimolecular,\n"
+                               "     slots: {a: a, b: b, c: c}, parameters: {k: 2.0}}\n"
+                               "time: {end: 2.0, dt: 0.002}\n"
+                               "output: {file: abc.h5}\n";
+
+static void bimolecular(void)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "abc.yaml", abc_case, NULL, 0) == 0, "A + B -> C case loads"))
+        return;
+    int nrx = 0;
+    for (int i = 0; i < s.plan.n; i++)
+        nrx += s.plan.e[i].type == &rdsph_bulk_reaction_type;
+    tap_ok(nrx == 1, "A + B -> C: one bulk-reaction effect in the plan (%d)", nrx);
+    double worst = 0, wb = 0;
+    int ok = 1;
+    for (int n = 1; n <= 8 && ok; n++) {
+        const double t = 0.25 * n, k = 2.0;
+        double y[3] = {1.0, 0.6, 0.0};
+        ok = rc_advance(&s, t) == 0;
+        ode(abc_rhs, 3, &k, t, y);
+        const long i = (long)rdsph_lat_index(&s.sc.L, RDSPH_GHOST + 4, RDSPH_GHOST + 5, 0);
+        for (int sp = 0; sp < 3; sp++)
+            worst = fmax(worst, fabs(s.st.C[sp][i] - y[sp]));
+        for (int sp = 0; sp < 3; sp++)
+            wb = fmax(wb, balance(&s, sp));
+    }
+    /* SDIRK2 at dt = 0.002 (k C dt = 0.004): measured 2.0e-7 */
+    tap_ok(ok && worst <= 6e-7, "A + B -> C vs the GSL ODE: max |C - ODE| to t = 2 is %.2e "
+           "(limit 6e-7: about 3 x the measured 2.0e-7)", worst);
+    tap_ok(wb <= 7e-15, "A + B -> C: every species' balance with the converted mass %.1e "
+           "(limit 7e-15: 3 x the measured 2.4e-15)", wb);
+    const double units = total(&s, 0) + total(&s, 2);
+    tap_near(units, s.mass0[0] + s.mass0[2], 5e-15 * s.mass0[0],
+             "A + B -> C: A units conserved (limit 3 x the measured 1.6e-15)");
+    rc_free(&c, &s);
+}
+
+/* ---- Langmuir-Hinshelwood and deposition, the bulk held ---- */
+static const char lh_case[] =
+    "description: Langmuir-Hinshelwood on a circle\n"
+    "dimension: 2\n"
+    "dx: 0.05\n"
+    "domain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+    "phases: [gas, solid]\n"
+    "geometry:\n"
+    "  - {shape: disk, center: [0, 0], radius: 1.0, phase: solid}\n"
+    "species:\n"
+    "  - {name: a, diffusivity: {gas: 1.0}, initial: 1.0}\n"
+    "  - {name: b, diffusivity: {gas: 1.0}, initial: 0.8}\n"
+    "  - {name: p, diffusivity: {gas: 1.0}, initial: 0.0}\n"
+    "interfaces:\n"
+    "  - name: wall\n"
+    "    phases: [gas, solid]\n"
+    "    model: langmuir_hinshelwood\n"
+    "    slots: {a: a, b: b, p: p}\n"
+    "    parameters: {ka_a: 1.0, kd_a: 0.1, ka_b: 2.0, kd_b: 0.3, kr: 5.0}\n"
+    "reservoirs:\n"
+    "  - {name: bulk, region: {shape: all}, values: {a: 1.0, b: 0.8, p: 0.0}}\n"
+    "time: {end: 4.0, tolerance: 1e-7}\n"
+    "output: {file: lh.h5}\n";
+
+static int lh_rhs(double t, const double y[], double f[], void *p)
+{
+    (void)t;
+    const double *q = p; /* ka_a kd_a ka_b kd_b kr Gmax Ca Cb */
+    const double v = q[5] - y[0] - y[1], w = q[4] * y[0] * y[1];
+    f[0] = q[0] * q[6] * v - q[1] * y[0] - w;
+    f[1] = q[2] * q[7] * v - q[3] * y[1] - w;
+    return GSL_SUCCESS;
+}
+
+static void lh_held(void)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "lh.yaml", lh_case, NULL, 0) == 0, "Langmuir-Hinshelwood loads"))
+        return;
+    const double q[8] = {1.0, 0.1, 2.0, 0.3, 5.0, 1.0, 1.0, 0.8};
+    double worst = 0;
+    int ok = 1;
+    for (int n = 1; n <= 16 && ok; n++) {
+        const double t = 0.25 * n;
+        double y[2] = {0, 0};
+        ok = rc_advance(&s, t) == 0;
+        ode(lh_rhs, 2, q, t, y);
+        for (int a = 0; a < 2; a++)
+            worst = fmax(worst, fabs(mean_G(&s, 0, a) - y[a]));
+    }
+    /* measured 8.2e-8 (SDIRK2 at the exchange's accuracy, time.tolerance 1e-7) */
+    tap_ok(ok && worst <= 2.5e-7,
+           "Langmuir-Hinshelwood, bulk held: max |<Gamma> - ODE| for A* and B* to t = 4 is "
+           "%.2e (limit 2.5e-7: 3 x the measured 8.2e-8)",
+           worst);
+    /* the product released into the held bulk is booked: uptake of p < 0 */
+    tap_ok(s.ledger[RDSPH_LEDGER_UP(0, 2)] < 0 && s.inflow[2] < 0,
+           "Langmuir-Hinshelwood: P released at the wall (uptake %.4g, the reservoir took %.4g)",
+           s.ledger[RDSPH_LEDGER_UP(0, 2)], s.inflow[2]);
+    rc_free(&c, &s);
+}
+
+static const char dep_case[] =
+    "description: deposition with site blocking on a circle\n"
+    "dimension: 2\n"
+    "dx: 0.05\n"
+    "domain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+    "phases: [gas, solid]\n"
+    "geometry:\n"
+    "  - {shape: disk, center: [0, 0], radius: 1.0, phase: solid}\n"
+    "species:\n"
+    "  - {name: cr, diffusivity: {gas: 1.0}, initial: 0.5}\n"
+    "  - {name: dep, surface_only: true}\n"
+    "interfaces:\n"
+    "  - name: wall\n"
+    "    phases: [gas, solid]\n"
+    "    model: deposition\n"
+    "    slots: {cr: cr, dep: dep}\n"
+    "    parameters: {ka: 2.0, kd: 0.2, kdep: 0.5, beta: 1.0}\n"
+    "reservoirs:\n"
+    "  - {name: bulk, region: {shape: all}, values: {cr: 0.5}}\n"
+    "time: {end: 6.0, tolerance: 1e-7}\n"
+    "output: {file: dep.h5}\n";
+
+static int dep_rhs(double t, const double y[], double f[], void *p)
+{
+    (void)t;
+    const double *q = p; /* ka kd kdep Gmax beta C */
+    const double v = fmax(q[3] - y[0] - q[4] * y[1], 0.0);
+    const double j = q[0] * q[5] * v - q[1] * y[0];
+    f[0] = j - q[2] * y[0];
+    f[1] = q[2] * y[0];
+    return GSL_SUCCESS;
+}
+
+static void deposition(void)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "dep.yaml", dep_case, NULL, 0) == 0, "deposition loads"))
+        return;
+    const double q[6] = {2.0, 0.2, 0.5, 1.0, 1.0, 0.5};
+    double worst = 0;
+    int ok = 1;
+    for (int n = 1; n <= 12 && ok; n++) {
+        const double t = 0.5 * n;
+        double y[2] = {0, 0};
+        ok = rc_advance(&s, t) == 0;
+        ode(dep_rhs, 2, q, t, y);
+        for (int a = 0; a < 2; a++)
+            worst = fmax(worst, fabs(mean_G(&s, 0, a) - y[a]));
+    }
+    double y[2] = {0, 0};
+    ode(dep_rhs, 2, q, 6.0, y);
+    /* measured 6.9e-8 (time.tolerance 1e-7) */
+    tap_ok(ok && worst <= 2e-7,
+           "deposition with site blocking, bulk held: max |<Gamma> - ODE| for Cr* and the "
+           "deposit to t = 6 is %.2e (limit 2e-7: 3 x the measured 6.9e-8); deposit %.4f, free "
+           "sites %.4f",
+           worst, mean_G(&s, 0, 1), 1 - mean_G(&s, 0, 0) - mean_G(&s, 0, 1));
+    rc_free(&c, &s);
+}
+
+/* ---- Langmuir-Hinshelwood, a closed box ---- */
+static void lh_closed(void)
+{
+    double bulk_b[2] = {0, 0}, worst = 0, law = 0;
+    for (int r = 0; r < 2; r++) {
+        rdsph_case c;
+        rdsph_sim s;
+        const char *sets[] = {"reservoirs=[]", "time.dt=0.001", "time.tolerance=1e-6",
+                              r ? "interfaces.wall.parameters.kr=50"
+                                : "interfaces.wall.parameters.kr=5"};
+        if (!tap_ok(rc_load(&c, &s, "lh.yaml", lh_case, sets, 4) == 0,
+                    "Langmuir-Hinshelwood in a closed box loads (kr = %d)", r ? 50 : 5))
+            return;
+        const double u0 = s.mass0[0] + s.mass0[2], v0 = s.mass0[1] + s.mass0[2];
+        int ok = rc_advance(&s, 2.0) == 0;
+        for (int sp = 0; sp < 3; sp++)
+            worst = fmax(worst, balance(&s, sp));
+        law = fmax(law, fabs(total(&s, 0) + total(&s, 2) - u0) / u0);
+        law = fmax(law, fabs(total(&s, 1) + total(&s, 2) - v0) / v0);
+        double m;
+        rdsph_sim_mass(&s, 1, &bulk_b[r], &m, NULL);
+        tap_ok(ok, "Langmuir-Hinshelwood closed box runs to t = 2 (kr = %d)", r ? 50 : 5);
+        rc_free(&c, &s);
+    }
+    tap_ok(worst <= 6e-14, "closed box: each species' balance, converted mass included, %.1e "
+           "(limit 6e-14: 2.6 x the measured 2.3e-14)", worst);
+    tap_ok(law <= 1e-13, "closed box: the model's conserved A and B units drift by %.1e "
+           "(limit 1e-13: 2.9 x the measured 3.4e-14)", law);
+    tap_ok(bulk_b[1] < bulk_b[0], "closed box: a faster surface reaction consumes more B "
+           "(bulk B %.4f at kr = 50, %.4f at kr = 5)", bulk_b[1], bulk_b[0]);
+}
+
+/* ---- first-order decay in a slab ---- */
+static double slab(double dx, double *t_used)
+{
+    char text[1600];
+    snprintf(text, sizeof text,
+             "description: first-order decay in a slab\n"
+             "dimension: 2\n"
+             "dx: %g\n"
+             "domain:\n"
+             "  min: [0, 0]\n"
+             "  max: [1, %g]\n"
+             "  boundaries: {x-: {fixed: {a: 1.0}}, x+: no-flux, y-: symmetry, y+: symmetry}\n"
+             "phases: [gas]\n"
+             "species:\n"
+             "  - {name: a, diffusivity: {gas: 1.0}, initial: 0.0}\n"
+             "reactions:\n"
+             "  - {name: decay, phase: gas, model: first_order, slots: {a: a}, parameters: {k: "
+             "4.0}}\n"
+             "time: {end: 5.0}\n"
+             "output: {file: slab.h5}\n",
+             dx, 4 * dx);
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load(&c, &s, "slab.yaml", text, NULL, 0))
+        return NAN;
+    const double t0 = rdsph_wtime();
+    double err = NAN;
+    if (rc_advance(&s, 5.0) == 0) {
+        const double k = 2.0; /* sqrt(kr/D) */
+        double e2 = 0;
+        long n = 0;
+        for (int x = 0; x < c.n[0]; x++) {
+            double pos[3];
+            const size_t i = rdsph_lat_index(&s.sc.L, x + RDSPH_GHOST, RDSPH_GHOST, 0);
+            rdsph_lat_pos(&s.sc.L, i, pos);
+            const double ex = cosh(k * (1 - pos[0])) / cosh(k);
+            e2 += (s.st.C[0][i] - ex) * (s.st.C[0][i] - ex), n++;
+        }
+        err = sqrt(e2 / (double)n);
+    }
+    *t_used = rdsph_wtime() - t0;
+    rc_free(&c, &s);
+    return err;
+}
+
+static void slab_order(void)
+{
+    const double dxs[3] = {0.1, 0.05, 0.025};
+    double e[3], t;
+    for (int l = 0; l < 3; l++) {
+        e[l] = slab(dxs[l], &t);
+        printf("# slab dx = %g: RMS error %.4e (%.2f s)\n", dxs[l], e[l], t);
+    }
+    const double p1 = log2(e[0] / e[1]), p2 = log2(e[1] / e[2]);
+    tap_ok(p1 >= 1.8 && p2 >= 1.8, "first-order decay in a slab: observed orders %.2f, %.2f "
+           "(>= 1.8)", p1, p2);
+    tap_ok(e[2] <= 6e-4, "slab: RMS error at dx = 0.025 is %.2e (limit 6e-4: 2.4 x the measured "
+           "2.55e-4)", e[2]);
+}
+
+int main(void)
+{
+    tap_plan(19);
+    bimolecular();
+    lh_held();
+    deposition();
+    lh_closed();
+    slab_order();
+    return tap_done();
+}
