@@ -13,4 +13,5 @@ foreach p : shipped_plugins
     install_dir : plugindir)
 endforeach
 plugin_build_dir = meson.current_build_dir()
-install_data('template.c', install_dir : get_option('datadir') / 'rdsph')
+install_data('template.c', 'template_wall.c', 'template_bulk.c',
+  install_dir : get_option('datadir') / 'rdsph')

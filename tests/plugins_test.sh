@@ -101,6 +101,20 @@ assert nm["coupling"]=={"species":[]} and nm["parameters"][0]["required"] is Tru
     ok $? "plugins --json parses and states the paper models' coupling exactly"
 fi
 
+# new-plugin --kind wall|bulk: skeletons of contract 2 that build out of
+# tree (against the source tree's header) and pass the battery
+inc=$(cd "$(dirname "$0")/../include" && pwd)
+np=$(mktemp -d /tmp/rdsph-np.XXXXXX)
+for k in wall:11 bulk:9; do
+    kind=${k%%:*} want=${k#*:}
+    (cd "$np" && "$rdsph" new-plugin "my_$kind" --kind "$kind" >/dev/null) &&
+        ${CC:-cc} -shared -fPIC -O2 -Wall -Wextra -Werror -I"$inc" -o "$np/my_$kind.so" "$np/my_$kind/my_$kind.c" -lm
+    out=$("$rdsph" check-plugin "$np/my_$kind.so" 2>&1)
+    case "$out" in *"$want of $want checks passed"*) r=0 ;; *) r=1; printf '%s\n' "$out" | tail -3 | sed 's/^/# /' ;; esac
+    ok $r "new-plugin --kind $kind: the skeleton builds and passes all $want checks"
+done
+rm -rf "$np"
+
 # symbols: imports no rdsph_, exports only the entry
 for p in noflux neumann robin langmuir competitive_langmuir langmuir_hinshelwood eley_rideal deposition first_order bimolecular; do
     f="$pl/$p.so"

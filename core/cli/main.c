@@ -107,11 +107,15 @@ static const subcommand commands[] = {
      "honesty, finite outputs, block-size and thread independence, declared\n"
      "equilibrium).  One PASS/FAIL line per check; exit 0 only if all pass.\n"},
     {"new-plugin", rdsph_cli_new_plugin, "write a skeleton reaction plugin",
-     "rdsph new-plugin NAME [DIR]\n"
+     "rdsph new-plugin NAME [DIR] [--kind wall|bulk]\n"
      "\n"
-     "Writes DIR/NAME.c (default DIR: ./NAME) with a worked single-species\n"
-     "example and its Jacobian, and a Makefile that builds NAME.so with\n"
-     "pkg-config --cflags rdsph.  Then: make && rdsph check-plugin ./NAME.so\n"},
+     "Writes DIR/NAME.c (default DIR: ./NAME) with a worked example and its\n"
+     "Jacobian, and a Makefile that builds NAME.so with pkg-config --cflags\n"
+     "rdsph.  Then: make && rdsph check-plugin ./NAME.so\n"
+     "  (no --kind)   a one-slot wall model in contract-1 form (one source S)\n"
+     "  --kind wall   a wall model of contract 2: J and R per slot, a\n"
+     "                surface-only product, a conservation law\n"
+     "  --kind bulk   a bulk model (reactions: in a phase): A <=> B\n"},
     {"profile", rdsph_cli_profile, "print a binned profile of a field as CSV",
      "rdsph profile OUT.h5 --axis r|x|y|z --field C:SPECIES|G:SPECIES\n"
      "          [--time T] [--bins N] [--center X,Y[,Z]]\n"

@@ -355,14 +355,65 @@ static int write_from_template(const char *src, const char *dst, const char *nam
     return fclose(out);
 }
 
+/* The template file for kind (NULL: the contract-1 one-slot example):
+ * $RDSPH_TEMPLATE's directory, the source tree when the command runs from
+ * its build tree, beside the installed command (relocatable trees), then
+ * the configured data directory. */
+static const char *find_template(const char *kind, char *buf, size_t len)
+{
+    const char *base = !kind ? "template.c" : !strcmp(kind, "wall") ? "template_wall.c"
+                                                                    : "template_bulk.c";
+    const char *env = getenv("RDSPH_TEMPLATE");
+    if (env && *env) {
+        const char *slash = strrchr(env, '/');
+        if (!kind)
+            return env;
+        snprintf(buf, len, "%.*s%s", slash ? (int)(slash - env + 1) : 0, env, base);
+        return buf;
+    }
+    char exe[1024];
+    ssize_t l = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (l > 0) {
+        exe[l] = 0;
+        char *slash = strrchr(exe, '/');
+        if (slash)
+            *slash = 0;
+        const size_t bl = strlen(RDSPH_BUILD_ROOT);
+        if (bl > 0 && !strncmp(exe, RDSPH_BUILD_ROOT, bl) && (exe[bl] == 0 || exe[bl] == '/'))
+            snprintf(buf, len, "%s/plugins/%s", RDSPH_SOURCE_ROOT, base);
+        else
+            snprintf(buf, len, "%s/../share/rdsph/%s", exe, base);
+        if (access(buf, R_OK) == 0)
+            return buf;
+    }
+    const char *slash = strrchr(RDSPH_TEMPLATE, '/');
+    snprintf(buf, len, "%.*s%s", slash ? (int)(slash - RDSPH_TEMPLATE + 1) : 0, RDSPH_TEMPLATE,
+             base);
+    return buf;
+}
+
 int rdsph_cli_new_plugin(int argc, char **argv)
 {
-    static const struct option longopts[] = {{NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"kind", required_argument, NULL, 'k'},
+                                              {NULL, 0, NULL, 0}};
+    const char *kind = NULL;
     optind = 0;
-    if (rdsph_cli_getopt("new-plugin", argc + 1, argv - 1, "", longopts) != -1)
-        return RDSPH_EINPUT;
-    if (argc < 1 || argc > 2 || optind != 1) {
-        fprintf(stderr, "rdsph new-plugin: error: usage: rdsph new-plugin NAME [DIR]\n");
+    for (int ch; (ch = rdsph_cli_getopt("new-plugin", argc + 1, argv - 1, "", longopts)) != -1;) {
+        if (ch != 'k')
+            return RDSPH_EINPUT;
+        kind = optarg;
+        if (strcmp(kind, "wall") && strcmp(kind, "bulk")) {
+            fprintf(stderr,
+                    "rdsph new-plugin: error: --kind %s: 'wall' (interface chemistry: J and "
+                    "R per slot) or 'bulk' (reactions inside a phase) are allowed\n",
+                    kind);
+            return RDSPH_EINPUT;
+        }
+    }
+    argc -= optind - 1, argv += optind - 1;
+    if (argc < 1 || argc > 2) {
+        fprintf(stderr, "rdsph new-plugin: error: usage: rdsph new-plugin NAME [DIR] "
+                        "[--kind wall|bulk]\n");
         return RDSPH_EINPUT;
     }
     const char *name = argv[0];
@@ -387,22 +438,8 @@ int rdsph_cli_new_plugin(int argc, char **argv)
         fprintf(stderr, "rdsph new-plugin: error: %s exists; not overwriting it\n", src);
         return RDSPH_EINPUT;
     }
-    /* the template: $RDSPH_TEMPLATE, beside the installed command
-     * (relocatable trees), then the configured data directory */
-    char rel[1200] = "";
-    const char *tmpl = getenv("RDSPH_TEMPLATE");
-    if (!tmpl || !*tmpl) {
-        char exe[1024];
-        ssize_t l = readlink("/proc/self/exe", exe, sizeof exe - 1);
-        if (l > 0) {
-            exe[l] = 0;
-            char *slash = strrchr(exe, '/');
-            if (slash)
-                *slash = 0;
-            snprintf(rel, sizeof rel, "%s/../share/rdsph/template.c", exe);
-        }
-        tmpl = rel[0] && access(rel, R_OK) == 0 ? rel : RDSPH_TEMPLATE;
-    }
+    char tbuf[1200];
+    const char *tmpl = find_template(kind, tbuf, sizeof tbuf);
     if (write_from_template(tmpl, src, name) != 0) {
         fprintf(stderr, "rdsph new-plugin: error: cannot write %s from the template %s: %s\n", src,
                 tmpl, strerror(errno));
