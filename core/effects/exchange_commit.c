@@ -114,19 +114,23 @@ static inline double view_vol(const slot_view *w, long i)
 
 /* What entry e gives the bulk (mass): delta Ah, and with the sharp sink its
  * share of the areas' mismatch (commit). */
-static inline double bulk_loss(const slot_view *w, long e)
+static inline double bulk_loss(const slot_view *w, long e, int v2)
 {
-    const double d = w->dj[(size_t)e * w->ns];
+    /* a version-1 model's bulk increment is its surface's: read as one
+     * (the loads the compiler then shares keep its results bitwise those
+     * of the single-increment code) */
+    const double d = (v2 ? w->dj : w->dl)[(size_t)e * w->ns];
     return d * w->ah[e] + (w->g2 ? w->fix * w->g2[e] : 0.0);
 }
 
 /* The values entry e of one slot would take: C (v), and m (mn) of
  * Gamma = mn / A; whether C and Gamma are finite and C within its bound. */
-static inline int slot_values(const slot_view *w, const double *m, long e, double *v, double *mn)
+static inline int slot_values(const slot_view *w, const double *m, long e, double *v, double *mn,
+                              int v2)
 {
     const long i = w->idx[e];
     const double d = w->dl[(size_t)e * w->ns], C0 = w->cb[e]; /* S->C at i, gathered */
-    *v = w->held[i] ? C0 : C0 - bulk_loss(w, e) / view_vol(w, i);
+    *v = w->held[i] ? C0 : C0 - bulk_loss(w, e, v2) / view_vol(w, i);
     *mn = m[e] + d * w->A[e];
     const double g = *mn / w->A[e];
     return isfinite(g) && isfinite(*v) && *v >= w->lo;
@@ -136,17 +140,17 @@ static inline int slot_values(const slot_view *w, const double *m, long e, doubl
  * to mold), and C -= the bulk's loss / V_i where C is not held; adds what
  * a held particle took in to *in; returns slot_values' verdict. */
 static inline int slot_commit(const slot_view *w, double *restrict m, double *restrict mold,
-                              double *restrict C, long e, double *in)
+                              double *restrict C, long e, double *in, int v2)
 {
     double v, mn;
-    const int ok = slot_values(w, m, e, &v, &mn);
+    const int ok = slot_values(w, m, e, &v, &mn, v2);
     const long i = w->idx[e];
     mold[e] = m[e];
     m[e] = mn;
     if (!w->held[i])
         C[i] = v;
     else
-        *in += w->dj[(size_t)e * w->ns] * w->A[e];
+        *in += (v2 ? w->dj : w->dl)[(size_t)e * w->ns] * w->A[e];
     return ok;
 }
 
@@ -159,6 +163,30 @@ static inline void slot_restore(const slot_view *w, double *restrict m, const do
     if (!w->held[i])
         C[i] = w->cb[e];
 }
+
+/* A version-2 model's commit of every slot of entries [e0, e1): the
+ * first entry that fails its bounds, or nbi.  The version-1 loop stays in
+ * rdsph_exchange_commit as it was: moved into a function, or given the
+ * version as a run-time choice of pointer, the compiler no longer shares
+ * its loads and contracts its products otherwise (its results moved in
+ * the last bit). */
+#define COMMIT_SLOTS(NAME, V2)                                                                     \
+    static long NAME(const exchange *x, const slot_view *w, rdsph_state *S, long e0, long e1,      \
+                     double *held_in)                                                              \
+    {                                                                                              \
+        const int ns = x->ns, k = x->k;                                                            \
+        const long nbi = (long)x->b->nbi;                                                          \
+        long bad = nbi;                                                                            \
+        _Pragma("omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)") \
+        for (long e = e0; e < e1; e++)                                                             \
+            for (int a = 0; a < ns; a++)                                                           \
+                if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e, \
+                                 &held_in[a], V2) &&                                               \
+                    e < bad)                                                                       \
+                    bad = e;                                                                       \
+        return bad;                                                                                \
+    }
+COMMIT_SLOTS(commit_slots_v2, 1)
 
 /* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
  * stays, its share is inflow).  With the sharp sink the bulk gives delta
@@ -226,23 +254,25 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
      * second puts every entry back (m from mold, C from the gathered cb) */
     long bad = nbi;
     double held_in[NS] = {0};
-    if (ns == 1) { /* one slot: the arrays in registers for the whole pass */
+    if (ns == 1 && !x->v2) { /* one slot: the arrays in registers for the whole pass */
         const slot_view w0 = w[0];
         double *restrict m0 = S->m[k][0], *restrict C0 = S->C[x->sp[0]];
         double *restrict mold = x->mold, in = 0;
 #pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : in) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
-            if (!slot_commit(&w0, m0, mold, C0, e, &in) && e < bad)
+            if (!slot_commit(&w0, m0, mold, C0, e, &in, 0) && e < bad)
                 bad = e;
         held_in[0] = in;
-    } else
+    } else if (!x->v2) {
 #pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
             for (int a = 0; a < ns; a++)
                 if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e,
-                                 &held_in[a]) &&
+                                 &held_in[a], 0) &&
                     e < bad)
                     bad = e;
+    } else
+        bad = commit_slots_v2(x, w, S, e0, e1, held_in);
     if (bad < nbi) { /* back as they were; the first violating particle, its first slot */
 #pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
@@ -251,10 +281,10 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         const long e = bad;
         int a = 0;
         double v = 0, mn = 0;
-        while (a < ns - 1 && slot_values(&w[a], S->m[k][a], e, &v, &mn))
+        while (a < ns - 1 && slot_values(&w[a], S->m[k][a], e, &v, &mn, x->v2))
             a++;
         if (a == ns - 1)
-            slot_values(&w[a], S->m[k][a], e, &v, &mn);
+            slot_values(&w[a], S->m[k][a], e, &v, &mn, x->v2);
         const double g = mn / b->A[e];
         return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
                               !isfinite(g)   ? "non-finite surface concentration"
