@@ -53,6 +53,7 @@ core_sources = files(
   'integrate/plan.c',
   'integrate/sim.c',
   'integrate/estimate.c',
+  'integrate/ledger.c',
   'integrate/accuracy.c',
   'integrate/distribute.c',
   'par/balance.c',

@@ -171,9 +171,9 @@ static void lh_held(void)
            "%.2e (limit 2.5e-7: 3 x the measured 8.2e-8)",
            worst);
     /* the product released into the held bulk is booked: uptake of p < 0 */
-    tap_ok(s.ledger[RDSPH_LEDGER_UP(0, 2)] < 0 && s.inflow[2] < 0,
-           "Langmuir-Hinshelwood: P released at the wall (uptake %.4g, the reservoir took %.4g)",
-           s.ledger[RDSPH_LEDGER_UP(0, 2)], s.inflow[2]);
+    tap_ok(s.ledger[RDSPH_LEDGER_UP(0, 2) + 1] > 0 && s.ledger[RDSPH_LEDGER_UP(0, 2)] == 0 && s.inflow[2] < 0,
+           "Langmuir-Hinshelwood: P released at the wall (release %.4g, the reservoir took %.4g)",
+           s.ledger[RDSPH_LEDGER_UP(0, 2) + 1], s.inflow[2]);
     rc_free(&c, &s);
 }
 
@@ -241,7 +241,7 @@ static void deposition(void)
 /* ---- Langmuir-Hinshelwood, a closed box ---- */
 static void lh_closed(void)
 {
-    double bulk_b[2] = {0, 0}, worst = 0, law = 0;
+    double bulk_b[2] = {0, 0}, worst = 0, law = 0, drift = 0;
     for (int r = 0; r < 2; r++) {
         rdsph_case c;
         rdsph_sim s;
@@ -259,6 +259,12 @@ static void lh_closed(void)
         law = fmax(law, fabs(total(&s, 1) + total(&s, 2) - v0) / v0);
         double m;
         rdsph_sim_mass(&s, 1, &bulk_b[r], &m, NULL);
+        static char name[RDSPH_LEDGER_MAX][RDSPH_LEDGER_NAME];
+        double val[RDSPH_LEDGER_MAX];
+        const int nl = rdsph_sim_ledger(&s, name, val, RDSPH_LEDGER_MAX);
+        for (int q = 0; q < nl; q++)
+            if (!strncmp(name[q], "drift:", 6))
+                drift = fmax(drift, fabs(val[q]));
         tap_ok(ok, "Langmuir-Hinshelwood closed box runs to t = 2 (kr = %d)", r ? 50 : 5);
         rc_free(&c, &s);
     }
@@ -266,6 +272,9 @@ static void lh_closed(void)
            "(limit 6e-14: 2.6 x the measured 2.3e-14)", worst);
     tap_ok(law <= 1e-13, "closed box: the model's conserved A and B units drift by %.1e "
            "(limit 1e-13: 2.9 x the measured 3.4e-14)", law);
+    /* measured 9.0e-16 */
+    tap_ok(drift <= 3e-15, "closed box: the ledger's drift of each conserved combination through "
+           "the model %.1e (limit 3e-15)", drift);
     tap_ok(bulk_b[1] < bulk_b[0], "closed box: a faster surface reaction consumes more B "
            "(bulk B %.4f at kr = 50, %.4f at kr = 5)", bulk_b[1], bulk_b[0]);
 }
@@ -332,7 +341,7 @@ static void slab_order(void)
 
 int main(void)
 {
-    tap_plan(19);
+    tap_plan(20);
     bimolecular();
     lh_held();
     deposition();

@@ -8,6 +8,22 @@
 #include "../util.h"
 #include "cli.h"
 
+#define RDSPH_LEDGER_MAX_COLUMNS 512 /* the chemistry's columns (integrate/ledger.c) */
+
+/* A vector attribute of n doubles; -1 unless it has exactly n. */
+static int read_attr_vec(hid_t obj, const char *name, double *v, int n)
+{
+    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
+    if (a < 0)
+        return -1;
+    hid_t sp = H5Aget_space(a);
+    const hssize_t cnt = H5Sget_simple_extent_npoints(sp);
+    H5Sclose(sp);
+    herr_t rc = cnt == n ? H5Aread(a, H5T_NATIVE_DOUBLE, v) : -1;
+    H5Aclose(a);
+    return rc < 0 ? -1 : 0;
+}
+
 static int read_attr_num(hid_t obj, const char *name, double *v)
 {
     hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
@@ -341,9 +357,17 @@ int rdsph_cli_series(int argc, char **argv)
     for (char *save = NULL, *tok = strtok_r(species, ",", &save); tok && nsp < 64;
          tok = strtok_r(NULL, ",", &save))
         names[nsp++] = tok;
+    /* the chemistry's columns (uptake, release, conversion per interface,
+     * production per reaction: docs/output-format.md), where there are any */
+    char *chem = H5Aexists(f, "chemistry_columns") > 0 ? read_attr_str(f, "chemistry_columns")
+                                                        : NULL;
+    int nchem = 0;
     printf("time");
     for (int s = 0; s < nsp; s++)
         printf(",bulk:%s,surface:%s,meanG:%s", names[s], names[s], names[s]);
+    for (char *save = NULL, *tok = chem ? strtok_r(chem, ",", &save) : NULL; tok;
+         tok = strtok_r(NULL, ",", &save), nchem++)
+        printf(",%s", tok);
     printf("\n");
     for (int k = 0; k < ns; k++) {
         printf("%.12g", step_time(f, k));
@@ -371,8 +395,21 @@ int rdsph_cli_series(int argc, char **argv)
             printf(",%.15g,%.15g,%.15g", C ? bulk * V : NAN, ms, as > 0 ? ms / as : 0.0);
             free(C), free(m), free(A);
         }
+        if (nchem > 0) {
+            char name[64];
+            double v[RDSPH_LEDGER_MAX_COLUMNS];
+            snprintf(name, sizeof name, "steps/%06d", k);
+            hid_t g = H5Gopen2(f, name, H5P_DEFAULT);
+            const int have = g >= 0 && H5Aexists(g, "chemistry") > 0 && nchem <= RDSPH_LEDGER_MAX_COLUMNS &&
+                             read_attr_vec(g, "chemistry", v, nchem) == 0;
+            for (int q = 0; q < nchem; q++)
+                printf(have ? ",%.15g" : ",", v[q]);
+            if (g >= 0)
+                H5Gclose(g);
+        }
         printf("\n");
     }
+    free(chem);
     free(species);
     H5Fclose(f);
     return 0;

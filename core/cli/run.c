@@ -625,6 +625,7 @@ static int run_cmd(int argc, char **argv, int nranks)
                    c.sp[sp].name, b, m, s.inflow[sp], ref > 0 ? bal / ref : 0.0,
                    ref > 0 ? " (relative)" : "");
         }
+        rdsph_sim_print_ledger(&s, stdout);
         if (s.ctx.newton_iters_max)
             printf("  implicit exchange: at most %ld Newton iterations per step\n",
                    s.ctx.newton_iters_max);

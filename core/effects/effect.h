@@ -39,10 +39,10 @@ typedef struct rdsph_state {
  * reactions), in one array of doubles that outputs, restarts and the ranks'
  * sums treat as the inflow: per species the mass converted away (the
  * balance adds it back), per interface and slot the uptake from the bulk
- * (net, mass) and the surface's gain, per reaction and slot the mass
- * produced (negative: consumed). */
+ * (mass, +0), the release into it (+1) and the surface's gain (+2), per
+ * reaction and slot the mass produced (negative: consumed, +0). */
 #define RDSPH_LEDGER_CONV(sp)  (sp)
-#define RDSPH_LEDGER_UP(k, a)  (RDSPH_MAXSP + 2 * ((k) * RDSPH_MODEL_MAX_SLOTS + (a)))
+#define RDSPH_LEDGER_UP(k, a)  (RDSPH_MAXSP + 3 * ((k) * RDSPH_MODEL_MAX_SLOTS + (a)))
 #define RDSPH_LEDGER_RX(r, a)  (RDSPH_LEDGER_UP(RDSPH_MAXIF + (r), (a)))
 #define RDSPH_LEDGER_N         (RDSPH_LEDGER_UP(RDSPH_MAXIF + RDSPH_MAXRXN, 0))
 

@@ -297,15 +297,17 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     /* a version-2 model: what the chemistry converted, per slot (the bulk's
      * loss less the surface's gain), and the uptake and surface gain */
     for (int a = 0; a < ns && x->v2; a++) {
-        double up = 0, gain = 0;
+        double up = 0, rel = 0, gain = 0;
         for (long e = e0; e < e1; e++) {
             const size_t q = (size_t)e * (size_t)ns + (size_t)a;
-            up += x->deltaj[q] * b->A[e];
+            const double j = x->deltaj[q] * b->A[e];
+            up += j > 0 ? j : 0, rel += j < 0 ? -j : 0;
             gain += x->delta[q] * b->A[e];
         }
         ctx->ledger[RDSPH_LEDGER_UP(k, a)] += up;
-        ctx->ledger[RDSPH_LEDGER_UP(k, a) + 1] += gain;
-        ctx->ledger[RDSPH_LEDGER_CONV(x->sp[a])] += up - gain;
+        ctx->ledger[RDSPH_LEDGER_UP(k, a) + 1] += rel;
+        ctx->ledger[RDSPH_LEDGER_UP(k, a) + 2] += gain;
+        ctx->ledger[RDSPH_LEDGER_CONV(x->sp[a])] += up - rel - gain;
     }
     return 0;
 }

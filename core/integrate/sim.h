@@ -84,6 +84,15 @@ typedef struct rdsph_sim {
     char failmsg[1024]; /* the formatted failure of the last step */
 } rdsph_sim;
 
+/* What chemistry converted, as named columns (ledger.c): up to max names
+ * and values; returns how many there are (0: no chemistry beyond
+ * contract-1 exchange). */
+#define RDSPH_LEDGER_NAME 160
+#define RDSPH_LEDGER_MAX  512
+int rdsph_sim_ledger(const rdsph_sim *s, char (*name)[RDSPH_LEDGER_NAME], double *val, int max);
+/* The same, printed for the run summary. */
+void rdsph_sim_print_ledger(const rdsph_sim *s, FILE *f);
+
 /* Build scene, plan, fields and initial data for a validated case (flags:
  * RDSPH_SIM_*).  On failure returns a code with err set; rdsph_sim_fini is
  * safe afterwards. */

@@ -36,6 +36,30 @@ __attribute__((constructor)) static void no_hdf5_atexit(void)
     H5dont_atexit();
 }
 
+/* The chemistry's named columns (ledger.c) on a step group: attribute
+ * "chemistry" (values) with the file's "chemistry_columns" (names). */
+static int rdsph_output_chemistry(hid_t g, const rdsph_sim *s)
+{
+    static char name[RDSPH_LEDGER_MAX][RDSPH_LEDGER_NAME];
+    double val[RDSPH_LEDGER_MAX];
+    const int n = rdsph_sim_ledger(s, name, val, RDSPH_LEDGER_MAX);
+    if (n <= 0)
+        return 0;
+    const int m = n < RDSPH_LEDGER_MAX ? n : RDSPH_LEDGER_MAX;
+    int rc = rdsph_h5_attr_vec(g, "chemistry", H5T_NATIVE_DOUBLE, (hsize_t)m, val);
+    hid_t fid = H5Iget_file_id(g);
+    if (fid >= 0 && H5Aexists(fid, "chemistry_columns") == 0) {
+        const char *names[RDSPH_LEDGER_MAX];
+        for (int i = 0; i < m; i++)
+            names[i] = name[i];
+        rc |= rdsph_h5_attr_strs(fid, "chemistry_columns", names, m);
+    }
+    if (fid >= 0)
+        H5Fclose(fid);
+    return rc;
+}
+
+
 /* Same file as an existing path a (1), not (0). */
 static int same_file(const char *a, const char *b)
 {
@@ -604,6 +628,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     }
     rc |= rdsph_h5_attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
     rc |= rdsph_h5_attr_vec(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)RDSPH_LEDGER_N, s->ledger);
+    rc |= rdsph_output_chemistry(g, s);
     rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
     rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
     rc |= rdsph_h5_attr_vec(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, win);
