@@ -44,7 +44,45 @@ typedef struct variant {
     /* results */
     double bulk[RDSPH_MAXSP], surf[RDSPH_MAXSP], gamma[RDSPH_MAXSP], flux[RDSPH_MAXSP];
     double rms[RDSPH_MAXSP], wall;
+    int nchem; /* the chemistry's columns (integrate/ledger.c) at the end */
+    char (*chem_name)[RDSPH_LEDGER_NAME];
+    double *chem_val;
 } variant;
+
+/* The chemistry columns of every variant, in order of first appearance
+ * (variants may differ in their models): up to max names in cols. */
+static int chem_union(const variant *v, int nv, const char **cols, int max)
+{
+    int n = 0;
+    for (int k = 0; k < nv; k++)
+        for (int q = 0; q < v[k].nchem; q++) {
+            int seen = 0;
+            for (int j = 0; j < n && !seen; j++)
+                seen = !strcmp(cols[j], v[k].chem_name[q]);
+            if (!seen && n < max)
+                cols[n++] = v[k].chem_name[q];
+        }
+    return n;
+}
+
+/* summary.csv's chemistry columns: the header, or a variant's values
+ * (empty where its models have no such column) */
+static void chem_csv(FILE *f, const variant *v, const char **cols, int n)
+{
+    for (int j = 0; j < n; j++) {
+        if (!v) {
+            fprintf(f, ",%s", cols[j]);
+            continue;
+        }
+        int q = 0;
+        while (q < v->nchem && strcmp(cols[j], v->chem_name[q]))
+            q++;
+        if (q < v->nchem)
+            fprintf(f, ",%.10g", v->chem_val[q]);
+        else
+            fputs(",", f);
+    }
+}
 
 typedef struct series_ctx {
     FILE *f;
@@ -249,13 +287,17 @@ static void draw(const char *dir)
                 script, dir);
 }
 
-static void print_row(FILE *f, const variant *v, const rdsph_case *c, int csv)
+static void print_row(FILE *f, const variant *v, const rdsph_case *c, int csv, const char **cols,
+                      int ncols)
 {
     fprintf(f, csv ? "%s" : "%-14s", v->name);
     for (int sp = 0; sp < c->nsp; sp++)
         fprintf(f, csv ? ",%.10g,%.10g,%.10g,%.10g,%.10g" : " %17.6g %17.6g %17.6g %17.5g %17.5g",
                 v->bulk[sp], v->surf[sp], v->gamma[sp], v->flux[sp], v->rms[sp]);
-    fprintf(f, csv ? ",%.3f\n" : " %8.2f\n", v->wall);
+    fprintf(f, csv ? ",%.3f" : " %8.2f", v->wall);
+    if (csv)
+        chem_csv(f, v, cols, ncols);
+    fputc('\n', f);
 }
 
 static void print_head(FILE *f, const rdsph_case *c, int csv)
@@ -269,7 +311,7 @@ static void print_head(FILE *f, const rdsph_case *c, int csv)
             snprintf(h, sizeof h, "%s:%s", cols[k], c->sp[sp].name);
             fprintf(f, csv ? ",%s" : " %17s", h);
         }
-    fprintf(f, csv ? ",wall_s\n" : " %8s\n", "wall_s");
+    fprintf(f, csv ? ",wall_s" : " %8s", "wall_s");
 }
 
 int rdsph_cli_compare(int argc, char **argv)
@@ -475,6 +517,13 @@ int rdsph_cli_compare(int argc, char **argv)
             if (!rc) {
                 write_profile(prof, v[k].name, &s, &ax);
                 v[k].wall = st.wall;
+                v[k].chem_name = malloc(sizeof *v[k].chem_name * RDSPH_LEDGER_MAX);
+                v[k].chem_val = malloc(sizeof(double) * RDSPH_LEDGER_MAX);
+                if (v[k].chem_name && v[k].chem_val) {
+                    const int nc = rdsph_sim_ledger(&s, v[k].chem_name, v[k].chem_val,
+                                                    RDSPH_LEDGER_MAX);
+                    v[k].nchem = nc < RDSPH_LEDGER_MAX ? nc : RDSPH_LEDGER_MAX;
+                }
                 for (int sp = 0; sp < v[k].c.nsp; sp++) {
                     double b;
                     rdsph_sim_mass(&s, sp, &b, &v[k].surf[sp], NULL);
@@ -525,14 +574,19 @@ int rdsph_cli_compare(int argc, char **argv)
                         strerror(errno));
                 rc = RDSPH_EFAIL;
             } else {
+                const char *cols[RDSPH_LEDGER_MAX];
+                const int ncols = chem_union(v, nv, cols, RDSPH_LEDGER_MAX);
                 print_head(sum, c0, 1);
+                chem_csv(sum, NULL, cols, ncols);
+                fputc('\n', sum);
                 for (int k = 0; k < nv; k++)
-                    print_row(sum, &v[k], c0, 1);
+                    print_row(sum, &v[k], c0, 1, cols, ncols);
                 fclose(sum);
             }
             print_head(stdout, c0, 0);
+            fputc('\n', stdout);
             for (int k = 0; k < nv; k++)
-                print_row(stdout, &v[k], c0, 0);
+                print_row(stdout, &v[k], c0, 0, NULL, 0);
             printf("(masses at t = %g; flux_to_surface: surface mass gained per time over the "
                    "last step; rms_diff_C: RMS of C minus the first variant's)\n",
                    c0->t_end);
@@ -553,7 +607,7 @@ int rdsph_cli_compare(int argc, char **argv)
     for (int k = 0; k < nv; k++) {
         if (v[k].loaded)
             rdsph_case_fini(&v[k].c);
-        free(v[k].spec);
+        free(v[k].spec), free(v[k].chem_name), free(v[k].chem_val);
     }
     return rc;
 }
