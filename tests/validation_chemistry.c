@@ -280,7 +280,9 @@ static void lh_closed(void)
 }
 
 /* ---- first-order decay in a slab ---- */
-static double slab(double dx, double *t_used)
+/* flux: 0 a fixed face C = 1 at x = 0; 1 a flux face q = 1 there, the
+ * steady profile (q/(D k)) cosh(k(L-x))/sinh(kL) */
+static double slab(double dx, double *t_used, int flux, double *balance_err)
 {
     char text[1600];
     snprintf(text, sizeof text,
@@ -290,7 +292,7 @@ static double slab(double dx, double *t_used)
              "domain:\n"
              "  min: [0, 0]\n"
              "  max: [1, %g]\n"
-             "  boundaries: {x-: {fixed: {a: 1.0}}, x+: no-flux, y-: symmetry, y+: symmetry}\n"
+             "  boundaries: {x-: {%s: {a: 1.0}}, x+: no-flux, y-: symmetry, y+: symmetry}\n"
              "phases: [gas]\n"
              "species:\n"
              "  - {name: a, diffusivity: {gas: 1.0}, initial: 0.0}\n"
@@ -299,7 +301,7 @@ static double slab(double dx, double *t_used)
              "4.0}}\n"
              "time: {end: 5.0}\n"
              "output: {file: slab.h5}\n",
-             dx, 4 * dx);
+             dx, 4 * dx, flux ? "flux" : "fixed");
     rdsph_case c;
     rdsph_sim s;
     if (rc_load(&c, &s, "slab.yaml", text, NULL, 0))
@@ -314,10 +316,13 @@ static double slab(double dx, double *t_used)
             double pos[3];
             const size_t i = rdsph_lat_index(&s.sc.L, x + RDSPH_GHOST, RDSPH_GHOST, 0);
             rdsph_lat_pos(&s.sc.L, i, pos);
-            const double ex = cosh(k * (1 - pos[0])) / cosh(k);
+            const double ex = flux ? cosh(k * (1 - pos[0])) / (k * sinh(k))
+                                   : cosh(k * (1 - pos[0])) / cosh(k);
             e2 += (s.st.C[0][i] - ex) * (s.st.C[0][i] - ex), n++;
         }
         err = sqrt(e2 / (double)n);
+        if (balance_err)
+            *balance_err = balance(&s, 0);
     }
     *t_used = rdsph_wtime() - t0;
     rc_free(&c, &s);
@@ -329,7 +334,7 @@ static void slab_order(void)
     const double dxs[3] = {0.1, 0.05, 0.025};
     double e[3], t;
     for (int l = 0; l < 3; l++) {
-        e[l] = slab(dxs[l], &t);
+        e[l] = slab(dxs[l], &t, 0, NULL);
         printf("# slab dx = %g: RMS error %.4e (%.2f s)\n", dxs[l], e[l], t);
     }
     const double p1 = log2(e[0] / e[1]), p2 = log2(e[1] / e[2]);
@@ -339,13 +344,32 @@ static void slab_order(void)
            "2.55e-4)", e[2]);
 }
 
+static void flux_face(void)
+{
+    const double dxs[3] = {0.1, 0.05, 0.025};
+    double e[3], t, bal = 0, b;
+    for (int l = 0; l < 3; l++) {
+        e[l] = slab(dxs[l], &t, 1, &b);
+        bal = fmax(bal, b);
+        printf("# flux face dx = %g: RMS error %.4e (%.2f s), balance %.1e\n", dxs[l], e[l], t,
+               b);
+    }
+    const double p1 = log2(e[0] / e[1]), p2 = log2(e[1] / e[2]);
+    tap_ok(p1 >= 1.8 && p2 >= 1.8, "a flux face {flux: {a: 1}} with first-order decay: the steady "
+           "profile cosh(k(L-x))/(k sinh kL) at observed orders %.2f, %.2f (>= 1.8); RMS %.2e at "
+           "dx = 0.025", p1, p2, e[2]);
+    tap_ok(bal <= 1e-13, "flux face: the balance with the inflow and the decayed mass %.1e "
+           "(limit 1e-13)", bal);
+}
+
 int main(void)
 {
-    tap_plan(20);
+    tap_plan(22);
     bimolecular();
     lh_held();
     deposition();
     lh_closed();
     slab_order();
+    flux_face();
     return tap_done();
 }

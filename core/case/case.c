@@ -121,17 +121,24 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             TRY(rdsph_choice(e, s, "boundary", kinds, 2, &c->face[f].kind));
             continue;
         }
-        static const char *const fk[] = {"fixed"};
+        static const char *const fk[] = {"fixed", "flux"};
         TRY(rdsph_want(e, s, RDSPH_NODE_MAP,
-                       "a boundary (symmetry, no-flux or {fixed: {SPECIES: C}})"));
-        TRY(rdsph_keys_allowed(e, s, "a boundary", fk, 1));
-        rdsph_node *fx = rdsph_node_get(s, "fixed");
-        if (!fx)
+                       "a boundary (symmetry, no-flux, {fixed: {SPECIES: C}} or {flux: "
+                       "{SPECIES: q}})"));
+        TRY(rdsph_keys_allowed(e, s, "a boundary", fk, 2));
+        rdsph_node *fx = rdsph_node_get(s, "fixed"), *fl = rdsph_node_get(s, "flux");
+        if (!fx && !fl)
             return rdsph_at(e, s,
-                            "a boundary given as a mapping needs 'fixed: {SPECIES: C}' "
-                            "(or write symmetry or no-flux)");
-        TRY(rdsph_want(e, fx, RDSPH_NODE_MAP, "'fixed' (SPECIES: concentration)"));
-        c->face[f].kind = RDSPH_FACE_FIXED;
+                            "a boundary given as a mapping needs 'fixed: {SPECIES: C}' or 'flux: "
+                            "{SPECIES: q}' (or write symmetry or no-flux)");
+        if (fx && fl)
+            return rdsph_at(e, fl,
+                            "a boundary is either 'fixed' or 'flux', not both: a face holds "
+                            "concentrations or lets a prescribed flux in");
+        TRY(rdsph_want(e, fx ? fx : fl, RDSPH_NODE_MAP,
+                       fx ? "'fixed' (SPECIES: concentration)"
+                          : "'flux' (SPECIES: mass per area per time into the domain)"));
+        c->face[f].kind = fx ? RDSPH_FACE_FIXED : RDSPH_FACE_FLUX;
         /* species are known only later: keep the node; resolved in parse_species_refs */
     }
     return 0;
@@ -415,9 +422,12 @@ static int parse_faces_fixed(rdsph_case *c, rdsph_err *e, rdsph_node *root)
     rdsph_node *b = rdsph_node_get(rdsph_node_get(root, "domain"), "boundaries");
     for (int f = 0; f < 2 * c->dim && b; f++) {
         rdsph_node *s = rdsph_node_get(b, rdsph_case_face_names[f]);
-        if (s && s->kind == RDSPH_NODE_MAP)
+        if (s && s->kind == RDSPH_NODE_MAP && c->face[f].kind == RDSPH_FACE_FIXED)
             TRY(parse_values(c, e, rdsph_node_get(s, "fixed"), c->face[f].value, c->face[f].has,
                              "'fixed'"));
+        if (s && s->kind == RDSPH_NODE_MAP && c->face[f].kind == RDSPH_FACE_FLUX)
+            TRY(parse_values(c, e, rdsph_node_get(s, "flux"), c->face[f].value, c->face[f].has,
+                             "'flux'"));
     }
     return 0;
 }

@@ -21,7 +21,10 @@
 #define RDSPH_MAX_OUTPUTS 4096 /* output times of one run, t = 0 included */
 #define RDSPH_MAX_STEPS   1e9  /* time steps of one run */
 
-enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED };
+/* a box face: a mirror, no flux, held concentrations (value), or a
+ * prescribed flux into the domain (value: mass per area per time; no-flux
+ * for species it does not list) */
+enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED, RDSPH_FACE_FLUX };
 enum {
     RDSPH_SHAPE_ALL,
     RDSPH_SHAPE_BOX,

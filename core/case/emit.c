@@ -10,7 +10,7 @@
 char *rdsph_case_effective_yaml(const rdsph_case *c)
 {
     static const char *const kern[] = {"quintic", "wendland2", "wendland4", "cubic"};
-    static const char *const faces[] = {"symmetry", "no-flux", "fixed"};
+    static const char *const faces[] = {"symmetry", "no-flux", "fixed", "flux"};
     size_t cap = 8192 + 512 * (size_t)(c->nsp + c->nif + c->nout);
     char *b = malloc(cap);
     if (!b)
@@ -24,11 +24,11 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
     P("]\nboundaries: {");
     for (int f = 0; f < 2 * c->dim; f++) {
         P("%s%s: ", f ? ", " : "", rdsph_case_face_names[f]);
-        if (c->face[f].kind != RDSPH_FACE_FIXED) {
+        if (c->face[f].kind != RDSPH_FACE_FIXED && c->face[f].kind != RDSPH_FACE_FLUX) {
             P("%s", faces[c->face[f].kind]);
             continue;
         }
-        P("{fixed: {");
+        P("{%s: {", c->face[f].kind == RDSPH_FACE_FIXED ? "fixed" : "flux");
         int first = 1;
         for (int s = 0; s < c->nsp; s++)
             if (c->face[f].has[s]) {

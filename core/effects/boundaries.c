@@ -6,7 +6,11 @@
  * A no-flux face reflects C but gives the ghosts D = 0: the harmonic mean of
  * eq. (12) then carries nothing across.  A fixed face holds its ghosts at the
  * given concentration (Dirichlet through the frame; the exact placement of
- * C0 on the face is bulk_diffusion.c's Dirichlet correction).  Ghosts with
+ * C0 on the face is bulk_diffusion.c's Dirichlet correction).  A flux face
+ * mirrors C plus 2 s q / D (s the ghost's distance beyond the face): the
+ * profile's linear continuation with the gradient -D dC/dn = q, so the
+ * pairs across the face carry q in (the bulk books it as inflow); species
+ * it does not list see a no-flux face.  Ghosts with
  * D = 0 hold C = 0, which the bulk fast path relies on. */
 #include <limits.h>
 #include <stdlib.h>
@@ -83,6 +87,10 @@ static void fixed_faces(const rdsph_scene *sc, int sp, double *C)
 #pragma omp parallel for schedule(static) if (f1 - f0 >= RDSPH_OMP_GRAIN)
     for (long q = f0; q < f1; q++)
         C[sc->fix[sp][q]] = sc->fixval[sp][q];
+    /* flux faces: the mirror plus the offset that carries q in */
+    const long n = (long)sc->nfluxg[sp];
+    for (long q = 0; q < n; q++)
+        C[sc->fluxg[sp][q]] += sc->fluxoff[sp][q];
 }
 
 /* The ghosts from their mirror sources (0 where D = 0), then the

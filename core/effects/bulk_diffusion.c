@@ -304,7 +304,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
                               isfinite(v) ? "negative concentration" : "non-finite concentration",
                               "C = %g", v);
     }
-    ctx->inflow[sp] += net * dt * L->V;
+    rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * dt * L->V);
     rdsph_bulk_dirichlet_relax(b, ctx, dt);
     return 0;
 }
@@ -540,7 +540,7 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                               "C = %g", v);
     }
     ctx->state->C[sp] = C1, b->alt = C0;
-    ctx->inflow[sp] += net * dt * L->V;
+    rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * dt * L->V);
     rdsph_bulk_dirichlet_relax(b, ctx, dt);
     return 0;
 }

@@ -106,5 +106,5 @@ void rdsph_bulk_dirichlet_relax(const bulk *b, rdsph_ctx *ctx, double dt)
         in += (c - C[i]) * rdsph_vol(b->vol, i);
         C[i] = c;
     }
-    ctx->inflow[b->sp] += in * L->V;
+    rdsph_book(ctx->inflow, RDSPH_MAXSP, b->sp, in * L->V);
 }

@@ -279,8 +279,8 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     }
     free(dC);
     for (int a = 0; a < ns; a++) {
-        ctx->ledger[RDSPH_LEDGER_RX(x->r, a)] += made[a];
-        ctx->ledger[RDSPH_LEDGER_CONV(x->sp[a])] -= made[a];
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_RX(x->r, a), made[a]);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_CONV(x->sp[a]), -made[a]);
     }
     return 0;
 }

@@ -46,13 +46,29 @@ typedef struct rdsph_state {
 #define RDSPH_LEDGER_RX(r, a)  (RDSPH_LEDGER_UP(RDSPH_MAXIF + (r), (a)))
 #define RDSPH_LEDGER_N         (RDSPH_LEDGER_UP(RDSPH_MAXIF + RDSPH_MAXRXN, 0))
 
+/* Book x into the total a[i] of an array of n totals whose rounding errors
+ * are kept in a[n + i] (compensated summation: a run's million steps each
+ * add a little, and a plain sum would lose some 1e-12 of the balance);
+ * a[i] is the total, correct to about one rounding. */
+static inline void rdsph_book(double *a, int n, int i, double x)
+{
+    const double s = a[i] + x, bp = s - a[i];
+    const double e = (a[i] - (s - bp)) + (x - bp);
+    const double lo = a[n + i] + e, hi = s + lo;
+    a[n + i] = lo - (hi - s);
+    a[i] = hi;
+}
+
 /* What an effect sees while it runs. */
 typedef struct rdsph_ctx {
     const rdsph_scene *sc;                     /* read-only: lattice, phases, boundaries, bands */
     rdsph_state *state;                        /* the fields it reads and writes */
     double *inflow;                            /* per species: mass let in through held particles
-                                                  and fixed faces (the open-scene mass balance) */
-    double *ledger;                            /* RDSPH_LEDGER_N: what chemistry converted */
+                                                  and fixed faces (the open-scene mass balance),
+                                                  RDSPH_MAXSP totals then their compensations
+                                                  (rdsph_book) */
+    double *ledger;                            /* RDSPH_LEDGER_N: what chemistry converted, and
+                                                  the compensations */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
     long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */

@@ -293,7 +293,7 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
                               "C = %g, Gamma = %g", v, g);
     }
     for (int a = 0; a < ns; a++)
-        ctx->inflow[x->sp[a]] += held_in[a];
+        rdsph_book(ctx->inflow, RDSPH_MAXSP, x->sp[a], held_in[a]);
     /* a version-2 model: what the chemistry converted, per slot (the bulk's
      * loss less the surface's gain), and the uptake and surface gain */
     for (int a = 0; a < ns && x->v2; a++) {
@@ -304,10 +304,10 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
             up += j > 0 ? j : 0, rel += j < 0 ? -j : 0;
             gain += x->delta[q] * b->A[e];
         }
-        ctx->ledger[RDSPH_LEDGER_UP(k, a)] += up;
-        ctx->ledger[RDSPH_LEDGER_UP(k, a) + 1] += rel;
-        ctx->ledger[RDSPH_LEDGER_UP(k, a) + 2] += gain;
-        ctx->ledger[RDSPH_LEDGER_CONV(x->sp[a])] += up - rel - gain;
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a), up);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 1, rel);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 2, gain);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_CONV(x->sp[a]), up - rel - gain);
     }
     return 0;
 }

@@ -42,7 +42,7 @@ static int r_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                 in += (sc->fixval[sp][q] - C[i]) * rdsph_vol(sc->vol[sp], i);
             C[i] = sc->fixval[sp][q];
         }
-        ctx->inflow[sp] += in * sc->L.V;
+        rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, in * sc->L.V);
     }
     return 0;
 }

@@ -30,7 +30,7 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
     long e0, e1; /* this rank's entries */
     rdsph_par_span(&s->sc.L, b->idx, (long)b->nbi, &e0, &e1);
     rdsph_state st[2];
-    double inflow[RDSPH_MAXSP], ledger[RDSPH_LEDGER_N];
+    double inflow[2 * RDSPH_MAXSP] = {0}, ledger[2 * RDSPH_LEDGER_N] = {0};
     int bad = 0;
     memset(st, 0, sizeof st);
     for (int q = 0; q < 2; q++) {

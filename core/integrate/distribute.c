@@ -43,10 +43,12 @@ void rdsph_sim_distribute(rdsph_sim *s, rdsph_par *par)
     free(w);
     /* each rank books the inflow through its own particles from here on */
     for (int sp = 0; sp < s->c->nsp; sp++)
-        s->inflow_part[sp] = par->rank == 0 ? s->inflow[sp] : 0.0;
+        s->inflow_part[sp] = par->rank == 0 ? s->inflow[sp] : 0.0,
+        s->inflow_part[RDSPH_MAXSP + sp] = 0.0;
     s->ctx.inflow = s->inflow_part;
     for (int q = 0; q < RDSPH_LEDGER_N; q++)
-        s->ledger_part[q] = par->rank == 0 ? s->ledger[q] : 0.0;
+        s->ledger_part[q] = par->rank == 0 ? s->ledger[q] : 0.0,
+        s->ledger_part[RDSPH_LEDGER_N + q] = 0.0;
     s->ctx.ledger = s->ledger_part;
 }
 

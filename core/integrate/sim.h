@@ -76,10 +76,12 @@ typedef struct rdsph_sim {
     int multirate;     /* surface diffusion every `multirate` steps (1: single rate) */
     int sd_stages;     /* ... with 1 (forward Euler), 2 (Heun) or >= 3 stages (RKL2) */
     double dt_bulk, dt_surf, dt_exch;
-    double mass0[RDSPH_MAXSP], inflow[RDSPH_MAXSP];
-    double inflow_part[RDSPH_MAXSP]; /* distributed: this rank's share (par.c sums them) */
-    double ledger[RDSPH_LEDGER_N];   /* what chemistry converted (effect.h), as the inflow */
-    double ledger_part[RDSPH_LEDGER_N];
+    /* the inflow, and what chemistry converted (effect.h), each followed by
+     * the compensations of its sums (rdsph_book) */
+    double mass0[RDSPH_MAXSP], inflow[2 * RDSPH_MAXSP];
+    double inflow_part[2 * RDSPH_MAXSP]; /* distributed: this rank's share (par.c sums them) */
+    double ledger[2 * RDSPH_LEDGER_N];
+    double ledger_part[2 * RDSPH_LEDGER_N];
     rdsph_fail fail;
     char failmsg[1024]; /* the formatted failure of the last step */
 } rdsph_sim;

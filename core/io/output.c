@@ -627,7 +627,10 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
         win[i] = o->raw ? o->raw->win[i] : 2 * s->plan.e[i].win + s->plan.e[i].wsync;
     }
     rc |= rdsph_h5_attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
-    rc |= rdsph_h5_attr_vec(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)RDSPH_LEDGER_N, s->ledger);
+    rc |= rdsph_h5_attr_vec(g, "inflow_compensation", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp,
+                            s->inflow + RDSPH_MAXSP);
+    rc |= rdsph_h5_attr_vec(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_N),
+                            s->ledger);
     rc |= rdsph_output_chemistry(g, s);
     rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
     rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);

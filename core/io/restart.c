@@ -272,8 +272,11 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         g < 0 || rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &t) ||
         rdsph_output_attr_read(g, "step", H5T_NATIVE_DOUBLE, 1, &step) ||
         rdsph_output_attr_read(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow) ||
+        (H5Aexists(g, "inflow_compensation") > 0 &&
+         rdsph_output_attr_read(g, "inflow_compensation", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp,
+                                s->inflow + RDSPH_MAXSP)) ||
         (H5Aexists(g, "ledger") > 0 &&
-         rdsph_output_attr_read(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)RDSPH_LEDGER_N,
+         rdsph_output_attr_read(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_N),
                                 s->ledger)) ||
         rdsph_output_attr_read(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, idue) ||
         rdsph_output_attr_read(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n,
@@ -366,8 +369,8 @@ int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rds
         rdsph_par_bcast(L, &s->st.t, sizeof s->st.t);
         rdsph_par_bcast(L, &s->st.step, sizeof s->st.step);
         rdsph_par_bcast(L, s->mass0, sizeof(double) * (size_t)c->nsp);
-        rdsph_par_bcast(L, s->inflow, sizeof(double) * (size_t)c->nsp);
-        rdsph_par_bcast(L, s->ledger, sizeof(double) * RDSPH_LEDGER_N);
+        rdsph_par_bcast(L, s->inflow, sizeof(double) * 2 * RDSPH_MAXSP);
+        rdsph_par_bcast(L, s->ledger, sizeof(double) * 2 * RDSPH_LEDGER_N);
         rdsph_par_bcast(L, &o->nsteps, sizeof o->nsteps);
         rdsph_par_bcast(L, &o->wall0, sizeof o->wall0);
         for (int i = 0; i < s->plan.n; i++) {
@@ -397,9 +400,11 @@ int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rds
         }
         /* the inflow so far is rank 0's share */
         for (int sp = 0; sp < c->nsp; sp++)
-            s->inflow_part[sp] = root ? s->inflow[sp] : 0.0;
+            s->inflow_part[sp] = root ? s->inflow[sp] : 0.0,
+            s->inflow_part[RDSPH_MAXSP + sp] = root ? s->inflow[RDSPH_MAXSP + sp] : 0.0;
         for (int q = 0; q < RDSPH_LEDGER_N; q++)
-            s->ledger_part[q] = root ? s->ledger[q] : 0.0;
+            s->ledger_part[q] = root ? s->ledger[q] : 0.0,
+            s->ledger_part[RDSPH_LEDGER_N + q] = root ? s->ledger[RDSPH_LEDGER_N + q] : 0.0;
         /* rank 0 read it alone: now every rank opens it, to write together */
         if (root && o->fid > 0)
             H5Fclose(o->fid);

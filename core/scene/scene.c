@@ -63,9 +63,41 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
         const long g = L->ghost[q];
         D[g] = D[L->gsrc[q]];
         int f = face_of_ghost(L->gface[q], c, RDSPH_FACE_FIXED);
-        if (face_of_ghost(L->gface[q], c, RDSPH_FACE_NOFLUX) >= 0) {
+        double off = 0;
+        int dead = face_of_ghost(L->gface[q], c, RDSPH_FACE_NOFLUX) >= 0;
+        for (int ff = 0; ff < 2 * c->dim && !dead; ff++) {
+            if (!(L->gface[q] >> ff & 1) || c->face[ff].kind != RDSPH_FACE_FLUX)
+                continue;
+            if (!c->face[ff].has[sp] || !(D[g] > 0)) { /* a flux face is no-flux for the rest */
+                dead = 1;
+                break;
+            }
+            double x[3];
+            rdsph_lat_pos(L, (size_t)g, x);
+            const int ax = ff / 2;
+            const double s = ff % 2 ? x[ax] - c->hi[ax] : c->lo[ax] - x[ax];
+            off += 2 * s * c->face[ff].value[sp] / D[g];
+        }
+        if (dead) {
             D[g] = 0.0;
             continue;
+        }
+        if (off != 0) {
+            sc->open_faces = 1; /* the bulk books what crosses it */
+            if (sc->nfluxg[sp] % 1024 == 0) {
+                const size_t cap = sc->nfluxg[sp] + 1024;
+                long *ng = realloc(sc->fluxg[sp], sizeof(long) * cap);
+                double *no = ng ? realloc(sc->fluxoff[sp], sizeof(double) * cap) : NULL;
+                if (ng)
+                    sc->fluxg[sp] = ng;
+                if (!ng || !no) {
+                    ok = 0;
+                    break;
+                }
+                sc->fluxoff[sp] = no;
+            }
+            sc->fluxg[sp][sc->nfluxg[sp]] = g;
+            sc->fluxoff[sp][sc->nfluxg[sp]++] = off;
         }
         if (f < 0 || !c->face[f].has[sp] || D[g] <= 0.0)
             continue; /* beyond an insoluble particle a fixed face holds nothing */
@@ -212,6 +244,7 @@ void rdsph_scene_fini(rdsph_scene *sc)
 {
     for (int sp = 0; sp < RDSPH_MAXSP; sp++) {
         free(sc->D[sp]), free(sc->fix[sp]), free(sc->fixval[sp]), free(sc->fixsrc[sp]);
+        free(sc->fluxg[sp]), free(sc->fluxoff[sp]);
         free(sc->held[sp]);
         if (sc->vol[sp] != sc->vf)
             free(sc->vol[sp]);

@@ -87,6 +87,12 @@ typedef struct rdsph_scene {
      * fixed-face ghosts; src is the reservoir index r or -1 - face */
     long *fix[RDSPH_MAXSP];
     double *fixval[RDSPH_MAXSP];
+    /* flux faces: ghosts that mirror their source plus offset, the linear
+     * continuation of the profile whose gradient lets q in (2 s q / D, s
+     * the ghost's distance beyond the face) */
+    long *fluxg[RDSPH_MAXSP];
+    double *fluxoff[RDSPH_MAXSP];
+    size_t nfluxg[RDSPH_MAXSP];
     int *fixsrc[RDSPH_MAXSP];
     size_t nfix[RDSPH_MAXSP], nfix_interior[RDSPH_MAXSP];
     unsigned char *held[RDSPH_MAXSP]; /* 1 at interior Dirichlet particles */
