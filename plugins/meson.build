@@ -1,7 +1,8 @@
 # One reaction model per file, each a shared module that imports nothing
 # from the core and exports only its entry symbol.
 shipped_plugins = ['noflux', 'neumann', 'robin', 'langmuir', 'competitive_langmuir',
-  'langmuir_hinshelwood', 'eley_rideal', 'deposition', 'first_order', 'bimolecular']
+  'langmuir_hinshelwood', 'eley_rideal', 'deposition', 'chromium_poisoning', 'first_order',
+  'bimolecular']
 plugin_targets = []
 foreach p : shipped_plugins
   plugin_targets += shared_module(p, p + '.c',
