@@ -10,7 +10,11 @@
  *    surface reaction consumes more B (the contract-1 plugin that tried
  *    raised it);
  *  - first-order decay in a slab with one fixed face: the steady profile
- *    cosh(k(L-x))/cosh(kL), k = sqrt(kr/D), converging at second order.
+ *    cosh(k(L-x))/cosh(kL), k = sqrt(kr/D), converging at second order;
+ *    the same with a flux face, cosh(k(L-x))/(k sinh kL);
+ *  - a 2D annulus whose inner wall adsorbs and deposits (deposition, a
+ *    surface-only deposit) against a fine radial finite-volume reference
+ *    (400 cells, GSL rk8pd), C at second order.
  * Limits are 2-3 x what rdsph measures (docs/validation.md). */
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
@@ -362,14 +366,130 @@ static void flux_face(void)
            "(limit 1e-13)", bal);
 }
 
+/* ---- an annulus with a consuming surface reaction ---- */
+/* the radial reference: C on [1, 2] by finite volumes (N cells, second
+ * order), C = 1 at r = 2, the deposition wall at r = 1 with D C_r = J(C_w,
+ * Gamma) and C_w from the wall's gradient; y = C_0..C_N-1, G_cr, G_dep */
+#define AN_N 400
+typedef struct an_par {
+    double D, ka, kd, kdep, gmax, beta;
+} an_par;
+
+static double an_wall(const an_par *q, const double *y, double *J)
+{
+    const double h = 1.0 / AN_N, gc = y[AN_N], gd = y[AN_N + 1];
+    const double v = fmax(q->gmax - gc - q->beta * gd, 0.0);
+    /* J = ka v C_w - kd gc, C_w = C_0 - (h/2) J/D: linear in C_w */
+    const double a = h / (2 * q->D);
+    const double cw = (y[0] + a * q->kd * gc) / (1 + a * q->ka * v);
+    *J = q->ka * v * cw - q->kd * gc;
+    return cw;
+}
+
+static int an_rhs(double t, const double y[], double f[], void *p)
+{
+    (void)t;
+    const an_par *q = p;
+    const double h = 1.0 / AN_N;
+    double J;
+    an_wall(q, y, &J);
+    for (int i = 0; i < AN_N; i++) {
+        const double r = 1 + (i + 0.5) * h, rl = r - 0.5 * h, rr = r + 0.5 * h;
+        const double fl = i == 0 ? J * rl : q->D * rl * (y[i] - y[i - 1]) / h;
+        const double fr = i == AN_N - 1 ? q->D * rr * (1.0 - y[i]) / (0.5 * h)
+                                        : q->D * rr * (y[i + 1] - y[i]) / h;
+        f[i] = (fr - fl) / (r * h);
+    }
+    const double gc = y[AN_N];
+    f[AN_N] = J - q->kdep * gc;
+    f[AN_N + 1] = q->kdep * gc;
+    return GSL_SUCCESS;
+}
+
+static const char an_case[] =
+    "description: an annulus with a depositing inner wall\n"
+    "dimension: 2\n"
+    "dx: 0.05\n"
+    "domain: {min: [-2.25, -2.25], max: [2.25, 2.25]}\n"
+    "phases: [gas, solid]\n"
+    "geometry:\n"
+    "  - {shape: disk, center: [0, 0], radius: 1.0, phase: solid}\n"
+    "species:\n"
+    "  - {name: cr, diffusivity: {gas: 0.1}, initial: 0.0}\n"
+    "  - {name: dep, surface_only: true}\n"
+    "interfaces:\n"
+    "  - name: wall\n"
+    "    phases: [gas, solid]\n"
+    "    model: deposition\n"
+    "    slots: {cr: cr, dep: dep}\n"
+    "    parameters: {ka: 1.0, kd: 0.1, kdep: 0.5, Gmax: 1.0, beta: 1.0}\n"
+    "reservoirs:\n"
+    "  - {name: outer, region: {shape: disk, center: [0, 0], radius: 2.0, invert: true},\n"
+    "     values: {cr: 1.0}}\n"
+    "time: {end: 1.0}\n"
+    "output: {file: an.h5}\n";
+
+static void annulus(void)
+{
+    const an_par q = {0.1, 1.0, 0.1, 0.5, 1.0, 1.0};
+    static double y[AN_N + 2];
+    const double T = 1.0;
+    ode(an_rhs, AN_N + 2, (const double *)&q, T, y);
+    const double dxs[3] = {0.1, 0.05, 0.025};
+    double e[3] = {NAN, NAN, NAN}, eg[3] = {NAN, NAN, NAN};
+    for (int l = 0; l < 3; l++) {
+        char dx[32];
+        snprintf(dx, sizeof dx, "dx=%g", dxs[l]);
+        const char *sets[] = {dx};
+        rdsph_case c;
+        rdsph_sim s;
+        if (rc_load(&c, &s, "an.yaml", an_case, sets, 1) || rc_advance(&s, T)) {
+            printf("# annulus dx = %g failed\n", dxs[l]);
+            continue;
+        }
+        double e2 = 0;
+        long n = 0;
+        for (size_t i = 0; i < s.sc.L.np; i++) {
+            double x[3];
+            if (rdsph_lat_pos(&s.sc.L, i, x) || s.sc.L.phase[i] != 0)
+                continue;
+            const double r = hypot(x[0], x[1]);
+            if (r <= 1 || r >= 2)
+                continue;
+            const double u = (r - 1) * AN_N - 0.5; /* the reference, linear between cells */
+            const int k = u < 0 ? 0 : u >= AN_N - 1 ? AN_N - 2 : (int)u;
+            const double w = fmin(fmax(u - k, 0), 1);
+            const double ref = u < 0 ? y[0] + u * (y[1] - y[0]) : (1 - w) * y[k] + w * y[k + 1];
+            e2 += (s.st.C[0][i] - ref) * (s.st.C[0][i] - ref), n++;
+        }
+        e[l] = sqrt(e2 / (double)n);
+        eg[l] = fabs(mean_G(&s, 0, 1) - y[AN_N + 1]) / y[AN_N + 1];
+        printf("# annulus dx = %g: RMS |C - ref| %.3e, deposit %.6f (reference %.6f, relative "
+               "error %.2e)\n",
+               dxs[l], e[l], mean_G(&s, 0, 1), y[AN_N + 1], eg[l]);
+        rc_free(&c, &s);
+    }
+    const double p1 = log2(e[0] / e[1]), p2 = log2(e[1] / e[2]);
+    printf("# annulus: orders %.2f, %.2f (deposit %.2f, %.2f)\n", p1, p2, log2(eg[0] / eg[1]),
+           log2(eg[1] / eg[2]));
+    tap_ok(e[1] <= 2e-3, "annulus with a depositing wall vs the radial reference (%d cells): "
+           "RMS of C at t = 1, dx = 0.05, %.2e (limit 2e-3: 2.8 x the measured 7.3e-4)",
+           AN_N, e[1]);
+    /* the deposit, relative: 3.2e-2, 1.7e-2, 5.4e-3 at dx = 0.1, 0.05, 0.025 */
+    tap_ok(eg[2] <= 1.5e-2, "annulus: the deposit at t = 1, dx = 0.025, within %.2e of the "
+           "reference, relative (limit 1.5e-2: 2.8 x the measured 5.4e-3)", eg[2]);
+    tap_ok(p1 >= 1.8 && p2 >= 1.8, "annulus: C converges at orders %.2f, %.2f (>= 1.8)", p1, p2);
+}
+
 int main(void)
 {
-    tap_plan(22);
+    tap_plan(25);
     bimolecular();
     lh_held();
     deposition();
     lh_closed();
     slab_order();
     flux_face();
+    annulus();
     return tap_done();
 }
