@@ -39,7 +39,7 @@ for f in share/man/man1/rdsph.1 share/bash-completion/completions/rdsph share/do
 done
 ok $? "installed: manual page, completion, docs, examples, Python package, template"
 list=$(rdsph plugins 2>&1)
-has "$list" "langmuir" && has "$list" "10 models" && ! printf '%s' "$list" | grep -q '\.\./'
+has "$list" "langmuir" && has "$list" "11 models" && ! printf '%s' "$list" | grep -q '\.\./'
 ok $? "installed rdsph finds the installed plugins, paths canonical"
 printf '%s\n' "$list" | head -n 2 | sed 's/^/# /'
 rdsph help --man | grep -q '^\.TH RDSPH 1'; ok $? "rdsph help --man is a manual page"
@@ -94,7 +94,7 @@ awk '
     inblk && /^```/ { inblk = 0; if (file) print "RDSPH_WALK_EOF"; next }
     inblk { print }
     END { print "# " ns " command blocks, " nf " files" > "/dev/stderr" }' "$doc" > walk.sh 2>walk.count
-has "$(cat walk.count)" "command blocks, 2 files" && [ "$(grep -c '^# step' walk.sh)" -ge 4 ]
+has "$(cat walk.count)" "command blocks, 4 files" && [ "$(grep -c '^# step' walk.sh)" -ge 7 ]
 ok $? "docs/writing-plugins.md: $(cat walk.count) to follow"
 cd user || exit 1
 sh -e "$tmp/walk.sh" >walk.log 2>&1; rc=$?
@@ -105,4 +105,10 @@ ok $? "the two-species model passes check-plugin and is listed from the plugin d
 s=$(rdsph series reaction.h5 2>/dev/null | tail -n 1)
 echo "$s" | awk -F, '{ exit !($3 > 0 && $6 > 0) }' && [ -s reaction.png ]
 ok $? "both species reach the surface, reaction.png drawn: $s"
+has "$(cat walk.log)" "11 of 11 checks passed" && has "$(cat walk.log)" "drift:wall:a_units" &&
+    has "$(cat walk.log)" "converted:wall:A"
+ok $? "the Langmuir-Hinshelwood walk: 11 checks passed, conversion and the laws' drift reported"
+s=$(rdsph series lh.h5 2>/dev/null | tail -n 1)
+echo "$s" | awk -F, '{ exit !($8 > 0.5) }'
+ok $? "the product P accumulates in the gas: $s"
 tap_done

@@ -78,7 +78,7 @@ c=$(printf '%s\n' "$out" | grep -c '^PASS')
 out=$("$rdsph" check-plugin "$fx/none.so" 2>&1)
 case "$out" in *"none.so: plugin file not found or not readable"*) ok 0 "missing file named" ;; *) ok 1 "missing file named: $out" ;; esac
 out=$(RDSPH_PLUGIN_PATH=$pl "$rdsph" check-plugin langmiur 2>&1)
-case "$out" in *"no reaction model 'langmiur' (did you mean 'langmuir'?); available: bimolecular, competitive_langmuir, deposition, eley_rideal, first_order, langmuir, langmuir_hinshelwood, neumann, noflux, robin"*) ok 0 "unknown model: did-you-mean and the list" ;; *) ok 1 "unknown model: $out" ;; esac
+case "$out" in *"no reaction model 'langmiur' (did you mean 'langmuir'?); available: bimolecular, chromium_poisoning, competitive_langmuir, deposition, eley_rideal, first_order, langmuir, langmuir_hinshelwood, neumann, noflux, robin"*) ok 0 "unknown model: did-you-mean and the list" ;; *) ok 1 "unknown model: $out" ;; esac
 
 # JSON listing is well formed and complete (its checker is Debian's python3,
 # which tools/setup installs: without it the check fails, it does not skip)
@@ -89,7 +89,7 @@ else
 import json,sys
 d=json.load(sys.stdin)
 names=sorted(m["name"] for m in d["models"])
-assert names==["bimolecular","competitive_langmuir","deposition","eley_rideal","first_order","langmuir","langmuir_hinshelwood","neumann","noflux","robin"], names
+assert names==["bimolecular","chromium_poisoning","competitive_langmuir","deposition","eley_rideal","first_order","langmuir","langmuir_hinshelwood","neumann","noflux","robin"], names
 cl=[m for m in d["models"] if m["name"]=="competitive_langmuir"][0]
 assert cl["coupling"]=={"oxy":["C:oxy","G:oxy","G:chr"],"chr":["C:chr","G:oxy","G:chr"]}, cl["coupling"]
 assert [p["default"] for p in cl["parameters"] if p["name"].startswith("n_")]==[2,3]
@@ -116,7 +116,7 @@ done
 rm -rf "$np"
 
 # symbols: imports no rdsph_, exports only the entry
-for p in noflux neumann robin langmuir competitive_langmuir langmuir_hinshelwood eley_rideal deposition first_order bimolecular; do
+for p in noflux neumann robin langmuir competitive_langmuir langmuir_hinshelwood eley_rideal deposition chromium_poisoning first_order bimolecular; do
     f="$pl/$p.so"
     imp=$(nm -D --undefined-only "$f" | grep -c 'rdsph_')
     exp=$(nm -D --defined-only "$f" | awk '$2 ~ /[TDRBVW]/ {print $3}' | sort | tr '\n' ' ')
