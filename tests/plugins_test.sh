@@ -32,6 +32,12 @@ expect v2_overdeclared_j "FAIL coupling-J: the coupling declares J_b depends on 
 expect v2_bad_law "FAIL conservation: 2 combinations, worst relative imbalance 1 (limit 1e-12) of 'a_units'"
 expect v2_negative "FAIL positivity: Gamma_a = 0 yet R_a = -0.0"
 expect v2_unaccounted "FAIL accounting: slot 'a': its flux from the bulk J differs from its surface production R, so its mass is not conserved, yet it is in no declared conserved combination and is not a declared sink"
+expect v2_bulk_jac "FAIL jacobian-R: 1000 states, worst entry dr_c/dC_a: analytic"
+expect v2_bulk_law "FAIL conservation: 2 combinations, worst relative imbalance"
+expect v2_bulk_negative "FAIL positivity: C_a = 0 yet r_a = -0.01 would drive it negative"
+out=$("$rdsph" check-plugin "$fx/v2_bulk_ok.so"); rc=$?
+c=$(printf '%s\n' "$out" | grep -c '^PASS')
+[ $rc -eq 0 ] && [ "$c" -eq 9 ]; ok $? "the correct bulk model passes all 9 checks (got $c PASS lines)"
 out=$("$rdsph" check-plugin "$fx/v2_ok.so"); rc=$?
 c=$(printf '%s\n' "$out" | grep -c '^PASS')
 [ $rc -eq 0 ] && [ "$c" -eq 11 ]; ok $? "the correct version-2 model passes all 11 checks (got $c PASS lines)"
