@@ -481,9 +481,57 @@ static void annulus(void)
     tap_ok(p1 >= 1.8 && p2 >= 1.8, "annulus: C converges at orders %.2f, %.2f (>= 1.8)", p1, p2);
 }
 
-int main(void)
+/* ---- a rate of time and position (the env inputs) ---- */
+static void env_inputs(const char *fixtures)
 {
-    tap_plan(25);
+    char text[1400];
+    snprintf(text, sizeof text,
+             "description: decay at a rate of t and x\n"
+             "dimension: 2\n"
+             "dx: 0.1\n"
+             "domain: {min: [0, 0], max: [2, 0.5]}\n"
+             "phases: [gas]\n"
+             "species:\n"
+             "  - {name: a, diffusivity: {gas: 0.0}, initial: 1.0}\n"
+             "reactions:\n"
+             "  - {name: r, phase: gas, model: %s/v2_env.so, slots: {a: a}}\n"
+             "time: {end: 1.0, dt: %s}\n"
+             "output: {file: env.h5}\n",
+             fixtures, "DT");
+    double err[2];
+    const char *dts[2] = {"0.02", "0.01"};
+    for (int l = 0; l < 2; l++) {
+        char t2[1400], *p = strstr(text, "DT");
+        snprintf(t2, sizeof t2, "%.*s%s%s", (int)(p - text), text, dts[l], p + 2);
+        rdsph_case c;
+        rdsph_sim s;
+        err[l] = NAN;
+        if (rc_load(&c, &s, "env.yaml", t2, NULL, 0) || rc_advance(&s, 1.0))
+            continue;
+        double w = 0;
+        for (size_t i = 0; i < s.sc.L.np; i++) {
+            double x[3];
+            if (rdsph_lat_pos(&s.sc.L, i, x))
+                continue;
+            const double ex = exp(-(0.5 + 0.5 + 0.8 * x[0]));
+            w = fmax(w, fabs(s.st.C[0][i] - ex));
+        }
+        err[l] = w;
+        rc_free(&c, &s);
+    }
+    printf("# env inputs: max |C - exp(-(k0 t + kt t^2/2 + kx x t))| %.3e at dt = 0.02, %.3e at "
+           "0.01\n",
+           err[0], err[1]);
+    /* measured 1.68e-5 and 4.22e-6: second order in dt */
+    tap_ok(err[1] <= 1.2e-5 && log2(err[0] / err[1]) >= 1.8,
+           "a rate of time and position (env->t at each stage, env->x): max error %.2e at dt = "
+           "0.01 (limit 1.2e-5: 2.8 x the measured 4.2e-6), order in dt %.2f (>= 1.8)",
+           err[1], log2(err[0] / err[1]));
+}
+
+int main(int argc, char **argv)
+{
+    tap_plan(26);
     bimolecular();
     lh_held();
     deposition();
@@ -491,5 +539,9 @@ int main(void)
     slab_order();
     flux_face();
     annulus();
+    if (argc > 1)
+        env_inputs(argv[1]);
+    else
+        tap_skip("the env inputs' test needs the fixture directory as its argument");
     return tap_done();
 }

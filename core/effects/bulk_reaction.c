@@ -109,6 +109,7 @@ static int rx_eval(const reaction *x, rx_ws *w, size_t n, const rdsph_model_env 
 static long rx_stage(const reaction *x, rx_ws *w, size_t n, double kappa,
                      const rdsph_model_env *env, int *its, const char **why)
 {
+    /* env->t is the stage's time */
     const int ns = x->ns;
     int left = (int)n;
     for (size_t i = 0; i < n; i++)
@@ -175,12 +176,16 @@ static long rx_block(const reaction *x, rx_ws *w, size_t n, double dt, const rds
             w->d[q] = dt * w->R[q];
         return -1;
     }
+    rdsph_model_env at = *env; /* env->t: the interval's start; stages at c = gamma, 1 */
+    at.t = env->t + dt;
     if (x->sdirk2) {
-        long bad = rx_stage(x, w, n, RX_SD2_G * dt, env, its, why);
+        rdsph_model_env a1 = *env;
+        a1.t = env->t + RX_SD2_G * dt;
+        long bad = rx_stage(x, w, n, RX_SD2_G * dt, &a1, its, why);
         if (bad < 0) {
             for (size_t q = 0; q < v; q++)
                 w->d1[q] = w->d[q], w->q0[q] = (1 - RX_SD2_G) / RX_SD2_G * w->d1[q];
-            bad = rx_stage(x, w, n, RX_SD2_G * dt, env, its, why);
+            bad = rx_stage(x, w, n, RX_SD2_G * dt, &at, its, why);
         }
         int neg = bad >= 0;
         for (size_t q = 0; q < v && !neg; q++)
@@ -190,7 +195,7 @@ static long rx_block(const reaction *x, rx_ws *w, size_t n, double dt, const rds
         for (size_t q = 0; q < v; q++) /* backward Euler for the block */
             w->d[q] = 0, w->q0[q] = 0;
     }
-    return rx_stage(x, w, n, dt, env, its, why);
+    return rx_stage(x, w, n, dt, &at, its, why);
 }
 
 static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
@@ -231,7 +236,7 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             if (x->want_x)
                 for (size_t i = 0; i < n; i++)
                     rdsph_lat_pos(L, (size_t)x->list[b0 + (long)i], w->x + 3 * i);
-            const rdsph_model_env env = {S->t, x->want_x ? w->x : NULL};
+            const rdsph_model_env env = {ctx->t0, x->want_x ? w->x : NULL};
             int its = 0;
             const char *why = "";
             const long bad = rx_block(x, w, n, dt, &env, &its, &why);

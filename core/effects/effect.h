@@ -69,6 +69,9 @@ typedef struct rdsph_ctx {
                                                   (rdsph_book) */
     double *ledger;                            /* RDSPH_LEDGER_N: what chemistry converted, and
                                                   the compensations */
+    double t0; /* the start of the interval the running effect integrates (a Strang
+                  application covers the last step's closing half and this one's
+                  opening half): time-dependent rates are taken at its stages */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
     long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */

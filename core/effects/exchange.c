@@ -269,7 +269,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 }
             const long wp1 = wp;
             if (x->v2) { /* J and R apart (exchange_v2.c) */
-                const rdsph_model_env env = {S->t, x->pos ? x->pos + 3 * e0 : NULL};
+                const rdsph_model_env env = {ctx->t0, x->pos ? x->pos + 3 * e0 : NULL};
                 int its = 0;
                 long bi = -1;
                 char what[160];

@@ -10,7 +10,10 @@
  *   dg = kappa R(C_w - a dj, G0 + dg) + r0_g
  * by Newton's method with the model's analytic Jacobian (the same a, C_w,
  * stages, fallback to backward Euler and positivity test as the version-1
- * path of exchange.c, which is the special case J = R, dj = dg).  The
+ * path of exchange.c, which is the special case J = R, dj = dg).  A
+ * time-dependent rate is taken at each stage's time: the interval's start
+ * (forward Euler), t0 + gamma dt and t0 + dt (SDIRK2), t0 + dt (backward
+ * Euler).  The
  * bulk then loses dj Ah, the surface gains dg A (exchange_commit.c): what
  * the two differ by is what the chemistry converted, booked per species. */
 #include <math.h>
@@ -140,6 +143,7 @@ int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt,
     const int newton = implicit || wall;
     const double gmul = implicit ? 1.0 : 0.0;
     int stage = x->sdirk2 && implicit ? 1 : 0, it = 0, left = (int)n;
+    rdsph_model_env at = *env; /* env->t: the interval's start; each stage at its own time */
     *iters = 0;
     *bad = -1;
     for (size_t q = 0; q < 2 * v; q++)
@@ -148,13 +152,14 @@ int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt,
         w->done[i] = 0;
     for (;;) {
         const double kappa = stage == 0 ? dt : SD2_G * dt;
+        at.t = env->t + (!newton ? 0 : stage == 1 ? SD2_G * dt : dt); /* c = gamma, 1 */
         for (size_t q = 0; q < v; q++) {
             w->a[q] = w->hb[q] + w->wl[q] / kappa;
             w->cw[q] = w->cb[q] + w->wl[q] * w->q0[q] / kappa;
         }
         for (it = 0; it < x->newton_max && left > 0; it++) {
             trial(x, w, n, gmul);
-            if (eval(x, w, n, env, newton)) {
+            if (eval(x, w, n, &at, newton)) {
                 snprintf(what, len, "model '%s' %s returned an error", x->model->name,
                          newton ? "rates() or rates_jacobian()" : "rates()");
                 *bad = 0;

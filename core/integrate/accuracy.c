@@ -55,11 +55,13 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
         rdsph_ctx ctx = s->ctx;
         ctx.inflow = inflow;
         ctx.ledger = ledger; /* trial steps: their books are not the run's */
+        ctx.t0 = s->st.t;
         ctx.lat = NULL, ctx.lat_band = NULL; /* a scratch lattice of its own, freed below */
         ctx.state = &st[0];
         int rc = e->type->apply(e->state, &ctx, h, &f);
         ctx.state = &st[1];
         rc |= e->type->apply(e->state, &ctx, 0.5 * h, &f);
+        ctx.t0 = s->st.t + 0.5 * h;
         rc |= e->type->apply(e->state, &ctx, 0.5 * h, &f);
         if (!rc) {
             err = 0;

@@ -548,8 +548,10 @@ static void halo_after(rdsph_sim *s, const rdsph_effect *e)
                                 s->st.m[e->target][a]);
 }
 
-static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)
+/* Run effect e over the interval [start, start + dt] (ctx->t0). */
+static int run_effect_at(rdsph_sim *s, rdsph_effect *e, double start, double dt)
 {
+    s->ctx.t0 = start;
     const double t0 = rdsph_wtime();
     int rc = e->type->apply(e->state, &s->ctx, dt, &s->fail);
     if (rdsph_par_on(&s->sc.L)) { /* every rank stops, with the first failure's message */
@@ -587,6 +589,13 @@ static void window_plan(const rdsph_sim *s, const rdsph_effect *e, int *steps, d
     *steps = n < e->every ? (int)n : e->every;
     *at_sync = *steps == n;
     *time = *at_sync ? rem : *steps * s->dt;
+}
+
+/* An effect's interval ends where it is applied unless it owes time
+ * (pending > 0: the interval began pending before) */
+static int run_effect(rdsph_sim *s, rdsph_effect *e, double dt)
+{
+    return run_effect_at(s, e, s->st.t - (e->pending > 0 ? e->pending : 0), dt);
 }
 
 /* Run a multirate effect over tau, keeping the window's bookkeeping. */
