@@ -16,7 +16,8 @@ static const rdsph_model_param bm_params[] = {
     {"k", "1/(conc*time)", 1.0, 0, 0.0, HUGE_VAL, "rate constant"},
 };
 /* columns C_a C_b C_c G_a G_b G_c */
-static const unsigned char bm_cr[] = {1, 1, 0, 0, 0, 0, /**/ 1, 1, 0, 0, 0, 0, /**/ 1, 1, 0, 0, 0, 0};
+static const unsigned char bm_cr[] = {1, 1, 0, 0,      0, 0, /**/ 1, 1, 0,
+                                      0, 0, 0, /**/ 1, 1, 0, 0,      0, 0};
 static const double bm_wa[] = {1, 0, 1}, bm_wb[] = {0, 1, 1};
 static const rdsph_model_law bm_laws[] = {
     {"a_units", bm_wa, NULL, "A free and in C"},

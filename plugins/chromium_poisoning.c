@@ -31,8 +31,10 @@ static const rdsph_model_param cp_params[] = {
     {"beta", "1", 1.0, 0, 0.0, 1.0, "sites blocked per unit of deposit (<= 1)"},
 };
 /* columns C_o C_c C_d G_o G_c G_d */
-static const unsigned char cp_cj[] = {1, 0, 0, 1, 1, 1, /**/ 0, 1, 0, 1, 1, 1, /**/ 0, 0, 0, 0, 0, 0};
-static const unsigned char cp_cr[] = {1, 0, 0, 1, 1, 1, /**/ 1, 1, 0, 1, 1, 1, /**/ 1, 0, 0, 0, 1, 0};
+static const unsigned char cp_cj[] = {1, 0, 0, 1,      1, 1, /**/ 0, 1, 0,
+                                      1, 1, 1, /**/ 0, 0, 0, 0,      0, 0};
+static const unsigned char cp_cr[] = {1, 0, 0, 1,      1, 1, /**/ 1, 1, 0,
+                                      1, 1, 1, /**/ 1, 0, 0, 0,      1, 0};
 static const double cp_wo[] = {1, 0, 0}, cp_wgo[] = {1, 0, 0};
 static const double cp_wc[] = {0, 1, 0}, cp_wgc[] = {0, 1, 1};
 static const rdsph_model_law cp_laws[] = {

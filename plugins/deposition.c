@@ -21,7 +21,8 @@ static const rdsph_model_param dp_params[] = {
     {"kd", "1/time", 0.1, 0, 0.0, HUGE_VAL, "desorption rate"},
     {"kdep", "1/time", 0.5, 0, 0.0, HUGE_VAL, "deposition rate Cr* -> deposit"},
     {"Gmax", "mass/area", 1.0, 0, 0.0, HUGE_VAL, "site capacity"},
-    {"beta", "1", 1.0, 0, 0.0, 1.0, "sites blocked per unit of deposit (<= 1: a Cr* that deposits frees its own site)"},
+    {"beta", "1", 1.0, 0, 0.0, 1.0,
+     "sites blocked per unit of deposit (<= 1: a Cr* that deposits frees its own site)"},
 };
 /* columns C_cr C_dep G_cr G_dep */
 static const unsigned char dp_cj[] = {1, 0, 1, 1, /**/ 0, 0, 0, 0};

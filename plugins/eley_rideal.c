@@ -23,8 +23,10 @@ static const rdsph_model_param er_params[] = {
     {"Gmax", "mass/area", 1.0, 0, 0.0, HUGE_VAL, "site capacity"},
 };
 /* columns C_a C_b C_p G_a G_b G_p */
-static const unsigned char er_cj[] = {1, 0, 0, 1, 0, 0, /**/ 0, 1, 0, 1, 0, 0, /**/ 0, 1, 0, 1, 0, 0};
-static const unsigned char er_cr[] = {1, 1, 0, 1, 0, 0, /**/ 0, 0, 0, 0, 0, 0, /**/ 0, 0, 0, 0, 0, 0};
+static const unsigned char er_cj[] = {1, 0, 0, 1,      0, 0, /**/ 0, 1, 0,
+                                      1, 0, 0, /**/ 0, 1, 0, 1,      0, 0};
+static const unsigned char er_cr[] = {1, 1, 0, 1,      0, 0, /**/ 0, 0, 0,
+                                      0, 0, 0, /**/ 0, 0, 0, 0,      0, 0};
 static const double er_wc_a[] = {1, 0, 1}, er_wg_a[] = {1, 0, 0};
 static const double er_wc_b[] = {0, 1, 1};
 static const rdsph_model_law er_laws[] = {

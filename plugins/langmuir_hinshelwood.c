@@ -30,8 +30,10 @@ static const rdsph_model_param lh_params[] = {
     {"Gmax", "mass/area", 1.0, 0, 0.0, HUGE_VAL, "site capacity"},
 };
 /* columns C_a C_b C_p G_a G_b G_p */
-static const unsigned char lh_cj[] = {1, 0, 0, 1, 1, 0, /**/ 0, 1, 0, 1, 1, 0, /**/ 0, 0, 0, 1, 1, 0};
-static const unsigned char lh_cr[] = {1, 0, 0, 1, 1, 0, /**/ 0, 1, 0, 1, 1, 0, /**/ 0, 0, 0, 0, 0, 0};
+static const unsigned char lh_cj[] = {1, 0, 0, 1,      1, 0, /**/ 0, 1, 0,
+                                      1, 1, 0, /**/ 0, 0, 0, 1,      1, 0};
+static const unsigned char lh_cr[] = {1, 0, 0, 1,      1, 0, /**/ 0, 1, 0,
+                                      1, 1, 0, /**/ 0, 0, 0, 0,      0, 0};
 static const double lh_wc_a[] = {1, 0, 1}, lh_wg_a[] = {1, 0, 0};
 static const double lh_wc_b[] = {0, 1, 1}, lh_wg_b[] = {0, 1, 0};
 static const rdsph_model_law lh_laws[] = {

@@ -56,9 +56,9 @@ static int template_rates(const double *p, const rdsph_model_env *env, size_t n,
     return 0;
 }
 
-static int template_jacobian(const double *p, const rdsph_model_env *env, size_t n,
-                             const double *C, const double *G, double *dJdC, double *dJdG,
-                             double *dRdC, double *dRdG)
+static int template_jacobian(const double *p, const rdsph_model_env *env, size_t n, const double *C,
+                             const double *G, double *dJdC, double *dJdG, double *dRdC,
+                             double *dRdG)
 {
     (void)env;
     for (size_t i = 0; i < n; i++) {

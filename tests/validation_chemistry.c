@@ -108,10 +108,14 @@ static void bimolecular(void)
             wb = fmax(wb, balance(&s, sp));
     }
     /* SDIRK2 at dt = 0.002 (k C dt = 0.004): measured 2.0e-7 */
-    tap_ok(ok && worst <= 6e-7, "A + B -> C vs the GSL ODE: max |C - ODE| to t = 2 is %.2e "
-           "(limit 6e-7: about 3 x the measured 2.0e-7)", worst);
-    tap_ok(wb <= 7e-15, "A + B -> C: every species' balance with the converted mass %.1e "
-           "(limit 7e-15: 3 x the measured 2.4e-15)", wb);
+    tap_ok(ok && worst <= 6e-7,
+           "A + B -> C vs the GSL ODE: max |C - ODE| to t = 2 is %.2e "
+           "(limit 6e-7: about 3 x the measured 2.0e-7)",
+           worst);
+    tap_ok(wb <= 7e-15,
+           "A + B -> C: every species' balance with the converted mass %.1e "
+           "(limit 7e-15: 3 x the measured 2.4e-15)",
+           wb);
     const double units = total(&s, 0) + total(&s, 2);
     tap_near(units, s.mass0[0] + s.mass0[2], 5e-15 * s.mass0[0],
              "A + B -> C: A units conserved (limit 3 x the measured 1.6e-15)");
@@ -175,33 +179,33 @@ static void lh_held(void)
            "%.2e (limit 2.5e-7: 3 x the measured 8.2e-8)",
            worst);
     /* the product released into the held bulk is booked: uptake of p < 0 */
-    tap_ok(s.ledger[RDSPH_LEDGER_UP(0, 2) + 1] > 0 && s.ledger[RDSPH_LEDGER_UP(0, 2)] == 0 && s.inflow[2] < 0,
+    tap_ok(s.ledger[RDSPH_LEDGER_UP(0, 2) + 1] > 0 && s.ledger[RDSPH_LEDGER_UP(0, 2)] == 0 &&
+               s.inflow[2] < 0,
            "Langmuir-Hinshelwood: P released at the wall (release %.4g, the reservoir took %.4g)",
            s.ledger[RDSPH_LEDGER_UP(0, 2) + 1], s.inflow[2]);
     rc_free(&c, &s);
 }
 
-static const char dep_case[] =
-    "description: deposition with site blocking on a circle\n"
-    "dimension: 2\n"
-    "dx: 0.05\n"
-    "domain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
-    "phases: [gas, solid]\n"
-    "geometry:\n"
-    "  - {shape: disk, center: [0, 0], radius: 1.0, phase: solid}\n"
-    "species:\n"
-    "  - {name: cr, diffusivity: {gas: 1.0}, initial: 0.5}\n"
-    "  - {name: dep, surface_only: true}\n"
-    "interfaces:\n"
-    "  - name: wall\n"
-    "    phases: [gas, solid]\n"
-    "    model: deposition\n"
-    "    slots: {cr: cr, dep: dep}\n"
-    "    parameters: {ka: 2.0, kd: 0.2, kdep: 0.5, beta: 1.0}\n"
-    "reservoirs:\n"
-    "  - {name: bulk, region: {shape: all}, values: {cr: 0.5}}\n"
-    "time: {end: 6.0, tolerance: 1e-7}\n"
-    "output: {file: dep.h5}\n";
+static const char dep_case[] = "description: deposition with site blocking on a circle\n"
+                               "dimension: 2\n"
+                               "dx: 0.05\n"
+                               "domain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+                               "phases: [gas, solid]\n"
+                               "geometry:\n"
+                               "  - {shape: disk, center: [0, 0], radius: 1.0, phase: solid}\n"
+                               "species:\n"
+                               "  - {name: cr, diffusivity: {gas: 1.0}, initial: 0.5}\n"
+                               "  - {name: dep, surface_only: true}\n"
+                               "interfaces:\n"
+                               "  - name: wall\n"
+                               "    phases: [gas, solid]\n"
+                               "    model: deposition\n"
+                               "    slots: {cr: cr, dep: dep}\n"
+                               "    parameters: {ka: 2.0, kd: 0.2, kdep: 0.5, beta: 1.0}\n"
+                               "reservoirs:\n"
+                               "  - {name: bulk, region: {shape: all}, values: {cr: 0.5}}\n"
+                               "time: {end: 6.0, tolerance: 1e-7}\n"
+                               "output: {file: dep.h5}\n";
 
 static int dep_rhs(double t, const double y[], double f[], void *p)
 {
@@ -272,15 +276,23 @@ static void lh_closed(void)
         tap_ok(ok, "Langmuir-Hinshelwood closed box runs to t = 2 (kr = %d)", r ? 50 : 5);
         rc_free(&c, &s);
     }
-    tap_ok(worst <= 6e-14, "closed box: each species' balance, converted mass included, %.1e "
-           "(limit 6e-14: 2.6 x the measured 2.3e-14)", worst);
-    tap_ok(law <= 1e-13, "closed box: the model's conserved A and B units drift by %.1e "
-           "(limit 1e-13: 2.9 x the measured 3.4e-14)", law);
+    tap_ok(worst <= 6e-14,
+           "closed box: each species' balance, converted mass included, %.1e "
+           "(limit 6e-14: 2.6 x the measured 2.3e-14)",
+           worst);
+    tap_ok(law <= 1e-13,
+           "closed box: the model's conserved A and B units drift by %.1e "
+           "(limit 1e-13: 2.9 x the measured 3.4e-14)",
+           law);
     /* measured 9.0e-16 */
-    tap_ok(drift <= 3e-15, "closed box: the ledger's drift of each conserved combination through "
-           "the model %.1e (limit 3e-15)", drift);
-    tap_ok(bulk_b[1] < bulk_b[0], "closed box: a faster surface reaction consumes more B "
-           "(bulk B %.4f at kr = 50, %.4f at kr = 5)", bulk_b[1], bulk_b[0]);
+    tap_ok(drift <= 3e-15,
+           "closed box: the ledger's drift of each conserved combination through "
+           "the model %.1e (limit 3e-15)",
+           drift);
+    tap_ok(bulk_b[1] < bulk_b[0],
+           "closed box: a faster surface reaction consumes more B "
+           "(bulk B %.4f at kr = 50, %.4f at kr = 5)",
+           bulk_b[1], bulk_b[0]);
 }
 
 /* ---- first-order decay in a slab ---- */
@@ -320,8 +332,8 @@ static double slab(double dx, double *t_used, int flux, double *balance_err)
             double pos[3];
             const size_t i = rdsph_lat_index(&s.sc.L, x + RDSPH_GHOST, RDSPH_GHOST, 0);
             rdsph_lat_pos(&s.sc.L, i, pos);
-            const double ex = flux ? cosh(k * (1 - pos[0])) / (k * sinh(k))
-                                   : cosh(k * (1 - pos[0])) / cosh(k);
+            const double ex =
+                flux ? cosh(k * (1 - pos[0])) / (k * sinh(k)) : cosh(k * (1 - pos[0])) / cosh(k);
             e2 += (s.st.C[0][i] - ex) * (s.st.C[0][i] - ex), n++;
         }
         err = sqrt(e2 / (double)n);
@@ -342,10 +354,14 @@ static void slab_order(void)
         printf("# slab dx = %g: RMS error %.4e (%.2f s)\n", dxs[l], e[l], t);
     }
     const double p1 = log2(e[0] / e[1]), p2 = log2(e[1] / e[2]);
-    tap_ok(p1 >= 1.8 && p2 >= 1.8, "first-order decay in a slab: observed orders %.2f, %.2f "
-           "(>= 1.8)", p1, p2);
-    tap_ok(e[2] <= 6e-4, "slab: RMS error at dx = 0.025 is %.2e (limit 6e-4: 2.4 x the measured "
-           "2.55e-4)", e[2]);
+    tap_ok(p1 >= 1.8 && p2 >= 1.8,
+           "first-order decay in a slab: observed orders %.2f, %.2f "
+           "(>= 1.8)",
+           p1, p2);
+    tap_ok(e[2] <= 6e-4,
+           "slab: RMS error at dx = 0.025 is %.2e (limit 6e-4: 2.4 x the measured "
+           "2.55e-4)",
+           e[2]);
 }
 
 static void flux_face(void)
@@ -355,15 +371,18 @@ static void flux_face(void)
     for (int l = 0; l < 3; l++) {
         e[l] = slab(dxs[l], &t, 1, &b);
         bal = fmax(bal, b);
-        printf("# flux face dx = %g: RMS error %.4e (%.2f s), balance %.1e\n", dxs[l], e[l], t,
-               b);
+        printf("# flux face dx = %g: RMS error %.4e (%.2f s), balance %.1e\n", dxs[l], e[l], t, b);
     }
     const double p1 = log2(e[0] / e[1]), p2 = log2(e[1] / e[2]);
-    tap_ok(p1 >= 1.8 && p2 >= 1.8, "a flux face {flux: {a: 1}} with first-order decay: the steady "
+    tap_ok(p1 >= 1.8 && p2 >= 1.8,
+           "a flux face {flux: {a: 1}} with first-order decay: the steady "
            "profile cosh(k(L-x))/(k sinh kL) at observed orders %.2f, %.2f (>= 1.8); RMS %.2e at "
-           "dx = 0.025", p1, p2, e[2]);
-    tap_ok(bal <= 1e-13, "flux face: the balance with the inflow and the decayed mass %.1e "
-           "(limit 1e-13)", bal);
+           "dx = 0.025",
+           p1, p2, e[2]);
+    tap_ok(bal <= 1e-13,
+           "flux face: the balance with the inflow and the decayed mass %.1e "
+           "(limit 1e-13)",
+           bal);
 }
 
 /* ---- an annulus with a consuming surface reaction ---- */
@@ -472,12 +491,15 @@ static void annulus(void)
     const double p1 = log2(e[0] / e[1]), p2 = log2(e[1] / e[2]);
     printf("# annulus: orders %.2f, %.2f (deposit %.2f, %.2f)\n", p1, p2, log2(eg[0] / eg[1]),
            log2(eg[1] / eg[2]));
-    tap_ok(e[1] <= 2e-3, "annulus with a depositing wall vs the radial reference (%d cells): "
+    tap_ok(e[1] <= 2e-3,
+           "annulus with a depositing wall vs the radial reference (%d cells): "
            "RMS of C at t = 1, dx = 0.05, %.2e (limit 2e-3: 2.8 x the measured 7.3e-4)",
            AN_N, e[1]);
     /* the deposit, relative: 3.2e-2, 1.7e-2, 5.4e-3 at dx = 0.1, 0.05, 0.025 */
-    tap_ok(eg[2] <= 1.5e-2, "annulus: the deposit at t = 1, dx = 0.025, within %.2e of the "
-           "reference, relative (limit 1.5e-2: 2.8 x the measured 5.4e-3)", eg[2]);
+    tap_ok(eg[2] <= 1.5e-2,
+           "annulus: the deposit at t = 1, dx = 0.025, within %.2e of the "
+           "reference, relative (limit 1.5e-2: 2.8 x the measured 5.4e-3)",
+           eg[2]);
     tap_ok(p1 >= 1.8 && p2 >= 1.8, "annulus: C converges at orders %.2f, %.2f (>= 1.8)", p1, p2);
 }
 

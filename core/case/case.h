@@ -64,7 +64,7 @@ typedef struct rdsph_species {
     char name[RDSPH_NAMELEN];
     double D[RDSPH_MAXPH]; /* bulk diffusivity per phase, length^2/time */
     int soluble[RDSPH_MAXPH];
-    int surface_only; /* no bulk: Gamma on interfaces alone (insoluble everywhere) */
+    int surface_only;       /* no bulk: Gamma on interfaces alone (insoluble everywhere) */
     double C0[RDSPH_MAXPH]; /* initial bulk concentration per phase */
     rdsph_expr *C0expr;     /* or an expression of position (all phases) */
     int nreg;               /* initial values by region, applied in order */

@@ -29,8 +29,8 @@ int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char 
     rdsph_node *v;
     v = rdsph_node_get(f, "model");
     if (!v)
-        return rdsph_at(e, f, "%s '%s' needs 'model' (a plugin name or a path to a .so)",
-                        kind, name);
+        return rdsph_at(e, f, "%s '%s' needs 'model' (a plugin name or a path to a .so)", kind,
+                        name);
     TRY(rdsph_want(e, v, RDSPH_NODE_SCALAR, "'model'"));
     char path[1200];
     const char *mname = v->value;

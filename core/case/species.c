@@ -119,9 +119,14 @@ static int per_interface(rdsph_case *c, rdsph_err *e, rdsph_node *n, const char 
 
 int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {
-        "name",           "diffusivity",      "initial", "initial_surface", "surface_diffusivity",
-        "allow_negative", "min_concentration", "surface_only"};
+    static const char *const keys[] = {"name",
+                                       "diffusivity",
+                                       "initial",
+                                       "initial_surface",
+                                       "surface_diffusivity",
+                                       "allow_negative",
+                                       "min_concentration",
+                                       "surface_only"};
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'species'"));
     if (n->n < 1 || n->n > RDSPH_MAXSP)
         return rdsph_at(e, n, "'species' must list 1 to %d species, got %d", RDSPH_MAXSP, n->n);

@@ -520,8 +520,8 @@ int rdsph_cli_compare(int argc, char **argv)
                 v[k].chem_name = malloc(sizeof *v[k].chem_name * RDSPH_LEDGER_MAX);
                 v[k].chem_val = malloc(sizeof(double) * RDSPH_LEDGER_MAX);
                 if (v[k].chem_name && v[k].chem_val) {
-                    const int nc = rdsph_sim_ledger(&s, v[k].chem_name, v[k].chem_val,
-                                                    RDSPH_LEDGER_MAX);
+                    const int nc =
+                        rdsph_sim_ledger(&s, v[k].chem_name, v[k].chem_val, RDSPH_LEDGER_MAX);
                     v[k].nchem = nc < RDSPH_LEDGER_MAX ? nc : RDSPH_LEDGER_MAX;
                 }
                 for (int sp = 0; sp < v[k].c.nsp; sp++) {

@@ -361,8 +361,9 @@ static int write_from_template(const char *src, const char *dst, const char *nam
  * the configured data directory. */
 static const char *find_template(const char *kind, char *buf, size_t len)
 {
-    const char *base = !kind ? "template.c" : !strcmp(kind, "wall") ? "template_wall.c"
-                                                                    : "template_bulk.c";
+    const char *base = !kind                   ? "template.c"
+                       : !strcmp(kind, "wall") ? "template_wall.c"
+                                               : "template_bulk.c";
     const char *env = getenv("RDSPH_TEMPLATE");
     if (env && *env) {
         const char *slash = strrchr(env, '/');
@@ -395,7 +396,7 @@ static const char *find_template(const char *kind, char *buf, size_t len)
 int rdsph_cli_new_plugin(int argc, char **argv)
 {
     static const struct option longopts[] = {{"kind", required_argument, NULL, 'k'},
-                                              {NULL, 0, NULL, 0}};
+                                             {NULL, 0, NULL, 0}};
     const char *kind = NULL;
     optind = 0;
     for (int ch; (ch = rdsph_cli_getopt("new-plugin", argc + 1, argv - 1, "", longopts)) != -1;) {

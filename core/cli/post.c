@@ -359,8 +359,8 @@ int rdsph_cli_series(int argc, char **argv)
         names[nsp++] = tok;
     /* the chemistry's columns (uptake, release, conversion per interface,
      * production per reaction: docs/output-format.md), where there are any */
-    char *chem = H5Aexists(f, "chemistry_columns") > 0 ? read_attr_str(f, "chemistry_columns")
-                                                        : NULL;
+    char *chem =
+        H5Aexists(f, "chemistry_columns") > 0 ? read_attr_str(f, "chemistry_columns") : NULL;
     int nchem = 0;
     printf("time");
     for (int s = 0; s < nsp; s++)
@@ -400,7 +400,8 @@ int rdsph_cli_series(int argc, char **argv)
             double v[RDSPH_LEDGER_MAX_COLUMNS];
             snprintf(name, sizeof name, "steps/%06d", k);
             hid_t g = H5Gopen2(f, name, H5P_DEFAULT);
-            const int have = g >= 0 && H5Aexists(g, "chemistry") > 0 && nchem <= RDSPH_LEDGER_MAX_COLUMNS &&
+            const int have = g >= 0 && H5Aexists(g, "chemistry") > 0 &&
+                             nchem <= RDSPH_LEDGER_MAX_COLUMNS &&
                              read_attr_vec(g, "chemistry", v, nchem) == 0;
             for (int q = 0; q < nchem; q++)
                 printf(have ? ",%.15g" : ",", v[q]);

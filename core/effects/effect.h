@@ -41,10 +41,10 @@ typedef struct rdsph_state {
  * balance adds it back), per interface and slot the uptake from the bulk
  * (mass, +0), the release into it (+1) and the surface's gain (+2), per
  * reaction and slot the mass produced (negative: consumed, +0). */
-#define RDSPH_LEDGER_CONV(sp)  (sp)
-#define RDSPH_LEDGER_UP(k, a)  (RDSPH_MAXSP + 3 * ((k) * RDSPH_MODEL_MAX_SLOTS + (a)))
-#define RDSPH_LEDGER_RX(r, a)  (RDSPH_LEDGER_UP(RDSPH_MAXIF + (r), (a)))
-#define RDSPH_LEDGER_N         (RDSPH_LEDGER_UP(RDSPH_MAXIF + RDSPH_MAXRXN, 0))
+#define RDSPH_LEDGER_CONV(sp) (sp)
+#define RDSPH_LEDGER_UP(k, a) (RDSPH_MAXSP + 3 * ((k)*RDSPH_MODEL_MAX_SLOTS + (a)))
+#define RDSPH_LEDGER_RX(r, a) (RDSPH_LEDGER_UP(RDSPH_MAXIF + (r), (a)))
+#define RDSPH_LEDGER_N        (RDSPH_LEDGER_UP(RDSPH_MAXIF + RDSPH_MAXRXN, 0))
 
 /* Book x into the total a[i] of an array of n totals whose rounding errors
  * are kept in a[n + i] (compensated summation: a run's million steps each
@@ -61,17 +61,17 @@ static inline void rdsph_book(double *a, int n, int i, double x)
 
 /* What an effect sees while it runs. */
 typedef struct rdsph_ctx {
-    const rdsph_scene *sc;                     /* read-only: lattice, phases, boundaries, bands */
-    rdsph_state *state;                        /* the fields it reads and writes */
-    double *inflow;                            /* per species: mass let in through held particles
-                                                  and fixed faces (the open-scene mass balance),
-                                                  RDSPH_MAXSP totals then their compensations
-                                                  (rdsph_book) */
-    double *ledger;                            /* RDSPH_LEDGER_N: what chemistry converted, and
-                                                  the compensations */
-    double t0; /* the start of the interval the running effect integrates (a Strang
-                  application covers the last step's closing half and this one's
-                  opening half): time-dependent rates are taken at its stages */
+    const rdsph_scene *sc; /* read-only: lattice, phases, boundaries, bands */
+    rdsph_state *state;    /* the fields it reads and writes */
+    double *inflow;        /* per species: mass let in through held particles
+                              and fixed faces (the open-scene mass balance),
+                              RDSPH_MAXSP totals then their compensations
+                              (rdsph_book) */
+    double *ledger;        /* RDSPH_LEDGER_N: what chemistry converted, and
+                              the compensations */
+    double t0;             /* the start of the interval the running effect integrates (a Strang
+                              application covers the last step's closing half and this one's
+                              opening half): time-dependent rates are taken at its stages */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
     long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */

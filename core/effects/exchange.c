@@ -345,8 +345,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                                          : rdsph_exchange_newton2(w, n, kappa, gmul, tol, &sing);
                     for (size_t i = 0; sing && i < n; i++) {
                         double J[NS2], r[NS] = {0};
-                        if (!w->done[i] &&
-                            (newton_matrix(w, n, ns, i, kappa, gmul, J), rdsph_exchange_solve(ns, J, r))) {
+                        if (!w->done[i] && (newton_matrix(w, n, ns, i, kappa, gmul, J),
+                                            rdsph_exchange_solve(ns, J, r))) {
                             SET_FAIL(e0 + (long)i,
                                      "singular Newton matrix in the implicit exchange of '%s'",
                                      m->name);
@@ -495,9 +495,9 @@ static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
             G[a] = ctx->state->G[x->k][a][e];
         }
         rdsph_plugin_model = x->model->name, rdsph_plugin_fn = "jacobian()";
-        const int jac_rc = rdsph_model_eval1(f->plugin, x->params, ctx->state->t,
-                                             x->pos ? x->pos + 3 * e : NULL, C, G, NULL, NULL,
-                                             x->v2 ? dJC : NULL, x->v2 ? dJG : NULL, dRC, dRG);
+        const int jac_rc =
+            rdsph_model_eval1(f->plugin, x->params, ctx->state->t, x->pos ? x->pos + 3 * e : NULL,
+                              C, G, NULL, NULL, x->v2 ? dJC : NULL, x->v2 ? dJG : NULL, dRC, dRG);
         rdsph_plugin_fn = NULL;
         if (jac_rc) { /* no limit can be given: 0 */
             rho = HUGE_VAL;

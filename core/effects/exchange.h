@@ -97,8 +97,8 @@ int rdsph_exchange_ws_v2(block_ws *w, int ns);
  * the workspace prepared as for the version-1 path; 0, or -1 with the
  * block's entry in *bad and what failed. */
 int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt, int implicit,
-                            int wall, const rdsph_model_env *env, int *iters, long *bad,
-                            char *what, size_t len);
+                            int wall, const rdsph_model_env *env, int *iters, long *bad, char *what,
+                            size_t len);
 
 /* Keep a solved block's increments u in x->deltaj and x->delta, limited
  * where the wall is read (wall-list entries [wp0, wp1)); the count limited. */

@@ -100,10 +100,11 @@ typedef struct slot_view {
 static slot_view slot_of(const exchange *x, const double *fix, int a)
 {
     const size_t nbi = x->b->nbi;
-    return (slot_view){
-        x->delta + a, x->deltaj + a, (size_t)x->ns, x->cband[a], x->ah[a],  x->g2 ? x->g2 + (size_t)a * nbi : NULL,
-        x->b->A,      x->vol[a],     x->held[a],  x->b->idx, fix[a],
-        x->V,         x->cmin[a]};
+    return (slot_view){x->delta + a, x->deltaj + a, (size_t)x->ns,
+                       x->cband[a],  x->ah[a],      x->g2 ? x->g2 + (size_t)a * nbi : NULL,
+                       x->b->A,      x->vol[a],     x->held[a],
+                       x->b->idx,    fix[a],        x->V,
+                       x->cmin[a]};
 }
 
 /* the volume of particle i */
@@ -170,23 +171,21 @@ static inline void slot_restore(const slot_view *w, double *restrict m, const do
  * version as a run-time choice of pointer, the compiler no longer shares
  * its loads and contracts its products otherwise (its results moved in
  * the last bit). */
-#define COMMIT_SLOTS(NAME, V2)                                                                     \
-    static long NAME(const exchange *x, const slot_view *w, rdsph_state *S, long e0, long e1,      \
-                     double *held_in)                                                              \
-    {                                                                                              \
-        const int ns = x->ns, k = x->k;                                                            \
-        const long nbi = (long)x->b->nbi;                                                          \
-        long bad = nbi;                                                                            \
-        _Pragma("omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)") \
-        for (long e = e0; e < e1; e++)                                                             \
-            for (int a = 0; a < ns; a++)                                                           \
-                if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e, \
-                                 &held_in[a], V2) &&                                               \
-                    e < bad)                                                                       \
-                    bad = e;                                                                       \
-        return bad;                                                                                \
-    }
-COMMIT_SLOTS(commit_slots_v2, 1)
+static long commit_slots_v2(const exchange *x, const slot_view *w, rdsph_state *S, long e0, long e1,
+                            double *held_in)
+{
+    const int ns = x->ns, k = x->k;
+    const long nbi = (long)x->b->nbi;
+    long bad = nbi;
+#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+    for (long e = e0; e < e1; e++)
+        for (int a = 0; a < ns; a++)
+            if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e,
+                             &held_in[a], 1) &&
+                e < bad)
+                bad = e;
+    return bad;
+}
 
 /* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
  * stays, its share is inflow).  With the sharp sink the bulk gives delta

@@ -55,8 +55,7 @@ static int eval(const exchange *x, block_ws *w, size_t n, const rdsph_model_env 
     int rc = m->rates(x->params, env, n, w->C, w->G, w->J, w->R);
     if (!rc && jac) {
         const size_t q = sizeof(double) * (size_t)(ns * ns) * n;
-        memset(w->dJdC, 0, q), memset(w->dJdG, 0, q), memset(w->dRdC, 0, q),
-            memset(w->dRdG, 0, q);
+        memset(w->dJdC, 0, q), memset(w->dJdG, 0, q), memset(w->dRdC, 0, q), memset(w->dRdG, 0, q);
         rdsph_plugin_fn = "rates_jacobian()";
         rc = m->rates_jacobian(x->params, env, n, w->C, w->G, w->dJdC, w->dJdG, w->dRdC, w->dRdG);
     }
@@ -135,8 +134,8 @@ static int negative(const exchange *x, const block_ws *w, size_t n)
 }
 
 int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt, int implicit,
-                            int wall, const rdsph_model_env *env, int *iters, long *bad,
-                            char *what, size_t len)
+                            int wall, const rdsph_model_env *env, int *iters, long *bad, char *what,
+                            size_t len)
 {
     const int ns = x->ns;
     const size_t v = (size_t)ns * n;

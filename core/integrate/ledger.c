@@ -89,8 +89,8 @@ void rdsph_sim_print_ledger(const rdsph_sim *s, FILE *f)
     fprintf(f, "  chemistry (mass; uptake from the bulk into the wall, release back into it):\n");
     for (int i = 0; i < n && i < RDSPH_LEDGER_MAX; i++) {
         if (!strncmp(name[i], "drift:", 6))
-            fprintf(f, "    %-40s %.2e (relative: the model's conserved combination)\n",
-                    name[i], val[i]);
+            fprintf(f, "    %-40s %.2e (relative: the model's conserved combination)\n", name[i],
+                    val[i]);
         else
             fprintf(f, "    %-40s %.10g\n", name[i], val[i]);
     }

@@ -203,7 +203,7 @@ static void dt_limits(rdsph_sim *s)
         double *slot = is_type(e, &rdsph_bulk_diffusion_type, &rdsph_bulk_diffusion_naive_type)
                            ? &s->dt_bulk
                        : is_type(e, &rdsph_exchange_type, &rdsph_bulk_reaction_type) ? &s->dt_exch
-                                                         : &s->dt_surf;
+                                                                                     : &s->dt_surf;
         if (d < *slot)
             *slot = d;
     }

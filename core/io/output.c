@@ -59,7 +59,6 @@ static int rdsph_output_chemistry(hid_t g, const rdsph_sim *s)
     return rc;
 }
 
-
 /* Same file as an existing path a (1), not (0). */
 static int same_file(const char *a, const char *b)
 {
@@ -519,8 +518,8 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     for (int sp = 0; sp < c->nsp; sp++) {
         rdsph_sim_mass(s, sp, &bulk[sp], &surf[sp], NULL);
         const double ref = fmax(fabs(s->mass0[sp]), fabs(bulk[sp]) + fabs(surf[sp]));
-        const double d = bulk[sp] + surf[sp] - s->mass0[sp] - s->inflow[sp] +
-                         s->ledger[RDSPH_LEDGER_CONV(sp)];
+        const double d =
+            bulk[sp] + surf[sp] - s->mass0[sp] - s->inflow[sp] + s->ledger[RDSPH_LEDGER_CONV(sp)];
         bal[sp] = ref > 0 ? d / ref : 0;
     }
     const long long step = s->st.step;
@@ -629,8 +628,8 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     rc |= rdsph_h5_attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
     rc |= rdsph_h5_attr_vec(g, "inflow_compensation", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp,
                             s->inflow + RDSPH_MAXSP);
-    rc |= rdsph_h5_attr_vec(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_N),
-                            s->ledger);
+    rc |=
+        rdsph_h5_attr_vec(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_N), s->ledger);
     rc |= rdsph_output_chemistry(g, s);
     rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
     rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);

@@ -82,7 +82,8 @@ void rdsph_cf_draw_params(battery *b, double *p)
     for (int tries = 0; tries < 50; tries++) {
         for (int k = 0; k < b->np; k++)
             p[k] = draw_param(&b->m->params[k]);
-        if (!b->m->validate || (rdsph_cf_calling("validate()"), b->m->validate)(p, msg, sizeof msg) == 0)
+        if (!b->m->validate ||
+            (rdsph_cf_calling("validate()"), b->m->validate)(p, msg, sizeof msg) == 0)
             return;
         /* a validator may want whole numbers (exponents): try those */
         for (int k = 0; k < b->np; k++)
@@ -231,8 +232,8 @@ static void check_coupling(battery *b)
                 return;
             }
     rdsph_cf_report(b, "coupling", 1,
-           "undeclared inputs leave every source exactly unchanged; every "
-           "declared entry is active somewhere");
+                    "undeclared inputs leave every source exactly unchanged; every "
+                    "declared entry is active somewhere");
 }
 
 /* Evaluate all NSTATES states in blocks of bs; states with equal parameters
@@ -399,9 +400,9 @@ static void check_finite_and_blocks(battery *b)
                     continue;
                 size_t off = part ? h : 0, n = part ? NSTATES - h : h;
                 if ((rdsph_cf_calling("source()"), b->m->source)(p, n, cc + off * ns, gg + off * ns,
-                                                        ss + off * ns) ||
-                    (rdsph_cf_calling("jacobian()"), b->m->jacobian)(p, n, cc + off * ns, gg + off * ns,
-                                                            jc + off * ns * ns, jg + off * ns * ns))
+                                                                 ss + off * ns) ||
+                    (rdsph_cf_calling("jacobian()"), b->m->jacobian)(
+                        p, n, cc + off * ns, gg + off * ns, jc + off * ns * ns, jg + off * ns * ns))
                     terr |= 1;
             }
         }
@@ -555,7 +556,9 @@ int rdsph_conformance_run(const char *name, int json)
 {
     /* shared memory for parent and child: /dev/zero mapped shared (POSIX) */
     const int zfd = open("/dev/zero", O_RDWR);
-    rdsph_cf_sh = zfd < 0 ? MAP_FAILED : mmap(NULL, sizeof *rdsph_cf_sh, PROT_READ | PROT_WRITE, MAP_SHARED, zfd, 0);
+    rdsph_cf_sh = zfd < 0
+                      ? MAP_FAILED
+                      : mmap(NULL, sizeof *rdsph_cf_sh, PROT_READ | PROT_WRITE, MAP_SHARED, zfd, 0);
     if (zfd >= 0)
         close(zfd);
     if (rdsph_cf_sh == MAP_FAILED) {

@@ -30,8 +30,8 @@ static int ev(v2ctx *v, size_t s, const double *c, const double *g, double *J, d
     const double *p = b->p + s * (size_t)b->np;
     const size_t q = (size_t)(ns * ns);
     rdsph_cf_calling(jac ? "rates_jacobian()" : "rates()");
-    return rdsph_model_eval1(v->pl, p, 0.25 * (double)(s % 7), v->pos, c, g, J, R,
-                             jac ? jac : NULL, jac ? jac + q : NULL, jac ? jac + 2 * q : NULL,
+    return rdsph_model_eval1(v->pl, p, 0.25 * (double)(s % 7), v->pos, c, g, J, R, jac ? jac : NULL,
+                             jac ? jac + q : NULL, jac ? jac + 2 * q : NULL,
                              jac ? jac + 3 * q : NULL);
 }
 
@@ -159,7 +159,8 @@ static void check_jac(v2ctx *v, int h)
                 const double an = j < ns ? dC[a * ns + j] : dG[a * ns + j - ns];
                 double scale = 0; /* the row's size */
                 for (int q = 0; q < ns; q++)
-                    scale = fmax(scale, fmax(fabs(dC[a * ns + q]), v->bulk ? 0 : fabs(dG[a * ns + q])));
+                    scale =
+                        fmax(scale, fmax(fabs(dC[a * ns + q]), v->bulk ? 0 : fabs(dG[a * ns + q])));
                 scale = fmax(scale, fabs(fd));
                 const double rel = scale > 1e-300 ? fabs(an - fd) / scale : 0;
                 if (!(rel <= worst))
@@ -228,8 +229,9 @@ static void check_sparsity(v2ctx *v, int h)
                 rdsph_cf_report(b, name, 0, msg);
                 return;
             }
-    rdsph_cf_report(b, name, 1, "undeclared inputs leave it exactly unchanged; every declared "
-                                "entry is active somewhere");
+    rdsph_cf_report(b, name, 1,
+                    "undeclared inputs leave it exactly unchanged; every declared "
+                    "entry is active somewhere");
 }
 
 /* each declared conserved combination at every state; each slot's mass
@@ -284,13 +286,15 @@ static void check_laws(v2ctx *v)
                      "conserved combination and is not a declared sink: declare the law (e.g. "
                      "the product that carries it) or the sink",
                      m->slots[a].name,
-                     v->bulk ? "rate r is not zero" : "flux from the bulk J differs from its "
-                                                      "surface production R");
+                     v->bulk ? "rate r is not zero"
+                             : "flux from the bulk J differs from its "
+                               "surface production R");
             rdsph_cf_report(b, "accounting", 0, msg);
             return;
         }
-    rdsph_cf_report(b, "accounting", 1, "every slot's mass is conserved, in a declared "
-                                        "combination, or a declared sink");
+    rdsph_cf_report(b, "accounting", 1,
+                    "every slot's mass is conserved, in a declared "
+                    "combination, or a declared sink");
 }
 
 /* a species at zero is never driven negative by its own rates: at each

@@ -140,20 +140,20 @@ static int check_v2(const char *path, const rdsph_model *m, int *v2, rdsph_err *
         const int role = m->roles ? m->roles[a] : RDSPH_ROLE_BULK_SURFACE;
         if (role > RDSPH_ROLE_BULK || (bulk && role != RDSPH_ROLE_BULK && m->roles))
             return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                                "model '%s': slot '%s' has role %d: %s", m->name,
-                                m->slots[a].name, role,
+                                "model '%s': slot '%s' has role %d: %s", m->name, m->slots[a].name,
+                                role,
                                 bulk ? "every slot of a bulk model is RDSPH_ROLE_BULK"
                                      : "RDSPH_ROLE_BULK_SURFACE, _SURFACE or _BULK are allowed");
         for (int r = 0; r < ns; r++) {
             const unsigned char *rj = m->coupling_j ? m->coupling_j + 2 * ns * r : NULL;
             const unsigned char *rr = m->coupling_r + 2 * ns * r;
-            const int dc = (rj && !bulk && rj[a]) || rr[a], dg = (rj && !bulk && rj[ns + a]) || rr[ns + a];
+            const int dc = (rj && !bulk && rj[a]) || rr[a],
+                      dg = (rj && !bulk && rj[ns + a]) || rr[ns + a];
             if ((dc && role == RDSPH_ROLE_SURFACE) || (dg && (role == RDSPH_ROLE_BULK || bulk)))
                 return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                                     "model '%s': the coupling says a rate of slot '%s' depends "
                                     "on %s of slot '%s', which as %s has none",
-                                    m->name, m->slots[r].name, dc ? "C" : "Gamma",
-                                    m->slots[a].name,
+                                    m->name, m->slots[r].name, dc ? "C" : "Gamma", m->slots[a].name,
                                     role == RDSPH_ROLE_SURFACE ? "a surface-only slot"
                                                                : "a bulk-only slot");
         }
@@ -478,9 +478,17 @@ int rdsph_model_eval1(const rdsph_plugin *p, const double *par, double t, const 
         if (J || R)
             rc = m->rates(par, &env, 1, C, bulk ? NULL : G, bulk ? NULL : (J ? J : Jt), R ? R : Rt);
         if (!rc && (dJdC || dJdG || dRdC || dRdG))
-            rc = m->rates_jacobian(par, &env, 1, C, bulk ? NULL : G, bulk ? NULL : dJdC ? dJdC : t0,
-                                   bulk ? NULL : dJdG ? dJdG : t1, dRdC ? dRdC : t2,
-                                   bulk ? NULL : dRdG ? dRdG : t3);
+            rc = m->rates_jacobian(par, &env, 1, C, bulk ? NULL : G,
+                                   bulk   ? NULL
+                                   : dJdC ? dJdC
+                                          : t0,
+                                   bulk   ? NULL
+                                   : dJdG ? dJdG
+                                          : t1,
+                                   dRdC ? dRdC : t2,
+                                   bulk   ? NULL
+                                   : dRdG ? dRdG
+                                          : t3);
         return rc;
     }
     double S[RDSPH_MODEL_MAX_SLOTS] = {0};

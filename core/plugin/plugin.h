@@ -18,8 +18,9 @@ typedef struct rdsph_plugin {
 /* The role of slot a (RDSPH_ROLE_*; a version-1 model's are all bulk-and-surface). */
 static inline int rdsph_model_role(const rdsph_model *m, int a)
 {
-    return m->roles ? m->roles[a] : m->kind == RDSPH_MODEL_BULK ? RDSPH_ROLE_BULK
-                                                               : RDSPH_ROLE_BULK_SURFACE;
+    return m->roles                      ? m->roles[a]
+           : m->kind == RDSPH_MODEL_BULK ? RDSPH_ROLE_BULK
+                                         : RDSPH_ROLE_BULK_SURFACE;
 }
 
 /* What slot a's rates read (RDSPH_READS_C | RDSPH_READS_G): a version-1

@@ -126,10 +126,9 @@ typedef struct rdsph_model_env {
  * zeroes every array first. */
 typedef int (*rdsph_model_rates_fn)(const double *p, const rdsph_model_env *env, size_t n,
                                     const double *C, const double *G, double *J, double *R);
-typedef int (*rdsph_model_rates_jacobian_fn)(const double *p, const rdsph_model_env *env,
-                                             size_t n, const double *C, const double *G,
-                                             double *dJdC, double *dJdG, double *dRdC,
-                                             double *dRdG);
+typedef int (*rdsph_model_rates_jacobian_fn)(const double *p, const rdsph_model_env *env, size_t n,
+                                             const double *C, const double *G, double *dJdC,
+                                             double *dJdG, double *dRdC, double *dRdG);
 
 /* A conserved combination: sum over slots of wc[a] times the slot's bulk
  * amount plus wg[a] times its surface amount does not change, i.e.
@@ -170,8 +169,8 @@ typedef struct rdsph_model {
     rdsph_model_domain_fn domain;
 
     /* ---- version 2: general chemistry (source/jacobian may then be NULL) ---- */
-    int kind;                    /* RDSPH_MODEL_WALL (0) or RDSPH_MODEL_BULK */
-    const unsigned char *roles;  /* nslots RDSPH_ROLE_*; NULL: all bulk-and-surface */
+    int kind;                   /* RDSPH_MODEL_WALL (0) or RDSPH_MODEL_BULK */
+    const unsigned char *roles; /* nslots RDSPH_ROLE_*; NULL: all bulk-and-surface */
     /* sparsity of J and of R: nslots rows of 2*nslots entries, as coupling
      * (columns C_b, then Gamma_b); exact, the battery checks both ways.  A
      * bulk model gives coupling_r alone, its Gamma columns zero. */
