@@ -9,16 +9,18 @@ src=$(cd "$(dirname "$0")/.." && pwd)
 tmp=$(mktemp -d /tmp/rdsph-abi1.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 n=0 fail=0
-echo "1..8"
+echo "1..10"
 ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
 for p in noflux neumann robin langmuir competitive_langmuir; do
     out=$("$rdsph" check-plugin "$abi1/$p.so" 2>&1)
     case "$out" in *"(ABI 1,"*"8 of 8 checks passed"*) r=0 ;; *) r=1; printf '%s\n' "$out" | tail -3 | sed 's/^/# /' ;; esac
     ok $r "$p built against the ABI 1 header loads as ABI 1 and passes the battery"
 done
-for c in annulus-robin annulus-neumann competitive-adsorption; do
+for c in annulus-robin annulus-neumann competitive-adsorption porous-case3 surface-diffusion-circle; do
     name=$c set="time.end=0.5"; sets="--set output.times=[0.1,0.5]"
     [ $c = competitive-adsorption ] && set="time.end=2" sets=""
+    [ $c = porous-case3 ] && set="time.end=1" sets="--set output.times=[1]"
+    [ $c = surface-diffusion-circle ] && set="time.end=0.5" sets=""
     RDSPH_PLUGIN_PATH=$abi1 "$rdsph" run "$src/cases/$name.yaml" --set "$set" $sets -o "$tmp/$name-1.h5" >/dev/null 2>&1
     r1=$?
     RDSPH_PLUGIN_PATH=$pl "$rdsph" run "$src/cases/$name.yaml" --set "$set" $sets -o "$tmp/$name-2.h5" >/dev/null 2>&1
@@ -33,5 +35,6 @@ for c in annulus-robin annulus-neumann competitive-adsorption; do
         [ "$k" -gt 0 ] || same=1
     fi
     ok $same "$name ($set): the ABI 1 build's fields bitwise those of the ABI 2 build ($k datasets)"
+    rm -f "$tmp/$name-1.h5" "$tmp/$name-2.h5"
 done
 [ $fail -eq 0 ]

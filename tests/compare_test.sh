@@ -18,9 +18,12 @@ out=$("$rdsph" compare "$case" -o walls 2>&1); rc=$?
 ok $? "three wall models share one lattice, phase map and band (counted)"
 [ -f walls/robin.h5 ] && [ -f walls/langmuir.h5 ] && [ -f walls/neumann.h5 ] && [ -f walls/series.csv ] && [ -f walls/profiles.csv ]
 ok $? "one output per variant, series.csv and profiles.csv"
-head -n 1 walls/summary.csv | grep -q '^variant,bulk_mass:A,surface_mass:A,mean_gamma:A,flux_to_surface:A,rms_diff_C:A,wall_s$' \
+head -n 1 walls/summary.csv | grep -q '^variant,bulk_mass:A,surface_mass:A,mean_gamma:A,flux_to_surface:A,rms_diff_C:A,wall_s,converted:A,uptake:wall:A,release:wall:A,surface_gain:wall:A,converted:wall:A$' \
   && [ "$(wc -l < walls/summary.csv)" -eq 4 ]
-ok $? "summary.csv: the variant column first, one row per variant"
+ok $? "summary.csv: the variant column first, one row per variant, the interface's uptake, release, gain and conversion"
+# per interface: a version-1 model's surface gains what the wall took up less what it released
+awk -F, 'NR > 1 { d = $9 - $10 - $11; if (d < 0) d = -d; s = $9 + $10; if (s < 1e-300 || d > 1e-9 * s || $12 != 0) bad = 1 } END { exit bad }' walls/summary.csv
+ok $? "summary.csv: uptake - release = surface gain, nothing converted, for each wall model"
 # the Neumann wall takes q0 = 0.1 per unit length of the circle r = 1: 0.2 pi
 awk -F, '$1 == "neumann" { d = $5 / (0.2 * 3.141592653589793) - 1; if (d < 0) d = -d; print "# neumann flux " $5 " (relative error " d ")"; exit !(d < 0.002) }' walls/summary.csv
 ok $? "Neumann flux into the wall = q0 x 2 pi a within 0.2 % (band area)"

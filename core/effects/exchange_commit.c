@@ -293,10 +293,13 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     }
     for (int a = 0; a < ns; a++)
         rdsph_book(ctx->inflow, RDSPH_MAXSP, x->sp[a], held_in[a]);
-    /* a version-2 model: what the chemistry converted, per slot (the bulk's
-     * loss less the surface's gain), and the uptake and surface gain */
-    for (int a = 0; a < ns && x->v2; a++) {
+    /* the books, per slot: the uptake from the bulk and the release into
+     * it, the surface's gain, and for a version-2 model what its chemistry
+     * converted (the bulk's loss less the surface's gain; a version-1
+     * model converts nothing: its gain is its net uptake) */
+    for (int a = 0; a < ns; a++) {
         double up = 0, rel = 0, gain = 0;
+#pragma omp parallel for schedule(static) reduction(+ : up, rel, gain) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++) {
             const size_t q = (size_t)e * (size_t)ns + (size_t)a;
             const double j = x->deltaj[q] * b->A[e];
@@ -306,7 +309,8 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a), up);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 1, rel);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 2, gain);
-        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_CONV(x->sp[a]), up - rel - gain);
+        if (x->v2)
+            rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_CONV(x->sp[a]), up - rel - gain);
     }
     return 0;
 }

@@ -1,8 +1,8 @@
 /* ledger.c — what chemistry converted, as named columns (effect.h's
- * ledger): per species the mass converted away; per interface whose model
- * gives J and R apart, each slot's uptake from the bulk and release into
- * it, its surface's gain and what was converted (uptake less release less
- * gain); per bulk reaction each slot's
+ * ledger): per species the mass converted away; per interface and slot
+ * the uptake from the bulk and the release into it, the surface's gain and
+ * what was converted (uptake less release less gain: 0 for a version-1
+ * model, whose surface gains what its bulk loses); per bulk reaction each slot's
  * mass produced; and for every conserved combination a model declares, its
  * drift through that model relative to the amounts it moved (round-off
  * where the model keeps its law).  Outputs, the run summary, `rdsph series`
@@ -31,10 +31,8 @@ int rdsph_sim_ledger(const rdsph_sim *s, char (*name)[RDSPH_LEDGER_NAME], double
 {
     const rdsph_case *c = s->c;
     const double *L = s->ledger;
-    int n = 0, any = c->nrx > 0;
-    for (int k = 0; k < c->nif; k++)
-        any |= c->ifc[k].plugin->v2;
-    if (!any)
+    int n = 0;
+    if (c->nif == 0 && c->nrx == 0)
         return 0;
 #define COL(V, ...)                                                                                \
     do {                                                                                           \
@@ -49,8 +47,6 @@ int rdsph_sim_ledger(const rdsph_sim *s, char (*name)[RDSPH_LEDGER_NAME], double
     for (int k = 0; k < c->nif; k++) {
         const rdsph_interface *f = &c->ifc[k];
         const rdsph_model *m = &f->plugin->model;
-        if (!f->plugin->v2)
-            continue;
         double u[RDSPH_MODEL_MAX_SLOTS], g[RDSPH_MODEL_MAX_SLOTS];
         for (int a = 0; a < m->nslots; a++) {
             const char *sp = c->sp[f->slot_species[a]].name;
@@ -59,7 +55,7 @@ int rdsph_sim_ledger(const rdsph_sim *s, char (*name)[RDSPH_LEDGER_NAME], double
             COL(up, "uptake:%s:%s", f->name, sp);
             COL(rel, "release:%s:%s", f->name, sp);
             COL(g[a], "surface_gain:%s:%s", f->name, sp);
-            COL(u[a] - g[a], "converted:%s:%s", f->name, sp);
+            COL(f->plugin->v2 ? u[a] - g[a] : 0.0, "converted:%s:%s", f->name, sp);
         }
         for (int l = 0; l < m->nlaws; l++)
             COL(drift(m, l, u, g, 0), "drift:%s:%s", f->name, m->laws[l].name);
