@@ -277,8 +277,9 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         for (long e = p0; e < p1; e++) {
             const long i = x->list[e];
             const double d = dC[(size_t)(e - p0) * (size_t)ns + (size_t)a];
-            C[i] += d;
-            sum += d * rdsph_vol(vol, i);
+            const double cn = C[i] + d;
+            sum += (cn - C[i]) * rdsph_vol(vol, i); /* the change as stored: the books */
+            C[i] = cn;                              /* then match the field to round-off */
         }
         made[a] = sum * L->V;
     }
