@@ -112,9 +112,9 @@ static void bimolecular(void)
            "A + B -> C vs the GSL ODE: max |C - ODE| to t = 2 is %.2e "
            "(limit 6e-7: about 3 x the measured 2.0e-7)",
            worst);
-    tap_ok(wb <= 7e-15,
+    tap_ok(wb <= 8e-16,
            "A + B -> C: every species' balance with the converted mass %.1e "
-           "(limit 7e-15: 3 x the measured 2.4e-15)",
+           "(limit 8e-16: 2.9 x the measured 2.8e-16)",
            wb);
     const double units = total(&s, 0) + total(&s, 2);
     tap_near(units, s.mass0[0] + s.mass0[2], 5e-15 * s.mass0[0],
