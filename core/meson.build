@@ -35,6 +35,7 @@ core_sources = files(
   'effects/boundaries.c',
   'effects/bulk_diffusion.c',
   'effects/bulk_dirichlet.c',
+  'effects/bulk_walls.c',
   'effects/bulk_diffusion_naive.c',
   'effects/interface_band.c',
   'effects/band_wall.c',

@@ -66,6 +66,10 @@ test('abi1-plugins', find_program('sh'),
      args : [files('abi1_test.sh'), rdsph_exe, abi1_dir, plugin_build_dir],
      depends : abi1_plugins + plugin_targets + [rdsph_exe], suite : 'plugin', protocol : 'tap',
      env : test_env, timeout : 300)
+val_walls = executable('validation_walls', 'validation_walls.c', dependencies : rdsph_dep,
+  include_directories : test_inc, c_args : src_root_arg)
+test('thin-walls', val_walls, suite : 'validation', protocol : 'tap', env : test_env,
+     timeout : 300)
 test('run-profile-series', find_program('sh'),
   args : [files('run_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,

@@ -110,6 +110,7 @@ void rdsph_bulk_diffusion_free(void *state)
     if (!b)
         return;
     free(b->own_dv);
+    free(b->gmask);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save);
     free(b);
@@ -178,6 +179,17 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         }
         b->W[i] = w, mix[i] = (unsigned char)mixed;
     }
+    /* the pairs a thin wall cuts (bulk_walls.c): their particles take
+     * the general path, with the cut entries masked */
+    long *cidx = NULL;
+    uint64_t *cmask = NULL;
+    b->ncut = rdsph_bulk_cuts(L, D, &cidx, &cmask, &b->npair);
+    if (b->ncut < 0) {
+        free(mix);
+        goto oom;
+    }
+    for (long k = 0; k < b->ncut; k++)
+        mix[cidx[k]] = 1;
     for (size_t i = L->w0; i < L->w1; i++) { /* in lattice order */
         if (!mix[i])
             continue;
@@ -193,7 +205,15 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         b->gen[b->ngen++] = (long)i;
     }
     free(mix);
-    if (rows_build(b))
+    b->gmask = calloc(2 * b->ngen + 2, sizeof(uint64_t));
+    for (size_t q = 0, k = 0; b->gmask && q < b->ngen && k < (size_t)b->ncut; q++) {
+        while (k < (size_t)b->ncut && cidx[k] < b->gen[q])
+            k++;
+        if (k < (size_t)b->ncut && cidx[k] == b->gen[q])
+            b->gmask[2 * q] = cmask[2 * k], b->gmask[2 * q + 1] = cmask[2 * k + 1];
+    }
+    free(cidx), free(cmask);
+    if (!b->gmask || rows_build(b))
         goto oom;
     b->dunif = uniform_d(b);
     return b;
@@ -201,6 +221,28 @@ oom:
     rdsph_bulk_diffusion_free(b);
     rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the bulk diffusion of '%s'", S->name);
     return NULL;
+}
+
+int rdsph_bulk_diffusion_cut(const void *state, long i, long off)
+{
+    const bulk *b = state;
+    if (!b->ncut)
+        return 0;
+    long lo = 0, hi = (long)b->ngen;
+    while (lo < hi) {
+        const long mid = lo + (hi - lo) / 2;
+        if (b->gen[mid] < i)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    if (lo >= (long)b->ngen || b->gen[lo] != i)
+        return 0;
+    const rdsph_stencil *st = &b->sc->L.st;
+    for (int k = 0; k < st->n; k++)
+        if (st->off[k] == off)
+            return (int)(b->gmask[2 * lo + (k >> 6)] >> (k & 63) & 1);
+    return 0;
 }
 
 int rdsph_bulk_diffusion_species(const void *state)
@@ -408,8 +450,10 @@ static inline void row_sums(const rdsph_stencil *st, const double *restrict c, d
     }
 }
 
-/* the general path's dC/dt at particle i: mixed diffusivity in its stencil */
-static inline double mixed_rate(const bulk *b, const double *restrict C, long i)
+/* the general path's dC/dt at particle i: mixed diffusivity in its
+ * stencil, or pairs a thin wall cuts (the entries set in cut) */
+static inline double mixed_rate(const bulk *b, const double *restrict C, long i,
+                                const uint64_t *cut)
 {
     const rdsph_stencil *st = &b->sc->L.st;
     const double *restrict D = b->D;
@@ -418,7 +462,7 @@ static inline double mixed_rate(const bulk *b, const double *restrict C, long i)
     for (int k = 0; k < st->n; k++) {
         const long j = i + st->off[k];
         const double sum = di + D[j];
-        if (sum > 0.0)
+        if (sum > 0.0 && !(cut[k >> 6] >> (k & 63) & 1))
             acc += 2.0 * di * D[j] / sum * st->lap[k] * (C[j] - ci);
     }
     return 2 * b->sc->L.V * acc / rdsph_vol(b->vol, i);
@@ -496,7 +540,7 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                         o[x] = twoV * d[x] * (o[x] - w[x] * c[x]);
                 }
                 for (; gq < ge && gen[gq] < (long)(at + (size_t)n); gq++)
-                    o[gen[gq] - (long)at] = mixed_rate(b, C, gen[gq]);
+                    o[gen[gq] - (long)at] = mixed_rate(b, C, gen[gq], b->gmask + 2 * gq);
                 for (; hq < he && hold[hq] < (long)(at + (size_t)n); hq++)
                     o[hold[hq] - (long)at] = 0.0; /* what flows out of them is inflow */
                 double *restrict cn = C1 + at;
@@ -582,8 +626,10 @@ double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
 static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)
 {
     const bulk *b = state;
-    snprintf(buf, len, "%s, %zu mixed-D particles, %zu Dirichlet corrections",
-             sc->c->sp[b->sp].name, b->ngen, b->ndir);
+    snprintf(buf, len,
+             "%s, %zu mixed-D or cut particles, %zu Dirichlet corrections, %ld pairs cut by "
+             "thin walls",
+             sc->c->sp[b->sp].name, b->ngen, b->ndir, b->npair);
 }
 
 const rdsph_effect_type rdsph_bulk_diffusion_type = {

@@ -4,6 +4,8 @@
 #ifndef RDSPH_BULK_DIFFUSION_H
 #define RDSPH_BULK_DIFFUSION_H
 
+#include <stdint.h>
+
 #include "effect.h"
 #include "par/balance.h"
 
@@ -18,7 +20,9 @@ typedef struct bulk {
     double *W; /* fast path: sum of lap over neighbours with D > 0 */
     long *gen; /* particles needing the general (mixed-D) path */
     size_t ngen;
-    size_t ndir; /* Dirichlet corrections: per particle sum w and sum w C0 */
+    uint64_t *gmask;  /* per gen entry, 2 words: its stencil entries a thin wall cuts */
+    long ncut, npair; /* particles with cut pairs, and the pairs (bulk_walls.c) */
+    size_t ndir;      /* Dirichlet corrections: per particle sum w and sum w C0 */
     long *dir_i;
     double *dir_w, *dir_c0;
     long *grow; /* rows' first entries in gen (CSR over lattice rows) */
@@ -33,6 +37,12 @@ typedef struct bulk {
     int book;           /* open scene: book the net inflow */
     int negative;       /* the last failure was a finite C below the floor */
 } bulk;
+
+/* The pairs the geometry cuts (bulk_walls.c): the particles with cut
+ * stencil entries (ascending, in *idx) and their masks (2 words each, in
+ * *mask), the count returned (-1: out of memory) and the pairs in *npairs. */
+long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx, uint64_t **mask,
+                     long *npairs);
 
 /* The Dirichlet corrections of species b->sp (bulk_dirichlet.c): built
  * with the effect, and taken implicitly after each explicit update. */

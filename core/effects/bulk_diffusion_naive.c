@@ -31,7 +31,8 @@ static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                     for (int d = 0; d < 3; d++)
                         r2 += (xi[d] - xj[d]) * (xi[d] - xj[d]);
                     double r = sqrt(r2);
-                    if (r == 0 || r >= 3 * L->h * (1 - 1e-12))
+                    if (r == 0 || r >= 3 * L->h * (1 - 1e-12) ||
+                        rdsph_bulk_diffusion_cut(state, (long)i, j - (long)i))
                         continue;
                     double w, dw;
                     rdsph_kernel_eval(L->kernel, L->dim, r, L->h, &w, &dw);

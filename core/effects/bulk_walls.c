@@ -1,0 +1,171 @@
+/* bulk_walls.c — the pairs the geometry cuts: thin walls.
+ *
+ * The stencil reaches 3 particles (r_c = 3h), so a solid wall one or two
+ * particles thick leaves pairs of fluid particles on its two sides within
+ * reach of each other: eq. (12) lets them exchange straight through the
+ * solid, although both have D > 0 (the harmonic mean closes a pair only
+ * where one end is insoluble).  A sealed pore then fills.
+ *
+ * A pair (i, j) interacts only if i and j are connected through
+ * particles where the species diffuses (D > 0), by face-connected steps
+ * within the 7 x 7 (x 7) window of the stencil around i, or around j (the
+ * cut is symmetric, so the pair's two fluxes stay equal and opposite and
+ * mass is conserved exactly).  A wall of any thickness, flat or at any
+ * angle, that separates the two within that window cuts the pair; a convex
+ * wall that a pair's segment merely clips, with fluid around it, does not,
+ * so curved walls keep their stencil (the validated cases are bitwise as
+ * before).  A corner contact of two solid voxels (a one-voxel wall at 45
+ * degrees) seals, as it does for a face-connected finite-volume model.
+ *
+ * Only particles with an insoluble particle within reach are examined; the
+ * cut ones go to the general path with a mask of their cut stencil entries
+ * (bulk_diffusion.c). */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bulk_diffusion.h"
+
+#define WIN 7 /* the window: the stencil's reach, 3, either side */
+
+/* The entries of i's stencil not reachable from i through D > 0 within
+ * the window around i: bits of m (stencil order). */
+static void unreachable(const rdsph_lattice *L, const double *D, long i, uint64_t *m)
+{
+    const int dim = L->dim, wz = dim == 3 ? WIN : 1, c = WIN / 2;
+    unsigned char seen[WIN * WIN * WIN];
+    int queue[WIN * WIN * WIN];
+    memset(seen, 0, sizeof seen);
+    const long sx = 1, sy = L->N[0], sz = (long)L->N[0] * L->N[1];
+    const int cz = dim == 3 ? c : 0;
+    int head = 0, tail = 0;
+    const int start = (cz * WIN + c) * WIN + c;
+    seen[start] = 1, queue[tail++] = start;
+    while (head < tail) {
+        const int w = queue[head++];
+        const int x = w % WIN, y = (w / WIN) % WIN, z = w / (WIN * WIN);
+        static const int step[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
+                                       {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+        for (int s = 0; s < 2 * dim; s++) {
+            const int nx = x + step[s][0], ny = y + step[s][1], nz = z + step[s][2];
+            if (nx < 0 || nx >= WIN || ny < 0 || ny >= WIN || nz < 0 || nz >= wz)
+                continue;
+            const int nw = (nz * WIN + ny) * WIN + nx;
+            if (seen[nw])
+                continue;
+            const long j = i + (nx - c) * sx + (ny - c) * sy + (nz - cz) * sz;
+            if (!(D[j] > 0))
+                continue;
+            seen[nw] = 1, queue[tail++] = nw;
+        }
+    }
+    m[0] = m[1] = 0;
+    const rdsph_stencil *st = &L->st;
+    for (int q = 0; q < st->n; q++) {
+        const long j = i + st->off[q];
+        if (!(D[j] > 0))
+            continue; /* no flux anyway (the harmonic mean) */
+        const int x = c + (int)lround(st->e[q][0] / L->dx), y = c + (int)lround(st->e[q][1] / L->dx);
+        const int z = cz + (dim == 3 ? (int)lround(st->e[q][2] / L->dx) : 0);
+        if (!seen[(z * WIN + y) * WIN + x])
+            m[q >> 6] |= (uint64_t)1 << (q & 63);
+    }
+}
+
+/* the stencil entry of offset -off[q] */
+static int mirror_of(const rdsph_stencil *st, int q)
+{
+    for (int k = 0; k < st->n; k++)
+        if (st->off[k] == -st->off[q])
+            return k;
+    return -1;
+}
+
+static long find(const long *v, long n, long x)
+{
+    long lo = 0, hi = n;
+    while (lo < hi) {
+        const long mid = lo + (hi - lo) / 2;
+        if (v[mid] < x)
+            lo = mid + 1;
+        else
+            hi = mid;
+    }
+    return lo < n && v[lo] == x ? lo : -1;
+}
+
+long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx_out, uint64_t **mask_out,
+                     long *npairs)
+{
+    const rdsph_stencil *st = &L->st;
+    *idx_out = NULL, *mask_out = NULL, *npairs = 0;
+    /* the candidates: interior particles with D > 0 and an insoluble one in reach */
+    long n = 0, cap = 1024;
+    long *cand = malloc(sizeof(long) * (size_t)cap);
+    if (!cand)
+        return -1;
+    for (size_t i = L->w0; i < L->w1; i++) {
+        if (!rdsph_lat_interior(L, i) || !(D[i] > 0))
+            continue;
+        int near = 0;
+        for (int q = 0; q < st->n && !near; q++)
+            near = !(D[(long)i + st->off[q]] > 0);
+        if (!near)
+            continue;
+        if (n == cap) {
+            long *nc = realloc(cand, sizeof(long) * (size_t)(cap *= 2));
+            if (!nc) {
+                free(cand);
+                return -1;
+            }
+            cand = nc;
+        }
+        cand[n++] = (long)i;
+    }
+    uint64_t *m = calloc(2 * (size_t)n + 2, sizeof(uint64_t));
+    uint64_t *ms = calloc(2 * (size_t)n + 2, sizeof(uint64_t));
+    int *mir = malloc(sizeof(int) * (size_t)(st->n + 1));
+    if (!m || !ms || !mir) {
+        free(cand), free(m), free(ms), free(mir);
+        return -1;
+    }
+    for (int q = 0; q < st->n; q++)
+        mir[q] = mirror_of(st, q);
+#pragma omp parallel for schedule(dynamic, 256)
+    for (long k = 0; k < n; k++)
+        unreachable(L, D, cand[k], m + 2 * k);
+    /* symmetric: a pair is cut if either end cannot reach the other */
+    long cut = 0, pairs = 0;
+#pragma omp parallel for schedule(static) reduction(+ : pairs)
+    for (long k = 0; k < n; k++) {
+        uint64_t *o = ms + 2 * k;
+        o[0] = m[2 * k], o[1] = m[2 * k + 1];
+        for (int q = 0; q < st->n; q++) {
+            const long j = cand[k] + st->off[q];
+            const int mq = mir[q];
+            if (mq < 0 || !(D[j] > 0) || (o[q >> 6] >> (q & 63) & 1))
+                continue;
+            const long kj = find(cand, n, j);
+            uint64_t mj[2];
+            if (kj >= 0)
+                mj[0] = m[2 * kj], mj[1] = m[2 * kj + 1];
+            else if (rdsph_lat_interior(L, (size_t)j)) /* not near a wall, yet it may not see i */
+                unreachable(L, D, j, mj);
+            else /* a ghost: the mirror's own pair decides */
+                mj[0] = mj[1] = 0;
+            if (mj[mq >> 6] >> (mq & 63) & 1)
+                o[q >> 6] |= (uint64_t)1 << (q & 63);
+        }
+        pairs += __builtin_popcountll(o[0]) + __builtin_popcountll(o[1]);
+    }
+    free(m), free(mir);
+    for (long k = 0; k < n; k++) /* keep the cut ones, in order */
+        if (ms[2 * k] | ms[2 * k + 1]) {
+            cand[cut] = cand[k];
+            ms[2 * cut] = ms[2 * k], ms[2 * cut + 1] = ms[2 * k + 1];
+            cut++;
+        }
+    *idx_out = cand, *mask_out = ms, *npairs = pairs / 2;
+    return cut;
+}

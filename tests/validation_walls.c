@@ -1,0 +1,155 @@
+/* validation_walls.c — no flux through solid, whatever its thickness: a
+ * solid plate one, two or three particles thick sealing half of a box,
+ * flat and at 45 degrees, in 2D and 3D, and a generated porous structure
+ * with sealed pores.  The species starts at 1 in a region and 0 elsewhere;
+ * after the run every face-connected region of the pores keeps its mass to
+ * round-off and one that started empty is exactly empty, with the fast
+ * path and its naive twin.  Before the pairs were cut by the
+ * geometry (bulk_walls.c) a one-particle plate let 7 % through. */
+#include "runcase.h"
+#include "tap.h"
+
+/* the face-connected components of the fluid (phase 0): a label per
+ * particle (0: not fluid), their count in *nc */
+static int *components(const rdsph_lattice *L, int *nc)
+{
+    int *lab = calloc(L->np, sizeof(int));
+    size_t *q = malloc(sizeof(size_t) * L->np);
+    const long st[6] = {1, -1, L->N[0], -(long)L->N[0], (long)L->N[0] * L->N[1],
+                        -(long)L->N[0] * L->N[1]};
+    *nc = 0;
+    for (size_t s0 = 0; s0 < L->np; s0++) {
+        if (lab[s0] || !rdsph_lat_interior(L, s0) || L->phase[s0] != 0)
+            continue;
+        size_t h = 0, t = 0;
+        lab[s0] = ++*nc, q[t++] = s0;
+        while (h < t) {
+            const size_t i = q[h++];
+            for (int k = 0; k < 2 * L->dim; k++) {
+                const size_t j = (size_t)((long)i + st[k]);
+                if (!lab[j] && rdsph_lat_interior(L, j) && L->phase[j] == 0)
+                    lab[j] = *nc, q[t++] = j;
+            }
+        }
+    }
+    free(q);
+    return lab;
+}
+
+/* each component's mass of species 0 (m[0..nc]) */
+static void masses(const rdsph_sim *s, const int *lab, int nc, double *m)
+{
+    for (int k = 0; k <= nc; k++)
+        m[k] = 0;
+    for (size_t i = 0; i < s->sc.L.np; i++)
+        if (lab[i])
+            m[lab[i]] += s->st.C[0][i] * s->sc.L.V * rdsph_vol(s->sc.vol[0], (long)i);
+}
+
+/* one scene: the geometry and the initial values given; every
+ * face-connected component of the pores keeps its mass, an empty one stays
+ * exactly empty */
+static void scene(const char *what, int dim, const char *geometry, const char *region, int naive)
+{
+    char text[2400];
+    snprintf(text, sizeof text,
+             "description: %s\n"
+             "dimension: %d\n"
+             "dx: 0.125\n"
+             "domain: {min: [0, 0%s], max: [4, 2%s]}\n"
+             "phases: [gas, solid]\n"
+             "geometry:\n%s"
+             "species:\n"
+             "  - name: A\n"
+             "    diffusivity: {gas: 1.0}\n"
+             "    initial: {gas: 0, regions: [{region: %s, value: 1}]}\n"
+             "time: {end: 0.5}\n"
+             "output: {file: walls.h5}\n",
+             what, dim, dim == 3 ? ", 0" : "", dim == 3 ? ", 1" : "", geometry, region);
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load_flags(&c, &s, "walls.yaml", text, NULL, 0, naive ? RDSPH_SIM_NAIVE : 0) ==
+                    0,
+                "%s: loads", what))
+        return;
+    int nc = 0;
+    int *lab = components(&s.sc.L, &nc);
+    double *m0 = malloc(sizeof(double) * (size_t)(nc + 1)), *m1 = malloc(sizeof(double) * (size_t)(nc + 1));
+    masses(&s, lab, nc, m0);
+    long cut = 0;
+    for (int e = 0; e < s.plan.n; e++)
+        if (s.plan.e[e].type == &rdsph_bulk_diffusion_type) {
+            char d[256];
+            s.plan.e[e].type->describe(s.plan.e[e].state, &s.sc, d, sizeof d);
+            const char *p = strstr(d, "Dirichlet corrections, ");
+            cut = p ? atol(p + strlen("Dirichlet corrections, ")) : -1;
+        }
+    const int ok = rc_advance(&s, 0.5) == 0;
+    masses(&s, lab, nc, m1);
+    int empty = 0, leak = 0, moved = 0;
+    double worst = 0, total = 0;
+    for (int k = 1; k <= nc; k++) {
+        total += m0[k];
+        moved |= m1[k] != m0[k];
+        if (m0[k] == 0)
+            empty++, leak |= m1[k] != 0;
+        else
+            worst = fmax(worst, fabs(m1[k] - m0[k]));
+    }
+    tap_ok(ok && empty > 0 && !leak && moved,
+           "%s%s: %d pore region%s, %d of them empty at the start and exactly empty at t = 0.5 "
+           "(%s pairs cut in the plan: %ld)",
+           what, naive ? " (naive twin)" : "", nc, nc == 1 ? "" : "s", empty,
+           naive ? "fast path's" : "the", cut);
+    tap_ok(ok && worst <= 1e-13 * total, "%s%s: each region's mass kept to %.1e", what,
+           naive ? " (naive twin)" : "", worst / total);
+    free(lab), free(m0), free(m1);
+    rc_free(&c, &s);
+}
+
+int main(void)
+{
+    tap_plan(3 * 2 * 9 + 3 * 2);
+    static const char *const thick[] = {"0.125", "0.25", "0.375"}; /* the 45-degree slab's */
+    for (int t = 0; t < 3; t++)
+        for (int naive = 0; naive < 2; naive++) {
+            char g[600], what[128];
+            /* a flat plate at x = 2, t particles thick */
+            /* particles sit at (i + 1/2) dx: the plate holds t + 1 of them from x = 1.9375 */
+            const double x0 = 1.9375 - 0.06, x1 = 1.9375 + 0.125 * t + 0.06;
+            snprintf(g, sizeof g, "  - {shape: box, min: [%g, -1], max: [%g, 3], phase: solid}\n",
+                     x0, x1);
+            snprintf(what, sizeof what, "flat plate %d particle%s thick (2D)", t + 1, t ? "s" : "");
+            scene(what, 2, g, "{shape: box, max: [1, 3]}", naive);
+            /* at 45 degrees: the slab |(x - 2) - (y - 1)| / sqrt 2 < t/2 */
+            snprintf(g, sizeof g,
+                     "  - shape: difference\n"
+                     "    phase: solid\n"
+                     "    of:\n"
+                     "      - {shape: half-space, point: [%.17g, 1], normal: [0.70710678118654752, "
+                     "-0.70710678118654752]}\n"
+                     "      - {shape: half-space, point: [%.17g, 1], normal: "
+                     "[0.70710678118654752, -0.70710678118654752]}\n",
+                     2 + 0.5 * atof(thick[t]) * 1.4142135623730951,
+                     2 - 0.5 * atof(thick[t]) * 1.4142135623730951);
+            snprintf(what, sizeof what, "45-degree plate %d particle%s thick (2D)", t + 1,
+                     t ? "s" : "");
+            scene(what, 2, g,
+                  "{shape: half-space, point: [1.5, 1], normal: [0.70710678118654752, "
+                  "-0.70710678118654752]}",
+                  naive);
+            snprintf(g, sizeof g,
+                     "  - {shape: box, min: [%g, -1, -1], max: [%g, 3, 2], phase: solid}\n", x0,
+                     x1);
+            snprintf(what, sizeof what, "flat plate %d particle%s thick (3D)", t + 1, t ? "s" : "");
+            scene(what, 3, g, "{shape: box, max: [1, 3, 2]}", naive);
+        }
+    /* a generated structure: the pores with no face-connected path to the
+     * source pore stay empty */
+    for (int naive = 0; naive < 2; naive++)
+        scene("blobs, porosity 0.35 (3D, sealed pores)", 3,
+              "  - {shape: porous, generator: blobs, porosity: 0.35, feature_size: 0.25, seed: 7, "
+              "phase: solid}\n",
+              "{shape: box, max: [0.5, 3, 2]}", naive);
+    return tap_done();
+}
