@@ -105,9 +105,9 @@ ok $? "the two-species model passes check-plugin and is listed from the plugin d
 s=$(rdsph series reaction.h5 2>/dev/null | tail -n 1)
 echo "$s" | awk -F, '{ exit !($3 > 0 && $6 > 0) }' && [ -s reaction.png ]
 ok $? "both species reach the surface, reaction.png drawn: $s"
-has "$(cat walk.log)" "11 of 11 checks passed" && has "$(cat walk.log)" "drift:wall:a_units" &&
+has "$(cat walk.log)" "12 of 12 checks passed" && has "$(cat walk.log)" "drift:wall:a_units" &&
     has "$(cat walk.log)" "converted:wall:A"
-ok $? "the Langmuir-Hinshelwood walk: 11 checks passed, conversion and the laws' drift reported"
+ok $? "the Langmuir-Hinshelwood walk: 12 checks passed, conversion and the laws' drift reported"
 s=$(rdsph series lh.h5 2>/dev/null | tail -n 1)
 echo "$s" | awk -F, '{ exit !($8 > 0.5) }'
 ok $? "the product P accumulates in the gas: $s"

@@ -40,7 +40,7 @@ c=$(printf '%s\n' "$out" | grep -c '^PASS')
 [ $rc -eq 0 ] && [ "$c" -eq 9 ]; ok $? "the correct bulk model passes all 9 checks (got $c PASS lines)"
 out=$("$rdsph" check-plugin "$fx/v2_ok.so"); rc=$?
 c=$(printf '%s\n' "$out" | grep -c '^PASS')
-[ $rc -eq 0 ] && [ "$c" -eq 11 ]; ok $? "the correct version-2 model passes all 11 checks (got $c PASS lines)"
+[ $rc -eq 0 ] && [ "$c" -eq 12 ]; ok $? "the correct version-2 model passes all 12 checks (got $c PASS lines)"
 # plugins that misbehave: the battery runs in a child process and names them
 # (in sanitizer builds the faults must reach rdsph, not the sanitizer's
 # handlers, and a plugin's exit must not turn into a leak report)
@@ -111,7 +111,7 @@ fi
 # tree (against the source tree's header) and pass the battery
 inc=$(cd "$(dirname "$0")/../include" && pwd)
 np=$(mktemp -d /tmp/rdsph-np.XXXXXX)
-for k in wall:11 bulk:9; do
+for k in wall:12 bulk:9; do
     kind=${k%%:*} want=${k#*:}
     (cd "$np" && "$rdsph" new-plugin "my_$kind" --kind "$kind" >/dev/null) &&
         ${CC:-cc} -shared -fPIC -O2 -Wall -Wextra -Werror -I"$inc" -o "$np/my_$kind.so" "$np/my_$kind/my_$kind.c" -lm

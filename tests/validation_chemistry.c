@@ -551,9 +551,92 @@ static void env_inputs(const char *fixtures)
            err[1], log2(err[0] / err[1]));
 }
 
+/* ---- a front at a depositing wall: the wall reading limits increments ---- */
+static void limited(const char *fixtures)
+{
+    static const char front[] =
+        "description: a sharp front at a fast wall\n"
+        "dimension: 2\n"
+        "dx: 0.1\n"
+        "domain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+        "phases: [gas, solid]\n"
+        "geometry:\n"
+        "  - {shape: disk, center: [0, 0], radius: 0.8, phase: solid}\n"
+        "species:\n"
+        "  - {name: a, diffusivity: {gas: 1.0}, initial: \"0.5*(1+tanh(x/0.01))\"}\n"
+        "  - {name: b, diffusivity: {gas: 1.0}, initial: 0.5}\n"
+        "  - {name: p, diffusivity: {gas: 1.0}, initial: 0.0}\n"
+        "interfaces:\n"
+        "  - name: wall\n"
+        "    phases: [gas, solid]\n"
+        "    model: langmuir_hinshelwood\n"
+        "    slots: {a: a, b: b, p: p}\n"
+        "    parameters: {ka_a: 1000, ka_b: 1000, kr: 5, Gmax: 5}\n"
+        "time: {end: 0.5}\n"
+        "output: {file: lim.h5}\n";
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load(&c, &s, "lim.yaml", front, NULL, 0) == 0, "a front at a fast wall loads"))
+        return;
+    const double u0 = s.mass0[0] + s.mass0[2];
+    const int ok = rc_advance(&s, 0.5) == 0;
+    static char name[RDSPH_LEDGER_MAX][RDSPH_LEDGER_NAME];
+    double val[RDSPH_LEDGER_MAX], drift = 0;
+    const int nl = rdsph_sim_ledger(&s, name, val, RDSPH_LEDGER_MAX);
+    for (int q = 0; q < nl; q++)
+        if (!strncmp(name[q], "drift:", 6))
+            drift = fmax(drift, fabs(val[q]));
+    const double units = fabs(total(&s, 0) + total(&s, 2) - u0) / u0;
+    /* before the whole increment was scaled, limiting the bulk's share
+     * alone left the laws' drift at 1.4e-4 */
+    /* measured: drift 2.3e-17, the A units 1.8e-15 */
+    tap_ok(ok && s.ctx.wall_limited > 0 && drift <= 1e-16 && units <= 5e-15,
+           "a front at a fast wall: %ld increments limited at the wall, the laws' drift %.1e "
+           "(limit 1e-16), the A units' total %.1e (limit 5e-15)",
+           s.ctx.wall_limited, drift, units);
+    rc_free(&c, &s);
+    /* a wall model reading positions, implicit (the time.tolerance estimate
+     * calls it too) */
+    char text[1400];
+    snprintf(text, sizeof text,
+             "description: uptake growing along x\n"
+             "dimension: 2\n"
+             "dx: 0.1\n"
+             "domain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+             "phases: [gas, solid]\n"
+             "geometry:\n"
+             "  - {shape: disk, center: [0, 0], radius: 0.8, phase: solid}\n"
+             "species:\n"
+             "  - {name: a, diffusivity: {gas: 1.0}, initial: 1.0}\n"
+             "interfaces:\n"
+             "  - {name: wall, phases: [gas, solid], model: %s/v2_wall_env.so, slots: {a: a}}\n"
+             "time: {end: 0.2}\n"
+             "output: {file: xw.h5}\n",
+             fixtures);
+    const int l = rc_load(&c, &s, "xw.yaml", text, NULL, 0) == 0;
+    const int ok2 = l && rc_advance(&s, 0.2) == 0;
+    /* the uptake grows with x^2: more on the disk's flanks than at its poles */
+    double flank = 0, pole = 0;
+    for (size_t e = 0; ok2 && e < s.sc.band[0]->nbi; e++) {
+        double x[3];
+        rdsph_lat_pos(&s.sc.L, (size_t)s.sc.band[0]->idx[e], x);
+        const double g = s.st.m[0][0][e] / s.sc.band[0]->A[e];
+        if (fabs(x[0]) > 0.7)
+            flank = fmax(flank, g);
+        if (fabs(x[0]) < 0.1)
+            pole = fmax(pole, g);
+    }
+    tap_ok(ok2 && flank > pole,
+           "a wall model reading env->x runs implicit: Gamma %.4f on the "
+           "flanks, %.4f at the poles",
+           flank, pole);
+    if (l)
+        rc_free(&c, &s);
+}
+
 int main(int argc, char **argv)
 {
-    tap_plan(26);
+    tap_plan(29);
     bimolecular();
     lh_held();
     deposition();
@@ -562,8 +645,10 @@ int main(int argc, char **argv)
     flux_face();
     annulus();
     if (argc > 1)
-        env_inputs(argv[1]);
+        env_inputs(argv[1]), limited(argv[1]);
     else
-        tap_skip("the env inputs' test needs the fixture directory as its argument");
+        for (int k = 0; k < 4; k++)
+            tap_skip("the env inputs' and the wall reading's tests need the fixture directory as "
+                     "their argument");
     return tap_done();
 }

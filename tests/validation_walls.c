@@ -15,8 +15,8 @@ static int *components(const rdsph_lattice *L, int *nc)
 {
     int *lab = calloc(L->np, sizeof(int));
     size_t *q = malloc(sizeof(size_t) * L->np);
-    const long st[6] = {1, -1, L->N[0], -(long)L->N[0], (long)L->N[0] * L->N[1],
-                        -(long)L->N[0] * L->N[1]};
+    const long st[6] = {
+        1, -1, L->N[0], -(long)L->N[0], (long)L->N[0] * L->N[1], -(long)L->N[0] * L->N[1]};
     *nc = 0;
     for (size_t s0 = 0; s0 < L->np; s0++) {
         if (lab[s0] || !rdsph_lat_interior(L, s0) || L->phase[s0] != 0)
@@ -74,7 +74,8 @@ static void scene(const char *what, int dim, const char *geometry, const char *r
         return;
     int nc = 0;
     int *lab = components(&s.sc.L, &nc);
-    double *m0 = malloc(sizeof(double) * (size_t)(nc + 1)), *m1 = malloc(sizeof(double) * (size_t)(nc + 1));
+    double *m0 = malloc(sizeof(double) * (size_t)(nc + 1)),
+           *m1 = malloc(sizeof(double) * (size_t)(nc + 1));
     masses(&s, lab, nc, m0);
     long cut = 0;
     for (int e = 0; e < s.plan.n; e++)

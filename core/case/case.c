@@ -190,9 +190,19 @@ static int parse_values(rdsph_case *c, rdsph_err *e, rdsph_node *n, double *val,
                           .col = n->kcol[j],
                           .value = n->keys[j]};
         TRY(rdsph_case_species_of(c, e, &key, &s));
-        TRY(rdsph_num(e, n->kids[j], "concentration", -HUGE_VAL, HUGE_VAL, 0, &val[s]));
+        const int flux = strcmp(what, "'flux'") == 0;
+        TRY(rdsph_num(e, n->kids[j],
+                      flux ? "a flux (mass per area per time into the domain)" : "concentration",
+                      -HUGE_VAL, HUGE_VAL, 0, &val[s]));
+        if (flux && c->sp[s].surface_only)
+            return rdsph_at(e, &key,
+                            "species '%s' is surface_only: it has no bulk for a face to let a "
+                            "flux into",
+                            c->sp[s].name);
         has[s] = 1;
     }
+    if (n->n == 0 && strcmp(what, "'values'"))
+        return rdsph_at(e, n, "%s lists no species: give {SPECIES: value, ...}", what);
     return 0;
 }
 

@@ -50,6 +50,15 @@ int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char 
                         rdsph_err_format(&pe, NULL, quoted, sizeof quoted));
     }
     const rdsph_model *m = &(*pl)->model;
+    const int want_bulk = strcmp(kind, "reaction") == 0;
+    if (want_bulk != (m->kind == RDSPH_MODEL_BULK))
+        return rdsph_at(e, v,
+                        want_bulk ? "model '%s' is a wall model (interface chemistry): name it "
+                                    "under 'interfaces:'; 'reactions:' takes bulk models "
+                                    "(RDSPH_MODEL_BULK, e.g. first_order, bimolecular)"
+                                  : "model '%s' is a bulk model (reactions inside a phase): name "
+                                    "it under 'reactions:', not 'interfaces:'",
+                        m->name);
     /* slots */
     for (int a = 0; a < RDSPH_MODEL_MAX_SLOTS; a++)
         slot_species[a] = -1;
@@ -161,16 +170,15 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         /* roles: a bulk slot needs a species with a bulk, a surface-only
          * species fills a surface-only slot */
         int bulk0 = -1;
-        if (m->kind == RDSPH_MODEL_BULK)
-            return rdsph_at(e, rdsph_node_get(f, "model"),
-                            "model '%s' is a bulk model (reactions inside a phase): name it "
-                            "under 'reactions:', not 'interfaces:'",
-                            m->name);
         for (int a = 0; a < m->nslots; a++) {
             const int role = rdsph_model_role(m, a);
             const rdsph_species *spa = &c->sp[ifc->slot_species[a]];
+            rdsph_node *at = sl ? sl : f; /* the slot's entry, where the case names it */
+            for (int j = 0; sl && j < sl->n; j++)
+                if (!strcmp(sl->keys[j], m->slots[a].name))
+                    at = sl->kids[j];
             if (role != RDSPH_ROLE_SURFACE && spa->surface_only)
-                return rdsph_at(e, sl ? sl : f,
+                return rdsph_at(e, at,
                                 "slot '%s' of model '%s' is %s, but species '%s' is "
                                 "surface_only: map a species with a bulk to it",
                                 m->slots[a].name, m->name,
@@ -242,14 +250,13 @@ int rdsph_case_parse_reactions(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         TRY(rdsph_case_model_use(c, e, f, "reaction", rx->name, &rx->plugin, rx->slot_species,
                                  rx->params));
         const rdsph_model *m = &rx->plugin->model;
-        if (m->kind != RDSPH_MODEL_BULK)
-            return rdsph_at(e, rdsph_node_get(f, "model"),
-                            "model '%s' is a wall model (interface chemistry): name it under "
-                            "'interfaces:'; 'reactions:' takes bulk models (RDSPH_MODEL_BULK, "
-                            "e.g. first_order, bimolecular)",
-                            m->name);
         for (int a = 0; a < m->nslots; a++) {
             const rdsph_species *sp = &c->sp[rx->slot_species[a]];
+            if (sp->surface_only)
+                return rdsph_at(e, rdsph_node_get(f, "slots") ? rdsph_node_get(f, "slots") : f,
+                                "reaction '%s': species '%s' (slot '%s') is surface_only: a bulk "
+                                "reaction needs species with a bulk",
+                                rx->name, sp->name, m->slots[a].name);
             if (!sp->soluble[rx->ph])
                 return rdsph_at(e, rdsph_node_get(f, "slots") ? rdsph_node_get(f, "slots") : f,
                                 "reaction '%s' runs in phase '%s', where species '%s' (slot "

@@ -147,13 +147,17 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         v = rdsph_node_get(s, "surface_only");
         if (v) {
             TRY(rdsph_bool(e, v, "'surface_only'", &sp->surface_only));
-            rdsph_node *d = rdsph_node_get(s, "diffusivity");
-            rdsph_node *ini = rdsph_node_get(s, "initial");
-            if (sp->surface_only && (d || ini))
-                return rdsph_at(e, d ? d : ini,
-                                "species '%s' is surface_only: it has no bulk, so no '%s' "
-                                "(give its surface values with 'initial_surface')",
-                                sp->name, d ? "diffusivity" : "initial");
+            static const char *const bulk_keys[] = {"diffusivity", "initial", "allow_negative",
+                                                    "min_concentration"};
+            for (int k = 0; k < 4 && sp->surface_only; k++) {
+                rdsph_node *d = rdsph_node_get(s, bulk_keys[k]);
+                if (d)
+                    return rdsph_at(e, d,
+                                    "species '%s' is surface_only: it has no bulk, so no '%s' "
+                                    "(its surface values are 'initial_surface' and "
+                                    "'surface_diffusivity')",
+                                    sp->name, bulk_keys[k]);
+            }
         }
         v = rdsph_node_get(s, "diffusivity");
         if (sp->surface_only)

@@ -46,7 +46,8 @@ static const char *kind_name(const rdsph_model *m)
 static const char *role_name(const rdsph_model *m, int a)
 {
     static const char *const names[] = {"bulk-and-surface", "surface-only", "bulk-only"};
-    return names[rdsph_model_role(m, a)];
+    const int r = rdsph_model_role(m, a);
+    return r >= 0 && r <= RDSPH_ROLE_BULK ? names[r] : "?";
 }
 
 /* one coupling table as {"slot": ["C:x", ...], ...} */

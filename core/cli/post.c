@@ -8,7 +8,7 @@
 #include "../util.h"
 #include "cli.h"
 
-#define RDSPH_LEDGER_MAX_COLUMNS 512 /* the chemistry's columns (integrate/ledger.c) */
+#define RDSPH_LEDGER_MAX_COLUMNS 1024 /* the chemistry's columns (integrate/ledger.c) */
 
 /* A vector attribute of n doubles; -1 unless it has exactly n. */
 static int read_attr_vec(hid_t obj, const char *name, double *v, int n)

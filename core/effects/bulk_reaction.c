@@ -220,9 +220,12 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     {
         rx_ws *w = malloc(sizeof *w);
         double *jac = w ? malloc(sizeof(double) * (size_t)(ns * ns) * RX_BLOCK) : NULL;
-        if (!jac)
+        if (!jac) {
             fail = 1;
-        else
+#pragma omp critical(rdsph_reaction_fail)
+            if (fail_i < 0)
+                fail_i = x->n ? x->list[p0] : -1, fail_why = "out of memory in a reaction";
+        } else
             w->jac = jac;
 #pragma omp for schedule(static)
         for (long blk = 0; blk < nblk; blk++) {

@@ -45,8 +45,8 @@ static void unreachable(const rdsph_lattice *L, const double *D, long i, uint64_
     while (head < tail) {
         const int w = queue[head++];
         const int x = w % WIN, y = (w / WIN) % WIN, z = w / (WIN * WIN);
-        static const int step[6][3] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0},
-                                       {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+        static const int step[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
+                                       {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
         for (int s = 0; s < 2 * dim; s++) {
             const int nx = x + step[s][0], ny = y + step[s][1], nz = z + step[s][2];
             if (nx < 0 || nx >= WIN || ny < 0 || ny >= WIN || nz < 0 || nz >= wz)
@@ -66,7 +66,8 @@ static void unreachable(const rdsph_lattice *L, const double *D, long i, uint64_
         const long j = i + st->off[q];
         if (!(D[j] > 0))
             continue; /* no flux anyway (the harmonic mean) */
-        const int x = c + (int)lround(st->e[q][0] / L->dx), y = c + (int)lround(st->e[q][1] / L->dx);
+        const int x = c + (int)lround(st->e[q][0] / L->dx),
+                  y = c + (int)lround(st->e[q][1] / L->dx);
         const int z = cz + (dim == 3 ? (int)lround(st->e[q][2] / L->dx) : 0);
         if (!seen[(z * WIN + y) * WIN + x])
             m[q >> 6] |= (uint64_t)1 << (q & 63);

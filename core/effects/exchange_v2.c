@@ -62,11 +62,20 @@ static int eval(const exchange *x, block_ws *w, size_t n, const rdsph_model_env 
     rdsph_plugin_fn = NULL;
     /* the roles hold whatever the model wrote: no J without a bulk, no R
      * without a surface */
+    const size_t row = sizeof(double) * (size_t)ns * n; /* a slot's row of a Jacobian */
     for (int a = 0; a < ns; a++) {
-        if (x->role[a] == RDSPH_ROLE_SURFACE)
+        if (x->role[a] == RDSPH_ROLE_SURFACE) {
             memset(w->J + (size_t)a * n, 0, sizeof(double) * n);
-        if (x->role[a] == RDSPH_ROLE_BULK)
+            if (jac)
+                memset(w->dJdC + (size_t)a * ns * n, 0, row),
+                    memset(w->dJdG + (size_t)a * ns * n, 0, row);
+        }
+        if (x->role[a] == RDSPH_ROLE_BULK) {
             memset(w->R + (size_t)a * n, 0, sizeof(double) * n);
+            if (jac)
+                memset(w->dRdC + (size_t)a * ns * n, 0, row),
+                    memset(w->dRdG + (size_t)a * ns * n, 0, row);
+        }
     }
     return rc;
 }
@@ -151,7 +160,7 @@ int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt,
         w->done[i] = 0;
     for (;;) {
         const double kappa = stage == 0 ? dt : SD2_G * dt;
-        at.t = env->t + (!newton ? 0 : stage == 1 ? SD2_G * dt : dt); /* c = gamma, 1 */
+        at.t = env->t + (!implicit ? 0 : stage == 1 ? SD2_G * dt : dt); /* c = gamma, 1 */
         for (size_t q = 0; q < v; q++) {
             w->a[q] = w->hb[q] + w->wl[q] / kappa;
             w->cw[q] = w->cb[q] + w->wl[q] * w->q0[q] / kappa;
@@ -229,15 +238,29 @@ long rdsph_exchange_keep_v2(exchange *x, block_ws *w, size_t n, long e0, long wp
 {
     const int ns = x->ns;
     long limited = 0;
-    /* reading the wall, as the version-1 path: no more than a particle holds */
-    for (long p = wp0; p < wp1; p++)
+    /* reading the wall, as the version-1 path: no more than a particle
+     * holds; the entry's whole increment (every slot's dj and dg) shrinks
+     * by one factor, the smallest its limited slots need, so that every
+     * conserved combination the model keeps stays kept */
+    for (long p = wp0; p < wp1; p++) {
+        const size_t i = (size_t)(x->wlist[p] - e0);
+        double f = 1;
         for (int a = 0; a < ns; a++) {
-            const size_t q = (size_t)a * n + (size_t)(x->wlist[p] - e0);
+            const size_t q = (size_t)a * n + i;
             const double c0 = w->C0[q], floor = c0 >= 0 ? 0 : c0;
             if (w->wl[q] > 0 && w->hr[q] > 0 && isfinite(x->cmin[a]) &&
-                c0 - w->u[q] * w->hr[q] < floor)
-                w->u[q] = (c0 - floor) / w->hr[q], limited++;
+                c0 - w->u[q] * w->hr[q] < floor) {
+                const double g = (c0 - floor) / (w->u[q] * w->hr[q]);
+                f = g < f ? g : f;
+                limited++;
+            }
         }
+        if (f < 1) {
+            f = f > 0 ? f : 0;
+            for (int a = 0; a < 2 * ns; a++)
+                w->u[(size_t)a * n + i] *= f;
+        }
+    }
     for (size_t i = 0; i < n; i++)
         for (int a = 0; a < ns; a++) {
             const size_t o = (size_t)(e0 + (long)i) * (size_t)ns + (size_t)a;

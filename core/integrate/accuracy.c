@@ -99,8 +99,13 @@ static double rate(const rdsph_sim *s, int k, size_t i)
         C[a] = s->st.C[sp][b->idx[i]];
         G[a] = fmax(s->st.m[k][a][i] / b->A[i], 0);
     }
-    if (rdsph_model_eval1(f->plugin, f->params, s->st.t, NULL, C, G, NULL, NULL, NULL, NULL, dC,
-                          dG))
+    double x[3];
+    rdsph_lat_pos(&s->sc.L, (size_t)b->idx[i], x);
+    rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
+    const int rc =
+        rdsph_model_eval1(f->plugin, f->params, s->st.t, x, C, G, NULL, NULL, NULL, NULL, dC, dG);
+    rdsph_plugin_fn = NULL;
+    if (rc)
         return 0;
     double lam = 0;
     for (int a = 0; a < ns; a++) {

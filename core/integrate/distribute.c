@@ -57,6 +57,7 @@ void rdsph_sim_collect(rdsph_sim *s)
     if (rdsph_par_on(&s->sc.L)) /* a serial run books into s->inflow itself */
     {
         rdsph_par_sum(&s->sc.L, s->inflow_part, s->inflow, s->c->nsp);
-        rdsph_par_sum(&s->sc.L, s->ledger_part, s->ledger, RDSPH_LEDGER_N);
+        rdsph_par_sum(&s->sc.L, s->inflow_part + RDSPH_MAXSP, s->inflow + RDSPH_MAXSP, s->c->nsp);
+        rdsph_par_sum(&s->sc.L, s->ledger_part, s->ledger, 2 * RDSPH_LEDGER_N);
     }
 }

@@ -9,6 +9,7 @@
  * and `rdsph compare` all read these columns. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "sim.h"
@@ -77,11 +78,13 @@ int rdsph_sim_ledger(const rdsph_sim *s, char (*name)[RDSPH_LEDGER_NAME], double
 
 void rdsph_sim_print_ledger(const rdsph_sim *s, FILE *f)
 {
-    char name[RDSPH_LEDGER_MAX][RDSPH_LEDGER_NAME];
-    double val[RDSPH_LEDGER_MAX];
-    const int n = rdsph_sim_ledger(s, name, val, RDSPH_LEDGER_MAX);
-    if (n <= 0)
+    char(*name)[RDSPH_LEDGER_NAME] = malloc(sizeof *name * RDSPH_LEDGER_MAX);
+    double *val = malloc(sizeof(double) * RDSPH_LEDGER_MAX);
+    const int n = name && val ? rdsph_sim_ledger(s, name, val, RDSPH_LEDGER_MAX) : 0;
+    if (n <= 0) {
+        free(name), free(val);
         return;
+    }
     fprintf(f, "  chemistry (mass; uptake from the bulk into the wall, release back into it):\n");
     for (int i = 0; i < n && i < RDSPH_LEDGER_MAX; i++) {
         if (!strncmp(name[i], "drift:", 6))
@@ -90,4 +93,5 @@ void rdsph_sim_print_ledger(const rdsph_sim *s, FILE *f)
         else
             fprintf(f, "    %-40s %.10g\n", name[i], val[i]);
     }
+    free(name), free(val);
 }

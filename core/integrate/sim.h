@@ -90,7 +90,7 @@ typedef struct rdsph_sim {
  * and values; returns how many there are (0: no chemistry beyond
  * contract-1 exchange). */
 #define RDSPH_LEDGER_NAME 160
-#define RDSPH_LEDGER_MAX  512
+#define RDSPH_LEDGER_MAX  1024 /* above the most there can be (8 + 8 models, 16 slots) */
 int rdsph_sim_ledger(const rdsph_sim *s, char (*name)[RDSPH_LEDGER_NAME], double *val, int max);
 /* The same, printed for the run summary. */
 void rdsph_sim_print_ledger(const rdsph_sim *s, FILE *f);

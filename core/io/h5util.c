@@ -148,9 +148,10 @@ void rdsph_h5_attr_int(hid_t obj, const char *name, long long v)
 /* n values of an attribute array (type: native double or int) */
 int rdsph_h5_attr_vec(hid_t obj, const char *name, hid_t type, hsize_t n, const void *v)
 {
-    if (n == 0)
-        n = 1, v = type == H5T_NATIVE_INT ? (const void *)&(const int){0}
-                                          : (const void *)&(const double){0};
+    static const int izero = 0;
+    static const double dzero = 0;
+    if (n == 0) /* an empty array as one zero */
+        n = 1, v = type == H5T_NATIVE_INT ? (const void *)&izero : (const void *)&dzero;
     hid_t sp = H5Screate_simple(1, &n, NULL);
     hid_t a = H5Acreate2(obj, name, type, sp, H5P_DEFAULT, H5P_DEFAULT);
     herr_t rc = a >= 0 ? H5Awrite(a, type, v) : -1;

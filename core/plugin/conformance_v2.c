@@ -18,8 +18,21 @@ typedef struct v2ctx {
     battery *b;
     const rdsph_plugin *pl;
     int bulk;
-    double pos[3];
 } v2ctx;
+
+/* Each state's own time and position (a model reading env->x at the wrong
+ * index, or the time wrongly, shows as a Jacobian or block-size failure). */
+static double state_time(size_t s)
+{
+    return 0.25 * (double)(s % 7);
+}
+
+static void state_pos(size_t s, double *x)
+{
+    x[0] = 0.1 + 0.37 * (double)(s % 13);
+    x[1] = 0.2 + 0.23 * (double)(s % 7);
+    x[2] = 0.3 + 0.11 * (double)(s % 5);
+}
 
 /* one state s: J, R and the four Jacobians (any may be NULL) */
 static int ev(v2ctx *v, size_t s, const double *c, const double *g, double *J, double *R,
@@ -29,8 +42,10 @@ static int ev(v2ctx *v, size_t s, const double *c, const double *g, double *J, d
     const int ns = b->ns;
     const double *p = b->p + s * (size_t)b->np;
     const size_t q = (size_t)(ns * ns);
+    double x[3];
+    state_pos(s, x);
     rdsph_cf_calling(jac ? "rates_jacobian()" : "rates()");
-    return rdsph_model_eval1(v->pl, p, 0.25 * (double)(s % 7), v->pos, c, g, J, R, jac ? jac : NULL,
+    return rdsph_model_eval1(v->pl, p, state_time(s), x, c, g, J, R, jac ? jac : NULL,
                              jac ? jac + q : NULL, jac ? jac + 2 * q : NULL,
                              jac ? jac + 3 * q : NULL);
 }
@@ -93,6 +108,8 @@ static int blocks(v2ctx *v, size_t bs, double *out)
                 c[rdsph_idx(a, n, i)] = b->C[rdsph_idx(a, NSTATES, s0 + i)];
                 g[rdsph_idx(a, n, i)] = b->G[rdsph_idx(a, NSTATES, s0 + i)];
             }
+        for (size_t i = 0; i < n; i++)
+            state_pos(s0 + i, x + 3 * i);
         memset(J, 0, sizeof(double) * nv), memset(R, 0, sizeof(double) * nv);
         const rdsph_model_env env = {0.5, x};
         rdsph_cf_calling("rates()");
@@ -337,10 +354,45 @@ static void check_positivity(v2ctx *v)
     rdsph_cf_report(b, "positivity", 1, "no species at zero is driven negative by its own rates");
 }
 
+/* a surface-only slot's J and a bulk-only slot's R are 0 at every state
+ * (the core holds them so; a model that writes them means something else:
+ * a product released is a negative J) */
+static void check_roles(v2ctx *v)
+{
+    battery *b = v->b;
+    const rdsph_model *m = b->m;
+    double c[NS], g[NS], J[NS], R[NS];
+    char msg[700], st[512];
+    for (size_t s = 0; s < NSTATES; s++) {
+        state(b, s, c, g);
+        ev(v, s, c, g, J, R, NULL);
+        for (int a = 0; a < b->ns; a++) {
+            const int role = rdsph_model_role(m, a);
+            const double bad = role == RDSPH_ROLE_SURFACE ? J[a]
+                               : role == RDSPH_ROLE_BULK  ? R[a]
+                                                          : 0;
+            if (bad != 0) {
+                rdsph_cf_fmt_state(b, s, st, sizeof st);
+                snprintf(msg, sizeof msg,
+                         "slot '%s' is %s, yet %s_%s = %.6g at state %zu: %s (a product released "
+                         "into the bulk is a negative J)",
+                         m->slots[a].name,
+                         role == RDSPH_ROLE_SURFACE ? "surface-only" : "bulk-only",
+                         role == RDSPH_ROLE_SURFACE ? "J" : "R", m->slots[a].name, bad, s, st);
+                rdsph_cf_report(b, "roles", 0, msg);
+                return;
+            }
+        }
+    }
+    rdsph_cf_report(b, "roles", 1, "no J for a surface-only slot, no R for a bulk-only one");
+}
+
 void rdsph_cf_check_v2(battery *b, const rdsph_plugin *pl)
 {
-    v2ctx v = {b, pl, pl->model.kind == RDSPH_MODEL_BULK, {0.1, 0.2, 0.3}};
+    v2ctx v = {b, pl, pl->model.kind == RDSPH_MODEL_BULK};
     check_finite(&v);
+    if (!v.bulk)
+        check_roles(&v);
     check_blocks(&v);
     if (!v.bulk)
         check_jac(&v, 0);

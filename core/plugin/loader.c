@@ -105,6 +105,16 @@ static int check_v2(const char *path, const rdsph_model *m, int *v2, rdsph_err *
                                 "bulk model '%s' has a NULL rates: a bulk model gives rates() "
                                 "and rates_jacobian()",
                                 m->name);
+        /* a model of one source S: the members of contract 2 mean nothing
+         * without rates() */
+        if (m->abi >= 2 && m->struct_size >= RDSPH_MODEL_V2_SIZE &&
+            (m->roles || m->coupling_j || m->coupling_r || m->rates_jacobian || m->nlaws ||
+             m->laws || m->sinks || m->inputs))
+            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                "model '%s' gives source() but also roles, couplings, laws, sinks "
+                                "or inputs of contract 2, which only a model with rates() and "
+                                "rates_jacobian() has: give rates() (J and R apart) or drop them",
+                                m->name);
         return RDSPH_OK;
     }
     if (!m->rates_jacobian)
@@ -144,6 +154,20 @@ static int check_v2(const char *path, const rdsph_model *m, int *v2, rdsph_err *
                                 role,
                                 bulk ? "every slot of a bulk model is RDSPH_ROLE_BULK"
                                      : "RDSPH_ROLE_BULK_SURFACE, _SURFACE or _BULK are allowed");
+        /* a surface-only slot has no J, a bulk-only one no R (a bulk model's r is its R) */
+        const unsigned char *own = role == RDSPH_ROLE_SURFACE         ? m->coupling_j
+                                   : role == RDSPH_ROLE_BULK && !bulk ? m->coupling_r
+                                                                      : NULL;
+        for (int q = 0; own && q < 2 * ns; q++)
+            if (own[2 * ns * a + q])
+                return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                    "model '%s': slot '%s' is %s, so its %s is 0, but its row of "
+                                    "%s declares a dependence (a product released into the bulk "
+                                    "is a negative J, not an R)",
+                                    m->name, m->slots[a].name,
+                                    role == RDSPH_ROLE_SURFACE ? "surface-only" : "bulk-only",
+                                    role == RDSPH_ROLE_SURFACE ? "J" : "R",
+                                    role == RDSPH_ROLE_SURFACE ? "coupling_j" : "coupling_r");
         for (int r = 0; r < ns; r++) {
             const unsigned char *rj = m->coupling_j ? m->coupling_j + 2 * ns * r : NULL;
             const unsigned char *rr = m->coupling_r + 2 * ns * r;
