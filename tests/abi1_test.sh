@@ -19,7 +19,7 @@ done
 for c in annulus-robin annulus-neumann competitive-adsorption porous-case3 surface-diffusion-circle; do
     name=$c set="time.end=0.5"; sets="--set output.times=[0.1,0.5]"
     [ $c = competitive-adsorption ] && set="time.end=2" sets=""
-    [ $c = porous-case3 ] && set="time.end=1" sets="--set output.times=[1]"
+    [ $c = porous-case3 ] && set="time.end=1" sets="--set output.times=[1] --set dx=1"
     [ $c = surface-diffusion-circle ] && set="time.end=0.5" sets=""
     RDSPH_PLUGIN_PATH=$abi1 "$rdsph" run "$src/cases/$name.yaml" --set "$set" $sets -o "$tmp/$name-1.h5" >/dev/null 2>&1
     r1=$?

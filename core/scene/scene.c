@@ -82,7 +82,7 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
             D[g] = 0.0;
             continue;
         }
-        if (off != 0) {
+        if (off != 0 && !(f >= 0 && c->face[f].has[sp])) { /* a fixed face's value decides */
             sc->open_faces = 1; /* the bulk books what crosses it */
             if (sc->nfluxg[sp] % 1024 == 0) {
                 const size_t cap = sc->nfluxg[sp] + 1024;
