@@ -38,6 +38,9 @@ expect v2_bulk_negative "FAIL positivity: C_a = 0 yet r_a = -0.01 would drive it
 out=$("$rdsph" check-plugin "$fx/v2_bulk_ok.so"); rc=$?
 c=$(printf '%s\n' "$out" | grep -c '^PASS')
 [ $rc -eq 0 ] && [ "$c" -eq 9 ]; ok $? "the correct bulk model passes all 9 checks (got $c PASS lines)"
+expect v2_roles "FAIL roles: slot 'p' is bulk-only, yet R_p = 0.01"
+expect v2_nan "FAIL finite: an error or a non-finite rate or Jacobian at state"
+expect v2_blocks "FAIL block-size: rates() over blocks of 1 differ from one block of 1000"
 out=$("$rdsph" check-plugin "$fx/v2_ok.so"); rc=$?
 c=$(printf '%s\n' "$out" | grep -c '^PASS')
 [ $rc -eq 0 ] && [ "$c" -eq 12 ]; ok $? "the correct version-2 model passes all 12 checks (got $c PASS lines)"
