@@ -83,7 +83,7 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
             continue;
         }
         if (off != 0 && !(f >= 0 && c->face[f].has[sp])) { /* a fixed face's value decides */
-            sc->open_faces = 1; /* the bulk books what crosses it */
+            sc->open_faces = 1;                            /* the bulk books what crosses it */
             if (sc->nfluxg[sp] % 1024 == 0) {
                 const size_t cap = sc->nfluxg[sp] + 1024;
                 long *ng = realloc(sc->fluxg[sp], sizeof(long) * cap);
