@@ -110,7 +110,7 @@ void rdsph_bulk_diffusion_free(void *state)
     if (!b)
         return;
     free(b->own_dv);
-    free(b->gmask);
+    free(b->gmask), free(b->cut_idx), free(b->cut_mask);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save);
     free(b);
@@ -152,6 +152,11 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     b->gen = malloc(sizeof(long) * gcap);
     if (!b->alt || !b->W || !b->gen)
         goto oom;
+    /* the pairs a thin wall cuts (bulk_walls.c), before the Dirichlet
+     * corrections, which must not pair across a wall either */
+    b->ncut = rdsph_bulk_cuts(L, D, &b->cut_idx, &b->cut_mask, &b->npair);
+    if (b->ncut < 0)
+        goto oom;
     if (rdsph_bulk_dirichlet_build(b, err)) {
         rdsph_bulk_diffusion_free(b);
         return NULL;
@@ -179,15 +184,10 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         }
         b->W[i] = w, mix[i] = (unsigned char)mixed;
     }
-    /* the pairs a thin wall cuts (bulk_walls.c): their particles take
-     * the general path, with the cut entries masked */
-    long *cidx = NULL;
-    uint64_t *cmask = NULL;
-    b->ncut = rdsph_bulk_cuts(L, D, &cidx, &cmask, &b->npair);
-    if (b->ncut < 0) {
-        free(mix);
-        goto oom;
-    }
+    /* the pairs a thin wall cuts: their particles take the general path,
+     * with the cut entries masked */
+    long *cidx = b->cut_idx;
+    uint64_t *cmask = b->cut_mask;
     for (long k = 0; k < b->ncut; k++)
         mix[cidx[k]] = 1;
     for (size_t i = L->w0; i < L->w1; i++) { /* in lattice order */
@@ -213,6 +213,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
             b->gmask[2 * q] = cmask[2 * k], b->gmask[2 * q + 1] = cmask[2 * k + 1];
     }
     free(cidx), free(cmask);
+    b->cut_idx = NULL, b->cut_mask = NULL;
     if (!b->gmask || rows_build(b))
         goto oom;
     b->dunif = uniform_d(b);

@@ -20,9 +20,11 @@ typedef struct bulk {
     double *W; /* fast path: sum of lap over neighbours with D > 0 */
     long *gen; /* particles needing the general (mixed-D) path */
     size_t ngen;
-    uint64_t *gmask;  /* per gen entry, 2 words: its stencil entries a thin wall cuts */
-    long ncut, npair; /* particles with cut pairs, and the pairs (bulk_walls.c) */
-    size_t ndir;      /* Dirichlet corrections: per particle sum w and sum w C0 */
+    uint64_t *gmask;    /* per gen entry, 2 words: its stencil entries a thin wall cuts */
+    long ncut, npair;   /* particles with cut pairs, and the pairs (bulk_walls.c) */
+    long *cut_idx;      /* while building: the particles with cut pairs (ascending) ... */
+    uint64_t *cut_mask; /* ... and their masks, for the Dirichlet corrections */
+    size_t ndir;        /* Dirichlet corrections: per particle sum w and sum w C0 */
     long *dir_i;
     double *dir_w, *dir_c0;
     long *grow; /* rows' first entries in gen (CSR over lattice rows) */
@@ -43,6 +45,10 @@ typedef struct bulk {
  * *mask), the count returned (-1: out of memory) and the pairs in *npairs. */
 long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx, uint64_t **mask,
                      long *npairs);
+
+/* The mask of particle i's cut stencil entries while building (2 words),
+ * or NULL where none is cut (bulk_walls.c). */
+const uint64_t *rdsph_bulk_cut_mask(const bulk *b, long i);
 
 /* The Dirichlet corrections of species b->sp (bulk_dirichlet.c): built
  * with the effect, and taken implicitly after each explicit update. */

@@ -42,10 +42,11 @@ int rdsph_bulk_dirichlet_build(bulk *b, rdsph_err *err)
         double xi[3];
         if (entry[i] >= 0 || D[i] <= 0 || rdsph_lat_pos(L, i, xi))
             continue;
+        const uint64_t *cut = rdsph_bulk_cut_mask(b, (long)i); /* pairs a thin wall cuts */
         for (int q = 0; q < st->n; q++) {
             const long j = (long)i + st->off[q];
             const int e = entry[j];
-            if (e < 0 || D[i] + D[j] <= 0)
+            if (e < 0 || D[i] + D[j] <= 0 || (cut && (cut[q >> 6] >> (q & 63) & 1)))
                 continue;
             double xj[3], dj, di;
             rdsph_lat_pos(L, (size_t)j, xj);

@@ -29,6 +29,55 @@
 
 #define WIN 7 /* the window: the stencil's reach, 3, either side */
 
+/* The straight face-connected step paths of each stencil entry, one per
+ * order of the axes (6 in 3D, 2 in 2D), as offsets of the cells after i
+ * (the last is the entry itself): if every cell of one of them has D > 0,
+ * the entry is reachable and needs no search. */
+#define NPERM 6
+#define PLEN  8
+typedef struct paths {
+    int nperm;
+    long off[RDSPH_MAXSTENCIL][NPERM][PLEN];
+    int len[RDSPH_MAXSTENCIL];
+} paths;
+
+static void paths_build(const rdsph_lattice *L, paths *P)
+{
+    static const int perm[NPERM][3] = {{0, 1, 2}, {1, 0, 2}, {0, 2, 1},
+                                       {2, 0, 1}, {1, 2, 0}, {2, 1, 0}};
+    const rdsph_stencil *st = &L->st;
+    const long stride[3] = {1, L->N[0], (long)L->N[0] * L->N[1]};
+    P->nperm = L->dim == 3 ? 6 : 2;
+    for (int q = 0; q < st->n; q++) {
+        int e[3];
+        for (int d = 0; d < 3; d++)
+            e[d] = d < L->dim ? (int)lround(st->e[q][d] / L->dx) : 0;
+        for (int p = 0; p < P->nperm; p++) {
+            long at = 0;
+            int k = 0;
+            for (int a = 0; a < 3; a++) {
+                const int d = perm[p][a], s = e[d] > 0 ? 1 : -1;
+                for (int t = 0; t < abs(e[d]) && k < PLEN; t++)
+                    at += s * stride[d], P->off[q][p][k++] = at;
+            }
+            P->len[q] = k;
+        }
+    }
+}
+
+/* whether one straight step path from i to its entry q has D > 0 throughout */
+static int straight(const paths *P, const double *D, long i, int q)
+{
+    for (int p = 0; p < P->nperm; p++) {
+        int ok = 1;
+        for (int k = 0; k < P->len[q] && ok; k++)
+            ok = D[i + P->off[q][p][k]] > 0;
+        if (ok)
+            return 1;
+    }
+    return 0;
+}
+
 /* The entries of i's stencil not reachable from i through D > 0 within
  * the window around i: bits of m (stencil order). */
 static void unreachable(const rdsph_lattice *L, const double *D, long i, uint64_t *m)
@@ -83,6 +132,40 @@ static int mirror_of(const rdsph_stencil *st, int q)
     return -1;
 }
 
+/* the stencil entry of offset off, or -1 */
+static long entry_of(const rdsph_stencil *st, long off)
+{
+    for (int k = 0; k < st->n; k++)
+        if (st->off[k] == off)
+            return k;
+    return -1;
+}
+
+/* A ghost j of interior i: j's mirror source p and the image i* of i
+ * across the same faces (*ij = i*, *pj = p); -1 if j is not a mirror */
+static int mirror_pair(const rdsph_lattice *L, long i, long j, long *ij, long *pj)
+{
+    long ci[3], cj[3];
+    size_t ri = (size_t)i, rj = (size_t)j;
+    for (int d = 0; d < 3; d++) {
+        ci[d] = (long)(ri % (size_t)L->N[d]), ri /= (size_t)L->N[d];
+        cj[d] = (long)(rj % (size_t)L->N[d]), rj /= (size_t)L->N[d];
+    }
+    for (int d = 0; d < L->dim; d++) {
+        const long lo = L->g[d], hi = L->g[d] + L->n[d];
+        if (cj[d] < lo)
+            cj[d] = 2 * lo - 1 - cj[d], ci[d] = 2 * lo - 1 - ci[d];
+        else if (cj[d] >= hi)
+            cj[d] = 2 * hi - 1 - cj[d], ci[d] = 2 * hi - 1 - ci[d];
+    }
+    for (int d = 0; d < L->dim; d++)
+        if (cj[d] < L->g[d] || cj[d] >= L->g[d] + L->n[d] || ci[d] < 0 || ci[d] >= L->N[d])
+            return -1;
+    *pj = (cj[2] * L->N[1] + cj[1]) * L->N[0] + cj[0];
+    *ij = (ci[2] * L->N[1] + ci[1]) * L->N[0] + ci[0];
+    return 0;
+}
+
 static long find(const long *v, long n, long x)
 {
     long lo = 0, hi = n;
@@ -109,9 +192,11 @@ long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx_out, ui
     for (size_t i = L->w0; i < L->w1; i++) {
         if (!rdsph_lat_interior(L, i) || !(D[i] > 0))
             continue;
-        int near = 0;
-        for (int q = 0; q < st->n && !near; q++)
-            near = !(D[(long)i + st->off[q]] > 0);
+        int near = 0; /* an insoluble particle in reach (not a no-flux face's ghost) */
+        for (int q = 0; q < st->n && !near; q++) {
+            const long j = (long)i + st->off[q];
+            near = !(D[j] > 0) && rdsph_lat_interior(L, (size_t)j);
+        }
         if (!near)
             continue;
         if (n == cap) {
@@ -133,10 +218,31 @@ long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx_out, ui
     }
     for (int q = 0; q < st->n; q++)
         mir[q] = mirror_of(st, q);
+    paths *P = malloc(sizeof *P);
+    if (!P) {
+        free(cand), free(m), free(ms), free(mir);
+        return -1;
+    }
+    paths_build(L, P);
+    /* the search only where a straight step path does not already reach
+     * every entry (most particles beside a smooth wall) */
 #pragma omp parallel for schedule(dynamic, 256)
-    for (long k = 0; k < n; k++)
-        unreachable(L, D, cand[k], m + 2 * k);
-    /* symmetric: a pair is cut if either end cannot reach the other */
+    for (long k = 0; k < n; k++) {
+        int all = 1;
+        for (int q = 0; q < st->n && all; q++)
+            all = !(D[cand[k] + st->off[q]] > 0) || straight(P, D, cand[k], q);
+        if (all)
+            m[2 * k] = m[2 * k + 1] = 0;
+        else
+            unreachable(L, D, cand[k], m + 2 * k);
+    }
+    free(P);
+    /* symmetric: a pair is cut if either end cannot reach the other.  A
+     * neighbour that is not a candidate has nothing insoluble in reach, so
+     * the straight steps from it to i stay inside the stencil, and it sees
+     * i.  A ghost mirrors its source p: the pair (i, ghost) is the mirror
+     * of (p, i*), i* the image of i, and p's own cut of i* decides too (else
+     * the two sides of a symmetry face would cut differently and lose mass) */
     long cut = 0, pairs = 0;
 #pragma omp parallel for schedule(static) reduction(+ : pairs)
     for (long k = 0; k < n; k++) {
@@ -144,18 +250,17 @@ long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx_out, ui
         o[0] = m[2 * k], o[1] = m[2 * k + 1];
         for (int q = 0; q < st->n; q++) {
             const long j = cand[k] + st->off[q];
-            const int mq = mir[q];
-            if (mq < 0 || !(D[j] > 0) || (o[q >> 6] >> (q & 63) & 1))
+            if (!(D[j] > 0) || (o[q >> 6] >> (q & 63) & 1))
                 continue;
-            const long kj = find(cand, n, j);
-            uint64_t mj[2];
-            if (kj >= 0)
-                mj[0] = m[2 * kj], mj[1] = m[2 * kj + 1];
-            else if (rdsph_lat_interior(L, (size_t)j)) /* not near a wall, yet it may not see i */
-                unreachable(L, D, j, mj);
-            else /* a ghost: the mirror's own pair decides */
-                mj[0] = mj[1] = 0;
-            if (mj[mq >> 6] >> (mq & 63) & 1)
+            long p = j, qs = mir[q]; /* whose mask, and which entry of it */
+            if (!rdsph_lat_interior(L, (size_t)j)) {
+                long ij, pj;
+                if (mirror_pair(L, cand[k], j, &ij, &pj))
+                    continue;
+                p = pj, qs = entry_of(st, ij - pj);
+            }
+            const long kj = qs >= 0 ? find(cand, n, p) : -1;
+            if (kj >= 0 && (m[2 * kj + (qs >> 6)] >> (qs & 63) & 1))
                 o[q >> 6] |= (uint64_t)1 << (q & 63);
         }
         pairs += __builtin_popcountll(o[0]) + __builtin_popcountll(o[1]);
@@ -169,4 +274,10 @@ long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx_out, ui
         }
     *idx_out = cand, *mask_out = ms, *npairs = pairs / 2;
     return cut;
+}
+
+const uint64_t *rdsph_bulk_cut_mask(const bulk *b, long i)
+{
+    const long k = b->cut_idx ? find(b->cut_idx, b->ncut, i) : -1;
+    return k >= 0 ? b->cut_mask + 2 * k : NULL;
 }
