@@ -93,7 +93,8 @@ def fields_of(out, wanted):
         return res
     res = []
     for sp in out.species:
-        if sp in out.C:
+        # a surface-only species (soluble nowhere) has no bulk to draw
+        if sp in out.C and out.soluble(sp).any():
             res.append(("C", sp))
         if sp in out.G:
             res.append(("G", sp))
