@@ -229,14 +229,7 @@ int rdsph_bulk_diffusion_cut(const void *state, long i, long off)
     const bulk *b = state;
     if (!b->ncut)
         return 0;
-    long lo = 0, hi = (long)b->ngen;
-    while (lo < hi) {
-        const long mid = lo + (hi - lo) / 2;
-        if (b->gen[mid] < i)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
+    const long lo = rdsph_par_lower(b->gen, (long)b->ngen, i);
     if (lo >= (long)b->ngen || b->gen[lo] != i)
         return 0;
     const rdsph_stencil *st = &b->sc->L.st;

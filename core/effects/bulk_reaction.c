@@ -18,9 +18,6 @@
 
 #define RX_BLOCK 256
 #define RX_NS    RDSPH_MODEL_MAX_SLOTS
-#define RX_SD2_G (1 - 0.70710678118654752)
-
-int rdsph_exchange_solve(int n, double *J, double *r);
 
 typedef struct reaction {
     const rdsph_scene *sc;
@@ -180,12 +177,12 @@ static long rx_block(const reaction *x, rx_ws *w, size_t n, double dt, const rds
     at.t = env->t + dt;
     if (x->sdirk2) {
         rdsph_model_env a1 = *env;
-        a1.t = env->t + RX_SD2_G * dt;
-        long bad = rx_stage(x, w, n, RX_SD2_G * dt, &a1, its, why);
+        a1.t = env->t + RDSPH_SD2_G * dt;
+        long bad = rx_stage(x, w, n, RDSPH_SD2_G * dt, &a1, its, why);
         if (bad < 0) {
             for (size_t q = 0; q < v; q++)
-                w->d1[q] = w->d[q], w->q0[q] = (1 - RX_SD2_G) / RX_SD2_G * w->d1[q];
-            bad = rx_stage(x, w, n, RX_SD2_G * dt, &at, its, why);
+                w->d1[q] = w->d[q], w->q0[q] = (1 - RDSPH_SD2_G) / RDSPH_SD2_G * w->d1[q];
+            bad = rx_stage(x, w, n, RDSPH_SD2_G * dt, &at, its, why);
         }
         int neg = bad >= 0;
         for (size_t q = 0; q < v && !neg; q++)

@@ -123,15 +123,6 @@ static void unreachable(const rdsph_lattice *L, const double *D, long i, uint64_
     }
 }
 
-/* the stencil entry of offset -off[q] */
-static int mirror_of(const rdsph_stencil *st, int q)
-{
-    for (int k = 0; k < st->n; k++)
-        if (st->off[k] == -st->off[q])
-            return k;
-    return -1;
-}
-
 /* the stencil entry of offset off, or -1 */
 static long entry_of(const rdsph_stencil *st, long off)
 {
@@ -166,17 +157,11 @@ static int mirror_pair(const rdsph_lattice *L, long i, long j, long *ij, long *p
     return 0;
 }
 
+/* the position of x in the ascending list v[0, n), or -1 */
 static long find(const long *v, long n, long x)
 {
-    long lo = 0, hi = n;
-    while (lo < hi) {
-        const long mid = lo + (hi - lo) / 2;
-        if (v[mid] < x)
-            lo = mid + 1;
-        else
-            hi = mid;
-    }
-    return lo < n && v[lo] == x ? lo : -1;
+    const long k = rdsph_par_lower(v, n, x);
+    return k < n && v[k] == x ? k : -1;
 }
 
 long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx_out, uint64_t **mask_out,
@@ -217,7 +202,7 @@ long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx_out, ui
         return -1;
     }
     for (int q = 0; q < st->n; q++)
-        mir[q] = mirror_of(st, q);
+        mir[q] = (int)entry_of(st, -st->off[q]);
     paths *P = malloc(sizeof *P);
     if (!P) {
         free(cand), free(m), free(ms), free(mir);

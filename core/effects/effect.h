@@ -209,6 +209,14 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
                     double *cgrad, long *unresolved);
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);
 
+/* The two-stage, L-stable, stiffly accurate SDIRK of order 2 (Alexander
+ * 1977; Hairer & Wanner, Solving ODEs II, IV.6) that the exchange and the
+ * bulk reactions take: gamma = 1 - 1/sqrt 2. */
+#define RDSPH_SD2_G (1 - 0.70710678118654752)
+/* Solve the n x n system J x = r in place (partial pivoting); -1 singular
+ * (exchange.c). */
+int rdsph_exchange_solve(int n, double *J, double *r);
+
 /* OpenMP in the step: a loop over fewer than RDSPH_OMP_GRAIN particles
  * runs on one thread (a barrier costs more than the work, and a thread
  * descheduled on a shared machine would stall the others at every one).

@@ -85,12 +85,7 @@ typedef struct exchange {
     long *bstart, nblocks;
 } exchange;
 
-/* The two-stage, L-stable, stiffly accurate SDIRK of order 2 (Alexander
- * 1977; Hairer & Wanner, Solving ODEs II, IV.6): gamma = 1 - 1/sqrt 2. */
-#define SD2_G (1 - 0.70710678118654752)
-
-/* Solve the n x n system J x = r in place (partial pivoting); -1 singular. */
-int rdsph_exchange_solve(int n, double *J, double *r);
+#define SD2_G RDSPH_SD2_G /* effect.h */
 /* A version-2 model's part of a workspace; -1 when out of memory. */
 int rdsph_exchange_ws_v2(block_ws *w, int ns);
 /* A block's increments under a version-2 model into w->u (exchange_v2.c),

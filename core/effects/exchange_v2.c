@@ -142,6 +142,15 @@ static int negative(const exchange *x, const block_ws *w, size_t n)
     return neg;
 }
 
+/* Every entry back to the start of a stage from zero increments. */
+static void fresh(block_ws *w, size_t n, size_t v)
+{
+    for (size_t q = 0; q < 2 * v; q++)
+        w->u[q] = 0, w->q0[q] = 0;
+    for (size_t i = 0; i < n; i++)
+        w->done[i] = 0;
+}
+
 int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt, int implicit,
                             int wall, const rdsph_model_env *env, int *iters, long *bad, char *what,
                             size_t len)
@@ -154,10 +163,7 @@ int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt,
     rdsph_model_env at = *env; /* env->t: the interval's start; each stage at its own time */
     *iters = 0;
     *bad = -1;
-    for (size_t q = 0; q < 2 * v; q++)
-        w->u[q] = 0, w->q0[q] = 0;
-    for (size_t i = 0; i < n; i++)
-        w->done[i] = 0;
+    fresh(w, n, v);
     for (;;) {
         const double kappa = stage == 0 ? dt : SD2_G * dt;
         at.t = env->t + (!implicit ? 0 : stage == 1 ? SD2_G * dt : dt); /* c = gamma, 1 */
@@ -195,10 +201,7 @@ int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt,
         }
         *iters += it;
         if (left > 0 && stage != 0) { /* a stage Newton cannot solve: backward Euler */
-            for (size_t q = 0; q < 2 * v; q++)
-                w->u[q] = 0, w->q0[q] = 0;
-            for (size_t i = 0; i < n; i++)
-                w->done[i] = 0;
+            fresh(w, n, v);
             left = (int)n, stage = 0;
             continue;
         }
@@ -222,11 +225,8 @@ int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt,
             left = (int)n, stage = 2;
             continue;
         }
-        if (stage == 2 && negative(x, w, n)) {
-            for (size_t q = 0; q < 2 * v; q++)
-                w->u[q] = 0, w->q0[q] = 0;
-            for (size_t i = 0; i < n; i++)
-                w->done[i] = 0;
+        if (stage == 2 && negative(x, w, n)) { /* backward Euler for the block */
+            fresh(w, n, v);
             left = (int)n, stage = 0;
             continue;
         }
