@@ -36,7 +36,8 @@ static int *components(const rdsph_lattice *L, int *nc)
     return lab;
 }
 
-/* each component's mass of species 0 (m[0..nc]) */
+/* each component's mass of species 0 (m[0..nc]), the bulk's and, with an
+ * interface, the surface mass of its band particles (they lie in the gas) */
 static void masses(const rdsph_sim *s, const int *lab, int nc, double *m)
 {
     for (int k = 0; k <= nc; k++)
@@ -44,14 +45,21 @@ static void masses(const rdsph_sim *s, const int *lab, int nc, double *m)
     for (size_t i = 0; i < s->sc.L.np; i++)
         if (lab[i])
             m[lab[i]] += s->st.C[0][i] * s->sc.L.V * rdsph_vol(s->sc.vol[0], (long)i);
+    for (int k = 0; k < s->sc.c->nif; k++) {
+        const rdsph_band *b = s->sc.band[k];
+        for (size_t e = 0; e < b->nbi; e++)
+            if (lab[b->idx[e]])
+                m[lab[b->idx[e]]] += s->st.m[k][0][e];
+    }
 }
 
 /* one scene: the geometry and the initial values given; every
  * face-connected component of the pores keeps its mass, an empty one stays
  * exactly empty */
-static void scene(const char *what, int dim, const char *geometry, const char *region, int naive)
+static void scene(const char *what, int dim, const char *geometry, const char *region, int naive,
+                  int surface)
 {
-    char text[2400];
+    char text[3000];
     snprintf(text, sizeof text,
              "description: %s\n"
              "dimension: %d\n"
@@ -63,9 +71,15 @@ static void scene(const char *what, int dim, const char *geometry, const char *r
              "  - name: A\n"
              "    diffusivity: {gas: 1.0}\n"
              "    initial: {gas: 0, regions: [{region: %s, value: 1}]}\n"
+             "%s"
              "time: {end: 0.5}\n"
              "output: {file: walls.h5}\n",
-             what, dim, dim == 3 ? ", 0" : "", dim == 3 ? ", 1" : "", geometry, region);
+             what, dim, dim == 3 ? ", 0" : "", dim == 3 ? ", 1" : "", geometry, region,
+             surface ? "    surface_diffusivity: 0.5\n"
+                       "interfaces:\n"
+                       "  - {name: wall, phases: [gas, solid], model: langmuir, slots: {species: "
+                       "A}, parameters: {k1: 2.0, k2: 0.5, Gmax: 1.0}}\n"
+                     : "");
     rdsph_case c;
     rdsph_sim s;
     if (!tap_ok(rc_load_flags(&c, &s, "walls.yaml", text, NULL, 0, naive ? RDSPH_SIM_NAIVE : 0) ==
@@ -77,14 +91,17 @@ static void scene(const char *what, int dim, const char *geometry, const char *r
     double *m0 = malloc(sizeof(double) * (size_t)(nc + 1)),
            *m1 = malloc(sizeof(double) * (size_t)(nc + 1));
     masses(&s, lab, nc, m0);
-    long cut = 0;
-    for (int e = 0; e < s.plan.n; e++)
+    long cut = 0, bcut = 0;
+    for (int e = 0; e < s.plan.n; e++) {
+        char d[256] = "";
         if (s.plan.e[e].type == &rdsph_bulk_diffusion_type) {
-            char d[256];
             s.plan.e[e].type->describe(s.plan.e[e].state, &s.sc, d, sizeof d);
             const char *p = strstr(d, "Dirichlet corrections, ");
             cut = p ? atol(p + strlen("Dirichlet corrections, ")) : -1;
         }
+    }
+    if (surface)
+        bcut = s.sc.band[0]->npaircut;
     const int ok = rc_advance(&s, 0.5) == 0;
     masses(&s, lab, nc, m1);
     int empty = 0, leak = 0, moved = 0;
@@ -97,23 +114,27 @@ static void scene(const char *what, int dim, const char *geometry, const char *r
         else
             worst = fmax(worst, fabs(m1[k] - m0[k]));
     }
+    char how[64];
+    snprintf(how, sizeof how, "%s%s", naive ? " (naive twin)" : "",
+             surface ? " (adsorbing walls, surface diffusion)" : "");
     tap_ok(ok && empty > 0 && !leak && moved,
            "%s%s: %d pore region%s, %d of them empty at the start and exactly empty at t = 0.5 "
-           "(%s pairs cut in the plan: %ld)",
-           what, naive ? " (naive twin)" : "", nc, nc == 1 ? "" : "s", empty,
-           naive ? "fast path's" : "the", cut);
-    tap_ok(ok && worst <= 1e-13 * total, "%s%s: each region's mass kept to %.1e", what,
-           naive ? " (naive twin)" : "", worst / total);
+           "(%s pairs cut in the plan: %ld, band pairs cut: %ld)",
+           what, how, nc, nc == 1 ? "" : "s", empty, naive ? "fast path's" : "the", cut, bcut);
+    tap_ok(ok && worst <= 1e-13 * total, "%s%s: each region's mass kept to %.1e", what, how,
+           worst / total);
     free(lab), free(m0), free(m1);
     rc_free(&c, &s);
 }
 
 int main(void)
 {
-    tap_plan(3 * 2 * 9 + 3 * 2);
+    tap_plan(3 * 3 * 9 + 4 * 3);
     static const char *const thick[] = {"0.125", "0.25", "0.375"}; /* the 45-degree slab's */
     for (int t = 0; t < 3; t++)
-        for (int naive = 0; naive < 2; naive++) {
+        for (int v = 0; v < 3; v++) {
+            /* the bulk alone, its naive twin, and with adsorbing walls */
+            const int naive = v == 1, surface = v == 2;
             char g[600], what[128];
             /* a flat plate at x = 2, t particles thick */
             /* particles sit at (i + 1/2) dx: the plate holds t + 1 of them from x = 1.9375 */
@@ -121,7 +142,7 @@ int main(void)
             snprintf(g, sizeof g, "  - {shape: box, min: [%g, -1], max: [%g, 3], phase: solid}\n",
                      x0, x1);
             snprintf(what, sizeof what, "flat plate %d particle%s thick (2D)", t + 1, t ? "s" : "");
-            scene(what, 2, g, "{shape: box, max: [1, 3]}", naive);
+            scene(what, 2, g, "{shape: box, max: [1, 3]}", naive, surface);
             /* at 45 degrees: the slab |(x - 2) - (y - 1)| / sqrt 2 < t/2 */
             snprintf(g, sizeof g,
                      "  - shape: difference\n"
@@ -138,19 +159,19 @@ int main(void)
             scene(what, 2, g,
                   "{shape: half-space, point: [1.5, 1], normal: [0.70710678118654752, "
                   "-0.70710678118654752]}",
-                  naive);
+                  naive, surface);
             snprintf(g, sizeof g,
                      "  - {shape: box, min: [%g, -1, -1], max: [%g, 3, 2], phase: solid}\n", x0,
                      x1);
             snprintf(what, sizeof what, "flat plate %d particle%s thick (3D)", t + 1, t ? "s" : "");
-            scene(what, 3, g, "{shape: box, max: [1, 3, 2]}", naive);
+            scene(what, 3, g, "{shape: box, max: [1, 3, 2]}", naive, surface);
         }
     /* a generated structure: the pores with no face-connected path to the
      * source pore stay empty */
-    for (int naive = 0; naive < 2; naive++)
+    for (int v = 0; v < 4; v++)
         scene("blobs, porosity 0.35 (3D, sealed pores)", 3,
               "  - {shape: porous, generator: blobs, porosity: 0.35, feature_size: 0.25, seed: 7, "
               "phase: solid}\n",
-              "{shape: box, max: [0.5, 3, 2]}", naive);
+              "{shape: box, max: [0.5, 3, 2]}", v & 1, v >> 1);
     return tap_done();
 }

@@ -154,7 +154,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         goto oom;
     /* the pairs a thin wall cuts (bulk_walls.c), before the Dirichlet
      * corrections, which must not pair across a wall either */
-    b->ncut = rdsph_bulk_cuts(L, D, &b->cut_idx, &b->cut_mask, &b->npair);
+    b->ncut = rdsph_pair_cuts(L, D, &b->cut_idx, &b->cut_mask, &b->npair);
     if (b->ncut < 0)
         goto oom;
     if (rdsph_bulk_dirichlet_build(b, err)) {

@@ -40,12 +40,6 @@ typedef struct bulk {
     int negative;       /* the last failure was a finite C below the floor */
 } bulk;
 
-/* The pairs the geometry cuts (bulk_walls.c): the particles with cut
- * stencil entries (ascending, in *idx) and their masks (2 words each, in
- * *mask), the count returned (-1: out of memory) and the pairs in *npairs. */
-long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx, uint64_t **mask,
-                     long *npairs);
-
 /* The mask of particle i's cut stencil entries while building (2 words),
  * or NULL where none is cut (bulk_walls.c). */
 const uint64_t *rdsph_bulk_cut_mask(const bulk *b, long i);

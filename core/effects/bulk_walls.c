@@ -1,4 +1,5 @@
-/* bulk_walls.c — the pairs the geometry cuts: thin walls.
+/* bulk_walls.c — the pairs the geometry cuts: thin walls (the bulk's and
+ * the band's).
  *
  * The stencil reaches 3 particles (r_c = 3h), so a solid wall one or two
  * particles thick leaves pairs of fluid particles on its two sides within
@@ -164,7 +165,7 @@ static long find(const long *v, long n, long x)
     return k < n && v[k] == x ? k : -1;
 }
 
-long rdsph_bulk_cuts(const rdsph_lattice *L, const double *D, long **idx_out, uint64_t **mask_out,
+long rdsph_pair_cuts(const rdsph_lattice *L, const double *D, long **idx_out, uint64_t **mask_out,
                      long *npairs)
 {
     const rdsph_stencil *st = &L->st;
@@ -265,4 +266,67 @@ const uint64_t *rdsph_bulk_cut_mask(const bulk *b, long i)
 {
     const long k = b->cut_idx ? find(b->cut_idx, b->ncut, i) : -1;
     return k >= 0 ? b->cut_mask + 2 * k : NULL;
+}
+
+/* The band's pairs a thin wall cuts: two band particles interact (eq.
+ * (9)-(11), the normals) only where they are connected through the
+ * phase that carries the band (one-sided; both phases of a two-sided
+ * interface) within the stencil's window, as the bulk's pairs are
+ * (bulk_walls.c): the surfaces of the two faces of a wall one or two
+ * particles thick do not exchange their surface mass or average their
+ * concentrations across it. */
+int rdsph_band_cuts(rdsph_band *b, const rdsph_scene *sc, int k)
+{
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_interface *f = &sc->c->ifc[k];
+    const int carry = f->sides == 1 ? f->ph[0] : f->sides == 2 ? f->ph[1] : -1;
+    double *pass = malloc(sizeof(double) * (L->np + 1));
+    if (!pass)
+        return -1;
+    for (size_t i = 0; i < L->np; i++) {
+        const int ph = L->phase[i];
+        pass[i] = carry >= 0 ? ph == carry : ph == f->ph[0] || ph == f->ph[1];
+    }
+    long *idx = NULL, pairs = 0;
+    uint64_t *mask = NULL;
+    const long n = rdsph_pair_cuts(L, pass, &idx, &mask, &pairs);
+    free(pass);
+    if (n < 0)
+        return -1;
+    /* the cut entries among the band's, masks kept to band neighbours */
+    long nc = 0, np = 0;
+    for (long c = 0; c < n; c++) {
+        const int e = b->map[idx[c]];
+        if (e < 0 || (size_t)e >= b->nbi)
+            continue;
+        uint64_t m[2] = {0, 0};
+        for (int q = 0; q < L->st.n; q++)
+            if (rdsph_cut(mask + 2 * c, q) && b->map[idx[c] + L->st.off[q]] >= 0)
+                m[q >> 6] |= (uint64_t)1 << (q & 63);
+        if (!(m[0] | m[1]))
+            continue;
+        idx[nc] = e, mask[2 * nc] = m[0], mask[2 * nc + 1] = m[1];
+        np += __builtin_popcountll(m[0]) + __builtin_popcountll(m[1]);
+        nc++;
+    }
+    (void)pairs;
+    b->ncut = nc, b->npaircut = np / 2;
+    b->cut_e = idx, b->cut_m = mask;
+    return 0;
+}
+
+const uint64_t *rdsph_band_cut_mask(const rdsph_band *b, long e)
+{
+    if (!b->ncut)
+        return NULL;
+    const long k = rdsph_par_lower(b->cut_e, b->ncut, e);
+    return k < b->ncut && b->cut_e[k] == e ? b->cut_m + 2 * k : NULL;
+}
+
+int rdsph_band_pair_cut(const rdsph_lattice *L, const uint64_t *m, long i, long j)
+{
+    for (int q = 0; q < L->st.n; q++)
+        if (L->st.off[q] == j - i)
+            return rdsph_cut(m, q);
+    return 0;
 }

@@ -209,6 +209,28 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
                     double *cgrad, long *unresolved);
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);
 
+/* The pairs the geometry cuts (bulk_walls.c): a pair of particles where
+ * pass > 0 is cut unless the two are connected through particles where
+ * pass > 0 within the stencil's window.  The particles with cut stencil
+ * entries (ascending, in *idx) and their masks (2 words each, in *mask),
+ * the count returned (-1: out of memory) and the pairs in *npairs. */
+long rdsph_pair_cuts(const rdsph_lattice *L, const double *pass, long **idx, uint64_t **mask,
+                     long *npairs);
+/* The pairs of the band of interface k that a thin wall cuts, into b
+ * (scene.h; bulk_walls.c); -1 if out of memory. */
+int rdsph_band_cuts(rdsph_band *b, const rdsph_scene *sc, int k);
+/* The mask of band entry e's cut stencil entries (2 words), or NULL where
+ * none is cut (bulk_walls.c). */
+const uint64_t *rdsph_band_cut_mask(const rdsph_band *b, long e);
+/* Whether the pair (i, j) is set in i's mask m (j in i's stencil; the
+ * naive twins' lookup). */
+int rdsph_band_pair_cut(const rdsph_lattice *L, const uint64_t *m, long i, long j);
+/* Whether stencil entry q is set in the mask m (NULL: none is). */
+static inline int rdsph_cut(const uint64_t *m, int q)
+{
+    return m && (m[q >> 6] >> (q & 63) & 1);
+}
+
 /* The two-stage, L-stable, stiffly accurate SDIRK of order 2 (Alexander
  * 1977; Hairer & Wanner, Solving ODEs II, IV.6) that the exchange and the
  * bulk reactions take: gamma = 1 - 1/sqrt 2. */

@@ -115,6 +115,7 @@ static void band_free(void *state)
     free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm), free(b->ell);
     free(b->As);
     free(b->avg), free(b->blk), free(b->be0), free(b->bits);
+    free(b->cut_e), free(b->cut_m);
     free(b);
 }
 
@@ -477,6 +478,8 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     }
     for (size_t e = 0; e < nb; e++)
         b->src[e] = (long)e;
+    if (rdsph_band_cuts(b, sc, k))
+        goto oom;
     /* normals only where tangential surface diffusion reads them */
     if (want_normals) {
         double *avg = malloc(sizeof(double) * 3 * (b->nb + 1));
@@ -509,9 +512,10 @@ static int band_avg(rdsph_band *b, const rdsph_stencil *st)
 #pragma omp parallel for schedule(static)
     for (long e = 0; e < nbi; e++) {
         double den = st->W0 * b->A[e];
+        const uint64_t *cut = rdsph_band_cut_mask(b, e);
         for (int q = 0; q < st->n; q++) {
             const int j = b->map[b->idx[e] + st->off[q]];
-            if (j >= 0)
+            if (j >= 0 && !rdsph_cut(cut, q))
                 den += st->W[q] * b->A[j];
         }
         b->avg[e] = 1 / den;
@@ -587,9 +591,10 @@ static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg)
         double n[3];
         for (int d = 0; d < 3; d++)
             n[d] = st->W0 * b->nrm[3 * e + d];
+        const uint64_t *cut = rdsph_band_cut_mask(b, (long)e);
         for (int q = 0; q < st->n; q++) {
             int j = b->map[b->idx[e] + st->off[q]];
-            if (j < 0)
+            if (j < 0 || rdsph_cut(cut, q))
                 continue;
             for (int d = 0; d < 3; d++)
                 n[d] += st->W[q] * b->nrm[3 * (size_t)j + d];
@@ -616,8 +621,11 @@ static void band_describe(const void *state, const rdsph_scene *sc, char *buf, s
                  unres);
     else if (b->ell)
         snprintf(wall, sizeof wall, ", reads C at the wall");
-    snprintf(buf, len, "%zu particles, %s%s%s", b->nall ? b->nall : b->nbi,
-             b->onesided ? "one-sided" : "two-sided", b->nrm ? ", normals" : "", wall);
+    char cut[96] = "";
+    if (b->npaircut)
+        snprintf(cut, sizeof cut, ", %ld pairs cut by thin walls", b->npaircut);
+    snprintf(buf, len, "%zu particles, %s%s%s%s", b->nall ? b->nall : b->nbi,
+             b->onesided ? "one-sided" : "two-sided", b->nrm ? ", normals" : "", wall, cut);
 }
 
 const rdsph_effect_type rdsph_interface_band_type = {

@@ -49,6 +49,30 @@ void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f)
     }
 }
 
+/* eq. (11) at band entry e with its cut pairs left out (cut its mask),
+ * from ml in the lattice's layout (0 off the band) */
+static double cut_average(const rdsph_band *b, const rdsph_stencil *st, long e, const uint64_t *cut,
+                          const double *ml)
+{
+    const long i = b->idx[e];
+    double s = st->W0 * ml[i];
+    for (int q = 0; q < st->n; q++)
+        if (!rdsph_cut(cut, q))
+            s += st->W[q] * ml[i + st->off[q]];
+    return s * b->avg[e];
+}
+
+/* The entries with cut pairs, again without them (the sweeps sum the
+ * whole stencil): those this rank holds */
+static void cut_entries(const rdsph_band *b, const rdsph_lattice *L, const double *ml, double *out)
+{
+    for (long c = 0; c < b->ncut; c++) {
+        const long e = b->cut_e[c];
+        if (rdsph_par_owns(L, b->idx[e]))
+            out[e] = cut_average(b, &L->st, e, b->cut_m + 2 * c, ml);
+    }
+}
+
 void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, const long *list,
                                 long n, const double *ml, double *out, rdsph_balance *bal)
 {
@@ -72,6 +96,13 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
             for (long r = r0; r < r1; r++)
                 out[r] = rdsph_lines_dot(&ln, ml + b->idx[list[r]]) * b->avg[list[r]];
         rdsph_balance_done(bal, t0);
+    }
+    for (long c = 0, r = 0; c < b->ncut && r < n; c++) { /* both ascend */
+        const long e = b->cut_e[c];
+        while (r < n && list[r] < e)
+            r++;
+        if (r < n && list[r] == e)
+            out[r] = cut_average(b, &L->st, e, b->cut_m + 2 * c, ml);
     }
 }
 
@@ -199,6 +230,8 @@ void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int n
         for (size_t e = 0; e < b->nb; e++)
             lat[b->idx[e]] = ma[e];
         average_blocks(b, L, lat, G[a], bal);
+        if (b->ncut)
+            cut_entries(b, L, lat, G[a]);
         rdsph_par_halo_list(L, b->idx, (long)b->nbi, G[a]); /* the neighbouring slabs' */
     }
     rdsph_band_mirror(b, ns, G);

@@ -18,7 +18,10 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     for (size_t e = 0; e < b->nbi; e++) {
         double xi[3], num[RDSPH_MODEL_MAX_SLOTS] = {0}, den = 0;
         rdsph_lat_pos(L, (size_t)b->idx[e], xi);
+        const uint64_t *cut = rdsph_band_cut_mask(b, (long)e);
         for (size_t f = 0; f < b->nb; f++) {
+            if (cut && rdsph_band_pair_cut(L, cut, b->idx[e], b->idx[f]))
+                continue;
             double xj[3], r2 = 0;
             rdsph_lat_pos(L, (size_t)b->idx[f], xj);
             for (int d = 0; d < 3; d++)

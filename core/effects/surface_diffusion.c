@@ -152,6 +152,80 @@ static inline void div_block(const surfdiff *sd, long k, int d, int last, double
 #endif
 }
 
+/* The entries with pairs a thin wall cuts (scene.h), again without those
+ * pairs (the sweeps sum the whole stencil): their S_i and den_i over the
+ * band's uncut neighbours, lambda_i (cut_lambda), then eq. (9)
+ * (cut_divergence); a cut pair is left out at both its ends, so the
+ * surface mass stays conserved. */
+static void cut_sums(const surfdiff *sd, long e, const uint64_t *cut, double S[3], double *den)
+{
+    const rdsph_band *b = sd->b;
+    const rdsph_stencil *st = &sd->sc->L.st;
+    const long i = b->idx[e];
+    S[0] = S[1] = S[2] = 0, *den = 0;
+    for (int q = 0; q < st->n; q++) {
+        if (b->map[i + st->off[q]] < 0 || rdsph_cut(cut, q))
+            continue;
+        *den += st->r[q] * st->r[q] * st->lap[q];
+        for (int d = 0; d < 3; d++)
+            S[d] += st->lap[q] * st->e[q][d];
+    }
+}
+
+static void cut_lambda(const surfdiff *sd, double Ds)
+{
+    const rdsph_band *b = sd->b;
+    const rdsph_lattice *L = &sd->sc->L;
+    const rdsph_stencil *st = &L->st;
+    for (long c = 0; c < b->ncut; c++) {
+        const long e = b->cut_e[c], i = b->idx[e];
+        if (!rdsph_par_owns(L, i))
+            continue;
+        const uint64_t *cut = b->cut_m + 2 * c;
+        double S[3], den, g[3] = {0, 0, 0};
+        cut_sums(sd, e, cut, S, &den);
+        for (int q = 0; q < st->n; q++)
+            if (!rdsph_cut(cut, q))
+                for (int d = 0; d < 3; d++)
+                    g[d] += st->lap[q] * st->e[q][d] * sd->glat[i + st->off[q]];
+        const double sc = den > 0 ? Ds * L->dim / den * b->A[e] / L->V : 0;
+        for (int d = 0; d < 3; d++)
+            g[d] = d < L->dim ? (g[d] - sd->glat[i] * S[d]) * sc : 0;
+        if (sd->tangential) {
+            const double *n = b->nrm + 3 * e;
+            const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
+            for (int d = 0; d < L->dim; d++)
+                g[d] -= gn * n[d];
+        }
+        for (int d = 0; d < L->dim; d++)
+            sd->fl[(size_t)d * L->np + (size_t)i] = g[d];
+    }
+}
+
+static void cut_divergence(const surfdiff *sd, double *dm)
+{
+    const rdsph_band *b = sd->b;
+    const rdsph_lattice *L = &sd->sc->L;
+    const rdsph_stencil *st = &L->st;
+    for (long c = 0; c < b->ncut; c++) {
+        const long e = b->cut_e[c], i = b->idx[e];
+        if (!rdsph_par_owns(L, i))
+            continue;
+        const uint64_t *cut = b->cut_m + 2 * c;
+        double S[3], den, t = 0;
+        cut_sums(sd, e, cut, S, &den);
+        for (int d = 0; d < L->dim; d++) {
+            const double *f = sd->fl + (size_t)d * L->np;
+            double td = f[i] * S[d];
+            for (int q = 0; q < st->n; q++)
+                if (!rdsph_cut(cut, q))
+                    td += st->lap[q] * st->e[q][d] * f[i + st->off[q]];
+            t += td;
+        }
+        dm[e] = L->V * L->V * t;
+    }
+}
+
 /* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all
  * entries.  Row-vectorised over the blocks of eight lattice particles that
  * hold interior band entries (as bulk diffusion sweeps lattice rows): each
@@ -195,6 +269,8 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
                     grad_block(sd, k, Ds, 2);
         rdsph_balance_done(&sd->shares[0], t0);
     }
+    if (b->ncut)
+        cut_lambda(sd, Ds);
     rdsph_par_halo(L, sd->fl, L->dim, L->np); /* lambda from the neighbouring slabs */
     double *restrict fx = sd->fl, *restrict fy = fx + L->np, *restrict fz = fy + L->np;
 #pragma omp parallel for schedule(static) if (nb - nbi >= RDSPH_OMP_GRAIN)
@@ -220,6 +296,8 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
         }
         rdsph_balance_done(&sd->shares[1], t0);
     }
+    if (b->ncut)
+        cut_divergence(sd, dm);
 }
 
 void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt)
@@ -406,9 +484,10 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
             if (!(b->bits[k] >> l & 1))
                 continue;
             const long i = b->idx[e];
+            const uint64_t *cut = rdsph_band_cut_mask(b, e);
             double den = 0, S[3] = {0, 0, 0};
             for (int q = 0; q < st->n; q++) { /* the band's neighbours, mirror images included */
-                if (b->map[i + st->off[q]] < 0)
+                if (b->map[i + st->off[q]] < 0 || rdsph_cut(cut, q))
                     continue;
                 den += st->r[q] * st->r[q] * st->lap[q];
                 for (int d = 0; d < 3; d++)

@@ -39,9 +39,11 @@ static void naive_rate(const surfdiff *sd, double Ds, const double *G, double *d
         rdsph_lat_pos(L, (size_t)b->idx[e], xs + 3 * e);
     for (size_t e = 0; e < b->nbi; e++) { /* eq. (10) and the flux */
         double num[3] = {0, 0, 0}, den = 0;
+        const uint64_t *cut = rdsph_band_cut_mask(b, (long)e);
         for (size_t f = 0; f < b->nb; f++) {
             double d[3], r, dw;
-            if (!naive_pair(L, xs, e, f, d, &r, &dw))
+            if (!naive_pair(L, xs, e, f, d, &r, &dw) ||
+                (cut && rdsph_band_pair_cut(L, cut, b->idx[e], b->idx[f])))
                 continue;
             for (int q = 0; q < 3; q++) /* (G_i - G_j) grad_i W_ij */
                 num[q] += (G[e] - G[f]) * d[q] / r * dw;
@@ -69,9 +71,11 @@ static void naive_rate(const surfdiff *sd, double Ds, const double *G, double *d
                 (b->flip[e] >> q & 1 ? -1 : 1) * sd->lam[3 * (size_t)b->src[e] + q];
     for (size_t e = 0; e < b->nbi; e++) { /* eq. (9) */
         double acc = 0;
+        const uint64_t *cut = rdsph_band_cut_mask(b, (long)e);
         for (size_t f = 0; f < b->nb; f++) {
             double d[3], r, dw;
-            if (!naive_pair(L, xs, e, f, d, &r, &dw))
+            if (!naive_pair(L, xs, e, f, d, &r, &dw) ||
+                (cut && rdsph_band_pair_cut(L, cut, b->idx[e], b->idx[f])))
                 continue;
             for (int q = 0; q < 3; q++)
                 acc += (sd->lam[3 * e + q] + sd->lam[3 * f + q]) * d[q] / r * dw / mu;

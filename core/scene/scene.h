@@ -7,6 +7,8 @@
 #ifndef RDSPH_SCENE_H
 #define RDSPH_SCENE_H
 
+#include <stdint.h>
+
 #include <rdsph/model.h>
 
 #include "../case/case.h"
@@ -29,6 +31,13 @@ typedef struct rdsph_band {
     double *As;          /* one-sided: the bulk's sink area (band_wall.c), nbi, or NULL */
     long ell_unresolved; /* band particles with no wall along their normal (ell = 0) */
     double *avg;         /* nbi: 1 / sum_j W_ij A_j of eq. (11) (self included) */
+    /* The band's pairs a thin wall cuts (interface_band.c): the interior
+     * entries whose band neighbours are not all connected to them through
+     * the carrying phase (ascending), with their masks of cut stencil
+     * entries (2 words each); eq. (9)-(11) and the normals skip those pairs */
+    long ncut, npaircut;
+    long *cut_e;
+    uint64_t *cut_m;
     /* The band's blocks for the row-vectorised sweeps (eq. (9)-(11)): the
      * lattice's particles in groups of eight consecutive ones that hold
      * interior band entries, each starting at a band particle (blocks do
