@@ -39,6 +39,7 @@ core_sources = files(
   'effects/bulk_diffusion_naive.c',
   'effects/interface_band.c',
   'effects/band_wall.c',
+  'effects/band_split.c',
   'effects/surface_diffusion.c',
   'effects/surface_diffusion_naive.c',
   'effects/surface_average.c',

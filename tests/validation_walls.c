@@ -127,9 +127,89 @@ static void scene(const char *what, int dim, const char *geometry, const char *r
     rc_free(&c, &s);
 }
 
+/* the band's area of a plate or channel against its faces' exact area:
+ * |A / exact - 1| <= tol */
+static void area_scene(const char *what, int dim, const char *geometry, double exact, double tol)
+{
+    char text[2400];
+    snprintf(text, sizeof text,
+             "description: '%s'\n"
+             "dimension: %d\n"
+             "dx: 0.125\n"
+             "domain: {min: [0, 0%s], max: [4, 2%s]}\n"
+             "phases: [gas, solid]\n"
+             "geometry:\n%s"
+             "species:\n"
+             "  - {name: A, diffusivity: {gas: 1.0}, initial: 1.0}\n"
+             "interfaces:\n"
+             "  - {name: wall, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+             "parameters: {k1: 2.0, k2: 0.5, Gmax: 1.0}}\n"
+             "time: {end: 0.01}\n"
+             "output: {file: walls.h5}\n",
+             what, dim, dim == 3 ? ", 0" : "", dim == 3 ? ", 1" : "", geometry);
+    rdsph_case c;
+    rdsph_sim s;
+    if (!tap_ok(rc_load_flags(&c, &s, "walls.yaml", text, NULL, 0, 0) == 0, "%s: loads", what))
+        return;
+    double a = 0;
+    for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
+        a += s.sc.band[0]->A[e];
+    tap_ok(fabs(a / exact - 1) <= tol, "%s: band area %.5f, exact %.5f (%+.2f %%, limit %.2g %%)",
+           what, a, exact, 100 * (a / exact - 1), 100 * tol);
+    rc_free(&c, &s);
+}
+
+/* a 2D voxel image (32 x 16 over [0,4] x [0,2]) of a 45-degree plate t
+ * voxels thick along x: the voxels with 0 <= x - y - 8 < t */
+static void diagonal_image(const char *path, int t)
+{
+    unsigned char im[16][32];
+    for (int y = 0; y < 16; y++)
+        for (int x = 0; x < 32; x++)
+            im[y][x] = x - y - 8 >= 0 && x - y - 8 < t;
+    FILE *f = fopen(path, "wb");
+    if (f)
+        fwrite(im, 1, sizeof im, f), fclose(f);
+}
+
 int main(void)
 {
-    tap_plan(3 * 3 * 9 + 4 * 3);
+    tap_plan(3 * 3 * 9 + 4 * 3 + 3 * 4 * 2);
+    /* the band's area on both faces of a thin plate (eq. (7) with the
+     * stencil split by the geometry, band_split.c): before, a plate one
+     * particle thick carried 46 % of it, two 92 %, three 96 %; a 45-degree
+     * voxel plate 35 %, 71 %, 83 %; a channel one particle wide 0 */
+    static const double flat[3] = {0.08, 1e-9, 1e-9}; /* limits: 2-3x the measured */
+    static const double diag[3] = {0.10, 0.08, 0.06};
+    for (int t = 0; t < 3; t++) {
+        char g[400], what[128], path[64];
+        const double x0 = 1.9375 - 0.06, x1 = 1.9375 + 0.125 * t + 0.06;
+        snprintf(g, sizeof g, "  - {shape: box, min: [%g, -1], max: [%g, 3], phase: solid}\n", x0,
+                 x1);
+        snprintf(what, sizeof what, "area: flat plate %d particle%s thick (2D)", t + 1,
+                 t ? "s" : "");
+        area_scene(what, 2, g, 4.0, flat[t]);
+        snprintf(g, sizeof g,
+                 "  - {shape: box, min: [%g, -1, -1], max: [%g, 3, 2], phase: solid}\n", x0, x1);
+        snprintf(what, sizeof what, "area: flat plate %d particle%s thick (3D)", t + 1,
+                 t ? "s" : "");
+        area_scene(what, 3, g, 4.0, flat[t]);
+        snprintf(g, sizeof g,
+                 "  - {shape: box, min: [-1, -1], max: [5, 3], phase: solid}\n"
+                 "  - {shape: box, min: [%g, -1], max: [%g, 3], phase: gas}\n",
+                 x0, x1);
+        snprintf(what, sizeof what, "area: channel %d particle%s wide (2D)", t + 1, t ? "s" : "");
+        area_scene(what, 2, g, 4.0, flat[t]);
+        snprintf(path, sizeof path, "walls-diagonal-%d.raw", t + 1);
+        diagonal_image(path, t + 1);
+        snprintf(g, sizeof g,
+                 "  - {shape: image, file: %s, format: raw, dims: [32, 16], dtype: uint8, "
+                 "phase: solid}\n",
+                 path);
+        snprintf(what, sizeof what, "area: 45-degree voxel plate %d voxel%s thick (2D)", t + 1,
+                 t ? "s" : "");
+        area_scene(what, 2, g, 4 * 1.4142135623730951, diag[t]);
+    }
     static const char *const thick[] = {"0.125", "0.25", "0.375"}; /* the 45-degree slab's */
     for (int t = 0; t < 3; t++)
         for (int v = 0; v < 3; v++) {

@@ -223,6 +223,17 @@ long rdsph_pair_cuts(const rdsph_lattice *L, const double *D, long **idx_out, ui
             unreachable(L, D, cand[k], m + 2 * k);
     }
     free(P);
+    /* the candidates whose own search cut something, as bits over the
+     * particles: most of them cut nothing, and the symmetric pass below
+     * looks a neighbour up only where its bit is set */
+    uint64_t *bits = calloc(L->np / 64 + 2, sizeof(uint64_t));
+    if (!bits) {
+        free(cand), free(m), free(ms), free(mir);
+        return -1;
+    }
+    for (long k = 0; k < n; k++)
+        if (m[2 * k] | m[2 * k + 1])
+            bits[cand[k] >> 6] |= (uint64_t)1 << (cand[k] & 63);
     /* symmetric: a pair is cut if either end cannot reach the other.  A
      * neighbour that is not a candidate has nothing insoluble in reach, so
      * the straight steps from it to i stay inside the stencil, and it sees
@@ -245,13 +256,15 @@ long rdsph_pair_cuts(const rdsph_lattice *L, const double *D, long **idx_out, ui
                     continue;
                 p = pj, qs = entry_of(st, ij - pj);
             }
+            if (!(bits[p >> 6] >> (p & 63) & 1))
+                continue;
             const long kj = qs >= 0 ? find(cand, n, p) : -1;
             if (kj >= 0 && (m[2 * kj + (qs >> 6)] >> (qs & 63) & 1))
                 o[q >> 6] |= (uint64_t)1 << (q & 63);
         }
         pairs += __builtin_popcountll(o[0]) + __builtin_popcountll(o[1]);
     }
-    free(m), free(mir);
+    free(m), free(mir), free(bits);
     for (long k = 0; k < n; k++) /* keep the cut ones, in order */
         if (ms[2 * k] | ms[2 * k + 1]) {
             cand[cut] = cand[k];

@@ -209,6 +209,33 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
                     double *cgrad, long *unresolved);
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);
 
+/* A particle whose stencil the geometry splits (band_split.c): the
+ * gradient of the colour of each of its sides, and the side of each
+ * stencil entry of the other colour class (-1 for i's own class). */
+#define RDSPH_BAND_MAXSIDES 8
+typedef struct rdsph_band_side {
+    long i;
+    int n;
+    double g[RDSPH_BAND_MAXSIDES][3];
+    signed char side[RDSPH_MAXSTENCIL];
+} rdsph_band_side;
+/* The window cell of each stencil entry (a row of bits and a bit). */
+typedef struct rdsph_band_cells {
+    unsigned char row[RDSPH_MAXSTENCIL], bit[RDSPH_MAXSTENCIL];
+} rdsph_band_cells;
+void rdsph_band_split_cells(const rdsph_lattice *L, rdsph_band_cells *w);
+/* Whether the geometry splits particle i's stencil for the colour of
+ * phase p0 (1: *s filled; 0: the plain gradient of eq. (7) holds). */
+int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const double *colour,
+                     int p0, size_t i, rdsph_band_side *s);
+
+/* The split particles in ascending order; and their hand-over (one-sided
+ * bands: each side's share of a giver's area to that side's receivers,
+ * added to add). */
+void rdsph_band_split_sort(rdsph_band_side *s, long n);
+void rdsph_band_split_over(const rdsph_lattice *L, const double *area, const unsigned char *to,
+                           const rdsph_band_side *split, long nsplit, double *add);
+
 /* The pairs the geometry cuts (bulk_walls.c): a pair of particles where
  * pass > 0 is cut unless the two are connected through particles where
  * pass > 0 within the stencil's window.  The particles with cut stencil

@@ -270,13 +270,47 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     colour_build(&wk, k);
     double *cgrad = wk.cgrad;
     unsigned char *jump = jump_mask(&wk); /* (the others' gradients are 0: calloc) */
+    /* where the geometry splits the stencil (band_split.c): the sides'
+     * gradients replace eq. (7)'s sum; the largest gives the direction */
+    rdsph_band_side *split = NULL;
+    long nsplit = 0, capsplit = 0;
+    int split_oom = 0;
+    rdsph_band_cells cells;
+    rdsph_band_split_cells(L, &cells);
 #pragma omp parallel for schedule(dynamic, 1024)
     for (size_t i = L->w0; i < L->w1; i++) {
         int ph = L->phase[i];
-        if ((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i) && (!jump || jump[i]))
-            colour_grad(&wk, i, cgrad + 3 * i);
+        if (!((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i) && (!jump || jump[i])))
+            continue;
+        colour_grad(&wk, i, cgrad + 3 * i);
+        rdsph_band_side sd;
+        if (!rdsph_band_split(L, &cells, wk.colour, f->ph[0], i, &sd))
+            continue;
+        int big = 0;
+        double gmax = -1;
+        for (int c = 0; c < sd.n; c++) {
+            const double *g = sd.g[c], m = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+            if (m > gmax)
+                gmax = m, big = c;
+        }
+        for (int d = 0; d < 3; d++)
+            cgrad[3 * i + d] = sd.g[big][d];
+        if (sd.n > 1)
+#pragma omp critical(band_split)
+        {
+            if (nsplit == capsplit) {
+                capsplit = capsplit ? 2 * capsplit : 256;
+                if (rdsph_grow(&split, (size_t)capsplit, sizeof *split))
+                    split_oom = 1, nsplit = 0, capsplit = 0;
+            }
+            if (!split_oom)
+                split[nsplit++] = sd;
+        }
     }
     free(jump);
+    if (split_oom)
+        goto oom;
+    rdsph_band_split_sort(split, nsplit);
     /* the ghost frame mirrors the interior (as the colour does): gradients
      * reflected across each face the ghost lies beyond, so that the
      * averaged normals next to a symmetry plane see the mirrored side
@@ -346,6 +380,23 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     free(reach);
     free(wk.unit);
     wk.unit = NULL;
+    /* a split particle: the sum of its sides' areas */
+    for (long q = 0; q < nsplit; q++) {
+        const rdsph_band_side *sd = split + q;
+        if (!(area[sd->i] > 0))
+            continue;
+        /* along the geometry's normal where it has one (the faces of a
+         * thin plate are parallel), else each side's |gradient| */
+        double x[3], ng[3], a = 0;
+        rdsph_lat_pos(L, (size_t)sd->i, x);
+        const int nrm = wk.analytic && !rdsph_geometry_normal(&sc->geo, wk.p0, x, ng);
+        for (int c = 0; c < sd->n; c++) {
+            const double *g = sd->g[c];
+            a += nrm ? fabs(g[0] * ng[0] + g[1] * ng[1] + g[2] * ng[2])
+                     : sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+        }
+        area[sd->i] = a * L->V;
+    }
     /* ghost areas mirror the interior's, for the one-sided hand-over below
      * (a particle next to a symmetry plane receives from the mirror images
      * as it would from the full domain's particles) */
@@ -401,7 +452,10 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             to[i] = L->phase[i] == carry;
             give[i] = area[i] > 0 && L->phase[i] != carry && rdsph_lat_interior(L, i);
         }
+        for (long q = 0; q < nsplit; q++) /* split givers hand each side its own */
+            give[split[q].i] = 0;
         hand_over(L, area, to, give, f, add);
+        rdsph_band_split_over(L, area, to, split, nsplit, add);
         free(has), free(give), free(f);
 #pragma omp parallel for schedule(static)
         for (size_t i = L->w0; i < L->w1; i++)
@@ -426,8 +480,8 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         b->map[i] = (int)nb;
         nb++;
     }
-    free(area);
-    area = NULL;
+    free(area), free(split);
+    area = NULL, split = NULL;
     b->nbi = nb;
     b->idx = idx, b->A = A; /* as far as the wall needs them */
     int wall_rc = 0;
@@ -496,6 +550,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     return b;
 oom:
     free(idx), free(A), free(gc), free(area), free(wk.colour), free(wk.cgrad), free(wk.unit);
+    free(split);
     band_free(b);
     rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
     return NULL;

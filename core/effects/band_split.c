@@ -1,0 +1,243 @@
+/* band_split.c — the colour gradient where the geometry splits a stencil.
+ *
+ * Eq. (7) sums the colour's jumps over the stencil: c_j - c_i.  Beside a
+ * solid wall one or two particles thick the sum sees the wall's far side,
+ * and the jumps of the two faces cancel: a fluid particle next to a
+ * one-particle plate sees the fluid beyond it as its own phase, the
+ * plate's particles see fluid on both sides, and the band of a flat plate
+ * one particle thick carried 46 % of its area (two particles 92 %, three
+ * 96 %); a fluid channel one particle wide lost its area the same way.
+ *
+ * Here the stencil is split by the geometry, within the window of the
+ * stencil's reach around particle i (face-connected steps, as the cut
+ * pairs of bulk_walls.c):
+ *  - a particle of i's colour class (in the colour's phase or not) that i
+ *    does not reach through its class is behind a wall: it counts as the
+ *    other class, as the wall would if it were thick;
+ *  - the particles of the other class fall into face-connected pieces
+ *    (the two faces' sides); each piece is a side with a gradient of its
+ *    own, in which the other pieces count as i's class.
+ * The area of i is the sum of its sides' |gradient| V: both faces of a
+ * plate particle, both walls of a channel particle.  Where i reaches every
+ * particle of its class and the other class is one piece (every particle
+ * beside a wall thicker than the stencil's reach) nothing changes. */
+#include <math.h>
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "effect.h"
+
+#define SW 7 /* the window: the stencil's reach, 3, either side */
+
+/* row k of r grown by its neighbours' rows and along itself, within pass */
+static inline int grow(const uint8_t *pass, uint8_t *r, int k, int y, int z, int nz)
+{
+    uint8_t v = r[k];
+    if (y > 0)
+        v |= r[k - 1];
+    if (y < SW - 1)
+        v |= r[k + 1];
+    if (z > 0)
+        v |= r[k - SW];
+    if (z < nz - 1)
+        v |= r[k + SW];
+    v &= pass[k];
+    for (uint8_t w = 0; w != v;) /* along the row */
+        w = v, v = (uint8_t)((v | v << 1 | v >> 1) & pass[k]);
+    if (v == r[k])
+        return 0;
+    r[k] = v;
+    return 1;
+}
+
+/* spread the bits of r through the bits of pass, face-connected: sweeps
+ * up and down the rows until nothing changes */
+static void flood(const uint8_t *pass, uint8_t *r, int nz)
+{
+    for (int changed = 1; changed;) {
+        changed = 0;
+        for (int z = 0; z < nz; z++)
+            for (int y = 0; y < SW; y++)
+                changed |= grow(pass, r, z * SW + y, y, z, nz);
+        for (int z = nz - 1; z >= 0; z--)
+            for (int y = SW - 1; y >= 0; y--)
+                changed |= grow(pass, r, z * SW + y, y, z, nz);
+    }
+}
+
+void rdsph_band_split_cells(const rdsph_lattice *L, rdsph_band_cells *w)
+{
+    const int c = SW / 2;
+    for (int q = 0; q < L->st.n; q++) {
+        const int x = (int)lround(L->st.e[q][0] / L->dx), y = (int)lround(L->st.e[q][1] / L->dx);
+        const int z = L->dim == 3 ? (int)lround(L->st.e[q][2] / L->dx) + c : 0;
+        w->row[q] = (unsigned char)(z * SW + y + c), w->bit[q] = (unsigned char)(x + c);
+    }
+}
+
+int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const double *colour,
+                     int p0, size_t i, rdsph_band_side *s)
+{
+    const rdsph_stencil *st = &L->st;
+    const int nz = L->dim == 3 ? SW : 1, c = SW / 2, cz = L->dim == 3 ? c : 0;
+    const long sy = L->N[0], sz = (long)L->N[0] * L->N[1];
+    const int mine = L->phase[i] == p0;
+    /* nothing to split without the other class in the stencil: every entry
+     * is then reached along the stencil's ball */
+    int any = 0;
+    for (int q = 0; q < st->n && !any; q++)
+        any = (L->phase[(long)i + st->off[q]] == p0) != mine;
+    if (!any)
+        return 0;
+    /* the window's cells of i's class, and of the other, as rows of bits */
+    uint8_t cls[SW * SW], oth[SW * SW];
+    for (int z = 0; z < nz; z++)
+        for (int y = 0; y < SW; y++) {
+            uint8_t m = 0;
+            const long j0 = (long)i + (y - c) * sy + (z - cz) * sz - c;
+            for (int x = 0; x < SW; x++)
+                m |= (uint8_t)(((L->phase[j0 + x] == p0) == mine) << x);
+            cls[z * SW + y] = m, oth[z * SW + y] = (uint8_t)(~m & 0x7f);
+        }
+    /* i's class as i reaches it */
+    uint8_t reach[SW * SW];
+    memset(reach, 0, sizeof reach);
+    reach[cz * SW + c] = (uint8_t)(1u << c);
+    flood(cls, reach, nz);
+    /* the other class's pieces that hold stencil entries */
+    uint8_t piece[RDSPH_BAND_MAXSIDES][SW * SW];
+    int n = 0, behind = 0;
+    memset(s->side, -1, sizeof s->side);
+    for (int q = 0; q < st->n; q++) {
+        const int row = w->row[q], bit = w->bit[q];
+        if (cls[row] >> bit & 1) {
+            behind |= !(reach[row] >> bit & 1);
+            continue;
+        }
+        int k = 0;
+        while (k < n && !(piece[k][row] >> bit & 1))
+            k++;
+        if (k == n) {
+            if (n == RDSPH_BAND_MAXSIDES) {
+                k = n - 1; /* (more pieces than sides: the last takes them) */
+            } else {
+                memset(piece[n], 0, sizeof piece[n]);
+                piece[n][row] = (uint8_t)(1u << bit);
+                flood(oth, piece[n], nz);
+                n++;
+            }
+        }
+        s->side[q] = (signed char)k;
+    }
+    if (n == 0 || (n == 1 && !behind))
+        return 0;
+    /* an entry of i's class behind a wall: the side of the first particle of
+     * the other class on the segment from i to it */
+    for (int q = 0; q < st->n; q++) {
+        const int row = w->row[q], bit = w->bit[q];
+        if (!(cls[row] >> bit & 1) || (reach[row] >> bit & 1))
+            continue;
+        int k = -1;
+        for (int t = 1; t < 16 && k < 0; t++) {
+            const int x = (int)lround(t / 16.0 * st->e[q][0] / L->dx) + c,
+                      y = (int)lround(t / 16.0 * st->e[q][1] / L->dx) + c;
+            const int z = L->dim == 3 ? (int)lround(t / 16.0 * st->e[q][2] / L->dx) + c : 0;
+            const int r = z * SW + y;
+            if (oth[r] >> x & 1)
+                for (int p = 0; p < n && k < 0; p++)
+                    if (piece[p][r] >> x & 1)
+                        k = p;
+        }
+        if (k < 0) { /* (the segment slips between cells: the nearest entry's side) */
+            double best = HUGE_VAL;
+            for (int p = 0; p < st->n; p++) {
+                if (s->side[p] < 0)
+                    continue;
+                const int rp = w->row[p], bp = w->bit[p];
+                if (cls[rp] >> bp & 1)
+                    continue;
+                double d2 = 0;
+                for (int d = 0; d < 3; d++)
+                    d2 += (st->e[p][d] - st->e[q][d]) * (st->e[p][d] - st->e[q][d]);
+                if (d2 < best)
+                    best = d2, k = s->side[p];
+            }
+        }
+        s->side[q] = (signed char)(k < 0 ? 0 : k);
+    }
+    /* each side's gradient */
+    s->i = (long)i, s->n = n;
+    const double ci = colour[i], other = mine ? 0.0 : 1.0;
+    memset(s->g, 0, sizeof s->g);
+    for (int q = 0; q < st->n; q++) {
+        const int row = w->row[q], bit = w->bit[q];
+        const long j = (long)i + st->off[q];
+        const int own = cls[row] >> bit & 1, reached = reach[row] >> bit & 1;
+        const double cj = own && !reached ? other : colour[j];
+        const double w = L->V * (cj - ci) * st->lap[q];
+        for (int k = 0; k < n; k++)
+            if (s->side[q] < 0 || s->side[q] == k || (own && reached))
+                for (int d = 0; d < 3; d++)
+                    s->g[k][d] += w * st->e[q][d];
+    }
+    for (int q = 0; q < st->n; q++) { /* entries of i's class: no side of their own */
+        const int row = w->row[q], bit = w->bit[q];
+        if (cls[row] >> bit & 1)
+            s->side[q] = -1;
+    }
+    return 1;
+}
+
+static int side_order(const void *a, const void *b)
+{
+    const long x = ((const rdsph_band_side *)a)->i, y = ((const rdsph_band_side *)b)->i;
+    return (x > y) - (x < y);
+}
+
+void rdsph_band_split_sort(rdsph_band_side *s, long n)
+{
+    if (n > 1)
+        qsort(s, (size_t)n, sizeof *s, side_order);
+}
+
+/* The hand-over of the split givers (band_split.c): each side's share of
+ * the giver's area (in proportion to the side's gradient) to the
+ * receivers on that side, in proportion to W_ij A_i; a share meant for a
+ * mirror image goes to its source.  In the split list's order. */
+void rdsph_band_split_over(const rdsph_lattice *L, const double *area, const unsigned char *to,
+                       const rdsph_band_side *split, long nsplit, double *add)
+{
+    const rdsph_stencil *st = &L->st;
+    for (long k = 0; k < nsplit; k++) {
+        const rdsph_band_side *sd = split + k;
+        const long j = sd->i;
+        if (!(area[j] > 0) || to[j] || j < (long)L->w0 || j >= (long)L->w1)
+            continue;
+        double gs[RDSPH_BAND_MAXSIDES], wsum[RDSPH_BAND_MAXSIDES] = {0}, gt = 0;
+        for (int q = 0; q < st->n; q++) {
+            const long i = j + st->off[q];
+            if (sd->side[q] >= 0 && to[i] && area[i] > 0)
+                wsum[sd->side[q]] += st->W[q] * area[i];
+        }
+        for (int c = 0; c < sd->n; c++) { /* (a side with no receiver: the others take it) */
+            gs[c] = sqrt(sd->g[c][0] * sd->g[c][0] + sd->g[c][1] * sd->g[c][1] +
+                         sd->g[c][2] * sd->g[c][2]);
+            gt += wsum[c] > 0 ? gs[c] : 0;
+        }
+        for (int q = 0; q < st->n; q++) {
+            const long i = j + st->off[q];
+            const int c = sd->side[q];
+            if (c < 0 || !to[i] || !(area[i] > 0) || !(wsum[c] > 0) || !(gt > 0))
+                continue;
+            long t = i;
+            if (!rdsph_lat_interior(L, (size_t)i)) {
+                const long g = rdsph_par_lower(L->ghost, (long)L->nghost, i);
+                if (g >= (long)L->nghost || L->ghost[g] != i)
+                    continue;
+                t = L->gsrc[g];
+            }
+            add[t] += area[j] * gs[c] / gt * st->W[q] * area[i] / wsum[c];
+        }
+    }
+}
