@@ -255,6 +255,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     rdsph_band *b = calloc(1, sizeof *b);
     double *area = NULL, *A = NULL, *gc = NULL;
     long *idx = NULL;
+    rdsph_band_side *split = NULL; /* the particles whose stencil the geometry splits */
     if (!b)
         goto oom;
     b->onesided = f->sides != 3;
@@ -272,7 +273,6 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     unsigned char *jump = jump_mask(&wk); /* (the others' gradients are 0: calloc) */
     /* where the geometry splits the stencil (band_split.c): the sides'
      * gradients replace eq. (7)'s sum; the largest gives the direction */
-    rdsph_band_side *split = NULL;
     long nsplit = 0, capsplit = 0;
     int split_oom = 0;
     rdsph_band_cells cells;
