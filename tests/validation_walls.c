@@ -129,7 +129,15 @@ static void scene(const char *what, int dim, const char *geometry, const char *r
 
 /* the band's area of a plate or channel against its faces' exact area:
  * |A / exact - 1| <= tol */
-static void area_scene(const char *what, int dim, const char *geometry, double exact, double tol)
+static const char *const solid_wall =
+    "phases: [gas, solid]\n"
+    "species:\n"
+    "  - {name: A, diffusivity: {gas: 1.0}, initial: 1.0}\n"
+    "interfaces:\n"
+    "  - {name: wall, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+    "parameters: {k1: 2.0, k2: 0.5, Gmax: 1.0}}\n";
+
+static double area_of(const char *what, int dim, const char *geometry, const char *phases)
 {
     char text[2400];
     snprintf(text, sizeof text,
@@ -137,26 +145,34 @@ static void area_scene(const char *what, int dim, const char *geometry, double e
              "dimension: %d\n"
              "dx: 0.125\n"
              "domain: {min: [0, 0%s], max: [4, 2%s]}\n"
-             "phases: [gas, solid]\n"
-             "geometry:\n%s"
-             "species:\n"
-             "  - {name: A, diffusivity: {gas: 1.0}, initial: 1.0}\n"
-             "interfaces:\n"
-             "  - {name: wall, phases: [gas, solid], model: langmuir, slots: {species: A}, "
-             "parameters: {k1: 2.0, k2: 0.5, Gmax: 1.0}}\n"
+             "geometry:\n%s%s"
              "time: {end: 0.01}\n"
              "output: {file: walls.h5}\n",
-             what, dim, dim == 3 ? ", 0" : "", dim == 3 ? ", 1" : "", geometry);
+             what, dim, dim == 3 ? ", 0" : "", dim == 3 ? ", 1" : "", geometry, phases);
     rdsph_case c;
     rdsph_sim s;
     if (!tap_ok(rc_load_flags(&c, &s, "walls.yaml", text, NULL, 0, 0) == 0, "%s: loads", what))
-        return;
+        return NAN;
     double a = 0;
     for (size_t e = 0; e < s.sc.band[0]->nbi; e++)
         a += s.sc.band[0]->A[e];
+    rc_free(&c, &s);
+    return a;
+}
+
+static void area_scene_in(const char *what, int dim, const char *geometry, const char *phases,
+                          double exact, double tol)
+{
+    const double a = area_of(what, dim, geometry, phases);
+    if (isnan(a))
+        return;
     tap_ok(fabs(a / exact - 1) <= tol, "%s: band area %.5f, exact %.5f (%+.2f %%, limit %.2g %%)",
            what, a, exact, 100 * (a / exact - 1), 100 * tol);
-    rc_free(&c, &s);
+}
+
+static void area_scene(const char *what, int dim, const char *geometry, double exact, double tol)
+{
+    area_scene_in(what, dim, geometry, solid_wall, exact, tol);
 }
 
 /* a 2D voxel image (32 x 16 over [0,4] x [0,2]) of a 45-degree plate t
@@ -174,13 +190,14 @@ static void diagonal_image(const char *path, int t)
 
 int main(void)
 {
-    tap_plan(3 * 3 * 9 + 4 * 3 + 3 * 4 * 2);
+    tap_plan(3 * 3 * 9 + 4 * 3 + 3 * 5 * 2 + 3);
     /* the band's area on both faces of a thin plate (eq. (7) with the
      * stencil split by the geometry, band_split.c): before, a plate one
      * particle thick carried 46 % of it, two 92 %, three 96 %; a 45-degree
      * voxel plate 35 %, 71 %, 83 %; a channel one particle wide 0 */
     static const double flat[3] = {0.08, 1e-9, 1e-9}; /* limits: 2-3x the measured */
     static const double diag[3] = {0.10, 0.08, 0.06};
+    static const double film[3] = {0.08, 1e-9, 1e-9};
     for (int t = 0; t < 3; t++) {
         char g[400], what[128], path[64];
         const double x0 = 1.9375 - 0.06, x1 = 1.9375 + 0.125 * t + 0.06;
@@ -209,7 +226,37 @@ int main(void)
         snprintf(what, sizeof what, "area: 45-degree voxel plate %d voxel%s thick (2D)", t + 1,
                  t ? "s" : "");
         area_scene(what, 2, g, 4 * 1.4142135623730951, diag[t]);
+        /* a film of gas t particles thick between a liquid and a solid: the
+         * gas-liquid interface is one face (the solid is no side of it) */
+        snprintf(g, sizeof g,
+                 "  - {shape: box, min: [-1, -1], max: [1.8775, 3], phase: liquid}\n"
+                 "  - {shape: box, min: [%g, -1], max: [5, 3], phase: solid}\n",
+                 x1);
+        snprintf(what, sizeof what, "area: gas film %d particle%s thick on a solid (2D)", t + 1,
+                 t ? "s" : "");
+        area_scene_in(what, 2, g,
+                      "phases: [gas, liquid, solid]\n"
+                      "species:\n"
+                      "  - {name: A, diffusivity: {gas: 1.0, liquid: 0.5}, initial: 1.0}\n"
+                      "interfaces:\n"
+                      "  - {name: gl, phases: [gas, liquid], model: robin, slots: {species: A}, "
+                      "parameters: {K: 1.0, Ceq: 0.5}}\n",
+                      2.0, film[t]);
     }
+    /* a plate thinner than a particle off the particles' centres, and its
+     * mirror image: the same area (the faces' order does not decide) */
+    const double a = area_of(
+                     "area: plate 0.12 thick at 1.8675 (2D)", 2,
+                     "  - {shape: box, min: [1.8675, -1], max: [1.9875, 3], phase: solid}\n",
+                     solid_wall),
+                 b = area_of(
+                     "area: plate 0.12 thick at 1.8875 (2D)", 2,
+                     "  - {shape: box, min: [1.8875, -1], max: [2.0075, 3], phase: solid}\n",
+                     solid_wall);
+    tap_ok(fabs(a - b) <= 1e-12 * a && fabs(a / 4 - 1) <= 0.31,
+           "area: a plate 0.12 thick off the centres and its mirror image: %.6f and %.6f (exact 4, "
+           "limit 31 %%)",
+           a, b);
     static const char *const thick[] = {"0.125", "0.25", "0.375"}; /* the 45-degree slab's */
     for (int t = 0; t < 3; t++)
         for (int v = 0; v < 3; v++) {

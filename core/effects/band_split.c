@@ -77,12 +77,12 @@ void rdsph_band_split_cells(const rdsph_lattice *L, rdsph_band_cells *w)
 }
 
 int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const double *colour,
-                     int p0, size_t i, rdsph_band_side *s)
+                     int p0, int p1, size_t i, rdsph_band_side *s)
 {
     const rdsph_stencil *st = &L->st;
     const int nz = L->dim == 3 ? SW : 1, c = SW / 2, cz = L->dim == 3 ? c : 0;
     const long sy = L->N[0], sz = (long)L->N[0] * L->N[1];
-    const int mine = L->phase[i] == p0;
+    const int mine = L->phase[i] == p0, partner = mine ? p1 : p0;
     /* nothing to split without the other class in the stencil: every entry
      * is then reached along the stencil's ball */
     int any = 0;
@@ -91,14 +91,17 @@ int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const do
     if (!any)
         return 0;
     /* the window's cells of i's class, and of the other, as rows of bits */
-    uint8_t cls[SW * SW], oth[SW * SW];
+    uint8_t cls[SW * SW], oth[SW * SW], part[SW * SW]; /* part: the interface's other phase */
     for (int z = 0; z < nz; z++)
         for (int y = 0; y < SW; y++) {
-            uint8_t m = 0;
+            uint8_t m = 0, pm = 0;
             const long j0 = (long)i + (y - c) * sy + (z - cz) * sz - c;
-            for (int x = 0; x < SW; x++)
-                m |= (uint8_t)(((L->phase[j0 + x] == p0) == mine) << x);
-            cls[z * SW + y] = m, oth[z * SW + y] = (uint8_t)(~m & 0x7f);
+            for (int x = 0; x < SW; x++) {
+                const int ph = L->phase[j0 + x];
+                m |= (uint8_t)(((ph == p0) == mine) << x);
+                pm |= (uint8_t)((ph == partner) << x);
+            }
+            cls[z * SW + y] = m, oth[z * SW + y] = (uint8_t)(~m & 0x7f), part[z * SW + y] = pm;
         }
     /* i's class as i reaches it */
     uint8_t reach[SW * SW];
@@ -131,6 +134,18 @@ int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const do
         s->side[q] = (signed char)k;
     }
     if (n == 0 || (n == 1 && !behind))
+        return 0;
+    /* the sides are the pieces that hold the interface's other phase; a
+     * piece of a third phase only (a solid behind a film of gas on a
+     * liquid) is no side of this interface: its entries count for none */
+    int map[RDSPH_BAND_MAXSIDES], ns = 0;
+    for (int k = 0; k < n; k++) {
+        int has = 0;
+        for (int r = 0; r < SW * nz && !has; r++)
+            has = (piece[k][r] & part[r]) != 0;
+        map[k] = has ? ns++ : -2;
+    }
+    if (ns == 0)
         return 0;
     /* an entry of i's class behind a wall: the side of the first particle of
      * the other class on the segment from i to it */
@@ -166,10 +181,15 @@ int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const do
         }
         s->side[q] = (signed char)(k < 0 ? 0 : k);
     }
+    for (int q = 0; q < st->n; q++) /* pieces to sides */
+        if (s->side[q] >= 0)
+            s->side[q] = (signed char)map[s->side[q]];
     /* each side's gradient */
+    n = ns;
     s->i = (long)i, s->n = n;
     const double ci = colour[i], other = mine ? 0.0 : 1.0;
     memset(s->g, 0, sizeof s->g);
+    memset(s->a, 0, sizeof s->a);
     for (int q = 0; q < st->n; q++) {
         const int row = w->row[q], bit = w->bit[q];
         const long j = (long)i + st->off[q];
@@ -177,13 +197,13 @@ int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const do
         const double cj = own && !reached ? other : colour[j];
         const double w = L->V * (cj - ci) * st->lap[q];
         for (int k = 0; k < n; k++)
-            if (s->side[q] < 0 || s->side[q] == k || (own && reached))
+            if (s->side[q] == k || (own && reached))
                 for (int d = 0; d < 3; d++)
                     s->g[k][d] += w * st->e[q][d];
     }
-    for (int q = 0; q < st->n; q++) { /* entries of i's class: no side of their own */
+    for (int q = 0; q < st->n; q++) { /* entries of i's class, or of no side: no receivers */
         const int row = w->row[q], bit = w->bit[q];
-        if (cls[row] >> bit & 1)
+        if ((cls[row] >> bit & 1) || s->side[q] < 0)
             s->side[q] = -1;
     }
     return 1;
@@ -206,7 +226,7 @@ void rdsph_band_split_sort(rdsph_band_side *s, long n)
  * receivers on that side, in proportion to W_ij A_i; a share meant for a
  * mirror image goes to its source.  In the split list's order. */
 void rdsph_band_split_over(const rdsph_lattice *L, const double *area, const unsigned char *to,
-                       const rdsph_band_side *split, long nsplit, double *add)
+                           const rdsph_band_side *split, long nsplit, double *add)
 {
     const rdsph_stencil *st = &L->st;
     for (long k = 0; k < nsplit; k++) {
@@ -221,9 +241,28 @@ void rdsph_band_split_over(const rdsph_lattice *L, const double *area, const uns
                 wsum[sd->side[q]] += st->W[q] * area[i];
         }
         for (int c = 0; c < sd->n; c++) { /* (a side with no receiver: the others take it) */
-            gs[c] = sqrt(sd->g[c][0] * sd->g[c][0] + sd->g[c][1] * sd->g[c][1] +
-                         sd->g[c][2] * sd->g[c][2]);
+            gs[c] = sd->a[c];
             gt += wsum[c] > 0 ? gs[c] : 0;
+        }
+        if (!(gt > 0)) { /* no side has a receiver: every receiver, as eq. (7)'s hand-over */
+            double ws = 0;
+            for (int q = 0; q < st->n; q++)
+                if (to[j + st->off[q]] && area[j + st->off[q]] > 0)
+                    ws += st->W[q] * area[j + st->off[q]];
+            for (int q = 0; q < st->n && ws > 0; q++) {
+                const long i = j + st->off[q];
+                if (!to[i] || !(area[i] > 0))
+                    continue;
+                long t = i;
+                if (!rdsph_lat_interior(L, (size_t)i)) {
+                    const long g = rdsph_par_lower(L->ghost, (long)L->nghost, i);
+                    if (g >= (long)L->nghost || L->ghost[g] != i)
+                        continue;
+                    t = L->gsrc[g];
+                }
+                add[t] += area[j] * st->W[q] * area[i] / ws;
+            }
+            continue;
         }
         for (int q = 0; q < st->n; q++) {
             const long i = j + st->off[q];
@@ -239,5 +278,33 @@ void rdsph_band_split_over(const rdsph_lattice *L, const double *area, const uns
             }
             add[t] += area[j] * gs[c] / gt * st->W[q] * area[i] / wsum[c];
         }
+    }
+}
+
+/* The areas of the split particles that touch the interface's other
+ * phase (touch[i]): the sum of their sides' (each side's into a[]),
+ * whatever the projection of the largest side's gradient gave. */
+void rdsph_band_split_areas(const rdsph_scene *sc, int analytic, int p0, const unsigned char *touch,
+                            rdsph_band_side *split, long nsplit, double *area)
+{
+    for (long q = 0; q < nsplit; q++) {
+        rdsph_band_side *sd = split + q;
+        if (!touch[sd->i])
+            continue;
+        /* along the geometry's normal where it has one and the side's
+         * gradient roughly follows it (the faces of a thin plate are
+         * parallel; beside a third phase the nearest boundary of the colour's
+         * phase can be another interface's), else the side's |gradient| */
+        double x[3], ng[3], a = 0;
+        rdsph_lat_pos(&sc->L, (size_t)sd->i, x);
+        const int nrm = analytic && !rdsph_geometry_normal(&sc->geo, p0, x, ng);
+        for (int c = 0; c < sd->n; c++) {
+            const double *g = sd->g[c];
+            const double gl = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+            const double gn = nrm ? fabs(g[0] * ng[0] + g[1] * ng[1] + g[2] * ng[2]) : 0;
+            sd->a[c] = gn >= 0.70710678118654752 * gl ? gn : gl;
+            a += sd->a[c];
+        }
+        area[sd->i] = a * sc->L.V;
     }
 }

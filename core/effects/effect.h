@@ -217,6 +217,7 @@ typedef struct rdsph_band_side {
     long i;
     int n;
     double g[RDSPH_BAND_MAXSIDES][3];
+    double a[RDSPH_BAND_MAXSIDES]; /* each side's area (set with the band's areas) */
     signed char side[RDSPH_MAXSTENCIL];
 } rdsph_band_side;
 /* The window cell of each stencil entry (a row of bits and a bit). */
@@ -225,14 +226,17 @@ typedef struct rdsph_band_cells {
 } rdsph_band_cells;
 void rdsph_band_split_cells(const rdsph_lattice *L, rdsph_band_cells *w);
 /* Whether the geometry splits particle i's stencil for the colour of
- * phase p0 (1: *s filled; 0: the plain gradient of eq. (7) holds). */
+ * phase p0 on the interface of p0 and p1 (1: *s filled; 0: the plain
+ * gradient of eq. (7) holds). */
 int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const double *colour,
-                     int p0, size_t i, rdsph_band_side *s);
+                     int p0, int p1, size_t i, rdsph_band_side *s);
 
 /* The split particles in ascending order; and their hand-over (one-sided
  * bands: each side's share of a giver's area to that side's receivers,
  * added to add). */
 void rdsph_band_split_sort(rdsph_band_side *s, long n);
+void rdsph_band_split_areas(const rdsph_scene *sc, int analytic, int p0, const unsigned char *touch,
+                            rdsph_band_side *split, long nsplit, double *area);
 void rdsph_band_split_over(const rdsph_lattice *L, const double *area, const unsigned char *to,
                            const rdsph_band_side *split, long nsplit, double *add);
 

@@ -256,6 +256,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     double *area = NULL, *A = NULL, *gc = NULL;
     long *idx = NULL;
     rdsph_band_side *split = NULL; /* the particles whose stencil the geometry splits */
+    unsigned char *touch = NULL;   /* the particles that touch the other phase */
     if (!b)
         goto oom;
     b->onesided = f->sides != 3;
@@ -284,18 +285,19 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             continue;
         colour_grad(&wk, i, cgrad + 3 * i);
         rdsph_band_side sd;
-        if (!rdsph_band_split(L, &cells, wk.colour, f->ph[0], i, &sd))
+        if (!rdsph_band_split(L, &cells, wk.colour, f->ph[0], f->ph[1], i, &sd))
             continue;
+        /* the largest side; sides equal to 1e-9 (the two faces of a
+         * plate) keep the first, so that no rounding decides */
         int big = 0;
         double gmax = -1;
         for (int c = 0; c < sd.n; c++) {
             const double *g = sd.g[c], m = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
-            if (m > gmax)
+            if (m > gmax * (1 + 1e-9))
                 gmax = m, big = c;
         }
         for (int d = 0; d < 3; d++)
             cgrad[3 * i + d] = sd.g[big][d];
-        if (sd.n > 1)
 #pragma omp critical(band_split)
         {
             if (nsplit == capsplit) {
@@ -343,8 +345,11 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     /* reach: particles of the interface's phases with the other one in
      * their stencil */
     unsigned char *reach = calloc(L->np, 1);
-    if (!reach)
+    touch = calloc(L->np, 1);
+    if (!reach || !touch) {
+        free(reach);
         goto oom;
+    }
 #pragma omp parallel for schedule(dynamic, 4096)
     for (size_t i = L->w0; i < L->w1; i++) {
         int ph = L->phase[i];
@@ -373,6 +378,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         }
         if (!touches)
             continue;
+        touch[i] = 1;
         const double *g = cgrad + 3 * i;
         if (sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) > 1e-9 / L->dx)
             area[i] = projected_mag(&wk, i, g) * L->V;
@@ -380,23 +386,9 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     free(reach);
     free(wk.unit);
     wk.unit = NULL;
-    /* a split particle: the sum of its sides' areas */
-    for (long q = 0; q < nsplit; q++) {
-        const rdsph_band_side *sd = split + q;
-        if (!(area[sd->i] > 0))
-            continue;
-        /* along the geometry's normal where it has one (the faces of a
-         * thin plate are parallel), else each side's |gradient| */
-        double x[3], ng[3], a = 0;
-        rdsph_lat_pos(L, (size_t)sd->i, x);
-        const int nrm = wk.analytic && !rdsph_geometry_normal(&sc->geo, wk.p0, x, ng);
-        for (int c = 0; c < sd->n; c++) {
-            const double *g = sd->g[c];
-            a += nrm ? fabs(g[0] * ng[0] + g[1] * ng[1] + g[2] * ng[2])
-                     : sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
-        }
-        area[sd->i] = a * L->V;
-    }
+    rdsph_band_split_areas(sc, wk.analytic, wk.p0, touch, split, nsplit, area);
+    free(touch);
+    touch = NULL;
     /* ghost areas mirror the interior's, for the one-sided hand-over below
      * (a particle next to a symmetry plane receives from the mirror images
      * as it would from the full domain's particles) */
@@ -550,7 +542,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     return b;
 oom:
     free(idx), free(A), free(gc), free(area), free(wk.colour), free(wk.cgrad), free(wk.unit);
-    free(split);
+    free(split), free(touch);
     band_free(b);
     rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
     return NULL;
