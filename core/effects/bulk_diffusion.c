@@ -110,7 +110,7 @@ void rdsph_bulk_diffusion_free(void *state)
     if (!b)
         return;
     free(b->own_dv);
-    free(b->gmask), free(b->cut_idx), free(b->cut_mask);
+    free(b->gmask), free(b->cut_idx), free(b->cut_mask), free(b->pdi), free(b->pd);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save);
     free(b);
@@ -214,7 +214,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     }
     free(cidx), free(cmask);
     b->cut_idx = NULL, b->cut_mask = NULL;
-    if (!b->gmask || rows_build(b))
+    if (!b->gmask || rows_build(b) || rdsph_bulk_jumps(b))
         goto oom;
     b->dunif = uniform_d(b);
     return b;
@@ -222,6 +222,24 @@ oom:
     rdsph_bulk_diffusion_free(b);
     rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the bulk diffusion of '%s'", S->name);
     return NULL;
+}
+
+double rdsph_bulk_diffusion_pair_d(const void *state, long i, long off)
+{
+    const bulk *b = state;
+    const double *D = b->D;
+    const double sum = D[i] + D[i + off];
+    const double h = sum > 0 ? 2 * D[i] * D[i + off] / sum : 0;
+    if (!b->pdi)
+        return h;
+    const long q = rdsph_par_lower(b->gen, (long)b->ngen, i);
+    if (q >= (long)b->ngen || b->gen[q] != i || b->pdi[q] < 0)
+        return h;
+    const rdsph_stencil *st = &b->sc->L.st;
+    for (int k = 0; k < st->n; k++)
+        if (st->off[k] == off)
+            return b->pd[(size_t)b->pdi[q] * (size_t)st->n + (size_t)k];
+    return h;
 }
 
 int rdsph_bulk_diffusion_cut(const void *state, long i, long off)
@@ -447,12 +465,19 @@ static inline void row_sums(const rdsph_stencil *st, const double *restrict c, d
 /* the general path's dC/dt at particle i: mixed diffusivity in its
  * stencil, or pairs a thin wall cuts (the entries set in cut) */
 static inline double mixed_rate(const bulk *b, const double *restrict C, long i,
-                                const uint64_t *cut)
+                                const uint64_t *cut, long pdi)
 {
     const rdsph_stencil *st = &b->sc->L.st;
     const double *restrict D = b->D;
     const double di = D[i], ci = C[i];
     double acc = 0.0;
+    if (pdi >= 0) { /* across a jump: the pairs' own diffusivities (bulk_jumps.c) */
+        const double *restrict pd = b->pd + (size_t)pdi * (size_t)st->n;
+        for (int k = 0; k < st->n; k++)
+            if (!(cut[k >> 6] >> (k & 63) & 1))
+                acc += pd[k] * st->lap[k] * (C[i + st->off[k]] - ci);
+        return 2 * b->sc->L.V * acc / rdsph_vol(b->vol, i);
+    }
     for (int k = 0; k < st->n; k++) {
         const long j = i + st->off[k];
         const double sum = di + D[j];
@@ -534,7 +559,8 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                         o[x] = twoV * d[x] * (o[x] - w[x] * c[x]);
                 }
                 for (; gq < ge && gen[gq] < (long)(at + (size_t)n); gq++)
-                    o[gen[gq] - (long)at] = mixed_rate(b, C, gen[gq], b->gmask + 2 * gq);
+                    o[gen[gq] - (long)at] =
+                        mixed_rate(b, C, gen[gq], b->gmask + 2 * gq, b->pdi ? b->pdi[gq] : -1);
                 for (; hq < he && hold[hq] < (long)(at + (size_t)n); hq++)
                     o[hold[hq] - (long)at] = 0.0; /* what flows out of them is inflow */
                 double *restrict cn = C1 + at;

@@ -21,6 +21,9 @@ typedef struct bulk {
     long *gen; /* particles needing the general (mixed-D) path */
     size_t ngen;
     uint64_t *gmask;    /* per gen entry, 2 words: its stencil entries a thin wall cuts */
+    long *pdi;          /* per gen entry: its row of pair diffusivities in pd, or -1 */
+    double *pd;         /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
+    long njump;         /* the rows */
     long ncut, npair;   /* particles with cut pairs, and the pairs (bulk_walls.c) */
     long *cut_idx;      /* while building: the particles with cut pairs (ascending) ... */
     uint64_t *cut_mask; /* ... and their masks, for the Dirichlet corrections */
@@ -39,6 +42,12 @@ typedef struct bulk {
     int book;           /* open scene: book the net inflow */
     int negative;       /* the last failure was a finite C below the floor */
 } bulk;
+
+/* The pairs across a jump of the diffusivity (bulk_jumps.c): each gen
+ * entry with a pair whose ends dissolve the species with different D gets
+ * its row of pair diffusivities (the series conductance of the segment);
+ * -1 if out of memory. */
+int rdsph_bulk_jumps(bulk *b);
 
 /* The mask of particle i's cut stencil entries while building (2 words),
  * or NULL where none is cut (bulk_walls.c). */

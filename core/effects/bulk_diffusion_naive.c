@@ -11,7 +11,7 @@ static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     const int sp = rdsph_bulk_diffusion_species(state);
     const rdsph_lattice *L = &ctx->sc->L;
-    const double *C = ctx->state->C[sp], *D = ctx->sc->D[sp], *vol = ctx->sc->vol[sp];
+    const double *C = ctx->state->C[sp], *vol = ctx->sc->vol[sp];
     double *out = rdsph_bulk_diffusion_rates(state);
     if (!out)
         return rdsph_fail_set(err, RDSPH_EFAIL, sp, -1, -1, "out of memory", "%s", "");
@@ -36,8 +36,7 @@ static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                         continue;
                     double w, dw;
                     rdsph_kernel_eval(L->kernel, L->dim, r, L->h, &w, &dw);
-                    double dsum = D[i] + D[j];
-                    double dij = dsum > 0 ? 2 * D[i] * D[j] / dsum : 0;
+                    const double dij = rdsph_bulk_diffusion_pair_d(state, (long)i, j - (long)i);
                     /* eq. (12) with V_i = V_j = V, kernel moment normalised */
                     acc += dij * 2 * L->V * L->V * (C[i] - C[j]) / r * dw / L->st.mu;
                 }

@@ -169,6 +169,9 @@ double *rdsph_bulk_diffusion_rates(void *state);
 int rdsph_bulk_diffusion_species(const void *state);
 /* Whether a thin wall cuts the pair of particle i and i + off (bulk_walls.c). */
 int rdsph_bulk_diffusion_cut(const void *state, long i, long off);
+/* The diffusivity of the pair (i, i + off) of a bulk diffusion's state:
+ * across a jump its segment's (bulk_jumps.c), else the harmonic mean. */
+double rdsph_bulk_diffusion_pair_d(const void *state, long i, long off);
 
 void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
 double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx);

@@ -146,6 +146,7 @@ void rdsph_shared_fini(rdsph_shared *sh)
         free(b->idx), free(b->src), free(b->flip), free(b->map), free(b->A), free(b->nrm);
         free(b->ell), free(b->As);
         free(b->avg), free(b->blk), free(b->be0), free(b->bits);
+        free(b->cut_e), free(b->cut_m);
         free(b);
     }
     if (sh->built) {
