@@ -247,10 +247,14 @@ void rdsph_scene_fini(rdsph_scene *sc)
         free(sc->D[sp]), free(sc->fix[sp]), free(sc->fixval[sp]), free(sc->fixsrc[sp]);
         free(sc->fluxg[sp]), free(sc->fluxoff[sp]);
         free(sc->held[sp]);
-        if (sc->vol[sp] != sc->vf)
+        int mapped = 0;
+        for (int k = 0; k < RDSPH_MAXSP; k++)
+            mapped |= sc->vmap[k] && sc->vol[sp] == sc->vmap[k];
+        if (!mapped)
             free(sc->vol[sp]);
     }
-    free(sc->vf);
+    for (int k = 0; k < RDSPH_MAXSP; k++)
+        free(sc->vmap[k]);
     rdsph_geometry_fini(&sc->regions);
     if (!sc->borrowed) {
         rdsph_geometry_fini(&sc->geo);

@@ -91,6 +91,7 @@ typedef struct rdsph_scene {
     /* cut cells (volumes.c): each particle's volume over V, or NULL (all
      * 1); vol[sp] the same with species sp's stability floor (often vf) */
     double *vf, *vol[RDSPH_MAXSP];
+    double *vmap[RDSPH_MAXSP];   /* the volumes of each class map (volumes.c); vf is one of them */
     double ncut, cut_lo, cut_hi; /* particles with their own volume, its range over V */
     /* Dirichlet particles: interior reservoir particles first, then
      * fixed-face ghosts; src is the reservoir index r or -1 - face */

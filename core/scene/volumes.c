@@ -30,6 +30,7 @@
  * full domain's volumes. */
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "scene.h"
 
@@ -62,7 +63,8 @@ static int mirror(const rdsph_case *c, unsigned char faces)
  * (any still short are raised to f_i).  *out: a new array, or NULL where
  * no particle is below (vf serves). */
 static int floor_volumes(const rdsph_scene *sc, int sp, const double *vf, const unsigned char *part,
-                         const long *box, int nb, size_t a0, size_t a1, double **out)
+                         const unsigned char *lab, const long *box, int nb, size_t a0, size_t a1,
+                         double **out)
 {
     const rdsph_lattice *L = &sc->L;
     const rdsph_stencil *st = &L->st;
@@ -100,7 +102,7 @@ static int floor_volumes(const rdsph_scene *sc, int sp, const double *vf, const 
         double r = 0;
         for (int b = 0; b < nb; b++) {
             const long j = (long)i + box[b];
-            if (part[j] && L->phase[j] == L->phase[i] && fl[j] > 0)
+            if (part[j] && lab[j] == lab[i] && fl[j] > 0)
                 r += fl[j];
         }
         R[i] = r;
@@ -124,7 +126,7 @@ static int floor_volumes(const rdsph_scene *sc, int sp, const double *vf, const 
         double give = 0;
         for (int b = 0; b < nb; b++) {
             const long i = (long)j + box[b];
-            if (part[i] && L->phase[i] == L->phase[j] && fl[i] < 0 && R[i] > 0)
+            if (part[i] && lab[i] == lab[j] && fl[i] < 0 && R[i] > 0)
                 give += fmin(-fl[i], R[i]) * fl[j] / R[i];
         }
         v[j] = vf[j] - fmin(give, fl[j]);
@@ -136,45 +138,50 @@ static int floor_volumes(const rdsph_scene *sc, int sp, const double *vf, const 
     return 0;
 }
 
-int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
+/* The fraction of the cell of particle i in the phases of class cls (lab
+ * of the phases: pl), supersampled as rdsph_geometry_fraction */
+static double class_fraction(const rdsph_scene *sc, const unsigned char *pl, size_t i, int cls)
 {
-    const rdsph_case *c = sc->c;
     const rdsph_lattice *L = &sc->L;
-    if (!c->walls_cut || c->nph < 2 || rdsph_geometry_cell_aligned(&sc->geo))
-        return 0; /* voxels on the lattice's cells: no wall cuts one */
+    const int sub = L->dim == 3 ? 4 : 8, sz = L->dim == 3 ? sub : 1;
+    double x0[3], x[3] = {0, 0, 0};
+    rdsph_lat_pos(L, i, x0);
+    int hit = 0, tot = 0;
+    for (int a = 0; a < sub; a++)
+        for (int b = 0; b < sub; b++)
+            for (int k = 0; k < sz; k++) {
+                x[0] = x0[0] + ((a + 0.5) / sub - 0.5) * L->dx;
+                x[1] = x0[1] + ((b + 0.5) / sub - 0.5) * L->dx;
+                x[2] = L->dim == 3 ? x0[2] + ((k + 0.5) / sub - 0.5) * L->dx : 0;
+                hit += pl[rdsph_geometry_phase_at(&sc->geo, x)] == cls;
+                tot++;
+            }
+    return (double)hit / tot;
+}
+
+/* The volumes of one class map pl (the phases a species dissolves in are
+ * class 1, the others 0; with one phase a class, as for a species
+ * insoluble in all but one, the classes are the phases) into *out (NULL:
+ * no cell is cut between classes); lab: the particles' classes, set here. */
+static int class_volumes(rdsph_scene *sc, const unsigned char *pl, const unsigned char *part,
+                         unsigned char *lab, int *cid, const long *box, int nb, size_t a0,
+                         size_t a1, double **out)
+{
+    const rdsph_lattice *L = &sc->L;
     const size_t np = L->np;
-    long box[27];
-    int nb = 0;
-    for (int dz = L->dim == 3 ? -1 : 0; dz <= (L->dim == 3 ? 1 : 0); dz++)
-        for (int dy = -1; dy <= 1; dy++)
-            for (int dx = -1; dx <= 1; dx++)
-                box[nb++] = (long)rdsph_lat_index(L, L->g[0] + dx, L->g[1] + dy, L->g[2] + dz) -
-                            (long)rdsph_lat_index(L, L->g[0], L->g[1], L->g[2]);
-    /* who stands for a particle: interior ones, and mirror images */
-    unsigned char *part = calloc(np, 1);
-    int *cid = malloc(sizeof(int) * np);
     double *vf = malloc(sizeof(double) * np);
     cut *cuts = NULL;
     size_t ncut = 0, cap = 0;
     int rc = -1;
-    if (!part || !cid || !vf)
-        goto done;
+    *out = NULL;
+    if (!vf)
+        return -1;
+    for (size_t i = 0; i < np; i++)
+        lab[i] = pl[L->phase[i]];
     size_t r0, r1;
     rdsph_lat_reach(L, &r0, &r1);
     for (size_t i = r0; i < r1; i++)
         vf[i] = 1, cid[i] = -1;
-    for (size_t i = L->w0; i < L->w1; i++)
-        part[i] = (unsigned char)rdsph_lat_interior(L, i);
-    for (size_t q = 0; q < L->nghost; q++)
-        part[L->ghost[q]] = (unsigned char)mirror(c, L->gface[q]);
-    /* a distributed run's window: phases are known within it, so boxes of
-     * boxes stay two planes inside (the steps read only planes far within) */
-    size_t a0 = L->w0, a1 = L->w1;
-    if (L->par) {
-        const size_t pl = (size_t)(L->dim == 3 ? L->N[0] * L->N[1] : L->N[0]);
-        a0 = L->w0 > 0 ? L->w0 + 2 * pl : 0;
-        a1 = L->w1 < np ? L->w1 - 2 * pl : np;
-    }
     /* the cut cells (interior), their fractions and shares */
     for (size_t j = a0; j < a1; j++) {
         if (!rdsph_lat_interior(L, j))
@@ -182,7 +189,7 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
         cut k = {0};
         int mixed = 0;
         for (int b = 0; b < nb; b++)
-            mixed |= L->phase[(long)j + box[b]] != L->phase[j];
+            mixed |= lab[(long)j + box[b]] != lab[j];
         if (!mixed)
             continue;
         for (int b = 0; b < nb; b++) {
@@ -190,16 +197,15 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
             if (!part[i])
                 continue;
             int s = 0;
-            while (s < k.np && k.ph[s] != L->phase[i])
+            while (s < k.np && k.ph[s] != lab[i])
                 s++;
             if (s == k.np && k.np < MAXP)
-                k.ph[k.np++] = L->phase[i];
+                k.ph[k.np++] = lab[i];
             if (s < MAXP)
                 k.n[s]++;
         }
         for (int s = 0; s < k.np; s++)
-            k.e[s] = (float)(rdsph_geometry_fraction(&sc->geo, L, j, k.ph[s], L->dim == 3 ? 4 : 8) -
-                             (k.ph[s] == L->phase[j]));
+            k.e[s] = (float)(class_fraction(sc, pl, j, k.ph[s]) - (k.ph[s] == lab[j]));
         if (ncut == cap) {
             cap = cap ? 2 * cap : 4096;
             if (rdsph_grow(&cuts, cap, sizeof *cuts))
@@ -224,7 +230,7 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
                 continue;
             const cut *ck = &cuts[k];
             for (int s = 0; s < ck->np; s++)
-                if (ck->ph[s] == L->phase[i] && ck->n[s])
+                if (ck->ph[s] == lab[i] && ck->n[s])
                     v += ck->e[s] / ck->n[s];
         }
         vf[i] = v;
@@ -232,31 +238,109 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
     }
     for (size_t q = 0; q < L->nghost; q++)
         vf[L->ghost[q]] = vf[L->gsrc[q]];
-    if (!rdsph_par_any(L, changed > 0)) { /* no wall cuts a cell */
-        rc = 0;
+    rc = 0;
+    if (rdsph_par_any(L, changed > 0)) /* a wall cuts a cell */
+        *out = vf, vf = NULL;
+done:
+    free(vf), free(cuts);
+    return rc;
+}
+
+/* Each species' volumes by the phases it dissolves in (its class map):
+ * cells cut between phases that both dissolve it are whole for it (a jump
+ * of the diffusivity, not a wall: bulk_jumps.c), cells cut between a
+ * phase that dissolves it and one that does not get the soluble part's
+ * volume.  One computation per distinct map. */
+int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
+{
+    const rdsph_case *c = sc->c;
+    const rdsph_lattice *L = &sc->L;
+    if (!c->walls_cut || c->nph < 2 || rdsph_geometry_cell_aligned(&sc->geo))
+        return 0; /* voxels on the lattice's cells: no wall cuts one */
+    const size_t np = L->np;
+    long box[27];
+    int nb = 0;
+    for (int dz = L->dim == 3 ? -1 : 0; dz <= (L->dim == 3 ? 1 : 0); dz++)
+        for (int dy = -1; dy <= 1; dy++)
+            for (int dx = -1; dx <= 1; dx++)
+                box[nb++] = (long)rdsph_lat_index(L, L->g[0] + dx, L->g[1] + dy, L->g[2] + dz) -
+                            (long)rdsph_lat_index(L, L->g[0], L->g[1], L->g[2]);
+    /* who stands for a particle: interior ones, and mirror images */
+    unsigned char *part = calloc(np, 1), *lab = malloc(np);
+    int *cid = malloc(sizeof(int) * np);
+    int rc = -1;
+    unsigned char map[RDSPH_MAXSP][RDSPH_MAXPH];
+    double *vmap[RDSPH_MAXSP] = {0};
+    int nmap = 0, of[RDSPH_MAXSP];
+    if (!part || !cid || !lab)
         goto done;
-    }
-    /* species by species: no row above an interior row's diagonal */
-    for (int sp = 0; sp < sc->nsp; sp++)
-        if (floor_volumes(sc, sp, vf, part, box, nb, a0, a1, &sc->vol[sp]))
-            goto done;
-    /* for the plan: how many particles have their own volume, and its range */
-    const double *v = vf;
-    double cnt = 0, lo = HUGE_VAL, hi = 0;
     for (size_t i = L->w0; i < L->w1; i++)
-        if (rdsph_lat_interior(L, i) && rdsph_par_owns(L, (long)i) && v[i] != 1)
-            cnt++, lo = fmin(lo, v[i]), hi = fmax(hi, v[i]);
-    rdsph_par_sum(L, &cnt, &sc->ncut, 1);
-    sc->cut_hi = rdsph_par_max(L, hi, NULL);
-    sc->cut_lo = -rdsph_par_max(L, -lo, NULL);
-    sc->vf = vf;
-    vf = NULL;
-    for (int sp = 0; sp < sc->nsp; sp++)
+        part[i] = (unsigned char)rdsph_lat_interior(L, i);
+    for (size_t q = 0; q < L->nghost; q++)
+        part[L->ghost[q]] = (unsigned char)mirror(c, L->gface[q]);
+    /* a distributed run's window: phases are known within it, so boxes of
+     * boxes stay two planes inside (the steps read only planes far within) */
+    size_t a0 = L->w0, a1 = L->w1;
+    if (L->par) {
+        const size_t pl = (size_t)(L->dim == 3 ? L->N[0] * L->N[1] : L->N[0]);
+        a0 = L->w0 > 0 ? L->w0 + 2 * pl : 0;
+        a1 = L->w1 < np ? L->w1 - 2 * pl : np;
+    }
+    /* the species' class maps, each computed once */
+    for (int sp = 0; sp < sc->nsp; sp++) {
+        unsigned char m[RDSPH_MAXPH];
+        int ns = 0;
+        for (int p = 0; p < c->nph; p++)
+            m[p] = (unsigned char)(c->sp[sp].soluble[p] != 0), ns += m[p];
+        if (ns == 1) /* the phases themselves (the soluble one's volume is the same) */
+            for (int p = 0; p < c->nph; p++)
+                m[p] = (unsigned char)p;
+        int k = 0;
+        while (k < nmap && memcmp(map[k], m, (size_t)c->nph))
+            k++;
+        if (k == nmap) {
+            memcpy(map[nmap], m, (size_t)c->nph);
+            if (class_volumes(sc, m, part, lab, cid, box, nb, a0, a1, &vmap[nmap]))
+                goto done;
+            nmap++;
+        }
+        of[sp] = k;
+    }
+    /* species by species: no row above an interior row's diagonal (the
+     * floor's donors are the particles of the same class) */
+    for (int sp = 0; sp < sc->nsp; sp++) {
+        const double *vf = vmap[of[sp]];
+        if (!vf)
+            continue;
+        for (size_t i = 0; i < np; i++)
+            lab[i] = map[of[sp]][L->phase[i]];
+        if (floor_volumes(sc, sp, vf, part, lab, box, nb, a0, a1, &sc->vol[sp]))
+            goto done;
         if (!sc->vol[sp])
-            sc->vol[sp] = sc->vf;
+            sc->vol[sp] = vmap[of[sp]];
+    }
+    /* for the plan: how many particles have their own volume, and its range
+     * (the first species' map that cuts a cell); the maps are the scene's */
+    const double *v = NULL;
+    for (int k = 0; k < nmap && !v; k++)
+        v = vmap[k];
+    if (v) {
+        double cnt = 0, lo = HUGE_VAL, hi = 0;
+        for (size_t i = L->w0; i < L->w1; i++)
+            if (rdsph_lat_interior(L, i) && rdsph_par_owns(L, (long)i) && v[i] != 1)
+                cnt++, lo = fmin(lo, v[i]), hi = fmax(hi, v[i]);
+        rdsph_par_sum(L, &cnt, &sc->ncut, 1);
+        sc->cut_hi = rdsph_par_max(L, hi, NULL);
+        sc->cut_lo = -rdsph_par_max(L, -lo, NULL);
+    }
+    for (int k = 0; k < nmap; k++)
+        sc->vmap[k] = vmap[k], vmap[k] = NULL;
+    sc->vf = v ? (double *)v : NULL;
     rc = 0;
 done:
-    free(part), free(cid), free(vf), free(cuts);
+    for (int k = 0; k < nmap; k++)
+        free(vmap[k]);
+    free(part), free(cid), free(lab);
     if (rc)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the cut cells' volumes");
     return 0;
