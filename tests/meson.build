@@ -142,3 +142,8 @@ if use_mpi.enabled()
     depends : plugin_targets + [rdsph_exe], suite : 'mpi', protocol : 'tap', env : test_env,
     is_parallel : false, timeout : 600)
 endif
+val_jumps = executable('validation_jumps', 'validation_jumps.c',
+  dependencies : [rdsph_dep, dependency('gsl')], include_directories : test_inc,
+  c_args : src_root_arg)
+test('diffusivity-jumps', val_jumps, suite : 'validation', protocol : 'tap', env : test_env,
+     timeout : 600)
