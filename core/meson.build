@@ -42,6 +42,7 @@ core_sources = files(
   'effects/band_wall.c',
   'effects/band_split.c',
   'effects/surface_diffusion.c',
+  'effects/surface_norm.c',
   'effects/surface_diffusion_naive.c',
   'effects/surface_average.c',
   'effects/surface_average_naive.c',

@@ -19,8 +19,8 @@
 #include "runcase.h"
 #include "tap.h"
 
-#define D1 0.1
-#define D2 0.03
+#define D1   0.1
+#define D2   0.03
 #define NREF 60000
 #define LREF 3.0
 
@@ -109,12 +109,12 @@ static void run_scene(const scene *sc)
         const int three = sc->dim == 3;
         if (three) {
             snprintf(nrm, sizeof nrm, "[%.17g, %.17g, %.17g]", -sc->n[0], -sc->n[1], -sc->n[2]);
-            snprintf(sexpr, sizeof sexpr, "(x - 0.4) * %.17g + (y - 0.4) * %.17g + (z - 0.4) * %.17g",
-                     sc->n[0], sc->n[1], sc->n[2]);
+            snprintf(sexpr, sizeof sexpr,
+                     "(x - 0.4) * %.17g + (y - 0.4) * %.17g + (z - 0.4) * %.17g", sc->n[0],
+                     sc->n[1], sc->n[2]);
         } else {
             snprintf(nrm, sizeof nrm, "[%.17g, %.17g]", -sc->n[0], -sc->n[1]);
-            snprintf(sexpr, sizeof sexpr, "(x - 2) * %.17g + (y - 1) * %.17g", sc->n[0],
-                     sc->n[1]);
+            snprintf(sexpr, sizeof sexpr, "(x - 2) * %.17g + (y - 1) * %.17g", sc->n[0], sc->n[1]);
         }
         snprintf(text, sizeof text,
                  "description: a jump of the diffusivity across a plane\n"

@@ -287,7 +287,8 @@ static double mode2(const rdsph_sim *s, int dim)
 
 /* The second harmonic decays at the Laplace-Beltrami rate l(l+1) Ds/R^2
  * (sphere, l = 2) or k^2 Ds/R^2 (circle, k = 2); measured at dx = 0.05 and
- * 0.025, the error must be within 0.3 % at 0.025 and fall with dx.  The
+ * 0.025, the error must be within 0.15 % (circle) and 0.08 % (sphere) at
+ * 0.025 and fall with dx.  The
  * sphere runs in its octant (the symmetry faces are exact mirrors). */
 static void second_harmonic(int dim)
 {
@@ -321,12 +322,16 @@ static void second_harmonic(int dim)
                dim, dxs[r], a1, a2, rate, want, 100 * err[r], s.sc.band[0]->nbi);
         rc_free(&c, &s);
     }
-    /* measured +0.479 % and +0.217 % (circle), +0.312 % and +0.097 % (sphere);
-     * before the band kept the particles beyond a cut cell, +1.24 % and
-     * +0.92 % (circle, a plateau: +0.86 % at dx = 0.0125) */
-    tap_ok(fabs(err[1]) <= 0.003,
-           "%s: the second harmonic decays within %+.3f%% of its rate at dx = 0.025 (limit 0.3%%)",
-           dim == 3 ? "sphere, Y2" : "circle, cos 2 theta", 100 * err[1]);
+    /* measured +0.307 % and +0.055 % (circle), +0.245 % and +0.029 % (sphere)
+     * with eq. (10) normalised on the band (surface_norm.c); before, +0.515 %
+     * and +0.252 %, +0.351 % and +0.135 %; before the band kept the
+     * particles beyond a cut cell, +1.24 % and +0.92 % (circle, a plateau:
+     * +0.86 % at dx = 0.0125) */
+    const double lim = dim == 3 ? 0.0008 : 0.0015;
+    tap_ok(fabs(err[1]) <= lim,
+           "%s: the second harmonic decays within %+.3f%% of its rate at dx = 0.025 (limit "
+           "%.2f%%)",
+           dim == 3 ? "sphere, Y2" : "circle, cos 2 theta", 100 * err[1], 100 * lim);
     tap_ok(fabs(err[1]) <= 0.75 * fabs(err[0]),
            "%s: the error falls with dx (%+.3f%% at 0.05, %+.3f%% at 0.025)",
            dim == 3 ? "sphere, Y2" : "circle, cos 2 theta", 100 * err[0], 100 * err[1]);
@@ -375,10 +380,13 @@ static void multirate_mode(int dim, double Ds)
     }
     if (Ds < 0.5) { /* Heun windows (m ~ 35) */
         const double single = fabs(rate[0] / want - 1), added = fabs(rate[1] / rate[0] - 1);
-        tap_ok(ok && m[0] == 1 && m[1] > 2 && stages == 2 && added <= single,
+        /* (with eq. (10) normalised on the band, surface_norm.c, the
+         * single-rate error of the circle fell to 0.001 %: the window's own
+         * time error, 0.006 %, is held to 0.02 %) */
+        tap_ok(ok && m[0] == 1 && m[1] > 2 && stages == 2 && added <= fmax(single, 2e-4),
                "%s with bulk diffusion, D_s = %g: surface diffusion every %d steps (Heun) changes "
                "the decay rate by %.3f%% (%.5f against %.5f single rate), no more than the "
-               "single-rate error %.2f%%",
+               "single-rate error %.3f%% or 0.02%%",
                dim == 3 ? "sphere" : "circle", Ds, m[1], 100 * added, rate[1], rate[0],
                100 * single);
         return;

@@ -59,9 +59,19 @@ static inline void grad_block(const surfdiff *sd, long k, double Ds, const int D
             z0 += wz[q] * a;
     }
     const double *restrict P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
-    const rdsph_v8 Gi = ld8(p), s = Ds * ld8(P + 24);
-    rdsph_v8 gx = (x0 + x1 - Gi * ld8(P)) * s, gy = (y0 + y1 - Gi * ld8(P + 8)) * s;
-    rdsph_v8 gz = DIM == 3 ? (z0 + z1 - Gi * ld8(P + 16)) * s : (rdsph_v8){0};
+    const double *restrict T = P + 8 * sd->trow; /* Txx, Txy, Txz, Tyy, Tyz, Tzz */
+    const rdsph_v8 Gi = ld8(p);
+    const rdsph_v8 rx = x0 + x1 - Gi * ld8(P), ry = y0 + y1 - Gi * ld8(P + 8);
+    rdsph_v8 gx, gy, gz = {0};
+    if (DIM == 3) {
+        const rdsph_v8 rz = z0 + z1 - Gi * ld8(P + 16);
+        gx = Ds * (ld8(T) * rx + ld8(T + 8) * ry + ld8(T + 16) * rz);
+        gy = Ds * (ld8(T + 8) * rx + ld8(T + 24) * ry + ld8(T + 32) * rz);
+        gz = Ds * (ld8(T + 16) * rx + ld8(T + 32) * ry + ld8(T + 40) * rz);
+    } else {
+        gx = Ds * (ld8(T) * rx + ld8(T + 8) * ry);
+        gy = Ds * (ld8(T + 8) * rx + ld8(T + 24) * ry);
+    }
     if (sd->tangential) {
         const rdsph_v8 nx = ld8(P + 32), ny = ld8(P + 40), nz = ld8(P + 48);
         const rdsph_v8 gn = gx * nx + gy * ny + gz * nz;
@@ -182,15 +192,22 @@ static void cut_lambda(const surfdiff *sd, double Ds)
         if (!rdsph_par_owns(L, i))
             continue;
         const uint64_t *cut = b->cut_m + 2 * c;
-        double S[3], den, g[3] = {0, 0, 0};
+        double S[3], den, raw[3] = {0, 0, 0}, M[3][3] = {{0}}, T[3][3], g[3] = {0, 0, 0};
         cut_sums(sd, e, cut, S, &den);
         for (int q = 0; q < st->n; q++)
-            if (!rdsph_cut(cut, q))
-                for (int d = 0; d < 3; d++)
-                    g[d] += st->lap[q] * st->e[q][d] * sd->glat[i + st->off[q]];
-        const double sc = den > 0 ? Ds * L->dim / den * b->A[e] / L->V : 0;
+            if (!rdsph_cut(cut, q) && b->map[i + st->off[q]] >= 0)
+                for (int d = 0; d < 3; d++) {
+                    raw[d] += st->lap[q] * st->e[q][d] * sd->glat[i + st->off[q]];
+                    for (int f = 0; f < 3; f++)
+                        M[d][f] += st->lap[q] * st->e[q][d] * st->e[q][f];
+                }
+        double nb_[3];
+        rdsph_surface_norm(L, M, b->A[e] / L->V, rdsph_surface_normal(sd, e, nb_), T);
         for (int d = 0; d < 3; d++)
-            g[d] = d < L->dim ? (g[d] - sd->glat[i] * S[d]) * sc : 0;
+            raw[d] -= sd->glat[i] * S[d];
+        for (int d = 0; d < L->dim; d++)
+            for (int f = 0; f < L->dim; f++)
+                g[d] += Ds * T[d][f] * raw[f];
         if (sd->tangential) {
             const double *n = b->nrm + 3 * e;
             const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
@@ -464,13 +481,24 @@ void rdsph_surface_diffusion_free(void *state)
     free(sd);
 }
 
+const double *rdsph_surface_normal(const surfdiff *sd, long e, double *buf)
+{
+    double x[3];
+    rdsph_lat_pos(&sd->sc->L, (size_t)sd->b->idx[e], x);
+    if (rdsph_geometry_analytic(&sd->sc->geo) &&
+        !rdsph_geometry_normal(&sd->sc->geo, sd->sc->c->ifc[sd->k].ph[0], x, buf))
+        return buf;
+    return sd->b->nrm ? sd->b->nrm + 3 * e : NULL;
+}
+
 /* Each block's lanes (the band's blocks, scene.h): S_i, ginv_i A_i / V_i
  * (zero off the band) and, for the tangential mode, the normals. */
 static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
 {
     const rdsph_stencil *st = &L->st;
     const size_t n = b->nblk;
-    sd->npad = sd->tangential ? 7 : 4;
+    sd->trow = sd->tangential ? 7 : 4;
+    sd->npad = sd->trow + 6;
     sd->pad = aligned_alloc(64, sizeof(double) * 8 * (size_t)sd->npad * (n + 1));
     if (!sd->pad)
         return -1;
@@ -485,17 +513,24 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
                 continue;
             const long i = b->idx[e];
             const uint64_t *cut = rdsph_band_cut_mask(b, e);
-            double den = 0, S[3] = {0, 0, 0};
+            double S[3] = {0, 0, 0}, M[3][3] = {{0}}, T[3][3];
             for (int q = 0; q < st->n; q++) { /* the band's neighbours, mirror images included */
                 if (b->map[i + st->off[q]] < 0 || rdsph_cut(cut, q))
                     continue;
-                den += st->r[q] * st->r[q] * st->lap[q];
-                for (int d = 0; d < 3; d++)
+                for (int d = 0; d < 3; d++) {
                     S[d] += st->lap[q] * st->e[q][d];
+                    for (int f = 0; f < 3; f++)
+                        M[d][f] += st->lap[q] * st->e[q][d] * st->e[q][f];
+                }
             }
             for (int d = 0; d < 3; d++)
                 P[8 * d + l] = S[d];
-            P[24 + l] = den > 0 ? L->dim / den * b->A[e] / L->V : 0; /* eq. (10) and lambda */
+            double nb_[3];
+            rdsph_surface_norm(L, M, b->A[e] / L->V, rdsph_surface_normal(sd, e, nb_),
+                               T); /* eq. (10) and lambda */
+            double *R = P + 8 * sd->trow;
+            R[l] = T[0][0], R[8 + l] = T[0][1], R[16 + l] = T[0][2];
+            R[24 + l] = T[1][1], R[32 + l] = T[1][2], R[40 + l] = T[2][2];
             if (sd->tangential)
                 for (int d = 0; d < 3; d++)
                     P[32 + 8 * d + l] = b->nrm[3 * e + d];

@@ -16,7 +16,8 @@ typedef struct surfdiff {
     int tangential;                /* project on the tangent plane (band normals exist) */
     double *lam;                   /* 3 nb: lambda_i of eq. (9) (the naive twin's) */
     /* the fast sweeps (surface_diffusion.c), over the band's blocks */
-    int npad;                       /* rows of 8 lanes in pad: 4, or 7 (tangential) */
+    int npad;                       /* rows of 8 lanes in pad: 10, or 13 (tangential) */
+    int trow;                       /* the first of the 6 rows of T (surface_norm.c) */
     double *pad;                    /* per block: S_x, S_y, S_z, ginv A / V (n_x, n_y, n_z) */
     int npair;                      /* the stencil's symmetric pairs (q, -q) */
     long poff[RDSPH_MAXSTENCIL];    /* offset of the pair's entry q (> 0) */
@@ -34,6 +35,14 @@ typedef struct surfdiff {
     double *mstar, *gstar, *dm2;    /* a stage's masses, G and rate (nb each) */
     double *mprev, *l0;             /* RKL2: the stage before, and the first rate */
 } surfdiff;
+
+/* Eq. (10)'s normalisation at a band particle (surface_norm.c): T (A / V)
+ * M^-1 / tau for its moment matrix M = sum lap e e^T over its band
+ * neighbours and av = A / V; lambda = D_s T sum lap e (Gamma_j - Gamma_i). */
+void rdsph_surface_norm(const rdsph_lattice *L, double M[3][3], double av, const double *n,
+                        double T[3][3]);
+/* The normal of band entry e for it: the geometry's, the band's, or NULL. */
+const double *rdsph_surface_normal(const surfdiff *sd, long e, double *buf);
 
 /* dm = L(G) for one slot's diffusivity: the fast sweep or the naive twin's. */
 typedef void (*rdsph_surface_rate)(const surfdiff *sd, double Ds, const double *G, double *dm);

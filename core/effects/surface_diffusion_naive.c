@@ -37,22 +37,25 @@ static void naive_rate(const surfdiff *sd, double Ds, const double *G, double *d
     }
     for (size_t e = 0; e < b->nb; e++)
         rdsph_lat_pos(L, (size_t)b->idx[e], xs + 3 * e);
-    for (size_t e = 0; e < b->nbi; e++) { /* eq. (10) and the flux */
-        double num[3] = {0, 0, 0}, den = 0;
+    for (size_t e = 0; e < b->nbi; e++) { /* eq. (10) (surface_norm.c) and the flux */
+        double num[3] = {0, 0, 0}, M[3][3] = {{0}}, T[3][3], nb_[3];
         const uint64_t *cut = rdsph_band_cut_mask(b, (long)e);
         for (size_t f = 0; f < b->nb; f++) {
             double d[3], r, dw;
             if (!naive_pair(L, xs, e, f, d, &r, &dw) ||
                 (cut && rdsph_band_pair_cut(L, cut, b->idx[e], b->idx[f])))
                 continue;
-            for (int q = 0; q < 3; q++) /* (G_i - G_j) grad_i W_ij */
-                num[q] += (G[e] - G[f]) * d[q] / r * dw;
-            den += r * dw;
+            for (int q = 0; q < 3; q++) { /* (G_j - G_i) lap e, and the moments lap e e */
+                num[q] += (G[f] - G[e]) * d[q] / r * dw / mu;
+                for (int u = 0; u < 3; u++)
+                    M[q][u] += -dw / (r * mu) * d[q] * d[u];
+            }
         }
+        rdsph_surface_norm(L, M, 1.0, rdsph_surface_normal(sd, (long)e, nb_), T);
         double g[3] = {0, 0, 0};
-        if (den < 0)
-            for (int q = 0; q < dim; q++)
-                g[q] = dim * num[q] / den;
+        for (int q = 0; q < dim; q++)
+            for (int u = 0; u < dim; u++)
+                g[q] += T[q][u] * num[u];
         if (sd->tangential) {
             const double *n = b->nrm + 3 * e;
             double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
@@ -61,6 +64,7 @@ static void naive_rate(const surfdiff *sd, double Ds, const double *G, double *d
         }
         for (int q = 0; q < 3; q++)
             sd->lam[3 * e + q] = Ds * b->A[e] / V * g[q];
+        (void)mu;
     }
     /* ghost images carry the mirrored flux of their source (the gradient at
      * a ghost from its own truncated support would not be the mirror image
