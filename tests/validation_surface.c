@@ -248,8 +248,9 @@ static void surface_diffusion(int dim)
     printf("# %dD: mode amplitude %.5f -> %.5f -> %.5f, rate %.5f (Laplace-Beltrami %.5f), "
            "%zu band particles, dt = %.3g\n",
            dim, a0, a1, a2, rate, want, s.sc.band[0]->nbi, s.dt);
-    /* measured +0.66 % (circle, dx = 0.05) and +0.92 % (sphere, dx = 0.1) */
-    const double lim = dim == 3 ? 0.020 : 0.005; /* measured +0.77 % and +0.20 % (eq. (10) on the band) */
+    /* measured +0.20 % (circle, dx = 0.05) and +0.77 % (sphere, dx = 0.1)
+     * with eq. (10) on the band (surface_norm.c); before, +0.66 % and +0.92 % */
+    const double lim = dim == 3 ? 0.020 : 0.005;
     tap_ok(ok && fabs(rate / want - 1) <= lim,
            "%s: cos(theta) mode decays at %.4f, Laplace-Beltrami rate %.4f (%+.2f%%, limit %.1f%%)",
            dim == 3 ? "sphere" : "circle", rate, want, 100 * (rate / want - 1), 100 * lim);
