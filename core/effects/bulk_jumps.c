@@ -108,8 +108,7 @@ int rdsph_bulk_jumps(bulk *b)
     if (!b->pd)
         return -1;
     const long ng = (long)b->ngen;
-    int fail = 0;
-#pragma omp parallel for schedule(dynamic, 16) reduction(| : fail)
+#pragma omp parallel for schedule(dynamic, 16)
     for (long q = 0; q < ng; q++) {
         if (b->pdi[q] < 0)
             continue;
@@ -129,5 +128,5 @@ int rdsph_bulk_jumps(bulk *b)
                 pd[k] = 1.0 / inv;
         }
     }
-    return fail ? -1 : 0;
+    return 0;
 }

@@ -488,7 +488,9 @@ const double *rdsph_surface_normal(const surfdiff *sd, long e, double *buf)
     if (rdsph_geometry_analytic(&sd->sc->geo) &&
         !rdsph_geometry_normal(&sd->sc->geo, sd->sc->c->ifc[sd->k].ph[0], x, buf))
         return buf;
-    return sd->b->nrm ? sd->b->nrm + 3 * e : NULL;
+    const double *n = sd->b->nrm ? sd->b->nrm + 3 * e : NULL;
+    /* (an averaged normal whose gradients cancelled is no normal: M's) */
+    return n && n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.25 ? n : NULL;
 }
 
 /* Each block's lanes (the band's blocks, scene.h): S_i, ginv_i A_i / V_i

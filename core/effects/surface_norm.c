@@ -81,16 +81,18 @@ void rdsph_surface_norm(const rdsph_lattice *L, double M[3][3], double av, const
         inv[1][2] = inv[2][1] = (M[0][2] * M[1][0] - M[0][0] * M[1][2]) / det;
         inv[2][2] = (M[0][0] * M[1][1] - M[0][1] * M[1][0]) / det;
     }
-    /* nearly singular (relative to the trace): the scalar factor */
-    if (!(det > 1e-3 * pow(tr / dim, dim))) {
-        for (int d = 0; d < dim; d++)
-            T[d][d] = dim / tr * av;
-        return;
-    }
     double MV[3][3];
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++)
             MV[a][b] = a < dim && b < dim ? L->V * M[a][b] : 0;
+    /* nearly singular (the thinnest moment below 5 % of the mean: a fringe
+     * particle whose band neighbours lie near a line, where M^-1 would
+     * magnify the gradient across the band): the scalar factor */
+    if (!(det > 0) || !(smallest(MV, dim) > 0.05 * L->V * tr / dim)) {
+        for (int d = 0; d < dim; d++)
+            T[d][d] = dim / tr * av;
+        return;
+    }
     double mn = 0; /* the moment along the normal: n M n, or the smallest */
     if (n)
         for (int a = 0; a < dim; a++)

@@ -306,10 +306,13 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
         }
         of[sp] = k;
     }
+    /* the maps are the scene's from here (so that a failure below frees each once) */
+    for (int k = 0; k < nmap; k++)
+        sc->vmap[k] = vmap[k], vmap[k] = NULL;
     /* species by species: no row above an interior row's diagonal (the
      * floor's donors are the particles of the same class) */
     for (int sp = 0; sp < sc->nsp; sp++) {
-        const double *vf = vmap[of[sp]];
+        const double *vf = sc->vmap[of[sp]];
         if (!vf)
             continue;
         for (size_t i = 0; i < np; i++)
@@ -317,13 +320,13 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
         if (floor_volumes(sc, sp, vf, part, lab, box, nb, a0, a1, &sc->vol[sp]))
             goto done;
         if (!sc->vol[sp])
-            sc->vol[sp] = vmap[of[sp]];
+            sc->vol[sp] = sc->vmap[of[sp]];
     }
     /* for the plan: how many particles have their own volume, and its range
      * (the first species' map that cuts a cell); the maps are the scene's */
     const double *v = NULL;
     for (int k = 0; k < nmap && !v; k++)
-        v = vmap[k];
+        v = sc->vmap[k];
     if (v) {
         double cnt = 0, lo = HUGE_VAL, hi = 0;
         for (size_t i = L->w0; i < L->w1; i++)
@@ -333,8 +336,6 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
         sc->cut_hi = rdsph_par_max(L, hi, NULL);
         sc->cut_lo = -rdsph_par_max(L, -lo, NULL);
     }
-    for (int k = 0; k < nmap; k++)
-        sc->vmap[k] = vmap[k], vmap[k] = NULL;
     sc->vf = v ? (double *)v : NULL;
     rc = 0;
 done:
