@@ -225,6 +225,15 @@ void rdsph_band_split_sort(rdsph_band_side *s, long n)
  * the giver's area (in proportion to the side's gradient) to the
  * receivers on that side, in proportion to W_ij A_i; a share meant for a
  * mirror image goes to its source.  In the split list's order. */
+/* particle i, or the source of the mirror image i; -1 for another ghost */
+static long source(const rdsph_lattice *L, long i)
+{
+    if (rdsph_lat_interior(L, (size_t)i))
+        return i;
+    const long g = rdsph_par_lower(L->ghost, (long)L->nghost, i);
+    return g < (long)L->nghost && L->ghost[g] == i ? L->gsrc[g] : -1;
+}
+
 void rdsph_band_split_over(const rdsph_lattice *L, const double *area, const unsigned char *to,
                            const rdsph_band_side *split, long nsplit, double *add)
 {
@@ -244,39 +253,23 @@ void rdsph_band_split_over(const rdsph_lattice *L, const double *area, const uns
             gs[c] = sd->a[c];
             gt += wsum[c] > 0 ? gs[c] : 0;
         }
-        if (!(gt > 0)) { /* no side has a receiver: every receiver, as eq. (7)'s hand-over */
-            double ws = 0;
+        /* no side has a receiver: every receiver, as eq. (7)'s hand-over */
+        double ws = 0;
+        if (!(gt > 0))
             for (int q = 0; q < st->n; q++)
                 if (to[j + st->off[q]] && area[j + st->off[q]] > 0)
                     ws += st->W[q] * area[j + st->off[q]];
-            for (int q = 0; q < st->n && ws > 0; q++) {
-                const long i = j + st->off[q];
-                if (!to[i] || !(area[i] > 0))
-                    continue;
-                long t = i;
-                if (!rdsph_lat_interior(L, (size_t)i)) {
-                    const long g = rdsph_par_lower(L->ghost, (long)L->nghost, i);
-                    if (g >= (long)L->nghost || L->ghost[g] != i)
-                        continue;
-                    t = L->gsrc[g];
-                }
-                add[t] += area[j] * st->W[q] * area[i] / ws;
-            }
-            continue;
-        }
         for (int q = 0; q < st->n; q++) {
-            const long i = j + st->off[q];
+            const long i = j + st->off[q], t = source(L, i);
             const int c = sd->side[q];
-            if (c < 0 || !to[i] || !(area[i] > 0) || !(wsum[c] > 0) || !(gt > 0))
+            if (t < 0 || !to[i] || !(area[i] > 0))
                 continue;
-            long t = i;
-            if (!rdsph_lat_interior(L, (size_t)i)) {
-                const long g = rdsph_par_lower(L->ghost, (long)L->nghost, i);
-                if (g >= (long)L->nghost || L->ghost[g] != i)
-                    continue;
-                t = L->gsrc[g];
+            if (!(gt > 0)) {
+                if (ws > 0)
+                    add[t] += area[j] * st->W[q] * area[i] / ws;
+            } else if (c >= 0 && wsum[c] > 0) {
+                add[t] += area[j] * gs[c] / gt * st->W[q] * area[i] / wsum[c];
             }
-            add[t] += area[j] * gs[c] / gt * st->W[q] * area[i] / wsum[c];
         }
     }
 }

@@ -162,24 +162,50 @@ static inline void div_block(const surfdiff *sd, long k, int d, int last, double
 #endif
 }
 
-/* The entries with pairs a thin wall cuts (scene.h), again without those
- * pairs (the sweeps sum the whole stencil): their S_i and den_i over the
- * band's uncut neighbours, lambda_i (cut_lambda), then eq. (9)
- * (cut_divergence); a cut pair is left out at both its ends, so the
- * surface mass stays conserved. */
-static void cut_sums(const surfdiff *sd, long e, const uint64_t *cut, double S[3], double *den)
+/* The moments of band entry e's stencil over its band neighbours that no
+ * thin wall cuts (cut its mask, or NULL): S = sum lap e and M = sum lap e e^T. */
+static void moments(const surfdiff *sd, long e, const uint64_t *cut, double S[3], double M[3][3])
 {
     const rdsph_band *b = sd->b;
     const rdsph_stencil *st = &sd->sc->L.st;
     const long i = b->idx[e];
-    S[0] = S[1] = S[2] = 0, *den = 0;
-    for (int q = 0; q < st->n; q++) {
+    for (int d = 0; d < 3; d++)
+        S[d] = M[d][0] = M[d][1] = M[d][2] = 0;
+    for (int q = 0; q < st->n; q++) { /* mirror images included */
         if (b->map[i + st->off[q]] < 0 || rdsph_cut(cut, q))
             continue;
-        *den += st->r[q] * st->r[q] * st->lap[q];
-        for (int d = 0; d < 3; d++)
+        for (int d = 0; d < 3; d++) {
             S[d] += st->lap[q] * st->e[q][d];
+            for (int f = 0; f < 3; f++)
+                M[d][f] += st->lap[q] * st->e[q][d] * st->e[q][f];
+        }
     }
+}
+
+/* The entries with pairs a thin wall cuts (scene.h), again without those
+ * pairs (the sweeps sum the whole stencil): lambda_i (cut_lambda) with the
+ * S_i and T_i of their uncut band neighbours (built with the effect), then
+ * eq. (9) (cut_divergence); a cut pair is left out at both its ends, so
+ * the surface mass stays conserved. */
+static int cut_build(surfdiff *sd)
+{
+    const rdsph_band *b = sd->b;
+    const rdsph_lattice *L = &sd->sc->L;
+    if (!b->ncut)
+        return 0;
+    sd->cutst = malloc(sizeof(double) * 12 * (size_t)b->ncut);
+    if (!sd->cutst)
+        return -1;
+    for (long c = 0; c < b->ncut; c++) {
+        const long e = b->cut_e[c];
+        double *S = sd->cutst + 12 * c, M[3][3], T[3][3], nb_[3];
+        moments(sd, e, b->cut_m + 2 * c, S, M);
+        rdsph_surface_norm(L, M, b->A[e] / L->V, rdsph_surface_normal(sd, e, nb_), T);
+        for (int d = 0; d < 3; d++)
+            for (int f = 0; f < 3; f++)
+                S[3 + 3 * d + f] = T[d][f];
+    }
+    return 0;
 }
 
 static void cut_lambda(const surfdiff *sd, double Ds)
@@ -192,22 +218,17 @@ static void cut_lambda(const surfdiff *sd, double Ds)
         if (!rdsph_par_owns(L, i))
             continue;
         const uint64_t *cut = b->cut_m + 2 * c;
-        double S[3], den, raw[3] = {0, 0, 0}, M[3][3] = {{0}}, T[3][3], g[3] = {0, 0, 0};
-        cut_sums(sd, e, cut, S, &den);
+        const double *S = sd->cutst + 12 * c, *T = S + 3;
+        double raw[3] = {0, 0, 0}, g[3] = {0, 0, 0};
         for (int q = 0; q < st->n; q++)
             if (!rdsph_cut(cut, q) && b->map[i + st->off[q]] >= 0)
-                for (int d = 0; d < 3; d++) {
+                for (int d = 0; d < 3; d++)
                     raw[d] += st->lap[q] * st->e[q][d] * sd->glat[i + st->off[q]];
-                    for (int f = 0; f < 3; f++)
-                        M[d][f] += st->lap[q] * st->e[q][d] * st->e[q][f];
-                }
-        double nb_[3];
-        rdsph_surface_norm(L, M, b->A[e] / L->V, rdsph_surface_normal(sd, e, nb_), T);
         for (int d = 0; d < 3; d++)
             raw[d] -= sd->glat[i] * S[d];
         for (int d = 0; d < L->dim; d++)
             for (int f = 0; f < L->dim; f++)
-                g[d] += Ds * T[d][f] * raw[f];
+                g[d] += Ds * T[3 * d + f] * raw[f];
         if (sd->tangential) {
             const double *n = b->nrm + 3 * e;
             const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
@@ -229,8 +250,8 @@ static void cut_divergence(const surfdiff *sd, double *dm)
         if (!rdsph_par_owns(L, i))
             continue;
         const uint64_t *cut = b->cut_m + 2 * c;
-        double S[3], den, t = 0;
-        cut_sums(sd, e, cut, S, &den);
+        const double *S = sd->cutst + 12 * c;
+        double t = 0;
         for (int d = 0; d < L->dim; d++) {
             const double *f = sd->fl + (size_t)d * L->np;
             double td = f[i] * S[d];
@@ -478,6 +499,7 @@ void rdsph_surface_diffusion_free(void *state)
     free(sd->lam), free(sd->dm), free(sd->old), free(sd->fl);
     free(sd->pad), free(sd->shares);
     free(sd->mstar), free(sd->gstar), free(sd->dm2), free(sd->mprev), free(sd->l0);
+    free(sd->cutst);
     free(sd);
 }
 
@@ -497,7 +519,6 @@ const double *rdsph_surface_normal(const surfdiff *sd, long e, double *buf)
  * (zero off the band) and, for the tangential mode, the normals. */
 static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
 {
-    const rdsph_stencil *st = &L->st;
     const size_t n = b->nblk;
     sd->trow = sd->tangential ? 7 : 4;
     sd->npad = sd->trow + 6;
@@ -513,18 +534,8 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
         for (int l = 0; l < 8; l++) {
             if (!(b->bits[k] >> l & 1))
                 continue;
-            const long i = b->idx[e];
-            const uint64_t *cut = rdsph_band_cut_mask(b, e);
-            double S[3] = {0, 0, 0}, M[3][3] = {{0}}, T[3][3];
-            for (int q = 0; q < st->n; q++) { /* the band's neighbours, mirror images included */
-                if (b->map[i + st->off[q]] < 0 || rdsph_cut(cut, q))
-                    continue;
-                for (int d = 0; d < 3; d++) {
-                    S[d] += st->lap[q] * st->e[q][d];
-                    for (int f = 0; f < 3; f++)
-                        M[d][f] += st->lap[q] * st->e[q][d] * st->e[q][f];
-                }
-            }
+            double S[3], M[3][3], T[3][3];
+            moments(sd, e, rdsph_band_cut_mask(b, e), S, M);
             for (int d = 0; d < 3; d++)
                 P[8 * d + l] = S[d];
             double nb_[3];
@@ -568,7 +579,7 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->shares = calloc(3, sizeof *sd->shares);
     sd->fl = aligned_alloc(64, (L->np * (size_t)L->dim * sizeof(double) + 63) / 64 * 64);
     if ((sc->naive && !sd->lam) || !sd->fl || !sd->dm || !sd->old || !sd->shares ||
-        sd_blocks(sd, b, L))
+        sd_blocks(sd, b, L) || cut_build(sd))
         goto oom;
     for (int d = 0; d < L->dim; d++) /* the particles held only */
         memset(sd->fl + (size_t)d * L->np + L->w0, 0, (L->w1 - L->w0) * sizeof(double));

@@ -34,6 +34,7 @@ typedef struct surfdiff {
                                      * divergence's and the stages' averages' */
     double *mstar, *gstar, *dm2;    /* a stage's masses, G and rate (nb each) */
     double *mprev, *l0;             /* RKL2: the stage before, and the first rate */
+    double *cutst;                  /* per band entry with cut pairs: S (3) and T (3 x 3) */
 } surfdiff;
 
 /* Eq. (10)'s normalisation at a band particle (surface_norm.c): T (A / V)

@@ -317,8 +317,8 @@ int rdsph_geometry_phase_at(const rdsph_geometry *g, const double *x)
     return p;
 }
 
-double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, size_t i, int p,
-                               int sub)
+double rdsph_geometry_fraction_of(const rdsph_geometry *g, const rdsph_lattice *L, size_t i,
+                                  const unsigned char *map, int cls, int sub)
 {
     double x0[3], x[3] = {0, 0, 0};
     rdsph_lat_pos(L, i, x0);
@@ -330,10 +330,17 @@ double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, 
                 x[0] = x0[0] + ((a + 0.5) / sub - 0.5) * L->dx;
                 x[1] = x0[1] + ((b + 0.5) / sub - 0.5) * L->dx;
                 x[2] = L->dim == 3 ? x0[2] + ((k + 0.5) / sub - 0.5) * L->dx : 0;
-                hit += rdsph_geometry_phase_at(g, x) == p;
+                const int ph = rdsph_geometry_phase_at(g, x);
+                hit += (map ? map[ph] : ph) == cls;
                 tot++;
             }
     return (double)hit / tot;
+}
+
+double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, size_t i, int p,
+                               int sub)
+{
+    return rdsph_geometry_fraction_of(g, L, i, NULL, p, sub);
 }
 
 int rdsph_geometry_cell_aligned(const rdsph_geometry *g)

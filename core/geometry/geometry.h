@@ -37,6 +37,9 @@ int rdsph_geometry_phase_at(const rdsph_geometry *g, const double *x);
  * supersampling the geometry (sub x sub [x sub] points). */
 double rdsph_geometry_fraction(const rdsph_geometry *g, const rdsph_lattice *L, size_t i, int p,
                                int sub);
+/* The same for the phases map[] sends to class cls (NULL: the phases). */
+double rdsph_geometry_fraction_of(const rdsph_geometry *g, const rdsph_lattice *L, size_t i,
+                                  const unsigned char *map, int cls, int sub);
 
 /* 1 if every shape of the phase geometry is voxels on the lattice's own
  * cells (porous generators; images of the lattice's size): each cell then

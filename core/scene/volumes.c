@@ -138,27 +138,6 @@ static int floor_volumes(const rdsph_scene *sc, int sp, const double *vf, const 
     return 0;
 }
 
-/* The fraction of the cell of particle i in the phases of class cls (lab
- * of the phases: pl), supersampled as rdsph_geometry_fraction */
-static double class_fraction(const rdsph_scene *sc, const unsigned char *pl, size_t i, int cls)
-{
-    const rdsph_lattice *L = &sc->L;
-    const int sub = L->dim == 3 ? 4 : 8, sz = L->dim == 3 ? sub : 1;
-    double x0[3], x[3] = {0, 0, 0};
-    rdsph_lat_pos(L, i, x0);
-    int hit = 0, tot = 0;
-    for (int a = 0; a < sub; a++)
-        for (int b = 0; b < sub; b++)
-            for (int k = 0; k < sz; k++) {
-                x[0] = x0[0] + ((a + 0.5) / sub - 0.5) * L->dx;
-                x[1] = x0[1] + ((b + 0.5) / sub - 0.5) * L->dx;
-                x[2] = L->dim == 3 ? x0[2] + ((k + 0.5) / sub - 0.5) * L->dx : 0;
-                hit += pl[rdsph_geometry_phase_at(&sc->geo, x)] == cls;
-                tot++;
-            }
-    return (double)hit / tot;
-}
-
 /* The volumes of one class map pl (the phases a species dissolves in are
  * class 1, the others 0; with one phase a class, as for a species
  * insoluble in all but one, the classes are the phases) into *out (NULL:
@@ -205,7 +184,9 @@ static int class_volumes(rdsph_scene *sc, const unsigned char *pl, const unsigne
                 k.n[s]++;
         }
         for (int s = 0; s < k.np; s++)
-            k.e[s] = (float)(class_fraction(sc, pl, j, k.ph[s]) - (k.ph[s] == lab[j]));
+            k.e[s] = (float)(rdsph_geometry_fraction_of(&sc->geo, L, j, pl, k.ph[s],
+                                                        L->dim == 3 ? 4 : 8) -
+                             (k.ph[s] == lab[j]));
         if (ncut == cap) {
             cap = cap ? 2 * cap : 4096;
             if (rdsph_grow(&cuts, cap, sizeof *cuts))
@@ -289,11 +270,12 @@ int rdsph_scene_volumes(rdsph_scene *sc, rdsph_err *err)
     /* the species' class maps, each computed once */
     for (int sp = 0; sp < sc->nsp; sp++) {
         unsigned char m[RDSPH_MAXPH];
+        const int nph = c->nph < RDSPH_MAXPH ? c->nph : RDSPH_MAXPH;
         int ns = 0;
-        for (int p = 0; p < c->nph; p++)
+        for (int p = 0; p < nph; p++)
             m[p] = (unsigned char)(c->sp[sp].soluble[p] != 0), ns += m[p];
         if (ns == 1) /* the phases themselves (the soluble one's volume is the same) */
-            for (int p = 0; p < c->nph; p++)
+            for (int p = 0; p < nph; p++)
                 m[p] = (unsigned char)p;
         int k = 0;
         while (k < nmap && memcmp(map[k], m, (size_t)c->nph))
