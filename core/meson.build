@@ -56,6 +56,7 @@ core_sources = files(
   'scene/decompose.c',
   'integrate/plan.c',
   'integrate/sim.c',
+  'integrate/initial.c',
   'integrate/estimate.c',
   'integrate/ledger.c',
   'integrate/accuracy.c',

@@ -18,7 +18,7 @@ out=$("$rdsph" compare "$case" -o walls 2>&1); rc=$?
 ok $? "three wall models share one lattice, phase map and band (counted)"
 [ -f walls/robin.h5 ] && [ -f walls/langmuir.h5 ] && [ -f walls/neumann.h5 ] && [ -f walls/series.csv ] && [ -f walls/profiles.csv ]
 ok $? "one output per variant, series.csv and profiles.csv"
-head -n 1 walls/summary.csv | grep -q '^variant,bulk_mass:A,surface_mass:A,mean_gamma:A,flux_to_surface:A,rms_diff_C:A,wall_s,converted:A,uptake:wall:A,release:wall:A,surface_gain:wall:A,converted:wall:A$' \
+head -n 1 walls/summary.csv | grep -q '^variant,bulk_mass:A,surface_mass:A,mean_gamma:A,flux_to_surface:A,rms_diff_C:A,wall_s,converted:A,uptake:wall:A,release:wall:A,surface_gain:wall:A,converted:wall:A,clipped:A$' \
   && [ "$(wc -l < walls/summary.csv)" -eq 4 ]
 ok $? "summary.csv: the variant column first, one row per variant, the interface's uptake, release, gain and conversion"
 # per interface: a version-1 model's surface gains what the wall took up less what it released

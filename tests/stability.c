@@ -520,16 +520,87 @@ static void positive(void)
     }
 }
 
+/* Round-off below zero: a sharp front of a at a fast Langmuir-Hinshelwood
+ * wall with concentrations of order f (rates rescaled: the dimensionless
+ * problem is the same).  At f = 1e6 the increments the wall takes leave C
+ * some 1e-14 below zero beside it, 1e-20 of the scale: an absolute floor
+ * (the old default, -1e-12 whatever the scale, stopped the unscaled rates'
+ * run at t = 0.005 with C = -1.8e-12) fails on round-off.  The floor
+ * relative to the scale sets such values to zero, books what that added,
+ * and the run matches the f = 1 run in dimensionless terms; an absolute
+ * floor below the round-off still stops, naming the species, particle,
+ * time and effect. */
+static void roundoff(void)
+{
+    double ref = 0;
+    const double f[2] = {1.0, 1e6};
+    for (int q = 0; q < 3; q++) {
+        const double s1 = f[q < 2 ? q : 1];
+        char floor[64] = "";
+        if (q == 2)
+            snprintf(floor, sizeof floor, ", min_concentration: -1e-14");
+        snprintf(
+            text, sizeof text,
+            "dimension: 2\ndx: 0.1\ndomain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+            "phases: [gas, solid]\n"
+            "geometry: [{shape: disk, center: [0, 0], radius: 0.8, phase: solid}]\n"
+            "species:\n"
+            "  - {name: a, diffusivity: {gas: 1.0}, initial: \"%.17g*0.5*(1+tanh(x/0.01))\"%s}\n"
+            "  - {name: b, diffusivity: {gas: 1.0}, initial: %.17g}\n"
+            "  - {name: p, diffusivity: {gas: 1.0}, initial: 0.0}\n"
+            "interfaces: [{name: wall, phases: [gas, solid], model: langmuir_hinshelwood, "
+            "slots: {a: a, b: b, p: p}, parameters: {ka_a: %.17g, ka_b: %.17g, kr: %.17g, "
+            "Gmax: %.17g}}]\ntime: {end: 0.5}\n",
+            s1, floor, s1, 1000 / s1, 1000 / s1, 5 / s1, 5 * s1);
+        rdsph_case c;
+        rdsph_sim s;
+        if (!tap_ok(rc_load(&c, &s, "roundoff.yaml", text, NULL, 0) == 0,
+                    "round-off front (x %g) loads", s1))
+            return;
+        const int rc = rc_advance(&s, 0.5);
+        if (q == 2) {
+            const char *m = s.failmsg;
+            tap_ok(rc != 0 && strstr(m, "negative concentration of species 'a' at particle") &&
+                       strstr(m, " t = ") && strstr(m, "effect interface-exchange"),
+                   "an absolute min_concentration -1e-14 at the scale 1e6 stops, named: %s", m);
+            rc_free(&c, &s);
+            continue;
+        }
+        double b, m, a;
+        rdsph_sim_mass(&s, 0, &b, &m, &a);
+        const double got = m / a / s1, n = s.ledger[RDSPH_LEDGER_NCLIP(0)];
+        double worst = 0;
+        for (int sp = 0; sp < 3; sp++) {
+            double bs, ms;
+            rdsph_sim_mass(&s, sp, &bs, &ms, NULL);
+            const double d = bs + ms - s.mass0[sp] + s.ledger[RDSPH_LEDGER_CONV(sp)] -
+                             s.ledger[RDSPH_LEDGER_CLIP(sp)];
+            worst = tap_max(worst, fabs(d) / fmax(fabs(s.mass0[sp]), fabs(bs) + fabs(ms)));
+        }
+        if (q == 0)
+            ref = got;
+        else
+            /* measured: 84 values set, balance 1.5e-15, <Gamma_a>/Gmax 2e-16 apart */
+            tap_ok(rc == 0 && n > 0 && worst <= 5e-15 && fabs(got / ref - 1) <= 1e-12,
+                   "the scale 1e6 runs to the end: %.0f values of a set to zero (%.2g of its "
+                   "mass, booked), balances %.1e with the book (limit 5e-15), <Gamma_a> / Gmax "
+                   "%.12f vs %.12f at the scale 1 (rel %.1e, limit 1e-12)",
+                   n, s.ledger[RDSPH_LEDGER_CLIP(0)] / s.mass0[0], worst, got, ref,
+                   fabs(got / ref - 1));
+        rc_free(&c, &s);
+    }
+}
+
 int main(int argc, char **argv)
 {
     const char *w = argc > 1 ? argv[1] : "all";
     int all = !strcmp(w, "all");
     const char *const modes[] = {"langmuir",   "competitive", "contrast", "fringes",
                                  "saturation", "explicit",    "long",     "units",
-                                 "front",      "cutcells",    "positive"};
-    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3, 6, 4};
+                                 "front",      "cutcells",    "positive", "roundoff"};
+    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3, 6, 4, 5};
     int plan = 0;
-    for (int k = 0; k < 11; k++)
+    for (int k = 0; k < 12; k++)
         plan += all || !strcmp(w, modes[k]) ? checks[k] : 0;
     tap_plan(plan);
     if (all || !strcmp(w, "langmuir"))
@@ -554,5 +625,7 @@ int main(int argc, char **argv)
         cutcells();
     if (all || !strcmp(w, "positive"))
         positive();
+    if (all || !strcmp(w, "roundoff"))
+        roundoff();
     return tap_done();
 }

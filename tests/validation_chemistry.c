@@ -44,11 +44,13 @@ static double mean_G(const rdsph_sim *s, int k, int a)
     return m / A;
 }
 
+/* bulk + surface mass of species sp, less what setting round-off below
+ * zero to zero added (booked) */
 static double total(const rdsph_sim *s, int sp)
 {
     double b, m;
     rdsph_sim_mass(s, sp, &b, &m, NULL);
-    return b + m;
+    return b + m - s->ledger[RDSPH_LEDGER_CLIP(sp)];
 }
 
 static double balance(const rdsph_sim *s, int sp)
@@ -56,7 +58,8 @@ static double balance(const rdsph_sim *s, int sp)
     double b, m;
     rdsph_sim_mass(s, sp, &b, &m, NULL);
     const double ref = fmax(fabs(s->mass0[sp]), fabs(b) + fabs(m));
-    const double d = b + m - s->mass0[sp] - s->inflow[sp] + s->ledger[RDSPH_LEDGER_CONV(sp)];
+    const double d = b + m - s->mass0[sp] - s->inflow[sp] + s->ledger[RDSPH_LEDGER_CONV(sp)] -
+                     s->ledger[RDSPH_LEDGER_CLIP(sp)];
     return ref > 0 ? fabs(d) / ref : 0;
 }
 

@@ -70,11 +70,11 @@ typedef struct rdsph_species {
     int nreg;               /* initial values by region, applied in order */
     rdsph_shape *reg;
     double *regval;
-    double Ds[RDSPH_MAXIF];           /* surface diffusivity per interface */
-    double G0[RDSPH_MAXIF];           /* initial surface concentration per interface */
-    rdsph_expr *G0expr[RDSPH_MAXIF];  /* or expressions of position */
-    double cmin;                      /* run stops if C < cmin (default -1e-12) */
-    char *C0file, *G0file;            /* where 'initial' and 'initial_surface' are */
+    double Ds[RDSPH_MAXIF];          /* surface diffusivity per interface */
+    double G0[RDSPH_MAXIF];          /* initial surface concentration per interface */
+    rdsph_expr *G0expr[RDSPH_MAXIF]; /* or expressions of position */
+    double cmin;           /* run stops if C < cmin; NAN: relative to the scale (scene.h) */
+    char *C0file, *G0file; /* where 'initial' and 'initial_surface' are */
     int C0line, C0col, G0line, G0col; /* (file NULL: not given) */
 } rdsph_species;
 

@@ -46,7 +46,10 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
                 P("%s%s: %.15g", first ? "" : ", ", c->phase[p], c->sp[s].D[p]);
                 first = 0;
             }
-        P("}, min_concentration: %.15g, surface_diffusivity: {", c->sp[s].cmin);
+        if (isnan(c->sp[s].cmin))
+            P("}, surface_diffusivity: {");
+        else
+            P("}, min_concentration: %.15g, surface_diffusivity: {", c->sp[s].cmin);
         for (int k = 0; k < c->nif; k++)
             P("%s%s: %.15g", k ? ", " : "", c->ifc[k].name, c->sp[s].Ds[k]);
         P("}}\n");

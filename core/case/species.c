@@ -143,7 +143,7 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             if (!strcmp(c->sp[j].name, sp->name))
                 return rdsph_at(e, v, "species '%s' defined twice", sp->name);
         c->nsp = i + 1;
-        sp->cmin = -1e-12;
+        sp->cmin = NAN; /* relative: -RDSPH_ROUNDOFF times the scale (sim.c) */
         v = rdsph_node_get(s, "surface_only");
         if (v) {
             TRY(rdsph_bool(e, v, "'surface_only'", &sp->surface_only));

@@ -313,6 +313,35 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
 }
 
 /* "12.3 s", "4 min 10 s", "2 h 5 min" */
+/* Round-off below zero set to zero (C: booked, the balance takes it off;
+ * Gamma: the eq. (11) value the model reads), and Gamma below its floor. */
+static void positivity_report(const rdsph_sim *s)
+{
+    const rdsph_case *c = s->c;
+    for (int sp = 0; sp < c->nsp; sp++) {
+        const double n = s->ledger[RDSPH_LEDGER_NCLIP(sp)];
+        if (n > 0)
+            printf("  positivity: %s below zero by round-off at %.0f particle-steps, set to zero "
+                   "(floor %.3g; %.3g of mass added, booked as clipped:%s)\n",
+                   c->sp[sp].name, n, s->sc.cmin[sp], s->ledger[RDSPH_LEDGER_CLIP(sp)],
+                   c->sp[sp].name);
+    }
+    if (s->ctx.g_zeroed)
+        printf("  positivity: Gamma below zero by round-off at %ld particle-steps, set to zero\n",
+               s->ctx.g_zeroed);
+    if (s->ctx.g_below) {
+        double x[3] = {0, 0, 0};
+        rdsph_lat_pos(&s->sc.L, (size_t)s->ctx.g_worst_i, x);
+        const int k = s->ctx.g_worst_k;
+        printf("  positivity: Gamma below its floor at %ld particle-steps (the surface operator's "
+               "undershoot ahead of a front, docs/method.md); lowest %.3g (%.2g of its scale) of "
+               "%s on '%s' at x = (%g, %g, %g), t = %g\n",
+               s->ctx.g_below, s->ctx.g_worst, s->ctx.g_worst_rel,
+               c->sp[c->ifc[k].slot_species[s->ctx.g_worst_a]].name, c->ifc[k].name, x[0], x[1],
+               c->dim == 3 ? x[2] : 0.0, s->ctx.g_worst_t);
+    }
+}
+
 static const char *fmt_seconds(double t)
 {
     static char b[64];
@@ -595,6 +624,16 @@ static int run_cmd(int argc, char **argv, int nranks)
         rdsph_par_agree(&s.sc.L, 0, NULL, 0, &most, 1);
         rdsph_par_sum(&s.sc.L, &lim, &all, 1);
         s.ctx.newton_iters_max = most, s.ctx.wall_limited = (long)all;
+        const double g[2] = {(double)s.ctx.g_zeroed, (double)s.ctx.g_below};
+        double gall[2];
+        rdsph_par_sum(&s.sc.L, g, gall, 2);
+        s.ctx.g_zeroed = (long)gall[0], s.ctx.g_below = (long)gall[1];
+        double pay[5] = {s.ctx.g_worst, s.ctx.g_worst_t, (double)s.ctx.g_worst_k,
+                         (double)s.ctx.g_worst_a, (double)s.ctx.g_worst_i};
+        for (int q = 0; q < 5; q++)
+            rdsph_par_max(&s.sc.L, s.ctx.g_worst_rel, &pay[q]);
+        s.ctx.g_worst = pay[0], s.ctx.g_worst_t = pay[1], s.ctx.g_worst_k = (int)pay[2];
+        s.ctx.g_worst_a = (int)pay[3], s.ctx.g_worst_i = (long)pay[4];
     }
     /* every rank's peak memory (the ranks all print, rank 0's is seen) */
     const double all_hwm = rc ? 0 : rdsph_par_max(&s.sc.L, peak_mib(), NULL);
@@ -620,7 +659,8 @@ static int run_cmd(int argc, char **argv, int nranks)
             double b, m;
             rdsph_sim_mass(&s, sp, &b, &m, NULL);
             double ref = fmax(fabs(s.mass0[sp]), fabs(b) + fabs(m));
-            double bal = b + m - s.mass0[sp] - s.inflow[sp] + s.ledger[RDSPH_LEDGER_CONV(sp)];
+            double bal = b + m - s.mass0[sp] - s.inflow[sp] + s.ledger[RDSPH_LEDGER_CONV(sp)] -
+                         s.ledger[RDSPH_LEDGER_CLIP(sp)];
             printf("  mass %-8s bulk %.10g surface %.10g inflow %.6g balance error %.2e%s\n",
                    c.sp[sp].name, b, m, s.inflow[sp], ref > 0 ? bal / ref : 0.0,
                    ref > 0 ? " (relative)" : "");
@@ -637,6 +677,7 @@ static int run_cmd(int argc, char **argv, int nranks)
             printf("  bulk diffusion: %ld steps taken again in up to %d parts, where the whole "
                    "step would have left C below 0 ahead of a front (docs/stability.md)\n",
                    s.ctx.bulk_split, s.ctx.bulk_parts);
+        positivity_report(&s);
         printf("  to continue it: raise time.end and run: rdsph run %s%s --restart %s\n", file,
                run_sets, outfile);
         const double hwm = peak_mib();

@@ -36,6 +36,10 @@
 
 #include "bulk_diffusion.h"
 
+/* what round-off below zero (u in [lo, 0)) takes off u to make it zero; 0
+ * elsewhere (lo = 0: nothing is round-off) */
+#define ZERO_OF(u, lo) ((u) < 0 && (u) >= (lo) ? (u) : 0.0)
+
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp)
 {
     const rdsph_species *S = &sc->c->sp[sp];
@@ -127,7 +131,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     }
     b->sc = sc;
     b->sp = sp;
-    b->cmin = S->cmin;
+    b->cmin = sc->cmin[sp];
     for (int p = 0; p < sc->c->nph; p++)
         if (S->D[p] > b->dmax)
             b->dmax = S->D[p];
@@ -293,7 +297,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     const int sp = b->sp;
     double *restrict C = ctx->state->C[sp];
     double *restrict R = b->rate;
-    const double cmin = b->cmin;
+    const double cmin = b->cmin, zlo = isfinite(cmin) ? cmin : 0.0; /* round-off: [zlo, 0) */
     const int nx = L->n[0];
     int z0, z1, y0, y1; /* this rank's rows (all of them in a serial run) */
     rdsph_par_rows(L, 2, &z0, &z1);
@@ -303,48 +307,42 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
     /* the update C += dt R, R keeping the old C (a failed step's), and the
      * net inflow through fixed faces for the mass balance (the sum of the
      * rates, times the volumes where they differ) in the same pass */
-    double net = 0.0;
+    double net = 0.0, cl = 0.0, ncl = 0.0;
     int bad = 0;
     const double *restrict vol = b->vol;
     const int book = b->book;
-#pragma omp parallel for collapse(2) schedule(static) reduction(| : bad) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
+#pragma omp parallel for collapse(2) schedule(static) reduction(| : bad) reduction(+ : net, cl, ncl) if (L->nint >= RDSPH_OMP_GRAIN)
     for (int z = z0; z < z1; z++)
         for (int y = y0; y < y1; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
             double *restrict c = C + base;
             double *restrict d = R + base;
             int bb = 0;
-            double nr = 0.0;
-            if (book && vol) {
+            double nr = 0.0, cr = 0.0, nc = 0.0;
+            if (vol) {
                 const double *restrict v = vol + base;
-#pragma omp simd reduction(| : bb) reduction(+ : nr)
+#pragma omp simd reduction(| : bb) reduction(+ : nr, cr, nc)
                 for (int x = 0; x < nx; x++) {
-                    const double old = c[x], r = d[x];
-                    nr += r * v[x];
-                    c[x] = old + dt * r;
+                    const double old = c[x], r = d[x], u = old + dt * r;
+                    const double z = ZERO_OF(u, zlo);
+                    nr += r * v[x], cr += z * v[x], nc += z != 0;
+                    c[x] = u - z;
                     d[x] = old;
-                    bb |= !(c[x] >= cmin); /* also catches NaN */
-                }
-            } else if (book) {
-#pragma omp simd reduction(| : bb) reduction(+ : nr)
-                for (int x = 0; x < nx; x++) {
-                    const double old = c[x], r = d[x];
-                    nr += r;
-                    c[x] = old + dt * r;
-                    d[x] = old;
-                    bb |= !(c[x] >= cmin);
+                    bb |= !(u >= cmin); /* also catches NaN */
                 }
             } else {
-#pragma omp simd reduction(| : bb)
+#pragma omp simd reduction(| : bb) reduction(+ : nr, cr, nc)
                 for (int x = 0; x < nx; x++) {
-                    const double old = c[x];
-                    c[x] = old + dt * d[x];
+                    const double old = c[x], r = d[x], u = old + dt * r;
+                    const double z = ZERO_OF(u, zlo);
+                    nr += r, cr += z, nc += z != 0;
+                    c[x] = u - z;
                     d[x] = old;
-                    bb |= !(c[x] >= cmin);
+                    bb |= !(u >= cmin);
                 }
             }
             bad |= bb;
-            net += nr;
+            net += book ? nr : 0.0, cl += cr, ncl += nc;
         }
     if (bad) {
         long first = -1;
@@ -359,6 +357,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
                               "C = %g", v);
     }
     rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * dt * L->V);
+    rdsph_clip_book(ctx, sp, -cl * L->V, ncl);
     rdsph_bulk_dirichlet_relax(b, ctx, dt);
     return 0;
 }
@@ -520,16 +519,17 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     const long *restrict gen = b->gen, *restrict grow = b->grow;
     const long *restrict hold = b->hold, *restrict hrow = b->hrow;
     const double twoV = 2 * L->V, ku = twoV * b->dunif, cmin = b->cmin;
+    const double zlo = isfinite(cmin) ? cmin : 0.0; /* round-off: [zlo, 0) */
     const int nx = L->n[0], unif = b->dunif > 0, book = b->book;
     int z0, z1, y0, y1; /* this rank's rows (all of them in a serial run) */
     rdsph_par_rows(L, 2, &z0, &z1);
     rdsph_par_rows(L, 1, &y0, &y1);
     const long ny = y1 - y0, nrow = (long)(z1 - z0) * ny;
-    double net = 0.0;
+    double net = 0.0, cl = 0.0, ncl = 0.0;
     int bad = 0;
     /* the rows in shares that follow the threads' times (par/balance.h):
      * rows cost alike, the host's two cores at times do not */
-#pragma omp parallel reduction(| : bad) reduction(+ : net) if (L->nint >= RDSPH_OMP_GRAIN)
+#pragma omp parallel reduction(| : bad) reduction(+ : net, cl, ncl) if (L->nint >= RDSPH_OMP_GRAIN)
     {
         long r0, r1;
         rdsph_balance_share(&b->rows, nrow, &r0, &r1);
@@ -541,7 +541,7 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             long gq = grow[row], hq = hrow[row];
             const long ge = grow[row + 1], he = hrow[row + 1];
             int bb = 0;
-            double nr = 0.0;
+            double nr = 0.0, cr = 0.0, nc = 0.0;
             for (int x0 = 0; x0 < nx; x0 += ROW_CHUNK) {
                 const int n = nx - x0 < ROW_CHUNK ? nx - x0 : ROW_CHUNK;
                 const size_t at = base + (size_t)x0;
@@ -564,31 +564,27 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                 for (; hq < he && hold[hq] < (long)(at + (size_t)n); hq++)
                     o[hold[hq] - (long)at] = 0.0; /* what flows out of them is inflow */
                 double *restrict cn = C1 + at;
-                if (book && vol) {
+                if (vol) {
                     const double *restrict v = vol + at;
-#pragma omp simd reduction(| : bb) reduction(+ : nr)
+#pragma omp simd reduction(| : bb) reduction(+ : nr, cr, nc)
                     for (int x = 0; x < n; x++) {
-                        nr += o[x] * v[x];
-                        cn[x] = c[x] + dt * o[x];
-                        bb |= !(cn[x] >= cmin); /* also catches NaN */
-                    }
-                } else if (book) {
-#pragma omp simd reduction(| : bb) reduction(+ : nr)
-                    for (int x = 0; x < n; x++) {
-                        nr += o[x];
-                        cn[x] = c[x] + dt * o[x];
-                        bb |= !(cn[x] >= cmin);
+                        const double u = c[x] + dt * o[x], z = ZERO_OF(u, zlo);
+                        nr += o[x] * v[x], cr += z * v[x], nc += z != 0;
+                        cn[x] = u - z;
+                        bb |= !(u >= cmin); /* also catches NaN */
                     }
                 } else {
-#pragma omp simd reduction(| : bb)
+#pragma omp simd reduction(| : bb) reduction(+ : nr, cr, nc)
                     for (int x = 0; x < n; x++) {
-                        cn[x] = c[x] + dt * o[x];
-                        bb |= !(cn[x] >= cmin);
+                        const double u = c[x] + dt * o[x], z = ZERO_OF(u, zlo);
+                        nr += o[x], cr += z, nc += z != 0;
+                        cn[x] = u - z;
+                        bb |= !(u >= cmin);
                     }
                 }
             }
             bad |= bb;
-            net += nr;
+            net += book ? nr : 0.0, cl += cr, ncl += nc;
         }
         rdsph_balance_done(&b->rows, t0);
     }
@@ -605,6 +601,7 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     }
     ctx->state->C[sp] = C1, b->alt = C0;
     rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * dt * L->V);
+    rdsph_clip_book(ctx, sp, -cl * L->V, ncl);
     rdsph_bulk_dirichlet_relax(b, ctx, dt);
     return 0;
 }

@@ -246,7 +246,7 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                 for (int a = 0; a < ns; a++) {
                     const size_t q = (size_t)a * n + i;
                     const double c1 = w->C0[q] + w->d[q];
-                    if (!isfinite(c1) || c1 < fmin(x->sc->c->sp[x->sp[a]].cmin, w->C0[q]))
+                    if (!isfinite(c1) || c1 < fmin(x->sc->cmin[x->sp[a]], w->C0[q]))
                         neg = 1, negi = (long)i;
                 }
             if (bad >= 0 || neg) {
@@ -270,16 +270,19 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[0], -1, fail_i, fail_why,
                               "reaction '%s' (model '%s')", x->sc->c->rx[x->r].name, x->m->name);
     }
+    double clip[RDSPH_MODEL_MAX_SLOTS] = {0}, nclip[RDSPH_MODEL_MAX_SLOTS] = {0};
     for (int a = 0; a < ns; a++) { /* the commit, and the mass made (by particle order) */
         double *restrict C = S->C[x->sp[a]];
-        const double *vol = x->sc->vol[x->sp[a]];
+        const double *vol = x->sc->vol[x->sp[a]], lo = x->sc->cmin[x->sp[a]];
         double sum = 0;
         for (long e = p0; e < p1; e++) {
             const long i = x->list[e];
             const double d = dC[(size_t)(e - p0) * (size_t)ns + (size_t)a];
-            const double cn = C[i] + d;
-            sum += (cn - C[i]) * rdsph_vol(vol, i); /* the change as stored: the books */
-            C[i] = cn;                              /* then match the field to round-off */
+            const double cn = C[i] + d, vi = rdsph_vol(vol, i);
+            sum += (cn - C[i]) * vi; /* the change as stored: the books */
+            C[i] = cn;               /* then match the field to round-off */
+            if (cn < 0 && cn >= lo)  /* round-off below zero: zero, and booked */
+                C[i] = 0.0, clip[a] -= cn * vi, nclip[a]++;
         }
         made[a] = sum * L->V;
     }
@@ -287,6 +290,7 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     for (int a = 0; a < ns; a++) {
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_RX(x->r, a), made[a]);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_CONV(x->sp[a]), -made[a]);
+        rdsph_clip_book(ctx, x->sp[a], clip[a] * L->V, nclip[a]);
     }
     return 0;
 }

@@ -40,11 +40,17 @@ typedef struct rdsph_state {
  * sums treat as the inflow: per species the mass converted away (the
  * balance adds it back), per interface and slot the uptake from the bulk
  * (mass, +0), the release into it (+1) and the surface's gain (+2), per
- * reaction and slot the mass produced (negative: consumed, +0). */
-#define RDSPH_LEDGER_CONV(sp) (sp)
-#define RDSPH_LEDGER_UP(k, a) (RDSPH_MAXSP + 3 * ((k)*RDSPH_MODEL_MAX_SLOTS + (a)))
-#define RDSPH_LEDGER_RX(r, a) (RDSPH_LEDGER_UP(RDSPH_MAXIF + (r), (a)))
-#define RDSPH_LEDGER_N        (RDSPH_LEDGER_UP(RDSPH_MAXIF + RDSPH_MAXRXN, 0))
+ * reaction and slot the mass produced (negative: consumed, +0); last, per
+ * species, the mass that setting round-off below zero to zero added (the
+ * balance takes it off) and how many values were set (outputs before these
+ * two carried the shorter RDSPH_LEDGER_V1 layout; restart.c reads both). */
+#define RDSPH_LEDGER_CONV(sp)  (sp)
+#define RDSPH_LEDGER_UP(k, a)  (RDSPH_MAXSP + 3 * ((k)*RDSPH_MODEL_MAX_SLOTS + (a)))
+#define RDSPH_LEDGER_RX(r, a)  (RDSPH_LEDGER_UP(RDSPH_MAXIF + (r), (a)))
+#define RDSPH_LEDGER_V1        (RDSPH_LEDGER_UP(RDSPH_MAXIF + RDSPH_MAXRXN, 0))
+#define RDSPH_LEDGER_CLIP(sp)  (RDSPH_LEDGER_V1 + (sp))
+#define RDSPH_LEDGER_NCLIP(sp) (RDSPH_LEDGER_V1 + RDSPH_MAXSP + (sp))
+#define RDSPH_LEDGER_N         (RDSPH_LEDGER_V1 + 2 * RDSPH_MAXSP)
 
 /* Book x into the total a[i] of an array of n totals whose rounding errors
  * are kept in a[n + i] (compensated summation: a run's million steps each
@@ -76,12 +82,35 @@ typedef struct rdsph_ctx {
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
     long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */
     int bulk_parts;    /* ... in at most this many parts */
+    /* Gamma after eq. (11): values in [floor, 0) set to zero, and those
+     * below the floor (the surface operator's undershoot at fringe
+     * particles ahead of a front), with the lowest relative to its scale:
+     * its value, interface, slot, band entry and time */
+    long g_zeroed, g_below;
+    double g_worst, g_worst_rel, g_worst_t;
+    int g_worst_k, g_worst_a;
+    long g_worst_i;
     /* a scratch field in the lattice's layout for the band sums that read
      * the stencil's lines: zero except at the positions of lat_band
      * (rdsph_ctx_lattice) */
     double *lat;
     const rdsph_band *lat_band;
 } rdsph_ctx;
+
+/* Book what setting round-off below zero to zero added to species sp:
+ * mass (> 0) and how many values it set. */
+static inline void rdsph_clip_book(rdsph_ctx *ctx, int sp, double mass, double n)
+{
+    if (n > 0) {
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_CLIP(sp), mass);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_NCLIP(sp), n);
+    }
+}
+
+/* Gamma's floor after eq. (11) on interface k, for the slots whose model
+ * reads Gamma: values in [floor, 0) set to zero, those below it counted
+ * and the lowest kept in ctx (surface_average.c). */
+void rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx);
 
 /* The scratch lattice field for band b: allocated on first use, and zero
  * wherever b has no particle (the last band's values cleared); NULL if out

@@ -559,7 +559,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     x->params = f->params;
     for (int a = 0; a < x->ns; a++) {
         x->sp[a] = f->slot_species[a];
-        x->cmin[a] = c->sp[x->sp[a]].cmin;
+        x->cmin[a] = sc->cmin[x->sp[a]];
         x->held[a] = sc->held[x->sp[a]];
         x->vol[a] = sc->vol[x->sp[a]];
         x->reads_g[a] = (rdsph_model_reads(f->plugin, a) & RDSPH_READS_G) != 0;

@@ -298,14 +298,21 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
      * converted (the bulk's loss less the surface's gain; a version-1
      * model converts nothing: its gain is its net uptake) */
     for (int a = 0; a < ns; a++) {
-        double up = 0, rel = 0, gain = 0;
-#pragma omp parallel for schedule(static) reduction(+ : up, rel, gain) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        double up = 0, rel = 0, gain = 0, cl = 0, ncl = 0;
+        double *restrict C = S->C[x->sp[a]];
+        const double lo = isfinite(x->cmin[a]) ? x->cmin[a] : 0.0; /* round-off: [lo, 0) */
+        const unsigned char *restrict held = x->held[a];
+#pragma omp parallel for schedule(static) reduction(+ : up, rel, gain, cl, ncl) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++) {
             const size_t q = (size_t)e * (size_t)ns + (size_t)a;
             const double j = x->deltaj[q] * b->A[e];
             up += j > 0 ? j : 0, rel += j < 0 ? -j : 0;
             gain += x->delta[q] * b->A[e];
+            const long i = b->idx[e];
+            if (C[i] < 0 && C[i] >= lo && !held[i]) /* round-off below zero: zero, booked */
+                cl -= C[i] * vol_of(x, a, i), ncl++, C[i] = 0.0;
         }
+        rdsph_clip_book(ctx, x->sp[a], cl, ncl);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a), up);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 1, rel);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 2, gain);

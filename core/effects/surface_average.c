@@ -13,6 +13,7 @@
 
 #include "effect.h"
 #include "par/balance.h"
+#include "plugin/plugin.h"
 #ifdef __AVX512F__
 #include <immintrin.h>
 #endif
@@ -276,6 +277,41 @@ void rdsph_surface_average_free(void *state)
     free(state);
 }
 
+void rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx)
+{
+    const rdsph_band *b = sc->band[k];
+    const rdsph_interface *f = &sc->c->ifc[k];
+    const rdsph_lattice *L = &sc->L;
+    for (int a = 0; a < rdsph_scene_slots(sc, k); a++) {
+        const double lo = sc->gmin[k][a];
+        if (!isfinite(lo) || !(rdsph_model_reads(f->plugin, a) & RDSPH_READS_G))
+            continue; /* no floor, or Gamma only a store the model does not read */
+        double *restrict G = ctx->state->G[k][a];
+        const double scale = -lo / RDSPH_ROUNDOFF;
+        long zeroed = 0, below = 0, worst = -1;
+        /* every entry (mirror images and the neighbouring slabs' copies
+         * decide alike); this rank's interior ones counted */
+        for (size_t e = 0; e < b->nb; e++) {
+            if (!(G[e] < 0))
+                continue;
+            const int own = e < b->nbi && rdsph_par_owns(L, b->idx[e]);
+            if (G[e] >= lo) {
+                G[e] = 0.0, zeroed += own;
+                continue;
+            }
+            below += own;
+            if (own && (worst < 0 || G[e] < G[worst]))
+                worst = (long)e;
+        }
+        ctx->g_zeroed += zeroed, ctx->g_below += below;
+        if (worst >= 0 && -G[worst] / scale > ctx->g_worst_rel) {
+            ctx->g_worst_rel = -G[worst] / scale, ctx->g_worst = G[worst];
+            ctx->g_worst_k = k, ctx->g_worst_a = a, ctx->g_worst_i = b->idx[worst];
+            ctx->g_worst_t = ctx->state->t;
+        }
+    }
+}
+
 static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     (void)dt;
@@ -287,6 +323,7 @@ static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err
                               "out of memory in the surface average", "%s", "");
     rdsph_band_average_lines(b, &a->sc->L, a->ns, ctx->state->m[a->k], ctx->state->G[a->k], lat,
                              &a->shares);
+    rdsph_surface_floor(a->sc, a->k, ctx);
     return 0;
 }
 

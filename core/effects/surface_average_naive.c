@@ -39,6 +39,7 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             G[a][e] = num[a] / den;
     }
     rdsph_band_mirror(b, ns, G);
+    rdsph_surface_floor(ctx->sc, k, ctx);
     return 0;
 }
 

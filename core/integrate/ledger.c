@@ -72,6 +72,9 @@ int rdsph_sim_ledger(const rdsph_sim *s, char (*name)[RDSPH_LEDGER_NAME], double
         for (int l = 0; l < m->nlaws; l++)
             COL(drift(m, l, NULL, g, 1), "drift:%s:%s", x->name, m->laws[l].name);
     }
+    for (int sp = 0; sp < c->nsp; sp++)
+        if (!c->sp[sp].surface_only)
+            COL(L[RDSPH_LEDGER_CLIP(sp)], "clipped:%s", c->sp[sp].name);
 #undef COL
     return n;
 }

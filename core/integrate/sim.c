@@ -26,93 +26,6 @@ int rdsph_fail_set(rdsph_fail *err, int code, int species, int interface, long p
     return code;
 }
 
-/* Initial bulk fields of species sp: per phase, or an expression, then the
- * regions in order, then the reservoirs' values. */
-static int init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *err)
-{
-    const rdsph_case *c = s->c;
-    const rdsph_lattice *L = &s->sc.L;
-    const rdsph_species *S = &c->sp[sp];
-    double *C = s->st.C[sp] = calloc(L->np, sizeof(double));
-    if (!C)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for species '%s'", S->name);
-    for (size_t i = L->w0; i < L->w1; i++) {
-        int p = L->phase[i];
-        C[i] = S->soluble[p] ? S->C0[p] : 0.0;
-        if (S->C0expr && S->soluble[p]) {
-            double x[3];
-            rdsph_lat_pos(L, i, x);
-            C[i] = rdsph_expr_eval(S->C0expr, x, L->dim);
-        }
-    }
-    for (int r = 0; r < S->nreg; r++) {
-        rdsph_geometry_mask(&s->sc.regions, L, &S->reg[r], mask);
-        for (size_t i = L->w0; i < L->w1; i++)
-            if (mask[i] && S->soluble[L->phase[i]])
-                C[i] = S->regval[r];
-    }
-    for (size_t q = 0; q < s->sc.nfix_interior[sp]; q++)
-        C[s->sc.fix[sp][q]] = s->sc.fixval[sp][q];
-    /* the initial field must be a state the run accepts: finite, and not
-     * below the species' bound (min_concentration, or allow_negative) */
-    for (size_t i = L->w0; i < L->w1; i++) {
-        double x[3];
-        if (rdsph_lat_pos(L, i, x) || !S->soluble[L->phase[i]] ||
-            (isfinite(C[i]) && C[i] >= S->cmin))
-            continue;
-        return rdsph_err_at(err, RDSPH_EINPUT, S->C0file ? S->C0file : c->file, S->C0line, S->C0col,
-                            "the initial concentration of species '%s' is %g at x = (%g, %g, %g): "
-                            "it must be finite and >= %g (min_concentration; allow_negative: true "
-                            "permits negative values)",
-                            S->name, C[i], x[0], x[1], L->dim == 3 ? x[2] : 0.0, S->cmin);
-    }
-    for (size_t q = 0; q < s->sc.nfix[sp]; q++)
-        if (!(isfinite(s->sc.fixval[sp][q]) && s->sc.fixval[sp][q] >= S->cmin))
-            return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
-                                "species '%s' is held at %g by a %s: it must be finite and >= %g",
-                                S->name, s->sc.fixval[sp][q],
-                                q < s->sc.nfix_interior[sp] ? "reservoir" : "fixed face", S->cmin);
-    return 0;
-}
-
-/* Surface fields of interface k on its band: m = Gamma0 A, then eq. (11). */
-static int init_surface(rdsph_sim *s, int k, rdsph_err *err)
-{
-    const rdsph_band *b = s->sc.band[k];
-    const rdsph_interface *f = &s->c->ifc[k];
-    const int ns = rdsph_scene_slots(&s->sc, k);
-    for (int a = 0; a < ns; a++) {
-        const rdsph_species *S = &s->c->sp[f->slot_species[a]];
-        double *m = s->st.m[k][a] = malloc(sizeof(double) * (b->nb + 1));
-        double *G = s->st.G[k][a] = malloc(sizeof(double) * (b->nb + 1));
-        if (!m || !G)
-            return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface of '%s'",
-                                 f->name);
-        for (size_t e = 0; e < b->nb; e++) {
-            double g = S->G0[k], x[3];
-            if (S->G0expr[k]) {
-                rdsph_lat_pos(&s->sc.L, (size_t)b->idx[e], x);
-                g = rdsph_expr_eval(S->G0expr[k], x, s->sc.L.dim);
-            }
-            if (!(isfinite(g) && g >= fmin(S->cmin, 0)) && e < b->nbi) {
-                double x[3];
-                rdsph_lat_pos(&s->sc.L, (size_t)b->idx[e], x);
-                return rdsph_err_at(err, RDSPH_EINPUT, S->G0file ? S->G0file : s->c->file,
-                                    S->G0line, S->G0col,
-                                    "the initial surface concentration of species '%s' on '%s' "
-                                    "is %g at x = (%g, %g, %g): it must be finite and >= %g",
-                                    S->name, f->name, g, x[0], x[1], s->sc.L.dim == 3 ? x[2] : 0.0,
-                                    fmin(S->cmin, 0));
-            }
-            m[e] = g * b->A[e];
-            G[e] = g;
-        }
-    }
-    if (rdsph_band_average(b, &s->sc.L, ns, s->st.m[k], s->st.G[k]))
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface concentrations");
-    return 0;
-}
-
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area)
 {
     const rdsph_lattice *L = &s->sc.L;
@@ -215,7 +128,7 @@ static int plan_and_fields(rdsph_sim *s, rdsph_err *err)
     int rc = rdsph_plan_alloc(&s->plan, &s->sc, err);
     for (int k = 0; k < s->c->nif && !rc; k++)
         if (s->sc.band[k] && !s->st.m[k][0])
-            rc = init_surface(s, k, err);
+            rc = rdsph_sim_init_surface(s, k, err);
     return rc;
 }
 
@@ -247,8 +160,14 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     if (!mask)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
     for (int sp = 0; sp < c->nsp && !rc; sp++)
-        rc = init_bulk(s, sp, mask, err);
+        rc = rdsph_sim_init_bulk(s, sp, mask, err);
     free(mask);
+    rc = rdsph_par_agree(&s->sc.L, rc, (char *)err, sizeof *err, NULL, 0);
+    if (rc)
+        return rc;
+    rdsph_sim_floors(s);
+    for (int sp = 0; sp < c->nsp && !rc; sp++)
+        rc = rdsph_sim_check_bulk(s, sp, err);
     /* a rank's window may hold what another's does not: the first rank's
      * error for all */
     rc = rdsph_par_agree(&s->sc.L, rc, (char *)err, sizeof *err, NULL, 0);

@@ -157,6 +157,16 @@ int rdsph_sim_init_par(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_par *
 void rdsph_sim_distribute(rdsph_sim *s, rdsph_par *par);
 void rdsph_sim_collect(rdsph_sim *s);
 
+/* The initial data (initial.c), in this order at set-up: species sp's bulk
+ * field (mask: scratch of np bytes); every species' concentration scale
+ * and floor (collective); the check that species sp's field is above its
+ * floor; interface k's surface fields and its slots' floors of Gamma
+ * (collective). */
+int rdsph_sim_init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *err);
+void rdsph_sim_floors(rdsph_sim *s);
+int rdsph_sim_check_bulk(const rdsph_sim *s, int sp, rdsph_err *err);
+int rdsph_sim_init_surface(rdsph_sim *s, int k, rdsph_err *err);
+
 /* Total bulk and surface mass of a species over interior particles. */
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area);
 

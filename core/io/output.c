@@ -518,8 +518,8 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     for (int sp = 0; sp < c->nsp; sp++) {
         rdsph_sim_mass(s, sp, &bulk[sp], &surf[sp], NULL);
         const double ref = fmax(fabs(s->mass0[sp]), fabs(bulk[sp]) + fabs(surf[sp]));
-        const double d =
-            bulk[sp] + surf[sp] - s->mass0[sp] - s->inflow[sp] + s->ledger[RDSPH_LEDGER_CONV(sp)];
+        const double d = bulk[sp] + surf[sp] - s->mass0[sp] - s->inflow[sp] +
+                         s->ledger[RDSPH_LEDGER_CONV(sp)] - s->ledger[RDSPH_LEDGER_CLIP(sp)];
         bal[sp] = ref > 0 ? d / ref : 0;
     }
     const long long step = s->st.step;

@@ -72,6 +72,22 @@ void rdsph_snapshot_free(rdsph_snapshot *q)
 }
 
 /* n doubles of dataset `name`, exactly n, or -1 */
+/* The ledger: this layout, or the one before the round-off books
+ * (RDSPH_LEDGER_V1 totals then their compensations; the new ones zero). */
+static int ledger_read(hid_t g, double *ledger)
+{
+    if (!rdsph_output_attr_read(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_N),
+                                ledger))
+        return 0;
+    double old[2 * RDSPH_LEDGER_V1];
+    if (rdsph_output_attr_read(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_V1), old))
+        return -1;
+    memset(ledger, 0, sizeof(double) * 2 * RDSPH_LEDGER_N);
+    memcpy(ledger, old, sizeof(double) * RDSPH_LEDGER_V1);
+    memcpy(ledger + RDSPH_LEDGER_N, old + RDSPH_LEDGER_V1, sizeof(double) * RDSPH_LEDGER_V1);
+    return 0;
+}
+
 static int read_ds(hid_t loc, const char *name, hsize_t n, double *v)
 {
     if (H5Lexists(loc, name, H5P_DEFAULT) <= 0)
@@ -275,9 +291,7 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         (H5Aexists(g, "inflow_compensation") > 0 &&
          rdsph_output_attr_read(g, "inflow_compensation", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp,
                                 s->inflow + RDSPH_MAXSP)) ||
-        (H5Aexists(g, "ledger") > 0 &&
-         rdsph_output_attr_read(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_N),
-                                s->ledger)) ||
+        (H5Aexists(g, "ledger") > 0 && ledger_read(g, s->ledger)) ||
         rdsph_output_attr_read(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, idue) ||
         rdsph_output_attr_read(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n,
                                pend) ||

@@ -16,6 +16,9 @@
 #include "../lattice/lattice.h"
 #include "../par/par.h"
 
+/* round-off, relative to a species' scale: the default floor of C and Gamma */
+#define RDSPH_ROUNDOFF 1e-10
+
 /* The interface band of one interface: particles with |grad c| > 0 on the
  * sides that carry it.  Entries [0, nbi) are interior particles, the rest
  * mirror images of them in the ghost frame. */
@@ -88,6 +91,11 @@ typedef struct rdsph_scene {
     size_t nphase[RDSPH_MAXPH]; /* interior particles per phase */
     int nsp;
     double *D[RDSPH_MAXSP]; /* diffusivity per particle; 0 if insoluble or no-flux ghost */
+    /* positivity (sim.c): each species' concentration scale and floor, and
+     * the floor of each interface slot's Gamma; a value in [floor, 0) is
+     * round-off and set to zero, one below the floor stops the run */
+    double cscale[RDSPH_MAXSP], cmin[RDSPH_MAXSP]; /* by default cmin = -RDSPH_ROUNDOFF cscale */
+    double gmin[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS];
     /* cut cells (volumes.c): each particle's volume over V, or NULL (all
      * 1); vol[sp] the same with species sp's stability floor (often vf) */
     double *vf, *vol[RDSPH_MAXSP];
