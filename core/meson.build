@@ -37,6 +37,7 @@ core_sources = files(
   'effects/bulk_dirichlet.c',
   'effects/bulk_walls.c',
   'effects/bulk_jumps.c',
+  'effects/bulk_parallel.c',
   'effects/bulk_diffusion_naive.c',
   'effects/interface_band.c',
   'effects/band_wall.c',

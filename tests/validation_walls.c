@@ -188,9 +188,82 @@ static void diagonal_image(const char *path, int t)
         fwrite(im, 1, sizeof im, f), fclose(f);
 }
 
+/* ---- the flux along lattice-aligned walls (bulk_parallel.c) ----
+ * Fluid and solid slabs nf particles thick along x in the box [0, 2] x
+ * [0, 1] (x [0, 0.5]), symmetry on every face: the mode 1 + cos(pi x / 2)
+ * decays at D (pi / 2)^2 with the slabs as without them (the layered
+ * medium's D_eff is exactly eps D).  The decay rate over t in [0.2, 0.4]
+ * without the slabs over the rate with them on the same lattice (which
+ * cancels the stencil's own error) is the tortuosity factor the walls'
+ * discretisation adds: exactly 1.  Returns it. */
+static double mode_rate(int dim, int nf, int slabs, int naive)
+{
+    const double dx = dim == 3 ? 1.0 / 16 : 1.0 / 32, H = 2 * nf * dx;
+    char geo[4096] = "", *w = geo;
+    if (slabs) {
+        w += sprintf(w, "geometry:\n");
+        for (double y0 = 0; y0 < 1 - 1e-9; y0 += H)
+            w += sprintf(w,
+                         dim == 3 ? "  - {shape: box, min: [-1, %.17g, -1], max: [3, %.17g, 2], "
+                                    "phase: solid}\n"
+                                  : "  - {shape: box, min: [-1, %.17g], max: [3, %.17g], "
+                                    "phase: solid}\n",
+                         y0, y0 + H / 2);
+    }
+    char text[8192];
+    snprintf(text, sizeof text,
+             "dimension: %d\ndx: %.17g\ndomain: {min: [%s], max: [%s], boundaries: {x-: symmetry, "
+             "x+: symmetry, y-: symmetry, y+: symmetry%s}}\nphases: [gas, solid]\n%s"
+             "species: [{name: A, diffusivity: {gas: 1.0}, initial: \"1 + cos(pi*x/2)\"}]\n"
+             "time: {end: 0.4, dt: %.17g}\n",
+             dim, dx, dim == 3 ? "0, 0, 0" : "0, 0", dim == 3 ? "2, 1, 0.5" : "2, 1",
+             dim == 3 ? ", z-: symmetry, z+: symmetry" : "", geo, 0.1 * dx * dx);
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load_flags(&c, &s, "layers.yaml", text, NULL, 0, naive ? RDSPH_SIM_NAIVE : 0))
+        return NAN;
+    double amp[2] = {0, 0};
+    for (int q = 0; q < 2; q++) {
+        if (rc_advance(&s, 0.2 * (q + 1))) {
+            rc_free(&c, &s);
+            return NAN;
+        }
+        const rdsph_lattice *L = &s.sc.L;
+        double num = 0, den = 0;
+        for (size_t i = 0; i < L->np; i++) {
+            double x[3];
+            if (rdsph_lat_pos(L, i, x) || L->phase[i] != 0)
+                continue;
+            const double wt = cos(M_PI * x[0] / 2);
+            num += s.st.C[0][i] * wt, den += wt * wt;
+        }
+        amp[q] = num / den;
+    }
+    rc_free(&c, &s);
+    return log(amp[0] / amp[1]) / 0.2;
+}
+
+static void layered(void)
+{
+    static const int widths[4] = {1, 2, 4, 8};
+    for (int dim = 2; dim <= 3; dim++)
+        for (int q = 0; q < 4; q++)
+            for (int naive = 0; naive < 2 && (naive == 0 || (dim == 2 && q == 1)); naive++) {
+                const double tau =
+                    mode_rate(dim, widths[q], 0, naive) / mode_rate(dim, widths[q], 1, naive);
+                /* measured: 1 + 1.0e-5, 5e-6, 2e-6, 1e-6 (2D), 3.7e-5, 1.9e-5, 8e-6,
+                 * 3e-6 (3D); before the factor 1.75, 1.27, 1.11, 1.045 (2D) */
+                tap_ok(fabs(tau - 1) <= 1.2e-4,
+                       "layers %d particles thick (%dD%s): tortuosity factor %.6f (exact 1, "
+                       "limit 1.2e-4: 3 x the 3D one-particle layers')",
+                       widths[q], dim, naive ? ", naive twin" : "", tau);
+            }
+}
+
 int main(void)
 {
-    tap_plan(3 * 3 * 9 + 4 * 3 + 3 * 5 * 2 + 3);
+    tap_plan(3 * 3 * 9 + 4 * 3 + 3 * 5 * 2 + 3 + 9);
+    layered();
     /* the band's area on both faces of a thin plate (eq. (7) with the
      * stencil split by the geometry, band_split.c): before, a plate one
      * particle thick carried 46 % of it, two 92 %, three 96 %; a 45-degree

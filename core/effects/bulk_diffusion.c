@@ -113,7 +113,7 @@ void rdsph_bulk_diffusion_free(void *state)
     bulk *b = state;
     if (!b)
         return;
-    free(b->own_dv);
+    free(b->own_dv), free(b->ws), free(b->wn);
     free(b->gmask), free(b->cut_idx), free(b->cut_mask), free(b->pdi), free(b->pd);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save);
@@ -194,6 +194,12 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     uint64_t *cmask = b->cut_mask;
     for (long k = 0; k < b->ncut; k++)
         mix[cidx[k]] = 1;
+    /* the flux along walls: the particles whose pairs it scales */
+    b->wrow = 1.0;
+    if (rdsph_bulk_parallel(b, mix)) {
+        free(mix);
+        goto oom;
+    }
     for (size_t i = L->w0; i < L->w1; i++) { /* in lattice order */
         if (!mix[i])
             continue;
@@ -220,6 +226,8 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     b->cut_idx = NULL, b->cut_mask = NULL;
     if (!b->gmask || rows_build(b) || rdsph_bulk_jumps(b))
         goto oom;
+    free(b->ws), free(b->wn);
+    b->ws = b->wn = NULL;
     b->dunif = uniform_d(b);
     return b;
 oom:
@@ -637,7 +645,7 @@ double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
                 if (sum > best)
                     best = sum;
             }
-    return 2.0 / (2 * L->V * dmax * best);
+    return 2.0 / (2 * L->V * dmax * best * b->wrow);
 }
 
 static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)

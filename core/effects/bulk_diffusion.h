@@ -24,6 +24,9 @@ typedef struct bulk {
     long *pdi;          /* per gen entry: its row of pair diffusivities in pd, or -1 */
     double *pd;         /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
     long njump;         /* the rows */
+    double *ws, *wn;    /* while building: the wall-parallel factor s and normal n (np, 3 np;
+                           bulk_parallel.c), NULL where no particle has one */
+    double wrow;        /* the largest row sum of the weights over a full stencil's (>= 1) */
     long ncut, npair;   /* particles with cut pairs, and the pairs (bulk_walls.c) */
     long *cut_idx;      /* while building: the particles with cut pairs (ascending) ... */
     uint64_t *cut_mask; /* ... and their masks, for the Dirichlet corrections */
@@ -48,6 +51,13 @@ typedef struct bulk {
  * its row of pair diffusivities (the series conductance of the segment);
  * -1 if out of memory. */
 int rdsph_bulk_jumps(bulk *b);
+
+/* The wall-parallel factors (bulk_parallel.c): s and n of every particle
+ * beside a wall, mix[i] set where a pair's factor is not 1; -1 if out of
+ * memory.  And the factor f_ij of particle i's stencil entry k (1 where
+ * none). */
+int rdsph_bulk_parallel(bulk *b, unsigned char *mix);
+double rdsph_bulk_parallel_pair(const bulk *b, long i, int k);
 
 /* The mask of particle i's cut stencil entries while building (2 words),
  * or NULL where none is cut (bulk_walls.c). */

@@ -95,7 +95,8 @@ int rdsph_bulk_jumps(bulk *b)
         int jump = 0;
         for (int k = 0; k < st->n && !jump; k++) {
             const long j = i + st->off[k];
-            jump = D[i] > 0 && D[j] > 0 && D[i] != D[j];
+            jump =
+                D[i] > 0 && D[j] > 0 && (D[i] != D[j] || rdsph_bulk_parallel_pair(b, i, k) != 1.0);
         }
         b->pdi[q] = jump ? n++ : -1;
     }
@@ -118,14 +119,18 @@ int rdsph_bulk_jumps(bulk *b)
             const long j = i + st->off[k];
             const double sum = D[i] + D[j];
             pd[k] = sum > 0 ? 2.0 * D[i] * D[j] / sum : 0.0;
-            if (!(D[i] > 0 && D[j] > 0 && D[i] != D[j]))
+            if (!(D[i] > 0 && D[j] > 0))
                 continue;
-            double xa[3], xb[3];
-            rdsph_lat_pos(L, (size_t)(i < j ? i : j), xa);
-            rdsph_lat_pos(L, (size_t)(i < j ? j : i), xb);
-            const double inv = series_inverse(sc, S->D, xa, xb);
-            if (inv > 0)
-                pd[k] = 1.0 / inv;
+            if (D[i] != D[j]) {
+                double xa[3], xb[3];
+                rdsph_lat_pos(L, (size_t)(i < j ? i : j), xa);
+                rdsph_lat_pos(L, (size_t)(i < j ? j : i), xb);
+                const double inv = series_inverse(sc, S->D, xa, xb);
+                if (inv > 0)
+                    pd[k] = 1.0 / inv;
+            }
+            pd[k] *=
+                rdsph_bulk_parallel_pair(b, i, k); /* the flux along a wall (bulk_parallel.c) */
         }
     }
     return 0;

@@ -83,8 +83,8 @@ int rdsph_sim_check_bulk(const rdsph_sim *s, int sp, rdsph_err *err)
                             "it must be finite and >= %g (min_concentration, by default -%g "
                             "times the species' scale %g; allow_negative: true permits negative "
                             "values)",
-                            S->name, C[i], x[0], x[1], L->dim == 3 ? x[2] : 0.0, lo,
-                            RDSPH_ROUNDOFF, s->sc.cscale[sp]);
+                            S->name, C[i], x[0], x[1], L->dim == 3 ? x[2] : 0.0, lo, RDSPH_ROUNDOFF,
+                            s->sc.cscale[sp]);
     }
     for (size_t q = 0; q < s->sc.nfix[sp]; q++)
         if (!(isfinite(s->sc.fixval[sp][q]) && s->sc.fixval[sp][q] >= lo))
@@ -136,12 +136,11 @@ int rdsph_sim_init_surface(rdsph_sim *s, int k, rdsph_err *err)
             if (!(isfinite(g) && g >= lo) && e < b->nbi) {
                 double x[3];
                 rdsph_lat_pos(&s->sc.L, (size_t)b->idx[e], x);
-                return rdsph_err_at(err, RDSPH_EINPUT, S->G0file ? S->G0file : s->c->file,
-                                    S->G0line, S->G0col,
-                                    "the initial surface concentration of species '%s' on '%s' "
-                                    "is %g at x = (%g, %g, %g): it must be finite and >= %g",
-                                    S->name, f->name, g, x[0], x[1], s->sc.L.dim == 3 ? x[2] : 0.0,
-                                    lo);
+                return rdsph_err_at(
+                    err, RDSPH_EINPUT, S->G0file ? S->G0file : s->c->file, S->G0line, S->G0col,
+                    "the initial surface concentration of species '%s' on '%s' "
+                    "is %g at x = (%g, %g, %g): it must be finite and >= %g",
+                    S->name, f->name, g, x[0], x[1], s->sc.L.dim == 3 ? x[2] : 0.0, lo);
             }
             m[e] = g * b->A[e];
             G[e] = g;
@@ -151,4 +150,3 @@ int rdsph_sim_init_surface(rdsph_sim *s, int k, rdsph_err *err)
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface concentrations");
     return 0;
 }
-
