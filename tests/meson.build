@@ -70,6 +70,11 @@ val_walls = executable('validation_walls', 'validation_walls.c', dependencies : 
   include_directories : test_inc, c_args : src_root_arg)
 test('thin-walls', val_walls, suite : 'validation', protocol : 'tap', env : test_env,
      timeout : 300)
+test('walls-fem', find_program('sh'),
+  args : [files('walls_fem_test.sh'), rdsph_exe.full_path(),
+          meson.project_source_root() / 'tools' / 'wall-study'],
+  depends : plugin_targets + [rdsph_exe], suite : 'validation', protocol : 'tap', env : test_env,
+  timeout : 300)
 test('run-profile-series', find_program('sh'),
   args : [files('run_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
