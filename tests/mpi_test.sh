@@ -105,6 +105,49 @@ ok $? "3D: the slabs are along z"
 OMP_NUM_THREADS=2 mpi 2 run pz.yaml -q -o pz-2x2.h5 >/dev/null 2>&1 && same pz-ser.h5 pz-2x2.h5
 ok $? "3D porous structure on 2 ranks of 2 threads: bitwise the serial run's"
 
+# a voxel wall whose particles scale the flux along it (bulk_parallel.c):
+# the stable step takes the largest row growth over all ranks (a rank whose
+# slab missed the pocket took a longer step, and the run aborted)
+if /usr/bin/python3 -c 'import numpy' 2>/dev/null; then
+    /usr/bin/python3 -c '
+import numpy as np
+a = np.zeros((480, 40), np.uint8)
+a[4:24, 10:30] = 1
+a[10:18, 18:21] = 0
+a.tofile("pocket.raw")'
+    cat > pocket.yaml <<'YAML'
+dimension: 2
+dx: 0.025
+domain: {min: [0, 0], max: [1, 12]}
+phases: [gas, solid]
+geometry: [{shape: image, file: pocket.raw, format: raw, dims: [40, 480], dtype: uint8, phase: solid}]
+species: [{name: A, diffusivity: {gas: 1.0}, initial: "1 + cos(pi*y/12) + 0.3*x"}]
+time: {end: 0.2}
+output: {file: pocket.h5, times: [0.1, 0.2]}
+YAML
+    "$rdsph" run pocket.yaml -q -o pocket-ser.h5 >/dev/null 2>&1 &&
+        mpi 2 run pocket.yaml -q -o pocket-2.h5 >/dev/null 2>&1 && same pocket-ser.h5 pocket-2.h5
+    ok $? "a voxel pocket beside one rank's slab: 2 ranks take the serial run's steps, bitwise"
+else
+    n=$((n + 1)); echo "ok $n # SKIP /usr/bin/python3 with numpy is missing (tools/setup)"
+fi
+
+# a step one rank takes again in parts (a spike of 1 in its slab) undoes
+# the other rank's books too: what round-off set to zero there (a spike of
+# 1e-11) is not counted twice, and the balance stays exact
+cat > spike.yaml <<'YAML'
+dimension: 2
+dx: 0.025
+domain: {min: [0, 0], max: [1, 12]}
+phases: [gas]
+species: [{name: A, diffusivity: {gas: 1}, initial: {gas: 0, regions: [{region: {shape: box, min: [0.505, 11.005], max: [0.52, 11.02]}, value: 1}, {region: {shape: box, min: [0.505, 1.005], max: [0.52, 1.02]}, value: 1e-11}]}}]
+time: {end: 0.002}
+output: {file: spike.h5, times: [0.002]}
+YAML
+out=$(mpi 2 run spike.yaml -o spike-2.h5 2>&1)
+has "$out" "balance error 0.00e+00"
+ok $? "a step taken again in parts on one rank: the other's round-off books undone, balance exact"
+
 # a Neumann sink far too strong for a positive concentration
 fail() {
     "$@" run "$cases/annulus-neumann.yaml" --set species.A.allow_negative=false \

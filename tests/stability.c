@@ -589,6 +589,28 @@ static void roundoff(void)
                    fabs(got / ref - 1));
         rc_free(&c, &s);
     }
+    /* allow_negative: nothing is round-off (a first-order decay of C = -1
+     * in a closed box stays at -exp(-k t)) */
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load(&c, &s, "negative.yaml",
+                "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [1, 1]}\nphases: [gas]\n"
+                "species: [{name: A, diffusivity: {gas: 1}, initial: -1, allow_negative: true}]\n"
+                "reactions: [{name: decay, phase: gas, model: first_order, slots: {a: A}, "
+                "parameters: {k: 1.0}}]\ntime: {end: 0.1}\n",
+                NULL, 0) ||
+        rc_advance(&s, 0.1)) {
+        tap_ok(0, "allow_negative with a bulk reaction runs");
+        return;
+    }
+    double b, m;
+    rdsph_sim_mass(&s, 0, &b, &m, NULL);
+    const double want = -exp(-0.1); /* the box is 1 x 1 */
+    tap_ok(s.ledger[RDSPH_LEDGER_NCLIP(0)] == 0 && fabs(b / want - 1) <= 1e-3,
+           "allow_negative: a decaying C = -1 keeps its sign (bulk mass %.6f, -exp(-k t) = %.6f; "
+           "%.0f values set to zero)",
+           b, want, s.ledger[RDSPH_LEDGER_NCLIP(0)]);
+    rc_free(&c, &s);
 }
 
 int main(int argc, char **argv)
@@ -598,7 +620,7 @@ int main(int argc, char **argv)
     const char *const modes[] = {"langmuir",   "competitive", "contrast", "fringes",
                                  "saturation", "explicit",    "long",     "units",
                                  "front",      "cutcells",    "positive", "roundoff"};
-    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3, 6, 4, 5};
+    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3, 6, 4, 6};
     int plan = 0;
     for (int k = 0; k < 12; k++)
         plan += all || !strcmp(w, modes[k]) ? checks[k] : 0;

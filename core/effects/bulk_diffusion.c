@@ -161,13 +161,24 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     b->ncut = rdsph_pair_cuts(L, D, &b->cut_idx, &b->cut_mask, &b->npair);
     if (b->ncut < 0)
         goto oom;
-    if (rdsph_bulk_dirichlet_build(b, err)) {
-        rdsph_bulk_diffusion_free(b);
-        return NULL;
-    }
     unsigned char *mix = calloc(L->np, 1);
     if (!mix)
         goto oom;
+    /* the flux along walls: the particles whose pairs it scales (marked in
+     * mix), before the Dirichlet corrections, whose pairs it scales too;
+     * the stable step's factor is the largest over the ranks */
+    b->wrow = 1.0;
+    const int wrc = rdsph_bulk_parallel(b, mix);
+    b->wrow = rdsph_par_max(L, b->wrow, NULL);
+    if (wrc) {
+        free(mix);
+        goto oom;
+    }
+    if (rdsph_bulk_dirichlet_build(b, err)) {
+        free(mix);
+        rdsph_bulk_diffusion_free(b);
+        return NULL;
+    }
 #pragma omp parallel for schedule(dynamic, 4096)
     for (size_t i = L->w0; i < L->w1; i++) {
         if (!rdsph_lat_interior(L, i))
@@ -186,7 +197,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
                 D[j] == 0.0 && (!S->soluble[L->phase[j]] || !rdsph_lat_interior(L, (size_t)j));
             mixed |= D[j] != D[i] && !zero_c;
         }
-        b->W[i] = w, mix[i] = (unsigned char)mixed;
+        b->W[i] = w, mix[i] |= (unsigned char)mixed;
     }
     /* the pairs a thin wall cuts: their particles take the general path,
      * with the cut entries masked */
@@ -194,12 +205,6 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     uint64_t *cmask = b->cut_mask;
     for (long k = 0; k < b->ncut; k++)
         mix[cidx[k]] = 1;
-    /* the flux along walls: the particles whose pairs it scales */
-    b->wrow = 1.0;
-    if (rdsph_bulk_parallel(b, mix)) {
-        free(mix);
-        goto oom;
-    }
     for (size_t i = L->w0; i < L->w1; i++) { /* in lattice order */
         if (!mix[i])
             continue;
@@ -388,7 +393,16 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
     const rdsph_lattice *L = &b->sc->L;
     double **C = &ctx->state->C[b->sp]; /* the fast path swaps the field it writes in */
     double *const start = *C;
-    const double in0 = ctx->inflow[b->sp];
+    /* the books a try writes: the inflow, and what round-off set to zero
+     * added (totals and compensations), put back with the field */
+    const int sp = b->sp, kc = RDSPH_LEDGER_CLIP(sp), kn = RDSPH_LEDGER_NCLIP(sp);
+    const double in0 = ctx->inflow[sp], inc0 = ctx->inflow[RDSPH_MAXSP + sp];
+    const double bk0[4] = {ctx->ledger[kc], ctx->ledger[RDSPH_LEDGER_N + kc], ctx->ledger[kn],
+                           ctx->ledger[RDSPH_LEDGER_N + kn]};
+#define BOOKS_BACK()                                                                               \
+    (ctx->inflow[sp] = in0, ctx->inflow[RDSPH_MAXSP + sp] = inc0, ctx->ledger[kc] = bk0[0],        \
+     ctx->ledger[RDSPH_LEDGER_N + kc] = bk0[1], ctx->ledger[kn] = bk0[2],                          \
+     ctx->ledger[RDSPH_LEDGER_N + kn] = bk0[3])
     b->negative = 0;
     int rc = once(state, ctx, dt, err);
     if (!rdsph_par_any(L, rc == RDSPH_ENUMERIC && b->negative))
@@ -398,7 +412,7 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
             b->alt = *C, *C = start; /* the fast path left the step's start as it was */
         else
             rows_copy(L, *C, b->rate); /* the finish kept it in the rates */
-        ctx->inflow[b->sp] = in0;
+        BOOKS_BACK();
     }
     if (!b->save && !(b->save = malloc(sizeof(double) * L->np)))
         return rdsph_fail_set(err, RDSPH_EFAIL, b->sp, -1, -1, "out of memory", "%s", "");
@@ -421,12 +435,13 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
                 ctx->bulk_parts = parts;
             return 0;
         }
-        rows_copy(L, *C, b->save), ctx->inflow[b->sp] = in0; /* the step's start again */
+        rows_copy(L, *C, b->save), BOOKS_BACK(); /* the step's start again */
         if (!rdsph_par_any(L, rc == RDSPH_ENUMERIC && b->negative))
             break; /* not a dip below the floor: more parts will not help */
     }
     rdsph_ghosts_refresh(b->sc, b->sp, *C);
     return rc;
+#undef BOOKS_BACK
 }
 
 /* sum_k lap_k C(x + e_k) over n particles of a row, from c into o: eight

@@ -70,7 +70,9 @@ int rdsph_bulk_dirichlet_build(bulk *b, rdsph_err *err)
                     goto oom;
             }
             const double dh = 2 * D[i] * D[j] / (D[i] + D[j]);
-            const double w = 2 * L->V * dh * st->lap[q] * (dj / di);
+            /* the pair's factor for the flux along a wall (bulk_parallel.c) */
+            const double w =
+                2 * L->V * dh * st->lap[q] * rdsph_bulk_parallel_pair(b, (long)i, q) * (dj / di);
             if (m == 0 || li[m - 1] != (long)i) { /* one entry per particle */
                 li[m] = (long)i;
                 lw[m] = lc[m] = 0;

@@ -273,7 +273,8 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     double clip[RDSPH_MODEL_MAX_SLOTS] = {0}, nclip[RDSPH_MODEL_MAX_SLOTS] = {0};
     for (int a = 0; a < ns; a++) { /* the commit, and the mass made (by particle order) */
         double *restrict C = S->C[x->sp[a]];
-        const double *vol = x->sc->vol[x->sp[a]], lo = x->sc->cmin[x->sp[a]];
+        const double *vol = x->sc->vol[x->sp[a]], cmin = x->sc->cmin[x->sp[a]];
+        const double lo = isfinite(cmin) ? cmin : 0.0; /* round-off: [lo, 0) */
         double sum = 0;
         for (long e = p0; e < p1; e++) {
             const long i = x->list[e];

@@ -287,7 +287,7 @@ void rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx)
         if (!isfinite(lo) || !(rdsph_model_reads(f->plugin, a) & RDSPH_READS_G))
             continue; /* no floor, or Gamma only a store the model does not read */
         double *restrict G = ctx->state->G[k][a];
-        const double scale = -lo / RDSPH_ROUNDOFF;
+        const double scale = sc->gscale[k][a];
         long zeroed = 0, below = 0, worst = -1;
         /* every entry (mirror images and the neighbouring slabs' copies
          * decide alike); this rank's interior ones counted */

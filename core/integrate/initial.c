@@ -117,6 +117,7 @@ int rdsph_sim_init_surface(rdsph_sim *s, int k, rdsph_err *err)
                 top = fmax(top, fabs(g));
         }
         top = fmax(rdsph_par_max(&s->sc.L, top, NULL), s->sc.cscale[sp] * s->sc.L.dx);
+        s->sc.gscale[k][a] = top;
         s->sc.gmin[k][a] = isnan(S->cmin) ? -RDSPH_ROUNDOFF * top : fmin(S->cmin, 0);
     }
     for (int a = 0; a < ns; a++) {

@@ -45,9 +45,22 @@ static int rdsph_output_chemistry(hid_t g, const rdsph_sim *s)
     const int n = rdsph_sim_ledger(s, name, val, RDSPH_LEDGER_MAX);
     if (n <= 0)
         return 0;
-    const int m = n < RDSPH_LEDGER_MAX ? n : RDSPH_LEDGER_MAX;
-    int rc = rdsph_h5_attr_vec(g, "chemistry", H5T_NATIVE_DOUBLE, (hsize_t)m, val);
+    int m = n < RDSPH_LEDGER_MAX ? n : RDSPH_LEDGER_MAX;
     hid_t fid = H5Iget_file_id(g);
+    /* a file an earlier rdsph began has its columns: the ones added since
+     * come last, so its steps keep the file's (a restart continues it) */
+    if (fid >= 0 && H5Aexists(fid, "chemistry_columns") > 0) {
+        hid_t a = H5Aopen(fid, "chemistry_columns", H5P_DEFAULT);
+        hid_t sp = a >= 0 ? H5Aget_space(a) : -1;
+        const hssize_t have = sp >= 0 ? H5Sget_simple_extent_npoints(sp) : -1;
+        if (have > 0 && have < m)
+            m = (int)have;
+        if (sp >= 0)
+            H5Sclose(sp);
+        if (a >= 0)
+            H5Aclose(a);
+    }
+    int rc = rdsph_h5_attr_vec(g, "chemistry", H5T_NATIVE_DOUBLE, (hsize_t)m, val);
     if (fid >= 0 && H5Aexists(fid, "chemistry_columns") == 0) {
         const char *names[RDSPH_LEDGER_MAX];
         for (int i = 0; i < m; i++)

@@ -95,7 +95,7 @@ typedef struct rdsph_scene {
      * the floor of each interface slot's Gamma; a value in [floor, 0) is
      * round-off and set to zero, one below the floor stops the run */
     double cscale[RDSPH_MAXSP], cmin[RDSPH_MAXSP]; /* by default cmin = -RDSPH_ROUNDOFF cscale */
-    double gmin[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS];
+    double gmin[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS], gscale[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS];
     /* cut cells (volumes.c): each particle's volume over V, or NULL (all
      * 1); vol[sp] the same with species sp's stability floor (often vf) */
     double *vf, *vol[RDSPH_MAXSP];
