@@ -114,6 +114,7 @@ void rdsph_bulk_diffusion_free(void *state)
     if (!b)
         return;
     free(b->own_dv), free(b->ws), free(b->wn);
+    free(b->par_i), free(b->par_row), free(b->par_e), free(b->par_k), free(b->par_c);
     free(b->gmask), free(b->cut_idx), free(b->cut_mask), free(b->pdi), free(b->pd);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save);
@@ -161,21 +162,23 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     b->ncut = rdsph_pair_cuts(L, D, &b->cut_idx, &b->cut_mask, &b->npair);
     if (b->ncut < 0)
         goto oom;
-    unsigned char *mix = calloc(L->np, 1);
-    if (!mix)
+    unsigned char *mix = calloc(L->np, 1), *aff = calloc(L->np, 1);
+    if (!mix || !aff) {
+        free(mix), free(aff);
         goto oom;
+    }
     /* the flux along walls: the particles whose pairs it scales (marked in
-     * mix), before the Dirichlet corrections, whose pairs it scales too;
+     * aff), before the Dirichlet corrections, whose pairs it scales too;
      * the stable step's factor is the largest over the ranks */
     b->wrow = 1.0;
-    const int wrc = rdsph_bulk_parallel(b, mix);
+    const int wrc = rdsph_bulk_parallel(b, aff);
     b->wrow = rdsph_par_max(L, b->wrow, NULL);
     if (wrc) {
-        free(mix);
+        free(mix), free(aff);
         goto oom;
     }
     if (rdsph_bulk_dirichlet_build(b, err)) {
-        free(mix);
+        free(mix), free(aff);
         rdsph_bulk_diffusion_free(b);
         return NULL;
     }
@@ -197,7 +200,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
                 D[j] == 0.0 && (!S->soluble[L->phase[j]] || !rdsph_lat_interior(L, (size_t)j));
             mixed |= D[j] != D[i] && !zero_c;
         }
-        b->W[i] = w, mix[i] |= (unsigned char)mixed;
+        b->W[i] = w, mix[i] = (unsigned char)mixed;
     }
     /* the pairs a thin wall cuts: their particles take the general path,
      * with the cut entries masked */
@@ -212,14 +215,19 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
             gcap *= 2;
             long *ng = realloc(b->gen, sizeof(long) * gcap);
             if (!ng) {
-                free(mix);
+                free(mix), free(aff);
                 goto oom;
             }
             b->gen = ng;
         }
         b->gen[b->ngen++] = (long)i;
     }
-    free(mix);
+    /* the wall-parallel correction: lists for the fast path's particles */
+    const int lrc = rdsph_bulk_parallel_list(b, aff, mix);
+    free(mix), free(aff);
+    if (lrc ||
+        !(b->par_row = rows_csr(L, b->par_i ? b->par_i : b->gen, b->par_i ? (size_t)b->npar : 0)))
+        goto oom;
     b->gmask = calloc(2 * b->ngen + 2, sizeof(uint64_t));
     for (size_t q = 0, k = 0; b->gmask && q < b->ngen && k < (size_t)b->ncut; q++) {
         while (k < (size_t)b->ncut && cidx[k] < b->gen[q])
@@ -231,47 +239,16 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     b->cut_idx = NULL, b->cut_mask = NULL;
     if (!b->gmask || rows_build(b) || rdsph_bulk_jumps(b))
         goto oom;
-    free(b->ws), free(b->wn);
-    b->ws = b->wn = NULL;
+    if (!sc->naive) { /* the naive twin's pair diffusivities read them */
+        free(b->ws), free(b->wn);
+        b->ws = b->wn = NULL;
+    }
     b->dunif = uniform_d(b);
     return b;
 oom:
     rdsph_bulk_diffusion_free(b);
     rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the bulk diffusion of '%s'", S->name);
     return NULL;
-}
-
-double rdsph_bulk_diffusion_pair_d(const void *state, long i, long off)
-{
-    const bulk *b = state;
-    const double *D = b->D;
-    const double sum = D[i] + D[i + off];
-    const double h = sum > 0 ? 2 * D[i] * D[i + off] / sum : 0;
-    if (!b->pdi)
-        return h;
-    const long q = rdsph_par_lower(b->gen, (long)b->ngen, i);
-    if (q >= (long)b->ngen || b->gen[q] != i || b->pdi[q] < 0)
-        return h;
-    const rdsph_stencil *st = &b->sc->L.st;
-    for (int k = 0; k < st->n; k++)
-        if (st->off[k] == off)
-            return b->pd[(size_t)b->pdi[q] * (size_t)st->n + (size_t)k];
-    return h;
-}
-
-int rdsph_bulk_diffusion_cut(const void *state, long i, long off)
-{
-    const bulk *b = state;
-    if (!b->ncut)
-        return 0;
-    const long lo = rdsph_par_lower(b->gen, (long)b->ngen, i);
-    if (lo >= (long)b->ngen || b->gen[lo] != i)
-        return 0;
-    const rdsph_stencil *st = &b->sc->L.st;
-    for (int k = 0; k < st->n; k++)
-        if (st->off[k] == off)
-            return (int)(b->gmask[2 * lo + (k >> 6)] >> (k & 63) & 1);
-    return 0;
 }
 
 int rdsph_bulk_diffusion_species(const void *state)
@@ -540,6 +517,9 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     const double *restrict C = C0, *restrict Dv = b->Dv, *restrict vol = b->vol;
     const double *restrict W = b->W;
     const long *restrict gen = b->gen, *restrict grow = b->grow;
+    const long *restrict par_i = b->par_i, *restrict prow = b->par_row, *restrict par_e = b->par_e;
+    const int *restrict par_k = b->par_k;
+    const double *restrict par_c = b->par_c;
     const long *restrict hold = b->hold, *restrict hrow = b->hrow;
     const double twoV = 2 * L->V, ku = twoV * b->dunif, cmin = b->cmin;
     const double zlo = isfinite(cmin) ? cmin : 0.0; /* round-off: [zlo, 0) */
@@ -561,8 +541,8 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             const int z = z0 + (int)(r / ny), y = y0 + (int)(r % ny);
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
             const size_t row = (size_t)z * (size_t)L->N[1] + (size_t)y;
-            long gq = grow[row], hq = hrow[row];
-            const long ge = grow[row + 1], he = hrow[row + 1];
+            long gq = grow[row], hq = hrow[row], pq = prow[row];
+            const long ge = grow[row + 1], he = hrow[row + 1], pe = prow[row + 1];
             int bb = 0;
             double nr = 0.0, cr = 0.0, nc = 0.0;
             for (int x0 = 0; x0 < nx; x0 += ROW_CHUNK) {
@@ -580,6 +560,14 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 #pragma omp simd
                     for (int x = 0; x < n; x++)
                         o[x] = twoV * d[x] * (o[x] - w[x] * c[x]);
+                }
+                for (; pq < pe && par_i[pq] < (long)(at + (size_t)n); pq++) {
+                    const long i = par_i[pq];
+                    const double ci = C[i];
+                    double acc = 0.0;
+                    for (long t = par_e[pq]; t < par_e[pq + 1]; t++)
+                        acc += par_c[t] * (C[i + st->off[par_k[t]]] - ci);
+                    o[i - (long)at] += acc; /* the flux along a wall (bulk_parallel.c) */
                 }
                 for (; gq < ge && gen[gq] < (long)(at + (size_t)n); gq++)
                     o[gen[gq] - (long)at] =

@@ -20,13 +20,19 @@ typedef struct bulk {
     double *W; /* fast path: sum of lap over neighbours with D > 0 */
     long *gen; /* particles needing the general (mixed-D) path */
     size_t ngen;
-    uint64_t *gmask;    /* per gen entry, 2 words: its stencil entries a thin wall cuts */
-    long *pdi;          /* per gen entry: its row of pair diffusivities in pd, or -1 */
-    double *pd;         /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
-    long njump;         /* the rows */
-    double *ws, *wn;    /* while building: the wall-parallel factor s and normal n (np, 3 np;
-                           bulk_parallel.c), NULL where no particle has one */
-    double wrow;        /* the largest row sum of the weights over a full stencil's (>= 1) */
+    uint64_t *gmask; /* per gen entry, 2 words: its stencil entries a thin wall cuts */
+    long *pdi;       /* per gen entry: its row of pair diffusivities in pd, or -1 */
+    double *pd;      /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
+    long njump;      /* the rows */
+    double *ws, *wn; /* while building: the wall-parallel factor s and normal n (np, 3 np;
+                        bulk_parallel.c), NULL where no particle has one */
+    double wrow;     /* the largest row sum of the weights over a full stencil's (>= 1) */
+    /* fast-path particles whose same-plane pairs the flux along a wall
+     * scales: ascending, by lattice row (CSR), and per particle its entries
+     * (stencil index, 2 V D / vol lap (f - 1)) */
+    long *par_i, *par_row, *par_e, npar;
+    int *par_k;
+    double *par_c;
     long ncut, npair;   /* particles with cut pairs, and the pairs (bulk_walls.c) */
     long *cut_idx;      /* while building: the particles with cut pairs (ascending) ... */
     uint64_t *cut_mask; /* ... and their masks, for the Dirichlet corrections */
@@ -52,11 +58,13 @@ typedef struct bulk {
  * -1 if out of memory. */
 int rdsph_bulk_jumps(bulk *b);
 
-/* The wall-parallel factors (bulk_parallel.c): s and n of every particle
- * beside a wall, mix[i] set where a pair's factor is not 1; -1 if out of
- * memory.  And the factor f_ij of particle i's stencil entry k (1 where
- * none). */
+/* The wall-parallel factors (bulk_parallel.c): sigma and the wall's axis
+ * of every particle beside a wall, mix[i] set where a pair's factor is not
+ * 1; -1 if out of memory.  The factor f_ij of particle i's stencil entry k
+ * (1 where none).  The correction lists of the marked particles that stay
+ * on the fast path (not in gen), after gen and the volumes. */
 int rdsph_bulk_parallel(bulk *b, unsigned char *mix);
+int rdsph_bulk_parallel_list(bulk *b, const unsigned char *aff, const unsigned char *gen);
 double rdsph_bulk_parallel_pair(const bulk *b, long i, int k);
 
 /* The mask of particle i's cut stencil entries while building (2 words),

@@ -5,7 +5,44 @@
  * fast type to check it to round-off. */
 #include <math.h>
 
-#include "effect.h"
+#include "bulk_diffusion.h"
+
+/* A pair's diffusivity and whether a thin wall cuts it, as the fast type
+ * builds them (its state): the naive twin reads them per pair. */
+double rdsph_bulk_diffusion_pair_d(const void *state, long i, long off)
+{
+    const bulk *b = state;
+    const double *D = b->D;
+    const double sum = D[i] + D[i + off];
+    const rdsph_stencil *st = &b->sc->L.st;
+    int k = 0;
+    while (k < st->n && st->off[k] != off)
+        k++;
+    /* the harmonic mean, times the factor for the flux along a wall */
+    const double h = (sum > 0 ? 2 * D[i] * D[i + off] / sum : 0) *
+                     (k < st->n ? rdsph_bulk_parallel_pair(b, i, k) : 1.0);
+    if (!b->pdi || k == st->n)
+        return h;
+    const long q = rdsph_par_lower(b->gen, (long)b->ngen, i);
+    if (q >= (long)b->ngen || b->gen[q] != i || b->pdi[q] < 0)
+        return h;
+    return b->pd[(size_t)b->pdi[q] * (size_t)st->n + (size_t)k];
+}
+
+int rdsph_bulk_diffusion_cut(const void *state, long i, long off)
+{
+    const bulk *b = state;
+    if (!b->ncut)
+        return 0;
+    const long lo = rdsph_par_lower(b->gen, (long)b->ngen, i);
+    if (lo >= (long)b->ngen || b->gen[lo] != i)
+        return 0;
+    const rdsph_stencil *st = &b->sc->L.st;
+    for (int k = 0; k < st->n; k++)
+        if (st->off[k] == off)
+            return (int)(b->gmask[2 * lo + (k >> 6)] >> (k & 63) & 1);
+    return 0;
+}
 
 static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {

@@ -194,7 +194,7 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
         }
         if (!hit)
             continue;
-        mix[i] = 1;
+        mix[i] = 1; /* the caller's mark: a pair's factor is not 1 */
         /* the row's sum against the larger of its own before and a full
          * stencil's (the stable step is set by those) */
         const double v = rdsph_vol(b->vol, (long)i), was = fmax(row1 / v, full);
@@ -202,5 +202,46 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
             rmax = row / v / was;
     }
     b->wrow = rmax;
+    return 0;
+}
+
+int rdsph_bulk_parallel_list(bulk *b, const unsigned char *aff, const unsigned char *gen)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const rdsph_stencil *st = &L->st;
+    if (!b->ws)
+        return 0;
+    long n = 0, ne = 0;
+    for (size_t i = L->w0; i < L->w1; i++)
+        if (aff[i] && !gen[i]) {
+            n++;
+            for (int k = 0; k < st->n; k++)
+                ne += b->D[(long)i + st->off[k]] > 0 &&
+                      rdsph_bulk_parallel_pair(b, (long)i, k) != 1.0;
+        }
+    b->par_i = malloc(sizeof(long) * (size_t)(n + 1));
+    b->par_e = malloc(sizeof(long) * (size_t)(n + 1));
+    b->par_k = malloc(sizeof(int) * (size_t)(ne + 1));
+    b->par_c = malloc(sizeof(double) * (size_t)(ne + 1));
+    if (!b->par_i || !b->par_e || !b->par_k || !b->par_c)
+        return -1;
+    long q = 0, t = 0;
+    for (size_t i = L->w0; i < L->w1; i++) {
+        if (!aff[i] || gen[i])
+            continue;
+        b->par_i[q] = (long)i, b->par_e[q] = t;
+        /* the fast path's rate is 2 V (D / vol) sum lap (C_j - C_i) over the
+         * neighbours with D > 0, all of D_i there: the pairs' excess */
+        const double kv = 2 * L->V * b->Dv[i];
+        for (int k = 0; k < st->n; k++) {
+            if (!(b->D[(long)i + st->off[k]] > 0))
+                continue;
+            const double f = rdsph_bulk_parallel_pair(b, (long)i, k);
+            if (f != 1.0)
+                b->par_k[t] = k, b->par_c[t++] = kv * st->lap[k] * (f - 1);
+        }
+        q++;
+    }
+    b->par_e[q] = t, b->npar = q;
     return 0;
 }

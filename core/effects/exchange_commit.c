@@ -94,17 +94,19 @@ typedef struct slot_view {
     const double *restrict A, *restrict vol;
     const unsigned char *restrict held;
     const long *restrict idx;
-    double fix, V, lo;
+    double fix, V, lo, zlo; /* zlo: round-off below zero is [zlo, 0) (0: none) */
 } slot_view;
 
 static slot_view slot_of(const exchange *x, const double *fix, int a)
 {
     const size_t nbi = x->b->nbi;
-    return (slot_view){x->delta + a, x->deltaj + a, (size_t)x->ns,
-                       x->cband[a],  x->ah[a],      x->g2 ? x->g2 + (size_t)a * nbi : NULL,
-                       x->b->A,      x->vol[a],     x->held[a],
-                       x->b->idx,    fix[a],        x->V,
-                       x->cmin[a]};
+    return (slot_view){x->delta + a,  x->deltaj + a,
+                       (size_t)x->ns, x->cband[a],
+                       x->ah[a],      x->g2 ? x->g2 + (size_t)a * nbi : NULL,
+                       x->b->A,       x->vol[a],
+                       x->held[a],    x->b->idx,
+                       fix[a],        x->V,
+                       x->cmin[a],    isfinite(x->cmin[a]) ? x->cmin[a] : 0.0};
 }
 
 /* the volume of particle i */
@@ -138,19 +140,23 @@ static inline int slot_values(const slot_view *w, const double *m, long e, doubl
 }
 
 /* The commit of entry e of one slot, checked: m += delta A (its old value
- * to mold), and C -= the bulk's loss / V_i where C is not held; adds what
- * a held particle took in to *in; returns slot_values' verdict. */
+ * to mold), and C -= the bulk's loss / V_i where C is not held (round-off
+ * below zero set to zero, the mass added and the count to cl[0], cl[1]);
+ * adds what a held particle took in to *in; returns slot_values'
+ * verdict. */
 static inline int slot_commit(const slot_view *w, double *restrict m, double *restrict mold,
-                              double *restrict C, long e, double *in, int v2)
+                              double *restrict C, long e, double *in, double *cl, int v2)
 {
     double v, mn;
     const int ok = slot_values(w, m, e, &v, &mn, v2);
     const long i = w->idx[e];
     mold[e] = m[e];
     m[e] = mn;
-    if (!w->held[i])
+    if (!w->held[i]) {
+        if (v < 0 && v >= w->zlo) /* round-off below zero: zero, and booked */
+            cl[0] -= v * view_vol(w, i), cl[1]++, v = 0.0;
         C[i] = v;
-    else
+    } else
         *in += (v2 ? w->dj : w->dl)[(size_t)e * w->ns] * w->A[e];
     return ok;
 }
@@ -172,16 +178,16 @@ static inline void slot_restore(const slot_view *w, double *restrict m, const do
  * its loads and contracts its products otherwise (its results moved in
  * the last bit). */
 static long commit_slots_v2(const exchange *x, const slot_view *w, rdsph_state *S, long e0, long e1,
-                            double *held_in)
+                            double *held_in, double *clip)
 {
     const int ns = x->ns, k = x->k;
     const long nbi = (long)x->b->nbi;
     long bad = nbi;
-#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS], clip[:2 * NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
     for (long e = e0; e < e1; e++)
         for (int a = 0; a < ns; a++)
             if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e,
-                             &held_in[a], 1) &&
+                             &held_in[a], clip + 2 * a, 1) &&
                 e < bad)
                 bad = e;
     return bad;
@@ -252,26 +258,26 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     /* one pass writes and checks; where any entry fails its bounds, a
      * second puts every entry back (m from mold, C from the gathered cb) */
     long bad = nbi;
-    double held_in[NS] = {0};
+    double held_in[NS] = {0}, clip[2 * NS] = {0}; /* clip: per slot the mass and count set */
     if (ns == 1 && !x->v2) { /* one slot: the arrays in registers for the whole pass */
         const slot_view w0 = w[0];
         double *restrict m0 = S->m[k][0], *restrict C0 = S->C[x->sp[0]];
-        double *restrict mold = x->mold, in = 0;
-#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : in) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        double *restrict mold = x->mold, in = 0, c0[2] = {0, 0};
+#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : in, c0[:2]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
-            if (!slot_commit(&w0, m0, mold, C0, e, &in, 0) && e < bad)
+            if (!slot_commit(&w0, m0, mold, C0, e, &in, c0, 0) && e < bad)
                 bad = e;
-        held_in[0] = in;
+        held_in[0] = in, clip[0] = c0[0], clip[1] = c0[1];
     } else if (!x->v2) {
-#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS], clip[:2 * NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
             for (int a = 0; a < ns; a++)
                 if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e,
-                                 &held_in[a], 0) &&
+                                 &held_in[a], clip + 2 * a, 0) &&
                     e < bad)
                     bad = e;
     } else
-        bad = commit_slots_v2(x, w, S, e0, e1, held_in);
+        bad = commit_slots_v2(x, w, S, e0, e1, held_in, clip);
     if (bad < nbi) { /* back as they were; the first violating particle, its first slot */
 #pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
@@ -298,21 +304,15 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
      * converted (the bulk's loss less the surface's gain; a version-1
      * model converts nothing: its gain is its net uptake) */
     for (int a = 0; a < ns; a++) {
-        double up = 0, rel = 0, gain = 0, cl = 0, ncl = 0;
-        double *restrict C = S->C[x->sp[a]];
-        const double lo = isfinite(x->cmin[a]) ? x->cmin[a] : 0.0; /* round-off: [lo, 0) */
-        const unsigned char *restrict held = x->held[a];
-#pragma omp parallel for schedule(static) reduction(+ : up, rel, gain, cl, ncl) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        double up = 0, rel = 0, gain = 0;
+#pragma omp parallel for schedule(static) reduction(+ : up, rel, gain) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++) {
             const size_t q = (size_t)e * (size_t)ns + (size_t)a;
             const double j = x->deltaj[q] * b->A[e];
             up += j > 0 ? j : 0, rel += j < 0 ? -j : 0;
             gain += x->delta[q] * b->A[e];
-            const long i = b->idx[e];
-            if (C[i] < 0 && C[i] >= lo && !held[i]) /* round-off below zero: zero, booked */
-                cl -= C[i] * vol_of(x, a, i), ncl++, C[i] = 0.0;
         }
-        rdsph_clip_book(ctx, x->sp[a], cl, ncl);
+        rdsph_clip_book(ctx, x->sp[a], clip[2 * a], clip[2 * a + 1]);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a), up);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 1, rel);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 2, gain);
