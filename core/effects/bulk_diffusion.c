@@ -225,8 +225,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     /* the wall-parallel correction: lists for the fast path's particles */
     const int lrc = rdsph_bulk_parallel_list(b, aff, mix);
     free(mix), free(aff);
-    if (lrc ||
-        !(b->par_row = rows_csr(L, b->par_i ? b->par_i : b->gen, b->par_i ? (size_t)b->npar : 0)))
+    if (lrc || !(b->par_row = rows_csr(L, b->par_i, (size_t)b->npar)))
         goto oom;
     b->gmask = calloc(2 * b->ngen + 2, sizeof(uint64_t));
     for (size_t q = 0, k = 0; b->gmask && q < b->ngen && k < (size_t)b->ncut; q++) {
