@@ -580,11 +580,12 @@ static void roundoff(void)
         if (q == 0)
             ref = got;
         else
-            /* measured: 84 values set, balance 1.5e-15, <Gamma_a>/Gmax 2e-16 apart */
-            tap_ok(rc == 0 && n > 0 && worst <= 5e-15 && fabs(got / ref - 1) <= 1e-12,
+            /* measured: 84 values set, balance 1.3e-15, <Gamma_a>/Gmax 2.2e-16 apart */
+            tap_ok(rc == 0 && n > 0 && worst <= 4e-15 && fabs(got / ref - 1) <= 1e-15,
                    "the scale 1e6 runs to the end: %.0f values of a set to zero (%.2g of its "
-                   "mass, booked), balances %.1e with the book (limit 5e-15), <Gamma_a> / Gmax "
-                   "%.12f vs %.12f at the scale 1 (rel %.1e, limit 1e-12)",
+                   "mass, booked), balances %.1e with the book (limit 4e-15: 3 x the measured), "
+                   "<Gamma_a> / Gmax %.12f vs %.12f at the scale 1 (rel %.1e, limit 1e-15: the "
+                   "measured is one rounding, 2.2e-16)",
                    n, s.ledger[RDSPH_LEDGER_CLIP(0)] / s.mass0[0], worst, got, ref,
                    fabs(got / ref - 1));
         rc_free(&c, &s);
@@ -606,9 +607,10 @@ static void roundoff(void)
     double b, m;
     rdsph_sim_mass(&s, 0, &b, &m, NULL);
     const double want = -exp(-0.1); /* the box is 1 x 1 */
-    tap_ok(s.ledger[RDSPH_LEDGER_NCLIP(0)] == 0 && fabs(b / want - 1) <= 1e-3,
-           "allow_negative: a decaying C = -1 keeps its sign (bulk mass %.6f, -exp(-k t) = %.6f; "
-           "%.0f values set to zero)",
+    /* measured: 8.5e-8 relative (the reaction's time error) */
+    tap_ok(s.ledger[RDSPH_LEDGER_NCLIP(0)] == 0 && fabs(b / want - 1) <= 2.5e-7,
+           "allow_negative: a decaying C = -1 keeps its sign (bulk mass %.9f, -exp(-k t) = %.9f, "
+           "limit 2.5e-7 relative; %.0f values set to zero)",
            b, want, s.ledger[RDSPH_LEDGER_NCLIP(0)]);
     rc_free(&c, &s);
 }

@@ -252,11 +252,14 @@ static void layered(void)
                 const double tau =
                     mode_rate(dim, widths[q], 0, naive) / mode_rate(dim, widths[q], 1, naive);
                 /* measured: 1 + 1.0e-5, 5e-6, 2e-6, 1e-6 (2D), 3.7e-5, 1.9e-5, 8e-6,
-                 * 3e-6 (3D); before the factor 1.75, 1.27, 1.11, 1.045 (2D) */
-                tap_ok(fabs(tau - 1) <= 1.2e-4,
-                       "layers %d particles thick (%dD%s): tortuosity factor %.6f (exact 1, "
-                       "limit 1.2e-4: 3 x the 3D one-particle layers')",
-                       widths[q], dim, naive ? ", naive twin" : "", tau);
+                 * 3e-6 (3D); before the factor 1.75, 1.27, 1.11, 1.045 (2D); the
+                 * limits 3 x these */
+                static const double lim[2][4] = {{3e-5, 1.5e-5, 6e-6, 3e-6},
+                                                 {1.1e-4, 6e-5, 2.4e-5, 8e-6}};
+                tap_ok(fabs(tau - 1) <= lim[dim - 2][q],
+                       "layers %d particles thick (%dD%s): tortuosity factor 1 %+.2e (exact 1, "
+                       "limit %.1e: 3 x the measured)",
+                       widths[q], dim, naive ? ", naive twin" : "", tau - 1, lim[dim - 2][q]);
             }
 }
 
