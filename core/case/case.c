@@ -446,7 +446,8 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
 {
     static const char *const keys[] = {
         "description", "dimension",  "dx",         "kernel", "domain", "phases",   "geometry",
-        "species",     "interfaces", "reservoirs", "time",   "output", "variants", "reactions"};
+        "species",     "interfaces", "reservoirs", "time",   "output", "variants", "reactions",
+        "temperature"};
     TRY(rdsph_want(e, root, RDSPH_NODE_MAP, "the case file"));
     TRY(rdsph_keys_allowed(e, root, "the case file", keys, N_(keys)));
     rdsph_node *v;
@@ -484,6 +485,10 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
     if (!spn)
         return rdsph_at(e, root, "the case needs 'species' (a list)");
     TRY(rdsph_case_parse_species(c, e, spn));
+    c->temperature = NAN;
+    if ((v = rdsph_node_get(root, "temperature")))
+        TRY(rdsph_num(e, v, "'temperature' (kelvin, for Arrhenius rate constants)", 0, HUGE_VAL, 1,
+                      &c->temperature));
     if ((v = rdsph_node_get(root, "interfaces")))
         TRY(rdsph_case_parse_interfaces(c, e, v));
     if ((v = rdsph_node_get(root, "reactions")))

@@ -131,6 +131,7 @@ typedef struct rdsph_case {
     rdsph_reservoir res[RDSPH_MAXRES];
     int nrx;
     rdsph_reaction rx[RDSPH_MAXRXN];
+    double temperature; /* kelvin, for mechanisms' Arrhenius rates (NAN: not given) */
     double t_end, dt, safety;
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */
     int tolerance_given;

@@ -7,7 +7,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "mech.h"
 #include "parse.h"
+
+static int model_params(rdsph_err *e, rdsph_node *f, const char *kind, const char *name,
+                        const rdsph_model *m, double *params);
 
 /* "model 'M' has no KIND 'K' (did you mean ..?); its KINDs: a, b" at key j */
 static int no_such(rdsph_err *e, const rdsph_node *map, int j, const char *model, const char *kind,
@@ -26,11 +30,27 @@ static int no_such(rdsph_err *e, const rdsph_node *map, int j, const char *model
 int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char *kind,
                          const char *name, rdsph_plugin **pl, int *slot_species, double *params)
 {
-    rdsph_node *v;
-    v = rdsph_node_get(f, "model");
+    rdsph_node *v = rdsph_node_get(f, "model"), *mech = rdsph_node_get(f, "mechanism");
+    if (mech) {
+        if (v)
+            return rdsph_at(e, v,
+                            "%s '%s' has both 'model' and 'mechanism': give one (a variant that "
+                            "swaps them sets the other to null)",
+                            kind, name);
+        rdsph_node *sl = rdsph_node_get(f, "slots");
+        if (sl)
+            return rdsph_at(e, sl,
+                            "a mechanism's species are the case's, by name: remove 'slots' from "
+                            "%s '%s'",
+                            kind, name);
+        TRY(rdsph_mech_build(c, e, mech, kind, name, pl, slot_species, params));
+        return model_params(e, f, kind, name, &(*pl)->model, params);
+    }
     if (!v)
-        return rdsph_at(e, f, "%s '%s' needs 'model' (a plugin name or a path to a .so)", kind,
-                        name);
+        return rdsph_at(e, f,
+                        "%s '%s' needs 'model' (a plugin name or a path to a .so) or "
+                        "'mechanism' (reactions as equations)",
+                        kind, name);
     TRY(rdsph_want(e, v, RDSPH_NODE_SCALAR, "'model'"));
     char path[1200];
     const char *mname = v->value;
@@ -87,7 +107,16 @@ int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char 
                             "slot '%s' of model '%s' is not mapped to a species: add "
                             "'slots: {%s: SPECIES}' to %s '%s'",
                             m->slots[a].name, m->name, m->slots[a].name, kind, name);
-    /* parameters */
+    for (int k = 0; k < m->nparams; k++)
+        params[k] = m->params[k].def;
+    return model_params(e, f, kind, name, m, params);
+}
+
+/* The model's parameters from f's 'parameters' over the values in params
+ * (the defaults), checked against the bounds the model declares. */
+static int model_params(rdsph_err *e, rdsph_node *f, const char *kind, const char *name,
+                        const rdsph_model *m, double *params)
+{
     int given[RDSPH_MODEL_MAX_PARAMS] = {0};
     rdsph_node *pr = rdsph_node_get(f, "parameters");
     if (pr) {
@@ -124,7 +153,6 @@ int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char 
                                 m->name, m->params[k].name,
                                 m->params[k].doc ? m->params[k].doc : "",
                                 m->params[k].unit ? m->params[k].unit : "-", kind, name);
-            params[k] = m->params[k].def;
         }
     if (m->validate) {
         char msg[256] = "";
@@ -137,7 +165,8 @@ int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char 
 
 int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {"name", "phases", "model", "slots", "parameters"};
+    static const char *const keys[] = {"name",  "phases",     "model",
+                                       "slots", "parameters", "mechanism"};
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'interfaces'"));
     if (n->n > RDSPH_MAXIF)
         return rdsph_at(e, n, "at most %d interfaces are allowed, got %d", RDSPH_MAXIF, n->n);
@@ -226,7 +255,8 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 
 int rdsph_case_parse_reactions(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {"name", "phase", "model", "slots", "parameters"};
+    static const char *const keys[] = {"name",  "phase",      "model",
+                                       "slots", "parameters", "mechanism"};
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'reactions'"));
     if (n->n > RDSPH_MAXRXN)
         return rdsph_at(e, n, "at most %d reactions are allowed, got %d", RDSPH_MAXRXN, n->n);

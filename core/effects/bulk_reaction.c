@@ -91,11 +91,11 @@ static int rx_eval(const reaction *x, rx_ws *w, size_t n, const rdsph_model_env 
     const int ns = x->ns;
     memset(w->R, 0, sizeof(double) * (size_t)ns * n);
     rdsph_plugin_model = x->m->name, rdsph_plugin_fn = "rates()";
-    int rc = x->m->rates(x->params, env, n, w->C, NULL, NULL, w->R);
+    int rc = rdsph_plugin_rates(x->pl, x->params, env, n, w->C, NULL, NULL, w->R);
     if (!rc && jac) {
         memset(w->jac, 0, sizeof(double) * (size_t)(ns * ns) * n);
         rdsph_plugin_fn = "rates_jacobian()";
-        rc = x->m->rates_jacobian(x->params, env, n, w->C, NULL, NULL, NULL, w->jac, NULL);
+        rc = rdsph_plugin_rates_jacobian(x->pl, x->params, env, n, w->C, NULL, NULL, NULL, w->jac, NULL);
     }
     rdsph_plugin_fn = NULL;
     return rc;

@@ -314,7 +314,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                     w->G[q] = w->G0[q] + gmul * w->delta[q];
                 }
                 rdsph_plugin_model = m->name, rdsph_plugin_fn = "source()";
-                const int src_rc = m->source(x->params, n, w->C, w->G, w->S);
+                const int src_rc = rdsph_plugin_source(x->pl, x->params, n, w->C, w->G, w->S);
                 rdsph_plugin_fn = NULL;
                 if (src_rc) {
                     SET_FAIL(e0, "model '%s' source returned an error", m->name);
@@ -331,7 +331,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 memset(w->dSdC, 0, sizeof(double) * (size_t)(ns * ns) * n);
                 memset(w->dSdG, 0, sizeof(double) * (size_t)(ns * ns) * n);
                 rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
-                const int jac_rc = m->jacobian(x->params, n, w->C, w->G, w->dSdC, w->dSdG);
+                const int jac_rc = rdsph_plugin_jacobian(x->pl, x->params, n, w->C, w->G, w->dSdC, w->dSdG);
                 rdsph_plugin_fn = NULL;
                 if (jac_rc) {
                     SET_FAIL(e0, "model '%s' jacobian returned an error", m->name);
@@ -556,6 +556,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     x->newton_tol = c->newton_tol;
     x->V = sc->L.V;
     x->model = &f->plugin->model;
+    x->pl = f->plugin;
     x->params = f->params;
     for (int a = 0; a < x->ns; a++) {
         x->sp[a] = f->slot_species[a];

@@ -49,6 +49,7 @@ typedef struct exchange {
     double *pos;                        /* v2 with RDSPH_INPUT_POSITION: 3 nbi positions */
     double newton_tol, V;
     const rdsph_model *model;
+    const rdsph_plugin *pl; /* the model's plugin (its rates may take a context) */
     const double *params;
     int sp[NS];      /* species of each slot */
     double cmin[NS]; /* lower bound of C per slot */

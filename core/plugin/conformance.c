@@ -113,12 +113,12 @@ static int eval1(battery *b, size_t s, const double *c, const double *g, double 
                  double *dG)
 {
     const double *p = b->p + s * (size_t)b->np;
-    if (S && (rdsph_cf_calling("source()"), b->m->source)(p, 1, c, g, S))
+    if (S && (rdsph_cf_calling("source()"), rdsph_plugin_source)(b->pl, p, 1, c, g, S))
         return -1;
     if (dC) {
         memset(dC, 0, sizeof(double) * (size_t)(b->ns * b->ns));
         memset(dG, 0, sizeof(double) * (size_t)(b->ns * b->ns));
-        if ((rdsph_cf_calling("jacobian()"), b->m->jacobian)(p, 1, c, g, dC, dG))
+        if ((rdsph_cf_calling("jacobian()"), rdsph_plugin_jacobian)(b->pl, p, 1, c, g, dC, dG))
             return -1;
     }
     return 0;
@@ -281,12 +281,12 @@ static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double
         const size_t nv = (size_t)ns * n, nj = (size_t)(ns * ns) * n;
         canary_set(c, nv), canary_set(g, nv), canary_set(s, nv), canary_set(jc, nj),
             canary_set(jg, nj);
-        if ((rdsph_cf_calling("source()"), b->m->source)(p, n, c, g, s))
+        if ((rdsph_cf_calling("source()"), rdsph_plugin_source)(b->pl, p, n, c, g, s))
             rc = -1;
         else if (!canary_ok(s, nv) || !canary_ok(c, nv) || !canary_ok(g, nv)) {
             b->overrun = "source()";
             rc = -1;
-        } else if ((rdsph_cf_calling("jacobian()"), b->m->jacobian)(p, n, c, g, jc, jg))
+        } else if ((rdsph_cf_calling("jacobian()"), rdsph_plugin_jacobian)(b->pl, p, n, c, g, jc, jg))
             rc = -1;
         else if (!canary_ok(jc, nj) || !canary_ok(jg, nj) || !canary_ok(c, nv) ||
                  !canary_ok(g, nv)) {
@@ -399,9 +399,9 @@ static void check_finite_and_blocks(battery *b)
                 if (nthreads != 2 && t != 0)
                     continue;
                 size_t off = part ? h : 0, n = part ? NSTATES - h : h;
-                if ((rdsph_cf_calling("source()"), b->m->source)(p, n, cc + off * ns, gg + off * ns,
+                if ((rdsph_cf_calling("source()"), rdsph_plugin_source)(b->pl, p, n, cc + off * ns, gg + off * ns,
                                                                  ss + off * ns) ||
-                    (rdsph_cf_calling("jacobian()"), b->m->jacobian)(
+                    (rdsph_cf_calling("jacobian()"), rdsph_plugin_jacobian)(b->pl,
                         p, n, cc + off * ns, gg + off * ns, jc + off * ns * ns, jg + off * ns * ns))
                     terr |= 1;
             }
@@ -442,7 +442,7 @@ static void check_equilibrium(battery *b)
         get_state(b, s, c, g);
         const double *p = b->p + s * (size_t)b->np;
         if ((rdsph_cf_calling("equilibrium()"), b->m->equilibrium)(p, 1, c, g) ||
-            (rdsph_cf_calling("source()"), b->m->source)(p, 1, c, g, S)) {
+            (rdsph_cf_calling("source()"), rdsph_plugin_source)(b->pl, p, 1, c, g, S)) {
             worst = INFINITY;
             ws = s;
             break;
@@ -498,6 +498,7 @@ static int battery_run(const char *name, int json)
         return 1;
     }
     b.m = &pl->model;
+    b.pl = pl;
     if (rdsph_cf_sh) {
         snprintf(rdsph_cf_sh->model, sizeof rdsph_cf_sh->model, "%s", b.m->name ? b.m->name : "");
         snprintf(rdsph_cf_sh->path, sizeof rdsph_cf_sh->path, "%s", pl->path);
@@ -526,8 +527,8 @@ static int battery_run(const char *name, int json)
         rdsph_cf_draw_params(&b, p);
         for (int a = 0; a < b.ns; a++) {
             double cmax = 2.0, gmax = 1.0;
-            if (b.m->domain)
-                (rdsph_cf_calling("domain()"), b.m->domain)(p, a, &cmax, &gmax);
+            if (rdsph_plugin_has_domain(pl))
+                rdsph_cf_calling("domain()"), rdsph_plugin_domain(pl, p, a, &cmax, &gmax);
             b.C[rdsph_idx(a, NSTATES, s)] = cmax * rdsph_cf_urand();
             b.G[rdsph_idx(a, NSTATES, s)] = gmax * rdsph_cf_urand();
         }

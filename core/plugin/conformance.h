@@ -17,6 +17,7 @@
 
 typedef struct battery {
     const rdsph_model *m;
+    const rdsph_plugin *pl;
     int ns, np;
     double *p;     /* NSTATES x np, state-major */
     double *C, *G; /* slot-major blocks of NSTATES */

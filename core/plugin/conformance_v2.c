@@ -95,7 +95,6 @@ static int blocks(v2ctx *v, size_t bs, double *out)
 {
     battery *b = v->b;
     const int ns = b->ns;
-    const rdsph_model *m = b->m;
     const size_t nv = (size_t)ns * bs;
     double *c = malloc(sizeof(double) * nv), *g = malloc(sizeof(double) * nv);
     double *J = malloc(sizeof(double) * nv), *R = malloc(sizeof(double) * nv);
@@ -113,7 +112,7 @@ static int blocks(v2ctx *v, size_t bs, double *out)
         memset(J, 0, sizeof(double) * nv), memset(R, 0, sizeof(double) * nv);
         const rdsph_model_env env = {0.5, x};
         rdsph_cf_calling("rates()");
-        rc = m->rates(b->p, &env, n, c, v->bulk ? NULL : g, v->bulk ? NULL : J, R);
+        rc = rdsph_plugin_rates(v->pl, b->p, &env, n, c, v->bulk ? NULL : g, v->bulk ? NULL : J, R);
         for (int a = 0; a < ns; a++)
             for (size_t i = 0; i < n; i++) {
                 out[rdsph_idx(a, NSTATES, s0 + i)] = J[rdsph_idx(a, n, i)];

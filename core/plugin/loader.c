@@ -393,6 +393,8 @@ void rdsph_plugin_close(rdsph_plugin *p)
         return;
     if (p->handle)
         dlclose(p->handle);
+    if (p->ops.ctx && p->ops.free)
+        p->ops.free(p->ops.ctx);
     free(p->path);
     free(p);
 }
@@ -500,9 +502,9 @@ int rdsph_model_eval1(const rdsph_plugin *p, const double *par, double t, const 
         double t3[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
         const int bulk = m->kind == RDSPH_MODEL_BULK;
         if (J || R)
-            rc = m->rates(par, &env, 1, C, bulk ? NULL : G, bulk ? NULL : (J ? J : Jt), R ? R : Rt);
+            rc = rdsph_plugin_rates(p, par, &env, 1, C, bulk ? NULL : G, bulk ? NULL : (J ? J : Jt), R ? R : Rt);
         if (!rc && (dJdC || dJdG || dRdC || dRdG))
-            rc = m->rates_jacobian(par, &env, 1, C, bulk ? NULL : G,
+            rc = rdsph_plugin_rates_jacobian(p, par, &env, 1, C, bulk ? NULL : G,
                                    bulk   ? NULL
                                    : dJdC ? dJdC
                                           : t0,
@@ -518,12 +520,12 @@ int rdsph_model_eval1(const rdsph_plugin *p, const double *par, double t, const 
     double S[RDSPH_MODEL_MAX_SLOTS] = {0};
     double dC[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
     double dG[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
-    if ((J || R) && (rc = m->source(par, 1, C, G, S)))
+    if ((J || R) && (rc = rdsph_plugin_source(p, par, 1, C, G, S)))
         return rc;
     for (int q = 0; q < 2; q++)
         if (outs[q])
             memcpy(outs[q], S, v);
-    if ((dJdC || dJdG || dRdC || dRdG) && (rc = m->jacobian(par, 1, C, G, dC, dG)))
+    if ((dJdC || dJdG || dRdC || dRdG) && (rc = rdsph_plugin_jacobian(p, par, 1, C, G, dC, dG)))
         return rc;
     if (dJdC)
         memcpy(dJdC, dC, j);

@@ -7,13 +7,79 @@
 
 #include "../util.h"
 
+/* A model the core evaluates itself, such as a mechanism written in the
+ * case file (core/chem/mech.h): the descriptor's rates(), rates_jacobian()
+ * and domain() are replaced by these, which take the model's own state. */
+typedef struct rdsph_model_ops {
+    void *ctx; /* NULL: a shared object's model, its descriptor's functions */
+    int (*rates)(const void *ctx, const double *p, const rdsph_model_env *env, size_t n,
+                 const double *C, const double *G, double *J, double *R);
+    int (*rates_jacobian)(const void *ctx, const double *p, const rdsph_model_env *env, size_t n,
+                          const double *C, const double *G, double *dJdC, double *dJdG,
+                          double *dRdC, double *dRdG);
+    void (*domain)(const void *ctx, const double *p, int slot, double *cmax, double *gmax);
+    void (*free)(void *ctx);
+    /* a model whose J and R are one S (version 1) */
+    int (*source)(const void *ctx, const double *p, size_t n, const double *C, const double *G,
+                  double *S);
+    int (*jacobian)(const void *ctx, const double *p, size_t n, const double *C, const double *G,
+                    double *dSdC, double *dSdG);
+} rdsph_model_ops;
+
 typedef struct rdsph_plugin {
     void *handle;
-    char *path;        /* file it was loaded from */
+    char *path;        /* file it was loaded from (a mechanism: CASE:ENTRY) */
     rdsph_model model; /* validated copy; optional members beyond the
                           plugin's struct_size are NULL */
     int v2;            /* gives rates() (J and R apart); else source(), S = J = R */
+    rdsph_model_ops ops;
 } rdsph_plugin;
+
+/* A version-2 model's rates, Jacobian and state domain, whichever kind of
+ * model it is. */
+static inline int rdsph_plugin_rates(const rdsph_plugin *pl, const double *p,
+                                     const rdsph_model_env *env, size_t n, const double *C,
+                                     const double *G, double *J, double *R)
+{
+    return pl->ops.ctx ? pl->ops.rates(pl->ops.ctx, p, env, n, C, G, J, R)
+                       : pl->model.rates(p, env, n, C, G, J, R);
+}
+static inline int rdsph_plugin_rates_jacobian(const rdsph_plugin *pl, const double *p,
+                                              const rdsph_model_env *env, size_t n,
+                                              const double *C, const double *G, double *dJdC,
+                                              double *dJdG, double *dRdC, double *dRdG)
+{
+    return pl->ops.ctx
+               ? pl->ops.rates_jacobian(pl->ops.ctx, p, env, n, C, G, dJdC, dJdG, dRdC, dRdG)
+               : pl->model.rates_jacobian(p, env, n, C, G, dJdC, dJdG, dRdC, dRdG);
+}
+/* A version-1 model's source and Jacobian, whichever kind of model it is. */
+static inline int rdsph_plugin_source(const rdsph_plugin *pl, const double *p, size_t n,
+                                      const double *C, const double *G, double *S)
+{
+    return pl->ops.ctx ? pl->ops.source(pl->ops.ctx, p, n, C, G, S)
+                       : pl->model.source(p, n, C, G, S);
+}
+static inline int rdsph_plugin_jacobian(const rdsph_plugin *pl, const double *p, size_t n,
+                                        const double *C, const double *G, double *dSdC,
+                                        double *dSdG)
+{
+    return pl->ops.ctx ? pl->ops.jacobian(pl->ops.ctx, p, n, C, G, dSdC, dSdG)
+                       : pl->model.jacobian(p, n, C, G, dSdC, dSdG);
+}
+/* Whether the model gives a state domain, and that domain. */
+static inline int rdsph_plugin_has_domain(const rdsph_plugin *pl)
+{
+    return pl->ops.ctx ? pl->ops.domain != NULL : pl->model.domain != NULL;
+}
+static inline void rdsph_plugin_domain(const rdsph_plugin *pl, const double *p, int slot,
+                                       double *cmax, double *gmax)
+{
+    if (pl->ops.ctx)
+        pl->ops.domain(pl->ops.ctx, p, slot, cmax, gmax);
+    else
+        pl->model.domain(p, slot, cmax, gmax);
+}
 
 /* The role of slot a (RDSPH_ROLE_*; a version-1 model's are all bulk-and-surface). */
 static inline int rdsph_model_role(const rdsph_model *m, int a)
