@@ -33,6 +33,7 @@ core_sources = files(
   'chem/sym_tape.c',
   'case/mech.c',
   'case/mech_model.c',
+  'case/mech_emit.c',
   'geometry/geometry.c',
   'geometry/shape.c',
   'lattice/lattice.c',

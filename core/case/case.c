@@ -444,10 +444,10 @@ static int parse_faces_fixed(rdsph_case *c, rdsph_err *e, rdsph_node *root)
 
 static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
 {
-    static const char *const keys[] = {
-        "description", "dimension",  "dx",         "kernel", "domain", "phases",   "geometry",
-        "species",     "interfaces", "reservoirs", "time",   "output", "variants", "reactions",
-        "temperature"};
+    static const char *const keys[] = {"description", "dimension",  "dx",         "kernel",
+                                       "domain",      "phases",     "geometry",   "species",
+                                       "interfaces",  "reservoirs", "time",       "output",
+                                       "variants",    "reactions",  "temperature"};
     TRY(rdsph_want(e, root, RDSPH_NODE_MAP, "the case file"));
     TRY(rdsph_keys_allowed(e, root, "the case file", keys, N_(keys)));
     rdsph_node *v;

@@ -166,6 +166,10 @@ int rdsph_case_load(rdsph_case *c, const char *file, const char *text, const cha
                     int noverrides, rdsph_err *err);
 void rdsph_case_fini(rdsph_case *c);
 
+/* The model of the case's interface, else bulk reaction, named name, and
+ * its parameters; NULL when the case has none of that name. */
+rdsph_plugin *rdsph_case_entry_model(const rdsph_case *c, const char *name, const double **params);
+
 /* The same with a variant of the case file's `variants:` section applied
  * (after overrides, before vsets: the command line's KEY=VALUE settings of
  * the variant), as rdsph compare runs it.  variant NULL: none. */

@@ -296,3 +296,14 @@ int rdsph_case_parse_reactions(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     }
     return 0;
 }
+
+rdsph_plugin *rdsph_case_entry_model(const rdsph_case *c, const char *name, const double **params)
+{
+    for (int k = 0; k < c->nif; k++)
+        if (!strcmp(c->ifc[k].name, name))
+            return *params = c->ifc[k].params, c->ifc[k].plugin;
+    for (int r = 0; r < c->nrx; r++)
+        if (!strcmp(c->rx[r].name, name))
+            return *params = c->rx[r].params, c->rx[r].plugin;
+    return NULL;
+}

@@ -66,8 +66,8 @@ static int unknown_species(rdsph_err *e, const rdsph_case *c, const rdsph_node *
 }
 
 /* One side of an equation, text[lo, hi). */
-static int parse_side(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rdsph_node *n,
-                      int lo, int hi, mech_term *t, int *nt)
+static int parse_side(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rdsph_node *n, int lo,
+                      int hi, mech_term *t, int *nt)
 {
     const char *s = n->value;
     int p = lo;
@@ -181,8 +181,10 @@ static int parse_ea(rdsph_err *e, const rdsph_node *n, const char *unit, double 
             *out = v * scale[i];
             return 0;
         }
-    return rdsph_at(e, n, "activation energy unit '%s' is not one of J/mol, kJ/mol, cal/mol, "
-                          "kcal/mol, eV, K", u);
+    return rdsph_at(e, n,
+                    "activation energy unit '%s' is not one of J/mol, kJ/mol, cal/mol, "
+                    "kcal/mol, eV, K",
+                    u);
 }
 
 static int parse_rate(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rdsph_node *n,
@@ -260,8 +262,7 @@ static int parse_species(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const
             continue;
         const rdsph_node *v;
         if ((v = rdsph_node_get((rdsph_node *)it, "sites")))
-            TRY(rdsph_num(e, v, "'sites' (sites an adsorbed molecule takes)", 0, 64, 1,
-                          &s->sigma));
+            TRY(rdsph_num(e, v, "'sites' (sites an adsorbed molecule takes)", 0, 64, 1, &s->sigma));
         if ((v = rdsph_node_get((rdsph_node *)it, "charge")))
             TRY(rdsph_num(e, v, "'charge'", -64, 64, 0, &s->charge));
         if ((v = rdsph_node_get((rdsph_node *)it, "composition"))) {
@@ -410,9 +411,10 @@ static int make_params(rdsph_mech *m, rdsph_err *e, const rdsph_node *mn, double
             else
                 snprintf(nm, sizeof nm, "k%d%s", j + 1, d ? "_rev" : "");
             if (r->kind == RATE_ARRHENIUS)
-                snprintf(doc, sizeof doc, "%s rate constant of %s (A = %g, b = %g, Ea = %g J/mol "
-                         "at T = %g K)", d ? "reverse" : "forward", rx->equation, r->A, r->b, r->Ea,
-                         m->T);
+                snprintf(doc, sizeof doc,
+                         "%s rate constant of %s (A = %g, b = %g, Ea = %g J/mol "
+                         "at T = %g K)",
+                         d ? "reverse" : "forward", rx->equation, r->A, r->b, r->Ea, m->T);
             else
                 snprintf(doc, sizeof doc, "%s rate constant of %s", d ? "reverse" : "forward",
                          rx->equation);
@@ -426,14 +428,15 @@ static int make_params(rdsph_mech *m, rdsph_err *e, const rdsph_node *mn, double
 static int parse_reaction(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rdsph_node *it,
                           const char *eaunit, mech_rx *rx)
 {
-    static const char *const keys[] = {"equation", "rate", "rate-constant", "reverse", "orders",
-                                       "id"};
+    static const char *const keys[] = {"equation", "rate",   "rate-constant",
+                                       "reverse",  "orders", "id"};
     TRY(rdsph_want(e, it, RDSPH_NODE_MAP, "a reaction ({equation, rate, ...})"));
     TRY(rdsph_keys_allowed(e, it, "a reaction", keys, N_(keys)));
     const rdsph_node *eq = rdsph_node_get((rdsph_node *)it, "equation");
     if (!eq)
         return rdsph_at(e, it, "a reaction needs 'equation', e.g. \"A + (s) <=> A(s)\"");
     rx->at = eq;
+    rx->line = eq->line;
     TRY(parse_equation(m, c, e, eq, rx));
     const rdsph_node *id = rdsph_node_get((rdsph_node *)it, "id");
     if (id) {
@@ -448,8 +451,10 @@ static int parse_reaction(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, cons
     if (rate && rc)
         return rdsph_at(e, rc, "give 'rate' or 'rate-constant', not both");
     if (!rate && !(rate = rc))
-        return rdsph_at(e, it, "reaction '%s' needs 'rate' ({k: VALUE}, {A, b, Ea} or "
-                               "{expression: TEXT})", rx->equation);
+        return rdsph_at(e, it,
+                        "reaction '%s' needs 'rate' ({k: VALUE}, {A, b, Ea} or "
+                        "{expression: TEXT})",
+                        rx->equation);
     TRY(parse_rate(m, c, e, rate, eaunit, &rx->f));
     const rdsph_node *rev = rdsph_node_get((rdsph_node *)it, "reverse");
     if (rx->rev && !rev)
@@ -459,8 +464,10 @@ static int parse_reaction(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, cons
                         "(or write '=>')",
                         rx->equation);
     if (!rx->rev && rev)
-        return rdsph_at(e, rev, "reaction '%s' is irreversible ('=>'): a 'reverse' rate needs "
-                                "'<=>'", rx->equation);
+        return rdsph_at(e, rev,
+                        "reaction '%s' is irreversible ('=>'): a 'reverse' rate needs "
+                        "'<=>'",
+                        rx->equation);
     if (rev)
         TRY(parse_rate(m, c, e, rev, eaunit, &rx->b));
     const rdsph_node *ord = rdsph_node_get((rdsph_node *)it, "orders");
@@ -536,18 +543,22 @@ static int parse_all(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rds
             return rdsph_at(e, mn, "species '%s' is listed but appears in no equation",
                             m->sp[a].name);
     if (m->kind == RDSPH_MODEL_BULK && m->sites)
-        return rdsph_at(e, rn, "a %s's mechanism runs inside a phase: its equations take no "
-                               "adsorbed species 'X(s)' and no sites '(s)'", kind);
+        return rdsph_at(e, rn,
+                        "a %s's mechanism runs inside a phase: its equations take no "
+                        "adsorbed species 'X(s)' and no sites '(s)'",
+                        kind);
     double site = NAN;
     if ((v = rdsph_node_get((rdsph_node *)mn, "site_density"))) {
         if (!m->sites)
-            return rdsph_at(e, v, "'site_density' is given but no equation has adsorbed species "
-                                  "or sites");
+            return rdsph_at(e, v,
+                            "'site_density' is given but no equation has adsorbed species "
+                            "or sites");
         TRY(rdsph_num(e, v, "'site_density' (mass/area of a full monolayer)", 0, HUGE_VAL, 1,
                       &site));
     } else if (m->sites)
-        return rdsph_at(e, mn, "this mechanism has adsorbed species or sites: give "
-                               "'site_density' (Gamma of a full monolayer, mass/area)");
+        return rdsph_at(e, mn,
+                        "this mechanism has adsorbed species or sites: give "
+                        "'site_density' (Gamma of a full monolayer, mass/area)");
     for (int j = 0; j < m->nrx; j++)
         TRY(check_balance(m, e, &m->rx[j]));
     return make_params(m, e, mn, site);
@@ -588,7 +599,7 @@ int rdsph_mech_build(const rdsph_case *c, rdsph_err *e, const rdsph_node *mn, co
     d->abi = RDSPH_MODEL_ABI;
     d->struct_size = sizeof *d;
     d->name = m->name;
-    d->version = "mechanism";
+    d->version = "(case file)";
     d->summary = m->summary;
     d->nslots = m->nsp;
     d->slots = m->slots;
@@ -631,4 +642,9 @@ void rdsph_mech_term_text(const rdsph_mech *m, const mech_term *t, char *buf, si
         snprintf(coef, sizeof coef, "%g ", t->nu);
     snprintf(buf, len, "%s%s%s", coef, t->sp >= 0 ? m->sp[t->sp].name : "",
              t->form == F_GAS ? "" : "(s)");
+}
+
+int rdsph_mech_slot_species(const rdsph_mech *m, int a)
+{
+    return m->sp[a].species;
 }

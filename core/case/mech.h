@@ -37,6 +37,9 @@ void rdsph_mech_describe(const rdsph_mech *m, const double *params, FILE *f);
  * bitwise what the mechanism computes. */
 int rdsph_mech_emit_c(const rdsph_mech *m, const char *model_name, FILE *f);
 
+/* The case species of slot a. */
+int rdsph_mech_slot_species(const rdsph_mech *m, int a);
+
 /* The operation counts of its rates and Jacobian tapes (per particle). */
 void rdsph_mech_size(const rdsph_mech *m, int *rates_ops, int *jacobian_ops);
 

@@ -14,16 +14,16 @@
 #define MECH_NS      RDSPH_MODEL_MAX_SLOTS
 #define MECH_MAXVAR  (RDSPH_MODEL_MAX_PARAMS + 4 + 2 * MECH_NS)
 
-enum { F_GAS, F_SURF, F_SITE };                          /* a term's form */
-enum { RATE_K, RATE_ARRHENIUS, RATE_EXPR };              /* a rate's kind */
-enum { V_PARAM, V_TIME, V_C, V_G, V_X };                 /* a variable's kind */
+enum { F_GAS, F_SURF, F_SITE };             /* a term's form */
+enum { RATE_K, RATE_ARRHENIUS, RATE_EXPR }; /* a rate's kind */
+enum { V_PARAM, V_TIME, V_C, V_G, V_X };    /* a variable's kind */
 
 typedef struct mech_term {
-    int sp;          /* the mechanism's species (-1: an empty site) */
-    int form;        /* F_GAS, F_SURF, F_SITE */
-    double nu;       /* stoichiometric coefficient */
-    double order;    /* mass-action order (default nu) */
-    int off;         /* offset in the equation's text */
+    int sp;       /* the mechanism's species (-1: an empty site) */
+    int form;     /* F_GAS, F_SURF, F_SITE */
+    double nu;    /* stoichiometric coefficient */
+    double order; /* mass-action order (default nu) */
+    int off;      /* offset in the equation's text */
 } mech_term;
 
 typedef struct mech_rate {
@@ -35,8 +35,9 @@ typedef struct mech_rate {
 } mech_rate;
 
 typedef struct mech_rx {
-    char *equation; /* owned */
-    const rdsph_node *at;
+    char *equation;       /* owned */
+    const rdsph_node *at; /* during the build only: the document is freed after */
+    int line;             /* the equation's line */
     char id[RDSPH_NAMELEN];
     int nl, nr;
     mech_term l[MECH_MAXTERM], r[MECH_MAXTERM];
@@ -59,7 +60,7 @@ typedef struct mech_sp {
 struct rdsph_mech {
     int kind; /* RDSPH_MODEL_WALL or RDSPH_MODEL_BULK */
     char where[1200];
-    const rdsph_node *node;
+    const rdsph_node *node; /* during the build only */
     int nsp;
     mech_sp sp[MECH_NS];
     int nrx;
@@ -76,7 +77,7 @@ struct rdsph_mech {
     rdsph_sym *s;
     int nvar, vkind[MECH_MAXVAR], vidx[MECH_MAXVAR];
     int var_p[RDSPH_MODEL_MAX_PARAMS], var_t, var_C[MECH_NS], var_G[MECH_NS], var_x[3];
-    int vac; /* node: the empty sites' concentration */
+    int vac;                          /* node: the empty sites' concentration */
     int outJ[MECH_NS], outR[MECH_NS]; /* nodes */
     int jac[4][MECH_NS * MECH_NS];    /* dJ/dC, dJ/dG, dR/dC, dR/dG nodes (0: zero) */
     rdsph_sym_tape *tr, *tj;
@@ -103,15 +104,14 @@ int rdsph_mech_compile(rdsph_mech *m, rdsph_err *e);
 void rdsph_mech_free_ctx(void *ctx);
 int rdsph_mech_ops_rates(const void *ctx, const double *p, const rdsph_model_env *env, size_t n,
                          const double *C, const double *G, double *J, double *R);
-int rdsph_mech_ops_jacobian(const void *ctx, const double *p, const rdsph_model_env *env,
-                            size_t n, const double *C, const double *G, double *dJdC,
-                            double *dJdG, double *dRdC, double *dRdG);
+int rdsph_mech_ops_jacobian(const void *ctx, const double *p, const rdsph_model_env *env, size_t n,
+                            const double *C, const double *G, double *dJdC, double *dJdG,
+                            double *dRdC, double *dRdG);
 int rdsph_mech_ops_source(const void *ctx, const double *p, size_t n, const double *C,
                           const double *G, double *S);
 int rdsph_mech_ops_jacobian1(const void *ctx, const double *p, size_t n, const double *C,
                              const double *G, double *dSdC, double *dSdG);
-void rdsph_mech_ops_domain(const void *ctx, const double *p, int slot, double *cmax,
-                           double *gmax);
+void rdsph_mech_ops_domain(const void *ctx, const double *p, int slot, double *cmax, double *gmax);
 /* The text of a term ("2 A(s)"), of an equation's side. */
 void rdsph_mech_term_text(const rdsph_mech *m, const mech_term *t, char *buf, size_t len);
 

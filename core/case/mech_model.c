@@ -48,9 +48,9 @@ static int lookup(void *u, const char *name)
             return m->var_G[a];
         snprintf(buf, sizeof buf, "theta_%s", sp);
         if (!strcmp(buf, name) && m->var_G[a] >= 0)
-            return rdsph_sym_div(m->s, rdsph_sym_mul(m->s, rdsph_sym_const(m->s, m->sp[a].sigma),
-                                                     m->var_G[a]),
-                                 m->var_p[m->p_site]);
+            return rdsph_sym_div(
+                m->s, rdsph_sym_mul(m->s, rdsph_sym_const(m->s, m->sp[a].sigma), m->var_G[a]),
+                m->var_p[m->p_site]);
     }
     return -1;
 }
@@ -88,15 +88,15 @@ static int rate_node(rdsph_mech *m, rdsph_err *e, const mech_rate *r, const mech
         if (id < 0) {
             char hint[1500];
             names_hint(m, hint, sizeof hint);
-            return rdsph_mech_at(e, r->at, col - 1, "rate expression '%s': %s (names: %s)",
-                                 r->expr, msg, hint);
+            return rdsph_mech_at(e, r->at, col - 1, "rate expression '%s': %s (names: %s)", r->expr,
+                                 msg, hint);
         }
         *out = id;
         return 0;
     }
     int q = m->var_p[r->param];
     for (int i = 0; i < nt; i++) {
-        const int conc = t[i].form == F_SITE  ? m->vac
+        const int conc = t[i].form == F_SITE   ? m->vac
                          : t[i].form == F_SURF ? m->var_G[t[i].sp]
                                                : m->var_C[t[i].sp];
         const double o = t[i].order;
@@ -135,7 +135,7 @@ static void make_slots(rdsph_mech *m)
         for (int b = 0; b < a; b++)
             if (!strcmp(m->slotname[b], nm))
                 snprintf(nm + strlen(nm), 6, "_%d", a);
-        const int role = m->kind == RDSPH_MODEL_BULK ? RDSPH_ROLE_BULK
+        const int role = m->kind == RDSPH_MODEL_BULK     ? RDSPH_ROLE_BULK
                          : m->sp[a].gas && m->sp[a].surf ? RDSPH_ROLE_BULK_SURFACE
                          : m->sp[a].surf                 ? RDSPH_ROLE_SURFACE
                                                          : RDSPH_ROLE_BULK;
@@ -213,15 +213,14 @@ static int make_laws(rdsph_mech *m, rdsph_err *e)
             snprintf(m->lawname[l], sizeof m->lawname[l], "%s%s",
                      isalpha((unsigned char)nm[0]) ? "" : "e_", nm);
             snprintf(m->lawdoc[l], sizeof m->lawdoc[l], "element %s", el);
-            m->laws[l] = (rdsph_model_law){m->lawname[l], m->wc[l],
-                                           m->kind == RDSPH_MODEL_BULK ? NULL : m->wg[l],
-                                           m->lawdoc[l]};
+            m->laws[l] =
+                (rdsph_model_law){m->lawname[l], m->wc[l],
+                                  m->kind == RDSPH_MODEL_BULK ? NULL : m->wg[l], m->lawdoc[l]};
         }
     return 0;
 }
 
-void rdsph_mech_ops_domain(const void *ctx, const double *p, int slot, double *cmax,
-                           double *gmax)
+void rdsph_mech_ops_domain(const void *ctx, const double *p, int slot, double *cmax, double *gmax)
 {
     const rdsph_mech *m = ctx;
     int nsurf = 0;
@@ -284,8 +283,8 @@ static int check_states(rdsph_mech *m, rdsph_err *e)
             nodes[nn++] = q;
             for (int v = 0; v < m->nvar; v++)
                 if (m->vkind[v] == V_C || m->vkind[v] == V_G) {
-                    const int var = m->vkind[v] == V_C ? m->var_C[m->vidx[v]]
-                                                       : m->var_G[m->vidx[v]];
+                    const int var =
+                        m->vkind[v] == V_C ? m->var_C[m->vidx[v]] : m->var_G[m->vidx[v]];
                     nodes[nn++] = rdsph_sym_diff(m->s, q, var);
                 }
             int ka, kb;
@@ -464,9 +463,9 @@ int rdsph_mech_ops_rates(const void *ctx, const double *p, const rdsph_model_env
     return 0;
 }
 
-int rdsph_mech_ops_jacobian(const void *ctx, const double *p, const rdsph_model_env *env,
-                            size_t n, const double *C, const double *G, double *dJdC,
-                            double *dJdG, double *dRdC, double *dRdG)
+int rdsph_mech_ops_jacobian(const void *ctx, const double *p, const rdsph_model_env *env, size_t n,
+                            const double *C, const double *G, double *dJdC, double *dJdG,
+                            double *dRdC, double *dRdG)
 {
     const rdsph_mech *m = ctx;
     const int ns = m->nsp;

@@ -25,8 +25,7 @@ static uint64_t key_hash(int op, int a, int b, int k, double c)
 
 static int same(const sym_node *x, int op, int a, int b, int k, double c)
 {
-    return x->op == op && x->a == a && x->b == b && x->k == k &&
-           memcmp(&x->c, &c, sizeof c) == 0;
+    return x->op == op && x->a == a && x->b == b && x->k == k && memcmp(&x->c, &c, sizeof c) == 0;
 }
 
 static int grow_hash(rdsph_sym *s)
@@ -149,6 +148,33 @@ int rdsph_sym_op(rdsph_sym *s, int op, int a, int b, int k)
     const int ca = s->v[a].op == SYM_CONST, cb = s->v[b].op == SYM_CONST;
     if (ca && (cb || !sym_binary(op)))
         return rdsph_sym_const(s, sym_apply(op, s->v[a].c, s->v[b].c, k));
+    /* signs move out exactly: a + (-b) = a - b, (-a) b = -(a b), ... */
+    const int na = s->v[a].op == SYM_NEG, nb = sym_binary(op) && s->v[b].op == SYM_NEG;
+    switch (op) {
+    case SYM_ADD:
+        if (nb)
+            return rdsph_sym_sub(s, a, s->v[b].a);
+        if (na)
+            return rdsph_sym_sub(s, b, s->v[a].a);
+        break;
+    case SYM_SUB:
+        if (nb)
+            return rdsph_sym_add(s, a, s->v[b].a);
+        if (na)
+            return rdsph_sym_neg(s, rdsph_sym_add(s, s->v[a].a, b));
+        break;
+    case SYM_MUL:
+    case SYM_DIV:
+        if (na || nb)
+            return rdsph_sym_neg(s, rdsph_sym_op(s, op, na ? s->v[a].a : a, nb ? s->v[b].a : b, 0));
+        break;
+    case SYM_NEG:
+        if (s->v[a].op == SYM_SUB)
+            return rdsph_sym_sub(s, s->v[a].b, s->v[a].a);
+        break;
+    default:
+        break;
+    }
     switch (op) {
     case SYM_ADD:
         if (ISC(a, 0))
@@ -389,8 +415,7 @@ int rdsph_sym_kink(const rdsph_sym *s, int node, int *a, int *b)
         for (int i = 0; i < s->n && r < 0; i++) {
             const int op = s->v[i].op;
             if (mark[i] && !s->v[i].uniform &&
-                (op == SYM_ABS || op == SYM_SIGN || op == SYM_MIN || op == SYM_MAX ||
-                 op == SYM_LT))
+                (op == SYM_ABS || op == SYM_SIGN || op == SYM_MIN || op == SYM_MAX || op == SYM_LT))
                 r = i, *a = s->v[i].a, *b = sym_binary(op) ? s->v[i].b : -1;
         }
     free(mark);
@@ -408,9 +433,9 @@ double rdsph_sym_eval1(const rdsph_sym *s, int node, const double *vars)
                 continue;
             const sym_node *x = &s->v[i];
             val[i] = x->op == SYM_CONST ? x->c
-                     : x->op == SYM_VAR ? vars[x->k]
-                                        : sym_apply(x->op, val[x->a],
-                                                    sym_binary(x->op) ? val[x->b] : 0, x->k);
+                     : x->op == SYM_VAR
+                         ? vars[x->k]
+                         : sym_apply(x->op, val[x->a], sym_binary(x->op) ? val[x->b] : 0, x->k);
         }
         r = val[node];
     }

@@ -57,11 +57,11 @@ int rdsph_sym_var(rdsph_sym *s, int uniform);
 int rdsph_sym_const(rdsph_sym *s, double c);
 /* op applied to a (and b for binary ops); k is POWI's exponent. */
 int rdsph_sym_op(rdsph_sym *s, int op, int a, int b, int k);
-#define rdsph_sym_add(s, a, b) rdsph_sym_op(s, SYM_ADD, a, b, 0)
-#define rdsph_sym_sub(s, a, b) rdsph_sym_op(s, SYM_SUB, a, b, 0)
-#define rdsph_sym_mul(s, a, b) rdsph_sym_op(s, SYM_MUL, a, b, 0)
-#define rdsph_sym_div(s, a, b) rdsph_sym_op(s, SYM_DIV, a, b, 0)
-#define rdsph_sym_neg(s, a)    rdsph_sym_op(s, SYM_NEG, a, 0, 0)
+#define rdsph_sym_add(s, a, b)  rdsph_sym_op(s, SYM_ADD, a, b, 0)
+#define rdsph_sym_sub(s, a, b)  rdsph_sym_op(s, SYM_SUB, a, b, 0)
+#define rdsph_sym_mul(s, a, b)  rdsph_sym_op(s, SYM_MUL, a, b, 0)
+#define rdsph_sym_div(s, a, b)  rdsph_sym_op(s, SYM_DIV, a, b, 0)
+#define rdsph_sym_neg(s, a)     rdsph_sym_op(s, SYM_NEG, a, 0, 0)
 #define rdsph_sym_powi(s, a, k) rdsph_sym_op(s, SYM_POWI, a, 0, k)
 
 /* d node / d var (var: a node made by rdsph_sym_var). */
@@ -102,7 +102,7 @@ void rdsph_sym_tape_eval(const rdsph_sym_tape *t, size_t n, const double *uvals,
 /* Write C statements computing the tape: uniform values first (ind1
  * indentation), then the varying ones per particle (ind2).  vname(u, v)
  * gives the C expression of variable v (at particle i if varying);
- * oname(u, o) the lvalue of output o at particle i.  The uniform part is
+ * oname(u, o) the lvalue of output o at particle i (NULL: not written).  The uniform part is
  * written with pass 0 and the varying part with pass 1. */
 void rdsph_sym_tape_emit(const rdsph_sym_tape *t, FILE *f, int pass, const char *ind,
                          const char *(*vname)(void *u, int v), const char *(*oname)(void *u, int o),

@@ -24,10 +24,9 @@ typedef struct parser {
 static const struct {
     const char *name;
     int op, nargs;
-} fns[] = {{"exp", SYM_EXP, 1},   {"log", SYM_LOG, 1},   {"sqrt", SYM_SQRT, 1},
-           {"sin", SYM_SIN, 1},   {"cos", SYM_COS, 1},   {"tan", SYM_TAN, 1},
-           {"tanh", SYM_TANH, 1}, {"erf", SYM_ERF, 1},   {"erfc", SYM_ERFC, 1},
-           {"abs", SYM_ABS, 1},   {"min", SYM_MIN, 2},   {"max", SYM_MAX, 2},
+} fns[] = {{"exp", SYM_EXP, 1},   {"log", SYM_LOG, 1}, {"sqrt", SYM_SQRT, 1}, {"sin", SYM_SIN, 1},
+           {"cos", SYM_COS, 1},   {"tan", SYM_TAN, 1}, {"tanh", SYM_TANH, 1}, {"erf", SYM_ERF, 1},
+           {"erfc", SYM_ERFC, 1}, {"abs", SYM_ABS, 1}, {"min", SYM_MIN, 2},   {"max", SYM_MAX, 2},
            {"pow", SYM_POW, 2}};
 #define NFNS ((int)(sizeof fns / sizeof fns[0]))
 

@@ -23,13 +23,13 @@ typedef struct inst {
 } inst;
 
 struct rdsph_sym_tape {
-    int nu;      /* uniform scalars */
+    int nu; /* uniform scalars */
     int nconst, nuvar, nuop;
-    int *cslot;  /* constants: u[cslot[q]] = cval[q] */
+    int *cslot; /* constants: u[cslot[q]] = cval[q] */
     double *cval;
     int *uvslot, *uvvar; /* uniform variables */
     inst *uop;
-    int nreg, nin;       /* registers; varying inputs (pointer slots nreg + q) */
+    int nreg, nin; /* registers; varying inputs (pointer slots nreg + q) */
     int *invar;
     int nvop;
     inst *vop;
@@ -93,8 +93,7 @@ rdsph_sym_tape *rdsph_sym_compile(const rdsph_sym *s, const int *outs, int nout)
         t->uop = malloc(sizeof(inst) * (size_t)n), t->vop = malloc(sizeof(inst) * (size_t)n);
         t->invar = malloc(sizeof(int) * (size_t)n);
         t->out = malloc(sizeof(operand) * (size_t)(nout > 0 ? nout : 1));
-        ok = t->cslot && t->cval && t->uvslot && t->uvvar && t->uop && t->vop && t->invar &&
-             t->out;
+        ok = t->cslot && t->cval && t->uvslot && t->uvvar && t->uop && t->vop && t->invar && t->out;
     }
     if (!ok)
         goto fail;
@@ -340,9 +339,9 @@ static void emit_inst(FILE *f, const char *ind, char pre, const inst *in,
         name_of(&in->b, b, sizeof b, vname, u);
     fprintf(f, "%sconst double %c%d = ", ind, pre, in->node);
     static const char *const fn[SYM_NOPS] = {
-        [SYM_POW] = "pow",   [SYM_EXP] = "exp",   [SYM_LOG] = "log",   [SYM_SQRT] = "sqrt",
-        [SYM_SIN] = "sin",   [SYM_COS] = "cos",   [SYM_TAN] = "tan",   [SYM_TANH] = "tanh",
-        [SYM_ERF] = "erf",   [SYM_ERFC] = "erfc", [SYM_ABS] = "fabs"};
+        [SYM_POW] = "pow", [SYM_EXP] = "exp",   [SYM_LOG] = "log", [SYM_SQRT] = "sqrt",
+        [SYM_SIN] = "sin", [SYM_COS] = "cos",   [SYM_TAN] = "tan", [SYM_TANH] = "tanh",
+        [SYM_ERF] = "erf", [SYM_ERFC] = "erfc", [SYM_ABS] = "fabs"};
     switch (in->op) {
     case SYM_ADD:
     case SYM_SUB:
@@ -393,9 +392,10 @@ void rdsph_sym_tape_emit(const rdsph_sym_tape *t, FILE *f, int pass, const char 
         emit_inst(f, ind, 'v', &t->vop[q], vname, u);
     for (int o = 0; o < t->nout; o++) {
         const operand *p = &t->out[o];
-        if (p->kind == K_CONST && p->id == -1)
+        const char *lv = p->kind == K_CONST && p->id == -1 ? NULL : oname(u, o);
+        if (!lv)
             continue;
         char buf[160];
-        fprintf(f, "%s%s = %s;\n", ind, oname(u, o), name_of(p, buf, sizeof buf, vname, u));
+        fprintf(f, "%s%s = %s;\n", ind, lv, name_of(p, buf, sizeof buf, vname, u));
     }
 }

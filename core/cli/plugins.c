@@ -9,8 +9,75 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "../case/mech.h"
 #include "../plugin/plugin.h"
 #include "cli.h"
+
+/* A case file's model, "CASE.yaml:ENTRY" (an interface or a bulk
+ * reaction, a plugin or a mechanism): the case stays loaded while the
+ * model is in use. */
+typedef struct case_model {
+    rdsph_case c;
+    int loaded;
+    const double *params;
+} case_model;
+
+/* Whether spec is CASE.yaml:ENTRY (or .yml); the file into file. */
+static int case_spec(const char *spec, char *file, size_t len, const char **entry)
+{
+    const char *colon = strrchr(spec, ':');
+    if (!colon || !colon[1])
+        return 0;
+    const size_t l = (size_t)(colon - spec);
+    if (!((l > 5 && !strncmp(colon - 5, ".yaml", 5)) || (l > 4 && !strncmp(colon - 4, ".yml", 4))))
+        return 0;
+    if (l >= len)
+        return 0;
+    memcpy(file, spec, l);
+    file[l] = 0;
+    *entry = colon + 1;
+    return 1;
+}
+
+static int case_model_open(void *u, const char *spec, rdsph_plugin **pl, rdsph_err *err)
+{
+    case_model *cm = u;
+    char file[1024];
+    const char *entry;
+    if (!case_spec(spec, file, sizeof file, &entry))
+        return rdsph_err_set(err, RDSPH_EINPUT, "'%s' is not CASE.yaml:ENTRY", spec);
+    memset(&cm->c, 0, sizeof cm->c);
+    if (rdsph_case_load(&cm->c, file, NULL, NULL, 0, err))
+        return RDSPH_EINPUT;
+    cm->loaded = 1;
+    *pl = rdsph_case_entry_model(&cm->c, entry, &cm->params);
+    if (!*pl) {
+        char names[1024] = "";
+        size_t o = 0;
+        for (int k = 0; k < cm->c.nif && o < sizeof names; k++)
+            o += (size_t)snprintf(names + o, sizeof names - o, "%s%s", o ? ", " : "",
+                                  cm->c.ifc[k].name);
+        for (int r = 0; r < cm->c.nrx && o < sizeof names; r++)
+            o += (size_t)snprintf(names + o, sizeof names - o, "%s%s", o ? ", " : "",
+                                  cm->c.rx[r].name);
+        rdsph_err_set(err, RDSPH_EINPUT,
+                      "%s has no interface or reaction '%s' (its interfaces and reactions: %s)",
+                      file, entry, o ? names : "none");
+        rdsph_case_fini(&cm->c);
+        cm->loaded = 0;
+        return RDSPH_EINPUT;
+    }
+    return 0;
+}
+
+static void case_model_close(void *u, rdsph_plugin *pl)
+{
+    case_model *cm = u;
+    (void)pl; /* the case owns it */
+    if (cm->loaded)
+        rdsph_case_fini(&cm->c);
+    cm->loaded = 0;
+}
 
 #ifndef RDSPH_TEMPLATE
 #define RDSPH_TEMPLATE ""
@@ -275,6 +342,28 @@ int rdsph_cli_plugins(int argc, char **argv)
     }
     rdsph_plugin **list = NULL;
     int n = 0;
+    char cfile[1024];
+    const char *centry;
+    if (only && case_spec(only, cfile, sizeof cfile, &centry)) {
+        /* a case file's model: its description, and a mechanism's equations */
+        case_model cm = {0};
+        rdsph_err err;
+        rdsph_plugin *p = NULL;
+        if (case_model_open(&cm, only, &p, &err)) {
+            rdsph_err_print(&err);
+            return RDSPH_EINPUT;
+        }
+        if (json)
+            print_json(&p, 1);
+        else {
+            print_text(&p, 1);
+            const rdsph_mech *mech = rdsph_mech_of(p);
+            if (mech)
+                rdsph_mech_describe(mech, cm.params, stdout);
+        }
+        case_model_close(&cm, p);
+        return 0;
+    }
     if (only) { /* one model: by name in the search path, or a .so file */
         rdsph_err err;
         rdsph_plugin *p = NULL;
@@ -325,8 +414,16 @@ int rdsph_cli_check_plugin(int argc, char **argv)
     if (optind < argc + 1)
         name = argv[optind - 1];
     if (!name || optind + 1 < argc + 1) {
-        fprintf(stderr, "rdsph check-plugin: error: give one model NAME or a PATH to a .so\n");
+        fprintf(stderr, "rdsph check-plugin: error: give one model NAME, a PATH to a .so, or "
+                        "CASE.yaml:ENTRY (an interface or reaction of a case file)\n");
         return RDSPH_EINPUT;
+    }
+    char cfile[1024];
+    const char *centry;
+    if (case_spec(name, cfile, sizeof cfile, &centry)) {
+        case_model cm = {0};
+        const rdsph_model_opener op = {case_model_open, case_model_close, &cm};
+        return rdsph_conformance_run_with(name, json, &op);
     }
     return rdsph_conformance_run(name, json);
 }
@@ -394,13 +491,70 @@ static const char *find_template(const char *kind, char *buf, size_t len)
     return buf;
 }
 
+/* The C plugin equivalent to the mechanism of spec, into src. */
+static int write_from_mechanism(const char *spec, const char *src, const char *name)
+{
+    case_model cm = {0};
+    rdsph_plugin *p = NULL;
+    rdsph_err err;
+    char file[1024];
+    const char *entry;
+    if (!case_spec(spec, file, sizeof file, &entry)) {
+        fprintf(stderr,
+                "rdsph new-plugin: error: --from %s: give CASE.yaml:ENTRY, an interface "
+                "or reaction of a case file written as a mechanism\n",
+                spec);
+        return RDSPH_EINPUT;
+    }
+    if (case_model_open(&cm, spec, &p, &err)) {
+        rdsph_err_print(&err);
+        return RDSPH_EINPUT;
+    }
+    const rdsph_mech *mech = rdsph_mech_of(p);
+    if (!mech) {
+        fprintf(stderr,
+                "rdsph new-plugin: error: --from %s: that entry uses the plugin '%s' (%s), "
+                "not a mechanism: it is C already\n",
+                spec, p->model.name, p->path);
+        case_model_close(&cm, p);
+        return RDSPH_EINPUT;
+    }
+    FILE *f = fopen(src, "w");
+    int rc = !f || rdsph_mech_emit_c(mech, name, f);
+    if (f && fclose(f))
+        rc = 1;
+    if (rc) {
+        fprintf(stderr, "rdsph new-plugin: error: cannot write %s: %s\n", src, strerror(errno));
+        remove(src);
+        case_model_close(&cm, p);
+        return RDSPH_EFAIL;
+    }
+    printf("the plugin computes what %s's mechanism computes, bitwise; a case names it as\n"
+           "  model: %s\n  slots: {",
+           spec, name);
+    for (int a = 0; a < p->model.nslots; a++)
+        printf("%s%s: %s", a ? ", " : "", p->model.slots[a].name,
+               cm.c.sp[a < RDSPH_MODEL_MAX_SLOTS ? rdsph_mech_slot_species(mech, a) : 0].name);
+    printf("}\n  parameters: the mechanism's (");
+    for (int k = 0; k < p->model.nparams; k++)
+        printf("%s%s", k ? ", " : "", p->model.params[k].name);
+    printf(")\n");
+    case_model_close(&cm, p);
+    return 0;
+}
+
 int rdsph_cli_new_plugin(int argc, char **argv)
 {
     static const struct option longopts[] = {{"kind", required_argument, NULL, 'k'},
+                                             {"from", required_argument, NULL, 'f'},
                                              {NULL, 0, NULL, 0}};
-    const char *kind = NULL;
+    const char *kind = NULL, *from = NULL;
     optind = 0;
     for (int ch; (ch = rdsph_cli_getopt("new-plugin", argc + 1, argv - 1, "", longopts)) != -1;) {
+        if (ch == 'f') {
+            from = optarg;
+            continue;
+        }
         if (ch != 'k')
             return RDSPH_EINPUT;
         kind = optarg;
@@ -415,7 +569,7 @@ int rdsph_cli_new_plugin(int argc, char **argv)
     argc -= optind - 1, argv += optind - 1;
     if (argc < 1 || argc > 2) {
         fprintf(stderr, "rdsph new-plugin: error: usage: rdsph new-plugin NAME [DIR] "
-                        "[--kind wall|bulk]\n");
+                        "[--kind wall|bulk | --from CASE.yaml:ENTRY]\n");
         return RDSPH_EINPUT;
     }
     const char *name = argv[0];
@@ -440,12 +594,18 @@ int rdsph_cli_new_plugin(int argc, char **argv)
         fprintf(stderr, "rdsph new-plugin: error: %s exists; not overwriting it\n", src);
         return RDSPH_EINPUT;
     }
-    char tbuf[1200];
-    const char *tmpl = find_template(kind, tbuf, sizeof tbuf);
-    if (write_from_template(tmpl, src, name) != 0) {
-        fprintf(stderr, "rdsph new-plugin: error: cannot write %s from the template %s: %s\n", src,
-                tmpl, strerror(errno));
-        return RDSPH_EFAIL;
+    if (from) {
+        const int rc = write_from_mechanism(from, src, name);
+        if (rc)
+            return rc;
+    } else {
+        char tbuf[1200];
+        const char *tmpl = find_template(kind, tbuf, sizeof tbuf);
+        if (write_from_template(tmpl, src, name) != 0) {
+            fprintf(stderr, "rdsph new-plugin: error: cannot write %s from the template %s: %s\n",
+                    src, tmpl, strerror(errno));
+            return RDSPH_EFAIL;
+        }
     }
     f = fopen(mk, "w");
     if (!f) {

@@ -95,7 +95,8 @@ static int rx_eval(const reaction *x, rx_ws *w, size_t n, const rdsph_model_env 
     if (!rc && jac) {
         memset(w->jac, 0, sizeof(double) * (size_t)(ns * ns) * n);
         rdsph_plugin_fn = "rates_jacobian()";
-        rc = rdsph_plugin_rates_jacobian(x->pl, x->params, env, n, w->C, NULL, NULL, NULL, w->jac, NULL);
+        rc = rdsph_plugin_rates_jacobian(x->pl, x->params, env, n, w->C, NULL, NULL, NULL, w->jac,
+                                         NULL);
     }
     rdsph_plugin_fn = NULL;
     return rc;

@@ -331,7 +331,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
                 memset(w->dSdC, 0, sizeof(double) * (size_t)(ns * ns) * n);
                 memset(w->dSdG, 0, sizeof(double) * (size_t)(ns * ns) * n);
                 rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
-                const int jac_rc = rdsph_plugin_jacobian(x->pl, x->params, n, w->C, w->G, w->dSdC, w->dSdG);
+                const int jac_rc =
+                    rdsph_plugin_jacobian(x->pl, x->params, n, w->C, w->G, w->dSdC, w->dSdG);
                 rdsph_plugin_fn = NULL;
                 if (jac_rc) {
                     SET_FAIL(e0, "model '%s' jacobian returned an error", m->name);

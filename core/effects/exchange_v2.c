@@ -57,7 +57,8 @@ static int eval(const exchange *x, block_ws *w, size_t n, const rdsph_model_env 
         const size_t q = sizeof(double) * (size_t)(ns * ns) * n;
         memset(w->dJdC, 0, q), memset(w->dJdG, 0, q), memset(w->dRdC, 0, q), memset(w->dRdG, 0, q);
         rdsph_plugin_fn = "rates_jacobian()";
-        rc = rdsph_plugin_rates_jacobian(x->pl, x->params, env, n, w->C, w->G, w->dJdC, w->dJdG, w->dRdC, w->dRdG);
+        rc = rdsph_plugin_rates_jacobian(x->pl, x->params, env, n, w->C, w->G, w->dJdC, w->dJdG,
+                                         w->dRdC, w->dRdG);
     }
     rdsph_plugin_fn = NULL;
     /* the roles hold whatever the model wrote: no J without a bulk, no R

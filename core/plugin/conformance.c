@@ -286,7 +286,8 @@ static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double
         else if (!canary_ok(s, nv) || !canary_ok(c, nv) || !canary_ok(g, nv)) {
             b->overrun = "source()";
             rc = -1;
-        } else if ((rdsph_cf_calling("jacobian()"), rdsph_plugin_jacobian)(b->pl, p, n, c, g, jc, jg))
+        } else if ((rdsph_cf_calling("jacobian()"), rdsph_plugin_jacobian)(b->pl, p, n, c, g, jc,
+                                                                           jg))
             rc = -1;
         else if (!canary_ok(jc, nj) || !canary_ok(jg, nj) || !canary_ok(c, nv) ||
                  !canary_ok(g, nv)) {
@@ -399,10 +400,11 @@ static void check_finite_and_blocks(battery *b)
                 if (nthreads != 2 && t != 0)
                     continue;
                 size_t off = part ? h : 0, n = part ? NSTATES - h : h;
-                if ((rdsph_cf_calling("source()"), rdsph_plugin_source)(b->pl, p, n, cc + off * ns, gg + off * ns,
-                                                                 ss + off * ns) ||
-                    (rdsph_cf_calling("jacobian()"), rdsph_plugin_jacobian)(b->pl,
-                        p, n, cc + off * ns, gg + off * ns, jc + off * ns * ns, jg + off * ns * ns))
+                if ((rdsph_cf_calling("source()"), rdsph_plugin_source)(
+                        b->pl, p, n, cc + off * ns, gg + off * ns, ss + off * ns) ||
+                    (rdsph_cf_calling("jacobian()"),
+                     rdsph_plugin_jacobian)(b->pl, p, n, cc + off * ns, gg + off * ns,
+                                            jc + off * ns * ns, jg + off * ns * ns))
                     terr |= 1;
             }
         }
@@ -483,7 +485,7 @@ void rdsph_cf_check_defaults(battery *b)
 
 /* The battery itself (in the child process): the header and one line (or
  * JSON object) per check; the summary is the parent's. */
-static int battery_run(const char *name, int json)
+static int battery_run(const char *name, int json, const rdsph_model_opener *op)
 {
     battery b = {0};
     b.json = json;
@@ -492,7 +494,7 @@ static int battery_run(const char *name, int json)
     rdsph_err err;
     if (json)
         fprintf(b.out, "{\"plugin\": \"%s\", \"checks\": [", name);
-    if (rdsph_plugin_open(name, &pl, &err)) {
+    if (op ? op->open(op->u, name, &pl, &err) : rdsph_plugin_open(name, &pl, &err)) {
         char quoted[RDSPH_ERRLEN + 600];
         rdsph_cf_report(&b, "load", 0, rdsph_err_format(&err, NULL, quoted, sizeof quoted));
         return 1;
@@ -545,7 +547,10 @@ static int battery_run(const char *name, int json)
 done:
     rdsph_cf_calling("");
     free(b.p), free(b.C), free(b.G);
-    rdsph_plugin_close(pl);
+    if (op)
+        op->close(op->u, pl);
+    else
+        rdsph_plugin_close(pl);
     return b.nfail ? 1 : 0;
 }
 
@@ -554,6 +559,11 @@ done:
  * `check-plugin X && deploy` cannot pass by accident.  The time limit is
  * RDSPH_CHECK_TIMEOUT seconds (default 60). */
 int rdsph_conformance_run(const char *name, int json)
+{
+    return rdsph_conformance_run_with(name, json, NULL);
+}
+
+int rdsph_conformance_run_with(const char *name, int json, const rdsph_model_opener *op)
 {
     /* shared memory for parent and child: /dev/zero mapped shared (POSIX) */
     const int zfd = open("/dev/zero", O_RDWR);
@@ -564,7 +574,7 @@ int rdsph_conformance_run(const char *name, int json)
         close(zfd);
     if (rdsph_cf_sh == MAP_FAILED) {
         rdsph_cf_sh = NULL;
-        return battery_run(name, json); /* no isolation rather than none at all */
+        return battery_run(name, json, op); /* no isolation rather than none at all */
     }
     memset(rdsph_cf_sh, 0, sizeof *rdsph_cf_sh);
     snprintf(rdsph_cf_sh->fn, sizeof rdsph_cf_sh->fn, "its constructor (while loading)");
@@ -576,7 +586,7 @@ int rdsph_conformance_run(const char *name, int json)
     const pid_t pid = fork();
     if (pid == 0) {
         setvbuf(stdout, NULL, _IONBF, 0); /* what was printed survives a crash */
-        battery_run(name, json);
+        battery_run(name, json, op);
         fflush(stdout);
         rdsph_cf_sh->done = 1;
         _exit(0);

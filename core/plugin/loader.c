@@ -502,19 +502,20 @@ int rdsph_model_eval1(const rdsph_plugin *p, const double *par, double t, const 
         double t3[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
         const int bulk = m->kind == RDSPH_MODEL_BULK;
         if (J || R)
-            rc = rdsph_plugin_rates(p, par, &env, 1, C, bulk ? NULL : G, bulk ? NULL : (J ? J : Jt), R ? R : Rt);
+            rc = rdsph_plugin_rates(p, par, &env, 1, C, bulk ? NULL : G, bulk ? NULL : (J ? J : Jt),
+                                    R ? R : Rt);
         if (!rc && (dJdC || dJdG || dRdC || dRdG))
             rc = rdsph_plugin_rates_jacobian(p, par, &env, 1, C, bulk ? NULL : G,
-                                   bulk   ? NULL
-                                   : dJdC ? dJdC
-                                          : t0,
-                                   bulk   ? NULL
-                                   : dJdG ? dJdG
-                                          : t1,
-                                   dRdC ? dRdC : t2,
-                                   bulk   ? NULL
-                                   : dRdG ? dRdG
-                                          : t3);
+                                             bulk   ? NULL
+                                             : dJdC ? dJdC
+                                                    : t0,
+                                             bulk   ? NULL
+                                             : dJdG ? dJdG
+                                                    : t1,
+                                             dRdC ? dRdC : t2,
+                                             bulk   ? NULL
+                                             : dRdG ? dRdG
+                                                    : t3);
         return rc;
     }
     double S[RDSPH_MODEL_MAX_SLOTS] = {0};

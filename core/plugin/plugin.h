@@ -45,9 +45,9 @@ static inline int rdsph_plugin_rates(const rdsph_plugin *pl, const double *p,
                        : pl->model.rates(p, env, n, C, G, J, R);
 }
 static inline int rdsph_plugin_rates_jacobian(const rdsph_plugin *pl, const double *p,
-                                              const rdsph_model_env *env, size_t n,
-                                              const double *C, const double *G, double *dJdC,
-                                              double *dJdG, double *dRdC, double *dRdG)
+                                              const rdsph_model_env *env, size_t n, const double *C,
+                                              const double *G, double *dJdC, double *dJdG,
+                                              double *dRdC, double *dRdG)
 {
     return pl->ops.ctx
                ? pl->ops.rates_jacobian(pl->ops.ctx, p, env, n, C, G, dJdC, dJdG, dRdC, dRdG)
@@ -147,5 +147,14 @@ int rdsph_plugin_slot_index(const rdsph_model *m, const char *name);
  * check to stdout (or a JSON object with json != 0).  Returns 0 only if
  * every check passes. */
 int rdsph_conformance_run(const char *name_or_path, int json);
+/* Who opens the model the battery checks: open(u, spec, ...) and close(u,
+ * pl) instead of rdsph_plugin_open and rdsph_plugin_close (a case file's
+ * mechanism, CASE.yaml:ENTRY).  op NULL: by name or path. */
+typedef struct rdsph_model_opener {
+    int (*open)(void *u, const char *spec, rdsph_plugin **pl, rdsph_err *err);
+    void (*close)(void *u, rdsph_plugin *pl);
+    void *u;
+} rdsph_model_opener;
+int rdsph_conformance_run_with(const char *spec, int json, const rdsph_model_opener *op);
 
 #endif
