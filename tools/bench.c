@@ -7,8 +7,12 @@
  * bulk stencil sweep on this machine, measured in the same run (the probe:
  * a row-vectorised sweep of the same 92-entry stencil with uniform D over
  * the same lattice); the whole step over one multirate cycle; the cost of
- * an output after 4 and after 4,000 outputs; the memory of the state.
- *   build/tools/rdsph-bench [REPEATS]        (default 5) */
+ * an output after 4 and after 4,000 outputs; the memory of the state;
+ * the exchange of each shipped Langmuir-type plugin against the same
+ * chemistry written as a mechanism in the case file (one thread, the two
+ * timed in turn).
+ *   build/tools/rdsph-bench [REPEATS] [--mechanisms]   (default 5; the
+ *   second runs the mechanisms' comparison alone) */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -349,12 +353,93 @@ static int load(rdsph_case *c, rdsph_sim *s, const char *text, int flags)
     return 0;
 }
 
+/* The bench scene's structure with other species and interface. */
+static const char *mech_scene =
+    "dimension: 3\ndx: 0.25\ndomain: {min: [0, 0, 0], max: [32, 32, 16], boundaries: "
+    "{z-: no-flux, z+: {fixed: {%s}}}}\nphases: [air, solid]\n"
+    "geometry: [{shape: porous, generator: spheres, porosity: 0.5, feature_size: 3.0, seed: 2011, "
+    "phase: solid}]\nspecies: [%s]\ninterfaces: [{name: surface, phases: [air, solid], %s}]\n"
+    "time: {end: 8, multirate: false}\n";
+
+/* The exchange of a plugin and of its mechanism, timed in turn on one
+ * thread: the mechanism's rate over the plugin's. */
+static void mechanisms(int reps)
+{
+    static const char *const sp1 = "{name: Cr, diffusivity: {air: 1.0}, initial: 0.5, "
+                                   "initial_surface: 0.2}";
+    static const char *const sp2 = "{name: oxy, diffusivity: {air: 1.0}, initial: 0.5, "
+                                   "initial_surface: 0.1}, {name: chr, diffusivity: {air: 1.0}, "
+                                   "initial: 0.5, initial_surface: 0.1}";
+    static const char *const sp3 = "{name: a, diffusivity: {air: 1.0}, initial: 0.5, "
+                                   "initial_surface: 0.1}, {name: b, diffusivity: {air: 1.0}, "
+                                   "initial: 0.5, initial_surface: 0.1}, {name: p, diffusivity: "
+                                   "{air: 1.0}, initial: 0.0}";
+    static const struct {
+        const char *name, *fixed, *species, *plugin, *mech;
+    } v[] = {
+        {"langmuir", "Cr: 1.0", sp1, "model: langmuir, slots: {species: Cr}",
+         "mechanism: {site_density: 1.0, reactions: [{equation: 'Cr + (s) <=> Cr(s)', rate: {k: "
+         "1.0}, reverse: {k: 0.2}}]}"},
+        {"competitive_langmuir", "oxy: 1.0, chr: 1.0", sp2,
+         "model: competitive_langmuir, slots: {oxy: oxy, chr: chr}",
+         "mechanism: {site_density: 1.0, reactions: [{equation: 'oxy + (s) => oxy(s)', rate: {k: "
+         "1}, orders: {(s): 2}}, {equation: 'oxy(s) => oxy + (s)', rate: {k: 1}, orders: "
+         "{oxy(s): 2}}, {equation: 'chr + (s) => chr(s)', rate: {k: 1}, orders: {(s): 3}}, "
+         "{equation: 'chr(s) => chr + (s)', rate: {k: 1}, orders: {chr(s): 3}}]}"},
+        {"langmuir_hinshelwood", "a: 1.0, b: 1.0", sp3,
+         "model: langmuir_hinshelwood, slots: {a: a, b: b, p: p}",
+         "mechanism: {site_density: 1.0, species: [a, b, {name: p, composition: {a: 1, b: 1}}], "
+         "reactions: [{equation: 'a + (s) <=> a(s)', rate: {k: 1.0}, reverse: {k: 0.1}}, "
+         "{equation: 'b + (s) <=> b(s)', rate: {k: 1.0}, reverse: {k: 0.1}}, {equation: 'a(s) + "
+         "b(s) => p + 2 (s)', rate: {k: 5.0}}]}"}};
+    printf("# mechanisms: the interface exchange of each plugin and of the same chemistry written "
+           "as a mechanism, one thread, timed in turn, median of %d\n",
+           reps);
+    printf("model,plugin_particle_steps_per_s,mechanism_particle_steps_per_s,"
+           "mechanism_over_plugin_time\n");
+    omp_set_num_threads(1);
+    for (size_t k = 0; k < sizeof v / sizeof v[0]; k++) {
+        char tp[4096], tm[4096];
+        snprintf(tp, sizeof tp, mech_scene, v[k].fixed, v[k].species, v[k].plugin);
+        snprintf(tm, sizeof tm, mech_scene, v[k].fixed, v[k].species, v[k].mech);
+        rdsph_case cp, cm;
+        rdsph_sim sp, sm;
+        if (load(&cp, &sp, tp, 0))
+            return;
+        if (load(&cm, &sm, tm, 0)) {
+            rdsph_sim_fini(&sp), rdsph_case_fini(&cp);
+            return;
+        }
+        one_effect op = {&sp, "interface-exchange"}, om = {&sm, "interface-exchange"};
+        double tpl[64], tme[64];
+        for (int r = 0; r <= reps; r++) {
+            double t0 = rdsph_wtime();
+            run_effect(&op);
+            const double t1 = rdsph_wtime();
+            run_effect(&om);
+            const double t2 = rdsph_wtime();
+            if (r > 0)
+                tpl[r - 1] = t1 - t0, tme[r - 1] = t2 - t1;
+        }
+        const double nb = (double)sp.sc.band[0]->nbi;
+        const double a = nb / median(tpl, reps), b = nb / median(tme, reps);
+        printf("%s,%.4g,%.4g,%.3f\n", v[k].name, a, b, a / b);
+        fflush(stdout);
+        rdsph_sim_fini(&sp), rdsph_sim_fini(&sm);
+        rdsph_case_fini(&cp), rdsph_case_fini(&cm);
+    }
+}
+
 int main(int argc, char **argv)
 {
     rdsph_malloc_setup(); /* as the rdsph command runs */
     int reps = argc > 1 ? atoi(argv[1]) : 5;
     if (reps < 1 || reps > 60)
         reps = 5;
+    if (argc > 2 && !strcmp(argv[2], "--mechanisms")) {
+        mechanisms(reps);
+        return 0;
+    }
     rdsph_case c, cs, csn, cb;
     rdsph_sim s, ss, ssn, sb;
     const double rss0 = rss_mib();
@@ -484,5 +569,6 @@ int main(int argc, char **argv)
     rdsph_sim_fini(&sm);
     rdsph_case_fini(&c), rdsph_case_fini(&cs), rdsph_case_fini(&csn), rdsph_case_fini(&cb);
     rdsph_case_fini(&cm);
+    mechanisms(reps);
     return 0;
 }
