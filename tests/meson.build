@@ -62,6 +62,11 @@ val_chem = executable('validation_chemistry', 'validation_chemistry.c',
   c_args : src_root_arg)
 test('chemistry', val_chem, args : [fixture_dir], depends : fixtures + plugin_targets,
      suite : 'validation', protocol : 'tap', env : test_env, timeout : 300)
+val_mech = executable('validation_mechanism', 'validation_mechanism.c',
+  dependencies : [rdsph_dep, dependency('gsl')], include_directories : test_inc,
+  c_args : src_root_arg)
+test('mechanism', val_mech, depends : plugin_targets, suite : 'validation', protocol : 'tap',
+     env : test_env, timeout : 300)
 test('abi1-plugins', find_program('sh'),
      args : [files('abi1_test.sh'), rdsph_exe, abi1_dir, plugin_build_dir],
      depends : abi1_plugins + plugin_targets + [rdsph_exe], suite : 'plugin', protocol : 'tap',

@@ -21,8 +21,8 @@ static void side_text(const rdsph_mech *m, const mech_term *t, int nt, char *buf
 }
 
 /* "k1 [A] [(s)]^2" or the expression */
-static void law_text(const rdsph_mech *m, const mech_rate *r, const mech_term *t, int nt,
-                     char *buf, size_t len)
+static void law_text(const rdsph_mech *m, const mech_rate *r, const mech_term *t, int nt, char *buf,
+                     size_t len)
 {
     if (r->kind == RATE_EXPR) {
         snprintf(buf, len, "%s", r->expr);
@@ -55,8 +55,8 @@ void rdsph_mech_describe(const rdsph_mech *m, const double *params, FILE *f)
         for (int j = 0; j < s->nel && o < sizeof comp; j++)
             o += (size_t)snprintf(comp + o, sizeof comp - o, "%s%s: %g", j ? ", " : "", s->el[j],
                                   s->cnt[j]);
-        fprintf(f, "    %-12s %-26s composition {%s}", s->name, m->slotdoc[a] + strlen(s->name) + 10,
-                comp);
+        fprintf(f, "    %-12s %-26s composition {%s}", s->name,
+                m->slotdoc[a] + strlen(s->name) + 10, comp);
         if (s->surf)
             fprintf(f, ", sites %g", s->sigma);
         if (s->charge != 0)
@@ -64,8 +64,9 @@ void rdsph_mech_describe(const rdsph_mech *m, const double *params, FILE *f)
         fprintf(f, "\n");
     }
     if (m->sites)
-        fprintf(f, "  sites: site_density = %g; [(s)] = site_density - sum of sites x Gamma over "
-                   "the adsorbed species\n",
+        fprintf(f,
+                "  sites: site_density = %g; [(s)] = site_density - sum of sites x Gamma over "
+                "the adsorbed species\n",
                 params[m->p_site]);
     fprintf(f, "  reactions (rate of progress per %s and time; [X] is C, [X(s)] is Gamma):\n",
             m->kind == RDSPH_MODEL_BULK ? "volume" : "area");
@@ -74,8 +75,7 @@ void rdsph_mech_describe(const rdsph_mech *m, const double *params, FILE *f)
         char l[400], r[400], law[600];
         side_text(m, rx->l, rx->nl, l, sizeof l);
         side_text(m, rx->r, rx->nr, r, sizeof r);
-        fprintf(f, "    %2d. %s %s %s  (line %d)\n", j + 1, l, rx->rev ? "<=>" : "=>", r,
-                rx->line);
+        fprintf(f, "    %2d. %s %s %s  (line %d)\n", j + 1, l, rx->rev ? "<=>" : "=>", r, rx->line);
         law_text(m, &rx->f, rx->l, rx->nl, law, sizeof law);
         fprintf(f, "        forward: %s", law);
         if (rx->f.param >= 0)
@@ -89,8 +89,9 @@ void rdsph_mech_describe(const rdsph_mech *m, const double *params, FILE *f)
             fprintf(f, "\n");
         }
     }
-    fprintf(f, "  conservation laws (from the compositions; sites are conserved by "
-               "construction):%s\n",
+    fprintf(f,
+            "  conservation laws (from the compositions; sites are conserved by "
+            "construction):%s\n",
             m->nlaws ? "" : " none");
     for (int l = 0; l < m->nlaws; l++) {
         fprintf(f, "    %-12s", m->lawname[l]);
@@ -104,8 +105,9 @@ void rdsph_mech_describe(const rdsph_mech *m, const double *params, FILE *f)
     }
     int nr, nj;
     rdsph_mech_size(m, &nr, &nj);
-    fprintf(f, "  evaluation: %d operations per particle for the rates, %d for the exact "
-               "Jacobian (symbolic, shared subexpressions)\n",
+    fprintf(f,
+            "  evaluation: %d operations per particle for the rates, %d for the exact "
+            "Jacobian (symbolic, shared subexpressions)\n",
             nr, nj);
 }
 
@@ -211,15 +213,14 @@ int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
             m->where);
     for (int j = 0; j < m->nrx; j++)
         fprintf(f, " *   %s\n", m->rx[j].equation);
-    fprintf(f,
-            " * The rates and the exact Jacobian are the mechanism's operations in the "
-            "mechanism's\n"
-            " * order (rdsph's symbolic differentiation), so this plugin computes bitwise what "
-            "the\n"
-            " * mechanism computes; contraction into fused multiply-adds is off for that. */\n"
-            "#if defined(__clang__)\n#pragma STDC FP_CONTRACT OFF\n"
-            "#elif defined(__GNUC__)\n#pragma GCC optimize(\"fp-contract=off\")\n#endif\n"
-            "#include <math.h>\n#include <stddef.h>\n#include <rdsph/model.h>\n\n");
+    fprintf(f, " * The rates and the exact Jacobian are the mechanism's operations in the "
+               "mechanism's\n"
+               " * order (rdsph's symbolic differentiation), so this plugin computes bitwise what "
+               "the\n"
+               " * mechanism computes; contraction into fused multiply-adds is off for that. */\n"
+               "#if defined(__clang__)\n#pragma STDC FP_CONTRACT OFF\n"
+               "#elif defined(__GNUC__)\n#pragma GCC optimize(\"fp-contract=off\")\n#endif\n"
+               "#include <math.h>\n#include <stddef.h>\n#include <rdsph/model.h>\n\n");
     fprintf(f, "static const rdsph_model_slot slots[] = {\n");
     for (int a = 0; a < ns; a++) {
         fprintf(f, "    {");
@@ -313,13 +314,15 @@ int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
                 m->p_site, nsurf);
     } else
         fprintf(f, "    (void)p, (void)slot;\n    *cmax = 2.0;\n    *gmax = 1.0;\n}\n\n");
-    fprintf(f, "static const rdsph_model model = {\n    .abi = RDSPH_MODEL_ABI,\n"
-               "    .struct_size = sizeof(rdsph_model),\n    .name = \"%s\",\n"
-               "    .version = \"1.0\",\n    .summary = ",
+    fprintf(f,
+            "static const rdsph_model model = {\n    .abi = RDSPH_MODEL_ABI,\n"
+            "    .struct_size = sizeof(rdsph_model),\n    .name = \"%s\",\n"
+            "    .version = \"1.0\",\n    .summary = ",
             name);
     emit_c_string(f, m->summary);
-    fprintf(f, ",\n    .nslots = %d,\n    .slots = slots,\n    .nparams = %d,\n"
-               "    .params = params,\n    .domain = domain,\n",
+    fprintf(f,
+            ",\n    .nslots = %d,\n    .slots = slots,\n    .nparams = %d,\n"
+            "    .params = params,\n    .domain = domain,\n",
             ns, m->np);
     if (m->v1)
         fprintf(f, "    .coupling = coupling,\n    .source = source,\n    .jacobian = jacobian,\n");
@@ -333,7 +336,8 @@ int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
         if (m->nlaws)
             fprintf(f, "    .nlaws = %d,\n    .laws = laws,\n", m->nlaws);
         if (m->inputs)
-            fprintf(f, "    .inputs = %s%s%s,\n", m->inputs & RDSPH_INPUT_TIME ? "RDSPH_INPUT_TIME" : "",
+            fprintf(f, "    .inputs = %s%s%s,\n",
+                    m->inputs & RDSPH_INPUT_TIME ? "RDSPH_INPUT_TIME" : "",
                     m->inputs == (RDSPH_INPUT_TIME | RDSPH_INPUT_POSITION) ? " | " : "",
                     m->inputs & RDSPH_INPUT_POSITION ? "RDSPH_INPUT_POSITION" : "");
     }

@@ -290,6 +290,30 @@ void rdsph_node_set(rdsph_node *map, const char *key, rdsph_node *val)
         rdsph_node_free(val);
 }
 
+/* Remove map[key] (nothing if absent). */
+static void node_remove(rdsph_node *map, const char *key)
+{
+    for (int i = 0; i < map->n; i++)
+        if (strcmp(map->keys[i], key) == 0) {
+            rdsph_node_free(map->kids[i]);
+            free(map->keys[i]);
+            for (int j = i + 1; j < map->n; j++) {
+                map->keys[j - 1] = map->keys[j], map->kids[j - 1] = map->kids[j];
+                map->kline[j - 1] = map->kline[j], map->kcol[j - 1] = map->kcol[j];
+            }
+            map->n--;
+            return;
+        }
+}
+
+/* An unquoted null (~, null, Null, NULL): an override that removes a key. */
+static int is_null(const rdsph_node *v)
+{
+    return v->kind == RDSPH_NODE_SCALAR && !v->quoted && v->value &&
+           (!strcmp(v->value, "~") || !strcmp(v->value, "null") || !strcmp(v->value, "Null") ||
+            !strcmp(v->value, "NULL"));
+}
+
 /* Re-point file names of an override's nodes at a persistent string. */
 static void set_file(rdsph_node *n, const char *file)
 {
@@ -343,7 +367,11 @@ int rdsph_doc_set_path(rdsph_doc *doc, const char *path, rdsph_node *val, const 
         if (cur->kind == RDSPH_NODE_MAP) {
             rdsph_node *kid = rdsph_node_get(cur, part);
             if (!nextp) {
-                rdsph_node_set(cur, part, val);
+                if (is_null(val)) { /* KEY=null removes it: its default applies */
+                    node_remove(cur, part);
+                    rdsph_node_free(val);
+                } else
+                    rdsph_node_set(cur, part, val);
                 return 0;
             }
             if (!kid) {

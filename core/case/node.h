@@ -48,7 +48,8 @@ rdsph_node *rdsph_node_new_scalar(const char *file, int line, int col, const cha
  * the override as "--set KEY=VALUE". */
 int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err);
 
-/* Put val (owned) at the dotted path, as an override does; errors are
+/* Put val (owned) at the dotted path, as an override does (an unquoted
+ * null removes the key instead, so its default applies); errors are
  * reported at file:line:col (line 0: the file alone). */
 int rdsph_doc_set_path(rdsph_doc *doc, const char *path, rdsph_node *val, const char *file,
                        int line, int col, rdsph_err *err);
