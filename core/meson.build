@@ -34,6 +34,7 @@ core_sources = files(
   'case/mech.c',
   'case/mech_model.c',
   'case/mech_emit.c',
+  'case/mech_units.c',
   'geometry/geometry.c',
   'geometry/shape.c',
   'lattice/lattice.c',

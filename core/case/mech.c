@@ -187,6 +187,50 @@ static int parse_ea(rdsph_err *e, const rdsph_node *n, const char *unit, double 
                     u);
 }
 
+/* "2.0 cm^3/mol/s": a number followed by text */
+static int has_unit(const char *s)
+{
+    char *end;
+    strtod(s, &end);
+    if (end == s)
+        return 0;
+    while (isspace((unsigned char)*end))
+        end++;
+    return *end != 0;
+}
+
+/* A rate constant given with a unit, once the orders are known: its value
+ * in the case's units, checked against the dimension mass action needs. */
+static int rate_units(const rdsph_mech *m, rdsph_err *e, mech_rate *r, const mech_term *t,
+                      int nt)
+{
+    if (!r->unit)
+        return 0;
+    for (int q = 0; q < nt; q++)
+        if (t[q].order != floor(t[q].order))
+            return rdsph_at(e, r->unit, "a rate constant with a unit needs integer orders");
+    mech_dim want = {{0}, 1};
+    want.e[MD_L] = m->kind == RDSPH_MODEL_BULK ? -3 : -2;
+    want.e[MD_N] = 1;
+    want.e[MD_T] = -1;
+    for (int q = 0; q < nt; q++) {
+        want.e[MD_L] += (int)lround(t[q].order) * (t[q].form == F_GAS ? 3 : 2);
+        want.e[MD_N] -= (int)lround(t[q].order);
+    }
+    double v;
+    TRY(rdsph_mech_value(m, e, r->unit,
+                         r->kind == RATE_ARRHENIUS ? "pre-exponential factor 'A'"
+                                                   : "rate constant 'k'",
+                         &want, &v));
+    if (!(v >= 0))
+        return rdsph_at(e, r->unit, "a rate constant must be >= 0, got %g", v);
+    if (r->kind == RATE_ARRHENIUS)
+        r->k *= v, r->A = v;
+    else
+        r->k = v;
+    return 0;
+}
+
 static int parse_rate(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rdsph_node *n,
                       const char *eaunit, mech_rate *r)
 {
@@ -206,6 +250,10 @@ static int parse_rate(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rd
         return rdsph_at(e, n, "'b' and 'Ea' belong to an Arrhenius rate: give 'A' too");
     if (k) {
         r->kind = RATE_K;
+        if (k->kind == RDSPH_NODE_SCALAR && has_unit(k->value)) {
+            r->unit = k; /* converted once the orders are known */
+            return 0;
+        }
         return rdsph_num(e, k, "rate constant 'k'", 0, HUGE_VAL, 0, &r->k);
     }
     if (x) {
@@ -216,7 +264,10 @@ static int parse_rate(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rd
         return r->expr ? 0 : rdsph_at(e, x, "out of memory");
     }
     r->kind = RATE_ARRHENIUS;
-    TRY(rdsph_num(e, A, "pre-exponential factor 'A'", 0, HUGE_VAL, 0, &r->A));
+    if (A->kind == RDSPH_NODE_SCALAR && has_unit(A->value))
+        r->unit = A, r->A = 1; /* scaled once the orders are known */
+    else
+        TRY(rdsph_num(e, A, "pre-exponential factor 'A'", 0, HUGE_VAL, 0, &r->A));
     const rdsph_node *b = rdsph_node_get((rdsph_node *)n, "b");
     const rdsph_node *Ea = rdsph_node_get((rdsph_node *)n, "Ea");
     r->b = r->Ea = 0;
@@ -473,6 +524,9 @@ static int parse_reaction(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, cons
     const rdsph_node *ord = rdsph_node_get((rdsph_node *)it, "orders");
     if (ord)
         TRY(parse_orders(m, e, ord, rx));
+    TRY(rate_units(m, e, &rx->f, rx->l, rx->nl));
+    if (rx->rev)
+        TRY(rate_units(m, e, &rx->b, rx->r, rx->nr));
     return 0;
 }
 
@@ -506,20 +560,18 @@ static int parse_all(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rds
     TRY(rdsph_keys_allowed(e, mn, "a mechanism", keys, N_(keys)));
     const rdsph_node *v;
     char eaunit[32] = "J/mol";
+    for (int i = 0; i < MD_N_DIMS; i++)
+        m->cu[i] = 1;
     if ((v = rdsph_node_get((rdsph_node *)mn, "units"))) {
-        static const char *const ukeys[] = {"activation-energy"};
-        TRY(rdsph_want(e, v, RDSPH_NODE_MAP, "'units' ({activation-energy: UNIT})"));
-        TRY(rdsph_keys_allowed(e, v, "the mechanism's units", ukeys, 1));
+        TRY(rdsph_mech_units(m, e, v, eaunit, sizeof eaunit));
         const rdsph_node *u = rdsph_node_get((rdsph_node *)v, "activation-energy");
-        if (u) {
+        if (u) { /* a unit parse_ea knows */
             double probe;
-            TRY(rdsph_want(e, u, RDSPH_NODE_SCALAR, "'activation-energy'"));
             char one[64];
             snprintf(one, sizeof one, "1 %s", u->value);
             rdsph_node tmp = *u;
             tmp.value = one;
             TRY(parse_ea(e, &tmp, "", &probe));
-            snprintf(eaunit, sizeof eaunit, "%s", u->value);
         }
     }
     if ((v = rdsph_node_get((rdsph_node *)mn, "species")))
@@ -553,8 +605,11 @@ static int parse_all(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rds
             return rdsph_at(e, v,
                             "'site_density' is given but no equation has adsorbed species "
                             "or sites");
-        TRY(rdsph_num(e, v, "'site_density' (mass/area of a full monolayer)", 0, HUGE_VAL, 1,
-                      &site));
+        const mech_dim area = {{-2, 1, 0, 0}, 1};
+        TRY(rdsph_mech_value(m, e, v, "'site_density' (quantity/area of a full monolayer)", &area,
+                             &site));
+        if (!(site > 0))
+            return rdsph_at(e, v, "'site_density' must be > 0, got %g", site);
     } else if (m->sites)
         return rdsph_at(e, mn,
                         "this mechanism has adsorbed species or sites: give "

@@ -17,6 +17,12 @@
 enum { F_GAS, F_SURF, F_SITE };             /* a term's form */
 enum { RATE_K, RATE_ARRHENIUS, RATE_EXPR }; /* a rate's kind */
 enum { V_PARAM, V_TIME, V_C, V_G, V_X };    /* a variable's kind */
+enum { MD_L, MD_N, MD_M, MD_T, MD_N_DIMS }; /* length, amount, mass, time */
+
+typedef struct mech_dim {
+    int e[MD_N_DIMS]; /* exponents */
+    double f;         /* the unit in SI (m, mol, kg, s) */
+} mech_dim;
 
 typedef struct mech_term {
     int sp;       /* the mechanism's species (-1: an empty site) */
@@ -30,6 +36,7 @@ typedef struct mech_rate {
     int kind;
     double k, A, b, Ea; /* Ea in J/mol */
     char *expr;         /* RATE_EXPR: the text (owned) */
+    const rdsph_node *unit; /* k or A given with a unit: converted once the orders are known */
     const rdsph_node *at;
     int param; /* the model's parameter holding k (-1: an expression) */
 } mech_rate;
@@ -73,6 +80,8 @@ struct rdsph_mech {
     char punit[RDSPH_MODEL_MAX_PARAMS][96];
     int nuser; /* the first nuser parameters after site_density are the user's */
     double T;
+    int has_units, cu_mass; /* the case's units are given; its quantity is a mass */
+    double cu[MD_N_DIMS];   /* the case's units in SI */
     /* the expressions */
     rdsph_sym *s;
     int nvar, vkind[MECH_MAXVAR], vidx[MECH_MAXVAR];
@@ -112,6 +121,15 @@ int rdsph_mech_ops_source(const void *ctx, const double *p, size_t n, const doub
 int rdsph_mech_ops_jacobian1(const void *ctx, const double *p, size_t n, const double *C,
                              const double *G, double *dSdC, double *dSdG);
 void rdsph_mech_ops_domain(const void *ctx, const double *p, int slot, double *cmax, double *gmax);
+/* Units (mech_units.c): parse one; its dimension as text; a number or
+ * "VALUE UNIT" in the case's units with dimension want (NULL: any); the
+ * mechanism's 'units' section. */
+int rdsph_mech_unit_parse(const char *s, mech_dim *d, char *msg, size_t len);
+void rdsph_mech_dim_text(const mech_dim *d, char *buf, size_t len);
+int rdsph_mech_value(const rdsph_mech *m, rdsph_err *e, const rdsph_node *n, const char *what,
+                     const mech_dim *want, double *out);
+int rdsph_mech_units(rdsph_mech *m, rdsph_err *e, const rdsph_node *v, char *eaunit, size_t len);
+
 /* The text of a term ("2 A(s)"), of an equation's side. */
 void rdsph_mech_term_text(const rdsph_mech *m, const mech_term *t, char *buf, size_t len);
 

@@ -287,7 +287,7 @@ static int check_states(rdsph_mech *m, rdsph_err *e)
                         m->vkind[v] == V_C ? m->var_C[m->vidx[v]] : m->var_G[m->vidx[v]];
                     nodes[nn++] = rdsph_sym_diff(m->s, q, var);
                 }
-            int ka, kb;
+            int ka, kb, below = 0, above = 0;
             const int kink = rdsph_sym_kink(m->s, q, &ka, &kb);
             for (int s = 0; s < NCHECK; s++) {
                 double v[MECH_MAXVAR];
@@ -307,15 +307,18 @@ static int check_states(rdsph_mech *m, rdsph_err *e)
                         val, st[0] ? st : "every C and Gamma zero");
                 }
                 if (kink >= 0) {
+                    /* a kink inside the states drawn: its two sides both occur */
                     const double a = rdsph_sym_eval1(m->s, ka, v);
                     const double b = kb >= 0 ? rdsph_sym_eval1(m->s, kb, v) : 0.0;
-                    if (a == b) {
+                    below |= a <= b, above |= a >= b;
+                    if (below && above) {
                         state_text(m, v, st, sizeof st);
                         return rdsph_mech_at(
                             e, r->kind == RATE_EXPR ? r->at : rx->at, 0,
-                            "the %s rate of '%s' is not differentiable at %s (abs, min or max "
-                            "at its kink), a state the conformance battery draws: the Newton "
-                            "solve needs a derivative there; smooth the law",
+                            "the %s rate of '%s' is not differentiable inside the states the "
+                            "conformance battery draws: an abs, min or max switches there (at "
+                            "%s, for one); the Newton solve needs a derivative everywhere a run "
+                            "can go: smooth the law",
                             d ? "reverse" : "forward", rx->equation,
                             st[0] ? st : "every C and Gamma zero");
                     }
