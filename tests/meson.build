@@ -67,6 +67,10 @@ val_mech = executable('validation_mechanism', 'validation_mechanism.c',
   c_args : src_root_arg)
 test('mechanism', val_mech, depends : plugin_targets, suite : 'validation', protocol : 'tap',
      env : test_env, timeout : 300)
+test('mechanism-cli', find_program('sh'),
+  args : [files('mechanism_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'include'],
+  depends : [rdsph_exe] + plugin_targets, suite : 'plugin', protocol : 'tap', env : test_env,
+  timeout : 300)
 test('abi1-plugins', find_program('sh'),
      args : [files('abi1_test.sh'), rdsph_exe, abi1_dir, plugin_build_dir],
      depends : abi1_plugins + plugin_targets + [rdsph_exe], suite : 'plugin', protocol : 'tap',

@@ -60,7 +60,8 @@ static void sym_checks(void)
     /* measured 2.0e-16 and 9.2e-16 (rounding: the closed forms are evaluated differently) */
     tap_ok(f >= 0 && worst <= 6e-16 && worst2 <= 2.8e-15,
            "symbolic derivatives of x^3 exp(-2x) + sin(x)/x + sqrt(1+x^2) against closed forms "
-           "at 50 points in [0.55, 3]: first %.1e, second %.1e of their largest (limits 6e-16, 2.8e-15)",
+           "at 50 points in [0.55, 3]: first %.1e, second %.1e of their largest (limits 6e-16, "
+           "2.8e-15)",
            worst, worst2);
     /* the tape over a block, bitwise the one-point evaluation */
     const int outs[3] = {f, df, d2f};
@@ -77,18 +78,22 @@ static void sym_checks(void)
     for (int i = 0; i < N; i++)
         for (int q = 0; q < 3; q++)
             bad += o[q][i] != rdsph_sym_eval1(s, outs[q], &xs[i]);
-    tap_ok(t && bad == 0, "the tape over a block of %d is bitwise the one-point evaluation (%ld "
-                          "differ)", N, bad);
+    tap_ok(t && bad == 0,
+           "the tape over a block of %d is bitwise the one-point evaluation (%ld "
+           "differ)",
+           N, bad);
     rdsph_sym_tape_free(t);
     /* one node for one subexpression, however often it is written */
-    const int a = rdsph_sym_parse(s, "(x*x + 1)*(x*x + 1) - 2*(x*x+1)", look_x, &u, msg,
-                                  sizeof msg, &col);
+    const int a =
+        rdsph_sym_parse(s, "(x*x + 1)*(x*x + 1) - 2*(x*x+1)", look_x, &u, msg, sizeof msg, &col);
     const int o2[1] = {a};
     t = rdsph_sym_compile(s, o2, 1);
     int nv = 0, nu = 0;
     rdsph_sym_tape_size(t, &nv, &nu);
-    tap_ok(nv == 5, "(x*x + 1)*(x*x + 1) - 2*(x*x+1) takes %d operations (x*x, +1, the product, "
-                    "2*, the difference: 5)", nv);
+    tap_ok(nv == 5,
+           "(x*x + 1)*(x*x + 1) - 2*(x*x+1) takes %d operations (x*x, +1, the product, "
+           "2*, the difference: 5)",
+           nv);
     rdsph_sym_tape_free(t);
     rdsph_sym_free(s);
 }
@@ -111,8 +116,8 @@ static double field_diff(const rdsph_sim *x, const rdsph_sim *y, int nsp, int ni
 }
 
 /* The case as given and with sets applied, run to t: their difference. */
-static double twin(const char *name, const char *text, const char *const *sets, int nsets,
-                   double t, int nsp, int nif, int *ok)
+static double twin(const char *name, const char *text, const char *const *sets, int nsets, double t,
+                   int nsp, int nif, int *ok)
 {
     rdsph_case c1, c2;
     rdsph_sim s1, s2;
@@ -149,8 +154,8 @@ static const char an_case[] =
     "time: {end: 1.0}\n"
     "output: {file: an.h5}\n";
 
-#define SWAP "interfaces.wall.model=null", "interfaces.wall.slots=null", \
-             "interfaces.wall.parameters=null"
+#define SWAP                                                                                       \
+    "interfaces.wall.model=null", "interfaces.wall.slots=null", "interfaces.wall.parameters=null"
 
 static void plugins_as_mechanisms(void)
 {
@@ -166,14 +171,16 @@ static void plugins_as_mechanisms(void)
            "cr(s)': C and Gamma differ by %.1e of their largest value (limit 6.6e-16: 3 x the "
            "measured 2.2e-16, one rounding)",
            d);
-    const char *comp[] = {
-        "interfaces.surface.model=null", "interfaces.surface.slots=null",
-        "interfaces.surface.parameters=null", "output.reference=none", "time.end=5",
-        "interfaces.surface.mechanism={site_density: 1, reactions: ["
-        "{equation: 'oxy + (s) => oxy(s)', rate: {k: 1}, orders: {(s): 2}}, "
-        "{equation: 'oxy(s) => oxy + (s)', rate: {k: 1}, orders: {oxy(s): 2}}, "
-        "{equation: 'chr + (s) => chr(s)', rate: {k: 1}, orders: {(s): 3}}, "
-        "{equation: 'chr(s) => chr + (s)', rate: {k: 1}, orders: {chr(s): 3}}]}"};
+    const char *comp[] = {"interfaces.surface.model=null",
+                          "interfaces.surface.slots=null",
+                          "interfaces.surface.parameters=null",
+                          "output.reference=none",
+                          "time.end=5",
+                          "interfaces.surface.mechanism={site_density: 1, reactions: ["
+                          "{equation: 'oxy + (s) => oxy(s)', rate: {k: 1}, orders: {(s): 2}}, "
+                          "{equation: 'oxy(s) => oxy + (s)', rate: {k: 1}, orders: {oxy(s): 2}}, "
+                          "{equation: 'chr + (s) => chr(s)', rate: {k: 1}, orders: {(s): 3}}, "
+                          "{equation: 'chr(s) => chr + (s)', rate: {k: 1}, orders: {chr(s): 3}}]}"};
     const char *base[] = {"output.reference=none", "time.end=5"};
     rdsph_case c1, c2;
     rdsph_sim s1, s2;
@@ -217,9 +224,9 @@ static const char lh_case[] =
     "output: {file: lh.h5}\n";
 
 #define LH_MECH                                                                                    \
-    "interfaces.wall.mechanism={site_density: 1.0, species: [a, b, {name: p, composition: {a: "   \
-    "1, b: 1}}], reactions: [{equation: 'a + (s) <=> a(s)', rate: {k: 1.0}, reverse: {k: 0.1}}, " \
-    "{equation: 'b + (s) <=> b(s)', rate: {k: 2.0}, reverse: {k: 0.3}}, {equation: 'a(s) + "      \
+    "interfaces.wall.mechanism={site_density: 1.0, species: [a, b, {name: p, composition: {a: "    \
+    "1, b: 1}}], reactions: [{equation: 'a + (s) <=> a(s)', rate: {k: 1.0}, reverse: {k: 0.1}}, "  \
+    "{equation: 'b + (s) <=> b(s)', rate: {k: 2.0}, reverse: {k: 0.3}}, {equation: 'a(s) + "       \
     "b(s) => p + 2 (s)', rate: {k: 5.0}}]}"
 
 static void lh(void)

@@ -187,50 +187,6 @@ static int parse_ea(rdsph_err *e, const rdsph_node *n, const char *unit, double 
                     u);
 }
 
-/* "2.0 cm^3/mol/s": a number followed by text */
-static int has_unit(const char *s)
-{
-    char *end;
-    strtod(s, &end);
-    if (end == s)
-        return 0;
-    while (isspace((unsigned char)*end))
-        end++;
-    return *end != 0;
-}
-
-/* A rate constant given with a unit, once the orders are known: its value
- * in the case's units, checked against the dimension mass action needs. */
-static int rate_units(const rdsph_mech *m, rdsph_err *e, mech_rate *r, const mech_term *t,
-                      int nt)
-{
-    if (!r->unit)
-        return 0;
-    for (int q = 0; q < nt; q++)
-        if (t[q].order != floor(t[q].order))
-            return rdsph_at(e, r->unit, "a rate constant with a unit needs integer orders");
-    mech_dim want = {{0}, 1};
-    want.e[MD_L] = m->kind == RDSPH_MODEL_BULK ? -3 : -2;
-    want.e[MD_N] = 1;
-    want.e[MD_T] = -1;
-    for (int q = 0; q < nt; q++) {
-        want.e[MD_L] += (int)lround(t[q].order) * (t[q].form == F_GAS ? 3 : 2);
-        want.e[MD_N] -= (int)lround(t[q].order);
-    }
-    double v;
-    TRY(rdsph_mech_value(m, e, r->unit,
-                         r->kind == RATE_ARRHENIUS ? "pre-exponential factor 'A'"
-                                                   : "rate constant 'k'",
-                         &want, &v));
-    if (!(v >= 0))
-        return rdsph_at(e, r->unit, "a rate constant must be >= 0, got %g", v);
-    if (r->kind == RATE_ARRHENIUS)
-        r->k *= v, r->A = v;
-    else
-        r->k = v;
-    return 0;
-}
-
 static int parse_rate(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rdsph_node *n,
                       const char *eaunit, mech_rate *r)
 {
@@ -250,7 +206,7 @@ static int parse_rate(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rd
         return rdsph_at(e, n, "'b' and 'Ea' belong to an Arrhenius rate: give 'A' too");
     if (k) {
         r->kind = RATE_K;
-        if (k->kind == RDSPH_NODE_SCALAR && has_unit(k->value)) {
+        if (k->kind == RDSPH_NODE_SCALAR && rdsph_mech_has_unit(k->value)) {
             r->unit = k; /* converted once the orders are known */
             return 0;
         }
@@ -264,7 +220,7 @@ static int parse_rate(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rd
         return r->expr ? 0 : rdsph_at(e, x, "out of memory");
     }
     r->kind = RATE_ARRHENIUS;
-    if (A->kind == RDSPH_NODE_SCALAR && has_unit(A->value))
+    if (A->kind == RDSPH_NODE_SCALAR && rdsph_mech_has_unit(A->value))
         r->unit = A, r->A = 1; /* scaled once the orders are known */
     else
         TRY(rdsph_num(e, A, "pre-exponential factor 'A'", 0, HUGE_VAL, 0, &r->A));
@@ -524,9 +480,9 @@ static int parse_reaction(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, cons
     const rdsph_node *ord = rdsph_node_get((rdsph_node *)it, "orders");
     if (ord)
         TRY(parse_orders(m, e, ord, rx));
-    TRY(rate_units(m, e, &rx->f, rx->l, rx->nl));
+    TRY(rdsph_mech_rate_units(m, e, &rx->f, rx->l, rx->nl));
     if (rx->rev)
-        TRY(rate_units(m, e, &rx->b, rx->r, rx->nr));
+        TRY(rdsph_mech_rate_units(m, e, &rx->b, rx->r, rx->nr));
     return 0;
 }
 

@@ -271,8 +271,10 @@ int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
         if (m->nlaws) {
             fprintf(f, "static const rdsph_model_law laws[] = {\n");
             for (int l = 0; l < m->nlaws; l++) {
-                fprintf(f, "    {\"%s\", wc%d, %s, ", m->lawname[l], l, bulk ? "NULL" : "");
-                if (!bulk)
+                fprintf(f, "    {\"%s\", wc%d, ", m->lawname[l], l);
+                if (bulk)
+                    fprintf(f, "NULL, ");
+                else
                     fprintf(f, "wg%d, ", l);
                 emit_c_string(f, m->lawdoc[l]);
                 fprintf(f, "},\n");

@@ -34,8 +34,8 @@ typedef struct mech_term {
 
 typedef struct mech_rate {
     int kind;
-    double k, A, b, Ea; /* Ea in J/mol */
-    char *expr;         /* RATE_EXPR: the text (owned) */
+    double k, A, b, Ea;     /* Ea in J/mol */
+    char *expr;             /* RATE_EXPR: the text (owned) */
     const rdsph_node *unit; /* k or A given with a unit: converted once the orders are known */
     const rdsph_node *at;
     int param; /* the model's parameter holding k (-1: an expression) */
@@ -129,6 +129,11 @@ void rdsph_mech_dim_text(const mech_dim *d, char *buf, size_t len);
 int rdsph_mech_value(const rdsph_mech *m, rdsph_err *e, const rdsph_node *n, const char *what,
                      const mech_dim *want, double *out);
 int rdsph_mech_units(rdsph_mech *m, rdsph_err *e, const rdsph_node *v, char *eaunit, size_t len);
+/* Whether a value is "NUMBER UNIT"; a rate constant given with a unit in
+ * the case's units once its reaction's orders (terms t) are known. */
+int rdsph_mech_has_unit(const char *s);
+int rdsph_mech_rate_units(const rdsph_mech *m, rdsph_err *e, mech_rate *r, const mech_term *t,
+                          int nt);
 
 /* The text of a term ("2 A(s)"), of an equation's side. */
 void rdsph_mech_term_text(const rdsph_mech *m, const mech_term *t, char *buf, size_t len);

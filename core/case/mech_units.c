@@ -17,13 +17,12 @@ static const struct {
     int dim; /* MD_L, MD_N, MD_M, MD_T */
     int pow;
     double si;
-} units[] = {{"m", MD_L, 1, 1},       {"cm", MD_L, 1, 1e-2},    {"mm", MD_L, 1, 1e-3},
-             {"um", MD_L, 1, 1e-6},   {"nm", MD_L, 1, 1e-9},    {"km", MD_L, 1, 1e3},
-             {"L", MD_L, 3, 1e-3},    {"mol", MD_N, 1, 1},      {"kmol", MD_N, 1, 1e3},
-             {"mmol", MD_N, 1, 1e-3}, {"umol", MD_N, 1, 1e-6},  {"kg", MD_M, 1, 1},
-             {"g", MD_M, 1, 1e-3},    {"mg", MD_M, 1, 1e-6},    {"s", MD_T, 1, 1},
-             {"ms", MD_T, 1, 1e-3},   {"us", MD_T, 1, 1e-6},    {"min", MD_T, 1, 60},
-             {"h", MD_T, 1, 3600}};
+} units[] = {
+    {"m", MD_L, 1, 1},      {"cm", MD_L, 1, 1e-2},   {"mm", MD_L, 1, 1e-3},   {"um", MD_L, 1, 1e-6},
+    {"nm", MD_L, 1, 1e-9},  {"km", MD_L, 1, 1e3},    {"L", MD_L, 3, 1e-3},    {"mol", MD_N, 1, 1},
+    {"kmol", MD_N, 1, 1e3}, {"mmol", MD_N, 1, 1e-3}, {"umol", MD_N, 1, 1e-6}, {"kg", MD_M, 1, 1},
+    {"g", MD_M, 1, 1e-3},   {"mg", MD_M, 1, 1e-6},   {"s", MD_T, 1, 1},       {"ms", MD_T, 1, 1e-3},
+    {"us", MD_T, 1, 1e-6},  {"min", MD_T, 1, 60},    {"h", MD_T, 1, 3600}};
 #define NUNITS ((int)(sizeof units / sizeof units[0]))
 
 int rdsph_mech_unit_parse(const char *s, mech_dim *d, char *msg, size_t len)
@@ -149,8 +148,8 @@ int rdsph_mech_value(const rdsph_mech *m, rdsph_err *e, const rdsph_node *n, con
             return rdsph_at(e, n, "%s has units '%s' (%s); it needs %s", what, end, g, w);
         }
     }
-    *out = v * d.f / (pow(m->cu[MD_L], d.e[MD_L]) * pow(m->cu[q], d.e[q]) *
-                      pow(m->cu[MD_T], d.e[MD_T]));
+    *out = v * d.f /
+           (pow(m->cu[MD_L], d.e[MD_L]) * pow(m->cu[q], d.e[q]) * pow(m->cu[MD_T], d.e[MD_T]));
     return 0;
 }
 
@@ -179,7 +178,9 @@ int rdsph_mech_units(rdsph_mech *m, rdsph_err *e, const rdsph_node *v, char *eau
         const int ok = single && (dims[k] >= 0 ? which == dims[k] : which == MD_N || which == MD_M);
         if (!ok)
             return rdsph_at(e, u, "units.%s = '%s' is not a unit of %s", keys[k], u->value,
-                            k == 0 ? "length" : k == 1 ? "amount or mass" : "time");
+                            k == 0   ? "length"
+                            : k == 1 ? "amount or mass"
+                                     : "time");
         if (k == 1)
             m->cu_mass = which == MD_M, m->cu[which] = d.f;
         else
@@ -193,5 +194,48 @@ int rdsph_mech_units(rdsph_mech *m, rdsph_err *e, const rdsph_node *v, char *eau
         TRY(rdsph_want(e, u, RDSPH_NODE_SCALAR, "'activation-energy'"));
         snprintf(eaunit, len, "%s", u->value);
     }
+    return 0;
+}
+
+/* "2.0 cm^3/mol/s": a number followed by text */
+int rdsph_mech_has_unit(const char *s)
+{
+    char *end;
+    strtod(s, &end);
+    if (end == s)
+        return 0;
+    while (isspace((unsigned char)*end))
+        end++;
+    return *end != 0;
+}
+
+/* A rate constant given with a unit, once the orders are known: its value
+ * in the case's units, checked against the dimension mass action needs. */
+int rdsph_mech_rate_units(const rdsph_mech *m, rdsph_err *e, mech_rate *r, const mech_term *t,
+                          int nt)
+{
+    if (!r->unit)
+        return 0;
+    for (int q = 0; q < nt; q++)
+        if (t[q].order != floor(t[q].order))
+            return rdsph_at(e, r->unit, "a rate constant with a unit needs integer orders");
+    mech_dim want = {{0}, 1};
+    want.e[MD_L] = m->kind == RDSPH_MODEL_BULK ? -3 : -2;
+    want.e[MD_N] = 1;
+    want.e[MD_T] = -1;
+    for (int q = 0; q < nt; q++) {
+        want.e[MD_L] += (int)lround(t[q].order) * (t[q].form == F_GAS ? 3 : 2);
+        want.e[MD_N] -= (int)lround(t[q].order);
+    }
+    double v;
+    TRY(rdsph_mech_value(
+        m, e, r->unit,
+        r->kind == RATE_ARRHENIUS ? "pre-exponential factor 'A'" : "rate constant 'k'", &want, &v));
+    if (!(v >= 0))
+        return rdsph_at(e, r->unit, "a rate constant must be >= 0, got %g", v);
+    if (r->kind == RATE_ARRHENIUS)
+        r->k *= v, r->A = v;
+    else
+        r->k = v;
     return 0;
 }
