@@ -273,6 +273,44 @@ static void lh(void)
            d, units);
 }
 
+/* ---- the cathode's chemistry (docs/mechanisms.md's worked example) ---- */
+static void cathode(void)
+{
+    int ok;
+    const char *sets[] = {
+        "dx=1",
+        "time.end=2",
+        "output.times=[2]",
+        "interfaces.surface.model=null",
+        "interfaces.surface.slots=null",
+        "interfaces.surface.parameters=null",
+        "interfaces.surface.mechanism={site_density: 1.0, species: [oxy, chr, {name: dep, "
+        "composition: {chr: 1}}], parameters: {kdep: 0.5, Ko: 0.5}, reactions: [{equation: 'oxy "
+        "+ (s) <=> oxy(s)', rate: {k: 1.0}, reverse: {k: 1.0}}, {equation: 'chr + (s) <=> "
+        "chr(s)', rate: {k: 2.0}, reverse: {k: 0.2}}, {equation: 'chr(s) => dep(s)', rate: "
+        "{expression: 'kdep * G_chr * C_oxy / (Ko + C_oxy)'}}]}"};
+    const char *base[] = {"dx=1", "time.end=2", "output.times=[2]"};
+    rdsph_case c1, c2;
+    rdsph_sim s1, s2;
+    double d = NAN;
+    ok = rc_load(&c1, &s1, "cathode-poisoning.yaml", NULL, base, 3) == 0;
+    if (ok && rc_load(&c2, &s2, "cathode-poisoning.yaml", NULL, sets, 7)) {
+        rc_free(&c1, &s1);
+        ok = 0;
+    }
+    if (ok) {
+        ok = rc_advance(&s1, 2.0) == 0 && rc_advance(&s2, 2.0) == 0;
+        d = field_diff(&s1, &s2, 3, 1);
+        rc_free(&c1, &s1), rc_free(&c2, &s2);
+    }
+    /* measured 4.9e-16 */
+    tap_ok(ok && d <= 1.5e-15,
+           "chromium_poisoning on the porous cathode (dx = 1, t = 2) and its mechanism (two "
+           "adsorptions, deposition by a rate expression): C and Gamma differ by %.1e of their "
+           "largest (limit 1.5e-15: 3 x the measured 4.9e-16)",
+           d);
+}
+
 /* ---- a surface intermediate, against an ODE ---- */
 static const char im_case[] =
     "description: adsorption, isomerisation, Eley-Rideal release\n"
@@ -397,10 +435,11 @@ static void bulk_and_arrhenius(void)
 
 int main(void)
 {
-    tap_plan(12);
+    tap_plan(13);
     sym_checks();
     plugins_as_mechanisms();
     lh();
+    cathode();
     intermediate();
     bulk_and_arrhenius();
     return tap_done();

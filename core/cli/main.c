@@ -89,25 +89,30 @@ static const subcommand commands[] = {
      "  -o DIR           outputs of the levels, CSV, picture (default\n"
      "                   CASE-converge)\n"},
     {"plugins", rdsph_cli_plugins, "list the reaction models found, or show one",
-     "rdsph plugins [NAME|PATH] [--json]\n"
+     "rdsph plugins [NAME|PATH|CASE.yaml:ENTRY] [--json]\n"
      "\n"
      "Without NAME: one line a model in the plugin search path (name,\n"
      "version, slots, summary, file).  With NAME (or the path of a .so): that\n"
      "model in full: file, species slots and what they read, parameters\n"
      "(default, bounds, unit, meaning), the coupling matrix, a declared\n"
      "equilibrium.  The search path: $RDSPH_PLUGIN_PATH (colon-separated),\n"
-     "~/.local/lib/rdsph/plugins, the installed plugin directory.\n"
+     "~/.local/lib/rdsph/plugins, the installed plugin directory.  With\n"
+     "CASE.yaml:ENTRY: the model of that interface or reaction of a case file;\n"
+     "for a mechanism also its species, reactions, rate laws and conservation\n"
+     "laws (docs/mechanisms.md).\n"
      "  --json           the same as JSON (the form is in the installed\n"
      "                   docs, share/doc/rdsph/plugins-json.md)\n"},
     {"check-plugin", rdsph_cli_check_plugin, "run the conformance battery on a plugin",
-     "rdsph check-plugin NAME|PATH [--json]\n"
+     "rdsph check-plugin NAME|PATH|CASE.yaml:ENTRY [--json]\n"
      "\n"
      "Loads the model and runs every conformance check (loader checks,\n"
      "Jacobian against finite differences at 1000 random states, coupling\n"
      "honesty, finite outputs, block-size and thread independence, declared\n"
-     "equilibrium).  One PASS/FAIL line per check; exit 0 only if all pass.\n"},
+     "equilibrium).  One PASS/FAIL line per check; exit 0 only if all pass.\n"
+     "CASE.yaml:ENTRY checks the model of a case file's interface or reaction\n"
+     "(a plugin or a mechanism written as equations).\n"},
     {"new-plugin", rdsph_cli_new_plugin, "write a skeleton reaction plugin",
-     "rdsph new-plugin NAME [DIR] [--kind wall|bulk]\n"
+     "rdsph new-plugin NAME [DIR] [--kind wall|bulk | --from CASE.yaml:ENTRY]\n"
      "\n"
      "Writes DIR/NAME.c (default DIR: ./NAME) with a worked example and its\n"
      "Jacobian, and a Makefile that builds NAME.so with pkg-config --cflags\n"
@@ -115,7 +120,9 @@ static const subcommand commands[] = {
      "  (no --kind)   a one-slot wall model in contract-1 form (one source S)\n"
      "  --kind wall   a wall model of contract 2: J and R per slot, a\n"
      "                surface-only product, a conservation law\n"
-     "  --kind bulk   a bulk model (reactions: in a phase): A <=> B\n"},
+     "  --kind bulk   a bulk model (reactions: in a phase): A <=> B\n"
+     "  --from CASE.yaml:ENTRY  the C plugin equivalent to that entry's\n"
+     "                mechanism (bitwise the same results, Jacobian included)\n"},
     {"profile", rdsph_cli_profile, "print a binned profile of a field as CSV",
      "rdsph profile OUT.h5 --axis r|x|y|z --field C:SPECIES|G:SPECIES\n"
      "          [--time T] [--bins N] [--center X,Y[,Z]]\n"
