@@ -95,6 +95,16 @@ static void sym_checks(void)
            "2*, the difference: 5)",
            nv);
     rdsph_sym_tape_free(t);
+    /* an output that is a constant other than 0 (d(2x + 3)/dx = 2) is written */
+    const int lin = rdsph_sym_parse(s, "2*x + 3", look_x, &u, msg, sizeof msg, &col);
+    const int o3[2] = {rdsph_sym_diff(s, lin, u.x), lin};
+    t = rdsph_sym_compile(s, o3, 2);
+    double dv[4] = {-1, -1, -1, -1}, lv[4];
+    double *out2[2] = {dv, lv};
+    rdsph_sym_tape_eval(t, 4, NULL, vin, st, out2);
+    tap_ok(dv[0] == 2 && dv[3] == 2 && lv[1] == 2 * xs[1] + 3,
+           "a constant output is written: d(2x + 3)/dx = %g, %g over a block", dv[0], dv[3]);
+    rdsph_sym_tape_free(t);
     rdsph_sym_free(s);
 }
 
@@ -435,7 +445,7 @@ static void bulk_and_arrhenius(void)
 
 int main(void)
 {
-    tap_plan(13);
+    tap_plan(14);
     sym_checks();
     plugins_as_mechanisms();
     lh();

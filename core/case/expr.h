@@ -2,7 +2,8 @@
  * e.g. initial_surface: "1 + 0.5*cos(theta)".  Variables: x, y, z (position),
  * r (distance from the origin, in the x-y plane in 2D), theta (polar angle
  * in 2D: atan2(y, x); in 3D: angle from +z), phi (3D azimuth), pi.
- * Functions: sin cos tan exp log sqrt abs tanh erf erfc min max. */
+ * Functions: sin cos tan exp log sqrt abs tanh erf erfc min max pow; '^' is
+ * a power.  Built on the symbolic core of mechanisms (core/chem/sym.h). */
 #ifndef RDSPH_EXPR_H
 #define RDSPH_EXPR_H
 

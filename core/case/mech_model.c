@@ -84,7 +84,7 @@ static int rate_node(rdsph_mech *m, rdsph_err *e, const mech_rate *r, const mech
         char msg[256];
         int col = 1;
         lookup_ctx u = {m};
-        const int id = rdsph_sym_parse(s, r->expr, lookup, &u, msg, sizeof msg, &col);
+        const int id = rdsph_sym_parse_max(s, r->expr, lookup, &u, 20000, msg, sizeof msg, &col);
         if (id < 0) {
             char hint[1500];
             names_hint(m, hint, sizeof hint);

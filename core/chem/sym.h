@@ -84,6 +84,9 @@ double rdsph_sym_eval1(const rdsph_sym *s, int node, const double *vars);
  * returns -1 with a message and the 1-based column in *col. */
 int rdsph_sym_parse(rdsph_sym *s, const char *text, int (*lookup)(void *u, const char *name),
                     void *u, char *msg, size_t len, int *col);
+/* The same with at most max_ops operations in the text (0: no cap). */
+int rdsph_sym_parse_max(rdsph_sym *s, const char *text, int (*lookup)(void *u, const char *name),
+                        void *u, int max_ops, char *msg, size_t len, int *col);
 
 /* A tape computing nout outputs (a negative entry: no output).  Variables
  * are read as the tape was told (rdsph_sym_tape_eval). */

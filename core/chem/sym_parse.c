@@ -19,6 +19,7 @@ typedef struct parser {
     char *msg;
     size_t len;
     int col, err, depth;
+    int ops, max_ops; /* operations parsed; the cap (0: none) */
 } parser;
 
 static const struct {
@@ -40,6 +41,16 @@ static int fail_at(parser *ps, const char *at, const char *what)
     return 0;
 }
 
+/* One more operation; 0 when over the cap (the error is set). */
+static int count(parser *ps)
+{
+    if (!ps->max_ops || ++ps->ops <= ps->max_ops)
+        return 1;
+    char m[96];
+    snprintf(m, sizeof m, "the expression has more than %d operations", ps->max_ops);
+    return fail_at(ps, ps->p, m);
+}
+
 static void skip(parser *ps)
 {
     while (isspace((unsigned char)*ps->p))
@@ -59,6 +70,8 @@ static int parse_call(parser *ps, const char *at, const char *name)
                        "unknown function (allowed: exp log sqrt sin cos tan tanh erf erfc abs "
                        "min max pow)");
     ps->p++; /* '(' */
+    if (!count(ps))
+        return 0;
     int a = parse_expr(ps), b = 0;
     skip(ps);
     if (fns[f].nargs == 2) {
@@ -129,6 +142,8 @@ static int parse_power(parser *ps)
     if (ps->err || *ps->p != '^')
         return a;
     ps->p++;
+    if (!count(ps))
+        return 0;
     return rdsph_sym_op(ps->s, SYM_POW, a, parse_unary(ps), 0);
 }
 
@@ -142,7 +157,7 @@ static int parse_unary(parser *ps)
     skip(ps);
     if (*ps->p == '-') {
         ps->p++;
-        r = rdsph_sym_neg(ps->s, parse_unary(ps));
+        r = count(ps) ? rdsph_sym_neg(ps->s, parse_unary(ps)) : 0;
     } else if (*ps->p == '+') {
         ps->p++;
         r = parse_unary(ps);
@@ -161,6 +176,8 @@ static int parse_term(parser *ps)
         if (c != '*' && c != '/')
             break;
         ps->p++;
+        if (!count(ps))
+            break;
         const int b = parse_unary(ps);
         a = rdsph_sym_op(ps->s, c == '*' ? SYM_MUL : SYM_DIV, a, b, 0);
     }
@@ -180,6 +197,8 @@ static int parse_expr(parser *ps)
         if (c != '+' && c != '-')
             break;
         ps->p++;
+        if (!count(ps))
+            break;
         const int b = parse_term(ps);
         a = rdsph_sym_op(ps->s, c == '+' ? SYM_ADD : SYM_SUB, a, b, 0);
     }
@@ -190,7 +209,13 @@ static int parse_expr(parser *ps)
 int rdsph_sym_parse(rdsph_sym *s, const char *text, int (*lookup)(void *u, const char *name),
                     void *u, char *msg, size_t len, int *col)
 {
-    parser ps = {s, text, text, lookup, u, msg, len, 0, 0, 0};
+    return rdsph_sym_parse_max(s, text, lookup, u, 0, msg, len, col);
+}
+
+int rdsph_sym_parse_max(rdsph_sym *s, const char *text, int (*lookup)(void *u, const char *name),
+                        void *u, int max_ops, char *msg, size_t len, int *col)
+{
+    parser ps = {s, text, text, lookup, u, msg, len, 0, 0, 0, 0, max_ops};
     const int e = parse_expr(&ps);
     skip(&ps);
     if (!ps.err && *ps.p)

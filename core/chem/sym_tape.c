@@ -65,8 +65,8 @@ static operand operand_of(const builder *bd, int x)
 {
     const sym_node *nd = &bd->s->v[x];
     operand o = {0, -1, -1, 0.0};
-    if (nd->op == SYM_CONST)
-        o.kind = K_CONST, o.c = nd->c, o.slot = bd->uslot[x];
+    if (nd->op == SYM_CONST) /* id 0: written; an output of 0 gets id -1 below */
+        o.kind = K_CONST, o.id = 0, o.c = nd->c, o.slot = bd->uslot[x];
     else if (nd->op == SYM_VAR)
         o.kind = nd->uniform ? K_UVAR : K_VVAR, o.id = nd->k,
         o.slot = nd->uniform ? bd->uslot[x] : -1 - bd->inslot[x]; /* fixed up below */
