@@ -65,7 +65,7 @@ test('chemistry', val_chem, args : [fixture_dir], depends : fixtures + plugin_ta
 val_mech = executable('validation_mechanism', 'validation_mechanism.c',
   dependencies : [rdsph_dep, dependency('gsl')], include_directories : test_inc,
   c_args : src_root_arg)
-test('mechanism', val_mech, depends : plugin_targets, suite : 'validation', protocol : 'tap',
+test('mechanism', val_mech, depends : plugin_targets, suite : ['validation', 'plugin'], protocol : 'tap',
      env : test_env, timeout : 300)
 test('mechanism-cli', find_program('sh'),
   args : [files('mechanism_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'include'],

@@ -395,6 +395,72 @@ static void intermediate(void)
            dd);
 }
 
+/* ---- dissociative adsorption and a two-site adsorbate, against an ODE ---- */
+static const char ds_case[] =
+    "description: O2 adsorbs dissociatively, A takes two sites\n"
+    "dimension: 2\n"
+    "dx: 0.1\n"
+    "domain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
+    "phases: [gas, solid]\n"
+    "geometry:\n"
+    "  - {shape: disk, center: [0, 0], radius: 1.0, phase: solid}\n"
+    "species:\n"
+    "  - {name: o2, diffusivity: {gas: 1.0}, initial: 0.6}\n"
+    "  - {name: o, surface_only: true}\n"
+    "  - {name: a, diffusivity: {gas: 1.0}, initial: 0.9}\n"
+    "interfaces:\n"
+    "  - name: wall\n"
+    "    phases: [gas, solid]\n"
+    "    mechanism:\n"
+    "      site_density: 1.2\n"
+    "      species: [{name: o2, composition: {O: 2}}, {name: o, composition: {O: 1}},\n"
+    "                {name: a, sites: 2}]\n"
+    "      reactions:\n"
+    "        - {equation: 'o2 + 2 (s) <=> 2 o(s)', rate: {k: 1.5}, reverse: {k: 0.4}}\n"
+    "        - {equation: 'a + 2 (s) <=> a(s)', rate: {k: 0.8}, reverse: {k: 0.3}}\n"
+    "reservoirs:\n"
+    "  - {name: bulk, region: {shape: all}, values: {o2: 0.6, a: 0.9}}\n"
+    "time: {end: 3.0, tolerance: 1e-7}\n"
+    "output: {file: ds.h5}\n";
+
+static int ds_rhs(double t, const double y[], double f[], void *p)
+{
+    (void)t, (void)p;
+    const double vac = 1.2 - y[0] - 2 * y[1];
+    f[0] = 2 * (1.5 * 0.6 * vac * vac - 0.4 * y[0] * y[0]);
+    f[1] = 0.8 * 0.9 * vac * vac - 0.3 * y[1];
+    return GSL_SUCCESS;
+}
+
+static void dissociative(void)
+{
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load(&c, &s, "ds.yaml", ds_case, NULL, 0)) {
+        tap_ok(0, "dissociative adsorption and a two-site adsorbate load");
+        return;
+    }
+    gsl_odeiv2_system sys = {ds_rhs, NULL, 2, NULL};
+    gsl_odeiv2_driver *d =
+        gsl_odeiv2_driver_alloc_y_new(&sys, gsl_odeiv2_step_rk8pd, 1e-6, 1e-14, 1e-12);
+    double y[2] = {0, 0}, t0 = 0, worst = 0;
+    int ok = 1;
+    for (int n = 1; n <= 12 && ok; n++) {
+        const double t = 0.25 * n;
+        ok = rc_advance(&s, t) == 0;
+        gsl_odeiv2_driver_apply(d, &t0, t, y);
+        worst = fmax(worst, fmax(fabs(mean_G(&s, 0, 1) - y[0]), fabs(mean_G(&s, 0, 2) - y[1])));
+    }
+    gsl_odeiv2_driver_free(d);
+    /* measured 4.1e-8 (SDIRK2 at time.tolerance 1e-7) */
+    tap_ok(ok && worst <= 1.2e-7,
+           "O2 + 2 (s) <=> 2 O(s) and A + 2 (s) <=> A(s) with A on two sites, one site density: "
+           "max |<Gamma> - ODE| of O(s) and A(s) to t = 3 is %.2e (limit 1.2e-7: 3 x the measured "
+           "4.1e-8)",
+           worst);
+    rc_free(&c, &s);
+}
+
 /* ---- Arrhenius at the case's temperature, and a bulk mechanism ---- */
 static const char abc_case[] = "description: A + B -> C well mixed\n"
                                "dimension: 2\n"
@@ -445,12 +511,13 @@ static void bulk_and_arrhenius(void)
 
 int main(void)
 {
-    tap_plan(14);
+    tap_plan(15);
     sym_checks();
     plugins_as_mechanisms();
     lh();
     cathode();
     intermediate();
+    dissociative();
     bulk_and_arrhenius();
     return tap_done();
 }
