@@ -95,7 +95,7 @@ err kink 's/rate: {k: 5.0}/rate: {expression: "5*abs(C_a - 1)*G_b"}/' \
 err divzero 's/rate: {k: 5.0}/rate: {expression: "5*G_b\/G_a"}/' \
   "divzero.yaml:21:80: error: the forward rate of 'a(s) + b(s) => p + 2 (s)' is"
 err name 's/rate: {k: 5.0}/rate: {expression: "5*G_a*G_x"}/' \
-  "name.yaml:21:86: error: rate expression '5*G_a*G_x': unknown name 'G_x' (names: C_a G_a theta_a"
+  "name.yaml:21:86: error: the forward rate expression '5*G_a*G_x' of 'a(s) + b(s) => p + 2 (s)': unknown name 'G_x' (names: C_a G_a theta_a"
 err charge 's/{name: p, composition: {a: 1, b: 1}}/{name: p, composition: {a: 1, b: 1}, charge: 1}/' \
   "charge.yaml:21:23: error: reaction 'a(s) + b(s) => p + 2 (s)' does not balance charge: 0 on the left, 1 on the right"
 err reverse 's/rate: {k: 1.0}, reverse: {k: 0.1}/rate: {k: 1.0}/' \

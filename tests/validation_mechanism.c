@@ -482,8 +482,8 @@ static void bulk_and_arrhenius(void)
     int ok;
     const char *m[] = {"reactions.abc.model=null", "reactions.abc.slots=null",
                        "reactions.abc.parameters=null",
-                       "reactions.abc.mechanism={species: [a, b, {name: c, composition: {a: 1, b: "
-                       "1}}], reactions: [{equation: 'a + b => c', rate: {k: 2.0}}]}"};
+                       ("reactions.abc.mechanism={species: [a, b, {name: c, composition: {a: 1, b: "
+                        "1}}], reactions: [{equation: 'a + b => c', rate: {k: 2.0}}]}")};
     const double d = twin("abc.yaml", abc_case, m, 4, 1.0, 3, 0, &ok);
     /* measured 0 */
     tap_ok(ok && d <= 1e-15,
@@ -492,9 +492,9 @@ static void bulk_and_arrhenius(void)
            d);
     const char *arr[] = {"temperature=900", "reactions.abc.model=null", "reactions.abc.slots=null",
                          "reactions.abc.parameters=null",
-                         "reactions.abc.mechanism={species: [a, b, {name: c, composition: {a: 1, "
-                         "b: 1}}], units: {activation-energy: kJ/mol}, reactions: [{equation: 'a "
-                         "+ b => c', rate-constant: {A: 3.0e4, b: 0.5, Ea: 80}}]}"};
+                         ("reactions.abc.mechanism={species: [a, b, {name: c, composition: {a: "
+                          "1, b: 1}}], units: {activation-energy: kJ/mol}, reactions: [{equation: "
+                          "'a + b => c', rate-constant: {A: 3.0e4, b: 0.5, Ea: 80}}]}")};
     rdsph_case c;
     rdsph_sim s;
     double k = NAN;

@@ -76,8 +76,8 @@ static void names_hint(const rdsph_mech *m, char *buf, size_t len)
 
 /* The rate of progress of one direction: mass action over terms, or the
  * expression. */
-static int rate_node(rdsph_mech *m, rdsph_err *e, const mech_rate *r, const mech_term *t, int nt,
-                     int *out)
+static int rate_node(rdsph_mech *m, rdsph_err *e, const mech_rx *rx, const mech_rate *r,
+                     const mech_term *t, int nt, int *out)
 {
     rdsph_sym *s = m->s;
     if (r->kind == RATE_EXPR) {
@@ -88,8 +88,9 @@ static int rate_node(rdsph_mech *m, rdsph_err *e, const mech_rate *r, const mech
         if (id < 0) {
             char hint[1500];
             names_hint(m, hint, sizeof hint);
-            return rdsph_mech_at(e, r->at, col - 1, "rate expression '%s': %s (names: %s)", r->expr,
-                                 msg, hint);
+            return rdsph_mech_at(
+                e, r->at, col - 1, "the %s rate expression '%s' of '%s': %s (names: %s)",
+                r == &rx->b ? "reverse" : "forward", r->expr, rx->equation, msg, hint);
         }
         *out = id;
         return 0;
@@ -355,10 +356,10 @@ int rdsph_mech_compile(rdsph_mech *m, rdsph_err *e)
     int q[MECH_MAXRX];
     for (int j = 0; j < m->nrx; j++) {
         mech_rx *rx = &m->rx[j];
-        TRY(rate_node(m, e, &rx->f, rx->l, rx->nl, &rx->qf));
+        TRY(rate_node(m, e, rx, &rx->f, rx->l, rx->nl, &rx->qf));
         rx->qb = 0;
         if (rx->rev)
-            TRY(rate_node(m, e, &rx->b, rx->r, rx->nr, &rx->qb));
+            TRY(rate_node(m, e, rx, &rx->b, rx->r, rx->nr, &rx->qb));
         q[j] = rdsph_sym_sub(s, rx->qf, rx->qb);
     }
     make_slots(m);
