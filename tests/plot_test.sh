@@ -139,4 +139,37 @@ assert out.interfaces["w"]["model"] == "competitive_langmuir"
 print("# reader ok")
 PY
 ok $? "rdsph.read: fields by species and time, tables, units; bulk mass equals rdsph series"
+
+# lattice maps are images: a block of pixels a particle, 32^2 to 1024^2
+cat > img.yaml <<'YAML'
+description: a varying field for the image check
+dimension: 2
+dx: 0.03125
+domain: {min: [0, 0], max: [1, 1], boundaries: {x-: {fixed: {A: 1.0}}}}
+phases: [gas, solid]
+geometry:
+  - {shape: disk, center: [0.6, 0.5], radius: 0.2, phase: solid}
+species:
+  - {name: A, diffusivity: {gas: 1.0}, initial: "0.5 + 0.2*sin(6*y)"}
+interfaces:
+  - {name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}
+time: {end: 0.000002}
+output: {file: img.h5, every: 0.000001}
+YAML
+for size in 32 256 1024; do
+    "$rdsph" run img.yaml --quiet --set "dx=$(awk "BEGIN {print 1 / $size}")" >/dev/null 2>&1; rc=$?
+    out=$("$py" "$(dirname "$0")/plot_image_check.py" img.h5 img$size.png "$pyd" 2>&1); prc=$?
+    printf '%s\n' "$out" | grep '^#'
+    [ $rc -eq 0 ] && [ $prc -eq 0 ]
+    ok $? "a $size x $size lattice is drawn as an image: sample particles have their value's colour, no gaps between neighbours (run $rc, check $prc)"
+done
+# a field constant to round-off is drawn as one colour, said in the title
+out=$("$py" -c "
+import sys; sys.path.insert(0, '$pyd')
+import numpy as np, rdsph.plot as p
+lo, hi, c = p.color_limits(np.array([0.1, 0.1 + 1.5e-15, 0.1 - 1.5e-15]))
+lo2, hi2, c2 = p.color_limits(np.array([0.1, 0.2]))
+print(c, lo < 0.1 < hi, abs(hi - lo - 0.002) < 1e-12, c2, lo2, hi2)" 2>&1)
+[ "$out" = "True True True False 0.1 0.2" ]
+ok $? "a field constant to round-off (0.1 +- 1.5e-15) gets a window of 1 % about it; a varying one its range ($out)"
 tap_done

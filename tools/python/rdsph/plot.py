@@ -50,6 +50,41 @@ def _slice(out):
     return sel, a, b, f" (plane {'xyz'[normal]} = {lev:g})"
 
 
+def raster(out, sel, a, b, values, mask):
+    """The map of a lattice plane as an image: one pixel block per particle
+    of the plane sel (axes a, b) at the lattice spacing; values where mask,
+    NaN elsewhere; and where there are particles at all.  Returns (image,
+    present, extent) for imshow(origin="lower")."""
+    x, y = out.position[sel, a], out.position[sel, b]
+    dx = out.dx
+    x0, y0 = x.min(), y.min()
+    i = np.rint((x - x0) / dx).astype(int)
+    j = np.rint((y - y0) / dx).astype(int)
+    img = np.full((j.max() + 1, i.max() + 1), np.nan)
+    present = np.zeros(img.shape, bool)
+    m = mask[sel]
+    img[j[m], i[m]] = values[sel][m]
+    present[j, i] = True
+    extent = (x0 - 0.5 * dx, x0 + (i.max() + 0.5) * dx, y0 - 0.5 * dx, y0 + (j.max() + 0.5) * dx)
+    return img, present, extent
+
+
+def color_limits(v):
+    """Colour limits for the finite values v: their range, or, for a field
+    constant to round-off (range below 1e-9 of its size), a window of 1 %
+    about it so that it is drawn as one colour; and whether it is constant."""
+    v = v[np.isfinite(v)]
+    if len(v) == 0:
+        return 0.0, 1.0, False
+    lo, hi = float(v.min()), float(v.max())
+    size = max(abs(lo), abs(hi))
+    if hi - lo <= 1e-9 * size or hi == lo:
+        mid = 0.5 * (lo + hi)
+        w = 0.01 * abs(mid) if mid != 0 else 1.0
+        return mid - w, mid + w, True
+    return lo, hi, False
+
+
 def _profile(coord, val, wgt, dx, layered):
     ok = (wgt > 0) & np.isfinite(val)
     if not ok.any():
@@ -122,9 +157,7 @@ def draw(path, png, wanted=None, t=None, dpi=110):
     coord, clabel = _coord(out, axis)
     layered = axis in ("x", "y", "z")
     ks = _times(out, t)
-    xs, ys = out.position[sel, a], out.position[sel, b]
-    msize = max(0.5, min(30.0, 9000.0 / max(1, sel.sum())))
-    report = []
+    report, maps = [], []
     for row, (kind, sp) in enumerate(flds):
         ax_m, ax_p = axes[row]
         data = (out.C if kind == "C" else out.G)[sp]
@@ -136,17 +169,27 @@ def draw(path, png, wanted=None, t=None, dpi=110):
             mask = A > 0
             wgt = A
         v = data[k_map]
-        ax_m.scatter(xs, ys, c="0.85", s=msize, marker="s", lw=0)
         on = mask[sel]
         name = "C" if kind == "C" else "Gamma"
+        img, present, extent = raster(out, sel, a, b, v, mask)
+        # where the field is not defined: grey (another phase, off the band)
+        ax_m.imshow(np.where(present, 0.85, 1.0), origin="lower", extent=extent, cmap="gray",
+                    vmin=0, vmax=1, interpolation="nearest")
+        note = ""
         if on.any():
-            im = ax_m.scatter(xs[on], ys[on], c=v[sel][on], s=msize, marker="s", lw=0,
-                              cmap="viridis" if kind == "C" else "magma")
+            cmap = "viridis" if kind == "C" else "magma"
+            lo, hi, const = color_limits(v[sel][on])
+            im = ax_m.imshow(np.ma.masked_invalid(img), origin="lower", extent=extent, cmap=cmap,
+                             vmin=lo, vmax=hi, interpolation="nearest")
             fig.colorbar(im, ax=ax_m, label=f"{name}:{sp}")
+            if const:
+                note = f"; constant {0.5 * (lo + hi):.6g}"
+            maps.append({"ax": ax_m, "field": f"{kind}:{sp}", "image": img, "extent": extent,
+                         "cmap": cmap, "limits": (lo, hi)})
         else:
             ax_m.text(0.5, 0.5, f"{'insoluble' if kind == 'C' else 'no interface'} in this plane",
                       transform=ax_m.transAxes, ha="center")
-        ax_m.set_title(f"{name}:{sp} at t = {out.times[k_map]:g}{plane}", fontsize=9)
+        ax_m.set_title(f"{name}:{sp} at t = {out.times[k_map]:g}{plane}{note}", fontsize=9)
         ax_m.set_aspect("equal")
         ax_m.set_xlabel("xyz"[a])
         ax_m.set_ylabel("xyz"[b])
@@ -196,13 +239,25 @@ def draw(path, png, wanted=None, t=None, dpi=110):
         ax.legend(fontsize=7)
         ax2.axis("off")
     fig.suptitle(f"{os.path.basename(path)}: {out.description}", fontsize=10)
+    # a lattice of many particles gets the resolution to show each one (a
+    # band one particle thick included): about 1.2 pixels a particle
+    # across a map, at most 400 dpi
+    n = max((mp["image"].shape[1] for mp in maps), default=0)
+    dpi = max(dpi, min(400, int(np.ceil(1.2 * n / 3.4))))
+    fig.set_dpi(dpi)
     fig.tight_layout()
     fig.savefig(png, dpi=dpi)
+    # where each map landed in the picture's pixels (rows from the top)
+    height = fig.get_size_inches()[1] * dpi
+    for mp in maps:
+        box = mp.pop("ax").get_window_extent()
+        mp["pixels"] = (box.x0, height - box.y1, box.x1, height - box.y0)
     plt.close(fig)
     out.close()
     for line in report:
         print(line)
     print(f"wrote {png}")
+    return maps
 
 
 def main(argv=None):
