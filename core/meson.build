@@ -72,6 +72,7 @@ core_sources = files(
   'par/balance.c',
   'par/par.c',
   'io/output.c',
+  'io/xdmf.c',
   'io/restart.c',
   'io/share.c',
   'io/describe.c',

@@ -67,6 +67,9 @@ val_mech = executable('validation_mechanism', 'validation_mechanism.c',
   c_args : src_root_arg)
 test('mechanism', val_mech, depends : plugin_targets, suite : ['validation', 'plugin'], protocol : 'tap',
      env : test_env, timeout : 300)
+test('viewers', find_program('sh'), args : [files('viewers_test.sh'), rdsph_exe.full_path()],
+  depends : [rdsph_exe] + plugin_targets, suite : 'unit', protocol : 'tap', env : test_env,
+  timeout : 300)
 test('mechanism-cli', find_program('sh'),
   args : [files('mechanism_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'include'],
   depends : [rdsph_exe] + plugin_targets, suite : 'plugin', protocol : 'tap', env : test_env,

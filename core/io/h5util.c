@@ -329,8 +329,16 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
                         void (*fill)(void *ctx, hsize_t r0, hsize_t nr, double *buf), void *ctx,
                         double *buf, size_t room, const char *units, int level)
 {
+    return rdsph_h5_write_rows_as(loc, name, H5T_NATIVE_DOUBLE, rows, cols, fill, ctx, buf, room,
+                                  units, level);
+}
+
+int rdsph_h5_write_rows_as(hid_t loc, const char *name, hid_t type, hsize_t rows, hsize_t cols,
+                           void (*fill)(void *ctx, hsize_t r0, hsize_t nr, double *buf), void *ctx,
+                           double *buf, size_t room, const char *units, int level)
+{
     const hsize_t dims[2] = {rows, cols}, crow = rows < 65536 ? rows : 65536;
-    hid_t ds = create_z(loc, name, H5T_NATIVE_DOUBLE, 2, dims, level);
+    hid_t ds = create_z(loc, name, type, 2, dims, level);
     hsize_t piece = crow > 0 ? (hsize_t)room / cols / crow * crow : 0;
     if (piece == 0)
         piece = (hsize_t)room / cols;
@@ -358,7 +366,7 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
         if (nr)
             fill(ctx, r0, nr, buf);
         if (filtered) {
-            rc = write_chunks(ds, buf, sizeof(double), nr, cols, level, Z_DEFAULT_STRATEGY, r0,
+            rc = write_chunks(ds, buf, H5Tget_size(type), nr, cols, level, Z_DEFAULT_STRATEGY, r0,
                               rows);
             continue;
         }
@@ -368,7 +376,7 @@ int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
         else
             H5Sselect_none(sp), H5Sselect_none(ms);
         if (rc >= 0)
-            rc = H5Dwrite(ds, H5T_NATIVE_DOUBLE, ms, sp, dx, buf);
+            rc = H5Dwrite(ds, type, ms, sp, dx, buf);
         H5Sclose(ms);
     }
     H5Pclose(dx);

@@ -215,6 +215,15 @@ static void fill_positions(void *ctx, hsize_t r0, hsize_t nr, double *buf)
         rdsph_lat_pos(L, (size_t)o->lat[r0 + r], buf + 3 * r);
 }
 
+/* The XDMF topology's cells, one vertex a particle: row r is r. */
+static void fill_vertex(void *ctx, hsize_t r0, hsize_t nr, double *buf)
+{
+    (void)ctx;
+    long long *v = (long long *)(void *)buf;
+    for (hsize_t r = 0; r < nr; r++)
+        v[r] = (long long)(r0 + r);
+}
+
 int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
 {
     memset(o, 0, sizeof *o);
@@ -309,6 +318,12 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
                              L->nint, rdsph_output_units('x', c->dim), c->zlevel);
     rc |= rdsph_h5_write_z(fid, "particles/phase", H5T_NATIVE_UCHAR, 1, d1, ph,
                            "1 (an index into the attribute phases)", c->zlevel);
+    /* the XDMF topology's connectivity: viewers that read cells (ParaView's
+     * Xdmf3 readers, meshio) need it written out */
+    rc |= rdsph_h5_write_rows_as(
+        fid, "particles/vertex", H5T_NATIVE_LLONG, L->nint, 1, fill_vertex, NULL, o->buf, L->nint,
+        "1 (the XDMF Polyvertex cells: particle r is vertex r)", c->zlevel);
+    o->vertex = 1;
     free(ph);
     for (int sp = 0; sp < c->nsp; sp++) {
         unsigned char sol[RDSPH_MAXPH] = {0};
@@ -336,136 +351,6 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the particles failed");
     o->opened = rdsph_wtime();
     H5Fflush(fid, H5F_SCOPE_GLOBAL);
-    return 0;
-}
-
-/* XML-escape src into dst (the HDF5 file name may hold & < > " '). */
-static void xml_escape(char *dst, size_t len, const char *src)
-{
-    size_t u = 0;
-    for (; *src && u + 7 < len; src++) {
-        const char *r = *src == '&'    ? "&amp;"
-                        : *src == '<'  ? "&lt;"
-                        : *src == '>'  ? "&gt;"
-                        : *src == '"'  ? "&quot;"
-                        : *src == '\'' ? "&apos;"
-                                       : NULL;
-        if (r)
-            u += (size_t)snprintf(dst + u, len - u, "%s", r);
-        else
-            dst[u++] = *src;
-    }
-    dst[u] = 0;
-}
-
-static const char xmf_head[] =
-    "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n"
-    "  <Grid Name=\"rdsph\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-static const char xmf_tail[] = "  </Grid>\n </Domain>\n</Xdmf>\n";
-
-/* The XDMF grid of output k. */
-static void xmf_grid(FILE *f, const rdsph_output *o, const rdsph_sim *s, int k)
-{
-    const char *base = strrchr(o->path, '/');
-    base = base ? base + 1 : o->path;
-    char h5[2048];
-    xml_escape(h5, sizeof h5, base);
-    const rdsph_case *c = s->c;
-    fprintf(f,
-            "   <Grid Name=\"step%06d\" GridType=\"Uniform\">\n"
-            "    <Time Value=\"%.17g\"/>\n"
-            "    <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"%zu\"/>\n"
-            "    <Geometry GeometryType=\"XYZ\"><DataItem Dimensions=\"%zu 3\" "
-            "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/particles/position"
-            "</DataItem></Geometry>\n"
-            "    <Attribute Name=\"phase\" Center=\"Node\"><DataItem Dimensions=\"%zu\" "
-            "NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">%s:/particles/phase"
-            "</DataItem></Attribute>\n",
-            k, o->times[k], o->nint, o->nint, h5, o->nint, h5);
-    for (int sp = 0; sp < c->nsp; sp++) {
-        const char *kinds[3] = {"C", "G", "m"};
-        int has[3] = {c->out_C, 0, 0};
-        for (int q = 0; q < c->nif; q++)
-            for (int a = 0; s->sc.band[q] && a < rdsph_scene_slots(&s->sc, q); a++)
-                if (c->ifc[q].slot_species[a] == sp)
-                    has[1] = c->out_G, has[2] = c->out_G;
-        for (int t = 0; t < 3; t++)
-            if (has[t])
-                fprintf(f,
-                        "    <Attribute Name=\"%s:%s\" Center=\"Node\"><DataItem "
-                        "Dimensions=\"%zu\" NumberType=\"Float\" Precision=\"8\" "
-                        "Format=\"HDF\">%s:/steps/%06d/%s/%s</DataItem></Attribute>\n",
-                        kinds[t], c->sp[sp].name, o->nint, h5, k, kinds[t], c->sp[sp].name);
-    }
-    fprintf(f, "   </Grid>\n");
-}
-
-/* The XDMF file after output k = o->nsteps - 1.  The first output writes
- * the whole file to a temporary and renames it over any old one; each later
- * output writes its grid and the trailer with one pwrite at the old
- * trailer's offset, so the cost of an output does not grow with the number
- * before it and the file is whole before and after the call.  A failed or
- * short write puts the old trailer back. */
-int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
-{
-    if (!o->root) /* rank 0 writes it */
-        return 0;
-    const int k = o->nsteps - 1;
-    char *text = NULL;
-    size_t len = 0;
-    FILE *m = open_memstream(&text, &len);
-    if (!m)
-        return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
-                            strerror(errno));
-    const int whole = k == 0 || o->xmf_end <= 0; /* first output, or resumed */
-    if (whole)
-        fputs(xmf_head, m);
-    for (int q = whole ? 0 : k; q <= k; q++)
-        xmf_grid(m, o, s, q);
-    fputs(xmf_tail, m);
-    if (fclose(m)) {
-        free(text);
-        return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
-                            strerror(errno));
-    }
-    const long body = (long)(len - strlen(xmf_tail));
-    int en = 0;
-    if (whole) {
-        char tmp[1200];
-        snprintf(tmp, sizeof tmp, "%s.tmp", o->xmf);
-        FILE *f = fopen(tmp, "w");
-        if (!f)
-            en = errno ? errno : EIO;
-        else {
-            const int bad = fwrite(text, 1, len, f) != len;
-            if (fclose(f) || bad || rename(tmp, o->xmf)) {
-                en = errno ? errno : EIO;
-                remove(tmp);
-            }
-        }
-        if (!en)
-            o->xmf_end = body;
-    } else {
-        int fd = open(o->xmf, O_WRONLY);
-        if (fd < 0)
-            en = errno;
-        else {
-            const ssize_t w = pwrite(fd, text, len, (off_t)o->xmf_end);
-            if (w != (ssize_t)len) {
-                en = w < 0 ? errno : ENOSPC;
-                /* the file as it was: the old trailer at the old offset */
-                if (ftruncate(fd, (off_t)o->xmf_end) == 0)
-                    (void)!pwrite(fd, xmf_tail, strlen(xmf_tail), (off_t)o->xmf_end);
-            } else
-                o->xmf_end += body;
-            if (close(fd) && !en)
-                en = errno;
-        }
-    }
-    free(text);
-    if (en)
-        return rdsph_err_at(err, RDSPH_EFAIL, o->xmf, 0, 0, "cannot write the XDMF file: %s",
-                            strerror(en));
     return 0;
 }
 

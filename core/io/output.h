@@ -20,6 +20,7 @@ typedef struct rdsph_output {
     size_t q0, q1;
     long *qa;     /* every rank's range: [qa[r], qa[r + 1]) */
     long xmf_end; /* offset of the XDMF trailer: the next step's grid goes there */
+    int vertex;   /* the file has particles/vertex, the XDMF topology's cells */
     /* The raw state to store for a restart when it differs from the fields
      * written (an interrupt between multirate steps: the fields are
      * synchronised, the run's own state is not); NULL: the fields. */

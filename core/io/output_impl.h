@@ -51,6 +51,11 @@ int rdsph_h5_field(hid_t loc, const char *name, const double *v, size_t n, const
 int rdsph_h5_write_rows(hid_t loc, const char *name, hsize_t rows, hsize_t cols,
                         void (*fill)(void *ctx, hsize_t r0, hsize_t nr, double *buf), void *ctx,
                         double *buf, size_t room, const char *units, int level);
+/* The same for a dataset of type (an element the size of a double or
+ * less: fill writes them into buf as that type). */
+int rdsph_h5_write_rows_as(hid_t loc, const char *name, hid_t type, hsize_t rows, hsize_t cols,
+                           void (*fill)(void *ctx, hsize_t r0, hsize_t nr, double *buf), void *ctx,
+                           double *buf, size_t room, const char *units, int level);
 /* Append v at index `at` of the extendible 1-D dataset name (created on
  * first use with its units). */
 int rdsph_h5_append1(hid_t fid, const char *name, hid_t type, const void *v, hsize_t at,

@@ -217,6 +217,8 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot open it to restart: %s",
                             access(path, W_OK) ? strerror(errno) : "HDF5 could not open it");
     o->fid = fid;
+    o->vertex = H5Lexists(fid, "particles", H5P_DEFAULT) > 0 &&
+                H5Lexists(fid, "particles/vertex", H5P_DEFAULT) > 0;
     char *theirs = text_read(fid, "provenance/case");
     if (!theirs)
         theirs = attr_read_str(fid, "case");
