@@ -132,13 +132,15 @@ static void get_state(battery *b, size_t s, double *c, double *g)
     }
 }
 
+static const char *input_name(battery *b, int j, char *buf, size_t len);
+
 static void check_jacobian(battery *b)
 {
     const int ns = b->ns, nin = 2 * ns;
     double c[NS], g[NS], S[NS], Sp[NS], Sm[NS], dC[NS2], dG[NS2], fd[2 * NS2];
-    double worst = 0.0;
+    double worst = 0.0, wan = 0.0, wfd = 0.0;
     size_t ws = 0;
-    int failed_eval = 0;
+    int failed_eval = 0, wa = 0, wj = 0;
     for (size_t s = 0; s < NSTATES; s++) {
         get_state(b, s, c, g);
         if (eval1(b, s, c, g, S, dC, dG)) {
@@ -169,6 +171,16 @@ static void check_jacobian(battery *b)
         if (!(rel <= worst) || isnan(rel)) {
             worst = isnan(rel) ? INFINITY : rel;
             ws = s;
+            /* the entry that differs most at this state, to name it */
+            double big = -1;
+            for (int a = 0; a < ns; a++)
+                for (int j = 0; j < nin; j++) {
+                    const double an = j < ns ? dC[a * ns + j] : dG[a * ns + j - ns];
+                    const double d = fabs(an - fd[a * nin + j]);
+                    if (d > big || isnan(d))
+                        big = isnan(d) ? INFINITY : d, wa = a, wj = j, wan = an,
+                        wfd = fd[a * nin + j];
+                }
         }
     }
     char st[512], msg[900];
@@ -177,10 +189,12 @@ static void check_jacobian(battery *b)
         return;
     }
     rdsph_cf_fmt_state(b, ws, st, sizeof st);
+    char in[80];
     snprintf(msg, sizeof msg,
              "%d states, worst relative Frobenius error %.3g (limit %g) at "
-             "state %zu: %s",
-             NSTATES, worst, JAC_TOL, ws, st);
+             "state %zu, most in dS_%s/d%s: analytic %.9g, finite difference %.9g; state: %s",
+             NSTATES, worst, JAC_TOL, ws, b->m->slots[wa].name, input_name(b, wj, in, sizeof in),
+             wan, wfd, st);
     rdsph_cf_report(b, "jacobian", worst <= JAC_TOL, msg);
 }
 
