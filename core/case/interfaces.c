@@ -195,6 +195,23 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         TRY(rdsph_case_model_use(c, e, f, "interface", ifc->name, &ifc->plugin, ifc->slot_species,
                                  ifc->params));
         const rdsph_model *m = &ifc->plugin->model;
+        /* one species on one wall has one model */
+        for (int j = 0; j < i; j++) {
+            const rdsph_interface *o = &c->ifc[j];
+            if (!((o->ph[0] == ifc->ph[0] && o->ph[1] == ifc->ph[1]) ||
+                  (o->ph[0] == ifc->ph[1] && o->ph[1] == ifc->ph[0])))
+                continue;
+            for (int a = 0; a < m->nslots; a++)
+                for (int q = 0; q < o->plugin->model.nslots; q++)
+                    if (o->slot_species[q] == ifc->slot_species[a])
+                        return rdsph_at(e, f,
+                                        "interfaces '%s' and '%s' are both on the walls between "
+                                        "'%s' and '%s' and both act on species '%s': a species "
+                                        "has one model on one wall (put the chemistry in one "
+                                        "model, or make the walls different phases)",
+                                        o->name, ifc->name, c->phase[ifc->ph[0]],
+                                        c->phase[ifc->ph[1]], c->sp[ifc->slot_species[a]].name);
+        }
         rdsph_node *sl = rdsph_node_get(f, "slots");
         /* roles: a bulk slot needs a species with a bulk, a surface-only
          * species fills a surface-only slot */
