@@ -9,7 +9,7 @@
 set -u
 rdsph=$1 inc=$2
 . "$(dirname "$0")/tap.sh"
-echo "1..17"
+echo "1..19"
 tap_tmp mechanism
 
 cat > lh.yaml <<'EOF'
@@ -92,6 +92,10 @@ err units 's/rate: {k: 1.0}, reverse/rate: {k: "1.0 1\/s"}, reverse/; s/site_den
   "units.yaml:20:52: error: rate constant 'k' has units '1/s' (time^-1); it needs length^3 amount^-1 time^-1"
 err kink 's/rate: {k: 5.0}/rate: {expression: "5*abs(C_a - 1)*G_b"}/' \
   "kink.yaml:21:80: error: the forward rate of 'a(s) + b(s) => p + 2 (s)' is not differentiable inside the states the conformance battery draws"
+err kink2 's/rate: {k: 5.0}/rate: {expression: "5*(abs(C_a - 5) + max(C_a, 1))*G_b"}/' \
+  "kink2.yaml:21:80: error: the forward rate of 'a(s) + b(s) => p + 2 (s)' is not differentiable inside the states the conformance battery draws"
+err reserved 's/id: surf,/id: theta_a,/' \
+  "reserved.yaml:21:54: error: 'theta_a' looks like a species variable (C_X, G_X, theta_X)"
 err divzero 's/rate: {k: 5.0}/rate: {expression: "5*G_b\/G_a"}/' \
   "divzero.yaml:21:80: error: the forward rate of 'a(s) + b(s) => p + 2 (s)' is"
 err name 's/rate: {k: 5.0}/rate: {expression: "5*G_a*G_x"}/' \

@@ -18,6 +18,10 @@
 #include "runcase.h"
 #include "tap.h"
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
+
 static double mean_G(const rdsph_sim *s, int k, int a)
 {
     double m = 0, A = 0;
@@ -95,6 +99,22 @@ static void sym_checks(void)
            "2*, the difference: 5)",
            nv);
     rdsph_sym_tape_free(t);
+    /* signs: (-x)(-x) = x^2, (-x)/(-2) = x/2, d erfc(exp(-x))/dx */
+    const int sq = rdsph_sym_parse(s, "(-x)*(-x) + (-x)/(-2)", look_x, &u, msg, sizeof msg, &col);
+    const int ef = rdsph_sym_parse(s, "erfc(exp(-x))", look_x, &u, msg, sizeof msg, &col);
+    const int def = rdsph_sym_diff(s, ef, u.x);
+    double sworst = 0, eworst = 0;
+    for (int k = 0; k < 20; k++) {
+        const double x = -1 + 0.13 * k, ex = exp(-x);
+        sworst = fmax(sworst, fabs(rdsph_sym_eval1(s, sq, &x) - (x * x + x / 2)));
+        const double want = 2 / sqrt(M_PI) * ex * exp(-ex * ex);
+        eworst = fmax(eworst, fabs(rdsph_sym_eval1(s, def, &x) - want) / want);
+    }
+    /* measured 4.4e-16, 2.0e-16 */
+    tap_ok(sworst <= 1.3e-15 && eworst <= 6e-16,
+           "signs move out exactly: (-x)(-x) + (-x)/(-2) = x^2 + x/2 to %.1e, d erfc(exp(-x))/dx "
+           "to %.1e relative (limits 1.3e-15, 6e-16)",
+           sworst, eworst);
     /* an output that is a constant other than 0 (d(2x + 3)/dx = 2) is written */
     const int lin = rdsph_sym_parse(s, "2*x + 3", look_x, &u, msg, sizeof msg, &col);
     const int o3[2] = {rdsph_sym_diff(s, lin, u.x), lin};
@@ -511,7 +531,7 @@ static void bulk_and_arrhenius(void)
 
 int main(void)
 {
-    tap_plan(15);
+    tap_plan(16);
     sym_checks();
     plugins_as_mechanisms();
     lh();

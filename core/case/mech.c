@@ -126,6 +126,8 @@ static int parse_side(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, const rd
         }
         t[q].nu += nu;
         t[q].order = t[q].nu;
+        if (!isfinite(t[q].nu))
+            return rdsph_mech_at(e, n, start, "a stoichiometric coefficient out of range");
         while (p < hi && isspace((unsigned char)s[p]))
             p++;
         if (p >= hi)
@@ -373,6 +375,20 @@ static int add_param(rdsph_mech *m, rdsph_err *e, const rdsph_node *at, const ch
     for (int k = 0; k < m->np; k++)
         if (!strcmp(m->pname[k], name))
             return rdsph_at(e, at, "parameter '%s' is defined twice in the mechanism", name);
+    static const char *const reserved[] = {"t", "x", "y", "z", "pi", "theta_s"};
+    for (int k = 0; k < 6; k++)
+        if (!strcmp(name, reserved[k]))
+            return rdsph_at(e, at,
+                            "'%s' names a variable of rate expressions (t, x, y, z, pi, "
+                            "theta_s): give the parameter or reaction another name",
+                            name);
+    if (!strncmp(name, "C_", 2) || !strncmp(name, "G_", 2) || !strncmp(name, "theta_", 6))
+        return rdsph_at(e, at,
+                        "'%s' looks like a species variable (C_X, G_X, theta_X): give the "
+                        "parameter or reaction another name",
+                        name);
+    if (strlen(name) >= RDSPH_NAMELEN - 4)
+        return rdsph_at(e, at, "name '%s' is longer than %d characters", name, RDSPH_NAMELEN - 5);
     const int k = m->np++;
     snprintf(m->pname[k], sizeof m->pname[k], "%s", name);
     snprintf(m->punit[k], sizeof m->punit[k], "%s", unit);
@@ -426,7 +442,8 @@ static int make_params(rdsph_mech *m, rdsph_err *e, const rdsph_node *mn, double
                 snprintf(doc, sizeof doc, "%s rate constant of %s", d ? "reverse" : "forward",
                          rx->equation);
             r->param = m->np;
-            TRY(add_param(m, e, r->at, nm, r->k, 0, "rate/concentrations^order", doc));
+            TRY(add_param(m, e, rx->idat ? rx->idat : r->at, nm, r->k, 0,
+                          "rate/concentrations^order", doc));
         }
     }
     return 0;
@@ -452,6 +469,7 @@ static int parse_reaction(rdsph_mech *m, const rdsph_case *c, rdsph_err *e, cons
             return rdsph_at(e, id, "reaction id '%s' is not a name (letters, digits, '_')",
                             id->value);
         snprintf(rx->id, sizeof rx->id, "%s", id->value);
+        rx->idat = id;
     }
     const rdsph_node *rate = rdsph_node_get((rdsph_node *)it, "rate");
     const rdsph_node *rc = rdsph_node_get((rdsph_node *)it, "rate-constant");

@@ -263,9 +263,11 @@ int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
             fprintf(f, "static const double wc%d[] = {", l);
             for (int a = 0; a < ns; a++)
                 fprintf(f, "%.17g%s", m->wc[l][a], a + 1 < ns ? ", " : "");
-            fprintf(f, "}, wg%d[] = {", l);
-            for (int a = 0; a < ns; a++)
-                fprintf(f, "%.17g%s", m->wg[l][a], a + 1 < ns ? ", " : "");
+            if (!bulk) { /* a bulk model's laws weigh C alone */
+                fprintf(f, "}, wg%d[] = {", l);
+                for (int a = 0; a < ns; a++)
+                    fprintf(f, "%.17g%s", m->wg[l][a], a + 1 < ns ? ", " : "");
+            }
             fprintf(f, "};\n");
         }
         if (m->nlaws) {

@@ -46,6 +46,7 @@ typedef struct mech_rx {
     const rdsph_node *at; /* during the build only: the document is freed after */
     int line;             /* the equation's line */
     char id[RDSPH_NAMELEN];
+    const rdsph_node *idat; /* its 'id', during the build only */
     int nl, nr;
     mech_term l[MECH_MAXTERM], r[MECH_MAXTERM];
     int rev;

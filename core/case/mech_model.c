@@ -208,11 +208,14 @@ static int make_laws(rdsph_mech *m, rdsph_err *e)
             }
             char nm[RDSPH_NAMELEN];
             int k = 0;
-            for (const char *p = el; *p && k < RDSPH_NAMELEN - 1; p++)
+            for (const char *p = el; *p && k < RDSPH_NAMELEN - 8; p++)
                 nm[k++] = isalnum((unsigned char)*p) ? (char)tolower((unsigned char)*p) : '_';
             nm[k] = 0;
             snprintf(m->lawname[l], sizeof m->lawname[l], "%s%s",
                      isalpha((unsigned char)nm[0]) ? "" : "e_", nm);
+            for (int q = 0; q < l; q++) /* 'Cr' and 'cr' are two elements */
+                if (!strcmp(m->lawname[q], m->lawname[l]))
+                    snprintf(m->lawname[l] + strlen(m->lawname[l]), 6, "_%d", l + 1);
             snprintf(m->lawdoc[l], sizeof m->lawdoc[l], "element %s", el);
             m->laws[l] =
                 (rdsph_model_law){m->lawname[l], m->wc[l],
@@ -240,7 +243,9 @@ static void check_state(const rdsph_mech *m, int s, double *v)
         p[k] = m->par[k].def;
     for (int q = 0; q < m->nvar; q++) {
         z ^= z >> 31, z *= 0xbf58476d1ce4e5b9ull, z ^= z >> 27;
-        const double u = s == 0 ? 0.0 : s == 1 ? 1.0 : (double)(z >> 11) * 0x1p-53;
+        /* zeros, just below the maxima (a full monolayer rounds to a
+         * vacancy of -1e-16), and random states */
+        const double u = s == 0 ? 0.0 : s == 1 ? 1.0 - 1e-9 : (double)(z >> 11) * 0x1p-53;
         double cmax, gmax;
         switch (m->vkind[q]) {
         case V_PARAM:
@@ -271,63 +276,148 @@ static void state_text(const rdsph_mech *m, const double *v, char *buf, size_t l
 
 #define NCHECK 64
 
-/* Every reaction's rates and their derivatives finite, and no kink hit,
- * at the states the battery draws. */
+/* The reaction and direction whose rate reaches node, as the error's
+ * subject: the first that does. */
+static void culprit(const rdsph_mech *m, int node, int *rj, int *rd)
+{
+    *rj = 0, *rd = 0;
+    for (int j = 0; j < m->nrx; j++)
+        for (int d = 0; d < 1 + m->rx[j].rev; d++)
+            if (rdsph_sym_depends(m->s, d ? m->rx[j].qb : m->rx[j].qf, node)) {
+                *rj = j, *rd = d;
+                return;
+            }
+}
+
+/* The first non-finite rate or derivative of a reaction at state values v
+ * (the slow search, once the block found one). */
+static int nonfinite(rdsph_mech *m, rdsph_err *e, const double *v)
+{
+    char st[600];
+    state_text(m, v, st, sizeof st);
+    for (int j = 0; j < m->nrx; j++)
+        for (int d = 0; d < 1 + m->rx[j].rev; d++) {
+            const mech_rx *rx = &m->rx[j];
+            const int q = d ? rx->qb : rx->qf;
+            double val = rdsph_sym_eval1(m->s, q, v);
+            int deriv = 0;
+            for (int w = 0; w < m->nvar && isfinite(val); w++)
+                if (m->vkind[w] == V_C || m->vkind[w] == V_G) {
+                    const int var =
+                        m->vkind[w] == V_C ? m->var_C[m->vidx[w]] : m->var_G[m->vidx[w]];
+                    val = rdsph_sym_eval1(m->s, rdsph_sym_diff(m->s, q, var), v);
+                    deriv = 1;
+                }
+            if (isfinite(val))
+                continue;
+            const mech_rate *r = d ? &rx->b : &rx->f;
+            return rdsph_mech_at(e, r->kind == RATE_EXPR ? r->at : rx->at, 0,
+                                 "the %s rate of '%s'%s is %g at %s, a state the conformance "
+                                 "battery draws (C in [0, 2], Gamma up to a full monolayer): a "
+                                 "division by zero, or a log, power or root of a value <= 0",
+                                 d ? "reverse" : "forward", rx->equation,
+                                 deriv ? " has a derivative that" : "", val,
+                                 st[0] ? st : "every C and Gamma zero");
+        }
+    return rdsph_at(e, m->node, "the mechanism's rates are not finite at %s", st);
+}
+
+#define MAXKINK 256
+
+/* Every rate and derivative finite, and no kink inside, at the states the
+ * battery draws: the rates' and the Jacobian's tapes and one of the
+ * kinks' operands over the NCHECK states as one block. */
 static int check_states(rdsph_mech *m, rdsph_err *e)
 {
-    for (int j = 0; j < m->nrx; j++) {
-        const mech_rx *rx = &m->rx[j];
-        for (int d = 0; d < 1 + rx->rev; d++) {
-            const int q = d ? rx->qb : rx->qf;
-            const mech_rate *r = d ? &rx->b : &rx->f;
-            int nodes[1 + MECH_MAXVAR], nn = 0;
-            nodes[nn++] = q;
-            for (int v = 0; v < m->nvar; v++)
-                if (m->vkind[v] == V_C || m->vkind[v] == V_G) {
-                    const int var =
-                        m->vkind[v] == V_C ? m->var_C[m->vidx[v]] : m->var_G[m->vidx[v]];
-                    nodes[nn++] = rdsph_sym_diff(m->s, q, var);
+    const int ns = m->nsp, nv = m->nvar;
+    static const size_t one[MECH_MAXVAR] = {1};
+    double *vals = malloc(sizeof(double) * (size_t)nv * NCHECK);
+    double *res = malloc(sizeof(double) * (size_t)(2 * ns + 4 * ns * ns + 2 * MAXKINK) * NCHECK);
+    int kinks[MAXKINK], kops[2 * MAXKINK];
+    if (!vals || !res) {
+        free(vals), free(res);
+        return rdsph_at(e, m->node, "out of memory");
+    }
+    double uv[MECH_MAXVAR], v[MECH_MAXVAR];
+    const double *vin[MECH_MAXVAR];
+    size_t st[MECH_MAXVAR];
+    for (int s = 0; s < NCHECK; s++) {
+        check_state(m, s, v);
+        for (int w = 0; w < nv; w++)
+            vals[(size_t)w * NCHECK + s] = v[w];
+    }
+    for (int w = 0; w < nv; w++)
+        uv[w] = vals[(size_t)w * NCHECK], vin[w] = vals + (size_t)w * NCHECK, st[w] = one[0];
+    int rc = 0;
+    /* the rates and the Jacobian */
+    const rdsph_sym_tape *tapes[2] = {m->tr, m->tj};
+    const int nouts[2] = {2 * ns, 4 * ns * ns};
+    for (int h = 0; h < 2 && !rc; h++) {
+        double *out[4 * MECH_NS * MECH_NS];
+        for (int o = 0; o < nouts[h]; o++)
+            out[o] = res + (size_t)o * NCHECK;
+        for (size_t q = 0; q < (size_t)nouts[h] * NCHECK; q++)
+            res[q] = 0;
+        if (rdsph_sym_tape_eval(tapes[h], NCHECK, uv, vin, st, out))
+            rc = rdsph_at(e, m->node, "out of memory");
+        for (int s = 0; s < NCHECK && !rc; s++)
+            for (int o = 0; o < nouts[h]; o++)
+                if (!isfinite(res[(size_t)o * NCHECK + s])) {
+                    for (int w = 0; w < nv; w++)
+                        v[w] = vals[(size_t)w * NCHECK + s];
+                    rc = nonfinite(m, e, v);
+                    break;
                 }
-            int ka, kb, below = 0, above = 0;
-            const int kink = rdsph_sym_kink(m->s, q, &ka, &kb);
-            for (int s = 0; s < NCHECK; s++) {
-                double v[MECH_MAXVAR];
-                char st[600];
-                check_state(m, s, v);
-                for (int i = 0; i < nn; i++) {
-                    const double val = rdsph_sym_eval1(m->s, nodes[i], v);
-                    if (isfinite(val))
-                        continue;
-                    state_text(m, v, st, sizeof st);
-                    return rdsph_mech_at(
+    }
+    /* kinks whose two sides both occur */
+    int roots[2 * MECH_MAXRX], nr = 0;
+    for (int j = 0; j < m->nrx; j++)
+        roots[nr++] = m->rx[j].qf, roots[nr++] = m->rx[j].qb;
+    const int nk = rc ? 0 : rdsph_sym_kinks(m->s, roots, nr, kinks, MAXKINK);
+    if (nk > 0) {
+        for (int k = 0; k < nk; k++) {
+            rdsph_sym_operands(m->s, kinks[k], &kops[2 * k], &kops[2 * k + 1]);
+            if (kops[2 * k + 1] < 0)
+                kops[2 * k + 1] = 0; /* abs, sign: against zero */
+        }
+        rdsph_sym_tape *tk = rdsph_sym_compile(m->s, kops, 2 * nk);
+        double *out[2 * MAXKINK];
+        for (int o = 0; o < 2 * nk; o++)
+            out[o] = res + (size_t)o * NCHECK;
+        for (size_t q = 0; q < (size_t)(2 * nk) * NCHECK; q++)
+            res[q] = 0;
+        if (!tk || rdsph_sym_tape_eval(tk, NCHECK, uv, vin, st, out))
+            rc = rdsph_at(e, m->node, "out of memory");
+        for (int k = 0; k < nk && !rc; k++) {
+            int below = 0, above = 0;
+            for (int s = 0; s < NCHECK && !(below && above); s++) {
+                const double a = res[(size_t)(2 * k) * NCHECK + s];
+                const double b = res[(size_t)(2 * k + 1) * NCHECK + s];
+                below |= a <= b, above |= a >= b;
+                if (below && above) {
+                    int j, d;
+                    culprit(m, kinks[k], &j, &d);
+                    const mech_rx *rx = &m->rx[j];
+                    const mech_rate *r = d ? &rx->b : &rx->f;
+                    char txt[600];
+                    for (int w = 0; w < nv; w++)
+                        v[w] = vals[(size_t)w * NCHECK + s];
+                    state_text(m, v, txt, sizeof txt);
+                    rc = rdsph_mech_at(
                         e, r->kind == RATE_EXPR ? r->at : rx->at, 0,
-                        "the %s rate of '%s'%s is %g at %s, a state the conformance battery "
-                        "draws (C in [0, 2], Gamma up to a full monolayer): a division by zero, "
-                        "or a log, power or root of a value <= 0",
-                        d ? "reverse" : "forward", rx->equation, i ? " has a derivative that" : "",
-                        val, st[0] ? st : "every C and Gamma zero");
-                }
-                if (kink >= 0) {
-                    /* a kink inside the states drawn: its two sides both occur */
-                    const double a = rdsph_sym_eval1(m->s, ka, v);
-                    const double b = kb >= 0 ? rdsph_sym_eval1(m->s, kb, v) : 0.0;
-                    below |= a <= b, above |= a >= b;
-                    if (below && above) {
-                        state_text(m, v, st, sizeof st);
-                        return rdsph_mech_at(
-                            e, r->kind == RATE_EXPR ? r->at : rx->at, 0,
-                            "the %s rate of '%s' is not differentiable inside the states the "
-                            "conformance battery draws: an abs, min or max switches there (at "
-                            "%s, for one); the Newton solve needs a derivative everywhere a run "
-                            "can go: smooth the law",
-                            d ? "reverse" : "forward", rx->equation,
-                            st[0] ? st : "every C and Gamma zero");
-                    }
+                        "the %s rate of '%s' is not differentiable inside the states the "
+                        "conformance battery draws: an abs, min or max switches there (at %s, "
+                        "for one); the Newton solve needs a derivative everywhere a run can "
+                        "go: smooth the law",
+                        d ? "reverse" : "forward", rx->equation,
+                        txt[0] ? txt : "every C and Gamma zero");
                 }
             }
         }
+        rdsph_sym_tape_free(tk);
     }
-    return 0;
+    free(vals), free(res);
+    return rc;
 }
 
 int rdsph_mech_compile(rdsph_mech *m, rdsph_err *e)
@@ -415,7 +505,13 @@ int rdsph_mech_compile(rdsph_mech *m, rdsph_err *e)
     m->v1 = !bulk && m->inputs == 0;
     for (int a = 0; a < ns; a++)
         m->v1 &= m->roles[a] == RDSPH_ROLE_BULK_SURFACE && m->outJ[a] == m->outR[a];
-    TRY(make_laws(m, e));
+    /* a version-1 model conserves each species by construction and declares
+     * no laws: its elements are only described */
+    const int lrc = make_laws(m, e);
+    if (lrc && !m->v1)
+        return lrc;
+    if (lrc)
+        m->nlaws = 0;
     return check_states(m, e);
 }
 
@@ -463,8 +559,7 @@ int rdsph_mech_ops_rates(const void *ctx, const double *p, const rdsph_model_env
         out[a] = J ? J + (size_t)a * n : NULL;
         out[ns + a] = R ? R + (size_t)a * n : NULL;
     }
-    rdsph_sym_tape_eval(m->tr, n, uv, vin, st, out);
-    return 0;
+    return rdsph_sym_tape_eval(m->tr, n, uv, vin, st, out);
 }
 
 int rdsph_mech_ops_jacobian(const void *ctx, const double *p, const rdsph_model_env *env, size_t n,
@@ -482,8 +577,7 @@ int rdsph_mech_ops_jacobian(const void *ctx, const double *p, const rdsph_model_
     for (int h = 0; h < 4; h++)
         for (int ab = 0; ab < ns * ns; ab++)
             out[h * ns * ns + ab] = base[h] ? base[h] + (size_t)ab * n : NULL;
-    rdsph_sym_tape_eval(m->tj, n, uv, vin, st, out);
-    return 0;
+    return rdsph_sym_tape_eval(m->tj, n, uv, vin, st, out);
 }
 
 int rdsph_mech_ops_source(const void *ctx, const double *p, size_t n, const double *C,

@@ -165,6 +165,8 @@ int rdsph_sym_op(rdsph_sym *s, int op, int a, int b, int k)
         break;
     case SYM_MUL:
     case SYM_DIV:
+        if (na && nb) /* (-a)(-b) = ab */
+            return rdsph_sym_op(s, op, s->v[a].a, s->v[b].a, 0);
         if (na || nb)
             return rdsph_sym_neg(s, rdsph_sym_op(s, op, na ? s->v[a].a : a, nb ? s->v[b].a : b, 0));
         break;
@@ -224,12 +226,11 @@ int rdsph_sym_op(rdsph_sym *s, int op, int a, int b, int k)
         if (k == 1)
             return a;
         break;
-    case SYM_POW:
-        if (cb) {
-            const double e = s->v[b].c;
-            if (e == floor(e) && fabs(e) <= 64)
-                return rdsph_sym_powi(s, a, (int)e);
-        }
+    case SYM_POW: /* pow stays pow (libm's rounding), but for the exact x^0, x^1 */
+        if (cb && s->v[b].c == 0)
+            return 1;
+        if (cb && s->v[b].c == 1)
+            return a;
         break;
     case SYM_MIN:
     case SYM_MAX:
@@ -420,6 +421,30 @@ int rdsph_sym_kink(const rdsph_sym *s, int node, int *a, int *b)
         }
     free(mark);
     return r;
+}
+
+int rdsph_sym_kinks(const rdsph_sym *s, const int *roots, int nroots, int *kinks, int max)
+{
+    unsigned char *mark = malloc((size_t)s->n);
+    int k = 0;
+    if (!mark || rdsph_sym_reach(s, roots, nroots, mark)) {
+        free(mark);
+        return -1;
+    }
+    for (int i = 0; i < s->n && k < max; i++) {
+        const int op = s->v[i].op;
+        if (mark[i] && !s->v[i].uniform &&
+            (op == SYM_ABS || op == SYM_SIGN || op == SYM_MIN || op == SYM_MAX || op == SYM_LT))
+            kinks[k++] = i;
+    }
+    free(mark);
+    return k;
+}
+
+void rdsph_sym_operands(const rdsph_sym *s, int node, int *a, int *b)
+{
+    *a = s->v[node].a;
+    *b = sym_binary(s->v[node].op) ? s->v[node].b : -1;
 }
 
 double rdsph_sym_eval1(const rdsph_sym *s, int node, const double *vars)

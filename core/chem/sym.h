@@ -8,8 +8,11 @@
  *
  * Variables are uniform (the same over a block: parameters, time) or vary
  * per particle (C, Gamma, position).  Uniform subexpressions are computed
- * once per call.  Simplifications are exact in IEEE arithmetic except that
- * 0*x is taken as 0 for every x (also an infinite or NaN x). */
+ * once per call.  Simplifications are exact in IEEE arithmetic for finite
+ * values, except for the sign of a zero result: 0*x, 0/x and x - x are
+ * taken as 0 for every x (also an infinite or NaN x), and -(a - b) as b - a.
+ * pow stays libm's pow; mass action's integer orders are repeated products
+ * (SYM_POWI). */
 #ifndef RDSPH_SYM_H
 #define RDSPH_SYM_H
 
@@ -74,6 +77,12 @@ int rdsph_sym_depends(const rdsph_sym *s, int node, int var);
  * comparison), or -1; its operands in *a, *b. */
 int rdsph_sym_kink(const rdsph_sym *s, int node, int *a, int *b);
 
+/* Every operation with a kink (abs, sign, min, max, a comparison) under
+ * the roots that varies over a block, up to max, into kinks; their count
+ * (-1 when out of memory).  A kink's operands: b is -1 for abs and sign. */
+int rdsph_sym_kinks(const rdsph_sym *s, const int *roots, int nroots, int *kinks, int max);
+void rdsph_sym_operands(const rdsph_sym *s, int node, int *a, int *b);
+
 /* Evaluate node at one point: vars[v] is variable v's value (variables in
  * order of creation). */
 double rdsph_sym_eval1(const rdsph_sym *s, int node, const double *vars);
@@ -98,9 +107,10 @@ void rdsph_sym_tape_size(const rdsph_sym_tape *t, int *varying, int *uniform);
 /* Evaluate over n particles.  uvals[v]: variable v's value if uniform;
  * vin[v], vstride[v]: its values (vin[v][i*vstride[v]]) if varying.
  * out[o] receives output o's n values (NULL: skipped), outputs of a
- * constant 0 are not written. */
-void rdsph_sym_tape_eval(const rdsph_sym_tape *t, size_t n, const double *uvals,
-                         const double *const *vin, const size_t *vstride, double *const *out);
+ * constant 0 are not written.  Returns -1 when out of memory (a tape too
+ * large for the stack), else 0. */
+int rdsph_sym_tape_eval(const rdsph_sym_tape *t, size_t n, const double *uvals,
+                        const double *const *vin, const size_t *vstride, double *const *out);
 
 /* Write C statements computing the tape: uniform values first (ind1
  * indentation), then the varying ones per particle (ind2).  vname(u, v)

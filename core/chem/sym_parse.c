@@ -105,6 +105,8 @@ static int parse_atom(parser *ps)
         const double v = strtod(ps->p, &end);
         if (end == ps->p)
             return fail_at(ps, at, "expected a number");
+        if (!isfinite(v))
+            return fail_at(ps, at, "a number out of the range of doubles");
         ps->p = end;
         return rdsph_sym_const(ps->s, v);
     }

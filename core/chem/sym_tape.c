@@ -174,7 +174,11 @@ rdsph_sym_tape *rdsph_sym_compile(const rdsph_sym *s, const int *outs, int nout)
         if (t->out[o].kind == K_VVAR)
             t->out[o].slot = t->nreg + (-1 - t->out[o].slot);
     const int width = t->nreg + t->nin;
-    t->chunk = width <= 128 ? 64 : width <= 512 ? 16 : 4;
+    /* the longest chunk whose workspace fits the stack's share, 1 to 64 */
+    const long room = 4096 - t->nu - 2 - width;
+    long ch = width > 0 && room > 0 ? room / width : 1;
+    ch = ch > 64 ? 64 : ch < 1 ? 1 : ch;
+    t->chunk = (int)ch;
     free(mark), free(uslot), free(inslot), free(reg), free(last), free(freel);
     return t;
 fail:
@@ -246,10 +250,22 @@ static void run_op(const inst *in, size_t m, const double *u, double *d, const d
     }
 }
 
-void rdsph_sym_tape_eval(const rdsph_sym_tape *t, size_t n, const double *uvals,
-                         const double *const *vin, const size_t *vstride, double *const *out)
+/* Workspaces up to this many doubles live on the stack; a larger tape
+ * (a mechanism of thousands of live values) takes them from the heap, so
+ * that no thread's stack is at risk. */
+#define STACK_DOUBLES 4096 /* rdsph_sym_compile sizes chunks to it */
+
+int rdsph_sym_tape_eval(const rdsph_sym_tape *t, size_t n, const double *uvals,
+                        const double *const *vin, const size_t *vstride, double *const *out)
 {
-    double u[t->nu + 1];
+    const size_t ch = (size_t)t->chunk, width = (size_t)(t->nreg + t->nin);
+    const size_t need = (size_t)t->nu + 1 + width * ch + width + 1; /* u, ws, P */
+    double local[STACK_DOUBLES];
+    double *mem = need <= STACK_DOUBLES ? local : malloc(sizeof(double) * need);
+    if (!mem)
+        return -1;
+    double *u = mem, *ws = mem + t->nu + 1;
+    const double **P = (const double **)(void *)(ws + width * ch); /* pointers fit a double */
     for (int q = 0; q < t->nconst; q++)
         u[t->cslot[q]] = t->cval[q];
     for (int q = 0; q < t->nuvar; q++)
@@ -266,9 +282,6 @@ void rdsph_sym_tape_eval(const rdsph_sym_tape *t, size_t n, const double *uvals,
         for (size_t i = 0; i < n; i++)
             out[o][i] = v;
     }
-    const size_t ch = (size_t)t->chunk, width = (size_t)(t->nreg + t->nin);
-    double ws[(width ? width : 1) * ch];
-    const double *P[width + 1];
     for (size_t r = 0; r < (size_t)t->nreg; r++)
         P[r] = ws + r * ch;
     for (size_t off = 0; off < n; off += ch) {
@@ -294,6 +307,9 @@ void rdsph_sym_tape_eval(const rdsph_sym_tape *t, size_t n, const double *uvals,
             if (out[o] && t->out[o].kind >= K_VVAR)
                 memcpy(out[o] + off, P[t->out[o].slot], sizeof(double) * m);
     }
+    if (mem != local)
+        free(mem);
+    return 0;
 }
 
 /* ---- the C writer ---- */

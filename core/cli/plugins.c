@@ -47,8 +47,10 @@ static int case_model_open(void *u, const char *spec, rdsph_plugin **pl, rdsph_e
     if (!case_spec(spec, file, sizeof file, &entry))
         return rdsph_err_set(err, RDSPH_EINPUT, "'%s' is not CASE.yaml:ENTRY", spec);
     memset(&cm->c, 0, sizeof cm->c);
-    if (rdsph_case_load(&cm->c, file, NULL, NULL, 0, err))
+    if (rdsph_case_load(&cm->c, file, NULL, NULL, 0, err)) {
+        rdsph_case_fini(&cm->c);
         return RDSPH_EINPUT;
+    }
     cm->loaded = 1;
     *pl = rdsph_case_entry_model(&cm->c, entry, &cm->params);
     if (!*pl) {

@@ -155,4 +155,3 @@ int rdsph_output_xmf(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
                             strerror(en));
     return 0;
 }
-
