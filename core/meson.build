@@ -17,6 +17,7 @@ core_sources = files(
   'cli/plot.c',
   'cli/opts.c',
   'cli/converge.c',
+  'cli/converge_interp.c',
   'cli/reference.c',
   'case/node.c',
   'case/schema.c',

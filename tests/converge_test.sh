@@ -20,6 +20,16 @@ for w in neumann robin; do
     ok $? "annulus-$w: every non-finest estimate within a factor 2 of the true error (exit $rc)"
     has "$out" "target 0.5 % on C:A at t = " && has "$out" "about" && has "$out" "cost ~ dx^-"
     ok $? "annulus-$w: --target predicts dx and the run time"
+    # the prediction agrees with the table: a dx between the coarsest level
+    # that meets the target and the next coarser (last output time)
+    dxp=$(printf '%s\n' "$out" | sed -n 's/^target 0.5 % on C:A at t = [^:]*: dx = \([0-9.e+-]*\).*/\1/p')
+    awk -F, -v dxp="$dxp" 'NR > 1 && $8 == "C:A" { if ($2 > tl) { tl = $2; n = 0 } if ($2 == tl) { n++; dx[n] = $1; pct[n] = $9 } }
+         END { for (i = 1; i <= n; i++) if (pct[i] <= 0.5) { l = i; break }
+               lo = l ? dx[l] : 0; hi = l > 1 ? dx[l - 1] : 1e300
+               if (l == 1) { lo = dx[1]; hi = 1e300 }
+               printf "# predicted dx %s; the coarsest level within 0.5 %%: %s (the next coarser %s)\n", dxp, (l ? dx[l] : "none"), (l > 1 ? dx[l - 1] : "-")
+               exit !(dxp != "" && (l ? dxp + 0 >= lo * 0.999 && dxp + 0 <= hi * 1.001 : dxp + 0 < dx[n])) }' $w/converge.csv
+    ok $? "annulus-$w: the predicted dx lies where the table's estimates cross the target"
     [ -s $w/dx-0.025.h5 ] && [ -s $w/dx-0.1.h5 ]
     ok $? "annulus-$w: the levels' outputs are kept"
     [ $w = neumann ] && pre=$out

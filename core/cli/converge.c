@@ -25,33 +25,7 @@
 #include "../io/output.h"
 #include "cli.h"
 
-#define MAXLEV  8
-#define MAXF    16
-#define MAXT    64
-#define MAXSETS 64
-
-typedef struct field {
-    char kind; /* 'C' or 'G' */
-    int sp;
-    char name[RDSPH_NAMELEN + 4];
-} field;
-
-typedef struct level {
-    double dx, wall;
-    long steps;
-    size_t nint;
-    int n[3], dim;
-    double lo[3];
-    int nt;
-    double t[MAXT];
-    double *F[MAXT][MAXF];   /* field values over interior particles, lattice order */
-    double *ref[MAXT];       /* the hollow-cylinder reference of species 0, or NULL */
-    unsigned char *ok[MAXF]; /* the particle evolves and carries the field */
-    double *A[MAXF];         /* G: interface area per particle */
-    const field *fl;
-    int nf;
-    double d[MAXT][MAXF], e[MAXT][MAXF], p[MAXT][MAXF], pu[MAXT][MAXF], truth[MAXT][MAXF];
-} level;
+#include "converge.h"
 
 /* Capture the fields at every output after t = 0. */
 static void capture(const rdsph_sim *s, void *arg)
@@ -129,147 +103,6 @@ static void read_reference(level *v, const char *path, const rdsph_case *c)
             H5Dclose(d);
     }
     H5Fclose(f);
-}
-
-static void cubic_w(double s, double w[4])
-{
-    w[0] = -s * (s - 1) * (s - 2) / 6;
-    w[1] = (s + 1) * (s - 1) * (s - 2) / 2;
-    w[2] = -(s + 1) * s * (s - 2) / 2;
-    w[3] = (s + 1) * s * (s - 1) / 6;
-}
-
-/* The interpolation of the finest level onto a coarser one's particles,
- * per field: for each coarse particle that evolves, fine particle indices
- * and weights (rows of a sparse matrix). */
-typedef struct interp {
-    size_t n;    /* coarse particles compared */
-    size_t *pt;  /* their indices */
-    size_t *row; /* n + 1 offsets */
-    size_t *col;
-    double *w;
-} interp;
-
-static size_t lat_q(const level *F, int X, int Y, int Z)
-{
-    return ((size_t)Z * (size_t)F->n[1] + (size_t)Y) * (size_t)F->n[0] + (size_t)X;
-}
-
-/* Position of interior particle q of level v. */
-static void pos_of(const level *v, size_t q, double *x)
-{
-    const size_t nx = (size_t)v->n[0], ny = (size_t)v->n[1];
-    const size_t X = q % nx, Y = (q / nx) % ny, Z = q / (nx * ny);
-    x[0] = v->lo[0] + ((double)X + 0.5) * v->dx;
-    x[1] = v->lo[1] + ((double)Y + 0.5) * v->dx;
-    x[2] = v->dim == 3 ? v->lo[2] + ((double)Z + 0.5) * v->dx : 0;
-}
-
-/* Stencil of coarse point x in the fine level F (field f), at most max
- * entries written to (col, w); returns the count, 0 if none. */
-static size_t stencil(const level *F, int f, char kind, const double *x, double hc, size_t max,
-                      size_t *col, double *w)
-{
-    if (kind == 'G') { /* area-weighted mean of the fine band in the coarse cell */
-        int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-        for (int a = 0; a < F->dim; a++) {
-            lo[a] = (int)ceil((x[a] - 0.5 * hc - F->lo[a]) / F->dx - 0.5 - 1e-9);
-            hi[a] = (int)floor((x[a] + 0.5 * hc - F->lo[a]) / F->dx - 0.5 + 1e-9);
-            if (lo[a] < 0)
-                lo[a] = 0;
-            if (hi[a] >= F->n[a])
-                hi[a] = F->n[a] - 1;
-        }
-        size_t m = 0;
-        double asum = 0;
-        for (int Z = lo[2]; Z <= hi[2]; Z++)
-            for (int Y = lo[1]; Y <= hi[1]; Y++)
-                for (int X = lo[0]; X <= hi[0]; X++) {
-                    const size_t q = lat_q(F, X, Y, Z);
-                    if (F->ok[f][q] && m < max)
-                        col[m] = q, w[m] = F->A[f][q], asum += F->A[f][q], m++;
-                }
-        for (size_t i = 0; i < m; i++)
-            w[i] /= asum;
-        return asum > 0 ? m : 0;
-    }
-    int j0[3] = {0, 0, 0};
-    double fr[3] = {0, 0, 0};
-    for (int a = 0; a < F->dim; a++) {
-        const double u = (x[a] - F->lo[a]) / F->dx - 0.5;
-        j0[a] = (int)floor(u);
-        fr[a] = u - j0[a];
-    }
-    for (int order = 4; order >= 2; order -= 2) {
-        double wa[3][4];
-        int base[3], cnt[3];
-        for (int a = 0; a < 3; a++) {
-            if (a >= F->dim)
-                base[a] = 0, cnt[a] = 1, wa[a][0] = 1;
-            else if (order == 4)
-                base[a] = j0[a] - 1, cnt[a] = 4, cubic_w(fr[a], wa[a]);
-            else
-                base[a] = j0[a], cnt[a] = 2, wa[a][0] = 1 - fr[a], wa[a][1] = fr[a];
-        }
-        size_t m = 0;
-        int good = 1;
-        for (int k = 0; k < cnt[2] && good; k++)
-            for (int j = 0; j < cnt[1] && good; j++)
-                for (int i = 0; i < cnt[0] && good; i++) {
-                    const int X = base[0] + i, Y = base[1] + j, Z = base[2] + k;
-                    good = X >= 0 && Y >= 0 && Z >= 0 && X < F->n[0] && Y < F->n[1] &&
-                           Z < F->n[2] && F->ok[f][lat_q(F, X, Y, Z)];
-                    if (good)
-                        col[m] = lat_q(F, X, Y, Z), w[m++] = wa[0][i] * wa[1][j] * wa[2][k];
-                }
-        if (good)
-            return m;
-    }
-    return 0;
-}
-
-static int interp_build(interp *I, const level *v, const level *F, int f)
-{
-    memset(I, 0, sizeof *I);
-    const char kind = v->fl[f].kind;
-    size_t cap = 0;
-    for (size_t q = 0; q < v->nint; q++)
-        cap += v->ok[f][q];
-    /* the most fine particles one coarse particle reads: 4^d for the
-     * cubic, the fine particles in a coarse cell for Gamma */
-    const double side = kind == 'G' ? floor(v->dx / F->dx + 1e-9) + 2 : 4;
-    const size_t per = (size_t)pow(side, F->dim);
-    size_t nnz = 0, lim = cap * (kind == 'G' ? per / 2 + 1 : per) + per;
-    I->pt = malloc(sizeof(size_t) * (cap + 1));
-    I->row = malloc(sizeof(size_t) * (cap + 2));
-    I->col = malloc(sizeof(size_t) * lim);
-    I->w = malloc(sizeof(double) * lim);
-    if (!I->pt || !I->row || !I->col || !I->w)
-        return -1;
-    I->row[0] = 0;
-    for (size_t q = 0; q < v->nint; q++) {
-        if (!v->ok[f][q])
-            continue;
-        if (nnz + per > lim) { /* room for the next stencil */
-            lim *= 2;
-            if (rdsph_grow(&I->col, lim, sizeof *I->col) || rdsph_grow(&I->w, lim, sizeof *I->w))
-                return -1;
-        }
-        double x[3];
-        pos_of(v, q, x);
-        const size_t m = stencil(F, f, kind, x, v->dx, per, I->col + nnz, I->w + nnz);
-        if (m == 0)
-            continue;
-        nnz += m;
-        I->pt[I->n++] = q;
-        I->row[I->n] = nnz;
-    }
-    return 0;
-}
-
-static void interp_free(interp *I)
-{
-    free(I->pt), free(I->row), free(I->col), free(I->w);
 }
 
 /* Order p from the differences to the finest of two levels l (coarser, dl)
@@ -535,8 +368,8 @@ int rdsph_cli_converge(int argc, char **argv)
     for (int l = 0; l < L; l++)
         for (int f = 0; f < nf; f++) {
             interp I;
-            if (interp_build(&I, &lev[l], &lev[L], f)) {
-                interp_free(&I);
+            if (rdsph_converge_interp_build(&I, &lev[l], &lev[L], f)) {
+                rdsph_converge_interp_free(&I);
                 continue;
             }
             for (int k = 0; k < nt; k++) {
@@ -558,7 +391,7 @@ int rdsph_cli_converge(int argc, char **argv)
                 lev[l].d[k][f] = I.n ? sqrt(s2 / (double)I.n) : NAN;
                 lev[l].truth[k][f] = nref ? sqrt(t2 / (double)nref) : NAN;
             }
-            interp_free(&I);
+            rdsph_converge_interp_free(&I);
         }
     /* true errors of the finest, where a reference exists */
     for (int k = 0; k < nt; k++)
@@ -645,11 +478,34 @@ int rdsph_cli_converge(int argc, char **argv)
                 printf("target on %s: no prediction (no order measured)\n", fl[f].name);
                 continue;
             }
-            const double dxt = hf * pow(err / ef, 1 / p);
+            /* consistent with the table: between the coarsest level whose
+             * estimate meets the target and the next coarser (log-log),
+             * beyond the coarsest or the finest from its own estimate */
+            int l = 0;
+            while (l < L && !(lev[l].e[k][f] <= err))
+                l++;
+            double dxt;
+            const char *how;
+            if (l == L) /* only the finest meets it, or none does */
+                dxt = hf * pow(err / ef, 1 / p), how = ef <= err ? "between the finest two levels"
+                                                                 : "extrapolated beyond the finest";
+            else if (l == 0)
+                dxt = lev[0].dx * pow(err / lev[0].e[k][f], 1 / lev[0].pu[k][f]),
+                how = "the coarsest level meets it already: extrapolated beyond it";
+            else {
+                const double e1 = lev[l - 1].e[k][f], e0 = lev[l].e[k][f];
+                dxt = exp(log(lev[l].dx) + (log(err) - log(e0)) *
+                                               (log(lev[l - 1].dx) - log(lev[l].dx)) /
+                                               (log(e1) - log(e0)));
+                how = "between the table's levels";
+            }
+            if (l == L && ef <= err && L > 0) /* the finest meets, the next coarser not */
+                dxt = exp(log(hf) + (log(err) - log(ef)) * (log(lev[L - 1].dx) - log(hf)) /
+                                        (log(lev[L - 1].e[k][f]) - log(ef)));
             const double tt = lev[L].wall * pow(hf / dxt, isfinite(q) ? q : lev[L].dim + 2);
-            printf("target %.4g%s on %s at t = %g: dx = %.4g (order %.2f), about %.3g s "
+            printf("target %.4g%s on %s at t = %g: dx = %.4g (%s), about %.3g s "
                    "(cost ~ dx^-%.2f measured; %.2f s at dx = %g)\n",
-                   target, target_pct ? " %" : "", fl[f].name, lev[L].t[k], dxt, p, tt,
+                   target, target_pct ? " %" : "", fl[f].name, lev[L].t[k], dxt, how, tt,
                    isfinite(q) ? q : lev[L].dim + 2.0, lev[L].wall, hf);
         }
     /* the answer in a line per field: the finest level's error, its
@@ -692,6 +548,8 @@ int rdsph_cli_converge(int argc, char **argv)
         char *const args[] = {"converge", (char *)csv, png, NULL};
         if (rdsph_cli_python("converge", "rdsph.figures", args))
             fprintf(stderr, "rdsph converge: the picture %s was not drawn\n", png);
+        else
+            printf("wrote %s (error estimates against dx, per field and time)\n", png);
     }
     for (int l = 0; l < ndx; l++)
         level_free(&lev[l]);
