@@ -509,7 +509,7 @@ int rdsph_cli_compare(int argc, char **argv)
             snprintf(path, sizeof path, "%s/%s.h5", dir, v[k].name);
             if (!quiet)
                 printf("  %-14s %zu particles, %ld steps of %.4g -> %s\n", v[k].name, s.sc.L.nint,
-                       (long)ceil(v[k].c.t_end / s.dt - 1e-9), s.dt, path);
+                       rdsph_sim_planned_steps(&s), s.dt, path);
             fflush(stdout);
             series_ctx q = {series, v[k].name};
             rdsph_run_stats st;
