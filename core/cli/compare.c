@@ -111,9 +111,8 @@ static void on_output(const rdsph_sim *s, void *arg)
     fputc('\n', q->f);
 }
 
-/* The case's natural axis: the radius about the first round shape of its
- * geometry (disk, annulus, sphere, shell: spherical radius; cylinder: the
- * distance from its axis), else the last axis (z in 3D, y in 2D). */
+/* The case's natural axis, the output's (rdsph_output_natural_axis): one
+ * rule for rdsph plot, rdsph profile, the run's hint and these profiles. */
 typedef struct axis {
     int radial, cyl_axis, dir;
     double c[3];
@@ -122,18 +121,11 @@ typedef struct axis {
 
 static axis natural_axis(const rdsph_case *c)
 {
-    axis a = {0, -1, c->dim - 1, {0, 0, 0}, c->dim == 3 ? "z" : "y"};
-    for (int g = 0; g < c->ngeo; g++) {
-        const rdsph_shape *s = &c->geo[g];
-        if (s->kind == RDSPH_SHAPE_SPHERE || s->kind == RDSPH_SHAPE_SHELL ||
-            s->kind == RDSPH_SHAPE_CYLINDER) {
-            a.radial = 1;
-            a.cyl_axis = s->kind == RDSPH_SHAPE_CYLINDER && c->dim == 3 ? s->axis : -1;
-            memcpy(a.c, s->c, sizeof a.c);
-            a.name = a.cyl_axis >= 0 ? "rc" : "r";
-            break;
-        }
-    }
+    axis a = {0, -1, 0, {0, 0, 0}, NULL};
+    a.name = rdsph_output_natural_axis(c, a.c);
+    a.radial = a.name[0] == 'r';
+    a.cyl_axis = !strcmp(a.name, "rc") ? 2 : c->dim == 2 ? 2 : -1; /* 2D: the x-y plane */
+    a.dir = a.radial ? 0 : a.name[0] - 'x';
     return a;
 }
 

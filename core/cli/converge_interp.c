@@ -17,7 +17,6 @@ static void cubic_w(double s, double w[4])
     w[3] = (s + 1) * s * (s - 1) / 6;
 }
 
-
 static size_t lat_q(const level *F, int X, int Y, int Z)
 {
     return ((size_t)Z * (size_t)F->n[1] + (size_t)Y) * (size_t)F->n[0] + (size_t)X;
@@ -139,4 +138,3 @@ void rdsph_converge_interp_free(interp *I)
 {
     free(I->pt), free(I->row), free(I->col), free(I->w);
 }
-

@@ -686,9 +686,10 @@ static int run_cmd(int argc, char **argv, int nranks)
                    hwm, all_hwm);
         else if (hwm > 0)
             printf("  peak memory %.1f MiB (resident)\n", hwm);
+        double ctr[3];
         printf("to draw it: rdsph plot %s; profiles as CSV: rdsph profile %s --axis %s --field "
                "C:%s\n",
-               outfile, outfile, c.dim == 3 ? "z" : "r", c.sp[0].name);
+               outfile, outfile, rdsph_output_natural_axis(&c, ctr), c.sp[0].name);
     }
     if (!rc && !restart && !rdsph_par_on(&s.sc.L)) /* the calibration is of one process */
         rdsph_estimate_learn(&s, st.output_seconds, st.outputs - 1);

@@ -77,7 +77,7 @@ static int round_kind(const rdsph_shape *s, int dim)
  * common centre of every disk and annulus), "rs" (3D spheres and shells),
  * "rc" (3D cylinders along z), else the axis of a fixed-value face (z, y,
  * x in that order of preference), else z in 3D and x in 2D. */
-static const char *natural_axis(const rdsph_case *c, double centre[3])
+const char *rdsph_output_natural_axis(const rdsph_case *c, double centre[3])
 {
     int kind = -1, n = 0;
     const rdsph_shape *list[RDSPH_MAXRES + 64];
@@ -208,7 +208,7 @@ int rdsph_output_describe(hid_t fid, const rdsph_sim *s)
         names[sp] = c->sp[sp].name;
     rc |= rdsph_h5_attr_strs(fid, "species", names, c->nsp);
     double centre[3];
-    const char *axis = natural_axis(c, centre);
+    const char *axis = rdsph_output_natural_axis(c, centre);
     rdsph_h5_attr_str(fid, "natural_axis", axis);
     rc |= rdsph_h5_attr_vec(fid, "natural_axis_centre", H5T_NATIVE_DOUBLE, 3, centre);
     rc |= rdsph_h5_attr_vec(fid, "n", H5T_NATIVE_INT, 3, c->n);

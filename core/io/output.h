@@ -78,4 +78,13 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err);
 /* Close (flushing); -1 if HDF5 could not write what it held. */
 int rdsph_output_close(rdsph_output *o);
 
+/* The axis profiles of the case's geometry follow, one rule for the
+ * output's natural_axis attribute (rdsph plot, rdsph profile), the run's
+ * closing hint and rdsph compare's profiles: "r" (2D, the distance from the
+ * common centre of its disks and annuli), "rs" (3D spheres and shells),
+ * "rc" (3D cylinders along z), else the axis of a fixed-value face (z, y, x
+ * preferred in that order), else z in 3D and x in 2D; centre for the radii
+ * (the domain centre otherwise). */
+const char *rdsph_output_natural_axis(const struct rdsph_case *c, double centre[3]);
+
 #endif
