@@ -408,16 +408,15 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
                 "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit, "
                 "Heun); time.multirate: false runs it every step\n",
                 s->multirate, s->multirate * s->dt, s->multirate * s->dt / s->dt_surf);
-    if (isfinite(s->exch_error))
+    if (isfinite(s->exch_error)) /* the plan's statement of accuracy, not a warning */
         fprintf(f,
-                "  note: the exchange's error on Gamma at t = %g is about %.2g at this dt, above "
-                "time.tolerance %g (an estimate by step doubling at the start); %s\n",
-                c->t_end, s->exch_error, c->tolerance,
+                "  accuracy in time: the exchange's error on Gamma at t = %g is about %.2g at "
+                "this dt (estimated by step doubling at the start); %s\n",
+                c->t_end, s->exch_error,
                 s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2
-                    ? "a given time.tolerance (which then sets dt) reduces it"
-                    : "a given time.tolerance (which then sets dt) or time.exchange: sdirk2 "
-                      "(second order in dt; docs/method.md says when it is the better choice) "
-                      "reduce it");
+                    ? "time.tolerance: ERR sets dt to meet ERR"
+                    : "time.tolerance: ERR sets dt to meet ERR, time.exchange: sdirk2 makes it "
+                      "second order in dt (docs/method.md says when that is the better choice)");
 }
 
 /* "negative concentration of species 'A' at particle 812 (x = (..)) on
