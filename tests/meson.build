@@ -140,9 +140,10 @@ test('converge', find_program('sh'),
   args : [files('converge_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'validation', protocol : 'tap', env : test_env,
   timeout : 300)
+# wall-clock ratios: run by hand on an idle machine (meson test --suite slow)
 test('estimates', find_program('sh'),
   args : [files('estimate_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
-  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
+  depends : plugin_targets + [rdsph_exe], suite : 'slow', protocol : 'tap', env : test_env,
   timeout : 300)
 val_wall = executable('validation_wall', 'validation_wall.c', dependencies : rdsph_dep,
   include_directories : test_inc, c_args : src_root_arg)

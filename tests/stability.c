@@ -349,15 +349,14 @@ static void units(void)
         if (q == 0)
             ref[0] = got;
         else
-            tap_ok(fabs(got / ref[0] - 1) <= 5e-15,
+            tap_ok(fabs(got / ref[0] - 1) <= 1.3e-15, /* measured 4.4e-16 */
                    "concentrations and capacity x %g: dimensionless "
-                   "<Gamma>/Gmax %.12f vs %.12f (rel %.1e, limit 5e-15)",
+                   "<Gamma>/Gmax %.12f vs %.12f (rel %.1e, limit 1.3e-15)",
                    f[q], got, ref[0], fabs(got / ref[0] - 1));
         rc_free(&c, &s);
     }
-    /* denormals: concentrations down to 1e-300.  The two scenes step in
-     * turns and each keeps its fastest round, so another process on the
-     * machine slows both alike rather than failing the ratio. */
+    /* denormals: concentrations down to 1e-300 stay finite (what they cost
+     * a step is a speed figure: tools/bench measures it, no timed test) */
     rdsph_case cd[2];
     rdsph_sim sd[2];
     int loaded = 1;
@@ -376,15 +375,10 @@ static void units(void)
             break;
         }
     }
-    double tn = HUGE_VAL, td = HUGE_VAL;
     if (!tap_ok(loaded, "the unit-scale and 1e-300 scenes load"))
         return;
     for (int q = 0; q < 2; q++)
-        step_time(&sd[q], 20);
-    for (int round = 0; round < 5; round++) {
-        tn = tap_min(tn, step_time(&sd[0], 40));
-        td = tap_min(td, step_time(&sd[1], 40));
-    }
+        step_time(&sd[q], 60);
     int finite = 1;
     for (size_t i = 0; i < sd[1].sc.L.np; i++)
         finite &= isfinite(sd[1].st.C[0][i]);
@@ -393,7 +387,6 @@ static void units(void)
     tap_ok(finite, "concentrations down to 1e-300: no NaN or Inf");
     for (int q = 0; q < 2; q++)
         rc_free(&cd[q], &sd[q]);
-    tap_ok(td <= 2 * tn, "denormal-range concentrations slow a step %.2fx (limit 2x)", td / tn);
 }
 
 /* A front reaching a strongly adsorbing wall: C = 1 beyond x = 1.3, 0 nearer
@@ -622,7 +615,7 @@ int main(int argc, char **argv)
     const char *const modes[] = {"langmuir",   "competitive", "contrast", "fringes",
                                  "saturation", "explicit",    "long",     "units",
                                  "front",      "cutcells",    "positive", "roundoff"};
-    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 5, 3, 6, 4, 6};
+    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 4, 3, 6, 4, 6};
     int plan = 0;
     for (int k = 0; k < 12; k++)
         plan += all || !strcmp(w, modes[k]) ? checks[k] : 0;

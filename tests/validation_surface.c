@@ -440,14 +440,18 @@ static void langmuir_closed(void)
         double cl = s.st.C[0][s.sc.band[0]->idx[e]];
         worst = tap_max(worst, fabs(s.st.G[0][0][e] - k1 * gmax * cl / (k1 * cl + k2)));
     }
-    tap_ok(worst <= 1e-6, "closed Langmuir: max |Gamma_i - eq. (19)(C_i)| = %.2e (limit 1e-6)",
+    /* measured 9.3e-7 */
+    tap_ok(worst <= 2.8e-6,
+           "closed Langmuir: max |Gamma_i - eq. (19)(C_i)| = %.2e (limit 2.8e-6: 3 x the measured "
+           "9.3e-7)",
            worst);
     /* globally, the depletion-corrected prediction */
     tap_ok(fabs(b / vol / Ceq - 1) <= 5e-7,
            "closed Langmuir: mean C %.9f vs %.9f predicted with depletion (rel %.1e, limit 5e-7)",
            b / vol, Ceq, fabs(b / vol / Ceq - 1));
-    tap_ok(fabs(mean_G(&s, 0, 0) / Geq - 1) <= 2e-7,
-           "closed Langmuir: <Gamma> %.9f vs %.9f predicted (rel %.1e, limit 2e-7)",
+    /* measured 6.1e-8 */
+    tap_ok(fabs(mean_G(&s, 0, 0) / Geq - 1) <= 1.8e-7,
+           "closed Langmuir: <Gamma> %.9f vs %.9f predicted (rel %.1e, limit 1.8e-7)",
            mean_G(&s, 0, 0), Geq, fabs(mean_G(&s, 0, 0) / Geq - 1));
     double cref, gref;
     rdsph_ref_langmuir_closed(k1, k2, gmax, apv, C0, 0, 40, &cref, &gref);

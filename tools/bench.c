@@ -10,9 +10,9 @@
  * an output after 4 and after 4,000 outputs; the memory of the state;
  * the exchange of each shipped Langmuir-type plugin against the same
  * chemistry written as a mechanism in the case file (one thread, the two
- * timed in turn).
- *   build/tools/rdsph-bench [REPEATS] [--mechanisms]   (default 5; the
- *   second runs the mechanisms' comparison alone) */
+ * timed in turn); what denormal-range concentrations cost a step.
+ *   build/tools/rdsph-bench [REPEATS] [--mechanisms | --denormals]
+ *   (default 5; the options run that part alone) */
 #include <math.h>
 #include <omp.h>
 #include <stdio.h>
@@ -430,6 +430,43 @@ static void mechanisms(int reps)
     }
 }
 
+/* What concentrations in the denormal range cost a step: a 2D Langmuir
+ * box at C = exp(-20 x) and at 1e-300 times that, stepped in turn, the
+ * fastest of 9 rounds of 40 steps each (was a timed test). */
+static void denormals(void)
+{
+    static const char *const init[2] = {"\"exp(-20*x)\"", "\"1e-300*exp(-20*x)\""};
+    rdsph_case c[2];
+    rdsph_sim s[2];
+    for (int q = 0; q < 2; q++) {
+        char text[1024];
+        snprintf(text, sizeof text,
+                 "dimension: 2\ndx: 0.02\ndomain: {min: [0, 0], max: [2, 1]}\nphases: [gas, "
+                 "solid]\ngeometry: [{shape: disk, center: [1, 0.5], radius: 0.3, phase: solid}]\n"
+                 "species: [{name: A, diffusivity: {gas: 1}, initial: %s}]\ninterfaces: [{name: w, "
+                 "phases: [gas, solid], model: langmuir, slots: {species: A}}]\ntime: {end: 1}\n",
+                 init[q]);
+        if (load(&c[q], &s[q], text, 0)) {
+            if (q)
+                rdsph_sim_fini(&s[0]), rdsph_case_fini(&c[0]);
+            return;
+        }
+    }
+    double best[2] = {HUGE_VAL, HUGE_VAL};
+    for (int r = 0; r < 9; r++)
+        for (int q = 0; q < 2; q++) {
+            const double t0 = rdsph_wtime();
+            for (int k = 0; k < 40; k++)
+                rdsph_sim_step(&s[q], s[q].dt);
+            best[q] = fmin(best[q], (rdsph_wtime() - t0) / 40);
+        }
+    printf("# denormal-range concentrations (1e-300 x): a step takes %.2fx the unit-scale one "
+           "(%.3g s against %.3g s, fastest of 9 rounds of 40 steps)\n",
+           best[1] / best[0], best[1], best[0]);
+    for (int q = 0; q < 2; q++)
+        rdsph_sim_fini(&s[q]), rdsph_case_fini(&c[q]);
+}
+
 int main(int argc, char **argv)
 {
     rdsph_malloc_setup(); /* as the rdsph command runs */
@@ -438,6 +475,10 @@ int main(int argc, char **argv)
         reps = 5;
     if (argc > 2 && !strcmp(argv[2], "--mechanisms")) {
         mechanisms(reps);
+        return 0;
+    }
+    if (argc > 2 && !strcmp(argv[2], "--denormals")) {
+        denormals();
         return 0;
     }
     rdsph_case c, cs, csn, cb;
@@ -570,5 +611,6 @@ int main(int argc, char **argv)
     rdsph_case_fini(&c), rdsph_case_fini(&cs), rdsph_case_fini(&csn), rdsph_case_fini(&cb);
     rdsph_case_fini(&cm);
     mechanisms(reps);
+    denormals();
     return 0;
 }
