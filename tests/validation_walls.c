@@ -6,6 +6,8 @@
  * round-off and one that started empty is exactly empty, with the fast
  * path and its naive twin.  Before the pairs were cut by the
  * geometry (bulk_walls.c) a one-particle plate let 7 % through. */
+#include <unistd.h>
+
 #include "runcase.h"
 #include "tap.h"
 
@@ -293,7 +295,10 @@ int main(void)
                  x0, x1);
         snprintf(what, sizeof what, "area: channel %d particle%s wide (2D)", t + 1, t ? "s" : "");
         area_scene(what, 2, g, 4.0, flat[t]);
-        snprintf(path, sizeof path, "walls-diagonal-%d.raw", t + 1);
+        /* the image in a scratch directory, not wherever the test runs */
+        char dir[] = "/tmp/rdsph-walls.XXXXXX";
+        const int have_dir = mkdtemp(dir) != NULL;
+        snprintf(path, sizeof path, "%s/walls-diagonal-%d.raw", have_dir ? dir : ".", t + 1);
         diagonal_image(path, t + 1);
         snprintf(g, sizeof g,
                  "  - {shape: image, file: %s, format: raw, dims: [32, 16], dtype: uint8, "
@@ -302,6 +307,9 @@ int main(void)
         snprintf(what, sizeof what, "area: 45-degree voxel plate %d voxel%s thick (2D)", t + 1,
                  t ? "s" : "");
         area_scene(what, 2, g, 4 * 1.4142135623730951, diag[t]);
+        remove(path);
+        if (have_dir)
+            rmdir(dir);
         /* a film of gas t particles thick between a liquid and a solid: the
          * gas-liquid interface is one face (the solid is no side of it) */
         snprintf(g, sizeof g,
