@@ -71,5 +71,7 @@ if command -v bash >/dev/null; then
     comp=$(PATH="$(dirname "$rdsph"):$PATH" bash -c ". '$(dirname "$0")/../tools/rdsph.bash-completion'; COMP_WORDS=(rdsph pl); COMP_CWORD=1; _rdsph; echo \${COMPREPLY[*]}")
     has "$comp" "plugins" && has "$comp" "plot"
     ok $? "bash completion of 'rdsph pl': $comp"
+else
+    n=$((n+1)); echo "ok $n # SKIP bash is not installed: the bash completion is not tried"
 fi
 tap_done

@@ -40,6 +40,8 @@ has "$pre" "not in the asymptotic range"
 ok $? "orders that disagree between output times are reported"
 if /usr/bin/python3 -c 'import matplotlib' 2>/dev/null; then
     [ -s robin/converge.png ]; ok $? "the error-against-cost picture is drawn"
+else
+    n=$((n+1)); echo "ok $n # SKIP /usr/bin/python3 has no matplotlib: converge.png is not drawn"
 fi
 out=$("$rdsph" converge "$cases/annulus-robin.yaml" --dx 0.1,0.1,0.05 2>&1); rc=$?
 [ $rc -eq 2 ] && has "$out" "distinct spacings"
