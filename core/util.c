@@ -221,3 +221,5 @@ void rdsph_malloc_setup(void)
         mallopt(M_TRIM_THRESHOLD, 256 << 20);
 #endif
 }
+
+double rdsph_omp_grain = 32768;

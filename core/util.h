@@ -71,4 +71,9 @@ char *rdsph_strdup(const char *s);
 /* Monotonic wall clock in seconds. */
 double rdsph_wtime(void);
 
+/* The loop length from which loops run on the OpenMP threads (32768): a
+ * test lowers it to compare the threaded kernels on small scenes (results
+ * are bitwise the same at any thread count). */
+extern double rdsph_omp_grain; /* a double: compared with loops of any integer type */
+
 #endif

@@ -315,6 +315,6 @@ int rdsph_exchange_solve(int n, double *J, double *r);
  * bench scene on a shared 2-core host).  Only set-up loops whose iterations
  * write their own outputs (or reduce integers) are dynamic: results stay
  * bitwise independent of the thread count. */
-#define RDSPH_OMP_GRAIN 32768
+#define RDSPH_OMP_GRAIN rdsph_omp_grain /* util.h: 32768, lowered by tests */
 
 #endif

@@ -28,6 +28,7 @@
 #include <stddef.h>
 
 #include "../lattice/lattice.h"
+#include "../util.h"
 
 /* planes of the halo each side of a slab: the stencil's reach (3) and one
  * more, for a block of eight lanes that spans the end of one row and the
@@ -40,7 +41,7 @@
  * planes and its halo (its chain of stencils reaches about 25 planes) */
 #define RDSPH_PAR_WINDOW 32
 /* a plane sum over fewer entries runs on one thread */
-#define RDSPH_PAR_GRAIN 32768
+#define RDSPH_PAR_GRAIN rdsph_omp_grain /* util.h */
 
 typedef struct rdsph_par {
     int rank, size;
