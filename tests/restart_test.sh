@@ -6,7 +6,8 @@
 # no difference); time.checkpoint_every writes state outputs between the
 # scheduled ones and they restart the same way; a restart from another
 # case's file, from a missing file and from a non-HDF5 file is refused
-# (exit 2), with where the cases differ; the summary's line that says how to
+# (exit 2), with where the cases differ; the same bitwise continuation under
+# SDIRK2 with Strang splitting (a raised end, an interrupt); the summary's line that says how to
 # continue repeats the run's overrides.  The case: 2D, bulk diffusion with surface diffusion (multirate
 # engaged: an interrupt falls between surface-diffusion steps), Langmuir.
 set -u
@@ -42,6 +43,25 @@ out=$("$rdsph" run rs.yaml --restart p.h5 2>&1); rc=$?
 [ $rc -eq 0 ] && has "$out" "restarting from output 2 of p.h5 at t = 1" && same_end ref.h5 p.h5 \
   && [ "$(grep -c '<Grid Name="step' p.xmf)" -eq 5 ]
 ok $? "time.end raised: --restart continues from t = 1 and ends bitwise equal, XDMF 5 grids"
+
+# the same under SDIRK2 with Strang splitting (the exchange's half steps
+# around the rest): raised time.end, and an interrupt
+"$rdsph" run rs.yaml --set time.exchange=sdirk2 -o ref2.h5 >/dev/null 2>&1
+"$rdsph" run rs.yaml --set time.exchange=sdirk2 --set time.end=1 --set 'output.times=[0.5, 1]' -o p2.h5 >/dev/null 2>&1
+out=$("$rdsph" run rs.yaml --set time.exchange=sdirk2 --restart p2.h5 2>&1); rc=$?
+[ $rc -eq 0 ] && has "$out" "SDIRK2" && same_end ref2.h5 p2.h5
+ok $? "SDIRK2 with Strang splitting: time.end raised, --restart ends bitwise equal"
+rm -f i2.h5 i2.xmf log2
+"$rdsph" run rs.yaml --set time.exchange=sdirk2 -o i2.h5 >log2 2>&1 &
+pid=$!
+i=0
+while [ $i -lt 2400 ] && ! grep -q "output 2 at t" log2 2>/dev/null; do sleep 0.01; i=$((i+1)); done
+kill -INT $pid 2>/dev/null
+wait $pid
+stopped=$(grep -o 'at t = [0-9.e-]*; state written' log2 | head -1)
+out=$("$rdsph" run rs.yaml --set time.exchange=sdirk2 --restart i2.h5 2>&1); rc2=$?
+[ $rc2 -eq 0 ] && same_end ref2.h5 i2.h5
+ok $? "SDIRK2 with Strang splitting: SIGINT after output 2 (${stopped:-finished first}), restarted: bitwise equal at the end"
 
 # interrupted at several points, continued until done
 for pair in INT:1 TERM:2 INT:3; do
