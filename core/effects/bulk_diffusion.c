@@ -499,7 +499,7 @@ static inline double mixed_rate(const bulk *b, const double *restrict C, long i,
  * adding them (the naive twin's finish), so C is bitwise the same; with
  * one diffusivity and no cut cell the sweep reads W alone (W < 0: D = 0).
  * Against the two passes on the bench scene: 90 MB of memory traffic a
- * step instead of 50 (40 with one diffusivity); docs/performance.md. */
+ * step instead of 50 (40 with one diffusivity); docs/performance-log.md. */
 static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
 {
     bulk *b = state;
