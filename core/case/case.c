@@ -325,7 +325,7 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         TRY(rdsph_choice(e, v, "'surface_diffusion'", sd, 2, &c->surfdiff_mode));
     }
     if ((v = rdsph_node_get(n, "threads"))) {
-        TRY(rdsph_int(e, v, "'threads'", 0, 1024, &k));
+        TRY(rdsph_int(e, v, "'threads'", 1, 1024, &k));
         c->threads = (int)k;
     }
     return 0;

@@ -107,6 +107,21 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
                             (int)ev->start_mark.column + 1,
                             "YAML aliases are not supported "
                             "in case files; write the value out");
+    const yaml_char_t *tag = ev->type == YAML_SCALAR_EVENT           ? ev->data.scalar.tag
+                             : ev->type == YAML_MAPPING_START_EVENT  ? ev->data.mapping_start.tag
+                             : ev->type == YAML_SEQUENCE_START_EVENT ? ev->data.sequence_start.tag
+                                                                     : NULL;
+    if (tag)
+        return rdsph_err_at(err, RDSPH_EINPUT, file, (int)ev->start_mark.line + 1,
+                            (int)ev->start_mark.column + 1,
+                            "YAML tags ('%.60s') are not supported in case files: write the value "
+                            "without it (quote it to make it text)",
+                            (const char *)tag);
+    if (ev->type == YAML_SCALAR_EVENT &&
+        strlen((const char *)ev->data.scalar.value) != ev->data.scalar.length)
+        return rdsph_err_at(err, RDSPH_EINPUT, file, (int)ev->start_mark.line + 1,
+                            (int)ev->start_mark.column + 1,
+                            "a NUL byte inside a value ('\\0' in a quoted string): remove it");
     if (ev->type == YAML_SCALAR_EVENT) {
         rdsph_node *n = node_new(RDSPH_NODE_SCALAR, file, &ev->start_mark);
         if (!n)

@@ -157,6 +157,15 @@ int rdsph_case_parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_sha
         if (!v)
             return rdsph_at(e, n, "porous needs 'feature_size' (length)");
         TRY(rdsph_num(e, v, "'feature_size'", 0, HUGE_VAL, 1, &s->feature));
+        /* resolvable on the lattice and no larger than a few domains */
+        double ext = 0;
+        for (int d = 0; d < c->dim; d++)
+            ext = fmax(ext, c->hi[d] - c->lo[d]);
+        if (s->feature < 0.5 * c->dx || s->feature > 4 * ext)
+            return rdsph_at(e, v,
+                            "'feature_size' = %s is outside [%g, %g]: from half the particle "
+                            "spacing dx = %g to 4 times the domain's largest side %g",
+                            v->value, 0.5 * c->dx, 4 * ext, c->dx, ext);
         long seed = 1;
         if ((v = rdsph_node_get(n, "seed")))
             TRY(rdsph_int(e, v, "'seed'", 0, 2147483647L, &seed));
