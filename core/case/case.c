@@ -159,6 +159,60 @@ static int parse_phases(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     return 0;
 }
 
+/* The box a shape fits in; 0 when it has none to tell (a half-space, a
+ * union, a difference, an image, a generator, an inverted shape). */
+static int shape_box(const rdsph_shape *s, int dim, double lo[3], double hi[3])
+{
+    if (s->invert)
+        return 0;
+    for (int d = 0; d < dim; d++) {
+        switch (s->kind) {
+        case RDSPH_SHAPE_BOX:
+            lo[d] = s->lo[d], hi[d] = s->hi[d];
+            break;
+        case RDSPH_SHAPE_SPHERE:
+        case RDSPH_SHAPE_SHELL:
+        case RDSPH_SHAPE_CYLINDER: {
+            const double r = s->kind == RDSPH_SHAPE_SHELL ? s->r1 : s->r0;
+            const int along = s->kind == RDSPH_SHAPE_CYLINDER && d == s->axis;
+            lo[d] = along ? -HUGE_VAL : s->c[d] - r, hi[d] = along ? HUGE_VAL : s->c[d] + r;
+            break;
+        }
+        default:
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* A shape that can give no particle its phase is an error; one the domain
+ * clips is a note of the plan. */
+static int shape_in_domain(rdsph_case *c, rdsph_err *e, const rdsph_node *g, int i)
+{
+    double lo[3], hi[3];
+    if (!shape_box(&c->geo[i], c->dim, lo, hi))
+        return 0;
+    int outside = 0, clipped = 0;
+    for (int d = 0; d < c->dim; d++) {
+        /* the particles' centres span [lo + dx/2, hi - dx/2] */
+        outside |= hi[d] < c->lo[d] + 0.5 * c->dx || lo[d] > c->hi[d] - 0.5 * c->dx;
+        clipped |= lo[d] < c->lo[d] || hi[d] > c->hi[d];
+    }
+    if (outside)
+        return rdsph_at(e, g,
+                        "geometry entry %d lies wholly outside the domain's particles: it gives "
+                        "no particle its phase; move it into the domain or remove it",
+                        i + 1);
+    if (clipped) {
+        const size_t u = strlen(c->notes);
+        snprintf(c->notes + u, sizeof c->notes - u,
+                 "%s  note: geometry entry %d (line %d) reaches beyond the domain: the domain "
+                 "clips it\n",
+                 u ? "" : "", i + 1, g->line);
+    }
+    return 0;
+}
+
 static int parse_geometry(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'geometry'"));
@@ -175,6 +229,7 @@ static int parse_geometry(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         if (!p)
             return rdsph_at(e, g, "a geometry entry needs 'phase' (the phase inside the shape)");
         TRY(rdsph_case_phase_of(c, e, p, &c->geo_phase[i]));
+        TRY(shape_in_domain(c, e, g, i));
     }
     return 0;
 }

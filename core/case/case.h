@@ -84,7 +84,8 @@ typedef struct rdsph_interface {
     rdsph_plugin *plugin;
     int slot_species[RDSPH_MODEL_MAX_SLOTS]; /* species index mapped to each model slot */
     double params[RDSPH_MODEL_MAX_PARAMS];
-    int sides; /* bit 0: phase ph[0] side carries the band, bit 1: ph[1] */
+    int sides;     /* bit 0: phase ph[0] side carries the band, bit 1: ph[1] */
+    int line, col; /* where the case file gives it */
 } rdsph_interface;
 
 /* A homogeneous reaction inside a phase: a bulk model (RDSPH_MODEL_BULK). */
@@ -132,6 +133,7 @@ typedef struct rdsph_case {
     int nrx;
     rdsph_reaction rx[RDSPH_MAXRXN];
     double temperature; /* kelvin, for mechanisms' Arrhenius rates (NAN: not given) */
+    char notes[1024];   /* what the plan says of the case as given (a shape clipped ...) */
     double t_end, dt, safety;
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */
     int tolerance_given;

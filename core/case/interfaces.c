@@ -176,6 +176,7 @@ int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         TRY(rdsph_want(e, f, RDSPH_NODE_MAP, "an interface entry"));
         TRY(rdsph_keys_allowed(e, f, "an interface entry", keys, N_(keys)));
         c->nif = i + 1;
+        ifc->line = f->line, ifc->col = f->col;
         rdsph_node *v = rdsph_node_get(f, "phases");
         if (!v || v->kind != RDSPH_NODE_SEQ || v->n != 2)
             return rdsph_at(e, v ? v : f, "an interface needs 'phases: [A, B]' (two phases)");

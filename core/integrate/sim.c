@@ -173,6 +173,16 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     rc = rdsph_par_agree(&s->sc.L, rc, (char *)err, sizeof *err, NULL, 0);
     if (rc || (rc = plan_and_fields(s, err)))
         return rc;
+    /* an interface whose phases never meet on this lattice has nothing to do
+     * (a distributed run's rank may hold none of a band that exists) */
+    for (int k = 0; k < c->nif && !rdsph_par_on(&s->sc.L); k++)
+        if (s->sc.band[k] && s->sc.band[k]->nbi == 0)
+            return rdsph_err_at(err, RDSPH_EINPUT, c->file, c->ifc[k].line, c->ifc[k].col,
+                                "interface '%s' has no particles: phases '%s' and '%s' do not "
+                                "meet on this lattice (check the geometry, or remove the "
+                                "interface)",
+                                c->ifc[k].name, c->phase[c->ifc[k].ph[0]],
+                                c->phase[c->ifc[k].ph[1]]);
     /* the ghost frame of the initial data, before any limit reads it */
     for (int i = 0; i < s->plan.n; i++)
         if (s->plan.e[i].type == &rdsph_boundaries_type)
@@ -408,6 +418,8 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
                 "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit, "
                 "Heun); time.multirate: false runs it every step\n",
                 s->multirate, s->multirate * s->dt, s->multirate * s->dt / s->dt_surf);
+    if (c->notes[0]) /* what the case parse noticed (a shape the domain clips) */
+        fputs(c->notes, f);
     if (isfinite(s->exch_error)) /* the plan's statement of accuracy, not a warning */
         fprintf(f,
                 "  accuracy in time: the exchange's error on Gamma at t = %g is about %.2g at "
