@@ -76,6 +76,13 @@ expect "a species named A/B" 2 "species name 'A/B' is not a valid name" "$rdsph"
 # outputs never replace inputs
 before=$(cksum < case.yaml)
 expect "-o the case file" 2 "would replace the case file" "$rdsph" run case.yaml -o case.yaml
+# outputs that cannot be created say why, before anything is written
+mkdir -p adir.h5
+expect "-o a directory" 1 "cannot create the output file: it is a directory" "$rdsph" run case.yaml -o adir.h5
+expect "-o into a missing directory" 1 "cannot create the output file: the directory does not exist" "$rdsph" run case.yaml -o nodir/out.h5
+long=$(printf 'a%.0s' $(seq 1 250))
+expect "-o a 250-character name" 2 "the output file name is too long" "$rdsph" run case.yaml -o "$long.h5"
+[ ! -e "$long.h5" ]; ok $? "the 250-character name created no file"
 [ "$(cksum < case.yaml)" = "$before" ]; ok $? "the case file is unchanged"
 printf '\0\0\0\0\0\0\0\0\0\0\0\0\0\0\0\1' > img.raw
 sed 's|^geometry:|geometry:\n  - {shape: image, file: img.raw, dims: [4, 4], phase: solid}|' case.yaml > withimg.yaml

@@ -100,6 +100,16 @@ int rdsph_output_check_path(const rdsph_case *c, const char *path, rdsph_err *er
         snprintf(xmf, sizeof xmf, "%.*s.xmf", (int)(l - 3), path);
     else
         snprintf(xmf, sizeof xmf, "%s.xmf", path);
+    /* the names written beside it must fit the file system: the XDMF and
+     * its temporary (OUT.xmf.tmp) are the longest */
+    const char *base = strrchr(xmf, '/');
+    base = base ? base + 1 : xmf;
+    if (strlen(base) + 4 > 255 || strlen(path) >= 1000)
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "the output file name is too long: its XDMF file's temporary '%.40s"
+                            "...xmf.tmp' would be %zu characters, above the 255 a file name may "
+                            "have (and the path at most 999): choose a shorter name (-o)",
+                            base, strlen(base) + 4);
     const char *what = NULL;
     if (same_file(c->file, path) || same_file(c->file, xmf))
         what = "the case file";
@@ -259,9 +269,15 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         /* HDF5 does not say why: ask the file system */
         char dir[1100];
         dir_of(path, dir, sizeof dir);
-        const char *why = access(dir, F_OK)   ? "the directory does not exist"
-                          : access(dir, W_OK) ? strerror(errno)
-                                              : "HDF5 could not create it";
+        struct stat sb;
+        const int exists = stat(path, &sb) == 0;
+        const char *why = access(dir, F_OK)               ? "the directory does not exist"
+                          : access(dir, W_OK)             ? strerror(errno)
+                          : exists && S_ISDIR(sb.st_mode) ? "it is a directory"
+                          : exists && access(path, W_OK)  ? strerror(errno)
+                          : exists ? "another process may be writing it (HDF5 locks "
+                                     "the files it writes)"
+                                   : "HDF5 could not create it";
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
     }
     o->fid = fid;
