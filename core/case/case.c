@@ -159,6 +159,14 @@ static int parse_phases(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     return 0;
 }
 
+static void pos_of(rdsph_pos *p, const rdsph_node *n)
+{
+    memset(p, 0, sizeof *p);
+    if (n)
+        snprintf(p->file, sizeof p->file, "%s", n->file ? n->file : ""), p->line = n->line,
+                                                                         p->col = n->col;
+}
+
 /* The box a shape fits in; 0 when it has none to tell (a half-space, a
  * union, a difference, an image, a generator, an inverted shape). */
 static int shape_box(const rdsph_shape *s, int dim, double lo[3], double hi[3])
@@ -308,6 +316,11 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                                        "multirate_window"};
     TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'time'"));
     TRY(rdsph_keys_allowed(e, n, "'time'", keys, N_(keys)));
+    pos_of(&c->time_at, n);
+    pos_of(&c->end_at, rdsph_node_get(n, "end"));
+    pos_of(&c->dt_at, rdsph_node_get(n, "dt"));
+    pos_of(&c->safety_at, rdsph_node_get(n, "safety"));
+    pos_of(&c->exchange_at, rdsph_node_get(n, "exchange"));
     rdsph_node *v = rdsph_node_get(n, "end");
     if (!v)
         return rdsph_at(e, n, "'time' needs 'end' (end time)");

@@ -78,6 +78,13 @@ typedef struct rdsph_species {
     int C0line, C0col, G0line, G0col; /* (file NULL: not given) */
 } rdsph_species;
 
+/* Where a value was given (the case file, or an override "--set K=V"), for
+ * refusals made after the case is loaded; file empty: not given. */
+typedef struct rdsph_pos {
+    char file[512];
+    int line, col;
+} rdsph_pos;
+
 typedef struct rdsph_interface {
     char name[RDSPH_NAMELEN];
     int ph[2];
@@ -133,7 +140,8 @@ typedef struct rdsph_case {
     int nrx;
     rdsph_reaction rx[RDSPH_MAXRXN];
     double temperature; /* kelvin, for mechanisms' Arrhenius rates (NAN: not given) */
-    char notes[1024];   /* what the plan says of the case as given (a shape clipped ...) */
+    rdsph_pos end_at, dt_at, safety_at, exchange_at, time_at; /* time.*, for refusals */
+    char notes[1024]; /* what the plan says of the case as given (a shape clipped ...) */
     double t_end, dt, safety;
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */
     int tolerance_given;

@@ -205,7 +205,8 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
                 return rc;
             s->dt_exch = HUGE_VAL;
         } else if (c->dt_auto || c->dt > s->dt_exch) {
-            return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
+            const rdsph_pos *at = c->exchange_at.file[0] ? &c->exchange_at : &c->time_at;
+            return rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
                                 "the explicit interface exchange is stiff: it is "
                                 "stable only for dt < %.3g (Jacobian estimate) while diffusion "
                                 "allows %.3g; set time.exchange: implicit (the default), or "
@@ -221,7 +222,7 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
             s->dt_limit = "end time / 100 (no stability limit)";
     } else {
         if (c->dt > lim)
-            return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
+            return rdsph_err_at(err, RDSPH_EINPUT, c->dt_at.file, c->dt_at.line, c->dt_at.col,
                                 "time.dt = %g exceeds the stable limit %.4g of %s: "
                                 "reduce dt below %.4g or use dt: auto",
                                 c->dt, lim, s->dt_limit, lim);
@@ -271,8 +272,12 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     }
 
     const double steps = ceil(c->t_end / s->dt - 1e-9);
+    /* the value that made it so: a given dt or safety, else the end */
+    const rdsph_pos *at = !c->dt_auto                                ? &c->dt_at
+                          : c->safety_at.file[0] && c->safety < 1e-6 ? &c->safety_at
+                                                                     : &c->end_at;
     if (!(steps <= RDSPH_MAX_STEPS))
-        return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
+        return rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
                             "time.end = %g with dt = %.4g (%s) is %.3g steps; at most %.0e are "
                             "allowed: shorten time.end or raise dt (or time.safety)",
                             c->t_end, s->dt, s->dt_limit, steps, RDSPH_MAX_STEPS);

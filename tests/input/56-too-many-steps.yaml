@@ -1,0 +1,8 @@
+# more steps than a run may take
+dimension: 2
+dx: 0.1
+domain: {min: [0, 0], max: [1, 1]}
+phases: [gas]
+species: [{name: A, diffusivity: {gas: 1}, initial: 1}]
+time: {end: 1e12}
+output: {times: [1]}
