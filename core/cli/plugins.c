@@ -85,16 +85,40 @@ static void case_model_close(void *u, rdsph_plugin *pl)
 #define RDSPH_TEMPLATE ""
 #endif
 
+/* The length of the well-formed UTF-8 sequence at s (1-4), or 0. */
+static int utf8_len(const unsigned char *s)
+{
+    const int n = s[0] < 0x80 ? 1 : (s[0] & 0xE0) == 0xC0 ? 2 : (s[0] & 0xF0) == 0xE0 ? 3
+                                 : (s[0] & 0xF8) == 0xF0   ? 4
+                                                           : 0;
+    for (int i = 1; i < n; i++)
+        if ((s[i] & 0xC0) != 0x80)
+            return 0;
+    if ((n == 2 && s[0] < 0xC2) || (n == 3 && s[0] == 0xE0 && s[1] < 0xA0) ||
+        (n == 4 && (s[0] > 0xF4 || (s[0] == 0xF0 && s[1] < 0x90))))
+        return 0; /* overlong or beyond U+10FFFF */
+    return n;
+}
+
+/* A JSON string: escaped, and a byte that is not UTF-8 (a plugin's
+ * summary may hold anything) written as U+FFFD. */
 static void json_str(FILE *f, const char *s)
 {
     fputc('"', f);
-    for (; s && *s; s++) {
-        if (*s == '"' || *s == '\\')
+    for (const unsigned char *p = (const unsigned char *)s; p && *p;) {
+        const int n = utf8_len(p);
+        if (n == 0) {
+            fputs("\\ufffd", f);
+            p++;
+            continue;
+        }
+        if (*p == '"' || *p == '\\')
             fputc('\\', f);
-        if ((unsigned char)*s < 0x20)
-            fprintf(f, "\\u%04x", *s);
+        if (*p < 0x20)
+            fprintf(f, "\\u%04x", *p);
         else
-            fputc(*s, f);
+            fwrite(p, 1, (size_t)n, f);
+        p += n;
     }
     fputc('"', f);
 }
