@@ -35,6 +35,10 @@ expect v2_unaccounted "FAIL accounting: slot 'a': its flux from the bulk J diffe
 expect v2_bulk_jac "FAIL jacobian-R: 1000 states, worst entry dr_c/dC_a: analytic"
 expect v2_bulk_law "FAIL conservation: 2 combinations, worst relative imbalance"
 expect v2_bulk_negative "FAIL positivity: C_a = 0 yet r_a = -0.01 would drive it negative"
+# a plugin printing to stdout does not corrupt check-plugin's JSON
+out=$("$rdsph" check-plugin "$fx/print_source.so" --json 2>/dev/null); rc=$?
+printf '%s' "$out" | /usr/bin/python3 -c 'import json, sys; d = json.load(sys.stdin); assert d["pass"]' 2>/dev/null
+ok $? "check-plugin --json on a plugin that prints to stdout: valid JSON, passing (exit $rc)"
 # a summary that is not UTF-8: the JSON listing stays valid JSON
 out=$("$rdsph" plugins "$fx/bad_utf8.so" --json 2>&1); rc=$?
 printf '%s' "$out" | /usr/bin/python3 -c 'import json, sys; d = json.load(sys.stdin); assert "a caf\ufffd summary" in json.dumps(d, ensure_ascii=False)' 2>/dev/null

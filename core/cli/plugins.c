@@ -88,9 +88,11 @@ static void case_model_close(void *u, rdsph_plugin *pl)
 /* The length of the well-formed UTF-8 sequence at s (1-4), or 0. */
 static int utf8_len(const unsigned char *s)
 {
-    const int n = s[0] < 0x80 ? 1 : (s[0] & 0xE0) == 0xC0 ? 2 : (s[0] & 0xF0) == 0xE0 ? 3
-                                 : (s[0] & 0xF8) == 0xF0   ? 4
-                                                           : 0;
+    const int n = s[0] < 0x80             ? 1
+                  : (s[0] & 0xE0) == 0xC0 ? 2
+                  : (s[0] & 0xF0) == 0xE0 ? 3
+                  : (s[0] & 0xF8) == 0xF0 ? 4
+                                          : 0;
     for (int i = 1; i < n; i++)
         if ((s[i] & 0xC0) != 0x80)
             return 0;

@@ -499,11 +499,11 @@ void rdsph_cf_check_defaults(battery *b)
 
 /* The battery itself (in the child process): the header and one line (or
  * JSON object) per check; the summary is the parent's. */
-static int battery_run(const char *name, int json, const rdsph_model_opener *op)
+static int battery_run(const char *name, int json, const rdsph_model_opener *op, FILE *out)
 {
     battery b = {0};
     b.json = json;
-    b.out = stdout;
+    b.out = out;
     rdsph_plugin *pl = NULL;
     rdsph_err err;
     if (json)
@@ -588,7 +588,7 @@ int rdsph_conformance_run_with(const char *name, int json, const rdsph_model_ope
         close(zfd);
     if (rdsph_cf_sh == MAP_FAILED) {
         rdsph_cf_sh = NULL;
-        return battery_run(name, json, op); /* no isolation rather than none at all */
+        return battery_run(name, json, op, stdout); /* no isolation rather than none */
     }
     memset(rdsph_cf_sh, 0, sizeof *rdsph_cf_sh);
     snprintf(rdsph_cf_sh->fn, sizeof rdsph_cf_sh->fn, "its constructor (while loading)");
@@ -599,9 +599,18 @@ int rdsph_conformance_run_with(const char *name, int json, const rdsph_model_ope
     fflush(stdout);
     const pid_t pid = fork();
     if (pid == 0) {
-        setvbuf(stdout, NULL, _IONBF, 0); /* what was printed survives a crash */
-        battery_run(name, json, op);
-        fflush(stdout);
+        /* the battery's lines on a stream of their own; what the plugin
+         * prints to stdout goes to stderr, so it cannot corrupt them (the
+         * JSON of --json above all) */
+        const int keep = dup(STDOUT_FILENO);
+        FILE *out = keep >= 0 ? fdopen(keep, "w") : NULL;
+        if (out)
+            dup2(STDERR_FILENO, STDOUT_FILENO);
+        else
+            out = stdout;
+        setvbuf(out, NULL, _IONBF, 0); /* what was printed survives a crash */
+        battery_run(name, json, op, out);
+        fflush(out);
         rdsph_cf_sh->done = 1;
         _exit(0);
     }
