@@ -20,6 +20,7 @@ expect no_entry "FAIL load: $fx/no_entry.so: no entry symbol 'rdsph_model_entry'
 expect null_jacobian "FAIL load: $fx/null_jacobian.so: model 'null_jacobian' has a NULL jacobian: an analytic Jacobian is required"
 expect small_struct "FAIL load: $fx/small_struct.so: descriptor is 24 bytes, smaller than the"
 expect bad_name "FAIL load: $fx/bad_name.so: model name 'Bad Name' is not well formed"
+expect dup_param "FAIL load: $fx/dup_param.so: model 'dup_param': parameter 'k1' declared twice (parameters 0 and 1)"
 expect wrong_sign "FAIL jacobian: 1000 states, worst relative Frobenius error 2 (limit 1e-06) at state 574, most in dS_species/dG_species: analytic 9.4104"
 expect undeclared_coupling "FAIL coupling: S_species changes with G_species, but the coupling declares no dependence: declare it in the coupling table"
 expect nan_source "FAIL finite: non-finite source or Jacobian at state"

@@ -264,6 +264,12 @@ static int check_descriptor(const char *path, const rdsph_model *m, int *v2, rds
                                 "model '%s': parameter %d name '%s' is "
                                 "not well formed",
                                 m->name, k, q->name ? q->name : "(null)");
+        for (int j = 0; j < k; j++)
+            if (strcmp(m->params[j].name, q->name) == 0)
+                return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                                    "model '%s': parameter '%s' declared twice (parameters %d "
+                                    "and %d): a case could set only the first",
+                                    m->name, q->name, j, k);
         if (!(q->min <= q->max) || (!q->required && !(q->def >= q->min && q->def <= q->max)))
             return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                                 "model '%s': parameter '%s' default %g "
