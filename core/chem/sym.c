@@ -408,21 +408,6 @@ int rdsph_sym_depends(const rdsph_sym *s, int node, int var)
     return r;
 }
 
-int rdsph_sym_kink(const rdsph_sym *s, int node, int *a, int *b)
-{
-    unsigned char *mark = malloc((size_t)s->n);
-    int r = -1;
-    if (mark && !rdsph_sym_reach(s, &node, 1, mark))
-        for (int i = 0; i < s->n && r < 0; i++) {
-            const int op = s->v[i].op;
-            if (mark[i] && !s->v[i].uniform &&
-                (op == SYM_ABS || op == SYM_SIGN || op == SYM_MIN || op == SYM_MAX || op == SYM_LT))
-                r = i, *a = s->v[i].a, *b = sym_binary(op) ? s->v[i].b : -1;
-        }
-    free(mark);
-    return r;
-}
-
 int rdsph_sym_kinks(const rdsph_sym *s, const int *roots, int nroots, int *kinks, int max)
 {
     unsigned char *mark = malloc((size_t)s->n);

@@ -73,9 +73,6 @@ int rdsph_sym_diff(rdsph_sym *s, int node, int var);
 int rdsph_sym_is_const(const rdsph_sym *s, int node, double *c);
 /* Whether node depends on variable var. */
 int rdsph_sym_depends(const rdsph_sym *s, int node, int var);
-/* The first operation under node that has a kink (abs, sign, min, max, a
- * comparison), or -1; its operands in *a, *b. */
-int rdsph_sym_kink(const rdsph_sym *s, int node, int *a, int *b);
 
 /* Every operation with a kink (abs, sign, min, max, a comparison) under
  * the roots that varies over a block, up to max, into kinks; their count
