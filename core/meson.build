@@ -7,6 +7,7 @@ core_sources = files(
   'version.c',
   'plugin/loader.c',
   'plugin/guard.c',
+  'plugin/elf.c',
   'plugin/conformance.c',
   'plugin/conformance_v2.c',
   'cli/main.c',

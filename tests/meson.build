@@ -165,3 +165,7 @@ val_jumps = executable('validation_jumps', 'validation_jumps.c',
   c_args : src_root_arg)
 test('diffusivity-jumps', val_jumps, suite : 'validation', protocol : 'tap', env : test_env,
      timeout : 600)
+test('plugin-faults', find_program('sh'),
+  args : [files('plugin_faults_test.sh'), rdsph_exe.full_path(), fixture_dir, plugin_build_dir],
+  depends : fixtures + plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap',
+  env : test_env, timeout : 120)

@@ -62,6 +62,8 @@ expect crash_source "FAIL isolation: crash: signal 11 (Segmentation fault) in so
 expect abort_jacobian "FAIL isolation: crash: signal 6 (Aborted) in jacobian() of model 'abort_jacobian'"
 expect exit_source "FAIL isolation: exit: the plugin's code ended the process (status 7) in source() of model 'exit_source'"
 expect overrun_source "FAIL memory: memory corruption: source() wrote outside its block arrays"
+expect underrun_source "FAIL memory: memory corruption: source() wrote outside its block arrays (before index 0"
+expect entry_function "FAIL load: $fx/entry_function.so: the entry symbol 'rdsph_model_entry' is a function"
 expect exit_ctor "FAIL isolation: exit: the plugin's code ended the process (status 0) in its constructor (while loading)"
 RDSPH_CHECK_TIMEOUT=2 expect hang_jacobian "FAIL isolation: timeout: jacobian() of model 'hang_jacobian' did not return within 2 s"
 json=$("$rdsph" check-plugin "$fx/crash_source.so" --json 2>/dev/null)

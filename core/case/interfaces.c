@@ -156,7 +156,7 @@ static int model_params(rdsph_err *e, rdsph_node *f, const char *kind, const cha
         }
     if (m->validate) {
         char msg[256] = "";
-        if (m->validate(params, msg, sizeof msg))
+        if (rdsph_plugin_validate(m, params, msg, sizeof msg))
             return rdsph_at(e, pr ? pr : f, "model '%s' rejects its parameters: %s", m->name,
                             msg[0] ? msg : "(no reason given)");
     }

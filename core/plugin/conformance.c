@@ -10,6 +10,7 @@
 #include "conformance.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -253,23 +254,39 @@ static void check_coupling(battery *b)
 /* Evaluate all NSTATES states in blocks of bs; states with equal parameters
  * are needed for a block call, so blocks are made of the parameter set of
  * their first state (p_block) and compared bitwise by the caller. */
-/* Canaries: CANARY values past the end of each output block the plugin
- * writes, checked after every call (a write past the end is memory
- * corruption in `rdsph run`, where the blocks sit in the exchange's
- * workspace). */
+/* Canaries: CANARY values before the start and past the end of each
+ * block the plugin sees, checked after every call (a write outside a
+ * block is memory corruption in `rdsph run`, where the blocks sit in the
+ * exchange's workspace; S[-1] must be blamed on the function that wrote
+ * it, not on the next one). */
 #define CANARY 16
 static const double canary_value = -0x1.badc0ffee0ddp+1000;
+
+/* a block of n doubles with CANARY guards on both sides (free with
+ * canary_free); zeroed when zero is set */
+static double *canary_alloc(size_t n, int zero)
+{
+    double *v =
+        zero ? calloc(n + 2 * CANARY, sizeof(double)) : malloc(sizeof(double) * (n + 2 * CANARY));
+    return v ? v + CANARY : NULL;
+}
+
+static void canary_free(double *v)
+{
+    if (v)
+        free(v - CANARY);
+}
 
 static void canary_set(double *v, size_t n)
 {
     for (size_t k = 0; k < CANARY; k++)
-        v[n + k] = canary_value;
+        v[-1 - (ptrdiff_t)k] = v[n + k] = canary_value;
 }
 
 static int canary_ok(const double *v, size_t n)
 {
     for (size_t k = 0; k < CANARY; k++)
-        if (v[n + k] != canary_value)
+        if (v[n + k] != canary_value || v[-1 - (ptrdiff_t)k] != canary_value)
             return 0;
     return 1;
 }
@@ -277,11 +294,11 @@ static int canary_ok(const double *v, size_t n)
 static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double *dC, double *dG)
 {
     const int ns = b->ns;
-    double *c = malloc(sizeof(double) * ((size_t)ns * bs + CANARY));
-    double *g = malloc(sizeof(double) * ((size_t)ns * bs + CANARY));
-    double *s = malloc(sizeof(double) * ((size_t)ns * bs + CANARY));
-    double *jc = calloc((size_t)(ns * ns) * bs + CANARY, sizeof(double));
-    double *jg = calloc((size_t)(ns * ns) * bs + CANARY, sizeof(double));
+    double *c = canary_alloc((size_t)ns * bs, 0);
+    double *g = canary_alloc((size_t)ns * bs, 0);
+    double *s = canary_alloc((size_t)ns * bs, 0);
+    double *jc = canary_alloc((size_t)(ns * ns) * bs, 1);
+    double *jg = canary_alloc((size_t)(ns * ns) * bs, 1);
     int rc = (c && g && s && jc && jg) ? 0 : -1;
     for (size_t s0 = 0; rc == 0 && s0 < NSTATES; s0 += bs) {
         size_t n = NSTATES - s0 < bs ? NSTATES - s0 : bs;
@@ -297,14 +314,15 @@ static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double
             canary_set(jg, nj);
         if ((rdsph_cf_calling("source()"), rdsph_plugin_source)(b->pl, p, n, c, g, s))
             rc = -1;
-        else if (!canary_ok(s, nv) || !canary_ok(c, nv) || !canary_ok(g, nv)) {
+        else if (!canary_ok(s, nv) || !canary_ok(c, nv) || !canary_ok(g, nv) ||
+                 !canary_ok(jc, nj) || !canary_ok(jg, nj)) {
             b->overrun = "source()";
             rc = -1;
         } else if ((rdsph_cf_calling("jacobian()"), rdsph_plugin_jacobian)(b->pl, p, n, c, g, jc,
                                                                            jg))
             rc = -1;
         else if (!canary_ok(jc, nj) || !canary_ok(jg, nj) || !canary_ok(c, nv) ||
-                 !canary_ok(g, nv)) {
+                 !canary_ok(g, nv) || !canary_ok(s, nv)) {
             b->overrun = "jacobian()";
             rc = -1;
         }
@@ -317,7 +335,7 @@ static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double
                 dG[(size_t)e * NSTATES + s0 + i] = jg[(size_t)e * n + i];
             }
     }
-    free(c), free(g), free(s), free(jc), free(jg);
+    canary_free(c), canary_free(g), canary_free(s), canary_free(jc), canary_free(jg);
     return rc;
 }
 
@@ -332,8 +350,8 @@ static void check_finite_and_blocks(battery *b)
     if (!ref || !cur || eval_blocks(b, NSTATES, p, ref, ref + nS, ref + nS + nJ)) {
         if (b->overrun) {
             snprintf(msg, sizeof msg,
-                     "memory corruption: %s wrote outside its block arrays (past the n values "
-                     "of a slot-major block of %d)",
+                     "memory corruption: %s wrote outside its block arrays (before index 0 "
+                     "or past the n values of a slot-major block of %d)",
                      b->overrun, NSTATES);
             rdsph_cf_report(b, "memory", 0, msg);
         } else
@@ -491,7 +509,9 @@ void rdsph_cf_check_defaults(battery *b)
         rdsph_cf_report(b, "parameters", 1, "bounds well formed; defaults inside them");
         return;
     }
+    msg[0] = 0;
     int bad = (rdsph_cf_calling("validate()"), b->m->validate)(p, msg, sizeof msg);
+    msg[sizeof msg - 1] = 0; /* a message that filled the buffer is cut, not over-read */
     snprintf(out, sizeof out, "defaults %s the model's validator%s%s", bad ? "fail" : "pass",
              bad ? ": " : "", msg);
     rdsph_cf_report(b, "parameters", !bad, out);
@@ -599,6 +619,7 @@ int rdsph_conformance_run_with(const char *name, int json, const rdsph_model_ope
     fflush(stdout);
     const pid_t pid = fork();
     if (pid == 0) {
+        rdsph_plugin_guard_off();
         /* the battery's lines on a stream of their own; what the plugin
          * prints to stdout goes to stderr, so it cannot corrupt them (the
          * JSON of --json above all) */

@@ -281,7 +281,14 @@ static int check_descriptor(const char *path, const rdsph_model *m, int *v2, rds
 
 static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
 {
+    int rc = rdsph_plugin_check_elf(path, err);
+    if (rc)
+        return rc;
+    /* dlopen runs the library's constructors: plugin code */
+    rdsph_plugin_guard_install();
+    rdsph_plugin_model = path, rdsph_plugin_fn = "a constructor of the library (while loading)";
     void *h = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+    rdsph_plugin_fn = NULL;
     if (!h)
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "cannot open plugin: %s: check that it is a "
@@ -297,7 +304,7 @@ static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
     }
     const rdsph_model *m = *entry;
     int v2 = 0;
-    int rc = check_descriptor(path, m, &v2, err);
+    rc = check_descriptor(path, m, &v2, err);
     if (rc)
         goto error_dlclose;
     rdsph_plugin *p = calloc(1, sizeof *p);

@@ -119,12 +119,26 @@ int rdsph_model_eval1(const rdsph_plugin *p, const double *par, double t, const 
  * containing '/' or ending in ".so").  Runs every loader check; on failure
  * returns RDSPH_EINPUT with a message naming the file and the fix. */
 int rdsph_plugin_open(const char *name_or_path, rdsph_plugin **out, rdsph_err *err);
+/* PATH is a regular, complete ELF shared object of this machine whose
+ * entry symbol (when its symbol table can be read) is a pointer-sized
+ * data object; checked before dlopen runs any of its code (elf.c). */
+int rdsph_plugin_check_elf(const char *path, rdsph_err *err);
 
 /* The plugin code running on this thread (model name, "source()" ...), or
  * NULL: set around every call into a plugin during a run (guard.c). */
 extern _Thread_local const char *rdsph_plugin_model, *rdsph_plugin_fn;
-/* Report a fatal signal in plugin code by model and function (guard.c). */
+/* The exit status when plugin code ended the process itself (exit() in a
+ * model function) or did not return from validate() in time. */
+#define RDSPH_EXIT_PLUGIN 4
+/* Report a fatal signal in, or exit() from, plugin code by model and
+ * function (guard.c); idempotent. */
 void rdsph_plugin_guard_install(void);
+/* No guard from now on (check-plugin's child: its parent reports). */
+void rdsph_plugin_guard_off(void);
+/* m's validate() (0 when it has none) under the guard, a time limit
+ * (RDSPH_PLUGIN_TIMEOUT seconds, default 10) and with msg[len - 1]
+ * terminated by rdsph. */
+int rdsph_plugin_validate(const rdsph_model *m, const double *p, char *msg, size_t len);
 void rdsph_plugin_close(rdsph_plugin *p);
 
 /* The directories searched for a model name, in order: $RDSPH_PLUGIN_PATH
