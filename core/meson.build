@@ -76,6 +76,8 @@ core_sources = files(
   'io/output.c',
   'io/xdmf.c',
   'io/restart.c',
+  'io/lock.c',
+  'io/inputs.c',
   'io/share.c',
   'io/describe.c',
   'io/h5util.c',

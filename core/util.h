@@ -70,6 +70,9 @@ char *rdsph_strdup(const char *s);
 
 /* Monotonic wall clock in seconds. */
 double rdsph_wtime(void);
+/* Bytes of memory available (MemAvailable of /proc/meminfo), HUGE_VAL when
+ * unknown. */
+double rdsph_mem_available(void);
 
 /* The loop length from which loops run on the OpenMP threads (32768): a
  * test lowers it to compare the threaded kernels on small scenes (results

@@ -169,3 +169,7 @@ test('plugin-faults', find_program('sh'),
   args : [files('plugin_faults_test.sh'), rdsph_exe.full_path(), fixture_dir, plugin_build_dir],
   depends : fixtures + plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap',
   env : test_env, timeout : 120)
+test('writers-and-restarts', find_program('sh'),
+  args : [files('writers_test.sh'), rdsph_exe.full_path(), plugin_build_dir],
+  depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env,
+  timeout : 180)

@@ -83,20 +83,6 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
     return bytes;
 }
 
-static double mem_available(void)
-{
-    FILE *f = fopen("/proc/meminfo", "r");
-    if (!f)
-        return HUGE_VAL;
-    char line[256];
-    double kb = HUGE_VAL;
-    while (fgets(line, sizeof line, f))
-        if (sscanf(line, "MemAvailable: %lf kB", &kb) == 1)
-            break;
-    fclose(f);
-    return kb * 1024;
-}
-
 static int is_type(const rdsph_effect *e, const rdsph_effect_type *a, const rdsph_effect_type *b)
 {
     return e->type == a || e->type == b;
@@ -138,7 +124,7 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     memset(s, 0, sizeof *s);
     s->c = c;
     s->t_sync = HUGE_VAL;
-    double need = rdsph_sim_memory(c, NULL), avail = mem_available();
+    double need = rdsph_sim_memory(c, NULL), avail = rdsph_mem_available();
     if (par && par->size > 1) { /* a rank holds its slab and a window around it */
         const int ax = c->dim == 3 ? 2 : 1;
         need *= fmin(1.0, ((double)c->n[ax] / par->size + 2.0 * RDSPH_PAR_WINDOW) / c->n[ax]);

@@ -247,6 +247,9 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     int rc = rdsph_output_check_path(c, path, err);
     if (!rc)
         rc = rdsph_output_reference_check(c, err);
+    if (!rc && o->root)
+        rc = rdsph_output_lock(o, path, err);
+    rc = rdsph_par_agree(L, rc, (char *)err, sizeof *err, NULL, 0);
     if (rc)
         return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -297,6 +300,9 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     int prc = rdsph_h5_text_ds(fid, "provenance/case", c->resolved ? c->resolved : "");
     prc |= rdsph_h5_text_ds(fid, "provenance/case_effective", c->effective ? c->effective : "");
     prc |= rdsph_h5_text_ds(fid, "provenance/case_file", c->file);
+    char *inputs = rdsph_inputs_manifest(c); /* what a restart checks */
+    prc |= !inputs || rdsph_h5_text_ds(fid, "provenance/inputs", inputs);
+    free(inputs);
     if (prc) {
         free(ph);
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the provenance failed");
@@ -572,6 +578,7 @@ int rdsph_output_close(rdsph_output *o)
     int rc = 0;
     if (o->fid > 0 && H5Fclose(o->fid) < 0)
         rc = -1;
+    rdsph_output_unlock(o);
     rdsph_output_reference_free(o);
     free(o->path);
     free(o->xmf);

@@ -18,9 +18,11 @@ typedef struct rdsph_output {
      * its particles [q0, q1) of the serial order in buf and sends them */
     int root;
     size_t q0, q1;
-    long *qa;     /* every rank's range: [qa[r], qa[r + 1]) */
-    long xmf_end; /* offset of the XDMF trailer: the next step's grid goes there */
-    int vertex;   /* the file has particles/vertex, the XDMF topology's cells */
+    long *qa;       /* every rank's range: [qa[r], qa[r + 1]) */
+    long xmf_end;   /* offset of the XDMF trailer: the next step's grid goes there */
+    int vertex;     /* the file has particles/vertex, the XDMF topology's cells */
+    int lock;       /* the lock file's descriptor + 1 (lock.c); 0: none */
+    char *lockname; /* and its name */
     /* The raw state to store for a restart when it differs from the fields
      * written (an interrupt between multirate steps: the fields are
      * synchronised, the run's own state is not); NULL: the fields. */
@@ -31,6 +33,11 @@ typedef struct rdsph_output {
 
 /* What a restart needs besides C: the surface masses of every band and the
  * multirate counters of every effect, as the run holds them. */
+/* One writer per output (lock.c): lock OUT.h5.lock, or refuse with exit 2
+ * naming the process that holds it; unlock removes it (close does). */
+int rdsph_output_lock(rdsph_output *o, const char *path, rdsph_err *err);
+void rdsph_output_unlock(rdsph_output *o);
+
 typedef struct rdsph_snapshot {
     double *m[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS], *G[RDSPH_MAXIF][RDSPH_MODEL_MAX_SLOTS];
     int due[RDSPH_PLAN_MAX];

@@ -4,6 +4,8 @@
  * (output.h). */
 #include <errno.h>
 #include <hdf5.h>
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -187,6 +189,40 @@ static char *text_read(hid_t loc, const char *name)
     return v;
 }
 
+/* The first value a restart read that is not finite or not in range, as
+ * "attribute 'time' is nan (...)", or NULL: written into why. */
+static const char *bad_value(const rdsph_output *o, const rdsph_sim *s, double t, double step,
+                             const double *pend, const int *idue, const int *iwin, char *why,
+                             size_t len)
+{
+    const rdsph_case *c = s->c;
+    if (!isfinite(t) || t < 0)
+        snprintf(why, len, "attribute 'time' is %g (a finite time >= 0)", t);
+    else if (!isfinite(step) || step < 0 || step > 1e15 || step != floor(step))
+        snprintf(why, len, "attribute 'step' is %g (a whole number >= 0)", step);
+    else
+        why[0] = 0;
+    for (int k = 0; k < o->nsteps && !why[0]; k++)
+        if (!isfinite(o->times[k]) || (k && o->times[k] < o->times[k - 1]))
+            snprintf(why, len, "the time of output %d is %g (finite, not before output %d's)", k,
+                     o->times[k], k - 1);
+    for (int sp = 0; sp < c->nsp && !why[0]; sp++)
+        if (!isfinite(s->inflow[sp]) || !isfinite(s->inflow[RDSPH_MAXSP + sp]) ||
+            !isfinite(s->mass0[sp]))
+            snprintf(why, len, "the inflow or initial mass of species '%s' is not finite",
+                     c->sp[sp].name);
+    for (int q = 0; q < 2 * RDSPH_LEDGER_N && !why[0]; q++)
+        if (!isfinite(s->ledger[q]))
+            snprintf(why, len, "entry %d of attribute 'ledger' is not finite", q);
+    for (int i = 0; i < s->plan.n && !why[0]; i++)
+        if (!isfinite(pend[i]) || idue[i] < 0 || idue[i] > 1000000000 || iwin[i] < 0)
+            snprintf(why, len,
+                     "the multirate counters of effect %d are out of range (due %d, window %d, "
+                     "pending %g)",
+                     i, idue[i], iwin[i], pend[i]);
+    return why[0] ? why : NULL;
+}
+
 /* The resume of rdsph_output_resume; with cb (a distributed run's rank
  * 0), the bulk fields go to cb[sp] in the serial order and the surface
  * masses of interface k, mcount[k] of them in band order, to mb[k][a],
@@ -200,6 +236,8 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         o->root = 1;
     }
     int rc = rdsph_output_check_path(c, path, err);
+    if (!rc)
+        rc = rdsph_output_lock(o, path, err);
     if (rc)
         return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
@@ -241,6 +279,17 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "was not written by this case (its resolved case differs beyond "
                             "time and output): restart with the case that wrote it");
+    }
+    char *then = text_read(fid, "provenance/inputs"); /* (older outputs: none) */
+    char *now = then ? rdsph_inputs_manifest(c) : NULL, why[1600] = "out of memory";
+    const int changed = then && (!now || rdsph_inputs_differ(then, now, why, sizeof why));
+    free(then), free(now);
+    if (changed) {
+        rdsph_output_close(o);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "cannot restart from it: %s: restart with the inputs that wrote it, "
+                            "or start a new run",
+                            why);
     }
     if (rdsph_output_paths(o, path) || (!cb && rdsph_output_lattice(o, s))) {
         rdsph_output_close(o);
@@ -321,8 +370,17 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         bad |=
             rdsph_output_attr_read(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, iwin);
     o->opened = rdsph_wtime();
+    if (!isfinite(o->wall0) || o->wall0 < 0)
+        o->wall0 = 0; /* a statistic only */
     if (g >= 0)
         H5Gclose(g);
+    if (!bad && bad_value(o, s, t, step, pend, idue, iwin, why, sizeof why)) {
+        rdsph_output_close(o);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "cannot restart from output %d: its %s: the file is damaged or was "
+                            "not written by rdsph",
+                            K - 1, why);
+    }
     if (bad) {
         rdsph_output_close(o);
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
