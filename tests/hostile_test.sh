@@ -30,6 +30,13 @@ expect() {
 $py -c "print('description: ' + '['*40000 + ']'*40000)" > deep.yaml
 expect "YAML nested 40,000 deep" 2 "deep.yaml:1:" "$rdsph" run deep.yaml -o out.h5
 expect "YAML nested 40,000 deep through --set" 2 "nested more than 64 levels" "$rdsph" run case.yaml -o out.h5 --set "description=$(cat deep.yaml | cut -c14-)"
+# a list one entry over the cap (lists grew one entry at a time: 52 s
+# under AddressSanitizer, which copies on every realloc)
+$py -c "print(open('case.yaml').read()); print('variants: [' + ', '.join(['{name: v, set: {dx: 0.1}}'] * 65537) + ']')" > long.yaml
+t0=$(date +%s)
+expect "a list of 65,537 entries" 2 "more than 65536 entries in one list" "$rdsph" run long.yaml -o out.h5
+t1=$(date +%s)
+[ $((t1 - t0)) -lt 20 ]; ok $? "... refused in $((t1 - t0)) s (under 20, sanitizers included)"
 gen() { # NAME PYTHON-EXPR: case.yaml with species A's initial value replaced
     $py - "$2" > "$1.yaml" <<'PY'
 import sys

@@ -133,6 +133,15 @@ for k in wall:12 bulk:9; do
     case "$out" in *"$want of $want checks passed"*) r=0 ;; *) r=1; printf '%s\n' "$out" | tail -3 | sed 's/^/# /' ;; esac
     ok $r "new-plugin --kind $kind: the skeleton builds and passes all $want checks"
 done
+# the skeleton's own Makefile, written by the build tree's rdsph (as the
+# README shows): no installed rdsph.pc needed
+if command -v make >/dev/null 2>&1; then
+    (cd "$np" && "$rdsph" new-plugin my_make >/dev/null) && out=$(make -C "$np/my_make" check 2>&1)
+    case "$out" in *"8 of 8 checks passed"*) r=0 ;; *) r=1; printf '%s\n' "$out" | tail -3 | sed 's/^/# /' ;; esac
+    ok $r "new-plugin from the build tree: make -C NAME check builds and passes (no rdsph.pc installed)"
+else
+    n=$((n+1)); echo "ok $n - # SKIP make is not installed"
+fi
 rm -rf "$np"
 
 # symbols: imports no rdsph_, exports only the entry

@@ -53,23 +53,29 @@ void rdsph_node_free(rdsph_node *n)
 
 static int add_kid(rdsph_node *p, rdsph_node *k, char *key, int kl, int kc)
 {
-    rdsph_node **nk = realloc(p->kids, sizeof *nk * (size_t)(p->n + 1));
-    if (!nk)
-        return -1;
-    p->kids = nk;
+    if (p->n >= p->cap) { /* geometric growth: 65,536 entries in linear time */
+        const size_t cap = p->n < 2 ? 4 : 2 * (size_t)p->n;
+        rdsph_node **nk = realloc(p->kids, sizeof *nk * cap);
+        if (!nk)
+            return -1;
+        p->kids = nk;
+        if (p->kind == RDSPH_NODE_MAP) {
+            char **keys = realloc(p->keys, sizeof *keys * cap);
+            if (!keys)
+                return -1;
+            p->keys = keys;
+            int *l = realloc(p->kline, sizeof *l * cap);
+            if (!l)
+                return -1;
+            p->kline = l;
+            int *c = realloc(p->kcol, sizeof *c * cap);
+            if (!c)
+                return -1;
+            p->kcol = c;
+        }
+        p->cap = (int)cap;
+    }
     if (p->kind == RDSPH_NODE_MAP) {
-        char **keys = realloc(p->keys, sizeof *keys * (size_t)(p->n + 1));
-        if (!keys)
-            return -1;
-        p->keys = keys;
-        int *l = realloc(p->kline, sizeof *l * (size_t)(p->n + 1));
-        if (!l)
-            return -1;
-        p->kline = l;
-        int *c = realloc(p->kcol, sizeof *c * (size_t)(p->n + 1));
-        if (!c)
-            return -1;
-        p->kcol = c;
         p->keys[p->n] = key;
         p->kline[p->n] = kl;
         p->kcol[p->n] = kc;

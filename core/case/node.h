@@ -15,6 +15,7 @@ typedef struct rdsph_node {
     char *value;       /* scalar text */
     int quoted;        /* scalar was quoted: never a number */
     int n;             /* children (seq items, or map pairs) */
+    int cap;           /* room in kids (and keys, kline, kcol) */
     char **keys;       /* map keys (n) */
     int *kline, *kcol; /* key positions */
     struct rdsph_node **kids;

@@ -192,6 +192,7 @@ static void write_profile(FILE *f, const char *name, const rdsph_sim *s, const a
 /* "NAME:KEY=VALUE;KEY=VALUE" into v; 0 or an error message on stderr. */
 static int parse_variant_arg(const char *arg, variant *v)
 {
+    memset(v, 0, sizeof *v);
     const char *colon = strchr(arg, ':');
     size_t nl = colon ? (size_t)(colon - arg) : 0;
     if (!colon || nl == 0 || nl >= RDSPH_NAMELEN) {
@@ -200,7 +201,6 @@ static int parse_variant_arg(const char *arg, variant *v)
                 arg);
         return RDSPH_EINPUT;
     }
-    memset(v, 0, sizeof *v);
     memcpy(v->name, arg, nl);
     if (!rdsph_name_valid(v->name, RDSPH_NAME_DASH)) {
         fprintf(stderr,
@@ -306,13 +306,14 @@ static void print_head(FILE *f, const rdsph_case *c, int csv)
     fprintf(f, csv ? ",wall_s" : " %8s", "wall_s");
 }
 
-int rdsph_cli_compare(int argc, char **argv)
+/* The command; cli[0, *nclip) are the --variant arguments parsed, which
+ * own their spec strings (the caller frees them, whatever the outcome). */
+static int compare(int argc, char **argv, variant *cli, int *nclip)
 {
     const char *file = NULL, *dir = NULL;
     const char *sets[64];
     int nsets = 0, quiet = 0, threads = 0, nv = 0, rc = 0;
     static variant v[MAXVAR];
-    variant cli[MAXVAR];
     int ncli = 0;
     static const struct option longopts[] = {
         {"output", required_argument, NULL, 'o'},  {"quiet", no_argument, NULL, 'q'},
@@ -333,9 +334,10 @@ int rdsph_cli_compare(int argc, char **argv)
                 fprintf(stderr, "rdsph compare: error: at most %d variants\n", MAXVAR);
                 return RDSPH_EINPUT;
             }
-            if ((rc = parse_variant_arg(optarg, &cli[ncli])))
+            rc = parse_variant_arg(optarg, &cli[ncli]);
+            *nclip = ++ncli; /* its spec, even on failure, is the caller's to free */
+            if (rc)
                 return rc;
-            ncli++;
             break;
         case 's':
             if (nsets == 64) {
@@ -599,7 +601,17 @@ int rdsph_cli_compare(int argc, char **argv)
     for (int k = 0; k < nv; k++) {
         if (v[k].loaded)
             rdsph_case_fini(&v[k].c);
-        free(v[k].spec), free(v[k].chem_name), free(v[k].chem_val);
+        free(v[k].chem_name), free(v[k].chem_val); /* specs: cli's */
     }
+    return rc;
+}
+
+int rdsph_cli_compare(int argc, char **argv)
+{
+    variant cli[MAXVAR];
+    int ncli = 0;
+    const int rc = compare(argc, argv, cli, &ncli);
+    for (int k = 0; k < ncli; k++)
+        free(cli[k].spec);
     return rc;
 }

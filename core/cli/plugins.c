@@ -481,6 +481,18 @@ static int write_from_template(const char *src, const char *dst, const char *nam
     return fclose(out);
 }
 
+/* 1 when this command runs from its build tree (RDSPH_BUILD_ROOT) */
+static int in_build_tree(void)
+{
+    char exe[1024];
+    const ssize_t l = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (l <= 0)
+        return 0;
+    exe[l] = 0;
+    const size_t bl = strlen(RDSPH_BUILD_ROOT);
+    return bl > 0 && !strncmp(exe, RDSPH_BUILD_ROOT, bl) && exe[bl] == '/';
+}
+
 /* The template file for kind (NULL: the contract-1 one-slot example):
  * $RDSPH_TEMPLATE's directory, the source tree when the command runs from
  * its build tree, beside the installed command (relocatable trees), then
@@ -641,27 +653,42 @@ int rdsph_cli_new_plugin(int argc, char **argv)
         return RDSPH_EFAIL;
     }
     fprintf(f,
-            "# Builds the %s reaction plugin against an installed rdsph (GNU make).\n"
+            "# Builds the %s reaction plugin against %s (GNU make).\n"
             "#   make            build %s.so\n"
             "#   make check      run rdsph's conformance battery on it\n"
             "#   make install    copy it into PLUGINDIR, where rdsph finds it by name\n"
-            "#                   (default: the installed plugin directory; for your own\n"
-            "#                   account: make install PLUGINDIR=$$HOME/.local/lib/rdsph/plugins)\n"
-            "#   make uninstall  remove it from PLUGINDIR\n"
-            "# pkg-config must find rdsph.pc: for rdsph installed into a prefix P, set\n"
-            "#   PKG_CONFIG_PATH=P/lib/x86_64-linux-gnu/pkgconfig (docs/writing-plugins.md).\n"
-            "PKG_CONFIG ?= pkg-config\n"
-            "ifeq ($(filter clean,$(MAKECMDGOALS)),)\n"
-            "ifneq ($(shell $(PKG_CONFIG) --exists rdsph && echo yes),yes)\n"
-            "$(error pkg-config cannot find rdsph.pc: set PKG_CONFIG_PATH to the directory "
-            "holding it, e.g. PREFIX/lib/x86_64-linux-gnu/pkgconfig for rdsph installed into "
-            "PREFIX (see docs/writing-plugins.md))\n"
-            "endif\n"
-            "endif\n"
-            "CFLAGS ?= -O2 -Wall -Wextra -std=c11\n"
-            "RDSPH_CFLAGS := $(shell $(PKG_CONFIG) --cflags rdsph)\n"
-            "RDSPH ?= $(shell $(PKG_CONFIG) --variable=rdsph rdsph)\n"
-            "PLUGINDIR ?= $(shell $(PKG_CONFIG) --variable=plugindir rdsph)\n\n"
+            "#                   (default: %s)\n"
+            "#   make uninstall  remove it from PLUGINDIR\n",
+            name, in_build_tree() ? "the rdsph build tree that wrote it" : "an installed rdsph",
+            name,
+            in_build_tree() ? "your own, $HOME/.local/lib/rdsph/plugins"
+                            : "the installed plugin directory; for your own\n"
+                              "#                   account: make install "
+                              "PLUGINDIR=$$HOME/.local/lib/rdsph/plugins");
+    if (in_build_tree()) /* no rdsph.pc to find: the tree's own paths */
+        fprintf(f,
+                "CFLAGS ?= -O2 -Wall -Wextra -std=c11\n"
+                "RDSPH_CFLAGS := -I%s/include\n"
+                "RDSPH ?= %s/core/rdsph\n"
+                "PLUGINDIR ?= $(HOME)/.local/lib/rdsph/plugins\n\n",
+                RDSPH_SOURCE_ROOT, RDSPH_BUILD_ROOT);
+    else
+        fprintf(f,
+                "# pkg-config must find rdsph.pc: for rdsph installed into a prefix P, set\n"
+                "#   PKG_CONFIG_PATH=P/lib/x86_64-linux-gnu/pkgconfig (docs/writing-plugins.md).\n"
+                "PKG_CONFIG ?= pkg-config\n"
+                "ifeq ($(filter clean,$(MAKECMDGOALS)),)\n"
+                "ifneq ($(shell $(PKG_CONFIG) --exists rdsph && echo yes),yes)\n"
+                "$(error pkg-config cannot find rdsph.pc: set PKG_CONFIG_PATH to the directory "
+                "holding it, e.g. PREFIX/lib/x86_64-linux-gnu/pkgconfig for rdsph installed into "
+                "PREFIX (see docs/writing-plugins.md))\n"
+                "endif\n"
+                "endif\n"
+                "CFLAGS ?= -O2 -Wall -Wextra -std=c11\n"
+                "RDSPH_CFLAGS := $(shell $(PKG_CONFIG) --cflags rdsph)\n"
+                "RDSPH ?= $(shell $(PKG_CONFIG) --variable=rdsph rdsph)\n"
+                "PLUGINDIR ?= $(shell $(PKG_CONFIG) --variable=plugindir rdsph)\n\n");
+    fprintf(f,
             "%s.so: %s.c\n"
             "\t$(CC) $(CFLAGS) $(RDSPH_CFLAGS) -fPIC -shared -fvisibility=hidden -o $@ $< -lm\n\n"
             "check: %s.so\n\t$(RDSPH) check-plugin ./%s.so\n\n"
@@ -669,7 +696,7 @@ int rdsph_cli_new_plugin(int argc, char **argv)
             "\tcp %s.so $(DESTDIR)$(PLUGINDIR)/%s.so\n\n"
             "uninstall:\n\trm -f $(DESTDIR)$(PLUGINDIR)/%s.so\n\n"
             "clean:\n\trm -f %s.so\n.PHONY: check install uninstall clean\n",
-            name, name, name, name, name, name, name, name, name, name, name);
+            name, name, name, name, name, name, name, name, name);
     fclose(f);
     printf("wrote %s and %s\nnext: make -C %s && make -C %s check (then make -C %s install: "
            "cases can say model: %s)\n",

@@ -15,8 +15,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#define SYM_TYPE(info) ((info)&0xf) /* ELF32_ST_TYPE and ELF64_ST_TYPE alike */
-#define SECTION_MAX ((uint64_t)64 << 20) /* symbol tables read at most */
+#define SYM_TYPE(info) ((info)&0xf)         /* ELF32_ST_TYPE and ELF64_ST_TYPE alike */
+#define SECTION_MAX    ((uint64_t)64 << 20) /* symbol tables read at most */
 
 static int read_at(int fd, void *buf, uint64_t len, uint64_t off)
 {
@@ -78,8 +78,8 @@ static int check_header(const char *path, const ElfW(Ehdr) * h, uint64_t size, r
     if ((h->e_phnum && h->e_phentsize != sizeof(ElfW(Phdr))) ||
         (h->e_shnum && h->e_shentsize != sizeof(ElfW(Shdr))))
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                            "a malformed ELF file (header entry sizes %d and %d)",
-                            h->e_phentsize, h->e_shentsize);
+                            "a malformed ELF file (header entry sizes %d and %d)", h->e_phentsize,
+                            h->e_shentsize);
     const uint64_t ph = (uint64_t)h->e_phnum * sizeof(ElfW(Phdr));
     const uint64_t sh = (uint64_t)h->e_shnum * sizeof(ElfW(Shdr));
     if (!inside(h->e_phoff, ph, size))
@@ -145,14 +145,15 @@ static int check_sections(const char *path, int fd, const ElfW(Ehdr) * h, uint64
                 strncmp(str + y->st_name, want, nstr - y->st_name) != 0)
                 continue;
             if (SYM_TYPE(y->st_info) != STT_OBJECT)
-                rc = rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                                  "the entry symbol '%s' is %s, not the data object "
-                                  "RDSPH_MODEL_EXPORT(descriptor) defines: define it with "
-                                  "RDSPH_MODEL_EXPORT",
-                                  want,
-                                  SYM_TYPE(y->st_info) == STT_FUNC ? "a function"
-                                                                        : "not a data object");
-            else if (y->st_size != sizeof(void *))
+                rc = rdsph_err_at(
+                    err, RDSPH_EINPUT, path, 0, 0,
+                    "the entry symbol '%s' is %s, not the data object "
+                    "RDSPH_MODEL_EXPORT(descriptor) defines: define it with "
+                    "RDSPH_MODEL_EXPORT",
+                    want, SYM_TYPE(y->st_info) == STT_FUNC ? "a function" : "not a data object");
+            /* a pointer; AddressSanitizer pads globals with a redzone to a
+             * multiple of 32 bytes (still well below a descriptor's size) */
+            else if (y->st_size != sizeof(void *) && (y->st_size > 64 || y->st_size % 32))
                 rc = rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                                   "the entry symbol '%s' is %llu bytes, not a pointer (%zu): "
                                   "define it with RDSPH_MODEL_EXPORT",
