@@ -38,6 +38,19 @@ msg=$("$rdsph" run "$tmp/none.yaml" 2>&1); rc=$?
 case "$msg" in *"none.yaml: No such file or directory"*) [ $rc -eq 2 ]; ok $? "missing case file" ;; *) ok 1 "missing case file: $msg" ;; esac
 msg=$("$rdsph" run "$good_case" --bogus 2>&1); rc=$?
 [ $rc -eq 2 ]; ok $? "unknown option exits 2: $msg"
+# what a user may mean is a note of the plan, with its position: a shape
+# the domain clips, a phase no particle has
+cat > "$tmp/notes.yaml" <<'YAML'
+dimension: 2
+dx: 0.1
+domain: {min: [0, 0], max: [1, 1]}
+phases: [gas, solid, spare]
+geometry: [{shape: disk, center: [0.9, 0.5], radius: 0.3, phase: solid}]
+species: [{name: A, diffusivity: {gas: 1}, initial: 1}]
+time: {end: 0.01}
+YAML
+out=$(cd "$tmp" && "$rdsph" run notes.yaml --dry-run 2>&1); rc=$?
+case "$out" in *"note: geometry entry 1 (notes.yaml:5:12) reaches beyond the domain: the domain clips it"*"note: phase 'spare' (notes.yaml:4:22) has no particles"*) [ $rc -eq 0 ]; ok $? "a clipped shape and an empty phase are noted with their positions (exit $rc)" ;; *) echo "$out" | sed 's/^/# /' | head -20; ok 1 "a clipped shape and an empty phase are noted" ;; esac
 msg=$("$rdsph" rn 2>&1); rc=$?
 case "$msg" in *"unknown subcommand 'rn' (did you mean 'run'?)"*) [ $rc -eq 2 ]; ok $? "unknown subcommand: did-you-mean, exit 2" ;; *) ok 1 "unknown subcommand: $msg" ;; esac
 echo "1..$n"

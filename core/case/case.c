@@ -144,6 +144,8 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     return 0;
 }
 
+static void pos_of(rdsph_pos *p, const rdsph_node *n);
+
 static int parse_phases(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     TRY(rdsph_want(e, n, RDSPH_NODE_SEQ, "'phases'"));
@@ -152,6 +154,7 @@ static int parse_phases(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     c->nph = n->n;
     for (int i = 0; i < n->n; i++) {
         TRY(rdsph_name(e, n->kids[i], "phase name", c->phase[i]));
+        pos_of(&c->phase_at[i], n->kids[i]);
         for (int j = 0; j < i; j++)
             if (!strcmp(c->phase[i], c->phase[j]))
                 return rdsph_at(e, n->kids[i], "phase '%s' listed twice", c->phase[i]);
@@ -214,9 +217,9 @@ static int shape_in_domain(rdsph_case *c, rdsph_err *e, const rdsph_node *g, int
     if (clipped) {
         const size_t u = strlen(c->notes);
         snprintf(c->notes + u, sizeof c->notes - u,
-                 "%s  note: geometry entry %d (line %d) reaches beyond the domain: the domain "
+                 "  note: geometry entry %d (%s:%d:%d) reaches beyond the domain: the domain "
                  "clips it\n",
-                 u ? "" : "", i + 1, g->line);
+                 i + 1, g->file ? g->file : c->file, g->line, g->col);
     }
     return 0;
 }

@@ -128,6 +128,7 @@ typedef struct rdsph_case {
     rdsph_face face[6]; /* x-, x+, y-, y+, z-, z+ */
     int nph;
     char phase[RDSPH_MAXPH][RDSPH_NAMELEN];
+    rdsph_pos phase_at[RDSPH_MAXPH]; /* where 'phases' names each */
     int ngeo;
     rdsph_shape *geo;
     int *geo_phase;

@@ -411,6 +411,12 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
                 s->multirate, s->multirate * s->dt, s->multirate * s->dt / s->dt_surf);
     if (c->notes[0]) /* what the case parse noticed (a shape the domain clips) */
         fputs(c->notes, f);
+    for (int p = 0; p < c->nph; p++) /* a phase table shared by a study may mean it */
+        if (!s->sc.nphase[p])
+            fprintf(f,
+                    "  note: phase '%s' (%s:%d:%d) has no particles: neither the geometry nor "
+                    "the background gives it, so what the case says of it is unused\n",
+                    c->phase[p], c->phase_at[p].file, c->phase_at[p].line, c->phase_at[p].col);
     if (isfinite(s->exch_error)) /* the plan's statement of accuracy, not a warning */
         fprintf(f,
                 "  accuracy in time: the exchange's error on Gamma at t = %g is about %.2g at "
