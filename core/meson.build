@@ -66,6 +66,7 @@ core_sources = files(
   'scene/decompose.c',
   'integrate/plan.c',
   'integrate/sim.c',
+  'integrate/advance.c',
   'integrate/initial.c',
   'integrate/estimate.c',
   'integrate/ledger.c',
@@ -87,7 +88,6 @@ core_sources = files(
 )
 
 core_args = [
-  '-DRDSPH_VERSION_STRING="@0@"'.format(meson.project_version()),
   '-DRDSPH_PLUGIN_DIR="@0@"'.format(get_option('prefix') / plugindir),
   '-DRDSPH_PLUGIN_RELDIR="@0@"'.format(plugin_reldir),
   '-DRDSPH_BUILD_ROOT="@0@"'.format(meson.project_build_root()),

@@ -11,13 +11,10 @@
 
 #define RDSPH_ERRLEN 2048
 
-/* Exit codes of the rdsph command (DESIGN: interfaces everyone relies on). */
-enum {
-    RDSPH_OK = 0,
-    RDSPH_EFAIL = 1,    /* internal or I/O failure */
-    RDSPH_EINPUT = 2,   /* bad input: case file, option, plugin */
-    RDSPH_ENUMERIC = 3, /* numerical failure during a run */
-};
+/* The codes (and the rdsph command's exit codes, DESIGN: interfaces
+ * everyone relies on): RDSPH_OK, RDSPH_EFAIL, RDSPH_EINPUT, RDSPH_ENUMERIC,
+ * from the public header. */
+#include <rdsph/rdsph.h>
 
 /* The one error type of rdsph: what went wrong (message), where (file,
  * line, col; line 0 when only the file is known, file "" when not even

@@ -1,1 +1,1 @@
-install_headers('rdsph/model.h', 'rdsph/rdsph.h', subdir : 'rdsph')
+subdir('rdsph')

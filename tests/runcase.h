@@ -53,22 +53,11 @@ static inline int rc_load(rdsph_case *c, rdsph_sim *s, const char *name, const c
     return rc_load_flags(c, s, name, text, sets, nsets, 0);
 }
 
-/* Step to time t, shortening the last step to land on it. */
+/* Step to time t, shortening the last step to land on it (the landing
+ * rule of the run loop and the C API, rdsph_sim_advance_to). */
 static inline int rc_advance(rdsph_sim *s, double t)
 {
-    rdsph_sim_target(s, t);
-    while (s->st.t < t - 1e-12 * t) {
-        double dt = s->dt;
-        if (s->st.t + dt >= t - 1e-9 * dt)
-            dt = t - s->st.t;
-        if (rdsph_sim_step(s, dt)) {
-            printf("# numerical failure: %s\n", s->failmsg);
-            return -1;
-        }
-        if (fabs(s->st.t - t) <= 1e-9 * s->dt)
-            s->st.t = t;
-    }
-    if (rdsph_sim_sync(s)) { /* multirate effects catch up: every field at t */
+    if (rdsph_sim_advance_to(s, t, NULL, NULL)) {
         printf("# numerical failure: %s\n", s->failmsg);
         return -1;
     }

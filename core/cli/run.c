@@ -146,6 +146,95 @@ static void sets_quote(const char *const *sets, int n)
     }
 }
 
+/* What the run loop's step hook keeps between steps. */
+typedef struct loop_hook {
+    rdsph_output *o;
+    rdsph_err *err;
+    rdsph_run_stats *st;
+    FILE *info;
+    int tty, final; /* final: the interval to the last output */
+    double t0, last, last_ckpt, last_dt, lag;
+    double before[RDSPH_MAXSP]; /* surface masses before the final step */
+} loop_hook;
+
+/* Before each step: progress on a terminal, a wall-clock checkpoint, an
+ * interrupt (returns 128 + the signal), and the masses before the final
+ * step (the run's flux over it). */
+static int loop_step(rdsph_sim *s, double dt, int last, void *arg)
+{
+    loop_hook *h = arg;
+    const rdsph_case *c = s->c;
+    const double now = rdsph_wtime();
+    if (h->tty && now - h->last > 0.2) {
+        progress(s, c->t_end, now - h->t0, h->tty, 0);
+        h->last = now;
+    }
+    int ckpt = c->checkpoint_every > 0 && now - h->last_ckpt >= c->checkpoint_every;
+    if (rdsph_par_on(&s->sc.L)) { /* rank 0's clock decides, a signal to any rank stops all */
+        int fl[2] = {interrupted, is_root(s) && ckpt};
+        rdsph_par_agree(&s->sc.L, 0, NULL, 0, fl, 2);
+        interrupted = fl[0], ckpt = fl[1];
+    }
+    if (interrupted) /* also one that came before the first step */
+        return 128 + interrupted;
+    if (ckpt && s->st.step > 0) { /* a state output between the scheduled ones */
+        if (write_state(h->o, s, h->err)) {
+            rdsph_err_print(h->err);
+            return RDSPH_EFAIL;
+        }
+        if (h->info)
+            fprintf(stderr, "  checkpoint: output %d at t = %g (step %ld)\n", h->o->nsteps - 1,
+                    s->st.t, s->st.step);
+        h->last_ckpt = now;
+    }
+    if (last && h->final && h->st) {
+        for (int sp = 0; sp < c->nsp; sp++) {
+            double b;
+            rdsph_sim_mass(s, sp, &b, &h->before[sp], NULL);
+        }
+        /* a Strang-split exchange is half a step behind here: the flux
+         * below spans that half and the final step */
+        for (int i = 0; i < s->plan.n; i++)
+            if (s->plan.e[i].strang && s->plan.e[i].pending > h->lag)
+                h->lag = s->plan.e[i].pending;
+    }
+    h->last_dt = dt;
+    return 0;
+}
+
+/* An interrupt between steps: the state written as a last output and the
+ * command that continues the run; returns 128 + sig. */
+static int interrupted_stop(rdsph_sim *s, rdsph_output *o, const char *outfile, loop_hook *h,
+                            int sig)
+{
+    const rdsph_case *c = s->c;
+    if (h->tty)
+        fputc('\n', stderr);
+    block_signals(1);
+    /* the fields synchronised for the reader, the run's own state
+     * (between multirate steps) kept for a restart */
+    const int wrc = write_state(o, s, h->err);
+    const int written = o->nsteps;
+    rdsph_output_close(o);
+    block_signals(0);
+    if (wrc)
+        rdsph_err_print(h->err);
+    fprintf(stderr, "rdsph: %s at t = %g; %s %s as output %d\n",
+            sig == SIGINT    ? "interrupted"
+            : sig == SIGTERM ? "terminated (SIGTERM)"
+                             : "hung up (SIGHUP)",
+            s->st.t, wrc ? "could not write the state to" : "state written to", outfile,
+            written - 1);
+    if (!wrc)
+        fprintf(stderr, "rdsph: to continue: rdsph run %s%s --restart %s\n", c->file, run_sets,
+                outfile);
+    if (h->st) {
+        h->st->wall = rdsph_wtime() - h->t0;
+        h->st->outputs = written;
+    }
+    return 128 + sig;
+}
+
 /* Step a built simulation to the case's end, writing every output time to
  * outfile (and its XDMF), with progress on a terminal.  Returns 0, the
  * numerical or I/O code, or 128 + the signal when interrupted (SIGINT,
@@ -159,8 +248,6 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     rdsph_err err;
     rdsph_output o;
     FILE *info = quiet ? NULL : stdout;
-    rdsph_lattice *L = &s->sc.L;
-    const int root = is_root(s);
     int rc = 0;
     const double t_open = rdsph_wtime();
     if (resume) { /* continue in outfile from its last complete output */
@@ -184,32 +271,18 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         on_output(s, arg);
     rdsph_run_catch_interrupt();
     rdsph_plugin_guard_install();
-    const int tty = !quiet && isatty(2);
-    const double t0 = rdsph_wtime();
-    double last = t0, last_ckpt = t0, before[RDSPH_MAXSP] = {0}, last_dt = 0, out_s = 0, lag = 0;
+    loop_hook h = {.o = &o, .err = &err, .st = st, .info = info, .tty = !quiet && isatty(2)};
+    h.t0 = h.last = h.last_ckpt = rdsph_wtime();
+    const int tty = h.tty;
+    const double t0 = h.t0;
+    double out_s = 0;
     int next = 0;
     while (next < c->nout && c->tout[next] <= s->st.t + 1e-12 * c->t_end)
         next++;
     while (next < c->nout) {
-        double target = c->tout[next];
-        double dt = s->dt;
-        rdsph_sim_target(s, target);
-        if (s->st.t + dt >= target - 1e-9 * dt)
-            dt = target - s->st.t;
-        const int final = next == c->nout - 1 && s->st.t + dt >= target - 1e-9 * dt;
-        if (final && st) {
-            for (int sp = 0; sp < c->nsp; sp++) {
-                double b;
-                rdsph_sim_mass(s, sp, &b, &before[sp], NULL);
-            }
-            /* a Strang-split exchange is half a step behind here: the
-             * flux below spans that half and the final step */
-            for (int i = 0; i < s->plan.n; i++)
-                if (s->plan.e[i].strang && s->plan.e[i].pending > lag)
-                    lag = s->plan.e[i].pending;
-        }
-        rc = rdsph_sim_step(s, dt);
-        if (rc) {
+        h.final = next == c->nout - 1;
+        rc = rdsph_sim_advance_to(s, c->tout[next], loop_step, &h);
+        if (rc == RDSPH_ENUMERIC) {
             if (tty)
                 fputc('\n', stderr);
             fprintf(stderr, "rdsph: numerical failure: %s\n", s->failmsg);
@@ -217,78 +290,26 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
                     o.nsteps ? o.times[o.nsteps - 1] : 0.0, outfile);
             break;
         }
-        last_dt = dt;
-        if (fabs(s->st.t - target) <= 1e-9 * s->dt) {
-            s->st.t = target;
-            if ((rc = rdsph_sim_sync(s))) {
-                fprintf(stderr, "rdsph: numerical failure: %s\n", s->failmsg);
-                break;
-            }
-            const double tw = rdsph_wtime();
-            rc = output_write(&o, s, &err);
-            out_s += rdsph_wtime() - tw;
-            if (rc) {
-                rdsph_err_print(&err);
-                break;
-            }
-            if (on_output)
-                on_output(s, arg);
-            if (!tty && info)
-                fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1, s->st.t,
-                        s->st.step, rdsph_wtime() - t0);
-            next++;
+        if (rc > 128) /* interrupted between steps */
+            return interrupted_stop(s, &o, outfile, &h, rc - 128);
+        if (rc)
+            break; /* a checkpoint could not be written (printed) */
+        const double tw = rdsph_wtime();
+        rc = output_write(&o, s, &err);
+        out_s += rdsph_wtime() - tw;
+        if (rc) {
+            rdsph_err_print(&err);
+            break;
         }
-        double now = rdsph_wtime();
-        if (tty && now - last > 0.2) {
-            progress(s, c->t_end, now - t0, tty, 0);
-            last = now;
-        }
-        int ckpt = c->checkpoint_every > 0 && now - last_ckpt >= c->checkpoint_every;
-        if (rdsph_par_on(L)) { /* rank 0's clock decides, a signal to any rank stops all */
-            int fl[2] = {interrupted, root && ckpt};
-            rdsph_par_agree(L, 0, NULL, 0, fl, 2);
-            interrupted = fl[0], ckpt = fl[1];
-        }
-        if (ckpt && next < c->nout) { /* a state output between the scheduled ones */
-            if ((rc = write_state(&o, s, &err))) {
-                rdsph_err_print(&err);
-                break;
-            }
-            if (info)
-                fprintf(stderr, "  checkpoint: output %d at t = %g (step %ld)\n", o.nsteps - 1,
-                        s->st.t, s->st.step);
-            last_ckpt = now;
-        }
-        if (interrupted) { /* also one that came before the first step */
-            const int sig = interrupted;
-            if (tty)
-                fputc('\n', stderr);
-            block_signals(1);
-            /* the fields synchronised for the reader, the run's own state
-             * (between multirate steps) kept for a restart */
-            const int wrc = write_state(&o, s, &err);
-            const int written = o.nsteps;
-            rdsph_output_close(&o);
-            block_signals(0);
-            if (wrc)
-                rdsph_err_print(&err);
-            fprintf(stderr, "rdsph: %s at t = %g; %s %s as output %d\n",
-                    sig == SIGINT    ? "interrupted"
-                    : sig == SIGTERM ? "terminated (SIGTERM)"
-                                     : "hung up (SIGHUP)",
-                    s->st.t, wrc ? "could not write the state to" : "state written to", outfile,
-                    written - 1);
-            if (!wrc)
-                fprintf(stderr, "rdsph: to continue: rdsph run %s%s --restart %s\n", c->file,
-                        run_sets, outfile);
-            rc = 128 + sig;
-            if (st) {
-                st->wall = rdsph_wtime() - t0;
-                st->outputs = written;
-            }
-            return rc;
-        }
+        if (on_output)
+            on_output(s, arg);
+        if (!tty && info)
+            fprintf(stderr, "  output %d at t = %g (step %ld, %.1f s)\n", o.nsteps - 1, s->st.t,
+                    s->st.step, rdsph_wtime() - t0);
+        next++;
     }
+    const double last_dt = h.last_dt, lag = h.lag;
+    const double *before = h.before;
     double wall = rdsph_wtime() - t0;
     if (!rc)
         progress(s, c->t_end, wall, tty, 1);

@@ -84,6 +84,7 @@ typedef struct rdsph_sim {
     double ledger_part[2 * RDSPH_LEDGER_N];
     rdsph_fail fail;
     char failmsg[1024]; /* the formatted failure of the last step */
+    void *api;          /* what the C API adds (core/api), or NULL */
 } rdsph_sim;
 
 /* What chemistry converted, as named columns (ledger.c): up to max names
@@ -113,6 +114,16 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s);
 /* Advance one step of size dt.  Returns 0, or RDSPH_ENUMERIC with
  * s->failmsg naming species, particle, time, dt and the effect. */
 int rdsph_sim_step(rdsph_sim *s, double dt);
+
+/* Called before each step of rdsph_sim_advance_to with the dt it takes and
+ * whether it lands on the target; a nonzero return stops there and is
+ * returned (the state as it is, not synchronised). */
+typedef int (*rdsph_step_hook)(rdsph_sim *s, double dt, int last, void *arg);
+/* Step to target (>= the current time), the last step shortened to land
+ * on it, then rdsph_sim_sync (advance.c: the one landing rule).  Returns 0,
+ * RDSPH_ENUMERIC (s->failmsg), RDSPH_EINPUT for a target behind the
+ * current time, or what hook returned. */
+int rdsph_sim_advance_to(rdsph_sim *s, double target, rdsph_step_hook hook, void *arg);
 
 /* The time the caller will next call rdsph_sim_sync at (an output, the
  * end): multirate windows are planned to end there.  Without it a window

@@ -1,0 +1,8 @@
+vparts = meson.project_version().split('.')
+vconf = configuration_data()
+vconf.set('MAJOR', vparts[0])
+vconf.set('MINOR', vparts[1])
+vconf.set('PATCH', vparts[2])
+vconf.set('VERSION', meson.project_version())
+rdsph_version_h = configure_file(input : 'version.h.in', output : 'version.h', configuration : vconf)
+install_headers('model.h', 'rdsph.h', rdsph_version_h, subdir : 'rdsph')
