@@ -67,6 +67,9 @@ core_sources = files(
   'integrate/plan.c',
   'integrate/sim.c',
   'integrate/advance.c',
+  'api/api.c',
+  'api/fields.c',
+  'api/check.c',
   'integrate/initial.c',
   'integrate/estimate.c',
   'integrate/ledger.c',
@@ -102,13 +105,28 @@ if get_option('fuzz')
   core_args += ['-fsanitize=fuzzer-no-link']
 endif
 
-librdsph = library('rdsph', core_sources, version_h,
+# The core is compiled once, into a static library that the tests and
+# tools link (they reach inside it), and made the shared librdsph, which
+# exports only the C API of rdsph/rdsph.h (the version script; SONAME
+# librdsph.so.0) for programs and the Python package.
+librdsph_core = static_library('rdsph_core', core_sources, version_h,
   include_directories : incdir,
   dependencies : deps,
   c_args : core_args,
+  pic : true)
+
+api_map = files('api/rdsph.map')
+librdsph = shared_library('rdsph',
+  link_whole : librdsph_core,
+  dependencies : deps,
+  version : meson.project_version(),
+  soversion : meson.project_version().split('.')[0],
+  link_args : ['-Wl,--version-script=' + meson.current_source_dir() / 'api' / 'rdsph.map'],
+  link_depends : api_map,
   install : true)
 
-rdsph_dep = declare_dependency(link_with : librdsph,
+# what the tests and tools link: the whole core, internal names included
+rdsph_dep = declare_dependency(link_with : librdsph_core,
   include_directories : [incdir, include_directories('.')],
   dependencies : deps)
 

@@ -173,3 +173,11 @@ test('writers-and-restarts', find_program('sh'),
   args : [files('writers_test.sh'), rdsph_exe.full_path(), plugin_build_dir],
   depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env,
   timeout : 180)
+# the C API as a program uses it: linked to the shared librdsph alone
+unit_api = executable('unit_api', 'unit_api.c', link_with : librdsph,
+  include_directories : incdir, c_args : ['-D_POSIX_C_SOURCE=200809L'])
+test('c-api', unit_api, args : [meson.project_source_root() / 'cases', plugin_build_dir],
+  depends : plugin_targets, suite : 'unit', protocol : 'tap', timeout : 120)
+test('c-api-example', find_program('sh'),
+  args : [files('api_example_test.sh'), meson.project_source_root(), meson.project_build_root()],
+  depends : [librdsph], suite : 'unit', protocol : 'tap', timeout : 120)

@@ -184,6 +184,9 @@ int rdsph_sim_mass_balance(const rdsph_sim *s, const char *species, rdsph_specie
  * path append to it; another path closes it and creates that one).
  * rdsph_sim_destroy closes it. */
 int rdsph_sim_write(rdsph_sim *s, const char *path);
+/* Close the output rdsph_sim_write writes (its lock released); a later
+ * write of the same path creates it anew. */
+int rdsph_sim_close_output(rdsph_sim *s);
 /* Continue from the last complete output of path (written by this case,
  * with time and output free to differ); later writes append to it. */
 int rdsph_sim_restart(rdsph_sim *s, const char *path);

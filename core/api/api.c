@@ -1,0 +1,294 @@
+/* api.c — the C API of include/rdsph/rdsph.h over the core: the context
+ * (settings, registered models, the last error), cases and simulations.
+ * The public rdsph_case and rdsph_sim are the core's own structures, opaque
+ * to callers; what the API adds to a simulation (its context, its open
+ * output) hangs off rdsph_sim.api.  Fields, bands, balances and outputs:
+ * fields.c. */
+#include <omp.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api.h"
+
+/* ---- errors ---- */
+
+void rdsph_api_clear(rdsph_context *ctx)
+{
+    if (ctx)
+        ctx->error.code = RDSPH_OK, ctx->error.message[0] = 0;
+}
+
+int rdsph_api_fail(rdsph_context *ctx, const rdsph_err *e)
+{
+    if (ctx) {
+        ctx->error.code = e->code ? e->code : RDSPH_EFAIL;
+        rdsph_err_format(e, "error", ctx->error.message, sizeof ctx->error.message);
+    }
+    return e->code ? e->code : RDSPH_EFAIL;
+}
+
+int rdsph_api_failf(rdsph_context *ctx, int code, const char *fmt, ...)
+{
+    if (ctx) {
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(ctx->error.message, sizeof ctx->error.message, fmt, ap);
+        va_end(ap);
+        ctx->error.code = code;
+    }
+    return code;
+}
+
+/* ---- the context ---- */
+
+rdsph_context *rdsph_context_new(void)
+{
+    return calloc(1, sizeof(rdsph_context));
+}
+
+void rdsph_context_free(rdsph_context *ctx)
+{
+    free(ctx);
+}
+
+const rdsph_error *rdsph_context_error(const rdsph_context *ctx)
+{
+    static const rdsph_error none = {RDSPH_EFAIL, "no context (out of memory?)"};
+    return ctx ? &ctx->error : &none;
+}
+
+int rdsph_context_set_plugin_path(rdsph_context *ctx, const char *dirs)
+{
+    rdsph_api_clear(ctx);
+    if (dirs && strlen(dirs) >= sizeof ctx->reg.path)
+        return rdsph_api_failf(ctx, RDSPH_EINPUT, "the plugin path has %zu characters; at most %zu",
+                               strlen(dirs), sizeof ctx->reg.path - 1);
+    snprintf(ctx->reg.path, sizeof ctx->reg.path, "%s", dirs ? dirs : "");
+    return RDSPH_OK;
+}
+
+int rdsph_context_set_threads(rdsph_context *ctx, int threads)
+{
+    rdsph_api_clear(ctx);
+    if (threads < 0 || threads > 1024)
+        return rdsph_api_failf(ctx, RDSPH_EINPUT, "threads must be 0 to 1024, got %d", threads);
+    ctx->threads = threads;
+    return RDSPH_OK;
+}
+
+int rdsph_context_register_model(rdsph_context *ctx, const rdsph_model *m)
+{
+    rdsph_api_clear(ctx);
+    rdsph_err err;
+    int v2 = 0;
+    if (!m)
+        return rdsph_api_failf(ctx, RDSPH_EINPUT, "rdsph_context_register_model: no descriptor");
+    if (rdsph_plugin_check_descriptor("(a registered model)", m, &v2, &err))
+        return rdsph_api_fail(ctx, &err);
+    for (int k = 0; k < ctx->reg.n; k++)
+        if (!strcmp(ctx->reg.m[k]->name, m->name)) {
+            ctx->reg.m[k] = m; /* registered again: the newer one */
+            return RDSPH_OK;
+        }
+    if (ctx->reg.n == RDSPH_REGISTRY_MAX)
+        return rdsph_api_failf(ctx, RDSPH_EINPUT, "at most %d models may be registered",
+                               RDSPH_REGISTRY_MAX);
+    ctx->reg.m[ctx->reg.n++] = m;
+    return RDSPH_OK;
+}
+
+/* ---- cases ---- */
+
+static int case_open(rdsph_context *ctx, const char *file, const char *text,
+                     const char *const *overrides, int n, rdsph_case **out)
+{
+    rdsph_api_clear(ctx);
+    *out = NULL;
+    if (n < 0 || (n > 0 && !overrides))
+        return rdsph_api_failf(ctx, RDSPH_EINPUT, "%d overrides given without their array", n);
+    rdsph_case *c = calloc(1, sizeof *c);
+    if (!c)
+        return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory");
+    rdsph_err err;
+    rdsph_plugin_registry = &ctx->reg; /* the context's models, while this case loads */
+    const int rc = rdsph_case_load(c, file, text, overrides, n, &err);
+    rdsph_plugin_registry = NULL;
+    if (rc) {
+        rdsph_case_fini(c);
+        free(c);
+        return rdsph_api_fail(ctx, &err);
+    }
+    *out = c;
+    return RDSPH_OK;
+}
+
+int rdsph_case_open(rdsph_context *ctx, const char *path, const char *const *overrides, int n,
+                    rdsph_case **out)
+{
+    if (!path)
+        return rdsph_api_failf(ctx, RDSPH_EINPUT, "rdsph_case_open: no path");
+    return case_open(ctx, path, NULL, overrides, n, out);
+}
+
+int rdsph_case_open_string(rdsph_context *ctx, const char *text, const char *name,
+                           const char *const *overrides, int n, rdsph_case **out)
+{
+    if (!text)
+        return rdsph_api_failf(ctx, RDSPH_EINPUT, "rdsph_case_open_string: no text");
+    return case_open(ctx, name && *name ? name : "(string)", text, overrides, n, out);
+}
+
+void rdsph_case_close(rdsph_case *c)
+{
+    if (!c)
+        return;
+    rdsph_case_fini(c);
+    free(c);
+}
+
+const char *rdsph_case_resolved(const rdsph_case *c)
+{
+    return c->resolved ? c->resolved : "";
+}
+
+int rdsph_case_dimension(const rdsph_case *c)
+{
+    return c->dim;
+}
+
+double rdsph_case_end_time(const rdsph_case *c)
+{
+    return c->t_end;
+}
+
+const double *rdsph_case_output_times(const rdsph_case *c, int *n)
+{
+    *n = c->nout;
+    return c->tout;
+}
+
+int rdsph_case_nspecies(const rdsph_case *c)
+{
+    return c->nsp;
+}
+
+const char *rdsph_case_species(const rdsph_case *c, int i)
+{
+    return i >= 0 && i < c->nsp ? c->sp[i].name : NULL;
+}
+
+int rdsph_case_nphases(const rdsph_case *c)
+{
+    return c->nph;
+}
+
+const char *rdsph_case_phase(const rdsph_case *c, int i)
+{
+    return i >= 0 && i < c->nph ? c->phase[i] : NULL;
+}
+
+int rdsph_case_ninterfaces(const rdsph_case *c)
+{
+    return c->nif;
+}
+
+const char *rdsph_case_interface(const rdsph_case *c, int k)
+{
+    return k >= 0 && k < c->nif ? c->ifc[k].name : NULL;
+}
+
+/* ---- simulations ---- */
+
+int rdsph_sim_create(rdsph_context *ctx, const rdsph_case *c, rdsph_sim **out)
+{
+    rdsph_api_clear(ctx);
+    *out = NULL;
+    rdsph_sim *s = calloc(1, sizeof *s);
+    rdsph_api_sim *a = calloc(1, sizeof *a);
+    if (!s || !a) {
+        free(s), free(a);
+        return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory");
+    }
+    if (ctx->threads || c->threads)
+        omp_set_num_threads(ctx->threads ? ctx->threads : c->threads);
+    rdsph_err err;
+    const int rc = rdsph_sim_init(s, c, 0, &err);
+    if (rc) {
+        rdsph_sim_fini(s);
+        free(s), free(a);
+        return rdsph_api_fail(ctx, &err);
+    }
+    a->ctx = ctx;
+    s->api = a;
+    *out = s;
+    return RDSPH_OK;
+}
+
+void rdsph_sim_destroy(rdsph_sim *s)
+{
+    if (!s)
+        return;
+    rdsph_api_sim *a = s->api;
+    if (a) {
+        rdsph_api_output_close(s);
+        free(a);
+    }
+    rdsph_sim_fini(s);
+    free(s);
+}
+
+char *rdsph_sim_plan(const rdsph_sim *s)
+{
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    if (!f)
+        return NULL;
+    rdsph_sim_print_plan(s, f);
+    fclose(f);
+    return buf;
+}
+
+void rdsph_sim_plan_info(const rdsph_sim *s, rdsph_plan_info *info)
+{
+    memset(info, 0, sizeof *info);
+    info->particles = s->sc.L.nint;
+    info->memory_bytes = rdsph_sim_memory(s->c, s);
+    info->dt = s->dt;
+    info->dt_limit = s->dt_limit ? s->dt_limit : "";
+    info->steps = rdsph_sim_planned_steps(s);
+    char why[256];
+    const double sec = rdsph_estimate(s, info->steps, s->c->nout, why, sizeof why);
+    info->seconds = sec == sec && sec >= 0 ? sec : 0;
+}
+
+int rdsph_sim_advance(rdsph_sim *s, double t)
+{
+    rdsph_context *ctx = s->api ? ((rdsph_api_sim *)s->api)->ctx : NULL;
+    rdsph_api_clear(ctx);
+    s->failmsg[0] = 0;
+    const int rc = rdsph_sim_advance_to(s, t, NULL, NULL);
+    if (rc == RDSPH_EINPUT)
+        snprintf(s->failmsg, sizeof s->failmsg,
+                 "rdsph_sim_advance: t = %g is before the simulation's time %g", t, s->st.t);
+    if (rc)
+        return rdsph_api_failf(ctx, rc, "%s", s->failmsg);
+    return RDSPH_OK;
+}
+
+double rdsph_sim_time(const rdsph_sim *s)
+{
+    return s->st.t;
+}
+
+long rdsph_sim_steps(const rdsph_sim *s)
+{
+    return s->st.step;
+}
+
+const char *rdsph_sim_error(const rdsph_sim *s)
+{
+    return s->failmsg;
+}
