@@ -181,3 +181,7 @@ test('c-api', unit_api, args : [meson.project_source_root() / 'cases', plugin_bu
 test('c-api-example', find_program('sh'),
   args : [files('api_example_test.sh'), meson.project_source_root(), meson.project_build_root()],
   depends : [librdsph], suite : 'unit', protocol : 'tap', timeout : 120)
+test('hostile-outputs', find_program('sh'),
+  args : [files('hostile_outputs_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env,
+  timeout : 120)

@@ -41,6 +41,20 @@ int rdsph_cli_file(const char *cmd, const char *what, const char *path);
 
 #include "../integrate/sim.h"
 
+/* A case file's model, "CASE.yaml:ENTRY" (an interface or a bulk
+ * reaction, a plugin or a mechanism): the case stays loaded while the
+ * model is in use. */
+typedef struct rdsph_cli_case_model {
+    rdsph_case c;
+    int loaded;
+    const double *params;
+} rdsph_cli_case_model;
+/* Whether spec is CASE.yaml:ENTRY (or .yml), the file into file; the
+ * opener of such a model for the battery (u: an rdsph_cli_case_model). */
+int rdsph_cli_case_spec(const char *spec, char *file, size_t len, const char **entry);
+int rdsph_cli_case_model_open(void *u, const char *spec, rdsph_plugin **pl, rdsph_err *err);
+void rdsph_cli_case_model_close(void *u, rdsph_plugin *pl);
+
 /* What a run reports besides its output file. */
 typedef struct rdsph_run_stats {
     double wall;              /* seconds of stepping and writing */
@@ -60,5 +74,15 @@ int rdsph_run_interrupted(void);
 int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int resume, int quiet,
                    rdsph_run_stats *st, void (*on_output)(const rdsph_sim *s, void *arg),
                    void *arg);
+
+/* The run summary's parts (run_report.c): round-off set to zero and Gamma
+ * below its floor; "12.3 s", "4 min 10 s", "2 h 5 min" (a static buffer);
+ * the peak resident memory in MiB; the ranks' shares; where the time went. */
+void rdsph_run_positivity_report(const rdsph_sim *s);
+const char *rdsph_run_fmt_seconds(double t);
+double rdsph_run_peak_mib(void);
+struct rdsph_par;
+void rdsph_run_print_ranks(const struct rdsph_par *par, const rdsph_lattice *L, FILE *f);
+void rdsph_run_time_report(const rdsph_sim *s, double total, const rdsph_run_stats *st);
 
 #endif

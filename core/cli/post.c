@@ -1,129 +1,27 @@
-/* post.c — `rdsph profile` and `rdsph series`: CSV from output files. */
+/* post.c — `rdsph profile` and `rdsph series`: CSV from output files,
+ * read through the checked reader of post_read.c (a file that is not an
+ * rdsph output as docs/output-format.md lays it out is refused with one
+ * line and exit 2; NaN or Inf in a field is data). */
 #include <hdf5.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "../util.h"
 #include "cli.h"
+#include "post.h"
 
-#define RDSPH_LEDGER_MAX_COLUMNS 1024 /* the chemistry's columns (integrate/ledger.c) */
+typedef struct profile_opts {
+    const char *file, *axis, *field;
+    double t, ctr[3], lo, hi;
+    long bins;
+} profile_opts;
 
-/* A vector attribute of n doubles; -1 unless it has exactly n. */
-static int read_attr_vec(hid_t obj, const char *name, double *v, int n)
+static int profile_args(int argc, char **argv, profile_opts *p)
 {
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    if (a < 0)
-        return -1;
-    hid_t sp = H5Aget_space(a);
-    const hssize_t cnt = H5Sget_simple_extent_npoints(sp);
-    H5Sclose(sp);
-    herr_t rc = cnt == n ? H5Aread(a, H5T_NATIVE_DOUBLE, v) : -1;
-    H5Aclose(a);
-    return rc < 0 ? -1 : 0;
-}
-
-static int read_attr_num(hid_t obj, const char *name, double *v)
-{
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    if (a < 0)
-        return -1;
-    herr_t rc = H5Aread(a, H5T_NATIVE_DOUBLE, v);
-    H5Aclose(a);
-    return rc < 0 ? -1 : 0;
-}
-
-/* A string attribute, or an array of strings joined with ',' (the
- * phases and species tables). */
-static char *read_attr_str(hid_t obj, const char *name)
-{
-    hid_t a = H5Aopen(obj, name, H5P_DEFAULT);
-    if (a < 0)
-        return NULL;
-    hid_t t = H5Aget_type(a), sp = H5Aget_space(a);
-    const size_t n = H5Tget_size(t);
-    const hssize_t cnt = H5Sget_simple_extent_npoints(sp);
-    char *raw = cnt > 0 && H5Tget_class(t) == H5T_STRING && !H5Tis_variable_str(t)
-                    ? calloc((size_t)cnt * n + 1, 1)
-                    : NULL;
-    char *s = raw ? calloc((size_t)cnt * (n + 1) + 1, 1) : NULL;
-    if (s && H5Aread(a, t, raw) >= 0) {
-        size_t u = 0;
-        for (hssize_t i = 0; i < cnt; i++) {
-            const char *v = raw + (size_t)i * n;
-            const size_t l = strnlen(v, n);
-            if (i)
-                s[u++] = ',';
-            memcpy(s + u, v, l);
-            u += l;
-        }
-        s[u] = 0;
-    }
-    free(raw);
-    H5Sclose(sp);
-    H5Tclose(t);
-    H5Aclose(a);
-    return s;
-}
-
-static double *read_ds(hid_t f, const char *name, size_t *n)
-{
-    hid_t d = H5Dopen2(f, name, H5P_DEFAULT);
-    if (d < 0)
-        return NULL;
-    hid_t sp = H5Dget_space(d);
-    hssize_t cnt = H5Sget_simple_extent_npoints(sp);
-    double *buf = malloc(sizeof(double) * (size_t)(cnt > 0 ? cnt : 1));
-    if (buf && H5Dread(d, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, buf) < 0) {
-        free(buf);
-        buf = NULL;
-    }
-    H5Sclose(sp);
-    H5Dclose(d);
-    if (n)
-        *n = (size_t)cnt;
-    return buf;
-}
-
-static int nsteps(hid_t f)
-{
-    hid_t g = H5Gopen2(f, "steps", H5P_DEFAULT);
-    if (g < 0)
-        return 0;
-    H5G_info_t info;
-    H5Gget_info(g, &info);
-    H5Gclose(g);
-    return (int)info.nlinks;
-}
-
-static double step_time(hid_t f, int k)
-{
-    char name[64];
-    snprintf(name, sizeof name, "steps/%06d", k);
-    hid_t g = H5Gopen2(f, name, H5P_DEFAULT);
-    double t = NAN;
-    if (g >= 0) {
-        read_attr_num(g, "time", &t);
-        H5Gclose(g);
-    }
-    return t;
-}
-
-static hid_t open_out(const char *path)
-{
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
-    hid_t f = H5Fopen(path, H5F_ACC_RDONLY, H5P_DEFAULT);
-    if (f < 0)
-        fprintf(stderr, "%s: error: cannot open as an rdsph HDF5 output\n", path);
-    return f;
-}
-
-int rdsph_cli_profile(int argc, char **argv)
-{
-    const char *file = NULL, *axis = NULL, *field = NULL;
-    double t = NAN, ctr[3] = {NAN, NAN, NAN}, lo = NAN, hi = NAN, v2[3];
-    long bins = 20;
+    double v2[3];
     static const struct option longopts[] = {
         {"axis", required_argument, NULL, 'a'},   {"field", required_argument, NULL, 'f'},
         {"time", required_argument, NULL, 't'},   {"bins", required_argument, NULL, 'b'},
@@ -134,30 +32,30 @@ int rdsph_cli_profile(int argc, char **argv)
         int m;
         switch (ch) {
         case 'a':
-            axis = optarg;
+            p->axis = optarg;
             break;
         case 'f':
-            field = optarg;
+            p->field = optarg;
             break;
         case 't':
-            if (rdsph_cli_double("profile", "--time", optarg, -HUGE_VAL, HUGE_VAL, &t))
+            if (rdsph_cli_double("profile", "--time", optarg, -HUGE_VAL, HUGE_VAL, &p->t))
                 return RDSPH_EINPUT;
             break;
         case 'b':
-            if (rdsph_cli_long("profile", "--bins", optarg, 1, 100000, &bins))
+            if (rdsph_cli_long("profile", "--bins", optarg, 1, 100000, &p->bins))
                 return RDSPH_EINPUT;
             break;
         case 'c':
             if ((m = rdsph_cli_list("profile", "--center", optarg, ',', 2, 3, v2)) < 0)
                 return RDSPH_EINPUT;
             for (int d = 0; d < m; d++)
-                ctr[d] = v2[d];
+                p->ctr[d] = v2[d];
             break;
         case 'r':
             if (rdsph_cli_list("profile", "--range", optarg, ',', 2, 2, v2) < 0)
                 return RDSPH_EINPUT;
-            lo = v2[0], hi = v2[1];
-            if (!(lo < hi)) {
+            p->lo = v2[0], p->hi = v2[1];
+            if (!(p->lo < p->hi)) {
                 fprintf(stderr,
                         "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n",
                         optarg);
@@ -169,160 +67,224 @@ int rdsph_cli_profile(int argc, char **argv)
         }
     }
     if (optind < argc + 1)
-        file = argv[optind - 1];
+        p->file = argv[optind - 1];
     if (optind + 1 < argc + 1) {
-        fprintf(stderr, "rdsph profile: error: one output file, got '%s' and '%s'\n", file,
+        fprintf(stderr, "rdsph profile: error: one output file, got '%s' and '%s'\n", p->file,
                 argv[optind]);
         return RDSPH_EINPUT;
     }
-    if (!file || !field || (strncmp(field, "C:", 2) && strncmp(field, "G:", 2))) {
+    if (!p->file || !p->field || (strncmp(p->field, "C:", 2) && strncmp(p->field, "G:", 2))) {
         fprintf(stderr, "rdsph profile: error: usage: rdsph profile OUT.h5 --field "
                         "C:SPECIES|G:SPECIES [--axis r|rs|rc|x|y|z] [--time T] [--bins N]\n");
         return RDSPH_EINPUT;
     }
-    if (rdsph_cli_file("profile", "output file", file))
-        return RDSPH_EINPUT;
-    hid_t f = open_out(file);
-    if (f < 0)
-        return RDSPH_EINPUT;
-    int rc = RDSPH_EINPUT;
-    double dim = 2;
-    read_attr_num(f, "dimension", &dim);
-    /* the axis: given, or the output's natural axis (and its centre) */
-    char *natural = axis ? NULL : read_attr_str(f, "natural_axis");
-    static char axis_buf[8];
-    if (!axis) {
-        snprintf(axis_buf, sizeof axis_buf, "%s", natural ? natural : dim == 3 ? "z" : "r");
-        axis = axis_buf;
-        double nc[3];
-        if (natural && isnan(ctr[0]) && H5Aexists(f, "natural_axis_centre") > 0) {
-            hid_t at = H5Aopen(f, "natural_axis_centre", H5P_DEFAULT);
-            if (at >= 0 && H5Aread(at, H5T_NATIVE_DOUBLE, nc) >= 0)
-                ctr[0] = nc[0], ctr[1] = nc[1], ctr[2] = nc[2];
-            if (at >= 0)
-                H5Aclose(at);
-        }
+    return rdsph_cli_file("profile", "output file", p->file) ? RDSPH_EINPUT : 0;
+}
+
+/* Bin the weighted values along coord (weights w > 0, finite values) and
+ * print the CSV. */
+static int profile_print(const out_file *o, const profile_opts *p, int k, int ax,
+                         const double *coord, const double *w, const double *val)
+{
+    double cmin = HUGE_VAL, cmax = -HUGE_VAL;
+    size_t skipped = 0;
+    for (size_t i = 0; i < o->N; i++)
+        if (w[i] > 0 && isfinite(val[i]))
+            cmin = fmin(cmin, coord[i]), cmax = fmax(cmax, coord[i]);
+        else if (w[i] > 0)
+            skipped++;
+    if (!isnan(p->lo))
+        cmin = p->lo, cmax = p->hi;
+    if (!(cmax > cmin))
+        cmax = cmin + 1;
+    double *sw = calloc((size_t)p->bins, sizeof(double)),
+           *sv = calloc((size_t)p->bins, sizeof(double));
+    if (!sw || !sv) {
+        free(sw), free(sv);
+        return rdsph_post_bad(o, "out of memory for %ld bins", p->bins);
     }
-    free(natural);
-    /* r: in the x-y plane in 2D; in 3D the spherical radius (rs; say rc for
-     * the distance from the z axis) */
-    const int ax = !strcmp(axis, "x")    ? 0
-                   : !strcmp(axis, "y")  ? 1
-                   : !strcmp(axis, "z")  ? 2
-                   : !strcmp(axis, "rc") ? 3
-                   : !strcmp(axis, "rs") ? 4
-                   : !strcmp(axis, "r")  ? (dim == 3 ? 4 : 3)
-                                         : -1;
+    const double width = (cmax - cmin) / (double)p->bins;
+    for (size_t i = 0; i < o->N; i++) {
+        if (!(w[i] > 0) || !isfinite(val[i]))
+            continue;
+        long b = (long)floor((coord[i] - cmin) / width);
+        if (b == p->bins && coord[i] <= cmax)
+            b = p->bins - 1;
+        if (b < 0 || b >= p->bins)
+            continue;
+        sw[b] += w[i];
+        sv[b] += w[i] * val[i];
+    }
+    const char *const what[] = {"x", "y", "z",
+                                o->dim == 3 ? "rc: distance from the z axis through the centre"
+                                            : "r: distance from the centre",
+                                "rs: distance from the centre (spherical radius)"};
+    char note[96] = "";
+    if (skipped)
+        snprintf(note, sizeof note, "; %zu particles NaN or Inf, left out", skipped);
+    printf("# %s at t = %.9g (output %d); axis %s, centre (%g, %g, %g)%s\n%s,%s\n", o->path,
+           o->time[k], atoi(o->step[k]), what[ax], p->ctr[0], p->ctr[1], p->ctr[2], note, p->axis,
+           p->field);
+    for (long b = 0; b < p->bins; b++)
+        if (sw[b] > 0)
+            printf("%.9g,%.12g\n", cmin + (b + 0.5) * width, sv[b] / sw[b]);
+    free(sw), free(sv);
+    return 0;
+}
+
+/* The axis: x, y, z 0-2; 3 the distance from the centre in the x-y plane
+ * (r in 2D, rc); 4 the spherical radius (rs, r in 3D); -1. */
+static int axis_index(const char *axis, int dim)
+{
+    return !strcmp(axis, "x")    ? 0
+           : !strcmp(axis, "y")  ? 1
+           : !strcmp(axis, "z")  ? 2
+           : !strcmp(axis, "rc") ? 3
+           : !strcmp(axis, "rs") ? 4
+           : !strcmp(axis, "r")  ? (dim == 3 ? 4 : 3)
+                                 : -1;
+}
+
+/* The field's values and weights at output k: C by solubility, G by area. */
+static int profile_data(const out_file *o, const char *field, int k, double **val, double **w)
+{
+    const char *sp = field + 2;
+    const int s = rdsph_post_species_index(o, sp);
+    int absent = 0;
+    char list[600];
+    *val = s >= 0 ? rdsph_post_field(o, k, field[0], sp, &absent) : NULL;
+    if (!*val && (s < 0 || absent))
+        return rdsph_post_bad(o,
+                              "no field %s in output %d (species: %s; G exists only for species on "
+                              "an interface)",
+                              field, atoi(o->step[k]),
+                              rdsph_post_species_list(o, list, sizeof list));
+    if (!*val)
+        return -1;
+    if (field[0] == 'G' && !o->area[s])
+        return rdsph_post_bad(o, "no dataset particles/surface_area/%s (G:%s is weighted by it)",
+                              sp, sp);
+    *w = malloc(sizeof(double) * o->N);
+    for (size_t i = 0; *w && i < o->N; i++)
+        (*w)[i] = field[0] == 'G' ? o->area[s][i]
+                                  : o->soluble[(size_t)s * (size_t)o->P + (size_t)o->phase[i]];
+    return *w ? 0 : rdsph_post_bad(o, "out of memory");
+}
+
+int rdsph_cli_profile(int argc, char **argv)
+{
+    profile_opts p = {NULL, NULL, NULL, NAN, {NAN, NAN, NAN}, NAN, NAN, 20};
+    int rc = profile_args(argc, argv, &p);
+    if (rc)
+        return rc;
+    out_file o;
+    if (rdsph_post_open(&o, "profile", p.file))
+        return RDSPH_EINPUT;
+    /* the axis: given, or the output's natural axis (and its centre) */
+    if (!p.axis) {
+        p.axis = o.axis[0] ? o.axis : o.dim == 3 ? "z" : "r";
+        if (o.axis[0] && o.has_centre && isnan(p.ctr[0]))
+            memcpy(p.ctr, o.centre, sizeof p.ctr);
+    }
+    const int ax = axis_index(p.axis, o.dim);
     if (ax < 0) {
         fprintf(
             stderr,
             "rdsph profile: error: --axis takes r, rs, rc, x, y or z, got '%s' (r: the distance "
             "from --center in 2D, the spherical radius in 3D; rc: from the z axis)\n",
-            axis);
-        H5Fclose(f);
+            p.axis);
+        rdsph_post_close(&o);
         return RDSPH_EINPUT;
     }
-    int ns = nsteps(f), k = ns - 1;
-    if (ns == 0) {
-        fprintf(stderr, "%s: error: no outputs in the file\n", file);
-        H5Fclose(f);
+    if (o.ns == 0) {
+        rdsph_post_bad(&o, "no outputs in the file (expected steps/000000 at least)");
+        rdsph_post_close(&o);
         return RDSPH_EINPUT;
     }
-    if (!isnan(t)) {
-        double best = HUGE_VAL;
-        for (int q = 0; q < ns; q++) {
-            double d = fabs(step_time(f, q) - t);
-            if (d < best)
-                best = d, k = q;
+    int k = o.ns - 1; /* the last output, or the one nearest --time */
+    for (int q = 0; !isnan(p.t) && q < o.ns; q++)
+        if (q == 0 || fabs(o.time[q] - p.t) < fabs(o.time[k] - p.t))
+            k = q;
+    double *val = NULL, *w = NULL, *coord = malloc(sizeof(double) * o.N);
+    rc = RDSPH_EINPUT;
+    if (coord && !profile_data(&o, p.field, k, &val, &w)) {
+        if (isnan(p.ctr[0])) { /* default centre: middle of the particle cloud */
+            for (int d = 0; d < 3; d++) {
+                double mn = HUGE_VAL, mx = -HUGE_VAL;
+                for (size_t i = 0; i < o.N; i++)
+                    mn = fmin(mn, o.pos[3 * i + d]), mx = fmax(mx, o.pos[3 * i + d]);
+                p.ctr[d] = 0.5 * (mn + mx);
+            }
         }
-    }
-    const char *sp = field + 2;
-    size_t n = 0, nw;
-    double *pos = read_ds(f, "particles/position", &n);
-    double *ph = read_ds(f, "particles/phase", NULL);
-    char name[512];
-    snprintf(name, sizeof name, "steps/%06d/%c/%s", k, field[0], sp);
-    double *val = read_ds(f, name, NULL);
-    double *wgt = NULL, *sol = NULL;
-    if (field[0] == 'G') {
-        snprintf(name, sizeof name, "particles/surface_area/%s", sp);
-        wgt = read_ds(f, name, &nw);
-    } else {
-        snprintf(name, sizeof name, "species/%s/soluble", sp);
-        sol = read_ds(f, name, &nw);
-    }
-    if (!pos || !ph || !val || (!wgt && !sol)) {
-        char *spl = read_attr_str(f, "species");
-        fprintf(stderr,
-                "%s: error: no field %s in output %d (species: %s; G exists only for "
-                "species on an interface)\n",
-                file, field, k, spl ? spl : "?");
-        free(spl);
-        goto out;
-    }
-    n /= 3;
-    if (isnan(ctr[0])) { /* default centre: middle of the particle cloud */
-        double mn[3] = {HUGE_VAL, HUGE_VAL, HUGE_VAL}, mx[3] = {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
-        for (size_t i = 0; i < n; i++)
-            for (int d = 0; d < 3; d++)
-                mn[d] = fmin(mn[d], pos[3 * i + d]), mx[d] = fmax(mx[d], pos[3 * i + d]);
-        for (int d = 0; d < 3; d++)
-            ctr[d] = 0.5 * (mn[d] + mx[d]);
-    }
-    if (isnan(ctr[2]))
-        ctr[2] = 0;
-    double *coord = malloc(sizeof(double) * n), *w = malloc(sizeof(double) * n);
-    if (!coord || !w) {
-        free(coord), free(w);
-        goto out;
-    }
-    double cmin = HUGE_VAL, cmax = -HUGE_VAL;
-    for (size_t i = 0; i < n; i++) {
-        const double *x = pos + 3 * i;
-        coord[i] =
-            ax < 3    ? x[ax]
-            : ax == 3 ? hypot(x[0] - ctr[0], x[1] - ctr[1])
-                      : sqrt((x[0] - ctr[0]) * (x[0] - ctr[0]) + (x[1] - ctr[1]) * (x[1] - ctr[1]) +
-                             (x[2] - ctr[2]) * (x[2] - ctr[2]));
-        w[i] = wgt ? wgt[i] : sol[(int)ph[i]];
-        if (w[i] > 0)
-            cmin = fmin(cmin, coord[i]), cmax = fmax(cmax, coord[i]);
-    }
-    if (!isnan(lo))
-        cmin = lo, cmax = hi;
-    if (!(cmax > cmin)) {
-        cmax = cmin + 1;
-    }
-    double *sw = calloc((size_t)bins, sizeof(double)), *sv = calloc((size_t)bins, sizeof(double));
-    if (sw && sv) {
-        double width = (cmax - cmin) / (double)bins;
-        for (size_t i = 0; i < n; i++) {
-            if (!(w[i] > 0))
-                continue;
-            long b = (long)floor((coord[i] - cmin) / width);
-            if (b == bins && coord[i] <= cmax)
-                b = bins - 1;
-            if (b < 0 || b >= bins)
-                continue;
-            sw[b] += w[i];
-            sv[b] += w[i] * val[i];
+        if (isnan(p.ctr[2]))
+            p.ctr[2] = 0;
+        for (size_t i = 0; i < o.N; i++) {
+            const double *x = o.pos + 3 * i, *c = p.ctr;
+            coord[i] = ax < 3 ? x[ax]
+                       : ax == 3
+                           ? hypot(x[0] - c[0], x[1] - c[1])
+                           : sqrt((x[0] - c[0]) * (x[0] - c[0]) + (x[1] - c[1]) * (x[1] - c[1]) +
+                                  (x[2] - c[2]) * (x[2] - c[2]));
         }
-        const char *const what[] = {"x", "y", "z",
-                                    dim == 3 ? "rc: distance from the z axis through the centre"
-                                             : "r: distance from the centre",
-                                    "rs: distance from the centre (spherical radius)"};
-        printf("# %s at t = %.9g (output %d); axis %s, centre (%g, %g, %g)\n%s,%s\n", file,
-               step_time(f, k), k, what[ax], ctr[0], ctr[1], ctr[2], axis, field);
-        for (long b = 0; b < bins; b++)
-            if (sw[b] > 0)
-                printf("%.9g,%.12g\n", cmin + (b + 0.5) * width, sv[b] / sw[b]);
-        rc = 0;
+        rc = profile_print(&o, &p, k, ax, coord, w, val) ? RDSPH_EINPUT : 0;
     }
-    free(sw), free(sv), free(coord), free(w);
-out:
-    free(pos), free(ph), free(val), free(wgt), free(sol);
-    H5Fclose(f);
+    free(val), free(w), free(coord);
+    rdsph_post_close(&o);
     return rc;
+}
+
+/* Output k's row from column 0 of row: per species bulk mass (C by the
+ * particles' volumes; NaN without C), surface mass and mean Gamma, then
+ * the chemistry's books and whether the output has them (1 or 0). */
+static int series_row(const out_file *o, int k, int nchem, double *row)
+{
+    for (int s = 0; s < o->S; s++) {
+        int absent = 0, mabsent = 0;
+        double *C = rdsph_post_field(o, k, 'C', o->species[s], &absent);
+        double *m = C || absent ? rdsph_post_field(o, k, 'm', o->species[s], &mabsent) : NULL;
+        if ((!C && !absent) || (!m && !mabsent)) {
+            free(C), free(m);
+            return -1;
+        }
+        double bulk = 0, ms = 0, as = 0; /* bulk in units of V; cut cells by their volumes */
+        for (size_t i = 0; C && i < o->N; i++)
+            bulk += o->vol[s] ? C[i] * o->vol[s][i] / o->V : C[i];
+        for (size_t i = 0; m && i < o->N; i++)
+            ms += m[i], as += o->area[s] ? o->area[s][i] : 0;
+        row[3 * s] = C ? bulk * o->V : NAN;
+        row[3 * s + 1] = ms, row[3 * s + 2] = as > 0 ? ms / as : 0.0;
+        free(C), free(m);
+    }
+    if (nchem == 0)
+        return 0;
+    double *chem = row + 3 * o->S;
+    char path[16];
+    snprintf(path, sizeof path, "steps/%s", o->step[k]);
+    hid_t g = H5Gopen2(o->f, path, H5P_DEFAULT);
+    const int rc = rdsph_post_attr_nums(o, g, path, "chemistry", nchem, 0, 0, chem);
+    chem[nchem] = rc == 0;
+    H5Gclose(g);
+    return rc < 0 ? -1 : 0;
+}
+
+static void series_print(const out_file *o, char **cols, int nchem, const double *rows)
+{
+    const size_t width = 3 * (size_t)o->S + (size_t)nchem + 1;
+    printf("time");
+    for (int s = 0; s < o->S; s++)
+        printf(",bulk:%s,surface:%s,meanG:%s", o->species[s], o->species[s], o->species[s]);
+    for (int q = 0; q < nchem; q++)
+        printf(",%s", cols[q]);
+    printf("\n");
+    for (int k = 0; k < o->ns; k++) {
+        const double *r = rows + (size_t)k * width;
+        printf("%.12g", o->time[k]);
+        for (size_t c = 0; c < 3 * (size_t)o->S; c++)
+            printf(",%.15g", r[c]);
+        for (size_t c = 3 * (size_t)o->S; c + 1 < width; c++)
+            printf(r[width - 1] != 0 ? ",%.15g" : ",", r[c]);
+        printf("\n");
+    }
 }
 
 int rdsph_cli_series(int argc, char **argv)
@@ -337,81 +299,25 @@ int rdsph_cli_series(int argc, char **argv)
     }
     if (rdsph_cli_file("series", "output file", argv[0]))
         return RDSPH_EINPUT;
-    hid_t f = open_out(argv[0]);
-    if (f < 0)
+    out_file o;
+    if (rdsph_post_open(&o, "series", argv[0]))
         return RDSPH_EINPUT;
-    char *species = read_attr_str(f, "species");
-    if (!species) {
-        fprintf(stderr,
-                "%s: error: not an rdsph output: it has no 'species' attribute (an rdsph "
-                "output lists its species there)\n",
-                argv[0]);
-        H5Fclose(f);
-        return RDSPH_EINPUT;
-    }
-    double V = 1;
-    read_attr_num(f, "volume", &V);
-    int ns = nsteps(f);
-    char *names[64];
-    int nsp = 0;
-    for (char *save = NULL, *tok = strtok_r(species, ",", &save); tok && nsp < 64;
-         tok = strtok_r(NULL, ",", &save))
-        names[nsp++] = tok;
     /* the chemistry's columns (uptake, release, conversion per interface,
      * production per reaction: docs/output-format.md), where there are any */
-    char *chem =
-        H5Aexists(f, "chemistry_columns") > 0 ? read_attr_str(f, "chemistry_columns") : NULL;
-    int nchem = 0;
-    printf("time");
-    for (int s = 0; s < nsp; s++)
-        printf(",bulk:%s,surface:%s,meanG:%s", names[s], names[s], names[s]);
-    for (char *save = NULL, *tok = chem ? strtok_r(chem, ",", &save) : NULL; tok;
-         tok = strtok_r(NULL, ",", &save), nchem++)
-        printf(",%s", tok);
-    printf("\n");
-    for (int k = 0; k < ns; k++) {
-        printf("%.12g", step_time(f, k));
-        for (int s = 0; s < nsp; s++) {
-            char name[512];
-            size_t n = 0;
-            snprintf(name, sizeof name, "steps/%06d/C/%s", k, names[s]);
-            double *C = read_ds(f, name, &n);
-            snprintf(name, sizeof name, "particles/volume/%s", names[s]);
-            double *vol = H5Lexists(f, "particles/volume", H5P_DEFAULT) > 0 &&
-                                  H5Lexists(f, name, H5P_DEFAULT) > 0
-                              ? read_ds(f, name, NULL)
-                              : NULL;
-            double bulk = 0; /* in units of V; cut cells by their volumes */
-            for (size_t i = 0; C && i < n; i++)
-                bulk += vol ? C[i] * vol[i] / V : C[i];
-            free(vol);
-            snprintf(name, sizeof name, "steps/%06d/m/%s", k, names[s]);
-            double *m = read_ds(f, name, &n);
-            snprintf(name, sizeof name, "particles/surface_area/%s", names[s]);
-            double *A = read_ds(f, name, NULL);
-            double ms = 0, as = 0;
-            for (size_t i = 0; m && A && i < n; i++)
-                ms += m[i], as += A[i];
-            printf(",%.15g,%.15g,%.15g", C ? bulk * V : NAN, ms, as > 0 ? ms / as : 0.0);
-            free(C), free(m), free(A);
-        }
-        if (nchem > 0) {
-            char name[64];
-            double v[RDSPH_LEDGER_MAX_COLUMNS];
-            snprintf(name, sizeof name, "steps/%06d", k);
-            hid_t g = H5Gopen2(f, name, H5P_DEFAULT);
-            const int have = g >= 0 && H5Aexists(g, "chemistry") > 0 &&
-                             nchem <= RDSPH_LEDGER_MAX_COLUMNS &&
-                             read_attr_vec(g, "chemistry", v, nchem) == 0;
-            for (int q = 0; q < nchem; q++)
-                printf(have ? ",%.15g" : ",", v[q]);
-            if (g >= 0)
-                H5Gclose(g);
-        }
-        printf("\n");
-    }
-    free(chem);
-    free(species);
-    H5Fclose(f);
-    return 0;
+    int nchem = 0, rc = 0;
+    char **cols = rdsph_post_attr_names(&o, "chemistry_columns", 1, 0, &nchem);
+    const size_t width = 3 * (size_t)o.S + (size_t)(nchem > 0 ? nchem : 0) + 1;
+    double *rows = rdsph_xcalloc((size_t)o.ns * width + 1, sizeof *rows);
+    if (nchem < 0)
+        rc = -1;
+    else if (!rows)
+        rc = rdsph_post_bad(&o, "out of memory for %d outputs of %zu columns", o.ns, width);
+    /* every row computed (every field checked) before the CSV is printed */
+    for (int k = 0; !rc && k < o.ns; k++)
+        rc = series_row(&o, k, nchem, rows + (size_t)k * width);
+    if (!rc)
+        series_print(&o, cols, nchem, rows);
+    free(rows), free(cols);
+    rdsph_post_close(&o);
+    return rc ? RDSPH_EINPUT : 0;
 }

@@ -1,0 +1,137 @@
+/* run_report.c — the closing lines of `rdsph run`: positivity, where the
+ * time went, the peak memory, the ranks' shares (run.c prints the rest). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "../case/case.h"
+#include "../integrate/sim.h"
+#include "cli.h"
+
+/* Round-off below zero set to zero (C: booked, the balance takes it off;
+ * Gamma: the eq. (11) value the model reads), and Gamma below its floor. */
+void rdsph_run_positivity_report(const rdsph_sim *s)
+{
+    const rdsph_case *c = s->c;
+    for (int sp = 0; sp < c->nsp; sp++) {
+        const double n = s->ledger[RDSPH_LEDGER_NCLIP(sp)];
+        if (n > 0)
+            printf("  positivity: %s below zero by round-off at %.0f particle-steps, set to zero "
+                   "(floor %.3g; %.3g of mass added, booked as clipped:%s)\n",
+                   c->sp[sp].name, n, s->sc.cmin[sp], s->ledger[RDSPH_LEDGER_CLIP(sp)],
+                   c->sp[sp].name);
+    }
+    if (s->ctx.g_zeroed)
+        printf("  positivity: Gamma below zero by round-off at %ld particle-steps, set to zero\n",
+               s->ctx.g_zeroed);
+    if (s->ctx.g_below) {
+        double x[3] = {0, 0, 0};
+        rdsph_lat_pos(&s->sc.L, (size_t)s->ctx.g_worst_i, x);
+        const int k = s->ctx.g_worst_k;
+        printf("  positivity: Gamma below its floor at %ld particle-steps (the surface operator's "
+               "undershoot ahead of a front, docs/method.md); lowest %.3g (%.2g of its scale) of "
+               "%s on '%s' at x = (%g, %g, %g), t = %g\n",
+               s->ctx.g_below, s->ctx.g_worst, s->ctx.g_worst_rel,
+               c->sp[c->ifc[k].slot_species[s->ctx.g_worst_a]].name, c->ifc[k].name, x[0], x[1],
+               c->dim == 3 ? x[2] : 0.0, s->ctx.g_worst_t);
+    }
+}
+
+const char *rdsph_run_fmt_seconds(double t)
+{
+    static char b[64];
+    if (t < 120)
+        snprintf(b, sizeof b, "%.3g s", t);
+    else if (t < 7200)
+        snprintf(b, sizeof b, "%.0f min %.0f s", floor(t / 60), fmod(t, 60));
+    else
+        snprintf(b, sizeof b, "%.0f h %.0f min", floor(t / 3600), fmod(t, 3600) / 60);
+    return b;
+}
+
+/* Peak resident set size of this process in MiB (VmHWM), or 0. */
+double rdsph_run_peak_mib(void)
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = 0;
+    while (f && fgets(line, sizeof line, f))
+        if (sscanf(line, "VmHWM: %lf kB", &kb) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return kb / 1024;
+}
+
+/* The decomposition, for the plan: one line a rank. */
+void rdsph_run_print_ranks(const rdsph_par *par, const rdsph_lattice *L, FILE *f)
+{
+    double total = 0;
+    for (int r = 0; r < par->size; r++)
+        total += par->weight[r];
+    fprintf(f,
+            "  distributed: %d ranks, slabs along %c (boundaries on multiples of %d planes, "
+            "balancing particles + 6 x band particles; halo %d planes):\n",
+            par->size, "xyz"[par->axis], RDSPH_PAR_PLANES, RDSPH_PAR_HALO);
+    for (int r = 0; r < par->size; r++) {
+        const int a = par->lo[r] > L->g[par->axis] ? par->lo[r] : L->g[par->axis];
+        const int b = par->lo[r + 1] < L->g[par->axis] + L->n[par->axis]
+                          ? par->lo[r + 1]
+                          : L->g[par->axis] + L->n[par->axis];
+        fprintf(f, "    rank %d: planes %d-%d of %d, load %.1f %%\n", r, a - L->g[par->axis],
+                b - 1 - L->g[par->axis], L->n[par->axis], 100 * par->weight[r] / total);
+    }
+}
+
+static double secs(const rdsph_effect *e, int setup)
+{
+    return setup ? e->setup_seconds : e->seconds;
+}
+
+/* Effects with time in it (setup: their set-up's, else their steps'),
+ * largest first, into order; their sum. */
+static double by_time(const rdsph_plan *p, int setup, int *order, int *n)
+{
+    double sum = 0;
+    *n = 0;
+    for (int i = 0; i < p->n; i++)
+        if (secs(&p->e[i], setup) > 0 && (setup || p->e[i].type->apply))
+            order[(*n)++] = i, sum += secs(&p->e[i], setup);
+    for (int a = 1; a < *n; a++)
+        for (int b = a; b > 0 && secs(&p->e[order[b]], setup) > secs(&p->e[order[b - 1]], setup);
+             b--) {
+            const int t = order[b];
+            order[b] = order[b - 1], order[b - 1] = t;
+        }
+    return sum;
+}
+
+/* Where the run's time went: the set-up (each effect's state and dt limit,
+ * then the scene and the rest), each stepped effect, the outputs (and what
+ * is left: the loop, halos, checks), largest first; an effect's set-up
+ * under 0.005 s is not named. */
+void rdsph_run_time_report(const rdsph_sim *s, double total, const rdsph_run_stats *st)
+{
+    const rdsph_plan *p = &s->plan;
+    int order[RDSPH_PLAN_MAX], n = 0;
+    char name[160];
+    /* the file's creation and the first output are the outputs' */
+    const double setup = total - st->wall - st->open_seconds;
+    const double built = by_time(p, 1, order, &n);
+    printf("  time: set-up %.2f s (", setup);
+    for (int k = 0; k < n && p->e[order[k]].setup_seconds >= 0.005; k++) {
+        rdsph_plan_label(p, order[k], &s->sc, name, sizeof name);
+        printf("%s %.2f, ", name, p->e[order[k]].setup_seconds);
+    }
+    printf("the scene and the rest %.2f), ", setup - built > 0 ? setup - built : 0.0);
+    const double stepped = by_time(p, 0, order, &n),
+                 other = st->wall - stepped - st->output_seconds;
+    printf("stepping %.2f s (", stepped);
+    for (int k = 0; k < n; k++) {
+        rdsph_plan_label(p, order[k], &s->sc, name, sizeof name);
+        printf("%s%s %.2f", k ? ", " : "", name, p->e[order[k]].seconds);
+    }
+    printf("), outputs %.2f s (the file's creation and the first %.2f), the rest %.2f s\n",
+           st->open_seconds + st->output_seconds, st->open_seconds, other > 0 ? other : 0.0);
+}
