@@ -185,3 +185,12 @@ test('hostile-outputs', find_program('sh'),
   args : [files('hostile_outputs_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
   depends : plugin_targets + [rdsph_exe], suite : 'input', protocol : 'tap', env : test_env,
   timeout : 120)
+# the Python package over the C API, with Debian's python3
+py_env = environment()
+py_env.set('PYTHONPATH', meson.project_source_root() / 'tools' / 'python')
+py_env.set('RDSPH_LIBRARY', librdsph.full_path())
+py_env.set('RDSPH_PLUGIN_PATH', plugin_build_dir)
+test('python-api', find_program('/usr/bin/python3', required : false),
+  args : [files('python_api_test.py'), meson.project_source_root() / 'cases', plugin_build_dir],
+  depends : [librdsph, rdsph_exe] + plugin_targets, suite : 'unit', protocol : 'tap',
+  env : py_env, timeout : 180)

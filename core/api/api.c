@@ -50,7 +50,73 @@ rdsph_context *rdsph_context_new(void)
 
 void rdsph_context_free(rdsph_context *ctx)
 {
+    if (!ctx)
+        return;
+    for (int g = 0; g < RDSPH_API_GEOMETRIES; g++)
+        if (ctx->geo[g].owner) {
+            rdsph_shared_fini(&ctx->geo[g].sh);
+            rdsph_case_fini(ctx->geo[g].owner);
+            free(ctx->geo[g].owner);
+        }
     free(ctx);
+}
+
+int rdsph_context_share_geometry(rdsph_context *ctx, int on)
+{
+    rdsph_api_clear(ctx);
+    ctx->share = on != 0;
+    return RDSPH_OK;
+}
+
+long rdsph_context_geometry_builds(const rdsph_context *ctx)
+{
+    long n = 0;
+    for (int g = 0; g < RDSPH_API_GEOMETRIES; g++)
+        if (ctx->geo[g].owner)
+            n += ctx->geo[g].sh.geometry_builds;
+    return n;
+}
+
+/* The context's geometry of c, built on first use from the context's own
+ * copy of c (the lattice, geometry and bands outlive the caller's case);
+ * NULL with err set on failure, or when every slot holds another. */
+static rdsph_shared *geometry_of(rdsph_context *ctx, const rdsph_case *c, rdsph_err *err)
+{
+    int g = 0;
+    while (g < RDSPH_API_GEOMETRIES && ctx->geo[g].owner &&
+           strcmp(ctx->geo[g].owner->geometry_key, c->geometry_key))
+        g++;
+    if (g == RDSPH_API_GEOMETRIES) {
+        rdsph_err_set(err, RDSPH_EINPUT,
+                      "the context already holds %d geometries: share_geometry keeps at most "
+                      "that many (use another context)",
+                      RDSPH_API_GEOMETRIES);
+        return NULL;
+    }
+    if (ctx->geo[g].owner)
+        return &ctx->geo[g].sh;
+    rdsph_case *own = calloc(1, sizeof *own);
+    if (!own) {
+        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        return NULL;
+    }
+    rdsph_plugin_registry = &ctx->reg;
+    int rc = rdsph_case_load(own, c->file, c->resolved, NULL, 0, err);
+    rdsph_plugin_registry = NULL;
+    rdsph_sim first;
+    if (!rc) { /* building a simulation of it fills the cache */
+        rc = rdsph_sim_init_shared(&first, own, 0, &ctx->geo[g].sh, err);
+        rdsph_sim_fini(&first);
+    }
+    if (rc) {
+        rdsph_shared_fini(&ctx->geo[g].sh);
+        memset(&ctx->geo[g].sh, 0, sizeof ctx->geo[g].sh);
+        rdsph_case_fini(own);
+        free(own);
+        return NULL;
+    }
+    ctx->geo[g].owner = own;
+    return &ctx->geo[g].sh;
 }
 
 const rdsph_error *rdsph_context_error(const rdsph_context *ctx)
@@ -214,7 +280,10 @@ int rdsph_sim_create(rdsph_context *ctx, const rdsph_case *c, rdsph_sim **out)
     if (ctx->threads || c->threads)
         omp_set_num_threads(ctx->threads ? ctx->threads : c->threads);
     rdsph_err err;
-    const int rc = rdsph_sim_init(s, c, 0, &err);
+    rdsph_shared *sh = ctx->share ? geometry_of(ctx, c, &err) : NULL;
+    const int rc = ctx->share && !sh ? err.code
+                   : sh              ? rdsph_sim_init_shared(s, c, 0, sh, &err)
+                                     : rdsph_sim_init(s, c, 0, &err);
     if (rc) {
         rdsph_sim_fini(s);
         free(s), free(a);

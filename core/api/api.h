@@ -10,10 +10,16 @@
 #include "../io/output.h"
 #include "../plugin/plugin.h"
 
+#define RDSPH_API_GEOMETRIES 8
 struct rdsph_context {
     rdsph_error error;  /* the last call's */
     rdsph_registry reg; /* registered models and the plugin path */
     int threads;
+    int share; /* simulations borrow their geometry from geo[] */
+    struct {
+        rdsph_case *owner; /* the context's own copy of the case that built it */
+        rdsph_shared sh;
+    } geo[RDSPH_API_GEOMETRIES];
 };
 
 /* What the API adds to a simulation (rdsph_sim.api). */

@@ -120,9 +120,22 @@ int rdsph_sim_refresh(rdsph_sim *s)
             rdsph_band_average(s->sc.band[k], &s->sc.L, rdsph_scene_slots(&s->sc, k), s->st.m[k],
                                s->st.G[k]))
             return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory");
-    for (int sp = 0; sp < s->c->nsp; sp++)
-        if (!s->c->sp[sp].surface_only && rdsph_sim_check_bulk(s, sp, &err))
-            return rdsph_api_fail(ctx, &err);
+    const rdsph_lattice *L = &s->sc.L;
+    for (int sp = 0; sp < s->c->nsp; sp++) {
+        const double *C = s->st.C[sp], lo = s->sc.cmin[sp];
+        for (size_t i = 0; C && !s->c->sp[sp].surface_only && i < L->np; i++) {
+            double x[3];
+            if (rdsph_lat_pos(L, i, x) || !s->c->sp[sp].soluble[L->phase[i]] ||
+                (isfinite(C[i]) && C[i] >= lo))
+                continue;
+            return rdsph_api_failf(ctx, RDSPH_EINPUT,
+                                   "rdsph_sim_refresh: species '%s' is %g at particle %zu, x = "
+                                   "(%g, %g, %g): the fields must be finite and >= %g (its "
+                                   "floor)",
+                                   s->c->sp[sp].name, C[i], i, x[0], x[1], x[2], lo);
+        }
+    }
+    (void)err;
     return RDSPH_OK;
 }
 

@@ -60,6 +60,15 @@ const rdsph_error *rdsph_context_error(const rdsph_context *ctx);
 int rdsph_context_set_plugin_path(rdsph_context *ctx, const char *dirs);
 /* Threads for simulations created from now on (0: OpenMP's default). */
 int rdsph_context_set_threads(rdsph_context *ctx, int threads);
+/* With on, simulations created from now on borrow the lattice, phase map,
+ * geometry and interface bands of a case with the same geometry (dx,
+ * domain, phases, geometry, kernel) from the context, which builds each
+ * once (from its own copy of the first case; at most 8): a sweep over
+ * parameters builds the geometry once.  Fields and state stay each
+ * simulation's own. */
+int rdsph_context_share_geometry(rdsph_context *ctx, int on);
+/* How many geometries the context has built (for a sweep: 1). */
+long rdsph_context_geometry_builds(const rdsph_context *ctx);
 /* Register an in-process reaction model: the same descriptor a plugin
  * exports (rdsph/model.h), checked as the loader checks a plugin, found
  * by its name in the cases loaded with this context (before any plugin
@@ -146,8 +155,10 @@ typedef struct rdsph_grid {
 void rdsph_sim_grid(const rdsph_sim *s, rdsph_grid *g);
 /* The bulk concentration of a species: shape[0] * shape[1] * shape[2]
  * doubles, read and written in place (write between advances; ghosts are
- * refreshed by the next step).  NULL for an unknown or surface-only
- * species. */
+ * refreshed by the next step).  The pointer is valid until the next
+ * rdsph_sim_advance (bulk diffusion writes into a second buffer and swaps
+ * them): get it again after each advance.  NULL for an unknown or
+ * surface-only species. */
 double *rdsph_sim_concentration(rdsph_sim *s, const char *species);
 /* Each particle's phase index (rdsph_case_phase), over the grid. */
 const unsigned char *rdsph_sim_phases(const rdsph_sim *s);
@@ -164,7 +175,8 @@ const long *rdsph_sim_band(const rdsph_sim *s, const char *interface, size_t *n,
                            const double **area);
 /* The surface concentration Gamma (which 'G') or the surface mass (which
  * 'm') of a species on an interface: one double per band particle, read
- * in place; write m (not G) and call rdsph_sim_refresh. */
+ * in place; write m (not G) and call rdsph_sim_refresh.  Valid until the
+ * next advance, as rdsph_sim_concentration. */
 double *rdsph_sim_surface(rdsph_sim *s, const char *interface, const char *species, char which);
 /* After fields were written: Gamma from the surface masses, and every
  * field checked (finite, not below its floor). */

@@ -1,0 +1,171 @@
+"""python_api_test.py CASES PLUGINS — the rdsph Python package over the C
+API (tools/python/rdsph/api.py), run by Debian's /usr/bin/python3: cases
+with overrides, fields as views of rdsph's arrays, errors with their
+positions, a NumPy reaction model through the conformance battery and
+against the exact solution and the C plugin of the same chemistry,
+write and restart continuing bitwise, a sweep of ten rate constants on
+one geometry built once, compare and converge from Python.  TAP output."""
+import math
+import os
+import sys
+import tempfile
+
+try:
+    import numpy as np
+
+    import rdsph
+    from rdsph import api as R
+except ImportError as e:  # numpy or h5py missing: tools/setup installs them
+    print("1..0 # SKIP %s" % e)
+    sys.exit(0)
+
+cases, plugins = sys.argv[1], sys.argv[2]
+n = fail = 0
+
+
+def ok(cond, what, detail=""):
+    global n, fail
+    n += 1
+    print("%s %d - %s" % ("ok" if cond else "not ok", n, what))
+    if not cond:
+        fail += 1
+        for line in str(detail).splitlines()[:10]:
+            print("# " + line)
+
+
+os.chdir(tempfile.mkdtemp(prefix="rdsph-py-"))
+ctx = R.Context(plugin_path=plugins)
+annulus = os.path.join(cases, "annulus-robin.yaml")
+case = R.Case.load(annulus, context=ctx, time__end=0.2, output__times=[0.1, 0.2],
+                   output__reference=None)
+ok(case.species == ["A"] and case.phases == ["gas", "solid"] and case.interfaces == ["wall"]
+   and case.end_time == 0.2 and case.output_times == [0.1, 0.2],
+   "Case.load with overrides (time__end is time.end)", (case.species, case.output_times))
+sim = R.Simulation(case)
+C = sim.C("A")
+ok(C.shape == (90, 90) and not C.flags.owndata, "sim.C is a view of rdsph's field, interior only",
+   (C.shape, C.flags.owndata))
+info = sim.plan_info()
+ok(info["particles"] == 8100 and info["dt"] > 0 and "bulk" in info["dt_limit"],
+   "plan_info: particles, dt and what sets it", info)
+ok("plan: 2D, 90 x 90 particles (8100)" in sim.plan(), "plan() is the plan rdsph prints")
+idx, area = sim.band("wall")
+# measured 6.27992 (-0.05 %)
+ok(abs(area.sum() / (2 * math.pi) - 1) < 2e-3, "the band's area is the circle's (%.5f)" % area.sum())
+sim.advance(0.1)
+mb = sim.mass_balance("A")
+ok(sim.time == 0.1 and mb["error"] < 1e-13 and mb["inflow"] > 0,
+   "advance(0.1): the balance holds (%.1e)" % mb["error"], mb)
+try:
+    sim.advance(0.05)
+    ok(False, "advancing backwards raises")
+except R.Error as e:
+    ok(e.code == 2 and "before the simulation's time" in str(e), "advancing backwards raises "
+       "rdsph.Error, code 2", e)
+try:
+    R.Case.load(annulus, context=ctx, dx=-1)
+    ok(False, "a bad override raises")
+except R.Error as e:
+    ok(e.code == 2 and str(e).startswith("--set dx=-1:1:4: error: 'dx' must be a number > 0"),
+       "a bad override raises rdsph.Error with its position", e)
+# write into the view: rdsph sees it; a NaN is refused by refresh
+xs, ys = sim.positions()
+j, i = np.unravel_index(np.argmin(abs(np.hypot(xs, ys) - 1.5)), xs.shape)  # in the annulus
+C = sim.C("A")  # again: after an advance the field may live in the other buffer
+keep = C[j, i]
+C[j, i] = float("nan")
+try:
+    sim.refresh()
+    ok(False, "a NaN written into the view is refused")
+except R.Error as e:
+    ok("species 'A' is nan at particle" in str(e),
+       "a NaN written into the view is refused by refresh, naming A and the particle", e)
+C[j, i] = keep
+sim.refresh()
+# write and restart: the continued run is bitwise the straight one
+sim.write("run.h5")
+sim.close()
+sim2 = R.Simulation(case)
+sim2.restart("run.h5")
+sim.advance(0.2)
+sim2.advance(0.2)
+ok(sim2.time == 0.2 and np.array_equal(sim.C("A"), sim2.C("A"))
+   and np.array_equal(sim.m("wall", "A"), sim2.m("wall", "A")),
+   "write, restart, advance: bitwise equal to the straight run")
+out = rdsph.read("run.h5")
+ok(len(out.times) == 1 and abs(out.times[0] - 0.1) < 1e-12, "the output reads back (rdsph.read)",
+   out.times)
+del sim, sim2
+
+
+# a NumPy model: r = -k C, block-vectorised
+def rates(p, C, G, J, R_):
+    R_[0] = -p[0] * C[0]
+
+
+def jacobian(p, C, G, dJdC, dJdG, dRdC, dRdG):
+    dRdC[0, 0] = -p[0]
+
+
+decay = R.Model("py_decay", kind="bulk", slots=[("a", "C")], params=[("k", 1.0, 0, math.inf)],
+                coupling_r=[[1, 0]], sinks=[1], rates=rates, jacobian=jacobian)
+ctx.register(decay)
+rep = ctx.check("py_decay")
+ok(rep.get("pass") is True and len(rep.get("checks", [])) >= 8,
+   "the conformance battery passes the NumPy model (%d checks)" % len(rep.get("checks", [])), rep)
+
+
+def wrong(p, C, G, dJdC, dJdG, dRdC, dRdG):
+    dRdC[0, 0] = -2 * p[0]
+
+
+bad = R.Model("py_wrong", kind="bulk", slots=[("a", "C")], params=[("k", 1.0, 0, math.inf)],
+              coupling_r=[[1, 0]], sinks=[1], rates=rates, jacobian=wrong)
+rep = ctx.check(bad)
+failed = [c["check"] for c in rep.get("checks", []) if not c.get("pass")]
+ok(rep.get("pass") is False and "jacobian-R" in failed,
+   "... and fails one whose Jacobian is wrong (%s)" % ", ".join(failed), rep)
+box = """dimension: 2
+dx: 0.02
+domain: {min: [0, 0], max: [1, 0.2]}
+phases: [gas]
+species: [{name: A, diffusivity: {gas: 0.1}, initial: "1 + 0.5 * cos(pi * x)"}]
+reactions: [{name: r, phase: gas, model: MODEL, slots: {a: A}, parameters: {k: 2}}]
+time: {end: 0.5}
+"""
+py = R.Simulation(R.Case.from_string(box.replace("MODEL", "py_decay"), context=ctx))
+cc = R.Simulation(R.Case.from_string(box.replace("MODEL", "first_order"), context=ctx))
+py.advance(0.5)
+cc.advance(0.5)
+x, y = py.positions()
+exact = math.exp(-1.0) * (1 + 0.5 * np.cos(np.pi * x) * math.exp(-0.1 * math.pi ** 2 * 0.5))
+err = abs(py.C("A") - exact).max()
+# measured 2.5e-5 and 2.8e-14
+ok(err < 1e-4 and py.mass_balance("A")["error"] < 1e-13,
+   "the NumPy model's run against the exact solution: %.2e" % err)
+diff = abs(py.C("A") - cc.C("A")).max()
+ok(diff <= 1e-14, "... and the C plugin first_order's run: %.1e apart" % diff)
+# a sweep on one geometry built once
+sweep = R.Context(plugin_path=plugins, share_geometry=True)
+uptake = []
+for K in np.linspace(0.2, 2.0, 10):
+    s = R.Simulation(R.Case.load(annulus, context=sweep, time__end=0.2, output__times=[0.2],
+                                 output__reference=None,
+                                 interfaces__wall__parameters__K=float(K)))
+    s.advance(0.2)
+    uptake.append(-s.mass_balance("A")["surface"])
+ok(sweep.geometry_builds == 1 and all(np.diff(uptake) > 0),
+   "a sweep of ten K: one geometry built (%d), uptake rising with K" % sweep.geometry_builds,
+   uptake)
+# compare and converge from Python
+rows = R.compare(annulus, out="cmp", variants={"slow": {"interfaces.wall.parameters.K": 0.5},
+                                             "fast": {"interfaces.wall.parameters.K": 2.0}},
+                 time__end=0.2, output__times=[0.2], output__reference=None)
+names = [r["variant"] for r in rows]
+ok("slow" in names and "fast" in names, "compare from Python: summary rows %s" % names, rows)
+rows = R.converge(os.path.join(cases, "annulus-robin.yaml"), out="cv", levels=3,
+                  fields=["C:A"], time__end=0.1, output__times=[0.1])
+ok(len(rows) >= 3 and all("observed_order" in r for r in rows),
+   "converge from Python: %d rows with observed orders" % len(rows), rows[:3])
+print("1..%d" % n)
+sys.exit(1 if fail else 0)
