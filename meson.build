@@ -96,7 +96,7 @@ subdir('tools')
 
 # what a user reads and starts from, installed with the command
 install_data(files('README.md', 'docs/accuracy-cost.md', 'docs/case-format.md', 'docs/comparing-models.md',
-                   'docs/method.md', 'docs/mechanisms.md', 'docs/distributed.md', 'docs/output-format.md', 'docs/performance.md', 'docs/performance-log.md',
+                   'docs/method.md', 'docs/mechanisms.md', 'docs/api.md', 'docs/python.md', 'docs/distributed.md', 'docs/output-format.md', 'docs/performance.md', 'docs/performance-log.md',
                    'docs/plugins-json.md', 'docs/reliability.md', 'docs/stability.md',
                    'docs/validation.md', 'docs/writing-plugins.md'),
   install_dir : get_option('datadir') / 'doc' / 'rdsph')

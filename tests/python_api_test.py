@@ -167,5 +167,25 @@ rows = R.converge(os.path.join(cases, "annulus-robin.yaml"), out="cv", levels=3,
                   fields=["C:A"], time__end=0.1, output__times=[0.1])
 ok(len(rows) >= 3 and all("observed_order" in r for r in rows),
    "converge from Python: %d rows with observed orders" % len(rows), rows[:3])
+# the sweep of docs/python.md, as written there, from the source tree
+root = os.path.dirname(cases)
+doc = open(os.path.join(root, "docs", "python.md")).read()
+block = doc.split("<!-- sweep:", 1)[1].split("```python\n", 1)[1].split("```", 1)[0]
+cwd = os.getcwd()
+os.chdir(root)
+import contextlib
+import io
+
+buf = io.StringIO()
+with contextlib.redirect_stdout(buf):
+    exec(compile(block, "docs/python.md", "exec"), {})
+os.chdir(cwd)
+lines = buf.getvalue().splitlines()
+gains = [float(l.split()[6]) for l in lines if l.startswith("K =")]
+bals = [float(l.split()[-1]) for l in lines if l.startswith("K =")]
+# measured: 4.39061 ... 5.27207, balances <= 6e-16
+ok(len(gains) == 10 and abs(gains[0] - 4.39061) < 1e-4 and abs(gains[-1] - 5.27207) < 1e-4
+   and max(bals) < 2e-15 and lines[-1] == "geometries built: 1",
+   "docs/python.md's sweep runs as printed there", "\n".join(lines))
 print("1..%d" % n)
 sys.exit(1 if fail else 0)

@@ -8,6 +8,7 @@ install_data('compare-plot', install_dir : get_option('datadir') / 'rdsph',
 
 # the Python package behind `rdsph plot`, and rdsph.read for users' scripts
 install_data('python/rdsph/__init__.py', 'python/rdsph/plot.py', 'python/rdsph/figures.py',
+  'python/rdsph/api.py', 'python/rdsph/_lib.py',
   install_dir : get_option('datadir') / 'rdsph' / 'python' / 'rdsph')
 
 # shell completion; the manual page made from the help texts

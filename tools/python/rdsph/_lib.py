@@ -166,3 +166,5 @@ _fn("rdsph_cli_main", I, I, C.POINTER(C.c_char_p))
 libc = C.CDLL(None)
 libc.free.argtypes = [C.c_void_p]
 libc.free.restype = None
+libc.fflush.argtypes = [C.c_void_p]
+libc.fflush.restype = C.c_int

@@ -489,15 +489,31 @@ class Model:
         return 1
 
 
-def _cli(args):
+def _cli(args, echo=False):
+    """The command line in this process; its standard output (tables,
+    progress) shown only with echo, its errors always on stderr."""
     argv = (C.c_char_p * (len(args) + 1))(*[a.encode() for a in args], None)
-    return lib.rdsph_cli_main(len(args), argv)
+    if echo:
+        return lib.rdsph_cli_main(len(args), argv)
+    import sys
+    sys.stdout.flush()
+    _lib.libc.fflush(None)
+    keep = os.dup(1)
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 1)
+    try:
+        return lib.rdsph_cli_main(len(args), argv)
+    finally:
+        _lib.libc.fflush(None)
+        os.dup2(keep, 1)
+        os.close(keep)
+        os.close(null)
 
 
-def compare(path, out=None, variants=None, overrides=None, quiet=True, **kwargs):
+def compare(path, out=None, variants=None, overrides=None, quiet=True, echo=False, **kwargs):
     """rdsph compare on one geometry: variants a dict NAME -> {KEY: VALUE}
     (added to, or replacing, the case file's); returns summary.csv's rows
-    as dicts.  Raises rdsph.Error on failure."""
+    as dicts (echo: show the command's table too).  Raises rdsph.Error."""
     out = out or os.path.splitext(os.fspath(path))[0] + "-compare"
     args = ["rdsph", "compare", os.fspath(path), "-o", out] + (["--quiet"] if quiet else [])
     for name, sets in (variants or {}).items():
@@ -505,14 +521,15 @@ def compare(path, out=None, variants=None, overrides=None, quiet=True, **kwargs)
     for s in _overrides(overrides, kwargs)[0]:
         if s:
             args += ["--set", s.decode()]
-    rc = _cli(args)
+    rc = _cli(args, echo)
     if rc:
         raise Error(rc, "rdsph compare %s failed (exit %d): see its messages above" % (path, rc))
     with open(os.path.join(out, "summary.csv")) as f:
         return list(csv.DictReader(f))
 
 
-def converge(path, out=None, levels=3, fields=(), target=None, overrides=None, **kwargs):
+def converge(path, out=None, levels=3, fields=(), target=None, overrides=None, echo=False,
+             **kwargs):
     """rdsph converge: the case on a ladder of dx; returns converge.csv's
     rows as dicts (dx, time, error_estimate, observed_order, field, ...)."""
     out = out or os.path.splitext(os.fspath(path))[0] + "-converge"
@@ -524,7 +541,7 @@ def converge(path, out=None, levels=3, fields=(), target=None, overrides=None, *
     for s in _overrides(overrides, kwargs)[0]:
         if s:
             args += ["--set", s.decode()]
-    rc = _cli(args)
+    rc = _cli(args, echo)
     if rc:
         raise Error(rc, "rdsph converge %s failed (exit %d): see its messages above" % (path, rc))
     with open(os.path.join(out, "converge.csv")) as f:
