@@ -85,6 +85,7 @@ core_sources = files(
   'io/restart.c',
   'io/lock.c',
   'io/inputs.c',
+  'io/series.c',
   'io/share.c',
   'io/describe.c',
   'io/h5util.c',

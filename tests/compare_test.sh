@@ -40,7 +40,7 @@ print("# %d datasets compared, %d differ" % (len(names), len(bad)))
 sys.exit(1 if bad or len(names) < 10 else 0)
 PY
 ok $? "the langmuir variant is bitwise the output of rdsph run --set with its settings"
-s=$("$rdsph" series walls/neumann.h5 | wc -l)
+s=$("$rdsph" series walls/neumann.h5 --outputs | wc -l)
 [ "$s" -eq 10 ]; ok $? "rdsph series reads a variant's output ($s lines)"
 [ -f walls/series.png ] && [ -f walls/profiles.png ]
 ok $? "series.png and profiles.png drawn"
@@ -77,7 +77,7 @@ i=0
 while [ $i -lt 300 ] && ! grep -q "slow " intr.log 2>/dev/null; do sleep 0.1; i=$((i+1)); done
 sleep 0.5
 kill -INT $pid; wait $pid; rc=$?
-rows=$("$rdsph" series intr/fast.h5 2>/dev/null | wc -l)
+rows=$("$rdsph" series intr/fast.h5 --outputs 2>/dev/null | wc -l)
 [ $rc -eq 130 ] && [ "$rows" -eq 4 ]
 ok $? "an interrupted compare exits 130 and leaves the finished variant complete (exit $rc, $rows lines)"
 tap_done

@@ -18,9 +18,9 @@ fi
 trap 'umount "$tmp/full" 2>/dev/null; rm -rf "$tmp"' EXIT
 # uncompressed, so that the outputs outgrow the 1400 KB
 "$rdsph" run "$cases/annulus-robin.yaml" -o full/o.h5 --set output.compression=0 >out 2>err; rc=$?
-rows=$("$rdsph" series full/o.h5 2>/dev/null | wc -l)
+rows=$("$rdsph" series full/o.h5 --outputs 2>/dev/null | wc -l)
 grids=$(grep -c '<Grid Name="step' full/o.xmf)
-ser=$("$rdsph" series full/o.h5 2>/dev/null)
+ser=$("$rdsph" series full/o.h5 --outputs 2>/dev/null)
 [ $rc -eq 1 ] && has "$(cat err)" "No space left on device" && [ "$rows" -ge 3 ] && [ "$grids" -eq $((rows - 1)) ] \
   && ! printf '%s\n' "$ser" | grep -qi 'nan'
 ok $? "full disk: exit $rc with the reason, $((rows - 1)) outputs whole and readable, XDMF $grids grids"

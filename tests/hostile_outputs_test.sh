@@ -216,7 +216,7 @@ start() {
         case $1 in
         plot) $to "$rdsph" plot "$2" -o $t.png ;;
         profile) $to "$rdsph" profile "$2" --field "${3:-C:A}" ${4:+--time "$4"} ;;
-        series) $to "$rdsph" series "$2" ;;
+        series) $to "$rdsph" series "$2" --outputs ;; # the per-output rows read every field
         esac >$t.out 2>$t.err
         echo $? >$t.rc
     ) &

@@ -70,7 +70,7 @@ output: {file: out.h5}
 YAML
 rdsph run case.yaml --quiet >run.log 2>&1; rc=$?
 [ $rc -eq 0 ] || sed 's/^/# /' run.log
-s=$(rdsph series out.h5 | tail -n 1)
+s=$(rdsph series out.h5 --outputs | tail -n 1)
 [ $rc -eq 0 ] && echo "$s" | awk -F, '{ exit !($3 > 0 && $2 + $3 > 0) }'
 ok $? "a case names the installed model, no core rebuild: $s"
 make -s -C uptake uninstall >/dev/null 2>&1
@@ -102,13 +102,13 @@ sh -e "$tmp/walk.sh" >walk.log 2>&1; rc=$?
 ok $rc "the page's commands run in order with the prefix install's settings"
 has "$(cat walk.log)" "passed" && has "$(cat walk.log)" "promoted 1.0"
 ok $? "the two-species model passes check-plugin and is listed from the plugin directory"
-s=$(rdsph series reaction.h5 2>/dev/null | tail -n 1)
+s=$(rdsph series reaction.h5 --outputs 2>/dev/null | tail -n 1)
 echo "$s" | awk -F, '{ exit !($3 > 0 && $6 > 0) }' && [ -s reaction.png ]
 ok $? "both species reach the surface, reaction.png drawn: $s"
 has "$(cat walk.log)" "12 of 12 checks passed" && has "$(cat walk.log)" "drift:wall:a_units" &&
     has "$(cat walk.log)" "converted:wall:A"
 ok $? "the Langmuir-Hinshelwood walk: 12 checks passed, conversion and the laws' drift reported"
-s=$(rdsph series lh.h5 2>/dev/null | tail -n 1)
+s=$(rdsph series lh.h5 --outputs 2>/dev/null | tail -n 1)
 echo "$s" | awk -F, '{ exit !($8 > 0.5) }'
 ok $? "the product P accumulates in the gas: $s"
 tap_done

@@ -194,3 +194,7 @@ test('python-api', find_program('/usr/bin/python3', required : false),
   args : [files('python_api_test.py'), meson.project_source_root() / 'cases', plugin_build_dir],
   depends : [librdsph, rdsph_exe] + plugin_targets, suite : 'unit', protocol : 'tap',
   env : py_env, timeout : 180)
+test('series', find_program('sh'),
+  args : [files('series_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
+  timeout : 180)

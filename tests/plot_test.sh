@@ -120,7 +120,7 @@ ok $? "a missing file: exit 2 with the reason"
 # else the installed one)
 pyd=$cases/../tools/python
 [ -d "$pyd" ] || pyd=$(dirname "$rdsph")/../share/rdsph/python
-"$rdsph" series c3odd.h5 > series.csv
+"$rdsph" series c3odd.h5 --outputs > series.csv
 PYTHONPATH=$pyd "$py" - c3odd.h5 series.csv <<'PY'
 import sys, numpy as np, rdsph
 out = rdsph.read(sys.argv[1])

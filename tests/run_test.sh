@@ -27,7 +27,7 @@ ok $? "a run prints one line per output (not a terminal) and a summary"
 csv=$("$rdsph" profile a.h5 --axis r --field C:A --bins 10 --range 1,2)
 has "$csv" "r,C:A" && [ "$(printf '%s\n' "$csv" | grep -c '^1\.')" -eq 10 ]
 ok $? "profile prints r,C:A and 10 bins"
-ser=$("$rdsph" series a.h5)
+ser=$("$rdsph" series a.h5 --outputs)
 has "$ser" "time,bulk:A,surface:A,meanG:A" && [ "$(printf '%s\n' "$ser" | wc -l)" -eq 4 ]
 ok $? "series prints a header and one row per output (t = 0, 0.1, 0.2)"
 # the surface gained q0 * area * t: 0.1 * 2 pi * 0.2
@@ -44,7 +44,7 @@ msg=$("$rdsph" run "$cases/annulus-neumann.yaml" --set species.A.allow_negative=
 [ $rc -eq 3 ] && has "$msg" "numerical failure" && has "$msg" "species 'A'" && has "$msg" "particle" \
   && has "$msg" "t = " && has "$msg" "dt = " && has "$msg" "effect interface-exchange"
 ok $? "negative concentration: exit 3 naming species, particle, time, dt and effect"
-"$rdsph" series f.h5 | grep -q '^0,'
+"$rdsph" series f.h5 --outputs | grep -q '^0,'
 ok $? "the output written before the failure stays readable"
 
 # memory: refused with the estimate, before allocating

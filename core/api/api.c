@@ -333,12 +333,25 @@ void rdsph_sim_plan_info(const rdsph_sim *s, rdsph_plan_info *info)
     info->seconds = sec == sec && sec >= 0 ? sec : 0;
 }
 
+/* before each step while an output is open: its series' rows */
+static int record_row(rdsph_sim *s, double dt, int last, void *arg)
+{
+    (void)dt, (void)last;
+    rdsph_api_sim *a = arg;
+    if (rdsph_series_record(&a->out.ser, s, 0)) {
+        snprintf(s->failmsg, sizeof s->failmsg, "out of memory for the output's series");
+        return RDSPH_EFAIL;
+    }
+    return 0;
+}
+
 int rdsph_sim_advance(rdsph_sim *s, double t)
 {
-    rdsph_context *ctx = s->api ? ((rdsph_api_sim *)s->api)->ctx : NULL;
+    rdsph_api_sim *a = s->api;
+    rdsph_context *ctx = a ? a->ctx : NULL;
     rdsph_api_clear(ctx);
     s->failmsg[0] = 0;
-    const int rc = rdsph_sim_advance_to(s, t, NULL, NULL);
+    const int rc = rdsph_sim_advance_to(s, t, a && a->open ? record_row : NULL, a);
     if (rc == RDSPH_EINPUT)
         snprintf(s->failmsg, sizeof s->failmsg,
                  "rdsph_sim_advance: t = %g is before the simulation's time %g", t, s->st.t);

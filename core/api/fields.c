@@ -205,6 +205,8 @@ int rdsph_sim_write(rdsph_sim *s, const char *path)
             return rdsph_api_fail(ctx, &err);
         a->open = 1;
     }
+    if (rdsph_series_record(&a->out.ser, s, 1)) /* the series' row at this time */
+        return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory for the output's series");
     if ((rc = rdsph_output_write(&a->out, s, &err)))
         return rdsph_api_fail(ctx, &err);
     return RDSPH_OK;

@@ -404,8 +404,8 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 
 static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
-    static const char *const keys[] = {"file",   "times",     "every",
-                                       "fields", "reference", "compression"};
+    static const char *const keys[] = {"file",      "times",       "every",       "fields",
+                                       "reference", "compression", "series_every"};
     if (n) {
         TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'output'"));
         TRY(rdsph_keys_allowed(e, n, "'output'", keys, N_(keys)));
@@ -485,6 +485,12 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                 c->out_area = 1;
         }
     }
+    /* the time series (every step's scalars, independent of the fields):
+     * 1000 rows to the end by default, 0 every step */
+    c->series_every = c->t_end / 1000;
+    if (n && (v = rdsph_node_get(n, "series_every")))
+        TRY(rdsph_num(e, v, "'series_every' (time between rows of the series; 0: every step)", 0,
+                      c->t_end, 0, &c->series_every));
     long z = 1;
     if (n && (v = rdsph_node_get(n, "compression")))
         TRY(rdsph_int(e, v, "'compression' (the deflate level; 0: none)", 0, 9, &z));

@@ -163,11 +163,12 @@ typedef struct rdsph_case {
     /* output.reference: the analytic or ODE reference the output carries
      * (RDSPH_REF_*); where it was given, for errors about it */
     int reference, ref_line, ref_col;
-    int zlevel;         /* output.compression: deflate level 0..9 (default 1) */
-    char *resolved;     /* the case as YAML with the overrides applied */
-    char *effective;    /* every effective value, defaults included, as YAML */
-    char *geometry_key; /* the geometry-defining sections as text: equal keys share
-                           lattice, phases, bands (rdsph compare) */
+    int zlevel;          /* output.compression: deflate level 0..9 (default 1) */
+    double series_every; /* output.series_every: time between series rows (0: every step) */
+    char *resolved;      /* the case as YAML with the overrides applied */
+    char *effective;     /* every effective value, defaults included, as YAML */
+    char *geometry_key;  /* the geometry-defining sections as text: equal keys share
+                            lattice, phases, bands (rdsph compare) */
 } rdsph_case;
 
 /* Load, override, validate and resolve a case file.  overrides are

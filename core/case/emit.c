@@ -86,7 +86,7 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
     P("output: {file: \"%s\", times: [", c->outfile);
     for (int i = 0; i < c->nout && u < cap; i++)
         P("%s%.15g", i ? ", " : "", c->tout[i]);
-    P("], compression: %d, reference: %s}\n", c->zlevel,
+    P("], compression: %d, series_every: %.15g, reference: %s}\n", c->zlevel, c->series_every,
       c->reference == RDSPH_REF_CYLINDER   ? "hollow-cylinder"
       : c->reference == RDSPH_REF_KINETICS ? "langmuir-kinetics"
                                            : "none");

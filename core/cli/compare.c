@@ -12,6 +12,7 @@
  * DIR/series.png and DIR/profiles.png drawn from them by compare-plot. */
 #define _POSIX_C_SOURCE 200809L
 #include <errno.h>
+#include <hdf5.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -99,16 +100,42 @@ static double mean_gamma(const rdsph_sim *s, int sp, double *surf)
     return a > 0 ? m / a : 0;
 }
 
-static void on_output(const rdsph_sim *s, void *arg)
+/* The variant's rows of series.csv from its output's fine series
+ * (/series, a row every output.series_every): bulk and surface mass and
+ * the mean Gamma (surface mass over the area) per species. */
+static int series_rows(const series_ctx *q, const char *h5, const rdsph_sim *s)
 {
-    series_ctx *q = arg;
-    fprintf(q->f, "%s,%.10g", q->name, s->st.t);
-    for (int sp = 0; sp < s->c->nsp; sp++) {
-        double b, m;
-        rdsph_sim_mass(s, sp, &b, &m, NULL);
-        fprintf(q->f, ",%.10g,%.10g,%.10g", b, m, mean_gamma(s, sp, NULL));
+    const rdsph_case *c = s->c;
+    hid_t f = H5Fopen(h5, H5F_ACC_RDONLY, H5P_DEFAULT);
+    hid_t ds = f >= 0 ? H5Dopen2(f, "series", H5P_DEFAULT) : -1;
+    hid_t sp = ds >= 0 ? H5Dget_space(ds) : -1;
+    hsize_t dims[2] = {0, 0};
+    int rc = sp < 0 || H5Sget_simple_extent_dims(sp, dims, NULL) != 2;
+    double *v = rc ? NULL : malloc(sizeof(double) * (dims[0] * dims[1] + 1));
+    rc = rc || !v ||
+         (dims[0] && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0);
+    /* the columns: time, step, then bulk, surface, inflow per species (series.c) */
+    for (size_t r = 0; !rc && r < dims[0]; r++) {
+        const double *row = v + r * dims[1];
+        fprintf(q->f, "%s,%.10g", q->name, row[0]);
+        for (int k = 0; k < c->nsp && 4 + 3 * (hsize_t)k < dims[1]; k++) {
+            double b, m, a;
+            rdsph_sim_mass(s, k, &b, &m, &a);
+            fprintf(q->f, ",%.10g,%.10g,%.10g", row[2 + 3 * k], row[3 + 3 * k],
+                    a > 0 ? row[3 + 3 * k] / a : 0.0);
+        }
+        fputc('\n', q->f);
     }
-    fputc('\n', q->f);
+    free(v);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (ds >= 0)
+        H5Dclose(ds);
+    if (f >= 0)
+        H5Fclose(f);
+    if (rc)
+        fprintf(stderr, "rdsph compare: error: %s: its series cannot be read back\n", h5);
+    return rc ? RDSPH_EFAIL : 0;
 }
 
 /* The case's natural axis, the output's (rdsph_output_natural_axis): one
@@ -507,7 +534,9 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
             fflush(stdout);
             series_ctx q = {series, v[k].name};
             rdsph_run_stats st;
-            rc = rdsph_run_loop(&s, &v[k].c, path, 0, 1, &st, on_output, &q);
+            rc = rdsph_run_loop(&s, &v[k].c, path, 0, 1, &st, NULL, NULL);
+            if (!rc)
+                rc = series_rows(&q, path, &s);
             if (!rc) {
                 write_profile(prof, v[k].name, &s, &ax);
                 v[k].wall = st.wall;

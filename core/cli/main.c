@@ -148,10 +148,18 @@ static const subcommand commands[] = {
      "  --field F        C:SPECIES or G:SPECIES; repeatable\n"
      "  --time T         the output nearest T (default: the last)\n"},
     {"series", rdsph_cli_series, "print mass totals over time as CSV",
-     "rdsph series OUT.h5\n"
+     "rdsph series OUT.h5 [--interface NAME] [--outputs]\n"
      "\n"
-     "Prints time, then per species total bulk mass, total surface mass and\n"
-     "area-weighted mean surface concentration, one row per output.\n"},
+     "Prints the output's time series (output.series_every: 1000 rows to the\n"
+     "end by default, independent of the field outputs): time, step, per\n"
+     "species the bulk and surface mass and the inflow, per interface and\n"
+     "species the surface mass, uptake, release, the surface's gain and what\n"
+     "was converted, and the inflow through each fixed face, flux face and\n"
+     "reservoir.\n"
+     "  --interface NAME only that interface's columns (with time and step)\n"
+     "  --outputs        one row per field output instead: time, per species\n"
+     "                   bulk mass, surface mass and mean surface concentration\n"
+     "                   (what older outputs, without a series, give)\n"},
     {"reference", rdsph_cli_reference, "print an analytic or ODE reference as CSV",
      "rdsph reference cylinder --D D [--K K] [--Ceq C] [--q0 Q] [--r R0:R1:N] --t T1,T2,...\n"
      "rdsph reference sphere   (the same options as cylinder)\n"

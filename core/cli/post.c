@@ -287,21 +287,97 @@ static void series_print(const out_file *o, char **cols, int nchem, const double
     }
 }
 
+/* The fine series (/series, docs/output-format.md): its rows as CSV, the
+ * columns of one interface (and time, step) with iface; 1 when the file
+ * has none (an older output: the per-output rows), -1 when it is bad. */
+static int fine_series(out_file *o, const char *iface)
+{
+    if (H5Lexists(o->f, "series", H5P_DEFAULT) <= 0)
+        return 1;
+    int ncol = 0;
+    char **cols = rdsph_post_attr_names_of(o, "series", "columns", &ncol);
+    hid_t ds = cols ? H5Dopen2(o->f, "series", H5P_DEFAULT) : -1, sp = -1;
+    hsize_t dims[2] = {0, 0};
+    int rc = !cols ? -1 : 0;
+    if (!rc && (ds < 0 || (sp = H5Dget_space(ds)) < 0 || H5Sget_simple_extent_ndims(sp) != 2 ||
+                H5Sget_simple_extent_dims(sp, dims, NULL) < 0 || dims[1] != (hsize_t)ncol ||
+                ncol < 2 || strcmp(cols[0], "time")))
+        rc = rdsph_post_bad(o, "/series is not a table of its %d named columns", ncol);
+    double *v = rc ? NULL : rdsph_xcalloc((size_t)(dims[0] * dims[1]) + 1, sizeof *v);
+    if (!rc &&
+        (!v || (dims[0] && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0)))
+        rc = rdsph_post_bad(o, "/series cannot be read (%llu rows)", (unsigned long long)dims[0]);
+    for (size_t r = 0; !rc && r < dims[0]; r++)
+        if (!isfinite(v[r * dims[1]]) || (r && v[r * dims[1]] < v[(r - 1) * dims[1]]))
+            rc = rdsph_post_bad(o, "/series row %zu has time %g (finite, not before the last)", r,
+                                v[r * dims[1]]);
+    char key[200];
+    snprintf(key, sizeof key, ":%s:", iface ? iface : "");
+    int *keep = rc ? NULL : calloc((size_t)ncol, sizeof(int)), nk = 0;
+    for (int j = 0; keep && j < ncol; j++)
+        keep[j] = j < 2 || !iface || strstr(cols[j], key), nk += keep[j];
+    if (!rc && iface && nk == 2)
+        rc = rdsph_post_bad(o, "no column of interface '%s' in /series", iface);
+    for (int j = 0, first = 1; !rc && j < ncol; j++)
+        if (keep[j])
+            printf("%s%s", first ? "" : ",", cols[j]), first = 0;
+    if (!rc)
+        putchar('\n');
+    for (size_t r = 0; !rc && r < dims[0]; r++) {
+        for (int j = 0, first = 1; j < ncol; j++)
+            if (keep[j])
+                printf(j == 1 ? "%s%.0f" : "%s%.10g", first ? "" : ",", v[r * dims[1] + j]),
+                    first = 0;
+        putchar('\n');
+    }
+    free(keep), free(v), free(cols);
+    if (sp >= 0)
+        H5Sclose(sp);
+    if (ds >= 0)
+        H5Dclose(ds);
+    return rc;
+}
+
 int rdsph_cli_series(int argc, char **argv)
 {
-    static const struct option longopts[] = {{NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"interface", required_argument, NULL, 'i'},
+                                             {"outputs", no_argument, NULL, 'o'},
+                                             {NULL, 0, NULL, 0}};
+    const char *iface = NULL;
+    int outputs = 0;
     optind = 0;
-    if (rdsph_cli_getopt("series", argc + 1, argv - 1, "", longopts) != -1)
-        return RDSPH_EINPUT;
-    if (optind != 1 || argc != 1) {
-        fprintf(stderr, "rdsph series: error: usage: rdsph series OUT.h5\n");
+    for (int ch; (ch = rdsph_cli_getopt("series", argc + 1, argv - 1, "", longopts)) != -1;) {
+        if (ch == 'i')
+            iface = optarg;
+        else if (ch == 'o')
+            outputs = 1;
+        else
+            return RDSPH_EINPUT;
+    }
+    if (optind != argc) {
+        fprintf(stderr, "rdsph series: error: usage: rdsph series OUT.h5 [--interface NAME] "
+                        "[--outputs]\n");
         return RDSPH_EINPUT;
     }
-    if (rdsph_cli_file("series", "output file", argv[0]))
+    const char *file = argv[optind - 1];
+    if (rdsph_cli_file("series", "output file", file))
         return RDSPH_EINPUT;
     out_file o;
-    if (rdsph_post_open(&o, "series", argv[0]))
+    if (rdsph_post_open(&o, "series", file))
         return RDSPH_EINPUT;
+    if (!outputs) { /* the fine series, where the file has one */
+        const int f = fine_series(&o, iface);
+        if (f <= 0) {
+            rdsph_post_close(&o);
+            return f ? RDSPH_EINPUT : 0;
+        }
+        if (iface) {
+            rdsph_post_bad(&o, "--interface needs the fine series (/series), which this older "
+                               "output lacks");
+            rdsph_post_close(&o);
+            return RDSPH_EINPUT;
+        }
+    }
     /* the chemistry's columns (uptake, release, conversion per interface,
      * production per reaction: docs/output-format.md), where there are any */
     int nchem = 0, rc = 0;

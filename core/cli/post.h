@@ -40,6 +40,9 @@ int rdsph_post_attr_nums(const out_file *o, hid_t obj, const char *path, const c
 void rdsph_post_close(out_file *o);
 double *rdsph_post_field(const out_file *o, int k, char kind, const char *sp, int *absent);
 int rdsph_post_open(out_file *o, const char *cmd, const char *path);
+/* The string attribute name of the object obj (a path in the file), as
+ * column names (non-empty, printable, no ','); NULL with the line printed. */
+char **rdsph_post_attr_names_of(const out_file *o, const char *obj, const char *name, int *count);
 int rdsph_post_species_index(const out_file *o, const char *sp);
 const char *rdsph_post_species_list(const out_file *o, char *buf, size_t len);
 

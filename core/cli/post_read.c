@@ -631,3 +631,36 @@ const char *rdsph_post_species_list(const out_file *o, char *buf, size_t len)
         snprintf(buf + strlen(buf), len - strlen(buf), ", ... (%d in all)", o->S);
     return buf;
 }
+
+char **rdsph_post_attr_names_of(const out_file *o, const char *obj, const char *name, int *count)
+{
+    *count = -1;
+    hid_t d = H5Oopen(o->f, obj, H5P_DEFAULT), a;
+    if (d < 0) {
+        rdsph_post_bad(o, "cannot open /%s", obj);
+        return NULL;
+    }
+    char w[256], s1[64];
+    int n = 0;
+    char **v = NULL;
+    if (!attr_open(o, d, obj, name, 1, &a)) {
+        where(w, sizeof w, obj, name);
+        v = attr_strings(o, a, w, &n);
+        H5Aclose(a);
+    }
+    H5Oclose(d);
+    for (int i = 0; v && i < n; i++) {
+        int ok = v[i][0] != 0;
+        for (const char *c = v[i]; ok && *c; c++)
+            ok = *c > 32 && *c < 127 && *c != ',' && *c != '"';
+        if (!ok) {
+            rdsph_post_bad(o, "%s: entry %d, '%s', is not a column name (printable, no ',')", w,
+                           i + 1, show(s1, sizeof s1, v[i]));
+            free(v);
+            return NULL;
+        }
+    }
+    if (v)
+        *count = n;
+    return v;
+}

@@ -79,6 +79,8 @@ static int is_root(const rdsph_sim *s)
  * the one file (collectively), and every rank learns the outcome. */
 static int output_write(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
 {
+    if (rdsph_series_record(&o->ser, s, 1)) /* the series' row at the output's time */
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the series");
     if (!rdsph_par_on(&s->sc.L))
         return rdsph_output_write(o, s, err);
     rdsph_sim_collect(s);                   /* the inflow over the ranks */
@@ -177,6 +179,11 @@ static int loop_step(rdsph_sim *s, double dt, int last, void *arg)
     }
     if (interrupted) /* also one that came before the first step */
         return 128 + interrupted;
+    if (rdsph_series_record(&h->o->ser, s, 0)) { /* a row when its time has come */
+        rdsph_err_set(h->err, RDSPH_EFAIL, "out of memory for the series");
+        rdsph_err_print(h->err);
+        return RDSPH_EFAIL;
+    }
     if (ckpt && s->st.step > 0) { /* a state output between the scheduled ones */
         if (write_state(h->o, s, h->err)) {
             rdsph_err_print(h->err);

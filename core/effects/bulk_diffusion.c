@@ -116,7 +116,8 @@ void rdsph_bulk_diffusion_free(void *state)
     free(b->own_dv), free(b->ws), free(b->wn);
     free(b->par_i), free(b->par_row), free(b->par_e), free(b->par_k), free(b->par_c);
     free(b->gmask), free(b->cut_idx), free(b->cut_mask), free(b->pdi), free(b->pd);
-    free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->rate);
+    free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->dir_src),
+        free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save);
     free(b);
 }

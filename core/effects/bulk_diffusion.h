@@ -39,8 +39,9 @@ typedef struct bulk {
     size_t ndir;        /* Dirichlet corrections: per particle sum w and sum w C0 */
     long *dir_i;
     double *dir_w, *dir_c0;
-    long *grow; /* rows' first entries in gen (CSR over lattice rows) */
-    long *hold; /* the particles held (reservoirs), ascending, and their rows */
+    int *dir_src; /* the held source (scene fixsrc) of each entry's first pair */
+    long *grow;   /* rows' first entries in gen (CSR over lattice rows) */
+    long *hold;   /* the particles held (reservoirs), ascending, and their rows */
     long *hrow;
     double dunif; /* > 0: every particle with D > 0 has D = dunif and no cut cell */
     double *alt;  /* np: the fast path's new C, swapped in for the state's */

@@ -21,7 +21,8 @@ int rdsph_bulk_dirichlet_build(bulk *b, rdsph_err *err)
     size_t cap = 256, m = 0;
     long *li = malloc(sizeof(long) * cap);
     double *lw = malloc(sizeof(double) * cap), *lc = malloc(sizeof(double) * cap);
-    if (!entry || !li || !lw || !lc)
+    int *ls = malloc(sizeof(int) * cap);
+    if (!entry || !li || !lw || !lc || !ls)
         goto oom;
     size_t r0, r1; /* held, and the stencil's reach */
     rdsph_lat_reach(L, &r0, &r1);
@@ -66,7 +67,7 @@ int rdsph_bulk_dirichlet_build(bulk *b, rdsph_err *err)
             if (m == cap) {
                 cap *= 2;
                 if (rdsph_grow(&li, cap, sizeof *li) || rdsph_grow(&lw, cap, sizeof *lw) ||
-                    rdsph_grow(&lc, cap, sizeof *lc))
+                    rdsph_grow(&lc, cap, sizeof *lc) || rdsph_grow(&ls, cap, sizeof *ls))
                     goto oom;
             }
             const double dh = 2 * D[i] * D[j] / (D[i] + D[j]);
@@ -76,6 +77,7 @@ int rdsph_bulk_dirichlet_build(bulk *b, rdsph_err *err)
             if (m == 0 || li[m - 1] != (long)i) { /* one entry per particle */
                 li[m] = (long)i;
                 lw[m] = lc[m] = 0;
+                ls[m] = src;
                 m++;
             }
             const double vi = rdsph_vol(b->vol, (long)i); /* the rate of i's own volume */
@@ -87,10 +89,11 @@ int rdsph_bulk_dirichlet_build(bulk *b, rdsph_err *err)
     b->dir_i = li;
     b->dir_w = lw;
     b->dir_c0 = lc;
+    b->dir_src = ls;
     b->ndir = m;
     return 0;
 oom:
-    free(entry), free(li), free(lw), free(lc);
+    free(entry), free(li), free(lw), free(lc), free(ls);
     return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the Dirichlet boundaries");
 }
 

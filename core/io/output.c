@@ -284,6 +284,9 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
     }
     o->fid = fid;
+    if (rdsph_series_init(&o->ser, s)) {
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the series");
+    }
     unsigned char *ph = malloc(L->nint);
     if (rdsph_par_agree(L, rdsph_output_paths(o, path) || lrc || !ph, NULL, 0, NULL, 0)) {
         free(ph);
@@ -555,6 +558,7 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
     rc |= rdsph_h5_attr_vec(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, win);
     rc |= rdsph_output_reference_step(g, o, s);
+    rc |= rdsph_series_write(&o->ser, o->fid, s); /* the rows since the last output */
     if (!rc)
         rdsph_h5_attr_num(g, "complete", 1);
     H5Gclose(g);
@@ -579,6 +583,7 @@ int rdsph_output_close(rdsph_output *o)
     if (o->fid > 0 && H5Fclose(o->fid) < 0)
         rc = -1;
     rdsph_output_unlock(o);
+    rdsph_series_fini(&o->ser);
     rdsph_output_reference_free(o);
     free(o->path);
     free(o->xmf);

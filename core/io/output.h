@@ -6,6 +6,21 @@
 #include "../integrate/sim.h"
 
 typedef struct rdsph_refcache rdsph_refcache;
+/* The time series of an output (series.c): rows of ncol scalars named in
+ * name, recorded between steps, written to /series at each output. */
+#define RDSPH_SERIES_MAX 2048 /* columns */
+typedef struct rdsph_series {
+    int ncol, nled;             /* columns; of them, the ledger's */
+    char (*name)[160];          /* RDSPH_LEDGER_NAME each */
+    double every, next;         /* time between rows; the next row's time */
+    double *rows;               /* nrows x ncol */
+    size_t nrows, cap, written; /* rows held; room; rows already in the file */
+    int started;
+    double last_t, last_inflow[RDSPH_MAXSP];
+    double flux[6 + RDSPH_MAXRES][RDSPH_MAXSP];   /* each source's flux at the last row */
+    double src_in[6 + RDSPH_MAXRES][RDSPH_MAXSP]; /* each source's inflow so far */
+} rdsph_series;
+
 typedef struct rdsph_output {
     long long fid; /* hid_t */
     char *path, *xmf;
@@ -18,11 +33,12 @@ typedef struct rdsph_output {
      * its particles [q0, q1) of the serial order in buf and sends them */
     int root;
     size_t q0, q1;
-    long *qa;       /* every rank's range: [qa[r], qa[r + 1]) */
-    long xmf_end;   /* offset of the XDMF trailer: the next step's grid goes there */
-    int vertex;     /* the file has particles/vertex, the XDMF topology's cells */
-    int lock;       /* the lock file's descriptor + 1 (lock.c); 0: none */
-    char *lockname; /* and its name */
+    long *qa;         /* every rank's range: [qa[r], qa[r + 1]) */
+    long xmf_end;     /* offset of the XDMF trailer: the next step's grid goes there */
+    int vertex;       /* the file has particles/vertex, the XDMF topology's cells */
+    int lock;         /* the lock file's descriptor + 1 (lock.c); 0: none */
+    rdsph_series ser; /* the time series (series.c) */
+    char *lockname;   /* and its name */
     /* The raw state to store for a restart when it differs from the fields
      * written (an interrupt between multirate steps: the fields are
      * synchronised, the run's own state is not); NULL: the fields. */
@@ -33,6 +49,16 @@ typedef struct rdsph_output {
 
 /* What a restart needs besides C: the surface masses of every band and the
  * multirate counters of every effect, as the run holds them. */
+/* The series (series.c): set up for s (columns named, no rows); fini;
+ * record a row when its time has come (force: now, unless this time is
+ * recorded); write the rows not yet in fid's /series (collective in a
+ * distributed file); on a restart at time t, read them back up to t. */
+int rdsph_series_init(rdsph_series *q, const rdsph_sim *s);
+void rdsph_series_fini(rdsph_series *q);
+int rdsph_series_record(rdsph_series *q, rdsph_sim *s, int force);
+int rdsph_series_write(rdsph_series *q, long long fid, const rdsph_sim *s);
+int rdsph_series_resume(rdsph_series *q, long long fid, double t);
+
 /* One writer per output (lock.c): lock OUT.h5.lock, or refuse with exit 2
  * naming the process that holds it; unlock removes it (close does). */
 int rdsph_output_lock(rdsph_output *o, const char *path, rdsph_err *err);

@@ -391,6 +391,11 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     }
     s->st.t = t;
     s->st.step = (long)step;
+    if (rdsph_series_init(&o->ser, s) || rdsph_series_resume(&o->ser, fid, t)) {
+        rdsph_output_close(o);
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "its /series cannot be read back (a damaged file?)");
+    }
     for (int i = 0; i < s->plan.n; i++)
         s->plan.e[i].due = idue[i], s->plan.e[i].pending = pend[i], s->plan.e[i].win = iwin[i] / 2,
         s->plan.e[i].wsync = iwin[i] % 2;

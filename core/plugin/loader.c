@@ -41,12 +41,13 @@ static int exe_dir(char *buf, size_t len)
     return 0;
 }
 
-int rdsph_plugin_search_dirs(char dirs[][1024], int max)
+_Thread_local const rdsph_registry *rdsph_plugin_registry;
+
+/* the directories of a colon-separated list into dirs[n ...] */
+static int add_dirs(char dirs[][1024], int n, int max, const char *list)
 {
-    int n = 0;
-    const char *env = getenv("RDSPH_PLUGIN_PATH");
-    if (env && *env) {
-        const char *s = env;
+    if (list && *list) {
+        const char *s = list;
         while (*s && n < max) {
             const char *e = strchr(s, ':');
             size_t l = e ? (size_t)(e - s) : strlen(s);
@@ -57,6 +58,15 @@ int rdsph_plugin_search_dirs(char dirs[][1024], int max)
             s = e ? e + 1 : s + l;
         }
     }
+    return n;
+}
+
+int rdsph_plugin_search_dirs(char dirs[][1024], int max)
+{
+    int n = 0;
+    if (rdsph_plugin_registry)
+        n = add_dirs(dirs, n, max, rdsph_plugin_registry->path);
+    n = add_dirs(dirs, n, max, getenv("RDSPH_PLUGIN_PATH"));
     /* the user's own plugins (rdsph new-plugin's `make install PLUGINDIR=`) */
     const char *home = getenv("HOME");
     if (home && *home && n < max && strlen(home) < 990)
@@ -185,7 +195,7 @@ static int check_v2(const char *path, const rdsph_model *m, int *v2, rdsph_err *
     return RDSPH_OK;
 }
 
-static int check_descriptor(const char *path, const rdsph_model *m, int *v2, rdsph_err *err)
+int rdsph_plugin_check_descriptor(const char *path, const rdsph_model *m, int *v2, rdsph_err *err)
 {
     if (m->abi < RDSPH_MODEL_ABI_MIN || m->abi > RDSPH_MODEL_ABI)
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
@@ -304,7 +314,7 @@ static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
     }
     const rdsph_model *m = *entry;
     int v2 = 0;
-    rc = check_descriptor(path, m, &v2, err);
+    rc = rdsph_plugin_check_descriptor(path, m, &v2, err);
     if (rc)
         goto error_dlclose;
     rdsph_plugin *p = calloc(1, sizeof *p);
@@ -333,9 +343,33 @@ static int is_path(const char *s)
     return strchr(s, '/') || (l > 3 && strcmp(s + l - 3, ".so") == 0);
 }
 
+/* a model registered in process: the descriptor checked and copied */
+static int open_registered(const rdsph_model *m, rdsph_plugin **out, rdsph_err *err)
+{
+    char where[128];
+    snprintf(where, sizeof where, "(registered model '%.60s')", m->name);
+    int v2 = 0;
+    int rc = rdsph_plugin_check_descriptor(where, m, &v2, err);
+    if (rc)
+        return rc;
+    rdsph_plugin *p = calloc(1, sizeof *p);
+    if (!p)
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+    size_t copy = m->struct_size < sizeof p->model ? m->struct_size : sizeof p->model;
+    memcpy(&p->model, m, copy);
+    p->v2 = v2;
+    p->path = rdsph_strdup(where);
+    *out = p;
+    return RDSPH_OK;
+}
+
 int rdsph_plugin_open(const char *name, rdsph_plugin **out, rdsph_err *err)
 {
     *out = NULL;
+    const rdsph_registry *reg = rdsph_plugin_registry;
+    for (int k = 0; reg && k < reg->n; k++)
+        if (!strcmp(reg->m[k]->name, name))
+            return open_registered(reg->m[k], out, err);
     if (is_path(name)) {
         if (access(name, R_OK) != 0)
             return rdsph_err_at(err, RDSPH_EINPUT, name, 0, 0,

@@ -115,6 +115,21 @@ int rdsph_model_eval1(const rdsph_plugin *p, const double *par, double t, const 
                       const double *C, const double *G, double *J, double *R, double *dJdC,
                       double *dJdG, double *dRdC, double *dRdG);
 
+/* Models registered in process (the C API's context, api.c) and the
+ * directories it searches first: while a case loads, the thread's
+ * registry is consulted before any file (NULL: none). */
+#define RDSPH_REGISTRY_MAX 64
+typedef struct rdsph_registry {
+    int n;
+    const rdsph_model *m[RDSPH_REGISTRY_MAX];
+    char path[1024]; /* colon-separated directories, or "" */
+} rdsph_registry;
+extern _Thread_local const rdsph_registry *rdsph_plugin_registry;
+/* Check a descriptor as the loader checks a plugin's (path names it in
+ * messages); *v2 set when it gives rates(). */
+int rdsph_plugin_check_descriptor(const char *path, const rdsph_model *m, int *v2,
+                                  rdsph_err *err);
+
 /* Load NAME (searched, see rdsph_plugin_search_dirs) or PATH (anything
  * containing '/' or ending in ".so").  Runs every loader check; on failure
  * returns RDSPH_EINPUT with a message naming the file and the fix. */

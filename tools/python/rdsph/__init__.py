@@ -16,6 +16,7 @@ the library on first use; reading needs only numpy and h5py:
     out.volume["A"]       # [N] particle volumes (cut cells their own; masses: (C * volume).sum())
     out.soluble("A")      # [N] bool: the particle's phase dissolves A
     out.at(2.0)           # index of the output nearest t = 2
+    out.series            # the fine time series: dict column -> array (or None)
     out.reference         # None, or a dict: kind, parameters, and per output
                           #   "C" [outputs, N] or "G_mean" [outputs, species]
 
@@ -418,6 +419,26 @@ class Output:
         if sp not in self._sol:
             raise KeyError(f"{self.path}: no species '{sp}' (species: {_listed(self.species)})")
         return self._sol[sp][self.phase]
+
+    @property
+    def series(self):
+        """The fine time series (/series: a row every output.series_every,
+        independent of the field outputs) as a dict column -> array: time,
+        step, bulk:SP, surface:SP, inflow:SP, surface:IFACE:SP, uptake:...,
+        release:..., inflow:SOURCE:SP (docs/output-format.md); None in an
+        older output without one."""
+        d = self._obj("series")
+        if d is None:
+            return None
+        cols = _text(d.attrs.get("columns")) if hasattr(d, "attrs") else None
+        if not isinstance(cols, list) or not hasattr(d, "shape") or len(d.shape) != 2 \
+                or d.shape[1] != len(cols) or not cols or cols[0] != "time":
+            self._fail("/series is not a table of its named columns (expected [rows, columns] "
+                       "with a 'columns' attribute starting with 'time')")
+        v = np.asarray(d[()], dtype=float)
+        if v.size and (not np.all(np.isfinite(v[:, 0])) or np.any(np.diff(v[:, 0]) < 0)):
+            self._fail("/series has a time that is not finite or runs backwards")
+        return {c: v[:, j] for j, c in enumerate(cols)}
 
     def at(self, t):
         """Index of the output nearest time t."""
