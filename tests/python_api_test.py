@@ -163,10 +163,73 @@ rows = R.compare(annulus, out="cmp", variants={"slow": {"interfaces.wall.paramet
                  time__end=0.2, output__times=[0.2], output__reference=None)
 names = [r["variant"] for r in rows]
 ok("slow" in names and "fast" in names, "compare from Python: summary rows %s" % names, rows)
+import signal
+
+try:
+    os.kill(os.getpid(), signal.SIGINT)
+    import time as _t
+    _t.sleep(0.1)
+    ok(False, "after compare, Ctrl-C is Python's again")
+except KeyboardInterrupt:
+    ok(True, "after compare, Ctrl-C is Python's again (KeyboardInterrupt)")
+rows2 = R.compare(annulus, out="cmp2", variants={"one": {"interfaces.wall.parameters.K": 1.0}},
+                  time__end=0.1, output__times=[0.1], output__reference=None)
+ok(len(rows2) >= 1, "... and a second compare runs (no interrupt left over)")
 rows = R.converge(os.path.join(cases, "annulus-robin.yaml"), out="cv", levels=3,
                   fields=["C:A"], time__end=0.1, output__times=[0.1])
 ok(len(rows) >= 3 and all("observed_order" in r for r in rows),
    "converge from Python: %d rows with observed orders" % len(rows), rows[:3])
+# views keep their simulation alive; a model registered again leaves the
+# simulations built with the first registration working
+import gc
+
+view = R.Simulation(R.Case.load(annulus, context=ctx, output__reference=None)).C("A")
+gc.collect()
+junk = [np.ones(10 ** 6) for _ in range(5)]
+ok(view.sum() == 3076.0 and np.isfinite(view).all(),
+   "a field's view outlives the Simulation object it came from (sum %.1f)" % view.sum())
+del view, junk
+py2 = R.Simulation(R.Case.from_string(box.replace("MODEL", "py_decay"), context=ctx))
+py2.advance(0.1)
+ctx.register(R.Model("py_decay", kind="bulk", slots=[("a", "C")], params=[("k", 1.0, 0, math.inf)],
+                     coupling_r=[[1, 0]], sinks=[1], rates=rates, jacobian=jacobian))
+gc.collect()
+py2.advance(0.2)
+ok(abs(py2.mass_balance("A")["error"]) < 1e-13, "a model registered again: the earlier "
+   "simulation still runs on its first registration")
+for bad_t in (float("inf"), 1e300, float("nan")):
+    try:
+        py2.advance(bad_t)
+        ok(False, "advance(%g) is refused" % bad_t)
+    except R.Error as e:
+        ok(e.code == 2 and "a finite time within 1e+09 steps" in str(e), "advance(%g) is refused "
+           "at once" % bad_t, e)
+# a refused restart leaves the simulation as it was; its lock is released
+fresh = R.Simulation(case)
+before = fresh.C("A").copy()
+try:
+    fresh.restart("nothere.h5")
+except R.Error:
+    pass
+ok(fresh.time == 0 and np.array_equal(fresh.C("A"), before), "a refused restart changes nothing")
+fresh.write("after.h5")
+fresh.close()
+ok(os.path.exists("after.h5") and not os.path.exists("nothere.h5.lock"),
+   "... and leaves no lock behind (a write follows)")
+# one geometry per image content, not per file name
+for d, fill in (("a", 1), ("b", 0)):
+    os.makedirs(d, exist_ok=True)
+    np.full((20, 20), fill, np.uint8).tofile(os.path.join(d, "img.raw"))
+    with open(os.path.join(d, "w.yaml"), "w") as f:
+        f.write("dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [1, 1]}\n"
+                "phases: [gas, solid]\n"
+                "geometry: [{shape: image, file: img.raw, dims: [20, 20], phase: solid}]\n"
+                "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\ntime: {end: 0.01}\n")
+sh = R.Context(share_geometry=True)
+na = int((R.Simulation(R.Case.load("a/w.yaml", context=sh)).phases == 1).sum())
+nb = int((R.Simulation(R.Case.load("b/w.yaml", context=sh)).phases == 1).sum())
+ok(na == 400 and nb == 0 and sh.geometry_builds == 2,
+   "two images of one name in two directories: two geometries (%d and %d solid)" % (na, nb))
 # the sweep of docs/python.md, as written there, from the source tree
 root = os.path.dirname(cases)
 doc = open(os.path.join(root, "docs", "python.md")).read()

@@ -159,6 +159,15 @@ int main(int argc, char **argv)
     rdsph_sim_mass_balance(s2, "A", &b);
     snprintf(buf, sizeof buf, "balance error %.2e", b.error);
     ok(b.error < 1e-13 && b.inflow > 0, "the restarted run's balance holds", buf);
+    /* a refused restart leaves no lock: the same path can be written */
+    rdsph_sim *s3 = NULL;
+    remove("api_missing.h5"), remove("api_missing.xmf");
+    ok(rdsph_sim_create(ctx, c, &s3) == 0 && rdsph_sim_restart(s3, "api_missing.h5") != 0 &&
+           rdsph_sim_write(s3, "api_missing.h5") == 0,
+       "a refused restart leaves no lock behind: the path is written next",
+       rdsph_context_error(ctx)->message);
+    rdsph_sim_destroy(s3);
+    remove("api_missing.h5"), remove("api_missing.xmf");
     rdsph_sim_destroy(s2);
     rdsph_sim_destroy(s);
     rdsph_case_close(c);

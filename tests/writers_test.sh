@@ -84,6 +84,23 @@ r=0; [ $rc -eq 2 ] || r=1
 has "$out" "the plugin '$tmp/my.so' of w has changed since the output was written" || r=1
 ok $r "a restart after the plugin changed is refused, naming it (exit $rc)"
 cp "$pl/langmuir.so" my.so
+# the same inputs reached by another path: a restart from another directory
+mkdir -p proj && cp w.yaml img.raw proj/
+"$rdsph" run proj/w.yaml -o p.h5 >/dev/null 2>&1
+out=$(cd proj && "$rdsph" run w.yaml --restart ../p.h5 --set time.end=0.075 --set 'output.times=[0.025, 0.05, 0.075]' 2>&1); rc=$?
+ok $rc "a restart from another directory (the image by another path, unchanged) continues (exit $rc)"
+# what sits where the lock file goes is left alone unless it is a lock file
+echo important > important.txt
+ln -s important.txt l.h5.lock
+out=$("$rdsph" run w.yaml -o l.h5 2>&1); rc=$?
+r=0; [ $rc -eq 2 ] || r=1
+has "$out" "l.h5.lock exists and is not a lock file rdsph wrote" || r=1
+[ "$(cat important.txt)" = important ] && [ -L l.h5.lock ] && ! [ -e l.h5 ] || r=1
+ok $r "a symbolic link where the lock goes: refused (exit $rc), the file it points to untouched"
+cp w.yaml k2.h5.lock
+out=$("$rdsph" run w.yaml -o k2.h5 2>&1); rc=$?
+[ $rc -eq 2 ] && cmp -s w.yaml k2.h5.lock
+ok $? "a file of other content where the lock goes (a case named OUT.h5.lock): refused, kept"
 # damaged counters
 "$rdsph" run w.yaml -o c.h5 >/dev/null 2>&1
 damage() { # NAME ATTR VALUE FRAGMENT

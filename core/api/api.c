@@ -4,6 +4,7 @@
  * to callers; what the API adds to a simulation (its context, its open
  * output) hangs off rdsph_sim.api.  Fields, bands, balances and outputs:
  * fields.c. */
+#include <math.h>
 #include <omp.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -56,7 +57,7 @@ void rdsph_context_free(rdsph_context *ctx)
         if (ctx->geo[g].owner) {
             rdsph_shared_fini(&ctx->geo[g].sh);
             rdsph_case_fini(ctx->geo[g].owner);
-            free(ctx->geo[g].owner);
+            free(ctx->geo[g].owner), free(ctx->geo[g].images);
         }
     free(ctx);
 }
@@ -77,15 +78,42 @@ long rdsph_context_geometry_builds(const rdsph_context *ctx)
     return n;
 }
 
+/* The sizes and content hashes of c's images (the manifest's image lines
+ * without their paths: the same file may be reached by other paths, and
+ * two files of one name in two directories differ): malloc'd. */
+static char *image_key(const rdsph_case *c)
+{
+    char *m = rdsph_inputs_manifest(c), *out = m ? calloc(strlen(m) + 1, 1) : NULL;
+    size_t o = 0;
+    for (const char *l = m; out && l && *l;) {
+        const char *e = strchr(l, '\n');
+        const size_t n = e ? (size_t)(e - l) : strlen(l);
+        char kind[16] = "", size[32] = "", hash[32] = "";
+        if (sscanf(l, "%15s %*s %31s %31s", kind, size, hash) == 3 && !strcmp(kind, "image"))
+            o += (size_t)sprintf(out + o, "%s %s;", size, hash);
+        l += n + (e != NULL);
+    }
+    free(m);
+    return out;
+}
+
 /* The context's geometry of c, built on first use from the context's own
  * copy of c (the lattice, geometry and bands outlive the caller's case);
  * NULL with err set on failure, or when every slot holds another. */
 static rdsph_shared *geometry_of(rdsph_context *ctx, const rdsph_case *c, rdsph_err *err)
 {
+    char *images = image_key(c);
+    if (!images) {
+        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        return NULL;
+    }
     int g = 0;
     while (g < RDSPH_API_GEOMETRIES && ctx->geo[g].owner &&
-           strcmp(ctx->geo[g].owner->geometry_key, c->geometry_key))
+           (strcmp(ctx->geo[g].owner->geometry_key, c->geometry_key) ||
+            strcmp(ctx->geo[g].images, images)))
         g++;
+    if (g == RDSPH_API_GEOMETRIES || ctx->geo[g].owner)
+        free(images);
     if (g == RDSPH_API_GEOMETRIES) {
         rdsph_err_set(err, RDSPH_EINPUT,
                       "the context already holds %d geometries: share_geometry keeps at most "
@@ -97,6 +125,7 @@ static rdsph_shared *geometry_of(rdsph_context *ctx, const rdsph_case *c, rdsph_
         return &ctx->geo[g].sh;
     rdsph_case *own = calloc(1, sizeof *own);
     if (!own) {
+        free(images);
         rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
         return NULL;
     }
@@ -112,10 +141,10 @@ static rdsph_shared *geometry_of(rdsph_context *ctx, const rdsph_case *c, rdsph_
         rdsph_shared_fini(&ctx->geo[g].sh);
         memset(&ctx->geo[g].sh, 0, sizeof ctx->geo[g].sh);
         rdsph_case_fini(own);
-        free(own);
+        free(own), free(images);
         return NULL;
     }
-    ctx->geo[g].owner = own;
+    ctx->geo[g].owner = own, ctx->geo[g].images = images;
     return &ctx->geo[g].sh;
 }
 
@@ -351,6 +380,12 @@ int rdsph_sim_advance(rdsph_sim *s, double t)
     rdsph_context *ctx = a ? a->ctx : NULL;
     rdsph_api_clear(ctx);
     s->failmsg[0] = 0;
+    if (!isfinite(t) || (t - s->st.t) / s->dt > RDSPH_MAX_STEPS)
+        return rdsph_api_failf(ctx, RDSPH_EINPUT,
+                               "rdsph_sim_advance: t = %g would take %.3g steps of %g from t = %g; "
+                               "a finite time within %.0e steps is allowed",
+                               t, isfinite(t) ? (t - s->st.t) / s->dt : HUGE_VAL, s->dt, s->st.t,
+                               (double)RDSPH_MAX_STEPS);
     const int rc = rdsph_sim_advance_to(s, t, a && a->open ? record_row : NULL, a);
     if (rc == RDSPH_EINPUT)
         snprintf(s->failmsg, sizeof s->failmsg,

@@ -18,6 +18,7 @@ struct rdsph_context {
     int share; /* simulations borrow their geometry from geo[] */
     struct {
         rdsph_case *owner; /* the context's own copy of the case that built it */
+        char *images;      /* its images' sizes and content hashes */
         rdsph_shared sh;
     } geo[RDSPH_API_GEOMETRIES];
 };

@@ -201,8 +201,10 @@ int rdsph_sim_write(rdsph_sim *s, const char *path)
         return rdsph_api_failf(ctx, rc, "%s", s->failmsg);
     if (!same_output(a, path)) {
         rdsph_api_output_close(s);
-        if ((rc = rdsph_output_open(&a->out, path, s, &err)))
+        if ((rc = rdsph_output_open(&a->out, path, s, &err))) {
+            rdsph_output_close(&a->out); /* its lock and file, whatever was made */
             return rdsph_api_fail(ctx, &err);
+        }
         a->open = 1;
     }
     if (rdsph_series_record(&a->out.ser, s, 1)) /* the series' row at this time */
@@ -220,8 +222,26 @@ int rdsph_sim_restart(rdsph_sim *s, const char *path)
     if (!a || !path)
         return rdsph_api_failf(ctx, RDSPH_EINPUT, "rdsph_sim_restart: no path");
     rdsph_api_output_close(s);
+    /* what a refused restart must leave as it was: the fields and counters */
+    rdsph_snapshot q;
+    double mass0[RDSPH_MAXSP], inflow[2 * RDSPH_MAXSP], ledger[2 * RDSPH_LEDGER_N];
+    const double t = s->st.t;
+    const long step = s->st.step;
+    memcpy(mass0, s->mass0, sizeof mass0), memcpy(inflow, s->inflow, sizeof inflow);
+    memcpy(ledger, s->ledger, sizeof ledger);
+    if (rdsph_snapshot_take(&q, s))
+        return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory");
     rdsph_err err;
-    if (rdsph_output_resume(&a->out, path, s, &err))
+    const int rc = rdsph_output_resume(&a->out, path, s, &err);
+    if (rc) {
+        rdsph_output_close(&a->out); /* its lock and file, whatever was opened */
+        rdsph_snapshot_restore(&q, s);
+        s->st.t = t, s->st.step = step;
+        memcpy(s->mass0, mass0, sizeof mass0), memcpy(s->inflow, inflow, sizeof inflow);
+        memcpy(s->ledger, ledger, sizeof ledger);
+    }
+    rdsph_snapshot_free(&q);
+    if (rc)
         return rdsph_api_fail(ctx, &err);
     a->open = 1;
     return RDSPH_OK;

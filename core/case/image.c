@@ -75,22 +75,18 @@ static void progress(image_read *r, size_t done)
             100.0 * (double)done / (double)r->count, r->count, t);
 }
 
-/* rows of the slowest axis a slab of at most 32 MB of values holds */
-static size_t slab_rows(const image_read *r, size_t esize)
-{
-    size_t rows = ((size_t)32 << 20) / (r->per * esize);
-    return rows ? rows : 1;
-}
+#define SLAB_BYTES ((size_t)32 << 20) /* what one read of an image holds */
 
-/* the voxels, bounded by the memory this machine has free */
-static int alloc_voxels(image_read *r, rdsph_err *e, const rdsph_node *at)
+/* the voxels, bounded by the memory this machine has free (with the
+ * slab being read, slab bytes) */
+static int alloc_voxels(image_read *r, rdsph_err *e, const rdsph_node *at, size_t slab)
 {
-    const double avail = rdsph_mem_available();
-    if ((double)r->count + (64 << 20) > 0.9 * avail)
+    const double avail = rdsph_mem_available(), need = (double)r->count + (double)slab;
+    if (need > 0.9 * avail)
         return rdsph_at(e, at,
                         "image '%s' has %zu voxels: they need %.1f GB while reading, and this "
                         "machine has %.1f GB available",
-                        r->file, r->count, ((double)r->count + (64 << 20)) / 1e9, avail / 1e9);
+                        r->file, r->count, need / 1e9, avail / 1e9);
     r->vox = malloc(r->count);
     return r->vox ? 0
                   : rdsph_at(e, at, "image '%s': out of memory for %zu voxels", r->file, r->count);
@@ -122,16 +118,18 @@ static int read_raw(image_read *r, rdsph_err *e, const rdsph_node *v, const rdsp
     if (fstat(fileno(f), &sb) != 0 || (size_t)sb.st_size != r->count * es)
         rc = rdsph_at(e, v, "image '%s' has %lld bytes; dims and dtype %s need %zu", r->file,
                       (long long)sb.st_size, dtypes[r->dt], r->count * es);
-    const size_t rows = slab_rows(r, es);
-    void *buf = rc ? NULL : malloc(rows * r->per * es);
-    if (!rc && !(rc = buf ? alloc_voxels(r, e, v) : rdsph_at(e, v, "out of memory")))
-        for (size_t r0 = 0; r0 < (size_t)fd[0] && !rc; r0 += rows) {
-            const size_t nr = (size_t)fd[0] - r0 < rows ? (size_t)fd[0] - r0 : rows;
-            if (fread(buf, es, nr * r->per, f) != nr * r->per)
+    /* the file is one run of values: read it in slabs of at most 32 MB */
+    const size_t chunk = SLAB_BYTES / es < r->count ? SLAB_BYTES / es : r->count;
+    void *buf = rc ? NULL : malloc(chunk * es);
+    if (!rc && !(rc = buf ? alloc_voxels(r, e, v, chunk * es)
+                          : rdsph_at(e, v, "image '%s': out of memory", r->file)))
+        for (size_t done = 0; done < r->count && !rc; done += chunk) {
+            const size_t n = r->count - done < chunk ? r->count - done : chunk;
+            if (fread(buf, es, n, f) != n)
                 rc = rdsph_at(e, v, "cannot read image '%s': %s", r->file,
                               ferror(f) ? strerror(errno) : "it is shorter than when opened");
             else
-                convert(r, buf, r0 * r->per, nr * r->per), progress(r, (r0 + nr) * r->per);
+                convert(r, buf, done, n), progress(r, done + n);
         }
     free(buf);
     fclose(f);
@@ -164,23 +162,35 @@ static int read_h5_ds(image_read *r, rdsph_err *e, const rdsph_node *v, const rd
         r->nd[d] = (int)hd[r->order == 0 ? r->dim - 1 - d : d];
     r->dt = 4;
     r->per = r->count / (size_t)hd[0];
-    const size_t rows = slab_rows(r, sizeof(double));
-    double *buf = malloc(sizeof(double) * rows * r->per);
-    int rc = buf ? alloc_voxels(r, e, v) : rdsph_at(e, v, "out of memory");
-    for (hsize_t r0 = 0; r0 < hd[0] && !rc; r0 += rows) {
-        hsize_t start[3] = {r0, 0, 0},
-                cnt[3] = {hd[0] - r0 < rows ? hd[0] - r0 : rows, hd[1], hd[2]};
-        hid_t ms = H5Screate_simple(r->dim, cnt, NULL);
-        if (ms < 0 || H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, cnt, NULL) < 0 ||
-            H5Dread(ds, H5T_NATIVE_DOUBLE, ms, sp, H5P_DEFAULT, buf) < 0)
-            rc = rdsph_at(e, k, "cannot read dataset '%s' (rows %llu to %llu)", k->value,
-                          (unsigned long long)r0, (unsigned long long)(r0 + cnt[0]));
-        else
-            convert(r, buf, (size_t)r0 * r->per, (size_t)cnt[0] * r->per),
-                progress(r, (size_t)(r0 + cnt[0]) * r->per);
-        if (ms >= 0)
-            H5Sclose(ms);
-    }
+    /* slabs of at most 32 MB: whole rows of the slowest axis, or (a row
+     * larger than that, in 3D) runs of rows of the middle axis */
+    const size_t limit = SLAB_BYTES / sizeof(double), line = r->dim == 3 ? (size_t)hd[2] : 1;
+    const hsize_t rows = r->per <= limit ? (hsize_t)(limit / r->per) : 1;
+    const hsize_t mids = r->per <= limit ? hd[1] : (hsize_t)(limit / line ? limit / line : 1);
+    const size_t cap = r->per <= limit ? (size_t)rows * r->per : (size_t)mids * line;
+    double *buf = malloc(sizeof(double) * cap);
+    int rc = buf ? alloc_voxels(r, e, v, sizeof(double) * cap)
+                 : rdsph_at(e, v, "image '%s': out of memory", r->file);
+    for (hsize_t r0 = 0; r0 < hd[0] && !rc; r0 += rows)
+        for (hsize_t m0 = 0; m0 < hd[1] && !rc; m0 += mids) {
+            hsize_t start[3] = {r0, m0, 0};
+            hsize_t cnt[3] = {hd[0] - r0 < rows ? hd[0] - r0 : rows,
+                              hd[1] - m0 < mids ? hd[1] - m0 : mids, hd[2]};
+            if (r->dim == 2) /* rows of the slow axis, whole */
+                start[1] = 0, cnt[1] = hd[1], m0 = hd[1];
+            hid_t ms = H5Screate_simple(r->dim, cnt, NULL);
+            const size_t n = (size_t)(cnt[0] * cnt[1] * (r->dim == 3 ? cnt[2] : 1));
+            const size_t src0 = (size_t)r0 * r->per + (size_t)start[1] * line;
+            if (ms < 0 || H5Sselect_hyperslab(sp, H5S_SELECT_SET, start, NULL, cnt, NULL) < 0 ||
+                H5Dread(ds, H5T_NATIVE_DOUBLE, ms, sp, H5P_DEFAULT, buf) < 0)
+                rc =
+                    rdsph_at(e, k, "cannot read dataset '%s' of '%s' (rows %llu to %llu)", k->value,
+                             r->file, (unsigned long long)r0, (unsigned long long)(r0 + cnt[0]));
+            else
+                convert(r, buf, src0, n), progress(r, src0 + n);
+            if (ms >= 0)
+                H5Sclose(ms);
+        }
     free(buf);
     return rc;
 }

@@ -69,6 +69,8 @@ typedef struct rdsph_run_stats {
  * stops at (the state is written first, then it returns 128 + the
  * signal); rdsph_run_interrupted() returns the signal, or 0. */
 void rdsph_run_catch_interrupt(void);
+/* Clear the flag (a new command in the same process). */
+void rdsph_run_reset_interrupt(void);
 int rdsph_run_interrupted(void);
 
 int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int resume, int quiet,

@@ -1,4 +1,5 @@
 /* main.c — the rdsph command: subcommand dispatch, help and version. */
+#include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -293,7 +294,25 @@ static int complete(const char *sub)
     return 0;
 }
 
+static int cli_main(int argc, char **argv);
+
+/* The command, with the interrupt handlers it installs put back after it
+ * (rdsph_cli_main may run inside another program: rdsph.compare from
+ * Python), and the interrupt flag of an earlier run cleared. */
 int rdsph_cli_main(int argc, char **argv)
+{
+    static const int sigs[] = {SIGINT, SIGTERM, SIGHUP};
+    struct sigaction old[3];
+    for (int k = 0; k < 3; k++)
+        sigaction(sigs[k], NULL, &old[k]);
+    rdsph_run_reset_interrupt();
+    const int rc = cli_main(argc, argv);
+    for (int k = 0; k < 3; k++)
+        sigaction(sigs[k], &old[k], NULL);
+    return rc;
+}
+
+static int cli_main(int argc, char **argv)
 {
     gsl_set_error_handler_off(); /* GSL status codes become ours */
     if (argc < 2) {

@@ -41,5 +41,6 @@ int main(int argc, char **argv)
         setenv("RDSPH_OMP_WAIT_SET", "1", 1);
         execv("/proc/self/exe", argv); /* returns only on failure: carry on as we are */
     }
+    rdsph_install_crash_reports();
     return rdsph_cli_main(argc, argv);
 }

@@ -28,6 +28,11 @@ static void on_signal(int sig)
     interrupted = sig;
 }
 
+void rdsph_run_reset_interrupt(void)
+{
+    interrupted = 0;
+}
+
 void rdsph_run_catch_interrupt(void)
 {
     struct sigaction sa;

@@ -112,12 +112,28 @@ static size_t line_len(const char *s)
     return e ? (size_t)(e - s) : strlen(s);
 }
 
+/* the first four words of a manifest line (kind, name, bytes, hash): what
+ * must agree; the path after them is for the message (the same file may be
+ * reached by another path from another directory) */
+static size_t key_len(const char *s, size_t l)
+{
+    size_t k = 0;
+    for (int w = 0; w < 4 && k < l; w++) {
+        while (k < l && s[k] != ' ')
+            k++;
+        if (w < 3)
+            k++;
+    }
+    return k < l ? k : l;
+}
+
 int rdsph_inputs_differ(const char *stored, const char *now, char *msg, size_t len)
 {
     const char *a = stored, *b = now;
     while (*a || *b) {
         const size_t la = line_len(a), lb = line_len(b);
-        if (la != lb || memcmp(a, b, la) != 0) {
+        const size_t ka = key_len(a, la), kb = key_len(b, lb);
+        if (ka != kb || memcmp(a, b, ka) != 0) {
             char kind[16] = "", nm[64] = "", sa[32] = "", ha[32] = "", sb[32] = "", hb[32] = "";
             char path[1100] = "";
             if (la && lb &&

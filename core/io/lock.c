@@ -36,12 +36,45 @@ static void holder(int fd, char *who, size_t len)
         snprintf(who, len, "a process that has not yet written its pid");
 }
 
+/* name is absent, or a regular file (not a link) holding nothing or
+ * "PID HOST\n" as a lock file of rdsph does: what a run may replace */
+static int lock_file_ok(const char *name)
+{
+    struct stat st;
+    if (lstat(name, &st) != 0)
+        return errno == ENOENT;
+    if (!S_ISREG(st.st_mode))
+        return 0;
+    if (st.st_size == 0)
+        return 1;
+    if (st.st_size > 200)
+        return 0;
+    const int fd = open(name, O_RDONLY | O_CLOEXEC | O_NOFOLLOW);
+    char b[256] = "";
+    const ssize_t r = fd >= 0 ? read(fd, b, sizeof b - 1) : -1;
+    if (fd >= 0)
+        close(fd);
+    if (r <= 0)
+        return 0;
+    b[r] = 0;
+    long pid = 0;
+    char host[128], tail = 0;
+    return sscanf(b, "%ld %127s%c", &pid, host, &tail) >= 2 && pid > 0 &&
+           (tail == '\n' || tail == 0) && strchr(b, '\n') == b + r - 1;
+}
+
 int rdsph_output_lock(rdsph_output *o, const char *path, rdsph_err *err)
 {
     char name[1200];
     lock_name(path, name, sizeof name);
+    if (!lock_file_ok(name))
+        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                            "%s exists and is not a lock file rdsph wrote (a link, a special "
+                            "file, or a file with other content): remove it, or choose another "
+                            "output (-o)",
+                            name);
     for (int attempt = 0; attempt < 8; attempt++) {
-        const int fd = open(name, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        const int fd = open(name, O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0644);
         if (fd < 0)
             return 0; /* no lock where none can be made: the output's creation says why */
         if (flock(fd, LOCK_EX | LOCK_NB) != 0) {

@@ -281,12 +281,12 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
                           : exists ? "another process may be writing it (HDF5 locks "
                                      "the files it writes)"
                                    : "HDF5 could not create it";
+        rdsph_output_unlock(o);
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
     }
     o->fid = fid;
-    if (rdsph_series_init(&o->ser, s)) {
+    if (rdsph_series_init(&o->ser, s)) /* (the caller closes o, its lock with it) */
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the series");
-    }
     unsigned char *ph = malloc(L->nint);
     if (rdsph_par_agree(L, rdsph_output_paths(o, path) || lrc || !ph, NULL, 0, NULL, 0)) {
         free(ph);

@@ -59,6 +59,12 @@ int rdsph_series_record(rdsph_series *q, rdsph_sim *s, int force);
 int rdsph_series_write(rdsph_series *q, long long fid, const rdsph_sim *s);
 int rdsph_series_resume(rdsph_series *q, long long fid, double t);
 
+/* The images and plugins the case reads, one line each: KIND NAME BYTES
+ * HASH PATH (inputs.c); malloc'd, NULL when out of memory. */
+char *rdsph_inputs_manifest(const rdsph_case *c);
+/* 0 when two manifests agree; else 1 and the first difference in msg. */
+int rdsph_inputs_differ(const char *stored, const char *now, char *msg, size_t len);
+
 /* One writer per output (lock.c): lock OUT.h5.lock, or refuse with exit 2
  * naming the process that holds it; unlock removes it (close does). */
 int rdsph_output_lock(rdsph_output *o, const char *path, rdsph_err *err);

@@ -37,11 +37,6 @@ int rdsph_h5_write_part(hid_t loc, const char *name, hsize_t total, hsize_t off,
 
 /* HDF5 writing helpers (output.c, describe.c). */
 int rdsph_h5_text_ds(hid_t loc, const char *name, const char *val);
-/* The images and plugins the case reads, one line each: KIND NAME BYTES
- * HASH PATH (inputs.c); malloc'd, NULL when out of memory. */
-char *rdsph_inputs_manifest(const rdsph_case *c);
-/* 0 when two manifests agree; else 1 and the first difference in msg. */
-int rdsph_inputs_differ(const char *stored, const char *now, char *msg, size_t len);
 void rdsph_h5_attr_str(hid_t obj, const char *name, const char *val);
 void rdsph_h5_attr_num(hid_t obj, const char *name, double v);
 void rdsph_h5_attr_int(hid_t obj, const char *name, long long v);

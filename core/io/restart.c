@@ -242,18 +242,24 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     struct stat sb;
-    if (stat(path, &sb) != 0)
+    if (stat(path, &sb) != 0) {
+        rdsph_output_unlock(o);
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot restart from it: %s",
                             strerror(errno));
-    if (!S_ISREG(sb.st_mode) || H5Fis_hdf5(path) <= 0)
+    }
+    if (!S_ISREG(sb.st_mode) || H5Fis_hdf5(path) <= 0) {
+        rdsph_output_unlock(o);
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
                             "cannot restart from it: not an HDF5 file rdsph wrote");
+    }
     hid_t fapl = rdsph_output_fapl();
     hid_t fid = H5Fopen(path, H5F_ACC_RDWR, fapl);
     H5Pclose(fapl);
-    if (fid < 0)
+    if (fid < 0) {
+        rdsph_output_unlock(o);
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot open it to restart: %s",
                             access(path, W_OK) ? strerror(errno) : "HDF5 could not open it");
+    }
     o->fid = fid;
     o->vertex = H5Lexists(fid, "particles", H5P_DEFAULT) > 0 &&
                 H5Lexists(fid, "particles/vertex", H5P_DEFAULT) > 0;

@@ -166,7 +166,7 @@ static int check_sections(const char *path, int fd, const ElfW(Ehdr) * h, uint64
 
 int rdsph_plugin_check_elf(const char *path, rdsph_err *err)
 {
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    int fd = open(path, O_RDONLY | O_CLOEXEC | O_NONBLOCK); /* a FIFO must not block */
     if (fd < 0)
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot open plugin: %s",
                             strerror(errno));

@@ -10,6 +10,9 @@
  *    finish look successful;
  *  - validate() runs under a time limit (RDSPH_PLUGIN_TIMEOUT seconds,
  *    default 10) and with a message buffer rdsph terminates itself.
+ * All of it only in a program that calls rdsph_install_crash_reports (the
+ * rdsph command does): a program using the library keeps its own signal
+ * handlers, exit and alarm (validate()'s buffer is terminated always).
  * Only async-signal-safe calls in the handlers. */
 #include "plugin.h"
 
@@ -22,8 +25,10 @@ _Thread_local const char *rdsph_plugin_model, *rdsph_plugin_fn;
 
 /* the validate() being timed (one at a time, on the main thread) */
 static const char *volatile timed_model;
-/* off in check-plugin's child, whose parent reports (status and signal) */
-static volatile int guard_off;
+/* off in check-plugin's child, whose parent reports (status and signal);
+ * on only in a program that asked for it (the rdsph command): a library
+ * leaves its host's signals, exit and alarm alone */
+static volatile int guard_off, guard_wanted;
 
 static void say(const char *s)
 {
@@ -92,10 +97,16 @@ void rdsph_plugin_guard_off(void)
         signal(sigs[k], SIG_DFL);
 }
 
+void rdsph_install_crash_reports(void)
+{
+    guard_wanted = 1;
+    rdsph_plugin_guard_install();
+}
+
 void rdsph_plugin_guard_install(void)
 {
     static int installed;
-    if (guard_off)
+    if (guard_off || !guard_wanted)
         return;
     static const int sigs[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT};
     struct sigaction sa;
@@ -116,6 +127,14 @@ int rdsph_plugin_validate(const rdsph_model *m, const double *p, char *msg, size
     if (!m->validate)
         return 0;
     msg[0] = 0;
+    const char *pm = rdsph_plugin_model, *pf = rdsph_plugin_fn; /* (nested calls) */
+    if (!guard_wanted || guard_off || timed_model) { /* a library's host keeps its alarm */
+        rdsph_plugin_model = m->name, rdsph_plugin_fn = "validate()";
+        const int rc = m->validate(p, msg, len);
+        rdsph_plugin_model = pm, rdsph_plugin_fn = pf;
+        msg[len - 1] = 0;
+        return rc;
+    }
     unsigned limit = 10;
     const char *tl = getenv("RDSPH_PLUGIN_TIMEOUT");
     if (tl && atoi(tl) > 0)
@@ -130,7 +149,7 @@ int rdsph_plugin_validate(const rdsph_model *m, const double *p, char *msg, size
     const unsigned before = alarm(limit);
     const int rc = m->validate(p, msg, len);
     alarm(before);
-    rdsph_plugin_fn = NULL;
+    rdsph_plugin_model = pm, rdsph_plugin_fn = pf;
     timed_model = NULL;
     sigaction(SIGALRM, &old, NULL);
     msg[len - 1] = 0; /* a message that filled the buffer is cut, not over-read */

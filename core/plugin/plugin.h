@@ -127,8 +127,7 @@ typedef struct rdsph_registry {
 extern _Thread_local const rdsph_registry *rdsph_plugin_registry;
 /* Check a descriptor as the loader checks a plugin's (path names it in
  * messages); *v2 set when it gives rates(). */
-int rdsph_plugin_check_descriptor(const char *path, const rdsph_model *m, int *v2,
-                                  rdsph_err *err);
+int rdsph_plugin_check_descriptor(const char *path, const rdsph_model *m, int *v2, rdsph_err *err);
 
 /* Load NAME (searched, see rdsph_plugin_search_dirs) or PATH (anything
  * containing '/' or ending in ".so").  Runs every loader check; on failure
@@ -148,6 +147,8 @@ extern _Thread_local const char *rdsph_plugin_model, *rdsph_plugin_fn;
 /* Report a fatal signal in, or exit() from, plugin code by model and
  * function (guard.c); idempotent. */
 void rdsph_plugin_guard_install(void);
+/* Turn the guard on for this process (the rdsph command; rdsph/rdsph.h). */
+void rdsph_install_crash_reports(void);
 /* No guard from now on (check-plugin's child: its parent reports). */
 void rdsph_plugin_guard_off(void);
 /* m's validate() (0 when it has none) under the guard, a time limit

@@ -76,8 +76,9 @@ long rdsph_context_geometry_builds(const rdsph_context *ctx);
  * the context. */
 int rdsph_context_register_model(rdsph_context *ctx, const struct rdsph_model *model);
 /* Run the conformance battery (rdsph check-plugin) on a model registered
- * in ctx, in this process (no child: a crash is not isolated); its report
- * is written to out_json (malloc'd JSON text, freed by the caller; may be
+ * in ctx, in a child process as the command does (a crash, an exit or a
+ * hang of the model is a failed check, not the caller's); its report is
+ * written to out_json (malloc'd JSON text, freed by the caller; may be
  * NULL).  Returns RDSPH_OK when every check passed, RDSPH_EINPUT when one
  * failed. */
 int rdsph_context_check_model(rdsph_context *ctx, const char *name, char **out_json);
@@ -130,8 +131,9 @@ typedef struct rdsph_plan_info {
 } rdsph_plan_info;
 void rdsph_sim_plan_info(const rdsph_sim *s, rdsph_plan_info *info);
 
-/* Step to time t (>= the current time), the last step shortened to land
- * on it, and bring every effect to t (multirate effects catch up).  On a
+/* Step to time t (>= the current time, finite, at most 1e9 steps away),
+ * the last step shortened to land on it, and bring every effect to t
+ * (multirate effects catch up).  On a
  * numerical failure returns RDSPH_ENUMERIC, the message naming species,
  * particle, time, dt and the effect, and the fields as before that step. */
 int rdsph_sim_advance(rdsph_sim *s, double t);
@@ -200,7 +202,8 @@ int rdsph_sim_write(rdsph_sim *s, const char *path);
  * write of the same path creates it anew. */
 int rdsph_sim_close_output(rdsph_sim *s);
 /* Continue from the last complete output of path (written by this case,
- * with time and output free to differ); later writes append to it. */
+ * with time and output free to differ); later writes append to it.  A
+ * refused restart leaves the simulation as it was. */
 int rdsph_sim_restart(rdsph_sim *s, const char *path);
 
 /* ---- the command line, and the allocator ---- */
@@ -214,8 +217,16 @@ int rdsph_sim_restart(rdsph_sim *s, const char *path);
 void rdsph_malloc_setup(void);
 
 /* Run the rdsph command line with argv (as main would); returns the exit
- * code (0 ok, 2 bad input, 3 numerical failure). */
+ * code (0 ok, 2 bad input, 3 numerical failure).  Its interrupt handlers
+ * (SIGINT, SIGTERM, SIGHUP) are put back as they were when it returns. */
 int rdsph_cli_main(int argc, char **argv);
+
+/* The rdsph command's crash reports, process-wide: a fatal signal in
+ * plugin code is reported with the model and function, exit() from plugin
+ * code ends the process with status 4, and validate() runs under a time
+ * limit (SIGALRM).  For a program's main(); a library's host is left
+ * alone unless it calls this. */
+void rdsph_install_crash_reports(void);
 
 #ifdef __cplusplus
 }

@@ -77,7 +77,9 @@ class Context:
         self._h = lib.rdsph_context_new()
         if not self._h:
             raise MemoryError("rdsph_context_new")
-        self._models = {}  # name -> (Model, descriptor): kept alive with the context
+        self._models = {}  # name -> the Model registered last
+        self._kept = []  # every (Model, descriptor) ever registered: cases built from an
+        # earlier registration still call it, so it lives as long as the context
         if plugin_path:
             self.plugin_path = plugin_path
         if threads:
@@ -105,7 +107,8 @@ class Context:
         """Register an rdsph.Model: cases loaded with this context find it by name."""
         desc = model._descriptor()
         _check(self, lib.rdsph_context_register_model(self._h, C.byref(desc)))
-        self._models[model.name] = (model, desc)
+        self._kept.append((model, desc, model._keep))
+        self._models[model.name] = model
 
     def check(self, name):
         """The conformance battery (rdsph check-plugin) on a registered model:
@@ -209,6 +212,16 @@ class Case:
             self._h = None
 
 
+def _view(owner, ptr, ctype, n):
+    """A NumPy view of n values at ptr that keeps owner (the Simulation
+    whose memory it is) alive as long as the view: its base is a ctypes
+    array holding a reference to owner."""
+    addr = C.cast(ptr, C.c_void_p).value
+    buf = (ctype * max(1, n)).from_address(addr)
+    buf._rdsph_owner = owner
+    return np.frombuffer(buf, dtype=np.dtype(ctype), count=n)
+
+
 class Simulation:
     """The scene, plan, fields and state of a case; advance it, read and
     write its fields as NumPy views of rdsph's own arrays."""
@@ -265,7 +278,7 @@ class Simulation:
 
     def _lattice(self, ptr, dtype):
         n = self.shape[0] * self.shape[1] * self.shape[2]
-        return np.ctypeslib.as_array(C.cast(ptr, C.POINTER(dtype)), shape=(n,))
+        return _view(self, ptr, dtype, n)
 
     def C(self, species, ghosts=False):
         """The bulk concentration of species over the interior particles
@@ -312,8 +325,7 @@ class Simulation:
         idx = lib.rdsph_sim_band(self._h, interface.encode(), C.byref(n), C.byref(area))
         if not idx or n.value == 0:
             raise Error(2, "no band for interface '%s'" % interface)
-        return (np.ctypeslib.as_array(idx, shape=(n.value,)),
-                np.ctypeslib.as_array(area, shape=(n.value,)))
+        return _view(self, idx, C.c_long, n.value), _view(self, area, C.c_double, n.value)
 
     def band_positions(self, interface):
         idx, _ = self.band(interface)
@@ -338,7 +350,7 @@ class Simulation:
         p = lib.rdsph_sim_surface(self._h, interface.encode(), species.encode(), which)
         if not p:
             _check(self.context, 2)
-        return np.ctypeslib.as_array(p, shape=(n.value,))
+        return _view(self, p, C.c_double, n.value)
 
     def refresh(self):
         """After writing fields: Gamma from the surface masses, every field checked."""
