@@ -48,6 +48,14 @@ ok $r "rdsph plugins lists the good plugin beside a truncated one, naming it (ex
 /usr/bin/python3 -c "print('not an ELF file ' * 20)" > text.so
 case_for "$tmp/text.so"
 run 2 "text.so: not a shared object (no ELF header)" "a text file named .so is refused"
+mkfifo pipe.so
+case_for "$tmp/pipe.so"
+run 2 "pipe.so: not a regular file" "a named pipe as a plugin is refused without blocking"
+mkdir fifo && mkfifo fifo/p.so && cp "$pl/robin.so" fifo/
+out=$(RDSPH_PLUGIN_PATH="$tmp/fifo" "$rdsph" plugins 2>&1); rc=$?
+r=0; [ $rc -lt 128 ] || r=1
+has "$out" "robin" || r=1
+ok $r "rdsph plugins with a named pipe on the search path lists the rest (exit $rc)"
 case_for "$fx/entry_function.so"
 run 2 "the entry symbol 'rdsph_model_entry' is a function, not the data object" "an entry symbol defined as a function is refused"
 case_for "$fx/crash_ctor.so"
