@@ -227,6 +227,19 @@ double rdsph_omp_grain = 32768;
 
 double rdsph_mem_available(void)
 {
+    /* a batch job's share (cgroup limits are not in MemAvailable), or a
+     * test's: RDSPH_MEMORY=BYTES, with a K, M or G suffix */
+    const char *env = getenv("RDSPH_MEMORY");
+    if (env && *env) {
+        char *end;
+        double v = strtod(env, &end);
+        v *= *end == 'K' || *end == 'k'   ? 1024.0
+             : *end == 'M' || *end == 'm' ? 1048576.0
+             : *end == 'G' || *end == 'g' ? 1073741824.0
+                                          : 1.0;
+        if (v > 0 && isfinite(v))
+            return v;
+    }
     FILE *f = fopen("/proc/meminfo", "r");
     if (!f)
         return HUGE_VAL;

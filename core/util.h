@@ -67,8 +67,9 @@ char *rdsph_strdup(const char *s);
 
 /* Monotonic wall clock in seconds. */
 double rdsph_wtime(void);
-/* Bytes of memory available (MemAvailable of /proc/meminfo), HUGE_VAL when
- * unknown. */
+/* Bytes of memory available: $RDSPH_MEMORY (BYTES[K|M|G]: a batch job's
+ * share, which MemAvailable does not know), else MemAvailable of
+ * /proc/meminfo, HUGE_VAL when unknown. */
 double rdsph_mem_available(void);
 
 /* The loop length from which loops run on the OpenMP threads (32768): a

@@ -21,6 +21,12 @@ ok $? "one output per variant, series.csv and profiles.csv"
 head -n 1 walls/summary.csv | grep -q '^variant,bulk_mass:A,surface_mass:A,mean_gamma:A,flux_to_surface:A,rms_diff_C:A,wall_s,converted:A,uptake:wall:A,release:wall:A,surface_gain:wall:A,converted:wall:A,clipped:A$' \
   && [ "$(wc -l < walls/summary.csv)" -eq 4 ]
 ok $? "summary.csv: the variant column first, one row per variant, the interface's uptake, release, gain and conversion"
+# one --variant name given twice: the later replaces the earlier (which
+# leaked its settings; LeakSanitizer watches this under .ci/run)
+out=$("$rdsph" compare "$case" -o twice --quiet --set time.end=0.1 --set 'output.times=[0.1]' \
+      --variant 'x:interfaces.wall.parameters.K=0.5' --variant 'x:interfaces.wall.parameters.K=2' 2>&1); rc=$?
+[ $rc -eq 0 ] && [ "$(grep -c '^x,' twice/summary.csv)" -eq 1 ]
+ok $? "a --variant name given twice: one variant, the later's settings (exit $rc)"
 # per interface: a version-1 model's surface gains what the wall took up less what it released
 awk -F, 'NR > 1 { d = $9 - $10 - $11; if (d < 0) d = -d; s = $9 + $10; if (s < 1e-300 || d > 1e-9 * s || $12 != 0) bad = 1 } END { exit bad }' walls/summary.csv
 ok $? "summary.csv: uptake - release = surface gain, nothing converted, for each wall model"

@@ -66,6 +66,22 @@ with h5py.File('img.h5', 'w') as f:
 expect "an image dataset given as a mapping" 2 "image 'dataset' (a path inside the file) must be a value" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, format: hdf5, file: $tmp/img.h5, dataset: {a: 1}, phase: solid}]"
 expect "an HDF5 image of 2^31 x 2^30 voxels" 2 "each axis must have 1 to 100000" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, format: hdf5, file: $tmp/img.h5, dataset: huge, phase: solid}]"
 expect "an empty HDF5 image" 2 "0 voxels along its axis" "$rdsph" run case.yaml -o out.h5 --set "geometry=[{shape: image, format: hdf5, file: $tmp/img.h5, dataset: empty, phase: solid}]"
+# a large image: progress while it is read, and bounded by the memory there is
+$py -c "open('big.raw', 'wb').write(bytes(200 * 200 * 200))"
+cat > big.yaml <<YAML
+dimension: 3
+dx: 0.1
+domain: {min: [0, 0, 0], max: [1, 1, 1]}
+phases: [gas, solid]
+geometry: [{shape: image, file: big.raw, dims: [200, 200, 200], phase: solid}]
+species: [{name: A, diffusivity: {gas: 1}, initial: 1}]
+time: {end: 0.001}
+YAML
+msg=$(RDSPH_PROGRESS_AFTER=0 "$rdsph" run big.yaml --dry-run 2>&1 >/dev/null); rc=$?
+case "$msg" in *"reading image 'big.raw': 100% of 8000000 voxels"*) r=0 ;; *) r=1; echo "# $msg" | head -3 ;; esac
+[ $rc -eq 0 ] || r=1
+ok $r "a large image's read shows its progress (exit $rc)"
+expect "an image larger than the memory a job may use (RDSPH_MEMORY=4M)" 2 "has 8000000 voxels: they need" env RDSPH_MEMORY=4M "$rdsph" run big.yaml -o out.h5
 mkfifo pipe.raw pipe.yaml
 expect "a named pipe as the case file" 2 "not a regular file" "$rdsph" run pipe.yaml -o out.h5
 expect "a missing case file says why" 2 "nothere.yaml: No such file or directory" "$rdsph" run nothere.yaml -o out.h5

@@ -68,7 +68,9 @@ static void convert(image_read *r, const void *buf, size_t src0, size_t n)
 static void progress(image_read *r, size_t done)
 {
     const double t = rdsph_wtime() - r->t0;
-    if (t < 1 || (t - r->shown < 2 && done < r->count))
+    const char *env = getenv("RDSPH_PROGRESS_AFTER"); /* seconds before the first line */
+    const double after = env && *env ? atof(env) : 1.0;
+    if (t < after || (t - r->shown < 2 && done < r->count && r->shown > 0))
         return;
     r->shown = t;
     fprintf(stderr, "  reading image '%s': %.0f%% of %zu voxels, %.0f s\n", r->file,
@@ -84,8 +86,8 @@ static int alloc_voxels(image_read *r, rdsph_err *e, const rdsph_node *at, size_
     const double avail = rdsph_mem_available(), need = (double)r->count + (double)slab;
     if (need > 0.9 * avail)
         return rdsph_at(e, at,
-                        "image '%s' has %zu voxels: they need %.1f GB while reading, and this "
-                        "machine has %.1f GB available",
+                        "image '%s' has %zu voxels: they need %.3g GB while reading, and this "
+                        "machine has %.3g GB available (RDSPH_MEMORY sets what a job may use)",
                         r->file, r->count, need / 1e9, avail / 1e9);
     r->vox = malloc(r->count);
     return r->vox ? 0
