@@ -204,6 +204,26 @@ for bad_t in (float("inf"), 1e300, float("nan")):
     except R.Error as e:
         ok(e.code == 2 and "a finite time within 1e+09 steps" in str(e), "advance(%g) is refused "
            "at once" % bad_t, e)
+# Ctrl-C during a long advance: KeyboardInterrupt between two steps, and
+# advancing again ends where the straight run does, bitwise
+import signal
+import threading
+
+fine = R.Case.load(annulus, context=ctx, dx=0.0125, time__end=1.0, output__times=[1.0],
+                   output__reference=None)
+straight = R.Simulation(fine)
+straight.advance(1.0)
+cut = R.Simulation(fine)
+threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+stopped = None
+try:
+    cut.advance(1.0)
+except KeyboardInterrupt:
+    stopped = cut.time
+cut.advance(1.0)
+ok(stopped is not None and 0 < stopped < 1.0 and np.array_equal(cut.C("A"), straight.C("A")),
+   "Ctrl-C stops an advance between steps (at t = %s); advancing again ends bitwise on the "
+   "straight run" % stopped)
 # a refused restart leaves the simulation as it was; its lock is released
 fresh = R.Simulation(case)
 before = fresh.C("A").copy()

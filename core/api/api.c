@@ -164,6 +164,17 @@ int rdsph_context_set_plugin_path(rdsph_context *ctx, const char *dirs)
     return RDSPH_OK;
 }
 
+int rdsph_context_set_cache_dir(rdsph_context *ctx, const char *dir)
+{
+    rdsph_api_clear(ctx);
+    if (dir && strlen(dir) >= sizeof ctx->cache)
+        return rdsph_api_failf(ctx, RDSPH_EINPUT,
+                               "the cache directory has %zu characters; at most %zu", strlen(dir),
+                               sizeof ctx->cache - 1);
+    snprintf(ctx->cache, sizeof ctx->cache, "%s", dir ? dir : "");
+    return RDSPH_OK;
+}
+
 int rdsph_context_set_threads(rdsph_context *ctx, int threads)
 {
     rdsph_api_clear(ctx);
@@ -358,16 +369,33 @@ void rdsph_sim_plan_info(const rdsph_sim *s, rdsph_plan_info *info)
     info->dt_limit = s->dt_limit ? s->dt_limit : "";
     info->steps = rdsph_sim_planned_steps(s);
     char why[256];
+    const rdsph_api_sim *a = s->api;
+    rdsph_estimate_dir = a && a->ctx ? a->ctx->cache : NULL;
     const double sec = rdsph_estimate(s, info->steps, s->c->nout, why, sizeof why);
+    rdsph_estimate_dir = NULL;
     info->seconds = sec == sec && sec >= 0 ? sec : 0;
 }
 
-/* before each step while an output is open: its series' rows */
-static int record_row(rdsph_sim *s, double dt, int last, void *arg)
+void rdsph_context_interrupt(rdsph_context *ctx)
+{
+    if (ctx)
+        ctx->stop = 1;
+}
+
+/* before each step: an interrupt stops there; while an output is open,
+ * its series' rows */
+static int before_step(rdsph_sim *s, double dt, int last, void *arg)
 {
     (void)dt, (void)last;
     rdsph_api_sim *a = arg;
-    if (rdsph_series_record(&a->out.ser, s, 0)) {
+    if (a->ctx && a->ctx->stop) {
+        a->ctx->stop = 0;
+        snprintf(s->failmsg, sizeof s->failmsg,
+                 "interrupted at t = %g (step %ld), between steps: advance again to continue",
+                 s->st.t, s->st.step);
+        return RDSPH_INTERRUPTED;
+    }
+    if (a->open && rdsph_series_record(&a->out.ser, s, 0)) {
         snprintf(s->failmsg, sizeof s->failmsg, "out of memory for the output's series");
         return RDSPH_EFAIL;
     }
@@ -386,7 +414,7 @@ int rdsph_sim_advance(rdsph_sim *s, double t)
                                "a finite time within %.0e steps is allowed",
                                t, isfinite(t) ? (t - s->st.t) / s->dt : HUGE_VAL, s->dt, s->st.t,
                                (double)RDSPH_MAX_STEPS);
-    const int rc = rdsph_sim_advance_to(s, t, a && a->open ? record_row : NULL, a);
+    const int rc = rdsph_sim_advance_to(s, t, a ? before_step : NULL, a);
     if (rc == RDSPH_EINPUT)
         snprintf(s->failmsg, sizeof s->failmsg,
                  "rdsph_sim_advance: t = %g is before the simulation's time %g", t, s->st.t);

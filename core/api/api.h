@@ -2,6 +2,8 @@
 #ifndef RDSPH_API_H
 #define RDSPH_API_H
 
+#include <signal.h>
+
 #include <rdsph/model.h>
 #include <rdsph/rdsph.h>
 
@@ -15,7 +17,9 @@ struct rdsph_context {
     rdsph_error error;  /* the last call's */
     rdsph_registry reg; /* registered models and the plugin path */
     int threads;
-    int share; /* simulations borrow their geometry from geo[] */
+    char cache[1024];           /* the estimates' calibration cache, or "" */
+    volatile sig_atomic_t stop; /* rdsph_context_interrupt: advances stop at the next step */
+    int share;                  /* simulations borrow their geometry from geo[] */
     struct {
         rdsph_case *owner; /* the context's own copy of the case that built it */
         char *images;      /* its images' sizes and content hashes */

@@ -62,9 +62,13 @@ static int threads_now(void)
 #endif
 }
 
+_Thread_local const char *rdsph_estimate_dir;
+
 int rdsph_estimate_cache_path(char *path, size_t len)
 {
     const char *d = getenv("RDSPH_CACHE_DIR"), *x = getenv("XDG_CACHE_HOME"), *h = getenv("HOME");
+    if (rdsph_estimate_dir && *rdsph_estimate_dir) /* the C API's context says */
+        d = rdsph_estimate_dir;
     if (d && *d)
         snprintf(path, len, "%s", d);
     else if (x && *x)

@@ -154,6 +154,9 @@ long rdsph_sim_planned_steps(const rdsph_sim *s);
  * store what it measured, returning the seconds spent.  The cache
  * directory: rdsph_estimate_cache_path. */
 double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, size_t len);
+/* The cache directory the C API's context gives for this thread's calls,
+ * before $RDSPH_CACHE_DIR (NULL: none). */
+extern _Thread_local const char *rdsph_estimate_dir;
 void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs);
 double rdsph_estimate_calibrate(rdsph_sim *s, double budget);
 int rdsph_estimate_cache_path(char *path, size_t len);

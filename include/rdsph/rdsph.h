@@ -26,9 +26,10 @@ struct rdsph_model; /* rdsph/model.h */
 /* What a function returns, and the rdsph command's exit codes. */
 enum {
     RDSPH_OK = 0,
-    RDSPH_EFAIL = 1,    /* internal or I/O failure (out of memory, a file) */
-    RDSPH_EINPUT = 2,   /* bad input: case file, override, option, plugin */
-    RDSPH_ENUMERIC = 3, /* numerical failure during a run */
+    RDSPH_EFAIL = 1,         /* internal or I/O failure (out of memory, a file) */
+    RDSPH_EINPUT = 2,        /* bad input: case file, override, option, plugin */
+    RDSPH_ENUMERIC = 3,      /* numerical failure during a run */
+    RDSPH_INTERRUPTED = 130, /* rdsph_context_interrupt (the command: 128 + the signal) */
 };
 
 /* The one error type: a code and the formatted message
@@ -58,6 +59,10 @@ const rdsph_error *rdsph_context_error(const rdsph_context *ctx);
  * $RDSPH_PLUGIN_PATH and the installed ones (colon-separated; NULL or ""
  * clears it). */
 int rdsph_context_set_plugin_path(rdsph_context *ctx, const char *dirs);
+/* The directory of the calibration the estimates use (rdsph_plan_info's
+ * seconds), before $RDSPH_CACHE_DIR and $XDG_CACHE_HOME/rdsph (NULL or
+ * "" clears it). */
+int rdsph_context_set_cache_dir(rdsph_context *ctx, const char *dir);
 /* Threads for simulations created from now on (0: OpenMP's default). */
 int rdsph_context_set_threads(rdsph_context *ctx, int threads);
 /* With on, simulations created from now on borrow the lattice, phase map,
@@ -75,6 +80,11 @@ long rdsph_context_geometry_builds(const rdsph_context *ctx);
  * file of that name).  The descriptor and what it points to must outlive
  * the context. */
 int rdsph_context_register_model(rdsph_context *ctx, const struct rdsph_model *model);
+/* Ask the simulations of ctx being advanced to stop at the next step
+ * (rdsph_sim_advance returns RDSPH_INTERRUPTED there, between two steps;
+ * advancing again continues).  Async-signal-safe: for a signal handler or
+ * another thread. */
+void rdsph_context_interrupt(rdsph_context *ctx);
 /* Run the conformance battery (rdsph check-plugin) on a model registered
  * in ctx, in a child process as the command does (a crash, an exit or a
  * hang of the model is a failed check, not the caller's); its report is

@@ -73,7 +73,7 @@ class Context:
     the same geometry borrow one lattice, geometry and set of bands, built
     once (a parameter sweep)."""
 
-    def __init__(self, plugin_path=None, threads=0, share_geometry=False):
+    def __init__(self, plugin_path=None, threads=0, share_geometry=False, cache_dir=None):
         self._h = lib.rdsph_context_new()
         if not self._h:
             raise MemoryError("rdsph_context_new")
@@ -86,6 +86,8 @@ class Context:
             _check(self, lib.rdsph_context_set_threads(self._h, int(threads)))
         if share_geometry:
             _check(self, lib.rdsph_context_share_geometry(self._h, 1))
+        if cache_dir:
+            _check(self, lib.rdsph_context_set_cache_dir(self._h, os.fspath(cache_dir).encode()))
 
     @property
     def geometry_builds(self):
@@ -241,9 +243,28 @@ class Simulation:
 
     # ---- time ----
     def advance(self, t):
-        """Step to time t (the last step lands on it); every field is then at t."""
-        rc = lib.rdsph_sim_advance(self._h, float(t))
-        _check(self.context, rc)
+        """Step to time t (the last step lands on it); every field is then at t.
+        Ctrl-C stops it between two steps (KeyboardInterrupt; advancing
+        again continues): the steps run in a thread of their own while this
+        one waits, so Python sees the signal."""
+        import threading
+        res, done = [], threading.Event()
+
+        def run():
+            try:
+                res.append(lib.rdsph_sim_advance(self._h, float(t)))
+            finally:
+                done.set()
+        threading.Thread(target=run, daemon=True).start()
+        try:  # (an Event, not Thread.join: a join cut by Ctrl-C may say a live thread ended)
+            while not done.wait(0.05):
+                pass
+        except KeyboardInterrupt:
+            lib.rdsph_context_interrupt(self.context._h)
+            while not done.wait(0.05):
+                pass
+            raise
+        _check(self.context, res[0])
         return self
 
     @property
