@@ -7,6 +7,10 @@
 set -u
 src=$1 bld=$2
 . "$(dirname "$0")/tap.sh"
+if [ "${3:-plain}" = sanitized ]; then
+    n=$((n+1)); echo "ok $n - # SKIP a program built by hand cannot link a sanitizer build's library (tests/unit_api.c runs the API there)"
+    tap_done; exit
+fi
 tap_tmp apiex
 awk '/^<!-- example:/ {on = 1; next} on && /^```c$/ {grab = 1; next} grab && /^```$/ {exit} grab' \
     "$src/docs/api.md" > example.c

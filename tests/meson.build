@@ -178,8 +178,12 @@ unit_api = executable('unit_api', 'unit_api.c', link_with : librdsph,
   include_directories : incdir, c_args : ['-D_POSIX_C_SOURCE=200809L'])
 test('c-api', unit_api, args : [meson.project_source_root() / 'cases', plugin_build_dir],
   depends : plugin_targets, suite : 'unit', protocol : 'tap', timeout : 120)
+# (a program built by hand, or Python, cannot load a sanitizer build's
+# library: those two skip there; unit_api.c runs the API under them)
+sanitized = get_option('b_sanitize') != 'none' ? 'sanitized' : 'plain'
 test('c-api-example', find_program('sh'),
-  args : [files('api_example_test.sh'), meson.project_source_root(), meson.project_build_root()],
+  args : [files('api_example_test.sh'), meson.project_source_root(), meson.project_build_root(),
+          sanitized],
   depends : [librdsph], suite : 'unit', protocol : 'tap', timeout : 120)
 test('hostile-outputs', find_program('sh'),
   args : [files('hostile_outputs_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
@@ -190,6 +194,7 @@ py_env = environment()
 py_env.set('PYTHONPATH', meson.project_source_root() / 'tools' / 'python')
 py_env.set('RDSPH_LIBRARY', librdsph.full_path())
 py_env.set('RDSPH_PLUGIN_PATH', plugin_build_dir)
+py_env.set('RDSPH_TEST_BUILD', sanitized)
 test('python-api', find_program('/usr/bin/python3', required : false),
   args : [files('python_api_test.py'), meson.project_source_root() / 'cases', plugin_build_dir],
   depends : [librdsph, rdsph_exe] + plugin_targets, suite : 'unit', protocol : 'tap',

@@ -10,6 +10,10 @@ import os
 import sys
 import tempfile
 
+if os.environ.get("RDSPH_TEST_BUILD") == "sanitized":
+    print("1..0 # SKIP Python cannot load a sanitizer build's library (tests/unit_api.c runs the "
+          "API there)")
+    sys.exit(0)
 try:
     import numpy as np
 
