@@ -254,6 +254,36 @@ na = int((R.Simulation(R.Case.load("a/w.yaml", context=sh)).phases == 1).sum())
 nb = int((R.Simulation(R.Case.load("b/w.yaml", context=sh)).phases == 1).sum())
 ok(na == 400 and nb == 0 and sh.geometry_builds == 2,
    "two images of one name in two directories: two geometries (%d and %d solid)" % (na, nb))
+# what a careless user passes: overrides quoted as YAML (a '#' in a string,
+# NumPy arrays and scalars), read-only views, refresh taking an edit as a
+# source, the command's own message in compare's error, unknown species
+c2 = R.Case.load(annulus, context=ctx, description="run #3: of the sweep",
+                 output__times=np.array([0.5, 1.0]), time__end=np.float64(1.0),
+                 output__reference=None)
+ok("run #3: of the sweep" in c2.resolved and c2.output_times == [0.5, 1.0],
+   "overrides: a string with '#' and ':', a NumPy array and scalar, written as YAML")
+s2 = R.Simulation(c2)
+gv = s2.G("wall", "A")
+bi, ba = s2.band("wall")
+ok(not gv.flags.writeable and not bi.flags.writeable and not ba.flags.writeable,
+   "Gamma and the band's indices and areas are read-only views")
+cc2 = s2.C("A")
+cc2[xs.shape[0] // 2, 5] += 1.0
+s2.refresh()
+s2.advance(0.05)
+ok(s2.mass_balance("A")["error"] < 1e-13, "refresh takes an edit of C as a source: the balance "
+   "holds after it (%.1e)" % s2.mass_balance("A")["error"])
+try:
+    s2.volumes("B")
+    ok(False, "volumes of an unknown species raises")
+except R.Error as e:
+    ok("no species 'B'" in str(e), "volumes of an unknown species raises, naming it", e)
+try:
+    R.compare(annulus, out="cmpbad", variants={"bad": {"dx": -1}})
+    ok(False, "a bad compare raises")
+except R.Error as e:
+    ok("'dx' must be a number > 0" in str(e), "a bad compare raises with the command's message",
+       e)
 # the sweep of docs/python.md, as written there, from the source tree
 root = os.path.dirname(cases)
 doc = open(os.path.join(root, "docs", "python.md")).read()

@@ -125,9 +125,9 @@ int rdsph_sim_refresh(rdsph_sim *s)
         const double *C = s->st.C[sp], lo = s->sc.cmin[sp];
         for (size_t i = 0; C && !s->c->sp[sp].surface_only && i < L->np; i++) {
             double x[3];
-            if (rdsph_lat_pos(L, i, x) || !s->c->sp[sp].soluble[L->phase[i]] ||
-                (isfinite(C[i]) && C[i] >= lo))
-                continue;
+            if (rdsph_lat_pos(L, i, x) ||
+                (isfinite(C[i]) && (C[i] >= lo || !s->c->sp[sp].soluble[L->phase[i]])))
+                continue; /* finite everywhere; not below the floor where it dissolves */
             return rdsph_api_failf(ctx, RDSPH_EINPUT,
                                    "rdsph_sim_refresh: species '%s' is %g at particle %zu, x = "
                                    "(%g, %g, %g): the fields must be finite and >= %g (its "
@@ -136,6 +136,14 @@ int rdsph_sim_refresh(rdsph_sim *s)
         }
     }
     (void)err;
+    /* the fields as they are now are the mass balance's reference: what
+     * the caller wrote is a source, not an error */
+    for (int sp = 0; sp < s->c->nsp; sp++) {
+        double b, m;
+        rdsph_sim_mass(s, sp, &b, &m, NULL);
+        s->mass0[sp] = b + m - s->inflow[sp] + s->ledger[RDSPH_LEDGER_CONV(sp)] -
+                       s->ledger[RDSPH_LEDGER_CLIP(sp)];
+    }
     return RDSPH_OK;
 }
 

@@ -278,8 +278,9 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
                           : access(dir, W_OK)             ? strerror(errno)
                           : exists && S_ISDIR(sb.st_mode) ? "it is a directory"
                           : exists && access(path, W_OK)  ? strerror(errno)
-                          : exists ? "another process may be writing it (HDF5 locks "
-                                     "the files it writes)"
+                          : exists ? "it is open elsewhere: another process writing it, or "
+                                     "this one (an rdsph.read() or h5py.File left open on it: "
+                                     "close it first)"
                                    : "HDF5 could not create it";
         rdsph_output_unlock(o);
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);

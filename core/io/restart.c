@@ -258,7 +258,10 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     if (fid < 0) {
         rdsph_output_unlock(o);
         return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot open it to restart: %s",
-                            access(path, W_OK) ? strerror(errno) : "HDF5 could not open it");
+                            access(path, W_OK) ? strerror(errno)
+                                               : "HDF5 could not open it (is it open elsewhere: "
+                                                 "an rdsph.read() or h5py.File left open on it "
+                                                 "in this process, or another process?)");
     }
     o->fid = fid;
     o->vertex = H5Lexists(fid, "particles", H5P_DEFAULT) > 0 &&
@@ -458,6 +461,27 @@ int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rds
         rdsph_par_bcast(L, s->ledger, sizeof(double) * 2 * RDSPH_LEDGER_N);
         rdsph_par_bcast(L, &o->nsteps, sizeof o->nsteps);
         rdsph_par_bcast(L, &o->wall0, sizeof o->wall0);
+        /* the series: rank 0 read it back; every rank records and writes */
+        rdsph_series *q = &o->ser;
+        if (!root && rdsph_series_init(q, s))
+            rc = RDSPH_EFAIL;
+        rdsph_par_bcast(L, &q->nrows, sizeof q->nrows);
+        rdsph_par_bcast(L, &q->written, sizeof q->written);
+        rdsph_par_bcast(L, &q->started, sizeof q->started);
+        rdsph_par_bcast(L, &q->next, sizeof q->next);
+        rdsph_par_bcast(L, &q->last_t, sizeof q->last_t);
+        rdsph_par_bcast(L, q->last_inflow, sizeof q->last_inflow);
+        rdsph_par_bcast(L, q->flux, sizeof q->flux);
+        rdsph_par_bcast(L, q->src_in, sizeof q->src_in);
+        if (!root && q->nrows) {
+            free(q->rows);
+            q->rows = malloc(sizeof(double) * q->nrows * (size_t)q->ncol);
+            q->cap = q->rows ? q->nrows : 0;
+            if (!q->rows)
+                rc = RDSPH_EFAIL; /* (the bcast below needs the buffer on every rank) */
+        }
+        if (q->nrows && q->rows)
+            rdsph_par_bcast(L, q->rows, sizeof(double) * q->nrows * (size_t)q->ncol);
         for (int i = 0; i < s->plan.n; i++) {
             rdsph_par_bcast(L, &s->plan.e[i].due, sizeof s->plan.e[i].due);
             rdsph_par_bcast(L, &s->plan.e[i].pending, sizeof s->plan.e[i].pending);

@@ -72,13 +72,28 @@ int rdsph_plugin_search_dirs(char dirs[][1024], int max)
     if (home && *home && n < max && strlen(home) < 990)
         snprintf(dirs[n++], 1024, "%s/.local/lib/rdsph/plugins", home);
     char ed[1024];
+    const size_t bl = strlen(RDSPH_BUILD_ROOT);
     if (exe_dir(ed, sizeof ed) == 0) {
-        size_t bl = strlen(RDSPH_BUILD_ROOT);
         if (bl > 0 && strncmp(ed, RDSPH_BUILD_ROOT, bl) == 0 && (ed[bl] == 0 || ed[bl] == '/') &&
             n < max)
             snprintf(dirs[n++], 1024, "%s/plugins", RDSPH_BUILD_ROOT);
         else if (n < max)
             snprintf(dirs[n++], 1024, "%s/%s", ed, RDSPH_PLUGIN_RELDIR);
+    }
+    /* where this library is (a program or Python using librdsph lives
+     * elsewhere): its build tree's plugins, or LIBDIR/rdsph/plugins */
+    static const char here = 0; /* an object of this library, for dladdr */
+    Dl_info di;
+    if (dladdr(&here, &di) && di.dli_fname && strlen(di.dli_fname) < sizeof ed && n < max) {
+        snprintf(ed, sizeof ed, "%s", di.dli_fname);
+        char *slash = strrchr(ed, '/');
+        if (slash) {
+            *slash = 0;
+            if (bl > 0 && !strncmp(ed, RDSPH_BUILD_ROOT, bl) && (ed[bl] == 0 || ed[bl] == '/'))
+                snprintf(dirs[n++], 1024, "%s/plugins", RDSPH_BUILD_ROOT);
+            else
+                snprintf(dirs[n++], 1024, "%s/rdsph/plugins", ed);
+        }
     }
     if (n < max)
         snprintf(dirs[n++], 1024, "%s", RDSPH_PLUGIN_DIR);

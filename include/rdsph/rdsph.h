@@ -190,8 +190,10 @@ const long *rdsph_sim_band(const rdsph_sim *s, const char *interface, size_t *n,
  * in place; write m (not G) and call rdsph_sim_refresh.  Valid until the
  * next advance, as rdsph_sim_concentration. */
 double *rdsph_sim_surface(rdsph_sim *s, const char *interface, const char *species, char which);
-/* After fields were written: Gamma from the surface masses, and every
- * field checked (finite, not below its floor). */
+/* After fields were written: Gamma from the surface masses, every field
+ * checked (finite at every particle, not below its floor where the
+ * species dissolves), and the fields as they are taken as the mass
+ * balance's reference (what was written is a source, not an error). */
 int rdsph_sim_refresh(rdsph_sim *s);
 
 typedef struct rdsph_species_balance {

@@ -2,7 +2,8 @@
 API of librdsph (ctypes; docs/python.md).
 
     import rdsph
-    case = rdsph.Case.load("cases/annulus-robin.yaml", time__end=1.0)
+    case = rdsph.Case.load("cases/annulus-robin.yaml", time__end=1.0,
+                           output__times=[0.5, 1.0])
     sim = rdsph.Simulation(case)
     sim.advance(0.5)
     C = sim.C("A")              # interior particles, a view (no copy)
@@ -44,17 +45,25 @@ def _check(ctx, rc):
 
 
 def _value(v):
+    """v as YAML flow text: numbers (NumPy's too) exactly, strings quoted,
+    lists, tuples and arrays as lists, dicts as maps, None as null."""
+    if isinstance(v, np.ndarray):
+        v = v.tolist()
+    elif isinstance(v, np.generic):
+        v = v.item()
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_value(x) for x in v) + "]"
     if isinstance(v, dict):
-        return "{" + ", ".join("%s: %s" % (k, _value(x)) for k, x in v.items()) + "}"
+        return "{" + ", ".join("%s: %s" % (json.dumps(str(k)), _value(x)) for k, x in v.items()) + "}"
     if v is None:
         return "null"
     if isinstance(v, float):
-        return repr(v)
-    return str(v)
+        return repr(v) if math.isfinite(v) else (".nan" if v != v else ("-.inf" if v < 0 else ".inf"))
+    if isinstance(v, int):
+        return str(v)
+    return json.dumps(str(v))  # a string: quoted (JSON strings are YAML)
 
 
 def _overrides(overrides, kwargs):
@@ -261,8 +270,12 @@ class Simulation:
                 pass
         except KeyboardInterrupt:
             lib.rdsph_context_interrupt(self.context._h)
-            while not done.wait(0.05):
-                pass
+            while True:  # until the steps stopped, whatever more Ctrl-Cs come
+                try:
+                    if done.wait(0.05):
+                        break
+                except KeyboardInterrupt:
+                    lib.rdsph_context_interrupt(self.context._h)
             raise
         _check(self.context, res[0])
         return self
@@ -334,21 +347,31 @@ class Simulation:
         return self._view(m, False).astype(bool)
 
     def volumes(self, species=None):
+        """Each interior particle's volume (cut cells their own; species
+        None: the geometry's cut cells without a species' floor)."""
+        if species is not None and species not in self.case.species:
+            raise Error(2, "no species '%s' (species: %s)" % (species, ", ".join(self.case.species)))
         v = np.zeros(self.shape[0] * self.shape[1] * self.shape[2])
         lib.rdsph_sim_volumes(self._h, species.encode() if species else None,
                               v.ctypes.data_as(_lib.DP))
         return self._view(v, False)
 
     def band(self, interface):
-        """(lattice indices, areas) of the interface's band particles (views)."""
+        """(indices, areas) of the interface's band particles: indices into
+        the lattice with its ghost layers (C(sp, ghosts=True).ravel(), or
+        band_positions() for their positions), areas of eq. 7 (read-only
+        views)."""
         n = C.c_size_t()
         area = _lib.DP()
         idx = lib.rdsph_sim_band(self._h, interface.encode(), C.byref(n), C.byref(area))
         if not idx or n.value == 0:
             raise Error(2, "no band for interface '%s'" % interface)
-        return _view(self, idx, C.c_long, n.value), _view(self, area, C.c_double, n.value)
+        i, a = _view(self, idx, C.c_long, n.value), _view(self, area, C.c_double, n.value)
+        i.setflags(write=False), a.setflags(write=False)
+        return i, a
 
     def band_positions(self, interface):
+        """[n, dim] positions of the interface's band particles."""
         idx, _ = self.band(interface)
         k, rem = np.divmod(idx, self.shape[1] * self.shape[2])
         j, i = np.divmod(rem, self.shape[2])
@@ -358,8 +381,11 @@ class Simulation:
         return np.stack(pos, axis=1)
 
     def G(self, interface, species):
-        """Gamma of species on the interface's band particles (a view)."""
-        return self._surface(interface, species, b"G")
+        """Gamma of species on the interface's band particles (a read-only
+        view: Gamma follows from m, write m and refresh())."""
+        g = self._surface(interface, species, b"G")
+        g.setflags(write=False)
+        return g
 
     def m(self, interface, species):
         """The surface mass (a writable view; call refresh() after writing)."""
@@ -495,8 +521,8 @@ class Model:
             rc = self.rates(par, self._arr(Cp, (ns, n)), self._arr(Gp, (ns, n)),
                             self._arr(Jp, (ns, n)), self._arr(Rp, (ns, n)))
             return int(rc or 0)
-        except Exception as e:  # a Python error must not cross into C
-            print("rdsph: model '%s' rates() raised %r" % (self.name, e))
+        except Exception:  # a Python error must not cross into C
+            self._report("rates()")
             return 1
 
     def _c_jac(self, p, env, n, Cp, Gp, a, b, c, d):
@@ -508,13 +534,31 @@ class Model:
                                self._arr(a, sh), self._arr(b, sh), self._arr(c, sh),
                                self._arr(d, sh))
             return int(rc or 0)
-        except Exception as e:
-            print("rdsph: model '%s' jacobian() raised %r" % (self.name, e))
+        except Exception:
+            self._report("jacobian()")
             return 1
+
+    def _report(self, fn):
+        """The first error of each function with its traceback on stderr,
+        later ones counted (the battery calls a model thousands of times)."""
+        import sys
+        import traceback
+        self._errors = getattr(self, "_errors", {})
+        k = self._errors[fn] = self._errors.get(fn, 0) + 1
+        if k == 1:
+            print("rdsph: the NumPy model '%s' raised in %s (rdsph sees a failed call):" %
+                  (self.name, fn), file=sys.stderr)
+            traceback.print_exc()
+        elif k in (10, 100, 1000, 10000):
+            print("rdsph: the NumPy model '%s' has raised in %s %d times" % (self.name, fn, k),
+                  file=sys.stderr)
 
     def _c_validate(self, p, msg, length):
         par = np.ctypeslib.as_array(p, shape=(max(1, self._np),))
-        why = self.validate(par)
+        try:
+            why = self.validate(par)
+        except Exception as e:
+            why = "validate() raised %r" % e
         if not why:
             return 0
         b = str(why).encode()[: length - 1]
@@ -522,31 +566,55 @@ class Model:
         return 1
 
 
-def _cli(args, echo=False):
+def _cli(args, echo=False, context=None):
     """The command line in this process; its standard output (tables,
-    progress) shown only with echo, its errors always on stderr."""
-    argv = (C.c_char_p * (len(args) + 1))(*[a.encode() for a in args], None)
-    if echo:
-        return lib.rdsph_cli_main(len(args), argv)
+    progress) shown only with echo; its standard error kept for the
+    message of rdsph.Error (and shown); the context's plugin path searched.
+    Returns (exit code, the command's error lines)."""
     import sys
-    sys.stdout.flush()
+    import tempfile
+    argv = (C.c_char_p * (len(args) + 1))(*[a.encode() for a in args], None)
+    env_was = os.environ.get("RDSPH_PLUGIN_PATH")
+    path = (context or default_context()).plugin_path
+    if path:
+        os.environ["RDSPH_PLUGIN_PATH"] = path + (":" + env_was if env_was else "")
+    sys.stdout.flush(), sys.stderr.flush()
     _lib.libc.fflush(None)
-    keep = os.dup(1)
+    keep_out, keep_err = os.dup(1), os.dup(2)
+    err = tempfile.TemporaryFile()
     null = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(null, 1)
+    if not echo:
+        os.dup2(null, 1)
+    os.dup2(err.fileno(), 2)
     try:
-        return lib.rdsph_cli_main(len(args), argv)
+        rc = lib.rdsph_cli_main(len(args), argv)
     finally:
         _lib.libc.fflush(None)
-        os.dup2(keep, 1)
-        os.close(keep)
-        os.close(null)
+        os.dup2(keep_out, 1), os.dup2(keep_err, 2)
+        os.close(keep_out), os.close(keep_err), os.close(null)
+        if path:
+            if env_was is None:
+                os.environ.pop("RDSPH_PLUGIN_PATH", None)
+            else:
+                os.environ["RDSPH_PLUGIN_PATH"] = env_was
+    err.seek(0)
+    text = err.read().decode("utf-8", "replace")
+    err.close()
+    if text:
+        sys.stderr.write(text)
+    lines = [l for l in text.splitlines() if "error" in l or "fatal" in l]
+    return rc, "; ".join(lines[-3:]) if lines else text.strip()[-500:]
 
 
-def compare(path, out=None, variants=None, overrides=None, quiet=True, echo=False, **kwargs):
+def compare(path, out=None, variants=None, overrides=None, quiet=True, echo=False, context=None,
+            **kwargs):
     """rdsph compare on one geometry: variants a dict NAME -> {KEY: VALUE}
     (added to, or replacing, the case file's); returns summary.csv's rows
-    as dicts (echo: show the command's table too).  Raises rdsph.Error."""
+    as dicts of numbers (the variant's name a string; echo: show the
+    command's table too).  The command runs in this process and finds
+    plugins on the context's plugin path; models registered in a context
+    are not visible to it (use a plugin or a mechanism).  Raises
+    rdsph.Error with the command's message."""
     out = out or os.path.splitext(os.fspath(path))[0] + "-compare"
     args = ["rdsph", "compare", os.fspath(path), "-o", out] + (["--quiet"] if quiet else [])
     for name, sets in (variants or {}).items():
@@ -554,15 +622,15 @@ def compare(path, out=None, variants=None, overrides=None, quiet=True, echo=Fals
     for s in _overrides(overrides, kwargs)[0]:
         if s:
             args += ["--set", s.decode()]
-    rc = _cli(args, echo)
+    rc, why = _cli(args, echo, context)
     if rc:
-        raise Error(rc, "rdsph compare %s failed (exit %d): see its messages above" % (path, rc))
+        raise Error(rc, "rdsph compare %s failed (exit %d): %s" % (path, rc, why))
     with open(os.path.join(out, "summary.csv")) as f:
-        return list(csv.DictReader(f))
+        return [_numbers(r) for r in csv.DictReader(f)]
 
 
 def converge(path, out=None, levels=3, fields=(), target=None, overrides=None, echo=False,
-             **kwargs):
+             context=None, **kwargs):
     """rdsph converge: the case on a ladder of dx; returns converge.csv's
     rows as dicts (dx, time, error_estimate, observed_order, field, ...)."""
     out = out or os.path.splitext(os.fspath(path))[0] + "-converge"
@@ -574,8 +642,19 @@ def converge(path, out=None, levels=3, fields=(), target=None, overrides=None, e
     for s in _overrides(overrides, kwargs)[0]:
         if s:
             args += ["--set", s.decode()]
-    rc = _cli(args, echo)
+    rc, why = _cli(args, echo, context)
     if rc:
-        raise Error(rc, "rdsph converge %s failed (exit %d): see its messages above" % (path, rc))
+        raise Error(rc, "rdsph converge %s failed (exit %d): %s" % (path, rc, why))
     with open(os.path.join(out, "converge.csv")) as f:
-        return list(csv.DictReader(f))
+        return [_numbers(r) for r in csv.DictReader(f)]
+
+
+def _numbers(row):
+    """A CSV row with its numeric cells as floats."""
+    out = {}
+    for k, v in row.items():
+        try:
+            out[k] = float(v)
+        except (TypeError, ValueError):
+            out[k] = v
+    return out
