@@ -56,10 +56,10 @@ r=$(col sym.h5 'int(np.max(np.abs(s["inflow:x-:A"] - s["inflow:x+:A"])) <= 1e-15
 steps=$("$rdsph" run sym.yaml -o sym2.h5 2>&1 | awk '/^done:/ {print $2}')
 rows=$(col sym.h5 'len(s["time"]) - 1')
 [ "$rows" = "$steps" ]; ok $? "series_every 0: a row every step ($rows rows after t = 0, $steps steps)"
-# the annulus (a reservoir and a Robin wall): default 1000 rows, --interface
+# the annulus (a reservoir and a Robin wall): default 500 rows, --interface
 "$rdsph" run "$cases/annulus-robin.yaml" -o ar.h5 --quiet --set time.end=5 --set time.dt=0.002
 rows=$(col ar.h5 'len(s["time"])')
-[ "$rows" -ge 1000 ] && [ "$rows" -le 1002 ]; ok $? "by default 1000 rows to the end, whatever the outputs (got $rows)"
+[ "$rows" -ge 500 ] && [ "$rows" -le 502 ]; ok $? "by default 500 rows to the end, whatever the outputs (got $rows)"
 r=$(col ar.h5 'int(np.array_equal(s["inflow:outer:A"], s["inflow:A"]) and abs(s["bulk:A"][-1] + s["surface:A"][-1] - s["bulk:A"][0] - s["inflow:A"][-1]) < 1e-13 * s["bulk:A"][-1])')
 [ "$r" = 1 ]; ok $? "one reservoir: its share is the booked inflow, and the series' balance closes"
 out=$("$rdsph" series ar.h5 --interface wall | head -1)

@@ -486,8 +486,8 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         }
     }
     /* the time series (every step's scalars, independent of the fields):
-     * 1000 rows to the end by default, 0 every step */
-    c->series_every = c->t_end / 1000;
+     * 500 rows to the end by default, 0 every step */
+    c->series_every = c->t_end / 500;
     if (n && (v = rdsph_node_get(n, "series_every")))
         TRY(rdsph_num(e, v, "'series_every' (time between rows of the series; 0: every step)", 0,
                       c->t_end, 0, &c->series_every));

@@ -151,7 +151,7 @@ static const subcommand commands[] = {
     {"series", rdsph_cli_series, "print mass totals over time as CSV",
      "rdsph series OUT.h5 [--interface NAME] [--outputs]\n"
      "\n"
-     "Prints the output's time series (output.series_every: 1000 rows to the\n"
+     "Prints the output's time series (output.series_every: 500 rows to the\n"
      "end by default, independent of the field outputs): time, step, per\n"
      "species the bulk and surface mass and the inflow, per interface and\n"
      "species the surface mass, uptake, release, the surface's gain and what\n"

@@ -19,6 +19,13 @@ typedef struct rdsph_series {
     double last_t, last_inflow[RDSPH_MAXSP];
     double flux[6 + RDSPH_MAXRES][RDSPH_MAXSP];   /* each source's flux at the last row */
     double src_in[6 + RDSPH_MAXRES][RDSPH_MAXSP]; /* each source's inflow so far */
+    /* per species, the pairs of a held particle and a free one (built at
+     * the first row that needs them): i, j, coefficient, source */
+    long *pi[RDSPH_MAXSP], *pj[RDSPH_MAXSP];
+    double *pc[RDSPH_MAXSP];
+    int *ps[RDSPH_MAXSP];
+    size_t npairs[RDSPH_MAXSP];
+    int built[RDSPH_MAXSP];
 } rdsph_series;
 
 typedef struct rdsph_output {

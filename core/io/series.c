@@ -76,6 +76,8 @@ int rdsph_series_init(rdsph_series *q, const rdsph_sim *s)
 
 void rdsph_series_fini(rdsph_series *q)
 {
+    for (int sp = 0; sp < RDSPH_MAXSP; sp++)
+        free(q->pi[sp]), free(q->pj[sp]), free(q->pc[sp]), free(q->ps[sp]);
     free(q->name), free(q->rows);
     memset(q, 0, sizeof *q);
 }
@@ -84,31 +86,56 @@ void rdsph_series_fini(rdsph_series *q)
  * each source into the rest (eq. 12's pair fluxes 2 V^2 D_ij lap_ij
  * (C_i - C_j), the harmonic D_ij, without the wall corrections), and the
  * flux faces' given fluxes */
-static void source_fluxes(const rdsph_sim *s, int sp, double *F)
+/* the pairs of a held particle of species sp and a free one, with eq.
+ * (12)'s coefficient 2 V^2 D_ij lap_ij (once per run: the geometry and the
+ * diffusivities do not change) */
+static void build_pairs(rdsph_series *q, const rdsph_sim *s, int sp)
 {
-    const rdsph_case *c = s->c;
     const rdsph_scene *sc = &s->sc;
     const rdsph_lattice *L = &sc->L;
-    const double *C = s->st.C[sp], *D = sc->D[sp];
-    for (int src = 0; src < nsources(c); src++)
-        F[src] = 0;
-    const size_t nf = sc->nfix[sp];
-    for (size_t q = 0; q < nf; q++) {
-        const long i = sc->fix[sp][q];
-        const int src = sc->fixsrc[sp][q] >= 0 ? 6 + sc->fixsrc[sp][q] : -1 - sc->fixsrc[sp][q];
+    const double *D = sc->D[sp];
+    size_t cap = 0, n = 0;
+    q->built[sp] = 1;
+    for (size_t h = 0; h < sc->nfix[sp]; h++) {
+        const long i = sc->fix[sp][h];
+        const int src = sc->fixsrc[sp][h] >= 0 ? 6 + sc->fixsrc[sp][h] : -1 - sc->fixsrc[sp][h];
         if (!rdsph_par_owns(L, i) && rdsph_lat_interior(L, (size_t)i))
             continue;
-        double f = 0;
         for (int k = 0; k < L->st.n; k++) {
             const long j = i + L->st.off[k];
             if (j < 0 || (size_t)j >= L->np || !rdsph_lat_interior(L, (size_t)j) || !(D[j] > 0) ||
                 (sc->held[sp] && sc->held[sp][j]))
                 continue;
-            const double dp = 2 * D[i] * D[j] / (D[i] + D[j]);
-            f += L->st.lap[k] * dp * (C[i] - C[j]);
+            if (n == cap) {
+                cap = cap ? 2 * cap : 1024;
+                if (rdsph_grow(&q->pi[sp], cap, sizeof(long)) ||
+                    rdsph_grow(&q->pj[sp], cap, sizeof(long)) ||
+                    rdsph_grow(&q->pc[sp], cap, sizeof(double)) ||
+                    rdsph_grow(&q->ps[sp], cap, sizeof(int))) {
+                    q->npairs[sp] = 0;
+                    return; /* (out of memory: the split falls back to equal shares) */
+                }
+            }
+            q->pi[sp][n] = i, q->pj[sp][n] = j, q->ps[sp][n] = src;
+            q->pc[sp][n] = 2 * L->V * L->V * L->st.lap[k] * 2 * D[i] * D[j] / (D[i] + D[j]);
+            n++;
         }
-        F[src] += 2 * L->V * L->V * f;
     }
+    q->npairs[sp] = n;
+}
+
+static void source_fluxes(rdsph_series *q, const rdsph_sim *s, int sp, double *F)
+{
+    const rdsph_case *c = s->c;
+    const rdsph_scene *sc = &s->sc;
+    const rdsph_lattice *L = &sc->L;
+    const double *C = s->st.C[sp];
+    for (int src = 0; src < nsources(c); src++)
+        F[src] = 0;
+    if (!q->built[sp])
+        build_pairs(q, s, sp);
+    for (size_t p = 0; p < q->npairs[sp]; p++)
+        F[q->ps[sp][p]] += q->pc[sp][p] * (C[q->pi[sp][p]] - C[q->pj[sp][p]]);
     /* the Dirichlet corrections' flux (bulk_dirichlet.c), each entry to
      * the source of its first pair */
     for (int e = 0; e < s->plan.n; e++) {
@@ -165,9 +192,13 @@ static void row_of(rdsph_series *q, const rdsph_sim *s, double *row)
     /* the inflow since the last row, split over the sources */
     const double dt = q->started ? s->st.t - q->last_t : 0;
     for (int sp = 0; sp < c->nsp; sp++) {
-        double F[6 + RDSPH_MAXRES], dI[6 + RDSPH_MAXRES], sum = 0, mag = 0;
+        double F[6 + RDSPH_MAXRES] = {0}, dI[6 + RDSPH_MAXRES], sum = 0, mag = 0;
         int ns = 0;
-        source_fluxes(s, sp, F);
+        for (int src = 0; src < nsources(c); src++)
+            ns += source_has(c, src, sp);
+        if (ns > 1) /* (one source takes the booking itself: no fluxes needed) */
+            source_fluxes(q, s, sp, F);
+        ns = 0;
         for (int src = 0; src < nsources(c); src++)
             if (source_has(c, src, sp)) {
                 dI[src] = q->started ? 0.5 * (F[src] + q->flux[src][sp]) * dt : 0;
