@@ -619,14 +619,7 @@ def compare(path, out=None, variants=None, overrides=None, quiet=True, echo=Fals
     args = ["rdsph", "compare", os.fspath(path), "-o", out] + (["--quiet"] if quiet else [])
     for name, sets in (variants or {}).items():
         args += ["--variant", name + ":" + ";".join("%s=%s" % (k, _value(v)) for k, v in sets.items())]
-    for s in _overrides(overrides, kwargs)[0]:
-        if s:
-            args += ["--set", s.decode()]
-    rc, why = _cli(args, echo, context)
-    if rc:
-        raise Error(rc, "rdsph compare %s failed (exit %d): %s" % (path, rc, why))
-    with open(os.path.join(out, "summary.csv")) as f:
-        return [_numbers(r) for r in csv.DictReader(f)]
+    return _command(args, out, "summary.csv", overrides, kwargs, echo, context)
 
 
 def converge(path, out=None, levels=3, fields=(), target=None, overrides=None, echo=False,
@@ -639,13 +632,19 @@ def converge(path, out=None, levels=3, fields=(), target=None, overrides=None, e
         args += ["--field", f]
     if target is not None:
         args += ["--target", str(target)]
+    return _command(args, out, "converge.csv", overrides, kwargs, echo, context)
+
+
+def _command(args, out, table, overrides, kwargs, echo, context):
+    """args with the overrides as --set, run in this process; the rows of
+    out/table as dicts of numbers, or rdsph.Error with the command's message."""
     for s in _overrides(overrides, kwargs)[0]:
         if s:
-            args += ["--set", s.decode()]
+            args = args + ["--set", s.decode()]
     rc, why = _cli(args, echo, context)
     if rc:
-        raise Error(rc, "rdsph converge %s failed (exit %d): %s" % (path, rc, why))
-    with open(os.path.join(out, "converge.csv")) as f:
+        raise Error(rc, "rdsph %s %s failed (exit %d): %s" % (args[1], args[2], rc, why))
+    with open(os.path.join(out, table)) as f:
         return [_numbers(r) for r in csv.DictReader(f)]
 
 
