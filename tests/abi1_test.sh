@@ -8,9 +8,8 @@ rdsph=$1 abi1=$2 pl=$3
 src=$(cd "$(dirname "$0")/.." && pwd)
 tmp=$(mktemp -d /tmp/rdsph-abi1.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
-n=0 fail=0
-echo "1..10"
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+. "$(dirname "$0")/tap.sh"
+tap_plan 10
 for p in noflux neumann robin langmuir competitive_langmuir; do
     out=$("$rdsph" check-plugin "$abi1/$p.so" 2>&1)
     case "$out" in *"(ABI 1,"*"8 of 8 checks passed"*) r=0 ;; *) r=1; printf '%s\n' "$out" | tail -3 | sed 's/^/# /' ;; esac
@@ -37,4 +36,4 @@ for c in annulus-robin annulus-neumann competitive-adsorption porous-case3 surfa
     ok $same "$name ($set): the ABI 1 build's fields bitwise those of the ABI 2 build ($k datasets)"
     rm -f "$tmp/$name-1.h5" "$tmp/$name-2.h5"
 done
-[ $fail -eq 0 ]
+tap_done

@@ -7,8 +7,9 @@
 set -u
 src=$1 bld=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 6
 if [ "${3:-plain}" = sanitized ]; then
-    n=$((n+1)); echo "ok $n - # SKIP a program built by hand cannot link a sanitizer build's library (tests/unit_api.c runs the API there)"
+    tap_skip_rest "a program built by hand cannot link a sanitizer build's library (tests/unit_api.c runs the API there)"
     tap_done; exit
 fi
 tap_tmp apiex

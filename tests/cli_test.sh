@@ -7,6 +7,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 20
 tap_tmp cli
 subs=$("$rdsph" help --complete)
 bad=""

@@ -10,6 +10,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 16
 tap_tmp compare
 case=$cases/compare-wall-models.yaml
 

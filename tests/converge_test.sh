@@ -9,6 +9,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 12
 tap_tmp converge
 for w in neumann robin; do
     out=$("$rdsph" converge "$cases/annulus-$w.yaml" --field C:A -o $w --target 0.5% 2>err.txt); rc=$?

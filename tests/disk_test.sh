@@ -7,13 +7,13 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 2
 tap_tmp disk
 mkdir full
 if [ "$(id -u)" -ne 0 ] || ! mount -t tmpfs -o size=1400k tmpfs full 2>/dev/null; then
-    n=$((n+1)); echo "ok $n - # SKIP cannot mount a small tmpfs (not root)"
-    n=$((n+1)); echo "ok $n - # SKIP cannot mount a small tmpfs (not root)"
+    tap_skip_rest "cannot mount a small tmpfs (not root)"
     tap_done
-    exit $?
+    exit
 fi
 trap 'umount "$tmp/full" 2>/dev/null; rm -rf "$tmp"' EXIT
 # uncompressed, so that the outputs outgrow the 1400 KB

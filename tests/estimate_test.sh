@@ -10,6 +10,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 9
 tap_tmp estimate
 export RDSPH_CACHE_DIR="$tmp/cache"
 out=$("$rdsph" run "$cases/annulus-robin.yaml" -o first.h5 2>&1); rc=$?

@@ -18,6 +18,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 219
 # the scratch directory is the working directory: make the paths absolute
 case $rdsph in /*) ;; */*) rdsph=$PWD/$rdsph ;; esac
 case $cases in /*) ;; *) cases=$PWD/$cases ;; esac
@@ -27,8 +28,8 @@ pyd=$cases/../tools/python
 tap_tmp hostile-outputs
 py=${RDSPH_PYTHON:-/usr/bin/python3}
 if ! "$py" -c 'import numpy, h5py, matplotlib' 2>/dev/null; then
-    n=$((n+1)); echo "ok $n - # SKIP $py has no numpy/h5py/matplotlib (tools/setup installs them)"
-    tap_done; exit $?
+    tap_skip_rest "$py has no numpy/h5py/matplotlib (tools/setup installs them)"
+    tap_done; exit
 fi
 to=""
 command -v timeout >/dev/null 2>&1 && to="timeout 60"

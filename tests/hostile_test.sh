@@ -9,6 +9,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 40
 tap_tmp hostile
 py=/usr/bin/python3
 base=$cases/annulus-robin.yaml

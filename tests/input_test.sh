@@ -5,8 +5,8 @@
 # validated the same way and named in the message.  TAP output.
 set -u
 rdsph=$1 dir=$2
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+. "$(dirname "$0")/tap.sh"
+tap_plan 64
 tmp=$(mktemp -d /tmp/rdsph-input.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 for y in "$dir"/*.yaml; do
@@ -53,5 +53,4 @@ out=$(cd "$tmp" && "$rdsph" run notes.yaml --dry-run 2>&1); rc=$?
 case "$out" in *"note: geometry entry 1 (notes.yaml:5:12) reaches beyond the domain: the domain clips it"*"note: phase 'spare' (notes.yaml:4:22) has no particles"*) [ $rc -eq 0 ]; ok $? "a clipped shape and an empty phase are noted with their positions (exit $rc)" ;; *) echo "$out" | sed 's/^/# /' | head -20; ok 1 "a clipped shape and an empty phase are noted" ;; esac
 msg=$("$rdsph" rn 2>&1); rc=$?
 case "$msg" in *"unknown subcommand 'rn' (did you mean 'run'?)"*) [ $rc -eq 2 ]; ok $? "unknown subcommand: did-you-mean, exit 2" ;; *) ok 1 "unknown subcommand: $msg" ;; esac
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done

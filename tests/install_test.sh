@@ -13,6 +13,7 @@
 set -u
 build=$1 doc=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 19
 tap_tmp install
 root=$tmp/root
 unset RDSPH_PLUGIN_PATH RDSPH_TEMPLATE PKG_CONFIG_PATH PKG_CONFIG_SYSROOT_DIR

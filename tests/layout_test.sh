@@ -4,8 +4,8 @@
 # topologically: tsort reports any cycle).  TAP output.
 set -u
 src=$1
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+. "$(dirname "$0")/tap.sh"
+tap_plan 2
 cd "$src/core" || exit 1
 long=$(find . -name '*.[ch]' -exec wc -l {} + | awk '$2 != "total" && $1 > 700 {print $2 " (" $1 " lines)"}')
 [ -z "$long" ]
@@ -22,5 +22,4 @@ cycle=$(printf '%s\n' "$edges" | tsort 2>&1 >/dev/null)
 [ -z "$cycle" ]
 ok $? "no include cycle between the folders of core/${cycle:+: $cycle}"
 echo "# folder graph: $(printf '%s\n' "$edges" | tr '\n' ';')"
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done

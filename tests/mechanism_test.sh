@@ -9,7 +9,7 @@
 set -u
 rdsph=$1 inc=$2
 . "$(dirname "$0")/tap.sh"
-echo "1..19"
+tap_plan 19
 tap_tmp mechanism
 
 cat > lh.yaml <<'EOF'
@@ -104,4 +104,4 @@ err charge 's/{name: p, composition: {a: 1, b: 1}}/{name: p, composition: {a: 1,
   "charge.yaml:21:23: error: reaction 'a(s) + b(s) => p + 2 (s)' does not balance charge: 0 on the left, 1 on the right"
 err reverse 's/rate: {k: 1.0}, reverse: {k: 0.1}/rate: {k: 1.0}/' \
   "reverse.yaml:19:11: error: reaction 'a + (s) <=> a(s)' is reversible: give its 'reverse' rate"
-[ "$fail" -eq 0 ]
+tap_done

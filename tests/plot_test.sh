@@ -9,11 +9,12 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 18
 tap_tmp plot
 py=${RDSPH_PYTHON:-/usr/bin/python3}
 if ! "$py" -c 'import numpy, h5py, matplotlib' 2>/dev/null; then
-    n=$((n+1)); echo "ok $n - # SKIP $py has no numpy/h5py/matplotlib (tools/setup installs them)"
-    tap_done; exit $?
+    tap_skip_rest "$py has no numpy/h5py/matplotlib (tools/setup installs them)"
+    tap_done; exit
 fi
 png() { [ -s "$1" ] && [ "$(head -c 8 "$1" | od -An -c | tr -d ' ')" = '211PNG\r\n032\n' ]; }
 box3() { # box3 NAME HALF DX SPECIES-BLOCK INTERFACE-BLOCK

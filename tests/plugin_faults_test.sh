@@ -10,6 +10,7 @@
 set -u
 rdsph=$1 fx=$2 pl=$3
 . "$(dirname "$0")/tap.sh"
+tap_plan 12
 tap_tmp faults
 # sanitizer builds: the faults must reach rdsph's handlers
 ASAN_OPTIONS="${ASAN_OPTIONS:-}:handle_segv=0:handle_sigbus=0:handle_sigfpe=0:handle_sigill=0:allow_user_segv_handler=1:detect_leaks=0"

@@ -5,8 +5,8 @@
 # entry (nm -D).  TAP output.
 set -u
 rdsph=$1 fx=$2 pl=$3
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+. "$(dirname "$0")/tap.sh"
+tap_plan 56
 
 # expect FILE "exact fragment": check-plugin exits 1 and prints the fragment
 expect() {
@@ -152,5 +152,4 @@ for p in noflux neumann robin langmuir competitive_langmuir langmuir_hinshelwood
     [ "$imp" -eq 0 ] && [ "$exp" = "rdsph_model_entry " ]
     ok $? "$p.so imports no rdsph_ symbol ($imp) and exports only: $exp"
 done
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done

@@ -13,6 +13,7 @@
 set -u
 rdsph=$1
 . "$(dirname "$0")/tap.sh"
+tap_plan 11
 tap_tmp restart
 cat > rs.yaml <<'YAML'
 dimension: 2

@@ -5,6 +5,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 11
 tap_tmp roundtrip
 for c in "$cases"/*.yaml; do
     name=$(basename "$c" .yaml)

@@ -8,9 +8,8 @@
 set -u
 rdsph=$1 cases=$2
 here=$(cd "$(dirname "$0")" && pwd)
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
-has() { case "$1" in *"$2"*) return 0 ;; *) echo "# missing '$2' in:"; printf '%s\n' "$1" | head -20 | sed 's/^/#   /'; return 1 ;; esac; }
+. "$(dirname "$0")/tap.sh"
+tap_plan 13
 tmp=$(mktemp -d /tmp/rdsph-run.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 cd "$tmp" || exit 1
@@ -75,5 +74,4 @@ has "$v" "rdsph 0." && has "$v" "revision"
 ok $? "--version: $v"
 "$rdsph" help run | grep -q -- "--set KEY=VALUE"
 ok $? "help run"
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done

@@ -11,10 +11,11 @@ set -u
 rdsph=$1 cases=$2
 pyd=$(cd "$(dirname "$0")/../tools/python" && pwd)
 . "$(dirname "$0")/tap.sh"
+tap_plan 13
 tap_tmp series
 py=/usr/bin/python3
 if ! $py -c 'import numpy, h5py' 2>/dev/null; then
-    n=$((n+1)); echo "ok $n - # SKIP $py has no numpy/h5py (tools/setup installs them)"
+    tap_skip_rest "$py has no numpy/h5py (tools/setup installs them)"
     tap_done; exit
 fi
 col() { # FILE EXPR: EXPR over the series s (dict column -> array)

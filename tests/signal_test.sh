@@ -7,6 +7,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 4
 tap_tmp signal
 run() { # SIGNAL TWICE: a long run, stopped once it has stepped a while
     rm -f s.h5 s.xmf log

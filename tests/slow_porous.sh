@@ -5,8 +5,8 @@
 # surface concentration never exceeds the equilibrium of eq. (19) at C = 1.
 set -u
 rdsph=$1 cases=$2
-n=0 fail=0
-ok() { n=$((n+1)); if [ "$1" = 0 ]; then echo "ok $n - $2"; else echo "not ok $n - $2"; fail=$((fail+1)); fi; }
+. "$(dirname "$0")/tap.sh"
+tap_plan 4
 tmp=$(mktemp -d /tmp/rdsph-slow.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 "$rdsph" run "$cases/porous-case3.yaml" -o "$tmp/p3.h5" >"$tmp/log" 2>&1; rc=$?
@@ -20,5 +20,4 @@ ok $? "z-averaged C increases towards the held top: $(tr '\n' ' ' < "$tmp/c.csv"
 "$rdsph" profile "$tmp/p3.h5" --axis z --field G:Cr --bins 16 --time 8 | grep -v '^#' | tail -n +2 > "$tmp/g.csv"
 awk -F, '$2 > 1.0 / 1.2 + 1e-9 { bad = 1 } END { exit bad }' "$tmp/g.csv"
 ok $? "z-averaged Gamma below eq. (19) at C = 1 (0.8333) everywhere"
-echo "1..$n"
-[ $fail -eq 0 ]
+tap_done

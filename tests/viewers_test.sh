@@ -9,7 +9,7 @@
 set -u
 rdsph=$1
 . "$(dirname "$0")/tap.sh"
-echo "1..5"
+tap_plan 5
 tap_tmp viewers
 py=${RDSPH_PYTHON:-/usr/bin/python3}
 mkdir out
@@ -91,4 +91,4 @@ PY
 else
     for t in readers old blank; do n=$((n+1)); echo "ok $n # SKIP ParaView (pvpython) is not installed (tools/setup --viewers)"; done
 fi
-[ "$fail" -eq 0 ]
+tap_done

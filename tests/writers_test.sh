@@ -10,6 +10,7 @@
 set -u
 rdsph=$1 pl=$2
 . "$(dirname "$0")/tap.sh"
+tap_plan 15
 tap_tmp writers
 py=/usr/bin/python3
 # a 2D case on a raw voxel image (a solid block), with a plugin by path
