@@ -73,9 +73,11 @@ static int compare(const char *what, const char *name, const char *text, const c
     printf("# %s: %zu shared particles (%zu on the band, area %.6g); max |dC| %.3g, |dA| %.3g, "
            "|d(G A)| %.3g, |d normal| %.3g\n",
            what, shared, band, Asum, dC, dA, dG, dN);
+    const int bare = cp.nif == 0; /* no interface: no band to compare */
     rc_free(&cf, &sf);
     rc_free(&cp, &sp);
-    return tap_ok(ok && shared > 0 && band > 0 && dC <= tol && dA <= tol && dG <= tol && dN <= tol,
+    return tap_ok(ok && shared > 0 && (band > 0 || bare) && dC <= tol && dA <= tol && dG <= tol &&
+                      dN <= tol,
                   "%s equals the full domain to %g (C %.2g, area %.2g, Gamma %.2g, normals %.2g)",
                   what, tol, dC, dA, dG, dN);
 }
@@ -113,10 +115,25 @@ static const char mode2[] =
     "  - {name: c, phases: [out, in], model: noflux, slots: {species: A}}\n"
     "time: {end: 1}\n";
 
+/* bare no-flux walls (no interface): the pairs beside them are weighted
+ * (bulk_curved.c), mirror images taking part as the pairs they stand for */
+static const char bare2[] =
+    "dimension: 2\ndx: 0.05\ndomain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\nphases: [gas, solid]\n"
+    "geometry: [{shape: disk, center: [0, 0], radius: 0.61, phase: solid}]\n"
+    "species: [{name: A, diffusivity: {gas: 1}, initial: \"exp(-x*x) * (1 + 0.3*y*y)\"}]\n"
+    "time: {end: 0.2}\n";
+static const char bare3[] =
+    "dimension: 3\ndx: 0.1\ndomain: {min: [-1.2, -1.2, -1.2], max: [1.2, 1.2, 1.2]}\n"
+    "phases: [gas, solid]\n"
+    "geometry: [{shape: sphere, center: [0, 0, 0], radius: 0.57, phase: solid}]\n"
+    "species: [{name: A, diffusivity: {gas: 1}, initial: \"exp(-x*x) * (1 + 0.3*y*y + "
+    "0.2*z*z)\"}]\n"
+    "time: {end: 0.1}\n";
+
 int main(void)
 {
     const double tol = 1e-10;
-    tap_plan(4);
+    tap_plan(6);
     const char *quarter[] = {"domain.min=[0, 0]"}, *half[] = {"domain.min=[-2.25, 0]"};
     compare("the quarter Robin annulus", "annulus-robin.yaml", NULL, NULL, 0, quarter, 1, 0.5, tol);
     compare("the half Robin annulus", "annulus-robin.yaml", NULL, NULL, 0, half, 1, 0.5, tol);
@@ -127,6 +144,10 @@ int main(void)
     compare("a quarter circle of surface diffusion", "mode2.yaml", mode2, m0, 1, mq, 2, 1.0, tol);
     const char *so[] = {"domain.min=[0, 0, 0]"};
     compare("the Robin sphere's octant", "sphere.yaml", sphere, NULL, 0, so, 1, 0.1, tol);
+    compare("the quarter of a disc's bare no-flux wall", "bare2.yaml", bare2, NULL, 0, quarter, 1,
+            0.2, tol);
+    compare("the octant of a sphere's bare no-flux wall", "bare3.yaml", bare3, NULL, 0, so, 1, 0.1,
+            tol);
 
     return tap_done();
 }

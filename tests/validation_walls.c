@@ -93,6 +93,10 @@ static void scene(const char *what, int dim, const char *geometry, const char *r
     double *m0 = malloc(sizeof(double) * (size_t)(nc + 1)),
            *m1 = malloc(sizeof(double) * (size_t)(nc + 1));
     masses(&s, lab, nc, m0);
+    const size_t np = s.sc.L.np;
+    double *c0 = malloc(sizeof(double) * np);
+    if (c0)
+        memcpy(c0, s.st.C[0], sizeof(double) * np);
     long cut = 0, bcut = 0;
     for (int e = 0; e < s.plan.n; e++) {
         char d[256] = "";
@@ -110,12 +114,14 @@ static void scene(const char *what, int dim, const char *geometry, const char *r
     double worst = 0, total = 0;
     for (int k = 1; k <= nc; k++) {
         total += m0[k];
-        moved |= m1[k] != m0[k];
         if (m0[k] == 0)
             empty++, leak |= m1[k] != 0;
         else
             worst = fmax(worst, fabs(m1[k] - m0[k]));
     }
+    for (size_t i = 0; c0 && i < np && !moved; i++) /* the run did something */
+        moved = s.st.C[0][i] != c0[i];
+    free(c0);
     char how[64];
     snprintf(how, sizeof how, "%s%s", naive ? " (naive twin)" : "",
              surface ? " (adsorbing walls, surface diffusion)" : "");

@@ -113,7 +113,7 @@ void rdsph_bulk_diffusion_free(void *state)
     bulk *b = state;
     if (!b)
         return;
-    free(b->own_dv), free(b->ws), free(b->wn);
+    free(b->own_dv), free(b->ws), free(b->wn), free(b->cv_i), free(b->cv_f);
     free(b->par_i), free(b->par_row), free(b->par_e), free(b->par_k), free(b->par_c);
     free(b->gmask), free(b->cut_idx), free(b->cut_mask), free(b->pdi), free(b->pd);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->dir_src),
@@ -172,7 +172,9 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
      * aff), before the Dirichlet corrections, whose pairs it scales too;
      * the stable step's factor is the largest over the ranks */
     b->wrow = 1.0;
-    const int wrc = rdsph_bulk_parallel(b, aff);
+    int wrc = rdsph_bulk_parallel(b, aff);
+    if (!wrc)
+        wrc = rdsph_bulk_curved(b, aff);
     b->wrow = rdsph_par_max(L, b->wrow, NULL);
     if (wrc) {
         free(mix), free(aff);
@@ -630,10 +632,15 @@ double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     (void)ctx;
     const bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
-    const rdsph_stencil *st = &L->st;
     const double dmax = b->dmax;
     if (dmax <= 0)
         return HUGE_VAL;
+    return 2.0 / (2 * L->V * dmax * rdsph_bulk_symbol_max(L) * b->wrow);
+}
+
+double rdsph_bulk_symbol_max(const rdsph_lattice *L)
+{
+    const rdsph_stencil *st = &L->st;
     const int M = 24, mz = L->dim == 3 ? M : 0;
     double best = 0;
     for (int a = 0; a <= M; a++)
@@ -648,16 +655,22 @@ double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
                 if (sum > best)
                     best = sum;
             }
-    return 2.0 / (2 * L->V * dmax * best * b->wrow);
+    return best;
 }
 
 static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)
 {
     const bulk *b = state;
-    snprintf(buf, len,
-             "%s, %zu mixed-D or cut particles, %zu Dirichlet corrections, %ld pairs cut by "
-             "thin walls",
-             sc->c->sp[b->sp].name, b->ngen, b->ndir, b->npair);
+    int n = snprintf(buf, len,
+                     "%s, %zu mixed-D or cut particles, %zu Dirichlet corrections, %ld pairs cut "
+                     "by thin walls",
+                     sc->c->sp[b->sp].name, b->ngen, b->ndir, b->npair);
+    if (b->cv_n && n >= 0 && (size_t)n < len) /* bulk_curved.c */
+        snprintf(buf + n, len - (size_t)n,
+                 ", %.0f pairs of %.0f particles beside curved walls weighted %.2f to %.2f "
+                 "(%.0f at a bound; %.0f iterations to %.0e)",
+                 b->cv_stats[1], b->cv_stats[0], b->cv_stats[4], b->cv_stats[5], b->cv_stats[6],
+                 b->cv_stats[2], b->cv_stats[3]);
 }
 
 const rdsph_effect_type rdsph_bulk_diffusion_type = {

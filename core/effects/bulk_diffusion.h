@@ -20,13 +20,18 @@ typedef struct bulk {
     double *W; /* fast path: sum of lap over neighbours with D > 0 */
     long *gen; /* particles needing the general (mixed-D) path */
     size_t ngen;
-    uint64_t *gmask; /* per gen entry, 2 words: its stencil entries a thin wall cuts */
-    long *pdi;       /* per gen entry: its row of pair diffusivities in pd, or -1 */
-    double *pd;      /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
-    long njump;      /* the rows */
-    double *ws, *wn; /* while building: the wall-parallel factor s and normal n (np, 3 np;
-                        bulk_parallel.c), NULL where no particle has one */
-    double wrow;     /* the largest row sum of the weights over a full stencil's (>= 1) */
+    uint64_t *gmask;    /* per gen entry, 2 words: its stencil entries a thin wall cuts */
+    long *pdi;          /* per gen entry: its row of pair diffusivities in pd, or -1 */
+    double *pd;         /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
+    long njump;         /* the rows */
+    double *ws, *wn;    /* while building: the wall-parallel factor s and normal n (np, 3 np;
+                           bulk_parallel.c), NULL where no particle has one */
+    long cv_n;          /* particles beside a curved wall (bulk_curved.c), ascending in cv_i, */
+    long *cv_i;         /* and their rows of st.n pair factors in cv_f (0: the entry's is */
+    double *cv_f;       /* bulk_parallel.c's) */
+    double cv_stats[7]; /* particles, pairs, CG iterations, residual, least and largest factor,
+                          pairs held at the bounds */
+    double wrow;        /* the largest row sum of the weights over a full stencil's (>= 1) */
     /* fast-path particles whose same-plane pairs the flux along a wall
      * scales: ascending, by lattice row (CSR), and per particle its entries
      * (stencil index, 2 V D / vol lap (f - 1)) */
@@ -67,6 +72,20 @@ int rdsph_bulk_jumps(bulk *b);
 int rdsph_bulk_parallel(bulk *b, unsigned char *mix);
 int rdsph_bulk_parallel_list(bulk *b, const unsigned char *aff, const unsigned char *gen);
 double rdsph_bulk_parallel_pair(const bulk *b, long i, int k);
+/* The same without bulk_curved.c's factors. */
+double rdsph_bulk_parallel_base(const bulk *b, long i, int k);
+
+/* The pair factors beside walls of analytic shapes (bulk_curved.c), after
+ * bulk_parallel.c's (which leaves those walls alone when this is on):
+ * mix[i] set where they change a pair; -1 if out of memory.  The factor of
+ * entry k of particle i, 0 where it has none. */
+int rdsph_bulk_curved_on(const bulk *b);
+int rdsph_bulk_curved(bulk *b, unsigned char *mix);
+double rdsph_bulk_curved_pair(const bulk *b, long i, int k);
+
+/* The largest value of the interior stencil's symbol, sum lap (1 - cos q.e)
+ * over the lattice's wave vectors: the explicit limit's eigenvalue. */
+double rdsph_bulk_symbol_max(const rdsph_lattice *L);
 
 /* The mask of particle i's cut stencil entries while building (2 words),
  * or NULL where none is cut (bulk_walls.c). */

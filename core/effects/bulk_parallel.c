@@ -103,7 +103,7 @@ static void factor_of(const bulk *b, long i, double m, double *sigma, double *ax
     rdsph_lat_pos(L, (size_t)i, x);
     if (n == 1 && wall_inside(b, i, cut) &&
         rdsph_geometry_normal(&b->sc->geo, L->phase[i], x, gn) == 0 && !(fabs(gn[ax]) > 1 - 1e-9))
-        return;
+        return; /* not along the plane: bulk_curved.c's */
     if (n == 0) {
         ax = 0;
         for (int a = 1; a < dim; a++)
@@ -127,6 +127,16 @@ static void factor_of(const bulk *b, long i, double m, double *sigma, double *ax
 }
 
 double rdsph_bulk_parallel_pair(const bulk *b, long i, int k)
+{
+    if (b->cv_n) {
+        const double f = rdsph_bulk_curved_pair(b, i, k);
+        if (f != 0)
+            return f;
+    }
+    return rdsph_bulk_parallel_base(b, i, k);
+}
+
+double rdsph_bulk_parallel_base(const bulk *b, long i, int k)
 {
     if (!b->ws)
         return 1.0;
@@ -209,7 +219,7 @@ int rdsph_bulk_parallel_list(bulk *b, const unsigned char *aff, const unsigned c
 {
     const rdsph_lattice *L = &b->sc->L;
     const rdsph_stencil *st = &L->st;
-    if (!b->ws)
+    if (!b->ws && !b->cv_n)
         return 0;
     long n = 0, ne = 0;
     for (size_t i = L->w0; i < L->w1; i++)
