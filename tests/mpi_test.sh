@@ -13,7 +13,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
-tap_plan 28
+tap_plan 29
 tap_tmp mpi
 export OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
@@ -105,6 +105,29 @@ has "$out" "slabs along z"
 ok $? "3D: the slabs are along z"
 OMP_NUM_THREADS=2 mpi 2 run pz.yaml -q -o pz-2x2.h5 >/dev/null 2>&1 && same pz-ser.h5 pz-2x2.h5
 ok $? "3D porous structure on 2 ranks of 2 threads: bitwise the serial run's"
+
+# bare curved walls: the weights of the pairs beside them are a solve
+# over all the wall's particles (bulk_curved.c) whose sums, halo and
+# decisions must not depend on the slabs; 4 ranks once gave a longer step
+# (the stable step's two terms' largest on different ranks)
+cat > bare.yaml <<'YAML'
+dimension: 2
+dx: 0.02
+domain: {min: [0, 0], max: [2, 1], boundaries: {x-: {fixed: {A: 1}}, y+: symmetry}}
+phases: [gas, solid]
+geometry:
+  - {shape: disk, center: [0.55, 0.45], radius: 0.2, phase: solid}
+  - {shape: disk, center: [1.4, 0.95], radius: 0.25, phase: solid}
+species: [{name: A, diffusivity: {gas: 0.2}, initial: "0.3*x*y"}]
+time: {end: 0.05}
+output: {file: bare.h5, times: [0.025, 0.05]}
+YAML
+"$rdsph" run bare.yaml -q -o bare-ser.h5 >/dev/null 2>&1
+r=0
+for np in 2 4; do
+    mpi $np run bare.yaml -q -o bare-$np.h5 >/dev/null 2>&1 && same bare-ser.h5 bare-$np.h5 || r=1
+done
+ok $r "bare curved walls with weighted pairs (a symmetry face across one disc): 2 and 4 ranks bitwise the serial run"
 
 # a voxel wall whose particles scale the flux along it (bulk_parallel.c):
 # the stable step takes the largest row growth over all ranks (a rank whose

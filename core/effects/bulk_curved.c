@@ -501,10 +501,13 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
              * a run and its mirrored part: a pair just inside a bound is
              * weighed as one just outside) */
             const double f = rdsph_bulk_parallel_pair(b, w.idx[w.pa[p]], w.pk[p]) + x[p];
+            /* (a pair beyond the halo's reach has no true x: it decides nothing) */
+            const int own = rdsph_par_owns(L, w.idx[w.pa[p]]) ||
+                            (w.pb[p] >= 0 && rdsph_par_owns(L, w.idx[w.pb[p]]));
             if (f < FMIN)
-                w.iw[p] *= pow(fmax(f, 0.01 * FMIN) / FMIN, 2), low = 1;
+                w.iw[p] *= pow(fmax(f, 0.01 * FMIN) / FMIN, 2), low |= own;
             else if (f > FMAX)
-                w.iw[p] *= pow(FMAX / f, 2), low = 1;
+                w.iw[p] *= pow(FMAX / f, 2), low |= own;
         }
         if (!rdsph_par_any(L, low))
             break;
@@ -530,7 +533,8 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
         b->cv_f[w.pa[p] * st->n + k] = f;
         if (w.pb[p] >= 0)
             b->cv_f[w.pb[p] * st->n + w.pkb[p]] = f;
-        fmin_ = fmin(fmin_, f), fmax_ = fmax(fmax_, f);
+        if (w.pa[p] >= a0 && w.pa[p] < a1)
+            fmin_ = fmin(fmin_, f), fmax_ = fmax(fmax_, f);
     }
     for (long a = 0; a < b->cv_n; a++)
         mix[b->cv_i[a]] = 1;
@@ -551,7 +555,7 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
      * stencil's symbol (bulk_diffusion.c) */
     const double best = rdsph_bulk_symbol_max(L);
     double grow = 0;
-    for (long a = 0; a < b->cv_n; a++) {
+    for (long a = a0; a < a1; a++) { /* this rank's: the ranks' largest below */
         double d = 0;
         const long i = b->cv_i[a];
         for (int k = 0; k < st->n; k++) {
@@ -561,7 +565,9 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
         }
         grow = fmax(grow, 2 * d / rdsph_vol(b->vol, i));
     }
-    b->wrow += grow / best;
+    /* each term's largest over the ranks (a sum of the ranks' own would
+     * depend on where each largest lies) */
+    b->wrow = rdsph_par_max(L, b->wrow, NULL) + rdsph_par_max(L, grow, NULL) / best;
     rc = 0;
 out:
     free(w.idx), free(w.nrm), free(w.s), free(w.pa), free(w.pb), free(w.pk), free(w.pkb),
