@@ -113,7 +113,7 @@ ok $? "3D porous structure on 2 ranks of 2 threads: bitwise the serial run's"
 cat > bare.yaml <<'YAML'
 dimension: 2
 dx: 0.02
-domain: {min: [0, 0], max: [2, 1], boundaries: {x-: {fixed: {A: 1}}, y+: symmetry}}
+domain: {min: [0, 0], max: [2, 1], walls: weighted, boundaries: {x-: {fixed: {A: 1}}, y+: symmetry}}
 phases: [gas, solid]
 geometry:
   - {shape: disk, center: [0.55, 0.45], radius: 0.2, phase: solid}

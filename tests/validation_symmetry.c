@@ -118,12 +118,14 @@ static const char mode2[] =
 /* bare no-flux walls (no interface): the pairs beside them are weighted
  * (bulk_curved.c), mirror images taking part as the pairs they stand for */
 static const char bare2[] =
-    "dimension: 2\ndx: 0.05\ndomain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\nphases: [gas, solid]\n"
+    "dimension: 2\ndx: 0.05\ndomain: {min: [-1.5, -1.5], max: [1.5, 1.5], walls: weighted}\n"
+    "phases: [gas, solid]\n"
     "geometry: [{shape: disk, center: [0, 0], radius: 0.61, phase: solid}]\n"
     "species: [{name: A, diffusivity: {gas: 1}, initial: \"exp(-x*x) * (1 + 0.3*y*y)\"}]\n"
     "time: {end: 0.2}\n";
 static const char bare3[] =
-    "dimension: 3\ndx: 0.1\ndomain: {min: [-1.2, -1.2, -1.2], max: [1.2, 1.2, 1.2]}\n"
+    "dimension: 3\ndx: 0.1\ndomain: {min: [-1.2, -1.2, -1.2], max: [1.2, 1.2, 1.2], walls: "
+    "weighted}\n"
     "phases: [gas, solid]\n"
     "geometry: [{shape: sphere, center: [0, 0, 0], radius: 0.57, phase: solid}]\n"
     "species: [{name: A, diffusivity: {gas: 1}, initial: \"exp(-x*x) * (1 + 0.3*y*y + "

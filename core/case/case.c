@@ -103,8 +103,8 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     }
     c->walls_cut = 1;
     if ((v = rdsph_node_get(n, "walls"))) {
-        static const char *const wk[] = {"staircase", "cut"};
-        TRY(rdsph_choice(e, v, "'walls'", wk, 2, &c->walls_cut));
+        static const char *const wk[] = {"staircase", "cut", "weighted"};
+        TRY(rdsph_choice(e, v, "'walls'", wk, 3, &c->walls_cut));
     }
     rdsph_node *b = rdsph_node_get(n, "boundaries");
     if (!b)

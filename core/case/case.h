@@ -151,7 +151,9 @@ typedef struct rdsph_case {
     int multirate;           /* time.multirate: slow effects at their own step (default 1) */
     int mr_window;           /* time.multirate_window: RKL2 stretches windows to it (16) */
     int exchange_reads_wall; /* time.exchange_reads: wall (1, default) or particle (0) */
-    int walls_cut;           /* domain.walls: cut (1, default: cut cells' volumes) or staircase */
+    int walls_cut;           /* domain.walls: cut (1, default: cut cells' volumes), staircase (0),
+                                or weighted (2: cut cells, and the pairs beside bare curved walls
+                                weighted, effects/bulk_curved.c) */
     double
         checkpoint_every; /* time.checkpoint_every: wall seconds between state outputs (0: off) */
     int newton_max;

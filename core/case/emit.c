@@ -37,7 +37,9 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
             }
         P("}}");
     }
-    P("}\nwalls: %s\nspecies:\n", c->walls_cut ? "cut" : "staircase");
+    P("}\nwalls: %s\nspecies:\n", c->walls_cut == 2 ? "weighted"
+                                  : c->walls_cut    ? "cut"
+                                                    : "staircase");
     for (int s = 0; s < c->nsp; s++) {
         P("  - {name: %s, diffusivity: {", c->sp[s].name);
         int first = 1;

@@ -422,7 +422,7 @@ static long partner(const bulk *b, const curved *w, long a, int k, int *kb)
 
 int rdsph_bulk_curved_on(const bulk *b)
 {
-    return rdsph_geometry_analytic(&b->sc->geo);
+    return b->sc->c->walls_cut == 2 && rdsph_geometry_analytic(&b->sc->geo);
 }
 
 int rdsph_bulk_curved(bulk *b, unsigned char *mix)
