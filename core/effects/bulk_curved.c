@@ -19,23 +19,30 @@
  *     sum_j lap_ij f_ij (t . e_ij)            = 0
  *     sum_j lap_ij f_ij (t . e_ij)(t' . e_ij) = m vol_i delta(t, t')
  *     sum_j lap_ij f_ij (2 s_i n . e_ij + (n . e_ij)^2) = m vol_i
- * (d - 1, d(d - 1)/2 and 1 conditions: 3 in 2D, 6 in 3D), m the full
+ * (d - 1, 1 and d(d - 1)/2 conditions: 3 in 2D, 6 in 3D), m the full
  * stencil's second moment along an axis, vol_i the particle's volume over
  * V (volumes.c) and f_ij the pair's factor on its weight.  The factors of
  * the pairs between two such particles are the unknowns, f_ij = f0_ij +
- * x_ij with f0 what the pair had, the same number at both ends: the
- * pair's fluxes stay equal and opposite, mass is conserved exactly.  Of
- * the x that meet every condition the smallest (sum x^2) is taken:
- * x = B^T lambda with (B B^T + mu I) lambda = r, B the conditions'
- * coefficients, r their residuals, solved by conjugate gradients; mu, 1e-10
- * of B B^T's mean diagonal, keeps a particle whose conditions are not
- * independent (a corner) from stalling the solve, and a particle with
- * fewer pairs than conditions takes its least-squares best.  The pairs
- * with other particles keep their weights: a particle beyond the kernel's
- * reach of the wall has a full stencil and is exact already.
+ * x_ij with f0 what the pair had (bulk_parallel.c's), the same number at
+ * both ends: the pair's fluxes stay equal and opposite, mass is conserved
+ * exactly.  Of the x that meet the conditions the least-norm one (sum
+ * x^2 / iw) is taken: x = W^-1 B^T lambda with (B W^-1 B^T + mu) lambda =
+ * r, B the conditions' coefficients, r their residuals, by conjugate
+ * gradients preconditioned by the diagonal; mu is MU of a full stencil's
+ * first-moment scale for the first moments and the no-flux quadratic, MU2
+ * times that for the tangential second moments (met as far as they agree
+ * with the rest and with the factors' bounds).  A pair whose factor would
+ * leave [FMIN, FMAX] weighs more (iw, continuously) and the conditions are
+ * solved again, ROUNDS at most; what is left outside is held at the
+ * bound.  The pairs with other particles keep their weights: a particle
+ * beyond the kernel's reach of the wall has a full stencil and is exact
+ * already.  Walls with an interface are left alone (their band sets the
+ * flux at the wall), and walls along a lattice plane are
+ * bulk_parallel.c's.
  *
- * Particles whose pairs it changes take the general path (bulk_jumps.c);
- * the stable step follows the largest row sum as for bulk_parallel.c. */
+ * The particles whose pairs it changes take the general path, or the fast
+ * path's short lists of their pairs' excess (bulk_parallel.c); the stable
+ * step adds the perturbation's bound (see the end of rdsph_bulk_curved). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -131,11 +138,10 @@ static double mu_of(const curved *w, int c)
 }
 
 /* The conditions' coefficients per pair and end (the weight lap
- * included) into w->G, and the inverses of each particle's block of
- * B W^-1 B^T + mu I into P (n blocks of nc x nc: block-Jacobi, for its
- * conditions are far from independent, t.e and (t.e)^2 over the same
- * pairs), mu MU of the blocks' mean diagonal.  -1 if out of memory. */
-static int coefficients(curved *w, const rdsph_lattice *L, double *P, double *tmp)
+ * included) into w->G, mu, and the inverse of the diagonal of
+ * B W^-1 B^T + mu into P (n blocks of nc x nc, off the diagonal zero: the
+ * blocks' own coupling made the solve stall). */
+static void coefficients(curved *w, const rdsph_lattice *L, double *P)
 {
     const int nc = w->nc;
     const long n = w->n;
@@ -163,7 +169,6 @@ static int coefficients(curved *w, const rdsph_lattice *L, double *P, double *tm
         for (int d = 0; d < L->dim; d++)
             scale += pow(L->st.lap[k] * L->st.e[k][d] * w->ih, 2) / L->dim;
     w->mu = MU * scale;
-    (void)tmp;
     for (long i = 0; i < n; i++) {
         double B[MAXCOND * MAXCOND], J[MAXCOND * MAXCOND], col[MAXCOND];
         double *bi = P + i * nc * nc;
@@ -184,7 +189,6 @@ static int coefficients(curved *w, const rdsph_lattice *L, double *P, double *tm
                 bi[c * nc + d] = col[c];
         }
     }
-    return 0;
 }
 
 /* z = P r */
@@ -267,8 +271,10 @@ static int solve(curved *w, const rdsph_lattice *L, const double *r, double *lam
            *tmp = malloc(sizeof(double) * (size_t)(w->n + 1)),
            *t = malloc(sizeof(double) * (size_t)(w->np + 1));
     int rc = -1;
-    if (!rr || !p || !q || !z || !P || !tmp || !t || coefficients(w, L, P, tmp))
+    /* every rank takes the same branch around the collective calls */
+    if (rdsph_par_any(L, !rr || !p || !q || !z || !P || !tmp || !t))
         goto out;
+    coefficients(w, L, P);
     halo(w, L, lam); /* r - A lambda */
     btx(w, lam, t);
     bx(w, t, q);
@@ -389,6 +395,8 @@ static long partner(const bulk *b, const curved *w, long a, int k, int *kb)
         if (bj >= 0)
             for (*kb = 0; st->off[*kb] != -st->off[k]; ++*kb)
                 ;
+        if (bj >= 0 && !kept(b, j, *kb)) /* both ends keep it, or neither counts it */
+            return *kb = -1, -1;
         return bj;
     }
     const long q = rdsph_par_lower(L->ghost, (long)L->nghost, j);
@@ -411,8 +419,8 @@ static long partner(const bulk *b, const curved *w, long a, int k, int *kb)
     for (int q2 = 0; q2 < st->n; q2++)
         if (st->off[q2] == off)
             *kb = q2;
-    if (*kb < 0)
-        return -1;
+    if (*kb < 0 || !kept(b, s, *kb))
+        return *kb = -1, -1;
     if (s == i) { /* its own image: one end */
         *kb = k;
         return -1;
@@ -455,8 +463,8 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     w.pk = malloc(sizeof(int) * (size_t)(cap + 1));
     w.pkb = malloc(sizeof(int) * (size_t)(cap + 1));
     w.iw = malloc(sizeof(double) * (size_t)(cap + 1));
-    r = calloc((size_t)(w.n * w.nc), sizeof(double));
-    if (!w.pa || !w.pb || !w.pk || !w.pkb || !w.iw || !r)
+    r = calloc((size_t)(w.n * w.nc) + 1, sizeof(double));
+    if (rdsph_par_any(L, !w.pa || !w.pb || !w.pk || !w.pkb || !w.iw || !r))
         goto out;
     for (long a = 0; a < w.n; a++) {
         const long i = w.idx[a];
@@ -471,7 +479,7 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
                 continue;
             double g[MAXCOND];
             conds(&w, L->dim, a, st->e[k], g);
-            const double c = st->lap[k] * rdsph_bulk_parallel_pair(b, i, k);
+            const double c = st->lap[k] * rdsph_bulk_parallel_base(b, i, k);
             for (int q = 0; q < w.nc; q++)
                 r[q * w.n + a] -= c * g[q];
             int kb = -1;
@@ -486,7 +494,7 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     x = malloc(sizeof(double) * (size_t)(w.np + 1));
     w.G = malloc(sizeof(double) * (size_t)(2 * w.np * w.nc + 1));
     lam = calloc((size_t)(w.n * w.nc + 1), sizeof(double));
-    if (!x || !w.iw || !w.G || !lam)
+    if (rdsph_par_any(L, !x || !w.G || !lam))
         goto out;
     int iters = 0;
     double res = 0;
@@ -500,7 +508,7 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
             /* a continuous penalty (the same bits need not decide alike in
              * a run and its mirrored part: a pair just inside a bound is
              * weighed as one just outside) */
-            const double f = rdsph_bulk_parallel_pair(b, w.idx[w.pa[p]], w.pk[p]) + x[p];
+            const double f = rdsph_bulk_parallel_base(b, w.idx[w.pa[p]], w.pk[p]) + x[p];
             /* (a pair beyond the halo's reach has no true x: it decides nothing) */
             const int own = rdsph_par_owns(L, w.idx[w.pa[p]]) ||
                             (w.pb[p] >= 0 && rdsph_par_owns(L, w.idx[w.pb[p]]));
@@ -515,8 +523,8 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     /* the factors: a row of st.n per particle, both ends of each pair */
     b->cv_n = w.n;
     b->cv_i = w.idx, w.idx = NULL;
-    b->cv_f = malloc(sizeof(double) * (size_t)(b->cv_n * st->n));
-    if (!b->cv_f)
+    b->cv_f = malloc(sizeof(double) * (size_t)(b->cv_n * st->n + 1));
+    if (rdsph_par_any(L, !b->cv_f))
         goto out;
     for (long a = 0; a < b->cv_n; a++)
         for (int k = 0; k < st->n; k++)
@@ -527,7 +535,7 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     for (long p = 0; p < w.np; p++) {
         const int k = w.pk[p];
         const long i = b->cv_i[w.pa[p]];
-        const double f0 = rdsph_bulk_parallel_pair(b, i, k) + x[p];
+        const double f0 = rdsph_bulk_parallel_base(b, i, k) + x[p];
         const double f = fmin(fmax(f0, FMIN), FMAX); /* what the rounds left outside */
         clipped += f != f0 && w.pa[p] >= a0 && w.pa[p] < a1;
         b->cv_f[w.pa[p] * st->n + k] = f;

@@ -172,7 +172,8 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
      * aff), before the Dirichlet corrections, whose pairs it scales too;
      * the stable step's factor is the largest over the ranks */
     b->wrow = 1.0;
-    int wrc = rdsph_bulk_parallel(b, aff);
+    int wrc =
+        rdsph_par_any(L, rdsph_bulk_parallel(b, aff) != 0); /* (curved's calls are collective) */
     if (!wrc)
         wrc = rdsph_bulk_curved(b, aff);
     b->wrow = rdsph_par_max(L, b->wrow, NULL);
@@ -665,7 +666,7 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
                      "%s, %zu mixed-D or cut particles, %zu Dirichlet corrections, %ld pairs cut "
                      "by thin walls",
                      sc->c->sp[b->sp].name, b->ngen, b->ndir, b->npair);
-    if (b->cv_n && n >= 0 && (size_t)n < len) /* bulk_curved.c */
+    if (b->cv_stats[0] > 0 && n >= 0 && (size_t)n < len) /* bulk_curved.c, over the ranks */
         snprintf(buf + n, len - (size_t)n,
                  ", %.0f pairs of %.0f particles beside curved walls weighted %.2f to %.2f "
                  "(%.0f at a bound; %.0f iterations to %.0e)",

@@ -104,6 +104,22 @@ static void factor_of(const bulk *b, long i, double m, double *sigma, double *ax
     if (n == 1 && wall_inside(b, i, cut) &&
         rdsph_geometry_normal(&b->sc->geo, L->phase[i], x, gn) == 0 && !(fabs(gn[ax]) > 1 - 1e-9))
         return; /* not along the plane: bulk_curved.c's */
+    /* with bulk_curved.c on, an analytic wall must be flat over the stencil
+     * (its normal along the axis at every dropped particle too): a curved
+     * wall's axis points are bulk_curved.c's, or its weights would depend
+     * on how the lattice meets the shape */
+    if (n == 1 && rdsph_bulk_curved_on(b) && wall_inside(b, i, cut) &&
+        rdsph_geometry_normal(&b->sc->geo, L->phase[i], x, gn) == 0)
+        for (int k = 0; k < st->n; k++) {
+            const long j = i + st->off[k];
+            double xj[3], gj[3];
+            if (kept(b, i, k, cut) || !rdsph_lat_interior(L, (size_t)j))
+                continue;
+            rdsph_lat_pos(L, (size_t)j, xj);
+            if (rdsph_geometry_normal(&b->sc->geo, L->phase[i], xj, gj) ||
+                !(fabs(gj[ax]) > 1 - 1e-9))
+                return;
+        }
     if (n == 0) {
         ax = 0;
         for (int a = 1; a < dim; a++)
