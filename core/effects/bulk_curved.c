@@ -63,30 +63,21 @@ typedef struct {
     long *idx;            /* their lattice indices, ascending */
     double (*nrm)[3], *s; /* normal into the wall, s_i = -d_i / dx */
     double ih;            /* 1 / dx */
-    double *vol;
-    int nc;        /* conditions per particle */
-    long np;       /* pairs */
-    long *pa, *pb; /* their ends (positions in idx) */
-    int *pk, *pkb; /* stencil entry of pa's and of pb's (pb -1: a pair with its own
-                      mirror image, one end) */
-    double *iw;    /* per pair: 1 / its weight in the norm of x */
-    double *G;     /* per pair and end: the conditions' coefficients (coefficients()) */
+    int nc;               /* conditions per particle */
+    long np;              /* pairs */
+    long *pa, *pb;        /* their ends (positions in idx) */
+    int *pk, *pkb;        /* stencil entry of pa's and of pb's (pb -1: a pair with its own
+                             mirror image, one end) */
+    double *iw;           /* per pair: 1 / its weight in the norm of x */
+    double *G;            /* per pair and end: the conditions' coefficients (coefficients()) */
     double mu;
 } curved;
 
+/* the position of particle i in the list, or -1 (par.h's search) */
 static long find(const curved *w, long i)
 {
-    long lo = 0, hi = w->n - 1;
-    while (lo <= hi) {
-        const long mid = (lo + hi) / 2;
-        if (w->idx[mid] == i)
-            return mid;
-        if (w->idx[mid] < i)
-            lo = mid + 1;
-        else
-            hi = mid - 1;
-    }
-    return -1;
+    const long q = rdsph_par_lower(w->idx, w->n, i);
+    return q < w->n && w->idx[q] == i ? q : -1;
 }
 
 /* the conditions' functions of particle a at offset e (into g[]) */
@@ -586,17 +577,6 @@ out:
 
 double rdsph_bulk_curved_pair(const bulk *b, long i, int k)
 {
-    long lo = 0, hi = b->cv_n - 1;
-    while (lo <= hi) {
-        const long mid = (lo + hi) / 2;
-        if (b->cv_i[mid] == i) {
-            const double f = b->cv_f[mid * b->sc->L.st.n + k];
-            return f;
-        }
-        if (b->cv_i[mid] < i)
-            lo = mid + 1;
-        else
-            hi = mid - 1;
-    }
-    return 0;
+    const long q = rdsph_par_lower(b->cv_i, b->cv_n, i);
+    return q < b->cv_n && b->cv_i[q] == i ? b->cv_f[q * b->sc->L.st.n + k] : 0;
 }
