@@ -13,6 +13,7 @@ int rdsph_cli_reference(int argc, char **argv);
 int rdsph_cli_compare(int argc, char **argv);
 int rdsph_cli_plot(int argc, char **argv);
 int rdsph_cli_converge(int argc, char **argv);
+int rdsph_cli_upscale(int argc, char **argv);
 /* The directory of the installed rdsph Python package (rdsph.read,
  * rdsph.plot), or -1. */
 #include <stddef.h>
@@ -38,6 +39,9 @@ int rdsph_cli_list(const char *cmd, const char *opt, const char *val, char sep, 
                    double *out);
 /* 0 if path can be read, else "rdsph CMD: error: PATH: REASON (the WHAT)". */
 int rdsph_cli_file(const char *cmd, const char *what, const char *path);
+/* A JSON string, escaped (a byte that is not UTF-8 as U+FFFD; plugins.c). */
+#include <stdio.h>
+void rdsph_cli_json_str(FILE *f, const char *s);
 
 #include "../integrate/sim.h"
 

@@ -91,7 +91,7 @@ static int utf8_len(const unsigned char *s)
 
 /* A JSON string: escaped, and a byte that is not UTF-8 (a plugin's
  * summary may hold anything) written as U+FFFD. */
-static void json_str(FILE *f, const char *s)
+void rdsph_cli_json_str(FILE *f, const char *s)
 {
     fputc('"', f);
     for (const unsigned char *p = (const unsigned char *)s; p && *p;) {
@@ -138,7 +138,7 @@ static void json_coupling(const rdsph_model *m, const unsigned char *cp)
     printf("{");
     for (int a = 0; a < m->nslots; a++) {
         printf("%s", a ? ", " : "");
-        json_str(stdout, m->slots[a].name);
+        rdsph_cli_json_str(stdout, m->slots[a].name);
         printf(": [");
         int first = 1;
         for (int j = 0; j < 2 * m->nslots; j++)
@@ -164,7 +164,7 @@ static void json_v2(const rdsph_model *m)
     printf(",\n   \"conserved\": [");
     for (int l = 0; l < m->nlaws; l++) {
         printf("%s{\"name\": ", l ? ", " : "");
-        json_str(stdout, m->laws[l].name);
+        rdsph_cli_json_str(stdout, m->laws[l].name);
         const double *w[2] = {m->laws[l].wc, m->laws[l].wg};
         for (int h = 0; h < 2; h++) {
             printf(", \"%s\": {", h ? "surface" : "bulk");
@@ -172,7 +172,7 @@ static void json_v2(const rdsph_model *m)
             for (int a = 0; a < m->nslots && w[h]; a++)
                 if (w[h][a] != 0) {
                     printf("%s", first ? "" : ", ");
-                    json_str(stdout, m->slots[a].name);
+                    rdsph_cli_json_str(stdout, m->slots[a].name);
                     printf(": %.17g", w[h][a]);
                     first = 0;
                 }
@@ -185,7 +185,7 @@ static void json_v2(const rdsph_model *m)
     for (int a = 0; a < m->nslots && m->sinks; a++)
         if (m->sinks[a]) {
             printf("%s", first ? "" : ", ");
-            json_str(stdout, m->slots[a].name);
+            rdsph_cli_json_str(stdout, m->slots[a].name);
             first = 0;
         }
     printf("]");
@@ -197,19 +197,19 @@ static void print_json(rdsph_plugin **list, int n)
     for (int i = 0; i < n; i++) {
         const rdsph_model *m = &list[i]->model;
         printf("%s\n  {\"name\": ", i ? "," : "");
-        json_str(stdout, m->name);
+        rdsph_cli_json_str(stdout, m->name);
         printf(", \"version\": ");
-        json_str(stdout, m->version);
+        rdsph_cli_json_str(stdout, m->version);
         printf(", \"summary\": ");
-        json_str(stdout, m->summary);
+        rdsph_cli_json_str(stdout, m->summary);
         printf(", \"file\": ");
-        json_str(stdout, list[i]->path);
+        rdsph_cli_json_str(stdout, list[i]->path);
         printf(", \"kind\": \"%s\", \"contract\": %d", kind_name(m), list[i]->v2 ? 2 : 1);
         printf(",\n   \"slots\": [");
         for (int a = 0; a < m->nslots; a++) {
             const unsigned r = rdsph_model_reads(list[i], a);
             printf("%s{\"name\": ", a ? ", " : "");
-            json_str(stdout, m->slots[a].name);
+            rdsph_cli_json_str(stdout, m->slots[a].name);
             printf(", \"role\": \"%s\", \"reads_C\": %s, \"reads_G\": %s}", role_name(m, a),
                    r & RDSPH_READS_C ? "true" : "false", r & RDSPH_READS_G ? "true" : "false");
         }
@@ -217,20 +217,20 @@ static void print_json(rdsph_plugin **list, int n)
         for (int k = 0; k < m->nparams; k++) {
             const rdsph_model_param *q = &m->params[k];
             printf("%s\n     {\"name\": ", k ? "," : "");
-            json_str(stdout, q->name);
+            rdsph_cli_json_str(stdout, q->name);
             printf(", \"required\": %s, \"default\": ", q->required ? "true" : "false");
             if (q->required)
                 fputs("null", stdout);
             else
                 json_num(stdout, q->def);
             printf(", \"unit\": ");
-            json_str(stdout, q->unit);
+            rdsph_cli_json_str(stdout, q->unit);
             printf(", \"min\": ");
             json_num(stdout, q->min);
             printf(", \"max\": ");
             json_num(stdout, q->max);
             printf(", \"doc\": ");
-            json_str(stdout, q->doc);
+            rdsph_cli_json_str(stdout, q->doc);
             printf("}");
         }
         printf("]");

@@ -34,7 +34,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bulk_diffusion.h"
+#include "bulk_rates.h"
 
 /* what round-off below zero (u in [lo, 0)) takes off u to make it zero; 0
  * elsewhere (lo = 0: nothing is round-off) */
@@ -424,71 +424,6 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
 #undef BOOKS_BACK
 }
 
-/* sum_k lap_k C(x + e_k) over n particles of a row, from c into o: eight
- * stencil entries a sweep, then four, then one (one load and store of o for
- * eight neighbour rows; four a sweep took 10 % longer) */
-static inline void row_sums(const rdsph_stencil *st, const double *restrict c, double *restrict o,
-                            long n)
-{
-    const int ns = st->n;
-    for (long x = 0; x < n; x++)
-        o[x] = 0.0;
-    int k = 0;
-    for (; k + 8 <= ns; k += 8) {
-        const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2], w3 = st->lap[k + 3],
-                     w4 = st->lap[k + 4], w5 = st->lap[k + 5], w6 = st->lap[k + 6],
-                     w7 = st->lap[k + 7];
-        const double *restrict c0 = c + st->off[k], *restrict c1 = c + st->off[k + 1],
-                               *restrict c2 = c + st->off[k + 2], *restrict c3 = c + st->off[k + 3],
-                               *restrict c4 = c + st->off[k + 4], *restrict c5 = c + st->off[k + 5],
-                               *restrict c6 = c + st->off[k + 6], *restrict c7 = c + st->off[k + 7];
-#pragma omp simd
-        for (long x = 0; x < n; x++)
-            o[x] += ((w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x])) +
-                    ((w4 * c4[x] + w5 * c5[x]) + (w6 * c6[x] + w7 * c7[x]));
-    }
-    for (; k + 4 <= ns; k += 4) {
-        const double w0 = st->lap[k], w1 = st->lap[k + 1], w2 = st->lap[k + 2], w3 = st->lap[k + 3];
-        const double *restrict c0 = c + st->off[k], *restrict c1 = c + st->off[k + 1],
-                               *restrict c2 = c + st->off[k + 2], *restrict c3 = c + st->off[k + 3];
-#pragma omp simd
-        for (long x = 0; x < n; x++)
-            o[x] += (w0 * c0[x] + w1 * c1[x]) + (w2 * c2[x] + w3 * c3[x]);
-    }
-    for (; k < ns; k++) {
-        const double w = st->lap[k];
-        const double *restrict ck = c + st->off[k];
-#pragma omp simd
-        for (long x = 0; x < n; x++)
-            o[x] += w * ck[x];
-    }
-}
-
-/* the general path's dC/dt at particle i: mixed diffusivity in its
- * stencil, or pairs a thin wall cuts (the entries set in cut) */
-static inline double mixed_rate(const bulk *b, const double *restrict C, long i,
-                                const uint64_t *cut, long pdi)
-{
-    const rdsph_stencil *st = &b->sc->L.st;
-    const double *restrict D = b->D;
-    const double di = D[i], ci = C[i];
-    double acc = 0.0;
-    if (pdi >= 0) { /* across a jump: the pairs' own diffusivities (bulk_jumps.c) */
-        const double *restrict pd = b->pd + (size_t)pdi * (size_t)st->n;
-        for (int k = 0; k < st->n; k++)
-            if (!(cut[k >> 6] >> (k & 63) & 1))
-                acc += pd[k] * st->lap[k] * (C[i + st->off[k]] - ci);
-        return 2 * b->sc->L.V * acc / rdsph_vol(b->vol, i);
-    }
-    for (int k = 0; k < st->n; k++) {
-        const long j = i + st->off[k];
-        const double sum = di + D[j];
-        if (sum > 0.0 && !(cut[k >> 6] >> (k & 63) & 1))
-            acc += 2.0 * di * D[j] / sum * st->lap[k] * (C[j] - ci);
-    }
-    return 2 * b->sc->L.V * acc / rdsph_vol(b->vol, i);
-}
-
 /* Particles a row's sums are taken over at a time: o stays in the first
  * level cache. */
 #define ROW_CHUNK 256
@@ -516,17 +451,11 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
         memcpy(C1 + r0, C0 + r0, sizeof(double) * (r1 - r0));
         b->alt_ready = 1;
     }
-    const rdsph_stencil *st = &L->st;
-    const double *restrict C = C0, *restrict Dv = b->Dv, *restrict vol = b->vol;
-    const double *restrict W = b->W;
-    const long *restrict gen = b->gen, *restrict grow = b->grow;
-    const long *restrict par_i = b->par_i, *restrict prow = b->par_row, *restrict par_e = b->par_e;
-    const int *restrict par_k = b->par_k;
-    const double *restrict par_c = b->par_c;
-    const long *restrict hold = b->hold, *restrict hrow = b->hrow;
-    const double twoV = 2 * L->V, ku = twoV * b->dunif, cmin = b->cmin;
+    const double *restrict C = C0, *restrict vol = b->vol;
+    const long *restrict grow = b->grow, *restrict prow = b->par_row, *restrict hrow = b->hrow;
+    const double cmin = b->cmin;
     const double zlo = isfinite(cmin) ? cmin : 0.0; /* round-off: [zlo, 0) */
-    const int nx = L->n[0], unif = b->dunif > 0, book = b->book;
+    const int nx = L->n[0], book = b->book;
     int z0, z1, y0, y1; /* this rank's rows (all of them in a serial run) */
     rdsph_par_rows(L, 2, &z0, &z1);
     rdsph_par_rows(L, 1, &y0, &y1);
@@ -552,31 +481,8 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
                 const int n = nx - x0 < ROW_CHUNK ? nx - x0 : ROW_CHUNK;
                 const size_t at = base + (size_t)x0;
                 double o[ROW_CHUNK] __attribute__((aligned(64)));
-                const double *restrict c = C + at, *restrict w = W + at;
-                row_sums(st, c, o, n);
-                if (unif) {
-#pragma omp simd
-                    for (int x = 0; x < n; x++)
-                        o[x] = w[x] >= 0 ? ku * (o[x] - w[x] * c[x]) : 0.0;
-                } else {
-                    const double *restrict d = Dv + at;
-#pragma omp simd
-                    for (int x = 0; x < n; x++)
-                        o[x] = twoV * d[x] * (o[x] - w[x] * c[x]);
-                }
-                for (; pq < pe && par_i[pq] < (long)(at + (size_t)n); pq++) {
-                    const long i = par_i[pq];
-                    const double ci = C[i];
-                    double acc = 0.0;
-                    for (long t = par_e[pq]; t < par_e[pq + 1]; t++)
-                        acc += par_c[t] * (C[i + st->off[par_k[t]]] - ci);
-                    o[i - (long)at] += acc; /* the flux along a wall (bulk_parallel.c) */
-                }
-                for (; gq < ge && gen[gq] < (long)(at + (size_t)n); gq++)
-                    o[gen[gq] - (long)at] =
-                        mixed_rate(b, C, gen[gq], b->gmask + 2 * gq, b->pdi ? b->pdi[gq] : -1);
-                for (; hq < he && hold[hq] < (long)(at + (size_t)n); hq++)
-                    o[hold[hq] - (long)at] = 0.0; /* what flows out of them is inflow */
+                const double *restrict c = C + at;
+                bulk_chunk_rates(b, C, at, n, o, &gq, ge, &hq, he, &pq, pe);
                 double *restrict cn = C1 + at;
                 if (vol) {
                     const double *restrict v = vol + at;

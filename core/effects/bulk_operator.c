@@ -1,0 +1,144 @@
+/* bulk_operator.c — bulk diffusion as an operator, for the steady solver
+ * (integrate/steady.c): the rates dC/dt of eq. (12) at a given field, with
+ * the step's own weights (bulk_rates.h) and its Dirichlet corrections taken
+ * explicitly, and the particles' connected parts under the operator's
+ * pairs.  Nothing here steps or books. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "bulk_rates.h"
+
+/* The field's held values (0 where homogeneous), its frame from the
+ * interior (boundaries.c), then the flux faces' offsets and the fixed
+ * faces taken back out where homogeneous. */
+static void prepare(const bulk *b, double *C, int homogeneous)
+{
+    const rdsph_scene *sc = b->sc;
+    const int sp = b->sp;
+    for (size_t q = 0; q < sc->nfix_interior[sp]; q++)
+        C[sc->fix[sp][q]] = homogeneous ? 0.0 : sc->fixval[sp][q];
+    rdsph_ghosts_refresh(sc, sp, C);
+    if (homogeneous) {
+        for (size_t q = sc->nfix_interior[sp]; q < sc->nfix[sp]; q++)
+            C[sc->fix[sp][q]] = 0.0;
+        for (size_t q = 0; q < sc->nfluxg[sp]; q++)
+            C[sc->fluxg[sp][q]] -= sc->fluxoff[sp][q];
+    }
+    rdsph_par_halo(&sc->L, C, 1, 0);
+}
+
+void rdsph_bulk_diffusion_rate(const void *state, double *C, double *out, int homogeneous)
+{
+    const bulk *b = state;
+    const rdsph_lattice *L = &b->sc->L;
+    prepare(b, C, homogeneous);
+    int z0, z1, y0, y1;
+    rdsph_par_rows(L, 2, &z0, &z1);
+    rdsph_par_rows(L, 1, &y0, &y1);
+    const long ny = y1 - y0, nrow = (long)(z1 - z0) * ny;
+    const int nx = L->n[0];
+#pragma omp parallel for schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
+    for (long r = 0; r < nrow; r++) {
+        const int z = z0 + (int)(r / ny), y = y0 + (int)(r % ny);
+        const size_t base = rdsph_lat_index(L, L->g[0], y, z);
+        const size_t row = (size_t)z * (size_t)L->N[1] + (size_t)y;
+        long gq = b->grow[row], hq = b->hrow[row], pq = b->par_row[row];
+        const long ge = b->grow[row + 1], he = b->hrow[row + 1], pe = b->par_row[row + 1];
+        for (int x0 = 0; x0 < nx; x0 += 256) {
+            const int n = nx - x0 < 256 ? nx - x0 : 256;
+            bulk_chunk_rates(b, C, base + (size_t)x0, n, out + base + (size_t)x0, &gq, ge, &hq, he,
+                             &pq, pe);
+        }
+    }
+    for (size_t q = 0; q < b->ndir; q++) { /* the Dirichlet corrections, explicitly */
+        const long i = b->dir_i[q];
+        if (rdsph_par_owns(L, i))
+            out[i] += (homogeneous ? 0.0 : b->dir_c0[q]) - b->dir_w[q] * C[i];
+    }
+}
+
+double rdsph_bulk_diffusion_dirichlet(const void *state, long i)
+{
+    const bulk *b = state;
+    const long q = rdsph_par_lower(b->dir_i, (long)b->ndir, i);
+    return q < (long)b->ndir && b->dir_i[q] == i ? b->dir_w[q] : 0.0;
+}
+
+int rdsph_bulk_diffusion_held(const void *state, long i)
+{
+    const bulk *b = state;
+    const long nh = (long)b->sc->nfix_interior[b->sp];
+    const long q = rdsph_par_lower(b->hold, nh, i);
+    return q < nh && b->hold[q] == i;
+}
+
+static long find(long *p, long i)
+{
+    while (p[i] != i)
+        i = p[i] = p[p[i]]; /* halving */
+    return i;
+}
+
+static void unite(long *p, long a, long b)
+{
+    a = find(p, a), b = find(p, b);
+    if (a != b) { /* the smaller index is the root: the labels do not depend on the order */
+        if (a < b)
+            p[b] = a;
+        else
+            p[a] = b;
+    }
+}
+
+long rdsph_bulk_diffusion_parts(const void *state, long *label)
+{
+    const bulk *b = state;
+    const rdsph_scene *sc = b->sc;
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_stencil *st = &L->st;
+    const double *D = b->D;
+    unsigned char *held = calloc(L->np, 1);
+    if (!held)
+        return -1;
+    for (size_t q = 0; q < sc->nfix[b->sp]; q++)
+        held[sc->fix[b->sp][q]] = 1;
+    for (size_t i = 0; i < L->np; i++)
+        label[i] = (long)i;
+    /* a mirror image is its source's particle */
+    for (size_t q = 0; q < L->nghost; q++)
+        if (D[L->ghost[q]] > 0 && !held[L->ghost[q]])
+            unite(label, L->ghost[q], L->gsrc[q]);
+    size_t gq = 0;
+    for (size_t i = L->w0; i < L->w1; i++) {
+        if (!rdsph_lat_interior(L, i) || !(D[i] > 0) || held[i])
+            continue;
+        while (gq < b->ngen && b->gen[gq] < (long)i)
+            gq++;
+        const uint64_t *cut = gq < b->ngen && b->gen[gq] == (long)i ? b->gmask + 2 * gq : NULL;
+        for (int k = 0; k < st->n; k++) {
+            const long j = (long)i + st->off[k];
+            if (st->off[k] < 0 && rdsph_lat_interior(L, (size_t)j))
+                continue; /* that pair is j's */
+            if (!(D[j] > 0) || held[j] || (cut && (cut[k >> 6] >> (k & 63) & 1)))
+                continue;
+            unite(label, (long)i, j);
+        }
+    }
+    long n = 0, *num = malloc(sizeof(long) * L->np);
+    if (!num) {
+        free(held);
+        return -1;
+    }
+    for (size_t i = 0; i < L->np; i++)
+        label[i] = find(label, (long)i), num[i] = -1;
+    for (size_t i = 0; i < L->np; i++) { /* numbered 0, 1, ... in lattice order */
+        const long r = label[i];
+        if (rdsph_lat_interior(L, i) && D[i] > 0 && !held[i])
+            label[i] = num[r] >= 0 ? num[r] : (num[r] = n++);
+        else
+            label[i] = -1;
+    }
+    free(num);
+    free(held);
+    return n;
+}
