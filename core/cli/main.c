@@ -106,7 +106,7 @@ static const subcommand commands[] = {
      "  -o FILE          the results as JSON\n"
      "  --species NAME   the species (default: the first)\n"
      "  --axes LETTERS   the axes solved (default: all)\n"
-     "  --tolerance R    relative residual of the solves (default 1e-9)\n"
+     "  --tolerance R    relative residual of the solves (default 1e-7)\n"
      "  --iterations N   at most N iterations a solve (default 2000)\n"
      "  --field DIR      the steady states as DIR/upscale-x.h5 (and .xmf) ...\n"
      "  --no-surfaces    skip the interfaces' areas (their bands' set-up)\n"

@@ -76,7 +76,7 @@ static int parse(int argc, char **argv, upscale_opts *o)
                                              {"quiet", no_argument, NULL, 'q'},
                                              {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
-    o->rtol = 1e-9, o->maxit = 2000, o->surfaces = 1;
+    o->rtol = 1e-7, o->maxit = 2000, o->surfaces = 1;
     optind = 0;
     for (int ch; (ch = rdsph_cli_getopt("upscale", argc + 1, argv - 1, "o:q", longopts)) != -1;) {
         long v;
@@ -429,6 +429,10 @@ static int write_json(const upscale_opts *o, const upscale_result *r, rdsph_err 
         fprintf(f, ", \"unknowns\": %ld, \"levels\": %d, \"seconds\": ", x->st.unknowns,
                 x->st.levels);
         json_num(f, x->setup_seconds + x->st.seconds);
+        fputs(", \"seconds_scene\": ", f);
+        json_num(f, x->setup_seconds);
+        fputs(", \"seconds_solver_setup\": ", f);
+        json_num(f, x->st.setup_seconds);
         fputs("}", f);
         first = 0;
     }

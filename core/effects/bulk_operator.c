@@ -108,6 +108,13 @@ long rdsph_bulk_diffusion_parts(const void *state, long *label)
     for (size_t q = 0; q < L->nghost; q++)
         if (D[L->ghost[q]] > 0 && !held[L->ghost[q]])
             unite(label, L->ghost[q], L->gsrc[q]);
+    /* the face neighbours' offsets in the stencil */
+    int face[3] = {-1, -1, -1};
+    for (int k = 0; k < st->n; k++)
+        for (int a = 0; a < L->dim; a++)
+            if (st->off[k] == (a == 0 ? 1 : a == 1 ? L->N[0] : (long)L->N[0] * L->N[1]))
+                face[a] = k;
+    const double full = st->lapsum * (1 - 1e-12);
     size_t gq = 0;
     for (size_t i = L->w0; i < L->w1; i++) {
         if (!rdsph_lat_interior(L, i) || !(D[i] > 0) || held[i])
@@ -115,6 +122,20 @@ long rdsph_bulk_diffusion_parts(const void *state, long *label)
         while (gq < b->ngen && b->gen[gq] < (long)i)
             gq++;
         const uint64_t *cut = gq < b->ngen && b->gen[gq] == (long)i ? b->gmask + 2 * gq : NULL;
+        size_t at[3] = {i % (size_t)L->N[0], i / (size_t)L->N[0] % (size_t)L->N[1],
+                        i / ((size_t)L->N[0] * (size_t)L->N[1])};
+        int edge = 0;
+        for (int a = 0; a < L->dim; a++)
+            edge |=
+                at[a] < (size_t)(2 * L->g[a]) || at[a] + (size_t)(2 * L->g[a]) >= (size_t)L->N[a];
+        if (!cut && !edge && b->W[i] >= full && face[0] >= 0) {
+            /* every pair of a whole stencil joins: its lattice points are
+             * linked by face neighbours inside it, all soluble */
+            for (int a = 0; a < L->dim; a++)
+                if (face[a] >= 0 && !held[(long)i + st->off[face[a]]])
+                    unite(label, (long)i, (long)i + st->off[face[a]]);
+            continue;
+        }
         for (int k = 0; k < st->n; k++) {
             const long j = (long)i + st->off[k];
             if (st->off[k] < 0 && rdsph_lat_interior(L, (size_t)j))

@@ -64,18 +64,17 @@ static int wall_inside(const bulk *b, long i, const uint64_t *cut)
 }
 
 /* sigma and the wall's axis of interior particle i (sigma = 0: nothing
- * dropped, or a wall not along a lattice plane) */
-static void factor_of(const bulk *b, long i, double m, double *sigma, double *axis)
+ * dropped, or a wall not along a lattice plane); scale: sum lap |e| */
+static void factor_of(const bulk *b, long i, double m, double scale, double *sigma, double *axis)
 {
     const rdsph_lattice *L = &b->sc->L;
     const rdsph_stencil *st = &L->st;
     const int dim = L->dim;
     const uint64_t *cut = rdsph_bulk_cut_mask(b, i);
-    double S[3] = {0, 0, 0}, M[3] = {0, 0, 0}, scale = 0;
+    double S[3] = {0, 0, 0}, M[3] = {0, 0, 0};
     int dropped = 0;
     for (int k = 0; k < st->n; k++) {
         const double *e = st->e[k];
-        scale += st->lap[k] * sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
         if (!kept(b, i, k, cut)) {
             dropped = 1;
             continue;
@@ -170,9 +169,12 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
     const rdsph_lattice *L = &b->sc->L;
     const rdsph_stencil *st = &L->st;
     const double *D = b->D;
-    double m = 0; /* the full stencil's second moment along an axis */
-    for (int k = 0; k < st->n; k++)
-        m += st->lap[k] * st->e[k][0] * st->e[k][0];
+    double m = 0, scale = 0; /* the full stencil's second moment along an axis, sum lap |e| */
+    for (int k = 0; k < st->n; k++) {
+        const double *e = st->e[k];
+        m += st->lap[k] * e[0] * e[0];
+        scale += st->lap[k] * sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]);
+    }
     b->ws = calloc(L->np, sizeof(double));
     b->wn = malloc(sizeof(double) * L->np);
     if (!b->ws || !b->wn)
@@ -185,7 +187,7 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
     for (size_t i = L->w0; i < L->w1; i++) {
         if (!rdsph_lat_interior(L, i) || !(D[i] > 0) || held[i])
             continue; /* a held particle's row is not stepped: it scales nothing */
-        factor_of(b, (long)i, m, &b->ws[i], &b->wn[i]);
+        factor_of(b, (long)i, m, scale, &b->ws[i], &b->wn[i]);
         any += b->ws[i] != 0.0;
     }
     if (!any) {
@@ -209,7 +211,12 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
         if (!rdsph_lat_interior(L, i) || !(D[i] > 0))
             continue;
         double row = 0, row1 = 0;
-        int hit = 0;
+        int hit = b->ws[i] != 0.0;
+        for (int k = 0; k < st->n && !hit; k++) /* no factor on either end: all pairs 1 */
+            hit = b->ws[(long)i + st->off[k]] != 0.0;
+        if (!hit && !b->cv_n)
+            continue;
+        hit = 0;
         const uint64_t *cut = rdsph_bulk_cut_mask(b, (long)i);
         for (int k = 0; k < st->n; k++) {
             if (!kept(b, (long)i, k, cut))

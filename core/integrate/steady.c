@@ -121,15 +121,16 @@ static int parts(solver *S, const rdsph_scene *sc, int sp, long *label, unsigned
         return -1;
     for (size_t q = 0; q < sc->nfix[sp]; q++)
         held[sc->fix[sp][q]] = 1;
+    /* a part is reached where one of its particles pairs with a held one */
     const rdsph_stencil *stn = &L->st;
-    for (size_t c = 0; c < S->nc; c++) {
-        const long i = S->cell[c];
-        if (label[i] < 0 || reach[label[i]])
-            continue;
-        int r = rdsph_bulk_diffusion_dirichlet(S->bulk, i) > 0;
-        for (int k = 0; k < stn->n && !r; k++)
-            r = held[i + stn->off[k]] && !rdsph_bulk_diffusion_cut(S->bulk, i, stn->off[k]);
-        reach[label[i]] |= (unsigned char)r;
+    for (size_t q = 0; q < sc->nfix[sp]; q++) {
+        const long h = sc->fix[sp][q];
+        for (int k = 0; k < stn->n; k++) {
+            const long j = h + stn->off[k];
+            if (j < 0 || (size_t)j >= L->np || label[j] < 0 || reach[label[j]])
+                continue;
+            reach[label[j]] = !rdsph_bulk_diffusion_cut(S->bulk, j, -stn->off[k]);
+        }
     }
     st->parts = np;
     st->closed = st->closed_n = st->unknowns = 0;
