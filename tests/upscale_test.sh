@@ -1,0 +1,108 @@
+#!/bin/sh
+# upscale_test.sh RDSPH — `rdsph upscale` against exact answers and an
+# independent reference: solid slabs along the flux (tau = 1 exactly, 2D
+# and 3D), two conducting phases in slabs across it (D_eff their harmonic
+# mean), a straight pore (tau = 1); a sealed structure (no flux, nothing
+# percolates) and an enclosed cavity (one closed pore of its volume); a
+# disc's band area against 2 pi r; the same numbers on one thread and two;
+# a tilted pore against tools/upscale-reference's SciPy finite-volume solve
+# of the same image refined (skipped without SciPy); bad input.  TAP.
+set -u
+rdsph=$1
+src=$(cd "$(dirname "$0")/.." && pwd)
+. "$(dirname "$0")/tap.sh"
+tap_plan 16
+tap_tmp upscale
+# val FILE AXIS KEY: a number from the JSON (null: inf)
+val() { python3 -c "import json,sys; a=json.load(open('$1')); v=(a['axes']['$2'] if '$2' else a)['$3']; print('inf' if v is None else repr(v))"; }
+near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
+box2="domain: {min: [0, 0], max: [2, 1], boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry}}"
+sp="species:\n  - {name: A, diffusivity: {pore: 1.0}, initial: 0}"
+tail="time: {end: 1}\noutput: {file: o.h5, times: []}"
+
+printf "dimension: 2\ndx: 0.0625\n$box2\nphases: [pore, solid]\ngeometry: [{shape: box, min: [-1, -1], max: [3, 0.25], phase: solid}]\n$sp\n$tail\n" > lay2.yaml
+"$rdsph" upscale lay2.yaml -q -o lay2.json
+rc=$?; t=$(val lay2.json x tortuosity_factor); e=$(val lay2.json "" porosity)
+[ $rc -eq 0 ] && near "$t" 1 1e-7 && near "$e" 0.75 1e-12
+ok $? "2D slab along the flux: tau_x = 1 to 1e-7 ($t), porosity 0.75 ($e)"
+d=$(val lay2.json y D_eff); p=$(val lay2.json y percolating_fraction)
+near "$d" 0 0 && near "$p" 0 0
+ok $? "2D slab: nothing crosses the solid along y (D_eff $d, percolating $p)"
+
+printf "dimension: 3\ndx: 0.0625\ndomain: {min: [0, 0, 0], max: [1, 0.5, 0.5], boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry, z-: symmetry, z+: symmetry}}\nphases: [pore, solid]\ngeometry: [{shape: box, min: [-1, -1, -1], max: [3, 0.125, 3], phase: solid}]\n$sp\n$tail\n" > lay3.yaml
+"$rdsph" upscale lay3.yaml -q --axes xz -o lay3.json
+rc=$?; tx=$(val lay3.json x tortuosity_factor); tz=$(val lay3.json z tortuosity_factor)
+[ $rc -eq 0 ] && near "$tx" 1 1e-7 && near "$tz" 1 1e-7
+ok $? "3D slab along the flux: tau_x = $tx, tau_z = $tz (1 to 1e-7)"
+
+# slabs of D = 1 and 0.1 normal to x, 0.25 thick: D_eff = 2 / (1 + 10)
+printf "dimension: 2\ndx: 0.0625\n$box2\nphases: [pore, solid]\ngeometry: [{shape: box, min: [0.25, -1], max: [0.5, 3], phase: solid}, {shape: box, min: [0.75, -1], max: [1, 3], phase: solid}, {shape: box, min: [1.25, -1], max: [1.5, 3], phase: solid}, {shape: box, min: [1.75, -1], max: [2, 3], phase: solid}]\nspecies:\n  - {name: A, diffusivity: {pore: 1.0, solid: 0.1}, initial: 0}\n$tail\n" > across.yaml
+"$rdsph" upscale across.yaml -q --axes x -o across.json
+rc=$?; d=$(val across.json x D_eff)
+[ $rc -eq 0 ] && near "$d" 0.18181818181818 2e-7
+ok $? "two phases in slabs across the flux: D_eff = $d, the harmonic mean 0.181818"
+
+printf "dimension: 2\ndx: 0.0625\n$box2\nphases: [pore, solid]\ngeometry: [{shape: box, min: [-1, -1], max: [3, 0.375], phase: solid}, {shape: box, min: [-1, 0.625], max: [3, 3], phase: solid}]\n$sp\n$tail\n" > chan.yaml
+"$rdsph" upscale chan.yaml -q --axes x -o chan.json
+rc=$?; t=$(val chan.json x tortuosity_factor)
+[ $rc -eq 0 ] && near "$t" 1 1e-7
+ok $? "a straight pore 4 particles wide: tau = $t"
+
+# a solid wall across x, and a cavity enclosed in solid
+printf "dimension: 2\ndx: 0.0625\n$box2\nphases: [pore, solid]\ngeometry: [{shape: box, min: [0.9, -1], max: [1.1, 3], phase: solid}, {shape: box, min: [0.25, 0.25], max: [0.75, 0.75], phase: solid}, {shape: box, min: [0.375, 0.375], max: [0.625, 0.625], phase: pore}]\n$sp\n$tail\n" > sealed.yaml
+out=$("$rdsph" upscale sealed.yaml -o sealed.json 2>&1); rc=$?
+d=$(val sealed.json x D_eff); p=$(val sealed.json x percolating_fraction)
+[ $rc -eq 0 ] && near "$d" 0 0 && near "$p" 0 0
+ok $? "a solid wall across the flux: D_eff $d, percolating $p, no error"
+cv=$(python3 -c "import json; c=json.load(open('sealed.json'))['closed_pores']; print(c['count'], c['volume'])")
+[ "$cv" = "1 0.0625" ]
+ok $? "the enclosed cavity is one closed pore of volume 0.25^2 = 0.0625 ($cv)"
+has "$out" "1 closed" >/dev/null
+ok $? "the table names the closed pore"
+
+# a disc's interface: its band's area against 2 pi r (0.12 % low at 15 particles a radius)
+printf "dimension: 2\ndx: 0.02\ndomain: {min: [0, 0], max: [1, 1], boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry}}\nphases: [pore, solid]\ngeometry: [{shape: disk, center: [0.5, 0.5], radius: 0.3, phase: solid}]\n$sp\ninterfaces:\n  - {name: wall, phases: [pore, solid], model: langmuir, slots: {species: A}, parameters: {k1: 1.0, k2: 0.2, Gmax: 1.0}}\n$tail\n" > disc.yaml
+"$rdsph" upscale disc.yaml -q -o disc.json
+rc=$?; a=$(python3 -c "import json; print(json.load(open('disc.json'))['interfaces'][0]['area'])")
+[ $rc -eq 0 ] && near "$a" 1.884955592 0.006
+ok $? "the disc's specific surface area from its band: $a against 2 pi 0.3 = 1.884956"
+
+"$rdsph" upscale disc.yaml -q --no-surfaces --threads 1 -o t1.json && \
+    "$rdsph" upscale disc.yaml -q --no-surfaces --threads 2 -o t2.json
+a1=$(val t1.json x D_eff); a2=$(val t2.json x D_eff)
+[ -n "$a1" ] && [ "$a1" = "$a2" ]
+ok $? "one thread and two: D_eff bitwise the same ($a1, $a2)"
+
+mkdir maps && "$rdsph" upscale chan.yaml -q --axes x --no-surfaces --field maps > /dev/null
+[ -s maps/upscale-x.h5 ] && grep -q "upscale-x.h5" maps/upscale-x.xmf
+ok $? "--field writes the steady state for ParaView (maps/upscale-x.h5 and .xmf)"
+
+# the tilted pore against the finite-volume reference of the same image
+if /usr/bin/python3 -c "import numpy, scipy" 2>/dev/null; then
+    ref=$(cd "$tmp" && /usr/bin/python3 "$src/tools/upscale-reference" --rdsph "$rdsph" --dim 2 \
+        --n 32 --structures tilted --refine 1,2,4,8 --ppv 1,2 2>&1)
+    r=$(/usr/bin/python3 -c "
+import json; r = json.load(open('out/upscale-reference/results.json'))[0]
+lim = r['fv_limit']; e1 = r['rdsph']['1'] / lim - 1; e2 = r['rdsph']['2'] / lim - 1
+print(lim, e1, e2, r['fv_order'])" 2>/dev/null)
+    set -- $r
+    [ $# -eq 4 ] && near "$2" 0 0.08 && near "$3" 0 0.026
+    ok $? "tilted pore: rdsph at 1 and 2 particles a voxel within 8 % and 2.6 % of the refined finite-volume tau ${1:-?} (measured ${2:-?}, ${3:-?})"
+    [ $# -eq 4 ] && awk -v a="$2" -v b="$3" 'BEGIN { exit !(a / b >= 2.2) }'
+    ok $? "tilted pore: the error falls at least 2.2 times a halving (order ${4:-?} for the reference's own)"
+else
+    for k in 1 2; do
+        n=$((n+1)); echo "ok $n # SKIP no SciPy (/usr/bin/python3 with python3-scipy) for the reference"
+    done
+fi
+
+out=$("$rdsph" upscale lay2.yaml --species B 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "--species 'B'" && has "$out" "'A'"
+ok $? "an unknown species: exit 2 naming it and the species there are"
+out=$("$rdsph" upscale lay2.yaml --axes z 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "no z axis"
+ok $? "--axes z on a 2D case: exit 2"
+out=$("$rdsph" upscale lay2.yaml --tolerance abc 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "--tolerance"
+ok $? "a bad --tolerance: exit 2 naming the option"
+tap_done
