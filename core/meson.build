@@ -23,6 +23,7 @@ core_sources = files(
   'cli/converge.c',
   'cli/converge_interp.c',
   'cli/upscale.c',
+  'cli/upscale_uptake.c',
   'cli/reference.c',
   'case/node.c',
   'case/schema.c',

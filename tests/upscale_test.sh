@@ -11,7 +11,7 @@ set -u
 rdsph=$1
 src=$(cd "$(dirname "$0")/.." && pwd)
 . "$(dirname "$0")/tap.sh"
-tap_plan 16
+tap_plan 18
 tap_tmp upscale
 # val FILE AXIS KEY: a number from the JSON (null: inf)
 val() { python3 -c "import json,sys; a=json.load(open('$1')); v=(a['axes']['$2'] if '$2' else a)['$3']; print('inf' if v is None else repr(v))"; }
@@ -95,6 +95,20 @@ else
         n=$((n+1)); echo "ok $n # SKIP no SciPy (/usr/bin/python3 with python3-scipy) for the reference"
     done
 fi
+
+# the uptake of a Langmuir disc fed from a face, run to saturation: its
+# capacity is the specific area times Gamma_eq(C = 1) = k1 Gmax / (k1 + k2)
+printf "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 1], boundaries: {x-: {fixed: {A: 1}}, x+: no-flux, y-: symmetry, y+: symmetry}}\nphases: [pore, solid]\ngeometry: [{shape: disk, center: [1, 0.5], radius: 0.3, phase: solid}]\nspecies:\n  - {name: A, diffusivity: {pore: 1.0}, initial: 0, surface_diffusivity: 0.1}\ninterfaces:\n  - {name: wall, phases: [pore, solid], model: langmuir, slots: {species: A}, parameters: {k1: 1.0, k2: 0.2, Gmax: 1.0}}\ntime: {end: 40}\noutput: {file: o.h5, times: []}\n" > uptake.yaml
+"$rdsph" upscale uptake.yaml -q --axes x --uptake -o uptake.json
+r=$(python3 -c "
+import json; a = json.load(open('uptake.json')); u = a['uptake']['with_surface_diffusion']
+eq = a['interfaces'][0]['specific_area'] * 1.0 / 1.2
+print(eq, u['surface'][-1], u['capacity'], u['rate'], a['uptake']['without_surface_diffusion']['rate'])")
+set -- $r
+[ $# -eq 5 ] && near "$2" "$1" 3e-5 && near "$3" "$1" 0.01
+ok $? "uptake to saturation: q(T) = ${2:-?} and the fitted capacity ${3:-?} against a_s Gamma_eq = ${1:-?}"
+[ $# -eq 5 ] && awk -v a="$4" -v b="$5" 'BEGIN { exit !(a > b && a < 1.2 * b) }'
+ok $? "surface diffusion speeds the uptake a little: rate ${4:-?} with it, ${5:-?} without"
 
 out=$("$rdsph" upscale lay2.yaml --species B 2>&1); rc=$?
 [ $rc -eq 2 ] && has "$out" "--species 'B'" && has "$out" "'A'"

@@ -91,7 +91,7 @@ static const subcommand commands[] = {
      "                   CASE-converge)\n"},
     {"upscale", rdsph_cli_upscale, "effective properties of a structure: D_eff, tortuosity, areas",
      "rdsph upscale CASE.yaml [-o RESULT.json] [--species NAME] [--axes xyz]\n"
-     "          [--tolerance R] [--iterations N] [--field DIR] [--no-surfaces]\n"
+     "          [--tolerance R] [--iterations N] [--field DIR] [--no-surfaces] [--uptake]\n"
      "          [--set KEY=VALUE]... [--threads N] [-q]\n"
      "\n"
      "For each axis, the steady state of the species with C = 1 held on the\n"
@@ -110,6 +110,10 @@ static const subcommand commands[] = {
      "  --iterations N   at most N iterations a solve (default 2000)\n"
      "  --field DIR      the steady states as DIR/upscale-x.h5 (and .xmf) ...\n"
      "  --no-surfaces    skip the interfaces' areas (their bands' set-up)\n"
+     "  --uptake         also run the case's chemistry as written to time.end and\n"
+     "                   fit the volume-averaged uptake q_inf (1 - exp(-k t)):\n"
+     "                   the effective capacity and rate, with and without\n"
+     "                   surface diffusion\n"
      "  --set KEY=VALUE  override a case value first (as for run)\n"
      "Exit codes: 0 ok, 1 I/O or out of memory, 2 bad input, 3 a solve that\n"
      "did not converge.\n"},

@@ -25,13 +25,14 @@
 #include "../integrate/steady.h"
 #include "../io/output.h"
 #include "cli.h"
+#include "upscale.h"
 
-#define UP_MAXSETS 64
+#define UP_MAXSETS RDSPH_UPSCALE_MAXSETS
 
 typedef struct upscale_opts {
     const char *file, *json, *species, *fields;
     const char *sets[UP_MAXSETS];
-    int nsets, quiet, axes, surfaces, maxit;
+    int nsets, quiet, axes, surfaces, maxit, uptake;
     double rtol;
 } upscale_opts;
 
@@ -57,6 +58,7 @@ typedef struct upscale_result {
         char name[RDSPH_NAMELEN];
         double area;
     } ifc[RDSPH_MAXIF];
+    rdsph_uptake up;
     double seconds;
 } upscale_result;
 
@@ -64,17 +66,13 @@ static const char *const axis_name = "xyz";
 
 static int parse(int argc, char **argv, upscale_opts *o)
 {
-    static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
-                                             {"species", required_argument, NULL, 's'},
-                                             {"tolerance", required_argument, NULL, 'T'},
-                                             {"iterations", required_argument, NULL, 'i'},
-                                             {"axes", required_argument, NULL, 'a'},
-                                             {"field", required_argument, NULL, 'f'},
-                                             {"set", required_argument, NULL, 'S'},
-                                             {"threads", required_argument, NULL, 't'},
-                                             {"no-surfaces", no_argument, NULL, 'n'},
-                                             {"quiet", no_argument, NULL, 'q'},
-                                             {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {
+        {"output", required_argument, NULL, 'o'},    {"species", required_argument, NULL, 's'},
+        {"tolerance", required_argument, NULL, 'T'}, {"iterations", required_argument, NULL, 'i'},
+        {"axes", required_argument, NULL, 'a'},      {"field", required_argument, NULL, 'f'},
+        {"set", required_argument, NULL, 'S'},       {"threads", required_argument, NULL, 't'},
+        {"no-surfaces", no_argument, NULL, 'n'},     {"quiet", no_argument, NULL, 'q'},
+        {"uptake", no_argument, NULL, 'u'},          {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->rtol = 1e-7, o->maxit = 2000, o->surfaces = 1;
     optind = 0;
@@ -135,6 +133,9 @@ static int parse(int argc, char **argv, upscale_opts *o)
             break;
         case 'q':
             o->quiet = 1;
+            break;
+        case 'u':
+            o->uptake = 1;
             break;
         default:
             return RDSPH_EINPUT;
@@ -371,6 +372,29 @@ static void print_table(const upscale_opts *o, const upscale_result *r)
                "volume)\n",
                r->ifc[k].name, r->ifc[k].area, r->ifc[k].area / r->box,
                r->pore > 0 ? r->ifc[k].area / r->pore : 0.0);
+    const rdsph_uptake *u = &r->up;
+    if (u->done) {
+        const rdsph_uptake_run *w = &u->with;
+        printf("  uptake (the case's chemistry to t = %g, per volume of the box): surface %.6g, "
+               "bulk %.6g, mean rate %.6g\n",
+               w->t[w->n - 1], w->surf[w->n - 1], w->bulk[w->n - 1],
+               w->surf[w->n - 1] / w->t[w->n - 1]);
+        if (isfinite(w->rate))
+            printf("    fitted q_inf (1 - exp(-k t)): capacity q_inf %.6g, rate k %.6g (misfit "
+                   "%.2g of q at the end)\n",
+                   w->capacity, w->rate, w->misfit);
+        else
+            printf("    not saturating by the end (k T < 1 in q_inf (1 - exp(-k t))): the capacity "
+                   "needs a longer run (time.end)\n");
+        if (u->has_sd) {
+            const rdsph_uptake_run *o2 = &u->without;
+            printf("    without surface diffusion: surface %.6g at the end, rate k %.6g: surface "
+                   "diffusion adds %+.3g %% to the uptake, %+.3g %% to its rate\n",
+                   o2->surf[o2->n - 1], o2->rate,
+                   100 * (w->surf[w->n - 1] / o2->surf[o2->n - 1] - 1),
+                   100 * (w->rate / o2->rate - 1));
+        }
+    }
     printf("  (tau = porosity D / D_eff, the tortuosity factor; fixed faces C = 1 and 0 along "
            "the axis, mirrors on the others; %.2f s)\n",
            r->seconds);
@@ -382,6 +406,35 @@ static void json_num(FILE *f, double v)
         fprintf(f, "%.17g", v);
     else
         fputs("null", f);
+}
+
+static void json_run(FILE *f, const char *key, const rdsph_uptake_run *u)
+{
+    fprintf(f, ",\n    \"%s\": {\"capacity\": ", key);
+    json_num(f, u->capacity);
+    fputs(", \"rate\": ", f);
+    json_num(f, u->rate);
+    fputs(", \"misfit\": ", f);
+    json_num(f, u->misfit);
+    fputs(", \"t\": [", f);
+    for (int i = 0; i < u->n; i++)
+        fputs(i ? ", " : "", f), json_num(f, u->t[i]);
+    fputs("], \"surface\": [", f);
+    for (int i = 0; i < u->n; i++)
+        fputs(i ? ", " : "", f), json_num(f, u->surf[i]);
+    fputs("], \"bulk\": [", f);
+    for (int i = 0; i < u->n; i++)
+        fputs(i ? ", " : "", f), json_num(f, u->bulk[i]);
+    fputs("]}", f);
+}
+
+static void json_uptake(FILE *f, const rdsph_uptake *u)
+{
+    fputs(",\n  \"uptake\": {\"model\": \"q_inf (1 - exp(-k t)) per volume of the box\"", f);
+    json_run(f, "with_surface_diffusion", &u->with);
+    if (u->has_sd)
+        json_run(f, "without_surface_diffusion", &u->without);
+    fputs("\n  }", f);
 }
 
 static int write_json(const upscale_opts *o, const upscale_result *r, rdsph_err *err)
@@ -448,7 +501,10 @@ static int write_json(const upscale_opts *o, const upscale_result *r, rdsph_err 
         json_num(f, r->pore > 0 ? r->ifc[k].area / r->pore : NAN);
         fputs("}", f);
     }
-    fputs(r->nif ? "\n  ]\n}\n" : "]\n}\n", f);
+    fputs(r->nif ? "\n  ]" : "]", f);
+    if (r->up.done)
+        json_uptake(f, &r->up);
+    fputs("\n}\n", f);
     if (fclose(f) || rename(tmp, o->json)) {
         remove(tmp);
         return rdsph_err_set(err, RDSPH_EFAIL, "%s: could not write it", o->json);
@@ -501,6 +557,8 @@ int rdsph_cli_upscale(int argc, char **argv)
     }
     if (!rc && o.surfaces)
         rc = surfaces(&o, res, &err);
+    if (!rc && o.uptake)
+        rc = rdsph_upscale_uptake(o.file, o.sets, o.nsets, res->species, o.quiet, &res->up, &err);
     res->seconds = rdsph_wtime() - t0;
     if (!rc && !o.quiet)
         print_table(&o, res);

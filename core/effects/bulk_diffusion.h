@@ -24,8 +24,9 @@ typedef struct bulk {
     long *pdi;          /* per gen entry: its row of pair diffusivities in pd, or -1 */
     double *pd;         /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
     long njump;         /* the rows */
-    double *ws, *wn;    /* while building: the wall-parallel factor s and normal n (np, 3 np;
-                           bulk_parallel.c), NULL where no particle has one */
+    double *ws, *wn;    /* while building: the wall-parallel factor s and the mask of its
+                           wall's axes (np each; bulk_parallel.c), NULL where no particle has
+                           one */
     long cv_n;          /* particles beside a curved wall (bulk_curved.c), ascending in cv_i, */
     long *cv_i;         /* and their rows of st.n pair factors in cv_f (0: the entry's is */
     double *cv_f;       /* bulk_parallel.c's) */

@@ -14,7 +14,10 @@
  * Each particle i with dropped pairs whose kept stencil's first moment
  * lies along a lattice axis a (the wall is along a lattice plane: voxel
  * walls, box faces, no-flux faces; where the moment cancels, in a channel
- * between two walls, the axis of its smallest second moment) gets
+ * between two walls, the axis of its smallest second moment; along two
+ * axes in 3D, an edge where two walls meet: the pairs along the third axis
+ * are scaled, so that a square pore's tortuosity factor comes out 1.0043
+ * at 8 particles across, not 1.055) gets
  *     sigma_i = (m - M_t) / T,
  * m the full stencil's second moment along an axis, M_t the kept one's
  * along the plane (per direction) and T the same-plane pairs' (e_a = 0)
@@ -63,6 +66,40 @@ static int wall_inside(const bulk *b, long i, const uint64_t *cut)
     return 0;
 }
 
+/* the nonzero axes of a stencil entry's offset (bit a: e_a != 0) */
+static int axes_of(const double *e)
+{
+    return (e[0] != 0) | (e[1] != 0) << 1 | (e[2] != 0) << 2;
+}
+
+/* Beside an edge of two lattice-plane walls in 3D (the kept first moment
+ * along the two axes of mask): the pairs along the third axis, which carry
+ * no flux into either wall, restore the second moment along it.  Where an
+ * analytic wall is among the dropped its normal must be along one of the
+ * two axes. */
+static void edge_factor(const bulk *b, long i, double m, int mask, const uint64_t *cut,
+                        const double *M, double *sigma, double *axis)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const rdsph_stencil *st = &L->st;
+    int t = 0;
+    while (mask >> t & 1)
+        t++;
+    double x[3], gn[3];
+    rdsph_lat_pos(L, (size_t)i, x);
+    if (wall_inside(b, i, cut) && rdsph_geometry_normal(&b->sc->geo, L->phase[i], x, gn) == 0 &&
+        !(fabs(gn[0]) > 1 - 1e-9 || fabs(gn[1]) > 1 - 1e-9 || fabs(gn[2]) > 1 - 1e-9))
+        return;
+    if (rdsph_bulk_curved_on(b) && wall_inside(b, i, cut))
+        return;
+    double T = 0;
+    for (int k = 0; k < st->n; k++)
+        if (!(axes_of(st->e[k]) & mask) && kept(b, i, k, cut))
+            T += st->lap[k] * st->e[k][t] * st->e[k][t];
+    if (T > 1e-12 * m && m > M[t])
+        *sigma = fmin((m - M[t]) / T, SIGMA_MAX), *axis = mask;
+}
+
 /* sigma and the wall's axis of interior particle i (sigma = 0: nothing
  * dropped, or a wall not along a lattice plane); scale: sum lap |e| */
 static void factor_of(const bulk *b, long i, double m, double scale, double *sigma, double *axis)
@@ -87,13 +124,18 @@ static void factor_of(const bulk *b, long i, double m, double scale, double *sig
         return;
     /* the wall's normal: the kept stencil's first moment, along an axis
      * (symmetric about it in the others); none at all: a channel, along
-     * the axis it lost most along */
-    int ax = -1, n = 0;
+     * the axis it lost most along; along two axes in 3D: an edge of two
+     * walls, whose pairs along the third axis carry the flux along it */
+    int ax = -1, n = 0, mask = 0;
     for (int a = 0; a < dim; a++)
         if (fabs(S[a]) > 1e-9 * scale)
-            ax = a, n++;
-    if (n > 1)
-        return; /* not along a lattice plane: no factor */
+            ax = a, n++, mask |= 1 << a;
+    if (n >= dim)
+        return; /* a corner, or not along a lattice plane: no factor */
+    if (n == 2) {
+        edge_factor(b, i, m, mask, cut, M, sigma, axis);
+        return;
+    }
     /* an analytic wall (a phase where the species does not dissolve among
      * the dropped) must be along the plane too: a curved wall's staircase
      * is straight over a stencil near its axis points, and correcting
@@ -138,7 +180,7 @@ static void factor_of(const bulk *b, long i, double m, double scale, double *sig
     }
     Mt /= dim - 1, T /= dim - 1;
     if (T > 1e-12 * m && m > Mt)
-        *sigma = fmin((m - Mt) / T, SIGMA_MAX), *axis = ax;
+        *sigma = fmin((m - Mt) / T, SIGMA_MAX), *axis = 1 << ax;
 }
 
 double rdsph_bulk_parallel_pair(const bulk *b, long i, int k)
@@ -158,9 +200,9 @@ double rdsph_bulk_parallel_base(const bulk *b, long i, int k)
     const rdsph_lattice *L = &b->sc->L;
     const long j = i + L->st.off[k];
     const double *e = L->st.e[k];
-    const int ai = (int)b->wn[i], aj = (int)b->wn[j];
-    const double si = ai >= 0 && e[ai] == 0 ? b->ws[i] : 0.0;
-    const double sj = aj >= 0 && e[aj] == 0 ? b->ws[j] : 0.0;
+    const int ai = (int)b->wn[i], aj = (int)b->wn[j], ak = axes_of(e);
+    const double si = ai >= 0 && !(ak & ai) ? b->ws[i] : 0.0; /* in i's plane (edge: line) */
+    const double sj = aj >= 0 && !(ak & aj) ? b->ws[j] : 0.0;
     return si == 0.0 && sj == 0.0 ? 1.0 : 1 + 0.5 * (si + sj);
 }
 
