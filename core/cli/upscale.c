@@ -237,16 +237,31 @@ static int pore_space(const rdsph_sim *s, int sp, const long *label, int ax, ups
 }
 
 /* The steady state's map for ParaView: the output file DIR/upscale-A.h5
- * (and .xmf) of the solved case, C its steady field. */
-static int write_field(const upscale_opts *o, rdsph_sim *s, int ax, rdsph_err *err)
+ * (and .xmf) of the solved case, C its steady field, with the flux density
+ * -D grad C (flux_x, flux_y, flux_z and its magnitude flux). */
+static int write_field(const upscale_opts *o, rdsph_sim *s, int sp, int ax, rdsph_err *err)
 {
     char path[4096];
     snprintf(path, sizeof path, "%s/upscale-%c.h5", o->fields, axis_name[ax]);
     rdsph_output out;
+    double *f[4] = {NULL, NULL, NULL, NULL};
+    for (int a = 0; a < 4; a++)
+        if (!(f[a] = malloc(sizeof(double) * s->sc.L.np))) {
+            for (int b = 0; b < a; b++)
+                free(f[b]);
+            return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the flux map");
+        }
+    rdsph_steady_flux_field(s, sp, f);
     int rc = rdsph_output_open(&out, path, s, err);
+    static const char *const names[4] = {"flux_x", "flux_y", "flux_z", "flux"};
+    for (int a = 0; a < 4 && !rc; a++)
+        out.extra[a].name = names[a], out.extra[a].f = f[a],
+        out.extra[a].units = s->c->dim == 3 ? "mass/length^2/time" : "mass/length/time";
     if (!rc)
         rc = rdsph_output_write(&out, s, err);
     const int rc2 = rdsph_output_close(&out);
+    for (int a = 0; a < 4; a++)
+        free(f[a]);
     if (!rc && rc2)
         rc = rdsph_err_set(err, RDSPH_EFAIL, "%s: could not close the file", path);
     if (!rc && !o->quiet)
@@ -317,7 +332,7 @@ static int solve_axis(const upscale_opts *o, int ax, upscale_result *res, rdsph_
     r->tau = r->deff > 0 ? res->eps * res->D / r->deff : HUGE_VAL;
     r->done = 1;
     if (o->fields)
-        rc = write_field(o, &s, ax, err);
+        rc = write_field(o, &s, res->sp, ax, err);
 out:
     free(label);
     rdsph_sim_fini(&s);

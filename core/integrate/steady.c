@@ -316,3 +316,28 @@ done:
     free(f), free(out), free(one), free(out1);
     return F;
 }
+
+void rdsph_steady_flux_field(const rdsph_sim *s, int sp, double *const f[4])
+{
+    const rdsph_scene *sc = &s->sc;
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_stencil *st = &L->st;
+    const void *bulk = find_bulk(s, sp);
+    const double *C = s->st.C[sp], *D = sc->D[sp];
+#pragma omp parallel for schedule(static)
+    for (size_t i = 0; i < L->np; i++) {
+        double j[3] = {0, 0, 0};
+        if (rdsph_lat_interior(L, i) && D[i] > 0)
+            for (int k = 0; k < st->n; k++) {
+                const long q = (long)i + st->off[k];
+                if (!(D[q] > 0) || (bulk && rdsph_bulk_diffusion_cut(bulk, (long)i, st->off[k])))
+                    continue;
+                const double w = L->V * 2 * D[i] * D[q] / (D[i] + D[q]) * st->lap[k];
+                for (int a = 0; a < 3; a++)
+                    j[a] += w * (C[i] - C[q]) * st->e[k][a];
+            }
+        for (int a = 0; a < 3; a++)
+            f[a][i] = j[a];
+        f[3][i] = sqrt(j[0] * j[0] + j[1] * j[1] + j[2] * j[2]);
+    }
+}

@@ -40,4 +40,10 @@ int rdsph_steady_solve(rdsph_sim *s, int sp, double rtol, int maxit, int progres
  * scratch: two fields of np.  NaN when out of memory. */
 double rdsph_steady_plane_flux(rdsph_sim *s, int sp, int ax, int m);
 
+/* The flux density -D grad C of species sp at every particle (the three
+ * components into f[0..2], its magnitude into f[3], np each): half the sum
+ * of the pairs' fluxes times their offsets, exact for a linear field over
+ * a whole stencil (for maps; beside walls it sees the pairs kept). */
+void rdsph_steady_flux_field(const rdsph_sim *s, int sp, double *const f[4]);
+
 #endif

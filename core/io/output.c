@@ -456,6 +456,12 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     rdsph_h5_attr_vec(g, "bulk_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bulk);
     rdsph_h5_attr_vec(g, "surface_mass", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, surf);
     rdsph_h5_attr_vec(g, "balance_error", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, bal);
+    for (int e = 0; e < 4 && o->extra[e].name; e++) {
+        for (size_t q = o->q0; q < o->q1; q++)
+            o->buf[q] = o->extra[e].f[o->lat[q]];
+        rc |= rdsph_h5_field(g, o->extra[e].name, o->buf, o->nint,
+                             o->extra[e].units ? o->extra[e].units : "1", c->zlevel);
+    }
     for (int sp = 0; sp < c->nsp; sp++) {
         if (c->out_C) {
             for (size_t q = o->q0; q < o->q1; q++)

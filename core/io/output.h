@@ -52,6 +52,13 @@ typedef struct rdsph_output {
     const struct rdsph_snapshot *raw;
     double wall0, opened; /* run seconds before this process; when it opened the file */
     rdsph_refcache *refc; /* output.reference's series, built at the first output */
+    /* fields of its own a command adds to every output (rdsph upscale's
+     * flux): /steps/NNNNNN/NAME from a lattice-indexed array, an XDMF
+     * attribute of the same name; NULL names end the list */
+    struct {
+        const char *name, *units;
+        const double *f;
+    } extra[4];
 } rdsph_output;
 
 /* What a restart needs besides C: the surface masses of every band and the

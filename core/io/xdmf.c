@@ -69,6 +69,15 @@ static void xmf_grid(FILE *f, const rdsph_output *o, const rdsph_sim *s, int k)
             "NumberType=\"UChar\" Precision=\"1\" Format=\"HDF\">%s:/particles/phase"
             "</DataItem></Attribute>\n",
             o->nint, h5, o->nint, h5);
+    for (int e = 0; e < 4 && o->extra[e].name; e++) {
+        char nm[256];
+        xml_escape(nm, sizeof nm, o->extra[e].name);
+        fprintf(f,
+                "    <Attribute Name=\"%s\" Center=\"Node\"><DataItem Dimensions=\"%zu\" "
+                "NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">%s:/steps/%06d/%s"
+                "</DataItem></Attribute>\n",
+                nm, o->nint, h5, k, nm);
+    }
     for (int sp = 0; sp < c->nsp; sp++) {
         const char *kinds[3] = {"C", "G", "m"};
         int has[3] = {c->out_C, 0, 0};
