@@ -32,8 +32,8 @@ ok $? "2D slab: nothing crosses the solid along y (D_eff $d, percolating $p)"
 printf "dimension: 3\ndx: 0.0625\ndomain: {min: [0, 0, 0], max: [1, 0.5, 0.5], boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry, z-: symmetry, z+: symmetry}}\nphases: [pore, solid]\ngeometry: [{shape: box, min: [-1, -1, -1], max: [3, 0.125, 3], phase: solid}]\n$sp\n$tail\n" > lay3.yaml
 "$rdsph" upscale lay3.yaml -q --axes xz -o lay3.json
 rc=$?; tx=$(val lay3.json x tortuosity_factor); tz=$(val lay3.json z tortuosity_factor)
-[ $rc -eq 0 ] && near "$tx" 1 1e-7 && near "$tz" 1 1e-7
-ok $? "3D slab along the flux: tau_x = $tx, tau_z = $tz (1 to 1e-7)"
+[ $rc -eq 0 ] && near "$tx" 1 3e-7 && near "$tz" 1 3e-7
+ok $? "3D slab along the flux: tau_x = $tx, tau_z = $tz (1 to 3e-7, the solve's tolerance 1e-7)"
 
 # slabs of D = 1 and 0.1 normal to x, 0.25 thick: D_eff = 2 / (1 + 10)
 printf "dimension: 2\ndx: 0.0625\n$box2\nphases: [pore, solid]\ngeometry: [{shape: box, min: [0.25, -1], max: [0.5, 3], phase: solid}, {shape: box, min: [0.75, -1], max: [1, 3], phase: solid}, {shape: box, min: [1.25, -1], max: [1.5, 3], phase: solid}, {shape: box, min: [1.75, -1], max: [2, 3], phase: solid}]\nspecies:\n  - {name: A, diffusivity: {pore: 1.0, solid: 0.1}, initial: 0}\n$tail\n" > across.yaml

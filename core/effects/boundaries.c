@@ -143,4 +143,5 @@ const rdsph_effect_type rdsph_boundaries_type = {
     .alloc = b_alloc,
     .apply = b_apply,
     .free = b_free,
+    .frame = 1,
 };

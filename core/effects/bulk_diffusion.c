@@ -565,6 +565,12 @@ double rdsph_bulk_symbol_max(const rdsph_lattice *L)
     return best;
 }
 
+double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int target, double np)
+{
+    (void)state, (void)sc, (void)target;
+    return np * 16; /* W and the spare field */
+}
+
 static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)
 {
     const bulk *b = state;
@@ -591,4 +597,8 @@ const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .dt_limit = rdsph_bulk_diffusion_dt_limit,
     .describe = bulk_describe,
     .free = rdsph_bulk_diffusion_free,
+    .dt_class = RDSPH_DT_BULK,
+    .bytes = rdsph_bulk_diffusion_bytes,
+    .rate = rdsph_bulk_diffusion_rate,
+    .held_flux = rdsph_bulk_dirichlet_flux,
 };

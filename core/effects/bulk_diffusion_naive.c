@@ -98,4 +98,7 @@ const rdsph_effect_type rdsph_bulk_diffusion_naive_type = {
     .apply = naive_apply,
     .dt_limit = rdsph_bulk_diffusion_dt_limit,
     .free = rdsph_bulk_diffusion_free,
+    .dt_class = RDSPH_DT_BULK,
+    .bytes = rdsph_bulk_diffusion_bytes,
+    .held_flux = rdsph_bulk_dirichlet_flux,
 };

@@ -114,3 +114,17 @@ void rdsph_bulk_dirichlet_relax(const bulk *b, rdsph_ctx *ctx, double dt)
     }
     rdsph_book(ctx->inflow, RDSPH_MAXSP, b->sp, in * L->V);
 }
+
+void rdsph_bulk_dirichlet_flux(const void *state, const double *C, double *F)
+{
+    const bulk *b = state;
+    const rdsph_lattice *L = &b->sc->L;
+    for (size_t q = 0; b->dir_src && q < b->ndir; q++) {
+        const long i = b->dir_i[q];
+        if (!rdsph_par_owns(L, i))
+            continue;
+        /* each entry to the source of its first pair */
+        const int src = b->dir_src[q] >= 0 ? 6 + b->dir_src[q] : -1 - b->dir_src[q];
+        F[src] += L->V * rdsph_vol(b->vol, i) * (b->dir_c0[q] - b->dir_w[q] * C[i]);
+    }
+}

@@ -356,4 +356,5 @@ const rdsph_effect_type rdsph_bulk_reaction_type = {
     .dt_limit = rx_dt_limit,
     .describe = rx_describe,
     .free = rx_free,
+    .dt_class = RDSPH_DT_CHEMISTRY,
 };

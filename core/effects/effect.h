@@ -162,7 +162,31 @@ typedef struct rdsph_effect_type {
     /* optional: one line of detail for the plan ("tangential, D_s = 0.1") */
     void (*describe)(const void *state, const rdsph_scene *sc, char *buf, size_t len);
     void (*free)(void *state);
+    /* What the core asks of a type instead of which type it is (all
+     * optional, 0 / NULL when the type has none of it):
+     *   dt_class   which of the plan's limits its dt_limit is (RDSPH_DT_*)
+     *   bytes      the memory its instance holds, with np the lattice's
+     *              particles over all ranks (the plan's memory figure)
+     *   stages     multirate: run with this many stages (2: Heun, >= 3: RKL2)
+     *   publishes  its state is interface target's band: published in
+     *              sc->band for the types planned after it
+     *   frame      applied once at set-up to the initial data, before any
+     *              dt limit reads it (the ghost frame)
+     *   doubling   its accuracy is estimated by step doubling against
+     *              time.tolerance (accuracy.c)
+     *   rate       dC/dt of its species at a field (bulk_operator.c): the
+     *              steady solver's operator (steady.c)
+     *   held_flux  what its Dirichlet corrections let in at C, added per
+     *              source (box faces 0-5, reservoirs 6 + r) into F (series.c) */
+    int dt_class;
+    double (*bytes)(const void *state, const rdsph_scene *sc, int target, double np);
+    void (*stages)(void *state, int stages);
+    int publishes, frame, doubling;
+    void (*rate)(const void *state, double *C, double *out, int homogeneous);
+    void (*held_flux)(const void *state, const double *C, double *F);
 } rdsph_effect_type;
+
+enum { RDSPH_DT_SURFACE, RDSPH_DT_BULK, RDSPH_DT_CHEMISTRY }; /* dt_class (0: surface) */
 
 /* The types, in the order a step applies them (integrate/plan.c). */
 extern const rdsph_effect_type rdsph_boundaries_type;
@@ -190,6 +214,10 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
 typedef int (*rdsph_bulk_once)(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
 int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err,
                                   rdsph_bulk_once once);
+/* The plan's memory figure for an instance (np: 16 bytes a particle), and
+ * the flux its Dirichlet corrections let in (bulk_dirichlet.c). */
+double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int target, double np);
+void rdsph_bulk_dirichlet_flux(const void *state, const double *C, double *F);
 /* The ghost frame of species sp refreshed from the interior (boundaries.c). */
 void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C);
 /* The rate array the naive twin fills (allocated on first use; NULL when
@@ -209,6 +237,8 @@ void rdsph_surface_diffusion_free(void *state);
  * or the s-stage Runge-Kutta-Legendre method RKL2 (stages s >= 3), whose
  * stability interval is (s^2 + s - 2)/4 times forward Euler's. */
 void rdsph_surface_diffusion_stages(void *state, int stages);
+/* The plan's memory figure of an instance (surface_diffusion.c). */
+double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, int k, double np);
 /* The stability interval of s stages, in forward-Euler limits. */
 double rdsph_rkl2_reach(int stages);
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k);

@@ -689,4 +689,7 @@ const rdsph_effect_type rdsph_exchange_type = {
     .dt_limit = exchange_dt_limit,
     .describe = exchange_describe,
     .free = exchange_free,
+    .dt_class = RDSPH_DT_CHEMISTRY,
+    .bytes = rdsph_exchange_bytes,
+    .doubling = 1,
 };

@@ -108,6 +108,10 @@ int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc);
 int rdsph_exchange_newton1(block_ws *w, size_t n, double kappa, double gmul, double tol, int *sing);
 int rdsph_exchange_newton2(block_ws *w, size_t n, double kappa, double gmul, double tol, int *sing);
 
+/* The plan's memory figure of an instance: a value per band particle and
+ * slot (exchange_commit.c). */
+double rdsph_exchange_bytes(const void *state, const rdsph_scene *sc, int k, double np);
+
 /* Apply the solved increments x->delta; collective with the sharp sink. */
 int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err);
 

@@ -321,3 +321,9 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
     }
     return 0;
 }
+
+double rdsph_exchange_bytes(const void *state, const rdsph_scene *sc, int k, double np)
+{
+    (void)state, (void)np;
+    return (double)sc->band[k]->nbi * 8.0 * rdsph_scene_slots(sc, k);
+}

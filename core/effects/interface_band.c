@@ -675,6 +675,14 @@ static void band_describe(const void *state, const rdsph_scene *sc, char *buf, s
              b->onesided ? "one-sided" : "two-sided", b->nrm ? ", normals" : "", wall, cut);
 }
 
+/* the plan's memory figure: map over the lattice; idx, src, A, flip, m,
+ * G (and the normals) per band particle */
+static double band_bytes(const void *state, const rdsph_scene *sc, int k, double np)
+{
+    const rdsph_band *b = state;
+    return np * 4 + (double)b->nb * (25 + 16.0 * rdsph_scene_slots(sc, k) + (b->nrm ? 24 : 0));
+}
+
 const rdsph_effect_type rdsph_interface_band_type = {
     .name = "interface-band",
     .target = RDSPH_TARGET_INTERFACE,
@@ -684,4 +692,6 @@ const rdsph_effect_type rdsph_interface_band_type = {
     .alloc = band_alloc,
     .describe = band_describe,
     .free = band_free,
+    .bytes = band_bytes,
+    .publishes = 1,
 };

@@ -481,6 +481,12 @@ static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
 
+double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, int k, double np)
+{
+    (void)state, (void)np;
+    return (double)sc->band[k]->nb * (32 + 8.0 * rdsph_scene_slots(sc, k));
+}
+
 void rdsph_surface_diffusion_stages(void *state, int stages)
 {
     ((surfdiff *)state)->stages = stages;
@@ -679,4 +685,7 @@ const rdsph_effect_type rdsph_surface_diffusion_type = {
     .dt_limit = rdsph_surface_diffusion_dt_limit,
     .describe = sd_describe,
     .free = rdsph_surface_diffusion_free,
+    .dt_class = RDSPH_DT_SURFACE,
+    .bytes = rdsph_surface_diffusion_bytes,
+    .stages = rdsph_surface_diffusion_stages,
 };

@@ -109,4 +109,7 @@ const rdsph_effect_type rdsph_surface_diffusion_naive_type = {
     .apply = naive_apply,
     .dt_limit = rdsph_surface_diffusion_dt_limit,
     .free = rdsph_surface_diffusion_free,
+    .dt_class = RDSPH_DT_SURFACE,
+    .bytes = rdsph_surface_diffusion_bytes,
+    .stages = rdsph_surface_diffusion_stages,
 };

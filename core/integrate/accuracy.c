@@ -128,7 +128,7 @@ double rdsph_sim_dt_accuracy(rdsph_sim *s, double h0, double tol)
     double best = HUGE_VAL;
     for (int i = 0; i < s->plan.n; i++) {
         rdsph_effect *e = &s->plan.e[i];
-        if (e->type != &rdsph_exchange_type || !s->sc.implicit || !s->sc.band[e->target])
+        if (!e->type->doubling || !s->sc.implicit || !s->sc.band[e->target])
             continue;
         double h = h0;
         const double t0 = rdsph_wtime();

@@ -246,7 +246,7 @@ static void cycle(rdsph_mg *mg, int l)
     }
     level *v = &mg->l[l], *w = &mg->l[l + 1];
     memset(v->x, 0, sizeof(double) * v->nc);
-    for (int k = 0; k < MG_SWEEPS; k++)
+    for (int k = 0; k < (l == 0 ? 1 : MG_SWEEPS); k++)
         smooth(v, 0), smooth(v, 1);
     residual(v);
     int ratio[3];
@@ -272,7 +272,7 @@ static void cycle(rdsph_mg *mg, int l)
                 if (v->diag[c] > 0)
                     v->x[c] += w->x[idx(w, x / ratio[0], y / ratio[1], z / ratio[2])];
             }
-    for (int k = 0; k < MG_SWEEPS; k++)
+    for (int k = 0; k < (l == 0 ? 1 : MG_SWEEPS); k++)
         smooth(v, 1), smooth(v, 0);
 }
 

@@ -93,10 +93,8 @@ void rdsph_plan_multirate(rdsph_plan *p, int m, int stages)
         if (!e->multirate)
             continue;
         e->every = m;
-        if (m > 1 && e->state &&
-            (e->type == &rdsph_surface_diffusion_type ||
-             e->type == &rdsph_surface_diffusion_naive_type))
-            rdsph_surface_diffusion_stages(e->state, stages);
+        if (m > 1 && e->state && e->type->stages)
+            e->type->stages(e->state, stages);
     }
 }
 
@@ -109,7 +107,7 @@ int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err)
         e->setup_seconds = rdsph_wtime() - t0;
         if (!e->state)
             return RDSPH_EFAIL;
-        if (e->type == &rdsph_interface_band_type) {
+        if (e->type->publishes) {
             sc->band[e->target] = e->state;
             e->runs = 1;
         }

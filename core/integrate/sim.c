@@ -67,25 +67,10 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
     }
     for (int i = 0; i < s->plan.n; i++) {
         const rdsph_effect *e = &s->plan.e[i];
-        const rdsph_band *b =
-            e->type->target == RDSPH_TARGET_INTERFACE ? s->sc.band[e->target] : NULL;
-        const int ns = b ? rdsph_scene_slots(&s->sc, e->target) : 0;
-        if (e->type == &rdsph_bulk_diffusion_type || e->type == &rdsph_bulk_diffusion_naive_type)
-            bytes += np * 16;
-        else if (e->type == &rdsph_interface_band_type) /* map, idx, src, A, flip, m, G */
-            bytes += np * 4 + (double)b->nb * (25 + 16.0 * ns + (b->nrm ? 24 : 0));
-        else if (e->type == &rdsph_exchange_type)
-            bytes += (double)b->nbi * 8.0 * ns;
-        else if (e->type == &rdsph_surface_diffusion_type ||
-                 e->type == &rdsph_surface_diffusion_naive_type)
-            bytes += (double)b->nb * (32 + 8.0 * ns);
+        if (e->type->bytes && e->state)
+            bytes += e->type->bytes(e->state, &s->sc, e->target, np);
     }
     return bytes;
-}
-
-static int is_type(const rdsph_effect *e, const rdsph_effect_type *a, const rdsph_effect_type *b)
-{
-    return e->type == a || e->type == b;
 }
 
 /* Minimum of the plan's dt limits by kind, on the current fields. */
@@ -99,10 +84,9 @@ static void dt_limits(rdsph_sim *s)
         const double t0 = rdsph_wtime();
         double d = e->type->dt_limit(e->state, &s->ctx);
         e->setup_seconds += rdsph_wtime() - t0;
-        double *slot = is_type(e, &rdsph_bulk_diffusion_type, &rdsph_bulk_diffusion_naive_type)
-                           ? &s->dt_bulk
-                       : is_type(e, &rdsph_exchange_type, &rdsph_bulk_reaction_type) ? &s->dt_exch
-                                                                                     : &s->dt_surf;
+        double *slot = e->type->dt_class == RDSPH_DT_BULK        ? &s->dt_bulk
+                       : e->type->dt_class == RDSPH_DT_CHEMISTRY ? &s->dt_exch
+                                                                 : &s->dt_surf;
         if (d < *slot)
             *slot = d;
     }
@@ -171,7 +155,7 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
                                 c->phase[c->ifc[k].ph[1]]);
     /* the ghost frame of the initial data, before any limit reads it */
     for (int i = 0; i < s->plan.n; i++)
-        if (s->plan.e[i].type == &rdsph_boundaries_type)
+        if (s->plan.e[i].type->frame)
             s->plan.e[i].type->apply(s->plan.e[i].state, &s->ctx, 0, &s->fail);
     dt_limits(s);
     double lim = fmin(s->dt_bulk, s->dt_surf);

@@ -146,10 +146,11 @@ static int parts(solver *S, const rdsph_scene *sc, int sp, long *label, unsigned
     return 0;
 }
 
+/* the effect whose operator is species sp's rate (its type's fact) */
 static void *find_bulk(const rdsph_sim *s, int sp)
 {
     for (int e = 0; e < s->plan.n; e++)
-        if (s->plan.e[e].type == &rdsph_bulk_diffusion_type && s->plan.e[e].target == sp)
+        if (s->plan.e[e].type->rate && s->plan.e[e].target == sp)
             return s->plan.e[e].state;
     return NULL;
 }

@@ -140,18 +140,8 @@ static void source_fluxes(rdsph_series *q, const rdsph_sim *s, int sp, double *F
      * the source of its first pair */
     for (int e = 0; e < s->plan.n; e++) {
         const rdsph_effect *ef = &s->plan.e[e];
-        if ((ef->type != &rdsph_bulk_diffusion_type &&
-             ef->type != &rdsph_bulk_diffusion_naive_type) ||
-            ef->target != sp || !ef->state)
-            continue;
-        const bulk *b = ef->state;
-        for (size_t q = 0; b->dir_src && q < b->ndir; q++) {
-            const long i = b->dir_i[q];
-            if (!rdsph_par_owns(L, i))
-                continue;
-            const int src = b->dir_src[q] >= 0 ? 6 + b->dir_src[q] : -1 - b->dir_src[q];
-            F[src] += L->V * rdsph_vol(b->vol, i) * (b->dir_c0[q] - b->dir_w[q] * C[i]);
-        }
+        if (ef->type->held_flux && ef->target == sp && ef->state)
+            ef->type->held_flux(ef->state, C, F);
     }
     if (rdsph_par_on(L)) {
         double all[6 + RDSPH_MAXRES];
