@@ -11,11 +11,12 @@ set -u
 rdsph=$1
 src=$(cd "$(dirname "$0")/.." && pwd)
 . "$(dirname "$0")/tap.sh"
-tap_plan 18
+tap_plan 22
 tap_tmp upscale
-# val FILE AXIS KEY: a number from the JSON (null: inf)
-val() { python3 -c "import json,sys; a=json.load(open('$1')); v=(a['axes']['$2'] if '$2' else a)['$3']; print('inf' if v is None else repr(v))"; }
-near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
+# val FILE AXIS KEY: a number from the JSON (null: inf; "missing" without the file or key)
+val() { python3 -c "import json,sys; a=json.load(open('$1')); v=(a['axes']['$2'] if '$2' else a)['$3']; print('inf' if v is None else repr(v))" 2>/dev/null || echo missing; }
+# near A B TOL: |A - B| <= TOL, A and B numbers
+near() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { if (a !~ /^[-+0-9.eE]+$/ || b !~ /^[-+0-9.eE]+$/) exit 1; d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
 box2="domain: {min: [0, 0], max: [2, 1], boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry}}"
 sp="species:\n  - {name: A, diffusivity: {pore: 1.0}, initial: 0}"
 tail="time: {end: 1}\noutput: {file: o.h5, times: []}"
@@ -25,9 +26,9 @@ printf "dimension: 2\ndx: 0.0625\n$box2\nphases: [pore, solid]\ngeometry: [{shap
 rc=$?; t=$(val lay2.json x tortuosity_factor); e=$(val lay2.json "" porosity)
 [ $rc -eq 0 ] && near "$t" 1 1e-7 && near "$e" 0.75 1e-12
 ok $? "2D slab along the flux: tau_x = 1 to 1e-7 ($t), porosity 0.75 ($e)"
-d=$(val lay2.json y D_eff); p=$(val lay2.json y percolating_fraction)
-near "$d" 0 0 && near "$p" 0 0
-ok $? "2D slab: nothing crosses the solid along y (D_eff $d, percolating $p)"
+d=$(val lay2.json y flux); p=$(val lay2.json y percolating_fraction)
+near "$d" 0 1e-12 && near "$p" 0 0
+ok $? "2D slab: nothing crosses the solid along y (flux $d, percolating $p)"
 
 printf "dimension: 3\ndx: 0.0625\ndomain: {min: [0, 0, 0], max: [1, 0.5, 0.5], boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry, z-: symmetry, z+: symmetry}}\nphases: [pore, solid]\ngeometry: [{shape: box, min: [-1, -1, -1], max: [3, 0.125, 3], phase: solid}]\n$sp\n$tail\n" > lay3.yaml
 "$rdsph" upscale lay3.yaml -q --axes xz -o lay3.json
@@ -51,9 +52,9 @@ ok $? "a straight pore 4 particles wide: tau = $t"
 # a solid wall across x, and a cavity enclosed in solid
 printf "dimension: 2\ndx: 0.0625\n$box2\nphases: [pore, solid]\ngeometry: [{shape: box, min: [0.9, -1], max: [1.1, 3], phase: solid}, {shape: box, min: [0.25, 0.25], max: [0.75, 0.75], phase: solid}, {shape: box, min: [0.375, 0.375], max: [0.625, 0.625], phase: pore}]\n$sp\n$tail\n" > sealed.yaml
 out=$("$rdsph" upscale sealed.yaml -o sealed.json 2>&1); rc=$?
-d=$(val sealed.json x D_eff); p=$(val sealed.json x percolating_fraction)
-[ $rc -eq 0 ] && near "$d" 0 0 && near "$p" 0 0
-ok $? "a solid wall across the flux: D_eff $d, percolating $p, no error"
+d=$(val sealed.json x flux); p=$(val sealed.json x percolating_fraction)
+[ $rc -eq 0 ] && near "$d" 0 1e-12 && near "$p" 0 0
+ok $? "a solid wall across the flux: flux $d, percolating $p, no error"
 cv=$(python3 -c "import json; c=json.load(open('sealed.json'))['closed_pores']; print(c['count'], c['volume'])")
 [ "$cv" = "1 0.0625" ]
 ok $? "the enclosed cavity is one closed pore of volume 0.25^2 = 0.0625 ($cv)"
@@ -67,11 +68,13 @@ rc=$?; a=$(python3 -c "import json; print(json.load(open('disc.json'))['interfac
 [ $rc -eq 0 ] && near "$a" 1.884955592 0.006
 ok $? "the disc's specific surface area from its band: $a against 2 pi 0.3 = 1.884956"
 
-"$rdsph" upscale disc.yaml -q --no-surfaces --threads 1 -o t1.json && \
-    "$rdsph" upscale disc.yaml -q --no-surfaces --threads 2 -o t2.json
-a1=$(val t1.json x D_eff); a2=$(val t2.json x D_eff)
-[ -n "$a1" ] && [ "$a1" = "$a2" ]
-ok $? "one thread and two: D_eff bitwise the same ($a1, $a2)"
+# above the threads' threshold (32,768 particles): 40 x 40 x 24 with a sphere
+printf "dimension: 3\ndx: 0.025\ndomain: {min: [0, 0, 0], max: [1, 1, 0.6], boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry, z-: symmetry, z+: symmetry}}\nphases: [pore, solid]\ngeometry: [{shape: sphere, center: [0.5, 0.4, 0.3], radius: 0.3, phase: solid}]\n$sp\n$tail\n" > sph.yaml
+"$rdsph" upscale sph.yaml -q --no-surfaces --threads 1 -o t1.json && \
+    "$rdsph" upscale sph.yaml -q --no-surfaces --threads 2 -o t2.json
+a1=$(val t1.json x D_eff); a2=$(val t2.json x D_eff); b1=$(val t1.json z D_eff); b2=$(val t2.json z D_eff)
+[ "$a1" != missing ] && [ "$a1" = "$a2" ] && [ "$b1" = "$b2" ]
+ok $? "38,400 particles on one thread and two: D_eff bitwise the same (x $a1, $a2; z $b1, $b2)"
 
 mkdir maps && "$rdsph" upscale chan.yaml -q --axes x --no-surfaces --field maps > /dev/null
 [ -s maps/upscale-x.h5 ] && grep -q "upscale-x.h5" maps/upscale-x.xmf
@@ -119,4 +122,17 @@ ok $? "--axes z on a 2D case: exit 2"
 out=$("$rdsph" upscale lay2.yaml --tolerance abc 2>&1); rc=$?
 [ $rc -eq 2 ] && has "$out" "--tolerance"
 ok $? "a bad --tolerance: exit 2 naming the option"
+out=$("$rdsph" upscale lay2.yaml --axes xq 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "'xyz'"
+ok $? "a bad letter in --axes: exit 2 with what is allowed"
+out=$("$rdsph" upscale sph.yaml --axes x --no-surfaces --iterations 1 --tolerance 1e-12 2>&1); rc=$?
+[ $rc -eq 3 ] && has "$out" "residual" && has "$out" "iterations"
+ok $? "a solve that does not converge: exit 3 with the residual reached"
+sed 's/diffusivity: {pore: 1.0}/diffusivity: {solid: 1.0}/' lay2.yaml > insol.yaml
+out=$("$rdsph" upscale insol.yaml --set 'geometry=[]' 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "does not diffuse"
+ok $? "a species that diffuses nowhere: exit 2 naming it"
+out=$("$rdsph" upscale lay2.yaml --set dx=0.25 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "at least 6"
+ok $? "an axis of 4 particles: exit 2 (the fluxes need 6)"
 tap_done

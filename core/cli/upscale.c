@@ -300,6 +300,13 @@ static int solve_axis(const upscale_opts *o, int ax, upscale_result *res, rdsph_
     long *label = NULL;
     if (rc)
         goto out;
+    if (c.n[ax] < 2 * RDSPH_GHOST) {
+        rc = rdsph_err_set(err, RDSPH_EINPUT,
+                           "%s: %d particles along %c: the fluxes need at least %d (a plane "
+                           "%d particles from both held faces; lower dx)",
+                           o->file, c.n[ax], axis_name[ax], 2 * RDSPH_GHOST, RDSPH_GHOST);
+        goto out;
+    }
     if ((rc = rdsph_sim_init(&s, &c, 0, err)))
         goto out;
     axis_result *r = &res->ax[ax];
@@ -315,10 +322,18 @@ static int solve_axis(const upscale_opts *o, int ax, upscale_result *res, rdsph_
         rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
         goto out;
     }
+    /* planes at a quarter, a half and three quarters, no nearer a held
+     * face than the kernel reaches (no pair with a held particle crosses) */
     const int n = L->n[ax];
     double F[3];
-    for (int q = 0; q < 3; q++)
-        F[q] = rdsph_steady_plane_flux(&s, res->sp, ax, n * (q + 1) / 4 > 0 ? n * (q + 1) / 4 : 1);
+    for (int q = 0; q < 3; q++) {
+        int m = n * (q + 1) / 4;
+        m = m < RDSPH_GHOST ? RDSPH_GHOST : m > n - RDSPH_GHOST ? n - RDSPH_GHOST : m;
+        if (!isfinite(F[q] = rdsph_steady_plane_flux(&s, res->sp, ax, m))) {
+            rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the flux");
+            goto out;
+        }
+    }
     r->flux = F[1];
     r->spread = 0;
     for (int q = 0; q < 3; q++)
@@ -553,14 +568,17 @@ int rdsph_cli_upscale(int argc, char **argv)
         for (int p = 0; p < c.nph; p++)
             if (S->soluble[p] && S->D[p] > res->D)
                 res->D = S->D[p];
-        if (!(res->D > 0))
-            rc = rdsph_err_set(&err, RDSPH_EINPUT, "%s: species '%s' does not diffuse", o.file,
-                               S->name);
         if (!o.axes)
             o.axes = (1 << c.dim) - 1;
-        if (o.axes >> c.dim)
-            rc = rdsph_err_set(&err, RDSPH_EINPUT, "--axes: a %dD case has no %c axis", c.dim,
-                               axis_name[c.dim]);
+        if (!(res->D > 0))
+            rc = rdsph_err_set(&err, RDSPH_EINPUT,
+                               "%s: species '%s' does not diffuse (upscale needs a positive "
+                               "diffusivity in some phase; choose another with --species)",
+                               o.file, S->name);
+        else if (o.axes >> c.dim)
+            rc =
+                rdsph_err_set(&err, RDSPH_EINPUT, "--axes: a %dD case has no %c axis (allowed: %s)",
+                              c.dim, axis_name[c.dim], c.dim == 3 ? "x, y, z" : "x, y");
     }
     rdsph_case_fini(&c);
     for (int a = 0; a < res->dim && !rc; a++) {

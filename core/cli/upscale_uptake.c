@@ -124,16 +124,20 @@ int rdsph_upscale_uptake(const char *file, const char *const *sets, int nsets, c
     int has_sd = 0, has_if = 0;
     for (int i = 0; !rc && i < c.nsp; i++)
         if (strcmp(c.sp[i].name, sp) == 0)
-            for (int k = 0; k < c.nif; k++) {
-                has_sd |= c.sp[i].Ds[k] > 0;
-                has_if = 1;
-            }
+            for (int k = 0; k < c.nif; k++)
+                for (int a = 0; a < c.ifc[k].plugin->model.nslots; a++)
+                    if (c.ifc[k].slot_species[a] == i) {
+                        has_sd |= c.sp[i].Ds[k] > 0;
+                        has_if = 1;
+                    }
     rdsph_case_fini(&c);
     if (rc)
         return rc;
     if (!has_if)
         return rdsph_err_set(err, RDSPH_EINPUT,
-                             "--uptake: the case has no interface for '%s' to take it up", sp);
+                             "--uptake: no interface of the case takes up '%s' (give an "
+                             "interface whose model has a slot for it, or another --species)",
+                             sp);
     rc = run_one(file, sets, nsets, sp, 0, quiet, &u->with, err);
     if (!rc && has_sd)
         rc = run_one(file, sets, nsets, sp, 1, quiet, &u->without, err);

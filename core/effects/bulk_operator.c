@@ -3,6 +3,7 @@
  * the step's own weights (bulk_rates.h) and its Dirichlet corrections taken
  * explicitly, and the particles' connected parts under the operator's
  * pairs.  Nothing here steps or books. */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -114,7 +115,9 @@ long rdsph_bulk_diffusion_parts(const void *state, long *label)
         for (int a = 0; a < L->dim; a++)
             if (st->off[k] == (a == 0 ? 1 : a == 1 ? L->N[0] : (long)L->N[0] * L->N[1]))
                 face[a] = k;
-    const double full = st->lapsum * (1 - 1e-12);
+    /* the shortcut below needs no held particle within a stencil: off
+     * where any interior particle is held (a reservoir) */
+    const double full = sc->nfix_interior[b->sp] ? HUGE_VAL : st->lapsum * (1 - 1e-12);
     size_t gq = 0;
     for (size_t i = L->w0; i < L->w1; i++) {
         if (!rdsph_lat_interior(L, i) || !(D[i] > 0) || held[i])

@@ -48,7 +48,7 @@ static int level_alloc(rdsph_mg *mg, level *v)
 static void level_diag(level *v, double *const dd[3])
 {
     const size_t s[3] = {1, (size_t)v->n[0], (size_t)v->n[0] * (size_t)v->n[1]};
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for collapse(2) schedule(static) if (v->nc >= 8192)
     for (int z = 0; z < v->n[2]; z++)
         for (int y = 0; y < v->n[1]; y++)
             for (int x = 0; x < v->n[0]; x++) {
@@ -79,7 +79,7 @@ static int coarsen(rdsph_mg *mg, const level *v, level *w, double *const dd[3], 
             return -1;
             /* by coarse cell (the fine cells it covers in a fixed order): no two
              * threads add into one sum */
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for collapse(2) schedule(static) if (w->nc >= 8192)
     for (int Z = 0; Z < w->n[2]; Z++)
         for (int Y = 0; Y < w->n[1]; Y++)
             for (int X = 0; X < w->n[0]; X++) {
@@ -187,7 +187,7 @@ static void smooth(level *v, int colour)
     double *restrict x = v->x;
     const double *restrict b = v->b, *restrict diag = v->diag;
     const double *restrict g0 = v->g[0], *restrict g1 = v->g[1], *restrict g2 = v->g[2];
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for collapse(2) schedule(static) if (v->nc >= 8192)
     for (int z = 0; z < v->n[2]; z++)
         for (int y = 0; y < v->n[1]; y++) {
             int x0 = (colour + y + z) & 1;
@@ -217,7 +217,7 @@ static void smooth(level *v, int colour)
 static void residual(level *v)
 {
     const size_t s[3] = {1, (size_t)v->n[0], (size_t)v->n[0] * (size_t)v->n[1]};
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for collapse(2) schedule(static) if (v->nc >= 8192)
     for (int z = 0; z < v->n[2]; z++)
         for (int y = 0; y < v->n[1]; y++)
             for (int xx = 0; xx < v->n[0]; xx++) {
@@ -252,7 +252,7 @@ static void cycle(rdsph_mg *mg, int l)
     int ratio[3];
     for (int a = 0; a < 3; a++)
         ratio[a] = v->n[a] > 1 ? 2 : 1;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for collapse(2) schedule(static) if (w->nc >= 8192)
     for (int Z = 0; Z < w->n[2]; Z++)
         for (int Y = 0; Y < w->n[1]; Y++)
             for (int X = 0; X < w->n[0]; X++) {
@@ -264,7 +264,7 @@ static void cycle(rdsph_mg *mg, int l)
                 w->b[idx(w, X, Y, Z)] = t;
             }
     cycle(mg, l + 1);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for collapse(2) schedule(static) if (v->nc >= 8192)
     for (int z = 0; z < v->n[2]; z++)
         for (int y = 0; y < v->n[1]; y++)
             for (int x = 0; x < v->n[0]; x++) {

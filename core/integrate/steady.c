@@ -30,7 +30,7 @@ typedef struct solver {
     long *cell;          /* lattice index of each compact cell */
     unsigned char *u;    /* solved for, per compact cell */
     double *field, *out; /* np scratch for the operator */
-    double *part;        /* per plane partial sums */
+    double *part;        /* partial sums, per lattice row */
 } solver;
 
 /* the compact vector x (0 where not solved for) into the field */
@@ -54,18 +54,19 @@ static void apply(solver *S, const double *x, double *y)
 
 static double dot(solver *S, const double *a, const double *b)
 {
-    const int nz = S->L->n[2];
-    const size_t plane = S->nc / (size_t)nz;
-#pragma omp parallel for schedule(static)
-    for (int z = 0; z < nz; z++) {
+    /* by lattice row, the rows' sums then added in order: the same bits on
+     * any number of threads */
+    const long nx = S->L->n[0], nr = (long)(S->nc / (size_t)nx);
+#pragma omp parallel for schedule(static) if (S->nc >= RDSPH_OMP_GRAIN)
+    for (long r = 0; r < nr; r++) {
         double t = 0;
-        for (size_t c = (size_t)z * plane; c < (size_t)(z + 1) * plane; c++)
+        for (size_t c = (size_t)(r * nx); c < (size_t)((r + 1) * nx); c++)
             t += a[c] * b[c];
-        S->part[z] = t;
+        S->part[r] = t;
     }
     double t = 0;
-    for (int z = 0; z < nz; z++)
-        t += S->part[z];
+    for (long r = 0; r < nr; r++)
+        t += S->part[r];
     return t;
 }
 
@@ -147,6 +148,35 @@ static int parts(solver *S, const rdsph_scene *sc, int sp, long *label, unsigned
 }
 
 /* the effect whose operator is species sp's rate (its type's fact) */
+/* A part no held value reaches: its steady state is uniform, its mean
+ * (by the particles' volumes: mass is kept); -1 out of memory. */
+static int closed_mean(const solver *S, const long *label, double *C)
+{
+    long np = 0;
+    for (size_t c = 0; c < S->nc; c++)
+        if (!S->u[c] && label[S->cell[c]] + 1 > np)
+            np = label[S->cell[c]] + 1;
+    if (!np)
+        return 0;
+    double *m = calloc(2 * (size_t)np, sizeof(double));
+    if (!m)
+        return -1;
+    for (size_t c = 0; c < S->nc; c++) {
+        const long i = S->cell[c], p = label[i];
+        if (S->u[c] || p < 0)
+            continue;
+        const double v = rdsph_vol(S->vol, i);
+        m[2 * p] += v * C[i], m[2 * p + 1] += v;
+    }
+    for (size_t c = 0; c < S->nc; c++) {
+        const long i = S->cell[c], p = label[i];
+        if (!S->u[c] && p >= 0 && m[2 * p + 1] > 0)
+            C[i] = m[2 * p] / m[2 * p + 1];
+    }
+    free(m);
+    return 0;
+}
+
 static void *find_bulk(const rdsph_sim *s, int sp)
 {
     for (int e = 0; e < s->plan.n; e++)
@@ -232,7 +262,7 @@ int rdsph_steady_solve(rdsph_sim *s, int sp, double rtol, int maxit, int progres
     S.u = calloc(S.nc, 1);
     S.field = calloc(L->np, sizeof(double));
     S.out = calloc(L->np, sizeof(double));
-    S.part = malloc(sizeof(double) * (size_t)L->n[2]);
+    S.part = malloc(sizeof(double) * (size_t)L->n[1] * (size_t)L->n[2]);
     double *x = calloc(S.nc, sizeof(double)), *b = calloc(S.nc, sizeof(double));
     rdsph_mg *mg = NULL;
     int rc = RDSPH_EFAIL;
@@ -260,6 +290,10 @@ int rdsph_steady_solve(rdsph_sim *s, int sp, double rtol, int maxit, int progres
     for (size_t c = 0; c < S.nc; c++)
         if (S.u[c])
             C[S.cell[c]] = x[c];
+    if (closed_mean(&S, lab, C)) {
+        rc = RDSPH_EFAIL;
+        goto out;
+    }
     for (size_t q = 0; q < sc->nfix_interior[sp]; q++)
         C[sc->fix[sp][q]] = sc->fixval[sp][q];
     rdsph_ghosts_refresh(sc, sp, C);

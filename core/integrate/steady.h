@@ -3,8 +3,8 @@
  * jump and Dirichlet treatment, bulk_operator.c), found by conjugate
  * gradients on the symmetric mass-weighted system, preconditioned by one
  * multigrid V-cycle of the lattice's face-neighbour Laplacian
- * (multigrid.h).  Parts of the domain that no held value reaches (closed
- * pores) have no steady state of their own and keep their C.  Serial or
+ * (multigrid.h).  A part of the domain that no held value reaches (a
+ * closed pore) comes to its mean.  Serial or
  * threaded; not on MPI ranks.  Private to the core. */
 #ifndef RDSPH_STEADY_H
 #define RDSPH_STEADY_H
@@ -24,7 +24,7 @@ typedef struct rdsph_steady_stats {
 } rdsph_steady_stats;
 
 /* Solve for species sp of s into s->st.C[sp] to |r| <= rtol |b| in at most
- * maxit iterations.  label (np longs, or NULL) receives each soluble
+ * maxit iterations (a part no held value reaches takes its mean).  label (np longs, or NULL) receives each soluble
  * interior particle's part (0, 1, ... in lattice order; -1 elsewhere).
  * progress: print a line each second of a long solve to stderr.  Returns
  * 0; RDSPH_ENUMERIC when it did not converge (the residual reached in
@@ -36,7 +36,9 @@ int rdsph_steady_solve(rdsph_sim *s, int sp, double rtol, int maxit, int progres
 /* The steady flux of species sp (mass per time) across the lattice plane
  * between layers m - 1 and m along axis ax, in the + direction: the sum
  * of the operator's pair fluxes that cross it (exact for its pairs, any
- * length), from C = s->st.C[sp].  Two applications of the operator;
+ * length), from C = s->st.C[sp].  No pair with a held particle may cross
+ * the plane: RDSPH_GHOST <= m <= n[ax] - RDSPH_GHOST with held faces at
+ * both ends of the axis.  Two applications of the operator;
  * scratch: two fields of np.  NaN when out of memory. */
 double rdsph_steady_plane_flux(rdsph_sim *s, int sp, int ax, int m);
 
