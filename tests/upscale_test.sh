@@ -11,7 +11,7 @@ set -u
 rdsph=$1
 src=$(cd "$(dirname "$0")/.." && pwd)
 . "$(dirname "$0")/tap.sh"
-tap_plan 22
+tap_plan 29
 tap_tmp upscale
 # val FILE AXIS KEY: a number from the JSON (null: inf; "missing" without the file or key)
 val() { python3 -c "import json,sys; a=json.load(open('$1')); v=(a['axes']['$2'] if '$2' else a)['$3']; print('inf' if v is None else repr(v))" 2>/dev/null || echo missing; }
@@ -81,7 +81,7 @@ mkdir maps && "$rdsph" upscale chan.yaml -q --axes x --no-surfaces --field maps 
 ok $? "--field writes the steady state for ParaView (maps/upscale-x.h5 and .xmf)"
 
 # the tilted pore against the finite-volume reference of the same image
-if /usr/bin/python3 -c "import numpy, scipy" 2>/dev/null; then
+if /usr/bin/python3 -c "import numpy, scipy, h5py" 2>/dev/null; then
     ref=$(cd "$tmp" && /usr/bin/python3 "$src/tools/upscale-reference" --rdsph "$rdsph" --dim 2 \
         --n 32 --structures tilted --refine 1,2,4,8 --ppv 1,2 2>&1)
     r=$(/usr/bin/python3 -c "
@@ -93,9 +93,58 @@ print(lim, e1, e2, r['fv_order'])" 2>/dev/null)
     ok $? "tilted pore: rdsph at 1 and 2 particles a voxel within 8 % and 2.6 % of the refined finite-volume tau ${1:-?} (measured ${2:-?}, ${3:-?})"
     [ $# -eq 4 ] && awk -v a="$2" -v b="$3" 'BEGIN { exit !(a / b >= 2.2) }'
     ok $? "tilted pore: the error falls at least 2.2 times a halving (order ${4:-?} for the reference's own)"
+    # diagonal stripes of D = 1 and 0.1 with periodic sides, against the
+    # finite-volume solve of the same image with periodic sides
+    /usr/bin/python3 -c "
+import numpy as np
+x, y = np.meshgrid(np.arange(64), np.arange(64), indexing='ij')
+np.ascontiguousarray((((x + y) // 8) % 2).astype(np.uint8).T).tofile('diag.raw')"
+    printf "dimension: 2\ndx: 1\ndomain: {min: [0, 0], max: [64, 64], boundaries: {x-: symmetry, x+: symmetry, y-: symmetry, y+: symmetry}}\nphases: [a, b]\ngeometry: [{shape: image, file: diag.raw, format: raw, dims: [64, 64], dtype: uint8, phase: b}]\nspecies:\n  - {name: A, diffusivity: {a: 1.0, b: 0.1}, initial: 0}\n$tail\n" > diag.yaml
+    "$rdsph" upscale diag.yaml -q --periodic -o diag.json && "$rdsph" upscale diag.yaml -q -o diagm.json
+    r=$(/usr/bin/python3 -c "
+import importlib.machinery, importlib.util, json, numpy as np
+ld = importlib.machinery.SourceFileLoader('ur', '$src/tools/upscale-reference')
+sp = importlib.util.spec_from_loader('ur', ld); ur = importlib.util.module_from_spec(sp); ld.exec_module(ur)
+x, y = np.meshgrid(np.arange(64), np.arange(64), indexing='ij')
+img = (((x + y) // 8) % 2).astype(np.uint8)
+lxx, _ = ur.richardson([1, 2, 4], [ur.fv_column_periodic(img, k, 0.1)[0] for k in (1, 2, 4)])
+a = json.load(open('diag.json'))['axes']; m = json.load(open('diagm.json'))['axes']
+print(a['x']['D_eff'] / lxx - 1, a['x']['D_eff'] - a['y']['D_eff'], a['x']['D_eff'] - m['x']['D_eff'], lxx)" 2>&1)
+    set -- $r
+    [ $# -eq 4 ] && near "$1" 0 0.065
+    ok $? "periodic diagonal stripes: D_xx within 6.5 % of the finite-volume limit ${4:-?} (measured ${1:-?})"
+    [ $# -eq 4 ] && near "$2" 0 1e-9
+    ok $? "periodic diagonal stripes: D_xx = D_yy, as the pattern is symmetric (${2:-?})"
+    [ $# -eq 4 ] && awk -v d="$3" 'BEGIN { exit !(d > 0.03) }'
+    ok $? "periodic sides carry the stripes' flux that mirrors turn back: D_xx higher by ${3:-?}"
+    # periodic faces in a run: the mode cos(2 pi x) cos(4 pi y) decays at
+    # D |k|^2 (second order in dx), and is the same as with mirrors (it is
+    # symmetric about the faces)
+    per="dimension: 2\ndx: DX\ndomain: {min: [0, 0], max: [1, 0.5], boundaries: {x-: KIND, x+: KIND, y-: KIND, y+: KIND}}\nphases: [g]\nspecies:\n  - {name: A, diffusivity: {g: 1.0}, initial: \"1 + cos(2*pi*x) * cos(4*pi*y)\"}\ntime: {end: 0.02, dt: 2e-6}\noutput: {file: per.h5, times: [0.01, 0.02]}\n"
+    for d in 0.03125 0.015625; do
+        printf "$per" | sed "s/DX/$d/; s/KIND/periodic/g" > per$d.yaml
+        "$rdsph" run per$d.yaml -q -o per$d.h5 > /dev/null
+    done
+    printf "$per" | sed "s/DX/0.03125/; s/KIND/symmetry/g" > sym.yaml
+    "$rdsph" run sym.yaml -q -o sym.h5 > /dev/null
+    r=$(/usr/bin/python3 -c "
+import h5py, numpy as np
+e = []
+for d in ('0.03125', '0.015625'):
+    f = h5py.File('per' + d + '.h5'); x = f['particles/position'][:]
+    w = np.cos(2 * np.pi * x[:, 0]) * np.cos(4 * np.pi * x[:, 1]); st = sorted(f['steps'])
+    a = [(f['steps'][s]['C/A'][:] * w).sum() / (w * w).sum() for s in st]
+    e.append(np.log(a[1] / a[2]) / 0.01 / ((2 * np.pi) ** 2 + (4 * np.pi) ** 2) - 1)
+a, b = h5py.File('per0.03125.h5'), h5py.File('sym.h5'); s = sorted(a['steps'])[-1]
+print(e[0], e[1], np.log2(e[0] / e[1]), np.abs(a['steps'][s]['C/A'][:] - b['steps'][s]['C/A'][:]).max())" 2>&1)
+    set -- $r
+    [ $# -eq 4 ] && near "$1" 0 0.057 && near "$2" 0 0.014 && awk -v p="$3" 'BEGIN { exit !(p > 1.8) }'
+    ok $? "periodic faces: the mode decays at D |k|^2 to ${1:-?} and ${2:-?} (order ${3:-?})"
+    [ $# -eq 4 ] && near "$4" 0 1e-13
+    ok $? "periodic faces: a mode symmetric about them runs as with mirrors (max difference ${4:-?})"
 else
-    for k in 1 2; do
-        n=$((n+1)); echo "ok $n # SKIP no SciPy (/usr/bin/python3 with python3-scipy) for the reference"
+    for k in 1 2 3 4 5 6 7; do
+        n=$((n+1)); echo "ok $n # SKIP no SciPy or h5py (/usr/bin/python3 with python3-scipy, -h5py) for the reference"
     done
 fi
 
@@ -132,6 +181,13 @@ sed 's/diffusivity: {pore: 1.0}/diffusivity: {solid: 1.0}/' lay2.yaml > insol.ya
 out=$("$rdsph" upscale insol.yaml --set 'geometry=[]' 2>&1); rc=$?
 [ $rc -eq 2 ] && has "$out" "does not diffuse"
 ok $? "a species that diffuses nowhere: exit 2 naming it"
+printf 'dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [1, 1], boundaries: {x-: periodic, x+: symmetry}}\nphases: [g]\nspecies:\n  - {name: A, diffusivity: {g: 1.0}, initial: 0}\ntime: {end: 1}\noutput: {file: o.h5, times: []}\n' > unpaired.yaml
+out=$("$rdsph" run unpaired.yaml 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "unpaired.yaml:3:" && has "$out" "both be periodic"
+ok $? "a periodic face without its opposite: exit 2 at the file's line"
+out=$("$rdsph" run disc.yaml --set 'domain.boundaries={x-: periodic, x+: periodic}' 2>&1); rc=$?
+[ $rc -eq 2 ] && has "$out" "without interfaces"
+ok $? "periodic faces with an interface: exit 2 (the band takes the frame as mirrors)"
 out=$("$rdsph" upscale lay2.yaml --set dx=0.25 2>&1); rc=$?
 [ $rc -eq 2 ] && has "$out" "at least 6"
 ok $? "an axis of 4 particles: exit 2 (the fluxes need 6)"

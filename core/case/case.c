@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "../lattice/lattice.h"
 #include "parse.h"
 
 const char *const rdsph_case_face_names[6] = {"x-", "x+", "y-", "y+", "z-", "z+"};
@@ -68,6 +69,8 @@ int rdsph_case_species_of(rdsph_case *c, rdsph_err *e, const rdsph_node *n, int 
 
 /* --------------------------------------------------------------- sections */
 
+static void pos_of(rdsph_pos *p, const rdsph_node *n);
+
 static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     static const char *const keys[] = {"min", "max", "boundaries", "walls"};
@@ -117,8 +120,13 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             f++;
         rdsph_node *s = b->kids[i];
         if (s->kind == RDSPH_NODE_SCALAR) {
-            static const char *const kinds[] = {"symmetry", "no-flux"};
-            TRY(rdsph_choice(e, s, "boundary", kinds, 2, &c->face[f].kind));
+            static const char *const kinds[] = {"symmetry", "no-flux", "periodic"};
+            TRY(rdsph_choice(e, s, "boundary", kinds, 3, &c->face[f].kind));
+            if (c->face[f].kind == 2) {
+                c->face[f].kind = RDSPH_FACE_PERIODIC;
+                if (!c->periodic)
+                    pos_of(&c->periodic_at, s);
+            }
             continue;
         }
         static const char *const fk[] = {"fixed", "flux"};
@@ -141,10 +149,18 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         c->face[f].kind = fx ? RDSPH_FACE_FIXED : RDSPH_FACE_FLUX;
         /* species are known only later: keep the node; resolved in parse_species_refs */
     }
+    for (int a = 0; a < c->dim; a++) { /* periodic in pairs, each at least a frame wide */
+        const int p0 = c->face[2 * a].kind == RDSPH_FACE_PERIODIC;
+        if (p0 != (c->face[2 * a + 1].kind == RDSPH_FACE_PERIODIC) || (p0 && c->n[a] < RDSPH_GHOST))
+            return rdsph_at(e, b,
+                            p0 != (c->face[2 * a + 1].kind == RDSPH_FACE_PERIODIC)
+                                ? "boundaries: %c- and %c+ must both be periodic or neither"
+                                : "boundaries: periodic %c-/%c+ needs %d particles or more",
+                            "xyz"[a], "xyz"[a], RDSPH_GHOST);
+        c->periodic |= p0 << a;
+    }
     return 0;
 }
-
-static void pos_of(rdsph_pos *p, const rdsph_node *n);
 
 static int parse_phases(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
@@ -571,6 +587,13 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
     if ((v = rdsph_node_get(root, "reactions")))
         TRY(rdsph_case_parse_reactions(c, e, v));
     TRY(rdsph_case_parse_species_surface(c, e, spn));
+    if (c->periodic && (c->nif > 0 || c->walls_cut == 2))
+        return rdsph_err_at(e, RDSPH_EINPUT, c->periodic_at.file, c->periodic_at.line,
+                            c->periodic_at.col,
+                            "periodic faces are for cases without %s: the interface band and "
+                            "the weighted walls take the ghost frame as mirror images (use "
+                            "symmetry faces)",
+                            c->nif > 0 ? "interfaces" : "'walls: weighted'");
     TRY(parse_faces_fixed(c, e, root));
     if ((v = rdsph_node_get(root, "reservoirs")))
         TRY(parse_reservoirs(c, e, v));

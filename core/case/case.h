@@ -23,8 +23,10 @@
 
 /* a box face: a mirror, no flux, held concentrations (value), or a
  * prescribed flux into the domain (value: mass per area per time; no-flux
- * for species it does not list) */
-enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED, RDSPH_FACE_FLUX };
+ * for species it does not list), or periodic (with the opposite face: the
+ * ghost frame beyond it is the other side's particles) */
+enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED, RDSPH_FACE_FLUX,
+       RDSPH_FACE_PERIODIC };
 enum {
     RDSPH_SHAPE_ALL,
     RDSPH_SHAPE_BOX,
@@ -126,6 +128,8 @@ typedef struct rdsph_case {
     double lo[3], hi[3];
     int n[3];           /* particles per axis (n[2] = 1 in 2D) */
     rdsph_face face[6]; /* x-, x+, y-, y+, z-, z+ */
+    int periodic;       /* bit a: axis a's faces are periodic */
+    rdsph_pos periodic_at; /* where the first periodic face is given */
     int nph;
     char phase[RDSPH_MAXPH][RDSPH_NAMELEN];
     rdsph_pos phase_at[RDSPH_MAXPH]; /* where 'phases' names each */

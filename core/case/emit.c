@@ -10,7 +10,7 @@
 char *rdsph_case_effective_yaml(const rdsph_case *c)
 {
     static const char *const kern[] = {"quintic", "wendland2", "wendland4", "cubic"};
-    static const char *const faces[] = {"symmetry", "no-flux", "fixed", "flux"};
+    static const char *const faces[] = {"symmetry", "no-flux", "fixed", "flux", "periodic"};
     size_t cap = 8192 + 512 * (size_t)(c->nsp + c->nif + c->nout);
     char *b = malloc(cap);
     if (!b)

@@ -92,6 +92,7 @@ static const subcommand commands[] = {
     {"upscale", rdsph_cli_upscale, "effective properties of a structure: D_eff, tortuosity, areas",
      "rdsph upscale CASE.yaml [-o RESULT.json] [--species NAME] [--axes xyz]\n"
      "          [--tolerance R] [--iterations N] [--field DIR] [--no-surfaces] [--uptake]\n"
+     "          [--periodic]\n"
      "          [--set KEY=VALUE]... [--threads N] [-q]\n"
      "\n"
      "For each axis, the steady state of the species with C = 1 held on the\n"
@@ -109,6 +110,9 @@ static const subcommand commands[] = {
      "  --tolerance R    relative residual of the solves (default 1e-7)\n"
      "  --iterations N   at most N iterations a solve (default 2000)\n"
      "  --field DIR      the steady states as DIR/upscale-x.h5 (and .xmf) ...\n"
+     "  --periodic       the other faces periodic instead of mirrors (the case\n"
+     "                   must have no interfaces in these solves: they are\n"
+     "                   removed; the structure is taken as periodic)\n"
      "  --no-surfaces    skip the interfaces' areas (their bands' set-up)\n"
      "  --uptake         also run the case's chemistry as written to time.end and\n"
      "                   fit the volume-averaged uptake q_inf (1 - exp(-k t)):\n"

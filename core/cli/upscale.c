@@ -32,7 +32,7 @@
 typedef struct upscale_opts {
     const char *file, *json, *species, *fields;
     const char *sets[UP_MAXSETS];
-    int nsets, quiet, axes, surfaces, maxit, uptake;
+    int nsets, quiet, axes, surfaces, maxit, uptake, periodic;
     double rtol;
 } upscale_opts;
 
@@ -66,13 +66,19 @@ static const char *const axis_name = "xyz";
 
 static int parse(int argc, char **argv, upscale_opts *o)
 {
-    static const struct option longopts[] = {
-        {"output", required_argument, NULL, 'o'},    {"species", required_argument, NULL, 's'},
-        {"tolerance", required_argument, NULL, 'T'}, {"iterations", required_argument, NULL, 'i'},
-        {"axes", required_argument, NULL, 'a'},      {"field", required_argument, NULL, 'f'},
-        {"set", required_argument, NULL, 'S'},       {"threads", required_argument, NULL, 't'},
-        {"no-surfaces", no_argument, NULL, 'n'},     {"quiet", no_argument, NULL, 'q'},
-        {"uptake", no_argument, NULL, 'u'},          {NULL, 0, NULL, 0}};
+    static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
+                                             {"species", required_argument, NULL, 's'},
+                                             {"tolerance", required_argument, NULL, 'T'},
+                                             {"iterations", required_argument, NULL, 'i'},
+                                             {"axes", required_argument, NULL, 'a'},
+                                             {"field", required_argument, NULL, 'f'},
+                                             {"set", required_argument, NULL, 'S'},
+                                             {"threads", required_argument, NULL, 't'},
+                                             {"no-surfaces", no_argument, NULL, 'n'},
+                                             {"quiet", no_argument, NULL, 'q'},
+                                             {"uptake", no_argument, NULL, 'u'},
+                                             {"periodic", no_argument, NULL, 'p'},
+                                             {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->rtol = 1e-7, o->maxit = 2000, o->surfaces = 1;
     optind = 0;
@@ -137,6 +143,9 @@ static int parse(int argc, char **argv, upscale_opts *o)
         case 'u':
             o->uptake = 1;
             break;
+        case 'p':
+            o->periodic = 1;
+            break;
         default:
             return RDSPH_EINPUT;
         }
@@ -165,8 +174,8 @@ static int load(const upscale_opts *o, int ax, int dim, const char *sp, rdsph_ca
             const char *sep = f ? ", " : "";
             const int ch = axis_name[f / 2], side = f % 2 ? '+' : '-';
             if (f / 2 != ax)
-                w += snprintf(faces + w, sizeof faces - (size_t)w, "%s%c%c: symmetry", sep, ch,
-                              side);
+                w += snprintf(faces + w, sizeof faces - (size_t)w, "%s%c%c: %s", sep, ch, side,
+                              o->periodic ? "periodic" : "symmetry");
             else
                 w += snprintf(faces + w, sizeof faces - (size_t)w, "%s%c%c: {fixed: {\"%s\": %d}}",
                               sep, ch, side, sp, f % 2 ? 0 : 1);
@@ -426,8 +435,8 @@ static void print_table(const upscale_opts *o, const upscale_result *r)
         }
     }
     printf("  (tau = porosity D / D_eff, the tortuosity factor; fixed faces C = 1 and 0 along "
-           "the axis, mirrors on the others; %.2f s)\n",
-           r->seconds);
+           "the axis, %s on the others; %.2f s)\n",
+           o->periodic ? "periodic" : "mirrors", r->seconds);
 }
 
 static void json_num(FILE *f, double v)
@@ -478,7 +487,8 @@ static int write_json(const upscale_opts *o, const upscale_result *r, rdsph_err 
     rdsph_cli_json_str(f, o->file);
     fputs(",\n  \"species\": ", f);
     rdsph_cli_json_str(f, r->species);
-    fprintf(f, ",\n  \"dimension\": %d,\n  \"diffusivity\": ", r->dim);
+    fprintf(f, ",\n  \"dimension\": %d,\n  \"sides\": \"%s\",\n  \"diffusivity\": ", r->dim,
+            o->periodic ? "periodic" : "symmetry");
     json_num(f, r->D);
     fputs(",\n  \"porosity\": ", f);
     json_num(f, r->eps);

@@ -28,11 +28,36 @@ static void prepare(const bulk *b, double *C, int homogeneous)
     rdsph_par_halo(&sc->L, C, 1, 0);
 }
 
+/* the ghosts beyond axis ax's high face, where it is periodic: 0 (their
+ * sources are across the box; a plane's flux must not count the pairs
+ * that wrap around) */
+static void cut_wrap(const bulk *b, double *C, int ax)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    if (ax < 0 || !(b->sc->c->periodic >> ax & 1))
+        return;
+    for (size_t q = 0; q < L->nghost; q++)
+        if (L->gface[q] >> (2 * ax + 1) & 1)
+            C[L->ghost[q]] = 0.0;
+}
+
+static void rate(const bulk *b, double *C, double *out, int homogeneous, int wrap_axis);
+
 void rdsph_bulk_diffusion_rate(const void *state, double *C, double *out, int homogeneous)
 {
-    const bulk *b = state;
+    rate(state, C, out, homogeneous, -1);
+}
+
+void rdsph_bulk_diffusion_rate_cut(const void *state, double *C, double *out, int ax)
+{
+    rate(state, C, out, 1, ax);
+}
+
+static void rate(const bulk *b, double *C, double *out, int homogeneous, int wrap_axis)
+{
     const rdsph_lattice *L = &b->sc->L;
     prepare(b, C, homogeneous);
+    cut_wrap(b, C, wrap_axis);
     int z0, z1, y0, y1;
     rdsph_par_rows(L, 2, &z0, &z1);
     rdsph_par_rows(L, 1, &y0, &y1);

@@ -357,6 +357,10 @@ int rdsph_exchange_solve(int n, double *J, double *r);
  * (0, 1, ... in lattice order, -1 elsewhere; mirror images count as their
  * sources, held particles join none) and how many (-1: out of memory). */
 void rdsph_bulk_diffusion_rate(const void *state, double *C, double *out, int homogeneous);
+/* The same, homogeneous, with the ghosts beyond axis ax's high face 0
+ * where that axis is periodic (a plane's flux without the pairs that wrap
+ * around the box). */
+void rdsph_bulk_diffusion_rate_cut(const void *state, double *C, double *out, int ax);
 double rdsph_bulk_diffusion_dirichlet(const void *state, long i);
 int rdsph_bulk_diffusion_held(const void *state, long i);
 long rdsph_bulk_diffusion_parts(const void *state, long *label);

@@ -335,8 +335,8 @@ double rdsph_steady_plane_flux(rdsph_sim *s, int sp, int ax, int m)
                 if (D[i] > 0 && at[ax] < m)
                     f[i] = C[i], one[i] = 1.0;
             }
-    rdsph_bulk_diffusion_rate(bulk, f, out, 1);
-    rdsph_bulk_diffusion_rate(bulk, one, out1, 1);
+    rdsph_bulk_diffusion_rate_cut(bulk, f, out, ax);
+    rdsph_bulk_diffusion_rate_cut(bulk, one, out1, ax);
     double t = 0;
     for (int z = 0; z < L->n[2]; z++)
         for (int y = 0; y < L->n[1]; y++)

@@ -176,6 +176,22 @@ int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx, const
     return 0;
 }
 
+void rdsph_lattice_periodic(rdsph_lattice *L, int axes)
+{
+    if (!axes)
+        return;
+    for (size_t q = 0; q < L->nghost; q++) {
+        const size_t i = (size_t)L->ghost[q];
+        int c[3] = {(int)(i % (size_t)L->N[0]), (int)(i / (size_t)L->N[0] % (size_t)L->N[1]),
+                    (int)(i / ((size_t)L->N[0] * (size_t)L->N[1]))};
+        for (int d = 0; d < L->dim; d++) {
+            const int k = c[d] - L->g[d], n = L->n[d];
+            c[d] = axes >> d & 1 ? L->g[d] + ((k % n) + n) % n : reflect(c[d], L->g[d], n);
+        }
+        L->gsrc[q] = (long)rdsph_lat_index(L, c[0], c[1], c[2]);
+    }
+}
+
 void rdsph_lattice_fini(rdsph_lattice *L)
 {
     free(L->phase);

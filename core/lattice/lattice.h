@@ -65,6 +65,9 @@ static inline void rdsph_lat_reach(const rdsph_lattice *L, size_t *a, size_t *b)
 int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx, const double *lo,
                        int kernel);
 void rdsph_lattice_fini(rdsph_lattice *L);
+/* The ghosts beyond the faces of the axes in the mask (bit a) take their
+ * sources from the opposite side (periodic) instead of mirrors. */
+void rdsph_lattice_periodic(rdsph_lattice *L, int axes);
 
 /* Kernel value and derivative dW/dr for a kernel code (support 3h). */
 void rdsph_kernel_eval(int kernel, int dim, double r, double h, double *W, double *dW);

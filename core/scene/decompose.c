@@ -34,6 +34,12 @@ int rdsph_scene_decompose(rdsph_par *par, const rdsph_case *c, rdsph_lattice *L,
     const int size = par->size, axis = L->dim == 3 ? 2 : 1, n = L->n[axis], g = L->g[axis];
     /* boundaries at planes g + 4k, 1 <= k <= kmax: every slab at least 4 interior planes */
     const int kmax = (n - RDSPH_PAR_PLANES) / RDSPH_PAR_PLANES;
+    if (c->periodic >> axis & 1) /* its ghosts would be another rank's planes */
+        return rdsph_err_at(err, RDSPH_EINPUT, c->periodic_at.file, c->periodic_at.line,
+                            c->periodic_at.col,
+                            "periodic faces along %c run on one process: the ranks split %c "
+                            "(make another axis periodic, or run without mpirun)",
+                            "xyz"[axis], "xyz"[axis]);
     if (size - 1 > kmax)
         return rdsph_err_at(err, RDSPH_EINPUT, c->file, 0, 0,
                             "%d ranks for a lattice of %d planes along %c: a rank needs at least "

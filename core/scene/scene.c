@@ -123,6 +123,7 @@ static int geometry_build(const rdsph_case *c, rdsph_lattice *L, rdsph_geometry 
 {
     if (rdsph_lattice_init(L, c->dim, c->n, c->dx, c->lo, c->kernel))
         return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the lattice");
+    rdsph_lattice_periodic(L, c->periodic);
     int rc = rdsph_geometry_init(geo, c, L, RDSPH_GEO_PHASES, err);
     if (rc)
         return rc;

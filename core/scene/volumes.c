@@ -47,11 +47,13 @@ typedef struct cut {
     unsigned char n[MAXP]; /* particles of phase p in the box that take a share */
 } cut;
 
-/* a ghost that stands for a particle: beyond symmetry faces only */
+/* a ghost that stands for a particle: beyond symmetry and periodic faces
+ * only */
 static int mirror(const rdsph_case *c, unsigned char faces)
 {
     for (int f = 0; f < 2 * c->dim; f++)
-        if ((faces >> f & 1) && c->face[f].kind != RDSPH_FACE_SYMMETRY)
+        if ((faces >> f & 1) && c->face[f].kind != RDSPH_FACE_SYMMETRY &&
+            c->face[f].kind != RDSPH_FACE_PERIODIC)
             return 0;
     return 1;
 }
