@@ -122,6 +122,76 @@ void rdsph_bulk_diffusion_free(void *state)
     free(b);
 }
 
+/* W_i (the sum of lap over the neighbours with D > 0; -1 where D_i = 0)
+ * and whether i's stencil mixes diffusivities (mix) */
+static void row_weights(bulk *b, unsigned char *mix)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const rdsph_species *S = &b->sc->c->sp[b->sp];
+    const double *D = b->D;
+#pragma omp parallel for schedule(dynamic, 4096)
+    for (size_t i = L->w0; i < L->w1; i++) {
+        if (!rdsph_lat_interior(L, i))
+            continue;
+        if (D[i] == 0.0) { /* no flux either way, the fast path gives 0 */
+            b->W[i] = -1.0;
+            continue;
+        }
+        int mixed = 0;
+        double w = 0;
+        for (int q = 0; q < L->st.n; q++) {
+            const long j = (long)i + L->st.off[q];
+            if (D[j] > 0)
+                w += L->st.lap[q];
+            int zero_c =
+                D[j] == 0.0 && (!S->soluble[L->phase[j]] || !rdsph_lat_interior(L, (size_t)j));
+            mixed |= D[j] != D[i] && !zero_c;
+        }
+        b->W[i] = w, mix[i] = (unsigned char)mixed;
+    }
+}
+
+/* The general path's particles (gen, in lattice order): mixed stencils
+ * and the particles with pairs a thin wall cuts (marked in mix too); -1 if
+ * out of memory. */
+static int gen_list(bulk *b, unsigned char *mix, size_t *gcap)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    for (long k = 0; k < b->ncut; k++)
+        mix[b->cut_idx[k]] = 1;
+    for (size_t i = L->w0; i < L->w1; i++) {
+        if (!mix[i])
+            continue;
+        if (b->ngen == *gcap) {
+            *gcap *= 2;
+            long *ng = realloc(b->gen, sizeof(long) * *gcap);
+            if (!ng)
+                return -1;
+            b->gen = ng;
+        }
+        b->gen[b->ngen++] = (long)i;
+    }
+    return 0;
+}
+
+/* Each gen entry's mask of cut stencil entries (2 words), from the cut
+ * lists, which it frees; -1 if out of memory. */
+static int gen_masks(bulk *b)
+{
+    const long *cidx = b->cut_idx;
+    const uint64_t *cmask = b->cut_mask;
+    b->gmask = calloc(2 * b->ngen + 2, sizeof(uint64_t));
+    for (size_t q = 0, k = 0; b->gmask && q < b->ngen && k < (size_t)b->ncut; q++) {
+        while (k < (size_t)b->ncut && cidx[k] < b->gen[q])
+            k++;
+        if (k < (size_t)b->ncut && cidx[k] == b->gen[q])
+            b->gmask[2 * q] = cmask[2 * k], b->gmask[2 * q + 1] = cmask[2 * k + 1];
+    }
+    free(b->cut_idx), free(b->cut_mask);
+    b->cut_idx = NULL, b->cut_mask = NULL;
+    return b->gmask ? 0 : -1;
+}
+
 void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
 {
     const rdsph_lattice *L = &sc->L;
@@ -186,61 +256,17 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         rdsph_bulk_diffusion_free(b);
         return NULL;
     }
-#pragma omp parallel for schedule(dynamic, 4096)
-    for (size_t i = L->w0; i < L->w1; i++) {
-        if (!rdsph_lat_interior(L, i))
-            continue;
-        if (D[i] == 0.0) { /* no flux either way, the fast path gives 0 */
-            b->W[i] = -1.0;
-            continue;
-        }
-        int mixed = 0;
-        double w = 0;
-        for (int q = 0; q < L->st.n; q++) {
-            const long j = (long)i + L->st.off[q];
-            if (D[j] > 0)
-                w += L->st.lap[q];
-            int zero_c =
-                D[j] == 0.0 && (!S->soluble[L->phase[j]] || !rdsph_lat_interior(L, (size_t)j));
-            mixed |= D[j] != D[i] && !zero_c;
-        }
-        b->W[i] = w, mix[i] = (unsigned char)mixed;
-    }
-    /* the pairs a thin wall cuts: their particles take the general path,
-     * with the cut entries masked */
-    long *cidx = b->cut_idx;
-    uint64_t *cmask = b->cut_mask;
-    for (long k = 0; k < b->ncut; k++)
-        mix[cidx[k]] = 1;
-    for (size_t i = L->w0; i < L->w1; i++) { /* in lattice order */
-        if (!mix[i])
-            continue;
-        if (b->ngen == gcap) {
-            gcap *= 2;
-            long *ng = realloc(b->gen, sizeof(long) * gcap);
-            if (!ng) {
-                free(mix), free(aff);
-                goto oom;
-            }
-            b->gen = ng;
-        }
-        b->gen[b->ngen++] = (long)i;
+    row_weights(b, mix);
+    if (gen_list(b, mix, &gcap)) {
+        free(mix), free(aff);
+        goto oom;
     }
     /* the wall-parallel correction: lists for the fast path's particles */
     const int lrc = rdsph_bulk_parallel_list(b, aff, mix);
     free(mix), free(aff);
     if (lrc || !(b->par_row = rows_csr(L, b->par_i, (size_t)b->npar)))
         goto oom;
-    b->gmask = calloc(2 * b->ngen + 2, sizeof(uint64_t));
-    for (size_t q = 0, k = 0; b->gmask && q < b->ngen && k < (size_t)b->ncut; q++) {
-        while (k < (size_t)b->ncut && cidx[k] < b->gen[q])
-            k++;
-        if (k < (size_t)b->ncut && cidx[k] == b->gen[q])
-            b->gmask[2 * q] = cmask[2 * k], b->gmask[2 * q + 1] = cmask[2 * k + 1];
-    }
-    free(cidx), free(cmask);
-    b->cut_idx = NULL, b->cut_mask = NULL;
-    if (!b->gmask || rows_build(b) || rdsph_bulk_jumps(b))
+    if (gen_masks(b) || rows_build(b) || rdsph_bulk_jumps(b))
         goto oom;
     if (!sc->naive) { /* the naive twin's pair diffusivities read them */
         free(b->ws), free(b->wn);
