@@ -234,25 +234,10 @@ static void fill_vertex(void *ctx, hsize_t r0, hsize_t nr, double *buf)
         v[r] = (long long)(r0 + r);
 }
 
-int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
+/* The file, its free-space strategy set; < 0 with err set (the lock
+ * released) when it cannot be created, the file system's reason given. */
+static hid_t create_file(rdsph_output *o, const char *path, const rdsph_lattice *L, rdsph_err *err)
 {
-    memset(o, 0, sizeof *o);
-    const rdsph_lattice *L = &s->sc.L;
-    const rdsph_case *c = s->c;
-    o->root = !rdsph_par_on(L) || L->par->rank == 0;
-    o->fid = -1;
-    /* every rank: its share of the particles (all of them in a serial run) */
-    const int lrc = rdsph_par_agree(L, rdsph_output_lattice(o, s), NULL, 0, NULL, 0);
-    /* the checks see the same file system on every rank */
-    int rc = rdsph_output_check_path(c, path, err);
-    if (!rc)
-        rc = rdsph_output_reference_check(c, err);
-    if (!rc && o->root)
-        rc = rdsph_output_lock(o, path, err);
-    rc = rdsph_par_agree(L, rc, (char *)err, sizeof *err, NULL, 0);
-    if (rc)
-        return rc;
-    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     hid_t fapl = rdsph_output_fapl_par(L);
     /* File space from the aggregators and the end of the file only: with
      * HDF5's free-space managers, the fragments that a group's growing
@@ -283,19 +268,17 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
                                      "close it first)"
                                    : "HDF5 could not create it";
         rdsph_output_unlock(o);
-        return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
+        rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot create the output file: %s", why);
     }
-    o->fid = fid;
-    if (rdsph_series_init(&o->ser, s)) /* (the caller closes o, its lock with it) */
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the series");
-    unsigned char *ph = malloc(L->nint);
-    if (rdsph_par_agree(L, rdsph_output_paths(o, path) || lrc || !ph, NULL, 0, NULL, 0)) {
-        free(ph);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
-    }
-    rdsph_output_shared(o, s); /* a distributed run's file: each rank its particles' rows */
-    for (size_t n = o->q0; n < o->q1; n++)
-        ph[n] = L->phase[o->lat[n]];
+    return fid;
+}
+
+/* The file's attributes and its provenance; -1 when the provenance could
+ * not be written. */
+static int write_attrs(hid_t fid, const rdsph_sim *s)
+{
+    const rdsph_case *c = s->c;
+    const rdsph_lattice *L = &s->sc.L;
     rdsph_h5_attr_str(fid, "rdsph_version", rdsph_version());
     rdsph_h5_attr_str(fid, "rdsph_revision", rdsph_revision());
     rdsph_h5_attr_str(fid, "case_file", c->file);
@@ -307,10 +290,8 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
     char *inputs = rdsph_inputs_manifest(c); /* what a restart checks */
     prc |= !inputs || rdsph_h5_text_ds(fid, "provenance/inputs", inputs);
     free(inputs);
-    if (prc) {
-        free(ph);
-        return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the provenance failed");
-    }
+    if (prc)
+        return -1;
     if (!c->resolved || strlen(c->resolved) < 60000)
         rdsph_h5_attr_str(fid, "case", c->resolved ? c->resolved : "");
     rdsph_h5_attr_vec(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
@@ -336,6 +317,19 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
             break;
     }
     rdsph_h5_attr_str(fid, "plugins", buf);
+    return 0;
+}
+
+/* The particles' positions, phases (ph, this rank's rows), cells, and per
+ * species the solubility, the surface area and the cut cells' volumes;
+ * nonzero when a write failed. */
+static int write_particles(rdsph_output *o, const rdsph_sim *s, const unsigned char *ph)
+{
+    const rdsph_case *c = s->c;
+    const rdsph_lattice *L = &s->sc.L;
+    const hid_t fid = (hid_t)o->fid;
+    char buf[4096];
+    int rc;
     hsize_t d2[2] = {L->nint, 3}, d1[1] = {L->nint};
     (void)d1;
     (void)d2;
@@ -350,7 +344,6 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         fid, "particles/vertex", H5T_NATIVE_LLONG, L->nint, 1, fill_vertex, NULL, o->buf, L->nint,
         "1 (the XDMF Polyvertex cells: particle r is vertex r)", c->zlevel);
     o->vertex = 1;
-    free(ph);
     for (int sp = 0; sp < c->nsp; sp++) {
         unsigned char sol[RDSPH_MAXPH] = {0};
         for (int p = 0; p < c->nph && p < RDSPH_MAXPH; p++)
@@ -373,6 +366,48 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         }
     }
     rc |= rdsph_output_describe(fid, s);
+    return rc;
+}
+
+int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rdsph_err *err)
+{
+    memset(o, 0, sizeof *o);
+    const rdsph_lattice *L = &s->sc.L;
+    const rdsph_case *c = s->c;
+    o->root = !rdsph_par_on(L) || L->par->rank == 0;
+    o->fid = -1;
+    /* every rank: its share of the particles (all of them in a serial run) */
+    const int lrc = rdsph_par_agree(L, rdsph_output_lattice(o, s), NULL, 0, NULL, 0);
+    /* the checks see the same file system on every rank */
+    int rc = rdsph_output_check_path(c, path, err);
+    if (!rc)
+        rc = rdsph_output_reference_check(c, err);
+    if (!rc && o->root)
+        rc = rdsph_output_lock(o, path, err);
+    rc = rdsph_par_agree(L, rc, (char *)err, sizeof *err, NULL, 0);
+    if (rc)
+        return rc;
+    H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
+    const hid_t fid = create_file(o, path, L, err);
+    if (fid < 0)
+        return RDSPH_EFAIL;
+    o->fid = fid;
+    if (rdsph_series_init(&o->ser, s)) /* (the caller closes o, its lock with it) */
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the series");
+    unsigned char *ph = malloc(L->nint);
+    if (rdsph_par_agree(L, rdsph_output_paths(o, path) || lrc || !ph, NULL, 0, NULL, 0)) {
+        free(ph);
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+    }
+    rdsph_output_shared(o, s); /* a distributed run's file: each rank its particles' rows */
+    for (size_t n = o->q0; n < o->q1; n++)
+        ph[n] = L->phase[o->lat[n]];
+    if (write_attrs(fid, s)) {
+        free(ph);
+        return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the provenance failed");
+    }
+    rc = write_particles(o, s, ph);
+    free(ph);
     if (rc)
         return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "writing the particles failed");
     o->opened = rdsph_wtime();
