@@ -14,6 +14,51 @@
 #include "../util.h"
 #include "cli.h"
 
+/* The hollow cylinder's or the spherical shell's C(r, t) as CSV; p: a, b,
+ * C0, D, K, Ceq, q0. */
+static int print_radial(int sph, const double p[7], double r0, double r1, int nr, const double *t,
+                        int nt)
+{
+    rdsph_cylinder_ref c;
+    rdsph_sphere_ref sr;
+    if (sph ? rdsph_sphere_ref_init(&sr, p[0], p[1], p[2], p[3], p[4], p[5], p[6], 4000)
+            : rdsph_cylinder_ref_init(&c, p[0], p[1], p[2], p[3], p[4], p[5], p[6], 4000)) {
+        fprintf(stderr, "rdsph reference: error: out of memory\n");
+        return RDSPH_EFAIL;
+    }
+    printf("r");
+    for (int j = 0; j < nt; j++)
+        printf(",C(t=%g)", t[j]);
+    printf("\n");
+    for (int i = 0; i < nr; i++) {
+        double r = r0 + (r1 - r0) * i / (nr - 1);
+        printf("%.9g", r);
+        for (int j = 0; j < nt; j++)
+            printf(",%.12g", sph ? rdsph_sphere_ref_eval(&sr, r, t[j])
+                                 : rdsph_cylinder_ref_eval(&c, r, t[j]));
+        printf("\n");
+    }
+    if (sph)
+        rdsph_sphere_ref_fini(&sr);
+    else
+        rdsph_cylinder_ref_fini(&c);
+    return 0;
+}
+
+/* The competitive adsorption's Gamma(t) as CSV. */
+static int print_competitive(const double *k, const double *nexp, const double *conc,
+                             const double *t, int nt)
+{
+    printf("t,G:oxy,G:chr\n");
+    for (int j = 0; j < nt; j++) {
+        double G[2];
+        if (rdsph_ref_competitive(k, (int)nexp[0], (int)nexp[1], conc[0], conc[1], t[j], G))
+            return RDSPH_ENUMERIC;
+        printf("%.9g,%.12g,%.12g\n", t[j], G[0], G[1]);
+    }
+    return 0;
+}
+
 int rdsph_cli_reference(int argc, char **argv)
 {
     if (argc < 1 || argv[0][0] == '-') {
@@ -118,42 +163,11 @@ int rdsph_cli_reference(int argc, char **argv)
         return RDSPH_EINPUT;
     }
     if (!strcmp(kind, "cylinder") || !strcmp(kind, "sphere")) {
-        const int sph = !strcmp(kind, "sphere");
-        rdsph_cylinder_ref c;
-        rdsph_sphere_ref sr;
-        if (sph ? rdsph_sphere_ref_init(&sr, a, b, C0, D, K, Ceq, q0, 4000)
-                : rdsph_cylinder_ref_init(&c, a, b, C0, D, K, Ceq, q0, 4000)) {
-            fprintf(stderr, "rdsph reference: error: out of memory\n");
-            return RDSPH_EFAIL;
-        }
-        printf("r");
-        for (int j = 0; j < nt; j++)
-            printf(",C(t=%g)", t[j]);
-        printf("\n");
-        for (int i = 0; i < nr; i++) {
-            double r = r0 + (r1 - r0) * i / (nr - 1);
-            printf("%.9g", r);
-            for (int j = 0; j < nt; j++)
-                printf(",%.12g", sph ? rdsph_sphere_ref_eval(&sr, r, t[j])
-                                     : rdsph_cylinder_ref_eval(&c, r, t[j]));
-            printf("\n");
-        }
-        if (sph)
-            rdsph_sphere_ref_fini(&sr);
-        else
-            rdsph_cylinder_ref_fini(&c);
-        return 0;
+        const double p[7] = {a, b, C0, D, K, Ceq, q0};
+        return print_radial(!strcmp(kind, "sphere"), p, r0, r1, nr, t, nt);
     }
-    if (!strcmp(kind, "competitive")) {
-        printf("t,G:oxy,G:chr\n");
-        for (int j = 0; j < nt; j++) {
-            double G[2];
-            if (rdsph_ref_competitive(k, (int)nexp[0], (int)nexp[1], conc[0], conc[1], t[j], G))
-                return RDSPH_ENUMERIC;
-            printf("%.9g,%.12g,%.12g\n", t[j], G[0], G[1]);
-        }
-        return 0;
-    }
+    if (!strcmp(kind, "competitive"))
+        return print_competitive(k, nexp, conc, t, nt);
     fprintf(
         stderr,
         "rdsph reference: error: unknown reference '%s' (allowed: cylinder, sphere, competitive)\n",
