@@ -591,71 +591,8 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     x->nblocks = rdsph_par_blocks(&sc->L, x->b->idx, (long)x->b->nbi, BLOCK, x->bstart);
     if (rdsph_exchange_sink(x, sc))
         goto oom;
-    /* the wall's concentration (one-sided bands): ell/D per particle and
-     * slot; a held particle, or one whose species does not diffuse there,
-     * reads its own C */
-    if (x->b->ell && c->exchange_reads_wall) {
-        const rdsph_band *b = x->b;
-        const size_t nb = b->nb + 1;
-        double *wl = malloc(sizeof(double) * n), *avr = malloc(sizeof(double) * nb);
-        double *t = malloc(sizeof(double) * nb), *lbar = malloc(sizeof(double) * nb);
-        if (!wl || !avr || !t || !lbar) {
-            free(wl), free(avr), free(t), free(lbar);
-            goto oom;
-        }
-        /* <Ah/V_i> and <ell>: static */
-        for (size_t e = 0; e < b->nbi; e++) /* the bulk's response, the sink's Ah/V_i */
-            t[e] = b->A[e] * x->ah[0][e] / (x->V * rdsph_vol(x->vol[0], b->idx[e]));
-        int rc = rdsph_band_average(b, &sc->L, 1, &t, &avr);
-        for (size_t e = 0; e < b->nbi; e++)
-            t[e] = b->A[e] * b->ell[e];
-        if (rc || rdsph_band_average(b, &sc->L, 1, &t, &lbar)) {
-            free(wl), free(avr), free(t), free(lbar);
-            goto oom;
-        }
-        for (size_t e = 0; e < b->nbi; e++)
-            for (int a = 0; a < x->ns; a++) {
-                const long i = b->idx[e];
-                const double D = sc->D[x->sp[a]][i];
-                const double l = lbar[e] > 0 ? lbar[e] : 0;
-                const int reads_c = (rdsph_model_reads(f->plugin, a) & RDSPH_READS_C) != 0;
-                wl[e * (size_t)x->ns + (size_t)a] =
-                    x->held[a][i] || !(D > 0) || !reads_c ? 0.0 : l / D;
-            }
-        free(t), free(lbar);
-        /* the entries that read the wall (none where a held or immobile
-         * bulk reads its own C everywhere), and theirs alone kept */
-        long nw = 0;
-        for (size_t e = 0; e < b->nbi; e++) {
-            int r = 0;
-            for (int a = 0; a < x->ns; a++)
-                r |= wl[e * (size_t)x->ns + (size_t)a] > 0;
-            nw += r;
-        }
-        int ok = 1;
-        if (nw > 0) {
-            x->wlist = malloc(sizeof(long) * (size_t)nw);
-            x->wl = malloc(sizeof(double) * (size_t)nw * (size_t)x->ns);
-            x->avr = malloc(sizeof(double) * (size_t)nw);
-            ok = x->wlist && x->wl && x->avr;
-            for (int a = 0; a < x->ns && ok; a++)
-                ok = (x->cbar[a] = malloc(sizeof(double) * (size_t)nw)) != NULL;
-            for (size_t e = 0; e < b->nbi && ok; e++) {
-                int r = 0;
-                for (int a = 0; a < x->ns; a++)
-                    r |= wl[e * (size_t)x->ns + (size_t)a] > 0;
-                if (!r)
-                    continue;
-                const long q = x->nwlist++;
-                x->wlist[q] = (long)e, x->avr[q] = avr[e];
-                for (int a = 0; a < x->ns; a++)
-                    x->wl[q * x->ns + a] = wl[e * (size_t)x->ns + (size_t)a];
-            }
-        }
-        free(wl), free(avr);
-        if (!ok)
-            goto oom;
-    }
+    if (x->b->ell && c->exchange_reads_wall && rdsph_exchange_wall(x, sc))
+        goto oom;
     x->nws = omp_get_max_threads();
     x->ws = ws_alloc(x->nws, x->ns, x->v2);
     if (!x->delta || !x->ws)
