@@ -342,29 +342,23 @@ static int eval_blocks(battery *b, size_t bs, const double *p, double *S, double
 /* S and J finite at every state of the battery, with its own parameters */
 static void check_finite(battery *b)
 {
-    const int ns = b->ns;
-    char msg[600];
     double c[NS], g[NS], S[NS], dC[NS2], dG[NS2];
     int bad = -1;
     for (size_t s = 0; s < NSTATES && bad < 0; s++) {
         get_state(b, s, c, g);
         eval1(b, s, c, g, S, dC, dG);
-        for (int a = 0; a < ns; a++)
-            if (!isfinite(S[a]))
-                bad = (int)s;
-        for (int e = 0; e < ns * ns; e++)
-            if (!isfinite(dC[e]) || !isfinite(dG[e]))
+        for (int a = 0; a < b->ns * b->ns; a++)
+            if ((a < b->ns && !isfinite(S[a])) || !isfinite(dC[a]) || !isfinite(dG[a]))
                 bad = (int)s;
     }
-    if (bad >= 0) {
-        char st[512];
+    char msg[600], st[512] = "";
+    if (bad >= 0)
         rdsph_cf_fmt_state(b, (size_t)bad, st, sizeof st);
-        snprintf(msg, sizeof msg, "non-finite source or Jacobian at state %d: %s", bad, st);
-        rdsph_cf_report(b, "finite", 0, msg);
-    } else {
-        snprintf(msg, sizeof msg, "S and J finite at %d states", NSTATES);
-        rdsph_cf_report(b, "finite", 1, msg);
-    }
+    snprintf(msg, sizeof msg,
+             bad >= 0 ? "non-finite source or Jacobian at state %d: %s"
+                      : "S and J finite at %d states%s",
+             bad >= 0 ? bad : NSTATES, st);
+    rdsph_cf_report(b, "finite", bad < 0, msg);
 }
 
 static void check_finite_and_blocks(battery *b)
