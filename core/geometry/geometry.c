@@ -44,109 +44,101 @@ static double kth_smallest(double *a, long n, long k)
     return a[k];
 }
 
-int rdsph_porous_generate(int gen, double porosity, double feature, unsigned long seed, int dim,
-                          const int *n, double dx, unsigned char *label)
+static void porous_blobs(gsl_rng *rng, double feature, int dim, const int *n, double dx,
+                         const double *L, double vol, double *f)
+{
+    /* sum of Gaussian blobs of random sign: a smooth random field whose
+     * correlation length is the feature size */
+    double sig = 0.5 * feature;
+    size_t nb = (size_t)(4.0 * vol / pow(feature, dim)) + 8;
+    int reach = (int)ceil(3 * sig / dx);
+    for (size_t b = 0; b < nb; b++) {
+        double c[3] = {0, 0, 0};
+        for (int d = 0; d < dim; d++)
+            c[d] = gsl_rng_uniform(rng) * L[d];
+        double amp = gsl_rng_uniform(rng) < 0.5 ? -1.0 : 1.0;
+        int lo[3], hi[3];
+        for (int d = 0; d < 3; d++) {
+            if (d >= dim) {
+                lo[d] = 0, hi[d] = 0;
+                continue;
+            }
+            int ci = (int)floor(c[d] / dx);
+            lo[d] = ci - reach, hi[d] = ci + reach;
+        }
+        for (int z = lo[2]; z <= hi[2]; z++)
+            for (int y = lo[1]; y <= hi[1]; y++)
+                for (int x = lo[0]; x <= hi[0]; x++) {
+                    int xi[3] = {x, y, z};
+                    double r2 = 0;
+                    int in = 1;
+                    for (int d = 0; d < dim; d++) {
+                        if (xi[d] < 0 || xi[d] >= n[d])
+                            in = 0;
+                        double dd = (xi[d] + 0.5) * dx - c[d];
+                        r2 += dd * dd;
+                    }
+                    if (!in)
+                        continue; /* no wrap: sides are symmetry planes */
+                    size_t i = ((size_t)z * (size_t)n[1] + (size_t)y) * (size_t)n[0] + (size_t)x;
+                    f[i] += amp * exp(-0.5 * r2 / (sig * sig));
+                }
+    }
+}
+
+static void porous_spheres(gsl_rng *rng, double porosity, double feature, int dim, const int *n,
+                           double dx, const double *L, double vol, double *f)
 {
     const size_t N = (size_t)n[0] * (size_t)n[1] * (size_t)(dim == 3 ? n[2] : 1);
-    const int nz = dim == 3 ? n[2] : 1;
-    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
-    double *f = calloc(N, sizeof *f);
-    if (!rng || !f) {
-        gsl_rng_free(rng);
-        free(f);
-        return -1;
-    }
-    gsl_rng_set(rng, seed);
-    double L[3] = {n[0] * dx, n[1] * dx, nz * dx};
-    double vol = L[0] * L[1] * (dim == 3 ? L[2] : 1);
-    double rad = 0.5 * feature;
-    int rc = 0;
-    if (gen == RDSPH_POROUS_BLOBS) {
-        /* sum of Gaussian blobs of random sign: a smooth random field whose
-         * correlation length is the feature size */
-        double sig = 0.5 * feature;
-        size_t nb = (size_t)(4.0 * vol / pow(feature, dim)) + 8;
-        int reach = (int)ceil(3 * sig / dx);
-        for (size_t b = 0; b < nb; b++) {
-            double c[3] = {0, 0, 0};
-            for (int d = 0; d < dim; d++)
-                c[d] = gsl_rng_uniform(rng) * L[d];
-            double amp = gsl_rng_uniform(rng) < 0.5 ? -1.0 : 1.0;
-            int lo[3], hi[3];
-            for (int d = 0; d < 3; d++) {
-                if (d >= dim) {
-                    lo[d] = 0, hi[d] = 0;
-                    continue;
+    const double rad = 0.5 * feature;
+    /* overlapping spheres: distance to the nearest sphere surface, a
+     * field whose level set 0 is the union; spheres are added until the
+     * union covers the solid fraction, then thresholded at the quantile */
+    for (size_t i = 0; i < N; i++)
+        f[i] = HUGE_VAL;
+    double solid = 1 - porosity;
+    size_t covered = 0;
+    size_t maxs = (size_t)(50.0 * vol / pow(rad, dim)) + 16;
+    int reach = (int)ceil(rad / dx) + 1;
+    for (size_t s = 0; s < maxs && (double)covered < solid * (double)N; s++) {
+        double c[3] = {0, 0, 0};
+        for (int d = 0; d < dim; d++)
+            c[d] = gsl_rng_uniform(rng) * L[d];
+        int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
+        for (int d = 0; d < dim; d++) {
+            int ci = (int)floor(c[d] / dx);
+            lo[d] = ci - reach < 0 ? 0 : ci - reach;
+            hi[d] = ci + reach >= n[d] ? n[d] - 1 : ci + reach;
+        }
+        for (int z = lo[2]; z <= hi[2]; z++)
+            for (int y = lo[1]; y <= hi[1]; y++)
+                for (int x = lo[0]; x <= hi[0]; x++) {
+                    int xi[3] = {x, y, z};
+                    double r2 = 0;
+                    for (int d = 0; d < dim; d++) {
+                        double dd = (xi[d] + 0.5) * dx - c[d];
+                        r2 += dd * dd;
+                    }
+                    size_t i = ((size_t)z * (size_t)n[1] + (size_t)y) * (size_t)n[0] + (size_t)x;
+                    double v = sqrt(r2) - rad;
+                    if (v <= 0 && f[i] > 0)
+                        covered++;
+                    if (v < f[i])
+                        f[i] = v;
                 }
-                int ci = (int)floor(c[d] / dx);
-                lo[d] = ci - reach, hi[d] = ci + reach;
-            }
-            for (int z = lo[2]; z <= hi[2]; z++)
-                for (int y = lo[1]; y <= hi[1]; y++)
-                    for (int x = lo[0]; x <= hi[0]; x++) {
-                        int xi[3] = {x, y, z};
-                        double r2 = 0;
-                        int in = 1;
-                        for (int d = 0; d < dim; d++) {
-                            if (xi[d] < 0 || xi[d] >= n[d])
-                                in = 0;
-                            double dd = (xi[d] + 0.5) * dx - c[d];
-                            r2 += dd * dd;
-                        }
-                        if (!in)
-                            continue; /* no wrap: sides are symmetry planes */
-                        size_t i =
-                            ((size_t)z * (size_t)n[1] + (size_t)y) * (size_t)n[0] + (size_t)x;
-                        f[i] += amp * exp(-0.5 * r2 / (sig * sig));
-                    }
-        }
-    } else {
-        /* overlapping spheres: distance to the nearest sphere surface, a
-         * field whose level set 0 is the union; spheres are added until the
-         * union covers the solid fraction, then thresholded at the quantile */
-        for (size_t i = 0; i < N; i++)
-            f[i] = HUGE_VAL;
-        double solid = 1 - porosity;
-        size_t covered = 0;
-        size_t maxs = (size_t)(50.0 * vol / pow(rad, dim)) + 16;
-        int reach = (int)ceil(rad / dx) + 1;
-        for (size_t s = 0; s < maxs && (double)covered < solid * (double)N; s++) {
-            double c[3] = {0, 0, 0};
-            for (int d = 0; d < dim; d++)
-                c[d] = gsl_rng_uniform(rng) * L[d];
-            int lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-            for (int d = 0; d < dim; d++) {
-                int ci = (int)floor(c[d] / dx);
-                lo[d] = ci - reach < 0 ? 0 : ci - reach;
-                hi[d] = ci + reach >= n[d] ? n[d] - 1 : ci + reach;
-            }
-            for (int z = lo[2]; z <= hi[2]; z++)
-                for (int y = lo[1]; y <= hi[1]; y++)
-                    for (int x = lo[0]; x <= hi[0]; x++) {
-                        int xi[3] = {x, y, z};
-                        double r2 = 0;
-                        for (int d = 0; d < dim; d++) {
-                            double dd = (xi[d] + 0.5) * dx - c[d];
-                            r2 += dd * dd;
-                        }
-                        size_t i =
-                            ((size_t)z * (size_t)n[1] + (size_t)y) * (size_t)n[0] + (size_t)x;
-                        double v = sqrt(r2) - rad;
-                        if (v <= 0 && f[i] > 0)
-                            covered++;
-                        if (v < f[i])
-                            f[i] = v;
-                    }
-        }
-        for (size_t i = 0; i < N; i++)
-            f[i] = -f[i]; /* larger = more solid, as for blobs */
     }
-    /* threshold: the (1 - porosity) largest values are solid */
+    for (size_t i = 0; i < N; i++)
+        f[i] = -f[i]; /* larger = more solid, as for blobs */
+}
+
+/* the (1 - porosity) N largest values of f are solid (1), the rest pore
+ * (0), ties at the threshold counted so the fraction is exact; -1 if out of
+ * memory */
+static int porous_threshold(const double *f, size_t N, double porosity, unsigned char *label)
+{
     double *sorted = malloc(N * sizeof *sorted);
-    if (!sorted) {
-        rc = -1;
-        goto done;
-    }
+    if (!sorted)
+        return -1;
     memcpy(sorted, f, N * sizeof *sorted);
     size_t npore = (size_t)llround(porosity * (double)N);
     if (npore >= N)
@@ -167,7 +159,31 @@ int rdsph_porous_generate(int gen, double porosity, double feature, unsigned lon
             label[i] = 1;
     }
     free(sorted);
-done:
+    return 0;
+}
+
+int rdsph_porous_generate(int gen, double porosity, double feature, unsigned long seed, int dim,
+                          const int *n, double dx, unsigned char *label)
+{
+    const size_t N = (size_t)n[0] * (size_t)n[1] * (size_t)(dim == 3 ? n[2] : 1);
+    const int nz = dim == 3 ? n[2] : 1;
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    double *f = calloc(N, sizeof *f);
+    if (!rng || !f) {
+        gsl_rng_free(rng);
+        free(f);
+        return -1;
+    }
+    gsl_rng_set(rng, seed);
+    double L[3] = {n[0] * dx, n[1] * dx, nz * dx};
+    double vol = L[0] * L[1] * (dim == 3 ? L[2] : 1);
+    int rc = 0;
+    if (gen == RDSPH_POROUS_BLOBS)
+        porous_blobs(rng, feature, dim, n, dx, L, vol, f);
+    else
+        porous_spheres(rng, porosity, feature, dim, n, dx, L, vol, f);
+    if (porous_threshold(f, N, porosity, label))
+        rc = -1;
     free(f);
     gsl_rng_free(rng);
     return rc;
