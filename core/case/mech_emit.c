@@ -206,21 +206,10 @@ static void emit_body(const rdsph_mech *m, FILE *f, const rdsph_sym_tape *t, int
     fprintf(f, "    }\n    return 0;\n}\n\n");
 }
 
-int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
+/* the slots', parameters', coupling and conservation laws' tables */
+static void emit_tables(const rdsph_mech *m, FILE *f)
 {
     const int ns = m->nsp, bulk = m->kind == RDSPH_MODEL_BULK;
-    fprintf(f, "/* %s.c — written by `rdsph new-plugin --from %s` from its mechanism:\n", name,
-            m->where);
-    for (int j = 0; j < m->nrx; j++)
-        fprintf(f, " *   %s\n", m->rx[j].equation);
-    fprintf(f, " * The rates and the exact Jacobian are the mechanism's operations in the "
-               "mechanism's\n"
-               " * order (rdsph's symbolic differentiation), so this plugin computes bitwise what "
-               "the\n"
-               " * mechanism computes; contraction into fused multiply-adds is off for that. */\n"
-               "#if defined(__clang__)\n#pragma STDC FP_CONTRACT OFF\n"
-               "#elif defined(__GNUC__)\n#pragma GCC optimize(\"fp-contract=off\")\n#endif\n"
-               "#include <math.h>\n#include <stddef.h>\n#include <rdsph/model.h>\n\n");
     fprintf(f, "static const rdsph_model_slot slots[] = {\n");
     for (int a = 0; a < ns; a++) {
         fprintf(f, "    {");
@@ -284,28 +273,13 @@ int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
             fprintf(f, "};\n");
         }
     }
-    fprintf(f, "\n");
-    if (m->v1) {
-        fprintf(f, "static int source(const double *p, size_t n, const double *C, const double "
-                   "*G, double *S)\n{\n    (void)C, (void)G;\n");
-        emit_body(m, f, m->tr, 0);
-        fprintf(f, "static int jacobian(const double *p, size_t n, const double *C, const "
-                   "double *G, double *dSdC,\n                    double *dSdG)\n{\n"
-                   "    (void)C, (void)G, (void)dSdC, (void)dSdG;\n");
-        emit_body(m, f, m->tj, 1);
-    } else {
-        fprintf(f, "static int rates(const double *p, const rdsph_model_env *env, size_t n, "
-                   "const double *C,\n                 const double *G, double *J, double *R)\n"
-                   "{\n    (void)env, (void)C, (void)G, (void)J, (void)R;\n");
-        emit_body(m, f, m->tr, 0);
-        fprintf(f, "static int rates_jacobian(const double *p, const rdsph_model_env *env, "
-                   "size_t n, const double *C,\n                          const double *G, double "
-                   "*dJdC, double *dJdG, double *dRdC,\n                          double *dRdG)\n"
-                   "{\n    (void)env, (void)C, (void)G, (void)dJdC, (void)dJdG, (void)dRdC, "
-                   "(void)dRdG;\n");
-        emit_body(m, f, m->tj, 1);
-    }
-    /* the state domain the battery draws from: full coverage at most */
+}
+
+/* the state domain the battery draws from and the model's descriptor */
+static void emit_descriptor(const rdsph_mech *m, const char *name, FILE *f)
+{
+    const int ns = m->nsp, bulk = m->kind == RDSPH_MODEL_BULK;
+    /* full coverage at most */
     int nsurf = 0;
     for (int a = 0; a < ns; a++)
         nsurf += m->sp[a].surf;
@@ -345,6 +319,45 @@ int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
                     m->inputs == (RDSPH_INPUT_TIME | RDSPH_INPUT_POSITION) ? " | " : "",
                     m->inputs & RDSPH_INPUT_POSITION ? "RDSPH_INPUT_POSITION" : "");
     }
+}
+
+int rdsph_mech_emit_c(const rdsph_mech *m, const char *name, FILE *f)
+{
+    fprintf(f, "/* %s.c — written by `rdsph new-plugin --from %s` from its mechanism:\n", name,
+            m->where);
+    for (int j = 0; j < m->nrx; j++)
+        fprintf(f, " *   %s\n", m->rx[j].equation);
+    fprintf(f, " * The rates and the exact Jacobian are the mechanism's operations in the "
+               "mechanism's\n"
+               " * order (rdsph's symbolic differentiation), so this plugin computes bitwise what "
+               "the\n"
+               " * mechanism computes; contraction into fused multiply-adds is off for that. */\n"
+               "#if defined(__clang__)\n#pragma STDC FP_CONTRACT OFF\n"
+               "#elif defined(__GNUC__)\n#pragma GCC optimize(\"fp-contract=off\")\n#endif\n"
+               "#include <math.h>\n#include <stddef.h>\n#include <rdsph/model.h>\n\n");
+    emit_tables(m, f);
+    fprintf(f, "\n");
+    if (m->v1) {
+        fprintf(f, "static int source(const double *p, size_t n, const double *C, const double "
+                   "*G, double *S)\n{\n    (void)C, (void)G;\n");
+        emit_body(m, f, m->tr, 0);
+        fprintf(f, "static int jacobian(const double *p, size_t n, const double *C, const "
+                   "double *G, double *dSdC,\n                    double *dSdG)\n{\n"
+                   "    (void)C, (void)G, (void)dSdC, (void)dSdG;\n");
+        emit_body(m, f, m->tj, 1);
+    } else {
+        fprintf(f, "static int rates(const double *p, const rdsph_model_env *env, size_t n, "
+                   "const double *C,\n                 const double *G, double *J, double *R)\n"
+                   "{\n    (void)env, (void)C, (void)G, (void)J, (void)R;\n");
+        emit_body(m, f, m->tr, 0);
+        fprintf(f, "static int rates_jacobian(const double *p, const rdsph_model_env *env, "
+                   "size_t n, const double *C,\n                          const double *G, double "
+                   "*dJdC, double *dJdG, double *dRdC,\n                          double *dRdG)\n"
+                   "{\n    (void)env, (void)C, (void)G, (void)dJdC, (void)dJdG, (void)dRdC, "
+                   "(void)dRdG;\n");
+        emit_body(m, f, m->tj, 1);
+    }
+    emit_descriptor(m, name, f);
     fprintf(f, "};\n\nRDSPH_MODEL_EXPORT(model)\n");
     return ferror(f) ? -1 : 0;
 }
