@@ -32,6 +32,81 @@ int rdsph_case_shape_list(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shap
     return 0;
 }
 
+/* a sphere's, a shell's or a cylinder's keys (their names added to
+ * allowed) */
+static int parse_round(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *s, const char *kind,
+                       const char **allowed, int *na)
+{
+    const int dim = c->dim;
+    rdsph_node *v;
+    allowed[(*na)++] = "center";
+    if ((v = rdsph_node_get(n, "center")))
+        TRY(rdsph_vec(e, v, "'center'", dim, s->c));
+    if (s->kind == RDSPH_SHAPE_SHELL) {
+        allowed[(*na)++] = "inner", allowed[(*na)++] = "outer";
+        v = rdsph_node_get(n, "inner");
+        if (!v)
+            return rdsph_at(e, n, "%s needs 'inner' (radius)", kind);
+        TRY(rdsph_num(e, v, "'inner' radius", 0, HUGE_VAL, 0, &s->r0));
+        v = rdsph_node_get(n, "outer");
+        if (!v)
+            return rdsph_at(e, n, "%s needs 'outer' (radius)", kind);
+        TRY(rdsph_num(e, v, "'outer' radius", s->r0, HUGE_VAL, 1, &s->r1));
+    } else {
+        allowed[(*na)++] = "radius";
+        v = rdsph_node_get(n, "radius");
+        if (!v)
+            return rdsph_at(e, n, "%s needs 'radius'", kind);
+        TRY(rdsph_num(e, v, "'radius'", 0, HUGE_VAL, 1, &s->r0));
+    }
+    if (s->kind == RDSPH_SHAPE_CYLINDER) {
+        static const char *const axes[] = {"x", "y", "z"};
+        allowed[(*na)++] = "axis";
+        s->axis = 2;
+        if ((v = rdsph_node_get(n, "axis")))
+            TRY(rdsph_choice(e, v, "cylinder 'axis'", axes, 3, &s->axis));
+    }
+    return 0;
+}
+
+/* a generated porous structure's keys (their names added to allowed) */
+static int parse_porous(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *s,
+                        const char **allowed, int *na)
+{
+    rdsph_node *v;
+    static const char *const gens[] = {"blobs", "spheres"};
+    allowed[(*na)++] = "generator", allowed[(*na)++] = "porosity";
+    allowed[(*na)++] = "feature_size", allowed[(*na)++] = "seed";
+    v = rdsph_node_get(n, "generator");
+    if (!v)
+        return rdsph_at(e, n, "porous needs 'generator' (blobs or spheres)");
+    TRY(rdsph_choice(e, v, "porous 'generator'", gens, 2, &s->gen));
+    v = rdsph_node_get(n, "porosity");
+    if (!v)
+        return rdsph_at(e, n, "porous needs 'porosity' (pore volume fraction in (0, 1))");
+    TRY(rdsph_num(e, v, "'porosity'", 0, 1, 1, &s->porosity));
+    if (s->porosity >= 1)
+        return rdsph_at(e, v, "'porosity' must be below 1, got %s", v->value);
+    v = rdsph_node_get(n, "feature_size");
+    if (!v)
+        return rdsph_at(e, n, "porous needs 'feature_size' (length)");
+    TRY(rdsph_num(e, v, "'feature_size'", 0, HUGE_VAL, 1, &s->feature));
+    /* resolvable on the lattice and no larger than a few domains */
+    double ext = 0;
+    for (int d = 0; d < c->dim; d++)
+        ext = fmax(ext, c->hi[d] - c->lo[d]);
+    if (s->feature < 0.5 * c->dx || s->feature > 4 * ext)
+        return rdsph_at(e, v,
+                        "'feature_size' = %s is outside [%g, %g]: from half the particle "
+                        "spacing dx = %g to 4 times the domain's largest side %g",
+                        v->value, 0.5 * c->dx, 4 * ext, c->dx, ext);
+    long seed = 1;
+    if ((v = rdsph_node_get(n, "seed")))
+        TRY(rdsph_int(e, v, "'seed'", 0, 2147483647L, &seed));
+    s->seed = (unsigned long)seed;
+    return 0;
+}
+
 int rdsph_case_parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shape *s,
                            const char *extra_key)
 {
@@ -81,33 +156,7 @@ int rdsph_case_parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_sha
     case RDSPH_SHAPE_SPHERE:
     case RDSPH_SHAPE_SHELL:
     case RDSPH_SHAPE_CYLINDER:
-        allowed[na++] = "center";
-        if ((v = rdsph_node_get(n, "center")))
-            TRY(rdsph_vec(e, v, "'center'", dim, s->c));
-        if (s->kind == RDSPH_SHAPE_SHELL) {
-            allowed[na++] = "inner", allowed[na++] = "outer";
-            v = rdsph_node_get(n, "inner");
-            if (!v)
-                return rdsph_at(e, n, "%s needs 'inner' (radius)", kind);
-            TRY(rdsph_num(e, v, "'inner' radius", 0, HUGE_VAL, 0, &s->r0));
-            v = rdsph_node_get(n, "outer");
-            if (!v)
-                return rdsph_at(e, n, "%s needs 'outer' (radius)", kind);
-            TRY(rdsph_num(e, v, "'outer' radius", s->r0, HUGE_VAL, 1, &s->r1));
-        } else {
-            allowed[na++] = "radius";
-            v = rdsph_node_get(n, "radius");
-            if (!v)
-                return rdsph_at(e, n, "%s needs 'radius'", kind);
-            TRY(rdsph_num(e, v, "'radius'", 0, HUGE_VAL, 1, &s->r0));
-        }
-        if (s->kind == RDSPH_SHAPE_CYLINDER) {
-            static const char *const axes[] = {"x", "y", "z"};
-            allowed[na++] = "axis";
-            s->axis = 2;
-            if ((v = rdsph_node_get(n, "axis")))
-                TRY(rdsph_choice(e, v, "cylinder 'axis'", axes, 3, &s->axis));
-        }
+        TRY(parse_round(c, e, n, s, kind, allowed, &na));
         break;
     case RDSPH_SHAPE_HALFSPACE: {
         allowed[na++] = "point", allowed[na++] = "normal";
@@ -139,39 +188,9 @@ int rdsph_case_parse_shape(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_sha
         TRY(rdsph_keys_allowed(e, n, "an image shape", allowed, na));
         TRY(rdsph_image_load(s, n, dim, c->file, e));
         break;
-    case RDSPH_SHAPE_POROUS: {
-        static const char *const gens[] = {"blobs", "spheres"};
-        allowed[na++] = "generator", allowed[na++] = "porosity";
-        allowed[na++] = "feature_size", allowed[na++] = "seed";
-        v = rdsph_node_get(n, "generator");
-        if (!v)
-            return rdsph_at(e, n, "porous needs 'generator' (blobs or spheres)");
-        TRY(rdsph_choice(e, v, "porous 'generator'", gens, 2, &s->gen));
-        v = rdsph_node_get(n, "porosity");
-        if (!v)
-            return rdsph_at(e, n, "porous needs 'porosity' (pore volume fraction in (0, 1))");
-        TRY(rdsph_num(e, v, "'porosity'", 0, 1, 1, &s->porosity));
-        if (s->porosity >= 1)
-            return rdsph_at(e, v, "'porosity' must be below 1, got %s", v->value);
-        v = rdsph_node_get(n, "feature_size");
-        if (!v)
-            return rdsph_at(e, n, "porous needs 'feature_size' (length)");
-        TRY(rdsph_num(e, v, "'feature_size'", 0, HUGE_VAL, 1, &s->feature));
-        /* resolvable on the lattice and no larger than a few domains */
-        double ext = 0;
-        for (int d = 0; d < c->dim; d++)
-            ext = fmax(ext, c->hi[d] - c->lo[d]);
-        if (s->feature < 0.5 * c->dx || s->feature > 4 * ext)
-            return rdsph_at(e, v,
-                            "'feature_size' = %s is outside [%g, %g]: from half the particle "
-                            "spacing dx = %g to 4 times the domain's largest side %g",
-                            v->value, 0.5 * c->dx, 4 * ext, c->dx, ext);
-        long seed = 1;
-        if ((v = rdsph_node_get(n, "seed")))
-            TRY(rdsph_int(e, v, "'seed'", 0, 2147483647L, &seed));
-        s->seed = (unsigned long)seed;
+    case RDSPH_SHAPE_POROUS:
+        TRY(parse_porous(c, e, n, s, allowed, &na));
         break;
-    }
     }
     if ((v = rdsph_node_get(n, "invert")))
         TRY(rdsph_bool(e, v, "'invert'", &s->invert));
