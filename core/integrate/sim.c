@@ -102,6 +102,106 @@ static int plan_and_fields(rdsph_sim *s, rdsph_err *err)
     return rc;
 }
 
+/* dt from the plan's stable limits (or time.dt checked against them);
+ * explicit exchange that limits is refused or switched to implicit
+ * (time.allow_switch). */
+static int dt_from_limits(rdsph_sim *s, rdsph_err *err)
+{
+    const rdsph_case *c = s->c;
+    int rc;
+    dt_limits(s);
+    double lim = fmin(s->dt_bulk, s->dt_surf);
+    s->dt_limit = s->dt_bulk <= s->dt_surf ? "bulk diffusion" : "surface diffusion";
+    if (s->dt_exch < lim) {
+        /* explicit exchange is what limits: refuse, or switch if allowed */
+        if (c->allow_switch) {
+            fprintf(stderr,
+                    "rdsph: note: explicit exchange needs dt < %.3g (stiffness estimate), "
+                    "diffusion allows %.3g: switching to implicit exchange "
+                    "(time.allow_switch)\n",
+                    s->dt_exch, lim);
+            s->sc.implicit = 1;
+            rdsph_plan_free(&s->plan);
+            memset(s->sc.band, 0, sizeof s->sc.band);
+            if ((rc = plan_and_fields(s, err)))
+                return rc;
+            s->dt_exch = HUGE_VAL;
+        } else if (c->dt_auto || c->dt > s->dt_exch) {
+            const rdsph_pos *at = c->exchange_at.file[0] ? &c->exchange_at : &c->time_at;
+            return rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
+                                "the explicit interface exchange is stiff: it is "
+                                "stable only for dt < %.3g (Jacobian estimate) while diffusion "
+                                "allows %.3g; set time.exchange: implicit (the default), or "
+                                "time.dt below %.3g, or time.allow_switch: true",
+                                s->dt_exch, lim, s->dt_exch);
+        }
+        if (s->dt_exch < lim)
+            lim = s->dt_exch, s->dt_limit = "explicit exchange";
+    }
+    if (c->dt_auto) {
+        s->dt = isfinite(lim) ? c->safety * lim : c->t_end / 100;
+        if (!isfinite(lim))
+            s->dt_limit = "end time / 100 (no stability limit)";
+    } else {
+        if (c->dt > lim)
+            return rdsph_err_at(err, RDSPH_EINPUT, c->dt_at.file, c->dt_at.line, c->dt_at.col,
+                                "time.dt = %g exceeds the stable limit %.4g of %s: "
+                                "reduce dt below %.4g or use dt: auto",
+                                c->dt, lim, s->dt_limit, lim);
+        s->dt = c->dt;
+        s->dt_limit = "given";
+    }
+    if (s->dt > c->t_end)
+        s->dt = c->t_end;
+    return 0;
+}
+
+/* dt shortened for the exchange's accuracy (time.tolerance), and surface
+ * diffusion's multirate factor and stages. */
+static void dt_accuracy_multirate(rdsph_sim *s)
+{
+    const rdsph_case *c = s->c;
+    /* accuracy (accuracy.c): where bulk diffusion does not limit dt (no
+     * bulk diffusion in the plan: a well-mixed or a held bulk; dt is then
+     * end/100 or surface diffusion's limit, which says nothing of the
+     * chemistry), or when the case gives time.tolerance, dt keeps the
+     * exchange's error at the end within it; otherwise the plan says when
+     * the estimated error exceeds it */
+    s->exch_error = NAN;
+    if (c->dt_auto && c->tolerance > 0) {
+        const int p = s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
+        const double h = rdsph_sim_dt_accuracy(s, s->dt, c->tolerance);
+        if (h < s->dt && (!isfinite(s->dt_bulk) || c->tolerance_given)) {
+            snprintf(s->dt_limit_buf, sizeof s->dt_limit_buf,
+                     "the exchange's accuracy: time.tolerance %g on Gamma at t = %g; %s allows "
+                     "%.4g",
+                     c->tolerance, c->t_end, s->dt_limit, s->dt);
+            s->dt_limit = s->dt_limit_buf;
+            s->dt = h;
+        } else if (h < s->dt)
+            s->exch_error = c->tolerance * pow(s->dt / h, p);
+    }
+    /* Multirate: surface diffusion at its own stable step, m base steps,
+     * when the base step is far below it (bulk diffusion limits). */
+    s->multirate = 1, s->sd_stages = 1;
+    if (c->multirate && isfinite(s->dt_surf) && s->dt_surf * c->safety > 2 * s->dt) {
+        const double m = floor(c->safety * s->dt_surf / s->dt);
+        s->multirate = m > 1e6 ? 1000000 : (int)m, s->sd_stages = 2;
+        /* where the window is short (the two limits are close), RKL2's
+         * longer stability interval lets it reach time.multirate_window base
+         * steps: the fewest rates per step, s/m, over s = 3..10 stages,
+         * against Heun's 2/m (docs/method.md) */
+        const double win = c->mr_window;
+        for (int st = 3; st <= 10 && s->multirate < win; st++) {
+            double ms = floor(c->safety * rdsph_rkl2_reach(st) * s->dt_surf / s->dt);
+            ms = ms > win ? win : ms;
+            if ((double)st / ms < (double)s->sd_stages / s->multirate)
+                s->multirate = (int)ms, s->sd_stages = st;
+        }
+        rdsph_plan_multirate(&s->plan, s->multirate, s->sd_stages);
+    }
+}
+
 static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *shared,
                     rdsph_par *par, rdsph_err *err)
 {
@@ -157,89 +257,9 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     for (int i = 0; i < s->plan.n; i++)
         if (s->plan.e[i].type->frame)
             s->plan.e[i].type->apply(s->plan.e[i].state, &s->ctx, 0, &s->fail);
-    dt_limits(s);
-    double lim = fmin(s->dt_bulk, s->dt_surf);
-    s->dt_limit = s->dt_bulk <= s->dt_surf ? "bulk diffusion" : "surface diffusion";
-    if (s->dt_exch < lim) {
-        /* explicit exchange is what limits: refuse, or switch if allowed */
-        if (c->allow_switch) {
-            fprintf(stderr,
-                    "rdsph: note: explicit exchange needs dt < %.3g (stiffness estimate), "
-                    "diffusion allows %.3g: switching to implicit exchange "
-                    "(time.allow_switch)\n",
-                    s->dt_exch, lim);
-            s->sc.implicit = 1;
-            rdsph_plan_free(&s->plan);
-            memset(s->sc.band, 0, sizeof s->sc.band);
-            if ((rc = plan_and_fields(s, err)))
-                return rc;
-            s->dt_exch = HUGE_VAL;
-        } else if (c->dt_auto || c->dt > s->dt_exch) {
-            const rdsph_pos *at = c->exchange_at.file[0] ? &c->exchange_at : &c->time_at;
-            return rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
-                                "the explicit interface exchange is stiff: it is "
-                                "stable only for dt < %.3g (Jacobian estimate) while diffusion "
-                                "allows %.3g; set time.exchange: implicit (the default), or "
-                                "time.dt below %.3g, or time.allow_switch: true",
-                                s->dt_exch, lim, s->dt_exch);
-        }
-        if (s->dt_exch < lim)
-            lim = s->dt_exch, s->dt_limit = "explicit exchange";
-    }
-    if (c->dt_auto) {
-        s->dt = isfinite(lim) ? c->safety * lim : c->t_end / 100;
-        if (!isfinite(lim))
-            s->dt_limit = "end time / 100 (no stability limit)";
-    } else {
-        if (c->dt > lim)
-            return rdsph_err_at(err, RDSPH_EINPUT, c->dt_at.file, c->dt_at.line, c->dt_at.col,
-                                "time.dt = %g exceeds the stable limit %.4g of %s: "
-                                "reduce dt below %.4g or use dt: auto",
-                                c->dt, lim, s->dt_limit, lim);
-        s->dt = c->dt;
-        s->dt_limit = "given";
-    }
-    if (s->dt > c->t_end)
-        s->dt = c->t_end;
-    /* accuracy (accuracy.c): where bulk diffusion does not limit dt (no
-     * bulk diffusion in the plan: a well-mixed or a held bulk; dt is then
-     * end/100 or surface diffusion's limit, which says nothing of the
-     * chemistry), or when the case gives time.tolerance, dt keeps the
-     * exchange's error at the end within it; otherwise the plan says when
-     * the estimated error exceeds it */
-    s->exch_error = NAN;
-    if (c->dt_auto && c->tolerance > 0) {
-        const int p = s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
-        const double h = rdsph_sim_dt_accuracy(s, s->dt, c->tolerance);
-        if (h < s->dt && (!isfinite(s->dt_bulk) || c->tolerance_given)) {
-            snprintf(s->dt_limit_buf, sizeof s->dt_limit_buf,
-                     "the exchange's accuracy: time.tolerance %g on Gamma at t = %g; %s allows "
-                     "%.4g",
-                     c->tolerance, c->t_end, s->dt_limit, s->dt);
-            s->dt_limit = s->dt_limit_buf;
-            s->dt = h;
-        } else if (h < s->dt)
-            s->exch_error = c->tolerance * pow(s->dt / h, p);
-    }
-    /* Multirate: surface diffusion at its own stable step, m base steps,
-     * when the base step is far below it (bulk diffusion limits). */
-    s->multirate = 1, s->sd_stages = 1;
-    if (c->multirate && isfinite(s->dt_surf) && s->dt_surf * c->safety > 2 * s->dt) {
-        const double m = floor(c->safety * s->dt_surf / s->dt);
-        s->multirate = m > 1e6 ? 1000000 : (int)m, s->sd_stages = 2;
-        /* where the window is short (the two limits are close), RKL2's
-         * longer stability interval lets it reach time.multirate_window base
-         * steps: the fewest rates per step, s/m, over s = 3..10 stages,
-         * against Heun's 2/m (docs/method.md) */
-        const double win = c->mr_window;
-        for (int st = 3; st <= 10 && s->multirate < win; st++) {
-            double ms = floor(c->safety * rdsph_rkl2_reach(st) * s->dt_surf / s->dt);
-            ms = ms > win ? win : ms;
-            if ((double)st / ms < (double)s->sd_stages / s->multirate)
-                s->multirate = (int)ms, s->sd_stages = st;
-        }
-        rdsph_plan_multirate(&s->plan, s->multirate, s->sd_stages);
-    }
+    if ((rc = dt_from_limits(s, err)))
+        return rc;
+    dt_accuracy_multirate(s);
 
     const double steps = ceil(c->t_end / s->dt - 1e-9);
     /* the value that made it so: a given dt or safety, else the end */
