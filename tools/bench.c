@@ -467,6 +467,57 @@ static void denormals(void)
         rdsph_sim_fini(&s[q]), rdsph_case_fini(&c[q]);
 }
 
+/* the CPU's model name from /proc/cpuinfo, or "unknown" */
+static void cpu_model(char *model, size_t len)
+{
+    FILE *cpu = fopen("/proc/cpuinfo", "r");
+    snprintf(model, len, "unknown");
+    if (!cpu)
+        return;
+    char line[512];
+    while (fgets(line, sizeof line, cpu))
+        if (!strncmp(line, "model name", 10)) {
+            char *p = strchr(line, ':');
+            snprintf(model, len, "%s", p ? p + 2 : line);
+            model[strcspn(model, "\n")] = 0;
+            break;
+        }
+    fclose(cpu);
+}
+
+/* the kernels' summary lines: one and two threads (one, two; the probe's
+ * speed-up alongside each in ps), the whole step (full, fside alongside)
+ * and the probe alone (pr) */
+static void print_rates(const double *one, const double *two, const double *ps, const double *full,
+                        const double *fside, const double *pr, int multirate)
+{
+    const double full1 = full[0], full2 = full[1], pr1 = pr[0], pr2 = pr[1];
+    printf("# bulk diffusion, one core: %.3g particle-steps/s = %.2f x the probe (%.3g); naive "
+           "pair loop %.3g: %.0fx\n",
+           one[0], one[0] / pr1, pr1, one[1], one[0] / one[1]);
+    printf("# surface diffusion %.3g, averaging %.3g, exchange %.3g interface particle-steps/s on "
+           "one core; fast/naive on the cut: %.0fx, %.0fx\n",
+           one[2], one[5], one[8], one[3] / one[4], one[6] / one[7]);
+    printf("# whole step over one multirate cycle (%d steps, surface diffusion once, Heun): %.3g "
+           "particle-steps/s on one core, %.3g on two\n",
+           multirate, full1, full2);
+    printf("# speed-up 1 -> 2 threads: bulk %.2fx, surface diffusion %.2fx, averaging %.2fx, "
+           "exchange %.2fx, full step %.2fx, probe %.2fx\n",
+           two[0] / one[0], two[2] / one[2], two[5] / one[5], two[8] / one[8], full2 / full1,
+           pr2 / pr1);
+    /* the probe scales about 2x on an idle 2-core machine (it reads its
+     * lattice from each core's own cache): below 1.85x alongside an
+     * effect, the host gave the second thread less than a core */
+    const double fps = fside[1] / fside[0];
+    const double lo = fmin(fmin(fmin(ps[0], ps[2]), fmin(ps[5], ps[8])), fps);
+    printf("# the probe alongside each (its speed-up in the same seconds): bulk %.2fx, surface "
+           "diffusion %.2fx, averaging %.2fx, exchange %.2fx, full step %.2fx%s\n",
+           ps[0], ps[2], ps[5], ps[8], fps,
+           lo < 1.85 ? " -- below 1.85x: the host's second core was not idle for this run's "
+                       "two-thread figures"
+                     : "");
+}
+
 int main(int argc, char **argv)
 {
     rdsph_malloc_setup(); /* as the rdsph command runs */
@@ -506,19 +557,8 @@ int main(int argc, char **argv)
         load(&cb, &sb, single, RDSPH_SIM_NAIVE))
         return 1;
     const size_t np = s.sc.L.nint, nb = s.sc.band[0]->nbi, nbs = ss.sc.band[0]->nbi;
-    FILE *cpu = fopen("/proc/cpuinfo", "r");
-    char model[256] = "unknown";
-    if (cpu) {
-        char line[512];
-        while (fgets(line, sizeof line, cpu))
-            if (!strncmp(line, "model name", 10)) {
-                char *p = strchr(line, ':');
-                snprintf(model, sizeof model, "%s", p ? p + 2 : line);
-                model[strcspn(model, "\n")] = 0;
-                break;
-            }
-        fclose(cpu);
-    }
+    char model[256];
+    cpu_model(model, sizeof model);
     printf(
         "# rdsph-bench: %zu particles (%zu in the band); naive surface twins on the %zu-particle "
         "cut (%zu in the band); median of %d repeats\n",
@@ -568,30 +608,7 @@ int main(int argc, char **argv)
     free(pst.C), free(pst.dC);
     const double pr1 = pr[0], pr2 = pr[1];
     printf("probe,1,%.4g,bench\nprobe,2,%.4g,bench\n", pr1, pr2);
-    printf("# bulk diffusion, one core: %.3g particle-steps/s = %.2f x the probe (%.3g); naive "
-           "pair loop %.3g: %.0fx\n",
-           one[0], one[0] / pr1, pr1, one[1], one[0] / one[1]);
-    printf("# surface diffusion %.3g, averaging %.3g, exchange %.3g interface particle-steps/s on "
-           "one core; fast/naive on the cut: %.0fx, %.0fx\n",
-           one[2], one[5], one[8], one[3] / one[4], one[6] / one[7]);
-    printf("# whole step over one multirate cycle (%d steps, surface diffusion once, Heun): %.3g "
-           "particle-steps/s on one core, %.3g on two\n",
-           sm.multirate, full1, full2);
-    printf("# speed-up 1 -> 2 threads: bulk %.2fx, surface diffusion %.2fx, averaging %.2fx, "
-           "exchange %.2fx, full step %.2fx, probe %.2fx\n",
-           two[0] / one[0], two[2] / one[2], two[5] / one[5], two[8] / one[8], full2 / full1,
-           pr2 / pr1);
-    /* the probe scales about 2x on an idle 2-core machine (it reads its
-     * lattice from each core's own cache): below 1.85x alongside an
-     * effect, the host gave the second thread less than a core */
-    const double fps = fside[1] / fside[0];
-    const double lo = fmin(fmin(fmin(ps[0], ps[2]), fmin(ps[5], ps[8])), fps);
-    printf("# the probe alongside each (its speed-up in the same seconds): bulk %.2fx, surface "
-           "diffusion %.2fx, averaging %.2fx, exchange %.2fx, full step %.2fx%s\n",
-           ps[0], ps[2], ps[5], ps[8], fps,
-           lo < 1.85 ? " -- below 1.85x: the host's second core was not idle for this run's "
-                       "two-thread figures"
-                     : "");
+    print_rates(one, two, ps, full, fside, pr, sm.multirate);
     omp_set_num_threads(1);
     double first, last, four, four1;
     output_cost(4000, &first, &last, &four, &four1);
