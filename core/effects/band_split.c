@@ -76,6 +76,44 @@ void rdsph_band_split_cells(const rdsph_lattice *L, rdsph_band_cells *w)
     }
 }
 
+/* The side of an entry q of i's class behind a wall: that of the first
+ * particle of the other class on the segment from i to it (the nearest
+ * other-class entry's where the segment slips between cells), -1 when none */
+static int behind_side(const rdsph_lattice *L, const rdsph_band_cells *w, const uint8_t *cls,
+                       const uint8_t *oth, const uint8_t (*piece)[SW * SW], int n,
+                       const rdsph_band_side *s, int q)
+{
+    const rdsph_stencil *st = &L->st;
+    const int c = SW / 2;
+    int k = -1;
+    for (int t = 1; t < 16 && k < 0; t++) {
+        const int x = (int)lround(t / 16.0 * st->e[q][0] / L->dx) + c,
+                  y = (int)lround(t / 16.0 * st->e[q][1] / L->dx) + c;
+        const int z = L->dim == 3 ? (int)lround(t / 16.0 * st->e[q][2] / L->dx) + c : 0;
+        const int r = z * SW + y;
+        if (oth[r] >> x & 1)
+            for (int p = 0; p < n && k < 0; p++)
+                if (piece[p][r] >> x & 1)
+                    k = p;
+    }
+    if (k < 0) { /* (the segment slips between cells: the nearest entry's side) */
+        double best = HUGE_VAL;
+        for (int p = 0; p < st->n; p++) {
+            if (s->side[p] < 0)
+                continue;
+            const int rp = w->row[p], bp = w->bit[p];
+            if (cls[rp] >> bp & 1)
+                continue;
+            double d2 = 0;
+            for (int d = 0; d < 3; d++)
+                d2 += (st->e[p][d] - st->e[q][d]) * (st->e[p][d] - st->e[q][d]);
+            if (d2 < best)
+                best = d2, k = s->side[p];
+        }
+    }
+    return k;
+}
+
 int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const double *colour,
                      int p0, int p1, size_t i, rdsph_band_side *s)
 {
@@ -153,32 +191,7 @@ int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const do
         const int row = w->row[q], bit = w->bit[q];
         if (!(cls[row] >> bit & 1) || (reach[row] >> bit & 1))
             continue;
-        int k = -1;
-        for (int t = 1; t < 16 && k < 0; t++) {
-            const int x = (int)lround(t / 16.0 * st->e[q][0] / L->dx) + c,
-                      y = (int)lround(t / 16.0 * st->e[q][1] / L->dx) + c;
-            const int z = L->dim == 3 ? (int)lround(t / 16.0 * st->e[q][2] / L->dx) + c : 0;
-            const int r = z * SW + y;
-            if (oth[r] >> x & 1)
-                for (int p = 0; p < n && k < 0; p++)
-                    if (piece[p][r] >> x & 1)
-                        k = p;
-        }
-        if (k < 0) { /* (the segment slips between cells: the nearest entry's side) */
-            double best = HUGE_VAL;
-            for (int p = 0; p < st->n; p++) {
-                if (s->side[p] < 0)
-                    continue;
-                const int rp = w->row[p], bp = w->bit[p];
-                if (cls[rp] >> bp & 1)
-                    continue;
-                double d2 = 0;
-                for (int d = 0; d < 3; d++)
-                    d2 += (st->e[p][d] - st->e[q][d]) * (st->e[p][d] - st->e[q][d]);
-                if (d2 < best)
-                    best = d2, k = s->side[p];
-            }
-        }
+        const int k = behind_side(L, w, cls, oth, (const uint8_t(*)[SW * SW]) piece, n, s, q);
         s->side[q] = (signed char)(k < 0 ? 0 : k);
     }
     for (int q = 0; q < st->n; q++) /* pieces to sides */
