@@ -424,6 +424,52 @@ int rdsph_bulk_curved_on(const bulk *b)
     return b->sc->c->walls_cut == 2 && rdsph_geometry_analytic(&b->sc->geo);
 }
 
+/* What the plan reports (bulk diffusion's describe): over the ranks, the
+ * particles each owns ([a0, a1) of cv_i), their pairs, those clipped at a
+ * bound, the solve's iterations and residual, the factors' range
+ * (collective). */
+static void report(bulk *b, const curved *w, long a0, long a1, long clipped, double fmin_,
+                   double fmax_, int iters, double res)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    /* what the plan reports: over the ranks, the pairs from the particles
+     * each owns */
+    long own = a1 - a0, ownp = 0;
+    for (long p = 0; p < w->np; p++)
+        ownp += w->pa[p] >= a0 && w->pa[p] < a1;
+    double tot[3] = {(double)own, (double)ownp, (double)clipped}, all[3];
+    rdsph_par_sum(L, tot, all, 3);
+    b->cv_stats[6] = all[2];
+    b->cv_stats[0] = all[0], b->cv_stats[1] = all[1], b->cv_stats[2] = iters, b->cv_stats[3] = res;
+    b->cv_stats[4] = -rdsph_par_max(L, -fmin_, NULL),
+    b->cv_stats[5] = rdsph_par_max(L, fmax_, NULL);
+}
+
+/* The stable step's growth factor b->wrow (collective): the largest
+ * eigenvalue grows by at most the perturbation's norm, Gershgorin's bound
+ * on the factors' change (2 sum_j lap |f - f0| / vol), over the
+ * interior's largest, the stencil's symbol (bulk_diffusion.c). */
+static void stable_growth(bulk *b, long a0, long a1)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const rdsph_stencil *st = &L->st;
+    const double best = rdsph_bulk_symbol_max(L);
+    double grow = 0;
+    for (long a = a0; a < a1; a++) { /* this rank's: the ranks' largest below */
+        double d = 0;
+        const long i = b->cv_i[a];
+        for (int k = 0; k < st->n; k++) {
+            const double f = b->cv_f[a * st->n + k];
+            if (f != 0)
+                d += st->lap[k] * fabs(f - rdsph_bulk_parallel_base(b, i, k));
+        }
+        grow = fmax(grow, 2 * d / rdsph_vol(b->vol, i));
+    }
+    /* each term's largest over the ranks (a sum of the ranks' own would
+     * depend on where each largest lies) */
+    b->wrow = rdsph_par_max(L, b->wrow, NULL) + rdsph_par_max(L, grow, NULL) / best;
+}
+
 int rdsph_bulk_curved(bulk *b, unsigned char *mix)
 {
     const rdsph_scene *sc = b->sc;
@@ -514,12 +560,10 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     /* the factors: a row of st.n per particle, both ends of each pair */
     b->cv_n = w.n;
     b->cv_i = w.idx, w.idx = NULL;
-    b->cv_f = malloc(sizeof(double) * (size_t)(b->cv_n * st->n + 1));
+    /* 0: the parallel factor (the pairs' filled below) */
+    b->cv_f = calloc((size_t)(b->cv_n * st->n + 1), sizeof(double));
     if (rdsph_par_any(L, !b->cv_f))
         goto out;
-    for (long a = 0; a < b->cv_n; a++)
-        for (int k = 0; k < st->n; k++)
-            b->cv_f[a * st->n + k] = 0; /* 0: the parallel factor (filled below) */
     double fmin_ = 1, fmax_ = 1;
     long clipped = 0, a0, a1;
     rdsph_par_span(L, b->cv_i, b->cv_n, &a0, &a1);
@@ -537,36 +581,8 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     }
     for (long a = 0; a < b->cv_n; a++)
         mix[b->cv_i[a]] = 1;
-    /* what the plan reports: over the ranks, the pairs from the particles
-     * each owns */
-    long own = a1 - a0, ownp = 0;
-    for (long p = 0; p < w.np; p++)
-        ownp += w.pa[p] >= a0 && w.pa[p] < a1;
-    double tot[3] = {(double)own, (double)ownp, (double)clipped}, all[3];
-    rdsph_par_sum(L, tot, all, 3);
-    b->cv_stats[6] = all[2];
-    b->cv_stats[0] = all[0], b->cv_stats[1] = all[1], b->cv_stats[2] = iters, b->cv_stats[3] = res;
-    b->cv_stats[4] = -rdsph_par_max(L, -fmin_, NULL),
-    b->cv_stats[5] = rdsph_par_max(L, fmax_, NULL);
-    /* the stable step: the largest eigenvalue grows by at most the
-     * perturbation's norm, Gershgorin's bound on the factors' change
-     * (2 sum_j lap |f - f0| / vol), over the interior's largest, the
-     * stencil's symbol (bulk_diffusion.c) */
-    const double best = rdsph_bulk_symbol_max(L);
-    double grow = 0;
-    for (long a = a0; a < a1; a++) { /* this rank's: the ranks' largest below */
-        double d = 0;
-        const long i = b->cv_i[a];
-        for (int k = 0; k < st->n; k++) {
-            const double f = b->cv_f[a * st->n + k];
-            if (f != 0)
-                d += st->lap[k] * fabs(f - rdsph_bulk_parallel_base(b, i, k));
-        }
-        grow = fmax(grow, 2 * d / rdsph_vol(b->vol, i));
-    }
-    /* each term's largest over the ranks (a sum of the ranks' own would
-     * depend on where each largest lies) */
-    b->wrow = rdsph_par_max(L, b->wrow, NULL) + rdsph_par_max(L, grow, NULL) / best;
+    report(b, &w, a0, a1, clipped, fmin_, fmax_, iters, res);
+    stable_growth(b, a0, a1);
     rc = 0;
 out:
     free(w.idx), free(w.nrm), free(w.s), free(w.pa), free(w.pb), free(w.pk), free(w.pkb),
