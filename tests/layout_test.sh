@@ -29,7 +29,7 @@ ok $? "no include cycle between the folders of core/${cycle:+: $cycle}"
 echo "# folder graph: $(printf '%s\n' "$edges" | tr '\n' ';')"
 # still over 120 lines (the list may only shrink)
 known="rdsph_band_wall exchange_apply rdsph_cli_converge band_build compare run_cmd
-rdsph_output_write resume"
+resume"
 funcs=$(for f in $(find . -name '*.c') ../tools/bench.c; do
     awk -v file="$f" '
         /^[a-zA-Z].*\(/ && !/;[[:space:]]*$/ { sig = $0 }

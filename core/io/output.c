@@ -426,6 +426,142 @@ static double free_bytes(const char *path)
     return (double)v.f_bavail * (double)v.f_frsize;
 }
 
+/* Rank 0's checks before an output: the count, and room on the disk (a
+ * write that runs out of space part-way leaves HDF5's metadata half-written
+ * and can damage the outputs before it, so an output that would not fit is
+ * not started; the earlier ones stay whole and readable). */
+static int room_check(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
+{
+    const rdsph_case *c = s->c;
+    const rdsph_lattice *L = &s->sc.L;
+    int rc = 0;
+    if (o->nsteps >= RDSPH_MAX_OUTPUTS)
+        rc = rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than %d outputs",
+                          RDSPH_MAX_OUTPUTS);
+    double need = 65536 + 4096.0 * c->nsp;
+    for (int sp = 0; sp < c->nsp; sp++)
+        need += (c->out_C ? 8.0 : 0) * (double)o->nint + (c->out_G ? 16.0 : 0) * (double)o->nint;
+    for (int k = 0; k < c->nif; k++) /* a rank's band times the ranks: an estimate */
+        if (s->sc.band[k])
+            need += 8.0 * (double)s->sc.band[k]->nbi * rdsph_scene_slots(&s->sc, k) *
+                    (rdsph_par_on(L) ? L->par->size : 1);
+    const double avail = free_bytes(o->path);
+    if (!rc && 1.25 * need > avail)
+        rc = rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0,
+                          "output %d not written: No space left on device (it needs about "
+                          "%.3g MB, %.3g MB are free); outputs 0 to %d are complete",
+                          o->nsteps, 1.25 * need / 1e6, avail / 1e6, o->nsteps - 1);
+    return rc;
+}
+
+/* Species sp's G (area-weighted over the interfaces carrying it, their
+ * areas in a second field only where more than one does) and m (mass) */
+static int write_surface(rdsph_output *o, const rdsph_sim *s, hid_t g, int sp)
+{
+    const rdsph_case *c = s->c;
+    char name[512];
+    int rc = 0;
+    int carriers = 0;
+    for (int k = 0; k < c->nif; k++)
+        for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++)
+            carriers += c->ifc[k].slot_species[a] == sp;
+    if (!carriers)
+        return 0;
+    double *Gs = o->buf, *As = carriers > 1 ? malloc(sizeof(double) * o->nint) : NULL;
+    if (carriers > 1 && !As)
+        exit(rdsph_par_abort(RDSPH_EFAIL));
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t q = o->q0; q < o->q1; q++)
+            Gs[q] = 0;
+        for (size_t q = o->q0; As && pass == 0 && q < o->q1; q++)
+            As[q] = 0;
+        for (int k = 0; k < c->nif; k++)
+            for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
+                if (c->ifc[k].slot_species[a] != sp)
+                    continue;
+                const rdsph_band *b = s->sc.band[k];
+                for (size_t q = o->q0; q < o->q1; q++) {
+                    int e = b->map[o->lat[q]];
+                    if (e < 0)
+                        continue;
+                    if (pass == 1)
+                        Gs[q] += s->st.m[k][a][e]; /* the mass */
+                    else if (As)
+                        Gs[q] += s->st.G[k][a][e] * b->A[e], As[q] += b->A[e];
+                    else
+                        Gs[q] = b->A[e] > 0 ? s->st.G[k][a][e] * b->A[e] / b->A[e] : 0;
+                }
+            }
+        if (pass == 0) {
+            for (size_t q = o->q0; As && q < o->q1; q++)
+                Gs[q] = As[q] > 0 ? Gs[q] / As[q] : 0;
+            snprintf(name, sizeof name, "G/%s", c->sp[sp].name);
+            rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim), c->zlevel);
+        } else {
+            snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
+            rc |= rdsph_h5_field(g, name, Gs, o->nint, "mass", c->zlevel);
+        }
+    }
+    free(As);
+    return rc;
+}
+
+/* The state a restart reads: surface masses in band order, the run's own
+ * bulk between the halves of a Strang step, the inflow book, the ledger,
+ * the multirate counters */
+static int write_state(rdsph_output *o, const rdsph_sim *s, hid_t g)
+{
+    const rdsph_case *c = s->c;
+    const rdsph_lattice *L = &s->sc.L;
+    char name[512];
+    int rc = 0;
+    for (int k = 0; k < c->nif; k++)
+        for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
+            const double *m = o->raw ? o->raw->m[k][a] : s->st.m[k][a];
+            const double *mb = m;
+            if (rdsph_par_on(L)) { /* the ranks' own entries, in rank order: the band's order */
+                long off, n;
+                const long total = rdsph_output_band_share(s, s->sc.band[k], &off, &n);
+                snprintf(name, sizeof name, "state/m/%d/%d", k, a);
+                long e0, e1;
+                rdsph_par_span(L, s->sc.band[k]->idx, (long)s->sc.band[k]->nbi, &e0, &e1);
+                rc |= rdsph_h5_write_part(g, name, (hsize_t)total, (hsize_t)off, (hsize_t)n,
+                                          n ? m + e0 : (const double[1]){0});
+                continue;
+            }
+            hsize_t db[1] = {s->sc.band[k]->nbi};
+            snprintf(name, sizeof name, "state/m/%d/%d", k, a);
+            /* band order: dense, incompressible, stored as is */
+            rc |= rdsph_h5_write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db,
+                                    db[0] ? mb : (const double[1]){0});
+        }
+    for (int sp = 0; o->raw && sp < c->nsp; sp++)
+        if (o->raw->C[sp]) { /* the run's own bulk, between the halves of a Strang step */
+            for (size_t q = o->q0; q < o->q1; q++)
+                o->buf[q] = o->raw->C[sp][o->lat[q]];
+            snprintf(name, sizeof name, "state/C/%s", c->sp[sp].name);
+            rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
+                                 c->zlevel);
+        }
+    int due[RDSPH_PLAN_MAX], win[RDSPH_PLAN_MAX];
+    double pending[RDSPH_PLAN_MAX];
+    for (int i = 0; i < s->plan.n; i++) {
+        due[i] = o->raw ? o->raw->due[i] : s->plan.e[i].due;
+        pending[i] = o->raw ? o->raw->pending[i] : s->plan.e[i].pending;
+        win[i] = o->raw ? o->raw->win[i] : 2 * s->plan.e[i].win + s->plan.e[i].wsync;
+    }
+    rc |= rdsph_h5_attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
+    rc |= rdsph_h5_attr_vec(g, "inflow_compensation", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp,
+                            s->inflow + RDSPH_MAXSP);
+    rc |=
+        rdsph_h5_attr_vec(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_N), s->ledger);
+    rc |= rdsph_output_chemistry(g, s);
+    rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
+    rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
+    rc |= rdsph_h5_attr_vec(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, win);
+    return rc;
+}
+
 int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
@@ -434,29 +570,8 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
     int rc = 0;
     hid_t g = -1;
     char name[512];
-    if (root) { /* the checks: rank 0's */
-        if (o->nsteps >= RDSPH_MAX_OUTPUTS)
-            rc = rdsph_err_at(err, RDSPH_EINPUT, o->path, 0, 0, "more than %d outputs",
-                              RDSPH_MAX_OUTPUTS);
-        /* Room first: a write that runs out of space part-way leaves HDF5's
-         * metadata half-written and can damage the outputs before it, so an
-         * output that would not fit is not started (the earlier ones stay
-         * whole and readable). */
-        double need = 65536 + 4096.0 * c->nsp;
-        for (int sp = 0; sp < c->nsp; sp++)
-            need +=
-                (c->out_C ? 8.0 : 0) * (double)o->nint + (c->out_G ? 16.0 : 0) * (double)o->nint;
-        for (int k = 0; k < c->nif; k++) /* a rank's band times the ranks: an estimate */
-            if (s->sc.band[k])
-                need += 8.0 * (double)s->sc.band[k]->nbi * rdsph_scene_slots(&s->sc, k) *
-                        (rdsph_par_on(L) ? L->par->size : 1);
-        const double avail = free_bytes(o->path);
-        if (!rc && 1.25 * need > avail)
-            rc = rdsph_err_at(err, RDSPH_EFAIL, o->path, 0, 0,
-                              "output %d not written: No space left on device (it needs about "
-                              "%.3g MB, %.3g MB are free); outputs 0 to %d are complete",
-                              o->nsteps, 1.25 * need / 1e6, avail / 1e6, o->nsteps - 1);
-    }
+    if (root) /* the checks: rank 0's */
+        rc = room_check(o, s, err);
     /* every rank goes on, or none (the writes below are collective) */
     rc = rdsph_par_agree(L, rc, NULL, 0, NULL, 0);
     if (rc) {
@@ -505,100 +620,10 @@ int rdsph_output_write(rdsph_output *o, const rdsph_sim *s, rdsph_err *err)
             rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
                                  c->zlevel);
         }
-        if (!c->out_G)
-            continue;
-        /* G: area-weighted over the interfaces carrying the species (their
-         * areas in a second field only where more than one does); m: mass */
-        int carriers = 0;
-        for (int k = 0; k < c->nif; k++)
-            for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++)
-                carriers += c->ifc[k].slot_species[a] == sp;
-        if (!carriers)
-            continue;
-        double *Gs = o->buf, *As = carriers > 1 ? malloc(sizeof(double) * o->nint) : NULL;
-        if (carriers > 1 && !As)
-            exit(rdsph_par_abort(RDSPH_EFAIL));
-        for (int pass = 0; pass < 2; pass++) {
-            for (size_t q = o->q0; q < o->q1; q++)
-                Gs[q] = 0;
-            for (size_t q = o->q0; As && pass == 0 && q < o->q1; q++)
-                As[q] = 0;
-            for (int k = 0; k < c->nif; k++)
-                for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
-                    if (c->ifc[k].slot_species[a] != sp)
-                        continue;
-                    const rdsph_band *b = s->sc.band[k];
-                    for (size_t q = o->q0; q < o->q1; q++) {
-                        int e = b->map[o->lat[q]];
-                        if (e < 0)
-                            continue;
-                        if (pass == 1)
-                            Gs[q] += s->st.m[k][a][e]; /* the mass */
-                        else if (As)
-                            Gs[q] += s->st.G[k][a][e] * b->A[e], As[q] += b->A[e];
-                        else
-                            Gs[q] = b->A[e] > 0 ? s->st.G[k][a][e] * b->A[e] / b->A[e] : 0;
-                    }
-                }
-            if (pass == 0) {
-                for (size_t q = o->q0; As && q < o->q1; q++)
-                    Gs[q] = As[q] > 0 ? Gs[q] / As[q] : 0;
-                snprintf(name, sizeof name, "G/%s", c->sp[sp].name);
-                rc |= rdsph_h5_field(g, name, Gs, o->nint, rdsph_output_units('G', c->dim),
-                                     c->zlevel);
-            } else {
-                snprintf(name, sizeof name, "m/%s", c->sp[sp].name);
-                rc |= rdsph_h5_field(g, name, Gs, o->nint, "mass", c->zlevel);
-            }
-        }
-        free(As);
+        if (c->out_G)
+            rc |= write_surface(o, s, g, sp);
     }
-    /* the state a restart reads: surface masses in band order, the inflow
-     * book, the multirate counters; "complete" last */
-    for (int k = 0; k < c->nif; k++)
-        for (int a = 0; s->sc.band[k] && a < rdsph_scene_slots(&s->sc, k); a++) {
-            const double *m = o->raw ? o->raw->m[k][a] : s->st.m[k][a];
-            const double *mb = m;
-            if (rdsph_par_on(L)) { /* the ranks' own entries, in rank order: the band's order */
-                long off, n;
-                const long total = rdsph_output_band_share(s, s->sc.band[k], &off, &n);
-                snprintf(name, sizeof name, "state/m/%d/%d", k, a);
-                long e0, e1;
-                rdsph_par_span(L, s->sc.band[k]->idx, (long)s->sc.band[k]->nbi, &e0, &e1);
-                rc |= rdsph_h5_write_part(g, name, (hsize_t)total, (hsize_t)off, (hsize_t)n,
-                                          n ? m + e0 : (const double[1]){0});
-                continue;
-            }
-            hsize_t db[1] = {s->sc.band[k]->nbi};
-            snprintf(name, sizeof name, "state/m/%d/%d", k, a);
-            /* band order: dense, incompressible, stored as is */
-            rc |= rdsph_h5_write_ds(g, name, H5T_NATIVE_DOUBLE, 1, db,
-                                    db[0] ? mb : (const double[1]){0});
-        }
-    for (int sp = 0; o->raw && sp < c->nsp; sp++)
-        if (o->raw->C[sp]) { /* the run's own bulk, between the halves of a Strang step */
-            for (size_t q = o->q0; q < o->q1; q++)
-                o->buf[q] = o->raw->C[sp][o->lat[q]];
-            snprintf(name, sizeof name, "state/C/%s", c->sp[sp].name);
-            rc |= rdsph_h5_field(g, name, o->buf, o->nint, rdsph_output_units('C', c->dim),
-                                 c->zlevel);
-        }
-    int due[RDSPH_PLAN_MAX], win[RDSPH_PLAN_MAX];
-    double pending[RDSPH_PLAN_MAX];
-    for (int i = 0; i < s->plan.n; i++) {
-        due[i] = o->raw ? o->raw->due[i] : s->plan.e[i].due;
-        pending[i] = o->raw ? o->raw->pending[i] : s->plan.e[i].pending;
-        win[i] = o->raw ? o->raw->win[i] : 2 * s->plan.e[i].win + s->plan.e[i].wsync;
-    }
-    rc |= rdsph_h5_attr_vec(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow);
-    rc |= rdsph_h5_attr_vec(g, "inflow_compensation", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp,
-                            s->inflow + RDSPH_MAXSP);
-    rc |=
-        rdsph_h5_attr_vec(g, "ledger", H5T_NATIVE_DOUBLE, (hsize_t)(2 * RDSPH_LEDGER_N), s->ledger);
-    rc |= rdsph_output_chemistry(g, s);
-    rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
-    rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
-    rc |= rdsph_h5_attr_vec(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, win);
+    rc |= write_state(o, s, g);
     rc |= rdsph_output_reference_step(g, o, s);
     rc |= rdsph_series_write(&o->ser, o->fid, s); /* the rows since the last output */
     if (!rc)
