@@ -227,41 +227,34 @@ static const char *bad_value(const rdsph_output *o, const rdsph_sim *s, double t
  * 0), the bulk fields go to cb[sp] in the serial order and the surface
  * masses of interface k, mcount[k] of them in band order, to mb[k][a],
  * for the ranks to take their shares (rdsph_output_resume_par). */
-static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
-                  double *(*mb)[RDSPH_MODEL_MAX_SLOTS], const long *mcount, rdsph_err *err)
+/* Open path to restart: an HDF5 file that this case (the same resolved
+ * case, the same inputs) wrote; its id, or -1 with err set (and o closed). */
+static hid_t open_same(rdsph_output *o, const char *path, const rdsph_case *c, rdsph_err *err)
 {
-    const rdsph_case *c = s->c;
-    if (!cb) { /* a distributed run's rank 0 has its particles' share already */
-        memset(o, 0, sizeof *o);
-        o->root = 1;
-    }
-    int rc = rdsph_output_check_path(c, path, err);
-    if (!rc)
-        rc = rdsph_output_lock(o, path, err);
-    if (rc)
-        return rc;
     H5Eset_auto2(H5E_DEFAULT, NULL, NULL);
     struct stat sb;
     if (stat(path, &sb) != 0) {
         rdsph_output_unlock(o);
-        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot restart from it: %s",
-                            strerror(errno));
+        rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot restart from it: %s", strerror(errno));
+        return -1;
     }
     if (!S_ISREG(sb.st_mode) || H5Fis_hdf5(path) <= 0) {
         rdsph_output_unlock(o);
-        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                            "cannot restart from it: not an HDF5 file rdsph wrote");
+        rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                     "cannot restart from it: not an HDF5 file rdsph wrote");
+        return -1;
     }
     hid_t fapl = rdsph_output_fapl();
     hid_t fid = H5Fopen(path, H5F_ACC_RDWR, fapl);
     H5Pclose(fapl);
     if (fid < 0) {
         rdsph_output_unlock(o);
-        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot open it to restart: %s",
-                            access(path, W_OK) ? strerror(errno)
-                                               : "HDF5 could not open it (is it open elsewhere: "
-                                                 "an rdsph.read() or h5py.File left open on it "
-                                                 "in this process, or another process?)");
+        rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "cannot open it to restart: %s",
+                     access(path, W_OK) ? strerror(errno)
+                                        : "HDF5 could not open it (is it open elsewhere: "
+                                          "an rdsph.read() or h5py.File left open on it "
+                                          "in this process, or another process?)");
+        return -1;
     }
     o->fid = fid;
     o->vertex = H5Lexists(fid, "particles", H5P_DEFAULT) > 0 &&
@@ -278,16 +271,18 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     if (!same) {
         rdsph_output_close(o);
         if (la[0])
-            return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                                "was not written by this case: beyond time and output, their "
-                                "resolved cases first differ under '%s', where the file's has "
-                                "'%s' and this one '%s' (restart with the case and the --set "
-                                "overrides that wrote it; 'rdsph run CASE --dry-run' prints a "
-                                "case resolved)",
-                                key, la, lb);
-        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                            "was not written by this case (its resolved case differs beyond "
-                            "time and output): restart with the case that wrote it");
+            rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                         "was not written by this case: beyond time and output, their "
+                         "resolved cases first differ under '%s', where the file's has "
+                         "'%s' and this one '%s' (restart with the case and the --set "
+                         "overrides that wrote it; 'rdsph run CASE --dry-run' prints a "
+                         "case resolved)",
+                         key, la, lb);
+        else
+            rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                         "was not written by this case (its resolved case differs beyond "
+                         "time and output): restart with the case that wrote it");
+        return -1;
     }
     char *then = text_read(fid, "provenance/inputs"); /* (older outputs: none) */
     char *now = then ? rdsph_inputs_manifest(c) : NULL, why[1600] = "out of memory";
@@ -295,22 +290,28 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     free(then), free(now);
     if (changed) {
         rdsph_output_close(o);
-        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                            "cannot restart from it: %s: restart with the inputs that wrote it, "
-                            "or start a new run",
-                            why);
+        rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                     "cannot restart from it: %s: restart with the inputs that wrote it, "
+                     "or start a new run",
+                     why);
+        return -1;
     }
-    if (rdsph_output_paths(o, path) || (!cb && rdsph_output_lattice(o, s))) {
-        rdsph_output_close(o);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
-    }
+    return fid;
+}
+
+/* The file's complete outputs (a cut one after them deleted) and its
+ * index of outputs rewritten for them: their count, or -1 with err set
+ * (and o closed). */
+static int complete_outputs(rdsph_output *o, hid_t fid, const char *path, rdsph_err *err)
+{
     /* the complete outputs; a cut one after them goes */
     char name[512];
     int K = 0;
     long long *steps = malloc(sizeof(long long) * RDSPH_MAX_OUTPUTS);
     if (!steps) {
         rdsph_output_close(o);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+        rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+        return -1;
     }
     for (;; K++) {
         snprintf(name, sizeof name, "steps/%06d", K);
@@ -335,10 +336,38 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     if (K == 0 || irc) {
         rdsph_output_close(o);
         if (irc)
-            return rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot rewrite its output index");
-        return rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
-                            "holds no complete output to restart from");
+            rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot rewrite its output index");
+        else
+            rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "holds no complete output to restart from");
+        return -1;
     }
+    return K;
+}
+
+static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
+                  double *(*mb)[RDSPH_MODEL_MAX_SLOTS], const long *mcount, rdsph_err *err)
+{
+    const rdsph_case *c = s->c;
+    if (!cb) { /* a distributed run's rank 0 has its particles' share already */
+        memset(o, 0, sizeof *o);
+        o->root = 1;
+    }
+    int rc = rdsph_output_check_path(c, path, err);
+    if (!rc)
+        rc = rdsph_output_lock(o, path, err);
+    if (rc)
+        return rc;
+    const hid_t fid = open_same(o, path, c, err);
+    if (fid < 0)
+        return RDSPH_EINPUT;
+    if (rdsph_output_paths(o, path) || (!cb && rdsph_output_lattice(o, s))) {
+        rdsph_output_close(o);
+        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+    }
+    char name[512], why[1600];
+    const int K = complete_outputs(o, fid, path, err);
+    if (K < 0)
+        return err->code;
     o->nsteps = K;
     snprintf(name, sizeof name, "steps/%06d", K - 1);
     hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
