@@ -28,7 +28,7 @@ cycle=$(printf '%s\n' "$edges" | tsort 2>&1 >/dev/null)
 ok $? "no include cycle between the folders of core/${cycle:+: $cycle}"
 echo "# folder graph: $(printf '%s\n' "$edges" | tr '\n' ';')"
 # still over 120 lines (the list may only shrink)
-known="rdsph_band_wall exchange_apply rdsph_cli_converge band_build compare run_cmd"
+known="rdsph_band_wall exchange_apply rdsph_cli_converge band_build compare"
 funcs=$(for f in $(find . -name '*.c') ../tools/bench.c; do
     awk -v file="$f" '
         /^[a-zA-Z].*\(/ && !/;[[:space:]]*$/ { sig = $0 }

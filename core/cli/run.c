@@ -361,12 +361,117 @@ int rdsph_cli_run(int argc, char **argv)
 }
 
 /* An effect's seconds: its set-up's (state and dt limit), or its steps'. */
-static int run_cmd(int argc, char **argv, int nranks)
+/* --dry-run: the resolved and effective case, the plan, and the wall time
+ * estimated from a calibration on this case now (kept in the machine's
+ * cache for the runs) */
+static void dry_run(rdsph_sim *s, const rdsph_case *c, const char *file)
 {
-    const double t_begin = rdsph_wtime();
-    const char *file = NULL, *out = NULL, *restart = NULL;
+    printf("# resolved case (%s, overrides applied)\n%s", file, c->resolved);
+    printf("# effective values (defaults applied)\n%s", c->effective ? c->effective : "");
+    rdsph_sim_print_plan(s, stdout);
+    /* the estimate: calibrated on this case now (the state is not used
+     * after), kept in the machine's cache for the runs */
+    const long steps = rdsph_sim_planned_steps(s);
+    const double spent = rdsph_estimate_calibrate(s, 2.0);
+    char why[256], cache[1024] = "(no cache directory)";
+    const double est = rdsph_estimate(s, steps, c->nout, why, sizeof why);
+    rdsph_estimate_cache_path(cache, sizeof cache);
+    if (isfinite(est))
+        printf("  estimated wall time on this machine: %s (calibrated on this case in %.2f "
+               "s; cached in %s)\n",
+               rdsph_run_fmt_seconds(est), spent, cache);
+    else
+        printf("  no wall-time estimate: %s\n", why);
+}
+
+/* The exchange's and Gamma's statistics over the ranks into rank 0's */
+static void gather_stats(rdsph_sim *s)
+{
+    int most = (int)s->ctx.newton_iters_max;
+    const double lim = (double)s->ctx.wall_limited;
+    double all;
+    rdsph_par_agree(&s->sc.L, 0, NULL, 0, &most, 1);
+    rdsph_par_sum(&s->sc.L, &lim, &all, 1);
+    s->ctx.newton_iters_max = most, s->ctx.wall_limited = (long)all;
+    const double g[2] = {(double)s->ctx.g_zeroed, (double)s->ctx.g_below};
+    double gall[2];
+    rdsph_par_sum(&s->sc.L, g, gall, 2);
+    s->ctx.g_zeroed = (long)gall[0], s->ctx.g_below = (long)gall[1];
+    double pay[5] = {s->ctx.g_worst, s->ctx.g_worst_t, (double)s->ctx.g_worst_k,
+                     (double)s->ctx.g_worst_a, (double)s->ctx.g_worst_i};
+    for (int q = 0; q < 5; q++)
+        rdsph_par_max(&s->sc.L, s->ctx.g_worst_rel, &pay[q]);
+    s->ctx.g_worst = pay[0], s->ctx.g_worst_t = pay[1], s->ctx.g_worst_k = (int)pay[2];
+    s->ctx.g_worst_a = (int)pay[3], s->ctx.g_worst_i = (long)pay[4];
+}
+
+/* The run's closing summary: speed, the estimate's ratio, the time
+ * report, halo traffic, mass balance, the ledger and what the exchange and
+ * positivity did, how to continue it, memory, and how to look at it */
+static void print_summary(rdsph_sim *s, const rdsph_case *c, const rdsph_run_stats *st,
+                          const char *file, const char *outfile, double est, double t_begin,
+                          double all_hwm, double halo_mb, long halo_n, double halo_s)
+{
+    double wall = st->wall;
+    printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
+           s->st.step, wall, wall > 0 ? (double)s->st.step * (double)s->sc.L.nint / wall : 0.0,
+           st->outputs, outfile, st->xmf);
+    if (isfinite(est) && wall > 0)
+        printf("  estimated %s beforehand: %.2f x the time taken\n", rdsph_run_fmt_seconds(est),
+               est / wall);
+    rdsph_run_time_report(s, rdsph_wtime() - t_begin, st);
+    if (rdsph_par_on(&s->sc.L) && s->st.step > 0)
+        printf("  halo messages: rank 0 sent %.3g MB per step in %.1f messages (%.3g MB in "
+               "all), %.3g ms per step in the exchanges (%.1f %% of the stepping)\n",
+               halo_mb / (double)s->st.step, (double)halo_n / (double)s->st.step, halo_mb,
+               1e3 * halo_s / (double)s->st.step, wall > 0 ? 100 * halo_s / wall : 0.0);
+    for (int sp = 0; sp < c->nsp; sp++) {
+        double b, m;
+        rdsph_sim_mass(s, sp, &b, &m, NULL);
+        double ref = fmax(fabs(s->mass0[sp]), fabs(b) + fabs(m));
+        double bal = b + m - s->mass0[sp] - s->inflow[sp] + s->ledger[RDSPH_LEDGER_CONV(sp)] -
+                     s->ledger[RDSPH_LEDGER_CLIP(sp)];
+        printf("  mass %-8s bulk %.10g surface %.10g inflow %.6g balance error %.2e%s\n",
+               c->sp[sp].name, b, m, s->inflow[sp], ref > 0 ? bal / ref : 0.0,
+               ref > 0 ? " (relative)" : "");
+    }
+    rdsph_sim_print_ledger(s, stdout);
+    if (s->ctx.newton_iters_max)
+        printf("  implicit exchange: at most %ld Newton iterations per step\n",
+               s->ctx.newton_iters_max);
+    if (s->ctx.wall_limited)
+        printf("  reading the wall: %ld particle-steps gave all they held (ahead of a front, "
+               "where the band is not in step with the flux; docs/method.md)\n",
+               s->ctx.wall_limited);
+    if (s->ctx.bulk_split)
+        printf("  bulk diffusion: %ld steps taken again in up to %d parts, where the whole "
+               "step would have left C below 0 ahead of a front (docs/stability.md)\n",
+               s->ctx.bulk_split, s->ctx.bulk_parts);
+    rdsph_run_positivity_report(s);
+    printf("  to continue it: raise time.end and run: rdsph run %s%s --restart %s\n", file,
+           run_sets, outfile);
+    const double hwm = rdsph_run_peak_mib();
+    if (hwm > 0 && rdsph_par_on(&s->sc.L))
+        printf("  peak memory %.1f MiB (resident) on rank 0, %.1f MiB on the largest rank\n", hwm,
+               all_hwm);
+    else if (hwm > 0)
+        printf("  peak memory %.1f MiB (resident)\n", hwm);
+    double ctr[3];
+    printf("to draw it: rdsph plot %s; profiles as CSV: rdsph profile %s --axis %s --field "
+           "C:%s\n",
+           outfile, outfile, rdsph_output_natural_axis(c, ctr), c->sp[0].name);
+}
+
+/* rdsph run's options */
+typedef struct run_opts {
+    const char *file, *out, *restart;
     const char *sets[64];
-    int nsets = 0, dry = 0, quiet = 0, threads = 0, naive = 0;
+    int nsets, dry, quiet, threads, naive;
+} run_opts;
+
+static int parse_run(int argc, char **argv, run_opts *o)
+{
+    memset(o, 0, sizeof *o);
     static const struct option longopts[] = {
         {"dry-run", no_argument, NULL, 'n'},       {"quiet", no_argument, NULL, 'q'},
         {"naive", no_argument, NULL, 'N'},         {"output", required_argument, NULL, 'o'},
@@ -377,58 +482,71 @@ static int run_cmd(int argc, char **argv, int nranks)
         long t;
         switch (ch) {
         case 'n':
-            dry = 1;
+            o->dry = 1;
             break;
         case 'q':
-            quiet = 1;
+            o->quiet = 1;
             break;
         case 'N':
-            naive = 1; /* the *_naive kernels, for comparisons */
+            o->naive = 1; /* the *_naive kernels, for comparisons */
             break;
         case 'o':
-            out = optarg;
+            o->out = optarg;
             break;
         case 'r':
-            restart = optarg;
+            o->restart = optarg;
             break;
         case 's':
-            if (nsets == 64) {
+            if (o->nsets == 64) {
                 fprintf(stderr, "rdsph run: error: at most 64 --set overrides\n");
                 return RDSPH_EINPUT;
             }
-            sets[nsets++] = optarg;
+            o->sets[o->nsets++] = optarg;
             break;
         case 't':
             if (rdsph_cli_long("run", "--threads", optarg, 1, 1024, &t))
                 return RDSPH_EINPUT;
-            threads = (int)t;
+            o->threads = (int)t;
             break;
         default:
             return RDSPH_EINPUT;
         }
     }
     for (int i = optind; i < argc + 1; i++) {
-        if (!file)
-            file = argv[i - 1];
+        if (!o->file)
+            o->file = argv[i - 1];
         else {
-            fprintf(stderr, "rdsph run: error: more than one case file ('%s' and '%s')\n", file,
+            fprintf(stderr, "rdsph run: error: more than one case file ('%s' and '%s')\n", o->file,
                     argv[i - 1]);
             return RDSPH_EINPUT;
         }
     }
-    if (!file) {
+    if (!o->file) {
         fprintf(stderr, "rdsph run: error: give a case file: rdsph run CASE.yaml\n");
         return RDSPH_EINPUT;
     }
-    if (rdsph_cli_file("run", "case file", file))
+    if (rdsph_cli_file("run", "case file", o->file))
         return RDSPH_EINPUT;
-    if (restart && rdsph_cli_file("run", "output to restart from", restart))
+    if (o->restart && rdsph_cli_file("run", "output to restart from", o->restart))
         return RDSPH_EINPUT;
+    return 0;
+}
+
+static int run_cmd(int argc, char **argv, int nranks)
+{
+    const double t_begin = rdsph_wtime();
+    run_opts o;
+    int rc = parse_run(argc, argv, &o);
+    if (rc)
+        return rc;
+    const char *file = o.file, *out = o.out, *restart = o.restart;
+    const char *const *sets = o.sets;
+    const int nsets = o.nsets, dry = o.dry, quiet = o.quiet, threads = o.threads, naive = o.naive;
     sets_quote(sets, nsets);
     rdsph_run_catch_interrupt(); /* a signal during set-up stops at the first step */
     rdsph_case c;
     rdsph_err err;
-    int rc = rdsph_case_load(&c, file, NULL, sets, nsets, &err);
+    rc = rdsph_case_load(&c, file, NULL, sets, nsets, &err);
     if (rc) {
         rdsph_err_print(&err);
         rdsph_case_fini(&c);
@@ -467,22 +585,7 @@ static int run_cmd(int argc, char **argv, int nranks)
     rdsph_sim_distribute(&s, &par);
     FILE *info = quiet ? NULL : stdout;
     if (dry) {
-        printf("# resolved case (%s, overrides applied)\n%s", file, c.resolved);
-        printf("# effective values (defaults applied)\n%s", c.effective ? c.effective : "");
-        rdsph_sim_print_plan(&s, stdout);
-        /* the estimate: calibrated on this case now (the state is not used
-         * after), kept in the machine's cache for the runs */
-        const long steps = rdsph_sim_planned_steps(&s);
-        const double spent = rdsph_estimate_calibrate(&s, 2.0);
-        char why[256], cache[1024] = "(no cache directory)";
-        const double est = rdsph_estimate(&s, steps, c.nout, why, sizeof why);
-        rdsph_estimate_cache_path(cache, sizeof cache);
-        if (isfinite(est))
-            printf("  estimated wall time on this machine: %s (calibrated on this case in %.2f "
-                   "s; cached in %s)\n",
-                   rdsph_run_fmt_seconds(est), spent, cache);
-        else
-            printf("  no wall-time estimate: %s\n", why);
+        dry_run(&s, &c, file);
         rdsph_sim_fini(&s);
         rdsph_case_fini(&c);
         return 0;
@@ -522,80 +625,16 @@ static int run_cmd(int argc, char **argv, int nranks)
     const char *outfile = out ? out : c.outfile;
     rdsph_run_stats st;
     rc = rdsph_run_loop(&s, &c, outfile, restart != NULL, quiet, &st, NULL, NULL);
-    if (rdsph_par_on(&s.sc.L)) { /* the exchange's statistics over the ranks */
-        int most = (int)s.ctx.newton_iters_max;
-        const double lim = (double)s.ctx.wall_limited;
-        double all;
-        rdsph_par_agree(&s.sc.L, 0, NULL, 0, &most, 1);
-        rdsph_par_sum(&s.sc.L, &lim, &all, 1);
-        s.ctx.newton_iters_max = most, s.ctx.wall_limited = (long)all;
-        const double g[2] = {(double)s.ctx.g_zeroed, (double)s.ctx.g_below};
-        double gall[2];
-        rdsph_par_sum(&s.sc.L, g, gall, 2);
-        s.ctx.g_zeroed = (long)gall[0], s.ctx.g_below = (long)gall[1];
-        double pay[5] = {s.ctx.g_worst, s.ctx.g_worst_t, (double)s.ctx.g_worst_k,
-                         (double)s.ctx.g_worst_a, (double)s.ctx.g_worst_i};
-        for (int q = 0; q < 5; q++)
-            rdsph_par_max(&s.sc.L, s.ctx.g_worst_rel, &pay[q]);
-        s.ctx.g_worst = pay[0], s.ctx.g_worst_t = pay[1], s.ctx.g_worst_k = (int)pay[2];
-        s.ctx.g_worst_a = (int)pay[3], s.ctx.g_worst_i = (long)pay[4];
-    }
+    if (rdsph_par_on(&s.sc.L))
+        gather_stats(&s);
     /* every rank's peak memory (the ranks all print, rank 0's is seen) */
     const double all_hwm = rc ? 0 : rdsph_par_max(&s.sc.L, rdsph_run_peak_mib(), NULL);
     double halo_mb, halo_s;
     long halo_n;
     rdsph_par_traffic(&halo_mb, &halo_n, &halo_s);
     halo_mb /= 1e6;
-    if (!rc && info) {
-        double wall = st.wall;
-        printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
-               s.st.step, wall, wall > 0 ? (double)s.st.step * (double)s.sc.L.nint / wall : 0.0,
-               st.outputs, outfile, st.xmf);
-        if (isfinite(est) && wall > 0)
-            printf("  estimated %s beforehand: %.2f x the time taken\n", rdsph_run_fmt_seconds(est),
-                   est / wall);
-        rdsph_run_time_report(&s, rdsph_wtime() - t_begin, &st);
-        if (rdsph_par_on(&s.sc.L) && s.st.step > 0)
-            printf("  halo messages: rank 0 sent %.3g MB per step in %.1f messages (%.3g MB in "
-                   "all), %.3g ms per step in the exchanges (%.1f %% of the stepping)\n",
-                   halo_mb / (double)s.st.step, (double)halo_n / (double)s.st.step, halo_mb,
-                   1e3 * halo_s / (double)s.st.step, wall > 0 ? 100 * halo_s / wall : 0.0);
-        for (int sp = 0; sp < c.nsp; sp++) {
-            double b, m;
-            rdsph_sim_mass(&s, sp, &b, &m, NULL);
-            double ref = fmax(fabs(s.mass0[sp]), fabs(b) + fabs(m));
-            double bal = b + m - s.mass0[sp] - s.inflow[sp] + s.ledger[RDSPH_LEDGER_CONV(sp)] -
-                         s.ledger[RDSPH_LEDGER_CLIP(sp)];
-            printf("  mass %-8s bulk %.10g surface %.10g inflow %.6g balance error %.2e%s\n",
-                   c.sp[sp].name, b, m, s.inflow[sp], ref > 0 ? bal / ref : 0.0,
-                   ref > 0 ? " (relative)" : "");
-        }
-        rdsph_sim_print_ledger(&s, stdout);
-        if (s.ctx.newton_iters_max)
-            printf("  implicit exchange: at most %ld Newton iterations per step\n",
-                   s.ctx.newton_iters_max);
-        if (s.ctx.wall_limited)
-            printf("  reading the wall: %ld particle-steps gave all they held (ahead of a front, "
-                   "where the band is not in step with the flux; docs/method.md)\n",
-                   s.ctx.wall_limited);
-        if (s.ctx.bulk_split)
-            printf("  bulk diffusion: %ld steps taken again in up to %d parts, where the whole "
-                   "step would have left C below 0 ahead of a front (docs/stability.md)\n",
-                   s.ctx.bulk_split, s.ctx.bulk_parts);
-        rdsph_run_positivity_report(&s);
-        printf("  to continue it: raise time.end and run: rdsph run %s%s --restart %s\n", file,
-               run_sets, outfile);
-        const double hwm = rdsph_run_peak_mib();
-        if (hwm > 0 && rdsph_par_on(&s.sc.L))
-            printf("  peak memory %.1f MiB (resident) on rank 0, %.1f MiB on the largest rank\n",
-                   hwm, all_hwm);
-        else if (hwm > 0)
-            printf("  peak memory %.1f MiB (resident)\n", hwm);
-        double ctr[3];
-        printf("to draw it: rdsph plot %s; profiles as CSV: rdsph profile %s --axis %s --field "
-               "C:%s\n",
-               outfile, outfile, rdsph_output_natural_axis(&c, ctr), c.sp[0].name);
-    }
+    if (!rc && info)
+        print_summary(&s, &c, &st, file, outfile, est, t_begin, all_hwm, halo_mb, halo_n, halo_s);
     if (!rc && !restart && !rdsph_par_on(&s.sc.L)) /* the calibration is of one process */
         rdsph_estimate_learn(&s, st.output_seconds, st.outputs - 1);
     rdsph_sim_fini(&s);
