@@ -25,8 +25,13 @@
  * prescribed flux into the domain (value: mass per area per time; no-flux
  * for species it does not list), or periodic (with the opposite face: the
  * ghost frame beyond it is the other side's particles) */
-enum { RDSPH_FACE_SYMMETRY, RDSPH_FACE_NOFLUX, RDSPH_FACE_FIXED, RDSPH_FACE_FLUX,
-       RDSPH_FACE_PERIODIC };
+enum {
+    RDSPH_FACE_SYMMETRY,
+    RDSPH_FACE_NOFLUX,
+    RDSPH_FACE_FIXED,
+    RDSPH_FACE_FLUX,
+    RDSPH_FACE_PERIODIC
+};
 enum {
     RDSPH_SHAPE_ALL,
     RDSPH_SHAPE_BOX,
@@ -126,9 +131,9 @@ typedef struct rdsph_case {
     double dx;
     int kernel;
     double lo[3], hi[3];
-    int n[3];           /* particles per axis (n[2] = 1 in 2D) */
-    rdsph_face face[6]; /* x-, x+, y-, y+, z-, z+ */
-    int periodic;       /* bit a: axis a's faces are periodic */
+    int n[3];              /* particles per axis (n[2] = 1 in 2D) */
+    rdsph_face face[6];    /* x-, x+, y-, y+, z-, z+ */
+    int periodic;          /* bit a: axis a's faces are periodic */
     rdsph_pos periodic_at; /* where the first periodic face is given */
     int nph;
     char phase[RDSPH_MAXPH][RDSPH_NAMELEN];

@@ -24,8 +24,8 @@ typedef struct rdsph_steady_stats {
 } rdsph_steady_stats;
 
 /* Solve for species sp of s into s->st.C[sp] to |r| <= rtol |b| in at most
- * maxit iterations (a part no held value reaches takes its mean).  label (np longs, or NULL) receives each soluble
- * interior particle's part (0, 1, ... in lattice order; -1 elsewhere).
+ * maxit iterations (a part no held value reaches takes its mean).  label (np longs, or NULL)
+ * receives each soluble interior particle's part (0, 1, ... in lattice order; -1 elsewhere).
  * progress: print a line each second of a long solve to stderr.  Returns
  * 0; RDSPH_ENUMERIC when it did not converge (the residual reached in
  * err); RDSPH_EINPUT when the species does not diffuse or the run is on
