@@ -6,7 +6,9 @@
 # be split (a ratchet: a listed one that shrinks below the limit fails the
 # check until it leaves the list, so the list only gets shorter).  A
 # function: a line at column 0 with '(' then '{' at column 0 ... '}' at
-# column 0 (the project's formatting).  TAP output.
+# column 0, as tools/format (clang-format, BreakBeforeBraces: Linux; the CI
+# checks it) writes every definition; headers' inline functions count too.
+# TAP output.
 set -u
 src=$1
 . "$(dirname "$0")/tap.sh"
@@ -27,19 +29,21 @@ cycle=$(printf '%s\n' "$edges" | tsort 2>&1 >/dev/null)
 [ -z "$cycle" ]
 ok $? "no include cycle between the folders of core/${cycle:+: $cycle}"
 echo "# folder graph: $(printf '%s\n' "$edges" | tr '\n' ';')"
-# still over 120 lines (the list may only shrink)
-known="rdsph_band_wall exchange_apply rdsph_cli_converge band_build compare"
-funcs=$(for f in $(find . -name '*.c') ../tools/bench.c; do
+# still over 120 lines (the list may only shrink), as FILE:NAME
+known="./effects/band_wall.c:rdsph_band_wall ./effects/exchange.c:exchange_apply
+./cli/converge.c:rdsph_cli_converge ./effects/interface_band.c:band_build ./cli/compare.c:compare"
+funcs=$(for f in $(find . -name '*.[ch]') ../tools/bench.c; do
     awk -v file="$f" '
-        /^[a-zA-Z].*\(/ && !/;[[:space:]]*$/ { sig = $0 }
+        /^[A-Za-z_].*\(/ && !/;[[:space:]]*$/ { sig = $0 }
         /^\{/ { start = FNR; name = sig }
-        /^\}/ { if (start) { n = FNR - start + 1; sub(/\(.*/, "", name); k = split(name, w, /[ *]+/);
-                 print w[k], n, file; start = 0 } }' "$f"
+        /^\}/ { if (start) { n = FNR - start + 1
+                 gsub(/__attribute__\(\([^)]*(\([^)]*\))*\)\)/, "", name)
+                 sub(/\(.*/, "", name); k = split(name, w, /[ *]+/)
+                 print file ":" w[k], n; start = 0 } }' "$f"
 done)
 bad=$(printf '%s\n' "$funcs" | awk -v known="$known" '
     BEGIN { n = split(known, k, /[ \n]+/); for (i = 1; i <= n; i++) listed[k[i]] = 1 }
-    $2 > 120 && !($1 in listed) { print $1 " (" $2 " lines, " $3 ")" }
-    $2 <= 120 && ($1 in listed) { seen[$1] = seen[$1] " " $2 }
+    $2 > 120 && !($1 in listed) { print $1 " (" $2 " lines)" }
     $2 > 120 && ($1 in listed) { long[$1] = 1 }
     END { for (f in listed) if (!(f in long)) print f " is listed but no longer over 120 lines: take it off" }')
 [ -z "$bad" ]

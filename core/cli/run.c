@@ -360,7 +360,6 @@ int rdsph_cli_run(int argc, char **argv)
     return rc;
 }
 
-/* An effect's seconds: its set-up's (state and dt limit), or its steps'. */
 /* --dry-run: the resolved and effective case, the plan, and the wall time
  * estimated from a calibration on this case now (kept in the machine's
  * cache for the runs) */

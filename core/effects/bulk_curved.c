@@ -467,7 +467,8 @@ static void stable_growth(bulk *b, long a0, long a1)
     }
     /* each term's largest over the ranks (a sum of the ranks' own would
      * depend on where each largest lies) */
-    b->wrow = rdsph_par_max(L, b->wrow, NULL) + rdsph_par_max(L, grow, NULL) / best;
+    const double w0 = rdsph_par_max(L, b->wrow, NULL); /* two collectives, in this order */
+    b->wrow = w0 + rdsph_par_max(L, grow, NULL) / best;
 }
 
 int rdsph_bulk_curved(bulk *b, unsigned char *mix)

@@ -100,11 +100,11 @@ int rdsph_exchange_block_v2(const exchange *x, block_ws *w, size_t n, double dt,
  * where the wall is read (wall-list entries [wp0, wp1)); the count limited. */
 long rdsph_exchange_keep_v2(exchange *x, block_ws *w, size_t n, long e0, long wp0, long wp1);
 
-/* The bulk's sink areas x->ah (and the commit's sums); 0 or -1 (memory).
- * The wall's concentration for a one-sided band that reads it: x->wlist,
+/* The bulk's sink areas x->ah (and the commit's sums); 0 or -1 (memory). */
+int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc);
+/* The wall's concentration for a one-sided band that reads it: x->wlist,
  * wl, avr, cbar (exchange_commit.c); 0 or -1 (memory). */
 int rdsph_exchange_wall(exchange *x, const rdsph_scene *sc);
-int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc);
 /* One Newton update of a block's n entries for one and for two slots
  * (exchange_newton.c): the number of entries converged now; *sing set
  * where an entry's matrix is singular. */

@@ -223,10 +223,6 @@ static const char *bad_value(const rdsph_output *o, const rdsph_sim *s, double t
     return why[0] ? why : NULL;
 }
 
-/* The resume of rdsph_output_resume; with cb (a distributed run's rank
- * 0), the bulk fields go to cb[sp] in the serial order and the surface
- * masses of interface k, mcount[k] of them in band order, to mb[k][a],
- * for the ranks to take their shares (rdsph_output_resume_par). */
 /* Open path to restart: an HDF5 file that this case (the same resolved
  * case, the same inputs) wrote; its id, or -1 with err set (and o closed). */
 static hid_t open_same(rdsph_output *o, const char *path, const rdsph_case *c, rdsph_err *err)
@@ -300,8 +296,8 @@ static hid_t open_same(rdsph_output *o, const char *path, const rdsph_case *c, r
 }
 
 /* The file's complete outputs (a cut one after them deleted) and its
- * index of outputs rewritten for them: their count, or -1 with err set
- * (and o closed). */
+ * index of outputs rewritten for them: their count, or minus the error
+ * code with err set (and o closed). */
 static int complete_outputs(rdsph_output *o, hid_t fid, const char *path, rdsph_err *err)
 {
     /* the complete outputs; a cut one after them goes */
@@ -311,7 +307,7 @@ static int complete_outputs(rdsph_output *o, hid_t fid, const char *path, rdsph_
     if (!steps) {
         rdsph_output_close(o);
         rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
-        return -1;
+        return -RDSPH_EFAIL;
     }
     for (;; K++) {
         snprintf(name, sizeof name, "steps/%06d", K);
@@ -336,14 +332,17 @@ static int complete_outputs(rdsph_output *o, hid_t fid, const char *path, rdsph_
     if (K == 0 || irc) {
         rdsph_output_close(o);
         if (irc)
-            rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot rewrite its output index");
-        else
-            rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0, "holds no complete output to restart from");
-        return -1;
+            return -rdsph_err_at(err, RDSPH_EFAIL, path, 0, 0, "cannot rewrite its output index");
+        return -rdsph_err_at(err, RDSPH_EINPUT, path, 0, 0,
+                             "holds no complete output to restart from");
     }
     return K;
 }
 
+/* The resume of rdsph_output_resume; with cb (a distributed run's rank
+ * 0), the bulk fields go to cb[sp] in the serial order and the surface
+ * masses of interface k, mcount[k] of them in band order, to mb[k][a],
+ * for the ranks to take their shares (rdsph_output_resume_par). */
 static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
                   double *(*mb)[RDSPH_MODEL_MAX_SLOTS], const long *mcount, rdsph_err *err)
 {
@@ -358,7 +357,7 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     if (rc)
         return rc;
     const hid_t fid = open_same(o, path, c, err);
-    if (fid < 0)
+    if (fid < 0) /* (all its refusals are bad input) */
         return RDSPH_EINPUT;
     if (rdsph_output_paths(o, path) || (!cb && rdsph_output_lattice(o, s))) {
         rdsph_output_close(o);
@@ -366,8 +365,8 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     }
     char name[512], why[1600];
     const int K = complete_outputs(o, fid, path, err);
-    if (K < 0)
-        return err->code;
+    if (K < 0) /* -code */
+        return -K;
     o->nsteps = K;
     snprintf(name, sizeof name, "steps/%06d", K - 1);
     hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
