@@ -14,8 +14,8 @@ run() { # SIGNAL TWICE: a long run, stopped once it has stepped a while
     "$rdsph" run "$cases/annulus-robin.yaml" --set time.end=100000 --set 'output.times=[0.5]' \
         -o s.h5 >log 2>&1 &
     pid=$!
-    i=0
-    while [ $i -lt 1200 ] && ! grep -q "output 1 at t = 0.5" log 2>/dev/null; do sleep 0.05; i=$((i+1)); done
+    i=0 # (up to 5 minutes: on a busy host set-up and the first output take long)
+    while [ $i -lt 6000 ] && ! grep -q "output 1 at t = 0.5" log 2>/dev/null; do sleep 0.05; i=$((i+1)); done
     kill -"$1" $pid
     [ "$2" = twice ] && kill -"$1" $pid
     wait $pid
