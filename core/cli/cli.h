@@ -42,6 +42,8 @@ int rdsph_cli_file(const char *cmd, const char *what, const char *path);
 /* A JSON string, escaped (a byte that is not UTF-8 as U+FFFD; plugins.c). */
 #include <stdio.h>
 void rdsph_cli_json_str(FILE *f, const char *s);
+/* A JSON number, or null where it is not finite (plugins.c). */
+void rdsph_cli_json_num(FILE *f, double v);
 
 #include "../integrate/sim.h"
 

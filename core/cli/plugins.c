@@ -112,7 +112,7 @@ void rdsph_cli_json_str(FILE *f, const char *s)
     fputc('"', f);
 }
 
-static void json_num(FILE *f, double v)
+void rdsph_cli_json_num(FILE *f, double v)
 {
     if (isfinite(v))
         fprintf(f, "%.17g", v);
@@ -222,13 +222,13 @@ static void print_json(rdsph_plugin **list, int n)
             if (q->required)
                 fputs("null", stdout);
             else
-                json_num(stdout, q->def);
+                rdsph_cli_json_num(stdout, q->def);
             printf(", \"unit\": ");
             rdsph_cli_json_str(stdout, q->unit);
             printf(", \"min\": ");
-            json_num(stdout, q->min);
+            rdsph_cli_json_num(stdout, q->min);
             printf(", \"max\": ");
-            json_num(stdout, q->max);
+            rdsph_cli_json_num(stdout, q->max);
             printf(", \"doc\": ");
             rdsph_cli_json_str(stdout, q->doc);
             printf("}");

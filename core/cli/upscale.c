@@ -439,31 +439,23 @@ static void print_table(const upscale_opts *o, const upscale_result *r)
            o->periodic ? "periodic" : "mirrors", r->seconds);
 }
 
-static void json_num(FILE *f, double v)
-{
-    if (isfinite(v))
-        fprintf(f, "%.17g", v);
-    else
-        fputs("null", f);
-}
-
 static void json_run(FILE *f, const char *key, const rdsph_uptake_run *u)
 {
     fprintf(f, ",\n    \"%s\": {\"capacity\": ", key);
-    json_num(f, u->capacity);
+    rdsph_cli_json_num(f, u->capacity);
     fputs(", \"rate\": ", f);
-    json_num(f, u->rate);
+    rdsph_cli_json_num(f, u->rate);
     fputs(", \"misfit\": ", f);
-    json_num(f, u->misfit);
+    rdsph_cli_json_num(f, u->misfit);
     fputs(", \"t\": [", f);
     for (int i = 0; i < u->n; i++)
-        fputs(i ? ", " : "", f), json_num(f, u->t[i]);
+        fputs(i ? ", " : "", f), rdsph_cli_json_num(f, u->t[i]);
     fputs("], \"surface\": [", f);
     for (int i = 0; i < u->n; i++)
-        fputs(i ? ", " : "", f), json_num(f, u->surf[i]);
+        fputs(i ? ", " : "", f), rdsph_cli_json_num(f, u->surf[i]);
     fputs("], \"bulk\": [", f);
     for (int i = 0; i < u->n; i++)
-        fputs(i ? ", " : "", f), json_num(f, u->bulk[i]);
+        fputs(i ? ", " : "", f), rdsph_cli_json_num(f, u->bulk[i]);
     fputs("]}", f);
 }
 
@@ -489,16 +481,16 @@ static int write_json(const upscale_opts *o, const upscale_result *r, rdsph_err 
     rdsph_cli_json_str(f, r->species);
     fprintf(f, ",\n  \"dimension\": %d,\n  \"sides\": \"%s\",\n  \"diffusivity\": ", r->dim,
             o->periodic ? "periodic" : "symmetry");
-    json_num(f, r->D);
+    rdsph_cli_json_num(f, r->D);
     fputs(",\n  \"porosity\": ", f);
-    json_num(f, r->eps);
+    rdsph_cli_json_num(f, r->eps);
     fputs(",\n  \"box_volume\": ", f);
-    json_num(f, r->box);
+    rdsph_cli_json_num(f, r->box);
     fputs(",\n  \"pore_volume\": ", f);
-    json_num(f, r->pore);
+    rdsph_cli_json_num(f, r->pore);
     fprintf(f, ",\n  \"parts\": %ld,\n  \"closed_pores\": {\"count\": %ld, \"volume\": ", r->parts,
             r->closed);
-    json_num(f, r->closed_v);
+    rdsph_cli_json_num(f, r->closed_v);
     fputs("},\n  \"axes\": {", f);
     int first = 1;
     for (int a = 0; a < r->dim; a++) {
@@ -506,26 +498,26 @@ static int write_json(const upscale_opts *o, const upscale_result *r, rdsph_err 
         if (!x->done)
             continue;
         fprintf(f, "%s\n    \"%c\": {\"D_eff\": ", first ? "" : ",", axis_name[a]);
-        json_num(f, x->deff);
+        rdsph_cli_json_num(f, x->deff);
         fputs(", \"tortuosity_factor\": ", f);
-        json_num(f, x->tau);
+        rdsph_cli_json_num(f, x->tau);
         fputs(", \"flux\": ", f);
-        json_num(f, x->flux);
+        rdsph_cli_json_num(f, x->flux);
         fputs(", \"flux_spread\": ", f);
-        json_num(f, x->spread);
+        rdsph_cli_json_num(f, x->spread);
         fputs(", \"percolating_fraction\": ", f);
-        json_num(f, x->perc);
+        rdsph_cli_json_num(f, x->perc);
         fputs(", \"face_connected_fraction\": ", f);
-        json_num(f, x->reach);
+        rdsph_cli_json_num(f, x->reach);
         fprintf(f, ", \"iterations\": %d, \"residual\": ", x->st.iterations);
-        json_num(f, x->st.residual);
+        rdsph_cli_json_num(f, x->st.residual);
         fprintf(f, ", \"unknowns\": %ld, \"levels\": %d, \"seconds\": ", x->st.unknowns,
                 x->st.levels);
-        json_num(f, x->setup_seconds + x->st.seconds);
+        rdsph_cli_json_num(f, x->setup_seconds + x->st.seconds);
         fputs(", \"seconds_scene\": ", f);
-        json_num(f, x->setup_seconds);
+        rdsph_cli_json_num(f, x->setup_seconds);
         fputs(", \"seconds_solver_setup\": ", f);
-        json_num(f, x->st.setup_seconds);
+        rdsph_cli_json_num(f, x->st.setup_seconds);
         fputs("}", f);
         first = 0;
     }
@@ -534,11 +526,11 @@ static int write_json(const upscale_opts *o, const upscale_result *r, rdsph_err 
         fprintf(f, "%s\n    {\"name\": ", k ? "," : "");
         rdsph_cli_json_str(f, r->ifc[k].name);
         fputs(", \"area\": ", f);
-        json_num(f, r->ifc[k].area);
+        rdsph_cli_json_num(f, r->ifc[k].area);
         fputs(", \"specific_area\": ", f);
-        json_num(f, r->ifc[k].area / r->box);
+        rdsph_cli_json_num(f, r->ifc[k].area / r->box);
         fputs(", \"area_per_pore_volume\": ", f);
-        json_num(f, r->pore > 0 ? r->ifc[k].area / r->pore : NAN);
+        rdsph_cli_json_num(f, r->pore > 0 ? r->ifc[k].area / r->pore : NAN);
         fputs("}", f);
     }
     fputs(r->nif ? "\n  ]" : "]", f);

@@ -83,13 +83,6 @@ static void rate(const bulk *b, double *C, double *out, int homogeneous, int wra
     }
 }
 
-double rdsph_bulk_diffusion_dirichlet(const void *state, long i)
-{
-    const bulk *b = state;
-    const long q = rdsph_par_lower(b->dir_i, (long)b->ndir, i);
-    return q < (long)b->ndir && b->dir_i[q] == i ? b->dir_w[q] : 0.0;
-}
-
 int rdsph_bulk_diffusion_held(const void *state, long i)
 {
     const bulk *b = state;

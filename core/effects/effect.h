@@ -351,8 +351,7 @@ int rdsph_exchange_solve(int n, double *J, double *r);
  * out = dC/dt at C over the interior (C's held values and frame set
  * first; held particles' rates 0), the Dirichlet corrections explicit;
  * homogeneous: the held values, the fixed faces' and the flux faces'
- * offsets taken as 0 (the operator's linear part).  The weight of
- * particle i's Dirichlet correction (0: none); whether i is held; each
+ * offsets taken as 0 (the operator's linear part).  Whether i is held; each
  * soluble interior particle's connected part under the operator's pairs
  * (0, 1, ... in lattice order, -1 elsewhere; mirror images count as their
  * sources, held particles join none) and how many (-1: out of memory). */
@@ -361,7 +360,6 @@ void rdsph_bulk_diffusion_rate(const void *state, double *C, double *out, int ho
  * where that axis is periodic (a plane's flux without the pairs that wrap
  * around the box). */
 void rdsph_bulk_diffusion_rate_cut(const void *state, double *C, double *out, int ax);
-double rdsph_bulk_diffusion_dirichlet(const void *state, long i);
 int rdsph_bulk_diffusion_held(const void *state, long i);
 long rdsph_bulk_diffusion_parts(const void *state, long *label);
 

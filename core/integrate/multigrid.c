@@ -22,7 +22,6 @@ struct rdsph_mg {
     /* the coarsest grid: its live cells, their dense Cholesky factor */
     long m, *cell;
     double *chol;
-    size_t bytes;
 };
 
 static size_t idx(const level *v, int x, int y, int z)
@@ -30,7 +29,7 @@ static size_t idx(const level *v, int x, int y, int z)
     return ((size_t)z * (size_t)v->n[1] + (size_t)y) * (size_t)v->n[0] + (size_t)x;
 }
 
-static int level_alloc(rdsph_mg *mg, level *v)
+static int level_alloc(level *v)
 {
     v->nc = (size_t)v->n[0] * (size_t)v->n[1] * (size_t)v->n[2];
     for (int a = 0; a < 3; a++)
@@ -40,7 +39,6 @@ static int level_alloc(rdsph_mg *mg, level *v)
     v->x = calloc(v->nc, sizeof(double));
     v->b = calloc(v->nc, sizeof(double));
     v->r = calloc(v->nc, sizeof(double));
-    mg->bytes += 7 * sizeof(double) * v->nc;
     return v->diag && v->x && v->b && v->r ? 0 : -1;
 }
 
@@ -65,14 +63,14 @@ static void level_diag(level *v, double *const dd[3])
 }
 
 /* the next coarser grid's conductances from v's (and its held ones) */
-static int coarsen(rdsph_mg *mg, const level *v, level *w, double *const dd[3], double *ddc[3])
+static int coarsen(const level *v, level *w, double *const dd[3], double *ddc[3])
 {
     int ratio[3];
     for (int a = 0; a < 3; a++) {
         ratio[a] = v->n[a] > 1 ? 2 : 1;
         w->n[a] = (v->n[a] + ratio[a] - 1) / ratio[a];
     }
-    if (level_alloc(mg, w))
+    if (level_alloc(w))
         return -1;
     for (int a = 0; a < 3; a++)
         if (!(ddc[a] = calloc(w->nc, sizeof(double))))
@@ -121,7 +119,6 @@ static int coarse_factor(rdsph_mg *mg)
         free(where);
         return -1;
     }
-    mg->bytes += sizeof(double) * (size_t)(m * m);
     m = 0;
     for (size_t c = 0; c < v->nc; c++)
         where[c] = v->diag[c] > 0 ? (mg->cell[m] = (long)c, m++) : -1;
@@ -284,7 +281,7 @@ rdsph_mg *rdsph_mg_new(const int n[3], double *const g[3], double *const dd[3])
     level *v = &mg->l[0];
     memcpy(v->n, n, sizeof v->n);
     mg->nl = 1;
-    if (level_alloc(mg, v))
+    if (level_alloc(v))
         goto oom;
     for (int a = 0; a < 3; a++)
         memcpy(v->g[a], g[a], sizeof(double) * v->nc);
@@ -295,7 +292,7 @@ rdsph_mg *rdsph_mg_new(const int n[3], double *const g[3], double *const dd[3])
         const level *f = &mg->l[mg->nl - 1];
         if (f->n[0] == 1 && f->n[1] == 1 && f->n[2] == 1)
             break;
-        int rc = coarsen(mg, f, &mg->l[mg->nl], cur, next);
+        int rc = coarsen(f, &mg->l[mg->nl], cur, next);
         mg->nl++;
         if (own)
             for (int a = 0; a < 3; a++)
@@ -331,11 +328,6 @@ void rdsph_mg_apply(rdsph_mg *mg, const double *r, double *z)
 int rdsph_mg_levels(const rdsph_mg *mg)
 {
     return mg->nl;
-}
-
-size_t rdsph_mg_bytes(const rdsph_mg *mg)
-{
-    return mg->bytes;
 }
 
 void rdsph_mg_free(rdsph_mg *mg)

@@ -26,8 +26,6 @@ rdsph_mg *rdsph_mg_new(const int n[3], double *const g[3], double *const dd[3]);
  * where a cell has no conductance). */
 void rdsph_mg_apply(rdsph_mg *mg, const double *r, double *z);
 int rdsph_mg_levels(const rdsph_mg *mg);
-/* Bytes the hierarchy holds. */
-size_t rdsph_mg_bytes(const rdsph_mg *mg);
 void rdsph_mg_free(rdsph_mg *mg);
 
 #endif

@@ -276,8 +276,6 @@ int rdsph_steady_solve(rdsph_sim *s, int sp, double rtol, int maxit, int progres
     if (parts(&S, sc, sp, lab, held, st) || !(mg = precond(&S, sc, sp, held)))
         goto out;
     st->levels = rdsph_mg_levels(mg);
-    st->bytes = rdsph_mg_bytes(mg) + L->np * (2 * sizeof(double) + sizeof(long) + 1) +
-                S.nc * (sizeof(long) + 1 + 6 * sizeof(double));
     /* b = vol R(0): the held values' pull on the particles beside them */
     rdsph_bulk_diffusion_rate(S.bulk, S.field, S.out, 0);
     for (size_t c = 0; c < S.nc; c++)

@@ -20,7 +20,6 @@ typedef struct rdsph_steady_stats {
     int iterations;  /* conjugate-gradient iterations */
     double residual; /* the final |b - A x| / |b| (recomputed, not the recurrence's) */
     double seconds, setup_seconds;
-    size_t bytes; /* what the solve held */
 } rdsph_steady_stats;
 
 /* Solve for species sp of s into s->st.C[sp] to |r| <= rtol |b| in at most
