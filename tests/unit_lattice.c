@@ -34,9 +34,43 @@ static double band_area(const char *text, const char *dx, int onesided)
     return area;
 }
 
+/* rdsph_lat_dilate on a sparse random mask of the lattice of s against a
+ * brute-force box search: the same everywhere (and so a superset of the
+ * stencil's reach) */
+static long dilate_mismatches(const rdsph_lattice *L)
+{
+    unsigned char *in = calloc(L->np, 1), *out = calloc(L->np, 1);
+    unsigned long x = 12345;
+    for (size_t i = 0; i < L->np; i++) {
+        x = x * 6364136223846793005UL + 1442695040888963407UL;
+        in[i] = (x >> 33) % 97 == 0;
+    }
+    if (!in || !out || rdsph_lat_dilate(L, in, out))
+        return -1;
+    int r[3] = {0, 0, 0};
+    for (int q = 0; q < L->st.n; q++)
+        for (int a = 0; a < L->dim; a++)
+            r[a] = (int)fmax(r[a], lround(fabs(L->st.e[q][a]) / L->dx));
+    long bad = 0;
+    const int N0 = L->N[0], N1 = L->N[1], N2 = L->N[2];
+    for (int z = 0; z < N2; z++)
+        for (int y = 0; y < N1; y++)
+            for (int xx = 0; xx < N0; xx++) {
+                int hit = 0;
+                for (int c = z - r[2]; c <= z + r[2] && !hit; c++)
+                    for (int b = y - r[1]; b <= y + r[1] && !hit; b++)
+                        for (int a = xx - r[0]; a <= xx + r[0] && !hit; a++)
+                            hit = a >= 0 && b >= 0 && c >= 0 && a < N0 && b < N1 && c < N2 &&
+                                  in[(size_t)a + (size_t)N0 * ((size_t)b + (size_t)N1 * c)];
+                bad += hit != out[(size_t)xx + (size_t)N0 * ((size_t)y + (size_t)N1 * z)];
+            }
+    free(in), free(out);
+    return bad;
+}
+
 int main(void)
 {
-    tap_plan(12);
+    tap_plan(14);
     rdsph_case c;
     rdsph_sim s;
     if (rc_load(&c, &s, "scene.yaml", scene2d, NULL, 0))
@@ -66,6 +100,9 @@ int main(void)
         worst = tap_max(worst, fabs(2 * s.sc.L.V * acc - 8));
     }
     tap_ok(worst < 5e-12, "normalised eq. (12) Laplacian of a quadratic exact to %.2e", worst);
+    long bad = dilate_mismatches(&s.sc.L);
+    tap_ok(bad == 0, "2D box dilation by the stencil's reach: %ld particles differ from a search",
+           bad);
     rc_free(&c, &s);
 
     if (rc_load(&c, &s, "scene.yaml", scene3d, NULL, 0))
@@ -74,6 +111,9 @@ int main(void)
     tap_near(s.sc.L.st.mu, 1.0038, 2e-4, "3D discrete second moment of the quintic lattice kernel");
     tap_near(s.dt_bulk / (s.sc.L.h * s.sc.L.h) / s.sc.L.st.mu, 0.498, 0.002,
              "3D forward-Euler limit of the raw eq. (12) in h^2/D");
+    bad = dilate_mismatches(&s.sc.L);
+    tap_ok(bad == 0, "3D box dilation by the stencil's reach: %ld particles differ from a search",
+           bad);
     rc_free(&c, &s);
 
     /* eq. (7): summed two-sided band area of the circle R = 1 */

@@ -11,6 +11,7 @@
  * (percolating), reach a face at all (closed pores reach none), and the
  * specific surface area of each interface from its band (eq. (7)).
  * docs/upscaling.md. */
+#include <malloc.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -551,6 +552,10 @@ int rdsph_cli_upscale(int argc, char **argv)
     if (rc)
         return rc;
     const double t0 = rdsph_wtime();
+    /* the axes' solves allocate and free the same large arrays: kept by
+     * the allocator, not returned to the system and faulted in again */
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
     upscale_result *res = calloc(1, sizeof *res);
     rdsph_case c;
     rdsph_err err;

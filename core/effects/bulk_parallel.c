@@ -224,15 +224,30 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
     for (size_t i = 0; i < L->np; i++)
         b->wn[i] = -1;
     const unsigned char *held = b->sc->held[b->sp];
+    /* a dropped pair has an end where D is 0 (a cut pair too: its ends
+     * are in reach of an insoluble particle): only the particles with one
+     * in the box about them are looked at */
+    unsigned char *in = malloc(L->np), *box = malloc(L->np);
+    if (!in || !box) {
+        free(in), free(box);
+        return -1;
+    }
+    for (size_t i = 0; i < L->np; i++)
+        in[i] = !(D[i] > 0);
+    if (rdsph_lat_dilate(L, in, box)) {
+        free(in), free(box);
+        return -1;
+    }
     long any = 0;
 #pragma omp parallel for schedule(dynamic, 4096) reduction(+ : any)
     for (size_t i = L->w0; i < L->w1; i++) {
-        if (!rdsph_lat_interior(L, i) || !(D[i] > 0) || held[i])
+        if (!box[i] || !rdsph_lat_interior(L, i) || !(D[i] > 0) || held[i])
             continue; /* a held particle's row is not stepped: it scales nothing */
         factor_of(b, (long)i, m, scale, &b->ws[i], &b->wn[i]);
         any += b->ws[i] != 0.0;
     }
     if (!any) {
+        free(in), free(box);
         free(b->ws), free(b->wn);
         b->ws = b->wn = NULL;
         return 0;
@@ -242,6 +257,15 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
         if (D[g] > 0 && src >= L->w0 && src < L->w1)
             b->ws[g] = b->ws[src], b->wn[g] = b->wn[src];
     }
+    /* the particles with a factor in the box about them */
+    for (size_t i = 0; i < L->np; i++)
+        in[i] = b->ws[i] != 0.0;
+    const int drc = rdsph_lat_dilate(L, in, box);
+    free(in);
+    if (drc) {
+        free(box);
+        return -1;
+    }
     /* every particle with a pair whose factor is not 1: the general path;
      * the largest row sum of the weights over the full stencil's, for the
      * stable step */
@@ -250,7 +274,7 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
         full += st->lap[k];
 #pragma omp parallel for schedule(dynamic, 4096) reduction(max : rmax)
     for (size_t i = L->w0; i < L->w1; i++) {
-        if (!rdsph_lat_interior(L, i) || !(D[i] > 0))
+        if ((!box[i] && !b->cv_n) || !rdsph_lat_interior(L, i) || !(D[i] > 0))
             continue;
         double row = 0, row1 = 0;
         int hit = b->ws[i] != 0.0;
@@ -276,47 +300,69 @@ int rdsph_bulk_parallel(bulk *b, unsigned char *mix)
         if (row / v > rmax * was)
             rmax = row / v / was;
     }
+    free(box);
     b->wrow = rmax;
     return 0;
+}
+
+/* The pairs of particle i whose factor is not 1 (its list entries), into
+ * k and c when they are not NULL; their count. */
+static long list_row(const bulk *b, long i, int *kk, double *cc)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const rdsph_stencil *st = &L->st;
+    /* the fast path's rate is 2 V (D / vol) sum lap (C_j - C_i) over the
+     * neighbours with D > 0, all of D_i there: the pairs' excess */
+    const double kv = 2 * L->V * b->Dv[i];
+    long t = 0;
+    for (int k = 0; k < st->n; k++) {
+        if (!(b->D[i + st->off[k]] > 0))
+            continue;
+        const double f = rdsph_bulk_parallel_pair(b, i, k);
+        if (f == 1.0)
+            continue;
+        if (kk)
+            kk[t] = k, cc[t] = kv * st->lap[k] * (f - 1);
+        t++;
+    }
+    return t;
 }
 
 int rdsph_bulk_parallel_list(bulk *b, const unsigned char *aff, const unsigned char *gen)
 {
     const rdsph_lattice *L = &b->sc->L;
-    const rdsph_stencil *st = &L->st;
     if (!b->ws && !b->cv_n)
         return 0;
-    long n = 0, ne = 0;
-    for (size_t i = L->w0; i < L->w1; i++)
-        if (aff[i] && !gen[i]) {
-            n++;
-            for (int k = 0; k < st->n; k++)
-                ne += b->D[(long)i + st->off[k]] > 0 &&
-                      rdsph_bulk_parallel_pair(b, (long)i, k) != 1.0;
-        }
+    /* in chunks of the held particles, counted, then filled on the
+     * threads in lattice order (the lists are as one pass would make them) */
+    enum { NCHUNK = 64 };
+    long cn[NCHUNK + 1] = {0}, ce[NCHUNK + 1] = {0};
+    const size_t w0 = L->w0, span = L->w1 - L->w0;
+#pragma omp parallel for schedule(dynamic, 1) if ((double)span >= rdsph_omp_grain)
+    for (int c = 0; c < NCHUNK; c++)
+        for (size_t i = w0 + span * (size_t)c / NCHUNK; i < w0 + span * (size_t)(c + 1) / NCHUNK;
+             i++)
+            if (aff[i] && !gen[i])
+                cn[c + 1]++, ce[c + 1] += list_row(b, (long)i, NULL, NULL);
+    for (int c = 0; c < NCHUNK; c++)
+        cn[c + 1] += cn[c], ce[c + 1] += ce[c];
+    const long n = cn[NCHUNK], ne = ce[NCHUNK];
     b->par_i = malloc(sizeof(long) * (size_t)(n + 1));
     b->par_e = malloc(sizeof(long) * (size_t)(n + 1));
     b->par_k = malloc(sizeof(int) * (size_t)(ne + 1));
     b->par_c = malloc(sizeof(double) * (size_t)(ne + 1));
     if (!b->par_i || !b->par_e || !b->par_k || !b->par_c)
         return -1;
-    long q = 0, t = 0;
-    for (size_t i = L->w0; i < L->w1; i++) {
-        if (!aff[i] || gen[i])
-            continue;
-        b->par_i[q] = (long)i, b->par_e[q] = t;
-        /* the fast path's rate is 2 V (D / vol) sum lap (C_j - C_i) over the
-         * neighbours with D > 0, all of D_i there: the pairs' excess */
-        const double kv = 2 * L->V * b->Dv[i];
-        for (int k = 0; k < st->n; k++) {
-            if (!(b->D[(long)i + st->off[k]] > 0))
-                continue;
-            const double f = rdsph_bulk_parallel_pair(b, (long)i, k);
-            if (f != 1.0)
-                b->par_k[t] = k, b->par_c[t++] = kv * st->lap[k] * (f - 1);
-        }
-        q++;
+#pragma omp parallel for schedule(dynamic, 1) if ((double)span >= rdsph_omp_grain)
+    for (int c = 0; c < NCHUNK; c++) {
+        long q = cn[c], t = ce[c];
+        for (size_t i = w0 + span * (size_t)c / NCHUNK; i < w0 + span * (size_t)(c + 1) / NCHUNK;
+             i++)
+            if (aff[i] && !gen[i]) {
+                b->par_i[q] = (long)i, b->par_e[q++] = t;
+                t += list_row(b, (long)i, b->par_k + t, b->par_c + t);
+            }
     }
-    b->par_e[q] = t, b->npar = q;
+    b->par_e[n] = ne, b->npar = n;
     return 0;
 }

@@ -171,30 +171,42 @@ long rdsph_pair_cuts(const rdsph_lattice *L, const double *D, long **idx_out, ui
     const rdsph_stencil *st = &L->st;
     *idx_out = NULL, *mask_out = NULL, *npairs = 0;
     /* the candidates: interior particles with D > 0 and an insoluble one in reach */
-    long n = 0, cap = 1024;
-    long *cand = malloc(sizeof(long) * (size_t)cap);
-    if (!cand)
+    unsigned char *near = malloc(L->np), *box = malloc(L->np);
+    if (!near || !box) {
+        free(near), free(box);
         return -1;
-    for (size_t i = L->w0; i < L->w1; i++) {
-        if (!rdsph_lat_interior(L, i) || !(D[i] > 0))
-            continue;
-        int near = 0; /* an insoluble particle in reach (not a no-flux face's ghost) */
-        for (int q = 0; q < st->n && !near; q++) {
-            const long j = (long)i + st->off[q];
-            near = !(D[j] > 0) && rdsph_lat_interior(L, (size_t)j);
-        }
-        if (!near)
-            continue;
-        if (n == cap) {
-            long *nc = realloc(cand, sizeof(long) * (size_t)(cap *= 2));
-            if (!nc) {
-                free(cand);
-                return -1;
-            }
-            cand = nc;
-        }
-        cand[n++] = (long)i;
     }
+    for (size_t i = 0; i < L->np; i++)
+        near[i] = !(D[i] > 0);
+    if (rdsph_lat_dilate(L, near, box)) {
+        free(near), free(box);
+        return -1;
+    }
+    /* marked in near: an insoluble particle in reach (not a no-flux face's
+     * ghost), searched only where the box about i holds one at all */
+    long n = 0;
+#pragma omp parallel for schedule(dynamic, 4096) reduction(+ : n)
+    for (size_t i = L->w0; i < L->w1; i++) {
+        int hit = 0;
+        if (box[i] && rdsph_lat_interior(L, i) && D[i] > 0)
+            for (int q = 0; q < st->n && !hit; q++) {
+                const long j = (long)i + st->off[q];
+                hit = !(D[j] > 0) && rdsph_lat_interior(L, (size_t)j);
+            }
+        near[i] = (unsigned char)hit;
+        n += hit;
+    }
+    free(box);
+    long *cand = malloc(sizeof(long) * (size_t)(n + 1));
+    if (!cand) {
+        free(near);
+        return -1;
+    }
+    n = 0;
+    for (size_t i = L->w0; i < L->w1; i++)
+        if (near[i])
+            cand[n++] = (long)i;
+    free(near);
     uint64_t *m = calloc(2 * (size_t)n + 2, sizeof(uint64_t));
     uint64_t *ms = calloc(2 * (size_t)n + 2, sizeof(uint64_t));
     int *mir = malloc(sizeof(int) * (size_t)(st->n + 1));

@@ -231,3 +231,48 @@ void rdsph_stencil_lines(const rdsph_lattice *L, const double *wq, double w0, rd
     for (int l = 0; l < ln->n; l++)
         ln->off[l] = ((long)oz[l] * L->N[1] + oy[l]) * L->N[0] + ox0[l];
 }
+
+/* out = in dilated along axis a by r (each line a running count of the
+ * set entries in its window), over lines of the lattice's full extent */
+static void dilate_axis(const rdsph_lattice *L, int a, int r, const unsigned char *in,
+                        unsigned char *out)
+{
+    const long stride = a == 0 ? 1 : a == 1 ? L->N[0] : (long)L->N[0] * L->N[1];
+    const long n = L->N[a], lines = (long)(L->np / (size_t)n);
+    const long inner = stride;
+#pragma omp parallel for schedule(static) if ((double)L->np >= rdsph_omp_grain)
+    for (long l = 0; l < lines; l++) {
+        const long base = l % inner + l / inner * inner * n; /* the line's first particle */
+        int cnt = 0;
+        for (long k = 0; k < r && k < n; k++)
+            cnt += in[base + k * stride] != 0;
+        for (long k = 0; k < n; k++) {
+            if (k + r < n)
+                cnt += in[base + (k + r) * stride] != 0;
+            out[base + k * stride] = cnt > 0;
+            if (k - r >= 0)
+                cnt -= in[base + (k - r) * stride] != 0;
+        }
+    }
+}
+
+int rdsph_lat_dilate(const rdsph_lattice *L, const unsigned char *in, unsigned char *out)
+{
+    int r[3] = {0, 0, 0};
+    for (int q = 0; q < L->st.n; q++)
+        for (int a = 0; a < L->dim; a++) {
+            const int k = (int)lround(fabs(L->st.e[q][a]) / L->dx);
+            r[a] = k > r[a] ? k : r[a];
+        }
+    unsigned char *tmp = malloc(L->np);
+    if (!tmp)
+        return -1;
+    dilate_axis(L, 0, r[0], in, out);
+    dilate_axis(L, 1, r[1], out, tmp);
+    if (L->dim == 3)
+        dilate_axis(L, 2, r[2], tmp, out);
+    else
+        memcpy(out, tmp, L->np);
+    free(tmp);
+    return 0;
+}

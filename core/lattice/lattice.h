@@ -65,6 +65,11 @@ static inline void rdsph_lat_reach(const rdsph_lattice *L, size_t *a, size_t *b)
 int rdsph_lattice_init(rdsph_lattice *L, int dim, const int *n, double dx, const double *lo,
                        int kernel);
 void rdsph_lattice_fini(rdsph_lattice *L);
+/* out[i] = 1 where a particle of the box that holds i's stencil (its reach
+ * along each axis) has in set, else 0, over the whole lattice: a superset of
+ * "a stencil entry of i has in set", to skip the particles far from
+ * anything before a search over their stencils.  -1 if out of memory. */
+int rdsph_lat_dilate(const rdsph_lattice *L, const unsigned char *in, unsigned char *out);
 /* The ghosts beyond the faces of the axes in the mask (bit a) take their
  * sources from the opposite side (periodic) instead of mirrors. */
 void rdsph_lattice_periodic(rdsph_lattice *L, int axes);
