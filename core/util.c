@@ -15,12 +15,23 @@
 
 #include <rdsph/rdsph.h>
 
+/* Everything but the message: a fresh error of code at file:line:col. */
+static void err_reset(rdsph_err *e, int code, const char *file, int line, int col)
+{
+    e->code = code;
+    snprintf(e->file, sizeof e->file, "%s", file ? file : "");
+    e->line = line;
+    e->col = col;
+    e->origin[0] = 0;
+    e->species = e->interface = -1;
+    e->particle = -1;
+    e->detail[0] = 0;
+}
+
 int rdsph_err_set(rdsph_err *e, int code, const char *fmt, ...)
 {
     if (e) {
-        e->code = code;
-        e->file[0] = 0;
-        e->line = e->col = 0;
+        err_reset(e, code, NULL, 0, 0);
         va_list ap;
         va_start(ap, fmt);
         vsnprintf(e->message, sizeof e->message, fmt, ap);
@@ -32,13 +43,25 @@ int rdsph_err_set(rdsph_err *e, int code, const char *fmt, ...)
 int rdsph_err_at(rdsph_err *e, int code, const char *file, int line, int col, const char *fmt, ...)
 {
     if (e) {
-        e->code = code;
-        snprintf(e->file, sizeof e->file, "%s", file ? file : "");
-        e->line = line;
-        e->col = col;
+        err_reset(e, code, file, line, col);
         va_list ap;
         va_start(ap, fmt);
         vsnprintf(e->message, sizeof e->message, fmt, ap);
+        va_end(ap);
+    }
+    return code;
+}
+
+int rdsph_err_numeric(rdsph_err *e, int code, int species, int interface, long particle,
+                      const char *what, const char *detail_fmt, ...)
+{
+    if (e) {
+        err_reset(e, code, NULL, 0, 0);
+        e->species = species, e->interface = interface, e->particle = particle;
+        snprintf(e->message, sizeof e->message, "%s", what);
+        va_list ap;
+        va_start(ap, detail_fmt);
+        vsnprintf(e->detail, sizeof e->detail, detail_fmt, ap);
         va_end(ap);
     }
     return code;
@@ -52,7 +75,7 @@ const char *rdsph_err_format(const rdsph_err *e, const char *severity, char *buf
     else if (e->file[0])
         snprintf(buf, len, "%s: %s%s%s", e->file, sev, sep, e->message);
     else if (severity)
-        snprintf(buf, len, "rdsph: %s%s%s", sev, sep, e->message);
+        snprintf(buf, len, "%s: %s%s%s", e->origin[0] ? e->origin : "rdsph", sev, sep, e->message);
     else
         snprintf(buf, len, "%s", e->message);
     return buf;
@@ -62,6 +85,33 @@ void rdsph_err_print(const rdsph_err *e)
 {
     char buf[RDSPH_ERRLEN + 600];
     fprintf(stderr, "%s\n", rdsph_err_format(e, "error", buf, sizeof buf));
+}
+
+int rdsph_exit_status(int code)
+{
+    if (code == RDSPH_OK || code == RDSPH_EFAIL || code == RDSPH_EINPUT || code == RDSPH_ENUMERIC)
+        return code;
+    if (code > 128 && code < 128 + 65) /* a signal's (RDSPH_INTERRUPTED: SIGINT's) */
+        return code;
+    return RDSPH_EFAIL;
+}
+
+const char *rdsph_strerror(int code)
+{
+    switch (code) {
+    case RDSPH_OK:
+        return "success";
+    case RDSPH_EFAIL:
+        return "internal or I/O failure";
+    case RDSPH_EINPUT:
+        return "bad input";
+    case RDSPH_ENUMERIC:
+        return "numerical failure";
+    case RDSPH_INTERRUPTED:
+        return "interrupted";
+    default:
+        return code > 128 && code < 128 + 65 ? "stopped by a signal" : "unknown error code";
+    }
 }
 
 void rdsph_err_prefix(rdsph_err *e, const char *fmt, ...)

@@ -18,12 +18,21 @@
 
 /* The one error type of rdsph: what went wrong (message), where (file,
  * line, col; line 0 when only the file is known, file "" when not even
- * that) and the exit code it maps to.  Formatted in one place,
+ * that), who reports it (origin: "rdsph compare"; "" for rdsph itself) and
+ * the code (RDSPH_EINPUT, ...) that the exit status derives from
+ * (rdsph_exit_status).  A numerical failure also names where in the
+ * state it happened: species, interface and lattice particle (-1: none)
+ * and the values there (detail: "C = -0.002"), which the integrator
+ * completes with the time, dt and effect.  Formatted in one place,
  * rdsph_err_format. */
 typedef struct rdsph_err {
     int code;
     char file[512];
     int line, col;
+    char origin[40];
+    int species, interface;
+    long particle;
+    char detail[160];
     char message[RDSPH_ERRLEN];
 } rdsph_err;
 
@@ -34,15 +43,25 @@ int rdsph_err_set(rdsph_err *e, int code, const char *fmt, ...)
 /* Set the message with its position in file (line and col 0: none). */
 int rdsph_err_at(rdsph_err *e, int code, const char *file, int line, int col, const char *fmt, ...)
     __attribute__((format(printf, 6, 7)));
+/* A numerical failure in the state: the species, interface and particle
+ * (-1: none), the message what, and the values there (detail, a second
+ * printf format whose arguments follow).  Returns code. */
+int rdsph_err_numeric(rdsph_err *e, int code, int species, int interface, long particle,
+                      const char *what, const char *detail_fmt, ...)
+    __attribute__((format(printf, 7, 8)));
 /* Prepend context to an existing message ("while loading X: ..."). */
 void rdsph_err_prefix(rdsph_err *e, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 /* The one formatter: "FILE:LINE:COL: SEVERITY: MESSAGE", "FILE: SEVERITY:
- * MESSAGE" or "rdsph: SEVERITY: MESSAGE" into buf; severity NULL leaves it
- * out (an error quoted inside another: "FILE:LINE:COL: MESSAGE").  Returns
- * buf. */
+ * MESSAGE" or "ORIGIN: SEVERITY: MESSAGE" (ORIGIN "rdsph" when it has
+ * none) into buf; severity NULL leaves it out (an error quoted inside
+ * another: "FILE:LINE:COL: MESSAGE").  Returns buf. */
 const char *rdsph_err_format(const rdsph_err *e, const char *severity, char *buf, size_t len);
 /* The formatted error, one line, on stderr. */
 void rdsph_err_print(const rdsph_err *e);
+/* The exit status of the rdsph command for a code: RDSPH_OK 0,
+ * RDSPH_EFAIL 1, RDSPH_EINPUT 2, RDSPH_ENUMERIC 3, 128 + N for signal N
+ * (RDSPH_INTERRUPTED: 130); any other code is an internal failure, 1. */
+int rdsph_exit_status(int code);
 
 /* Closest candidate to word by edit distance, or NULL if none is close. */
 const char *rdsph_suggest(const char *word, const char *const *cand, int n);

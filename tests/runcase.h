@@ -58,7 +58,7 @@ static inline int rc_load(rdsph_case *c, rdsph_sim *s, const char *name, const c
 static inline int rc_advance(rdsph_sim *s, double t)
 {
     if (rdsph_sim_advance_to(s, t, NULL, NULL)) {
-        printf("# numerical failure: %s\n", s->failmsg);
+        printf("# numerical failure: %s\n", s->fail.message);
         return -1;
     }
     return 0;

@@ -24,7 +24,7 @@ static int bounded_run(rdsph_sim *s, double t, int sp, double glo, double ghi, d
     while (s->st.t < t - 1e-12) {
         double dt = tap_min(s->dt, t - s->st.t);
         if (rdsph_sim_step(s, dt) || rdsph_sim_sync(s)) {
-            printf("# %s\n", s->failmsg);
+            printf("# %s\n", s->fail.message);
             return -1;
         }
         for (size_t i = 0; i < s->sc.L.np; i++)
@@ -316,7 +316,7 @@ static double step_time(rdsph_sim *s, int n)
     double t0 = rdsph_wtime();
     for (int k = 0; k < n; k++)
         if (rdsph_sim_step(s, s->dt)) {
-            printf("# step failed: %s\n", s->failmsg);
+            printf("# step failed: %s\n", s->fail.message);
             return NAN; /* a failed step fails the check that reads this */
         }
     return (rdsph_wtime() - t0) / n;
@@ -464,7 +464,7 @@ static void cutcells(void)
             n0 = n;
             ok = rdsph_sim_step(&s, s.dt) == 0;
             if (!ok)
-                printf("# step %ld: %s\n", k, s.failmsg);
+                printf("# step %ld: %s\n", k, s.fail.message);
         }
         printf("# %dD: dt = %.4g (%s), gas volume off by %.2e of the true, %ld steps\n", 2 + d,
                s.dt, s.dt_limit, ev, (long)s.st.step);
@@ -552,7 +552,7 @@ static void roundoff(void)
             return;
         const int rc = rc_advance(&s, 0.5);
         if (q == 2) {
-            const char *m = s.failmsg;
+            const char *m = s.fail.message;
             tap_ok(rc != 0 && strstr(m, "negative concentration of species 'a' at particle") &&
                        strstr(m, " t = ") && strstr(m, "effect interface-exchange"),
                    "an absolute min_concentration -1e-14 at the scale 1e6 stops, named: %s", m);

@@ -76,6 +76,11 @@ int main(int argc, char **argv)
     ok(rc == RDSPH_EINPUT && e->code == RDSPH_EINPUT && !bad &&
            !strncmp(e->message, "bad.yaml:2:5: error: 'dx' must be a number > 0", 46),
        "a bad case: RDSPH_EINPUT and FILE:LINE:COL in the message", e->message);
+    ok(!strcmp(rdsph_strerror(e->code), "bad input") &&
+           !strcmp(rdsph_strerror(RDSPH_ENUMERIC), "numerical failure") &&
+           !strcmp(rdsph_strerror(RDSPH_OK), "success") &&
+           !strcmp(rdsph_strerror(12345), "unknown error code"),
+       "rdsph_strerror names the codes, and an unknown one as such", rdsph_strerror(e->code));
     rdsph_model broken = decay;
     broken.rates = NULL;
     rc = rdsph_context_register_model(ctx, &broken);

@@ -328,7 +328,7 @@ static void threads_same(const char *what, const char *text, const char *const *
         }
         for (int n = 0; n < 200; n++)
             if (rdsph_sim_step(&t[k], t[k].dt)) {
-                printf("# thread test step failed: %s\n", t[k].failmsg);
+                printf("# thread test step failed: %s\n", t[k].fail.message);
                 break;
             }
         rdsph_sim_sync(&t[k]);
@@ -531,8 +531,8 @@ static void restore_case(const char *file, int prep, const char *effect, double 
     const int where = strcmp(effect, "bulk-diffusion")
                           ? s.fail.interface == 0
                           : s.fail.species == 0 && s.fail.particle >= 0;
-    tap_ok(rc == RDSPH_ENUMERIC && same && where && (!what || strstr(s.fail.what, what)),
-           "%s (%s at particle %ld) leaves C and m bitwise as they were", says, s.fail.what,
+    tap_ok(rc == RDSPH_ENUMERIC && same && where && (!what || strstr(s.fail.message, what)),
+           "%s (%s at particle %ld) leaves C and m bitwise as they were", says, s.fail.message,
            s.fail.particle);
     rc_free(&c, &s);
 }

@@ -390,14 +390,13 @@ static int before_step(rdsph_sim *s, double dt, int last, void *arg)
     rdsph_api_sim *a = arg;
     if (a->ctx && a->ctx->stop) {
         a->ctx->stop = 0;
-        snprintf(s->failmsg, sizeof s->failmsg,
-                 "interrupted at t = %g (step %ld), between steps: advance again to continue",
-                 s->st.t, s->st.step);
-        return RDSPH_INTERRUPTED;
+        return rdsph_err_set(
+            &s->fail, RDSPH_INTERRUPTED,
+            "interrupted at t = %g (step %ld), between steps: advance again to continue", s->st.t,
+            s->st.step);
     }
     if (a->open && rdsph_series_record(&a->out.ser, s, 0)) {
-        snprintf(s->failmsg, sizeof s->failmsg, "out of memory for the output's series");
-        return RDSPH_EFAIL;
+        return rdsph_err_set(&s->fail, RDSPH_EFAIL, "out of memory for the output's series");
     }
     return 0;
 }
@@ -407,7 +406,7 @@ int rdsph_sim_advance(rdsph_sim *s, double t)
     rdsph_api_sim *a = s->api;
     rdsph_context *ctx = a ? a->ctx : NULL;
     rdsph_api_clear(ctx);
-    s->failmsg[0] = 0;
+    rdsph_err_set(&s->fail, RDSPH_OK, "%s", "");
     if (!isfinite(t) || (t - s->st.t) / s->dt > RDSPH_MAX_STEPS)
         return rdsph_api_failf(ctx, RDSPH_EINPUT,
                                "rdsph_sim_advance: t = %g would take %.3g steps of %g from t = %g; "
@@ -416,10 +415,10 @@ int rdsph_sim_advance(rdsph_sim *s, double t)
                                (double)RDSPH_MAX_STEPS);
     const int rc = rdsph_sim_advance_to(s, t, a ? before_step : NULL, a);
     if (rc == RDSPH_EINPUT)
-        snprintf(s->failmsg, sizeof s->failmsg,
-                 "rdsph_sim_advance: t = %g is before the simulation's time %g", t, s->st.t);
+        rdsph_err_set(&s->fail, rc, "rdsph_sim_advance: t = %g is before the simulation's time %g",
+                      t, s->st.t);
     if (rc)
-        return rdsph_api_failf(ctx, rc, "%s", s->failmsg);
+        return rdsph_api_failf(ctx, rc, "%s", s->fail.message);
     return RDSPH_OK;
 }
 
@@ -435,5 +434,5 @@ long rdsph_sim_steps(const rdsph_sim *s)
 
 const char *rdsph_sim_error(const rdsph_sim *s)
 {
-    return s->failmsg;
+    return s->fail.message;
 }

@@ -206,7 +206,7 @@ int rdsph_sim_write(rdsph_sim *s, const char *path)
     rdsph_err err;
     int rc = rdsph_sim_sync(s);
     if (rc)
-        return rdsph_api_failf(ctx, rc, "%s", s->failmsg);
+        return rdsph_api_failf(ctx, rc, "%s", s->fail.message);
     if (!same_output(a, path)) {
         rdsph_api_output_close(s);
         if ((rc = rdsph_output_open(&a->out, path, s, &err))) {

@@ -29,6 +29,11 @@ int rdsph_cli_python(const char *cmd, const char *module, char *const *args);
 #include <getopt.h>
 int rdsph_cli_getopt(const char *cmd, int argc, char **argv, const char *shortopts,
                      const struct option *longopts);
+/* An error of subcommand cmd (NULL: rdsph itself), "rdsph CMD: error:
+ * MESSAGE", through rdsph's one error type and formatter (util.h); returns
+ * code. */
+int rdsph_cli_error(const char *cmd, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
 /* Strict numbers: the whole text, finite, within [lo, hi]; else a message
  * naming cmd, the option, the bounds and the value, and -1. */
 int rdsph_cli_double(const char *cmd, const char *opt, const char *val, double lo, double hi,

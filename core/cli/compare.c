@@ -134,7 +134,7 @@ static int series_rows(const series_ctx *q, const char *h5, const rdsph_sim *s)
     if (f >= 0)
         H5Fclose(f);
     if (rc)
-        fprintf(stderr, "rdsph compare: error: %s: its series cannot be read back\n", h5);
+        rdsph_cli_error("compare", RDSPH_EFAIL, "%s: its series cannot be read back", h5);
     return rc ? RDSPH_EFAIL : 0;
 }
 
@@ -223,18 +223,15 @@ static int parse_variant_arg(const char *arg, variant *v)
     const char *colon = strchr(arg, ':');
     size_t nl = colon ? (size_t)(colon - arg) : 0;
     if (!colon || nl == 0 || nl >= RDSPH_NAMELEN) {
-        fprintf(stderr,
-                "rdsph compare: error: --variant '%s': expected NAME:KEY=VALUE[;KEY=VALUE...]\n",
-                arg);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("compare", RDSPH_EINPUT,
+                               "--variant '%s': expected NAME:KEY=VALUE[;KEY=VALUE...]", arg);
     }
     memcpy(v->name, arg, nl);
     if (!rdsph_name_valid(v->name, RDSPH_NAME_DASH)) {
-        fprintf(stderr,
-                "rdsph compare: error: --variant '%s': the name '%s' is not valid: use letters, "
-                "digits, '_' or '-', starting with a letter\n",
-                arg, v->name);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("compare", RDSPH_EINPUT,
+                               "--variant '%s': the name '%s' is not valid: use letters, "
+                               "digits, '_' or '-', starting with a letter",
+                               arg, v->name);
     }
     v->spec = rdsph_strdup(colon + 1);
     if (!v->spec)
@@ -242,9 +239,8 @@ static int parse_variant_arg(const char *arg, variant *v)
     char *save = NULL;
     for (char *p = strtok_r(v->spec, ";", &save); p; p = strtok_r(NULL, ";", &save)) {
         if (v->nsets == MAXSETS) {
-            fprintf(stderr, "rdsph compare: error: --variant '%s': more than %d settings\n", arg,
-                    MAXSETS);
-            return RDSPH_EINPUT;
+            return rdsph_cli_error("compare", RDSPH_EINPUT, "--variant '%s': more than %d settings",
+                                   arg, MAXSETS);
         }
         v->sets[v->nsets++] = p;
     }
@@ -358,8 +354,7 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
             break;
         case 'v':
             if (ncli == MAXVAR) {
-                fprintf(stderr, "rdsph compare: error: at most %d variants\n", MAXVAR);
-                return RDSPH_EINPUT;
+                return rdsph_cli_error("compare", RDSPH_EINPUT, "at most %d variants", MAXVAR);
             }
             rc = parse_variant_arg(optarg, &cli[ncli]);
             *nclip = ++ncli; /* its spec, even on failure, is the caller's to free */
@@ -368,8 +363,7 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
             break;
         case 's':
             if (nsets == 64) {
-                fprintf(stderr, "rdsph compare: error: at most 64 --set overrides\n");
-                return RDSPH_EINPUT;
+                return rdsph_cli_error("compare", RDSPH_EINPUT, "at most 64 --set overrides");
             }
             sets[nsets++] = optarg;
             break;
@@ -386,14 +380,13 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
         if (!file)
             file = argv[i - 1];
         else {
-            fprintf(stderr, "rdsph compare: error: more than one case file ('%s' and '%s')\n", file,
-                    argv[i - 1]);
-            return RDSPH_EINPUT;
+            return rdsph_cli_error("compare", RDSPH_EINPUT,
+                                   "more than one case file ('%s' and '%s')", file, argv[i - 1]);
         }
     }
     if (!file) {
-        fprintf(stderr, "rdsph compare: error: give a case file: rdsph compare CASE.yaml\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("compare", RDSPH_EINPUT,
+                               "give a case file: rdsph compare CASE.yaml");
     }
     if (rdsph_cli_file("compare", "case file", file))
         return RDSPH_EINPUT;
@@ -406,7 +399,9 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
         return rc;
     }
     if (nfile > MAXVAR) {
-        fprintf(stderr, "%s: error: %d variants; at most %d are allowed\n", file, nfile, MAXVAR);
+        rdsph_err_at(&err, RDSPH_EINPUT, file, 0, 0, "%d variants; at most %d are allowed", nfile,
+                     MAXVAR);
+        rdsph_err_print(&err);
         return RDSPH_EINPUT;
     }
     for (int k = 0; k < nfile; k++) {
@@ -419,17 +414,16 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
         while (j < nv && strcmp(v[j].name, cli[k].name))
             j++;
         if (j == nv && nv == MAXVAR) {
-            fprintf(stderr, "rdsph compare: error: at most %d variants\n", MAXVAR);
-            return RDSPH_EINPUT;
+            return rdsph_cli_error("compare", RDSPH_EINPUT, "at most %d variants", MAXVAR);
         }
         v[j] = cli[k]; /* replaces the file's variant of that name */
         nv += j == nv;
     }
     if (nv == 0) {
-        fprintf(stderr,
-                "%s: error: nothing to compare: add a 'variants:' section (a list of "
-                "{name: NAME, set: {KEY: VALUE}}) or give --variant NAME:KEY=VALUE\n",
-                file);
+        rdsph_err_at(&err, RDSPH_EINPUT, file, 0, 0,
+                     "nothing to compare: add a 'variants:' section (a list of {name: NAME, set: "
+                     "{KEY: VALUE}}) or give --variant NAME:KEY=VALUE");
+        rdsph_err_print(&err);
         return RDSPH_EINPUT;
     }
     rdsph_run_catch_interrupt();
@@ -466,9 +460,8 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
             dir = outdir;
         }
         if (mkdirs(dir)) {
-            fprintf(stderr, "rdsph compare: error: cannot create the directory %s: %s\n", dir,
-                    strerror(errno));
-            rc = RDSPH_EFAIL;
+            rc = rdsph_cli_error("compare", RDSPH_EFAIL, "cannot create the directory %s: %s", dir,
+                                 strerror(errno));
         }
     }
     FILE *series = NULL, *prof = NULL;
@@ -479,8 +472,8 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
         snprintf(path, sizeof path, "%s/profiles.csv", dir);
         prof = fopen(path, "w");
         if (!series || !prof) {
-            fprintf(stderr, "rdsph compare: error: cannot write in %s: %s\n", dir, strerror(errno));
-            rc = RDSPH_EFAIL;
+            rc = rdsph_cli_error("compare", RDSPH_EFAIL, "cannot write in %s: %s", dir,
+                                 strerror(errno));
         }
     }
 #ifdef _OPENMP
@@ -593,9 +586,8 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
             snprintf(path, sizeof path, "%s/summary.csv", dir);
             FILE *sum = fopen(path, "w");
             if (!sum) {
-                fprintf(stderr, "rdsph compare: error: cannot write %s: %s\n", path,
-                        strerror(errno));
-                rc = RDSPH_EFAIL;
+                rc = rdsph_cli_error("compare", RDSPH_EFAIL, "cannot write %s: %s", path,
+                                     strerror(errno));
             } else {
                 const char *cols[RDSPH_LEDGER_MAX];
                 const int ncols = chem_union(v, nv, cols, RDSPH_LEDGER_MAX);

@@ -249,8 +249,7 @@ int rdsph_cli_converge(int argc, char **argv)
             break;
         case 'f':
             if (nwant == MAXF) {
-                fprintf(stderr, "rdsph converge: error: at most %d --field\n", MAXF);
-                return RDSPH_EINPUT;
+                return rdsph_cli_error("converge", RDSPH_EINPUT, "at most %d --field", MAXF);
             }
             snprintf(want[nwant++], sizeof want[0], "%s", optarg);
             break;
@@ -272,8 +271,7 @@ int rdsph_cli_converge(int argc, char **argv)
             break;
         case 's':
             if (nsets == MAXSETS) {
-                fprintf(stderr, "rdsph converge: error: at most %d --set\n", MAXSETS);
-                return RDSPH_EINPUT;
+                return rdsph_cli_error("converge", RDSPH_EINPUT, "at most %d --set", MAXSETS);
             }
             sets[nsets++] = optarg;
             break;
@@ -289,8 +287,8 @@ int rdsph_cli_converge(int argc, char **argv)
     if (optind < argc + 1)
         file = argv[optind - 1];
     if (!file || optind + 1 < argc + 1) {
-        fprintf(stderr, "rdsph converge: error: give one case file: rdsph converge CASE.yaml\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("converge", RDSPH_EINPUT,
+                               "give one case file: rdsph converge CASE.yaml");
     }
     if (rdsph_cli_file("converge", "case file", file))
         return RDSPH_EINPUT;
@@ -312,9 +310,8 @@ int rdsph_cli_converge(int argc, char **argv)
     qsort(dxs, (size_t)ndx, sizeof *dxs, by_dx_desc);
     for (int i = 1; i < ndx; i++)
         if (!(dxs[i] < dxs[i - 1] * (1 - 1e-9))) {
-            fprintf(stderr, "rdsph converge: error: --dx needs distinct spacings, got %g twice\n",
-                    dxs[i]);
-            return RDSPH_EINPUT;
+            return rdsph_cli_error("converge", RDSPH_EINPUT,
+                                   "--dx needs distinct spacings, got %g twice", dxs[i]);
         }
     char defdir[1100];
     if (!dir) {
@@ -324,8 +321,8 @@ int rdsph_cli_converge(int argc, char **argv)
         dir = defdir;
     }
     if (mkdir(dir, 0755) && errno != EEXIST) {
-        fprintf(stderr, "rdsph converge: error: cannot create %s: %s\n", dir, strerror(errno));
-        return RDSPH_EFAIL;
+        return rdsph_cli_error("converge", RDSPH_EFAIL, "cannot create %s: %s", dir,
+                               strerror(errno));
     }
     static level lev[MAXLEV];
     field fl[MAXF];
@@ -345,8 +342,7 @@ int rdsph_cli_converge(int argc, char **argv)
     const int L = ndx - 1; /* the finest */
     for (int l = 0; l < ndx && !rc; l++)
         if (lev[l].nt != lev[L].nt || lev[l].nt == 0) {
-            fprintf(stderr, "rdsph converge: error: the levels wrote different outputs\n");
-            rc = RDSPH_EFAIL;
+            rc = rdsph_cli_error("converge", RDSPH_EFAIL, "the levels wrote different outputs");
         }
     if (rc) {
         for (int l = 0; l < ndx; l++)
@@ -531,8 +527,7 @@ int rdsph_cli_converge(int argc, char **argv)
     const char *csv = csvname ? csvname : csvdef;
     FILE *o = fopen(csv, "w");
     if (!o) {
-        fprintf(stderr, "rdsph converge: error: %s: %s\n", csv, strerror(errno));
-        rc = RDSPH_EFAIL;
+        rc = rdsph_cli_error("converge", RDSPH_EFAIL, "%s: %s", csv, strerror(errno));
     } else {
         fprintf(o, "dx,time,particles,steps,wall_s,error_estimate,observed_order,field,"
                    "error_percent_of_range,true_error,order_used\n");

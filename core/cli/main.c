@@ -238,9 +238,8 @@ static int unknown(const char *name)
     for (int i = 0; i < NCOMMANDS; i++)
         names[i] = commands[i].name;
     char hint[128];
-    fprintf(stderr, "rdsph: error: unknown subcommand '%s'%s; 'rdsph help' lists them\n", name,
-            rdsph_did_you_mean(hint, sizeof hint, name, names, NCOMMANDS));
-    return RDSPH_EINPUT;
+    return rdsph_cli_error(NULL, RDSPH_EINPUT, "unknown subcommand '%s'%s; 'rdsph help' lists them",
+                           name, rdsph_did_you_mean(hint, sizeof hint, name, names, NCOMMANDS));
 }
 
 /* roff-escape a line: backslashes, and a leading dot or quote */
@@ -382,5 +381,5 @@ static int cli_main(int argc, char **argv)
             printf("%s: %s\n\nusage: %s", s->name, s->summary, s->usage);
             return 0;
         }
-    return s->fn(argc - 2, argv + 2);
+    return rdsph_exit_status(s->fn(argc - 2, argv + 2)); /* the exit status from the code */
 }

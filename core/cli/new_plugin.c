@@ -101,11 +101,10 @@ static int write_from_mechanism(const char *spec, const char *src, const char *n
     char file[1024];
     const char *entry;
     if (!rdsph_cli_case_spec(spec, file, sizeof file, &entry)) {
-        fprintf(stderr,
-                "rdsph new-plugin: error: --from %s: give CASE.yaml:ENTRY, an interface "
-                "or reaction of a case file written as a mechanism\n",
-                spec);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("new-plugin", RDSPH_EINPUT,
+                               "--from %s: give CASE.yaml:ENTRY, an interface "
+                               "or reaction of a case file written as a mechanism",
+                               spec);
     }
     if (rdsph_cli_case_model_open(&cm, spec, &p, &err)) {
         rdsph_err_print(&err);
@@ -113,10 +112,10 @@ static int write_from_mechanism(const char *spec, const char *src, const char *n
     }
     const rdsph_mech *mech = rdsph_mech_of(p);
     if (!mech) {
-        fprintf(stderr,
-                "rdsph new-plugin: error: --from %s: that entry uses the plugin '%s' (%s), "
-                "not a mechanism: it is C already\n",
-                spec, p->model.name, p->path);
+        rdsph_cli_error("new-plugin", RDSPH_EINPUT,
+                        "--from %s: that entry uses the plugin '%s' (%s), "
+                        "not a mechanism: it is C already",
+                        spec, p->model.name, p->path);
         rdsph_cli_case_model_close(&cm, p);
         return RDSPH_EINPUT;
     }
@@ -125,7 +124,7 @@ static int write_from_mechanism(const char *spec, const char *src, const char *n
     if (f && fclose(f))
         rc = 1;
     if (rc) {
-        fprintf(stderr, "rdsph new-plugin: error: cannot write %s: %s\n", src, strerror(errno));
+        rdsph_cli_error("new-plugin", RDSPH_EFAIL, "cannot write %s: %s", src, strerror(errno));
         remove(src);
         rdsph_cli_case_model_close(&cm, p);
         return RDSPH_EFAIL;
@@ -160,31 +159,29 @@ int rdsph_cli_new_plugin(int argc, char **argv)
             return RDSPH_EINPUT;
         kind = optarg;
         if (strcmp(kind, "wall") && strcmp(kind, "bulk")) {
-            fprintf(stderr,
-                    "rdsph new-plugin: error: --kind %s: 'wall' (interface chemistry: J and "
-                    "R per slot) or 'bulk' (reactions inside a phase) are allowed\n",
-                    kind);
-            return RDSPH_EINPUT;
+            return rdsph_cli_error("new-plugin", RDSPH_EINPUT,
+                                   "--kind %s: 'wall' (interface chemistry: J and "
+                                   "R per slot) or 'bulk' (reactions inside a phase) are allowed",
+                                   kind);
         }
     }
     argc -= optind - 1, argv += optind - 1;
     if (argc < 1 || argc > 2) {
-        fprintf(stderr, "rdsph new-plugin: error: usage: rdsph new-plugin NAME [DIR] "
-                        "[--kind wall|bulk | --from CASE.yaml:ENTRY]\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("new-plugin", RDSPH_EINPUT,
+                               "usage: rdsph new-plugin NAME [DIR] "
+                               "[--kind wall|bulk | --from CASE.yaml:ENTRY]");
     }
     const char *name = argv[0];
     if (!rdsph_name_valid(name, RDSPH_NAME_LOWER) || strlen(name) > 60) {
-        fprintf(stderr,
-                "rdsph new-plugin: error: model name '%s' is not well formed: "
-                "use lower-case letters, digits and '_', starting with a letter\n",
-                name);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("new-plugin", RDSPH_EINPUT,
+                               "model name '%s' is not well formed: "
+                               "use lower-case letters, digits and '_', starting with a letter",
+                               name);
     }
     const char *dir = argc > 1 ? argv[1] : name;
     if (mkdir(dir, 0755) != 0 && errno != EEXIST) {
-        fprintf(stderr, "rdsph new-plugin: error: cannot create %s: %s\n", dir, strerror(errno));
-        return RDSPH_EFAIL;
+        return rdsph_cli_error("new-plugin", RDSPH_EFAIL, "cannot create %s: %s", dir,
+                               strerror(errno));
     }
     char src[1200], mk[1200];
     snprintf(src, sizeof src, "%s/%s.c", dir, name);
@@ -192,8 +189,7 @@ int rdsph_cli_new_plugin(int argc, char **argv)
     FILE *f = fopen(src, "r");
     if (f) {
         fclose(f);
-        fprintf(stderr, "rdsph new-plugin: error: %s exists; not overwriting it\n", src);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("new-plugin", RDSPH_EINPUT, "%s exists; not overwriting it", src);
     }
     if (from) {
         const int rc = write_from_mechanism(from, src, name);
@@ -203,15 +199,14 @@ int rdsph_cli_new_plugin(int argc, char **argv)
         char tbuf[1200];
         const char *tmpl = find_template(kind, tbuf, sizeof tbuf);
         if (write_from_template(tmpl, src, name) != 0) {
-            fprintf(stderr, "rdsph new-plugin: error: cannot write %s from the template %s: %s\n",
-                    src, tmpl, strerror(errno));
-            return RDSPH_EFAIL;
+            return rdsph_cli_error("new-plugin", RDSPH_EFAIL,
+                                   "cannot write %s from the template %s: %s", src, tmpl,
+                                   strerror(errno));
         }
     }
     f = fopen(mk, "w");
     if (!f) {
-        fprintf(stderr, "rdsph new-plugin: error: cannot write %s\n", mk);
-        return RDSPH_EFAIL;
+        return rdsph_cli_error("new-plugin", RDSPH_EFAIL, "cannot write %s", mk);
     }
     fprintf(f,
             "# Builds the %s reaction plugin against %s (GNU make).\n"

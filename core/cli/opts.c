@@ -3,6 +3,7 @@
  * more), and strict number parsing (no atof: "--D abc" is an error, not 0). */
 #include <errno.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +12,19 @@
 
 #include "../util.h"
 #include "cli.h"
+
+int rdsph_cli_error(const char *cmd, int code, const char *fmt, ...)
+{
+    rdsph_err e;
+    rdsph_err_set(&e, code, "%s", "");
+    snprintf(e.origin, sizeof e.origin, "rdsph%s%s", cmd ? " " : "", cmd ? cmd : "");
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(e.message, sizeof e.message, fmt, ap);
+    va_end(ap);
+    rdsph_err_print(&e);
+    return code;
+}
 
 int rdsph_cli_getopt(const char *cmd, int argc, char **argv, const char *shortopts,
                      const struct option *longopts)
@@ -30,11 +44,11 @@ int rdsph_cli_getopt(const char *cmd, int argc, char **argv, const char *shortop
         if (eq)
             *eq = 0;
         if (c == ':')
-            fprintf(stderr, "rdsph %s: error: option '%s' needs a value (see 'rdsph help %s')\n",
-                    cmd, name, cmd);
+            rdsph_cli_error(cmd, RDSPH_EINPUT, "option '%s' needs a value (see 'rdsph help %s')",
+                            name, cmd);
         else
-            fprintf(stderr, "rdsph %s: error: unknown option '%s' (see 'rdsph help %s')\n", cmd,
-                    name, cmd);
+            rdsph_cli_error(cmd, RDSPH_EINPUT, "unknown option '%s' (see 'rdsph help %s')", name,
+                            cmd);
         return -2;
     }
     return c;
@@ -47,8 +61,8 @@ int rdsph_cli_double(const char *cmd, const char *opt, const char *val, double l
     errno = 0;
     const double v = strtod(val, &end);
     if (end == val || *end || errno == ERANGE || !isfinite(v) || v < lo || v > hi) {
-        fprintf(stderr, "rdsph %s: error: %s takes a number in [%g, %g], got '%s'\n", cmd, opt, lo,
-                hi, val);
+        rdsph_cli_error(cmd, RDSPH_EINPUT, "%s takes a number in [%g, %g], got '%s'", opt, lo, hi,
+                        val);
         return -1;
     }
     *out = v;
@@ -61,8 +75,8 @@ int rdsph_cli_long(const char *cmd, const char *opt, const char *val, long lo, l
     errno = 0;
     const long v = strtol(val, &end, 10);
     if (end == val || *end || errno == ERANGE || v < lo || v > hi) {
-        fprintf(stderr, "rdsph %s: error: %s takes an integer in [%ld, %ld], got '%s'\n", cmd, opt,
-                lo, hi, val);
+        rdsph_cli_error(cmd, RDSPH_EINPUT, "%s takes an integer in [%ld, %ld], got '%s'", opt, lo,
+                        hi, val);
         return -1;
     }
     *out = v;
@@ -89,11 +103,11 @@ int rdsph_cli_list(const char *cmd, const char *opt, const char *val, char sep, 
         s = end + 1;
     }
     if (nmin == nmax)
-        fprintf(stderr, "rdsph %s: error: %s takes %d numbers separated by '%c', got '%s'\n", cmd,
-                opt, nmin, sep, val);
+        rdsph_cli_error(cmd, RDSPH_EINPUT, "%s takes %d numbers separated by '%c', got '%s'", opt,
+                        nmin, sep, val);
     else
-        fprintf(stderr, "rdsph %s: error: %s takes %d to %d numbers separated by '%c', got '%s'\n",
-                cmd, opt, nmin, nmax, sep, val);
+        rdsph_cli_error(cmd, RDSPH_EINPUT, "%s takes %d to %d numbers separated by '%c', got '%s'",
+                        opt, nmin, nmax, sep, val);
     return -1;
 }
 
@@ -106,6 +120,6 @@ int rdsph_cli_file(const char *cmd, const char *what, const char *path)
         return 0;
     if (errno == 0)
         errno = EACCES;
-    fprintf(stderr, "rdsph %s: error: %s: %s (the %s)\n", cmd, path, strerror(errno), what);
+    rdsph_cli_error(cmd, RDSPH_EINPUT, "%s: %s (the %s)", path, strerror(errno), what);
     return -1;
 }

@@ -53,21 +53,18 @@ int rdsph_cli_python(const char *cmd, const char *module, char *const *args)
 {
     char dir[1200];
     if (rdsph_cli_python_dir(dir, sizeof dir)) {
-        fprintf(stderr,
-                "rdsph %s: error: the rdsph Python package (rdsph/plot.py) is not "
-                "installed beside this rdsph (looked in share/rdsph/python)\n",
-                cmd);
-        return RDSPH_EFAIL;
+        return rdsph_cli_error(cmd, RDSPH_EFAIL,
+                               "the rdsph Python package (rdsph/plot.py) is not installed beside "
+                               "this rdsph (looked in share/rdsph/python)");
     }
     const char *py = getenv("RDSPH_PYTHON");
     if (!py || !*py)
         py = "/usr/bin/python3";
     if (access(py, X_OK) != 0) {
-        fprintf(stderr,
-                "rdsph %s: error: %s: %s (install the Debian packages python3, python3-numpy, "
-                "python3-h5py and python3-matplotlib, or set RDSPH_PYTHON)\n",
-                cmd, py, strerror(errno));
-        return RDSPH_EFAIL;
+        return rdsph_cli_error(cmd, RDSPH_EFAIL,
+                               "%s: %s (install the Debian packages python3, python3-numpy, "
+                               "python3-h5py and python3-matplotlib, or set RDSPH_PYTHON)",
+                               py, strerror(errno));
     }
     int n = 0;
     while (args[n])
@@ -88,7 +85,7 @@ int rdsph_cli_python(const char *cmd, const char *module, char *const *args)
     if (pid == 0) {
         setenv("PYTHONPATH", path, 1);
         execv(py, av);
-        fprintf(stderr, "rdsph %s: error: cannot run %s: %s\n", cmd, py, strerror(errno));
+        rdsph_cli_error(cmd, RDSPH_EFAIL, "cannot run %s: %s", py, strerror(errno));
         _exit(RDSPH_EFAIL);
     }
     free(av), free(path);

@@ -351,9 +351,8 @@ int rdsph_cli_plugins(int argc, char **argv)
     if (optind < argc + 1)
         only = argv[optind - 1];
     if (optind + 1 < argc + 1) {
-        fprintf(stderr, "rdsph plugins: error: one model name at a time, got '%s' and '%s'\n", only,
-                argv[optind]);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("plugins", RDSPH_EINPUT,
+                               "one model name at a time, got '%s' and '%s'", only, argv[optind]);
     }
     rdsph_plugin **list = NULL;
     int n = 0;
@@ -429,9 +428,9 @@ int rdsph_cli_check_plugin(int argc, char **argv)
     if (optind < argc + 1)
         name = argv[optind - 1];
     if (!name || optind + 1 < argc + 1) {
-        fprintf(stderr, "rdsph check-plugin: error: give one model NAME, a PATH to a .so, or "
-                        "CASE.yaml:ENTRY (an interface or reaction of a case file)\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("check-plugin", RDSPH_EINPUT,
+                               "give one model NAME, a PATH to a .so, or "
+                               "CASE.yaml:ENTRY (an interface or reaction of a case file)");
     }
     char cfile[1024];
     const char *centry;

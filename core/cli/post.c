@@ -56,10 +56,8 @@ static int profile_args(int argc, char **argv, profile_opts *p)
                 return RDSPH_EINPUT;
             p->lo = v2[0], p->hi = v2[1];
             if (!(p->lo < p->hi)) {
-                fprintf(stderr,
-                        "rdsph profile: error: --range takes LO,HI with LO < HI, got '%s'\n",
-                        optarg);
-                return RDSPH_EINPUT;
+                return rdsph_cli_error("profile", RDSPH_EINPUT,
+                                       "--range takes LO,HI with LO < HI, got '%s'", optarg);
             }
             break;
         default:
@@ -69,14 +67,13 @@ static int profile_args(int argc, char **argv, profile_opts *p)
     if (optind < argc + 1)
         p->file = argv[optind - 1];
     if (optind + 1 < argc + 1) {
-        fprintf(stderr, "rdsph profile: error: one output file, got '%s' and '%s'\n", p->file,
-                argv[optind]);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("profile", RDSPH_EINPUT, "one output file, got '%s' and '%s'",
+                               p->file, argv[optind]);
     }
     if (!p->file || !p->field || (strncmp(p->field, "C:", 2) && strncmp(p->field, "G:", 2))) {
-        fprintf(stderr, "rdsph profile: error: usage: rdsph profile OUT.h5 --field "
-                        "C:SPECIES|G:SPECIES [--axis r|rs|rc|x|y|z] [--time T] [--bins N]\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("profile", RDSPH_EINPUT,
+                               "usage: rdsph profile OUT.h5 --field "
+                               "C:SPECIES|G:SPECIES [--axis r|rs|rc|x|y|z] [--time T] [--bins N]");
     }
     return rdsph_cli_file("profile", "output file", p->file) ? RDSPH_EINPUT : 0;
 }
@@ -188,11 +185,10 @@ int rdsph_cli_profile(int argc, char **argv)
     }
     const int ax = axis_index(p.axis, o.dim);
     if (ax < 0) {
-        fprintf(
-            stderr,
-            "rdsph profile: error: --axis takes r, rs, rc, x, y or z, got '%s' (r: the distance "
-            "from --center in 2D, the spherical radius in 3D; rc: from the z axis)\n",
-            p.axis);
+        rdsph_cli_error("profile", RDSPH_EINPUT,
+                        "--axis takes r, rs, rc, x, y or z, got '%s' (r: the distance from "
+                        "--center in 2D, the spherical radius in 3D; rc: from the z axis)",
+                        p.axis);
         rdsph_post_close(&o);
         return RDSPH_EINPUT;
     }
@@ -355,9 +351,9 @@ int rdsph_cli_series(int argc, char **argv)
             return RDSPH_EINPUT;
     }
     if (optind != argc) {
-        fprintf(stderr, "rdsph series: error: usage: rdsph series OUT.h5 [--interface NAME] "
-                        "[--outputs]\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("series", RDSPH_EINPUT,
+                               "usage: rdsph series OUT.h5 [--interface NAME] "
+                               "[--outputs]");
     }
     const char *file = argv[optind - 1];
     if (rdsph_cli_file("series", "output file", file))

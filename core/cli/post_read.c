@@ -35,7 +35,7 @@ __attribute__((format(printf, 2, 3))) int rdsph_post_bad(const out_file *o, cons
     for (char *c = msg; *c; c++)
         if ((unsigned char)*c < 32 || *c == 127)
             *c = ' ';
-    fprintf(stderr, "rdsph %s: error: %s: %s\n", o->cmd, o->path, msg);
+    rdsph_cli_error(o->cmd, RDSPH_EINPUT, "%s: %s", o->path, msg);
     return -1;
 }
 

@@ -23,8 +23,7 @@ static int print_radial(int sph, const double p[7], double r0, double r1, int nr
     rdsph_sphere_ref sr;
     if (sph ? rdsph_sphere_ref_init(&sr, p[0], p[1], p[2], p[3], p[4], p[5], p[6], 4000)
             : rdsph_cylinder_ref_init(&c, p[0], p[1], p[2], p[3], p[4], p[5], p[6], 4000)) {
-        fprintf(stderr, "rdsph reference: error: out of memory\n");
-        return RDSPH_EFAIL;
+        return rdsph_cli_error("reference", RDSPH_EFAIL, "out of memory");
     }
     printf("r");
     for (int j = 0; j < nt; j++)
@@ -62,11 +61,9 @@ static int print_competitive(const double *k, const double *nexp, const double *
 int rdsph_cli_reference(int argc, char **argv)
 {
     if (argc < 1 || argv[0][0] == '-') {
-        fprintf(
-            stderr,
-            "rdsph reference: error: give 'cylinder', 'sphere' or 'competitive' (see 'rdsph help "
-            "reference')\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error(
+            "reference", RDSPH_EINPUT,
+            "give 'cylinder', 'sphere' or 'competitive' (see 'rdsph help reference')");
     }
     const char *kind = argv[0];
     double D = 1, K = 0, Ceq = 0, q0 = 0, a = 1, b = 2, C0 = 1, r0 = 1, r1 = 2;
@@ -114,10 +111,10 @@ int rdsph_cli_reference(int argc, char **argv)
         case 'r':
             bad = rdsph_cli_list("reference", "--r (R0:R1:N)", optarg, ':', 3, 3, rr) < 0;
             if (!bad && (rr[2] < 2 || rr[2] > 1e6 || rr[2] != floor(rr[2]))) {
-                fprintf(stderr,
-                        "rdsph reference: error: --r R0:R1:N needs an integer N in [2, "
-                        "1e6], got '%s'\n",
-                        optarg);
+                rdsph_cli_error("reference", RDSPH_EINPUT,
+                                "--r R0:R1:N needs an integer N in [2, "
+                                "1e6], got '%s'",
+                                optarg);
                 bad = 1;
             }
             if (!bad)
@@ -127,8 +124,8 @@ int rdsph_cli_reference(int argc, char **argv)
             bad = (nt = rdsph_cli_list("reference", "--t", optarg, ',', 1, 512, t)) < 0;
             for (int j = 0; j < nt && !bad; j++)
                 if (t[j] < 0) {
-                    fprintf(stderr, "rdsph reference: error: --t takes times >= 0, got '%s'\n",
-                            optarg);
+                    rdsph_cli_error("reference", RDSPH_EINPUT, "--t takes times >= 0, got '%s'",
+                                    optarg);
                     bad = 1;
                 }
             break;
@@ -148,19 +145,17 @@ int rdsph_cli_reference(int argc, char **argv)
             return RDSPH_EINPUT;
     }
     if (optind < argc) {
-        fprintf(stderr,
-                "rdsph reference: error: unexpected argument '%s' (see 'rdsph help "
-                "reference')\n",
-                argv[optind]);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("reference", RDSPH_EINPUT,
+                               "unexpected argument '%s' (see 'rdsph help "
+                               "reference')",
+                               argv[optind]);
     }
     if (!(b > a)) {
-        fprintf(stderr, "rdsph reference: error: --b must exceed --a (got a = %g, b = %g)\n", a, b);
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("reference", RDSPH_EINPUT,
+                               "--b must exceed --a (got a = %g, b = %g)", a, b);
     }
     if (nt == 0) {
-        fprintf(stderr, "rdsph reference: error: give times with --t T1,T2,...\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("reference", RDSPH_EINPUT, "give times with --t T1,T2,...");
     }
     if (!strcmp(kind, "cylinder") || !strcmp(kind, "sphere")) {
         const double p[7] = {a, b, C0, D, K, Ceq, q0};
@@ -168,9 +163,6 @@ int rdsph_cli_reference(int argc, char **argv)
     }
     if (!strcmp(kind, "competitive"))
         return print_competitive(k, nexp, conc, t, nt);
-    fprintf(
-        stderr,
-        "rdsph reference: error: unknown reference '%s' (allowed: cylinder, sphere, competitive)\n",
-        kind);
-    return RDSPH_EINPUT;
+    return rdsph_cli_error("reference", RDSPH_EINPUT,
+                           "unknown reference '%s' (allowed: cylinder, sphere, competitive)", kind);
 }

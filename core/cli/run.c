@@ -107,7 +107,7 @@ static int write_state(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
     o->raw = &raw;
     int rc = rdsph_sim_sync(s);
     if (rc)
-        rdsph_err_set(err, rc, "%s", s->failmsg);
+        rdsph_err_set(err, rc, "%s", s->fail.message);
     else
         rc = output_write(o, s, err);
     o->raw = NULL;
@@ -297,7 +297,9 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         if (rc == RDSPH_ENUMERIC) {
             if (tty)
                 fputc('\n', stderr);
-            fprintf(stderr, "rdsph: numerical failure: %s\n", s->failmsg);
+            char buf[RDSPH_ERRLEN + 600];
+            fprintf(stderr, "%s\n",
+                    rdsph_err_format(&s->fail, "numerical failure", buf, sizeof buf));
             fprintf(stderr, "rdsph: outputs up to t = %g are in %s\n",
                     o.nsteps ? o.times[o.nsteps - 1] : 0.0, outfile);
             break;
@@ -338,8 +340,10 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         }
     }
     if (rdsph_output_close(&o) && !rc) {
-        fprintf(stderr, "%s: error: closing the output failed: %s\n", outfile,
-                errno ? strerror(errno) : "HDF5 could not write what it held");
+        rdsph_err e;
+        rdsph_err_at(&e, RDSPH_EFAIL, outfile, 0, 0, "closing the output failed: %s",
+                     errno ? strerror(errno) : "HDF5 could not write what it held");
+        rdsph_err_print(&e);
         rc = RDSPH_EFAIL;
     }
     return rc;
@@ -497,8 +501,7 @@ static int parse_run(int argc, char **argv, run_opts *o)
             break;
         case 's':
             if (o->nsets == 64) {
-                fprintf(stderr, "rdsph run: error: at most 64 --set overrides\n");
-                return RDSPH_EINPUT;
+                return rdsph_cli_error("run", RDSPH_EINPUT, "at most 64 --set overrides");
             }
             o->sets[o->nsets++] = optarg;
             break;
@@ -515,14 +518,12 @@ static int parse_run(int argc, char **argv, run_opts *o)
         if (!o->file)
             o->file = argv[i - 1];
         else {
-            fprintf(stderr, "rdsph run: error: more than one case file ('%s' and '%s')\n", o->file,
-                    argv[i - 1]);
-            return RDSPH_EINPUT;
+            return rdsph_cli_error("run", RDSPH_EINPUT, "more than one case file ('%s' and '%s')",
+                                   o->file, argv[i - 1]);
         }
     }
     if (!o->file) {
-        fprintf(stderr, "rdsph run: error: give a case file: rdsph run CASE.yaml\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("run", RDSPH_EINPUT, "give a case file: rdsph run CASE.yaml");
     }
     if (rdsph_cli_file("run", "case file", o->file))
         return RDSPH_EINPUT;
@@ -560,12 +561,12 @@ static int run_cmd(int argc, char **argv, int nranks)
     memset(&par, 0, sizeof par);
     if (nranks > 1 && !dry) { /* a distributed run: each rank builds its window */
         if (naive) {
-            fprintf(stderr, "rdsph run: error: --naive runs on one rank (mpirun -np 1)\n");
+            rdsph_cli_error("run", RDSPH_EINPUT, "--naive runs on one rank (mpirun -np 1)");
             rdsph_case_fini(&c);
             return RDSPH_EINPUT;
         }
         if (rdsph_par_open(&par) < 0) {
-            fprintf(stderr, "rdsph run: error: out of memory\n");
+            rdsph_cli_error("run", RDSPH_EFAIL, "out of memory");
             rdsph_case_fini(&c);
             return RDSPH_EFAIL;
         }
@@ -610,10 +611,10 @@ static int run_cmd(int argc, char **argv, int nranks)
         fflush(stdout);
     }
     if (restart && out && strcmp(restart, out)) {
-        fprintf(stderr,
-                "rdsph run: error: --restart %s continues in that file; -o %s names another "
-                "(drop -o)\n",
-                restart, out);
+        rdsph_cli_error("run", RDSPH_EINPUT,
+                        "--restart %s continues in that file; -o %s names another "
+                        "(drop -o)",
+                        restart, out);
         rdsph_sim_fini(&s);
         rdsph_par_fini(&par);
         rdsph_case_fini(&c);

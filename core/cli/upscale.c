@@ -105,17 +105,16 @@ static int parse(int argc, char **argv, upscale_opts *o)
             for (const char *p = optarg; *p; p++) {
                 const char *q = strchr(axis_name, *p);
                 if (!q) {
-                    fprintf(stderr,
-                            "rdsph upscale: error: --axes takes letters of 'xyz' (e.g. xy), "
-                            "got '%s'\n",
-                            optarg);
-                    return RDSPH_EINPUT;
+                    return rdsph_cli_error("upscale", RDSPH_EINPUT,
+                                           "--axes takes letters of 'xyz' (e.g. xy), "
+                                           "got '%s'",
+                                           optarg);
                 }
                 o->axes |= 1 << (q - axis_name);
             }
             if (!o->axes) {
-                fprintf(stderr, "rdsph upscale: error: --axes needs at least one of x, y, z\n");
-                return RDSPH_EINPUT;
+                return rdsph_cli_error("upscale", RDSPH_EINPUT,
+                                       "--axes needs at least one of x, y, z");
             }
             break;
         case 'f':
@@ -123,8 +122,8 @@ static int parse(int argc, char **argv, upscale_opts *o)
             break;
         case 'S':
             if (o->nsets == UP_MAXSETS) {
-                fprintf(stderr, "rdsph upscale: error: more than %d --set options\n", UP_MAXSETS);
-                return RDSPH_EINPUT;
+                return rdsph_cli_error("upscale", RDSPH_EINPUT, "more than %d --set options",
+                                       UP_MAXSETS);
             }
             o->sets[o->nsets++] = optarg;
             break;
@@ -152,8 +151,8 @@ static int parse(int argc, char **argv, upscale_opts *o)
         }
     }
     if (optind != argc) { /* argv[0] is the first argument: getopt saw argv - 1 */
-        fprintf(stderr, "rdsph upscale: error: give one case file (see 'rdsph help upscale')\n");
-        return RDSPH_EINPUT;
+        return rdsph_cli_error("upscale", RDSPH_EINPUT,
+                               "give one case file (see 'rdsph help upscale')");
     }
     o->file = argv[optind - 1];
     return rdsph_cli_file("upscale", "case file", o->file) ? RDSPH_EINPUT : 0;
@@ -552,16 +551,17 @@ int rdsph_cli_upscale(int argc, char **argv)
     if (rc)
         return rc;
     const double t0 = rdsph_wtime();
-    /* the axes' solves allocate and free the same large arrays: kept by
-     * the allocator, not returned to the system and faulted in again */
+    /* the axes' solves free and allocate again the same large arrays, far
+     * more than rdsph_malloc_setup's trim threshold (util.c): here the heap
+     * keeps them to the end instead of giving them back to the system and
+     * faulting them in again (1.8 -> 1.4 s an axis at 128^3) */
     mallopt(M_MMAP_THRESHOLD, 1 << 30);
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
     upscale_result *res = calloc(1, sizeof *res);
     rdsph_case c;
     rdsph_err err;
     if (!res) {
-        fprintf(stderr, "rdsph upscale: error: out of memory\n");
-        return RDSPH_EFAIL;
+        return rdsph_cli_error("upscale", RDSPH_EFAIL, "out of memory");
     }
     rc = rdsph_case_load(&c, o.file, NULL, o.sets, o.nsets, &err);
     if (!rc && (res->sp = species_index(&c, o.species, &err)) < 0)

@@ -93,7 +93,7 @@ static int run_one(const char *file, const char *const *sets, int nsets, const c
         rc = rdsph_sim_advance_to(&s, t, NULL, NULL);
         if (rc) {
             rdsph_err_set(err, rc, "the uptake run%s: %s", nosd ? " without surface diffusion" : "",
-                          s.failmsg);
+                          s.fail.message);
             break;
         }
         double mb, ms;

@@ -107,7 +107,7 @@ void rdsph_ghosts_refresh(const rdsph_scene *sc, int sp, double *C)
     fixed_faces(sc, sp, C);
 }
 
-static int b_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int b_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     (void)dt, (void)err;
     const boundaries *b = state;

@@ -309,7 +309,7 @@ static void rows_copy(const rdsph_lattice *L, double *dst, const double *src)
 /* From the rates: book the inflow, update C (keeping the old values in the
  * rate buffer), check the bounds, restore on failure, then the implicit
  * Dirichlet relaxation. */
-int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
@@ -371,9 +371,9 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
                 first = (long)i, v = C[i];
         rows_copy(L, C, R);
         b->negative = isfinite(v);
-        return rdsph_fail_set(err, RDSPH_ENUMERIC, sp, -1, first,
-                              isfinite(v) ? "negative concentration" : "non-finite concentration",
-                              "C = %g", v);
+        return rdsph_err_numeric(
+            err, RDSPH_ENUMERIC, sp, -1, first,
+            isfinite(v) ? "negative concentration" : "non-finite concentration", "C = %g", v);
     }
     rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * dt * L->V);
     rdsph_clip_book(ctx, sp, -cl * L->V, ncl);
@@ -392,7 +392,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fa
  * convex bound), or 4 or 8, the ghost frame and the halo refreshed before
  * each; mass stays exact (each part is), and the decision is the same on
  * every rank and thread count. */
-int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err,
+int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err,
                                   rdsph_bulk_once once)
 {
     bulk *b = state;
@@ -421,7 +421,7 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
         BOOKS_BACK();
     }
     if (!b->save && !(b->save = malloc(sizeof(double) * L->np)))
-        return rdsph_fail_set(err, RDSPH_EFAIL, b->sp, -1, -1, "out of memory", "%s", "");
+        return rdsph_err_numeric(err, RDSPH_EFAIL, b->sp, -1, -1, "out of memory", "%s", "");
     rows_copy(L, b->save, *C);
     for (int parts = 2; parts <= 8; parts *= 2) {
         int bad = 0;
@@ -465,7 +465,7 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
  * one diffusivity and no cut cell the sweep reads W alone (W < 0: D = 0).
  * Against the two passes on the bench scene: 90 MB of memory traffic a
  * step instead of 50 (40 with one diffusivity); docs/performance-log.md. */
-static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
@@ -541,9 +541,9 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
             if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(C1[i] >= cmin))
                 first = (long)i, v = C1[i];
         b->negative = isfinite(v);
-        return rdsph_fail_set(err, RDSPH_ENUMERIC, sp, -1, first,
-                              isfinite(v) ? "negative concentration" : "non-finite concentration",
-                              "C = %g", v);
+        return rdsph_err_numeric(
+            err, RDSPH_ENUMERIC, sp, -1, first,
+            isfinite(v) ? "negative concentration" : "non-finite concentration", "C = %g", v);
     }
     ctx->state->C[sp] = C1, b->alt = C0;
     rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * dt * L->V);
@@ -552,7 +552,7 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     return 0;
 }
 
-static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     return rdsph_bulk_diffusion_positive(state, ctx, dt, err, bulk_once);
 }

@@ -44,14 +44,14 @@ int rdsph_bulk_diffusion_cut(const void *state, long i, long off)
     return 0;
 }
 
-static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     const int sp = rdsph_bulk_diffusion_species(state);
     const rdsph_lattice *L = &ctx->sc->L;
     const double *C = ctx->state->C[sp], *vol = ctx->sc->vol[sp];
     double *out = rdsph_bulk_diffusion_rates(state);
     if (!out)
-        return rdsph_fail_set(err, RDSPH_EFAIL, sp, -1, -1, "out of memory", "%s", "");
+        return rdsph_err_numeric(err, RDSPH_EFAIL, sp, -1, -1, "out of memory", "%s", "");
     const int R = 3, zr = L->dim == 3 ? R : 0;
     for (size_t i = 0; i < L->np; i++) {
         double xi[3];
@@ -83,7 +83,7 @@ static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     return rdsph_bulk_diffusion_finish(state, ctx, dt, err);
 }
 
-static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     return rdsph_bulk_diffusion_positive(state, ctx, dt, err, naive_once);
 }

@@ -196,7 +196,7 @@ static long rx_block(const reaction *x, rx_ws *w, size_t n, double dt, const rds
     return rx_stage(x, w, n, dt, &at, its, why);
 }
 
-static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     reaction *x = state;
     const int ns = x->ns;
@@ -212,8 +212,8 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     /* first every block's increments, into a copy; a failure leaves C as it was */
     double *dC = malloc(sizeof(double) * (size_t)ns * (size_t)(p1 - p0 + 1));
     if (!dC)
-        return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], -1, -1, "out of memory in a reaction",
-                              "%s", "");
+        return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], -1, -1, "out of memory in a reaction",
+                                 "%s", "");
 #pragma omp parallel reduction(| : fail) if (p1 - p0 >= RDSPH_OMP_GRAIN)
     {
         rx_ws *w = malloc(sizeof *w);
@@ -268,8 +268,8 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
     }
     if (fail) {
         free(dC);
-        return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[0], -1, fail_i, fail_why,
-                              "reaction '%s' (model '%s')", x->sc->c->rx[x->r].name, x->m->name);
+        return rdsph_err_numeric(err, RDSPH_ENUMERIC, x->sp[0], -1, fail_i, fail_why,
+                                 "reaction '%s' (model '%s')", x->sc->c->rx[x->r].name, x->m->name);
     }
     double clip[RDSPH_MODEL_MAX_SLOTS] = {0}, nclip[RDSPH_MODEL_MAX_SLOTS] = {0};
     for (int a = 0; a < ns; a++) { /* the commit, and the mass made (by particle order) */

@@ -124,22 +124,10 @@ struct rdsph_balance;
 void rdsph_band_average_lines(const rdsph_band *b, const rdsph_lattice *L, int ns, double *const *m,
                               double *const *G, double *lat, struct rdsph_balance *bal);
 
-/* A failure report: the effect fills it, the integrator adds t, dt and the
- * effect's name and formats it once. */
-typedef struct rdsph_fail {
-    int code;         /* RDSPH_ENUMERIC, or RDSPH_EFAIL (out of memory) */
-    int species;      /* species index, or -1 */
-    int interface;    /* interface index, or -1 */
-    long particle;    /* lattice index, or -1 */
-    char what[160];   /* "negative concentration", "Newton did not converge ..." */
-    char detail[160]; /* values at the particle: "C = -0.002" */
-} rdsph_fail;
-
-/* Set err and return code.  what and detail are printf-style: detail is
- * the second format, its arguments follow what's. */
-int rdsph_fail_set(rdsph_fail *err, int code, int species, int interface, long particle,
-                   const char *what, const char *detail_fmt, ...)
-    __attribute__((format(printf, 7, 8)));
+/* A failure report is an rdsph_err (util.h): the effect fills it with
+ * rdsph_err_numeric (species, interface, particle, what and the values
+ * there), the integrator adds t, dt and the effect's name and formats it
+ * once. */
 
 enum {
     RDSPH_TARGET_SCENE,     /* one instance (target 0) */
@@ -156,7 +144,7 @@ typedef struct rdsph_effect_type {
     int (*wants)(const rdsph_scene *sc, int target);
     void *(*alloc)(const rdsph_scene *sc, int target, rdsph_err *err);
     /* NULL for set-up effects that only build static data */
-    int (*apply)(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
+    int (*apply)(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err);
     /* NULL: no stability limit of its own */
     double (*dt_limit)(const void *state, const rdsph_ctx *ctx);
     /* optional: one line of detail for the plan ("tangential, D_s = 0.1") */
@@ -208,11 +196,11 @@ void rdsph_bulk_diffusion_free(void *state);
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp);
 /* Finish a step of bulk diffusion from the rates in state (the naive
  * twin's; the fast path writes the new C in its sweep). */
-int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
+int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err);
 /* One bulk step with `once` (rates and finish); where it would leave C
  * below its floor, the step again in 2, 4 or 8 parts (bulk_diffusion.c). */
-typedef int (*rdsph_bulk_once)(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err);
-int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err,
+typedef int (*rdsph_bulk_once)(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err);
+int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err,
                                   rdsph_bulk_once once);
 /* The plan's memory figure for an instance (np: 16 bytes a particle), and
  * the flux its Dirichlet corrections let in (bulk_dirichlet.c). */

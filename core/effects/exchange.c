@@ -138,7 +138,7 @@ static int restart_euler(block_ws *w, size_t n, int ns)
     return (int)n;
 }
 
-static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     exchange *x = state;
     const int implicit = x->implicit;
@@ -156,8 +156,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     if (nt > x->nws) { /* more threads than at plan time */
         block_ws *ws = ws_alloc(nt, ns, x->v2);
         if (!ws)
-            return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1,
-                                  "out of memory in the exchange", "%s", "");
+            return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], k, -1,
+                                     "out of memory in the exchange", "%s", "");
         ws_free(x->ws, x->nws);
         x->ws = ws;
         x->nws = nt;
@@ -169,8 +169,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
      * m = A C) */
     double *restrict acl = x->wlist ? rdsph_ctx_lattice(ctx, b) : NULL;
     if (x->wlist && !acl)
-        return rdsph_fail_set(err, RDSPH_EFAIL, x->sp[0], k, -1, "out of memory in the exchange",
-                              "%s", "");
+        return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], k, -1, "out of memory in the exchange",
+                                 "%s", "");
     for (int a = 0; a < ns; a++) {
         const double *restrict C = S->C[x->sp[a]], *restrict A = b->A;
         double *restrict cb = x->cband[a];
@@ -467,9 +467,9 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *er
     /* the commit is collective with the sharp sink: all ranks agree first */
     const int any = x->g2 ? rdsph_par_any(&x->sc->L, fail) : fail;
     if (fail)
-        return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[0], k, fail_e >= 0 ? b->idx[fail_e] : -1,
-                              fail_what[0] ? fail_what : "exchange failed",
-                              "interface particle %ld", fail_e);
+        return rdsph_err_numeric(
+            err, RDSPH_ENUMERIC, x->sp[0], k, fail_e >= 0 ? b->idx[fail_e] : -1,
+            fail_what[0] ? fail_what : "exchange failed", "interface particle %ld", fail_e);
     if (any) /* another rank failed: its error stands */
         return 0;
     return rdsph_exchange_commit(x, ctx, err);

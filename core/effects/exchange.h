@@ -116,6 +116,6 @@ int rdsph_exchange_newton2(block_ws *w, size_t n, double kappa, double gmul, dou
 double rdsph_exchange_bytes(const void *state, const rdsph_scene *sc, int k, double np);
 
 /* Apply the solved increments x->delta; collective with the sharp sink. */
-int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err);
+int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err);
 
 #endif

@@ -205,7 +205,7 @@ static long commit_slots_v2(const exchange *x, const slot_view *w, rdsph_state *
  * (a separate checking pass before the writes cost 4 % of porous Case 1's
  * samples).
  * Collective in a distributed run (the mismatch is a sum over the band). */
-int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
+int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
 {
     const rdsph_band *b = x->b;
     const int ns = x->ns, k = x->k;
@@ -291,11 +291,11 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_fail *err)
         if (a == ns - 1)
             slot_values(&w[a], S->m[k][a], e, &v, &mn, x->v2);
         const double g = mn / b->A[e];
-        return rdsph_fail_set(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
-                              !isfinite(g)   ? "non-finite surface concentration"
-                              : !isfinite(v) ? "non-finite concentration"
-                                             : "negative concentration",
-                              "C = %g, Gamma = %g", v, g);
+        return rdsph_err_numeric(err, RDSPH_ENUMERIC, x->sp[a], k, b->idx[e],
+                                 !isfinite(g)   ? "non-finite surface concentration"
+                                 : !isfinite(v) ? "non-finite concentration"
+                                                : "negative concentration",
+                                 "C = %g, Gamma = %g", v, g);
     }
     for (int a = 0; a < ns; a++)
         rdsph_book(ctx->inflow, RDSPH_MAXSP, x->sp[a], held_in[a]);

@@ -30,7 +30,7 @@ static void *r_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
     return r;
 }
 
-static int r_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int r_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     (void)dt, (void)err;
     const rdsph_scene *sc = ((reservoirs *)state)->sc;

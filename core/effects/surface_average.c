@@ -312,15 +312,15 @@ void rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx)
     }
 }
 
-static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     (void)dt;
     average *a = state;
     const rdsph_band *b = a->sc->band[a->k];
     double *lat = rdsph_ctx_lattice(ctx, b);
     if (!lat)
-        return rdsph_fail_set(err, RDSPH_EFAIL, -1, a->k, -1,
-                              "out of memory in the surface average", "%s", "");
+        return rdsph_err_numeric(err, RDSPH_EFAIL, -1, a->k, -1,
+                                 "out of memory in the surface average", "%s", "");
     rdsph_band_average_lines(b, &a->sc->L, a->ns, ctx->state->m[a->k], ctx->state->G[a->k], lat,
                              &a->shares);
     rdsph_surface_floor(a->sc, a->k, ctx);

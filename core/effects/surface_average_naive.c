@@ -5,7 +5,7 @@
 
 #include "effect.h"
 
-static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     (void)dt, (void)err;
     const int k = rdsph_surface_average_interface(state);

@@ -351,7 +351,7 @@ void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt)
     }
 }
 
-int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
+int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_err *err)
 {
     const rdsph_band *b = sd->b;
     for (int a = 0; a < sd->ns; a++) {
@@ -372,8 +372,8 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err)
                 if (sd->diffuse[c])
                     memcpy(ctx->state->m[sd->k][c] + e0, sd->old + (size_t)c * b->nb + e0,
                            sizeof(double) * (size_t)(n - e0));
-            return rdsph_fail_set(err, RDSPH_ENUMERIC, sd->sp[a], sd->k, b->idx[e],
-                                  "non-finite surface concentration", "Gamma = %g", g);
+            return rdsph_err_numeric(err, RDSPH_ENUMERIC, sd->sp[a], sd->k, b->idx[e],
+                                     "non-finite surface concentration", "Gamma = %g", g);
         }
     }
     return 0;
@@ -471,13 +471,13 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
     return 0;
 }
 
-static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     surfdiff *sd = state;
     for (int a = 0; a < sd->ns; a++)
         if (sd->diffuse[a] && rdsph_surface_diffusion_slot(sd, ctx, a, dt, surface_rate))
-            return rdsph_fail_set(err, RDSPH_EFAIL, sd->sp[a], sd->k, -1,
-                                  "out of memory in the surface diffusion", "%s", "");
+            return rdsph_err_numeric(err, RDSPH_EFAIL, sd->sp[a], sd->k, -1,
+                                     "out of memory in the surface diffusion", "%s", "");
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
 

@@ -59,6 +59,6 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
 /* m += dt dm for slot a, keeping the old values; then (after all slots)
  * rdsph_surface_diffusion_check restores every slot if any m is not finite. */
 void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt);
-int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_fail *err);
+int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_err *err);
 
 #endif

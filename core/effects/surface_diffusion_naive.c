@@ -89,13 +89,13 @@ static void naive_rate(const surfdiff *sd, double Ds, const double *G, double *d
     free(xs);
 }
 
-static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_fail *err)
+static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     surfdiff *sd = state;
     for (int a = 0; a < sd->ns; a++)
         if (sd->diffuse[a] && rdsph_surface_diffusion_slot(sd, ctx, a, dt, naive_rate))
-            return rdsph_fail_set(err, RDSPH_EFAIL, sd->sp[a], sd->k, -1, "out of memory", "%s",
-                                  "");
+            return rdsph_err_numeric(err, RDSPH_EFAIL, sd->sp[a], sd->k, -1, "out of memory", "%s",
+                                     "");
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
 

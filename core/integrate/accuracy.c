@@ -51,7 +51,7 @@ static double doubling(rdsph_sim *s, rdsph_effect *e, double h, size_t *worst)
     }
     double err = NAN;
     if (!bad) {
-        rdsph_fail f;
+        rdsph_err f;
         rdsph_ctx ctx = s->ctx;
         ctx.inflow = inflow;
         ctx.ledger = ledger; /* trial steps: their books are not the run's */

@@ -2,7 +2,6 @@
  * and the step (the plan's effects in order; see plan.c for the scheme). */
 #include <limits.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -10,21 +9,6 @@
 #include "sim.h"
 
 static const char *const kernel_names[] = {"quintic", "wendland2", "wendland4", "cubic"};
-
-int rdsph_fail_set(rdsph_fail *err, int code, int species, int interface, long particle,
-                   const char *what, const char *detail_fmt, ...)
-{
-    err->code = code;
-    err->species = species;
-    err->interface = interface;
-    err->particle = particle;
-    snprintf(err->what, sizeof err->what, "%s", what);
-    va_list ap;
-    va_start(ap, detail_fmt);
-    vsnprintf(err->detail, sizeof err->detail, detail_fmt, ap);
-    va_end(ap);
-    return code;
-}
 
 void rdsph_sim_mass(const rdsph_sim *s, int sp, double *bulk, double *surf, double *area)
 {
@@ -436,8 +420,8 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
  * interface 'w', t = .., dt = .., effect bulk-diffusion: C = -0.002" */
 static void format_fail(rdsph_sim *s, const rdsph_effect *e, double dt)
 {
-    const rdsph_fail *f = &s->fail;
-    char where[256] = "", on[160] = "";
+    rdsph_err *f = &s->fail;
+    char where[256] = "", on[160] = "", what[RDSPH_ERRLEN];
     double x[3] = {0, 0, 0};
     if (f->particle >= 0) {
         rdsph_lat_pos(&s->sc.L, (size_t)f->particle, x);
@@ -446,8 +430,9 @@ static void format_fail(rdsph_sim *s, const rdsph_effect *e, double dt)
     }
     if (f->interface >= 0)
         snprintf(on, sizeof on, " on interface '%s'", s->c->ifc[f->interface].name);
-    snprintf(s->failmsg, sizeof s->failmsg, "%s%s%s%s%s%s, t = %.9g, dt = %.6g, effect %s%s%s",
-             f->what, f->species >= 0 ? " of species '" : "",
+    snprintf(what, sizeof what, "%s", f->message);
+    snprintf(f->message, sizeof f->message, "%s%s%s%s%s%s, t = %.9g, dt = %.6g, effect %s%s%s",
+             what, f->species >= 0 ? " of species '" : "",
              f->species >= 0 ? s->c->sp[f->species].name : "", f->species >= 0 ? "'" : "", where,
              on, s->st.t + dt, dt, e->type->name, f->detail[0] ? ": " : "", f->detail);
 }
@@ -488,7 +473,7 @@ static int run_effect_at(rdsph_sim *s, rdsph_effect *e, double start, double dt)
     if (rdsph_par_on(&s->sc.L)) { /* every rank stops, with the first failure's message */
         if (rc)
             format_fail(s, e, dt);
-        rc = rdsph_par_agree(&s->sc.L, rc, s->failmsg, sizeof s->failmsg, NULL, 0);
+        rc = rdsph_par_agree(&s->sc.L, rc, (char *)&s->fail, sizeof s->fail, NULL, 0);
         if (rc)
             return rc;
         halo_after(s, e);

@@ -82,9 +82,10 @@ typedef struct rdsph_sim {
     double inflow_part[2 * RDSPH_MAXSP]; /* distributed: this rank's share (par.c sums them) */
     double ledger[2 * RDSPH_LEDGER_N];
     double ledger_part[2 * RDSPH_LEDGER_N];
-    rdsph_fail fail;
-    char failmsg[1024]; /* the formatted failure of the last step */
-    void *api;          /* what the C API adds (core/api), or NULL */
+    /* the failure of the last step: filled by the effect, its message then
+     * the whole line (species, particle, time, dt and the effect) */
+    rdsph_err fail;
+    void *api; /* what the C API adds (core/api), or NULL */
 } rdsph_sim;
 
 /* What chemistry converted, as named columns (ledger.c): up to max names
@@ -112,7 +113,7 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f);
 double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s);
 
 /* Advance one step of size dt.  Returns 0, or RDSPH_ENUMERIC with
- * s->failmsg naming species, particle, time, dt and the effect. */
+ * s->fail.message naming species, particle, time, dt and the effect. */
 int rdsph_sim_step(rdsph_sim *s, double dt);
 
 /* Called before each step of rdsph_sim_advance_to with the dt it takes and
@@ -121,7 +122,7 @@ int rdsph_sim_step(rdsph_sim *s, double dt);
 typedef int (*rdsph_step_hook)(rdsph_sim *s, double dt, int last, void *arg);
 /* Step to target (>= the current time), the last step shortened to land
  * on it, then rdsph_sim_sync (advance.c: the one landing rule).  Returns 0,
- * RDSPH_ENUMERIC (s->failmsg), RDSPH_EINPUT for a target behind the
+ * RDSPH_ENUMERIC (s->fail.message), RDSPH_EINPUT for a target behind the
  * current time, or what hook returned. */
 int rdsph_sim_advance_to(rdsph_sim *s, double target, rdsph_step_hook hook, void *arg);
 

@@ -39,6 +39,11 @@ typedef struct rdsph_error {
     char message[4096];
 } rdsph_error;
 
+/* What a code means, in a few words ("bad input", "numerical failure"; a
+ * code rdsph does not know: "unknown error code").  The message of an
+ * rdsph_error says what went wrong and where. */
+const char *rdsph_strerror(int code);
+
 /* Version string ("0.1.0") and the git revision the library was built
  * from ("v0.1.0-12-gabcdef" or "unknown"). */
 const char *rdsph_version(void);
