@@ -16,6 +16,7 @@ core_sources = files(
   'cli/run.c',
   'cli/run_report.c',
   'cli/compare.c',
+  'cli/compare_curves.c',
   'cli/post.c',
   'cli/post_read.c',
   'cli/plot.c',

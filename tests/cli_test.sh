@@ -3,11 +3,11 @@
 # subcommand (help included), long options through getopt_long with strict
 # numbers, a missing file says why, rdsph plugins [NAME], the planned step
 # count equal to the run's, the manual page and the completion words made
-# from the help texts.  TAP output.
+# from the subcommands' option tables.  TAP output.
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
-tap_plan 20
+tap_plan 21
 tap_tmp cli
 subs=$("$rdsph" help --complete)
 bad=""
@@ -18,6 +18,21 @@ done
 [ -z "$bad" ] && [ "$(printf '%s\n' $subs | wc -l)" -ge 10 ]
 ok $? "--help on every subcommand, help included (failed:${bad:- none})"
 out=$("$rdsph" help --help); has "$out" "rdsph help [SUBCOMMAND]"; ok $? "rdsph help --help"
+# one table a subcommand: every option its completion lists is in its help
+# and its parser knows it (the value "x" and a missing file: some other
+# error, never "unknown option")
+bad=""
+for s in $subs; do
+    "$rdsph" help "$s" >h.txt 2>&1
+    for o in $("$rdsph" help --complete "$s"); do
+        case $o in --help | -?) continue ;; esac
+        grep -q -- "$o\b" h.txt || bad="$bad $s:$o(help)"
+        "$rdsph" "$s" "$o" x /nonexistent/x.yaml >o.txt 2>&1 </dev/null
+        grep -q "unknown option" o.txt && bad="$bad $s:$o(parser)"
+    done
+done
+[ -z "$bad" ]
+ok $? "every subcommand's options are in its help and known to its parser (failed:${bad:- none})"
 out=$("$rdsph" reference cylinder --D abc --t 1 2>&1); rc=$?
 [ $rc -eq 2 ] && has "$out" "--D takes a number" && has "$out" "'abc'"
 ok $? "--D abc is an error naming the option and the value, not 0 (exit $rc)"

@@ -23,6 +23,39 @@ int rdsph_cli_python_dir(char *dir, size_t len);
  * RDSPH_EFAIL with a message naming `rdsph CMD` when it cannot run. */
 int rdsph_cli_python(const char *cmd, const char *module, char *const *args);
 
+/* A subcommand's options, one table that both the parser (rdsph_cli_next)
+ * and the help (rdsph_cli_help, the manual page, shell completion) read:
+ * the long name (--name), the key rdsph_cli_next returns for it (with
+ * short set, -KEY too), the value's name (NULL: a flag) and its help
+ * (lines joined by '\n'; NULL: an alias, not shown).  The table ends with a {NULL}. */
+typedef struct rdsph_cli_opt {
+    const char *name;
+    int key, short_too;
+    const char *value, *help;
+} rdsph_cli_opt;
+/* A subcommand: its name, one-line summary, positional arguments
+ * ("CASE.yaml"), what it does (before the options), its options, what
+ * follows them (signals, exit codes) and its function (argc/argv after the
+ * name; returns an rdsph code). */
+typedef struct rdsph_cli_cmd {
+    const char *name, *summary, *args, *text;
+    const rdsph_cli_opt *opts;
+    const char *after;
+    int (*fn)(int argc, char **argv);
+} rdsph_cli_cmd;
+#define RDSPH_CLI_MAXOPTS 32
+/* getopt_long over argv (argv[0] the subcommand's name) with cmd's table:
+ * the next option's key, -1 at the end, -2 after rdsph's message for an
+ * unknown option or a missing value. */
+int rdsph_cli_next(const rdsph_cli_cmd *cmd, int argc, char **argv);
+/* The help of cmd, made from its table. */
+#include <stdio.h>
+void rdsph_cli_help(const rdsph_cli_cmd *cmd, FILE *f);
+extern const rdsph_cli_cmd rdsph_cli_run_cmd, rdsph_cli_compare_cmd, rdsph_cli_converge_cmd,
+    rdsph_cli_upscale_cmd, rdsph_cli_plugins_cmd, rdsph_cli_check_plugin_cmd,
+    rdsph_cli_new_plugin_cmd, rdsph_cli_profile_cmd, rdsph_cli_plot_cmd, rdsph_cli_series_cmd,
+    rdsph_cli_reference_cmd;
+
 /* Options (opts.c).  rdsph_cli_getopt is getopt_long over argv (argv[0]
  * the subcommand's name) that prints rdsph's message for an unknown option
  * or a missing value and returns -2 then. */

@@ -28,10 +28,10 @@
 #include "../case/case.h"
 #include "../io/output.h"
 #include "cli.h"
+#include "compare.h"
 
 #define MAXVAR  32
 #define MAXSETS 32
-#define NBINS   40
 
 typedef struct variant {
     char name[RDSPH_NAMELEN];
@@ -83,137 +83,6 @@ static void chem_csv(FILE *f, const variant *v, const char **cols, int n)
         else
             fputs(",", f);
     }
-}
-
-typedef struct series_ctx {
-    FILE *f;
-    const char *name;
-} series_ctx;
-
-/* Mean surface concentration of species sp: surface mass over area. */
-static double mean_gamma(const rdsph_sim *s, int sp, double *surf)
-{
-    double b, m, a;
-    rdsph_sim_mass(s, sp, &b, &m, &a);
-    if (surf)
-        *surf = m;
-    return a > 0 ? m / a : 0;
-}
-
-/* The variant's rows of series.csv from its output's fine series
- * (/series, a row every output.series_every): bulk and surface mass and
- * the mean Gamma (surface mass over the area) per species. */
-static int series_rows(const series_ctx *q, const char *h5, const rdsph_sim *s)
-{
-    const rdsph_case *c = s->c;
-    hid_t f = H5Fopen(h5, H5F_ACC_RDONLY, H5P_DEFAULT);
-    hid_t ds = f >= 0 ? H5Dopen2(f, "series", H5P_DEFAULT) : -1;
-    hid_t sp = ds >= 0 ? H5Dget_space(ds) : -1;
-    hsize_t dims[2] = {0, 0};
-    int rc = sp < 0 || H5Sget_simple_extent_dims(sp, dims, NULL) != 2;
-    double *v = rc ? NULL : malloc(sizeof(double) * (dims[0] * dims[1] + 1));
-    rc = rc || !v ||
-         (dims[0] && H5Dread(ds, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, v) < 0);
-    /* the columns: time, step, then bulk, surface, inflow per species (series.c) */
-    for (size_t r = 0; !rc && r < dims[0]; r++) {
-        const double *row = v + r * dims[1];
-        fprintf(q->f, "%s,%.10g", q->name, row[0]);
-        for (int k = 0; k < c->nsp && 4 + 3 * (hsize_t)k < dims[1]; k++) {
-            double b, m, a;
-            rdsph_sim_mass(s, k, &b, &m, &a);
-            fprintf(q->f, ",%.10g,%.10g,%.10g", row[2 + 3 * k], row[3 + 3 * k],
-                    a > 0 ? row[3 + 3 * k] / a : 0.0);
-        }
-        fputc('\n', q->f);
-    }
-    free(v);
-    if (sp >= 0)
-        H5Sclose(sp);
-    if (ds >= 0)
-        H5Dclose(ds);
-    if (f >= 0)
-        H5Fclose(f);
-    if (rc)
-        rdsph_cli_error("compare", RDSPH_EFAIL, "%s: its series cannot be read back", h5);
-    return rc ? RDSPH_EFAIL : 0;
-}
-
-/* The case's natural axis, the output's (rdsph_output_natural_axis): one
- * rule for rdsph plot, rdsph profile, the run's hint and these profiles. */
-typedef struct axis {
-    int radial, cyl_axis, dir;
-    double c[3];
-    const char *name;
-} axis;
-
-static axis natural_axis(const rdsph_case *c)
-{
-    axis a = {0, -1, 0, {0, 0, 0}, NULL};
-    a.name = rdsph_output_natural_axis(c, a.c);
-    a.radial = a.name[0] == 'r';
-    a.cyl_axis = !strcmp(a.name, "rc") ? 2 : c->dim == 2 ? 2 : -1; /* 2D: the x-y plane */
-    a.dir = a.radial ? 0 : a.name[0] - 'x';
-    return a;
-}
-
-static double coord(const axis *a, const double *x)
-{
-    if (!a->radial)
-        return x[a->dir];
-    double r2 = 0;
-    for (int d = 0; d < 3; d++)
-        if (d != a->cyl_axis)
-            r2 += (x[d] - a->c[d]) * (x[d] - a->c[d]);
-    return sqrt(r2);
-}
-
-/* Bulk profiles of every species along the axis at the end: mean C over
- * the interior particles where the species is soluble, in bins over the
- * range the particles span (one per lattice layer along a box axis, NBINS
- * along a radius). */
-static void write_profile(FILE *f, const char *name, const rdsph_sim *s, const axis *ax)
-{
-    const rdsph_lattice *L = &s->sc.L;
-    const rdsph_case *c = s->c;
-    double lo = HUGE_VAL, hi = -HUGE_VAL;
-    for (size_t i = 0; i < L->np; i++) {
-        double x[3];
-        if (rdsph_lat_pos(L, i, x))
-            continue;
-        double u = coord(ax, x);
-        lo = fmin(lo, u), hi = fmax(hi, u);
-    }
-    if (!(hi > lo))
-        return;
-    const int nb = ax->radial ? NBINS : L->n[ax->dir];
-    double *sum = malloc(sizeof(double) * (size_t)nb);
-    long *cnt = malloc(sizeof(long) * (size_t)nb);
-    if (!sum || !cnt) {
-        free(sum), free(cnt);
-        return;
-    }
-    if (!ax->radial) { /* bin edges half a spacing outside the first and last layer */
-        lo -= 0.5 * L->dx;
-        hi += 0.5 * L->dx;
-    }
-    for (int sp = 0; sp < c->nsp; sp++) {
-        for (int b = 0; b < nb; b++)
-            sum[b] = 0, cnt[b] = 0;
-        for (size_t i = 0; i < L->np; i++) {
-            double x[3];
-            if (rdsph_lat_pos(L, i, x) || !c->sp[sp].soluble[L->phase[i]])
-                continue;
-            int b = (int)((coord(ax, x) - lo) / (hi - lo) * nb);
-            b = b < 0 ? 0 : b >= nb ? nb - 1 : b;
-            sum[b] += s->st.C[sp][i];
-            cnt[b]++;
-        }
-        for (int b = 0; b < nb; b++)
-            if (cnt[b])
-                fprintf(f, "%s,%s,%.10g,%.10g\n", name, c->sp[sp].name,
-                        lo + (b + 0.5) * (hi - lo) / nb, sum[b] / (double)cnt[b]);
-    }
-    free(sum), free(cnt);
 }
 
 /* "NAME:KEY=VALUE;KEY=VALUE" into v; 0 or an error message on stderr. */
@@ -329,71 +198,98 @@ static void print_head(FILE *f, const rdsph_case *c, int csv)
     fprintf(f, csv ? ",wall_s" : " %8s", "wall_s");
 }
 
-/* The command; cli[0, *nclip) are the --variant arguments parsed, which
- * own their spec strings (the caller frees them, whatever the outcome). */
-static int compare(int argc, char **argv, variant *cli, int *nclip)
-{
-    const char *file = NULL, *dir = NULL;
+static const rdsph_cli_opt compare_options[] = {
+    {"output", 'o', 1, "DIR", "output directory (default: CASE-compare)"},
+    {"variant", 'v', 0, "NAME:KEY=VALUE[;KEY=VALUE...]",
+     "add a variant, or replace the file's of that name"},
+    {"set", 's', 0, "KEY=VALUE", "override applied to every variant, before its own"},
+    {"threads", 't', 0, "N", "OpenMP threads, as for run"},
+    {"quiet", 'q', 1, NULL, "print only errors"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_compare_cmd = {
+    "compare",
+    "run a case's variants on one geometry and compare them",
+    "CASE.yaml",
+    "Runs every variant of CASE.yaml: the entries of its 'variants:' section\n"
+    "({name: NAME, set: {KEY: VALUE, ...}}, KEY as for --set) and those given\n"
+    "with --variant (which add a variant, or replace the file's of that name).\n"
+    "All are validated before anything is written.  Variants that keep the\n"
+    "geometry (dimension, dx, kernel, domain, phases, geometry) share one\n"
+    "lattice, phase map and interface bands.  Writes DIR/NAME.h5 per variant\n"
+    "(a normal output), DIR/summary.csv (per species: bulk and surface mass,\n"
+    "mean Gamma, flux into the interface at the end, RMS difference of C from\n"
+    "the first variant; wall seconds), DIR/series.csv, DIR/profiles.csv and\n"
+    "the pictures DIR/series.png and DIR/profiles.png.\n",
+    compare_options,
+    "Exit codes: 0 ok, 2 bad input (nothing written), 3 numerical failure,\n"
+    "128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129): the variants\n"
+    "already finished are complete.\n",
+    rdsph_cli_compare};
+
+typedef struct compare_opts {
+    const char *file, *dir;
     const char *sets[64];
-    int nsets = 0, quiet = 0, threads = 0, nv = 0, rc = 0;
-    static variant v[MAXVAR];
-    int ncli = 0;
-    static const struct option longopts[] = {
-        {"output", required_argument, NULL, 'o'},  {"quiet", no_argument, NULL, 'q'},
-        {"variant", required_argument, NULL, 'v'}, {"set", required_argument, NULL, 's'},
-        {"threads", required_argument, NULL, 't'}, {NULL, 0, NULL, 0}};
+    int nsets, quiet, threads;
+} compare_opts;
+
+/* The options and the case file; cli[0, *nclip) are the --variant
+ * arguments parsed, which own their spec strings (the caller frees them,
+ * whatever the outcome). */
+static int compare_parse(int argc, char **argv, compare_opts *o, variant *cli, int *nclip)
+{
+    memset(o, 0, sizeof *o);
+    int ncli = 0, rc = 0;
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("compare", argc + 1, argv - 1, "qo:", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_compare_cmd, argc + 1, argv - 1)) != -1;) {
         long t;
         switch (ch) {
         case 'o':
-            dir = optarg;
+            o->dir = optarg;
             break;
         case 'q':
-            quiet = 1;
+            o->quiet = 1;
             break;
         case 'v':
-            if (ncli == MAXVAR) {
+            if (ncli == MAXVAR)
                 return rdsph_cli_error("compare", RDSPH_EINPUT, "at most %d variants", MAXVAR);
-            }
             rc = parse_variant_arg(optarg, &cli[ncli]);
             *nclip = ++ncli; /* its spec, even on failure, is the caller's to free */
             if (rc)
                 return rc;
             break;
         case 's':
-            if (nsets == 64) {
+            if (o->nsets == 64)
                 return rdsph_cli_error("compare", RDSPH_EINPUT, "at most 64 --set overrides");
-            }
-            sets[nsets++] = optarg;
+            o->sets[o->nsets++] = optarg;
             break;
         case 't':
             if (rdsph_cli_long("compare", "--threads", optarg, 1, 1024, &t))
                 return RDSPH_EINPUT;
-            threads = (int)t;
+            o->threads = (int)t;
             break;
         default:
             return RDSPH_EINPUT;
         }
     }
     for (int i = optind; i < argc + 1; i++) {
-        if (!file)
-            file = argv[i - 1];
-        else {
+        if (o->file)
             return rdsph_cli_error("compare", RDSPH_EINPUT,
-                                   "more than one case file ('%s' and '%s')", file, argv[i - 1]);
-        }
+                                   "more than one case file ('%s' and '%s')", o->file, argv[i - 1]);
+        o->file = argv[i - 1];
     }
-    if (!file) {
+    if (!o->file)
         return rdsph_cli_error("compare", RDSPH_EINPUT,
                                "give a case file: rdsph compare CASE.yaml");
-    }
-    if (rdsph_cli_file("compare", "case file", file))
-        return RDSPH_EINPUT;
-    /* the variants: the file's, then the command line's (replacing by name) */
+    return rdsph_cli_file("compare", "case file", o->file) ? RDSPH_EINPUT : 0;
+}
+
+/* The variants into v[0, *nvp): the file's, then the command line's
+ * (replacing the file's of the same name). */
+static int compare_variants(const char *file, const variant *cli, int ncli, variant *v, int *nvp)
+{
     rdsph_err err;
     char names[MAXVAR][RDSPH_NAMELEN];
-    int nfile = 0;
+    int nfile = 0, nv = 0, rc;
     if ((rc = rdsph_case_variants(file, NULL, names, MAXVAR, &nfile, &err))) {
         rdsph_err_print(&err);
         return rc;
@@ -413,12 +309,12 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
         int j = 0;
         while (j < nv && strcmp(v[j].name, cli[k].name))
             j++;
-        if (j == nv && nv == MAXVAR) {
+        if (j == nv && nv == MAXVAR)
             return rdsph_cli_error("compare", RDSPH_EINPUT, "at most %d variants", MAXVAR);
-        }
         v[j] = cli[k]; /* replaces the file's variant of that name */
         nv += j == nv;
     }
+    *nvp = nv;
     if (nv == 0) {
         rdsph_err_at(&err, RDSPH_EINPUT, file, 0, 0,
                      "nothing to compare: add a 'variants:' section (a list of {name: NAME, set: "
@@ -426,10 +322,17 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
         rdsph_err_print(&err);
         return RDSPH_EINPUT;
     }
-    rdsph_run_catch_interrupt();
-    /* validate every variant before anything is written */
+    return 0;
+}
+
+/* Every variant loaded and checked before anything is written; then the
+ * geometry groups (equal geometry keys), members[g] variants in group g. */
+static int compare_load(const compare_opts *o, variant *v, int nv, int *members, int *ngroups)
+{
+    rdsph_err err;
+    int rc = 0;
     for (int k = 0; k < nv && !rc; k++) {
-        rc = rdsph_case_load_variant(&v[k].c, file, NULL, sets, nsets,
+        rc = rdsph_case_load_variant(&v[k].c, o->file, NULL, o->sets, o->nsets,
                                      v[k].in_file ? v[k].name : NULL, v[k].sets, v[k].nsets, &err);
         if (!rc && (rc = rdsph_output_reference_check(&v[k].c, &err)))
             rdsph_case_fini(&v[k].c);
@@ -440,182 +343,232 @@ static int compare(int argc, char **argv, variant *cli, int *nclip)
         } else
             v[k].loaded = 1;
     }
-    /* geometry groups */
-    static rdsph_shared shared[MAXVAR];
-    int ngroups = 0, members[MAXVAR] = {0};
     for (int k = 0; k < nv && !rc; k++) {
         int g = 0;
         while (g < k && strcmp(v[g].c.geometry_key, v[k].c.geometry_key))
             g++;
-        v[k].group = g < k ? v[g].group : ngroups++;
+        v[k].group = g < k ? v[g].group : (*ngroups)++;
         members[v[k].group]++;
     }
-    char outdir[1024];
-    if (!rc) {
-        if (!dir) {
-            const char *base = strrchr(file, '/');
-            base = base ? base + 1 : file;
-            size_t l = strcspn(base, ".");
-            snprintf(outdir, sizeof outdir, "%.*s-compare", (int)l, base);
-            dir = outdir;
-        }
-        if (mkdirs(dir)) {
-            rc = rdsph_cli_error("compare", RDSPH_EFAIL, "cannot create the directory %s: %s", dir,
-                                 strerror(errno));
-        }
-    }
-    FILE *series = NULL, *prof = NULL;
+    return rc;
+}
+
+/* The output directory (default CASE-compare, in outdir) and the two CSV
+ * files of the curves. */
+static int compare_open(compare_opts *o, char *outdir, size_t len, FILE **series, FILE **prof)
+{
     char path[1300];
-    if (!rc) {
-        snprintf(path, sizeof path, "%s/series.csv", dir);
-        series = fopen(path, "w");
-        snprintf(path, sizeof path, "%s/profiles.csv", dir);
-        prof = fopen(path, "w");
-        if (!series || !prof) {
-            rc = rdsph_cli_error("compare", RDSPH_EFAIL, "cannot write in %s: %s", dir,
-                                 strerror(errno));
-        }
+    if (!o->dir) {
+        const char *base = strrchr(o->file, '/');
+        base = base ? base + 1 : o->file;
+        size_t l = strcspn(base, ".");
+        snprintf(outdir, len, "%.*s-compare", (int)l, base);
+        o->dir = outdir;
     }
+    if (mkdirs(o->dir))
+        return rdsph_cli_error("compare", RDSPH_EFAIL, "cannot create the directory %s: %s", o->dir,
+                               strerror(errno));
+    snprintf(path, sizeof path, "%s/series.csv", o->dir);
+    *series = fopen(path, "w");
+    snprintf(path, sizeof path, "%s/profiles.csv", o->dir);
+    *prof = fopen(path, "w");
+    if (!*series || !*prof)
+        return rdsph_cli_error("compare", RDSPH_EFAIL, "cannot write in %s: %s", o->dir,
+                               strerror(errno));
+    return 0;
+}
+
+/* The CSV headers and which variants share a geometry. */
+static void compare_heads(const variant *v, int nv, const int *members, int ngroups,
+                          const char *file, FILE *series, FILE *prof, const rdsph_compare_axis *ax)
+{
+    const rdsph_case *c0 = &v[0].c;
+    fprintf(series, "variant,t");
+    for (int sp = 0; sp < c0->nsp; sp++)
+        fprintf(series, ",bulk_mass:%s,surface_mass:%s,mean_gamma:%s", c0->sp[sp].name,
+                c0->sp[sp].name, c0->sp[sp].name);
+    fputc('\n', series);
+    fprintf(prof, "variant,species,%s,C\n", ax->name);
+    printf("rdsph compare: %s, %d variants\n", file, nv);
+    for (int g = 0; g < ngroups; g++) {
+        char list[1024] = "";
+        size_t l = 0;
+        for (int k = 0; k < nv; k++)
+            if (v[k].group == g)
+                l += (size_t)snprintf(list + l, sizeof list - l, "%s%s", l ? ", " : "", v[k].name);
+        if (members[g] > 1)
+            printf("  one geometry for %s\n", list);
+        else if (ngroups > 1)
+            printf("  %s changes the geometry (dx, domain, phases, geometry or kernel): "
+                   "built on its own\n",
+                   list);
+    }
+}
+
+/* Variant k's results at the end of its run in s: masses, mean Gamma,
+ * fluxes, the chemistry columns, and the RMS difference of C from the
+ * first variant's (kept in first[], np0 particles), where both are
+ * defined. */
+static void compare_results(variant *v, int k, const rdsph_sim *s, const rdsph_run_stats *st,
+                            double **first, size_t *np0)
+{
+    v[k].wall = st->wall;
+    v[k].chem_name = malloc(sizeof *v[k].chem_name * RDSPH_LEDGER_MAX);
+    v[k].chem_val = malloc(sizeof(double) * RDSPH_LEDGER_MAX);
+    if (v[k].chem_name && v[k].chem_val) {
+        const int nc = rdsph_sim_ledger(s, v[k].chem_name, v[k].chem_val, RDSPH_LEDGER_MAX);
+        v[k].nchem = nc < RDSPH_LEDGER_MAX ? nc : RDSPH_LEDGER_MAX;
+    }
+    for (int sp = 0; sp < v[k].c.nsp; sp++) {
+        double b;
+        rdsph_sim_mass(s, sp, &b, &v[k].surf[sp], NULL);
+        v[k].bulk[sp] = b;
+        v[k].gamma[sp] = rdsph_compare_mean_gamma(s, sp, NULL);
+        v[k].flux[sp] = st->flux[sp];
+        const rdsph_lattice *L = &s->sc.L;
+        if (k == 0) {
+            first[sp] = malloc(sizeof(double) * L->np);
+            if (first[sp])
+                memcpy(first[sp], s->st.C[sp], sizeof(double) * L->np);
+            *np0 = L->np;
+        }
+        double se = 0;
+        long n = 0;
+        if (first[sp] && L->np == *np0 && sp < v[0].c.nsp)
+            for (size_t i = 0; i < L->np; i++)
+                if (rdsph_lat_interior(L, i) && v[k].c.sp[sp].soluble[L->phase[i]]) {
+                    const double d = s->st.C[sp][i] - first[sp][i];
+                    se += d * d;
+                    n++;
+                }
+        v[k].rms[sp] = n && L->np == *np0 ? sqrt(se / (double)n) : NAN;
+    }
+}
+
+/* Every variant run in turn into dir, on its group's shared geometry. */
+static int compare_runs(variant *v, int nv, const compare_opts *o, rdsph_shared *shared,
+                        FILE *series, FILE *prof, const rdsph_compare_axis *ax)
+{
+    double *first[RDSPH_MAXSP] = {0};
+    size_t np0 = 0;
+    char path[1300];
+    rdsph_err err;
+    int rc = 0;
+    for (int k = 0; k < nv && !rc; k++) {
+        if (rdsph_run_interrupted()) {
+            fprintf(stderr, "rdsph compare: interrupted before variant '%s'\n", v[k].name);
+            rc = 128 + rdsph_run_interrupted();
+            break;
+        }
+        rdsph_sim s;
+        rdsph_plugin_guard_install();
+        rc = rdsph_sim_init_shared(&s, &v[k].c, 0, &shared[v[k].group], &err);
+        if (rc) {
+            rdsph_err_print(&err);
+            rdsph_sim_fini(&s);
+            break;
+        }
+        snprintf(path, sizeof path, "%s/%s.h5", o->dir, v[k].name);
+        if (!o->quiet)
+            printf("  %-14s %zu particles, %ld steps of %.4g -> %s\n", v[k].name, s.sc.L.nint,
+                   rdsph_sim_planned_steps(&s), s.dt, path);
+        fflush(stdout);
+        rdsph_compare_series q = {series, v[k].name};
+        rdsph_run_stats st;
+        rc = rdsph_run_loop(&s, &v[k].c, path, 0, 1, &st, NULL, NULL);
+        if (!rc)
+            rc = rdsph_compare_series_rows(&q, path, &s);
+        if (!rc) {
+            rdsph_compare_profile(prof, v[k].name, &s, ax);
+            compare_results(v, k, &s, &st, first, &np0);
+        }
+        rdsph_sim_fini(&s);
+    }
+    for (int sp = 0; sp < RDSPH_MAXSP; sp++)
+        free(first[sp]);
+    return rc;
+}
+
+/* summary.csv and the table on stdout. */
+static int compare_summary(const variant *v, int nv, int ngroups, const rdsph_shared *shared,
+                           const char *dir)
+{
+    const rdsph_case *c0 = &v[0].c;
+    char path[1300];
+    int rc = 0;
+    long geo = 0, bands = 0;
+    for (int g = 0; g < ngroups; g++)
+        geo += shared[g].geometry_builds, bands += shared[g].band_builds;
+    if (ngroups == 1)
+        printf("geometry built once for %d variants (%ld lattice and phase-map builds, "
+               "%ld interface-band builds in all)\n",
+               nv, geo, bands);
+    else
+        printf("%d variants on %d geometries (%ld lattice and phase-map builds, %ld "
+               "interface-band builds in all): those that change the geometry are built "
+               "on their own\n",
+               nv, ngroups, geo, bands);
+    snprintf(path, sizeof path, "%s/summary.csv", dir);
+    FILE *sum = fopen(path, "w");
+    if (!sum) {
+        rc = rdsph_cli_error("compare", RDSPH_EFAIL, "cannot write %s: %s", path, strerror(errno));
+    } else {
+        const char *cols[RDSPH_LEDGER_MAX];
+        const int ncols = chem_union(v, nv, cols, RDSPH_LEDGER_MAX);
+        print_head(sum, c0, 1);
+        chem_csv(sum, NULL, cols, ncols);
+        fputc('\n', sum);
+        for (int k = 0; k < nv; k++)
+            print_row(sum, &v[k], c0, 1, cols, ncols);
+        fclose(sum);
+    }
+    print_head(stdout, c0, 0);
+    fputc('\n', stdout);
+    for (int k = 0; k < nv; k++)
+        print_row(stdout, &v[k], c0, 0, NULL, 0);
+    printf("(masses at t = %g; flux_to_surface: surface mass gained per time over the "
+           "last step; rms_diff_C: RMS of C minus the first variant's)\n",
+           c0->t_end);
+    return rc;
+}
+
+/* The command; cli[0, *nclip) are the --variant arguments parsed, which
+ * own their spec strings (the caller frees them, whatever the outcome). */
+static int compare(int argc, char **argv, variant *cli, int *nclip)
+{
+    compare_opts o;
+    static variant v[MAXVAR];
+    static rdsph_shared shared[MAXVAR];
+    int nv = 0, ngroups = 0, members[MAXVAR] = {0};
+    int rc = compare_parse(argc, argv, &o, cli, nclip);
+    if (rc || (rc = compare_variants(o.file, cli, *nclip, v, &nv)))
+        return rc;
+    rdsph_run_catch_interrupt();
+    rc = compare_load(&o, v, nv, members, &ngroups);
+    char outdir[1024];
+    FILE *series = NULL, *prof = NULL;
+    if (!rc)
+        rc = compare_open(&o, outdir, sizeof outdir, &series, &prof);
 #ifdef _OPENMP
-    if (!rc && (threads || v[0].c.threads))
-        omp_set_num_threads(threads ? threads : v[0].c.threads);
+    if (!rc && (o.threads || v[0].c.threads))
+        omp_set_num_threads(o.threads ? o.threads : v[0].c.threads);
 #endif
     if (!rc) {
-        const rdsph_case *c0 = &v[0].c;
-        fprintf(series, "variant,t");
-        for (int sp = 0; sp < c0->nsp; sp++)
-            fprintf(series, ",bulk_mass:%s,surface_mass:%s,mean_gamma:%s", c0->sp[sp].name,
-                    c0->sp[sp].name, c0->sp[sp].name);
-        fputc('\n', series);
-        axis ax = natural_axis(c0);
-        fprintf(prof, "variant,species,%s,C\n", ax.name);
-        printf("rdsph compare: %s, %d variants\n", file, nv);
-        for (int g = 0; g < ngroups; g++) {
-            char list[1024] = "";
-            size_t l = 0;
-            for (int k = 0; k < nv; k++)
-                if (v[k].group == g)
-                    l += (size_t)snprintf(list + l, sizeof list - l, "%s%s", l ? ", " : "",
-                                          v[k].name);
-            if (members[g] > 1)
-                printf("  one geometry for %s\n", list);
-            else if (ngroups > 1)
-                printf("  %s changes the geometry (dx, domain, phases, geometry or kernel): "
-                       "built on its own\n",
-                       list);
-        }
-        double *first[RDSPH_MAXSP] = {0};
-        size_t np0 = 0;
-        for (int k = 0; k < nv && !rc; k++) {
-            if (rdsph_run_interrupted()) {
-                fprintf(stderr, "rdsph compare: interrupted before variant '%s'\n", v[k].name);
-                rc = 128 + rdsph_run_interrupted();
-                break;
-            }
-            rdsph_sim s;
-            rdsph_plugin_guard_install();
-            rc = rdsph_sim_init_shared(&s, &v[k].c, 0, &shared[v[k].group], &err);
-            if (rc) {
-                rdsph_err_print(&err);
-                rdsph_sim_fini(&s);
-                break;
-            }
-            snprintf(path, sizeof path, "%s/%s.h5", dir, v[k].name);
-            if (!quiet)
-                printf("  %-14s %zu particles, %ld steps of %.4g -> %s\n", v[k].name, s.sc.L.nint,
-                       rdsph_sim_planned_steps(&s), s.dt, path);
-            fflush(stdout);
-            series_ctx q = {series, v[k].name};
-            rdsph_run_stats st;
-            rc = rdsph_run_loop(&s, &v[k].c, path, 0, 1, &st, NULL, NULL);
-            if (!rc)
-                rc = series_rows(&q, path, &s);
-            if (!rc) {
-                write_profile(prof, v[k].name, &s, &ax);
-                v[k].wall = st.wall;
-                v[k].chem_name = malloc(sizeof *v[k].chem_name * RDSPH_LEDGER_MAX);
-                v[k].chem_val = malloc(sizeof(double) * RDSPH_LEDGER_MAX);
-                if (v[k].chem_name && v[k].chem_val) {
-                    const int nc =
-                        rdsph_sim_ledger(&s, v[k].chem_name, v[k].chem_val, RDSPH_LEDGER_MAX);
-                    v[k].nchem = nc < RDSPH_LEDGER_MAX ? nc : RDSPH_LEDGER_MAX;
-                }
-                for (int sp = 0; sp < v[k].c.nsp; sp++) {
-                    double b;
-                    rdsph_sim_mass(&s, sp, &b, &v[k].surf[sp], NULL);
-                    v[k].bulk[sp] = b;
-                    v[k].gamma[sp] = mean_gamma(&s, sp, NULL);
-                    v[k].flux[sp] = st.flux[sp];
-                    /* RMS difference of C from the first variant, where both are defined */
-                    const rdsph_lattice *L = &s.sc.L;
-                    if (k == 0) {
-                        first[sp] = malloc(sizeof(double) * L->np);
-                        if (first[sp])
-                            memcpy(first[sp], s.st.C[sp], sizeof(double) * L->np);
-                        np0 = L->np;
-                    }
-                    double se = 0;
-                    long n = 0;
-                    if (first[sp] && L->np == np0 && sp < v[0].c.nsp)
-                        for (size_t i = 0; i < L->np; i++)
-                            if (rdsph_lat_interior(L, i) && v[k].c.sp[sp].soluble[L->phase[i]]) {
-                                const double d = s.st.C[sp][i] - first[sp][i];
-                                se += d * d;
-                                n++;
-                            }
-                    v[k].rms[sp] = n && L->np == np0 ? sqrt(se / (double)n) : NAN;
-                }
-            }
-            rdsph_sim_fini(&s);
-        }
-        for (int sp = 0; sp < RDSPH_MAXSP; sp++)
-            free(first[sp]);
-        long geo = 0, bands = 0;
-        for (int g = 0; g < ngroups; g++)
-            geo += shared[g].geometry_builds, bands += shared[g].band_builds;
-        if (!rc) {
-            if (ngroups == 1)
-                printf("geometry built once for %d variants (%ld lattice and phase-map builds, "
-                       "%ld interface-band builds in all)\n",
-                       nv, geo, bands);
-            else
-                printf("%d variants on %d geometries (%ld lattice and phase-map builds, %ld "
-                       "interface-band builds in all): those that change the geometry are built "
-                       "on their own\n",
-                       nv, ngroups, geo, bands);
-            snprintf(path, sizeof path, "%s/summary.csv", dir);
-            FILE *sum = fopen(path, "w");
-            if (!sum) {
-                rc = rdsph_cli_error("compare", RDSPH_EFAIL, "cannot write %s: %s", path,
-                                     strerror(errno));
-            } else {
-                const char *cols[RDSPH_LEDGER_MAX];
-                const int ncols = chem_union(v, nv, cols, RDSPH_LEDGER_MAX);
-                print_head(sum, c0, 1);
-                chem_csv(sum, NULL, cols, ncols);
-                fputc('\n', sum);
-                for (int k = 0; k < nv; k++)
-                    print_row(sum, &v[k], c0, 1, cols, ncols);
-                fclose(sum);
-            }
-            print_head(stdout, c0, 0);
-            fputc('\n', stdout);
-            for (int k = 0; k < nv; k++)
-                print_row(stdout, &v[k], c0, 0, NULL, 0);
-            printf("(masses at t = %g; flux_to_surface: surface mass gained per time over the "
-                   "last step; rms_diff_C: RMS of C minus the first variant's)\n",
-                   c0->t_end);
-        }
+        const rdsph_compare_axis ax = rdsph_compare_axis_of(&v[0].c);
+        compare_heads(v, nv, members, ngroups, o.file, series, prof, &ax);
+        rc = compare_runs(v, nv, &o, shared, series, prof, &ax);
+        if (!rc)
+            rc = compare_summary(v, nv, ngroups, shared, o.dir);
     }
     if (series)
         fclose(series);
     if (prof)
         fclose(prof);
     if (!rc) {
-        draw(dir);
+        draw(o.dir);
         printf("outputs in %s/: NAME.h5 per variant (rdsph profile, series and plot read "
                "them), summary.csv, series.csv, profiles.csv, series.png, profiles.png\n",
-               dir);
+               o.dir);
     }
     for (int g = 0; g < ngroups; g++)
         rdsph_shared_fini(&shared[g]);

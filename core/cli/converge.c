@@ -219,23 +219,45 @@ static int run_level(level *v, const char *file, const char *const *sets, int ns
     return rc;
 }
 
+static const rdsph_cli_opt converge_opts[] = {
+    {"dx", 'd', 0, "LIST", "the spacings, e.g. 0.1,0.05,0.025 (at least three;\nor --levels)"},
+    {"levels", 'l', 0, "N", "N halving levels (3..8) about the case's dx"},
+    {"field", 'f', 0, "F", "C:SPECIES or G:SPECIES (default: every field);\nrepeatable"},
+    {"target", 'T', 0, "ERR[%]",
+     "predict dx and run time for this error (in the\nfield's units, or ERR% of its range)"},
+    {"csv", 'c', 0, "FILE", "the CSV (default DIR/converge.csv)"},
+    {"output", 'o', 1, "DIR", "outputs of the levels, CSV, picture (default\nCASE-converge)"},
+    {"set", 's', 0, "KEY=VALUE", "override a case value first (as for run)"},
+    {"threads", 't', 0, "N", "OpenMP threads, as for run"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_converge_cmd = {
+    "converge",
+    "what accuracy costs: the case on a ladder of dx",
+    "CASE.yaml",
+    "Runs the case at every spacing of the ladder (default: three levels,\n"
+    "halving dx, the case's dx in the middle), compares each level with the\n"
+    "finest on its own particles (the finest interpolated to them: cubic\n"
+    "Lagrange, linear next to walls; Gamma: the area-weighted mean of the\n"
+    "fine band in the coarse particle's cell), and estimates per field and\n"
+    "output time the observed order and the error of every level by\n"
+    "Richardson extrapolation (RMS over the particles that evolve; held\n"
+    "particles and reservoirs excluded).  Prints a table, writes CSV rows\n"
+    "dx,time,particles,steps,wall_s,error_estimate,observed_order,field,...\n"
+    "and draws error against wall time.  Says when the ladder is not in the\n"
+    "asymptotic range.  With an output.reference the true error is printed\n"
+    "beside the estimate.\n",
+    converge_opts,
+    NULL,
+    rdsph_cli_converge};
+
 int rdsph_cli_converge(int argc, char **argv)
 {
     const char *file = NULL, *dir = NULL, *csvname = NULL, *sets[MAXSETS];
     double dxs[MAXLEV], target = NAN;
     int ndx = 0, levels = 3, nsets = 0, threads = 0, nwant = 0, target_pct = 0;
     char want[MAXF][80];
-    static const struct option longopts[] = {{"dx", required_argument, NULL, 'd'},
-                                             {"levels", required_argument, NULL, 'l'},
-                                             {"field", required_argument, NULL, 'f'},
-                                             {"target", required_argument, NULL, 'T'},
-                                             {"csv", required_argument, NULL, 'c'},
-                                             {"output", required_argument, NULL, 'o'},
-                                             {"set", required_argument, NULL, 's'},
-                                             {"threads", required_argument, NULL, 't'},
-                                             {NULL, 0, NULL, 0}};
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("converge", argc + 1, argv - 1, "o:", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_converge_cmd, argc + 1, argv - 1)) != -1;) {
         long n;
         switch (ch) {
         case 'd':

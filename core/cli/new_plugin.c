@@ -143,14 +143,31 @@ static int write_from_mechanism(const char *spec, const char *src, const char *n
     return 0;
 }
 
+static const rdsph_cli_opt new_opts[] = {
+    {"kind", 'k', 0, "wall|bulk",
+     "wall: a wall model of contract 2 (J and R per slot, a\nsurface-only product, a conservation "
+     "law); bulk: a bulk\nmodel (reactions: in a phase), A <=> B.  Without --kind:\na one-slot "
+     "wall model in contract-1 form (one source S)"},
+    {"from", 'f', 0, "CASE.yaml:ENTRY",
+     "the C plugin equivalent to that entry's mechanism\n(bitwise the same results, Jacobian "
+     "included)"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_new_plugin_cmd = {
+    "new-plugin",
+    "write a skeleton reaction plugin",
+    "NAME [DIR]",
+    "Writes DIR/NAME.c (default DIR: ./NAME) with a worked example and its\n"
+    "Jacobian, and a Makefile that builds NAME.so with pkg-config --cflags\n"
+    "rdsph.  Then: make && rdsph check-plugin ./NAME.so\n",
+    new_opts,
+    NULL,
+    rdsph_cli_new_plugin};
+
 int rdsph_cli_new_plugin(int argc, char **argv)
 {
-    static const struct option longopts[] = {{"kind", required_argument, NULL, 'k'},
-                                             {"from", required_argument, NULL, 'f'},
-                                             {NULL, 0, NULL, 0}};
     const char *kind = NULL, *from = NULL;
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("new-plugin", argc + 1, argv - 1, "", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_new_plugin_cmd, argc + 1, argv - 1)) != -1;) {
         if (ch == 'f') {
             from = optarg;
             continue;

@@ -54,6 +54,69 @@ int rdsph_cli_getopt(const char *cmd, int argc, char **argv, const char *shortop
     return c;
 }
 
+int rdsph_cli_next(const rdsph_cli_cmd *cmd, int argc, char **argv)
+{
+    struct option lo[RDSPH_CLI_MAXOPTS + 1];
+    char so[2 * RDSPH_CLI_MAXOPTS + 1];
+    int n = 0, k = 0;
+    for (const rdsph_cli_opt *o = cmd->opts; o && o->name && n < RDSPH_CLI_MAXOPTS; o++, n++) {
+        lo[n] = (struct option){o->name, o->value ? required_argument : no_argument, NULL, o->key};
+        if (o->short_too) {
+            so[k++] = (char)o->key;
+            if (o->value)
+                so[k++] = ':';
+        }
+    }
+    lo[n] = (struct option){NULL, 0, NULL, 0};
+    so[k] = 0;
+    return rdsph_cli_getopt(cmd->name, argc, argv, so, lo);
+}
+
+/* "-o, --output FILE" of an option */
+static void opt_label(const rdsph_cli_opt *o, char *buf, size_t len)
+{
+    snprintf(buf, len, "%s%c%s--%s%s%s", o->short_too ? "-" : "    ",
+             o->short_too ? (char)o->key : ' ', o->short_too ? ", " : "", o->name,
+             o->value ? " " : "", o->value ? o->value : "");
+    if (!o->short_too) /* "    --name": the long names line up */
+        memmove(buf + 4, buf + 5, strlen(buf + 5) + 1);
+}
+
+void rdsph_cli_help(const rdsph_cli_cmd *c, FILE *f)
+{
+    const int any = c->opts && c->opts[0].name;
+    fprintf(f, "%s: %s\n\nusage: rdsph %s%s%s%s\n", c->name, c->summary, c->name,
+            c->args && c->args[0] ? " " : "", c->args ? c->args : "", any ? " [OPTION]..." : "");
+    if (c->text && c->text[0])
+        fprintf(f, "\n%s", c->text);
+    enum { W = 24 };
+    fprintf(f, "\noptions:\n");
+    static const rdsph_cli_opt help = {"help", 'h', 1, NULL, "this help"};
+    for (const rdsph_cli_opt *o = any ? c->opts : &help;; o++) {
+        if (!o->name)
+            o = &help;
+        if (!o->help) /* an alias of the option before it */
+            continue;
+        char label[96];
+        opt_label(o, label, sizeof label);
+        fprintf(f, "  %-*s", W, label);
+        if (strlen(label) > W - 2)
+            fprintf(f, "\n  %*s", W, "");
+        for (const char *p = o->help; *p;) {
+            const char *e = strchr(p, '\n');
+            const int l = e ? (int)(e - p) : (int)strlen(p);
+            fprintf(f, "%.*s\n", l, p);
+            p += l + (e ? 1 : 0);
+            if (*p)
+                fprintf(f, "  %*s", W, "");
+        }
+        if (o == &help)
+            break;
+    }
+    if (c->after && c->after[0])
+        fprintf(f, "\n%s", c->after);
+}
+
 int rdsph_cli_double(const char *cmd, const char *opt, const char *val, double lo, double hi,
                      double *out)
 {

@@ -3,6 +3,7 @@
  * installed with rdsph, run by /usr/bin/python3 (or $RDSPH_PYTHON). */
 #define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -95,8 +96,62 @@ int rdsph_cli_python(const char *cmd, const char *module, char *const *args)
     return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
 }
 
+static const rdsph_cli_opt plot_opts[] = {
+    {"output", 'o', 1, "PNG", "the picture (default: OUT.png)"},
+    {"field", 'f', 0, "F", "C:SPECIES or G:SPECIES; repeatable"},
+    {"time", 't', 0, "T", "the output nearest T (default: the last)"},
+    {"dpi", 'd', 0, "N", "the picture's resolution (default 110)"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_plot_cmd = {
+    "plot",
+    "draw an output: maps and profiles of every species (PNG)",
+    "OUT.h5",
+    "Draws, from the HDF5 file alone, a map and profiles of every species\n"
+    "(or of the fields named): bulk C where the species dissolves (other\n"
+    "phases grey), Gamma on the interface.  2D: the whole domain; 3D: the\n"
+    "lattice plane nearest the centre.  Profiles follow the output's\n"
+    "natural axis (r about the centre of disks, annuli and spheres, z for\n"
+    "slabs) at up to five output times (--time: one).  When the case named\n"
+    "an output.reference, the reference is drawn as lines and its RMS\n"
+    "difference printed.  Runs /usr/bin/python3 (or $RDSPH_PYTHON) with\n"
+    "numpy, h5py and matplotlib.\n",
+    plot_opts,
+    NULL,
+    rdsph_cli_plot};
+
 int rdsph_cli_plot(int argc, char **argv)
 {
-    (void)argc; /* argv is NULL-terminated, as main's */
-    return rdsph_cli_python("plot", "rdsph.plot", argv);
+    /* the options checked here, then handed to rdsph.plot in its own form */
+    enum { MAXARG = 2 * 64 + 8 };
+    char *args[MAXARG];
+    const char *file = NULL;
+    int n = 0;
+    double v;
+    long d;
+    optind = 0;
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_plot_cmd, argc + 1, argv - 1)) != -1;) {
+        if (n + 3 > MAXARG)
+            return rdsph_cli_error("plot", RDSPH_EINPUT, "too many options (at most 64)");
+        if (ch == 't' && rdsph_cli_double("plot", "--time", optarg, -HUGE_VAL, HUGE_VAL, &v))
+            return RDSPH_EINPUT;
+        if (ch == 'd' && rdsph_cli_long("plot", "--dpi", optarg, 10, 2400, &d))
+            return RDSPH_EINPUT;
+        static const char *const py[] = {"-o", "--field", "--time", "--dpi"};
+        const char *k = ch == 'o'   ? py[0]
+                        : ch == 'f' ? py[1]
+                        : ch == 't' ? py[2]
+                        : ch == 'd' ? py[3]
+                                    : NULL;
+        if (!k)
+            return RDSPH_EINPUT;
+        args[n++] = (char *)k, args[n++] = optarg;
+    }
+    if (optind != argc)
+        return rdsph_cli_error("plot", RDSPH_EINPUT,
+                               "give one output file (see 'rdsph help plot')");
+    file = argv[optind - 1];
+    memmove(args + 1, args, sizeof(char *) * (size_t)n);
+    args[0] = (char *)file;
+    args[n + 1] = NULL;
+    return rdsph_cli_python("plot", "rdsph.plot", args);
 }

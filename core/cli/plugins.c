@@ -337,13 +337,33 @@ static void print_lines(rdsph_plugin **list, int n)
     }
 }
 
+static const rdsph_cli_opt plugins_opts[] = {
+    {"json", 'j', 0, NULL,
+     "the same as JSON (the form is in the installed\ndocs, share/doc/rdsph/plugins-json.md)"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_plugins_cmd = {
+    "plugins",
+    "list the reaction models found, or show one",
+    "[NAME|PATH|CASE.yaml:ENTRY]",
+    "Without NAME: one line a model in the plugin search path (name,\n"
+    "version, slots, summary, file).  With NAME (or the path of a .so): that\n"
+    "model in full: file, species slots and what they read, parameters\n"
+    "(default, bounds, unit, meaning), the coupling matrix, a declared\n"
+    "equilibrium.  The search path: $RDSPH_PLUGIN_PATH (colon-separated),\n"
+    "~/.local/lib/rdsph/plugins, the installed plugin directory.  With\n"
+    "CASE.yaml:ENTRY: the model of that interface or reaction of a case file;\n"
+    "for a mechanism also its species, reactions, rate laws and conservation\n"
+    "laws (docs/mechanisms.md).\n",
+    plugins_opts,
+    NULL,
+    rdsph_cli_plugins};
+
 int rdsph_cli_plugins(int argc, char **argv)
 {
     int json = 0;
     const char *only = NULL;
-    static const struct option longopts[] = {{"json", no_argument, NULL, 'j'}, {NULL, 0, NULL, 0}};
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("plugins", argc + 1, argv - 1, "", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_plugins_cmd, argc + 1, argv - 1)) != -1;) {
         if (ch != 'j')
             return RDSPH_EINPUT;
         json = 1;
@@ -414,13 +434,28 @@ int rdsph_cli_plugins(int argc, char **argv)
     return 0;
 }
 
+static const rdsph_cli_opt check_opts[] = {{"json", 'j', 0, NULL, "the results as JSON"},
+                                           {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_check_plugin_cmd = {
+    "check-plugin",
+    "run the conformance battery on a plugin",
+    "NAME|PATH|CASE.yaml:ENTRY",
+    "Loads the model and runs every conformance check (loader checks,\n"
+    "Jacobian against finite differences at 1000 random states, coupling\n"
+    "honesty, finite outputs, block-size and thread independence, declared\n"
+    "equilibrium).  One PASS/FAIL line per check; exit 0 only if all pass.\n"
+    "CASE.yaml:ENTRY checks the model of a case file's interface or reaction\n"
+    "(a plugin or a mechanism written as equations).\n",
+    check_opts,
+    NULL,
+    rdsph_cli_check_plugin};
+
 int rdsph_cli_check_plugin(int argc, char **argv)
 {
     const char *name = NULL;
     int json = 0;
-    static const struct option longopts[] = {{"json", no_argument, NULL, 'j'}, {NULL, 0, NULL, 0}};
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("check-plugin", argc + 1, argv - 1, "", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_check_plugin_cmd, argc + 1, argv - 1)) != -1;) {
         if (ch != 'j')
             return RDSPH_EINPUT;
         json = 1;

@@ -19,16 +19,35 @@ typedef struct profile_opts {
     long bins;
 } profile_opts;
 
+static const rdsph_cli_opt profile_opts_table[] = {
+    {"field", 'f', 0, "F", "C:SPECIES or G:SPECIES (required)"},
+    {"axis", 'a', 0, "r|rs|rc|x|y|z",
+     "the axis (default: the output's natural axis, else z\nin 3D and r in 2D): r the distance "
+     "from --center (in\n2D; the spherical radius in 3D), rs the spherical\nradius, rc the "
+     "distance from the z axis"},
+    {"time", 't', 0, "T", "the output nearest T (default: the last)"},
+    {"bins", 'b', 0, "N", "the bins (default 20)"},
+    {"center", 'c', 0, "X,Y[,Z]", "the centre of r (default: the domain's; --centre too)"},
+    {"centre", 'c', 0, "X,Y[,Z]", NULL},
+    {"range", 'r', 0, "LO,HI", "the binned range of the axis (default: all of it)"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_profile_cmd = {
+    "profile",
+    "print a binned profile of a field as CSV",
+    "OUT.h5",
+    "Bins the field over particles that carry it (bulk C over particles\n"
+    "where the species is soluble, G over interface particles, area\n"
+    "weighted) along the axis.  Prints 'r,C:A' style CSV at the output time\n"
+    "nearest T (default the last).\n",
+    profile_opts_table,
+    NULL,
+    rdsph_cli_profile};
+
 static int profile_args(int argc, char **argv, profile_opts *p)
 {
     double v2[3];
-    static const struct option longopts[] = {
-        {"axis", required_argument, NULL, 'a'},   {"field", required_argument, NULL, 'f'},
-        {"time", required_argument, NULL, 't'},   {"bins", required_argument, NULL, 'b'},
-        {"center", required_argument, NULL, 'c'}, {"centre", required_argument, NULL, 'c'},
-        {"range", required_argument, NULL, 'r'},  {NULL, 0, NULL, 0}};
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("profile", argc + 1, argv - 1, "", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_profile_cmd, argc + 1, argv - 1)) != -1;) {
         int m;
         switch (ch) {
         case 'a':
@@ -334,15 +353,32 @@ static int fine_series(out_file *o, const char *iface)
     return rc;
 }
 
+static const rdsph_cli_opt series_opts[] = {
+    {"interface", 'i', 0, "NAME", "only that interface's columns (with time and step)"},
+    {"outputs", 'o', 0, NULL,
+     "one row per field output instead: time, per species\nbulk mass, surface mass and mean "
+     "surface concentration\n(what older outputs, without a series, give)"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_series_cmd = {
+    "series",
+    "print mass totals over time as CSV",
+    "OUT.h5",
+    "Prints the output's time series (output.series_every: 500 rows to the\n"
+    "end by default, independent of the field outputs): time, step, per\n"
+    "species the bulk and surface mass and the inflow, per interface and\n"
+    "species the surface mass, uptake, release, the surface's gain and what\n"
+    "was converted, and the inflow through each fixed face, flux face and\n"
+    "reservoir.\n",
+    series_opts,
+    NULL,
+    rdsph_cli_series};
+
 int rdsph_cli_series(int argc, char **argv)
 {
-    static const struct option longopts[] = {{"interface", required_argument, NULL, 'i'},
-                                             {"outputs", no_argument, NULL, 'o'},
-                                             {NULL, 0, NULL, 0}};
     const char *iface = NULL;
     int outputs = 0;
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("series", argc + 1, argv - 1, "", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_series_cmd, argc + 1, argv - 1)) != -1;) {
         if (ch == 'i')
             iface = optarg;
         else if (ch == 'o')

@@ -58,6 +58,33 @@ static int print_competitive(const double *k, const double *nexp, const double *
     return 0;
 }
 
+static const rdsph_cli_opt reference_opts[] = {
+    {"t", 't', 0, "T1,T2,...", "the times (required)"},
+    {"D", 'D', 0, "D", "cylinder, sphere: the diffusivity (default 1)"},
+    {"K", 'K', 0, "K", "the wall's rate constant, >= 0 (default 0: no flux)"},
+    {"Ceq", 'e', 0, "C", "the wall's equilibrium concentration (default 0)"},
+    {"q0", 'q', 0, "Q", "the wall's constant source (default 0)"},
+    {"a", 'a', 0, "A", "the inner radius (default 1)"},
+    {"b", 'b', 0, "B", "the outer radius, > A (default 2)"},
+    {"C0", '0', 0, "C", "the concentration held at r = b (default 1)"},
+    {"r", 'r', 0, "R0:R1:N", "N radii from R0 to R1 (default 1:2:101)"},
+    {"k", 'k', 0, "K1o,K2o,K1c,K2c", "competitive: the rate constants (default 1,1,1,1)"},
+    {"n", 'n', 0, "NO,NC", "competitive: the site counts (default 2,3)"},
+    {"C", 'C', 0, "CO,CC", "competitive: the bulk concentrations (default 1,1)"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_reference_cmd = {
+    "reference",
+    "print an analytic or ODE reference as CSV",
+    "cylinder|sphere|competitive",
+    "cylinder: the hollow-cylinder solution (Carslaw & Jaeger) for a < r < b\n"
+    "with C(b) = C0, C(r,0) = 0 and the wall condition D dC/dr = K (C - Ceq)\n"
+    "+ q0 at r = a.  sphere: the same in the spherical shell a < r < b (3D).\n"
+    "competitive: eq. (15) and eq. (16) at constant bulk concentrations by\n"
+    "GSL odeiv2 (rtol 1e-12).\n",
+    reference_opts,
+    NULL,
+    rdsph_cli_reference};
+
 int rdsph_cli_reference(int argc, char **argv)
 {
     if (argc < 1 || argv[0][0] == '-') {
@@ -69,22 +96,9 @@ int rdsph_cli_reference(int argc, char **argv)
     double D = 1, K = 0, Ceq = 0, q0 = 0, a = 1, b = 2, C0 = 1, r0 = 1, r1 = 2;
     double t[512], k[4] = {1, 1, 1, 1}, nexp[2] = {2, 3}, conc[2] = {1, 1}, rr[3];
     int nt = 0, nr = 101;
-    static const struct option longopts[] = {{"D", required_argument, NULL, 'D'},
-                                             {"K", required_argument, NULL, 'K'},
-                                             {"Ceq", required_argument, NULL, 'e'},
-                                             {"q0", required_argument, NULL, 'q'},
-                                             {"a", required_argument, NULL, 'a'},
-                                             {"b", required_argument, NULL, 'b'},
-                                             {"C0", required_argument, NULL, '0'},
-                                             {"r", required_argument, NULL, 'r'},
-                                             {"t", required_argument, NULL, 't'},
-                                             {"k", required_argument, NULL, 'k'},
-                                             {"n", required_argument, NULL, 'n'},
-                                             {"C", required_argument, NULL, 'C'},
-                                             {NULL, 0, NULL, 0}};
     const double inf = HUGE_VAL;
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("reference", argc, argv, "", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_reference_cmd, argc, argv)) != -1;) {
         int bad = 0;
         switch (ch) {
         case 'D':

@@ -466,6 +466,40 @@ static void print_summary(rdsph_sim *s, const rdsph_case *c, const rdsph_run_sta
 }
 
 /* rdsph run's options */
+static const rdsph_cli_opt run_opts_table[] = {
+    {"output", 'o', 1, "OUT.h5", "output file (default: output.file of the case)"},
+    {"set", 's', 0, "KEY=VALUE",
+     "override a value; KEY is the dotted path in the\ncase file, sequence entries addressed by "
+     "name,\ne.g. --set species.A.diffusivity.gas=0.5"},
+    {"dry-run", 'n', 0, NULL,
+     "print the resolved case and the plan, and the estimated\nwall time (calibrated on the case "
+     "in a few steps, kept\nin ~/.cache/rdsph); nothing is written"},
+    {"restart", 'r', 0, "OUT.h5",
+     "continue in OUT.h5 from its last complete output (an\ninterrupted run, or time.end raised); "
+     "the result is\nbitwise that of an uninterrupted run"},
+    {"threads", 't', 0, "N",
+     "OpenMP threads (default: time.threads of the case, else\nOMP_NUM_THREADS, else every core); "
+     "results are bitwise\nthe same for every N"},
+    {"quiet", 'q', 1, NULL, "print only errors: no plan, progress or summary"},
+    {"naive", 'N', 0, NULL,
+     "the reference (naive) kernels instead of the fast ones,\nfor comparisons (one rank)"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_run_cmd = {
+    "run",
+    "run a case file",
+    "CASE.yaml",
+    "Validates CASE.yaml, loads its reaction plugins, rasterises its\n"
+    "geometry, prints the plan (effects, particle counts, memory, dt) and\n"
+    "time-steps it, writing HDF5 (and an XDMF file beside it).\n",
+    run_opts_table,
+    "SIGINT, SIGTERM and SIGHUP stop the run at the next step: the state is\n"
+    "written as a last output (a second signal waits for the write).  With\n"
+    "time.checkpoint_every: SECONDS the state is also written every SECONDS\n"
+    "of wall time.  Every output holds the whole state.\n"
+    "Exit codes: 0 ok, 1 I/O failure, 2 bad input, 3 numerical failure,\n"
+    "128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129).\n",
+    rdsph_cli_run};
+
 typedef struct run_opts {
     const char *file, *out, *restart;
     const char *sets[64];
@@ -475,13 +509,8 @@ typedef struct run_opts {
 static int parse_run(int argc, char **argv, run_opts *o)
 {
     memset(o, 0, sizeof *o);
-    static const struct option longopts[] = {
-        {"dry-run", no_argument, NULL, 'n'},       {"quiet", no_argument, NULL, 'q'},
-        {"naive", no_argument, NULL, 'N'},         {"output", required_argument, NULL, 'o'},
-        {"restart", required_argument, NULL, 'r'}, {"set", required_argument, NULL, 's'},
-        {"threads", required_argument, NULL, 't'}, {NULL, 0, NULL, 0}};
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("run", argc + 1, argv - 1, "qo:", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_run_cmd, argc + 1, argv - 1)) != -1;) {
         long t;
         switch (ch) {
         case 'n':

@@ -65,25 +65,51 @@ typedef struct upscale_result {
 
 static const char *const axis_name = "xyz";
 
+static const rdsph_cli_opt upscale_opts_table[] = {
+    {"output", 'o', 1, "FILE", "the results as JSON"},
+    {"species", 's', 0, "NAME", "the species (default: the first)"},
+    {"axes", 'a', 0, "LETTERS", "the axes solved (default: all)"},
+    {"tolerance", 'T', 0, "R", "relative residual of the solves (default 1e-7)"},
+    {"iterations", 'i', 0, "N", "at most N iterations a solve (default 2000)"},
+    {"field", 'f', 0, "DIR",
+     "the steady states as DIR/upscale-x.h5 (and .xmf), with the\nflux density (flux_x, flux_y, "
+     "flux_z, flux)"},
+    {"periodic", 'p', 0, NULL,
+     "the other faces periodic instead of mirrors (the case\nmust have no interfaces in these "
+     "solves: they are\nremoved; the structure is taken as periodic)"},
+    {"no-surfaces", 'n', 0, NULL, "skip the interfaces' areas (their bands' set-up)"},
+    {"uptake", 'u', 0, NULL,
+     "also run the case's chemistry as written to time.end and\nfit the volume-averaged uptake "
+     "q_inf (1 - exp(-k t)):\nthe effective capacity and rate, with and without\nsurface "
+     "diffusion"},
+    {"set", 'S', 0, "KEY=VALUE", "override a case value first (as for run)"},
+    {"threads", 't', 0, "N", "OpenMP threads, as for run"},
+    {"quiet", 'q', 1, NULL, "print only errors (the JSON is written all the same)"},
+    {NULL, 0, 0, NULL, NULL}};
+const rdsph_cli_cmd rdsph_cli_upscale_cmd = {
+    "upscale",
+    "effective properties of a structure: D_eff, tortuosity, areas",
+    "CASE.yaml",
+    "For each axis, the steady state of the species with C = 1 held on the\n"
+    "axis' low face and C = 0 on its high face, mirrors (no flux) on the other\n"
+    "faces, the case's geometry and diffusivities and none of its chemistry\n"
+    "(conjugate gradients with a multigrid preconditioner, on the stepping\n"
+    "operator itself).  Prints and writes the effective diffusivity\n"
+    "D_eff = F L / A, the tortuosity factor tau = porosity D / D_eff\n"
+    "(TauFactor's definition), the porosity, the percolating fraction of the\n"
+    "pores, the closed pores (count, volume) and each interface's specific\n"
+    "surface area from its band (eq. (7)).  docs/upscaling.md.\n",
+    upscale_opts_table,
+    "Exit codes: 0 ok, 1 I/O or out of memory, 2 bad input, 3 a solve that\n"
+    "did not converge.\n",
+    rdsph_cli_upscale};
+
 static int parse(int argc, char **argv, upscale_opts *o)
 {
-    static const struct option longopts[] = {{"output", required_argument, NULL, 'o'},
-                                             {"species", required_argument, NULL, 's'},
-                                             {"tolerance", required_argument, NULL, 'T'},
-                                             {"iterations", required_argument, NULL, 'i'},
-                                             {"axes", required_argument, NULL, 'a'},
-                                             {"field", required_argument, NULL, 'f'},
-                                             {"set", required_argument, NULL, 'S'},
-                                             {"threads", required_argument, NULL, 't'},
-                                             {"no-surfaces", no_argument, NULL, 'n'},
-                                             {"quiet", no_argument, NULL, 'q'},
-                                             {"uptake", no_argument, NULL, 'u'},
-                                             {"periodic", no_argument, NULL, 'p'},
-                                             {NULL, 0, NULL, 0}};
     memset(o, 0, sizeof *o);
     o->rtol = 1e-7, o->maxit = 2000, o->surfaces = 1;
     optind = 0;
-    for (int ch; (ch = rdsph_cli_getopt("upscale", argc + 1, argv - 1, "o:q", longopts)) != -1;) {
+    for (int ch; (ch = rdsph_cli_next(&rdsph_cli_upscale_cmd, argc + 1, argv - 1)) != -1;) {
         long v;
         switch (ch) {
         case 'o':
