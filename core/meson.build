@@ -58,6 +58,7 @@ core_sources = files(
   'effects/bulk_operator.c',
   'effects/interface_band.c',
   'effects/band_wall.c',
+  'effects/band_areas.c',
   'effects/band_split.c',
   'effects/surface_diffusion.c',
   'effects/surface_norm.c',

@@ -30,8 +30,7 @@ cycle=$(printf '%s\n' "$edges" | tsort 2>&1 >/dev/null)
 ok $? "no include cycle between the folders of core/${cycle:+: $cycle}"
 echo "# folder graph: $(printf '%s\n' "$edges" | tr '\n' ';')"
 # still over 120 lines (the list may only shrink), as FILE:NAME
-known="./effects/band_wall.c:rdsph_band_wall ./effects/exchange.c:exchange_apply
-./cli/converge.c:rdsph_cli_converge ./effects/interface_band.c:band_build"
+known="./effects/band_wall.c:rdsph_band_wall ./effects/exchange.c:exchange_apply"
 funcs=$(for f in $(find . -name '*.[ch]') ../tools/bench.c; do
     awk -v file="$f" '
         /^[A-Za-z_].*\(/ && !/;[[:space:]]*$/ { sig = $0 }

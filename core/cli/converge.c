@@ -250,73 +250,90 @@ const rdsph_cli_cmd rdsph_cli_converge_cmd = {
     NULL,
     rdsph_cli_converge};
 
-int rdsph_cli_converge(int argc, char **argv)
+typedef struct converge_run {
+    /* the options */
+    const char *file, *dir, *csvname, *sets[MAXSETS];
+    double dxs[MAXLEV], target;
+    int ndx, levels, nsets, threads, nwant, target_pct;
+    char want[MAXF][80], defdir[1100];
+    /* the ladder: ndx levels, the finest lev[L]; nf fields at nt times,
+     * each one's range over the finest level */
+    level *lev;
+    field fl[MAXF];
+    int nf, nt, L, disagree;
+    double range[MAXT][MAXF];
+} converge_run;
+
+static int converge_parse(int argc, char **argv, converge_run *o)
 {
-    const char *file = NULL, *dir = NULL, *csvname = NULL, *sets[MAXSETS];
-    double dxs[MAXLEV], target = NAN;
-    int ndx = 0, levels = 3, nsets = 0, threads = 0, nwant = 0, target_pct = 0;
-    char want[MAXF][80];
     optind = 0;
     for (int ch; (ch = rdsph_cli_next(&rdsph_cli_converge_cmd, argc + 1, argv - 1)) != -1;) {
         long n;
         switch (ch) {
         case 'd':
-            if ((ndx = rdsph_cli_list("converge", "--dx", optarg, ',', 3, MAXLEV, dxs)) < 0)
+            if ((o->ndx = rdsph_cli_list("converge", "--dx", optarg, ',', 3, MAXLEV, o->dxs)) < 0)
                 return RDSPH_EINPUT;
             break;
         case 'l':
             if (rdsph_cli_long("converge", "--levels", optarg, 3, MAXLEV, &n))
                 return RDSPH_EINPUT;
-            levels = (int)n;
+            o->levels = (int)n;
             break;
         case 'f':
-            if (nwant == MAXF) {
+            if (o->nwant == MAXF) {
                 return rdsph_cli_error("converge", RDSPH_EINPUT, "at most %d --field", MAXF);
             }
-            snprintf(want[nwant++], sizeof want[0], "%s", optarg);
+            snprintf(o->want[o->nwant++], sizeof o->want[0], "%s", optarg);
             break;
         case 'T': {
             char buf[64];
             snprintf(buf, sizeof buf, "%s", optarg);
             size_t l = strlen(buf);
             if (l && buf[l - 1] == '%')
-                buf[l - 1] = 0, target_pct = 1;
-            if (rdsph_cli_double("converge", "--target", buf, 1e-300, 1e300, &target))
+                buf[l - 1] = 0, o->target_pct = 1;
+            if (rdsph_cli_double("converge", "--target", buf, 1e-300, 1e300, &o->target))
                 return RDSPH_EINPUT;
             break;
         }
         case 'c':
-            csvname = optarg;
+            o->csvname = optarg;
             break;
         case 'o':
-            dir = optarg;
+            o->dir = optarg;
             break;
         case 's':
-            if (nsets == MAXSETS) {
+            if (o->nsets == MAXSETS) {
                 return rdsph_cli_error("converge", RDSPH_EINPUT, "at most %d --set", MAXSETS);
             }
-            sets[nsets++] = optarg;
+            o->sets[o->nsets++] = optarg;
             break;
         case 't':
             if (rdsph_cli_long("converge", "--threads", optarg, 1, 1024, &n))
                 return RDSPH_EINPUT;
-            threads = (int)n;
+            o->threads = (int)n;
             break;
         default:
             return RDSPH_EINPUT;
         }
     }
     if (optind < argc + 1)
-        file = argv[optind - 1];
-    if (!file || optind + 1 < argc + 1) {
+        o->file = argv[optind - 1];
+    if (!o->file || optind + 1 < argc + 1) {
         return rdsph_cli_error("converge", RDSPH_EINPUT,
                                "give one case file: rdsph converge CASE.yaml");
     }
-    if (rdsph_cli_file("converge", "case file", file))
+    if (rdsph_cli_file("converge", "case file", o->file))
         return RDSPH_EINPUT;
+    return 0;
+}
+
+/* The spacings (the case's dx in the middle unless given), distinct, and
+ * the output directory. */
+static int converge_ladder(converge_run *o)
+{
     rdsph_err err;
     rdsph_case c0;
-    int rc = rdsph_case_load(&c0, file, NULL, sets, nsets, &err);
+    int rc = rdsph_case_load(&c0, o->file, NULL, o->sets, o->nsets, &err);
     if (rc) {
         rdsph_err_print(&err);
         rdsph_case_fini(&c0);
@@ -324,55 +341,65 @@ int rdsph_cli_converge(int argc, char **argv)
     }
     const double dx0 = c0.dx;
     rdsph_case_fini(&c0);
-    if (ndx == 0) { /* halving, the case's dx in the middle */
-        ndx = levels;
-        for (int i = 0; i < ndx; i++)
-            dxs[i] = dx0 * pow(2.0, (double)((ndx - 1) / 2 - i));
+    if (o->ndx == 0) { /* halving, the case's dx in the middle */
+        o->ndx = o->levels;
+        for (int i = 0; i < o->ndx; i++)
+            o->dxs[i] = dx0 * pow(2.0, (double)((o->ndx - 1) / 2 - i));
     }
-    qsort(dxs, (size_t)ndx, sizeof *dxs, by_dx_desc);
-    for (int i = 1; i < ndx; i++)
-        if (!(dxs[i] < dxs[i - 1] * (1 - 1e-9))) {
+    qsort(o->dxs, (size_t)o->ndx, sizeof *o->dxs, by_dx_desc);
+    for (int i = 1; i < o->ndx; i++)
+        if (!(o->dxs[i] < o->dxs[i - 1] * (1 - 1e-9))) {
             return rdsph_cli_error("converge", RDSPH_EINPUT,
-                                   "--dx needs distinct spacings, got %g twice", dxs[i]);
+                                   "--dx needs distinct spacings, got %g twice", o->dxs[i]);
         }
-    char defdir[1100];
-    if (!dir) {
-        const char *base = strrchr(file, '/');
-        base = base ? base + 1 : file;
-        snprintf(defdir, sizeof defdir, "%.*s-converge", (int)strcspn(base, "."), base);
-        dir = defdir;
+    if (!o->dir) {
+        const char *base = strrchr(o->file, '/');
+        base = base ? base + 1 : o->file;
+        snprintf(o->defdir, sizeof o->defdir, "%.*s-converge", (int)strcspn(base, "."), base);
+        o->dir = o->defdir;
     }
-    if (mkdir(dir, 0755) && errno != EEXIST) {
-        return rdsph_cli_error("converge", RDSPH_EFAIL, "cannot create %s: %s", dir,
+    if (mkdir(o->dir, 0755) && errno != EEXIST) {
+        return rdsph_cli_error("converge", RDSPH_EFAIL, "cannot create %s: %s", o->dir,
                                strerror(errno));
     }
-    static level lev[MAXLEV];
-    field fl[MAXF];
-    int nf = -1;
-    memset(lev, 0, sizeof lev);
-    rdsph_run_catch_interrupt();
-    for (int l = 0; l < ndx && !rc; l++) {
-        lev[l].dx = dxs[l];
-        fprintf(stderr, "rdsph converge: level %d of %d, dx = %g ...", l + 1, ndx, dxs[l]);
-        rc = run_level(&lev[l], file, sets, nsets, dir, threads, fl, &nf, want, nwant, &err);
+    return 0;
+}
+
+/* Every level run; the same outputs from each. */
+static int converge_levels(converge_run *o)
+{
+    level *lev = o->lev;
+    rdsph_err err;
+    int rc = 0;
+    for (int l = 0; l < o->ndx && !rc; l++) {
+        lev[l].dx = o->dxs[l];
+        fprintf(stderr, "rdsph converge: level %d of %d, dx = %g ...", l + 1, o->ndx, o->dxs[l]);
+        rc = run_level(&lev[l], o->file, o->sets, o->nsets, o->dir, o->threads, o->fl, &o->nf,
+                       o->want, o->nwant, &err);
         if (rc == RDSPH_EINPUT || rc == RDSPH_EFAIL)
             rdsph_err_print(&err);
         else
             fprintf(stderr, " %zu particles, %ld steps, %.2f s\n", lev[l].nint, lev[l].steps,
                     lev[l].wall);
     }
-    const int L = ndx - 1; /* the finest */
-    for (int l = 0; l < ndx && !rc; l++)
+    const int L = o->ndx - 1; /* the finest */
+    for (int l = 0; l < o->ndx && !rc; l++)
         if (lev[l].nt != lev[L].nt || lev[l].nt == 0) {
             rc = rdsph_cli_error("converge", RDSPH_EFAIL, "the levels wrote different outputs");
         }
-    if (rc) {
-        for (int l = 0; l < ndx; l++)
-            level_free(&lev[l]);
-        return rc;
-    }
-    const int nt = lev[L].nt;
-    double range[MAXT][MAXF];
+    o->L = L, o->nt = lev[L].nt;
+    return rc;
+}
+
+/* Each field's range over the finest level; each level's RMS difference
+ * from the finest on its own particles, and the true errors where a
+ * reference exists. */
+static void converge_differences(converge_run *o)
+{
+    level *lev = o->lev;
+    const int L = o->L, nt = o->nt, nf = o->nf;
+    const field *fl = o->fl;
+    double(*range)[MAXF] = o->range;
     for (int k = 0; k < nt; k++)
         for (int f = 0; f < nf; f++) { /* the field's range over the finest level */
             double lo = HUGE_VAL, hi = -HUGE_VAL;
@@ -424,9 +451,18 @@ int rdsph_cli_converge(int argc, char **argv)
                 }
             lev[L].truth[k][f] = nref ? sqrt(t2 / (double)nref) : NAN;
         }
-    /* orders and Richardson estimates */
+}
+
+/* The observed orders and the Richardson estimates; whether the ladder
+ * looks asymptotic (o->disagree 0). */
+static void converge_orders(converge_run *o)
+{
+    level *lev = o->lev;
+    const int L = o->L, nt = o->nt, nf = o->nf;
+    double(*range)[MAXF] = o->range;
     const double hf = lev[L].dx;
     int disagree = 0;
+    /* orders and Richardson estimates */
     for (int k = 0; k < nt; k++)
         for (int f = 0; f < nf; f++) {
             for (int l = 0; l < L; l++) {
@@ -461,9 +497,19 @@ int rdsph_cli_converge(int argc, char **argv)
                     fabs(p - lev[L - 1].p[k2][f]) > 0.5 * fmax(p, lev[L - 1].p[k2][f]))
                     disagree = 1;
         }
+    o->disagree = disagree;
+}
+
+static void converge_table(const converge_run *o)
+{
+    const level *lev = o->lev;
+    const int L = o->L, nt = o->nt, nf = o->nf, disagree = o->disagree;
+    const field *fl = o->fl;
+    const double(*range)[MAXF] = o->range;
+    const double hf = lev[L].dx;
     /* the table */
-    printf("rdsph converge: %s, %d levels, errors estimated against dx = %g (Richardson)\n", file,
-           ndx, hf);
+    printf("rdsph converge: %s, %d levels, errors estimated against dx = %g (Richardson)\n",
+           o->file, o->ndx, hf);
     for (int f = 0; f < nf; f++)
         for (int k = 0; k < nt; k++) {
             printf("\n%s at t = %g (range %.4g):\n", fl[f].name, lev[L].t[k], range[k][f]);
@@ -485,12 +531,22 @@ int rdsph_cli_converge(int argc, char **argv)
                "or orders at different times disagree by more than half; the estimates (with the "
                "order in column 'used') may be off by a factor 2 or more; add a finer level (--dx) "
                "or see docs/accuracy-cost.md\n");
+}
+
+/* The --target prediction, and the answer in a line per field. */
+static void converge_predict(const converge_run *o)
+{
+    const level *lev = o->lev;
+    const int L = o->L, nt = o->nt, nf = o->nf, disagree = o->disagree;
+    const field *fl = o->fl;
+    const double(*range)[MAXF] = o->range;
+    const double hf = lev[L].dx;
     /* cost scaling from the two finest levels */
     const double q = log(lev[L].wall / lev[L - 1].wall) / log(lev[L - 1].dx / lev[L].dx);
-    if (isfinite(target))
+    if (isfinite(o->target))
         for (int f = 0; f < nf; f++) {
             const int k = nt - 1;
-            const double err = target_pct ? target / 100 * range[k][f] : target;
+            const double err = o->target_pct ? o->target / 100 * range[k][f] : o->target;
             const double p = lev[L].pu[k][f], ef = lev[L].e[k][f];
             if (!isfinite(p) || !(ef > 0)) {
                 printf("target on %s: no prediction (no order measured)\n", fl[f].name);
@@ -523,7 +579,7 @@ int rdsph_cli_converge(int argc, char **argv)
             const double tt = lev[L].wall * pow(hf / dxt, isfinite(q) ? q : lev[L].dim + 2);
             printf("target %.4g%s on %s at t = %g: dx = %.4g (%s), about %.3g s "
                    "(cost ~ dx^-%.2f measured; %.2f s at dx = %g)\n",
-                   target, target_pct ? " %" : "", fl[f].name, lev[L].t[k], dxt, how, tt,
+                   o->target, o->target_pct ? " %" : "", fl[f].name, lev[L].t[k], dxt, how, tt,
                    isfinite(q) ? q : lev[L].dim + 2.0, lev[L].wall, hf);
         }
     /* the answer in a line per field: the finest level's error, its
@@ -542,33 +598,61 @@ int rdsph_cli_converge(int argc, char **argv)
                fl[f].name, lev[L].t[k], hf, ef, 100 * ef / range[k][f],
                disagree ? ", which it is not here" : "", dxh, th);
     }
+}
+
+/* The CSV and the picture. */
+static int converge_csv(const converge_run *o)
+{
+    const level *lev = o->lev;
+    const int L = o->L, nt = o->nt, nf = o->nf;
+    const field *fl = o->fl;
+    const double(*range)[MAXF] = o->range;
     /* CSV and the picture */
     char csvdef[1200], png[1200];
-    snprintf(csvdef, sizeof csvdef, "%s/converge.csv", dir);
-    snprintf(png, sizeof png, "%s/converge.png", dir);
-    const char *csv = csvname ? csvname : csvdef;
-    FILE *o = fopen(csv, "w");
-    if (!o) {
-        rc = rdsph_cli_error("converge", RDSPH_EFAIL, "%s: %s", csv, strerror(errno));
-    } else {
-        fprintf(o, "dx,time,particles,steps,wall_s,error_estimate,observed_order,field,"
-                   "error_percent_of_range,true_error,order_used\n");
-        for (int f = 0; f < nf; f++)
-            for (int k = 0; k < nt; k++)
-                for (int l = 0; l <= L; l++)
-                    fprintf(o, "%.9g,%.9g,%zu,%ld,%.4f,%.6g,%.4f,%s,%.6g,%.6g,%.4f\n", lev[l].dx,
-                            lev[l].t[k], lev[l].nint, lev[l].steps, lev[l].wall, lev[l].e[k][f],
-                            lev[l].p[k][f], fl[f].name, 100 * lev[l].e[k][f] / range[k][f],
-                            lev[l].truth[k][f], lev[l].pu[k][f]);
-        fclose(o);
-        printf("\nwrote %s, the levels' outputs in %s/dx-*.h5\n", csv, dir);
-        char *const args[] = {"converge", (char *)csv, png, NULL};
-        if (rdsph_cli_python("converge", "rdsph.figures", args))
-            fprintf(stderr, "rdsph converge: the picture %s was not drawn\n", png);
-        else
-            printf("wrote %s (error estimates against dx, per field and time)\n", png);
+    snprintf(csvdef, sizeof csvdef, "%s/converge.csv", o->dir);
+    snprintf(png, sizeof png, "%s/converge.png", o->dir);
+    const char *csv = o->csvname ? o->csvname : csvdef;
+    FILE *out = fopen(csv, "w");
+    if (!out)
+        return rdsph_cli_error("converge", RDSPH_EFAIL, "%s: %s", csv, strerror(errno));
+    fprintf(out, "dx,time,particles,steps,wall_s,error_estimate,observed_order,field,"
+                 "error_percent_of_range,true_error,order_used\n");
+    for (int f = 0; f < nf; f++)
+        for (int k = 0; k < nt; k++)
+            for (int l = 0; l <= L; l++)
+                fprintf(out, "%.9g,%.9g,%zu,%ld,%.4f,%.6g,%.4f,%s,%.6g,%.6g,%.4f\n", lev[l].dx,
+                        lev[l].t[k], lev[l].nint, lev[l].steps, lev[l].wall, lev[l].e[k][f],
+                        lev[l].p[k][f], fl[f].name, 100 * lev[l].e[k][f] / range[k][f],
+                        lev[l].truth[k][f], lev[l].pu[k][f]);
+    fclose(out);
+    printf("\nwrote %s, the levels' outputs in %s/dx-*.h5\n", csv, o->dir);
+    char *const args[] = {"converge", (char *)csv, png, NULL};
+    if (rdsph_cli_python("converge", "rdsph.figures", args))
+        fprintf(stderr, "rdsph converge: the picture %s was not drawn\n", png);
+    else
+        printf("wrote %s (error estimates against dx, per field and time)\n", png);
+    return 0;
+}
+
+int rdsph_cli_converge(int argc, char **argv)
+{
+    static converge_run o;
+    static level lev[MAXLEV];
+    memset(&o, 0, sizeof o);
+    memset(lev, 0, sizeof lev);
+    o.target = NAN, o.levels = 3, o.nf = -1, o.lev = lev;
+    int rc = converge_parse(argc, argv, &o);
+    if (rc || (rc = converge_ladder(&o)))
+        return rc;
+    rdsph_run_catch_interrupt();
+    if (!(rc = converge_levels(&o))) {
+        converge_differences(&o);
+        converge_orders(&o);
+        converge_table(&o);
+        converge_predict(&o);
+        rc = converge_csv(&o);
     }
-    for (int l = 0; l < ndx; l++)
+    for (int l = 0; l < o.ndx; l++)
         level_free(&lev[l]);
     return rc;
 }

@@ -281,6 +281,12 @@ void rdsph_band_split_cells(const rdsph_lattice *L, rdsph_band_cells *w);
 int rdsph_band_split(const rdsph_lattice *L, const rdsph_band_cells *w, const double *colour,
                      int p0, int p1, size_t i, rdsph_band_side *s);
 
+/* A one-sided interface's areas (band_areas.c): the side that cannot
+ * hold the species (not carry) hands its area to the carrying particles
+ * around it, split particles each side its own; area is then the
+ * carrying side's, 0 elsewhere.  -1 if out of memory. */
+int rdsph_band_one_sided(const rdsph_lattice *L, int carry, double *area,
+                         const rdsph_band_side *split, long nsplit);
 /* The split particles in ascending order; and their hand-over (one-sided
  * bands: each side's share of a giver's area to that side's receivers,
  * added to add). */

@@ -119,47 +119,6 @@ static void band_free(void *state)
     free(b);
 }
 
-/* Each particle j that give[] marks hands its area to the neighbours i
- * that to[] marks and that have area, in proportion to W_ij A_i; a share
- * meant for a mirror image goes to its source.  Gathered, so that the
- * threads write apart: f_j = A_j / sum_i W_ij A_i over j's receivers, then
- * each receiver takes A_i sum_j W_ij f_j (the stencil is symmetric), and
- * the images' takings are added to their sources in the ghost list's
- * order.  add[] holds the takings of the particles held; f is scratch. */
-static void hand_over(const rdsph_lattice *L, const double *area, const unsigned char *to,
-                      const unsigned char *give, double *restrict f, double *restrict add)
-{
-    const rdsph_stencil *st = &L->st;
-    const long w0 = (long)L->w0, w1 = (long)L->w1;
-#pragma omp parallel for schedule(static)
-    for (long j = w0; j < w1; j++) {
-        double wsum = 0;
-        if (give[j])
-            for (int q = 0; q < st->n; q++) {
-                const long i = j + st->off[q];
-                if (to[i] && area[i] > 0)
-                    wsum += st->W[q] * area[i];
-            }
-        f[j] = wsum > 0 ? area[j] / wsum : 0;
-    }
-#pragma omp parallel for schedule(static)
-    for (long i = w0; i < w1; i++) {
-        double t = 0;
-        if (to[i] && area[i] > 0)
-            for (int q = 0; q < st->n; q++) {
-                const long j = i - st->off[q];
-                if (j >= w0 && j < w1)
-                    t += st->W[q] * f[j];
-            }
-        add[i] = area[i] * t;
-    }
-    for (size_t q = 0; q < L->nghost; q++) {
-        const long g = L->ghost[q];
-        if (g >= w0 && g < w1)
-            add[L->gsrc[q]] += add[g], add[g] = 0;
-    }
-}
-
 /* Where the colour is 0/1 (voxels on the lattice's cells), the particles
  * whose colour gradient can be non-zero: those with a jump of the colour
  * between two face neighbours in the box of the stencil's reach (RDSPH_GHOST)
@@ -246,32 +205,19 @@ static void *band_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     return b;
 }
 
-static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err)
+/* The colour of interface k and its gradients at the particles that can
+ * have one; where the geometry splits a stencil (band_split.c) the sides'
+ * gradients replace eq. (7)'s sum and the largest gives the direction
+ * (those particles in *splitp, sorted); the ghost frame's gradients
+ * mirrored.  -1 if out of memory (*splitp is the caller's to free). */
+static int band_gradients(work *wk, const rdsph_interface *f, int k, rdsph_band_side **splitp,
+                          long *nsplitp)
 {
-    const rdsph_lattice *L = &sc->L;
-    const rdsph_interface *f = &sc->c->ifc[k];
-    const int dim = L->dim;
-    work wk = {sc, NULL, NULL, rdsph_geometry_analytic(&sc->geo), f->ph[0], NULL};
-    rdsph_band *b = calloc(1, sizeof *b);
-    double *area = NULL, *A = NULL, *gc = NULL;
-    long *idx = NULL;
-    rdsph_band_side *split = NULL; /* the particles whose stencil the geometry splits */
-    unsigned char *touch = NULL;   /* the particles that touch the other phase */
-    if (!b)
-        goto oom;
-    b->onesided = f->sides != 3;
-    b->map = calloc(L->np, sizeof(int)); /* -1 on the particles held, 0 beyond */
-    wk.colour = calloc(L->np, sizeof(double));
-    wk.cgrad = calloc(3 * L->np, sizeof(double));
-    if (!b->map || !wk.colour || !wk.cgrad)
-        goto oom;
-    size_t r0, r1; /* held, and the stencil's reach */
-    rdsph_lat_reach(L, &r0, &r1);
-    for (size_t i = r0; i < r1; i++)
-        b->map[i] = -1;
-    colour_build(&wk, k);
-    double *cgrad = wk.cgrad;
-    unsigned char *jump = jump_mask(&wk); /* (the others' gradients are 0: calloc) */
+    const rdsph_lattice *L = &wk->sc->L;
+    colour_build(wk, k);
+    double *cgrad = wk->cgrad;
+    rdsph_band_side *split = NULL;
+    unsigned char *jump = jump_mask(wk); /* (the others' gradients are 0: calloc) */
     /* where the geometry splits the stencil (band_split.c): the sides'
      * gradients replace eq. (7)'s sum; the largest gives the direction */
     long nsplit = 0, capsplit = 0;
@@ -283,9 +229,9 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         int ph = L->phase[i];
         if (!((ph == f->ph[0] || ph == f->ph[1]) && rdsph_lat_interior(L, i) && (!jump || jump[i])))
             continue;
-        colour_grad(&wk, i, cgrad + 3 * i);
+        colour_grad(wk, i, cgrad + 3 * i);
         rdsph_band_side sd;
-        if (!rdsph_band_split(L, &cells, wk.colour, f->ph[0], f->ph[1], i, &sd))
+        if (!rdsph_band_split(L, &cells, wk->colour, f->ph[0], f->ph[1], i, &sd))
             continue;
         /* the largest side; sides equal to 1e-9 (the two faces of a
          * plate) keep the first, so that no rounding decides */
@@ -310,8 +256,9 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         }
     }
     free(jump);
+    *splitp = split, *nsplitp = nsplit;
     if (split_oom)
-        goto oom;
+        return -1;
     rdsph_band_split_sort(split, nsplit);
     /* the ghost frame mirrors the interior (as the colour does): gradients
      * reflected across each face the ghost lies beyond, so that the
@@ -322,33 +269,37 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
             const int flip = (L->gface[q] >> (2 * d) & 3u) != 0;
             cgrad[3 * L->ghost[q] + d] = (flip ? -1 : 1) * cgrad[3 * L->gsrc[q] + d];
         }
+    return 0;
+}
+
+/* The areas of eq. (7) on both sides of interface f, into area (calloc'd,
+ * the lattice's size): at the particles of its phases that touch the
+ * other one, the split particles' from their sides; the ghost frame's
+ * mirrored.  -1 if out of memory. */
+static int band_two_sided(work *wk, const rdsph_interface *f, rdsph_band_side *split, long nsplit,
+                          double *area)
+{
+    const rdsph_lattice *L = &wk->sc->L;
+    const double *cgrad = wk->cgrad;
     /* the averaged normals' unit vectors, once (single precision: they set
      * directions; a lattice plane's are exact); analytic shapes read them
      * only where the geometry gives no normal */
-    if (!(wk.unit = malloc(sizeof(float) * 3 * L->np)))
-        goto oom;
+    if (!(wk->unit = malloc(sizeof(float) * 3 * L->np)))
+        return -1;
 #pragma omp parallel for schedule(static)
     for (size_t i = 0; i < L->np; i++) {
         const double *g = cgrad + 3 * i;
         const double m = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
         for (int d = 0; d < 3; d++)
-            wk.unit[3 * i + d] = m > 0 ? (float)(g[d] / m) : 0.0f;
+            wk->unit[3 * i + d] = m > 0 ? (float)(g[d] / m) : 0.0f;
     }
-    /* areas of eq. (7) on both sides, then the band of the carrying sides */
-    area = calloc(L->np, sizeof(double));
-    size_t cap = 1024, nb = 0;
-    idx = malloc(sizeof(long) * cap);
-    A = malloc(sizeof(double) * cap);
-    gc = malloc(sizeof(double) * 3 * cap);
-    if (!idx || !A || !gc || !area)
-        goto oom;
+    /* areas of eq. (7) on both sides */
     /* reach: particles of the interface's phases with the other one in
      * their stencil */
-    unsigned char *reach = calloc(L->np, 1);
-    touch = calloc(L->np, 1);
+    unsigned char *reach = calloc(L->np, 1), *touch = calloc(L->np, 1);
     if (!reach || !touch) {
-        free(reach);
-        goto oom;
+        free(reach), free(touch);
+        return -1;
     }
 #pragma omp parallel for schedule(dynamic, 4096)
     for (size_t i = L->w0; i < L->w1; i++) {
@@ -374,94 +325,49 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         for (int q = 0; q < L->st.n && !touches; q++) {
             const long j = (long)i + L->st.off[q];
             touches = L->phase[j] == f->ph[1 - side] ||
-                      (wk.colour[j] > 0 && wk.colour[j] < 1 && reach[j]);
+                      (wk->colour[j] > 0 && wk->colour[j] < 1 && reach[j]);
         }
         if (!touches)
             continue;
         touch[i] = 1;
         const double *g = cgrad + 3 * i;
         if (sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]) > 1e-9 / L->dx)
-            area[i] = projected_mag(&wk, i, g) * L->V;
+            area[i] = projected_mag(wk, i, g) * L->V;
     }
     free(reach);
-    free(wk.unit);
-    wk.unit = NULL;
-    rdsph_band_split_areas(sc, wk.analytic, wk.p0, touch, split, nsplit, area);
+    free(wk->unit);
+    wk->unit = NULL;
+    rdsph_band_split_areas(wk->sc, wk->analytic, wk->p0, touch, split, nsplit, area);
     free(touch);
-    touch = NULL;
     /* ghost areas mirror the interior's, for the one-sided hand-over below
      * (a particle next to a symmetry plane receives from the mirror images
      * as it would from the full domain's particles) */
     for (size_t q = 0; q < L->nghost; q++)
         area[L->ghost[q]] = area[L->gsrc[q]];
-    if (f->sides != 3) {
-        /* one-sided: the side that cannot hold the species hands its area
-         * to the carrying band particles around it, in proportion to
-         * W_ij A_i, so the total is the two-sided one (the paper's
-         * "special mapping"; doubling one side is 2-4 % off on a circle) */
-        const int carry = f->sides == 1 ? f->ph[0] : f->ph[1];
-        const rdsph_stencil *st = &L->st;
-        double *add = calloc(L->np, sizeof(double)), *f = malloc(sizeof(double) * L->np);
-        unsigned char *has = calloc(L->np, 1), *give = calloc(L->np, 1);
-        if (!add || !f || !has || !give) {
-            free(add), free(f), free(has), free(give);
-            goto oom;
-        }
-        /* a particle of the other side with no carrying band particle in
-         * reach (beyond a cell the interface cuts) gives its area to the
-         * neighbours of its side that have one (W_ij A_i weights), first: else
-         * its share of the jump would be lost (1-2 % of a plane's area
-         * where the cut cell lies on the other side) */
-#pragma omp parallel for schedule(dynamic, 4096)
-        for (size_t j = L->w0; j < L->w1; j++) {
-            if (area[j] <= 0 || L->phase[j] == carry || !rdsph_lat_interior(L, j))
-                continue;
-            for (int q = 0; q < st->n && !has[j]; q++) {
-                long i = (long)j + st->off[q];
-                has[j] = L->phase[i] == carry && area[i] > 0;
-            }
-        }
-        for (size_t q = 0; q < L->nghost; q++)
-            has[L->ghost[q]] = has[L->gsrc[q]];
-#pragma omp parallel for schedule(static)
-        for (size_t j = L->w0; j < L->w1; j++)
-            give[j] = area[j] > 0 && L->phase[j] != carry && !has[j] && rdsph_lat_interior(L, j);
-        hand_over(L, area, has, give, f, add);
-#pragma omp parallel for schedule(static)
-        for (size_t j = L->w0; j < L->w1; j++) {
-            if (L->phase[j] != carry && rdsph_lat_interior(L, j)) {
-                if (give[j])
-                    area[j] = 0; /* given away */
-                area[j] += add[j];
-            }
-        }
-        for (size_t q = 0; q < L->nghost; q++)
-            area[L->ghost[q]] = area[L->gsrc[q]];
-        /* then every particle of the other side to the carrying side */
-        unsigned char *to = has;
-#pragma omp parallel for schedule(static)
-        for (size_t i = L->w0; i < L->w1; i++) {
-            to[i] = L->phase[i] == carry;
-            give[i] = area[i] > 0 && L->phase[i] != carry && rdsph_lat_interior(L, i);
-        }
-        for (long q = 0; q < nsplit; q++) /* split givers hand each side its own */
-            give[split[q].i] = 0;
-        hand_over(L, area, to, give, f, add);
-        rdsph_band_split_over(L, area, to, split, nsplit, add);
-        free(has), free(give), free(f);
-#pragma omp parallel for schedule(static)
-        for (size_t i = L->w0; i < L->w1; i++)
-            area[i] = L->phase[i] == carry ? area[i] + add[i] : 0;
-        free(add);
-    }
+    return 0;
+}
+
+/* The band's interior entries: the particles held with an area (idx, A
+ * and the unit colour gradients gc, grown as needed from *cap entries),
+ * b->map set; their count in *nb.  -1 if out of memory. */
+static int band_entries(rdsph_band *b, const rdsph_lattice *L, const double *area,
+                        const double *cgrad, long **idxp, double **Ap, double **gcp, size_t *cap,
+                        size_t *nbp)
+{
+    long *idx = *idxp;
+    double *A = *Ap, *gc = *gcp;
+    size_t nb = 0;
+    int rc = 0;
     for (size_t i = L->w0; i < L->w1; i++) {
         if (!(area[i] > 0) || !rdsph_lat_interior(L, i))
             continue;
-        if (nb == cap) {
-            cap *= 2;
-            if (rdsph_grow(&idx, cap, sizeof *idx) || rdsph_grow(&A, cap, sizeof *A) ||
-                rdsph_grow(&gc, 3 * cap, sizeof *gc))
-                goto oom;
+        if (nb == *cap) {
+            *cap *= 2;
+            if (rdsph_grow(&idx, *cap, sizeof *idx) || rdsph_grow(&A, *cap, sizeof *A) ||
+                rdsph_grow(&gc, 3 * *cap, sizeof *gc))
+                rc = -1;
+            if (rc)
+                break;
         }
         const double *g = cgrad + 3 * i;
         double mag = sqrt(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
@@ -472,39 +378,33 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         b->map[i] = (int)nb;
         nb++;
     }
-    free(area), free(split);
-    area = NULL, split = NULL;
-    b->nbi = nb;
-    b->idx = idx, b->A = A; /* as far as the wall needs them */
-    int wall_rc = 0;
-    free(wk.colour); /* not read past here: memory for the wall's solve */
-    wk.colour = NULL;
-    /* where the wall is, only where an exchange reads it */
-    if (b->onesided && nb > 0 && sc->c->exchange_reads_wall) {
-        const int carry = f->sides == 1 ? f->ph[0] : f->ph[1];
-        wall_rc = rdsph_band_wall(b, sc, carry, f->sides == 1 ? 1.0 : -1.0, f->slot_species[0],
-                                  cgrad, &b->ell_unresolved);
-    }
-    b->idx = NULL, b->A = NULL;
-    if (wall_rc)
-        goto oom;
-    free(wk.colour), free(wk.cgrad);
-    wk.colour = wk.cgrad = NULL;
-    b->nbi = nb;
+    *idxp = idx, *Ap = A, *gcp = gc, *nbp = nb;
+    return rc;
+}
+
+/* The ghost images of band particles after its nb interior entries: the
+ * band's idx and A (taken from *idxp and *Ap), src, flip, and the images'
+ * mirrored gradients in *gcp.  -1 if out of memory. */
+static int band_images(rdsph_band *b, const rdsph_lattice *L, long **idxp, double **Ap,
+                       double **gcp, size_t nb)
+{
+    const int dim = L->dim;
     /* ghost images of band particles */
     size_t ng = 0;
     for (size_t q = 0; q < L->nghost; q++)
         ng += b->map[L->gsrc[q]] >= 0;
     b->nb = nb + ng;
-    if (rdsph_grow(&idx, b->nb + 1, sizeof *idx) || rdsph_grow(&A, b->nb + 1, sizeof *A) ||
-        rdsph_grow(&gc, 3 * (b->nb + 1), sizeof *gc))
-        goto oom;
+    if (rdsph_grow(idxp, b->nb + 1, sizeof **idxp) || rdsph_grow(Ap, b->nb + 1, sizeof **Ap) ||
+        rdsph_grow(gcp, 3 * (b->nb + 1), sizeof **gcp))
+        return -1;
+    long *idx = *idxp;
+    double *A = *Ap, *gc = *gcp;
     b->src = malloc(sizeof(long) * (b->nb + 1));
     b->flip = calloc(b->nb + 1, 1);
     if (!b->src || !b->flip)
-        goto oom;
+        return -1;
     b->idx = idx, b->A = A;
-    idx = NULL, A = NULL;
+    *idxp = NULL, *Ap = NULL;
     for (size_t q = 0, e = nb; q < L->nghost; q++) {
         int src = b->map[L->gsrc[q]];
         if (src < 0)
@@ -524,6 +424,68 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     }
     for (size_t e = 0; e < nb; e++)
         b->src[e] = (long)e;
+    return 0;
+}
+
+static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_err *err)
+{
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_interface *f = &sc->c->ifc[k];
+    work wk = {sc, NULL, NULL, rdsph_geometry_analytic(&sc->geo), f->ph[0], NULL};
+    rdsph_band *b = calloc(1, sizeof *b);
+    double *area = NULL, *A = NULL, *gc = NULL;
+    long *idx = NULL;
+    rdsph_band_side *split = NULL; /* the particles whose stencil the geometry splits */
+    long nsplit = 0;
+    if (!b)
+        goto oom;
+    b->onesided = f->sides != 3;
+    b->map = calloc(L->np, sizeof(int)); /* -1 on the particles held, 0 beyond */
+    wk.colour = calloc(L->np, sizeof(double));
+    wk.cgrad = calloc(3 * L->np, sizeof(double));
+    if (!b->map || !wk.colour || !wk.cgrad)
+        goto oom;
+    size_t r0, r1; /* held, and the stencil's reach */
+    rdsph_lat_reach(L, &r0, &r1);
+    for (size_t i = r0; i < r1; i++)
+        b->map[i] = -1;
+    if (band_gradients(&wk, f, k, &split, &nsplit))
+        goto oom;
+    double *cgrad = wk.cgrad;
+    /* areas of eq. (7) on both sides, then the band of the carrying sides */
+    size_t cap = 1024, nb = 0;
+    area = calloc(L->np, sizeof(double));
+    idx = malloc(sizeof(long) * cap);
+    A = malloc(sizeof(double) * cap);
+    gc = malloc(sizeof(double) * 3 * cap);
+    if (!idx || !A || !gc || !area || band_two_sided(&wk, f, split, nsplit, area))
+        goto oom;
+    if (f->sides != 3 &&
+        rdsph_band_one_sided(L, f->sides == 1 ? f->ph[0] : f->ph[1], area, split, nsplit))
+        goto oom;
+    if (band_entries(b, L, area, cgrad, &idx, &A, &gc, &cap, &nb))
+        goto oom;
+    free(area), free(split);
+    area = NULL, split = NULL;
+    b->nbi = nb;
+    b->idx = idx, b->A = A; /* as far as the wall needs them */
+    int wall_rc = 0;
+    free(wk.colour); /* not read past here: memory for the wall's solve */
+    wk.colour = NULL;
+    /* where the wall is, only where an exchange reads it */
+    if (b->onesided && nb > 0 && sc->c->exchange_reads_wall) {
+        const int carry = f->sides == 1 ? f->ph[0] : f->ph[1];
+        wall_rc = rdsph_band_wall(b, sc, carry, f->sides == 1 ? 1.0 : -1.0, f->slot_species[0],
+                                  cgrad, &b->ell_unresolved);
+    }
+    b->idx = NULL, b->A = NULL;
+    if (wall_rc)
+        goto oom;
+    free(wk.colour), free(wk.cgrad);
+    wk.colour = wk.cgrad = NULL;
+    b->nbi = nb;
+    if (band_images(b, L, &idx, &A, &gc, nb))
+        goto oom;
     if (rdsph_band_cuts(b, sc, k))
         goto oom;
     /* normals only where tangential surface diffusion reads them */
@@ -542,7 +504,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
     return b;
 oom:
     free(idx), free(A), free(gc), free(area), free(wk.colour), free(wk.cgrad), free(wk.unit);
-    free(split), free(touch);
+    free(split);
     band_free(b);
     rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
     return NULL;
