@@ -2,10 +2,7 @@
 # layout_test.sh SRC — the source layout rules of core/: no file over 700
 # lines, no include cycle between folders (the folder graph sorts
 # topologically: tsort reports any cycle), and no function over 120 lines
-# in core/ and tools/bench.c but the ones listed below, which are still to
-# be split (a ratchet: a listed one that shrinks below the limit fails the
-# check until it leaves the list, so the list only gets shorter).  A
-# function: a line at column 0 with '(' then '{' at column 0 ... '}' at
+# in core/ and tools/bench.c.  A function: a line at column 0 with '(' then '{' at column 0 ... '}' at
 # column 0, as tools/format (clang-format, BreakBeforeBraces: Linux; the CI
 # checks it) writes every definition; headers' inline functions count too.
 # TAP output.
@@ -29,8 +26,6 @@ cycle=$(printf '%s\n' "$edges" | tsort 2>&1 >/dev/null)
 [ -z "$cycle" ]
 ok $? "no include cycle between the folders of core/${cycle:+: $cycle}"
 echo "# folder graph: $(printf '%s\n' "$edges" | tr '\n' ';')"
-# still over 120 lines (the list may only shrink), as FILE:NAME
-known="./effects/band_wall.c:rdsph_band_wall ./effects/exchange.c:exchange_apply"
 funcs=$(for f in $(find . -name '*.[ch]') ../tools/bench.c; do
     awk -v file="$f" '
         /^[A-Za-z_].*\(/ && !/;[[:space:]]*$/ { sig = $0 }
@@ -40,11 +35,7 @@ funcs=$(for f in $(find . -name '*.[ch]') ../tools/bench.c; do
                  sub(/\(.*/, "", name); k = split(name, w, /[ *]+/)
                  print file ":" w[k], n; start = 0 } }' "$f"
 done)
-bad=$(printf '%s\n' "$funcs" | awk -v known="$known" '
-    BEGIN { n = split(known, k, /[ \n]+/); for (i = 1; i <= n; i++) listed[k[i]] = 1 }
-    $2 > 120 && !($1 in listed) { print $1 " (" $2 " lines)" }
-    $2 > 120 && ($1 in listed) { long[$1] = 1 }
-    END { for (f in listed) if (!(f in long)) print f " is listed but no longer over 120 lines: take it off" }')
+bad=$(printf '%s\n' "$funcs" | awk '$2 > 120 { print $1 " (" $2 " lines)" }' | tr '\n' ' ')
 [ -z "$bad" ]
-ok $? "no function over 120 lines but the $(echo $known | wc -w) listed${bad:+: $bad}"
+ok $? "no function over 120 lines in core/ and tools/bench.c${bad:+: $bad}"
 tap_done

@@ -101,50 +101,24 @@ static int inv3(const double m[9], double o[9])
     return 1;
 }
 
-int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn, int sp,
-                    double *cgrad, long *unresolved)
+/* The unknowns of the lead's solve: the band, then the open interior
+ * particles within two stencils of it, by layers (lay: 1 the band, 2 and 3
+ * the layers; a layer's particles marked by the threads, then taken in
+ * lattice order), numbered in lattice order (uid; the solve's sums then
+ * run by lattice planes, rdsph_par_psum, the same on any number of ranks),
+ * their particles in *upartp, their count in *nup.  -1 if out of memory. */
+static int wall_unknowns(const rdsph_band *b, const rdsph_lattice *L, const unsigned char *open,
+                         const int *src, int *uid, long **upartp, long *nup)
 {
-    const rdsph_lattice *L = &sc->L;
     const rdsph_stencil *st = &L->st;
     const size_t np = L->np, nbi = b->nbi;
-    const double V = L->V, h = L->h;
-    const int dim = L->dim, analytic = rdsph_geometry_analytic(&sc->geo);
-    int rc = -1;
-    long nu = 0;
-    unsigned char *open = calloc(np, 1);
-    int *src = calloc(np, sizeof(int)), *uid = calloc(np, sizeof(int)); /* zero beyond the window */
-    long *upart = NULL; /* unknown -> particle, once the unknowns are counted */
-    /* averaged normals, into the carrying phase (single precision: they
-     * set directions, and a plane's are exact) */
-    float *nav = calloc(3 * np, sizeof(float));
-    double *kap = malloc(sizeof(double) * (nbi + 1)), *dist = malloc(sizeof(double) * (nbi + 1));
-    double *rhs = NULL, *u = NULL, *r = NULL, *p = NULL, *Ap = NULL;
-    /* the geometry's normals (and a flag), where it has them */
-    double *gn = analytic ? calloc(4 * (nbi + 1), sizeof(double)) : NULL;
-    unsigned char *free_u = NULL; /* unknowns of unanchored components */
-    b->ell = calloc(nbi + 1, sizeof(double));
-    b->As = calloc(nbi + 1, sizeof(double));
-    if (!b->As || !open || !src || !uid || !nav || !kap || !dist || !b->ell || (analytic && !gn))
-        goto done;
-    size_t r0, r1; /* held, and the stencil's reach */
+    size_t r0, r1;
     rdsph_lat_reach(L, &r0, &r1);
-    for (size_t i = r0; i < r1; i++)
-        src[i] = (int)i, uid[i] = -1;
-    for (size_t q = 0; q < L->nghost; q++)
-        src[L->ghost[q]] = L->gsrc[q];
-    /* a neighbour exchanges as the bulk operator lets it: the carrying
-     * phase, and not a ghost of a no-flux face (D = 0 there) */
-    for (size_t i = L->w0; i < L->w1; i++)
-        open[i] = L->phase[i] == carry && (rdsph_lat_interior(L, i) || sc->D[sp][i] > 0);
-    /* the unknowns: the band, then the open interior particles within two
-     * stencils of it, by layers (lay: 1 the band, 2 and 3 the layers; a
-     * layer's particles marked by the threads, then taken in lattice
-     * order), numbered in lattice order: the solve's sums then run by
-     * lattice planes (rdsph_par_psum), the same on any number of ranks */
+    long nu = 0;
     unsigned char *lay = calloc(np, 1), *nxt = calloc(np, 1);
     if (!lay || !nxt) {
         free(lay), free(nxt);
-        goto done;
+        return -1;
     }
     const long lr0 = (long)r0, lr1 = (long)r1;
     for (size_t e = 0; e < nbi; e++)
@@ -170,9 +144,10 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     free(nxt);
     for (long i = lr0; i < lr1; i++)
         nu += lay[i] != 0;
-    if (!(upart = malloc(sizeof(long) * ((size_t)nu + 1)))) {
+    long *upart = malloc(sizeof(long) * ((size_t)nu + 1));
+    if (!upart) {
         free(lay);
-        goto done;
+        return -1;
     }
     nu = 0;
     for (long i = lr0; i < lr1; i++)
@@ -181,18 +156,23 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     free(lay);
     for (size_t q = 0; q < L->nghost; q++)
         uid[L->ghost[q]] = uid[L->gsrc[q]];
-    /* where the band and its two stencils fill a pore (or a channel), there
-     * is no field beyond the band to lead, and the system would be a
-     * Neumann problem of the whole pore space: particles more than four
-     * stencil hops from an open particle beyond the unknowns read their
-     * own C (ell = 0) and are held at u = 0 in the solve.  Hops
-     * breadth-first from every source at once. */
-    free_u = malloc((size_t)nu + 1);
+    *upartp = upart, *nup = nu;
+    return 0;
+}
+
+/* Where the band and its two stencils fill a pore (or a channel), there
+ * is no field beyond the band to lead, and the system would be a Neumann
+ * problem of the whole pore space: the unknowns more than four stencil
+ * hops from an open particle beyond them are marked in free_u (they read
+ * their own C, ell = 0, and are held at u = 0 in the solve).  -1 if out
+ * of memory. */
+static int wall_anchors(const rdsph_lattice *L, const unsigned char *open, const int *uid,
+                        const long *upart, long nu, unsigned char *free_u)
+{
+    const rdsph_stencil *st = &L->st;
     unsigned char *hop = malloc((size_t)nu + 1);
-    if (!free_u || !hop) {
-        free(hop);
-        goto done;
-    }
+    if (!hop)
+        return -1;
 #pragma omp parallel for schedule(static)
     for (long k = 0; k < nu; k++) { /* the sources: next to an open particle beyond */
         unsigned char h = 255;
@@ -235,9 +215,17 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     for (long k = 0; k < nu; k++)
         free_u[k] = hop[k] == 255;
     free(hop);
-    /* the normals: averaged normalised colour gradients (as the areas are
-     * measured along) wherever the colour varies, ghosts mirrored; the
-     * gradients normalised once, in place (the caller's are spent) */
+    return 0;
+}
+
+/* The normals nav: averaged normalised colour gradients (as the areas
+ * are measured along) wherever the colour varies, into the carrying phase
+ * (sgn), ghosts mirrored; the gradients cgrad normalised once, in place
+ * (the caller's are spent).  -1 if out of memory. */
+static int wall_normals(const rdsph_lattice *L, double *cgrad, double sgn, float *nav)
+{
+    const rdsph_stencil *st = &L->st;
+    const size_t np = L->np;
     const long lnp = (long)np;
 #pragma omp parallel for schedule(static)
     for (long i = 0; i < lnp; i++) {
@@ -252,7 +240,7 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
     unsigned char *has = malloc(np);
     if (!comp || !has) {
         free(comp), free(has);
-        goto done;
+        return -1;
     }
     rdsph_lines ln;
     rdsph_stencil_lines(L, st->W, st->W0, &ln);
@@ -287,12 +275,24 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
             const int flip = (L->gface[q] >> (2 * d) & 3u) != 0;
             nav[3 * L->ghost[q] + d] = (flip ? -1 : 1) * nav[3 * L->gsrc[q] + d];
         }
-        /* the distance to the wall along the normal, and the curvature
-         * kappa = div n at the wall: the divergence by a first-order corrected
-         * gradient over the neighbours that have a normal, kappa_i / (1 -
-         * kappa_i d/(dim - 1)) carried to the wall (equal principal
-         * curvatures), bounded by 1/(3h) (a voxel staircase has no curvature
-         * the band could resolve) */
+    return 0;
+}
+
+/* The distance to the wall along the normal (dist) and the curvature
+ * kappa = div n at the wall (kap) of each band entry: from the geometry
+ * where it has normals (and those into nav, after all are read), else the
+ * divergence by a first-order corrected gradient over the neighbours that
+ * have a normal; kappa_i / (1 - kappa_i d/(dim - 1)) carried to the wall
+ * (equal principal curvatures), bounded by 1/(3h) (a voxel staircase has
+ * no curvature the band could resolve).  gn: 4 per entry, zeroed. */
+static void wall_curvature(const rdsph_band *b, const rdsph_scene *sc, int carry, float *nav,
+                           double *kap, double *dist, double *gn)
+{
+    const rdsph_lattice *L = &sc->L;
+    const rdsph_stencil *st = &L->st;
+    const size_t nbi = b->nbi;
+    const double h = L->h;
+    const int dim = L->dim, analytic = gn != NULL;
 #pragma omp parallel for schedule(dynamic, 256)
     for (size_t e = 0; e < nbi; e++) {
         const long i = b->idx[e];
@@ -352,14 +352,20 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         if (gn[4 * e + 3] > 0)
             for (int d = 0; d < 3; d++)
                 nav[3 * b->idx[e] + d] = (float)gn[4 * e + d];
-    free(gn);
-    gn = NULL;
-    rhs = calloc((size_t)nu, sizeof(double));
-    if (!rhs)
-        goto done;
-        /* M u = -As_i/(2 V^2) + sum_j lap_ij (psi_j - psi_i) on the band, 0 beyond,
-         * psi(x_i + e) - psi_i = (1 - kappa d_i) n.e + e.H e/2 to second order,
-         * H = kappa/(dim - 1) (I - n n) - kappa n n (trace 0: psi is harmonic) */
+}
+
+/* M u = -As_i/(2 V^2) + sum_j lap_ij (psi_j - psi_i) on the band, 0
+ * beyond, psi(x_i + e) - psi_i = (1 - kappa d_i) n.e + e.H e/2 to second
+ * order, H = kappa/(dim - 1) (I - n n) - kappa n n (trace 0: psi is
+ * harmonic): the sharp sinks b->As and the right-hand side rhs. */
+static void wall_rhs(rdsph_band *b, const rdsph_lattice *L, const unsigned char *open,
+                     const int *uid, const unsigned char *free_u, const float *nav,
+                     const double *kap, const double *dist, double *rhs)
+{
+    const rdsph_stencil *st = &L->st;
+    const size_t nbi = b->nbi;
+    const double V = L->V;
+    const int dim = L->dim;
 #pragma omp parallel for schedule(static)
     for (size_t e = 0; e < nbi; e++) {
         const long i = b->idx[e];
@@ -379,16 +385,27 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         b->As[e] = as;
         rhs[ku] = free_u[ku] ? 0 : acc - as / (2 * V * V);
     }
-    free(nav); /* the largest of the set-up's arrays: gone before the solve's */
-    nav = NULL;
+}
+
+/* The lead's correction u by conjugate gradients, Jacobi-preconditioned
+ * (the diagonal is smaller next to the wall, where the stencil is cut),
+ * over the unknowns the solve moves (aid: -1 for the held ones).  *up and
+ * *aidp are the caller's to free; *solved: the residual met.  -1 if out of
+ * memory. */
+static int wall_solve(const rdsph_lattice *L, const unsigned char *open, const int *uid,
+                      const long *upart, long nu, const unsigned char *free_u, const double *rhs,
+                      double **up, int **aidp, int *solved)
+{
+    const rdsph_stencil *st = &L->st;
+    const size_t np = L->np;
     /* the solve's unknowns: those it moves (the held ones stay 0), in
      * lattice order; most of a pore the band fills is held, and its rows
      * would only carry zeros through every vector operation */
     long na = 0;
-    int *aid = malloc(sizeof(int) * ((size_t)nu + 1));
+    int *aid = *aidp = malloc(sizeof(int) * ((size_t)nu + 1));
     long *apart = NULL;
     if (!aid)
-        goto done;
+        return -1;
     for (long k = 0; k < nu; k++)
         aid[k] = free_u[k] ? -1 : (int)na++;
     /* the open particles that are unknowns the solve moves (ghosts of
@@ -398,14 +415,16 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         nsj += open[j] && uid[j] >= 0 && aid[uid[j]] >= 0;
     const size_t va = sizeof(double) * ((size_t)na + 1);
     apart = malloc(sizeof(long) * ((size_t)na + 1));
-    u = calloc((size_t)na + 1, sizeof(double));
-    r = malloc(va), p = malloc(va), Ap = malloc(va);
+    double *u = calloc((size_t)na + 1, sizeof(double));
+    double *r = malloc(va), *p = malloc(va), *Ap = malloc(va);
     double *z = malloc(va), *dg = malloc(va), *diag = malloc(va), *xo = calloc(np, sizeof(double));
     int *sj = malloc(sizeof(int) * (size_t)(nsj + 1)),
         *su = malloc(sizeof(int) * (size_t)(nsj + 1));
     if (!apart || !u || !r || !p || !Ap || !z || !dg || !diag || !xo || !sj || !su) {
-        free(aid), free(apart), free(z), free(dg), free(diag), free(xo), free(sj), free(su);
-        goto done;
+        free(apart), free(z), free(dg), free(diag), free(xo), free(sj),
+            free(su); /* aid: the caller's */
+        free(u), free(r), free(p), free(Ap);
+        return -1;
     }
     for (long k = 0; k < nu; k++)
         if (aid[k] >= 0)
@@ -447,8 +466,19 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         rr = rdsph_par_psum(L, apart, na, r, r);
     }
     free(apart), free(z), free(dg), free(diag), free(xo), free(sj), free(su);
-    /* ell = psi(d) + u; all 0 (each particle's own C) if the solve failed */
-    const int solved = rr <= stop;
+    free(r), free(p), free(Ap);
+    *up = u;
+    *solved = rr <= stop;
+    return 0;
+}
+
+/* ell = psi(d) + u; all 0 (each particle's own C) if the solve failed;
+ * the entries without a lead counted into *unresolved. */
+static void wall_leads(rdsph_band *b, const int *uid, const int *aid, const unsigned char *free_u,
+                       const double *u, const double *kap, const double *dist, double h, int solved,
+                       long *unresolved)
+{
+    const size_t nbi = b->nbi;
     long bad = 0;
     for (size_t e = 0; e < nbi; e++) {
         const long k = uid[b->idx[e]];
@@ -462,13 +492,60 @@ int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn,
         else
             b->ell[e] = 0, bad++;
     }
-    free(aid);
     if (unresolved)
         *unresolved = bad;
+}
+
+int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn, int sp,
+                    double *cgrad, long *unresolved)
+{
+    const rdsph_lattice *L = &sc->L;
+    const size_t np = L->np, nbi = b->nbi;
+    const int analytic = rdsph_geometry_analytic(&sc->geo);
+    int rc = -1, solved = 0;
+    long nu = 0;
+    unsigned char *open = calloc(np, 1);
+    int *src = calloc(np, sizeof(int)), *uid = calloc(np, sizeof(int)); /* zero beyond the window */
+    int *aid = NULL;
+    long *upart = NULL; /* unknown -> particle, once the unknowns are counted */
+    /* averaged normals, into the carrying phase (single precision: they
+     * set directions, and a plane's are exact) */
+    float *nav = calloc(3 * np, sizeof(float));
+    double *kap = malloc(sizeof(double) * (nbi + 1)), *dist = malloc(sizeof(double) * (nbi + 1));
+    double *rhs = NULL, *u = NULL;
+    /* the geometry's normals (and a flag), where it has them */
+    double *gn = analytic ? calloc(4 * (nbi + 1), sizeof(double)) : NULL;
+    unsigned char *free_u = NULL; /* unknowns of unanchored components */
+    b->ell = calloc(nbi + 1, sizeof(double));
+    b->As = calloc(nbi + 1, sizeof(double));
+    if (!b->As || !open || !src || !uid || !nav || !kap || !dist || !b->ell || (analytic && !gn))
+        goto done;
+    size_t r0, r1; /* held, and the stencil's reach */
+    rdsph_lat_reach(L, &r0, &r1);
+    for (size_t i = r0; i < r1; i++)
+        src[i] = (int)i, uid[i] = -1;
+    for (size_t q = 0; q < L->nghost; q++)
+        src[L->ghost[q]] = L->gsrc[q];
+    /* a neighbour exchanges as the bulk operator lets it: the carrying
+     * phase, and not a ghost of a no-flux face (D = 0 there) */
+    for (size_t i = L->w0; i < L->w1; i++)
+        open[i] = L->phase[i] == carry && (rdsph_lat_interior(L, i) || sc->D[sp][i] > 0);
+    if (wall_unknowns(b, L, open, src, uid, &upart, &nu) || !(free_u = malloc((size_t)nu + 1)) ||
+        wall_anchors(L, open, uid, upart, nu, free_u) || wall_normals(L, cgrad, sgn, nav))
+        goto done;
+    wall_curvature(b, sc, carry, nav, kap, dist, gn);
+    if (!(rhs = calloc((size_t)nu, sizeof(double))))
+        goto done;
+    wall_rhs(b, L, open, uid, free_u, nav, kap, dist, rhs);
+    free(nav); /* the largest of the set-up's arrays: gone before the solve's */
+    nav = NULL;
+    if (wall_solve(L, open, uid, upart, nu, free_u, rhs, &u, &aid, &solved))
+        goto done;
+    wall_leads(b, uid, aid, free_u, u, kap, dist, L->h, solved, unresolved);
     rc = 0;
 done:
     free(open), free(src), free(uid), free(upart), free(nav), free(kap), free(dist), free(gn);
-    free(rhs), free(u), free(r), free(p), free(Ap), free(free_u);
+    free(rhs), free(u), free(free_u), free(aid);
     if (rc) {
         free(b->ell), free(b->As);
         b->ell = NULL, b->As = NULL;

@@ -18,6 +18,7 @@
  * committed together, so a failure anywhere leaves the fields untouched. */
 #include <float.h>
 #include <math.h>
+#include <stdarg.h>
 #include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,43 +38,6 @@
         fail = 1;                                                                                  \
     } while (0)
 
-int rdsph_exchange_solve(int n, double *J, double *r)
-{
-    for (int c = 0; c < n; c++) {
-        int p = c;
-        for (int i = c + 1; i < n; i++)
-            if (fabs(J[i * n + c]) > fabs(J[p * n + c]))
-                p = i;
-        if (!(fabs(J[p * n + c]) > 0))
-            return -1;
-        if (p != c) {
-            for (int j = 0; j < n; j++) {
-                double t = J[c * n + j];
-                J[c * n + j] = J[p * n + j];
-                J[p * n + j] = t;
-            }
-            double t = r[c];
-            r[c] = r[p];
-            r[p] = t;
-        }
-        for (int i = c + 1; i < n; i++) {
-            double f = J[i * n + c] / J[c * n + c];
-            for (int j = c; j < n; j++)
-                J[i * n + j] -= f * J[c * n + j];
-            r[i] -= f * r[c];
-        }
-    }
-    for (int c = n - 1; c >= 0; c--) {
-        double v = r[c];
-        for (int j = c + 1; j < n; j++)
-            v -= J[c * n + j] * r[j];
-        r[c] = v / J[c * n + c];
-    }
-    return 0;
-}
-
-/* Entry i's Newton matrix J = I - kappa (-a dS/dC + gmul dS/dGamma) of the
- * block's workspace (n entries, ns slots). */
 static void newton_matrix(const block_ws *w, size_t n, int ns, size_t i, double kappa, double gmul,
                           double *J)
 {
@@ -138,39 +102,20 @@ static int restart_euler(block_ws *w, size_t n, int ns)
     return (int)n;
 }
 
-static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
+/* C at the band's entries, once: the lattice's lines of C are read once a
+ * step instead of in each pass (the C of a band particle cost a cache line
+ * from memory in each); where the wall is read, <C> from A C on the band's
+ * lattice, written in the same pass (eq. (11) with m = A C).  own0, own1:
+ * this rank's entries.  -1 if out of memory. */
+static int exchange_gather(exchange *x, rdsph_ctx *ctx, long own0, long own1)
 {
-    exchange *x = state;
-    const int implicit = x->implicit;
-    rdsph_state *S = ctx->state;
+    const rdsph_state *S = ctx->state;
     const rdsph_band *b = x->b;
-    const rdsph_model *m = x->model;
-    const int ns = x->ns, k = x->k;
-    const double V = x->V;
+    const int ns = x->ns;
     const long nbi = (long)b->nbi;
-    long own0, own1, kb0, kb1; /* this rank's entries and blocks (all in a serial run) */
-    rdsph_par_span(&x->sc->L, b->idx, nbi, &own0, &own1);
-    kb0 = rdsph_par_lower(x->bstart, x->nblocks, own0);
-    kb1 = rdsph_par_lower(x->bstart, x->nblocks, own1);
-    const int nt = omp_get_max_threads();
-    if (nt > x->nws) { /* more threads than at plan time */
-        block_ws *ws = ws_alloc(nt, ns, x->v2);
-        if (!ws)
-            return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], k, -1,
-                                     "out of memory in the exchange", "%s", "");
-        ws_free(x->ws, x->nws);
-        x->ws = ws;
-        x->nws = nt;
-    }
-    /* C at the band's entries, once: the lattice's lines of C are read
-     * once a step instead of in each pass (the C of a band particle cost
-     * a cache line from memory in each); where the wall is read, <C> from
-     * A C on the band's lattice, written in the same pass (eq. (11) with
-     * m = A C) */
     double *restrict acl = x->wlist ? rdsph_ctx_lattice(ctx, b) : NULL;
     if (x->wlist && !acl)
-        return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], k, -1, "out of memory in the exchange",
-                                 "%s", "");
+        return -1;
     for (int a = 0; a < ns; a++) {
         const double *restrict C = S->C[x->sp[a]], *restrict A = b->A;
         double *restrict cb = x->cband[a];
@@ -198,6 +143,323 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
         rdsph_band_average_lattice(b, &x->sc->L, x->wlist + w0, w1 - w0, acl, x->cbar[a] + w0,
                                    &x->wall_shares);
     }
+    return 0;
+}
+
+/* Block [e0, e0 + n) into w: its C and Gamma at the start, A/V, and where
+ * the wall is read the band's averages (the block's entries of the wall
+ * list are [*wp0, *wp1)); 1 if any particle of it reads the wall. */
+static int block_load(const exchange *x, block_ws *w, const rdsph_state *S, long e0, size_t n,
+                      long *wp0p, long *wp1p)
+{
+    const rdsph_band *b = x->b;
+    const int ns = x->ns, k = x->k, implicit = x->implicit;
+    const double V = x->V;
+    /* the first entry of the block that reads the wall */
+    long wp = 0;
+    if (x->wlist) {
+        long hi = x->nwlist;
+        while (wp < hi) {
+            const long mid = wp + (hi - wp) / 2;
+            if (x->wlist[mid] < e0)
+                wp = mid + 1;
+            else
+                hi = mid;
+        }
+    }
+    for (size_t i = 0; i < n; i++) {
+        w->ratio[i] = b->A[e0 + (long)i] / V;
+        w->iratio[i] = w->ratio[i] > 0 ? 1 / w->ratio[i] : 1;
+        w->done[i] = 0;
+    }
+    for (int a = 0; a < ns; a++) {
+        const double *restrict Ca = x->cband[a] + e0, *restrict ma = S->m[k][a] + e0;
+        const double *restrict Ga = S->G[k][a] + e0, *restrict Ae = b->A + e0;
+        double *restrict hr = w->hr + a * n, *restrict C0 = w->C0 + a * n;
+        double *restrict G0 = w->G0 + a * n;
+        memcpy(hr, x->hrs[a] + e0, sizeof(double) * n);
+        for (size_t i = 0; i < n; i++) {
+            C0[i] = Ca[i];
+            /* implicit: the particle's own Gamma = m/A, so each
+             * particle reaches its local equilibrium exactly (the
+             * backward-Euler solve is stable however small A is);
+             * explicit: the eq. (11) average, the paper's remedy
+             * for fringe particles with tiny area.  Explicit
+             * surface diffusion can leave a fringe particle's m
+             * slightly negative; the model sees 0 there (a
+             * negative Gamma would make Langmuir adsorb from an
+             * empty bulk), and delta still moves mass exactly. */
+            const double g = ma[i] / Ae[i];
+            G0[i] = implicit ? (g > 0 ? g : 0.0) : Ga[i];
+        }
+    }
+    for (size_t q = 0; q < (size_t)ns * n; q++) { /* each particle's own C ... */
+        w->delta[q] = 0, w->wl[q] = 0;
+        w->cb[q] = w->C0[q], w->hb[q] = w->hr[q];
+    }
+    /* ... but where the wall is read: the band's eq. (11) averages
+     * <C> and <A/V> about the particle (the wall value is common to
+     * a patch; each particle's own lead ell_i can be negative next
+     * to the wall, its average is not) */
+    int wall = 0;
+    *wp0p = wp;
+    for (; wp < x->nwlist && x->wlist[wp] < e0 + (long)n; wp++)
+        for (int a = 0; a < ns; a++) {
+            const size_t q = (size_t)a * n + (size_t)(x->wlist[wp] - e0);
+            w->wl[q] = x->wl[(size_t)wp * (size_t)ns + (size_t)a];
+            if (w->wl[q] > 0)
+                w->cb[q] = x->cbar[a][wp], w->hb[q] = x->avr[wp], wall = 1;
+        }
+    *wp1p = wp;
+    return wall;
+}
+
+/* A failure in a block: its first entry that failed and what happened. */
+typedef struct block_fail {
+    int failed;
+    long e;
+    char what[160];
+} block_fail;
+
+__attribute__((format(printf, 3, 4))) static void block_failed(block_fail *bf, long e,
+                                                               const char *fmt, ...)
+{
+    bf->failed = 1, bf->e = e;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(bf->what, sizeof bf->what, fmt, ap);
+    va_end(ap);
+}
+
+/* Newton on one stage of block [e0, e0 + n) (delta = kappa S(C_w, G0 +
+ * gmul delta) + r0; newton 0: one forward-Euler evaluation); *left: the
+ * particles not yet converged.  Returns the iterations taken. */
+static int newton_stage(const exchange *x, block_ws *w, size_t n, long e0, double kappa,
+                        double gmul, int newton, double dt, int *leftp, block_fail *bf)
+{
+    const rdsph_model *m = x->model;
+    const int ns = x->ns;
+    int it, left = *leftp;
+    for (it = 0; it < x->newton_max && left > 0; it++) {
+        for (size_t q = 0; q < (size_t)ns * n; q++) {
+            w->C[q] = w->cw[q] - w->delta[q] * w->a[q];
+            w->G[q] = w->G0[q] + gmul * w->delta[q];
+        }
+        rdsph_plugin_model = m->name, rdsph_plugin_fn = "source()";
+        const int src_rc = rdsph_plugin_source(x->pl, x->params, n, w->C, w->G, w->S);
+        rdsph_plugin_fn = NULL;
+        if (src_rc) {
+            block_failed(bf, e0, "model '%s' source returned an error", m->name);
+            break;
+        }
+        if (!newton) {
+            for (size_t i = 0; i < n; i++)
+                for (int a = 0; a < ns; a++)
+                    w->delta[a * n + i] = dt * w->S[a * n + i];
+            left = 0;
+            it = 1;
+            break;
+        }
+        memset(w->dSdC, 0, sizeof(double) * (size_t)(ns * ns) * n);
+        memset(w->dSdG, 0, sizeof(double) * (size_t)(ns * ns) * n);
+        rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
+        const int jac_rc = rdsph_plugin_jacobian(x->pl, x->params, n, w->C, w->G, w->dSdC, w->dSdG);
+        rdsph_plugin_fn = NULL;
+        if (jac_rc) {
+            block_failed(bf, e0, "model '%s' jacobian returned an error", m->name);
+            break;
+        }
+        if (ns <= 2) { /* one or two slots: vector loops (exchange_newton.c) */
+            int sing = 0;
+            const double tol = x->newton_tol;
+            const int conv = ns == 1 ? rdsph_exchange_newton1(w, n, kappa, gmul, tol, &sing)
+                                     : rdsph_exchange_newton2(w, n, kappa, gmul, tol, &sing);
+            for (size_t i = 0; sing && i < n; i++) {
+                double J[NS2], r[NS] = {0};
+                if (!w->done[i] &&
+                    (newton_matrix(w, n, ns, i, kappa, gmul, J), rdsph_exchange_solve(ns, J, r))) {
+                    block_failed(bf, e0 + (long)i,
+                                 "singular Newton matrix in the implicit exchange of '%s'",
+                                 m->name);
+                    break;
+                }
+            }
+            if (sing)
+                break;
+            left -= conv;
+            continue;
+        }
+        for (size_t i = 0; i < n; i++) {
+            if (w->done[i])
+                continue;
+            double J[NS2], r[NS];
+            for (int a = 0; a < ns; a++)
+                r[a] = -(w->delta[a * n + i] - kappa * w->S[a * n + i] - w->r0[a * n + i]);
+            newton_matrix(w, n, ns, i, kappa, gmul, J);
+            if (rdsph_exchange_solve(ns, J, r)) {
+                block_failed(bf, e0 + (long)i,
+                             "singular Newton matrix in the implicit exchange of '%s'", m->name);
+                break;
+            }
+            int conv = 1;
+            for (int a = 0; a < ns; a++) {
+                double d = w->delta[a * n + i] + r[a];
+                double scale = fabs(w->G0[a * n + i]) + fabs(d) +
+                               (fabs(w->C0[a * n + i]) + fabs(w->cb[a * n + i])) /
+                                   (w->ratio[i] > 0 ? w->ratio[i] : 1);
+                conv &= fabs(r[a]) <= x->newton_tol * scale || fabs(r[a]) < RDSPH_NEWTON_TINY;
+                w->delta[a * n + i] = d;
+            }
+            if (conv) {
+                w->done[i] = 1;
+                left--;
+            }
+        }
+        if (bf->failed)
+            break;
+    }
+    *leftp = left;
+    return it;
+}
+
+/* The implicit (or wall-reading) exchange of block [e0, e0 + n): backward
+ * Euler, or the SDIRK2 stages with backward Euler where they fail or go
+ * negative; the iterations added to *iters, their most in a stage to
+ * *itmax.  1 on failure (bf says where and why). */
+static int block_solve(const exchange *x, block_ws *w, size_t n, long e0, double dt, int wall,
+                       long *iters, int *itmax, block_fail *bf)
+{
+    const rdsph_model *m = x->model;
+    const int ns = x->ns, implicit = x->implicit;
+    /* the exchange reads the concentration at the wall, C_w = C -
+     * (ell/D) S; with S = (delta - r0)/kappa at the solution of a
+     * stage, C_w = C0 - delta (A/V + ell/(D kappa)) + ell r0/(D kappa),
+     * linear in delta: the same local Newton with a larger
+     * coefficient.  The forward-Euler exchange solves it too, with
+     * Gamma held (gmul = 0), where any particle of the block has ell */
+    const int newton = implicit || wall;
+    const double gmul = implicit ? 1.0 : 0.0;
+    /* each stage solves delta = kappa S(C0 - delta A/V, G0 + delta) + r0 by
+     * Newton: backward Euler is one stage (kappa = dt, r0 = 0); the
+     * two-stage L-stable SDIRK of order 2 (gamma = 1 - 1/sqrt 2) is a
+     * backward-Euler stage to gamma dt, then
+     *   delta2 = gamma dt S(y0 + delta2) + (1 - gamma)/gamma delta1,
+     * stiffly accurate (y1 = y0 + delta2); where its result would leave
+     * C or Gamma below zero, or a stage does not converge, the block
+     * falls back to backward Euler */
+    int stage = x->sdirk2 && implicit ? 1 : 0, it = 0, left = (int)n;
+    for (size_t i = 0; i < (size_t)ns * n; i++)
+        w->r0[i] = 0;
+next_stage:;
+    const double kappa = stage == 0 ? dt : SD2_G * dt;
+    for (size_t q = 0; q < (size_t)ns * n; q++) { /* C_w = cw - a delta */
+        w->a[q] = w->hb[q] + w->wl[q] / kappa;
+        w->cw[q] = w->cb[q] + w->wl[q] * w->r0[q] / kappa;
+    }
+    it = newton_stage(x, w, n, e0, kappa, gmul, newton, dt, &left, bf);
+    *iters += it;
+    if (it > *itmax)
+        *itmax = it;
+    if (!bf->failed && left > 0 && stage != 0) { /* a stage Newton cannot solve */
+        left = restart_euler(w, n, ns), stage = 0;
+        goto next_stage;
+    }
+    if (!bf->failed && left > 0) {
+        long first = e0;
+        for (size_t i = 0; i < n; i++)
+            if (!w->done[i]) {
+                first = e0 + (long)i;
+                break;
+            }
+        block_failed(bf, first,
+                     "Newton did not converge in %d iterations in the implicit exchange of "
+                     "'%s' (reduce dt or raise time.newton_max)",
+                     x->newton_max, m->name);
+    }
+    if (bf->failed)
+        return 1;
+    if (stage == 1) { /* on to the second stage */
+        for (size_t i = 0; i < (size_t)ns * n; i++) {
+            w->d1[i] = w->delta[i];
+            w->r0[i] = (1 - SD2_G) / SD2_G * w->d1[i];
+            /* the guess: delta1 as it stands (a stiff particle
+             * is at its local equilibrium after the first stage) */
+        }
+        for (size_t i = 0; i < n; i++)
+            w->done[i] = 0;
+        left = (int)n, stage = 2;
+        goto next_stage;
+    }
+    if (stage == 2) { /* positivity, or backward Euler for the block */
+        /* C must stay >= 0 where it was; Gamma where the model
+         * reads it (a capacity: Langmuir), not where it is only a
+         * store (Robin, Neumann: Gamma may run negative) */
+        int neg = 0;
+        for (size_t i = 0; i < n; i++)
+            for (int a = 0; a < ns; a++)
+                neg |= w->C0[a * n + i] - w->delta[a * n + i] * w->hr[a * n + i] <
+                           (w->C0[a * n + i] >= 0 ? 0 : w->C0[a * n + i]) ||
+                       (x->reads_g[a] && w->G0[a * n + i] + w->delta[a * n + i] < 0);
+        if (neg) {
+            left = restart_euler(w, n, ns), stage = 0;
+            goto next_stage;
+        }
+    }
+    return 0;
+}
+
+/* Block [e0, e0 + n)'s delta into the exchange's, the wall limiter first
+ * (its wall entries [wp0, wp1)); the entries it limited. */
+static long block_store(exchange *x, block_ws *w, size_t n, long e0, int wall, long wp0, long wp1)
+{
+    const int ns = x->ns;
+    long limited = 0;
+    /* reading the wall through <C>, a particle ahead of a front
+     * (its own C well below its neighbours') would be asked for
+     * more than it holds: it gives what it has, down to zero (mass
+     * still moves exactly; the limit binds only where the band is
+     * not in step with the flux, which the reading assumes) */
+    for (long p = wp0; wall && p < wp1; p++)
+        for (int a = 0; a < ns; a++) {
+            const size_t q = (size_t)a * n + (size_t)(x->wlist[p] - e0);
+            const double c0 = w->C0[q], floor = c0 >= 0 ? 0 : c0;
+            if (w->wl[q] > 0 && w->hr[q] > 0 && isfinite(x->cmin[a]) &&
+                c0 - w->delta[q] * w->hr[q] < floor)
+                w->delta[q] = (c0 - floor) / w->hr[q], limited++;
+        }
+    if (ns == 1)
+        memcpy(x->delta + e0, w->delta, sizeof(double) * n);
+    else
+        for (size_t i = 0; i < n; i++)
+            for (int a = 0; a < ns; a++)
+                x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] = w->delta[a * n + i];
+    return limited;
+}
+
+static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
+{
+    exchange *x = state;
+    rdsph_state *S = ctx->state;
+    const rdsph_band *b = x->b;
+    const int ns = x->ns, k = x->k, implicit = x->implicit;
+    const long nbi = (long)b->nbi;
+    long own0, own1, kb0, kb1; /* this rank's entries and blocks (all in a serial run) */
+    rdsph_par_span(&x->sc->L, b->idx, nbi, &own0, &own1);
+    kb0 = rdsph_par_lower(x->bstart, x->nblocks, own0);
+    kb1 = rdsph_par_lower(x->bstart, x->nblocks, own1);
+    const int nt = omp_get_max_threads();
+    if (nt > x->nws) { /* more threads than at plan time */
+        block_ws *ws = ws_alloc(nt, ns, x->v2);
+        if (!ws)
+            return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], k, -1,
+                                     "out of memory in the exchange", "%s", "");
+        ws_free(x->ws, x->nws);
+        x->ws = ws;
+        x->nws = nt;
+    }
+    if (exchange_gather(x, ctx, own0, own1))
+        return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], k, -1, "out of memory in the exchange",
+                                 "%s", "");
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0, limited = 0;
     char fail_what[160] = "";
@@ -212,62 +474,8 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
                 continue;
             const long e0 = x->bstart[blk];
             const size_t n = (size_t)(x->bstart[blk + 1] - e0);
-            /* the first entry of the block that reads the wall */
-            long wp = 0;
-            if (x->wlist) {
-                long hi = x->nwlist;
-                while (wp < hi) {
-                    const long mid = wp + (hi - wp) / 2;
-                    if (x->wlist[mid] < e0)
-                        wp = mid + 1;
-                    else
-                        hi = mid;
-                }
-            }
-            for (size_t i = 0; i < n; i++) {
-                w->ratio[i] = b->A[e0 + (long)i] / V;
-                w->iratio[i] = w->ratio[i] > 0 ? 1 / w->ratio[i] : 1;
-                w->done[i] = 0;
-            }
-            for (int a = 0; a < ns; a++) {
-                const double *restrict Ca = x->cband[a] + e0, *restrict ma = S->m[k][a] + e0;
-                const double *restrict Ga = S->G[k][a] + e0, *restrict Ae = b->A + e0;
-                double *restrict hr = w->hr + a * n, *restrict C0 = w->C0 + a * n;
-                double *restrict G0 = w->G0 + a * n;
-                memcpy(hr, x->hrs[a] + e0, sizeof(double) * n);
-                for (size_t i = 0; i < n; i++) {
-                    C0[i] = Ca[i];
-                    /* implicit: the particle's own Gamma = m/A, so each
-                     * particle reaches its local equilibrium exactly (the
-                     * backward-Euler solve is stable however small A is);
-                     * explicit: the eq. (11) average, the paper's remedy
-                     * for fringe particles with tiny area.  Explicit
-                     * surface diffusion can leave a fringe particle's m
-                     * slightly negative; the model sees 0 there (a
-                     * negative Gamma would make Langmuir adsorb from an
-                     * empty bulk), and delta still moves mass exactly. */
-                    const double g = ma[i] / Ae[i];
-                    G0[i] = implicit ? (g > 0 ? g : 0.0) : Ga[i];
-                }
-            }
-            for (size_t q = 0; q < (size_t)ns * n; q++) { /* each particle's own C ... */
-                w->delta[q] = 0, w->wl[q] = 0;
-                w->cb[q] = w->C0[q], w->hb[q] = w->hr[q];
-            }
-            /* ... but where the wall is read: the band's eq. (11) averages
-             * <C> and <A/V> about the particle (the wall value is common to
-             * a patch; each particle's own lead ell_i can be negative next
-             * to the wall, its average is not) */
-            int wall = 0;
-            const long wp0 = wp;
-            for (; wp < x->nwlist && x->wlist[wp] < e0 + (long)n; wp++)
-                for (int a = 0; a < ns; a++) {
-                    const size_t q = (size_t)a * n + (size_t)(x->wlist[wp] - e0);
-                    w->wl[q] = x->wl[(size_t)wp * (size_t)ns + (size_t)a];
-                    if (w->wl[q] > 0)
-                        w->cb[q] = x->cbar[a][wp], w->hb[q] = x->avr[wp], wall = 1;
-                }
-            const long wp1 = wp;
+            long wp0, wp1;
+            const int wall = block_load(x, w, S, e0, n, &wp0, &wp1);
             if (x->v2) { /* J and R apart (exchange_v2.c) */
                 const rdsph_model_env env = {ctx->t0, x->pos ? x->pos + 3 * e0 : NULL};
                 int its = 0;
@@ -283,181 +491,12 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
                 limited += rdsph_exchange_keep_v2(x, w, n, e0, wall ? wp0 : wp1, wp1);
                 continue;
             }
-            /* the exchange reads the concentration at the wall, C_w = C -
-             * (ell/D) S; with S = (delta - r0)/kappa at the solution of a
-             * stage, C_w = C0 - delta (A/V + ell/(D kappa)) + ell r0/(D kappa),
-             * linear in delta: the same local Newton with a larger
-             * coefficient.  The forward-Euler exchange solves it too, with
-             * Gamma held (gmul = 0), where any particle of the block has ell */
-            const int newton = implicit || wall;
-            const double gmul = implicit ? 1.0 : 0.0;
-            /* each stage solves delta = kappa S(C0 - delta A/V, G0 + delta) + r0 by
-             * Newton: backward Euler is one stage (kappa = dt, r0 = 0); the
-             * two-stage L-stable SDIRK of order 2 (gamma = 1 - 1/sqrt 2) is a
-             * backward-Euler stage to gamma dt, then
-             *   delta2 = gamma dt S(y0 + delta2) + (1 - gamma)/gamma delta1,
-             * stiffly accurate (y1 = y0 + delta2); where its result would leave
-             * C or Gamma below zero, or a stage does not converge, the block
-             * falls back to backward Euler */
-            int stage = x->sdirk2 && implicit ? 1 : 0, it = 0, left = (int)n;
-            for (size_t i = 0; i < (size_t)ns * n; i++)
-                w->r0[i] = 0;
-        next_stage:;
-            const double kappa = stage == 0 ? dt : SD2_G * dt;
-            for (size_t q = 0; q < (size_t)ns * n; q++) { /* C_w = cw - a delta */
-                w->a[q] = w->hb[q] + w->wl[q] / kappa;
-                w->cw[q] = w->cb[q] + w->wl[q] * w->r0[q] / kappa;
-            }
-            for (it = 0; it < x->newton_max && left > 0; it++) {
-                for (size_t q = 0; q < (size_t)ns * n; q++) {
-                    w->C[q] = w->cw[q] - w->delta[q] * w->a[q];
-                    w->G[q] = w->G0[q] + gmul * w->delta[q];
-                }
-                rdsph_plugin_model = m->name, rdsph_plugin_fn = "source()";
-                const int src_rc = rdsph_plugin_source(x->pl, x->params, n, w->C, w->G, w->S);
-                rdsph_plugin_fn = NULL;
-                if (src_rc) {
-                    SET_FAIL(e0, "model '%s' source returned an error", m->name);
-                    break;
-                }
-                if (!newton) {
-                    for (size_t i = 0; i < n; i++)
-                        for (int a = 0; a < ns; a++)
-                            w->delta[a * n + i] = dt * w->S[a * n + i];
-                    left = 0;
-                    it = 1;
-                    break;
-                }
-                memset(w->dSdC, 0, sizeof(double) * (size_t)(ns * ns) * n);
-                memset(w->dSdG, 0, sizeof(double) * (size_t)(ns * ns) * n);
-                rdsph_plugin_model = m->name, rdsph_plugin_fn = "jacobian()";
-                const int jac_rc =
-                    rdsph_plugin_jacobian(x->pl, x->params, n, w->C, w->G, w->dSdC, w->dSdG);
-                rdsph_plugin_fn = NULL;
-                if (jac_rc) {
-                    SET_FAIL(e0, "model '%s' jacobian returned an error", m->name);
-                    break;
-                }
-                if (ns <= 2) { /* one or two slots: vector loops (exchange_newton.c) */
-                    int sing = 0;
-                    const double tol = x->newton_tol;
-                    const int conv = ns == 1
-                                         ? rdsph_exchange_newton1(w, n, kappa, gmul, tol, &sing)
-                                         : rdsph_exchange_newton2(w, n, kappa, gmul, tol, &sing);
-                    for (size_t i = 0; sing && i < n; i++) {
-                        double J[NS2], r[NS] = {0};
-                        if (!w->done[i] && (newton_matrix(w, n, ns, i, kappa, gmul, J),
-                                            rdsph_exchange_solve(ns, J, r))) {
-                            SET_FAIL(e0 + (long)i,
-                                     "singular Newton matrix in the implicit exchange of '%s'",
-                                     m->name);
-                            break;
-                        }
-                    }
-                    if (sing)
-                        break;
-                    left -= conv;
-                    continue;
-                }
-                for (size_t i = 0; i < n; i++) {
-                    if (w->done[i])
-                        continue;
-                    double J[NS2], r[NS];
-                    for (int a = 0; a < ns; a++)
-                        r[a] = -(w->delta[a * n + i] - kappa * w->S[a * n + i] - w->r0[a * n + i]);
-                    newton_matrix(w, n, ns, i, kappa, gmul, J);
-                    if (rdsph_exchange_solve(ns, J, r)) {
-                        SET_FAIL(e0 + (long)i,
-                                 "singular Newton matrix in the implicit exchange of '%s'",
-                                 m->name);
-                        break;
-                    }
-                    int conv = 1;
-                    for (int a = 0; a < ns; a++) {
-                        double d = w->delta[a * n + i] + r[a];
-                        double scale = fabs(w->G0[a * n + i]) + fabs(d) +
-                                       (fabs(w->C0[a * n + i]) + fabs(w->cb[a * n + i])) /
-                                           (w->ratio[i] > 0 ? w->ratio[i] : 1);
-                        conv &=
-                            fabs(r[a]) <= x->newton_tol * scale || fabs(r[a]) < RDSPH_NEWTON_TINY;
-                        w->delta[a * n + i] = d;
-                    }
-                    if (conv) {
-                        w->done[i] = 1;
-                        left--;
-                    }
-                }
-                if (fail)
-                    break;
-            }
-            iters += it;
-            if (it > itmax)
-                itmax = it;
-            if (!fail && left > 0 && stage != 0) { /* a stage Newton cannot solve */
-                left = restart_euler(w, n, ns), stage = 0;
-                goto next_stage;
-            }
-            if (!fail && left > 0) {
-                long first = e0;
-                for (size_t i = 0; i < n; i++)
-                    if (!w->done[i]) {
-                        first = e0 + (long)i;
-                        break;
-                    }
-                SET_FAIL(first,
-                         "Newton did not converge in %d iterations in the implicit exchange of "
-                         "'%s' (reduce dt or raise time.newton_max)",
-                         x->newton_max, m->name);
-            }
-            if (fail)
+            block_fail bf = {0, -1, ""};
+            if (block_solve(x, w, n, e0, dt, wall, &iters, &itmax, &bf)) {
+                SET_FAIL(bf.e, "%s", bf.what);
                 continue;
-            if (stage == 1) { /* on to the second stage */
-                for (size_t i = 0; i < (size_t)ns * n; i++) {
-                    w->d1[i] = w->delta[i];
-                    w->r0[i] = (1 - SD2_G) / SD2_G * w->d1[i];
-                    /* the guess: delta1 as it stands (a stiff particle
-                     * is at its local equilibrium after the first stage) */
-                }
-                for (size_t i = 0; i < n; i++)
-                    w->done[i] = 0;
-                left = (int)n, stage = 2;
-                goto next_stage;
             }
-            if (stage == 2) { /* positivity, or backward Euler for the block */
-                /* C must stay >= 0 where it was; Gamma where the model
-                 * reads it (a capacity: Langmuir), not where it is only a
-                 * store (Robin, Neumann: Gamma may run negative) */
-                int neg = 0;
-                for (size_t i = 0; i < n; i++)
-                    for (int a = 0; a < ns; a++)
-                        neg |= w->C0[a * n + i] - w->delta[a * n + i] * w->hr[a * n + i] <
-                                   (w->C0[a * n + i] >= 0 ? 0 : w->C0[a * n + i]) ||
-                               (x->reads_g[a] && w->G0[a * n + i] + w->delta[a * n + i] < 0);
-                if (neg) {
-                    left = restart_euler(w, n, ns), stage = 0;
-                    goto next_stage;
-                }
-            }
-            /* reading the wall through <C>, a particle ahead of a front
-             * (its own C well below its neighbours') would be asked for
-             * more than it holds: it gives what it has, down to zero (mass
-             * still moves exactly; the limit binds only where the band is
-             * not in step with the flux, which the reading assumes) */
-            for (long p = wp0; wall && p < wp1; p++)
-                for (int a = 0; a < ns; a++) {
-                    const size_t q = (size_t)a * n + (size_t)(x->wlist[p] - e0);
-                    const double c0 = w->C0[q], floor = c0 >= 0 ? 0 : c0;
-                    if (w->wl[q] > 0 && w->hr[q] > 0 && isfinite(x->cmin[a]) &&
-                        c0 - w->delta[q] * w->hr[q] < floor)
-                        w->delta[q] = (c0 - floor) / w->hr[q], limited++;
-                }
-            if (ns == 1)
-                memcpy(x->delta + e0, w->delta, sizeof(double) * n);
-            else
-                for (size_t i = 0; i < n; i++)
-                    for (int a = 0; a < ns; a++)
-                        x->delta[(size_t)(e0 + (long)i) * (size_t)ns + (size_t)a] =
-                            w->delta[a * n + i];
+            limited += block_store(x, w, n, e0, wall, wp0, wp1);
         }
         rdsph_balance_done(&x->newton_shares, t0);
     }

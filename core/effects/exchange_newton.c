@@ -95,3 +95,41 @@ int rdsph_exchange_newton2(block_ws *w, size_t n, double kappa, double gmul, dou
     *sing = bad;
     return conv;
 }
+
+int rdsph_exchange_solve(int n, double *J, double *r)
+{
+    for (int c = 0; c < n; c++) {
+        int p = c;
+        for (int i = c + 1; i < n; i++)
+            if (fabs(J[i * n + c]) > fabs(J[p * n + c]))
+                p = i;
+        if (!(fabs(J[p * n + c]) > 0))
+            return -1;
+        if (p != c) {
+            for (int j = 0; j < n; j++) {
+                double t = J[c * n + j];
+                J[c * n + j] = J[p * n + j];
+                J[p * n + j] = t;
+            }
+            double t = r[c];
+            r[c] = r[p];
+            r[p] = t;
+        }
+        for (int i = c + 1; i < n; i++) {
+            double f = J[i * n + c] / J[c * n + c];
+            for (int j = c; j < n; j++)
+                J[i * n + j] -= f * J[c * n + j];
+            r[i] -= f * r[c];
+        }
+    }
+    for (int c = n - 1; c >= 0; c--) {
+        double v = r[c];
+        for (int j = c + 1; j < n; j++)
+            v -= J[c * n + j] * r[j];
+        r[c] = v / J[c * n + c];
+    }
+    return 0;
+}
+
+/* Entry i's Newton matrix J = I - kappa (-a dS/dC + gmul dS/dGamma) of the
+ * block's workspace (n entries, ns slots). */
