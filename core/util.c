@@ -89,7 +89,8 @@ void rdsph_err_print(const rdsph_err *e)
 
 int rdsph_exit_status(int code)
 {
-    if (code == RDSPH_OK || code == RDSPH_EFAIL || code == RDSPH_EINPUT || code == RDSPH_ENUMERIC)
+    if (code == RDSPH_OK || code == RDSPH_EFAIL || code == RDSPH_EINPUT || code == RDSPH_ENUMERIC ||
+        code == RDSPH_ENOMEM)
         return code;
     if (code > 128 && code < 128 + 65) /* a signal's (RDSPH_INTERRUPTED: SIGINT's) */
         return code;
@@ -107,6 +108,8 @@ const char *rdsph_strerror(int code)
         return "bad input";
     case RDSPH_ENUMERIC:
         return "numerical failure";
+    case RDSPH_ENOMEM:
+        return "out of memory";
     case RDSPH_INTERRUPTED:
         return "interrupted";
     default:

@@ -59,7 +59,8 @@ const char *rdsph_err_format(const rdsph_err *e, const char *severity, char *buf
 /* The formatted error, one line, on stderr. */
 void rdsph_err_print(const rdsph_err *e);
 /* The exit status of the rdsph command for a code: RDSPH_OK 0,
- * RDSPH_EFAIL 1, RDSPH_EINPUT 2, RDSPH_ENUMERIC 3, 128 + N for signal N
+ * RDSPH_EFAIL 1, RDSPH_EINPUT 2, RDSPH_ENUMERIC 3, RDSPH_ENOMEM 5 (4: a
+ * plugin ended the process, plugin/guard.c), 128 + N for signal N
  * (RDSPH_INTERRUPTED: 130); any other code is an internal failure, 1. */
 int rdsph_exit_status(int code);
 

@@ -9,7 +9,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
-tap_plan 40
+tap_plan 41
 tap_tmp hostile
 py=/usr/bin/python3
 base=$cases/annulus-robin.yaml
@@ -83,6 +83,22 @@ case "$msg" in *"reading image 'big.raw': 100% of 8000000 voxels"*) r=0 ;; *) r=
 [ $rc -eq 0 ] || r=1
 ok $r "a large image's read shows its progress (exit $rc)"
 expect "an image larger than the memory a job may use (RDSPH_MEMORY=4M)" 2 "has 8000000 voxels: they need" env RDSPH_MEMORY=4M "$rdsph" run big.yaml -o out.h5
+# out of memory past the guard (a 64M-particle box under a 600 MB address
+# space): its own exit code, 5, and no output; not under AddressSanitizer,
+# whose shadow memory needs the address space
+if ldd "$rdsph" 2>/dev/null | grep -q libasan; then
+    n=$((n+1)); echo "ok $n # SKIP AddressSanitizer build: ulimit -v would stop the sanitizer itself"
+else
+    cat > oom.yaml <<YAML
+dimension: 3
+dx: 0.005
+domain: {min: [0, 0, 0], max: [2, 2, 2]}
+phases: [gas]
+species: [{name: A, diffusivity: {gas: 1}, initial: 1}]
+time: {end: 1e-6}
+YAML
+    expect "out of memory in set-up (ulimit -v 600000)" 5 "error: out of memory for" sh -c "ulimit -v 600000 && exec '$rdsph' run oom.yaml -o out.h5"
+fi
 mkfifo pipe.raw pipe.yaml
 expect "a named pipe as the case file" 2 "not a regular file" "$rdsph" run pipe.yaml -o out.h5
 expect "a missing case file says why" 2 "nothere.yaml: No such file or directory" "$rdsph" run nothere.yaml -o out.h5

@@ -79,6 +79,7 @@ int main(int argc, char **argv)
     ok(!strcmp(rdsph_strerror(e->code), "bad input") &&
            !strcmp(rdsph_strerror(RDSPH_ENUMERIC), "numerical failure") &&
            !strcmp(rdsph_strerror(RDSPH_OK), "success") &&
+           !strcmp(rdsph_strerror(RDSPH_ENOMEM), "out of memory") &&
            !strcmp(rdsph_strerror(12345), "unknown error code"),
        "rdsph_strerror names the codes, and an unknown one as such", rdsph_strerror(e->code));
     rdsph_model broken = decay;

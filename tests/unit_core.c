@@ -114,6 +114,9 @@ static void plan_case(const char *what, const char *txt, const char *want, const
         tap_ok(!strcmp(plan_string(&p, &c), want) && none,
                "%s: plan built from the scene, nothing allocated: '%s' (want '%s')", what,
                plan_string(&p, &c), want);
+        const int rc = rdsph_plan_check(&p, &sc, &err);
+        tap_ok(rc == 0, "%s: the plan's reads and writes check (%s)", what,
+               rc ? rc_err(&err) : "consistent");
         rdsph_plan_free(&p);
     } else
         tap_ok(0, "%s: scene builds (%s)", what, rc_err(&err));
@@ -208,6 +211,54 @@ static void plan_tests(void)
               "interface-band[w] interface-exchange[w] ghost-frame surface-average[w] "
               "surface-diffusion[w] surface-average[w]",
               "1 10 10 10 10 0", "two-sided");
+}
+
+/* A plan put out of order, or missing an effect, is refused by name. */
+static void plan_check_case(const char *what, rdsph_plan *p, const rdsph_scene *sc,
+                            const char *want)
+{
+    rdsph_err err;
+    const int rc = rdsph_plan_check(p, sc, &err);
+    tap_ok(rc == RDSPH_EFAIL && strstr(err.message, want),
+           "plan check: %s is refused, naming '%s' (%s)", what, want, rc ? err.message : "passed");
+}
+
+static void plan_check_tests(void)
+{
+    snprintf(text, sizeof text,
+             SCENE
+             "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
+             "surface_diffusivity: 0.1}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
+             "time: {end: 1, multirate: false}\n");
+    rdsph_case c;
+    rdsph_scene sc;
+    rdsph_plan p;
+    rdsph_err err;
+    if (rdsph_case_load(&c, "scene.yaml", text, NULL, 0, &err) ||
+        rdsph_scene_init(&sc, &c, NULL, &err)) {
+        tap_ok(0, "plan check scene builds (%s)", rc_err(&err));
+        return;
+    }
+    /* band ghost-frame bulk average surface-diffusion exchange average(outputs) */
+    rdsph_plan_build(&p, &sc);
+    rdsph_effect t = p.e[3];
+    p.e[3] = p.e[4], p.e[4] = t; /* surface diffusion before its average */
+    plan_check_case("surface diffusion reading G after the exchange changed m", &p, &sc,
+                    "reads G, stale: effect 6, interface-exchange[w], changes m");
+    rdsph_plan_build(&p, &sc);
+    t = p.e[1], p.e[1] = p.e[2], p.e[2] = t; /* bulk diffusion before the ghost frame */
+    plan_check_case("bulk diffusion reading the frame the exchange made stale", &p, &sc,
+                    "bulk-diffusion[A], reads C (ghosts), stale: effect 6, interface-exchange[w]");
+    rdsph_plan_build(&p, &sc);
+    for (int i = 0; i + 1 < p.n; i++) /* no band */
+        p.e[i] = p.e[i + 1];
+    p.n--;
+    plan_check_case("an exchange without its band", &p, &sc,
+                    "surface-average[w], reads A, which no earlier effect writes");
+    rdsph_plan_free(&p);
+    rdsph_scene_fini(&sc);
+    rdsph_case_fini(&c);
 }
 
 static const char *mixed = SCENE
@@ -586,14 +637,15 @@ static void restore_tests(const char *fixdir)
 int main(int argc, char **argv)
 {
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 4 x 3, threads 2, multirate 4, Jacobian
-     * and restore-on-failure 4 + 5 (they need the fixtures) */
-    tap_plan(24 + 16 + 12 + 4 + 4 + (argc > 1 ? 9 : 0));
+     * and restore-on-failure 4 + 5 (they need the fixtures); the plans' checks 5 + 3 */
+    tap_plan(24 + 16 + 12 + 4 + 4 + 8 + (argc > 1 ? 9 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);
     conservation("langmuir", "slots: {species: A}, parameters: {k1: 2.0, k2: 0.3}", 0);
     conservation("competitive_langmuir", "slots: {oxy: O, chr: R}", 1);
     plan_tests();
+    plan_check_tests();
     multirate_tests();
     naive_tests();
     if (argc > 1) {

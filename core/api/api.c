@@ -104,7 +104,7 @@ static rdsph_shared *geometry_of(rdsph_context *ctx, const rdsph_case *c, rdsph_
 {
     char *images = image_key(c);
     if (!images) {
-        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         return NULL;
     }
     int g = 0;
@@ -126,7 +126,7 @@ static rdsph_shared *geometry_of(rdsph_context *ctx, const rdsph_case *c, rdsph_
     rdsph_case *own = calloc(1, sizeof *own);
     if (!own) {
         free(images);
-        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         return NULL;
     }
     rdsph_plugin_registry = &ctx->reg;
@@ -150,7 +150,7 @@ static rdsph_shared *geometry_of(rdsph_context *ctx, const rdsph_case *c, rdsph_
 
 const rdsph_error *rdsph_context_error(const rdsph_context *ctx)
 {
-    static const rdsph_error none = {RDSPH_EFAIL, "no context (out of memory?)"};
+    static const rdsph_error none = {RDSPH_ENOMEM, "no context (out of memory?)"};
     return ctx ? &ctx->error : &none;
 }
 
@@ -216,7 +216,7 @@ static int case_open(rdsph_context *ctx, const char *file, const char *text,
         return rdsph_api_failf(ctx, RDSPH_EINPUT, "%d overrides given without their array", n);
     rdsph_case *c = calloc(1, sizeof *c);
     if (!c)
-        return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory");
+        return rdsph_api_failf(ctx, RDSPH_ENOMEM, "out of memory");
     rdsph_err err;
     rdsph_plugin_registry = &ctx->reg; /* the context's models, while this case loads */
     const int rc = rdsph_case_load(c, file, text, overrides, n, &err);
@@ -315,7 +315,7 @@ int rdsph_sim_create(rdsph_context *ctx, const rdsph_case *c, rdsph_sim **out)
     rdsph_api_sim *a = calloc(1, sizeof *a);
     if (!s || !a) {
         free(s), free(a);
-        return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory");
+        return rdsph_api_failf(ctx, RDSPH_ENOMEM, "out of memory");
     }
     if (ctx->threads || c->threads)
         omp_set_num_threads(ctx->threads ? ctx->threads : c->threads);
@@ -396,7 +396,7 @@ static int before_step(rdsph_sim *s, double dt, int last, void *arg)
             s->st.step);
     }
     if (a->open && rdsph_series_record(&a->out.ser, s, 0)) {
-        return rdsph_err_set(&s->fail, RDSPH_EFAIL, "out of memory for the output's series");
+        return rdsph_err_set(&s->fail, RDSPH_ENOMEM, "out of memory for the output's series");
     }
     return 0;
 }

@@ -119,7 +119,7 @@ int rdsph_sim_refresh(rdsph_sim *s)
         if (s->sc.band[k] &&
             rdsph_band_average(s->sc.band[k], &s->sc.L, rdsph_scene_slots(&s->sc, k), s->st.m[k],
                                s->st.G[k]))
-            return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory");
+            return rdsph_api_failf(ctx, RDSPH_ENOMEM, "out of memory");
     const rdsph_lattice *L = &s->sc.L;
     for (int sp = 0; sp < s->c->nsp; sp++) {
         const double *C = s->st.C[sp], lo = s->sc.cmin[sp];
@@ -216,7 +216,7 @@ int rdsph_sim_write(rdsph_sim *s, const char *path)
         a->open = 1;
     }
     if (rdsph_series_record(&a->out.ser, s, 1)) /* the series' row at this time */
-        return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory for the output's series");
+        return rdsph_api_failf(ctx, RDSPH_ENOMEM, "out of memory for the output's series");
     if ((rc = rdsph_output_write(&a->out, s, &err)))
         return rdsph_api_fail(ctx, &err);
     return RDSPH_OK;
@@ -238,7 +238,7 @@ int rdsph_sim_restart(rdsph_sim *s, const char *path)
     memcpy(mass0, s->mass0, sizeof mass0), memcpy(inflow, s->inflow, sizeof inflow);
     memcpy(ledger, s->ledger, sizeof ledger);
     if (rdsph_snapshot_take(&q, s))
-        return rdsph_api_failf(ctx, RDSPH_EFAIL, "out of memory");
+        return rdsph_api_failf(ctx, RDSPH_ENOMEM, "out of memory");
     rdsph_err err;
     const int rc = rdsph_output_resume(&a->out, path, s, &err);
     if (rc) {

@@ -653,7 +653,7 @@ int rdsph_case_load_variant(rdsph_case *c, const char *file, const char *text,
         c->effective = rdsph_case_effective_yaml(c);
         c->geometry_key = geometry_key(doc.root);
         if (!c->resolved || !c->effective || !c->geometry_key)
-            rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+            rc = rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
     }
     rdsph_doc_fini(&doc);
     return rc;

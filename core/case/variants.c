@@ -53,7 +53,7 @@ int rdsph_case_apply_variant(rdsph_doc *doc, const char *name, rdsph_err *e)
         for (int k = 0; set && k < set->n; k++) {
             rdsph_node *val = rdsph_node_copy(set->kids[k]);
             if (!val)
-                return rdsph_err_set(e, RDSPH_EFAIL, "out of memory");
+                return rdsph_err_set(e, RDSPH_ENOMEM, "out of memory");
             TRY(rdsph_doc_set_path(doc, set->keys[k], val, set->file, set->kline[k], set->kcol[k],
                                    e));
         }

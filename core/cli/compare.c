@@ -222,7 +222,7 @@ const rdsph_cli_cmd rdsph_cli_compare_cmd = {
     "the pictures DIR/series.png and DIR/profiles.png.\n",
     compare_options,
     "Exit codes: 0 ok, 2 bad input (nothing written), 3 numerical failure,\n"
-    "128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129): the variants\n"
+    "5 out of memory, 128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129): the variants\n"
     "already finished are complete.\n",
     rdsph_cli_compare};
 

@@ -130,7 +130,7 @@ static int man_page(FILE *f)
                "\\-\\-threads nor time.threads is given.\n.TP\n.B RDSPH_PYTHON\nThe Python "
                "interpreter of rdsph plot (default /usr/bin/python3).\n");
     fprintf(f, ".SH EXIT STATUS\n0 success, 1 I/O failure, 2 bad input, 3 numerical failure, "
-               "128 + N on signal N.\n");
+               "4 a plugin ended the process, 5 out of memory, 128 + N on signal N.\n");
     fprintf(f, ".SH FILES\nThe case format, output format and plugin guide are installed "
                "in share/doc/rdsph.\n");
     return 0;

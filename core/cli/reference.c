@@ -23,7 +23,7 @@ static int print_radial(int sph, const double p[7], double r0, double r1, int nr
     rdsph_sphere_ref sr;
     if (sph ? rdsph_sphere_ref_init(&sr, p[0], p[1], p[2], p[3], p[4], p[5], p[6], 4000)
             : rdsph_cylinder_ref_init(&c, p[0], p[1], p[2], p[3], p[4], p[5], p[6], 4000)) {
-        return rdsph_cli_error("reference", RDSPH_EFAIL, "out of memory");
+        return rdsph_cli_error("reference", RDSPH_ENOMEM, "out of memory");
     }
     printf("r");
     for (int j = 0; j < nt; j++)

@@ -85,7 +85,7 @@ static int is_root(const rdsph_sim *s)
 static int output_write(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
 {
     if (rdsph_series_record(&o->ser, s, 1)) /* the series' row at the output's time */
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the series");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the series");
     if (!rdsph_par_on(&s->sc.L))
         return rdsph_output_write(o, s, err);
     rdsph_sim_collect(s);                   /* the inflow over the ranks */
@@ -103,7 +103,7 @@ static int write_state(rdsph_output *o, rdsph_sim *s, rdsph_err *err)
 {
     rdsph_snapshot raw;
     if (rdsph_snapshot_take(&raw, s))
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the state output");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the state output");
     o->raw = &raw;
     int rc = rdsph_sim_sync(s);
     if (rc)
@@ -185,14 +185,14 @@ static int loop_step(rdsph_sim *s, double dt, int last, void *arg)
     if (interrupted) /* also one that came before the first step */
         return 128 + interrupted;
     if (rdsph_series_record(&h->o->ser, s, 0)) { /* a row when its time has come */
-        rdsph_err_set(h->err, RDSPH_EFAIL, "out of memory for the series");
+        rdsph_err_set(h->err, RDSPH_ENOMEM, "out of memory for the series");
         rdsph_err_print(h->err);
-        return RDSPH_EFAIL;
+        return RDSPH_ENOMEM;
     }
     if (ckpt && s->st.step > 0) { /* a state output between the scheduled ones */
         if (write_state(h->o, s, h->err)) {
             rdsph_err_print(h->err);
-            return RDSPH_EFAIL;
+            return h->err->code ? h->err->code : RDSPH_EFAIL;
         }
         if (h->info)
             fprintf(stderr, "  checkpoint: output %d at t = %g (step %ld)\n", h->o->nsteps - 1,
@@ -497,7 +497,8 @@ const rdsph_cli_cmd rdsph_cli_run_cmd = {
     "time.checkpoint_every: SECONDS the state is also written every SECONDS\n"
     "of wall time.  Every output holds the whole state.\n"
     "Exit codes: 0 ok, 1 I/O failure, 2 bad input, 3 numerical failure,\n"
-    "128 + N on signal N (SIGINT 130, SIGTERM 143, SIGHUP 129).\n",
+    "4 a plugin ended the process, 5 out of memory, 128 + N on signal N\n"
+    "(SIGINT 130, SIGTERM 143, SIGHUP 129).\n",
     rdsph_cli_run};
 
 typedef struct run_opts {
@@ -595,9 +596,9 @@ static int run_cmd(int argc, char **argv, int nranks)
             return RDSPH_EINPUT;
         }
         if (rdsph_par_open(&par) < 0) {
-            rdsph_cli_error("run", RDSPH_EFAIL, "out of memory");
+            rdsph_cli_error("run", RDSPH_ENOMEM, "out of memory");
             rdsph_case_fini(&c);
-            return RDSPH_EFAIL;
+            return RDSPH_ENOMEM;
         }
     }
     rdsph_plugin_guard_install(); /* set-up calls the models too (the accuracy estimate) */

@@ -100,8 +100,8 @@ const rdsph_cli_cmd rdsph_cli_upscale_cmd = {
     "pores, the closed pores (count, volume) and each interface's specific\n"
     "surface area from its band (eq. (7)).  docs/upscaling.md.\n",
     upscale_opts_table,
-    "Exit codes: 0 ok, 1 I/O or out of memory, 2 bad input, 3 a solve that\n"
-    "did not converge.\n",
+    "Exit codes: 0 ok, 1 I/O failure, 2 bad input, 3 a solve that did not\n"
+    "converge, 5 out of memory.\n",
     rdsph_cli_upscale};
 
 static int parse(int argc, char **argv, upscale_opts *o)
@@ -284,7 +284,7 @@ static int write_field(const upscale_opts *o, rdsph_sim *s, int sp, int ax, rdsp
         if (!(f[a] = malloc(sizeof(double) * s->sc.L.np))) {
             for (int b = 0; b < a; b++)
                 free(f[b]);
-            return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the flux map");
+            return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the flux map");
         }
     rdsph_steady_flux_field(s, sp, f);
     int rc = rdsph_output_open(&out, path, s, err);
@@ -348,13 +348,13 @@ static int solve_axis(const upscale_opts *o, int ax, upscale_result *res, rdsph_
     r->setup_seconds = rdsph_wtime() - t0;
     const rdsph_lattice *L = &s.sc.L;
     if (!(label = malloc(sizeof(long) * L->np))) {
-        rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rc = rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         goto out;
     }
     if ((rc = rdsph_steady_solve(&s, res->sp, o->rtol, o->maxit, !o->quiet, label, &r->st, err)))
         goto out;
     if (pore_space(&s, res->sp, label, ax, res)) {
-        rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rc = rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         goto out;
     }
     /* planes at a quarter, a half and three quarters, no nearer a held
@@ -365,7 +365,7 @@ static int solve_axis(const upscale_opts *o, int ax, upscale_result *res, rdsph_
         int m = n * (q + 1) / 4;
         m = m < RDSPH_GHOST ? RDSPH_GHOST : m > n - RDSPH_GHOST ? n - RDSPH_GHOST : m;
         if (!isfinite(F[q] = rdsph_steady_plane_flux(&s, res->sp, ax, m))) {
-            rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the flux");
+            rc = rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the flux");
             goto out;
         }
     }
@@ -587,7 +587,7 @@ int rdsph_cli_upscale(int argc, char **argv)
     rdsph_case c;
     rdsph_err err;
     if (!res) {
-        return rdsph_cli_error("upscale", RDSPH_EFAIL, "out of memory");
+        return rdsph_cli_error("upscale", RDSPH_ENOMEM, "out of memory");
     }
     rc = rdsph_case_load(&c, o.file, NULL, o.sets, o.nsets, &err);
     if (!rc && (res->sp = species_index(&c, o.species, &err)) < 0)

@@ -48,7 +48,7 @@ static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
     (void)target;
     boundaries *b = calloc(1, sizeof *b);
     if (!b) {
-        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         return NULL;
     }
     b->sc = sc;
@@ -65,7 +65,7 @@ static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
         b->dead[sp] = malloc(sizeof(int) * ((size_t)nd + 1));
         if (!b->live[sp] || !b->dead[sp]) {
             b_free(b);
-            rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+            rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
             return NULL;
         }
         nl = nd = 0;
@@ -137,8 +137,8 @@ static int b_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 const rdsph_effect_type rdsph_boundaries_type = {
     .name = "ghost-frame",
     .target = RDSPH_TARGET_SCENE,
-    .reads = "C",
-    .writes = "C (ghosts)",
+    .reads = RDSPH_F_C,
+    .writes = RDSPH_F_CFRAME,
     .wants = b_wants,
     .alloc = b_alloc,
     .apply = b_apply,

@@ -198,7 +198,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     const rdsph_species *S = &sc->c->sp[sp];
     bulk *b = calloc(1, sizeof *b);
     if (!b) {
-        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         return NULL;
     }
     b->sc = sc;
@@ -276,7 +276,7 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     return b;
 oom:
     rdsph_bulk_diffusion_free(b);
-    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the bulk diffusion of '%s'", S->name);
+    rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the bulk diffusion of '%s'", S->name);
     return NULL;
 }
 
@@ -421,7 +421,7 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
         BOOKS_BACK();
     }
     if (!b->save && !(b->save = malloc(sizeof(double) * L->np)))
-        return rdsph_err_numeric(err, RDSPH_EFAIL, b->sp, -1, -1, "out of memory", "%s", "");
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, b->sp, -1, -1, "out of memory", "%s", "");
     rows_copy(L, b->save, *C);
     for (int parts = 2; parts <= 8; parts *= 2) {
         int bad = 0;
@@ -560,6 +560,12 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 /* Largest eigenvalue of the lattice operator for uniform D = D_max: its
  * symbol 2 V D sum_k lap_k (1 - cos(q . e_k)), maximised over wave vectors;
  * forward Euler is stable for dt < 2 / lambda. */
+int rdsph_bulk_diffusion_order(const void *state)
+{
+    (void)state;
+    return 1;
+}
+
 double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
 {
     (void)ctx;
@@ -615,8 +621,8 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
 const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .name = "bulk-diffusion",
     .target = RDSPH_TARGET_SPECIES,
-    .reads = "C",
-    .writes = "C",
+    .reads = RDSPH_F_C | RDSPH_F_CFRAME,
+    .writes = RDSPH_F_C,
     .wants = rdsph_bulk_diffusion_wants,
     .alloc = rdsph_bulk_diffusion_alloc,
     .apply = bulk_apply,
@@ -624,6 +630,7 @@ const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .describe = bulk_describe,
     .free = rdsph_bulk_diffusion_free,
     .dt_class = RDSPH_DT_BULK,
+    .order = rdsph_bulk_diffusion_order,
     .bytes = rdsph_bulk_diffusion_bytes,
     .rate = rdsph_bulk_diffusion_rate,
     .held_flux = rdsph_bulk_dirichlet_flux,

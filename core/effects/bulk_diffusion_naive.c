@@ -51,7 +51,7 @@ static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     const double *C = ctx->state->C[sp], *vol = ctx->sc->vol[sp];
     double *out = rdsph_bulk_diffusion_rates(state);
     if (!out)
-        return rdsph_err_numeric(err, RDSPH_EFAIL, sp, -1, -1, "out of memory", "%s", "");
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
     const int R = 3, zr = L->dim == 3 ? R : 0;
     for (size_t i = 0; i < L->np; i++) {
         double xi[3];
@@ -91,14 +91,15 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 const rdsph_effect_type rdsph_bulk_diffusion_naive_type = {
     .name = "bulk-diffusion-naive",
     .target = RDSPH_TARGET_SPECIES,
-    .reads = "C",
-    .writes = "C",
+    .reads = RDSPH_F_C | RDSPH_F_CFRAME,
+    .writes = RDSPH_F_C,
     .wants = rdsph_bulk_diffusion_wants,
     .alloc = rdsph_bulk_diffusion_alloc,
     .apply = naive_apply,
     .dt_limit = rdsph_bulk_diffusion_dt_limit,
     .free = rdsph_bulk_diffusion_free,
     .dt_class = RDSPH_DT_BULK,
+    .order = rdsph_bulk_diffusion_order,
     .bytes = rdsph_bulk_diffusion_bytes,
     .held_flux = rdsph_bulk_dirichlet_flux,
 };

@@ -94,7 +94,7 @@ int rdsph_bulk_dirichlet_build(bulk *b, rdsph_err *err)
     return 0;
 oom:
     free(entry), free(li), free(lw), free(lc), free(ls);
-    return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the Dirichlet boundaries");
+    return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the Dirichlet boundaries");
 }
 
 /* The implicit Dirichlet relaxation of the particles beside a held

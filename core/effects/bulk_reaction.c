@@ -73,7 +73,7 @@ static void *rx_alloc(const rdsph_scene *sc, int r, rdsph_err *err)
     return x;
 oom:
     free(x);
-    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for reaction '%s'", rx->name);
+    rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for reaction '%s'", rx->name);
     return NULL;
 }
 
@@ -212,7 +212,7 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     /* first every block's increments, into a copy; a failure leaves C as it was */
     double *dC = malloc(sizeof(double) * (size_t)ns * (size_t)(p1 - p0 + 1));
     if (!dC)
-        return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], -1, -1, "out of memory in a reaction",
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], -1, -1, "out of memory in a reaction",
                                  "%s", "");
 #pragma omp parallel reduction(| : fail) if (p1 - p0 >= RDSPH_OMP_GRAIN)
     {
@@ -345,11 +345,18 @@ static void rx_describe(const void *state, const rdsph_scene *sc, char *buf, siz
                           : "implicit (backward Euler, Newton)");
 }
 
+/* SDIRK2 in the Strang splitting, else backward (implicit) or forward Euler */
+static int rx_order(const void *state)
+{
+    const reaction *x = state;
+    return x->implicit && x->sdirk2 ? 2 : 1;
+}
+
 const rdsph_effect_type rdsph_bulk_reaction_type = {
     .name = "bulk-reaction",
     .target = RDSPH_TARGET_REACTION,
-    .reads = "C",
-    .writes = "C",
+    .reads = RDSPH_F_C,
+    .writes = RDSPH_F_C,
     .wants = rx_wants,
     .alloc = rx_alloc,
     .apply = rx_apply,
@@ -357,4 +364,5 @@ const rdsph_effect_type rdsph_bulk_reaction_type = {
     .describe = rx_describe,
     .free = rx_free,
     .dt_class = RDSPH_DT_CHEMISTRY,
+    .order = rx_order,
 };

@@ -136,11 +136,24 @@ enum {
     RDSPH_TARGET_REACTION,  /* one instance per bulk reaction that wants it */
 };
 
+/* The fields an effect reads and writes (rdsph_effect_type.reads and
+ * .writes, bits): the plan checks that each one read is there when it is
+ * read (rdsph_plan_check, plan.c) and prints them. */
+enum {
+    RDSPH_F_PHASES = 1 << 0, /* the phase map (the scene's) */
+    RDSPH_F_A = 1 << 1,      /* the band's areas (its interface's) */
+    RDSPH_F_C = 1 << 2,      /* bulk concentrations, interior */
+    RDSPH_F_CFRAME = 1 << 3, /* C's ghost frame (mirrors, no-flux, fixed faces) */
+    RDSPH_F_CHELD = 1 << 4,  /* C at held particles (reservoirs) */
+    RDSPH_F_M = 1 << 5,      /* surface masses (its interface's) */
+    RDSPH_F_G = 1 << 6,      /* surface concentrations, eq. (11) of m (its interface's) */
+};
+
 typedef struct rdsph_effect_type {
     const char *name;
-    int target;         /* RDSPH_TARGET_* */
-    const char *reads;  /* fields read, for the plan ("C", "C,m", ...) */
-    const char *writes; /* fields written */
+    int target;      /* RDSPH_TARGET_* */
+    unsigned reads;  /* fields read (RDSPH_F_*) */
+    unsigned writes; /* fields written */
     int (*wants)(const rdsph_scene *sc, int target);
     void *(*alloc)(const rdsph_scene *sc, int target, rdsph_err *err);
     /* NULL for set-up effects that only build static data */
@@ -165,13 +178,21 @@ typedef struct rdsph_effect_type {
      *   rate       dC/dt of its species at a field (bulk_operator.c): the
      *              steady solver's operator (steady.c)
      *   held_flux  what its Dirichlet corrections let in at C, added per
-     *              source (box faces 0-5, reservoirs 6 + r) into F (series.c) */
+     *              source (box faces 0-5, reservoirs 6 + r) into F (series.c)
+     *   order      the order in dt of its own integrator (1: forward or
+     *              backward Euler, 2: Heun, RKL2, SDIRK2; 0: no time
+     *              integration: a set-up, a frame, a projection)
+     *   reads_at   what the instance for target reads, where it depends on
+     *              the scene (the implicit exchange reads m/A, the explicit
+     *              one the average G): else reads */
     int dt_class;
     double (*bytes)(const void *state, const rdsph_scene *sc, int target, double np);
     void (*stages)(void *state, int stages);
     int publishes, frame, doubling;
     void (*rate)(const void *state, double *C, double *out, int homogeneous);
     void (*held_flux)(const void *state, const double *C, double *F);
+    int (*order)(const void *state);
+    unsigned (*reads_at)(const rdsph_scene *sc, int target);
 } rdsph_effect_type;
 
 enum { RDSPH_DT_SURFACE, RDSPH_DT_BULK, RDSPH_DT_CHEMISTRY }; /* dt_class (0: surface) */
@@ -192,6 +213,8 @@ extern const rdsph_effect_type rdsph_bulk_reaction_type;
 /* Shared by a type and its naive twin (same state, other kernel). */
 void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err);
 double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx);
+/* Forward Euler: order 1. */
+int rdsph_bulk_diffusion_order(const void *state);
 void rdsph_bulk_diffusion_free(void *state);
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp);
 /* Finish a step of bulk diffusion from the rates in state (the naive
@@ -225,6 +248,8 @@ void rdsph_surface_diffusion_free(void *state);
  * or the s-stage Runge-Kutta-Legendre method RKL2 (stages s >= 3), whose
  * stability interval is (s^2 + s - 2)/4 times forward Euler's. */
 void rdsph_surface_diffusion_stages(void *state, int stages);
+/* Its order in dt: 1 forward Euler, 2 with stages (Heun, RKL2). */
+int rdsph_surface_diffusion_order(const void *state);
 /* The plan's memory figure of an instance (surface_diffusion.c). */
 double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, int k, double np);
 /* The stability interval of s stages, in forward-Euler limits. */

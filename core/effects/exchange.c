@@ -451,15 +451,15 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
     if (nt > x->nws) { /* more threads than at plan time */
         block_ws *ws = ws_alloc(nt, ns, x->v2);
         if (!ws)
-            return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], k, -1,
+            return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
                                      "out of memory in the exchange", "%s", "");
         ws_free(x->ws, x->nws);
         x->ws = ws;
         x->nws = nt;
     }
     if (exchange_gather(x, ctx, own0, own1))
-        return rdsph_err_numeric(err, RDSPH_EFAIL, x->sp[0], k, -1, "out of memory in the exchange",
-                                 "%s", "");
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
+                                 "out of memory in the exchange", "%s", "");
     int fail = 0, itmax = 0;
     long fail_e = -1, iters = 0, limited = 0;
     char fail_what[160] = "";
@@ -639,7 +639,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     return x;
 oom:
     exchange_free(x);
-    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the exchange on '%s'", f->name);
+    rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the exchange on '%s'", f->name);
     return NULL;
 }
 
@@ -654,11 +654,27 @@ static void exchange_describe(const void *state, const rdsph_scene *sc, char *bu
              x->wl ? "reads C at the wall" : "reads the particles' C");
 }
 
+/* backward Euler, or SDIRK2 in the Strang splitting; the explicit
+ * exchange forward Euler */
+static int exchange_order(const void *state)
+{
+    const exchange *x = state;
+    return x->implicit && x->sdirk2 ? 2 : 1;
+}
+
+/* the implicit exchange reads each particle's own m/A, the explicit one
+ * the eq. (11) average G */
+static unsigned exchange_reads(const rdsph_scene *sc, int k)
+{
+    (void)k;
+    return RDSPH_F_C | RDSPH_F_M | RDSPH_F_A | (sc->implicit ? 0u : RDSPH_F_G);
+}
+
 const rdsph_effect_type rdsph_exchange_type = {
     .name = "interface-exchange",
     .target = RDSPH_TARGET_INTERFACE,
-    .reads = "C,m,G",
-    .writes = "C,m",
+    .reads = RDSPH_F_C | RDSPH_F_M | RDSPH_F_G | RDSPH_F_A,
+    .writes = RDSPH_F_C | RDSPH_F_M,
     .wants = rdsph_effect_every_interface,
     .alloc = exchange_alloc,
     .apply = exchange_apply,
@@ -668,4 +684,6 @@ const rdsph_effect_type rdsph_exchange_type = {
     .dt_class = RDSPH_DT_CHEMISTRY,
     .bytes = rdsph_exchange_bytes,
     .doubling = 1,
+    .order = exchange_order,
+    .reads_at = exchange_reads,
 };

@@ -506,7 +506,7 @@ oom:
     free(idx), free(A), free(gc), free(area), free(wk.colour), free(wk.cgrad), free(wk.unit);
     free(split);
     band_free(b);
-    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the band of interface '%s'", f->name);
+    rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the band of interface '%s'", f->name);
     return NULL;
 }
 
@@ -648,8 +648,8 @@ static double band_bytes(const void *state, const rdsph_scene *sc, int k, double
 const rdsph_effect_type rdsph_interface_band_type = {
     .name = "interface-band",
     .target = RDSPH_TARGET_INTERFACE,
-    .reads = "phases",
-    .writes = "A",
+    .reads = RDSPH_F_PHASES,
+    .writes = RDSPH_F_A,
     .wants = rdsph_effect_every_interface,
     .alloc = band_alloc,
     .describe = band_describe,

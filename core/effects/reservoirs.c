@@ -23,7 +23,7 @@ static void *r_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
     (void)target;
     reservoirs *r = malloc(sizeof *r);
     if (!r) {
-        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         return NULL;
     }
     r->sc = sc;
@@ -59,8 +59,8 @@ static void r_describe(const void *state, const rdsph_scene *sc, char *buf, size
 const rdsph_effect_type rdsph_reservoirs_type = {
     .name = "reservoirs",
     .target = RDSPH_TARGET_SCENE,
-    .reads = "C",
-    .writes = "C (held particles)",
+    .reads = RDSPH_F_C,
+    .writes = RDSPH_F_CHELD,
     .wants = r_wants,
     .alloc = r_alloc,
     .apply = r_apply,

@@ -263,7 +263,7 @@ void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
 {
     average *a = calloc(1, sizeof *a);
     if (!a) {
-        rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         return NULL;
     }
     a->sc = sc;
@@ -319,7 +319,7 @@ static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     const rdsph_band *b = a->sc->band[a->k];
     double *lat = rdsph_ctx_lattice(ctx, b);
     if (!lat)
-        return rdsph_err_numeric(err, RDSPH_EFAIL, -1, a->k, -1,
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, -1, a->k, -1,
                                  "out of memory in the surface average", "%s", "");
     rdsph_band_average_lines(b, &a->sc->L, a->ns, ctx->state->m[a->k], ctx->state->G[a->k], lat,
                              &a->shares);
@@ -330,8 +330,8 @@ static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 const rdsph_effect_type rdsph_surface_average_type = {
     .name = "surface-average",
     .target = RDSPH_TARGET_INTERFACE,
-    .reads = "m,A",
-    .writes = "G",
+    .reads = RDSPH_F_M | RDSPH_F_A,
+    .writes = RDSPH_F_G,
     .wants = rdsph_effect_every_interface,
     .alloc = rdsph_surface_average_alloc,
     .apply = average_apply,

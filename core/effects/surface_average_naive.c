@@ -46,8 +46,8 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 const rdsph_effect_type rdsph_surface_average_naive_type = {
     .name = "surface-average-naive",
     .target = RDSPH_TARGET_INTERFACE,
-    .reads = "m,A",
-    .writes = "G",
+    .reads = RDSPH_F_M | RDSPH_F_A,
+    .writes = RDSPH_F_G,
     .wants = rdsph_effect_every_interface,
     .alloc = rdsph_surface_average_alloc,
     .apply = naive_apply,

@@ -476,7 +476,7 @@ static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     surfdiff *sd = state;
     for (int a = 0; a < sd->ns; a++)
         if (sd->diffuse[a] && rdsph_surface_diffusion_slot(sd, ctx, a, dt, surface_rate))
-            return rdsph_err_numeric(err, RDSPH_EFAIL, sd->sp[a], sd->k, -1,
+            return rdsph_err_numeric(err, RDSPH_ENOMEM, sd->sp[a], sd->k, -1,
                                      "out of memory in the surface diffusion", "%s", "");
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
@@ -490,6 +490,11 @@ double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, i
 void rdsph_surface_diffusion_stages(void *state, int stages)
 {
     ((surfdiff *)state)->stages = stages;
+}
+
+int rdsph_surface_diffusion_order(const void *state)
+{
+    return ((const surfdiff *)state)->stages >= 2 ? 2 : 1;
 }
 
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k)
@@ -607,7 +612,7 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     return sd;
 oom:
     rdsph_surface_diffusion_free(sd);
-    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface diffusion on '%s'", f->name);
+    rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the surface diffusion on '%s'", f->name);
     return NULL;
 }
 
@@ -677,8 +682,8 @@ static void sd_describe(const void *state, const rdsph_scene *sc, char *buf, siz
 const rdsph_effect_type rdsph_surface_diffusion_type = {
     .name = "surface-diffusion",
     .target = RDSPH_TARGET_INTERFACE,
-    .reads = "G,A",
-    .writes = "m",
+    .reads = RDSPH_F_G | RDSPH_F_A,
+    .writes = RDSPH_F_M,
     .wants = rdsph_surface_diffusion_wants,
     .alloc = rdsph_surface_diffusion_alloc,
     .apply = sd_apply,
@@ -688,4 +693,5 @@ const rdsph_effect_type rdsph_surface_diffusion_type = {
     .dt_class = RDSPH_DT_SURFACE,
     .bytes = rdsph_surface_diffusion_bytes,
     .stages = rdsph_surface_diffusion_stages,
+    .order = rdsph_surface_diffusion_order,
 };

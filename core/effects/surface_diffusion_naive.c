@@ -94,7 +94,7 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     surfdiff *sd = state;
     for (int a = 0; a < sd->ns; a++)
         if (sd->diffuse[a] && rdsph_surface_diffusion_slot(sd, ctx, a, dt, naive_rate))
-            return rdsph_err_numeric(err, RDSPH_EFAIL, sd->sp[a], sd->k, -1, "out of memory", "%s",
+            return rdsph_err_numeric(err, RDSPH_ENOMEM, sd->sp[a], sd->k, -1, "out of memory", "%s",
                                      "");
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
@@ -102,8 +102,8 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 const rdsph_effect_type rdsph_surface_diffusion_naive_type = {
     .name = "surface-diffusion-naive",
     .target = RDSPH_TARGET_INTERFACE,
-    .reads = "G,A",
-    .writes = "m",
+    .reads = RDSPH_F_G | RDSPH_F_A,
+    .writes = RDSPH_F_M,
     .wants = rdsph_surface_diffusion_wants,
     .alloc = rdsph_surface_diffusion_alloc,
     .apply = naive_apply,
@@ -112,4 +112,5 @@ const rdsph_effect_type rdsph_surface_diffusion_naive_type = {
     .dt_class = RDSPH_DT_SURFACE,
     .bytes = rdsph_surface_diffusion_bytes,
     .stages = rdsph_surface_diffusion_stages,
+    .order = rdsph_surface_diffusion_order,
 };

@@ -299,7 +299,7 @@ int rdsph_geometry_init(rdsph_geometry *g, const rdsph_case *c, const rdsph_latt
         bad = resolve(g, L, &c->res[r].shape);
     if (bad) {
         rdsph_geometry_fini(g);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory generating the geometry");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory generating the geometry");
     }
     return 0;
 }

@@ -15,7 +15,7 @@ int rdsph_sim_init_bulk(rdsph_sim *s, int sp, unsigned char *mask, rdsph_err *er
     const rdsph_species *S = &c->sp[sp];
     double *C = s->st.C[sp] = calloc(L->np, sizeof(double));
     if (!C)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for species '%s'", S->name);
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for species '%s'", S->name);
     for (size_t i = L->w0; i < L->w1; i++) {
         int p = L->phase[i];
         C[i] = S->soluble[p] ? S->C0[p] : 0.0;
@@ -126,7 +126,7 @@ int rdsph_sim_init_surface(rdsph_sim *s, int k, rdsph_err *err)
         double *m = s->st.m[k][a] = malloc(sizeof(double) * (b->nb + 1));
         double *G = s->st.G[k][a] = malloc(sizeof(double) * (b->nb + 1));
         if (!m || !G)
-            return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface of '%s'",
+            return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the surface of '%s'",
                                  f->name);
         for (size_t e = 0; e < b->nb; e++) {
             double g = S->G0[k], x[3];
@@ -148,6 +148,6 @@ int rdsph_sim_init_surface(rdsph_sim *s, int k, rdsph_err *err)
         }
     }
     if (rdsph_band_average(b, &s->sc.L, ns, s->st.m[k], s->st.G[k]))
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface concentrations");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the surface concentrations");
     return 0;
 }

@@ -105,8 +105,8 @@ int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err)
         const double t0 = rdsph_wtime();
         e->state = e->type->alloc(sc, e->target, err);
         e->setup_seconds = rdsph_wtime() - t0;
-        if (!e->state)
-            return RDSPH_EFAIL;
+        if (!e->state) /* its error says why: out of memory, or an input */
+            return err->code ? err->code : RDSPH_EFAIL;
         if (e->type->publishes) {
             sc->band[e->target] = e->state;
             e->runs = 1;
@@ -138,6 +138,97 @@ void rdsph_plan_label(const rdsph_plan *p, int i, const rdsph_scene *sc, char *b
         snprintf(buf, len, "%s", t->name);
 }
 
+/* "C,C (ghosts),m" of a field mask (RDSPH_F_*) */
+static void fields_text(unsigned fields, char *buf, size_t len)
+{
+    static const char *const names[] = {"phases", "A", "C", "C (ghosts)", "C (held particles)",
+                                        "m",      "G"};
+    size_t l = 0;
+    buf[0] = 0;
+    for (int b = 0; b < (int)(sizeof names / sizeof names[0]) && l < len; b++)
+        if (fields >> b & 1)
+            l += (size_t)snprintf(buf + l, len - l, "%s%s", l ? "," : "", names[b]);
+}
+
+static unsigned reads_of(const rdsph_effect *e, const rdsph_scene *sc)
+{
+    return e->type->reads_at ? e->type->reads_at(sc, e->target) : e->type->reads;
+}
+
+/* Walking back from step effect i over the step (cyclically, i itself the
+ * last: its previous application), the first effect that writes derived
+ * or its source: -1 if it writes derived (or none writes either: the
+ * initial value stands), else its index (derived is stale when i reads
+ * it).  Instances of one type act on their own targets; fields of an
+ * interface (per_ifc) are its instances' only. */
+static int stale_by(const rdsph_plan *p, int i, unsigned derived, unsigned source, int per_ifc)
+{
+    const rdsph_effect *e = &p->e[i];
+    for (int k = 1; k <= p->n; k++) {
+        const int j = (i - k + p->n) % p->n;
+        const rdsph_effect *w = &p->e[j];
+        if (!w->type->apply || w->every == 0 || (w->type == e->type && w->target != e->target))
+            continue;
+        if (per_ifc && !(w->type->target == RDSPH_TARGET_INTERFACE && w->target == e->target))
+            continue;
+        if (w->type->writes & derived)
+            return -1;
+        if (w->type->writes & source)
+            return j;
+    }
+    return -1;
+}
+
+int rdsph_plan_check(const rdsph_plan *p, const rdsph_scene *sc, rdsph_err *err)
+{
+    /* the initial state: C, m and G (rdsph_sim_init_surface), the held
+     * values, the phases; the frame applied to it at set-up */
+    unsigned have = RDSPH_F_PHASES | RDSPH_F_C | RDSPH_F_CHELD | RDSPH_F_M | RDSPH_F_G;
+    unsigned char band[RDSPH_MAXIF] = {0};
+    char name[160], what[96], by[160];
+    for (int i = 0; i < p->n; i++)
+        if (p->e[i].type->frame)
+            have |= p->e[i].type->writes;
+    for (int i = 0; i < p->n; i++) { /* read only what is there */
+        const rdsph_effect *e = &p->e[i];
+        const int ifc = e->type->target == RDSPH_TARGET_INTERFACE ? e->target : -1;
+        unsigned miss = reads_of(e, sc) & ~have & ~RDSPH_F_A;
+        if ((reads_of(e, sc) & RDSPH_F_A) && (ifc < 0 || !band[ifc]))
+            miss |= RDSPH_F_A;
+        if (miss) {
+            rdsph_plan_label(p, i, sc, name, sizeof name);
+            fields_text(miss, what, sizeof what);
+            return rdsph_err_set(err, RDSPH_EFAIL,
+                                 "internal: the plan's effect %d, %s, reads %s, which no "
+                                 "earlier effect writes",
+                                 i + 1, name, what);
+        }
+        if (!e->type->apply && (e->type->writes & RDSPH_F_A) && ifc >= 0)
+            band[ifc] = 1;
+        if (!e->type->apply)
+            have |= e->type->writes & ~RDSPH_F_A;
+    }
+    for (int i = 0; i < p->n; i++) { /* and read it after what it derives from changed */
+        const rdsph_effect *e = &p->e[i];
+        const unsigned r = reads_of(e, sc);
+        if (!e->type->apply || e->every == 0)
+            continue;
+        int j = r & RDSPH_F_G ? stale_by(p, i, RDSPH_F_G, RDSPH_F_M, 1) : -1;
+        const char *f = "G", *src = "m";
+        if (j < 0 && (r & RDSPH_F_CFRAME))
+            j = stale_by(p, i, RDSPH_F_CFRAME, RDSPH_F_C, 0), f = "C (ghosts)", src = "C";
+        if (j >= 0) {
+            rdsph_plan_label(p, i, sc, name, sizeof name);
+            rdsph_plan_label(p, j, sc, by, sizeof by);
+            return rdsph_err_set(err, RDSPH_EFAIL,
+                                 "internal: the plan's effect %d, %s, reads %s, stale: effect %d, "
+                                 "%s, changes %s after it was last derived",
+                                 i + 1, name, f, j + 1, by, src);
+        }
+    }
+    return 0;
+}
+
 void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
 {
     for (int i = 0; i < p->n; i++) {
@@ -158,7 +249,27 @@ void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
             snprintf(when, sizeof when, "at outputs:");
         else
             snprintf(when, sizeof when, "every %d steps:", e->every);
-        fprintf(f, "  %2d. %-34s %s reads %s, writes %s%s%s%s\n", i + 1, name, when, t->reads,
-                t->writes, detail[0] ? " (" : "", detail, detail[0] ? ")" : "");
+        char rd[96], wr[96], ord[24] = "";
+        fields_text(reads_of(e, sc), rd, sizeof rd);
+        fields_text(t->writes, wr, sizeof wr);
+        if (t->order && e->state)
+            snprintf(ord, sizeof ord, ", order %d", t->order(e->state));
+        fprintf(f, "  %2d. %-34s %s reads %s, writes %s%s%s%s%s\n", i + 1, name, when, rd, wr, ord,
+                detail[0] ? " (" : "", detail, detail[0] ? ")" : "");
     }
+    /* the step's order in dt: the splitting's and its effects' lowest */
+    int strang = 0, order = 2;
+    for (int i = 0; i < p->n; i++) {
+        const rdsph_effect *e = &p->e[i];
+        strang |= e->strang;
+        if (e->type->apply && e->type->order && e->state && e->every != 0) {
+            const int o = e->type->order(e->state);
+            order = o > 0 && o < order ? o : order;
+        }
+    }
+    order = strang ? order : 1;
+    fprintf(f,
+            "  the step: %s splitting, order %d in dt (the lowest of the splitting's and the "
+            "effects')\n",
+            strang ? "Strang (the exchange and bulk reactions about the rest)" : "Lie", order);
 }

@@ -79,7 +79,9 @@ static void dt_limits(rdsph_sim *s)
 static int plan_and_fields(rdsph_sim *s, rdsph_err *err)
 {
     rdsph_plan_build(&s->plan, &s->sc);
-    int rc = rdsph_plan_alloc(&s->plan, &s->sc, err);
+    int rc = rdsph_plan_check(&s->plan, &s->sc, err);
+    if (!rc)
+        rc = rdsph_plan_alloc(&s->plan, &s->sc, err);
     for (int k = 0; k < s->c->nif && !rc; k++)
         if (s->sc.band[k] && !s->st.m[k][0])
             rc = rdsph_sim_init_surface(s, k, err);
@@ -212,7 +214,7 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     s->ctx.ledger = s->ledger;
     unsigned char *mask = calloc(s->sc.L.np, 1);
     if (!mask)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
     for (int sp = 0; sp < c->nsp && !rc; sp++)
         rc = rdsph_sim_init_bulk(s, sp, mask, err);
     free(mask);
@@ -438,14 +440,14 @@ static void format_fail(rdsph_sim *s, const rdsph_effect *e, double dt)
 }
 
 /* Distributed runs (par.h): the halo of what effect e wrote, for the
- * effects after it.  Ghost-frame and held-particle writes ("C (ghosts)")
- * are made alike on every rank; the surface concentrations G are brought
+ * effects after it.  Ghost-frame and held-particle writes (RDSPH_F_CFRAME,
+ * RDSPH_F_CHELD) are made alike on every rank; the surface concentrations G are brought
  * up to date by the average itself. */
 static void halo_after(rdsph_sim *s, const rdsph_effect *e)
 {
     const rdsph_lattice *L = &s->sc.L;
-    const char *w = e->type->writes;
-    const int wc = w[0] == 'C' && w[1] != ' ', wm = strchr(w, 'm') != NULL;
+    const unsigned w = e->type->writes;
+    const int wc = (w & RDSPH_F_C) != 0, wm = (w & RDSPH_F_M) != 0;
     const int tgt = e->type->target;
     if (wc) {
         if (tgt == RDSPH_TARGET_SPECIES)

@@ -50,6 +50,13 @@ void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc);
  * published in sc->band for the band operators planned after them. */
 int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err);
 void rdsph_plan_free(rdsph_plan *p);
+/* The plan's reads against its writes (RDSPH_F_* of each type): every
+ * field an effect reads is there (the initial state's, or written at
+ * set-up by an effect before it: an interface's areas by its band), and a
+ * derived field (G of m, the ghost frame of C) is not read after what it
+ * derives from changed, going round the step; RDSPH_EFAIL naming the
+ * effects, else 0. */
+int rdsph_plan_check(const rdsph_plan *p, const rdsph_scene *sc, rdsph_err *err);
 /* One line per effect: "  3. bulk-diffusion[A]  reads C, writes C  (detail)". */
 /* Run surface diffusion (and the average that goes with it) every m-th
  * step, with a second-order method of the given stages (2: Heun, >= 3:

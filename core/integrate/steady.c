@@ -302,8 +302,8 @@ int rdsph_steady_solve(rdsph_sim *s, int sp, double rtol, int maxit, int progres
                            s->c->sp[sp].name, st->residual, st->iterations, rtol);
 out:
     if (rc == RDSPH_EFAIL)
-        rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the steady solve of '%s'",
-                      s->c->sp[sp].name);
+        rc = rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the steady solve of '%s'",
+                           s->c->sp[sp].name);
     st->seconds = rdsph_wtime() - t0;
     rdsph_mg_free(mg);
     free(own), free(held), free(S.cell), free(S.u), free(S.field), free(S.out), free(S.part);

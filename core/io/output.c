@@ -393,11 +393,11 @@ int rdsph_output_open(rdsph_output *o, const char *path, const rdsph_sim *s, rds
         return RDSPH_EFAIL;
     o->fid = fid;
     if (rdsph_series_init(&o->ser, s)) /* (the caller closes o, its lock with it) */
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the series");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the series");
     unsigned char *ph = malloc(L->nint);
     if (rdsph_par_agree(L, rdsph_output_paths(o, path) || lrc || !ph, NULL, 0, NULL, 0)) {
         free(ph);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for output");
     }
     rdsph_output_shared(o, s); /* a distributed run's file: each rank its particles' rows */
     for (size_t n = o->q0; n < o->q1; n++)

@@ -306,7 +306,7 @@ static int complete_outputs(rdsph_output *o, hid_t fid, const char *path, rdsph_
     long long *steps = malloc(sizeof(long long) * RDSPH_MAX_OUTPUTS);
     if (!steps) {
         rdsph_output_close(o);
-        rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+        rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for output");
         return -RDSPH_EFAIL;
     }
     for (;; K++) {
@@ -361,7 +361,7 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         return RDSPH_EINPUT;
     if (rdsph_output_paths(o, path) || (!cb && rdsph_output_lattice(o, s))) {
         rdsph_output_close(o);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for output");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for output");
     }
     char name[512], why[1600];
     const int K = complete_outputs(o, fid, path, err);
@@ -440,7 +440,7 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
         if (s->sc.band[k])
             if (rdsph_band_average(s->sc.band[k], &s->sc.L, rdsph_scene_slots(&s->sc, k),
                                    s->st.m[k], s->st.G[k]))
-                return rdsph_err_set(err, RDSPH_EFAIL,
+                return rdsph_err_set(err, RDSPH_ENOMEM,
                                      "out of memory for the surface concentrations");
     return rdsph_output_xmf(o, s, err);
 }
@@ -532,8 +532,8 @@ int rdsph_output_resume_par(rdsph_output *o, const char *path, rdsph_sim *s, rds
                 rdsph_par_halo_list(L, b->idx, (long)b->nbi, s->st.m[k][a]);
             }
             if (b && rdsph_band_average(b, L, rdsph_scene_slots(&s->sc, k), s->st.m[k], s->st.G[k]))
-                rc =
-                    rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the surface concentrations");
+                rc = rdsph_err_set(err, RDSPH_ENOMEM,
+                                   "out of memory for the surface concentrations");
         }
         /* the inflow so far is rank 0's share */
         for (int sp = 0; sp < c->nsp; sp++)

@@ -334,7 +334,7 @@ static int open_file(const char *path, rdsph_plugin **out, rdsph_err *err)
         goto error_dlclose;
     rdsph_plugin *p = calloc(1, sizeof *p);
     if (!p) {
-        rc = rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        rc = rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         goto error_dlclose;
     }
     size_t copy = m->struct_size < sizeof p->model ? m->struct_size : sizeof p->model;
@@ -369,7 +369,7 @@ static int open_registered(const rdsph_model *m, rdsph_plugin **out, rdsph_err *
         return rc;
     rdsph_plugin *p = calloc(1, sizeof *p);
     if (!p)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
     size_t copy = m->struct_size < sizeof p->model ? m->struct_size : sizeof p->model;
     memcpy(&p->model, m, copy);
     p->v2 = v2;

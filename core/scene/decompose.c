@@ -53,7 +53,7 @@ int rdsph_scene_decompose(rdsph_par *par, const rdsph_case *c, rdsph_lattice *L,
     double *w = calloc((size_t)L->N[axis], sizeof(double));
     if (!par->lo || !par->weight || !w) {
         free(w);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the decomposition");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the decomposition");
     }
     const int nu = (L->n[0] + 1) / 2, nv = L->dim == 3 ? (L->n[1] + 1) / 2 : 1;
     const size_t ns = (size_t)nu * (size_t)nv;
@@ -85,7 +85,7 @@ int rdsph_scene_decompose(rdsph_par *par, const rdsph_case *c, rdsph_lattice *L,
     }
     if (oom) {
         free(w);
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the decomposition");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the decomposition");
     }
     double total = 0;
     for (int p = 0; p < L->N[axis]; p++)

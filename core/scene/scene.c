@@ -43,7 +43,7 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
     const rdsph_species *S = &c->sp[sp];
     double *D = sc->D[sp] = calloc(L->np, sizeof(double));
     if (!D)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for species '%s'", S->name);
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for species '%s'", S->name);
     for (size_t i = L->w0; i < L->w1; i++) {
         int p = L->phase[i];
         D[i] = S->soluble[p] ? S->D[p] : 0.0;
@@ -111,7 +111,8 @@ static int species_init(rdsph_scene *sc, int sp, unsigned char *mask, rdsph_err 
     /* a particle in two reservoirs keeps the later one's value */
     sc->held[sp] = ok ? calloc(L->np, 1) : NULL;
     if (!sc->held[sp])
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the reservoirs of '%s'", S->name);
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the reservoirs of '%s'",
+                             S->name);
     for (size_t q = 0; q < sc->nfix_interior[sp]; q++)
         sc->held[sp][l.i[q]] = 1;
     return 0;
@@ -122,7 +123,7 @@ static int geometry_build(const rdsph_case *c, rdsph_lattice *L, rdsph_geometry 
                           size_t *nphase, rdsph_par *par, rdsph_err *err)
 {
     if (rdsph_lattice_init(L, c->dim, c->n, c->dx, c->lo, c->kernel))
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the lattice");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the lattice");
     rdsph_lattice_periodic(L, c->periodic);
     int rc = rdsph_geometry_init(geo, c, L, RDSPH_GEO_PHASES, err);
     if (rc)
@@ -224,7 +225,7 @@ int rdsph_scene_init_par(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *sha
         return rc;
     unsigned char *mask = calloc(sc->L.np, 1);
     if (!mask)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
     for (int sp = 0; sp < c->nsp && !rc; sp++)
         rc = species_init(sc, sp, mask, err);
     free(mask);

@@ -327,6 +327,6 @@ done:
         free(vmap[k]);
     free(part), free(cid), free(lab);
     if (rc)
-        return rdsph_err_set(err, RDSPH_EFAIL, "out of memory for the cut cells' volumes");
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the cut cells' volumes");
     return 0;
 }

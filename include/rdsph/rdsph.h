@@ -26,9 +26,10 @@ struct rdsph_model; /* rdsph/model.h */
 /* What a function returns, and the rdsph command's exit codes. */
 enum {
     RDSPH_OK = 0,
-    RDSPH_EFAIL = 1,         /* internal or I/O failure (out of memory, a file) */
+    RDSPH_EFAIL = 1,         /* internal or I/O failure (a file, the file system) */
     RDSPH_EINPUT = 2,        /* bad input: case file, override, option, plugin */
     RDSPH_ENUMERIC = 3,      /* numerical failure during a run */
+    RDSPH_ENOMEM = 5,        /* out of memory (4 is the command's: a plugin ended it) */
     RDSPH_INTERRUPTED = 130, /* rdsph_context_interrupt (the command: 128 + the signal) */
 };
 
