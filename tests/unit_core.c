@@ -399,10 +399,14 @@ static void threads_same(const char *what, const char *text, const char *const *
                     differ += memcmp(a->st.G[f][sl], b->st.G[f][sl],
                                      sizeof(double) * a->sc.band[f]->nbi) != 0;
                 }
+            /* the books too: the inflow and the ledger (uptake, release,
+             * gain, clipped round-off) */
+            differ += memcmp(a->inflow, b->inflow, sizeof a->inflow) != 0;
+            differ += memcmp(a->ledger, b->ledger, sizeof a->ledger) != 0;
         }
         tap_ok(differ == 0,
                "%s: 1, 2 and 3 OpenMP threads with every loop threaded give bitwise equal C, "
-               "surface mass and Gamma after 200 steps (%ld fields differ)",
+               "surface mass, Gamma, inflow and ledger after 200 steps (%ld differ)",
                what, differ);
     }
     for (int q = 0; q < k; q++)

@@ -118,8 +118,26 @@ void rdsph_bulk_diffusion_free(void *state)
     free(b->gmask), free(b->cut_idx), free(b->cut_mask), free(b->pdi), free(b->pd);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->dir_src),
         free(b->rate);
-    free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save);
+    free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save), free(b->rowsum);
     free(b);
+}
+
+/* The per-row books of this rank's nrow rows (allocated on first use;
+ * NULL if out of memory). */
+static double *row_books(bulk *b, long nrow)
+{
+    if (!b->rowsum)
+        b->rowsum = malloc(sizeof(double) * 3 * (size_t)(nrow + 1));
+    return b->rowsum;
+}
+
+/* Their sums, in row order. */
+static void row_books_sum(const double *rs, long nrow, double *net, double *cl, double *ncl)
+{
+    double a = 0, c = 0, n = 0;
+    for (long r = 0; r < nrow; r++)
+        a += rs[3 * r], c += rs[3 * r + 1], n += rs[3 * r + 2];
+    *net = a, *cl = c, *ncl = n;
 }
 
 /* W_i (the sum of lap over the neighbours with D > 0; -1 where D_i = 0)
@@ -330,7 +348,13 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_er
     int bad = 0;
     const double *restrict vol = b->vol;
     const int book = b->book;
-#pragma omp parallel for collapse(2) schedule(static) reduction(| : bad) reduction(+ : net, cl, ncl) if (L->nint >= RDSPH_OMP_GRAIN)
+    const long ny = y1 - y0, nrow = (long)(z1 - z0) * ny;
+    double *restrict rs = row_books(b, nrow);
+    if (!rs)
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
+#pragma omp parallel for collapse(2) schedule(static)                                              \
+    reduction(|                                                                                    \
+              : bad) if (L->nint >= RDSPH_OMP_GRAIN)
     for (int z = z0; z < z1; z++)
         for (int y = y0; y < y1; y++) {
             const size_t base = rdsph_lat_index(L, L->g[0], y, z);
@@ -361,8 +385,10 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_er
                 }
             }
             bad |= bb;
-            net += book ? nr : 0.0, cl += cr, ncl += nc;
+            double *q = rs + 3 * ((long)(z - z0) * ny + (y - y0));
+            q[0] = book ? nr : 0.0, q[1] = cr, q[2] = nc;
         }
+    row_books_sum(rs, nrow, &net, &cl, &ncl);
     if (bad) {
         long first = -1;
         double v = 0;
@@ -488,9 +514,12 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     const long ny = y1 - y0, nrow = (long)(z1 - z0) * ny;
     double net = 0.0, cl = 0.0, ncl = 0.0;
     int bad = 0;
-    /* the rows in shares that follow the threads' times (par/balance.h):
-     * rows cost alike, the host's two cores at times do not */
-#pragma omp parallel reduction(| : bad) reduction(+ : net, cl, ncl) if (L->nint >= RDSPH_OMP_GRAIN)
+    double *restrict rs = row_books(b, nrow);
+    if (!rs)
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
+        /* the rows in shares that follow the threads' times (par/balance.h):
+         * rows cost alike, the host's two cores at times do not */
+#pragma omp parallel reduction(| : bad) if (L->nint >= RDSPH_OMP_GRAIN)
     {
         long r0, r1;
         rdsph_balance_share(&b->rows, nrow, &r0, &r1);
@@ -530,10 +559,11 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
                 }
             }
             bad |= bb;
-            net += book ? nr : 0.0, cl += cr, ncl += nc;
+            rs[3 * r] = book ? nr : 0.0, rs[3 * r + 1] = cr, rs[3 * r + 2] = nc;
         }
         rdsph_balance_done(&b->rows, t0);
     }
+    row_books_sum(rs, nrow, &net, &cl, &ncl);
     if (bad) { /* the state keeps the step's start */
         long first = -1;
         double v = 0;

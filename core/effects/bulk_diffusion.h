@@ -55,6 +55,9 @@ typedef struct bulk {
     rdsph_balance rows; /* the threads' shares of the rows (the host's cores at times differ) */
     double *rate;       /* np (the naive twin's): dC/dt, then the previous C */
     double *save;       /* np: C at the step's start, for a step taken in parts */
+    double *rowsum;     /* 3 a row: the step's inflow, clipped mass and count, summed in row
+                         * order after the sweep (the books bitwise the same whatever the
+                         * threads and their shares) */
     int book;           /* open scene: book the net inflow */
     int negative;       /* the last failure was a finite C below the floor */
 } bulk;

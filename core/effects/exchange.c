@@ -571,6 +571,7 @@ static void exchange_free(void *state)
         free(x->deltaj);
     free(x->pos);
     free(x->delta), free(x->mold), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist);
+    free(x->books);
     ws_free(x->ws, x->nws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)

@@ -56,6 +56,8 @@ typedef struct exchange {
     const unsigned char *held[NS];
     double *delta; /* ns nbi: surface gain per area, slot-major per particle */
     double *mold;  /* ns nbi: m before the commit wrote it, slot by slot (restore) */
+    double *books; /* the commit's partial sums by chunk (exchange_commit.c) */
+    size_t nbooks;
     /* where the wall is read (band_wall.c), at the nwlist band entries
      * wlist (ascending), or wlist NULL (each particle's own C): */
     long *wlist, nwlist;

@@ -171,6 +171,36 @@ static inline void slot_restore(const slot_view *w, double *restrict m, const do
         C[i] = w->cb[e];
 }
 
+/* The books of the commit are summed in fixed chunks of entries, each
+ * chunk's partial sums stored and then added in chunk order: bitwise the
+ * same whatever the threads (a reduction adds the threads' sums in the
+ * order they finish: the series' last bits moved from run to run). */
+#define BOOK_CHUNK 2048
+
+/* Room for nch chunks of w sums each (kept in the exchange; NULL if out
+ * of memory). */
+static double *book_parts(exchange *x, long nch, int w)
+{
+    const size_t need = (size_t)(nch + 1) * (size_t)w;
+    if (need > x->nbooks) {
+        double *p = realloc(x->books, sizeof(double) * need);
+        if (!p)
+            return NULL;
+        x->books = p, x->nbooks = need;
+    }
+    return x->books;
+}
+
+/* sum[0, w) of the nch chunks' partials, in chunk order */
+static void book_sum(const double *part, long nch, int w, double *sum)
+{
+    for (int q = 0; q < w; q++)
+        sum[q] = 0;
+    for (long ch = 0; ch < nch; ch++)
+        for (int q = 0; q < w; q++)
+            sum[q] += part[(size_t)ch * (size_t)w + (size_t)q];
+}
+
 /* A version-2 model's commit of every slot of entries [e0, e1): the
  * first entry that fails its bounds, or nbi.  The version-1 loop stays in
  * rdsph_exchange_commit as it was: moved into a function, or given the
@@ -178,18 +208,25 @@ static inline void slot_restore(const slot_view *w, double *restrict m, const do
  * its loads and contracts its products otherwise (its results moved in
  * the last bit). */
 static long commit_slots_v2(const exchange *x, const slot_view *w, rdsph_state *S, long e0, long e1,
-                            double *held_in, double *clip)
+                            double *part, long nch)
 {
     const int ns = x->ns, k = x->k;
     const long nbi = (long)x->b->nbi;
     long bad = nbi;
-#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS], clip[:2 * NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-    for (long e = e0; e < e1; e++)
-        for (int a = 0; a < ns; a++)
-            if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e,
-                             &held_in[a], clip + 2 * a, 1) &&
-                e < bad)
-                bad = e;
+#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+    for (long ch = 0; ch < nch; ch++) {
+        const long c0 = e0 + ch * BOOK_CHUNK, c1 = c0 + BOOK_CHUNK < e1 ? c0 + BOOK_CHUNK : e1;
+        double held_in[NS] = {0}, clip[2 * NS] = {0};
+        for (long e = c0; e < c1; e++)
+            for (int a = 0; a < ns; a++)
+                if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e,
+                                 &held_in[a], clip + 2 * a, 1) &&
+                    e < bad)
+                    bad = e;
+        double *q = part + (size_t)ch * 3 * NS;
+        for (int a = 0; a < NS; a++)
+            q[a] = held_in[a], q[NS + 2 * a] = clip[2 * a], q[NS + 2 * a + 1] = clip[2 * a + 1];
+    }
     return bad;
 }
 
@@ -259,25 +296,48 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
      * second puts every entry back (m from mold, C from the gathered cb) */
     long bad = nbi;
     double held_in[NS] = {0}, clip[2 * NS] = {0}; /* clip: per slot the mass and count set */
+    const long nch = (e1 - e0 + BOOK_CHUNK - 1) / BOOK_CHUNK;
+    double *restrict part = book_parts(x, nch, 3 * NS); /* per chunk: held_in[NS], clip[2 NS] */
+    if (!part)
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
+                                 "out of memory in the exchange", "%s", "");
     if (ns == 1 && !x->v2) { /* one slot: the arrays in registers for the whole pass */
         const slot_view w0 = w[0];
         double *restrict m0 = S->m[k][0], *restrict C0 = S->C[x->sp[0]];
-        double *restrict mold = x->mold, in = 0, c0[2] = {0, 0};
-#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : in, c0[:2]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-        for (long e = e0; e < e1; e++)
-            if (!slot_commit(&w0, m0, mold, C0, e, &in, c0, 0) && e < bad)
-                bad = e;
-        held_in[0] = in, clip[0] = c0[0], clip[1] = c0[1];
-    } else if (!x->v2) {
-#pragma omp parallel for schedule(static) reduction(min : bad) reduction(+ : held_in[:NS], clip[:2 * NS]) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-        for (long e = e0; e < e1; e++)
-            for (int a = 0; a < ns; a++)
-                if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]], e,
-                                 &held_in[a], clip + 2 * a, 0) &&
-                    e < bad)
+        double *restrict mold = x->mold;
+#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        for (long ch = 0; ch < nch; ch++) {
+            const long a0 = e0 + ch * BOOK_CHUNK, a1 = a0 + BOOK_CHUNK < e1 ? a0 + BOOK_CHUNK : e1;
+            double in = 0, c0[2] = {0, 0};
+            for (long e = a0; e < a1; e++)
+                if (!slot_commit(&w0, m0, mold, C0, e, &in, c0, 0) && e < bad)
                     bad = e;
+            double *q = part + (size_t)ch * 3 * NS;
+            for (int a = 0; a < 3 * NS; a++)
+                q[a] = 0;
+            q[0] = in, q[NS] = c0[0], q[NS + 1] = c0[1];
+        }
+    } else if (!x->v2) {
+#pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        for (long ch = 0; ch < nch; ch++) {
+            const long a0 = e0 + ch * BOOK_CHUNK, a1 = a0 + BOOK_CHUNK < e1 ? a0 + BOOK_CHUNK : e1;
+            double hin[NS] = {0}, cl[2 * NS] = {0};
+            for (long e = a0; e < a1; e++)
+                for (int a = 0; a < ns; a++)
+                    if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]],
+                                     e, &hin[a], cl + 2 * a, 0) &&
+                        e < bad)
+                        bad = e;
+            double *q = part + (size_t)ch * 3 * NS;
+            for (int a = 0; a < NS; a++)
+                q[a] = hin[a], q[NS + 2 * a] = cl[2 * a], q[NS + 2 * a + 1] = cl[2 * a + 1];
+        }
     } else
-        bad = commit_slots_v2(x, w, S, e0, e1, held_in, clip);
+        bad = commit_slots_v2(x, w, S, e0, e1, part, nch);
+    double sum[3 * NS];
+    book_sum(part, nch, 3 * NS, sum);
+    for (int a = 0; a < NS; a++)
+        held_in[a] = sum[a], clip[2 * a] = sum[NS + 2 * a], clip[2 * a + 1] = sum[NS + 2 * a + 1];
     if (bad < nbi) { /* back as they were; the first violating particle, its first slot */
 #pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long e = e0; e < e1; e++)
@@ -304,14 +364,21 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
      * converted (the bulk's loss less the surface's gain; a version-1
      * model converts nothing: its gain is its net uptake) */
     for (int a = 0; a < ns; a++) {
-        double up = 0, rel = 0, gain = 0;
-#pragma omp parallel for schedule(static) reduction(+ : up, rel, gain) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-        for (long e = e0; e < e1; e++) {
-            const size_t q = (size_t)e * (size_t)ns + (size_t)a;
-            const double j = x->deltaj[q] * b->A[e];
-            up += j > 0 ? j : 0, rel += j < 0 ? -j : 0;
-            gain += x->delta[q] * b->A[e];
+#pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        for (long ch = 0; ch < nch; ch++) {
+            const long a0 = e0 + ch * BOOK_CHUNK, a1 = a0 + BOOK_CHUNK < e1 ? a0 + BOOK_CHUNK : e1;
+            double u = 0, r = 0, g = 0;
+            for (long e = a0; e < a1; e++) {
+                const size_t q = (size_t)e * (size_t)ns + (size_t)a;
+                const double j = x->deltaj[q] * b->A[e];
+                u += j > 0 ? j : 0, r += j < 0 ? -j : 0;
+                g += x->delta[q] * b->A[e];
+            }
+            part[3 * ch] = u, part[3 * ch + 1] = r, part[3 * ch + 2] = g;
         }
+        double urg[3];
+        book_sum(part, nch, 3, urg);
+        const double up = urg[0], rel = urg[1], gain = urg[2];
         rdsph_clip_book(ctx, x->sp[a], clip[2 * a], clip[2 * a + 1]);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a), up);
         rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 1, rel);
