@@ -27,7 +27,9 @@ for s in $subs; do
     for o in $("$rdsph" help --complete "$s"); do
         case $o in --help | -?) continue ;; esac
         grep -q -- "$o\b" h.txt || bad="$bad $s:$o(help)"
-        "$rdsph" "$s" "$o" x /nonexistent/x.yaml >o.txt 2>&1 </dev/null
+        first=/nonexistent/x.yaml
+        [ "$s" = reference ] && first=cylinder # its first word is the kind
+        "$rdsph" "$s" $first "$o" x >o.txt 2>&1 </dev/null
         grep -q "unknown option" o.txt && bad="$bad $s:$o(parser)"
     done
 done

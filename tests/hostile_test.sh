@@ -86,7 +86,7 @@ expect "an image larger than the memory a job may use (RDSPH_MEMORY=4M)" 2 "has 
 # out of memory past the guard (a 64M-particle box under a 600 MB address
 # space): its own exit code, 5, and no output; not under AddressSanitizer,
 # whose shadow memory needs the address space
-if ldd "$rdsph" 2>/dev/null | grep -q libasan; then
+if grep -q __asan_init "$rdsph" 2>/dev/null || ldd "$rdsph" 2>/dev/null | grep -q libasan; then
     n=$((n+1)); echo "ok $n # SKIP AddressSanitizer build: ulimit -v would stop the sanitizer itself"
 else
     cat > oom.yaml <<YAML

@@ -104,7 +104,7 @@ static int parse_variant_arg(const char *arg, variant *v)
     }
     v->spec = rdsph_strdup(colon + 1);
     if (!v->spec)
-        return RDSPH_EFAIL;
+        return rdsph_cli_error("compare", RDSPH_ENOMEM, "out of memory");
     char *save = NULL;
     for (char *p = strtok_r(v->spec, ";", &save); p; p = strtok_r(NULL, ";", &save)) {
         if (v->nsets == MAXSETS) {

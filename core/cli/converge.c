@@ -374,11 +374,14 @@ static int converge_levels(converge_run *o)
     for (int l = 0; l < o->ndx && !rc; l++) {
         lev[l].dx = o->dxs[l];
         fprintf(stderr, "rdsph converge: level %d of %d, dx = %g ...", l + 1, o->ndx, o->dxs[l]);
+        rdsph_err_set(&err, RDSPH_OK, "%s", "");
         rc = run_level(&lev[l], o->file, o->sets, o->nsets, o->dir, o->threads, o->fl, &o->nf,
                        o->want, o->nwant, &err);
-        if (rc == RDSPH_EINPUT || rc == RDSPH_EFAIL)
-            rdsph_err_print(&err);
-        else
+        if (rc) { /* err's when it was set there; the run's own it printed */
+            fputc('\n', stderr);
+            if (err.code != RDSPH_OK)
+                rdsph_err_print(&err);
+        } else
             fprintf(stderr, " %zu particles, %ld steps, %.2f s\n", lev[l].nint, lev[l].steps,
                     lev[l].wall);
     }

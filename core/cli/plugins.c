@@ -403,12 +403,12 @@ int rdsph_cli_plugins(int argc, char **argv)
         rdsph_plugin *p = NULL;
         if (rdsph_plugin_open(only, &p, &err)) {
             rdsph_err_print(&err);
-            return RDSPH_EINPUT;
+            return err.code ? err.code : RDSPH_EINPUT;
         }
         list = malloc(sizeof *list);
         if (!list) {
             rdsph_plugin_close(p);
-            return RDSPH_EFAIL;
+            return rdsph_cli_error("plugins", RDSPH_ENOMEM, "out of memory");
         }
         list[0] = p, n = 1;
     } else

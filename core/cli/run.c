@@ -306,6 +306,13 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         }
         if (rc > 128) /* interrupted between steps */
             return interrupted_stop(s, &o, outfile, &h, rc - 128);
+        if (rc && s->fail.code == rc && s->fail.message[0]) { /* an effect's: out of memory */
+            char buf[RDSPH_ERRLEN + 600];
+            if (tty)
+                fputc('\n', stderr);
+            fprintf(stderr, "%s\n", rdsph_err_format(&s->fail, "error", buf, sizeof buf));
+            break;
+        }
         if (rc)
             break; /* a checkpoint could not be written (printed) */
         const double tw = rdsph_wtime();

@@ -11,10 +11,12 @@
  * (percolating), reach a face at all (closed pores reach none), and the
  * specific surface area of each interface from its band (eq. (7)).
  * docs/upscaling.md. */
-#include <malloc.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#ifdef __GLIBC__ /* (defined by the C library's headers, above) */
+#include <malloc.h>
+#endif
 #include <string.h>
 #include <unistd.h>
 
@@ -365,7 +367,10 @@ static int solve_axis(const upscale_opts *o, int ax, upscale_result *res, rdsph_
         int m = n * (q + 1) / 4;
         m = m < RDSPH_GHOST ? RDSPH_GHOST : m > n - RDSPH_GHOST ? n - RDSPH_GHOST : m;
         if (!isfinite(F[q] = rdsph_steady_plane_flux(&s, res->sp, ax, m))) {
-            rc = rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the flux");
+            rc = rdsph_err_set(err, RDSPH_ENUMERIC,
+                               "the flux through plane %d along %c is not finite (out of memory, "
+                               "or a field that is not)",
+                               m, axis_name[ax]);
             goto out;
         }
     }
@@ -581,8 +586,12 @@ int rdsph_cli_upscale(int argc, char **argv)
      * more than rdsph_malloc_setup's trim threshold (util.c): here the heap
      * keeps them to the end instead of giving them back to the system and
      * faulting them in again (1.8 -> 1.4 s an axis at 128^3) */
-    mallopt(M_MMAP_THRESHOLD, 1 << 30);
-    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#ifdef __GLIBC__
+    if (!getenv("MALLOC_MMAP_THRESHOLD_")) /* the user's choice stands */
+        mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    if (!getenv("MALLOC_TRIM_THRESHOLD_"))
+        mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
     upscale_result *res = calloc(1, sizeof *res);
     rdsph_case c;
     rdsph_err err;

@@ -587,15 +587,15 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     return rdsph_bulk_diffusion_positive(state, ctx, dt, err, bulk_once);
 }
 
-/* Largest eigenvalue of the lattice operator for uniform D = D_max: its
- * symbol 2 V D sum_k lap_k (1 - cos(q . e_k)), maximised over wave vectors;
- * forward Euler is stable for dt < 2 / lambda. */
 int rdsph_bulk_diffusion_order(const void *state)
 {
     (void)state;
     return 1;
 }
 
+/* Largest eigenvalue of the lattice operator for uniform D = D_max: its
+ * symbol 2 V D sum_k lap_k (1 - cos(q . e_k)), maximised over wave vectors;
+ * forward Euler is stable for dt < 2 / lambda. */
 double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
 {
     (void)ctx;

@@ -208,6 +208,7 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     int fail = 0;
     long fail_i = -1;
     const char *fail_why = "";
+    int fail_oom = 0;
     double made[RX_NS] = {0};
     /* first every block's increments, into a copy; a failure leaves C as it was */
     double *dC = malloc(sizeof(double) * (size_t)ns * (size_t)(p1 - p0 + 1));
@@ -222,7 +223,8 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
             fail = 1;
 #pragma omp critical(rdsph_reaction_fail)
             if (fail_i < 0)
-                fail_i = x->n ? x->list[p0] : -1, fail_why = "out of memory in a reaction";
+                fail_i = x->n ? x->list[p0] : -1, fail_why = "out of memory in a reaction",
+                fail_oom = 1;
         } else
             w->jac = jac;
 #pragma omp for schedule(static)
@@ -268,8 +270,9 @@ static int rx_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     }
     if (fail) {
         free(dC);
-        return rdsph_err_numeric(err, RDSPH_ENUMERIC, x->sp[0], -1, fail_i, fail_why,
-                                 "reaction '%s' (model '%s')", x->sc->c->rx[x->r].name, x->m->name);
+        return rdsph_err_numeric(err, fail_oom ? RDSPH_ENOMEM : RDSPH_ENUMERIC, x->sp[0], -1,
+                                 fail_i, fail_why, "reaction '%s' (model '%s')",
+                                 x->sc->c->rx[x->r].name, x->m->name);
     }
     double clip[RDSPH_MODEL_MAX_SLOTS] = {0}, nclip[RDSPH_MODEL_MAX_SLOTS] = {0};
     for (int a = 0; a < ns; a++) { /* the commit, and the mass made (by particle order) */

@@ -38,6 +38,8 @@
         fail = 1;                                                                                  \
     } while (0)
 
+/* Entry i's Newton matrix J = I - kappa (-a dS/dC + gmul dS/dGamma) of the
+ * block's workspace (n entries, ns slots). */
 static void newton_matrix(const block_ws *w, size_t n, int ns, size_t i, double kappa, double gmul,
                           double *J)
 {

@@ -130,6 +130,3 @@ int rdsph_exchange_solve(int n, double *J, double *r)
     }
     return 0;
 }
-
-/* Entry i's Newton matrix J = I - kappa (-a dS/dC + gmul dS/dGamma) of the
- * block's workspace (n entries, ns slots). */

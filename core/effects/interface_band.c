@@ -499,6 +499,7 @@ static void *band_build(const rdsph_scene *sc, int k, int want_normals, rdsph_er
         free(avg);
     }
     free(gc);
+    gc = NULL;
     if (band_avg(b, &L->st) || band_blocks(b, L))
         goto oom;
     return b;

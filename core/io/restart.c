@@ -306,8 +306,7 @@ static int complete_outputs(rdsph_output *o, hid_t fid, const char *path, rdsph_
     long long *steps = malloc(sizeof(long long) * RDSPH_MAX_OUTPUTS);
     if (!steps) {
         rdsph_output_close(o);
-        rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for output");
-        return -RDSPH_EFAIL;
+        return -rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for output");
     }
     for (;; K++) {
         snprintf(name, sizeof name, "steps/%06d", K);

@@ -267,16 +267,21 @@ int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *
         return rc;
     const rdsph_par *p = L->par;
     const MPI_Comm c = comm_of(p);
-    /* the largest code, the lowest failing rank (as -rank: a maximum), the flags */
-    int v[9] = {rc, rc ? -p->rank : -p->size}, w[9];
+    /* whether any failed, the lowest failing rank (as -rank: a maximum),
+     * the flags; then that rank's code and message */
+    int v[9] = {rc != 0, rc ? -p->rank : -p->size}, w[9];
     for (int i = 0; i < nflags && i < 7; i++)
         v[2 + i] = flags[i];
     MPI_Allreduce(v, w, 2 + (nflags < 7 ? nflags : 7), MPI_INT, MPI_MAX, c);
     for (int i = 0; i < nflags && i < 7; i++)
         flags[i] = w[2 + i];
-    if (w[0] && msg)
+    if (!w[0])
+        return 0;
+    int code = rc;
+    MPI_Bcast(&code, 1, MPI_INT, -w[1], c);
+    if (msg)
         MPI_Bcast(msg, (int)len, MPI_CHAR, -w[1], c);
-    return w[0];
+    return code;
 }
 
 double rdsph_par_max(const rdsph_lattice *L, double v, double *payload)

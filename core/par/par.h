@@ -126,9 +126,10 @@ void rdsph_par_halo_list(const rdsph_lattice *L, const long *idx, long n, double
  * wall time spent in the exchanges (waiting for the neighbours included). */
 void rdsph_par_traffic(double *bytes, long *messages, double *seconds);
 
-/* Combine a step's outcome over the ranks: returns the largest code; the
- * failure message of the lowest failing rank replaces msg (len bytes) on
- * every rank.  flags[0, nflags) are or-ed over the ranks (interrupts). */
+/* Combine a step's outcome over the ranks: the lowest failing rank's code
+ * is returned and its failure message replaces msg (len bytes) on every
+ * rank (code and message agree; 0 when no rank failed).  flags[0, nflags) are or-ed over the ranks
+ * (interrupts). */
 int rdsph_par_agree(const rdsph_lattice *L, int rc, char *msg, size_t len, int *flags, int nflags);
 
 /* Sums that do not depend on the decomposition: each lattice plane of the

@@ -30,7 +30,8 @@ __all__ = ["Error", "Context", "Case", "Simulation", "Model", "compare", "conver
 
 
 class Error(Exception):
-    """A failure of librdsph: .code (2 bad input, 3 numerical, 1 other) and
+    """A failure of librdsph: .code (2 bad input, 3 numerical, 5 out of
+    memory, 1 other) and
     the message (FILE:LINE:COL: error: ... where the input has a position)."""
 
     def __init__(self, code, message):
