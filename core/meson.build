@@ -60,6 +60,7 @@ core_sources = files(
   'effects/band_wall.c',
   'effects/band_areas.c',
   'effects/band_split.c',
+  'effects/surface_cuts.c',
   'effects/surface_diffusion.c',
   'effects/surface_norm.c',
   'effects/surface_diffusion_naive.c',

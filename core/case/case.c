@@ -246,7 +246,7 @@ static int parse_geometry(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     c->geo = calloc((size_t)n->n + 1, sizeof *c->geo);
     c->geo_phase = calloc((size_t)n->n + 1, sizeof *c->geo_phase);
     if (!c->geo || !c->geo_phase)
-        return RDSPH_EFAIL;
+        return rdsph_err_set(e, RDSPH_ENOMEM, "out of memory");
     for (int i = 0; i < n->n; i++) {
         rdsph_node *g = n->kids[i];
         TRY(rdsph_want(e, g, RDSPH_NODE_MAP, "a geometry entry"));
@@ -439,7 +439,7 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         size_t l = strlen(base);
         c->outfile = malloc(l + 4);
         if (!c->outfile)
-            return RDSPH_EFAIL;
+            return rdsph_err_set(e, RDSPH_ENOMEM, "out of memory");
         strcpy(c->outfile, base);
         char *dot = strrchr(c->outfile, '.');
         if (dot)
@@ -457,7 +457,7 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                             RDSPH_MAX_OUTPUTS - 2);
         c->tout = calloc((size_t)t->n + 1, sizeof *c->tout);
         if (!c->tout)
-            return RDSPH_EFAIL;
+            return rdsph_err_set(e, RDSPH_ENOMEM, "out of memory");
         for (int i = 0; i < t->n; i++) {
             double lo = i ? c->tout[i - 1] : 0;
             TRY(rdsph_num(e, t->kids[i], "an output time (increasing, within (0, end])", lo,
@@ -478,7 +478,7 @@ static int parse_output(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         int m = (int)floor(c->t_end / every * (1 + 1e-12));
         c->tout = calloc((size_t)m + 1, sizeof *c->tout);
         if (!c->tout)
-            return RDSPH_EFAIL;
+            return rdsph_err_set(e, RDSPH_ENOMEM, "out of memory");
         for (int i = 0; i < m; i++)
             c->tout[i] = (i + 1) * every;
         c->nout = m;

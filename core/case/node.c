@@ -131,7 +131,7 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
     if (ev->type == YAML_SCALAR_EVENT) {
         rdsph_node *n = node_new(RDSPH_NODE_SCALAR, file, &ev->start_mark);
         if (!n)
-            return RDSPH_EFAIL;
+            return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
         n->value = rdsph_strdup((const char *)ev->data.scalar.value);
         n->quoted = ev->data.scalar.style == YAML_SINGLE_QUOTED_SCALAR_STYLE ||
                     ev->data.scalar.style == YAML_DOUBLE_QUOTED_SCALAR_STYLE;
@@ -148,7 +148,7 @@ static int parse_node(yaml_parser_t *ps, yaml_event_t *ev, const char *file, rds
             "nested more than %d levels deep; a case file needs far fewer", MAX_DEPTH);
     rdsph_node *n = node_new(is_map ? RDSPH_NODE_MAP : RDSPH_NODE_SEQ, file, &ev->start_mark);
     if (!n)
-        return RDSPH_EFAIL;
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
     for (;;) {
         yaml_event_t e;
         int rc = next(ps, &e, file, err);
@@ -462,7 +462,7 @@ int rdsph_doc_override(rdsph_doc *doc, const char *assign, rdsph_err *err)
     size_t l = strlen(assign) + 8;
     char *where = malloc(l);
     if (!where)
-        return RDSPH_EFAIL;
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory");
     snprintf(where, l, "--set %s", assign);
     doc->names[doc->nnames++] = where; /* nodes point at it: the doc owns it */
 

@@ -25,7 +25,7 @@ int rdsph_case_shape_list(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_shap
         return rdsph_at(e, n, "'of' must list at least one shape");
     s->kids = calloc((size_t)n->n, sizeof *s->kids);
     if (!s->kids)
-        return RDSPH_EFAIL;
+        return rdsph_err_set(e, RDSPH_ENOMEM, "out of memory");
     s->nkids = n->n;
     for (int i = 0; i < n->n; i++)
         TRY(rdsph_case_parse_shape(c, e, n->kids[i], &s->kids[i], NULL));

@@ -52,7 +52,7 @@ static int parse_initial(rdsph_case *c, rdsph_err *e, rdsph_node *n, rdsph_speci
             s->reg = calloc((size_t)r->n + 1, sizeof *s->reg);
             s->regval = calloc((size_t)r->n + 1, sizeof *s->regval);
             if (!s->reg || !s->regval)
-                return RDSPH_EFAIL;
+                return rdsph_err_set(e, RDSPH_ENOMEM, "out of memory");
             for (int j = 0; j < r->n; j++) {
                 static const char *const rk[] = {"region", "value"};
                 TRY(rdsph_want(e, r->kids[j], RDSPH_NODE_MAP, "a region entry"));

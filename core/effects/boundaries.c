@@ -43,6 +43,11 @@ static int b_wants(const rdsph_scene *sc, int target)
     return sc->nsp > 0 && sc->L.nghost > 0;
 }
 
+static int b_place(const rdsph_scene *sc, int target, rdsph_place *out)
+{
+    return b_wants(sc, target) ? rdsph_place_at(out, RDSPH_SLOT_FRAME, 0, 1, 0, 0) : 0;
+}
+
 static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
 {
     (void)target;
@@ -139,7 +144,7 @@ const rdsph_effect_type rdsph_boundaries_type = {
     .target = RDSPH_TARGET_SCENE,
     .reads = RDSPH_F_C,
     .writes = RDSPH_F_CFRAME,
-    .wants = b_wants,
+    .place = b_place,
     .alloc = b_alloc,
     .apply = b_apply,
     .free = b_free,

@@ -40,6 +40,13 @@
  * elsewhere (lo = 0: nothing is round-off) */
 #define ZERO_OF(u, lo) ((u) < 0 && (u) >= (lo) ? (u) : 0.0)
 
+static int bulk_place(const rdsph_scene *sc, int sp, rdsph_place *out)
+{
+    return !sc->naive && rdsph_bulk_diffusion_wants(sc, sp)
+               ? rdsph_place_at(out, RDSPH_SLOT_TRANSPORT, 0, 1, 0, 0)
+               : 0;
+}
+
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp)
 {
     const rdsph_species *S = &sc->c->sp[sp];
@@ -653,7 +660,7 @@ const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .target = RDSPH_TARGET_SPECIES,
     .reads = RDSPH_F_C | RDSPH_F_CFRAME,
     .writes = RDSPH_F_C,
-    .wants = rdsph_bulk_diffusion_wants,
+    .place = bulk_place,
     .alloc = rdsph_bulk_diffusion_alloc,
     .apply = bulk_apply,
     .dt_limit = rdsph_bulk_diffusion_dt_limit,

@@ -88,12 +88,20 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     return rdsph_bulk_diffusion_positive(state, ctx, dt, err, naive_once);
 }
 
+/* the reference kernels take the fast ones' place (rdsph run --naive) */
+static int naive_place(const rdsph_scene *sc, int sp, rdsph_place *out)
+{
+    return sc->naive && rdsph_bulk_diffusion_wants(sc, sp)
+               ? rdsph_place_at(out, RDSPH_SLOT_TRANSPORT, 0, 1, 0, 0)
+               : 0;
+}
+
 const rdsph_effect_type rdsph_bulk_diffusion_naive_type = {
     .name = "bulk-diffusion-naive",
     .target = RDSPH_TARGET_SPECIES,
     .reads = RDSPH_F_C | RDSPH_F_CFRAME,
     .writes = RDSPH_F_C,
-    .wants = rdsph_bulk_diffusion_wants,
+    .place = naive_place,
     .alloc = rdsph_bulk_diffusion_alloc,
     .apply = naive_apply,
     .dt_limit = rdsph_bulk_diffusion_dt_limit,

@@ -348,6 +348,16 @@ static void rx_describe(const void *state, const rdsph_scene *sc, char *buf, siz
                           : "implicit (backward Euler, Newton)");
 }
 
+/* in the exchange's splitting: first in the step when Strang-split, else
+ * after the interfaces */
+static int rx_place(const rdsph_scene *sc, int r, rdsph_place *out)
+{
+    if (!rx_wants(sc, r))
+        return 0;
+    return rdsph_scene_strang(sc) ? rdsph_place_at(out, RDSPH_SLOT_SPLIT, 0, 1, 0, 1)
+                                  : rdsph_place_at(out, RDSPH_SLOT_CHEMISTRY, 0, 1, 0, 0);
+}
+
 /* SDIRK2 in the Strang splitting, else backward (implicit) or forward Euler */
 static int rx_order(const void *state)
 {
@@ -360,7 +370,7 @@ const rdsph_effect_type rdsph_bulk_reaction_type = {
     .target = RDSPH_TARGET_REACTION,
     .reads = RDSPH_F_C,
     .writes = RDSPH_F_C,
-    .wants = rx_wants,
+    .place = rx_place,
     .alloc = rx_alloc,
     .apply = rx_apply,
     .dt_limit = rx_dt_limit,

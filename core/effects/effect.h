@@ -149,12 +149,56 @@ enum {
     RDSPH_F_G = 1 << 6,      /* surface concentrations, eq. (11) of m (its interface's) */
 };
 
+/* Where a type's instances go in the step (rdsph_effect_type.place): the
+ * plan takes the slots in this order; in each the registered types in
+ * their order (plan.c), target by target, except RDSPH_SLOT_SURFACE,
+ * which goes interface by interface, each interface's instances by their
+ * rank (its averages, surface diffusion, exchange: the rank says which
+ * comes first). */
+enum {
+    RDSPH_SLOT_SETUP,     /* set-up only: the bands */
+    RDSPH_SLOT_SPLIT,     /* second-order chemistry, Strang: first in the step */
+    RDSPH_SLOT_FRAME,     /* the ghost frame */
+    RDSPH_SLOT_TRANSPORT, /* bulk diffusion */
+    RDSPH_SLOT_SURFACE,   /* per interface: surface transport, exchange, average */
+    RDSPH_SLOT_CHEMISTRY, /* bulk reactions in the Lie splitting */
+    RDSPH_SLOT_END,       /* reservoirs reset */
+    RDSPH_NSLOTS
+};
+/* One instance's place: its slot, its rank within an interface's surface
+ * slot, how often it runs (1: every step; 0: when the state is
+ * synchronised, at outputs), whether it runs on the multirate steps
+ * (surface diffusion and the average that feeds it) and whether it is
+ * Strang-split. */
+typedef struct rdsph_place {
+    int slot, rank, every, multirate, strang;
+} rdsph_place;
+#define RDSPH_MAXPLACES 3
+/* One place into *out: returns 1 (for the count place() returns). */
+static inline int rdsph_place_at(rdsph_place *out, int slot, int rank, int every, int multirate,
+                                 int strang)
+{
+    out->slot = slot, out->rank = rank, out->every = every, out->multirate = multirate;
+    out->strang = strang;
+    return 1;
+}
+/* The second-order exchange: Strang splitting, E(h/2) T(h) E(h/2), with
+ * the closing half of a step and the opening half of the next taken as one
+ * application first in the step (before the ghost frame, which then
+ * mirrors what it changed); bulk reactions go with it. */
+static inline int rdsph_scene_strang(const rdsph_scene *sc)
+{
+    return sc->implicit && sc->exchange_scheme == RDSPH_EXCHANGE_SDIRK2;
+}
+
 typedef struct rdsph_effect_type {
     const char *name;
     int target;      /* RDSPH_TARGET_* */
     unsigned reads;  /* fields read (RDSPH_F_*) */
     unsigned writes; /* fields written */
-    int (*wants)(const rdsph_scene *sc, int target);
+    /* the instances the scene wants for target, up to RDSPH_MAXPLACES
+     * into out: their count (0: none) */
+    int (*place)(const rdsph_scene *sc, int target, rdsph_place *out);
     void *(*alloc)(const rdsph_scene *sc, int target, rdsph_err *err);
     /* NULL for set-up effects that only build static data */
     int (*apply)(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err);
@@ -255,9 +299,18 @@ double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, i
 /* The stability interval of s stages, in forward-Euler limits. */
 double rdsph_rkl2_reach(int stages);
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k);
+/* Its place in the step, of the fast kernels (naive 0) or the reference
+ * ones (1): in interface k's surface slot, on the multirate steps. */
+int rdsph_surface_diffusion_place(const rdsph_scene *sc, int k, int naive, rdsph_place *out);
 
-/* wants() of the effects every interface has (band, exchange, average). */
+/* Whether interface k exists: the effects every interface has (band,
+ * exchange, average). */
 int rdsph_effect_every_interface(const rdsph_scene *sc, int k);
+/* The average's places in interface k's surface slot (naive: the
+ * reference kernel's): before multirate surface diffusion (implicit), or
+ * after it (explicit), and the final one, every step (explicit) or at
+ * outputs (implicit). */
+int rdsph_surface_average_place(const rdsph_scene *sc, int k, int naive, rdsph_place *out);
 void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
 void rdsph_surface_average_free(void *state);
 int rdsph_surface_average_interface(const void *state);

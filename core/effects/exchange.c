@@ -104,50 +104,6 @@ static int restart_euler(block_ws *w, size_t n, int ns)
     return (int)n;
 }
 
-/* C at the band's entries, once: the lattice's lines of C are read once a
- * step instead of in each pass (the C of a band particle cost a cache line
- * from memory in each); where the wall is read, <C> from A C on the band's
- * lattice, written in the same pass (eq. (11) with m = A C).  own0, own1:
- * this rank's entries.  -1 if out of memory. */
-static int exchange_gather(exchange *x, rdsph_ctx *ctx, long own0, long own1)
-{
-    const rdsph_state *S = ctx->state;
-    const rdsph_band *b = x->b;
-    const int ns = x->ns;
-    const long nbi = (long)b->nbi;
-    double *restrict acl = x->wlist ? rdsph_ctx_lattice(ctx, b) : NULL;
-    if (x->wlist && !acl)
-        return -1;
-    for (int a = 0; a < ns; a++) {
-        const double *restrict C = S->C[x->sp[a]], *restrict A = b->A;
-        double *restrict cb = x->cband[a];
-        const long *restrict idx = b->idx;
-        if (!acl) {
-#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
-            for (long e = 0; e < nbi; e++)
-                cb[e] = C[idx[e]];
-            continue;
-        }
-#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
-        for (long e = 0; e < nbi; e++) {
-            const double c = C[idx[e]];
-            cb[e] = c;
-            acl[idx[e]] = A[e] * c;
-        }
-        /* mirror images: their sources' (interior entries, so the copies
-         * are independent) */
-        const long m0 = (long)b->nbi, m1 = (long)b->nb;
-#pragma omp parallel for schedule(static) if (m1 - m0 >= RDSPH_OMP_GRAIN / 4)
-        for (long e = m0; e < m1; e++)
-            acl[idx[e]] = acl[idx[b->src[e]]];
-        const long w0 = rdsph_par_lower(x->wlist, x->nwlist, own0),
-                   w1 = rdsph_par_lower(x->wlist, x->nwlist, own1);
-        rdsph_band_average_lattice(b, &x->sc->L, x->wlist + w0, w1 - w0, acl, x->cbar[a] + w0,
-                                   &x->wall_shares);
-    }
-    return 0;
-}
-
 /* Block [e0, e0 + n) into w: its C and Gamma at the start, A/V, and where
  * the wall is read the band's averages (the block's entries of the wall
  * list are [*wp0, *wp1)); 1 if any particle of it reads the wall. */
@@ -459,7 +415,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
         x->ws = ws;
         x->nws = nt;
     }
-    if (exchange_gather(x, ctx, own0, own1))
+    if (rdsph_exchange_gather(x, ctx, own0, own1))
         return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
                                  "out of memory in the exchange", "%s", "");
     int fail = 0, itmax = 0;
@@ -657,6 +613,16 @@ static void exchange_describe(const void *state, const rdsph_scene *sc, char *bu
              x->wl ? "reads C at the wall" : "reads the particles' C");
 }
 
+/* first in the step when Strang-split, else after the interface's surface
+ * transport */
+static int exchange_place(const rdsph_scene *sc, int k, rdsph_place *out)
+{
+    if (!rdsph_effect_every_interface(sc, k))
+        return 0;
+    return rdsph_scene_strang(sc) ? rdsph_place_at(out, RDSPH_SLOT_SPLIT, 0, 1, 0, 1)
+                                  : rdsph_place_at(out, RDSPH_SLOT_SURFACE, 3, 1, 0, 0);
+}
+
 /* backward Euler, or SDIRK2 in the Strang splitting; the explicit
  * exchange forward Euler */
 static int exchange_order(const void *state)
@@ -678,7 +644,7 @@ const rdsph_effect_type rdsph_exchange_type = {
     .target = RDSPH_TARGET_INTERFACE,
     .reads = RDSPH_F_C | RDSPH_F_M | RDSPH_F_G | RDSPH_F_A,
     .writes = RDSPH_F_C | RDSPH_F_M,
-    .wants = rdsph_effect_every_interface,
+    .place = exchange_place,
     .alloc = exchange_alloc,
     .apply = exchange_apply,
     .dt_limit = exchange_dt_limit,

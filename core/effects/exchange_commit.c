@@ -171,6 +171,50 @@ static inline void slot_restore(const slot_view *w, double *restrict m, const do
         C[i] = w->cb[e];
 }
 
+/* C at the band's entries, once: the lattice's lines of C are read once a
+ * step instead of in each pass (the C of a band particle cost a cache line
+ * from memory in each); where the wall is read, <C> from A C on the band's
+ * lattice, written in the same pass (eq. (11) with m = A C).  own0, own1:
+ * this rank's entries.  -1 if out of memory. */
+int rdsph_exchange_gather(exchange *x, rdsph_ctx *ctx, long own0, long own1)
+{
+    const rdsph_state *S = ctx->state;
+    const rdsph_band *b = x->b;
+    const int ns = x->ns;
+    const long nbi = (long)b->nbi;
+    double *restrict acl = x->wlist ? rdsph_ctx_lattice(ctx, b) : NULL;
+    if (x->wlist && !acl)
+        return -1;
+    for (int a = 0; a < ns; a++) {
+        const double *restrict C = S->C[x->sp[a]], *restrict A = b->A;
+        double *restrict cb = x->cband[a];
+        const long *restrict idx = b->idx;
+        if (!acl) {
+#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
+            for (long e = 0; e < nbi; e++)
+                cb[e] = C[idx[e]];
+            continue;
+        }
+#pragma omp parallel for schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
+        for (long e = 0; e < nbi; e++) {
+            const double c = C[idx[e]];
+            cb[e] = c;
+            acl[idx[e]] = A[e] * c;
+        }
+        /* mirror images: their sources' (interior entries, so the copies
+         * are independent) */
+        const long m0 = (long)b->nbi, m1 = (long)b->nb;
+#pragma omp parallel for schedule(static) if (m1 - m0 >= RDSPH_OMP_GRAIN / 4)
+        for (long e = m0; e < m1; e++)
+            acl[idx[e]] = acl[idx[b->src[e]]];
+        const long w0 = rdsph_par_lower(x->wlist, x->nwlist, own0),
+                   w1 = rdsph_par_lower(x->wlist, x->nwlist, own1);
+        rdsph_band_average_lattice(b, &x->sc->L, x->wlist + w0, w1 - w0, acl, x->cbar[a] + w0,
+                                   &x->wall_shares);
+    }
+    return 0;
+}
+
 /* The books of the commit are summed in fixed chunks of entries, each
  * chunk's partial sums stored and then added in chunk order: bitwise the
  * same whatever the threads (a reduction adds the threads' sums in the
@@ -228,6 +272,43 @@ static long commit_slots_v2(const exchange *x, const slot_view *w, rdsph_state *
             q[a] = held_in[a], q[NS + 2 * a] = clip[2 * a], q[NS + 2 * a + 1] = clip[2 * a + 1];
     }
     return bad;
+}
+
+/* The commit's books, per slot: what held particles let in, the clipped
+ * round-off, the uptake from the bulk and the release into it, the
+ * surface's gain, and for a version-2 model what its chemistry converted
+ * (the bulk's loss less the surface's gain; a version-1 model converts
+ * nothing: its gain is its net uptake); part: room for nch chunks' sums. */
+static void commit_books(const exchange *x, rdsph_ctx *ctx, long e0, long e1, double *part,
+                         long nch, const double *held_in, const double *clip)
+{
+    const rdsph_band *b = x->b;
+    const int ns = x->ns, k = x->k;
+    for (int a = 0; a < ns; a++)
+        rdsph_book(ctx->inflow, RDSPH_MAXSP, x->sp[a], held_in[a]);
+    for (int a = 0; a < ns; a++) {
+#pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
+        for (long ch = 0; ch < nch; ch++) {
+            const long a0 = e0 + ch * BOOK_CHUNK, a1 = a0 + BOOK_CHUNK < e1 ? a0 + BOOK_CHUNK : e1;
+            double u = 0, r = 0, g = 0;
+            for (long e = a0; e < a1; e++) {
+                const size_t q = (size_t)e * (size_t)ns + (size_t)a;
+                const double j = x->deltaj[q] * b->A[e];
+                u += j > 0 ? j : 0, r += j < 0 ? -j : 0;
+                g += x->delta[q] * b->A[e];
+            }
+            part[3 * ch] = u, part[3 * ch + 1] = r, part[3 * ch + 2] = g;
+        }
+        double urg[3];
+        book_sum(part, nch, 3, urg);
+        const double up = urg[0], rel = urg[1], gain = urg[2];
+        rdsph_clip_book(ctx, x->sp[a], clip[2 * a], clip[2 * a + 1]);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a), up);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 1, rel);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 2, gain);
+        if (x->v2)
+            rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_CONV(x->sp[a]), up - rel - gain);
+    }
 }
 
 /* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
@@ -357,35 +438,7 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
                                                 : "negative concentration",
                                  "C = %g, Gamma = %g", v, g);
     }
-    for (int a = 0; a < ns; a++)
-        rdsph_book(ctx->inflow, RDSPH_MAXSP, x->sp[a], held_in[a]);
-    /* the books, per slot: the uptake from the bulk and the release into
-     * it, the surface's gain, and for a version-2 model what its chemistry
-     * converted (the bulk's loss less the surface's gain; a version-1
-     * model converts nothing: its gain is its net uptake) */
-    for (int a = 0; a < ns; a++) {
-#pragma omp parallel for schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
-        for (long ch = 0; ch < nch; ch++) {
-            const long a0 = e0 + ch * BOOK_CHUNK, a1 = a0 + BOOK_CHUNK < e1 ? a0 + BOOK_CHUNK : e1;
-            double u = 0, r = 0, g = 0;
-            for (long e = a0; e < a1; e++) {
-                const size_t q = (size_t)e * (size_t)ns + (size_t)a;
-                const double j = x->deltaj[q] * b->A[e];
-                u += j > 0 ? j : 0, r += j < 0 ? -j : 0;
-                g += x->delta[q] * b->A[e];
-            }
-            part[3 * ch] = u, part[3 * ch + 1] = r, part[3 * ch + 2] = g;
-        }
-        double urg[3];
-        book_sum(part, nch, 3, urg);
-        const double up = urg[0], rel = urg[1], gain = urg[2];
-        rdsph_clip_book(ctx, x->sp[a], clip[2 * a], clip[2 * a + 1]);
-        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a), up);
-        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 1, rel);
-        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, a) + 2, gain);
-        if (x->v2)
-            rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_CONV(x->sp[a]), up - rel - gain);
-    }
+    commit_books(x, ctx, e0, e1, part, nch, held_in, clip);
     return 0;
 }
 

@@ -646,12 +646,18 @@ static double band_bytes(const void *state, const rdsph_scene *sc, int k, double
     return np * 4 + (double)b->nb * (25 + 16.0 * rdsph_scene_slots(sc, k) + (b->nrm ? 24 : 0));
 }
 
+static int band_place(const rdsph_scene *sc, int k, rdsph_place *out)
+{
+    return rdsph_effect_every_interface(sc, k) ? rdsph_place_at(out, RDSPH_SLOT_SETUP, 0, 1, 0, 0)
+                                               : 0;
+}
+
 const rdsph_effect_type rdsph_interface_band_type = {
     .name = "interface-band",
     .target = RDSPH_TARGET_INTERFACE,
     .reads = RDSPH_F_PHASES,
     .writes = RDSPH_F_A,
-    .wants = rdsph_effect_every_interface,
+    .place = band_place,
     .alloc = band_alloc,
     .describe = band_describe,
     .free = band_free,

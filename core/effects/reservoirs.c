@@ -18,6 +18,11 @@ static int r_wants(const rdsph_scene *sc, int target)
     return 0;
 }
 
+static int r_place(const rdsph_scene *sc, int target, rdsph_place *out)
+{
+    return r_wants(sc, target) ? rdsph_place_at(out, RDSPH_SLOT_END, 0, 1, 0, 0) : 0;
+}
+
 static void *r_alloc(const rdsph_scene *sc, int target, rdsph_err *err)
 {
     (void)target;
@@ -61,7 +66,7 @@ const rdsph_effect_type rdsph_reservoirs_type = {
     .target = RDSPH_TARGET_SCENE,
     .reads = RDSPH_F_C,
     .writes = RDSPH_F_CHELD,
-    .wants = r_wants,
+    .place = r_place,
     .alloc = r_alloc,
     .apply = r_apply,
     .describe = r_describe,

@@ -259,6 +259,30 @@ int rdsph_effect_every_interface(const rdsph_scene *sc, int k)
     return k < sc->c->nif;
 }
 
+int rdsph_surface_average_place(const rdsph_scene *sc, int k, int naive, rdsph_place *out)
+{
+    if (sc->naive != naive || !rdsph_effect_every_interface(sc, k))
+        return 0;
+    /* The implicit exchange reads m/A: G is needed only by surface
+     * diffusion (averaged just before it, on its multirate steps) and by
+     * outputs (the final average runs when the state is synchronised).  The
+     * explicit exchange reads G: averaged after surface diffusion and after
+     * every exchange. */
+    const int sdk = rdsph_surface_diffusion_wants(sc, k), n0 = 0;
+    int n = n0;
+    if (sdk && sc->implicit)
+        n += rdsph_place_at(out + n, RDSPH_SLOT_SURFACE, 0, 1, 1, 0);
+    if (sdk && !sc->implicit)
+        n += rdsph_place_at(out + n, RDSPH_SLOT_SURFACE, 2, 1, 1, 0);
+    n += rdsph_place_at(out + n, RDSPH_SLOT_SURFACE, 4, sc->implicit ? 0 : 1, 0, 0);
+    return n;
+}
+
+static int average_place(const rdsph_scene *sc, int k, rdsph_place *out)
+{
+    return rdsph_surface_average_place(sc, k, 0, out);
+}
+
 void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
 {
     average *a = calloc(1, sizeof *a);
@@ -332,7 +356,7 @@ const rdsph_effect_type rdsph_surface_average_type = {
     .target = RDSPH_TARGET_INTERFACE,
     .reads = RDSPH_F_M | RDSPH_F_A,
     .writes = RDSPH_F_G,
-    .wants = rdsph_effect_every_interface,
+    .place = average_place,
     .alloc = rdsph_surface_average_alloc,
     .apply = average_apply,
     .free = rdsph_surface_average_free,

@@ -43,12 +43,17 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     return 0;
 }
 
+static int naive_place(const rdsph_scene *sc, int k, rdsph_place *out)
+{
+    return rdsph_surface_average_place(sc, k, 1, out);
+}
+
 const rdsph_effect_type rdsph_surface_average_naive_type = {
     .name = "surface-average-naive",
     .target = RDSPH_TARGET_INTERFACE,
     .reads = RDSPH_F_M | RDSPH_F_A,
     .writes = RDSPH_F_G,
-    .wants = rdsph_effect_every_interface,
+    .place = naive_place,
     .alloc = rdsph_surface_average_alloc,
     .apply = naive_apply,
     .free = rdsph_surface_average_free,

@@ -162,108 +162,6 @@ static inline void div_block(const surfdiff *sd, long k, int d, int last, double
 #endif
 }
 
-/* The moments of band entry e's stencil over its band neighbours that no
- * thin wall cuts (cut its mask, or NULL): S = sum lap e and M = sum lap e e^T. */
-static void moments(const surfdiff *sd, long e, const uint64_t *cut, double S[3], double M[3][3])
-{
-    const rdsph_band *b = sd->b;
-    const rdsph_stencil *st = &sd->sc->L.st;
-    const long i = b->idx[e];
-    for (int d = 0; d < 3; d++)
-        S[d] = M[d][0] = M[d][1] = M[d][2] = 0;
-    for (int q = 0; q < st->n; q++) { /* mirror images included */
-        if (b->map[i + st->off[q]] < 0 || rdsph_cut(cut, q))
-            continue;
-        for (int d = 0; d < 3; d++) {
-            S[d] += st->lap[q] * st->e[q][d];
-            for (int f = 0; f < 3; f++)
-                M[d][f] += st->lap[q] * st->e[q][d] * st->e[q][f];
-        }
-    }
-}
-
-/* The entries with pairs a thin wall cuts (scene.h), again without those
- * pairs (the sweeps sum the whole stencil): lambda_i (cut_lambda) with the
- * S_i and T_i of their uncut band neighbours (built with the effect), then
- * eq. (9) (cut_divergence); a cut pair is left out at both its ends, so
- * the surface mass stays conserved. */
-static int cut_build(surfdiff *sd)
-{
-    const rdsph_band *b = sd->b;
-    const rdsph_lattice *L = &sd->sc->L;
-    if (!b->ncut)
-        return 0;
-    sd->cutst = malloc(sizeof(double) * 12 * (size_t)b->ncut);
-    if (!sd->cutst)
-        return -1;
-    for (long c = 0; c < b->ncut; c++) {
-        const long e = b->cut_e[c];
-        double *S = sd->cutst + 12 * c, M[3][3], T[3][3], nb_[3];
-        moments(sd, e, b->cut_m + 2 * c, S, M);
-        rdsph_surface_norm(L, M, b->A[e] / L->V, rdsph_surface_normal(sd, e, nb_), T);
-        for (int d = 0; d < 3; d++)
-            for (int f = 0; f < 3; f++)
-                S[3 + 3 * d + f] = T[d][f];
-    }
-    return 0;
-}
-
-static void cut_lambda(const surfdiff *sd, double Ds)
-{
-    const rdsph_band *b = sd->b;
-    const rdsph_lattice *L = &sd->sc->L;
-    const rdsph_stencil *st = &L->st;
-    for (long c = 0; c < b->ncut; c++) {
-        const long e = b->cut_e[c], i = b->idx[e];
-        if (!rdsph_par_owns(L, i))
-            continue;
-        const uint64_t *cut = b->cut_m + 2 * c;
-        const double *S = sd->cutst + 12 * c, *T = S + 3;
-        double raw[3] = {0, 0, 0}, g[3] = {0, 0, 0};
-        for (int q = 0; q < st->n; q++)
-            if (!rdsph_cut(cut, q) && b->map[i + st->off[q]] >= 0)
-                for (int d = 0; d < 3; d++)
-                    raw[d] += st->lap[q] * st->e[q][d] * sd->glat[i + st->off[q]];
-        for (int d = 0; d < 3; d++)
-            raw[d] -= sd->glat[i] * S[d];
-        for (int d = 0; d < L->dim; d++)
-            for (int f = 0; f < L->dim; f++)
-                g[d] += Ds * T[3 * d + f] * raw[f];
-        if (sd->tangential) {
-            const double *n = b->nrm + 3 * e;
-            const double gn = g[0] * n[0] + g[1] * n[1] + g[2] * n[2];
-            for (int d = 0; d < L->dim; d++)
-                g[d] -= gn * n[d];
-        }
-        for (int d = 0; d < L->dim; d++)
-            sd->fl[(size_t)d * L->np + (size_t)i] = g[d];
-    }
-}
-
-static void cut_divergence(const surfdiff *sd, double *dm)
-{
-    const rdsph_band *b = sd->b;
-    const rdsph_lattice *L = &sd->sc->L;
-    const rdsph_stencil *st = &L->st;
-    for (long c = 0; c < b->ncut; c++) {
-        const long e = b->cut_e[c], i = b->idx[e];
-        if (!rdsph_par_owns(L, i))
-            continue;
-        const uint64_t *cut = b->cut_m + 2 * c;
-        const double *S = sd->cutst + 12 * c;
-        double t = 0;
-        for (int d = 0; d < L->dim; d++) {
-            const double *f = sd->fl + (size_t)d * L->np;
-            double td = f[i] * S[d];
-            for (int q = 0; q < st->n; q++)
-                if (!rdsph_cut(cut, q))
-                    td += st->lap[q] * st->e[q][d] * f[i + st->off[q]];
-            t += td;
-        }
-        dm[e] = L->V * L->V * t;
-    }
-}
-
 /* dm = L(G) for diffusivity Ds; G must be current (eq. (11)) on all
  * entries.  Row-vectorised over the blocks of eight lattice particles that
  * hold interior band entries (as bulk diffusion sweeps lattice rows): each
@@ -308,7 +206,7 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
         rdsph_balance_done(&sd->shares[0], t0);
     }
     if (b->ncut)
-        cut_lambda(sd, Ds);
+        rdsph_sd_cut_lambda(sd, Ds);
     rdsph_par_halo(L, sd->fl, L->dim, L->np); /* lambda from the neighbouring slabs */
     double *restrict fx = sd->fl, *restrict fy = fx + L->np, *restrict fz = fy + L->np;
 #pragma omp parallel for schedule(static) if (nb - nbi >= RDSPH_OMP_GRAIN)
@@ -335,7 +233,7 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
         rdsph_balance_done(&sd->shares[1], t0);
     }
     if (b->ncut)
-        cut_divergence(sd, dm);
+        rdsph_sd_cut_divergence(sd, dm);
 }
 
 void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt)
@@ -502,6 +400,19 @@ int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k)
     return k < sc->c->nif && rdsph_scene_surface_diffusion(sc, k);
 }
 
+int rdsph_surface_diffusion_place(const rdsph_scene *sc, int k, int naive, rdsph_place *out)
+{
+    return sc->naive == naive && rdsph_effect_every_interface(sc, k) &&
+                   rdsph_surface_diffusion_wants(sc, k)
+               ? rdsph_place_at(out, RDSPH_SLOT_SURFACE, 1, 1, 1, 0)
+               : 0;
+}
+
+static int sd_place(const rdsph_scene *sc, int k, rdsph_place *out)
+{
+    return rdsph_surface_diffusion_place(sc, k, 0, out);
+}
+
 void rdsph_surface_diffusion_free(void *state)
 {
     surfdiff *sd = state;
@@ -546,7 +457,7 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
             if (!(b->bits[k] >> l & 1))
                 continue;
             double S[3], M[3][3], T[3][3];
-            moments(sd, e, rdsph_band_cut_mask(b, e), S, M);
+            rdsph_sd_moments(sd, e, rdsph_band_cut_mask(b, e), S, M);
             for (int d = 0; d < 3; d++)
                 P[8 * d + l] = S[d];
             double nb_[3];
@@ -590,7 +501,7 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->shares = calloc(3, sizeof *sd->shares);
     sd->fl = aligned_alloc(64, (L->np * (size_t)L->dim * sizeof(double) + 63) / 64 * 64);
     if ((sc->naive && !sd->lam) || !sd->fl || !sd->dm || !sd->old || !sd->shares ||
-        sd_blocks(sd, b, L) || cut_build(sd))
+        sd_blocks(sd, b, L) || rdsph_sd_cut_build(sd))
         goto oom;
     for (int d = 0; d < L->dim; d++) /* the particles held only */
         memset(sd->fl + (size_t)d * L->np + L->w0, 0, (L->w1 - L->w0) * sizeof(double));
@@ -684,7 +595,7 @@ const rdsph_effect_type rdsph_surface_diffusion_type = {
     .target = RDSPH_TARGET_INTERFACE,
     .reads = RDSPH_F_G | RDSPH_F_A,
     .writes = RDSPH_F_M,
-    .wants = rdsph_surface_diffusion_wants,
+    .place = sd_place,
     .alloc = rdsph_surface_diffusion_alloc,
     .apply = sd_apply,
     .dt_limit = rdsph_surface_diffusion_dt_limit,

@@ -61,4 +61,13 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
 void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt);
 int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_err *err);
 
+/* surface_cuts.c: the moments of band entry e's stencil over its band
+ * neighbours that no thin wall cuts (cut its mask, or NULL), S = sum lap e
+ * and M = sum lap e e^T; the cut particles' corrections built at set-up
+ * (-1 if out of memory); lambda at them, and their divergence into dm. */
+void rdsph_sd_moments(const surfdiff *sd, long e, const uint64_t *cut, double S[3], double M[3][3]);
+int rdsph_sd_cut_build(surfdiff *sd);
+void rdsph_sd_cut_lambda(const surfdiff *sd, double Ds);
+void rdsph_sd_cut_divergence(const surfdiff *sd, double *dm);
+
 #endif

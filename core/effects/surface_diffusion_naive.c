@@ -99,12 +99,17 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
 
+static int naive_place(const rdsph_scene *sc, int k, rdsph_place *out)
+{
+    return rdsph_surface_diffusion_place(sc, k, 1, out);
+}
+
 const rdsph_effect_type rdsph_surface_diffusion_naive_type = {
     .name = "surface-diffusion-naive",
     .target = RDSPH_TARGET_INTERFACE,
     .reads = RDSPH_F_G | RDSPH_F_A,
     .writes = RDSPH_F_M,
-    .wants = rdsph_surface_diffusion_wants,
+    .place = naive_place,
     .alloc = rdsph_surface_diffusion_alloc,
     .apply = naive_apply,
     .dt_limit = rdsph_surface_diffusion_dt_limit,

@@ -1,6 +1,8 @@
 /* plan.c — the plan: which effects a scene calls for, in step order.
  *
- * Building the plan asks each effect type's wants() and allocates nothing;
+ * Building the plan asks each registered effect type where its instances
+ * go (place(): a slot of the step, and within an interface's surface slot
+ * a rank) and allocates nothing;
  * allocating it builds every instance's own state in order.  A step is
  * first-order Lie splitting in the plan's order:
  *   1. interface bands (set-up only: static geometry, built once);
@@ -17,73 +19,76 @@
 
 #include "sim.h"
 
-static rdsph_effect *add(rdsph_plan *p, const rdsph_effect_type *t, int target)
+/* The effect types: a type is planned by its line here (in this order
+ * within a slot of the step) and its own place() (effect.h). */
+static const rdsph_effect_type *const registry[] = {
+    &rdsph_interface_band_type,    &rdsph_exchange_type,
+    &rdsph_bulk_reaction_type,     &rdsph_boundaries_type,
+    &rdsph_bulk_diffusion_type,    &rdsph_bulk_diffusion_naive_type,
+    &rdsph_surface_average_type,   &rdsph_surface_average_naive_type,
+    &rdsph_surface_diffusion_type, &rdsph_surface_diffusion_naive_type,
+    &rdsph_reservoirs_type,
+};
+#define NTYPES ((int)(sizeof registry / sizeof registry[0]))
+
+static int targets_of(const rdsph_effect_type *t, const rdsph_case *c)
 {
+    return t->target == RDSPH_TARGET_SPECIES     ? c->nsp
+           : t->target == RDSPH_TARGET_INTERFACE ? c->nif
+           : t->target == RDSPH_TARGET_REACTION  ? c->nrx
+                                                 : 1;
+}
+
+static void add(rdsph_plan *p, const rdsph_effect_type *t, int target, const rdsph_place *at)
+{
+    if (p->n >= RDSPH_PLAN_MAX)
+        return;
     rdsph_effect *e = &p->e[p->n++];
     memset(e, 0, sizeof *e);
     e->type = t;
     e->target = target;
-    e->every = 1;
-    return e;
+    e->every = at->every;
+    e->multirate = at->multirate;
+    e->strang = at->strang;
 }
 
 void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
 {
     const rdsph_case *c = sc->c;
-    const int naive = sc->naive;
-    const rdsph_effect_type *bulk =
-        naive ? &rdsph_bulk_diffusion_naive_type : &rdsph_bulk_diffusion_type;
-    const rdsph_effect_type *sd =
-        naive ? &rdsph_surface_diffusion_naive_type : &rdsph_surface_diffusion_type;
-    const rdsph_effect_type *avg =
-        naive ? &rdsph_surface_average_naive_type : &rdsph_surface_average_type;
     memset(p, 0, sizeof *p);
-    for (int k = 0; k < c->nif; k++)
-        if (rdsph_interface_band_type.wants(sc, k))
-            add(p, &rdsph_interface_band_type, k);
-    /* the second-order exchange: Strang splitting, E(h/2) T(h) E(h/2), with
-     * the closing half of a step and the opening half of the next taken
-     * as one application first in the step (before the ghost frame,
-     * which then mirrors what it changed) */
-    const int strang = sc->implicit && sc->exchange_scheme == RDSPH_EXCHANGE_SDIRK2;
-    for (int k = 0; k < c->nif && strang; k++)
-        if (rdsph_interface_band_type.wants(sc, k) && rdsph_exchange_type.wants(sc, k))
-            add(p, &rdsph_exchange_type, k)->strang = 1;
-    /* bulk reactions: in the exchange's splitting (bulk_reaction.c) */
-    for (int r = 0; r < c->nrx && strang; r++)
-        if (rdsph_bulk_reaction_type.wants(sc, r))
-            add(p, &rdsph_bulk_reaction_type, r)->strang = 1;
-    if (rdsph_boundaries_type.wants(sc, 0))
-        add(p, &rdsph_boundaries_type, 0);
-    for (int sp = 0; sp < c->nsp; sp++)
-        if (bulk->wants(sc, sp))
-            add(p, bulk, sp);
-    for (int k = 0; k < c->nif; k++) {
-        if (!rdsph_interface_band_type.wants(sc, k))
+    for (int slot = 0; slot < RDSPH_NSLOTS; slot++) {
+        if (slot != RDSPH_SLOT_SURFACE) { /* type by type, target by target */
+            for (int q = 0; q < NTYPES; q++)
+                for (int t = 0; t < targets_of(registry[q], c); t++) {
+                    rdsph_place at[RDSPH_MAXPLACES];
+                    const int n = registry[q]->place(sc, t, at);
+                    for (int a = 0; a < n; a++)
+                        if (at[a].slot == slot)
+                            add(p, registry[q], t, &at[a]);
+                }
             continue;
-        /* The implicit exchange reads m/A: G is needed only by surface
-         * diffusion (averaged just before it) and by outputs (the final
-         * average runs when the state is synchronised).  The explicit
-         * exchange reads G: averaged after surface diffusion and after
-         * every exchange.  rdsph_plan_multirate sets how often the surface
-         * diffusion and its average run. */
-        const int sdk = sd->wants(sc, k);
-        if (sdk && sc->implicit)
-            add(p, avg, k)->multirate = 1;
-        if (sdk)
-            add(p, sd, k)->multirate = 1;
-        if (sdk && !sc->implicit)
-            add(p, avg, k)->multirate = 1;
-        if (!strang && rdsph_exchange_type.wants(sc, k))
-            add(p, &rdsph_exchange_type, k);
-        if (avg->wants(sc, k))
-            add(p, avg, k)->every = sc->implicit ? 0 : 1;
+        }
+        for (int k = 0; k < c->nif; k++) { /* interface by interface, by rank */
+            const rdsph_effect_type *ty[RDSPH_MAXPLACES * NTYPES];
+            rdsph_place pl[RDSPH_MAXPLACES * NTYPES];
+            int m = 0;
+            for (int q = 0; q < NTYPES; q++) {
+                if (registry[q]->target != RDSPH_TARGET_INTERFACE)
+                    continue;
+                rdsph_place at[RDSPH_MAXPLACES];
+                const int n = registry[q]->place(sc, k, at);
+                for (int a = 0; a < n; a++)
+                    if (at[a].slot == slot) {
+                        int j = m++; /* insertion, stable by rank */
+                        while (j > 0 && pl[j - 1].rank > at[a].rank)
+                            pl[j] = pl[j - 1], ty[j] = ty[j - 1], j--;
+                        pl[j] = at[a], ty[j] = registry[q];
+                    }
+            }
+            for (int a = 0; a < m; a++)
+                add(p, ty[a], k, &pl[a]);
+        }
     }
-    for (int r = 0; r < c->nrx && !strang; r++)
-        if (rdsph_bulk_reaction_type.wants(sc, r))
-            add(p, &rdsph_bulk_reaction_type, r);
-    if (rdsph_reservoirs_type.wants(sc, 0))
-        add(p, &rdsph_reservoirs_type, 0);
 }
 
 void rdsph_plan_multirate(rdsph_plan *p, int m, int stages)
