@@ -25,16 +25,35 @@ except ImportError as e:  # numpy or h5py missing: tools/setup installs them
 
 cases, plugins = sys.argv[1], sys.argv[2]
 n = fail = 0
+_results = []  # the results, printed after the plan (the plan first, as every rdsph test)
 
 
 def ok(cond, what, detail=""):
     global n, fail
     n += 1
-    print("%s %d - %s" % ("ok" if cond else "not ok", n, what))
+    _results.append("%s %d - %s" % ("ok" if cond else "not ok", n, what))
     if not cond:
         fail += 1
         for line in str(detail).splitlines()[:10]:
-            print("# " + line)
+            _results.append("# " + line)
+
+
+def done(code):
+    """the plan, then every result; a test that stops early (an exception)
+    prints what it has and fails"""
+    print("1..%d" % n)
+    print("\n".join(_results))
+    sys.exit(code)
+
+
+def excepthook(kind, value, tb):
+    import traceback
+    _results.extend("# " + l for l in "".join(traceback.format_exception(kind, value, tb)).splitlines())
+    ok(False, "the test ran to its end")
+    done(1)
+
+
+sys.excepthook = excepthook
 
 
 os.chdir(tempfile.mkdtemp(prefix="rdsph-py-"))
@@ -304,5 +323,4 @@ bals = [float(l.split()[-1]) for l in lines if l.startswith("K =")]
 ok(len(gains) == 10 and abs(gains[0] - 4.39061) < 1e-4 and abs(gains[-1] - 5.27207) < 1e-4
    and max(bals) < 2e-15 and lines[-1] == "geometries built: 1",
    "docs/python.md's sweep runs as printed there", "\n".join(lines))
-print("1..%d" % n)
-sys.exit(1 if fail else 0)
+done(1 if fail else 0)

@@ -14,6 +14,7 @@
 
 #define TWO_PI 6.283185307179586
 
+#define NCHECKS 21 /* every ok() below runs once */
 static int n_ok, n_fail;
 static void ok(int cond, const char *what, const char *detail)
 {
@@ -61,6 +62,7 @@ static const rdsph_model decay = {.abi = RDSPH_MODEL_ABI,
 
 int main(int argc, char **argv)
 {
+    printf("1..%d\n", NCHECKS); /* the plan first: a run that stops early fails */
     const char *cases = argc > 1 ? argv[1] : "cases", *plugins = argc > 2 ? argv[2] : "";
     char path[1024], buf[512];
     rdsph_context *ctx = rdsph_context_new();
@@ -105,7 +107,7 @@ int main(int argc, char **argv)
            rdsph_case_end_time(c) == 0.2,
        "a case file with overrides", rdsph_context_error(ctx)->message);
     if (rc || rdsph_sim_create(ctx, c, &s)) {
-        printf("# %s\n1..%d\n", rdsph_context_error(ctx)->message, n_ok);
+        printf("# %s\n", rdsph_context_error(ctx)->message);
         return 1;
     }
     size_t nb = 0;
@@ -179,6 +181,7 @@ int main(int argc, char **argv)
     rdsph_case_close(c);
     remove("api_restart.h5"), remove("api_restart.xmf");
     rdsph_context_free(ctx);
-    printf("1..%d\n", n_ok);
-    return n_fail != 0;
+    if (n_ok != NCHECKS)
+        printf("# %d checks ran, the plan says %d\n", n_ok, NCHECKS);
+    return n_fail != 0 || n_ok != NCHECKS;
 }
