@@ -31,8 +31,11 @@ if ! "$py" -c 'import numpy, h5py, matplotlib' 2>/dev/null; then
     tap_skip_rest "$py has no numpy/h5py/matplotlib (tools/setup installs them)"
     tap_done; exit
 fi
+# a guard against a reader that hangs, not a timing test: the readers run
+# side by side, and under a sanitizer on a busy host the 80-field picture
+# took over 60 s (a CI run with the suite running beside it)
 to=""
-command -v timeout >/dev/null 2>&1 && to="timeout 60"
+command -v timeout >/dev/null 2>&1 && to="timeout 300"
 
 "$rdsph" run "$cases/annulus-robin.yaml" --set time.end=0.2 --set "output.times=[0.1, 0.2]" \
     -o base.h5 --quiet >/dev/null 2>&1

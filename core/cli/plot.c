@@ -132,7 +132,7 @@ int rdsph_cli_plot(int argc, char **argv)
     for (int ch; (ch = rdsph_cli_next(&rdsph_cli_plot_cmd, argc + 1, argv - 1)) != -1;) {
         if (n + 3 > MAXARG)
             return rdsph_cli_error("plot", RDSPH_EINPUT, "too many options (at most %d)",
-                                   MAXARG / 2 - 2);
+                                   (MAXARG - 3) / 2 + 1);
         if (ch == 't' && rdsph_cli_double("plot", "--time", optarg, -HUGE_VAL, HUGE_VAL, &v))
             return RDSPH_EINPUT;
         if (ch == 'd' && rdsph_cli_long("plot", "--dpi", optarg, 10, 1000, &d))

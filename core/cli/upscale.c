@@ -367,9 +367,9 @@ static int solve_axis(const upscale_opts *o, int ax, upscale_result *res, rdsph_
         int m = n * (q + 1) / 4;
         m = m < RDSPH_GHOST ? RDSPH_GHOST : m > n - RDSPH_GHOST ? n - RDSPH_GHOST : m;
         if (!isfinite(F[q] = rdsph_steady_plane_flux(&s, res->sp, ax, m))) {
-            rc = rdsph_err_set(err, RDSPH_ENUMERIC,
-                               "the flux through plane %d along %c is not finite (out of memory, "
-                               "or a field that is not)",
+            rc = rdsph_err_set(err, RDSPH_ENOMEM,
+                               "out of memory for the flux through plane %d along %c (or a flux "
+                               "that is not finite)",
                                m, axis_name[ax]);
             goto out;
         }

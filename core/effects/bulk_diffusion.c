@@ -521,11 +521,11 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     const long ny = y1 - y0, nrow = (long)(z1 - z0) * ny;
     double net = 0.0, cl = 0.0, ncl = 0.0;
     int bad = 0;
+    /* the rows in shares that follow the threads' times (par/balance.h):
+     * rows cost alike, the host's two cores at times do not */
     double *restrict rs = row_books(b, nrow);
     if (!rs)
         return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
-        /* the rows in shares that follow the threads' times (par/balance.h):
-         * rows cost alike, the host's two cores at times do not */
 #pragma omp parallel reduction(| : bad) if (L->nint >= RDSPH_OMP_GRAIN)
     {
         long r0, r1;

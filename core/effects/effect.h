@@ -1,12 +1,13 @@
 /* effect.h — the effect type: one physical operator of the method, in the
  * manner of GSL's gsl_odeiv2_step_type.  Each file in core/effects/ defines
  * exactly one `const rdsph_effect_type`; the plan (integrate/plan.c) asks
- * every type whether the scene wants it, allocates an instance per target
- * (a species, an interface, or the whole scene) and calls apply() in plan
- * order every step.
+ * every registered type where the scene wants its instances, allocates an
+ * instance per place and target (a species, an interface, a reaction, or
+ * the whole scene) and calls apply() in plan order every step.
  *
  * The contract:
- *   wants(scene, target)    pure: does this scene call for the effect?
+ *   place(scene, target)    pure: where (and whether) this scene calls for
+ *                           the effect: slots of the step (RDSPH_SLOT_*)
  *   alloc(scene, target)    build the instance's own state: its parameters
  *                           resolved from the case, its precomputed
  *                           operators and its scratch.  Nothing else.

@@ -117,11 +117,11 @@ int rdsph_exchange_newton2(block_ws *w, size_t n, double kappa, double gmul, dou
  * slot (exchange_commit.c). */
 double rdsph_exchange_bytes(const void *state, const rdsph_scene *sc, int k, double np);
 
-/* Apply the solved increments x->delta; collective with the sharp sink. */
 /* C at the band's entries for the step (and <C> where the wall is read),
  * this rank's entries [own0, own1) (exchange_commit.c); -1 if out of
  * memory. */
 int rdsph_exchange_gather(exchange *x, rdsph_ctx *ctx, long own0, long own1);
+/* Apply the solved increments x->delta; collective with the sharp sink. */
 int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err);
 
 #endif

@@ -311,28 +311,16 @@ static void commit_books(const exchange *x, rdsph_ctx *ctx, long e0, long e1, do
     }
 }
 
-/* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
- * stays, its share is inflow).  With the sharp sink the bulk gives delta
- * Ah where the surface gains delta A; what the two differ by over the band
- * (parts in 1e4 on a smooth wall) is taken from the bulk in proportion to
- * |delta| Ah, no more than a particle holds, so that mass moves exactly.
- * One pass writes the values and checks their bounds, keeping m's old
- * values (a species fills one slot of an interface at most, so each
- * slot's C is independent, and its old C is the gathered cb); a violation
- * anywhere puts every entry back, so the fields are bitwise as they were
- * (a separate checking pass before the writes cost 4 % of porous Case 1's
- * samples).
- * Collective in a distributed run (the mismatch is a sum over the band). */
-int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
+/* With the sharp sink, the mismatch per unit weight of each slot (fix):
+ * what the bulk gives beyond the surface's gain, over the weights it is
+ * spread by (|delta| Ah, within what each particle holds above its floor
+ * where C has one); collective.  Entries [e0, e1) are this rank's. */
+static void commit_fix(exchange *x, long e0, long e1, double *fix)
 {
     const rdsph_band *b = x->b;
-    const int ns = x->ns, k = x->k;
-    rdsph_state *S = ctx->state;
+    const int ns = x->ns;
     const rdsph_lattice *L = &x->sc->L;
     const long nbi = (long)b->nbi;
-    long e0, e1; /* this rank's entries */
-    rdsph_par_span(L, b->idx, nbi, &e0, &e1);
-    double fix[NS] = {0}; /* the mismatch per unit weight, per slot */
     for (int a = 0; a < ns && x->g2; a++) {
         const double *restrict ah = x->ah[a], *restrict cb = x->cband[a];
         const double *restrict ahm = x->ahm[a];
@@ -370,6 +358,31 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
         }
         fix[a] = W > 0 ? M / W : 0;
     }
+}
+
+/* Apply the solved increments: m += delta A, C -= delta Ah/V (held C
+ * stays, its share is inflow).  With the sharp sink the bulk gives delta
+ * Ah where the surface gains delta A; what the two differ by over the band
+ * (parts in 1e4 on a smooth wall) is taken from the bulk in proportion to
+ * |delta| Ah, no more than a particle holds, so that mass moves exactly.
+ * One pass writes the values and checks their bounds, keeping m's old
+ * values (a species fills one slot of an interface at most, so each
+ * slot's C is independent, and its old C is the gathered cb); a violation
+ * anywhere puts every entry back, so the fields are bitwise as they were
+ * (a separate checking pass before the writes cost 4 % of porous Case 1's
+ * samples).
+ * Collective in a distributed run (the mismatch is a sum over the band). */
+int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
+{
+    const rdsph_band *b = x->b;
+    const int ns = x->ns, k = x->k;
+    rdsph_state *S = ctx->state;
+    const rdsph_lattice *L = &x->sc->L;
+    const long nbi = (long)b->nbi;
+    long e0, e1; /* this rank's entries */
+    rdsph_par_span(L, b->idx, nbi, &e0, &e1);
+    double fix[NS] = {0}; /* the mismatch per unit weight, per slot */
+    commit_fix(x, e0, e1, fix);
     slot_view w[NS];
     for (int a = 0; a < ns; a++)
         w[a] = slot_of(x, fix, a);
@@ -402,13 +415,21 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
 #pragma omp parallel for schedule(static) reduction(min : bad) if (e1 - e0 >= RDSPH_OMP_GRAIN)
         for (long ch = 0; ch < nch; ch++) {
             const long a0 = e0 + ch * BOOK_CHUNK, a1 = a0 + BOOK_CHUNK < e1 ? a0 + BOOK_CHUNK : e1;
-            double hin[NS] = {0}, cl[2 * NS] = {0};
+            double hin[NS] = {0}, cl[2 * NS] = {0}, unused[NS] = {0};
+            /* the held particles' inflow in a pass of its own: summed in the
+             * commit's pass, the product delta A it shares with m's update
+             * was computed once and m += delta A no longer contracted to the
+             * one rounding it had (m moved in its last bit) */
             for (long e = a0; e < a1; e++)
                 for (int a = 0; a < ns; a++)
                     if (!slot_commit(&w[a], S->m[k][a], x->mold + (size_t)a * nbi, S->C[x->sp[a]],
-                                     e, &hin[a], cl + 2 * a, 0) &&
+                                     e, &unused[a], cl + 2 * a, 0) &&
                         e < bad)
                         bad = e;
+            for (long e = a0; e < a1; e++)
+                for (int a = 0; a < ns; a++)
+                    if (w[a].held[w[a].idx[e]])
+                        hin[a] += w[a].dl[(size_t)e * (size_t)w[a].ns] * w[a].A[e];
             double *q = part + (size_t)ch * 3 * NS;
             for (int a = 0; a < NS; a++)
                 q[a] = hin[a], q[NS + 2 * a] = cl[2 * a], q[NS + 2 * a + 1] = cl[2 * a + 1];

@@ -268,8 +268,8 @@ int rdsph_surface_average_place(const rdsph_scene *sc, int k, int naive, rdsph_p
      * outputs (the final average runs when the state is synchronised).  The
      * explicit exchange reads G: averaged after surface diffusion and after
      * every exchange. */
-    const int sdk = rdsph_surface_diffusion_wants(sc, k), n0 = 0;
-    int n = n0;
+    const int sdk = rdsph_surface_diffusion_wants(sc, k);
+    int n = 0;
     if (sdk && sc->implicit)
         n += rdsph_place_at(out + n, RDSPH_SLOT_SURFACE, 0, 1, 1, 0);
     if (sdk && !sc->implicit)

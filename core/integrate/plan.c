@@ -41,8 +41,10 @@ static int targets_of(const rdsph_effect_type *t, const rdsph_case *c)
 
 static void add(rdsph_plan *p, const rdsph_effect_type *t, int target, const rdsph_place *at)
 {
-    if (p->n >= RDSPH_PLAN_MAX)
+    if (p->n >= RDSPH_PLAN_MAX) { /* rdsph_plan_check refuses it */
+        p->overflow = 1;
         return;
+    }
     rdsph_effect *e = &p->e[p->n++];
     memset(e, 0, sizeof *e);
     e->type = t;
@@ -191,6 +193,10 @@ int rdsph_plan_check(const rdsph_plan *p, const rdsph_scene *sc, rdsph_err *err)
     unsigned have = RDSPH_F_PHASES | RDSPH_F_C | RDSPH_F_CHELD | RDSPH_F_M | RDSPH_F_G;
     unsigned char band[RDSPH_MAXIF] = {0};
     char name[160], what[96], by[160];
+    if (p->overflow)
+        return rdsph_err_set(err, RDSPH_EFAIL,
+                             "internal: the scene wants more than %d effects in its plan",
+                             RDSPH_PLAN_MAX);
     for (int i = 0; i < p->n; i++)
         if (p->e[i].type->frame)
             have |= p->e[i].type->writes;

@@ -9,7 +9,7 @@
 
 #include "../effects/effect.h"
 
-#define RDSPH_PLAN_MAX (4 + RDSPH_MAXSP + 5 * RDSPH_MAXIF)
+#define RDSPH_PLAN_MAX (4 + RDSPH_MAXSP + 5 * RDSPH_MAXIF + RDSPH_MAXRXN)
 
 /* One planned effect: a type applied to a target. */
 typedef struct rdsph_effect {
@@ -40,7 +40,7 @@ typedef struct rdsph_effect {
 } rdsph_effect;
 
 typedef struct rdsph_plan {
-    int n;
+    int n, overflow; /* overflow: more effects than RDSPH_PLAN_MAX (an internal error) */
     rdsph_effect e[RDSPH_PLAN_MAX];
 } rdsph_plan;
 
