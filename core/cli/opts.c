@@ -72,14 +72,14 @@ int rdsph_cli_next(const rdsph_cli_cmd *cmd, int argc, char **argv)
     return rdsph_cli_getopt(cmd->name, argc, argv, so, lo);
 }
 
-/* "-o, --output FILE" of an option */
+/* "-o, --output FILE" of an option ("    --name FILE" without a short
+ * one: the long names line up) */
 static void opt_label(const rdsph_cli_opt *o, char *buf, size_t len)
 {
-    snprintf(buf, len, "%s%c%s--%s%s%s", o->short_too ? "-" : "    ",
-             o->short_too ? (char)o->key : ' ', o->short_too ? ", " : "", o->name,
-             o->value ? " " : "", o->value ? o->value : "");
-    if (!o->short_too) /* "    --name": the long names line up */
-        memmove(buf + 4, buf + 5, strlen(buf + 5) + 1);
+    char head[8] = "    ";
+    if (o->short_too)
+        snprintf(head, sizeof head, "-%c, ", (char)o->key);
+    snprintf(buf, len, "%s--%s%s%s", head, o->name, o->value ? " " : "", o->value ? o->value : "");
 }
 
 void rdsph_cli_help(const rdsph_cli_cmd *c, FILE *f)

@@ -121,11 +121,11 @@ static void band_free(void *state)
 
 /* Where the colour is 0/1 (voxels on the lattice's cells), the particles
  * whose colour gradient can be non-zero: those with a jump of the colour
- * between two face neighbours in the box of the stencil's reach (RDSPH_GHOST)
- * around them, by a dilation along each axis in turn; 1 = compute.  A
- * path from a particle to any stencil neighbour of another colour crosses
- * such a jump inside the box.  Within the reach of the window's ends
- * everything is computed.  NULL: compute everywhere. */
+ * between two face neighbours in the box of the stencil's reach around
+ * them (rdsph_lat_dilate); 1 = compute.  A path from a particle to any
+ * stencil neighbour of another colour crosses such a jump inside the box.
+ * Within the reach of the window's ends everything is computed.  NULL:
+ * compute everywhere. */
 static unsigned char *jump_mask(const work *s)
 {
     const rdsph_lattice *L = &s->sc->L;
@@ -134,7 +134,7 @@ static unsigned char *jump_mask(const work *s)
         return NULL;
     const long np = (long)L->np, w0 = (long)L->w0, w1 = (long)L->w1;
     const long str[3] = {1, L->N[0], (long)L->N[0] * L->N[1]};
-    unsigned char *a = calloc((size_t)np, 1), *t = calloc((size_t)np, 1);
+    unsigned char *a = calloc((size_t)np, 1), *t = malloc((size_t)np);
     if (!a || !t) {
         free(a), free(t);
         return NULL;
@@ -147,26 +147,17 @@ static unsigned char *jump_mask(const work *s)
             f |= (colour[i] != colour[i + str[d]]) | (colour[i] != colour[i - str[d]]);
         a[i] = f;
     }
-    for (int d = 0; d < L->dim; d++) { /* a -> t -> a: dilate along axis d */
-        const long sd = str[d];
-#pragma omp parallel for schedule(static)
-        for (long i = w0 + edge; i < w1 - edge; i++) {
-            unsigned char f = 0;
-            for (int k = -RDSPH_GHOST; k <= RDSPH_GHOST; k++) {
-                const long j = i + k * sd;
-                f |= a[j];
-            }
-            t[i] = f;
-        }
-        unsigned char *u = a;
-        a = t, t = u;
+    const int rc = rdsph_lat_dilate(L, a, t);
+    free(a);
+    if (rc) {
+        free(t);
+        return NULL;
     }
-    free(t);
     for (long i = w0; i < w0 + edge && i < w1; i++)
-        a[i] = 1;
+        t[i] = 1;
     for (long i = w1 - edge > w0 ? w1 - edge : w0; i < w1; i++)
-        a[i] = 1;
-    return a;
+        t[i] = 1;
+    return t;
 }
 
 static void normals(rdsph_band *b, const rdsph_stencil *st, double *avg);
