@@ -94,7 +94,7 @@ test('run-profile-series', find_program('sh'),
 stab = executable('stability', 'stability.c', dependencies : rdsph_dep,
   include_directories : test_inc, c_args : src_root_arg)
 foreach w : ['langmuir', 'competitive', 'contrast', 'fringes', 'saturation', 'explicit', 'long', 'units', 'front',
-             'cutcells', 'positive', 'roundoff']
+             'cutcells', 'positive', 'roundoff', 'refill']
   test('stability-' + w, stab, args : [w], suite : 'stability', protocol : 'tap', env : test_env,
        timeout : 900)
 endforeach

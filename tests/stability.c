@@ -608,16 +608,82 @@ static void roundoff(void)
     rc_free(&c, &s);
 }
 
+/* A Gamma front on three walls with strong surface diffusion (D_s = 1,
+ * multirate RKL2 windows): the operator takes the surface mass of fringe
+ * particles below zero (under time.surface_positivity: report, the
+ * default, m < 0 and the count of Gamma below its floor show it); under
+ * refill every m and Gamma stays >= 0 at every step, the refills are
+ * counted, mass is conserved, and a genuine negative stops the step,
+ * naming the species, particle, time and effect. */
+static const char *front_text =
+    "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 1]}\nphases: [gas, solid]\n"
+    "geometry: [{shape: disk, center: [0.5, 0.5], radius: 0.3, phase: solid}, {shape: disk, "
+    "center: [1.13, 0.42], radius: 0.31, phase: solid}, {shape: box, min: [1.5, 0.1], max: [1.83, "
+    "0.77], phase: solid}]\n"
+    "species: [{name: A, diffusivity: {gas: 1}, initial: 0.2, surface_diffusivity: 1, "
+    "initial_surface: \"0.45 + 0.45*tanh((0.8 - x)/0.03)\"}]\n"
+    "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+    "parameters: {k1: 1, k2: 0.2, Gmax: 1}}]\ntime: {end: 0.3}\n";
+
+static void refill(void)
+{
+    const char *sets[2] = {"time.surface_positivity=report", "time.surface_positivity=refill"};
+    double wg[2] = {0, 0}, drift = 1;
+    long filled = 0;
+    for (int r = 0; r < 2; r++) {
+        rdsph_case c;
+        rdsph_sim s;
+        if (!tap_ok(rc_load(&c, &s, "front.yaml", front_text, sets + r, 1) == 0,
+                    "Gamma front loads (%s)", sets[r]))
+            return;
+        double wc;
+        if (bounded_run(&s, 0.3, 0, 0, HUGE_VAL, &wc, &wg[r]))
+            wg[r] = NAN;
+        if (r == 1)
+            filled = s.ctx.g_filled, drift = rc_mass_drift(&s, 0);
+        rc_free(&c, &s);
+    }
+    /* measured: 0.24 of Gamma's scale below zero in some m/A (report) */
+    tap_ok(wg[0] > 1e-3,
+           "report: the surface operator takes m below zero at fringes (m/A down to %.3g)", -wg[0]);
+    tap_ok(wg[1] == 0 && filled > 0,
+           "refill: every m and Gamma >= 0 at every step (worst excursion %.3g), %ld "
+           "particle-steps refilled",
+           wg[1], filled);
+    /* measured 8.8e-16 */
+    tap_ok(drift <= 2.5e-15, "refill: mass conserved to %.2e (limit 2.5e-15)", drift);
+    /* a genuine negative (poisoned m, far more than the neighbourhood
+     * holds): eq. (11) leaves Gamma below its floor, and the run stops */
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load(&c, &s, "front.yaml", front_text, sets + 1, 1) || rdsph_sim_step(&s, s.dt)) {
+        tap_ok(0, "refill: a genuine negative stops the step");
+        return;
+    }
+    const rdsph_band *b = s.sc.band[0];
+    s.st.m[0][0][b->nbi / 2] = -1e3; /* surface diffusion runs within 15 steps */
+    int rc = 0;
+    for (int n = 0; n < 16 && !rc; n++)
+        rc = rdsph_sim_step(&s, s.dt);
+    tap_ok(rc == RDSPH_ENUMERIC && strstr(s.fail.message, "below its floor") &&
+               strstr(s.fail.message, "'A'") && strstr(s.fail.message, "particle") &&
+               strstr(s.fail.message, "t = ") && strstr(s.fail.message, "effect surface-"),
+           "refill: a genuine negative stops the run, naming species, particle, time and "
+           "effect (%d: %s)",
+           rc, s.fail.message);
+    rc_free(&c, &s);
+}
+
 int main(int argc, char **argv)
 {
     const char *w = argc > 1 ? argv[1] : "all";
     int all = !strcmp(w, "all");
-    const char *const modes[] = {"langmuir",   "competitive", "contrast", "fringes",
-                                 "saturation", "explicit",    "long",     "units",
-                                 "front",      "cutcells",    "positive", "roundoff"};
-    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 4, 3, 6, 4, 6};
+    const char *const modes[] = {"langmuir", "competitive", "contrast", "fringes", "saturation",
+                                 "explicit", "long",        "units",    "front",   "cutcells",
+                                 "positive", "roundoff",    "refill"};
+    const int checks[] = {4, 3, 3, 5, 2, 3, 3, 4, 3, 6, 4, 6, 6};
     int plan = 0;
-    for (int k = 0; k < 12; k++)
+    for (int k = 0; k < 13; k++)
         plan += all || !strcmp(w, modes[k]) ? checks[k] : 0;
     tap_plan(plan);
     if (all || !strcmp(w, "langmuir"))
@@ -644,5 +710,7 @@ int main(int argc, char **argv)
         positive();
     if (all || !strcmp(w, "roundoff"))
         roundoff();
+    if (all || !strcmp(w, "refill"))
+        refill();
     return tap_done();
 }

@@ -465,6 +465,19 @@ static void naive_tests(void)
     /* surface diffusion on two bands, and a wall mechanism of contract 2
      * (A* + B* -> P released) with a bulk reaction inside the gas */
     threads_same("two bands with surface diffusion", TWO_BANDS, NULL, 0);
+    /* a Gamma front with strong surface diffusion under
+     * time.surface_positivity: refill (fringe masses refilled at most steps) */
+    const char *refill[] = {"time.surface_positivity=refill"};
+    threads_same(
+        "Gamma front, surface masses refilled",
+        "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 1]}\nphases: [gas, solid]\n"
+        "geometry: [{shape: disk, center: [0.5, 0.5], radius: 0.3, phase: solid}, {shape: disk, "
+        "center: [1.13, 0.42], radius: 0.31, phase: solid}]\n"
+        "species: [{name: A, diffusivity: {gas: 1}, initial: 0.2, surface_diffusivity: 1, "
+        "initial_surface: \"0.45 + 0.45*tanh((0.8 - x)/0.03)\"}]\n"
+        "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}, "
+        "parameters: {k1: 1, k2: 0.2, Gmax: 1}}]\ntime: {end: 1, multirate: false}\n",
+        refill, 1);
     threads_same(
         "Langmuir-Hinshelwood mechanism and a bulk reaction",
         "dimension: 2\ndx: 0.05\ndomain: {min: [0, 0], max: [2, 2]}\nphases: [gas, solid]\n"
@@ -642,7 +655,7 @@ int main(int argc, char **argv)
 {
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 4 x 3, threads 2, multirate 4, Jacobian
      * and restore-on-failure 4 + 5 (they need the fixtures); the plans' checks 5 + 3 */
-    tap_plan(24 + 16 + 12 + 4 + 4 + 8 + (argc > 1 ? 9 : 0));
+    tap_plan(24 + 16 + 12 + 4 + 4 + 9 + (argc > 1 ? 9 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

@@ -327,6 +327,7 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
                                        "newton_max",
                                        "newton_tol",
                                        "surface_diffusion",
+                                       "surface_positivity",
                                        "threads",
                                        "multirate",
                                        "checkpoint_every",
@@ -407,10 +408,11 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     }
     if ((v = rdsph_node_get(n, "newton_tol")))
         TRY(rdsph_num(e, v, "'newton_tol'", 0, 1e-3, 1, &c->newton_tol));
-    if ((v = rdsph_node_get(n, "surface_diffusion"))) {
-        static const char *const sd[] = {"diffuse", "tangential"};
+    static const char *const sd[] = {"diffuse", "tangential"}, *const sp[] = {"report", "refill"};
+    if ((v = rdsph_node_get(n, "surface_diffusion")))
         TRY(rdsph_choice(e, v, "'surface_diffusion'", sd, 2, &c->surfdiff_mode));
-    }
+    if ((v = rdsph_node_get(n, "surface_positivity"))) /* docs/method.md, Positivity */
+        TRY(rdsph_choice(e, v, "'surface_positivity'", sp, 2, &c->surf_refill));
     if ((v = rdsph_node_get(n, "threads"))) {
         TRY(rdsph_int(e, v, "'threads'", 1, 1024, &k));
         c->threads = (int)k;

@@ -156,6 +156,7 @@ typedef struct rdsph_case {
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */
     int tolerance_given;
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
+    int surf_refill;         /* time.surface_positivity: refill (surface_positive.c), or report */
     int exchange_scheme;     /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
     int multirate;           /* time.multirate: slow effects at their own step (default 1) */
     int mr_window;           /* time.multirate_window: RKL2 stretches windows to it (16) */

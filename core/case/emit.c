@@ -75,7 +75,8 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
     else
         P("%.15g", c->dt);
     P(", safety: %g, exchange: %s, allow_switch: %s, newton_max: %d, newton_tol: %g, "
-      "surface_diffusion: %s, multirate: %s, multirate_window: %d, checkpoint_every: %g, "
+      "surface_diffusion: %s, surface_positivity: %s, multirate: %s, multirate_window: %d, "
+      "checkpoint_every: %g, "
       "tolerance: %g, exchange_reads: %s}\n",
       c->safety,
       !c->implicit                                  ? "explicit"
@@ -83,8 +84,9 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
       : c->exchange_scheme == RDSPH_EXCHANGE_AUTO   ? "auto"
                                                     : "implicit",
       c->allow_switch ? "true" : "false", c->newton_max, c->newton_tol,
-      c->surfdiff_mode ? "tangential" : "diffuse", c->multirate ? "true" : "false", c->mr_window,
-      c->checkpoint_every, c->tolerance, c->exchange_reads_wall ? "wall" : "particle");
+      c->surfdiff_mode ? "tangential" : "diffuse", c->surf_refill ? "refill" : "report",
+      c->multirate ? "true" : "false", c->mr_window, c->checkpoint_every, c->tolerance,
+      c->exchange_reads_wall ? "wall" : "particle");
     P("output: {file: \"%s\", times: [", c->outfile);
     for (int i = 0; i < c->nout && u < cap; i++)
         P("%s%.15g", i ? ", " : "", c->tout[i]);

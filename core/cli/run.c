@@ -403,10 +403,12 @@ static void gather_stats(rdsph_sim *s)
     rdsph_par_agree(&s->sc.L, 0, NULL, 0, &most, 1);
     rdsph_par_sum(&s->sc.L, &lim, &all, 1);
     s->ctx.newton_iters_max = most, s->ctx.wall_limited = (long)all;
-    const double g[2] = {(double)s->ctx.g_zeroed, (double)s->ctx.g_below};
-    double gall[2];
-    rdsph_par_sum(&s->sc.L, g, gall, 2);
+    const double g[4] = {(double)s->ctx.g_zeroed, (double)s->ctx.g_below, (double)s->ctx.g_filled,
+                         s->ctx.g_moved};
+    double gall[4];
+    rdsph_par_sum(&s->sc.L, g, gall, 4);
     s->ctx.g_zeroed = (long)gall[0], s->ctx.g_below = (long)gall[1];
+    s->ctx.g_filled = (long)gall[2], s->ctx.g_moved = gall[3];
     double pay[5] = {s->ctx.g_worst, s->ctx.g_worst_t, (double)s->ctx.g_worst_k,
                      (double)s->ctx.g_worst_a, (double)s->ctx.g_worst_i};
     for (int q = 0; q < 5; q++)

@@ -10,7 +10,8 @@
 #include "cli.h"
 
 /* Round-off below zero set to zero (C: booked, the balance takes it off;
- * Gamma: the eq. (11) value the model reads), and Gamma below its floor. */
+ * Gamma: the eq. (11) value the model reads), and the surface masses
+ * surface diffusion left below zero, refilled from their neighbours. */
 void rdsph_run_positivity_report(const rdsph_sim *s)
 {
     const rdsph_case *c = s->c;
@@ -30,11 +31,24 @@ void rdsph_run_positivity_report(const rdsph_sim *s)
         rdsph_lat_pos(&s->sc.L, (size_t)s->ctx.g_worst_i, x);
         const int k = s->ctx.g_worst_k;
         printf("  positivity: Gamma below its floor at %ld particle-steps (the surface operator's "
-               "undershoot ahead of a front, docs/method.md); lowest %.3g (%.2g of its scale) of "
-               "%s on '%s' at x = (%g, %g, %g), t = %g\n",
+               "undershoot ahead of a front; time.surface_positivity: refill keeps it >= 0, "
+               "docs/method.md); lowest %.3g (%.2g of its scale) of %s on '%s' at x = (%g, %g, "
+               "%g), t = %g\n",
                s->ctx.g_below, s->ctx.g_worst, s->ctx.g_worst_rel,
                c->sp[c->ifc[k].slot_species[s->ctx.g_worst_a]].name, c->ifc[k].name, x[0], x[1],
                c->dim == 3 ? x[2] : 0.0, s->ctx.g_worst_t);
+    }
+    if (s->ctx.g_filled) {
+        double all = 0; /* the surface mass at the end (collective, as the summary's) */
+        for (int sp = 0; sp < c->nsp; sp++) {
+            double bulk, surf;
+            rdsph_sim_mass(s, sp, &bulk, &surf, NULL);
+            all += surf;
+        }
+        printf("  positivity: surface diffusion left m below zero at %ld particle-steps (its "
+               "undershoot at the band's fringes); each refilled from its band neighbours, "
+               "%.3g of mass moved (%.2g of the surface mass; docs/method.md)\n",
+               s->ctx.g_filled, s->ctx.g_moved, all > 0 ? s->ctx.g_moved / all : 0.0);
     }
 }
 

@@ -83,11 +83,14 @@ typedef struct rdsph_ctx {
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
     long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */
     int bulk_parts;    /* ... in at most this many parts */
-    /* Gamma after eq. (11): values in [floor, 0) set to zero, and those
-     * below the floor (the surface operator's undershoot at fringe
-     * particles ahead of a front), with the lowest relative to its scale:
-     * its value, interface, slot, band entry and time */
-    long g_zeroed, g_below;
+    /* Gamma after eq. (11): values in [floor, 0) set to zero, and (under
+     * time.surface_positivity: report) those below the floor, with the
+     * lowest relative to its scale: its value, interface, slot, band entry
+     * and time; under refill, the surface masses left below zero by
+     * surface diffusion and refilled from their neighbours
+     * (surface_positive.c), and the mass that moved */
+    long g_zeroed, g_below, g_filled;
+    double g_moved;
     double g_worst, g_worst_rel, g_worst_t;
     int g_worst_k, g_worst_a;
     long g_worst_i;
@@ -109,9 +112,16 @@ static inline void rdsph_clip_book(rdsph_ctx *ctx, int sp, double mass, double n
 }
 
 /* Gamma's floor after eq. (11) on interface k, for the slots whose model
- * reads Gamma: values in [floor, 0) set to zero, those below it counted
- * and the lowest kept in ctx (surface_average.c). */
-void rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx);
+ * reads Gamma: values in [floor, 0) set to zero and counted in ctx.
+ * Below it: under time.surface_positivity: refill (surface diffusion
+ * keeps m >= 0, surface_positive.c, so such a value is the chemistry's) a
+ * numerical failure, the species, particle and value named (the lowest
+ * on this rank); under report, counted and the lowest kept in ctx
+ * (surface_average.c). */
+/* Whether slot a of interface k is a capacity: its floor is finite and
+ * the wall model reads Gamma (surface_positive.c). */
+int rdsph_surface_capacity(const rdsph_scene *sc, int k, int a);
+int rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx, rdsph_err *err);
 
 /* The scratch lattice field for band b: allocated on first use, and zero
  * wherever b has no particle (the last band's values cleared); NULL if out

@@ -301,18 +301,18 @@ void rdsph_surface_average_free(void *state)
     free(state);
 }
 
-void rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx)
+int rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx, rdsph_err *err)
 {
     const rdsph_band *b = sc->band[k];
     const rdsph_interface *f = &sc->c->ifc[k];
     const rdsph_lattice *L = &sc->L;
+    int bad = 0;
     for (int a = 0; a < rdsph_scene_slots(sc, k); a++) {
-        const double lo = sc->gmin[k][a];
-        if (!isfinite(lo) || !(rdsph_model_reads(f->plugin, a) & RDSPH_READS_G))
+        if (!rdsph_surface_capacity(sc, k, a))
             continue; /* no floor, or Gamma only a store the model does not read */
+        const double lo = sc->gmin[k][a];
         double *restrict G = ctx->state->G[k][a];
-        const double scale = sc->gscale[k][a];
-        long zeroed = 0, below = 0, worst = -1;
+        long zeroed = 0, worst = -1;
         /* every entry (mirror images and the neighbouring slabs' copies
          * decide alike); this rank's interior ones counted */
         for (size_t e = 0; e < b->nb; e++) {
@@ -323,17 +323,28 @@ void rdsph_surface_floor(const rdsph_scene *sc, int k, rdsph_ctx *ctx)
                 G[e] = 0.0, zeroed += own;
                 continue;
             }
-            below += own;
             if (own && (worst < 0 || G[e] < G[worst]))
                 worst = (long)e;
         }
-        ctx->g_zeroed += zeroed, ctx->g_below += below;
-        if (worst >= 0 && -G[worst] / scale > ctx->g_worst_rel) {
-            ctx->g_worst_rel = -G[worst] / scale, ctx->g_worst = G[worst];
-            ctx->g_worst_k = k, ctx->g_worst_a = a, ctx->g_worst_i = b->idx[worst];
-            ctx->g_worst_t = ctx->state->t;
+        ctx->g_zeroed += zeroed;
+        if (worst >= 0 && !sc->c->surf_refill) { /* counted, the lowest kept */
+            for (size_t e = 0; e < b->nbi; e++)
+                ctx->g_below += G[e] < lo && rdsph_par_owns(L, b->idx[e]);
+            if (-G[worst] / sc->gscale[k][a] > ctx->g_worst_rel) {
+                ctx->g_worst_rel = -G[worst] / sc->gscale[k][a], ctx->g_worst = G[worst];
+                ctx->g_worst_k = k, ctx->g_worst_a = a, ctx->g_worst_i = b->idx[worst];
+                ctx->g_worst_t = ctx->state->t;
+            }
+        } else if (worst >= 0 && !bad) {
+            bad = 1;
+            rdsph_err_numeric(err, RDSPH_ENUMERIC, f->slot_species[a], k, b->idx[worst],
+                              "surface concentration below its floor",
+                              "Gamma = %.6g, below its floor %.3g (scale %.3g; docs/method.md, "
+                              "Positivity)",
+                              G[worst], lo, sc->gscale[k][a]);
         }
     }
+    return bad ? err->code : 0;
 }
 
 static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
@@ -347,8 +358,7 @@ static int average_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
                                  "out of memory in the surface average", "%s", "");
     rdsph_band_average_lines(b, &a->sc->L, a->ns, ctx->state->m[a->k], ctx->state->G[a->k], lat,
                              &a->shares);
-    rdsph_surface_floor(a->sc, a->k, ctx);
-    return 0;
+    return rdsph_surface_floor(a->sc, a->k, ctx, err);
 }
 
 const rdsph_effect_type rdsph_surface_average_type = {

@@ -7,7 +7,7 @@
 
 static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
-    (void)dt, (void)err;
+    (void)dt;
     const int k = rdsph_surface_average_interface(state);
     const rdsph_band *b = ctx->sc->band[k];
     const int ns = rdsph_scene_slots(ctx->sc, k);
@@ -39,8 +39,7 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
             G[a][e] = num[a] / den;
     }
     rdsph_band_mirror(b, ns, G);
-    rdsph_surface_floor(ctx->sc, k, ctx);
-    return 0;
+    return rdsph_surface_floor(ctx->sc, k, ctx, err);
 }
 
 static int naive_place(const rdsph_scene *sc, int k, rdsph_place *out)

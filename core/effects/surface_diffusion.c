@@ -372,10 +372,15 @@ int rdsph_surface_diffusion_slot(surfdiff *sd, rdsph_ctx *ctx, int a, double dt,
 static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     surfdiff *sd = state;
-    for (int a = 0; a < sd->ns; a++)
-        if (sd->diffuse[a] && rdsph_surface_diffusion_slot(sd, ctx, a, dt, surface_rate))
+    for (int a = 0; a < sd->ns; a++) {
+        if (!sd->diffuse[a])
+            continue;
+        if (rdsph_surface_diffusion_slot(sd, ctx, a, dt, surface_rate))
             return rdsph_err_numeric(err, RDSPH_ENOMEM, sd->sp[a], sd->k, -1,
                                      "out of memory in the surface diffusion", "%s", "");
+        if (rdsph_surface_positive(sd, ctx, a, err))
+            return err->code;
+    }
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
 
@@ -422,6 +427,7 @@ void rdsph_surface_diffusion_free(void *state)
     free(sd->pad), free(sd->shares);
     free(sd->mstar), free(sd->gstar), free(sd->dm2), free(sd->mprev), free(sd->l0);
     free(sd->cutst);
+    free(sd->pos_d), free(sd->pos_s), free(sd->pos_near);
     free(sd);
 }
 

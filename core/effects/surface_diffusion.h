@@ -35,6 +35,8 @@ typedef struct surfdiff {
     double *mstar, *gstar, *dm2;    /* a stage's masses, G and rate (nb each) */
     double *mprev, *l0;             /* RKL2: the stage before, and the first rate */
     double *cutst;                  /* per band entry with cut pairs: S (3) and T (3 x 3) */
+    double *pos_d, *pos_s;          /* positivity (surface_positive.c): deficits, what is held */
+    unsigned char *pos_near;        /* and the entries within reach of a short one */
 } surfdiff;
 
 /* Eq. (10)'s normalisation at a band particle (surface_norm.c): T (A / V)
@@ -69,5 +71,11 @@ void rdsph_sd_moments(const surfdiff *sd, long e, const uint64_t *cut, double S[
 int rdsph_sd_cut_build(surfdiff *sd);
 void rdsph_sd_cut_lambda(const surfdiff *sd, double Ds);
 void rdsph_sd_cut_divergence(const surfdiff *sd, double *dm);
+
+/* surface_positive.c: after a step of slot a, every entry left below
+ * zero refilled from its band neighbours (conservative; the count and the
+ * mass moved into ctx), or a numerical failure where the neighbours hold
+ * less than the deficit. */
+int rdsph_surface_positive(surfdiff *sd, rdsph_ctx *ctx, int a, rdsph_err *err);
 
 #endif

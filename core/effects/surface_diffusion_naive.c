@@ -92,10 +92,15 @@ static void naive_rate(const surfdiff *sd, double Ds, const double *G, double *d
 static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     surfdiff *sd = state;
-    for (int a = 0; a < sd->ns; a++)
-        if (sd->diffuse[a] && rdsph_surface_diffusion_slot(sd, ctx, a, dt, naive_rate))
+    for (int a = 0; a < sd->ns; a++) {
+        if (!sd->diffuse[a])
+            continue;
+        if (rdsph_surface_diffusion_slot(sd, ctx, a, dt, naive_rate))
             return rdsph_err_numeric(err, RDSPH_ENOMEM, sd->sp[a], sd->k, -1, "out of memory", "%s",
                                      "");
+        if (rdsph_surface_positive(sd, ctx, a, err))
+            return err->code;
+    }
     return rdsph_surface_diffusion_check(sd, ctx, err);
 }
 
