@@ -81,11 +81,11 @@ void rdsph_sd_cut_lambda(const surfdiff *sd, double Ds)
                 g[d] -= gn * n[d];
         }
         for (int d = 0; d < L->dim; d++)
-            sd->fl[(size_t)d * L->np + (size_t)i] = g[d];
+            sd->lc[(size_t)d * (b->nb + 1) + (size_t)e] = g[d];
     }
 }
 
-void rdsph_sd_cut_divergence(const surfdiff *sd, double *dm)
+void rdsph_sd_cut_divergence(const surfdiff *sd, int d, const double *f, double *dm)
 {
     const rdsph_band *b = sd->b;
     const rdsph_lattice *L = &sd->sc->L;
@@ -96,15 +96,12 @@ void rdsph_sd_cut_divergence(const surfdiff *sd, double *dm)
             continue;
         const uint64_t *cut = b->cut_m + 2 * c;
         const double *S = sd->cutst + 12 * c;
-        double t = 0;
-        for (int d = 0; d < L->dim; d++) {
-            const double *f = sd->fl + (size_t)d * L->np;
-            double td = f[i] * S[d];
-            for (int q = 0; q < st->n; q++)
-                if (!rdsph_cut(cut, q))
-                    td += st->lap[q] * st->e[q][d] * f[i + st->off[q]];
-            t += td;
-        }
-        dm[e] = L->V * L->V * t;
+        double td = f[i] * S[d];
+        for (int q = 0; q < st->n; q++)
+            if (!rdsph_cut(cut, q))
+                td += st->lap[q] * st->e[q][d] * f[i + st->off[q]];
+        sd->cutacc[c] = d == 0 ? 0 + td : sd->cutacc[c] + td; /* t += td, from t = 0 */
+        if (d == L->dim - 1)
+            dm[e] = L->V * L->V * sd->cutacc[c];
     }
 }

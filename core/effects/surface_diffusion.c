@@ -31,6 +31,23 @@ static inline rdsph_v8 ld8(const double *p)
     return v;
 }
 
+/* Row r of the pads at block k's lanes: its band entries' values expanded
+ * into their lanes, zero in the others (the pads hold a row of nbi + 1
+ * entries each, not a block's eight lanes: 4.7 of 8 lanes hold a band
+ * entry in porous Case 1) */
+static inline rdsph_v8 row8(const surfdiff *sd, long k, int r)
+{
+    const double *p = sd->pad + (size_t)r * sd->prow + sd->b->be0[k];
+#ifdef __AVX512F__
+    return (rdsph_v8)_mm512_maskz_expandloadu_pd((__mmask8)sd->b->bits[k], p);
+#else
+    rdsph_v8 v = {0};
+    for (unsigned m = sd->b->bits[k]; m; m &= m - 1)
+        v[__builtin_ctz(m)] = *p++;
+    return v;
+#endif
+}
+
 /* eq. (10) at block k, and lambda = D_s |grad c| P grad Gamma into the
  * fields.  The stencil is summed by its symmetric pairs (e_-q = -e_q, the
  * same lap): sum_q w_q f(x_i + e_q) = sum_pairs w_q (f(x_i + e_q) - f(x_i - e_q)).
@@ -58,43 +75,46 @@ static inline void grad_block(const surfdiff *sd, long k, double Ds, const int D
         if (DIM == 3)
             z0 += wz[q] * a;
     }
-    const double *restrict P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
-    const double *restrict T = P + 8 * sd->trow; /* Txx, Txy, Txz, Tyy, Tyz, Tzz */
+    const int t = sd->trow; /* Txx, Txy, Txz, Tyy, Tyz, Tzz */
     const rdsph_v8 Gi = ld8(p);
-    const rdsph_v8 rx = x0 + x1 - Gi * ld8(P), ry = y0 + y1 - Gi * ld8(P + 8);
+    const rdsph_v8 rx = x0 + x1 - Gi * row8(sd, k, 0), ry = y0 + y1 - Gi * row8(sd, k, 1);
+    const rdsph_v8 txx = row8(sd, k, t), txy = row8(sd, k, t + 1), tyy = row8(sd, k, t + 3);
     rdsph_v8 gx, gy, gz = {0};
     if (DIM == 3) {
-        const rdsph_v8 rz = z0 + z1 - Gi * ld8(P + 16);
-        gx = Ds * (ld8(T) * rx + ld8(T + 8) * ry + ld8(T + 16) * rz);
-        gy = Ds * (ld8(T + 8) * rx + ld8(T + 24) * ry + ld8(T + 32) * rz);
-        gz = Ds * (ld8(T + 16) * rx + ld8(T + 32) * ry + ld8(T + 40) * rz);
+        const rdsph_v8 rz = z0 + z1 - Gi * row8(sd, k, 2);
+        const rdsph_v8 txz = row8(sd, k, t + 2), tyz = row8(sd, k, t + 4), tzz = row8(sd, k, t + 5);
+        gx = Ds * (txx * rx + txy * ry + txz * rz);
+        gy = Ds * (txy * rx + tyy * ry + tyz * rz);
+        gz = Ds * (txz * rx + tyz * ry + tzz * rz);
     } else {
-        gx = Ds * (ld8(T) * rx + ld8(T + 8) * ry);
-        gy = Ds * (ld8(T + 8) * rx + ld8(T + 24) * ry);
+        gx = Ds * (txx * rx + txy * ry);
+        gy = Ds * (txy * rx + tyy * ry);
     }
     if (sd->tangential) {
-        const rdsph_v8 nx = ld8(P + 32), ny = ld8(P + 40), nz = ld8(P + 48);
+        const rdsph_v8 nx = row8(sd, k, 3), ny = row8(sd, k, 4), nz = row8(sd, k, 5);
         const rdsph_v8 gn = gx * nx + gy * ny + gz * nz;
         gx -= gn * nx, gy -= gn * ny;
         if (DIM == 3)
             gz -= gn * nz;
     }
-    double *restrict fx = sd->fl + i, *restrict fy = fx + sd->sc->L.np,
-                     *restrict fz = fy + sd->sc->L.np;
-    /* the band's lanes only: off the band the fields stay 0, and a block
-     * may end in the lanes of another (blocks start at a band particle) */
-#ifdef __AVX512F__ /* masked stores: 2-4 % of the rate, alternated in one process */
+    /* the band's lanes only, into their entries (a block's band entries
+     * are consecutive from be0, in lane order) */
+    const size_t rs = sd->b->nb + 1;
+    double *restrict fx = sd->lc + sd->b->be0[k], *restrict fy = fx + rs, *restrict fz = fy + rs;
+#ifdef __AVX512F__
     const __mmask8 mk = sd->b->bits[k];
-    _mm512_mask_storeu_pd(fx, mk, (__m512d)gx);
-    _mm512_mask_storeu_pd(fy, mk, (__m512d)gy);
+    const __mmask8 lo = (__mmask8)((1u << __builtin_popcount(mk)) - 1);
+    _mm512_mask_storeu_pd(fx, lo, _mm512_maskz_compress_pd(mk, (__m512d)gx));
+    _mm512_mask_storeu_pd(fy, lo, _mm512_maskz_compress_pd(mk, (__m512d)gy));
     if (DIM == 3)
-        _mm512_mask_storeu_pd(fz, mk, (__m512d)gz);
+        _mm512_mask_storeu_pd(fz, lo, _mm512_maskz_compress_pd(mk, (__m512d)gz));
 #else
-    for (unsigned m = sd->b->bits[k]; m; m &= m - 1) {
+    int c = 0;
+    for (unsigned m = sd->b->bits[k]; m; m &= m - 1, c++) {
         const int l = __builtin_ctz(m);
-        fx[l] = gx[l], fy[l] = gy[l];
+        fx[c] = gx[l], fy[c] = gy[l];
         if (DIM == 3)
-            fz[l] = gz[l];
+            fz[c] = gz[l];
     }
 #endif
 }
@@ -126,12 +146,12 @@ static inline rdsph_v8 div_part(const surfdiff *sd, int d, const double *restric
  * ms with the three in one sweep; the whole rate 4 % less on one thread
  * and on two, alternated in one process); each lane's sum is associated
  * as it was, so the result is bitwise the same. */
-static inline void div_block(const surfdiff *sd, long k, int d, int last, double *restrict dm)
+static inline void div_block(const surfdiff *sd, long k, int d, int last, const double *lam,
+                             double *restrict dm)
 {
     const long i = sd->b->blk[k];
-    const double *restrict f = sd->fl + (size_t)d * sd->sc->L.np + i;
-    const double *restrict P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
-    const rdsph_v8 t = div_part(sd, d, f) + ld8(f) * ld8(P + 8 * d);
+    const double *restrict f = lam + i;
+    const rdsph_v8 t = div_part(sd, d, f) + ld8(f) * row8(sd, k, d);
     const double V2 = sd->sc->L.V * sd->sc->L.V;
     long e = sd->b->be0[k];
     unsigned m = sd->b->bits[k]; /* the block's band entries, in lane order */
@@ -207,33 +227,34 @@ static void surface_rate(const surfdiff *sd, double Ds, const double *G, double 
     }
     if (b->ncut)
         rdsph_sd_cut_lambda(sd, Ds);
-    rdsph_par_halo(L, sd->fl, L->dim, L->np); /* lambda from the neighbouring slabs */
-    double *restrict fx = sd->fl, *restrict fy = fx + L->np, *restrict fz = fy + L->np;
+    /* a component at a time: from the neighbouring slabs, into the mirror
+     * images (their source's, reflected), spread into the lattice field G
+     * was in (zero off the band; G is read) and its sweep */
+    const size_t rs = nb + 1;
+    for (int d = 0; d < L->dim; d++) {
+        double *restrict ld = sd->lc + (size_t)d * rs;
+        rdsph_par_halo_list(L, idx, nbi, ld);
 #pragma omp parallel for schedule(static) if (nb - nbi >= RDSPH_OMP_GRAIN)
-    for (long e = nbi; e < nb; e++) { /* a mirror image: its source's lambda, reflected */
-        const long i = idx[e], j = idx[b->src[e]];
-        const unsigned f = b->flip[e];
-        fx[i] = f & 1 ? -fx[j] : fx[j], fy[i] = f & 2 ? -fy[j] : fy[j];
-        if (L->dim == 3)
-            fz[i] = f & 4 ? -fz[j] : fz[j];
-    }
-    /* a thread's blocks are the same for each component, and a block
-     * writes its own entries only: no barrier between the components */
+        for (long e = nbi; e < nb; e++)
+            ld[e] = b->flip[e] >> d & 1 ? -ld[b->src[e]] : ld[b->src[e]];
+#pragma omp parallel for schedule(static) if (nb >= RDSPH_OMP_GRAIN)
+        for (long e = 0; e < nb; e++)
+            g[idx[e]] = ld[e];
+        /* a block writes its own entries only */
+        const int last = d == L->dim - 1;
 #pragma omp parallel if (nblk >= RDSPH_OMP_GRAIN / 32)
-    {
-        long k0, k1;
-        rdsph_balance_share(&sd->shares[1], nblk, &k0, &k1);
-        const double t0 = rdsph_wtime();
-        for (int d = 0; d < L->dim; d++) {
-            const int last = d == L->dim - 1;
+        {
+            long k0, k1;
+            rdsph_balance_share(&sd->shares[1], nblk, &k0, &k1);
+            const double t0 = rdsph_wtime();
             for (long k = k0; k < k1; k++)
                 if (rdsph_par_block(L, b->blk[k]))
-                    div_block(sd, k, d, last, dm);
+                    div_block(sd, k, d, last, g, dm);
+            rdsph_balance_done(&sd->shares[1], t0);
         }
-        rdsph_balance_done(&sd->shares[1], t0);
+        if (b->ncut)
+            rdsph_sd_cut_divergence(sd, d, g, dm);
     }
-    if (b->ncut)
-        rdsph_sd_cut_divergence(sd, dm);
 }
 
 void rdsph_surface_diffusion_update(surfdiff *sd, double *m, int a, double dt)
@@ -386,8 +407,23 @@ static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 
 double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, int k, double np)
 {
-    (void)state, (void)np;
-    return (double)sc->band[k]->nb * (32 + 8.0 * rdsph_scene_slots(sc, k));
+    (void)np;
+    const surfdiff *sd = state;
+    const rdsph_band *b = sc->band[k];
+    const double nb = (double)b->nb + 1;
+    /* lambda (a row a component), the rate, the old masses, the blocks'
+     * pads, the cut entries' moments and sums; the stages' masses, G and
+     * rate (Heun), the stage before and the first rate (RKL2); the refill's
+     * deficits, holdings and marks */
+    double bytes = 8 * nb * (sc->L.dim + 1 + sd->ns) + 8.0 * sd->npad * (double)sd->prow +
+                   8 * 13.0 * (double)b->ncut;
+    if (sd->stages >= 2)
+        bytes += 8 * 3 * nb;
+    if (sd->stages >= 3)
+        bytes += 8 * 2 * nb;
+    if (sc->c->surf_refill)
+        bytes += 17 * nb;
+    return bytes;
 }
 
 void rdsph_surface_diffusion_stages(void *state, int stages)
@@ -423,7 +459,7 @@ void rdsph_surface_diffusion_free(void *state)
     surfdiff *sd = state;
     if (!sd)
         return;
-    free(sd->lam), free(sd->dm), free(sd->old), free(sd->fl);
+    free(sd->lam), free(sd->dm), free(sd->old), free(sd->lc), free(sd->cutacc);
     free(sd->pad), free(sd->shares);
     free(sd->mstar), free(sd->gstar), free(sd->dm2), free(sd->mprev), free(sd->l0);
     free(sd->cutst);
@@ -443,38 +479,39 @@ const double *rdsph_surface_normal(const surfdiff *sd, long e, double *buf)
     return n && n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.25 ? n : NULL;
 }
 
-/* Each block's lanes (the band's blocks, scene.h): S_i, ginv_i A_i / V_i
- * (zero off the band) and, for the tangential mode, the normals. */
+/* The pads of the band's interior entries: S_i, (for the tangential mode
+ * the normals,) and T_i of eq. (10) (surface_norm.c); the sweeps expand
+ * them into their blocks' lanes (row8) */
 static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
 {
-    const size_t n = b->nblk;
-    sd->trow = sd->tangential ? 7 : 4;
+    sd->trow = sd->tangential ? 6 : 3;
     sd->npad = sd->trow + 6;
-    sd->pad = aligned_alloc(64, sizeof(double) * 8 * (size_t)sd->npad * (n + 1));
+    sd->prow = b->nbi + 1;
+    sd->pad = calloc(sd->prow * (size_t)sd->npad, sizeof(double));
     if (!sd->pad)
         return -1;
-    const long nk = (long)n;
+    const long nk = (long)b->nblk;
+    const size_t w = sd->prow;
 #pragma omp parallel for schedule(dynamic, 1024)
     for (long k = 0; k < nk; k++) {
-        double *P = sd->pad + (size_t)k * (size_t)sd->npad * 8;
-        memset(P, 0, sizeof(double) * 8 * (size_t)sd->npad);
         long e = b->be0[k];
         for (int l = 0; l < 8; l++) {
             if (!(b->bits[k] >> l & 1))
                 continue;
             double S[3], M[3][3], T[3][3];
             rdsph_sd_moments(sd, e, rdsph_band_cut_mask(b, e), S, M);
+            double *P = sd->pad + e;
             for (int d = 0; d < 3; d++)
-                P[8 * d + l] = S[d];
+                P[d * w] = S[d];
             double nb_[3];
             rdsph_surface_norm(L, M, b->A[e] / L->V, rdsph_surface_normal(sd, e, nb_),
                                T); /* eq. (10) and lambda */
-            double *R = P + 8 * sd->trow;
-            R[l] = T[0][0], R[8 + l] = T[0][1], R[16 + l] = T[0][2];
-            R[24 + l] = T[1][1], R[32 + l] = T[1][2], R[40 + l] = T[2][2];
+            double *R = P + (size_t)sd->trow * w;
+            R[0] = T[0][0], R[w] = T[0][1], R[2 * w] = T[0][2];
+            R[3 * w] = T[1][1], R[4 * w] = T[1][2], R[5 * w] = T[2][2];
             if (sd->tangential)
                 for (int d = 0; d < 3; d++)
-                    P[32 + 8 * d + l] = b->nrm[3 * e + d];
+                    P[(3 + (size_t)d) * w] = b->nrm[3 * e + d];
             e++;
         }
     }
@@ -505,12 +542,11 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->dm = malloc(sizeof(double) * nb);
     sd->old = malloc(sizeof(double) * nb * (size_t)sd->ns);
     sd->shares = calloc(3, sizeof *sd->shares);
-    sd->fl = aligned_alloc(64, (L->np * (size_t)L->dim * sizeof(double) + 63) / 64 * 64);
-    if ((sc->naive && !sd->lam) || !sd->fl || !sd->dm || !sd->old || !sd->shares ||
+    sd->lc = calloc(nb * (size_t)L->dim, sizeof(double));
+    sd->cutacc = calloc((size_t)b->ncut + 1, sizeof(double));
+    if ((sc->naive && !sd->lam) || !sd->lc || !sd->cutacc || !sd->dm || !sd->old || !sd->shares ||
         sd_blocks(sd, b, L) || rdsph_sd_cut_build(sd))
         goto oom;
-    for (int d = 0; d < L->dim; d++) /* the particles held only */
-        memset(sd->fl + (size_t)d * L->np + L->w0, 0, (L->w1 - L->w0) * sizeof(double));
     /* the stencil's pairs (q, -q): the entry of each with the larger offset */
     sd->npair = 0;
     for (int q = 0; q < st->n; q++) {

@@ -16,16 +16,19 @@ typedef struct surfdiff {
     int tangential;                /* project on the tangent plane (band normals exist) */
     double *lam;                   /* 3 nb: lambda_i of eq. (9) (the naive twin's) */
     /* the fast sweeps (surface_diffusion.c), over the band's blocks */
-    int npad;                       /* rows of 8 lanes in pad: 10, or 13 (tangential) */
+    int npad;                       /* rows of 8 lanes in pad: 9, or 12 (tangential) */
     int trow;                       /* the first of the 6 rows of T (surface_norm.c) */
-    double *pad;                    /* per block: S_x, S_y, S_z, ginv A / V (n_x, n_y, n_z) */
+    double *pad;                    /* rows of prow: S_x, S_y, S_z, (n_x, n_y, n_z,) T of */
+    size_t prow;                    /* each interior band entry (nbi + 1) */
     int npair;                      /* the stencil's symmetric pairs (q, -q) */
     long poff[RDSPH_MAXSTENCIL];    /* offset of the pair's entry q (> 0) */
     double w[3][RDSPH_MAXSTENCIL];  /* lap_q e_q of it, each component */
     int cn[3];                      /* the pairs whose component d is not zero: */
     long coff[3][RDSPH_MAXSTENCIL]; /* their offsets */
     double cw[3][RDSPH_MAXSTENCIL]; /* and lap_q e_q,d */
-    double *fl;                     /* dim lattice fields: lambda, zero off the band */
+    double *lc;                     /* lambda on the band's entries, a component a row of
+                                     * nb + 1 (each spread into the lattice for its sweep) */
+    double *cutacc;                 /* the cut entries' divergences, over the components */
     double *glat;                   /* a lattice field for G: the context's scratch */
     double *dm;                     /* nb: rate of one slot */
     double *old;                    /* nb per diffused slot: m before the step (restore) */
@@ -70,7 +73,7 @@ int rdsph_surface_diffusion_check(surfdiff *sd, rdsph_ctx *ctx, rdsph_err *err);
 void rdsph_sd_moments(const surfdiff *sd, long e, const uint64_t *cut, double S[3], double M[3][3]);
 int rdsph_sd_cut_build(surfdiff *sd);
 void rdsph_sd_cut_lambda(const surfdiff *sd, double Ds);
-void rdsph_sd_cut_divergence(const surfdiff *sd, double *dm);
+void rdsph_sd_cut_divergence(const surfdiff *sd, int d, const double *f, double *dm);
 
 /* surface_positive.c: after a step of slot a, every entry left below
  * zero refilled from its band neighbours (conservative; the count and the
