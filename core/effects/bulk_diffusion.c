@@ -636,8 +636,19 @@ double rdsph_bulk_symbol_max(const rdsph_lattice *L)
 
 double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int target, double np)
 {
-    (void)state, (void)sc, (void)target;
-    return np * 16; /* W and the spare field */
+    (void)target;
+    const bulk *b = state;
+    const rdsph_lattice *L = &sc->L;
+    const double rows = (double)L->np / (L->n[0] + 2 * RDSPH_GHOST) + 1, n = (double)L->st.n;
+    const double ne = b->par_e ? (double)b->par_e[b->npar] : 0, nh = sc->nfix_interior[b->sp];
+    /* W and the spare field (D / vol, the naive twin's rate); the general
+     * path's particles, masks and pair rows; the Dirichlet corrections; the
+     * wall-parallel lists; the curved walls' factors; the rows' CSR (3)
+     * and books (3), the held particles */
+    return np * (16 + (b->own_dv ? 8 : 0) + (b->rate ? 8 : 0)) +
+           (double)b->ngen * (8 + 16 + (b->pdi ? 8 : 0)) + 8 * n * (double)b->njump +
+           28.0 * (double)b->ndir + 16.0 * (double)b->npar + 12 * ne +
+           (double)b->cv_n * (8 + 8 * n) + 8 * rows * 6 + 8 * nh;
 }
 
 static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)

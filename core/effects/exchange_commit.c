@@ -465,8 +465,24 @@ int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err)
 
 double rdsph_exchange_bytes(const void *state, const rdsph_scene *sc, int k, double np)
 {
-    (void)state, (void)np;
-    return (double)sc->band[k]->nbi * 8.0 * rdsph_scene_slots(sc, k);
+    (void)sc, (void)k, (void)np;
+    const exchange *x = state;
+    const double e1 = (double)x->b->nbi + 1, n = e1 * x->ns, w = (double)x->nwlist;
+    /* the increments (and a version-2 model's bulk share), m before the
+     * commit, the blocks, the chunks' books, the wall's list and weights,
+     * the Newton workspaces */
+    double bytes = 8 * n * (x->deltaj != x->delta ? 2 : 1) + 8 * n + 8 * (e1 + 1) +
+                   8.0 * (double)x->nbooks + (x->pos ? 24 * e1 : 0) +
+                   (x->wlist ? 8 * w * (2 + x->ns) : 0) + (x->g1 ? 8 * e1 : 0) +
+                   (x->g2 ? 8 * n : 0);
+    for (int a = 0; a < x->ns; a++) /* C at the band, the sink's static parts, <C> */
+        bytes += 8 * e1 *
+                     ((x->cband[a] != NULL) + (x->own_ah[a] != NULL) + (x->dA[a] != NULL) +
+                      (x->own_ahm[a] != NULL) + (x->hrs[a] != NULL)) +
+                 (x->cbar[a] ? 8 * w : 0);
+    const double v = (double)x->ns * BLOCK, j = v * x->ns;
+    bytes += x->nws * 8 * (14 * v + 2 * j + 3.0 * BLOCK);
+    return bytes + (x->v2 ? x->nws * 8 * (8 * v + 4 * j + 3.0 * BLOCK) : 0); /* exchange_v2.c */
 }
 
 /* The wall's concentration (one-sided bands that read it): ell/D per

@@ -633,8 +633,15 @@ static void band_describe(const void *state, const rdsph_scene *sc, char *buf, s
  * G (and the normals) per band particle */
 static double band_bytes(const void *state, const rdsph_scene *sc, int k, double np)
 {
+    (void)sc, (void)k;
     const rdsph_band *b = state;
-    return np * 4 + (double)b->nb * (25 + 16.0 * rdsph_scene_slots(sc, k) + (b->nrm ? 24 : 0));
+    const double nb = (double)b->nb + 1, ni = (double)b->nbi + 1;
+    /* the map; per entry its particle, mirror source and flips, area,
+     * normals; per interior entry the wall's leads and sink, eq. (11)'s
+     * denominator; the cut entries and masks; the blocks */
+    return np * 4 + nb * (8 + 8 + 1 + 8 + (b->nrm ? 24 : 0)) +
+           ni * (8 + (b->ell ? 8 : 0) + (b->As ? 8 : 0)) + 24.0 * (double)b->ncut +
+           13.0 * ((double)b->nblk + 1);
 }
 
 static int band_place(const rdsph_scene *sc, int k, rdsph_place *out)
