@@ -338,6 +338,59 @@ static void second_harmonic(int dim)
            dim == 3 ? "sphere, Y2" : "circle, cos 2 theta", 100 * err[0], 100 * err[1]);
 }
 
+/* The same mode at a fixed small dt (4e-4: the rate moves by under 1e-6 of
+ * itself from there to 2e-4 and 1e-4), over t in [0.1, 0.6], where the
+ * rate's error is the space discretisation's alone.  At the stable dt
+ * above, the time error is positive and offsets the space error, which is
+ * negative (3D at dx = 0.05: +0.245 % at the stable dt, -1.02 % here).
+ * Measured: circle -0.1381 % and -0.0724 % at dx = 0.025 and 0.0125 (it
+ * levels off: tools/surface-study, four levels), sphere -1.046 % and
+ * -0.278 % at 0.05 and 0.025; the limits are 2.5x these, and the error
+ * must fall to 0.6x at most over a halving of dx. */
+static void harmonic_space(int dim)
+{
+    const double Ds = 0.1, T = 0.6, t1 = 0.1, want = (dim == 3 ? 6 : 4) * Ds;
+    const char *dxs[2] = {dim == 3 ? "0.05" : "0.025", dim == 3 ? "0.025" : "0.0125"};
+    const double lim[2] = {2.5 * (dim == 3 ? 1.046e-2 : 1.381e-3),
+                           2.5 * (dim == 3 ? 2.78e-3 : 7.24e-4)};
+    double err[2] = {NAN, NAN};
+    int ok = 1;
+    for (int r = 0; r < 2 && ok; r++) {
+        snprintf(text_buf, sizeof text_buf,
+                 "dimension: %d\ndx: %s\ndomain: {min: [%s], max: [%s]}\nphases: [out, in]\n"
+                 "geometry: [{shape: %s, center: [%s], radius: 1, phase: in}]\n"
+                 "species: [{name: A, diffusivity: {out: 0, in: 0}, initial: 0, "
+                 "surface_diffusivity: %g, initial_surface: \"%s\"}]\n"
+                 "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
+                 "time: {end: %g, dt: 4e-4}\n",
+                 dim, dxs[r], dim == 3 ? "0, 0, 0" : "-1.5, -1.5",
+                 dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5", dim == 3 ? "sphere" : "disk",
+                 dim == 3 ? "0, 0, 0" : "0, 0", Ds,
+                 dim == 3 ? "1 + 0.25*(3*z*z/(x*x + y*y + z*z) - 1)" : "1 + 0.5*cos(2*theta)", T);
+        rdsph_case c;
+        rdsph_sim s;
+        if (rc_load(&c, &s, "harmonic_dt.yaml", text_buf, NULL, 0)) {
+            ok = 0;
+            break;
+        }
+        ok = rc_advance(&s, t1) == 0;
+        const double a1 = mode2(&s, dim);
+        ok = ok && rc_advance(&s, T) == 0;
+        err[r] = -log(mode2(&s, dim) / a1) / (T - t1) / want - 1;
+        rc_free(&c, &s);
+    }
+    const char *what = dim == 3 ? "sphere, Y2" : "circle, cos 2 theta";
+    tap_ok(ok, "%s at dt = 4e-4: the scenes load and run at dx = %s and %s", what, dxs[0], dxs[1]);
+    tap_ok(fabs(err[0]) <= lim[0] && fabs(err[1]) <= lim[1],
+           "%s at dt = 4e-4 (the space error alone): %+.4f %% and %+.4f %% (limits %.3f %% and "
+           "%.3f %%)",
+           what, 100 * err[0], 100 * err[1], 100 * lim[0], 100 * lim[1]);
+    tap_ok(fabs(err[1]) <= 0.6 * fabs(err[0]),
+           "%s at dt = 4e-4: the space error falls with dx "
+           "(%.2fx a halving, at most 0.6x)",
+           what, fabs(err[1] / err[0]));
+}
+
 /* Multirate against single rate where it engages: the same mode with the
  * species also diffusing in the bulk (D = 1 on both sides, the noflux
  * model keeps bulk and surface apart), so bulk diffusion sets dt and
@@ -466,7 +519,7 @@ int main(int argc, char **argv)
     const char *what = argc > 1 ? argv[1] : "all";
     const char *const modes[] = {"competitive", "circle", "sphere",
                                  "langmuir",    "order",  "harmonic"};
-    const int checks[] = {6, 10, 10, 7, 6, 8};
+    const int checks[] = {6, 10, 10, 7, 6, 14};
     int plan = 0;
     for (int k = 0; k < 6; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;
@@ -482,6 +535,6 @@ int main(int argc, char **argv)
     if (!strcmp(what, "all") || !strcmp(what, "order"))
         exchange_order();
     if (!strcmp(what, "all") || !strcmp(what, "harmonic"))
-        second_harmonic(2), second_harmonic(3);
+        second_harmonic(2), second_harmonic(3), harmonic_space(2), harmonic_space(3);
     return tap_done();
 }
