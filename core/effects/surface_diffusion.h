@@ -16,7 +16,7 @@ typedef struct surfdiff {
     int tangential;                /* project on the tangent plane (band normals exist) */
     double *lam;                   /* 3 nb: lambda_i of eq. (9) (the naive twin's) */
     /* the fast sweeps (surface_diffusion.c), over the band's blocks */
-    int npad;                       /* rows of 8 lanes in pad: 9, or 12 (tangential) */
+    int npad;                       /* rows in pad: 9, or 12 (tangential) */
     int trow;                       /* the first of the 6 rows of T (surface_norm.c) */
     double *pad;                    /* rows of prow: S_x, S_y, S_z, (n_x, n_y, n_z,) T of */
     size_t prow;                    /* each interior band entry (nbi + 1) */
