@@ -286,6 +286,23 @@ static double mode2(const rdsph_sim *s, int dim)
     return num / den;
 }
 
+/* The second-harmonic scene (a circle, or a sphere in its octant) at dx,
+ * to time T, into text_buf; time_extra adds to the time section. */
+static void harmonic_text(int dim, const char *dx, double Ds, double T, const char *time_extra)
+{
+    snprintf(text_buf, sizeof text_buf,
+             "dimension: %d\ndx: %s\ndomain: {min: [%s], max: [%s]}\nphases: [out, in]\n"
+             "geometry: [{shape: %s, center: [%s], radius: 1, phase: in}]\n"
+             "species: [{name: A, diffusivity: {out: 0, in: 0}, initial: 0, "
+             "surface_diffusivity: %g, initial_surface: \"%s\"}]\n"
+             "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
+             "time: {end: %g%s}\n",
+             dim, dx, dim == 3 ? "0, 0, 0" : "-1.5, -1.5", dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5",
+             dim == 3 ? "sphere" : "disk", dim == 3 ? "0, 0, 0" : "0, 0", Ds,
+             dim == 3 ? "1 + 0.25*(3*z*z/(x*x + y*y + z*z) - 1)" : "1 + 0.5*cos(2*theta)", T,
+             time_extra);
+}
+
 /* The second harmonic decays at the Laplace-Beltrami rate l(l+1) Ds/R^2
  * (sphere, l = 2) or k^2 Ds/R^2 (circle, k = 2); measured at dx = 0.05 and
  * 0.025, the error must be within 0.15 % (circle) and 0.08 % (sphere) at
@@ -297,17 +314,7 @@ static void second_harmonic(int dim)
     const char *dxs[2] = {"0.05", "0.025"};
     double err[2] = {0, 0};
     for (int r = 0; r < 2; r++) {
-        snprintf(text_buf, sizeof text_buf,
-                 "dimension: %d\ndx: %s\ndomain: {min: [%s], max: [%s]}\nphases: [out, in]\n"
-                 "geometry: [{shape: %s, center: [%s], radius: 1, phase: in}]\n"
-                 "species: [{name: A, diffusivity: {out: 0, in: 0}, initial: 0, "
-                 "surface_diffusivity: %g, initial_surface: \"%s\"}]\n"
-                 "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
-                 "time: {end: %g}\n",
-                 dim, dxs[r], dim == 3 ? "0, 0, 0" : "-1.5, -1.5",
-                 dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5", dim == 3 ? "sphere" : "disk",
-                 dim == 3 ? "0, 0, 0" : "0, 0", Ds,
-                 dim == 3 ? "1 + 0.25*(3*z*z/(x*x + y*y + z*z) - 1)" : "1 + 0.5*cos(2*theta)", T);
+        harmonic_text(dim, dxs[r], Ds, T, "");
         rdsph_case c;
         rdsph_sim s;
         if (!tap_ok(rc_load(&c, &s, "harmonic.yaml", text_buf, NULL, 0) == 0,
@@ -356,17 +363,7 @@ static void harmonic_space(int dim)
     double err[2] = {NAN, NAN};
     int ok = 1;
     for (int r = 0; r < 2 && ok; r++) {
-        snprintf(text_buf, sizeof text_buf,
-                 "dimension: %d\ndx: %s\ndomain: {min: [%s], max: [%s]}\nphases: [out, in]\n"
-                 "geometry: [{shape: %s, center: [%s], radius: 1, phase: in}]\n"
-                 "species: [{name: A, diffusivity: {out: 0, in: 0}, initial: 0, "
-                 "surface_diffusivity: %g, initial_surface: \"%s\"}]\n"
-                 "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
-                 "time: {end: %g, dt: 4e-4}\n",
-                 dim, dxs[r], dim == 3 ? "0, 0, 0" : "-1.5, -1.5",
-                 dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5", dim == 3 ? "sphere" : "disk",
-                 dim == 3 ? "0, 0, 0" : "0, 0", Ds,
-                 dim == 3 ? "1 + 0.25*(3*z*z/(x*x + y*y + z*z) - 1)" : "1 + 0.5*cos(2*theta)", T);
+        harmonic_text(dim, dxs[r], Ds, T, ", dt: 4e-4");
         rdsph_case c;
         rdsph_sim s;
         if (rc_load(&c, &s, "harmonic_dt.yaml", text_buf, NULL, 0)) {

@@ -37,7 +37,7 @@ static inline rdsph_v8 ld8(const double *p)
  * entry in porous Case 1) */
 static inline rdsph_v8 row8(const surfdiff *sd, long k, int r)
 {
-    const double *p = sd->pad + (size_t)r * sd->prow + sd->b->be0[k];
+    const double *p = sd->pad + (size_t)r * (sd->b->nbi + 1) + sd->b->be0[k];
 #ifdef __AVX512F__
     return (rdsph_v8)_mm512_maskz_expandloadu_pd((__mmask8)sd->b->bits[k], p);
 #else
@@ -415,7 +415,7 @@ double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, i
      * pads, the cut entries' moments and sums; the stages' masses, G and
      * rate (Heun), the stage before and the first rate (RKL2); the refill's
      * deficits, holdings and marks */
-    double bytes = 8 * nb * (sc->L.dim + 1 + sd->ns) + 8.0 * sd->npad * (double)sd->prow +
+    double bytes = 8 * nb * (sc->L.dim + 1 + sd->ns) + 8.0 * sd->npad * ((double)b->nbi + 1) +
                    8 * 13.0 * (double)b->ncut;
     if (sd->stages >= 2)
         bytes += 8 * 3 * nb;
@@ -486,12 +486,11 @@ static int sd_blocks(surfdiff *sd, const rdsph_band *b, const rdsph_lattice *L)
 {
     sd->trow = sd->tangential ? 6 : 3;
     sd->npad = sd->trow + 6;
-    sd->prow = b->nbi + 1;
-    sd->pad = calloc(sd->prow * (size_t)sd->npad, sizeof(double));
+    const size_t w = b->nbi + 1; /* a row of the pads */
+    sd->pad = calloc(w * (size_t)sd->npad, sizeof(double));
     if (!sd->pad)
         return -1;
     const long nk = (long)b->nblk;
-    const size_t w = sd->prow;
 #pragma omp parallel for schedule(dynamic, 1024)
     for (long k = 0; k < nk; k++) {
         long e = b->be0[k];

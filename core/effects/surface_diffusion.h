@@ -18,8 +18,8 @@ typedef struct surfdiff {
     /* the fast sweeps (surface_diffusion.c), over the band's blocks */
     int npad;                       /* rows in pad: 9, or 12 (tangential) */
     int trow;                       /* the first of the 6 rows of T (surface_norm.c) */
-    double *pad;                    /* rows of prow: S_x, S_y, S_z, (n_x, n_y, n_z,) T of */
-    size_t prow;                    /* each interior band entry (nbi + 1) */
+    double *pad;                    /* rows of nbi + 1: S_x, S_y, S_z, (n_x, n_y, n_z,) T of
+                                     * each interior band entry */
     int npair;                      /* the stencil's symmetric pairs (q, -q) */
     long poff[RDSPH_MAXSTENCIL];    /* offset of the pair's entry q (> 0) */
     double w[3][RDSPH_MAXSTENCIL];  /* lap_q e_q of it, each component */
