@@ -64,6 +64,7 @@ core_sources = files(
   'effects/surface_diffusion.c',
   'effects/surface_norm.c',
   'effects/surface_positive.c',
+  'effects/surface_pairs.c',
   'effects/surface_diffusion_naive.c',
   'effects/surface_average.c',
   'effects/surface_average_naive.c',

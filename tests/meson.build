@@ -53,7 +53,7 @@ foreach t : ['unit_lattice', 'unit_geometry', 'unit_balance']
 endforeach
 val_surface = executable('validation_surface', 'validation_surface.c',
   dependencies : rdsph_dep, include_directories : test_inc, c_args : src_root_arg)
-foreach w : ['competitive', 'circle', 'sphere', 'langmuir', 'order', 'harmonic']
+foreach w : ['competitive', 'circle', 'sphere', 'langmuir', 'order', 'harmonic', 'consistent']
   test('surface-' + w, val_surface, args : [w], suite : 'validation', protocol : 'tap',
        env : test_env, timeout : 900)
 endforeach

@@ -262,6 +262,8 @@ static void surface_diffusion(int dim)
 
 /* amplitude of the second harmonic (cos 2 theta on the circle, Y2 on the
  * sphere) of Gamma about its mean, area weighted */
+static int mode2_sin; /* the circle's sin 2 theta instead of cos 2 theta */
+
 static double mode2(const rdsph_sim *s, int dim)
 {
     const rdsph_band *b = s->sc.band[0];
@@ -278,7 +280,7 @@ static double mode2(const rdsph_sim *s, int dim)
             f = (3 * c * c - 1) / 2;
         } else {
             const double r2 = x[0] * x[0] + x[1] * x[1];
-            f = (x[0] * x[0] - x[1] * x[1]) / r2; /* cos 2 theta */
+            f = mode2_sin ? 2 * x[0] * x[1] / r2 : (x[0] * x[0] - x[1] * x[1]) / r2;
         }
         num += b->A[e] * (s->st.G[0][0][e] - mean) * f;
         den += b->A[e] * f * f;
@@ -288,6 +290,8 @@ static double mode2(const rdsph_sim *s, int dim)
 
 /* The second-harmonic scene (a circle, or a sphere in its octant) at dx,
  * to time T, into text_buf; time_extra adds to the time section. */
+static int harmonic_quarter; /* the circle in its quarter x, y > 0 (symmetry faces) */
+
 static void harmonic_text(int dim, const char *dx, double Ds, double T, const char *time_extra)
 {
     snprintf(text_buf, sizeof text_buf,
@@ -297,10 +301,16 @@ static void harmonic_text(int dim, const char *dx, double Ds, double T, const ch
              "surface_diffusivity: %g, initial_surface: \"%s\"}]\n"
              "interfaces: [{name: s, phases: [out, in], model: noflux, slots: {species: A}}]\n"
              "time: {end: %g%s}\n",
-             dim, dx, dim == 3 ? "0, 0, 0" : "-1.5, -1.5", dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5",
-             dim == 3 ? "sphere" : "disk", dim == 3 ? "0, 0, 0" : "0, 0", Ds,
-             dim == 3 ? "1 + 0.25*(3*z*z/(x*x + y*y + z*z) - 1)" : "1 + 0.5*cos(2*theta)", T,
-             time_extra);
+             dim, dx,
+             dim == 3           ? "0, 0, 0"
+             : harmonic_quarter ? "0, 0"
+                                : "-1.5, -1.5",
+             dim == 3 ? "1.5, 1.5, 1.5" : "1.5, 1.5", dim == 3 ? "sphere" : "disk",
+             dim == 3 ? "0, 0, 0" : "0, 0", Ds,
+             dim == 3    ? "1 + 0.25*(3*z*z/(x*x + y*y + z*z) - 1)"
+             : mode2_sin ? "1 + 0.5*sin(2*theta)"
+                         : "1 + 0.5*cos(2*theta)",
+             T, time_extra);
 }
 
 /* The second harmonic decays at the Laplace-Beltrami rate l(l+1) Ds/R^2
@@ -386,6 +396,90 @@ static void harmonic_space(int dim)
            "%s at dt = 4e-4: the space error falls with dx "
            "(%.2fx a halving, at most 0.6x)",
            what, fabs(err[1] / err[0]));
+}
+
+/* A generated structure has no signed distance for the foot points: the
+ * consistent operator is refused there, at the key's position, before
+ * anything runs. */
+static void consistent_refused(void)
+{
+    static const char text[] =
+        "dimension: 2\ndx: 0.25\ndomain: {min: [0, 0], max: [8, 8]}\nphases: [air, solid]\n"
+        "geometry: [{shape: porous, generator: blobs, porosity: 0.5, feature_size: 2, seed: 3, "
+        "phase: solid}]\n"
+        "species: [{name: A, diffusivity: {air: 1}, initial: 1, surface_diffusivity: 1, "
+        "initial_surface: 0}]\n"
+        "interfaces: [{name: s, phases: [air, solid], model: noflux, slots: {species: A}}]\n"
+        "time: {end: 0.1,\n       surface_diffusion: consistent}\n";
+    rdsph_case c;
+    rdsph_sim s;
+    rdsph_err err;
+    int rc = rdsph_case_load(&c, "porous.yaml", text, NULL, 0, &err);
+    if (!rc)
+        rc = rdsph_sim_init(&s, &c, 0, &err), rdsph_sim_fini(&s);
+    const char *msg = rc ? rc_err(&err) : "";
+    printf("# %s\n", msg);
+    tap_ok(rc == RDSPH_EINPUT && strstr(msg, "porous.yaml:9:27:") &&
+               strstr(msg, "consistent needs a geometry of shapes"),
+           "consistent on a generated structure: refused at the key (code %d)", rc);
+    rdsph_case_fini(&c);
+}
+
+/* The consistent operator (`time.surface_diffusion: consistent`,
+ * surface_pairs.c) at the fixed dt of harmonic_space (the space error
+ * alone): the rate of the circle's cos 2 theta and sin 2 theta (fluxes
+ * peaking on the lattice's diagonals and on its axes) and of the sphere's
+ * Y2 in its octant (mirror images across three symmetry faces) must
+ * converge at order >= 1.5; measured (tools/surface-study, dt = 2e-4):
+ * circle -0.058 / -0.016 / -0.0038 % (cos) and -0.064 / -0.014 / -0.0038 %
+ * (sin) at dx = 0.025 / 0.0125 / 0.00625, sphere -1.51 / -0.361 / -0.087 /
+ * -0.021 % at dx = 0.1 ... 0.0125, where the paper's operator keeps
+ * -0.07 % and -0.13 % on the circle.  The limits are 2.5x the values this
+ * test measures (printed); the quarter circle must give the whole
+ * circle's rate (the solve of the weights restricted to the symmetric
+ * part: equal to 1.5e-13 when it converges; 3.5e-8 apart as truncated,
+ * limit 1e-7), and surface mass stays conserved to round-off. */
+static void consistent_mode(int dim, int sin_mode, double lim0, double lim1)
+{
+    const double Ds = 0.1, T = 0.6, t1 = 0.1, want = (dim == 3 ? 6 : 4) * Ds;
+    const char *dxs[3] = {dim == 3 ? "0.1" : "0.025", dim == 3 ? "0.05" : "0.0125", "0.025"};
+    double err[3] = {NAN, NAN, NAN}, drift = 0;
+    int ok = 1;
+    mode2_sin = sin_mode;
+    for (int r = 0; r < (dim == 2 && !sin_mode ? 3 : 2) && ok; r++) {
+        harmonic_quarter = r == 2;
+        harmonic_text(dim, dxs[r], Ds, T, ", dt: 4e-4, surface_diffusion: consistent");
+        rdsph_case c;
+        rdsph_sim s;
+        if (rc_load(&c, &s, "consistent.yaml", text_buf, NULL, 0)) {
+            ok = 0;
+            break;
+        }
+        ok = rc_advance(&s, t1) == 0;
+        const double a1 = mode2(&s, dim);
+        ok = ok && rc_advance(&s, T) == 0;
+        err[r] = -log(mode2(&s, dim) / a1) / (T - t1) / want - 1;
+        drift = fmax(drift, rc_mass_drift(&s, 0));
+        rc_free(&c, &s);
+    }
+    harmonic_quarter = 0, mode2_sin = 0;
+    const char *what = dim == 3   ? "sphere, Y2"
+                       : sin_mode ? "circle, sin 2 theta"
+                                  : "circle, cos 2 theta";
+    const double order = log(fabs(err[0] / err[1])) / log(2);
+    tap_ok(ok && fabs(err[0]) <= lim0 && fabs(err[1]) <= lim1,
+           "consistent, %s at dt = 4e-4: %+.4f %% and %+.4f %% at dx = %s and %s (limits %.3f %% "
+           "and %.4f %%)",
+           what, 100 * err[0], 100 * err[1], dxs[0], dxs[1], 100 * lim0, 100 * lim1);
+    tap_ok(order >= 1.5, "consistent, %s: order %.2f (at least 1.5)", what, order);
+    if (dim == 2 && !sin_mode) {
+        tap_ok(fabs(err[2] - err[0]) <= 1e-7,
+               "consistent, the quarter circle (two symmetry faces) decays at the whole circle's "
+               "rate: %.2e apart (limit 1e-7)",
+               fabs(err[2] - err[0]));
+        tap_ok(drift <= 2e-15, "consistent: surface mass conserved to %.2e (limit 2e-15)", drift);
+        consistent_refused();
+    }
 }
 
 /* Multirate against single rate where it engages: the same mode with the
@@ -514,11 +608,11 @@ static void langmuir_closed(void)
 int main(int argc, char **argv)
 {
     const char *what = argc > 1 ? argv[1] : "all";
-    const char *const modes[] = {"competitive", "circle", "sphere",
-                                 "langmuir",    "order",  "harmonic"};
-    const int checks[] = {6, 10, 10, 7, 6, 14};
+    const char *const modes[] = {"competitive", "circle",   "sphere",    "langmuir",
+                                 "order",       "harmonic", "consistent"};
+    const int checks[] = {6, 10, 10, 7, 6, 14, 9};
     int plan = 0;
-    for (int k = 0; k < 6; k++)
+    for (int k = 0; k < 7; k++)
         plan += !strcmp(what, "all") || !strcmp(what, modes[k]) ? checks[k] : 0;
     tap_plan(plan);
     if (!strcmp(what, "all") || !strcmp(what, "competitive"))
@@ -533,5 +627,9 @@ int main(int argc, char **argv)
         exchange_order();
     if (!strcmp(what, "all") || !strcmp(what, "harmonic"))
         second_harmonic(2), second_harmonic(3), harmonic_space(2), harmonic_space(3);
+    if (!strcmp(what, "all") || !strcmp(what, "consistent")) /* limits: 2.5x the measured */
+        consistent_mode(2, 0, 2.5 * 5.79e-4, 2.5 * 1.66e-4),
+            consistent_mode(2, 1, 2.5 * 6.50e-4, 2.5 * 1.52e-4),
+            consistent_mode(3, 0, 2.5 * 1.487e-2, 2.5 * 3.64e-3);
     return tap_done();
 }

@@ -371,9 +371,8 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         c->tolerance_given = 1;
     }
     if ((v = rdsph_node_get(n, "exchange"))) {
-        /* implicit: backward Euler, Lie splitting (first order in dt);
-         * sdirk2: a two-stage L-stable SDIRK in a Strang splitting (second
-         * order; docs/method.md says when each is the better choice) */
+        /* implicit: backward Euler, Lie splitting (first order in dt); sdirk2:
+         * two-stage L-stable SDIRK, Strang splitting (2nd order; docs/method.md) */
         static const char *const ex[] = {"explicit", "implicit", "sdirk2", "auto"};
         int x;
         TRY(rdsph_choice(e, v, "'exchange'", ex, 4, &x));
@@ -408,11 +407,12 @@ static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     }
     if ((v = rdsph_node_get(n, "newton_tol")))
         TRY(rdsph_num(e, v, "'newton_tol'", 0, 1e-3, 1, &c->newton_tol));
-    static const char *const sd[] = {"diffuse", "tangential"}, *const sp[] = {"report", "refill"};
-    if ((v = rdsph_node_get(n, "surface_diffusion")))
-        TRY(rdsph_choice(e, v, "'surface_diffusion'", sd, 2, &c->surfdiff_mode));
+    static const char *const sd[] = {"diffuse", "tangential", "consistent", "report", "refill"};
+    if ((v = rdsph_node_get(n, "surface_diffusion"))) /* where, too: consistent's refusals */
+        TRY((pos_of(&c->surfdiff_at, v),
+             rdsph_choice(e, v, "'surface_diffusion'", sd, 3, &c->surfdiff_mode)));
     if ((v = rdsph_node_get(n, "surface_positivity"))) /* docs/method.md, Positivity */
-        TRY(rdsph_choice(e, v, "'surface_positivity'", sp, 2, &c->surf_refill));
+        TRY(rdsph_choice(e, v, "'surface_positivity'", sd + 3, 2, &c->surf_refill));
     if ((v = rdsph_node_get(n, "threads"))) {
         TRY(rdsph_int(e, v, "'threads'", 1, 1024, &k));
         c->threads = (int)k;

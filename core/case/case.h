@@ -45,7 +45,7 @@ enum {
     RDSPH_SHAPE_POROUS
 };
 enum { RDSPH_POROUS_BLOBS, RDSPH_POROUS_SPHERES };
-enum { RDSPH_SURFDIFF_DIFFUSE, RDSPH_SURFDIFF_TANGENTIAL };
+enum { RDSPH_SURFDIFF_DIFFUSE, RDSPH_SURFDIFF_TANGENTIAL, RDSPH_SURFDIFF_CONSISTENT };
 enum { RDSPH_REF_NONE, RDSPH_REF_CYLINDER, RDSPH_REF_KINETICS };
 /* the implicit exchange's scheme; auto: SDIRK2 unless an exchange reads the
  * wall (then backward Euler, docs/method.md), resolved in the scene */
@@ -150,7 +150,8 @@ typedef struct rdsph_case {
     int nrx;
     rdsph_reaction rx[RDSPH_MAXRXN];
     double temperature; /* kelvin, for mechanisms' Arrhenius rates (NAN: not given) */
-    rdsph_pos end_at, dt_at, safety_at, exchange_at, time_at; /* time.*, for refusals */
+    rdsph_pos end_at, dt_at, safety_at, exchange_at, time_at,
+        surfdiff_at;  /* time.*, for refusals */
     char notes[1024]; /* what the plan says of the case as given (a shape clipped ...) */
     double t_end, dt, safety;
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */

@@ -84,9 +84,9 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
       : c->exchange_scheme == RDSPH_EXCHANGE_AUTO   ? "auto"
                                                     : "implicit",
       c->allow_switch ? "true" : "false", c->newton_max, c->newton_tol,
-      c->surfdiff_mode ? "tangential" : "diffuse", c->surf_refill ? "refill" : "report",
-      c->multirate ? "true" : "false", c->mr_window, c->checkpoint_every, c->tolerance,
-      c->exchange_reads_wall ? "wall" : "particle");
+      (const char *const[]){"diffuse", "tangential", "consistent"}[c->surfdiff_mode],
+      c->surf_refill ? "refill" : "report", c->multirate ? "true" : "false", c->mr_window,
+      c->checkpoint_every, c->tolerance, c->exchange_reads_wall ? "wall" : "particle");
     P("output: {file: \"%s\", times: [", c->outfile);
     for (int i = 0; i < c->nout && u < cap; i++)
         P("%s%.15g", i ? ", " : "", c->tout[i]);

@@ -396,7 +396,8 @@ static int sd_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     for (int a = 0; a < sd->ns; a++) {
         if (!sd->diffuse[a])
             continue;
-        if (rdsph_surface_diffusion_slot(sd, ctx, a, dt, surface_rate))
+        if (rdsph_surface_diffusion_slot(sd, ctx, a, dt,
+                                         sd->pw ? rdsph_sd_pairs_rate : surface_rate))
             return rdsph_err_numeric(err, RDSPH_ENOMEM, sd->sp[a], sd->k, -1,
                                      "out of memory in the surface diffusion", "%s", "");
         if (rdsph_surface_positive(sd, ctx, a, err))
@@ -423,6 +424,9 @@ double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, i
         bytes += 8 * 2 * nb;
     if (sc->c->surf_refill)
         bytes += 17 * nb;
+    if (sd->pw) /* the consistent operator's rows instead of the pads */
+        bytes += 12.0 * (double)sd->p_ent + 8 * nb - 8.0 * sd->npad * ((double)b->nbi + 1) -
+                 8 * 13.0 * (double)b->ncut;
     return bytes;
 }
 
@@ -464,6 +468,7 @@ void rdsph_surface_diffusion_free(void *state)
     free(sd->mstar), free(sd->gstar), free(sd->dm2), free(sd->mprev), free(sd->l0);
     free(sd->cutst);
     free(sd->pos_d), free(sd->pos_s), free(sd->pos_near);
+    free(sd->prow), free(sd->pcol), free(sd->pw);
     free(sd);
 }
 
@@ -527,7 +532,8 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->b = sc->band[k];
     sd->k = k;
     sd->ns = rdsph_scene_slots(sc, k);
-    sd->tangential = sd->b->nrm != NULL;
+    const int mode = sc->c->surfdiff_mode;
+    sd->tangential = mode == RDSPH_SURFDIFF_TANGENTIAL && sd->b->nrm;
     for (int a = 0; a < sd->ns; a++) {
         sd->sp[a] = f->slot_species[a];
         sd->Ds[a] = sc->c->sp[f->slot_species[a]].Ds[k];
@@ -543,8 +549,16 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->shares = calloc(3, sizeof *sd->shares);
     sd->lc = calloc(nb * (size_t)L->dim, sizeof(double));
     sd->cutacc = calloc((size_t)b->ncut + 1, sizeof(double));
-    if ((sc->naive && !sd->lam) || !sd->lc || !sd->cutacc || !sd->dm || !sd->old || !sd->shares ||
-        sd_blocks(sd, b, L) || rdsph_sd_cut_build(sd))
+    if ((sc->naive && !sd->lam) || !sd->lc || !sd->cutacc || !sd->dm || !sd->old || !sd->shares)
+        goto oom;
+    if (mode == RDSPH_SURFDIFF_CONSISTENT) { /* surface_pairs.c */
+        if (rdsph_sd_pairs_build(sd, err)) {
+            rdsph_surface_diffusion_free(sd);
+            return NULL;
+        }
+        return sd;
+    }
+    if (sd_blocks(sd, b, L) || rdsph_sd_cut_build(sd))
         goto oom;
     /* the stencil's pairs (q, -q): the entry of each with the larger offset */
     sd->npair = 0;
@@ -600,7 +614,7 @@ double rdsph_surface_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
     double rho = 0;
     for (int it = 0; it < 24; it++) {
         rdsph_band_average_lines(b, &sd->sc->L, 1, &x, &g, lat, NULL);
-        surface_rate(&tmp, dsmax, g, dm);
+        (sd->pw ? rdsph_sd_pairs_rate : surface_rate)(&tmp, dsmax, g, dm);
         const double nx = rdsph_par_psum(&sd->sc->L, b->idx, (long)b->nbi, x, x);
         const double ny = rdsph_par_psum(&sd->sc->L, b->idx, (long)b->nbi, dm, dm);
         if (!(nx > 0) || !(ny > 0))
@@ -620,7 +634,11 @@ static void sd_describe(const void *state, const rdsph_scene *sc, char *buf, siz
 {
     const surfdiff *sd = state;
     const rdsph_interface *f = &sc->c->ifc[sd->k];
-    size_t n = (size_t)snprintf(buf, len, "%s", sd->tangential ? "tangential" : "diffuse");
+    size_t n = sd->pw ? (size_t)snprintf(buf, len,
+                                         "consistent: %ld pairs, %ld CG iterations, %ld damped, "
+                                         "moments to %.1e",
+                                         sd->p_pairs, sd->p_iters, sd->p_damped, sd->p_resid)
+                      : (size_t)snprintf(buf, len, "%s", sd->tangential ? "tangential" : "diffuse");
     if (sd->stages == 2)
         n += (size_t)snprintf(buf + n, len - n, ", Heun");
     else if (sd->stages >= 3)

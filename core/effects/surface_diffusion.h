@@ -38,8 +38,15 @@ typedef struct surfdiff {
     double *mstar, *gstar, *dm2;    /* a stage's masses, G and rate (nb each) */
     double *mprev, *l0;             /* RKL2: the stage before, and the first rate */
     double *cutst;                  /* per band entry with cut pairs: S (3) and T (3 x 3) */
-    double *pos_d, *pos_s;          /* positivity (surface_positive.c): deficits, what is held */
-    unsigned char *pos_near;        /* and the entries within reach of a short one */
+    /* `consistent` (surface_pairs.c): each interior entry's neighbours
+     * (row of nbi + 1 starts, their band entries, weights) and the set-up's counts */
+    long *prow;
+    int *pcol;
+    double *pw;
+    long p_pairs, p_ent, p_lone, p_iters, p_damped;
+    double p_resid;
+    double *pos_d, *pos_s;   /* positivity (surface_positive.c): deficits, what is held */
+    unsigned char *pos_near; /* and the entries within reach of a short one */
 } surfdiff;
 
 /* Eq. (10)'s normalisation at a band particle (surface_norm.c): T (A / V)
@@ -74,6 +81,12 @@ void rdsph_sd_moments(const surfdiff *sd, long e, const uint64_t *cut, double S[
 int rdsph_sd_cut_build(surfdiff *sd);
 void rdsph_sd_cut_lambda(const surfdiff *sd, double Ds);
 void rdsph_sd_cut_divergence(const surfdiff *sd, int d, const double *f, double *dm);
+
+/* surface_pairs.c: the consistent operator's weights (an input error on
+ * MPI ranks or where a band particle has no normal; out of memory), and
+ * its rate dm = D_s sum_j w_ij (G_j - G_i). */
+int rdsph_sd_pairs_build(surfdiff *sd, rdsph_err *err);
+void rdsph_sd_pairs_rate(const surfdiff *sd, double Ds, const double *G, double *dm);
 
 /* surface_positive.c: after a step of slot a, every entry left below
  * zero refilled from its band neighbours (conservative; the count and the

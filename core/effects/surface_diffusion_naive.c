@@ -95,7 +95,7 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
     for (int a = 0; a < sd->ns; a++) {
         if (!sd->diffuse[a])
             continue;
-        if (rdsph_surface_diffusion_slot(sd, ctx, a, dt, naive_rate))
+        if (rdsph_surface_diffusion_slot(sd, ctx, a, dt, sd->pw ? rdsph_sd_pairs_rate : naive_rate))
             return rdsph_err_numeric(err, RDSPH_ENOMEM, sd->sp[a], sd->k, -1, "out of memory", "%s",
                                      "");
         if (rdsph_surface_positive(sd, ctx, a, err))

@@ -480,6 +480,15 @@ static double phase_distance(const rdsph_geometry *g, int p, const double *x, do
     return f;
 }
 
+double rdsph_geometry_distance(const rdsph_geometry *g, int p, const double *x, double *n)
+{
+    if (!g->analytic)
+        return NAN;
+    double m[3];
+    const double f = phase_distance(g, p, x, m);
+    return rdsph_geometry_normal(g, p, x, n) ? NAN : f;
+}
+
 int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double *n)
 {
     const int dim = g->c->dim;

@@ -64,6 +64,11 @@ int rdsph_geometry_analytic(const rdsph_geometry *g);
  * the geometry is not analytic or there is no boundary of p. */
 int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double *n);
 
+/* The signed distance of phase p at x (> 0 inside p) and the unit normal n
+ * (pointing into p), so that x - d n is the nearest point of p's boundary;
+ * NaN where the geometry is not analytic or p has no boundary. */
+double rdsph_geometry_distance(const rdsph_geometry *g, int p, const double *x, double *n);
+
 /* Mask (1 = inside) of a shape of the case over all particles (ghost
  * positions too). */
 void rdsph_geometry_mask(const rdsph_geometry *g, const rdsph_lattice *L, const rdsph_shape *s,
