@@ -431,9 +431,9 @@ static void consistent_refused(void)
  * peaking on the lattice's diagonals and on its axes) and of the sphere's
  * Y2 in its octant (mirror images across three symmetry faces) must
  * converge at order >= 1.5; measured (tools/surface-study, dt = 2e-4):
- * circle -0.058 / -0.016 / -0.0038 % (cos) and -0.064 / -0.014 / -0.0038 %
- * (sin) at dx = 0.025 / 0.0125 / 0.00625, sphere -1.51 / -0.361 / -0.087 /
- * -0.021 % at dx = 0.1 ... 0.0125, where the paper's operator keeps
+ * circle -0.059 / -0.017 / -0.0046 % (cos) and -0.064 / -0.015 / -0.0045 %
+ * (sin) at dx = 0.025 / 0.0125 / 0.00625, sphere -1.50 / -0.360 / -0.086 /
+ * -0.022 % at dx = 0.1 ... 0.0125, where the paper's operator keeps
  * -0.07 % and -0.13 % on the circle.  The limits are 2.5x the values this
  * test measures (printed); the quarter circle must give the whole
  * circle's rate (the solve of the weights restricted to the symmetric
