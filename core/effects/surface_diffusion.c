@@ -418,15 +418,19 @@ double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, i
      * deficits, holdings and marks */
     double bytes = 8 * nb * (sc->L.dim + 1 + sd->ns) + 8.0 * sd->npad * ((double)b->nbi + 1) +
                    8 * 13.0 * (double)b->ncut;
+    if (sd->pw) { /* the consistent operator: its set-up's peak (the row entries' columns,
+                   * pairs, conditions' functions and final weights, the pairs' ends and
+                   * weights, the solve's vectors and blocks: surface_pairs.c) */
+        const double nc = sc->L.dim == 2 ? 2 : 5, ent = (double)sd->p_ent;
+        bytes = 8 * nb * (1 + sd->ns) + 8 * (double)b->nbi + ent * (24 + 8 * nc) +
+                64 * (double)sd->p_pairs + 8 * nc * (9 + nc) * nb;
+    }
     if (sd->stages >= 2)
         bytes += 8 * 3 * nb;
     if (sd->stages >= 3)
         bytes += 8 * 2 * nb;
     if (sc->c->surf_refill)
         bytes += 17 * nb;
-    if (sd->pw) /* the consistent operator's rows instead of the pads */
-        bytes += 12.0 * (double)sd->p_ent + 8 * nb - 8.0 * sd->npad * ((double)b->nbi + 1) -
-                 8 * 13.0 * (double)b->ncut;
     return bytes;
 }
 
@@ -547,18 +551,18 @@ void *rdsph_surface_diffusion_alloc(const rdsph_scene *sc, int k, rdsph_err *err
     sd->dm = malloc(sizeof(double) * nb);
     sd->old = malloc(sizeof(double) * nb * (size_t)sd->ns);
     sd->shares = calloc(3, sizeof *sd->shares);
-    sd->lc = calloc(nb * (size_t)L->dim, sizeof(double));
-    sd->cutacc = calloc((size_t)b->ncut + 1, sizeof(double));
-    if ((sc->naive && !sd->lam) || !sd->lc || !sd->cutacc || !sd->dm || !sd->old || !sd->shares)
+    if ((sc->naive && !sd->lam) || !sd->dm || !sd->old || !sd->shares)
         goto oom;
-    if (mode == RDSPH_SURFDIFF_CONSISTENT) { /* surface_pairs.c */
+    if (mode == RDSPH_SURFDIFF_CONSISTENT) { /* surface_pairs.c: its rows instead of the sweeps' */
         if (rdsph_sd_pairs_build(sd, err)) {
             rdsph_surface_diffusion_free(sd);
             return NULL;
         }
         return sd;
     }
-    if (sd_blocks(sd, b, L) || rdsph_sd_cut_build(sd))
+    sd->lc = calloc(nb * (size_t)L->dim, sizeof(double));
+    sd->cutacc = calloc((size_t)b->ncut + 1, sizeof(double));
+    if (!sd->lc || !sd->cutacc || sd_blocks(sd, b, L) || rdsph_sd_cut_build(sd))
         goto oom;
     /* the stencil's pairs (q, -q): the entry of each with the larger offset */
     sd->npair = 0;
@@ -636,8 +640,11 @@ static void sd_describe(const void *state, const rdsph_scene *sc, char *buf, siz
     const rdsph_interface *f = &sc->c->ifc[sd->k];
     size_t n = sd->pw ? (size_t)snprintf(buf, len,
                                          "consistent: %ld pairs, %ld CG iterations, %ld damped, "
-                                         "moments to %.1e",
-                                         sd->p_pairs, sd->p_iters, sd->p_damped, sd->p_resid)
+                                         "moments to %.1e, %ld particles with them unmet "
+                                         "beyond 1e-2 (first order there: corners, edges), "
+                                         "%ld lone pairs",
+                                         sd->p_pairs, sd->p_iters, sd->p_damped, sd->p_resid,
+                                         sd->p_unmet, sd->p_lone)
                       : (size_t)snprintf(buf, len, "%s", sd->tangential ? "tangential" : "diffuse");
     if (sd->stages == 2)
         n += (size_t)snprintf(buf + n, len - n, ", Heun");

@@ -43,7 +43,7 @@ typedef struct surfdiff {
     long *prow;
     int *pcol;
     double *pw;
-    long p_pairs, p_ent, p_lone, p_iters, p_damped;
+    long p_pairs, p_ent, p_lone, p_iters, p_damped, p_unmet;
     double p_resid;
     double *pos_d, *pos_s;   /* positivity (surface_positive.c): deficits, what is held */
     unsigned char *pos_near; /* and the entries within reach of a short one */

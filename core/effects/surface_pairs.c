@@ -2,7 +2,7 @@
  * tangential moments are exact at every band particle
  * (`time.surface_diffusion: consistent`, docs/method.md).
  *
- *   dm_i/dt = D_s sum_j w_ij (Gamma_j - Gamma_i),   w_ij = w_ji > 0,
+ *   dm_i/dt = D_s sum_j w_ij (Gamma_j - Gamma_i),   w_ij = w_ji >= 0,
  *
  * over i's band neighbours (not cut by a thin wall; mirror images as the
  * pairs they stand for).  A symmetric w conserves the surface mass to
@@ -24,17 +24,21 @@
  * band stencils' tangential moments) that meets the conditions: w = w0 +
  * w0^2 (g_i . mu_i + g_j . mu_j) with the conditions' functions g (u and
  * its products, in units of h) and one multiplier mu per condition and
- * particle, from Jacobi-preconditioned conjugate gradients on the normal
- * equations.  A pair the solve takes below a tenth of its base weight has
- * its change damped (its w0^2 scaled down) and the solve repeats, so the
- * weights stay positive.
+ * particle, from block-Jacobi preconditioned conjugate gradients on the
+ * normal equations (with a ridge, RIDGE).  A pair the solve takes below 0
+ * or above 10 times its base weight has its change damped (its w0^2 scaled
+ * down) and the solve repeats; what is still outside is clamped, so the
+ * weights are >= 0.  Where the band is no smooth surface (a box's corners,
+ * a thin plate's edges) the conditions cannot all be met; the plan counts
+ * the particles left beyond UNMET.
  *
- * Foot points and normals come from the geometry's signed distance (x -
+ * Foot points and normals come from the geometry's signed distances (x -
  * d n, n its gradient), so the operator needs shapes: on voxel images and
- * generated structures the conditions cannot be met at the structure's
- * edges and necks (porous Case 2 at dx = 0.5, with the band's normals: two
- * thirds of the pairs damped, the moments 15x off), and it is refused
- * there.  Mirror images take their source's, reflected. */
+ * generated structures (no distance) the band's averaged normals at the
+ * particles were tried and failed at the structure's edges and necks
+ * (porous Case 2 at dx = 0.5: two thirds of the pairs damped, the moments
+ * 15x off), and it is refused there.  Mirror images take their source's,
+ * reflected. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -60,6 +64,11 @@
  * particle whose neighbours lie near a line), the solve meets them as
  * nearly as the ridge allows instead of growing without bound. */
 #define RIDGE 1e-4
+/* A particle whose conditions stay off by more than UNMET of its second
+ * moment (a box's corners, a thin plate's edges: the band is no smooth
+ * surface there) is counted, and the plan says how many: the operator is
+ * first order at those particles. */
+#define UNMET 1e-2
 
 typedef struct {
     long key[3]; /* lower end, upper end, reflected axes */
@@ -83,18 +92,26 @@ static int same_pair(const pkey *K, long k)
 }
 
 /* foot points p and normals n (3 nb each) of every band entry: x - d n
- * from the geometry's signed distance d and its gradient n; -1 where a
- * particle has none */
+ * from a signed distance d and its gradient n.  The interface is part of
+ * both its phases' boundaries, and each phase's distance is to the nearest
+ * point of its whole boundary, so neither exceeds the distance to the
+ * interface; where a third phase's surface is nearer to one of them (two
+ * disks close together), that one is the smaller: the larger is taken.
+ * -1 where a particle has neither. */
 static int feet(const surfdiff *sd, double *p, double *n)
 {
     const rdsph_band *b = sd->b;
     const rdsph_lattice *L = &sd->sc->L;
-    const int ph = sd->sc->c->ifc[sd->k].ph[0];
+    const rdsph_interface *f = &sd->sc->c->ifc[sd->k];
     int bad = 0;
     for (size_t e = 0; e < b->nbi; e++) {
-        double x[3], *pe = p + 3 * e, *ne = n + 3 * e;
+        double x[3], n1[3], *pe = p + 3 * e, *ne = n + 3 * e;
         rdsph_lat_pos(L, (size_t)b->idx[e], x);
-        const double d = rdsph_geometry_distance(&sd->sc->geo, ph, x, ne);
+        double d = rdsph_geometry_distance(&sd->sc->geo, f->ph[0], x, ne);
+        const double d1 = rdsph_geometry_distance(&sd->sc->geo, f->ph[1], x, n1);
+        if (isfinite(d1) && !(fabs(d) >= fabs(d1))) /* x - d1 n1 is the same foot */
+            for (int q = 0; q < 3; q++)
+                d = d1, ne[q] = n1[q];
         bad |= !isfinite(d);
         for (int q = 0; q < 3; q++)
             pe[q] = isfinite(d) ? x[q] - d * ne[q] : x[q];
@@ -202,8 +219,9 @@ static double dot(const double *a, const double *b, long n)
 }
 
 /* the inverses of the normal equations' diagonal blocks (nc x nc, one a
- * particle: Sum c g g^T over its row), by Gauss-Jordan with a ridge of
- * 1e-12 of the trace where a block is singular */
+ * particle: Sum c g g^T over its row) with the ridge (RIDGE of the
+ * diagonal, 1e-9 of the trace, 1 for an empty block), by Gauss-Jordan; the
+ * ridge into dg, which the solve adds to the operator */
 static void blocks(const pset *P, long nbi, double *Binv, double *dg)
 {
     const int nc = P->nc;
@@ -408,7 +426,7 @@ static int pairs(const surfdiff *sd, pset *P, long *lone)
 /* the conditions' functions of each row entry, the base weights and the
  * right-hand sides */
 static int conditions(const surfdiff *sd, pset *P, const int *qi, const double *pf,
-                      const double *nf, long lone)
+                      const double *nf)
 {
     const rdsph_band *b = sd->b;
     const rdsph_lattice *L = &sd->sc->L;
@@ -472,14 +490,14 @@ static int conditions(const surfdiff *sd, pset *P, const int *qi, const double *
          * the solve is the whole domain's restricted to its symmetric part */
         P->c[p] = (single && !lonely ? 2 : 1) * P->w0[p] * P->w0[p];
     }
-    (void)lone;
     free(a);
     return 0;
 }
 
 /* the weights, solved in rounds (the file's head); the round's iterations
  * into *iters, the pairs damped into *damped; -1 out of memory */
-static int weights(const surfdiff *sd, pset *P, double *w, long *iters, long *damped, double *resid)
+static int weights(const surfdiff *sd, pset *P, double *w, long *iters, long *damped, double *resid,
+                   long *unmet)
 {
     const long nbi = (long)sd->b->nbi, n = (long)P->nc * nbi;
     double *r0 = malloc(sizeof(double) * (size_t)(n + 1));
@@ -523,6 +541,13 @@ static int weights(const surfdiff *sd, pset *P, double *w, long *iters, long *da
             y[(size_t)P->nc * e + q] = v;
         }
     *resid = worst(P, nbi, y);
+    for (long e = 0; e < nbi; e++) { /* the particles whose conditions could not be met */
+        const double ref = P->b[(size_t)P->nc * e + (P->nc == 2 ? 1 : 2)];
+        int bad = 0;
+        for (int q = 0; q < P->nc; q++)
+            bad |= ref > 0 && fabs(y[(size_t)P->nc * e + q]) > UNMET * ref;
+        *unmet += bad;
+    }
     rc = 0;
 out:
     free(r0), free(mu), free(y);
@@ -562,10 +587,10 @@ int rdsph_sd_pairs_build(surfdiff *sd, rdsph_err *err)
                           name);
         goto out;
     }
-    if (rows(sd, &P, &qi) || pairs(sd, &P, &lone) || conditions(sd, &P, qi, pf, nf, lone))
+    if (rows(sd, &P, &qi) || pairs(sd, &P, &lone) || conditions(sd, &P, qi, pf, nf))
         goto oom;
     w = malloc(sizeof(double) * (size_t)(P.npair + 1));
-    if (!w || weights(sd, &P, w, &sd->p_iters, &sd->p_damped, &sd->p_resid))
+    if (!w || weights(sd, &P, w, &sd->p_iters, &sd->p_damped, &sd->p_resid, &sd->p_unmet))
         goto oom;
     sd->prow = P.row, sd->pcol = P.col, P.row = NULL, P.col = NULL;
     sd->pw = malloc(sizeof(double) * (size_t)(P.nent + 1));

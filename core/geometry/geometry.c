@@ -482,31 +482,27 @@ static double phase_distance(const rdsph_geometry *g, int p, const double *x, do
 
 double rdsph_geometry_distance(const rdsph_geometry *g, int p, const double *x, double *n)
 {
-    if (!g->analytic)
-        return NAN;
-    double m[3];
-    const double f = phase_distance(g, p, x, m);
-    return rdsph_geometry_normal(g, p, x, n) ? NAN : f;
-}
-
-int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double *n)
-{
     const int dim = g->c->dim;
     double nn = 0;
     n[0] = n[1] = n[2] = 0;
     if (!g->analytic)
-        return -1;
+        return NAN;
     const double f = phase_distance(g, p, x, n);
     for (int d = 0; d < dim; d++)
         nn += n[d] * n[d];
     /* an exact distance has |grad| = 1; none (an infinite distance: no
      * boundary of p) or a degenerate point gives no normal */
     if (!isfinite(f) || !(nn > 0.25))
-        return -1;
+        return NAN;
     nn = sqrt(nn);
     for (int d = 0; d < 3; d++)
         n[d] = d < dim ? n[d] / nn : 0;
-    return 0;
+    return f;
+}
+
+int rdsph_geometry_normal(const rdsph_geometry *g, int p, const double *x, double *n)
+{
+    return isfinite(rdsph_geometry_distance(g, p, x, n)) ? 0 : -1;
 }
 
 void rdsph_geometry_rasterise(const rdsph_geometry *g, rdsph_lattice *L)
