@@ -51,9 +51,11 @@
  * band along its length (a first moment moved from one particle is moved
  * to its neighbours), so the normal equations are conditioned like a
  * Laplacian over the band and the last digits converge slowly; the decay
- * rates do not depend on them (the circle's second harmonic at dx =
- * 0.0125 and 0.00625 moved by under 1e-5 of itself between 200 and 1000
- * iterations): the rate's error is quadratic in a first-moment residual. */
+ * rates depend on them little (the circle's second harmonic moved by
+ * 1.0-1.1e-5 of itself at dx = 0.0125 and under 1e-6 at 0.00625 between
+ * 200 and 1000 iterations, 7.6e-5 at 0.05 against a converged solve: a
+ * few % of each level's error): the rate's error is quadratic in a
+ * first-moment residual. */
 #define CG_MAX 400
 #define CG_TOL 1e-4
 #define ROUNDS 4 /* solves while a weight leaves [WMIN, WMAX] of its base */
