@@ -355,6 +355,29 @@ static void second_harmonic(int dim)
            dim == 3 ? "sphere, Y2" : "circle, cos 2 theta", 100 * err[0], 100 * err[1]);
 }
 
+/* The rate error of the second harmonic over [t1, T] in the scene of
+ * harmonic_text with time_extra; *drift (if not NULL) gets the larger of
+ * itself and the run's mass drift.  NAN, and *ok = 0, if it fails. */
+static double harmonic_run(int dim, const char *dx, double Ds, double t1, double T,
+                           const char *time_extra, int *ok, double *drift)
+{
+    const double want = (dim == 3 ? 6 : 4) * Ds;
+    harmonic_text(dim, dx, Ds, T, time_extra);
+    rdsph_case c;
+    rdsph_sim s;
+    if (rc_load(&c, &s, "harmonic_dt.yaml", text_buf, NULL, 0))
+        return *ok = 0, NAN;
+    int r = rc_advance(&s, t1) == 0;
+    const double a1 = mode2(&s, dim);
+    r = r && rc_advance(&s, T) == 0;
+    const double err = -log(mode2(&s, dim) / a1) / (T - t1) / want - 1;
+    if (drift)
+        *drift = fmax(*drift, rc_mass_drift(&s, 0));
+    rc_free(&c, &s);
+    *ok = *ok && r;
+    return r ? err : NAN;
+}
+
 /* The same mode at a fixed small dt (4e-4: the rate moves by under 1e-6 of
  * itself from there to 2e-4 and 1e-4), over t in [0.1, 0.6], where the
  * rate's error is the space discretisation's alone.  At the stable dt
@@ -366,26 +389,14 @@ static void second_harmonic(int dim)
  * must fall to 0.6x at most over a halving of dx. */
 static void harmonic_space(int dim)
 {
-    const double Ds = 0.1, T = 0.6, t1 = 0.1, want = (dim == 3 ? 6 : 4) * Ds;
+    const double Ds = 0.1, T = 0.6, t1 = 0.1;
     const char *dxs[2] = {dim == 3 ? "0.05" : "0.025", dim == 3 ? "0.025" : "0.0125"};
     const double lim[2] = {2.5 * (dim == 3 ? 1.046e-2 : 1.381e-3),
                            2.5 * (dim == 3 ? 2.78e-3 : 7.24e-4)};
     double err[2] = {NAN, NAN};
     int ok = 1;
-    for (int r = 0; r < 2 && ok; r++) {
-        harmonic_text(dim, dxs[r], Ds, T, ", dt: 4e-4");
-        rdsph_case c;
-        rdsph_sim s;
-        if (rc_load(&c, &s, "harmonic_dt.yaml", text_buf, NULL, 0)) {
-            ok = 0;
-            break;
-        }
-        ok = rc_advance(&s, t1) == 0;
-        const double a1 = mode2(&s, dim);
-        ok = ok && rc_advance(&s, T) == 0;
-        err[r] = -log(mode2(&s, dim) / a1) / (T - t1) / want - 1;
-        rc_free(&c, &s);
-    }
+    for (int r = 0; r < 2 && ok; r++)
+        err[r] = harmonic_run(dim, dxs[r], Ds, t1, T, ", dt: 4e-4", &ok, NULL);
     const char *what = dim == 3 ? "sphere, Y2" : "circle, cos 2 theta";
     tap_ok(ok, "%s at dt = 4e-4: the scenes load and run at dx = %s and %s", what, dxs[0], dxs[1]);
     tap_ok(fabs(err[0]) <= lim[0] && fabs(err[1]) <= lim[1],
@@ -441,26 +452,15 @@ static void consistent_refused(void)
  * limit 1e-7), and surface mass stays conserved to round-off. */
 static void consistent_mode(int dim, int sin_mode, double lim0, double lim1)
 {
-    const double Ds = 0.1, T = 0.6, t1 = 0.1, want = (dim == 3 ? 6 : 4) * Ds;
+    const double Ds = 0.1, T = 0.6, t1 = 0.1;
     const char *dxs[3] = {dim == 3 ? "0.1" : "0.025", dim == 3 ? "0.05" : "0.0125", "0.025"};
     double err[3] = {NAN, NAN, NAN}, drift = 0;
     int ok = 1;
     mode2_sin = sin_mode;
     for (int r = 0; r < (dim == 2 && !sin_mode ? 3 : 2) && ok; r++) {
         harmonic_quarter = r == 2;
-        harmonic_text(dim, dxs[r], Ds, T, ", dt: 4e-4, surface_diffusion: consistent");
-        rdsph_case c;
-        rdsph_sim s;
-        if (rc_load(&c, &s, "consistent.yaml", text_buf, NULL, 0)) {
-            ok = 0;
-            break;
-        }
-        ok = rc_advance(&s, t1) == 0;
-        const double a1 = mode2(&s, dim);
-        ok = ok && rc_advance(&s, T) == 0;
-        err[r] = -log(mode2(&s, dim) / a1) / (T - t1) / want - 1;
-        drift = fmax(drift, rc_mass_drift(&s, 0));
-        rc_free(&c, &s);
+        err[r] = harmonic_run(dim, dxs[r], Ds, t1, T, ", dt: 4e-4, surface_diffusion: consistent",
+                              &ok, &drift);
     }
     harmonic_quarter = 0, mode2_sin = 0;
     const char *what = dim == 3   ? "sphere, Y2"
