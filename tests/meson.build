@@ -21,6 +21,11 @@ foreach w : ['noflux', 'neumann', 'robin', 'robin-steady', 'robin-stiff', 'shell
        env : test_env, timeout : 600)
 endforeach
 
+val_bulk_time = executable('validation_bulk_time', 'validation_bulk_time.c',
+  dependencies : rdsph_dep, include_directories : test_inc, c_args : src_root_arg)
+test('bulk-time', val_bulk_time, suite : 'validation', protocol : 'tap', env : test_env,
+     timeout : 600)
+
 subdir('fixtures')
 subdir('fuzz')
 test('fixtures-and-symbols', find_program('sh'),

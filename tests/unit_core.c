@@ -461,6 +461,12 @@ static void naive_tests(void)
      * one-sided one reading the wall (its plan-time solve reduces in
      * fixed chunks) */
     threads_same("2D, mixed D", buf, sets, 1);
+    /* bulk diffusion by SDIRK2 (its conjugate gradients' sums by row) and
+     * by RKL2, with the same fixed faces */
+    const char *imp[] = {sets[0], "time.bulk=implicit", "time.dt=0.01"};
+    threads_same("2D, mixed D, time.bulk: implicit", buf, imp, 3);
+    const char *rkl[] = {sets[0], "time.bulk=rkl2", "time.dt=0.01"};
+    threads_same("2D, mixed D, time.bulk: rkl2", buf, rkl, 3);
     threads_same("3D sphere reading the wall", sphere3d, NULL, 0);
     /* surface diffusion on two bands, and a wall mechanism of contract 2
      * (A* + B* -> P released) with a bulk reaction inside the gas */
@@ -655,7 +661,7 @@ int main(int argc, char **argv)
 {
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 4 x 3, threads 2, multirate 4, Jacobian
      * and restore-on-failure 4 + 5 (they need the fixtures); the plans' checks 5 + 3 */
-    tap_plan(24 + 16 + 12 + 4 + 4 + 9 + (argc > 1 ? 9 : 0));
+    tap_plan(24 + 16 + 12 + 4 + 4 + 11 + (argc > 1 ? 9 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

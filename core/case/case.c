@@ -69,8 +69,6 @@ int rdsph_case_species_of(rdsph_case *c, rdsph_err *e, const rdsph_node *n, int 
 
 /* --------------------------------------------------------------- sections */
 
-static void pos_of(rdsph_pos *p, const rdsph_node *n);
-
 static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     static const char *const keys[] = {"min", "max", "boundaries", "walls"};
@@ -125,7 +123,7 @@ static int parse_domain(rdsph_case *c, rdsph_err *e, rdsph_node *n)
             if (c->face[f].kind == 2) {
                 c->face[f].kind = RDSPH_FACE_PERIODIC;
                 if (!c->periodic)
-                    pos_of(&c->periodic_at, s);
+                    rdsph_case_pos_of(&c->periodic_at, s);
             }
             continue;
         }
@@ -170,7 +168,7 @@ static int parse_phases(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     c->nph = n->n;
     for (int i = 0; i < n->n; i++) {
         TRY(rdsph_name(e, n->kids[i], "phase name", c->phase[i]));
-        pos_of(&c->phase_at[i], n->kids[i]);
+        rdsph_case_pos_of(&c->phase_at[i], n->kids[i]);
         for (int j = 0; j < i; j++)
             if (!strcmp(c->phase[i], c->phase[j]))
                 return rdsph_at(e, n->kids[i], "phase '%s' listed twice", c->phase[i]);
@@ -178,7 +176,7 @@ static int parse_phases(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     return 0;
 }
 
-static void pos_of(rdsph_pos *p, const rdsph_node *n)
+void rdsph_case_pos_of(rdsph_pos *p, const rdsph_node *n)
 {
     memset(p, 0, sizeof *p);
     if (n)
@@ -313,109 +311,6 @@ static int parse_reservoirs(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         if (!v)
             return rdsph_at(e, r, "a reservoir needs 'values' ({SPECIES: concentration})");
         TRY(parse_values(c, e, v, res->value, res->has, "'values'"));
-    }
-    return 0;
-}
-
-static int parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
-{
-    static const char *const keys[] = {"end",
-                                       "dt",
-                                       "safety",
-                                       "exchange",
-                                       "allow_switch",
-                                       "newton_max",
-                                       "newton_tol",
-                                       "surface_diffusion",
-                                       "surface_positivity",
-                                       "threads",
-                                       "multirate",
-                                       "checkpoint_every",
-                                       "tolerance",
-                                       "exchange_reads",
-                                       "multirate_window"};
-    TRY(rdsph_want(e, n, RDSPH_NODE_MAP, "'time'"));
-    TRY(rdsph_keys_allowed(e, n, "'time'", keys, N_(keys)));
-    pos_of(&c->time_at, n);
-    pos_of(&c->end_at, rdsph_node_get(n, "end"));
-    pos_of(&c->dt_at, rdsph_node_get(n, "dt"));
-    pos_of(&c->safety_at, rdsph_node_get(n, "safety"));
-    pos_of(&c->exchange_at, rdsph_node_get(n, "exchange"));
-    rdsph_node *v = rdsph_node_get(n, "end");
-    if (!v)
-        return rdsph_at(e, n, "'time' needs 'end' (end time)");
-    TRY(rdsph_num(e, v, "'end'", 0, HUGE_VAL, 1, &c->t_end));
-    c->dt_auto = 1;
-    c->safety = 0.9;
-    c->implicit = 1;
-    c->exchange_scheme = RDSPH_EXCHANGE_AUTO;
-    c->newton_max = 30;
-    c->newton_tol = 1e-13;
-    c->multirate = 1;
-    c->mr_window = 16;
-    c->exchange_reads_wall = 1;
-    if ((v = rdsph_node_get(n, "dt"))) {
-        if (v->kind == RDSPH_NODE_SCALAR && strcmp(v->value, "auto") == 0)
-            c->dt_auto = 1;
-        else {
-            TRY(rdsph_num(e, v, "'dt' (a number > 0 or auto)", 0, HUGE_VAL, 1, &c->dt));
-            c->dt_auto = 0;
-        }
-    }
-    if ((v = rdsph_node_get(n, "safety")))
-        TRY(rdsph_num(e, v, "'safety'", 0, 1, 1, &c->safety));
-    c->tolerance = 1e-6;
-    if ((v = rdsph_node_get(n, "tolerance"))) {
-        TRY(rdsph_num(e, v, "'tolerance' (the exchange's error on Gamma at time.end; 0: off)", 0,
-                      1e30, 0, &c->tolerance));
-        c->tolerance_given = 1;
-    }
-    if ((v = rdsph_node_get(n, "exchange"))) {
-        /* implicit: backward Euler, Lie splitting (first order in dt); sdirk2:
-         * two-stage L-stable SDIRK, Strang splitting (2nd order; docs/method.md) */
-        static const char *const ex[] = {"explicit", "implicit", "sdirk2", "auto"};
-        int x;
-        TRY(rdsph_choice(e, v, "'exchange'", ex, 4, &x));
-        c->implicit = x > 0;
-        c->exchange_scheme = x == 3   ? RDSPH_EXCHANGE_AUTO
-                             : x == 2 ? RDSPH_EXCHANGE_SDIRK2
-                                      : RDSPH_EXCHANGE_EULER;
-    }
-    if ((v = rdsph_node_get(n, "exchange_reads"))) {
-        /* wall: the concentration at the wall, reconstructed from the band
-         * (one-sided bands; second order); particle: each band particle's
-         * own (the paper's; first order) */
-        static const char *const rd[] = {"particle", "wall"};
-        TRY(rdsph_choice(e, v, "'exchange_reads'", rd, 2, &c->exchange_reads_wall));
-    }
-    if ((v = rdsph_node_get(n, "checkpoint_every")))
-        TRY(rdsph_num(e, v, "'checkpoint_every' (wall-clock seconds)", 0, 1e9, 1,
-                      &c->checkpoint_every));
-    if ((v = rdsph_node_get(n, "multirate")))
-        TRY(rdsph_bool(e, v, "'multirate'", &c->multirate));
-    if ((v = rdsph_node_get(n, "multirate_window"))) {
-        long w;
-        TRY(rdsph_int(e, v, "'multirate_window' (base steps)", 1, 1000000, &w));
-        c->mr_window = (int)w;
-    }
-    if ((v = rdsph_node_get(n, "allow_switch")))
-        TRY(rdsph_bool(e, v, "'allow_switch'", &c->allow_switch));
-    long k;
-    if ((v = rdsph_node_get(n, "newton_max"))) {
-        TRY(rdsph_int(e, v, "'newton_max'", 1, 1000, &k));
-        c->newton_max = (int)k;
-    }
-    if ((v = rdsph_node_get(n, "newton_tol")))
-        TRY(rdsph_num(e, v, "'newton_tol'", 0, 1e-3, 1, &c->newton_tol));
-    static const char *const sd[] = {"diffuse", "tangential", "consistent", "report", "refill"};
-    if ((v = rdsph_node_get(n, "surface_diffusion"))) /* where, too: consistent's refusals */
-        TRY((pos_of(&c->surfdiff_at, v),
-             rdsph_choice(e, v, "'surface_diffusion'", sd, 3, &c->surfdiff_mode)));
-    if ((v = rdsph_node_get(n, "surface_positivity"))) /* docs/method.md, Positivity */
-        TRY(rdsph_choice(e, v, "'surface_positivity'", sd + 3, 2, &c->surf_refill));
-    if ((v = rdsph_node_get(n, "threads"))) {
-        TRY(rdsph_int(e, v, "'threads'", 1, 1024, &k));
-        c->threads = (int)k;
     }
     return 0;
 }
@@ -602,7 +497,7 @@ static int validate(rdsph_case *c, rdsph_node *root, rdsph_err *e)
     v = rdsph_node_get(root, "time");
     if (!v)
         return rdsph_at(e, root, "the case needs 'time' ({end, dt})");
-    TRY(parse_time(c, e, v));
+    TRY(rdsph_case_parse_time(c, e, v));
     TRY(parse_output(c, e, rdsph_node_get(root, "output")));
     return 0;
 }

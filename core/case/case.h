@@ -124,6 +124,9 @@ typedef struct rdsph_reservoir {
     int has[RDSPH_MAXSP];
 } rdsph_reservoir;
 
+/* time.bulk: forward Euler at its stable step, SDIRK2 (implicit), RKL2 */
+enum { RDSPH_BULK_EXPLICIT, RDSPH_BULK_SDIRK2, RDSPH_BULK_RKL2 };
+
 typedef struct rdsph_case {
     char *file;
     char description[256];
@@ -150,13 +153,14 @@ typedef struct rdsph_case {
     int nrx;
     rdsph_reaction rx[RDSPH_MAXRXN];
     double temperature; /* kelvin, for mechanisms' Arrhenius rates (NAN: not given) */
-    rdsph_pos end_at, dt_at, safety_at, exchange_at, time_at,
-        surfdiff_at;  /* time.*, for refusals */
+    rdsph_pos end_at, dt_at, safety_at, exchange_at, time_at, surfdiff_at,
+        bulk_at;      /* time.*, for refusals */
     char notes[1024]; /* what the plan says of the case as given (a shape clipped ...) */
     double t_end, dt, safety;
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */
     int tolerance_given;
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
+    int bulk_implicit;       /* time.bulk: RDSPH_BULK_* (effects/bulk_implicit.c) */
     int surf_refill;         /* time.surface_positivity: refill (surface_positive.c), or report */
     int exchange_scheme;     /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
     int multirate;           /* time.multirate: slow effects at their own step (default 1) */

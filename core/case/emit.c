@@ -77,7 +77,7 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
     P(", safety: %g, exchange: %s, allow_switch: %s, newton_max: %d, newton_tol: %g, "
       "surface_diffusion: %s, surface_positivity: %s, multirate: %s, multirate_window: %d, "
       "checkpoint_every: %g, "
-      "tolerance: %g, exchange_reads: %s}\n",
+      "tolerance: %g, exchange_reads: %s, bulk: %s}\n",
       c->safety,
       !c->implicit                                  ? "explicit"
       : c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? "sdirk2"
@@ -86,7 +86,8 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
       c->allow_switch ? "true" : "false", c->newton_max, c->newton_tol,
       (const char *const[]){"diffuse", "tangential", "consistent"}[c->surfdiff_mode],
       c->surf_refill ? "refill" : "report", c->multirate ? "true" : "false", c->mr_window,
-      c->checkpoint_every, c->tolerance, c->exchange_reads_wall ? "wall" : "particle");
+      c->checkpoint_every, c->tolerance, c->exchange_reads_wall ? "wall" : "particle",
+      (const char *const[]){"explicit", "implicit", "rkl2"}[c->bulk_implicit]);
     P("output: {file: \"%s\", times: [", c->outfile);
     for (int i = 0; i < c->nout && u < cap; i++)
         P("%s%.15g", i ? ", " : "", c->tout[i]);

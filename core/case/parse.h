@@ -31,6 +31,9 @@ int rdsph_case_parse_species(rdsph_case *c, rdsph_err *e, rdsph_node *n);
 int rdsph_case_parse_species_surface(rdsph_case *c, rdsph_err *e, rdsph_node *n);
 int rdsph_case_parse_interfaces(rdsph_case *c, rdsph_err *e, rdsph_node *n);
 int rdsph_case_parse_reactions(rdsph_case *c, rdsph_err *e, rdsph_node *n);
+int rdsph_case_parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n); /* time.c */
+/* Where node n is (file, line, column), or nothing for NULL. */
+void rdsph_case_pos_of(rdsph_pos *p, const rdsph_node *n);
 int rdsph_case_model_use(rdsph_case *c, rdsph_err *e, rdsph_node *f, const char *kind,
                          const char *name, rdsph_plugin **pl, int *slot_species, double *params);
 char *rdsph_case_effective_yaml(const rdsph_case *c);

@@ -126,6 +126,7 @@ void rdsph_bulk_diffusion_free(void *state)
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->dir_src),
         free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save), free(b->rowsum);
+    rdsph_bulk_implicit_free(b->imp);
     free(b);
 }
 
@@ -236,6 +237,16 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
     b->vol = sc->vol[sp];
     b->Dv = b->D;
     b->book = sc->open_faces || sc->nfix_interior[sp] > 0;
+    if ((b->implicit = sc->c->bulk_implicit) && (rdsph_par_on(L) || sc->naive)) {
+        const rdsph_pos *at = &sc->c->bulk_at;
+        free(b);
+        rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
+                     sc->naive ? "'bulk': implicit has no naive twin (--naive steps the "
+                                 "reference kernels explicitly); use bulk: explicit"
+                               : "'bulk': implicit runs on one process, not on MPI ranks (its "
+                                 "solver's sums are the whole domain's); use bulk: explicit");
+        return NULL;
+    }
     const double *D = b->D;
     if (b->vol) { /* V_i dC_i/dt = the pair fluxes: the fast path's D_i over vol_i */
         double *dv = b->own_dv = malloc(sizeof(double) * L->np);
@@ -426,7 +437,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_er
  * each; mass stays exact (each part is), and the decision is the same on
  * every rank and thread count. */
 int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err,
-                                  rdsph_bulk_once once)
+                                  rdsph_bulk_once once, int maxparts)
 {
     bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
@@ -456,7 +467,7 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
     if (!b->save && !(b->save = malloc(sizeof(double) * L->np)))
         return rdsph_err_numeric(err, RDSPH_ENOMEM, b->sp, -1, -1, "out of memory", "%s", "");
     rows_copy(L, b->save, *C);
-    for (int parts = 2; parts <= 8; parts *= 2) {
+    for (int parts = 2; parts <= maxparts; parts *= 2) {
         int bad = 0;
         rc = 0;
         for (int j = 0; j < parts && !bad; j++) {
@@ -591,47 +602,20 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 
 static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
-    return rdsph_bulk_diffusion_positive(state, ctx, dt, err, bulk_once);
+    /* SDIRK2 and RKL2 undershoot a sharp front at a long step (most often
+     * the first steps from a discontinuous start): such a step is taken
+     * again in up to 64 parts */
+    const int how = ((bulk *)state)->implicit;
+    if (how)
+        return rdsph_bulk_diffusion_positive(
+            state, ctx, dt, err,
+            how == RDSPH_BULK_RKL2 ? rdsph_bulk_rkl2_step : rdsph_bulk_implicit_step, 64);
+    return rdsph_bulk_diffusion_positive(state, ctx, dt, err, bulk_once, 8);
 }
 
 int rdsph_bulk_diffusion_order(const void *state)
 {
-    (void)state;
-    return 1;
-}
-
-/* Largest eigenvalue of the lattice operator for uniform D = D_max: its
- * symbol 2 V D sum_k lap_k (1 - cos(q . e_k)), maximised over wave vectors;
- * forward Euler is stable for dt < 2 / lambda. */
-double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
-{
-    (void)ctx;
-    const bulk *b = state;
-    const rdsph_lattice *L = &b->sc->L;
-    const double dmax = b->dmax;
-    if (dmax <= 0)
-        return HUGE_VAL;
-    return 2.0 / (2 * L->V * dmax * rdsph_bulk_symbol_max(L) * b->wrow);
-}
-
-double rdsph_bulk_symbol_max(const rdsph_lattice *L)
-{
-    const rdsph_stencil *st = &L->st;
-    const int M = 24, mz = L->dim == 3 ? M : 0;
-    double best = 0;
-    for (int a = 0; a <= M; a++)
-        for (int bb = 0; bb <= M; bb++)
-            for (int cz = 0; cz <= mz; cz++) {
-                double q[3] = {M_PI * a / M / L->dx, M_PI * bb / M / L->dx,
-                               M_PI * cz / (M ? M : 1) / L->dx};
-                double sum = 0;
-                for (int k = 0; k < st->n; k++)
-                    sum += st->lap[k] *
-                           (1 - cos(q[0] * st->e[k][0] + q[1] * st->e[k][1] + q[2] * st->e[k][2]));
-                if (sum > best)
-                    best = sum;
-            }
-    return best;
+    return ((const bulk *)state)->implicit ? 2 : 1;
 }
 
 double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int target, double np)
@@ -648,7 +632,8 @@ double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int 
     return np * (16 + (b->own_dv ? 8 : 0) + (b->rate ? 8 : 0)) +
            (double)b->ngen * (8 + 16 + (b->pdi ? 8 : 0)) + 8 * n * (double)b->njump +
            28.0 * (double)b->ndir + 16.0 * (double)b->npar + 12 * ne +
-           (double)b->cv_n * (8 + 8 * n) + 8 * rows * 6 + 8 * nh;
+           (double)b->cv_n * (8 + 8 * n) + 8 * rows * 6 + 8 * nh +
+           (b->implicit ? rdsph_bulk_implicit_bytes(sc) : 0);
 }
 
 static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)
@@ -664,6 +649,9 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
                  "(%.0f at a bound; %.0f iterations to %.0e)",
                  b->cv_stats[1], b->cv_stats[0], b->cv_stats[4], b->cv_stats[5], b->cv_stats[6],
                  b->cv_stats[2], b->cv_stats[3]);
+    n = (int)strlen(buf);
+    if (b->implicit && (size_t)n < len)
+        rdsph_bulk_implicit_describe(b, buf + n, len - (size_t)n);
 }
 
 const rdsph_effect_type rdsph_bulk_diffusion_type = {

@@ -60,7 +60,27 @@ typedef struct bulk {
                          * threads and their shares) */
     int book;           /* open scene: book the net inflow */
     int negative;       /* the last failure was a finite C below the floor */
+    int implicit;       /* time.bulk: implicit (bulk_implicit.c) */
+    struct rdsph_bulk_imp *imp; /* its solver, built on the first step */
 } bulk;
+
+/* dC/dt of eq. (12) at C (its held values and frame set first, as the
+ * step's; bulk_operator.c), without the Dirichlet corrections. */
+void rdsph_bulk_rates_pairs(const bulk *b, double *C, double *out);
+/* forward Euler's stable limit of the pairs (the Dirichlet corrections
+ * are relaxed implicitly) */
+double rdsph_bulk_diffusion_dt_fe(const bulk *b);
+
+/* The implicit step (time.bulk: implicit; bulk_implicit.c): SDIRK2 on the
+ * operator, its books as the explicit step's; its bytes, detail for the
+ * plan ("; implicit, ..."), and its free. */
+int rdsph_bulk_implicit_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err);
+/* ... and RKL2 (time.bulk: rkl2), the Dirichlet corrections' relaxation
+ * about it */
+int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err);
+double rdsph_bulk_implicit_bytes(const rdsph_scene *sc);
+void rdsph_bulk_implicit_describe(const bulk *b, char *buf, size_t len);
+void rdsph_bulk_implicit_free(struct rdsph_bulk_imp *I);
 
 /* The pairs across a jump of the diffusivity (bulk_jumps.c): each gen
  * entry with a pair whose ends dissolve the species with different D gets

@@ -85,7 +85,7 @@ static int naive_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 
 static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
-    return rdsph_bulk_diffusion_positive(state, ctx, dt, err, naive_once);
+    return rdsph_bulk_diffusion_positive(state, ctx, dt, err, naive_once, 8);
 }
 
 /* the reference kernels take the fast ones' place (rdsph run --naive) */

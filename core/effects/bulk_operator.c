@@ -1,8 +1,10 @@
 /* bulk_operator.c — bulk diffusion as an operator, for the steady solver
- * (integrate/steady.c): the rates dC/dt of eq. (12) at a given field, with
- * the step's own weights (bulk_rates.h) and its Dirichlet corrections taken
- * explicitly, and the particles' connected parts under the operator's
- * pairs.  Nothing here steps or books. */
+ * (integrate/steady.c) and the steps by accuracy (bulk_implicit.c): the
+ * rates dC/dt of eq. (12) at a given field, with the step's own weights
+ * (bulk_rates.h) and its Dirichlet corrections taken explicitly, the
+ * operator's largest eigenvalue (forward Euler's stable step), and the
+ * particles' connected parts under the operator's pairs.  Nothing here
+ * steps or books. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -48,15 +50,22 @@ void rdsph_bulk_diffusion_rate(const void *state, double *C, double *out, int ho
     rate(state, C, out, homogeneous, -1);
 }
 
+void rdsph_bulk_rates_pairs(const bulk *b, double *C, double *out)
+{
+    rate(b, C, out, 2, -1);
+}
+
 void rdsph_bulk_diffusion_rate_cut(const void *state, double *C, double *out, int ax)
 {
     rate(state, C, out, 1, ax);
 }
 
+/* homogeneous 2: the held values as they are, without the Dirichlet
+ * corrections (rdsph_bulk_rates_pairs) */
 static void rate(const bulk *b, double *C, double *out, int homogeneous, int wrap_axis)
 {
     const rdsph_lattice *L = &b->sc->L;
-    prepare(b, C, homogeneous);
+    prepare(b, C, homogeneous == 1);
     cut_wrap(b, C, wrap_axis);
     int z0, z1, y0, y1;
     rdsph_par_rows(L, 2, &z0, &z1);
@@ -76,11 +85,50 @@ static void rate(const bulk *b, double *C, double *out, int homogeneous, int wra
                              &pq, pe);
         }
     }
-    for (size_t q = 0; q < b->ndir; q++) { /* the Dirichlet corrections, explicitly */
+    for (size_t q = 0; q < b->ndir && homogeneous < 2; q++) { /* the Dirichlet corrections */
         const long i = b->dir_i[q];
         if (rdsph_par_owns(L, i))
             out[i] += (homogeneous ? 0.0 : b->dir_c0[q]) - b->dir_w[q] * C[i];
     }
+}
+
+/* Largest eigenvalue of the lattice operator for uniform D = D_max: its
+ * symbol 2 V D sum_k lap_k (1 - cos(q . e_k)), maximised over wave vectors;
+ * forward Euler is stable for dt < 2 / lambda. */
+double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx)
+{
+    (void)ctx;
+    const bulk *b = state;
+    return b->implicit ? HUGE_VAL : rdsph_bulk_diffusion_dt_fe(b); /* implicit, RKL2: any dt */
+}
+
+double rdsph_bulk_diffusion_dt_fe(const bulk *b)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const double dmax = b->dmax;
+    if (dmax <= 0)
+        return HUGE_VAL;
+    return 2.0 / (2 * L->V * dmax * rdsph_bulk_symbol_max(L) * b->wrow);
+}
+
+double rdsph_bulk_symbol_max(const rdsph_lattice *L)
+{
+    const rdsph_stencil *st = &L->st;
+    const int M = 24, mz = L->dim == 3 ? M : 0;
+    double best = 0;
+    for (int a = 0; a <= M; a++)
+        for (int bb = 0; bb <= M; bb++)
+            for (int cz = 0; cz <= mz; cz++) {
+                double q[3] = {M_PI * a / M / L->dx, M_PI * bb / M / L->dx,
+                               M_PI * cz / (M ? M : 1) / L->dx};
+                double sum = 0;
+                for (int k = 0; k < st->n; k++)
+                    sum += st->lap[k] *
+                           (1 - cos(q[0] * st->e[k][0] + q[1] * st->e[k][1] + q[2] * st->e[k][2]));
+                if (sum > best)
+                    best = sum;
+            }
+    return best;
 }
 
 int rdsph_bulk_diffusion_held(const void *state, long i)

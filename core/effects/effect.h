@@ -268,7 +268,7 @@ extern const rdsph_effect_type rdsph_bulk_reaction_type;
 /* Shared by a type and its naive twin (same state, other kernel). */
 void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err);
 double rdsph_bulk_diffusion_dt_limit(const void *state, const rdsph_ctx *ctx);
-/* Forward Euler: order 1. */
+/* Forward Euler: order 1; SDIRK2 and RKL2 (time.bulk): 2. */
 int rdsph_bulk_diffusion_order(const void *state);
 void rdsph_bulk_diffusion_free(void *state);
 int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp);
@@ -276,10 +276,11 @@ int rdsph_bulk_diffusion_wants(const rdsph_scene *sc, int sp);
  * twin's; the fast path writes the new C in its sweep). */
 int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err);
 /* One bulk step with `once` (rates and finish); where it would leave C
- * below its floor, the step again in 2, 4 or 8 parts (bulk_diffusion.c). */
+ * below its floor, the step again in 2, 4, ... up to maxparts parts
+ * (bulk_diffusion.c). */
 typedef int (*rdsph_bulk_once)(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err);
 int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err,
-                                  rdsph_bulk_once once);
+                                  rdsph_bulk_once once, int maxparts);
 /* The plan's memory figure for an instance (np: 16 bytes a particle), and
  * the flux its Dirichlet corrections let in (bulk_dirichlet.c). */
 double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int target, double np);

@@ -268,19 +268,22 @@ void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
         fprintf(f, "  %2d. %-34s %s reads %s, writes %s%s%s%s%s\n", i + 1, name, when, rd, wr, ord,
                 detail[0] ? " (" : "", detail, detail[0] ? ")" : "");
     }
-    /* the step's order in dt: the splitting's and its effects' lowest */
-    int strang = 0, order = 2;
+    /* the step's order in dt: the splitting's and its effects' lowest (a
+     * step with one integrator in it is not split) */
+    int strang = 0, order = 2, integrators = 0;
     for (int i = 0; i < p->n; i++) {
         const rdsph_effect *e = &p->e[i];
         strang |= e->strang;
         if (e->type->apply && e->type->order && e->state && e->every != 0) {
             const int o = e->type->order(e->state);
             order = o > 0 && o < order ? o : order;
+            integrators += o > 0;
         }
     }
-    order = strang ? order : 1;
-    fprintf(f,
-            "  the step: %s splitting, order %d in dt (the lowest of the splitting's and the "
-            "effects')\n",
-            strang ? "Strang (the exchange and bulk reactions about the rest)" : "Lie", order);
+    order = strang || integrators <= 1 ? order : 1;
+    fprintf(f, "  the step: %s, order %d in dt (the lowest of the splitting's and the effects')\n",
+            strang             ? "Strang splitting (the exchange and bulk reactions about the rest)"
+            : integrators <= 1 ? "one integrator (nothing split)"
+                               : "Lie splitting",
+            order);
 }

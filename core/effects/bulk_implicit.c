@@ -1,0 +1,318 @@
+/* bulk_implicit.c — bulk diffusion stepped implicitly (time.bulk:
+ * implicit): the two-stage, L-stable SDIRK2 of Alexander (1977) on the
+ * step's own operator, eq. (12) with its walls, jumps, cut cells and
+ * Dirichlet corrections (bulk_operator.c), so that dt is set by accuracy,
+ * not by the explicit limit 0.52 h^2 / D.
+ *
+ * With M = diag(vol) and F(C) = M dC/dt (the rates at C times the
+ * volumes), gamma = 1 - 1/sqrt(2), a step of h from C is
+ *   (M / (gamma h) + A) d1 = F(C),                      Y1 = C + d1,
+ *   (M / (gamma h) + A) d2 = F(C) + (1 - gamma) / gamma F(Y1), Y2 = C + d2,
+ *   C' = C + h M^-1 ((1 - gamma) F(Y1) + gamma F(Y2)),
+ * A = -M R0 the operator with the held values taken as zero (bulk_solve.h:
+ * conjugate gradients with a multigrid preconditioner, to RTOL).  With the
+ * stages solved exactly C' = Y2 (the scheme is stiffly accurate); taking
+ * C' from the stages' rates instead makes the step conservative to
+ * round-off whatever the solver's residual: every pair's flux enters both
+ * ends with opposite signs, as in the explicit step.  Order 2 in dt; the
+ * error of a stage's solve enters C' as h times its residual.
+ *
+ * What it does not keep: C >= 0 at any dt.  Its stability function
+ * R(z) = (1 + (1 - 2 gamma) z) / (1 - gamma z)^2 is negative below
+ * z = -2.41, so a sharp front undershoots at large dt; values in
+ * [floor, 0) are round-off and set to zero (booked), below the floor the
+ * step fails with the particle named, the run stopping with time.dt to
+ * reduce.  One process (the solver's compact cells are the domain's);
+ * refused on MPI ranks at set-up. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bulk_rates.h"
+#include "bulk_solve.h"
+
+#define GAMMA (1 - 0.70710678118654752440) /* 1 - 1 / sqrt(2) */
+#define RTOL  1e-6 /* the stages' residual, relative to their right-hand sides */
+#define MAXIT 500
+
+typedef struct rdsph_bulk_imp {
+    rdsph_bulk_solver S;
+    unsigned char *held;             /* np: the particles held (ghosts included) */
+    double h_mg;                     /* the step the preconditioner's shift is for */
+    double *f0, *k1, *d1, *d2, *rhs; /* nc */
+    double *dj;                      /* nc: RKL2's stage rates */
+    double *rs;                      /* per lattice row: the step's inflow, clipped mass, count */
+    long solves, iters;
+    double worst; /* the largest residual a stage's solve ended at */
+} rdsph_bulk_imp;
+
+void rdsph_bulk_implicit_free(rdsph_bulk_imp *I)
+{
+    if (!I)
+        return;
+    rdsph_bulk_solver_free(&I->S);
+    free(I->held), free(I->f0), free(I->k1), free(I->d1), free(I->d2), free(I->rhs);
+    free(I->rs), free(I->dj), free(I);
+}
+
+double rdsph_bulk_implicit_bytes(const rdsph_scene *sc)
+{
+    const double np = (double)sc->L.np, nc = (double)sc->L.nint;
+    return rdsph_bulk_solver_bytes(np, nc) + np + 40 * nc;
+}
+
+static rdsph_bulk_imp *imp_new(const bulk *b)
+{
+    const rdsph_scene *sc = b->sc;
+    const rdsph_lattice *L = &sc->L;
+    rdsph_bulk_imp *I = calloc(1, sizeof *I);
+    if (!I)
+        return NULL;
+    if (rdsph_bulk_solver_init(&I->S, sc, b)) {
+        free(I);
+        return NULL;
+    }
+    const size_t nc = I->S.nc;
+    I->held = calloc(L->np, 1);
+    I->f0 = malloc(sizeof(double) * nc), I->k1 = malloc(sizeof(double) * nc);
+    I->d1 = malloc(sizeof(double) * nc), I->d2 = malloc(sizeof(double) * nc);
+    I->rhs = malloc(sizeof(double) * nc);
+    I->dj = malloc(sizeof(double) * nc);
+    I->rs = malloc(sizeof(double) * 3 * (size_t)L->n[1] * (size_t)L->n[2]);
+    if (!I->held || !I->f0 || !I->k1 || !I->d1 || !I->d2 || !I->rhs || !I->rs || !I->dj) {
+        rdsph_bulk_implicit_free(I);
+        return NULL;
+    }
+    for (size_t q = 0; q < sc->nfix[b->sp]; q++)
+        I->held[sc->fix[b->sp][q]] = 1;
+    for (size_t c = 0; c < nc; c++) {
+        const long i = I->S.cell[c];
+        I->S.u[c] = b->D[i] > 0 && !I->held[i];
+    }
+    return I;
+}
+
+/* out = F(C + d) over the solved cells (d NULL: F(C)) */
+static void rates_at(rdsph_bulk_imp *I, const bulk *b, const double *C, const double *d,
+                     double *out)
+{
+    rdsph_bulk_solver *S = &I->S;
+    double *f = S->field;
+#pragma omp parallel for schedule(static) if (S->nc >= RDSPH_OMP_GRAIN)
+    for (size_t c = 0; c < S->nc; c++) {
+        const long i = S->cell[c];
+        f[i] = C[i] + (d && S->u[c] ? d[c] : 0.0);
+    }
+    rdsph_bulk_diffusion_rate(b, f, S->out, 0);
+#pragma omp parallel for schedule(static) if (S->nc >= RDSPH_OMP_GRAIN)
+    for (size_t c = 0; c < S->nc; c++)
+        out[c] = S->u[c] ? rdsph_vol(S->vol, S->cell[c]) * S->out[S->cell[c]] : 0.0;
+}
+
+/* out = dC/dt of the pairs at the field that is y on the solved cells and
+ * C elsewhere (RKL2's stages) */
+static void pair_rates(rdsph_bulk_imp *I, const bulk *b, const double *C, const double *y,
+                       double *out)
+{
+    rdsph_bulk_solver *S = &I->S;
+    double *f = S->field;
+#pragma omp parallel for schedule(static) if (S->nc >= RDSPH_OMP_GRAIN)
+    for (size_t c = 0; c < S->nc; c++)
+        f[S->cell[c]] = S->u[c] ? y[c] : C[S->cell[c]];
+    rdsph_bulk_diffusion_rate(b, f, S->out, 0);
+#pragma omp parallel for schedule(static) if (S->nc >= RDSPH_OMP_GRAIN)
+    for (size_t c = 0; c < S->nc; c++)
+        out[c] = S->u[c] ? S->out[S->cell[c]] : 0.0;
+}
+
+static void solve(rdsph_bulk_imp *I, double *x, const double *rhs, int guess)
+{
+    int it;
+    double res;
+    rdsph_bulk_solver_cg(&I->S, x, rhs, guess, RTOL, MAXIT, 0, &it, &res);
+    I->solves++, I->iters += it;
+    if (res > I->worst)
+        I->worst = res;
+}
+
+/* C' = C + h ((1 - gamma) k1 + gamma k2) / vol (k2 = F(Y2), given), or
+ * for RKL2 (k2 NULL) the last stage in d1: the bounds checked (a value
+ * in [floor, 0) is round-off, set to zero and booked; below the floor
+ * the step fails, C as it was), the inflow booked by lattice row */
+static int commit(rdsph_bulk_imp *I, bulk *b, rdsph_ctx *ctx, double h, const double *k2,
+                  rdsph_err *err)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const rdsph_bulk_solver *S = &I->S;
+    const size_t nc = S->nc;
+    const int sp = b->sp;
+    double *C = ctx->state->C[sp];
+    const double cmin = b->cmin, zlo = isfinite(cmin) ? cmin : 0.0;
+    const long nx = L->n[0], nr = (long)(nc / (size_t)nx);
+    double *rs = I->rs, bad = 0;
+    long first = -1;
+#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
+    for (long r = 0; r < nr; r++) {
+        double net = 0, cl = 0, n0 = 0;
+        for (size_t c = (size_t)(r * nx); c < (size_t)((r + 1) * nx); c++) {
+            if (!S->u[c])
+                continue;
+            const long i = S->cell[c];
+            const double v = rdsph_vol(S->vol, i);
+            const double u =
+                k2 ? C[i] + h * ((1 - GAMMA) * I->k1[c] + GAMMA * k2[c]) / v : I->d1[c];
+            const double z = u < 0 && u >= zlo ? u : 0.0;
+            I->d1[c] = u - z;
+            net += (u - C[i]) * v, cl += z * v, n0 += z != 0;
+            if (!(u >= cmin)) {
+#pragma omp critical(rdsph_bulk_implicit_bad)
+                if (first < 0 || i < first)
+                    first = i, bad = u;
+            }
+        }
+        rs[3 * r] = net, rs[3 * r + 1] = cl, rs[3 * r + 2] = n0;
+    }
+    b->negative = first >= 0 && isfinite(bad);
+    if (first >= 0)
+        return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, -1, first,
+                                 isfinite(bad) ? "negative concentration (the bulk step "
+                                                 "undershoots at this dt, in 64 parts too: "
+                                                 "reduce time.dt)"
+                                               : "non-finite concentration",
+                                 "C = %g", bad);
+    double net = 0, cl = 0, ncl = 0;
+    for (long r = 0; r < nr; r++)
+        net += rs[3 * r], cl += rs[3 * r + 1], ncl += rs[3 * r + 2];
+#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
+    for (size_t c = 0; c < nc; c++)
+        if (S->u[c])
+            C[S->cell[c]] = I->d1[c];
+    if (b->book || b->ndir)
+        rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * L->V);
+    rdsph_clip_book(ctx, sp, -cl * L->V, ncl);
+    return 0;
+}
+
+int rdsph_bulk_implicit_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
+{
+    bulk *b = state;
+    const rdsph_scene *sc = b->sc;
+    const int sp = b->sp;
+    if (!b->imp && !(b->imp = imp_new(b)))
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
+    rdsph_bulk_imp *I = b->imp;
+    rdsph_bulk_solver *S = &I->S;
+    const size_t nc = S->nc;
+    S->sigma = 1 / (GAMMA * h);
+    /* the preconditioner's shift need not be exact: rebuilt when the step
+     * moved by more than 2x (a step shortened to land on an output keeps it) */
+    if (!(I->h_mg > 0) || h > 2 * I->h_mg || h < 0.5 * I->h_mg) {
+        if (rdsph_bulk_solver_precond(S, sc, sp, I->held, S->sigma))
+            return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
+        I->h_mg = h;
+    }
+    double *C = ctx->state->C[sp];
+    /* stage 1 from 0, stage 2 from stage 1's increment: nothing carried
+     * from step to step, so a restart continues bit for bit (the last
+     * step's increments as guesses took a third fewer iterations) */
+    rates_at(I, b, C, NULL, I->f0);
+    solve(I, I->d1, I->f0, 0);
+    rates_at(I, b, C, I->d1, I->k1);
+    const double a = (1 - GAMMA) / GAMMA;
+#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
+    for (size_t c = 0; c < nc; c++)
+        I->rhs[c] = I->f0[c] + a * I->k1[c], I->d2[c] = I->d1[c];
+    solve(I, I->d2, I->rhs, 1);
+    rates_at(I, b, C, I->d2, I->rhs); /* F(Y2) */
+    return commit(I, b, ctx, h, I->rhs, err);
+}
+
+/* RKL2 (Meyer, Balsara & Aslam 2014; as surface diffusion's): b_j =
+ * (j^2 + j - 2) / (2 j (j + 1)), b_0 = b_1 = 1/3 */
+static double rkl2_b(int j)
+{
+    return j < 2 ? 1.0 / 3 : (double)(j * j + j - 2) / (2.0 * j * (j + 1));
+}
+
+/* The stages s of a step of h: the fewest that reach it within safety of
+ * forward Euler's limit (s^2 + s - 2) / 4 times it. */
+static int rkl2_stages(const bulk *b, double h)
+{
+    double wmax = 0;
+    for (size_t q = 0; q < b->ndir; q++)
+        wmax = fmax(wmax, b->dir_w[q]);
+    const double fe = rdsph_bulk_diffusion_dt_fe(b);
+    const double lim = b->sc->c->safety * 2 / (2 / fe + wmax);
+    int s = 2;
+    while (s < 1000 && rdsph_rkl2_reach(s) * lim < h)
+        s++;
+    return s;
+}
+
+/* s stages over h from y0 = C with its rate l0:
+ *   y1 = y0 + mu~_1 h L(y0),
+ *   yj = mu_j y(j-1) + nu_j y(j-2) + (1 - mu_j - nu_j) y0
+ *        + mu~_j h L(y(j-1)) + gamma~_j h L(y0),
+ * each stage an affine combination of states plus rates whose pair fluxes
+ * cancel: mass is conserved to round-off.  The Dirichlet corrections (a
+ * relaxation that raises the diagonal without bound as a boundary nears a
+ * particle) are relaxed implicitly over h/2 before and after (Strang). */
+int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
+{
+    bulk *b = state;
+    const int sp = b->sp;
+    if (!b->imp && !(b->imp = imp_new(b)))
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
+    rdsph_bulk_imp *I = b->imp;
+    const rdsph_bulk_solver *S = &I->S;
+    const size_t nc = S->nc;
+    const int s = rkl2_stages(b, h);
+    const double w1 = 4.0 / (s * s + s - 2);
+    double *C = ctx->state->C[sp];
+    double *y0 = I->f0, *l0 = I->k1, *yp = I->d2, *yc = I->rhs, *dj = I->dj;
+#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
+    for (size_t c = 0; c < nc; c++)
+        y0[c] = C[S->cell[c]];
+    pair_rates(I, b, C, y0, l0);
+    const double mt1 = rkl2_b(1) * w1 * h;
+#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
+    for (size_t c = 0; c < nc; c++)
+        yp[c] = y0[c], yc[c] = y0[c] + mt1 * l0[c];
+    for (int j = 2; j <= s; j++) {
+        pair_rates(I, b, C, yc, dj);
+        const double bj = rkl2_b(j), mu = (2.0 * j - 1) / j * bj / rkl2_b(j - 1);
+        const double nu = -(j - 1.0) / j * bj / rkl2_b(j - 2), c0 = 1 - mu - nu;
+        const double mt = mu * w1 * h, gt = -(1 - rkl2_b(j - 1)) * mu * w1 * h;
+#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
+        for (size_t c = 0; c < nc; c++) /* over y(j-2), read at the same cell first */
+            yp[c] = mu * yc[c] + nu * yp[c] + c0 * y0[c] + mt * dj[c] + gt * l0[c];
+        double *t = yp;
+        yp = yc, yc = t;
+    }
+    memcpy(I->d1, yc, sizeof(double) * nc);
+    I->solves++, I->iters += s;
+    return commit(I, b, ctx, h, NULL, err);
+}
+
+void rdsph_bulk_implicit_describe(const bulk *b, char *buf, size_t len)
+{
+    const rdsph_bulk_imp *I = b->imp;
+    if (b->implicit == RDSPH_BULK_RKL2) {
+        if (!I || !I->solves)
+            snprintf(buf, len, "; RKL2 (order 2), as many stages as dt needs");
+        else
+            snprintf(buf, len, "; RKL2: %ld steps, %.1f stages each", I->solves,
+                     (double)I->iters / (double)I->solves);
+        return;
+    }
+    if (!I || !I->solves)
+        snprintf(buf, len,
+                 "; implicit, SDIRK2 (L-stable, order 2), conjugate gradients with a "
+                 "multigrid preconditioner to %.0e",
+                 RTOL);
+    else
+        snprintf(buf, len,
+                 "; implicit, SDIRK2: %ld solves, %.1f CG iterations each, residuals to %.1e",
+                 I->solves, (double)I->iters / (double)I->solves, I->worst);
+}
