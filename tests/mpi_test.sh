@@ -9,11 +9,12 @@
 # with symmetry planes and surface diffusion.  A numerical failure reports
 # the serial run's message and exit code; a restart continues a file
 # written with another rank count to the serial run's result; too many
-# ranks for a lattice are refused (exit 2).
+# ranks for a lattice are refused (exit 2), and so is bulk diffusion
+# stepped by accuracy (time.bulk), which runs on one process.
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
-tap_plan 29
+tap_plan 30
 tap_tmp mpi
 export OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
@@ -212,4 +213,7 @@ YAML
 msg=$(mpi 4 run tiny.yaml 2>&1 >/dev/null); rc=$?
 [ $rc -eq 2 ] && has "$msg" "tiny.yaml" && has "$msg" "at most 3 ranks"
 ok $? "4 ranks for 12 planes (at most 3): refused (exit 2), naming the most that can share it"
+msg=$(mpi 2 run tiny.yaml --set time.bulk=rkl2 --set time.dt=0.01 -o bk.h5 2>&1 >/dev/null); rc=$?
+[ $rc -eq 2 ] && has "$msg" "time.bulk=rkl2:1:11" && has "$msg" "one process" && [ ! -e bk.h5 ]
+ok $? "time.bulk: rkl2 on 2 ranks: refused at the key (exit 2, no output), one process only"
 tap_done

@@ -12,7 +12,7 @@
  *   - a long step from the discontinuous start that would undershoot is
  *     taken again in parts;
  *   - --naive (the reference kernels, explicit only) refuses time.bulk at
- *     its line and column.
+ *     its line and column, and so does dt: auto (no step of its own).
  * Limits are 2.5x the measured values; orders the measured less ~0.2. */
 #include "reference/reference.h"
 #include "runcase.h"
@@ -154,11 +154,21 @@ static void naive_refused(void)
     tap_ok(rc == RDSPH_EINPUT && strstr(m, "naive.yaml:7:14") && strstr(m, "no naive twin"),
            "--naive refuses time.bulk: implicit at naive.yaml:7:14");
     rdsph_case_fini(&c);
+    /* and dt: auto, which it has no step of its own for */
+    const char *sets[] = {"time.dt=auto"};
+    rc = rdsph_case_load(&c, "auto.yaml", text, sets, 1, &err);
+    if (!rc)
+        rc = rdsph_sim_init(&s, &c, 0, &err), rdsph_sim_fini(&s);
+    m = rc_err(&err);
+    printf("# %s\n", m);
+    tap_ok(rc == RDSPH_EINPUT && strstr(m, "auto.yaml:7:14") && strstr(m, "give time.dt"),
+           "time.bulk: implicit with dt: auto is refused at auto.yaml:7:14, asking for time.dt");
+    rdsph_case_fini(&c);
 }
 
 int main(void)
 {
-    tap_plan(15);
+    tap_plan(16);
     run_out ri, rr, ex;
     /* the references: each scheme at a short step, for the other */
     const int ok = run("implicit", 0.00025, 0.05, T_END, &ri) == 0 &&

@@ -95,6 +95,13 @@ static int dt_from_limits(rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
     int rc;
+    if (c->dt_auto && c->bulk_implicit) /* no step of its own to take */
+        return rdsph_err_at(err, RDSPH_EINPUT, c->bulk_at.file, c->bulk_at.line, c->bulk_at.col,
+                            "'bulk': %s steps bulk diffusion at the dt you choose, which its "
+                            "accuracy sets: give time.dt (for a start, 4-16x forward Euler's "
+                            "stable step, 0.52 dx^2/D_max in 2D, 0.50 in 3D; the time error "
+                            "falls as dt^2)",
+                            c->bulk_implicit == RDSPH_BULK_RKL2 ? "rkl2" : "implicit");
     dt_limits(s);
     double lim = fmin(s->dt_bulk, s->dt_surf);
     s->dt_limit = s->dt_bulk <= s->dt_surf ? "bulk diffusion" : "surface diffusion";
@@ -158,10 +165,12 @@ static void dt_accuracy_multirate(rdsph_sim *s)
         const int p = s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
         const double h = rdsph_sim_dt_accuracy(s, s->dt, c->tolerance);
         if (h < s->dt && (!isfinite(s->dt_bulk) || c->tolerance_given)) {
+            char was[sizeof s->dt_limit_buf]; /* dt_limit may be the buffer itself */
+            snprintf(was, sizeof was, "%s", s->dt_limit);
             snprintf(s->dt_limit_buf, sizeof s->dt_limit_buf,
                      "the exchange's accuracy: time.tolerance %g on Gamma at t = %g; %s allows "
                      "%.4g",
-                     c->tolerance, c->t_end, s->dt_limit, s->dt);
+                     c->tolerance, c->t_end, was, s->dt);
             s->dt_limit = s->dt_limit_buf;
             s->dt = h;
         } else if (h < s->dt)
@@ -407,6 +416,15 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
                     "  note: phase '%s' (%s:%d:%d) has no particles: neither the geometry nor "
                     "the background gives it, so what the case says of it is unused\n",
                     c->phase[p], c->phase_at[p].file, c->phase_at[p].line, c->phase_at[p].col);
+    int bands = 0;
+    for (int k = 0; k < c->nif; k++)
+        bands += s->sc.band[k] != NULL;
+    if (c->bulk_implicit && bands)
+        fprintf(f, "  warning: the interface exchange is Strang-split about bulk diffusion "
+                   "stepped by accuracy (time.bulk): above forward Euler's step its splitting "
+                   "leaves an error beside the walls that grows as dt/dx and stays at steady "
+                   "state (the Robin annulus at 4x that step: 1e-2 RMS against 5e-5; "
+                   "docs/method.md)\n");
     if (isfinite(s->exch_error)) /* the plan's statement of accuracy, not a warning */
         fprintf(f,
                 "  accuracy in time: the exchange's error on Gamma at t = %g is about %.2g at "
