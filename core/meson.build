@@ -59,6 +59,7 @@ core_sources = files(
   'effects/bulk_operator.c',
   'effects/bulk_solve.c',
   'effects/bulk_implicit.c',
+  'effects/bulk_rkl2.c',
   'effects/interface_band.c',
   'effects/band_wall.c',
   'effects/band_areas.c',

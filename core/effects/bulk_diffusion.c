@@ -127,6 +127,8 @@ void rdsph_bulk_diffusion_free(void *state)
         free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save), free(b->rowsum);
     rdsph_bulk_implicit_free(b->imp);
+    for (int q = 0; q < 4; q++)
+        free(b->rk[q]);
     free(b);
 }
 
@@ -633,7 +635,9 @@ double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int 
            (double)b->ngen * (8 + 16 + (b->pdi ? 8 : 0)) + 8 * n * (double)b->njump +
            28.0 * (double)b->ndir + 16.0 * (double)b->npar + 12 * ne +
            (double)b->cv_n * (8 + 8 * n) + 8 * rows * 6 + 8 * nh +
-           (b->implicit ? rdsph_bulk_implicit_bytes(sc) : 0);
+           (b->implicit == RDSPH_BULK_SDIRK2 ? rdsph_bulk_implicit_bytes(sc)
+            : b->implicit == RDSPH_BULK_RKL2 ? 32 * np
+                                             : 0);
 }
 
 static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)

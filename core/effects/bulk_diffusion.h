@@ -62,6 +62,9 @@ typedef struct bulk {
     int negative;       /* the last failure was a finite C below the floor */
     int implicit;       /* time.bulk: implicit (bulk_implicit.c) */
     struct rdsph_bulk_imp *imp; /* its solver, built on the first step */
+    double *rk[4];              /* RKL2 (bulk_rkl2.c): the rate at the step's start, three stages */
+    long rk_steps, rk_stages;
+    double rk_fe; /* forward Euler's limit (rdsph_bulk_diffusion_dt_fe), once computed */
 } bulk;
 
 /* dC/dt of eq. (12) at C (its held values and frame set first, as the
@@ -75,9 +78,9 @@ double rdsph_bulk_diffusion_dt_fe(const bulk *b);
  * operator, its books as the explicit step's; its bytes, detail for the
  * plan ("; implicit, ..."), and its free. */
 int rdsph_bulk_implicit_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err);
-/* ... and RKL2 (time.bulk: rkl2), the Dirichlet corrections' relaxation
- * about it */
+/* ... and RKL2 (time.bulk: rkl2; bulk_rkl2.c), its detail for the plan */
 int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err);
+void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len);
 double rdsph_bulk_implicit_bytes(const rdsph_scene *sc);
 void rdsph_bulk_implicit_describe(const bulk *b, char *buf, size_t len);
 void rdsph_bulk_implicit_free(struct rdsph_bulk_imp *I);

@@ -1,5 +1,5 @@
 /* bulk_implicit.c — bulk diffusion stepped implicitly (time.bulk:
- * implicit): the two-stage, L-stable SDIRK2 of Alexander (1977) on the
+ * implicit; RKL2 is bulk_rkl2.c): the two-stage, L-stable SDIRK2 of Alexander (1977) on the
  * step's own operator, eq. (12) with its walls, jumps, cut cells and
  * Dirichlet corrections (bulk_operator.c), so that dt is set by accuracy,
  * not by the explicit limit 0.52 h^2 / D.
@@ -41,7 +41,6 @@ typedef struct rdsph_bulk_imp {
     unsigned char *held;             /* np: the particles held (ghosts included) */
     double h_mg;                     /* the step the preconditioner's shift is for */
     double *f0, *k1, *d1, *d2, *rhs; /* nc */
-    double *dj;                      /* nc: RKL2's stage rates */
     double *rs;                      /* per lattice row: the step's inflow, clipped mass, count */
     long solves, iters;
     double worst; /* the largest residual a stage's solve ended at */
@@ -53,7 +52,7 @@ void rdsph_bulk_implicit_free(rdsph_bulk_imp *I)
         return;
     rdsph_bulk_solver_free(&I->S);
     free(I->held), free(I->f0), free(I->k1), free(I->d1), free(I->d2), free(I->rhs);
-    free(I->rs), free(I->dj), free(I);
+    free(I->rs), free(I);
 }
 
 double rdsph_bulk_implicit_bytes(const rdsph_scene *sc)
@@ -78,9 +77,8 @@ static rdsph_bulk_imp *imp_new(const bulk *b)
     I->f0 = malloc(sizeof(double) * nc), I->k1 = malloc(sizeof(double) * nc);
     I->d1 = malloc(sizeof(double) * nc), I->d2 = malloc(sizeof(double) * nc);
     I->rhs = malloc(sizeof(double) * nc);
-    I->dj = malloc(sizeof(double) * nc);
     I->rs = malloc(sizeof(double) * 3 * (size_t)L->n[1] * (size_t)L->n[2]);
-    if (!I->held || !I->f0 || !I->k1 || !I->d1 || !I->d2 || !I->rhs || !I->rs || !I->dj) {
+    if (!I->held || !I->f0 || !I->k1 || !I->d1 || !I->d2 || !I->rhs || !I->rs) {
         rdsph_bulk_implicit_free(I);
         return NULL;
     }
@@ -110,22 +108,6 @@ static void rates_at(rdsph_bulk_imp *I, const bulk *b, const double *C, const do
         out[c] = S->u[c] ? rdsph_vol(S->vol, S->cell[c]) * S->out[S->cell[c]] : 0.0;
 }
 
-/* out = dC/dt of the pairs at the field that is y on the solved cells and
- * C elsewhere (RKL2's stages) */
-static void pair_rates(rdsph_bulk_imp *I, const bulk *b, const double *C, const double *y,
-                       double *out)
-{
-    rdsph_bulk_solver *S = &I->S;
-    double *f = S->field;
-#pragma omp parallel for schedule(static) if (S->nc >= RDSPH_OMP_GRAIN)
-    for (size_t c = 0; c < S->nc; c++)
-        f[S->cell[c]] = S->u[c] ? y[c] : C[S->cell[c]];
-    rdsph_bulk_diffusion_rate(b, f, S->out, 0);
-#pragma omp parallel for schedule(static) if (S->nc >= RDSPH_OMP_GRAIN)
-    for (size_t c = 0; c < S->nc; c++)
-        out[c] = S->u[c] ? S->out[S->cell[c]] : 0.0;
-}
-
 static void solve(rdsph_bulk_imp *I, double *x, const double *rhs, int guess)
 {
     int it;
@@ -136,8 +118,8 @@ static void solve(rdsph_bulk_imp *I, double *x, const double *rhs, int guess)
         I->worst = res;
 }
 
-/* C' = C + h ((1 - gamma) k1 + gamma k2) / vol (k2 = F(Y2), given), or
- * for RKL2 (k2 NULL) the last stage in d1: the bounds checked (a value
+/* C' = C + h ((1 - gamma) k1 + gamma k2) / vol (k2 = F(Y2)): the bounds
+ * checked (a value
  * in [floor, 0) is round-off, set to zero and booked; below the floor
  * the step fails, C as it was), the inflow booked by lattice row */
 static int commit(rdsph_bulk_imp *I, bulk *b, rdsph_ctx *ctx, double h, const double *k2,
@@ -160,8 +142,7 @@ static int commit(rdsph_bulk_imp *I, bulk *b, rdsph_ctx *ctx, double h, const do
                 continue;
             const long i = S->cell[c];
             const double v = rdsph_vol(S->vol, i);
-            const double u =
-                k2 ? C[i] + h * ((1 - GAMMA) * I->k1[c] + GAMMA * k2[c]) / v : I->d1[c];
+            const double u = C[i] + h * ((1 - GAMMA) * I->k1[c] + GAMMA * k2[c]) / v;
             const double z = u < 0 && u >= zlo ? u : 0.0;
             I->d1[c] = u - z;
             net += (u - C[i]) * v, cl += z * v, n0 += z != 0;
@@ -205,9 +186,11 @@ int rdsph_bulk_implicit_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *e
     rdsph_bulk_solver *S = &I->S;
     const size_t nc = S->nc;
     S->sigma = 1 / (GAMMA * h);
-    /* the preconditioner's shift need not be exact: rebuilt when the step
-     * moved by more than 2x (a step shortened to land on an output keeps it) */
-    if (!(I->h_mg > 0) || h > 2 * I->h_mg || h < 0.5 * I->h_mg) {
+    /* the preconditioner's shift is the step's: rebuilt when it changes (a
+     * step shortened to land on an output, one taken in parts), so that
+     * nothing depends on the steps before and a restart continues bit for
+     * bit */
+    if (h != I->h_mg) {
         if (rdsph_bulk_solver_precond(S, sc, sp, I->held, S->sigma))
             return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
         I->h_mg = h;
@@ -228,82 +211,11 @@ int rdsph_bulk_implicit_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *e
     return commit(I, b, ctx, h, I->rhs, err);
 }
 
-/* RKL2 (Meyer, Balsara & Aslam 2014; as surface diffusion's): b_j =
- * (j^2 + j - 2) / (2 j (j + 1)), b_0 = b_1 = 1/3 */
-static double rkl2_b(int j)
-{
-    return j < 2 ? 1.0 / 3 : (double)(j * j + j - 2) / (2.0 * j * (j + 1));
-}
-
-/* The stages s of a step of h: the fewest that reach it within safety of
- * forward Euler's limit (s^2 + s - 2) / 4 times it. */
-static int rkl2_stages(const bulk *b, double h)
-{
-    double wmax = 0;
-    for (size_t q = 0; q < b->ndir; q++)
-        wmax = fmax(wmax, b->dir_w[q]);
-    const double fe = rdsph_bulk_diffusion_dt_fe(b);
-    const double lim = b->sc->c->safety * 2 / (2 / fe + wmax);
-    int s = 2;
-    while (s < 1000 && rdsph_rkl2_reach(s) * lim < h)
-        s++;
-    return s;
-}
-
-/* s stages over h from y0 = C with its rate l0:
- *   y1 = y0 + mu~_1 h L(y0),
- *   yj = mu_j y(j-1) + nu_j y(j-2) + (1 - mu_j - nu_j) y0
- *        + mu~_j h L(y(j-1)) + gamma~_j h L(y0),
- * each stage an affine combination of states plus rates whose pair fluxes
- * cancel: mass is conserved to round-off.  The Dirichlet corrections (a
- * relaxation that raises the diagonal without bound as a boundary nears a
- * particle) are relaxed implicitly over h/2 before and after (Strang). */
-int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
-{
-    bulk *b = state;
-    const int sp = b->sp;
-    if (!b->imp && !(b->imp = imp_new(b)))
-        return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
-    rdsph_bulk_imp *I = b->imp;
-    const rdsph_bulk_solver *S = &I->S;
-    const size_t nc = S->nc;
-    const int s = rkl2_stages(b, h);
-    const double w1 = 4.0 / (s * s + s - 2);
-    double *C = ctx->state->C[sp];
-    double *y0 = I->f0, *l0 = I->k1, *yp = I->d2, *yc = I->rhs, *dj = I->dj;
-#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
-    for (size_t c = 0; c < nc; c++)
-        y0[c] = C[S->cell[c]];
-    pair_rates(I, b, C, y0, l0);
-    const double mt1 = rkl2_b(1) * w1 * h;
-#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
-    for (size_t c = 0; c < nc; c++)
-        yp[c] = y0[c], yc[c] = y0[c] + mt1 * l0[c];
-    for (int j = 2; j <= s; j++) {
-        pair_rates(I, b, C, yc, dj);
-        const double bj = rkl2_b(j), mu = (2.0 * j - 1) / j * bj / rkl2_b(j - 1);
-        const double nu = -(j - 1.0) / j * bj / rkl2_b(j - 2), c0 = 1 - mu - nu;
-        const double mt = mu * w1 * h, gt = -(1 - rkl2_b(j - 1)) * mu * w1 * h;
-#pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
-        for (size_t c = 0; c < nc; c++) /* over y(j-2), read at the same cell first */
-            yp[c] = mu * yc[c] + nu * yp[c] + c0 * y0[c] + mt * dj[c] + gt * l0[c];
-        double *t = yp;
-        yp = yc, yc = t;
-    }
-    memcpy(I->d1, yc, sizeof(double) * nc);
-    I->solves++, I->iters += s;
-    return commit(I, b, ctx, h, NULL, err);
-}
-
 void rdsph_bulk_implicit_describe(const bulk *b, char *buf, size_t len)
 {
     const rdsph_bulk_imp *I = b->imp;
     if (b->implicit == RDSPH_BULK_RKL2) {
-        if (!I || !I->solves)
-            snprintf(buf, len, "; RKL2 (order 2), as many stages as dt needs");
-        else
-            snprintf(buf, len, "; RKL2: %ld steps, %.1f stages each", I->solves,
-                     (double)I->iters / (double)I->solves);
+        rdsph_bulk_rkl2_describe(b, buf, len);
         return;
     }
     if (!I || !I->solves)

@@ -1,0 +1,204 @@
+/* bulk_rkl2.c — bulk diffusion by RKL2 super time stepping (time.bulk:
+ * rkl2; Meyer, Balsara & Aslam 2014, as surface diffusion's multirate
+ * windows use it): s stages over a step of h,
+ *   y1 = y0 + mu~_1 h L(y0),
+ *   yj = y0 + mu_j (y(j-1) - y0) + nu_j (y(j-2) - y0) + mu~_j h L(y(j-1))
+ *        + gamma~_j h L(y0),
+ * b_j = (j^2 + j - 2) / (2 j (j + 1)), b_0 = b_1 = 1/3, w1 = 4 / (s^2 + s - 2),
+ * mu~_1 = b_1 w1, mu_j = (2j - 1)/j b_j/b(j-1), nu_j = -(j - 1)/j b_j/b(j-2),
+ * mu~_j = mu_j w1, gamma~_j = -(1 - b(j-1)) mu~_j (written about y0, the
+ * coefficients of the states summing to 1: a particle that does not
+ * change, held or insoluble, keeps its value to the bit).  s is the fewest
+ * stages that reach h within time.safety of forward Euler's limit times
+ * (s^2 + s - 2) / 4.  L is eq. (12) with the Dirichlet corrections inside
+ * it: split from it, as forward Euler relaxes them, the splitting was
+ * first order and 30x the error, and so was splitting off only their
+ * part above 4x or 16x the pairs' largest rate.  So their relaxation rate
+ * counts in s, and it is unbounded: a particle close to a held boundary
+ * (distance d_i, beta = d_j / d_i) relaxes at 2.6x the pairs' largest rate
+ * at dx = 0.05, 57x at 0.0125 (7.6x the stages).
+ *
+ * Each stage is one fused sweep over the lattice rows, as forward Euler's
+ * (bulk_rates.h: the stencil sums, the wall-parallel and mixed-D
+ * particles), the combination written in the same pass, the stage's ghost
+ * frame refreshed before it is read.  Every stage is an affine combination
+ * of states plus rates whose pair fluxes cancel, so mass is conserved to
+ * round-off; the inflow is the step's change of mass.  One process. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "bulk_rates.h"
+
+static double rkl2_b(int j)
+{
+    return j < 2 ? 1.0 / 3 : (double)(j * j + j - 2) / (2.0 * j * (j + 1));
+}
+
+/* The fewest stages that reach h: the pairs' limit with the Dirichlet
+ * corrections' relaxation added to the largest rate. */
+static int rkl2_stages(const bulk *b, double h)
+{
+    double wmax = 0;
+    for (size_t q = 0; q < b->ndir; q++)
+        wmax = fmax(wmax, b->dir_w[q]);
+    const double lim = b->sc->c->safety * 2 / (2 / b->rk_fe + wmax);
+    int s = 2;
+    while (s < 4000 && rdsph_rkl2_reach(s) * lim < h)
+        s++;
+    return s;
+}
+
+/* One sweep over this rank's rows with the rates o = L(yc): out = o (y0
+ * NULL: the rate), or out = y0 + mu (yc - y0) + nu (yp - y0) + mt o + gt l0. */
+static void sweep(const bulk *b, const double *yc, const double *y0, const double *yp,
+                  const double *l0, double mu, double nu, double mt, double gt, double *out)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    int z0, z1, y0r, y1r;
+    rdsph_par_rows(L, 2, &z0, &z1);
+    rdsph_par_rows(L, 1, &y0r, &y1r);
+    const long ny = y1r - y0r, nrow = (long)(z1 - z0) * ny;
+    const int nx = L->n[0];
+#pragma omp parallel for schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
+    for (long r = 0; r < nrow; r++) {
+        const int z = z0 + (int)(r / ny), y = y0r + (int)(r % ny);
+        const size_t base = rdsph_lat_index(L, L->g[0], y, z);
+        const size_t row = (size_t)z * (size_t)L->N[1] + (size_t)y;
+        long gq = b->grow[row], hq = b->hrow[row], pq = b->par_row[row];
+        const long ge = b->grow[row + 1], he = b->hrow[row + 1], pe = b->par_row[row + 1];
+        for (int x0 = 0; x0 < nx; x0 += 256) {
+            const int n = nx - x0 < 256 ? nx - x0 : 256;
+            const size_t at = base + (size_t)x0;
+            double o[256] __attribute__((aligned(64)));
+            bulk_chunk_rates(b, yc, at, n, o, &gq, ge, &hq, he, &pq, pe);
+            double *restrict w = out + at;
+            if (!y0) {
+                memcpy(w, o, sizeof(double) * (size_t)n);
+                continue;
+            }
+            const double *restrict a = y0 + at, *restrict c = yc + at, *restrict p = yp + at,
+                                   *restrict l = l0 + at;
+#pragma omp simd
+            for (int x = 0; x < n; x++)
+                w[x] = a[x] + mu * (c[x] - a[x]) + nu * (p[x] - a[x]) + mt * o[x] + gt * l[x];
+        }
+    }
+    for (size_t q = 0; q < b->ndir; q++) { /* the Dirichlet corrections */
+        const long i = b->dir_i[q];
+        if (rdsph_par_owns(L, i))
+            out[i] += (y0 ? mt : 1.0) * (b->dir_c0[q] - b->dir_w[q] * yc[i]);
+    }
+}
+
+/* the stage's frame, from its interior (its held values are y0's) */
+static void frame(const bulk *b, double *y)
+{
+    rdsph_ghosts_refresh(b->sc, b->sp, y);
+    rdsph_par_halo(&b->sc->L, y, 1, 0);
+}
+
+/* C = y over this rank's interior, the bounds checked (a value in
+ * [floor, 0) is round-off, set to zero and booked; below the floor the
+ * step fails, C as it was), the inflow booked by lattice row */
+static int commit(bulk *b, rdsph_ctx *ctx, double *y, rdsph_err *err)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const int sp = b->sp, nx = L->n[0];
+    double *C = ctx->state->C[sp];
+    const double cmin = b->cmin, zlo = isfinite(cmin) ? cmin : 0.0;
+    int z0, z1, y0r, y1r;
+    rdsph_par_rows(L, 2, &z0, &z1);
+    rdsph_par_rows(L, 1, &y0r, &y1r);
+    const long ny = y1r - y0r, nrow = (long)(z1 - z0) * ny;
+    double *rs = b->rk[0]; /* l0 is spent: 3 a row */
+    int bad = 0;
+#pragma omp parallel for schedule(static) reduction(| : bad) if (L->nint >= RDSPH_OMP_GRAIN)
+    for (long r = 0; r < nrow; r++) {
+        const int z = z0 + (int)(r / ny), yy = y0r + (int)(r % ny);
+        const size_t base = rdsph_lat_index(L, L->g[0], yy, z);
+        double net = 0, cl = 0, n0 = 0;
+        for (int x = 0; x < nx; x++) {
+            const size_t i = base + (size_t)x;
+            const double u = y[i], zz = u < 0 && u >= zlo ? u : 0.0, v = rdsph_vol(b->vol, (long)i);
+            net += (u - C[i]) * v, cl += zz * v, n0 += zz != 0;
+            y[i] = u - zz;
+            bad |= !(u >= cmin);
+        }
+        rs[3 * r] = net, rs[3 * r + 1] = cl, rs[3 * r + 2] = n0;
+    }
+    if (bad) {
+        long first = -1;
+        double v = 0;
+        for (size_t i = L->w0; i < L->w1 && first < 0; i++)
+            if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(y[i] >= cmin))
+                first = (long)i, v = y[i];
+        b->negative = isfinite(v);
+        return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, -1, first,
+                                 isfinite(v) ? "negative concentration (the bulk step "
+                                               "undershoots at this dt, in 64 parts too: "
+                                               "reduce time.dt)"
+                                             : "non-finite concentration",
+                                 "C = %g", v);
+    }
+    double net = 0, cl = 0, ncl = 0;
+    for (long r = 0; r < nrow; r++)
+        net += rs[3 * r], cl += rs[3 * r + 1], ncl += rs[3 * r + 2];
+#pragma omp parallel for schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
+    for (long r = 0; r < nrow; r++) {
+        const size_t base = rdsph_lat_index(L, L->g[0], y0r + (int)(r % ny), z0 + (int)(r / ny));
+        memcpy(C + base, y + base, sizeof(double) * (size_t)nx);
+    }
+    if (b->book || b->ndir)
+        rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * L->V);
+    rdsph_clip_book(ctx, sp, -cl * L->V, ncl);
+    return 0;
+}
+
+int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
+{
+    bulk *b = state;
+    const rdsph_lattice *L = &b->sc->L;
+    const int sp = b->sp;
+    if (!(b->rk_fe > 0)) /* a maximisation over wave vectors: once */
+        b->rk_fe = rdsph_bulk_diffusion_dt_fe(b);
+    for (int q = 0; q < 4; q++)
+        if (!b->rk[q] && !(b->rk[q] = malloc(sizeof(double) * L->np)))
+            return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
+    const int s = rkl2_stages(b, h);
+    const double w1 = 4.0 / (s * s + s - 2);
+    double *y0 = ctx->state->C[sp], *l0 = b->rk[0];
+    size_t r0, r1; /* every stage starts as the step's start, its frame included */
+    rdsph_lat_reach(L, &r0, &r1);
+    for (int q = 1; q < 4; q++)
+        memcpy(b->rk[q] + r0, y0 + r0, sizeof(double) * (r1 - r0));
+    frame(b, y0);
+    sweep(b, y0, NULL, NULL, NULL, 0, 0, 0, 0, l0);
+    /* y1 = y0 + mu~_1 h l0, then y(j) into the buffer of y(j-3) */
+    double *buf[3] = {b->rk[1], b->rk[2], b->rk[3]};
+    const double mt1 = rkl2_b(1) * w1 * h;
+#pragma omp parallel for schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
+    for (size_t i = r0; i < r1; i++)
+        buf[0][i] = y0[i] + mt1 * l0[i];
+    for (int j = 2; j <= s; j++) {
+        double *yc = buf[(j - 2) % 3], *yp = j == 2 ? y0 : buf[(j - 3) % 3];
+        double *out = buf[(j - 1) % 3];
+        const double bj = rkl2_b(j), mu = (2.0 * j - 1) / j * bj / rkl2_b(j - 1);
+        const double nu = -(j - 1.0) / j * bj / rkl2_b(j - 2);
+        const double mt = mu * w1 * h, gt = -(1 - rkl2_b(j - 1)) * mu * w1 * h;
+        frame(b, yc);
+        sweep(b, yc, y0, yp, l0, mu, nu, mt, gt, out);
+    }
+    b->rk_steps++, b->rk_stages += s;
+    return commit(b, ctx, buf[(s - 1) % 3], err);
+}
+
+void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len)
+{
+    if (!b->rk_steps)
+        snprintf(buf, len, "; RKL2 (order 2), as many stages as dt needs");
+    else
+        snprintf(buf, len, "; RKL2: %ld steps, %.1f stages each", b->rk_steps,
+                 (double)b->rk_stages / (double)b->rk_steps);
+}
