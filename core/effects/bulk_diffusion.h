@@ -81,6 +81,10 @@ int rdsph_bulk_implicit_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *e
 /* ... and RKL2 (time.bulk: rkl2; bulk_rkl2.c), its detail for the plan */
 int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err);
 void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len);
+/* RKL2's stages for a step of h; SDIRK2's CG iterations a stage so far
+ * (16 before any: 8 on the cylinder at dx = 0.05, 29 at 0.0125) */
+int rdsph_bulk_rkl2_stages(const bulk *b, double h);
+double rdsph_bulk_implicit_iterations(const bulk *b);
 double rdsph_bulk_implicit_bytes(const rdsph_scene *sc);
 void rdsph_bulk_implicit_describe(const bulk *b, char *buf, size_t len);
 void rdsph_bulk_implicit_free(struct rdsph_bulk_imp *I);

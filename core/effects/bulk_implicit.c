@@ -228,3 +228,9 @@ void rdsph_bulk_implicit_describe(const bulk *b, char *buf, size_t len)
                  "; implicit, SDIRK2: %ld solves, %.1f CG iterations each, residuals to %.1e",
                  I->solves, (double)I->iters / (double)I->solves, I->worst);
 }
+
+double rdsph_bulk_implicit_iterations(const bulk *b)
+{
+    const rdsph_bulk_imp *I = b->imp;
+    return I && I->solves ? (double)I->iters / (double)I->solves : 16.0;
+}

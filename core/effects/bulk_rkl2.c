@@ -38,7 +38,7 @@ static double rkl2_b(int j)
 
 /* The fewest stages that reach h: the pairs' limit with the Dirichlet
  * corrections' relaxation added to the largest rate. */
-static int rkl2_stages(const bulk *b, double h)
+int rdsph_bulk_rkl2_stages(const bulk *b, double h)
 {
     double wmax = 0;
     for (size_t q = 0; q < b->ndir; q++)
@@ -161,12 +161,10 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
     bulk *b = state;
     const rdsph_lattice *L = &b->sc->L;
     const int sp = b->sp;
-    if (!(b->rk_fe > 0)) /* a maximisation over wave vectors: once */
-        b->rk_fe = rdsph_bulk_diffusion_dt_fe(b);
     for (int q = 0; q < 4; q++)
         if (!b->rk[q] && !(b->rk[q] = malloc(sizeof(double) * L->np)))
             return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
-    const int s = rkl2_stages(b, h);
+    const int s = rdsph_bulk_rkl2_stages(b, h);
     const double w1 = 4.0 / (s * s + s - 2);
     double *y0 = ctx->state->C[sp], *l0 = b->rk[0];
     size_t r0, r1; /* every stage starts as the step's start, its frame included */

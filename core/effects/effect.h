@@ -239,7 +239,12 @@ typedef struct rdsph_effect_type {
      *              integration: a set-up, a frame, a projection)
      *   reads_at   what the instance for target reads, where it depends on
      *              the scene (the implicit exchange reads m/A, the explicit
-     *              one the average G): else reads */
+     *              one the average G): else reads
+     *   variant    what its cost is kept under beside its name, where that
+     *              differs between instances (the exchange: its model; bulk
+     *              diffusion: its scheme, where not forward Euler): NULL none
+     *   work       the sweeps of its operator one step of dt takes, for the
+     *              cost model (integrate/estimate.c): RKL2's stages; NULL 1 */
     int dt_class;
     double (*bytes)(const void *state, const rdsph_scene *sc, int target, double np);
     void (*stages)(void *state, int stages);
@@ -248,6 +253,8 @@ typedef struct rdsph_effect_type {
     void (*held_flux)(const void *state, const double *C, double *F);
     int (*order)(const void *state);
     unsigned (*reads_at)(const rdsph_scene *sc, int target);
+    const char *(*variant)(const void *state, const rdsph_scene *sc, int target);
+    double (*work)(const void *state, double dt);
 } rdsph_effect_type;
 
 enum { RDSPH_DT_SURFACE, RDSPH_DT_BULK, RDSPH_DT_CHEMISTRY }; /* dt_class (0: surface) */

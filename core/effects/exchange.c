@@ -639,6 +639,14 @@ static unsigned exchange_reads(const rdsph_scene *sc, int k)
     return RDSPH_F_C | RDSPH_F_M | RDSPH_F_A | (sc->implicit ? 0u : RDSPH_F_G);
 }
 
+/* the cost model's key beside the name: the model (a two-slot model's
+ * Newton costs several times a one-slot one's per particle) */
+static const char *exchange_variant(const void *state, const rdsph_scene *sc, int k)
+{
+    (void)state;
+    return sc->c->ifc[k].plugin ? sc->c->ifc[k].plugin->model.name : NULL;
+}
+
 const rdsph_effect_type rdsph_exchange_type = {
     .name = "interface-exchange",
     .target = RDSPH_TARGET_INTERFACE,
@@ -655,4 +663,5 @@ const rdsph_effect_type rdsph_exchange_type = {
     .doubling = 1,
     .order = exchange_order,
     .reads_at = exchange_reads,
+    .variant = exchange_variant,
 };

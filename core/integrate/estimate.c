@@ -130,17 +130,23 @@ static double items(const rdsph_sim *s, const rdsph_effect *e)
     return (double)s->sc.L.nint;
 }
 
-/* What e's cost is kept under: its type, and for the exchange its model
- * (type/model: a two-slot model's Newton costs several times a one-slot
- * one's per particle). */
+/* What e's cost is kept under: its type, and its variant where the type
+ * has one (the exchange's model, bulk diffusion's scheme). */
 static void key_of(const rdsph_sim *s, const rdsph_effect *e, char *key, size_t len)
 {
-    const char *name = e->type->name;
-    if (!strcmp(name, "interface-exchange") && e->target >= 0 && e->target < s->c->nif &&
-        s->c->ifc[e->target].plugin)
-        snprintf(key, len, "%s/%s", name, s->c->ifc[e->target].plugin->model.name);
+    const char *v =
+        e->type->variant && e->state ? e->type->variant(e->state, &s->sc, e->target) : NULL;
+    if (v)
+        snprintf(key, len, "%s/%s", e->type->name, v);
     else
-        snprintf(key, len, "%s", name);
+        snprintf(key, len, "%s", e->type->name);
+}
+
+/* The sweeps one application of e takes at the run's dt (its type's
+ * work; 1 without) */
+static double work_of(const rdsph_sim *s, const rdsph_effect *e)
+{
+    return e->type->work && e->state ? e->type->work(e->state, s->dt) : 1.0;
 }
 
 /* Applications of e in a run of `steps` steps with `outputs` outputs. */
@@ -187,7 +193,7 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
         char key[96];
         key_of(s, e, key, sizeof key);
         const entry *c = find(t, n, m, key, dim, th, items(s, e));
-        if (!c && strchr(key, '/')) { /* without its model (older caches), or another model's */
+        if (!c && strchr(key, '/')) { /* without its variant (older caches), or another's */
             char any[100];
             snprintf(any, sizeof any, "%s/", e->type->name);
             if (!(c = find(t, n, m, e->type->name, dim, th, items(s, e))))
@@ -198,7 +204,7 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
                      key, dim, th);
             return NAN;
         }
-        total += c->cost * items(s, e) * a;
+        total += c->cost * items(s, e) * a * work_of(s, e);
     }
     const double ofields = (double)s->sc.L.nint * 3 * s->c->nsp;
     const entry *o = find(t, n, m, "output", dim, th, ofields);
@@ -225,7 +231,7 @@ void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs
                 continue;
             size = items(s, e);
             key_of(s, e, type, sizeof type);
-            cost = e->seconds / ((double)e->runs * size);
+            cost = e->seconds / ((double)e->runs * size * work_of(s, e));
         } else {
             if (outputs < 2 || !(output_seconds > 0))
                 continue;
