@@ -660,27 +660,6 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
         rdsph_bulk_implicit_describe(b, buf + n, len - (size_t)n);
 }
 
-/* the cost model's key: the scheme, where it is not forward Euler; and
- * the sweeps a step takes (RKL2's stages and its first rate; SDIRK2's
- * conjugate-gradient iterations, about 5 sweeps each, 16 a stage until
- * measured, and its three rates) */
-static const char *bulk_variant(const void *state, const rdsph_scene *sc, int target)
-{
-    (void)sc, (void)target;
-    const int how = ((const bulk *)state)->implicit;
-    return how == RDSPH_BULK_RKL2 ? "rkl2" : how == RDSPH_BULK_SDIRK2 ? "implicit" : NULL;
-}
-
-static double bulk_work(const void *state, double dt)
-{
-    const bulk *b = state;
-    if (b->implicit == RDSPH_BULK_RKL2)
-        return rdsph_bulk_rkl2_stages(b, dt) + 1;
-    if (b->implicit == RDSPH_BULK_SDIRK2)
-        return 3 + 2 * 5 * rdsph_bulk_implicit_iterations(b);
-    return 1;
-}
-
 const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .name = "bulk-diffusion",
     .target = RDSPH_TARGET_SPECIES,
@@ -697,6 +676,6 @@ const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .bytes = rdsph_bulk_diffusion_bytes,
     .rate = rdsph_bulk_diffusion_rate,
     .held_flux = rdsph_bulk_dirichlet_flux,
-    .variant = bulk_variant,
-    .work = bulk_work,
+    .variant = rdsph_bulk_variant,
+    .work = rdsph_bulk_work,
 };

@@ -234,3 +234,24 @@ double rdsph_bulk_implicit_iterations(const bulk *b)
     const rdsph_bulk_imp *I = b->imp;
     return I && I->solves ? (double)I->iters / (double)I->solves : 16.0;
 }
+
+/* the cost model's key: the scheme, where it is not forward Euler; and
+ * the sweeps a step takes (RKL2's stages and its first rate; SDIRK2's
+ * conjugate-gradient iterations, about 5 sweeps each, 16 a stage until
+ * measured, and its three rates) */
+const char *rdsph_bulk_variant(const void *state, const rdsph_scene *sc, int target)
+{
+    (void)sc, (void)target;
+    const int how = ((const bulk *)state)->implicit;
+    return how == RDSPH_BULK_RKL2 ? "rkl2" : how == RDSPH_BULK_SDIRK2 ? "implicit" : NULL;
+}
+
+double rdsph_bulk_work(const void *state, double dt)
+{
+    const bulk *b = state;
+    if (b->implicit == RDSPH_BULK_RKL2)
+        return rdsph_bulk_rkl2_stages(b, dt) + 1;
+    if (b->implicit == RDSPH_BULK_SDIRK2)
+        return 3 + 2 * 5 * rdsph_bulk_implicit_iterations(b);
+    return 1;
+}
