@@ -13,7 +13,7 @@
 set -u
 rdsph=$1
 . "$(dirname "$0")/tap.sh"
-tap_plan 12
+tap_plan 13
 tap_tmp restart
 cat > rs.yaml <<'YAML'
 dimension: 2
@@ -105,9 +105,9 @@ r1=$?
 r2=$?
 [ $r1 -eq 0 ] && [ $r2 -eq 0 ]
 ok $? "the run's summary repeats its --set overrides, quoted, in the command that continues it"
-# bulk diffusion stepped implicitly (SDIRK2: its preconditioner follows
-# the step, nothing carried from earlier steps): continued bit for bit
-for sch in implicit; do
+# bulk diffusion stepped by accuracy (SDIRK2: its preconditioner follows
+# the step, nothing carried from earlier steps; RKL2): continued bit for bit
+for sch in implicit rkl2; do
     "$rdsph" run rs.yaml --set time.bulk=$sch --set time.dt=0.01 -q -o bk-full.h5 >/dev/null 2>&1 &&
         "$rdsph" run rs.yaml --set time.bulk=$sch --set time.dt=0.01 --set time.end=1 \
             --set 'output.times=[0.5, 1]' -q -o bk-part.h5 >/dev/null 2>&1 &&

@@ -243,10 +243,11 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
         const rdsph_pos *at = &sc->c->bulk_at;
         free(b);
         rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
-                     sc->naive ? "'bulk': implicit has no naive twin (--naive steps the "
+                     sc->naive ? "'bulk': %s has no naive twin (--naive steps the "
                                  "reference kernels explicitly); use bulk: explicit"
-                               : "'bulk': implicit runs on one process, not on MPI ranks (its "
-                                 "solver's sums are the whole domain's); use bulk: explicit");
+                               : "'bulk': %s runs on one process, not on MPI ranks (its "
+                                 "sums are the whole domain's); use bulk: explicit",
+                     sc->c->bulk_implicit == RDSPH_BULK_RKL2 ? "rkl2" : "implicit");
         return NULL;
     }
     const double *D = b->D;

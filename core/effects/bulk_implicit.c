@@ -108,14 +108,16 @@ static void rates_at(rdsph_bulk_imp *I, const bulk *b, const double *C, const do
         out[c] = S->u[c] ? rdsph_vol(S->vol, S->cell[c]) * S->out[S->cell[c]] : 0.0;
 }
 
-static void solve(rdsph_bulk_imp *I, double *x, const double *rhs, int guess)
+/* a stage's solve; -1 where it stopped far from RTOL (its residual in
+ * *res) */
+static int solve(rdsph_bulk_imp *I, double *x, const double *rhs, int guess, double *res)
 {
     int it;
-    double res;
-    rdsph_bulk_solver_cg(&I->S, x, rhs, guess, RTOL, MAXIT, 0, &it, &res);
+    rdsph_bulk_solver_cg(&I->S, x, rhs, guess, RTOL, MAXIT, 0, &it, res);
     I->solves++, I->iters += it;
-    if (res > I->worst)
-        I->worst = res;
+    if (*res > I->worst)
+        I->worst = *res;
+    return *res > 100 * RTOL ? -1 : 0;
 }
 
 /* C' = C + h ((1 - gamma) k1 + gamma k2) / vol (k2 = F(Y2)): the bounds
@@ -199,14 +201,24 @@ int rdsph_bulk_implicit_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *e
     /* stage 1 from 0, stage 2 from stage 1's increment: nothing carried
      * from step to step, so a restart continues bit for bit (the last
      * step's increments as guesses took a third fewer iterations) */
+    double res = 0;
     rates_at(I, b, C, NULL, I->f0);
-    solve(I, I->d1, I->f0, 0);
+    int bad = solve(I, I->d1, I->f0, 0, &res);
     rates_at(I, b, C, I->d1, I->k1);
     const double a = (1 - GAMMA) / GAMMA;
 #pragma omp parallel for schedule(static) if (nc >= RDSPH_OMP_GRAIN)
     for (size_t c = 0; c < nc; c++)
         I->rhs[c] = I->f0[c] + a * I->k1[c], I->d2[c] = I->d1[c];
-    solve(I, I->d2, I->rhs, 1);
+    if (!bad)
+        bad = solve(I, I->d2, I->rhs, 1, &res);
+    if (bad) { /* C as it was: not a dip below the floor, so not taken in parts */
+        b->negative = 0;
+        return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, -1, -1,
+                                 "the implicit bulk step's solve did not converge",
+                                 "residual %.3g of its right-hand side after %d iterations, "
+                                 "not %.0e (reduce time.dt)",
+                                 res, MAXIT, RTOL);
+    }
     rates_at(I, b, C, I->d2, I->rhs); /* F(Y2) */
     return commit(I, b, ctx, h, I->rhs, err);
 }

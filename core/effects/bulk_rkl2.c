@@ -162,7 +162,7 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
     const rdsph_lattice *L = &b->sc->L;
     const int sp = b->sp;
     for (int q = 0; q < 4; q++)
-        if (!b->rk[q] && !(b->rk[q] = malloc(sizeof(double) * L->np)))
+        if (!b->rk[q] && !(b->rk[q] = calloc(L->np, sizeof(double)))) /* ghosts of l0: 0 */
             return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
     const int s = rdsph_bulk_rkl2_stages(b, h);
     const double w1 = 4.0 / (s * s + s - 2);

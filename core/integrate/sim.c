@@ -43,6 +43,13 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
     double bytes = np * (1 + 17.0 * c->nsp);
     if (!s) { /* before the geometry exists: every species mobile, a band of up to 1/4 */
         bytes += np * 16.0 * c->nsp;
+        /* bulk diffusion stepped by accuracy: RKL2's four fields, SDIRK2's
+         * solver (bulk_implicit.c, with a second hierarchy while it is
+         * rebuilt) */
+        bytes += np * c->nsp *
+                 (c->bulk_implicit == RDSPH_BULK_RKL2     ? 32.0
+                  : c->bulk_implicit == RDSPH_BULK_SDIRK2 ? 17.0 + 210 + 64
+                                                          : 0);
         for (int k = 0; k < c->nif; k++) {
             const int ns = c->ifc[k].plugin->model.nslots;
             bytes += np * 4 + 0.25 * np * (25 + 40.0 * ns + 32);
@@ -420,11 +427,14 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
     for (int k = 0; k < c->nif; k++)
         bands += s->sc.band[k] != NULL;
     if (c->bulk_implicit && bands)
-        fprintf(f, "  warning: the interface exchange is Strang-split about bulk diffusion "
-                   "stepped by accuracy (time.bulk): above forward Euler's step its splitting "
-                   "leaves an error beside the walls that grows as dt/dx and stays at steady "
-                   "state (the Robin annulus at 4x that step: 1e-2 RMS against 5e-5; "
-                   "docs/method.md)\n");
+        fprintf(f,
+                "  warning: the interface exchange is %s about bulk diffusion stepped by "
+                "accuracy (time.bulk): above forward Euler's step its splitting leaves an error "
+                "beside the walls that grows as dt/dx and stays at steady state (the Robin "
+                "annulus at 4x that step: 1e-2 RMS against 5e-5; docs/method.md)\n",
+                rdsph_scene_strang(&s->sc)
+                    ? "Strang-split"
+                    : "Lie-split (backward Euler: the step is first order in dt)");
     if (isfinite(s->exch_error)) /* the plan's statement of accuracy, not a warning */
         fprintf(f,
                 "  accuracy in time: the exchange's error on Gamma at t = %g is about %.2g at "
