@@ -39,7 +39,7 @@ YAML
 "$rdsph" run w.yaml -o a.h5 --set time.end=40 --set 'output={every: 0.5}' >log1 2>&1 &
 pid=$!
 i=0
-while [ $i -lt 600 ] && ! [ -s a.h5.lock ]; do sleep 0.05; i=$((i+1)); done
+while [ $i -lt 600 ] && ! { [ -s a.h5.lock ] && [ -s a.h5 ]; }; do sleep 0.05; i=$((i+1)); done
 out=$("$rdsph" run w.yaml -o a.h5 2>&1); rc=$?
 r=0; [ $rc -eq 2 ] || r=1
 has "$out" "a.h5: error: another rdsph run is writing this output (pid $pid" || r=1
