@@ -50,8 +50,9 @@ int rdsph_bulk_rkl2_stages(const bulk *b, double h)
     return s;
 }
 
-/* One sweep over this rank's rows with the rates o = L(yc): out = o (y0
- * NULL: the rate), or out = y0 + mu (yc - y0) + nu (yp - y0) + mt o + gt l0. */
+/* One stage, a sweep over this rank's rows with the rates o = L(yc):
+ * out = y0 + mu (yc - y0) + nu (yp - y0) + mt o + gt l0 (the rate l0 at the
+ * step's start is the operator's, rdsph_bulk_diffusion_rate). */
 static void sweep(const bulk *b, const double *yc, const double *y0, const double *yp,
                   const double *l0, double mu, double nu, double mt, double gt, double *out)
 {
@@ -74,10 +75,6 @@ static void sweep(const bulk *b, const double *yc, const double *y0, const doubl
             double o[256] __attribute__((aligned(64)));
             bulk_chunk_rates(b, yc, at, n, o, &gq, ge, &hq, he, &pq, pe);
             double *restrict w = out + at;
-            if (!y0) {
-                memcpy(w, o, sizeof(double) * (size_t)n);
-                continue;
-            }
             const double *restrict a = y0 + at, *restrict c = yc + at, *restrict p = yp + at,
                                    *restrict l = l0 + at;
 #pragma omp simd
@@ -88,7 +85,7 @@ static void sweep(const bulk *b, const double *yc, const double *y0, const doubl
     for (size_t q = 0; q < b->ndir; q++) { /* the Dirichlet corrections */
         const long i = b->dir_i[q];
         if (rdsph_par_owns(L, i))
-            out[i] += (y0 ? mt : 1.0) * (b->dir_c0[q] - b->dir_w[q] * yc[i]);
+            out[i] += mt * (b->dir_c0[q] - b->dir_w[q] * yc[i]);
     }
 }
 
@@ -171,8 +168,7 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
     rdsph_lat_reach(L, &r0, &r1);
     for (int q = 1; q < 4; q++)
         memcpy(b->rk[q] + r0, y0 + r0, sizeof(double) * (r1 - r0));
-    frame(b, y0);
-    sweep(b, y0, NULL, NULL, NULL, 0, 0, 0, 0, l0);
+    rdsph_bulk_diffusion_rate(b, y0, l0, 0); /* its frame first, as each stage's */
     /* y1 = y0 + mu~_1 h l0, then y(j) into the buffer of y(j-3) */
     double *buf[3] = {b->rk[1], b->rk[2], b->rk[3]};
     const double mt1 = rkl2_b(1) * w1 * h;
