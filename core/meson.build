@@ -53,6 +53,7 @@ core_sources = files(
   'effects/bulk_dirichlet.c',
   'effects/bulk_walls.c',
   'effects/bulk_curved.c',
+  'effects/bulk_sharp.c',
   'effects/bulk_jumps.c',
   'effects/bulk_parallel.c',
   'effects/bulk_diffusion_naive.c',

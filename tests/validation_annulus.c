@@ -159,6 +159,8 @@ static const wall walls[] = {
 };
 #define NWALLS ((int)(sizeof walls / sizeof walls[0]))
 
+static const char *extra_set; /* argv[2]: one more override (studies) */
+
 /* RMS errors at each time for spacing dx, over all fluid particles of the
  * annulus and over those beyond the band; returns -1 on failure. */
 static int run(const wall *w, double dx, double *rms, double *far, double *m4)
@@ -166,7 +168,7 @@ static int run(const wall *w, double dx, double *rms, double *far, double *m4)
     const int shell = w->text != NULL;
     char s_dx[64];
     snprintf(s_dx, sizeof s_dx, "dx=%.17g", dx);
-    const char *sets[8] = {s_dx};
+    const char *sets[10] = {s_dx};
     int ns = 1;
     if (!shell) {
         sets[ns++] = "reservoirs.outer.region.radius=2";
@@ -175,6 +177,8 @@ static int run(const wall *w, double dx, double *rms, double *far, double *m4)
     }
     for (int k = 0; k < 4 && w->sets[k]; k++)
         sets[ns++] = w->sets[k];
+    if (extra_set) /* a study's override from the command line */
+        sets[ns++] = extra_set;
     rdsph_case c;
     rdsph_sim s;
     if (rc_load(&c, &s, w->file, w->text, sets, ns))
@@ -251,9 +255,11 @@ int main(int argc, char **argv)
         if (argc > 1 && !strcmp(argv[1], walls[i].name))
             w = &walls[i];
     if (!w) {
-        printf("usage: validation_annulus noflux|neumann|robin|robin-steady|robin-stiff|shell\n");
+        printf("usage: validation_annulus noflux|neumann|robin|robin-steady|robin-stiff|shell "
+               "[KEY=VALUE]\n");
         return 2;
     }
+    extra_set = argc > 2 ? argv[2] : NULL;
     double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4], far[3][4], m4[3][4] = {{0}};
     const int nres = 3;
     tap_plan(nres + (w->far_order_min > 0 ? 3 : 2) * w->nt + (w->late_max > 0) + (w->m4_max > 0));

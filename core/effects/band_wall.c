@@ -278,6 +278,33 @@ static int wall_normals(const rdsph_lattice *L, double *cgrad, double sgn, float
     return 0;
 }
 
+/* The geometry's own normal ng (into phase carry) at x, the distance to
+ * the wall along it (NaN if none within 4h) and the curvature carried to
+ * the wall (the divergence of the normal field by central differences,
+ * over 1 - kappa d / (dim - 1), within 1/(3h)): 0, or -1 where the
+ * geometry has no normal there. */
+int rdsph_band_wall_curvature(const rdsph_geometry *geo, int carry, const double *x, int dim,
+                              double dx, double h, double *ng, double *dist, double *kap)
+{
+    if (rdsph_geometry_normal(geo, carry, x, ng))
+        return -1;
+    double k = 0;
+    const double hk = 1e-2 * dx;
+    for (int d = 0; d < dim; d++) {
+        double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]}, np_[3], nm[3];
+        xp[d] += hk, xm[d] -= hk;
+        if (rdsph_geometry_normal(geo, carry, xp, np_) || rdsph_geometry_normal(geo, carry, xm, nm))
+            return -1;
+        k += (np_[d] - nm[d]) / (2 * hk);
+    }
+    *dist = wall_distance(geo, x, ng, carry, h);
+    const double di = isfinite(*dist) ? *dist : 0, den = 1 - k * di / (dim - 1);
+    k = den > 0.5 ? k / den : k;
+    const double kmax = 1 / (3 * h);
+    *kap = k > kmax ? kmax : k < -kmax ? -kmax : k;
+    return 0;
+}
+
 /* The distance to the wall along the normal (dist) and the curvature
  * kappa = div n at the wall (kap) of each band entry: from the geometry
  * where it has normals (and those into nav, after all are read), else the
@@ -300,29 +327,12 @@ static void wall_curvature(const rdsph_band *b, const rdsph_scene *sc, int carry
         double x[3];
         rdsph_lat_pos(L, (size_t)i, x);
         double ng[3];
-        if (analytic && !rdsph_geometry_normal(&sc->geo, carry, x, ng)) {
-            /* the geometry's own normal and curvature: the divergence of
-             * its normal field, by central differences */
-            double k = 0, hk = 1e-2 * L->dx;
-            int ok = 1;
-            for (int d = 0; d < dim && ok; d++) {
-                double xp[3] = {x[0], x[1], x[2]}, xm[3] = {x[0], x[1], x[2]}, np_[3], nm[3];
-                xp[d] += hk, xm[d] -= hk;
-                ok = !rdsph_geometry_normal(&sc->geo, carry, xp, np_) &&
-                     !rdsph_geometry_normal(&sc->geo, carry, xm, nm);
-                k += (np_[d] - nm[d]) / (2 * hk);
-            }
-            if (ok) {
-                gn[4 * e + 3] = 1; /* into nav after the loop: neighbours read it */
-                for (int d = 0; d < 3; d++)
-                    gn[4 * e + d] = ng[d];
-                dist[e] = wall_distance(&sc->geo, x, ng, carry, h);
-                const double di = isfinite(dist[e]) ? dist[e] : 0, den = 1 - k * di / (dim - 1);
-                k = den > 0.5 ? k / den : k;
-                const double kmax = 1 / (3 * h);
-                kap[e] = k > kmax ? kmax : k < -kmax ? -kmax : k;
-                continue;
-            }
+        if (analytic &&
+            !rdsph_band_wall_curvature(&sc->geo, carry, x, dim, L->dx, h, ng, &dist[e], &kap[e])) {
+            gn[4 * e + 3] = 1; /* into nav after the loop: neighbours read it */
+            for (int d = 0; d < 3; d++)
+                gn[4 * e + d] = ng[d];
+            continue;
         }
         dist[e] = wall_distance(&sc->geo, x, ni, carry, h);
         double M[9] = {0}, G[9] = {0}, Mi[9];

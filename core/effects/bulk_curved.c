@@ -47,31 +47,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "bulk_diffusion.h"
+#include "bulk_curved.h"
 
 #define CG_TOL  1e-12 /* relative residual of the conditions */
 #define CG_MAX  5000
-#define MAXCOND 6
+#define MAXCOND 9
 #define MU      1e-6 /* of the blocks' mean diagonal */
 #define MU2     300  /* ... times that for the second moments (mu_of) */
 #define FMIN    0.25 /* the least factor a pair takes without weighing more */
 #define FMAX    4.0  /* the largest */
 #define ROUNDS  10
-
-typedef struct {
-    long n;               /* particles */
-    long *idx;            /* their lattice indices, ascending */
-    double (*nrm)[3], *s; /* normal into the wall, s_i = -d_i / dx */
-    double ih;            /* 1 / dx */
-    int nc;               /* conditions per particle */
-    long np;              /* pairs */
-    long *pa, *pb;        /* their ends (positions in idx) */
-    int *pk, *pkb;        /* stencil entry of pa's and of pb's (pb -1: a pair with its own
-                             mirror image, one end) */
-    double *iw;           /* per pair: 1 / its weight in the norm of x */
-    double *G;            /* per pair and end: the conditions' coefficients (coefficients()) */
-    double mu;
-} curved;
 
 /* the position of particle i in the list, or -1 (par.h's search) */
 static long find(const curved *w, long i)
@@ -115,6 +100,18 @@ static void conds(const curved *w, int dim, long a, const double *e, double *g)
     if (dim == 3)
         g[c++] = te[1] * te[1],
         g[c++] = 1.4142135623730951 * te[0] * te[1]; /* (a norm the frame keeps) */
+    if (w->nc == w->nbase)
+        return;
+    if (!w->sharp[a]) { /* a bare wall beside sharp ones: no condition */
+        for (; c < w->nc; c++)
+            g[c] = 0;
+        return;
+    }
+    /* the mixed moments, so that a flux varying along the wall is exact
+     * (the sharp sink As follows the normal one: psi_flux) */
+    g[c++] = ne * te[0];
+    if (dim == 3)
+        g[c++] = ne * te[1];
 }
 
 /* The conditions' fields are stored field by field: f[c n + a] for
@@ -125,7 +122,7 @@ static void conds(const curved *w, int dim, long a, const double *e, double *g)
  * as they agree with the first and with the factors' bounds */
 static double mu_of(const curved *w, int c)
 {
-    return c < (w->nc == 3 ? 2 : 3) ? 1.0 : MU2;
+    return c < (w->nbase == 3 ? 2 : 3) ? 1.0 : MU2;
 }
 
 /* The conditions' coefficients per pair and end (the weight lap
@@ -322,7 +319,9 @@ static long collect(const bulk *b, curved *w)
     w->idx = malloc(sizeof(long) * (size_t)cap);
     w->nrm = malloc(sizeof(double[3]) * (size_t)cap);
     w->s = malloc(sizeof(double) * (size_t)cap);
-    if (!w->idx || !w->nrm || !w->s)
+    w->sharp = malloc((size_t)cap);
+    w->kap = malloc(sizeof(double) * (size_t)cap);
+    if (!w->idx || !w->nrm || !w->s || !w->sharp || !w->kap)
         return -1;
     double reach = 0; /* the kernel's reach, and a cell more */
     for (int k = 0; k < L->st.n; k++)
@@ -336,12 +335,14 @@ static long collect(const bulk *b, curved *w)
             const long j = (long)i + L->st.off[k];
             wall = !(b->D[j] > 0) && !sol[L->phase[j]]; /* (an image across a mirror too) */
         }
-        double x[3], g[3];
-        int band = 0; /* a wall that carries an interface: its band sets the flux at it */
-        for (int k = 0; k < sc->c->nif && wall; k++)
-            band |= sc->band[k] && sc->band[k]->map[i] >= 0;
-        if (!wall || band || rdsph_lat_pos(L, i, x) ||
-            rdsph_geometry_normal(&sc->geo, L->phase[i], x, g))
+        double x[3], g[3], dk = 0, kap = 0;
+        /* a wall that carries an interface: its band sets the flux at it,
+         * and only a sharp sink's is weighted (with the mixed moments) */
+        const int band = wall ? rdsph_bulk_sharp_wall(sc, b->sp, (long)i) : 0;
+        if (!wall || band < 0 || rdsph_lat_pos(L, i, x) ||
+            rdsph_geometry_normal(&sc->geo, L->phase[i], x, g) ||
+            (band && rdsph_band_wall_curvature(&sc->geo, L->phase[i], x, L->dim, L->dx, L->h, g,
+                                               &dk, &kap)))
             continue;
         const double nw[3] = {-g[0], -g[1], -g[2]};
         const double d = rdsph_geometry_exit(&sc->geo, x, nw, L->phase[i], reach);
@@ -358,12 +359,20 @@ static long collect(const bulk *b, curved *w)
             double *ns = realloc(w->s, sizeof(double) * (size_t)cap);
             if (ns)
                 w->s = ns;
-            if (!ni || !nn || !ns)
+            unsigned char *nb = realloc(w->sharp, (size_t)cap);
+            if (nb)
+                w->sharp = nb;
+            double *nk = realloc(w->kap, sizeof(double) * (size_t)cap);
+            if (nk)
+                w->kap = nk;
+            if (!ni || !nn || !ns || !nb || !nk)
                 return -1;
         }
         w->idx[n] = (long)i;
         memcpy(w->nrm[n], nw, sizeof nw);
         w->s[n] = -d / L->dx;
+        w->sharp[n] = band > 0;
+        w->kap[n] = kap;
         n++;
     }
     w->n = n;
@@ -471,6 +480,40 @@ static void stable_growth(bulk *b, long a0, long a1)
     b->wrow = w0 + rdsph_par_max(L, grow, NULL) / best;
 }
 
+/* The conditions' right-hand sides r (their targets, m vol for the
+ * squares and 0 otherwise, less what the pairs' present factors give) and
+ * the unknowns: the pairs between two of the particles, each once. */
+static void targets(const bulk *b, curved *w, double m, double *r)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const rdsph_stencil *st = &L->st;
+    for (long a = 0; a < w->n; a++) {
+        const long i = w->idx[a];
+        const double vol = rdsph_vol(b->vol, i);
+        const long n = w->n; /* targets: m vol for the squares, 0 otherwise */
+        if (L->dim == 2)
+            r[2 * n + a] = m * vol;
+        else
+            r[3 * n + a] = r[4 * n + a] = m * vol;
+        for (int k = 0; k < st->n; k++) {
+            if (!kept(b, i, k))
+                continue;
+            double g[MAXCOND];
+            conds(w, L->dim, a, st->e[k], g);
+            const double c = st->lap[k] * rdsph_bulk_parallel_base(b, i, k);
+            for (int q = 0; q < w->nc; q++)
+                r[q * w->n + a] -= c * g[q];
+            int kb = -1;
+            const long bj = partner(b, w, a, k, &kb);
+            if (bj >= 0 || kb >= 0) {
+                w->pa[w->np] = a, w->pb[w->np] = bj, w->pk[w->np] = k, w->pkb[w->np] = kb;
+                w->iw[w->np++] = bj >= 0 ? 1 : 2; /* a pair with its image: once for two */
+            }
+        }
+        r[(L->dim - 1) * w->n + a] += m * vol; /* the no-flux quadratic's target */
+    }
+}
+
 int rdsph_bulk_curved(bulk *b, unsigned char *mix)
 {
     const rdsph_scene *sc = b->sc;
@@ -489,7 +532,11 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
         rc = 0;
         goto out;
     }
-    w.nc = L->dim == 2 ? 3 : 6;
+    w.nbase = L->dim == 2 ? 3 : 6;
+    long nsharp = 0;
+    for (long a = 0; a < w.n; a++)
+        nsharp += w.sharp[a];
+    w.nc = w.nbase + (rdsph_par_any(L, nsharp > 0) ? L->dim - 1 : 0);
     w.ih = 1 / L->dx;
     double m = 0;
     for (int k = 0; k < st->n; k++)
@@ -504,31 +551,7 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     r = calloc((size_t)(w.n * w.nc) + 1, sizeof(double));
     if (rdsph_par_any(L, !w.pa || !w.pb || !w.pk || !w.pkb || !w.iw || !r))
         goto out;
-    for (long a = 0; a < w.n; a++) {
-        const long i = w.idx[a];
-        const double vol = rdsph_vol(b->vol, i);
-        const long n = w.n; /* targets: m vol for the squares, 0 otherwise */
-        if (L->dim == 2)
-            r[2 * n + a] = m * vol;
-        else
-            r[3 * n + a] = r[4 * n + a] = m * vol;
-        for (int k = 0; k < st->n; k++) {
-            if (!kept(b, i, k))
-                continue;
-            double g[MAXCOND];
-            conds(&w, L->dim, a, st->e[k], g);
-            const double c = st->lap[k] * rdsph_bulk_parallel_base(b, i, k);
-            for (int q = 0; q < w.nc; q++)
-                r[q * w.n + a] -= c * g[q];
-            int kb = -1;
-            const long bj = partner(b, &w, a, k, &kb);
-            if (bj >= 0 || kb >= 0) {
-                w.pa[w.np] = a, w.pb[w.np] = bj, w.pk[w.np] = k, w.pkb[w.np] = kb;
-                w.iw[w.np++] = bj >= 0 ? 1 : 2; /* a pair with its image: once for two */
-            }
-        }
-        r[(L->dim - 1) * w.n + a] += m * vol; /* the no-flux quadratic's target */
-    }
+    targets(b, &w, m, r);
     x = malloc(sizeof(double) * (size_t)(w.np + 1));
     w.G = malloc(sizeof(double) * (size_t)(2 * w.np * w.nc + 1));
     lam = calloc((size_t)(w.n * w.nc + 1), sizeof(double));
@@ -582,12 +605,14 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     }
     for (long a = 0; a < b->cv_n; a++)
         mix[b->cv_i[a]] = 1;
+    if (w.nc > w.nbase && rdsph_bulk_sharp_sinks(b, &w, a0, a1))
+        goto out;
     report(b, &w, a0, a1, clipped, fmin_, fmax_, iters, res);
     stable_growth(b, a0, a1);
     rc = 0;
 out:
-    free(w.idx), free(w.nrm), free(w.s), free(w.pa), free(w.pb), free(w.pk), free(w.pkb),
-        free(w.iw), free(w.G);
+    free(w.idx), free(w.nrm), free(w.s), free(w.sharp), free(w.kap), free(w.pa), free(w.pb),
+        free(w.pk), free(w.pkb), free(w.iw), free(w.G);
     free(r), free(x), free(lam);
     return rc;
 }

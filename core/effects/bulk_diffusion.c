@@ -121,6 +121,8 @@ void rdsph_bulk_diffusion_free(void *state)
     if (!b)
         return;
     free(b->own_dv), free(b->ws), free(b->wn), free(b->cv_i), free(b->cv_f);
+    for (int k = 0; k < RDSPH_MAXIF; k++)
+        free(b->cv_sink[k]);
     free(b->par_i), free(b->par_row), free(b->par_e), free(b->par_k), free(b->par_c);
     free(b->gmask), free(b->cut_idx), free(b->cut_mask), free(b->pdi), free(b->pd);
     free(b->W), free(b->gen), free(b->dir_i), free(b->dir_w), free(b->dir_c0), free(b->dir_src),
@@ -653,9 +655,10 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
     if (b->cv_stats[0] > 0 && n >= 0 && (size_t)n < len) /* bulk_curved.c, over the ranks */
         snprintf(buf + n, len - (size_t)n,
                  ", %.0f pairs of %.0f particles beside curved walls weighted %.2f to %.2f "
-                 "(%.0f at a bound; %.0f iterations to %.0e)",
+                 "(%.0f at a bound; %.0f iterations to %.0e; %.0f at walls with a sharp sink, "
+                 "%.0f sinks set to 0)",
                  b->cv_stats[1], b->cv_stats[0], b->cv_stats[4], b->cv_stats[5], b->cv_stats[6],
-                 b->cv_stats[2], b->cv_stats[3]);
+                 b->cv_stats[2], b->cv_stats[3], b->cv_stats[7], b->cv_stats[8]);
     n = (int)strlen(buf);
     if (b->implicit && (size_t)n < len)
         rdsph_bulk_implicit_describe(b, buf + n, len - (size_t)n);
@@ -679,4 +682,5 @@ const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .held_flux = rdsph_bulk_dirichlet_flux,
     .variant = rdsph_bulk_variant,
     .work = rdsph_bulk_work,
+    .publish = rdsph_bulk_curved_publish,
 };

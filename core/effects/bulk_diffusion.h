@@ -20,18 +20,20 @@ typedef struct bulk {
     double *W; /* fast path: sum of lap over neighbours with D > 0 */
     long *gen; /* particles needing the general (mixed-D) path */
     size_t ngen;
-    uint64_t *gmask;    /* per gen entry, 2 words: its stencil entries a thin wall cuts */
-    long *pdi;          /* per gen entry: its row of pair diffusivities in pd, or -1 */
-    double *pd;         /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
-    long njump;         /* the rows */
-    double *ws, *wn;    /* while building: the wall-parallel factor s and the mask of its
-                           wall's axes (np each; bulk_parallel.c), NULL where no particle has
-                           one */
-    long cv_n;          /* particles beside a curved wall (bulk_curved.c), ascending in cv_i, */
-    long *cv_i;         /* and their rows of st.n pair factors in cv_f (0: the entry's is */
-    double *cv_f;       /* bulk_parallel.c's) */
-    double cv_stats[7]; /* particles, pairs, CG iterations, residual, least and largest factor,
-                          pairs held at the bounds */
+    uint64_t *gmask; /* per gen entry, 2 words: its stencil entries a thin wall cuts */
+    long *pdi;       /* per gen entry: its row of pair diffusivities in pd, or -1 */
+    double *pd;      /* rows of st.n pair diffusivities across a jump (bulk_jumps.c) */
+    long njump;      /* the rows */
+    double *ws, *wn; /* while building: the wall-parallel factor s and the mask of its
+                        wall's axes (np each; bulk_parallel.c), NULL where no particle has
+                        one */
+    long cv_n;       /* particles beside a curved wall (bulk_curved.c), ascending in cv_i, */
+    long *cv_i;      /* and their rows of st.n pair factors in cv_f (0: the entry's is */
+    double *cv_f;    /* bulk_parallel.c's) */
+    double *cv_sink[RDSPH_MAXIF]; /* interface k's sharp sink with those factors, or NULL */
+    double cv_stats[9]; /* particles, pairs, CG iterations, residual, least and largest factor,
+                          pairs held at the bounds; of the particles those beside a wall
+                          with a sharp sink, and of their sinks those below 0 */
     double wrow;        /* the largest row sum of the weights over a full stencil's (>= 1) */
     /* fast-path particles whose same-plane pairs the flux along a wall
      * scales: ascending, by lattice row (CSR), and per particle its entries
@@ -116,6 +118,8 @@ double rdsph_bulk_parallel_base(const bulk *b, long i, int k);
 int rdsph_bulk_curved_on(const bulk *b);
 int rdsph_bulk_curved(bulk *b, unsigned char *mix);
 double rdsph_bulk_curved_pair(const bulk *b, long i, int k);
+/* the sharp sinks of the walls it weights, into sc->sink (the type's publish) */
+void rdsph_bulk_curved_publish(const void *state, rdsph_scene *sc, int sp);
 
 /* The largest value of the interior stencil's symbol, sum lap (1 - cos q.e)
  * over the lattice's wave vectors: the explicit limit's eigenvalue. */

@@ -226,6 +226,9 @@ typedef struct rdsph_effect_type {
      *   stages     multirate: run with this many stages (2: Heun, >= 3: RKL2)
      *   publishes  its state is interface target's band: published in
      *              sc->band for the types planned after it
+     *   publish    what else its state gives the types planned after it,
+     *              placed in the scene once it is allocated (bulk
+     *              diffusion: the sharp sinks of weighted walls, sc->sink)
      *   frame      applied once at set-up to the initial data, before any
      *              dt limit reads it (the ghost frame)
      *   doubling   its accuracy is estimated by step doubling against
@@ -249,6 +252,7 @@ typedef struct rdsph_effect_type {
     double (*bytes)(const void *state, const rdsph_scene *sc, int target, double np);
     void (*stages)(void *state, int stages);
     int publishes, frame, doubling;
+    void (*publish)(const void *state, rdsph_scene *sc, int target);
     void (*rate)(const void *state, double *C, double *out, int homogeneous);
     void (*held_flux)(const void *state, const double *C, double *F);
     int (*order)(const void *state);
@@ -354,6 +358,11 @@ void rdsph_band_average_lattice(const rdsph_band *b, const rdsph_lattice *L, con
  * band carries. */
 int rdsph_band_wall(rdsph_band *b, const rdsph_scene *sc, int carry, double sgn, int sp,
                     double *cgrad, long *unresolved);
+/* The geometry's normal ng into phase carry at x, the distance d to the wall along it and the
+ * curvature kappa there, as the sharp sink's wall field psi(d) = d - kappa d^2/2 takes them: 0, or
+ * -1 where the geometry has none (band_wall.c). */
+int rdsph_band_wall_curvature(const rdsph_geometry *geo, int carry, const double *x, int dim,
+                              double dx, double h, double *ng, double *dist, double *kap);
 void rdsph_band_mirror(const rdsph_band *b, int ns, double *const *f);
 
 /* A particle whose stencil the geometry splits (band_split.c): the

@@ -376,12 +376,14 @@ static long block_store(exchange *x, block_ws *w, size_t n, long e0, int wall, l
      * (its own C well below its neighbours') would be asked for
      * more than it holds: it gives what it has, down to zero (mass
      * still moves exactly; the limit binds only where the band is
-     * not in step with the flux, which the reading assumes) */
+     * not in step with the flux, which the reading assumes); so
+     * does a particle whose sink is below 0 (bulk_curved.c: hr < 0)
+     * where the wall gives */
     for (long p = wp0; wall && p < wp1; p++)
         for (int a = 0; a < ns; a++) {
             const size_t q = (size_t)a * n + (size_t)(x->wlist[p] - e0);
             const double c0 = w->C0[q], floor = c0 >= 0 ? 0 : c0;
-            if (w->wl[q] > 0 && w->hr[q] > 0 && isfinite(x->cmin[a]) &&
+            if (w->wl[q] > 0 && w->hr[q] != 0 && isfinite(x->cmin[a]) &&
                 c0 - w->delta[q] * w->hr[q] < floor)
                 w->delta[q] = (c0 - floor) / w->hr[q], limited++;
         }

@@ -29,17 +29,19 @@ int rdsph_exchange_sink(exchange *x, const rdsph_scene *sc)
             return -1;
         for (int a = 0; a < x->ns; a++) {
             const double *D = sc->D[x->sp[a]];
+            /* the species' bulk diffusion's, where it weights the wall's pairs */
+            const double *As = sc->sink[x->sp[a]][x->k] ? sc->sink[x->sp[a]][x->k] : b->As;
             size_t e = 0;
             while (e < b->nbi && D[b->idx[e]] > 0)
                 e++;
-            x->ah[a] = b->As;
+            x->ah[a] = As;
             if (e == b->nbi) /* diffuses all along the band */
                 continue;
             double *ah = x->own_ah[a] = malloc(sizeof(double) * (b->nbi + 1));
             if (!ah)
                 return -1;
             for (e = 0; e < b->nbi; e++)
-                ah[e] = D[b->idx[e]] > 0 ? b->As[e] : b->A[e];
+                ah[e] = D[b->idx[e]] > 0 ? As[e] : b->A[e];
             x->ah[a] = ah;
         }
         /* the static parts of the commit's sums (held particles give nothing) */
@@ -344,16 +346,18 @@ static void commit_fix(exchange *x, long e0, long e1, double *fix)
                 const long i = b->idx[e];
                 const double Vi = vol_of(x, a, i);
                 const double left = cb[e] - dl[e] * ah[e] / Vi - lo;
-                const double room = Vi * (left > 0 ? left : 0), wt = fabs(dl[e]) * ahm[e];
+                const double room = Vi * (left > 0 ? left : 0),
+                             wt = fabs(dl[e]) * (ahm[e] > 0 ? ahm[e] : 0);
                 g2[e] = wt < room ? wt : room;
             }
             W = rdsph_par_psum(L, b->idx, nbi, g2, NULL);
         }
         if (!(W > 0)) { /* in proportion to |delta| Ah (where none has room, all the
-                         * same: the bound check below reports the particle that fails) */
+                         * same: the bound check below reports the particle that fails;
+                         * a weighted wall's sink below 0 gives none, bulk_curved.c) */
 #pragma omp parallel for simd schedule(static) if (e1 - e0 >= RDSPH_OMP_GRAIN)
             for (long e = e0; e < e1; e++)
-                g2[e] = fabs(dl[e]) * ahm[e];
+                g2[e] = fabs(dl[e]) * (ahm[e] > 0 ? ahm[e] : 0);
             W = rdsph_par_psum(L, b->idx, nbi, g2, NULL);
         }
         fix[a] = W > 0 ? M / W : 0;

@@ -249,7 +249,9 @@ long rdsph_exchange_keep_v2(exchange *x, block_ws *w, size_t n, long e0, long wp
         for (int a = 0; a < ns; a++) {
             const size_t q = (size_t)a * n + i;
             const double c0 = w->C0[q], floor = c0 >= 0 ? 0 : c0;
-            if (w->wl[q] > 0 && w->hr[q] > 0 && isfinite(x->cmin[a]) &&
+            /* (hr < 0: a weighted wall's sink below 0, bulk_curved.c, asked
+             * for more than it holds where the wall gives) */
+            if (w->wl[q] > 0 && w->hr[q] != 0 && isfinite(x->cmin[a]) &&
                 c0 - w->u[q] * w->hr[q] < floor) {
                 const double g = (c0 - floor) / (w->u[q] * w->hr[q]);
                 f = g < f ? g : f;

@@ -118,6 +118,8 @@ int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err)
             sc->band[e->target] = e->state;
             e->runs = 1;
         }
+        if (e->type->publish)
+            e->type->publish(e->state, sc, e->target);
     }
     return 0;
 }
@@ -245,7 +247,7 @@ void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
     for (int i = 0; i < p->n; i++) {
         const rdsph_effect *e = &p->e[i];
         const rdsph_effect_type *t = e->type;
-        char name[160], detail[256] = "";
+        char name[160], detail[512] = "";
         rdsph_plan_label(p, i, sc, name, sizeof name);
         if (t->describe && e->state)
             t->describe(e->state, sc, detail, sizeof detail);

@@ -120,8 +120,12 @@ typedef struct rdsph_scene {
     int exchange_scheme; /* RDSPH_EXCHANGE_EULER or _SDIRK2: time.exchange resolved */
     int naive;           /* plan the *_naive twins (tests, benchmarks) */
     const rdsph_band *band[RDSPH_MAXIF]; /* set by the plan from the band effect */
-    rdsph_shared *shared;                /* geometry and bands borrowed from here, or NULL */
-    int borrowed;                        /* L and geo belong to shared */
+    /* the sharp sink of interface k for species sp where the weighted
+     * pairs beside its wall change it (bulk_curved.c), nbi entries, else
+     * NULL (the band's As): published by species sp's bulk diffusion */
+    const double *sink[RDSPH_MAXSP][RDSPH_MAXIF];
+    rdsph_shared *shared; /* geometry and bands borrowed from here, or NULL */
+    int borrowed;         /* L and geo belong to shared */
 } rdsph_scene;
 
 /* Build the scene of a validated case: lattice, geometry, diffusivities,
