@@ -14,7 +14,7 @@
 set -u
 rdsph=$1 cases=$2
 . "$(dirname "$0")/tap.sh"
-tap_plan 30
+tap_plan 31
 tap_tmp mpi
 export OMP_NUM_THREADS=1 OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_btl_vader_single_copy_mechanism=none
@@ -129,6 +129,20 @@ for np in 2 4; do
     mpi $np run bare.yaml -q -o bare-$np.h5 >/dev/null 2>&1 && same bare-ser.h5 bare-$np.h5 || r=1
 done
 ok $r "bare curved walls with weighted pairs (a symmetry face across one disc): 2 and 4 ranks bitwise the serial run"
+
+# the same walls carrying Robin and Langmuir interfaces: their sharp sinks
+# follow the weighted factors (bulk_sharp.c), each rank its own particles'
+# and its halo's from their owners
+sed -e 's/initial: "0.3\*x\*y"}]/initial: "0.3*x*y"}]\
+interfaces:\
+  - {name: R, phases: [gas, solid], model: robin, slots: {species: A}, parameters: {K: 1.0, Ceq: 0.1}}/' \
+    bare.yaml > sharp.yaml
+"$rdsph" run sharp.yaml -q -o sharp-ser.h5 >/dev/null 2>&1
+r=$?
+for np in 2 3; do
+    mpi $np run sharp.yaml -q -o sharp-$np.h5 >/dev/null 2>&1 && same sharp-ser.h5 sharp-$np.h5 || r=1
+done
+ok $r "curved Robin walls with weighted pairs and sharp sinks: 2 and 3 ranks bitwise the serial run"
 
 # a voxel wall whose particles scale the flux along it (bulk_parallel.c):
 # the stable step takes the largest row growth over all ranks (a rank whose

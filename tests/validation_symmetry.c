@@ -135,7 +135,7 @@ static const char bare3[] =
 int main(void)
 {
     const double tol = 1e-10;
-    tap_plan(6);
+    tap_plan(8);
     const char *quarter[] = {"domain.min=[0, 0]"}, *half[] = {"domain.min=[-2.25, 0]"};
     compare("the quarter Robin annulus", "annulus-robin.yaml", NULL, NULL, 0, quarter, 1, 0.5, tol);
     compare("the half Robin annulus", "annulus-robin.yaml", NULL, NULL, 0, half, 1, 0.5, tol);
@@ -150,6 +150,15 @@ int main(void)
             0.2, tol);
     compare("the octant of a sphere's bare no-flux wall", "bare3.yaml", bare3, NULL, 0, so, 1, 0.1,
             tol);
+    /* walls with an interface weighted too (bulk_sharp.c): the mixed
+     * moments and the sinks that follow the factors */
+    const char *wf[] = {"domain.walls=weighted"},
+               *wq[] = {"domain.walls=weighted", "domain.min=[0, 0]"},
+               *wo[] = {"domain.walls=weighted", "domain.min=[0, 0, 0]"};
+    compare("the quarter Robin annulus, its walls weighted", "annulus-robin.yaml", NULL, wf, 1, wq,
+            2, 0.5, tol);
+    compare("the Robin sphere's octant, its walls weighted", "sphere.yaml", sphere, wf, 1, wo, 2,
+            0.1, tol);
 
     return tap_done();
 }

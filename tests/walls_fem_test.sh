@@ -2,7 +2,8 @@
 # walls_fem_test.sh RDSPH WALL_STUDY — curved walls (two off-centre discs,
 # Robin/Langmuir and no-flux) against the stored finite-element reference
 # (tools/fem-reference, tests/data/fem-discs): rdsph's RMS and maximum
-# errors at dx = 0.01 within 2.5 x what it measures.  Needs Debian's
+# errors at dx = 0.01 within 2.5 x what it measures, and the RMS order from
+# dx = 0.02 to 0.01 at least 1.6 (second order: 1.84-2.06).  Needs Debian's
 # python3-numpy and python3-h5py (tools/setup installs them).
 py=/usr/bin/python3
 if ! "$py" -c 'import numpy, h5py' 2>/dev/null; then

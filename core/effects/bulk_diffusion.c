@@ -656,7 +656,7 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
         snprintf(buf + n, len - (size_t)n,
                  ", %.0f pairs of %.0f particles beside curved walls weighted %.2f to %.2f "
                  "(%.0f at a bound; %.0f iterations to %.0e; %.0f at walls with a sharp sink, "
-                 "%.0f sinks set to 0)",
+                 "%.0f sinks below 0)",
                  b->cv_stats[1], b->cv_stats[0], b->cv_stats[4], b->cv_stats[5], b->cv_stats[6],
                  b->cv_stats[2], b->cv_stats[3], b->cv_stats[7], b->cv_stats[8]);
     n = (int)strlen(buf);
