@@ -2,7 +2,9 @@
  * quarter or octant of a symmetric scene, cut by symmetry planes, gives
  * the full domain's answer on the particles they share (C, Gamma, band
  * areas) to 1e-10, in 2D (the Robin annulus; surface diffusion of a cos 2θ
- * mode on a circle) and 3D (a Robin sphere in a box).  TAP output. */
+ * mode on a circle) and 3D (a Robin sphere in a box); with weighted walls
+ * (a bare disc and sphere, the Robin annulus and sphere) to the weights'
+ * solve's tolerance, 4e-9.  TAP output. */
 #include "runcase.h"
 #include "tap.h"
 
@@ -146,19 +148,24 @@ int main(void)
     compare("a quarter circle of surface diffusion", "mode2.yaml", mode2, m0, 1, mq, 2, 1.0, tol);
     const char *so[] = {"domain.min=[0, 0, 0]"};
     compare("the Robin sphere's octant", "sphere.yaml", sphere, NULL, 0, so, 1, 0.1, tol);
+    /* weighted walls: their factors solve the whole domain's conditions
+     * (mirror images as the pairs they stand for), to the solve's
+     * tolerance (bulk_curved.c: 1000 iterations a round; measured 1.1e-14,
+     * 8e-11, 1.3e-9 and 6.9e-10 below, 1e-12 with ten times more) */
+    const double wtol = 4e-9;
     compare("the quarter of a disc's bare no-flux wall", "bare2.yaml", bare2, NULL, 0, quarter, 1,
-            0.2, tol);
+            0.2, wtol);
     compare("the octant of a sphere's bare no-flux wall", "bare3.yaml", bare3, NULL, 0, so, 1, 0.1,
-            tol);
+            wtol);
     /* walls with an interface weighted too (bulk_sharp.c): the mixed
      * moments and the sinks that follow the factors */
     const char *wf[] = {"domain.walls=weighted"},
                *wq[] = {"domain.walls=weighted", "domain.min=[0, 0]"},
                *wo[] = {"domain.walls=weighted", "domain.min=[0, 0, 0]"};
     compare("the quarter Robin annulus, its walls weighted", "annulus-robin.yaml", NULL, wf, 1, wq,
-            2, 0.5, tol);
+            2, 0.5, wtol);
     compare("the Robin sphere's octant, its walls weighted", "sphere.yaml", sphere, wf, 1, wo, 2,
-            0.1, tol);
+            0.1, wtol);
 
     return tap_done();
 }

@@ -49,14 +49,23 @@
 
 #include "bulk_curved.h"
 
-#define CG_TOL  1e-12 /* relative residual of the conditions */
-#define CG_MAX  5000
+#ifndef RDSPH_CURVED_CG_TOL
+#define RDSPH_CURVED_CG_TOL 1e-12
+#endif
+#define CG_TOL RDSPH_CURVED_CG_TOL /* relative residual of the conditions */
+#ifndef RDSPH_CURVED_CG_MAX        /* (a study may set them) */
+#define RDSPH_CURVED_CG_MAX 1000   /* a round (the next continues from it) */
+#endif
+#define CG_MAX  RDSPH_CURVED_CG_MAX
 #define MAXCOND 9
-#define MU      1e-6 /* of the blocks' mean diagonal */
-#define MU2     300  /* ... times that for the second moments (mu_of) */
-#define FMIN    0.25 /* the least factor a pair takes without weighing more */
-#define FMAX    4.0  /* the largest */
-#define ROUNDS  10
+#ifndef RDSPH_CURVED_MU
+#define RDSPH_CURVED_MU 1e-5
+#endif
+#define MU     RDSPH_CURVED_MU /* of the blocks' mean diagonal */
+#define MU2    300             /* ... times that for the second moments (mu_of) */
+#define FMIN   0.25            /* the least factor a pair takes without weighing more */
+#define FMAX   4.0             /* the largest */
+#define ROUNDS 10
 
 /* the position of particle i in the list, or -1 (par.h's search) */
 static long find(const curved *w, long i)
