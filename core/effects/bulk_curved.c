@@ -62,9 +62,15 @@
 #define RDSPH_CURVED_MU 1e-5
 #endif
 #define MU     RDSPH_CURVED_MU /* of the blocks' mean diagonal */
-#define MU2    300             /* ... times that for the second moments (mu_of) */
-#define FMIN   0.25            /* the least factor a pair takes without weighing more */
-#define FMAX   4.0             /* the largest */
+#ifndef RDSPH_CURVED_MU2
+#define RDSPH_CURVED_MU2 300
+#endif
+#ifndef RDSPH_CURVED_FMIN
+#define RDSPH_CURVED_FMIN 0.25
+#endif
+#define MU2  RDSPH_CURVED_MU2  /* ... times that for the second moments (mu_of) */
+#define FMIN RDSPH_CURVED_FMIN /* the least factor a pair takes without weighing more */
+#define FMAX (1 / FMIN)        /* the largest */
 #define ROUNDS 10
 
 /* the position of particle i in the list, or -1 (par.h's search) */
