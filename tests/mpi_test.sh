@@ -130,7 +130,7 @@ for np in 2 4; do
 done
 ok $r "bare curved walls with weighted pairs (a symmetry face across one disc): 2 and 4 ranks bitwise the serial run"
 
-# the same walls carrying Robin and Langmuir interfaces: their sharp sinks
+# the same walls carrying a Robin interface: their sharp sinks
 # follow the weighted factors (bulk_sharp.c), each rank its own particles'
 # and its halo's from their owners
 sed -e 's/initial: "0.3\*x\*y"}]/initial: "0.3*x*y"}]\

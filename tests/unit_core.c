@@ -456,6 +456,10 @@ static void naive_tests(void)
     /* two interfaces carrying one species, each reading the wall: the
      * scratch lattice (rdsph_ctx_lattice) changes band within a step */
     fast_vs_naive("2D, two interfaces", TWO_BANDS, NULL, 0);
+    /* the two discs' walls weighted: the naive twin takes the fast path's
+     * sharp sinks (bulk_sharp.c) */
+    const char *weighted[] = {"domain.walls=weighted"};
+    fast_vs_naive("2D, two interfaces, walls weighted", TWO_BANDS, weighted, 1);
 
     /* thread-count independence, bitwise: a two-sided band, and a
      * one-sided one reading the wall (its plan-time solve reduces in
@@ -659,9 +663,9 @@ static void restore_tests(const char *fixdir)
 
 int main(int argc, char **argv)
 {
-    /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 4 x 3, threads 2, multirate 4, Jacobian
+    /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 5 x 3, threads 2, multirate 4, Jacobian
      * and restore-on-failure 4 + 5 (they need the fixtures); the plans' checks 5 + 3 */
-    tap_plan(24 + 16 + 12 + 4 + 4 + 11 + (argc > 1 ? 9 : 0));
+    tap_plan(24 + 16 + 15 + 4 + 4 + 11 + (argc > 1 ? 9 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

@@ -36,8 +36,10 @@
  * solved again, ROUNDS at most; what is left outside is held at the
  * bound.  The pairs with other particles keep their weights: a particle
  * beyond the kernel's reach of the wall has a full stencil and is exact
- * already.  Walls with an interface are left alone (their band sets the
- * flux at the wall), and walls along a lattice plane are
+ * already.  Walls with an interface whose band takes the flux as the
+ * sharp sink add the mixed moments, and their sinks follow the factors
+ * (bulk_sharp.c); other walls with an interface are left alone (their
+ * band sets the flux at the wall), and walls along a lattice plane are
  * bulk_parallel.c's.
  *
  * The particles whose pairs it changes take the general path, or the fast
@@ -61,16 +63,16 @@
 #ifndef RDSPH_CURVED_MU
 #define RDSPH_CURVED_MU 1e-5
 #endif
-#define MU     RDSPH_CURVED_MU /* of the blocks' mean diagonal */
+#define MU RDSPH_CURVED_MU /* of the blocks' mean diagonal */
 #ifndef RDSPH_CURVED_MU2
 #define RDSPH_CURVED_MU2 300
 #endif
 #ifndef RDSPH_CURVED_FMIN
 #define RDSPH_CURVED_FMIN 0.25
 #endif
-#define MU2  RDSPH_CURVED_MU2  /* ... times that for the second moments (mu_of) */
-#define FMIN RDSPH_CURVED_FMIN /* the least factor a pair takes without weighing more */
-#define FMAX (1 / FMIN)        /* the largest */
+#define MU2    RDSPH_CURVED_MU2  /* ... times that for the second moments (mu_of) */
+#define FMIN   RDSPH_CURVED_FMIN /* the least factor a pair takes without weighing more */
+#define FMAX   (1 / FMIN)        /* the largest */
 #define ROUNDS 10
 
 /* the position of particle i in the list, or -1 (par.h's search) */

@@ -632,6 +632,9 @@ double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int 
     const rdsph_lattice *L = &sc->L;
     const double rows = (double)L->np / (L->n[0] + 2 * RDSPH_GHOST) + 1, n = (double)L->st.n;
     const double ne = b->par_e ? (double)b->par_e[b->npar] : 0, nh = sc->nfix_interior[b->sp];
+    double sinks = 0; /* the weighted walls' sharp sinks (bulk_sharp.c) */
+    for (int k = 0; k < sc->c->nif; k++)
+        sinks += b->cv_sink[k] && sc->band[k] ? 8.0 * (double)(sc->band[k]->nbi + 1) : 0;
     /* W and the spare field (D / vol, the naive twin's rate); the general
      * path's particles, masks and pair rows; the Dirichlet corrections; the
      * wall-parallel lists; the curved walls' factors; the rows' CSR (3)
@@ -639,7 +642,7 @@ double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int 
     return np * (16 + (b->own_dv ? 8 : 0) + (b->rate ? 8 : 0)) +
            (double)b->ngen * (8 + 16 + (b->pdi ? 8 : 0)) + 8 * n * (double)b->njump +
            28.0 * (double)b->ndir + 16.0 * (double)b->npar + 12 * ne +
-           (double)b->cv_n * (8 + 8 * n) + 8 * rows * 6 + 8 * nh +
+           (double)b->cv_n * (8 + 8 * n) + sinks + 8 * rows * 6 + 8 * nh +
            (b->implicit == RDSPH_BULK_SDIRK2 ? rdsph_bulk_implicit_bytes(sc)
             : b->implicit == RDSPH_BULK_RKL2 ? 32 * np
                                              : 0);
@@ -655,10 +658,14 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
     if (b->cv_stats[0] > 0 && n >= 0 && (size_t)n < len) /* bulk_curved.c, over the ranks */
         snprintf(buf + n, len - (size_t)n,
                  ", %.0f pairs of %.0f particles beside curved walls weighted %.2f to %.2f "
-                 "(%.0f at a bound; %.0f iterations to %.0e; %.0f at walls with a sharp sink, "
-                 "%.0f sinks below 0)",
+                 "(%.0f at a bound; %.0f iterations to %.0e)",
                  b->cv_stats[1], b->cv_stats[0], b->cv_stats[4], b->cv_stats[5], b->cv_stats[6],
-                 b->cv_stats[2], b->cv_stats[3], b->cv_stats[7], b->cv_stats[8]);
+                 b->cv_stats[2], b->cv_stats[3]);
+    n = (int)strlen(buf);
+    if (b->cv_stats[7] > 0 && (size_t)n < len) /* bulk_sharp.c */
+        snprintf(buf + n, len - (size_t)n,
+                 ", %.0f of them at walls with a sharp sink (%.0f below 0)", b->cv_stats[7],
+                 b->cv_stats[8]);
     n = (int)strlen(buf);
     if (b->implicit && (size_t)n < len)
         rdsph_bulk_implicit_describe(b, buf + n, len - (size_t)n);

@@ -110,4 +110,5 @@ const rdsph_effect_type rdsph_bulk_diffusion_naive_type = {
     .order = rdsph_bulk_diffusion_order,
     .bytes = rdsph_bulk_diffusion_bytes,
     .held_flux = rdsph_bulk_dirichlet_flux,
+    .publish = rdsph_bulk_curved_publish, /* (the fast path's sinks: the same factors) */
 };

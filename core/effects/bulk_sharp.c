@@ -42,9 +42,14 @@ static int takes(const rdsph_scene *sc, int k, int sp)
 }
 
 /* 1 if particle i's wall carries a band that takes species sp's flux as
- * the sharp sink (band_wall.c), -1 if it carries one that does not (its
- * band sets the flux there: the paper's sink, or a reading of the
- * particle's own C), 0 if it carries none */
+ * the sharp sink (band_wall.c) in step with bulk diffusion, -1 if it
+ * carries one that does not (its band sets the flux there), 0 if it
+ * carries none.  Not sharp: the paper's sink or a particle's own C read;
+ * a Strang-split exchange (it is set up before bulk diffusion publishes
+ * its sinks, and takes the band's); a model that does not read C (the
+ * exchange limits a sink below 0 only where it reads the wall); and a
+ * particle whose sink the band set to 0 (a concave corner) or to its area
+ * (no lead known). */
 int rdsph_bulk_sharp_wall(const rdsph_scene *sc, int sp, long i)
 {
     int any = 0;
@@ -52,7 +57,14 @@ int rdsph_bulk_sharp_wall(const rdsph_scene *sc, int sp, long i)
         const rdsph_band *bd = sc->band[k];
         if (!bd || bd->map[i] < 0 || !takes(sc, k, sp))
             continue; /* (a wall to this species, whatever its band does) */
-        if (!bd->As || !sc->c->exchange_reads_wall)
+        if (!bd->As || !sc->c->exchange_reads_wall || rdsph_scene_strang(sc))
+            return -1;
+        for (int a = 0; a < rdsph_scene_slots(sc, k); a++)
+            if (sc->c->ifc[k].slot_species[a] == sp &&
+                !(rdsph_model_reads(sc->c->ifc[k].plugin, a) & RDSPH_READS_C))
+                return -1;
+        const long e = bd->map[i];
+        if (e >= (long)bd->nbi || !(bd->As[e] > 0) || bd->As[e] == bd->A[e])
             return -1;
         any = 1;
     }
@@ -63,10 +75,9 @@ int rdsph_bulk_sharp_wall(const rdsph_scene *sc, int sp, long i)
  * weighted follow their factors, As_i = 2 V^2 sum_j lap_ij f_ij (psi_j -
  * psi_i) (band_wall.c), so that the operator with the sink stays exact for
  * psi: per interface a copy of the band's As in b->cv_sink, with the
- * factors' change added.  Where the band's As was set to 0 (a concave
- * corner) or to A (no lead known) it is kept; a sink the held rows could
- * not keep at 0 or above is set to 0 (the plan counts them; the exchange
- * spreads what that changes with the rest of its mismatch).  Each rank
+ * factors' change added (the particles whose band set As to 0 or to A
+ * are not weighted: rdsph_bulk_sharp_wall).  A sink may come out below 0;
+ * the plan counts them.  Each rank
  * computes its own particles' and takes its halo's from their owners.  -1
  * if out of memory (collective). */
 int rdsph_bulk_sharp_sinks(bulk *b, const curved *w, long a0, long a1)

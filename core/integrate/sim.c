@@ -123,6 +123,7 @@ static int dt_from_limits(rdsph_sim *s, rdsph_err *err)
             s->sc.implicit = 1;
             rdsph_plan_free(&s->plan);
             memset(s->sc.band, 0, sizeof s->sc.band);
+            memset(s->sc.sink, 0, sizeof s->sc.sink);
             if ((rc = plan_and_fields(s, err)))
                 return rc;
             s->dt_exch = HUGE_VAL;
