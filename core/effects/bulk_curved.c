@@ -471,6 +471,45 @@ static void report(bulk *b, const curved *w, long a0, long a1, long clipped, dou
     b->cv_stats[5] = rdsph_par_max(L, fmax_, NULL);
 }
 
+/* How far the final factors meet each group of conditions, at worst over
+ * the particles [a0, a1) this rank owns and then over the ranks, in units
+ * of m vol (collective): into b->cv_stats[9..12]; and the mean signed
+ * deviation of the tangential second moments (cv_stats[13]: their soft
+ * hold leaves them short on average, about 1.5 % on the discs and the
+ * spheres here, whatever dx). */
+static void moments_met(bulk *b, const curved *w, long a0, long a1, double m)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    const rdsph_stencil *st = &L->st;
+    const int dim = L->dim, nb = w->nbase;
+    double worst[4] = {0, 0, 0, 0}, mean[2] = {0, 0}; /* the tangential ones' signed sum, count */
+    for (long a = a0; a < a1; a++) {
+        const long i = b->cv_i[a];
+        const double mv = m * rdsph_vol(b->vol, i);
+        double S[MAXCOND] = {0}, g[MAXCOND];
+        for (int k = 0; k < st->n; k++) {
+            if (!kept(b, i, k))
+                continue;
+            const double f = b->cv_f[a * st->n + k];
+            conds(w, dim, a, st->e[k], g);
+            for (int c = 0; c < w->nc; c++)
+                S[c] += st->lap[k] * (f != 0 ? f : rdsph_bulk_parallel_base(b, i, k)) * g[c];
+        }
+        for (int c = 0; c < w->nc; c++) {
+            const int grp = c < dim - 1 ? 0 : c == dim - 1 ? 1 : c < nb ? 2 : 3;
+            const double target = c == dim - 1 || (c >= dim && c < dim + dim - 1) ? mv : 0;
+            worst[grp] = fmax(worst[grp], fabs(S[c] - target) / mv);
+            if (grp == 2 && target > 0)
+                mean[0] += (S[c] - target) / mv, mean[1] += 1;
+        }
+    }
+    for (int q = 0; q < 4; q++)
+        b->cv_stats[9 + q] = rdsph_par_max(L, worst[q], NULL);
+    double all[2];
+    rdsph_par_sum(L, mean, all, 2);
+    b->cv_stats[13] = all[1] > 0 ? all[0] / all[1] : 0;
+}
+
 /* The stable step's growth factor b->wrow (collective): the largest
  * eigenvalue grows by at most the perturbation's norm, Gershgorin's bound
  * on the factors' change (2 sum_j lap |f - f0| / vol), over the
@@ -625,6 +664,7 @@ int rdsph_bulk_curved(bulk *b, unsigned char *mix)
     if (w.nc > w.nbase && rdsph_bulk_sharp_sinks(b, &w, a0, a1))
         goto out;
     report(b, &w, a0, a1, clipped, fmin_, fmax_, iters, res);
+    moments_met(b, &w, a0, a1, m);
     stable_growth(b, a0, a1);
     rc = 0;
 out:

@@ -658,14 +658,17 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
     if (b->cv_stats[0] > 0 && n >= 0 && (size_t)n < len) /* bulk_curved.c, over the ranks */
         snprintf(buf + n, len - (size_t)n,
                  ", %.0f pairs of %.0f particles beside curved walls weighted %.2f to %.2f "
-                 "(%.0f at a bound; %.0f iterations to %.0e)",
+                 "(%.0f at a bound; %.0f iterations to %.0e; moments met to %.0e first, %.0e "
+                 "no-flux quadratic, %.0e tangential second, on average %+.1e)",
                  b->cv_stats[1], b->cv_stats[0], b->cv_stats[4], b->cv_stats[5], b->cv_stats[6],
-                 b->cv_stats[2], b->cv_stats[3]);
+                 b->cv_stats[2], b->cv_stats[3], b->cv_stats[9], b->cv_stats[10], b->cv_stats[11],
+                 b->cv_stats[13]);
     n = (int)strlen(buf);
     if (b->cv_stats[7] > 0 && (size_t)n < len) /* bulk_sharp.c */
         snprintf(buf + n, len - (size_t)n,
-                 ", %.0f of them at walls with a sharp sink (%.0f below 0)", b->cv_stats[7],
-                 b->cv_stats[8]);
+                 ", %.0f of them at walls with a sharp sink (%.0f below 0; the mixed moments met "
+                 "to %.0e)",
+                 b->cv_stats[7], b->cv_stats[8], b->cv_stats[12]);
     n = (int)strlen(buf);
     if (b->implicit && (size_t)n < len)
         rdsph_bulk_implicit_describe(b, buf + n, len - (size_t)n);

@@ -31,10 +31,13 @@ typedef struct bulk {
     long *cv_i;      /* and their rows of st.n pair factors in cv_f (0: the entry's is */
     double *cv_f;    /* bulk_parallel.c's) */
     double *cv_sink[RDSPH_MAXIF]; /* interface k's sharp sink with those factors, or NULL */
-    double cv_stats[9]; /* particles, pairs, CG iterations, residual, least and largest factor,
-                          pairs held at the bounds; of the particles those beside a wall
-                          with a sharp sink, and of their sinks those below 0 */
-    double wrow;        /* the largest row sum of the weights over a full stencil's (>= 1) */
+    double cv_stats[14]; /* particles, pairs, CG iterations, residual, least and largest factor,
+                           pairs held at the bounds; of the particles those beside a wall
+                           with a sharp sink, and of their sinks those below 0; how far the
+                           conditions are met at worst (over m vol): the first moments, the
+                           no-flux quadratic, the tangential second and the mixed moments;
+                           the tangential second moments' mean deviation */
+    double wrow;         /* the largest row sum of the weights over a full stencil's (>= 1) */
     /* fast-path particles whose same-plane pairs the flux along a wall
      * scales: ascending, by lattice row (CSR), and per particle its entries
      * (stencil index, 2 V D / vol lap (f - 1)) */
