@@ -76,6 +76,7 @@ core_sources = files(
   'effects/exchange.c',
   'effects/exchange_commit.c',
   'effects/exchange_newton.c',
+  'effects/exchange_rate.c',
   'effects/exchange_v2.c',
   'effects/bulk_reaction.c',
   'effects/reservoirs.c',

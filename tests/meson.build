@@ -25,6 +25,10 @@ val_bulk_time = executable('validation_bulk_time', 'validation_bulk_time.c',
   dependencies : rdsph_dep, include_directories : test_inc, c_args : src_root_arg)
 test('bulk-time', val_bulk_time, suite : 'validation', protocol : 'tap', env : test_env,
      timeout : 600)
+val_coupled = executable('validation_coupled', 'validation_coupled.c',
+  dependencies : rdsph_dep, include_directories : test_inc, c_args : src_root_arg)
+test('coupled', val_coupled, suite : 'validation', protocol : 'tap', env : test_env,
+     timeout : 600)
 
 subdir('fixtures')
 subdir('fuzz')

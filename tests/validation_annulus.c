@@ -159,7 +159,8 @@ static const wall walls[] = {
 };
 #define NWALLS ((int)(sizeof walls / sizeof walls[0]))
 
-static const char *extra_set; /* argv[2]: one more override (studies) */
+static char **extra_set; /* argv[2..]: more overrides (studies), up to 4 */
+static int n_extra;
 
 /* RMS errors at each time for spacing dx, over all fluid particles of the
  * annulus and over those beyond the band; returns -1 on failure. */
@@ -168,7 +169,7 @@ static int run(const wall *w, double dx, double *rms, double *far, double *m4)
     const int shell = w->text != NULL;
     char s_dx[64];
     snprintf(s_dx, sizeof s_dx, "dx=%.17g", dx);
-    const char *sets[10] = {s_dx};
+    const char *sets[14] = {s_dx};
     int ns = 1;
     if (!shell) {
         sets[ns++] = "reservoirs.outer.region.radius=2";
@@ -177,8 +178,8 @@ static int run(const wall *w, double dx, double *rms, double *far, double *m4)
     }
     for (int k = 0; k < 4 && w->sets[k]; k++)
         sets[ns++] = w->sets[k];
-    if (extra_set) /* a study's override from the command line */
-        sets[ns++] = extra_set;
+    for (int q = 0; q < n_extra; q++) /* a study's overrides from the command line */
+        sets[ns++] = extra_set[q];
     rdsph_case c;
     rdsph_sim s;
     if (rc_load(&c, &s, w->file, w->text, sets, ns))
@@ -259,7 +260,7 @@ int main(int argc, char **argv)
                "[KEY=VALUE]\n");
         return 2;
     }
-    extra_set = argc > 2 ? argv[2] : NULL;
+    extra_set = argv + 2, n_extra = argc > 6 ? 4 : argc > 2 ? argc - 2 : 0;
     double dxs[3] = {0.1, 0.05, 0.025}, rms[3][4], far[3][4], m4[3][4] = {{0}};
     const int nres = 3;
     tap_plan(nres + (w->far_order_min > 0 ? 3 : 2) * w->nt + (w->late_max > 0) + (w->m4_max > 0));

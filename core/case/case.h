@@ -48,8 +48,9 @@ enum { RDSPH_POROUS_BLOBS, RDSPH_POROUS_SPHERES };
 enum { RDSPH_SURFDIFF_DIFFUSE, RDSPH_SURFDIFF_TANGENTIAL, RDSPH_SURFDIFF_CONSISTENT };
 enum { RDSPH_REF_NONE, RDSPH_REF_CYLINDER, RDSPH_REF_KINETICS };
 /* the implicit exchange's scheme; auto: SDIRK2 unless an exchange reads the
- * wall (then backward Euler, docs/method.md), resolved in the scene */
-enum { RDSPH_EXCHANGE_EULER, RDSPH_EXCHANGE_SDIRK2, RDSPH_EXCHANGE_AUTO };
+ * wall (then backward Euler, docs/method.md), resolved in the scene;
+ * coupled: a rate inside bulk diffusion's RKL2 stages (exchange_rate.c) */
+enum { RDSPH_EXCHANGE_EULER, RDSPH_EXCHANGE_SDIRK2, RDSPH_EXCHANGE_AUTO, RDSPH_EXCHANGE_COUPLED };
 
 typedef struct rdsph_shape {
     int kind, invert;

@@ -79,10 +79,11 @@ char *rdsph_case_effective_yaml(const rdsph_case *c)
       "checkpoint_every: %g, "
       "tolerance: %g, exchange_reads: %s, bulk: %s}\n",
       c->safety,
-      !c->implicit                                  ? "explicit"
-      : c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? "sdirk2"
-      : c->exchange_scheme == RDSPH_EXCHANGE_AUTO   ? "auto"
-                                                    : "implicit",
+      !c->implicit                                   ? "explicit"
+      : c->exchange_scheme == RDSPH_EXCHANGE_SDIRK2  ? "sdirk2"
+      : c->exchange_scheme == RDSPH_EXCHANGE_AUTO    ? "auto"
+      : c->exchange_scheme == RDSPH_EXCHANGE_COUPLED ? "coupled"
+                                                     : "implicit",
       c->allow_switch ? "true" : "false", c->newton_max, c->newton_tol,
       (const char *const[]){"diffuse", "tangential", "consistent"}[c->surfdiff_mode],
       c->surf_refill ? "refill" : "report", c->multirate ? "true" : "false", c->mr_window,

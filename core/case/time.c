@@ -63,11 +63,12 @@ int rdsph_case_parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
     if ((v = rdsph_node_get(n, "exchange"))) {
         /* implicit: backward Euler, Lie splitting (first order in dt); sdirk2:
          * two-stage L-stable SDIRK, Strang splitting (2nd order; docs/method.md) */
-        static const char *const ex[] = {"explicit", "implicit", "sdirk2", "auto"};
+        static const char *const ex[] = {"explicit", "implicit", "sdirk2", "auto", "coupled"};
         int x;
-        TRY(rdsph_choice(e, v, "'exchange'", ex, 4, &x));
+        TRY(rdsph_choice(e, v, "'exchange'", ex, 5, &x));
         c->implicit = x > 0;
-        c->exchange_scheme = x == 3   ? RDSPH_EXCHANGE_AUTO
+        c->exchange_scheme = x == 4   ? RDSPH_EXCHANGE_COUPLED
+                             : x == 3 ? RDSPH_EXCHANGE_AUTO
                              : x == 2 ? RDSPH_EXCHANGE_SDIRK2
                                       : RDSPH_EXCHANGE_EULER;
     }
@@ -112,6 +113,11 @@ int rdsph_case_parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         rdsph_case_pos_of(&c->bulk_at, v);
         TRY(rdsph_choice(e, v, "'bulk'", bk, 3, &c->bulk_implicit));
     }
+    if (c->exchange_scheme == RDSPH_EXCHANGE_COUPLED && c->bulk_implicit != RDSPH_BULK_RKL2)
+        return rdsph_at(e, rdsph_node_get(n, "exchange"),
+                        "'exchange': coupled takes the exchange as a rate inside bulk "
+                        "diffusion's RKL2 stages: it needs time.bulk: rkl2 (here %s)",
+                        (const char *const[]){"explicit", "implicit", "rkl2"}[c->bulk_implicit]);
     if ((v = rdsph_node_get(n, "threads"))) {
         TRY(rdsph_int(e, v, "'threads'", 1, 1024, &k));
         c->threads = (int)k;

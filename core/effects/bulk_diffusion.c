@@ -129,6 +129,7 @@ void rdsph_bulk_diffusion_free(void *state)
         free(b->rate);
     free(b->grow), free(b->hold), free(b->hrow), free(b->alt), free(b->save), free(b->rowsum);
     rdsph_bulk_implicit_free(b->imp);
+    rdsph_bulk_rkl2_free(b);
     for (int q = 0; q < 4; q++)
         free(b->rk[q]);
     free(b);
@@ -474,6 +475,7 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
     if (!b->save && !(b->save = malloc(sizeof(double) * L->np)))
         return rdsph_err_numeric(err, RDSPH_ENOMEM, b->sp, -1, -1, "out of memory", "%s", "");
     rows_copy(L, b->save, *C);
+    rdsph_bulk_rkl2_keep(b, ctx, 1);
     for (int parts = 2; parts <= maxparts; parts *= 2) {
         int bad = 0;
         rc = 0;
@@ -493,6 +495,7 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
             return 0;
         }
         rows_copy(L, *C, b->save), BOOKS_BACK(); /* the step's start again */
+        rdsph_bulk_rkl2_keep(b, ctx, 0);
         if (!rdsph_par_any(L, rc == RDSPH_ENUMERIC && b->negative))
             break; /* not a dip below the floor: more parts will not help */
     }

@@ -70,6 +70,15 @@ typedef struct bulk {
     double *rk[4];              /* RKL2 (bulk_rkl2.c): the rate at the step's start, three stages */
     long rk_steps, rk_stages;
     double rk_fe; /* forward Euler's limit (rdsph_bulk_diffusion_dt_fe), once computed */
+    /* time.exchange: coupled (bulk_rkl2.c): the exchanges that move this
+     * species (sc->couple, found on the first step) and their interfaces;
+     * per exchange m's three stages, its rate at the step's start and a
+     * stage's (nbi each), and m at a step's start for a step in parts */
+    int ncx, cx_ready, cx_k[RDSPH_MAXIF];
+    void *cx[RDSPH_MAXIF];
+    double *cm[RDSPH_MAXIF][5], *msave[RDSPH_MAXIF];
+    double *lsave; /* the ledger at a step's start (2 RDSPH_LEDGER_N) */
+    double rk_rho; /* the exchanges' largest local rate at the last step's start */
 } bulk;
 
 /* dC/dt of eq. (12) at C (its held values and frame set first, as the
@@ -86,6 +95,10 @@ int rdsph_bulk_implicit_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *e
 /* ... and RKL2 (time.bulk: rkl2; bulk_rkl2.c), its detail for the plan */
 int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err);
 void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len);
+/* time.exchange: coupled: keep (save 1) or put back (0) the coupled
+ * surface masses and the ledger about a step taken in parts; free. */
+void rdsph_bulk_rkl2_keep(bulk *b, rdsph_ctx *ctx, int save);
+void rdsph_bulk_rkl2_free(bulk *b);
 /* RKL2's stages for a step of h; SDIRK2's CG iterations a stage so far
  * (16 before any: 8 on the cylinder at dx = 0.05, 29 at 0.0125) */
 int rdsph_bulk_rkl2_stages(const bulk *b, double h);

@@ -37,13 +37,14 @@ static double rkl2_b(int j)
 }
 
 /* The fewest stages that reach h: the pairs' limit with the Dirichlet
- * corrections' relaxation added to the largest rate. */
+ * corrections' relaxation and the coupled exchanges' largest local rate
+ * added to the largest rate. */
 int rdsph_bulk_rkl2_stages(const bulk *b, double h)
 {
     double wmax = 0;
     for (size_t q = 0; q < b->ndir; q++)
         wmax = fmax(wmax, b->dir_w[q]);
-    const double lim = b->sc->c->safety * 2 / (2 / b->rk_fe + wmax);
+    const double lim = b->sc->c->safety * 2 / (2 / b->rk_fe + wmax + b->rk_rho);
     int s = 2;
     while (s < 4000 && rdsph_rkl2_reach(s) * lim < h)
         s++;
@@ -99,7 +100,7 @@ static void frame(const bulk *b, double *y)
 /* C = y over this rank's interior, the bounds checked (a value in
  * [floor, 0) is round-off, set to zero and booked; below the floor the
  * step fails, C as it was), the inflow booked by lattice row */
-static int commit(bulk *b, rdsph_ctx *ctx, double *y, rdsph_err *err)
+static int commit(bulk *b, rdsph_ctx *ctx, double *y, double dmass, rdsph_err *err)
 {
     const rdsph_lattice *L = &b->sc->L;
     const int sp = b->sp, nx = L->n[0];
@@ -148,9 +149,117 @@ static int commit(bulk *b, rdsph_ctx *ctx, double *y, rdsph_err *err)
         memcpy(C + base, y + base, sizeof(double) * (size_t)nx);
     }
     if (b->book || b->ndir)
-        rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * L->V);
+        rdsph_book(ctx->inflow, RDSPH_MAXSP, sp, net * L->V + dmass);
     rdsph_clip_book(ctx, sp, -cl * L->V, ncl);
     return 0;
+}
+
+/* time.exchange: coupled: the exchanges that move this species (published
+ * after this instance was allocated, so found on the first step) and
+ * their buffers; -1 if out of memory */
+static int coupled_init(bulk *b)
+{
+    const rdsph_scene *sc = b->sc;
+    if (b->cx_ready)
+        return 0;
+    for (int k = 0; k < sc->c->nif; k++)
+        if (sc->couple[k] && rdsph_exchange_couples(sc->couple[k], b->sp)) {
+            const size_t nb = sc->band[k]->nbi + 1;
+            const int j = b->ncx;
+            for (int q = 0; q < 5; q++)
+                if (!(b->cm[j][q] = calloc(nb, sizeof(double))))
+                    return -1;
+            if (!(b->msave[j] = malloc(sizeof(double) * nb)))
+                return -1;
+            b->cx[j] = sc->couple[k], b->cx_k[j] = k, b->ncx++;
+        }
+    if (b->ncx && !(b->lsave = malloc(sizeof(double) * 2 * RDSPH_LEDGER_N)))
+        return -1;
+    b->cx_ready = 1;
+    return 0;
+}
+
+/* The exchanges' rates at a stage (C y, surface masses ms): scale dC/dt
+ * added into r, dm/dt into dm; rho, where given, their largest local
+ * rate. */
+static int coupled_rates(bulk *b, rdsph_ctx *ctx, double *y, double *const *ms, double *r,
+                         double scale, double *const *dm, double *rho, rdsph_err *err)
+{
+    rdsph_state st = *ctx->state;
+    st.C[b->sp] = y;
+    for (int j = 0; j < b->ncx; j++)
+        st.m[b->cx_k[j]][0] = ms[j];
+    rdsph_ctx tc = *ctx;
+    tc.state = &st;
+    int rc = 0;
+    for (int j = 0; j < b->ncx && !rc; j++) {
+        double rj = 0;
+        rc = rdsph_exchange_rate(b->cx[j], &tc, r, scale, dm + j, rho ? &rj : NULL, err);
+        if (rho && rj > *rho)
+            *rho = rj;
+    }
+    ctx->lat = tc.lat, ctx->lat_band = tc.lat_band; /* its scratch, if it made one */
+    return rc;
+}
+
+/* out = m0 + mu (mc - m0) + nu (mp - m0) + mt g + gt g0 over n entries */
+static void mstage(size_t n, const double *m0, const double *mc, const double *mp, const double *g,
+                   const double *g0, double mu, double nu, double mt, double gt, double *out)
+{
+#pragma omp parallel for simd schedule(static) if (n >= RDSPH_OMP_GRAIN)
+    for (size_t e = 0; e < n; e++)
+        out[e] = m0[e] + mu * (mc[e] - m0[e]) + nu * (mp[e] - m0[e]) + mt * g[e] + gt * g0[e];
+}
+
+/* The coupled surface masses' end of step: m from ms, and the ledger's
+ * uptake, release and gain per exchange, summed in entry order; the mass
+ * the surfaces gained (*dmass) before C is committed; 1 where an m is not
+ * finite. */
+static int coupled_commit(bulk *b, rdsph_ctx *ctx, double *const *ms, int write, double *dmass)
+{
+    *dmass = 0;
+    for (int j = 0; j < b->ncx; j++) {
+        const int k = b->cx_k[j];
+        const rdsph_band *bd = b->sc->band[k];
+        double *m = ctx->state->m[k][0];
+        double up = 0, rel = 0, gain = 0;
+        for (size_t e = 0; e < bd->nbi; e++) {
+            const double d = ms[j][e] - m[e];
+            if (!isfinite(ms[j][e]))
+                return 1;
+            up += d > 0 ? d : 0, rel += d < 0 ? -d : 0, gain += d;
+        }
+        *dmass += gain;
+        if (!write)
+            continue;
+        memcpy(m, ms[j], sizeof(double) * bd->nbi);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, 0), up);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, 0) + 1, rel);
+        rdsph_book(ctx->ledger, RDSPH_LEDGER_N, RDSPH_LEDGER_UP(k, 0) + 2, gain);
+    }
+    return 0;
+}
+
+void rdsph_bulk_rkl2_keep(bulk *b, rdsph_ctx *ctx, int save)
+{
+    for (int j = 0; j < b->ncx; j++) {
+        double *m = ctx->state->m[b->cx_k[j]][0];
+        const size_t n = b->sc->band[b->cx_k[j]]->nbi;
+        memcpy(save ? b->msave[j] : m, save ? m : b->msave[j], sizeof(double) * n);
+    }
+    if (b->ncx)
+        memcpy(save ? b->lsave : ctx->ledger, save ? ctx->ledger : b->lsave,
+               sizeof(double) * 2 * RDSPH_LEDGER_N);
+}
+
+void rdsph_bulk_rkl2_free(bulk *b)
+{
+    for (int j = 0; j < RDSPH_MAXIF; j++) {
+        for (int q = 0; q < 5; q++)
+            free(b->cm[j][q]);
+        free(b->msave[j]);
+    }
+    free(b->lsave);
 }
 
 int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
@@ -161,38 +270,73 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
     for (int q = 0; q < 4; q++)
         if (!b->rk[q] && !(b->rk[q] = calloc(L->np, sizeof(double)))) /* ghosts of l0: 0 */
             return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
-    const int s = rdsph_bulk_rkl2_stages(b, h);
-    const double w1 = 4.0 / (s * s + s - 2);
+    if (coupled_init(b))
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, sp, -1, -1, "out of memory", "%s", "");
     double *y0 = ctx->state->C[sp], *l0 = b->rk[0];
     size_t r0, r1; /* every stage starts as the step's start, its frame included */
     rdsph_lat_reach(L, &r0, &r1);
     for (int q = 1; q < 4; q++)
         memcpy(b->rk[q] + r0, y0 + r0, sizeof(double) * (r1 - r0));
     rdsph_bulk_diffusion_rate(b, y0, l0, 0); /* its frame first, as each stage's */
+    /* the coupled exchanges: m's stages as C's, their rates in l0 and lm */
+    const int nx = b->ncx;
+    double *m0[RDSPH_MAXIF], *mb[3][RDSPH_MAXIF], *lm[RDSPH_MAXIF], *dm[RDSPH_MAXIF];
+    size_t nm[RDSPH_MAXIF];
+    for (int j = 0; j < nx; j++) {
+        m0[j] = ctx->state->m[b->cx_k[j]][0], nm[j] = b->sc->band[b->cx_k[j]]->nbi;
+        mb[0][j] = b->cm[j][0], mb[1][j] = b->cm[j][1], mb[2][j] = b->cm[j][2];
+        lm[j] = b->cm[j][3], dm[j] = b->cm[j][4];
+    }
+    double rho = 0;
+    int rc = nx ? coupled_rates(b, ctx, y0, m0, l0, 1.0, lm, &rho, err) : 0;
+    if (rc)
+        return rc;
+    b->rk_rho = rho;
+    const int s = rdsph_bulk_rkl2_stages(b, h);
+    const double w1 = 4.0 / (s * s + s - 2);
     /* y1 = y0 + mu~_1 h l0, then y(j) into the buffer of y(j-3) */
     double *buf[3] = {b->rk[1], b->rk[2], b->rk[3]};
     const double mt1 = rkl2_b(1) * w1 * h;
 #pragma omp parallel for schedule(static) if (L->nint >= RDSPH_OMP_GRAIN)
     for (size_t i = r0; i < r1; i++)
         buf[0][i] = y0[i] + mt1 * l0[i];
+    for (int j = 0; j < nx; j++)
+        mstage(nm[j], m0[j], m0[j], m0[j], lm[j], lm[j], 0, 0, mt1, 0, mb[0][j]);
     for (int j = 2; j <= s; j++) {
-        double *yc = buf[(j - 2) % 3], *yp = j == 2 ? y0 : buf[(j - 3) % 3];
-        double *out = buf[(j - 1) % 3];
+        const int c = (j - 2) % 3, o = (j - 1) % 3;
+        double *yc = buf[c], *yp = j == 2 ? y0 : buf[(j - 3) % 3], *out = buf[o];
         const double bj = rkl2_b(j), mu = (2.0 * j - 1) / j * bj / rkl2_b(j - 1);
         const double nu = -(j - 1.0) / j * bj / rkl2_b(j - 2);
         const double mt = mu * w1 * h, gt = -(1 - rkl2_b(j - 1)) * mu * w1 * h;
         frame(b, yc);
         sweep(b, yc, y0, yp, l0, mu, nu, mt, gt, out);
+        if (nx && (rc = coupled_rates(b, ctx, yc, mb[c], out, mt, dm, NULL, err)))
+            return rc;
+        for (int q = 0; q < nx; q++)
+            mstage(nm[q], m0[q], mb[c][q], j == 2 ? m0[q] : mb[(j - 3) % 3][q], dm[q], lm[q], mu,
+                   nu, mt, gt, mb[o][q]);
     }
     b->rk_steps++, b->rk_stages += s;
-    return commit(b, ctx, buf[(s - 1) % 3], err);
+    double dmass = 0;
+    double *const *me = mb[(s - 1) % 3];
+    if (nx && coupled_commit(b, ctx, me, 0, &dmass))
+        return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, b->cx_k[0], -1,
+                                 "non-finite surface mass in the coupled exchange", "%s", "");
+    if ((rc = commit(b, ctx, buf[(s - 1) % 3], dmass, err)))
+        return rc;
+    if (nx)
+        coupled_commit(b, ctx, me, 1, &dmass);
+    return 0;
 }
 
 void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len)
 {
+    const char *cx = b->sc->exchange_scheme == RDSPH_EXCHANGE_COUPLED
+                         ? ", the exchanges of its walls in its stages"
+                         : "";
     if (!b->rk_steps)
-        snprintf(buf, len, "; RKL2 (order 2), as many stages as dt needs");
+        snprintf(buf, len, "; RKL2 (order 2), as many stages as dt needs%s", cx);
     else
-        snprintf(buf, len, "; RKL2: %ld steps, %.1f stages each", b->rk_steps,
-                 (double)b->rk_stages / (double)b->rk_steps);
+        snprintf(buf, len, "; RKL2: %ld steps, %.1f stages each%s", b->rk_steps,
+                 (double)b->rk_stages / (double)b->rk_steps, cx);
 }

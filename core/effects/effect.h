@@ -326,6 +326,15 @@ int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k);
  * ones (1): in interface k's surface slot, on the multirate steps. */
 int rdsph_surface_diffusion_place(const rdsph_scene *sc, int k, int naive, rdsph_place *out);
 
+/* time.exchange: coupled (exchange_rate.c): whether the exchange state
+ * published in sc->couple moves species sp, and its rates at the state ctx
+ * holds: scale dC/dt added into dC (a lattice field), dm/dt per slot and
+ * band entry into dm; with rho, the largest row sum of the local
+ * Jacobian. */
+int rdsph_exchange_couples(const void *state, int sp);
+int rdsph_exchange_rate(void *state, rdsph_ctx *ctx, double *dC, double scale, double *const *dm,
+                        double *rho, rdsph_err *err);
+
 /* Whether interface k exists: the effects every interface has (band,
  * exchange, average). */
 int rdsph_effect_every_interface(const rdsph_scene *sc, int k);

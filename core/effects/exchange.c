@@ -50,11 +50,9 @@ static void newton_matrix(const block_ws *w, size_t n, int ns, size_t i, double 
                                     gmul * w->dSdG[((size_t)a * ns + c) * n + i]);
 }
 
-static void ws_free(block_ws *ws, int nt);
-
 /* nt workspaces for ns slots (exchange.h), with a version-2 model's part
  * where v2, or NULL */
-static block_ws *ws_alloc(int nt, int ns, int v2)
+block_ws *rdsph_exchange_ws_alloc(int nt, int ns, int v2)
 {
     const size_t v = (size_t)ns * BLOCK, j = (size_t)ns * (size_t)ns * BLOCK;
     const size_t len = 14 * v + 2 * j + 3 * BLOCK; /* done: BLOCK ints in BLOCK doubles */
@@ -79,14 +77,14 @@ static block_ws *ws_alloc(int nt, int ns, int v2)
         w->iratio = p, p += BLOCK;
         w->done = (int *)p;
         if (v2 && rdsph_exchange_ws_v2(w, ns)) {
-            ws_free(ws, t + 1);
+            rdsph_exchange_ws_free(ws, t + 1);
             return NULL;
         }
     }
     return ws;
 }
 
-static void ws_free(block_ws *ws, int nt)
+void rdsph_exchange_ws_free(block_ws *ws, int nt)
 {
     for (int t = 0; ws && t < nt; t++)
         free(ws[t].buf), free(ws[t].v2buf);
@@ -107,8 +105,8 @@ static int restart_euler(block_ws *w, size_t n, int ns)
 /* Block [e0, e0 + n) into w: its C and Gamma at the start, A/V, and where
  * the wall is read the band's averages (the block's entries of the wall
  * list are [*wp0, *wp1)); 1 if any particle of it reads the wall. */
-static int block_load(const exchange *x, block_ws *w, const rdsph_state *S, long e0, size_t n,
-                      long *wp0p, long *wp1p)
+int rdsph_exchange_block_load(const exchange *x, block_ws *w, const rdsph_state *S, long e0,
+                              size_t n, long *wp0p, long *wp1p)
 {
     const rdsph_band *b = x->b;
     const int ns = x->ns, k = x->k, implicit = x->implicit;
@@ -172,15 +170,7 @@ static int block_load(const exchange *x, block_ws *w, const rdsph_state *S, long
     return wall;
 }
 
-/* A failure in a block: its first entry that failed and what happened. */
-typedef struct block_fail {
-    int failed;
-    long e;
-    char what[160];
-} block_fail;
-
-__attribute__((format(printf, 3, 4))) static void block_failed(block_fail *bf, long e,
-                                                               const char *fmt, ...)
+void rdsph_exchange_block_failed(block_fail *bf, long e, const char *fmt, ...)
 {
     bf->failed = 1, bf->e = e;
     va_list ap;
@@ -192,8 +182,8 @@ __attribute__((format(printf, 3, 4))) static void block_failed(block_fail *bf, l
 /* Newton on one stage of block [e0, e0 + n) (delta = kappa S(C_w, G0 +
  * gmul delta) + r0; newton 0: one forward-Euler evaluation); *left: the
  * particles not yet converged.  Returns the iterations taken. */
-static int newton_stage(const exchange *x, block_ws *w, size_t n, long e0, double kappa,
-                        double gmul, int newton, double dt, int *leftp, block_fail *bf)
+int rdsph_exchange_newton_stage(const exchange *x, block_ws *w, size_t n, long e0, double kappa,
+                                double gmul, int newton, double dt, int *leftp, block_fail *bf)
 {
     const rdsph_model *m = x->model;
     const int ns = x->ns;
@@ -207,7 +197,7 @@ static int newton_stage(const exchange *x, block_ws *w, size_t n, long e0, doubl
         const int src_rc = rdsph_plugin_source(x->pl, x->params, n, w->C, w->G, w->S);
         rdsph_plugin_fn = NULL;
         if (src_rc) {
-            block_failed(bf, e0, "model '%s' source returned an error", m->name);
+            rdsph_exchange_block_failed(bf, e0, "model '%s' source returned an error", m->name);
             break;
         }
         if (!newton) {
@@ -224,7 +214,7 @@ static int newton_stage(const exchange *x, block_ws *w, size_t n, long e0, doubl
         const int jac_rc = rdsph_plugin_jacobian(x->pl, x->params, n, w->C, w->G, w->dSdC, w->dSdG);
         rdsph_plugin_fn = NULL;
         if (jac_rc) {
-            block_failed(bf, e0, "model '%s' jacobian returned an error", m->name);
+            rdsph_exchange_block_failed(bf, e0, "model '%s' jacobian returned an error", m->name);
             break;
         }
         if (ns <= 2) { /* one or two slots: vector loops (exchange_newton.c) */
@@ -236,9 +226,9 @@ static int newton_stage(const exchange *x, block_ws *w, size_t n, long e0, doubl
                 double J[NS2], r[NS] = {0};
                 if (!w->done[i] &&
                     (newton_matrix(w, n, ns, i, kappa, gmul, J), rdsph_exchange_solve(ns, J, r))) {
-                    block_failed(bf, e0 + (long)i,
-                                 "singular Newton matrix in the implicit exchange of '%s'",
-                                 m->name);
+                    rdsph_exchange_block_failed(
+                        bf, e0 + (long)i, "singular Newton matrix in the implicit exchange of '%s'",
+                        m->name);
                     break;
                 }
             }
@@ -255,8 +245,9 @@ static int newton_stage(const exchange *x, block_ws *w, size_t n, long e0, doubl
                 r[a] = -(w->delta[a * n + i] - kappa * w->S[a * n + i] - w->r0[a * n + i]);
             newton_matrix(w, n, ns, i, kappa, gmul, J);
             if (rdsph_exchange_solve(ns, J, r)) {
-                block_failed(bf, e0 + (long)i,
-                             "singular Newton matrix in the implicit exchange of '%s'", m->name);
+                rdsph_exchange_block_failed(
+                    bf, e0 + (long)i, "singular Newton matrix in the implicit exchange of '%s'",
+                    m->name);
                 break;
             }
             int conv = 1;
@@ -314,7 +305,7 @@ next_stage:;
         w->a[q] = w->hb[q] + w->wl[q] / kappa;
         w->cw[q] = w->cb[q] + w->wl[q] * w->r0[q] / kappa;
     }
-    it = newton_stage(x, w, n, e0, kappa, gmul, newton, dt, &left, bf);
+    it = rdsph_exchange_newton_stage(x, w, n, e0, kappa, gmul, newton, dt, &left, bf);
     *iters += it;
     if (it > *itmax)
         *itmax = it;
@@ -329,10 +320,11 @@ next_stage:;
                 first = e0 + (long)i;
                 break;
             }
-        block_failed(bf, first,
-                     "Newton did not converge in %d iterations in the implicit exchange of "
-                     "'%s' (reduce dt or raise time.newton_max)",
-                     x->newton_max, m->name);
+        rdsph_exchange_block_failed(
+            bf, first,
+            "Newton did not converge in %d iterations in the implicit exchange of "
+            "'%s' (reduce dt or raise time.newton_max)",
+            x->newton_max, m->name);
     }
     if (bf->failed)
         return 1;
@@ -399,6 +391,8 @@ static long block_store(exchange *x, block_ws *w, size_t n, long e0, int wall, l
 static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     exchange *x = state;
+    if (x->coupled) /* bulk diffusion's stages take it (exchange_rate.c) */
+        return 0;
     rdsph_state *S = ctx->state;
     const rdsph_band *b = x->b;
     const int ns = x->ns, k = x->k, implicit = x->implicit;
@@ -409,11 +403,11 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
     kb1 = rdsph_par_lower(x->bstart, x->nblocks, own1);
     const int nt = omp_get_max_threads();
     if (nt > x->nws) { /* more threads than at plan time */
-        block_ws *ws = ws_alloc(nt, ns, x->v2);
+        block_ws *ws = rdsph_exchange_ws_alloc(nt, ns, x->v2);
         if (!ws)
             return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
                                      "out of memory in the exchange", "%s", "");
-        ws_free(x->ws, x->nws);
+        rdsph_exchange_ws_free(x->ws, x->nws);
         x->ws = ws;
         x->nws = nt;
     }
@@ -435,7 +429,7 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
             const long e0 = x->bstart[blk];
             const size_t n = (size_t)(x->bstart[blk + 1] - e0);
             long wp0, wp1;
-            const int wall = block_load(x, w, S, e0, n, &wp0, &wp1);
+            const int wall = rdsph_exchange_block_load(x, w, S, e0, n, &wp0, &wp1);
             if (x->v2) { /* J and R apart (exchange_v2.c) */
                 const rdsph_model_env env = {ctx->t0, x->pos ? x->pos + 3 * e0 : NULL};
                 int its = 0;
@@ -474,54 +468,6 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
     return rdsph_exchange_commit(x, ctx, err);
 }
 
-/* Gershgorin bound of the local exchange Jacobian at the current state:
- * forward Euler on the exchange is stable for dt < 2 / rho.  Explicit
- * exchange only (the implicit one has no limit). */
-static double exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
-{
-    const exchange *x = state;
-    if (x->implicit)
-        return HUGE_VAL;
-    const rdsph_band *b = x->b;
-    const rdsph_interface *f = &x->sc->c->ifc[x->k];
-    const int ns = x->ns;
-    double rho = 0;
-    double C[NS], G[NS], dJC[NS2], dJG[NS2], dRC[NS2], dRG[NS2];
-    long e0, e1; /* this rank's entries; the largest over the ranks below */
-    rdsph_par_span(&x->sc->L, b->idx, (long)b->nbi, &e0, &e1);
-    for (size_t e = (size_t)e0; e < (size_t)e1; e++) {
-        for (int a = 0; a < ns; a++) {
-            C[a] = ctx->state->C[x->sp[a]][b->idx[e]];
-            G[a] = ctx->state->G[x->k][a][e];
-        }
-        rdsph_plugin_model = x->model->name, rdsph_plugin_fn = "jacobian()";
-        const int jac_rc =
-            rdsph_model_eval1(f->plugin, x->params, ctx->state->t, x->pos ? x->pos + 3 * e : NULL,
-                              C, G, NULL, NULL, x->v2 ? dJC : NULL, x->v2 ? dJG : NULL, dRC, dRG);
-        rdsph_plugin_fn = NULL;
-        if (jac_rc) { /* no limit can be given: 0 */
-            rho = HUGE_VAL;
-            break;
-        }
-        /* rows of the local system in (dj, dg): a version-1 model's are
-         * one (J = R, its bulk and surface move together) */
-        for (int h = 0; h < (x->v2 ? 2 : 1); h++)
-            for (int a = 0; a < ns; a++) {
-                const double *dC = h ? dJC : dRC, *dG = h ? dJG : dRG;
-                double row = 0;
-                for (int c = 0; c < ns; c++) {
-                    const double hc = x->ah[c][e] / (x->V * rdsph_vol(x->vol[c], b->idx[e]));
-                    row += x->v2 ? fabs(hc * dC[a * ns + c]) + fabs(dG[a * ns + c])
-                                 : fabs(-hc * dC[a * ns + c] + dG[a * ns + c]);
-                }
-                if (row > rho)
-                    rho = row;
-            }
-    }
-    rho = rdsph_par_max(&x->sc->L, rho, NULL);
-    return rho == HUGE_VAL ? 0 : rho > 0 ? 2.0 / rho : HUGE_VAL;
-}
-
 static void exchange_free(void *state)
 {
     exchange *x = state;
@@ -532,7 +478,7 @@ static void exchange_free(void *state)
     free(x->pos);
     free(x->delta), free(x->mold), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist);
     free(x->books);
-    ws_free(x->ws, x->nws);
+    rdsph_exchange_ws_free(x->ws, x->nws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)
         free(x->cband[a]), free(x->cbar[a]), free(x->own_ah[a]), free(x->dA[a]),
@@ -568,6 +514,11 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
         x->role[a] = rdsph_model_role(x->model, a);
     }
     x->v2 = f->plugin->v2;
+    if ((x->coupled = sc->exchange_scheme == RDSPH_EXCHANGE_COUPLED) &&
+        rdsph_exchange_coupled_check(x, sc, err)) {
+        exchange_free(x);
+        return NULL;
+    }
     const size_t n = (x->b->nbi + 1) * (size_t)x->ns;
     x->delta = malloc(sizeof(double) * n);
     if (x->v2) {
@@ -594,7 +545,7 @@ static void *exchange_alloc(const rdsph_scene *sc, int k, rdsph_err *err)
     if (x->b->ell && c->exchange_reads_wall && rdsph_exchange_wall(x, sc))
         goto oom;
     x->nws = omp_get_max_threads();
-    x->ws = ws_alloc(x->nws, x->ns, x->v2);
+    x->ws = rdsph_exchange_ws_alloc(x->nws, x->ns, x->v2);
     if (!x->delta || !x->ws)
         goto oom;
     return x;
@@ -610,6 +561,7 @@ static void exchange_describe(const void *state, const rdsph_scene *sc, char *bu
     (void)sc;
     snprintf(buf, len, "%s %s, %s, %s", x->model->name, x->model->version ? x->model->version : "",
              !x->implicit ? "explicit"
+             : x->coupled ? "coupled: a rate in bulk diffusion's RKL2 stages (order 2)"
              : x->sdirk2  ? "implicit (SDIRK2, L-stable, Newton; Strang splitting)"
                           : "implicit (backward Euler, Newton)",
              x->wl ? "reads C at the wall" : "reads the particles' C");
@@ -630,7 +582,7 @@ static int exchange_place(const rdsph_scene *sc, int k, rdsph_place *out)
 static int exchange_order(const void *state)
 {
     const exchange *x = state;
-    return x->implicit && x->sdirk2 ? 2 : 1;
+    return (x->implicit && x->sdirk2) || x->coupled ? 2 : 1;
 }
 
 /* the implicit exchange reads each particle's own m/A, the explicit one
@@ -657,13 +609,14 @@ const rdsph_effect_type rdsph_exchange_type = {
     .place = exchange_place,
     .alloc = exchange_alloc,
     .apply = exchange_apply,
-    .dt_limit = exchange_dt_limit,
+    .dt_limit = rdsph_exchange_dt_limit,
     .describe = exchange_describe,
     .free = exchange_free,
     .dt_class = RDSPH_DT_CHEMISTRY,
     .bytes = rdsph_exchange_bytes,
     .doubling = 1,
     .order = exchange_order,
+    .publish = rdsph_exchange_publish,
     .reads_at = exchange_reads,
     .variant = exchange_variant,
 };

@@ -44,9 +44,10 @@ typedef struct exchange {
     int k, ns, implicit, sdirk2, newton_max;
     int reads_g[RDSPH_MODEL_MAX_SLOTS]; /* the model's source reads Gamma of the slot */
     int v2;                             /* a version-2 model: J and R apart (exchange_v2.c) */
-    int role[RDSPH_MODEL_MAX_SLOTS];    /* RDSPH_ROLE_* of each slot */
-    double *deltaj;                     /* v2: the bulk's loss per area, as delta (else delta) */
-    double *pos;                        /* v2 with RDSPH_INPUT_POSITION: 3 nbi positions */
+    int coupled; /* time.exchange: coupled: a rate in bulk diffusion's stages (exchange_rate.c) */
+    int role[RDSPH_MODEL_MAX_SLOTS]; /* RDSPH_ROLE_* of each slot */
+    double *deltaj;                  /* v2: the bulk's loss per area, as delta (else delta) */
+    double *pos;                     /* v2 with RDSPH_INPUT_POSITION: 3 nbi positions */
     double newton_tol, V;
     const rdsph_model *model;
     const rdsph_plugin *pl; /* the model's plugin (its rates may take a context) */
@@ -123,5 +124,38 @@ double rdsph_exchange_bytes(const void *state, const rdsph_scene *sc, int k, dou
 int rdsph_exchange_gather(exchange *x, rdsph_ctx *ctx, long own0, long own1);
 /* Apply the solved increments x->delta; collective with the sharp sink. */
 int rdsph_exchange_commit(exchange *x, rdsph_ctx *ctx, rdsph_err *err);
+
+/* A failure in a block: its first entry that failed and what happened. */
+typedef struct block_fail {
+    int failed;
+    long e;
+    char what[160];
+} block_fail;
+__attribute__((format(printf, 3, 4))) void rdsph_exchange_block_failed(block_fail *bf, long e,
+                                                                       const char *fmt, ...);
+/* nt Newton workspaces for ns slots (with a version-2 model's part where
+ * v2), or NULL; and their release (exchange.c) */
+block_ws *rdsph_exchange_ws_alloc(int nt, int ns, int v2);
+void rdsph_exchange_ws_free(block_ws *ws, int nt);
+/* Block [e0, e0 + n) into w: its C and Gamma at the start, A/V, and where
+ * the wall is read the band's averages (the block's entries of the wall
+ * list are [*wp0, *wp1)); 1 if any particle of it reads the wall. */
+int rdsph_exchange_block_load(const exchange *x, block_ws *w, const rdsph_state *S, long e0,
+                              size_t n, long *wp0p, long *wp1p);
+/* Newton on one stage of a block (delta = kappa S(C_w, G0 + gmul delta) +
+ * r0; newton 0: one forward-Euler evaluation, delta = dt S); *left: the
+ * entries not yet converged.  Returns the iterations taken. */
+int rdsph_exchange_newton_stage(const exchange *x, block_ws *w, size_t n, long e0, double kappa,
+                                double gmul, int newton, double dt, int *leftp, block_fail *bf);
+/* The largest stable dt of the explicit exchange (exchange_rate.c). */
+double rdsph_exchange_dt_limit(const void *state, const rdsph_ctx *ctx);
+/* time.exchange: coupled: S at ctx's state into x->delta, and with rho
+ * the largest row sum of the local Jacobian (exchange_rate.c). */
+int rdsph_exchange_rate_blocks(exchange *x, rdsph_ctx *ctx, double *rho, rdsph_err *err);
+/* time.exchange: coupled: whether interface x's exchange can be coupled
+ * (0, or an input error naming what it cannot take), and its publication
+ * in sc->couple for the bulk diffusion of its species (exchange_rate.c) */
+int rdsph_exchange_coupled_check(const exchange *x, const rdsph_scene *sc, rdsph_err *err);
+void rdsph_exchange_publish(const void *state, rdsph_scene *sc, int k);
 
 #endif

@@ -124,6 +124,7 @@ static int dt_from_limits(rdsph_sim *s, rdsph_err *err)
             rdsph_plan_free(&s->plan);
             memset(s->sc.band, 0, sizeof s->sc.band);
             memset(s->sc.sink, 0, sizeof s->sc.sink);
+            memset(s->sc.couple, 0, sizeof s->sc.couple);
             if ((rc = plan_and_fields(s, err)))
                 return rc;
             s->dt_exch = HUGE_VAL;
@@ -427,12 +428,13 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
     int bands = 0;
     for (int k = 0; k < c->nif; k++)
         bands += s->sc.band[k] != NULL;
-    if (c->bulk_implicit && bands)
+    if (c->bulk_implicit && bands && s->sc.exchange_scheme != RDSPH_EXCHANGE_COUPLED)
         fprintf(f,
                 "  warning: the interface exchange is %s about bulk diffusion stepped by "
                 "accuracy (time.bulk): above forward Euler's step its splitting leaves an error "
                 "beside the walls that grows as dt/dx and stays at steady state (the Robin "
-                "annulus at 4x that step: 1e-2 RMS against 5e-5; docs/method.md)\n",
+                "annulus at 4x that step: 1e-2 RMS against 5e-5; docs/method.md); with "
+                "time.bulk: rkl2, time.exchange: coupled takes it inside the stages\n",
                 rdsph_scene_strang(&s->sc)
                     ? "Strang-split"
                     : "Lie-split (backward Euler: the step is first order in dt)");

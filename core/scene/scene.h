@@ -124,6 +124,9 @@ typedef struct rdsph_scene {
      * pairs beside its wall change it (bulk_curved.c), nbi entries, else
      * NULL (the band's As): published by species sp's bulk diffusion */
     const double *sink[RDSPH_MAXSP][RDSPH_MAXIF];
+    /* time.exchange: coupled: interface k's exchange, published for the
+     * RKL2 stages of its species' bulk diffusion (exchange_rate.c), else NULL */
+    void *couple[RDSPH_MAXIF];
     rdsph_shared *shared; /* geometry and bands borrowed from here, or NULL */
     int borrowed;         /* L and geo belong to shared */
 } rdsph_scene;

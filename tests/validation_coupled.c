@@ -1,0 +1,176 @@
+/* validation_coupled.c — the interface exchange inside bulk diffusion's
+ * RKL2 stages (time.bulk: rkl2, time.exchange: coupled) on the hollow
+ * cylinder with a Robin inner wall (annulus-robin.yaml, dx = 0.05, C = 1
+ * held at r >= 2, C = 0 at t = 0, K = 1, Ceq = 0.5; forward Euler's
+ * stable step 0.0117):
+ *   - the time error against the same scheme at dt = 0.0025 falls as
+ *     dt^2 (order >= 1.8 at t = 1 and 2, C and Gamma);
+ *   - the same dt with the exchange Lie-split about the RKL2 step
+ *     (time.exchange: implicit) is far worse: the reason to couple;
+ *   - against the series solution at dt = 0.04 (3.4 x the explicit step)
+ *     the error stays that of space, as forward Euler's at its own step;
+ *   - mass: the balance closes to round-off;
+ *   - time.exchange: coupled without time.bulk: rkl2 is refused at its
+ *     line and column.
+ * Limits are 2.5x the measured values; orders the measured less ~0.2. */
+#include "reference/reference.h"
+#include "runcase.h"
+#include "tap.h"
+
+typedef struct run_out {
+    double *C[2], *m[2]; /* C and m at t = 1 and 2 */
+    size_t np, nb;
+    double rms_exact, balance;
+} run_out;
+
+static const double T[2] = {1, 2};
+
+/* The Robin annulus with the exchange scheme ex at dt (0: forward Euler
+ * at its step, ex ignored); -1 on failure. */
+static int run(const char *ex, double dt, run_out *o)
+{
+    char s_dt[64], s_ex[64];
+    snprintf(s_dt, sizeof s_dt, "time.dt=%.17g", dt);
+    snprintf(s_ex, sizeof s_ex, "time.exchange=%s", ex);
+    const char *sets[8] = {"time.end=2", "output.times=[1, 2]", "reservoirs.outer.region.radius=2"};
+    int ns = 3;
+    if (dt > 0)
+        sets[ns++] = "time.bulk=rkl2", sets[ns++] = s_dt, sets[ns++] = s_ex;
+    rdsph_case c;
+    rdsph_sim s;
+    memset(o, 0, sizeof *o);
+    if (rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, ns))
+        return -1;
+    o->np = s.sc.L.np, o->nb = s.sc.band[0]->nbi;
+    for (int k = 0; k < 2; k++) {
+        if (rc_advance(&s, T[k]))
+            return rc_free(&c, &s), -1;
+        o->C[k] = malloc(sizeof(double) * o->np), o->m[k] = malloc(sizeof(double) * o->nb);
+        memcpy(o->C[k], s.st.C[0], sizeof(double) * o->np);
+        memcpy(o->m[k], s.st.m[0][0], sizeof(double) * o->nb);
+    }
+    rdsph_cylinder_ref ref;
+    rdsph_cylinder_ref_init(&ref, 1, 2, 1, 0.1, 1.0, 0.5, 0, 4000);
+    const int gas = rdsph_case_phase_index(&c, "gas");
+    double se = 0;
+    long n = 0;
+    for (size_t i = 0; i < s.sc.L.np; i++) {
+        double x[3];
+        if (rdsph_lat_pos(&s.sc.L, i, x) || s.sc.L.phase[i] != gas)
+            continue;
+        const double r = hypot(x[0], x[1]);
+        if (r < 1 || r > 2)
+            continue;
+        const double e = s.st.C[0][i] - rdsph_cylinder_ref_eval(&ref, r, s.st.t);
+        se += e * e, n++;
+    }
+    rdsph_cylinder_ref_fini(&ref);
+    o->rms_exact = sqrt(se / (double)n);
+    double bulk, surf;
+    rdsph_sim_mass(&s, 0, &bulk, &surf, NULL);
+    o->balance =
+        fabs(bulk + surf - s.mass0[0] - s.inflow[0] - s.ledger[RDSPH_LEDGER_CLIP(0)]) / fabs(bulk);
+    printf("# %s dt = %g: %ld steps, RMS against the series at t = 2 %.4e, balance %.2e\n",
+           dt > 0 ? ex : "forward Euler", dt > 0 ? dt : s.dt, s.st.step, o->rms_exact, o->balance);
+    rc_free(&c, &s);
+    return 0;
+}
+
+/* RMS of a - b over the n values where either is nonzero */
+static double rms_diff(const double *a, const double *b, size_t n)
+{
+    double se = 0;
+    long q = 0;
+    for (size_t i = 0; i < n; i++)
+        if (a[i] != 0 || b[i] != 0)
+            se += (a[i] - b[i]) * (a[i] - b[i]), q++;
+    return q ? sqrt(se / (double)q) : 0;
+}
+
+static void run_free(run_out *o)
+{
+    for (int k = 0; k < 2; k++)
+        free(o->C[k]), free(o->m[k]);
+}
+
+static void refused(void)
+{
+    static const char text[] =
+        "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [1, 1], boundaries: {x-: {fixed: "
+        "{A: 1}}}}\nphases: [gas]\nspecies: [{name: A, diffusivity: {gas: 1}, initial: 0}]\n"
+        "time: {end: 0.1, dt: 0.01,\n       exchange: coupled}\n";
+    rdsph_case c;
+    rdsph_err err;
+    const int rc = rdsph_case_load(&c, "coupled.yaml", text, NULL, 0, &err);
+    const char *m = rc_err(&err);
+    printf("# %s\n", m);
+    tap_ok(rc == RDSPH_EINPUT && strstr(m, "coupled.yaml:7:18") && strstr(m, "time.bulk: rkl2"),
+           "time.exchange: coupled without time.bulk: rkl2 is refused at coupled.yaml:7:18");
+    if (!rc)
+        rdsph_case_fini(&c);
+}
+
+int main(void)
+{
+    tap_plan(11);
+    run_out ref, ex;
+    const int ok = run("coupled", 0.0025, &ref) == 0 && run("coupled", 0, &ex) == 0;
+    if (!tap_ok(ok, "the reference (coupled, dt = 0.0025) and forward Euler run"))
+        return tap_done();
+    /* measured: time errors at t = 2, C 1.10e-5 / 2.97e-6 / 7.5e-7, m
+     * 2.2e-7 / 6.0e-8 / 1.5e-8 (orders 1.88-2.00); the series 4.73e-4 at
+     * dt = 0.04 against forward Euler's 4.62e-4 (space); split 625 x */
+    const double dts[3] = {0.04, 0.02, 0.01};
+    double eC[3][2], eM[3][2];
+    run_out o[3];
+    int all = 1;
+    for (int r = 0; r < 3; r++) {
+        all &= run("coupled", dts[r], &o[r]) == 0;
+        for (int k = 0; all && k < 2; k++)
+            eC[r][k] = rms_diff(o[r].C[k], ref.C[k], ref.np),
+            eM[r][k] = rms_diff(o[r].m[k], ref.m[k], ref.nb);
+    }
+    if (!tap_ok(all, "coupled runs at dt = 0.04, 0.02, 0.01"))
+        return tap_done();
+    for (int k = 0; k < 2; k++)
+        printf("# coupled t = %g: time error C %.3e %.3e %.3e (orders %.2f %.2f), m %.3e %.3e "
+               "%.3e (orders %.2f %.2f)\n",
+               T[k], eC[0][k], eC[1][k], eC[2][k], log2(eC[0][k] / eC[1][k]),
+               log2(eC[1][k] / eC[2][k]), eM[0][k], eM[1][k], eM[2][k], log2(eM[0][k] / eM[1][k]),
+               log2(eM[1][k] / eM[2][k]));
+    for (int k = 0; k < 2; k++) {
+        const double oc = log2(eC[0][k] / eC[2][k]) / 2, om = log2(eM[0][k] / eM[2][k]) / 2;
+        tap_ok(oc >= 1.8 && om >= 1.8,
+               "t = %g: the time error falls with order %.2f (C), %.2f (m) over dt = 0.04 to "
+               "0.01 (>= 1.8)",
+               T[k], oc, om);
+    }
+    tap_ok(o[1].balance <= 2.5e-15, "the mass balance closes to %.2e (limit 2.5e-15)",
+           o[1].balance);
+    tap_ok(eC[0][1] <= 2.5 * 1.1e-5, "dt = 0.04: time error %.3e at t = 2 (limit %.3g)", eC[0][1],
+           2.5 * 1.1e-5);
+    /* against the series: the space error, once dt is resolved */
+    tap_ok(o[0].rms_exact <= 2.5 * 4.73e-4,
+           "dt = 0.04: RMS error against the series at t = 2 is %.3e (limit %.3g); forward "
+           "Euler at its step: %.3e",
+           o[0].rms_exact, 2.5 * 4.73e-4, ex.rms_exact);
+    tap_ok(o[0].rms_exact <= 1.2 * ex.rms_exact,
+           "dt = 0.04 (3.4 x forward Euler's step) is as close to the series as forward Euler "
+           "(%.3e against %.3e, within 1.2 x)",
+           o[0].rms_exact, ex.rms_exact);
+    /* the same step with the exchange Lie-split about the RKL2 step */
+    run_out sp;
+    if (tap_ok(run("implicit", 0.04, &sp) == 0, "the split exchange runs at dt = 0.04")) {
+        const double es = rms_diff(sp.C[1], ref.C[1], ref.np);
+        tap_ok(es >= 10 * eC[0][1],
+               "split about the RKL2 step the time error at dt = 0.04 is %.3e, %.0f x the "
+               "coupled one (>= 10)",
+               es, es / eC[0][1]);
+        run_free(&sp);
+    }
+    for (int r = 0; r < 3; r++)
+        run_free(&o[r]);
+    run_free(&ref), run_free(&ex);
+    refused();
+    return tap_done();
+}
