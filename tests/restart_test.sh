@@ -13,7 +13,7 @@
 set -u
 rdsph=$1
 . "$(dirname "$0")/tap.sh"
-tap_plan 13
+tap_plan 14
 tap_tmp restart
 cat > rs.yaml <<'YAML'
 dimension: 2
@@ -115,4 +115,13 @@ for sch in implicit rkl2; do
             >/dev/null 2>&1 && same_end bk-full.h5 bk-part.h5
     ok $? "time.bulk: $sch, restarted at t = 1: ends bitwise as the uninterrupted run"
 done
+# and with the exchange inside RKL2's stages (its surface masses' stages
+# start from the state, nothing carried)
+cx="--set time.bulk=rkl2 --set time.dt=0.01 --set time.exchange=coupled"
+# shellcheck disable=SC2086
+"$rdsph" run rs.yaml $cx -q -o cx-full.h5 >/dev/null 2>&1 &&
+    "$rdsph" run rs.yaml $cx --set time.end=1 --set 'output.times=[0.5, 1]' -q -o cx-part.h5 \
+        >/dev/null 2>&1 &&
+    "$rdsph" run rs.yaml $cx --restart cx-part.h5 -q >/dev/null 2>&1 && same_end cx-full.h5 cx-part.h5
+ok $? "time.exchange: coupled, restarted at t = 1: ends bitwise as the uninterrupted run"
 tap_done
