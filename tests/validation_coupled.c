@@ -24,10 +24,11 @@ typedef struct run_out {
 } run_out;
 
 static const double T[2] = {1, 2};
+#define WEIGHTED_RMS 3.77e-4 /* measured (cut walls: 4.6e-4) */
 
 /* The Robin annulus with the exchange scheme ex at dt (0: forward Euler
  * at its step, ex ignored); -1 on failure. */
-static int run(const char *ex, double dt, run_out *o)
+static int run_with(const char *ex, double dt, const char *more, run_out *o)
 {
     char s_dt[64], s_ex[64];
     snprintf(s_dt, sizeof s_dt, "time.dt=%.17g", dt);
@@ -36,6 +37,8 @@ static int run(const char *ex, double dt, run_out *o)
     int ns = 3;
     if (dt > 0)
         sets[ns++] = "time.bulk=rkl2", sets[ns++] = s_dt, sets[ns++] = s_ex;
+    if (more)
+        sets[ns++] = more;
     rdsph_case c;
     rdsph_sim s;
     memset(o, 0, sizeof *o);
@@ -70,10 +73,16 @@ static int run(const char *ex, double dt, run_out *o)
     rdsph_sim_mass(&s, 0, &bulk, &surf, NULL);
     o->balance =
         fabs(bulk + surf - s.mass0[0] - s.inflow[0] - s.ledger[RDSPH_LEDGER_CLIP(0)]) / fabs(bulk);
-    printf("# %s dt = %g: %ld steps, RMS against the series at t = 2 %.4e, balance %.2e\n",
-           dt > 0 ? ex : "forward Euler", dt > 0 ? dt : s.dt, s.st.step, o->rms_exact, o->balance);
+    printf("# %s%s%s dt = %g: %ld steps, RMS against the series at t = 2 %.4e, balance %.2e\n",
+           dt > 0 ? ex : "forward Euler", more ? ", " : "", more ? more : "", dt > 0 ? dt : s.dt,
+           s.st.step, o->rms_exact, o->balance);
     rc_free(&c, &s);
     return 0;
+}
+
+static int run(const char *ex, double dt, run_out *o)
+{
+    return run_with(ex, dt, NULL, o);
 }
 
 /* RMS of a - b over the n values where either is nonzero */
@@ -112,7 +121,7 @@ static void refused(void)
 
 int main(void)
 {
-    tap_plan(11);
+    tap_plan(13);
     run_out ref, ex;
     const int ok = run("coupled", 0.0025, &ref) == 0 && run("coupled", 0, &ex) == 0;
     if (!tap_ok(ok, "the reference (coupled, dt = 0.0025) and forward Euler run"))
@@ -167,6 +176,16 @@ int main(void)
                "coupled one (>= 10)",
                es, es / eC[0][1]);
         run_free(&sp);
+    }
+    /* weighted walls (their sharp sinks, some below 0: bulk_curved.c) */
+    run_out wt;
+    if (tap_ok(run_with("coupled", 0.02, "domain.walls=weighted", &wt) == 0,
+               "weighted walls run coupled at dt = 0.02")) {
+        tap_ok(wt.rms_exact <= 2.5 * WEIGHTED_RMS && wt.balance <= 2.5e-15,
+               "weighted walls: RMS error against the series at t = 2 is %.3e (limit %.3g), "
+               "balance %.2e",
+               wt.rms_exact, 2.5 * WEIGHTED_RMS, wt.balance);
+        run_free(&wt);
     }
     for (int r = 0; r < 3; r++)
         run_free(&o[r]);

@@ -253,8 +253,10 @@ double rdsph_bulk_implicit_iterations(const bulk *b)
  * measured, and its three rates) */
 const char *rdsph_bulk_variant(const void *state, const rdsph_scene *sc, int target)
 {
-    (void)sc, (void)target;
+    (void)target;
     const int how = ((const bulk *)state)->implicit;
+    if (how == RDSPH_BULK_RKL2 && sc->exchange_scheme == RDSPH_EXCHANGE_COUPLED)
+        return "rkl2-coupled"; /* its stages take the exchanges too */
     return how == RDSPH_BULK_RKL2 ? "rkl2" : how == RDSPH_BULK_SDIRK2 ? "implicit" : NULL;
 }
 
@@ -262,7 +264,7 @@ double rdsph_bulk_work(const void *state, double dt)
 {
     const bulk *b = state;
     if (b->implicit == RDSPH_BULK_RKL2)
-        return rdsph_bulk_rkl2_stages(b, dt) + 1;
+        return abs(rdsph_bulk_rkl2_stages(b, dt)) + 1; /* (-1: beyond 4000) */
     if (b->implicit == RDSPH_BULK_SDIRK2)
         return 3 + 2 * 5 * rdsph_bulk_implicit_iterations(b);
     return 1;

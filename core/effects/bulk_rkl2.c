@@ -48,7 +48,7 @@ int rdsph_bulk_rkl2_stages(const bulk *b, double h)
     int s = 2;
     while (s < 4000 && rdsph_rkl2_reach(s) * lim < h)
         s++;
-    return s;
+    return rdsph_rkl2_reach(s) * lim < h ? -1 : s;
 }
 
 /* One stage, a sweep over this rank's rows with the rates o = L(yc):
@@ -132,7 +132,7 @@ static int commit(bulk *b, rdsph_ctx *ctx, double *y, double dmass, rdsph_err *e
         for (size_t i = L->w0; i < L->w1 && first < 0; i++)
             if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(y[i] >= cmin))
                 first = (long)i, v = y[i];
-        b->negative = isfinite(v);
+        b->negative = isfinite(v) || b->ncx; /* coupled: an unstable stage, in parts */
         return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, -1, first,
                                  isfinite(v) ? "negative concentration (the bulk step "
                                                "undershoots at this dt, in 64 parts too: "
@@ -162,18 +162,19 @@ static int coupled_init(bulk *b)
     const rdsph_scene *sc = b->sc;
     if (b->cx_ready)
         return 0;
+    b->ncx = 0;
     for (int k = 0; k < sc->c->nif; k++)
         if (sc->couple[k] && rdsph_exchange_couples(sc->couple[k], b->sp)) {
             const size_t nb = sc->band[k]->nbi + 1;
             const int j = b->ncx;
-            for (int q = 0; q < 5; q++)
-                if (!(b->cm[j][q] = calloc(nb, sizeof(double))))
+            for (int q = 0; q < 5; q++) /* (kept from a try that ran out of memory) */
+                if (!b->cm[j][q] && !(b->cm[j][q] = calloc(nb, sizeof(double))))
                     return -1;
-            if (!(b->msave[j] = malloc(sizeof(double) * nb)))
+            if (!b->msave[j] && !(b->msave[j] = malloc(sizeof(double) * nb)))
                 return -1;
             b->cx[j] = sc->couple[k], b->cx_k[j] = k, b->ncx++;
         }
-    if (b->ncx && !(b->lsave = malloc(sizeof(double) * 2 * RDSPH_LEDGER_N)))
+    if (b->ncx && !b->lsave && !(b->lsave = malloc(sizeof(double) * 2 * RDSPH_LEDGER_N)))
         return -1;
     b->cx_ready = 1;
     return 0;
@@ -215,7 +216,8 @@ static void mstage(size_t n, const double *m0, const double *mc, const double *m
  * uptake, release and gain per exchange, summed in entry order; the mass
  * the surfaces gained (*dmass) before C is committed; 1 where an m is not
  * finite. */
-static int coupled_commit(bulk *b, rdsph_ctx *ctx, double *const *ms, int write, double *dmass)
+static int coupled_commit(bulk *b, rdsph_ctx *ctx, double *const *ms, int write, double *dmass,
+                          int *bad_j, long *bad_e)
 {
     *dmass = 0;
     for (int j = 0; j < b->ncx; j++) {
@@ -226,7 +228,7 @@ static int coupled_commit(bulk *b, rdsph_ctx *ctx, double *const *ms, int write,
         for (size_t e = 0; e < bd->nbi; e++) {
             const double d = ms[j][e] - m[e];
             if (!isfinite(ms[j][e]))
-                return 1;
+                return *bad_j = j, *bad_e = (long)e, 1;
             up += d > 0 ? d : 0, rel += d < 0 ? -d : 0, gain += d;
         }
         *dmass += gain;
@@ -291,8 +293,20 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
     int rc = nx ? coupled_rates(b, ctx, y0, m0, l0, 1.0, lm, &rho, err) : 0;
     if (rc)
         return rc;
-    b->rk_rho = rho;
+    /* the local Jacobian at the step's start, twice: it grows within the
+     * step where the model is nonlinear (Langmuir's k1 C in dS/dGamma) */
+    b->rk_rho = 2 * rho;
     const int s = rdsph_bulk_rkl2_stages(b, h);
+    if (s < 0) {
+        char what[240];
+        snprintf(what, sizeof what,
+                 "RKL2 would need more than 4000 stages for this dt (the coupled exchange's "
+                 "local rate is %.3g, the pairs' %.3g): reduce time.dt, or take the exchange "
+                 "implicitly (time.exchange: implicit)",
+                 rho, 2 / b->rk_fe);
+        return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, nx ? b->cx_k[0] : -1, -1, what, "dt = %g",
+                                 h);
+    }
     const double w1 = 4.0 / (s * s + s - 2);
     /* y1 = y0 + mu~_1 h l0, then y(j) into the buffer of y(j-3) */
     double *buf[3] = {b->rk[1], b->rk[2], b->rk[3]};
@@ -319,13 +333,20 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
     b->rk_steps++, b->rk_stages += s;
     double dmass = 0;
     double *const *me = mb[(s - 1) % 3];
-    if (nx && coupled_commit(b, ctx, me, 0, &dmass))
-        return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, b->cx_k[0], -1,
-                                 "non-finite surface mass in the coupled exchange", "%s", "");
+    int bj = 0;
+    long be = -1;
+    if (nx && coupled_commit(b, ctx, me, 0, &dmass, &bj, &be)) {
+        b->negative = 1; /* an unstable step: in parts */
+        const rdsph_band *bd = b->sc->band[b->cx_k[bj]];
+        return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, b->cx_k[bj], bd->idx[be],
+                                 "non-finite surface mass in the coupled exchange (reduce "
+                                 "time.dt)",
+                                 "band entry %ld", be);
+    }
     if ((rc = commit(b, ctx, buf[(s - 1) % 3], dmass, err)))
         return rc;
     if (nx)
-        coupled_commit(b, ctx, me, 1, &dmass);
+        coupled_commit(b, ctx, me, 1, &dmass, &bj, &be);
     return 0;
 }
 

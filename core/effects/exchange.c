@@ -582,7 +582,9 @@ static int exchange_place(const rdsph_scene *sc, int k, rdsph_place *out)
 static int exchange_order(const void *state)
 {
     const exchange *x = state;
-    return (x->implicit && x->sdirk2) || x->coupled ? 2 : 1;
+    if (x->coupled) /* no integrator of its own: bulk diffusion's stages take it */
+        return 0;
+    return x->implicit && x->sdirk2 ? 2 : 1;
 }
 
 /* the implicit exchange reads each particle's own m/A, the explicit one
@@ -597,8 +599,17 @@ static unsigned exchange_reads(const rdsph_scene *sc, int k)
  * Newton costs several times a one-slot one's per particle) */
 static const char *exchange_variant(const void *state, const rdsph_scene *sc, int k)
 {
-    (void)state;
+    const exchange *x = state;
+    if (x && x->coupled) /* its cost is bulk diffusion's stages' */
+        return "coupled";
     return sc->c->ifc[k].plugin ? sc->c->ifc[k].plugin->model.name : NULL;
+}
+
+/* coupled: no sweep of its own (bulk diffusion's stages take it) */
+static double exchange_work(const void *state, double dt)
+{
+    (void)dt;
+    return ((const exchange *)state)->coupled ? 0.0 : 1.0;
 }
 
 const rdsph_effect_type rdsph_exchange_type = {
@@ -619,4 +630,5 @@ const rdsph_effect_type rdsph_exchange_type = {
     .publish = rdsph_exchange_publish,
     .reads_at = exchange_reads,
     .variant = exchange_variant,
+    .work = exchange_work,
 };

@@ -82,8 +82,8 @@ double rdsph_exchange_dt_limit(const void *state, const rdsph_ctx *ctx)
  * x->delta (surface gain per area and time, slot-major per entry), for
  * bulk diffusion's RKL2 stages (exchange_rate.c).  Where the wall is read,
  * C_w = <C> - (ell/D) S is solved with Gamma held (the stage's Newton with
- * kappa = 1, the bulk's own response left to the stages); no limiter: the
- * stages' combination is checked as a whole.  With rho, the largest row
+ * kappa = 1, the bulk's own response left to the stages); no limiter on
+ * the rate: the stages' combination is checked as a whole.  With rho, the largest row
  * sum of the local Jacobian of (C, Gamma) over the band, the stages'
  * count needs it. */
 int rdsph_exchange_rate_blocks(exchange *x, rdsph_ctx *ctx, double *rho, rdsph_err *err)
@@ -134,7 +134,11 @@ int rdsph_exchange_rate_blocks(exchange *x, rdsph_ctx *ctx, double *rho, rdsph_e
                 memset(w->dSdG, 0, sizeof(double) * (size_t)(ns * ns) * n);
                 for (size_t q = 0; q < (size_t)ns * n; q++)
                     w->C[q] = w->cw[q] - w->delta[q] * w->a[q];
-                if (rdsph_plugin_jacobian(x->pl, x->params, n, w->C, w->G0, w->dSdC, w->dSdG))
+                rdsph_plugin_model = x->model->name, rdsph_plugin_fn = "jacobian()";
+                const int jrc =
+                    rdsph_plugin_jacobian(x->pl, x->params, n, w->C, w->G0, w->dSdC, w->dSdG);
+                rdsph_plugin_fn = NULL;
+                if (jrc)
                     rdsph_exchange_block_failed(&bf, e0, "model '%s' jacobian returned an error",
                                                 x->model->name);
                 for (size_t i = 0; !bf.failed && i < n; i++)
@@ -231,9 +235,12 @@ int rdsph_exchange_rate(void *state, rdsph_ctx *ctx, double *dC, double scale, d
                     x->g1[e] = d[(size_t)e * (size_t)ns];
                 dl = x->g1;
             }
-            const double M = rdsph_par_psum(&x->sc->L, idx, nbi, dl, x->dA[a]);
-            for (long e = 0; e < nbi; e++)
+            double M = rdsph_par_psum(&x->sc->L, idx, nbi, dl, x->dA[a]);
+            for (long e = 0; e < nbi; e++) {
                 wt[e] = fabs(dl[e]) * (ahm[e] > 0 ? ahm[e] : 0);
+                if (ah[e] < 0 && dl[e] < 0 && !held[idx[e]]) /* gives none (below) */
+                    M += dl[e] * ah[e];
+            }
             const double W = rdsph_par_psum(&x->sc->L, idx, nbi, wt, NULL);
             fix = W > 0 ? M / W : 0;
         }
@@ -242,7 +249,11 @@ int rdsph_exchange_rate(void *state, rdsph_ctx *ctx, double *dC, double scale, d
             const long i = idx[e];
             if (held[i])
                 continue;
-            const double loss = d[(size_t)e * (size_t)ns] * ah[e] + (wt ? fix * wt[e] : 0.0);
+            /* a weighted wall's sink below 0 (bulk_curved.c) gives nothing
+             * where the wall gives: its share goes with the mismatch, as
+             * the exchange's limiter and commit keep it (exchange.c) */
+            const double de = d[(size_t)e * (size_t)ns];
+            const double loss = (ah[e] < 0 && de < 0 ? 0.0 : de * ah[e]) + (wt ? fix * wt[e] : 0.0);
             dC[i] -= scale * loss / (x->V * rdsph_vol(x->vol[a], i));
         }
     }
