@@ -636,13 +636,8 @@ double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int 
     const double rows = (double)L->np / (L->n[0] + 2 * RDSPH_GHOST) + 1, n = (double)L->st.n;
     const double ne = b->par_e ? (double)b->par_e[b->npar] : 0, nh = sc->nfix_interior[b->sp];
     double sinks = 0; /* the weighted walls' sharp sinks (bulk_sharp.c) */
-    for (int k = 0; k < sc->c->nif; k++) {
+    for (int k = 0; k < sc->c->nif; k++)
         sinks += b->cv_sink[k] && sc->band[k] ? 8.0 * (double)(sc->band[k]->nbi + 1) : 0;
-        /* time.exchange: coupled: m's stages, rates and saved copy (bulk_rkl2.c) */
-        if (sc->exchange_scheme == RDSPH_EXCHANGE_COUPLED && sc->band[k] &&
-            b->implicit == RDSPH_BULK_RKL2)
-            sinks += 48.0 * (double)(sc->band[k]->nbi + 1);
-    }
     /* W and the spare field (D / vol, the naive twin's rate); the general
      * path's particles, masks and pair rows; the Dirichlet corrections; the
      * wall-parallel lists; the curved walls' factors; the rows' CSR (3)
@@ -652,7 +647,7 @@ double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int 
            28.0 * (double)b->ndir + 16.0 * (double)b->npar + 12 * ne +
            (double)b->cv_n * (8 + 8 * n) + sinks + 8 * rows * 6 + 8 * nh +
            (b->implicit == RDSPH_BULK_SDIRK2 ? rdsph_bulk_implicit_bytes(sc)
-            : b->implicit == RDSPH_BULK_RKL2 ? 32 * np
+            : b->implicit == RDSPH_BULK_RKL2 ? 32 * np + rdsph_bulk_rkl2_bytes(sc)
                                              : 0);
 }
 

@@ -99,6 +99,8 @@ void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len);
  * surface masses and the ledger about a step taken in parts; free. */
 void rdsph_bulk_rkl2_keep(bulk *b, rdsph_ctx *ctx, int save);
 void rdsph_bulk_rkl2_free(bulk *b);
+/* ... and the coupled exchanges' buffers' bytes (the plan's memory figure) */
+double rdsph_bulk_rkl2_bytes(const rdsph_scene *sc);
 /* RKL2's stages for a step of h; SDIRK2's CG iterations a stage so far
  * (16 before any: 8 on the cylinder at dx = 0.05, 29 at 0.0125) */
 int rdsph_bulk_rkl2_stages(const bulk *b, double h);

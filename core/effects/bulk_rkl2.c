@@ -254,6 +254,15 @@ void rdsph_bulk_rkl2_keep(bulk *b, rdsph_ctx *ctx, int save)
                sizeof(double) * 2 * RDSPH_LEDGER_N);
 }
 
+double rdsph_bulk_rkl2_bytes(const rdsph_scene *sc)
+{
+    double n = 0; /* time.exchange: coupled: m's stages, rates and saved copy */
+    for (int k = 0; k < sc->c->nif; k++)
+        if (sc->exchange_scheme == RDSPH_EXCHANGE_COUPLED && sc->band[k])
+            n += 48.0 * (double)(sc->band[k]->nbi + 1);
+    return n;
+}
+
 void rdsph_bulk_rkl2_free(bulk *b)
 {
     for (int j = 0; j < RDSPH_MAXIF; j++) {
