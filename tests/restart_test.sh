@@ -13,7 +13,7 @@
 set -u
 rdsph=$1
 . "$(dirname "$0")/tap.sh"
-tap_plan 14
+tap_plan 15
 tap_tmp restart
 cat > rs.yaml <<'YAML'
 dimension: 2
@@ -124,4 +124,13 @@ cx="--set time.bulk=rkl2 --set time.dt=0.01 --set time.exchange=coupled"
         >/dev/null 2>&1 &&
     "$rdsph" run rs.yaml $cx --restart cx-part.h5 -q >/dev/null 2>&1 && same_end cx-full.h5 cx-part.h5
 ok $? "time.exchange: coupled, restarted at t = 1: ends bitwise as the uninterrupted run"
+# and RKL2's sub-steps by accuracy (dt: auto): the sub-step it carries is
+# in the outputs
+ca="--set time.bulk=rkl2 --set time.exchange=coupled --set time.tolerance=1e-4"
+# shellcheck disable=SC2086
+"$rdsph" run rs.yaml $ca -q -o ca-full.h5 >/dev/null 2>&1 &&
+    "$rdsph" run rs.yaml $ca --set time.end=1 --set 'output.times=[0.5, 1]' -q -o ca-part.h5 \
+        >/dev/null 2>&1 &&
+    "$rdsph" run rs.yaml $ca --restart ca-part.h5 -q >/dev/null 2>&1 && same_end ca-full.h5 ca-part.h5
+ok $? "RKL2 by accuracy (dt: auto), restarted at t = 1: ends bitwise as the uninterrupted run"
 tap_done

@@ -474,6 +474,8 @@ static void naive_tests(void)
     /* and with the two interfaces' exchanges inside its stages */
     const char *cpl[] = {"time.bulk=rkl2", "time.dt=0.005", "time.exchange=coupled"};
     threads_same("two bands, time.exchange: coupled", TWO_BANDS, cpl, 3);
+    const char *cpa[] = {"time.bulk=rkl2", "time.exchange=coupled", "time.tolerance=1e-4"};
+    threads_same("two bands, coupled, RKL2 by accuracy (dt: auto)", TWO_BANDS, cpa, 3);
     threads_same("3D sphere reading the wall", sphere3d, NULL, 0);
     /* surface diffusion on two bands, and a wall mechanism of contract 2
      * (A* + B* -> P released) with a bulk reaction inside the gas */
@@ -668,8 +670,8 @@ int main(int argc, char **argv)
 {
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 5 x 3, threads 2, multirate 4, Jacobian
      * and restore-on-failure 4 + 5 (they need the fixtures); the plans' checks 5 + 3; the
-     * coupled exchange's threads 1 */
-    tap_plan(24 + 16 + 15 + 4 + 4 + 11 + 1 + (argc > 1 ? 9 : 0));
+     * coupled exchange's threads 2 */
+    tap_plan(24 + 16 + 15 + 4 + 4 + 11 + 2 + (argc > 1 ? 9 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

@@ -21,9 +21,12 @@ typedef struct run_out {
     double *C[2], *m[2]; /* C and m at t = 1 and 2 */
     size_t np, nb;
     double rms_exact, balance;
+    long sub, back; /* dt: auto: RKL2's sub-steps, those given back */
 } run_out;
 
 static const double T[2] = {1, 2};
+#define AUTO_E4      9.26e-5 /* measured: 1.83e-4 / 9.26e-5 / 2.18e-5 at tolerance 1e-3 / -4 / -5 */
+#define AUTO_E5      2.18e-5
 #define WEIGHTED_RMS 3.77e-4 /* measured (cut walls: 4.6e-4) */
 
 /* The Robin annulus with the exchange scheme ex at dt (0: forward Euler
@@ -37,6 +40,10 @@ static int run_with(const char *ex, double dt, const char *more, run_out *o)
     int ns = 3;
     if (dt > 0)
         sets[ns++] = "time.bulk=rkl2", sets[ns++] = s_dt, sets[ns++] = s_ex;
+    char s_tol[64]; /* dt < 0: dt: auto, RKL2's sub-steps within tolerance -dt */
+    snprintf(s_tol, sizeof s_tol, "time.tolerance=%.17g", -dt);
+    if (dt < 0)
+        sets[ns++] = "time.bulk=rkl2", sets[ns++] = s_tol, sets[ns++] = s_ex;
     if (more)
         sets[ns++] = more;
     rdsph_case c;
@@ -73,9 +80,11 @@ static int run_with(const char *ex, double dt, const char *more, run_out *o)
     rdsph_sim_mass(&s, 0, &bulk, &surf, NULL);
     o->balance =
         fabs(bulk + surf - s.mass0[0] - s.inflow[0] - s.ledger[RDSPH_LEDGER_CLIP(0)]) / fabs(bulk);
-    printf("# %s%s%s dt = %g: %ld steps, RMS against the series at t = 2 %.4e, balance %.2e\n",
-           dt > 0 ? ex : "forward Euler", more ? ", " : "", more ? more : "", dt > 0 ? dt : s.dt,
-           s.st.step, o->rms_exact, o->balance);
+    o->sub = s.ctx.rk_sub, o->back = s.ctx.rk_back;
+    printf("# %s%s%s dt = %g: %ld steps (%ld sub-steps, %ld given back), RMS against the series "
+           "at t = 2 %.4e, balance %.2e\n",
+           dt ? ex : "forward Euler", more ? ", " : "", more ? more : "", dt > 0 ? dt : s.dt,
+           s.st.step, o->sub, o->back, o->rms_exact, o->balance);
     rc_free(&c, &s);
     return 0;
 }
@@ -121,7 +130,7 @@ static void refused(void)
 
 int main(void)
 {
-    tap_plan(13);
+    tap_plan(17);
     run_out ref, ex;
     const int ok = run("coupled", 0.0025, &ref) == 0 && run("coupled", 0, &ex) == 0;
     if (!tap_ok(ok, "the reference (coupled, dt = 0.0025) and forward Euler run"))
@@ -176,6 +185,29 @@ int main(void)
                "coupled one (>= 10)",
                es, es / eC[0][1]);
         run_free(&sp);
+    }
+    /* dt: auto: RKL2's sub-steps by their error, tolerance 1e-3, 1e-4, 1e-5 */
+    double ea[3];
+    long nsub[3];
+    int aok = 1;
+    for (int r = 0; r < 3; r++) {
+        run_out a;
+        aok &= run("coupled", -pow(10, -3 - r), &a) == 0;
+        ea[r] = aok ? rms_diff(a.C[1], ref.C[1], ref.np) : 0, nsub[r] = a.sub;
+        if (aok && r == 1)
+            tap_ok(a.balance <= 2.5e-15, "dt: auto: the mass balance closes to %.2e", a.balance);
+        run_free(&a);
+    }
+    if (tap_ok(aok, "dt: auto runs with time.tolerance 1e-3, 1e-4, 1e-5")) {
+        printf("# dt: auto: time error at t = 2 %.3e %.3e %.3e in %ld %ld %ld sub-steps\n", ea[0],
+               ea[1], ea[2], nsub[0], nsub[1], nsub[2]);
+        tap_ok(ea[0] > 1.5 * ea[1] && ea[1] > 3 * ea[2] && nsub[0] < nsub[1] && nsub[1] < nsub[2],
+               "dt: auto: a tenth of the tolerance takes more sub-steps to a smaller error "
+               "(1.5x at 1e-3 to 1e-4, where the step's cap binds, 3x at 1e-4 to 1e-5)");
+        tap_ok(ea[1] <= 2.5 * AUTO_E4 && ea[2] <= 2.5 * AUTO_E5 && ea[2] <= 3e-5,
+               "dt: auto: time error %.3e at tolerance 1e-4 (limit %.3g), %.3e at 1e-5 (limit "
+               "%.3g, and 3x the tolerance)",
+               ea[1], 2.5 * AUTO_E4, ea[2], 2.5 * AUTO_E5);
     }
     /* weighted walls (their sharp sinks, some below 0: bulk_curved.c) */
     run_out wt;

@@ -455,6 +455,12 @@ static void print_summary(rdsph_sim *s, const rdsph_case *c, const rdsph_run_sta
         printf("  reading the wall: %ld particle-steps gave all they held (ahead of a front, "
                "where the band is not in step with the flux; docs/method.md)\n",
                s->ctx.wall_limited);
+    if (s->ctx.rk_sub)
+        printf("  bulk diffusion by accuracy: %ld RKL2 sub-steps (%ld given back), %.1f stages "
+               "each, their error estimate within time.tolerance %g of the fields' largest "
+               "values\n",
+               s->ctx.rk_sub, s->ctx.rk_back, (double)s->ctx.rk_stages / (double)s->ctx.rk_sub,
+               c->tolerance_given ? c->tolerance : 1e-3);
     if (s->ctx.bulk_split)
         printf("  bulk diffusion: %ld steps taken again in up to %d parts, where the whole "
                "step would have left C below 0 ahead of a front (docs/stability.md)\n",

@@ -616,6 +616,8 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
      * the first steps from a discontinuous start): such a step is taken
      * again in up to 64 parts */
     const int how = ((bulk *)state)->implicit;
+    if (how == RDSPH_BULK_RKL2 && ((bulk *)state)->sc->c->dt_auto)
+        return rdsph_bulk_rkl2_adaptive(state, ctx, dt, err);
     if (how)
         return rdsph_bulk_diffusion_positive(
             state, ctx, dt, err,
@@ -626,29 +628,6 @@ static int bulk_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 int rdsph_bulk_diffusion_order(const void *state)
 {
     return ((const bulk *)state)->implicit ? 2 : 1;
-}
-
-double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int target, double np)
-{
-    (void)target;
-    const bulk *b = state;
-    const rdsph_lattice *L = &sc->L;
-    const double rows = (double)L->np / (L->n[0] + 2 * RDSPH_GHOST) + 1, n = (double)L->st.n;
-    const double ne = b->par_e ? (double)b->par_e[b->npar] : 0, nh = sc->nfix_interior[b->sp];
-    double sinks = 0; /* the weighted walls' sharp sinks (bulk_sharp.c) */
-    for (int k = 0; k < sc->c->nif; k++)
-        sinks += b->cv_sink[k] && sc->band[k] ? 8.0 * (double)(sc->band[k]->nbi + 1) : 0;
-    /* W and the spare field (D / vol, the naive twin's rate); the general
-     * path's particles, masks and pair rows; the Dirichlet corrections; the
-     * wall-parallel lists; the curved walls' factors; the rows' CSR (3)
-     * and books (3), the held particles */
-    return np * (16 + (b->own_dv ? 8 : 0) + (b->rate ? 8 : 0)) +
-           (double)b->ngen * (8 + 16 + (b->pdi ? 8 : 0)) + 8 * n * (double)b->njump +
-           28.0 * (double)b->ndir + 16.0 * (double)b->npar + 12 * ne +
-           (double)b->cv_n * (8 + 8 * n) + sinks + 8 * rows * 6 + 8 * nh +
-           (b->implicit == RDSPH_BULK_SDIRK2 ? rdsph_bulk_implicit_bytes(sc)
-            : b->implicit == RDSPH_BULK_RKL2 ? 32 * np + rdsph_bulk_rkl2_bytes(sc)
-                                             : 0);
 }
 
 static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, size_t len)
@@ -695,5 +674,7 @@ const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .held_flux = rdsph_bulk_dirichlet_flux,
     .variant = rdsph_bulk_variant,
     .work = rdsph_bulk_work,
+    .carry = rdsph_bulk_rkl2_carry,
+    .carry_set = rdsph_bulk_rkl2_carry_set,
     .publish = rdsph_bulk_curved_publish,
 };

@@ -79,6 +79,12 @@ typedef struct bulk {
     double *cm[RDSPH_MAXIF][5], *msave[RDSPH_MAXIF];
     double *lsave; /* the ledger at a step's start (2 RDSPH_LEDGER_N) */
     double rk_rho; /* the exchanges' largest local rate at the last step's start */
+    /* time.dt: auto (rdsph_bulk_rkl2_adaptive): the next sub-step (0: the
+     * step), sub-steps taken and given back, and whether the last try
+     * needed more than the stages' cap */
+    double rk_h;
+    long rk_sub, rk_rejected;
+    int rk_toolong, rk_last_s;
 } bulk;
 
 /* dC/dt of eq. (12) at C (its held values and frame set first, as the
@@ -99,6 +105,12 @@ void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len);
  * surface masses and the ledger about a step taken in parts; free. */
 void rdsph_bulk_rkl2_keep(bulk *b, rdsph_ctx *ctx, int save);
 void rdsph_bulk_rkl2_free(bulk *b);
+/* time.dt: auto: the step in sub-steps by their error (time.tolerance,
+ * relative; RDSPH_RKL2_TOL when not given), and the sub-step it carries */
+#define RDSPH_RKL2_TOL 1e-3
+int rdsph_bulk_rkl2_adaptive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err);
+double rdsph_bulk_rkl2_carry(const void *state);
+void rdsph_bulk_rkl2_carry_set(void *state, double v);
 /* ... and the coupled exchanges' buffers' bytes (the plan's memory figure) */
 double rdsph_bulk_rkl2_bytes(const rdsph_scene *sc);
 /* RKL2's stages for a step of h; SDIRK2's CG iterations a stage so far

@@ -128,3 +128,26 @@ void rdsph_bulk_dirichlet_flux(const void *state, const double *C, double *F)
         F[src] += L->V * rdsph_vol(b->vol, i) * (b->dir_c0[q] - b->dir_w[q] * C[i]);
     }
 }
+
+double rdsph_bulk_diffusion_bytes(const void *state, const rdsph_scene *sc, int target, double np)
+{
+    (void)target;
+    const bulk *b = state;
+    const rdsph_lattice *L = &sc->L;
+    const double rows = (double)L->np / (L->n[0] + 2 * RDSPH_GHOST) + 1, n = (double)L->st.n;
+    const double ne = b->par_e ? (double)b->par_e[b->npar] : 0, nh = sc->nfix_interior[b->sp];
+    double sinks = 0; /* the weighted walls' sharp sinks (bulk_sharp.c) */
+    for (int k = 0; k < sc->c->nif; k++)
+        sinks += b->cv_sink[k] && sc->band[k] ? 8.0 * (double)(sc->band[k]->nbi + 1) : 0;
+    /* W and the spare field (D / vol, the naive twin's rate); the general
+     * path's particles, masks and pair rows; the Dirichlet corrections; the
+     * wall-parallel lists; the curved walls' factors; the rows' CSR (3)
+     * and books (3), the held particles */
+    return np * (16 + (b->own_dv ? 8 : 0) + (b->rate ? 8 : 0)) +
+           (double)b->ngen * (8 + 16 + (b->pdi ? 8 : 0)) + 8 * n * (double)b->njump +
+           28.0 * (double)b->ndir + 16.0 * (double)b->npar + 12 * ne +
+           (double)b->cv_n * (8 + 8 * n) + sinks + 8 * rows * 6 + 8 * nh +
+           (b->implicit == RDSPH_BULK_SDIRK2 ? rdsph_bulk_implicit_bytes(sc)
+            : b->implicit == RDSPH_BULK_RKL2 ? 32 * np + rdsph_bulk_rkl2_bytes(sc)
+                                             : 0);
+}

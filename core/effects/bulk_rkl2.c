@@ -273,9 +273,72 @@ void rdsph_bulk_rkl2_free(bulk *b)
     free(b->lsave);
 }
 
-int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
+/* the step's error estimate (Sommeijer, Shampine and Verwer's for RKC,
+ * 1997): est = (12 (y0 - y1) + 6 h (F0 + F1)) / 15 = h^3 y'''/15 + O(h^4),
+ * F the rate (the exchanges' included); its part known before the step
+ * ends, 12 (y0 - y1) + 6 h F0, into p (C) and pm (each exchange's m) */
+static void est_start(const bulk *b, const double *y0, const double *y1, const double *l0, double h,
+                      double *p, double *const *m0, double *const *m1, double *const *lm,
+                      double *const *pm)
 {
-    bulk *b = state;
+    size_t r0, r1;
+    rdsph_lat_reach(&b->sc->L, &r0, &r1);
+#pragma omp parallel for simd schedule(static) if (b->sc->L.nint >= RDSPH_OMP_GRAIN)
+    for (size_t i = r0; i < r1; i++)
+        p[i] = 12 * (y0[i] - y1[i]) + 6 * h * l0[i];
+    for (int j = 0; j < b->ncx; j++)
+        for (size_t e = 0; e < b->sc->band[b->cx_k[j]]->nbi; e++)
+            pm[j][e] = 12 * (m0[j][e] - m1[j][e]) + 6 * h * lm[j][e];
+}
+
+/* ... and its end, at the committed state (F1 into f, the exchanges' dm
+ * into dm): the RMS of est over the soluble particles relative to C's
+ * largest value, and over the band relative to m's, the larger of the
+ * two; summed in lattice order (the same whatever the threads). */
+static int est_end(bulk *b, rdsph_ctx *ctx, double h, const double *y0, double *p, double *f,
+                   double *const *pm, double *const *dm, double *en, rdsph_err *err)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    double *C = ctx->state->C[b->sp];
+    rdsph_bulk_diffusion_rate(b, C, f, 0);
+    double *m[RDSPH_MAXIF];
+    for (int j = 0; j < b->ncx; j++)
+        m[j] = ctx->state->m[b->cx_k[j]][0];
+    int rc = b->ncx ? coupled_rates(b, ctx, C, m, f, 1.0, dm, NULL, err) : 0;
+    if (rc)
+        return rc;
+    /* the scales: the largest values at the step's start (its frame's,
+     * the held ones, included), else at its end: a step that blew up is
+     * not measured against itself */
+    size_t r0, r1;
+    rdsph_lat_reach(L, &r0, &r1);
+    double se = 0, sv = 0, big = 0, big1 = 0;
+    for (size_t i = r0; i < r1; i++)
+        big = fmax(big, fabs(y0[i]));
+    for (size_t i = L->w0; i < L->w1; i++)
+        if (rdsph_lat_interior(L, i) && b->D[i] > 0) {
+            const double e = (p[i] + 6 * h * f[i]) / 15, v = rdsph_vol(b->vol, (long)i);
+            se += e * e * v, sv += v, big1 = fmax(big1, fabs(C[i]));
+        }
+    big = big > 0 ? big : big1;
+    *en = sv > 0 && big > 0 ? sqrt(se / sv) / big : 0;
+    for (int j = 0; j < b->ncx; j++) {
+        const size_t nb = b->sc->band[b->cx_k[j]]->nbi;
+        double sm = 0, mb = 0, mb1 = 0;
+        for (size_t e = 0; e < nb; e++) {
+            const double d = (pm[j][e] + 6 * h * dm[j][e]) / 15;
+            sm += d * d, mb = fmax(mb, fabs(b->msave[j][e])), mb1 = fmax(mb1, fabs(m[j][e]));
+        }
+        mb = mb > 0 ? mb : mb1;
+        if (nb && mb > 0)
+            *en = fmax(*en, sqrt(sm / (double)nb) / mb);
+    }
+    return 0;
+}
+
+/* One RKL2 step of h; with en, its error estimate (est_start, est_end). */
+static int rkl2_step(bulk *b, rdsph_ctx *ctx, double h, double *en, rdsph_err *err)
+{
     const rdsph_lattice *L = &b->sc->L;
     const int sp = b->sp;
     for (int q = 0; q < 4; q++)
@@ -306,6 +369,7 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
      * step where the model is nonlinear (Langmuir's k1 C in dS/dGamma) */
     b->rk_rho = 2 * rho;
     const int s = rdsph_bulk_rkl2_stages(b, h);
+    b->rk_toolong = s < 0;
     if (s < 0) {
         char what[240];
         snprintf(what, sizeof what,
@@ -339,7 +403,7 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
             mstage(nm[q], m0[q], mb[c][q], j == 2 ? m0[q] : mb[(j - 3) % 3][q], dm[q], lm[q], mu,
                    nu, mt, gt, mb[o][q]);
     }
-    b->rk_steps++, b->rk_stages += s;
+    b->rk_steps++, b->rk_stages += s, b->rk_last_s = s;
     double dmass = 0;
     double *const *me = mb[(s - 1) % 3];
     int bj = 0;
@@ -352,11 +416,102 @@ int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
                                  "time.dt)",
                                  "band entry %ld", be);
     }
+    double *pm[RDSPH_MAXIF];
+    for (int j = 0; en && j < nx; j++)
+        pm[j] = mb[s % 3][j];
+    if (en) /* (the stage buffers not holding the step's end are free) */
+        est_start(b, y0, buf[(s - 1) % 3], l0, h, buf[s % 3], m0, me, lm, pm);
     if ((rc = commit(b, ctx, buf[(s - 1) % 3], dmass, err)))
         return rc;
     if (nx)
         coupled_commit(b, ctx, me, 1, &dmass, &bj, &be);
+    return en ? est_end(b, ctx, h, b->save, buf[s % 3], buf[(s + 1) % 3], pm, dm, en, err) : 0;
+}
+
+int rdsph_bulk_rkl2_step(void *state, rdsph_ctx *ctx, double h, rdsph_err *err)
+{
+    return rkl2_step(state, ctx, h, NULL, err);
+}
+
+/* the state a sub-step may have to give back: C (b->save, the stage
+ * frame's reach), the coupled surface masses and the ledger (keep), the
+ * inflow book */
+static void adapt_keep(bulk *b, rdsph_ctx *ctx, int save, double *in)
+{
+    size_t r0, r1;
+    rdsph_lat_reach(&b->sc->L, &r0, &r1);
+    double *C = ctx->state->C[b->sp];
+    memcpy(save ? b->save + r0 : C + r0, save ? C + r0 : b->save + r0, sizeof(double) * (r1 - r0));
+    rdsph_bulk_rkl2_keep(b, ctx, save);
+    const int sp = b->sp, kc = RDSPH_LEDGER_CLIP(sp), kn = RDSPH_LEDGER_NCLIP(sp);
+    double *v[6] = {ctx->inflow + sp, ctx->inflow + RDSPH_MAXSP + sp,
+                    ctx->ledger + kc, ctx->ledger + RDSPH_LEDGER_N + kc,
+                    ctx->ledger + kn, ctx->ledger + RDSPH_LEDGER_N + kn};
+    for (int q = 0; q < 6; q++)
+        if (save)
+            in[q] = *v[q];
+        else
+            *v[q] = in[q];
+}
+
+/* time.dt: auto: the step of dt in sub-steps chosen by their error, est
+ * (est_end) within time.tolerance of the fields' largest values: a
+ * sub-step above it, or one that undershoots C's floor, is given back and
+ * taken again shorter; the next one is h (tol/est)^(1/3), at most 5x
+ * longer and at least 0.2x, its length carried to the next step (and in
+ * outputs, for a restart). */
+int rdsph_bulk_rkl2_adaptive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
+{
+    bulk *b = state;
+    const rdsph_case *c = b->sc->c;
+    const double tol = c->tolerance_given ? c->tolerance : RDSPH_RKL2_TOL;
+    if ((!b->save && !(b->save = malloc(sizeof(double) * b->sc->L.np))) ||
+        coupled_init(b)) /* (the coupled masses are kept from the first try on) */
+        return rdsph_err_numeric(err, RDSPH_ENOMEM, b->sp, -1, -1, "out of memory", "%s", "");
+    double left = dt, h = b->rk_h > 0 && b->rk_h < dt ? b->rk_h : dt, in[6];
+    while (left > 0) {
+        const int last = h >= left * (1 - 1e-12);
+        const double hh = last ? left : h;
+        adapt_keep(b, ctx, 1, in);
+        double en = 0;
+        b->negative = 0;
+        const int rc = rkl2_step(b, ctx, hh, &en, err);
+        const int retry = rc == RDSPH_ENUMERIC && (b->negative || b->rk_toolong);
+        if ((rc && !retry) || !(en <= 1e30)) /* (a non-finite estimate: no step to trust) */
+            return rc ? rc
+                      : rdsph_err_numeric(err, RDSPH_ENUMERIC, b->sp, -1, -1,
+                                          "non-finite error estimate in RKL2", "dt = %g", hh);
+        const double r = rc ? HUGE_VAL : en / (tol > 0 ? tol : 1e-300);
+        const double fac = r > 0 ? 0.9 * pow(r, -1.0 / 3) : 5;
+        if (rc || r > 1) { /* given back */
+            adapt_keep(b, ctx, 0, in);
+            b->rk_rejected++, ctx->rk_back++;
+            h = hh * (rc ? 0.25 : fmax(0.2, fac));
+            if (h < 1e-12 * dt || h < 1e-300)
+                return rc ? rc
+                          : rdsph_err_numeric(err, RDSPH_ENUMERIC, b->sp, -1, -1,
+                                              "RKL2's sub-step fell below 1e-12 of the step "
+                                              "(time.tolerance too small for this case?)",
+                                              "sub-step %g, estimate %g", h, en);
+            continue;
+        }
+        left = last ? 0 : left - hh;
+        b->rk_sub++, ctx->rk_sub++, ctx->rk_stages += b->rk_last_s;
+        const double next = hh * fmin(5, fac);
+        h = last && hh < h ? fmax(h, next) : next; /* a landing's shortened step keeps h */
+        b->rk_h = h;
+    }
     return 0;
+}
+
+double rdsph_bulk_rkl2_carry(const void *state)
+{
+    return ((const bulk *)state)->rk_h;
+}
+
+void rdsph_bulk_rkl2_carry_set(void *state, double v)
+{
+    ((bulk *)state)->rk_h = v;
 }
 
 void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len)
@@ -366,6 +521,9 @@ void rdsph_bulk_rkl2_describe(const bulk *b, char *buf, size_t len)
                          : "";
     if (!b->rk_steps)
         snprintf(buf, len, "; RKL2 (order 2), as many stages as dt needs%s", cx);
+    else if (b->rk_sub)
+        snprintf(buf, len, "; RKL2: %ld sub-steps by accuracy (%ld given back), %.1f stages each%s",
+                 b->rk_sub, b->rk_rejected, (double)b->rk_stages / (double)b->rk_steps, cx);
     else
         snprintf(buf, len, "; RKL2: %ld steps, %.1f stages each%s", b->rk_steps,
                  (double)b->rk_stages / (double)b->rk_steps, cx);

@@ -83,6 +83,9 @@ typedef struct rdsph_ctx {
     long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
     long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */
     int bulk_parts;    /* ... in at most this many parts */
+    /* RKL2 by accuracy (time.dt: auto): sub-steps taken, given back, and
+     * the stages of those taken */
+    long rk_sub, rk_back, rk_stages;
     /* Gamma after eq. (11): values in [floor, 0) set to zero, and (under
      * time.surface_positivity: report) those below the floor, with the
      * lowest relative to its scale: its value, interface, slot, band entry
@@ -259,6 +262,11 @@ typedef struct rdsph_effect_type {
     unsigned (*reads_at)(const rdsph_scene *sc, int target);
     const char *(*variant)(const void *state, const rdsph_scene *sc, int target);
     double (*work)(const void *state, double dt);
+    /* optional: what an instance carries from one step to the next that
+     * a restart must restore (RKL2's next sub-step under dt: auto), as one
+     * value an output keeps; NULL none */
+    double (*carry)(const void *state);
+    void (*carry_set)(void *state, double v);
 } rdsph_effect_type;
 
 enum { RDSPH_DT_SURFACE, RDSPH_DT_BULK, RDSPH_DT_CHEMISTRY }; /* dt_class (0: surface) */

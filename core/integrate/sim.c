@@ -64,6 +64,10 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
     return bytes;
 }
 
+/* time.bulk: rkl2 with dt: auto: the step over which bulk diffusion's
+ * sub-steps run, this fraction of the other limits */
+#define RDSPH_RKL2_BASE 2.5
+
 /* Minimum of the plan's dt limits by kind, on the current fields. */
 static void dt_limits(rdsph_sim *s)
 {
@@ -102,13 +106,13 @@ static int dt_from_limits(rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
     int rc;
-    if (c->dt_auto && c->bulk_implicit) /* no step of its own to take */
+    if (c->dt_auto && c->bulk_implicit == RDSPH_BULK_SDIRK2) /* no step of its own to take */
         return rdsph_err_at(err, RDSPH_EINPUT, c->bulk_at.file, c->bulk_at.line, c->bulk_at.col,
-                            "'bulk': %s steps bulk diffusion at the dt you choose, which its "
-                            "accuracy sets: give time.dt (for a start, 4-16x forward Euler's "
-                            "stable step, 0.52 dx^2/D_max in 2D, 0.50 in 3D; the time error "
-                            "falls as dt^2)",
-                            c->bulk_implicit == RDSPH_BULK_RKL2 ? "rkl2" : "implicit");
+                            "'bulk': implicit steps bulk diffusion at the dt you choose, which "
+                            "its accuracy sets: give time.dt (for a start, 4-16x forward "
+                            "Euler's stable step, 0.52 dx^2/D_max in 2D, 0.50 in 3D; the time "
+                            "error falls as dt^2), or take time.bulk: rkl2, whose sub-steps "
+                            "dt: auto chooses by their error (time.tolerance)");
     dt_limits(s);
     double lim = fmin(s->dt_bulk, s->dt_surf);
     s->dt_limit = s->dt_bulk <= s->dt_surf ? "bulk diffusion" : "surface diffusion";
@@ -140,7 +144,16 @@ static int dt_from_limits(rdsph_sim *s, rdsph_err *err)
         if (s->dt_exch < lim)
             lim = s->dt_exch, s->dt_limit = "explicit exchange";
     }
-    if (c->dt_auto) {
+    if (c->dt_auto && c->bulk_implicit == RDSPH_BULK_RKL2) {
+        /* RKL2 by accuracy: its sub-steps follow the error within the step;
+         * the step itself a fraction of what else limits it, so that
+         * surface diffusion goes in the multirate's symmetric windows
+         * (second order) rather than Lie-split about each step */
+        s->dt = isfinite(lim) ? c->safety * lim / RDSPH_RKL2_BASE : c->t_end / 10;
+        s->dt_limit = isfinite(lim) ? "bulk diffusion's sub-steps by accuracy within a "
+                                      "fraction of surface diffusion's limit"
+                                    : "bulk diffusion's sub-steps by accuracy within end / 10";
+    } else if (c->dt_auto) {
         s->dt = isfinite(lim) ? c->safety * lim : c->t_end / 100;
         if (!isfinite(lim))
             s->dt_limit = "end time / 100 (no stability limit)";
@@ -196,7 +209,10 @@ static void dt_accuracy_multirate(rdsph_sim *s)
          * steps: the fewest rates per step, s/m, over s = 3..10 stages,
          * against Heun's 2/m (docs/method.md) */
         const double win = c->mr_window;
-        for (int st = 3; st <= 10 && s->multirate < win; st++) {
+        /* (not with RKL2 by accuracy: its step is already near surface
+         * diffusion's limit, and longer windows only add splitting error) */
+        const int longer = !(c->dt_auto && c->bulk_implicit == RDSPH_BULK_RKL2);
+        for (int st = 3; longer && st <= 10 && s->multirate < win; st++) {
             double ms = floor(c->safety * rdsph_rkl2_reach(st) * s->dt_surf / s->dt);
             ms = ms > win ? win : ms;
             if ((double)st / ms < (double)s->sd_stages / s->multirate)

@@ -559,6 +559,12 @@ static int write_state(rdsph_output *o, const rdsph_sim *s, hid_t g)
     rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
     rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
     rc |= rdsph_h5_attr_vec(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, win);
+    double carried[RDSPH_PLAN_MAX]; /* what effects carry between steps */
+    for (int i = 0; i < s->plan.n; i++)
+        carried[i] = s->plan.e[i].type->carry && s->plan.e[i].state
+                         ? s->plan.e[i].type->carry(s->plan.e[i].state)
+                         : 0.0;
+    rc |= rdsph_h5_attr_vec(g, "carried", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, carried);
     return rc;
 }
 

@@ -405,6 +405,14 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     if (g >= 0 && H5Aexists(g, "multirate_window") > 0) /* (older outputs: no window open) */
         bad |=
             rdsph_output_attr_read(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, iwin);
+    double carried[RDSPH_PLAN_MAX] = {0}; /* (older outputs: nothing carried) */
+    if (g >= 0 && H5Aexists(g, "carried") > 0)
+        bad |= rdsph_output_attr_read(g, "carried", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, carried);
+    for (int i = 0; i < s->plan.n && !bad; i++)
+        if (s->plan.e[i].type->carry_set && s->plan.e[i].state) {
+            bad |= !isfinite(carried[i]) || carried[i] < 0;
+            s->plan.e[i].type->carry_set(s->plan.e[i].state, carried[i]);
+        }
     o->opened = rdsph_wtime();
     if (!isfinite(o->wall0) || o->wall0 < 0)
         o->wall0 = 0; /* a statistic only */
