@@ -397,8 +397,10 @@ static int rkl2_step(bulk *b, rdsph_ctx *ctx, double h, double *en, rdsph_err *e
         const double mt = mu * w1 * h, gt = -(1 - rkl2_b(j - 1)) * mu * w1 * h;
         frame(b, yc);
         sweep(b, yc, y0, yp, l0, mu, nu, mt, gt, out);
-        if (nx && (rc = coupled_rates(b, ctx, yc, mb[c], out, mt, dm, NULL, err)))
+        if (nx && (rc = coupled_rates(b, ctx, yc, mb[c], out, mt, dm, NULL, err))) {
+            b->negative = rc == RDSPH_ENUMERIC; /* a stage gone astray: shorter, or in parts */
             return rc;
+        }
         for (int q = 0; q < nx; q++)
             mstage(nm[q], m0[q], mb[c][q], j == 2 ? m0[q] : mb[(j - 3) % 3][q], dm[q], lm[q], mu,
                    nu, mt, gt, mb[o][q]);

@@ -477,7 +477,7 @@ static void exchange_free(void *state)
         free(x->deltaj);
     free(x->pos);
     free(x->delta), free(x->mold), free(x->bstart), free(x->wl), free(x->avr), free(x->wlist);
-    free(x->books);
+    free(x->books), free(x->cx_tmp);
     rdsph_exchange_ws_free(x->ws, x->nws);
     free(x->g1), free(x->g2);
     for (int a = 0; a < NS; a++)

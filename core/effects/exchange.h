@@ -45,6 +45,7 @@ typedef struct exchange {
     int reads_g[RDSPH_MODEL_MAX_SLOTS]; /* the model's source reads Gamma of the slot */
     int v2;                             /* a version-2 model: J and R apart (exchange_v2.c) */
     int coupled; /* time.exchange: coupled: a rate in bulk diffusion's stages (exchange_rate.c) */
+    double *cx_tmp; /* coupled: a value per band entry (the sharp sink's mismatch) */
     int role[RDSPH_MODEL_MAX_SLOTS]; /* RDSPH_ROLE_* of each slot */
     double *deltaj;                  /* v2: the bulk's loss per area, as delta (else delta) */
     double *pos;                     /* v2 with RDSPH_INPUT_POSITION: 3 nbi positions */
@@ -155,7 +156,7 @@ int rdsph_exchange_rate_blocks(exchange *x, rdsph_ctx *ctx, double *rho, rdsph_e
 /* time.exchange: coupled: whether interface x's exchange can be coupled
  * (0, or an input error naming what it cannot take), and its publication
  * in sc->couple for the bulk diffusion of its species (exchange_rate.c) */
-int rdsph_exchange_coupled_check(const exchange *x, const rdsph_scene *sc, rdsph_err *err);
+int rdsph_exchange_coupled_check(exchange *x, const rdsph_scene *sc, rdsph_err *err);
 void rdsph_exchange_publish(const void *state, rdsph_scene *sc, int k);
 
 #endif

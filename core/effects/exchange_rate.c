@@ -169,7 +169,7 @@ int rdsph_exchange_rate_blocks(exchange *x, rdsph_ctx *ctx, double *rho, rdsph_e
     return 0;
 }
 
-int rdsph_exchange_coupled_check(const exchange *x, const rdsph_scene *sc, rdsph_err *err)
+int rdsph_exchange_coupled_check(exchange *x, const rdsph_scene *sc, rdsph_err *err)
 {
     const rdsph_case *c = sc->c;
     const rdsph_interface *f = &c->ifc[x->k];
@@ -192,6 +192,8 @@ int rdsph_exchange_coupled_check(const exchange *x, const rdsph_scene *sc, rdsph
                                     ? ", which does not diffuse"
                                     : " beside another species");
     }
+    if (!(x->cx_tmp = malloc(sizeof(double) * (x->b->nbi + 1))))
+        return rdsph_err_set(err, RDSPH_ENOMEM, "out of memory for the exchange on '%s'", f->name);
     return 0;
 }
 
@@ -235,12 +237,14 @@ int rdsph_exchange_rate(void *state, rdsph_ctx *ctx, double *dC, double scale, d
                     x->g1[e] = d[(size_t)e * (size_t)ns];
                 dl = x->g1;
             }
-            double M = rdsph_par_psum(&x->sc->L, idx, nbi, dl, x->dA[a]);
+            double *restrict cut = x->cx_tmp; /* what a sink below 0 does not give (below) */
+#pragma omp parallel for simd schedule(static) if (nbi >= RDSPH_OMP_GRAIN)
             for (long e = 0; e < nbi; e++) {
                 wt[e] = fabs(dl[e]) * (ahm[e] > 0 ? ahm[e] : 0);
-                if (ah[e] < 0 && dl[e] < 0 && !held[idx[e]]) /* gives none (below) */
-                    M += dl[e] * ah[e];
+                cut[e] = ah[e] < 0 && dl[e] < 0 && !held[idx[e]] ? dl[e] * ah[e] : 0.0;
             }
+            const double M = rdsph_par_psum(&x->sc->L, idx, nbi, dl, x->dA[a]) +
+                             rdsph_par_psum(&x->sc->L, idx, nbi, cut, NULL);
             const double W = rdsph_par_psum(&x->sc->L, idx, nbi, wt, NULL);
             fix = W > 0 ? M / W : 0;
         }

@@ -66,7 +66,7 @@ double rdsph_sim_memory(const rdsph_case *c, const rdsph_sim *s)
 
 /* time.bulk: rkl2 with dt: auto: the step over which bulk diffusion's
  * sub-steps run, this fraction of the other limits */
-#define RDSPH_RKL2_BASE 2.5
+#define RDSPH_RKL2_BASE 2.05
 
 /* Minimum of the plan's dt limits by kind, on the current fields. */
 static void dt_limits(rdsph_sim *s)
