@@ -126,11 +126,24 @@ static void refused(void)
            "time.exchange: coupled without time.bulk: rkl2 is refused at coupled.yaml:7:18");
     if (!rc)
         rdsph_case_fini(&c);
+    /* dt: auto with a tolerance of 0: nothing to step by */
+    static const char tol0[] =
+        "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [1, 1], boundaries: {x-: {fixed: "
+        "{A: 1}}}}\nphases: [gas]\nspecies: [{name: A, diffusivity: {gas: 1}, initial: 0}]\n"
+        "time: {end: 0.1, bulk: rkl2, tolerance: 0}\n";
+    rdsph_sim s;
+    int r2 = rdsph_case_load(&c, "tol0.yaml", tol0, NULL, 0, &err);
+    if (!r2)
+        r2 = rdsph_sim_init(&s, &c, 0, &err), rdsph_sim_fini(&s), rdsph_case_fini(&c);
+    m = rc_err(&err);
+    printf("# %s\n", m);
+    tap_ok(r2 == RDSPH_EINPUT && strstr(m, "tol0.yaml:6:41") && strstr(m, "nothing to step by"),
+           "time.bulk: rkl2, dt: auto with time.tolerance 0 is refused at tol0.yaml:6:41");
 }
 
 int main(void)
 {
-    tap_plan(17);
+    tap_plan(18);
     run_out ref, ex;
     const int ok = run("coupled", 0.0025, &ref) == 0 && run("coupled", 0, &ex) == 0;
     if (!tap_ok(ok, "the reference (coupled, dt = 0.0025) and forward Euler run"))

@@ -154,8 +154,8 @@ typedef struct rdsph_case {
     int nrx;
     rdsph_reaction rx[RDSPH_MAXRXN];
     double temperature; /* kelvin, for mechanisms' Arrhenius rates (NAN: not given) */
-    rdsph_pos end_at, dt_at, safety_at, exchange_at, time_at, surfdiff_at,
-        bulk_at;      /* time.*, for refusals */
+    rdsph_pos end_at, dt_at, safety_at, exchange_at, time_at, surfdiff_at, bulk_at,
+        tol_at;       /* time.*, for refusals */
     char notes[1024]; /* what the plan says of the case as given (a shape clipped ...) */
     double t_end, dt, safety;
     double tolerance; /* time.tolerance: the exchange's error on Gamma at the end (0: off) */

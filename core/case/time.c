@@ -59,6 +59,7 @@ int rdsph_case_parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
         TRY(rdsph_num(e, v, "'tolerance' (the exchange's error on Gamma at time.end; 0: off)", 0,
                       1e30, 0, &c->tolerance));
         c->tolerance_given = 1;
+        rdsph_case_pos_of(&c->tol_at, v);
     }
     if ((v = rdsph_node_get(n, "exchange"))) {
         /* implicit: backward Euler, Lie splitting (first order in dt); sdirk2:

@@ -263,8 +263,10 @@ const char *rdsph_bulk_variant(const void *state, const rdsph_scene *sc, int tar
 double rdsph_bulk_work(const void *state, double dt)
 {
     const bulk *b = state;
-    if (b->implicit == RDSPH_BULK_RKL2)
-        return abs(rdsph_bulk_rkl2_stages(b, dt)) + 1; /* (-1: beyond 4000) */
+    if (b->implicit == RDSPH_BULK_RKL2) {
+        const int s = rdsph_bulk_rkl2_stages(b, dt);
+        return (s < 0 ? 4000 : s) + 1; /* (-1: beyond 4000) */
+    }
     if (b->implicit == RDSPH_BULK_SDIRK2)
         return 3 + 2 * 5 * rdsph_bulk_implicit_iterations(b);
     return 1;

@@ -305,8 +305,10 @@ static int est_end(bulk *b, rdsph_ctx *ctx, double h, const double *y0, double *
     for (int j = 0; j < b->ncx; j++)
         m[j] = ctx->state->m[b->cx_k[j]][0];
     int rc = b->ncx ? coupled_rates(b, ctx, C, m, f, 1.0, dm, NULL, err) : 0;
-    if (rc)
+    if (rc) {
+        b->negative = rc == RDSPH_ENUMERIC; /* the step's end gone astray: given back */
         return rc;
+    }
     /* the scales: the largest values at the step's start (its frame's,
      * the held ones, included), else at its end: a step that blew up is
      * not measured against itself */
@@ -339,6 +341,7 @@ static int est_end(bulk *b, rdsph_ctx *ctx, double h, const double *y0, double *
 /* One RKL2 step of h; with en, its error estimate (est_start, est_end). */
 static int rkl2_step(bulk *b, rdsph_ctx *ctx, double h, double *en, rdsph_err *err)
 {
+    b->rk_toolong = 0;
     const rdsph_lattice *L = &b->sc->L;
     const int sp = b->sp;
     for (int q = 0; q < 4; q++)
@@ -370,6 +373,7 @@ static int rkl2_step(bulk *b, rdsph_ctx *ctx, double h, double *en, rdsph_err *e
     b->rk_rho = 2 * rho;
     const int s = rdsph_bulk_rkl2_stages(b, h);
     b->rk_toolong = s < 0;
+    b->negative = s < 0; /* fewer stages in parts (or shorter under dt: auto) */
     if (s < 0) {
         char what[240];
         snprintf(what, sizeof what,
@@ -470,7 +474,7 @@ int rdsph_bulk_rkl2_adaptive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *
     if ((!b->save && !(b->save = malloc(sizeof(double) * b->sc->L.np))) ||
         coupled_init(b)) /* (the coupled masses are kept from the first try on) */
         return rdsph_err_numeric(err, RDSPH_ENOMEM, b->sp, -1, -1, "out of memory", "%s", "");
-    double left = dt, h = b->rk_h > 0 && b->rk_h < dt ? b->rk_h : dt, in[6];
+    double left = dt, h = b->rk_h > 0 ? b->rk_h : dt, in[6]; /* (kept whole past a landing) */
     while (left > 0) {
         const int last = h >= left * (1 - 1e-12);
         const double hh = last ? left : h;
@@ -479,21 +483,21 @@ int rdsph_bulk_rkl2_adaptive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *
         b->negative = 0;
         const int rc = rkl2_step(b, ctx, hh, &en, err);
         const int retry = rc == RDSPH_ENUMERIC && (b->negative || b->rk_toolong);
-        if ((rc && !retry) || !(en <= 1e30)) /* (a non-finite estimate: no step to trust) */
-            return rc ? rc
-                      : rdsph_err_numeric(err, RDSPH_ENUMERIC, b->sp, -1, -1,
-                                          "non-finite error estimate in RKL2", "dt = %g", hh);
-        const double r = rc ? HUGE_VAL : en / (tol > 0 ? tol : 1e-300);
+        if (rc && !retry)
+            return rc;
+        /* (a non-finite estimate: nothing to trust, given back) */
+        const double r = rc || !(en <= 1e30) ? HUGE_VAL : en / tol;
         const double fac = r > 0 ? 0.9 * pow(r, -1.0 / 3) : 5;
-        if (rc || r > 1) { /* given back */
+        if (r > 1) { /* given back */
             adapt_keep(b, ctx, 0, in);
             b->rk_rejected++, ctx->rk_back++;
-            h = hh * (rc ? 0.25 : fmax(0.2, fac));
+            h = hh * (r == HUGE_VAL ? 0.25 : fmax(0.2, fac));
             if (h < 1e-12 * dt || h < 1e-300)
                 return rc ? rc
                           : rdsph_err_numeric(err, RDSPH_ENUMERIC, b->sp, -1, -1,
                                               "RKL2's sub-step fell below 1e-12 of the step "
-                                              "(time.tolerance too small for this case?)",
+                                              "(time.tolerance too small for this case, or a "
+                                              "non-finite error estimate)",
                                               "sub-step %g, estimate %g", h, en);
             continue;
         }

@@ -106,6 +106,20 @@ static int dt_from_limits(rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
     int rc;
+    if (c->exchange_scheme == RDSPH_EXCHANGE_COUPLED && c->nrx > 0) {
+        /* they would lose their Strang splitting (rdsph_scene_strang) */
+        const rdsph_pos *at = c->exchange_at.file[0] ? &c->exchange_at : &c->time_at;
+        return rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
+                            "'exchange': coupled does not take bulk reactions yet (the case has "
+                            "%d); use sdirk2, which splits them second order",
+                            c->nrx);
+    }
+    if (c->dt_auto && c->bulk_implicit == RDSPH_BULK_RKL2 && c->tolerance_given &&
+        !(c->tolerance > 0))
+        return rdsph_err_at(err, RDSPH_EINPUT, c->tol_at.file, c->tol_at.line, c->tol_at.col,
+                            "'tolerance': 0 leaves RKL2's sub-steps (time.bulk: rkl2, dt: auto) "
+                            "nothing to step by: give a relative tolerance > 0 (default 1e-3) or "
+                            "a time.dt");
     if (c->dt_auto && c->bulk_implicit == RDSPH_BULK_SDIRK2) /* no step of its own to take */
         return rdsph_err_at(err, RDSPH_EINPUT, c->bulk_at.file, c->bulk_at.line, c->bulk_at.col,
                             "'bulk': implicit steps bulk diffusion at the dt you choose, which "
@@ -183,7 +197,10 @@ static void dt_accuracy_multirate(rdsph_sim *s)
      * exchange's error at the end within it; otherwise the plan says when
      * the estimated error exceeds it */
     s->exch_error = NAN;
-    if (c->dt_auto && c->tolerance > 0) {
+    /* (under RKL2 by accuracy time.tolerance is its sub-steps', and bulk
+     * diffusion, whose limit is not finite there, is in the plan) */
+    const int rkl2_auto = c->dt_auto && c->bulk_implicit == RDSPH_BULK_RKL2;
+    if (c->dt_auto && c->tolerance > 0 && !rkl2_auto) {
         const int p = s->sc.exchange_scheme == RDSPH_EXCHANGE_SDIRK2 ? 2 : 1;
         const double h = rdsph_sim_dt_accuracy(s, s->dt, c->tolerance);
         if (h < s->dt && (!isfinite(s->dt_bulk) || c->tolerance_given)) {

@@ -162,33 +162,6 @@ void rdsph_shared_fini(rdsph_shared *sh)
 /* Does an exchange read the concentration at the wall somewhere: a
  * one-sided interface with a slot species that diffuses and is not held at
  * a particle next to the other phase (band_wall.c, exchange.c)? */
-/* time.exchange: auto with time.bulk: rkl2 takes the exchange inside
- * RKL2's stages (coupled) where every interface's model can be so taken:
- * version 1, its slots one species that diffuses somewhere and is not
- * held everywhere (effects/exchange_rate.c refuses the rest) */
-static int can_couple(const rdsph_scene *sc)
-{
-    const rdsph_case *c = sc->c;
-    for (int k = 0; k < c->nif; k++) {
-        const rdsph_interface *f = &c->ifc[k];
-        if (!f->plugin || f->plugin->v2)
-            return 0;
-        for (int a = 0; a < f->plugin->model.nslots; a++) {
-            const int sp = f->slot_species[a];
-            const rdsph_species *S = &c->sp[sp];
-            int diffuses = 0;
-            for (int p = 0; p < c->nph; p++)
-                diffuses |= S->soluble[p] && S->D[p] > 0 && sc->nphase[p] > 0;
-            for (int r = 0; r < c->nres; r++)
-                diffuses &= !(c->res[r].has[sp] && c->res[r].shape.kind == RDSPH_SHAPE_ALL &&
-                              !c->res[r].shape.invert);
-            if (S->surface_only || !diffuses || sp != f->slot_species[0])
-                return 0;
-        }
-    }
-    return 1;
-}
-
 static int reads_wall(const rdsph_scene *sc)
 {
     const rdsph_case *c = sc->c;
@@ -265,10 +238,8 @@ int rdsph_scene_init_par(rdsph_scene *sc, const rdsph_case *c, rdsph_shared *sha
      * band in step with the flux (Lie order, backward Euler) */
     sc->exchange_scheme = c->exchange_scheme;
     if (!rc && sc->exchange_scheme == RDSPH_EXCHANGE_AUTO)
-        sc->exchange_scheme = c->bulk_implicit == RDSPH_BULK_RKL2 && can_couple(sc)
-                                  ? RDSPH_EXCHANGE_COUPLED
-                              : rdsph_par_any(&sc->L, reads_wall(sc)) ? RDSPH_EXCHANGE_EULER
-                                                                      : RDSPH_EXCHANGE_SDIRK2;
+        sc->exchange_scheme =
+            rdsph_par_any(&sc->L, reads_wall(sc)) ? RDSPH_EXCHANGE_EULER : RDSPH_EXCHANGE_SDIRK2;
     return rc;
 }
 
