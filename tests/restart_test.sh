@@ -105,32 +105,29 @@ r1=$?
 r2=$?
 [ $r1 -eq 0 ] && [ $r2 -eq 0 ]
 ok $? "the run's summary repeats its --set overrides, quoted, in the command that continues it"
+# the run to t = 2 against one to t = 1 continued by --restart, with the
+# overrides given (TAG names the files): its end bitwise the same
+continued() {
+    tag=$1
+    shift
+    "$rdsph" run rs.yaml "$@" -q -o "$tag-full.h5" >/dev/null 2>&1 &&
+        "$rdsph" run rs.yaml "$@" --set time.end=1 --set 'output.times=[0.5, 1]' -q \
+            -o "$tag-part.h5" >/dev/null 2>&1 &&
+        "$rdsph" run rs.yaml "$@" --restart "$tag-part.h5" -q >/dev/null 2>&1 &&
+        same_end "$tag-full.h5" "$tag-part.h5"
+}
 # bulk diffusion stepped by accuracy (SDIRK2: its preconditioner follows
 # the step, nothing carried from earlier steps; RKL2): continued bit for bit
 for sch in implicit rkl2; do
-    "$rdsph" run rs.yaml --set time.bulk=$sch --set time.dt=0.01 -q -o bk-full.h5 >/dev/null 2>&1 &&
-        "$rdsph" run rs.yaml --set time.bulk=$sch --set time.dt=0.01 --set time.end=1 \
-            --set 'output.times=[0.5, 1]' -q -o bk-part.h5 >/dev/null 2>&1 &&
-        "$rdsph" run rs.yaml --set time.bulk=$sch --set time.dt=0.01 --restart bk-part.h5 -q \
-            >/dev/null 2>&1 && same_end bk-full.h5 bk-part.h5
+    continued bk --set time.bulk=$sch --set time.dt=0.01
     ok $? "time.bulk: $sch, restarted at t = 1: ends bitwise as the uninterrupted run"
 done
 # and with the exchange inside RKL2's stages (its surface masses' stages
 # start from the state, nothing carried)
-cx="--set time.bulk=rkl2 --set time.dt=0.01 --set time.exchange=coupled"
-# shellcheck disable=SC2086
-"$rdsph" run rs.yaml $cx -q -o cx-full.h5 >/dev/null 2>&1 &&
-    "$rdsph" run rs.yaml $cx --set time.end=1 --set 'output.times=[0.5, 1]' -q -o cx-part.h5 \
-        >/dev/null 2>&1 &&
-    "$rdsph" run rs.yaml $cx --restart cx-part.h5 -q >/dev/null 2>&1 && same_end cx-full.h5 cx-part.h5
+continued cx --set time.bulk=rkl2 --set time.dt=0.01 --set time.exchange=coupled
 ok $? "time.exchange: coupled, restarted at t = 1: ends bitwise as the uninterrupted run"
 # and RKL2's sub-steps by accuracy (dt: auto): the sub-step it carries is
 # in the outputs
-ca="--set time.bulk=rkl2 --set time.exchange=coupled --set time.tolerance=1e-4"
-# shellcheck disable=SC2086
-"$rdsph" run rs.yaml $ca -q -o ca-full.h5 >/dev/null 2>&1 &&
-    "$rdsph" run rs.yaml $ca --set time.end=1 --set 'output.times=[0.5, 1]' -q -o ca-part.h5 \
-        >/dev/null 2>&1 &&
-    "$rdsph" run rs.yaml $ca --restart ca-part.h5 -q >/dev/null 2>&1 && same_end ca-full.h5 ca-part.h5
+continued ca --set time.bulk=rkl2 --set time.exchange=coupled --set time.tolerance=1e-4
 ok $? "RKL2 by accuracy (dt: auto), restarted at t = 1: ends bitwise as the uninterrupted run"
 tap_done

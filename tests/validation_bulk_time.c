@@ -53,28 +53,8 @@ static int run(const char *scheme, double dt, double dx, double t_end, run_out *
         o->C[k] = malloc(sizeof(double) * s.sc.L.np);
         memcpy(o->C[k], s.st.C[0], sizeof(double) * s.sc.L.np);
     }
-    rdsph_cylinder_ref ref;
-    rdsph_cylinder_ref_init(&ref, 1, 2, 1, 1, 0, 0, 0, 4000);
-    const int gas = rdsph_case_phase_index(&c, "gas");
-    double se = 0;
-    long n = 0;
-    for (size_t i = 0; i < s.sc.L.np; i++) {
-        double x[3];
-        if (rdsph_lat_pos(&s.sc.L, i, x) || s.sc.L.phase[i] != gas)
-            continue;
-        const double r = hypot(x[0], x[1]);
-        if (r < 1 || r > 2)
-            continue;
-        const double e = s.st.C[0][i] - rdsph_cylinder_ref_eval(&ref, r, s.st.t);
-        se += e * e, n++;
-    }
-    rdsph_cylinder_ref_fini(&ref);
-    o->rms_exact = sqrt(se / (double)n);
-    double bulk, surf;
-    rdsph_sim_mass(&s, 0, &bulk, &surf, NULL);
-    /* the run summary's balance: round-off set to zero is booked as clipped */
-    o->balance =
-        fabs(bulk + surf - s.mass0[0] - s.inflow[0] - s.ledger[RDSPH_LEDGER_CLIP(0)]) / fabs(bulk);
+    o->rms_exact = rc_cylinder_rms(&c, &s, 1, 0, 0);
+    o->balance = rc_balance(&s);
     o->split = s.ctx.bulk_split, o->steps = s.st.step;
     printf("# %s dt = %g (dx = %g): %ld steps, RMS against the series %.4e, balance %.2e, %ld "
            "steps in parts\n",

@@ -59,27 +59,8 @@ static int run_with(const char *ex, double dt, const char *more, run_out *o)
         memcpy(o->C[k], s.st.C[0], sizeof(double) * o->np);
         memcpy(o->m[k], s.st.m[0][0], sizeof(double) * o->nb);
     }
-    rdsph_cylinder_ref ref;
-    rdsph_cylinder_ref_init(&ref, 1, 2, 1, 0.1, 1.0, 0.5, 0, 4000);
-    const int gas = rdsph_case_phase_index(&c, "gas");
-    double se = 0;
-    long n = 0;
-    for (size_t i = 0; i < s.sc.L.np; i++) {
-        double x[3];
-        if (rdsph_lat_pos(&s.sc.L, i, x) || s.sc.L.phase[i] != gas)
-            continue;
-        const double r = hypot(x[0], x[1]);
-        if (r < 1 || r > 2)
-            continue;
-        const double e = s.st.C[0][i] - rdsph_cylinder_ref_eval(&ref, r, s.st.t);
-        se += e * e, n++;
-    }
-    rdsph_cylinder_ref_fini(&ref);
-    o->rms_exact = sqrt(se / (double)n);
-    double bulk, surf;
-    rdsph_sim_mass(&s, 0, &bulk, &surf, NULL);
-    o->balance =
-        fabs(bulk + surf - s.mass0[0] - s.inflow[0] - s.ledger[RDSPH_LEDGER_CLIP(0)]) / fabs(bulk);
+    o->rms_exact = rc_cylinder_rms(&c, &s, 0.1, 1.0, 0.5);
+    o->balance = rc_balance(&s);
     o->sub = s.ctx.rk_sub, o->back = s.ctx.rk_back;
     printf("# %s%s%s dt = %g: %ld steps (%ld sub-steps, %ld given back), RMS against the series "
            "at t = 2 %.4e, balance %.2e\n",

@@ -27,17 +27,6 @@
 #include "effect.h"
 #include "exchange.h"
 
-/* Record the first failure (threads may fail at once). */
-#define SET_FAIL(E, ...)                                                                           \
-    do {                                                                                           \
-        _Pragma("omp critical(rdsph_exchange_fail)") if (fail_e < 0)                               \
-        {                                                                                          \
-            fail_e = (E);                                                                          \
-            snprintf(fail_what, sizeof fail_what, __VA_ARGS__);                                    \
-        }                                                                                          \
-        fail = 1;                                                                                  \
-    } while (0)
-
 /* Entry i's Newton matrix J = I - kappa (-a dS/dC + gmul dS/dGamma) of the
  * block's workspace (n entries, ns slots). */
 static void newton_matrix(const block_ws *w, size_t n, int ns, size_t i, double kappa, double gmul,
@@ -388,6 +377,20 @@ static long block_store(exchange *x, block_ws *w, size_t n, long e0, int wall, l
     return limited;
 }
 
+int rdsph_exchange_ready(exchange *x, rdsph_ctx *ctx, long own0, long own1)
+{
+    const int nt = omp_get_max_threads();
+    if (nt > x->nws) { /* more threads than at plan time */
+        block_ws *ws = rdsph_exchange_ws_alloc(nt, x->ns, x->v2);
+        if (!ws)
+            return -1;
+        rdsph_exchange_ws_free(x->ws, x->nws);
+        x->ws = ws;
+        x->nws = nt;
+    }
+    return rdsph_exchange_gather(x, ctx, own0, own1);
+}
+
 static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 {
     exchange *x = state;
@@ -395,23 +398,13 @@ static int exchange_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err
         return 0;
     rdsph_state *S = ctx->state;
     const rdsph_band *b = x->b;
-    const int ns = x->ns, k = x->k, implicit = x->implicit;
+    const int k = x->k, implicit = x->implicit;
     const long nbi = (long)b->nbi;
     long own0, own1, kb0, kb1; /* this rank's entries and blocks (all in a serial run) */
     rdsph_par_span(&x->sc->L, b->idx, nbi, &own0, &own1);
     kb0 = rdsph_par_lower(x->bstart, x->nblocks, own0);
     kb1 = rdsph_par_lower(x->bstart, x->nblocks, own1);
-    const int nt = omp_get_max_threads();
-    if (nt > x->nws) { /* more threads than at plan time */
-        block_ws *ws = rdsph_exchange_ws_alloc(nt, ns, x->v2);
-        if (!ws)
-            return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
-                                     "out of memory in the exchange", "%s", "");
-        rdsph_exchange_ws_free(x->ws, x->nws);
-        x->ws = ws;
-        x->nws = nt;
-    }
-    if (rdsph_exchange_gather(x, ctx, own0, own1))
+    if (rdsph_exchange_ready(x, ctx, own0, own1))
         return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
                                  "out of memory in the exchange", "%s", "");
     int fail = 0, itmax = 0;

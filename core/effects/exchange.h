@@ -91,6 +91,17 @@ typedef struct exchange {
 } exchange;
 
 #define SD2_G RDSPH_SD2_G /* effect.h */
+/* Record a block's failure, the first one's entry and message, in the
+ * caller's fail, fail_e and fail_what (threads may fail at once). */
+#define SET_FAIL(E, ...)                                                                           \
+    do {                                                                                           \
+        _Pragma("omp critical(rdsph_exchange_fail)") if (fail_e < 0)                               \
+        {                                                                                          \
+            fail_e = (E);                                                                          \
+            snprintf(fail_what, sizeof fail_what, __VA_ARGS__);                                    \
+        }                                                                                          \
+        fail = 1;                                                                                  \
+    } while (0)
 /* A version-2 model's part of a workspace; -1 when out of memory. */
 int rdsph_exchange_ws_v2(block_ws *w, int ns);
 /* A block's increments under a version-2 model into w->u (exchange_v2.c),
@@ -148,6 +159,10 @@ int rdsph_exchange_block_load(const exchange *x, block_ws *w, const rdsph_state 
  * entries not yet converged.  Returns the iterations taken. */
 int rdsph_exchange_newton_stage(const exchange *x, block_ws *w, size_t n, long e0, double kappa,
                                 double gmul, int newton, double dt, int *leftp, block_fail *bf);
+/* A Newton workspace for each thread (more threads than at plan time) and
+ * C gathered at the band's entries [own0, own1) (rdsph_exchange_gather);
+ * -1 if out of memory. */
+int rdsph_exchange_ready(exchange *x, rdsph_ctx *ctx, long own0, long own1);
 /* The largest stable dt of the explicit exchange (exchange_rate.c). */
 double rdsph_exchange_dt_limit(const void *state, const rdsph_ctx *ctx);
 /* time.exchange: coupled: S at ctx's state into x->delta, and with rho

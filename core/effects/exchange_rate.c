@@ -19,17 +19,6 @@
 #include "effect.h"
 #include "exchange.h"
 
-/* Record the first failure (threads may fail at once). */
-#define SET_FAIL(E, ...)                                                                           \
-    do {                                                                                           \
-        _Pragma("omp critical(rdsph_exchange_rate_fail)") if (fail_e < 0)                          \
-        {                                                                                          \
-            fail_e = (E);                                                                          \
-            snprintf(fail_what, sizeof fail_what, __VA_ARGS__);                                    \
-        }                                                                                          \
-        fail = 1;                                                                                  \
-    } while (0)
-
 /* Gershgorin bound of the local exchange Jacobian at the current state:
  * forward Euler on the exchange is stable for dt < 2 / rho.  Explicit
  * exchange only (the implicit one has no limit). */
@@ -91,16 +80,7 @@ int rdsph_exchange_rate_blocks(exchange *x, rdsph_ctx *ctx, double *rho, rdsph_e
     const rdsph_band *b = x->b;
     const int ns = x->ns, k = x->k;
     const long nbi = (long)b->nbi;
-    const int nt = omp_get_max_threads();
-    if (nt > x->nws) {
-        block_ws *ws = rdsph_exchange_ws_alloc(nt, ns, x->v2);
-        if (!ws)
-            return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
-                                     "out of memory in the exchange", "%s", "");
-        rdsph_exchange_ws_free(x->ws, x->nws);
-        x->ws = ws, x->nws = nt;
-    }
-    if (rdsph_exchange_gather(x, ctx, 0, nbi))
+    if (rdsph_exchange_ready(x, ctx, 0, nbi))
         return rdsph_err_numeric(err, RDSPH_ENOMEM, x->sp[0], k, -1,
                                  "out of memory in the exchange", "%s", "");
     int fail = 0;
