@@ -4,6 +4,7 @@
  * colour-gradient area of a circle (2D) and a sphere (3D). */
 #include "runcase.h"
 #include "tap.h"
+#include "../core/lattice/window.h"
 
 static const char *scene2d =
     "dimension: 2\ndx: 0.05\ndomain: {min: [-1.5, -1.5], max: [1.5, 1.5]}\n"
@@ -68,9 +69,59 @@ static long dilate_mismatches(const rdsph_lattice *L)
     return bad;
 }
 
+/* window.h's flood of random 7 x 7 (x 7) windows (cells passable with
+ * probability p) from the centre against a breadth-first search cell by
+ * cell: the windows that differ */
+static long flood_mismatches(int dim, double p, int trials)
+{
+    const int nz = dim == 3 ? 7 : 1, ncell = 49 * nz;
+    unsigned long x = 987654321UL + (unsigned long)dim;
+    long bad = 0;
+    for (int t = 0; t < trials; t++) {
+        unsigned char pass[343], seen[343];
+        int queue[343], head = 0, tail = 0;
+        rdsph_win wp, wr;
+        rdsph_win_clear(&wp), rdsph_win_clear(&wr);
+        for (int c = 0; c < ncell; c++) {
+            x = x * 6364136223846793005UL + 1442695040888963407UL;
+            pass[c] = (double)(x >> 11) / 9007199254740992.0 < p;
+            if (pass[c])
+                rdsph_win_set(&wp, c);
+        }
+        const int start = (nz / 2 * 7 + 3) * 7 + 3;
+        if (!pass[start])
+            pass[start] = 1, rdsph_win_set(&wp, start);
+        memset(seen, 0, sizeof seen);
+        seen[start] = 1, queue[tail++] = start;
+        while (head < tail) {
+            const int w = queue[head++], cx = w % 7, cy = w / 7 % 7, cz = w / 49;
+            const int nb[6][3] = {{cx + 1, cy, cz}, {cx - 1, cy, cz}, {cx, cy + 1, cz},
+                                  {cx, cy - 1, cz}, {cx, cy, cz + 1}, {cx, cy, cz - 1}};
+            for (int k = 0; k < 6; k++) {
+                const int a = nb[k][0], b = nb[k][1], c = nb[k][2];
+                if (a < 0 || a > 6 || b < 0 || b > 6 || c < 0 || c >= nz)
+                    continue;
+                const int v = (c * 7 + b) * 7 + a;
+                if (pass[v] && !seen[v])
+                    seen[v] = 1, queue[tail++] = v;
+            }
+        }
+        rdsph_win_set(&wr, start);
+        rdsph_win_flood(&wp, &wr);
+        int diff = 0;
+        for (int c = 0; c < 343; c++)
+            diff |= rdsph_win_has(&wr, c) != (c < ncell && seen[c]);
+        for (int k = 0; k < 7 * nz; k++) /* rows as band_split.c reads them */
+            for (int b = 0; b < 7; b++)
+                diff |= (int)(rdsph_win_row(&wr, k) >> b & 1) != seen[7 * k + b];
+        bad += diff;
+    }
+    return bad;
+}
+
 int main(void)
 {
-    tap_plan(14);
+    tap_plan(16);
     rdsph_case c;
     rdsph_sim s;
     if (rc_load(&c, &s, "scene.yaml", scene2d, NULL, 0))
@@ -144,5 +195,12 @@ int main(void)
     }
     tap_ok(e3[1] <= 0.015, "sphere area within 1.5%% of 4 pi at dx = 0.1 (%.3f%%)", 100 * e3[1]);
     tap_ok(e3[1] < e3[0], "sphere area error decreases from dx = 0.2 to 0.1");
+    for (int dim = 2; dim <= 3; dim++) {
+        long fb = 0;
+        for (int k = 0; k < 5; k++)
+            fb += flood_mismatches(dim, 0.45 + 0.1 * k, 4000);
+        tap_ok(fb == 0, "%dD window flood against a cell-by-cell search: %ld of 20000 differ", dim,
+               fb);
+    }
     return tap_done();
 }

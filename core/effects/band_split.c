@@ -27,43 +27,21 @@
 #include <string.h>
 
 #include "effect.h"
+#include "../lattice/window.h"
 
 #define SW 7 /* the window: the stencil's reach, 3, either side */
 
-/* row k of r grown by its neighbours' rows and along itself, within pass */
-static inline int grow(const uint8_t *pass, uint8_t *r, int k, int y, int z, int nz)
-{
-    uint8_t v = r[k];
-    if (y > 0)
-        v |= r[k - 1];
-    if (y < SW - 1)
-        v |= r[k + 1];
-    if (z > 0)
-        v |= r[k - SW];
-    if (z < nz - 1)
-        v |= r[k + SW];
-    v &= pass[k];
-    for (uint8_t w = 0; w != v;) /* along the row */
-        w = v, v = (uint8_t)((v | v << 1 | v >> 1) & pass[k]);
-    if (v == r[k])
-        return 0;
-    r[k] = v;
-    return 1;
-}
-
-/* spread the bits of r through the bits of pass, face-connected: sweeps
- * up and down the rows until nothing changes */
+/* spread the bits of r through the bits of pass, face-connected (rows of
+ * 7 bits, row z * SW + y, bit x; window.h's flood) */
 static void flood(const uint8_t *pass, uint8_t *r, int nz)
 {
-    for (int changed = 1; changed;) {
-        changed = 0;
-        for (int z = 0; z < nz; z++)
-            for (int y = 0; y < SW; y++)
-                changed |= grow(pass, r, z * SW + y, y, z, nz);
-        for (int z = nz - 1; z >= 0; z--)
-            for (int y = SW - 1; y >= 0; y--)
-                changed |= grow(pass, r, z * SW + y, y, z, nz);
-    }
+    rdsph_win p, q;
+    rdsph_win_clear(&p), rdsph_win_clear(&q);
+    for (int k = 0; k < SW * nz; k++)
+        rdsph_win_put_row(&p, k, pass[k]), rdsph_win_put_row(&q, k, r[k]);
+    rdsph_win_flood(&p, &q);
+    for (int k = 0; k < SW * nz; k++)
+        r[k] = (uint8_t)rdsph_win_row(&q, k);
 }
 
 void rdsph_band_split_cells(const rdsph_lattice *L, rdsph_band_cells *w)

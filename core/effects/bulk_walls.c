@@ -27,6 +27,7 @@
 #include <string.h>
 
 #include "bulk_diffusion.h"
+#include "../lattice/window.h"
 
 #define WIN 7 /* the window: the stencil's reach, 3, either side */
 
@@ -84,32 +85,21 @@ static int straight(const paths *P, const double *D, long i, int q)
 static void unreachable(const rdsph_lattice *L, const double *D, long i, uint64_t *m)
 {
     const int dim = L->dim, wz = dim == 3 ? WIN : 1, c = WIN / 2;
-    unsigned char seen[WIN * WIN * WIN];
-    int queue[WIN * WIN * WIN];
-    memset(seen, 0, sizeof seen);
-    const long sx = 1, sy = L->N[0], sz = (long)L->N[0] * L->N[1];
+    const long sy = L->N[0], sz = (long)L->N[0] * L->N[1];
     const int cz = dim == 3 ? c : 0;
-    int head = 0, tail = 0;
-    const int start = (cz * WIN + c) * WIN + c;
-    seen[start] = 1, queue[tail++] = start;
-    while (head < tail) {
-        const int w = queue[head++];
-        const int x = w % WIN, y = (w / WIN) % WIN, z = w / (WIN * WIN);
-        static const int step[6][3] = {{1, 0, 0},  {-1, 0, 0}, {0, 1, 0},
-                                       {0, -1, 0}, {0, 0, 1},  {0, 0, -1}};
-        for (int s = 0; s < 2 * dim; s++) {
-            const int nx = x + step[s][0], ny = y + step[s][1], nz = z + step[s][2];
-            if (nx < 0 || nx >= WIN || ny < 0 || ny >= WIN || nz < 0 || nz >= wz)
-                continue;
-            const int nw = (nz * WIN + ny) * WIN + nx;
-            if (seen[nw])
-                continue;
-            const long j = i + (nx - c) * sx + (ny - c) * sy + (nz - cz) * sz;
-            if (!(D[j] > 0))
-                continue;
-            seen[nw] = 1, queue[tail++] = nw;
+    rdsph_win pass, seen;
+    rdsph_win_clear(&pass), rdsph_win_clear(&seen);
+    for (int z = 0; z < wz; z++)
+        for (int y = 0; y < WIN; y++) {
+            const long j0 = i + (y - c) * sy + (z - cz) * sz - c;
+            unsigned row = 0;
+            for (int x = 0; x < WIN; x++)
+                row |= (unsigned)(D[j0 + x] > 0) << x;
+            rdsph_win_put_row(&pass, z * WIN + y, row);
         }
-    }
+    rdsph_win_set(&pass, (cz * WIN + c) * WIN + c); /* (i itself, whatever its D) */
+    rdsph_win_set(&seen, (cz * WIN + c) * WIN + c);
+    rdsph_win_flood(&pass, &seen);
     m[0] = m[1] = 0;
     const rdsph_stencil *st = &L->st;
     for (int q = 0; q < st->n; q++) {
@@ -119,7 +109,7 @@ static void unreachable(const rdsph_lattice *L, const double *D, long i, uint64_
         const int x = c + (int)lround(st->e[q][0] / L->dx),
                   y = c + (int)lround(st->e[q][1] / L->dx);
         const int z = cz + (dim == 3 ? (int)lround(st->e[q][2] / L->dx) : 0);
-        if (!seen[(z * WIN + y) * WIN + x])
+        if (!rdsph_win_has(&seen, (z * WIN + y) * WIN + x))
             m[q >> 6] |= (uint64_t)1 << (q & 63);
     }
 }
