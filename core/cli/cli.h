@@ -126,6 +126,16 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
  * the peak resident memory in MiB; the ranks' shares; where the time went. */
 void rdsph_run_positivity_report(const rdsph_sim *s);
 const char *rdsph_run_fmt_seconds(double t);
+/* The wall-time estimate of the run of s in `steps` steps, set-up
+ * included, printed (a dry run's after its calibration of `spent`
+ * seconds: for the machine as loaded then, and idle; a run's measures the
+ * machine's load first, into s->share and *probed, where the estimate is
+ * over 1 s);
+ * the total, or NaN without a calibration. */
+double rdsph_run_print_estimate(rdsph_sim *s, long steps, int dry, double spent, double *probed);
+/* Feed the run's measured costs to the calibration cache, with the share
+ * of the machine the stepping got (f0: measured before it, NaN if not). */
+void rdsph_run_learn(rdsph_sim *s, const rdsph_run_stats *st, double f0);
 double rdsph_run_peak_mib(void);
 struct rdsph_par;
 void rdsph_run_print_ranks(const struct rdsph_par *par, const rdsph_lattice *L, FILE *f);

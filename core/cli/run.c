@@ -381,17 +381,8 @@ static void dry_run(rdsph_sim *s, const rdsph_case *c, const char *file)
     rdsph_sim_print_plan(s, stdout);
     /* the estimate: calibrated on this case now (the state is not used
      * after), kept in the machine's cache for the runs */
-    const long steps = rdsph_sim_planned_steps(s);
     const double spent = rdsph_estimate_calibrate(s, 2.0);
-    char why[256], cache[1024] = "(no cache directory)";
-    const double est = rdsph_estimate(s, steps, c->nout, why, sizeof why);
-    rdsph_estimate_cache_path(cache, sizeof cache);
-    if (isfinite(est))
-        printf("  estimated wall time on this machine: %s (calibrated on this case in %.2f "
-               "s; cached in %s)\n",
-               rdsph_run_fmt_seconds(est), spent, cache);
-    else
-        printf("  no wall-time estimate: %s\n", why);
+    rdsph_run_print_estimate(s, rdsph_sim_planned_steps(s), 1, spent, NULL);
 }
 
 /* The exchange's and Gamma's statistics over the ranks into rank 0's */
@@ -428,9 +419,10 @@ static void print_summary(rdsph_sim *s, const rdsph_case *c, const rdsph_run_sta
     printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
            s->st.step, wall, wall > 0 ? (double)s->st.step * (double)s->sc.L.nint / wall : 0.0,
            st->outputs, outfile, st->xmf);
-    if (isfinite(est) && wall > 0)
-        printf("  estimated %s beforehand: %.2f x the time taken\n", rdsph_run_fmt_seconds(est),
-               est / wall);
+    const double whole = rdsph_wtime() - t_begin; /* the estimate's: set-up included */
+    if (isfinite(est) && whole > 0)
+        printf("  estimated %s beforehand: %.2f x the time taken (%.2f s, set-up included)\n",
+               rdsph_run_fmt_seconds(est), est / whole, whole);
     rdsph_run_time_report(s, rdsph_wtime() - t_begin, st);
     if (rdsph_par_on(&s->sc.L) && s->st.step > 0)
         printf("  halo messages: rank 0 sent %.3g MB per step in %.1f messages (%.3g MB in "
@@ -628,6 +620,7 @@ static int run_cmd(int argc, char **argv, int nranks)
         return rc;
     }
     rdsph_sim_distribute(&s, &par);
+    s.setup_wall = rdsph_wtime() - t_begin; /* the case and its plugins loaded too */
     FILE *info = quiet ? NULL : stdout;
     if (dry) {
         dry_run(&s, &c, file);
@@ -635,23 +628,15 @@ static int run_cmd(int argc, char **argv, int nranks)
         rdsph_case_fini(&c);
         return 0;
     }
-    char why[256];
     const long planned = rdsph_sim_planned_steps(&s);
-    double est = NAN;
+    double est = NAN, f0 = NAN; /* f0: the share measured before the steps */
     if (info) {
         printf("rdsph: %s%s%s\n", file, c.description[0] ? " — " : "", c.description);
         rdsph_sim_print_plan(&s, stdout);
         if (rdsph_par_on(&s.sc.L))
             rdsph_run_print_ranks(&par, &s.sc.L, stdout);
         if (!restart) {
-            est = rdsph_estimate(&s, planned, c.nout, why, sizeof why);
-            if (isfinite(est))
-                printf("  estimated wall time: %s (this machine's calibration)\n",
-                       rdsph_run_fmt_seconds(est));
-            else
-                printf("  no wall-time estimate yet (%s; 'rdsph run --dry-run' calibrates, and "
-                       "every run refines it)\n",
-                       why);
+            est = rdsph_run_print_estimate(&s, planned, 0, 0, &f0);
         }
         fflush(stdout);
     }
@@ -681,7 +666,7 @@ static int run_cmd(int argc, char **argv, int nranks)
     if (!rc && info)
         print_summary(&s, &c, &st, file, outfile, est, t_begin, all_hwm, halo_mb, halo_n, halo_s);
     if (!rc && !restart && !rdsph_par_on(&s.sc.L)) /* the calibration is of one process */
-        rdsph_estimate_learn(&s, st.output_seconds, st.outputs - 1);
+        rdsph_run_learn(&s, &st, f0);
     rdsph_sim_fini(&s);
     rdsph_par_fini(&par);
     rdsph_case_fini(&c);

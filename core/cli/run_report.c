@@ -54,13 +54,15 @@ void rdsph_run_positivity_report(const rdsph_sim *s)
 
 const char *rdsph_run_fmt_seconds(double t)
 {
-    static char b[64];
+    static char buf[4][64]; /* (four in one printf) */
+    static int k;
+    char *b = buf[k = (k + 1) % 4];
     if (t < 120)
-        snprintf(b, sizeof b, "%.3g s", t);
+        snprintf(b, sizeof buf[0], "%.3g s", t);
     else if (t < 7200)
-        snprintf(b, sizeof b, "%.0f min %.0f s", floor(t / 60), fmod(t, 60));
+        snprintf(b, sizeof buf[0], "%.0f min %.0f s", floor(t / 60), fmod(t, 60));
     else
-        snprintf(b, sizeof b, "%.0f h %.0f min", floor(t / 3600), fmod(t, 3600) / 60);
+        snprintf(b, sizeof buf[0], "%.0f h %.0f min", floor(t / 3600), fmod(t, 3600) / 60);
     return b;
 }
 
@@ -148,4 +150,55 @@ void rdsph_run_time_report(const rdsph_sim *s, double total, const rdsph_run_sta
     }
     printf("), outputs %.2f s (the file's creation and the first %.2f), the rest %.2f s\n",
            st->open_seconds + st->output_seconds, st->open_seconds, other > 0 ? other : 0.0);
+}
+
+double rdsph_run_print_estimate(rdsph_sim *s, long steps, int dry, double spent, double *probed)
+{
+    char why[256], cache[1024] = "(no cache directory)", load[160] = "";
+    double est = rdsph_estimate(s, steps, s->c->nout, why, sizeof why);
+    if (!dry && est > 1) { /* the machine's load matters: measured (40 ms) */
+        s->share = rdsph_estimate_share();
+        est /= s->share;
+        if (probed)
+            *probed = s->share;
+    }
+    if (!isfinite(est)) {
+        if (dry)
+            printf("  no wall-time estimate: %s\n", why);
+        else
+            printf("  no wall-time estimate yet (%s; 'rdsph run --dry-run' calibrates, and "
+                   "every run refines it)\n",
+                   why);
+        return NAN;
+    }
+    const double total = s->setup_wall + est; /* the set-up's as it took */
+    if (dry) {
+        rdsph_estimate_cache_path(cache, sizeof cache);
+        if (s->share < 0.95) /* the machine as loaded now, and idle */
+            snprintf(load, sizeof load,
+                     " at the %.0f %% of this machine's speed it gets now; idle %s", 100 * s->share,
+                     rdsph_run_fmt_seconds(s->share * total));
+        printf("  estimated wall time on this machine: %s (set-up %s, as it took now, then the "
+               "steps and outputs %s%s; calibrated on this case in %.2f s; cached in %s)\n",
+               rdsph_run_fmt_seconds(total), rdsph_run_fmt_seconds(s->setup_wall),
+               rdsph_run_fmt_seconds(est), load, spent, cache);
+    } else {
+        if (s->share < 0.95)
+            snprintf(load, sizeof load, ", at the %.0f %% of this machine's speed it got",
+                     100 * s->share);
+        printf("  estimated wall time: %s (set-up %s, then the steps and outputs %s by this "
+               "machine's calibration%s)\n",
+               rdsph_run_fmt_seconds(total), rdsph_run_fmt_seconds(s->setup_wall),
+               rdsph_run_fmt_seconds(est), load);
+    }
+    return total;
+}
+
+void rdsph_run_learn(rdsph_sim *s, const rdsph_run_stats *st, double f0)
+{
+    /* the share the stepping got, before and after it (where it took long
+     * enough for the machine's load to matter) */
+    const double f1 = st->wall >= 1 ? rdsph_estimate_share() : 1;
+    s->share = st->wall < 1 ? 1 : isfinite(f0) && f0 > 0 ? 0.5 * (f0 + f1) : f1;
+    rdsph_estimate_learn(s, st->output_seconds, st->outputs - 1, st->open_seconds);
 }

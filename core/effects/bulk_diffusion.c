@@ -674,6 +674,7 @@ const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .held_flux = rdsph_bulk_dirichlet_flux,
     .variant = rdsph_bulk_variant,
     .work = rdsph_bulk_work,
+    .work_done = rdsph_bulk_work_done,
     .carry = rdsph_bulk_rkl2_carry,
     .carry_set = rdsph_bulk_rkl2_carry_set,
     .publish = rdsph_bulk_curved_publish,

@@ -120,6 +120,7 @@ double rdsph_bulk_implicit_iterations(const bulk *b);
 /* the type's variant and work facts (effect.h; bulk_implicit.c) */
 const char *rdsph_bulk_variant(const void *state, const rdsph_scene *sc, int target);
 double rdsph_bulk_work(const void *state, double dt);
+double rdsph_bulk_work_done(const void *state);
 double rdsph_bulk_implicit_bytes(const rdsph_scene *sc);
 void rdsph_bulk_implicit_describe(const bulk *b, char *buf, size_t len);
 void rdsph_bulk_implicit_free(struct rdsph_bulk_imp *I);

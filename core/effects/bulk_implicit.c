@@ -271,3 +271,12 @@ double rdsph_bulk_work(const void *state, double dt)
         return 3 + 2 * 5 * rdsph_bulk_implicit_iterations(b);
     return 1;
 }
+
+double rdsph_bulk_work_done(const void *state)
+{
+    const bulk *b = state; /* each step's rate at its start, its stages, and the
+                              error estimate's rate at each sub-step's end */
+    if (b->implicit != RDSPH_BULK_RKL2)
+        return NAN;
+    return (double)(b->rk_stages + b->rk_steps + b->rk_sub + b->rk_rejected);
+}

@@ -262,6 +262,10 @@ typedef struct rdsph_effect_type {
     unsigned (*reads_at)(const rdsph_scene *sc, int target);
     const char *(*variant)(const void *state, const rdsph_scene *sc, int target);
     double (*work)(const void *state, double dt);
+    /* optional: the sweeps its applications so far took in all (RKL2's
+     * stages: steps taken in parts or given back included), for the
+     * estimates' costs; NULL or NaN: runs x work(dt) */
+    double (*work_done)(const void *state);
     /* optional: what an instance carries from one step to the next that
      * a restart must restore (RKL2's next sub-step under dt: auto), as one
      * value an output keeps; NULL none */

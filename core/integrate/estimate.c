@@ -15,7 +15,14 @@
  * its time).  Lines of five fields (no ITEMS) are read as of unknown
  * size, the farthest from any.  The exchange's TYPE carries its model
  * (interface-exchange/langmuir); a model not yet measured takes another
- * model's cost. */
+ * model's cost.
+ *
+ * The costs are kept as on an idle machine: each is measured with the
+ * share of the machine's speed the work got (rdsph_estimate_share, a
+ * probe before and after it) and multiplied by it, and an estimate
+ * divides by the share measured when it is made, so that a calibration on
+ * a busy host does not inflate the estimates of runs on an idle one, nor
+ * one on an idle host shrink them on a busy one. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -209,47 +216,19 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
     const double ofields = (double)s->sc.L.nint * 3 * s->c->nsp;
     const entry *o = find(t, n, m, "output", dim, th, ofields);
     total += (o ? o->cost : OUTPUT_DEFAULT) * ofields * outputs;
+    /* the file's creation with the first output (its particles and tables) */
+    const entry *op = find(t, n, m, "output-open", dim, th, ofields);
+    total += (op ? op->cost : OUTPUT_DEFAULT) * ofields;
     snprintf(why, len, "%d calibrations cached", n);
-    return total;
+    return total / (s->share > 0 ? s->share : 1.0);
 }
 
-void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs)
+/* The cache's entries written (atomically: a file renamed into place);
+ * failures only lose the cache. */
+static void cache_write(const entry *t, int n)
 {
-    entry t[MAXENT];
-    int n = cache_read(t, MAXENT - RDSPH_PLAN_MAX - 1);
-    /* a cost per item for each size to within a factor of 3 */
-    const double same = log(3.0);
-    const unsigned long m = machine_hash();
-    const int th = threads_now(), dim = s->c->dim;
-    int changed = 0;
-    for (int i = 0; i <= s->plan.n; i++) {
-        char type[96];
-        double cost, size;
-        if (i < s->plan.n) {
-            const rdsph_effect *e = &s->plan.e[i];
-            if (!e->type->apply || e->runs < 2 || !(e->seconds > 0))
-                continue;
-            size = items(s, e);
-            key_of(s, e, type, sizeof type);
-            cost = e->seconds / ((double)e->runs * size * work_of(s, e));
-        } else {
-            if (outputs < 2 || !(output_seconds > 0))
-                continue;
-            snprintf(type, sizeof type, "output");
-            size = (double)s->sc.L.nint * 3 * s->c->nsp;
-            cost = output_seconds / ((double)outputs * size);
-        }
-        entry *c = (entry *)find(t, n, m, type, dim, th, size);
-        if (!c || !(size_gap(c->items, size) <= same)) {
-            c = &t[n++];
-            c->machine = m, c->dim = dim, c->threads = th;
-            snprintf(c->type, sizeof c->type, "%s", type);
-        }
-        c->cost = cost, c->items = size; /* the latest measurement: machines change */
-        changed = 1;
-    }
     char dir[1024], path[1100], tmp[1200];
-    if (!changed || rdsph_estimate_cache_path(dir, sizeof dir))
+    if (rdsph_estimate_cache_path(dir, sizeof dir))
         return;
     /* mkdir -p of the cache directory; failures only lose the cache */
     for (char *p = dir + 1; *p; p++)
@@ -274,20 +253,137 @@ void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs
         remove(tmp);
 }
 
-double rdsph_estimate_calibrate(rdsph_sim *s, double budget)
+/* The machine's speed now, as the share of it a run's threads get: a
+ * short parallel loop of fixed work (statically scheduled, as the sweeps
+ * are: where another process shares a core with one thread, the loop runs
+ * at that thread's pace), timed 7 times, the median; against the fastest
+ * such time this machine has shown with as many threads (the cache's
+ * "probe/WORK" entry, updated when beaten), so the share is 1 on an idle
+ * machine (within 10 % of the best counts as idle: the probe's own
+ * spread) and about 1/2 with a busy process beside 2 threads on 2 cores.
+ * About 40 ms. */
+#define PROBE_WORK 4000000L /* (its cache entry: "probe/4000000") */
+
+static double probe_once(void)
 {
     const double t0 = rdsph_wtime();
-    int need = 3;
-    for (int i = 0; i < s->plan.n; i++)
-        if (s->plan.e[i].every > 1 && 2 * s->plan.e[i].every + 1 > need)
-            need = 2 * s->plan.e[i].every + 1;
-    int k = 0;
-    for (; k < need || (k < 400 && rdsph_wtime() - t0 < 0.2 * budget); k++) {
+    double sink = 0;
+#pragma omp parallel reduction(+ : sink)
+    {
+        double x = 1.0, y = 0.5;
+        for (long k = 0; k < PROBE_WORK; k++) /* a dependent chain: ~5 ms */
+            x = x * 0.9999999 + y, y = y * 0.9999998 + 1e-9;
+        sink += x + y;
+    }
+    const double t = rdsph_wtime() - t0;
+    return sink > 0 ? t : t + 1e-9; /* (the sum is used) */
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    const double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+double rdsph_estimate_share(void)
+{
+    double t[7];
+    for (int k = 0; k < 7; k++)
+        t[k] = probe_once();
+    qsort(t, 7, sizeof *t, cmp_double);
+    const double now = t[3];
+    entry e[MAXENT];
+    int n = cache_read(e, MAXENT - 1);
+    const unsigned long m = machine_hash();
+    const int th = threads_now();
+    char key[32];
+    snprintf(key, sizeof key, "probe/%ld", PROBE_WORK);
+    entry *c = (entry *)find(e, n, m, key, 0, th, 1);
+    if (!c) {
+        c = &e[n++];
+        c->machine = m, c->dim = 0, c->threads = th, c->items = 1, c->cost = HUGE_VAL;
+        snprintf(c->type, sizeof c->type, "%s", key);
+    }
+    const double best = c->cost;
+    if (now < best) {
+        c->cost = now;
+        cache_write(e, n);
+    }
+    /* (within 10 % of the best is an idle machine's spread: 1) */
+    const double f = now > 0 && best < HUGE_VAL ? best / now : 1.0;
+    return f >= 0.9 ? 1.0 : f;
+}
+
+void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs,
+                          double open_seconds)
+{
+    entry t[MAXENT];
+    int n = cache_read(t, MAXENT - RDSPH_PLAN_MAX - 1);
+    /* a cost per item for each size to within a factor of 3 */
+    const double same = log(3.0);
+    const unsigned long m = machine_hash();
+    const int th = threads_now(), dim = s->c->dim;
+    const double share = s->share > 0 ? s->share : 1.0; /* the costs as on an idle machine */
+    int changed = 0;
+    for (int i = 0; i <= s->plan.n + 1; i++) {
+        char type[96];
+        double cost, size;
+        if (i < s->plan.n) {
+            const rdsph_effect *e = &s->plan.e[i];
+            if (!e->type->apply || e->runs < 2 || !(e->seconds > 0))
+                continue;
+            size = items(s, e);
+            key_of(s, e, type, sizeof type);
+            const double done = e->type->work_done && e->state ? e->type->work_done(e->state) : NAN;
+            cost =
+                e->seconds * share / ((done > 0 ? done : (double)e->runs * work_of(s, e)) * size);
+        } else if (i == s->plan.n) {
+            if (outputs < 2 || !(output_seconds > 0))
+                continue;
+            snprintf(type, sizeof type, "output");
+            size = (double)s->sc.L.nint * 3 * s->c->nsp;
+            cost = output_seconds * share / ((double)outputs * size);
+        } else {
+            if (!(open_seconds > 0))
+                continue;
+            snprintf(type, sizeof type, "output-open");
+            size = (double)s->sc.L.nint * 3 * s->c->nsp;
+            cost = open_seconds * share / size;
+        }
+        entry *c = (entry *)find(t, n, m, type, dim, th, size);
+        if (!c || !(size_gap(c->items, size) <= same)) {
+            c = &t[n++];
+            c->machine = m, c->dim = dim, c->threads = th;
+            snprintf(c->type, sizeof c->type, "%s", type);
+        }
+        c->cost = cost, c->items = size; /* the latest measurement: machines change */
+        changed = 1;
+    }
+    if (changed)
+        cache_write(t, n);
+}
+
+double rdsph_estimate_calibrate(rdsph_sim *s, double budget)
+{
+    const double f0 = rdsph_estimate_share(), t0 = rdsph_wtime();
+    /* two steps at least (an effect's first application allocates), more
+     * while within a fifth of the budget; a multirate effect (every m
+     * steps, or at outputs) is applied over its window after each step
+     * until it has run twice, not stepped 2m times (surface diffusion
+     * every 173 steps of a 256^3 image took the calibration past 15 s) */
+    for (int k = 0; k < 2 || (k < 400 && rdsph_wtime() - t0 < 0.2 * budget); k++) {
         if (rdsph_sim_step(s, s->dt))
             break;
-        if (rdsph_wtime() - t0 > budget && k >= 3)
+        int bad = 0;
+        for (int i = 0; i < s->plan.n && !bad; i++) {
+            const rdsph_effect *e = &s->plan.e[i];
+            if (e->every != 1 && e->type->apply && e->runs < 2)
+                bad = rdsph_sim_apply_effect(s, i, (e->every > 1 ? e->every : 1) * s->dt);
+        }
+        if (bad || (rdsph_wtime() - t0 > budget && k >= 1))
             break;
     }
-    rdsph_estimate_learn(s, 0, 0);
+    s->share = 0.5 * (f0 + rdsph_estimate_share()); /* the calibration's, and now */
+    rdsph_estimate_learn(s, 0, 0, 0);
     return rdsph_wtime() - t0;
 }

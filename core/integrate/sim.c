@@ -245,6 +245,8 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     memset(s, 0, sizeof *s);
     s->c = c;
     s->t_sync = HUGE_VAL;
+    s->share = 1;
+    const double t_setup = rdsph_wtime();
     double need = rdsph_sim_memory(c, NULL), avail = rdsph_mem_available();
     if (par && par->size > 1) { /* a rank holds its slab and a window around it */
         const int ax = c->dim == 3 ? 2 : 1;
@@ -313,6 +315,7 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
         rdsph_sim_mass(s, sp, &b, &m, NULL);
         s->mass0[sp] = b + m;
     }
+    s->setup_wall = rdsph_wtime() - t_setup;
     return 0;
 }
 
@@ -588,6 +591,11 @@ static int run_window(rdsph_sim *s, rdsph_effect *e, double tau)
     const int rc = run_effect(s, e, tau);
     e->due = due, e->pending = pending;
     return rc;
+}
+
+int rdsph_sim_apply_effect(rdsph_sim *s, int i, double tau)
+{
+    return run_window(s, &s->plan.e[i], tau);
 }
 
 int rdsph_sim_step(rdsph_sim *s, double dt)

@@ -93,6 +93,10 @@ typedef struct rdsph_sim {
      * the whole line (species, particle, time, dt and the effect) */
     rdsph_err fail;
     void *api; /* what the C API adds (core/api), or NULL */
+    /* the set-up's wall time, and the share of this machine's speed its
+     * threads get (rdsph_estimate_share; 1 until measured): the estimates
+     * keep costs as on an idle machine, and divide by it */
+    double setup_wall, share;
 } rdsph_sim;
 
 /* What chemistry converted, as named columns (ledger.c): up to max names
@@ -143,6 +147,11 @@ void rdsph_sim_target(rdsph_sim *s, double t);
  * call it before reading G or m after rdsph_sim_step. */
 int rdsph_sim_sync(rdsph_sim *s);
 
+/* Apply plan effect i once over tau, outside the step's order, its
+ * multirate window's bookkeeping kept (the calibration's: the state is
+ * not used after). */
+int rdsph_sim_apply_effect(rdsph_sim *s, int i, double tau);
+
 /* Times the effects named `name` were applied (set-up effects: built). */
 long rdsph_sim_runs(const rdsph_sim *s, const char *name);
 
@@ -156,8 +165,10 @@ long rdsph_sim_planned_steps(const rdsph_sim *s);
 
 /* estimate.c: the wall time of `steps` steps with `outputs` outputs from
  * this machine's cached calibration (NaN, with why, when it has none for
- * an effect of the plan); store the costs this simulation measured
- * (output_seconds over `outputs` outputs, 0: none); step s for a moment
+ * an effect of the plan), the file's creation included; store the costs
+ * this simulation measured (output_seconds over `outputs` outputs after
+ * the first, open_seconds of the file's creation with the first; 0:
+ * none); step s for a moment
  * (at least two applications of every effect, about budget seconds) and
  * store what it measured, returning the seconds spent.  The cache
  * directory: rdsph_estimate_cache_path. */
@@ -165,8 +176,13 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
 /* The cache directory the C API's context gives for this thread's calls,
  * before $RDSPH_CACHE_DIR (NULL: none). */
 extern _Thread_local const char *rdsph_estimate_dir;
-void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs);
+void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs,
+                          double open_seconds);
 double rdsph_estimate_calibrate(rdsph_sim *s, double budget);
+/* The share of this machine's speed its threads get now, in (0, 1]
+ * (estimate.c: a short parallel probe against the fastest this machine
+ * has shown; about 40 ms). */
+double rdsph_estimate_share(void);
 int rdsph_estimate_cache_path(char *path, size_t len);
 
 /* A simulation on the ranks of an MPI run (par/par.h: par opened with
