@@ -419,10 +419,14 @@ static void print_summary(rdsph_sim *s, const rdsph_case *c, const rdsph_run_sta
     printf("done: %ld steps in %.2f s, %.3g particle-steps/s, %d outputs in %s (and %s)\n",
            s->st.step, wall, wall > 0 ? (double)s->st.step * (double)s->sc.L.nint / wall : 0.0,
            st->outputs, outfile, st->xmf);
-    const double whole = rdsph_wtime() - t_begin; /* the estimate's: set-up included */
+    /* the estimate's whole, set-up included; and the part it predicted
+     * (the set-up it took as measured) */
+    const double whole = rdsph_wtime() - t_begin, rest = whole - s->setup_wall;
     if (isfinite(est) && whole > 0)
-        printf("  estimated %s beforehand: %.2f x the time taken (%.2f s, set-up included)\n",
-               rdsph_run_fmt_seconds(est), est / whole, whole);
+        printf("  estimated %s beforehand: %.2f x the time taken (%.2f s, set-up included; the "
+               "steps and outputs alone %.2f x)\n",
+               rdsph_run_fmt_seconds(est), est / whole, whole,
+               rest > 0 ? (est - s->setup_wall) / rest : 0.0);
     rdsph_run_time_report(s, rdsph_wtime() - t_begin, st);
     if (rdsph_par_on(&s->sc.L) && s->st.step > 0)
         printf("  halo messages: rank 0 sent %.3g MB per step in %.1f messages (%.3g MB in "

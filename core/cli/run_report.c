@@ -157,7 +157,7 @@ double rdsph_run_print_estimate(rdsph_sim *s, long steps, int dry, double spent,
     char why[256], cache[1024] = "(no cache directory)", load[160] = "";
     double est = rdsph_estimate(s, steps, s->c->nout, why, sizeof why);
     if (!dry && est > 1) { /* the machine's load matters: measured (40 ms) */
-        s->share = rdsph_estimate_share();
+        s->share = rdsph_estimate_share(s);
         est /= s->share;
         if (probed)
             *probed = s->share;
@@ -198,7 +198,7 @@ void rdsph_run_learn(rdsph_sim *s, const rdsph_run_stats *st, double f0)
 {
     /* the share the stepping got, before and after it (where it took long
      * enough for the machine's load to matter) */
-    const double f1 = st->wall >= 1 ? rdsph_estimate_share() : 1;
+    const double f1 = st->wall >= 1 ? rdsph_estimate_share(s) : 1;
     s->share = st->wall < 1 ? 1 : isfinite(f0) && f0 > 0 ? 0.5 * (f0 + f1) : f1;
     rdsph_estimate_learn(s, st->output_seconds, st->outputs - 1, st->open_seconds);
 }

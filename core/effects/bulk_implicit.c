@@ -276,7 +276,8 @@ double rdsph_bulk_work_done(const void *state)
 {
     const bulk *b = state; /* each step's rate at its start, its stages, and the
                               error estimate's rate at each sub-step's end */
-    if (b->implicit != RDSPH_BULK_RKL2)
-        return NAN;
+    if (b->implicit != RDSPH_BULK_RKL2 || b->sc->c->dt_auto)
+        return NAN; /* (dt: auto: its sub-steps are not known beforehand; a
+                     * step's cost is what a step took) */
     return (double)(b->rk_stages + b->rk_steps + b->rk_sub + b->rk_rejected);
 }

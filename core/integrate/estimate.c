@@ -106,8 +106,11 @@ static int cache_read(entry *e, int max)
     int n = 0;
     char line[256];
     while (f && fgets(line, sizeof line, f)) {
-        if (n == max) { /* full: the oldest line goes */
-            memmove(e, e + 1, sizeof *e * (size_t)(max - 1));
+        if (n == max) { /* full: the oldest line goes (not a probe's: the idle baseline) */
+            int k = 0;
+            while (k < max - 1 && !strncmp(e[k].type, "probe/", 6))
+                k++;
+            memmove(e + k, e + k + 1, sizeof *e * (size_t)(max - 1 - k));
             n--;
         }
         e[n].items = 0;
@@ -254,21 +257,25 @@ static void cache_write(const entry *t, int n)
 }
 
 /* The machine's speed now, as the share of it a run's threads get: a
- * short parallel loop of fixed work (statically scheduled, as the sweeps
- * are: where another process shares a core with one thread, the loop runs
- * at that thread's pace), timed 7 times, the median; against the fastest
- * such time this machine has shown with as many threads (the cache's
- * "probe/WORK" entry, updated when beaten), so the share is 1 on an idle
- * machine (within 10 % of the best counts as idle: the probe's own
- * spread) and about 1/2 with a busy process beside 2 threads on 2 cores.
- * About 40 ms. */
-#define PROBE_WORK 4000000L /* (its cache entry: "probe/4000000") */
+ * short parallel loop of fixed work on the threads the simulation's loops
+ * use (statically scheduled, as the sweeps are: where another process
+ * shares a core with one thread, the loop runs at that thread's pace; a
+ * lattice below the parallel grain runs on one thread, which a busy
+ * process beside it does not slow), timed 7 times, the median; against the
+ * fastest such time this machine has shown with as many threads and this
+ * build (the cache's "probe/WORK/BUILD" entry, updated when beaten), so
+ * the share is 1 on an idle machine (within 10 % of the best counts as
+ * idle: the probe's own spread) and about 1/2 with a busy process beside
+ * 2 threads on 2 cores.  A share below 1/20 is taken for a baseline that
+ * is not this machine's (another build's, an edited cache): it is
+ * replaced, and the share is 1.  About 40 ms. */
+#define PROBE_WORK 4000000L
 
-static double probe_once(void)
+static double probe_once(int th)
 {
     const double t0 = rdsph_wtime();
     double sink = 0;
-#pragma omp parallel reduction(+ : sink)
+#pragma omp parallel num_threads(th) reduction(+ : sink)
     {
         double x = 1.0, y = 0.5;
         for (long k = 0; k < PROBE_WORK; k++) /* a dependent chain: ~5 ms */
@@ -285,19 +292,43 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-double rdsph_estimate_share(void)
+/* the build's mark in the probe's key: the compiler and what it was asked
+ * to use (the loop's speed is the code's) */
+static unsigned long build_hash(void)
 {
+    const char *v = __VERSION__
+#ifdef __OPTIMIZE__
+        " O"
+#endif
+#ifdef __AVX2__
+        " avx2"
+#endif
+#ifdef __AVX512F__
+        " avx512f"
+#endif
+#ifdef __FMA__
+        " fma"
+#endif
+        ;
+    unsigned long h = 5381;
+    for (const char *p = v; *p; p++)
+        h = h * 33 + (unsigned char)*p;
+    return h & 0xffffffu;
+}
+
+double rdsph_estimate_share(const rdsph_sim *s)
+{
+    const int th = s && (double)s->sc.L.nint < rdsph_omp_grain ? 1 : threads_now();
     double t[7];
     for (int k = 0; k < 7; k++)
-        t[k] = probe_once();
+        t[k] = probe_once(th);
     qsort(t, 7, sizeof *t, cmp_double);
     const double now = t[3];
     entry e[MAXENT];
     int n = cache_read(e, MAXENT - 1);
     const unsigned long m = machine_hash();
-    const int th = threads_now();
-    char key[32];
-    snprintf(key, sizeof key, "probe/%ld", PROBE_WORK);
+    char key[48];
+    snprintf(key, sizeof key, "probe/%ld/%lx", PROBE_WORK, build_hash());
     entry *c = (entry *)find(e, n, m, key, 0, th, 1);
     if (!c) {
         c = &e[n++];
@@ -305,13 +336,13 @@ double rdsph_estimate_share(void)
         snprintf(c->type, sizeof c->type, "%s", key);
     }
     const double best = c->cost;
-    if (now < best) {
+    const double f = now > 0 && best < HUGE_VAL ? best / now : 1.0;
+    if (now < best || f < 0.05) { /* beaten, or not this machine's baseline */
         c->cost = now;
         cache_write(e, n);
     }
     /* (within 10 % of the best is an idle machine's spread: 1) */
-    const double f = now > 0 && best < HUGE_VAL ? best / now : 1.0;
-    return f >= 0.9 ? 1.0 : f;
+    return f >= 0.9 || f < 0.05 ? 1.0 : f;
 }
 
 void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs,
@@ -365,7 +396,7 @@ void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs
 
 double rdsph_estimate_calibrate(rdsph_sim *s, double budget)
 {
-    const double f0 = rdsph_estimate_share(), t0 = rdsph_wtime();
+    const double f0 = rdsph_estimate_share(s), t0 = rdsph_wtime();
     /* two steps at least (an effect's first application allocates), more
      * while within a fifth of the budget; a multirate effect (every m
      * steps, or at outputs) is applied over its window after each step
@@ -383,7 +414,7 @@ double rdsph_estimate_calibrate(rdsph_sim *s, double budget)
         if (bad || (rdsph_wtime() - t0 > budget && k >= 1))
             break;
     }
-    s->share = 0.5 * (f0 + rdsph_estimate_share()); /* the calibration's, and now */
+    s->share = 0.5 * (f0 + rdsph_estimate_share(s)); /* the calibration's, and now */
     rdsph_estimate_learn(s, 0, 0, 0);
     return rdsph_wtime() - t0;
 }

@@ -179,10 +179,10 @@ extern _Thread_local const char *rdsph_estimate_dir;
 void rdsph_estimate_learn(const rdsph_sim *s, double output_seconds, int outputs,
                           double open_seconds);
 double rdsph_estimate_calibrate(rdsph_sim *s, double budget);
-/* The share of this machine's speed its threads get now, in (0, 1]
- * (estimate.c: a short parallel probe against the fastest this machine
- * has shown; about 40 ms). */
-double rdsph_estimate_share(void);
+/* The share of this machine's speed the threads of s's loops get now, in
+ * (0, 1] (estimate.c: a short parallel probe against the fastest this
+ * machine has shown; about 40 ms; s NULL: all the threads). */
+double rdsph_estimate_share(const rdsph_sim *s);
 int rdsph_estimate_cache_path(char *path, size_t len);
 
 /* A simulation on the ranks of an MPI run (par/par.h: par opened with

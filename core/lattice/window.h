@@ -53,6 +53,7 @@ static inline int rdsph_win_has(const rdsph_win *s, int bit)
 static inline void rdsph_win_put_row(rdsph_win *s, int k, unsigned v)
 {
     const int p = 7 * k, o = p & 63;
+    v &= 0x7fu;
     s->w[p >> 6] |= (uint64_t)v << o;
     if (o > 57)
         s->w[(p >> 6) + 1] |= (uint64_t)v >> (64 - o);
