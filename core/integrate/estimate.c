@@ -198,7 +198,7 @@ double rdsph_estimate(const rdsph_sim *s, long steps, int outputs, char *why, si
     for (int i = 0; i < s->plan.n; i++) {
         const rdsph_effect *e = &s->plan.e[i];
         const double a = applications(e, steps, outputs);
-        if (a <= 0)
+        if (a <= 0 || !(work_of(s, e) > 0)) /* (no work: the coupled exchange, in bulk's stages) */
             continue;
         char key[96];
         key_of(s, e, key, sizeof key);
