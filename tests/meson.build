@@ -153,6 +153,10 @@ test('upscale', find_program('sh'),
   args : [files('upscale_test.sh'), rdsph_exe.full_path()],
   depends : plugin_targets + [rdsph_exe], suite : 'validation', protocol : 'tap', env : test_env,
   timeout : 300)
+test('estimates-print', find_program('sh'),
+  args : [files('estimate_plan_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
+  depends : plugin_targets + [rdsph_exe], suite : 'unit', protocol : 'tap', env : test_env,
+  timeout : 300)
 # wall-clock ratios: run by hand on an idle machine (meson test --suite slow)
 test('estimates', find_program('sh'),
   args : [files('estimate_test.sh'), rdsph_exe.full_path(), meson.project_source_root() / 'cases'],
