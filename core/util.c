@@ -276,6 +276,44 @@ void rdsph_malloc_setup(void)
 #endif
 }
 
+static double status_mib(const char *key) /* a VmXXX line of /proc/self/status */
+{
+    FILE *f = fopen("/proc/self/status", "r");
+    char line[256];
+    double kb = 0;
+    const size_t n = strlen(key);
+    while (f && fgets(line, sizeof line, f))
+        if (!strncmp(line, key, n) && sscanf(line + n, " %lf", &kb) == 1)
+            break;
+    if (f)
+        fclose(f);
+    return kb / 1024;
+}
+
+static double memtrace_peak; /* the largest peak seen before a reset */
+
+void rdsph_memtrace(const char *where)
+{
+    if (!getenv("RDSPH_MEMTRACE"))
+        return;
+    const double rss = status_mib("VmRSS:"), hwm = status_mib("VmHWM:");
+    if (hwm > memtrace_peak)
+        memtrace_peak = hwm;
+    fprintf(stderr, "memtrace: %s: resident %.1f MiB, peak since the last mark %.1f MiB\n", where,
+            rss, hwm);
+    FILE *f = fopen("/proc/self/clear_refs", "w"); /* "5": reset VmHWM */
+    if (f) {
+        fputs("5", f);
+        fclose(f);
+    }
+}
+
+double rdsph_mem_peak(void)
+{
+    const double hwm = status_mib("VmHWM:");
+    return hwm > memtrace_peak ? hwm : memtrace_peak;
+}
+
 double rdsph_omp_grain = 32768;
 
 double rdsph_mem_available(void)

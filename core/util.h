@@ -87,6 +87,14 @@ char *rdsph_strdup(const char *s);
 
 /* Monotonic wall clock in seconds. */
 double rdsph_wtime(void);
+/* With RDSPH_MEMTRACE set: one line on stderr, "memtrace: WHERE:
+ * resident R MiB, peak since the last mark P MiB", the kernel's peak
+ * (VmHWM) then reset, so that each stretch between marks shows its own
+ * peak (set-up parts, the first step, the first output).  rdsph_mem_peak
+ * is the process's peak resident MiB over the marks and since. */
+void rdsph_memtrace(const char *where);
+double rdsph_mem_peak(void);
+
 /* Bytes of memory available: $RDSPH_MEMORY (BYTES[K|M|G]: a batch job's
  * share, which MemAvailable does not know), else MemAvailable of
  * /proc/meminfo, HUGE_VAL when unknown. */

@@ -39,8 +39,10 @@ ok $? "the probe's idle baseline is cached per build and thread count"
 sed 's/\( probe\/[^ ]* [0-9]* [0-9]*\) [^ ]*/\1 1e-300/' "$RDSPH_CACHE_DIR/calibration" > c2 &&
     mv c2 "$RDSPH_CACHE_DIR/calibration"
 out=$("$rdsph" run "$cases/porous-case1.yaml" $small --dry-run 2>&1)
-has "$out" "estimated wall time on this machine" && ! has "$out" "% of this machine's speed" >/dev/null
-ok $? "a foreign probe baseline (1e-300 s) is not believed: no load reported"
+est=$(printf '%s\n' "$out" | sed -n 's/.*estimated wall time on this machine: \([0-9.e+]*\) s (.*/\1/p')
+# (a believed baseline would make the share ~1e-298: an estimate of 1e298 s)
+[ -n "$est" ] && awk -v e="$est" 'BEGIN { exit !(e > 0 && e < 1000) }'
+ok $? "a foreign probe baseline (1e-300 s) is not believed: the estimate stays ${est:-?} s"
 awk '/ probe\// { exit !($5 > 1e-6) }' "$RDSPH_CACHE_DIR/calibration"
 ok $? "... and it is replaced by this machine's"
 tap_done

@@ -279,6 +279,7 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
     }
     if (st)
         st->open_seconds = rdsph_wtime() - t_open;
+    rdsph_memtrace("the output file and its first output");
     if (on_output)
         on_output(s, arg);
     rdsph_run_catch_interrupt();
@@ -315,9 +316,11 @@ int rdsph_run_loop(rdsph_sim *s, const rdsph_case *c, const char *outfile, int r
         }
         if (rc)
             break; /* a checkpoint could not be written (printed) */
+        rdsph_memtrace("the steps to the next output");
         const double tw = rdsph_wtime();
         rc = output_write(&o, s, &err);
         out_s += rdsph_wtime() - tw;
+        rdsph_memtrace("the output");
         if (rc) {
             rdsph_err_print(&err);
             break;

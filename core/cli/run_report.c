@@ -69,15 +69,7 @@ const char *rdsph_run_fmt_seconds(double t)
 /* Peak resident set size of this process in MiB (VmHWM), or 0. */
 double rdsph_run_peak_mib(void)
 {
-    FILE *f = fopen("/proc/self/status", "r");
-    char line[256];
-    double kb = 0;
-    while (f && fgets(line, sizeof line, f))
-        if (sscanf(line, "VmHWM: %lf kB", &kb) == 1)
-            break;
-    if (f)
-        fclose(f);
-    return kb / 1024;
+    return rdsph_mem_peak(); /* (over RDSPH_MEMTRACE's resets too) */
 }
 
 /* The decomposition, for the plan: one line a rank. */

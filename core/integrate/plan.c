@@ -112,6 +112,7 @@ int rdsph_plan_alloc(rdsph_plan *p, rdsph_scene *sc, rdsph_err *err)
         const double t0 = rdsph_wtime();
         e->state = e->type->alloc(sc, e->target, err);
         e->setup_seconds = rdsph_wtime() - t0;
+        rdsph_memtrace(e->type->name);
         if (!e->state) /* its error says why: out of memory, or an input */
             return err->code ? err->code : RDSPH_EFAIL;
         if (e->type->publishes) {

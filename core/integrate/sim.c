@@ -280,6 +280,7 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
     /* a rank's window may hold what another's does not: the first rank's
      * error for all */
     rc = rdsph_par_agree(&s->sc.L, rc, (char *)err, sizeof *err, NULL, 0);
+    rdsph_memtrace("the scene and the bulk fields");
     if (rc || (rc = plan_and_fields(s, err)))
         return rc;
     /* an interface whose phases never meet on this lattice has nothing to do
@@ -298,7 +299,9 @@ static int sim_init(rdsph_sim *s, const rdsph_case *c, int flags, rdsph_shared *
             s->plan.e[i].type->apply(s->plan.e[i].state, &s->ctx, 0, &s->fail);
     if ((rc = dt_from_limits(s, err)))
         return rc;
+    rdsph_memtrace("the stable steps");
     dt_accuracy_multirate(s);
+    rdsph_memtrace("the accuracy estimate and the multirate plan");
 
     const double steps = ceil(c->t_end / s->dt - 1e-9);
     /* the value that made it so: a given dt or safety, else the end */
