@@ -272,8 +272,10 @@ void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
                 detail[0] ? " (" : "", detail, detail[0] ? ")" : "");
     }
     /* the step's order in dt: the splitting's and its effects' lowest (a
-     * step with one integrator in it is not split) */
-    int strang = 0, order = 2, integrators = 0;
+     * step with one integrator in it is not split; multirate windows open
+     * and close with half their time about the steps between, a symmetric
+     * splitting, where no other integrator is split off every step) */
+    int strang = 0, order = 2, integrators = 0, every_step = 0, windows = 0, m = 0;
     for (int i = 0; i < p->n; i++) {
         const rdsph_effect *e = &p->e[i];
         strang |= e->strang;
@@ -281,12 +283,21 @@ void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
             const int o = e->type->order(e->state);
             order = o > 0 && o < order ? o : order;
             integrators += o > 0;
+            if (o > 0 && e->multirate && e->every > 1)
+                windows++, m = e->every;
+            else if (o > 0 && !e->strang)
+                every_step++;
         }
     }
-    order = strang || integrators <= 1 ? order : 1;
+    const int symmetric = !strang && integrators > 1 && windows > 0 && every_step <= 1;
+    order = strang || integrators <= 1 || symmetric ? order : 1;
+    char how[96];
+    snprintf(how, sizeof how, "symmetric windows (surface diffusion every %d steps about the rest)",
+             m);
     fprintf(f, "  the step: %s, order %d in dt (the lowest of the splitting's and the effects')\n",
             strang             ? "Strang splitting (the exchange and bulk reactions about the rest)"
             : integrators <= 1 ? "one integrator (nothing split)"
+            : symmetric        ? how
                                : "Lie splitting",
             order);
 }
