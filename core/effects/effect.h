@@ -246,6 +246,9 @@ typedef struct rdsph_effect_type {
      *   reads_at   what the instance for target reads, where it depends on
      *              the scene (the implicit exchange reads m/A, the explicit
      *              one the average G): else reads
+     *   writes_at  the same for what it writes (bulk diffusion with a
+     *              coupled exchange moves the surface masses in its stages,
+     *              and the exchange then does nothing of its own)
      *   variant    what its cost is kept under beside its name, where that
      *              differs between instances (the exchange: its model; bulk
      *              diffusion: its scheme, where not forward Euler): NULL none
@@ -260,6 +263,7 @@ typedef struct rdsph_effect_type {
     void (*held_flux)(const void *state, const double *C, double *F);
     int (*order)(const void *state);
     unsigned (*reads_at)(const rdsph_scene *sc, int target);
+    unsigned (*writes_at)(const rdsph_scene *sc, int target);
     const char *(*variant)(const void *state, const rdsph_scene *sc, int target);
     double (*work)(const void *state, double dt);
     /* optional: the sweeps its applications so far took in all (RKL2's

@@ -585,7 +585,15 @@ static int exchange_order(const void *state)
 static unsigned exchange_reads(const rdsph_scene *sc, int k)
 {
     (void)k;
+    if (sc->c->exchange_scheme == RDSPH_EXCHANGE_COUPLED) /* bulk diffusion's stages do */
+        return 0;
     return RDSPH_F_C | RDSPH_F_M | RDSPH_F_A | (sc->implicit ? 0u : RDSPH_F_G);
+}
+
+static unsigned exchange_writes(const rdsph_scene *sc, int k)
+{
+    (void)k;
+    return sc->c->exchange_scheme == RDSPH_EXCHANGE_COUPLED ? 0u : RDSPH_F_C | RDSPH_F_M;
 }
 
 /* the cost model's key beside the name: the model (a two-slot model's
@@ -622,6 +630,7 @@ const rdsph_effect_type rdsph_exchange_type = {
     .order = exchange_order,
     .publish = rdsph_exchange_publish,
     .reads_at = exchange_reads,
+    .writes_at = exchange_writes,
     .variant = exchange_variant,
     .work = exchange_work,
 };

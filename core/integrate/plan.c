@@ -158,11 +158,18 @@ static void fields_text(unsigned fields, char *buf, size_t len)
     for (int b = 0; b < (int)(sizeof names / sizeof names[0]) && l < len; b++)
         if (fields >> b & 1)
             l += (size_t)snprintf(buf + l, len - l, "%s%s", l ? "," : "", names[b]);
+    if (!fields)
+        snprintf(buf, len, "nothing");
 }
 
 static unsigned reads_of(const rdsph_effect *e, const rdsph_scene *sc)
 {
     return e->type->reads_at ? e->type->reads_at(sc, e->target) : e->type->reads;
+}
+
+static unsigned writes_of(const rdsph_effect *e, const rdsph_scene *sc)
+{
+    return e->type->writes_at ? e->type->writes_at(sc, e->target) : e->type->writes;
 }
 
 /* Walking back from step effect i over the step (cyclically, i itself the
@@ -171,7 +178,8 @@ static unsigned reads_of(const rdsph_effect *e, const rdsph_scene *sc)
  * initial value stands), else its index (derived is stale when i reads
  * it).  Instances of one type act on their own targets; fields of an
  * interface (per_ifc) are its instances' only. */
-static int stale_by(const rdsph_plan *p, int i, unsigned derived, unsigned source, int per_ifc)
+static int stale_by(const rdsph_plan *p, const rdsph_scene *sc, int i, unsigned derived,
+                    unsigned source, int per_ifc)
 {
     const rdsph_effect *e = &p->e[i];
     for (int k = 1; k <= p->n; k++) {
@@ -179,11 +187,13 @@ static int stale_by(const rdsph_plan *p, int i, unsigned derived, unsigned sourc
         const rdsph_effect *w = &p->e[j];
         if (!w->type->apply || w->every == 0 || (w->type == e->type && w->target != e->target))
             continue;
-        if (per_ifc && !(w->type->target == RDSPH_TARGET_INTERFACE && w->target == e->target))
+        /* (an interface's fields: its instances', and a species' effect
+         * that writes them for all its interfaces) */
+        if (per_ifc && w->type->target == RDSPH_TARGET_INTERFACE && w->target != e->target)
             continue;
-        if (w->type->writes & derived)
+        if (writes_of(w, sc) & derived)
             return -1;
-        if (w->type->writes & source)
+        if (writes_of(w, sc) & source)
             return j;
     }
     return -1;
@@ -202,7 +212,7 @@ int rdsph_plan_check(const rdsph_plan *p, const rdsph_scene *sc, rdsph_err *err)
                              RDSPH_PLAN_MAX);
     for (int i = 0; i < p->n; i++)
         if (p->e[i].type->frame)
-            have |= p->e[i].type->writes;
+            have |= writes_of(&p->e[i], sc);
     for (int i = 0; i < p->n; i++) { /* read only what is there */
         const rdsph_effect *e = &p->e[i];
         const int ifc = e->type->target == RDSPH_TARGET_INTERFACE ? e->target : -1;
@@ -217,20 +227,20 @@ int rdsph_plan_check(const rdsph_plan *p, const rdsph_scene *sc, rdsph_err *err)
                                  "earlier effect writes",
                                  i + 1, name, what);
         }
-        if (!e->type->apply && (e->type->writes & RDSPH_F_A) && ifc >= 0)
+        if (!e->type->apply && (writes_of(e, sc) & RDSPH_F_A) && ifc >= 0)
             band[ifc] = 1;
         if (!e->type->apply)
-            have |= e->type->writes & ~RDSPH_F_A;
+            have |= writes_of(e, sc) & ~RDSPH_F_A;
     }
     for (int i = 0; i < p->n; i++) { /* and read it after what it derives from changed */
         const rdsph_effect *e = &p->e[i];
         const unsigned r = reads_of(e, sc);
         if (!e->type->apply || e->every == 0)
             continue;
-        int j = r & RDSPH_F_G ? stale_by(p, i, RDSPH_F_G, RDSPH_F_M, 1) : -1;
+        int j = r & RDSPH_F_G ? stale_by(p, sc, i, RDSPH_F_G, RDSPH_F_M, 1) : -1;
         const char *f = "G", *src = "m";
         if (j < 0 && (r & RDSPH_F_CFRAME))
-            j = stale_by(p, i, RDSPH_F_CFRAME, RDSPH_F_C, 0), f = "C (ghosts)", src = "C";
+            j = stale_by(p, sc, i, RDSPH_F_CFRAME, RDSPH_F_C, 0), f = "C (ghosts)", src = "C";
         if (j >= 0) {
             rdsph_plan_label(p, i, sc, name, sizeof name);
             rdsph_plan_label(p, j, sc, by, sizeof by);
@@ -265,7 +275,7 @@ void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f)
             snprintf(when, sizeof when, "every %d steps:", e->every);
         char rd[96], wr[96], ord[24] = "";
         fields_text(reads_of(e, sc), rd, sizeof rd);
-        fields_text(t->writes, wr, sizeof wr);
+        fields_text(writes_of(e, sc), wr, sizeof wr);
         if (t->order && e->state)
             snprintf(ord, sizeof ord, ", order %d", t->order(e->state));
         fprintf(f, "  %2d. %-34s %s reads %s, writes %s%s%s%s%s\n", i + 1, name, when, rd, wr, ord,
