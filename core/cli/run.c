@@ -460,10 +460,20 @@ static void print_summary(rdsph_sim *s, const rdsph_case *c, const rdsph_run_sta
                "values\n",
                s->ctx.rk_sub, s->ctx.rk_back, (double)s->ctx.rk_stages / (double)s->ctx.rk_sub,
                c->tolerance_given ? c->tolerance : 1e-3);
-    if (s->ctx.bulk_split)
-        printf("  bulk diffusion: %ld steps taken again in up to %d parts, where the whole "
-               "step would have left C below 0 ahead of a front (docs/stability.md)\n",
-               s->ctx.bulk_split, s->ctx.bulk_parts);
+    if (s->ctx.bulk_split) {
+        const long *by = s->ctx.bulk_split_by;
+        printf("  bulk diffusion: %ld steps taken again in up to %d parts:", s->ctx.bulk_split,
+               s->ctx.bulk_parts);
+        if (by[0])
+            printf(" %ld where the whole step would have left C below 0 ahead of a front%s", by[0],
+                   by[1] || by[2] ? ";" : "");
+        if (by[1])
+            printf(" %ld where RKL2 would have needed more than 4000 stages%s", by[1],
+                   by[2] ? ";" : "");
+        if (by[2])
+            printf(" %ld where a stage's exchange or the step's end went astray", by[2]);
+        printf(" (docs/stability.md)\n");
+    }
     rdsph_run_positivity_report(s);
     printf("  to continue it: raise time.end and run: rdsph run %s%s --restart %s\n", file,
            run_sets, outfile);

@@ -422,7 +422,7 @@ int rdsph_bulk_diffusion_finish(void *state, rdsph_ctx *ctx, double dt, rdsph_er
             if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(C[i] >= cmin))
                 first = (long)i, v = C[i];
         rows_copy(L, C, R);
-        b->negative = isfinite(v);
+        b->negative = isfinite(v), b->why = 0;
         return rdsph_err_numeric(
             err, RDSPH_ENUMERIC, sp, -1, first,
             isfinite(v) ? "negative concentration" : "non-finite concentration", "C = %g", v);
@@ -465,7 +465,8 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
     int rc = once(state, ctx, dt, err);
     if (!rdsph_par_any(L, rc == RDSPH_ENUMERIC && b->negative))
         return rc;
-    if (!rc) { /* another rank's particle: this rank's step undone */
+    const int why = b->why; /* (this rank's: the summary is rank 0's) */
+    if (!rc) {              /* another rank's particle: this rank's step undone */
         if (*C != start)
             b->alt = *C, *C = start; /* the fast path left the step's start as it was */
         else
@@ -489,7 +490,7 @@ int rdsph_bulk_diffusion_positive(void *state, rdsph_ctx *ctx, double dt, rdsph_
             bad = rdsph_par_any(L, rc != 0);
         }
         if (!bad) {
-            ctx->bulk_split++;
+            ctx->bulk_split++, ctx->bulk_split_by[why >= 0 && why < 3 ? why : 0]++;
             if (parts > ctx->bulk_parts)
                 ctx->bulk_parts = parts;
             return 0;
@@ -598,7 +599,7 @@ static int bulk_once(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
         for (size_t i = L->w0; i < L->w1 && first < 0; i++)
             if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(C1[i] >= cmin))
                 first = (long)i, v = C1[i];
-        b->negative = isfinite(v);
+        b->negative = isfinite(v), b->why = 0;
         return rdsph_err_numeric(
             err, RDSPH_ENUMERIC, sp, -1, first,
             isfinite(v) ? "negative concentration" : "non-finite concentration", "C = %g", v);

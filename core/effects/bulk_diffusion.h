@@ -65,6 +65,9 @@ typedef struct bulk {
                          * threads and their shares) */
     int book;           /* open scene: book the net inflow */
     int negative;       /* the last failure was a finite C below the floor */
+    int why;            /* ... or (RKL2) what else a step in parts may cure: 0 C below its
+                           floor, 1 more than 4000 stages, 2 a stage or the coupled commit
+                           gone astray */
     int implicit;       /* time.bulk: implicit (bulk_implicit.c) */
     struct rdsph_bulk_imp *imp; /* its solver, built on the first step */
     double *rk[4];              /* RKL2 (bulk_rkl2.c): the rate at the step's start, three stages */

@@ -156,7 +156,7 @@ static int commit(rdsph_bulk_imp *I, bulk *b, rdsph_ctx *ctx, double h, const do
         }
         rs[3 * r] = net, rs[3 * r + 1] = cl, rs[3 * r + 2] = n0;
     }
-    b->negative = first >= 0 && isfinite(bad);
+    b->negative = first >= 0 && isfinite(bad), b->why = 0;
     if (first >= 0)
         return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, -1, first,
                                  isfinite(bad) ? "negative concentration (the bulk step "

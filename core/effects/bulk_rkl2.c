@@ -133,6 +133,7 @@ static int commit(bulk *b, rdsph_ctx *ctx, double *y, double dmass, rdsph_err *e
             if (rdsph_par_owns(L, (long)i) && rdsph_lat_interior(L, i) && !(y[i] >= cmin))
                 first = (long)i, v = y[i];
         b->negative = isfinite(v) || b->ncx; /* coupled: an unstable stage, in parts */
+        b->why = isfinite(v) ? 0 : 2;
         return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, -1, first,
                                  isfinite(v) ? "negative concentration (the bulk step "
                                                "undershoots at this dt, in 64 parts too: "
@@ -307,6 +308,7 @@ static int est_end(bulk *b, rdsph_ctx *ctx, double h, const double *y0, double *
     int rc = b->ncx ? coupled_rates(b, ctx, C, m, f, 1.0, dm, NULL, err) : 0;
     if (rc) {
         b->negative = rc == RDSPH_ENUMERIC; /* the step's end gone astray: given back */
+        b->why = 2;
         return rc;
     }
     /* the scales: the largest values at the step's start (its frame's,
@@ -374,6 +376,7 @@ static int rkl2_step(bulk *b, rdsph_ctx *ctx, double h, double *en, rdsph_err *e
     const int s = rdsph_bulk_rkl2_stages(b, h);
     b->rk_toolong = s < 0;
     b->negative = s < 0; /* fewer stages in parts (or shorter under dt: auto) */
+    b->why = 1;
     if (s < 0) {
         char what[240];
         snprintf(what, sizeof what,
@@ -403,6 +406,7 @@ static int rkl2_step(bulk *b, rdsph_ctx *ctx, double h, double *en, rdsph_err *e
         sweep(b, yc, y0, yp, l0, mu, nu, mt, gt, out);
         if (nx && (rc = coupled_rates(b, ctx, yc, mb[c], out, mt, dm, NULL, err))) {
             b->negative = rc == RDSPH_ENUMERIC; /* a stage gone astray: shorter, or in parts */
+            b->why = 2;
             return rc;
         }
         for (int q = 0; q < nx; q++)
@@ -415,7 +419,7 @@ static int rkl2_step(bulk *b, rdsph_ctx *ctx, double h, double *en, rdsph_err *e
     int bj = 0;
     long be = -1;
     if (nx && coupled_commit(b, ctx, me, 0, &dmass, &bj, &be)) {
-        b->negative = 1; /* an unstable step: in parts */
+        b->negative = 1, b->why = 2; /* an unstable step: in parts */
         const rdsph_band *bd = b->sc->band[b->cx_k[bj]];
         return rdsph_err_numeric(err, RDSPH_ENUMERIC, sp, b->cx_k[bj], bd->idx[be],
                                  "non-finite surface mass in the coupled exchange (reduce "

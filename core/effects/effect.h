@@ -80,9 +80,11 @@ typedef struct rdsph_ctx {
                               application covers the last step's closing half and this one's
                               opening half): time-dependent rates are taken at its stages */
     long newton_iters_max, newton_iters_total; /* exchange statistics */
-    long wall_limited; /* exchange increments limited to what a particle held (exchange.c) */
-    long bulk_split;   /* bulk steps taken again in parts to keep C >= its floor */
-    int bulk_parts;    /* ... in at most this many parts */
+    long wall_limited;     /* exchange increments limited to what a particle held (exchange.c) */
+    long bulk_split;       /* bulk steps taken again in parts to keep C >= its floor */
+    long bulk_split_by[3]; /* ... because C went below it, RKL2 needed more than 4000
+                              stages, a stage (or the coupled commit) went astray */
+    int bulk_parts;        /* ... in at most this many parts */
     /* RKL2 by accuracy (time.dt: auto): sub-steps taken, given back, and
      * the stages of those taken */
     long rk_sub, rk_back, rk_stages;
