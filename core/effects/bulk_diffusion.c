@@ -657,38 +657,13 @@ static void bulk_describe(const void *state, const rdsph_scene *sc, char *buf, s
         rdsph_bulk_implicit_describe(b, buf + n, len - (size_t)n);
 }
 
-/* Whether an exchange of species sp runs in its stages (time.exchange:
- * coupled): it then reads and writes the surface masses (over the areas
- * its exchanges hold) */
-static int bulk_couples(const rdsph_scene *sc, int sp)
-{
-    const rdsph_case *c = sc->c;
-    if (c->exchange_scheme != RDSPH_EXCHANGE_COUPLED)
-        return 0;
-    for (int k = 0; k < c->nif; k++)
-        for (int a = 0; a < c->ifc[k].plugin->model.nslots; a++)
-            if (c->ifc[k].slot_species[a] == sp)
-                return 1;
-    return 0;
-}
-
-static unsigned bulk_reads(const rdsph_scene *sc, int sp)
-{
-    return RDSPH_F_C | RDSPH_F_CFRAME | (bulk_couples(sc, sp) ? RDSPH_F_M : 0u);
-}
-
-static unsigned bulk_writes(const rdsph_scene *sc, int sp)
-{
-    return RDSPH_F_C | (bulk_couples(sc, sp) ? RDSPH_F_M : 0u);
-}
-
 const rdsph_effect_type rdsph_bulk_diffusion_type = {
     .name = "bulk-diffusion",
     .target = RDSPH_TARGET_SPECIES,
     .reads = RDSPH_F_C | RDSPH_F_CFRAME,
     .writes = RDSPH_F_C,
-    .reads_at = bulk_reads,
-    .writes_at = bulk_writes,
+    .reads_at = rdsph_bulk_reads,
+    .writes_at = rdsph_bulk_writes,
     .place = bulk_place,
     .alloc = rdsph_bulk_diffusion_alloc,
     .apply = bulk_apply,

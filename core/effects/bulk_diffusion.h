@@ -124,6 +124,10 @@ double rdsph_bulk_implicit_iterations(const bulk *b);
 const char *rdsph_bulk_variant(const void *state, const rdsph_scene *sc, int target);
 double rdsph_bulk_work(const void *state, double dt);
 double rdsph_bulk_work_done(const void *state);
+/* What bulk diffusion of species sp reads and writes: C (and its frame),
+ * and the surface masses where an exchange runs in its stages (coupled) */
+unsigned rdsph_bulk_reads(const rdsph_scene *sc, int sp);
+unsigned rdsph_bulk_writes(const rdsph_scene *sc, int sp);
 double rdsph_bulk_implicit_bytes(const rdsph_scene *sc);
 void rdsph_bulk_implicit_describe(const bulk *b, char *buf, size_t len);
 void rdsph_bulk_implicit_free(struct rdsph_bulk_imp *I);

@@ -281,3 +281,28 @@ double rdsph_bulk_work_done(const void *state)
                      * step's cost is what a step took) */
     return (double)(b->rk_stages + b->rk_steps + b->rk_sub + b->rk_rejected);
 }
+
+/* Whether an exchange of species sp runs in its stages (time.exchange:
+ * coupled): it then reads and writes the surface masses (over the areas
+ * its exchanges hold) */
+static int bulk_couples(const rdsph_scene *sc, int sp)
+{
+    const rdsph_case *c = sc->c;
+    if (c->exchange_scheme != RDSPH_EXCHANGE_COUPLED)
+        return 0;
+    for (int k = 0; k < c->nif; k++)
+        for (int a = 0; a < c->ifc[k].plugin->model.nslots; a++)
+            if (c->ifc[k].slot_species[a] == sp)
+                return 1;
+    return 0;
+}
+
+unsigned rdsph_bulk_reads(const rdsph_scene *sc, int sp)
+{
+    return RDSPH_F_C | RDSPH_F_CFRAME | (bulk_couples(sc, sp) ? RDSPH_F_M : 0u);
+}
+
+unsigned rdsph_bulk_writes(const rdsph_scene *sc, int sp)
+{
+    return RDSPH_F_C | (bulk_couples(sc, sp) ? RDSPH_F_M : 0u);
+}
