@@ -14,42 +14,6 @@
 
 #ifndef RDSPH_SOURCE_ROOT
 #define RDSPH_SOURCE_ROOT "."
-/* The hollow cylinder (a = 1, b = 2, C0 = 1 held at r >= 2): the RMS of
- * species 0's C against its series solution (diffusivity D, Robin K and
- * Ceq; K = 0 a no-flux wall) over the gas particles with 1 <= r <= 2, at
- * the simulation's time. */
-static inline double rc_cylinder_rms(const rdsph_case *c, const rdsph_sim *s, double D, double K,
-                                     double Ceq)
-{
-    rdsph_cylinder_ref ref;
-    rdsph_cylinder_ref_init(&ref, 1, 2, 1, D, K, Ceq, 0, 4000);
-    const int gas = rdsph_case_phase_index(c, "gas");
-    double se = 0;
-    long n = 0;
-    for (size_t i = 0; i < s->sc.L.np; i++) {
-        double x[3];
-        if (rdsph_lat_pos(&s->sc.L, i, x) || s->sc.L.phase[i] != gas)
-            continue;
-        const double r = hypot(x[0], x[1]);
-        if (r < 1 || r > 2)
-            continue;
-        const double e = s->st.C[0][i] - rdsph_cylinder_ref_eval(&ref, r, s->st.t);
-        se += e * e, n++;
-    }
-    rdsph_cylinder_ref_fini(&ref);
-    return sqrt(se / (double)n);
-}
-
-/* The run summary's mass balance of species 0, relative to its bulk
- * (round-off set to zero is booked as clipped). */
-static inline double rc_balance(const rdsph_sim *s)
-{
-    double bulk, surf;
-    rdsph_sim_mass(s, 0, &bulk, &surf, NULL);
-    return fabs(bulk + surf - s->mass0[0] - s->inflow[0] - s->ledger[RDSPH_LEDGER_CLIP(0)]) /
-           fabs(bulk);
-}
-
 #endif
 
 /* Load SOURCE_ROOT/cases/NAME (or an absolute path / inline text) with
