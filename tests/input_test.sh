@@ -6,7 +6,7 @@
 set -u
 rdsph=$1 dir=$2
 . "$(dirname "$0")/tap.sh"
-tap_plan 66
+tap_plan 67
 tmp=$(mktemp -d /tmp/rdsph-input.XXXXXX)
 trap 'rm -rf "$tmp"' EXIT
 for y in "$dir"/*.yaml; do

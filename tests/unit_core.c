@@ -176,16 +176,17 @@ static void plan_tests(void)
               "1 10 10 10 0", "one-sided");
     /* (b2) the second-order exchange: first in the step (Strang, the
      * closing half of one step and the opening half of the next in one
-     * application) */
+     * application); the average outputs read follows it, the last change
+     * of m */
     snprintf(text, sizeof text,
              SCENE
              "species: [{name: A, diffusivity: {gas: 1}, initial: 1}]\n"
              "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
              "time: {end: 1, exchange: sdirk2}\n");
     plan_case("SDIRK2 exchange", text,
-              "interface-band[w] interface-exchange[w] ghost-frame bulk-diffusion[A] "
-              "surface-average[w]",
-              "1 10 10 10 0", "one-sided");
+              "interface-band[w] interface-exchange[w] surface-average[w] ghost-frame "
+              "bulk-diffusion[A]",
+              "1 10 0 10 10", "one-sided");
     /* (c) surface diffusion, tangential form: normals built with the band */
     snprintf(text, sizeof text,
              SCENE
@@ -197,6 +198,19 @@ static void plan_tests(void)
               "interface-band[w] ghost-frame bulk-diffusion[A] surface-average[w] "
               "surface-diffusion[w] interface-exchange[w] surface-average[w]",
               "1 10 10 10 10 10 0", "one-sided, normals");
+    /* (c2) the explicit exchange reads G: averaged before it (after surface
+     * diffusion changed m) as well as before surface diffusion (after the
+     * last step's exchange changed m), and at outputs after the exchange */
+    snprintf(text, sizeof text,
+             SCENE
+             "species: [{name: A, diffusivity: {gas: 1}, initial: 1, "
+             "surface_diffusivity: 0.1}]\n"
+             "interfaces: [{name: w, phases: [gas, solid], model: langmuir, slots: {species: A}}]\n"
+             "time: {end: 1, exchange: explicit, multirate: false}\n");
+    plan_case("explicit exchange", text,
+              "interface-band[w] ghost-frame bulk-diffusion[A] surface-average[w] "
+              "surface-diffusion[w] surface-average[w] interface-exchange[w] surface-average[w]",
+              "1 10 10 10 10 10 10 0", "one-sided");
     /* (d) diffuse form: no normals; species immobile in the bulk: no bulk
      * diffusion; soluble on both sides: a two-sided band */
     snprintf(text, sizeof text,
@@ -206,11 +220,12 @@ static void plan_tests(void)
              "interfaces: [{name: w, phases: [gas, solid], model: noflux, slots: {species: A}}]\n"
              "time: {end: 1}\n");
     /* no exchange reads a wall (two-sided, immobile bulk): time.exchange
-     * auto is SDIRK2, Strang-split, first in the step */
+     * auto is SDIRK2, Strang-split, first in the step; nothing reads the
+     * ghost frame (no bulk diffusion): none is planned */
     plan_case("surface diffusion only", text,
-              "interface-band[w] interface-exchange[w] ghost-frame surface-average[w] "
+              "interface-band[w] interface-exchange[w] surface-average[w] "
               "surface-diffusion[w] surface-average[w]",
-              "1 10 10 10 10 0", "two-sided");
+              "1 10 10 10 0", "two-sided");
 }
 
 /* A plan put out of order, or missing an effect, is refused by name. */
@@ -671,7 +686,7 @@ int main(int argc, char **argv)
     /* conservation 5 x 2 x 2, plans 4 x 4, fast vs naive 5 x 3, threads 2, multirate 4, Jacobian
      * and restore-on-failure 4 + 5 (they need the fixtures); the plans' checks 5 + 3; the
      * coupled exchange's threads 2 */
-    tap_plan(24 + 16 + 15 + 4 + 4 + 11 + 2 + (argc > 1 ? 9 : 0));
+    tap_plan(24 + 21 + 15 + 4 + 4 + 11 + 2 + (argc > 1 ? 9 : 0));
     conservation("noflux", "slots: {species: A}", 0);
     conservation("neumann", "slots: {species: A}, parameters: {q0: 0.01}", 0);
     conservation("robin", "slots: {species: A}, parameters: {K: 0.5, Ceq: 0.3}", 0);

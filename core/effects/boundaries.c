@@ -45,7 +45,7 @@ static int b_wants(const rdsph_scene *sc, int target)
 
 static int b_place(const rdsph_scene *sc, int target, rdsph_place *out)
 {
-    return b_wants(sc, target) ? rdsph_place_at(out, RDSPH_SLOT_FRAME, 0, 1, 0, 0) : 0;
+    return b_wants(sc, target) ? rdsph_place_at(out, RDSPH_STEP_DERIVED, 1, 0, 0) : 0;
 }
 
 static void *b_alloc(const rdsph_scene *sc, int target, rdsph_err *err)

@@ -92,7 +92,7 @@ static int naive_apply(void *state, rdsph_ctx *ctx, double dt, rdsph_err *err)
 static int naive_place(const rdsph_scene *sc, int sp, rdsph_place *out)
 {
     return sc->naive && rdsph_bulk_diffusion_wants(sc, sp)
-               ? rdsph_place_at(out, RDSPH_SLOT_TRANSPORT, 0, 1, 0, 0)
+               ? rdsph_place_at(out, RDSPH_STEP_TRANSPORT, 1, 0, 0)
                : 0;
 }
 

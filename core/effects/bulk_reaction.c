@@ -49,6 +49,15 @@ static void *rx_alloc(const rdsph_scene *sc, int r, rdsph_err *err)
     const rdsph_case *c = sc->c;
     const rdsph_reaction *rx = &c->rx[r];
     const rdsph_lattice *L = &sc->L;
+    if (c->exchange_scheme == RDSPH_EXCHANGE_COUPLED) {
+        /* reactions would lose their Strang splitting (rdsph_scene_strang) */
+        const rdsph_pos *at = c->exchange_at.file[0] ? &c->exchange_at : &c->time_at;
+        rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
+                     "'exchange': coupled does not take bulk reactions yet (the case has %d); "
+                     "use sdirk2, which splits them second order",
+                     c->nrx);
+        return NULL;
+    }
     reaction *x = calloc(1, sizeof *x);
     if (!x)
         goto oom;
@@ -349,13 +358,13 @@ static void rx_describe(const void *state, const rdsph_scene *sc, char *buf, siz
 }
 
 /* in the exchange's splitting: first in the step when Strang-split, else
- * after the interfaces */
+ * after the exchange (the chemistry role) */
 static int rx_place(const rdsph_scene *sc, int r, rdsph_place *out)
 {
     if (!rx_wants(sc, r))
         return 0;
-    return rdsph_scene_strang(sc) ? rdsph_place_at(out, RDSPH_SLOT_SPLIT, 0, 1, 0, 1)
-                                  : rdsph_place_at(out, RDSPH_SLOT_CHEMISTRY, 0, 1, 0, 0);
+    return rdsph_scene_strang(sc) ? rdsph_place_at(out, RDSPH_STEP_SPLIT, 1, 0, 1)
+                                  : rdsph_place_at(out, RDSPH_STEP_CHEMISTRY, 1, 0, 0);
 }
 
 /* SDIRK2 in the Strang splitting, else backward (implicit) or forward Euler */

@@ -7,7 +7,7 @@
  *
  * The contract:
  *   place(scene, target)    pure: where (and whether) this scene calls for
- *                           the effect: slots of the step (RDSPH_SLOT_*)
+ *                           the effect: its role in the step (RDSPH_ROLE_*)
  *   alloc(scene, target)    build the instance's own state: its parameters
  *                           resolved from the case, its precomputed
  *                           operators and its scratch.  Nothing else.
@@ -165,39 +165,45 @@ enum {
     RDSPH_F_G = 1 << 6,      /* surface concentrations, eq. (11) of m (its interface's) */
 };
 
-/* Where a type's instances go in the step (rdsph_effect_type.place): the
- * plan takes the slots in this order; in each the registered types in
- * their order (plan.c), target by target, except RDSPH_SLOT_SURFACE,
- * which goes interface by interface, each interface's instances by their
- * rank (its averages, surface diffusion, exchange: the rank says which
- * comes first). */
+/* Where a type's instances go in the step (rdsph_effect_type.place).  An
+ * integrator (an effect that advances fields over dt) declares its role in
+ * the splitting; the plan takes the roles in this order, in each the
+ * registered types in their order (plan.c), target by target.  A
+ * derivation (RDSPH_STEP_DERIVED: a field computed from others, the ghost
+ * frame from C, the eq. (11) average G from m) has no place of its own:
+ * the plan puts it where its declared reads and writes call for it, just
+ * before each integrator that reads what it writes when what it reads from
+ * changed since (cyclically: the last step's writes count), on that
+ * integrator's steps, and at outputs after the last change of what outputs
+ * read (G); a derivation nothing reads is not planned. */
 enum {
-    RDSPH_SLOT_SETUP,     /* set-up only: the bands */
-    RDSPH_SLOT_SPLIT,     /* second-order chemistry, Strang: first in the step */
-    RDSPH_SLOT_FRAME,     /* the ghost frame */
-    RDSPH_SLOT_TRANSPORT, /* bulk diffusion */
-    RDSPH_SLOT_SURFACE,   /* per interface: surface transport, exchange, average */
-    RDSPH_SLOT_CHEMISTRY, /* bulk reactions in the Lie splitting */
-    RDSPH_SLOT_END,       /* reservoirs reset */
-    RDSPH_NSLOTS
+    RDSPH_STEP_SETUP,     /* set-up only: the bands */
+    RDSPH_STEP_SPLIT,     /* second-order chemistry, Strang: first in the step */
+    RDSPH_STEP_TRANSPORT, /* bulk diffusion */
+    RDSPH_STEP_SURFACE,   /* surface transport: surface diffusion */
+    RDSPH_STEP_EXCHANGE,  /* the interface exchange in the Lie splitting */
+    RDSPH_STEP_CHEMISTRY, /* bulk reactions in the Lie splitting */
+    RDSPH_STEP_END,       /* constraints: reservoirs reset */
+    RDSPH_STEP_DERIVED,   /* derivations: placed by what reads them */
+    RDSPH_NSTEPROLES
 };
-/* One instance's place: its slot, its rank within an interface's surface
- * slot, how often it runs (1: every step; 0: when the state is
- * synchronised, at outputs), whether it runs on the multirate steps
- * (surface diffusion and the average that feeds it) and whether it is
- * Strang-split. */
+/* One instance's place: its role, how often it runs (1: every step; 0:
+ * when the state is synchronised, at outputs), whether it runs on the
+ * multirate steps (surface diffusion) and whether it is Strang-split (a
+ * derivation's are the plan's). */
 typedef struct rdsph_place {
-    int slot, rank, every, multirate, strang;
+    int role, every, multirate, strang;
 } rdsph_place;
 #define RDSPH_MAXPLACES 3
 /* One place into *out: returns 1 (for the count place() returns). */
-static inline int rdsph_place_at(rdsph_place *out, int slot, int rank, int every, int multirate,
-                                 int strang)
+static inline int rdsph_place_at(rdsph_place *out, int role, int every, int multirate, int strang)
 {
-    out->slot = slot, out->rank = rank, out->every = every, out->multirate = multirate;
-    out->strang = strang;
+    out->role = role, out->every = every, out->multirate = multirate, out->strang = strang;
     return 1;
 }
+/* The fields that are derivations' (RDSPH_STEP_DERIVED types write them
+ * from others): their freshness is what the plan places them by. */
+#define RDSPH_F_DERIVED (RDSPH_F_CFRAME | RDSPH_F_G)
 /* The second-order exchange: Strang splitting, E(h/2) T(h) E(h/2), with
  * the closing half of a step and the opening half of the next taken as one
  * application first in the step (before the ghost frame, which then
@@ -341,7 +347,7 @@ double rdsph_surface_diffusion_bytes(const void *state, const rdsph_scene *sc, i
 double rdsph_rkl2_reach(int stages);
 int rdsph_surface_diffusion_wants(const rdsph_scene *sc, int k);
 /* Its place in the step, of the fast kernels (naive 0) or the reference
- * ones (1): in interface k's surface slot, on the multirate steps. */
+ * ones (1): surface transport on interface k, on the multirate steps. */
 int rdsph_surface_diffusion_place(const rdsph_scene *sc, int k, int naive, rdsph_place *out);
 
 /* time.exchange: coupled (exchange_rate.c): whether the exchange state
@@ -356,10 +362,8 @@ int rdsph_exchange_rate(void *state, rdsph_ctx *ctx, double *dC, double scale, d
 /* Whether interface k exists: the effects every interface has (band,
  * exchange, average). */
 int rdsph_effect_every_interface(const rdsph_scene *sc, int k);
-/* The average's places in interface k's surface slot (naive: the
- * reference kernel's): before multirate surface diffusion (implicit), or
- * after it (explicit), and the final one, every step (explicit) or at
- * outputs (implicit). */
+/* The average's place (naive: the reference kernel's): a derivation of G
+ * from m on interface k, which the plan places where G is read. */
 int rdsph_surface_average_place(const rdsph_scene *sc, int k, int naive, rdsph_place *out);
 void *rdsph_surface_average_alloc(const rdsph_scene *sc, int k, rdsph_err *err);
 void rdsph_surface_average_free(void *state);

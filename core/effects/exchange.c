@@ -560,14 +560,14 @@ static void exchange_describe(const void *state, const rdsph_scene *sc, char *bu
              x->wl ? "reads C at the wall" : "reads the particles' C");
 }
 
-/* first in the step when Strang-split, else after the interface's surface
- * transport */
+/* first in the step when Strang-split, else after surface transport (the
+ * exchange's role) */
 static int exchange_place(const rdsph_scene *sc, int k, rdsph_place *out)
 {
     if (!rdsph_effect_every_interface(sc, k))
         return 0;
-    return rdsph_scene_strang(sc) ? rdsph_place_at(out, RDSPH_SLOT_SPLIT, 0, 1, 0, 1)
-                                  : rdsph_place_at(out, RDSPH_SLOT_SURFACE, 3, 1, 0, 0);
+    return rdsph_scene_strang(sc) ? rdsph_place_at(out, RDSPH_STEP_SPLIT, 1, 0, 1)
+                                  : rdsph_place_at(out, RDSPH_STEP_EXCHANGE, 1, 0, 0);
 }
 
 /* backward Euler, or SDIRK2 in the Strang splitting; the explicit

@@ -646,8 +646,7 @@ static double band_bytes(const void *state, const rdsph_scene *sc, int k, double
 
 static int band_place(const rdsph_scene *sc, int k, rdsph_place *out)
 {
-    return rdsph_effect_every_interface(sc, k) ? rdsph_place_at(out, RDSPH_SLOT_SETUP, 0, 1, 0, 0)
-                                               : 0;
+    return rdsph_effect_every_interface(sc, k) ? rdsph_place_at(out, RDSPH_STEP_SETUP, 1, 0, 0) : 0;
 }
 
 const rdsph_effect_type rdsph_interface_band_type = {

@@ -20,7 +20,7 @@ static int r_wants(const rdsph_scene *sc, int target)
 
 static int r_place(const rdsph_scene *sc, int target, rdsph_place *out)
 {
-    return r_wants(sc, target) ? rdsph_place_at(out, RDSPH_SLOT_END, 0, 1, 0, 0) : 0;
+    return r_wants(sc, target) ? rdsph_place_at(out, RDSPH_STEP_END, 1, 0, 0) : 0;
 }
 
 static void *r_alloc(const rdsph_scene *sc, int target, rdsph_err *err)

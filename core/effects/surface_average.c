@@ -261,21 +261,12 @@ int rdsph_effect_every_interface(const rdsph_scene *sc, int k)
 
 int rdsph_surface_average_place(const rdsph_scene *sc, int k, int naive, rdsph_place *out)
 {
+    /* a derivation: the plan puts it where G is read after m changed
+     * (before surface diffusion, before the explicit exchange, which reads
+     * G; the implicit one reads m/A) and at outputs */
     if (sc->naive != naive || !rdsph_effect_every_interface(sc, k))
         return 0;
-    /* The implicit exchange reads m/A: G is needed only by surface
-     * diffusion (averaged just before it, on its multirate steps) and by
-     * outputs (the final average runs when the state is synchronised).  The
-     * explicit exchange reads G: averaged after surface diffusion and after
-     * every exchange. */
-    const int sdk = rdsph_surface_diffusion_wants(sc, k);
-    int n = 0;
-    if (sdk && sc->implicit)
-        n += rdsph_place_at(out + n, RDSPH_SLOT_SURFACE, 0, 1, 1, 0);
-    if (sdk && !sc->implicit)
-        n += rdsph_place_at(out + n, RDSPH_SLOT_SURFACE, 2, 1, 1, 0);
-    n += rdsph_place_at(out + n, RDSPH_SLOT_SURFACE, 4, sc->implicit ? 0 : 1, 0, 0);
-    return n;
+    return rdsph_place_at(out, RDSPH_STEP_DERIVED, 1, 0, 0);
 }
 
 static int average_place(const rdsph_scene *sc, int k, rdsph_place *out)

@@ -453,7 +453,7 @@ int rdsph_surface_diffusion_place(const rdsph_scene *sc, int k, int naive, rdsph
 {
     return sc->naive == naive && rdsph_effect_every_interface(sc, k) &&
                    rdsph_surface_diffusion_wants(sc, k)
-               ? rdsph_place_at(out, RDSPH_SLOT_SURFACE, 1, 1, 1, 0)
+               ? rdsph_place_at(out, RDSPH_STEP_SURFACE, 1, 1, 0)
                : 0;
 }
 

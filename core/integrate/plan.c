@@ -1,20 +1,22 @@
 /* plan.c — the plan: which effects a scene calls for, in step order.
  *
  * Building the plan asks each registered effect type where its instances
- * go (place(): a slot of the step, and within an interface's surface slot
- * a rank) and allocates nothing;
- * allocating it builds every instance's own state in order.  A step is
- * first-order Lie splitting in the plan's order:
+ * go (place(): its role in the step, effect.h) and allocates nothing;
+ * allocating it builds every instance's own state in order.  The
+ * integrators go role by role, the splitting's sequence:
  *   1. interface bands (set-up only: static geometry, built once);
- *   2. ghost frame (mirror, no-flux and fixed faces);
- *   3. bulk diffusion, eq. (12), forward Euler, per mobile species;
- *   4. per interface: surface diffusion, eq. (8), eq. (9) and eq. (10), forward Euler (and
- *      the eq. (11) average of its result when the exchange is explicit);
- *      interface exchange, eq. (5), backward Euler with Newton on the
- *      plugin's Jacobian (default) or forward Euler; the eq. (11) average;
- *   5. reservoirs reset to their fixed concentrations.
- * Every effect conserves bulk + surface mass of each species exactly up to
- * round-off; the splitting error is O(dt). */
+ *   2. the Strang-split chemistry (SDIRK2 exchange, bulk reactions), the
+ *      closing half of one step and the opening half of the next;
+ *   3. bulk diffusion, eq. (12), per mobile species;
+ *   4. surface diffusion, eqs. (8)-(10), per interface;
+ *   5. the interface exchange, eq. (5), per interface (Lie);
+ *   6. bulk reactions (Lie);
+ *   7. reservoirs reset to their fixed concentrations.
+ * The derivations, the ghost frame (mirror, no-flux and fixed faces) and
+ * the eq. (11) average, have no role: they go where the declared reads and
+ * writes call for them (place_derivations).  Every effect conserves bulk +
+ * surface mass of each species exactly up to round-off; rdsph_plan_print
+ * says the step's order in dt. */
 #include <string.h>
 
 #include "sim.h"
@@ -54,43 +56,121 @@ static void add(rdsph_plan *p, const rdsph_effect_type *t, int target, const rds
     e->strang = at->strang;
 }
 
+/* The plan's reads and writes of an instance (reads_at/writes_at where
+ * they depend on the scene). */
+static unsigned reads_of(const rdsph_effect *e, const rdsph_scene *sc)
+{
+    return e->type->reads_at ? e->type->reads_at(sc, e->target) : e->type->reads;
+}
+
+static unsigned writes_of(const rdsph_effect *e, const rdsph_scene *sc)
+{
+    return e->type->writes_at ? e->type->writes_at(sc, e->target) : e->type->writes;
+}
+
+/* Whether w, applied before reader r (cyclically), may have changed what r
+ * reads of the fields in mask on target t: instances of one type act on
+ * their own targets, an interface's fields (per_ifc) are its instances'
+ * only (and a species' effect's, which may write them for all its
+ * interfaces). */
+static int touches(const rdsph_effect *w, const rdsph_effect *r, int t, const rdsph_scene *sc,
+                   unsigned mask, int per_ifc)
+{
+    if (!w->type->apply || w->every == 0 || (w->type == r->type && w->target != r->target))
+        return 0;
+    if (per_ifc && w->type->target == RDSPH_TARGET_INTERFACE && w->target != t)
+        return 0;
+    return (writes_of(w, sc) & mask) != 0;
+}
+
+/* Walking back from position i of the step (cyclically, i itself the last:
+ * its previous application) for derivation d read by r: the position of
+ * the first effect that changes d's source before an instance of d
+ * re-derives it (-1: fresh, d came first, or nothing changes the source
+ * and the initial derivation stands). */
+static int stale_at(const rdsph_plan *p, const rdsph_scene *sc, int i, const rdsph_effect *d,
+                    const rdsph_effect *r)
+{
+    const unsigned src = reads_of(d, sc) & ~(RDSPH_F_A | RDSPH_F_PHASES);
+    const int per_ifc = d->type->target == RDSPH_TARGET_INTERFACE;
+    for (int k = 1; k <= p->n; k++) {
+        const int j = (i - k + p->n) % p->n;
+        const rdsph_effect *w = &p->e[j];
+        if (w->type == d->type && w->target == d->target && w->every != 0)
+            return -1;
+        if (touches(w, r, d->target, sc, src, per_ifc))
+            return j;
+    }
+    return -1;
+}
+
+static void insert(rdsph_plan *p, int at, const rdsph_effect *d, int every, int multirate)
+{
+    if (p->n >= RDSPH_PLAN_MAX) {
+        p->overflow = 1;
+        return;
+    }
+    memmove(p->e + at + 1, p->e + at, sizeof *p->e * (size_t)(p->n - at));
+    p->n++;
+    p->e[at] = *d;
+    p->e[at].every = every, p->e[at].multirate = multirate, p->e[at].strang = 0;
+}
+
+/* The derivations (der, nd) where their reads and writes call for them:
+ * before each integrator that reads a derived field whose source changed
+ * since it was last derived, on that integrator's steps; and where outputs
+ * read it (G), at outputs after the last change of its source. */
+static void place_derivations(rdsph_plan *p, const rdsph_scene *sc, const rdsph_effect *der, int nd)
+{
+    for (int i = 0; i < p->n && !p->overflow; i++) {
+        const rdsph_effect e = p->e[i]; /* (a copy: insertions move it) */
+        if (!e.type->apply)
+            continue;
+        for (int q = 0; q < nd; q++) {
+            const rdsph_effect *d = &der[q];
+            const unsigned f = writes_of(d, sc) & RDSPH_F_DERIVED & reads_of(&e, sc);
+            const int mine = d->type->target != RDSPH_TARGET_INTERFACE ||
+                             (e.type->target == RDSPH_TARGET_INTERFACE && e.target == d->target);
+            if (f && mine && stale_at(p, sc, i, d, &e) >= 0)
+                insert(p, i++, d, e.strang ? 1 : e.every, e.multirate);
+        }
+    }
+    for (int q = 0; q < nd && !p->overflow; q++) { /* outputs read G */
+        const rdsph_effect *d = &der[q];
+        if (!(writes_of(d, sc) & RDSPH_F_G) || !p->n)
+            continue;
+        const int j = stale_at(p, sc, p->n, d, d);
+        if (j >= 0)
+            insert(p, j + 1, d, 0, 0);
+    }
+}
+
 void rdsph_plan_build(rdsph_plan *p, const rdsph_scene *sc)
 {
     const rdsph_case *c = sc->c;
+    rdsph_effect der[RDSPH_PLAN_MAX];
+    int nd = 0;
     memset(p, 0, sizeof *p);
-    for (int slot = 0; slot < RDSPH_NSLOTS; slot++) {
-        if (slot != RDSPH_SLOT_SURFACE) { /* type by type, target by target */
-            for (int q = 0; q < NTYPES; q++)
-                for (int t = 0; t < targets_of(registry[q], c); t++) {
-                    rdsph_place at[RDSPH_MAXPLACES];
-                    const int n = registry[q]->place(sc, t, at);
-                    for (int a = 0; a < n; a++)
-                        if (at[a].slot == slot)
-                            add(p, registry[q], t, &at[a]);
-                }
-            continue;
-        }
-        for (int k = 0; k < c->nif; k++) { /* interface by interface, by rank */
-            const rdsph_effect_type *ty[RDSPH_MAXPLACES * NTYPES];
-            rdsph_place pl[RDSPH_MAXPLACES * NTYPES];
-            int m = 0;
-            for (int q = 0; q < NTYPES; q++) {
-                if (registry[q]->target != RDSPH_TARGET_INTERFACE)
-                    continue;
+    for (int role = 0; role < RDSPH_NSTEPROLES; role++) /* role by role, type by type, by target */
+        for (int q = 0; q < NTYPES; q++)
+            for (int t = 0; t < targets_of(registry[q], c); t++) {
                 rdsph_place at[RDSPH_MAXPLACES];
-                const int n = registry[q]->place(sc, k, at);
-                for (int a = 0; a < n; a++)
-                    if (at[a].slot == slot) {
-                        int j = m++; /* insertion, stable by rank */
-                        while (j > 0 && pl[j - 1].rank > at[a].rank)
-                            pl[j] = pl[j - 1], ty[j] = ty[j - 1], j--;
-                        pl[j] = at[a], ty[j] = registry[q];
+                const int n = registry[q]->place(sc, t, at);
+                for (int a = 0; a < n; a++) {
+                    if (at[a].role != role)
+                        continue;
+                    if (role != RDSPH_STEP_DERIVED) {
+                        add(p, registry[q], t, &at[a]);
+                        continue;
                     }
+                    if (nd < RDSPH_PLAN_MAX) { /* placed below, by what reads it */
+                        memset(&der[nd], 0, sizeof der[nd]);
+                        der[nd].type = registry[q], der[nd].target = t, der[nd].every = 1;
+                        nd++;
+                    }
+                }
             }
-            for (int a = 0; a < m; a++)
-                add(p, ty[a], k, &pl[a]);
-        }
-    }
+    place_derivations(p, sc, der, nd);
 }
 
 void rdsph_plan_multirate(rdsph_plan *p, int m, int stages)
@@ -160,16 +240,6 @@ static void fields_text(unsigned fields, char *buf, size_t len)
             l += (size_t)snprintf(buf + l, len - l, "%s%s", l ? "," : "", names[b]);
     if (!fields)
         snprintf(buf, len, "nothing");
-}
-
-static unsigned reads_of(const rdsph_effect *e, const rdsph_scene *sc)
-{
-    return e->type->reads_at ? e->type->reads_at(sc, e->target) : e->type->reads;
-}
-
-static unsigned writes_of(const rdsph_effect *e, const rdsph_scene *sc)
-{
-    return e->type->writes_at ? e->type->writes_at(sc, e->target) : e->type->writes;
 }
 
 /* Walking back from step effect i over the step (cyclically, i itself the

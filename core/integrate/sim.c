@@ -106,14 +106,6 @@ static int dt_from_limits(rdsph_sim *s, rdsph_err *err)
 {
     const rdsph_case *c = s->c;
     int rc;
-    if (c->exchange_scheme == RDSPH_EXCHANGE_COUPLED && c->nrx > 0) {
-        /* they would lose their Strang splitting (rdsph_scene_strang) */
-        const rdsph_pos *at = c->exchange_at.file[0] ? &c->exchange_at : &c->time_at;
-        return rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
-                            "'exchange': coupled does not take bulk reactions yet (the case has "
-                            "%d); use sdirk2, which splits them second order",
-                            c->nrx);
-    }
     if (c->dt_auto && c->bulk_implicit == RDSPH_BULK_RKL2 && c->tolerance_given &&
         !(c->tolerance > 0))
         return rdsph_err_at(err, RDSPH_EINPUT, c->tol_at.file, c->tol_at.line, c->tol_at.col,
