@@ -11,7 +11,11 @@
  *     the error stays that of space, as forward Euler's at its own step;
  *   - mass: the balance closes to round-off;
  *   - time.exchange: coupled without time.bulk: rkl2 is refused at its
- *     line and column.
+ *     line and column;
+ *   - time.bulk: auto (the default) chooses RKL2 by accuracy with the
+ *     exchange coupled when time.tolerance is given (the same fields, bit
+ *     for bit, as asking for them), forward Euler without it, and says
+ *     why it keeps forward Euler where it must (bulk reactions).
  * Limits are 2.5x the measured values; orders the measured less ~0.2. */
 #include "reference/reference.h"
 #include "runcase.h"
@@ -122,9 +126,56 @@ static void refused(void)
            "time.bulk: rkl2, dt: auto with time.tolerance 0 is refused at tol0.yaml:6:41");
 }
 
+/* time.bulk: auto: with time.tolerance 1e-4 the scheme is RKL2 by
+ * accuracy with the exchange coupled (C at t = 2 bitwise that of asking for
+ * it, ask); without a tolerance, forward Euler (fe); with a bulk reaction,
+ * forward Euler, the plan saying why. */
+static void auto_choice(const run_out *ask, const run_out *fe)
+{
+    const char *sets[] = {"time.end=2", "output.times=[1, 2]", "reservoirs.outer.region.radius=2",
+                          "time.tolerance=1e-4"};
+    rdsph_case c;
+    rdsph_sim s;
+    int same = 0, chose = 0;
+    if (rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 4) == 0) {
+        chose = c.bulk_implicit == RDSPH_BULK_RKL2 && c.exchange_scheme == RDSPH_EXCHANGE_COUPLED &&
+                c.bulk_auto && strstr(c.bulk_why, "auto chose RKL2");
+        printf("# %s\n", c.bulk_why);
+        same = rc_advance(&s, 1) == 0 && rc_advance(&s, 2) == 0 &&
+               !memcmp(s.st.C[0], ask->C[1], sizeof(double) * ask->np);
+        rc_free(&c, &s);
+    }
+    tap_ok(chose && same,
+           "time.bulk: auto with time.tolerance 1e-4: RKL2 by accuracy, exchange coupled (%s), C "
+           "at t = 2 bitwise as asked for (%s)",
+           chose ? "chosen" : "not chosen", same ? "same" : "differs");
+    int efe = rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 3) == 0;
+    if (efe) {
+        efe = c.bulk_implicit == RDSPH_BULK_EXPLICIT && !c.bulk_why[0] && rc_advance(&s, 1) == 0 &&
+              rc_advance(&s, 2) == 0 && !memcmp(s.st.C[0], fe->C[1], sizeof(double) * fe->np);
+        rc_free(&c, &s);
+    }
+    tap_ok(efe, "time.bulk: auto without time.tolerance: forward Euler, bitwise, the plan silent");
+    static const char rx[] =
+        "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [1, 1], boundaries: {x-: {fixed: "
+        "{A: 1}}}}\nphases: [gas]\nspecies: [{name: A, diffusivity: {gas: 1}, initial: 0}, "
+        "{name: B, diffusivity: {gas: 1}, initial: 0}, {name: P, diffusivity: {gas: 1}, initial: "
+        "0}]\nreactions: [{name: r, phase: gas, model: bimolecular, slots: {a: A, b: B, c: P}}]\n"
+        "time: {end: 0.1, tolerance: 1e-3}\n";
+    rdsph_err err;
+    int kept = rdsph_case_load(&c, "rx.yaml", rx, NULL, 0, &err) == 0;
+    if (kept) {
+        kept = c.bulk_implicit == RDSPH_BULK_EXPLICIT && strstr(c.bulk_why, "bulk reactions");
+        printf("# %s\n", c.bulk_why);
+        rdsph_case_fini(&c);
+    } else
+        printf("# %s\n", rc_err(&err));
+    tap_ok(kept, "time.bulk: auto with bulk reactions keeps forward Euler and says why");
+}
+
 int main(void)
 {
-    tap_plan(18);
+    tap_plan(21);
     run_out ref, ex;
     const int ok = run("coupled", 0.0025, &ref) == 0 && run("coupled", 0, &ex) == 0;
     if (!tap_ok(ok, "the reference (coupled, dt = 0.0025) and forward Euler run"))
@@ -188,8 +239,10 @@ int main(void)
         run_out a;
         aok &= run("coupled", -pow(10, -3 - r), &a) == 0;
         ea[r] = aok ? rms_diff(a.C[1], ref.C[1], ref.np) : 0, nsub[r] = a.sub;
-        if (aok && r == 1)
+        if (aok && r == 1) {
             tap_ok(a.balance <= 2.5e-15, "dt: auto: the mass balance closes to %.2e", a.balance);
+            auto_choice(&a, &ex);
+        }
         run_free(&a);
     }
     if (tap_ok(aok, "dt: auto runs with time.tolerance 1e-3, 1e-4, 1e-5")) {

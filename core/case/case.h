@@ -162,6 +162,8 @@ typedef struct rdsph_case {
     int tolerance_given;
     int dt_auto, implicit, allow_switch, surfdiff_mode, threads;
     int bulk_implicit;       /* time.bulk: RDSPH_BULK_* (effects/bulk_implicit.c) */
+    int bulk_auto;           /* time.bulk: auto (the default) chose it (time.c) */
+    char bulk_why[320];      /* ... and why, for the plan (empty: nothing to say) */
     int surf_refill;         /* time.surface_positivity: refill (surface_positive.c), or report */
     int exchange_scheme;     /* RDSPH_EXCHANGE_*: backward Euler, or SDIRK2 with Strang splitting */
     int multirate;           /* time.multirate: slow effects at their own step (default 1) */

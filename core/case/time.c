@@ -2,9 +2,124 @@
  * chosen, the schemes of the exchange, bulk and surface diffusion, and the
  * run's knobs (docs/case-format.md). */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "parse.h"
+
+/* Whether species sp diffuses in the bulk: soluble with D > 0 somewhere,
+ * and not held everywhere by a reservoir (as bulk_diffusion.c decides,
+ * the phases' particles aside). */
+static int diffuses(const rdsph_case *c, int sp)
+{
+    for (int r = 0; r < c->nres; r++)
+        if (c->res[r].has[sp] && c->res[r].shape.kind == RDSPH_SHAPE_ALL && !c->res[r].shape.invert)
+            return 0;
+    for (int p = 0; p < c->nph; p++)
+        if (c->sp[sp].soluble[p] && c->sp[sp].D[p] > 0)
+            return 1;
+    return 0;
+}
+
+/* Whether interface k's exchange can go inside RKL2's stages
+ * (time.exchange: coupled, exchange_rate.c): a version-1 model whose slots
+ * are all one species that diffuses in the bulk. */
+static int can_couple(const rdsph_case *c, int k)
+{
+    const rdsph_interface *f = &c->ifc[k];
+    if (!f->plugin || f->plugin->v2)
+        return 0;
+    const int sp = f->slot_species[0];
+    int one = 1;
+    for (int a = 1; a < f->plugin->model.nslots; a++)
+        one &= f->slot_species[a] == sp;
+    return one && diffuses(c, sp) && !c->sp[sp].surface_only;
+}
+
+/* time.bulk: auto.  Forward Euler unless the case asks for accuracy in
+ * time (time.tolerance, dt: auto) and RKL2 by accuracy with the exchange
+ * inside its stages can take it: the first reason against it goes into
+ * bulk_why for the plan.  The step RKL2 would take, before its sub-steps,
+ * is put a priori at end / 10 or at surface diffusion's limit over 2.05
+ * (0.5 dx^2 / D_s, a bound below the computed one), forward Euler's at
+ * 0.5 dx^2 / D_max; below 12 of forward Euler's steps to it, RKL2 saves
+ * too little (at one sub-step a step RKL2 takes about 2.1 sqrt(n) + 2
+ * sweeps for n of forward Euler's). */
+static void bulk_auto(rdsph_case *c)
+{
+    double dmax = 0, dsmax = 0;
+    for (int s = 0; s < c->nsp; s++) {
+        for (int p = 0; p < c->nph && diffuses(c, s); p++)
+            dmax = c->sp[s].soluble[p] && c->sp[s].D[p] > dmax ? c->sp[s].D[p] : dmax;
+        for (int k = 0; k < c->nif; k++)
+            dsmax = c->sp[s].Ds[k] > dsmax ? c->sp[s].Ds[k] : dsmax;
+    }
+    const double fe = 0.5 * c->dx * c->dx / dmax;
+    const double base =
+        fmin(c->t_end / 10, dsmax > 0 ? 0.5 * c->dx * c->dx / dsmax / 2.05 : HUGE_VAL);
+    const char *no = NULL;
+    int k = 0;
+    while (k < c->nif && can_couple(c, k))
+        k++;
+    if (!c->tolerance_given || !(c->tolerance > 0))
+        no = "no time.tolerance given";
+    else if (!c->dt_auto)
+        no = "time.dt given";
+    else if (!(dmax > 0))
+        no = "nothing diffuses in the bulk";
+    else if (c->nrx > 0)
+        no = "bulk reactions (their Strang splitting needs the exchange's SDIRK2)";
+    else if (c->exchange_scheme != RDSPH_EXCHANGE_AUTO && c->nif > 0)
+        no = "time.exchange given (RKL2 wants the exchange inside its stages: coupled)";
+    else if (k < c->nif)
+        no = "an interface whose exchange cannot go inside RKL2's stages";
+    else if (base < 12 * fe)
+        no = "forward Euler's step is within 12x of the step RKL2 would take";
+    if (!no || strncmp(no, "an interface", 12))
+        k = c->nif; /* (the interface is named only when it is the reason) */
+    if (no) {
+        c->bulk_implicit = RDSPH_BULK_EXPLICIT;
+        if (c->tolerance_given)
+            snprintf(c->bulk_why, sizeof c->bulk_why,
+                     "time.bulk: auto kept forward Euler: %s%s%s%s", no, k < c->nif ? " ('" : "",
+                     k < c->nif ? c->ifc[k].name : "",
+                     k < c->nif ? "': a version-2 model, or not one species that diffuses)" : "");
+        return;
+    }
+    c->bulk_implicit = RDSPH_BULK_RKL2, c->bulk_auto = 1;
+    if (c->nif > 0)
+        c->exchange_scheme = RDSPH_EXCHANGE_COUPLED, c->implicit = 1;
+    snprintf(c->bulk_why, sizeof c->bulk_why,
+             "time.bulk: auto chose RKL2 by accuracy%s (time.tolerance %g given; forward Euler's "
+             "step, about %.3g, would take %.0f to the %.3g RKL2 takes before its sub-steps)",
+             c->nif > 0 ? " with the exchange inside its stages" : "", c->tolerance, fe,
+             ceil(base / fe), base);
+}
+
+/* time.bulk (after the exchange's scheme): auto resolved, and coupled
+ * refused without RKL2 */
+static int parse_bulk(rdsph_case *c, rdsph_err *e, rdsph_node *n)
+{
+    rdsph_node *v;
+    if ((v = rdsph_node_get(n, "bulk"))) {
+        /* auto (the default): bulk_auto; explicit: forward Euler at its
+         * stable step; implicit: SDIRK2 on the same operator, solved by conjugate
+         * gradients with a multigrid preconditioner; rkl2: RKL2 super
+         * time stepping, as many stages as dt needs (bulk_implicit.c) */
+        static const char *const bk[] = {"explicit", "implicit", "rkl2", "auto"};
+        rdsph_case_pos_of(&c->bulk_at, v);
+        TRY(rdsph_choice(e, v, "'bulk'", bk, 4, &c->bulk_implicit));
+    } else
+        c->bulk_implicit = 3;
+    if (c->bulk_implicit == 3) /* auto, the default */
+        bulk_auto(c);
+    if (c->exchange_scheme == RDSPH_EXCHANGE_COUPLED && c->bulk_implicit != RDSPH_BULK_RKL2)
+        return rdsph_at(e, rdsph_node_get(n, "exchange"),
+                        "'exchange': coupled takes the exchange as a rate inside bulk "
+                        "diffusion's RKL2 stages: it needs time.bulk: rkl2 (here %s)",
+                        (const char *const[]){"explicit", "implicit", "rkl2"}[c->bulk_implicit]);
+    return 0;
+}
 
 int rdsph_case_parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
@@ -105,20 +220,7 @@ int rdsph_case_parse_time(rdsph_case *c, rdsph_err *e, rdsph_node *n)
              rdsph_choice(e, v, "'surface_diffusion'", sd, 3, &c->surfdiff_mode)));
     if ((v = rdsph_node_get(n, "surface_positivity"))) /* docs/method.md, Positivity */
         TRY(rdsph_choice(e, v, "'surface_positivity'", sd + 3, 2, &c->surf_refill));
-    if ((v = rdsph_node_get(n, "bulk"))) {
-        /* explicit: forward Euler at its stable step (the default);
-         * implicit: SDIRK2 on the same operator, solved by conjugate
-         * gradients with a multigrid preconditioner; rkl2: RKL2 super
-         * time stepping, as many stages as dt needs (bulk_implicit.c) */
-        static const char *const bk[] = {"explicit", "implicit", "rkl2"};
-        rdsph_case_pos_of(&c->bulk_at, v);
-        TRY(rdsph_choice(e, v, "'bulk'", bk, 3, &c->bulk_implicit));
-    }
-    if (c->exchange_scheme == RDSPH_EXCHANGE_COUPLED && c->bulk_implicit != RDSPH_BULK_RKL2)
-        return rdsph_at(e, rdsph_node_get(n, "exchange"),
-                        "'exchange': coupled takes the exchange as a rate inside bulk "
-                        "diffusion's RKL2 stages: it needs time.bulk: rkl2 (here %s)",
-                        (const char *const[]){"explicit", "implicit", "rkl2"}[c->bulk_implicit]);
+    TRY(parse_bulk(c, e, n));
     if ((v = rdsph_node_get(n, "threads"))) {
         TRY(rdsph_int(e, v, "'threads'", 1, 1024, &k));
         c->threads = (int)k;

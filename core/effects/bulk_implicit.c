@@ -263,9 +263,10 @@ const char *rdsph_bulk_variant(const void *state, const rdsph_scene *sc, int tar
 double rdsph_bulk_work(const void *state, double dt)
 {
     const bulk *b = state;
-    if (b->implicit == RDSPH_BULK_RKL2) {
+    if (b->implicit == RDSPH_BULK_RKL2) { /* (dt: auto: a sub-step a step, and its error's
+                                             rate; the start's shorter ones are not known) */
         const int s = rdsph_bulk_rkl2_stages(b, dt);
-        return (s < 0 ? 4000 : s) + 1; /* (-1: beyond 4000) */
+        return (s < 0 ? 4000 : s) + 1 + b->sc->c->dt_auto; /* (-1: beyond 4000) */
     }
     if (b->implicit == RDSPH_BULK_SDIRK2)
         return 3 + 2 * 5 * rdsph_bulk_implicit_iterations(b);
@@ -274,11 +275,10 @@ double rdsph_bulk_work(const void *state, double dt)
 
 double rdsph_bulk_work_done(const void *state)
 {
-    const bulk *b = state; /* each step's rate at its start, its stages, and the
-                              error estimate's rate at each sub-step's end */
-    if (b->implicit != RDSPH_BULK_RKL2 || b->sc->c->dt_auto)
-        return NAN; /* (dt: auto: its sub-steps are not known beforehand; a
-                     * step's cost is what a step took) */
+    const bulk *b = state; /* each (sub-)step's rate at its start, its stages, and
+                              under dt: auto the error estimate's rate at its end */
+    if (b->implicit != RDSPH_BULK_RKL2)
+        return NAN;
     return (double)(b->rk_stages + b->rk_steps + b->rk_sub + b->rk_rejected);
 }
 

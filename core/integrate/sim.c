@@ -448,6 +448,8 @@ void rdsph_sim_print_plan(const rdsph_sim *s, FILE *f)
                 "  multirate: surface diffusion every %d steps (dt_s = %.4g, %.2f x its limit, "
                 "Heun); time.multirate: false runs it every step\n",
                 s->multirate, s->multirate * s->dt, s->multirate * s->dt / s->dt_surf);
+    if (c->bulk_why[0]) /* time.bulk: auto's choice, where the case asks for accuracy */
+        fprintf(f, "  bulk: %s\n", c->bulk_why);
     if (c->notes[0]) /* what the case parse noticed (a shape the domain clips) */
         fputs(c->notes, f);
     for (int p = 0; p < c->nph; p++) /* a phase table shared by a study may mean it */
