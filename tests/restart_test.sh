@@ -13,7 +13,7 @@
 set -u
 rdsph=$1
 . "$(dirname "$0")/tap.sh"
-tap_plan 15
+tap_plan 16
 tap_tmp restart
 cat > rs.yaml <<'YAML'
 dimension: 2
@@ -79,6 +79,40 @@ for pair in INT:1 TERM:2 INT:3; do
     [ -n "$stopped" ] && [ $rc2 -eq 0 ] && same_end ref.h5 i.h5
     ok $? "SIG$sig after output $after (exit $rc, ${stopped:-finished first}), restarted: bitwise equal at the end"
 done
+
+# a state output whose plan lists its effects in another order (another
+# version's plan: the counters go by each effect's name, not position):
+# interrupted mid-window, the file's order reversed, restarted
+py=/usr/bin/python3
+if $py -c 'import h5py' 2>/dev/null; then
+    rm -f i3.h5 i3.xmf log3
+    "$rdsph" run rs.yaml -o i3.h5 >log3 2>&1 &
+    pid=$!
+    i=0
+    while [ $i -lt 2400 ] && ! grep -q "output 1 at t" log3 2>/dev/null; do sleep 0.01; i=$((i+1)); done
+    kill -INT $pid 2>/dev/null
+    wait $pid
+    stopped=$(grep -o 'at t = [0-9.e-]*; state written' log3 | head -1)
+    $py - i3.h5 <<'PY'
+import sys, h5py, numpy as np
+with h5py.File(sys.argv[1], "r+") as f:
+    g = f["steps"][sorted(f["steps"])[-1]]
+    plan = g.attrs["plan"]
+    plan = (plan.decode() if isinstance(plan, bytes) else str(plan)).rstrip("\n").split("\n")
+    n = len(plan)
+    g.attrs["plan"] = np.bytes_("\n".join(plan[::-1]) + "\n")
+    for a in ("multirate_due", "multirate_pending", "multirate_window", "carried"):
+        if a in g.attrs:
+            v = g.attrs[a]
+            g.attrs[a] = v[:n][::-1]
+PY
+    pr=$?
+    out=$("$rdsph" run rs.yaml --restart i3.h5 2>&1); rc2=$?
+    [ -n "$stopped" ] && [ $pr -eq 0 ] && [ $rc2 -eq 0 ] && same_end ref.h5 i3.h5
+    ok $? "a state output (${stopped:-finished first}) with its plan's order reversed: the counters follow the names, bitwise equal at the end"
+else
+    n=$((n+1)); echo "ok $n # SKIP a state output with its plan's order reversed (no python3-h5py)"
+fi
 
 # wall-clock checkpoints
 out=$("$rdsph" run rs.yaml --set time.checkpoint_every=0.05 -o k.h5 2>&1); rc=$?

@@ -204,6 +204,12 @@ static int run_level(level *v, const char *file, const char *const *sets, int ns
     rc = rdsph_sim_init(&s, &c, 0, err);
     if (!rc) {
         v->fl = fl, v->nf = *nf, v->dim = c.dim, v->nint = s.sc.L.nint;
+        /* particles times steps: forward Euler's dt ~ dx^2; RKL2's stages a
+         * step ~ 1/dx at a dt its accuracy sets; SDIRK2's multigrid
+         * iterations about the same at any dx */
+        v->cost_pow = c.dim + (c.bulk_implicit == RDSPH_BULK_RKL2     ? 1.0
+                               : c.bulk_implicit == RDSPH_BULK_SDIRK2 ? 0.0
+                                                                      : 2.0);
         for (int a = 0; a < 3; a++)
             v->n[a] = c.n[a], v->lo[a] = c.lo[a];
         char out[1200];
@@ -579,11 +585,11 @@ static void converge_predict(const converge_run *o)
             if (l == L && ef <= err && L > 0) /* the finest meets, the next coarser not */
                 dxt = exp(log(hf) + (log(err) - log(ef)) * (log(lev[L - 1].dx) - log(hf)) /
                                         (log(lev[L - 1].e[k][f]) - log(ef)));
-            const double tt = lev[L].wall * pow(hf / dxt, isfinite(q) ? q : lev[L].dim + 2);
+            const double tt = lev[L].wall * pow(hf / dxt, isfinite(q) ? q : lev[L].cost_pow);
             printf("target %.4g%s on %s at t = %g: dx = %.4g (%s), about %.3g s "
                    "(cost ~ dx^-%.2f measured; %.2f s at dx = %g)\n",
                    o->target, o->target_pct ? " %" : "", fl[f].name, lev[L].t[k], dxt, how, tt,
-                   isfinite(q) ? q : lev[L].dim + 2.0, lev[L].wall, hf);
+                   isfinite(q) ? q : lev[L].cost_pow, lev[L].wall, hf);
         }
     /* the answer in a line per field: the finest level's error, its
      * uncertainty, and what halving it costs */
@@ -594,7 +600,7 @@ static void converge_predict(const converge_run *o)
         if (!(ef > 0) || !isfinite(p))
             continue;
         const double dxh = hf * pow(0.5, 1 / p);
-        const double th = lev[L].wall * pow(hf / dxh, isfinite(q) ? q : lev[L].dim + 2);
+        const double th = lev[L].wall * pow(hf / dxh, isfinite(q) ? q : lev[L].cost_pow);
         printf("%s at t = %g: dx = %g has an error of about %.3g (%.3g %% of the range; the "
                "coarser levels' estimates are within a factor 2 when the ladder is asymptotic%s); "
                "halving it takes dx = %.4g, about %.3g s\n",

@@ -24,6 +24,7 @@ typedef struct level {
     long steps;
     size_t nint;
     int n[3], dim;
+    double cost_pow; /* the cost's power of 1/dx the scheme predicts (converge_predict) */
     double lo[3];
     int nt;
     double t[MAXT];

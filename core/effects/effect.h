@@ -7,7 +7,7 @@
  *
  * The contract:
  *   place(scene, target)    pure: where (and whether) this scene calls for
- *                           the effect: its role in the step (RDSPH_ROLE_*)
+ *                           the effect: its role in the step (RDSPH_STEP_*)
  *   alloc(scene, target)    build the instance's own state: its parameters
  *                           resolved from the case, its precomputed
  *                           operators and its scratch.  Nothing else.

@@ -22,7 +22,7 @@
 #include "sim.h"
 
 /* The effect types: a type is planned by its line here (in this order
- * within a slot of the step) and its own place() (effect.h). */
+ * within a role of the step) and its own place() (effect.h). */
 static const rdsph_effect_type *const registry[] = {
     &rdsph_interface_band_type,    &rdsph_exchange_type,
     &rdsph_bulk_reaction_type,     &rdsph_boundaries_type,
@@ -226,6 +226,19 @@ void rdsph_plan_label(const rdsph_plan *p, int i, const rdsph_scene *sc, char *b
         snprintf(buf, len, "%s[%s]", t->name, c->rx[e->target].name);
     else
         snprintf(buf, len, "%s", t->name);
+}
+
+void rdsph_plan_key(const rdsph_plan *p, int i, const rdsph_scene *sc, char *buf, size_t len)
+{
+    const rdsph_effect *e = &p->e[i];
+    char name[140];
+    rdsph_plan_label(p, i, sc, name, sizeof name);
+    snprintf(buf, len, "%s %s", name,
+             e->strang         ? "strang"
+             : e->every == 0   ? "outputs"
+             : e->multirate    ? "multirate"
+             : !e->type->apply ? "set-up"
+                               : "step");
 }
 
 /* "C,C (ghosts),m" of a field mask (RDSPH_F_*) */

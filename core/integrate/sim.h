@@ -9,7 +9,9 @@
 
 #include "../effects/effect.h"
 
-#define RDSPH_PLAN_MAX (4 + RDSPH_MAXSP + 5 * RDSPH_MAXIF + RDSPH_MAXRXN)
+/* the scene's effects at most: per interface its band, surface diffusion,
+ * exchange and up to three averages (before each and at outputs) */
+#define RDSPH_PLAN_MAX (4 + RDSPH_MAXSP + 6 * RDSPH_MAXIF + RDSPH_MAXRXN)
 
 /* One planned effect: a type applied to a target. */
 typedef struct rdsph_effect {
@@ -65,6 +67,10 @@ void rdsph_plan_multirate(rdsph_plan *p, int m, int stages);
 void rdsph_plan_print(const rdsph_plan *p, const rdsph_scene *sc, FILE *f);
 /* The plan's name of effect i, "bulk-diffusion[A]". */
 void rdsph_plan_label(const rdsph_plan *p, int i, const rdsph_scene *sc, char *buf, size_t len);
+/* The label and when it runs ("surface-average[w] multirate": step,
+ * multirate, outputs, strang, set-up): what an output's "plan" attribute
+ * lists, one a line, for a restart to find each effect's counters by. */
+void rdsph_plan_key(const rdsph_plan *p, int i, const rdsph_scene *sc, char *buf, size_t len);
 
 /* Options chosen at plan time. */
 enum { RDSPH_SIM_NAIVE = 1 }; /* plan the *_naive twins */

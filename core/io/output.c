@@ -559,6 +559,15 @@ static int write_state(rdsph_output *o, const rdsph_sim *s, hid_t g)
     rc |= rdsph_h5_attr_vec(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, due);
     rc |= rdsph_h5_attr_vec(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, pending);
     rc |= rdsph_h5_attr_vec(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, win);
+    char plan[RDSPH_PLAN_MAX * 160]; /* the order of these counters (restart.c) */
+    size_t pl = 0;
+    plan[0] = 0;
+    for (int i = 0; i < s->plan.n && pl + 160 < sizeof plan; i++) {
+        rdsph_plan_key(&s->plan, i, &s->sc, plan + pl, 160);
+        pl += strlen(plan + pl);
+        plan[pl++] = '\n', plan[pl] = 0;
+    }
+    rdsph_h5_attr_str(g, "plan", plan);
     double carried[RDSPH_PLAN_MAX]; /* what effects carry between steps */
     for (int i = 0; i < s->plan.n; i++)
         carried[i] = s->plan.e[i].type->carry && s->plan.e[i].state

@@ -338,6 +338,56 @@ static int complete_outputs(rdsph_output *o, hid_t fid, const char *path, rdsph_
     return K;
 }
 
+/* The effects' step counters (multirate due, pending, window; what they
+ * carry) of output group g into the current plan's order: by each
+ * effect's key (rdsph_plan_key) and its count among equal keys where the
+ * output names its plan's order (attribute "plan", one key a line: plans
+ * of other versions may order effects otherwise), else by position.  An
+ * effect the output did not have starts synchronised. */
+static int plan_counters(hid_t g, const rdsph_sim *s, int *idue, double *pend, int *iwin,
+                         double *carried)
+{
+    int due0[RDSPH_PLAN_MAX], win0[RDSPH_PLAN_MAX] = {0}, from[RDSPH_PLAN_MAX];
+    double pend0[RDSPH_PLAN_MAX], car0[RDSPH_PLAN_MAX] = {0};
+    char keys[RDSPH_PLAN_MAX][160], *old = attr_read_str(g, "plan");
+    int n0 = s->plan.n;
+    for (int i = 0; i < s->plan.n; i++) {
+        rdsph_plan_key(&s->plan, i, &s->sc, keys[i], sizeof keys[i]);
+        from[i] = i;
+    }
+    if (old) { /* the output's order: each effect from its namesake */
+        char *line[RDSPH_PLAN_MAX + 1], *save = NULL;
+        n0 = 0;
+        for (char *l = strtok_r(old, "\n", &save); l && n0 <= RDSPH_PLAN_MAX;
+             l = strtok_r(NULL, "\n", &save))
+            line[n0++] = l;
+        for (int i = 0; i < s->plan.n && n0 <= RDSPH_PLAN_MAX; i++) {
+            int nth = 0;
+            for (int j = 0; j < i; j++)
+                nth += !strcmp(keys[j], keys[i]);
+            from[i] = -1;
+            for (int j = 0; j < n0 && from[i] < 0; j++)
+                if (!strcmp(line[j], keys[i]) && nth-- == 0)
+                    from[i] = j;
+        }
+    }
+    free(old);
+    if (n0 > RDSPH_PLAN_MAX)
+        return 1;
+    int bad = rdsph_output_attr_read(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)n0, due0) ||
+              rdsph_output_attr_read(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)n0, pend0);
+    if (H5Aexists(g, "multirate_window") > 0) /* (older outputs: no window open) */
+        bad |= rdsph_output_attr_read(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)n0, win0);
+    if (H5Aexists(g, "carried") > 0) /* (older outputs: nothing carried) */
+        bad |= rdsph_output_attr_read(g, "carried", H5T_NATIVE_DOUBLE, (hsize_t)n0, car0);
+    for (int i = 0; i < s->plan.n; i++) {
+        const int j = from[i];
+        idue[i] = j >= 0 ? due0[j] : 0, pend[i] = j >= 0 ? pend0[j] : 0;
+        iwin[i] = j >= 0 ? win0[j] : 0, carried[i] = j >= 0 ? car0[j] : 0;
+    }
+    return bad;
+}
+
 /* The resume of rdsph_output_resume; with cb (a distributed run's rank
  * 0), the bulk fields go to cb[sp] in the serial order and the surface
  * masses of interface k, mcount[k] of them in band order, to mb[k][a],
@@ -369,20 +419,17 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     o->nsteps = K;
     snprintf(name, sizeof name, "steps/%06d", K - 1);
     hid_t g = H5Gopen2(fid, name, H5P_DEFAULT);
-    double t = 0, step = 0, pend[RDSPH_PLAN_MAX];
+    double t = 0, step = 0, pend[RDSPH_PLAN_MAX], carried[RDSPH_PLAN_MAX] = {0};
     int idue[RDSPH_PLAN_MAX], iwin[RDSPH_PLAN_MAX] = {0};
-    int bad =
-        g < 0 || rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &t) ||
-        rdsph_output_attr_read(g, "step", H5T_NATIVE_DOUBLE, 1, &step) ||
-        rdsph_output_attr_read(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow) ||
-        (H5Aexists(g, "inflow_compensation") > 0 &&
-         rdsph_output_attr_read(g, "inflow_compensation", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp,
-                                s->inflow + RDSPH_MAXSP)) ||
-        (H5Aexists(g, "ledger") > 0 && ledger_read(g, s->ledger)) ||
-        rdsph_output_attr_read(g, "multirate_due", H5T_NATIVE_INT, (hsize_t)s->plan.n, idue) ||
-        rdsph_output_attr_read(g, "multirate_pending", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n,
-                               pend) ||
-        rdsph_output_attr_read(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
+    int bad = g < 0 || rdsph_output_attr_read(g, "time", H5T_NATIVE_DOUBLE, 1, &t) ||
+              rdsph_output_attr_read(g, "step", H5T_NATIVE_DOUBLE, 1, &step) ||
+              rdsph_output_attr_read(g, "inflow", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->inflow) ||
+              (H5Aexists(g, "inflow_compensation") > 0 &&
+               rdsph_output_attr_read(g, "inflow_compensation", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp,
+                                      s->inflow + RDSPH_MAXSP)) ||
+              (H5Aexists(g, "ledger") > 0 && ledger_read(g, s->ledger)) ||
+              plan_counters(g, s, idue, pend, iwin, carried) ||
+              rdsph_output_attr_read(fid, "mass0", H5T_NATIVE_DOUBLE, (hsize_t)c->nsp, s->mass0);
     for (int sp = 0; sp < c->nsp && !bad; sp++) {
         /* the run's own bulk when it differs from the synchronised one */
         snprintf(name, sizeof name, "state/C/%s", c->sp[sp].name);
@@ -402,12 +449,6 @@ static int resume(rdsph_output *o, const char *path, rdsph_sim *s, double **cb,
     o->wall0 = 0;
     if (g >= 0)
         rdsph_output_attr_read(g, "wall_seconds", H5T_NATIVE_DOUBLE, 1, &o->wall0);
-    if (g >= 0 && H5Aexists(g, "multirate_window") > 0) /* (older outputs: no window open) */
-        bad |=
-            rdsph_output_attr_read(g, "multirate_window", H5T_NATIVE_INT, (hsize_t)s->plan.n, iwin);
-    double carried[RDSPH_PLAN_MAX] = {0}; /* (older outputs: nothing carried) */
-    if (g >= 0 && H5Aexists(g, "carried") > 0)
-        bad |= rdsph_output_attr_read(g, "carried", H5T_NATIVE_DOUBLE, (hsize_t)s->plan.n, carried);
     for (int i = 0; i < s->plan.n && !bad; i++)
         if (s->plan.e[i].type->carry_set && s->plan.e[i].state) {
             bad |= !isfinite(carried[i]) || carried[i] < 0;
