@@ -464,6 +464,30 @@ static void adapt_keep(bulk *b, rdsph_ctx *ctx, int save, double *in)
             *v[q] = in[q];
 }
 
+/* The first sub-step of a run (none carried): where the start is far from
+ * smooth (a held face against C = 0) the error estimate falls only as h,
+ * and the step itself was given back five times on porous Case 1 before
+ * one held; sqrt(tol) of the fields' largest value over their largest
+ * rate (the bulk's; the walls' are slower here) is about where one holds.
+ * The rate's buffer is the stages' l0. */
+static double first_substep(bulk *b, rdsph_ctx *ctx, double dt, double tol)
+{
+    const rdsph_lattice *L = &b->sc->L;
+    if (!b->rk[0] && !(b->rk[0] = calloc(L->np, sizeof(double))))
+        return dt; /* (the step reports it) */
+    const double *y = ctx->state->C[b->sp];
+    rdsph_bulk_diffusion_rate(b, ctx->state->C[b->sp], b->rk[0], 0);
+    size_t r0, r1; /* (the largest value as the error estimate takes it: held ones too) */
+    rdsph_lat_reach(L, &r0, &r1);
+    double big = 0, fast = 0;
+    for (size_t i = r0; i < r1; i++)
+        big = fmax(big, fabs(y[i]));
+    for (size_t i = L->w0; i < L->w1; i++)
+        if (rdsph_lat_interior(L, i) && b->D[i] > 0)
+            fast = fmax(fast, fabs(b->rk[0][i]));
+    return fast > 0 && big > 0 ? fmin(dt, sqrt(tol) * big / fast) : dt;
+}
+
 /* time.dt: auto: the step of dt in sub-steps chosen by their error, est
  * (est_end) within time.tolerance of the fields' largest values: a
  * sub-step above it, or one that undershoots C's floor, is given back and
@@ -478,7 +502,7 @@ int rdsph_bulk_rkl2_adaptive(void *state, rdsph_ctx *ctx, double dt, rdsph_err *
     if ((!b->save && !(b->save = malloc(sizeof(double) * b->sc->L.np))) ||
         coupled_init(b)) /* (the coupled masses are kept from the first try on) */
         return rdsph_err_numeric(err, RDSPH_ENOMEM, b->sp, -1, -1, "out of memory", "%s", "");
-    double left = dt, h = b->rk_h > 0 ? b->rk_h : dt, in[6]; /* (kept whole past a landing) */
+    double left = dt, h = b->rk_h > 0 ? b->rk_h : first_substep(b, ctx, dt, tol), in[6];
     while (left > 0) {
         const int last = h >= left * (1 - 1e-12);
         const double hh = last ? left : h;
