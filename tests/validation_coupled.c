@@ -15,7 +15,8 @@
  *   - time.bulk: auto (the default) chooses RKL2 by accuracy with the
  *     exchange coupled when time.tolerance is given (the same fields, bit
  *     for bit, as asking for them), forward Euler without it, and says
- *     why it keeps forward Euler where it must (bulk reactions).
+ *     why it keeps forward Euler where it must (bulk reactions, a stiff
+ *     wall).
  * Limits are 2.5x the measured values; orders the measured less ~0.2. */
 #include "reference/reference.h"
 #include "runcase.h"
@@ -168,14 +169,32 @@ static void auto_choice(const run_out *ask, const run_out *fe)
         kept = c.bulk_implicit == RDSPH_BULK_EXPLICIT && strstr(c.bulk_why, "bulk reactions");
         printf("# %s\n", c.bulk_why);
         rdsph_case_fini(&c);
-    } else
+    } else {
         printf("# %s\n", rc_err(&err));
+        rdsph_case_fini(&c);
+    }
     tap_ok(kept, "time.bulk: auto with bulk reactions keeps forward Euler and says why");
+    /* a stiff wall (K = 1e7): RKL2's stages would be the exchange's (coupled, it
+     * took 98 s where forward Euler with the implicit exchange takes 0.1 s) */
+    const char *stiff[] = {"time.end=2", "output.times=[1, 2]", "reservoirs.outer.region.radius=2",
+                           "time.tolerance=1e-4", "interfaces.wall.parameters.K=1e7"};
+    int st = rdsph_case_load(&c, RDSPH_SOURCE_ROOT "/cases/annulus-robin.yaml", NULL, stiff, 5,
+                             &err) == 0;
+    if (!st) {
+        printf("# %s\n", rc_err(&err));
+        rdsph_case_fini(&c);
+    } else {
+        printf("# %s\n", c.bulk_why);
+        st = c.bulk_implicit == RDSPH_BULK_EXPLICIT && strstr(c.bulk_why, "is stiff");
+        rdsph_case_fini(&c);
+    }
+    tap_ok(st,
+           "time.bulk: auto with a stiff wall (Robin K = 1e7) keeps forward Euler and says why");
 }
 
 int main(void)
 {
-    tap_plan(21);
+    tap_plan(22);
     run_out ref, ex;
     const int ok = run("coupled", 0.0025, &ref) == 0 && run("coupled", 0, &ex) == 0;
     if (!tap_ok(ok, "the reference (coupled, dt = 0.0025) and forward Euler run"))

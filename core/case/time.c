@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "../plugin/plugin.h"
 #include "parse.h"
 
 /* Whether species sp diffuses in the bulk: soluble with D > 0 somewhere,
@@ -34,6 +35,45 @@ static int can_couple(const rdsph_case *c, int k)
     for (int a = 1; a < f->plugin->model.nslots; a++)
         one &= f->slot_species[a] == sp;
     return one && diffuses(c, sp) && !c->sp[sp].surface_only;
+}
+
+/* The local rate of interface k's exchange in RKL2's stages, put a priori:
+ * its model's Jacobian at the case's largest given concentration of each
+ * slot's species (initial, held, on fixed faces; 1 where none is) and its
+ * initial Gamma, |dS/dC| over dx (a band particle's area over its volume)
+ * and |dS/dGamma|, the largest row sum; 0 if it cannot be evaluated. */
+static double exchange_rate(const rdsph_case *c, int k)
+{
+    const rdsph_interface *f = &c->ifc[k];
+    const int ns = f->plugin->model.nslots;
+    double C[RDSPH_MODEL_MAX_SLOTS], G[RDSPH_MODEL_MAX_SLOTS];
+    double dC[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+    double dG[RDSPH_MODEL_MAX_SLOTS * RDSPH_MODEL_MAX_SLOTS] = {0};
+    for (int a = 0; a < ns; a++) {
+        const int sp = f->slot_species[a];
+        double v = 0;
+        for (int p = 0; p < c->nph; p++)
+            v = fmax(v, c->sp[sp].C0[p]);
+        for (int r = 0; r < c->nres; r++)
+            v = c->res[r].has[sp] ? fmax(v, c->res[r].value[sp]) : v;
+        for (int q = 0; q < 6; q++)
+            v = c->face[q].has[sp] ? fmax(v, c->face[q].value[sp]) : v;
+        C[a] = v > 0 ? v : 1, G[a] = c->sp[sp].G0[k];
+    }
+    rdsph_plugin_guard_install(); /* (a model that crashes is named, as in the step) */
+    rdsph_plugin_model = f->plugin->model.name, rdsph_plugin_fn = "jacobian()";
+    const int rc = rdsph_plugin_jacobian(f->plugin, f->params, 1, C, G, dC, dG);
+    rdsph_plugin_fn = NULL;
+    if (rc)
+        return 0;
+    double rho = 0;
+    for (int a = 0; a < ns; a++) {
+        double row = 0;
+        for (int b = 0; b < ns; b++)
+            row += fabs(dC[a * ns + b]) / c->dx + fabs(dG[a * ns + b]);
+        rho = isfinite(row) && row > rho ? row : rho;
+    }
+    return rho;
 }
 
 /* time.bulk: auto.  Forward Euler unless the case asks for accuracy in
@@ -75,6 +115,19 @@ static void bulk_auto(rdsph_case *c)
         no = "an interface whose exchange cannot go inside RKL2's stages";
     else if (base < 12 * fe)
         no = "forward Euler's step is within 12x of the step RKL2 would take";
+    int stiff = -1; /* an exchange far faster than diffusion: RKL2's stages would be for it */
+    for (int q = 0; !no && q < c->nif && stiff < 0; q++)
+        if (exchange_rate(c, q) > 4 * (2 / fe))
+            stiff = q;
+    if (stiff >= 0) {
+        c->bulk_implicit = RDSPH_BULK_EXPLICIT;
+        snprintf(c->bulk_why, sizeof c->bulk_why,
+                 "time.bulk: auto kept forward Euler: the exchange on '%s' is stiff (its local "
+                 "rate about %.3g, over 4x diffusion's %.3g: RKL2's stages would be its; the "
+                 "split exchange takes it implicitly)",
+                 c->ifc[stiff].name, exchange_rate(c, stiff), 2 / fe);
+        return;
+    }
     if (!no || strncmp(no, "an interface", 12))
         k = c->nif; /* (the interface is named only when it is the reason) */
     if (no) {
