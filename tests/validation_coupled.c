@@ -12,7 +12,7 @@
  *   - mass: the balance closes to round-off;
  *   - time.exchange: coupled without time.bulk: rkl2 is refused at its
  *     line and column;
- *   - time.bulk: auto (the default) chooses RKL2 by accuracy with the
+ *   - time.bulk: auto chooses RKL2 by accuracy with the
  *     exchange coupled when time.tolerance is given (the same fields, bit
  *     for bit, as asking for them), forward Euler without it, and says
  *     why it keeps forward Euler where it must (bulk reactions, a stiff
@@ -134,11 +134,11 @@ static void refused(void)
 static void auto_choice(const run_out *ask, const run_out *fe)
 {
     const char *sets[] = {"time.end=2", "output.times=[1, 2]", "reservoirs.outer.region.radius=2",
-                          "time.tolerance=1e-4"};
+                          "time.bulk=auto", "time.tolerance=1e-4"};
     rdsph_case c;
     rdsph_sim s;
     int same = 0, chose = 0;
-    if (rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 4) == 0) {
+    if (rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 5) == 0) {
         chose = c.bulk_implicit == RDSPH_BULK_RKL2 && c.exchange_scheme == RDSPH_EXCHANGE_COUPLED &&
                 c.bulk_auto && strstr(c.bulk_why, "auto chose RKL2");
         printf("# %s\n", c.bulk_why);
@@ -150,19 +150,21 @@ static void auto_choice(const run_out *ask, const run_out *fe)
            "time.bulk: auto with time.tolerance 1e-4: RKL2 by accuracy, exchange coupled (%s), C "
            "at t = 2 bitwise as asked for (%s)",
            chose ? "chosen" : "not chosen", same ? "same" : "differs");
-    int efe = rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 3) == 0;
+    int efe = rc_load(&c, &s, "annulus-robin.yaml", NULL, sets, 4) == 0;
     if (efe) {
-        efe = c.bulk_implicit == RDSPH_BULK_EXPLICIT && !c.bulk_why[0] && rc_advance(&s, 1) == 0 &&
-              rc_advance(&s, 2) == 0 && !memcmp(s.st.C[0], fe->C[1], sizeof(double) * fe->np);
+        efe = c.bulk_implicit == RDSPH_BULK_EXPLICIT && strstr(c.bulk_why, "no time.tolerance") &&
+              rc_advance(&s, 1) == 0 && rc_advance(&s, 2) == 0 &&
+              !memcmp(s.st.C[0], fe->C[1], sizeof(double) * fe->np);
         rc_free(&c, &s);
     }
-    tap_ok(efe, "time.bulk: auto without time.tolerance: forward Euler, bitwise, the plan silent");
+    tap_ok(efe,
+           "time.bulk: auto without time.tolerance: forward Euler, bitwise, the plan saying so");
     static const char rx[] =
         "dimension: 2\ndx: 0.1\ndomain: {min: [0, 0], max: [1, 1], boundaries: {x-: {fixed: "
         "{A: 1}}}}\nphases: [gas]\nspecies: [{name: A, diffusivity: {gas: 1}, initial: 0}, "
         "{name: B, diffusivity: {gas: 1}, initial: 0}, {name: P, diffusivity: {gas: 1}, initial: "
         "0}]\nreactions: [{name: r, phase: gas, model: bimolecular, slots: {a: A, b: B, c: P}}]\n"
-        "time: {end: 0.1, tolerance: 1e-3}\n";
+        "time: {end: 0.1, tolerance: 1e-3, bulk: auto}\n";
     rdsph_err err;
     int kept = rdsph_case_load(&c, "rx.yaml", rx, NULL, 0, &err) == 0;
     if (kept) {
@@ -176,9 +178,10 @@ static void auto_choice(const run_out *ask, const run_out *fe)
     tap_ok(kept, "time.bulk: auto with bulk reactions keeps forward Euler and says why");
     /* a stiff wall (K = 1e7): RKL2's stages would be the exchange's (coupled, it
      * took 98 s where forward Euler with the implicit exchange takes 0.1 s) */
-    const char *stiff[] = {"time.end=2", "output.times=[1, 2]", "reservoirs.outer.region.radius=2",
-                           "time.tolerance=1e-4", "interfaces.wall.parameters.K=1e7"};
-    int st = rdsph_case_load(&c, RDSPH_SOURCE_ROOT "/cases/annulus-robin.yaml", NULL, stiff, 5,
+    const char *stiff[] = {
+        "time.end=2",     "output.times=[1, 2]", "reservoirs.outer.region.radius=2",
+        "time.bulk=auto", "time.tolerance=1e-4", "interfaces.wall.parameters.K=1e7"};
+    int st = rdsph_case_load(&c, RDSPH_SOURCE_ROOT "/cases/annulus-robin.yaml", NULL, stiff, 6,
                              &err) == 0;
     if (!st) {
         printf("# %s\n", rc_err(&err));

@@ -132,11 +132,9 @@ static void bulk_auto(rdsph_case *c)
         k = c->nif; /* (the interface is named only when it is the reason) */
     if (no) {
         c->bulk_implicit = RDSPH_BULK_EXPLICIT;
-        if (c->tolerance_given)
-            snprintf(c->bulk_why, sizeof c->bulk_why,
-                     "time.bulk: auto kept forward Euler: %s%s%s%s", no, k < c->nif ? " ('" : "",
-                     k < c->nif ? c->ifc[k].name : "",
-                     k < c->nif ? "': a version-2 model, or not one species that diffuses)" : "");
+        snprintf(c->bulk_why, sizeof c->bulk_why, "time.bulk: auto kept forward Euler: %s%s%s%s",
+                 no, k < c->nif ? " ('" : "", k < c->nif ? c->ifc[k].name : "",
+                 k < c->nif ? "': a version-2 model, or not one species that diffuses)" : "");
         return;
     }
     c->bulk_implicit = RDSPH_BULK_RKL2, c->bulk_auto = 1;
@@ -155,16 +153,15 @@ static int parse_bulk(rdsph_case *c, rdsph_err *e, rdsph_node *n)
 {
     rdsph_node *v;
     if ((v = rdsph_node_get(n, "bulk"))) {
-        /* auto (the default): bulk_auto; explicit: forward Euler at its
-         * stable step; implicit: SDIRK2 on the same operator, solved by conjugate
+        /* explicit (the default): forward Euler at its stable step; auto:
+         * bulk_auto; implicit: SDIRK2 on the same operator, solved by conjugate
          * gradients with a multigrid preconditioner; rkl2: RKL2 super
          * time stepping, as many stages as dt needs (bulk_implicit.c) */
         static const char *const bk[] = {"explicit", "implicit", "rkl2", "auto"};
         rdsph_case_pos_of(&c->bulk_at, v);
         TRY(rdsph_choice(e, v, "'bulk'", bk, 4, &c->bulk_implicit));
-    } else
-        c->bulk_implicit = 3;
-    if (c->bulk_implicit == 3) /* auto, the default */
+    }
+    if (c->bulk_implicit == 3) /* auto: by time.tolerance */
         bulk_auto(c);
     if (c->exchange_scheme == RDSPH_EXCHANGE_COUPLED && c->bulk_implicit != RDSPH_BULK_RKL2)
         return rdsph_at(e, rdsph_node_get(n, "exchange"),

@@ -358,6 +358,8 @@ static int converge_ladder(converge_run *o)
             return rdsph_cli_error("converge", RDSPH_EINPUT,
                                    "--dx needs distinct spacings, got %g twice", o->dxs[i]);
         }
+    if ((rc = rdsph_converge_pin_scheme(o->file, o->sets, &o->nsets, o->dxs[o->ndx - 1])))
+        return rc;
     if (!o->dir) {
         const char *base = strrchr(o->file, '/');
         base = base ? base + 1 : o->file;

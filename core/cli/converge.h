@@ -51,4 +51,9 @@ typedef struct interp {
 int rdsph_converge_interp_build(interp *I, const level *v, const level *F, int f);
 void rdsph_converge_interp_free(interp *I);
 
+/* time.bulk: auto's choice at the finest spacing dx, added to the
+ * overrides (sets, *nsets of MAXSETS) so that every level takes it
+ * (converge_interp.c); 0, or the case's error code (printed). */
+int rdsph_converge_pin_scheme(const char *file, const char **sets, int *nsets, double dx);
+
 #endif

@@ -2,10 +2,15 @@
  * level onto a coarser one's particles (converge.c): tensor cubic Lagrange
  * through the 4^d nearest fine particles, the 2^d-point linear one next to
  * walls and held particles; Gamma: the area-weighted mean of the fine band
- * particles inside the coarse particle's cell. */
+ * particles inside the coarse particle's cell; and the ladder's one time
+ * scheme under time.bulk: auto. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+#include "../case/case.h"
+#include "cli.h"
 
 #include "converge.h"
 
@@ -137,4 +142,40 @@ int rdsph_converge_interp_build(interp *I, const level *v, const level *F, int f
 void rdsph_converge_interp_free(interp *I)
 {
     free(I->pt), free(I->row), free(I->col), free(I->w);
+}
+
+/* time.bulk: auto decides by dx (forward Euler's step against RKL2's):
+ * every level takes the finest level's choice, so that the ladder's
+ * differences are one scheme's. */
+int rdsph_converge_pin_scheme(const char *file, const char **sets, int *nsets, double dx)
+{
+    char dxset[64];
+    snprintf(dxset, sizeof dxset, "dx=%.17g", dx);
+    const char *all[MAXSETS + 1];
+    for (int i = 0; i < *nsets; i++)
+        all[i] = sets[i];
+    all[*nsets] = dxset;
+    rdsph_case c;
+    rdsph_err err;
+    int rc = rdsph_case_load(&c, file, NULL, all, *nsets + 1, &err);
+    if (rc) {
+        rdsph_err_print(&err);
+        rdsph_case_fini(&c);
+        return rc;
+    }
+    const int rkl2 = c.bulk_implicit == RDSPH_BULK_RKL2, was_auto = c.bulk_why[0] != 0;
+    const int coupled = c.exchange_scheme == RDSPH_EXCHANGE_COUPLED;
+    rdsph_case_fini(&c);
+    if (!was_auto)
+        return 0;
+    if (*nsets + 2 > MAXSETS)
+        return rdsph_cli_error("converge", RDSPH_EINPUT, "more than %d --set", MAXSETS - 2);
+    sets[(*nsets)++] = rkl2 ? "time.bulk=rkl2" : "time.bulk=explicit";
+    if (rkl2 && coupled)
+        sets[(*nsets)++] = "time.exchange=coupled";
+    fprintf(stderr,
+            "rdsph converge: time.bulk: auto chose %s at the finest dx, %g; every level "
+            "takes it\n",
+            rkl2 ? "RKL2 by accuracy" : "forward Euler", dx);
+    return 0;
 }

@@ -60,9 +60,9 @@ static void fit(rdsph_uptake_run *u)
 
 /* One transient run of the case (nosd: no surface diffusion) into u. */
 static int run_one(const char *file, const char *const *sets, int nsets, const char *sp_name,
-                   int nosd, int quiet, rdsph_uptake_run *u, rdsph_err *err)
+                   int nosd, const char *scheme, int quiet, rdsph_uptake_run *u, rdsph_err *err)
 {
-    const char *all[RDSPH_UPSCALE_MAXSETS + 2];
+    const char *all[RDSPH_UPSCALE_MAXSETS + 4];
     int n = 0;
     for (int i = 0; i < nsets; i++)
         all[n++] = sets[i];
@@ -71,6 +71,9 @@ static int run_one(const char *file, const char *const *sets, int nsets, const c
         snprintf(sd, sizeof sd, "species.%s.surface_diffusivity=0", sp_name);
         all[n++] = sd;
     }
+    if (scheme) /* time.bulk: auto's choice with surface diffusion, for both runs */
+        all[n++] = scheme, all[n++] = strcmp(scheme, "time.bulk=rkl2") ? "time.bulk=explicit"
+                                                                       : "time.exchange=coupled";
     rdsph_case c;
     rdsph_sim s;
     memset(&s, 0, sizeof s);
@@ -130,6 +133,12 @@ int rdsph_upscale_uptake(const char *file, const char *const *sets, int nsets, c
                         has_sd |= c.sp[i].Ds[k] > 0;
                         has_if = 1;
                     }
+    /* time.bulk: auto decides by D_s too: the run without it takes the
+     * case's choice, so that the two differ in surface diffusion alone */
+    const char *scheme =
+        !rc && c.bulk_why[0]
+            ? c.bulk_implicit == RDSPH_BULK_RKL2 ? "time.bulk=rkl2" : "time.bulk=explicit"
+            : NULL;
     rdsph_case_fini(&c);
     if (rc)
         return rc;
@@ -138,9 +147,9 @@ int rdsph_upscale_uptake(const char *file, const char *const *sets, int nsets, c
                              "--uptake: no interface of the case takes up '%s' (give an "
                              "interface whose model has a slot for it, or another --species)",
                              sp);
-    rc = run_one(file, sets, nsets, sp, 0, quiet, &u->with, err);
+    rc = run_one(file, sets, nsets, sp, 0, NULL, quiet, &u->with, err);
     if (!rc && has_sd)
-        rc = run_one(file, sets, nsets, sp, 1, quiet, &u->without, err);
+        rc = run_one(file, sets, nsets, sp, 1, scheme, quiet, &u->without, err);
     u->has_sd = has_sd;
     u->done = !rc;
     return rc;

@@ -250,7 +250,9 @@ void *rdsph_bulk_diffusion_alloc(const rdsph_scene *sc, int sp, rdsph_err *err)
                                  "reference kernels explicitly); use bulk: explicit"
                                : "'bulk': %s runs on one process, not on MPI ranks (its "
                                  "sums are the whole domain's); use bulk: explicit",
-                     sc->c->bulk_implicit == RDSPH_BULK_RKL2 ? "rkl2" : "implicit");
+                     sc->c->bulk_auto                          ? "auto (its choice here: rkl2)"
+                     : sc->c->bulk_implicit == RDSPH_BULK_RKL2 ? "rkl2"
+                                                               : "implicit");
         return NULL;
     }
     const double *D = b->D;
