@@ -153,7 +153,18 @@ int rdsph_exchange_coupled_check(exchange *x, const rdsph_scene *sc, rdsph_err *
 {
     const rdsph_case *c = sc->c;
     const rdsph_interface *f = &c->ifc[x->k];
-    const rdsph_pos *at = c->exchange_at.file[0] ? &c->exchange_at : &c->time_at;
+    const rdsph_pos *at = c->bulk_auto             ? &c->bulk_at
+                          : c->exchange_at.file[0] ? &c->exchange_at
+                                                   : &c->time_at;
+    if (c->bulk_auto && !x->v2) /* (a phase without particles: the case could not tell) */
+        for (int a = 0; a < x->ns; a++)
+            if (!rdsph_bulk_diffusion_wants(sc, x->sp[a]))
+                return rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
+                                    "'bulk': auto chose RKL2 with the exchange coupled, but "
+                                    "'%s' on interface '%s' does not diffuse on this lattice "
+                                    "(its phases where it diffuses have no particles): give "
+                                    "time.bulk: explicit",
+                                    c->sp[x->sp[a]].name, f->name);
     if (x->v2)
         return rdsph_err_at(err, RDSPH_EINPUT, at->file, at->line, at->col,
                             "'exchange': coupled takes version-1 wall models; interface '%s' "
