@@ -35,6 +35,20 @@ same_end() {
         h5diff "$1" "$2" "/steps/$la/$f" "/steps/$lb/$f" >/dev/null 2>&1 || { echo "# $f differs"; return 1; }
     done
 }
+# run rs.yaml (overrides after SIG) into TAG.h5, send SIG once output AFTER
+# is written; rc is the run's exit status, stopped where it stopped
+interrupt() {
+    tag=$1 after=$2 sig=$3
+    shift 3
+    rm -f "$tag.h5" "$tag.xmf" "$tag.log"
+    "$rdsph" run rs.yaml "$@" -o "$tag.h5" >"$tag.log" 2>&1 &
+    pid=$!
+    i=0
+    while [ $i -lt 2400 ] && ! grep -q "output $after at t" "$tag.log" 2>/dev/null; do sleep 0.01; i=$((i+1)); done
+    kill -"$sig" $pid 2>/dev/null
+    wait $pid; rc=$?
+    stopped=$(grep -o 'at t = [0-9.e-]*; state written' "$tag.log" | head -1)
+}
 out=$("$rdsph" run rs.yaml -o ref.h5 2>&1); rc=$?
 [ $rc -eq 0 ] && has "$out" "multirate: surface diffusion every"
 ok $? "the uninterrupted run (multirate engaged)"
@@ -52,14 +66,7 @@ ok $? "time.end raised: --restart continues from t = 1 and ends bitwise equal, X
 out=$("$rdsph" run rs.yaml --set time.exchange=sdirk2 --restart p2.h5 2>&1); rc=$?
 [ $rc -eq 0 ] && has "$out" "SDIRK2" && same_end ref2.h5 p2.h5
 ok $? "SDIRK2 with Strang splitting: time.end raised, --restart ends bitwise equal"
-rm -f i2.h5 i2.xmf log2
-"$rdsph" run rs.yaml --set time.exchange=sdirk2 -o i2.h5 >log2 2>&1 &
-pid=$!
-i=0
-while [ $i -lt 2400 ] && ! grep -q "output 2 at t" log2 2>/dev/null; do sleep 0.01; i=$((i+1)); done
-kill -INT $pid 2>/dev/null
-wait $pid
-stopped=$(grep -o 'at t = [0-9.e-]*; state written' log2 | head -1)
+interrupt i2 2 INT --set time.exchange=sdirk2
 out=$("$rdsph" run rs.yaml --set time.exchange=sdirk2 --restart i2.h5 2>&1); rc2=$?
 [ $rc2 -eq 0 ] && same_end ref2.h5 i2.h5
 ok $? "SDIRK2 with Strang splitting: SIGINT after output 2 (${stopped:-finished first}), restarted: bitwise equal at the end"
@@ -67,14 +74,7 @@ ok $? "SDIRK2 with Strang splitting: SIGINT after output 2 (${stopped:-finished 
 # interrupted at several points, continued until done
 for pair in INT:1 TERM:2 INT:3; do
     sig=${pair%:*} after=${pair#*:}
-    rm -f i.h5 i.xmf log
-    "$rdsph" run rs.yaml -o i.h5 >log 2>&1 &
-    pid=$!
-    i=0
-    while [ $i -lt 2400 ] && ! grep -q "output $after at t" log 2>/dev/null; do sleep 0.01; i=$((i+1)); done
-    kill -"$sig" $pid 2>/dev/null
-    wait $pid; rc=$?
-    stopped=$(grep -o 'at t = [0-9.e-]*; state written' log | head -1)
+    interrupt i "$after" "$sig"
     out=$("$rdsph" run rs.yaml --restart i.h5 2>&1); rc2=$?
     [ -n "$stopped" ] && [ $rc2 -eq 0 ] && same_end ref.h5 i.h5
     ok $? "SIG$sig after output $after (exit $rc, ${stopped:-finished first}), restarted: bitwise equal at the end"
@@ -85,14 +85,7 @@ done
 # interrupted mid-window, the file's order reversed, restarted
 py=/usr/bin/python3
 if $py -c 'import h5py' 2>/dev/null; then
-    rm -f i3.h5 i3.xmf log3
-    "$rdsph" run rs.yaml -o i3.h5 >log3 2>&1 &
-    pid=$!
-    i=0
-    while [ $i -lt 2400 ] && ! grep -q "output 1 at t" log3 2>/dev/null; do sleep 0.01; i=$((i+1)); done
-    kill -INT $pid 2>/dev/null
-    wait $pid
-    stopped=$(grep -o 'at t = [0-9.e-]*; state written' log3 | head -1)
+    interrupt i3 1 INT
     $py - i3.h5 <<'PY'
 import sys, h5py, numpy as np
 with h5py.File(sys.argv[1], "r+") as f:

@@ -98,7 +98,7 @@ static void bulk_auto(rdsph_case *c)
     const double base =
         fmin(c->t_end / 10, dsmax > 0 ? 0.5 * c->dx * c->dx / dsmax / 2.05 : HUGE_VAL);
     const char *no = NULL;
-    int k = 0;
+    int k = 0, named = -1; /* (the interface named where it is the reason) */
     while (k < c->nif && can_couple(c, k))
         k++;
     if (!c->tolerance_given || !(c->tolerance > 0))
@@ -112,12 +112,13 @@ static void bulk_auto(rdsph_case *c)
     else if (c->exchange_scheme != RDSPH_EXCHANGE_AUTO && c->nif > 0)
         no = "time.exchange given (RKL2 wants the exchange inside its stages: coupled)";
     else if (k < c->nif)
-        no = "an interface whose exchange cannot go inside RKL2's stages";
+        no = "an interface whose exchange cannot go inside RKL2's stages", named = k;
     else if (base < 12 * fe)
         no = "forward Euler's step is within 12x of the step RKL2 would take";
     int stiff = -1; /* an exchange far faster than diffusion: RKL2's stages would be for it */
+    double rate = 0;
     for (int q = 0; !no && q < c->nif && stiff < 0; q++)
-        if (exchange_rate(c, q) > 4 * (2 / fe))
+        if ((rate = exchange_rate(c, q)) > 4 * (2 / fe))
             stiff = q;
     if (stiff >= 0) {
         c->bulk_implicit = RDSPH_BULK_EXPLICIT;
@@ -125,16 +126,14 @@ static void bulk_auto(rdsph_case *c)
                  "time.bulk: auto kept forward Euler: the exchange on '%s' is stiff (its local "
                  "rate about %.3g, over 4x diffusion's %.3g: RKL2's stages would be its; the "
                  "split exchange takes it implicitly)",
-                 c->ifc[stiff].name, exchange_rate(c, stiff), 2 / fe);
+                 c->ifc[stiff].name, rate, 2 / fe);
         return;
     }
-    if (!no || strncmp(no, "an interface", 12))
-        k = c->nif; /* (the interface is named only when it is the reason) */
     if (no) {
         c->bulk_implicit = RDSPH_BULK_EXPLICIT;
         snprintf(c->bulk_why, sizeof c->bulk_why, "time.bulk: auto kept forward Euler: %s%s%s%s",
-                 no, k < c->nif ? " ('" : "", k < c->nif ? c->ifc[k].name : "",
-                 k < c->nif ? "': a version-2 model, or not one species that diffuses)" : "");
+                 no, named >= 0 ? " ('" : "", named >= 0 ? c->ifc[named].name : "",
+                 named >= 0 ? "': a version-2 model, or not one species that diffuses)" : "");
         return;
     }
     c->bulk_implicit = RDSPH_BULK_RKL2, c->bulk_auto = 1;

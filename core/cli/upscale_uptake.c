@@ -71,9 +71,11 @@ static int run_one(const char *file, const char *const *sets, int nsets, const c
         snprintf(sd, sizeof sd, "species.%s.surface_diffusivity=0", sp_name);
         all[n++] = sd;
     }
-    if (scheme) /* time.bulk: auto's choice with surface diffusion, for both runs */
-        all[n++] = scheme, all[n++] = strcmp(scheme, "time.bulk=rkl2") ? "time.bulk=explicit"
-                                                                       : "time.exchange=coupled";
+    if (scheme) { /* time.bulk: auto's choice for the case as given */
+        all[n++] = scheme;
+        if (!strcmp(scheme, "time.bulk=rkl2"))
+            all[n++] = "time.exchange=coupled";
+    }
     rdsph_case c;
     rdsph_sim s;
     memset(&s, 0, sizeof s);
